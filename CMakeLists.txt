@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(rt VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RT_PORTABLE "Build for x86-64-v3 instead of the host CPU (portable binaries, valgrind)" OFF)
+
+# Flags shared by every target of ours, through one interface library.
+add_library(rt_flags INTERFACE)
+target_compile_options(rt_flags INTERFACE
+  -Wall -Wextra
+  # No FMA contraction: GCC 12 fuses a*b - c*d into an FMA by default, which breaks the
+  # watertight triangle test (measured: 29,350 leaks per million rays instead of 0) and shifts
+  # every float-versus-reference accuracy figure. Never add -ffast-math either.
+  -ffp-contract=off
+  $<$<CONFIG:Release>:-O3>)
+if(RT_PORTABLE)
+  target_compile_options(rt_flags INTERFACE -march=x86-64-v3)
+else()
+  target_compile_options(rt_flags INTERFACE -march=native)
+endif()
+
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(shaders)
+add_subdirectory(src)
+
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
