@@ -1,0 +1,20 @@
+# rt_core: everything but main, so tests link the same code the renderer runs.
+add_library(rt_core STATIC
+  scene_loader.cpp
+  obj_loader.cpp
+  image_output.cpp
+  camera.cpp
+  surface_interaction.cpp
+  embree_intersector.cpp
+  integrator.cpp
+  renderer.cpp
+  render_stats.cpp
+)
+target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rt_core
+  PUBLIC rt_flags rt_shaders glm::glm TBB::tbb
+  PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
+
+add_executable(rt main.cpp)
+target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)

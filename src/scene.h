@@ -1,0 +1,109 @@
+// The scene description: plain data, filled by loaders, read by the backends and the integrator.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+using Color = glm::vec3;  // linear RGB, never clamped before output
+
+struct Checker {
+  Color color{0.0f};  // the second diffuse colour
+  float size = 1.0f;  // cell size
+};
+
+struct Material {
+  Color diffuse{0.8f};                  // k_d
+  std::optional<Color> ambient;         // k_a; the (checkered) k_d when absent
+  Color specular{0.0f};                 // k_s
+  float shininess = 32.0f;              // n
+  Color emission{0.0f};                 // k_e
+  Color reflect{0.0f};                  // k_r
+  Color transmit{0.0f};                 // k_t
+  float ior = 1.5f;
+  std::optional<Checker> checker;
+
+  bool translucent() const { return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f; }
+};
+
+struct PointLight {
+  glm::vec3 position{0.0f};
+  Color intensity{1.0f};           // colour × intensity
+  glm::vec3 attenuation{1, 0, 0};  // a, b, c of 1 / (a + b·d + c·d²)
+};
+
+struct DirectionalLight {
+  glm::vec3 direction{0, -1, 0};  // unit; the direction the light travels
+  Color intensity{1.0f};
+};
+
+using Light = std::variant<PointLight, DirectionalLight>;
+
+struct Camera {
+  glm::vec3 from{0, 0, 5};
+  glm::vec3 to{0, 0, 0};
+  glm::vec3 up{0, 1, 0};
+  float fovY = 45.0f;  // degrees, vertical
+};
+
+enum class SpecularModel { Phong, Blinn };
+
+struct RenderSettings {
+  int width = 640;
+  int height = 480;
+  int maxDepth = 8;
+  float minWeight = 0.001f;
+  Color ambient{0.0f};     // I_a
+  Color background{0.0f};
+  SpecularModel specularModel = SpecularModel::Phong;
+};
+
+// Every shape carries objectId, its index in the scene file's object list: the one stable id
+// by which hits are deduplicated and shadow factors ordered.
+struct Sphere {
+  glm::vec3 center{0.0f};
+  float radius = 1.0f;
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+};
+
+struct Plane {
+  glm::vec3 point{0.0f};
+  glm::vec3 normal{0, 1, 0};  // unit
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+};
+
+struct TriangleMesh {
+  std::string name;                  // for messages: the file or the object's pointer
+  std::vector<glm::vec3> positions;
+  std::vector<glm::uvec3> triangles; // indices into positions, checked by the loader
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+};
+
+struct Scene {
+  std::string name;  // the scene file's stem
+  RenderSettings render;
+  Camera camera;
+  std::vector<Material> materials;        // never empty: [0] is the default material
+  std::vector<std::string> materialNames;
+  std::vector<Light> lights;
+  std::vector<Sphere> spheres;
+  std::vector<Plane> planes;
+  std::vector<TriangleMesh> meshes;
+
+  size_t triangleCount() const {
+    size_t n = 0;
+    for (const auto& m : meshes) n += m.triangles.size();
+    return n;
+  }
+};
+
+}  // namespace rt

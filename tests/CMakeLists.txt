@@ -1,0 +1,18 @@
+include(GoogleTest)
+
+# One executable per suite; each runs from the project root so scenes/ and ../shared resolve.
+function(rt_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE rt_core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RT_BINARY="$<TARGET_FILE:rt>")
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
+endfunction()
+
+rt_test(shaders_test)
+rt_test(shapes_test)
+rt_test(camera_test)
+rt_test(scene_loader_test)
+rt_test(image_output_test)
+rt_test(render_test)
+rt_test(cli_test)
