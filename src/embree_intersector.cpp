@@ -1,0 +1,321 @@
+#include "embree_intersector.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+#include "plane_intersect.h"
+#include "shadow_accumulator.h"
+#include "sphere_intersect.h"
+
+namespace rt {
+
+namespace {
+
+constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+// What a geometry's callbacks need; reached through the geometry user pointer.
+struct GeometryData {
+  const Scene* scene = nullptr;
+  ShapeKind kind = ShapeKind::None;
+  uint32_t shape = 0;  // mesh index for triangles; unused for the sphere geometry
+};
+
+// The occlusion context: Embree's context first, so a callback's context pointer casts back.
+struct ShadowContext {
+  RTCIntersectContext base;
+  ShadowAccumulator* crossings;
+};
+
+// Embree reports errors through this callback; we keep the first message and throw it from our
+// own code after the call returns, never through Embree's frames.
+struct DeviceErrors {
+  std::string first;
+};
+
+void deviceError(void* user, RTCError code, const char* message) {
+  auto* errors = static_cast<DeviceErrors*>(user);
+  if (errors->first.empty()) errors->first = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+}
+
+void sphereBounds(const RTCBoundsFunctionArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  const Sphere& s = data->scene->spheres[args->primID];
+  // Padded by a relative ULP so rounding c ± r never cuts the true sphere.
+  const float pad = s.radius * 1e-6f + 1e-6f * std::max({std::abs(s.center.x), std::abs(s.center.y), std::abs(s.center.z)});
+  const float r = s.radius + pad;
+  args->bounds_o->lower_x = s.center.x - r;
+  args->bounds_o->lower_y = s.center.y - r;
+  args->bounds_o->lower_z = s.center.z - r;
+  args->bounds_o->upper_x = s.center.x + r;
+  args->bounds_o->upper_y = s.center.y + r;
+  args->bounds_o->upper_z = s.center.z + r;
+}
+
+SphereRoots<float> laneRoots(const Sphere& s, RTCRayN* ray, unsigned N, unsigned i) {
+  const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+  const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+  return intersectSphere<float>(o, d, s.center, s.radius, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+}
+
+// The N-wide callback runs the scalar routine per active lane.
+void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  const Sphere& s = data->scene->spheres[args->primID];
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const SphereRoots<float> roots = laneRoots(s, ray, args->N, i);
+    if (roots.count == 0) continue;
+    const float t = roots.t[0];
+    const glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
+    const glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
+    const glm::vec3 ng = o + t * d - s.center;
+    RTCRayN_tfar(ray, args->N, i) = t;
+    RTCHitN_Ng_x(hit, args->N, i) = ng.x;
+    RTCHitN_Ng_y(hit, args->N, i) = ng.y;
+    RTCHitN_Ng_z(hit, args->N, i) = ng.z;
+    RTCHitN_u(hit, args->N, i) = 0.0f;
+    RTCHitN_v(hit, args->N, i) = 0.0f;
+    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_geomID(hit, args->N, i) = args->geomID;
+    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  }
+}
+
+// Offers each root to the occlusion filter as its own candidate (filters are not called
+// automatically for user geometry); the root index travels in the hit's u.
+void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  const Sphere& s = data->scene->spheres[args->primID];
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const SphereRoots<float> roots = laneRoots(s, args->ray, args->N, i);
+    for (int k = 0; k < roots.count; ++k) {
+      RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
+      single.tfar = roots.t[k];
+      RTCHit candidate{};
+      candidate.u = float(k);
+      candidate.primID = args->primID;
+      candidate.geomID = args->geomID;
+      candidate.instID[0] = args->context->instID[0];
+      int valid = -1;
+      const RTCFilterFunctionNArguments filterArgs{&valid, args->geometryUserPtr, args->context,
+                                                   reinterpret_cast<RTCRayN*>(&single),
+                                                   reinterpret_cast<RTCHitN*>(&candidate), 1};
+      rtcFilterOcclusion(args, &filterArgs);
+      if (valid != 0) {
+        RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
+        break;
+      }
+    }
+  }
+}
+
+// Records a translucent surface's crossing and rejects the hit, so traversal goes on.
+void translucentOcclusionFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  auto* context = reinterpret_cast<ShadowContext*>(args->context);
+  const Scene& scene = *data->scene;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    uint32_t objectId, material, root = 0;
+    if (data->kind == ShapeKind::Sphere) {
+      objectId = scene.spheres[prim].objectId;
+      material = scene.spheres[prim].material;
+      root = uint32_t(RTCHitN_u(args->hit, args->N, i));
+    } else {
+      objectId = scene.meshes[data->shape].objectId;
+      material = scene.meshes[data->shape].material;
+    }
+    const Material& m = scene.materials[material];
+    if (!m.translucent()) continue;  // opaque: accept, which ends the query
+    context->crossings->add(objectId, prim, root, RTCRayN_tfar(args->ray, args->N, i), m.transmit);
+    args->valid[i] = 0;
+  }
+}
+
+RTCBuildQuality toEmbree(BuildQuality q) {
+  switch (q) {
+    case BuildQuality::Low: return RTC_BUILD_QUALITY_LOW;
+    case BuildQuality::High: return RTC_BUILD_QUALITY_HIGH;
+    default: return RTC_BUILD_QUALITY_MEDIUM;
+  }
+}
+
+void initRay(RTCRay& r, const Ray& ray) {
+  r.org_x = ray.origin.x;
+  r.org_y = ray.origin.y;
+  r.org_z = ray.origin.z;
+  r.tnear = 0.0f;
+  r.dir_x = ray.direction.x;
+  r.dir_y = ray.direction.y;
+  r.dir_z = ray.direction.z;
+  r.time = 0.0f;
+  r.tfar = ray.tMax;
+  r.mask = ~0u;
+  r.id = 0;
+  r.flags = 0;
+}
+
+}  // namespace
+
+struct EmbreeIntersector::Impl {
+  const Scene& scene;
+  RTCDevice device = nullptr;
+  RTCScene rtcScene = nullptr;
+  std::vector<GeometryData> geometries;  // indexed by Embree's geometry id
+  DeviceErrors errors;
+
+  Impl(const Scene& s, const EmbreeOptions& options) : scene(s) {
+    device = rtcNewDevice("verbose=0");
+    if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    rtcSetDeviceErrorFunction(device, deviceError, &errors);
+    rtcScene = rtcNewScene(device);
+    rtcSetSceneBuildQuality(rtcScene, toEmbree(options.quality));
+    if (options.robust) rtcSetSceneFlags(rtcScene, RTC_SCENE_FLAG_ROBUST);
+
+    // Geometry ids are dense and in attach order, so geometries[] can be sized up front.
+    geometries.reserve(scene.meshes.size() + 1);
+    for (size_t m = 0; m < scene.meshes.size(); ++m) attachMesh(uint32_t(m));
+    if (!scene.spheres.empty()) attachSpheres();
+    rtcCommitScene(rtcScene);
+    if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !errors.first.empty()) {
+      const std::string message = errors.first.empty() ? "Embree failed to build the scene" : errors.first;
+      rtcReleaseScene(rtcScene);
+      rtcReleaseDevice(device);
+      throw std::runtime_error(message);
+    }
+  }
+
+  ~Impl() {
+    if (rtcScene) rtcReleaseScene(rtcScene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  // Ids of a new scene are dense from 0, so geometries[id] is the data attached with it.
+  void attach(RTCGeometry g) {
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(rtcScene, g);
+    rtcReleaseGeometry(g);
+    if (id != geometries.size() - 1) throw std::logic_error("Embree geometry ids are not dense");
+  }
+
+  void attachMesh(uint32_t index) {
+    const TriangleMesh& mesh = scene.meshes[index];
+    if (mesh.triangles.empty()) return;
+    geometries.push_back({&scene, ShapeKind::Triangle, index});
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Embree's buffers carry the padding its 16-byte loads of the last vertex need.
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, sizeof(float) * 3, mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      vertices[3 * i + 0] = mesh.positions[i].x;
+      vertices[3 * i + 1] = mesh.positions[i].y;
+      vertices[3 * i + 2] = mesh.positions[i].z;
+    }
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, sizeof(unsigned) * 3, mesh.triangles.size()));
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      indices[3 * i + 0] = mesh.triangles[i].x;
+      indices[3 * i + 1] = mesh.triangles[i].y;
+      indices[3 * i + 2] = mesh.triangles[i].z;
+    }
+    if (scene.materials[mesh.material].translucent())
+      rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
+    rtcSetGeometryUserData(g, &geometries.back());
+    attach(g);
+  }
+
+  void attachSpheres() {
+    geometries.push_back({&scene, ShapeKind::Sphere, 0});
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, unsigned(scene.spheres.size()));
+    rtcSetGeometryUserData(g, &geometries.back());
+    rtcSetGeometryBoundsFunction(g, sphereBounds, nullptr);
+    rtcSetGeometryIntersectFunction(g, sphereIntersect);
+    rtcSetGeometryOccludedFunction(g, sphereOccluded);
+    bool anyTranslucent = false;
+    for (const Sphere& s : scene.spheres) anyTranslucent |= scene.materials[s.material].translucent();
+    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
+    attach(g);
+  }
+
+  // Planes sit outside the BVH: a few analytic tests merged with Embree's closest hit.
+  void closestPlane(const Ray& ray, Hit& hit) const {
+    for (size_t i = 0; i < scene.planes.size(); ++i) {
+      const double t = intersectPlane(scene.planes[i], ray.origin, ray.direction, hit.found() ? hit.t : ray.tMax);
+      if (t > 0.0 && float(t) > 0.0f) {
+        hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
+      }
+    }
+  }
+
+  void toHit(const RTCRayHit& rh, Hit& hit) const {
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+    const GeometryData& g = geometries[rh.hit.geomID];
+    hit.t = rh.ray.tfar;
+    hit.kind = g.kind;
+    hit.shape = g.kind == ShapeKind::Sphere ? rh.hit.primID : g.shape;
+    hit.prim = rh.hit.primID;
+    hit.u = rh.hit.u;
+    hit.v = rh.hit.v;
+  }
+
+  void trace(const Ray& ray, Hit& hit, RTCIntersectContextFlags flags) const {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = flags;
+    RTCRayHit rh;
+    initRay(rh.ray, ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtcScene, &context, &rh);
+    hit = Hit{};
+    toHit(rh, hit);
+    closestPlane(ray, hit);
+  }
+};
+
+EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
+    : impl_(std::make_unique<Impl>(scene, options)) {}
+
+EmbreeIntersector::~EmbreeIntersector() = default;
+
+bool EmbreeIntersector::intersect(const Ray& ray, Hit& hit) const {
+  impl_->trace(ray, hit, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+  return hit.found();
+}
+
+void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const {
+  for (size_t i = 0; i < rays.size(); ++i) impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+}
+
+Color EmbreeIntersector::transmittance(const Ray& ray) const {
+  const Scene& scene = impl_->scene;
+  ShadowAccumulator crossings;
+  // Planes first: an opaque one ends the query without touching the BVH.
+  for (const Plane& plane : scene.planes) {
+    const double t = intersectPlane(plane, ray.origin, ray.direction, ray.tMax);
+    if (t <= 0.0) continue;
+    const Material& m = scene.materials[plane.material];
+    if (!m.translucent()) return Color(0.0f);
+    crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
+  }
+  ShadowContext context;
+  rtcInitIntersectContext(&context.base);
+  context.crossings = &crossings;
+  RTCRay r;
+  initRay(r, ray);
+  rtcOccluded1(impl_->rtcScene, &context.base, &r);
+  if (r.tfar == -kInfinity) return Color(0.0f);
+  return crossings.product();
+}
+
+}  // namespace rt

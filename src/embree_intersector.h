@@ -1,0 +1,35 @@
+// The Embree 3 backend. All of Embree stays in embree_intersector.cpp; nothing here names it.
+#pragma once
+
+#include <memory>
+
+#include "intersector.h"
+
+namespace rt {
+
+enum class BuildQuality { Low, Medium, High };
+
+struct EmbreeOptions {
+  BuildQuality quality = BuildQuality::Medium;  // medium is deterministic on several threads
+  bool robust = false;                          // RTC_SCENE_FLAG_ROBUST
+};
+
+class EmbreeIntersector final : public Intersector {
+ public:
+  // Builds the BVH over the scene's spheres and triangle meshes; planes are tested beside it.
+  // The scene must outlive the intersector. Throws std::runtime_error with Embree's message.
+  explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {});
+  ~EmbreeIntersector() override;
+  EmbreeIntersector(const EmbreeIntersector&) = delete;
+  EmbreeIntersector& operator=(const EmbreeIntersector&) = delete;
+
+  bool intersect(const Ray& ray, Hit& hit) const override;
+  void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  Color transmittance(const Ray& ray) const override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace rt

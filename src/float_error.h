@@ -1,0 +1,53 @@
+// Floating-point error bounds and the ray-origin offset that keeps spawned rays off their surface.
+#pragma once
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+// Higham's γ_n = n·u / (1 − n·u), u the unit roundoff of T: bounds n chained roundings.
+template <class T>
+constexpr T gamma(int n) {
+  constexpr T u = std::numeric_limits<T>::epsilon() * T(0.5);
+  return (T(n) * u) / (T(1) - T(n) * u);
+}
+
+inline float nextFloatUp(float v) {
+  if (std::isinf(v) && v > 0.0f) return v;
+  if (v == -0.0f) v = 0.0f;
+  uint32_t bits = std::bit_cast<uint32_t>(v);
+  bits = v >= 0.0f ? bits + 1 : bits - 1;
+  return std::bit_cast<float>(bits);
+}
+
+inline float nextFloatDown(float v) {
+  if (std::isinf(v) && v < 0.0f) return v;
+  if (v == 0.0f) v = -0.0f;
+  uint32_t bits = std::bit_cast<uint32_t>(v);
+  bits = v > 0.0f ? bits - 1 : bits + 1;
+  return std::bit_cast<float>(bits);
+}
+
+// Moves p, whose error is bounded by pError per component, past that bound along the unit
+// geometric normal n, to the side w points to, then one more ULP away from p (pbrt-v4's
+// OffsetRayOrigin): a ray from the result cannot start behind the surface it leaves.
+inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n,
+                                 const glm::vec3& w) {
+  const float d = glm::dot(glm::abs(n), pError);
+  glm::vec3 offset = d * n;
+  if (glm::dot(w, n) < 0.0f) offset = -offset;
+  glm::vec3 po = p + offset;
+  for (int i = 0; i < 3; ++i) {
+    if (offset[i] > 0.0f) po[i] = nextFloatUp(po[i]);
+    else if (offset[i] < 0.0f) po[i] = nextFloatDown(po[i]);
+  }
+  return po;
+}
+
+}  // namespace rt

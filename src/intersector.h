@@ -1,0 +1,31 @@
+// The interface between the integrator and a geometry backend (Embree, or a naive reference).
+#pragma once
+
+#include <span>
+
+#include "ray.h"
+#include "scene.h"
+
+namespace rt {
+
+class Intersector {
+ public:
+  virtual ~Intersector() = default;
+
+  // Closest hit with t in (0, ray.tMax); false on a miss.
+  virtual bool intersect(const Ray& ray, Hit& hit) const = 0;
+
+  // A batch of coherent rays (a tile's camera rays); misses leave hits[i].kind == None.
+  virtual void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const {
+    for (size_t i = 0; i < rays.size(); ++i) {
+      hits[i] = Hit{};
+      intersect(rays[i], hits[i]);
+    }
+  }
+
+  // The fraction of light that passes along the ray's segment (0, tMax): 0 behind an opaque
+  // surface, otherwise the product of the k_t of every translucent surface crossed.
+  virtual Color transmittance(const Ray& ray) const = 0;
+};
+
+}  // namespace rt

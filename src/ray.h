@@ -1,0 +1,30 @@
+// Rays and the hits an intersector reports.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include <glm/vec3.hpp>
+
+namespace rt {
+
+struct Ray {
+  glm::vec3 origin{0.0f};
+  glm::vec3 direction{0, 0, -1};  // need not be unit length; t is measured in its units
+  float tMax = std::numeric_limits<float>::infinity();
+};
+
+enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle };
+
+// What a backend found: enough to rebuild the surface point from the scene (surface_interaction.h).
+struct Hit {
+  float t = std::numeric_limits<float>::infinity();
+  ShapeKind kind = ShapeKind::None;
+  uint32_t shape = 0;  // index into Scene::spheres, ::planes or ::meshes
+  uint32_t prim = 0;   // triangle index within the mesh
+  float u = 0, v = 0;  // barycentrics of vertices 1 and 2 for triangles
+
+  bool found() const { return kind != ShapeKind::None; }
+};
+
+}  // namespace rt

@@ -1,0 +1,36 @@
+#include "render_stats.h"
+
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+namespace rt {
+
+std::string RenderStats::line() const {
+  char buffer[512];
+  std::snprintf(buffer, sizeof buffer,
+                "%dx%d | rays: %llu camera, %llu shadow, %llu reflection, %llu refraction | cut: %llu by depth, "
+                "%llu by weight | %.3f s | %.2f Mrays/s",
+                width, height, (unsigned long long)rays.camera, (unsigned long long)rays.shadow,
+                (unsigned long long)rays.reflection, (unsigned long long)rays.refraction,
+                (unsigned long long)rays.cutByDepth, (unsigned long long)rays.cutByWeight, renderSeconds,
+                mraysPerSecond());
+  return buffer;
+}
+
+std::string RenderStats::json() const {
+  const nlohmann::ordered_json j = {
+      {"width", width},
+      {"height", height},
+      {"rays", {{"camera", rays.camera}, {"shadow", rays.shadow}, {"reflection", rays.reflection},
+                {"refraction", rays.refraction}, {"total", rays.traced()}}},
+      {"cut", {{"max_depth", rays.cutByDepth}, {"min_weight", rays.cutByWeight}}},
+      {"primitives", {{"spheres", spheres}, {"planes", planes}, {"meshes", meshes}, {"triangles", triangles}}},
+      {"lights", lights},
+      {"seconds", {{"load", loadSeconds}, {"bvh_build", buildSeconds}, {"render", renderSeconds}}},
+      {"mrays_per_second", mraysPerSecond()},
+  };
+  return j.dump(2) + "\n";
+}
+
+}  // namespace rt

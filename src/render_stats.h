@@ -1,0 +1,22 @@
+// The figures a render reports: one human line, and JSON for --stats.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+#include "ray_counters.h"
+
+namespace rt {
+
+struct RenderStats {
+  int width = 0, height = 0;
+  RayCounters rays;
+  double loadSeconds = 0, buildSeconds = 0, renderSeconds = 0;
+  size_t spheres = 0, planes = 0, meshes = 0, triangles = 0, lights = 0;
+
+  double mraysPerSecond() const { return renderSeconds > 0 ? double(rays.traced()) / renderSeconds * 1e-6 : 0.0; }
+  std::string line() const;
+  std::string json() const;
+};
+
+}  // namespace rt

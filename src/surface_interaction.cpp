@@ -1,0 +1,84 @@
+#include "surface_interaction.h"
+
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "float_error.h"
+
+namespace rt {
+
+namespace {
+
+// Error of rounding a double-precision point to float, plus the double computation's own.
+glm::vec3 roundingError(const glm::dvec3& p, const glm::dvec3& magnitude) {
+  return glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(8) * magnitude);
+}
+
+void sphereInteraction(const Sphere& s, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+  const glm::dvec3 c(s.center);
+  glm::dvec3 local = (glm::dvec3(ray.origin) - c) + double(hit.t) * glm::dvec3(ray.direction);
+  const double len = glm::length(local);
+  local = len > 0.0 ? local * (double(s.radius) / len) : glm::dvec3(0, double(s.radius), 0);
+  const glm::dvec3 p = c + local;
+  si.p = glm::vec3(p);
+  si.pError = roundingError(p, glm::abs(c) + glm::dvec3(s.radius));
+  si.ng = glm::vec3(local / double(s.radius));
+  si.ns = si.ng;
+  si.pattern = glm::vec3(local);
+  si.material = s.material;
+  si.objectId = s.objectId;
+}
+
+void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+  const glm::dvec3 n(pl.normal), q(pl.point);
+  glm::dvec3 p = glm::dvec3(ray.origin) + double(hit.t) * glm::dvec3(ray.direction);
+  p -= n * glm::dot(n, p - q);  // back onto the plane
+  si.p = glm::vec3(p);
+  si.pError = roundingError(p, glm::abs(p) + glm::abs(q));
+  si.ng = pl.normal;
+  si.ns = pl.normal;
+  glm::vec3 t1, t2;
+  tangentFrame(pl.normal, t1, t2);
+  const glm::dvec3 rel = p - q;
+  si.pattern = glm::vec3(float(glm::dot(rel, glm::dvec3(t1))), float(glm::dot(rel, glm::dvec3(t2))), 0.0f);
+  si.material = pl.material;
+  si.objectId = pl.objectId;
+}
+
+void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceInteraction& si) {
+  const glm::uvec3 tri = mesh.triangles[hit.prim];
+  const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+  const double b1 = hit.u, b2 = hit.v, b0 = 1.0 - b1 - b2;
+  const glm::dvec3 p = b0 * p0 + b1 * p1 + b2 * p2;  // on the triangle's plane whatever the barycentrics
+  si.p = glm::vec3(p);
+  si.pError = roundingError(p, glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
+  si.ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
+  si.ns = si.ng;
+  si.pattern = si.p;
+  si.material = mesh.material;
+  si.objectId = mesh.objectId;
+}
+
+}  // namespace
+
+void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2) {
+  const float sign = std::copysign(1.0f, n.z);
+  const float a = -1.0f / (sign + n.z);
+  const float b = n.x * n.y * a;
+  t1 = glm::vec3(1.0f + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  t2 = glm::vec3(b, sign + n.y * n.y * a, -n.y);
+}
+
+SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit) {
+  SurfaceInteraction si;
+  switch (hit.kind) {
+    case ShapeKind::Sphere: sphereInteraction(scene.spheres[hit.shape], ray, hit, si); break;
+    case ShapeKind::Plane: planeInteraction(scene.planes[hit.shape], ray, hit, si); break;
+    case ShapeKind::Triangle: triangleInteraction(scene.meshes[hit.shape], hit, si); break;
+    case ShapeKind::None: break;
+  }
+  return si;
+}
+
+}  // namespace rt

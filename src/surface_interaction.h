@@ -1,0 +1,26 @@
+// The surface point a hit describes, rebuilt from the scene so every backend shades alike.
+#pragma once
+
+#include <glm/vec3.hpp>
+
+#include "ray.h"
+#include "scene.h"
+
+namespace rt {
+
+struct SurfaceInteraction {
+  glm::vec3 p{0.0f};       // on the surface: barycentric for triangles, reprojected for analytic shapes
+  glm::vec3 pError{0.0f};  // per-component bound on |p − exact surface point|
+  glm::vec3 ng{0.0f};      // unit geometric normal: outward for spheres, by winding for triangles
+  glm::vec3 ns{0.0f};      // unit shading normal
+  glm::vec3 pattern{0.0f}; // checker coordinates: the plane's own (u, v, 0), else object space
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+};
+
+SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit);
+
+// A deterministic orthonormal tangent pair for a unit normal (Duff et al. 2017).
+void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2);
+
+}  // namespace rt
