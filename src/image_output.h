@@ -1,0 +1,33 @@
+// Writing a framebuffer to disk: 8-bit sRGB PNG or linear float/half OpenEXR, atomically.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+
+#include "framebuffer.h"
+
+namespace rt {
+
+struct ImageWriteOptions {
+  bool exrHalf = false;  // EXR channels as HALF instead of FLOAT
+};
+
+enum class ImageFormat { Png, Exr };
+
+// The format for a path's extension (.png, .exr, case-insensitive); InputError for anything else,
+// so the CLI can reject a bad -o before rendering.
+ImageFormat imageFormatFor(const std::filesystem::path& path);
+
+// Writes atomically: to a temporary file in the target's directory, then rename(). A failure
+// leaves no partial file and never touches an existing file at `path`. Creates missing parent
+// directories. Throws std::runtime_error naming the path and the reason on I/O failure,
+// InputError for an unsupported extension, std::invalid_argument for an inconsistent
+// framebuffer (both before anything is created).
+void writeImage(const std::filesystem::path& path, const Framebuffer& image,
+                const ImageWriteOptions& options = {});
+
+// sRGB encoding of one linear channel value, clamped to [0,1], rounded to 8 bits.
+// NaN encodes as 0, +inf as 255.
+uint8_t encodeSrgb8(float linear);
+
+}  // namespace rt
