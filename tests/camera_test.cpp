@@ -1,0 +1,46 @@
+// The camera ray through a pixel centre, against directions computed by hand.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "camera.h"
+
+using glm::vec3;
+
+TEST(Camera, SinglePixelLooksStraightAhead) {
+  rt::Camera c;
+  c.from = vec3(1, 2, 3);
+  c.to = vec3(1, 2, -7);
+  const rt::PinholeCamera camera(c, 1, 1);
+  const rt::Ray r = camera.ray(0.5, 0.5);
+  EXPECT_EQ(r.origin, c.from);
+  EXPECT_FLOAT_EQ(r.direction.x, 0.0f);
+  EXPECT_FLOAT_EQ(r.direction.y, 0.0f);
+  EXPECT_FLOAT_EQ(r.direction.z, -1.0f);
+}
+
+TEST(Camera, PixelCentresSpanTheFieldOfView) {
+  rt::Camera c;  // from (0,0,5) to the origin, up +y
+  c.fovY = 90.0f;  // the image plane at distance 1 spans y in [−1, 1]
+  const rt::PinholeCamera camera(c, 4, 2);  // and x in [−2, 2]
+  // Pixel (3, 0): centre (3.5, 0.5) → x = 2·(2·3.5/4 − 1) = 1.5, y = 1 − 2·0.5/2 = 0.5.
+  const rt::Ray r = camera.ray(3 + 0.5, 0 + 0.5);
+  const vec3 expected = glm::normalize(vec3(1.5f, 0.5f, -1.0f));
+  EXPECT_NEAR(r.direction.x, expected.x, 1e-6f);
+  EXPECT_NEAR(r.direction.y, expected.y, 1e-6f);
+  EXPECT_NEAR(r.direction.z, expected.z, 1e-6f);
+  // Row 0 is the top: its rays point up; the last row's point down.
+  EXPECT_GT(camera.ray(0.5, 0.5).direction.y, 0.0f);
+  EXPECT_LT(camera.ray(0.5, 1.5).direction.y, 0.0f);
+  // Column 0 is the left: −x when looking down −z with +y up.
+  EXPECT_LT(camera.ray(0.5, 0.5).direction.x, 0.0f);
+}
+
+TEST(Camera, VerticalFieldOfViewIsHonoured) {
+  rt::Camera c;
+  c.fovY = 60.0f;
+  const rt::PinholeCamera camera(c, 10, 10);
+  // The top edge of the image (y = 0) is 30° above the view direction.
+  const rt::Ray top = camera.ray(5.0, 0.0);
+  EXPECT_NEAR(std::atan2(top.direction.y, -top.direction.z), 30.0 * M_PI / 180.0, 1e-6);
+}

@@ -1,0 +1,263 @@
+// End to end on float framebuffers: scenes whose pixels have a closed form.
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "camera.h"
+#include "embree_intersector.h"
+#include "image_output.h"
+#include "renderer.h"
+
+using glm::vec3;
+using rt::Color;
+
+namespace {
+
+uint32_t addMaterial(rt::Scene& scene, const rt::Material& m) {
+  scene.materials.push_back(m);
+  scene.materialNames.push_back("m" + std::to_string(scene.materials.size()));
+  return uint32_t(scene.materials.size() - 1);
+}
+
+rt::Scene emptyScene(int width, int height) {
+  rt::Scene scene;
+  scene.render.width = width;
+  scene.render.height = height;
+  scene.materials.push_back(rt::Material{});
+  scene.materialNames.push_back("default");
+  return scene;
+}
+
+uint32_t nextId(const rt::Scene& s) { return uint32_t(s.spheres.size() + s.planes.size() + s.meshes.size()); }
+
+void addSphere(rt::Scene& s, vec3 c, float r, uint32_t material) { s.spheres.push_back({c, r, material, nextId(s)}); }
+void addPlane(rt::Scene& s, vec3 p, vec3 n, uint32_t material) { s.planes.push_back({p, glm::normalize(n), material, nextId(s)}); }
+// An axis-aligned quad at height y spanning [−h, h]² in x and z, facing +y.
+void addQuad(rt::Scene& s, float y, float h, uint32_t material) {
+  rt::TriangleMesh m;
+  m.name = "quad";
+  m.positions = {vec3(-h, y, -h), vec3(h, y, -h), vec3(h, y, h), vec3(-h, y, h)};
+  m.triangles = {glm::uvec3(0, 2, 1), glm::uvec3(0, 3, 2)};
+  m.material = material;
+  m.objectId = nextId(s);
+  s.meshes.push_back(m);
+}
+
+Color renderPixel(const rt::Scene& scene, rt::RayCounters* counters = nullptr) {
+  const rt::EmbreeIntersector intersector(scene);
+  const rt::RenderResult result = rt::render(scene, intersector);
+  if (counters) *counters = result.rays;
+  return result.image.at(0, 0);
+}
+
+void expectRelative(const Color& got, const Color& want, float tolerance) {
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], tolerance * std::abs(want[i])) << "channel " << i;
+}
+
+// A floor at y = 0 seen at the origin by a 1×1 camera, a point light above it.
+rt::Scene floorUnderLight() {
+  rt::Scene s = emptyScene(1, 1);
+  s.camera.from = vec3(0, 0.5f, 3);
+  s.camera.to = vec3(0, 0, 0);
+  s.render.ambient = Color(0.1f, 0.2f, 0.3f);
+  rt::Material floor;
+  floor.diffuse = Color(0.6f, 0.5f, 0.4f);
+  addPlane(s, vec3(0), vec3(0, 1, 0), addMaterial(s, floor));
+  s.lights.push_back(rt::PointLight{vec3(0, 5, 0), Color(1.0f), vec3(1, 0, 0)});
+  return s;
+}
+
+}  // namespace
+
+TEST(Render, DiffuseSphereLitFromTheCamera) {
+  rt::Scene s = emptyScene(1, 1);
+  s.render.ambient = Color(0.05f, 0.1f, 0.15f);
+  rt::Material m;
+  m.diffuse = Color(0.7f, 0.5f, 0.3f);
+  m.specular = Color(0.2f);
+  m.shininess = 20.0f;
+  addSphere(s, vec3(0), 1.0f, addMaterial(s, m));
+  const vec3 attenuation(1.0f, 0.1f, 0.01f);
+  const Color intensity(2.0f, 1.5f, 1.0f);
+  s.lights.push_back(rt::PointLight{s.camera.from, intensity, attenuation});
+  // The hit is (0, 0, 1): N·L = 1, R·V = 1, d = 4, f = 1 / (1 + 0.4 + 0.16).
+  const float f = 1.0f / 1.56f;
+  const Color expected = m.diffuse * s.render.ambient + f * intensity * (m.diffuse + m.specular);
+  expectRelative(renderPixel(s), expected, 1e-5f);
+}
+
+TEST(Render, BehindAnOpaqueBlockerIsExactlyAmbient) {
+  rt::Scene s = floorUnderLight();
+  addSphere(s, vec3(0, 2, 0), 1.0f, 0);
+  const Color ambientOnly = s.materials[1].diffuse * s.render.ambient;
+  EXPECT_EQ(renderPixel(s), ambientOnly);
+  // And the same point without the blocker is lit: the assertion above can fail.
+  rt::Scene open = floorUnderLight();
+  EXPECT_GT(renderPixel(open).x, ambientOnly.x + 0.1f);
+}
+
+TEST(Render, TranslucentQuadPassesItsTransmittance) {
+  const rt::Scene open = floorUnderLight();
+  const Color ambient = open.materials[1].diffuse * open.render.ambient;
+  const Color direct = renderPixel(open) - ambient;
+  rt::Scene s = floorUnderLight();
+  rt::Material glass;
+  glass.diffuse = Color(0.0f);
+  glass.transmit = Color(0.5f);
+  addQuad(s, 2.0f, 1.0f, addMaterial(s, glass));
+  expectRelative(renderPixel(s) - ambient, 0.5f * direct, 1e-5f);
+}
+
+TEST(Render, TranslucentSphereIsCrossedTwice) {
+  const rt::Scene open = floorUnderLight();
+  const Color ambient = open.materials[1].diffuse * open.render.ambient;
+  const Color direct = renderPixel(open) - ambient;
+  rt::Scene s = floorUnderLight();
+  rt::Material glass;
+  glass.transmit = Color(0.5f, 0.6f, 0.7f);
+  addSphere(s, vec3(0, 2, 0), 1.0f, addMaterial(s, glass));
+  expectRelative(renderPixel(s) - ambient, glass.transmit * glass.transmit * direct, 1e-5f);
+}
+
+TEST(Render, MirrorShowsAnEmissiveObjectTimesItsReflectance) {
+  rt::Scene s = emptyScene(1, 1);  // camera at (0, 0, 5) looking down −z
+  rt::Material mirror;
+  mirror.diffuse = Color(0.0f);
+  mirror.reflect = Color(0.9f, 0.8f, 0.7f);
+  addPlane(s, vec3(0), vec3(0, 0, 1), addMaterial(s, mirror));
+  rt::Material glow;
+  glow.diffuse = Color(0.0f);
+  glow.emission = Color(2.0f, 3.0f, 4.0f);
+  addSphere(s, vec3(0, 0, 10), 1.0f, addMaterial(s, glow));  // behind the camera
+  expectRelative(renderPixel(s), mirror.reflect * glow.emission, 1e-6f);
+}
+
+TEST(Render, TotalInternalReflectionIsCutAtMaxDepth) {
+  rt::Scene s = emptyScene(1, 1);
+  // Inside a glass sphere, 0.9 from its centre, looking along a chord: sin θ_i = 0.9 > 1/1.5
+  // at every bounce, so the ray never leaves.
+  s.camera.from = vec3(0, 0.9f, 0);
+  s.camera.to = vec3(1, 0.9f, 0);
+  s.render.maxDepth = 5;
+  s.render.ambient = Color(1.0f);
+  rt::Material glass;
+  glass.diffuse = Color(0.0f);
+  glass.ambient = Color(0.1f);
+  glass.transmit = Color(1.0f);
+  addSphere(s, vec3(0), 1.0f, addMaterial(s, glass));
+  rt::RayCounters counters;
+  const Color pixel = renderPixel(s, &counters);
+  EXPECT_EQ(counters.refraction, 0u);
+  EXPECT_EQ(counters.reflection, 5u);  // depths 1..5, each with weight k_r + k_t = 1
+  EXPECT_EQ(counters.cutByDepth, 1u);  // the sixth
+  EXPECT_EQ(counters.cutByWeight, 0u);
+  ASSERT_TRUE(std::isfinite(pixel.x) && std::isfinite(pixel.y) && std::isfinite(pixel.z));
+  expectRelative(pixel, Color(6 * 0.1f), 1e-5f);  // k_a·I_a at each of the six hits
+}
+
+TEST(Render, MinWeightCutsDimPaths) {
+  rt::Scene s = emptyScene(1, 1);
+  rt::Material mirror;
+  mirror.reflect = Color(0.1f);
+  addPlane(s, vec3(0, 0, -1), vec3(0, 0, 1), addMaterial(s, mirror));
+  addPlane(s, vec3(0, 0, 6), vec3(0, 0, -1), 1);  // two facing mirrors
+  s.render.minWeight = 0.005f;  // weights 0.1, 0.01, then 0.001 is cut
+  rt::RayCounters counters;
+  renderPixel(s, &counters);
+  EXPECT_EQ(counters.reflection, 2u);
+  EXPECT_EQ(counters.cutByWeight, 1u);
+  EXPECT_EQ(counters.cutByDepth, 0u);
+}
+
+namespace {
+rt::Framebuffer renderWithThreads(const rt::Scene& scene, int threads) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  const rt::EmbreeIntersector intersector(scene);
+  return rt::render(scene, intersector).image;
+}
+
+rt::Scene busyScene(int width, int height) {
+  rt::Scene s = emptyScene(width, height);
+  s.camera.from = vec3(0, 2, 6);
+  s.render.ambient = Color(0.05f);
+  rt::Material floor;
+  floor.checker = rt::Checker{Color(0.1f), 0.5f};
+  floor.reflect = Color(0.2f);
+  addPlane(s, vec3(0, -1, 0), vec3(0, 1, 0), addMaterial(s, floor));
+  rt::Material glass;
+  glass.diffuse = Color(0.0f);
+  glass.transmit = Color(0.9f);
+  glass.reflect = Color(0.1f);
+  glass.specular = Color(0.5f);
+  addSphere(s, vec3(-0.8f, 0, 0), 1.0f, addMaterial(s, glass));
+  rt::Material mirror;
+  mirror.reflect = Color(0.8f);
+  mirror.diffuse = Color(0.1f);
+  addSphere(s, vec3(1.2f, 0, -0.5f), 1.0f, addMaterial(s, mirror));
+  addQuad(s, 1.8f, 0.6f, addMaterial(s, glass));
+  s.lights.push_back(rt::PointLight{vec3(3, 5, 4), Color(1.0f), vec3(1, 0.05f, 0)});
+  s.lights.push_back(rt::DirectionalLight{glm::normalize(vec3(-1, -2, -1)), Color(0.5f)});
+  return s;
+}
+}  // namespace
+
+TEST(Render, OneAndTwoThreadsGiveIdenticalFramebuffers) {
+  const rt::Scene s = busyScene(96, 72);
+  const rt::Framebuffer one = renderWithThreads(s, 1);
+  const rt::Framebuffer two = renderWithThreads(s, 2);
+  ASSERT_EQ(one.pixels.size(), two.pixels.size());
+  EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
+  // The scene is not trivially uniform, so equality says something.
+  EXPECT_NE(one.at(10, 10), one.at(60, 50));
+}
+
+// A sphere resting on the floor, and the same scene moved by 1e5 on every axis: the error-bound
+// offsets must keep lit pixels lit and the contact shadow dark.
+namespace {
+rt::Scene contactScene(float shift) {
+  rt::Scene s = emptyScene(160, 120);
+  const vec3 o(shift);
+  s.camera.from = o + vec3(0, 1.5f, 5);
+  s.camera.to = o + vec3(0, 0.5f, 0);
+  rt::Material matte;
+  matte.diffuse = Color(0.8f);
+  addPlane(s, o, vec3(0, 1, 0), addMaterial(s, matte));
+  addSphere(s, o + vec3(0, 1, 0), 1.0f, 1);
+  s.lights.push_back(rt::PointLight{o + vec3(1, 6, 2), Color(1.0f), vec3(1, 0, 0)});
+  return s;
+}
+}  // namespace
+
+TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
+  const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
+  const rt::EmbreeIntersector nearBackend(near), farBackend(far);
+  const rt::Framebuffer a = rt::render(near, nearBackend).image, b = rt::render(far, farBackend).image;
+  const rt::PinholeCamera nearCamera(near.camera, 160, 120), farCamera(far.camera, 160, 120);
+  int selfShadowed = 0, coreLit = 0, differing = 0, coreSize = 0;
+  for (int y = 1; y < 119; ++y)
+    for (int x = 1; x < 159; ++x) {
+      rt::Hit ha, hb;
+      nearBackend.intersect(nearCamera.ray(x + 0.5, y + 0.5), ha);
+      farBackend.intersect(farCamera.ray(x + 0.5, y + 0.5), hb);
+      const bool sameSurface = ha.kind == hb.kind && ha.shape == hb.shape;
+      if (sameSurface && a.at(x, y).x > 0.0f && b.at(x, y).x == 0.0f) ++selfShadowed;
+      bool core = a.at(x, y).x == 0.0f && ha.kind == rt::ShapeKind::Plane;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) core = core && a.at(x + dx, y + dy).x == 0.0f;
+      if (core) {
+        ++coreSize;
+        if (b.at(x, y).x != 0.0f) ++coreLit;
+      }
+    }
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) > 2) {
+        ++differing;
+        break;
+      }
+  EXPECT_GT(coreSize, 50);  // the scene has a real contact shadow to test
+  EXPECT_EQ(selfShadowed, 0);
+  EXPECT_EQ(coreLit, 0);
+  EXPECT_LE(differing, int(0.02 * double(a.pixels.size()))) << differing << " pixels differ";
+}
