@@ -1,0 +1,235 @@
+// The rt binary as a user runs it: exit codes, messages, outputs, determinism across threads.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("rt_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Run run(const std::string& args) {
+    const fs::path outFile = dir_ / "stdout.txt", errFile = dir_ / "stderr.txt";
+    const std::string command = std::string(RT_BINARY) + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
+    const int raw = std::system(command.c_str());
+    Run r;
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    r.out = slurp(outFile);
+    r.err = slurp(errFile);
+    return r;
+  }
+
+  fs::path write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p;
+  }
+
+  fs::path dir_;
+};
+
+const char* kSmallScene = R"({
+  "image": {"width": 48, "height": 36},
+  "render": {"ambient": [0.1, 0.1, 0.1]},
+  "materials": {"glass": {"transmit": [0.8, 0.8, 0.8], "reflect": [0.1, 0.1, 0.1], "diffuse": [0, 0, 0]},
+                "floor": {"checker": {"color": [0.1, 0.1, 0.1], "size": 0.5}}},
+  "lights": [{"type": "point", "position": [2, 4, 5]}],
+  "objects": [{"type": "plane", "point": [0, -1, 0], "material": "floor"},
+              {"type": "sphere", "material": "glass"},
+              {"type": "triangles", "vertices": [[1, 0, -1], [2, 0, -1], [1.5, 1, -1]], "indices": [[0, 1, 2]]}]
+})";
+
+}  // namespace
+
+TEST_F(Cli, HelpAndVersionExitZero) {
+  const Run help = run("--help");
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("render"), std::string::npos);
+  const Run renderHelp = run("render --help");
+  EXPECT_EQ(renderHelp.status, 0);
+  EXPECT_NE(renderHelp.out.find("--max-depth"), std::string::npos);
+  const Run version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_NE(version.out.find(RT_VERSION), std::string::npos);
+}
+
+TEST_F(Cli, BadCommandLinesExitTwo) {
+  EXPECT_EQ(run("").status, 2);
+  EXPECT_EQ(run("render").status, 2);
+  EXPECT_EQ(run("render x.json --no-such-flag").status, 2);
+  EXPECT_EQ(run("render x.json --width 0").status, 2);
+  EXPECT_EQ(run("render x.json --width 40000").status, 2);
+  EXPECT_EQ(run("render x.json --max-depth -1").status, 2);
+  EXPECT_EQ(run("render x.json --threads abc").status, 2);
+}
+
+TEST_F(Cli, RendersAndReportsStats) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const fs::path png = dir_ / "a.png", exr = dir_ / "a.exr", stats = dir_ / "stats.json";
+  const Run r = run("render " + scene.string() + " -o " + png.string() + " -o " + exr.string() + " --stats " +
+                    stats.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_GT(fs::file_size(png), 100u);
+  EXPECT_GT(fs::file_size(exr), 100u);
+  EXPECT_NE(r.out.find("48x36"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("camera"), std::string::npos);
+  EXPECT_NE(r.out.find("Mrays/s"), std::string::npos);
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_EQ(j["rays"]["camera"].get<int>(), 48 * 36);
+  EXPECT_GT(j["rays"]["shadow"].get<int>(), 0);
+  EXPECT_GT(j["rays"]["refraction"].get<int>(), 0);
+  EXPECT_EQ(j["primitives"]["triangles"].get<int>(), 1);
+  EXPECT_EQ(j["primitives"]["spheres"].get<int>(), 1);
+  EXPECT_TRUE(j["seconds"].contains("bvh_build"));
+}
+
+TEST_F(Cli, DefaultOutputNameFollowsTheScene) {
+  const fs::path scene = write("named.json", kSmallScene);
+  const Run r = run("render " + scene.string() + " --quiet");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet: no stats line
+  // The default is out/<scene name>.png relative to the working directory (the project root).
+  const fs::path expected = fs::path("out") / "named.png";
+  EXPECT_TRUE(fs::exists(expected));
+  fs::remove(expected);
+}
+
+TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
+  const fs::path scene = write("small.json", kSmallScene);
+  for (int threads : {1, 2}) {
+    const std::string t = std::to_string(threads);
+    const Run r = run("render " + scene.string() + " --quiet --threads " + t + " -o " + (dir_ / (t + ".png")).string() +
+                      " -o " + (dir_ / (t + ".exr")).string());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  EXPECT_EQ(slurp(dir_ / "1.png"), slurp(dir_ / "2.png"));
+  EXPECT_EQ(slurp(dir_ / "1.exr"), slurp(dir_ / "2.exr"));
+}
+
+TEST_F(Cli, OverridesChangeTheRender) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const fs::path stats = dir_ / "s.json";
+  const Run r = run("render " + scene.string() + " --quiet --width 20 --height 10 --max-depth 0 -o " +
+                    (dir_ / "o.png").string() + " --stats " + stats.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_EQ(j["rays"]["camera"].get<int>(), 200);
+  EXPECT_EQ(j["rays"]["reflection"].get<int>(), 0);
+  EXPECT_GT(j["cut"]["max_depth"].get<int>(), 0);
+}
+
+TEST_F(Cli, BadSceneExitsTwoAndKeepsTheOldImage) {
+  const fs::path scene = write("bad.json", R"({"objects": [{"type": "sphere", "radius": -1}]})");
+  const fs::path png = dir_ / "keep.png";
+  std::ofstream(png) << "precious";
+  const Run r = run("render " + scene.string() + " -o " + png.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("/objects/0/radius"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(png), "precious");
+  // One line: the message, nothing else.
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+}
+
+TEST_F(Cli, UnsupportedOutputExtensionExitsTwoBeforeRendering) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const Run r = run("render " + scene.string() + " -o " + (dir_ / "x.jpg").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("x.jpg"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.jpg"));
+}
+
+// Every kind of bad scene reaches the user as exit status 2 with the place named.
+struct BadScene {
+  const char* name;
+  const char* json;
+  const char* expected;  // a part of the message
+};
+
+class BadScenes : public Cli, public ::testing::WithParamInterface<BadScene> {};
+
+TEST_P(BadScenes, ExitTwoNamingThePlace) {
+  const BadScene& c = GetParam();
+  const fs::path scene = write("scene.json", c.json);
+  const fs::path png = dir_ / "never.png";
+  const Run r = run("render " + scene.string() + " --quiet -o " + png.string());
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("scene.json"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(png));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadScenes,
+    ::testing::Values(
+        BadScene{"Syntax", R"({"image": {"width": 10,}})", "scene.json:1:"},
+        BadScene{"NaN", R"({"render": {"min_weight": NaN}})", "scene.json:1:"},
+        BadScene{"FloatRange", R"({"objects": [{"type": "sphere", "radius": 1e39}]})", "/objects/0/radius"},
+        BadScene{"Overflow", R"({"objects": [{"type": "sphere", "radius": 1e999}]})", "/objects/0/radius"},
+        BadScene{"DuplicateKey", R"({"image": {"width": 10, "width": 20}})", "/image/width"},
+        BadScene{"WrongType", R"({"objects": [{"type": "sphere", "radius": "big"}]})", "/objects/0/radius"},
+        BadScene{"UnknownKey", R"({"objects": [{"type": "sphere", "raduis": 2}]})", "radius"},
+        BadScene{"MissingMesh", R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})", "nope.obj"},
+        BadScene{"Radius", R"({"objects": [{"type": "sphere", "radius": 0}]})", "/objects/0/radius"},
+        BadScene{"UpZero", R"({"camera": {"up": [0, 0, 0]}})", "/camera/up"},
+        BadScene{"UpParallel", R"({"camera": {"up": [0, 0, 1]}})", "/camera/up"},
+        BadScene{"FromIsTo", R"({"camera": {"from": [1, 2, 3], "to": [1, 2, 3]}})", "/camera"},
+        BadScene{"ZeroNormal", R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})", "/objects/0/normal"},
+        BadScene{"ZeroDirection", R"({"lights": [{"type": "directional", "direction": [0, 0, 0]}]})",
+                 "/lights/0/direction"},
+        BadScene{"Fov", R"({"camera": {"fov_y": 180}})", "/camera/fov_y"},
+        BadScene{"Ior", R"({"materials": {"g": {"ior": 0}}})", "/materials/g/ior"},
+        BadScene{"NegativeColour", R"({"materials": {"g": {"diffuse": [0.5, -0.1, 0]}}})", "/materials/g/diffuse"},
+        BadScene{"WidthZero", R"({"image": {"width": 0}})", "/image/width"},
+        BadScene{"WidthHuge", R"({"image": {"width": 40000}})", "/image/width"},
+        BadScene{"NegativeDepth", R"({"render": {"max_depth": -1}})", "/render/max_depth"},
+        BadScene{"NegativeWeight", R"({"render": {"min_weight": -0.5}})", "/render/min_weight"},
+        BadScene{"UnknownMaterial", R"({"objects": [{"type": "sphere", "material": "gold"}]})",
+                 "/objects/0/material"},
+        BadScene{"TriangleIndex", R"({"objects": [{"type": "triangles", "vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1,3]]}]})",
+                 "/objects/0/indices"}),
+    [](const ::testing::TestParamInfo<BadScene>& info) { return std::string(info.param.name); });
+
+TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
+  write("broken.obj", "o broken\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
+  const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "broken.obj"}]})");
+  const Run r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("broken"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("face 2"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, MissingSceneFileExitsTwo) {
+  const Run r = run("render " + (dir_ / "absent.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
+}
