@@ -1,13 +1,18 @@
 // End to end on float framebuffers: scenes whose pixels have a closed form.
 #include <cmath>
+#include <cstring>
+
+#include <glm/geometric.hpp>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
 #include "camera.h"
 #include "embree_intersector.h"
+#include "float_error.h"
 #include "image_output.h"
 #include "renderer.h"
+#include "surface_interaction.h"
 
 using glm::vec3;
 using rt::Color;
@@ -233,16 +238,31 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
   const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
   const rt::EmbreeIntersector nearBackend(near), farBackend(far);
   const rt::Framebuffer a = rt::render(near, nearBackend).image, b = rt::render(far, farBackend).image;
-  const rt::PinholeCamera nearCamera(near.camera, 160, 120), farCamera(far.camera, 160, 120);
-  int selfShadowed = 0, coreLit = 0, differing = 0, coreSize = 0;
+  const rt::PinholeCamera farCamera(far.camera, 160, 120);
+  const vec3 light = std::get<rt::PointLight>(far.lights[0]).position;
+  int lit = 0, selfShadowed = 0, coreLit = 0, differing = 0, coreSize = 0;
   for (int y = 1; y < 119; ++y)
     for (int x = 1; x < 159; ++x) {
-      rt::Hit ha, hb;
-      nearBackend.intersect(nearCamera.ray(x + 0.5, y + 0.5), ha);
-      farBackend.intersect(farCamera.ray(x + 0.5, y + 0.5), hb);
-      const bool sameSurface = ha.kind == hb.kind && ha.shape == hb.shape;
-      if (sameSurface && a.at(x, y).x > 0.0f && b.at(x, y).x == 0.0f) ++selfShadowed;
-      bool core = a.at(x, y).x == 0.0f && ha.kind == rt::ShapeKind::Plane;
+      // Self-shadowing: the shadow ray of a pixel lit at the origin, spawned in the moved scene,
+      // hits the very surface it leaves.
+      if (a.at(x, y).x > 0.0f) {
+        const rt::Ray camera = farCamera.ray(x + 0.5, y + 0.5);
+        rt::Hit hit;
+        if (farBackend.intersect(camera, hit)) {
+          const rt::SurfaceInteraction si = rt::surfaceInteraction(far, camera, hit);
+          const vec3 toLight = glm::normalize(light - si.p);
+          if (glm::dot(si.ng, toLight) > 0.0f) {
+            ++lit;
+            const vec3 origin = rt::offsetRayOrigin(si.p, si.pError, si.ng, toLight);
+            rt::Hit blocker;
+            if (farBackend.intersect(rt::Ray{origin, light - origin, 1.0f}, blocker) && blocker.kind == hit.kind &&
+                blocker.shape == hit.shape)
+              ++selfShadowed;
+          }
+        }
+      }
+      // The contact shadow's core: dark here and in all 8 neighbours.
+      bool core = true;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) core = core && a.at(x + dx, y + dy).x == 0.0f;
       if (core) {
@@ -257,7 +277,9 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
         break;
       }
   EXPECT_GT(coreSize, 50);  // the scene has a real contact shadow to test
+  EXPECT_GT(lit, 5000);
   EXPECT_EQ(selfShadowed, 0);
   EXPECT_EQ(coreLit, 0);
   EXPECT_LE(differing, int(0.02 * double(a.pixels.size()))) << differing << " pixels differ";
+  std::printf("contact scene at 1e5: %d of %zu pixels differ by more than 2/255\n", differing, a.pixels.size());
 }
