@@ -1,0 +1,123 @@
+#include "obj_loader.h"
+
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <unordered_map>
+
+#include <tiny_obj_loader.h>
+
+#include "input_error.h"
+
+namespace rt {
+namespace {
+
+std::string firstLine(const std::string& text) {
+  const size_t end = text.find_first_of("\r\n");
+  return end == std::string::npos ? text : text.substr(0, end);
+}
+
+size_t countOccurrences(const std::string& text, const std::string& word) {
+  size_t count = 0;
+  for (size_t at = text.find(word); at != std::string::npos; at = text.find(word, at + 1)) ++count;
+  return count;
+}
+
+double squaredDistance(const glm::vec3& a, const glm::vec3& b) {
+  const glm::dvec3 d = glm::dvec3(b) - glm::dvec3(a);
+  return d.x * d.x + d.y * d.y + d.z * d.z;
+}
+
+// Splits one polygon (indices already checked) into triangles appended to the mesh.
+void triangulate(const uint32_t* v, size_t count, TriangleMesh& mesh) {
+  if (count == 4) {
+    // Same split as tinyobjloader: along the shorter diagonal, which suits non-planar quads.
+    const auto& p = mesh.positions;
+    if (squaredDistance(p[v[0]], p[v[2]]) < squaredDistance(p[v[1]], p[v[3]])) {
+      mesh.triangles.emplace_back(v[0], v[1], v[2]);
+      mesh.triangles.emplace_back(v[0], v[2], v[3]);
+    } else {
+      mesh.triangles.emplace_back(v[0], v[1], v[3]);
+      mesh.triangles.emplace_back(v[1], v[2], v[3]);
+    }
+    return;
+  }
+  for (size_t k = 1; k + 1 < count; ++k) mesh.triangles.emplace_back(v[0], v[k], v[k + 1]);
+}
+
+}  // namespace
+
+TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec))
+    throw InputError(name + ": cannot read: is a directory");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name + ": cannot open: " + std::strerror(errno));
+
+  tinyobj::attrib_t attrib;
+  std::vector<tinyobj::shape_t> shapes;
+  std::vector<tinyobj::material_t> materials;
+  std::string warn, err;
+  // No material reader: .mtl files are not opened. No triangulation by tinyobjloader: it reads
+  // vertex positions before anyone has checked the indices.
+  const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in,
+                                   /*readMatFn=*/nullptr, /*triangulate=*/false);
+  if (in.bad()) throw InputError(name + ": read error");
+  if (!ok) throw InputError(name + ": " + firstLine(err));
+
+  TriangleMesh mesh;
+  mesh.name = name;
+  const size_t vertexCount = attrib.vertices.size() / 3;
+  if (vertexCount > UINT32_MAX) throw InputError(name + ": more than 2^32 vertices");
+  mesh.positions.reserve(vertexCount);
+  for (size_t i = 0; i < vertexCount; ++i)
+    mesh.positions.emplace_back(attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
+                                attrib.vertices[3 * i + 2]);
+
+  // tinyobjloader starts a new shape at each material change; number faces per shape name.
+  std::unordered_map<std::string, size_t> facesBefore;
+  std::vector<uint32_t> polygon;
+  for (const tinyobj::shape_t& shape : shapes) {
+    const tinyobj::mesh_t& m = shape.mesh;
+    const std::string shapeLabel =
+        shape.name.empty() ? "unnamed shape" : "shape \"" + shape.name + "\"";
+    size_t indexCount = 0;
+    for (unsigned count : m.num_face_vertices) indexCount += count;
+    // tinyobjloader stores a face's vertex count in 8 bits: larger faces break the sum.
+    if (indexCount != m.indices.size())
+      throw InputError(name + ": " + shapeLabel + ": a face has more than 255 vertices");
+
+    size_t& faceBase = facesBefore[shape.name];
+    size_t offset = 0;
+    for (size_t f = 0; f < m.num_face_vertices.size(); ++f) {
+      const size_t count = m.num_face_vertices[f];
+      auto fail = [&](const std::string& message) {
+        throw InputError(name + ": " + shapeLabel + ", face " + std::to_string(faceBase + f + 1) +
+                         ": " + message);
+      };
+      polygon.clear();
+      for (size_t k = 0; k < count; ++k) {
+        const int index = m.indices[offset + k].vertex_index;
+        if (index < 0) fail("relative vertex index points before the first vertex");
+        if (static_cast<size_t>(index) >= vertexCount)
+          fail("vertex index " + std::to_string(static_cast<int64_t>(index) + 1) +
+               " out of range (" + std::to_string(vertexCount) + " vertices)");
+        polygon.push_back(static_cast<uint32_t>(index));
+      }
+      offset += count;
+      if (count >= 3) triangulate(polygon.data(), count, mesh);
+    }
+    faceBase += m.num_face_vertices.size();
+  }
+
+  // The other warnings concern materials, normals and texcoords (unused) or vertex indices
+  // (checked above).
+  if (const size_t degenerate = countOccurrences(warn, "Degenerated face"))
+    warnings.push_back(name + ": skipped " + std::to_string(degenerate) +
+                       " faces with fewer than 3 vertices");
+  return mesh;
+}
+
+}  // namespace rt

@@ -1,0 +1,19 @@
+// Wavefront OBJ geometry as one triangle mesh; materials (.mtl), normals and texcoords are ignored.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace rt {
+
+// Reads every shape of `file` into one mesh named after the path, triangulating polygons
+// (quads along the shorter diagonal, larger polygons as fans). Every vertex index is checked:
+// one out of range throws InputError naming the file, the shape and the 1-based face number.
+// A missing or unreadable file throws InputError naming it. Degenerate triangles are kept:
+// removeInvalidTriangles (mesh_validation.h) drops them.
+TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings);
+
+}  // namespace rt

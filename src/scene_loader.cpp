@@ -1,0 +1,373 @@
+#include "scene_loader.h"
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <unordered_map>
+
+#include <glm/geometric.hpp>
+
+#include "input_error.h"
+#include "json_reader.h"
+#include "mesh_validation.h"
+#include "obj_loader.h"
+
+namespace rt {
+namespace {
+
+namespace fs = std::filesystem;
+
+using MaterialTable = std::unordered_map<std::string, uint32_t>;
+
+std::string readFile(const fs::path& file) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw InputError(name + ": cannot read: is a directory");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name + ": cannot open: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(name + ": read error");
+  return text.str();
+}
+
+// ---- typed members with the format's range rules ----
+
+float positive(const JsonValue& object, std::string_view key, float fallback) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const float x = member->asFloat();
+  if (!(x > 0.0f)) member->fail("must be > 0, got " + member->describe());
+  return x;
+}
+
+float nonNegative(const JsonValue& object, std::string_view key, float fallback) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const float x = member->asFloat();
+  if (x < 0.0f) member->fail("must be >= 0, got " + member->describe());
+  return x;
+}
+
+int integerIn(const JsonValue& object, std::string_view key, int fallback, int min, int max) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const int64_t x = member->asInteger();
+  if (x < min || x > max) {
+    const std::string range = max == INT_MAX ? ">= " + std::to_string(min)
+                                             : "in [" + std::to_string(min) + ", " +
+                                                   std::to_string(max) + "]";
+    member->fail("must be " + range + ", got " + member->describe());
+  }
+  return static_cast<int>(x);
+}
+
+// Each component >= 0; the error names the offending component.
+glm::vec3 nonNegativeVec3(const JsonValue& value, const char* what) {
+  const glm::vec3 v = value.asVec3();
+  for (int i = 0; i < 3; ++i) {
+    if (v[i] < 0.0f) {
+      const JsonValue component = value.element(static_cast<size_t>(i));
+      component.fail(std::string(what) + " components must be >= 0, got " + component.describe());
+    }
+  }
+  return v;
+}
+
+Color color(const JsonValue& object, std::string_view key, Color fallback) {
+  const auto member = object.find(key);
+  return member ? nonNegativeVec3(*member, "colour") : fallback;
+}
+
+// Normalised in double so that tiny but non-zero vectors survive.
+glm::vec3 unitVector(const JsonValue& value) {
+  const glm::dvec3 v(value.asVec3());
+  const double length = glm::length(v);
+  if (!(length > 0.0)) value.fail("must be non-zero, got [0, 0, 0]");
+  return glm::vec3(v / length);
+}
+
+glm::vec3 unitVector(const JsonValue& object, std::string_view key, glm::vec3 fallback) {
+  const auto member = object.find(key);
+  return member ? unitVector(*member) : fallback;
+}
+
+// Reads the required "type" and returns it if it is one of `types`.
+std::string typeOf(const JsonValue& object, const std::vector<std::string>& types,
+                   const char* what) {
+  object.expectObject();
+  const JsonValue member = object.required("type");
+  const std::string type = member.asString();
+  for (const auto& t : types)
+    if (t == type) return type;
+  std::string message = "unknown " + std::string(what) + " type " + Json(type).dump();
+  if (auto match = closestMatch(type, types)) {
+    message += "; did you mean " + Json(*match).dump() + "?";
+  } else {
+    message += " (expected";
+    for (size_t i = 0; i < types.size(); ++i) message += (i == 0 ? " " : ", ") + types[i];
+    message += ")";
+  }
+  member.fail(message);
+}
+
+// ---- sections ----
+
+void readImage(const JsonValue& image, RenderSettings& render) {
+  image.allowKeys({"width", "height"});
+  render.width = integerIn(image, "width", render.width, 1, 32768);
+  render.height = integerIn(image, "height", render.height, 1, 32768);
+}
+
+void readCamera(const JsonValue& section, Camera& camera) {
+  section.allowKeys({"from", "to", "up", "fov_y"});
+  camera.from = section.getVec3("from", camera.from);
+  camera.to = section.getVec3("to", camera.to);
+  camera.up = section.getVec3("up", camera.up);
+  if (const auto fov = section.find("fov_y")) {
+    camera.fovY = fov->asFloat();
+    if (!(camera.fovY > 0.0f && camera.fovY < 180.0f))
+      fov->fail("must be in (0, 180) degrees, got " + fov->describe());
+  }
+
+  const glm::dvec3 forward = glm::dvec3(camera.to) - glm::dvec3(camera.from);
+  if (forward == glm::dvec3(0.0)) {
+    auto member = section.find("to");
+    if (!member) member = section.find("from");
+    (member ? *member : section).fail("\"from\" and \"to\" are the same point: no view direction");
+  }
+  const auto upMember = section.find("up");
+  const glm::dvec3 up(camera.up);
+  if (up == glm::dvec3(0.0))
+    (upMember ? *upMember : section).fail("must be non-zero, got [0, 0, 0]");
+  // Parallel within double rounding leaves the camera without a sideways axis.
+  if (glm::length(glm::cross(glm::normalize(up), glm::normalize(forward))) < 1e-9) {
+    if (upMember) upMember->fail("is parallel to the view direction (to - from)");
+    section.fail(
+        "the default up [0, 1, 0] is parallel to the view direction (to - from); set \"up\"");
+  }
+}
+
+void readRender(const JsonValue& section, RenderSettings& render) {
+  section.allowKeys({"max_depth", "min_weight", "ambient", "background", "specular_model"});
+  render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, INT_MAX);
+  render.minWeight = nonNegative(section, "min_weight", render.minWeight);
+  render.ambient = color(section, "ambient", render.ambient);
+  render.background = color(section, "background", render.background);
+  if (const auto model = section.find("specular_model")) {
+    const std::string name = model->asString();
+    if (name == "phong")
+      render.specularModel = SpecularModel::Phong;
+    else if (name == "blinn")
+      render.specularModel = SpecularModel::Blinn;
+    else
+      model->fail("unknown specular model " + Json(name).dump() + " (expected phong or blinn)");
+  }
+}
+
+Material readMaterial(const JsonValue& entry) {
+  entry.allowKeys({"diffuse", "ambient", "specular", "shininess", "emission", "reflect", "transmit",
+                   "ior", "checker"});
+  Material m;
+  m.diffuse = color(entry, "diffuse", m.diffuse);
+  if (const auto ambient = entry.find("ambient")) m.ambient = nonNegativeVec3(*ambient, "colour");
+  m.specular = color(entry, "specular", m.specular);
+  m.shininess = nonNegative(entry, "shininess", m.shininess);
+  m.emission = color(entry, "emission", m.emission);
+  m.reflect = color(entry, "reflect", m.reflect);
+  m.transmit = color(entry, "transmit", m.transmit);
+  m.ior = positive(entry, "ior", m.ior);
+  if (const auto checkerMember = entry.find("checker")) {
+    checkerMember->allowKeys({"color", "size"});
+    Checker checker;
+    checker.color = color(*checkerMember, "color", checker.color);
+    checker.size = positive(*checkerMember, "size", checker.size);
+    m.checker = checker;
+  }
+  return m;
+}
+
+// materials[0] is the file's "default" if it has one, the built-in default otherwise;
+// the others follow in file order.
+MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scene) {
+  scene.materials.assign(1, Material{});
+  scene.materialNames.assign(1, "default");
+  MaterialTable table{{"default", 0}};
+  if (!section) return table;
+  for (const auto& [name, entry] : section->members()) {
+    const Material material = readMaterial(entry);
+    if (name == "default") {
+      scene.materials[0] = material;
+      continue;
+    }
+    table.emplace(name, static_cast<uint32_t>(scene.materials.size()));
+    scene.materials.push_back(material);
+    scene.materialNames.push_back(name);
+  }
+  return table;
+}
+
+void readLights(const JsonValue& section, Scene& scene) {
+  const size_t count = section.arraySize();
+  for (size_t i = 0; i < count; ++i) {
+    const JsonValue entry = section.element(i);
+    const std::string type = typeOf(entry, {"point", "directional"}, "light");
+    if (type == "point")
+      entry.allowKeys({"type", "position", "color", "intensity", "attenuation"});
+    else
+      entry.allowKeys({"type", "direction", "color", "intensity"});
+    const Color lightColor = color(entry, "color", Color(1.0f));
+    const float intensity = nonNegative(entry, "intensity", 1.0f);
+    const Color power = lightColor * intensity;
+    if (!(std::isfinite(power.x) && std::isfinite(power.y) && std::isfinite(power.z)))
+      entry.required("intensity").fail("color x intensity overflows the float range");
+
+    if (type == "point") {
+      PointLight light;
+      light.position = entry.required("position").asVec3();
+      light.intensity = power;
+      if (const auto attenuation = entry.find("attenuation")) {
+        light.attenuation = nonNegativeVec3(*attenuation, "attenuation");
+        if (light.attenuation == glm::vec3(0.0f))
+          attenuation->fail("must not be all zero (the light would be infinitely bright)");
+      }
+      scene.lights.emplace_back(light);
+    } else {
+      DirectionalLight light;
+      light.direction = unitVector(entry.required("direction"));
+      light.intensity = power;
+      scene.lights.emplace_back(light);
+    }
+  }
+}
+
+uint32_t materialIndex(const JsonValue& object, const MaterialTable& table, const Scene& scene) {
+  const auto member = object.find("material");
+  if (!member) return 0;
+  const std::string name = member->asString();
+  if (auto it = table.find(name); it != table.end()) return it->second;
+  std::string message = "unknown material " + Json(name).dump();
+  if (auto match = closestMatch(name, scene.materialNames))
+    message += "; did you mean " + Json(*match).dump() + "?";
+  else
+    message += " (not defined in \"materials\")";
+  member->fail(message);
+}
+
+TriangleMesh readTriangles(const JsonValue& object) {
+  TriangleMesh mesh;
+  mesh.name = object.pointer();
+  const JsonValue vertices = object.required("vertices");
+  const size_t vertexCount = vertices.arraySize();
+  if (vertexCount > UINT32_MAX) vertices.fail("more than 2^32 vertices");
+  mesh.positions.reserve(vertexCount);
+  for (size_t i = 0; i < vertexCount; ++i) mesh.positions.push_back(vertices.element(i).asVec3());
+
+  const JsonValue indices = object.required("indices");
+  const size_t triangleCount = indices.arraySize();
+  mesh.triangles.reserve(triangleCount);
+  for (size_t i = 0; i < triangleCount; ++i) {
+    const JsonValue triangle = indices.element(i);
+    if (!triangle.json().is_array() || triangle.json().size() != 3)
+      triangle.fail("expected an array of 3 vertex indices, got " + triangle.describe());
+    glm::uvec3 t;
+    for (int k = 0; k < 3; ++k) {
+      const JsonValue index = triangle.element(static_cast<size_t>(k));
+      const int64_t v = index.asInteger();
+      if (v < 0 || static_cast<uint64_t>(v) >= vertexCount)
+        index.fail("vertex index " + index.describe() + " out of range (" +
+                   std::to_string(vertexCount) + " vertices)");
+      t[k] = static_cast<uint32_t>(v);
+    }
+    mesh.triangles.push_back(t);
+  }
+  return mesh;
+}
+
+TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
+                          std::vector<std::string>& warnings) {
+  const JsonValue file = object.required("file");
+  const std::string given = file.asString();
+  if (given.empty()) file.fail("must name an OBJ file, got \"\"");
+  TriangleMesh mesh;
+  try {
+    mesh = loadObj(sceneDir / fs::path(given), warnings);
+  } catch (const InputError& e) {
+    file.fail(e.what());  // the OBJ's own message, prefixed with where the scene names it
+  }
+  mesh.name = given;
+  return mesh;
+}
+
+void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir,
+                 Scene& scene, std::vector<std::string>& warnings) {
+  const size_t count = section.arraySize();
+  if (count > UINT32_MAX) section.fail("more than 2^32 objects");
+  for (size_t i = 0; i < count; ++i) {
+    const JsonValue entry = section.element(i);
+    const auto objectId = static_cast<uint32_t>(i);
+    const std::string type = typeOf(entry, {"sphere", "plane", "triangles", "mesh"}, "object");
+    if (type == "sphere") {
+      entry.allowKeys({"type", "center", "radius", "material"});
+      Sphere s;
+      s.center = entry.getVec3("center", s.center);
+      s.radius = positive(entry, "radius", s.radius);
+      s.material = materialIndex(entry, table, scene);
+      s.objectId = objectId;
+      scene.spheres.push_back(s);
+    } else if (type == "plane") {
+      entry.allowKeys({"type", "point", "normal", "material"});
+      Plane p;
+      p.point = entry.getVec3("point", p.point);
+      p.normal = unitVector(entry, "normal", p.normal);
+      p.material = materialIndex(entry, table, scene);
+      p.objectId = objectId;
+      scene.planes.push_back(p);
+    } else {
+      const bool inline_ = type == "triangles";
+      if (inline_)
+        entry.allowKeys({"type", "vertices", "indices", "material"});
+      else
+        entry.allowKeys({"type", "file", "material"});
+      const uint32_t material = materialIndex(entry, table, scene);
+      TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, warnings);
+      mesh.material = material;
+      mesh.objectId = objectId;
+      removeInvalidTriangles(mesh, warnings);
+      if (mesh.triangles.empty()) {
+        // Nothing to render; skipping it spares the backend an empty geometry.
+        warnings.push_back(entry.location() + ": mesh \"" + mesh.name +
+                           "\" has no triangles; skipped");
+        continue;
+      }
+      scene.meshes.push_back(std::move(mesh));
+    }
+  }
+}
+
+}  // namespace
+
+Scene loadScene(const fs::path& file, std::vector<std::string>& warnings) {
+  const std::string source = file.string();
+  const std::string text = readFile(file);
+  const Json document = parseJson(text, source);
+  const JsonValue root(document, source, "");
+  root.allowKeys({"image", "camera", "render", "materials", "lights", "objects"});
+
+  Scene scene;
+  scene.name = file.stem().string();
+  if (const auto image = root.find("image")) readImage(*image, scene.render);
+  if (const auto camera = root.find("camera")) readCamera(*camera, scene.camera);
+  if (const auto render = root.find("render")) readRender(*render, scene.render);
+  const MaterialTable materials = readMaterials(root.find("materials"), scene);
+  if (const auto lights = root.find("lights")) readLights(*lights, scene);
+  if (const auto objects = root.find("objects"))
+    readObjects(*objects, materials, file.parent_path(), scene, warnings);
+  return scene;
+}
+
+}  // namespace rt
