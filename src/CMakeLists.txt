@@ -3,6 +3,7 @@ add_library(rt_core STATIC
   scene_loader.cpp
   obj_loader.cpp
   mesh_validation.cpp
+  json_reader.cpp
   image_output.cpp
   camera.cpp
   surface_interaction.cpp
