@@ -14,5 +14,6 @@ rt_test(shapes_test)
 rt_test(camera_test)
 rt_test(scene_loader_test)
 rt_test(image_output_test)
+target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # reads the files back
 rt_test(render_test)
 rt_test(cli_test)

@@ -1,5 +1,6 @@
 // The rt binary as a user runs it: exit codes, messages, outputs, determinism across threads.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -14,7 +15,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct Result {
   int status = -1;
   std::string out, err;
 };
@@ -36,11 +37,11 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Run run(const std::string& args) {
+  Result run(const std::string& args) {
     const fs::path outFile = dir_ / "stdout.txt", errFile = dir_ / "stderr.txt";
     const std::string command = std::string(RT_BINARY) + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
     const int raw = std::system(command.c_str());
-    Run r;
+    Result r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
     r.out = slurp(outFile);
     r.err = slurp(errFile);
@@ -70,13 +71,13 @@ const char* kSmallScene = R"({
 }  // namespace
 
 TEST_F(Cli, HelpAndVersionExitZero) {
-  const Run help = run("--help");
+  const Result help = run("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("render"), std::string::npos);
-  const Run renderHelp = run("render --help");
+  const Result renderHelp = run("render --help");
   EXPECT_EQ(renderHelp.status, 0);
   EXPECT_NE(renderHelp.out.find("--max-depth"), std::string::npos);
-  const Run version = run("--version");
+  const Result version = run("--version");
   EXPECT_EQ(version.status, 0);
   EXPECT_NE(version.out.find(RT_VERSION), std::string::npos);
 }
@@ -94,7 +95,7 @@ TEST_F(Cli, BadCommandLinesExitTwo) {
 TEST_F(Cli, RendersAndReportsStats) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path png = dir_ / "a.png", exr = dir_ / "a.exr", stats = dir_ / "stats.json";
-  const Run r = run("render " + scene.string() + " -o " + png.string() + " -o " + exr.string() + " --stats " +
+  const Result r = run("render " + scene.string() + " -o " + png.string() + " -o " + exr.string() + " --stats " +
                     stats.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_GT(fs::file_size(png), 100u);
@@ -113,7 +114,7 @@ TEST_F(Cli, RendersAndReportsStats) {
 
 TEST_F(Cli, DefaultOutputNameFollowsTheScene) {
   const fs::path scene = write("named.json", kSmallScene);
-  const Run r = run("render " + scene.string() + " --quiet");
+  const Result r = run("render " + scene.string() + " --quiet");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet: no stats line
   // The default is out/<scene name>.png relative to the working directory (the project root).
@@ -126,7 +127,7 @@ TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
   const fs::path scene = write("small.json", kSmallScene);
   for (int threads : {1, 2}) {
     const std::string t = std::to_string(threads);
-    const Run r = run("render " + scene.string() + " --quiet --threads " + t + " -o " + (dir_ / (t + ".png")).string() +
+    const Result r = run("render " + scene.string() + " --quiet --threads " + t + " -o " + (dir_ / (t + ".png")).string() +
                       " -o " + (dir_ / (t + ".exr")).string());
     ASSERT_EQ(r.status, 0) << r.err;
   }
@@ -137,7 +138,7 @@ TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
 TEST_F(Cli, OverridesChangeTheRender) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path stats = dir_ / "s.json";
-  const Run r = run("render " + scene.string() + " --quiet --width 20 --height 10 --max-depth 0 -o " +
+  const Result r = run("render " + scene.string() + " --quiet --width 20 --height 10 --max-depth 0 -o " +
                     (dir_ / "o.png").string() + " --stats " + stats.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(stats));
@@ -150,7 +151,7 @@ TEST_F(Cli, BadSceneExitsTwoAndKeepsTheOldImage) {
   const fs::path scene = write("bad.json", R"({"objects": [{"type": "sphere", "radius": -1}]})");
   const fs::path png = dir_ / "keep.png";
   std::ofstream(png) << "precious";
-  const Run r = run("render " + scene.string() + " -o " + png.string());
+  const Result r = run("render " + scene.string() + " -o " + png.string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("/objects/0/radius"), std::string::npos) << r.err;
@@ -161,7 +162,7 @@ TEST_F(Cli, BadSceneExitsTwoAndKeepsTheOldImage) {
 
 TEST_F(Cli, UnsupportedOutputExtensionExitsTwoBeforeRendering) {
   const fs::path scene = write("small.json", kSmallScene);
-  const Run r = run("render " + scene.string() + " -o " + (dir_ / "x.jpg").string());
+  const Result r = run("render " + scene.string() + " -o " + (dir_ / "x.jpg").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("x.jpg"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "x.jpg"));
@@ -180,7 +181,7 @@ TEST_P(BadScenes, ExitTwoNamingThePlace) {
   const BadScene& c = GetParam();
   const fs::path scene = write("scene.json", c.json);
   const fs::path png = dir_ / "never.png";
-  const Run r = run("render " + scene.string() + " --quiet -o " + png.string());
+  const Result r = run("render " + scene.string() + " --quiet -o " + png.string());
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find(c.expected), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("scene.json"), std::string::npos) << r.err;
@@ -221,7 +222,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
   write("broken.obj", "o broken\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
   const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "broken.obj"}]})");
-  const Run r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
+  const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("broken"), std::string::npos) << r.err;
@@ -229,7 +230,7 @@ TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
 }
 
 TEST_F(Cli, MissingSceneFileExitsTwo) {
-  const Run r = run("render " + (dir_ / "absent.json").string());
+  const Result r = run("render " + (dir_ / "absent.json").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
 }
