@@ -21,7 +21,7 @@ namespace {
 
 uint32_t addMaterial(rt::Scene& scene, const rt::Material& m) {
   scene.materials.push_back(m);
-  scene.materialNames.push_back("m" + std::to_string(scene.materials.size()));
+  scene.materialNames.push_back(std::to_string(scene.materials.size()));
   return uint32_t(scene.materials.size() - 1);
 }
 
