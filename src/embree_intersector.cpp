@@ -212,21 +212,13 @@ struct EmbreeIntersector::Impl {
     if (mesh.triangles.empty()) return;
     geometries.push_back({&scene, ShapeKind::Triangle, index});
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    // Embree's buffers carry the padding its 16-byte loads of the last vertex need.
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, sizeof(float) * 3, mesh.positions.size()));
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-      vertices[3 * i + 0] = mesh.positions[i].x;
-      vertices[3 * i + 1] = mesh.positions[i].y;
-      vertices[3 * i + 2] = mesh.positions[i].z;
-    }
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, sizeof(unsigned) * 3, mesh.triangles.size()));
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      indices[3 * i + 0] = mesh.triangles[i].x;
-      indices[3 * i + 1] = mesh.triangles[i].y;
-      indices[3 * i + 2] = mesh.triangles[i].z;
-    }
+    // Shared, not copied: the scene outlives the intersector, and its position array carries
+    // the spare element Embree's 16-byte vertex loads need.
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float) && sizeof(glm::uvec3) == 3 * sizeof(unsigned));
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
+                               sizeof(glm::vec3), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
+                               sizeof(glm::uvec3), mesh.triangles.size());
     if (scene.materials[mesh.material].translucent())
       rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
     rtcSetGeometryUserData(g, &geometries.back());

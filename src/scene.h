@@ -9,6 +9,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "padded_vec3_array.h"
+
 namespace rt {
 
 using Color = glm::vec3;  // linear RGB, never clamped before output
@@ -82,8 +84,8 @@ struct Plane {
 
 struct TriangleMesh {
   std::string name;                  // for messages: the file or the object's pointer
-  std::vector<glm::vec3> positions;
-  std::vector<glm::uvec3> triangles; // indices into positions, checked by the loader
+  PaddedVec3Array positions;          // shared with Embree, hence the padding
+  std::vector<glm::uvec3> triangles;  // indices into positions, checked by the loader
   uint32_t material = 0;
   uint32_t objectId = 0;
 };

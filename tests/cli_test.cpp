@@ -173,6 +173,7 @@ struct BadScene {
   const char* name;
   const char* json;
   const char* expected;  // a part of the message
+  friend void PrintTo(const BadScene& c, std::ostream* os) { *os << c.name; }
 };
 
 class BadScenes : public Cli, public ::testing::WithParamInterface<BadScene> {};
