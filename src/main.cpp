@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,7 +29,9 @@ struct RenderCommand {
   std::string scene;
   std::vector<std::string> outputs;
   std::optional<int> width, height, maxDepth, threads;
-  std::optional<float> minWeight;
+  std::optional<float> minWeight, aaThreshold;
+  std::optional<int> spp, aaDepth;
+  std::optional<rt::Antialiasing> aa;
   bool exrHalf = false;
   bool quiet = false;
   std::string statsFile;
@@ -53,6 +56,10 @@ int runRender(const RenderCommand& command) {
   if (command.height) scene.render.height = *command.height;
   if (command.maxDepth) scene.render.maxDepth = *command.maxDepth;
   if (command.minWeight) scene.render.minWeight = *command.minWeight;
+  if (command.aa) scene.render.aa = *command.aa;
+  if (command.spp) scene.render.spp = *command.spp;
+  if (command.aaThreshold) scene.render.aaThreshold = *command.aaThreshold;
+  if (command.aaDepth) scene.render.aaDepth = *command.aaDepth;
   if (outputs.empty()) outputs.push_back(std::filesystem::path("out") / (scene.name + ".png"));
 
   start = Clock::now();
@@ -106,6 +113,17 @@ int main(int argc, char** argv) {
   renderApp->add_option("--min-weight", command.minWeight,
                         "Cut a ray whose path weight is below this in every channel (overrides render.min_weight)")
       ->check(CLI::NonNegativeNumber);
+  const std::map<std::string, rt::Antialiasing> aaNames{{"stratified", rt::Antialiasing::Stratified},
+                                                        {"adaptive", rt::Antialiasing::Adaptive}};
+  renderApp->add_option("--aa", command.aa, "Antialiasing: stratified or adaptive (overrides image.aa)")
+      ->transform(CLI::CheckedTransformer(aaNames, CLI::ignore_case));
+  renderApp->add_option("--spp", command.spp, "Stratified samples per pixel (overrides image.spp)")
+      ->check(CLI::Range(1, rt::kMaxSpp));
+  renderApp->add_option("--aa-threshold", command.aaThreshold,
+                        "Adaptive: split where corners differ by more than this (overrides image.aa_threshold)")
+      ->check(CLI::NonNegativeNumber);
+  renderApp->add_option("--aa-depth", command.aaDepth, "Adaptive: deepest split (overrides image.aa_depth)")
+      ->check(CLI::Range(0, rt::kMaxAaDepth));
   renderApp->add_option("--threads", command.threads, "Threads for rendering and the BVH build (default: all cores)")
       ->check(CLI::Range(1, 4096));
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");

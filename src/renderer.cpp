@@ -7,20 +7,25 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include "camera.h"
+#include "image_output.h"
 #include "integrator.h"
+#include "sample_hash.h"
 
 namespace rt {
 
 namespace {
 
 constexpr int kTileSize = 16;
+constexpr size_t kTilePixels = size_t(kTileSize) * kTileSize;
 using Clock = std::chrono::steady_clock;
 
 class ProgressBar {
@@ -56,14 +61,163 @@ class ProgressBar {
   int lastPercent_ = -1;
 };
 
+struct Tile {
+  int x0, y0, x1, y1;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+};
+
+// Per-task scratch, allocated once per task, reused by every tile it renders.
+struct Scratch {
+  std::array<Ray, kTilePixels> rays;
+  std::array<Hit, kTilePixels> hits;
+  std::vector<Color> lattice;  // adaptive: the tile's pixel corners
+  std::vector<Color> fine;     // adaptive: one pixel's subdivided corners
+  std::vector<uint8_t> known;
+};
+
+class TileRenderer {
+ public:
+  TileRenderer(const Scene& scene, const Intersector& intersector, Framebuffer& image)
+      : settings_(scene.render),
+        intersector_(intersector),
+        camera_(scene.camera, settings_.width, settings_.height),
+        integrator_(scene, intersector),
+        image_(image) {}
+
+  void render(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
+    if (settings_.aa == Antialiasing::Adaptive) renderAdaptive(tile, scratch, counters);
+    else renderStratified(tile, scratch, counters);
+  }
+
+ private:
+  // Traces a batch of camera rays (a tile's worth at most) and returns their radiance in place.
+  void traceBatch(size_t n, Scratch& scratch, Color* out, RayCounters& counters) const {
+    intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
+    for (size_t i = 0; i < n; ++i) out[i] = integrator_.shadeCameraRay(scratch.rays[i], scratch.hits[i], counters);
+  }
+
+  // N jittered samples per pixel on a ⌈√N⌉ × ⌈√N⌉ grid, strata in a fixed order, box-filtered.
+  // One sample is the pixel centre. The tile's camera rays go as one batch per sample index.
+  void renderStratified(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
+    const int spp = settings_.spp;
+    const int grid = int(std::ceil(std::sqrt(double(spp))));
+    std::array<Color, kTilePixels> sum;
+    std::array<Color, kTilePixels> radiance;
+    sum.fill(Color(0.0f));
+    for (int s = 0; s < spp; ++s) {
+      size_t n = 0;
+      for (int y = tile.y0; y < tile.y1; ++y)
+        for (int x = tile.x0; x < tile.x1; ++x) {
+          double px = x + 0.5, py = y + 0.5;
+          if (spp > 1) {
+            const SampleJitter j = sampleJitter(uint32_t(x), uint32_t(y), uint32_t(s));
+            px = x + (double(s % grid) + j.dx) / grid;
+            py = y + (double(s / grid) + j.dy) / grid;
+          }
+          scratch.rays[n++] = camera_.ray(px, py);
+        }
+      traceBatch(n, scratch, radiance.data(), counters);
+      for (size_t i = 0; i < n; ++i) sum[i] += radiance[i];
+    }
+    size_t i = 0;
+    const float scale = 1.0f / float(spp);
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) image_.at(x, y) = spp == 1 ? sum[i++] : sum[i++] * scale;
+  }
+
+  static float displayDifference(const Color& a, const Color& b) {
+    float d = 0.0f;
+    for (int c = 0; c < 3; ++c) d += std::abs(displayValue(a[c]) - displayValue(b[c]));
+    return d;
+  }
+
+  static float displayValue(float linear) { return float(encodeSrgb8(linear)) / 255.0f; }
+
+  // Whitted's adaptive supersampling (POV-Ray's method 2): samples at pixel corners on one global
+  // lattice; a square whose corners differ by more than the threshold is split in four, down to
+  // aa_depth, sharing corner samples; each square's value is the mean of its children's.
+  void renderAdaptive(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
+    const int lw = tile.width() + 1, lh = tile.height() + 1;
+    scratch.lattice.resize(size_t(lw) * size_t(lh));
+    // The corner lattice in batches of at most a tile's worth of rays.
+    size_t n = 0, first = 0;
+    for (int j = 0; j < lh; ++j)
+      for (int i = 0; i < lw; ++i) {
+        scratch.rays[n++] = camera_.ray(tile.x0 + i, tile.y0 + j);
+        if (n == kTilePixels) {
+          traceBatch(n, scratch, scratch.lattice.data() + first, counters);
+          first += n;
+          n = 0;
+        }
+      }
+    if (n > 0) traceBatch(n, scratch, scratch.lattice.data() + first, counters);
+
+    const int side = (1 << settings_.aaDepth) + 1;
+    scratch.fine.resize(size_t(side) * size_t(side));
+    scratch.known.resize(size_t(side) * size_t(side));
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) {
+        const auto corner = [&](int i, int j) -> const Color& {
+          return scratch.lattice[size_t(y - tile.y0 + j) * size_t(lw) + size_t(x - tile.x0 + i)];
+        };
+        std::fill(scratch.known.begin(), scratch.known.end(), uint8_t(0));
+        const int last = side - 1;
+        const auto seed = [&](int i, int j, const Color& c) {
+          scratch.fine[size_t(j) * size_t(side) + size_t(i)] = c;
+          scratch.known[size_t(j) * size_t(side) + size_t(i)] = 1;
+        };
+        seed(0, 0, corner(0, 0));
+        seed(last, 0, corner(1, 0));
+        seed(0, last, corner(0, 1));
+        seed(last, last, corner(1, 1));
+        image_.at(x, y) = subdivide(x, y, 0, 0, last, 0, scratch, counters);
+      }
+  }
+
+  // The mean over the square with corner (i, j) and side `size` in units of the finest lattice.
+  Color subdivide(int x, int y, int i, int j, int size, int depth, Scratch& scratch, RayCounters& counters) const {
+    const int side = (1 << settings_.aaDepth) + 1;
+    const double step = 1.0 / double(side - 1);
+    const auto sample = [&](int si, int sj) -> Color {
+      const size_t k = size_t(sj) * size_t(side) + size_t(si);
+      if (!scratch.known[k]) {
+        const Ray ray = camera_.ray(x + si * step, y + sj * step);
+        Hit hit;
+        intersector_.intersect(ray, hit);
+        scratch.fine[k] = integrator_.shadeCameraRay(ray, hit, counters);
+        scratch.known[k] = 1;
+      }
+      return scratch.fine[k];
+    };
+    const Color c00 = sample(i, j), c10 = sample(i + size, j), c01 = sample(i, j + size), c11 = sample(i + size, j + size);
+    const float t = settings_.aaThreshold;
+    const bool split = depth < settings_.aaDepth &&
+                       (displayDifference(c00, c10) > t || displayDifference(c00, c01) > t ||
+                        displayDifference(c00, c11) > t || displayDifference(c10, c01) > t ||
+                        displayDifference(c10, c11) > t || displayDifference(c01, c11) > t);
+    if (!split) return 0.25f * (c00 + c10 + c01 + c11);
+    const int half = size / 2;
+    return 0.25f * (subdivide(x, y, i, j, half, depth + 1, scratch, counters) +
+                    subdivide(x, y, i + half, j, half, depth + 1, scratch, counters) +
+                    subdivide(x, y, i, j + half, half, depth + 1, scratch, counters) +
+                    subdivide(x, y, i + half, j + half, half, depth + 1, scratch, counters));
+  }
+
+  const RenderSettings& settings_;
+  const Intersector& intersector_;
+  const PinholeCamera camera_;
+  const WhittedIntegrator integrator_;
+  Framebuffer& image_;
+};
+
 }  // namespace
 
 RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options) {
   const int width = scene.render.width, height = scene.render.height;
   RenderResult result;
   result.image = Framebuffer(width, height);
-  const PinholeCamera camera(scene.camera, width, height);
-  const WhittedIntegrator integrator(scene, intersector);
+  const TileRenderer tiles(scene, intersector, result.image);
   const int tilesX = (width + kTileSize - 1) / kTileSize;
   const int tilesY = (height + kTileSize - 1) / kTileSize;
   const size_t tileCount = size_t(tilesX) * size_t(tilesY);
@@ -76,19 +230,10 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
     _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
     _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
     RayCounters counters;
-    std::array<Ray, kTileSize * kTileSize> rays;
-    std::array<Hit, kTileSize * kTileSize> hits;
-    for (size_t tile = range.begin(); tile != range.end(); ++tile) {
-      const int x0 = int(tile % size_t(tilesX)) * kTileSize, y0 = int(tile / size_t(tilesX)) * kTileSize;
-      const int x1 = std::min(x0 + kTileSize, width), y1 = std::min(y0 + kTileSize, height);
-      // The tile's camera rays as one batch, so packets can trace them without touching shading.
-      size_t n = 0;
-      for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x) rays[n++] = camera.ray(x + 0.5, y + 0.5);
-      intersector.intersectCoherent(std::span(rays.data(), n), std::span(hits.data(), n));
-      n = 0;
-      for (int y = y0; y < y1; ++y)
-        for (int x = x0; x < x1; ++x, ++n) result.image.at(x, y) = integrator.shadeCameraRay(rays[n], hits[n], counters);
+    auto scratch = std::make_unique<Scratch>();
+    for (size_t index = range.begin(); index != range.end(); ++index) {
+      const int x0 = int(index % size_t(tilesX)) * kTileSize, y0 = int(index / size_t(tilesX)) * kTileSize;
+      tiles.render(Tile{x0, y0, std::min(x0 + kTileSize, width), std::min(y0 + kTileSize, height)}, *scratch, counters);
       progress.tileDone();
     }
     std::lock_guard lock(countersMutex);

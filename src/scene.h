@@ -56,6 +56,11 @@ struct Camera {
 
 enum class SpecularModel { Phong, Blinn };
 
+enum class Antialiasing { Stratified, Adaptive };
+
+inline constexpr int kMaxSpp = 4096;
+inline constexpr int kMaxAaDepth = 6;  // at most (2^6 + 1)² = 4225 samples in one pixel
+
 struct RenderSettings {
   int width = 640;
   int height = 480;
@@ -64,6 +69,10 @@ struct RenderSettings {
   Color ambient{0.0f};     // I_a
   Color background{0.0f};
   SpecularModel specularModel = SpecularModel::Phong;
+  Antialiasing aa = Antialiasing::Stratified;
+  int spp = 1;               // stratified: samples per pixel; 1 is the pixel centre
+  float aaThreshold = 0.3f;  // adaptive: split when corners differ by more (|ΔR|+|ΔG|+|ΔB|, display values)
+  int aaDepth = 3;           // adaptive: deepest split
 };
 
 // Every shape carries objectId, its index in the scene file's object list: the one stable id

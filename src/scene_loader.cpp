@@ -118,9 +118,18 @@ std::string typeOf(const JsonValue& object, const std::vector<std::string>& type
 // ---- sections ----
 
 void readImage(const JsonValue& image, RenderSettings& render) {
-  image.allowKeys({"width", "height"});
+  image.allowKeys({"width", "height", "aa", "spp", "aa_threshold", "aa_depth"});
   render.width = integerIn(image, "width", render.width, 1, 32768);
   render.height = integerIn(image, "height", render.height, 1, 32768);
+  if (const auto aa = image.find("aa")) {
+    const std::string name = aa->asString();
+    if (name == "stratified") render.aa = Antialiasing::Stratified;
+    else if (name == "adaptive") render.aa = Antialiasing::Adaptive;
+    else aa->fail("must be \"stratified\" or \"adaptive\", got " + aa->describe());
+  }
+  render.spp = integerIn(image, "spp", render.spp, 1, kMaxSpp);
+  render.aaThreshold = nonNegative(image, "aa_threshold", render.aaThreshold);
+  render.aaDepth = integerIn(image, "aa_depth", render.aaDepth, 0, kMaxAaDepth);
 }
 
 void readCamera(const JsonValue& section, Camera& camera) {
