@@ -6,6 +6,7 @@
 
 #include "attenuation.h"
 #include "float_error.h"
+#include "fresnel.h"
 #include "phong.h"
 #include "refraction.h"
 #include "surface_interaction.h"
@@ -92,16 +93,18 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   }
 
   // Secondary rays. The refraction side comes from the geometric normal (outward), entering
-  // from air when the ray meets the outside.
+  // from air when the ray meets the outside. Without Fresnel R is 0, or 1 under total internal
+  // reflection: Whitted's constant k_r, k_t.
   std::optional<glm::vec3> refracted;
-  const bool translucent = m.translucent();
-  if (translucent) {
+  float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
+  if (m.translucent()) {
     const bool entering = glm::dot(si.ng, d) < 0.0f;
     const glm::vec3 n = entering ? si.ng : -si.ng;
-    const float eta = entering ? 1.0f / m.ior : m.ior;
-    refracted = shade::refract(d, n, eta);
+    const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
+    refracted = shade::refract(d, n, etaI / etaT);
+    reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
-  const auto weights = shade::classicWeights(m.reflect, m.transmit, translucent && !refracted);
+  const auto weights = shade::fresnelWeights(m.reflect, m.transmit, reflectance);
 
   auto spawn = [&](const glm::vec3& direction, const Color& weight, uint64_t& kindCounter) {
     if (isBlack(weight)) return;

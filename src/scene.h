@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "fresnel.h"
 #include "padded_vec3_array.h"
 
 namespace rt {
@@ -29,6 +30,7 @@ struct Material {
   Color reflect{0.0f};                  // k_r
   Color transmit{0.0f};                 // k_t
   float ior = 1.5f;
+  shade::FresnelModel fresnel = shade::FresnelModel::None;  // None: constant k_r, k_t (classic)
   std::optional<Checker> checker;
 
   bool translucent() const { return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f; }

@@ -180,7 +180,7 @@ void readRender(const JsonValue& section, RenderSettings& render) {
 
 Material readMaterial(const JsonValue& entry) {
   entry.allowKeys({"diffuse", "ambient", "specular", "shininess", "emission", "reflect", "transmit",
-                   "ior", "checker"});
+                   "ior", "fresnel", "checker"});
   Material m;
   m.diffuse = color(entry, "diffuse", m.diffuse);
   if (const auto ambient = entry.find("ambient")) m.ambient = nonNegativeVec3(*ambient, "colour");
@@ -190,6 +190,13 @@ Material readMaterial(const JsonValue& entry) {
   m.reflect = color(entry, "reflect", m.reflect);
   m.transmit = color(entry, "transmit", m.transmit);
   m.ior = positive(entry, "ior", m.ior);
+  if (const auto fresnel = entry.find("fresnel")) {
+    const std::string name = fresnel->asString();
+    if (name == "none") m.fresnel = shade::FresnelModel::None;
+    else if (name == "exact") m.fresnel = shade::FresnelModel::Exact;
+    else if (name == "schlick") m.fresnel = shade::FresnelModel::Schlick;
+    else fresnel->fail("must be \"none\", \"exact\" or \"schlick\", got " + fresnel->describe());
+  }
   if (const auto checkerMember = entry.find("checker")) {
     checkerMember->allowKeys({"color", "size"});
     Checker checker;

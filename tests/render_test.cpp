@@ -283,3 +283,23 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
   EXPECT_LE(differing, int(0.02 * double(a.pixels.size()))) << differing << " pixels differ";
   std::printf("contact scene at 1e5: %d of %zu pixels differ by more than 2/255\n", differing, a.pixels.size());
 }
+
+TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
+  // A glass plane facing the camera, an emissive sphere behind the camera: the reflected share at
+  // normal incidence is ((η − 1)/(η + 1))² = 0.04 of k_t; the transmitted ray sees black.
+  for (auto model : {rt::shade::FresnelModel::Exact, rt::shade::FresnelModel::Schlick}) {
+    rt::Scene s = emptyScene(1, 1);
+    rt::Material glass;
+    glass.diffuse = Color(0.0f);
+    glass.transmit = Color(1.0f);
+    glass.fresnel = model;
+    addPlane(s, vec3(0), vec3(0, 0, 1), addMaterial(s, glass));
+    rt::Material glow;
+    glow.diffuse = Color(0.0f);
+    glow.emission = Color(2.0f, 3.0f, 4.0f);
+    addSphere(s, vec3(0, 0, 10), 1.0f, addMaterial(s, glow));
+    expectRelative(renderPixel(s), 0.04f * glow.emission, 1e-5f);
+    s.materials[1].fresnel = rt::shade::FresnelModel::None;  // classic: k_r = 0 reflects nothing
+    EXPECT_EQ(renderPixel(s), Color(0.0f));
+  }
+}
