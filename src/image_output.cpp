@@ -1,10 +1,12 @@
 #include "image_output.h"
 
 #include <png.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -232,6 +234,59 @@ mode_t currentUmask() {
 
 std::string errnoText(int err) { return std::error_code(err, std::generic_category()).message(); }
 
+// Temporary files being written, so SIGINT, SIGTERM or SIGHUP can unlink them before the
+// process dies: an interrupted render leaves nothing behind. Fixed slots: the handler may only
+// make async-signal-safe calls.
+class InterruptCleanup {
+ public:
+  static constexpr int kSlots = 8;
+  static constexpr size_t kPathMax = 4096;
+
+  static int add(const std::string& path) {
+    installOnce();
+    if (path.size() >= kPathMax) return -1;
+    for (int i = 0; i < kSlots; ++i) {
+      bool expected = false;
+      if (!claimed_[i].compare_exchange_strong(expected, true)) continue;
+      std::memcpy(paths_[i], path.c_str(), path.size() + 1);
+      active_[i].store(true);
+      return i;
+    }
+    return -1;  // all slots busy: the file is still removed on every non-signal exit
+  }
+
+  static void remove(int slot) {
+    if (slot < 0) return;
+    active_[slot].store(false);
+    claimed_[slot].store(false);
+  }
+
+ private:
+  static void installOnce() {
+    static const bool installed = [] {
+      for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+        struct sigaction action {};
+        action.sa_handler = onSignal;
+        sigemptyset(&action.sa_mask);
+        action.sa_flags = SA_RESETHAND;  // the re-raised signal takes its default action
+        ::sigaction(sig, &action, nullptr);
+      }
+      return true;
+    }();
+    (void)installed;
+  }
+
+  static void onSignal(int sig) {
+    for (int i = 0; i < kSlots; ++i)
+      if (active_[i].load()) ::unlink(paths_[i]);
+    ::raise(sig);
+  }
+
+  static inline std::atomic<bool> claimed_[kSlots] = {};
+  static inline std::atomic<bool> active_[kSlots] = {};
+  static inline char paths_[kSlots][kPathMax] = {};
+};
+
 // Owns the temporary file until commit(): closes and unlinks it on every early exit.
 class TempFile {
  public:
@@ -241,12 +296,14 @@ class TempFile {
     fd_ = ::mkstemp(buf.data());
     if (fd_ < 0) throw std::runtime_error("cannot create a temporary file: " + errnoText(errno));
     path_ = buf.data();
+    cleanupSlot_ = InterruptCleanup::add(path_);
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
   ~TempFile() {
     if (fd_ >= 0) ::close(fd_);
     if (!committed_) ::unlink(path_.c_str());
+    InterruptCleanup::remove(cleanupSlot_);
   }
 
   int fd() const { return fd_; }
@@ -263,12 +320,15 @@ class TempFile {
     if (std::rename(path_.c_str(), target.c_str()) != 0)
       throw std::runtime_error("cannot rename the temporary file into place: " + errnoText(errno));
     committed_ = true;
+    InterruptCleanup::remove(cleanupSlot_);
+    cleanupSlot_ = -1;
   }
 
  private:
   std::string path_;
   int fd_ = -1;
   bool committed_ = false;
+  int cleanupSlot_ = -1;
 };
 
 }  // namespace

@@ -17,10 +17,14 @@ namespace {
 
 Color diffuseAt(const Material& m, const glm::vec3& pattern, bool planar) {
   if (!m.checker) return m.diffuse;
-  const float s = m.checker->size;
-  long cells = long(std::floor(pattern.x / s)) + long(std::floor(pattern.y / s));
-  if (!planar) cells += long(std::floor(pattern.z / s));
-  return (cells & 1) ? m.checker->color : m.diffuse;
+  // Parity of each cell index in double, so no cell index overflows an integer.
+  const double s = m.checker->size;
+  const auto odd = [s](float coordinate) {
+    const double cell = std::floor(double(coordinate) / s);
+    return std::isfinite(cell) && std::fmod(std::abs(cell), 2.0) == 1.0;
+  };
+  const bool flip = (odd(pattern.x) != odd(pattern.y)) != (!planar && odd(pattern.z));
+  return flip ? m.checker->color : m.diffuse;
 }
 
 bool belowInEveryChannel(const Color& c, float threshold) {

@@ -141,7 +141,12 @@ size_t editDistance(std::string_view a, std::string_view b) {
 
 Json parseJson(const std::string& text, const std::string& source) {
   PointerTracker tracker;
-  auto callback = [&](int /*depth*/, Json::parse_event_t event, Json& parsed) {
+  // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or memory.
+  constexpr int kMaxNesting = 64;
+  auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
+    if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
+        depth >= kMaxNesting)
+      throw InputError(source + ": nesting deeper than " + std::to_string(kMaxNesting) + " levels");
     switch (event) {
       case Json::parse_event_t::object_start: tracker.openContainer(true); break;
       case Json::parse_event_t::array_start: tracker.openContainer(false); break;

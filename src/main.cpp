@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -36,6 +37,16 @@ struct RenderCommand {
   bool quiet = false;
   std::string statsFile;
 };
+
+// CLI11's NonNegativeNumber lets NaN through and prints DBL_MAX in full.
+const CLI::Validator kFiniteNonNegative(
+    [](std::string& text) {
+      double v = 0;
+      if (!CLI::detail::lexical_cast(text, v) || !std::isfinite(v) || v < 0 || v > 3.4e38)
+        return std::string("must be a finite number >= 0, got ") + text;
+      return std::string();
+    },
+    "FINITE >= 0");
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
@@ -83,7 +94,7 @@ int runRender(const RenderCommand& command) {
   stats.meshes = scene.meshes.size();
   stats.triangles = scene.triangleCount();
   stats.lights = scene.lights.size();
-  if (!command.quiet) std::printf("%s\n", stats.line().c_str());
+  std::printf("%s\n", stats.line().c_str());
   if (!command.statsFile.empty()) {
     std::ofstream file(command.statsFile, std::ios::binary | std::ios::trunc);
     file << stats.json();
@@ -109,10 +120,10 @@ int main(int argc, char** argv) {
   renderApp->add_option("--height", command.height, "Image height in pixels (overrides image.height)")
       ->check(CLI::Range(1, 32768));
   renderApp->add_option("--max-depth", command.maxDepth, "Deepest secondary ray (overrides render.max_depth)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, rt::kMaxDepth));
   renderApp->add_option("--min-weight", command.minWeight,
                         "Cut a ray whose path weight is below this in every channel (overrides render.min_weight)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kFiniteNonNegative);
   const std::map<std::string, rt::Antialiasing> aaNames{{"stratified", rt::Antialiasing::Stratified},
                                                         {"adaptive", rt::Antialiasing::Adaptive}};
   renderApp->add_option("--aa", command.aa, "Antialiasing: stratified or adaptive (overrides image.aa)")
@@ -121,14 +132,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, rt::kMaxSpp));
   renderApp->add_option("--aa-threshold", command.aaThreshold,
                         "Adaptive: split where corners differ by more than this (overrides image.aa_threshold)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kFiniteNonNegative);
   renderApp->add_option("--aa-depth", command.aaDepth, "Adaptive: deepest split (overrides image.aa_depth)")
       ->check(CLI::Range(0, rt::kMaxAaDepth));
   renderApp->add_option("--threads", command.threads, "Threads for rendering and the BVH build (default: all cores)")
       ->check(CLI::Range(1, 4096));
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
-  renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar and no stats line");
+  renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");
 
   try {
     app.parse(argc, argv);

@@ -3,7 +3,9 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <unordered_map>
 
 #include <tiny_obj_loader.h>
@@ -46,6 +48,37 @@ void triangulate(const uint32_t* v, size_t count, TriangleMesh& mesh) {
   for (size_t k = 1; k + 1 < count; ++k) mesh.triangles.emplace_back(v[0], v[k], v[k + 1]);
 }
 
+// tinyobjloader reads face indices with atoi, which wraps values beyond int: refuse those here,
+// naming the line, before it can turn 4294967299 into a valid-looking 3.
+void checkIndexMagnitudes(const std::string& text, const std::string& name) {
+  size_t line = 1;
+  for (size_t at = 0; at < text.size();) {
+    const size_t end = std::min(text.find('\n', at), text.size());
+    size_t i = at;
+    while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
+    if (i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+      for (i += 1; i < end;) {
+        while (i < end && (text[i] == ' ' || text[i] == '\t' || text[i] == '/' || text[i] == '\r')) ++i;
+        const size_t start = i;
+        if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
+        int64_t value = 0;
+        bool tooLarge = false;
+        while (i < end && text[i] >= '0' && text[i] <= '9') {
+          value = value * 10 + (text[i] - '0');
+          if (value > INT32_MAX) tooLarge = true, value = INT32_MAX;
+          ++i;
+        }
+        if (tooLarge)
+          throw InputError(name + ":" + std::to_string(line) + ": face index " + text.substr(start, std::min<size_t>(i - start, 24)) +
+                           " out of range");
+        while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;  // skip anything else
+      }
+    }
+    at = end + 1;
+    ++line;
+  }
+}
+
 }  // namespace
 
 TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
@@ -53,8 +86,14 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec))
     throw InputError(name + ": cannot read: is a directory");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(name + ": cannot open: " + std::strerror(errno));
+  std::ifstream stream(file, std::ios::binary);
+  if (!stream) throw InputError(name + ": cannot open: " + std::strerror(errno));
+  std::ostringstream contents;
+  contents << stream.rdbuf();
+  if (stream.bad()) throw InputError(name + ": read error");
+  const std::string text = contents.str();
+  checkIndexMagnitudes(text, name);
+  std::istringstream in(text);
 
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
@@ -64,7 +103,6 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   // vertex positions before anyone has checked the indices.
   const bool ok = tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, &in,
                                    /*readMatFn=*/nullptr, /*triangulate=*/false);
-  if (in.bad()) throw InputError(name + ": read error");
   if (!ok) throw InputError(name + ": " + firstLine(err));
 
   TriangleMesh mesh;

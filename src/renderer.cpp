@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -48,7 +49,13 @@ class ProgressBar {
     for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
     bar[kWidth] = '\0';
     std::fprintf(stderr, "\r[%s] %3d%%  ETA %5.1f s", bar, percent, eta);
-    if (done == total_) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  }
+
+  // The last tile's update may have been skipped while another thread printed.
+  void finish() {
+    if (!enabled_) return;
+    std::fprintf(stderr, "\r[%s] 100%%  ETA   0.0 s\n", std::string(40, '#').c_str());
     std::fflush(stderr);
   }
 
@@ -240,6 +247,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
     result.rays += counters;
   });
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  progress.finish();
   return result;
 }
 

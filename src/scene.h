@@ -60,6 +60,7 @@ enum class SpecularModel { Phong, Blinn };
 
 enum class Antialiasing { Stratified, Adaptive };
 
+inline constexpr int kMaxDepth = 256;  // recursion is on the stack: bounded, far past any useful depth
 inline constexpr int kMaxSpp = 4096;
 inline constexpr int kMaxAaDepth = 6;  // at most (2^6 + 1)² = 4225 samples in one pixel
 

@@ -66,6 +66,23 @@ int integerIn(const JsonValue& object, std::string_view key, int fallback, int m
   return static_cast<int>(x);
 }
 
+// A point in the scene: within the range where squares and lengths stay finite in float, and
+// where Embree still accepts geometry.
+glm::vec3 position(const JsonValue& value) {
+  const glm::vec3 v = value.asVec3();
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(double(v[i])) <= kMaxCoordinate)) {
+      const JsonValue component = value.element(static_cast<size_t>(i));
+      component.fail("coordinates must be within ±1.8e18, got " + component.describe());
+    }
+  return v;
+}
+
+glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fallback) {
+  const auto member = object.find(key);
+  return member ? position(*member) : fallback;
+}
+
 // Each component >= 0; the error names the offending component.
 glm::vec3 nonNegativeVec3(const JsonValue& value, const char* what) {
   const glm::vec3 v = value.asVec3();
@@ -134,8 +151,8 @@ void readImage(const JsonValue& image, RenderSettings& render) {
 
 void readCamera(const JsonValue& section, Camera& camera) {
   section.allowKeys({"from", "to", "up", "fov_y"});
-  camera.from = section.getVec3("from", camera.from);
-  camera.to = section.getVec3("to", camera.to);
+  camera.from = position(section, "from", camera.from);
+  camera.to = position(section, "to", camera.to);
   camera.up = section.getVec3("up", camera.up);
   if (const auto fov = section.find("fov_y")) {
     camera.fovY = fov->asFloat();
@@ -163,7 +180,7 @@ void readCamera(const JsonValue& section, Camera& camera) {
 
 void readRender(const JsonValue& section, RenderSettings& render) {
   section.allowKeys({"max_depth", "min_weight", "ambient", "background", "specular_model"});
-  render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, INT_MAX);
+  render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, kMaxDepth);
   render.minWeight = nonNegative(section, "min_weight", render.minWeight);
   render.ambient = color(section, "ambient", render.ambient);
   render.background = color(section, "background", render.background);
@@ -244,7 +261,7 @@ void readLights(const JsonValue& section, Scene& scene) {
 
     if (type == "point") {
       PointLight light;
-      light.position = entry.required("position").asVec3();
+      light.position = position(entry.required("position"));
       light.intensity = power;
       if (const auto attenuation = entry.find("attenuation")) {
         light.attenuation = nonNegativeVec3(*attenuation, "attenuation");
@@ -330,15 +347,16 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     if (type == "sphere") {
       entry.allowKeys({"type", "center", "radius", "material"});
       Sphere s;
-      s.center = entry.getVec3("center", s.center);
+      s.center = position(entry, "center", s.center);
       s.radius = positive(entry, "radius", s.radius);
+      if (s.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
       s.material = materialIndex(entry, table, scene);
       s.objectId = objectId;
       scene.spheres.push_back(s);
     } else if (type == "plane") {
       entry.allowKeys({"type", "point", "normal", "material"});
       Plane p;
-      p.point = entry.getVec3("point", p.point);
+      p.point = position(entry, "point", p.point);
       p.normal = unitVector(entry, "normal", p.normal);
       p.material = materialIndex(entry, table, scene);
       p.objectId = objectId;

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
+#include <vector>
 
 #include "scene.h"
 
@@ -14,32 +16,36 @@ namespace rt {
 
 class ShadowAccumulator {
  public:
-  static constexpr int kCapacity = 128;
+  static constexpr int kInlineCapacity = 64;  // past this (rare), crossings spill to the heap
 
   // One candidate crossing: (object, primitive, root) identifies it; t orders it.
   void add(uint32_t objectId, uint32_t prim, uint32_t root, float t, const Color& transmit) {
-    if (count_ == kCapacity) {
-      overflow_ = true;
+    const Crossing c{objectId, prim, root, t, transmit};
+    if (count_ < kInlineCapacity) {
+      inline_[count_++] = c;
       return;
     }
-    crossings_[count_++] = {objectId, prim, root, t, transmit};
+    if (spill_.empty()) spill_.assign(inline_.begin(), inline_.end());
+    spill_.push_back(c);
+    ++count_;
   }
 
   // The product of k_t over distinct crossings, by object id then t. A crossing offered twice
   // counts once, and so do two hits on one object within a few ULP of t (a ray through a shared
-  // edge hits both triangles). Black if more crossings were offered than fit.
+  // edge hits both triangles).
   Color product() {
-    if (overflow_) return Color(0.0f);
-    std::sort(crossings_.begin(), crossings_.begin() + count_, [](const Crossing& a, const Crossing& b) {
+    const std::span<Crossing> all = spill_.empty() ? std::span<Crossing>(inline_.data(), size_t(count_))
+                                                   : std::span<Crossing>(spill_);
+    std::sort(all.begin(), all.end(), [](const Crossing& a, const Crossing& b) {
       if (a.objectId != b.objectId) return a.objectId < b.objectId;
       if (a.t != b.t) return a.t < b.t;
       if (a.prim != b.prim) return a.prim < b.prim;
       return a.root < b.root;
     });
     Color s(1.0f);
-    for (int i = 0; i < count_; ++i) {
-      if (i > 0 && sameCrossing(crossings_[i - 1], crossings_[i])) continue;
-      s *= crossings_[i].transmit;
+    for (size_t i = 0; i < all.size(); ++i) {
+      if (i > 0 && sameCrossing(all[i - 1], all[i])) continue;
+      s *= all[i].transmit;
     }
     return s;
   }
@@ -60,9 +66,9 @@ class ShadowAccumulator {
     return std::abs(b.t - a.t) <= kUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a.t), std::abs(b.t));
   }
 
-  std::array<Crossing, kCapacity> crossings_;
+  std::array<Crossing, kInlineCapacity> inline_;
+  std::vector<Crossing> spill_;
   int count_ = 0;
-  bool overflow_ = false;
 };
 
 }  // namespace rt

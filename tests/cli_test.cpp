@@ -1,4 +1,5 @@
 // The rt binary as a user runs it: exit codes, messages, outputs, determinism across threads.
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -83,13 +84,19 @@ TEST_F(Cli, HelpAndVersionExitZero) {
 }
 
 TEST_F(Cli, BadCommandLinesExitTwo) {
+  const std::string scene = write("small.json", kSmallScene).string();
+  const std::string png = " -o " + (dir_ / "x.png").string();
+  ASSERT_EQ(run("render " + scene + png).status, 0);  // the scene itself is fine
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("render").status, 2);
-  EXPECT_EQ(run("render x.json --no-such-flag").status, 2);
-  EXPECT_EQ(run("render x.json --width 0").status, 2);
-  EXPECT_EQ(run("render x.json --width 40000").status, 2);
-  EXPECT_EQ(run("render x.json --max-depth -1").status, 2);
-  EXPECT_EQ(run("render x.json --threads abc").status, 2);
+  for (const char* bad : {"--no-such-flag", "--width 0", "--width 40000", "--height -3", "--max-depth -1",
+                          "--max-depth 257", "--min-weight -1", "--min-weight nan", "--threads abc", "--threads 0",
+                          "--spp 0", "--aa fancy", "--aa-depth 7", "--aa-threshold inf"}) {
+    fs::remove(dir_ / "x.png");
+    const Result r = run("render " + scene + png + " " + bad);
+    EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "x.png")) << bad;
+  }
 }
 
 TEST_F(Cli, RendersAndReportsStats) {
@@ -114,13 +121,12 @@ TEST_F(Cli, RendersAndReportsStats) {
 
 TEST_F(Cli, DefaultOutputNameFollowsTheScene) {
   const fs::path scene = write("named.json", kSmallScene);
-  const Result r = run("render " + scene.string() + " --quiet");
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;  // --quiet: no stats line
-  // The default is out/<scene name>.png relative to the working directory (the project root).
-  const fs::path expected = fs::path("out") / "named.png";
-  EXPECT_TRUE(fs::exists(expected));
-  fs::remove(expected);
+  // The default is out/<scene name>.png relative to the working directory.
+  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY + " render named.json --quiet >" +
+                              (dir_ / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir_ / "out.txt");
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "named.png"));
+  EXPECT_NE(slurp(dir_ / "out.txt").find("48x36"), std::string::npos);  // --quiet keeps the stats line
 }
 
 TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
@@ -213,6 +219,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"WidthZero", R"({"image": {"width": 0}})", "/image/width"},
         BadScene{"WidthHuge", R"({"image": {"width": 40000}})", "/image/width"},
         BadScene{"NegativeDepth", R"({"render": {"max_depth": -1}})", "/render/max_depth"},
+        BadScene{"DepthBeyondLimit", R"({"render": {"max_depth": 100000}})", "/render/max_depth"},
+        BadScene{"FarCoordinate", R"({"lights": [{"type": "point", "position": [0, 0, 1e20]}]})",
+                 "/lights/0/position/2"},
+        BadScene{"HugeRadius", R"({"objects": [{"type": "sphere", "radius": 1e19}]})", "/objects/0/radius"},
         BadScene{"NegativeWeight", R"({"render": {"min_weight": -0.5}})", "/render/min_weight"},
         BadScene{"UnknownMaterial", R"({"objects": [{"type": "sphere", "material": "gold"}]})",
                  "/objects/0/material"},
@@ -221,13 +231,56 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadScene>& info) { return std::string(info.param.name); });
 
 TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
-  write("broken.obj", "o broken\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
+  write("broken.obj", "o wing\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
   const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "broken.obj"}]})");
   const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("broken"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("\"wing\""), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("face 2"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ObjIndexBeyondIntIsNotWrappedAround) {
+  // atoi would turn 4294967299 into 3, a valid index.
+  write("wrap.obj", "o t\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967299\n");
+  const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "wrap.obj"}]})");
+  const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("wrap.obj:5"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("4294967299"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, DeepNestingIsRejectedQuickly) {
+  const fs::path scene = write("deep.json", std::string(200000, '['));
+  const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("nesting"), std::string::npos) << r.err.substr(0, 200);
+  EXPECT_LT(r.err.size(), 300u);  // one short line, not a pointer per level
+}
+
+TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
+  // Sky only: the render takes a fraction of a second, encoding 36 Mpixels to PNG a few seconds.
+  const fs::path scene = write("sky.json", R"({"render": {"background": [0.3, 0.5, 0.7]}})");
+  const fs::path png = dir_ / "big.png";
+  const std::string command = std::string(RT_BINARY) + " render " + scene.string() +
+                              " --quiet --width 6000 --height 6000 -o " + png.string() + " >/dev/null 2>&1 & echo $!";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  int pid = 0;
+  ASSERT_EQ(std::fscanf(pipe, "%d", &pid), 1);
+  ::pclose(pipe);
+  bool sawTemporary = false;
+  for (int i = 0; i < 2000 && !sawTemporary; ++i) {
+    for (const auto& entry : fs::directory_iterator(dir_))
+      if (entry.path().filename().string().rfind(".big.png.tmp", 0) == 0) sawTemporary = true;
+    if (!sawTemporary) ::usleep(2000);
+  }
+  ::kill(pid, SIGTERM);
+  for (int i = 0; i < 400 && ::kill(pid, 0) == 0; ++i) ::usleep(5000);
+  if (!sawTemporary) GTEST_SKIP() << "the write was never caught in progress";
+  if (fs::exists(png)) GTEST_SKIP() << "the write finished before the signal arrived";
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_NE(entry.path().filename().string().rfind(".big.png.tmp", 0), 0u) << entry.path();
 }
 
 TEST_F(Cli, MissingSceneFileExitsTwo) {

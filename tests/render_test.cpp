@@ -238,7 +238,7 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
   const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
   const rt::EmbreeIntersector nearBackend(near), farBackend(far);
   const rt::Framebuffer a = rt::render(near, nearBackend).image, b = rt::render(far, farBackend).image;
-  const rt::PinholeCamera farCamera(far.camera, 160, 120);
+  const rt::PinholeCamera nearCamera(near.camera, 160, 120), farCamera(far.camera, 160, 120);
   const vec3 light = std::get<rt::PointLight>(far.lights[0]).position;
   int lit = 0, selfShadowed = 0, coreLit = 0, differing = 0, coreSize = 0;
   for (int y = 1; y < 119; ++y)
@@ -261,8 +261,9 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
           }
         }
       }
-      // The contact shadow's core: dark here and in all 8 neighbours.
-      bool core = true;
+      // The contact shadow's core: floor that is dark here and in all 8 neighbours.
+      rt::Hit nearHit;
+      bool core = nearBackend.intersect(nearCamera.ray(x + 0.5, y + 0.5), nearHit) && nearHit.kind == rt::ShapeKind::Plane;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) core = core && a.at(x + dx, y + dy).x == 0.0f;
       if (core) {

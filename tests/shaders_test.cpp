@@ -77,17 +77,29 @@ TEST(Refraction, SnellHoldsOverASweep) {
   }
 }
 
-TEST(Refraction, NoNanAtExactlyTheCriticalAngle) {
+TEST(Refraction, NoNanAroundTheCriticalAngle) {
   const vec3 n(0, 1, 0);
   const float eta = 1.5f;
-  // sin θ_i = 1/η exactly in float.
-  const float sinI = 1.0f / eta;
-  const vec3 d(sinI, -std::sqrt(1.0f - sinI * sinI), 0.0f);
-  const auto t = shade::refract(d, n, eta);
-  if (t) {
-    EXPECT_TRUE(std::isfinite(t->x) && std::isfinite(t->y) && std::isfinite(t->z));
-    EXPECT_NEAR(std::abs(t->y), 0.0f, 1e-3f);  // grazing along the surface
+  // Sweep sin θ_i over 64 floats either side of 1/η: each gives either no ray (total internal
+  // reflection) or a finite, unit, near-grazing one, and both outcomes occur.
+  int refracted = 0, reflected = 0;
+  float sinI = 1.0f / eta;
+  for (int i = 0; i < 64; ++i) sinI = std::nextafter(sinI, 0.0f);
+  for (int i = 0; i < 129; ++i, sinI = std::nextafter(sinI, 1.0f)) {
+    const vec3 d(sinI, -std::sqrt(1.0f - sinI * sinI), 0.0f);
+    const auto t = shade::refract(d, n, eta);
+    if (!t) {
+      ++reflected;
+      continue;
+    }
+    ++refracted;
+    ASSERT_TRUE(std::isfinite(t->x) && std::isfinite(t->y) && std::isfinite(t->z)) << "sin " << sinI;
+    EXPECT_NEAR(glm::length(*t), 1.0f, 1e-6f);
+    // Grazing: 64 ULP (3.8e-6) below the critical sine, cos θ_t = √(2η·sin θ_c·Δ) ≈ 3.4e-3.
+    EXPECT_LT(std::abs(t->y), 4e-3f);
   }
+  EXPECT_GT(refracted, 0);
+  EXPECT_GT(reflected, 0);
 }
 
 TEST(Refraction, TotalInternalReflectionMovesTheTransmittedWeightToReflection) {
