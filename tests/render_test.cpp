@@ -12,6 +12,7 @@
 #include "float_error.h"
 #include "image_output.h"
 #include "renderer.h"
+#include "scene_loader.h"
 #include "surface_interaction.h"
 
 using glm::vec3;
@@ -60,105 +61,90 @@ void expectRelative(const Color& got, const Color& want, float tolerance) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], tolerance * std::abs(want[i])) << "channel " << i;
 }
 
-// A floor at y = 0 seen at the origin by a 1×1 camera, a point light above it.
-rt::Scene floorUnderLight() {
-  rt::Scene s = emptyScene(1, 1);
-  s.camera.from = vec3(0, 0.5f, 3);
-  s.camera.to = vec3(0, 0, 0);
-  s.render.ambient = Color(0.1f, 0.2f, 0.3f);
-  rt::Material floor;
-  floor.diffuse = Color(0.6f, 0.5f, 0.4f);
-  addPlane(s, vec3(0), vec3(0, 1, 0), addMaterial(s, floor));
-  s.lights.push_back(rt::PointLight{vec3(0, 5, 0), Color(1.0f), vec3(1, 0, 0)});
-  return s;
+// The feature scenes in scenes/tests, each with a pixel that has a closed form.
+rt::Scene testScene(const std::string& name) {
+  std::vector<std::string> warnings;
+  rt::Scene scene = rt::loadScene(std::string(RT_SOURCE_DIR) + "/scenes/tests/" + name, warnings);
+  EXPECT_TRUE(warnings.empty());
+  return scene;
+}
+
+const rt::Material& material(const rt::Scene& s, const std::string& name) {
+  for (size_t i = 0; i < s.materials.size(); ++i)
+    if (s.materialNames[i] == name) return s.materials[i];
+  ADD_FAILURE() << "no material " << name;
+  return s.materials[0];
 }
 
 }  // namespace
 
 TEST(Render, DiffuseSphereLitFromTheCamera) {
-  rt::Scene s = emptyScene(1, 1);
-  s.render.ambient = Color(0.05f, 0.1f, 0.15f);
-  rt::Material m;
-  m.diffuse = Color(0.7f, 0.5f, 0.3f);
-  m.specular = Color(0.2f);
-  m.shininess = 20.0f;
-  addSphere(s, vec3(0), 1.0f, addMaterial(s, m));
-  const vec3 attenuation(1.0f, 0.1f, 0.01f);
-  const Color intensity(2.0f, 1.5f, 1.0f);
-  s.lights.push_back(rt::PointLight{s.camera.from, intensity, attenuation});
-  // The hit is (0, 0, 1): N·L = 1, R·V = 1, d = 4, f = 1 / (1 + 0.4 + 0.16).
-  const float f = 1.0f / 1.56f;
-  const Color expected = m.diffuse * s.render.ambient + f * intensity * (m.diffuse + m.specular);
+  const rt::Scene s = testScene("diffuse-sphere.json");
+  const rt::Material& m = s.materials[0];
+  const auto& light = std::get<rt::PointLight>(s.lights[0]);
+  ASSERT_EQ(light.position, s.camera.from);
+  // The hit is (0, 0, 1): N·L = 1, R·V = 1, d = 4, f = 1 / (a + 4b + 16c).
+  const float f = 1.0f / (light.attenuation.x + 4.0f * light.attenuation.y + 16.0f * light.attenuation.z);
+  const Color expected = m.diffuse * s.render.ambient + f * light.intensity * (m.diffuse + m.specular);
   expectRelative(renderPixel(s), expected, 1e-5f);
 }
 
 TEST(Render, BehindAnOpaqueBlockerIsExactlyAmbient) {
-  rt::Scene s = floorUnderLight();
-  addSphere(s, vec3(0, 2, 0), 1.0f, 0);
-  const Color ambientOnly = s.materials[1].diffuse * s.render.ambient;
+  const rt::Scene s = testScene("opaque-shadow.json");
+  const Color ambientOnly = material(s, "floor").diffuse * s.render.ambient;
   EXPECT_EQ(renderPixel(s), ambientOnly);
   // And the same point without the blocker is lit: the assertion above can fail.
-  rt::Scene open = floorUnderLight();
-  EXPECT_GT(renderPixel(open).x, ambientOnly.x + 0.1f);
+  EXPECT_GT(renderPixel(testScene("unshadowed-floor.json")).x, ambientOnly.x + 0.1f);
 }
 
 TEST(Render, TranslucentQuadPassesItsTransmittance) {
-  const rt::Scene open = floorUnderLight();
-  const Color ambient = open.materials[1].diffuse * open.render.ambient;
+  const rt::Scene open = testScene("unshadowed-floor.json");
+  const Color ambient = material(open, "floor").diffuse * open.render.ambient;
   const Color direct = renderPixel(open) - ambient;
-  rt::Scene s = floorUnderLight();
-  rt::Material glass;
-  glass.diffuse = Color(0.0f);
-  glass.transmit = Color(0.5f);
-  addQuad(s, 2.0f, 1.0f, addMaterial(s, glass));
-  expectRelative(renderPixel(s) - ambient, 0.5f * direct, 1e-5f);
+  const rt::Scene s = testScene("translucent-quad.json");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  expectRelative(renderPixel(s) - ambient, material(s, "glass").transmit * direct, 1e-5f);
 }
 
 TEST(Render, TranslucentSphereIsCrossedTwice) {
-  const rt::Scene open = floorUnderLight();
-  const Color ambient = open.materials[1].diffuse * open.render.ambient;
+  const rt::Scene open = testScene("unshadowed-floor.json");
+  const Color ambient = material(open, "floor").diffuse * open.render.ambient;
   const Color direct = renderPixel(open) - ambient;
-  rt::Scene s = floorUnderLight();
-  rt::Material glass;
-  glass.transmit = Color(0.5f, 0.6f, 0.7f);
-  addSphere(s, vec3(0, 2, 0), 1.0f, addMaterial(s, glass));
-  expectRelative(renderPixel(s) - ambient, glass.transmit * glass.transmit * direct, 1e-5f);
+  const rt::Scene s = testScene("translucent-sphere.json");
+  const Color kt = material(s, "glass").transmit;
+  expectRelative(renderPixel(s) - ambient, kt * kt * direct, 1e-5f);
 }
 
 TEST(Render, MirrorShowsAnEmissiveObjectTimesItsReflectance) {
-  rt::Scene s = emptyScene(1, 1);  // camera at (0, 0, 5) looking down −z
-  rt::Material mirror;
-  mirror.diffuse = Color(0.0f);
-  mirror.reflect = Color(0.9f, 0.8f, 0.7f);
-  addPlane(s, vec3(0), vec3(0, 0, 1), addMaterial(s, mirror));
-  rt::Material glow;
-  glow.diffuse = Color(0.0f);
-  glow.emission = Color(2.0f, 3.0f, 4.0f);
-  addSphere(s, vec3(0, 0, 10), 1.0f, addMaterial(s, glow));  // behind the camera
-  expectRelative(renderPixel(s), mirror.reflect * glow.emission, 1e-6f);
+  const rt::Scene s = testScene("mirror.json");  // the glowing sphere is behind the camera
+  expectRelative(renderPixel(s), material(s, "mirror").reflect * material(s, "glow").emission, 1e-6f);
 }
 
 TEST(Render, TotalInternalReflectionIsCutAtMaxDepth) {
-  rt::Scene s = emptyScene(1, 1);
   // Inside a glass sphere, 0.9 from its centre, looking along a chord: sin θ_i = 0.9 > 1/1.5
   // at every bounce, so the ray never leaves.
-  s.camera.from = vec3(0, 0.9f, 0);
-  s.camera.to = vec3(1, 0.9f, 0);
-  s.render.maxDepth = 5;
-  s.render.ambient = Color(1.0f);
-  rt::Material glass;
-  glass.diffuse = Color(0.0f);
-  glass.ambient = Color(0.1f);
-  glass.transmit = Color(1.0f);
-  addSphere(s, vec3(0), 1.0f, addMaterial(s, glass));
+  const rt::Scene s = testScene("total-internal-reflection.json");
+  const int depth = s.render.maxDepth;
   rt::RayCounters counters;
   const Color pixel = renderPixel(s, &counters);
   EXPECT_EQ(counters.refraction, 0u);
-  EXPECT_EQ(counters.reflection, 5u);  // depths 1..5, each with weight k_r + k_t = 1
-  EXPECT_EQ(counters.cutByDepth, 1u);  // the sixth
+  EXPECT_EQ(counters.reflection, uint64_t(depth));  // depths 1..max, each with weight k_r + k_t = 1
+  EXPECT_EQ(counters.cutByDepth, 1u);               // the one past max_depth
   EXPECT_EQ(counters.cutByWeight, 0u);
   ASSERT_TRUE(std::isfinite(pixel.x) && std::isfinite(pixel.y) && std::isfinite(pixel.z));
-  expectRelative(pixel, Color(6 * 0.1f), 1e-5f);  // k_a·I_a at each of the six hits
+  const Color ka = *material(s, "glass").ambient;
+  expectRelative(pixel, float(depth + 1) * ka * s.render.ambient, 1e-5f);  // k_a·I_a at every hit
+}
+
+TEST(Render, MeshSceneLoadsItsObjAndShadesIt) {
+  const rt::Scene s = testScene("mesh.json");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].triangles.size(), 20u);
+  const rt::EmbreeIntersector intersector(s);
+  const rt::RenderResult r = rt::render(s, intersector);
+  // The icosahedron fills the centre; the corners see the black background.
+  EXPECT_GT(r.image.at(32, 24).x, 0.2f);
+  EXPECT_EQ(r.image.at(0, 0), Color(0.0f));
 }
 
 TEST(Render, MinWeightCutsDimPaths) {
