@@ -14,6 +14,7 @@ rt_test(fresnel_test)
 rt_test(shapes_test)
 rt_test(shadow_accumulator_test)
 rt_test(camera_test)
+rt_test(antialiasing_test)
 rt_test(scene_loader_test)
 rt_test(image_output_test)
 target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # reads the files back
