@@ -1,0 +1,277 @@
+// Ray/finite-cylinder intersection as plain functions, in the cylinder's object space: used by
+// Embree's user geometry (per ray lane) and by any backend without Embree. Templated on the
+// precision (float, or double for a reference). No allocation, no virtual calls, no exceptions.
+//
+// The cylinder runs from `base` to `top` (axis = top − base, non-zero) with `radius` > 0. Capped,
+// it is the solid  {infinite cylinder} ∩ {slab between the two cap planes}, and a ray's hits are
+// the ends of the intersection of the two parameter intervals, exactly as the slab method does
+// for a box: the entry is whichever interval starts last, the exit whichever ends first. In exact
+// arithmetic this is the same as "side roots within the axial range, cap-plane hits within the
+// radius", but deciding both from the same two intervals keeps the side and the caps consistent
+// at the rims: a ray can neither slip between them nor be counted by both.
+// Open (no caps), it is the tube alone: each root of the infinite cylinder is kept when it lies in
+// the slab's interval.
+//
+// Boundary decisions (the solid is closed):
+//  - A ray parallel to the axis (its projection off the axis is zero, or within that
+//    projection's own rounding error: |d⊥| below about 1e-5·|d| in float, 2e-14·|d| in double)
+//    has no side root; it is inside the infinite cylinder for all t when its distance to the axis is
+//    ≤ radius, so a capped cylinder reports the two cap hits and an open tube nothing.
+//  - A ray parallel to the cap planes (its axial component zero or within its own rounding error)
+//    has no cap hit; it is inside the slab for all t when its axial coordinate is in [0, |axis|]
+//    (a ray lying in a cap's plane counts as inside, and meets the side at the rim).
+//  - A tangent ray returns the double root twice, as intersectSphere does.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <utility>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "float_error.h"
+
+namespace rt {
+
+// Which part of the cylinder a hit lies on.
+inline constexpr uint8_t kCylinderSide = 0;
+inline constexpr uint8_t kCylinderBaseCap = 1;
+inline constexpr uint8_t kCylinderTopCap = 2;
+
+template <class T>
+struct CylinderHits {
+  int count = 0;  // hits in the accepted interval, in increasing order (at most 2 are ever filled)
+  T t[4] = {0, 0, 0, 0};
+  uint8_t part[4] = {0, 0, 0, 0};  // kCylinderSide, kCylinderBaseCap or kCylinderTopCap
+};
+
+namespace cylinder_detail {
+
+// |x| + |y| + |z|: an upper bound on the Euclidean length that costs no square root.
+template <class T>
+T norm1(const glm::vec<3, T>& v) {
+  return std::abs(v.x) + std::abs(v.y) + std::abs(v.z);
+}
+
+// A unit vector perpendicular to the unit vector w.
+template <class T>
+glm::vec<3, T> perpendicular(const glm::vec<3, T>& w) {
+  const glm::vec<3, T> aw = glm::abs(w);
+  const glm::vec<3, T> e = (aw.x <= aw.y && aw.x <= aw.z) ? glm::vec<3, T>(1, 0, 0)
+                           : (aw.y <= aw.z)                ? glm::vec<3, T>(0, 1, 0)
+                                                           : glm::vec<3, T>(0, 0, 1);
+  return glm::normalize(glm::cross(w, e));
+}
+
+// A candidate hit: parameter, bound on its error, part.
+template <class T>
+struct Candidate {
+  T t;
+  T error;
+  uint8_t part;
+};
+
+template <class T>
+void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
+  if (c.t > tMin && c.t > c.error && c.t < tMax) {
+    hits.t[hits.count] = c.t;
+    hits.part[hits.count] = c.part;
+    ++hits.count;
+  }
+}
+
+}  // namespace cylinder_detail
+
+// Hits of o + t·d with the cylinder, t in (tMin, tMax), in increasing order. A hit within its own
+// error bound of 0 is rejected, so a ray spawned from the cylinder (origin offset by the hit
+// point's error bound) never re-hits it.
+//
+// Side: the infinite cylinder's quadratic in the plane perpendicular to the axis, from the
+// projections f⊥, d⊥ of o − (nearer end point) and d, by the cancellation-free form of
+// intersectSphere (discriminant from the closest-approach vector, roots q/a and c/q).
+// Error bounds (u = unit roundoff, n₁ = |x|+|y|+|z|; first order, each divided by 1 − ρ for a
+// relative error ρ ≤ 1/2, hence the factors 2 and 4/3):
+//   unit axis ŵ: δŵᵢ ≤ γ₆|ŵᵢ|;  axial coordinate s = g·ŵ: δs ≤ γ₁₀·n₁(g);
+//   projection f⊥ = g − s·ŵ: an error δs along ŵ, plus at most γ₂(n₁(g) + n₁(f⊥)) + γ₈|s| in any
+//   direction (rounding of g and of the projection, and s times the axis's error); d⊥ alike.
+// The exact f⊥, d⊥ and closest-approach vector l are perpendicular to the exact axis, and l also
+// to d⊥, so the error along ŵ, and that of b/a (which moves l along d⊥), change the dot products
+// below only at second order (or through ŵ's own error). Then a = d⊥·d⊥, b = −f⊥·d⊥,
+// c = f⊥·f⊥ − r², l and the discriminant carry their inputs' errors forward,
+// q = b + sign(b)·√disc gets δq ≤ δb + δ√disc, and the roots t = c/q, q/a get
+// δt ≤ 2(δc/|q| + |t|·δq/|q|) and 2|t|(δq/|q| + δa/a). When |q| is within twice its error both
+// roots are within their error of 0: the ray grazes the side at its origin, and this counts as a
+// miss. Cap planes: t = −s/(d·ŵ), δt ≤ 4/3·(δs/|d·ŵ| + |t|·δ(d·ŵ)/|d·ŵ|) + u|t|.
+// In float these bounds keep hits closer than about 1e-5 of the cylinder's size (and of the
+// origin's distance from it) from being reported, the price of never accepting one behind.
+template <class T>
+CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                  const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
+                                  bool caps, T tMin, T tMax) {
+  using V = glm::vec<3, T>;
+  using cylinder_detail::Candidate;
+  using cylinder_detail::norm1;
+  constexpr T inf = std::numeric_limits<T>::infinity();
+  CylinderHits<T> result;
+
+  const V axis = top - base;
+  const T length = std::sqrt(glm::dot(axis, axis));
+  if (!(length > T(0) && length < inf) || !(radius > T(0))) return result;  // degenerate or overflowing
+  const V w = axis / length;
+  const T nd = norm1(d);
+  if (!(nd > T(0))) return result;
+
+  // Axial coordinates of the origin relative to the two cap planes (≥ 0 and ≤ 0 inside).
+  const V fb = o - base, ft = o - top;
+  const T sb = glm::dot(fb, w), st = glm::dot(ft, w);
+  const T da = glm::dot(d, w);
+  const T nfb = norm1(fb), nft = norm1(ft);
+
+  // The slab's interval: t between the two cap planes.
+  Candidate<T> slabIn{-inf, T(0), kCylinderBaseCap}, slabOut{inf, T(0), kCylinderTopCap};
+  const T daError = gamma<T>(10) * nd;
+  if (std::abs(da) > T(4) * daError) {
+    const T rho = daError / std::abs(da) + gamma<T>(1);
+    const T tb = -sb / da, tt = -st / da;
+    const Candidate<T> atBase{tb, T(4) / T(3) * (gamma<T>(10) * nfb / std::abs(da) + std::abs(tb) * rho),
+                              kCylinderBaseCap};
+    const Candidate<T> atTop{tt, T(4) / T(3) * (gamma<T>(10) * nft / std::abs(da) + std::abs(tt) * rho),
+                             kCylinderTopCap};
+    slabIn = da > T(0) ? atBase : atTop;
+    slabOut = da > T(0) ? atTop : atBase;
+  } else if (!(sb >= T(0) && st <= T(0))) {
+    return result;  // parallel to the caps and outside the slab: never between them
+  }
+
+  // The infinite cylinder's interval, from the projections relative to the nearer end point
+  // (smaller coordinates, smaller rounding error).
+  const bool fromTop = nft < nfb;
+  const V g = fromTop ? ft : fb;
+  const T s = fromTop ? st : sb;
+  const T ng = fromTop ? nft : nfb;
+  const V fp = g - s * w;
+  const V dp = d - da * w;
+  const T fpN = norm1(fp), dpN = norm1(dp);
+  // Error bounds of f⊥ and d⊥: *Along along ŵ, *Perp in any direction, *Tot in all; *First the
+  // part that can change a product with an exact perpendicular vector at first order.
+  const T fpAlong = gamma<T>(10) * ng, dpAlong = daError;
+  const T fpPerp = gamma<T>(2) * (ng + fpN) + gamma<T>(8) * std::abs(s);
+  const T dpPerp = gamma<T>(2) * (nd + dpN) + gamma<T>(8) * std::abs(da);
+  const T fpTot = fpPerp + fpAlong, dpTot = dpPerp + dpAlong;
+  const T fpFirst = fpPerp + gamma<T>(6) * fpAlong, dpFirst = dpPerp + gamma<T>(6) * dpAlong;
+  const T r2 = radius * radius;
+  const T ff = glm::dot(fp, fp);
+  const T c = ff - r2;
+  const T cError = gamma<T>(5) * (ff + r2) + T(2) * (fpN + fpTot) * fpFirst + fpTot * fpTot;
+  const T a = glm::dot(dp, dp);
+  const T aError = gamma<T>(3) * a + T(2) * (dpN + dpTot) * dpFirst + dpTot * dpTot;
+
+  bool sideRoots = false;
+  Candidate<T> radIn{-inf, T(0), kCylinderSide}, radOut{inf, T(0), kCylinderSide};
+  if (a > T(4) * aError) {
+    const T rhoA = aError / a;  // ≤ 1/4
+    const T bHalf = -glm::dot(fp, dp);
+    const T bError =
+        gamma<T>(3) * fpN * dpN + (fpN + fpTot) * dpFirst + (dpN + dpTot) * fpFirst + fpTot * dpTot;
+    const T k = bHalf / a;
+    const T kError = T(4) / T(3) * (bError / a + std::abs(k) * rhoA) + gamma<T>(1) * std::abs(k);
+    const V l = fp + k * dp;  // from the axis to the ray's point of closest approach
+    const T lN = norm1(l);
+    // lFirst bounds the part of l's error that changes |l|² at first order, lError all of it.
+    const T lRound = gamma<T>(2) * (fpN + std::abs(k) * dpN);
+    const T lFirst = fpFirst + std::abs(k) * dpFirst + kError * dpTot + lRound;
+    const T lError = fpTot + std::abs(k) * dpTot + kError * (dpN + dpTot) + lRound;
+    const T ll = glm::dot(l, l);
+    const T h = r2 - ll;
+    const T hError = gamma<T>(1) * r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst + lError * lError +
+                     gamma<T>(1) * std::abs(h);
+    const T disc = a * h;  // a·(discriminant/4), no catastrophic b² − ac
+    if (!(disc >= T(0))) return result;  // misses the infinite cylinder, hence the cylinder
+    const T discError = a * hError + aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
+    const T root = std::sqrt(disc);
+    const T rootError =
+        (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+        gamma<T>(1) * root;
+    const T q = bHalf + std::copysign(root, bHalf);
+    const T qError = bError + rootError + gamma<T>(1) * std::abs(q);
+    if (!(std::abs(q) > T(2) * qError)) return result;  // grazing at the origin
+    const T rhoQ = qError / std::abs(q);  // < 1/2
+    const T t0 = c / q, t1 = q / a;
+    Candidate<T> r0{t0, T(2) * (cError / std::abs(q) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
+                    kCylinderSide};
+    Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
+    if (r0.t > r1.t) std::swap(r0, r1);
+    radIn = r0;
+    radOut = r1;
+    sideRoots = true;
+  } else if (!(c <= T(0))) {
+    return result;  // parallel to the axis, farther from it than the radius
+  }
+
+  if (caps) {
+    const Candidate<T>& entry = slabIn.t > radIn.t ? slabIn : radIn;
+    const Candidate<T>& exit = slabOut.t < radOut.t ? slabOut : radOut;
+    if (!(entry.t <= exit.t)) return result;
+    cylinder_detail::accept(result, entry, tMin, tMax);
+    cylinder_detail::accept(result, exit, tMin, tMax);
+  } else if (sideRoots) {
+    for (const Candidate<T>& r : {radIn, radOut})
+      if (r.t >= slabIn.t && r.t <= slabOut.t) cylinder_detail::accept(result, r, tMin, tMax);
+  }
+  return result;
+}
+
+// Outward unit normal at a point p on the cylinder: radial on the side, −ŵ on the base cap and +ŵ
+// on the top cap (ŵ the unit axis). A side point on the axis itself gets an arbitrary radial
+// direction.
+template <class T>
+glm::vec<3, T> cylinderNormal(const glm::vec<3, T>& p, const glm::vec<3, T>& base, const glm::vec<3, T>& top,
+                              T radius, uint8_t part) {
+  (void)radius;
+  using V = glm::vec<3, T>;
+  const V w = glm::normalize(top - base);
+  if (part == kCylinderBaseCap) return -w;
+  if (part == kCylinderTopCap) return w;
+  const V gb = p - base, gt = p - top;
+  const V g = cylinder_detail::norm1(gt) < cylinder_detail::norm1(gb) ? gt : gb;
+  const V radial = g - glm::dot(g, w) * w;
+  const T len = glm::length(radial);
+  return len > T(0) ? radial / len : cylinder_detail::perpendicular(w);
+}
+
+// Moves a computed hit point back onto the part it was found on: on the side, its distance to the
+// axis is set to radius (its axial coordinate clamped to the cylinder's length); on a cap, its
+// axial coordinate is set to the cap's (exactly so for an axis-aligned cylinder) and a point past
+// the rim is pulled onto it. The result is as exact as the projection's own few roundings, so a
+// caller can bound the hit point's error by the rounding of these coordinates.
+template <class T>
+glm::vec<3, T> projectOntoCylinder(const glm::vec<3, T>& p, const glm::vec<3, T>& base, const glm::vec<3, T>& top,
+                                   T radius, uint8_t part) {
+  using V = glm::vec<3, T>;
+  const V axis = top - base;
+  const T length = glm::length(axis);
+  const V w = axis / length;
+  if (part == kCylinderBaseCap || part == kCylinderTopCap) {
+    const V& centre = part == kCylinderBaseCap ? base : top;
+    const V g = p - centre;
+    V radial = g - glm::dot(g, w) * w;
+    const T len = glm::length(radial);
+    if (len > radius) radial *= radius / len;
+    return centre + radial;
+  }
+  const V gb = p - base, gt = p - top;
+  const bool fromTop = cylinder_detail::norm1(gt) < cylinder_detail::norm1(gb);
+  const V& end = fromTop ? top : base;
+  const V g = fromTop ? gt : gb;
+  const T axial = glm::dot(g, w);
+  V radial = g - axial * w;
+  const T len = glm::length(radial);
+  const T s = fromTop ? std::clamp(axial, -length, T(0)) : std::clamp(axial, T(0), length);
+  radial = len > T(0) ? radial * (radius / len) : radius * cylinder_detail::perpendicular(w);
+  return end + s * w + radial;
+}
+
+}  // namespace rt
