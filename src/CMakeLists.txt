@@ -4,6 +4,7 @@ add_library(rt_core STATIC
   obj_loader.cpp
   mesh_validation.cpp
   json_reader.cpp
+  transform_reader.cpp
   image_output.cpp
   camera.cpp
   surface_interaction.cpp

@@ -8,9 +8,9 @@
 
 #include <embree3/rtcore.h>
 
+#include "analytic_shapes.h"
 #include "plane_intersect.h"
 #include "shadow_accumulator.h"
-#include "sphere_intersect.h"
 
 namespace rt {
 
@@ -22,7 +22,7 @@ constexpr float kInfinity = std::numeric_limits<float>::infinity();
 struct GeometryData {
   const Scene* scene = nullptr;
   ShapeKind kind = ShapeKind::None;
-  uint32_t shape = 0;  // mesh index for triangles; unused for the sphere geometry
+  uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
 };
 
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
@@ -42,45 +42,54 @@ void deviceError(void* user, RTCError code, const char* message) {
   if (errors->first.empty()) errors->first = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
-void sphereBounds(const RTCBoundsFunctionArguments* args) {
+// The analytic shapes of one kind, as Embree sees them: one user geometry per kind, one
+// primitive per shape.
+template <class Shape>
+const std::vector<Shape>& shapesOf(const Scene& scene);
+template <>
+const std::vector<Sphere>& shapesOf<Sphere>(const Scene& scene) { return scene.spheres; }
+template <>
+const std::vector<Cylinder>& shapesOf<Cylinder>(const Scene& scene) { return scene.cylinders; }
+template <>
+const std::vector<Box>& shapesOf<Box>(const Scene& scene) { return scene.boxes; }
+
+template <class Shape>
+void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  const Sphere& s = data->scene->spheres[args->primID];
-  // Padded by a relative ULP so rounding c ± r never cuts the true sphere.
-  const float pad = s.radius * 1e-6f + 1e-6f * std::max({std::abs(s.center.x), std::abs(s.center.y), std::abs(s.center.z)});
-  const float r = s.radius + pad;
-  args->bounds_o->lower_x = s.center.x - r;
-  args->bounds_o->lower_y = s.center.y - r;
-  args->bounds_o->lower_z = s.center.z - r;
-  args->bounds_o->upper_x = s.center.x + r;
-  args->bounds_o->upper_y = s.center.y + r;
-  args->bounds_o->upper_z = s.center.z + r;
+  glm::vec3 lo, hi;
+  analyticBounds(shapesOf<Shape>(*data->scene)[args->primID], *data->scene, lo, hi);
+  args->bounds_o->lower_x = lo.x;
+  args->bounds_o->lower_y = lo.y;
+  args->bounds_o->lower_z = lo.z;
+  args->bounds_o->upper_x = hi.x;
+  args->bounds_o->upper_y = hi.y;
+  args->bounds_o->upper_z = hi.z;
 }
 
-SphereRoots<float> laneRoots(const Sphere& s, RTCRayN* ray, unsigned N, unsigned i) {
+template <class Shape>
+AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N, unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
-  return intersectSphere<float>(o, d, s.center, s.radius, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+  return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d, RTCRayN_tnear(ray, N, i),
+                           RTCRayN_tfar(ray, N, i));
 }
 
-// The N-wide callback runs the scalar routine per active lane.
-void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
+// The N-wide callback runs the scalar routine per active lane. The hit's u carries the part
+// (cap, face); the integrator rebuilds the normal from the scene, so Ng is left as a placeholder.
+template <class Shape>
+void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  const Sphere& s = data->scene->spheres[args->primID];
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const SphereRoots<float> roots = laneRoots(s, ray, args->N, i);
-    if (roots.count == 0) continue;
-    const float t = roots.t[0];
-    const glm::vec3 o(RTCRayN_org_x(ray, args->N, i), RTCRayN_org_y(ray, args->N, i), RTCRayN_org_z(ray, args->N, i));
-    const glm::vec3 d(RTCRayN_dir_x(ray, args->N, i), RTCRayN_dir_y(ray, args->N, i), RTCRayN_dir_z(ray, args->N, i));
-    const glm::vec3 ng = o + t * d - s.center;
-    RTCRayN_tfar(ray, args->N, i) = t;
-    RTCHitN_Ng_x(hit, args->N, i) = ng.x;
-    RTCHitN_Ng_y(hit, args->N, i) = ng.y;
-    RTCHitN_Ng_z(hit, args->N, i) = ng.z;
-    RTCHitN_u(hit, args->N, i) = 0.0f;
+    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, ray, args->N, i);
+    if (hits.count == 0) continue;
+    RTCRayN_tfar(ray, args->N, i) = hits.t[0];
+    RTCHitN_Ng_x(hit, args->N, i) = 0.0f;
+    RTCHitN_Ng_y(hit, args->N, i) = 0.0f;
+    RTCHitN_Ng_z(hit, args->N, i) = 1.0f;
+    RTCHitN_u(hit, args->N, i) = float(hits.part[0]);
     RTCHitN_v(hit, args->N, i) = 0.0f;
     RTCHitN_primID(hit, args->N, i) = args->primID;
     RTCHitN_geomID(hit, args->N, i) = args->geomID;
@@ -90,15 +99,15 @@ void sphereIntersect(const RTCIntersectFunctionNArguments* args) {
 
 // Offers each root to the occlusion filter as its own candidate (filters are not called
 // automatically for user geometry); the root index travels in the hit's u.
-void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
+template <class Shape>
+void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  const Sphere& s = data->scene->spheres[args->primID];
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const SphereRoots<float> roots = laneRoots(s, args->ray, args->N, i);
-    for (int k = 0; k < roots.count; ++k) {
+    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
+    for (int k = 0; k < hits.count; ++k) {
       RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
-      single.tfar = roots.t[k];
+      single.tfar = hits.t[k];
       RTCHit candidate{};
       candidate.u = float(k);
       candidate.primID = args->primID;
@@ -117,6 +126,13 @@ void sphereOccluded(const RTCOccludedFunctionNArguments* args) {
   }
 }
 
+template <class Shape>
+void shapeIdentity(const Scene& scene, unsigned prim, uint32_t& objectId, uint32_t& material) {
+  const Shape& shape = shapesOf<Shape>(scene)[prim];
+  objectId = shape.objectId;
+  material = shape.material;
+}
+
 // Records a translucent surface's crossing and rejects the hit, so traversal goes on.
 void translucentOcclusionFilter(const RTCFilterFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
@@ -125,15 +141,16 @@ void translucentOcclusionFilter(const RTCFilterFunctionNArguments* args) {
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    uint32_t objectId, material, root = 0;
-    if (data->kind == ShapeKind::Sphere) {
-      objectId = scene.spheres[prim].objectId;
-      material = scene.spheres[prim].material;
-      root = uint32_t(RTCHitN_u(args->hit, args->N, i));
-    } else {
-      objectId = scene.meshes[data->shape].objectId;
-      material = scene.meshes[data->shape].material;
+    uint32_t objectId = 0, material = 0, root = 0;
+    switch (data->kind) {
+      case ShapeKind::Sphere: shapeIdentity<Sphere>(scene, prim, objectId, material); break;
+      case ShapeKind::Cylinder: shapeIdentity<Cylinder>(scene, prim, objectId, material); break;
+      case ShapeKind::Box: shapeIdentity<Box>(scene, prim, objectId, material); break;
+      default:
+        objectId = scene.meshes[data->shape].objectId;
+        material = scene.meshes[data->shape].material;
     }
+    if (data->kind != ShapeKind::Triangle) root = uint32_t(RTCHitN_u(args->hit, args->N, i));
     const Material& m = scene.materials[material];
     if (!m.translucent()) continue;  // opaque: accept, which ends the query
     context->crossings->add(objectId, prim, root, RTCRayN_tfar(args->ray, args->N, i), m.transmit);
@@ -182,9 +199,11 @@ struct EmbreeIntersector::Impl {
     if (options.robust) rtcSetSceneFlags(rtcScene, RTC_SCENE_FLAG_ROBUST);
 
     // Geometry ids are dense and in attach order, so geometries[] can be sized up front.
-    geometries.reserve(scene.meshes.size() + 1);
+    geometries.reserve(scene.meshes.size() + 3);
     for (size_t m = 0; m < scene.meshes.size(); ++m) attachMesh(uint32_t(m));
-    if (!scene.spheres.empty()) attachSpheres();
+    attachAnalytic<Sphere>(ShapeKind::Sphere);
+    attachAnalytic<Cylinder>(ShapeKind::Cylinder);
+    attachAnalytic<Box>(ShapeKind::Box);
     rtcCommitScene(rtcScene);
     if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !errors.first.empty()) {
       const std::string message = errors.first.empty() ? "Embree failed to build the scene" : errors.first;
@@ -225,16 +244,19 @@ struct EmbreeIntersector::Impl {
     attach(g);
   }
 
-  void attachSpheres() {
-    geometries.push_back({&scene, ShapeKind::Sphere, 0});
+  template <class Shape>
+  void attachAnalytic(ShapeKind kind) {
+    const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
+    if (shapes.empty()) return;
+    geometries.push_back({&scene, kind, 0});
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
-    rtcSetGeometryUserPrimitiveCount(g, unsigned(scene.spheres.size()));
+    rtcSetGeometryUserPrimitiveCount(g, unsigned(shapes.size()));
     rtcSetGeometryUserData(g, &geometries.back());
-    rtcSetGeometryBoundsFunction(g, sphereBounds, nullptr);
-    rtcSetGeometryIntersectFunction(g, sphereIntersect);
-    rtcSetGeometryOccludedFunction(g, sphereOccluded);
+    rtcSetGeometryBoundsFunction(g, analyticBoundsCallback<Shape>, nullptr);
+    rtcSetGeometryIntersectFunction(g, analyticIntersect<Shape>);
+    rtcSetGeometryOccludedFunction(g, analyticOccluded<Shape>);
     bool anyTranslucent = false;
-    for (const Sphere& s : scene.spheres) anyTranslucent |= scene.materials[s.material].translucent();
+    for (const Shape& s : shapes) anyTranslucent |= scene.materials[s.material].translucent();
     if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
     attach(g);
   }
@@ -254,8 +276,9 @@ struct EmbreeIntersector::Impl {
     const GeometryData& g = geometries[rh.hit.geomID];
     hit.t = rh.ray.tfar;
     hit.kind = g.kind;
-    hit.shape = g.kind == ShapeKind::Sphere ? rh.hit.primID : g.shape;
-    hit.prim = rh.hit.primID;
+    const bool analytic = g.kind != ShapeKind::Triangle;
+    hit.shape = analytic ? rh.hit.primID : g.shape;
+    hit.prim = analytic ? uint32_t(rh.hit.u) : rh.hit.primID;  // analytic: the part, carried in u
     hit.u = rh.hit.u;
     hit.v = rh.hit.v;
   }

@@ -14,14 +14,14 @@ struct Ray {
   float tMax = std::numeric_limits<float>::infinity();
 };
 
-enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle };
+enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle, Cylinder, Box };
 
 // What a backend found: enough to rebuild the surface point from the scene (surface_interaction.h).
 struct Hit {
   float t = std::numeric_limits<float>::infinity();
   ShapeKind kind = ShapeKind::None;
-  uint32_t shape = 0;  // index into Scene::spheres, ::planes or ::meshes
-  uint32_t prim = 0;   // triangle index within the mesh
+  uint32_t shape = 0;  // index into the Scene's vector of that kind (meshes for triangles)
+  uint32_t prim = 0;   // triangle index within the mesh; the part (cap, face) of an analytic shape
   float u = 0, v = 0;  // barycentrics of vertices 1 and 2 for triangles
 
   bool found() const { return kind != ShapeKind::None; }

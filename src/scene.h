@@ -9,6 +9,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "affine_transform.h"
 #include "fresnel.h"
 #include "padded_vec3_array.h"
 
@@ -79,12 +80,34 @@ struct RenderSettings {
 };
 
 // Every shape carries objectId, its index in the scene file's object list: the one stable id
-// by which hits are deduplicated and shadow factors ordered.
+// by which hits are deduplicated and shadow factors ordered. Analytic shapes are defined in
+// object space; `transform` indexes Scene::transforms, or is kNoTransform for the identity.
+inline constexpr uint32_t kNoTransform = ~0u;
+
 struct Sphere {
   glm::vec3 center{0.0f};
   float radius = 1.0f;
   uint32_t material = 0;
   uint32_t objectId = 0;
+  uint32_t transform = kNoTransform;
+};
+
+struct Cylinder {
+  glm::vec3 base{0, -1, 0};
+  glm::vec3 top{0, 1, 0};
+  float radius = 1.0f;
+  bool caps = true;  // closed by two discs; an open tube when false
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+  uint32_t transform = kNoTransform;
+};
+
+struct Box {
+  glm::vec3 min{-1.0f};
+  glm::vec3 max{1.0f};
+  uint32_t material = 0;
+  uint32_t objectId = 0;
+  uint32_t transform = kNoTransform;
 };
 
 struct Plane {
@@ -110,7 +133,10 @@ struct Scene {
   std::vector<std::string> materialNames;
   std::vector<Light> lights;
   std::vector<Sphere> spheres;
+  std::vector<Cylinder> cylinders;
+  std::vector<Box> boxes;
   std::vector<Plane> planes;
+  std::vector<AffineTransform> transforms;  // of analytic shapes; meshes and planes are baked
   std::vector<TriangleMesh> meshes;
 
   size_t triangleCount() const {

@@ -15,6 +15,7 @@
 #include "json_reader.h"
 #include "mesh_validation.h"
 #include "obj_loader.h"
+#include "transform_reader.h"
 
 namespace rt {
 namespace {
@@ -343,34 +344,80 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
     const auto objectId = static_cast<uint32_t>(i);
-    const std::string type = typeOf(entry, {"sphere", "plane", "triangles", "mesh"}, "object");
+    const std::string type = typeOf(entry, {"sphere", "cylinder", "box", "plane", "triangles", "mesh"}, "object");
+    const glm::dmat4 worldFromObject = readTransform(entry);
+    const AffineTransform transform(worldFromObject);
+    // Analytic shapes keep their transform and meet rays in object space.
+    const auto placed = [&](auto& shape) {
+      shape.material = materialIndex(entry, table, scene);
+      shape.objectId = objectId;
+      if (!transform.identity()) {
+        shape.transform = uint32_t(scene.transforms.size());
+        scene.transforms.push_back(transform);
+      }
+    };
     if (type == "sphere") {
-      entry.allowKeys({"type", "center", "radius", "material"});
+      entry.allowKeys({"type", "center", "radius", "material", "transform"});
       Sphere s;
       s.center = position(entry, "center", s.center);
       s.radius = positive(entry, "radius", s.radius);
       if (s.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
-      s.material = materialIndex(entry, table, scene);
-      s.objectId = objectId;
+      placed(s);
       scene.spheres.push_back(s);
+    } else if (type == "cylinder") {
+      entry.allowKeys({"type", "base", "top", "radius", "caps", "material", "transform"});
+      Cylinder c;
+      c.base = position(entry, "base", c.base);
+      c.top = position(entry, "top", c.top);
+      if (c.base == c.top) (entry.find("top") ? *entry.find("top") : entry).fail("\"base\" and \"top\" are the same point");
+      c.radius = positive(entry, "radius", c.radius);
+      if (c.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
+      if (const auto caps = entry.find("caps")) {
+        if (!caps->json().is_boolean()) caps->fail("must be true or false, got " + caps->describe());
+        c.caps = caps->json().get<bool>();
+      }
+      placed(c);
+      scene.cylinders.push_back(c);
+    } else if (type == "box") {
+      entry.allowKeys({"type", "min", "max", "material", "transform"});
+      Box b;
+      b.min = position(entry, "min", b.min);
+      b.max = position(entry, "max", b.max);
+      if (!(b.min.x < b.max.x && b.min.y < b.max.y && b.min.z < b.max.z))
+        (entry.find("max") ? *entry.find("max") : entry).fail("must exceed \"min\" in every coordinate");
+      placed(b);
+      scene.boxes.push_back(b);
     } else if (type == "plane") {
-      entry.allowKeys({"type", "point", "normal", "material"});
+      entry.allowKeys({"type", "point", "normal", "material", "transform"});
       Plane p;
       p.point = position(entry, "point", p.point);
       p.normal = unitVector(entry, "normal", p.normal);
+      if (!transform.identity()) {  // a plane stays a plane: bake the transform in
+        const glm::vec3 point(transform.pointToWorld(glm::dvec3(p.point)));
+        if (!(glm::all(glm::lessThanEqual(glm::abs(glm::dvec3(point)), glm::dvec3(kMaxCoordinate)))))
+          entry.fail("the transform moves the plane's point beyond ±1.8e18");
+        p.point = point;
+        p.normal = glm::vec3(glm::normalize(transform.normalToWorld(glm::dvec3(p.normal))));
+      }
       p.material = materialIndex(entry, table, scene);
       p.objectId = objectId;
       scene.planes.push_back(p);
     } else {
       const bool inline_ = type == "triangles";
       if (inline_)
-        entry.allowKeys({"type", "vertices", "indices", "material"});
+        entry.allowKeys({"type", "vertices", "indices", "material", "transform"});
       else
-        entry.allowKeys({"type", "file", "material"});
+        entry.allowKeys({"type", "file", "material", "transform"});
       const uint32_t material = materialIndex(entry, table, scene);
       TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, warnings);
       mesh.material = material;
       mesh.objectId = objectId;
+      if (!transform.identity()) {
+        // Meshes are baked: vertices moved at load, winding flipped by a mirroring transform.
+        for (glm::vec3& v : mesh.positions) v = glm::vec3(transform.pointToWorld(glm::dvec3(v)));
+        if (transform.determinant() < 0.0)
+          for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+      }
       removeInvalidTriangles(mesh, warnings);
       if (mesh.triangles.empty()) {
         // Nothing to render; skipping it spares the backend an empty geometry.

@@ -4,6 +4,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "analytic_shapes.h"
 #include "float_error.h"
 
 namespace rt {
@@ -15,19 +16,16 @@ glm::vec3 roundingError(const glm::dvec3& p, const glm::dvec3& magnitude) {
   return glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(8) * magnitude);
 }
 
-void sphereInteraction(const Sphere& s, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
-  const glm::dvec3 c(s.center);
-  glm::dvec3 local = (glm::dvec3(ray.origin) - c) + double(hit.t) * glm::dvec3(ray.direction);
-  const double len = glm::length(local);
-  local = len > 0.0 ? local * (double(s.radius) / len) : glm::dvec3(0, double(s.radius), 0);
-  const glm::dvec3 p = c + local;
-  si.p = glm::vec3(p);
-  si.pError = roundingError(p, glm::abs(c) + glm::dvec3(s.radius));
-  si.ng = glm::vec3(local / double(s.radius));
-  si.ns = si.ng;
-  si.pattern = glm::vec3(local);
-  si.material = s.material;
-  si.objectId = s.objectId;
+template <class Shape>
+void analyticInteraction(const Scene& scene, const Shape& shape, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+  const AnalyticSurface surface = analyticSurface(shape, scene, ray.origin, ray.direction, hit.t, uint8_t(hit.prim));
+  si.p = surface.p;
+  si.pError = surface.pError;
+  si.ng = surface.n;
+  si.ns = surface.n;
+  si.pattern = surface.pattern;
+  si.material = shape.material;
+  si.objectId = shape.objectId;
 }
 
 void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
@@ -73,7 +71,9 @@ void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2) {
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit) {
   SurfaceInteraction si;
   switch (hit.kind) {
-    case ShapeKind::Sphere: sphereInteraction(scene.spheres[hit.shape], ray, hit, si); break;
+    case ShapeKind::Sphere: analyticInteraction(scene, scene.spheres[hit.shape], ray, hit, si); break;
+    case ShapeKind::Cylinder: analyticInteraction(scene, scene.cylinders[hit.shape], ray, hit, si); break;
+    case ShapeKind::Box: analyticInteraction(scene, scene.boxes[hit.shape], ray, hit, si); break;
     case ShapeKind::Plane: planeInteraction(scene.planes[hit.shape], ray, hit, si); break;
     case ShapeKind::Triangle: triangleInteraction(scene.meshes[hit.shape], hit, si); break;
     case ShapeKind::None: break;

@@ -1,0 +1,159 @@
+// Spheres, cylinders and boxes behind one world-space interface: the ray goes into the shape's
+// object space (when it has a transform), the plain routine finds the roots, and the surface
+// point comes back out. Shared by the Embree user geometry and any backend without Embree.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "box_intersect.h"
+#include "cylinder_intersect.h"
+#include "float_error.h"
+#include "scene.h"
+#include "sphere_intersect.h"
+
+namespace rt {
+
+struct AnalyticHits {
+  int count = 0;  // in increasing t
+  float t[4] = {0, 0, 0, 0};
+  uint8_t part[4] = {0, 0, 0, 0};  // the cylinder's side or cap, the box's face; 0 for spheres
+};
+
+// The surface point of a hit in object space, in double: on the surface, with its outward normal.
+struct ObjectSpacePoint {
+  glm::dvec3 p;
+  glm::dvec3 n;  // unit
+};
+
+namespace analytic_detail {
+
+inline AnalyticHits roots(const Sphere& s, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
+  const SphereRoots<float> r = intersectSphere<float>(o, d, s.center, s.radius, tMin, tMax);
+  AnalyticHits h;
+  h.count = r.count;
+  for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
+  return h;
+}
+
+inline AnalyticHits roots(const Cylinder& c, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
+  const CylinderHits<float> r = intersectCylinder<float>(o, d, c.base, c.top, c.radius, c.caps, tMin, tMax);
+  AnalyticHits h;
+  h.count = std::min(r.count, 4);
+  for (int i = 0; i < h.count; ++i) h.t[i] = r.t[i], h.part[i] = r.part[i];
+  return h;
+}
+
+inline AnalyticHits roots(const Box& b, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
+  const BoxHits<float> r = intersectBox<float>(o, d, b.min, b.max, tMin, tMax);
+  AnalyticHits h;
+  h.count = r.count;
+  for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i], h.part[i] = r.face[i];
+  return h;
+}
+
+inline void objectBounds(const Sphere& s, glm::dvec3& lo, glm::dvec3& hi) {
+  lo = glm::dvec3(s.center) - double(s.radius);
+  hi = glm::dvec3(s.center) + double(s.radius);
+}
+
+inline void objectBounds(const Cylinder& c, glm::dvec3& lo, glm::dvec3& hi) {
+  // Each end disc extends radius·√(1 − w_i²) along axis i.
+  const glm::dvec3 base(c.base), top(c.top);
+  const glm::dvec3 w = glm::normalize(top - base);
+  const glm::dvec3 e = double(c.radius) * glm::sqrt(glm::max(glm::dvec3(0.0), 1.0 - w * w));
+  lo = glm::min(base, top) - e;
+  hi = glm::max(base, top) + e;
+}
+
+inline void objectBounds(const Box& b, glm::dvec3& lo, glm::dvec3& hi) {
+  lo = glm::dvec3(b.min);
+  hi = glm::dvec3(b.max);
+}
+
+inline ObjectSpacePoint project(const Sphere& s, const glm::dvec3& p, uint8_t) {
+  const glm::dvec3 c(s.center);
+  glm::dvec3 local = p - c;
+  const double len = glm::length(local);
+  local = len > 0.0 ? local / len : glm::dvec3(0, 1, 0);
+  return {c + double(s.radius) * local, local};
+}
+
+inline ObjectSpacePoint project(const Cylinder& c, const glm::dvec3& p, uint8_t part) {
+  const glm::dvec3 base(c.base), top(c.top);
+  const glm::dvec3 q = projectOntoCylinder<double>(p, base, top, double(c.radius), part);
+  return {q, cylinderNormal<double>(q, base, top, double(c.radius), part)};
+}
+
+inline ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face) {
+  return {projectOntoBox<double>(p, glm::dvec3(b.min), glm::dvec3(b.max), face), boxNormal<double>(face)};
+}
+
+}  // namespace analytic_detail
+
+// Hits of the world-space ray o + t·d with t in (tMin, tMax). An affine map keeps t, so the
+// object-space ray needs no renormalisation; it is formed in double and rounded once.
+template <class Shape>
+AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
+                               float tMin, float tMax) {
+  if (shape.transform == kNoTransform) return analytic_detail::roots(shape, o, d, tMin, tMax);
+  const AffineTransform& m = scene.transforms[shape.transform];
+  const glm::vec3 oObj(m.pointToObject(glm::dvec3(o)));
+  const glm::vec3 dObj(m.vectorToObject(glm::dvec3(d)));
+  return analytic_detail::roots(shape, oObj, dObj, tMin, tMax);
+}
+
+// World-space bounds, padded by a relative 1e-6 so rounding to float never cuts the shape.
+template <class Shape>
+void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, glm::vec3& upper) {
+  glm::dvec3 lo, hi;
+  analytic_detail::objectBounds(shape, lo, hi);
+  if (shape.transform != kNoTransform) {
+    const AffineTransform& m = scene.transforms[shape.transform];
+    glm::dvec3 wlo(std::numeric_limits<double>::infinity()), whi(-std::numeric_limits<double>::infinity());
+    for (int corner = 0; corner < 8; ++corner) {
+      const glm::dvec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
+      const glm::dvec3 w = m.pointToWorld(p);
+      wlo = glm::min(wlo, w);
+      whi = glm::max(whi, w);
+    }
+    lo = wlo;
+    hi = whi;
+  }
+  const double pad = 1e-6 * (glm::length(hi - lo) + std::max(glm::length(lo), glm::length(hi)));
+  lower = glm::vec3(lo - pad);
+  upper = glm::vec3(hi + pad);
+}
+
+struct AnalyticSurface {
+  glm::vec3 p, pError, n, pattern;  // world point, its error bound, unit outward normal, object point
+};
+
+// The world surface point of a hit at t on `part`: found in object space in double, projected onto
+// the shape, carried back to world and rounded once, so its error bound is the rounding's.
+template <class Shape>
+AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
+                                float t, uint8_t part) {
+  const bool moved = shape.transform != kNoTransform;
+  const AffineTransform identity;
+  const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
+  const glm::dvec3 oObj = moved ? m.pointToObject(glm::dvec3(o)) : glm::dvec3(o);
+  const glm::dvec3 dObj = moved ? m.vectorToObject(glm::dvec3(d)) : glm::dvec3(d);
+  const ObjectSpacePoint q = analytic_detail::project(shape, oObj + double(t) * dObj, part);
+  const glm::dvec3 p = moved ? m.pointToWorld(q.p) : q.p;
+  const glm::dvec3 n = moved ? glm::normalize(m.normalToWorld(q.n)) : q.n;
+  AnalyticSurface s;
+  s.p = glm::vec3(p);
+  // The double work errs relative to the magnitudes it combined; rounding to float dominates.
+  const glm::dvec3 objectScale = glm::abs(oObj) + std::abs(double(t)) * glm::abs(dObj) + glm::abs(q.p);
+  const glm::dvec3 worldScale = moved ? m.magnitude(objectScale) : objectScale;
+  s.pError = glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(32) * worldScale);
+  s.n = glm::vec3(n);
+  s.pattern = glm::vec3(q.p);
+  return s;
+}
+
+}  // namespace rt
