@@ -6,6 +6,7 @@ add_library(rt_core STATIC
   json_reader.cpp
   transform_reader.cpp
   image_output.cpp
+  image_compare.cpp
   camera.cpp
   surface_interaction.cpp
   embree_intersector.cpp

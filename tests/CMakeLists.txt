@@ -20,5 +20,7 @@ rt_test(antialiasing_test)
 rt_test(scene_loader_test)
 rt_test(image_output_test)
 target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # reads the files back
+rt_test(image_compare_test)
+target_link_libraries(image_compare_test PRIVATE OpenEXR::OpenEXR)  # writes tiled and offset EXRs to read back
 rt_test(render_test)
 rt_test(cli_test)
