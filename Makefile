@@ -8,7 +8,7 @@ JOBS ?= $(shell nproc)
 # Debian 12 packages the build needs: the one list.
 PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev \
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
-  libcli11-dev libgtest-dev libbenchmark-dev
+  libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib
 
 .PHONY: deps configure build render test bench clean
 
@@ -33,9 +33,13 @@ render: build
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# aa.png is drawn by Debian's python3, the one python3-matplotlib installs into (a pyenv or venv
+# python3 earlier on PATH would not see it).
 bench: build
 	mkdir -p bench/results
 	$(BUILD)/bench/rt_bench --benchmark_out=bench/results/render.json --benchmark_out_format=json
+	$(BUILD)/bench/aa_bench --out bench/results/aa.csv
+	/usr/bin/python3 bench/plot_aa.py bench/results/aa.csv
 
 clean:
 	rm -rf $(BUILD)

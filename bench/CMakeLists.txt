@@ -2,3 +2,8 @@
 add_executable(rt_bench render_bench.cpp)
 target_link_libraries(rt_bench PRIVATE rt_core benchmark::benchmark)
 target_compile_definitions(rt_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Antialiasing cost against image error (a plain executable; bench/plot_aa.py draws its CSV).
+add_executable(aa_bench aa_bench.cpp)
+target_link_libraries(aa_bench PRIVATE rt_core)
+target_compile_definitions(aa_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,299 @@
+// Antialiasing cost against quality on the default scene: render time and image error, versus a
+// 16×16-sample stratified reference, for stratified sampling at several spp and adaptive
+// supersampling at several thresholds (aa_depth 3, and a deeper aa_depth 5 at two of them).
+// Writes one CSV row per method and prints a summary.
+//
+//   aa_bench [--out FILE.csv] [--reps N] [--size WxH] [--scene FILE.json] [--max-spp N]
+//
+// Beside FILE.csv goes FILE.meta.json: scene, resolution, reference and repetitions, for the plot.
+//
+// Times are wall-clock seconds of rt::render alone (no scene load, no BVH build), on all threads.
+// Methods are run round-robin within each repetition, the starting method rotating, so that
+// machine noise falls on all of them alike; median, minimum and maximum over the repetitions.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "embree_intersector.h"
+#include "image_output.h"
+#include "renderer.h"
+#include "scene_loader.h"
+
+namespace {
+
+struct Method {
+  rt::Antialiasing aa = rt::Antialiasing::Stratified;
+  int spp = 1;
+  float threshold = 0.3f;
+  int depth = 3;
+};
+
+struct Measured {
+  Method method;
+  rt::Framebuffer image;  // of the first timed run; later runs are checked against it
+  double cameraRaysPerPixel = 0.0;
+  std::vector<double> seconds;
+  bool deterministic = true;
+};
+
+struct Options {
+  std::string out = RT_SOURCE_DIR "/bench/results/aa.csv";
+  std::string scene = RT_SOURCE_DIR "/scenes/whitted.json";
+  int reps = 7;
+  int width = 320, height = 240;
+  int maxSpp = 64;
+  int referenceSpp = 256;
+};
+
+[[noreturn]] void usage(const char* message) {
+  std::fprintf(stderr,
+               "aa_bench: %s\nusage: aa_bench [--out FILE.csv] [--reps N] [--size WxH] "
+               "[--scene FILE.json] [--max-spp N]\n",
+               message);
+  std::exit(2);
+}
+
+int positiveInt(const char* s, const char* what) {
+  char* end = nullptr;
+  const long v = std::strtol(s, &end, 10);
+  if (end == s || *end != '\0' || v < 1 || v > 100000) usage(what);
+  return int(v);
+}
+
+Options parseOptions(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
+    const char* value = argv[++i];
+    if (arg == "--out") {
+      o.out = value;
+    } else if (arg == "--scene") {
+      o.scene = value;
+    } else if (arg == "--reps") {
+      o.reps = positiveInt(value, "--reps wants a positive integer");
+    } else if (arg == "--max-spp") {
+      o.maxSpp = positiveInt(value, "--max-spp wants a positive integer");
+    } else if (arg == "--size") {
+      int w = 0, h = 0;
+      char tail = 0;
+      if (std::sscanf(value, "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
+        usage("--size wants WxH, e.g. 320x240");
+      o.width = w;
+      o.height = h;
+    } else {
+      usage(("unknown option " + arg).c_str());
+    }
+  }
+  return o;
+}
+
+void apply(rt::Scene& scene, const Method& m) {
+  scene.render.aa = m.aa;
+  scene.render.spp = m.spp;
+  scene.render.aaThreshold = m.threshold;
+  scene.render.aaDepth = m.depth;
+}
+
+std::string methodName(const Method& m) {
+  return m.aa == rt::Antialiasing::Stratified ? "stratified" : "adaptive";
+}
+
+// The CSV's `parameter` column: what spp_or_threshold means for this method.
+std::string parameterName(const Method& m) {
+  return m.aa == rt::Antialiasing::Stratified ? "spp" : "threshold (aa_depth " + std::to_string(m.depth) + ")";
+}
+
+double parameterValue(const Method& m) {
+  return m.aa == rt::Antialiasing::Stratified ? double(m.spp) : double(m.threshold);
+}
+
+struct Rmse {
+  double display = 0.0, linear = 0.0;
+};
+
+// Root mean square difference over all pixels and channels, of the 8-bit sRGB display values
+// (scaled to [0, 1]: what a viewer sees) and of the unclamped linear values.
+Rmse rmse(const rt::Framebuffer& a, const rt::Framebuffer& ref) {
+  double sumDisplay = 0.0, sumLinear = 0.0;
+  for (size_t i = 0; i < ref.pixels.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double dd = (double(rt::encodeSrgb8(a.pixels[i][c])) - double(rt::encodeSrgb8(ref.pixels[i][c]))) / 255.0;
+      const double dl = double(a.pixels[i][c]) - double(ref.pixels[i][c]);
+      sumDisplay += dd * dd;
+      sumLinear += dl * dl;
+    }
+  }
+  const double n = 3.0 * double(ref.pixels.size());
+  return {std::sqrt(sumDisplay / n), std::sqrt(sumLinear / n)};
+}
+
+bool samePixels(const rt::Framebuffer& a, const rt::Framebuffer& b) {
+  return a.pixels.size() == b.pixels.size() &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(rt::Color)) == 0;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The scene path as given, or relative to the source tree when inside it.
+std::string displayPath(const std::string& path) {
+  const std::string root = RT_SOURCE_DIR "/";
+  return path.rfind(root, 0) == 0 ? path.substr(root.size()) : path;
+}
+
+std::string jsonString(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// FILE.csv -> FILE.meta.json (or FILE.meta.json appended when there is no .csv).
+std::string metaPath(const std::string& csvPath) {
+  const std::string ext = ".csv";
+  const bool hasExt = csvPath.size() >= ext.size() && csvPath.compare(csvPath.size() - ext.size(), ext.size(), ext) == 0;
+  return (hasExt ? csvPath.substr(0, csvPath.size() - ext.size()) : csvPath) + ".meta.json";
+}
+
+void writeMeta(const Options& o, double referenceSeconds) {
+  const std::string path = metaPath(o.out);
+  std::ofstream meta(path);
+  char ref[64];
+  std::snprintf(ref, sizeof ref, "%.3f", referenceSeconds);
+  meta << "{\n"
+       << "  \"scene\": " << jsonString(displayPath(o.scene)) << ",\n"
+       << "  \"width\": " << o.width << ",\n"
+       << "  \"height\": " << o.height << ",\n"
+       << "  \"reference\": \"stratified\",\n"
+       << "  \"reference_spp\": " << o.referenceSpp << ",\n"
+       << "  \"reference_seconds\": " << ref << ",\n"
+       << "  \"repetitions\": " << o.reps << ",\n"
+       << "  \"hardware_threads\": " << std::thread::hardware_concurrency() << "\n"
+       << "}\n";
+  meta.close();
+  if (!meta) throw std::runtime_error("cannot write " + path);
+}
+
+// Wall-clock seconds of one rt::render of `scene` with `m`'s settings.
+double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const Method& m, rt::RenderResult& out) {
+  apply(scene, m);
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  out = rt::render(scene, intersector);
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options opt = parseOptions(argc, argv);
+  try {
+    // Open the output first, so that a bad path fails before minutes of rendering.
+    const std::filesystem::path outDir = std::filesystem::path(opt.out).parent_path();
+    if (!outDir.empty()) std::filesystem::create_directories(outDir);
+    std::ofstream csv(opt.out);
+    if (!csv) throw std::runtime_error("cannot write " + opt.out);
+
+    std::vector<std::string> warnings;
+    rt::Scene scene = rt::loadScene(opt.scene, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    scene.render.width = opt.width;
+    scene.render.height = opt.height;
+    // Geometry is fixed from here on; only scene.render changes between renders.
+    const rt::EmbreeIntersector intersector(scene);
+    const double pixels = double(opt.width) * double(opt.height);
+
+    std::vector<Method> methods;
+    for (int spp = 1; spp <= opt.maxSpp; spp *= 4) methods.push_back({rt::Antialiasing::Stratified, spp, 0.3f, 3});
+    // Thresholds halve from 0.6 down to about one 8-bit step (1/255 ≈ 0.0039) of one channel.
+    for (float t = 0.6f; t > 0.004f; t *= 0.5f) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 3});
+    // A deeper split at two of those thresholds: tells a depth limit from a detection limit.
+    for (float t : {0.3f, 0.0375f}) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 5});
+
+    const Method refMethod{rt::Antialiasing::Stratified, opt.referenceSpp, 0.3f, 3};
+    std::printf("aa_bench: %s at %dx%d, %d repetitions, reference stratified spp %d\n", opt.scene.c_str(),
+                opt.width, opt.height, opt.reps, opt.referenceSpp);
+    rt::RenderResult result;
+    const double refSeconds = timedRender(scene, intersector, refMethod, result);
+    const rt::Framebuffer reference = std::move(result.image);
+    std::printf("reference: %.3f s, %.1f camera rays per pixel\n", refSeconds, double(result.rays.camera) / pixels);
+    std::fflush(stdout);
+
+    std::vector<Measured> measured;
+    for (const Method& m : methods) measured.push_back({m, {}, 0.0, {}, true});
+    // One untimed warm-up pass (page faults, thread pool start-up, caches), which also gives
+    // each method's image and ray count: renders are deterministic, checked on every later run.
+    for (Measured& r : measured) {
+      timedRender(scene, intersector, r.method, result);
+      r.image = std::move(result.image);
+      r.cameraRaysPerPixel = double(result.rays.camera) / pixels;
+    }
+    const size_t n = measured.size();
+    for (int rep = 0; rep < opt.reps; ++rep) {
+      for (size_t k = 0; k < n; ++k) {
+        Measured& r = measured[(k + size_t(rep)) % n];
+        r.seconds.push_back(timedRender(scene, intersector, r.method, result));
+        if (!samePixels(result.image, r.image)) r.deterministic = false;
+      }
+      std::fprintf(stderr, "\rrepetition %d/%d", rep + 1, opt.reps);
+    }
+    std::fprintf(stderr, "\n");
+
+    csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_max_s,"
+           "rmse_display,rmse_linear\n";
+    std::printf("%-10s %-22s %8s %10s %10s %10s %10s %12s %12s\n", "method", "parameter", "value", "rays/px",
+                "median s", "min s", "max s", "rmse disp", "rmse lin");
+    bool allDeterministic = true;
+    for (const Measured& r : measured) {
+      const Rmse e = rmse(r.image, reference);
+      const double med = median(r.seconds);
+      const double lo = *std::min_element(r.seconds.begin(), r.seconds.end());
+      const double hi = *std::max_element(r.seconds.begin(), r.seconds.end());
+      char line[512];
+      std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n", methodName(r.method).c_str(),
+                    parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
+                    e.display, e.linear);
+      csv << line;
+      std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n", methodName(r.method).c_str(),
+                  parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
+                  e.display, e.linear, r.deterministic ? "" : "  (not deterministic)");
+      allDeterministic = allDeterministic && r.deterministic;
+    }
+    csv.close();
+    if (!csv) throw std::runtime_error("error writing " + opt.out);
+    writeMeta(opt, refSeconds);
+    std::printf("wrote %s and %s\n", opt.out.c_str(), metaPath(opt.out).c_str());
+    if (!allDeterministic) {
+      std::fprintf(stderr, "aa_bench: some method gave different images on repeated runs\n");
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "aa_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
