@@ -13,6 +13,7 @@ add_library(rt_core STATIC
   integrator.cpp
   renderer.cpp
   render_stats.cpp
+  ray_tree_report.cpp
 )
 target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_core

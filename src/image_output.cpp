@@ -1,6 +1,7 @@
 #include "image_output.h"
 
 #include <png.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -8,6 +9,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cstddef>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -181,7 +183,29 @@ class FdOStream : public Imf::OStream {
   FdSink& sink_;
 };
 
-void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half) {
+// The selected first-hit channels, read in place from the AOV pixels (OpenEXR sorts channels by name).
+void addAovChannels(const AovBuffers& aovs, Imf::Header& header, Imf::FrameBuffer& fb) {
+  char* base = const_cast<char*>(reinterpret_cast<const char*>(aovs.pixels.data()));
+  const size_t xs = sizeof(PixelAov), ys = xs * size_t(aovs.width);
+  const auto add = [&](const char* name, Imf::PixelType type, size_t offset) {
+    header.channels().insert(name, Imf::Channel(type));
+    fb.insert(name, Imf::Slice(type, base + offset, xs, ys));
+  };
+  if (aovs.selection.z) add("Z", Imf::FLOAT, offsetof(PixelAov, z));
+  if (aovs.selection.normal) {
+    add("N.X", Imf::FLOAT, offsetof(PixelAov, normal) + 0 * sizeof(float));
+    add("N.Y", Imf::FLOAT, offsetof(PixelAov, normal) + 1 * sizeof(float));
+    add("N.Z", Imf::FLOAT, offsetof(PixelAov, normal) + 2 * sizeof(float));
+  }
+  if (aovs.selection.albedo) {
+    add("albedo.R", Imf::FLOAT, offsetof(PixelAov, albedo) + 0 * sizeof(float));
+    add("albedo.G", Imf::FLOAT, offsetof(PixelAov, albedo) + 1 * sizeof(float));
+    add("albedo.B", Imf::FLOAT, offsetof(PixelAov, albedo) + 2 * sizeof(float));
+  }
+  if (aovs.selection.id) add("id", Imf::UINT, offsetof(PixelAov, id));
+}
+
+void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half, const AovBuffers* aovs) {
   const int w = image.width, h = image.height;
   // The default header holds only the required attributes: no capture date or other timestamp.
   Imf::Header header(w, h);
@@ -210,6 +234,8 @@ void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, b
     fb.insert("G", Imf::Slice(Imf::FLOAT, base + sizeof(float), xs, ys));
     fb.insert("B", Imf::Slice(Imf::FLOAT, base + 2 * sizeof(float), xs, ys));
   }
+
+  if (aovs) addAovChannels(*aovs, header, fb);
 
   FdOStream stream(sink, name);
   // The destructor writes the line offset table and swallows errors; sink.error catches those.
@@ -242,8 +268,30 @@ class InterruptCleanup {
   static constexpr int kSlots = 8;
   static constexpr size_t kPathMax = 4096;
 
-  static int add(const std::string& path) {
+  // Creates the file from the mkstemp template and registers it with the signals blocked, so no
+  // signal can land between the two and leave the file behind.
+  static int createAndRegister(std::vector<char>& pathTemplate, int& slot) {
     installOnce();
+    sigset_t block, previous;
+    sigemptyset(&block);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
+    pthread_sigmask(SIG_BLOCK, &block, &previous);
+    const int fd = ::mkstemp(pathTemplate.data());
+    const int saved = errno;
+    slot = fd >= 0 ? add(pathTemplate.data()) : -1;
+    pthread_sigmask(SIG_SETMASK, &previous, nullptr);
+    errno = saved;
+    return fd;
+  }
+
+  static void remove(int slot) {
+    if (slot < 0) return;
+    active_[slot].store(false);
+    claimed_[slot].store(false);
+  }
+
+ private:
+  static int add(const std::string& path) {
     if (path.size() >= kPathMax) return -1;
     for (int i = 0; i < kSlots; ++i) {
       bool expected = false;
@@ -255,13 +303,6 @@ class InterruptCleanup {
     return -1;  // all slots busy: the file is still removed on every non-signal exit
   }
 
-  static void remove(int slot) {
-    if (slot < 0) return;
-    active_[slot].store(false);
-    claimed_[slot].store(false);
-  }
-
- private:
   static void installOnce() {
     static const bool installed = [] {
       for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
@@ -293,10 +334,9 @@ class TempFile {
   explicit TempFile(std::string path_template) : path_(std::move(path_template)) {
     std::vector<char> buf(path_.begin(), path_.end());
     buf.push_back('\0');
-    fd_ = ::mkstemp(buf.data());
+    fd_ = InterruptCleanup::createAndRegister(buf, cleanupSlot_);
     if (fd_ < 0) throw std::runtime_error("cannot create a temporary file: " + errnoText(errno));
     path_ = buf.data();
-    cleanupSlot_ = InterruptCleanup::add(path_);
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
@@ -340,6 +380,10 @@ void writeImage(const fs::path& path, const Framebuffer& image, const ImageWrite
     throw std::invalid_argument("cannot write " + path.string() + ": framebuffer is " +
                                 std::to_string(image.width) + "x" + std::to_string(image.height) +
                                 " but holds " + std::to_string(image.pixels.size()) + " pixels");
+  if (options.aovs && options.aovs->selection.any() &&
+      (options.aovs->width != image.width || options.aovs->height != image.height ||
+       options.aovs->pixels.size() != image.pixels.size()))
+    throw std::invalid_argument("cannot write " + path.string() + ": AOV buffers do not match the image size");
   if (path.filename().empty())
     throw std::runtime_error("cannot write " + path.string() + ": the path names no file");
 
@@ -361,7 +405,7 @@ void writeImage(const fs::path& path, const Framebuffer& image, const ImageWrite
       if (format == ImageFormat::Png)
         writePng(sink, image);
       else
-        writeExr(sink, tmp.path(), image, options.exrHalf);
+        writeExr(sink, tmp.path(), image, options.exrHalf, options.aovs);
     } catch (const std::exception&) {
       if (sink.error != 0) throw std::runtime_error(errnoText(sink.error));
       throw;

@@ -4,12 +4,14 @@
 #include <cstdint>
 #include <filesystem>
 
+#include "aov.h"
 #include "framebuffer.h"
 
 namespace rt {
 
 struct ImageWriteOptions {
-  bool exrHalf = false;  // EXR channels as HALF instead of FLOAT
+  bool exrHalf = false;             // EXR colour channels as HALF instead of FLOAT
+  const AovBuffers* aovs = nullptr;  // EXR only: extra channels Z, N.X N.Y N.Z, albedo.R/G/B (FLOAT), id (UINT)
 };
 
 enum class ImageFormat { Png, Exr };

@@ -40,14 +40,47 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& inte
 
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const {
   ++counters.camera;
-  if (!hit.found()) return scene_.render.background;
-  return shade(ray, hit, 0, Color(1.0f), counters);
+  const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
+  const Color radiance = hit.found() ? shade(ray, hit, 0, Color(1.0f), counters) : scene_.render.background;
+  if (log_) (*log_)[slot].contribution = radiance;
+  return radiance;
 }
 
-Color WhittedIntegrator::trace(const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const {
+Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight,
+                                RayCounters& counters) const {
   Hit hit;
-  if (!intersector_.intersect(ray, hit)) return scene_.render.background;
-  return shade(ray, hit, depth, pathWeight, counters);
+  intersector_.intersect(ray, hit);
+  const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
+  const Color radiance = hit.found() ? shade(ray, hit, depth, pathWeight, counters) : scene_.render.background;
+  if (log_) (*log_)[slot].contribution = pathWeight * radiance;
+  return radiance;
+}
+
+size_t WhittedIntegrator::logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
+                                 const Color& weight) const {
+  RayRecord r;
+  r.kind = kind;
+  r.depth = depth;
+  r.origin = ray.origin;
+  r.direction = ray.direction;
+  r.hit = hit.found();
+  r.t = hit.t;
+  r.weight = weight;
+  if (hit.found()) r.objectId = surfaceInteraction(scene_, ray, hit).objectId;
+  log_->push_back(r);
+  return log_->size() - 1;
+}
+
+PixelAov WhittedIntegrator::firstHit(const Ray& ray, const Hit& hit) const {
+  PixelAov aov;
+  if (!hit.found()) return aov;
+  const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
+  const glm::vec3 d = glm::normalize(ray.direction);
+  aov.z = hit.t * glm::length(ray.direction);
+  aov.normal = glm::dot(si.ns, d) > 0.0f ? -si.ns : si.ns;
+  aov.albedo = diffuseAt(scene_.materials[si.material], si.pattern, hit.kind == ShapeKind::Plane);
+  aov.id = si.objectId;
+  return aov;
 }
 
 Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight,
@@ -63,7 +96,8 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   const Color kd = diffuseAt(m, si.pattern, hit.kind == ShapeKind::Plane);
   Color radiance = m.emission + m.ambient.value_or(kd) * settings.ambient;
 
-  for (const Light& light : scene_.lights) {
+  for (size_t lightIndex = 0; lightIndex < scene_.lights.size(); ++lightIndex) {
+    const Light& light = scene_.lights[lightIndex];
     glm::vec3 toLight;
     Ray shadowRay;
     Color intensity;
@@ -89,11 +123,28 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
     }
     ++counters.shadow;
     const Color visibility = intersector_.transmittance(shadowRay);
-    if (isBlack(visibility)) continue;
-    const float specular = settings.specularModel == SpecularModel::Phong
-                               ? shade::phongSpecular(ns, toLight, toViewer, m.shininess)
-                               : shade::blinnSpecular(ns, toLight, toViewer, m.shininess);
-    radiance += visibility * attenuation * intensity * (kd * shade::lambert(ns, toLight) + m.specular * specular);
+    Color direct(0.0f);
+    if (!isBlack(visibility)) {
+      const float specular = settings.specularModel == SpecularModel::Phong
+                                 ? shade::phongSpecular(ns, toLight, toViewer, m.shininess)
+                                 : shade::blinnSpecular(ns, toLight, toViewer, m.shininess);
+      direct = visibility * attenuation * intensity * (kd * shade::lambert(ns, toLight) + m.specular * specular);
+      radiance += direct;
+    }
+    if (log_) {
+      RayRecord r;
+      r.kind = RayRecord::Kind::Shadow;
+      r.depth = depth;
+      r.origin = shadowRay.origin;
+      r.direction = shadowRay.direction;
+      r.hit = isBlack(visibility);
+      r.t = shadowRay.tMax;
+      r.weight = pathWeight;
+      r.contribution = pathWeight * direct;
+      r.light = uint32_t(lightIndex);
+      r.transmittance = visibility;
+      log_->push_back(r);
+    }
   }
 
   // Secondary rays. The refraction side comes from the geometric normal (outward), entering
@@ -110,7 +161,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   }
   const auto weights = shade::fresnelWeights(m.reflect, m.transmit, reflectance);
 
-  auto spawn = [&](const glm::vec3& direction, const Color& weight, uint64_t& kindCounter) {
+  auto spawn = [&](const glm::vec3& direction, const Color& weight, uint64_t& kindCounter, RayRecord::Kind kind) {
     if (isBlack(weight)) return;
     if (depth + 1 > settings.maxDepth) {
       ++counters.cutByDepth;
@@ -123,10 +174,10 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
     }
     ++kindCounter;
     const Ray child{offsetRayOrigin(si.p, si.pError, si.ng, direction), direction};
-    radiance += weight * trace(child, depth + 1, childWeight, counters);
+    radiance += weight * follow(kind, child, depth + 1, childWeight, counters);
   };
-  spawn(shade::reflect(d, ns), weights.reflect, counters.reflection);
-  if (refracted) spawn(*refracted, weights.transmit, counters.refraction);
+  spawn(shade::reflect(d, ns), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
+  if (refracted) spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
   return radiance;
 }
 

@@ -2,11 +2,30 @@
 // reflection and Snell refraction, cut by depth and by path weight.
 #pragma once
 
+#include <string>
+#include <vector>
+
+#include "aov.h"
 #include "intersector.h"
 #include "ray_counters.h"
 #include "scene.h"
 
 namespace rt {
+
+// One ray of a pixel's ray tree, for --pixel: recorded in the order the rays are spawned.
+struct RayRecord {
+  enum class Kind { Camera, Shadow, Reflection, Refraction };
+  Kind kind = Kind::Camera;
+  int depth = 0;
+  glm::vec3 origin{0.0f}, direction{0.0f};
+  bool hit = false;         // for shadow rays: blocked by an opaque surface
+  uint32_t objectId = 0;    // the surface hit (not for shadow rays)
+  float t = 0.0f;
+  Color weight{1.0f};       // path weight: the product of k_r, k_t factors down to this ray
+  Color contribution{0.0f}; // what this ray adds to the pixel (shadow rays: the light's term)
+  uint32_t light = 0;       // shadow rays: which light
+  Color transmittance{1.0f};
+};
 
 class WhittedIntegrator {
  public:
@@ -15,14 +34,22 @@ class WhittedIntegrator {
   // Radiance arriving along a camera ray whose closest hit (or miss) is already known.
   Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const;
 
-  // Radiance along a ray at the given depth (camera rays are depth 0).
-  Color trace(const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
+  // The first-hit channels for a camera ray whose closest hit is known.
+  PixelAov firstHit(const Ray& ray, const Hit& hit) const;
+
+  // Records every ray traced from here on into `log` (nullptr stops). For one pixel at a time,
+  // on one thread: the renderer never sets it.
+  void setRayLog(std::vector<RayRecord>* log) { log_ = log; }
 
  private:
   Color shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight, RayCounters& counters) const;
+  // Radiance along a secondary ray of the given kind and depth.
+  Color follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
+  size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit, const Color& weight) const;
 
   const Scene& scene_;
   const Intersector& intersector_;
+  std::vector<RayRecord>* log_ = nullptr;
 };
 
 }  // namespace rt

@@ -1,7 +1,10 @@
 // rt: the command line. Exit status 0 on success, 2 on bad input, 1 on any other failure.
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <climits>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,9 +18,11 @@
 #include <tbb/global_control.h>
 
 #include "embree_intersector.h"
+#include "image_compare.h"
 #include "image_output.h"
 #include "input_error.h"
 #include "render_stats.h"
+#include "ray_tree_report.h"
 #include "renderer.h"
 #include "scene_loader.h"
 
@@ -36,7 +41,46 @@ struct RenderCommand {
   bool exrHalf = false;
   bool quiet = false;
   std::string statsFile;
+  std::string aovs, crop, pixel, compare;
+  double tolerance = 0.0;
 };
+
+constexpr int kOverTolerance = 3;
+
+// "a,b,c" as `count` integers; InputError naming the option otherwise.
+std::vector<int> integerList(const std::string& text, size_t count, const char* option, const char* form) {
+  std::vector<int> values;
+  size_t at = 0;
+  while (at <= text.size()) {
+    const size_t end = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, end - at);
+    char* stop = nullptr;
+    errno = 0;
+    const long v = std::strtol(item.c_str(), &stop, 10);
+    if (item.empty() || *stop != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+      throw rt::InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
+    values.push_back(int(v));
+    at = end + 1;
+  }
+  if (values.size() != count) throw rt::InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
+  return values;
+}
+
+rt::AovSelection aovSelection(const std::string& text) {
+  rt::AovSelection s;
+  size_t at = 0;
+  while (at <= text.size()) {
+    const size_t end = std::min(text.find(',', at), text.size());
+    const std::string name = text.substr(at, end - at);
+    if (name == "z") s.z = true;
+    else if (name == "n") s.normal = true;
+    else if (name == "albedo") s.albedo = true;
+    else if (name == "id") s.id = true;
+    else throw rt::InputError("--aov: unknown channel \"" + name + "\" (expected any of z, n, albedo, id)");
+    at = end + 1;
+  }
+  return s;
+}
 
 // CLI11's NonNegativeNumber lets NaN through and prints DBL_MAX in full.
 const CLI::Validator kFiniteNonNegative(
@@ -71,18 +115,57 @@ int runRender(const RenderCommand& command) {
   if (command.spp) scene.render.spp = *command.spp;
   if (command.aaThreshold) scene.render.aaThreshold = *command.aaThreshold;
   if (command.aaDepth) scene.render.aaDepth = *command.aaDepth;
+  const int width = scene.render.width, height = scene.render.height;
+
+  rt::RenderOptions options;
+  options.progress = !command.quiet && isatty(STDERR_FILENO);
+  if (!command.aovs.empty()) {
+    options.aovs = aovSelection(command.aovs);
+    bool anyExr = false;
+    for (const auto& out : outputs) anyExr |= rt::imageFormatFor(out) == rt::ImageFormat::Exr;
+    if (!anyExr) std::fprintf(stderr, "rt: warning: --aov channels are written only to .exr outputs\n");
+  }
+  if (!command.crop.empty()) {
+    const auto c = integerList(command.crop, 4, "--crop", "x0,y0,x1,y1");
+    if (!(0 <= c[0] && c[0] < c[2] && c[2] <= width && 0 <= c[1] && c[1] < c[3] && c[3] <= height))
+      throw rt::InputError("--crop: the window " + command.crop + " must satisfy 0 <= x0 < x1 <= " +
+                           std::to_string(width) + " and 0 <= y0 < y1 <= " + std::to_string(height));
+    options.crop = rt::PixelWindow{c[0], c[1], c[2], c[3]};
+  }
+  std::optional<std::pair<int, int>> pixel;
+  if (!command.pixel.empty()) {
+    const auto p = integerList(command.pixel, 2, "--pixel", "x,y");
+    if (!(0 <= p[0] && p[0] < width && 0 <= p[1] && p[1] < height))
+      throw rt::InputError("--pixel: (" + command.pixel + ") is outside the " + std::to_string(width) + "x" +
+                           std::to_string(height) + " image");
+    pixel = {p[0], p[1]};
+  }
+  std::optional<rt::Framebuffer> reference;
+  if (!command.compare.empty()) {
+    reference = rt::readExr(command.compare);
+    if (reference->width != width || reference->height != height)
+      throw rt::InputError(command.compare + ": the reference is " + std::to_string(reference->width) + "x" +
+                           std::to_string(reference->height) + ", the render " + std::to_string(width) + "x" +
+                           std::to_string(height));
+  }
   if (outputs.empty()) outputs.push_back(std::filesystem::path("out") / (scene.name + ".png"));
 
   start = Clock::now();
   const rt::EmbreeIntersector intersector(scene);
   stats.buildSeconds = secondsSince(start);
 
-  rt::RenderOptions options;
-  options.progress = !command.quiet && isatty(STDERR_FILENO);
+  if (pixel) {
+    rt::Color value;
+    const auto rays = rt::tracePixel(scene, intersector, pixel->first, pixel->second, value);
+    rt::printRayTree(stdout, scene, pixel->first, pixel->second, rays, value);
+    return 0;
+  }
+
   const rt::RenderResult result = rt::render(scene, intersector, options);
 
   rt::ImageWriteOptions writeOptions;
   writeOptions.exrHalf = command.exrHalf;
+  if (options.aovs.any()) writeOptions.aovs = &result.aovs;
   for (const auto& out : outputs) rt::writeImage(out, result.image, writeOptions);
 
   stats.width = scene.render.width;
@@ -99,6 +182,11 @@ int runRender(const RenderCommand& command) {
     std::ofstream file(command.statsFile, std::ios::binary | std::ios::trunc);
     file << stats.json();
     if (!file) throw std::runtime_error("cannot write " + command.statsFile);
+  }
+  if (reference) {
+    const rt::ImageComparison c = rt::compareImages(result.image, *reference, command.tolerance);
+    std::printf("%s\n", rt::describe(c, command.compare, command.tolerance).c_str());
+    if (c.pixelsOver > 0) return kOverTolerance;
   }
   return 0;
 }
@@ -137,6 +225,15 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, rt::kMaxAaDepth));
   renderApp->add_option("--threads", command.threads, "Threads for rendering and the BVH build (default: all cores)")
       ->check(CLI::Range(1, 4096));
+  renderApp->add_option("--aov", command.aovs,
+                        "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated");
+  renderApp->add_option("--crop", command.crop, "Render only pixels x0..x1-1, y0..y1-1 (the rest black): x0,y0,x1,y1");
+  renderApp->add_option("--pixel", command.pixel, "Trace pixel x,y's centre ray and print its ray tree; no image");
+  renderApp->add_option("--compare", command.compare,
+                        "After rendering, compare with this EXR: print RMSE, max difference and pixels over "
+                        "--tolerance; exit 3 if any pixel is over");
+  renderApp->add_option("--tolerance", command.tolerance, "Largest allowed per-channel difference for --compare")
+      ->check(kFiniteNonNegative);
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
   renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");

@@ -97,6 +97,18 @@ class TileRenderer {
     else renderStratified(tile, scratch, counters);
   }
 
+  // First-hit channels from one ray through each pixel's centre, never averaged over samples.
+  void gatherAovs(const Tile& tile, Scratch& scratch, AovBuffers& aovs, RayCounters& counters) const {
+    size_t n = 0;
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x) scratch.rays[n++] = camera_.ray(x + 0.5, y + 0.5);
+    intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
+    counters.camera += n;
+    n = 0;
+    for (int y = tile.y0; y < tile.y1; ++y)
+      for (int x = tile.x0; x < tile.x1; ++x, ++n) aovs.at(x, y) = integrator_.firstHit(scratch.rays[n], scratch.hits[n]);
+  }
+
  private:
   // Traces a batch of camera rays (a tile's worth at most) and returns their radiance in place.
   void traceBatch(size_t n, Scratch& scratch, Color* out, RayCounters& counters) const {
@@ -225,6 +237,13 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
   RenderResult result;
   result.image = Framebuffer(width, height);
   const TileRenderer tiles(scene, intersector, result.image);
+  if (options.aovs.any()) {
+    result.aovs.selection = options.aovs;
+    result.aovs.width = width;
+    result.aovs.height = height;
+    result.aovs.pixels.assign(size_t(width) * size_t(height), PixelAov{});
+  }
+  const PixelWindow window = options.crop.value_or(PixelWindow{0, 0, width, height});
   const int tilesX = (width + kTileSize - 1) / kTileSize;
   const int tilesY = (height + kTileSize - 1) / kTileSize;
   const size_t tileCount = size_t(tilesX) * size_t(tilesY);
@@ -240,7 +259,13 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
     auto scratch = std::make_unique<Scratch>();
     for (size_t index = range.begin(); index != range.end(); ++index) {
       const int x0 = int(index % size_t(tilesX)) * kTileSize, y0 = int(index / size_t(tilesX)) * kTileSize;
-      tiles.render(Tile{x0, y0, std::min(x0 + kTileSize, width), std::min(y0 + kTileSize, height)}, *scratch, counters);
+      // Clipped to the crop window: every sample depends only on its global position.
+      const Tile tile{std::max(x0, window.x0), std::max(y0, window.y0), std::min({x0 + kTileSize, width, window.x1}),
+                      std::min({y0 + kTileSize, height, window.y1})};
+      if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
+        tiles.render(tile, *scratch, counters);
+        if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs, counters);
+      }
       progress.tileDone();
     }
     std::lock_guard lock(countersMutex);

@@ -1,6 +1,9 @@
 // Renders a scene in tiles on oneTBB: the same framebuffer on any number of threads.
 #pragma once
 
+#include <optional>
+
+#include "aov.h"
 #include "framebuffer.h"
 #include "intersector.h"
 #include "ray_counters.h"
@@ -8,12 +11,20 @@
 
 namespace rt {
 
+// Pixels [x0, x1) × [y0, y1).
+struct PixelWindow {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
 struct RenderOptions {
-  bool progress = false;  // a progress bar with percentage and ETA on stderr
+  bool progress = false;           // a progress bar with percentage and ETA on stderr
+  AovSelection aovs;               // first-hit channels to gather
+  std::optional<PixelWindow> crop;  // render only these pixels, the rest black; same values as a full render
 };
 
 struct RenderResult {
   Framebuffer image;
+  AovBuffers aovs;  // sized only when options.aovs.any()
   RayCounters rays;
   double seconds = 0.0;
 };

@@ -1,0 +1,75 @@
+#include "ray_tree_report.h"
+
+#include <string>
+
+#include "camera.h"
+#include "ray_counters.h"
+
+namespace rt {
+
+namespace {
+
+const char* kindName(RayRecord::Kind kind) {
+  switch (kind) {
+    case RayRecord::Kind::Camera: return "camera";
+    case RayRecord::Kind::Shadow: return "shadow";
+    case RayRecord::Kind::Reflection: return "reflection";
+    case RayRecord::Kind::Refraction: return "refraction";
+  }
+  return "?";
+}
+
+// "object 2 (sphere, material glass)": the object by its index in the scene file.
+std::string describeObject(const Scene& scene, uint32_t id) {
+  const auto found = [&](const char* type, uint32_t material) {
+    return "object " + std::to_string(id) + " (" + type + ", material " + scene.materialNames[material] + ")";
+  };
+  for (const auto& s : scene.spheres) if (s.objectId == id) return found("sphere", s.material);
+  for (const auto& c : scene.cylinders) if (c.objectId == id) return found("cylinder", c.material);
+  for (const auto& b : scene.boxes) if (b.objectId == id) return found("box", b.material);
+  for (const auto& p : scene.planes) if (p.objectId == id) return found("plane", p.material);
+  for (const auto& m : scene.meshes) if (m.objectId == id) return found("mesh", m.material);
+  return "object " + std::to_string(id);
+}
+
+std::string vec(const glm::vec3& v) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "(%.6g, %.6g, %.6g)", v.x, v.y, v.z);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel) {
+  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
+  WhittedIntegrator integrator(scene, intersector);
+  std::vector<RayRecord> rays;
+  integrator.setRayLog(&rays);
+  const Ray ray = camera.ray(x + 0.5, y + 0.5);
+  Hit hit;
+  intersector.intersect(ray, hit);
+  RayCounters counters;
+  pixel = integrator.shadeCameraRay(ray, hit, counters);
+  return rays;
+}
+
+void printRayTree(std::FILE* out, const Scene& scene, int x, int y, const std::vector<RayRecord>& rays,
+                  const Color& pixel) {
+  std::fprintf(out, "pixel (%d, %d) = %s from %zu rays\n", x, y, vec(pixel).c_str(), rays.size());
+  for (const RayRecord& r : rays) {
+    const std::string indent(size_t(2 * r.depth + (r.kind == RayRecord::Kind::Shadow ? 2 : 0)), ' ');
+    std::string what;
+    if (r.kind == RayRecord::Kind::Shadow) {
+      what = "to light " + std::to_string(r.light) + (r.hit ? ": blocked" : ": transmittance " + vec(r.transmittance));
+    } else {
+      char t[48];
+      std::snprintf(t, sizeof t, " at t = %.6g", r.t);
+      what = r.hit ? "hits " + describeObject(scene, r.objectId) + t : "misses: background";
+    }
+    std::fprintf(out, "%s%s depth %d o %s d %s %s | weight %s | contributes %s\n", indent.c_str(), kindName(r.kind),
+                 r.depth, vec(r.origin).c_str(), vec(r.direction).c_str(), what.c_str(), vec(r.weight).c_str(),
+                 vec(r.contribution).c_str());
+  }
+}
+
+}  // namespace rt
