@@ -17,11 +17,13 @@
 
 namespace rt {
 
-struct AnalyticHits {
+template <class T>
+struct BasicAnalyticHits {
   int count = 0;  // in increasing t
-  float t[4] = {0, 0, 0, 0};
+  T t[4] = {0, 0, 0, 0};
   uint8_t part[4] = {0, 0, 0, 0};  // the cylinder's side or cap, the box's face; 0 for spheres
 };
+using AnalyticHits = BasicAnalyticHits<float>;
 
 // The surface point of a hit in object space, in double: on the surface, with its outward normal.
 struct ObjectSpacePoint {
@@ -31,25 +33,31 @@ struct ObjectSpacePoint {
 
 namespace analytic_detail {
 
-inline AnalyticHits roots(const Sphere& s, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
-  const SphereRoots<float> r = intersectSphere<float>(o, d, s.center, s.radius, tMin, tMax);
-  AnalyticHits h;
+template <class T>
+using V3 = glm::vec<3, T>;
+
+template <class T>
+BasicAnalyticHits<T> roots(const Sphere& s, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
+  const SphereRoots<T> r = intersectSphere<T>(o, d, V3<T>(s.center), T(s.radius), tMin, tMax);
+  BasicAnalyticHits<T> h;
   h.count = r.count;
   for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
   return h;
 }
 
-inline AnalyticHits roots(const Cylinder& c, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
-  const CylinderHits<float> r = intersectCylinder<float>(o, d, c.base, c.top, c.radius, c.caps, tMin, tMax);
-  AnalyticHits h;
+template <class T>
+BasicAnalyticHits<T> roots(const Cylinder& c, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
+  const CylinderHits<T> r = intersectCylinder<T>(o, d, V3<T>(c.base), V3<T>(c.top), T(c.radius), c.caps, tMin, tMax);
+  BasicAnalyticHits<T> h;
   h.count = std::min(r.count, 4);
   for (int i = 0; i < h.count; ++i) h.t[i] = r.t[i], h.part[i] = r.part[i];
   return h;
 }
 
-inline AnalyticHits roots(const Box& b, const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
-  const BoxHits<float> r = intersectBox<float>(o, d, b.min, b.max, tMin, tMax);
-  AnalyticHits h;
+template <class T>
+BasicAnalyticHits<T> roots(const Box& b, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
+  const BoxHits<T> r = intersectBox<T>(o, d, V3<T>(b.min), V3<T>(b.max), tMin, tMax);
+  BasicAnalyticHits<T> h;
   h.count = r.count;
   for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i], h.part[i] = r.face[i];
   return h;
@@ -96,14 +104,21 @@ inline ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face)
 
 // Hits of the world-space ray o + t·d with t in (tMin, tMax). An affine map keeps t, so the
 // object-space ray needs no renormalisation; it is formed in double and rounded once.
+// In precision T (float for rendering, double for a reference).
+template <class T, class Shape>
+BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene, const glm::vec<3, T>& o,
+                                         const glm::vec<3, T>& d, T tMin, T tMax) {
+  if (shape.transform == kNoTransform) return analytic_detail::roots<T>(shape, o, d, tMin, tMax);
+  const AffineTransform& m = scene.transforms[shape.transform];
+  const glm::vec<3, T> oObj(m.pointToObject(glm::dvec3(o)));
+  const glm::vec<3, T> dObj(m.vectorToObject(glm::dvec3(d)));
+  return analytic_detail::roots<T>(shape, oObj, dObj, tMin, tMax);
+}
+
 template <class Shape>
 AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
                                float tMin, float tMax) {
-  if (shape.transform == kNoTransform) return analytic_detail::roots(shape, o, d, tMin, tMax);
-  const AffineTransform& m = scene.transforms[shape.transform];
-  const glm::vec3 oObj(m.pointToObject(glm::dvec3(o)));
-  const glm::vec3 dObj(m.vectorToObject(glm::dvec3(d)));
-  return analytic_detail::roots(shape, oObj, dObj, tMin, tMax);
+  return intersectAnalyticAs<float>(shape, scene, o, d, tMin, tMax);
 }
 
 // World-space bounds, padded by a relative 1e-6 so rounding to float never cuts the shape.

@@ -15,7 +15,9 @@ std::string RenderStats::line() const {
                 (unsigned long long)rays.reflection, (unsigned long long)rays.refraction,
                 (unsigned long long)rays.cutByDepth, (unsigned long long)rays.cutByWeight, renderSeconds,
                 mraysPerSecond());
-  return buffer;
+  std::string text = buffer;
+  if (backend == "naive") text += " | " + std::to_string(primitiveTests) + " ray-primitive tests";
+  return text;
 }
 
 std::string RenderStats::json() const {
@@ -25,8 +27,11 @@ std::string RenderStats::json() const {
       {"rays", {{"camera", rays.camera}, {"shadow", rays.shadow}, {"reflection", rays.reflection},
                 {"refraction", rays.refraction}, {"total", rays.traced()}}},
       {"cut", {{"max_depth", rays.cutByDepth}, {"min_weight", rays.cutByWeight}}},
-      {"primitives", {{"spheres", spheres}, {"planes", planes}, {"meshes", meshes}, {"triangles", triangles}}},
+      {"primitives", {{"spheres", spheres}, {"cylinders", cylinders}, {"boxes", boxes}, {"planes", planes},
+                      {"meshes", meshes}, {"triangles", triangles}}},
       {"lights", lights},
+      {"backend", backend},
+      {"primitive_tests", primitiveTests},
       {"seconds", {{"load", loadSeconds}, {"bvh_build", buildSeconds}, {"render", renderSeconds}}},
       {"mrays_per_second", mraysPerSecond()},
   };

@@ -12,7 +12,9 @@ struct RenderStats {
   int width = 0, height = 0;
   RayCounters rays;
   double loadSeconds = 0, buildSeconds = 0, renderSeconds = 0;
-  size_t spheres = 0, planes = 0, meshes = 0, triangles = 0, lights = 0;
+  size_t spheres = 0, cylinders = 0, boxes = 0, planes = 0, meshes = 0, triangles = 0, lights = 0;
+  std::string backend = "embree";
+  uint64_t primitiveTests = 0;  // ray–primitive tests, counted by the naive backend
 
   double mraysPerSecond() const { return renderSeconds > 0 ? double(rays.traced()) / renderSeconds * 1e-6 : 0.0; }
   std::string line() const;
