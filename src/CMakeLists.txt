@@ -10,6 +10,7 @@ add_library(rt_core STATIC
   camera.cpp
   surface_interaction.cpp
   embree_intersector.cpp
+  naive_intersector.cpp
   integrator.cpp
   renderer.cpp
   render_stats.cpp

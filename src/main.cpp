@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,6 +19,7 @@
 #include <tbb/global_control.h>
 
 #include "embree_intersector.h"
+#include "naive_intersector.h"
 #include "image_compare.h"
 #include "image_output.h"
 #include "input_error.h"
@@ -43,6 +45,11 @@ struct RenderCommand {
   std::string statsFile;
   std::string aovs, crop, pixel, compare;
   double tolerance = 0.0;
+  std::string backend = "embree";
+  std::string triangleTest = "watertight";
+  rt::Precision precision = rt::Precision::Float;
+  rt::BuildQuality embreeQuality = rt::BuildQuality::Medium;
+  bool embreeRobust = false;
 };
 
 constexpr int kOverTolerance = 3;
@@ -150,8 +157,23 @@ int runRender(const RenderCommand& command) {
   }
   if (outputs.empty()) outputs.push_back(std::filesystem::path("out") / (scene.name + ".png"));
 
+  std::unique_ptr<rt::Intersector> backend;
+  const rt::NaiveIntersector* naive = nullptr;
   start = Clock::now();
-  const rt::EmbreeIntersector intersector(scene);
+  if (command.backend == "naive") {
+    rt::NaiveOptions naiveOptions;
+    naiveOptions.triangleTest = *rt::triangleTestFromName(command.triangleTest);  // validated by the parser
+    naiveOptions.precision = command.precision;
+    auto n = std::make_unique<rt::NaiveIntersector>(scene, naiveOptions);
+    naive = n.get();
+    backend = std::move(n);
+  } else {
+    rt::EmbreeOptions embreeOptions;
+    embreeOptions.quality = command.embreeQuality;
+    embreeOptions.robust = command.embreeRobust;
+    backend = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);
+  }
+  const rt::Intersector& intersector = *backend;
   stats.buildSeconds = secondsSince(start);
 
   if (pixel) {
@@ -173,10 +195,14 @@ int runRender(const RenderCommand& command) {
   stats.rays = result.rays;
   stats.renderSeconds = result.seconds;
   stats.spheres = scene.spheres.size();
+  stats.cylinders = scene.cylinders.size();
+  stats.boxes = scene.boxes.size();
   stats.planes = scene.planes.size();
   stats.meshes = scene.meshes.size();
   stats.triangles = scene.triangleCount();
   stats.lights = scene.lights.size();
+  if (naive) stats.primitiveTests = naive->primitiveTests();
+  stats.backend = naive ? "naive" : "embree";
   std::printf("%s\n", stats.line().c_str());
   if (!command.statsFile.empty()) {
     std::ofstream file(command.statsFile, std::ios::binary | std::ios::trunc);
@@ -234,6 +260,23 @@ int main(int argc, char** argv) {
                         "--tolerance; exit 3 if any pixel is over");
   renderApp->add_option("--tolerance", command.tolerance, "Largest allowed per-channel difference for --compare")
       ->check(kFiniteNonNegative);
+  renderApp->add_option("--backend", command.backend, "Geometry backend: embree, or naive (every ray against every primitive)")
+      ->check(CLI::IsMember({"embree", "naive"}));
+  std::vector<std::string> triangleTests;
+  for (auto t : {rt::TriangleTest::InsideOutside, rt::TriangleTest::Barycentric, rt::TriangleTest::Projection,
+                 rt::TriangleTest::MollerTrumbore, rt::TriangleTest::MollerTrumboreEps, rt::TriangleTest::Watertight})
+    triangleTests.push_back(rt::triangleTestName(t));
+  renderApp->add_option("--tri-test", command.triangleTest, "Naive backend's ray/triangle test")
+      ->check(CLI::IsMember(triangleTests));
+  const std::map<std::string, rt::Precision> precisions{{"float", rt::Precision::Float}, {"double", rt::Precision::Double}};
+  renderApp->add_option("--precision", command.precision, "Naive backend's arithmetic: float or double")
+      ->transform(CLI::CheckedTransformer(precisions));
+  const std::map<std::string, rt::BuildQuality> qualities{
+      {"low", rt::BuildQuality::Low}, {"medium", rt::BuildQuality::Medium}, {"high", rt::BuildQuality::High}};
+  renderApp->add_option("--embree-quality", command.embreeQuality,
+                        "Embree BVH build quality: low, medium or high (high is not applied with --embree-robust)")
+      ->transform(CLI::CheckedTransformer(qualities));
+  renderApp->add_flag("--embree-robust", command.embreeRobust, "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)");
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
   renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");

@@ -91,12 +91,25 @@ TEST_F(Cli, BadCommandLinesExitTwo) {
   EXPECT_EQ(run("render").status, 2);
   for (const char* bad : {"--no-such-flag", "--width 0", "--width 40000", "--height -3", "--max-depth -1",
                           "--max-depth 257", "--min-weight -1", "--min-weight nan", "--threads abc", "--threads 0",
-                          "--spp 0", "--aa fancy", "--aa-depth 7", "--aa-threshold inf"}) {
+                          "--spp 0", "--aa fancy", "--aa-depth 7", "--aa-threshold inf", "--backend gpu",
+                          "--tri-test plucker", "--precision half", "--embree-quality ultra"}) {
     fs::remove(dir_ / "x.png");
     const Result r = run("render " + scene + png + " " + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "x.png")) << bad;
   }
+}
+
+TEST_F(Cli, NaiveBackendReportsItsRayPrimitiveTests) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const fs::path stats = dir_ / "stats.json";
+  const Result r = run("render " + scene.string() + " --backend naive --tri-test moller-trumbore --precision double -o " +
+                       (dir_ / "n.png").string() + " --stats " + stats.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("ray-primitive tests"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(slurp(stats));
+  EXPECT_EQ(j["backend"], "naive");
+  EXPECT_GE(j["primitive_tests"].get<uint64_t>(), uint64_t(48 * 36 * 3));  // every camera ray × 3 primitives
 }
 
 TEST_F(Cli, RendersAndReportsStats) {

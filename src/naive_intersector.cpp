@@ -1,0 +1,134 @@
+#include "naive_intersector.h"
+
+#include "analytic_shapes.h"
+#include "plane_intersect.h"
+#include "shadow_accumulator.h"
+
+namespace rt {
+
+namespace {
+
+template <class T>
+using V3 = glm::vec<3, T>;
+
+// Closest-hit bookkeeping in the query's precision; t shrinks as hits are found.
+template <class T>
+struct Closest {
+  T t;
+  Hit hit;
+};
+
+template <class T, class Shape>
+void closestAnalytic(const std::vector<Shape>& shapes, ShapeKind kind, const Scene& scene, const V3<T>& o,
+                     const V3<T>& d, Closest<T>& best) {
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), best.t);
+    if (hits.count == 0) continue;
+    best.t = hits.t[0];
+    best.hit = Hit{float(hits.t[0]), kind, uint32_t(i), hits.part[0], 0.0f, 0.0f};
+  }
+}
+
+// Any-hit over one kind of analytic shape: false as soon as an opaque one blocks; translucent
+// crossings go to the accumulator, each root its own candidate.
+template <class T, class Shape>
+bool shadowAnalytic(const std::vector<Shape>& shapes, const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax,
+                    ShadowAccumulator& crossings, uint64_t& tests) {
+  for (const Shape& shape : shapes) {
+    ++tests;
+    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shape, scene, o, d, T(0), tMax);
+    if (hits.count == 0) continue;
+    const Material& m = scene.materials[shape.material];
+    if (!m.translucent()) return false;
+    for (int k = 0; k < hits.count; ++k) crossings.add(shape.objectId, 0, uint32_t(k), float(hits.t[k]), m.transmit);
+  }
+  return true;
+}
+
+}  // namespace
+
+NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options)
+    : scene_(scene), options_(options) {
+  primitives_ = scene.spheres.size() + scene.cylinders.size() + scene.boxes.size() + scene.planes.size() +
+                scene.triangleCount();
+}
+
+template <class T>
+bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
+  const V3<T> o(ray.origin), d(ray.direction);
+  Closest<T> best{T(ray.tMax), Hit{}};
+  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, best);
+  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, best);
+  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, best);
+  for (size_t m = 0; m < scene_.meshes.size(); ++m) {
+    const TriangleMesh& mesh = scene_.meshes[m];
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      const glm::uvec3 tri = mesh.triangles[i];
+      const TriangleHit<T> h = intersectTriangle<T>(options_.triangleTest, o, d, V3<T>(mesh.positions[tri.x]),
+                                                    V3<T>(mesh.positions[tri.y]), V3<T>(mesh.positions[tri.z]), T(0),
+                                                    best.t);
+      if (!h.hit) continue;
+      best.t = h.t;
+      best.hit = Hit{float(h.t), ShapeKind::Triangle, uint32_t(m), uint32_t(i), float(h.u), float(h.v)};
+    }
+  }
+  // Planes in double, as in every backend.
+  for (size_t i = 0; i < scene_.planes.size(); ++i) {
+    const double t = intersectPlane(scene_.planes[i], ray.origin, ray.direction, double(best.t));
+    if (t > 0.0 && float(t) > 0.0f) {
+      best.t = T(t);
+      best.hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
+    }
+  }
+  tests_.fetch_add(primitives_, std::memory_order_relaxed);
+  hit = best.hit;
+  return hit.found();
+}
+
+template <class T>
+Color NaiveIntersector::shadow(const Ray& ray) const {
+  const V3<T> o(ray.origin), d(ray.direction);
+  const T tMax = T(ray.tMax);
+  ShadowAccumulator crossings;
+  uint64_t tests = 0;
+  const auto blocked = [&] {
+    tests_.fetch_add(tests, std::memory_order_relaxed);
+    return Color(0.0f);
+  };
+  for (const Plane& plane : scene_.planes) {
+    ++tests;
+    const double t = intersectPlane(plane, ray.origin, ray.direction, double(ray.tMax));
+    if (t <= 0.0) continue;
+    const Material& m = scene_.materials[plane.material];
+    if (!m.translucent()) return blocked();
+    crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
+  }
+  if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, crossings, tests)) return blocked();
+  if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, crossings, tests)) return blocked();
+  if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, crossings, tests)) return blocked();
+  for (const TriangleMesh& mesh : scene_.meshes) {
+    const Material& m = scene_.materials[mesh.material];
+    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      ++tests;
+      const glm::uvec3 tri = mesh.triangles[i];
+      const TriangleHit<T> h = intersectTriangle<T>(options_.triangleTest, o, d, V3<T>(mesh.positions[tri.x]),
+                                                    V3<T>(mesh.positions[tri.y]), V3<T>(mesh.positions[tri.z]), T(0),
+                                                    tMax);
+      if (!h.hit) continue;
+      if (!m.translucent()) return blocked();
+      crossings.add(mesh.objectId, uint32_t(i), 0, float(h.t), m.transmit);
+    }
+  }
+  tests_.fetch_add(tests, std::memory_order_relaxed);
+  return crossings.product();
+}
+
+bool NaiveIntersector::intersect(const Ray& ray, Hit& hit) const {
+  return options_.precision == Precision::Double ? closest<double>(ray, hit) : closest<float>(ray, hit);
+}
+
+Color NaiveIntersector::transmittance(const Ray& ray) const {
+  return options_.precision == Precision::Double ? shadow<double>(ray) : shadow<float>(ray);
+}
+
+}  // namespace rt

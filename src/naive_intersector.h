@@ -1,0 +1,46 @@
+// The naive O(N·R) backend: every ray against every primitive, no bounding volumes, no culling.
+// The baseline accelerated traversal is measured against, and in double precision with the
+// watertight and stable tests, the accuracy reference.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+
+#include "intersector.h"
+#include "triangle_tests.h"
+
+namespace rt {
+
+enum class Precision { Float, Double };
+
+struct NaiveOptions {
+  TriangleTest triangleTest = TriangleTest::Watertight;
+  Precision precision = Precision::Float;
+};
+
+class NaiveIntersector final : public Intersector {
+ public:
+  // The scene must outlive the intersector.
+  NaiveIntersector(const Scene& scene, const NaiveOptions& options = {});
+
+  bool intersect(const Ray& ray, Hit& hit) const override;
+  Color transmittance(const Ray& ray) const override;
+
+  // Primitives every closest-hit query tests: analytic shapes, planes and triangles.
+  uint64_t primitiveCount() const { return primitives_; }
+  // Ray–primitive tests made so far, over all threads.
+  uint64_t primitiveTests() const { return tests_.load(std::memory_order_relaxed); }
+
+ private:
+  template <class T>
+  bool closest(const Ray& ray, Hit& hit) const;
+  template <class T>
+  Color shadow(const Ray& ray) const;
+
+  const Scene& scene_;
+  NaiveOptions options_;
+  uint64_t primitives_ = 0;
+  mutable std::atomic<uint64_t> tests_{0};
+};
+
+}  // namespace rt
