@@ -33,6 +33,7 @@
 #include <glm/vec3.hpp>
 
 #include "float_error.h"
+#include "quadratic_form.h"
 
 namespace rt {
 
@@ -107,10 +108,20 @@ void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
 // miss. Cap planes: t = −s/(d·ŵ), δt ≤ 4/3·(δs/|d·ŵ| + |t|·δ(d·ŵ)/|d·ŵ|) + u|t|.
 // In float these bounds keep hits closer than about 1e-5 of the cylinder's size (and of the
 // origin's distance from it) from being reported, the price of never accepting one behind.
+//
+// QuadraticForm::Naive solves the side's quadratic by the textbook formula instead, on the same
+// projections: b = 2 f⊥·d⊥, disc = b² − 4ac, t = (−b ∓ √disc)/2a (see intersectSphereNaive for why
+// it loses accuracy far from the axis). Its error bounds start from the same δa, δc and
+// δb = 2·δ(f⊥·d⊥) as above, then: δ(b²) ≤ δb(2|b| + δb) + u·b², δ(4ac) ≤ 4(a·δc + |c|·δa + δa·δc)
+// + u·4a|c|, δdisc ≤ δ(b²) + δ(4ac) + u·|disc|, δ√disc ≤ min(√δdisc, δdisc/√disc) + u·√disc,
+// δn ≤ δb + δ√disc + u·|n| for n = −b ∓ √disc, and for t = n/2a, with ρ = δa/a ≤ 1/4,
+// δt ≤ (δn/2a + |t|ρ)/(1 − ρ) ≤ 2(δn/2a + |t|ρ), plus u·|t|. When both roots are within their
+// bounds of 0 the ray grazes the side at its origin: a miss, as in the stable form. The caps, the
+// parallel cases and the interval logic are the stable form's.
 template <class T>
 CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
                                   const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
-                                  bool caps, T tMin, T tMax) {
+                                  bool caps, T tMin, T tMax, QuadraticForm form = QuadraticForm::Stable) {
   using V = glm::vec<3, T>;
   using cylinder_detail::Candidate;
   using cylinder_detail::norm1;
@@ -171,7 +182,36 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
 
   bool sideRoots = false;
   Candidate<T> radIn{-inf, T(0), kCylinderSide}, radOut{inf, T(0), kCylinderSide};
-  if (a > T(4) * aError) {
+  if (form == QuadraticForm::Naive && a > T(4) * aError) {
+    const T rhoA = aError / a;  // ≤ 1/4
+    const T b = T(2) * glm::dot(fp, dp);
+    const T bError = T(2) * (gamma<T>(3) * fpN * dpN + (fpN + fpTot) * dpFirst + (dpN + dpTot) * fpFirst +
+                             fpTot * dpTot);
+    const T b2 = b * b;
+    const T ac4 = T(4) * a * c;
+    const T disc = b2 - ac4;
+    if (!(disc >= T(0))) return result;  // misses the infinite cylinder, hence the cylinder
+    const T discError = bError * (T(2) * std::abs(b) + bError) +
+                        T(4) * (a * cError + std::abs(c) * aError + aError * cError) +
+                        gamma<T>(1) * (b2 + std::abs(ac4) + disc);
+    const T root = std::sqrt(disc);
+    const T rootError =
+        (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+        gamma<T>(1) * root;
+    const T twoA = T(2) * a;
+    Candidate<T> r[2];
+    const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
+    for (int i = 0; i < 2; ++i) {
+      const T t = n[i] / twoA;
+      const T nError = bError + rootError + gamma<T>(1) * std::abs(n[i]);
+      r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
+    }
+    // Grazing at the origin: both roots within their error of 0.
+    if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) return result;
+    radIn = r[0];
+    radOut = r[1];
+    sideRoots = true;
+  } else if (a > T(4) * aError) {
     const T rhoA = aError / a;  // ≤ 1/4
     const T bHalf = -glm::dot(fp, dp);
     const T bError =

@@ -2,12 +2,14 @@
 // backend without Embree. Templated on the precision (float, or double for a reference).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
 #include "float_error.h"
+#include "quadratic_form.h"
 
 namespace rt {
 
@@ -17,13 +19,81 @@ struct SphereRoots {
   T t[2] = {0, 0};
 };
 
-// Roots of |o + t·d − c|² = r² with t in (tMin, tMax), by the cancellation-free form of Ray
-// Tracing Gems ch. 7: the discriminant from the closest-approach vector, one root from q, the
-// other from c/q. A root within its own error bound of 0 is rejected, so a ray spawned from the
-// sphere (origin offset by the hit's error bound) never re-hits it.
+namespace sphere_detail {
+
+// The textbook solution, cancellation and all: a = d·d, b = 2 f·d, c = f·f − r²,
+// disc = b² − 4ac, t = (−b ∓ √disc) / 2a, with f = o − centre. Only for comparison with the
+// stable form. Far from the sphere (|f| ≫ r) b² and 4ac agree in nearly all their digits: disc
+// has an absolute error of order u·|f|²|d|² against a value of order r²|d|², so it loses about
+// log₂(|f|²/r²) bits (all of them in float once |f|/r passes about 4000) and the roots' relative
+// error grows like u·|f|/r. Near the surface (c ≈ 0) the root near 0 is −b ± √disc with
+// √disc ≈ |b|, a second cancellation.
+//
+// Error bounds, absolute, with u the unit roundoff, F = Σ|fᵢ||dᵢ| and every input exact (f is
+// rounded once from o − centre, |δfᵢ| ≤ u|fᵢ|):
+//   δa ≤ γ₃·a;  δb ≤ 2γ₅·F (the dot product's γ₃, f's rounding, and F's own rounding);
+//   δc ≤ γ₆·(f·f + r²), as for the stable form;
+//   b²: δb·(2|b| + δb) from b's error plus u·b² from the product;
+//   4ac (4a is exact): 4(a·δc + |c|·δa + δa·δc) plus u·4a|c|;
+//   disc = b² − 4ac: the sum of those two plus u·|disc|. This is the term that grows: both products
+//   carry errors of order u·|f|²|d|² however small disc is.
+//   √disc: min(√δdisc, δdisc/√disc) (|√x − √y| ≤ |x − y|/√x and ≤ √|x − y|) plus u·√disc;
+//   n = −b ∓ √disc: δb + δ√disc + u·|n|;
+//   t = n/2a (2a exact): (δn/2a + |t|·δa/a)/(1 − δa/a), whatever δn/|n| is; doubled here (as
+//   δa/a ≤ γ₃ the factor needs only be 1 + 2γ₃), plus u·|t| for the division.
+// A root is accepted, as by the stable form, when it lies in (tMin, tMax) and beyond its own
+// error bound from 0.
+template <class T>
+SphereRoots<T> intersectSphereNaive(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                    const glm::vec<3, T>& center, T radius, T tMin, T tMax) {
+  SphereRoots<T> result;
+  const glm::vec<3, T> f = o - center;
+  const T a = glm::dot(d, d);
+  if (!(a > T(0))) return result;
+  const T b = T(2) * glm::dot(f, d);
+  const T r2 = radius * radius;
+  const T ff = glm::dot(f, f);
+  const T c = ff - r2;
+  const T b2 = b * b;
+  const T ac4 = T(4) * a * c;
+  const T disc = b2 - ac4;
+  if (disc < T(0)) return result;
+  const T root = std::sqrt(disc);
+  const T twoA = T(2) * a;
+  const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
+
+  const T aError = gamma<T>(3) * a;
+  const T bError = T(2) * gamma<T>(5) * glm::dot(glm::abs(f), glm::abs(d));
+  const T cError = gamma<T>(6) * (ff + r2);
+  const T discError = bError * (T(2) * std::abs(b) + bError) +
+                      T(4) * (a * cError + std::abs(c) * aError + aError * cError) +
+                      gamma<T>(1) * (b2 + std::abs(ac4) + disc);
+  const T rootError =
+      (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+      gamma<T>(1) * root;
+  for (T ni : n) {
+    const T t = ni / twoA;
+    const T nError = bError + rootError + gamma<T>(1) * std::abs(ni);
+    const T tError = T(2) * (nError / twoA + std::abs(t) * gamma<T>(3)) + gamma<T>(1) * std::abs(t);
+    if (t > tMin && t > tError && t < tMax) result.t[result.count++] = t;
+  }
+  return result;
+}
+
+}  // namespace sphere_detail
+
+// Roots of |o + t·d − c|² = r² with t in (tMin, tMax). By default by the cancellation-free form
+// of Ray Tracing Gems ch. 7: the discriminant from the closest-approach vector, one root from q,
+// the other from c/q. A root within its own error bound of 0 is rejected, so a ray spawned from
+// the sphere (origin offset by the hit's error bound) never re-hits it. QuadraticForm::Naive
+// solves the textbook quadratic instead (sphere_detail::intersectSphereNaive), with its own,
+// larger error bound.
 template <class T>
 SphereRoots<T> intersectSphere(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
-                               const glm::vec<3, T>& center, T radius, T tMin, T tMax) {
+                               const glm::vec<3, T>& center, T radius, T tMin, T tMax,
+                               QuadraticForm form = QuadraticForm::Stable) {
+  if (form == QuadraticForm::Naive)
+    return sphere_detail::intersectSphereNaive(o, d, center, radius, tMin, tMax);
   SphereRoots<T> result;
   const glm::vec<3, T> f = o - center;
   const T a = glm::dot(d, d);

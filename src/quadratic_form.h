@@ -1,0 +1,12 @@
+// Which formula a ray/quadric routine solves its quadratic with.
+#pragma once
+
+namespace rt {
+
+// Stable: the cancellation-free form of Ray Tracing Gems ch. 7 (discriminant from the
+// closest-approach vector, one root from q and the other from c/q). Naive: the textbook
+// t = (−b ∓ √(b² − 4ac)) / 2a, kept for comparison; b² and 4ac nearly cancel when the quadric is
+// small against its distance from the ray's origin, and so does −b with √disc for the near root.
+enum class QuadraticForm { Stable, Naive };
+
+}  // namespace rt
