@@ -7,3 +7,8 @@ target_compile_definitions(rt_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 add_executable(aa_bench aa_bench.cpp)
 target_link_libraries(aa_bench PRIVATE rt_core)
 target_compile_definitions(aa_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Nanoseconds per ray-primitive test, every triangle test and both quadratic forms (Google Benchmark).
+add_executable(rt_ray_primitive_bench ray_primitive_bench.cpp)
+target_link_libraries(rt_ray_primitive_bench PRIVATE rt_core benchmark::benchmark)
+target_compile_definitions(rt_ray_primitive_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
