@@ -17,6 +17,12 @@
 
 namespace rt {
 
+// Which form of the quadratic the sphere and the cylinder side are solved with.
+struct QuadraticForms {
+  QuadraticForm sphere = QuadraticForm::Stable;
+  QuadraticForm cylinder = QuadraticForm::Stable;
+};
+
 template <class T>
 struct BasicAnalyticHits {
   int count = 0;  // in increasing t
@@ -37,8 +43,8 @@ template <class T>
 using V3 = glm::vec<3, T>;
 
 template <class T>
-BasicAnalyticHits<T> roots(const Sphere& s, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
-  const SphereRoots<T> r = intersectSphere<T>(o, d, V3<T>(s.center), T(s.radius), tMin, tMax);
+BasicAnalyticHits<T> roots(const Sphere& s, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms& f) {
+  const SphereRoots<T> r = intersectSphere<T>(o, d, V3<T>(s.center), T(s.radius), tMin, tMax, f.sphere);
   BasicAnalyticHits<T> h;
   h.count = r.count;
   for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
@@ -46,8 +52,9 @@ BasicAnalyticHits<T> roots(const Sphere& s, const V3<T>& o, const V3<T>& d, T tM
 }
 
 template <class T>
-BasicAnalyticHits<T> roots(const Cylinder& c, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
-  const CylinderHits<T> r = intersectCylinder<T>(o, d, V3<T>(c.base), V3<T>(c.top), T(c.radius), c.caps, tMin, tMax);
+BasicAnalyticHits<T> roots(const Cylinder& c, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms& f) {
+  const CylinderHits<T> r =
+      intersectCylinder<T>(o, d, V3<T>(c.base), V3<T>(c.top), T(c.radius), c.caps, tMin, tMax, f.cylinder);
   BasicAnalyticHits<T> h;
   h.count = std::min(r.count, 4);
   for (int i = 0; i < h.count; ++i) h.t[i] = r.t[i], h.part[i] = r.part[i];
@@ -55,7 +62,7 @@ BasicAnalyticHits<T> roots(const Cylinder& c, const V3<T>& o, const V3<T>& d, T 
 }
 
 template <class T>
-BasicAnalyticHits<T> roots(const Box& b, const V3<T>& o, const V3<T>& d, T tMin, T tMax) {
+BasicAnalyticHits<T> roots(const Box& b, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms&) {
   const BoxHits<T> r = intersectBox<T>(o, d, V3<T>(b.min), V3<T>(b.max), tMin, tMax);
   BasicAnalyticHits<T> h;
   h.count = r.count;
@@ -107,18 +114,18 @@ inline ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face)
 // In precision T (float for rendering, double for a reference).
 template <class T, class Shape>
 BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene, const glm::vec<3, T>& o,
-                                         const glm::vec<3, T>& d, T tMin, T tMax) {
-  if (shape.transform == kNoTransform) return analytic_detail::roots<T>(shape, o, d, tMin, tMax);
+                                         const glm::vec<3, T>& d, T tMin, T tMax, const QuadraticForms& forms = {}) {
+  if (shape.transform == kNoTransform) return analytic_detail::roots<T>(shape, o, d, tMin, tMax, forms);
   const AffineTransform& m = scene.transforms[shape.transform];
   const glm::vec<3, T> oObj(m.pointToObject(glm::dvec3(o)));
   const glm::vec<3, T> dObj(m.vectorToObject(glm::dvec3(d)));
-  return analytic_detail::roots<T>(shape, oObj, dObj, tMin, tMax);
+  return analytic_detail::roots<T>(shape, oObj, dObj, tMin, tMax, forms);
 }
 
 template <class Shape>
 AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
-                               float tMin, float tMax) {
-  return intersectAnalyticAs<float>(shape, scene, o, d, tMin, tMax);
+                               float tMin, float tMax, const QuadraticForms& forms = {}) {
+  return intersectAnalyticAs<float>(shape, scene, o, d, tMin, tMax, forms);
 }
 
 // World-space bounds, padded by a relative 1e-6 so rounding to float never cuts the shape.

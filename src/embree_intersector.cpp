@@ -23,6 +23,7 @@ struct GeometryData {
   const Scene* scene = nullptr;
   ShapeKind kind = ShapeKind::None;
   uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
+  QuadraticForms forms;
 };
 
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
@@ -71,7 +72,7 @@ AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, uns
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
   return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d, RTCRayN_tnear(ray, N, i),
-                           RTCRayN_tfar(ray, N, i));
+                           RTCRayN_tfar(ray, N, i), data.forms);
 }
 
 // The N-wide callback runs the scalar routine per active lane. The hit's u carries the part
@@ -189,8 +190,9 @@ struct EmbreeIntersector::Impl {
   RTCScene rtcScene = nullptr;
   std::vector<GeometryData> geometries;  // indexed by Embree's geometry id
   DeviceErrors errors;
+  QuadraticForms forms;
 
-  Impl(const Scene& s, const EmbreeOptions& options) : scene(s) {
+  Impl(const Scene& s, const EmbreeOptions& options) : scene(s), forms{options.sphereForm, options.cylinderForm} {
     device = rtcNewDevice("verbose=0");
     if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device, deviceError, &errors);
@@ -229,7 +231,7 @@ struct EmbreeIntersector::Impl {
   void attachMesh(uint32_t index) {
     const TriangleMesh& mesh = scene.meshes[index];
     if (mesh.triangles.empty()) return;
-    geometries.push_back({&scene, ShapeKind::Triangle, index});
+    geometries.push_back({&scene, ShapeKind::Triangle, index, forms});
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Shared, not copied: the scene outlives the intersector, and its position array carries
     // the spare element Embree's 16-byte vertex loads need.
@@ -248,7 +250,7 @@ struct EmbreeIntersector::Impl {
   void attachAnalytic(ShapeKind kind) {
     const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
     if (shapes.empty()) return;
-    geometries.push_back({&scene, kind, 0});
+    geometries.push_back({&scene, kind, 0, forms});
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, unsigned(shapes.size()));
     rtcSetGeometryUserData(g, &geometries.back());

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "intersector.h"
+#include "quadratic_form.h"
 
 namespace rt {
 
@@ -12,6 +13,8 @@ enum class BuildQuality { Low, Medium, High };
 struct EmbreeOptions {
   BuildQuality quality = BuildQuality::Medium;  // medium is deterministic on several threads
   bool robust = false;                          // RTC_SCENE_FLAG_ROBUST
+  QuadraticForm sphereForm = QuadraticForm::Stable;    // the user geometry's sphere quadratic
+  QuadraticForm cylinderForm = QuadraticForm::Stable;  // and the cylinder side's
 };
 
 class EmbreeIntersector final : public Intersector {

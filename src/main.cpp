@@ -50,6 +50,7 @@ struct RenderCommand {
   rt::Precision precision = rt::Precision::Float;
   rt::BuildQuality embreeQuality = rt::BuildQuality::Medium;
   bool embreeRobust = false;
+  rt::QuadraticForm sphereForm = rt::QuadraticForm::Stable, cylinderForm = rt::QuadraticForm::Stable;
 };
 
 constexpr int kOverTolerance = 3;
@@ -164,6 +165,8 @@ int runRender(const RenderCommand& command) {
     rt::NaiveOptions naiveOptions;
     naiveOptions.triangleTest = *rt::triangleTestFromName(command.triangleTest);  // validated by the parser
     naiveOptions.precision = command.precision;
+    naiveOptions.sphereForm = command.sphereForm;
+    naiveOptions.cylinderForm = command.cylinderForm;
     auto n = std::make_unique<rt::NaiveIntersector>(scene, naiveOptions);
     naive = n.get();
     backend = std::move(n);
@@ -171,6 +174,8 @@ int runRender(const RenderCommand& command) {
     rt::EmbreeOptions embreeOptions;
     embreeOptions.quality = command.embreeQuality;
     embreeOptions.robust = command.embreeRobust;
+    embreeOptions.sphereForm = command.sphereForm;
+    embreeOptions.cylinderForm = command.cylinderForm;
     backend = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);
   }
   const rt::Intersector& intersector = *backend;
@@ -276,6 +281,13 @@ int main(int argc, char** argv) {
   renderApp->add_option("--embree-quality", command.embreeQuality,
                         "Embree BVH build quality: low, medium or high (high is not applied with --embree-robust)")
       ->transform(CLI::CheckedTransformer(qualities));
+  const std::map<std::string, rt::QuadraticForm> forms{{"stable", rt::QuadraticForm::Stable},
+                                                       {"naive", rt::QuadraticForm::Naive}};
+  renderApp->add_option("--sphere-test", command.sphereForm,
+                        "Sphere quadratic: stable (cancellation-free) or naive (textbook), in every backend")
+      ->transform(CLI::CheckedTransformer(forms));
+  renderApp->add_option("--cylinder-test", command.cylinderForm, "Cylinder side quadratic: stable or naive")
+      ->transform(CLI::CheckedTransformer(forms));
   renderApp->add_flag("--embree-robust", command.embreeRobust, "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)");
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");

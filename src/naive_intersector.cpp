@@ -20,9 +20,9 @@ struct Closest {
 
 template <class T, class Shape>
 void closestAnalytic(const std::vector<Shape>& shapes, ShapeKind kind, const Scene& scene, const V3<T>& o,
-                     const V3<T>& d, Closest<T>& best) {
+                     const V3<T>& d, const QuadraticForms& forms, Closest<T>& best) {
   for (size_t i = 0; i < shapes.size(); ++i) {
-    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), best.t);
+    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), best.t, forms);
     if (hits.count == 0) continue;
     best.t = hits.t[0];
     best.hit = Hit{float(hits.t[0]), kind, uint32_t(i), hits.part[0], 0.0f, 0.0f};
@@ -33,10 +33,10 @@ void closestAnalytic(const std::vector<Shape>& shapes, ShapeKind kind, const Sce
 // crossings go to the accumulator, each root its own candidate.
 template <class T, class Shape>
 bool shadowAnalytic(const std::vector<Shape>& shapes, const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax,
-                    ShadowAccumulator& crossings, uint64_t& tests) {
+                    const QuadraticForms& forms, ShadowAccumulator& crossings, uint64_t& tests) {
   for (const Shape& shape : shapes) {
     ++tests;
-    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shape, scene, o, d, T(0), tMax);
+    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shape, scene, o, d, T(0), tMax, forms);
     if (hits.count == 0) continue;
     const Material& m = scene.materials[shape.material];
     if (!m.translucent()) return false;
@@ -57,9 +57,10 @@ template <class T>
 bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   const V3<T> o(ray.origin), d(ray.direction);
   Closest<T> best{T(ray.tMax), Hit{}};
-  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, best);
-  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, best);
-  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, best);
+  const QuadraticForms forms{options_.sphereForm, options_.cylinderForm};
+  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, forms, best);
+  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, forms, best);
+  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, forms, best);
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
     for (size_t i = 0; i < mesh.triangles.size(); ++i) {
@@ -103,9 +104,10 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
     if (!m.translucent()) return blocked();
     crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
   }
-  if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, crossings, tests)) return blocked();
-  if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, crossings, tests)) return blocked();
-  if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, crossings, tests)) return blocked();
+  const QuadraticForms forms{options_.sphereForm, options_.cylinderForm};
+  if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
+  if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
+  if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   for (const TriangleMesh& mesh : scene_.meshes) {
     const Material& m = scene_.materials[mesh.material];
     for (size_t i = 0; i < mesh.triangles.size(); ++i) {

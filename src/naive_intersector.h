@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "intersector.h"
+#include "quadratic_form.h"
 #include "triangle_tests.h"
 
 namespace rt {
@@ -16,6 +17,8 @@ enum class Precision { Float, Double };
 struct NaiveOptions {
   TriangleTest triangleTest = TriangleTest::Watertight;
   Precision precision = Precision::Float;
+  QuadraticForm sphereForm = QuadraticForm::Stable;
+  QuadraticForm cylinderForm = QuadraticForm::Stable;
 };
 
 class NaiveIntersector final : public Intersector {

@@ -74,6 +74,21 @@ TEST(NaiveBackend, AnalyticScenesMatchEmbreeExactly) {
   EXPECT_GE(compared, 5);
 }
 
+TEST(NaiveBackend, TextbookQuadraticsMatchAcrossBackendsToo) {
+  const rt::Scene s = load(std::string(RT_SOURCE_DIR) + "/scenes/shapes.json", 96, 72);
+  rt::EmbreeOptions embreeOptions;
+  embreeOptions.sphereForm = embreeOptions.cylinderForm = rt::QuadraticForm::Naive;
+  rt::NaiveOptions naiveOptions;
+  naiveOptions.sphereForm = naiveOptions.cylinderForm = rt::QuadraticForm::Naive;
+  const rt::EmbreeIntersector embree(s, embreeOptions), stable(s);
+  const rt::NaiveIntersector naive(s, naiveOptions);
+  const rt::Framebuffer a = rt::render(s, embree).image, b = rt::render(s, naive).image;
+  EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(Color)));
+  // The switch reaches the user geometry: the textbook form changes some pixels.
+  const rt::Framebuffer c = rt::render(s, stable).image;
+  EXPECT_NE(0, std::memcmp(a.pixels.data(), c.pixels.data(), a.pixels.size() * sizeof(Color)));
+}
+
 // Mesh scenes: Embree's triangle test and the watertight test may disagree only for camera rays
 // through shared edges.
 TEST(NaiveBackend, MeshScenesAgreeWithEmbreeBarEdgePixels) {
