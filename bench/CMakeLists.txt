@@ -12,3 +12,8 @@ target_compile_definitions(aa_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 add_executable(rt_ray_primitive_bench ray_primitive_bench.cpp)
 target_link_libraries(rt_ray_primitive_bench PRIVATE rt_core benchmark::benchmark)
 target_compile_definitions(rt_ray_primitive_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Time per ray against triangle count, naive and Embree (a plain executable; bench/plot_scaling.py draws its CSV).
+add_executable(rt_scaling_bench scaling_bench.cpp)
+target_link_libraries(rt_scaling_bench PRIVATE rt_core)
+target_compile_definitions(rt_scaling_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
