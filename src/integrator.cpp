@@ -78,7 +78,7 @@ PixelAov WhittedIntegrator::firstHit(const Ray& ray, const Hit& hit) const {
   const glm::vec3 d = glm::normalize(ray.direction);
   aov.z = hit.t * glm::length(ray.direction);
   aov.normal = glm::dot(si.ns, d) > 0.0f ? -si.ns : si.ns;
-  aov.albedo = diffuseAt(scene_.materials[si.material], si.pattern, hit.kind == ShapeKind::Plane);
+  aov.albedo = diffuseAt(scene_.materials[si.material], si.pattern, hit.kind == ShapeKind::Plane) * si.vertexColor;
   aov.id = si.objectId;
   return aov;
 }
@@ -93,7 +93,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   // Two-sided shading: the shading normal faces the incoming ray.
   const glm::vec3 ns = glm::dot(si.ns, toViewer) < 0.0f ? -si.ns : si.ns;
 
-  const Color kd = diffuseAt(m, si.pattern, hit.kind == ShapeKind::Plane);
+  const Color kd = diffuseAt(m, si.pattern, hit.kind == ShapeKind::Plane) * si.vertexColor;
   Color radiance = m.emission + m.ambient.value_or(kd) * settings.ambient;
 
   for (size_t lightIndex = 0; lightIndex < scene_.lights.size(); ++lightIndex) {

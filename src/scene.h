@@ -121,6 +121,11 @@ struct TriangleMesh {
   std::string name;                  // for messages: the file or the object's pointer
   PaddedVec3Array positions;          // shared with Embree, hence the padding
   std::vector<glm::uvec3> triangles;  // indices into positions, checked by the loader
+  // Optional per-vertex attributes, each empty or as long as positions: unit normals for smooth
+  // shading (the geometric normal still decides offsets and sides), and linear RGB colours that
+  // multiply k_d (glTF's COLOR_0).
+  std::vector<glm::vec3> normals;
+  std::vector<Color> colors;
   uint32_t material = 0;
   uint32_t objectId = 0;
 };

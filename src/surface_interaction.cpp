@@ -53,6 +53,16 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceIntera
   si.pError = roundingError(p, glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
   si.ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
   si.ns = si.ng;
+  // Smooth shading by barycentric interpolation; a degenerate blend keeps the geometric normal.
+  if (!mesh.normals.empty()) {
+    const glm::dvec3 n = b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) +
+                         b2 * glm::dvec3(mesh.normals[tri.z]);
+    const double len = glm::length(n);
+    if (len > 1e-12 && std::isfinite(len)) si.ns = glm::vec3(n / len);
+  }
+  if (!mesh.colors.empty())
+    si.vertexColor = glm::vec3(b0 * glm::dvec3(mesh.colors[tri.x]) + b1 * glm::dvec3(mesh.colors[tri.y]) +
+                               b2 * glm::dvec3(mesh.colors[tri.z]));
   si.pattern = si.p;
   si.material = mesh.material;
   si.objectId = mesh.objectId;

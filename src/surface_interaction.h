@@ -14,6 +14,7 @@ struct SurfaceInteraction {
   glm::vec3 ng{0.0f};      // unit geometric normal: outward for spheres, by winding for triangles
   glm::vec3 ns{0.0f};      // unit shading normal
   glm::vec3 pattern{0.0f}; // checker coordinates: the plane's own (u, v, 0), else object space
+  Color vertexColor{1.0f};  // interpolated per-vertex colour, multiplying k_d
   uint32_t material = 0;
   uint32_t objectId = 0;
 };
