@@ -17,3 +17,9 @@ target_compile_definitions(rt_ray_primitive_bench PRIVATE RT_SOURCE_DIR="${PROJE
 add_executable(rt_scaling_bench scaling_bench.cpp)
 target_link_libraries(rt_scaling_bench PRIVATE rt_core)
 target_compile_definitions(rt_scaling_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Accuracy against cost: triangle-test leaks and errors, quadric root errors, render depth/weight cut-offs
+# (a plain executable; bench/plot_accuracy.py draws its CSVs).
+add_executable(rt_accuracy_bench accuracy_bench.cpp)
+target_link_libraries(rt_accuracy_bench PRIVATE rt_core)
+target_compile_definitions(rt_accuracy_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
