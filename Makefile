@@ -40,6 +40,22 @@ bench: build
 	$(BUILD)/bench/rt_bench --benchmark_out=bench/results/render.json --benchmark_out_format=json
 	$(BUILD)/bench/aa_bench --out bench/results/aa.csv
 	/usr/bin/python3 bench/plot_aa.py bench/results/aa.csv
+	$(BUILD)/bench/rt_ray_primitive_bench --benchmark_repetitions=5 --benchmark_enable_random_interleaving=true \
+	  --benchmark_min_time=0.1 --benchmark_out=bench/results/ray_primitive.json --benchmark_out_format=json \
+	  --csv bench/results/ray_primitive.csv
+	$(BUILD)/bench/rt_scaling_bench --out bench/results/scaling.csv
+	/usr/bin/python3 bench/plot_scaling.py bench/results/scaling.csv
+
+# The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
+# bench/results/*.quick.* so that the full results stay.
+.PHONY: bench-quick
+bench-quick: build
+	mkdir -p bench/results
+	$(BUILD)/bench/rt_ray_primitive_bench --benchmark_repetitions=3 --benchmark_enable_random_interleaving=true \
+	  --benchmark_min_time=0.03 --csv bench/results/ray_primitive.quick.csv
+	$(BUILD)/bench/rt_scaling_bench --quick --sizes 10,100,1000,10000,100000,1000000 --out bench/results/scaling.quick.csv
+	/usr/bin/python3 bench/plot_scaling.py bench/results/scaling.quick.csv \
+	  --ray-primitive bench/results/ray_primitive.quick.csv
 
 clean:
 	rm -rf $(BUILD)
