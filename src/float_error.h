@@ -50,4 +50,27 @@ inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& pError, co
   return po;
 }
 
+// The alternatives the stability suite compares against, not for everyday use.
+
+// A fixed distance along the normal, to the side w points to: below one ULP of |p| from about
+// 1e3 on (for ε = 1e-4), so at large coordinates it no longer moves the point at all.
+inline glm::vec3 offsetRayOriginEpsilon(const glm::vec3& p, const glm::vec3& n, const glm::vec3& w, float epsilon) {
+  return p + (glm::dot(w, n) < 0.0f ? -epsilon : epsilon) * n;
+}
+
+// Wächter and Binder's integer offset (Ray Tracing Gems ch. 6): 256 ULPs per component along the
+// normal, a small fixed offset near the origin. At 1e5 it moves a point by about 2 units.
+inline glm::vec3 offsetRayOriginUlp256(const glm::vec3& p, const glm::vec3& n, const glm::vec3& w) {
+  constexpr float kOrigin = 1.0f / 32.0f, kFloatScale = 1.0f / 65536.0f, kIntScale = 256.0f;
+  const glm::vec3 nn = glm::dot(w, n) < 0.0f ? -n : n;
+  glm::vec3 out;
+  for (int i = 0; i < 3; ++i) {
+    const int32_t step = int32_t(kIntScale * nn[i]);
+    const int32_t bits = std::bit_cast<int32_t>(p[i]);
+    const float moved = std::bit_cast<float>(bits + (p[i] < 0.0f ? -step : step));
+    out[i] = std::abs(p[i]) < kOrigin ? p[i] + kFloatScale * nn[i] : moved;
+  }
+  return out;
+}
+
 }  // namespace rt

@@ -35,8 +35,19 @@ bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f;
 
 }  // namespace
 
-WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector)
-    : scene_(scene), intersector_(intersector) {}
+WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector,
+                                     const IntegratorOptions& options)
+    : scene_(scene), intersector_(intersector), options_(options) {}
+
+glm::vec3 WhittedIntegrator::spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n,
+                                         const glm::vec3& w) const {
+  switch (options_.offset) {
+    case RayOffset::Epsilon: return offsetRayOriginEpsilon(p, n, w, options_.epsilon);
+    case RayOffset::Ulp256: return offsetRayOriginUlp256(p, n, w);
+    case RayOffset::ErrorBound: break;
+  }
+  return offsetRayOrigin(p, pError, n, w);
+}
 
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const {
   ++counters.camera;
@@ -108,7 +119,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
       if (distance == 0.0f) continue;
       toLight = offset / distance;
       if (glm::dot(ns, toLight) <= 0.0f) continue;  // both terms vanish: no shadow ray needed
-      shadowRay.origin = offsetRayOrigin(si.p, si.pError, si.ng, toLight);
+      shadowRay.origin = spawnOrigin(si.p, si.pError, si.ng, toLight);
       shadowRay.direction = point->position - shadowRay.origin;
       shadowRay.tMax = 1.0f;  // the light sits at t = 1
       intensity = point->intensity;
@@ -117,7 +128,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
       const auto& directional = std::get<DirectionalLight>(light);
       toLight = -directional.direction;
       if (glm::dot(ns, toLight) <= 0.0f) continue;
-      shadowRay.origin = offsetRayOrigin(si.p, si.pError, si.ng, toLight);
+      shadowRay.origin = spawnOrigin(si.p, si.pError, si.ng, toLight);
       shadowRay.direction = toLight;
       intensity = directional.intensity;
     }
@@ -173,7 +184,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
       return;
     }
     ++kindCounter;
-    const Ray child{offsetRayOrigin(si.p, si.pError, si.ng, direction), direction};
+    const Ray child{spawnOrigin(si.p, si.pError, si.ng, direction), direction};
     radiance += weight * follow(kind, child, depth + 1, childWeight, counters);
   };
   spawn(shade::reflect(d, ns), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);

@@ -27,9 +27,18 @@ struct RayRecord {
   Color transmittance{1.0f};
 };
 
+// How spawned rays leave their surface: the error-bound offset (the default), or the two common
+// alternatives the stability suite measures against it.
+enum class RayOffset { ErrorBound, Epsilon, Ulp256 };
+
+struct IntegratorOptions {
+  RayOffset offset = RayOffset::ErrorBound;
+  float epsilon = 1e-4f;  // for RayOffset::Epsilon
+};
+
 class WhittedIntegrator {
  public:
-  WhittedIntegrator(const Scene& scene, const Intersector& intersector);
+  WhittedIntegrator(const Scene& scene, const Intersector& intersector, const IntegratorOptions& options = {});
 
   // Radiance arriving along a camera ray whose closest hit (or miss) is already known.
   Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const;
@@ -45,10 +54,12 @@ class WhittedIntegrator {
   Color shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight, RayCounters& counters) const;
   // Radiance along a secondary ray of the given kind and depth.
   Color follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
+  glm::vec3 spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n, const glm::vec3& w) const;
   size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit, const Color& weight) const;
 
   const Scene& scene_;
   const Intersector& intersector_;
+  IntegratorOptions options_;
   std::vector<RayRecord>* log_ = nullptr;
 };
 

@@ -51,6 +51,8 @@ struct RenderCommand {
   rt::BuildQuality embreeQuality = rt::BuildQuality::Medium;
   bool embreeRobust = false;
   rt::QuadraticForm sphereForm = rt::QuadraticForm::Stable, cylinderForm = rt::QuadraticForm::Stable;
+  rt::RayOffset rayOffset = rt::RayOffset::ErrorBound;
+  float rayEpsilon = 1e-4f;
 };
 
 constexpr int kOverTolerance = 3;
@@ -127,6 +129,8 @@ int runRender(const RenderCommand& command) {
 
   rt::RenderOptions options;
   options.progress = !command.quiet && isatty(STDERR_FILENO);
+  options.integrator.offset = command.rayOffset;
+  options.integrator.epsilon = command.rayEpsilon;
   if (!command.aovs.empty()) {
     options.aovs = aovSelection(command.aovs);
     bool anyExr = false;
@@ -183,7 +187,7 @@ int runRender(const RenderCommand& command) {
 
   if (pixel) {
     rt::Color value;
-    const auto rays = rt::tracePixel(scene, intersector, pixel->first, pixel->second, value);
+    const auto rays = rt::tracePixel(scene, intersector, pixel->first, pixel->second, value, options.integrator);
     rt::printRayTree(stdout, scene, pixel->first, pixel->second, rays, value);
     return 0;
   }
@@ -288,6 +292,13 @@ int main(int argc, char** argv) {
       ->transform(CLI::CheckedTransformer(forms));
   renderApp->add_option("--cylinder-test", command.cylinderForm, "Cylinder side quadratic: stable or naive")
       ->transform(CLI::CheckedTransformer(forms));
+  const std::map<std::string, rt::RayOffset> offsets{
+      {"error-bound", rt::RayOffset::ErrorBound}, {"epsilon", rt::RayOffset::Epsilon}, {"ulp256", rt::RayOffset::Ulp256}};
+  renderApp->add_option("--ray-offset", command.rayOffset,
+                        "How spawned rays leave their surface: error-bound (default), epsilon, ulp256")
+      ->transform(CLI::CheckedTransformer(offsets));
+  renderApp->add_option("--ray-epsilon", command.rayEpsilon, "The distance for --ray-offset epsilon")
+      ->check(kFiniteNonNegative);
   renderApp->add_flag("--embree-robust", command.embreeRobust, "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)");
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");

@@ -40,9 +40,10 @@ std::string vec(const glm::vec3& v) {
 
 }  // namespace
 
-std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel) {
+std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel,
+                                  const IntegratorOptions& options) {
   const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
-  WhittedIntegrator integrator(scene, intersector);
+  WhittedIntegrator integrator(scene, intersector, options);
   std::vector<RayRecord> rays;
   integrator.setRayLog(&rays);
   const Ray ray = camera.ray(x + 0.5, y + 0.5);

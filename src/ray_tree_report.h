@@ -11,7 +11,8 @@
 namespace rt {
 
 // The ray tree of pixel (x, y)'s centre ray, in the order rays were spawned (depth-first).
-std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel);
+std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel,
+                                  const IntegratorOptions& options = {});
 
 // One line per ray, indented by depth: kind, origin, direction, what it hit at which t, its path
 // weight and what it contributes to the pixel.

@@ -85,11 +85,11 @@ struct Scratch {
 
 class TileRenderer {
  public:
-  TileRenderer(const Scene& scene, const Intersector& intersector, Framebuffer& image)
+  TileRenderer(const Scene& scene, const Intersector& intersector, const IntegratorOptions& options, Framebuffer& image)
       : settings_(scene.render),
         intersector_(intersector),
         camera_(scene.camera, settings_.width, settings_.height),
-        integrator_(scene, intersector),
+        integrator_(scene, intersector, options),
         image_(image) {}
 
   void render(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
@@ -236,7 +236,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
   const int width = scene.render.width, height = scene.render.height;
   RenderResult result;
   result.image = Framebuffer(width, height);
-  const TileRenderer tiles(scene, intersector, result.image);
+  const TileRenderer tiles(scene, intersector, options.integrator, result.image);
   if (options.aovs.any()) {
     result.aovs.selection = options.aovs;
     result.aovs.width = width;

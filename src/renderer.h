@@ -5,6 +5,7 @@
 
 #include "aov.h"
 #include "framebuffer.h"
+#include "integrator.h"
 #include "intersector.h"
 #include "ray_counters.h"
 #include "scene.h"
@@ -20,6 +21,7 @@ struct RenderOptions {
   bool progress = false;           // a progress bar with percentage and ETA on stderr
   AovSelection aovs;               // first-hit channels to gather
   std::optional<PixelWindow> crop;  // render only these pixels, the rest black; same values as a full render
+  IntegratorOptions integrator;
 };
 
 struct RenderResult {
