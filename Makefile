@@ -45,6 +45,8 @@ bench: build
 	  --csv bench/results/ray_primitive.csv
 	$(BUILD)/bench/rt_scaling_bench --out bench/results/scaling.csv
 	/usr/bin/python3 bench/plot_scaling.py bench/results/scaling.csv
+	$(BUILD)/bench/rt_accuracy_bench --out-dir bench/results
+	/usr/bin/python3 bench/plot_accuracy.py bench/results
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
 # bench/results/*.quick.* so that the full results stay.
