@@ -290,3 +290,21 @@ TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
     EXPECT_EQ(renderPixel(s), Color(0.0f));
   }
 }
+
+TEST(Render, AFixedEpsilonOffsetSelfShadowsAt1e5) {
+  // The alternative the error-bound offset replaces: ε = 1e-4 is below one ULP at 1e5, so lit
+  // surfaces shadow themselves (acne). The same comparison with the default offset finds none.
+  const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
+  const rt::EmbreeIntersector nearBackend(near), farBackend(far);
+  const rt::Framebuffer a = rt::render(near, nearBackend).image;
+  const auto acne = [&](rt::RayOffset offset) {
+    rt::RenderOptions options;
+    options.integrator.offset = offset;
+    const rt::Framebuffer b = rt::render(far, farBackend, options).image;
+    int count = 0;
+    for (size_t i = 0; i < a.pixels.size(); ++i) count += a.pixels[i].x > 0.05f && b.pixels[i].x == 0.0f;
+    return count;
+  };
+  EXPECT_GT(acne(rt::RayOffset::Epsilon), 500);
+  EXPECT_LT(acne(rt::RayOffset::ErrorBound), 20);  // silhouette pixels that moved with quantisation only
+}
