@@ -12,10 +12,11 @@
 //    plane outside it (the plane is crossed, the inside test fails: the common miss in a mesh);
 //  - sphere / cylinder hit: the ray passes within 0.9 radii of the centre / axis; miss: it passes
 //    1.2–3 radii away (rejected at the discriminant).
-// Within one case every pair takes the same branches, so the branch predictor is always right:
-// these are costs of the arithmetic, not of mispredictions.
+// Every hit takes the same branches. Misses do not: a test with early exits (Möller–Trumbore's u,
+// then v) leaves at a different one from pair to pair, as in a mesh, so its miss figure includes
+// some mispredictions and varies more between runs.
 //
-// With --benchmark_repetitions=N the CSV gives the median, minimum and maximum of the N
+// With --benchmark_repetitions=N the CSV gives the median, minimum and maximum CPU time of the N
 // repetitions of each benchmark (random interleaving, --benchmark_enable_random_interleaving, is
 // recommended on a noisy machine).
 #include <algorithm>
@@ -261,7 +262,9 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
       if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
-      const double seconds = run.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
+      // CPU time of the benchmark thread: on a shared machine it leaves out the time other
+      // processes held the core (wall time is in the JSON too).
+      const double seconds = run.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
       nsPerTest[run.benchmark_name()].push_back(seconds * 1e9);
     }
     ConsoleReporter::ReportRuns(runs);
