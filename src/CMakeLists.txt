@@ -2,6 +2,7 @@
 add_library(rt_core STATIC
   scene_loader.cpp
   obj_loader.cpp
+  gltf_loader.cpp
   mesh_validation.cpp
   json_reader.cpp
   transform_reader.cpp
@@ -19,7 +20,7 @@ add_library(rt_core STATIC
 target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_core
   PUBLIC rt_flags rt_shaders glm::glm TBB::tbb
-  PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader nlohmann_json::nlohmann_json)
+  PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
 
 add_executable(rt main.cpp)

@@ -1,0 +1,787 @@
+// glTF 2.0 loader on tinygltf (parsing, data URIs, external and GLB buffers); everything that
+// reads buffer bytes is ours and bounds-checked first.
+//
+// Material rule (glTF metallic-roughness → the Whitted material), with
+//   base = baseColorFactor.rgb, α = baseColorFactor.a, m = metallicFactor, r = roughnessFactor,
+//   t = KHR_materials_transmission.transmissionFactor (0 when absent):
+//   k_d = base · (1 − m) · (1 − t)          (× COLOR_0 per vertex, applied by the shader)
+//   k_s = 0.04 · (1 − m) + m · base         (dielectric F0 of 4 %, the base colour for metals)
+//   k_r = m · base                          (metals are mirrors tinted by their colour)
+//   n   = clamp(2 / max(r⁴, 1e-4) − 2, 1, 1e4)   (the Beckmann-to-Phong match, α = r²)
+//   k_e = emissiveFactor × KHR_materials_emissive_strength.emissiveStrength (1 when absent)
+//   k_t = t, refracting with ior = KHR_materials_ior.ior (1.5 when absent)
+//   KHR_materials_unlit: k_e = base, every other term 0.
+//   alphaMode BLEND: k_t = 1 − α (on top of t: k_t = 1 − α·(1 − t)), the other terms scaled
+//   by α, and ior = 1 so that the see-through part passes straight on. MASK: a warning and
+//   opaque (cut-outs need an any-hit filter: a later slice).
+//   Textures are not loaded: one warning per file names how many were ignored. With a
+//   metallicRoughnessTexture present (and ignored), m = 0: the texture would scale the factor,
+//   which is usually left at its default 1, and a dielectric reading is the likelier surface.
+//   A primitive without a material uses the glTF default (base 1, m = 1, r = 1): a mirror.
+//
+// Lights (KHR_lights_punctual): color × intensity × kLightScale, kLightScale = 1/π. The shader's
+// diffuse term is k_d · E without the Lambertian 1/π, so with this scale a white diffuse
+// surface under E lux (point: candela / d², attenuation (0, 0, 1); directional: lux) shows
+// E/π, its luminance in cd/m²: display 1.0 is 1 nit. The Khronos and converted Cornell-box
+// samples (a few to a few hundred candela at metre distances) land between 0.1 and 1.
+// Spot lights become point lights (cones are a later slice); `range` is ignored. With no light
+// in the file, a headlight: a point light at the camera, intensity 1, no falloff.
+#include "gltf_loader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/matrix.hpp>
+
+#include <tiny_gltf.h>
+
+#include "input_error.h"
+#include "mesh_validation.h"
+
+namespace rt {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr float kLightScale = 1.0f / std::numbers::pi_v<float>;
+// An accessor without a bufferView (zeros, maybe sparse) has no bytes to bound its count.
+constexpr size_t kMaxUnbackedCount = size_t(1) << 24;
+constexpr size_t kMaxPlacements = size_t(1) << 20;  // node visits: a DAG must not explode
+
+// Extensions whose meaning we implement, or which only touch what this slice ignores.
+const std::set<std::string> kSupported = {
+    "KHR_lights_punctual",      "KHR_materials_emissive_strength", "KHR_materials_ior",
+    "KHR_materials_transmission", "KHR_materials_unlit",            "KHR_mesh_quantization",
+    "KHR_texture_transform",  // textures are ignored, so their transforms are too
+};
+
+std::string idx(const char* array, size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
+
+struct Context {
+  const tinygltf::Model& model;
+  std::string file;
+  std::vector<std::string>& warnings;
+
+  [[noreturn]] void fail(const std::string& path, const std::string& reason) const {
+    throw InputError(file + ": " + path + ": " + reason);
+  }
+  void warn(const std::string& message) const { warnings.push_back(file + ": " + message); }
+};
+
+int componentSize(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_INT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+int componentCount(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+// One component at p (little-endian, as glTF stores it), decoded per the spec: normalized
+// integers by c / (2^(b−1) − 1) clamped at −1 (signed) or c / (2^b − 1); others as values.
+double decode(const unsigned char* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      int8_t c;
+      std::memcpy(&c, p, 1);
+      return normalized ? std::max(c / 127.0, -1.0) : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? std::max(c / 32767.0, -1.0) : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t c;
+      std::memcpy(&c, p, 2);
+      return normalized ? c / 65535.0 : c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t c;
+      std::memcpy(&c, p, 4);
+      return c;
+    }
+    case TINYGLTF_COMPONENT_TYPE_INT: {
+      int32_t c;
+      std::memcpy(&c, p, 4);
+      return c;
+    }
+    default: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+  }
+}
+
+// A checked window of bytes: `count` elements of `elementSize` bytes, `stride` apart.
+struct ByteRange {
+  const unsigned char* data = nullptr;
+  size_t stride = 0;
+};
+
+// Checks bufferView `viewIndex` lies in its buffer and that count elements of elementSize,
+// stride apart from byte `offset` of the view, lie inside it; `path` names the referrer.
+ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex, size_t offset, size_t count,
+                       size_t elementSize, size_t stride) {
+  const auto& m = c.model;
+  if (viewIndex < 0 || size_t(viewIndex) >= m.bufferViews.size())
+    c.fail(path, "bufferView " + std::to_string(viewIndex) + " does not exist (" +
+                     std::to_string(m.bufferViews.size()) + " buffer views)");
+  const tinygltf::BufferView& view = m.bufferViews[size_t(viewIndex)];
+  const std::string viewPath = idx("bufferViews", size_t(viewIndex));
+  if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size())
+    c.fail(viewPath, "buffer " + std::to_string(view.buffer) + " does not exist");
+  const size_t bufferSize = m.buffers[size_t(view.buffer)].data.size();
+  if (view.byteOffset > bufferSize || view.byteLength > bufferSize - view.byteOffset)
+    c.fail(viewPath, "bytes [" + std::to_string(view.byteOffset) + ", +" + std::to_string(view.byteLength) +
+                         ") run past the end of buffer " + std::to_string(view.buffer) + " (" +
+                         std::to_string(bufferSize) + " bytes)");
+  if (count > 0) {
+    // offset + (count − 1)·stride + elementSize ≤ byteLength, without overflow.
+    const size_t length = view.byteLength;
+    bool fits = offset <= length && elementSize <= length - offset;
+    if (fits && count > 1) {
+      const size_t room = length - offset - elementSize;
+      fits = stride == 0 || (count - 1) <= room / stride;
+    }
+    if (!fits)
+      c.fail(path, std::to_string(count) + " elements of " + std::to_string(elementSize) + " bytes, stride " +
+                       std::to_string(stride) + ", from byte " + std::to_string(offset) + " run past the end of " +
+                       viewPath + " (" + std::to_string(length) + " bytes)");
+  }
+  return {m.buffers[size_t(view.buffer)].data.data() + view.byteOffset + offset, stride};
+}
+
+// Reads accessor `index` as doubles, all its components per element, sparse substitution applied.
+// `types` lists the permitted element types, `allowed` the permitted component types.
+std::vector<double> readAccessor(const Context& c, int index, const std::string& referrer,
+                                 const std::vector<int>& types, const std::vector<int>& allowed) {
+  const auto& m = c.model;
+  if (index < 0 || size_t(index) >= m.accessors.size())
+    c.fail(referrer, "accessor " + std::to_string(index) + " does not exist (" + std::to_string(m.accessors.size()) +
+                         " accessors)");
+  const tinygltf::Accessor& a = m.accessors[size_t(index)];
+  const std::string path = idx("accessors", size_t(index));
+  if (std::find(types.begin(), types.end(), a.type) == types.end())
+    c.fail(path, "type " + std::to_string(a.type) + " not allowed for " + referrer);
+  if (std::find(allowed.begin(), allowed.end(), a.componentType) == allowed.end())
+    c.fail(path, "componentType " + std::to_string(a.componentType) + " not allowed for " + referrer);
+  if (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+                       a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || a.componentType == TINYGLTF_COMPONENT_TYPE_INT))
+    c.fail(path, "normalized is only allowed for 8- and 16-bit components");
+  const size_t n = size_t(componentCount(a.type));
+  const size_t size = size_t(componentSize(a.componentType));
+  const size_t elementSize = n * size;
+
+  std::vector<double> out;
+  if (a.bufferView >= 0) {
+    const auto viewIndex = size_t(a.bufferView);
+    size_t stride = elementSize;
+    if (viewIndex < m.bufferViews.size() && m.bufferViews[viewIndex].byteStride != 0) {
+      stride = m.bufferViews[viewIndex].byteStride;
+      if (stride % size != 0 || stride < elementSize)
+        c.fail(idx("bufferViews", viewIndex), "byteStride " + std::to_string(stride) + " does not suit " + path);
+    }
+    const ByteRange r = checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
+    out.resize(a.count * n);
+    for (size_t i = 0; i < a.count; ++i)
+      for (size_t k = 0; k < n; ++k) out[i * n + k] = decode(r.data + i * r.stride + k * size, a.componentType, a.normalized);
+  } else {
+    if (a.count > kMaxUnbackedCount)
+      c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " + std::to_string(kMaxUnbackedCount));
+    out.assign(a.count * n, 0.0);
+  }
+
+  if (a.sparse.isSparse) {
+    const std::string sp = path + ".sparse";
+    if (a.sparse.count < 1 || size_t(a.sparse.count) > a.count)
+      c.fail(sp, "count " + std::to_string(a.sparse.count) + " not in [1, " + std::to_string(a.count) + "]");
+    const auto count = size_t(a.sparse.count);
+    const int it = a.sparse.indices.componentType;
+    if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+      c.fail(sp + ".indices", "componentType " + std::to_string(it) + " is not an unsigned integer type");
+    if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) c.fail(sp, "negative byteOffset");
+    const size_t isize = size_t(componentSize(it));
+    const ByteRange ir = checkedRange(c, sp + ".indices", a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset),
+                                      count, isize, isize);
+    const ByteRange vr = checkedRange(c, sp + ".values", a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset),
+                                      count, elementSize, elementSize);
+    for (size_t s = 0; s < count; ++s) {
+      const auto target = size_t(decode(ir.data + s * isize, it, false));
+      if (target >= a.count)
+        c.fail(sp + ".indices", "index " + std::to_string(target) + " out of range (count " + std::to_string(a.count) + ")");
+      for (size_t k = 0; k < n; ++k)
+        out[target * n + k] = decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized);
+    }
+  }
+  return out;
+}
+
+size_t accessorCount(const Context& c, int index, const std::string& referrer) {
+  if (index < 0 || size_t(index) >= c.model.accessors.size())
+    c.fail(referrer, "accessor " + std::to_string(index) + " does not exist (" +
+                         std::to_string(c.model.accessors.size()) + " accessors)");
+  return c.model.accessors[size_t(index)].count;
+}
+
+const std::vector<int> kFloatAndQuantized = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+
+// One primitive's geometry in its mesh's space, decoded once however many nodes place it.
+struct Geometry {
+  std::vector<glm::dvec3> positions;
+  std::vector<glm::dvec3> normals;  // empty or one per position
+  std::vector<Color> colors;        // empty or one per position
+  std::vector<glm::uvec3> triangles;
+  bool badNormals = false;
+};
+
+Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
+  const tinygltf::Primitive& prim = c.model.meshes[meshIndex].primitives[primIndex];
+  const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", primIndex);
+  Geometry g;
+  const auto pos = prim.attributes.find("POSITION");
+  if (pos == prim.attributes.end()) c.fail(path + ".attributes", "no POSITION");
+  const std::string posPath = path + ".attributes.POSITION";
+  {
+    const std::vector<double> p = readAccessor(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
+    if (p.size() / 3 > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
+    g.positions.resize(p.size() / 3);
+    for (size_t i = 0; i < g.positions.size(); ++i) g.positions[i] = {p[3 * i], p[3 * i + 1], p[3 * i + 2]};
+  }
+  const size_t vertexCount = g.positions.size();
+
+  if (const auto nor = prim.attributes.find("NORMAL"); nor != prim.attributes.end()) {
+    const std::string np = path + ".attributes.NORMAL";
+    if (accessorCount(c, nor->second, np) != vertexCount)
+      c.fail(np, "count differs from POSITION's (" + std::to_string(vertexCount) + ")");
+    const std::vector<double> v =
+        readAccessor(c, nor->second, np, {TINYGLTF_TYPE_VEC3},
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
+    g.normals.resize(vertexCount);
+    for (size_t i = 0; i < vertexCount; ++i) {
+      g.normals[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+      if (!std::isfinite(v[3 * i]) || !std::isfinite(v[3 * i + 1]) || !std::isfinite(v[3 * i + 2])) g.badNormals = true;
+    }
+  }
+
+  if (const auto col = prim.attributes.find("COLOR_0"); col != prim.attributes.end()) {
+    const std::string cp = path + ".attributes.COLOR_0";
+    if (accessorCount(c, col->second, cp) != vertexCount)
+      c.fail(cp, "count differs from POSITION's (" + std::to_string(vertexCount) + ")");
+    const int type = c.model.accessors[size_t(col->second)].type;
+    const std::vector<double> v =
+        readAccessor(c, col->second, cp, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4},
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
+    const size_t n = type == TINYGLTF_TYPE_VEC4 ? 4 : 3;
+    g.colors.resize(vertexCount);
+    bool bad = false;
+    for (size_t i = 0; i < vertexCount; ++i) {
+      Color& out = g.colors[i];
+      for (int k = 0; k < 3; ++k) {
+        const double x = v[n * i + size_t(k)];
+        if (!(x >= 0.0 && x <= 3.4e38)) bad = true;  // alpha (k = 3) ignored
+        out[k] = float(x);
+      }
+    }
+    if (bad) {
+      c.warn(cp + ": negative or non-finite colours; COLOR_0 ignored");
+      g.colors.clear();
+    }
+  }
+
+  // The vertex sequence, then triangles by mode.
+  std::vector<uint32_t> seq;
+  if (prim.indices >= 0) {
+    const std::string ip = path + ".indices";
+    const std::vector<double> v =
+        readAccessor(c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
+                     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
+    if (c.model.accessors[size_t(prim.indices)].normalized) c.fail(idx("accessors", size_t(prim.indices)), "indices must not be normalized");
+    seq.resize(v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (v[i] >= double(vertexCount))
+        c.fail(ip, "index " + std::to_string(uint64_t(v[i])) + " at " + std::to_string(i) + " out of range (" +
+                       std::to_string(vertexCount) + " vertices)");
+      seq[i] = uint32_t(v[i]);
+    }
+  } else {
+    seq.resize(vertexCount);
+    for (size_t i = 0; i < vertexCount; ++i) seq[i] = uint32_t(i);
+  }
+
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    g.triangles.reserve(seq.size() / 3);
+    for (size_t i = 0; i + 2 < seq.size(); i += 3) g.triangles.emplace_back(seq[i], seq[i + 1], seq[i + 2]);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    // Spec: triangle i is {v_i, v_(i+1+i%2), v_(i+2−i%2)}: every other one reversed, one winding.
+    for (size_t i = 0; i + 2 < seq.size(); ++i)
+      g.triangles.emplace_back(seq[i], seq[i + 1 + i % 2], seq[i + 2 - i % 2]);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+    // Spec: triangle i is {v_(i+1), v_(i+2), v_0}.
+    for (size_t i = 0; i + 2 < seq.size(); ++i) g.triangles.emplace_back(seq[i + 1], seq[i + 2], seq[0]);
+  }
+  return g;
+}
+
+bool finite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+glm::dmat4 localMatrix(const Context& c, size_t nodeIndex) {
+  const tinygltf::Node& node = c.model.nodes[nodeIndex];
+  const std::string path = idx("nodes", nodeIndex);
+  if (!node.matrix.empty()) {
+    if (node.matrix.size() != 16) c.fail(path + ".matrix", "must have 16 numbers");
+    if (!finite(node.matrix)) c.fail(path + ".matrix", "non-finite value");
+    glm::dmat4 m;
+    for (int col = 0; col < 4; ++col)
+      for (int row = 0; row < 4; ++row) m[col][row] = node.matrix[size_t(col * 4 + row)];
+    if (m[0][3] != 0.0 || m[1][3] != 0.0 || m[2][3] != 0.0 || m[3][3] != 1.0)
+      c.fail(path + ".matrix", "not affine (last row must be 0 0 0 1)");
+    return m;
+  }
+  glm::dmat4 t(1.0), r(1.0), s(1.0);
+  if (!node.translation.empty()) {
+    if (node.translation.size() != 3) c.fail(path + ".translation", "must have 3 numbers");
+    if (!finite(node.translation)) c.fail(path + ".translation", "non-finite value");
+    t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
+  }
+  if (!node.rotation.empty()) {
+    if (node.rotation.size() != 4) c.fail(path + ".rotation", "must have 4 numbers");
+    if (!finite(node.rotation)) c.fail(path + ".rotation", "non-finite value");
+    glm::dquat q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    const double length = glm::length(q);
+    if (!(length > 0.0)) c.fail(path + ".rotation", "zero quaternion");
+    r = glm::dmat4(glm::mat3_cast(q / length));
+  }
+  if (!node.scale.empty()) {
+    if (node.scale.size() != 3) c.fail(path + ".scale", "must have 3 numbers");
+    if (!finite(node.scale)) c.fail(path + ".scale", "non-finite value");
+    s[0][0] = node.scale[0];
+    s[1][1] = node.scale[1];
+    s[2][2] = node.scale[2];
+  }
+  return t * r * s;
+}
+
+float positiveOr(const tinygltf::Value& object, const char* key, float fallback) {
+  if (!object.IsObject() || !object.Has(key)) return fallback;
+  const tinygltf::Value& v = object.Get(key);
+  if (!v.IsNumber()) return fallback;
+  const double x = v.GetNumberAsDouble();
+  return std::isfinite(x) && x >= 0.0 ? float(x) : fallback;
+}
+
+Color colorOr(const std::vector<double>& v, Color fallback) {
+  if (v.size() < 3) return fallback;
+  Color out;
+  for (int k = 0; k < 3; ++k) {
+    const double x = v[size_t(k)];
+    out[k] = std::isfinite(x) && x >= 0.0 ? float(std::min(x, 3.4e38)) : fallback[k];
+  }
+  return out;
+}
+
+Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t index, bool& warnedMask) {
+  const auto& pbr = gm.pbrMetallicRoughness;
+  const Color base = colorOr(pbr.baseColorFactor, Color(1.0f));
+  const float alpha = pbr.baseColorFactor.size() == 4 && std::isfinite(pbr.baseColorFactor[3])
+                          ? std::clamp(float(pbr.baseColorFactor[3]), 0.0f, 1.0f)
+                          : 1.0f;
+  // An unloaded metallicRoughnessTexture would scale metallicFactor (usually left at its default
+  // 1): without it, read the surface as a dielectric rather than a polished metal.
+  const bool metalTexture = pbr.metallicRoughnessTexture.index >= 0;
+  const float metal = metalTexture ? 0.0f
+                      : std::isfinite(pbr.metallicFactor) ? std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f)
+                                                          : 1.0f;
+  const double rough = std::isfinite(pbr.roughnessFactor) ? std::clamp(pbr.roughnessFactor, 0.0, 1.0) : 1.0;
+  auto ext = [&](const char* name) -> const tinygltf::Value* {
+    const auto it = gm.extensions.find(name);
+    return it == gm.extensions.end() ? nullptr : &it->second;
+  };
+  float transmission = 0.0f;
+  if (const auto* t = ext("KHR_materials_transmission"))
+    transmission = std::clamp(positiveOr(*t, "transmissionFactor", 0.0f), 0.0f, 1.0f);
+
+  Material m;
+  m.diffuse = base * (1.0f - metal) * (1.0f - transmission);
+  m.specular = 0.04f * (1.0f - metal) + metal * base;
+  m.reflect = metal * base;
+  m.shininess = float(std::clamp(2.0 / std::max(rough * rough * rough * rough, 1e-4) - 2.0, 1.0, 1e4));
+  float strength = 1.0f;
+  if (const auto* e = ext("KHR_materials_emissive_strength")) strength = positiveOr(*e, "emissiveStrength", 1.0f);
+  m.emission = colorOr(gm.emissiveFactor, Color(0.0f)) * strength;
+  m.transmit = Color(transmission);
+  m.ior = 1.5f;
+  if (const auto* i = ext("KHR_materials_ior")) {
+    const float ior = positiveOr(*i, "ior", 1.5f);
+    m.ior = ior >= 1.0f ? ior : 1.5f;  // 0 (= no refraction in the extension) and below 1 unsupported
+  }
+  if (ext("KHR_materials_unlit")) {
+    m.emission = base;
+    m.diffuse = m.specular = m.reflect = m.transmit = Color(0.0f);
+  }
+  if (gm.alphaMode == "BLEND" && alpha < 1.0f) {
+    m.diffuse *= alpha;
+    m.specular *= alpha;
+    m.reflect *= alpha;
+    m.emission *= alpha;
+    m.transmit = Color(1.0f - alpha * (1.0f - transmission));
+    m.ior = 1.0f;
+  } else if (gm.alphaMode == "MASK" && !warnedMask) {
+    warnedMask = true;
+    c.warn(idx("materials", index) + ": alphaMode MASK rendered opaque (cut-outs are not supported yet)");
+  }
+  return m;
+}
+
+Material defaultGltfMaterial() {
+  Material m;  // baseColor 1, metallic 1, roughness 1 through the rule above
+  m.diffuse = Color(0.0f);
+  m.specular = Color(1.0f);
+  m.reflect = Color(1.0f);
+  m.shininess = 1.0f;
+  return m;
+}
+
+struct Placement {
+  size_t node;
+  glm::dmat4 world;
+};
+
+}  // namespace
+
+bool isGltfPath(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  return ext == ".gltf" || ext == ".glb";
+}
+
+Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
+               std::optional<std::string> cameraChoice) {
+  const std::string name = file.string();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) throw InputError(name + ": cannot open: no such file");
+  if (fs::is_directory(file, ec)) throw InputError(name + ": cannot read: is a directory");
+
+  tinygltf::Model model;
+  tinygltf::TinyGLTF reader;
+  // Textures are not used: skip decoding the images (the files are still read by tinygltf).
+  reader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                           void*) { return true; },
+                        nullptr);
+  std::string err, warn;
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  const bool ok = ext == ".glb" ? reader.LoadBinaryFromFile(&model, &err, &warn, name)
+                                : reader.LoadASCIIFromFile(&model, &err, &warn, name);
+  if (!ok) {
+    std::string first = err.substr(0, err.find('\n'));
+    if (first.empty()) first = "cannot parse";
+    throw InputError(name + ": " + first);
+  }
+  const Context c{model, name, warnings};
+  if (!warn.empty()) c.warn("tinygltf: " + warn.substr(0, warn.find('\n')));
+
+  for (size_t i = 0; i < model.extensionsRequired.size(); ++i)
+    if (!kSupported.count(model.extensionsRequired[i]))
+      c.fail(idx("extensionsRequired", i), "required extension " + model.extensionsRequired[i] + " is not supported");
+  for (const std::string& e : model.extensionsUsed)
+    if (!kSupported.count(e)) c.warn("extension " + e + " is not supported; ignored");
+  if (!model.textures.empty())
+    c.warn(std::to_string(model.textures.size()) + " texture" + (model.textures.size() == 1 ? "" : "s") +
+           " ignored (textures are not loaded yet)");
+
+  Scene scene;
+  scene.name = file.stem().string();
+  scene.materials.push_back(defaultGltfMaterial());
+  scene.materialNames.push_back("glTF default");
+  bool warnedMask = false;
+  for (size_t i = 0; i < model.materials.size(); ++i) {
+    scene.materials.push_back(convertMaterial(c, model.materials[i], i, warnedMask));
+    scene.materialNames.push_back(model.materials[i].name.empty() ? idx("materials", i) : model.materials[i].name);
+  }
+
+  // The root nodes.
+  std::vector<int> roots;
+  if (sceneIndex) {
+    if (*sceneIndex < 0 || size_t(*sceneIndex) >= model.scenes.size())
+      throw InputError(name + ": scene " + std::to_string(*sceneIndex) + " does not exist (" +
+                       std::to_string(model.scenes.size()) + " scenes)");
+    roots = model.scenes[size_t(*sceneIndex)].nodes;
+  } else if (model.defaultScene >= 0) {
+    if (size_t(model.defaultScene) >= model.scenes.size())
+      c.fail("scene", std::to_string(model.defaultScene) + " does not exist");
+    roots = model.scenes[size_t(model.defaultScene)].nodes;
+  } else if (!model.scenes.empty()) {
+    roots = model.scenes[0].nodes;
+  } else {  // no scene: every node nobody parents
+    std::vector<bool> child(model.nodes.size(), false);
+    for (const auto& n : model.nodes)
+      for (int k : n.children)
+        if (k >= 0 && size_t(k) < child.size()) child[size_t(k)] = true;
+    for (size_t i = 0; i < model.nodes.size(); ++i)
+      if (!child[i]) roots.push_back(int(i));
+  }
+
+  // Depth-first, in document order; cycles are errors, a DAG is expanded.
+  std::vector<Placement> placements;
+  {
+    struct Frame {
+      size_t node;
+      glm::dmat4 world;
+      size_t nextChild;
+    };
+    std::vector<Frame> stack;
+    std::vector<bool> onStack(model.nodes.size(), false);
+    for (size_t r = 0; r < roots.size(); ++r) {
+      const int root = roots[r];
+      if (root < 0 || size_t(root) >= model.nodes.size())
+        c.fail("scenes.nodes[" + std::to_string(r) + "]", "node " + std::to_string(root) + " does not exist");
+      auto enter = [&](size_t n, const glm::dmat4& parent) {
+        if (onStack[n]) c.fail(idx("nodes", n), "the node hierarchy has a cycle through this node");
+        if (placements.size() >= kMaxPlacements) c.fail(idx("nodes", n), "more than 2^20 node placements");
+        const glm::dmat4 world = parent * localMatrix(c, n);
+        if (!std::isfinite(glm::determinant(world))) c.fail(idx("nodes", n), "non-finite world transform");
+        onStack[n] = true;
+        placements.push_back({n, world});
+        stack.push_back({n, world, 0});
+      };
+      enter(size_t(root), glm::dmat4(1.0));
+      while (!stack.empty()) {
+        Frame& f = stack.back();
+        const tinygltf::Node& node = model.nodes[f.node];
+        if (f.nextChild == node.children.size()) {
+          onStack[f.node] = false;
+          stack.pop_back();
+          continue;
+        }
+        const size_t k = f.nextChild++;
+        const int ch = node.children[k];
+        if (ch < 0 || size_t(ch) >= model.nodes.size())
+          c.fail(idx("nodes", f.node) + "." + idx("children", k), "node " + std::to_string(ch) + " does not exist");
+        const glm::dmat4 parent = f.world;  // enter may reallocate the stack
+        enter(size_t(ch), parent);
+      }
+    }
+  }
+
+  // Geometry.
+  std::map<std::pair<size_t, size_t>, Geometry> cache;
+  std::set<size_t> warnedModes;
+  for (const Placement& p : placements) {
+    const tinygltf::Node& node = model.nodes[p.node];
+    if (node.mesh < 0) continue;
+    if (size_t(node.mesh) >= model.meshes.size())
+      c.fail(idx("nodes", p.node) + ".mesh", "mesh " + std::to_string(node.mesh) + " does not exist");
+    const auto meshIndex = size_t(node.mesh);
+    const tinygltf::Mesh& gmesh = model.meshes[meshIndex];
+    const AffineTransform transform(p.world);
+    const bool mirrored = transform.determinant() < 0.0;
+    for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
+      const tinygltf::Primitive& prim = gmesh.primitives[pi];
+      const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
+      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+      if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+        if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN) c.fail(path + ".mode", "unknown mode " + std::to_string(mode));
+        if (warnedModes.insert(meshIndex).second)
+          c.warn(idx("meshes", meshIndex) + ": point and line primitives skipped");
+        continue;
+      }
+      if (prim.material >= 0 && size_t(prim.material) >= model.materials.size())
+        c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
+      auto it = cache.find({meshIndex, pi});
+      if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
+      const Geometry& g = it->second;
+
+      TriangleMesh mesh;
+      mesh.name = name + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
+      mesh.material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
+      mesh.positions.reserve(g.positions.size());
+      for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
+      mesh.triangles = g.triangles;
+      if (mirrored)
+        for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+      if (!g.normals.empty()) {
+        bool bad = g.badNormals;
+        mesh.normals.reserve(g.normals.size());
+        for (const glm::dvec3& n : g.normals) {
+          const glm::dvec3 w = transform.normalToWorld(n);
+          const double length = glm::length(w);
+          if (!(length > 0.0) || !std::isfinite(length)) {
+            bad = true;
+            break;
+          }
+          mesh.normals.push_back(glm::vec3(w / length));
+        }
+        if (bad) {
+          mesh.normals.clear();
+          c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
+        }
+      }
+      mesh.colors = g.colors;
+      mesh.objectId = uint32_t(scene.meshes.size());
+      removeInvalidTriangles(mesh, warnings);
+      if (mesh.triangles.empty()) continue;
+      scene.meshes.push_back(std::move(mesh));
+    }
+  }
+
+  // Lights.
+  for (const Placement& p : placements) {
+    const tinygltf::Node& node = model.nodes[p.node];
+    const auto e = node.extensions.find("KHR_lights_punctual");
+    if (e == node.extensions.end() || !e->second.IsObject() || !e->second.Has("light")) continue;
+    const tinygltf::Value& v = e->second.Get("light");
+    const std::string lp = idx("nodes", p.node) + ".extensions.KHR_lights_punctual.light";
+    if (!v.IsInt()) c.fail(lp, "must be an integer");
+    const int li = v.GetNumberAsInt();
+    if (li < 0 || size_t(li) >= model.lights.size()) c.fail(lp, "light " + std::to_string(li) + " does not exist");
+    const tinygltf::Light& gl = model.lights[size_t(li)];
+    const double intensity = std::isfinite(gl.intensity) && gl.intensity >= 0.0 ? gl.intensity : 1.0;
+    const Color color = colorOr(gl.color, Color(1.0f)) * float(intensity) * kLightScale;
+    if (gl.type == "directional") {
+      const glm::dvec3 d = glm::dmat3(p.world) * glm::dvec3(0, 0, -1);
+      const double length = glm::length(d);
+      if (!(length > 0.0)) c.fail(idx("nodes", p.node), "degenerate transform for a directional light");
+      scene.lights.push_back(DirectionalLight{glm::vec3(d / length), color});
+    } else {
+      if (gl.type == "spot")
+        c.warn("KHR_lights_punctual.lights[" + std::to_string(li) + "]: spot light rendered as a point light");
+      else if (gl.type != "point")
+        c.fail("KHR_lights_punctual.lights[" + std::to_string(li) + "].type", "unknown type \"" + gl.type + "\"");
+      PointLight light;
+      light.position = glm::vec3(p.world[3]);
+      light.intensity = color;
+      light.attenuation = {0, 0, 1};
+      scene.lights.push_back(light);
+    }
+  }
+
+  // Camera: the chosen one, else the first placed, else a default framing.
+  std::optional<size_t> chosen;
+  if (cameraChoice) {
+    for (size_t i = 0; i < model.cameras.size() && !chosen; ++i)
+      if (model.cameras[i].name == *cameraChoice) chosen = i;
+    if (!chosen) {
+      size_t used = 0;
+      const bool numeric = !cameraChoice->empty() &&
+                           std::all_of(cameraChoice->begin(), cameraChoice->end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+      if (numeric && cameraChoice->size() < 10) used = std::stoul(*cameraChoice);
+      if (!numeric || used >= model.cameras.size())
+        throw InputError(name + ": no camera named or numbered \"" + *cameraChoice + "\" (" +
+                         std::to_string(model.cameras.size()) + " cameras)");
+      chosen = used;
+    }
+  }
+  const Placement* cameraNode = nullptr;
+  for (const Placement& p : placements) {
+    const int ci = model.nodes[p.node].camera;
+    if (ci < 0) continue;
+    if (size_t(ci) >= model.cameras.size())
+      c.fail(idx("nodes", p.node) + ".camera", "camera " + std::to_string(ci) + " does not exist");
+    if (!chosen || size_t(ci) == *chosen) {
+      cameraNode = &p;
+      break;
+    }
+  }
+  if (chosen && !cameraNode)
+    throw InputError(name + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
+
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const TriangleMesh& m : scene.meshes)
+    for (const glm::uvec3& t : m.triangles)
+      for (int k = 0; k < 3; ++k) {
+        lo = glm::min(lo, glm::dvec3(m.positions[t[k]]));
+        hi = glm::max(hi, glm::dvec3(m.positions[t[k]]));
+      }
+  const bool haveBounds = !scene.meshes.empty();
+  const glm::dvec3 center = haveBounds ? (lo + hi) * 0.5 : glm::dvec3(0.0);
+  const double radius = haveBounds ? std::max(glm::length(hi - lo) * 0.5, 1e-6) : 1.0;
+  auto frame = [&](double fovDegrees) {
+    const double half = fovDegrees * std::numbers::pi / 360.0;
+    const double distance = radius / std::sin(half);
+    // From the front (+z), raised by atan(1/4) ≈ 14° so that a ground plane is not seen edge-on.
+    scene.camera.from = glm::vec3(center + distance * glm::normalize(glm::dvec3(0, 0.25, 1)));
+    scene.camera.to = glm::vec3(center);
+    scene.camera.up = {0, 1, 0};
+    scene.camera.fovY = float(fovDegrees);
+  };
+
+  scene.render.width = 640;
+  scene.render.height = 480;
+  if (cameraNode) {
+    const tinygltf::Camera& gc = model.cameras[size_t(model.nodes[cameraNode->node].camera)];
+    const std::string cp = idx("cameras", size_t(model.nodes[cameraNode->node].camera));
+    const glm::dmat4& w = cameraNode->world;
+    const glm::dvec3 eye(w[3]);
+    glm::dvec3 forward = glm::dmat3(w) * glm::dvec3(0, 0, -1);
+    glm::dvec3 up = glm::dmat3(w) * glm::dvec3(0, 1, 0);
+    if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0) || !(glm::length(glm::cross(forward, up)) > 0.0))
+      c.fail(idx("nodes", cameraNode->node), "degenerate transform for a camera");
+    forward = glm::normalize(forward);
+    if (gc.type == "orthographic") {
+      c.warn(cp + ": orthographic camera replaced by a perspective one framing the scene");
+      frame(45.0);
+      if (std::isfinite(gc.orthographic.xmag) && std::isfinite(gc.orthographic.ymag) && gc.orthographic.xmag > 0 &&
+          gc.orthographic.ymag > 0)
+        scene.render.height = std::clamp(int(std::lround(640.0 * gc.orthographic.ymag / gc.orthographic.xmag)), 1, 16384);
+    } else {
+      const double yfov = gc.perspective.yfov;
+      if (!(yfov > 0.0 && yfov < std::numbers::pi)) c.fail(cp + ".perspective.yfov", "must be in (0, π)");
+      scene.camera.from = glm::vec3(eye);
+      scene.camera.to = glm::vec3(eye + forward);
+      scene.camera.up = glm::vec3(glm::normalize(up));
+      scene.camera.fovY = float(yfov * 180.0 / std::numbers::pi);
+      const double aspect = gc.perspective.aspectRatio;
+      if (std::isfinite(aspect) && aspect > 0.0)
+        scene.render.height = std::clamp(int(std::lround(640.0 / aspect)), 1, 16384);
+    }
+  } else {
+    frame(45.0);
+  }
+
+  if (scene.lights.empty()) {
+    PointLight headlight;
+    headlight.position = scene.camera.from;
+    headlight.intensity = Color(1.0f);
+    headlight.attenuation = {1, 0, 0};
+    scene.lights.push_back(headlight);
+  }
+  return scene;
+}
+
+}  // namespace rt

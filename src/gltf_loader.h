@@ -1,0 +1,23 @@
+// glTF 2.0 (.gltf, .glb) scenes: geometry, materials, punctual lights and the camera.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scene.h"
+
+namespace rt {
+
+// Loads a .gltf or .glb (scene `sceneIndex`, else the file's `scene`, else scenes[0]) into a new Scene: every
+// node-primitive becomes one baked TriangleMesh (world-space vertices; this slice flattens instances), plus the
+// materials, lights and camera. InputError "<file>: <glTF path>: <reason>" (e.g. meshes[2].primitives[0].indices)
+// for anything malformed. Warnings to `warnings`.
+Scene loadGltf(const std::filesystem::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex = {},
+               std::optional<std::string> camera = {});  // camera: a name or an index as a string
+
+// True when `file` ends in .gltf or .glb, in any case.
+bool isGltfPath(const std::filesystem::path& file);
+
+}  // namespace rt

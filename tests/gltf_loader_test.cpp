@@ -1,0 +1,476 @@
+// glTF loading: the third-party sample files (triangle counts, renders), then small files built
+// here for primitive modes, sparse and quantized accessors, transforms and bad input.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <nlohmann/json.hpp>
+
+#include "embree_intersector.h"
+#include "gltf_loader.h"
+#include "input_error.h"
+#include "renderer.h"
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+using namespace rt;
+
+namespace {
+
+const fs::path kSamples = fs::path(RT_SOURCE_DIR "/../shared/scenes-ext");
+
+#define EXPECT_CONTAINS(haystack, needle)                           \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
+      << "expected to find: " << (needle) << "\n                in: " << (haystack)
+
+// The manifest's files with a count (null entries are not comparable, per its notes).
+std::vector<std::pair<std::string, size_t>> manifest() {
+  std::ifstream in(kSamples / "MANIFEST.json");
+  const Json j = Json::parse(in);
+  std::vector<std::pair<std::string, size_t>> out;
+  for (const auto& [file, count] : j.at("triangles").items())
+    if (!count.is_null()) out.emplace_back(file, count.get<size_t>());
+  return out;
+}
+
+// Sums the counts in removeInvalidTriangles' warnings: mesh "<name>": dropped N ...
+size_t droppedTriangles(const std::vector<std::string>& warnings) {
+  size_t total = 0;
+  for (const std::string& w : warnings) {
+    const size_t at = w.find("\": dropped ");
+    if (w.rfind("mesh \"", 0) == 0 && at != std::string::npos) total += std::stoul(w.substr(at + 11));
+  }
+  return total;
+}
+
+struct RenderCheck {
+  bool finite = true;
+  size_t differing = 0;  // pixels not equal to the background
+  bool constant = true;
+};
+
+RenderCheck renderSmall(Scene scene) {
+  scene.render.width = 64;
+  scene.render.height = 48;
+  const EmbreeIntersector intersector(scene);
+  const RenderResult result = render(scene, intersector);
+  RenderCheck check;
+  for (const Color& p : result.image.pixels) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) check.finite = false;
+    if (p != scene.render.background) ++check.differing;
+    if (p != result.image.pixels.front()) check.constant = false;
+  }
+  return check;
+}
+
+TEST(GltfSamples, TriangleCountsMatchTheManifest) {
+  if (!fs::exists(kSamples / "MANIFEST.json"))
+    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+  const auto files = manifest();
+  ASSERT_FALSE(files.empty());
+  for (const auto& [file, expected] : files) {
+    SCOPED_TRACE(file);
+    std::vector<std::string> warnings;
+    Scene scene;
+    ASSERT_NO_THROW(scene = loadGltf(kSamples / file, warnings)) << file;
+    // The manifest counts every triangle, degenerate or not: add back those the loader dropped.
+    EXPECT_EQ(scene.triangleCount() + droppedTriangles(warnings), expected) << file;
+  }
+}
+
+TEST(GltfSamples, RenderFiniteAndNotBlank) {
+  if (!fs::exists(kSamples / "MANIFEST.json"))
+    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+  for (const auto& [file, expected] : manifest()) {
+    SCOPED_TRACE(file);
+    std::vector<std::string> warnings;
+    const RenderCheck check = renderSmall(loadGltf(kSamples / file, warnings));
+    EXPECT_TRUE(check.finite) << file;
+    EXPECT_FALSE(check.constant) << file;
+    EXPECT_GT(check.differing, 0u) << file;
+  }
+}
+
+// ---- small files built here ----
+
+std::string base64(const std::string& bytes) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8 | uint8_t(bytes[i + 2]);
+    for (int k = 3; k >= 0; --k) out += table[(v >> (6 * k)) & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8;
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+constexpr int kByte = 5120, kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126;
+
+// One buffer (a data URI), its views and accessors, and a document around them.
+struct Builder {
+  std::string bytes;
+  std::pair<std::string, std::string> replace;  // applied to the text once, if set
+  Json doc = {{"asset", {{"version", "2.0"}}}, {"bufferViews", Json::array()}, {"accessors", Json::array()}};
+
+  template <class T>
+  int view(const std::vector<T>& data, size_t stride = 0) {
+    while (bytes.size() % 4) bytes += '\0';
+    Json v = {{"buffer", 0}, {"byteOffset", bytes.size()}, {"byteLength", data.size() * sizeof(T)}};
+    if (stride) v["byteStride"] = stride;
+    bytes.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(T));
+    doc["bufferViews"].push_back(v);
+    return int(doc["bufferViews"].size()) - 1;
+  }
+  int accessor(int view, int componentType, const char* type, size_t count, bool normalized = false, size_t offset = 0) {
+    Json a = {{"componentType", componentType}, {"type", type}, {"count", count}};
+    if (view >= 0) a["bufferView"] = view;
+    if (normalized) a["normalized"] = true;
+    if (offset) a["byteOffset"] = offset;
+    doc["accessors"].push_back(a);
+    return int(doc["accessors"].size()) - 1;
+  }
+  int positions(const std::vector<float>& xyz) { return accessor(view(xyz), kFloat, "VEC3", xyz.size() / 3); }
+  // One mesh of one primitive, placed by one node (with `node` merged in) in scene 0.
+  void single(Json primitive, Json node = Json::object()) {
+    doc["meshes"] = Json::array({{{"primitives", Json::array({primitive})}}});
+    node["mesh"] = 0;
+    doc["nodes"] = Json::array({node});
+    doc["scenes"] = Json::array({{{"nodes", {0}}}});
+    doc["scene"] = 0;
+  }
+  fs::path write(const std::string& name) {
+    doc["buffers"] = Json::array({{{"byteLength", bytes.size()},
+                                   {"uri", "data:application/octet-stream;base64," + base64(bytes)}}});
+    const fs::path file = fs::temp_directory_path() / ("rt_gltf_" + std::to_string(::getpid()) + "_" + name + ".gltf");
+    std::string text = doc.dump(1);
+    if (!replace.first.empty()) text.replace(text.find(replace.first), replace.first.size(), replace.second);
+    std::ofstream(file) << text;
+    return file;
+  }
+};
+
+Scene load(Builder& b, const std::string& name, std::vector<std::string>* warningsOut = nullptr) {
+  std::vector<std::string> warnings;
+  const fs::path file = b.write(name);
+  struct Remove {
+    fs::path f;
+    ~Remove() { fs::remove(f); }
+  } remove{file};
+  Scene s = loadGltf(file, warnings);
+  if (warningsOut) *warningsOut = warnings;
+  return s;
+}
+
+std::string loadError(Builder& b, const std::string& name) {
+  try {
+    load(b, name);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+glm::vec3 faceNormal(const TriangleMesh& m, const glm::uvec3& t) {
+  return glm::normalize(glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]));
+}
+
+// Five vertices zig-zagging along +x in the z = 0 plane.
+const std::vector<float> kZigZag = {0, 0, 0, 0, 1, 0, 1, 0, 0, 1, 1, 0, 2, 0, 0};
+
+TEST(GltfLoader, TriangleStripAlternatesToOneWinding) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kZigZag)}}}, {"mode", 5}});
+  const Scene s = load(b, "strip");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& t = s.meshes[0].triangles;
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0], glm::uvec3(0, 1, 2));
+  EXPECT_EQ(t[1], glm::uvec3(1, 3, 2));
+  EXPECT_EQ(t[2], glm::uvec3(2, 3, 4));
+  for (const auto& tri : t) EXPECT_FLOAT_EQ(faceNormal(s.meshes[0], tri).z, -1.0f);
+}
+
+TEST(GltfLoader, TriangleFanAroundTheFirstVertex) {
+  Builder b;
+  // A unit square's corners counter-clockwise seen from +z, then the centre of the top edge.
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0.5f, 1.5f, 0, 0, 1, 0})}}}, {"mode", 6}});
+  const Scene s = load(b, "fan");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& t = s.meshes[0].triangles;
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0], glm::uvec3(1, 2, 0));
+  EXPECT_EQ(t[1], glm::uvec3(2, 3, 0));
+  EXPECT_EQ(t[2], glm::uvec3(3, 4, 0));
+  for (const auto& tri : t) EXPECT_FLOAT_EQ(faceNormal(s.meshes[0], tri).z, 1.0f);
+}
+
+TEST(GltfLoader, SparseAccessorOverridesTheListedPositions) {
+  Builder b;
+  const int base = b.view(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5});
+  const int idx = b.view(std::vector<uint16_t>{1, 3});
+  const int val = b.view(std::vector<float>{2, 0, 0, 0, 0, 7});
+  const int a = b.accessor(base, kFloat, "VEC3", 4);
+  b.doc["accessors"][size_t(a)]["sparse"] = {{"count", 2},
+                                             {"indices", {{"bufferView", idx}, {"componentType", kUShort}}},
+                                             {"values", {{"bufferView", val}}}};
+  const int ind = b.accessor(b.view(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}), kUByte, "SCALAR", 6);
+  b.single({{"attributes", {{"POSITION", a}}}, {"indices", ind}});
+  const Scene s = load(b, "sparse");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& p = s.meshes[0].positions;
+  ASSERT_EQ(p.size(), 4u);
+  EXPECT_EQ(p[0], glm::vec3(0, 0, 0));
+  EXPECT_EQ(p[1], glm::vec3(2, 0, 0));
+  EXPECT_EQ(p[2], glm::vec3(0, 1, 0));
+  EXPECT_EQ(p[3], glm::vec3(0, 0, 7));
+}
+
+TEST(GltfLoader, NormalizedUShortPositionsDecodePerSpec) {
+  Builder b;
+  b.doc["extensionsUsed"] = {"KHR_mesh_quantization"};
+  b.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  // Padded to 8 bytes per vertex (byteStride 8), as attributes must be 4-byte aligned.
+  const int v = b.view(std::vector<uint16_t>{0, 0, 0, 0, 65535, 0, 0, 0, 0, 32768, 13107, 0}, 8);
+  const int a = b.accessor(v, kUShort, "VEC3", 3, true);
+  b.single({{"attributes", {{"POSITION", a}}}});
+  const Scene s = load(b, "quantized");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& p = s.meshes[0].positions;
+  EXPECT_EQ(p[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(p[2], glm::vec3(0, float(32768 / 65535.0), float(13107 / 65535.0)));
+}
+
+TEST(GltfLoader, NormalizedByteClampsAtMinusOne) {
+  Builder b;
+  const int v = b.view(std::vector<int8_t>{0, 0, 0, 0, -128, 127, 0, 0, 0, -127, 64, 0}, 4);
+  b.single({{"attributes", {{"POSITION", b.accessor(v, kByte, "VEC3", 3, true)}}}});
+  const Scene s = load(b, "bytes");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(-1, 1, 0));
+  EXPECT_EQ(s.meshes[0].positions[2], glm::vec3(0, -1, float(64 / 127.0)));
+}
+
+TEST(GltfLoader, UByteAndUShortIndices) {
+  for (int type : {kUByte, kUShort, kUInt}) {
+    SCOPED_TRACE(type);
+    Builder b;
+    const int pos = b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0});
+    int view = -1;
+    if (type == kUByte) view = b.view(std::vector<uint8_t>{0, 1, 2, 0, 2, 3});
+    if (type == kUShort) view = b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3});
+    if (type == kUInt) view = b.view(std::vector<uint32_t>{0, 1, 2, 0, 2, 3});
+    b.single({{"attributes", {{"POSITION", pos}}}, {"indices", b.accessor(view, type, "SCALAR", 6)}});
+    const Scene s = load(b, "indices" + std::to_string(type));
+    ASSERT_EQ(s.meshes.size(), 1u);
+    ASSERT_EQ(s.meshes[0].triangles.size(), 2u);
+    EXPECT_EQ(s.meshes[0].triangles[0], glm::uvec3(0, 1, 2));
+    EXPECT_EQ(s.meshes[0].triangles[1], glm::uvec3(0, 2, 3));
+  }
+}
+
+TEST(GltfLoader, InterleavedAttributes) {
+  Builder b;
+  // position, normal per vertex: 24-byte stride.
+  const int v = b.view(std::vector<float>{0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1}, 24);
+  const int pos = b.accessor(v, kFloat, "VEC3", 3);
+  const int nor = b.accessor(v, kFloat, "VEC3", 3, false, 12);
+  b.single({{"attributes", {{"POSITION", pos}, {"NORMAL", nor}}}});
+  const Scene s = load(b, "interleaved");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(1, 0, 0));
+  EXPECT_EQ(s.meshes[0].positions[2], glm::vec3(0, 1, 0));
+  ASSERT_EQ(s.meshes[0].normals.size(), 3u);
+  EXPECT_EQ(s.meshes[0].normals[2], glm::vec3(0, 0, 1));
+}
+
+TEST(GltfLoader, NodeChainTranslatesThenScales) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {2, 2, 2}}});
+  // A parent above the mesh node: translate (1, 2, 3).
+  b.doc["nodes"].push_back({{"translation", {1, 2, 3}}, {"children", {0}}});
+  b.doc["scenes"][0]["nodes"] = {1};
+  const Scene s = load(b, "chain");
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].positions[0], glm::vec3(1, 2, 3));
+  EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(3, 2, 3));
+  EXPECT_EQ(s.meshes[0].positions[2], glm::vec3(1, 4, 3));
+}
+
+TEST(GltfLoader, NegativeScaleFlipsWinding) {
+  for (double sx : {1.0, -1.0}) {
+    Builder b;
+    b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {sx, 1, 1}}});
+    const Scene s = load(b, "mirror");
+    ASSERT_EQ(s.meshes.size(), 1u);
+    const glm::uvec3 t = s.meshes[0].triangles[0];
+    EXPECT_EQ(t, sx > 0 ? glm::uvec3(0, 1, 2) : glm::uvec3(0, 2, 1));
+    // Mirrored, the surface still faces +z: its front side is kept.
+    EXPECT_FLOAT_EQ(faceNormal(s.meshes[0], t).z, 1.0f);
+  }
+}
+
+TEST(GltfLoader, AccessorPastItsBufferViewIsAnError) {
+  Builder b;
+  const int v = b.view(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 1, 0});
+  b.single({{"attributes", {{"POSITION", b.accessor(v, kFloat, "VEC3", 4)}}}});
+  const std::string e = loadError(b, "overrun");
+  EXPECT_CONTAINS(e, "accessors[0]");
+  EXPECT_CONTAINS(e, "bufferViews[0]");
+}
+
+TEST(GltfLoader, IndexOutOfRangeIsAnError) {
+  Builder b;
+  const int pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  b.single({{"attributes", {{"POSITION", pos}}}, {"indices", b.accessor(b.view(std::vector<uint8_t>{0, 1, 3, 0}), kUByte, "SCALAR", 3)}});
+  EXPECT_CONTAINS(loadError(b, "badindex"), "meshes[0].primitives[0].indices");
+}
+
+TEST(GltfLoader, UnsupportedRequiredExtensionIsAnError) {
+  Builder b;
+  b.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
+  b.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}});
+  EXPECT_CONTAINS(loadError(b, "required"), "KHR_draco_mesh_compression");
+}
+
+TEST(GltfLoader, OverflowingTransformIsAnError) {
+  // JSON has no infinity (tinygltf refuses 1e400), but finite scales can compose to one.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {1e300, 1, 1}}});
+  b.doc["nodes"].push_back({{"scale", {1e300, 1, 1}}, {"children", {0}}});
+  b.doc["scenes"][0]["nodes"] = {1};
+  EXPECT_CONTAINS(loadError(b, "overflow"), "nodes[0]");
+  EXPECT_CONTAINS(loadError(b, "overflow"), "non-finite");
+  b.doc["nodes"][0]["scale"] = {1e-300, 1, 1};  // 1e300 · 1e-300: fine
+  EXPECT_EQ(loadError(b, "fine"), "(no error)");
+}
+
+TEST(GltfLoader, NonAffineMatrixIsAnError) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}},
+           {{"matrix", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0.5, 0, 0, 0, 1}}});
+  EXPECT_CONTAINS(loadError(b, "projective"), "nodes[0].matrix");
+}
+
+TEST(GltfLoader, NodeCycleIsAnError) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"children", {1}}});
+  b.doc["nodes"].push_back({{"children", {0}}});
+  EXPECT_CONTAINS(loadError(b, "cycle"), "cycle");
+}
+
+TEST(GltfLoader, PointsAndLinesAreSkippedWithOneWarning) {
+  Builder b;
+  const int pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
+  b.single({{"attributes", {{"POSITION", pos}}}});
+  b.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", pos}}}, {"mode", 0}});
+  b.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", pos}}}, {"mode", 1}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "modes", &warnings);
+  EXPECT_EQ(s.triangleCount(), 1u);
+  size_t modeWarnings = 0;
+  for (const auto& w : warnings) modeWarnings += w.find("point and line") != std::string::npos;
+  EXPECT_EQ(modeWarnings, 1u);
+}
+
+TEST(GltfLoader, MaterialRule) {
+  Builder b;
+  b.doc["extensionsUsed"] = {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"};
+  b.doc["materials"] = Json::array(
+      {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}},
+       {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.5, 0.5, 1.0}}, {"metallicFactor", 1.0}}}},
+       {{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},
+        {"emissiveFactor", {1.0, 0.5, 0.0}},
+        {"extensions",
+         {{"KHR_materials_transmission", {{"transmissionFactor", 0.75}}},
+          {"KHR_materials_ior", {{"ior", 1.33}}},
+          {"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}}}}},
+       {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 0.25}}, {"metallicFactor", 0.0}}}, {"alphaMode", "BLEND"}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
+  const Scene s = load(b, "materials");
+  ASSERT_EQ(s.materials.size(), 5u);
+  EXPECT_EQ(s.meshes[0].material, 1u);
+  const Material& dflt = s.materials[0];  // glTF default: metallic 1, so a white mirror
+  EXPECT_EQ(dflt.diffuse, Color(0.0f));
+  EXPECT_EQ(dflt.reflect, Color(1.0f));
+  const Material& plastic = s.materials[1];
+  EXPECT_EQ(plastic.diffuse, Color(0.5f, 0.25f, 1.0f));
+  EXPECT_EQ(plastic.specular, Color(0.04f));
+  EXPECT_EQ(plastic.reflect, Color(0.0f));
+  EXPECT_FLOAT_EQ(plastic.shininess, 30.0f);  // 2 / 0.5⁴ − 2
+  const Material& metal = s.materials[2];
+  EXPECT_EQ(metal.diffuse, Color(0.0f));
+  EXPECT_EQ(metal.reflect, Color(1.0f, 0.5f, 0.5f));
+  EXPECT_FLOAT_EQ(metal.shininess, 1.0f);
+  const Material& glass = s.materials[3];
+  EXPECT_EQ(glass.transmit, Color(0.75f));
+  EXPECT_EQ(glass.diffuse, Color(0.25f));
+  EXPECT_FLOAT_EQ(glass.ior, 1.33f);
+  EXPECT_EQ(glass.emission, Color(4.0f, 2.0f, 0.0f));
+  const Material& blend = s.materials[4];
+  EXPECT_EQ(blend.transmit, Color(0.75f));
+  EXPECT_FLOAT_EQ(blend.ior, 1.0f);
+}
+
+TEST(GltfLoader, PunctualLightsAndCamera) {
+  Builder b;
+  b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
+  b.doc["extensions"] = {{"KHR_lights_punctual",
+                          {{"lights", Json::array({{{"type", "point"}, {"intensity", 2.0}, {"color", {1.0, 0.5, 0.25}}},
+                                                   {{"type", "directional"}, {"intensity", 3.0}}})}}}};
+  b.doc["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}, {"aspectRatio", 2.0}}}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}});
+  b.doc["nodes"].push_back({{"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  // Rotated 90° about +x: −z turns to +y... so the light travels up.
+  b.doc["nodes"].push_back({{"rotation", {std::sqrt(0.5), 0, 0, std::sqrt(0.5)}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+  b.doc["nodes"].push_back({{"translation", {0, 0, 10}}, {"camera", 0}});
+  b.doc["scenes"][0]["nodes"] = {0, 1, 2, 3};
+  const Scene s = load(b, "lights");
+  ASSERT_EQ(s.lights.size(), 2u);
+  const auto& p = std::get<PointLight>(s.lights[0]);
+  EXPECT_EQ(p.position, glm::vec3(1, 2, 3));
+  EXPECT_EQ(p.attenuation, glm::vec3(0, 0, 1));
+  EXPECT_FLOAT_EQ(p.intensity.y, 1.0f / float(M_PI));
+  const auto& d = std::get<DirectionalLight>(s.lights[1]);
+  EXPECT_NEAR(d.direction.y, 1.0f, 1e-6f);
+  EXPECT_EQ(s.camera.from, glm::vec3(0, 0, 10));
+  EXPECT_NEAR(s.camera.fovY, 0.5f * 180.0f / float(M_PI), 1e-4f);
+  EXPECT_EQ(s.render.width, 640);
+  EXPECT_EQ(s.render.height, 320);
+}
+
+TEST(GltfLoader, NoCameraNoLightStillRenders) {
+  Builder b;
+  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
+  b.single({{"attributes", {{"POSITION", b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0})}}}, {"material", 0}},
+           {{"translation", {5, 5, -5}}});
+  const Scene s = load(b, "defaults");
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_EQ(s.camera.to, glm::vec3(5, 5, -5));
+  EXPECT_GT(s.camera.from.z, -5.0f);
+  const RenderCheck check = renderSmall(s);
+  EXPECT_TRUE(check.finite);
+  EXPECT_GT(check.differing, 64u * 48u / 10u);
+}
+
+}  // namespace
