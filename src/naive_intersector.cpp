@@ -1,5 +1,7 @@
 #include "naive_intersector.h"
 
+#include <tbb/task_arena.h>
+
 #include "analytic_shapes.h"
 #include "plane_intersect.h"
 #include "shadow_accumulator.h"
@@ -81,7 +83,7 @@ bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
       best.hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
     }
   }
-  tests_.fetch_add(primitives_, std::memory_order_relaxed);
+  countTests(primitives_);
   hit = best.hit;
   return hit.found();
 }
@@ -93,7 +95,7 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
   ShadowAccumulator crossings;
   uint64_t tests = 0;
   const auto blocked = [&] {
-    tests_.fetch_add(tests, std::memory_order_relaxed);
+    countTests(tests);
     return Color(0.0f);
   };
   for (const Plane& plane : scene_.planes) {
@@ -121,8 +123,20 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
       crossings.add(mesh.objectId, uint32_t(i), 0, float(h.t), m.transmit);
     }
   }
-  tests_.fetch_add(tests, std::memory_order_relaxed);
+  countTests(tests);
   return crossings.product();
+}
+
+void NaiveIntersector::countTests(uint64_t n) const {
+  const int index = tbb::this_task_arena::current_thread_index();
+  const int slot = index < 0 ? 0 : index % kCounterSlots;
+  tests_[slot].value.fetch_add(n, std::memory_order_relaxed);
+}
+
+uint64_t NaiveIntersector::primitiveTests() const {
+  uint64_t total = 0;
+  for (const Counter& c : tests_) total += c.value.load(std::memory_order_relaxed);
+  return total;
 }
 
 bool NaiveIntersector::intersect(const Ray& ray, Hit& hit) const {

@@ -32,7 +32,7 @@ class NaiveIntersector final : public Intersector {
   // Primitives every closest-hit query tests: analytic shapes, planes and triangles.
   uint64_t primitiveCount() const { return primitives_; }
   // Ray–primitive tests made so far, over all threads.
-  uint64_t primitiveTests() const { return tests_.load(std::memory_order_relaxed); }
+  uint64_t primitiveTests() const;
 
  private:
   template <class T>
@@ -43,7 +43,15 @@ class NaiveIntersector final : public Intersector {
   const Scene& scene_;
   NaiveOptions options_;
   uint64_t primitives_ = 0;
-  mutable std::atomic<uint64_t> tests_{0};
+  void countTests(uint64_t n) const;
+
+  // One counter per thread slot, each on its own cache line: a shared counter bounced between
+  // cores once per ray made two threads slower than one on small scenes.
+  struct alignas(64) Counter {
+    std::atomic<uint64_t> value{0};
+  };
+  static constexpr int kCounterSlots = 64;
+  mutable Counter tests_[kCounterSlots];
 };
 
 }  // namespace rt
