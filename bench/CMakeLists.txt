@@ -23,3 +23,7 @@ target_compile_definitions(rt_scaling_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOU
 add_executable(rt_accuracy_bench accuracy_bench.cpp)
 target_link_libraries(rt_accuracy_bench PRIVATE rt_core)
 target_compile_definitions(rt_accuracy_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# What Embree reports about this machine (ISA, version), for bench/results/results.md.
+add_executable(rt_embree_info embree_info.cpp)
+target_link_libraries(rt_embree_info PRIVATE rt_flags embree)
