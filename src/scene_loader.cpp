@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "gltf_loader.h"
 #include "input_error.h"
 #include "json_reader.h"
 #include "mesh_validation.h"
@@ -337,6 +338,47 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
   return mesh;
 }
 
+// A `mesh` object whose file is glTF: every mesh of the file's scene, placed under the object's
+// transform. The file's materials join the scene's, named "<file>:<material>", unless the object
+// gives a `material`, which then applies to all of them. All share the object's id.
+void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs::path& sceneDir,
+                    const AffineTransform& transform, uint32_t objectId, Scene& scene,
+                    std::vector<std::string>& warnings) {
+  const JsonValue file = entry.required("file");
+  const std::string given = file.asString();
+  const bool override = entry.find("material").has_value();
+  const uint32_t material = materialIndex(entry, table, scene);
+  Scene sub;
+  try {
+    sub = loadGltf(sceneDir / fs::path(given), warnings);
+  } catch (const InputError& e) {
+    file.fail(e.what());
+  }
+  const auto base = uint32_t(scene.materials.size());
+  if (!override) {
+    for (size_t i = 0; i < sub.materials.size(); ++i) {
+      scene.materials.push_back(sub.materials[i]);
+      scene.materialNames.push_back(given + ":" + sub.materialNames[i]);
+    }
+  }
+  const size_t before = scene.meshes.size();
+  for (TriangleMesh& mesh : sub.meshes) {
+    mesh.material = override ? material : base + mesh.material;
+    mesh.objectId = objectId;
+    if (!transform.identity()) {
+      for (glm::vec3& v : mesh.positions) v = glm::vec3(transform.pointToWorld(glm::dvec3(v)));
+      for (glm::vec3& n : mesh.normals) n = glm::vec3(glm::normalize(transform.normalToWorld(glm::dvec3(n))));
+      if (transform.determinant() < 0.0)
+        for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+      removeInvalidTriangles(mesh, warnings);
+      if (mesh.triangles.empty()) continue;
+    }
+    scene.meshes.push_back(std::move(mesh));
+  }
+  if (scene.meshes.size() == before)
+    warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
+}
+
 void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir,
                  Scene& scene, std::vector<std::string>& warnings) {
   const size_t count = section.arraySize();
@@ -408,6 +450,13 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
         entry.allowKeys({"type", "vertices", "indices", "material", "transform"});
       else
         entry.allowKeys({"type", "file", "material", "transform"});
+      if (!inline_) {
+        const JsonValue file = entry.required("file");
+        if (isGltfPath(file.asString())) {
+          readGltfObject(entry, table, sceneDir, transform, objectId, scene, warnings);
+          continue;
+        }
+      }
       const uint32_t material = materialIndex(entry, table, scene);
       TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, warnings);
       mesh.material = material;
@@ -433,6 +482,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
 }  // namespace
 
 Scene loadScene(const fs::path& file, std::vector<std::string>& warnings) {
+  if (isGltfPath(file)) return loadGltf(file, warnings);
   const std::string source = file.string();
   const std::string text = readFile(file);
   const Json document = parseJson(text, source);

@@ -18,6 +18,7 @@
 #include "gltf_loader.h"
 #include "input_error.h"
 #include "renderer.h"
+#include "scene_loader.h"
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
@@ -471,6 +472,42 @@ TEST(GltfLoader, NoCameraNoLightStillRenders) {
   const RenderCheck check = renderSmall(s);
   EXPECT_TRUE(check.finite);
   EXPECT_GT(check.differing, 64u * 48u / 10u);
+}
+
+TEST(GltfLoader, JsonSceneLoadsGltfDirectlyAndAsAMeshObject) {
+  Builder b;
+  b.doc["materials"] = Json::array({{{"name", "red"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}}}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
+  const fs::path gltf = b.write("wired");
+  const fs::path dir = gltf.parent_path();
+  const fs::path json = dir / ("rt_gltf_" + std::to_string(::getpid()) + "_wired.json");
+  std::ofstream(json) << Json{{"materials", {{"white", {{"diffuse", {1, 1, 1}}}}}},
+                              {"objects",
+                               {{{"type", "mesh"}, {"file", gltf.filename().string()}, {"transform", Json::array({{{"translate", {10, 0, 0}}}})}},
+                                {{"type", "mesh"}, {"file", gltf.filename().string()}, {"material", "white"}}}}}
+                                 .dump();
+  std::vector<std::string> warnings;
+  Scene direct, viaJson;
+  std::string error;
+  try {
+    direct = loadScene(gltf, warnings);
+    viaJson = loadScene(json, warnings);
+  } catch (const InputError& e) {
+    error = e.what();
+  }
+  fs::remove(gltf);
+  fs::remove(json);
+  ASSERT_EQ(error, "");
+  EXPECT_EQ(direct.triangleCount(), 1u);
+  ASSERT_EQ(viaJson.meshes.size(), 2u);
+  EXPECT_EQ(viaJson.meshes[0].positions[1], glm::vec3(11, 0, 0));
+  EXPECT_EQ(viaJson.meshes[0].objectId, 0u);
+  EXPECT_EQ(viaJson.meshes[1].objectId, 1u);
+  const uint32_t red = viaJson.meshes[0].material;
+  ASSERT_LT(red, viaJson.materialNames.size());
+  EXPECT_CONTAINS(viaJson.materialNames[red], ":red");
+  EXPECT_EQ(viaJson.materials[red].diffuse, Color(1, 0, 0));
+  EXPECT_EQ(viaJson.materialNames[viaJson.meshes[1].material], "white");
 }
 
 }  // namespace
