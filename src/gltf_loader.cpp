@@ -17,6 +17,8 @@
 //   Textures are not loaded: one warning per file names how many were ignored. With a
 //   metallicRoughnessTexture present (and ignored), m = 0: the texture would scale the factor,
 //   which is usually left at its default 1, and a dielectric reading is the likelier surface.
+//   Every other ignored texture counts as white (its factor alone), so an emissiveTexture
+//   with factor 1 lights its whole surface (LightsPunctualLamp renders white).
 //   A primitive without a material uses the glTF default (base 1, m = 1, r = 1): a mirror.
 //
 // Lights (KHR_lights_punctual): color × intensity × kLightScale, kLightScale = 1/π. The shader's

@@ -406,10 +406,16 @@ TEST(GltfLoader, MaterialRule) {
          {{"KHR_materials_transmission", {{"transmissionFactor", 0.75}}},
           {"KHR_materials_ior", {{"ior", 1.33}}},
           {"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}}}}},
+       {{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}, {"emissiveFactor", {1, 1, 1}}, {"emissiveTexture", {{"index", 0}}}},
        {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 0.25}}, {"metallicFactor", 0.0}}}, {"alphaMode", "BLEND"}}});
+  b.doc["textures"] = Json::array({Json::object()});
   b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
-  const Scene s = load(b, "materials");
-  ASSERT_EQ(s.materials.size(), 5u);
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "materials", &warnings);
+  size_t textureWarnings = 0;
+  for (const auto& w : warnings) textureWarnings += w.find("1 texture ignored") != std::string::npos;
+  EXPECT_EQ(textureWarnings, 1u);
+  ASSERT_EQ(s.materials.size(), 6u);
   EXPECT_EQ(s.meshes[0].material, 1u);
   const Material& dflt = s.materials[0];  // glTF default: metallic 1, so a white mirror
   EXPECT_EQ(dflt.diffuse, Color(0.0f));
@@ -428,7 +434,11 @@ TEST(GltfLoader, MaterialRule) {
   EXPECT_EQ(glass.diffuse, Color(0.25f));
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
   EXPECT_EQ(glass.emission, Color(4.0f, 2.0f, 0.0f));
-  const Material& blend = s.materials[4];
+  const Material& textured = s.materials[4];  // unloaded textures: a dielectric, factors alone
+  EXPECT_EQ(textured.diffuse, Color(1.0f));
+  EXPECT_EQ(textured.reflect, Color(0.0f));
+  EXPECT_EQ(textured.emission, Color(1.0f));
+  const Material& blend = s.materials[5];
   EXPECT_EQ(blend.transmit, Color(0.75f));
   EXPECT_FLOAT_EQ(blend.ior, 1.0f);
 }
