@@ -164,8 +164,10 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   std::optional<glm::vec3> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
   if (m.translucent()) {
+    // The geometric normal decides the side; the shading normal, turned to that side, bends the ray.
     const bool entering = glm::dot(si.ng, d) < 0.0f;
-    const glm::vec3 n = entering ? si.ng : -si.ng;
+    const glm::vec3 outward = glm::dot(si.ns, si.ng) >= 0.0f ? si.ns : -si.ns;
+    const glm::vec3 n = entering ? outward : -outward;
     const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
     refracted = shade::refract(d, n, etaI / etaT);
     reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;

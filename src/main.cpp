@@ -19,6 +19,7 @@
 #include <tbb/global_control.h>
 
 #include "embree_intersector.h"
+#include "gltf_loader.h"
 #include "naive_intersector.h"
 #include "image_compare.h"
 #include "image_output.h"
@@ -51,6 +52,8 @@ struct RenderCommand {
   rt::BuildQuality embreeQuality = rt::BuildQuality::Medium;
   bool embreeRobust = false;
   rt::QuadraticForm sphereForm = rt::QuadraticForm::Stable, cylinderForm = rt::QuadraticForm::Stable;
+  std::optional<int> gltfScene;
+  std::string gltfCamera;
   rt::RayOffset rayOffset = rt::RayOffset::ErrorBound;
   float rayEpsilon = 1e-4f;
 };
@@ -114,7 +117,13 @@ int runRender(const RenderCommand& command) {
   rt::RenderStats stats;
   auto start = Clock::now();
   std::vector<std::string> warnings;
-  rt::Scene scene = rt::loadScene(command.scene, warnings);
+  const bool gltf = rt::isGltfPath(command.scene);
+  if (!gltf && (command.gltfScene || !command.gltfCamera.empty()))
+    throw rt::InputError("--scene and --camera apply to .gltf and .glb files only");
+  rt::Scene scene = gltf ? rt::loadGltf(command.scene, warnings, command.gltfScene,
+                                        command.gltfCamera.empty() ? std::nullopt
+                                                                   : std::optional<std::string>(command.gltfCamera))
+                         : rt::loadScene(command.scene, warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "rt: warning: %s\n", w.c_str());
   stats.loadSeconds = secondsSince(start);
   if (command.width) scene.render.width = *command.width;
@@ -260,6 +269,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, rt::kMaxAaDepth));
   renderApp->add_option("--threads", command.threads, "Threads for rendering and the BVH build (default: all cores)")
       ->check(CLI::Range(1, 4096));
+  renderApp->add_option("--scene", command.gltfScene, "glTF: the scene to render, by index (default: the file's)")
+      ->check(CLI::NonNegativeNumber);
+  renderApp->add_option("--camera", command.gltfCamera, "glTF: the camera to use, by name or index (default: the first)");
   renderApp->add_option("--aov", command.aovs,
                         "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated");
   renderApp->add_option("--crop", command.crop, "Render only pixels x0..x1-1, y0..y1-1 (the rest black): x0,y0,x1,y1");
