@@ -1,6 +1,7 @@
 // rt: the command line. Exit status 0 on success, 2 on bad input, 1 on any other failure.
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <climits>
@@ -52,6 +53,7 @@ struct RenderCommand {
   rt::BuildQuality embreeQuality = rt::BuildQuality::Medium;
   bool embreeRobust = false;
   rt::QuadraticForm sphereForm = rt::QuadraticForm::Stable, cylinderForm = rt::QuadraticForm::Stable;
+  bool aovGiven = false;
   std::optional<int> gltfScene;
   std::string gltfCamera;
   rt::RayOffset rayOffset = rt::RayOffset::ErrorBound;
@@ -70,7 +72,8 @@ std::vector<int> integerList(const std::string& text, size_t count, const char* 
     char* stop = nullptr;
     errno = 0;
     const long v = std::strtol(item.c_str(), &stop, 10);
-    if (item.empty() || *stop != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
+    const bool plain = !item.empty() && (std::isdigit(static_cast<unsigned char>(item[0])) || item[0] == '-');
+    if (!plain || *stop != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
       throw rt::InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
     values.push_back(int(v));
     at = end + 1;
@@ -140,6 +143,7 @@ int runRender(const RenderCommand& command) {
   options.progress = !command.quiet && isatty(STDERR_FILENO);
   options.integrator.offset = command.rayOffset;
   options.integrator.epsilon = command.rayEpsilon;
+  if (command.aovGiven && command.aovs.empty()) throw rt::InputError("--aov: no channel named");
   if (!command.aovs.empty()) {
     options.aovs = aovSelection(command.aovs);
     bool anyExr = false;
@@ -160,6 +164,9 @@ int runRender(const RenderCommand& command) {
       throw rt::InputError("--pixel: (" + command.pixel + ") is outside the " + std::to_string(width) + "x" +
                            std::to_string(height) + " image");
     pixel = {p[0], p[1]};
+    if (!command.outputs.empty() || !command.crop.empty() || !command.compare.empty() || !command.aovs.empty())
+      throw rt::InputError("--pixel prints one pixel's ray tree and writes no image: it takes no -o, --crop, "
+                           "--compare or --aov");
   }
   std::optional<rt::Framebuffer> reference;
   if (!command.compare.empty()) {
@@ -272,8 +279,8 @@ int main(int argc, char** argv) {
   renderApp->add_option("--scene", command.gltfScene, "glTF: the scene to render, by index (default: the file's)")
       ->check(CLI::NonNegativeNumber);
   renderApp->add_option("--camera", command.gltfCamera, "glTF: the camera to use, by name or index (default: the first)");
-  renderApp->add_option("--aov", command.aovs,
-                        "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated");
+  CLI::Option* aovOption = renderApp->add_option(
+      "--aov", command.aovs, "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated");
   renderApp->add_option("--crop", command.crop, "Render only pixels x0..x1-1, y0..y1-1 (the rest black): x0,y0,x1,y1");
   renderApp->add_option("--pixel", command.pixel, "Trace pixel x,y's centre ray and print its ray tree; no image");
   renderApp->add_option("--compare", command.compare,
@@ -329,6 +336,7 @@ int main(int argc, char** argv) {
     return kBadInput;  // CLI11's own codes are ≥ 100
   }
 
+  command.aovGiven = aovOption->count() > 0;
   try {
     return runRender(command);
   } catch (const rt::InputError& e) {

@@ -22,8 +22,9 @@ struct Closest {
 
 template <class T, class Shape>
 void closestAnalytic(const std::vector<Shape>& shapes, ShapeKind kind, const Scene& scene, const V3<T>& o,
-                     const V3<T>& d, const QuadraticForms& forms, Closest<T>& best) {
+                     const V3<T>& d, const QuadraticForms& forms, Closest<T>& best, uint64_t& tests) {
   for (size_t i = 0; i < shapes.size(); ++i) {
+    ++tests;
     const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), best.t, forms);
     if (hits.count == 0) continue;
     best.t = hits.t[0];
@@ -60,12 +61,14 @@ bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   const V3<T> o(ray.origin), d(ray.direction);
   Closest<T> best{T(ray.tMax), Hit{}};
   const QuadraticForms forms{options_.sphereForm, options_.cylinderForm};
-  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, forms, best);
-  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, forms, best);
-  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, forms, best);
+  uint64_t tests = 0;  // counted as made, so the count shows that nothing was skipped
+  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, forms, best, tests);
+  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, forms, best, tests);
+  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, forms, best, tests);
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
     for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+      ++tests;
       const glm::uvec3 tri = mesh.triangles[i];
       const TriangleHit<T> h = intersectTriangle<T>(options_.triangleTest, o, d, V3<T>(mesh.positions[tri.x]),
                                                     V3<T>(mesh.positions[tri.y]), V3<T>(mesh.positions[tri.z]), T(0),
@@ -77,13 +80,14 @@ bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   }
   // Planes in double, as in every backend.
   for (size_t i = 0; i < scene_.planes.size(); ++i) {
+    ++tests;
     const double t = intersectPlane(scene_.planes[i], ray.origin, ray.direction, double(best.t));
     if (t > 0.0 && float(t) > 0.0f) {
       best.t = T(t);
       best.hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
     }
   }
-  countTests(primitives_);
+  countTests(tests);
   hit = best.hit;
   return hit.found();
 }

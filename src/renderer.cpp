@@ -98,12 +98,12 @@ class TileRenderer {
   }
 
   // First-hit channels from one ray through each pixel's centre, never averaged over samples.
-  void gatherAovs(const Tile& tile, Scratch& scratch, AovBuffers& aovs, RayCounters& counters) const {
+  // Not counted as camera rays: the stats describe the image's rays.
+  void gatherAovs(const Tile& tile, Scratch& scratch, AovBuffers& aovs) const {
     size_t n = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) scratch.rays[n++] = camera_.ray(x + 0.5, y + 0.5);
     intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
-    counters.camera += n;
     n = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x, ++n) aovs.at(x, y) = integrator_.firstHit(scratch.rays[n], scratch.hits[n]);
@@ -116,8 +116,10 @@ class TileRenderer {
     for (size_t i = 0; i < n; ++i) out[i] = integrator_.shadeCameraRay(scratch.rays[i], scratch.hits[i], counters);
   }
 
-  // N jittered samples per pixel on a ⌈√N⌉ × ⌈√N⌉ grid, strata in a fixed order, box-filtered.
-  // One sample is the pixel centre. The tile's camera rays go as one batch per sample index.
+  // N jittered samples per pixel on a g × g grid, g = ⌈√N⌉, box-filtered; N = 1 is the pixel
+  // centre. Strata go in a Latin order (sample s in column s mod g, row (⌊s/g⌋ + s) mod g), so
+  // every g consecutive samples cover each row and each column once, and N < g² does not leave
+  // part of the pixel unsampled. The tile's camera rays go as one batch per sample index.
   void renderStratified(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
     const int spp = settings_.spp;
     const int grid = int(std::ceil(std::sqrt(double(spp))));
@@ -131,8 +133,9 @@ class TileRenderer {
           double px = x + 0.5, py = y + 0.5;
           if (spp > 1) {
             const SampleJitter j = sampleJitter(uint32_t(x), uint32_t(y), uint32_t(s));
-            px = x + (double(s % grid) + j.dx) / grid;
-            py = y + (double(s / grid) + j.dy) / grid;
+            const int column = s % grid, row = (s / grid + column) % grid;
+            px = x + (double(column) + j.dx) / grid;
+            py = y + (double(row) + j.dy) / grid;
           }
           scratch.rays[n++] = camera_.ray(px, py);
         }
@@ -264,7 +267,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
                       std::min({y0 + kTileSize, height, window.y1})};
       if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
         tiles.render(tile, *scratch, counters);
-        if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs, counters);
+        if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs);
       }
       progress.tileDone();
     }

@@ -1,4 +1,5 @@
 // Stratified and adaptive supersampling against coverage computed by hand.
+#include <cmath>
 #include <cstring>
 
 #include <gtest/gtest.h>
@@ -60,6 +61,32 @@ TEST(Stratified, SixteenSamplesSplitAtTheStrataLineGiveExactlyHalf) {
   EXPECT_EQ(r.rays.camera, 16u);
   const Color expected = 0.5f * s.materials[1].emission;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(0, 0)[c], expected[c], 1e-6f);
+}
+
+// The same half-covered pixel turned a quarter: a horizontal edge through the centre.
+rt::Scene topHalfCovered() {
+  rt::Scene s = halfCovered(0.5f);
+  for (auto& p : s.meshes[0].positions) p = vec3(p.y, -p.x, p.z);  // the quad now covers y > 0: the top half
+  return s;
+}
+
+TEST(Stratified, SampleCountsThatAreNotSquaresStillCoverThePixel) {
+  for (int spp : {2, 3, 5, 8}) {
+    const int grid = int(std::ceil(std::sqrt(double(spp))));
+    for (bool horizontal : {false, true}) {
+      rt::Scene s = horizontal ? topHalfCovered() : halfCovered(0.5f);
+      s.render.spp = spp;
+      const float covered = renderScene(s).image.at(0, 0).x / s.materials[1].emission.x;
+      // Two samples sit in opposite strata, one in each half: exact (row-order strata put both in
+      // the top half and saw 0 for the horizontal edge). Otherwise the columns (rows) hold
+      // ⌈N/g⌉ or ⌊N/g⌋ samples each and the straddled ones are jittered: within 0.3 of 0.5 for
+      // these N, where a row-order choice could miss a whole half.
+      if (spp == 2) {
+        EXPECT_FLOAT_EQ(covered, 0.5f) << "spp 2, horizontal " << horizontal;
+      }
+      EXPECT_NEAR(covered, 0.5f, 0.3f) << "spp " << spp << ", grid " << grid << ", horizontal " << horizontal;
+    }
+  }
 }
 
 TEST(Stratified, JitterEstimatesAnOffGridEdge) {

@@ -101,6 +101,13 @@ TEST_F(Flags, AovChannelsHoldTheFirstHit) {
   EXPECT_EQ(ar[0], 0.0f);
 }
 
+TEST_F(Flags, AovRaysAreNotCountedAsCameraRays) {
+  const fs::path scene = write("s.json", R"({"image": {"width": 8, "height": 4}, "objects": [{"type": "sphere"}]})");
+  std::string out;
+  ASSERT_EQ(run("render " + scene.string() + " --quiet --aov z,id -o " + (dir_ / "a.exr").string(), &out), 0) << out;
+  EXPECT_NE(out.find("32 camera"), std::string::npos) << out;
+}
+
 TEST_F(Flags, CropKeepsTheFullRendersPixels) {
   for (auto aa : {rt::Antialiasing::Stratified, rt::Antialiasing::Adaptive}) {
     rt::Scene s = load(std::string(RT_SOURCE_DIR) + "/scenes/whitted.json");
@@ -139,6 +146,10 @@ TEST_F(Flags, BadCropAndPixelExitTwo) {
   EXPECT_EQ(run("render " + scene.string() + o + " --pixel 8,0"), 2);
   EXPECT_EQ(run("render " + scene.string() + o + " --pixel a,b"), 2);
   EXPECT_EQ(run("render " + scene.string() + o + " --aov z,depth"), 2);
+  EXPECT_EQ(run("render " + scene.string() + o + " --aov ''"), 2);
+  EXPECT_EQ(run("render " + scene.string() + o + " --crop ' 1,0,8,4'"), 2);
+  EXPECT_EQ(run("render " + scene.string() + o + " --crop +1,0,8,4"), 2);
+  EXPECT_EQ(run("render " + scene.string() + o + " --pixel 1,1"), 2);  // -o given: --pixel writes no image
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
   EXPECT_EQ(run("render " + scene.string() + o + " --crop 0,0,8,4"), 0);
 }

@@ -45,6 +45,7 @@ TEST(NaiveBackend, TestsEveryPrimitiveForEveryRay) {
   const rt::NaiveIntersector naive(s);
   const rt::RenderResult r = rt::render(s, naive);
   EXPECT_EQ(naive.primitiveCount(), 3u + 1u + 20u);  // spheres, the floor, the icosahedron
+  // Counted as the tests are made: a backend that skipped primitives would count fewer.
   EXPECT_EQ(naive.primitiveTests(), r.rays.camera * naive.primitiveCount());
 }
 
