@@ -16,6 +16,11 @@ add_library(rt_core STATIC
   renderer.cpp
   render_stats.cpp
   ray_tree_report.cpp
+  stability/wilson.cpp
+  stability/stability_cases.cpp
+  stability/stability_report.cpp
+  stability/triangle_cases.cpp
+  stability/analytic_cases.cpp
 )
 target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_core

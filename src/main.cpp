@@ -29,6 +29,7 @@
 #include "ray_tree_report.h"
 #include "renderer.h"
 #include "scene_loader.h"
+#include "stability/stability_report.h"
 
 namespace {
 
@@ -242,6 +243,28 @@ int runRender(const RenderCommand& command) {
   return 0;
 }
 
+struct StabilityCommand {
+  bool quick = false;
+  std::string out = "bench/results";
+  std::string cases;
+};
+
+int runStability(const StabilityCommand& command) {
+  rt::stability::Options options;
+  options.quick = command.quick;
+  std::vector<std::string> only;
+  for (size_t at = 0; !command.cases.empty() && at <= command.cases.size();) {
+    const size_t end = std::min(command.cases.find(',', at), command.cases.size());
+    only.push_back(command.cases.substr(at, end - at));
+    at = end + 1;
+  }
+  const auto results = rt::stability::runSuite(options, only);
+  const std::filesystem::path csv = std::filesystem::path(command.out) / "stability.csv";
+  rt::stability::writeCsv(csv, results);
+  std::printf("%swrote %s (%zu rows)\n", rt::stability::summary(results).c_str(), csv.c_str(), results.size());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -323,6 +346,12 @@ int main(int argc, char** argv) {
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
   renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");
 
+  StabilityCommand stability;
+  CLI::App* stabilityApp = app.add_subcommand("stability", "Run the numerical stability suite: stability.csv");
+  stabilityApp->add_flag("--quick", stability.quick, "Fewer trials (for ctest); the rates stay meaningful");
+  stabilityApp->add_option("--out", stability.out, "Directory for stability.csv (default bench/results)");
+  stabilityApp->add_option("--case", stability.cases, "Only these cases, comma-separated (e.g. S1,S5)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -338,6 +367,7 @@ int main(int argc, char** argv) {
 
   command.aovGiven = aovOption->count() > 0;
   try {
+    if (stabilityApp->parsed()) return runStability(stability);
     return runRender(command);
   } catch (const rt::InputError& e) {
     std::fprintf(stderr, "rt: %s\n", e.what());

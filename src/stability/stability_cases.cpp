@@ -1,0 +1,27 @@
+#include "stability_case.h"
+
+namespace rt::stability {
+
+// Defined in the case files.
+std::vector<Result> runSharedEdges(const Options&);     // S1
+std::vector<Result> runSharedVertices(const Options&);  // S2
+std::vector<Result> runClosedMeshParity(const Options&);  // S3
+std::vector<Result> runFarSpheres(const Options&);      // S5
+std::vector<Result> runFarCylinders(const Options&);    // S6
+std::vector<Result> runGrazingRays(const Options&);     // S7
+std::vector<Result> runFresnelAndTir(const Options&);   // S9
+
+const std::vector<Case>& allCases() {
+  static const std::vector<Case> cases = {
+      {"S1", "shared-edge cracks", runSharedEdges},
+      {"S2", "shared-vertex fans", runSharedVertices},
+      {"S3", "closed-mesh parity", runClosedMeshParity},
+      {"S5", "far and small spheres", runFarSpheres},
+      {"S6", "far and thin cylinders", runFarCylinders},
+      {"S7", "grazing rays and needles", runGrazingRays},
+      {"S9", "Fresnel and total internal reflection", runFresnelAndTir},
+  };
+  return cases;
+}
+
+}  // namespace rt::stability
