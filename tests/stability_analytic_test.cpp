@@ -1,0 +1,172 @@
+// The analytic stability cases (S5 far spheres, S6 far cylinders, S7 grazing rays and needles, S9
+// Fresnel and TIR) in their quick form: the default methods pass their bars, and the known-weak
+// methods are seen to fail (a Wilson lower bound above 0), so each check proves it can see what it
+// looks for.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "stability/stability_case.h"
+
+namespace {
+
+using rt::stability::Result;
+
+const std::vector<Result>& caseResults(const std::string& id) {
+  static std::map<std::string, std::vector<Result>> cache;
+  auto found = cache.find(id);
+  if (found != cache.end()) return found->second;
+  rt::stability::Options options;
+  options.quick = true;
+  for (const rt::stability::Case& c : rt::stability::allCases())
+    if (id == c.id) return cache[id] = c.run(options);
+  ADD_FAILURE() << "no case " << id;
+  return cache[id];
+}
+
+// The value of "name=N" in a note (-1 when absent).
+long long noteCount(const Result& r, const std::string& name) {
+  const size_t at = r.note.find(name + "=");
+  if (at == std::string::npos) return -1;
+  return std::stoll(r.note.substr(at + name.size() + 1));
+}
+
+double ratioOf(const Result& r) { return std::stod(r.parameter.substr(r.parameter.find('=') + 1)); }
+
+std::string describe(const Result& r) {
+  return r.caseId + " " + r.method + " " + r.parameter + ": " + std::to_string(r.failures) + " of " +
+         std::to_string(r.trials) + " (" + r.note + ")";
+}
+
+void expectStableQuadricPasses(const std::string& id, const std::string& methodPrefix) {
+  int rows = 0;
+  for (const Result& r : caseResults(id)) {
+    if (r.method.rfind(methodPrefix, 0) != 0 || ratioOf(r) > 1e5) continue;
+    ++rows;
+    EXPECT_GT(r.trials, 0u) << describe(r);
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+  }
+  EXPECT_GE(rows, 5) << id << " " << methodPrefix;
+}
+
+void expectNaiveQuadricFails(const std::string& id, const std::string& methodPrefix) {
+  int rows = 0;
+  for (const Result& r : caseResults(id)) {
+    if (r.method.rfind(methodPrefix, 0) != 0 || ratioOf(r) < 1e4) continue;
+    ++rows;
+    EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.0) << describe(r);
+  }
+  EXPECT_GE(rows, 4) << id << " " << methodPrefix;
+}
+
+TEST(StabilityAnalytic, StableSphereHasNoMisclassificationUpTo1e5) {
+  expectStableQuadricPasses("S5", "stable/float");
+  expectStableQuadricPasses("S5", "stable/double");
+}
+
+TEST(StabilityAnalytic, NaiveFloatSphereFailsFrom1e4) { expectNaiveQuadricFails("S5", "naive/float"); }
+
+TEST(StabilityAnalytic, StableCylindersHaveNoMisclassificationUpTo1e5) {
+  expectStableQuadricPasses("S6", "stable/float/capped");
+  expectStableQuadricPasses("S6", "stable/float/open");
+}
+
+TEST(StabilityAnalytic, NaiveFloatCylindersFailFrom1e4) {
+  expectNaiveQuadricFails("S6", "naive/float/capped");
+  expectNaiveQuadricFails("S6", "naive/float/open");
+}
+
+TEST(StabilityAnalytic, WatertightHasNoNanAndNoSpuriousHit) {
+  int rows = 0;
+  for (const Result& r : caseResults("S7")) {
+    if (r.method.rfind("watertight/", 0) != 0) continue;
+    ++rows;
+    EXPECT_GT(r.trials, 0u) << describe(r);
+    EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
+    EXPECT_EQ(noteCount(r, "spurious"), 0) << describe(r);
+  }
+  EXPECT_EQ(rows, 2 * 10);  // float and double, 6 grazing angles and 4 needle aspects
+}
+
+TEST(StabilityAnalytic, WatertightDoubleMeetsEveryGrazingBound) {
+  for (const Result& r : caseResults("S7")) {
+    if (r.method != "watertight/double") continue;
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+  }
+}
+
+TEST(StabilityAnalytic, NoNanFromAnyRoutine) {
+  for (const Result& r : caseResults("S7")) EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
+}
+
+TEST(StabilityAnalytic, BoxParallelRaysAgreeWithTheReference) {
+  int rows = 0;
+  for (const Result& r : caseResults("S7")) {
+    if (r.method != "box/float") continue;
+    ++rows;
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+  }
+  EXPECT_EQ(rows, 4);
+}
+
+TEST(StabilityAnalytic, NeedlesDefeatThePlaneFirstTests) {
+  // Missed interior hits on the thinnest needles: the plane-then-inside tests lose the width.
+  for (const Result& r : caseResults("S7")) {
+    if (r.parameter == "needle aspect=1e5" &&
+        (r.method == "barycentric/float" || r.method == "inside-outside/float" || r.method == "projection/float")) {
+      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "missed")), r.trials).lower, 0.0) << describe(r);
+    }
+  }
+}
+
+TEST(StabilityAnalytic, ExactFresnelPassesEveryCheck) {
+  int rows = 0;
+  for (const Result& r : caseResults("S9")) {
+    if (r.method != "exact") continue;
+    ++rows;
+    EXPECT_GT(r.trials, 0u) << describe(r);
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+  }
+  EXPECT_EQ(rows, 7);  // 3 η × 2 directions, and the prism
+}
+
+TEST(StabilityAnalytic, SchlickFailsTheEnergyCheck) {
+  int rows = 0;
+  for (const Result& r : caseResults("S9")) {
+    if (r.method != "schlick" || r.parameter.rfind("prism", 0) == 0) continue;
+    ++rows;
+    EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.0) << describe(r);
+    EXPECT_EQ(noteCount(r, "tir"), 0) << describe(r);  // its TIR branch is exact
+    if (r.parameter.find("eta=1.5") != std::string::npos) {
+      EXPECT_GT(r.worstError, 0.15) << describe(r);
+      EXPECT_LT(r.worstError, 0.30) << describe(r);
+    }
+  }
+  EXPECT_EQ(rows, 6);
+}
+
+TEST(StabilityAnalytic, SchlickOnTheInsideAngleMissesTotalInternalReflection) {
+  for (const Result& r : caseResults("S9")) {
+    if (r.method == "schlick-inside-angle") {
+      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "tir")), r.trials).lower, 0.0) << describe(r);
+    }
+  }
+}
+
+TEST(StabilityAnalytic, SlabExitIsParallelToTheEntryBelow60Degrees) {
+  int rows = 0;
+  for (const Result& r : caseResults("S9")) {
+    if (r.parameter.rfind("slab", 0) != 0) continue;
+    ++rows;
+    EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
+    EXPECT_EQ(noteCount(r, "lost"), 0) << describe(r);
+    if (r.parameter.find("entry 0-60") != std::string::npos) {
+      EXPECT_EQ(r.failures, 0u) << describe(r);
+    }
+  }
+  EXPECT_EQ(rows, 3);
+}
+
+}  // namespace
