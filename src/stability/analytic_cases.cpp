@@ -412,7 +412,8 @@ BoxRef boxRef(const L3& o, const L3& d, const L3& lo, const L3& hi) {
 
 // S7. Triangles (every test in float, watertight in double), boxes and cylinders (float routines).
 //  - graze θ: a triangle with vertices (0,0,0), (1.3,0.1,0), (0.4,1.1,0) (size ~1) in a random frame
-//    offset by (0.3, 0.2, −0.1); the target point has barycentrics ≥ 0.2; the ray comes from 1 unit
+//    offset by (0.3, 0.2, −0.1); the target point has barycentrics ≥ 0.2 (even rays) or its smallest
+//    barycentric in [−0.6, −0.2] (odd rays); the ray comes from 1 unit
 //    away at angle θ to the plane (random azimuth, either side). Reference: long double plane and
 //    barycentrics on the float inputs; "robust" hit/miss when the smallest barycentric is beyond
 //    ±0.05, rays in between count only for NaN.
@@ -439,6 +440,13 @@ std::vector<Result> runGrazingRays(const Options& options) {
     return la * a + lb * b + lc * c;
   };
 
+  auto sampleOutside = [&](const D3& a, const D3& b, const D3& c) {
+    const double outside = rng.uniform(-0.6, -0.2), share = rng.uniform();
+    const double l[3] = {outside, (1 - outside) * share, (1 - outside) * (1 - share)};
+    const int k = int(rng.engine() % 3);  // which vertex's barycentric is negative
+    return l[k % 3] * a + l[(k + 1) % 3] * b + l[(k + 2) % 3] * c;
+  };
+
   for (double theta : {1e-1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) {
     GrazeTally tally[kTriangleMethodCount];
     for (uint64_t i = 0; i < trials; ++i) {
@@ -446,7 +454,9 @@ std::vector<Result> runGrazingRays(const Options& options) {
       const D3 a = offset + frame.apply({0, 0, 0}), b = offset + frame.apply({1.3, 0.1, 0}),
                c = offset + frame.apply({0.4, 1.1, 0});
       const F3 af = toFloat(a), bf = toFloat(b), cf = toFloat(c);
-      const D3 p = sampleInterior(widenD(af), widenD(bf), widenD(cf));
+      // Every other ray aims outside (the smallest barycentric in [−0.6, −0.2]): a hit there is spurious.
+      const D3 p = (i & 1) ? sampleOutside(widenD(af), widenD(bf), widenD(cf))
+                           : sampleInterior(widenD(af), widenD(bf), widenD(cf));
       const double phi = rng.uniform(0, 2 * M_PI), side = rng.uniform() < 0.5 ? -1.0 : 1.0;
       const D3 dir = frame.apply({std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi),
                                   side * std::sin(theta)});
