@@ -48,6 +48,7 @@ bench: build
 	$(BUILD)/bench/rt_accuracy_bench --out-dir bench/results
 	/usr/bin/python3 bench/plot_accuracy.py bench/results
 	$(BUILD)/src/rt stability --out bench/results
+	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/src/rt
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
