@@ -21,6 +21,8 @@ add_library(rt_core STATIC
   stability/stability_report.cpp
   stability/triangle_cases.cpp
   stability/analytic_cases.cpp
+  stability/render_cases.cpp
+  stability/scene_cases.cpp
 )
 target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rt_core
