@@ -99,6 +99,17 @@ TEST(StabilityRender, ErrorBoundImagesStayWithinTwoPercent) {
   }
 }
 
+TEST(StabilityRender, ErrorBoundImagesOnTheSameFloatGridStayWithinTwoPercentTo1e4) {
+  int rowsSeen = 0;
+  for (const Result& r : rows("S4")) {
+    const Parsed p = parse(r);
+    if (r.method != "error-bound" || p.measure != "pixels-same-grid" || p.value > 1e4) continue;
+    ++rowsSeen;
+    EXPECT_LE(rate(r), 0.02) << show(r);
+  }
+  EXPECT_EQ(rowsSeen, 2 * 3);
+}
+
 TEST(StabilityRender, FixedEpsilonSelfHitsFrom1e4) {
   int rowsSeen = 0;
   for (const Result& r : rows("S4")) {

@@ -348,6 +348,18 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         results.push_back(row("S4", method.name, at + " pixels", differing, image.pixels.size(), worst,
                               "pixel differs from the untranslated image by more than 2/255; bar 2% up to 1e4; "
                               "worstError = largest difference"));
+        // The same comparison against the untranslated scene with every coordinate rounded as the
+        // move rounds it (float(c + o) − o, exact): what differs here is the arithmetic at large
+        // coordinates, not the input's rounding to the coarser float grid.
+        const Scene snapped = mapScene(scene, 1.0f, glm::vec3(-float(offset)));
+        const EmbreeIntersector snappedBackend(snapped);
+        double worstSnapped = 0;
+        const uint64_t differingSnapped =
+            differingPixels(renderWith(snapped, snappedBackend, method.offset), image, worstSnapped);
+        results.push_back(row("S4", method.name, at + " pixels-same-grid", differingSnapped, image.pixels.size(),
+                              worstSnapped,
+                              "pixel differs by more than 2/255 from the untranslated scene with its coordinates "
+                              "rounded as the move rounds them; worstError = largest difference"));
       }
       results.push_back(row("S4", method.name, prefix + "nan/inf", bad, values, 0,
                             "non-finite channel value in any image"));
