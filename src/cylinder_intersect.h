@@ -17,9 +17,16 @@
 //    projection's own rounding error: |d⊥| below about 1e-5·|d| in float, 2e-14·|d| in double)
 //    has no side root; it is inside the infinite cylinder for all t when its distance to the axis is
 //    ≤ radius, so a capped cylinder reports the two cap hits and an open tube nothing.
+//  - When the side's quadratic is too ill-conditioned to decide (near that threshold its error
+//    bounds swamp its roots, so it can claim a miss or a graze at the origin), a capped cylinder
+//    falls back on the caps: if the ray's points on both cap planes are inside the radius by more
+//    than their error, the segment between them is inside the (convex) infinite cylinder, whose
+//    interval is then (−∞, ∞). A ray that clearly passes through both caps is never a miss.
 //  - A ray parallel to the cap planes (its axial component zero or within its own rounding error)
-//    has no cap hit; it is inside the slab for all t when its axial coordinate is in [0, |axis|]
-//    (a ray lying in a cap's plane counts as inside, and meets the side at the rim).
+//    has no cap hit (the error is that of d·ŵ itself, γ₁₀·Σ|dᵢ||ŵᵢ|, not a multiple of |d|: an
+//    object-space ray of a non-uniformly scaled shape can have a small axial component next to
+//    a huge one across the axis); it is inside the slab for all t when its axial coordinate is in
+//    [0, |axis|] (a ray lying in a cap's plane counts as inside, and meets the side at the rim).
 //  - A tangent ray returns the double root twice, as intersectSphere does.
 #pragma once
 
@@ -96,6 +103,7 @@ void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
 // Error bounds (u = unit roundoff, n₁ = |x|+|y|+|z|; first order, each divided by 1 − ρ for a
 // relative error ρ ≤ 1/2, hence the factors 2 and 4/3):
 //   unit axis ŵ: δŵᵢ ≤ γ₆|ŵᵢ|;  axial coordinate s = g·ŵ: δs ≤ γ₁₀·n₁(g);
+//   axial component d·ŵ: δ ≤ γ₁₀·Σ|dᵢ||ŵᵢ|;
 //   projection f⊥ = g − s·ŵ: an error δs along ŵ, plus at most γ₂(n₁(g) + n₁(f⊥)) + γ₈|s| in any
 //   direction (rounding of g and of the projection, and s times the axis's error); d⊥ alike.
 // The exact f⊥, d⊥ and closest-approach vector l are perpendicular to the exact axis, and l also
@@ -105,7 +113,8 @@ void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
 // q = b + sign(b)·√disc gets δq ≤ δb + δ√disc, and the roots t = c/q, q/a get
 // δt ≤ 2(δc/|q| + |t|·δq/|q|) and 2|t|(δq/|q| + δa/a). When |q| is within twice its error both
 // roots are within their error of 0: the ray grazes the side at its origin, and this counts as a
-// miss. Cap planes: t = −s/(d·ŵ), δt ≤ 4/3·(δs/|d·ŵ| + |t|·δ(d·ŵ)/|d·ŵ|) + u|t|.
+// miss unless the caps decide (see the boundary decisions above; likewise for a negative
+// discriminant). Cap planes: t = −s/(d·ŵ), δt ≤ 4/3·(δs/|d·ŵ| + |t|·δ(d·ŵ)/|d·ŵ|) + u|t|.
 // In float these bounds keep hits closer than about 1e-5 of the cylinder's size (and of the
 // origin's distance from it) from being reported, the price of never accepting one behind.
 //
@@ -116,7 +125,8 @@ void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
 // + u·4a|c|, δdisc ≤ δ(b²) + δ(4ac) + u·|disc|, δ√disc ≤ min(√δdisc, δdisc/√disc) + u·√disc,
 // δn ≤ δb + δ√disc + u·|n| for n = −b ∓ √disc, and for t = n/2a, with ρ = δa/a ≤ 1/4,
 // δt ≤ (δn/2a + |t|ρ)/(1 − ρ) ≤ 2(δn/2a + |t|ρ), plus u·|t|. When both roots are within their
-// bounds of 0 the ray grazes the side at its origin: a miss, as in the stable form. The caps, the
+// bounds of 0 the ray grazes the side at its origin: a miss, as in the stable form (and with the
+// same fallback on the caps). The caps, the
 // parallel cases and the interval logic are the stable form's.
 template <class T>
 CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
@@ -134,6 +144,7 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
   const V w = axis / length;
   const T nd = norm1(d);
   if (!(nd > T(0))) return result;
+  const V aw = glm::abs(w);
 
   // Axial coordinates of the origin relative to the two cap planes (≥ 0 and ≤ 0 inside).
   const V fb = o - base, ft = o - top;
@@ -143,7 +154,11 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
 
   // The slab's interval: t between the two cap planes.
   Candidate<T> slabIn{-inf, T(0), kCylinderBaseCap}, slabOut{inf, T(0), kCylinderTopCap};
-  const T daError = gamma<T>(10) * nd;
+  // δ(d·ŵ) ≤ γ₁₀·Σ|dᵢ||ŵᵢ|: the axial component's own error (ŵ's componentwise error and the
+  // dot product's rounding), not the whole direction's norm, which under strongly non-uniform
+  // components (an object-space ray of a non-uniformly scaled shape) would call real cap
+  // crossings parallel.
+  const T daError = gamma<T>(10) * glm::dot(glm::abs(d), aw);
   if (std::abs(da) > T(4) * daError) {
     const T rho = daError / std::abs(da) + gamma<T>(1);
     const T tb = -sb / da, tt = -st / da;
@@ -181,6 +196,7 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
   const T aError = gamma<T>(3) * a + T(2) * (dpN + dpTot) * dpFirst + dpTot * dpTot;
 
   bool sideRoots = false;
+  bool undecided = false;  // the side's quadratic is too ill-conditioned to decide (or a ≈ 0)
   Candidate<T> radIn{-inf, T(0), kCylinderSide}, radOut{inf, T(0), kCylinderSide};
   if (form == QuadraticForm::Naive && a > T(4) * aError) {
     const T rhoA = aError / a;  // ≤ 1/4
@@ -190,27 +206,33 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
     const T b2 = b * b;
     const T ac4 = T(4) * a * c;
     const T disc = b2 - ac4;
-    if (!(disc >= T(0))) return result;  // misses the infinite cylinder, hence the cylinder
     const T discError = bError * (T(2) * std::abs(b) + bError) +
                         T(4) * (a * cError + std::abs(c) * aError + aError * cError) +
                         gamma<T>(1) * (b2 + std::abs(ac4) + disc);
-    const T root = std::sqrt(disc);
-    const T rootError =
-        (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
-        gamma<T>(1) * root;
-    const T twoA = T(2) * a;
-    Candidate<T> r[2];
-    const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
-    for (int i = 0; i < 2; ++i) {
-      const T t = n[i] / twoA;
-      const T nError = bError + rootError + gamma<T>(1) * std::abs(n[i]);
-      r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
+    if (!(disc >= T(0))) {
+      undecided = true;  // misses the infinite cylinder, unless the caps show otherwise
+    } else {
+      const T root = std::sqrt(disc);
+      const T rootError =
+          (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+          gamma<T>(1) * root;
+      const T twoA = T(2) * a;
+      Candidate<T> r[2];
+      const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
+      for (int i = 0; i < 2; ++i) {
+        const T t = n[i] / twoA;
+        const T nError = bError + rootError + gamma<T>(1) * std::abs(n[i]);
+        r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
+      }
+      // Grazing at the origin: both roots within their error of 0.
+      if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) {
+        undecided = true;
+      } else {
+        radIn = r[0];
+        radOut = r[1];
+        sideRoots = true;
+      }
     }
-    // Grazing at the origin: both roots within their error of 0.
-    if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) return result;
-    radIn = r[0];
-    radOut = r[1];
-    sideRoots = true;
   } else if (a > T(4) * aError) {
     const T rhoA = aError / a;  // ≤ 1/4
     const T bHalf = -glm::dot(fp, dp);
@@ -229,26 +251,55 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
     const T hError = gamma<T>(1) * r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst + lError * lError +
                      gamma<T>(1) * std::abs(h);
     const T disc = a * h;  // a·(discriminant/4), no catastrophic b² − ac
-    if (!(disc >= T(0))) return result;  // misses the infinite cylinder, hence the cylinder
-    const T discError = a * hError + aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
-    const T root = std::sqrt(disc);
-    const T rootError =
-        (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
-        gamma<T>(1) * root;
-    const T q = bHalf + std::copysign(root, bHalf);
-    const T qError = bError + rootError + gamma<T>(1) * std::abs(q);
-    if (!(std::abs(q) > T(2) * qError)) return result;  // grazing at the origin
-    const T rhoQ = qError / std::abs(q);  // < 1/2
-    const T t0 = c / q, t1 = q / a;
-    Candidate<T> r0{t0, T(2) * (cError / std::abs(q) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
-                    kCylinderSide};
-    Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
-    if (r0.t > r1.t) std::swap(r0, r1);
-    radIn = r0;
-    radOut = r1;
-    sideRoots = true;
-  } else if (!(c <= T(0))) {
-    return result;  // parallel to the axis, farther from it than the radius
+    if (!(disc >= T(0))) {
+      undecided = true;  // misses the infinite cylinder, unless the caps show otherwise
+    } else {
+      const T discError = a * hError + aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
+      const T root = std::sqrt(disc);
+      const T rootError =
+          (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+          gamma<T>(1) * root;
+      const T q = bHalf + std::copysign(root, bHalf);
+      const T qError = bError + rootError + gamma<T>(1) * std::abs(q);
+      if (!(std::abs(q) > T(2) * qError)) {
+        undecided = true;  // grazing at the origin, or too ill-conditioned to tell
+      } else {
+        const T rhoQ = qError / std::abs(q);  // < 1/2
+        const T t0 = c / q, t1 = q / a;
+        Candidate<T> r0{t0, T(2) * (cError / std::abs(q) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
+                        kCylinderSide};
+        Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
+        if (r0.t > r1.t) std::swap(r0, r1);
+        radIn = r0;
+        radOut = r1;
+        sideRoots = true;
+      }
+    }
+  } else {
+    undecided = true;  // parallel to the axis, or within d⊥'s rounding error of it
+  }
+
+  if (undecided) {
+    // The side's quadratic cannot decide. The infinite cylinder is convex, so when the ray's points
+    // on both cap planes are inside the radius by more than their error, the whole slab segment is
+    // inside it, the side's roots lie outside that segment, and the caps decide: the infinite
+    // cylinder's interval is taken as (−∞, ∞). A ray (nearly) parallel to the axis is also inside
+    // for all t when its origin is within the radius (c ≤ 0, the rule for an exactly parallel
+    // ray). Anything else misses: a ray grazing the side at its origin, or one that misses the
+    // infinite cylinder.
+    auto clearlyInside = [&](const Candidate<T>& at) {
+      const T t = at.t, at1 = std::abs(t);
+      const V p = fp + t * dp;
+      const T pN = norm1(p);
+      const T pError = fpTot + at1 * dpTot + at.error * (dpN + dpTot) + gamma<T>(2) * (fpN + at1 * dpN);
+      const T pp = glm::dot(p, p);
+      const T ppError = gamma<T>(3) * pp + T(2) * (pN + pError) * pError + pError * pError;
+      return pp + ppError + gamma<T>(1) * r2 < r2;
+    };
+    const bool capsDecide = caps && std::abs(slabIn.t) < inf && std::abs(slabOut.t) < inf &&
+                            clearlyInside(slabIn) && clearlyInside(slabOut);
+    const bool parallel = !(a > T(4) * aError);
+    if (!capsDecide && !(parallel && c <= T(0))) return result;
   }
 
   if (caps) {

@@ -940,3 +940,111 @@ TEST_P(SpawnedRays, NeverReHitTheirBox) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Offsets, SpawnedRays, ::testing::Values(0.0f, 1e2f, 1e4f, 1e5f));
+
+// ---------------------------------------------------------------------------------------------
+// Cylinder, nearly parallel to the axis and strongly non-uniform directions
+// ---------------------------------------------------------------------------------------------
+
+namespace {
+
+using LDvec = glm::vec<3, long double>;
+
+template <class T>
+[[gnu::noinline]] LDvec widenL(const glm::vec<3, T>& v) {
+  return LDvec(static_cast<long double>(v.x), static_cast<long double>(v.y), static_cast<long double>(v.z));
+}
+
+// A random unit vector perpendicular to the unit vector w.
+dvec3 randomPerpendicular(std::mt19937_64& rng, const dvec3& w) {
+  std::normal_distribution<double> normal;
+  for (;;) {
+    const dvec3 v(normal(rng), normal(rng), normal(rng));
+    const dvec3 p = v - glm::dot(v, w) * w;
+    const double len = glm::length(p);
+    if (len > 1e-3) return p / len;
+  }
+}
+
+}  // namespace
+
+// Rays from outside the top cap toward the base, tilted 1e-4, 1e-5 or 1e-6 rad from the axis and
+// aimed within 0.9 r of it, pass through both caps: near the side quadratic's "parallel to the
+// axis" threshold (|d⊥| ≈ 1e-5·|d| in float) its roots are too ill-conditioned to decide, and that
+// must leave the caps to decide rather than drop the hit.
+TYPED_TEST(CylinderTest, NearlyAxialRaysHitBothCaps) {
+  using T = TypeParam;
+  using V = glm::vec<3, T>;
+  const T radius = T(0.5);
+  const double length = 3.0;
+  const dvec3 offset(0.3, 0.2, -0.1);
+  const long double tol = std::is_same_v<T, float> ? 2e-5L : 1e-12L;
+  std::mt19937_64 rng(20240611);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::normal_distribution<double> normal;
+  for (bool oblique : {false, true}) {
+    for (double tilt : {1e-4, 1e-5, 1e-6}) {
+      int failures = 0;
+      const int rays = 2000;
+      for (int i = 0; i < rays; ++i) {
+        dvec3 w(0, 0, 1);
+        if (oblique) {
+          dvec3 v;
+          do v = dvec3(normal(rng), normal(rng), normal(rng));
+          while (glm::length(v) < 1e-3);
+          w = glm::normalize(v);
+        }
+        const V base(offset), top(offset + length * w);
+        const dvec3 wf = glm::normalize(widen(top) - widen(base));  // the axis the routine sees
+        const dvec3 d = glm::normalize(-wf + tilt * randomPerpendicular(rng, wf));
+        // Aim at a point of the top cap within 0.85 r of the axis (the tilt moves the ray by at
+        // most 5·tilt between the origin and the base), from 2 units above it.
+        const double h = 0.85 * double(radius) * std::sqrt(uniform(rng));
+        const dvec3 aim = widen(top) + h * randomPerpendicular(rng, wf);
+        const V o(aim - 2.0 * d / -glm::dot(d, wf)), dT(d);
+        // Expected cap hits, in long double on the T inputs.
+        const LDvec oL = widenL(o), dL = widenL(dT), baseL = widenL(base), topL = widenL(top);
+        const LDvec axisL = topL - baseL;
+        const LDvec wL = axisL / std::sqrt(glm::dot(axisL, axisL));
+        const long double da = glm::dot(dL, wL);
+        const long double tTop = -glm::dot(oL - topL, wL) / da, tBase = -glm::dot(oL - baseL, wL) / da;
+        const auto r = rt::intersectCylinder<T>(o, dT, base, top, radius, true, T(0), kInfT<T>);
+        const bool ok = r.count == 2 && r.part[0] == rt::kCylinderTopCap && r.part[1] == rt::kCylinderBaseCap &&
+                        std::abs(static_cast<long double>(r.t[0]) - tTop) <= tol * tTop &&
+                        std::abs(static_cast<long double>(r.t[1]) - tBase) <= tol * tBase;
+        if (!ok) ++failures;
+      }
+      EXPECT_EQ(failures, 0) << (oblique ? "oblique axis" : "z axis") << ", tilt " << tilt << ": " << failures
+                             << " of " << rays << " rays lost a cap hit";
+    }
+  }
+}
+
+// The object-space ray of a shape scaled by [1e-5, 1, 1] has a direction whose x component is
+// 1e5 times the world one: its axial component is small next to the whole direction's norm, yet
+// far above its own rounding error. The ray crosses the top cap and must hit it.
+TYPED_TEST(CylinderTest, NonUniformlyScaledDirectionHitsTheCap) {
+  using T = TypeParam;
+  using V = glm::vec<3, T>;
+  // World direction (0.98, 0, −0.2): in object space (98000, 0, −0.2), |d·ŵ| = 0.2 while
+  // γ₁₀·‖d‖₁ ≈ 0.058 in float. From z = 2.5 it reaches the top plane z = 2 at t = 2.5.
+  const V d(T(0.98) / T(1e-5), T(0), T(-0.2));
+  const V o(T(-0.3) - T(2.5) * d.x, T(0.2), T(2.5));
+  const auto r = zCylinder<T>(o, d, true);
+  // Expected, in long double on the T inputs.
+  const LDvec oL = widenL(o), dL = widenL(d);
+  const long double tTop = (2.0L - oL.z) / dL.z;
+  const long double xAtCap = oL.x + tTop * dL.x, yAtCap = oL.y + tTop * dL.y;
+  ASSERT_LT(xAtCap * xAtCap + yAtCap * yAtCap, 0.81L);  // well inside the rim
+  ASSERT_GE(r.count, 1);
+  EXPECT_EQ(r.part[0], rt::kCylinderTopCap);
+  const long double tol = std::is_same_v<T, float> ? 1e-5L : 1e-12L;
+  EXPECT_NEAR(static_cast<long double>(r.t[0]), tTop, tol * tTop);
+  // It leaves through the side, moving +x at 98000 per unit t.
+  ASSERT_EQ(r.count, 2);
+  EXPECT_EQ(r.part[1], rt::kCylinderSide);
+  EXPECT_GT(r.t[1], r.t[0]);
+  // Through the open tube it meets only the side's exit.
+  const auto open = zCylinder<T>(o, d, false);
+  ASSERT_EQ(open.count, 1);
+  EXPECT_EQ(open.part[0], rt::kCylinderSide);
+}
