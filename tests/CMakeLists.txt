@@ -30,6 +30,7 @@ rt_test(naive_backend_test)
 rt_test(stability_analytic_test)
 rt_test(stability_triangles_test)
 rt_test(stability_framework_test)
+rt_test(stability_scene_test)
 rt_test(stability_render_test)
 # The whole suite in quick mode, as `make bench` runs it in full: it must run through and write its CSV.
 add_test(NAME stability_quick COMMAND rt stability --quick --out ${CMAKE_BINARY_DIR}/stability)

@@ -1,0 +1,694 @@
+// Stability cases S8, S10 and S11: degenerate input, analytic radiance, backend agreement.
+//
+// S8 (degenerate input). A mesh of 32 good triangles (a 4×4 grid of quads in z = 0) with, in front
+// of it (z = 0.5), zero-area, collinear and duplicate-index triangles and triangles with a NaN, ±Inf
+// or 1e30 vertex, passed through removeInvalidTriangles as the loaders do. Rendered (32×32, one point
+// light) by Embree and by the naive watertight backend, filtered and unfiltered: failures are NaN or
+// Inf pixels, hits on a dropped triangle, pixels whose first hit (kind, mesh, original triangle
+// index) differs between the backends, and a warning that does not name the dropped count. At the
+// routine level, every triangle test (float) against the degenerate triangles with rays aimed at
+// their vertices and midpoints, intersectSphere and intersectCylinder with r = 0 and rays aimed at
+// the centre or axis, and every intersect routine with zero-length and NaN ray directions: failures
+// are hits and NaN t values.
+//
+// S10 (analytic radiance). A diffuse plane y = 0 under a point light at height h with
+// f_att = 1/(a + b·d + c·d²) (clamped to 1 as the shader does), seen straight down by a 1-pixel
+// camera (the ray is exact, so the point is known) and by a 5×5 camera whose rays are intersected
+// with the plane in long double: each pixel must equal k_d·I·cosθ·f_att(d). A diffuse sphere seen
+// from its centre with the light there: every pixel must equal k_d·I·f_att(r). Heights and radii up
+// to 1e6. Failure: relative error above 1e-5 in any channel.
+//
+// S11 (backend agreement). A displaced sphere of 20448 triangles (a latitude-longitude grid with
+// pole fans, radius 1 + 0.08·sin 5x·sin 7y·sin 3z, rounded to float once) hit by rays from distance
+// 3–5, aimed at a uniform point of a random triangle (half the rays) or at a point of one of its
+// edges (the other half), through Embree default, Embree robust and the naive watertight float
+// test. A ray is kept when the surface it hits (by the naive test) is more than 1e-2 rad from
+// parallel to it. Failures against naive watertight: a different primitive (or a miss) except where
+// the ray passes within 2 float ULPs of an edge of either triangle ("…/edge" rows count those), and
+// a relative t difference above 1e-5. "…/leaks" rows count misses of the closed mesh.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "box_intersect.h"
+#include "camera.h"
+#include "cylinder_intersect.h"
+#include "embree_intersector.h"
+#include "mesh_validation.h"
+#include "naive_intersector.h"
+#include "plane_intersect.h"
+#include "renderer.h"
+#include "scene.h"
+#include "sphere_intersect.h"
+#include "stability_case.h"
+#include "triangle_tests.h"
+
+namespace rt::stability {
+
+namespace {
+
+using glm::dvec3;
+using glm::vec3;
+using LD = long double;
+using L3 = glm::vec<3, long double>;
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+[[gnu::noinline]] dvec3 widen(const vec3& v) { return dvec3(double(v.x), double(v.y), double(v.z)); }
+[[gnu::noinline]] vec3 narrow(const dvec3& v) { return vec3(float(v.x), float(v.y), float(v.z)); }
+
+// SplitMix64.
+class Rng {
+ public:
+  explicit Rng(uint64_t seed) : state_(seed) {}
+  uint64_t next() {
+    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  dvec3 unitVector() {
+    const double z = uniform(-1.0, 1.0), phi = uniform(0.0, 2.0 * std::numbers::pi);
+    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+    return {s * std::cos(phi), s * std::sin(phi), z};
+  }
+
+ private:
+  uint64_t state_;
+};
+
+std::string sci(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", value);
+  return buffer;
+}
+
+bool finite(const Color& c) { return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z); }
+
+// ---------------------------------------------------------------------------------------------
+// S8
+
+// The scene: one mesh, the `good` triangles first, then the degenerate ones.
+struct DegenerateScene {
+  Scene scene;
+  std::vector<glm::uvec3> original;  // the mesh's triangles before filtering
+  size_t good = 0;
+};
+
+DegenerateScene degenerateScene() {
+  DegenerateScene out;
+  Scene& s = out.scene;
+  s.name = "degenerate";
+  s.render.width = 32;
+  s.render.height = 32;
+  s.render.ambient = Color(0.1f);
+  s.materials.push_back(Material{});
+  s.camera.from = {0.1f, 0.2f, 4.0f};
+  s.camera.to = {0.0f, 0.0f, 0.0f};
+  s.camera.fovY = 40.0f;
+  PointLight light;
+  light.position = {1.0f, 2.0f, 3.0f};
+  s.lights.push_back(light);
+  TriangleMesh mesh;
+  mesh.name = "degenerate";
+  // Good: a 4×4 grid of quads over [−1, 1]² at z = 0 (vertex rows of 5).
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 4; ++i) mesh.positions.push_back(vec3(-1.0f + 0.5f * float(i), -1.0f + 0.5f * float(j), 0.0f));
+  for (uint32_t j = 0; j < 4; ++j)
+    for (uint32_t i = 0; i < 4; ++i) {
+      const uint32_t a = j * 5 + i, b = a + 1, c = a + 6, d = a + 5;
+      mesh.triangles.push_back({a, b, c});
+      mesh.triangles.push_back({a, c, d});
+    }
+  out.good = mesh.triangles.size();
+  // Degenerate, at z = 0.5 in front of the grid.
+  auto add = [&](vec3 p, vec3 q, vec3 r) {
+    const uint32_t base = uint32_t(mesh.positions.size());
+    mesh.positions.push_back(p);
+    mesh.positions.push_back(q);
+    mesh.positions.push_back(r);
+    mesh.triangles.push_back({base, base + 1, base + 2});
+  };
+  const float z = 0.5f;
+  add({0.25f, 0.25f, z}, {0.25f, 0.25f, z}, {0.25f, 0.25f, z});            // a point
+  add({-0.5f, -0.5f, z}, {0.0f, 0.0f, z}, {0.5f, 0.5f, z});                // collinear
+  add({-0.75f, 0.5f, z}, {0.25f, 0.5f, z}, {-0.25f, 0.5f, z});             // collinear, out of order
+  add({-0.5f, 0.25f, z}, {-0.5f, 0.25f, z}, {0.5f, -0.25f, z});            // two equal vertices
+  add({-0.5f, -0.5f, z}, {kNaN, 0.0f, z}, {0.5f, -0.5f, z});               // a NaN coordinate
+  add({-0.5f, -0.5f, z}, {0.5f, 0.5f, z}, {kInf, 0.0f, z});                // +Inf
+  add({-0.5f, 0.5f, z}, {0.5f, -0.5f, z}, {0.0f, -kInf, z});               // −Inf
+  add({-0.5f, -0.25f, z}, {0.5f, -0.25f, z}, {0.0f, 1e30f, z});            // beyond kMaxCoordinate
+  add({kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN});         // all NaN
+  // Duplicate indices into the good grid: (a, a, b) and (a, b, a).
+  mesh.triangles.push_back({6, 6, 12});
+  mesh.triangles.push_back({7, 13, 7});
+  out.original = mesh.triangles;
+  s.meshes.push_back(std::move(mesh));
+  return out;
+}
+
+// A hit as (kind, shape, original triangle index); ~0u for a miss.
+struct HitId {
+  int kind = 0;
+  uint32_t shape = 0, prim = ~0u;
+  bool operator==(const HitId&) const = default;
+};
+
+// The 1e30 triangle's position among the degenerate ones.
+constexpr size_t k1e30Index = 7;
+
+struct Render8 {
+  uint64_t nonFinite = 0, droppedHits = 0, hugeHits = 0, pixels = 0;
+  std::vector<HitId> ids;
+};
+
+// Renders the scene and traces its camera rays; `kept[i]` is the original index of triangle i.
+Render8 render8(const Scene& scene, const Intersector& intersector, const std::vector<uint32_t>& kept, size_t good) {
+  Render8 out;
+  const RenderResult result = render(scene, intersector);
+  for (const Color& c : result.image.pixels) out.nonFinite += finite(c) ? 0 : 1;
+  out.pixels = result.image.pixels.size();
+  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
+  for (int y = 0; y < scene.render.height; ++y)
+    for (int x = 0; x < scene.render.width; ++x) {
+      const Ray ray = camera.ray(x + 0.5, y + 0.5);
+      Hit hit;
+      HitId id;
+      if (intersector.intersect(ray, hit)) {
+        id = {int(hit.kind), hit.shape, hit.kind == ShapeKind::Triangle ? kept[hit.prim] : hit.prim};
+        if (hit.kind == ShapeKind::Triangle && id.prim >= good) {
+          if (id.prim == good + k1e30Index)
+            ++out.hugeHits;
+          else
+            ++out.droppedHits;
+        }
+        if (!std::isfinite(hit.t)) ++out.nonFinite;
+      }
+      out.ids.push_back(id);
+    }
+  return out;
+}
+
+struct Tally {
+  uint64_t failures = 0, trials = 0;
+  void add(bool failed) {
+    ++trials;
+    failures += failed ? 1 : 0;
+  }
+};
+
+}  // namespace
+
+std::vector<Result> runDegenerateInput(const Options& options) {
+  std::vector<Result> results;
+  Rng rng(options.seed * 0x8a5cd789635d2dffull + 8);
+
+  // The scene, filtered as the loaders filter it.
+  const DegenerateScene base = degenerateScene();
+  const size_t bad = base.original.size() - base.good;
+  Scene filtered = base.scene;
+  std::vector<std::string> warnings;
+  removeInvalidTriangles(filtered.meshes[0], warnings);
+  const size_t dropped = base.original.size() - filtered.meshes[0].triangles.size();
+  const bool warned = warnings.size() == 1 && warnings[0].find("dropped " + std::to_string(bad) + " ") != std::string::npos;
+  results.push_back({"S8", "removeInvalidTriangles", "warning", (warned && dropped == bad) ? 0u : 1u, 1, double(dropped),
+                     "the warning must name the " + std::to_string(bad) + " dropped triangles" +
+                         (warnings.empty() ? std::string(" (no warning)") : ": " + warnings[0])});
+
+  std::vector<uint32_t> keptFiltered, keptAll;
+  for (const glm::uvec3& t : filtered.meshes[0].triangles)
+    for (uint32_t i = 0; i < base.original.size(); ++i)
+      if (base.original[i] == t) {
+        keptFiltered.push_back(i);
+        break;
+      }
+  for (uint32_t i = 0; i < base.original.size(); ++i) keptAll.push_back(i);
+
+  // Backends on the filtered scene, and the naive one on the unfiltered scene too.
+  const EmbreeIntersector embree(filtered);
+  const NaiveIntersector naive(filtered);
+  const NaiveIntersector naiveRaw(base.scene);
+  const Render8 e = render8(filtered, embree, keptFiltered, base.good);
+  const Render8 n = render8(filtered, naive, keptFiltered, base.good);
+  const Render8 raw = render8(base.scene, naiveRaw, keptAll, base.good);
+  auto disagreements = [](const Render8& a, const Render8& b) {
+    uint64_t d = 0;
+    for (size_t i = 0; i < a.ids.size(); ++i) d += a.ids[i] == b.ids[i] ? 0 : 1;
+    return d;
+  };
+  const uint64_t px = e.pixels;
+  for (auto [name, r] : {std::pair<const char*, const Render8*>{"embree", &e}, {"naive/watertight", &n},
+                         {"naive/watertight/unfiltered", &raw}}) {
+    results.push_back({"S8", name, "image", r->nonFinite, px, 0.0, "NaN or Inf pixel (or hit t)"});
+    results.push_back({"S8", name, "dropped-hits", r->droppedHits, px, 0.0,
+                       "first hit on a dropped degenerate triangle (" + std::to_string(r->hugeHits) +
+                           " pixels on the valid but dropped 1e30 triangle, not counted)"});
+  }
+  results.push_back({"S8", "embree", "hit-id-vs-naive", disagreements(e, n), px, 0.0,
+                     "pixel whose first hit differs from naive/watertight's"});
+
+  // Routine level: every triangle test on the degenerate triangles, rays aimed at their points.
+  const int raysPerPoint = options.quick ? 20 : 500;
+  const TriangleMesh& rawMesh = base.scene.meshes[0];
+  // Kinds of the degenerate triangles, in the order degenerateScene adds them. The 1e30 one is a
+  // proper triangle (dropped because Embree would drop it silently): only a NaN t fails there.
+  const char* kinds[] = {"point", "collinear", "collinear", "duplicate-vertex", "nan", "inf", "inf",
+                         "1e30", "nan", "duplicate-index", "duplicate-index"};
+  const std::string kindOrder[] = {"point", "collinear", "duplicate-vertex", "duplicate-index", "nan", "inf", "1e30"};
+  for (TriangleTest method : kTriangleTests) {
+    for (const std::string& kind : kindOrder) {
+      Tally tally;
+      for (size_t i = base.good; i < base.original.size(); ++i) {
+        if (kind != kinds[i - base.good]) continue;
+        const glm::uvec3 tri = base.original[i];
+        const vec3 a = rawMesh.positions[tri.x], b = rawMesh.positions[tri.y], c = rawMesh.positions[tri.z];
+        const vec3 targets[] = {a, b, c, 0.5f * (a + b), 0.5f * (b + c), 0.5f * (c + a), (a + b + c) / 3.0f};
+        for (const vec3& target : targets)
+          for (int k = 0; k < raysPerPoint; ++k) {
+            const dvec3 w = rng.unitVector();
+            const vec3 o = narrow(dvec3(0.0, 0.0, 0.5) + rng.uniform(1.0, 3.0) * w);
+            const vec3 d = (kind == "1e30" ? vec3(0.0f, 0.0f, 0.5f) : target) - o;
+            const TriangleHit<float> h = intersectTriangle(method, o, d, a, b, c, 0.0f, kInf);
+            const bool nan = h.hit && (std::isnan(h.t) || std::isnan(h.u) || std::isnan(h.v));
+            tally.add(kind == "1e30" ? nan : (h.hit || nan));
+          }
+      }
+      results.push_back({"S8", std::string(triangleTestName(method)) + "/float", "triangle=" + kind, tally.failures,
+                         tally.trials, 0.0,
+                         kind == "1e30" ? "NaN t, u or v on a triangle with a 1e30 vertex (hits allowed)"
+                                        : "hit on a degenerate triangle, rays aimed at its vertices and midpoints"});
+    }
+  }
+
+  // Zero-radius sphere and cylinder, rays aimed at the centre / a point of the axis.
+  const int zeroRays = options.quick ? 2000 : 100000;
+  const QuadraticForm forms[] = {QuadraticForm::Stable, QuadraticForm::Naive};
+  const char* formNames[] = {"stable", "naive"};
+  for (int f = 0; f < 2; ++f) {
+    Tally sphere, cylinder[2];
+    uint64_t nans = 0;
+    for (int k = 0; k < zeroRays; ++k) {
+      const vec3 centre = narrow(dvec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)));
+      const vec3 o = narrow(widen(centre) + rng.uniform(0.5, 5.0) * rng.unitVector());
+      const vec3 d = centre - o;
+      const SphereRoots<float> s = intersectSphere(o, d, centre, 0.0f, 0.0f, kInf, forms[f]);
+      for (int r = 0; r < s.count; ++r) nans += std::isnan(s.t[r]) ? 1 : 0;
+      sphere.add(s.count > 0);
+      const vec3 top = narrow(widen(centre) + rng.uniform(0.5, 2.0) * rng.unitVector());
+      const vec3 onAxis = narrow(widen(centre) + rng.uniform(0.0, 1.0) * (widen(top) - widen(centre)));
+      const vec3 d2 = onAxis - o;
+      for (int caps = 0; caps < 2; ++caps) {
+        const CylinderHits<float> c = intersectCylinder(o, d2, centre, top, 0.0f, caps == 1, 0.0f, kInf, forms[f]);
+        for (int r = 0; r < c.count; ++r) nans += std::isnan(c.t[r]) ? 1 : 0;
+        cylinder[caps].add(c.count > 0);
+      }
+    }
+    results.push_back({"S8", std::string("intersectSphere/") + formNames[f], "r=0", sphere.failures, sphere.trials, 0.0,
+                       "hit on a zero-radius sphere (ray through its centre)"});
+    results.push_back({"S8", std::string("intersectCylinder/") + formNames[f], "r=0/open", cylinder[0].failures,
+                       cylinder[0].trials, 0.0, "hit on a zero-radius tube (ray through its axis)"});
+    results.push_back({"S8", std::string("intersectCylinder/") + formNames[f], "r=0/capped", cylinder[1].failures,
+                       cylinder[1].trials, 0.0, "hit on a zero-radius capped cylinder (ray through its axis)"});
+    results.push_back({"S8", std::string("intersectSphere+Cylinder/") + formNames[f], "r=0/nan", nans,
+                       sphere.trials + cylinder[0].trials + cylinder[1].trials, 0.0, "NaN t reported"});
+  }
+
+  // Zero-length and NaN directions through every routine, from random origins near the shapes.
+  const int dirRays = options.quick ? 500 : 20000;
+  const vec3 directions[] = {vec3(0.0f), vec3(-0.0f, 0.0f, -0.0f), vec3(kNaN), vec3(kNaN, 0.0f, 1.0f),
+                             vec3(0.0f, kNaN, -1.0f)};
+  const char* directionNames[] = {"d=0", "d=-0", "d=NaN", "d=(NaN,0,1)", "d=(0,NaN,-1)"};
+  for (size_t di = 0; di < std::size(directions); ++di) {
+    const vec3 d = directions[di];
+    std::vector<std::pair<std::string, Tally>> tallies;
+    auto tally = [&](const std::string& name) -> Tally& {
+      for (auto& [n2, t] : tallies)
+        if (n2 == name) return t;
+      tallies.push_back({name, Tally{}});
+      return tallies.back().second;
+    };
+    for (int k = 0; k < dirRays; ++k) {
+      const vec3 o = narrow(dvec3(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)));
+      const vec3 a(-1, -1, 0), b(1, -1, 0.2f), c(0, 1, -0.1f);
+      for (TriangleTest method : kTriangleTests) {
+        const TriangleHit<float> h = intersectTriangle(method, o, d, a, b, c, 0.0f, kInf);
+        tally(std::string(triangleTestName(method)) + "/float").add(h.hit);
+      }
+      for (int f = 0; f < 2; ++f) {
+        const SphereRoots<float> s = intersectSphere(o, d, vec3(0.1f, 0.0f, 0.0f), 1.0f, 0.0f, kInf, forms[f]);
+        tally(std::string("intersectSphere/") + formNames[f]).add(s.count > 0);
+        for (int caps = 0; caps < 2; ++caps) {
+          const CylinderHits<float> cy =
+              intersectCylinder(o, d, vec3(0, -1, 0), vec3(0, 1, 0), 0.8f, caps == 1, 0.0f, kInf, forms[f]);
+          tally(std::string("intersectCylinder/") + formNames[f] + (caps ? "/capped" : "/open")).add(cy.count > 0);
+        }
+      }
+      const BoxHits<float> bx = intersectBox(o, d, vec3(-1.0f), vec3(1.0f), 0.0f, kInf);
+      tally("intersectBox").add(bx.count > 0);
+      Plane plane;
+      plane.point = vec3(0.0f, 0.3f, 0.0f);
+      const double tp = intersectPlane(plane, o, d, kInf);
+      tally("intersectPlane").add(tp > 0.0 || std::isnan(tp));
+    }
+    for (auto& [name, t] : tallies)
+      results.push_back({"S8", name, directionNames[di], t.failures, t.trials, 0.0,
+                         "hit (or NaN t) for a ray with no direction; origins inside and around the shape"});
+  }
+  return results;
+}
+
+// ---------------------------------------------------------------------------------------------
+// S10
+
+namespace {
+
+LD attenuationRef(const glm::vec3& abc, LD d) {
+  const LD denominator = LD(abc.x) + LD(abc.y) * d + LD(abc.z) * d * d;
+  return denominator <= 1 ? LD(1) : 1 / denominator;
+}
+
+LD relativeError(const Color& got, const L3& want) {
+  LD worst = 0;
+  for (int i = 0; i < 3; ++i) {
+    const LD g = LD(got[i]);
+    const LD e = want[i] == 0 ? std::abs(g) : std::abs(g - want[i]) / std::abs(want[i]);
+    worst = std::isnan(e) ? std::numeric_limits<LD>::infinity() : std::max(worst, e);
+  }
+  return worst;
+}
+
+struct RadianceScene {
+  Scene scene;
+  std::vector<L3> expected;  // per pixel
+};
+
+const Color kKd(0.8f, 0.5f, 0.3f);
+const Color kIntensity(1.0f, 2.0f, 0.5f);
+
+Scene baseScene(int w, int h) {
+  Scene s;
+  s.name = "radiance";
+  s.render.width = w;
+  s.render.height = h;
+  s.render.maxDepth = 1;
+  Material m;
+  m.diffuse = kKd;
+  m.specular = Color(0.0f);
+  s.materials.push_back(m);
+  return s;
+}
+
+}  // namespace
+
+std::vector<Result> runAnalyticRadiance(const Options& options) {
+  std::vector<Result> results;
+  Rng rng(options.seed * 0x2545f4914f6cdd1dull + 10);
+  constexpr double kTolerance = 1e-5;
+  const glm::vec3 coefficients[] = {{1, 0, 0}, {1, 0.5f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}, {0.5f, 2, 3}, {0, 1e-6f, 1e-12f}};
+  const double heights[] = {0.5, 1, 10, 1e3, 1e6};
+  const int placements = options.quick ? 4 : 40;
+
+  struct Run {
+    std::string parameter;
+    Scene scene;
+    std::vector<L3> expected;
+  };
+  std::vector<Run> runs;
+
+  // Plane y = 0 under a point light at height h, offset sideways by up to h.
+  for (double h : heights) {
+    for (const glm::vec3& abc : coefficients) {
+      for (int cam = 0; cam < 2; ++cam) {
+        const int w = cam == 0 ? 1 : 5;
+        Run run{"plane/h=" + sci(h) + "/abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z) +
+                    (cam == 0 ? "/1px" : "/5x5"),
+                baseScene(w, w), {}};
+        Plane plane;
+        run.scene.planes.push_back(plane);
+        for (int p = 0; p < placements; ++p) {
+          Run r = run;
+          const vec3 target = narrow(dvec3(rng.uniform(-2, 2), 0.0, rng.uniform(-2, 2)));
+          r.scene.camera.from = target + vec3(0.0f, float(std::min(h, 10.0) * 0.5 + 0.25), 0.0f);
+          r.scene.camera.to = target;
+          r.scene.camera.up = {0, 0, 1};
+          r.scene.camera.fovY = 30.0f;
+          PointLight light;
+          light.position = narrow(widen(target) + dvec3(rng.uniform(-h, h), h, rng.uniform(-h, h)));
+          light.intensity = kIntensity;
+          light.attenuation = abc;
+          r.scene.lights.push_back(light);
+          const PinholeCamera camera(r.scene.camera, w, w);
+          for (int y = 0; y < w; ++y)
+            for (int x = 0; x < w; ++x) {
+              const Ray ray = camera.ray(x + 0.5, y + 0.5);
+              const L3 o(ray.origin.x, ray.origin.y, ray.origin.z), d(ray.direction.x, ray.direction.y, ray.direction.z);
+              const L3 q = o + (-o.y / d.y) * d;
+              const L3 toLight = L3(light.position.x, light.position.y, light.position.z) - q;
+              const LD dist = std::sqrt(glm::dot(toLight, toLight));
+              const LD cosine = toLight.y / dist;
+              const LD f = attenuationRef(abc, dist) * cosine;
+              r.expected.push_back(L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f);
+            }
+          runs.push_back(std::move(r));
+        }
+      }
+    }
+  }
+  // A sphere seen from its centre, the light there.
+  const double radii[] = {0.01, 1, 100, 1e4, 1e6};
+  for (double radius : radii) {
+    for (const glm::vec3& abc : coefficients) {
+      for (int p = 0; p < placements; ++p) {
+        Run r{"sphere/r=" + sci(radius) + "/abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z), baseScene(6, 6),
+              {}};
+        Sphere sphere;
+        sphere.center = vec3(0.5f, -0.25f, 0.75f);
+        sphere.radius = float(radius);
+        r.scene.spheres.push_back(sphere);
+        r.scene.camera.from = sphere.center;
+        r.scene.camera.to = narrow(widen(sphere.center) + rng.unitVector());
+        r.scene.camera.up = narrow(rng.unitVector());
+        r.scene.camera.fovY = 90.0f;
+        PointLight light;
+        light.position = sphere.center;
+        light.intensity = kIntensity;
+        light.attenuation = abc;
+        r.scene.lights.push_back(light);
+        const LD f = attenuationRef(abc, LD(sphere.radius));
+        for (int i = 0; i < 36; ++i)
+          r.expected.push_back(L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f);
+        runs.push_back(std::move(r));
+      }
+    }
+  }
+
+  // Group rows by parameter with the camera-shape suffix folded into the parameter.
+  struct Row {
+    std::string parameter;
+    uint64_t failures[2] = {0, 0}, trials[2] = {0, 0};
+    double worst[2] = {0, 0};
+  };
+  std::vector<Row> rows;
+  for (const Run& run : runs) {
+    if (rows.empty() || rows.back().parameter != run.parameter) rows.push_back({run.parameter});
+    Row& row = rows.back();
+    const EmbreeIntersector embree(run.scene);
+    const NaiveIntersector naive(run.scene);
+    const Intersector* backends[2] = {&embree, &naive};
+    for (int b = 0; b < 2; ++b) {
+      const RenderResult result = render(run.scene, *backends[b]);
+      for (size_t i = 0; i < result.image.pixels.size(); ++i) {
+        const LD e = relativeError(result.image.pixels[i], run.expected[i]);
+        ++row.trials[b];
+        row.failures[b] += e > kTolerance ? 1 : 0;
+        row.worst[b] = std::max(row.worst[b], double(e));
+      }
+    }
+  }
+  const char* names[2] = {"embree", "naive"};
+  for (const Row& row : rows)
+    for (int b = 0; b < 2; ++b)
+      results.push_back({"S10", names[b], row.parameter, row.failures[b], row.trials[b], row.worst[b],
+                         "pixel off the closed form k_d·I·cosθ·f_att(d) by more than 1e-5 relative"});
+  return results;
+}
+
+// ---------------------------------------------------------------------------------------------
+// S11
+
+namespace {
+
+// A displaced latitude-longitude sphere: rings 1..n−1, m vertices each, plus the two poles.
+TriangleMesh displacedSphere(int n, int m) {
+  TriangleMesh mesh;
+  mesh.name = "displaced-sphere";
+  auto displaced = [](dvec3 u) {
+    const double r = 1.0 + 0.08 * std::sin(5 * u.x) * std::sin(7 * u.y) * std::sin(3 * u.z);
+    return narrow(r * u);
+  };
+  mesh.positions.push_back(displaced({0, 0, 1}));
+  for (int i = 1; i < n; ++i) {
+    const double theta = std::numbers::pi * i / n;
+    for (int j = 0; j < m; ++j) {
+      const double phi = 2 * std::numbers::pi * j / m;
+      mesh.positions.push_back(displaced({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)}));
+    }
+  }
+  mesh.positions.push_back(displaced({0, 0, -1}));
+  const uint32_t south = uint32_t(1 + (n - 1) * m);
+  auto at = [m](int ring, int j) { return uint32_t(1 + (ring - 1) * m + (j % m)); };
+  for (int j = 0; j < m; ++j) mesh.triangles.push_back({0, at(1, j), at(1, j + 1)});
+  for (int i = 1; i + 1 < n; ++i)
+    for (int j = 0; j < m; ++j) {
+      mesh.triangles.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      mesh.triangles.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  for (int j = 0; j < m; ++j) mesh.triangles.push_back({south, at(n - 1, j + 1), at(n - 1, j)});
+  return mesh;
+}
+
+// Whether the ray's line passes within 2 float ULPs of an edge of triangle (a, b, c), measured at
+// its crossing of the triangle's plane, in double.
+bool nearEdge(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, const dvec3& c) {
+  const dvec3 n = glm::cross(b - a, c - a);
+  const double nd = glm::dot(n, d);
+  if (nd == 0.0) return true;
+  const dvec3 q = o + (glm::dot(n, a - o) / nd) * d;
+  const dvec3 r = q - o;
+  const float big = float(std::max({std::abs(q.x), std::abs(q.y), std::abs(q.z), std::abs(r.x), std::abs(r.y), std::abs(r.z)}));
+  const double ulp = double(std::nextafter(big, kInf)) - double(big);
+  const dvec3 v[3] = {a, b, c};
+  for (int e = 0; e < 3; ++e) {
+    const dvec3 p = v[e], w = v[(e + 1) % 3];
+    const double dist = glm::length(glm::cross(q - p, w - p)) / glm::length(w - p);
+    if (dist <= 2.0 * ulp) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<Result> runBackendAgreement(const Options& options) {
+  std::vector<Result> results;
+  Rng rng(options.seed * 0x9e3779b97f4a7c15ull + 11);
+  Scene scene;
+  scene.name = "displaced-sphere";
+  scene.materials.push_back(Material{});
+  scene.meshes.push_back(displacedSphere(72, 144));
+  const TriangleMesh& mesh = scene.meshes[0];
+  const uint64_t rays = options.quick ? 4000 : 100000;
+  const double minSine = std::sin(1e-2);
+
+  const EmbreeIntersector embreeDefault(scene, EmbreeOptions{.robust = false});
+  const EmbreeIntersector embreeRobust(scene, EmbreeOptions{.robust = true});
+  const NaiveIntersector naive(scene);
+  const Intersector* backends[2] = {&embreeDefault, &embreeRobust};
+  const char* names[2] = {"embree-default", "embree-robust"};
+
+  struct Tally11 {
+    uint64_t failures = 0, edge = 0, leaks = 0, tDiff = 0;
+    double worst = 0;
+    std::vector<std::string> edgeExamples;
+  };
+  Tally11 tally[2];
+  uint64_t kept = 0, grazing = 0, naiveLeaks = 0;
+  auto vertex = [&](uint32_t tri, int k) { return widen(mesh.positions[mesh.triangles[tri][k]]); };
+  auto sineTo = [&](uint32_t tri, const dvec3& d) {
+    const dvec3 n = glm::cross(vertex(tri, 1) - vertex(tri, 0), vertex(tri, 2) - vertex(tri, 0));
+    return std::abs(glm::dot(n, d)) / (glm::length(n) * glm::length(d));
+  };
+  for (uint64_t i = 0; i < rays; ++i) {
+    const uint32_t tri = uint32_t(rng.next() % mesh.triangles.size());
+    const dvec3 a = vertex(tri, 0), b = vertex(tri, 1), c = vertex(tri, 2);
+    dvec3 target;
+    if (i % 2 == 0) {
+      double u = rng.uniform(), v = rng.uniform();
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      target = a + u * (b - a) + v * (c - a);
+    } else {
+      const int e = int(rng.next() % 3);
+      const dvec3 p = e == 0 ? a : e == 1 ? b : c, q = e == 0 ? b : e == 1 ? c : a;
+      target = p + rng.uniform(0.05, 0.95) * (q - p);
+    }
+    const vec3 o = narrow(rng.uniform(3.0, 5.0) * rng.unitVector());
+    Ray ray;
+    ray.origin = o;
+    ray.direction = narrow(target - widen(o));
+    const dvec3 od = widen(ray.origin), dd = widen(ray.direction);
+    if (sineTo(tri, dd) <= minSine) {  // aimed at a triangle seen edge-on: a silhouette ray
+      ++grazing;
+      continue;
+    }
+    Hit ref;
+    if (!naive.intersect(ray, ref)) {
+      ++naiveLeaks;  // the mesh is closed and the ray aims at it: watertight should never miss
+      continue;
+    }
+    if (sineTo(ref.prim, dd) <= minSine) {
+      ++grazing;
+      continue;
+    }
+    ++kept;
+    for (int bi = 0; bi < 2; ++bi) {
+      Hit hit;
+      const bool found = backends[bi]->intersect(ray, hit);
+      Tally11& t = tally[bi];
+      if (!found) ++t.leaks;
+      if (!found || hit.prim != ref.prim) {
+        bool edge = nearEdge(od, dd, vertex(ref.prim, 0), vertex(ref.prim, 1), vertex(ref.prim, 2));
+        if (found) edge = edge || nearEdge(od, dd, vertex(hit.prim, 0), vertex(hit.prim, 1), vertex(hit.prim, 2));
+        if (edge) {
+          ++t.edge;
+          if (t.edgeExamples.size() < 3) {
+            char buffer[160];
+            std::snprintf(buffer, sizeof buffer, " [o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g) naive=%u %s=%s]", ray.origin.x,
+                          ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z, ref.prim,
+                          names[bi], found ? std::to_string(hit.prim).c_str() : "miss");
+            t.edgeExamples.push_back(buffer);
+          }
+        } else {
+          ++t.failures;
+        }
+      }
+      if (found) {
+        const double rel = std::abs(double(hit.t) - double(ref.t)) / double(ref.t);
+        t.worst = std::max(t.worst, rel);
+        if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
+      }
+    }
+  }
+  const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) + " rays kept, " +
+                             std::to_string(grazing) + " grazing dropped, " + std::to_string(naiveLeaks) +
+                             " naive misses dropped)";
+  for (int bi = 0; bi < 2; ++bi) {
+    const Tally11& t = tally[bi];
+    const std::string name = names[bi];
+    results.push_back({"S11", name, "vs-naive/watertight", t.failures, kept, t.worst,
+                       "different primitive away from edges, or relative t difference > 1e-5 (" +
+                           std::to_string(t.tDiff) + ")" + counts});
+    std::string examples;
+    for (const std::string& e : t.edgeExamples) examples += e;
+    results.push_back({"S11", name + "/edge", "vs-naive/watertight", t.edge, kept, 0.0,
+                       "different primitive (or a miss) within 2 ULP of an edge, not a failure" + examples});
+    results.push_back({"S11", name + "/leaks", "vs-naive/watertight", t.leaks, kept, 0.0,
+                       "miss of the closed mesh where naive/watertight hits"});
+  }
+  results.push_back({"S11", "naive/watertight/leaks", "closed-mesh", naiveLeaks, rays, 0.0,
+                     "miss of the closed mesh by a ray aimed at it"});
+  return results;
+}
+
+}  // namespace rt::stability
