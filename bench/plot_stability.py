@@ -101,13 +101,13 @@ def pareto(rows):
     note = ""
     if "watertight/float" in speeds and "moller-trumbore/float" in speeds:
         cost = speeds["moller-trumbore/float"] / speeds["watertight/float"] - 1
-        note = (f"watertight/float takes {cost * 100:+.0f}% render time against moller-trumbore/float "
+        note = (f"watertight/float takes {cost * 100:+.0f}% render time against moller-trumbore/float\n"
                 f"(whole renders: triangle tests are one part of the time)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(f"Mrays/s, whole render of {os.path.basename(SCENE)} at 160×120 (median of {REPS})")
     ax.set_ylabel("leaks per million rays, S1 ∪ S2 (zero drawn at the floor)")
-    ax.set_title("Stability against speed" + (f"\n{note}" if note else ""))
+    ax.set_title("Stability against speed" + (f"\n{note}" if note else ""), fontsize=9, wrap=True)
     ax.axhline(floor, color="grey", lw=0.5)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -169,7 +169,7 @@ From `rt stability` (stability.csv), drawn by `bench/plot_stability.py`.
 
 ![stability against speed](stability_pareto.png)
 
-{note}.
+{note.replace(chr(10), " ")}.
 
 | method | Mrays/s ({SCENE}, 160×120) | S1 ∪ S2 leaks | rays |
 |---|---:|---:|---:|
