@@ -51,6 +51,7 @@
 #include "scene.h"
 #include "sphere_intersect.h"
 #include "stability_case.h"
+#include "stability_util.h"
 #include "triangle_tests.h"
 
 namespace rt::stability {
@@ -65,30 +66,7 @@ using L3 = glm::vec<3, long double>;
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-[[gnu::noinline]] dvec3 widen(const vec3& v) { return dvec3(double(v.x), double(v.y), double(v.z)); }
-[[gnu::noinline]] vec3 narrow(const dvec3& v) { return vec3(float(v.x), float(v.y), float(v.z)); }
 
-// SplitMix64.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t next() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-  dvec3 unitVector() {
-    const double z = uniform(-1.0, 1.0), phi = uniform(0.0, 2.0 * std::numbers::pi);
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    return {s * std::cos(phi), s * std::sin(phi), z};
-  }
-
- private:
-  uint64_t state_;
-};
 
 std::string sci(double value) {
   char buffer[32];

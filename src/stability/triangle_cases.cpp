@@ -45,6 +45,7 @@
 #include "embree_intersector.h"
 #include "scene.h"
 #include "stability_case.h"
+#include "stability_util.h"
 #include "triangle_tests.h"
 
 namespace rt::stability {
@@ -58,26 +59,7 @@ constexpr int kMergeUlps = 4;  // S3: hits within this many ULPs of t are one cr
 constexpr double kOffsets[] = {0.0, 1e2, 1e4, 1e5};
 constexpr const char* kOffsetNames[] = {"0", "1e2", "1e4", "1e5"};
 
-// Exact float values in double: out of line so the vectoriser cannot skip a float rounding.
-[[gnu::noinline]] dvec3 widen(const vec3& v) { return dvec3(double(v.x), double(v.y), double(v.z)); }
-[[gnu::noinline]] vec3 narrow(const dvec3& v) { return vec3(float(v.x), float(v.y), float(v.z)); }
 
-// SplitMix64: small, fast, the same sequence on every platform.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  uint64_t next() {
-    uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double uniform(double a, double b) { return a + (b - a) * uniform(); }
-
- private:
-  uint64_t state_;
-};
 
 struct Frame {
   dvec3 u, v, n;
