@@ -116,3 +116,10 @@ TEST(StabilityBackendAgreement, DefaultEmbreeDisagreesAwayFromEdges) {
 }
 
 }  // namespace
+
+TEST(StabilityBackendAgreement, WatertightNeverMissesAClosedMeshAimedAtItsInterior) {
+  // Misses happen only for rays aimed at edges, which may lie on the silhouette.
+  const Result& leaks = row(2, "naive/watertight/leaks", "closed-mesh interior-aimed");
+  EXPECT_GT(leaks.trials, 1000u);
+  EXPECT_EQ(leaks.failures, 0u) << show(leaks);
+}

@@ -582,7 +582,7 @@ std::vector<Result> runBackendAgreement(const Options& options) {
     std::vector<std::string> edgeExamples;
   };
   Tally11 tally[2];
-  uint64_t kept = 0, grazing = 0, naiveLeaks = 0;
+  uint64_t kept = 0, grazing = 0, naiveLeaks = 0, naiveEdgeMisses = 0, interiorAimed = 0;
   auto vertex = [&](uint32_t tri, int k) { return widen(mesh.positions[mesh.triangles[tri][k]]); };
   auto sineTo = [&](uint32_t tri, const dvec3& d) {
     const dvec3 n = glm::cross(vertex(tri, 1) - vertex(tri, 0), vertex(tri, 2) - vertex(tri, 0));
@@ -610,9 +610,14 @@ std::vector<Result> runBackendAgreement(const Options& options) {
       ++grazing;
       continue;
     }
+    interiorAimed += i % 2 == 0;
     Hit ref;
     if (!naive.intersect(ray, ref)) {
-      ++naiveLeaks;  // the mesh is closed and the ray aims at it: watertight should never miss
+      // A ray aimed at an interior point of a closed mesh must hit it. One aimed at an edge may
+      // touch the surface only there, where the edge is on the silhouette (its two triangles face
+      // opposite ways along the ray): a miss then is no leak, so those are kept apart.
+      if (i % 2 == 0) ++naiveLeaks;
+      else ++naiveEdgeMisses;
       continue;
     }
     if (sineTo(ref.prim, dd) <= minSine) {
@@ -649,8 +654,8 @@ std::vector<Result> runBackendAgreement(const Options& options) {
     }
   }
   const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) + " rays kept, " +
-                             std::to_string(grazing) + " grazing dropped, " + std::to_string(naiveLeaks) +
-                             " naive misses dropped)";
+                             std::to_string(grazing) + " grazing dropped, " +
+                             std::to_string(naiveLeaks + naiveEdgeMisses) + " naive misses dropped)";
   for (int bi = 0; bi < 2; ++bi) {
     const Tally11& t = tally[bi];
     const std::string name = names[bi];
@@ -664,8 +669,12 @@ std::vector<Result> runBackendAgreement(const Options& options) {
     results.push_back({"S11", name + "/leaks", "vs-naive/watertight", t.leaks, kept, 0.0,
                        "miss of the closed mesh where naive/watertight hits"});
   }
-  results.push_back({"S11", "naive/watertight/leaks", "closed-mesh", naiveLeaks, rays, 0.0,
-                     "miss of the closed mesh by a ray aimed at it"});
+  results.push_back({"S11", "naive/watertight/leaks", "closed-mesh interior-aimed", naiveLeaks, interiorAimed, 0.0,
+                     "miss of the closed mesh by a ray aimed at an interior point of a triangle"});
+  results.push_back({"S11", "naive/watertight/edge-misses", "closed-mesh edge-aimed", naiveEdgeMisses,
+                     rays - interiorAimed, 0.0,
+                     "miss by a ray aimed at an edge: the edge can be on the silhouette, where touching nothing "
+                     "else is legitimate; not a failure"});
   return results;
 }
 
