@@ -71,7 +71,7 @@ inline float fresnelReflectance(FresnelModel model, float cosThetaI, float etaI,
   return sinSquaredTransmitted(cosThetaI, etaI / etaT) > 1.0f ? 1.0f : 0.0f;
 }
 
-// Moves the fraction R of the transmitted weight to the reflected ray; R = 1 is classicWeights'
+// Moves the fraction R of the transmitted weight to the reflected ray; R = 1 is Whitted's
 // total internal reflection and R = 0 its ordinary split, and reflect + transmit stays kr + kt.
 template <class Color>
 SecondaryWeights<Color> fresnelWeights(const Color& kr, const Color& kt, float R) {

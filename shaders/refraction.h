@@ -1,4 +1,4 @@
-// Snell's law and the classic (constant k_r, k_t) split of secondary-ray weights.
+// Snell's law, and the weights of the secondary rays (split by shade::fresnelWeights).
 #pragma once
 
 #include <cmath>
@@ -24,12 +24,5 @@ struct SecondaryWeights {
   Color reflect;
   Color transmit;
 };
-
-// Whitted's constant weights; under total internal reflection the transmitted share is reflected.
-template <class Color>
-SecondaryWeights<Color> classicWeights(const Color& kr, const Color& kt, bool totalInternalReflection) {
-  if (totalInternalReflection) return {kr + kt, Color(0.0f)};
-  return {kr, kt};
-}
 
 }  // namespace rt::shade

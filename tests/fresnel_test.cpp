@@ -176,9 +176,6 @@ TEST(FresnelWeights, EndpointsReproduceTheClassicSplit) {
   const auto tir = shade::fresnelWeights(kr, kt, 1.0f);
   EXPECT_EQ(tir.reflect, kr + kt);
   EXPECT_EQ(tir.transmit, vec3(0.0f));
-  const auto classicTir = shade::classicWeights(kr, kt, true);
-  EXPECT_EQ(tir.reflect, classicTir.reflect);
-  EXPECT_EQ(tir.transmit, classicTir.transmit);
   const auto none = shade::fresnelWeights(kr, kt, 0.0f);
   EXPECT_EQ(none.reflect, kr);
   EXPECT_EQ(none.transmit, kt);

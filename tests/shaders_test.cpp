@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "attenuation.h"
+#include "fresnel.h"
 #include "phong.h"
 #include "refraction.h"
 
@@ -104,10 +105,10 @@ TEST(Refraction, NoNanAroundTheCriticalAngle) {
 
 TEST(Refraction, TotalInternalReflectionMovesTheTransmittedWeightToReflection) {
   const vec3 kr(0.1f, 0.2f, 0.3f), kt(0.5f, 0.4f, 0.3f);
-  const auto tir = shade::classicWeights(kr, kt, true);
+  const auto tir = shade::fresnelWeights(kr, kt, 1.0f);  // R = 1 past the critical angle
   EXPECT_EQ(tir.reflect, kr + kt);
   EXPECT_EQ(tir.transmit, vec3(0.0f));
-  const auto normal = shade::classicWeights(kr, kt, false);
+  const auto normal = shade::fresnelWeights(kr, kt, 0.0f);  // R = 0 without Fresnel
   EXPECT_EQ(normal.reflect, kr);
   EXPECT_EQ(normal.transmit, kt);
 }
