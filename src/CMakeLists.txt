@@ -30,5 +30,5 @@ target_link_libraries(rt_core
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
 
-add_executable(rt main.cpp)
+add_executable(rt main.cpp render_command.cpp)
 target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)
