@@ -49,6 +49,7 @@ bench: build
 	/usr/bin/python3 bench/plot_accuracy.py bench/results
 	$(BUILD)/src/rt stability --out bench/results
 	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/src/rt
+	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/src/rt bench/results/gltf_contact_sheet.png
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
