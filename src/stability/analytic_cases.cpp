@@ -22,6 +22,7 @@
 #include "refraction.h"
 #include "sphere_intersect.h"
 #include "stability_case.h"
+#include "stability_util.h"
 #include "triangle_tests.h"
 
 namespace rt::stability {
@@ -34,16 +35,14 @@ using LD = long double;
 
 constexpr float kFloatEps = std::numeric_limits<float>::epsilon();
 
-// Exact widening of float inputs (kept out of line so that the vectoriser cannot fold a
-// double→float→double round trip away).
-[[gnu::noinline]] D3 widenD(const F3& v) { return D3(double(v.x), double(v.y), double(v.z)); }
+// Exact widening to long double, out of line like widen() and narrow() in stability_util.h.
 [[gnu::noinline]] L3 widenL(const F3& v) { return L3(LD(v.x), LD(v.y), LD(v.z)); }
-[[gnu::noinline]] F3 toFloat(const D3& v) { return F3(float(v.x), float(v.y), float(v.z)); }
 
-// Uniform doubles in [0, 1) from a 64-bit generator (portable, unlike std::uniform_*_distribution).
-struct Rng {
+// Uniform doubles in [0, 1) from mt19937_64 (portable, unlike std::uniform_*_distribution); its
+// own sequence, which these cases' recorded results follow, not stability_util.h's SplitMix64.
+struct EngineRng {
   std::mt19937_64 engine;
-  explicit Rng(uint64_t seed) : engine(seed) {}
+  explicit EngineRng(uint64_t seed) : engine(seed) {}
   double uniform() { return double(engine() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
   D3 unitVector() {
@@ -204,16 +203,16 @@ std::vector<Result> runFarSpheres(const Options& options) {
   const float radius = 1.0f;
   const L3 centreL = widenL(centre);
   std::vector<Result> results;
-  Rng rng(options.seed * 0x9E3779B97F4A7C15ull + 5);
+  EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 5);
   for (double ratio : kRatios) {
     Tally tally[4];
     for (uint64_t i = 0; i < trials; ++i) {
       const D3 u = rng.unitVector();
       const D3 v = rng.perpendicularTo(u);
       const double hTarget = rng.uniform(0.0, 2.0) * radius;
-      const F3 o = toFloat(widenD(centre) + ratio * double(radius) * u);
-      const D3 target = widenD(centre) + hTarget * v;
-      const F3 d = toFloat(glm::normalize(target - widenD(o)));
+      const F3 o = narrow(widen(centre) + ratio * double(radius) * u);
+      const D3 target = widen(centre) + hTarget * v;
+      const F3 d = narrow(glm::normalize(target - widen(o)));
       const L3 oL = widenL(o), dL = widenL(d);
       const L3 f = oL - centreL;
       const L3 l = f - (glm::dot(f, dL) / glm::dot(dL, dL)) * dL;
@@ -225,7 +224,7 @@ std::vector<Result> runFarSpheres(const Options& options) {
         const QuadricMethod& method = kQuadricMethods[m];
         constexpr float inf = std::numeric_limits<float>::infinity();
         if (method.useDouble) {
-          const SphereRoots<double> roots = intersectSphere(widenD(o), widenD(d), widenD(centre), double(radius), 0.0,
+          const SphereRoots<double> roots = intersectSphere(widen(o), widen(d), widen(centre), double(radius), 0.0,
                                                             double(inf), method.form);
           tally[m].add(roots.count > 0, roots.t[0], h, radius, tRef);
         } else {
@@ -251,7 +250,7 @@ std::vector<Result> runFarCylinders(const Options& options) {
   const float radius = 1.0f;
   const double halfLength = 4.0;
   std::vector<Result> results;
-  Rng rng(options.seed * 0x9E3779B97F4A7C15ull + 6);
+  EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 6);
   for (double ratio : kRatios) {
     Tally tally[2][4];  // [open, capped][method]
     for (uint64_t i = 0; i < trials; ++i) {
@@ -259,9 +258,9 @@ std::vector<Result> runFarCylinders(const Options& options) {
       const D3 w = rng.perpendicularTo(u);
       const D3 v = glm::cross(u, w);
       const double s = rng.uniform(-2.0, 2.0), hTarget = rng.uniform(0.0, 2.0) * radius;
-      const F3 base = toFloat(centre - halfLength * w), top = toFloat(centre + halfLength * w);
-      const F3 o = toFloat(centre + ratio * double(radius) * u);
-      const F3 d = toFloat(glm::normalize(centre + s * w + hTarget * v - widenD(o)));
+      const F3 base = narrow(centre - halfLength * w), top = narrow(centre + halfLength * w);
+      const F3 o = narrow(centre + ratio * double(radius) * u);
+      const F3 d = narrow(glm::normalize(centre + s * w + hTarget * v - widen(o)));
       const L3 oL = widenL(o), dL = widenL(d), baseL = widenL(base);
       const L3 axis = widenL(top) - baseL;
       const LD length = std::sqrt(glm::dot(axis, axis));
@@ -275,7 +274,7 @@ std::vector<Result> runFarCylinders(const Options& options) {
           const QuadricMethod& method = kQuadricMethods[m];
           constexpr float inf = std::numeric_limits<float>::infinity();
           if (method.useDouble) {
-            const CylinderHits<double> hits = intersectCylinder(widenD(o), widenD(d), widenD(base), widenD(top),
+            const CylinderHits<double> hits = intersectCylinder(widen(o), widen(d), widen(base), widen(top),
                                                                 double(radius), capped != 0, 0.0, double(inf),
                                                                 method.form);
             tally[capped][m].add(hits.count > 0, hits.t[0], h, radius, tRef);
@@ -335,7 +334,7 @@ struct Frame {
   D3 x, y, z;
   D3 apply(const D3& p) const { return p.x * x + p.y * y + p.z * z; }
 };
-Frame randomFrame(Rng& rng) {
+Frame randomFrame(EngineRng& rng) {
   const D3 z = rng.unitVector();
   const D3 x = rng.perpendicularTo(z);
   return {x, glm::cross(z, x), z};
@@ -378,7 +377,7 @@ void runTriangleMethods(GrazeTally* tally, const F3& o, const F3& d, const F3& a
     tally[m].add(hit.hit, hit.t, hit.u, hit.v, ref.state, ref.t, ref.sinTheta);
   }
   const TriangleHit<double> hit =
-      intersectWatertight(widenD(o), widenD(d), widenD(a), widenD(b), widenD(c), 0.0, double(inf));
+      intersectWatertight(widen(o), widen(d), widen(a), widen(b), widen(c), 0.0, double(inf));
   tally[6].add(hit.hit, hit.t, hit.u, hit.v, ref.state, ref.t, ref.sinTheta);
 }
 
@@ -430,7 +429,7 @@ std::vector<Result> runGrazingRays(const Options& options) {
   const uint64_t trials = options.quick ? 4000 : 200000;
   constexpr float inf = std::numeric_limits<float>::infinity();
   std::vector<Result> results;
-  Rng rng(options.seed * 0x9E3779B97F4A7C15ull + 7);
+  EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 7);
   const D3 offset(0.3, 0.2, -0.1);
 
   auto sampleInterior = [&](const D3& a, const D3& b, const D3& c) {
@@ -453,14 +452,14 @@ std::vector<Result> runGrazingRays(const Options& options) {
       const Frame frame = randomFrame(rng);
       const D3 a = offset + frame.apply({0, 0, 0}), b = offset + frame.apply({1.3, 0.1, 0}),
                c = offset + frame.apply({0.4, 1.1, 0});
-      const F3 af = toFloat(a), bf = toFloat(b), cf = toFloat(c);
+      const F3 af = narrow(a), bf = narrow(b), cf = narrow(c);
       // Every other ray aims outside (the smallest barycentric in [−0.6, −0.2]): a hit there is spurious.
-      const D3 p = (i & 1) ? sampleOutside(widenD(af), widenD(bf), widenD(cf))
-                           : sampleInterior(widenD(af), widenD(bf), widenD(cf));
+      const D3 p = (i & 1) ? sampleOutside(widen(af), widen(bf), widen(cf))
+                           : sampleInterior(widen(af), widen(bf), widen(cf));
       const double phi = rng.uniform(0, 2 * M_PI), side = rng.uniform() < 0.5 ? -1.0 : 1.0;
       const D3 dir = frame.apply({std::cos(theta) * std::cos(phi), std::cos(theta) * std::sin(phi),
                                   side * std::sin(theta)});
-      const F3 o = toFloat(p - dir), d = toFloat(dir);
+      const F3 o = narrow(p - dir), d = narrow(dir);
       runTriangleMethods(tally, o, d, af, bf, cf, triangleRef(o, d, af, bf, cf, 0.05L));
     }
     for (int m = 0; m < kTriangleMethodCount; ++m)
@@ -474,13 +473,13 @@ std::vector<Result> runGrazingRays(const Options& options) {
       const Frame frame = randomFrame(rng);
       const D3 a = offset + frame.apply({0, 0, 0}), b = offset + frame.apply({1, 0, 0}),
                c = offset + frame.apply({0.5, 1 / aspect, 0});
-      const F3 af = toFloat(a), bf = toFloat(b), cf = toFloat(c);
-      const D3 p = sampleInterior(widenD(af), widenD(bf), widenD(cf));
+      const F3 af = narrow(a), bf = narrow(b), cf = narrow(c);
+      const D3 p = sampleInterior(widen(af), widen(bf), widen(cf));
       const double elevation = rng.uniform(0.3, M_PI / 2), phi = rng.uniform(0, 2 * M_PI);
       const double side = rng.uniform() < 0.5 ? -1.0 : 1.0;
       const D3 dir = frame.apply({std::cos(elevation) * std::cos(phi), std::cos(elevation) * std::sin(phi),
                                   side * std::sin(elevation)});
-      const F3 o = toFloat(p - 2.0 * dir), d = toFloat(dir);
+      const F3 o = narrow(p - 2.0 * dir), d = narrow(dir);
       runTriangleMethods(tally, o, d, af, bf, cf, triangleRef(o, d, af, bf, cf, 0.05L));
     }
     for (int m = 0; m < kTriangleMethodCount; ++m)
@@ -540,17 +539,17 @@ std::vector<Result> runGrazingRays(const Options& options) {
         GrazeTally tally[2];  // open, capped
         for (uint64_t i = 0; i < trials; ++i) {
           const D3 w = oblique ? rng.unitVector() : D3(0, 0, 1);
-          const F3 base = toFloat(offset), top = toFloat(offset + length * w);
+          const F3 base = narrow(offset), top = narrow(offset + length * w);
           const L3 baseL = widenL(base), axisL = widenL(top) - baseL;
           const LD lengthL = std::sqrt(glm::dot(axisL, axisL));
           const L3 wL = axisL / lengthL;
-          const D3 wf = widenD(top) - widenD(base);  // the float axis, exactly
+          const D3 wf = widen(top) - widen(base);  // the float axis, exactly
           const D3 v = rng.perpendicularTo(glm::normalize(wf));
           const double h = rng.uniform(0.0, 2.0) * radius;
-          const F3 o = toFloat(widenD(base) - 2.0 * glm::normalize(wf) + h * v);
+          const F3 o = narrow(widen(base) - 2.0 * glm::normalize(wf) + h * v);
           const D3 perp = rng.perpendicularTo(glm::normalize(wf));
-          const F3 d = tiltValues[k] == 0 ? toFloat(wf / length)
-                                          : toFloat(glm::normalize(glm::normalize(wf) + tiltValues[k] * perp));
+          const F3 d = tiltValues[k] == 0 ? narrow(wf / length)
+                                          : narrow(glm::normalize(glm::normalize(wf) + tiltValues[k] * perp));
           const L3 oL = widenL(o), dL = widenL(d);
           for (int capped = 0; capped < 2; ++capped) {
             const CylinderRef nominal = cylinderRef(oL, dL, baseL, wL, 0, lengthL, LD(radius), capped != 0);
@@ -676,7 +675,7 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
   // Glass slab, η = 1.5: refract in through the top face (outward normal n), out through the
   // bottom face (normal facing the ray: n again); the exit must be parallel to the entry.
   {
-    Rng rng(options.seed * 0x9E3779B97F4A7C15ull + 9);
+    EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 9);
     const float eta = 1.5f;
     const double bands[][2] = {{0, 60}, {60, 80}, {80, 89}};
     for (const auto& band : bands) {
@@ -686,8 +685,8 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
         const D3 nD = rng.unitVector();
         const D3 tangent = rng.perpendicularTo(nD);
         const double angle = rng.uniform(band[0], band[1]) * M_PI / 180;
-        const F3 n = toFloat(nD);
-        const F3 d = toFloat(glm::normalize(std::sin(angle) * tangent - std::cos(angle) * nD));
+        const F3 n = narrow(nD);
+        const F3 d = narrow(glm::normalize(std::sin(angle) * tangent - std::cos(angle) * nD));
         const std::optional<F3> inside = shade::refract(d, n, 1.0f / eta);
         std::optional<F3> out;
         if (inside && !anyNan(*inside)) out = shade::refract(*inside, n, eta);
@@ -717,15 +716,15 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
   // normal, refract, and meet the hypotenuse (normal (−1, 0, 1)/√2 facing the ray) at 45° ± 2.7°,
   // beyond the critical angle 41.8°: refract() must be empty and R = 1 under both models.
   {
-    Rng rng(options.seed * 0x9E3779B97F4A7C15ull + 10);
+    EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 10);
     const float eta = 1.5f;
     uint64_t failures[2] = {0, 0};
     for (uint64_t i = 0; i < rays; ++i) {
       const Frame frame = randomFrame(rng);
       const double ax = rng.uniform(-4.0, 4.0) * M_PI / 180, ay = rng.uniform(-4.0, 4.0) * M_PI / 180;
-      const F3 legNormal = toFloat(frame.apply({0, 0, 1}));
-      const F3 hypNormal = toFloat(frame.apply(glm::normalize(D3(-1, 0, 1))));
-      const F3 d = toFloat(frame.apply(glm::normalize(D3(std::tan(ax), std::tan(ay), -1))));
+      const F3 legNormal = narrow(frame.apply({0, 0, 1}));
+      const F3 hypNormal = narrow(frame.apply(glm::normalize(D3(-1, 0, 1))));
+      const F3 d = narrow(frame.apply(glm::normalize(D3(std::tan(ax), std::tan(ay), -1))));
       const std::optional<F3> inside = shade::refract(d, legNormal, 1.0f / eta);
       for (int model = 0; model < 2; ++model) {
         bool fail = !inside || anyNan(*inside);
