@@ -10,6 +10,8 @@ add_library(rt_core STATIC
   image_compare.cpp
   camera.cpp
   surface_interaction.cpp
+  texture_sampling.cpp
+  coverage.cpp
   embree_intersector.cpp
   naive_intersector.cpp
   integrator.cpp

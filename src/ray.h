@@ -14,6 +14,8 @@ struct Ray {
   float tMax = std::numeric_limits<float>::infinity();
 };
 
+inline constexpr uint32_t kNoInstance = ~0u;
+
 enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle, Cylinder, Box };
 
 // What a backend found: enough to rebuild the surface point from the scene (surface_interaction.h).
@@ -23,6 +25,7 @@ struct Hit {
   uint32_t shape = 0;  // index into the Scene's vector of that kind (meshes for triangles)
   uint32_t prim = 0;   // triangle index within the mesh; the part (cap, face) of an analytic shape
   float u = 0, v = 0;  // barycentrics of vertices 1 and 2 for triangles
+  uint32_t instance = kNoInstance;  // triangles of an instanced mesh: index into Scene::instances
 
   bool found() const { return kind != ShapeKind::None; }
 };

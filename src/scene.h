@@ -7,11 +7,13 @@
 #include <variant>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "affine_transform.h"
 #include "fresnel.h"
 #include "padded_vec3_array.h"
+#include "texture.h"
 
 namespace rt {
 
@@ -20,6 +22,13 @@ using Color = glm::vec3;  // linear RGB, never clamped before output
 struct Checker {
   Color color{0.0f};  // the second diffuse colour
   float size = 1.0f;  // cell size
+};
+
+// How a surface's coverage α (factor × texture alpha) is used: glTF's alphaMode.
+enum class AlphaMode : uint8_t {
+  Opaque,  // α ignored
+  Mask,    // a cut-out: hits where α < alphaCutoff do not count, for any ray
+  Blend,   // see-through in proportion: k_t = 1 − α·(1 − t), the other terms scaled by α
 };
 
 struct Material {
@@ -33,14 +42,35 @@ struct Material {
   float ior = 1.5f;
   shade::FresnelModel fresnel = shade::FresnelModel::None;  // None: constant k_r, k_t (classic)
   std::optional<Checker> checker;
+  // Textures (glTF): the base colour multiplies k_d and k_r (its alpha multiplies `alpha`), the
+  // emissive texture multiplies k_e.
+  TextureRef diffuseTexture;
+  TextureRef emissionTexture;
+  AlphaMode alphaMode = AlphaMode::Opaque;
+  float alpha = 1.0f;  // the coverage factor; per hit × the base texture's alpha
+  float alphaCutoff = 0.5f;
 
-  bool translucent() const { return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f; }
+  bool translucent() const {
+    return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f || alphaMode == AlphaMode::Blend;
+  }
+  bool cutout() const { return alphaMode == AlphaMode::Mask; }
+  bool textured() const { return diffuseTexture.valid() || emissionTexture.valid(); }
 };
 
 struct PointLight {
   glm::vec3 position{0.0f};
   Color intensity{1.0f};           // colour × intensity
   glm::vec3 attenuation{1, 0, 0};  // a, b, c of 1 / (a + b·d + c·d²)
+  float range = 0.0f;              // > 0: × clamp(1 − (d/range)⁴, 0, 1), glTF's window; 0: none
+};
+
+// A point light limited to a cone (glTF's spot): full inside the inner angle, none outside the
+// outer, and between them the spec's smooth falloff, the square of the linear ramp in cos θ.
+struct SpotLight {
+  PointLight point;
+  glm::vec3 direction{0, -1, 0};  // unit; the cone's axis, the way the light shines
+  float cosInner = 1.0f;          // cos of the inner half-angle
+  float cosOuter = 0.7071068f;    // cos of the outer half-angle (π/4 by default), < cosInner
 };
 
 struct DirectionalLight {
@@ -48,13 +78,17 @@ struct DirectionalLight {
   Color intensity{1.0f};
 };
 
-using Light = std::variant<PointLight, DirectionalLight>;
+using Light = std::variant<PointLight, DirectionalLight, SpotLight>;
+
+enum class Projection { Perspective, Orthographic };
 
 struct Camera {
   glm::vec3 from{0, 0, 5};
   glm::vec3 to{0, 0, 0};
   glm::vec3 up{0, 1, 0};
-  float fovY = 45.0f;  // degrees, vertical
+  float fovY = 45.0f;  // degrees, vertical (perspective)
+  Projection projection = Projection::Perspective;
+  float orthoHeight = 2.0f;  // orthographic: the view's full height in scene units (glTF: 2·ymag)
 };
 
 enum class SpecularModel { Phong, Blinn };
@@ -126,8 +160,20 @@ struct TriangleMesh {
   // multiply k_d (glTF's COLOR_0).
   std::vector<glm::vec3> normals;
   std::vector<Color> colors;
+  std::vector<glm::vec2> texcoords[2];  // TEXCOORD_0 and _1, each empty or one per position
   uint32_t material = 0;
   uint32_t objectId = 0;
+  // True when the positions are in object space and the mesh is placed only by
+  // Scene::instances (never by itself); false for a mesh baked into world space.
+  bool instanced = false;
+};
+
+// One placement of an instanced mesh: built once, placed by many (Embree instances; the naive
+// backend flattens them).
+struct MeshInstance {
+  uint32_t mesh = 0;       // into Scene::meshes; that mesh has instanced = true
+  AffineTransform transform;
+  uint32_t objectId = 0;   // the id of this placement, for AOVs and shadow deduplication
 };
 
 struct Scene {
@@ -143,8 +189,19 @@ struct Scene {
   std::vector<Plane> planes;
   std::vector<AffineTransform> transforms;  // of analytic shapes; meshes and planes are baked
   std::vector<TriangleMesh> meshes;
+  std::vector<MeshInstance> instances;
+  std::vector<TextureImage> images;  // decoded textures, indexed by TextureRef::image
 
+  // Triangles as placed in the world: an instanced mesh counts once per instance.
   size_t triangleCount() const {
+    size_t n = 0;
+    for (const auto& m : meshes)
+      if (!m.instanced) n += m.triangles.size();
+    for (const auto& i : instances) n += meshes[i.mesh].triangles.size();
+    return n;
+  }
+  // Triangles stored: an instanced mesh counts once.
+  size_t storedTriangleCount() const {
     size_t n = 0;
     for (const auto& m : meshes) n += m.triangles.size();
     return n;

@@ -1,6 +1,7 @@
 // The surface point a hit describes, rebuilt from the scene so every backend shades alike.
 #pragma once
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "ray.h"
@@ -15,6 +16,10 @@ struct SurfaceInteraction {
   glm::vec3 ns{0.0f};      // unit shading normal
   glm::vec3 pattern{0.0f}; // checker coordinates: the plane's own (u, v, 0), else object space
   Color vertexColor{1.0f};  // interpolated per-vertex colour, multiplying k_d
+  glm::vec2 uv[2]{};        // interpolated TEXCOORD_0 and _1 (0 where the mesh has none)
+  const TriangleMesh* mesh = nullptr;  // triangles: the mesh hit (for per-hit coverage)
+  uint32_t prim = 0;
+  float b1 = 0, b2 = 0;                // triangles: the hit's barycentrics
   uint32_t material = 0;
   uint32_t objectId = 0;
 };
