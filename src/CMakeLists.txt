@@ -12,6 +12,8 @@ add_library(rt_core STATIC
   surface_interaction.cpp
   texture_sampling.cpp
   coverage.cpp
+  surface_material.cpp
+  exposure.cpp
   embree_intersector.cpp
   naive_intersector.cpp
   integrator.cpp

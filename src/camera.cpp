@@ -12,7 +12,9 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
   forward_ = glm::normalize(glm::dvec3(camera.to) - glm::dvec3(camera.from));
   const glm::dvec3 right = glm::normalize(glm::cross(forward_, glm::dvec3(camera.up)));
   const glm::dvec3 up = glm::cross(right, forward_);
-  const double halfHeight = std::tan(double(camera.fovY) * std::numbers::pi / 360.0);
+  orthographic_ = camera.projection == Projection::Orthographic;
+  const double halfHeight = orthographic_ ? 0.5 * double(camera.orthoHeight)
+                                          : std::tan(double(camera.fovY) * std::numbers::pi / 360.0);
   const double halfWidth = halfHeight * width_ / height_;
   right_ = right * halfWidth;
   up_ = up * halfHeight;
@@ -21,6 +23,7 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
 Ray PinholeCamera::ray(double x, double y) const {
   const double sx = 2.0 * x / width_ - 1.0;   // −1 at the left edge, +1 at the right
   const double sy = 1.0 - 2.0 * y / height_;  // +1 at the top edge
+  if (orthographic_) return Ray{glm::vec3(origin_ + sx * right_ + sy * up_), glm::vec3(forward_)};
   const glm::dvec3 d = glm::normalize(forward_ + sx * right_ + sy * up_);
   return Ray{glm::vec3(origin_), glm::vec3(d)};
 }

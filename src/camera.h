@@ -1,4 +1,5 @@
-// The pinhole camera: one ray through the centre of each pixel.
+// The camera: one ray through the centre of each pixel, from a pinhole (perspective) or
+// parallel to the view direction from the image plane (orthographic).
 #pragma once
 
 #include <glm/vec3.hpp>
@@ -18,8 +19,9 @@ class PinholeCamera {
   Ray ray(double x, double y) const;
 
  private:
-  glm::dvec3 origin_, forward_, right_, up_;  // right_ and up_ scaled to the image plane at distance 1
+  glm::dvec3 origin_, forward_, right_, up_;  // right_ and up_: half the image plane's extent
   double width_, height_;
+  bool orthographic_ = false;  // perspective: the image plane at distance 1; orthographic: through `from`
 };
 
 }  // namespace rt

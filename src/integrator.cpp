@@ -10,22 +10,11 @@
 #include "phong.h"
 #include "refraction.h"
 #include "surface_interaction.h"
+#include "surface_material.h"
 
 namespace rt {
 
 namespace {
-
-Color diffuseAt(const Material& m, const glm::vec3& pattern, bool planar) {
-  if (!m.checker) return m.diffuse;
-  // Parity of each cell index in double, so no cell index overflows an integer.
-  const double s = m.checker->size;
-  const auto odd = [s](float coordinate) {
-    const double cell = std::floor(double(coordinate) / s);
-    return std::isfinite(cell) && std::fmod(std::abs(cell), 2.0) == 1.0;
-  };
-  const bool flip = (odd(pattern.x) != odd(pattern.y)) != (!planar && odd(pattern.z));
-  return flip ? m.checker->color : m.diffuse;
-}
 
 bool belowInEveryChannel(const Color& c, float threshold) {
   return c.x < threshold && c.y < threshold && c.z < threshold;
@@ -89,7 +78,7 @@ PixelAov WhittedIntegrator::firstHit(const Ray& ray, const Hit& hit) const {
   const glm::vec3 d = glm::normalize(ray.direction);
   aov.z = hit.t * glm::length(ray.direction);
   aov.normal = glm::dot(si.ns, d) > 0.0f ? -si.ns : si.ns;
-  aov.albedo = diffuseAt(scene_.materials[si.material], si.pattern, hit.kind == ShapeKind::Plane) * si.vertexColor;
+  aov.albedo = evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd;
   aov.id = si.objectId;
   return aov;
 }
@@ -104,8 +93,8 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   // Two-sided shading: the shading normal faces the incoming ray.
   const glm::vec3 ns = glm::dot(si.ns, toViewer) < 0.0f ? -si.ns : si.ns;
 
-  const Color kd = diffuseAt(m, si.pattern, hit.kind == ShapeKind::Plane) * si.vertexColor;
-  Color radiance = m.emission + m.ambient.value_or(kd) * settings.ambient;
+  const SurfaceMaterial sm = evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane);
+  Color radiance = sm.ke + sm.ka * settings.ambient;
 
   for (size_t lightIndex = 0; lightIndex < scene_.lights.size(); ++lightIndex) {
     const Light& light = scene_.lights[lightIndex];
@@ -113,17 +102,23 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
     Ray shadowRay;
     Color intensity;
     float attenuation = 1.0f;
-    if (const auto* point = std::get_if<PointLight>(&light)) {
+    const auto* spot = std::get_if<SpotLight>(&light);
+    const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&light);
+    if (point) {
       const glm::vec3 offset = point->position - si.p;
       const float distance = glm::length(offset);
       if (distance == 0.0f) continue;
       toLight = offset / distance;
       if (glm::dot(ns, toLight) <= 0.0f) continue;  // both terms vanish: no shadow ray needed
+      attenuation = point->clampNear ? shade::lightAttenuation(point->attenuation, distance)
+                                     : shade::lightAttenuationUnclamped(point->attenuation, distance);
+      if (point->range > 0.0f) attenuation *= shade::rangeWindow(distance, point->range);
+      if (spot) attenuation *= shade::spotFalloff(glm::dot(spot->direction, -toLight), spot->cosInner, spot->cosOuter);
+      if (attenuation == 0.0f) continue;
       shadowRay.origin = spawnOrigin(si.p, si.pError, si.ng, toLight);
       shadowRay.direction = point->position - shadowRay.origin;
       shadowRay.tMax = 1.0f;  // the light sits at t = 1
       intensity = point->intensity;
-      attenuation = shade::lightAttenuation(point->attenuation, distance);
     } else {
       const auto& directional = std::get<DirectionalLight>(light);
       toLight = -directional.direction;
@@ -139,7 +134,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
       const float specular = settings.specularModel == SpecularModel::Phong
                                  ? shade::phongSpecular(ns, toLight, toViewer, m.shininess)
                                  : shade::blinnSpecular(ns, toLight, toViewer, m.shininess);
-      direct = visibility * attenuation * intensity * (kd * shade::lambert(ns, toLight) + m.specular * specular);
+      direct = visibility * attenuation * intensity * (sm.kd * shade::lambert(ns, toLight) + sm.ks * specular);
       radiance += direct;
     }
     if (log_) {
@@ -163,7 +158,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   // reflection: Whitted's constant k_r, k_t.
   std::optional<glm::vec3> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
-  if (m.translucent()) {
+  if (m.translucent() && !isBlack(sm.kt)) {
     // The geometric normal decides the side; the shading normal, turned to that side, bends the ray.
     const bool entering = glm::dot(si.ng, d) < 0.0f;
     const glm::vec3 outward = glm::dot(si.ns, si.ng) >= 0.0f ? si.ns : -si.ns;
@@ -172,7 +167,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
     refracted = shade::refract(d, n, etaI / etaT);
     reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
-  const auto weights = shade::fresnelWeights(m.reflect, m.transmit, reflectance);
+  const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
 
   auto spawn = [&](const glm::vec3& direction, const Color& weight, uint64_t& kindCounter, RayRecord::Kind kind) {
     if (isBlack(weight)) return;

@@ -84,6 +84,9 @@ int main(int argc, char** argv) {
   renderApp->add_option("--scene", command.gltfScene, "glTF: the scene to render, by index (default: the file's)")
       ->check(CLI::NonNegativeNumber);
   renderApp->add_option("--camera", command.gltfCamera, "glTF: the camera to use, by name or index (default: the first)");
+  renderApp->add_option("--exposure", command.exposure,
+                        "Scale every light, emission, ambient and background by 2^EV (default 0: as the scene says)")
+      ->check(CLI::Range(-64.0f, 64.0f));
   CLI::Option* aovOption = renderApp->add_option(
       "--aov", command.aovs, "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated");
   renderApp->add_option("--crop", command.crop, "Render only pixels x0..x1-1, y0..y1-1 (the rest black): x0,y0,x1,y1");

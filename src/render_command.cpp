@@ -22,6 +22,7 @@
 #include "render_stats.h"
 #include "renderer.h"
 #include "scene_loader.h"
+#include "exposure.h"
 
 namespace rt {
 
@@ -99,6 +100,7 @@ int runRender(const RenderCommand& command) {
   if (command.spp) scene.render.spp = *command.spp;
   if (command.aaThreshold) scene.render.aaThreshold = *command.aaThreshold;
   if (command.aaDepth) scene.render.aaDepth = *command.aaDepth;
+  if (command.exposure != 0.0f) rt::applyExposure(scene, command.exposure);
   const int width = scene.render.width, height = scene.render.height;
 
   rt::RenderOptions options;

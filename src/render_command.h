@@ -36,6 +36,7 @@ struct RenderCommand {
   std::string gltfCamera;
   RayOffset rayOffset = RayOffset::ErrorBound;
   float rayEpsilon = 1e-4f;
+  float exposure = 0.0f;  // EV: radiance sources × 2^exposure
 };
 
 // Loads, renders and writes as the command says. Exit status: 0, or 3 when --compare finds pixels

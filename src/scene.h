@@ -62,6 +62,7 @@ struct PointLight {
   Color intensity{1.0f};           // colour × intensity
   glm::vec3 attenuation{1, 0, 0};  // a, b, c of 1 / (a + b·d + c·d²)
   float range = 0.0f;              // > 0: × clamp(1 − (d/range)⁴, 0, 1), glTF's window; 0: none
+  bool clampNear = true;           // min(1, ·) on the attenuation (the classic form); glTF: false
 };
 
 // A point light limited to a cone (glTF's spot): full inside the inner angle, none outside the

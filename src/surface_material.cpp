@@ -1,0 +1,62 @@
+#include "surface_material.h"
+
+#include <cmath>
+
+#include "coverage.h"
+#include "texture_sampling.h"
+
+namespace rt {
+
+namespace {
+
+Color checkered(const Material& m, const glm::vec3& pattern, bool planar) {
+  if (!m.checker) return m.diffuse;
+  // Parity of each cell index in double, so no cell index overflows an integer.
+  const double s = m.checker->size;
+  const auto odd = [s](float coordinate) {
+    const double cell = std::floor(double(coordinate) / s);
+    return std::isfinite(cell) && std::fmod(std::abs(cell), 2.0) == 1.0;
+  };
+  const bool flip = (odd(pattern.x) != odd(pattern.y)) != (!planar && odd(pattern.z));
+  return flip ? m.checker->color : m.diffuse;
+}
+
+// A texture's value at the hit, or white where the reference, its image or the mesh's texture
+// coordinates are missing (the factor alone then applies, as glTF says of absent textures).
+glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const TextureRef& ref) {
+  if (!ref.valid() || size_t(ref.image) >= scene.images.size() || !si.mesh) return glm::vec4(1.0f);
+  if (si.mesh->texcoords[ref.texCoord & 1].empty()) return glm::vec4(1.0f);
+  return sampleTexture(scene.images[size_t(ref.image)], ref, si.uv[ref.texCoord & 1]);
+}
+
+}  // namespace
+
+SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar) {
+  const Material& m = scene.materials[si.material];
+  SurfaceMaterial s;
+  s.kd = checkered(m, si.pattern, planar) * si.vertexColor;
+  s.ks = m.specular;
+  s.kr = m.reflect;
+  s.kt = m.transmit;
+  s.ke = m.emission;
+  float alpha = m.alpha;
+  if (m.diffuseTexture.valid()) {
+    const glm::vec4 base = lookup(scene, si, m.diffuseTexture);
+    s.kd *= Color(base);
+    s.kr *= Color(base);  // metals: the mirror is tinted by the base colour
+    alpha *= base.a;
+  }
+  if (m.emissionTexture.valid()) s.ke *= Color(lookup(scene, si, m.emissionTexture));
+  s.ka = m.ambient.value_or(s.kd);
+  if (m.alphaMode == AlphaMode::Blend) {
+    s.kd *= alpha;
+    s.ks *= alpha;
+    s.kr *= alpha;
+    s.ke *= alpha;
+    s.ka *= alpha;
+    s.kt = transmitWithCoverage(m, alpha);
+  }
+  return s;
+}
+
+}  // namespace rt

@@ -1,0 +1,18 @@
+// The Whitted coefficients at one surface point: the material's, with its checker, vertex
+// colours, textures and coverage applied. What the integrator shades with.
+#pragma once
+
+#include "scene.h"
+#include "surface_interaction.h"
+
+namespace rt {
+
+struct SurfaceMaterial {
+  Color kd{0.0f}, ks{0.0f}, kr{0.0f}, kt{0.0f}, ke{0.0f};
+  Color ka{0.0f};  // the material's ambient colour, or kd when it has none
+};
+
+// `planar`: the hit is on a Plane, whose checker is two-dimensional.
+SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar);
+
+}  // namespace rt
