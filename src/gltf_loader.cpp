@@ -2,32 +2,41 @@
 // reads buffer bytes is ours and bounds-checked first.
 //
 // Material rule (glTF metallic-roughness → the Whitted material), with
-//   base = baseColorFactor.rgb, α = baseColorFactor.a, m = metallicFactor, r = roughnessFactor,
+//   base = baseColorFactor.rgb × baseColorTexture.rgb, α = baseColorFactor.a × baseColorTexture.a,
+//   m = metallicFactor, r = roughnessFactor,
 //   t = KHR_materials_transmission.transmissionFactor (0 when absent):
-//   k_d = base · (1 − m) · (1 − t)          (× COLOR_0 per vertex, applied by the shader)
-//   k_s = 0.04 · (1 − m) + m · base         (dielectric F0 of 4 %, the base colour for metals)
+//   k_d = base · (1 − m) · (1 − t)          (× COLOR_0 per vertex)
+//   k_s = 0.04 · (1 − m) + m · baseColorFactor   (dielectric F0 of 4 %, the base colour for metals;
+//                                           not textured)
 //   k_r = m · base                          (metals are mirrors tinted by their colour)
 //   n   = clamp(2 / max(r⁴, 1e-4) − 2, 1, 1e4)   (the Beckmann-to-Phong match, α = r²)
-//   k_e = emissiveFactor × KHR_materials_emissive_strength.emissiveStrength (1 when absent)
+//   k_e = emissiveFactor × emissiveTexture × KHR_materials_emissive_strength (1 when absent)
 //   k_t = t, refracting with ior = KHR_materials_ior.ior (1.5 when absent)
-//   KHR_materials_unlit: k_e = base, every other term 0.
-//   alphaMode BLEND: k_t = 1 − α (on top of t: k_t = 1 − α·(1 − t)), the other terms scaled
-//   by α, and ior = 1 so that the see-through part passes straight on. MASK: a warning and
-//   opaque (cut-outs need an any-hit filter: a later slice).
-//   Textures are not loaded: one warning per file names how many were ignored. With a
-//   metallicRoughnessTexture present (and ignored), m = 0: the texture would scale the factor,
-//   which is usually left at its default 1, and a dielectric reading is the likelier surface.
-//   Every other ignored texture counts as white (its factor alone), so an emissiveTexture
-//   with factor 1 lights its whole surface (LightsPunctualLamp renders white).
+//   KHR_materials_unlit: k_e = base (its texture too), every other term 0.
+//   alphaMode MASK: a cut-out, hits where α < alphaCutoff do not count (coverage.h).
+//   alphaMode BLEND: per hit, k_t = 1 − α·(1 − t), the other terms scaled by α, and ior = 1 so
+//   that the see-through part passes straight on (surface_material.h).
+//   Textures are evaluated per hit (texture coordinates interpolated by the barycentrics),
+//   bilinear with the sampler's wrap modes and KHR_texture_transform; the images are decoded
+//   before rendering. Normal, occlusion and metallic-roughness textures are not used (one
+//   warning per file); with a metallicRoughnessTexture present, m = 0: the texture would scale
+//   the factor, which is usually left at its default 1, and a dielectric reading is the likelier
+//   surface.
 //   A primitive without a material uses the glTF default (base 1, m = 1, r = 1): a mirror.
 //
 // Lights (KHR_lights_punctual): color × intensity × kLightScale, kLightScale = 1/π. The shader's
 // diffuse term is k_d · E without the Lambertian 1/π, so with this scale a white diffuse
-// surface under E lux (point: candela / d², attenuation (0, 0, 1); directional: lux) shows
-// E/π, its luminance in cd/m²: display 1.0 is 1 nit. The Khronos and converted Cornell-box
-// samples (a few to a few hundred candela at metre distances) land between 0.1 and 1.
-// Spot lights become point lights (cones are a later slice); `range` is ignored. With no light
-// in the file, a headlight: a point light at the camera, intensity 1, no falloff.
+// surface under E lux (point and spot: candela / d², the inverse square without a clamp near
+// the light; directional: lux) shows E/π, its luminance in cd/m²: display 1.0 is 1 nit. The
+// Khronos and converted Cornell-box samples (a few to a few hundred candela at metre distances)
+// land between 0.1 and 1; --exposure scales from there. `range` applies the spec's window
+// clamp(1 − (d/range)⁴, 0, 1); spot cones the spec's smooth falloff. With no light in the file,
+// a headlight: a point light at the camera, intensity 1, no falloff.
+//
+// Placement: a mesh placed by one node is baked into world space (a mirroring node reverses
+// its winding); one placed by several nodes, or by EXT_mesh_gpu_instancing, is built once in
+// object space and placed as instances (Scene::instances), one per node-primitive, each with
+// its own object id.
 #include "gltf_loader.h"
 
 #include <algorithm>
@@ -47,6 +56,7 @@
 #include <tiny_gltf.h>
 
 #include "input_error.h"
+#include "image_decoder.h"
 #include "mesh_validation.h"
 
 namespace rt {
@@ -63,7 +73,7 @@ constexpr size_t kMaxPlacements = size_t(1) << 20;  // node visits: a DAG must n
 const std::set<std::string> kSupported = {
     "KHR_lights_punctual",      "KHR_materials_emissive_strength", "KHR_materials_ior",
     "KHR_materials_transmission", "KHR_materials_unlit",            "KHR_mesh_quantization",
-    "KHR_texture_transform",  // textures are ignored, so their transforms are too
+    "KHR_texture_transform",    "EXT_mesh_gpu_instancing",
 };
 
 std::string idx(const char* array, size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
@@ -264,6 +274,7 @@ struct Geometry {
   std::vector<glm::dvec3> positions;
   std::vector<glm::dvec3> normals;  // empty or one per position
   std::vector<Color> colors;        // empty or one per position
+  std::vector<glm::vec2> texcoords[2];  // each empty or one per position
   std::vector<glm::uvec3> triangles;
   bool badNormals = false;
 };
@@ -320,6 +331,28 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
       c.warn(cp + ": negative or non-finite colours; COLOR_0 ignored");
       g.colors.clear();
     }
+  }
+
+  for (int set = 0; set < 2; ++set) {
+    const std::string key = "TEXCOORD_" + std::to_string(set);
+    const auto tc = prim.attributes.find(key);
+    if (tc == prim.attributes.end()) continue;
+    const std::string tp = path + ".attributes." + key;
+    if (accessorCount(c, tc->second, tp) != vertexCount)
+      c.fail(tp, "count differs from POSITION's (" + std::to_string(vertexCount) + ")");
+    const std::vector<double> v = readAccessor(c, tc->second, tp, {TINYGLTF_TYPE_VEC2}, kFloatAndQuantized);
+    auto& out = g.texcoords[set];
+    out.resize(vertexCount);
+    bool bad = false;
+    for (size_t i = 0; i < vertexCount; ++i) {
+      for (int k = 0; k < 2; ++k) {
+        const double x = v[2 * i + size_t(k)];
+        const bool usable = std::isfinite(x) && std::abs(x) <= 1e30;
+        bad |= !usable;
+        out[i][k] = usable ? float(x) : 0.0f;
+      }
+    }
+    if (bad) c.warn(tp + ": non-finite texture coordinates replaced by 0");
   }
 
   // The vertex sequence, then triangles by mode.
@@ -417,7 +450,87 @@ Color colorOr(const std::vector<double>& v, Color fallback) {
   return out;
 }
 
-Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t index, bool& warnedMask) {
+// glTF's wrap mode value as ours; anything else is an error naming where.
+Wrap wrapMode(const Context& c, int value, const std::string& path) {
+  switch (value) {
+    case int(Wrap::Repeat): return Wrap::Repeat;
+    case int(Wrap::ClampToEdge): return Wrap::ClampToEdge;
+    case int(Wrap::MirroredRepeat): return Wrap::MirroredRepeat;
+    default: c.fail(path, "unknown wrap mode " + std::to_string(value));
+  }
+}
+
+double numberOr(const tinygltf::Value& object, const char* key, double fallback, const Context& c, const std::string& path) {
+  if (!object.IsObject() || !object.Has(key)) return fallback;
+  const tinygltf::Value& v = object.Get(key);
+  if (!v.IsNumber()) c.fail(path + "." + key, "must be a number");
+  const double x = v.GetNumberAsDouble();
+  if (!std::isfinite(x)) c.fail(path + "." + key, "non-finite value");
+  return x;
+}
+
+glm::dvec2 pairOr(const tinygltf::Value& object, const char* key, glm::dvec2 fallback, const Context& c,
+                  const std::string& path) {
+  if (!object.IsObject() || !object.Has(key)) return fallback;
+  const tinygltf::Value& v = object.Get(key);
+  if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
+    c.fail(path + "." + key, "must be an array of 2 numbers");
+  const glm::dvec2 out(v.Get(0).GetNumberAsDouble(), v.Get(1).GetNumberAsDouble());
+  if (!std::isfinite(out.x) || !std::isfinite(out.y)) c.fail(path + "." + key, "non-finite value");
+  return out;
+}
+
+// A material's textureInfo as a TextureRef whose `image` is the glTF image index (remapped to
+// Scene::images once the images are decoded); an invalid ref when the info names no texture or
+// the texture no image we can read.
+TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const std::string& path) {
+  TextureRef ref;
+  if (info.index < 0) return ref;
+  const auto& m = c.model;
+  if (size_t(info.index) >= m.textures.size())
+    c.fail(path + ".index", "texture " + std::to_string(info.index) + " does not exist (" +
+                                std::to_string(m.textures.size()) + " textures)");
+  const tinygltf::Texture& t = m.textures[size_t(info.index)];
+  const std::string tp = idx("textures", size_t(info.index));
+  if (t.source < 0) {
+    c.warn(tp + ": no source image we can read (only PNG and JPEG through `source`); untextured");
+    return ref;
+  }
+  if (size_t(t.source) >= m.images.size())
+    c.fail(tp + ".source", "image " + std::to_string(t.source) + " does not exist (" + std::to_string(m.images.size()) +
+                               " images)");
+  if (t.sampler >= 0) {
+    if (size_t(t.sampler) >= m.samplers.size())
+      c.fail(tp + ".sampler", "sampler " + std::to_string(t.sampler) + " does not exist");
+    const tinygltf::Sampler& sm = m.samplers[size_t(t.sampler)];
+    ref.wrapS = wrapMode(c, sm.wrapS, idx("samplers", size_t(t.sampler)) + ".wrapS");
+    ref.wrapT = wrapMode(c, sm.wrapT, idx("samplers", size_t(t.sampler)) + ".wrapT");
+  }
+  if (info.texCoord < 0 || info.texCoord > 1) c.fail(path + ".texCoord", "only TEXCOORD_0 and _1 are supported");
+  ref.texCoord = uint8_t(info.texCoord);
+  if (const auto e = info.extensions.find("KHR_texture_transform"); e != info.extensions.end()) {
+    const std::string ep = path + ".extensions.KHR_texture_transform";
+    const glm::dvec2 offset = pairOr(e->second, "offset", {0.0, 0.0}, c, ep);
+    const glm::dvec2 scale = pairOr(e->second, "scale", {1.0, 1.0}, c, ep);
+    const double rotation = numberOr(e->second, "rotation", 0.0, c, ep);
+    const double tc = numberOr(e->second, "texCoord", double(ref.texCoord), c, ep);
+    if (tc != 0.0 && tc != 1.0) c.fail(ep + ".texCoord", "only TEXCOORD_0 and _1 are supported");
+    ref.texCoord = uint8_t(tc);
+    // The extension's uv' = T · R · S · (u, v, 1), with R's columns (cos, sin) and (−sin, cos).
+    const double cr = std::cos(rotation), sr = std::sin(rotation);
+    glm::dmat3 tr(1.0), rot(1.0), sc(1.0);
+    tr[2] = glm::dvec3(offset, 1.0);
+    rot[0] = glm::dvec3(cr, sr, 0.0);
+    rot[1] = glm::dvec3(-sr, cr, 0.0);
+    sc[0][0] = scale.x;
+    sc[1][1] = scale.y;
+    ref.uvTransform = glm::mat3(tr * rot * sc);
+  }
+  ref.image = t.source;
+  return ref;
+}
+
+Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t index) {
   const auto& pbr = gm.pbrMetallicRoughness;
   const Color base = colorOr(pbr.baseColorFactor, Color(1.0f));
   const float alpha = pbr.baseColorFactor.size() == 4 && std::isfinite(pbr.baseColorFactor[3])
@@ -452,20 +565,25 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
     const float ior = positiveOr(*i, "ior", 1.5f);
     m.ior = ior >= 1.0f ? ior : 1.5f;  // 0 (= no refraction in the extension) and below 1 unsupported
   }
+  const std::string mp = idx("materials", index);
+  m.diffuseTexture = textureRef(c, pbr.baseColorTexture, mp + ".pbrMetallicRoughness.baseColorTexture");
+  m.emissionTexture = textureRef(c, gm.emissiveTexture, mp + ".emissiveTexture");
   if (ext("KHR_materials_unlit")) {
     m.emission = base;
+    m.emissionTexture = m.diffuseTexture;
     m.diffuse = m.specular = m.reflect = m.transmit = Color(0.0f);
   }
-  if (gm.alphaMode == "BLEND" && alpha < 1.0f) {
-    m.diffuse *= alpha;
-    m.specular *= alpha;
-    m.reflect *= alpha;
-    m.emission *= alpha;
-    m.transmit = Color(1.0f - alpha * (1.0f - transmission));
+  m.alpha = alpha;
+  if (gm.alphaMode == "BLEND") {
+    m.alphaMode = AlphaMode::Blend;  // applied per hit: see surface_material.h
     m.ior = 1.0f;
-  } else if (gm.alphaMode == "MASK" && !warnedMask) {
-    warnedMask = true;
-    c.warn(idx("materials", index) + ": alphaMode MASK rendered opaque (cut-outs are not supported yet)");
+  } else if (gm.alphaMode == "MASK") {
+    m.alphaMode = AlphaMode::Mask;
+    const double cutoff = gm.alphaCutoff;
+    if (!std::isfinite(cutoff) || cutoff < 0.0) c.fail(mp + ".alphaCutoff", "must be a non-negative number");
+    m.alphaCutoff = float(cutoff);
+  } else if (gm.alphaMode != "OPAQUE" && !gm.alphaMode.empty()) {
+    c.fail(mp + ".alphaMode", "unknown mode \"" + gm.alphaMode + "\"");
   }
   return m;
 }
@@ -477,6 +595,98 @@ Material defaultGltfMaterial() {
   m.reflect = Color(1.0f);
   m.shininess = 1.0f;
   return m;
+}
+
+bool finiteMatrix(const glm::dmat4& m) {
+  for (int col = 0; col < 4; ++col)
+    for (int row = 0; row < 4; ++row)
+      if (!std::isfinite(m[col][row])) return false;
+  return true;
+}
+
+// One primitive's geometry placed by `transform` (the identity for an instanced mesh, kept in
+// object space): positions, normals (a mirroring transform reverses the winding, so the
+// winding-based normal stays on the side the file's normals face), colours, texture coordinates.
+TriangleMesh buildMesh(const Context& c, const Geometry& g, const AffineTransform& transform, const std::string& path,
+                       const std::string& meshName, uint32_t material) {
+  TriangleMesh mesh;
+  mesh.name = meshName;
+  mesh.material = material;
+  mesh.positions.reserve(g.positions.size());
+  for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
+  mesh.triangles = g.triangles;
+  if (transform.determinant() < 0.0)
+    for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+  if (!g.normals.empty()) {
+    bool bad = g.badNormals;
+    mesh.normals.reserve(g.normals.size());
+    for (const glm::dvec3& n : g.normals) {
+      if (bad) break;
+      const glm::dvec3 w = transform.normalToWorld(n);
+      const double length = glm::length(w);
+      if (!(length > 0.0) || !std::isfinite(length)) {
+        bad = true;
+        break;
+      }
+      mesh.normals.push_back(glm::vec3(w / length));
+    }
+    if (bad) {
+      mesh.normals.clear();
+      c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
+    }
+  }
+  mesh.colors = g.colors;
+  mesh.texcoords[0] = g.texcoords[0];
+  mesh.texcoords[1] = g.texcoords[1];
+  return mesh;
+}
+
+// EXT_mesh_gpu_instancing: one world matrix per instance, the node's world × T·R·S of each.
+std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ext, const std::string& path,
+                                     const glm::dmat4& nodeWorld) {
+  if (!ext.IsObject() || !ext.Has("attributes") || !ext.Get("attributes").IsObject())
+    c.fail(path, "no attributes object");
+  const tinygltf::Value& attributes = ext.Get("attributes");
+  std::optional<size_t> count;
+  auto read = [&](const char* key, int type, const std::vector<int>& allowed) {
+    std::vector<double> v;
+    if (!attributes.Has(key)) return v;
+    const tinygltf::Value& a = attributes.Get(key);
+    const std::string ap = path + ".attributes." + key;
+    if (!a.IsInt()) c.fail(ap, "must be an accessor index");
+    v = readAccessor(c, a.GetNumberAsInt(), ap, {type}, allowed);
+    const size_t n = v.size() / size_t(type == TINYGLTF_TYPE_VEC4 ? 4 : 3);
+    if (count && *count != n) c.fail(ap, "count differs from the other attributes' (" + std::to_string(*count) + ")");
+    count = n;
+    if (!finite(v)) c.fail(ap, "non-finite value");
+    return v;
+  };
+  const std::vector<double> t = read("TRANSLATION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
+  const std::vector<double> r =
+      read("ROTATION", TINYGLTF_TYPE_VEC4,
+           {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
+  const std::vector<double> s = read("SCALE", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
+  if (!count) c.fail(path + ".attributes", "none of TRANSLATION, ROTATION, SCALE");
+  if (*count > kMaxPlacements) c.fail(path, "more than 2^20 instances");
+  std::vector<glm::dmat4> worlds;
+  worlds.reserve(*count);
+  for (size_t i = 0; i < *count; ++i) {
+    glm::dmat4 tm(1.0), rm(1.0), sm(1.0);
+    if (!t.empty()) tm[3] = glm::dvec4(t[3 * i], t[3 * i + 1], t[3 * i + 2], 1.0);
+    if (!r.empty()) {
+      glm::dquat q(r[4 * i + 3], r[4 * i], r[4 * i + 1], r[4 * i + 2]);
+      const double length = glm::length(q);
+      if (!(length > 0.0)) c.fail(path + ".attributes.ROTATION", "zero quaternion at " + std::to_string(i));
+      rm = glm::dmat4(glm::mat3_cast(q / length));
+    }
+    if (!s.empty()) {
+      sm[0][0] = s[3 * i];
+      sm[1][1] = s[3 * i + 1];
+      sm[2][2] = s[3 * i + 2];
+    }
+    worlds.push_back(nodeWorld * tm * rm * sm);
+  }
+  return worlds;
 }
 
 struct Placement {
@@ -501,10 +711,16 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
 
   tinygltf::Model model;
   tinygltf::TinyGLTF reader;
-  // Textures are not used: skip decoding the images (the files are still read by tinygltf).
-  reader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                           void*) { return true; },
-                        nullptr);
+  // tinygltf hands every image's encoded bytes (data URI, external file or GLB buffer view) to
+  // this callback: keep them; only the images the placed materials use are decoded, below.
+  std::map<int, std::vector<unsigned char>> encoded;
+  reader.SetImageLoader(
+      [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size,
+         void* user) {
+        if (bytes && size > 0) (*static_cast<std::map<int, std::vector<unsigned char>>*>(user))[index].assign(bytes, bytes + size);
+        return true;
+      },
+      &encoded);
   std::string err, warn;
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
@@ -523,17 +739,22 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       c.fail(idx("extensionsRequired", i), "required extension " + model.extensionsRequired[i] + " is not supported");
   for (const std::string& e : model.extensionsUsed)
     if (!kSupported.count(e)) c.warn("extension " + e + " is not supported; ignored");
-  if (!model.textures.empty())
-    c.warn(std::to_string(model.textures.size()) + " texture" + (model.textures.size() == 1 ? "" : "s") +
-           " ignored (textures are not loaded yet)");
+  {
+    size_t ignored = 0;
+    for (const auto& gm : model.materials)
+      ignored += (gm.normalTexture.index >= 0) + (gm.occlusionTexture.index >= 0) +
+                 (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0);
+    if (ignored > 0)
+      c.warn(std::to_string(ignored) + " normal, occlusion or metallic-roughness texture" + (ignored == 1 ? "" : "s") +
+             " ignored (base colour and emissive textures are used)");
+  }
 
   Scene scene;
   scene.name = file.stem().string();
   scene.materials.push_back(defaultGltfMaterial());
   scene.materialNames.push_back("glTF default");
-  bool warnedMask = false;
   for (size_t i = 0; i < model.materials.size(); ++i) {
-    scene.materials.push_back(convertMaterial(c, model.materials[i], i, warnedMask));
+    scene.materials.push_back(convertMaterial(c, model.materials[i], i));
     scene.materialNames.push_back(model.materials[i].name.empty() ? idx("materials", i) : model.materials[i].name);
   }
 
@@ -601,18 +822,44 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
     }
   }
 
-  // Geometry.
-  std::map<std::pair<size_t, size_t>, Geometry> cache;
-  std::set<size_t> warnedModes;
-  for (const Placement& p : placements) {
+  // Geometry. A mesh placed once is baked into world space; a mesh placed by several nodes, or by
+  // EXT_mesh_gpu_instancing, is built once in object space and placed as instances.
+  struct MeshUse {
+    size_t placement;
+    std::vector<glm::dmat4> worlds;  // one per instance: the node's world, or × each GPU instance's TRS
+  };
+  std::vector<MeshUse> uses;
+  std::vector<size_t> useCount(model.meshes.size(), 0);
+  size_t totalInstances = 0;
+  for (size_t pi = 0; pi < placements.size(); ++pi) {
+    const Placement& p = placements[pi];
     const tinygltf::Node& node = model.nodes[p.node];
     if (node.mesh < 0) continue;
     if (size_t(node.mesh) >= model.meshes.size())
       c.fail(idx("nodes", p.node) + ".mesh", "mesh " + std::to_string(node.mesh) + " does not exist");
-    const auto meshIndex = size_t(node.mesh);
+    MeshUse use{pi, {}};
+    const auto gi = node.extensions.find("EXT_mesh_gpu_instancing");
+    if (gi != node.extensions.end()) {
+      use.worlds = gpuInstances(c, gi->second, idx("nodes", p.node) + ".extensions.EXT_mesh_gpu_instancing", p.world);
+      useCount[size_t(node.mesh)] += 2;  // instanced however few
+    } else {
+      use.worlds.push_back(p.world);
+      useCount[size_t(node.mesh)] += 1;
+    }
+    totalInstances += use.worlds.size();
+    if (totalInstances > kMaxPlacements) c.fail(idx("nodes", p.node), "more than 2^20 mesh placements");
+    uses.push_back(std::move(use));
+  }
+
+  uint32_t nextObjectId = 0;
+  std::map<std::pair<size_t, size_t>, Geometry> cache;
+  std::map<std::pair<size_t, size_t>, uint32_t> prototypes;  // (mesh, primitive) → instanced mesh index, or ~0u
+  std::set<size_t> warnedModes, warnedSingular;
+  for (const MeshUse& use : uses) {
+    const Placement& p = placements[use.placement];
+    const auto meshIndex = size_t(model.nodes[p.node].mesh);
     const tinygltf::Mesh& gmesh = model.meshes[meshIndex];
-    const AffineTransform transform(p.world);
-    const bool mirrored = transform.determinant() < 0.0;
+    const bool instanced = useCount[meshIndex] > 1;
     for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
       const tinygltf::Primitive& prim = gmesh.primitives[pi];
       const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
@@ -628,37 +875,81 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       auto it = cache.find({meshIndex, pi});
       if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
       const Geometry& g = it->second;
+      const std::string meshName =
+          name + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
+      const uint32_t material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
 
-      TriangleMesh mesh;
-      mesh.name = name + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
-      mesh.material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
-      mesh.positions.reserve(g.positions.size());
-      for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
-      mesh.triangles = g.triangles;
-      if (mirrored)
-        for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-      if (!g.normals.empty()) {
-        bool bad = g.badNormals;
-        mesh.normals.reserve(g.normals.size());
-        for (const glm::dvec3& n : g.normals) {
-          const glm::dvec3 w = transform.normalToWorld(n);
-          const double length = glm::length(w);
-          if (!(length > 0.0) || !std::isfinite(length)) {
-            bad = true;
-            break;
+      if (instanced) {
+        auto proto = prototypes.find({meshIndex, pi});
+        if (proto == prototypes.end()) {
+          TriangleMesh mesh = buildMesh(c, g, AffineTransform(), path, meshName, material);
+          mesh.instanced = true;
+          removeInvalidTriangles(mesh, warnings);
+          uint32_t index = ~0u;
+          if (!mesh.triangles.empty()) {
+            index = uint32_t(scene.meshes.size());
+            scene.meshes.push_back(std::move(mesh));
           }
-          mesh.normals.push_back(glm::vec3(w / length));
+          proto = prototypes.emplace(std::make_pair(meshIndex, pi), index).first;
         }
-        if (bad) {
-          mesh.normals.clear();
-          c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
+        if (proto->second == ~0u) continue;
+        for (const glm::dmat4& world : use.worlds) {
+          const AffineTransform transform(world);
+          const double det = transform.determinant();
+          if (!(det != 0.0) || !std::isfinite(det) || !finiteMatrix(transform.objectFromWorld())) {
+            if (warnedSingular.insert(p.node).second)
+              c.warn(idx("nodes", p.node) + ": a singular instance transform; that placement skipped");
+            continue;
+          }
+          scene.instances.push_back(MeshInstance{proto->second, transform, nextObjectId++});
         }
+        continue;
       }
-      mesh.colors = g.colors;
-      mesh.objectId = uint32_t(scene.meshes.size());
+
+      TriangleMesh mesh = buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
+      mesh.objectId = nextObjectId++;
       removeInvalidTriangles(mesh, warnings);
       if (mesh.triangles.empty()) continue;
       scene.meshes.push_back(std::move(mesh));
+    }
+  }
+  for (TriangleMesh& m : scene.meshes)
+    if (m.instanced) m.objectId = ~0u;  // never hit as itself: an instance's id is reported
+  for (const MeshInstance& inst : scene.instances)
+    if (scene.meshes[inst.mesh].objectId == ~0u) scene.meshes[inst.mesh].objectId = inst.objectId;
+
+  // Textures: every image a placed primitive's material uses, decoded once (all are sRGB colour
+  // textures: base colour and emissive) before rendering starts; references remapped to
+  // Scene::images. Unused images are never decoded, and scenes without textures never load
+  // the decoder.
+  {
+    std::vector<bool> used(scene.materials.size(), false);
+    for (const TriangleMesh& m : scene.meshes) used[m.material] = true;
+    std::map<int, int32_t> decoded;  // glTF image → Scene::images
+    for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
+      Material& m = scene.materials[mi];
+      for (TextureRef* ref : {&m.diffuseTexture, &m.emissionTexture}) {
+        if (!ref->valid()) continue;
+        if (!used[mi]) {
+          ref->image = -1;
+          continue;
+        }
+        auto it = decoded.find(ref->image);
+        if (it == decoded.end()) {
+          const tinygltf::Image& gi = model.images[size_t(ref->image)];
+          const std::string ip = idx("images", size_t(ref->image));
+          const auto bytes = encoded.find(ref->image);
+          if (bytes == encoded.end() || bytes->second.empty()) c.fail(ip, "no image data");
+          std::string error;
+          const std::string hint = !gi.mimeType.empty() ? gi.mimeType : gi.uri;
+          std::optional<TextureImage> image = decodeImage(bytes->second, hint, true, error);
+          if (!image) c.fail(ip, "cannot decode" + (gi.uri.empty() || gi.uri.rfind("data:", 0) == 0 ? std::string() : " " + gi.uri) + ": " + error);
+          it = decoded.emplace(ref->image, int32_t(scene.images.size())).first;
+          scene.images.push_back(std::move(*image));
+          encoded.erase(bytes);
+        }
+        ref->image = it->second;
+      }
     }
   }
 
@@ -681,15 +972,31 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       if (!(length > 0.0)) c.fail(idx("nodes", p.node), "degenerate transform for a directional light");
       scene.lights.push_back(DirectionalLight{glm::vec3(d / length), color});
     } else {
-      if (gl.type == "spot")
-        c.warn("KHR_lights_punctual.lights[" + std::to_string(li) + "]: spot light rendered as a point light");
-      else if (gl.type != "point")
-        c.fail("KHR_lights_punctual.lights[" + std::to_string(li) + "].type", "unknown type \"" + gl.type + "\"");
+      const std::string lightPath = "KHR_lights_punctual.lights[" + std::to_string(li) + "]";
+      if (gl.type != "point" && gl.type != "spot") c.fail(lightPath + ".type", "unknown type \"" + gl.type + "\"");
       PointLight light;
       light.position = glm::vec3(p.world[3]);
       light.intensity = color;
-      light.attenuation = {0, 0, 1};
-      scene.lights.push_back(light);
+      light.attenuation = {0, 0, 1};  // the inverse square, not clamped near the light
+      light.clampNear = false;
+      if (!std::isfinite(gl.range) || gl.range < 0.0) c.fail(lightPath + ".range", "must be a positive number");
+      light.range = float(gl.range);  // 0: tinygltf's "absent"
+      if (gl.type == "point") {
+        scene.lights.push_back(light);
+      } else {
+        const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
+        if (!(inner >= 0.0 && inner < outer && outer <= std::numbers::pi / 2))
+          c.fail(lightPath + ".spot", "cone angles must satisfy 0 <= innerConeAngle < outerConeAngle <= π/2");
+        const glm::dvec3 d = glm::dmat3(p.world) * glm::dvec3(0, 0, -1);
+        const double length = glm::length(d);
+        if (!(length > 0.0)) c.fail(idx("nodes", p.node), "degenerate transform for a spot light");
+        SpotLight spot;
+        spot.point = light;
+        spot.direction = glm::vec3(d / length);
+        spot.cosInner = float(std::cos(inner));
+        spot.cosOuter = float(std::cos(outer));
+        scene.lights.push_back(spot);
+      }
     }
   }
 
@@ -724,13 +1031,29 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
     throw InputError(name + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
 
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (const TriangleMesh& m : scene.meshes)
+  std::vector<std::pair<glm::dvec3, glm::dvec3>> meshBounds;
+  for (const TriangleMesh& m : scene.meshes) {
+    glm::dvec3 mlo(std::numeric_limits<double>::infinity()), mhi(-std::numeric_limits<double>::infinity());
     for (const glm::uvec3& t : m.triangles)
       for (int k = 0; k < 3; ++k) {
-        lo = glm::min(lo, glm::dvec3(m.positions[t[k]]));
-        hi = glm::max(hi, glm::dvec3(m.positions[t[k]]));
+        mlo = glm::min(mlo, glm::dvec3(m.positions[t[k]]));
+        mhi = glm::max(mhi, glm::dvec3(m.positions[t[k]]));
       }
-  const bool haveBounds = !scene.meshes.empty();
+    meshBounds.emplace_back(mlo, mhi);
+    if (!m.instanced) {
+      lo = glm::min(lo, mlo);
+      hi = glm::max(hi, mhi);
+    }
+  }
+  for (const MeshInstance& inst : scene.instances)  // the corners of each instanced box
+    for (int corner = 0; corner < 8; ++corner) {
+      const auto& [mlo, mhi] = meshBounds[inst.mesh];
+      const glm::dvec3 q(corner & 1 ? mhi.x : mlo.x, corner & 2 ? mhi.y : mlo.y, corner & 4 ? mhi.z : mlo.z);
+      const glm::dvec3 w = inst.transform.pointToWorld(q);
+      lo = glm::min(lo, w);
+      hi = glm::max(hi, w);
+    }
+  const bool haveBounds = lo.x <= hi.x;
   const glm::dvec3 center = haveBounds ? (lo + hi) * 0.5 : glm::dvec3(0.0);
   const double radius = haveBounds ? std::max(glm::length(hi - lo) * 0.5, 1e-6) : 1.0;
   auto frame = [&](double fovDegrees) {
@@ -756,11 +1079,15 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       c.fail(idx("nodes", cameraNode->node), "degenerate transform for a camera");
     forward = glm::normalize(forward);
     if (gc.type == "orthographic") {
-      c.warn(cp + ": orthographic camera replaced by a perspective one framing the scene");
-      frame(45.0);
-      if (std::isfinite(gc.orthographic.xmag) && std::isfinite(gc.orthographic.ymag) && gc.orthographic.xmag > 0 &&
-          gc.orthographic.ymag > 0)
-        scene.render.height = std::clamp(int(std::lround(640.0 * gc.orthographic.ymag / gc.orthographic.xmag)), 1, 16384);
+      const double xmag = gc.orthographic.xmag, ymag = gc.orthographic.ymag;
+      if (!(std::isfinite(xmag) && xmag != 0.0)) c.fail(cp + ".orthographic.xmag", "must be a non-zero number");
+      if (!(std::isfinite(ymag) && ymag != 0.0)) c.fail(cp + ".orthographic.ymag", "must be a non-zero number");
+      scene.camera.from = glm::vec3(eye);
+      scene.camera.to = glm::vec3(eye + forward);
+      scene.camera.up = glm::vec3(glm::normalize(up));
+      scene.camera.projection = Projection::Orthographic;
+      scene.camera.orthoHeight = float(2.0 * std::abs(ymag));  // the view spans ±ymag, ±xmag
+      scene.render.height = std::clamp(int(std::lround(640.0 * std::abs(ymag / xmag))), 1, 16384);
     } else {
       const double yfov = gc.perspective.yfov;
       if (!(yfov > 0.0 && yfov < std::numbers::pi)) c.fail(cp + ".perspective.yfov", "must be in (0, π)");

@@ -356,16 +356,23 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   }
   const auto base = uint32_t(scene.materials.size());
   if (!override) {
+    const auto imageBase = int32_t(scene.images.size());
     for (size_t i = 0; i < sub.materials.size(); ++i) {
-      scene.materials.push_back(sub.materials[i]);
+      Material m = sub.materials[i];
+      for (TextureRef* ref : {&m.diffuseTexture, &m.emissionTexture})
+        if (ref->valid()) ref->image += imageBase;
+      scene.materials.push_back(m);
       scene.materialNames.push_back(given + ":" + sub.materialNames[i]);
     }
+    for (TextureImage& image : sub.images) scene.images.push_back(std::move(image));
   }
   const size_t before = scene.meshes.size();
-  for (TriangleMesh& mesh : sub.meshes) {
+  std::vector<uint32_t> placed(sub.meshes.size(), ~0u);  // sub's mesh index → ours
+  for (size_t i = 0; i < sub.meshes.size(); ++i) {
+    TriangleMesh& mesh = sub.meshes[i];
     mesh.material = override ? material : base + mesh.material;
     mesh.objectId = objectId;
-    if (!transform.identity()) {
+    if (!mesh.instanced && !transform.identity()) {  // instanced meshes stay in object space
       for (glm::vec3& v : mesh.positions) v = glm::vec3(transform.pointToWorld(glm::dvec3(v)));
       for (glm::vec3& n : mesh.normals) n = glm::vec3(glm::normalize(transform.normalToWorld(glm::dvec3(n))));
       if (transform.determinant() < 0.0)
@@ -373,8 +380,15 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
       removeInvalidTriangles(mesh, warnings);
       if (mesh.triangles.empty()) continue;
     }
+    placed[i] = uint32_t(scene.meshes.size());
     scene.meshes.push_back(std::move(mesh));
   }
+  // The file's instances under the object's transform: one composed matrix each (Embree
+  // instances one level deep), all with the object's id.
+  for (const MeshInstance& inst : sub.instances)
+    if (placed[inst.mesh] != ~0u)
+      scene.instances.push_back(MeshInstance{
+          placed[inst.mesh], AffineTransform(transform.worldFromObject() * inst.transform.worldFromObject()), objectId});
   if (scene.meshes.size() == before)
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }

@@ -16,6 +16,7 @@
 
 #include "embree_intersector.h"
 #include "gltf_loader.h"
+#include "surface_material.h"
 #include "input_error.h"
 #include "renderer.h"
 #include "scene_loader.h"
@@ -413,7 +414,8 @@ TEST(GltfLoader, MaterialRule) {
   std::vector<std::string> warnings;
   const Scene s = load(b, "materials", &warnings);
   size_t textureWarnings = 0;
-  for (const auto& w : warnings) textureWarnings += w.find("1 texture ignored") != std::string::npos;
+  for (const auto& w : warnings)
+    textureWarnings += w.find("1 normal, occlusion or metallic-roughness texture ignored") != std::string::npos;
   EXPECT_EQ(textureWarnings, 1u);
   ASSERT_EQ(s.materials.size(), 6u);
   EXPECT_EQ(s.meshes[0].material, 1u);
@@ -434,13 +436,20 @@ TEST(GltfLoader, MaterialRule) {
   EXPECT_EQ(glass.diffuse, Color(0.25f));
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
   EXPECT_EQ(glass.emission, Color(4.0f, 2.0f, 0.0f));
-  const Material& textured = s.materials[4];  // unloaded textures: a dielectric, factors alone
+  const Material& textured = s.materials[4];  // a texture without a source: factors alone; m = 0
+  EXPECT_FALSE(textured.emissionTexture.valid());
   EXPECT_EQ(textured.diffuse, Color(1.0f));
   EXPECT_EQ(textured.reflect, Color(0.0f));
   EXPECT_EQ(textured.emission, Color(1.0f));
-  const Material& blend = s.materials[5];
-  EXPECT_EQ(blend.transmit, Color(0.75f));
+  const Material& blend = s.materials[5];  // coverage applies per hit: k_t = 1 − α, the rest × α
+  EXPECT_EQ(blend.alphaMode, AlphaMode::Blend);
+  EXPECT_FLOAT_EQ(blend.alpha, 0.25f);
   EXPECT_FLOAT_EQ(blend.ior, 1.0f);
+  SurfaceInteraction si;
+  si.material = 5;
+  const SurfaceMaterial at = evaluateMaterial(s, si, false);
+  EXPECT_EQ(at.kt, Color(0.75f));
+  EXPECT_EQ(at.kd, Color(0.25f));
 }
 
 TEST(GltfLoader, PunctualLightsAndCamera) {
