@@ -12,7 +12,7 @@
 //   n   = clamp(2 / max(r⁴, 1e-4) − 2, 1, 1e4)   (the Beckmann-to-Phong match, α = r²)
 //   k_e = emissiveFactor × emissiveTexture × KHR_materials_emissive_strength (1 when absent)
 //   k_t = t, refracting with ior = KHR_materials_ior.ior (1.5 when absent)
-//   KHR_materials_unlit: k_e = base (its texture too), every other term 0.
+//   KHR_materials_unlit: k_e = base (its texture and COLOR_0 too), every other term 0.
 //   alphaMode MASK: a cut-out, hits where α < alphaCutoff do not count (coverage.h).
 //   alphaMode BLEND: per hit, k_t = 1 − α·(1 − t), the other terms scaled by α, and ior = 1 so
 //   that the see-through part passes straight on (surface_material.h).
@@ -571,6 +571,7 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   if (ext("KHR_materials_unlit")) {
     m.emission = base;
     m.emissionTexture = m.diffuseTexture;
+    m.unlit = true;
     m.diffuse = m.specular = m.reflect = m.transmit = Color(0.0f);
   }
   m.alpha = alpha;

@@ -49,6 +49,7 @@ struct Material {
   AlphaMode alphaMode = AlphaMode::Opaque;
   float alpha = 1.0f;  // the coverage factor; per hit × the base texture's alpha
   float alphaCutoff = 0.5f;
+  bool unlit = false;  // glTF's KHR_materials_unlit: k_e (its texture too) is tinted by COLOR_0
 
   bool translucent() const {
     return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f || alphaMode == AlphaMode::Blend;

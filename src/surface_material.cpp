@@ -47,6 +47,7 @@ SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& s
     alpha *= base.a;
   }
   if (m.emissionTexture.valid()) s.ke *= Color(lookup(scene, si, m.emissionTexture));
+  if (m.unlit) s.ke *= si.vertexColor;  // the base colour, COLOR_0 included, is what shows
   s.ka = m.ambient.value_or(s.kd);
   if (m.alphaMode == AlphaMode::Blend) {
     s.kd *= alpha;

@@ -21,6 +21,8 @@ rt_test(transform_test)
 rt_test(antialiasing_test)
 rt_test(scene_loader_test)
 rt_test(gltf_loader_test)
+rt_test(gltf_render_test)
+target_link_libraries(gltf_render_test PRIVATE PNG::PNG)  # encodes its test textures
 rt_test(image_output_test)
 target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # reads the files back
 rt_test(image_compare_test)

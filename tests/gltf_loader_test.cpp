@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "embree_intersector.h"
+#include "gltf_builder.h"
 #include "gltf_loader.h"
 #include "surface_material.h"
 #include "input_error.h"
@@ -24,6 +25,7 @@
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 using namespace rt;
+using namespace rt::test;
 
 namespace {
 
@@ -102,95 +104,6 @@ TEST(GltfSamples, RenderFiniteAndNotBlank) {
 }
 
 // ---- small files built here ----
-
-std::string base64(const std::string& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8 | uint8_t(bytes[i + 2]);
-    for (int k = 3; k >= 0; --k) out += table[(v >> (6 * k)) & 63];
-  }
-  if (i + 1 == bytes.size()) {
-    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += "==";
-  } else if (i + 2 == bytes.size()) {
-    const uint32_t v = uint32_t(uint8_t(bytes[i])) << 16 | uint32_t(uint8_t(bytes[i + 1])) << 8;
-    out += table[(v >> 18) & 63];
-    out += table[(v >> 12) & 63];
-    out += table[(v >> 6) & 63];
-    out += '=';
-  }
-  return out;
-}
-
-constexpr int kByte = 5120, kUByte = 5121, kUShort = 5123, kUInt = 5125, kFloat = 5126;
-
-// One buffer (a data URI), its views and accessors, and a document around them.
-struct Builder {
-  std::string bytes;
-  std::pair<std::string, std::string> replace;  // applied to the text once, if set
-  Json doc = {{"asset", {{"version", "2.0"}}}, {"bufferViews", Json::array()}, {"accessors", Json::array()}};
-
-  template <class T>
-  int view(const std::vector<T>& data, size_t stride = 0) {
-    while (bytes.size() % 4) bytes += '\0';
-    Json v = {{"buffer", 0}, {"byteOffset", bytes.size()}, {"byteLength", data.size() * sizeof(T)}};
-    if (stride) v["byteStride"] = stride;
-    bytes.append(reinterpret_cast<const char*>(data.data()), data.size() * sizeof(T));
-    doc["bufferViews"].push_back(v);
-    return int(doc["bufferViews"].size()) - 1;
-  }
-  int accessor(int view, int componentType, const char* type, size_t count, bool normalized = false, size_t offset = 0) {
-    Json a = {{"componentType", componentType}, {"type", type}, {"count", count}};
-    if (view >= 0) a["bufferView"] = view;
-    if (normalized) a["normalized"] = true;
-    if (offset) a["byteOffset"] = offset;
-    doc["accessors"].push_back(a);
-    return int(doc["accessors"].size()) - 1;
-  }
-  int positions(const std::vector<float>& xyz) { return accessor(view(xyz), kFloat, "VEC3", xyz.size() / 3); }
-  // One mesh of one primitive, placed by one node (with `node` merged in) in scene 0.
-  void single(Json primitive, Json node = Json::object()) {
-    doc["meshes"] = Json::array({{{"primitives", Json::array({primitive})}}});
-    node["mesh"] = 0;
-    doc["nodes"] = Json::array({node});
-    doc["scenes"] = Json::array({{{"nodes", {0}}}});
-    doc["scene"] = 0;
-  }
-  fs::path write(const std::string& name) {
-    doc["buffers"] = Json::array({{{"byteLength", bytes.size()},
-                                   {"uri", "data:application/octet-stream;base64," + base64(bytes)}}});
-    const fs::path file = fs::temp_directory_path() / ("rt_gltf_" + std::to_string(::getpid()) + "_" + name + ".gltf");
-    std::string text = doc.dump(1);
-    if (!replace.first.empty()) text.replace(text.find(replace.first), replace.first.size(), replace.second);
-    std::ofstream(file) << text;
-    return file;
-  }
-};
-
-Scene load(Builder& b, const std::string& name, std::vector<std::string>* warningsOut = nullptr) {
-  std::vector<std::string> warnings;
-  const fs::path file = b.write(name);
-  struct Remove {
-    fs::path f;
-    ~Remove() { fs::remove(f); }
-  } remove{file};
-  Scene s = loadGltf(file, warnings);
-  if (warningsOut) *warningsOut = warnings;
-  return s;
-}
-
-std::string loadError(Builder& b, const std::string& name) {
-  try {
-    load(b, name);
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 glm::vec3 faceNormal(const TriangleMesh& m, const glm::uvec3& t) {
   return glm::normalize(glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]));
