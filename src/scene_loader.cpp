@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <climits>
 #include <cmath>
+#include <numbers>
 #include <cstring>
 #include <fstream>
 #include <optional>
@@ -152,7 +153,20 @@ void readImage(const JsonValue& image, RenderSettings& render) {
 }
 
 void readCamera(const JsonValue& section, Camera& camera) {
-  section.allowKeys({"from", "to", "up", "fov_y"});
+  section.allowKeys({"from", "to", "up", "fov_y", "projection", "height"});
+  if (const auto projection = section.find("projection")) {
+    const std::string p = projection->asString();
+    if (p == "orthographic") camera.projection = Projection::Orthographic;
+    else if (p != "perspective") projection->fail("must be \"perspective\" or \"orthographic\", got " + projection->describe());
+  }
+  if (const auto height = section.find("height")) {
+    if (camera.projection != Projection::Orthographic) height->fail("applies to orthographic cameras only");
+    camera.orthoHeight = height->asFloat();
+    if (!(camera.orthoHeight > 0.0f && std::isfinite(camera.orthoHeight)))
+      height->fail("must be a positive number (the view's height in scene units), got " + height->describe());
+  }
+  if (camera.projection == Projection::Orthographic && section.find("fov_y"))
+    section.find("fov_y")->fail("applies to perspective cameras only");
   camera.from = position(section, "from", camera.from);
   camera.to = position(section, "to", camera.to);
   camera.up = section.getVec3("up", camera.up);
@@ -250,9 +264,11 @@ void readLights(const JsonValue& section, Scene& scene) {
   const size_t count = section.arraySize();
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
-    const std::string type = typeOf(entry, {"point", "directional"}, "light");
+    const std::string type = typeOf(entry, {"point", "directional", "spot"}, "light");
     if (type == "point")
       entry.allowKeys({"type", "position", "color", "intensity", "attenuation"});
+    else if (type == "spot")
+      entry.allowKeys({"type", "position", "direction", "color", "intensity", "attenuation", "inner_angle", "outer_angle"});
     else
       entry.allowKeys({"type", "direction", "color", "intensity"});
     const Color lightColor = color(entry, "color", Color(1.0f));
@@ -261,7 +277,7 @@ void readLights(const JsonValue& section, Scene& scene) {
     if (!(std::isfinite(power.x) && std::isfinite(power.y) && std::isfinite(power.z)))
       entry.required("intensity").fail("color x intensity overflows the float range");
 
-    if (type == "point") {
+    if (type == "point" || type == "spot") {
       PointLight light;
       light.position = position(entry.required("position"));
       light.intensity = power;
@@ -270,7 +286,21 @@ void readLights(const JsonValue& section, Scene& scene) {
         if (light.attenuation == glm::vec3(0.0f))
           attenuation->fail("must not be all zero (the light would be infinitely bright)");
       }
-      scene.lights.emplace_back(light);
+      if (type == "point") {
+        scene.lights.emplace_back(light);
+        continue;
+      }
+      // Cone half-angles in degrees; the falloff between them is glTF's (attenuation.h).
+      SpotLight spot;
+      spot.point = light;
+      spot.direction = unitVector(entry.required("direction"));
+      const float inner = nonNegative(entry, "inner_angle", 0.0f), outer = nonNegative(entry, "outer_angle", 45.0f);
+      if (!(outer > inner && outer <= 90.0f))
+        (entry.find("outer_angle") ? *entry.find("outer_angle") : entry)
+            .fail("the cone needs 0 <= inner_angle < outer_angle <= 90 degrees");
+      spot.cosInner = float(std::cos(double(inner) * std::numbers::pi / 180.0));
+      spot.cosOuter = float(std::cos(double(outer) * std::numbers::pi / 180.0));
+      scene.lights.emplace_back(spot);
     } else {
       DirectionalLight light;
       light.direction = unitVector(entry.required("direction"));

@@ -5,6 +5,8 @@
 
 #include <cctype>
 #include <cmath>
+#include <numbers>
+#include <variant>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -691,3 +693,34 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
 
 }  // namespace
+
+// ---------------------------------------------------------------- spot lights, orthographic cameras
+
+TEST_F(SceneLoaderTest, SpotLightTakesItsConeInDegrees) {
+  const Scene s = load(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -2, 0],
+                                       "inner_angle": 10, "outer_angle": 30, "intensity": 3}]})");
+  ASSERT_EQ(s.lights.size(), 1u);
+  const auto* spot = std::get_if<SpotLight>(&s.lights[0]);
+  ASSERT_NE(spot, nullptr);
+  expectVec3(spot->point.position, {0, 4, 0});
+  expectVec3(spot->direction, {0, -1, 0});
+  EXPECT_NEAR(spot->cosInner, std::cos(10.0 * std::numbers::pi / 180), 1e-7);
+  EXPECT_NEAR(spot->cosOuter, std::cos(30.0 * std::numbers::pi / 180), 1e-7);
+  expectVec3(spot->point.intensity, glm::vec3(3.0f));
+}
+
+TEST_F(SceneLoaderTest, SpotConeMustOpenOutwards) {
+  EXPECT_CONTAINS(error(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0],
+                                        "inner_angle": 30, "outer_angle": 20}]})"),
+                  "inner_angle < outer_angle");
+  EXPECT_CONTAINS(error(R"({"lights": [{"type": "spot", "position": [0, 4, 0]}]})"), "direction");
+}
+
+TEST_F(SceneLoaderTest, OrthographicCameraTakesAHeight) {
+  const Scene s = load(R"({"camera": {"projection": "orthographic", "height": 6}})");
+  EXPECT_EQ(s.camera.projection, Projection::Orthographic);
+  EXPECT_FLOAT_EQ(s.camera.orthoHeight, 6.0f);
+  EXPECT_CONTAINS(error(R"({"camera": {"projection": "orthographic", "fov_y": 30}})"), "perspective cameras only");
+  EXPECT_CONTAINS(error(R"({"camera": {"height": 3}})"), "orthographic cameras only");
+  EXPECT_CONTAINS(error(R"({"camera": {"projection": "fisheye"}})"), "\"orthographic\"");
+}
