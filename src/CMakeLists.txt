@@ -32,5 +32,8 @@ target_link_libraries(rt_core
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
 
+# The image decoder module, the one target linking OpenImageIO.
+add_subdirectory(modules)
+
 add_executable(rt main.cpp render_command.cpp)
 target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,16 @@
+# rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_core dlopens it on
+# the first image it decodes; it is built beside the rt executable, where the loader looks first.
+# pkg-config, not find_package(OpenImageIO CONFIG): Debian 12's OpenImageIOTargets.cmake names
+# the command-line tools (/usr/bin/iconvert, ...) that libopenimageio-dev does not install, and
+# configuring fails on them.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO>=2.4)
+
+add_library(rt_oiio MODULE oiio_image_decoder.cpp)
+target_link_libraries(rt_oiio PRIVATE rt_flags PkgConfig::OpenImageIO)
+# Export only the one C function, and resolve every symbol at link time rather than at dlopen.
+set_target_properties(rt_oiio PROPERTIES
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:rt>)
+target_link_options(rt_oiio PRIVATE LINKER:--no-undefined)
