@@ -11,6 +11,7 @@ add_library(rt_core STATIC
   camera.cpp
   surface_interaction.cpp
   texture_sampling.cpp
+  image_decoder.cpp
   coverage.cpp
   embree_intersector.cpp
   naive_intersector.cpp
@@ -32,8 +33,13 @@ target_link_libraries(rt_core
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
 
-# The image decoder module, the one target linking OpenImageIO.
+# Images are decoded by the rt_oiio module, which rt_core dlopens on first use; neither rt_core nor
+# rt links OpenImageIO. The loader looks beside the executable, then at the build tree's copy.
 add_subdirectory(modules)
+target_link_libraries(rt_core PRIVATE ${CMAKE_DL_LIBS})
+set_source_files_properties(image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
+  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:rt_oiio>\"")
+add_dependencies(rt_core rt_oiio)  # so whatever links rt_core (rt, the tests) has the module built
 
 add_executable(rt main.cpp render_command.cpp)
 target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)

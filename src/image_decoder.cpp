@@ -1,0 +1,160 @@
+#include "image_decoder.h"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cstddef>
+#include <filesystem>
+#include <mutex>
+#include <string_view>
+#include <system_error>
+#include <vector>
+
+#include "modules/oiio_image_decoder.h"
+#include "texture_sampling.h"
+
+// The module's file name and where the build tree puts it, from CMake.
+#ifndef RT_OIIO_MODULE_NAME
+#error "RT_OIIO_MODULE_NAME must name the decoder module's file"
+#endif
+#ifndef RT_OIIO_MODULE_BUILD_PATH
+#error "RT_OIIO_MODULE_BUILD_PATH must give the decoder module's path in the build tree"
+#endif
+
+namespace rt {
+
+namespace fs = std::filesystem;
+
+static_assert(kMaxImageDimension == RT_IMAGE_DECODER_MAX_DIMENSION);
+// The module decodes straight into the texel vector, taken as packed floats.
+static_assert(sizeof(glm::vec4) == 4 * sizeof(float));
+
+namespace {
+
+struct DecoderModule {
+  rt_decode_image_fn decode = nullptr;
+  std::string error;  // why it is not loaded
+};
+
+std::atomic<bool> moduleLoaded{false};
+
+// Beside the running executable first (the build puts the module next to rt), then the build
+// tree's copy, for executables elsewhere in it (the tests).
+std::vector<std::string> moduleCandidates() {
+  std::vector<std::string> paths;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) paths.push_back((exe.parent_path() / RT_OIIO_MODULE_NAME).string());
+  const std::string built = RT_OIIO_MODULE_BUILD_PATH;
+  if (std::find(paths.begin(), paths.end(), built) == paths.end()) paths.push_back(built);
+  return paths;
+}
+
+const DecoderModule& decoderModule() {
+  static DecoderModule module;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    std::string tried;
+    for (const std::string& path : moduleCandidates()) {
+      // Never closed: OpenImageIO stays mapped until the process exits.
+      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      void* symbol = handle ? dlsym(handle, RT_IMAGE_DECODER_SYMBOL) : nullptr;
+      if (symbol) {
+        module.decode = reinterpret_cast<rt_decode_image_fn>(symbol);
+        moduleLoaded.store(true, std::memory_order_release);
+        return;
+      }
+      const char* message = dlerror();
+      std::string reason = message ? message : "no " RT_IMAGE_DECODER_SYMBOL;
+      if (reason.starts_with(path + ": ")) reason.erase(0, path.size() + 2);  // said already
+      tried += (tried.empty() ? "" : "; ") + path + " (" + reason + ")";
+    }
+    module.error = "cannot load the image decoder module " RT_OIIO_MODULE_NAME ", tried " + tried;
+  });
+  return module;
+}
+
+// The module's allocate callback: the texels of the TextureImage that context points to.
+float* allocateTexels(void* context, int width, int height) noexcept {
+  if (width <= 0 || height <= 0 || width > kMaxImageDimension || height > kMaxImageDimension)
+    return nullptr;
+  auto& image = *static_cast<TextureImage*>(context);
+  try {
+    image.texels.resize(size_t(width) * size_t(height));
+  } catch (...) {
+    return nullptr;
+  }
+  image.width = width;
+  image.height = height;
+  return reinterpret_cast<float*>(image.texels.data());
+}
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  std::transform(out.begin(), out.end(), out.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  return out;
+}
+
+std::string hintForMimeType(std::string_view mimeType) {
+  const std::string mime = lower(mimeType);
+  if (mime == "image/png") return ".png";
+  if (mime == "image/jpeg") return ".jpg";
+  if (mime.starts_with("image/") && mime.size() > 6) return std::string(".").append(mime, 6);
+  return "";
+}
+
+}  // namespace
+
+std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
+                                        const std::string& formatHint, bool srgb,
+                                        std::string& error) {
+  if (bytes.empty()) {  // nothing to decode: no reason to load the module
+    error = "no image data";
+    return std::nullopt;
+  }
+  const DecoderModule& module = decoderModule();
+  if (!module.decode) {
+    error = module.error;
+    return std::nullopt;
+  }
+  TextureImage image;
+  char message[1024] = "";
+  if (module.decode(bytes.data(), bytes.size(), formatHint.c_str(), allocateTexels, &image,
+                    message, sizeof message) != 0) {
+    error = message[0] ? message : "the image decoder gave no reason";
+    return std::nullopt;
+  }
+  if (image.width <= 0 || image.texels.size() != size_t(image.width) * size_t(image.height)) {
+    error = "the image decoder reported success without producing texels";
+    return std::nullopt;
+  }
+  if (srgb) {
+    for (glm::vec4& t : image.texels) {
+      t.r = srgbToLinear(t.r);
+      t.g = srgbToLinear(t.g);
+      t.b = srgbToLinear(t.b);
+    }
+  }
+  return image;
+}
+
+std::string imageFormatHint(const std::string& mimeType, const std::string& uri) {
+  if (std::string hint = hintForMimeType(mimeType); !hint.empty()) return hint;
+  std::string_view u(uri);
+  if (u.size() >= 5 && lower(u.substr(0, 5)) == "data:") {
+    u.remove_prefix(5);
+    return hintForMimeType(u.substr(0, u.find_first_of(";,")));
+  }
+  u = u.substr(0, u.find_first_of("?#"));
+  if (const size_t slash = u.rfind('/'); slash != std::string_view::npos)
+    u.remove_prefix(slash + 1);
+  const size_t dot = u.rfind('.');
+  return dot == std::string_view::npos || dot + 1 == u.size() ? "" : lower(u.substr(dot));
+}
+
+bool imageDecoderLoaded() { return moduleLoaded.load(std::memory_order_acquire); }
+
+}  // namespace rt

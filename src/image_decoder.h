@@ -1,0 +1,37 @@
+// Decoding texture images (PNG, JPEG, ...) held in memory. The decoding is done by OpenImageIO in
+// a module of its own (librt_oiio.so, beside the rt executable), opened with dlopen on the first
+// call: a process that decodes no image never loads OpenImageIO and its libraries.
+#pragma once
+
+#include <optional>
+#include <span>
+#include <string>
+
+#include "texture.h"
+
+namespace rt {
+
+// The largest width and the largest height decodeImage accepts; larger images are refused from
+// their header, before anything is allocated for them.
+inline constexpr int kMaxImageDimension = 16384;
+
+// Decodes an encoded image to float RGBA, row 0 at the top. An 8-bit sample c reads as c / 255,
+// a 16-bit one as c / 65535; gray expands to R = G = B, a missing alpha reads as 1. With srgb,
+// the colour channels are decoded from sRGB to linear (glTF's baseColor and emissive textures);
+// alpha is linear either way. formatHint is a file name or extension choosing the reader tried
+// first (imageFormatHint makes one for glTF); other readers are tried if it fails or is empty.
+// On failure returns nullopt and sets error to the reason: unreadable, truncated or oversized
+// data, or a decoder module that cannot be loaded (naming the paths tried). Thread-safe.
+std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
+                                        const std::string& formatHint, bool srgb,
+                                        std::string& error);
+
+// The format hint for a glTF image: from its mimeType ("image/png" → ".png", "image/jpeg" →
+// ".jpg", "image/webp" → ".webp"), else from a data URI's media type, else from the extension
+// of the URI's last path segment; "" when there is none.
+std::string imageFormatHint(const std::string& mimeType, const std::string& uri);
+
+// Whether this process has loaded the decoder module (done by the first decodeImage with data).
+bool imageDecoderLoaded();
+
+}  // namespace rt
