@@ -37,3 +37,7 @@ add_test(NAME stability_quick COMMAND rt stability --quick --out ${CMAKE_BINARY_
 rt_test(cli_test)
 rt_test(debug_flags_test)
 target_link_libraries(debug_flags_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back
+rt_test(image_decoder_test)
+target_link_libraries(image_decoder_test PRIVATE PNG::PNG)  # encodes its input images
+target_compile_definitions(image_decoder_test PRIVATE RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>")
+add_dependencies(image_decoder_test rt)  # reads rt's dynamic section
