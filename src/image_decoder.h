@@ -16,7 +16,8 @@ namespace rt {
 inline constexpr int kMaxImageDimension = 16384;
 
 // Decodes an encoded image to float RGBA, row 0 at the top. An 8-bit sample c reads as c / 255,
-// a 16-bit one as c / 65535; gray expands to R = G = B, a missing alpha reads as 1. With srgb,
+// a 16-bit one as c / 65535 (as OpenImageIO computes them: within one ulp, exact for 0, powers
+// of two and the maximum); gray expands to R = G = B, a missing alpha reads as 1. With srgb,
 // the colour channels are decoded from sRGB to linear (glTF's baseColor and emissive textures);
 // alpha is linear either way. formatHint is a file name or extension choosing the reader tried
 // first (imageFormatHint makes one for glTF); other readers are tried if it fails or is empty.

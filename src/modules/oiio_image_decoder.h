@@ -28,11 +28,12 @@ extern "C" {
 typedef float* (*rt_image_allocate_fn)(void* context, int width, int height);
 
 // Decodes the encoded image in bytes[0, size) (PNG, JPEG, anything OpenImageIO reads from
-// memory) to float RGBA as OpenImageIO converts it: an 8-bit sample c becomes c / 255, a 16-bit
-// one c / 65535; no colour conversion (decoding sRGB is the caller's business). One channel is
-// gray (R = G = B, A = 1), two are gray and alpha, three are RGB (A = 1), and of four or more the
-// first four are RGBA. Alpha stays unassociated (straight), as PNG and glTF define it. Only the
-// first subimage's top MIP level is read.
+// memory) to float RGBA as OpenImageIO converts it: an 8-bit sample c becomes c · (1/255) in
+// float, a 16-bit one c · (1/65535), each within one ulp of c / 255 or c / 65535 and equal to it
+// for 0, powers of two and the maximum (1.0). No colour conversion: decoding sRGB is the
+// caller's. One channel is gray (R = G = B, A = 1), two are gray and alpha, three are RGB
+// (A = 1), and of four or more the first four are RGBA. Alpha stays unassociated (straight), as
+// PNG and glTF define it. Only the first subimage's top MIP level is read.
 //
 // format_hint is a file name or an extension ("texture.png", ".jpg", "png") choosing the reader
 // to try first. When it is NULL or empty, names no known format, or its reader refuses the
