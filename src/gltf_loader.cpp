@@ -942,7 +942,7 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
           const auto bytes = encoded.find(ref->image);
           if (bytes == encoded.end() || bytes->second.empty()) c.fail(ip, "no image data");
           std::string error;
-          const std::string hint = !gi.mimeType.empty() ? gi.mimeType : gi.uri;
+          const std::string hint = imageFormatHint(gi.mimeType, gi.uri);
           std::optional<TextureImage> image = decodeImage(bytes->second, hint, true, error);
           if (!image) c.fail(ip, "cannot decode" + (gi.uri.empty() || gi.uri.rfind("data:", 0) == 0 ? std::string() : " " + gi.uri) + ": " + error);
           it = decoded.emplace(ref->image, int32_t(scene.images.size())).first;

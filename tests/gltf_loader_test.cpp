@@ -19,6 +19,8 @@
 #include "gltf_loader.h"
 #include "surface_material.h"
 #include "input_error.h"
+#include "image_output.h"
+#include "naive_intersector.h"
 #include "renderer.h"
 #include "scene_loader.h"
 
@@ -102,6 +104,50 @@ TEST(GltfSamples, RenderFiniteAndNotBlank) {
     EXPECT_GT(check.differing, 0u) << file;
   }
 }
+
+// Every sample up to about 100k triangles, Embree against the naive backend (float, watertight)
+// at 64×48: the images may differ only where a camera ray passes a shared edge, the bound the
+// naive backend's mesh scenes meet (at most 0.1% of pixels more than one 8-bit step apart), or
+// 3 pixels at this size. One test per file, so ctest runs them in parallel.
+class GltfSampleBackends : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
+  if (!fs::exists(kSamples / "MANIFEST.json"))
+    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+  std::vector<std::string> warnings;
+  Scene scene = loadGltf(kSamples / GetParam(), warnings);
+  if (scene.triangleCount() > 110000) GTEST_SKIP() << scene.triangleCount() << " triangles: too many for the naive backend here";
+  scene.render.width = 64;
+  scene.render.height = 48;
+  const EmbreeIntersector embree(scene);
+  const NaiveIntersector naive(scene);
+  const Framebuffer a = render(scene, embree).image, b = render(scene, naive).image;
+  int differing = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(int(encodeSrgb8(a.pixels[i][c])) - int(encodeSrgb8(b.pixels[i][c]))) > 1) {
+        ++differing;
+        break;
+      }
+  EXPECT_LE(differing, 3) << GetParam();
+}
+
+std::vector<std::string> sampleFiles() {
+  std::vector<std::string> files;
+  std::ifstream in(kSamples / "MANIFEST.json");
+  if (!in) return {"(none)"};
+  const Json manifest = Json::parse(in);  // a named object: items() of a temporary would dangle
+  for (const auto& [file, count] : manifest.at("triangles").items()) files.push_back(file);
+  return files;
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, GltfSampleBackends, ::testing::ValuesIn(sampleFiles()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = fs::path(info.param).stem().string() + "_" + std::to_string(info.index);
+                           for (char& ch : name)
+                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+                           return name;
+                         });
 
 // ---- small files built here ----
 
