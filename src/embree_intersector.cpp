@@ -1,5 +1,7 @@
 #include "embree_intersector.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -9,6 +11,7 @@
 #include <embree3/rtcore.h>
 
 #include "analytic_shapes.h"
+#include "coverage.h"
 #include "plane_intersect.h"
 #include "shadow_accumulator.h"
 
@@ -18,13 +21,27 @@ namespace {
 
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
-// What a geometry's callbacks need; reached through the geometry user pointer.
+// What a geometry's callbacks need; reached through the geometry user pointer. The top scene's
+// table holds one per geometry id; an instance's entry names its placement, and the triangle
+// geometry inside an instanced mesh's own scene reaches the top table to map the context's
+// instance id back to that placement.
 struct GeometryData {
   const Scene* scene = nullptr;
   ShapeKind kind = ShapeKind::None;
   uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
   QuadraticForms forms;
+  uint32_t instance = kNoInstance;                    // an instance geometry: its index in Scene::instances
+  const std::vector<GeometryData>* topLevel = nullptr;  // the top scene's table, for instanced meshes
 };
+
+// The object id a triangle crossing counts under: the placement's for an instanced mesh (the
+// context's instance id is the instance geometry's id in the top scene), else the mesh's own.
+uint32_t triangleObjectId(const GeometryData& data, const RTCIntersectContext* context) {
+  const Scene& scene = *data.scene;
+  if (data.topLevel && context->instID[0] != RTC_INVALID_GEOMETRY_ID)
+    return scene.instances[(*data.topLevel)[context->instID[0]].instance].objectId;
+  return scene.meshes[data.shape].objectId;
+}
 
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
 struct ShadowContext {
@@ -134,29 +151,67 @@ void shapeIdentity(const Scene& scene, unsigned prim, uint32_t& objectId, uint32
   material = shape.material;
 }
 
-// Records a translucent surface's crossing and rejects the hit, so traversal goes on.
-void translucentOcclusionFilter(const RTCFilterFunctionNArguments* args) {
+// Records a translucent surface's crossing and rejects the hit, so traversal goes on. On a cut-out
+// mesh a candidate the coverage rejects is dropped first, as if the surface were not there.
+void shadowFilter(const RTCFilterFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   auto* context = reinterpret_cast<ShadowContext*>(args->context);
   const Scene& scene = *data->scene;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    uint32_t objectId = 0, material = 0, root = 0;
+    const float t = RTCRayN_tfar(args->ray, args->N, i);
+    if (data->kind == ShapeKind::Triangle) {
+      const TriangleMesh& mesh = scene.meshes[data->shape];
+      const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+      if (!acceptsHit(scene, mesh, prim, u, v)) {
+        args->valid[i] = 0;
+        continue;
+      }
+      if (!scene.materials[mesh.material].translucent()) continue;  // opaque: accept, which ends the query
+      context->crossings->add(triangleObjectId(*data, args->context), prim, 0, t, transmitAt(scene, mesh, prim, u, v));
+      args->valid[i] = 0;
+      continue;
+    }
+    uint32_t objectId = 0, material = 0;
     switch (data->kind) {
       case ShapeKind::Sphere: shapeIdentity<Sphere>(scene, prim, objectId, material); break;
       case ShapeKind::Cylinder: shapeIdentity<Cylinder>(scene, prim, objectId, material); break;
-      case ShapeKind::Box: shapeIdentity<Box>(scene, prim, objectId, material); break;
-      default:
-        objectId = scene.meshes[data->shape].objectId;
-        material = scene.meshes[data->shape].material;
+      default: shapeIdentity<Box>(scene, prim, objectId, material); break;
     }
-    if (data->kind != ShapeKind::Triangle) root = uint32_t(RTCHitN_u(args->hit, args->N, i));
     const Material& m = scene.materials[material];
-    if (!m.translucent()) continue;  // opaque: accept, which ends the query
-    context->crossings->add(objectId, prim, root, RTCRayN_tfar(args->ray, args->N, i), m.transmit);
+    if (!m.translucent()) continue;
+    const uint32_t root = uint32_t(RTCHitN_u(args->hit, args->N, i));
+    context->crossings->add(objectId, prim, root, t, m.transmit);
     args->valid[i] = 0;
   }
+}
+
+// A cut-out mesh's closest-hit filter: candidates where the coverage is below the cutoff do not count.
+void cutoutIntersectFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  const TriangleMesh& mesh = data->scene->meshes[data->shape];
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    if (!acceptsHit(*data->scene, mesh, RTCHitN_primID(args->hit, args->N, i), RTCHitN_u(args->hit, args->N, i),
+                    RTCHitN_v(args->hit, args->N, i)))
+      args->valid[i] = 0;
+  }
+}
+
+// Bytes the device holds: Embree reports each allocation (> 0) and release (< 0), possibly from
+// several build threads at once. A report made before an allocation that is then cancelled never
+// happens here: we never cancel.
+bool countMemory(void* user, ssize_t bytes, bool /*post*/) {
+  static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
+  return true;
+}
+
+// Embree's 3×4 column-major layout: the three axes, then the translation.
+void toEmbreeTransform(const AffineTransform& transform, float xfm[12]) {
+  const glm::dmat4& m = transform.worldFromObject();
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r) xfm[3 * c + r] = float(m[c][r]);
 }
 
 RTCBuildQuality toEmbree(BuildQuality q) {
@@ -188,36 +243,85 @@ struct EmbreeIntersector::Impl {
   const Scene& scene;
   RTCDevice device = nullptr;
   RTCScene rtcScene = nullptr;
-  std::vector<GeometryData> geometries;  // indexed by Embree's geometry id
+  std::vector<GeometryData> geometries;  // indexed by the top scene's geometry id
+  // Instanced meshes: each built once in its own scene, indexed by mesh (null where unused).
+  std::vector<RTCScene> meshScenes;
+  std::vector<GeometryData> meshGeometries;  // the user data of those scenes' one geometry
   DeviceErrors errors;
   QuadraticForms forms;
+  std::atomic<int64_t> deviceBytes{0};
+  int64_t bytesAfterBuild = 0;
+  uint64_t storedTriangles = 0;
 
   Impl(const Scene& s, const EmbreeOptions& options) : scene(s), forms{options.sphereForm, options.cylinderForm} {
     device = rtcNewDevice("verbose=0");
     if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device, deviceError, &errors);
-    rtcScene = rtcNewScene(device);
-    rtcSetSceneBuildQuality(rtcScene, toEmbree(options.quality));
-    if (options.robust) rtcSetSceneFlags(rtcScene, RTC_SCENE_FLAG_ROBUST);
+    rtcSetDeviceMemoryMonitorFunction(device, countMemory, &deviceBytes);
+    try {
+      build(options);
+    } catch (...) {
+      release();
+      throw;
+    }
+    if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !errors.first.empty()) {
+      const std::string message = errors.first.empty() ? "Embree failed to build the scene" : errors.first;
+      release();
+      throw std::runtime_error(message);
+    }
+    bytesAfterBuild = deviceBytes.load();
+  }
+
+  ~Impl() { release(); }
+
+  void release() {
+    if (rtcScene) rtcReleaseScene(rtcScene);
+    rtcScene = nullptr;
+    for (RTCScene& child : meshScenes)
+      if (child) rtcReleaseScene(child);
+    meshScenes.clear();
+    if (device) rtcReleaseDevice(device);
+    device = nullptr;
+  }
+
+  RTCScene newScene(const EmbreeOptions& options) {
+    RTCScene sc = rtcNewScene(device);
+    rtcSetSceneBuildQuality(sc, toEmbree(options.quality));
+    if (options.robust) rtcSetSceneFlags(sc, RTC_SCENE_FLAG_ROBUST);
+    return sc;
+  }
+
+  void build(const EmbreeOptions& options) {
+    // Validated before any Embree call, so a bad index cannot reach a callback.
+    for (size_t i = 0; i < scene.instances.size(); ++i)
+      if (scene.instances[i].mesh >= scene.meshes.size())
+        throw std::runtime_error("instance " + std::to_string(i) + " refers to mesh " +
+                                 std::to_string(scene.instances[i].mesh) + ", which does not exist");
+    rtcScene = newScene(options);
+    // The meshes placed by instances, each in a scene of its own, committed before any instance.
+    meshScenes.assign(scene.meshes.size(), nullptr);
+    meshGeometries.reserve(scene.meshes.size());  // callbacks keep pointers into it
+    for (const MeshInstance& instance : scene.instances) {
+      const uint32_t m = instance.mesh;
+      if (meshScenes[m] || scene.meshes[m].triangles.empty()) continue;
+      meshScenes[m] = newScene(options);
+      meshGeometries.push_back({&scene, ShapeKind::Triangle, m, forms, kNoInstance, &geometries});
+      RTCGeometry g = newMeshGeometry(scene.meshes[m], &meshGeometries.back());
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(meshScenes[m], g);
+      rtcReleaseGeometry(g);
+      rtcCommitScene(meshScenes[m]);
+    }
 
     // Geometry ids are dense and in attach order, so geometries[] can be sized up front.
-    geometries.reserve(scene.meshes.size() + 3);
-    for (size_t m = 0; m < scene.meshes.size(); ++m) attachMesh(uint32_t(m));
+    geometries.reserve(scene.meshes.size() + scene.instances.size() + 3);
+    for (size_t m = 0; m < scene.meshes.size(); ++m)
+      if (!scene.meshes[m].instanced) attachMesh(uint32_t(m));
+    for (size_t i = 0; i < scene.instances.size(); ++i) attachInstance(uint32_t(i));
     attachAnalytic<Sphere>(ShapeKind::Sphere);
     attachAnalytic<Cylinder>(ShapeKind::Cylinder);
     attachAnalytic<Box>(ShapeKind::Box);
     rtcCommitScene(rtcScene);
-    if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !errors.first.empty()) {
-      const std::string message = errors.first.empty() ? "Embree failed to build the scene" : errors.first;
-      rtcReleaseScene(rtcScene);
-      rtcReleaseDevice(device);
-      throw std::runtime_error(message);
-    }
-  }
-
-  ~Impl() {
-    if (rtcScene) rtcReleaseScene(rtcScene);
-    if (device) rtcReleaseDevice(device);
   }
 
   // Ids of a new scene are dense from 0, so geometries[id] is the data attached with it.
@@ -228,10 +332,7 @@ struct EmbreeIntersector::Impl {
     if (id != geometries.size() - 1) throw std::logic_error("Embree geometry ids are not dense");
   }
 
-  void attachMesh(uint32_t index) {
-    const TriangleMesh& mesh = scene.meshes[index];
-    if (mesh.triangles.empty()) return;
-    geometries.push_back({&scene, ShapeKind::Triangle, index, forms});
+  RTCGeometry newMeshGeometry(const TriangleMesh& mesh, GeometryData* data) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Shared, not copied: the scene outlives the intersector, and its position array carries
     // the spare element Embree's 16-byte vertex loads need.
@@ -240,8 +341,30 @@ struct EmbreeIntersector::Impl {
                                sizeof(glm::vec3), mesh.positions.size());
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
                                sizeof(glm::uvec3), mesh.triangles.size());
-    if (scene.materials[mesh.material].translucent())
-      rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
+    const Material& m = scene.materials[mesh.material];
+    if (m.cutout()) rtcSetGeometryIntersectFilterFunction(g, cutoutIntersectFilter);
+    if (m.cutout() || m.translucent()) rtcSetGeometryOccludedFilterFunction(g, shadowFilter);
+    rtcSetGeometryUserData(g, data);
+    storedTriangles += mesh.triangles.size();
+    return g;
+  }
+
+  void attachMesh(uint32_t index) {
+    const TriangleMesh& mesh = scene.meshes[index];
+    if (mesh.triangles.empty()) return;
+    geometries.push_back({&scene, ShapeKind::Triangle, index, forms});
+    attach(newMeshGeometry(mesh, &geometries.back()));
+  }
+
+  void attachInstance(uint32_t index) {
+    const MeshInstance& instance = scene.instances[index];
+    if (!meshScenes[instance.mesh]) return;  // an empty mesh
+    geometries.push_back({&scene, ShapeKind::Triangle, instance.mesh, forms, index});
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, meshScenes[instance.mesh]);
+    float xfm[12];
+    toEmbreeTransform(instance.transform, xfm);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcSetGeometryUserData(g, &geometries.back());
     attach(g);
   }
@@ -259,7 +382,7 @@ struct EmbreeIntersector::Impl {
     rtcSetGeometryOccludedFunction(g, analyticOccluded<Shape>);
     bool anyTranslucent = false;
     for (const Shape& s : shapes) anyTranslucent |= scene.materials[s.material].translucent();
-    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, translucentOcclusionFilter);
+    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, shadowFilter);
     attach(g);
   }
 
@@ -275,6 +398,12 @@ struct EmbreeIntersector::Impl {
 
   void toHit(const RTCRayHit& rh, Hit& hit) const {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+    if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
+      // Inside an instance geomID is the mesh scene's own (0); the instance's id names the placement.
+      const GeometryData& g = geometries[rh.hit.instID[0]];
+      hit = Hit{rh.ray.tfar, ShapeKind::Triangle, g.shape, rh.hit.primID, rh.hit.u, rh.hit.v, g.instance};
+      return;
+    }
     const GeometryData& g = geometries[rh.hit.geomID];
     hit.t = rh.ray.tfar;
     hit.kind = g.kind;
@@ -304,6 +433,10 @@ EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& op
     : impl_(std::make_unique<Impl>(scene, options)) {}
 
 EmbreeIntersector::~EmbreeIntersector() = default;
+
+uint64_t EmbreeIntersector::memoryBytes() const { return uint64_t(std::max<int64_t>(impl_->bytesAfterBuild, 0)); }
+
+uint64_t EmbreeIntersector::storedTriangles() const { return impl_->storedTriangles; }
 
 bool EmbreeIntersector::intersect(const Ray& ray, Hit& hit) const {
   impl_->trace(ray, hit, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);

@@ -1,6 +1,7 @@
 // The Embree 3 backend. All of Embree stays in embree_intersector.cpp; nothing here names it.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 
 #include "intersector.h"
@@ -19,8 +20,9 @@ struct EmbreeOptions {
 
 class EmbreeIntersector final : public Intersector {
  public:
-  // Builds the BVH over the scene's spheres and triangle meshes; planes are tested beside it.
-  // The scene must outlive the intersector. Throws std::runtime_error with Embree's message.
+  // Builds the BVH over the scene's analytic shapes, baked meshes and mesh instances (each
+  // instanced mesh built once, in a scene of its own); planes are tested beside it. The scene
+  // must outlive the intersector. Throws std::runtime_error with Embree's message.
   explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {});
   ~EmbreeIntersector() override;
   EmbreeIntersector(const EmbreeIntersector&) = delete;
@@ -29,6 +31,12 @@ class EmbreeIntersector final : public Intersector {
   bool intersect(const Ray& ray, Hit& hit) const override;
   void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const override;
   Color transmittance(const Ray& ray) const override;
+
+  // Bytes Embree's device held once the scene was built (BVHs, instance data, its own copies;
+  // not the scene's vertex and index arrays, which it shares), by its memory monitor.
+  uint64_t memoryBytes() const;
+  // Triangles handed to Embree: an instanced mesh counts once however often it is placed.
+  uint64_t storedTriangles() const;
 
  private:
   struct Impl;
