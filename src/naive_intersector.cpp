@@ -1,8 +1,12 @@
 #include "naive_intersector.h"
 
+#include <stdexcept>
+#include <string>
+
 #include <tbb/task_arena.h>
 
 #include "analytic_shapes.h"
+#include "coverage.h"
 #include "plane_intersect.h"
 #include "shadow_accumulator.h"
 
@@ -48,12 +52,63 @@ bool shadowAnalytic(const std::vector<Shape>& shapes, const Scene& scene, const 
   return true;
 }
 
+// Closest hit over one mesh's triangles with the given vertex positions (the mesh's own, or an
+// instance's world-space copy); hits report the mesh, the triangle and the instance.
+template <class T, class Positions>
+void closestTriangles(const Scene& scene, const TriangleMesh& mesh, uint32_t meshIndex, const Positions& positions,
+                      uint32_t instance, TriangleTest test, const V3<T>& o, const V3<T>& d, Closest<T>& best,
+                      uint64_t& tests) {
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    ++tests;
+    const glm::uvec3 tri = mesh.triangles[i];
+    const TriangleHit<T> h = intersectTriangle<T>(test, o, d, V3<T>(positions[tri.x]), V3<T>(positions[tri.y]),
+                                                  V3<T>(positions[tri.z]), T(0), best.t);
+    if (!h.hit || !acceptsHit(scene, mesh, uint32_t(i), float(h.u), float(h.v))) continue;
+    best.t = h.t;
+    best.hit = Hit{float(h.t), ShapeKind::Triangle, meshIndex, uint32_t(i), float(h.u), float(h.v), instance};
+  }
+}
+
+// Any-hit over one mesh's triangles, crossings counted under objectId: false when an opaque
+// triangle blocks. Cut-out candidates the coverage rejects are not there for shadow rays either.
+template <class T, class Positions>
+bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positions& positions, uint32_t objectId,
+                     TriangleTest test, const V3<T>& o, const V3<T>& d, T tMax, ShadowAccumulator& crossings,
+                     uint64_t& tests) {
+  const bool translucent = scene.materials[mesh.material].translucent();
+  for (size_t i = 0; i < mesh.triangles.size(); ++i) {
+    ++tests;
+    const glm::uvec3 tri = mesh.triangles[i];
+    const TriangleHit<T> h = intersectTriangle<T>(test, o, d, V3<T>(positions[tri.x]), V3<T>(positions[tri.y]),
+                                                  V3<T>(positions[tri.z]), T(0), tMax);
+    if (!h.hit) continue;
+    const float u = float(h.u), v = float(h.v);
+    if (!acceptsHit(scene, mesh, uint32_t(i), u, v)) continue;
+    if (!translucent) return false;
+    crossings.add(objectId, uint32_t(i), 0, float(h.t), transmitAt(scene, mesh, uint32_t(i), u, v));
+  }
+  return true;
+}
+
 }  // namespace
 
 NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options)
     : scene_(scene), options_(options) {
   primitives_ = scene.spheres.size() + scene.cylinders.size() + scene.boxes.size() + scene.planes.size() +
                 scene.triangleCount();
+  placed_.reserve(scene.instances.size());
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const MeshInstance& instance = scene.instances[i];
+    if (instance.mesh >= scene.meshes.size())
+      throw std::runtime_error("instance " + std::to_string(i) + " refers to mesh " + std::to_string(instance.mesh) +
+                               ", which does not exist");
+    const TriangleMesh& mesh = scene.meshes[instance.mesh];
+    PlacedInstance p{uint32_t(i), {}};
+    p.positions.reserve(mesh.positions.size());
+    // In double, rounded once: the vertices a loader baking this placement would have written.
+    for (const glm::vec3& v : mesh.positions) p.positions.push_back(glm::vec3(instance.transform.pointToWorld(glm::dvec3(v))));
+    placed_.push_back(std::move(p));
+  }
 }
 
 template <class T>
@@ -67,16 +122,12 @@ bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, forms, best, tests);
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      ++tests;
-      const glm::uvec3 tri = mesh.triangles[i];
-      const TriangleHit<T> h = intersectTriangle<T>(options_.triangleTest, o, d, V3<T>(mesh.positions[tri.x]),
-                                                    V3<T>(mesh.positions[tri.y]), V3<T>(mesh.positions[tri.z]), T(0),
-                                                    best.t);
-      if (!h.hit) continue;
-      best.t = h.t;
-      best.hit = Hit{float(h.t), ShapeKind::Triangle, uint32_t(m), uint32_t(i), float(h.u), float(h.v)};
-    }
+    if (mesh.instanced) continue;  // placed only by its instances
+    closestTriangles<T>(scene_, mesh, uint32_t(m), mesh.positions, kNoInstance, options_.triangleTest, o, d, best, tests);
+  }
+  for (const PlacedInstance& p : placed_) {
+    const uint32_t m = scene_.instances[p.instance].mesh;
+    closestTriangles<T>(scene_, scene_.meshes[m], m, p.positions, p.instance, options_.triangleTest, o, d, best, tests);
   }
   // Planes in double, as in every backend.
   for (size_t i = 0; i < scene_.planes.size(); ++i) {
@@ -115,17 +166,16 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
   if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   for (const TriangleMesh& mesh : scene_.meshes) {
-    const Material& m = scene_.materials[mesh.material];
-    for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-      ++tests;
-      const glm::uvec3 tri = mesh.triangles[i];
-      const TriangleHit<T> h = intersectTriangle<T>(options_.triangleTest, o, d, V3<T>(mesh.positions[tri.x]),
-                                                    V3<T>(mesh.positions[tri.y]), V3<T>(mesh.positions[tri.z]), T(0),
-                                                    tMax);
-      if (!h.hit) continue;
-      if (!m.translucent()) return blocked();
-      crossings.add(mesh.objectId, uint32_t(i), 0, float(h.t), m.transmit);
-    }
+    if (mesh.instanced) continue;
+    if (!shadowTriangles<T>(scene_, mesh, mesh.positions, mesh.objectId, options_.triangleTest, o, d, tMax, crossings,
+                            tests))
+      return blocked();
+  }
+  for (const PlacedInstance& p : placed_) {
+    const MeshInstance& instance = scene_.instances[p.instance];
+    if (!shadowTriangles<T>(scene_, scene_.meshes[instance.mesh], p.positions, instance.objectId,
+                            options_.triangleTest, o, d, tMax, crossings, tests))
+      return blocked();
   }
   countTests(tests);
   return crossings.product();

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <vector>
 
 #include "intersector.h"
 #include "quadratic_form.h"
@@ -23,13 +24,15 @@ struct NaiveOptions {
 
 class NaiveIntersector final : public Intersector {
  public:
-  // The scene must outlive the intersector.
+  // The scene must outlive the intersector. Mesh instances are flattened here: each placement
+  // gets world-space float vertices and is then tested exactly like a baked mesh.
   NaiveIntersector(const Scene& scene, const NaiveOptions& options = {});
 
   bool intersect(const Ray& ray, Hit& hit) const override;
   Color transmittance(const Ray& ray) const override;
 
-  // Primitives every closest-hit query tests: analytic shapes, planes and triangles.
+  // Primitives every closest-hit query tests: analytic shapes, planes and triangles as placed
+  // (an instanced mesh once per instance).
   uint64_t primitiveCount() const { return primitives_; }
   // Ray–primitive tests made so far, over all threads.
   uint64_t primitiveTests() const;
@@ -40,8 +43,15 @@ class NaiveIntersector final : public Intersector {
   template <class T>
   Color shadow(const Ray& ray) const;
 
+  // One instance's vertices in world space, rounded to float; its triangles are its mesh's.
+  struct PlacedInstance {
+    uint32_t instance = 0;
+    std::vector<glm::vec3> positions;
+  };
+
   const Scene& scene_;
   NaiveOptions options_;
+  std::vector<PlacedInstance> placed_;
   uint64_t primitives_ = 0;
   void countTests(uint64_t n) const;
 
