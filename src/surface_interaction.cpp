@@ -1,6 +1,7 @@
 #include "surface_interaction.h"
 
 #include <cmath>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
@@ -44,6 +45,39 @@ void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceIn
   si.objectId = pl.objectId;
 }
 
+// What every triangle hit shares, baked or instanced: the hit's identity, its texture
+// coordinates and vertex colour.
+void triangleAttributes(const TriangleMesh& mesh, const Hit& hit, double b0, double b1, double b2,
+                        SurfaceInteraction& si) {
+  const glm::uvec3 tri = mesh.triangles[hit.prim];
+  si.mesh = &mesh;
+  si.prim = hit.prim;
+  si.b1 = hit.u;
+  si.b2 = hit.v;
+  for (int k = 0; k < 2; ++k) {
+    const auto& uvs = mesh.texcoords[k];
+    if (uvs.empty()) continue;
+    si.uv[k] = glm::vec2(b0 * glm::dvec2(uvs[tri.x]) + b1 * glm::dvec2(uvs[tri.y]) + b2 * glm::dvec2(uvs[tri.z]));
+  }
+  if (!mesh.colors.empty())
+    si.vertexColor = glm::vec3(b0 * glm::dvec3(mesh.colors[tri.x]) + b1 * glm::dvec3(mesh.colors[tri.y]) +
+                               b2 * glm::dvec3(mesh.colors[tri.z]));
+  si.material = mesh.material;
+}
+
+// The barycentric blend of the vertex normals, or nullopt where it degenerates.
+std::optional<glm::dvec3> blendedNormal(const TriangleMesh& mesh, const glm::uvec3& tri, double b0, double b1, double b2) {
+  if (mesh.normals.empty()) return std::nullopt;
+  return b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) + b2 * glm::dvec3(mesh.normals[tri.z]);
+}
+
+// A unit vector, or nullopt for a degenerate or non-finite one.
+std::optional<glm::vec3> unit(const glm::dvec3& n) {
+  const double len = glm::length(n);
+  if (!(len > 1e-12) || !std::isfinite(len)) return std::nullopt;
+  return glm::vec3(n / len);
+}
+
 void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceInteraction& si) {
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
@@ -54,18 +88,38 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceIntera
   si.ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
   si.ns = si.ng;
   // Smooth shading by barycentric interpolation; a degenerate blend keeps the geometric normal.
-  if (!mesh.normals.empty()) {
-    const glm::dvec3 n = b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) +
-                         b2 * glm::dvec3(mesh.normals[tri.z]);
-    const double len = glm::length(n);
-    if (len > 1e-12 && std::isfinite(len)) si.ns = glm::vec3(n / len);
-  }
-  if (!mesh.colors.empty())
-    si.vertexColor = glm::vec3(b0 * glm::dvec3(mesh.colors[tri.x]) + b1 * glm::dvec3(mesh.colors[tri.y]) +
-                               b2 * glm::dvec3(mesh.colors[tri.z]));
+  if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
+    if (const auto ns = unit(*n)) si.ns = *ns;
+  triangleAttributes(mesh, hit, b0, b1, b2, si);
   si.pattern = si.p;
-  si.material = mesh.material;
   si.objectId = mesh.objectId;
+}
+
+// A hit on a placed instance: the point and normals are rebuilt in object space in double and
+// carried to the world by the instance's transform.
+void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& instance, const Hit& hit,
+                                  SurfaceInteraction& si) {
+  const AffineTransform& worldFromObject = instance.transform;
+  const glm::uvec3 tri = mesh.triangles[hit.prim];
+  const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+  const double b1 = hit.u, b2 = hit.v, b0 = 1.0 - b1 - b2;
+  const glm::dvec3 pObject = b0 * p0 + b1 * p1 + b2 * p2;
+  const glm::dvec3 p = worldFromObject.pointToWorld(pObject);
+  si.p = glm::vec3(p);
+  // The baked bound with the transformed magnitude, plus one float rounding of it: the backends
+  // trace the surface under a float transform (Embree) or as float world vertices (naive), each
+  // within half an ULP of that magnitude of the double-precision placement used here.
+  const glm::dvec3 magnitude = worldFromObject.magnitude(glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
+  si.pError = roundingError(p, magnitude) + glm::vec3(double(gamma<float>(1)) * magnitude);
+  // Normals by the inverse transpose. Baking a mirroring transform swaps the winding, so the
+  // baked mesh's winding normal is this one too: the mirror image of the object's normal.
+  si.ng = glm::vec3(glm::normalize(worldFromObject.normalToWorld(glm::cross(p1 - p0, p2 - p0))));
+  si.ns = si.ng;
+  if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
+    if (const auto ns = unit(worldFromObject.normalToWorld(*n))) si.ns = *ns;
+  triangleAttributes(mesh, hit, b0, b1, b2, si);
+  si.pattern = si.p;  // world space, as for a baked mesh
+  si.objectId = instance.objectId;
 }
 
 }  // namespace
@@ -85,7 +139,12 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
     case ShapeKind::Cylinder: analyticInteraction(scene, scene.cylinders[hit.shape], ray, hit, si); break;
     case ShapeKind::Box: analyticInteraction(scene, scene.boxes[hit.shape], ray, hit, si); break;
     case ShapeKind::Plane: planeInteraction(scene.planes[hit.shape], ray, hit, si); break;
-    case ShapeKind::Triangle: triangleInteraction(scene.meshes[hit.shape], hit, si); break;
+    case ShapeKind::Triangle:
+      if (hit.instance != kNoInstance)
+        instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, si);
+      else
+        triangleInteraction(scene.meshes[hit.shape], hit, si);
+      break;
     case ShapeKind::None: break;
   }
   return si;
