@@ -200,8 +200,7 @@ void cutoutIntersectFilter(const RTCFilterFunctionNArguments* args) {
 }
 
 // Bytes the device holds: Embree reports each allocation (> 0) and release (< 0), possibly from
-// several build threads at once. A report made before an allocation that is then cancelled never
-// happens here: we never cancel.
+// several build threads at once. We never cancel, so every report is of memory really taken.
 bool countMemory(void* user, ssize_t bytes, bool /*post*/) {
   static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes), std::memory_order_relaxed);
   return true;
