@@ -1,6 +1,5 @@
 // Mesh instances in both backends (hits, shading, memory) and the shared cut-out and BLEND
 // coverage routines, on scenes built here.
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
