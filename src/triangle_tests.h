@@ -15,6 +15,7 @@
 //    a degenerate (zero-area) triangle.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -24,6 +25,8 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+
+#include "float_error.h"
 
 namespace rt {
 
@@ -262,6 +265,17 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T rcpDet = T(1) / det;
   const T t = tScaled * rcpDet;
   if (!(t > tMin && t < tMax)) return result;  // the rounded quotient can land on a bound
+  // A t within its own rounding error of 0 is no hit: a ray leaving a point exactly on the
+  // triangle's plane (zero offset where the point is exact) computes a tiny t of either sign.
+  // The bound is pbrt's (Pharr, Jakob, Humphreys, 3rd ed., 3.9.6) for this same shear.
+  const T maxZ = std::max({std::abs(az), std::abs(bz), std::abs(cz)});
+  const T maxX = std::max({std::abs(ax), std::abs(bx), std::abs(cx)});
+  const T maxY = std::max({std::abs(ay), std::abs(by), std::abs(cy)});
+  const T deltaZ = gamma<T>(3) * maxZ, deltaX = gamma<T>(5) * (maxX + maxZ), deltaY = gamma<T>(5) * (maxY + maxZ);
+  const T deltaE = T(2) * (gamma<T>(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
+  const T maxE = std::max({std::abs(eu), std::abs(ev), std::abs(ew)});
+  const T deltaT = T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
+  if (t <= deltaT) return result;
   return {true, t, ev * rcpDet, ew * rcpDet};
 }
 

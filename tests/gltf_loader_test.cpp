@@ -21,6 +21,7 @@
 #include "input_error.h"
 #include "image_output.h"
 #include "naive_intersector.h"
+#include "camera.h"
 #include "renderer.h"
 #include "scene_loader.h"
 
@@ -122,14 +123,27 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
   const EmbreeIntersector embree(scene);
   const NaiveIntersector naive(scene);
   const Framebuffer a = render(scene, embree).image, b = render(scene, naive).image;
+  // A pixel whose centre ray both backends hit at the same t, on different surfaces, is a tie (a
+  // ray through the corner line of two meshes, as in the Cornell boxes): listed, not counted.
+  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
   int differing = 0;
-  for (size_t i = 0; i < a.pixels.size(); ++i)
-    for (int c = 0; c < 3; ++c)
-      if (std::abs(int(encodeSrgb8(a.pixels[i][c])) - int(encodeSrgb8(b.pixels[i][c]))) > 1) {
-        ++differing;
-        break;
-      }
-  EXPECT_LE(differing, 3) << GetParam();
+  std::string ties;
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      bool differs = false;
+      for (int c = 0; c < 3; ++c)
+        differs |= std::abs(int(encodeSrgb8(a.at(x, y)[c])) - int(encodeSrgb8(b.at(x, y)[c]))) > 1;
+      if (!differs) continue;
+      const Ray ray = camera.ray(x + 0.5, y + 0.5);
+      Hit he, hn;
+      embree.intersect(ray, he);
+      naive.intersect(ray, hn);
+      const bool tie = he.found() && hn.found() && std::abs(he.t - hn.t) <= 1e-5f * he.t &&
+                       (he.shape != hn.shape || he.instance != hn.instance);
+      if (tie) ties += " (" + std::to_string(x) + "," + std::to_string(y) + ")";
+      else ++differing;
+    }
+  EXPECT_LE(differing, 3) << GetParam() << "; ties:" << ties;
 }
 
 std::vector<std::string> sampleFiles() {

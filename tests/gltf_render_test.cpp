@@ -142,7 +142,7 @@ TEST(GltfRender, Srgb128TexelDecodesTo0_2158) {
   const Scene s = load(b, "srgb128");
   ASSERT_EQ(s.images.size(), 1u);
   const Framebuffer image = renderAt(s, 4, 4);
-  EXPECT_NEAR(image.at(1, 2).x, 0.2158, 5e-5);
+  EXPECT_NEAR(image.at(1, 2).x, 0.2158, 1e-4);  // 0.21586…, the figure to four places
   EXPECT_NEAR(image.at(1, 2).x, srgb(128), 1e-6);
 }
 
