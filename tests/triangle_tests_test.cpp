@@ -8,6 +8,7 @@
 #include <limits>
 #include <random>
 #include <string>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -438,4 +439,26 @@ TEST(TriangleTestNames, RoundTripAndRejectOthers) {
   for (const char* other : {"", "Watertight", "moller", "moller_trumbore", "watertight ", " barycentric",
                             "moller-trumbore-epsilon", "inside", "möller-trumbore"})
     EXPECT_FALSE(rt::triangleTestFromName(other).has_value()) << '"' << other << '"';
+}
+
+// A ray leaving a point exactly on a triangle's plane (a zero offset, where the point is exact:
+// the plane y = 0, a tilted rising direction) computes t ≈ 0 of either sign from the shear's
+// rounding; the watertight test must not report it. Seen as shadow acne in a naive render of
+// the TwoSidedPlane sample before the t bound.
+TEST(Watertight, RayFromAPointOnThePlaneDoesNotHitIt) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<float> coordinate(-0.9f, 0.9f), slope(-3.0f, 3.0f);
+  const vec3 a(-1, 0, -1), b(1, 0, -1), c(-1, 0, 1), e(1, 0, 1);
+  int selfHits = 0;  // without the bound: 8,802 of these 80,000 queries hit
+  for (int i = 0; i < 20000; ++i) {
+    const vec3 o(coordinate(rng), 0.0f, coordinate(rng));
+    const vec3 d(slope(rng), 0.2f + std::abs(slope(rng)), slope(rng));
+    for (const auto& [p, q, r] : {std::tuple{a, c, b}, std::tuple{b, c, e}}) {
+      selfHits += rt::intersectTriangle<float>(rt::TriangleTest::Watertight, o, d, p, q, r, 0.0f, 1e30f).hit;
+      selfHits += rt::intersectTriangle<double>(rt::TriangleTest::Watertight, dvec3(o), dvec3(d), dvec3(p), dvec3(q),
+                                                dvec3(r), 0.0, 1e30)
+                      .hit;
+    }
+  }
+  EXPECT_EQ(selfHits, 0);
 }
