@@ -28,7 +28,8 @@ std::string describeObject(const Scene& scene, uint32_t id) {
   for (const auto& c : scene.cylinders) if (c.objectId == id) return found("cylinder", c.material);
   for (const auto& b : scene.boxes) if (b.objectId == id) return found("box", b.material);
   for (const auto& p : scene.planes) if (p.objectId == id) return found("plane", p.material);
-  for (const auto& m : scene.meshes) if (m.objectId == id) return found("mesh", m.material);
+  for (const auto& m : scene.meshes) if (!m.instanced && m.objectId == id) return found("mesh", m.material);
+  for (const auto& i : scene.instances) if (i.objectId == id) return found("mesh instance", scene.meshes[i.mesh].material);
   return "object " + std::to_string(id);
 }
 

@@ -1,7 +1,9 @@
 #include "render_command.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -10,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 
 #include <tbb/global_control.h>
@@ -90,7 +93,19 @@ int runRender(const RenderCommand& command) {
                                         command.gltfCamera.empty() ? std::nullopt
                                                                    : std::optional<std::string>(command.gltfCamera))
                          : rt::loadScene(command.scene, warnings);
-  for (const auto& w : warnings) std::fprintf(stderr, "rt: warning: %s\n", w.c_str());
+  // Identical warnings (one per mesh, for a file of many copies) print once, in first-seen order,
+  // with their count.
+  {
+    std::map<std::string, size_t> counts;
+    std::vector<const std::string*> order;
+    for (const auto& w : warnings)
+      if (counts[w]++ == 0) order.push_back(&w);
+    for (const std::string* w : order) {
+      const size_t n = counts[*w];
+      if (n > 1) std::fprintf(stderr, "rt: warning: %s (%zu times)\n", w->c_str(), n);
+      else std::fprintf(stderr, "rt: warning: %s\n", w->c_str());
+    }
+  }
   stats.loadSeconds = secondsSince(start);
   if (command.width) scene.render.width = *command.width;
   if (command.height) scene.render.height = *command.height;
@@ -144,6 +159,7 @@ int runRender(const RenderCommand& command) {
 
   std::unique_ptr<rt::Intersector> backend;
   const rt::NaiveIntersector* naive = nullptr;
+  const rt::EmbreeIntersector* embree = nullptr;
   start = Clock::now();
   if (command.backend == "naive") {
     rt::NaiveOptions naiveOptions;
@@ -160,7 +176,9 @@ int runRender(const RenderCommand& command) {
     embreeOptions.robust = command.embreeRobust;
     embreeOptions.sphereForm = command.sphereForm;
     embreeOptions.cylinderForm = command.cylinderForm;
-    backend = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);
+    auto e = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);
+    embree = e.get();
+    backend = std::move(e);
   }
   const rt::Intersector& intersector = *backend;
   stats.buildSeconds = secondsSince(start);
@@ -189,6 +207,10 @@ int runRender(const RenderCommand& command) {
   stats.planes = scene.planes.size();
   stats.meshes = scene.meshes.size();
   stats.triangles = scene.triangleCount();
+  stats.instances = scene.instances.size();
+  stats.storedTriangles = scene.storedTriangleCount();
+  if (embree) stats.accelerationBytes = embree->memoryBytes();
+  if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0) stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
   stats.lights = scene.lights.size();
   if (naive) stats.primitiveTests = naive->primitiveTests();
   stats.backend = naive ? "naive" : "embree";

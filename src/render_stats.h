@@ -13,6 +13,9 @@ struct RenderStats {
   RayCounters rays;
   double loadSeconds = 0, buildSeconds = 0, renderSeconds = 0;
   size_t spheres = 0, cylinders = 0, boxes = 0, planes = 0, meshes = 0, triangles = 0, lights = 0;
+  size_t instances = 0, storedTriangles = 0;  // mesh instances; triangles stored (an instanced mesh once)
+  uint64_t accelerationBytes = 0;             // what Embree holds for the built scene (0 for naive)
+  uint64_t peakRssBytes = 0;                  // the process's peak resident memory at the end
   std::string backend = "embree";
   uint64_t primitiveTests = 0;  // ray–primitive tests, counted by the naive backend
 
