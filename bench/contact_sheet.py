@@ -26,7 +26,7 @@ def main():
         print(f"skipped: {manifest} is absent")
         return
     with open(manifest) as f:
-        models = [m for m, count in json.load(f)["triangles"].items() if count is not None]
+        models = list(json.load(f)["triangles"])  # null counts too: they render like the rest
     # One variant per model folder: the first listed (GLB where there is one).
     seen, chosen = set(), []
     for m in models:

@@ -516,12 +516,14 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const
     const double tc = numberOr(e->second, "texCoord", double(ref.texCoord), c, ep);
     if (tc != 0.0 && tc != 1.0) c.fail(ep + ".texCoord", "only TEXCOORD_0 and _1 are supported");
     ref.texCoord = uint8_t(tc);
-    // The extension's uv' = T · R · S · (u, v, 1), with R's columns (cos, sin) and (−sin, cos).
+    // uv' = T · R · S · (u, v, 1). R's columns are (cos, −sin) and (sin, cos): the rotation is
+    // counter-clockwise as seen in the image, whose v axis points down. (The spec's GLSL reads
+    // the other way as printed; the TextureTransformTest sample shows its green marker this way.)
     const double cr = std::cos(rotation), sr = std::sin(rotation);
     glm::dmat3 tr(1.0), rot(1.0), sc(1.0);
     tr[2] = glm::dvec3(offset, 1.0);
-    rot[0] = glm::dvec3(cr, sr, 0.0);
-    rot[1] = glm::dvec3(-sr, cr, 0.0);
+    rot[0] = glm::dvec3(cr, -sr, 0.0);
+    rot[1] = glm::dvec3(sr, cr, 0.0);
     sc[0][0] = scale.x;
     sc[1][1] = scale.y;
     ref.uvTransform = glm::mat3(tr * rot * sc);

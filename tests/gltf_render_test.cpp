@@ -508,3 +508,30 @@ TEST(GltfRender, OpenImageIoLoadsOnlyForTexturedScenes) {
   EXPECT_EQ(s.images.size(), 1u);
   EXPECT_TRUE(mapsMention("libOpenImageIO"));
 }
+
+TEST(GltfRender, TextureTransformRotatesAsTheSampleExpects) {
+  // KHR_texture_transform's TextureTransformTest shows its green marker only when a rotation θ
+  // takes uv (1, 0) to (cos θ, −sin θ) and (0, 1) to (sin θ, cos θ), with offset applied last.
+  Builder b;
+  b.doc["extensionsUsed"] = {"KHR_texture_transform"};
+  addPngImage(b, encodePng(1, 1, 3, {255, 255, 255}));
+  const double theta = 0.392699;
+  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness",
+                                      {{"baseColorTexture",
+                                        {{"index", 0},
+                                         {"extensions",
+                                          {{"KHR_texture_transform",
+                                            {{"rotation", theta}, {"offset", {0.25, 0.5}}, {"scale", {2.0, 3.0}}}}}}}}}}}});
+  Json prim;
+  quadPrimitive(b, prim, -1, -1, 1, 1);
+  prim["material"] = 0;
+  b.single(prim);
+  const Scene s = load(b, "rotation");
+  const TextureRef& ref = s.materials[1].diffuseTexture;
+  ASSERT_TRUE(ref.valid());
+  const glm::vec3 u = ref.uvTransform * glm::vec3(1, 0, 1), v = ref.uvTransform * glm::vec3(0, 1, 1);
+  EXPECT_NEAR(u.x, 0.25 + 2 * std::cos(theta), 1e-6);
+  EXPECT_NEAR(u.y, 0.5 - 2 * std::sin(theta), 1e-6);
+  EXPECT_NEAR(v.x, 0.25 + 3 * std::sin(theta), 1e-6);
+  EXPECT_NEAR(v.y, 0.5 + 3 * std::cos(theta), 1e-6);
+}
