@@ -96,7 +96,10 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
   const SurfaceMaterial sm = evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane);
   Color radiance = sm.ke + sm.ka * settings.ambient;
 
-  for (size_t lightIndex = 0; lightIndex < scene_.lights.size(); ++lightIndex) {
+  // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
+  // nothing from the lights: no shadow rays for it.
+  const size_t lightCount = isBlack(sm.kd) && isBlack(sm.ks) ? 0 : scene_.lights.size();
+  for (size_t lightIndex = 0; lightIndex < lightCount; ++lightIndex) {
     const Light& light = scene_.lights[lightIndex];
     glm::vec3 toLight;
     Ray shadowRay;

@@ -16,6 +16,7 @@
 #include "gltf_builder.h"
 #include "naive_intersector.h"
 #include "renderer.h"
+#include "scene_loader.h"
 
 using namespace rt;
 using namespace rt::test;
@@ -534,4 +535,30 @@ TEST(GltfRender, TextureTransformRotatesAsTheSampleExpects) {
   EXPECT_NEAR(u.y, 0.5 - 2 * std::sin(theta), 1e-6);
   EXPECT_NEAR(v.x, 0.25 + 3 * std::sin(theta), 1e-6);
   EXPECT_NEAR(v.y, 0.5 + 3 * std::cos(theta), 1e-6);
+}
+
+TEST(GltfRender, JsonObjectPlacesAnInstancedGltfUnderItsTransform) {
+  // Two placements of one mesh in the glTF; the JSON object translates the whole file by
+  // (0, 0.5, 0): each instance's transform composes it, the mesh stays stored once.
+  Builder b;
+  Json prim;
+  quadPrimitive(b, prim, -0.1f, -0.1f, 0.1f, 0.1f, false);
+  b.single(prim, {{"translation", {-0.5, 0, 0}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {0.5, 0, 0}}});
+  b.doc["scenes"][0]["nodes"] = {0, 1};
+  const std::filesystem::path gltf = b.write("json_instances");
+  const std::filesystem::path json = std::filesystem::path(gltf).replace_extension(".json");
+  std::ofstream(json) << R"({"objects": [{"type": "mesh", "file": ")" << gltf.filename().string()
+                      << R"(", "transform": [{"translate": [0, 0.5, 0]}]}]})";
+  std::vector<std::string> warnings;
+  const Scene s = loadScene(json, warnings);
+  std::filesystem::remove(gltf);
+  std::filesystem::remove(json);
+  ASSERT_EQ(s.instances.size(), 2u);
+  EXPECT_EQ(s.storedTriangleCount(), 2u);
+  const glm::dvec3 p0 = s.instances[0].transform.pointToWorld(glm::dvec3(0.0));
+  const glm::dvec3 p1 = s.instances[1].transform.pointToWorld(glm::dvec3(0.0));
+  EXPECT_EQ(p0, glm::dvec3(-0.5, 0.5, 0));
+  EXPECT_EQ(p1, glm::dvec3(0.5, 0.5, 0));
+  EXPECT_EQ(s.instances[0].objectId, s.instances[1].objectId);  // one JSON object, one id
 }
