@@ -20,6 +20,7 @@
 #include <limits>
 #include <optional>
 #include <string_view>
+#include <type_traits>
 #include <utility>
 
 #include <glm/common.hpp>
@@ -78,6 +79,22 @@ template <class T>
 inline constexpr T kBarycentricSumTolerance = std::numeric_limits<T>::digits <= 24 ? T(1e-5) : T(1e-12);
 
 namespace triangle_detail {
+
+// Whether o lies on the plane through a, b, c within the rounding of computing its distance in
+// the next wider precision (double for float, long double for double): |n·(o − a)| against
+// 16 ε_wide · |n|·|o − a|, n = (b − a) × (c − a).
+template <class T>
+bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::vec<3, T>& b, const glm::vec<3, T>& c) {
+  using W = std::conditional_t<(std::numeric_limits<T>::digits < std::numeric_limits<double>::digits), double, long double>;
+  const W e1[3] = {W(b.x) - W(a.x), W(b.y) - W(a.y), W(b.z) - W(a.z)};
+  const W e2[3] = {W(c.x) - W(a.x), W(c.y) - W(a.y), W(c.z) - W(a.z)};
+  const W r[3] = {W(o.x) - W(a.x), W(o.y) - W(a.y), W(o.z) - W(a.z)};
+  const W n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const W distance = n[0] * r[0] + n[1] * r[1] + n[2] * r[2];
+  const W nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  const W rr = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+  return std::abs(distance) <= W(16) * std::numeric_limits<W>::epsilon() * nn * rr;
+}
 
 template <class T>
 struct PlaneHit {
@@ -265,9 +282,12 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T rcpDet = T(1) / det;
   const T t = tScaled * rcpDet;
   if (!(t > tMin && t < tMax)) return result;  // the rounded quotient can land on a bound
-  // A t within its own rounding error of 0 is no hit: a ray leaving a point exactly on the
-  // triangle's plane (zero offset where the point is exact) computes a tiny t of either sign.
-  // The bound is pbrt's (Pharr, Jakob, Humphreys, 3rd ed., 3.9.6) for this same shear.
+  // A ray leaving a point exactly on the triangle's plane (a zero offset, where the point is
+  // exact) computes a tiny t of either sign from the shear's rounding. Where t is within its
+  // rounding bound of 0 (pbrt's bound for this shear: Pharr, Jakob, Humphreys, 3rd ed., 3.9.6),
+  // the origin's distance to the plane, in higher precision, decides: on the plane, no hit.
+  // Grazing rays from afar also have a large bound (it grows as 1/det) but lie off the plane,
+  // so they keep their hits.
   const T maxZ = std::max({std::abs(az), std::abs(bz), std::abs(cz)});
   const T maxX = std::max({std::abs(ax), std::abs(bx), std::abs(cx)});
   const T maxY = std::max({std::abs(ay), std::abs(by), std::abs(cy)});
@@ -275,7 +295,7 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T deltaE = T(2) * (gamma<T>(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
   const T maxE = std::max({std::abs(eu), std::abs(ev), std::abs(ew)});
   const T deltaT = T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
-  if (t <= deltaT) return result;
+  if (t <= deltaT && triangle_detail::originOnPlane(o, a, b, c)) return result;
   return {true, t, ev * rcpDet, ew * rcpDet};
 }
 
