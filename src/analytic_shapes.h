@@ -174,7 +174,7 @@ AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const gl
   const glm::dvec3 worldScale = moved ? m.magnitude(objectScale) : objectScale;
   s.pError = glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(32) * worldScale);
   s.n = glm::vec3(n);
-  s.pattern = glm::vec3(q.p);
+  s.pattern = glm::vec3(moved ? q.p : q.p + scene.origin);  // object space: the file's world when unmoved
   return s;
 }
 

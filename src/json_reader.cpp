@@ -243,6 +243,18 @@ glm::vec3 JsonValue::asVec3() const {
   return glm::vec3(element(0).asFloat(), element(1).asFloat(), element(2).asFloat());
 }
 
+glm::dvec3 JsonValue::asDVec3() const {
+  if (!value_->is_array() || value_->size() != 3)
+    fail("expected an array of 3 numbers, got " + describe());
+  glm::dvec3 v;
+  for (int i = 0; i < 3; ++i) {
+    const JsonValue e = element(size_t(i));
+    e.asFloat();  // the same checks: a finite number within float range
+    v[i] = e.json().get<double>();
+  }
+  return v;
+}
+
 size_t JsonValue::arraySize() const {
   if (!value_->is_array()) fail("expected an array, got " + describe());
   return value_->size();

@@ -47,6 +47,7 @@ class JsonValue {
   int64_t asInteger() const;     // an integer, or an integral float; saturates beyond int64
   std::string asString() const;
   glm::vec3 asVec3() const;      // an array of exactly 3 floats
+  glm::dvec3 asDVec3() const;    // the same, kept in double (each component within float range)
 
   // Arrays.
   size_t arraySize() const;             // throws unless the value is an array

@@ -180,6 +180,10 @@ struct MeshInstance {
 
 struct Scene {
   std::string name;  // the scene file's stem
+  // Where this scene's coordinate origin lies in the file's world: positions are stored relative
+  // to it. JSON scenes whose camera is far out are re-centred near the camera at load (in double,
+  // before rounding to float); world-space checker patterns add it back.
+  glm::dvec3 origin{0.0};
   RenderSettings render;
   Camera camera;
   std::vector<Material> materials;        // never empty: [0] is the default material

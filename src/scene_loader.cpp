@@ -11,6 +11,7 @@
 #include <unordered_map>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "gltf_loader.h"
 #include "input_error.h"
@@ -71,19 +72,38 @@ int integerIn(const JsonValue& object, std::string_view key, int fallback, int m
 
 // A point in the scene: within the range where squares and lengths stay finite in float, and
 // where Embree still accepts geometry.
-glm::vec3 position(const JsonValue& value) {
-  const glm::vec3 v = value.asVec3();
+// Read in double and taken relative to `origin` (the scene's, for world-space values) before the
+// one rounding to float.
+glm::vec3 position(const JsonValue& value, const glm::dvec3& origin = glm::dvec3(0.0)) {
+  const glm::dvec3 v = value.asDVec3();
   for (int i = 0; i < 3; ++i)
-    if (!(std::fabs(double(v[i])) <= kMaxCoordinate)) {
+    if (!(std::fabs(v[i]) <= kMaxCoordinate)) {
       const JsonValue component = value.element(static_cast<size_t>(i));
       component.fail("coordinates must be within ±1.8e18, got " + component.describe());
     }
-  return v;
+  return glm::vec3(v - origin);
 }
 
-glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fallback) {
+glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fallback,
+                   const glm::dvec3& origin = glm::dvec3(0.0)) {
   const auto member = object.find(key);
-  return member ? position(*member) : fallback;
+  return member ? position(*member, origin) : glm::vec3(glm::dvec3(fallback) - origin);
+}
+
+// A scene whose camera lies farther than kRecentreBeyond from the origin in any coordinate (where
+// float's spacing passes 2^-17 ≈ 7.6e-6) is re-centred on the camera: its coordinates are taken relative
+// to the camera's position, in double, before their one rounding to float, so the geometry near
+// the camera keeps float's full precision. Scenes nearer the origin are kept exactly as written.
+constexpr double kRecentreBeyond = 64.0;
+
+glm::dvec3 recentreOrigin(const JsonValue& root) {
+  const auto camera = root.find("camera");
+  if (!camera || !camera->json().is_object()) return glm::dvec3(0.0);
+  const auto from = camera->find("from");
+  if (!from) return glm::dvec3(0.0);
+  position(*from);  // the range checks, with their messages
+  const glm::dvec3 eye = from->asDVec3();
+  return glm::any(glm::greaterThan(glm::abs(eye), glm::dvec3(kRecentreBeyond))) ? eye : glm::dvec3(0.0);
 }
 
 // Each component >= 0; the error names the offending component.
@@ -152,7 +172,7 @@ void readImage(const JsonValue& image, RenderSettings& render) {
   render.aaDepth = integerIn(image, "aa_depth", render.aaDepth, 0, kMaxAaDepth);
 }
 
-void readCamera(const JsonValue& section, Camera& camera) {
+void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& origin) {
   section.allowKeys({"from", "to", "up", "fov_y", "projection", "height"});
   if (const auto projection = section.find("projection")) {
     const std::string p = projection->asString();
@@ -167,8 +187,8 @@ void readCamera(const JsonValue& section, Camera& camera) {
   }
   if (camera.projection == Projection::Orthographic && section.find("fov_y"))
     section.find("fov_y")->fail("applies to perspective cameras only");
-  camera.from = position(section, "from", camera.from);
-  camera.to = position(section, "to", camera.to);
+  camera.from = position(section, "from", camera.from, origin);
+  camera.to = position(section, "to", camera.to, origin);
   camera.up = section.getVec3("up", camera.up);
   if (const auto fov = section.find("fov_y")) {
     camera.fovY = fov->asFloat();
@@ -261,6 +281,7 @@ MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scen
 }
 
 void readLights(const JsonValue& section, Scene& scene) {
+  const glm::dvec3& origin = scene.origin;
   const size_t count = section.arraySize();
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
@@ -279,7 +300,7 @@ void readLights(const JsonValue& section, Scene& scene) {
 
     if (type == "point" || type == "spot") {
       PointLight light;
-      light.position = position(entry.required("position"));
+      light.position = position(entry.required("position"), origin);
       light.intensity = power;
       if (const auto attenuation = entry.find("attenuation")) {
         light.attenuation = nonNegativeVec3(*attenuation, "attenuation");
@@ -323,14 +344,14 @@ uint32_t materialIndex(const JsonValue& object, const MaterialTable& table, cons
   member->fail(message);
 }
 
-TriangleMesh readTriangles(const JsonValue& object) {
+TriangleMesh readTriangles(const JsonValue& object, const glm::dvec3& origin) {
   TriangleMesh mesh;
   mesh.name = object.pointer();
   const JsonValue vertices = object.required("vertices");
   const size_t vertexCount = vertices.arraySize();
   if (vertexCount > UINT32_MAX) vertices.fail("more than 2^32 vertices");
   mesh.positions.reserve(vertexCount);
-  for (size_t i = 0; i < vertexCount; ++i) mesh.positions.push_back(vertices.element(i).asVec3());
+  for (size_t i = 0; i < vertexCount; ++i) mesh.positions.push_back(position(vertices.element(i), origin));
 
   const JsonValue indices = object.required("indices");
   const size_t triangleCount = indices.arraySize();
@@ -432,7 +453,12 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     const auto objectId = static_cast<uint32_t>(i);
     const std::string type = typeOf(entry, {"sphere", "cylinder", "box", "plane", "triangles", "mesh"}, "object");
     const glm::dmat4 worldFromObject = readTransform(entry);
-    const AffineTransform transform(worldFromObject);
+    // World-space values (no transform) are taken relative to the scene's origin as they are
+    // read; a transform instead gets the re-centring composed in front, in double.
+    const bool local = worldFromObject != glm::dmat4(1.0);
+    const glm::dvec3 at = local ? glm::dvec3(0.0) : scene.origin;
+    const AffineTransform transform(local ? glm::translate(glm::dmat4(1.0), -scene.origin) * worldFromObject
+                                          : glm::dmat4(1.0));
     // Analytic shapes keep their transform and meet rays in object space.
     const auto placed = [&](auto& shape) {
       shape.material = materialIndex(entry, table, scene);
@@ -445,7 +471,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     if (type == "sphere") {
       entry.allowKeys({"type", "center", "radius", "material", "transform"});
       Sphere s;
-      s.center = position(entry, "center", s.center);
+      s.center = position(entry, "center", s.center, at);
       s.radius = positive(entry, "radius", s.radius);
       if (s.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
       placed(s);
@@ -453,8 +479,8 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     } else if (type == "cylinder") {
       entry.allowKeys({"type", "base", "top", "radius", "caps", "material", "transform"});
       Cylinder c;
-      c.base = position(entry, "base", c.base);
-      c.top = position(entry, "top", c.top);
+      c.base = position(entry, "base", c.base, at);
+      c.top = position(entry, "top", c.top, at);
       if (c.base == c.top) (entry.find("top") ? *entry.find("top") : entry).fail("\"base\" and \"top\" are the same point");
       c.radius = positive(entry, "radius", c.radius);
       if (c.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
@@ -467,8 +493,8 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     } else if (type == "box") {
       entry.allowKeys({"type", "min", "max", "material", "transform"});
       Box b;
-      b.min = position(entry, "min", b.min);
-      b.max = position(entry, "max", b.max);
+      b.min = position(entry, "min", b.min, at);
+      b.max = position(entry, "max", b.max, at);
       if (!(b.min.x < b.max.x && b.min.y < b.max.y && b.min.z < b.max.z))
         (entry.find("max") ? *entry.find("max") : entry).fail("must exceed \"min\" in every coordinate");
       placed(b);
@@ -476,7 +502,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     } else if (type == "plane") {
       entry.allowKeys({"type", "point", "normal", "material", "transform"});
       Plane p;
-      p.point = position(entry, "point", p.point);
+      p.point = position(entry, "point", p.point, at);
       p.normal = unitVector(entry, "normal", p.normal);
       if (!transform.identity()) {  // a plane stays a plane: bake the transform in
         const glm::vec3 point(transform.pointToWorld(glm::dvec3(p.point)));
@@ -497,12 +523,16 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       if (!inline_) {
         const JsonValue file = entry.required("file");
         if (isGltfPath(file.asString())) {
-          readGltfObject(entry, table, sceneDir, transform, objectId, scene, warnings);
+          readGltfObject(entry, table, sceneDir,
+                         local ? transform : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)), objectId,
+                         scene, warnings);
           continue;
         }
       }
       const uint32_t material = materialIndex(entry, table, scene);
-      TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, warnings);
+      TriangleMesh mesh = inline_ ? readTriangles(entry, at) : readMeshFile(entry, sceneDir, warnings);
+      if (!inline_ && !local && scene.origin != glm::dvec3(0.0))  // a file's vertices are world space here
+        for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
       mesh.material = material;
       mesh.objectId = objectId;
       if (!transform.identity()) {
@@ -535,8 +565,9 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings) {
 
   Scene scene;
   scene.name = file.stem().string();
+  scene.origin = recentreOrigin(root);
   if (const auto image = root.find("image")) readImage(*image, scene.render);
-  if (const auto camera = root.find("camera")) readCamera(*camera, scene.camera);
+  if (const auto camera = root.find("camera")) readCamera(*camera, scene.camera, scene.origin);
   if (const auto render = root.find("render")) readRender(*render, scene.render);
   const MaterialTable materials = readMaterials(root.find("materials"), scene);
   if (const auto lights = root.find("lights")) readLights(*lights, scene);

@@ -78,7 +78,7 @@ std::optional<glm::vec3> unit(const glm::dvec3& n) {
   return glm::vec3(n / len);
 }
 
-void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceInteraction& si) {
+void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dvec3& origin, SurfaceInteraction& si) {
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
   const double b1 = hit.u, b2 = hit.v, b0 = 1.0 - b1 - b2;
@@ -91,14 +91,14 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, SurfaceIntera
   if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
     if (const auto ns = unit(*n)) si.ns = *ns;
   triangleAttributes(mesh, hit, b0, b1, b2, si);
-  si.pattern = si.p;
+  si.pattern = glm::vec3(p + origin);  // the file's world space
   si.objectId = mesh.objectId;
 }
 
 // A hit on a placed instance: the point and normals are rebuilt in object space in double and
 // carried to the world by the instance's transform.
 void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& instance, const Hit& hit,
-                                  SurfaceInteraction& si) {
+                                  const glm::dvec3& origin, SurfaceInteraction& si) {
   const AffineTransform& worldFromObject = instance.transform;
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
@@ -118,7 +118,7 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
   if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
     if (const auto ns = unit(worldFromObject.normalToWorld(*n))) si.ns = *ns;
   triangleAttributes(mesh, hit, b0, b1, b2, si);
-  si.pattern = si.p;  // world space, as for a baked mesh
+  si.pattern = glm::vec3(p + origin);  // the file's world space, as for a baked mesh
   si.objectId = instance.objectId;
 }
 
@@ -141,9 +141,9 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
     case ShapeKind::Plane: planeInteraction(scene.planes[hit.shape], ray, hit, si); break;
     case ShapeKind::Triangle:
       if (hit.instance != kNoInstance)
-        instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, si);
+        instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, scene.origin, si);
       else
-        triangleInteraction(scene.meshes[hit.shape], hit, si);
+        triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
       break;
     case ShapeKind::None: break;
   }
