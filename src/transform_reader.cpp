@@ -10,9 +10,11 @@ namespace rt {
 
 namespace {
 
+// Finite and within float range (asFloat's checks), kept in double: a transform's numbers are
+// composed in double, so a large translation written in the file is not rounded to float first.
 double finiteNumber(const JsonValue& v) {
-  const double x = v.asFloat();  // finite and within float range
-  return x;
+  v.asFloat();
+  return v.json().get<double>();
 }
 
 glm::dmat4 translation(const glm::dvec3& t) {
@@ -39,7 +41,7 @@ glm::dmat4 readStep(const JsonValue& step) {
   const auto members = step.members();
   if (members.size() != 1) step.fail("a transform step has exactly one of translate, rotate, scale, matrix");
   const auto& [key, value] = members.front();
-  if (key == "translate") return translation(glm::dvec3(value.asVec3()));
+  if (key == "translate") return translation(value.asDVec3());
   if (key == "rotate") {
     if (value.arraySize() != 2) value.fail("rotate is [[x, y, z], degrees]");
     const JsonValue axisValue = value.element(0);

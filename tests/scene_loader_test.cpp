@@ -724,3 +724,32 @@ TEST_F(SceneLoaderTest, OrthographicCameraTakesAHeight) {
   EXPECT_CONTAINS(error(R"({"camera": {"height": 3}})"), "orthographic cameras only");
   EXPECT_CONTAINS(error(R"({"camera": {"projection": "fisheye"}})"), "\"orthographic\"");
 }
+
+// ---------------------------------------------------------------- re-centring far scenes
+
+TEST_F(SceneLoaderTest, FarSceneIsReCentredOnItsCameraBeforeRounding) {
+  // At 1e4 float spacing is 2^-10; taken relative to the camera in double first, the sphere's
+  // offset of 0.3 survives to float's precision near 0.
+  const Scene s = load(R"({"camera": {"from": [10000, 10000, 10007], "to": [10000, 10000, 10000]},
+                           "lights": [{"type": "point", "position": [10004, 10007, 10006]}],
+                           "objects": [{"type": "sphere", "center": [10000.3, 10000, 10000], "radius": 1},
+                                       {"type": "sphere", "radius": 1, "transform": [{"translate": [10000.3, 10000, 10000]}]},
+                                       {"type": "triangles", "vertices": [[10000.3, 10000, 10000], [10001, 10000, 10000], [10000, 10001, 10000]],
+                                        "indices": [[0, 1, 2]]}]})");
+  EXPECT_EQ(s.origin, glm::dvec3(10000, 10000, 10007));
+  expectVec3(s.camera.from, {0, 0, 0});
+  expectVec3(s.camera.to, {0, 0, -7});
+  EXPECT_EQ(std::get<PointLight>(s.lights[0]).position, glm::vec3(4, 7, -1));
+  EXPECT_EQ(s.spheres[0].center.x, float(10000.3 - 10000.0));  // not float(10000.3) − 10000
+  EXPECT_NE(float(10000.3) - 10000.0f, float(10000.3 - 10000.0));
+  const glm::dvec3 c = s.transforms[s.spheres[1].transform].pointToWorld(glm::dvec3(0.0));
+  EXPECT_NEAR(c.x, 0.3, 1e-12);
+  EXPECT_NEAR(c.z, -7.0, 1e-12);
+  EXPECT_EQ(s.meshes[0].positions[0].x, float(10000.3 - 10000.0));
+}
+
+TEST_F(SceneLoaderTest, NearSceneIsKeptAsWritten) {
+  const Scene s = load(R"({"camera": {"from": [0, 63, 5]}, "objects": [{"type": "sphere", "center": [0.1, 0.2, 0.3]}]})");
+  EXPECT_EQ(s.origin, glm::dvec3(0.0));
+  expectVec3(s.spheres[0].center, {0.1f, 0.2f, 0.3f});
+}

@@ -86,17 +86,33 @@ TEST(StabilityRender, ErrorBoundOffsetHasNoSelfHitsAndKeepsTheContactShadow) {
 }
 
 TEST(StabilityRender, ErrorBoundImagesStayWithinTwoPercent) {
+  int rowsSeen = 0;
   for (const Result& r : rows("S4")) {
     const Parsed p = parse(r);
     if (r.method != "error-bound" || p.measure != "pixels") continue;
     std::printf("%s (%.2f%%)\n", show(r).c_str(), 100.0 * rate(r));
-    // The contact scene holds the bar to 1e4. whitted.json (glass, mirror, a mesh: every object's
-    // position rounds to the float grid once moved) is held to it up to 1e3; its 1e4 row is printed.
-    const double limit = p.scene == "contact" ? 1e4 : 1e3;
+    // The bar holds to 1e4. whitted.json is moved in its file and re-centred on its camera at
+    // load, so it holds at every offset; the contact scene, moved in memory as floats, to 1e4.
+    const double limit = p.scene == "contact" ? 1e4 : 1e5;
     if (p.value <= limit) {
+      ++rowsSeen;
       EXPECT_LE(rate(r), 0.02) << show(r);
     }
   }
+  EXPECT_EQ(rowsSeen, 3 + 4);
+}
+
+TEST(StabilityRender, FloatInputAt1e4IsOverTheBarWithoutReCentring) {
+  // The same whitted scene moved in memory, its coordinates on the float grid at the offset and
+  // not re-centred: what re-centring at load buys (3.6% of pixels at 1e4 when measured).
+  int rowsSeen = 0;
+  for (const Result& r : rows("S4")) {
+    const Parsed p = parse(r);
+    if (r.method != "error-bound" || p.measure != "pixels-float-input" || p.value < 1e4) continue;
+    ++rowsSeen;
+    EXPECT_GT(lowerBound(r), 0.02) << show(r);
+  }
+  EXPECT_EQ(rowsSeen, 2);
 }
 
 TEST(StabilityRender, ErrorBoundImagesOnTheSameFloatGridStayWithinTwoPercentTo1e4) {
@@ -107,23 +123,25 @@ TEST(StabilityRender, ErrorBoundImagesOnTheSameFloatGridStayWithinTwoPercentTo1e
     ++rowsSeen;
     EXPECT_LE(rate(r), 0.02) << show(r);
   }
-  EXPECT_EQ(rowsSeen, 2 * 3);
+  EXPECT_EQ(rowsSeen, 3);  // the contact scene, moved in memory
 }
 
 TEST(StabilityRender, FixedEpsilonSelfHitsFrom1e4) {
+  // On float coordinates at 1e4 (the contact scene, moved in memory) ε = 1e-4 is below the
+  // spacing and rays self-hit; re-centred at load (whitted.json) it never meets large
+  // coordinates and does not.
   int rowsSeen = 0;
   for (const Result& r : rows("S4")) {
     const Parsed p = parse(r);
     if (r.method != "epsilon=1e-4" || p.measure != "self-hits") continue;
-    if (p.value <= 1e2) {
+    if (p.value <= 1e2 || p.scene == "whitted") {
       EXPECT_EQ(r.failures, 0u) << show(r);
-    }
-    if (p.value >= 1e4) {
+    } else if (p.value >= 1e4) {
       ++rowsSeen;
       EXPECT_GT(lowerBound(r), 0.0) << show(r);
     }
   }
-  EXPECT_EQ(rowsSeen, 4);
+  EXPECT_EQ(rowsSeen, 2);
 }
 
 TEST(StabilityRender, Ulp256LightsTheContactShadowAt1e5) {
@@ -135,7 +153,7 @@ TEST(StabilityRender, Ulp256LightsTheContactShadowAt1e5) {
       ++rowsSeen;
       EXPECT_GT(lowerBound(r), 0.5) << show(r);
     }
-    if (p.measure == "pixels") {
+    if ((p.measure == "pixels" && p.scene == "contact") || p.measure == "pixels-float-input") {
       ++rowsSeen;
       EXPECT_GT(rate(r), 0.02) << show(r);
     }

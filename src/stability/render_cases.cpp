@@ -19,6 +19,12 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/vec3.hpp>
 
+#include <unistd.h>
+
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
 #include "camera.h"
 #include "embree_intersector.h"
 #include "float_error.h"
@@ -91,7 +97,7 @@ Scene contactScene(int width, int height) {
 
 // scenes/whitted.json from the working directory (ctest and `make bench` run from the project
 // root) or from the directories above the executable; false when neither has it.
-bool loadWhitted(int width, int height, Scene& scene) {
+bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loaded = nullptr) {
   std::vector<std::filesystem::path> candidates = {std::filesystem::path("scenes") / "whitted.json"};
   std::error_code error;
   std::filesystem::path dir = std::filesystem::read_symlink("/proc/self/exe", error).parent_path();
@@ -102,6 +108,7 @@ bool loadWhitted(int width, int height, Scene& scene) {
     try {
       std::vector<std::string> warnings;
       scene = loadScene(file, warnings);
+      if (loaded) *loaded = std::filesystem::absolute(file);
       scene.name = "whitted";
       scene.render.width = width;
       scene.render.height = height;
@@ -113,6 +120,54 @@ bool loadWhitted(int width, int height, Scene& scene) {
     }
   }
   return false;
+}
+
+// The scene file moved by (o, o, o) as a user would write it: every position in the file shifted
+// in double (an object with a transform gets a final translate step), then loaded by the loader
+// (which re-centres a far scene on its camera). Mesh files are referenced by absolute path, as the
+// moved file is written to the temporary directory.
+bool loadTranslatedScene(const std::filesystem::path& file, double o, int width, int height, Scene& scene) {
+  try {
+    std::ifstream in(file, std::ios::binary);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    const auto move = [o](nlohmann::json& v) {
+      for (auto& x : v) x = x.get<double>() + o;
+    };
+    if (doc.contains("camera")) {
+      for (const char* key : {"from", "to"})
+        if (doc["camera"].contains(key)) move(doc["camera"][key]);
+    }
+    if (doc.contains("lights"))
+      for (auto& light : doc["lights"])
+        if (light.contains("position")) move(light["position"]);
+    if (doc.contains("objects"))
+      for (auto& object : doc["objects"]) {
+        if (object.contains("file"))
+          object["file"] = (file.parent_path() / object["file"].get<std::string>()).string();
+        if (object.contains("transform") || object.contains("file")) {
+          object["transform"].push_back({{"translate", {o, o, o}}});
+          continue;
+        }
+        for (const char* key : {"center", "base", "top", "min", "max", "point"})
+          if (object.contains(key)) move(object[key]);
+        if (object.contains("vertices"))
+          for (auto& v : object["vertices"]) move(v);
+      }
+    const std::filesystem::path moved =
+        std::filesystem::temp_directory_path() / ("rt_s4_" + std::to_string(::getpid()) + "_" + file.stem().string() + ".json");
+    std::ofstream(moved) << doc.dump();
+    std::vector<std::string> warnings;
+    scene = loadScene(moved, warnings);
+    std::filesystem::remove(moved);
+    scene.name = file.stem().string();
+    scene.render.width = width;
+    scene.render.height = height;
+    scene.render.spp = 1;
+    scene.render.aa = Antialiasing::Stratified;
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 // Applies the affine map p ↦ scale·p + shift to every object, light and the camera. Analytic
@@ -291,11 +346,11 @@ Result row(const char* caseId, const char* method, std::string parameter, uint64
   return Result{caseId, method, std::move(parameter), failures, trials, worst, std::move(note)};
 }
 
-std::vector<Scene> baseScenes(const Options& options, std::string& note) {
+std::vector<Scene> baseScenes(const Options& options, std::string& note, std::filesystem::path* whittedFile = nullptr) {
   const int w = options.quick ? 64 : 160, h = options.quick ? 48 : 120;
   std::vector<Scene> scenes;
   Scene whitted;
-  if (loadWhitted(w, h, whitted)) scenes.push_back(std::move(whitted));
+  if (loadWhitted(w, h, whitted, whittedFile)) scenes.push_back(std::move(whitted));
   else note = "scenes/whitted.json not found: contact scene only";
   scenes.push_back(contactScene(w, h));
   return scenes;
@@ -308,17 +363,24 @@ std::vector<Scene> baseScenes(const Options& options, std::string& note) {
 std::vector<Result> runTranslationInvariance(const Options& options) {
   std::vector<Result> results;
   std::string missing;
-  const std::vector<Scene> scenes = baseScenes(options, missing);
+  std::filesystem::path whittedFile;
+  const std::vector<Scene> scenes = baseScenes(options, missing, &whittedFile);
   constexpr double kOffsets[] = {0, 1e2, 1e3, 1e4, 1e5};
   for (const Scene& base : scenes) {
     const bool contact = base.name == "contact";
+    // A scene from a file is moved in the file, as its user would move it, and loaded by the
+    // default pipeline; the contact scene, built here, is moved in memory (its float
+    // coordinates rounded to the coarser grid, as float input would be).
+    const bool fromFile = !contact && !whittedFile.empty();
     const std::string prefix = base.name + " ";
     for (const OffsetMethod& method : kMethods) {
       Framebuffer reference;
       std::vector<bool> core;
       uint64_t coreSize = 0, bad = 0, values = 0;
       for (double offset : kOffsets) {
-        const Scene scene = mapScene(base, 1.0f, glm::vec3(float(offset)));
+        Scene scene;
+        if (!fromFile || !loadTranslatedScene(whittedFile, offset, base.render.width, base.render.height, scene))
+          scene = mapScene(base, 1.0f, glm::vec3(float(offset)));
         const EmbreeIntersector backend(scene);
         const Framebuffer image = renderWith(scene, backend, method.offset);
         bad += nonFinite(image);
@@ -348,6 +410,20 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         results.push_back(row("S4", method.name, at + " pixels", differing, image.pixels.size(), worst,
                               "pixel differs from the untranslated image by more than 2/255; bar 2% up to 1e4; "
                               "worstError = largest difference"));
+        if (fromFile) {
+          // For comparison: the same scene moved in memory, its coordinates arriving as floats on
+          // the coarser grid at the offset and not re-centred.
+          const Scene floats = mapScene(base, 1.0f, glm::vec3(float(offset)));
+          const EmbreeIntersector floatBackend(floats);
+          double worstFloat = 0;
+          const uint64_t differingFloat =
+              differingPixels(reference, renderWith(floats, floatBackend, method.offset), worstFloat);
+          results.push_back(row("S4", method.name, at + " pixels-float-input", differingFloat, image.pixels.size(),
+                                worstFloat,
+                                "the scene moved in memory as floats, not re-centred: pixels differing from the "
+                                "untranslated image by more than 2/255; worstError = largest difference"));
+          continue;
+        }
         // The same comparison against the untranslated scene with every coordinate rounded as the
         // move rounds it (float(c + o) − o, exact): what differs here is the arithmetic at large
         // coordinates, not the input's rounding to the coarser float grid.
