@@ -3,6 +3,7 @@ add_library(rt_core STATIC
   scene_loader.cpp
   obj_loader.cpp
   gltf_loader.cpp
+  model_files.cpp
   mesh_validation.cpp
   json_reader.cpp
   transform_reader.cpp

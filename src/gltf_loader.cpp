@@ -58,6 +58,7 @@
 #include "input_error.h"
 #include "image_decoder.h"
 #include "mesh_validation.h"
+#include "model_files.h"
 
 namespace rt {
 namespace {
@@ -216,6 +217,14 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
   std::vector<double> out;
   if (a.bufferView >= 0) {
     const auto viewIndex = size_t(a.bufferView);
+    // The spec aligns each component to its size, in the view and in the buffer.
+    if (a.byteOffset % size != 0)
+      c.fail(path + ".byteOffset", std::to_string(a.byteOffset) + " is not a multiple of the component size " +
+                                       std::to_string(size));
+    if (viewIndex < m.bufferViews.size() && (m.bufferViews[viewIndex].byteOffset + a.byteOffset) % size != 0)
+      c.fail(path, "bufferViews[" + std::to_string(viewIndex) + "].byteOffset + byteOffset = " +
+                       std::to_string(m.bufferViews[viewIndex].byteOffset + a.byteOffset) +
+                       " is not a multiple of the component size " + std::to_string(size));
     size_t stride = elementSize;
     if (viewIndex < m.bufferViews.size() && m.bufferViews[viewIndex].byteStride != 0) {
       stride = m.bufferViews[viewIndex].byteStride;
@@ -697,6 +706,81 @@ struct Placement {
   glm::dmat4 world;
 };
 
+// tinygltf's file access for external buffers and images: only regular files in the model's
+// folder (unless allowed), read by readModelFile; ~ and $VARIABLES are not expanded, and the
+// current directory is not searched. The first refusal is kept for the error message.
+struct FileGate {
+  std::string folder;  // absolute; tinygltf joins it with each URI
+  bool allowOutside = false;
+  std::string failure;
+
+  // The URI as the file wrote it (after tinygltf's percent-decoding), for messages.
+  std::string uri(const std::string& path) const {
+    return path.rfind(folder + "/", 0) == 0 ? path.substr(folder.size() + 1) : path;
+  }
+  tinygltf::FsCallbacks callbacks() {
+    tinygltf::FsCallbacks fs{};
+    // Only the folder-relative candidate "exists", so tinygltf reads it and never tries "./uri".
+    fs.FileExists = [](const std::string& path, void* user) {
+      const auto& gate = *static_cast<const FileGate*>(user);
+      return path.rfind(gate.folder + "/", 0) == 0;
+    };
+    fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
+    fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+      auto& gate = *static_cast<FileGate*>(user);
+      std::string reason;
+      if (!gate.allowOutside && !liesInside(path, gate.folder))
+        reason = "outside the model's folder " + gate.folder + " (rt render --allow-outside-paths permits it)";
+      else if (!readModelFile(path, *out, reason))
+        reason = "cannot read " + path + ": " + reason;
+      else if (out->empty())
+        reason = "empty file " + path;
+      if (reason.empty()) return true;
+      const std::string message = "uri \"" + gate.uri(path) + "\": " + reason;
+      if (gate.failure.empty()) gate.failure = message;
+      if (err) *err += message + "\n";
+      return false;
+    };
+    fs.WriteWholeFile = nullptr;
+    fs.user_data = this;
+    return fs;
+  }
+};
+
+uint32_t readU32(const std::vector<unsigned char>& b, size_t at) {
+  return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 | uint32_t(b[at + 3]) << 24;
+}
+
+// Checks a GLB's header and chunk table against the bytes present before tinygltf reads it
+// (tinygltf 2.7 bounds the BIN chunk without its 8-byte header, and its messages name no
+// place). Returns the length the header declares, which the chunks fill.
+uint32_t checkGlb(const std::vector<unsigned char>& b, const std::string& name) {
+  auto fail = [&](const std::string& reason) { throw InputError(name + ": GLB " + reason); };
+  if (b.size() < 12) fail("truncated: " + std::to_string(b.size()) + " bytes, the header needs 12");
+  if (std::memcmp(b.data(), "glTF", 4) != 0) fail("header: no glTF magic");
+  if (readU32(b, 4) != 2) fail("header: version " + std::to_string(readU32(b, 4)) + ", only 2 is supported");
+  const uint32_t length = readU32(b, 8);
+  if (length > b.size())
+    fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(b.size()));
+  size_t at = 12;
+  for (int chunk = 0; at < length; ++chunk) {
+    const std::string where = "chunk " + std::to_string(chunk) + " at byte " + std::to_string(at);
+    if (length - at < 8) fail(where + ": truncated chunk header");
+    const uint64_t chunkLength = readU32(b, at);
+    const uint32_t type = readU32(b, at + 4);
+    if (chunkLength > length - at - 8)
+      fail(where + ": length " + std::to_string(chunkLength) + " runs past the end of the file (" +
+           std::to_string(length) + " bytes)");
+    if (chunk == 0 && type != 0x4E4F534Au) fail(where + ": the first chunk must be JSON");
+    if (chunk == 0 && chunkLength == 0) fail(where + ": empty JSON chunk");
+    if (chunk == 1 && type != 0x004E4942u) fail(where + ": the second chunk must be BIN");
+    if (chunk == 1 && chunkLength % 4 != 0) fail(where + ": BIN length " + std::to_string(chunkLength) + " is not a multiple of 4");
+    at += 8 + size_t(chunkLength);
+  }
+  if (at == 12) fail("no JSON chunk");
+  return length;
+}
+
 }  // namespace
 
 bool isGltfPath(const fs::path& file) {
@@ -706,11 +790,10 @@ bool isGltfPath(const fs::path& file) {
 }
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-               std::optional<std::string> cameraChoice) {
+               std::optional<std::string> cameraChoice, const FileAccess& access) {
   const std::string name = file.string();
-  std::error_code ec;
-  if (!fs::exists(file, ec)) throw InputError(name + ": cannot open: no such file");
-  if (fs::is_directory(file, ec)) throw InputError(name + ": cannot read: is a directory");
+  std::vector<unsigned char> bytes;
+  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
 
   tinygltf::Model model;
   tinygltf::TinyGLTF reader;
@@ -724,11 +807,22 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
         return true;
       },
       &encoded);
+  std::error_code ec;
+  FileGate gate{fs::absolute(file, ec).parent_path().string(), access.allowOutsidePaths, {}};
+  reader.SetFsCallbacks(gate.callbacks());
   std::string err, warn;
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-  const bool ok = ext == ".glb" ? reader.LoadBinaryFromFile(&model, &err, &warn, name)
-                                : reader.LoadASCIIFromFile(&model, &err, &warn, name);
+  bool ok = false;
+  if (bytes.empty()) throw InputError(name + ": empty file");
+  if (ext == ".glb") {
+    const uint32_t length = checkGlb(bytes, name);
+    ok = reader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), length, gate.folder);
+  } else {
+    ok = reader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                    unsigned(bytes.size()), gate.folder);
+  }
+  if (!gate.failure.empty()) throw InputError(name + ": " + gate.failure);  // tinygltf only warns for images
   if (!ok) {
     std::string first = err.substr(0, err.find('\n'));
     if (first.empty()) first = "cannot parse";
@@ -783,7 +877,8 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       if (!child[i]) roots.push_back(int(i));
   }
 
-  // Depth-first, in document order; cycles are errors, a DAG is expanded.
+  // Depth-first, in document order. The spec makes the hierarchy a forest: a cycle, or a node
+  // reached twice (two parents, or a root that is also a child), is an error.
   std::vector<Placement> placements;
   {
     struct Frame {
@@ -793,12 +888,17 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
     };
     std::vector<Frame> stack;
     std::vector<bool> onStack(model.nodes.size(), false);
+    std::vector<std::string> reachedFrom(model.nodes.size());  // the first parent or root list, once placed
     for (size_t r = 0; r < roots.size(); ++r) {
       const int root = roots[r];
       if (root < 0 || size_t(root) >= model.nodes.size())
         c.fail("scenes.nodes[" + std::to_string(r) + "]", "node " + std::to_string(root) + " does not exist");
-      auto enter = [&](size_t n, const glm::dmat4& parent) {
+      auto enter = [&](size_t n, const glm::dmat4& parent, const std::string& from) {
         if (onStack[n]) c.fail(idx("nodes", n), "the node hierarchy has a cycle through this node");
+        if (!reachedFrom[n].empty())
+          c.fail(idx("nodes", n), "has two parents (" + reachedFrom[n] + " and " + from +
+                                      "); glTF nodes form a tree, a mesh is shared by naming it from several nodes");
+        reachedFrom[n] = from;
         if (placements.size() >= kMaxPlacements) c.fail(idx("nodes", n), "more than 2^20 node placements");
         const glm::dmat4 world = parent * localMatrix(c, n);
         if (!std::isfinite(glm::determinant(world))) c.fail(idx("nodes", n), "non-finite world transform");
@@ -806,7 +906,7 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
         placements.push_back({n, world});
         stack.push_back({n, world, 0});
       };
-      enter(size_t(root), glm::dmat4(1.0));
+      enter(size_t(root), glm::dmat4(1.0), "scenes.nodes[" + std::to_string(r) + "]");
       while (!stack.empty()) {
         Frame& f = stack.back();
         const tinygltf::Node& node = model.nodes[f.node];
@@ -820,7 +920,7 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
         if (ch < 0 || size_t(ch) >= model.nodes.size())
           c.fail(idx("nodes", f.node) + "." + idx("children", k), "node " + std::to_string(ch) + " does not exist");
         const glm::dmat4 parent = f.world;  // enter may reallocate the stack
-        enter(size_t(ch), parent);
+        enter(size_t(ch), parent, idx("nodes", f.node) + "." + idx("children", k));
       }
     }
   }

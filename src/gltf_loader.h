@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "model_files.h"
 #include "scene.h"
 
 namespace rt {
@@ -13,9 +14,11 @@ namespace rt {
 // Loads a .gltf or .glb (scene `sceneIndex`, else the file's `scene`, else scenes[0]) into a new Scene: every
 // node-primitive becomes one baked TriangleMesh (world-space vertices; this slice flattens instances), plus the
 // materials, lights and camera. InputError "<file>: <glTF path>: <reason>" (e.g. meshes[2].primitives[0].indices)
-// for anything malformed. Warnings to `warnings`.
+// for anything malformed. Warnings to `warnings`. External buffers and images are read only from
+// regular files inside the file's folder unless `access` allows outside paths (model_files.h).
 Scene loadGltf(const std::filesystem::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex = {},
-               std::optional<std::string> camera = {});  // camera: a name or an index as a string
+               std::optional<std::string> camera = {},  // camera: a name or an index as a string
+               const FileAccess& access = {});
 
 // True when `file` ends in .gltf or .glb, in any case.
 bool isGltfPath(const std::filesystem::path& file);

@@ -1,0 +1,30 @@
+// Reading the files a scene or model names: regular files only, within a size cap, and (unless
+// the user allows otherwise) only inside the folder of the file that names them.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace rt {
+
+// No file a model reads may be larger: a GLB is limited to 4 GiB by its header, and a bigger
+// file is far more likely hostile or mistaken than a scene this renderer can hold.
+inline constexpr uint64_t kMaxModelFileBytes = uint64_t(2) << 30;  // 2 GiB
+
+// Whether files named by a scene or model may lie outside its folder (`rt render
+// --allow-outside-paths`). Absolute paths count as outside unless they lead inside.
+struct FileAccess {
+  bool allowOutsidePaths = false;
+};
+
+// Reads `file` whole into `out`: it must be a regular file (not a directory, FIFO or device)
+// of at most kMaxModelFileBytes. On failure returns false with the reason in `error`.
+bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out, std::string& error);
+
+// True when `file` lies inside `folder` (or below it), both resolved with weakly_canonical so
+// that ".." and symbolic links cannot lead out.
+bool liesInside(const std::filesystem::path& file, const std::filesystem::path& folder);
+
+}  // namespace rt
