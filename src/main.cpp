@@ -130,6 +130,8 @@ int main(int argc, char** argv) {
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
   renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");
+  renderApp->add_flag("--allow-outside-paths", command.files.allowOutsidePaths,
+                      "Let the scene read files outside its folder (mesh files, glTF buffers and images)");
 
   StabilityCommand stability;
   CLI::App* stabilityApp = app.add_subcommand("stability", "Run the numerical stability suite: stability.csv");

@@ -69,7 +69,7 @@ bool liesInside(const fs::path& file, const fs::path& folder) {
     if (fi == f.end() || *fi != part) return false;
     ++fi;
   }
-  return fi != f.end();  // the folder itself is not a file inside it
+  return true;
 }
 
 }  // namespace rt

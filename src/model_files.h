@@ -23,7 +23,7 @@ struct FileAccess {
 // of at most kMaxModelFileBytes. On failure returns false with the reason in `error`.
 bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out, std::string& error);
 
-// True when `file` lies inside `folder` (or below it), both resolved with weakly_canonical so
+// True when `file` is `folder` or lies below it, both resolved with weakly_canonical so
 // that ".." and symbolic links cannot lead out.
 bool liesInside(const std::filesystem::path& file, const std::filesystem::path& folder);
 

@@ -91,8 +91,9 @@ int runRender(const RenderCommand& command) {
     throw rt::InputError("--scene and --camera apply to .gltf and .glb files only");
   rt::Scene scene = gltf ? rt::loadGltf(command.scene, warnings, command.gltfScene,
                                         command.gltfCamera.empty() ? std::nullopt
-                                                                   : std::optional<std::string>(command.gltfCamera))
-                         : rt::loadScene(command.scene, warnings);
+                                                                   : std::optional<std::string>(command.gltfCamera),
+                                        command.files)
+                         : rt::loadScene(command.scene, warnings, command.files);
   // Identical warnings (one per mesh, for a file of many copies) print once, in first-seen order,
   // with their count.
   {

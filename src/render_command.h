@@ -7,6 +7,7 @@
 
 #include "embree_intersector.h"
 #include "integrator.h"
+#include "model_files.h"
 #include "naive_intersector.h"
 #include "quadratic_form.h"
 #include "scene.h"
@@ -37,6 +38,7 @@ struct RenderCommand {
   RayOffset rayOffset = RayOffset::ErrorBound;
   float rayEpsilon = 1e-4f;
   float exposure = 0.0f;  // EV: radiance sources × 2^exposure
+  FileAccess files;       // --allow-outside-paths
 };
 
 // Loads, renders and writes as the command says. Exit status: 0, or 3 when --compare finds pixels

@@ -17,6 +17,7 @@
 #include "json_reader.h"
 #include "mesh_validation.h"
 #include "obj_loader.h"
+#include "model_files.h"
 #include "transform_reader.h"
 
 namespace rt {
@@ -27,15 +28,18 @@ namespace fs = std::filesystem;
 using MaterialTable = std::unordered_map<std::string, uint32_t>;
 
 std::string readFile(const fs::path& file) {
-  const std::string name = file.string();
-  std::error_code ec;
-  if (fs::is_directory(file, ec)) throw InputError(name + ": cannot read: is a directory");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(name + ": cannot open: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(name + ": read error");
-  return text.str();
+  std::vector<unsigned char> bytes;
+  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(file.string() + ": cannot open: " + error);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+// The file a mesh object names, relative to the scene's folder; it must lie inside that folder
+// (an absolute path too) unless the user allows outside paths.
+fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir, const FileAccess& access) {
+  const fs::path path = sceneDir / fs::path(file.asString());
+  if (!access.allowOutsidePaths && !liesInside(path, sceneDir.empty() ? fs::path(".") : sceneDir))
+    file.fail("\"" + file.asString() + "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
+  return path;
 }
 
 // ---- typed members with the format's range rules ----
@@ -353,14 +357,15 @@ TriangleMesh readTriangles(const JsonValue& object) {
   return mesh;
 }
 
-TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
+TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir, const FileAccess& access,
                           std::vector<std::string>& warnings) {
   const JsonValue file = object.required("file");
   const std::string given = file.asString();
   if (given.empty()) file.fail("must name an OBJ file, got \"\"");
+  const fs::path path = referencedFile(file, sceneDir, access);
   TriangleMesh mesh;
   try {
-    mesh = loadObj(sceneDir / fs::path(given), warnings);
+    mesh = loadObj(path, warnings);
   } catch (const InputError& e) {
     file.fail(e.what());  // the OBJ's own message, prefixed with where the scene names it
   }
@@ -372,15 +377,16 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
 // transform. The file's materials join the scene's, named "<file>:<material>", unless the object
 // gives a `material`, which then applies to all of them. All share the object's id.
 void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs::path& sceneDir,
-                    const AffineTransform& transform, uint32_t objectId, Scene& scene,
+                    const FileAccess& access, const AffineTransform& transform, uint32_t objectId, Scene& scene,
                     std::vector<std::string>& warnings) {
   const JsonValue file = entry.required("file");
   const std::string given = file.asString();
   const bool override = entry.find("material").has_value();
   const uint32_t material = materialIndex(entry, table, scene);
+  const fs::path path = referencedFile(file, sceneDir, access);
   Scene sub;
   try {
-    sub = loadGltf(sceneDir / fs::path(given), warnings);
+    sub = loadGltf(path, warnings, {}, {}, access);
   } catch (const InputError& e) {
     file.fail(e.what());
   }
@@ -423,7 +429,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }
 
-void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir,
+void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
                  Scene& scene, std::vector<std::string>& warnings) {
   const size_t count = section.arraySize();
   if (count > UINT32_MAX) section.fail("more than 2^32 objects");
@@ -497,12 +503,12 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       if (!inline_) {
         const JsonValue file = entry.required("file");
         if (isGltfPath(file.asString())) {
-          readGltfObject(entry, table, sceneDir, transform, objectId, scene, warnings);
+          readGltfObject(entry, table, sceneDir, access, transform, objectId, scene, warnings);
           continue;
         }
       }
       const uint32_t material = materialIndex(entry, table, scene);
-      TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, warnings);
+      TriangleMesh mesh = inline_ ? readTriangles(entry) : readMeshFile(entry, sceneDir, access, warnings);
       mesh.material = material;
       mesh.objectId = objectId;
       if (!transform.identity()) {
@@ -525,8 +531,8 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
 
 }  // namespace
 
-Scene loadScene(const fs::path& file, std::vector<std::string>& warnings) {
-  if (isGltfPath(file)) return loadGltf(file, warnings);
+Scene loadScene(const fs::path& file, std::vector<std::string>& warnings, const FileAccess& access) {
+  if (isGltfPath(file)) return loadGltf(file, warnings, {}, {}, access);
   const std::string source = file.string();
   const std::string text = readFile(file);
   const Json document = parseJson(text, source);
@@ -541,7 +547,7 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings) {
   const MaterialTable materials = readMaterials(root.find("materials"), scene);
   if (const auto lights = root.find("lights")) readLights(*lights, scene);
   if (const auto objects = root.find("objects"))
-    readObjects(*objects, materials, file.parent_path(), scene, warnings);
+    readObjects(*objects, materials, file.parent_path(), access, scene, warnings);
   return scene;
 }
 

@@ -17,7 +17,7 @@ namespace {
 
 rt::Scene load(const fs::path& file, int width, int height) {
   std::vector<std::string> warnings;
-  rt::Scene s = rt::loadScene(file, warnings);
+  rt::Scene s = rt::loadScene(file, warnings, {.allowOutsidePaths = true});  // scenes/tests/mesh.json uses ../icosahedron.obj
   // Small images keep the naive backend quick; 1×1 scenes keep their closed-form pixel.
   if (s.render.width > width) {
     s.render.height = std::max(1, s.render.height * width / s.render.width);

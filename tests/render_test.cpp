@@ -64,7 +64,8 @@ void expectRelative(const Color& got, const Color& want, float tolerance) {
 // The feature scenes in scenes/tests, each with a pixel that has a closed form.
 rt::Scene testScene(const std::string& name) {
   std::vector<std::string> warnings;
-  rt::Scene scene = rt::loadScene(std::string(RT_SOURCE_DIR) + "/scenes/tests/" + name, warnings);
+  // mesh.json uses ../icosahedron.obj, outside its folder.
+  rt::Scene scene = rt::loadScene(std::string(RT_SOURCE_DIR) + "/scenes/tests/" + name, warnings, {.allowOutsidePaths = true});
   EXPECT_TRUE(warnings.empty());
   return scene;
 }
