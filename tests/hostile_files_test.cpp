@@ -1,0 +1,358 @@
+// Hostile and broken files: each gives an InputError naming the file and the place, never a crash
+// or an allocation sized from an unchecked count.
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "gltf_builder.h"
+#include "gltf_loader.h"
+#include "input_error.h"
+#include "model_files.h"
+#include "scene_loader.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using rt::test::Builder;
+using rt::test::Json;
+using rt::test::kFloat;
+using rt::test::loadError;
+
+#define EXPECT_CONTAINS(text, part) \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) << "expected to find: " << (part) << "\n in: " << (text)
+
+const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+
+// A fresh folder per test, removed afterwards.
+class Folder : public ::testing::Test {
+ protected:
+  fs::path dir_;
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("rt_hostile_" + std::to_string(::getpid()) + "_" + info->name()) / "model";
+    fs::remove_all(dir_.parent_path());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_.parent_path()); }
+  fs::path write(const fs::path& file, const std::string& bytes) {
+    std::ofstream(file, std::ios::binary) << bytes;
+    return file;
+  }
+  std::string error(const fs::path& file, rt::FileAccess access = {}) {
+    std::vector<std::string> warnings;
+    try {
+      rt::loadScene(file, warnings, access);
+    } catch (const rt::InputError& e) {
+      return e.what();
+    }
+    return "(no error)";
+  }
+};
+
+// A triangle glTF whose one buffer is the external file `uri`, holding the positions.
+Json externalBufferGltf(const std::string& uri) {
+  return {{"asset", {{"version", "2.0"}}},
+          {"buffers", {{{"byteLength", 36}, {"uri", uri}}}},
+          {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
+          {"accessors", {{{"bufferView", 0}, {"componentType", kFloat}, {"type", "VEC3"}, {"count", 3}}}},
+          {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
+          {"nodes", {{{"mesh", 0}}}},
+          {"scenes", {{{"nodes", {0}}}}}};
+}
+
+std::string triangleBytes() { return std::string(reinterpret_cast<const char*>(kTriangle.data()), 36); }
+
+// ---- the node hierarchy ----
+
+TEST(HostileGltf, NodeWithTwoParentsIsAnError) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"children", {0}}});
+  b.doc["nodes"].push_back({{"children", {0}}});
+  b.doc["scenes"][0]["nodes"] = {1, 2};
+  const std::string e = loadError(b, "two_parents");
+  EXPECT_CONTAINS(e, "nodes[0]: has two parents (nodes[1].children[0] and nodes[2].children[0])");
+}
+
+TEST(HostileGltf, RootThatIsAlsoAChildIsAnError) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"children", {0}}});
+  b.doc["scenes"][0]["nodes"] = {1, 0};
+  EXPECT_CONTAINS(loadError(b, "root_child"), "nodes[0]: has two parents (nodes[1].children[0] and scenes.nodes[1])");
+}
+
+// ---- alignment ----
+
+TEST(HostileGltf, AccessorOffsetNotAMultipleOfTheComponentSize) {
+  Builder b;
+  const int view = b.view(std::vector<float>(12, 0.0f));
+  b.single({{"attributes", {{"POSITION", b.accessor(view, kFloat, "VEC3", 3, false, 2)}}}});
+  EXPECT_CONTAINS(loadError(b, "offset"), "accessors[0].byteOffset: 2 is not a multiple of the component size 4");
+}
+
+TEST(HostileGltf, ViewOffsetPlusAccessorOffsetNotAligned) {
+  Builder b;
+  b.view(std::vector<float>(12, 0.0f));
+  b.doc["bufferViews"][0]["byteOffset"] = 2;
+  b.doc["bufferViews"][0]["byteLength"] = 46;
+  b.single({{"attributes", {{"POSITION", b.accessor(0, kFloat, "VEC3", 3, false, 4)}}}});
+  EXPECT_CONTAINS(loadError(b, "view_offset"), "accessors[0]: bufferViews[0].byteOffset + byteOffset = 6 is not a multiple");
+}
+
+TEST(HostileGltf, StrideNotAMultipleOfFourOrShorterThanTheElement) {
+  Builder b;
+  const int view = b.view(std::vector<float>(12, 0.0f), 14);
+  b.single({{"attributes", {{"POSITION", b.accessor(view, kFloat, "VEC3", 3)}}}});
+  EXPECT_CONTAINS(loadError(b, "stride"), "`byteStride' must be the multiple of 4 : 14");  // tinygltf's check
+  b.doc["bufferViews"][0]["byteStride"] = 8;
+  EXPECT_CONTAINS(loadError(b, "stride8"), "bufferViews[0]: byteStride 8 does not suit accessors[0]");
+}
+
+// ---- absurd counts, under an address-space limit ----
+
+// Runs `body` in a child limited to 2 GiB of address space, so that an allocation sized from a
+// hostile count fails the test (bad_alloc, or a crash) rather than passing unseen. Returns the
+// InputError's message, or what went wrong instead.
+template <class F>
+std::string underAddressLimit(F body) {
+  int fds[2];
+  if (pipe(fds) != 0) return "pipe failed";
+  const pid_t child = fork();
+  if (child < 0) return "fork failed";
+  if (child == 0) {
+    close(fds[0]);
+    const rlimit limit{rlim_t(2) << 30, rlim_t(2) << 30};
+    std::string report;
+    if (setrlimit(RLIMIT_AS, &limit) != 0) {
+      report = "setrlimit failed";
+    } else {
+      try {
+        body();
+        report = "(no error)";
+      } catch (const rt::InputError& e) {
+        report = e.what();
+      } catch (const std::exception& e) {
+        report = std::string("not an InputError: ") + e.what();
+      }
+    }
+    const ssize_t n = write(fds[1], report.data(), report.size());
+    _exit(n == ssize_t(report.size()) ? 0 : 1);
+  }
+  close(fds[1]);
+  std::string report;
+  char buffer[1024];
+  for (ssize_t n; (n = read(fds[0], buffer, sizeof buffer)) > 0;) report.append(buffer, size_t(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(child, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "child status " + std::to_string(status) + ": " + report;
+  return report;
+}
+
+TEST(HostileGltf, HugeCountWithABufferViewIsRefusedBeforeAllocating) {
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.accessor(b.view(kTriangle), kFloat, "VEC3", 1000000000000)}}}});
+  const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_view"); });
+  EXPECT_CONTAINS(e, "accessors[0]: 1000000000000 elements of 12 bytes");
+}
+
+TEST(HostileGltf, HugeCountWithoutABufferViewIsRefusedBeforeAllocating) {
+  Builder b;
+  b.view(kTriangle);
+  b.single({{"attributes", {{"POSITION", b.accessor(-1, kFloat, "VEC3", 1000000000000)}}}});
+  const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_unbacked"); });
+  EXPECT_CONTAINS(e, "accessors[0]: count 1000000000000 without a bufferView exceeds 16777216");
+}
+
+TEST(HostileGltf, HugeIndexCountIsRefusedBeforeAllocating) {
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  const int indices = b.accessor(b.view(std::vector<uint32_t>{0, 1, 2}), rt::test::kUInt, "SCALAR", 4000000000);
+  b.single({{"attributes", {{"POSITION", pos}}}, {"indices", indices}});
+  const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_indices"); });
+  EXPECT_CONTAINS(e, "accessors[1]: 4000000000 elements of 4 bytes");
+}
+
+TEST(HostileGltf, SparseCountBeyondCountIsAnError) {
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  const int view = b.view(std::vector<uint32_t>{0, 1, 2, 3});
+  b.doc["accessors"][pos]["sparse"] = {{"count", 1000000000},
+                                       {"indices", {{"bufferView", view}, {"componentType", rt::test::kUInt}}},
+                                       {"values", {{"bufferView", view}}}};
+  b.single({{"attributes", {{"POSITION", pos}}}});
+  const std::string e = underAddressLimit([&] { rt::test::load(b, "sparse_count"); });
+  EXPECT_CONTAINS(e, "accessors[0].sparse: count 1000000000 not in [1, 3]");
+}
+
+// ---- GLB ----
+
+void put32(std::string& s, uint32_t v) {
+  for (int k = 0; k < 4; ++k) s += char((v >> (8 * k)) & 0xff);
+}
+
+// A GLB of `json` (padded with spaces) and `bin` (padded with zeros), the header's length as given
+// or the true one.
+std::string glb(std::string json, std::string bin, int64_t declaredLength = -1) {
+  while (json.size() % 4) json += ' ';
+  while (bin.size() % 4) bin += '\0';
+  std::string body;
+  put32(body, uint32_t(json.size()));
+  put32(body, 0x4E4F534A);
+  body += json;
+  if (!bin.empty()) {
+    put32(body, uint32_t(bin.size()));
+    put32(body, 0x004E4942);
+    body += bin;
+  }
+  std::string out = "glTF";
+  put32(out, 2);
+  put32(out, declaredLength >= 0 ? uint32_t(declaredLength) : uint32_t(12 + body.size()));
+  return out + body;
+}
+
+Json glbTriangle(size_t byteLength = 36) {
+  Json doc = externalBufferGltf("");
+  doc["buffers"][0].erase("uri");
+  doc["buffers"][0]["byteLength"] = byteLength;
+  return doc;
+}
+
+class HostileGlb : public Folder {};
+
+TEST_F(HostileGlb, AWellFormedOneLoads) {
+  std::vector<std::string> warnings;
+  EXPECT_EQ(rt::loadGltf(write(dir_ / "ok.glb", glb(glbTriangle().dump(), triangleBytes())), warnings).triangleCount(), 1u);
+}
+
+TEST_F(HostileGlb, TruncatedFile) {
+  const std::string whole = glb(glbTriangle().dump(), triangleBytes());
+  EXPECT_CONTAINS(error(write(dir_ / "a.glb", whole.substr(0, 10))), "GLB truncated: 10 bytes, the header needs 12");
+  EXPECT_CONTAINS(error(write(dir_ / "b.glb", whole.substr(0, whole.size() - 8))), "GLB truncated: the header declares");
+}
+
+TEST_F(HostileGlb, ChunkLengthPastTheEnd) {
+  std::string bytes = glb(glbTriangle().dump(), triangleBytes());
+  const size_t binHeader = 20 + ((glbTriangle().dump().size() + 3) / 4) * 4;
+  bytes[binHeader] = char(40);  // 40 bytes claimed, 36 present: tinygltf 2.7 alone would read past the end
+  const std::string e = error(write(dir_ / "c.glb", bytes));
+  EXPECT_CONTAINS(e, "c.glb: GLB chunk 1 at byte");
+  EXPECT_CONTAINS(e, "length 40 runs past the end of the file");
+}
+
+TEST_F(HostileGlb, JsonChunkThatIsNotJson) {
+  const std::string e = error(write(dir_ / "d.glb", glb("{not json at all", triangleBytes())));
+  EXPECT_CONTAINS(e, "d.glb: ");
+  EXPECT_EQ(e.find("(no error)"), std::string::npos);
+  EXPECT_CONTAINS(e, "parse error at line 1, column 3");  // tinygltf's JSON parser
+}
+
+TEST_F(HostileGlb, BinChunkShorterThanBufferZero) {
+  const std::string e = error(write(dir_ / "e.glb", glb(glbTriangle(1000).dump(), triangleBytes())));
+  EXPECT_CONTAINS(e, "e.glb: ");
+  EXPECT_CONTAINS(e, "byteLength");
+}
+
+// ---- file access ----
+
+class HostileFiles : public Folder {};
+
+TEST_F(HostileFiles, ExternalBufferInsideTheFolderLoads) {
+  write(dir_ / "tri.bin", triangleBytes());
+  std::vector<std::string> warnings;
+  EXPECT_EQ(rt::loadGltf(write(dir_ / "a.gltf", externalBufferGltf("tri.bin").dump()), warnings).triangleCount(), 1u);
+}
+
+TEST_F(HostileFiles, UriOutsideTheFolderIsRefusedUnlessAllowed) {
+  write(dir_.parent_path() / "tri.bin", triangleBytes());
+  const fs::path file = write(dir_ / "a.gltf", externalBufferGltf("../tri.bin").dump());
+  EXPECT_CONTAINS(error(file), "uri \"../tri.bin\": outside the model's folder");
+  EXPECT_EQ(error(file, {.allowOutsidePaths = true}), "(no error)");
+}
+
+TEST_F(HostileFiles, SymbolicLinkOutOfTheFolderIsRefused) {
+  fs::create_symlink("/dev/zero", dir_ / "zero.bin");
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("zero.bin").dump())), "uri \"zero.bin\": outside");
+}
+
+TEST_F(HostileFiles, DeviceOrFifoIsNotARegularFile) {
+  ASSERT_EQ(mkfifo((dir_ / "fifo.bin").c_str(), 0600), 0);
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("fifo.bin").dump())), "not a regular file");
+  EXPECT_CONTAINS(error(write(dir_ / "b.gltf", externalBufferGltf("fifo.bin").dump()), {.allowOutsidePaths = true}),
+                  "not a regular file");
+  std::vector<unsigned char> bytes;
+  std::string why;
+  EXPECT_FALSE(rt::readModelFile("/dev/zero", bytes, why));
+  EXPECT_EQ(why, "not a regular file");
+}
+
+TEST_F(HostileFiles, MissingExternalBufferIsNamed) {
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("missing.bin").dump())), "uri \"missing.bin\": cannot read");
+}
+
+TEST_F(HostileFiles, MissingExternalImageIsNamed) {
+  Json doc = externalBufferGltf("tri.bin");
+  write(dir_ / "tri.bin", triangleBytes());
+  doc["images"] = {{{"uri", "missing.png"}}};
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", doc.dump())), "uri \"missing.png\": cannot read");
+}
+
+TEST_F(HostileFiles, SceneFileThatIsAFifoIsRefused) {
+  ASSERT_EQ(mkfifo((dir_ / "scene.json").c_str(), 0600), 0);
+  EXPECT_CONTAINS(error(dir_ / "scene.json"), "scene.json: cannot open: not a regular file");
+}
+
+TEST_F(HostileFiles, JsonSceneMeshOutsideItsFolderIsRefusedUnlessAllowed) {
+  write(dir_.parent_path() / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  for (const std::string& path : {std::string("../tri.obj"), (dir_.parent_path() / "tri.obj").string()}) {
+    const fs::path scene = write(dir_ / "scene.json", Json{{"objects", {{{"type", "mesh"}, {"file", path}}}}}.dump());
+    EXPECT_CONTAINS(error(scene), "/objects/0/file: \"" + path + "\" lies outside the scene's folder");
+    EXPECT_EQ(error(scene, {.allowOutsidePaths = true}), "(no error)");
+  }
+  // An absolute path that leads inside is inside.
+  write(dir_ / "in.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  EXPECT_EQ(error(write(dir_ / "scene.json", Json{{"objects", {{{"type", "mesh"}, {"file", (dir_ / "in.obj").string()}}}}}.dump())),
+            "(no error)");
+}
+
+TEST_F(HostileFiles, JsonSceneGltfOutsideItsFolderIsRefused) {
+  const fs::path scene = write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../x.gltf"}]})");
+  EXPECT_CONTAINS(error(scene), "/objects/0/file: \"../x.gltf\" lies outside the scene's folder");
+}
+
+TEST_F(HostileFiles, RenderExitsWithStatusTwoAndTheFlagAllows) {
+  write(dir_.parent_path() / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const fs::path scene = write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../tri.obj"}]})");
+  const std::string base = std::string(RT_BINARY) + " render " + scene.string() + " --quiet --width 4 --height 4 -o " +
+                           (dir_ / "out.png").string() + " >/dev/null 2>&1";
+  int status = std::system(base.c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
+  status = std::system((base + " --allow-outside-paths").c_str());
+  // (the redirection comes first, the flag after it still reaches rt)
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+}
+
+// ---- JSON nesting through the whole loader ----
+
+TEST_F(HostileFiles, JsonNestingAtTheLimitParsesAndOnePastIsRefused) {
+  auto nested = [](int levels) {  // the root object plus levels − 1 arrays under "objects"
+    return "{\"objects\": " + std::string(size_t(levels - 1), '[') + std::string(size_t(levels - 1), ']') + "}";
+  };
+  const std::string atLimit = error(write(dir_ / "a.json", nested(64)));
+  EXPECT_EQ(atLimit.find("nesting"), std::string::npos) << atLimit;  // refused later, for its content
+  EXPECT_CONTAINS(atLimit, "/objects/0");
+  EXPECT_CONTAINS(error(write(dir_ / "b.json", nested(65))), "b.json: nesting deeper than 64 levels");
+}
+
+}  // namespace
