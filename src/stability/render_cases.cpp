@@ -157,7 +157,14 @@ bool loadTranslatedScene(const std::filesystem::path& file, double o, int width,
         std::filesystem::temp_directory_path() / ("rt_s4_" + std::to_string(::getpid()) + "_" + file.stem().string() + ".json");
     std::ofstream(moved) << doc.dump();
     std::vector<std::string> warnings;
-    scene = loadScene(moved, warnings);
+    FileAccess access;
+    access.allowOutsidePaths = true;  // the mesh files stay where the original scene has them
+    try {
+      scene = loadScene(moved, warnings, access);
+    } catch (...) {
+      std::filesystem::remove(moved);
+      throw;
+    }
     std::filesystem::remove(moved);
     scene.name = file.stem().string();
     scene.render.width = width;
