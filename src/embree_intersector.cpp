@@ -169,7 +169,11 @@ void shadowFilter(const RTCFilterFunctionNArguments* args) {
         continue;
       }
       if (!scene.materials[mesh.material].translucent()) continue;  // opaque: accept, which ends the query
-      context->crossings->add(triangleObjectId(*data, args->context), prim, 0, t, transmitAt(scene, mesh, prim, u, v));
+      const uint32_t instance = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID
+                                    ? (*data->topLevel)[args->context->instID[0]].instance
+                                    : kNoInstance;
+      context->crossings->add(triangleObjectId(*data, args->context), prim, trianglePlacement(data->shape, instance), t,
+                              transmitAt(scene, mesh, prim, u, v));
       args->valid[i] = 0;
       continue;
     }

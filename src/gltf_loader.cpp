@@ -46,6 +46,7 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <span>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -801,8 +802,11 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
   // this callback: keep them; only the images the placed materials use are decoded, below.
   std::map<int, std::vector<unsigned char>> encoded;
   reader.SetImageLoader(
-      [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size,
-         void* user) {
+      [](tinygltf::Image* image, const int index, std::string*, std::string*, int, int, const unsigned char* bytes,
+         int size, void* user) {
+        // An image in a bufferView arrives as a pointer tinygltf never checked against its
+        // buffer: those bytes are not touched here but read later through checkedRange.
+        if (image && image->bufferView >= 0) return true;
         if (bytes && size > 0) (*static_cast<std::map<int, std::vector<unsigned char>>*>(user))[index].assign(bytes, bytes + size);
         return true;
       },
@@ -949,8 +953,10 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
       use.worlds.push_back(p.world);
       useCount[size_t(node.mesh)] += 1;
     }
-    totalInstances += use.worlds.size();
-    if (totalInstances > kMaxPlacements) c.fail(idx("nodes", p.node), "more than 2^20 mesh placements");
+    // Every world places each of the mesh's primitives: that product is what gets built.
+    totalInstances += use.worlds.size() * std::max<size_t>(1, model.meshes[size_t(node.mesh)].primitives.size());
+    if (totalInstances > kMaxPlacements)
+      c.fail(idx("nodes", p.node), "more than 2^20 mesh-primitive placements");
     uses.push_back(std::move(use));
   }
 
@@ -1041,15 +1047,27 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
         if (it == decoded.end()) {
           const tinygltf::Image& gi = model.images[size_t(ref->image)];
           const std::string ip = idx("images", size_t(ref->image));
-          const auto bytes = encoded.find(ref->image);
-          if (bytes == encoded.end() || bytes->second.empty()) c.fail(ip, "no image data");
+          std::span<const unsigned char> data;
+          if (gi.bufferView >= 0) {
+            const size_t view = size_t(gi.bufferView);
+            const size_t length = view < model.bufferViews.size() ? model.bufferViews[view].byteLength : 0;
+            const ByteRange r = checkedRange(c, ip, gi.bufferView, 0, length, 1, 1);
+            data = {r.data, length};
+          } else if (const auto bytes = encoded.find(ref->image); bytes != encoded.end()) {
+            data = bytes->second;
+          }
+          if (data.empty()) c.fail(ip, "no image data");
+          // glTF's two image formats, by their signatures: no other decoder sees a model's bytes.
+          const bool png = data.size() >= 8 && std::memcmp(data.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
+          const bool jpeg = data.size() >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF;
+          if (!png && !jpeg) c.fail(ip, "not a PNG or JPEG image (glTF's two image formats)");
           std::string error;
           const std::string hint = imageFormatHint(gi.mimeType, gi.uri);
-          std::optional<TextureImage> image = decodeImage(bytes->second, hint, true, error);
+          std::optional<TextureImage> image = decodeImage(data, hint, true, error);
           if (!image) c.fail(ip, "cannot decode" + (gi.uri.empty() || gi.uri.rfind("data:", 0) == 0 ? std::string() : " " + gi.uri) + ": " + error);
           it = decoded.emplace(ref->image, int32_t(scene.images.size())).first;
           scene.images.push_back(std::move(*image));
-          encoded.erase(bytes);
+          encoded.erase(ref->image);
         }
         ref->image = it->second;
       }

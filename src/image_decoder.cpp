@@ -131,12 +131,20 @@ std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
     error = "the image decoder reported success without producing texels";
     return std::nullopt;
   }
-  if (srgb) {
-    for (glm::vec4& t : image.texels) {
+  // Every value into [0, 1], NaN to 0: a float TIFF or EXR can hold anything, and a coverage
+  // above 1 or below 0 would make k_t = 1 − α·(1 − t) leave [0, 1].
+  const auto unit = [](float v) { return v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; };
+  for (glm::vec4& t : image.texels) {
+    if (srgb) {
       t.r = srgbToLinear(t.r);
       t.g = srgbToLinear(t.g);
       t.b = srgbToLinear(t.b);
+    } else {
+      t.r = unit(t.r);
+      t.g = unit(t.g);
+      t.b = unit(t.b);
     }
+    t.a = unit(t.a);
   }
   return image;
 }

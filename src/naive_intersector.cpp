@@ -73,6 +73,7 @@ void closestTriangles(const Scene& scene, const TriangleMesh& mesh, uint32_t mes
 // triangle blocks. Cut-out candidates the coverage rejects are not there for shadow rays either.
 template <class T, class Positions>
 bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positions& positions, uint32_t objectId,
+                     uint32_t placement,
                      TriangleTest test, const V3<T>& o, const V3<T>& d, T tMax, ShadowAccumulator& crossings,
                      uint64_t& tests) {
   const bool translucent = scene.materials[mesh.material].translucent();
@@ -85,7 +86,7 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
     const float u = float(h.u), v = float(h.v);
     if (!acceptsHit(scene, mesh, uint32_t(i), u, v)) continue;
     if (!translucent) return false;
-    crossings.add(objectId, uint32_t(i), 0, float(h.t), transmitAt(scene, mesh, uint32_t(i), u, v));
+    crossings.add(objectId, uint32_t(i), placement, float(h.t), transmitAt(scene, mesh, uint32_t(i), u, v));
   }
   return true;
 }
@@ -94,8 +95,6 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
 
 NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options)
     : scene_(scene), options_(options) {
-  primitives_ = scene.spheres.size() + scene.cylinders.size() + scene.boxes.size() + scene.planes.size() +
-                scene.triangleCount();
   placed_.reserve(scene.instances.size());
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const MeshInstance& instance = scene.instances[i];
@@ -109,6 +108,9 @@ NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& optio
     for (const glm::vec3& v : mesh.positions) p.positions.push_back(glm::vec3(instance.transform.pointToWorld(glm::dvec3(v))));
     placed_.push_back(std::move(p));
   }
+  // Counted once every instance's mesh index is known to be valid.
+  primitives_ = scene.spheres.size() + scene.cylinders.size() + scene.boxes.size() + scene.planes.size() +
+                scene.triangleCount();
 }
 
 template <class T>
@@ -165,16 +167,18 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
   if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
-  for (const TriangleMesh& mesh : scene_.meshes) {
+  for (size_t m = 0; m < scene_.meshes.size(); ++m) {
+    const TriangleMesh& mesh = scene_.meshes[m];
     if (mesh.instanced) continue;
-    if (!shadowTriangles<T>(scene_, mesh, mesh.positions, mesh.objectId, options_.triangleTest, o, d, tMax, crossings,
-                            tests))
+    if (!shadowTriangles<T>(scene_, mesh, mesh.positions, mesh.objectId, trianglePlacement(uint32_t(m), kNoInstance),
+                            options_.triangleTest, o, d, tMax, crossings, tests))
       return blocked();
   }
   for (const PlacedInstance& p : placed_) {
     const MeshInstance& instance = scene_.instances[p.instance];
     if (!shadowTriangles<T>(scene_, scene_.meshes[instance.mesh], p.positions, instance.objectId,
-                            options_.triangleTest, o, d, tMax, crossings, tests))
+                            trianglePlacement(instance.mesh, uint32_t(p.instance)), options_.triangleTest, o, d, tMax,
+                            crossings, tests))
       return blocked();
   }
   countTests(tests);

@@ -10,15 +10,23 @@
 #include <span>
 #include <vector>
 
+#include "ray.h"
 #include "scene.h"
 
 namespace rt {
+
+// The `root` of a triangle crossing: the baked mesh's index, or the instance's with the top bit set.
+inline uint32_t trianglePlacement(uint32_t mesh, uint32_t instance) {
+  return instance == kNoInstance ? mesh : (0x80000000u | instance);
+}
 
 class ShadowAccumulator {
  public:
   static constexpr int kInlineCapacity = 64;  // past this (rare), crossings spill to the heap
 
-  // One candidate crossing: (object, primitive, root) identifies it; t orders it.
+  // One candidate crossing: (object, primitive, root) identifies it; t orders it. For analytic
+  // shapes root is the root's index along the ray; for triangles it names the placement
+  // (trianglePlacement), so that two placements under one object id stay two surfaces.
   void add(uint32_t objectId, uint32_t prim, uint32_t root, float t, const Color& transmit) {
     const Crossing c{objectId, prim, root, t, transmit};
     if (count_ < kInlineCapacity) {

@@ -5,6 +5,7 @@
 #include <png.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <numbers>
 #include <set>
@@ -492,22 +493,29 @@ TEST(GltfRender, GpuInstancingPlacesEveryInstance) {
 }
 
 TEST(GltfRender, OpenImageIoLoadsOnlyForTexturedScenes) {
-  Builder plain;
-  Json prim;
-  quadPrimitive(plain, prim, -1, -1, 1, 1);
-  plain.single(prim);
-  load(plain, "untextured");
-  EXPECT_FALSE(mapsMention("libOpenImageIO")) << "an untextured scene loaded the image decoder";
-  Builder textured;
-  addPngImage(textured, encodePng(1, 1, 3, {10, 20, 30}));
-  textured.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
-  Json prim2;
-  quadPrimitive(textured, prim2, -1, -1, 1, 1);
-  prim2["material"] = 0;
-  textured.single(prim2);
-  const Scene s = load(textured, "textured");
-  EXPECT_EQ(s.images.size(), 1u);
-  EXPECT_TRUE(mapsMention("libOpenImageIO"));
+  // In a fresh process (the threadsafe style re-runs this binary for the one test; a plain fork
+  // of a process holding TBB's and the decoder's threads can deadlock): whatever ran before in
+  // this one may already have loaded the decoder.
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        Builder plain;
+        Json prim;
+        quadPrimitive(plain, prim, -1, -1, 1, 1);
+        plain.single(prim);
+        load(plain, "untextured");
+        if (mapsMention("libOpenImageIO")) std::exit(1);  // an untextured scene loaded the decoder
+        Builder textured;
+        addPngImage(textured, encodePng(1, 1, 3, {10, 20, 30}));
+        textured.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+        Json prim2;
+        quadPrimitive(textured, prim2, -1, -1, 1, 1);
+        prim2["material"] = 0;
+        textured.single(prim2);
+        const Scene s = load(textured, "textured");
+        std::exit(s.images.size() == 1 && mapsMention("libOpenImageIO") ? 0 : 2);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST(GltfRender, TextureTransformRotatesAsTheSampleExpects) {

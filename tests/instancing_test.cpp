@@ -567,3 +567,32 @@ TEST(Instancing, BlendShadowTransmittance) {
     expectColor(backend.make(twice.scene)->transmittance(twice.shadow(0.7f, 0.2f)), expected * expected, 4e-7f);
   }
 }
+
+// Two panes under one object id (a JSON object placing a glTF with two placements of one mesh,
+// or two baked primitives): two surfaces, each crossed once: k_t², not k_t.
+TEST(Instancing, PlacementsUnderOneObjectIdAreSeparateCrossings) {
+  for (const bool instanced : {false, true}) {
+    SCOPED_TRACE(instanced ? "instanced" : "baked");
+    rt::Scene scene = emptyScene(4, 4);
+    rt::Material glass;
+    glass.transmit = Color(0.5f);
+    const uint32_t material = addMaterial(scene, glass);
+    rt::TriangleMesh quad = unitQuad(material);
+    const rt::AffineTransform near(translate(dvec3(0, 0, 1))), far(translate(dvec3(0, 0, 2)));
+    if (instanced) {
+      quad.instanced = true;
+      scene.meshes.push_back(quad);
+      scene.instances.push_back({0, near, 7});
+      scene.instances.push_back({0, far, 7});
+    } else {
+      scene.meshes.push_back(bake(quad, near, 7));
+      scene.meshes.push_back(bake(quad, far, 7));
+    }
+    for (const Backend& backend : backends()) {
+      SCOPED_TRACE(backend.name);
+      const auto intersector = backend.make(scene);
+      const rt::Ray shadow{vec3(0.3f, 0.6f, 0.0f), vec3(0, 0, 1), 3.0f};
+      expectColor(intersector->transmittance(shadow), Color(0.25f), 1e-7f);
+    }
+  }
+}
