@@ -9,6 +9,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(RT_PORTABLE "Build for x86-64-v3 instead of the host CPU (portable binaries, valgrind)" OFF)
+option(RT_SANITIZE "Build everything with AddressSanitizer and UBSan (make test-asan, build-asan)" OFF)
+option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; make fuzz, build-fuzz)" OFF)
 
 # Flags shared by every target of ours, through one interface library.
 add_library(rt_flags INTERFACE)
@@ -24,6 +26,11 @@ if(RT_PORTABLE)
 else()
   target_compile_options(rt_flags INTERFACE -march=native)
 endif()
+if(RT_SANITIZE)
+  target_compile_options(rt_flags INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(rt_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
@@ -34,6 +41,12 @@ find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+
+if(RT_FUZZ)
+  add_subdirectory(shaders)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 add_subdirectory(shaders)
 add_subdirectory(src)

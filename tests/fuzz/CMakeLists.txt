@@ -1,0 +1,56 @@
+# Loader fuzzing. In the normal build (and the sanitizer build): fuzz_replay runs the committed
+# corpus through the loaders in ctest. With RT_FUZZ=ON (clang, build-fuzz): only the libFuzzer
+# targets, which `make fuzz` builds and runs.
+
+if(NOT RT_FUZZ)
+  add_executable(fuzz_replay fuzz_replay.cpp fuzz_input.cpp)
+  target_link_libraries(fuzz_replay PRIVATE rt_core)
+  foreach(kind json obj gltf)
+    add_test(NAME fuzz_replay_${kind}
+             COMMAND fuzz_replay ${kind} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${kind})
+    set_tests_properties(fuzz_replay_${kind} PROPERTIES LABELS fuzz-replay TIMEOUT 120)
+  endforeach()
+  return()
+endif()
+
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "RT_FUZZ needs clang (libFuzzer): configure with CXX=clang++-14")
+endif()
+
+# The loaders and what they call, compiled with the sanitizers and libFuzzer's coverage
+# instrumentation. tinygltf and tinyobjloader are compiled here from their headers rather than
+# linked from Debian's uninstrumented .so, so that their parsing is instrumented too. Embree,
+# TBB and the image decoder module are not needed: no image is decoded (the module path below
+# does not exist, so an image in use ends in the loader's "cannot decode" InputError).
+set(RT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+set(src ${PROJECT_SOURCE_DIR}/src)
+add_library(rt_fuzz_loaders STATIC
+  ${src}/scene_loader.cpp
+  ${src}/obj_loader.cpp
+  ${src}/gltf_loader.cpp
+  ${src}/mesh_validation.cpp
+  ${src}/json_reader.cpp
+  ${src}/transform_reader.cpp
+  ${src}/image_decoder.cpp
+  ${src}/texture_sampling.cpp
+  fuzz_input.cpp
+  third_party_impl.cpp)
+target_include_directories(rt_fuzz_loaders PUBLIC ${src})
+target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+# Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
+# constructor refers to it otherwise).
+target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
+  RT_OIIO_MODULE_NAME="librt_oiio_absent_in_fuzz_build.so"
+  RT_OIIO_MODULE_BUILD_PATH="/nonexistent/librt_oiio_absent_in_fuzz_build.so")
+target_compile_options(rt_fuzz_loaders PUBLIC ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+target_link_options(rt_fuzz_loaders PUBLIC -fsanitize=address,undefined)
+set_source_files_properties(third_party_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")  # not our code
+
+foreach(kind json obj gltf)
+  add_executable(fuzz_${kind} loader_fuzzer.cpp)
+  target_link_libraries(fuzz_${kind} PRIVATE rt_fuzz_loaders)
+  target_link_options(fuzz_${kind} PRIVATE -fsanitize=fuzzer)
+endforeach()
+target_compile_definitions(fuzz_json PRIVATE RT_FUZZ_LOADER=rt::fuzz::Loader::JsonScene)
+target_compile_definitions(fuzz_obj PRIVATE RT_FUZZ_LOADER=rt::fuzz::Loader::Obj)
+target_compile_definitions(fuzz_gltf PRIVATE RT_FUZZ_LOADER=rt::fuzz::Loader::Gltf)
