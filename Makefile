@@ -65,3 +65,53 @@ bench-quick: build
 
 clean:
 	rm -rf $(BUILD)
+
+# Loader fuzzing and the sanitizer build. Their packages are a list of their own: the normal
+# build does not need clang.
+FUZZ_PACKAGES := clang-14 libclang-rt-14-dev
+FUZZ_BUILD ?= build-fuzz
+ASAN_BUILD ?= build-asan
+FUZZ_SECONDS ?= 600
+FUZZ_KINDS := json obj gltf
+
+# $(call install-missing,packages): apt-get installs those of the packages not installed.
+define install-missing
+	@missing=""; for p in $(1); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing:$$missing"; \
+	  apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends $$missing; \
+	fi
+endef
+
+.PHONY: fuzz-deps fuzz-build fuzz $(addprefix fuzz-,$(FUZZ_KINDS)) test-asan
+fuzz-deps: deps
+	$(call install-missing,$(FUZZ_PACKAGES))
+
+fuzz-build: fuzz-deps
+	@[ -f $(FUZZ_BUILD)/build.ninja ] || CXX=clang++-14 cmake -S . -B $(FUZZ_BUILD) -G Ninja \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_FUZZ=ON -DBUILD_TESTING=OFF
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+
+# Each target fuzzes for FUZZ_SECONDS from the committed corpus (tests/fuzz/corpus/<kind>, read
+# only); new inputs go to $(FUZZ_BUILD)/corpus/<kind>, crashes, leaks and timeouts to
+# fuzz-crashes/<kind>/ and fail the target. `make -j2 fuzz` runs two at a time.
+fuzz: $(addprefix fuzz-,$(FUZZ_KINDS))
+$(addprefix fuzz-,$(FUZZ_KINDS)): fuzz-%: fuzz-build
+	mkdir -p $(FUZZ_BUILD)/corpus/$* fuzz-crashes/$*
+	$(FUZZ_BUILD)/tests/fuzz/fuzz_$* $(FUZZ_BUILD)/corpus/$* tests/fuzz/corpus/$* \
+	  -max_total_time=$(FUZZ_SECONDS) -timeout=20 -rss_limit_mb=2048 -max_len=16384 \
+	  -print_final_stats=1 -artifact_prefix=fuzz-crashes/$*/ 2>&1 | tee $(FUZZ_BUILD)/fuzz-$*.log; \
+	  status=$${PIPESTATUS[0]}; \
+	  if [ -n "$$(ls -A fuzz-crashes/$*)" ]; then echo "fuzz-$*: findings in fuzz-crashes/$*/"; exit 1; fi; \
+	  exit $$status
+
+# The whole project and its tests with AddressSanitizer and UBSan (GCC), corpus replay included.
+test-asan: deps
+	@[ -f $(ASAN_BUILD)/build.ninja ] || cmake -S . -B $(ASAN_BUILD) -G Ninja \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_SANITIZE=ON
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -j $(JOBS)
