@@ -86,6 +86,9 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   std::error_code ec;
   if (std::filesystem::is_directory(file, ec))
     throw InputError(name + ": cannot read: is a directory");
+  // A device such as /dev/zero never ends: reading it whole would exhaust memory.
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
+    throw InputError(name + ": cannot read: not a regular file");
   std::ifstream stream(file, std::ios::binary);
   if (!stream) throw InputError(name + ": cannot open: " + std::strerror(errno));
   std::ostringstream contents;

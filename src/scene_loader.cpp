@@ -30,6 +30,8 @@ std::string readFile(const fs::path& file) {
   const std::string name = file.string();
   std::error_code ec;
   if (fs::is_directory(file, ec)) throw InputError(name + ": cannot read: is a directory");
+  // A device such as /dev/zero never ends: reading it whole would exhaust memory.
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec)) throw InputError(name + ": cannot read: not a regular file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(name + ": cannot open: " + std::strerror(errno));
   std::ostringstream text;
