@@ -42,6 +42,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -57,6 +58,7 @@
 
 #include "input_error.h"
 #include "image_decoder.h"
+#include "json_reader.h"
 #include "mesh_validation.h"
 
 namespace rt {
@@ -697,6 +699,30 @@ struct Placement {
   glm::dmat4 world;
 };
 
+// tinygltf parses extras and extensions recursively, a few stack frames per level: 100,000
+// nested '[' overflowed the stack. The JSON (a .glb's first chunk) is checked before it parses.
+void checkNesting(const fs::path& file, bool binary, const std::string& name) {
+  constexpr int kMaxNesting = 512;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) return;  // tinygltf reports what it cannot read
+  const uintmax_t size = fs::file_size(file, ec);
+  if (ec) return;
+  std::ifstream in(file, std::ios::binary);
+  uintmax_t offset = 0, length = size;
+  if (binary) {
+    char header[20];
+    if (!in.read(header, sizeof header)) return;  // too short: tinygltf says so
+    uint32_t chunkLength;
+    std::memcpy(&chunkLength, header + 12, sizeof chunkLength);
+    offset = sizeof header;
+    length = std::min<uintmax_t>(chunkLength, size - offset);
+  }
+  std::string text(size_t(length), '\0');
+  in.read(text.data(), std::streamsize(length));
+  text.resize(size_t(in.gcount()));
+  checkJsonNesting(text, kMaxNesting, name);
+}
+
 }  // namespace
 
 bool isGltfPath(const fs::path& file) {
@@ -727,6 +753,7 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
   std::string err, warn;
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  checkNesting(file, ext == ".glb", name);
   const bool ok = ext == ".glb" ? reader.LoadBinaryFromFile(&model, &err, &warn, name)
                                 : reader.LoadASCIIFromFile(&model, &err, &warn, name);
   if (!ok) {

@@ -139,6 +139,25 @@ size_t editDistance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
+void checkJsonNesting(std::string_view text, int maxDepth, const std::string& source) {
+  int depth = 0;
+  bool inString = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (inString) {
+      if (ch == '\\') ++i;  // the escaped character cannot end the string
+      else if (ch == '"') inString = false;
+    } else if (ch == '"') {
+      inString = true;
+    } else if (ch == '[' || ch == '{') {
+      if (++depth > maxDepth)
+        throw InputError(source + ": nesting deeper than " + std::to_string(maxDepth) + " levels");
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
+}
+
 Json parseJson(const std::string& text, const std::string& source) {
   PointerTracker tracker;
   // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or memory.

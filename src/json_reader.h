@@ -21,6 +21,11 @@ using Json = nlohmann::ordered_json;  // keeps keys in file order, so results fo
 // "<source>: <pointer>: ..." for duplicate keys and numbers that overflow a double.
 Json parseJson(const std::string& text, const std::string& source);
 
+// Throws InputError "<source>: nesting deeper than <maxDepth> levels" when arrays and objects
+// in `text` nest deeper than maxDepth (brackets inside strings do not count); checks nothing
+// else. For text handed to a parser that recurses once per level (tinygltf).
+void checkJsonNesting(std::string_view text, int maxDepth, const std::string& source);
+
 // Appends one reference token to a JSON pointer, escaping '~' and '/'.
 std::string appendPointer(const std::string& pointer, std::string_view token);
 
