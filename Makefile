@@ -108,10 +108,14 @@ $(addprefix fuzz-,$(FUZZ_KINDS)): fuzz-%: fuzz-build
 	  exit $$status
 
 # The whole project and its tests with AddressSanitizer and UBSan (GCC), corpus replay included.
+# The full malloc stacks reach through Debian's libraries (built without frame pointers) to the
+# frames the suppressions name. HugeHeaderIsRefusedBeforeAllocating caps the address space with
+# setrlimit, which leaves no room for ASan's shadow memory: it cannot run here.
 test-asan: deps
 	@[ -f $(ASAN_BUILD)/build.ninja ] || cmake -S . -B $(ASAN_BUILD) -G Ninja \
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_SANITIZE=ON
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
-	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS)
+	  ctest --output-on-failure -j $(JOBS) -E 'ImageDecoder.HugeHeaderIsRefusedBeforeAllocating'
