@@ -42,6 +42,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -58,6 +59,7 @@
 
 #include "input_error.h"
 #include "image_decoder.h"
+#include "json_reader.h"
 #include "mesh_validation.h"
 #include "model_files.h"
 
@@ -782,6 +784,20 @@ uint32_t checkGlb(const std::vector<unsigned char>& b, const std::string& name) 
   return length;
 }
 
+// tinygltf parses extras and extensions recursively, a few stack frames per level: 100,000
+// nested '[' overflowed the stack. The JSON (a .glb's first chunk, whose bounds checkGlb has
+// verified) is checked before it parses.
+void checkNesting(const std::vector<unsigned char>& bytes, bool binary, const std::string& name) {
+  constexpr int kMaxNesting = 512;
+  size_t offset = 0, length = bytes.size();
+  if (binary) {
+    if (bytes.size() < 20) return;
+    offset = 20;
+    length = std::min<size_t>(readU32(bytes, 12), bytes.size() - offset);
+  }
+  checkJsonNesting(std::string_view(reinterpret_cast<const char*>(bytes.data()) + offset, length), kMaxNesting, name);
+}
+
 }  // namespace
 
 bool isGltfPath(const fs::path& file) {
@@ -821,8 +837,10 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
   if (bytes.empty()) throw InputError(name + ": empty file");
   if (ext == ".glb") {
     const uint32_t length = checkGlb(bytes, name);
+    checkNesting(bytes, true, name);
     ok = reader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), length, gate.folder);
   } else {
+    checkNesting(bytes, false, name);
     ok = reader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
                                     unsigned(bytes.size()), gate.folder);
   }

@@ -45,3 +45,5 @@ target_link_libraries(image_decoder_test PRIVATE PNG::PNG)  # encodes its input 
 target_compile_definitions(image_decoder_test PRIVATE RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>")
 add_dependencies(image_decoder_test rt)  # reads rt's dynamic section
 rt_test(hostile_files_test)
+# The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
+add_subdirectory(fuzz)
