@@ -356,3 +356,56 @@ TEST_F(HostileFiles, JsonNestingAtTheLimitParsesAndOnePastIsRefused) {
 }
 
 }  // namespace
+
+// ---- images and placements ----
+
+namespace hostile_images {
+
+// A triangle textured from image 0, which lives in bufferView `view` of the one buffer.
+void texturedTriangle(Builder& b) {
+  const int pos = b.positions(kTriangle);
+  const int uv = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), kFloat, "VEC2", 3);
+  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  b.doc["textures"] = Json::array({{{"source", 0}}});
+  b.single({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"material", 0}});
+}
+
+}  // namespace hostile_images
+
+TEST(HostileGltf, ImageBufferViewPastItsBufferIsAnErrorNotARead) {
+  // tinygltf hands the image callback &buffer[byteOffset] with byteLength unchecked: 200 MB past
+  // a buffer of a few dozen bytes once read memory beyond it (a segfault).
+  Builder b;
+  hostile_images::texturedTriangle(b);
+  b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 200000000}});
+  b.doc["images"] = Json::array({{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
+  EXPECT_CONTAINS(loadError(b, "image_view"), "run past the end of buffer 0");
+}
+
+TEST(HostileGltf, ImageThatIsNotPngOrJpegIsRefused) {
+  // Any other format (a float TIFF, an EXR) would reach a decoder glTF never asks for.
+  Builder b;
+  hostile_images::texturedTriangle(b);
+  const std::string tiff = std::string("II*\0", 4) + std::string(60, '\0');
+  b.doc["images"] = Json::array({{{"uri", "data:image/png;base64," + rt::test::base64(tiff)}}});
+  EXPECT_CONTAINS(loadError(b, "tiff"), "images[0]: not a PNG or JPEG image");
+}
+
+TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {
+  // 20,000 instances of a mesh of 64 primitives would build 1.28 million placements from a
+  // file of a few hundred kilobytes.
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  std::vector<float> t(3 * 20000, 0.0f);
+  for (size_t i = 0; i < 20000; ++i) t[3 * i] = float(i);
+  const int translations = b.accessor(b.view(t), kFloat, "VEC3", 20000);
+  Json primitives = Json::array();
+  for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", pos}}}});
+  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
+  b.doc["meshes"] = Json::array({{{"primitives", primitives}}});
+  Json node = {{"mesh", 0}};
+  node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
+  b.doc["nodes"] = Json::array({node});
+  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+  EXPECT_CONTAINS(loadError(b, "instances"), "more than 2^20 mesh-primitive placements");
+}
