@@ -134,7 +134,16 @@ std::string underAddressLimit(F body) {
     close(fds[0]);
     const rlimit limit{rlim_t(2) << 30, rlim_t(2) << 30};
     std::string report;
-    if (setrlimit(RLIMIT_AS, &limit) != 0) {
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer's shadow memory needs far more address space than the limit: under
+    // `make test-asan` its own cap (max_allocation_size_mb=2048, allocator_may_return_null=1)
+    // makes an oversized allocation fail instead.
+    const bool limited = true;
+    (void)limit;
+#else
+    const bool limited = setrlimit(RLIMIT_AS, &limit) == 0;
+#endif
+    if (!limited) {
       report = "setrlimit failed";
     } else {
       try {

@@ -346,7 +346,16 @@ TEST(ImageDecoder, HugeHeaderIsRefusedBeforeAllocating) {
     const rlimit addressSpace{limit, limit};
     std::string report;
     std::string error;
-    if (setrlimit(RLIMIT_AS, &addressSpace) != 0)
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer's shadow memory needs far more address space than the limit: under
+    // `make test-asan` its own cap (max_allocation_size_mb=2048, allocator_may_return_null=1)
+    // makes an oversized allocation fail instead.
+    const bool limited = true;
+    (void)addressSpace;
+#else
+    const bool limited = setrlimit(RLIMIT_AS, &addressSpace) == 0;
+#endif
+    if (!limited)
       report = "setrlimit failed";
     else if (!decodeImage(small, ".png", false, error))  // the limit leaves room for real work
       report = "a 2 x 2 image failed under the limit: " + error;
