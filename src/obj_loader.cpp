@@ -11,6 +11,7 @@
 #include <tiny_obj_loader.h>
 
 #include "input_error.h"
+#include "model_files.h"
 
 namespace rt {
 namespace {
@@ -83,18 +84,11 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
 
 TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
   const std::string name = file.string();
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec))
-    throw InputError(name + ": cannot read: is a directory");
-  // A device such as /dev/zero never ends: reading it whole would exhaust memory.
-  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
-    throw InputError(name + ": cannot read: not a regular file");
-  std::ifstream stream(file, std::ios::binary);
-  if (!stream) throw InputError(name + ": cannot open: " + std::strerror(errno));
-  std::ostringstream contents;
-  contents << stream.rdbuf();
-  if (stream.bad()) throw InputError(name + ": read error");
-  const std::string text = contents.str();
+  // Opened, then checked as what was opened: a regular file (not a directory, FIFO or device such
+  // as /dev/zero, which never ends) within the size cap, read in a bounded loop.
+  std::vector<unsigned char> bytes;
+  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
+  const std::string text(bytes.begin(), bytes.end());
   checkIndexMagnitudes(text, name);
   std::istringstream in(text);
 
