@@ -98,21 +98,24 @@ TEST(StabilityRadiance, EveryPixelMatchesTheClosedForm) {
   EXPECT_GT(trials, 1000u);
 }
 
-TEST(StabilityBackendAgreement, RobustAgreesWithWatertightAwayFromEdges) {
-  const Result& robust = row(2, "embree-robust", "vs-naive/watertight");
-  ASSERT_GT(robust.trials, 1000u);
-  EXPECT_LE(robust.worstError, 1e-5) << show(robust);
-  // One ray of the quick run, 11 ULP off an edge near a silhouette, is missed by Embree robust; the
-  // bound keeps the rate to that.
-  EXPECT_LT(rt::stability::wilson(robust.failures, robust.trials).upper, 0.003) << show(robust);
+TEST(StabilityBackendAgreement, EmbreeAgreesWithWatertightAwayFromEdges) {
+  // Away from edges (measured across the ray, where both tests decide) both Embree modes hit the
+  // reference's triangle, at t within 1e-5.
+  for (const char* method : {"embree-robust", "embree-default"}) {
+    const Result& r = row(2, method, "vs-naive/watertight");
+    ASSERT_GT(r.trials, 1000u);
+    EXPECT_EQ(r.failures, 0u) << show(r);
+    EXPECT_LE(r.worstError, 1e-5) << show(r);
+  }
 }
 
-TEST(StabilityBackendAgreement, DefaultEmbreeDisagreesAwayFromEdges) {
-  const Result& def = row(2, "embree-default", "vs-naive/watertight");
-  const Result& robust = row(2, "embree-robust", "vs-naive/watertight");
-  EXPECT_GT(rt::stability::wilson(def.failures, def.trials).lower,
-            rt::stability::wilson(robust.failures, robust.trials).upper)
-      << show(def) << " vs " << show(robust);
+TEST(StabilityBackendAgreement, EdgeRaysDisagreeAndAreListed) {
+  // The case sees what it exempts: rays within 2 ULP of an edge do land on the neighbour (or
+  // slip through) in both modes, a few percent of them.
+  for (const char* method : {"embree-robust/edge", "embree-default/edge"}) {
+    const Result& r = row(2, method, "vs-naive/watertight");
+    EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.01) << show(r);
+  }
 }
 
 }  // namespace

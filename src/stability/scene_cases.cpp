@@ -538,21 +538,27 @@ TriangleMesh displacedSphere(int n, int m) {
   return mesh;
 }
 
-// Whether the ray's line passes within 2 float ULPs of an edge of triangle (a, b, c), measured at
-// its crossing of the triangle's plane, in double.
+// Whether the ray passes within 2 float ULPs of an edge (or a vertex) of triangle (a, b, c),
+// measured where both the watertight and Embree's Plücker tests decide: perpendicular to the ray,
+// with the vertices taken relative to the origin (each backend rounds v − o, and its edge
+// functions are 2-D cross products of those projected coordinates). The ULP is that of the
+// largest |v − o| component. Measuring in the triangle's plane instead inflates the distance by
+// up to 1/sinθ for a ray at angle θ to the plane, so near-grazing rays within a fraction of an
+// ULP of an edge were counted as far from it.
 bool nearEdge(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, const dvec3& c) {
-  const dvec3 n = glm::cross(b - a, c - a);
-  const double nd = glm::dot(n, d);
-  if (nd == 0.0) return true;
-  const dvec3 q = o + (glm::dot(n, a - o) / nd) * d;
-  const dvec3 r = q - o;
-  const float big = float(std::max({std::abs(q.x), std::abs(q.y), std::abs(q.z), std::abs(r.x), std::abs(r.y), std::abs(r.z)}));
-  const double ulp = double(std::nextafter(big, kInf)) - double(big);
-  const dvec3 v[3] = {a, b, c};
+  const dvec3 v[3] = {a - o, b - o, c - o};
+  double big = 0.0;
+  for (const dvec3& p : v) big = std::max({big, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  const float fb = float(big);
+  const double ulp = double(std::nextafter(fb, kInf)) - double(fb);
+  const dvec3 dn = glm::normalize(d);
+  dvec3 w[3];
+  for (int k = 0; k < 3; ++k) w[k] = v[k] - glm::dot(v[k], dn) * dn;  // projected along the ray
   for (int e = 0; e < 3; ++e) {
-    const dvec3 p = v[e], w = v[(e + 1) % 3];
-    const double dist = glm::length(glm::cross(q - p, w - p)) / glm::length(w - p);
-    if (dist <= 2.0 * ulp) return true;
+    const dvec3 p = w[e], q = w[(e + 1) % 3], pq = q - p;
+    const double len2 = glm::dot(pq, pq);
+    const double s = len2 > 0.0 ? std::clamp(-glm::dot(p, pq) / len2, 0.0, 1.0) : 0.0;
+    if (glm::length(p + s * pq) <= 2.0 * ulp) return true;  // distance from the ray to the edge segment
   }
   return false;
 }
@@ -631,6 +637,9 @@ std::vector<Result> runBackendAgreement(const Options& options) {
       Tally11& t = tally[bi];
       if (!found) ++t.leaks;
       if (!found || hit.prim != ref.prim) {
+        // A different primitive (or a miss) is allowed only at an edge; then t is not compared
+        // either: a ray grazing a ridge within an ULP of its edge may clip the two triangles
+        // there or slip past both to a farther surface, and either is a correct rounding.
         bool edge = nearEdge(od, dd, vertex(ref.prim, 0), vertex(ref.prim, 1), vertex(ref.prim, 2));
         if (found) edge = edge || nearEdge(od, dd, vertex(hit.prim, 0), vertex(hit.prim, 1), vertex(hit.prim, 2));
         if (edge) {
@@ -645,12 +654,11 @@ std::vector<Result> runBackendAgreement(const Options& options) {
         } else {
           ++t.failures;
         }
+        continue;
       }
-      if (found) {
-        const double rel = std::abs(double(hit.t) - double(ref.t)) / double(ref.t);
-        t.worst = std::max(t.worst, rel);
-        if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
-      }
+      const double rel = std::abs(double(hit.t) - double(ref.t)) / double(ref.t);
+      t.worst = std::max(t.worst, rel);
+      if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
     }
   }
   const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) + " rays kept, " +
