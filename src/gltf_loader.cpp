@@ -239,8 +239,10 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
     for (size_t i = 0; i < a.count; ++i)
       for (size_t k = 0; k < n; ++k) out[i * n + k] = decode(r.data + i * r.stride + k * size, a.componentType, a.normalized);
   } else {
-    if (a.count > kMaxUnbackedCount)
-      c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " + std::to_string(kMaxUnbackedCount));
+    // Bounded in elements and in values: 2^24 MAT4 zeros would be 2 GiB of doubles.
+    if (a.count > kMaxUnbackedCount || a.count * n > 3 * kMaxUnbackedCount)
+      c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " +
+                       std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount : 3 * kMaxUnbackedCount / n));
     out.assign(a.count * n, 0.0);
   }
 
@@ -255,6 +257,12 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
       c.fail(sp + ".indices", "componentType " + std::to_string(it) + " is not an unsigned integer type");
     if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) c.fail(sp, "negative byteOffset");
     const size_t isize = size_t(componentSize(it));
+    if (size_t(a.sparse.indices.byteOffset) % isize != 0)
+      c.fail(sp + ".indices.byteOffset", std::to_string(a.sparse.indices.byteOffset) +
+                                             " is not a multiple of the component size " + std::to_string(isize));
+    if (size_t(a.sparse.values.byteOffset) % size != 0)
+      c.fail(sp + ".values.byteOffset", std::to_string(a.sparse.values.byteOffset) +
+                                            " is not a multiple of the component size " + std::to_string(size));
     const ByteRange ir = checkedRange(c, sp + ".indices", a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset),
                                       count, isize, isize);
     const ByteRange vr = checkedRange(c, sp + ".values", a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset),

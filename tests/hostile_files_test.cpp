@@ -418,3 +418,33 @@ TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {
   b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
   EXPECT_CONTAINS(loadError(b, "instances"), "more than 2^20 mesh-primitive placements");
 }
+
+TEST(HostileGltf, SparseOffsetsMustBeAlignedToTheirComponents) {
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  const int view = b.view(std::vector<uint16_t>{0, 1, 2, 3, 4, 5});
+  const int values = b.view(std::vector<float>{1, 2, 3, 4, 5, 6, 7});
+  b.doc["accessors"][pos]["sparse"] = {{"count", 1},
+                                       {"indices", {{"bufferView", view}, {"byteOffset", 1}, {"componentType", rt::test::kUShort}}},
+                                       {"values", {{"bufferView", values}}}};
+  b.single({{"attributes", {{"POSITION", pos}}}});
+  EXPECT_CONTAINS(loadError(b, "sparse_indices_offset"),
+                  "accessors[0].sparse.indices.byteOffset: 1 is not a multiple of the component size 2");
+  b.doc["accessors"][pos]["sparse"]["indices"]["byteOffset"] = 2;
+  b.doc["accessors"][pos]["sparse"]["values"]["byteOffset"] = 2;
+  EXPECT_CONTAINS(loadError(b, "sparse_values_offset"),
+                  "accessors[0].sparse.values.byteOffset: 2 is not a multiple of the component size 4");
+}
+
+TEST(HostileGltf, UnbackedAccessorsAreBoundedInValuesToo) {
+  // 2^24 VEC4 rotations without a bufferView would be 2^26 zeros (512 MiB of doubles) from a few
+  // bytes of JSON: refused by the bound on values (3 · 2^24), while 2^24 VEC3 positions, the
+  // element bound, stay allowed.
+  Builder b;
+  const int tiny = b.positions(kTriangle);
+  const int rotations = b.accessor(-1, kFloat, "VEC4", size_t(1) << 24);
+  b.single({{"attributes", {{"POSITION", tiny}}}});
+  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
+  b.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"ROTATION", rotations}};
+  EXPECT_CONTAINS(loadError(b, "vec4"), "accessors[1]: count 16777216 without a bufferView exceeds 12582912");
+}
