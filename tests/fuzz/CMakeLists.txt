@@ -33,6 +33,7 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/gltf_loader.cpp
   ${src}/mesh_validation.cpp
   ${src}/json_reader.cpp
+  ${src}/model_files.cpp
   ${src}/transform_reader.cpp
   ${src}/image_decoder.cpp
   ${src}/texture_sampling.cpp
