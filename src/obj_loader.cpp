@@ -80,6 +80,19 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
   }
 }
 
+// Skin weights (tinyobjloader's "vw" lines) are not used, and its parser converts their joint
+// index from a float to int unchecked (undefined for 1e40: found by fuzzing). Each such line
+// becomes a comment before parsing, keeping the line numbers.
+void commentOutVertexWeights(std::string& text) {
+  for (size_t at = 0; at < text.size();) {
+    const size_t end = std::min(text.find('\n', at), text.size());
+    size_t i = at;
+    while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
+    if (i + 2 < end && text[i] == 'v' && text[i + 1] == 'w' && (text[i + 2] == ' ' || text[i + 2] == '\t')) text[i] = '#';
+    at = end + 1;
+  }
+}
+
 }  // namespace
 
 TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
@@ -88,8 +101,9 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   // as /dev/zero, which never ends) within the size cap, read in a bounded loop.
   std::vector<unsigned char> bytes;
   if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
-  const std::string text(bytes.begin(), bytes.end());
+  std::string text(bytes.begin(), bytes.end());
   checkIndexMagnitudes(text, name);
+  commentOutVertexWeights(text);
   std::istringstream in(text);
 
   tinyobj::attrib_t attrib;

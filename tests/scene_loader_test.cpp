@@ -753,3 +753,18 @@ TEST_F(SceneLoaderTest, NearSceneIsKeptAsWritten) {
   EXPECT_EQ(s.origin, glm::dvec3(0.0));
   expectVec3(s.spheres[0].center, {0.1f, 0.2f, 0.3f});
 }
+
+TEST_F(ObjLoaderTest, VertexWeightLinesAreIgnored) {
+  // tinyobjloader's "vw" skin-weight lines are not used, and a joint index of 1e40 made its parser
+  // convert inf to int (found by fuzzing; UBSan flags it under make test-asan): they become
+  // comments, and the lines after them keep their numbers.
+  const fs::path file = dir.write("weights.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\n  vw\t0 1 1\nf 1 2 3\nf 1 2 9\n");
+  try {
+    loadObj(file, warnings);
+    ADD_FAILURE() << "the out-of-range face loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("face"), std::string::npos) << e.what();
+  }
+  const fs::path good = dir.write("good.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\nf 1 2 3\n");
+  EXPECT_EQ(loadObj(good, warnings).triangles.size(), 1u);
+}
