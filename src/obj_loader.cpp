@@ -49,12 +49,21 @@ void triangulate(const uint32_t* v, size_t count, TriangleMesh& mesh) {
   for (size_t k = 1; k + 1 < count; ++k) mesh.triangles.emplace_back(v[0], v[k], v[k + 1]);
 }
 
+// Where the line starting at `at` ends, as tinyobjloader splits lines: at '\n', '\r' or "\r\n";
+// `next` is where the following line starts.
+size_t lineEnd(const std::string& text, size_t at, size_t& next) {
+  size_t end = at;
+  while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
+  next = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
+  return end;
+}
+
 // tinyobjloader reads face indices with atoi, which wraps values beyond int: refuse those here,
 // naming the line, before it can turn 4294967299 into a valid-looking 3.
 void checkIndexMagnitudes(const std::string& text, const std::string& name) {
   size_t line = 1;
-  for (size_t at = 0; at < text.size();) {
-    const size_t end = std::min(text.find('\n', at), text.size());
+  for (size_t at = 0, next = 0; at < text.size(); at = next) {
+    const size_t end = lineEnd(text, at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
@@ -75,7 +84,6 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
         while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;  // skip anything else
       }
     }
-    at = end + 1;
     ++line;
   }
 }
@@ -84,12 +92,11 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
 // index from a float to int unchecked (undefined for 1e40: found by fuzzing). Each such line
 // becomes a comment before parsing, keeping the line numbers.
 void commentOutVertexWeights(std::string& text) {
-  for (size_t at = 0; at < text.size();) {
-    const size_t end = std::min(text.find('\n', at), text.size());
+  for (size_t at = 0, next = 0; at < text.size(); at = next) {
+    const size_t end = lineEnd(text, at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (i + 2 < end && text[i] == 'v' && text[i + 1] == 'w' && (text[i + 2] == ' ' || text[i + 2] == '\t')) text[i] = '#';
-    at = end + 1;
   }
 }
 

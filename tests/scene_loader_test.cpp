@@ -767,4 +767,10 @@ TEST_F(ObjLoaderTest, VertexWeightLinesAreIgnored) {
   }
   const fs::path good = dir.write("good.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\nf 1 2 3\n");
   EXPECT_EQ(loadObj(good, warnings).triangles.size(), 1u);
+  // A lone '\r' ends a line for tinyobjloader too (the fuzzer's second find).
+  const fs::path cr = dir.write("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\r\rvw\t1e40 0 0.5\rf 1 2 3\r");
+  EXPECT_EQ(loadObj(cr, warnings).triangles.size(), 1u);
+  // and the face-index check sees faces after one
+  const fs::path wrap = dir.write("wrap.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 4294967299\r");
+  EXPECT_THROW(loadObj(wrap, warnings), InputError);
 }
