@@ -885,6 +885,39 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
     scene.materialNames.push_back(model.materials[i].name.empty() ? idx("materials", i) : model.materials[i].name);
   }
 
+  // The whole node graph, reached or not, must be a forest: every child index exists, no node has
+  // two parents, and following parents from any node ends at a root.
+  {
+    std::vector<size_t> parentOf(model.nodes.size(), SIZE_MAX), slotOf(model.nodes.size(), 0);
+    for (size_t n = 0; n < model.nodes.size(); ++n) {
+      const auto& children = model.nodes[n].children;
+      for (size_t k = 0; k < children.size(); ++k) {
+        const int ch = children[k];
+        if (ch < 0 || size_t(ch) >= model.nodes.size())
+          c.fail(idx("nodes", n) + "." + idx("children", k), "node " + std::to_string(ch) + " does not exist");
+        if (parentOf[size_t(ch)] != SIZE_MAX)
+          c.fail(idx("nodes", size_t(ch)),
+                 "has two parents (" + idx("nodes", parentOf[size_t(ch)]) + "." + idx("children", slotOf[size_t(ch)]) +
+                     " and " + idx("nodes", n) + "." + idx("children", k) +
+                     "); glTF nodes form a tree, a mesh is shared by naming it from several nodes");
+        parentOf[size_t(ch)] = n;
+        slotOf[size_t(ch)] = k;
+      }
+    }
+    // With one parent each, a walk up from any node either reaches a root or loops; nodes already
+    // known to reach a root end later walks early, so this is linear.
+    std::vector<uint8_t> state(model.nodes.size(), 0);  // 0 unvisited, 1 on the current walk, 2 reaches a root
+    for (size_t n = 0; n < model.nodes.size(); ++n) {
+      size_t m = n;
+      while (m != SIZE_MAX && state[m] == 0) {
+        state[m] = 1;
+        m = parentOf[m];
+      }
+      if (m != SIZE_MAX && state[m] == 1) c.fail(idx("nodes", m), "the node hierarchy has a cycle through this node");
+      for (m = n; m != SIZE_MAX && state[m] == 1; m = parentOf[m]) state[m] = 2;
+    }
+  }
+
   // The root nodes.
   std::vector<int> roots;
   if (sceneIndex) {

@@ -92,6 +92,26 @@ TEST(HostileGltf, RootThatIsAlsoAChildIsAnError) {
   EXPECT_CONTAINS(loadError(b, "root_child"), "nodes[0]: has two parents (nodes[1].children[0] and scenes.nodes[1])");
 }
 
+TEST(HostileGltf, UnreachedNodeWithTwoParentsIsAnError) {
+  // The scene places only node 0; nodes 1 and 2 both claim node 3, which no scene reaches.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"children", {3}}});
+  b.doc["nodes"].push_back({{"children", {3}}});
+  b.doc["nodes"].push_back(Json::object());
+  EXPECT_CONTAINS(loadError(b, "unreached_two_parents"),
+                  "nodes[3]: has two parents (nodes[1].children[0] and nodes[2].children[0])");
+}
+
+TEST(HostileGltf, UnreachedCycleIsAnError) {
+  // Nodes 1 and 2 are each other's child: one parent each, no root, and no scene reaches them.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"children", {2}}});
+  b.doc["nodes"].push_back({{"children", {1}}});
+  EXPECT_CONTAINS(loadError(b, "unreached_cycle"), "the node hierarchy has a cycle through this node");
+}
+
 // ---- alignment ----
 
 TEST(HostileGltf, AccessorOffsetNotAMultipleOfTheComponentSize) {
