@@ -450,6 +450,12 @@ void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<H
   for (size_t i = 0; i < rays.size(); ++i) impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
 }
 
+void* EmbreeIntersector::nativeScene() const { return impl_->rtcScene; }
+
+void EmbreeIntersector::transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const {
+  for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
+}
+
 Color EmbreeIntersector::transmittance(const Ray& ray) const {
   const Scene& scene = impl_->scene;
   ShadowAccumulator crossings;

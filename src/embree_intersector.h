@@ -16,6 +16,9 @@ struct EmbreeOptions {
   bool robust = false;                          // RTC_SCENE_FLAG_ROBUST
   QuadraticForm sphereForm = QuadraticForm::Stable;    // the user geometry's sphere quadratic
   QuadraticForm cylinderForm = QuadraticForm::Stable;  // and the cylinder side's
+  // Coherent batches (camera rays, their shadow rays) go as 16-wide packets (rtcIntersect16,
+  // rtcOccluded16); off, every ray is traced alone (rtcIntersect1, rtcOccluded1).
+  bool packets = true;
 };
 
 class EmbreeIntersector final : public Intersector {
@@ -31,6 +34,11 @@ class EmbreeIntersector final : public Intersector {
   bool intersect(const Ray& ray, Hit& hit) const override;
   void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const override;
   Color transmittance(const Ray& ray) const override;
+  void transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const override;
+
+  // The committed RTCScene (as void*, so that this header names no Embree type), for benchmarks
+  // that trace the same rays through bare Embree calls.
+  void* nativeScene() const;
 
   // Bytes Embree's device held once the scene was built (BVHs, instance data, its own copies;
   // not the scene's vertex and index arrays, which it shares), by its memory monitor.

@@ -34,6 +34,9 @@ enum class RayOffset { ErrorBound, Epsilon, Ulp256 };
 struct IntegratorOptions {
   RayOffset offset = RayOffset::ErrorBound;
   float epsilon = 1e-4f;  // for RayOffset::Epsilon
+  // Camera hits shaded k_d·|N·D| (a light at the eye, no shadow or secondary rays): the work
+  // Embree's own viewer does, for comparing against it.
+  bool eyeLight = false;
 };
 
 class WhittedIntegrator {

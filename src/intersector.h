@@ -26,6 +26,11 @@ class Intersector {
   // The fraction of light that passes along the ray's segment (0, tMax): 0 behind an opaque
   // surface, otherwise the product of the k_t of every translucent surface crossed.
   virtual Color transmittance(const Ray& ray) const = 0;
+
+  // A batch of coherent shadow rays (from neighbouring camera hits toward one light).
+  virtual void transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const {
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
+  }
 };
 
 }  // namespace rt
