@@ -1,6 +1,7 @@
 #include "embree_intersector.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -44,6 +45,9 @@ uint32_t triangleObjectId(const GeometryData& data, const RTCIntersectContext* c
 }
 
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
+// `crossings` holds one accumulator per ray of the query, indexed by the ray's id (0 for a
+// single ray, the lane in a packet): Embree may regroup a packet's lanes before a callback,
+// the id travels with the ray.
 struct ShadowContext {
   RTCIntersectContext base;
   ShadowAccumulator* crossings;
@@ -172,8 +176,9 @@ void shadowFilter(const RTCFilterFunctionNArguments* args) {
       const uint32_t instance = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID
                                     ? (*data->topLevel)[args->context->instID[0]].instance
                                     : kNoInstance;
-      context->crossings->add(triangleObjectId(*data, args->context), prim, trianglePlacement(data->shape, instance), t,
-                              transmitAt(scene, mesh, prim, u, v));
+      context->crossings[RTCRayN_id(args->ray, args->N, i)].add(
+          triangleObjectId(*data, args->context), prim, trianglePlacement(data->shape, instance), t,
+          transmitAt(scene, mesh, prim, u, v));
       args->valid[i] = 0;
       continue;
     }
@@ -186,7 +191,7 @@ void shadowFilter(const RTCFilterFunctionNArguments* args) {
     const Material& m = scene.materials[material];
     if (!m.translucent()) continue;
     const uint32_t root = uint32_t(RTCHitN_u(args->hit, args->N, i));
-    context->crossings->add(objectId, prim, root, t, m.transmit);
+    context->crossings[RTCRayN_id(args->ray, args->N, i)].add(objectId, prim, root, t, m.transmit);
     args->valid[i] = 0;
   }
 }
@@ -240,6 +245,27 @@ void initRay(RTCRay& r, const Ray& ray) {
   r.flags = 0;
 }
 
+constexpr size_t kPacket = 16;
+
+// Lane i of a 16-wide packet from `ray`, with the lane as its id.
+void setLane(RTCRay16& r, size_t i, const Ray& ray) {
+  r.org_x[i] = ray.origin.x;
+  r.org_y[i] = ray.origin.y;
+  r.org_z[i] = ray.origin.z;
+  r.tnear[i] = 0.0f;
+  r.dir_x[i] = ray.direction.x;
+  r.dir_y[i] = ray.direction.y;
+  r.dir_z[i] = ray.direction.z;
+  r.time[i] = 0.0f;
+  r.tfar[i] = ray.tMax;
+  r.mask[i] = ~0u;
+  r.id[i] = unsigned(i);
+  r.flags[i] = 0;
+}
+
+// An unused lane: valid = 0 keeps Embree off it; its fields are still finite.
+void clearLane(RTCRay16& r, size_t i) { setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f}); }
+
 }  // namespace
 
 struct EmbreeIntersector::Impl {
@@ -255,8 +281,10 @@ struct EmbreeIntersector::Impl {
   std::atomic<int64_t> deviceBytes{0};
   int64_t bytesAfterBuild = 0;
   uint64_t storedTriangles = 0;
+  bool packets = true;
 
-  Impl(const Scene& s, const EmbreeOptions& options) : scene(s), forms{options.sphereForm, options.cylinderForm} {
+  Impl(const Scene& s, const EmbreeOptions& options)
+      : scene(s), forms{options.sphereForm, options.cylinderForm}, packets(options.packets) {
     device = rtcNewDevice("verbose=0");
     if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device, deviceError, &errors);
@@ -417,6 +445,72 @@ struct EmbreeIntersector::Impl {
     hit.v = rh.hit.v;
   }
 
+  // Up to 16 coherent rays as one packet. Packets keep the context's default (incoherent) flag:
+  // with RTC_INTERSECT_CONTEXT_FLAG_COHERENT, Embree 3.13.5's AVX-512 packet traversal was seen
+  // to loop forever in rtcOccluded16 (a shadow packet in the SimpleMeshes sample, after the
+  // NegativeScaleTest sample had rendered in the same process; never on its own, never with
+  // AVX2 kernels or without the flag), and the flag made no measurable difference to speed.
+  void trace16(const Ray* rays, size_t n, Hit* hits) const {
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kPacket];
+    for (size_t i = 0; i < kPacket; ++i) {
+      valid[i] = i < n ? -1 : 0;
+      if (i < n) setLane(rh.ray, i, rays[i]);
+      else clearLane(rh.ray, i);
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    rtcIntersect16(valid, rtcScene, &context, &rh);
+    for (size_t i = 0; i < n; ++i) {
+      RTCRayHit lane;
+      lane.ray.tfar = rh.ray.tfar[i];
+      lane.hit.geomID = rh.hit.geomID[i];
+      lane.hit.primID = rh.hit.primID[i];
+      lane.hit.instID[0] = rh.hit.instID[0][i];
+      lane.hit.u = rh.hit.u[i];
+      lane.hit.v = rh.hit.v[i];
+      hits[i] = Hit{};
+      toHit(lane, hits[i]);
+      closestPlane(rays[i], hits[i]);
+    }
+  }
+
+  // Planes first, per ray: an opaque one settles the ray without the BVH. True when it did.
+  bool planesBlock(const Ray& ray, ShadowAccumulator& crossings) const {
+    for (const Plane& plane : scene.planes) {
+      const double t = intersectPlane(plane, ray.origin, ray.direction, ray.tMax);
+      if (t <= 0.0) continue;
+      const Material& m = scene.materials[plane.material];
+      if (!m.translucent()) return true;
+      crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
+    }
+    return false;
+  }
+
+  // Up to 16 coherent shadow rays as one occlusion packet.
+  void transmittance16(const Ray* rays, size_t n, Color* out) const {
+    std::array<ShadowAccumulator, kPacket> crossings;
+    alignas(64) RTCRay16 r;
+    alignas(64) int valid[kPacket];
+    bool any = false;
+    for (size_t i = 0; i < kPacket; ++i) {
+      valid[i] = i < n && !planesBlock(rays[i], crossings[i]) ? -1 : 0;
+      any |= valid[i] != 0;
+      if (valid[i]) setLane(r, i, rays[i]);
+      else clearLane(r, i);
+    }
+    if (any) {
+      ShadowContext context;
+      rtcInitIntersectContext(&context.base);
+      context.crossings = crossings.data();
+      rtcOccluded16(valid, rtcScene, &context.base, &r);
+    }
+    for (size_t i = 0; i < n; ++i)
+      out[i] = !valid[i] || r.tfar[i] == -kInfinity ? Color(0.0f) : crossings[i].product();
+  }
+
   void trace(const Ray& ray, Hit& hit, RTCIntersectContextFlags flags) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -447,26 +541,28 @@ bool EmbreeIntersector::intersect(const Ray& ray, Hit& hit) const {
 }
 
 void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const {
-  for (size_t i = 0; i < rays.size(); ++i) impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+  if (!impl_->packets) {
+    for (size_t i = 0; i < rays.size(); ++i) impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+    return;
+  }
+  for (size_t first = 0; first < rays.size(); first += kPacket)
+    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first);
 }
 
 void* EmbreeIntersector::nativeScene() const { return impl_->rtcScene; }
 
 void EmbreeIntersector::transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const {
-  for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
+  if (!impl_->packets) {
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
+    return;
+  }
+  for (size_t first = 0; first < rays.size(); first += kPacket)
+    impl_->transmittance16(rays.data() + first, std::min(kPacket, rays.size() - first), out.data() + first);
 }
 
 Color EmbreeIntersector::transmittance(const Ray& ray) const {
-  const Scene& scene = impl_->scene;
   ShadowAccumulator crossings;
-  // Planes first: an opaque one ends the query without touching the BVH.
-  for (const Plane& plane : scene.planes) {
-    const double t = intersectPlane(plane, ray.origin, ray.direction, ray.tMax);
-    if (t <= 0.0) continue;
-    const Material& m = scene.materials[plane.material];
-    if (!m.translucent()) return Color(0.0f);
-    crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
-  }
+  if (impl_->planesBlock(ray, crossings)) return Color(0.0f);
   ShadowContext context;
   rtcInitIntersectContext(&context.base);
   context.crossings = &crossings;

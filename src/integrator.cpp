@@ -41,7 +41,9 @@ glm::vec3 WhittedIntegrator::spawnOrigin(const glm::vec3& p, const glm::vec3& pE
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
-  const Color radiance = hit.found() ? shade(ray, hit, 0, Color(1.0f), counters) : scene_.render.background;
+  const Color radiance = options_.eyeLight ? eyeLight(ray, hit)
+                         : hit.found()     ? shade(ray, hit, 0, Color(1.0f), counters)
+                                           : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
@@ -83,71 +85,148 @@ PixelAov WhittedIntegrator::firstHit(const Ray& ray, const Hit& hit) const {
   return aov;
 }
 
-Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight,
-                               RayCounters& counters) const {
-  const RenderSettings& settings = scene_.render;
-  const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
-  const Material& m = scene_.materials[si.material];
-  const glm::vec3 d = glm::normalize(ray.direction);
-  const glm::vec3 toViewer = -d;
+struct WhittedIntegrator::ShadingPoint {
+  SurfaceInteraction si;
+  const Material* m;
+  glm::vec3 d, toViewer, ns;
+  SurfaceMaterial sm;
+  size_t lightCount;
+};
+
+struct WhittedIntegrator::LightSample {
+  Ray shadowRay;
+  glm::vec3 toLight;
+  Color intensity;
+  float attenuation = 1.0f;
+};
+
+WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, const Hit& hit) const {
+  ShadingPoint p;
+  p.si = surfaceInteraction(scene_, ray, hit);
+  p.m = &scene_.materials[p.si.material];
+  p.d = glm::normalize(ray.direction);
+  p.toViewer = -p.d;
   // Two-sided shading: the shading normal faces the incoming ray.
-  const glm::vec3 ns = glm::dot(si.ns, toViewer) < 0.0f ? -si.ns : si.ns;
-
-  const SurfaceMaterial sm = evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane);
-  Color radiance = sm.ke + sm.ka * settings.ambient;
-
+  p.ns = glm::dot(p.si.ns, p.toViewer) < 0.0f ? -p.si.ns : p.si.ns;
+  p.sm = evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane);
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
-  const size_t lightCount = isBlack(sm.kd) && isBlack(sm.ks) ? 0 : scene_.lights.size();
-  for (size_t lightIndex = 0; lightIndex < lightCount; ++lightIndex) {
-    const Light& light = scene_.lights[lightIndex];
-    glm::vec3 toLight;
-    Ray shadowRay;
-    Color intensity;
-    float attenuation = 1.0f;
-    const auto* spot = std::get_if<SpotLight>(&light);
-    const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&light);
-    if (point) {
-      const glm::vec3 offset = point->position - si.p;
-      const float distance = glm::length(offset);
-      if (distance == 0.0f) continue;
-      toLight = offset / distance;
-      if (glm::dot(ns, toLight) <= 0.0f) continue;  // both terms vanish: no shadow ray needed
-      attenuation = point->clampNear ? shade::lightAttenuation(point->attenuation, distance)
+  p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();
+  return p;
+}
+
+bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const {
+  if (lightIndex >= p.lightCount) return false;
+  const Light& light = scene_.lights[lightIndex];
+  const auto* spot = std::get_if<SpotLight>(&light);
+  const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&light);
+  if (point) {
+    const glm::vec3 offset = point->position - p.si.p;
+    const float distance = glm::length(offset);
+    if (distance == 0.0f) return false;
+    s.toLight = offset / distance;
+    if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;  // both terms vanish: no shadow ray needed
+    s.attenuation = point->clampNear ? shade::lightAttenuation(point->attenuation, distance)
                                      : shade::lightAttenuationUnclamped(point->attenuation, distance);
-      if (point->range > 0.0f) attenuation *= shade::rangeWindow(distance, point->range);
-      if (spot) attenuation *= shade::spotFalloff(glm::dot(spot->direction, -toLight), spot->cosInner, spot->cosOuter);
-      if (attenuation == 0.0f) continue;
-      shadowRay.origin = spawnOrigin(si.p, si.pError, si.ng, toLight);
-      shadowRay.direction = point->position - shadowRay.origin;
-      shadowRay.tMax = 1.0f;  // the light sits at t = 1
-      intensity = point->intensity;
-    } else {
-      const auto& directional = std::get<DirectionalLight>(light);
-      toLight = -directional.direction;
-      if (glm::dot(ns, toLight) <= 0.0f) continue;
-      shadowRay.origin = spawnOrigin(si.p, si.pError, si.ng, toLight);
-      shadowRay.direction = toLight;
-      intensity = directional.intensity;
-    }
+    if (point->range > 0.0f) s.attenuation *= shade::rangeWindow(distance, point->range);
+    if (spot) s.attenuation *= shade::spotFalloff(glm::dot(spot->direction, -s.toLight), spot->cosInner, spot->cosOuter);
+    if (s.attenuation == 0.0f) return false;
+    s.shadowRay.origin = spawnOrigin(p.si.p, p.si.pError, p.si.ng, s.toLight);
+    s.shadowRay.direction = point->position - s.shadowRay.origin;
+    s.shadowRay.tMax = 1.0f;  // the light sits at t = 1
+    s.intensity = point->intensity;
+    return true;
+  }
+  const auto& directional = std::get<DirectionalLight>(light);
+  s.toLight = -directional.direction;
+  if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;
+  s.shadowRay.origin = spawnOrigin(p.si.p, p.si.pError, p.si.ng, s.toLight);
+  s.shadowRay.direction = s.toLight;
+  s.intensity = directional.intensity;
+  return true;
+}
+
+Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
+  if (!hit.found()) return scene_.render.background;
+  const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
+  const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
+  return evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd * cosine;
+}
+
+void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
+                                         RayCounters& counters) const {
+  if (log_ || options_.eyeLight) {
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
+    return;
+  }
+  const size_t n = rays.size(), lights = scene_.lights.size();
+  std::vector<ShadingPoint> points(n);
+  for (size_t i = 0; i < n; ++i)
+    if (hits[i].found()) points[i] = shadingPoint(rays[i], hits[i]);
+  // Per light, the shadow rays of every hit it reaches, traced as one batch.
+  std::vector<Color> visibility(n * lights, Color(0.0f));
+  std::vector<Ray> shadowRays;
+  std::vector<Color> transmitted;
+  std::vector<size_t> owner;
+  shadowRays.reserve(n);
+  owner.reserve(n);
+  for (size_t l = 0; l < lights; ++l) {
+    shadowRays.clear();
+    owner.clear();
+    LightSample s;
+    for (size_t i = 0; i < n; ++i)
+      if (hits[i].found() && lightSample(points[i], l, s)) {
+        shadowRays.push_back(s.shadowRay);
+        owner.push_back(i);
+      }
+    transmitted.resize(shadowRays.size());
+    intersector_.transmittanceCoherent(shadowRays, transmitted);
+    for (size_t k = 0; k < owner.size(); ++k) visibility[owner[k] * lights + l] = transmitted[k];
+  }
+  for (size_t i = 0; i < n; ++i) {
+    ++counters.camera;
+    out[i] = hits[i].found() ? shadeAt(points[i], 0, Color(1.0f), counters, visibility.data() + i * lights)
+                             : scene_.render.background;
+  }
+}
+
+Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight,
+                               RayCounters& counters) const {
+  return shadeAt(shadingPoint(ray, hit), depth, pathWeight, counters, nullptr);
+}
+
+Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
+                                 const Color* visibilities) const {
+  const RenderSettings& settings = scene_.render;
+  const SurfaceInteraction& si = p.si;
+  const Material& m = *p.m;
+  const glm::vec3& d = p.d;
+  const glm::vec3& toViewer = p.toViewer;
+  const glm::vec3& ns = p.ns;
+  const SurfaceMaterial& sm = p.sm;
+  Color radiance = sm.ke + sm.ka * settings.ambient;
+
+  for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
+    LightSample s;
+    if (!lightSample(p, lightIndex, s)) continue;
     ++counters.shadow;
-    const Color visibility = intersector_.transmittance(shadowRay);
+    const Color visibility = visibilities ? visibilities[lightIndex] : intersector_.transmittance(s.shadowRay);
     Color direct(0.0f);
     if (!isBlack(visibility)) {
       const float specular = settings.specularModel == SpecularModel::Phong
-                                 ? shade::phongSpecular(ns, toLight, toViewer, m.shininess)
-                                 : shade::blinnSpecular(ns, toLight, toViewer, m.shininess);
-      direct = visibility * attenuation * intensity * (sm.kd * shade::lambert(ns, toLight) + sm.ks * specular);
+                                 ? shade::phongSpecular(ns, s.toLight, toViewer, m.shininess)
+                                 : shade::blinnSpecular(ns, s.toLight, toViewer, m.shininess);
+      direct = visibility * s.attenuation * s.intensity * (sm.kd * shade::lambert(ns, s.toLight) + sm.ks * specular);
       radiance += direct;
     }
     if (log_) {
       RayRecord r;
       r.kind = RayRecord::Kind::Shadow;
       r.depth = depth;
-      r.origin = shadowRay.origin;
-      r.direction = shadowRay.direction;
+      r.origin = s.shadowRay.origin;
+      r.direction = s.shadowRay.direction;
       r.hit = isBlack(visibility);
-      r.t = shadowRay.tMax;
+      r.t = s.shadowRay.tMax;
       r.weight = pathWeight;
       r.contribution = pathWeight * direct;
       r.light = uint32_t(lightIndex);

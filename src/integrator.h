@@ -2,6 +2,7 @@
 // reflection and Snell refraction, cut by depth and by path weight.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,12 @@ class WhittedIntegrator {
   // Radiance arriving along a camera ray whose closest hit (or miss) is already known.
   Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const;
 
+  // The same for a batch of neighbouring camera rays: their shadow rays toward each light go to
+  // the intersector as one coherent batch per light. The radiance is the same function of the
+  // visibilities as shadeCameraRay's; only how the shadow rays are traced differs.
+  void shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
+                        RayCounters& counters) const;
+
   // The first-hit channels for a camera ray whose closest hit is known.
   PixelAov firstHit(const Ray& ray, const Hit& hit) const;
 
@@ -54,7 +61,20 @@ class WhittedIntegrator {
   void setRayLog(std::vector<RayRecord>* log) { log_ = log; }
 
  private:
+  // What shading needs at a hit, computed once.
+  struct ShadingPoint;
+  // The shadow ray toward one light and what that light brings when nothing blocks it.
+  struct LightSample;
+
+  ShadingPoint shadingPoint(const Ray& ray, const Hit& hit) const;
+  // False when the light cannot contribute at this point (behind it, out of range, or the
+  // surface takes no light): then no shadow ray is traced.
+  bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
   Color shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight, RayCounters& counters) const;
+  // `visibility`, when given, holds each light's transmittance already traced (shadeCameraBatch).
+  Color shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
+                const Color* visibility) const;
+  Color eyeLight(const Ray& ray, const Hit& hit) const;
   // Radiance along a secondary ray of the given kind and depth.
   Color follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
   glm::vec3 spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n, const glm::vec3& w) const;

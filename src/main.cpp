@@ -127,6 +127,11 @@ int main(int argc, char** argv) {
   renderApp->add_option("--ray-epsilon", command.rayEpsilon, "The distance for --ray-offset epsilon")
       ->check(kFiniteNonNegative);
   renderApp->add_flag("--embree-robust", command.embreeRobust, "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)");
+  renderApp->add_option("--packets", command.packets,
+                        "Embree: trace camera rays and their shadow rays as 16-wide packets (on, the default) or one by one (off)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"on", true}, {"off", false}}));
+  renderApp->add_flag("--eye-light", command.eyeLight,
+                      "Camera rays only, shaded k_d·|N·D| as by a light at the eye: no shadow or secondary rays");
   renderApp->add_flag("--exr-half", command.exrHalf, "Write EXR channels as half floats");
   renderApp->add_option("--stats", command.statsFile, "Write the render's figures to this JSON file");
   renderApp->add_flag("-q,--quiet", command.quiet, "No progress bar");

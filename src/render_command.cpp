@@ -123,6 +123,7 @@ int runRender(const RenderCommand& command) {
   options.progress = !command.quiet && isatty(STDERR_FILENO);
   options.integrator.offset = command.rayOffset;
   options.integrator.epsilon = command.rayEpsilon;
+  options.integrator.eyeLight = command.eyeLight;
   if (command.aovGiven && command.aovs.empty()) throw rt::InputError("--aov: no channel named");
   if (!command.aovs.empty()) {
     options.aovs = aovSelection(command.aovs);
@@ -175,6 +176,7 @@ int runRender(const RenderCommand& command) {
     rt::EmbreeOptions embreeOptions;
     embreeOptions.quality = command.embreeQuality;
     embreeOptions.robust = command.embreeRobust;
+    embreeOptions.packets = command.packets;
     embreeOptions.sphereForm = command.sphereForm;
     embreeOptions.cylinderForm = command.cylinderForm;
     auto e = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);

@@ -31,6 +31,8 @@ struct RenderCommand {
   Precision precision = Precision::Float;
   BuildQuality embreeQuality = BuildQuality::Medium;
   bool embreeRobust = false;
+  bool packets = true;   // Embree: coherent batches as 16-wide packets
+  bool eyeLight = false;  // camera rays only, shaded k_d·|N·D|
   QuadraticForm sphereForm = QuadraticForm::Stable, cylinderForm = QuadraticForm::Stable;
   bool aovGiven = false;
   std::optional<int> gltfScene;

@@ -27,6 +27,7 @@ namespace {
 
 constexpr int kTileSize = 16;
 constexpr size_t kTilePixels = size_t(kTileSize) * kTileSize;
+constexpr int kBlockSize = 4;  // camera rays go to the intersector 4×4 pixels at a time: one packet
 using Clock = std::chrono::steady_clock;
 
 class ProgressBar {
@@ -74,8 +75,24 @@ struct Tile {
   int height() const { return y1 - y0; }
 };
 
+struct PixelPosition {
+  int x, y;
+};
+
+// The tile's pixels in 4×4 blocks, blocks row by row and pixels row by row within each: 16
+// consecutive rays of a batch are a square of neighbours (clipped at the tile's edge).
+size_t blockOrder(const Tile& tile, PixelPosition* out) {
+  size_t n = 0;
+  for (int by = tile.y0; by < tile.y1; by += kBlockSize)
+    for (int bx = tile.x0; bx < tile.x1; bx += kBlockSize)
+      for (int y = by; y < std::min(by + kBlockSize, tile.y1); ++y)
+        for (int x = bx; x < std::min(bx + kBlockSize, tile.x1); ++x) out[n++] = {x, y};
+  return n;
+}
+
 // Per-task scratch, allocated once per task, reused by every tile it renders.
 struct Scratch {
+  std::array<PixelPosition, kTilePixels> pixels;
   std::array<Ray, kTilePixels> rays;
   std::array<Hit, kTilePixels> hits;
   std::vector<Color> lattice;  // adaptive: the tile's pixel corners
@@ -113,7 +130,8 @@ class TileRenderer {
   // Traces a batch of camera rays (a tile's worth at most) and returns their radiance in place.
   void traceBatch(size_t n, Scratch& scratch, Color* out, RayCounters& counters) const {
     intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
-    for (size_t i = 0; i < n; ++i) out[i] = integrator_.shadeCameraRay(scratch.rays[i], scratch.hits[i], counters);
+    integrator_.shadeCameraBatch(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n),
+                                 std::span(out, n), counters);
   }
 
   // N jittered samples per pixel on a g × g grid, g = ⌈√N⌉, box-filtered; N = 1 is the pixel
@@ -126,26 +144,25 @@ class TileRenderer {
     std::array<Color, kTilePixels> sum;
     std::array<Color, kTilePixels> radiance;
     sum.fill(Color(0.0f));
+    const size_t count = blockOrder(tile, scratch.pixels.data());
     for (int s = 0; s < spp; ++s) {
-      size_t n = 0;
-      for (int y = tile.y0; y < tile.y1; ++y)
-        for (int x = tile.x0; x < tile.x1; ++x) {
-          double px = x + 0.5, py = y + 0.5;
-          if (spp > 1) {
-            const SampleJitter j = sampleJitter(uint32_t(x), uint32_t(y), uint32_t(s));
-            const int column = s % grid, row = (s / grid + column) % grid;
-            px = x + (double(column) + j.dx) / grid;
-            py = y + (double(row) + j.dy) / grid;
-          }
-          scratch.rays[n++] = camera_.ray(px, py);
+      for (size_t n = 0; n < count; ++n) {
+        const int x = scratch.pixels[n].x, y = scratch.pixels[n].y;
+        double px = x + 0.5, py = y + 0.5;
+        if (spp > 1) {
+          const SampleJitter j = sampleJitter(uint32_t(x), uint32_t(y), uint32_t(s));
+          const int column = s % grid, row = (s / grid + column) % grid;
+          px = x + (double(column) + j.dx) / grid;
+          py = y + (double(row) + j.dy) / grid;
         }
-      traceBatch(n, scratch, radiance.data(), counters);
-      for (size_t i = 0; i < n; ++i) sum[i] += radiance[i];
+        scratch.rays[n] = camera_.ray(px, py);
+      }
+      traceBatch(count, scratch, radiance.data(), counters);
+      for (size_t i = 0; i < count; ++i) sum[i] += radiance[i];
     }
-    size_t i = 0;
     const float scale = 1.0f / float(spp);
-    for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x) image_.at(x, y) = spp == 1 ? sum[i++] : sum[i++] * scale;
+    for (size_t i = 0; i < count; ++i)
+      image_.at(scratch.pixels[i].x, scratch.pixels[i].y) = spp == 1 ? sum[i] : sum[i] * scale;
   }
 
   static float displayDifference(const Color& a, const Color& b) {

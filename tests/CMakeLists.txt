@@ -47,3 +47,4 @@ add_dependencies(image_decoder_test rt)  # reads rt's dynamic section
 rt_test(hostile_files_test)
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
+rt_test(packet_test)

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -134,9 +135,17 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
       for (int c = 0; c < 3; ++c)
         differs |= std::abs(int(encodeSrgb8(a.at(x, y)[c])) - int(encodeSrgb8(b.at(x, y)[c]))) > 1;
       if (!differs) continue;
+      // The hit the render used: camera rays go to Embree as one packet per 4×4 pixel block (the
+      // image is a multiple of 4 wide and high, so every block is whole), and on a tie the packet
+      // kernel may pick another surface than the single-ray one.
+      std::array<Ray, 16> block;
+      std::array<Hit, 16> blockHits;
+      for (int j = 0; j < 4; ++j)
+        for (int i = 0; i < 4; ++i) block[size_t(4 * j + i)] = camera.ray(x / 4 * 4 + i + 0.5, y / 4 * 4 + j + 0.5);
+      embree.intersectCoherent(block, blockHits);
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
-      Hit he, hn;
-      embree.intersect(ray, he);
+      const Hit he = blockHits[size_t(4 * (y % 4) + x % 4)];
+      Hit hn;
       naive.intersect(ray, hn);
       const bool tie = he.found() && hn.found() && std::abs(he.t - hn.t) <= 1e-5f * he.t &&
                        (he.shape != hn.shape || he.instance != hn.instance);

@@ -1,0 +1,263 @@
+// Embree's 16-wide packets against its single-ray path on the same rays. The two are different
+// kernels, so a ray through a shared edge may report either triangle: such ties (both hits at
+// the same t within a few ULP) are listed, not counted; anything else must agree exactly.
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include <glm/geometric.hpp>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include "camera.h"
+#include "embree_intersector.h"
+#include "gltf_loader.h"
+#include "image_output.h"
+#include "renderer.h"
+#include "scene_loader.h"
+#include "surface_interaction.h"
+
+using glm::vec3;
+using rt::Color;
+
+namespace {
+
+constexpr float kTieUlps = 8.0f;  // two hits within 8 ULP of t: the same point on a shared edge or vertex
+
+bool sameT(float a, float b) {
+  return std::abs(a - b) <= kTieUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a), std::abs(b));
+}
+
+rt::EmbreeIntersector intersector(const rt::Scene& scene, bool packets) {
+  rt::EmbreeOptions options;
+  options.packets = packets;
+  return rt::EmbreeIntersector(scene, options);
+}
+
+// A height field of 2·n² triangles over [−1.5, 1.5]² at y = −0.5 + bumps, every edge shared.
+rt::TriangleMesh bumpyGrid(int n, uint32_t material, uint32_t objectId) {
+  rt::TriangleMesh m;
+  m.name = "grid";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = -1.5f + 3.0f * float(i) / float(n), z = -1.5f + 3.0f * float(j) / float(n);
+      m.positions.push_back(vec3(x, -0.5f + 0.2f * std::sin(3.0f * x) * std::cos(2.0f * z), z));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const unsigned a = unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1), d = c + 1;
+      m.triangles.push_back({a, c, b});
+      m.triangles.push_back({b, c, d});
+    }
+  m.positions.reserve(m.positions.size() + 1);  // Embree's 16-byte loads read one float past the end
+  m.material = material;
+  m.objectId = objectId;
+  return m;
+}
+
+// Glass over a bumpy grid, a glass and a mirror sphere, a plane and two lights: every kind of
+// crossing a shadow ray can make, and many shared edges.
+rt::Scene mixedScene(int width, int height) {
+  rt::Scene s;
+  s.render.width = width;
+  s.render.height = height;
+  s.render.ambient = Color(0.05f);
+  s.camera.from = vec3(0, 2.2f, 4.5f);
+  s.camera.to = vec3(0, -0.3f, 0);
+  rt::Material matte;
+  matte.diffuse = Color(0.7f, 0.6f, 0.5f);
+  rt::Material glass;
+  glass.diffuse = Color(0.0f);
+  glass.specular = Color(0.5f);
+  glass.transmit = Color(0.9f, 0.7f, 0.5f);
+  glass.reflect = Color(0.1f);
+  rt::Material tinted = glass;
+  tinted.transmit = Color(0.4f, 0.8f, 0.6f);
+  rt::Material mirror;
+  mirror.diffuse = Color(0.1f);
+  mirror.reflect = Color(0.8f);
+  s.materials = {matte, glass, tinted, mirror};
+  s.materialNames = {"matte", "glass", "tinted", "mirror"};
+  s.planes.push_back({vec3(0, -1, 0), vec3(0, 1, 0), 0, 0});
+  s.meshes.push_back(bumpyGrid(48, 0, 1));
+  rt::TriangleMesh pane = bumpyGrid(6, 2, 2);  // a coarse translucent sheet above the grid
+  for (vec3& p : pane.positions) p.y += 1.6f;
+  s.meshes.push_back(pane);
+  s.spheres.push_back({vec3(-0.6f, 0.1f, 0.3f), 0.45f, 1, 3});
+  s.spheres.push_back({vec3(0.7f, 0.0f, -0.4f), 0.4f, 3, 4});
+  s.lights.push_back(rt::PointLight{vec3(1, 4, 2), Color(1.0f), vec3(1, 0, 0)});
+  s.lights.push_back(rt::DirectionalLight{glm::normalize(vec3(-0.5f, -2, -1)), Color(0.5f)});
+  return s;
+}
+
+// Every pixel centre's camera ray, 4×4 pixel blocks in a row, as the renderer batches them.
+std::vector<rt::Ray> cameraRays(const rt::Scene& s) {
+  const rt::PinholeCamera camera(s.camera, s.render.width, s.render.height);
+  std::vector<rt::Ray> rays;
+  for (int by = 0; by < s.render.height; by += 4)
+    for (int bx = 0; bx < s.render.width; bx += 4)
+      for (int y = by; y < std::min(by + 4, s.render.height); ++y)
+        for (int x = bx; x < std::min(bx + 4, s.render.width); ++x) rays.push_back(camera.ray(x + 0.5, y + 0.5));
+  return rays;
+}
+
+bool sameSurface(const rt::Hit& a, const rt::Hit& b) {
+  return a.kind == b.kind && a.shape == b.shape && a.prim == b.prim && a.instance == b.instance;
+}
+
+struct Agreement {
+  size_t rays = 0, hits = 0, ties = 0, disagreements = 0;
+  double worstRelativeT = 0.0;
+};
+
+Agreement compareCameraHits(const rt::Scene& s) {
+  const std::vector<rt::Ray> rays = cameraRays(s);
+  std::vector<rt::Hit> packet(rays.size()), single(rays.size());
+  intersector(s, true).intersectCoherent(rays, packet);
+  intersector(s, false).intersectCoherent(rays, single);
+  Agreement a;
+  a.rays = rays.size();
+  for (size_t i = 0; i < rays.size(); ++i) {
+    if (packet[i].found()) ++a.hits;
+    if (sameSurface(packet[i], single[i])) {
+      if (packet[i].found())
+        a.worstRelativeT = std::max(a.worstRelativeT, std::abs(double(packet[i].t) - single[i].t) / single[i].t);
+    } else if (packet[i].found() && single[i].found() && sameT(packet[i].t, single[i].t)) {
+      ++a.ties;
+    } else {
+      ++a.disagreements;
+    }
+  }
+  return a;
+}
+
+}  // namespace
+
+TEST(Packets, CameraPacketsFindTheSingleRayHits) {
+  const rt::Scene s = mixedScene(160, 120);
+  const Agreement a = compareCameraHits(s);
+  std::printf("mixed scene: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n", a.rays,
+              a.hits, a.ties, a.worstRelativeT);
+  EXPECT_GT(a.hits, a.rays / 2);  // the comparison is about hits, not background
+  EXPECT_EQ(a.disagreements, 0u);
+  EXPECT_LE(a.ties, a.rays / 200);
+  EXPECT_LE(a.worstRelativeT, 1e-5);
+}
+
+TEST(Packets, CameraPacketsOnAScannedMesh) {
+  const std::filesystem::path file =
+      std::filesystem::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/stanford-bunny/stanford-bunny.glb";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << file;
+  std::vector<std::string> warnings;
+  rt::FileAccess access;
+  access.allowOutsidePaths = true;
+  rt::Scene s = rt::loadGltf(file, warnings, {}, {}, access);
+  s.render.width = 200;
+  s.render.height = 150;
+  const Agreement a = compareCameraHits(s);
+  std::printf("bunny: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n", a.rays, a.hits,
+              a.ties, a.worstRelativeT);
+  EXPECT_GT(a.hits, a.rays / 20);
+  EXPECT_EQ(a.disagreements, 0u);
+  EXPECT_LE(a.ties, a.rays / 200);
+  EXPECT_LE(a.worstRelativeT, 1e-5);
+}
+
+// Shadow rays from every camera hit toward each light, through glass (two tints), the grid and
+// the spheres: a packet's lanes carry different crossings, and each lane must get its own product.
+TEST(Packets, ShadowPacketsGiveEachRayItsOwnTransmittance) {
+  const rt::Scene s = mixedScene(160, 120);
+  const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);
+  const std::vector<rt::Ray> rays = cameraRays(s);
+  std::vector<rt::Hit> hits(rays.size());
+  single.intersectCoherent(rays, hits);
+  for (const rt::Light& light : s.lights) {
+    std::vector<rt::Ray> shadow;
+    for (size_t i = 0; i < rays.size(); ++i) {
+      if (!hits[i].found()) continue;
+      const rt::SurfaceInteraction si = rt::surfaceInteraction(s, rays[i], hits[i]);
+      rt::Ray r;
+      r.origin = si.p + 1e-3f * si.ng * (glm::dot(si.ng, rays[i].direction) < 0 ? 1.0f : -1.0f);
+      if (const auto* p = std::get_if<rt::PointLight>(&light)) {
+        r.direction = p->position - r.origin;
+        r.tMax = 1.0f;
+      } else {
+        r.direction = -std::get<rt::DirectionalLight>(light).direction;
+      }
+      shadow.push_back(r);
+    }
+    std::vector<Color> viaPackets(shadow.size());
+    packets.transmittanceCoherent(shadow, viaPackets);
+    size_t differ = 0, opaque = 0, partial = 0, distinct = 0;
+    Color previous(-1.0f);
+    for (size_t i = 0; i < shadow.size(); ++i) {
+      const Color one = single.transmittance(shadow[i]);
+      if (one != viaPackets[i]) ++differ;
+      if (one == Color(0.0f)) ++opaque;
+      else if (one != Color(1.0f)) ++partial;
+      if (one != previous) ++distinct;
+      previous = one;
+    }
+    std::printf("%zu shadow rays: %zu opaque, %zu partial, %zu changes along the batch, %zu differ\n", shadow.size(),
+                opaque, partial, distinct, differ);
+    // The scene must exercise what the test is for: blocked, partial and free lanes, mixed.
+    EXPECT_GT(opaque, 0u);
+    EXPECT_GT(partial, shadow.size() / 20);
+    EXPECT_GT(distinct, shadow.size() / 50);
+    EXPECT_LE(differ, shadow.size() / 1000);  // a ray through a shared edge of the pane
+  }
+}
+
+namespace {
+rt::Framebuffer renderWith(const rt::Scene& scene, bool packets, int threads) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+  return rt::render(scene, intersector(scene, packets)).image;
+}
+
+// Pixels whose 8-bit sRGB value differs by more than `steps` in any channel.
+size_t pixelsOver(const rt::Framebuffer& a, const rt::Framebuffer& b, int steps) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) > steps) {
+        ++n;
+        break;
+      }
+  return n;
+}
+}  // namespace
+
+TEST(Packets, PacketRenderMatchesTheSingleRayRender) {
+  const rt::Scene s = mixedScene(160, 120);
+  const rt::Framebuffer p = renderWith(s, true, 2), one = renderWith(s, false, 2);
+  const size_t over = pixelsOver(p, one, 1);
+  std::printf("%zu of %zu pixels differ by more than one 8-bit step\n", over, p.pixels.size());
+  EXPECT_LE(over, p.pixels.size() / 500);  // 0.2%: edge ties only
+}
+
+TEST(Packets, PacketRenderIsIdenticalOnOneAndTwoThreads) {
+  const rt::Scene s = mixedScene(160, 120);
+  const rt::Framebuffer one = renderWith(s, true, 1), two = renderWith(s, true, 2);
+  EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
+  EXPECT_NE(one.at(20, 20), one.at(100, 80));
+}
+
+TEST(Packets, EyeLightShadesCameraHitsOnly) {
+  rt::Scene s = mixedScene(32, 24);
+  rt::RenderOptions options;
+  options.integrator.eyeLight = true;
+  const rt::RenderResult r = rt::render(s, intersector(s, true), options);
+  EXPECT_EQ(r.rays.camera, 32u * 24u);
+  EXPECT_EQ(r.rays.shadow + r.rays.reflection + r.rays.refraction, 0u);
+  // The centre pixel: k_d·|N·D| from the surface it hits.
+  const rt::PinholeCamera camera(s.camera, 32, 24);
+  const rt::Ray ray = camera.ray(16.5, 12.5);
+  rt::Hit hit;
+  ASSERT_TRUE(intersector(s, false).intersect(ray, hit));
+  const rt::SurfaceInteraction si = rt::surfaceInteraction(s, ray, hit);
+  const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
+  const Color want = s.materials[si.material].diffuse * cosine;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(16, 12)[c], want[c], 1e-6f * want[c] + 1e-7f);
+}
