@@ -20,6 +20,7 @@ add_library(rt_core STATIC
   naive_intersector.cpp
   integrator.cpp
   renderer.cpp
+  process_clock.cpp
   render_stats.cpp
   ray_tree_report.cpp
   stability/wilson.cpp

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cstddef>
@@ -56,6 +57,35 @@ uint8_t encodeSrgb8(float linear) {
   const double x = linear;
   const double v = x < 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
   return uint8_t(std::clamp(std::floor(v * 255.0 + 0.5), 0.0, 255.0));
+}
+
+namespace {
+
+// thresholds[k] is the smallest positive float that encodes to k + 1 or more.
+struct SrgbSteps {
+  std::array<float, 255> thresholds;
+  SrgbSteps() {
+    for (int k = 0; k < 255; ++k) {
+      // Positive floats order as their bit patterns: bisect on those, between 0 and 1.
+      uint32_t lo = 0, hi = 0x3f800000u;  // encode(lo) <= k < encode(hi)
+      while (hi - lo > 1) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        float f;
+        std::memcpy(&f, &mid, sizeof f);
+        (encodeSrgb8(f) > k ? hi : lo) = mid;
+      }
+      std::memcpy(&thresholds[size_t(k)], &hi, sizeof(float));
+    }
+  }
+};
+
+}  // namespace
+
+uint8_t encodeSrgb8Fast(float linear) {
+  static const SrgbSteps steps;
+  if (std::isnan(linear) || linear <= 0.0f) return 0;
+  if (linear >= 1.0f) return 255;
+  return uint8_t(std::upper_bound(steps.thresholds.begin(), steps.thresholds.end(), linear) - steps.thresholds.begin());
 }
 
 namespace {
@@ -143,9 +173,9 @@ void writePng(FdSink& sink, const Framebuffer& image) {
   std::vector<uint8_t> bytes(w * h * 3);
   for (size_t i = 0; i < w * h; ++i) {
     const Color& c = image.pixels[i];
-    bytes[3 * i + 0] = encodeSrgb8(c.r);
-    bytes[3 * i + 1] = encodeSrgb8(c.g);
-    bytes[3 * i + 2] = encodeSrgb8(c.b);
+    bytes[3 * i + 0] = encodeSrgb8Fast(c.r);
+    bytes[3 * i + 1] = encodeSrgb8Fast(c.g);
+    bytes[3 * i + 2] = encodeSrgb8Fast(c.b);
   }
   std::vector<png_bytep> rows(h);
   for (size_t y = 0; y < h; ++y) rows[y] = bytes.data() + y * w * 3;

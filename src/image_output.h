@@ -32,4 +32,9 @@ void writeImage(const std::filesystem::path& path, const Framebuffer& image,
 // NaN encodes as 0, +inf as 255.
 uint8_t encodeSrgb8(float linear);
 
+// The same value from a table of the 255 linear values where the code steps up (each found by
+// bisection over float bit patterns with encodeSrgb8 itself): equal to encodeSrgb8 for every
+// float, since the curve is monotonic, at a binary search instead of a pow.
+uint8_t encodeSrgb8Fast(float linear);
+
 }  // namespace rt

@@ -1,5 +1,7 @@
 #include "render_command.h"
 
+#include "process_clock.h"
+
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -21,6 +23,7 @@
 #include "image_compare.h"
 #include "image_output.h"
 #include "input_error.h"
+#include "process_clock.h"
 #include "ray_tree_report.h"
 #include "render_stats.h"
 #include "renderer.h"
@@ -84,6 +87,7 @@ int runRender(const RenderCommand& command) {
   if (command.threads) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
 
   rt::RenderStats stats;
+  stats.atCommand = rt::secondsSinceProcessStart();
   auto start = Clock::now();
   std::vector<std::string> warnings;
   const bool gltf = rt::isGltfPath(command.scene);
@@ -108,6 +112,7 @@ int runRender(const RenderCommand& command) {
     }
   }
   stats.loadSeconds = secondsSince(start);
+  stats.atLoaded = rt::secondsSinceProcessStart();
   if (command.width) scene.render.width = *command.width;
   if (command.height) scene.render.height = *command.height;
   if (command.maxDepth) scene.render.maxDepth = *command.maxDepth;
@@ -185,6 +190,7 @@ int runRender(const RenderCommand& command) {
   }
   const rt::Intersector& intersector = *backend;
   stats.buildSeconds = secondsSince(start);
+  stats.atBuilt = rt::secondsSinceProcessStart();
 
   if (pixel) {
     rt::Color value;
@@ -199,6 +205,9 @@ int runRender(const RenderCommand& command) {
   writeOptions.exrHalf = command.exrHalf;
   if (options.aovs.any()) writeOptions.aovs = &result.aovs;
   for (const auto& out : outputs) rt::writeImage(out, result.image, writeOptions);
+  stats.atWritten = rt::secondsSinceProcessStart();
+  stats.atFirstTile = result.firstTileSinceStart;
+  stats.firstTileUnix = result.firstTileUnix;
 
   stats.width = scene.render.width;
   stats.height = scene.render.height;

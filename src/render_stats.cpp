@@ -36,6 +36,8 @@ std::string RenderStats::json() const {
       {"primitive_tests", primitiveTests},
       {"seconds", {{"load", loadSeconds}, {"bvh_build", buildSeconds}, {"render", renderSeconds}}},
       {"mrays_per_second", mraysPerSecond()},
+      {"startup", {{"command", atCommand}, {"scene_loaded", atLoaded}, {"bvh_built", atBuilt},
+                   {"first_tile", atFirstTile}, {"images_written", atWritten}, {"first_tile_unix", firstTileUnix}}},
   };
   return j.dump(2) + "\n";
 }

@@ -18,6 +18,11 @@ struct RenderStats {
   uint64_t peakRssBytes = 0;                  // the process's peak resident memory at the end
   std::string backend = "embree";
   uint64_t primitiveTests = 0;  // ray–primitive tests, counted by the naive backend
+  // Start-up, in seconds since the process started (process_clock.h; the kernel's 10 ms ticks):
+  // when the render command began, the scene was loaded, the BVH built, the first tile finished
+  // and the images were written. firstTileUnix: the first tile's wall-clock time, for a launcher
+  // that timed the process's start more finely.
+  double atCommand = -1, atLoaded = -1, atBuilt = -1, atFirstTile = -1, atWritten = -1, firstTileUnix = 0;
 
   double mraysPerSecond() const { return renderSeconds > 0 ? double(rays.traced()) / renderSeconds * 1e-6 : 0.0; }
   std::string line() const;

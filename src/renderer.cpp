@@ -19,6 +19,7 @@
 #include "camera.h"
 #include "image_output.h"
 #include "integrator.h"
+#include "process_clock.h"
 #include "sample_hash.h"
 
 namespace rt {
@@ -269,6 +270,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
   const size_t tileCount = size_t(tilesX) * size_t(tilesY);
   ProgressBar progress(options.progress, tileCount);
   std::mutex countersMutex;
+  std::once_flag firstTile;
 
   const auto start = Clock::now();
   tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount), [&](const tbb::blocked_range<size_t>& range) {
@@ -285,6 +287,10 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
       if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
         tiles.render(tile, *scratch, counters);
         if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs);
+        std::call_once(firstTile, [&] {
+          result.firstTileSinceStart = secondsSinceProcessStart();
+          result.firstTileUnix = unixSeconds();
+        });
       }
       progress.tileDone();
     }

@@ -29,6 +29,8 @@ struct RenderResult {
   AovBuffers aovs;  // sized only when options.aovs.any()
   RayCounters rays;
   double seconds = 0.0;
+  double firstTileSinceStart = -1.0;  // when the first tile finished: seconds since the process started
+  double firstTileUnix = 0.0;         // and on the wall clock (process_clock.h)
 };
 
 RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options = {});

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -130,6 +131,33 @@ TEST_F(Cli, RendersAndReportsStats) {
   EXPECT_EQ(j["primitives"]["triangles"].get<int>(), 1);
   EXPECT_EQ(j["primitives"]["spheres"].get<int>(), 1);
   EXPECT_TRUE(j["seconds"].contains("bvh_build"));
+}
+
+// The start-up milestones come in the order the work happens, all after the process started,
+// and the first tile's wall-clock time falls inside this test's own window around the run.
+TEST_F(Cli, StatsGiveStartupMilestonesInOrder) {
+  const fs::path scene = write("startup.json", kSmallScene);
+  const fs::path stats = dir_ / "startup_stats.json";
+  const auto wall = [] {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const double before = wall();
+  const Result r = run("render " + scene.string() + " -o " + (dir_ / "s.png").string() + " --stats " + stats.string());
+  const double after = wall();
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto s = nlohmann::json::parse(slurp(stats))["startup"];
+  const double command = s["command"], loaded = s["scene_loaded"], built = s["bvh_built"], tile = s["first_tile"],
+               written = s["images_written"], tileUnix = s["first_tile_unix"];
+  EXPECT_GE(command, 0.0);
+  EXPECT_LE(command, loaded);
+  EXPECT_LE(loaded, built);
+  EXPECT_LE(built, tile);
+  EXPECT_LE(tile, written);
+  EXPECT_GT(tileUnix, before);
+  EXPECT_LT(tileUnix, after);
+  // The process started inside the window too, to the kernel's 10 ms tick.
+  EXPECT_GT(tileUnix - tile, before - 0.011);
+  EXPECT_LT(tileUnix - tile, after);
 }
 
 TEST_F(Cli, DefaultOutputNameFollowsTheScene) {

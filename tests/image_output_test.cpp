@@ -119,6 +119,41 @@ TEST(EncodeSrgb8, LinearSegmentAndBoundary) {
   EXPECT_EQ(encodeSrgb8(0.0002f), 1);       // 0.66
 }
 
+// The table encoder against the formula: every 257th float in [0, 1], and 64 floats on each
+// side of every point where the code steps up (found here by scanning, not from the table).
+TEST(EncodeSrgb8, TableEncoderEqualsTheFormulaEverywhere) {
+  const auto at = [](uint32_t bits) {
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    return f;
+  };
+  const uint32_t one = 0x3f800000u;
+  size_t checked = 0, mismatches = 0;
+  for (uint32_t b = 0; b <= one; b += 257, ++checked)
+    if (rt::encodeSrgb8Fast(at(b)) != encodeSrgb8(at(b))) ++mismatches;
+  // Steps: bisect each code's first float independently of the encoder's table.
+  int steps = 0;
+  for (int k = 0; k < 255; ++k) {
+    uint32_t lo = 0, hi = one;
+    while (hi - lo > 1) {
+      const uint32_t mid = lo + (hi - lo) / 2;
+      (encodeSrgb8(at(mid)) > k ? hi : lo) = mid;
+    }
+    ++steps;
+    for (uint32_t b = hi - 64; b <= hi + 64; ++b, ++checked)
+      if (rt::encodeSrgb8Fast(at(b)) != encodeSrgb8(at(b))) ++mismatches;
+  }
+  for (float f : {-1.0f, -0.0f, 1.0f, 2.0f, std::numeric_limits<float>::infinity(),
+                  -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+                  std::numeric_limits<float>::denorm_min()}) {
+    ++checked;
+    if (rt::encodeSrgb8Fast(f) != encodeSrgb8(f)) ++mismatches;
+  }
+  EXPECT_EQ(steps, 255);
+  EXPECT_GT(checked, size_t(4'000'000));
+  EXPECT_EQ(mismatches, 0u);
+}
+
 TEST(EncodeSrgb8, ClampsAndNonFinite) {
   EXPECT_EQ(encodeSrgb8(-0.5f), 0);
   EXPECT_EQ(encodeSrgb8(-0.0f), 0);
