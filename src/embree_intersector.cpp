@@ -445,11 +445,12 @@ struct EmbreeIntersector::Impl {
     hit.v = rh.hit.v;
   }
 
-  // Up to 16 coherent rays as one packet. Packets keep the context's default (incoherent) flag:
-  // with RTC_INTERSECT_CONTEXT_FLAG_COHERENT, Embree 3.13.5's AVX-512 packet traversal was seen
-  // to loop forever in rtcOccluded16 (a shadow packet in the SimpleMeshes sample, after the
-  // NegativeScaleTest sample had rendered in the same process; never on its own, never with
-  // AVX2 kernels or without the flag), and the flag made no measurable difference to speed.
+  // Up to 16 coherent rays as one packet, with the coherent flag (Embree's frustum traversal:
+  // camera rays with eye-light shading on a 1M-triangle mesh went from 10.4 to 11.3 Mrays/s).
+  // Shadow packets (transmittance16) keep the default flag: with it set, Embree 3.13.5's AVX-512
+  // rtcOccluded16 was seen to loop forever (a shadow packet in the SimpleMeshes sample, after
+  // the NegativeScaleTest sample had rendered in the same process; never on its own, never with
+  // AVX2 kernels, never without the flag).
   void trace16(const Ray* rays, size_t n, Hit* hits) const {
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[kPacket];
@@ -462,6 +463,7 @@ struct EmbreeIntersector::Impl {
     }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     rtcIntersect16(valid, rtcScene, &context, &rh);
     for (size_t i = 0; i < n; ++i) {
       RTCRayHit lane;
