@@ -27,3 +27,14 @@ target_compile_definitions(rt_accuracy_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SO
 # What Embree reports about this machine (ISA, version), for bench/results/results.md.
 add_executable(rt_embree_info embree_info.cpp)
 target_link_libraries(rt_embree_info PRIVATE rt_flags embree)
+
+# The million-triangle test mesh (GLB, OBJ and a JSON scene) for the loading and viewer benchmarks;
+# written into the build tree, never committed: rt_gen_mesh build/bench-data.
+add_executable(rt_gen_mesh gen_mesh.cpp)
+target_link_libraries(rt_gen_mesh PRIVATE rt_flags)
+
+# Loading that mesh: rt's glTF load and BVH build against a bare Embree build, rt's OBJ load against
+# tinyobjloader's parse, memory per triangle, 1 and 2 threads (a plain executable; writes CSV and markdown).
+add_executable(rt_load_bench load_bench.cpp)
+target_link_libraries(rt_load_bench PRIVATE rt_core embree tinyobjloader::tinyobjloader)
+target_compile_definitions(rt_load_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
