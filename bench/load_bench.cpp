@@ -63,6 +63,13 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
+// Page faults (minor: no disk) the process has taken so far.
+double minorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_minflt);
+}
+
 // CPU seconds (user + system) the process has used so far, over all its threads.
 double cpuSeconds() {
   rusage u{};
@@ -114,23 +121,28 @@ void childGltf(const fs::path& glb, Report& r) {
   const long long base = statusBytes("VmRSS");
   bool peakOk = resetPeak();
   std::vector<std::string> warnings;
+  const double cpuLoadStart = cpuSeconds();
   auto start = Clock::now();
   const rt::Scene scene = rt::loadGltf(glb, warnings);
   const double load = secondsSince(start);
+  const double loadCpu = cpuSeconds() - cpuLoadStart;
   const long long rssLoad = statusBytes("VmRSS"), hwmLoad = statusBytes("VmHWM");
   peakOk = resetPeak() && peakOk;
-  const double cpuStart = cpuSeconds();
+  const double cpuStart = cpuSeconds(), faultStart = minorFaults();
   start = Clock::now();
   const rt::EmbreeIntersector embree(scene);
   const double build = secondsSince(start);
-  const double buildCpu = cpuSeconds() - cpuStart;
+  const double buildCpu = cpuSeconds() - cpuStart, buildFaults = minorFaults() - faultStart;
   const long long rssBuild = statusBytes("VmRSS"), hwmBuild = statusBytes("VmHWM");
   r.add("triangles", double(scene.triangleCount()));
   r.add("vertices", double(scene.meshes.empty() ? 0 : scene.meshes[0].positions.size()));
   r.add("load_s", load);
   r.add("build_s", build);
+  r.add("load_cpu_s", loadCpu);
   r.add("build_cpu_s", buildCpu);
   r.add("load_build_s", load + build);
+  r.add("load_build_cpu_s", loadCpu + buildCpu);
+  r.add("build_page_faults", buildFaults);
   r.add("rss_base", double(base));
   r.add("held_after_load", double(rssLoad - base));
   r.add("held_after_build", double(rssBuild - base));
@@ -166,6 +178,7 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   std::atomic<long long> deviceBytes{0};
 
   const std::string config = "threads=" + std::to_string(threads) + ",verbose=0";
+  const double cpuBareStart = cpuSeconds();
   const auto start = Clock::now();
   RTCDevice device = rtcNewDevice(config.c_str());
   if (!device) throw std::runtime_error("rtcNewDevice failed");
@@ -182,18 +195,21 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
   rtcReleaseGeometry(g);
-  const double cpuStart = cpuSeconds();
+  const double cpuStart = cpuSeconds(), faultStart = minorFaults();
   const auto commitStart = Clock::now();
   rtcCommitScene(scene);
   const double commit = secondsSince(commitStart);
-  const double commitCpu = cpuSeconds() - cpuStart;
+  const double commitCpu = cpuSeconds() - cpuStart, commitFaults = minorFaults() - faultStart;
   const double total = secondsSince(start);
+  const double totalCpu = cpuSeconds() - cpuBareStart;
   const long long rssBuild = statusBytes("VmRSS"), hwmBuild = statusBytes("VmHWM");
   r.add("triangles", double(triangleCount));
   r.add("bare_s", total);
+  r.add("bare_cpu_s", totalCpu);
   r.add("device_s", deviceSeconds);
   r.add("commit_s", commit);
   r.add("commit_cpu_s", commitCpu);
+  r.add("commit_page_faults", commitFaults);
   r.add("rss_base", double(base));
   r.add("held_after_build", double(rssBuild - base));
   r.add("peak_build", double(hwmBuild - base));
@@ -267,7 +283,7 @@ int childMain(const std::string& kind, int threads, const fs::path& data, const 
 struct Options {
   fs::path data;
   std::string name = "mesh1m";
-  int reps = 7;
+  int reps = 11;
   std::string out = RT_SOURCE_DIR "/bench/results/load.csv";
   std::string md = RT_SOURCE_DIR "/bench/results/load.md";
 };
@@ -444,6 +460,9 @@ int parentMain(const Options& o) {
      << "** |\n"
      << "| the same ratio from the fastest runs | " << fmt("%.2f", least("gltf", 1, "load_build_s") / least("bare", 1, "bare_s"))
      << " | " << fmt("%.2f", least("gltf", 2, "load_build_s") / least("bare", 2, "bare_s")) << " |\n"
+     << "| the same ratio in CPU seconds (all threads; robust to other load, blind to scaling) | "
+     << fmt("%.2f", med("gltf", 1, "load_build_cpu_s") / med("bare", 1, "bare_cpu_s")) << " | "
+     << fmt("%.2f", med("gltf", 2, "load_build_cpu_s") / med("bare", 2, "bare_cpu_s")) << " |\n"
      << "| build / bare | " << fmt("%.2f", med("gltf", 1, "build_s") / med("bare", 1, "bare_s")) << " | "
      << fmt("%.2f", med("gltf", 2, "build_s") / med("bare", 2, "bare_s")) << " |\n"
      << "| load / bare | " << fmt("%.2f", med("gltf", 1, "load_s") / med("bare", 1, "bare_s")) << " | "
