@@ -14,7 +14,7 @@ The viewer: `viewer -i mesh1m.obj --size W H --vp … --vi … --vu … --fov F 
 BENCHMARK_RENDER_MRAYPS_AVG, its mean over those frames. rt: `rt render mesh1m.json --eye-light
 --threads N --stats FILE`, one frame per process; Mrays/s = rays traced / render seconds from the
 stats. Runs alternate (viewer, rt, then rt, viewer, ...), each thread count in turn, REPS rounds
-(default 5, environment variable VIEWER_PEER_REPS). Standard library only.
+(default 7, environment variable VIEWER_PEER_REPS). Standard library only.
 """
 import csv
 import json
@@ -91,7 +91,7 @@ def main():
     if len(sys.argv) != 4:
         fail("usage: viewer_peer.py RT_BINARY MESH_DIR OUT_DIR")
     rt, mesh_dir, out_dir = sys.argv[1:]
-    reps = int(os.environ.get("VIEWER_PEER_REPS", "5"))
+    reps = int(os.environ.get("VIEWER_PEER_REPS", "7"))
     if reps < 1:
         fail("VIEWER_PEER_REPS must be at least 1")
     obj = os.path.join(mesh_dir, MESH + ".obj")
