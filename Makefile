@@ -35,7 +35,12 @@ test: build
 
 # aa.png is drawn by Debian's python3, the one python3-matplotlib installs into (a pyenv or venv
 # python3 earlier on PATH would not see it).
+# The peers make bench compares against (POV-Ray 3.7, Embree's viewer tutorial): a list of their
+# own, installed by make bench only.
+BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy
+
 bench: build
+	$(call install-missing,$(BENCH_PACKAGES))
 	mkdir -p bench/results
 	$(BUILD)/bench/rt_bench --benchmark_out=bench/results/render.json --benchmark_out_format=json
 	$(BUILD)/bench/aa_bench --out bench/results/aa.csv
@@ -50,6 +55,10 @@ bench: build
 	$(BUILD)/src/rt stability --out bench/results
 	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/src/rt
 	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/src/rt bench/results/gltf_contact_sheet.png
+	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/src/rt bench/results
+	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
+	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
+	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into

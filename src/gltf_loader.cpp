@@ -39,6 +39,8 @@
 // its own object id.
 #include "gltf_loader.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -814,8 +816,10 @@ bool isGltfPath(const fs::path& file) {
   return ext == ".gltf" || ext == ".glb";
 }
 
-Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-               std::optional<std::string> cameraChoice, const FileAccess& access) {
+namespace {
+
+Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
+                   std::optional<std::string> cameraChoice, const FileAccess& access) {
   const std::string name = file.string();
   std::vector<unsigned char> bytes;
   if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
@@ -1290,6 +1294,17 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::op
     headlight.attenuation = {1, 0, 0};
     scene.lights.push_back(headlight);
   }
+  return scene;
+}
+
+}  // namespace
+
+Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
+               std::optional<std::string> cameraChoice, const FileAccess& access) {
+  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access);
+  // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
+  // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
+  malloc_trim(0);
   return scene;
 }
 
