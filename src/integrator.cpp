@@ -153,39 +153,57 @@ Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
   return evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd * cosine;
 }
 
+// A light's sample at one camera hit, traced in the batch: its shadow ray's transmittance.
+struct WhittedIntegrator::TracedSample {
+  LightSample sample;
+  Color visibility{0.0f};
+  bool valid = false;
+};
+
+namespace {
+// Per-thread scratch for shadeCameraBatch, kept between batches so that a tile allocates nothing.
+template <class Point, class Traced>
+struct BatchScratch {
+  std::vector<Point> points;
+  std::vector<Traced> samples;
+  std::vector<Ray> shadowRays;
+  std::vector<Color> transmitted;
+  std::vector<size_t> owner;
+};
+}  // namespace
+
 void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
                                          RayCounters& counters) const {
   if (log_ || options_.eyeLight) {
     for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
     return;
   }
+  thread_local BatchScratch<ShadingPoint, TracedSample> scratch;
   const size_t n = rays.size(), lights = scene_.lights.size();
-  std::vector<ShadingPoint> points(n);
+  scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
-    if (hits[i].found()) points[i] = shadingPoint(rays[i], hits[i]);
+    if (hits[i].found()) scratch.points[i] = shadingPoint(rays[i], hits[i]);
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
-  std::vector<Color> visibility(n * lights, Color(0.0f));
-  std::vector<Ray> shadowRays;
-  std::vector<Color> transmitted;
-  std::vector<size_t> owner;
-  shadowRays.reserve(n);
-  owner.reserve(n);
+  scratch.samples.assign(n * lights, TracedSample{});
   for (size_t l = 0; l < lights; ++l) {
-    shadowRays.clear();
-    owner.clear();
-    LightSample s;
-    for (size_t i = 0; i < n; ++i)
-      if (hits[i].found() && lightSample(points[i], l, s)) {
-        shadowRays.push_back(s.shadowRay);
-        owner.push_back(i);
+    scratch.shadowRays.clear();
+    scratch.owner.clear();
+    for (size_t i = 0; i < n; ++i) {
+      TracedSample& t = scratch.samples[i * lights + l];
+      if (hits[i].found() && lightSample(scratch.points[i], l, t.sample)) {
+        t.valid = true;
+        scratch.shadowRays.push_back(t.sample.shadowRay);
+        scratch.owner.push_back(i);
       }
-    transmitted.resize(shadowRays.size());
-    intersector_.transmittanceCoherent(shadowRays, transmitted);
-    for (size_t k = 0; k < owner.size(); ++k) visibility[owner[k] * lights + l] = transmitted[k];
+    }
+    scratch.transmitted.resize(scratch.shadowRays.size());
+    intersector_.transmittanceCoherent(scratch.shadowRays, scratch.transmitted);
+    for (size_t k = 0; k < scratch.owner.size(); ++k)
+      scratch.samples[scratch.owner[k] * lights + l].visibility = scratch.transmitted[k];
   }
   for (size_t i = 0; i < n; ++i) {
     ++counters.camera;
-    out[i] = hits[i].found() ? shadeAt(points[i], 0, Color(1.0f), counters, visibility.data() + i * lights)
+    out[i] = hits[i].found() ? shadeAt(scratch.points[i], 0, Color(1.0f), counters, scratch.samples.data() + i * lights)
                              : scene_.render.background;
   }
 }
@@ -196,7 +214,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const 
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
-                                 const Color* visibilities) const {
+                                 const TracedSample* traced) const {
   const RenderSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
@@ -207,10 +225,11 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
   Color radiance = sm.ke + sm.ka * settings.ambient;
 
   for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
-    LightSample s;
-    if (!lightSample(p, lightIndex, s)) continue;
+    LightSample own;
+    if (traced ? !traced[lightIndex].valid : !lightSample(p, lightIndex, own)) continue;
+    const LightSample& s = traced ? traced[lightIndex].sample : own;
     ++counters.shadow;
-    const Color visibility = visibilities ? visibilities[lightIndex] : intersector_.transmittance(s.shadowRay);
+    const Color visibility = traced ? traced[lightIndex].visibility : intersector_.transmittance(s.shadowRay);
     Color direct(0.0f);
     if (!isBlack(visibility)) {
       const float specular = settings.specularModel == SpecularModel::Phong

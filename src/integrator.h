@@ -65,15 +65,18 @@ class WhittedIntegrator {
   struct ShadingPoint;
   // The shadow ray toward one light and what that light brings when nothing blocks it.
   struct LightSample;
+  // A LightSample whose shadow ray shadeCameraBatch has traced.
+  struct TracedSample;
 
   ShadingPoint shadingPoint(const Ray& ray, const Hit& hit) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
   Color shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight, RayCounters& counters) const;
-  // `visibility`, when given, holds each light's transmittance already traced (shadeCameraBatch).
+  // `traced`, when given, holds each light's sample with its shadow ray already traced
+  // (shadeCameraBatch); otherwise shadow rays are traced here, one at a time.
   Color shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
-                const Color* visibility) const;
+                const TracedSample* traced) const;
   Color eyeLight(const Ray& ray, const Hit& hit) const;
   // Radiance along a secondary ray of the given kind and depth.
   Color follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
