@@ -27,3 +27,9 @@ target_compile_definitions(rt_accuracy_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SO
 # What Embree reports about this machine (ISA, version), for bench/results/results.md.
 add_executable(rt_embree_info embree_info.cpp)
 target_link_libraries(rt_embree_info PRIVATE rt_flags embree)
+
+# rt's overhead over bare Embree on the rays of one whitted.json render (a plain executable; it writes
+# bench/results/overhead.csv and overhead.md). Links Embree itself for the bare calls.
+add_executable(rt_overhead_bench overhead_bench.cpp)
+target_link_libraries(rt_overhead_bench PRIVATE rt_core embree)
+target_compile_definitions(rt_overhead_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -64,7 +64,8 @@ def main():
     parts = [("scaling.md", "Naive against Embree: time per ray against triangle count"),
              ("accuracy.md", "Speed against accuracy"),
              ("stability.md", "Stability suite"),
-             ("aa.md", "Antialiasing: time against error")]
+             ("aa.md", "Antialiasing: time against error"),
+             ("overhead.md", "Overhead against bare Embree")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
     with open(os.path.join(RESULTS, "results.md"), "w") as f:
         f.write(text)
