@@ -28,12 +28,15 @@
 //      private shadow context; a plain RTCIntersectContext there is undefined behaviour. The copy,
 //      on a device of its own and with the same build quality, shares the meshes' vertex and index
 //      arrays, and puts the analytic shapes in user geometry whose callbacks call rt's own routine
-//      (rt::intersectAnalytic, rt::analyticBounds); there is no filter: the occluded callback counts
-//      a root of an opaque shape as occlusion and ignores translucent ones (which rt's filter
-//      accepts as crossings and rejects), a translucent mesh rejects every hit in a context-free
-//      filter. So bare answers blocked/not as rt does, without the transmittance product. rtcOccluded1
-//      (INCOHERENT, as rt's transmittance) on every shadow ray, and rtcOccluded16 (COHERENT) on the
-//      renderer's batches of camera-hit shadow rays (and, for comparison, on the same rays in dense
+//      (rt::intersectAnalytic, rt::analyticBounds); there is no filter on them: the occluded
+//      callback computes a shape's roots and counts a root of an opaque shape as occlusion, a
+//      translucent one's as nothing (rt's filter records it as a crossing and rejects it); a
+//      translucent mesh rejects every hit in a context-free filter. So bare answers blocked/not as
+//      rt does, with the same primitive tests, without rt's filter calls and transmittance product.
+//      A second copy makes every surface opaque (a plain any-hit query; the glass then blocks): the
+//      price of translucent shadows in bare Embree. rtcOccluded1 (INCOHERENT, as rt's
+//      transmittance) on every shadow ray, and rtcOccluded16 (COHERENT) on the renderer's batches of
+//      camera-hit shadow rays (and, for comparison, on the same rays in dense
 //      groups of 16 across batch boundaries). The copy's rtcIntersect1 camera rate is timed next to
 //      nativeScene's, as a check that the copy is no cheaper to traverse.
 //    Planes are not in Embree's BVH in rt (it tests them beside it, in double): bare Embree does not
@@ -64,6 +67,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -431,7 +435,11 @@ void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* bloc
 // shapes; planes stay outside, as in rt), with no occlusion filter on analytic shapes.
 class BareScene {
  public:
-  explicit BareScene(const rt::Scene& scene) : scene_(scene) {
+  // Translucency::PassThrough: a translucent surface's hits are found and passed over, so answers
+  // match rt's; Translucency::Blocks: every surface occludes (a plain any-hit query).
+  enum class Translucency { PassThrough, Blocks };
+
+  BareScene(const rt::Scene& scene, Translucency translucency) : scene_(scene), translucency_(translucency) {
     if (!scene.instances.empty()) throw std::runtime_error("the bare copy does not place mesh instances");
     device_ = rtcNewDevice("verbose=0");
     if (!device_) throw std::runtime_error("cannot create an Embree device");
@@ -446,7 +454,8 @@ class BareScene {
                                  sizeof(glm::vec3), mesh.positions.size());
       rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
                                  sizeof(glm::uvec3), mesh.triangles.size());
-      if (m.translucent()) rtcSetGeometryOccludedFilterFunction(g, passThrough);
+      if (m.translucent() && translucency == Translucency::PassThrough)
+        rtcSetGeometryOccludedFilterFunction(g, passThrough);
       commit(g);
     }
     addShapes<rt::Sphere>(scene.spheres);
@@ -516,10 +525,12 @@ class BareScene {
   template <class Shape>
   static void occluded(const RTCOccludedFunctionNArguments* args) {
     const auto& s = *static_cast<const Shapes<Shape>*>(args->geometryUserPtr);
-    if (!s.opaque[args->primID]) return;  // translucent: crossed, never blocks
+    const bool opaque = s.opaque[args->primID];
     for (unsigned i = 0; i < args->N; ++i) {
       if (!args->valid[i]) continue;
-      if (roots(s, args->primID, args->ray, args->N, i).count > 0) RTCRayN_tfar(args->ray, args->N, i) = -kInf;
+      const int count = roots(s, args->primID, args->ray, args->N, i).count;
+      asm volatile("" : : "r"(count));  // a translucent shape's roots are computed too, as rt does
+      if (opaque && count > 0) RTCRayN_tfar(args->ray, args->N, i) = -kInf;
     }
   }
 
@@ -527,7 +538,8 @@ class BareScene {
   void addShapes(const std::vector<Shape>& shapes) {
     if (shapes.empty()) return;
     auto data = std::make_shared<Shapes<Shape>>(Shapes<Shape>{&scene_, &shapes, {}});
-    for (const Shape& shape : shapes) data->opaque.push_back(!scene_.materials[shape.material].translucent());
+    for (const Shape& shape : shapes)
+      data->opaque.push_back(translucency_ == Translucency::Blocks || !scene_.materials[shape.material].translucent());
     RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, unsigned(shapes.size()));
     rtcSetGeometryUserData(g, data.get());
@@ -545,6 +557,7 @@ class BareScene {
   }
 
   const rt::Scene& scene_;
+  Translucency translucency_;
   RTCDevice device_ = nullptr;
   RTCScene rtc_ = nullptr;
   std::vector<std::shared_ptr<void>> keep_;
@@ -563,7 +576,8 @@ struct Config {
   std::function<void(size_t)> chunk;
   std::function<size_t()> whole;  // one pass; returns the rays it traced
   int passes = 1;
-  std::vector<double> mrays;
+  std::vector<double> mrays;     // per wall second
+  std::vector<double> cpuMrays;  // per second of the process's CPU time (all its threads)
   std::string label() const { return side + " " + kind + " " + query + " " + std::to_string(threads) + "t"; }
 };
 
@@ -578,8 +592,19 @@ Config makeConfig(std::string kind, std::string side, std::string query, int thr
   return c;
 }
 
-double runOnce(Config& c) {
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
+struct Timing {
+  double wall = 0.0, cpu = 0.0;
+};
+
+Timing runOnce(Config& c) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(c.threads));
+  const double cpuStart = processCpuSeconds();
   const auto start = Clock::now();
   for (int p = 0; p < c.passes; ++p) {
     if (c.whole) {
@@ -592,7 +617,7 @@ double runOnce(Config& c) {
       for (size_t i = r.begin(); i != r.end(); ++i) c.chunk(i);
     });
   }
-  return std::chrono::duration<double>(Clock::now() - start).count();
+  return {std::chrono::duration<double>(Clock::now() - start).count(), processCpuSeconds() - cpuStart};
 }
 
 double median(std::vector<double> v) {
@@ -644,7 +669,8 @@ int main(int argc, char** argv) {
     packetsOff.packets = false;
     const rt::EmbreeIntersector rtOn(scene, packetsOn), rtOff(scene, packetsOff);
     const auto native = static_cast<RTCScene>(rtOn.nativeScene());
-    const BareScene bare(scene);
+    const BareScene bare(scene, BareScene::Translucency::PassThrough);
+    const BareScene bareOpaque(scene, BareScene::Translucency::Blocks);
 
     RecordingReport rec;
     const RecordedRays rays = recordRays(scene, rtOn, rec);
@@ -664,7 +690,7 @@ int main(int argc, char** argv) {
                  nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(), nrr = rays.refraction.size();
     struct PerThreadOut {
       std::vector<BareHit> bareCam1, bareCam16, bareCamCopy, bareRefl, bareRefr;
-      std::vector<uint8_t> bareSh1, bareShCam1, bareShCam16, bareShDense, bareShSec;
+      std::vector<uint8_t> bareSh1, bareShCam1, bareShCam16, bareShDense, bareShSec, bareShOpaque, bareShCamOpaque;
       std::vector<rt::Hit> rtCam, rtCamOff, rtCamOn, rtRefl, rtRefr;
       std::vector<rt::Color> rtSh, rtShCamOn, rtShCamOff;
     };
@@ -677,6 +703,7 @@ int main(int argc, char** argv) {
       PerThreadOut& r = *o;
       r.bareCam1.resize(nc), r.bareCam16.resize(nc), r.bareCamCopy.resize(nc), r.bareRefl.resize(nrl), r.bareRefr.resize(nrr);
       r.bareSh1.resize(ns), r.bareShCam1.resize(nsc), r.bareShCam16.resize(nsc), r.bareShDense.resize(nsc), r.bareShSec.resize(nss);
+      r.bareShOpaque.resize(ns), r.bareShCamOpaque.resize(nsc);
       r.rtCam.resize(nc), r.rtCamOff.resize(nc), r.rtCamOn.resize(nc), r.rtRefl.resize(nrl), r.rtRefr.resize(nrr);
       r.rtSh.resize(ns), r.rtShCamOn.resize(nsc), r.rtShCamOff.resize(nsc);
       outs.push_back(std::move(o));
@@ -724,6 +751,13 @@ int main(int argc, char** argv) {
       });
       rayChunks("shadow-camera", "bare", "rtcOccluded16 dense", rays.shadowCamera,
                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) { bareOccluded16(bare.scene(), p, n, r.bareShDense.data() + f); });
+      rayChunks("shadow", "bare", "rtcOccluded1 (glass blocks)", rays.shadow,
+                [&r, &bareOpaque](const rt::Ray* p, size_t f, size_t n) {
+                  bareOccluded1(bareOpaque.scene(), p, n, r.bareShOpaque.data() + f);
+                });
+      batchChunks("bare", "rtcOccluded16 (glass blocks)", [&r, &rays, &bareOpaque](const Batch& b) {
+        bareOccluded16(bareOpaque.scene(), rays.shadowCamera.data() + b.first, b.count, r.bareShCamOpaque.data() + b.first);
+      });
       rayChunks("shadow-secondary", "bare", "rtcOccluded1", rays.shadowSecondary,
                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) { bareOccluded1(bare.scene(), p, n, r.bareShSec.data() + f); });
       rayChunks("reflection", "bare", "rtcIntersect1", rays.reflection, [&r, native](const rt::Ray* p, size_t f, size_t n) {
@@ -775,7 +809,7 @@ int main(int argc, char** argv) {
 
     // Warm-up: one pass each, which sets the passes per run.
     for (Config& c : configs) {
-      const double s = runOnce(c);
+      const double s = runOnce(c).wall;
       c.passes = int(std::clamp(std::ceil(opt.minSeconds / std::max(s, 1e-9)), 1.0, 100000.0));
     }
 
@@ -845,6 +879,11 @@ int main(int argc, char** argv) {
                        std::to_string(countIf(nsc, [&](size_t i) {
                          return r.bareShCam16[i] != r.bareShCam1[i] || r.bareShDense[i] != r.bareShCam1[i];
                        })) + " camera-hit shadow rays");
+      checks.push_back("plain any-hit (glass blocks) blocks " +
+                       std::to_string(countIf(ns, [&](size_t i) { return r.bareShOpaque[i] != 0; })) + " of " +
+                       std::to_string(ns) + " shadow rays, " +
+                       std::to_string(countIf(nsc, [&](size_t i) { return r.bareShCamOpaque[i] != 0; })) + " of " +
+                       std::to_string(nsc) + " camera-hit ones");
       size_t transDiff = 0;
       for (size_t i = 0; i < nsc; ++i) transDiff += size_t(r.rtShCamOn[i] != r.rtShCamOff[i]);
       checks.push_back("rt transmittanceCoherent packets on and off differ on " + std::to_string(transDiff) + " rays");
@@ -855,8 +894,9 @@ int main(int argc, char** argv) {
     for (int rep = 0; rep < opt.reps; ++rep) {
       for (size_t j = 0; j < configs.size(); ++j) {
         Config& c = configs[(j + size_t(rep)) % configs.size()];
-        const double s = runOnce(c);
-        c.mrays.push_back(double(c.rays) * double(c.passes) / s * 1e-6);
+        const Timing s = runOnce(c);
+        c.mrays.push_back(double(c.rays) * double(c.passes) / s.wall * 1e-6);
+        c.cpuMrays.push_back(double(c.rays) * double(c.passes) / s.cpu * 1e-6);
       }
       std::printf("  repetition %d of %d done\n", rep + 1, opt.reps);
       std::fflush(stdout);
@@ -866,11 +906,12 @@ int main(int argc, char** argv) {
     if (!outDir.empty()) fs::create_directories(outDir);
     std::ofstream csv(opt.out);
     if (!csv) throw std::runtime_error("cannot write " + opt.out);
-    csv << "kind,side,query,threads,rays,mrays_median,mrays_min,mrays_max,passes,repetitions\n";
+    csv << "kind,side,query,threads,rays,mrays_median,mrays_min,mrays_max,cpu_mrays_median,passes,repetitions\n";
     for (const Config& c : configs) {
       csv << c.kind << ',' << c.side << ',' << c.query << ',' << c.threads << ',' << c.rays << ','
           << fmt("%.4g", median(c.mrays)) << ',' << fmt("%.4g", *std::min_element(c.mrays.begin(), c.mrays.end())) << ','
-          << fmt("%.4g", *std::max_element(c.mrays.begin(), c.mrays.end())) << ',' << c.passes << ',' << c.mrays.size()
+          << fmt("%.4g", *std::max_element(c.mrays.begin(), c.mrays.end())) << ',' << fmt("%.4g", median(c.cpuMrays))
+          << ',' << c.passes << ',' << c.mrays.size()
           << '\n';
       std::printf("  %-62s %9.2f Mrays/s (min %.2f, max %.2f), %zu rays x %d passes\n", c.label().c_str(),
                   median(c.mrays), *std::min_element(c.mrays.begin(), c.mrays.end()),
@@ -880,9 +921,11 @@ int main(int argc, char** argv) {
     if (!csv) throw std::runtime_error("cannot write " + opt.out);
     if (!opt.only.empty()) return 0;  // a profiling run: no report
 
+    bool cpu = false;  // rates per wall second, or per CPU second
     const auto rate = [&](const std::string& kind, const std::string& side, const std::string& query, int threads) {
       for (const Config& c : configs)
-        if (c.kind == kind && c.side == side && c.query == query && c.threads == threads) return median(c.mrays);
+        if (c.kind == kind && c.side == side && c.query == query && c.threads == threads)
+          return median(cpu ? c.cpuMrays : c.mrays);
       return std::nan("");
     };
     const double total = double(rays.total());
@@ -920,8 +963,11 @@ int main(int argc, char** argv) {
           "not read the context. Bare occlusion: on a copy of the geometry without filters (rt's scene has an occlusion "
           "filter on the sphere user geometry, for the glass sphere, that casts the context to rt's private shadow "
           "context: a plain context there would crash). The copy shares the mesh arrays and intersects the spheres with "
-          "rt's own routine; its occluded callback blocks on an opaque sphere's root and ignores the glass, so it answers "
-          "blocked/unblocked as rt does, without rt's transmittance product. The copy traverses at the rate of rt's scene "
+          "rt's own routine; its occluded callback computes the roots of every sphere it is offered, blocks on an opaque "
+          "one's and passes over the glass, so it answers blocked/unblocked as rt does, with the same sphere tests and "
+          "without rt's filter calls and transmittance product. Rows marked (glass blocks) use a second copy where every "
+          "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without translucency. The copy "
+          "traverses at the rate of rt's scene "
           "(row `camera, rtcIntersect1 coherent (copy)`). Neither bare path sees the floor plane, which rt tests beside "
           "Embree in double precision: that test is part of rt's overhead.\n"
        << "- Rays are converted from rt::Ray in the bare timed loops too. Medians of " << opt.reps
@@ -948,9 +994,11 @@ int main(int argc, char** argv) {
         {"camera", nc, "rtcIntersect16", "intersectCoherent packets on", "camera"},
         {"camera", nc, "rtcIntersect1 coherent (copy)", "", "camera"},
         {"shadow", ns, "rtcOccluded1", "transmittance", "shadow"},
+        {"shadow", ns, "rtcOccluded1 (glass blocks)", "transmittance", "shadow"},
         {"shadow-camera", nsc, "rtcOccluded1", "transmittanceCoherent packets off", "shadow-camera"},
         {"shadow-camera", nsc, "rtcOccluded16", "transmittanceCoherent packets on", "shadow-camera"},
         {"shadow-camera", nsc, "rtcOccluded16 dense", "transmittanceCoherent packets on", "shadow-camera"},
+        {"shadow-camera", nsc, "rtcOccluded16 (glass blocks)", "transmittanceCoherent packets on", "shadow-camera"},
         {"shadow-secondary", nss, "rtcOccluded1", "", "shadow-secondary"},
         {"reflection", nrl, "rtcIntersect1", "intersect", "reflection"},
         {"refraction", nrr, "rtcIntersect1", "intersect", "refraction"},
@@ -989,7 +1037,29 @@ int main(int argc, char** argv) {
       md << ' ' << t << "t " << fmt("%.0f%%", 100.0 * rate("camera", "rt", "intersectCoherent packets on", t) /
                                                    rate("camera", "bare", "rtcIntersect16", t))
          << (t == T.back() ? "." : ";");
-    md << "\n\n## Checks\n\n";
+    md << "\n\n## The same ratios by CPU time\n\n"
+       << "Rays per second of the process's CPU time (all threads; at 2 threads it includes TBB workers' idle "
+          "spinning), which other processes on the machine disturb less than wall time.\n\n| kind | bare | rt |";
+    for (int t : T) md << " rt/bare " << t << "t |";
+    md << "\n|---|---|---|";
+    for (size_t i = 0; i < T.size(); ++i) md << "---|";
+    md << "\n";
+    cpu = true;
+    for (const Row& row : rows) {
+      if (!*row.rtQuery) continue;
+      md << "| " << row.kind << " | " << row.bareQuery << " | " << row.rtQuery << " |";
+      for (int t : T) md << ' ' << fmt("%.0f%%", 100.0 * rate(row.rtKind, "rt", row.rtQuery, t) / rate(row.kind, "bare", row.bareQuery, t)) << " |";
+      md << "\n";
+    }
+    for (const bool packets : {false, true}) {
+      md << "| all | bare mix, " << (packets ? "packets" : "single") << " | render packets " << (packets ? "on" : "off") << " |";
+      for (int t : T)
+        md << ' ' << fmt("%.0f%%", 100.0 * rate("all", "rt", packets ? "render packets on" : "render packets off", t) / bareMix(t, packets))
+           << " |";
+      md << "\n";
+    }
+    cpu = false;
+    md << "\n## Checks\n\n";
     for (const auto& c : checks) md << "- " << c << "\n";
     const double seconds = std::chrono::duration<double>(Clock::now() - totalStart).count();
     md << "\nTotal run time " << fmt("%.0f", seconds) << " s. Raw figures (median, min, max, passes): "
