@@ -14,8 +14,10 @@
 //    logged rays must equal the calls it saw, bit for bit and in order; then a whole rt::render on
 //    one thread through the same recorder must trace the same multiset of rays (per query: closest
 //    hit or transmittance) and the same counts per kind.
-//    Shadow rays from camera hits are also grouped as the renderer batches them for
-//    transmittanceCoherent: per 4×4 block, per light, in pixel order.
+//    The shadow rays from camera hits are kept as rt::render batched them: the rays of each of its
+//    transmittanceCoherent calls (one per tile and light; rt cuts each into packets of 16 in order),
+//    checked to be the log's depth-0 shadow rays. A renderer that makes no such call (before the
+//    packet code) gets the same batches built from the log: per tile and light, in pixel order.
 //
 // 2. Bare Embree, no shading, the rays converted from rt's Ray in the timed loop (tnear 0, mask
 //    −1, a fresh context per query):
@@ -100,7 +102,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr int kTileSide = 16, kBlockSide = 4;
 constexpr size_t kLanes = 16;
 constexpr size_t kChunkRays = 256;    // a tile's camera rays
-constexpr size_t kChunkBatches = 32;  // a tile's shadow batches with two lights
 
 struct Options {
   std::string scene = RT_SOURCE_DIR "/scenes/whitted.json";
@@ -156,35 +157,44 @@ Options parseOptions(int argc, char** argv) {
 // ---------------------------------------------------------------------------------------------
 // Recording
 
-// Sees every query the integrator or the renderer makes and keeps the ray as passed. One thread only.
+// Sees every query the integrator or the renderer makes and keeps the ray as passed, and for the
+// coherent queries each call's batch. One thread only.
 class RecordingIntersector final : public rt::Intersector {
  public:
   enum class Query : uint8_t { Closest, Transmittance };
   struct Call {
     Query query;
+    bool coherent;
     rt::Ray ray;
   };
 
   explicit RecordingIntersector(const rt::Intersector& inner) : inner_(inner) {}
 
   bool intersect(const rt::Ray& ray, rt::Hit& hit) const override {
-    calls.push_back({Query::Closest, ray});
+    calls.push_back({Query::Closest, false, ray});
     return inner_.intersect(ray, hit);
   }
   void intersectCoherent(std::span<const rt::Ray> rays, std::span<rt::Hit> hits) const override {
-    for (const rt::Ray& r : rays) calls.push_back({Query::Closest, r});
+    for (const rt::Ray& r : rays) calls.push_back({Query::Closest, true, r});
     inner_.intersectCoherent(rays, hits);
   }
   rt::Color transmittance(const rt::Ray& ray) const override {
-    calls.push_back({Query::Transmittance, ray});
+    calls.push_back({Query::Transmittance, false, ray});
     return inner_.transmittance(ray);
   }
   void transmittanceCoherent(std::span<const rt::Ray> rays, std::span<rt::Color> out) const override {
-    for (const rt::Ray& r : rays) calls.push_back({Query::Transmittance, r});
+    shadowBatches.push_back(rays.size());
+    for (const rt::Ray& r : rays) calls.push_back({Query::Transmittance, true, r});
     inner_.transmittanceCoherent(rays, out);
   }
 
+  void clear() const {
+    calls.clear();
+    shadowBatches.clear();
+  }
+
   mutable std::vector<Call> calls;
+  mutable std::vector<size_t> shadowBatches;  // the size of each transmittanceCoherent call
 
  private:
   const rt::Intersector& inner_;
@@ -203,8 +213,8 @@ struct Batch {
 struct RecordedRays {
   std::vector<rt::Ray> camera;           // tiles, 4×4 blocks, rows
   std::vector<rt::Ray> shadow;           // every shadow ray, in trace order
-  std::vector<rt::Ray> shadowCamera;     // those from camera hits, per block and light
-  std::vector<Batch> shadowBatches;      // into shadowCamera: one per block and light with rays
+  std::vector<rt::Ray> shadowCamera;     // those from camera hits, in the render's batches
+  std::vector<Batch> shadowBatches;      // into shadowCamera: one per transmittanceCoherent call
   std::vector<rt::Ray> shadowSecondary;  // those from deeper hits (traced one by one in rt)
   std::vector<rt::Ray> reflection, refraction;
   size_t total() const { return camera.size() + shadow.size() + reflection.size() + refraction.size(); }
@@ -213,11 +223,14 @@ struct RecordedRays {
 struct RecordingReport {
   size_t pixels = 0, calls = 0;
   bool renderMatches = false;
-  rt::RayCounters renderCounts;
   std::string renderMismatch;
+  rt::RayCounters renderCounts;
+  // Where the camera-hit shadow batches come from: rt::render's own transmittanceCoherent calls,
+  // or (a renderer that makes none) per tile and light from the log.
+  bool batchesFromRender = false;
 };
 
-// The rays the recorder saw, as sortable keys: query, then the ray's bits.
+// Rays as sortable keys: query, then the ray's bits.
 using RayKey = std::array<uint32_t, 8>;
 RayKey keyOf(RecordingIntersector::Query q, const rt::Ray& r) {
   RayKey k{};
@@ -228,7 +241,27 @@ RayKey keyOf(RecordingIntersector::Query q, const rt::Ray& r) {
   return k;
 }
 
+void addKeys(std::vector<RayKey>& keys, RecordingIntersector::Query q, const std::vector<rt::Ray>& rays) {
+  for (const rt::Ray& r : rays) keys.push_back(keyOf(q, r));
+}
+
+// "" when a and b hold the same rays (as multisets), else what differs.
+std::string compareMultisets(std::vector<RayKey> a, std::vector<RayKey> b, const std::string& what) {
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  if (a == b) return "";
+  size_t common = 0;
+  for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
+    if (a[i] == b[j]) ++common, ++i, ++j;
+    else if (a[i] < b[j]) ++i;
+    else ++j;
+  }
+  return what + ": " + std::to_string(a.size() - common) + " of " + std::to_string(a.size()) +
+         " recorded rays are not among the " + std::to_string(b.size()) + " rendered; ";
+}
+
 RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector, RecordingReport& report) {
+  using Q = RecordingIntersector::Query;
   const int width = scene.render.width, height = scene.render.height;
   if (scene.render.spp != 1 || scene.render.aa != rt::Antialiasing::Stratified)
     throw std::runtime_error("the scene must render one stratified sample per pixel (its pixel centre)");
@@ -238,13 +271,15 @@ RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersect
   const rt::PinholeCamera camera(scene.camera, width, height);
   std::vector<rt::RayRecord> log;
   integrator.setRayLog(&log);
+  std::vector<rt::Ray> shadowFromCamera;  // in the log's order
+  std::vector<Batch> tileLightBatches;    // into it, per tile and light (used if the render makes none)
   std::vector<std::vector<rt::Ray>> perLight(scene.lights.size());
   rt::RayCounters counters;
   for (int ty = 0; ty < height; ty += kTileSide)
-    for (int tx = 0; tx < width; tx += kTileSide)
+    for (int tx = 0; tx < width; tx += kTileSide) {
+      for (auto& l : perLight) l.clear();
       for (int by = ty; by < std::min(ty + kTileSide, height); by += kBlockSide)
         for (int bx = tx; bx < std::min(tx + kTileSide, width); bx += kBlockSide) {
-          for (auto& l : perLight) l.clear();
           // The block's camera rays as one coherent batch, as the renderer traces them.
           std::vector<rt::Ray> block;
           std::vector<std::pair<int, int>> pixels;
@@ -259,7 +294,7 @@ RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersect
             const auto [x, y] = pixels[p];
             const std::string where = "pixel (" + std::to_string(x) + ", " + std::to_string(y) + ")";
             log.clear();
-            recorder.calls.clear();
+            recorder.clear();
             integrator.shadeCameraRay(block[p], hits[p], counters);
             // The log's first ray is the camera ray; the others were traced while shading, in order.
             if (log.empty() || log[0].kind != rt::RayRecord::Kind::Camera ||
@@ -275,8 +310,7 @@ RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersect
               // The log's t is the shadow ray's tMax; the other kinds are traced unbounded.
               const rt::Ray logged{r.origin, r.direction, shadow ? r.t : kInf};
               const auto& call = recorder.calls[i - 1];
-              const bool queryMatches = (call.query == RecordingIntersector::Query::Transmittance) == shadow;
-              if (!queryMatches || !sameBits(logged, call.ray))
+              if ((call.query == Q::Transmittance) != shadow || !sameBits(logged, call.ray))
                 throw std::runtime_error(where + ", ray " + std::to_string(i) + ": the log differs from the ray traced");
               switch (r.kind) {
                 case rt::RayRecord::Kind::Camera: throw std::runtime_error(where + ": a second camera ray");
@@ -292,44 +326,66 @@ RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersect
             report.calls += log.size();
             ++report.pixels;
           }
-          for (const auto& l : perLight) {
-            if (l.empty()) continue;
-            out.shadowBatches.push_back({out.shadowCamera.size(), l.size()});
-            out.shadowCamera.insert(out.shadowCamera.end(), l.begin(), l.end());
-          }
         }
+      for (const auto& l : perLight) {
+        if (l.empty()) continue;
+        tileLightBatches.push_back({shadowFromCamera.size(), l.size()});
+        shadowFromCamera.insert(shadowFromCamera.end(), l.begin(), l.end());
+      }
+    }
   integrator.setRayLog(nullptr);
 
   // The whole render on one thread through the recorder: the same rays, as multisets per query.
-  std::vector<RayKey> recorded, rendered;
-  for (const auto* set : {&out.camera, &out.reflection, &out.refraction})
-    for (const rt::Ray& r : *set) recorded.push_back(keyOf(RecordingIntersector::Query::Closest, r));
-  for (const rt::Ray& r : out.shadow) recorded.push_back(keyOf(RecordingIntersector::Query::Transmittance, r));
+  std::vector<rt::Ray> renderedCoherentShadow;
+  std::vector<RayKey> rendered, renderedSingleShadow;
+  std::vector<size_t> renderBatches;
   {
     const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-    recorder.calls.clear();
+    recorder.clear();
     const rt::RenderResult result = rt::render(scene, recorder);
     report.renderCounts = result.rays;
-    for (const auto& c : recorder.calls) rendered.push_back(keyOf(c.query, c.ray));
-    recorder.calls.clear();
+    for (const auto& c : recorder.calls) {
+      rendered.push_back(keyOf(c.query, c.ray));
+      if (c.query == Q::Transmittance) {
+        if (c.coherent) renderedCoherentShadow.push_back(c.ray);
+        else renderedSingleShadow.push_back(keyOf(c.query, c.ray));
+      }
+    }
+    renderBatches = recorder.shadowBatches;
+    recorder.clear();
   }
-  std::sort(recorded.begin(), recorded.end());
-  std::sort(rendered.begin(), rendered.end());
+  std::vector<RayKey> recorded;
+  addKeys(recorded, Q::Closest, out.camera);
+  addKeys(recorded, Q::Closest, out.reflection);
+  addKeys(recorded, Q::Closest, out.refraction);
+  addKeys(recorded, Q::Transmittance, out.shadow);
   const rt::RayCounters& rc = report.renderCounts;
   const bool countsMatch = rc.camera == out.camera.size() && rc.shadow == out.shadow.size() &&
                            rc.reflection == out.reflection.size() && rc.refraction == out.refraction.size();
-  report.renderMatches = countsMatch && recorded == rendered;
-  if (!countsMatch) report.renderMismatch = "ray counts per kind differ";
-  else if (recorded != rendered) {
-    size_t common = 0;
-    for (size_t i = 0, j = 0; i < recorded.size() && j < rendered.size();) {
-      if (recorded[i] == rendered[j]) ++common, ++i, ++j;
-      else if (recorded[i] < rendered[j]) ++i;
-      else ++j;
+  report.renderMismatch = countsMatch ? "" : "ray counts per kind differ; ";
+  report.renderMismatch += compareMultisets(recorded, rendered, "all rays");
+  report.batchesFromRender = !renderBatches.empty();
+  if (report.batchesFromRender) {
+    // The camera-hit shadow rays exactly as the render batched them; the log's depth-0 shadow
+    // rays must be the same rays, and its deeper ones the render's single transmittance calls.
+    std::vector<RayKey> a, b;
+    addKeys(a, Q::Transmittance, shadowFromCamera);
+    addKeys(b, Q::Transmittance, renderedCoherentShadow);
+    report.renderMismatch += compareMultisets(a, b, "camera-hit shadow rays");
+    a.clear();
+    addKeys(a, Q::Transmittance, out.shadowSecondary);
+    report.renderMismatch += compareMultisets(a, renderedSingleShadow, "deeper shadow rays");
+    out.shadowCamera = std::move(renderedCoherentShadow);
+    size_t first = 0;
+    for (size_t n : renderBatches) {
+      if (n > 0) out.shadowBatches.push_back({first, n});
+      first += n;
     }
-    report.renderMismatch = std::to_string(recorded.size() - common) + " of " + std::to_string(recorded.size()) +
-                            " recorded rays are not among the " + std::to_string(rendered.size()) + " rendered";
+  } else {
+    out.shadowCamera = std::move(shadowFromCamera);
+    out.shadowBatches = std::move(tileLightBatches);
   }
+  report.renderMatches = report.renderMismatch.empty();
   return out;
 }
 
@@ -675,11 +731,16 @@ int main(int argc, char** argv) {
     RecordingReport rec;
     const RecordedRays rays = recordRays(scene, rtOn, rec);
     const rt::RayCounters& rc = rec.renderCounts;
-    double fill = rays.shadowBatches.empty() ? 0.0 : double(rays.shadowCamera.size()) / double(rays.shadowBatches.size());
-    std::printf("rt_overhead_bench: %s %dx%d: %zu camera, %zu shadow (%zu from camera hits in %zu batches, %.2f rays each; "
-                "%zu deeper), %zu reflection, %zu refraction rays\n",
+    const size_t perChunk = std::max<size_t>(1, scene.lights.size());
+    size_t packets = 0;  // 16-wide packets rt cuts the batches into
+    for (const Batch& b : rays.shadowBatches) packets += (b.count + kLanes - 1) / kLanes;
+    const double fill = packets ? double(rays.shadowCamera.size()) / double(packets) : 0.0;
+    std::printf("rt_overhead_bench: %s %dx%d: %zu camera, %zu shadow (%zu from camera hits in %zu batches (%s), "
+                "%zu packets of 16 holding %.2f rays each; %zu deeper), %zu reflection, %zu refraction rays\n",
                 scene.name.c_str(), scene.render.width, scene.render.height, rays.camera.size(), rays.shadow.size(),
-                rays.shadowCamera.size(), rays.shadowBatches.size(), fill, rays.shadowSecondary.size(),
+                rays.shadowCamera.size(), rays.shadowBatches.size(),
+                rec.batchesFromRender ? "rt::render's" : "per tile and light from the log", packets, fill,
+                rays.shadowSecondary.size(),
                 rays.reflection.size(), rays.refraction.size());
     std::printf("  log = traced rays bit for bit (%zu rays, %zu pixels); rt::render's rays %s%s\n", rec.calls, rec.pixels,
                 rec.renderMatches ? "are the same multiset" : "DIFFER: ", rec.renderMismatch.c_str());
@@ -718,12 +779,12 @@ int main(int argc, char** argv) {
         };
         configs.push_back(std::move(c));
       };
-      // Chunks of 32 camera-hit shadow batches.
+      // Chunks of a tile's camera-hit shadow batches (one per light).
       const auto batchChunks = [&](const std::string& side, const std::string& query,
                                    std::function<void(const Batch&)> body) {
-        Config c = makeConfig("shadow-camera", side, query, threads, nsc, chunksOf(rays.shadowBatches.size(), kChunkBatches));
-        c.chunk = [&rays, body](size_t i) {
-          const size_t first = i * kChunkBatches, end = std::min(first + kChunkBatches, rays.shadowBatches.size());
+        Config c = makeConfig("shadow-camera", side, query, threads, nsc, chunksOf(rays.shadowBatches.size(), perChunk));
+        c.chunk = [&rays, body, perChunk](size_t i) {
+          const size_t first = i * perChunk, end = std::min(first + perChunk, rays.shadowBatches.size());
           for (size_t b = first; b < end; ++b) body(rays.shadowBatches[b]);
         };
         configs.push_back(std::move(c));
@@ -949,8 +1010,10 @@ int main(int argc, char** argv) {
        << "Written by `rt_overhead_bench` (bench/overhead_bench.cpp; its header says how every figure is taken).\n\n"
        << "- Scene: " << fs::path(opt.scene).filename().string() << " at " << scene.render.width << "×"
        << scene.render.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow (" << nsc
-       << " from camera hits, in " << rays.shadowBatches.size() << " batches of one 4×4 block and one light, "
-       << fmt("%.2f", fill) << " rays each; " << nss << " from deeper hits), " << nrl << " reflection, " << nrr
+       << " from camera hits, in " << rays.shadowBatches.size() << " batches of one tile and one light"
+       << (rec.batchesFromRender ? ", taken from rt::render's transmittanceCoherent calls"
+                                 : ", built from the log (rt::render made no transmittanceCoherent call)")
+       << ", cut into " << packets << " packets of 16 lanes holding " << fmt("%.2f", fill) << " rays each; " << nss << " from deeper hits), " << nrl << " reflection, " << nrr
        << " refraction; " << rays.total() << " in all.\n"
        << "- Recorded on one thread through WhittedIntegrator::setRayLog, pixel centres tile by tile (16×16) in 4×4 "
        << "blocks. The log equals the rays the intersector was asked to trace, bit for bit (origin, direction, tMax: "
