@@ -863,6 +863,14 @@ int main(int argc, char** argv) {
         configs.push_back(std::move(c));
       }
     }
+    // Each kind's bare and rt runs next to each other, so that a repetition's pair meets the same load.
+    const auto kindOrder = [](const std::string& k) {
+      const char* order[] = {"camera", "shadow", "shadow-camera", "shadow-secondary", "reflection", "refraction", "all"};
+      return size_t(std::find(std::begin(order), std::end(order), k) - std::begin(order));
+    };
+    std::stable_sort(configs.begin(), configs.end(), [&](const Config& a, const Config& b) {
+      return a.threads != b.threads ? a.threads < b.threads : kindOrder(a.kind) < kindOrder(b.kind);
+    });
     if (!opt.only.empty())
       configs.erase(std::remove_if(configs.begin(), configs.end(),
                                    [&](const Config& c) { return c.label().find(opt.only) == std::string::npos; }),
@@ -983,26 +991,53 @@ int main(int argc, char** argv) {
     if (!opt.only.empty()) return 0;  // a profiling run: no report
 
     bool cpu = false;  // rates per wall second, or per CPU second
-    const auto rate = [&](const std::string& kind, const std::string& side, const std::string& query, int threads) {
+    const auto find = [&](const std::string& kind, const std::string& side, const std::string& query,
+                          int threads) -> const Config* {
       for (const Config& c : configs)
-        if (c.kind == kind && c.side == side && c.query == query && c.threads == threads)
-          return median(cpu ? c.cpuMrays : c.mrays);
-      return std::nan("");
+        if (c.kind == kind && c.side == side && c.query == query && c.threads == threads) return &c;
+      return nullptr;
+    };
+    const auto samples = [&](const Config* c) -> const std::vector<double>& { return cpu ? c->cpuMrays : c->mrays; };
+    const auto rate = [&](const std::string& kind, const std::string& side, const std::string& query, int threads) {
+      const Config* c = find(kind, side, query, threads);
+      return c ? median(samples(c)) : std::nan("");
+    };
+    // rt/bare: the median over repetitions of the ratio of the two runs of one repetition (run one
+    // after the other, so that both meet the same load on the machine).
+    const auto ratio = [&](const std::string& kind, const std::string& rtQuery, const std::string& bareKind,
+                           const std::string& bareQuery, int threads) {
+      const Config* r = find(kind, "rt", rtQuery, threads);
+      const Config* b = find(bareKind, "bare", bareQuery, threads);
+      if (!r || !b) return std::nan("");
+      std::vector<double> q;
+      for (size_t i = 0; i < samples(r).size(); ++i) q.push_back(samples(r)[i] / samples(b)[i]);
+      return median(q);
     };
     const double total = double(rays.total());
-    // Bare Embree on the render's mix: total rays over the sum of per-kind bare times.
-    const auto bareMix = [&](int t, bool packets) {
+    // Bare Embree on the render's mix: total rays over the sum of per-kind bare times, from the
+    // repetition's runs (rep ≥ 0) or from the medians (rep < 0).
+    const auto bareMix = [&](int t, bool packets, int rep) {
+      const auto r = [&](const std::string& kind, const std::string& query) {
+        const Config* c = find(kind, "bare", query, t);
+        return rep < 0 ? median(samples(c)) : samples(c)[size_t(rep)];
+      };
       double seconds = 0.0;  // per 1e6 rays of rate
-      seconds += double(nc) / rate("camera", "bare", packets ? "rtcIntersect16" : "rtcIntersect1 coherent", t);
+      seconds += double(nc) / r("camera", packets ? "rtcIntersect16" : "rtcIntersect1 coherent");
       if (packets) {
-        seconds += double(nsc) / rate("shadow-camera", "bare", "rtcOccluded16", t);
-        seconds += double(nss) / rate("shadow-secondary", "bare", "rtcOccluded1", t);
+        seconds += double(nsc) / r("shadow-camera", "rtcOccluded16");
+        seconds += double(nss) / r("shadow-secondary", "rtcOccluded1");
       } else {
-        seconds += double(ns) / rate("shadow", "bare", "rtcOccluded1", t);
+        seconds += double(ns) / r("shadow", "rtcOccluded1");
       }
-      seconds += double(nrl) / rate("reflection", "bare", "rtcIntersect1", t);
-      seconds += double(nrr) / rate("refraction", "bare", "rtcIntersect1", t);
+      seconds += double(nrl) / r("reflection", "rtcIntersect1");
+      seconds += double(nrr) / r("refraction", "rtcIntersect1");
       return total / seconds;
+    };
+    const auto mixRatio = [&](int t, bool packets) {
+      const Config* render = find("all", "rt", packets ? "render packets on" : "render packets off", t);
+      std::vector<double> q;
+      for (size_t i = 0; i < samples(render).size(); ++i) q.push_back(samples(render)[i] / bareMix(t, packets, int(i)));
+      return median(q);
     };
 
     std::ostringstream md;
@@ -1029,12 +1064,13 @@ int main(int argc, char** argv) {
           "rt's own routine; its occluded callback computes the roots of every sphere it is offered, blocks on an opaque "
           "one's and passes over the glass, so it answers blocked/unblocked as rt does, with the same sphere tests and "
           "without rt's filter calls and transmittance product. Rows marked (glass blocks) use a second copy where every "
-          "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without translucency. The copy "
-          "traverses at the rate of rt's scene "
-          "(row `camera, rtcIntersect1 coherent (copy)`). Neither bare path sees the floor plane, which rt tests beside "
+          "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without translucency. Row "
+          "`camera, rtcIntersect1 coherent (copy)` traces the camera rays through the copy, to set beside rt's scene. Neither bare path sees the floor plane, which rt tests beside "
           "Embree in double precision: that test is part of rt's overhead.\n"
-       << "- Rays are converted from rt::Ray in the bare timed loops too. Medians of " << opt.reps
-       << " interleaved repetitions, each run ≥ " << opt.minSeconds << " s. Machine: "
+       << "- Rays are converted from rt::Ray in the bare timed loops too. Rates: medians of " << opt.reps
+       << " interleaved repetitions, each run ≥ " << opt.minSeconds << " s, a kind's bare and rt runs next to each "
+          "other; rt/bare: the median over repetitions of the ratio within a repetition (the whole-render ratio against "
+          "the repetition's bare mix). Machine: "
        << std::thread::hardware_concurrency() << " hardware threads; load average before / after: " << loadBefore
        << " / " << loadAverage() << " (shared: compare ratios within this run).\n\n";
 
@@ -1072,8 +1108,9 @@ int main(int argc, char** argv) {
       for (int t : T) {
         const double b = rate(row.kind, "bare", row.bareQuery, t);
         const double r = *row.rtQuery ? rate(row.rtKind, "rt", row.rtQuery, t) : std::nan("");
+        const double q = *row.rtQuery ? ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t) : std::nan("");
         md << ' ' << fmt("%.2f", b) << " | " << (std::isnan(r) ? "–" : fmt("%.2f", r)) << " | "
-           << (std::isnan(r) ? "–" : fmt("%.0f%%", 100.0 * r / b)) << " |";
+           << (std::isnan(q) ? "–" : fmt("%.0f%%", 100.0 * q)) << " |";
       }
       md << "\n";
     }
@@ -1090,15 +1127,14 @@ int main(int argc, char** argv) {
                      : "rtcIntersect1 / rtcOccluded1 for every ray")
          << " |";
       for (int t : T) {
-        const double b = bareMix(t, packets), r = rate("all", "rt", packets ? "render packets on" : "render packets off", t);
-        md << ' ' << fmt("%.2f", b) << " | " << fmt("%.2f", r) << " | " << fmt("%.0f%%", 100.0 * r / b) << " |";
+        const double b = bareMix(t, packets, -1), r = rate("all", "rt", packets ? "render packets on" : "render packets off", t);
+        md << ' ' << fmt("%.2f", b) << " | " << fmt("%.2f", r) << " | " << fmt("%.0f%%", 100.0 * mixRatio(t, packets)) << " |";
       }
       md << "\n";
     }
     md << "\n4×4-block camera packets, rt intersectCoherent (packets on) against bare rtcIntersect16 (goal ≥ 80%):";
     for (int t : T)
-      md << ' ' << t << "t " << fmt("%.0f%%", 100.0 * rate("camera", "rt", "intersectCoherent packets on", t) /
-                                                   rate("camera", "bare", "rtcIntersect16", t))
+      md << ' ' << t << "t " << fmt("%.0f%%", 100.0 * ratio("camera", "intersectCoherent packets on", "camera", "rtcIntersect16", t))
          << (t == T.back() ? "." : ";");
     md << "\n\n## The same ratios by CPU time\n\n"
        << "Rays per second of the process's CPU time (all threads; at 2 threads it includes TBB workers' idle "
@@ -1111,14 +1147,13 @@ int main(int argc, char** argv) {
     for (const Row& row : rows) {
       if (!*row.rtQuery) continue;
       md << "| " << row.kind << " | " << row.bareQuery << " | " << row.rtQuery << " |";
-      for (int t : T) md << ' ' << fmt("%.0f%%", 100.0 * rate(row.rtKind, "rt", row.rtQuery, t) / rate(row.kind, "bare", row.bareQuery, t)) << " |";
+      for (int t : T) md << ' ' << fmt("%.0f%%", 100.0 * ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)) << " |";
       md << "\n";
     }
     for (const bool packets : {false, true}) {
       md << "| all | bare mix, " << (packets ? "packets" : "single") << " | render packets " << (packets ? "on" : "off") << " |";
       for (int t : T)
-        md << ' ' << fmt("%.0f%%", 100.0 * rate("all", "rt", packets ? "render packets on" : "render packets off", t) / bareMix(t, packets))
-           << " |";
+        md << ' ' << fmt("%.0f%%", 100.0 * mixRatio(t, packets)) << " |";
       md << "\n";
     }
     cpu = false;
