@@ -50,9 +50,11 @@
 //    with packets on and off (Mrays/s over RayCounters::traced(), wall time of the call).
 //
 // Every configuration at each thread count (tbb::global_control; rays in chunks of 256 rays, or of
-// 32 shadow batches, by tbb::parallel_for; FTZ/DAZ set at the start of each task). Each run repeats
-// its pass until it lasts --min-seconds; repetitions are interleaved (every repetition runs every
-// configuration, the starting one rotating); medians over the repetitions.
+// one tile's shadow batches, by tbb::parallel_for; FTZ/DAZ set at the start of each task). Each run
+// repeats its pass until it lasts --min-seconds; repetitions are interleaved (every repetition runs
+// every configuration, a kind's bare and rt runs next to each other, the starting one rotating).
+// Rates are medians over the repetitions, per wall second and per second of the process's CPU time;
+// rt/bare is the median over repetitions of the ratio within one repetition.
 //
 // Bare throughput on the render's mix: total rays / Σ_kind (rays of the kind / bare rate). The single
 // mix takes rtcIntersect1 and rtcOccluded1 for every ray; the packet mix takes rtcIntersect16 for
