@@ -65,7 +65,10 @@ def main():
              ("accuracy.md", "Speed against accuracy"),
              ("stability.md", "Stability suite"),
              ("aa.md", "Antialiasing: time against error"),
-             ("overhead.md", "Overhead against bare Embree")]
+             ("peers_povray.md", "rt against POV-Ray 3.7"),
+             ("peers_viewer.md", "rt against Embree's viewer: camera rays with eye-light shading"),
+             ("overhead.md", "Overhead against bare Embree"),
+             ("load.md", "Loading a 1M-triangle mesh: load and build time, memory")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
     with open(os.path.join(RESULTS, "results.md"), "w") as f:
         f.write(text)
