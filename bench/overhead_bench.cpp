@@ -37,10 +37,11 @@
 //      rt does, with the same primitive tests, without rt's filter calls and transmittance product.
 //      A second copy makes every surface opaque (a plain any-hit query; the glass then blocks): the
 //      price of translucent shadows in bare Embree. rtcOccluded1 (INCOHERENT, as rt's
-//      transmittance) on every shadow ray, and rtcOccluded16 (COHERENT) on the renderer's batches of
-//      camera-hit shadow rays (and, for comparison, on the same rays in dense
-//      groups of 16 across batch boundaries). The copy's rtcIntersect1 camera rate is timed next to
-//      nativeScene's, as a check that the copy is no cheaper to traverse.
+//      transmittance) on every shadow ray, and rtcOccluded16 (INCOHERENT, as rt's shadow packets)
+//      on the renderer's batches of camera-hit shadow rays, 16 consecutive rays a packet (and, for
+//      comparison, on the same rays in dense groups of 16 across batch boundaries). The copy's
+//      rtcIntersect1 camera rate is timed next to nativeScene's, as a check that the copy is no
+//      cheaper to traverse.
 //    Planes are not in Embree's BVH in rt (it tests them beside it, in double): bare Embree does not
 //    see the floor, and that test is part of the overhead measured.
 //
@@ -482,8 +483,7 @@ void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* bloc
       setLane(r, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
     }
     RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcInitIntersectContext(&context);  // INCOHERENT, as rt's shadow packets
     rtcOccluded16(valid, scene, &context, &r);
     for (size_t i = 0; i < m; ++i) blocked[first + i] = r.tfar[i] == -kInf;
   }
