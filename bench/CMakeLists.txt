@@ -38,3 +38,9 @@ target_link_libraries(rt_gen_mesh PRIVATE rt_flags)
 add_executable(rt_load_bench load_bench.cpp)
 target_link_libraries(rt_load_bench PRIVATE rt_core embree tinyobjloader::tinyobjloader)
 target_compile_definitions(rt_load_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# rt's overhead over bare Embree on the rays of one whitted.json render (a plain executable; it writes
+# bench/results/overhead.csv and overhead.md). Links Embree itself for the bare calls.
+add_executable(rt_overhead_bench overhead_bench.cpp)
+target_link_libraries(rt_overhead_bench PRIVATE rt_core embree)
+target_compile_definitions(rt_overhead_bench PRIVATE RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
