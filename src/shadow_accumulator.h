@@ -42,6 +42,8 @@ class ShadowAccumulator {
   // counts once, and so do two hits on one object within a few ULP of t (a ray through a shared
   // edge hits both triangles).
   Color product() {
+    if (count_ == 0) return Color(1.0f);  // the common case: nothing translucent crossed
+    if (count_ == 1) return inline_[0].transmit;
     const std::span<Crossing> all = spill_.empty() ? std::span<Crossing>(inline_.data(), size_t(count_))
                                                    : std::span<Crossing>(spill_);
     std::sort(all.begin(), all.end(), [](const Crossing& a, const Crossing& b) {
