@@ -12,7 +12,8 @@
 // differences divided by the triangle count. The runs:
 //
 //   gltf     rt::loadGltf(NAME.glb), then rt::EmbreeIntersector over the scene (default options:
-//            medium build quality, not robust); also the intersector's memoryBytes()
+//            medium build quality, not robust; threads = N, as `rt render --threads N` sets it);
+//            also the intersector's memoryBytes()
 //   bare     NAME.glb loaded by rt and its triangles copied out, untimed; the copy is the baseline.
 //            Timed: rtcNewDevice("threads=N,verbose=0"), one RTC_GEOMETRY_TYPE_TRIANGLE geometry
 //            with shared vertex and index buffers (as rt shares its arrays), rtcCommitScene at
@@ -22,7 +23,7 @@
 //   tinyobj  tinyobj::ObjReader::ParseFromFile(NAME.obj), no triangulation: tinyobjloader's parse alone
 //
 // Threads: every child runs under tbb::global_control(max_allowed_parallelism, N), as `rt render
-// --threads N` does; the bare device also gets "threads=N". Loading is serial in rt; the builds
+// --threads N` does; both devices (rt's through EmbreeOptions::threads) get "threads=N". Loading is serial in rt; the builds
 // run at N = 1 and 2. Repetitions are interleaved (each round runs every configuration once, the
 // starting one rotating), after one discarded warm-up round; medians, minima and maxima.
 #include <malloc.h>
@@ -117,7 +118,7 @@ void embreeError(void*, RTCError code, const char* message) {
   std::exit(1);
 }
 
-void childGltf(const fs::path& glb, Report& r) {
+void childGltf(const fs::path& glb, int threads, Report& r) {
   const long long base = statusBytes("VmRSS");
   bool peakOk = resetPeak();
   std::vector<std::string> warnings;
@@ -130,7 +131,9 @@ void childGltf(const fs::path& glb, Report& r) {
   peakOk = resetPeak() && peakOk;
   const double cpuStart = cpuSeconds(), faultStart = minorFaults();
   start = Clock::now();
-  const rt::EmbreeIntersector embree(scene);
+  rt::EmbreeOptions options;
+  options.threads = threads;  // as `rt render --threads N` passes it
+  const rt::EmbreeIntersector embree(scene, options);
   const double build = secondsSince(start);
   const double buildCpu = cpuSeconds() - cpuStart, buildFaults = minorFaults() - faultStart;
   const long long rssBuild = statusBytes("VmRSS"), hwmBuild = statusBytes("VmHWM");
@@ -267,7 +270,7 @@ void childTinyobj(const fs::path& obj, Report& r) {
 int childMain(const std::string& kind, int threads, const fs::path& data, const std::string& name) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   Report r;
-  if (kind == "gltf") childGltf(data / (name + ".glb"), r);
+  if (kind == "gltf") childGltf(data / (name + ".glb"), threads, r);
   else if (kind == "bare") childBare(data / (name + ".glb"), threads, r);
   else if (kind == "obj") childObjScene(data / (name + ".json"), r);
   else if (kind == "obj-mesh") childObjMesh(data / (name + ".obj"), r);

@@ -285,7 +285,8 @@ struct EmbreeIntersector::Impl {
 
   Impl(const Scene& s, const EmbreeOptions& options)
       : scene(s), forms{options.sphereForm, options.cylinderForm}, packets(options.packets) {
-    device = rtcNewDevice("verbose=0");
+    const std::string config = (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") + "verbose=0";
+    device = rtcNewDevice(config.c_str());
     if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device, deviceError, &errors);
     rtcSetDeviceMemoryMonitorFunction(device, countMemory, &deviceBytes);

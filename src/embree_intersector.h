@@ -19,6 +19,9 @@ struct EmbreeOptions {
   // Coherent batches (camera rays, their shadow rays) go as 16-wide packets (rtcIntersect16,
   // rtcOccluded16); off, every ray is traced alone (rtcIntersect1, rtcOccluded1).
   bool packets = true;
+  // Threads for Embree's BVH build ("threads=N" in the device config, as `rt render --threads N`
+  // sets it beside its oneTBB limit); 0 leaves it to Embree.
+  int threads = 0;
 };
 
 class EmbreeIntersector final : public Intersector {

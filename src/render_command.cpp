@@ -182,6 +182,7 @@ int runRender(const RenderCommand& command) {
     embreeOptions.quality = command.embreeQuality;
     embreeOptions.robust = command.embreeRobust;
     embreeOptions.packets = command.packets;
+    embreeOptions.threads = command.threads.value_or(0);
     embreeOptions.sphereForm = command.sphereForm;
     embreeOptions.cylinderForm = command.cylinderForm;
     auto e = std::make_unique<rt::EmbreeIntersector>(scene, embreeOptions);
