@@ -55,6 +55,7 @@ bench: build
 	$(BUILD)/src/rt stability --out bench/results
 	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/src/rt
 	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/src/rt bench/results/gltf_contact_sheet.png
+	/usr/bin/python3 bench/startup.py $(BUILD)/src/rt bench/results
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/src/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
