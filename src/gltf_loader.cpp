@@ -891,6 +891,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
 
   // The whole node graph, reached or not, must be a forest: every child index exists, no node has
   // two parents, and following parents from any node ends at a root.
+  std::vector<size_t> rootParent;  // each node's parent (SIZE_MAX for none), kept for the scenes' roots
   {
     std::vector<size_t> parentOf(model.nodes.size(), SIZE_MAX), slotOf(model.nodes.size(), 0);
     for (size_t n = 0; n < model.nodes.size(); ++n) {
@@ -920,7 +921,19 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
       if (m != SIZE_MAX && state[m] == 1) c.fail(idx("nodes", m), "the node hierarchy has a cycle through this node");
       for (m = n; m != SIZE_MAX && state[m] == 1; m = parentOf[m]) state[m] = 2;
     }
+    rootParent = std::move(parentOf);
   }
+
+  // A scene's root must be a root: a node some other node lists as its child is not one.
+  for (size_t si = 0; si < model.scenes.size(); ++si)
+    for (size_t r = 0; r < model.scenes[si].nodes.size(); ++r) {
+      const int root = model.scenes[si].nodes[r];
+      const std::string at = idx("scenes", si) + "." + idx("nodes", r);
+      if (root < 0 || size_t(root) >= model.nodes.size()) c.fail(at, "node " + std::to_string(root) + " does not exist");
+      if (rootParent[size_t(root)] != SIZE_MAX)
+        c.fail(at, "node " + std::to_string(root) + " is not a root: " + idx("nodes", rootParent[size_t(root)]) +
+                       " lists it as a child");
+    }
 
   // The root nodes.
   std::vector<int> roots;

@@ -1,9 +1,13 @@
 #include "ray_tree_report.h"
 
+#include <algorithm>
+#include <array>
 #include <string>
+#include <vector>
 
 #include "camera.h"
 #include "ray_counters.h"
+#include "renderer.h"
 
 namespace rt {
 
@@ -47,9 +51,25 @@ std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& interse
   WhittedIntegrator integrator(scene, intersector, options);
   std::vector<RayRecord> rays;
   integrator.setRayLog(&rays);
-  const Ray ray = camera.ray(x + 0.5, y + 0.5);
-  Hit hit;
-  intersector.intersect(ray, hit);
+  // The camera hit as the render finds it: its tile's rays in the renderer's order, as one coherent
+  // batch (Embree's packet kernel may pick the other surface where two meet at one t). Shadow and
+  // secondary rays are traced one at a time here; the render's shadow packets agree with those
+  // except, possibly, for a ray through a shared edge.
+  const PixelWindow tile{x / kTileSize * kTileSize, y / kTileSize * kTileSize,
+                         std::min(x / kTileSize * kTileSize + kTileSize, scene.render.width),
+                         std::min(y / kTileSize * kTileSize + kTileSize, scene.render.height)};
+  std::array<PixelPosition, size_t(kTileSize) * kTileSize> order;
+  const size_t n = cameraRayOrder(tile, order.data());
+  std::vector<Ray> batch(n);
+  std::vector<Hit> hits(n);
+  size_t lane = 0;
+  for (size_t i = 0; i < n; ++i) {
+    batch[i] = camera.ray(order[i].x + 0.5, order[i].y + 0.5);
+    if (order[i].x == x && order[i].y == y) lane = i;
+  }
+  intersector.intersectCoherent(batch, hits);
+  const Ray ray = batch[lane];
+  const Hit hit = hits[lane];
   RayCounters counters;
   pixel = integrator.shadeCameraRay(ray, hit, counters);
   return rays;

@@ -26,7 +26,6 @@ namespace rt {
 
 namespace {
 
-constexpr int kTileSize = 16;
 constexpr size_t kTilePixels = size_t(kTileSize) * kTileSize;
 constexpr int kBlockSize = 4;  // camera rays go to the intersector 4×4 pixels at a time: one packet
 using Clock = std::chrono::steady_clock;
@@ -76,20 +75,7 @@ struct Tile {
   int height() const { return y1 - y0; }
 };
 
-struct PixelPosition {
-  int x, y;
-};
 
-// The tile's pixels in 4×4 blocks, blocks row by row and pixels row by row within each: 16
-// consecutive rays of a batch are a square of neighbours (clipped at the tile's edge).
-size_t blockOrder(const Tile& tile, PixelPosition* out) {
-  size_t n = 0;
-  for (int by = tile.y0; by < tile.y1; by += kBlockSize)
-    for (int bx = tile.x0; bx < tile.x1; bx += kBlockSize)
-      for (int y = by; y < std::min(by + kBlockSize, tile.y1); ++y)
-        for (int x = bx; x < std::min(bx + kBlockSize, tile.x1); ++x) out[n++] = {x, y};
-  return n;
-}
 
 // Per-task scratch, allocated once per task, reused by every tile it renders.
 struct Scratch {
@@ -145,7 +131,7 @@ class TileRenderer {
     std::array<Color, kTilePixels> sum;
     std::array<Color, kTilePixels> radiance;
     sum.fill(Color(0.0f));
-    const size_t count = blockOrder(tile, scratch.pixels.data());
+    const size_t count = cameraRayOrder(PixelWindow{tile.x0, tile.y0, tile.x1, tile.y1}, scratch.pixels.data());
     for (int s = 0; s < spp; ++s) {
       for (size_t n = 0; n < count; ++n) {
         const int x = scratch.pixels[n].x, y = scratch.pixels[n].y;
@@ -252,6 +238,15 @@ class TileRenderer {
 };
 
 }  // namespace
+
+size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out) {
+  size_t n = 0;
+  for (int by = tile.y0; by < tile.y1; by += kBlockSize)
+    for (int bx = tile.x0; bx < tile.x1; bx += kBlockSize)
+      for (int y = by; y < std::min(by + kBlockSize, tile.y1); ++y)
+        for (int x = bx; x < std::min(bx + kBlockSize, tile.x1); ++x) out[n++] = {x, y};
+  return n;
+}
 
 RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options) {
   const int width = scene.render.width, height = scene.render.height;

@@ -17,6 +17,18 @@ struct PixelWindow {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
 };
 
+// A pixel position.
+struct PixelPosition {
+  int x, y;
+};
+
+inline constexpr int kTileSize = 16;  // tiles start at multiples of 16 (clipped to the image and the crop)
+
+// The order in which the camera rays of `tile`'s pixels go to the intersector: 4×4 pixel blocks,
+// blocks row by row and pixels row by row within each, so 16 consecutive rays are one square of
+// neighbours (clipped at the tile's edge). Writes at most 256 positions; returns how many.
+size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out);
+
 struct RenderOptions {
   bool progress = false;           // a progress bar with percentage and ETA on stderr
   AovSelection aovs;               // first-hit channels to gather

@@ -89,7 +89,15 @@ TEST(HostileGltf, RootThatIsAlsoAChildIsAnError) {
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
   b.doc["nodes"].push_back({{"children", {0}}});
   b.doc["scenes"][0]["nodes"] = {1, 0};
-  EXPECT_CONTAINS(loadError(b, "root_child"), "nodes[0]: has two parents (nodes[1].children[0] and scenes.nodes[1])");
+  EXPECT_CONTAINS(loadError(b, "root_child"), "scenes[0].nodes[1]: node 0 is not a root: nodes[1] lists it as a child");
+}
+
+TEST(HostileGltf, RootWithAnUnreachedParentIsAnError) {
+  // The scene names only node 0, but node 1, which no scene reaches, lists node 0 as its child.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"children", {0}}});
+  EXPECT_CONTAINS(loadError(b, "root_parent"), "scenes[0].nodes[0]: node 0 is not a root: nodes[1] lists it as a child");
 }
 
 TEST(HostileGltf, UnreachedNodeWithTwoParentsIsAnError) {

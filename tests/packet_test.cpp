@@ -15,6 +15,7 @@
 #include "embree_intersector.h"
 #include "gltf_loader.h"
 #include "image_output.h"
+#include "ray_tree_report.h"
 #include "renderer.h"
 #include "scene_loader.h"
 #include "surface_interaction.h"
@@ -260,4 +261,35 @@ TEST(Packets, EyeLightShadesCameraHitsOnly) {
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
   const Color want = s.materials[si.material].diffuse * cosine;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(16, 12)[c], want[c], 1e-6f * want[c] + 1e-7f);
+}
+
+// --pixel explains the pixel the render made: its camera ray goes through the same packet. The
+// Cornell box has corner-line pixels where the packet and single-ray kernels pick different walls.
+TEST(Packets, PixelRayTreeFollowsThePacketRender) {
+  const std::filesystem::path file =
+      std::filesystem::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << file;
+  std::vector<std::string> warnings;
+  rt::FileAccess access;
+  access.allowOutsidePaths = true;
+  rt::Scene s = rt::loadGltf(file, warnings, {}, {}, access);
+  s.render.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
+  s.render.height = 640;
+  const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);
+  const rt::Framebuffer image = rt::render(s, packets).image, singleImage = rt::render(s, single).image;
+  size_t differ = 0, packetDiffers = 0;
+  for (int y = 0; y < s.render.height; ++y)
+    for (int x = 0; x < s.render.width; ++x) {
+      // Every pixel where the two kernels disagree, and one in 997 of the rest.
+      const bool tie = image.at(x, y) != singleImage.at(x, y);
+      if (!tie && (y * s.render.width + x) % 997 != 0) continue;
+      packetDiffers += tie;
+      Color value;
+      rt::tracePixel(s, packets, x, y, value);
+      if (value != image.at(x, y)) ++differ;
+    }
+  std::printf("%zu pixels where packets and single rays differ; --pixel differs from the render on %zu\n",
+              packetDiffers, differ);
+  EXPECT_GT(packetDiffers, 0u);  // the case this test is about occurs
+  EXPECT_EQ(differ, 0u);
 }
