@@ -42,18 +42,19 @@ Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCount
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
   const Color radiance = options_.eyeLight ? eyeLight(ray, hit)
-                         : hit.found()     ? shade(ray, hit, 0, Color(1.0f), counters)
+                         : hit.found()     ? shade(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters)
                                            : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
 
-Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight,
-                                RayCounters& counters) const {
+Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth,
+                                const Color& pathWeight, RayCounters& counters) const {
   Hit hit;
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
-  const Color radiance = hit.found() ? shade(ray, hit, depth, pathWeight, counters) : scene_.render.background;
+  const Color radiance =
+      hit.found() ? shade(ray, direction, hit, depth, pathWeight, counters) : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
 }
@@ -89,6 +90,7 @@ struct WhittedIntegrator::ShadingPoint {
   SurfaceInteraction si;
   const Material* m;
   glm::vec3 d, toViewer, ns;
+  glm::dvec3 direction;  // the ray's direction in double (not normalised)
   SurfaceMaterial sm;
   size_t lightCount;
 };
@@ -100,8 +102,10 @@ struct WhittedIntegrator::LightSample {
   float attenuation = 1.0f;
 };
 
-WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, const Hit& hit) const {
+WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction,
+                                                                const Hit& hit) const {
   ShadingPoint p;
+  p.direction = direction;
   p.si = surfaceInteraction(scene_, ray, hit);
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
@@ -182,7 +186,7 @@ void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<co
   const size_t n = rays.size(), lights = scene_.lights.size();
   scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
-    if (hits[i].found()) scratch.points[i] = shadingPoint(rays[i], hits[i]);
+    if (hits[i].found()) scratch.points[i] = shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i]);
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
   scratch.samples.assign(n * lights, TracedSample{});
   for (size_t l = 0; l < lights; ++l) {
@@ -208,9 +212,9 @@ void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<co
   }
 }
 
-Color WhittedIntegrator::shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight,
-                               RayCounters& counters) const {
-  return shadeAt(shadingPoint(ray, hit), depth, pathWeight, counters, nullptr);
+Color WhittedIntegrator::shade(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
+                               const Color& pathWeight, RayCounters& counters) const {
+  return shadeAt(shadingPoint(ray, direction, hit), depth, pathWeight, counters, nullptr);
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
@@ -257,7 +261,7 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
   // Secondary rays. The refraction side comes from the geometric normal (outward), entering
   // from air when the ray meets the outside. Without Fresnel R is 0, or 1 under total internal
   // reflection: Whitted's constant k_r, k_t.
-  std::optional<glm::vec3> refracted;
+  std::optional<glm::dvec3> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
   if (m.translucent() && !isBlack(sm.kt)) {
     // The geometric normal decides the side; the shading normal, turned to that side, bends the ray.
@@ -265,12 +269,12 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
     const glm::vec3 outward = glm::dot(si.ns, si.ng) >= 0.0f ? si.ns : -si.ns;
     const glm::vec3 n = entering ? outward : -outward;
     const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
-    refracted = shade::refract(d, n, etaI / etaT);
+    refracted = shade::refract(p.direction, glm::dvec3(n), double(etaI) / double(etaT));
     reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
   const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
 
-  auto spawn = [&](const glm::vec3& direction, const Color& weight, uint64_t& kindCounter, RayRecord::Kind kind) {
+  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t& kindCounter, RayRecord::Kind kind) {
     if (isBlack(weight)) return;
     if (depth + 1 > settings.maxDepth) {
       ++counters.cutByDepth;
@@ -282,10 +286,11 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
       return;
     }
     ++kindCounter;
+    const glm::vec3 direction(exact);
     const Ray child{spawnOrigin(si.p, si.pError, si.ng, direction), direction};
-    radiance += weight * follow(kind, child, depth + 1, childWeight, counters);
+    radiance += weight * follow(kind, child, exact, depth + 1, childWeight, counters);
   };
-  spawn(shade::reflect(d, ns), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
+  spawn(glm::dvec3(shade::reflect(d, ns)), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
   if (refracted) spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
   return radiance;
 }

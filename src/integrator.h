@@ -68,18 +68,22 @@ class WhittedIntegrator {
   // A LightSample whose shadow ray shadeCameraBatch has traced.
   struct TracedSample;
 
-  ShadingPoint shadingPoint(const Ray& ray, const Hit& hit) const;
+  // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
+  // rounding to float for the intersector): refraction bends the double one.
+  ShadingPoint shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
-  Color shade(const Ray& ray, const Hit& hit, int depth, const Color& pathWeight, RayCounters& counters) const;
+  Color shade(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth, const Color& pathWeight,
+              RayCounters& counters) const;
   // `traced`, when given, holds each light's sample with its shadow ray already traced
   // (shadeCameraBatch); otherwise shadow rays are traced here, one at a time.
   Color shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
                 const TracedSample* traced) const;
   Color eyeLight(const Ray& ray, const Hit& hit) const;
   // Radiance along a secondary ray of the given kind and depth.
-  Color follow(RayRecord::Kind kind, const Ray& ray, int depth, const Color& pathWeight, RayCounters& counters) const;
+  Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth, const Color& pathWeight,
+               RayCounters& counters) const;
   glm::vec3 spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n, const glm::vec3& w) const;
   size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit, const Color& weight) const;
 

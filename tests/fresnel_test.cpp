@@ -166,7 +166,7 @@ TEST(Fresnel, ModelSelectsTheReflectance) {
   EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, 0.9f, 1.5f, 1.0f), 0.0f);
   for (float c : {0.2f, 0.6f, 0.74f, 0.75f, 0.9f}) {
     const glm::vec3 d(std::sqrt(1.0f - c * c), -c, 0.0f);
-    const bool tir = !shade::refract(d, glm::vec3(0, 1, 0), 1.5f).has_value();
+    const bool tir = !shade::refract(glm::dvec3(d), glm::dvec3(0, 1, 0), 1.5).has_value();
     EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, c, 1.5f, 1.0f), tir ? 1.0f : 0.0f) << c;
   }
 }

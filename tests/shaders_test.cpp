@@ -62,7 +62,7 @@ TEST(Refraction, SnellHoldsOverASweep) {
     for (int i = 0; i < 900; ++i) {
       const float theta = (float(i) / 10.0f) * kPi / 180.0f;  // 0° to 89.9°
       const vec3 d(std::sin(theta), -std::cos(theta), 0.0f);
-      const auto t = shade::refract(d, n, etaI / etaT);
+      const auto t = shade::refract(glm::dvec3(d), glm::dvec3(n), double(etaI) / double(etaT));
       if (theta > critical + 1e-6f) {
         EXPECT_FALSE(t.has_value()) << "theta " << theta;
         continue;
@@ -88,7 +88,7 @@ TEST(Refraction, NoNanAroundTheCriticalAngle) {
   for (int i = 0; i < 64; ++i) sinI = std::nextafter(sinI, 0.0f);
   for (int i = 0; i < 129; ++i, sinI = std::nextafter(sinI, 1.0f)) {
     const vec3 d(sinI, -std::sqrt(1.0f - sinI * sinI), 0.0f);
-    const auto t = shade::refract(d, n, eta);
+    const auto t = shade::refract(glm::dvec3(d), glm::dvec3(n), double(eta));
     if (!t) {
       ++reflected;
       continue;

@@ -155,18 +155,37 @@ TEST(StabilityAnalytic, SchlickOnTheInsideAngleMissesTotalInternalReflection) {
   }
 }
 
-TEST(StabilityAnalytic, SlabExitIsParallelToTheEntryBelow60Degrees) {
+TEST(StabilityAnalytic, SlabExitIsParallelToTheEntryWithTheDirectionInDouble) {
+  // The default (the integrator's): shade::refract with the direction between the faces in double.
   int rows = 0;
   for (const Result& r : caseResults("S9")) {
     if (r.parameter.rfind("slab", 0) != 0) continue;
     ++rows;
     EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
     EXPECT_EQ(noteCount(r, "lost"), 0) << describe(r);
-    if (r.parameter.find("entry 0-60") != std::string::npos) {
+    if (r.method == "refract/double") {
       EXPECT_EQ(r.failures, 0u) << describe(r);
+      EXPECT_LT(r.worstError, 2e-7) << describe(r);  // a few float roundings of the exit, not 1e-6
     }
   }
-  EXPECT_EQ(rows, 3);
+  EXPECT_EQ(rows, 3 * 4);  // three methods, four bands of entry angle
+}
+
+TEST(StabilityAnalytic, SlabExitDriftsNearGrazingInFloat) {
+  // Leaving glass near grazing multiplies a direction error by η·cos θ_i / cos θ_t (64× at 89°):
+  // the all-float formula fails from 80°, and even exact refraction fails near 90° once the
+  // direction between the faces is rounded to float.
+  int rows = 0;
+  for (const Result& r : caseResults("S9")) {
+    const bool floatFormula = r.method == "refract/float" && r.parameter.find("entry 80-86") != std::string::npos;
+    const bool roundedInside =
+        r.method == "refract/double-rounded-inside" && r.parameter.find("entry 86-89") != std::string::npos;
+    if (!floatFormula && !roundedInside) continue;
+    ++rows;
+    EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.0) << describe(r);
+    EXPECT_GT(r.worstError, 1e-6) << describe(r);
+  }
+  EXPECT_EQ(rows, 2);
 }
 
 }  // namespace

@@ -600,6 +600,26 @@ float schlickInsideAngle(float cosThetaI, float etaI, float etaT) {
 }
 
 bool anyNan(const F3& v) { return std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z); }
+bool anyNan(const D3& v) { return std::isnan(v.x) || std::isnan(v.y) || std::isnan(v.z); }
+
+// The weak method for the slab: Snell's law worked in float on unit vectors,
+// η·d + (η·cos θ_i − cos θ_t)·n normalised, with cos θ_t from 1 − η²(1 − cos²θ_i).
+std::optional<F3> refractFloat(const F3& d, const F3& n, double etaRatio) {
+  const float eta = float(etaRatio);
+  const float cosI = -glm::dot(d, n);
+  const float sin2T = eta * eta * std::max(0.0f, 1.0f - cosI * cosI);
+  if (sin2T > 1.0f) return std::nullopt;
+  const float cosT = std::sqrt(std::max(0.0f, 1.0f - sin2T));
+  return glm::normalize(eta * d + (eta * cosI - cosT) * n);
+}
+
+// shade::refract (double) with its result rounded to float, as it would be if the direction
+// between the faces were kept only in the float Ray.
+std::optional<F3> refractRounded(const F3& d, const F3& n, double eta) {
+  const std::optional<D3> t = shade::refract(widen(d), widen(n), eta);
+  if (!t) return std::nullopt;
+  return narrow(*t);
+}
 
 LD angleBetween(const F3& a, const F3& b) {
   const L3 al = widenL(a), bl = widenL(b);
@@ -639,7 +659,7 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
           const float R = model == 0   ? shade::fresnelExact(cosI, etaI, etaT)
                           : model == 1 ? shade::fresnelSchlick(cosI, etaI, etaT)
                                        : schlickInsideAngle(cosI, etaI, etaT);
-          const std::optional<F3> refracted = shade::refract(d, n, etaI / etaT);
+          const std::optional<D3> refracted = shade::refract(widen(d), widen(n), double(etaI) / double(etaT));
           const FresnelRef ref = fresnelRef(cosI, etaI, etaT);
           const LD sin2T = LD(etaI / etaT) * LD(etaI / etaT) * (1 - LD(cosI) * LD(cosI));
           ++trials;
@@ -673,42 +693,62 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
   }
 
   // Glass slab, η = 1.5: refract in through the top face (outward normal n), out through the
-  // bottom face (normal facing the ray: n again); the exit must be parallel to the entry.
+  // bottom face (normal facing the ray: n again); the exit must be parallel to the entry. Three
+  // methods: the all-float formula; shade::refract with the direction between the faces rounded to
+  // float; and shade::refract carrying it in double, as the integrator does (the default).
   {
     EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 9);
     const float eta = 1.5f;
-    const double bands[][2] = {{0, 60}, {60, 80}, {80, 89}};
+    const double bands[][2] = {{0, 60}, {60, 80}, {80, 86}, {86, 89}};
+    const char* methods[] = {"refract/float", "refract/double-rounded-inside", "refract/double"};
     for (const auto& band : bands) {
-      uint64_t failures = 0, nans = 0, lost = 0;
-      double worst = 0;
+      uint64_t failures[3] = {}, nans[3] = {}, lost[3] = {};
+      double worst[3] = {};
       for (uint64_t i = 0; i < rays; ++i) {
         const D3 nD = rng.unitVector();
         const D3 tangent = rng.perpendicularTo(nD);
         const double angle = rng.uniform(band[0], band[1]) * M_PI / 180;
         const F3 n = narrow(nD);
         const F3 d = narrow(glm::normalize(std::sin(angle) * tangent - std::cos(angle) * nD));
-        const std::optional<F3> inside = shade::refract(d, n, 1.0f / eta);
-        std::optional<F3> out;
-        if (inside && !anyNan(*inside)) out = shade::refract(*inside, n, eta);
-        if ((inside && anyNan(*inside)) || (out && anyNan(*out))) {
-          ++nans, ++failures;
-          continue;
+        for (int m = 0; m < 3; ++m) {
+          std::optional<F3> out;
+          bool nan = false;
+          if (m < 2) {
+            const auto bend = m == 0 ? refractFloat : refractRounded;
+            const std::optional<F3> inside = bend(d, n, 1.0 / double(eta));
+            nan = inside && anyNan(*inside);
+            if (inside && !nan) out = bend(*inside, n, double(eta));
+          } else {
+            const std::optional<D3> inside = shade::refract(widen(d), widen(n), 1.0 / double(eta));
+            nan = inside && anyNan(*inside);
+            if (inside && !nan) {
+              const std::optional<D3> exit = shade::refract(*inside, widen(n), double(eta));
+              if (exit) out = narrow(*exit);
+            }
+          }
+          if (nan || (out && anyNan(*out))) {
+            ++nans[m], ++failures[m];
+            continue;
+          }
+          if (!out) {
+            ++lost[m], ++failures[m];  // TIR on the way out cannot happen in exact arithmetic
+            continue;
+          }
+          const double error = double(angleBetween(*out, d));
+          worst[m] = std::max(worst[m], error);
+          if (error > 1e-6) ++failures[m];
         }
-        if (!out) {
-          ++lost, ++failures;  // TIR on the way out cannot happen in exact arithmetic
-          continue;
-        }
-        const double error = double(angleBetween(*out, d));
-        worst = std::max(worst, error);
-        if (error > 1e-6) ++failures;
       }
-      char parameter[64], note[200];
+      char parameter[64];
       std::snprintf(parameter, sizeof parameter, "slab eta=1.5 entry %g-%g deg", band[0], band[1]);
-      std::snprintf(note, sizeof note,
-                    "exit direction more than 1e-6 rad from the entry; nan=%llu lost=%llu; worstError = max angle "
-                    "(rad)",
-                    (unsigned long long)nans, (unsigned long long)lost);
-      results.push_back({"S9", "refract/float", parameter, failures, rays, worst, note});
+      for (int m = 0; m < 3; ++m) {
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      "exit direction more than 1e-6 rad from the entry; nan=%llu lost=%llu; worstError = max "
+                      "angle (rad)",
+                      (unsigned long long)nans[m], (unsigned long long)lost[m]);
+        results.push_back({"S9", methods[m], parameter, failures[m], rays, worst[m], note});
+      }
     }
   }
 
@@ -725,13 +765,13 @@ std::vector<Result> runFresnelAndTir(const Options& options) {
       const F3 legNormal = narrow(frame.apply({0, 0, 1}));
       const F3 hypNormal = narrow(frame.apply(glm::normalize(D3(-1, 0, 1))));
       const F3 d = narrow(frame.apply(glm::normalize(D3(std::tan(ax), std::tan(ay), -1))));
-      const std::optional<F3> inside = shade::refract(d, legNormal, 1.0f / eta);
+      const std::optional<D3> inside = shade::refract(widen(d), widen(legNormal), 1.0 / double(eta));
       for (int model = 0; model < 2; ++model) {
         bool fail = !inside || anyNan(*inside);
         if (!fail) {
-          const float cosH = -glm::dot(*inside, hypNormal);
+          const float cosH = -glm::dot(narrow(*inside), hypNormal);
           const float R = model == 0 ? shade::fresnelExact(cosH, eta, 1.0f) : shade::fresnelSchlick(cosH, eta, 1.0f);
-          fail = R != 1.0f || shade::refract(*inside, hypNormal, eta).has_value() || std::isnan(R);
+          fail = R != 1.0f || shade::refract(*inside, widen(hypNormal), double(eta)).has_value() || std::isnan(R);
         }
         if (fail) ++failures[model];
       }
