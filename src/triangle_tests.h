@@ -96,6 +96,18 @@ bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::
   return std::abs(distance) <= W(16) * std::numeric_limits<W>::epsilon() * nn * rr;
 }
 
+// The ray's crossing of the plane through a, b, c, t = ((a − o)·N)/(d·N), N = (b − a) × (c − a),
+// in double from float inputs: the edge differences are exact there and so are their products,
+// so N keeps its direction even for a needle (aspect 1e5), where a float N tilts by about
+// ε·aspect. NaN when the ray is parallel to the plane.
+inline double planeCrossing(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
+                            const glm::vec3& c) {
+  const glm::dvec3 A(a), e1 = glm::dvec3(b) - A, e2 = glm::dvec3(c) - A;
+  const glm::dvec3 n = glm::cross(e1, e2);
+  const double nd = glm::dot(glm::dvec3(d), n);
+  return nd == 0.0 ? std::numeric_limits<double>::quiet_NaN() : glm::dot(A - glm::dvec3(o), n) / nd;
+}
+
 template <class T>
 struct PlaneHit {
   bool hit = false;
@@ -296,6 +308,14 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T maxE = std::max({std::abs(eu), std::abs(ev), std::abs(ew)});
   const T deltaT = T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
   if (t <= deltaT && triangle_detail::originOnPlane(o, a, b, c)) return result;
+  // The edge functions decide the hit; t comes from the plane. Σ e·z / det carries the edge
+  // functions' rounding, relative to det, into t: on a needle of aspect 1e3 that is already more
+  // than 8ε/sin θ (stability case S7). In float, t is taken again from the plane in double, kept
+  // only inside (tMin, tMax) so the decision above stands.
+  if constexpr (std::is_same_v<T, float>) {
+    const float tPlane = float(triangle_detail::planeCrossing(o, d, a, b, c));  // NaN fails the range
+    if (tPlane > tMin && tPlane < tMax) return {true, tPlane, ev * rcpDet, ew * rcpDet};
+  }
   return {true, t, ev * rcpDet, ew * rcpDet};
 }
 

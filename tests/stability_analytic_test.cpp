@@ -97,6 +97,29 @@ TEST(StabilityAnalytic, WatertightDoubleMeetsEveryGrazingBound) {
   }
 }
 
+TEST(StabilityAnalytic, WatertightFloatMeetsEveryGrazingAndNeedleBound) {
+  // The naive backend's default: the edge functions decide, t comes from the plane in double.
+  int rows = 0;
+  for (const Result& r : caseResults("S7")) {
+    if (r.method != "watertight/float") continue;
+    ++rows;
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+    EXPECT_LT(r.worstError, 0.25) << describe(r);  // one rounding of t to float, not 8ε/sin θ
+  }
+  EXPECT_EQ(rows, 10);
+}
+
+TEST(StabilityAnalytic, MollerTrumboreTOnNeedlesExceedsItsBound) {
+  // Its t = (e2 · q)/det takes a normal-like cross product of two nearly parallel edges.
+  int rows = 0;
+  for (const Result& r : caseResults("S7")) {
+    if (r.method != "moller-trumbore/float" || r.parameter.rfind("needle", 0) != 0) continue;
+    ++rows;
+    EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "t-error")), r.trials).lower, 0.0) << describe(r);
+  }
+  EXPECT_EQ(rows, 4);
+}
+
 TEST(StabilityAnalytic, NoNanFromAnyRoutine) {
   for (const Result& r : caseResults("S7")) EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
 }
