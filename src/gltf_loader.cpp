@@ -48,10 +48,12 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 #include <span>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat3x3.hpp>
 #include <glm/mat4x4.hpp>
@@ -719,6 +721,36 @@ struct Placement {
   glm::dmat4 world;
 };
 
+// The centre of the world-space box around every placed triangle primitive's POSITION accessor
+// min/max (8 corners through each node's world), or nothing when a primitive lacks a finite
+// min/max, a node is GPU-instanced, or nothing is placed. Indices are checked here only to skip:
+// readGeometry reports bad ones.
+std::optional<glm::dvec3> placedBoundsCenter(const tinygltf::Model& model, const std::vector<Placement>& placements) {
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (const Placement& p : placements) {
+    const tinygltf::Node& node = model.nodes[p.node];
+    if (node.mesh < 0 || size_t(node.mesh) >= model.meshes.size()) continue;
+    if (node.extensions.count("EXT_mesh_gpu_instancing")) return std::nullopt;
+    for (const tinygltf::Primitive& prim : model.meshes[size_t(node.mesh)].primitives) {
+      const auto position = prim.attributes.find("POSITION");
+      if (position == prim.attributes.end() || position->second < 0 ||
+          size_t(position->second) >= model.accessors.size())
+        return std::nullopt;
+      const tinygltf::Accessor& a = model.accessors[size_t(position->second)];
+      if (a.minValues.size() != 3 || a.maxValues.size() != 3) return std::nullopt;
+      for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 q(corner & 1 ? a.maxValues[0] : a.minValues[0], corner & 2 ? a.maxValues[1] : a.minValues[1], corner & 4 ? a.maxValues[2] : a.minValues[2]);
+        const glm::dvec3 w(p.world * glm::dvec4(q, 1.0));
+        if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) return std::nullopt;
+        lo = glm::min(lo, w);
+        hi = glm::max(hi, w);
+      }
+    }
+  }
+  if (!(lo.x <= hi.x)) return std::nullopt;
+  return (lo + hi) * 0.5;
+}
+
 // tinygltf's file access for external buffers and images: only regular files in the model's
 // folder (unless allowed), read by readModelFile; ~ and $VARIABLES are not expanded, and the
 // current directory is not searched. The first refusal is kept for the error message.
@@ -819,7 +851,7 @@ bool isGltfPath(const fs::path& file) {
 namespace {
 
 Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-                   std::optional<std::string> cameraChoice, const FileAccess& access) {
+                   std::optional<std::string> cameraChoice, const FileAccess& access, bool recentre) {
   const std::string name = file.string();
   std::vector<unsigned char> bytes;
   if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
@@ -1002,6 +1034,54 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
         const glm::dmat4 parent = f.world;  // enter may reallocate the stack
         enter(size_t(ch), parent, idx("nodes", f.node) + "." + idx("children", k));
       }
+    }
+  }
+
+  // Camera: the chosen one, else the first placed, else a default framing.
+  std::optional<size_t> chosen;
+  if (cameraChoice) {
+    for (size_t i = 0; i < model.cameras.size() && !chosen; ++i)
+      if (model.cameras[i].name == *cameraChoice) chosen = i;
+    if (!chosen) {
+      size_t used = 0;
+      const bool numeric = !cameraChoice->empty() &&
+                           std::all_of(cameraChoice->begin(), cameraChoice->end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+      if (numeric && cameraChoice->size() < 10) used = std::stoul(*cameraChoice);
+      if (!numeric || used >= model.cameras.size())
+        throw InputError(name + ": no camera named or numbered \"" + *cameraChoice + "\" (" +
+                         std::to_string(model.cameras.size()) + " cameras)");
+      chosen = used;
+    }
+  }
+  const Placement* cameraNode = nullptr;
+  for (const Placement& p : placements) {
+    const int ci = model.nodes[p.node].camera;
+    if (ci < 0) continue;
+    if (size_t(ci) >= model.cameras.size())
+      c.fail(idx("nodes", p.node) + ".camera", "camera " + std::to_string(ci) + " does not exist");
+    if (!chosen || size_t(ci) == *chosen) {
+      cameraNode = &p;
+      break;
+    }
+  }
+  if (chosen && !cameraNode)
+    throw InputError(name + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
+
+
+  // Re-centring, as for JSON scenes: where the camera lies farther than kRecentreBeyond from the
+  // origin in any coordinate, every placement is moved in double so that the camera's position
+  // becomes the origin, before anything is rounded to float; Scene::origin keeps the offset.
+  // Without a placed camera, the default framing looks at the centre of the placed primitives'
+  // POSITION bounds (accessor min/max), which stands in for it; a primitive without them, or a
+  // GPU-instanced node, leaves that scene as written.
+  if (recentre) {
+    std::optional<glm::dvec3> viewpoint;
+    if (cameraNode) viewpoint = glm::dvec3(cameraNode->world[3]);
+    else viewpoint = placedBoundsCenter(model, placements);
+    if (viewpoint && glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond)))) {
+      scene.origin = *viewpoint;
+      const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
+      for (Placement& p : placements) p.world = shift * p.world;
     }
   }
 
@@ -1197,36 +1277,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
     }
   }
 
-  // Camera: the chosen one, else the first placed, else a default framing.
-  std::optional<size_t> chosen;
-  if (cameraChoice) {
-    for (size_t i = 0; i < model.cameras.size() && !chosen; ++i)
-      if (model.cameras[i].name == *cameraChoice) chosen = i;
-    if (!chosen) {
-      size_t used = 0;
-      const bool numeric = !cameraChoice->empty() &&
-                           std::all_of(cameraChoice->begin(), cameraChoice->end(), [](char ch) { return ch >= '0' && ch <= '9'; });
-      if (numeric && cameraChoice->size() < 10) used = std::stoul(*cameraChoice);
-      if (!numeric || used >= model.cameras.size())
-        throw InputError(name + ": no camera named or numbered \"" + *cameraChoice + "\" (" +
-                         std::to_string(model.cameras.size()) + " cameras)");
-      chosen = used;
-    }
-  }
-  const Placement* cameraNode = nullptr;
-  for (const Placement& p : placements) {
-    const int ci = model.nodes[p.node].camera;
-    if (ci < 0) continue;
-    if (size_t(ci) >= model.cameras.size())
-      c.fail(idx("nodes", p.node) + ".camera", "camera " + std::to_string(ci) + " does not exist");
-    if (!chosen || size_t(ci) == *chosen) {
-      cameraNode = &p;
-      break;
-    }
-  }
-  if (chosen && !cameraNode)
-    throw InputError(name + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
-
+  // Camera: the chosen one (found above), else the first placed, else a default framing.
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
   std::vector<std::pair<glm::dvec3, glm::dvec3>> meshBounds;
   for (const TriangleMesh& m : scene.meshes) {
@@ -1313,8 +1364,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
 }  // namespace
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-               std::optional<std::string> cameraChoice, const FileAccess& access) {
-  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access);
+               std::optional<std::string> cameraChoice, const FileAccess& access, bool recentre) {
+  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access, recentre);
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);

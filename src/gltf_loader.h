@@ -16,9 +16,11 @@ namespace rt {
 // materials, lights and camera. InputError "<file>: <glTF path>: <reason>" (e.g. meshes[2].primitives[0].indices)
 // for anything malformed. Warnings to `warnings`. External buffers and images are read only from
 // regular files inside the file's folder unless `access` allows outside paths (model_files.h).
+// A file whose camera is farther than kRecentreBeyond out is re-centred on it (Scene::origin).
 Scene loadGltf(const std::filesystem::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex = {},
                std::optional<std::string> camera = {},  // camera: a name or an index as a string
-               const FileAccess& access = {});
+               const FileAccess& access = {},
+               bool recentre = true);  // false: keep the file's coordinates (a JSON scene places it)
 
 // True when `file` ends in .gltf or .glb, in any case.
 bool isGltfPath(const std::filesystem::path& file);

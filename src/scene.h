@@ -178,10 +178,14 @@ struct MeshInstance {
   uint32_t objectId = 0;   // the id of this placement, for AOVs and shadow deduplication
 };
 
+// Scenes whose camera lies farther than this from the origin in any coordinate (where float's
+// spacing passes 2^-17 ≈ 7.6e-6) are re-centred on it at load: JSON scenes and glTF files.
+inline constexpr double kRecentreBeyond = 64.0;
+
 struct Scene {
   std::string name;  // the scene file's stem
   // Where this scene's coordinate origin lies in the file's world: positions are stored relative
-  // to it. JSON scenes whose camera is far out are re-centred near the camera at load (in double,
+  // to it. Scenes whose camera is far out are re-centred near the camera at load (in double,
   // before rounding to float); world-space checker patterns add it back.
   glm::dvec3 origin{0.0};
   RenderSettings render;

@@ -94,11 +94,10 @@ glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fall
   return member ? position(*member, origin) : glm::vec3(glm::dvec3(fallback) - origin);
 }
 
-// A scene whose camera lies farther than kRecentreBeyond from the origin in any coordinate (where
-// float's spacing passes 2^-17 ≈ 7.6e-6) is re-centred on the camera: its coordinates are taken relative
-// to the camera's position, in double, before their one rounding to float, so the geometry near
-// the camera keeps float's full precision. Scenes nearer the origin are kept exactly as written.
-constexpr double kRecentreBeyond = 64.0;
+// A scene whose camera lies farther than kRecentreBeyond (scene.h) from the origin in any
+// coordinate is re-centred on the camera: its coordinates are taken relative to the camera's
+// position, in double, before their one rounding to float, so the geometry near the camera keeps
+// float's full precision. Scenes nearer the origin are kept exactly as written.
 
 glm::dvec3 recentreOrigin(const JsonValue& root) {
   const auto camera = root.find("camera");
@@ -407,7 +406,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   const fs::path path = referencedFile(file, sceneDir, access);
   Scene sub;
   try {
-    sub = loadGltf(path, warnings, {}, {}, access);
+    sub = loadGltf(path, warnings, {}, {}, access, /*recentre=*/false);  // placed in our world
   } catch (const InputError& e) {
     file.fail(e.what());
   }

@@ -4,11 +4,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -473,6 +476,82 @@ TEST(GltfLoader, NoCameraNoLightStillRenders) {
   const RenderCheck check = renderSmall(s);
   EXPECT_TRUE(check.finite);
   EXPECT_GT(check.differing, 64u * 48u / 10u);
+}
+
+// Pixels of two 64×48 renders differing by more than 1e-3 in any channel.
+size_t pixelsApart(Scene a, Scene b) {
+  for (Scene* s : {&a, &b}) s->render.width = 64, s->render.height = 48;
+  const EmbreeIntersector ia(a), ib(b);
+  const Framebuffer fa = render(a, ia).image, fb = render(b, ib).image;
+  size_t apart = 0;
+  for (size_t i = 0; i < fa.pixels.size(); ++i) {
+    const Color d = glm::abs(fa.pixels[i] - fb.pixels[i]);
+    if (std::max({d.x, d.y, d.z}) > 1e-3f) ++apart;
+  }
+  return apart;
+}
+
+// Two triangles (a tent over the xz plane) and, when `cameraAt` is given, a camera node looking
+// down −z from there; every node under one root translated by `offset`.
+Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, bool bounds) {
+  Builder b;
+  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
+  const int pos = b.positions({-1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f});
+  if (bounds) {
+    b.doc["accessors"][pos]["min"] = {-1, -0.6, -0.8};
+    b.doc["accessors"][pos]["max"] = {1, 0.7, 0};
+  }
+  const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 1, 3, 2}), kUShort, "SCALAR", 6);
+  Json primitive = {{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}};
+  b.doc["meshes"] = Json::array({{{"primitives", Json::array({primitive})}}});
+  Json root = {{"translation", {offset.x, offset.y, offset.z}}, {"children", {1}}};
+  Json meshNode = {{"mesh", 0}};
+  b.doc["nodes"] = Json::array({root, meshNode});
+  if (cameraAt) {
+    b.doc["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"znear", 0.1}}}}});
+    b.doc["nodes"].push_back({{"translation", {cameraAt->x, cameraAt->y, cameraAt->z}}, {"camera", 0}});
+    b.doc["nodes"][0]["children"].push_back(2);
+  }
+  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+  b.doc["scene"] = 0;
+  return b;
+}
+
+TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
+  const glm::dvec3 far(3e6, -2e6, 1e6), eye(0.2, 0.1, 3.0);  // float's spacing at 3e6 is 0.25
+  Builder nearFile = tentScene({0, 0, 0}, eye, false), farFile = tentScene(far, eye, false);
+  const Scene nearScene = load(nearFile, "tent-near"), farScene = load(farFile, "tent-far");
+  EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
+  EXPECT_EQ(farScene.origin, far + eye);
+  EXPECT_EQ(farScene.camera.from, glm::vec3(0.0f));
+  ASSERT_EQ(farScene.meshes.size(), 1u);
+  for (const glm::vec3& p : farScene.meshes[0].positions) EXPECT_LT(glm::length(p), 4.0f);
+  const size_t recentred = pixelsApart(nearScene, farScene);
+  EXPECT_LE(recentred, 2u);
+  // The control: the same file in its own coordinates is visibly another picture.
+  const fs::path file = farFile.write("tent-far-kept");
+  std::vector<std::string> warnings;
+  const Scene kept = loadGltf(file, warnings, {}, {}, {}, /*recentre=*/false);
+  fs::remove(file);
+  EXPECT_EQ(kept.origin, glm::dvec3(0.0));
+  const size_t asWritten = pixelsApart(nearScene, kept);
+  EXPECT_GT(asWritten, 64u * 48u / 20u);
+  std::printf("at 3e6: %zu of 3072 pixels apart re-centred, %zu as written\n", recentred, asWritten);
+}
+
+TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsBounds) {
+  const glm::dvec3 far(-1e5, 4e5, 2.5e5);
+  Builder nearFile = tentScene({0, 0, 0}, std::nullopt, true), farFile = tentScene(far, std::nullopt, true);
+  const Scene nearScene = load(nearFile, "tent-near-nocam"), farScene = load(farFile, "tent-far-nocam");
+  const glm::dvec3 center = far + glm::dvec3(0, 0.05, -0.4);  // the centre of min/max
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(farScene.origin[k], center[k], 1e-9);
+  EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
+  const size_t apart = pixelsApart(nearScene, farScene);
+  EXPECT_LE(apart, 2u);
+  std::printf("at 4e5 without a camera: %zu of 3072 pixels apart re-centred\n", apart);
+  // Without min/max there is nothing to centre on before the floats are made: kept as written.
+  Builder noBounds = tentScene(far, std::nullopt, false);
+  EXPECT_EQ(load(noBounds, "tent-far-nobounds").origin, glm::dvec3(0.0));
 }
 
 TEST(GltfLoader, JsonSceneLoadsGltfDirectlyAndAsAMeshObject) {
