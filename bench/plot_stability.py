@@ -122,13 +122,14 @@ def onset(rows):
         case, method, param = r["case"], r["method"], r["parameter"]
         if method.endswith("/double-hits"):
             continue
-        m = re.match(r"(?:n=\d+ )?offset=([0-9.e+]+)$", param) if case in ("S1", "S2") else None
+        m = re.match(r"(?:n=\d+ |layout=\S+ )?offset=([0-9.e+]+)$", param) if case in ("S1", "S2") else None
         m = m or (re.match(r"D/r=([0-9.e+]+)", param) if case in ("S5", "S6") else None)
         m = m or (re.match(r"(?:\S+ )?offset=([0-9.e+]+) self-hits", param) if case == "S4" else None)
         if not m:
             continue
         x = float(m.group(1))
-        key = f"{case} {method}"
+        layout = re.match(r"(layout=\S+) ", param)
+        key = f"{case} {method}" + (f" {layout.group(1)}" if layout else "")
         f, t = series.setdefault(key, {}).get(x, (0, 0))
         series[key][x] = (f + int(r["failures"]), t + int(r["trials"]))
     for key, values in sorted(series.items()):

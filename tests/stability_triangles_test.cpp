@@ -46,7 +46,7 @@ double lower(const Result& r) { return rt::stability::wilson(r.failures, r.trial
 
 TEST(StabilityTriangles, WatertightFloatNeverLeaksAtASharedEdge) {
   const auto w = rows(0, "watertight/float");
-  ASSERT_EQ(w.size(), 4u);  // one per offset
+  ASSERT_EQ(w.size(), 12u);  // three vertex layouts × four offsets
   for (const Result& r : w) {
     EXPECT_GE(r.trials, 60000u) << r.parameter;
     EXPECT_EQ(r.failures, 0u) << r.parameter;
@@ -71,6 +71,19 @@ TEST(StabilityTriangles, WatertightCrossesEveryClosedMeshAnOddNumberOfTimes) {
       EXPECT_EQ(r.failures, 0u) << method << " " << r.parameter;
     }
   }
+}
+
+// Embree's default (Möller–Trumbore) test is exactly antisymmetric across the shared edge when both
+// triangles store the same end of it as v0 (ABC+ACD), and leaks when they do not; its robust
+// (Plücker) test computes each edge's function from the edge's two vertices alone, in any layout.
+TEST(StabilityTriangles, EmbreeDefaultLeaksAtSharedEdgesOnlyWhenTheTrianglesStartAtDifferentVertices) {
+  for (const char* offset : {"offset=0", "offset=1e2", "offset=1e4", "offset=1e5"})
+    EXPECT_EQ(row(0, "embree-default", offset).failures, 0u) << offset;
+  EXPECT_GT(lower(row(0, "embree-default", "layout=ABC+CDA offset=0")), 0.0);
+  EXPECT_GT(lower(row(0, "embree-default", "layout=ABC+DAC offset=0")), 0.0);
+  const auto robust = rows(0, "embree-robust");
+  ASSERT_EQ(robust.size(), 12u);
+  for (const Result& r : robust) EXPECT_EQ(r.failures, 0u) << r.parameter;
 }
 
 TEST(StabilityTriangles, MollerTrumboreFloatLeaksAtSharedEdges) {

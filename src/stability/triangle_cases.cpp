@@ -14,6 +14,14 @@
 // this quad). "…/double-hits" rows count rays that hit both triangles (not a failure; it is what
 // breaks closed-mesh parity).
 //
+// Each quad and its rays are traced in three vertex layouts (the same triangles and winding, only
+// which vertex each triangle stores first): ABC+ACD (rows "offset=…"), ABC+CDA and ABC+DAC (rows
+// "layout=… offset=…"). Embree's default test (Möller–Trumbore from v0 with e1 = v0 − v1,
+// e2 = v2 − v0, R = (v0 − o) × d) computes the same float edge function, negated, in both
+// triangles only when both store the same end of the shared edge as v0, as ABC+ACD does; with
+// ABC+CDA the two v0 differ (R differs), with ABC+DAC the shared edge is ACD's v1–v2, tested as
+// U + V ≤ |den|: both are rounded independently and can both miss.
+//
 // S2 (shared-vertex fans). Closed fans of n = 8 and 64 triangles around an apex: a cone tip with
 // axis within 20° of +z, ring vertices at angles 2π(i + j)/n, j ∈ [−0.3, 0.3], radius [0.8, 1.2],
 // [0.3, 0.6] below the apex, every triangle indexing the same apex and ring vertices. Rays aim
@@ -120,11 +128,32 @@ long double plucker(const vec3& p, const vec3& q, const vec3& o, const vec3& d) 
 // ---------------------------------------------------------------------------------------------
 // S1
 
+// The quad's two triangles as indices into (A, B, C, D); the parameter's prefix names the layout.
+struct QuadLayout {
+  const char* prefix;
+  uint32_t first[3], second[3];
+};
+constexpr QuadLayout kQuadLayouts[] = {
+    {"", {0, 1, 2}, {0, 2, 3}},                // ABC+ACD: v0 = A in both, the shared edge at v0
+    {"layout=ABC+CDA ", {0, 1, 2}, {2, 3, 0}},  // v0 = A and C: each v0 is a different end of it
+    {"layout=ABC+DAC ", {0, 1, 2}, {3, 0, 2}},  // the shared edge is ACD's v1–v2, opposite its v0
+};
+constexpr size_t kLayouts = std::size(kQuadLayouts);
+
 struct QuadScene {
   std::vector<vec3> positions;          // 4 per quad: A, B, C, D
-  std::vector<glm::uvec3> triangles;    // ABC, ACD per quad
   std::vector<std::vector<RayF>> rays;  // per quad
 };
+
+// Two triangles per quad in the layout's vertex order: quad q's are primitives 2q and 2q + 1.
+std::vector<glm::uvec3> quadTriangles(size_t quads, const QuadLayout& l) {
+  std::vector<glm::uvec3> t;
+  for (uint32_t base = 0; base < 4 * quads; base += 4) {
+    t.push_back({base + l.first[0], base + l.first[1], base + l.first[2]});
+    t.push_back({base + l.second[0], base + l.second[1], base + l.second[2]});
+  }
+  return t;
+}
 
 QuadScene makeQuadScene(Rng& rng, double offset, int raysPerQuad, uint64_t& dropped) {
   QuadScene s;
@@ -140,10 +169,7 @@ QuadScene makeQuadScene(Rng& rng, double offset, int raysPerQuad, uint64_t& drop
         const double x = corner[k][0] + rng.uniform(-0.25, 0.25), y = corner[k][1] + rng.uniform(-0.25, 0.25);
         q[k] = narrow(centre + x * f.u + y * f.v);
       }
-      const uint32_t base = uint32_t(s.positions.size());
       for (const vec3& p : q) s.positions.push_back(p);
-      s.triangles.push_back({base, base + 1, base + 2});
-      s.triangles.push_back({base, base + 2, base + 3});
       std::vector<RayF> rays;
       rays.reserve(size_t(raysPerQuad));
       const dvec3 a = widen(q[0]), c = widen(q[2]);
@@ -176,49 +202,61 @@ std::vector<Result> runSharedEdges(const Options& options) {
   std::vector<Result> results;
   Rng rng(options.seed * 0x51ull + 1);
   for (size_t oi = 0; oi < std::size(kOffsets); ++oi) {
-    const std::string parameter = std::string("offset=") + kOffsetNames[oi];
-    // Per method × precision: leaks, double hits.
+    // Per layout × method × precision: leaks, double hits.
     constexpr size_t kTests = std::size(kTriangleTests);
-    uint64_t leaks[kTests][2] = {}, doubles[kTests][2] = {}, embreeLeaks[2] = {}, trials = 0, dropped = 0;
+    uint64_t leaks[kLayouts][kTests][2] = {}, doubles[kLayouts][kTests][2] = {}, embreeLeaks[kLayouts][2] = {},
+             trials = 0, dropped = 0;
     for (int si = 0; si < scenes; ++si) {
       const QuadScene qs = makeQuadScene(rng, kOffsets[oi], raysPerQuad, dropped);
-      const Scene scene = meshScene(qs.positions, qs.triangles);
-      const EmbreeIntersector embree[2] = {EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
-                                           EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
-      for (size_t qi = 0; qi < qs.rays.size(); ++qi) {
-        const vec3 a = qs.positions[4 * qi], b = qs.positions[4 * qi + 1], c = qs.positions[4 * qi + 2],
-                   d4 = qs.positions[4 * qi + 3];
-        const dvec3 ad = widen(a), bd = widen(b), cd = widen(c), dd = widen(d4);
-        for (const RayF& ray : qs.rays[qi]) {
-          ++trials;
-          const dvec3 od = widen(ray.o), dirD = widen(ray.d);
-          for (size_t m = 0; m < kTests; ++m) {
-            const TriangleTest test = kTriangleTests[m];
-            const bool f1 = hits<float>(test, ray.o, ray.d, a, b, c), f2 = hits<float>(test, ray.o, ray.d, a, c, d4);
-            const bool d1 = hits<double>(test, od, dirD, ad, bd, cd), d2 = hits<double>(test, od, dirD, ad, cd, dd);
-            leaks[m][0] += !f1 && !f2;
-            doubles[m][0] += f1 && f2;
-            leaks[m][1] += !d1 && !d2;
-            doubles[m][1] += d1 && d2;
-          }
-          for (int e = 0; e < 2; ++e) {
-            Hit hit;
-            const bool found = embree[e].intersect(Ray{ray.o, ray.d}, hit);
-            embreeLeaks[e] += !(found && hit.kind == ShapeKind::Triangle && hit.prim / 2 == qi);
+      trials += [&] {
+        uint64_t n = 0;
+        for (const auto& r : qs.rays) n += r.size();
+        return n;
+      }();
+      for (size_t li = 0; li < kLayouts; ++li) {
+        const QuadLayout& layout = kQuadLayouts[li];
+        const Scene scene = meshScene(qs.positions, quadTriangles(qs.rays.size(), layout));
+        const EmbreeIntersector embree[2] = {EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
+                                             EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
+        for (size_t qi = 0; qi < qs.rays.size(); ++qi) {
+          const vec3* p = &qs.positions[4 * qi];
+          const vec3 a1 = p[layout.first[0]], b1 = p[layout.first[1]], c1 = p[layout.first[2]];
+          const vec3 a2 = p[layout.second[0]], b2 = p[layout.second[1]], c2 = p[layout.second[2]];
+          const dvec3 a1d = widen(a1), b1d = widen(b1), c1d = widen(c1), a2d = widen(a2), b2d = widen(b2),
+                      c2d = widen(c2);
+          for (const RayF& ray : qs.rays[qi]) {
+            const dvec3 od = widen(ray.o), dirD = widen(ray.d);
+            for (size_t m = 0; m < kTests; ++m) {
+              const TriangleTest test = kTriangleTests[m];
+              const bool f1 = hits<float>(test, ray.o, ray.d, a1, b1, c1), f2 = hits<float>(test, ray.o, ray.d, a2, b2, c2);
+              const bool d1 = hits<double>(test, od, dirD, a1d, b1d, c1d), d2 = hits<double>(test, od, dirD, a2d, b2d, c2d);
+              leaks[li][m][0] += !f1 && !f2;
+              doubles[li][m][0] += f1 && f2;
+              leaks[li][m][1] += !d1 && !d2;
+              doubles[li][m][1] += d1 && d2;
+            }
+            for (int e = 0; e < 2; ++e) {
+              Hit hit;
+              const bool found = embree[e].intersect(Ray{ray.o, ray.d}, hit);
+              embreeLeaks[li][e] += !(found && hit.kind == ShapeKind::Triangle && hit.prim / 2 == qi);
+            }
           }
         }
       }
     }
     const std::string kept = "; " + std::to_string(dropped) + " generated rays not crossing the quad dropped";
-    for (size_t m = 0; m < kTests; ++m)
-      for (int p = 0; p < 2; ++p) {
-        const std::string name = std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1);
-        results.push_back({"S1", name, parameter, leaks[m][p], trials, 0.0, "leak: neither triangle hit" + kept});
-        results.push_back({"S1", name + "/double-hits", parameter, doubles[m][p], trials, 0.0,
-                           "both triangles hit (not a leak; breaks parity)"});
-      }
-    results.push_back({"S1", "embree-default", parameter, embreeLeaks[0], trials, 0.0, "leak: no hit on the quad" + kept});
-    results.push_back({"S1", "embree-robust", parameter, embreeLeaks[1], trials, 0.0, "leak: no hit on the quad" + kept});
+    for (size_t li = 0; li < kLayouts; ++li) {
+      const std::string parameter = std::string(kQuadLayouts[li].prefix) + "offset=" + kOffsetNames[oi];
+      for (size_t m = 0; m < kTests; ++m)
+        for (int p = 0; p < 2; ++p) {
+          const std::string name = std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1);
+          results.push_back({"S1", name, parameter, leaks[li][m][p], trials, 0.0, "leak: neither triangle hit" + kept});
+          results.push_back({"S1", name + "/double-hits", parameter, doubles[li][m][p], trials, 0.0,
+                             "both triangles hit (not a leak; breaks parity)"});
+        }
+      results.push_back({"S1", "embree-default", parameter, embreeLeaks[li][0], trials, 0.0, "leak: no hit on the quad" + kept});
+      results.push_back({"S1", "embree-robust", parameter, embreeLeaks[li][1], trials, 0.0, "leak: no hit on the quad" + kept});
+    }
   }
   return results;
 }
