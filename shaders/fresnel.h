@@ -16,7 +16,11 @@ struct FresnelTerms {
 
 enum class FresnelModel { None, Exact, Schlick };
 
-// sin²θ_t by Snell's law, computed exactly as refract() does so both agree on total internal reflection.
+// sin²θ_t by Snell's law in float. refract() decides total internal reflection in double, from
+// the integrator's double direction, so the two can disagree on a direction or two at the
+// critical angle: where refract() finds it, the integrator takes R = 1; where only this does,
+// R = 1 sends the whole transmitted weight to the reflection. Either way no ray is lost and none
+// is spawned past the critical angle (stability case S9 sweeps it).
 inline float sinSquaredTransmitted(float cosThetaI, float eta) {
   return eta * eta * std::max(0.0f, 1.0f - cosThetaI * cosThetaI);
 }
@@ -24,7 +28,7 @@ inline float sinSquaredTransmitted(float cosThetaI, float eta) {
 // R_s and R_p from the Fresnel equations; both exactly 1 once sin θ_t ≥ 1 (total internal reflection).
 inline FresnelTerms fresnelSP(float cosThetaI, float etaI, float etaT) {
   const float cosI = std::clamp(cosThetaI, 0.0f, 1.0f);
-  // Decided in float like refract(), so R < 1 only when a transmitted ray exists.
+  // Decided in float; see sinSquaredTransmitted for how this meets refract()'s decision.
   if (sinSquaredTransmitted(cosI, etaI / etaT) >= 1.0f) return {1.0f, 1.0f};
   // Double from here: cos²θ_t = 1 − η²sin²θ_i cancels near the critical angle, where float loses ~1e-5 in R.
   const double c = cosI, ei = etaI, et = etaT;
@@ -58,7 +62,7 @@ inline float fresnelSchlick(float cosThetaI, float etaI, float etaT) {
 }
 
 // Reflectance under the chosen model. None is Whitted's constant split: nothing moves to the
-// reflected ray unless refract() would find total internal reflection (hence its strict > 1 test).
+// reflected ray unless Snell's law finds total internal reflection (sin²θ_t > 1).
 inline float fresnelReflectance(FresnelModel model, float cosThetaI, float etaI, float etaT) {
   switch (model) {
     case FresnelModel::Exact:

@@ -152,6 +152,7 @@ void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, gl
 
 struct AnalyticSurface {
   glm::vec3 p, pError, n, pattern;  // world point, its error bound, unit outward normal, object point
+  glm::dvec3 nExact;                // n before its rounding to float
 };
 
 // The world surface point of a hit at t on `part`: found in object space in double, projected onto
@@ -174,6 +175,7 @@ AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const gl
   const glm::dvec3 worldScale = moved ? m.magnitude(objectScale) : objectScale;
   s.pError = glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(32) * worldScale);
   s.n = glm::vec3(n);
+  s.nExact = n;
   s.pattern = glm::vec3(moved ? q.p : q.p + scene.origin);  // object space: the file's world when unmoved
   return s;
 }

@@ -721,36 +721,6 @@ struct Placement {
   glm::dmat4 world;
 };
 
-// The centre of the world-space box around every placed triangle primitive's POSITION accessor
-// min/max (8 corners through each node's world), or nothing when a primitive lacks a finite
-// min/max, a node is GPU-instanced, or nothing is placed. Indices are checked here only to skip:
-// readGeometry reports bad ones.
-std::optional<glm::dvec3> placedBoundsCenter(const tinygltf::Model& model, const std::vector<Placement>& placements) {
-  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  for (const Placement& p : placements) {
-    const tinygltf::Node& node = model.nodes[p.node];
-    if (node.mesh < 0 || size_t(node.mesh) >= model.meshes.size()) continue;
-    if (node.extensions.count("EXT_mesh_gpu_instancing")) return std::nullopt;
-    for (const tinygltf::Primitive& prim : model.meshes[size_t(node.mesh)].primitives) {
-      const auto position = prim.attributes.find("POSITION");
-      if (position == prim.attributes.end() || position->second < 0 ||
-          size_t(position->second) >= model.accessors.size())
-        return std::nullopt;
-      const tinygltf::Accessor& a = model.accessors[size_t(position->second)];
-      if (a.minValues.size() != 3 || a.maxValues.size() != 3) return std::nullopt;
-      for (int corner = 0; corner < 8; ++corner) {
-        const glm::dvec3 q(corner & 1 ? a.maxValues[0] : a.minValues[0], corner & 2 ? a.maxValues[1] : a.minValues[1], corner & 4 ? a.maxValues[2] : a.minValues[2]);
-        const glm::dvec3 w(p.world * glm::dvec4(q, 1.0));
-        if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z)) return std::nullopt;
-        lo = glm::min(lo, w);
-        hi = glm::max(hi, w);
-      }
-    }
-  }
-  if (!(lo.x <= hi.x)) return std::nullopt;
-  return (lo + hi) * 0.5;
-}
-
 // tinygltf's file access for external buffers and images: only regular files in the model's
 // folder (unless allowed), read by readModelFile; ~ and $VARIABLES are not expanded, and the
 // current directory is not searched. The first refusal is kept for the error message.
@@ -851,7 +821,8 @@ bool isGltfPath(const fs::path& file) {
 namespace {
 
 Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-                   std::optional<std::string> cameraChoice, const FileAccess& access, bool recentre) {
+                   std::optional<std::string> cameraChoice, const FileAccess& access,
+                   const std::optional<glm::dmat4>& root) {
   const std::string name = file.string();
   std::vector<unsigned char> bytes;
   if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
@@ -1037,6 +1008,10 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
     }
   }
 
+  // A JSON scene's placement of this file (its transform, its re-centring included), in double.
+  if (root)
+    for (Placement& p : placements) p.world = *root * p.world;
+
   // Camera: the chosen one, else the first placed, else a default framing.
   std::optional<size_t> chosen;
   if (cameraChoice) {
@@ -1067,23 +1042,6 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
   if (chosen && !cameraNode)
     throw InputError(name + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
 
-
-  // Re-centring, as for JSON scenes: where the camera lies farther than kRecentreBeyond from the
-  // origin in any coordinate, every placement is moved in double so that the camera's position
-  // becomes the origin, before anything is rounded to float; Scene::origin keeps the offset.
-  // Without a placed camera, the default framing looks at the centre of the placed primitives'
-  // POSITION bounds (accessor min/max), which stands in for it; a primitive without them, or a
-  // GPU-instanced node, leaves that scene as written.
-  if (recentre) {
-    std::optional<glm::dvec3> viewpoint;
-    if (cameraNode) viewpoint = glm::dvec3(cameraNode->world[3]);
-    else viewpoint = placedBoundsCenter(model, placements);
-    if (viewpoint && glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond)))) {
-      scene.origin = *viewpoint;
-      const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
-      for (Placement& p : placements) p.world = shift * p.world;
-    }
-  }
 
   // Geometry. A mesh placed once is baked into world space; a mesh placed by several nodes, or by
   // EXT_mesh_gpu_instancing, is built once in object space and placed as instances.
@@ -1116,8 +1074,56 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
     uses.push_back(std::move(use));
   }
 
+  std::map<std::pair<size_t, size_t>, Geometry> cache;  // decoded once per (mesh, primitive)
+  auto isTriangles = [](const tinygltf::Primitive& prim) {
+    const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN;
+  };
+
+  // Re-centring, as for JSON scenes (unless a JSON scene places this file): where the camera lies
+  // farther than kRecentreBeyond from the origin in any coordinate, every placement is moved in
+  // double so that the camera's position becomes the origin, before anything is rounded to
+  // float; Scene::origin keeps the offset. Without a placed camera the default framing looks at
+  // the centre of the placed geometry's bounds, which stands in for it: the decoded positions'
+  // box, its corners through each placement's world.
+  if (!root) {
+    std::optional<glm::dvec3> viewpoint;
+    if (cameraNode) {
+      viewpoint = glm::dvec3(cameraNode->world[3]);
+    } else {
+      glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+      for (const MeshUse& use : uses) {
+        const auto meshIndex = size_t(model.nodes[placements[use.placement].node].mesh);
+        for (size_t pi = 0; pi < model.meshes[meshIndex].primitives.size(); ++pi) {
+          if (!isTriangles(model.meshes[meshIndex].primitives[pi])) continue;
+          auto it = cache.find({meshIndex, pi});
+          if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
+          const std::vector<glm::dvec3>& positions = it->second.positions;
+          if (positions.empty()) continue;
+          glm::dvec3 olo = positions.front(), ohi = positions.front();
+          for (const glm::dvec3& q : positions) olo = glm::min(olo, q), ohi = glm::max(ohi, q);
+          for (const glm::dmat4& world : use.worlds)
+            for (int corner = 0; corner < 8; ++corner) {
+              const glm::dvec3 q(corner & 1 ? ohi.x : olo.x, corner & 2 ? ohi.y : olo.y, corner & 4 ? ohi.z : olo.z);
+              const glm::dvec3 w(world * glm::dvec4(q, 1.0));
+              lo = glm::min(lo, w);
+              hi = glm::max(hi, w);
+            }
+        }
+      }
+      const glm::dvec3 center = 0.5 * lo + 0.5 * hi;  // halves first: no overflow near the range's end
+      if (std::isfinite(center.x) && std::isfinite(center.y) && std::isfinite(center.z)) viewpoint = center;
+    }
+    if (viewpoint && glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond)))) {
+      scene.origin = *viewpoint;
+      const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
+      for (Placement& p : placements) p.world = shift * p.world;
+      for (MeshUse& use : uses)
+        for (glm::dmat4& world : use.worlds) world = shift * world;
+    }
+  }
+
   uint32_t nextObjectId = 0;
-  std::map<std::pair<size_t, size_t>, Geometry> cache;
   std::map<std::pair<size_t, size_t>, uint32_t> prototypes;  // (mesh, primitive) → instanced mesh index, or ~0u
   std::set<size_t> warnedModes, warnedSingular;
   for (const MeshUse& use : uses) {
@@ -1364,8 +1370,9 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
 }  // namespace
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-               std::optional<std::string> cameraChoice, const FileAccess& access, bool recentre) {
-  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access, recentre);
+               std::optional<std::string> cameraChoice, const FileAccess& access,
+               const std::optional<glm::dmat4>& root) {
+  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access, root);
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);

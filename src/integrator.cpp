@@ -91,6 +91,7 @@ struct WhittedIntegrator::ShadingPoint {
   const Material* m;
   glm::vec3 d, toViewer, ns;
   glm::dvec3 direction;  // the ray's direction in double (not normalised)
+  glm::dvec3 nsExact;    // ns in double, turned the same way
   SurfaceMaterial sm;
   size_t lightCount;
 };
@@ -111,7 +112,9 @@ WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, 
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
   // Two-sided shading: the shading normal faces the incoming ray.
-  p.ns = glm::dot(p.si.ns, p.toViewer) < 0.0f ? -p.si.ns : p.si.ns;
+  const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
+  p.ns = flip ? -p.si.ns : p.si.ns;
+  p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
   p.sm = evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane);
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
@@ -266,10 +269,12 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
   if (m.translucent() && !isBlack(sm.kt)) {
     // The geometric normal decides the side; the shading normal, turned to that side, bends the ray.
     const bool entering = glm::dot(si.ng, d) < 0.0f;
-    const glm::vec3 outward = glm::dot(si.ns, si.ng) >= 0.0f ? si.ns : -si.ns;
+    const bool outwardIsNs = glm::dot(si.ns, si.ng) >= 0.0f;
+    const glm::vec3 outward = outwardIsNs ? si.ns : -si.ns;
     const glm::vec3 n = entering ? outward : -outward;
+    const glm::dvec3 nExact = outwardIsNs == entering ? si.nsExact : -si.nsExact;
     const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
-    refracted = shade::refract(p.direction, glm::dvec3(n), double(etaI) / double(etaT));
+    refracted = shade::refract(p.direction, nExact, double(etaI) / double(etaT));
     reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
   const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
@@ -290,7 +295,7 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
     const Ray child{spawnOrigin(si.p, si.pError, si.ng, direction), direction};
     radiance += weight * follow(kind, child, exact, depth + 1, childWeight, counters);
   };
-  spawn(glm::dvec3(shade::reflect(d, ns)), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
+  spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
   if (refracted) spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
   return radiance;
 }

@@ -406,7 +406,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   const fs::path path = referencedFile(file, sceneDir, access);
   Scene sub;
   try {
-    sub = loadGltf(path, warnings, {}, {}, access, /*recentre=*/false);  // placed in our world
+    sub = loadGltf(path, warnings, {}, {}, access, transform.worldFromObject());  // placed in our world, in double
   } catch (const InputError& e) {
     file.fail(e.what());
   }
@@ -428,23 +428,13 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
     TriangleMesh& mesh = sub.meshes[i];
     mesh.material = override ? material : base + mesh.material;
     mesh.objectId = objectId;
-    if (!mesh.instanced && !transform.identity()) {  // instanced meshes stay in object space
-      for (glm::vec3& v : mesh.positions) v = glm::vec3(transform.pointToWorld(glm::dvec3(v)));
-      for (glm::vec3& n : mesh.normals) n = glm::vec3(glm::normalize(transform.normalToWorld(glm::dvec3(n))));
-      if (transform.determinant() < 0.0)
-        for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-      removeInvalidTriangles(mesh, warnings);
-      if (mesh.triangles.empty()) continue;
-    }
     placed[i] = uint32_t(scene.meshes.size());
     scene.meshes.push_back(std::move(mesh));
   }
-  // The file's instances under the object's transform: one composed matrix each (Embree
-  // instances one level deep), all with the object's id.
+  // The file's instances, already under the object's transform (loadGltf composed it into every
+  // node's world), all with the object's id.
   for (const MeshInstance& inst : sub.instances)
-    if (placed[inst.mesh] != ~0u)
-      scene.instances.push_back(MeshInstance{
-          placed[inst.mesh], AffineTransform(transform.worldFromObject() * inst.transform.worldFromObject()), objectId});
+    if (placed[inst.mesh] != ~0u) scene.instances.push_back(MeshInstance{placed[inst.mesh], inst.transform, objectId});
   if (scene.meshes.size() == before)
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }

@@ -24,6 +24,7 @@ void analyticInteraction(const Scene& scene, const Shape& shape, const Ray& ray,
   si.pError = surface.pError;
   si.ng = surface.n;
   si.ns = surface.n;
+  si.nsExact = surface.nExact;
   si.pattern = surface.pattern;
   si.material = shape.material;
   si.objectId = shape.objectId;
@@ -37,6 +38,7 @@ void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceIn
   si.pError = roundingError(p, glm::abs(p) + glm::abs(q));
   si.ng = pl.normal;
   si.ns = pl.normal;
+  si.nsExact = n;
   glm::vec3 t1, t2;
   tangentFrame(pl.normal, t1, t2);
   const glm::dvec3 rel = p - q;
@@ -71,11 +73,11 @@ std::optional<glm::dvec3> blendedNormal(const TriangleMesh& mesh, const glm::uve
   return b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) + b2 * glm::dvec3(mesh.normals[tri.z]);
 }
 
-// A unit vector, or nullopt for a degenerate or non-finite one.
-std::optional<glm::vec3> unit(const glm::dvec3& n) {
+// A unit vector in double, or nullopt for a degenerate or non-finite one.
+std::optional<glm::dvec3> unit(const glm::dvec3& n) {
   const double len = glm::length(n);
   if (!(len > 1e-12) || !std::isfinite(len)) return std::nullopt;
-  return glm::vec3(n / len);
+  return n / len;
 }
 
 void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dvec3& origin, SurfaceInteraction& si) {
@@ -85,11 +87,13 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dv
   const glm::dvec3 p = b0 * p0 + b1 * p1 + b2 * p2;  // on the triangle's plane whatever the barycentrics
   si.p = glm::vec3(p);
   si.pError = roundingError(p, glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
-  si.ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
-  si.ns = si.ng;
+  const glm::dvec3 ng = glm::normalize(glm::cross(p1 - p0, p2 - p0));
+  si.ng = glm::vec3(ng);
+  si.nsExact = ng;
   // Smooth shading by barycentric interpolation; a degenerate blend keeps the geometric normal.
   if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
-    if (const auto ns = unit(*n)) si.ns = *ns;
+    if (const auto ns = unit(*n)) si.nsExact = *ns;
+  si.ns = glm::vec3(si.nsExact);
   triangleAttributes(mesh, hit, b0, b1, b2, si);
   si.pattern = glm::vec3(p + origin);  // the file's world space
   si.objectId = mesh.objectId;
@@ -113,10 +117,12 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
   si.pError = roundingError(p, magnitude) + glm::vec3(double(gamma<float>(1)) * magnitude);
   // Normals by the inverse transpose. Baking a mirroring transform swaps the winding, so the
   // baked mesh's winding normal is this one too: the mirror image of the object's normal.
-  si.ng = glm::vec3(glm::normalize(worldFromObject.normalToWorld(glm::cross(p1 - p0, p2 - p0))));
-  si.ns = si.ng;
+  const glm::dvec3 ng = glm::normalize(worldFromObject.normalToWorld(glm::cross(p1 - p0, p2 - p0)));
+  si.ng = glm::vec3(ng);
+  si.nsExact = ng;
   if (const auto n = blendedNormal(mesh, tri, b0, b1, b2))
-    if (const auto ns = unit(worldFromObject.normalToWorld(*n))) si.ns = *ns;
+    if (const auto ns = unit(worldFromObject.normalToWorld(*n))) si.nsExact = *ns;
+  si.ns = glm::vec3(si.nsExact);
   triangleAttributes(mesh, hit, b0, b1, b2, si);
   si.pattern = glm::vec3(p + origin);  // the file's world space, as for a baked mesh
   si.objectId = instance.objectId;

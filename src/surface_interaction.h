@@ -14,6 +14,9 @@ struct SurfaceInteraction {
   glm::vec3 pError{0.0f};  // per-component bound on |p − exact surface point|
   glm::vec3 ng{0.0f};      // unit geometric normal: outward for spheres, by winding for triangles
   glm::vec3 ns{0.0f};      // unit shading normal
+  glm::dvec3 nsExact{0.0}; // ns before its rounding to float: the integrator bends its double
+                           // directions about it (a float normal at a glass face near grazing
+                           // exit moves the ray by up to 64× its rounding, stability case S9)
   glm::vec3 pattern{0.0f}; // checker coordinates: the plane's own (u, v, 0), else object space
   Color vertexColor{1.0f};  // interpolated per-vertex colour, multiplying k_d
   glm::vec2 uv[2]{};        // interpolated TEXCOORD_0 and _1 (0 where the mesh has none)

@@ -97,9 +97,10 @@ bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::
 }
 
 // The ray's crossing of the plane through a, b, c, t = ((a − o)·N)/(d·N), N = (b − a) × (c − a),
-// in double from float inputs: the edge differences are exact there and so are their products,
-// so N keeps its direction even for a needle (aspect 1e5), where a float N tilts by about
-// ε·aspect. NaN when the ray is parallel to the plane.
+// in double from float inputs: the edge differences are exact there (for vertices within 2^29 of
+// each other in magnitude) and N carries double's rounding, 2^29 finer than float's, so N keeps
+// its direction on a needle of aspect 1e5, where a float N tilts by about ε·aspect. NaN when the
+// ray is parallel to the plane.
 inline double planeCrossing(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
                             const glm::vec3& c) {
   const glm::dvec3 A(a), e1 = glm::dvec3(b) - A, e2 = glm::dvec3(c) - A;
@@ -288,18 +289,28 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   if (det == T(0)) return result;  // the ray lies in the triangle's plane, or a degenerate triangle
   const T az = sz * pa[kz], bz = sz * pb[kz], cz = sz * pc[kz];
   const T tScaled = eu * az + ev * bz + ew * cz;
-  // The range check before dividing, in det's sign (the paper's xorf with det's sign bit).
-  const T tSigned = det < T(0) ? -tScaled : tScaled, detAbs = std::abs(det);
-  if (!(tSigned > tMin * detAbs && tSigned < tMax * detAbs)) return result;
   const T rcpDet = T(1) / det;
-  const T t = tScaled * rcpDet;
+  const T tEdge = tScaled * rcpDet;
+  // The edge functions decide the hit; t comes from the plane. Σ e·z / det carries the edge
+  // functions' rounding, relative to det, into t: on a needle of aspect 1e3 that is already more
+  // than 8ε/sin θ (stability case S7). In float, t is taken from the plane in double, and the
+  // range is checked on that t, so a closest-hit search ranks candidates by one estimate.
+  T t = tEdge;
+  if constexpr (std::is_same_v<T, float>) {
+    const float tPlane = float(triangle_detail::planeCrossing(o, d, a, b, c));
+    if (tPlane == tPlane) t = tPlane;  // NaN only where the double ray is parallel to the plane
+  } else {
+    // The range check before dividing, in det's sign (the paper's xorf with det's sign bit).
+    const T tSigned = det < T(0) ? -tScaled : tScaled, detAbs = std::abs(det);
+    if (!(tSigned > tMin * detAbs && tSigned < tMax * detAbs)) return result;
+  }
   if (!(t > tMin && t < tMax)) return result;  // the rounded quotient can land on a bound
   // A ray leaving a point exactly on the triangle's plane (a zero offset, where the point is
-  // exact) computes a tiny t of either sign from the shear's rounding. Where t is within its
-  // rounding bound of 0 (pbrt's bound for this shear: Pharr, Jakob, Humphreys, 3rd ed., 3.9.6),
-  // the origin's distance to the plane, in higher precision, decides: on the plane, no hit.
-  // Grazing rays from afar also have a large bound (it grows as 1/det) but lie off the plane,
-  // so they keep their hits.
+  // exact) computes a tiny t of either sign from the shear's rounding. Where the edge functions'
+  // t is within its rounding bound of 0 (pbrt's bound for this shear: Pharr, Jakob, Humphreys,
+  // 3rd ed., 3.9.6), the origin's distance to the plane, in higher precision, decides: on the
+  // plane, no hit. Grazing rays from afar also have a large bound (it grows as 1/det) but lie off
+  // the plane, so they keep their hits.
   const T maxZ = std::max({std::abs(az), std::abs(bz), std::abs(cz)});
   const T maxX = std::max({std::abs(ax), std::abs(bx), std::abs(cx)});
   const T maxY = std::max({std::abs(ay), std::abs(by), std::abs(cy)});
@@ -307,15 +318,7 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T deltaE = T(2) * (gamma<T>(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
   const T maxE = std::max({std::abs(eu), std::abs(ev), std::abs(ew)});
   const T deltaT = T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
-  if (t <= deltaT && triangle_detail::originOnPlane(o, a, b, c)) return result;
-  // The edge functions decide the hit; t comes from the plane. Σ e·z / det carries the edge
-  // functions' rounding, relative to det, into t: on a needle of aspect 1e3 that is already more
-  // than 8ε/sin θ (stability case S7). In float, t is taken again from the plane in double, kept
-  // only inside (tMin, tMax) so the decision above stands.
-  if constexpr (std::is_same_v<T, float>) {
-    const float tPlane = float(triangle_detail::planeCrossing(o, d, a, b, c));  // NaN fails the range
-    if (tPlane > tMin && tPlane < tMax) return {true, tPlane, ev * rcpDet, ew * rcpDet};
-  }
+  if (tEdge <= deltaT && triangle_detail::originOnPlane(o, a, b, c)) return result;
   return {true, t, ev * rcpDet, ew * rcpDet};
 }
 

@@ -28,6 +28,7 @@ target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # re
 rt_test(image_compare_test)
 target_link_libraries(image_compare_test PRIVATE OpenEXR::OpenEXR)  # writes tiled and offset EXRs to read back
 rt_test(render_test)
+rt_test(refraction_path_test)
 rt_test(naive_backend_test)
 rt_test(instancing_test)
 rt_test(stability_analytic_test)

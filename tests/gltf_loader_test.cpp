@@ -493,13 +493,14 @@ size_t pixelsApart(Scene a, Scene b) {
 
 // Two triangles (a tent over the xz plane) and, when `cameraAt` is given, a camera node looking
 // down −z from there; every node under one root translated by `offset`.
-Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, bool bounds) {
+// `bogusBounds` gives POSITION a min/max of 1e30 … 3e30, which the loader must not trust.
+Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, bool bogusBounds = false) {
   Builder b;
   b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
   const int pos = b.positions({-1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f});
-  if (bounds) {
-    b.doc["accessors"][pos]["min"] = {-1, -0.6, -0.8};
-    b.doc["accessors"][pos]["max"] = {1, 0.7, 0};
+  if (bogusBounds) {
+    b.doc["accessors"][pos]["min"] = {1e30, 1e30, 1e30};
+    b.doc["accessors"][pos]["max"] = {3e30, 3e30, 3e30};
   }
   const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 1, 3, 2}), kUShort, "SCALAR", 6);
   Json primitive = {{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}};
@@ -519,7 +520,7 @@ Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, 
 
 TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
   const glm::dvec3 far(3e6, -2e6, 1e6), eye(0.2, 0.1, 3.0);  // float's spacing at 3e6 is 0.25
-  Builder nearFile = tentScene({0, 0, 0}, eye, false), farFile = tentScene(far, eye, false);
+  Builder nearFile = tentScene({0, 0, 0}, eye), farFile = tentScene(far, eye);
   const Scene nearScene = load(nearFile, "tent-near"), farScene = load(farFile, "tent-far");
   EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
   EXPECT_EQ(farScene.origin, far + eye);
@@ -531,7 +532,7 @@ TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
   // The control: the same file in its own coordinates is visibly another picture.
   const fs::path file = farFile.write("tent-far-kept");
   std::vector<std::string> warnings;
-  const Scene kept = loadGltf(file, warnings, {}, {}, {}, /*recentre=*/false);
+  const Scene kept = loadGltf(file, warnings, {}, {}, {}, glm::dmat4(1.0));  // placed as written
   fs::remove(file);
   EXPECT_EQ(kept.origin, glm::dvec3(0.0));
   const size_t asWritten = pixelsApart(nearScene, kept);
@@ -539,19 +540,70 @@ TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
   std::printf("at 3e6: %zu of 3072 pixels apart re-centred, %zu as written\n", recentred, asWritten);
 }
 
-TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsBounds) {
+TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsGeometry) {
   const glm::dvec3 far(-1e5, 4e5, 2.5e5);
-  Builder nearFile = tentScene({0, 0, 0}, std::nullopt, true), farFile = tentScene(far, std::nullopt, true);
+  Builder nearFile = tentScene({0, 0, 0}, std::nullopt), farFile = tentScene(far, std::nullopt);
   const Scene nearScene = load(nearFile, "tent-near-nocam"), farScene = load(farFile, "tent-far-nocam");
-  const glm::dvec3 center = far + glm::dvec3(0, 0.05, -0.4);  // the centre of min/max
+  // The centre of the decoded positions' box (floats, so −0.6f, not −0.6), moved by the node.
+  const glm::dvec3 lo(-1.0, double(-0.6f), double(-0.8f)), hi(1.0, double(0.7f), 0.0);
+  const glm::dvec3 center = far + (0.5 * lo + 0.5 * hi);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(farScene.origin[k], center[k], 1e-9);
   EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
   const size_t apart = pixelsApart(nearScene, farScene);
-  EXPECT_LE(apart, 2u);
+  EXPECT_LE(apart, 2u);  // p − centre rounds to other floats than p: an edge pixel may flip
   std::printf("at 4e5 without a camera: %zu of 3072 pixels apart re-centred\n", apart);
-  // Without min/max there is nothing to centre on before the floats are made: kept as written.
-  Builder noBounds = tentScene(far, std::nullopt, false);
-  EXPECT_EQ(load(noBounds, "tent-far-nobounds").origin, glm::dvec3(0.0));
+}
+
+TEST(GltfLoader, AccessorBoundsDoNotMoveTheScene) {
+  // min/max of 1e30 … 3e30 over vertices near the origin: the decoded positions decide, not the file's claim.
+  Builder bogus = tentScene({0, 0, 0}, std::nullopt, /*bogusBounds=*/true);
+  const Scene s = load(bogus, "tent-bogus-bounds");
+  EXPECT_EQ(s.origin, glm::dvec3(0.0));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].triangles.size(), 2u);
+  // Normalised uint16 positions keep min/max in the raw range (0 … 65535); the decoded quad is
+  // the unit square, so nothing is far out.
+  Builder q;
+  q.doc["extensionsUsed"] = {"KHR_mesh_quantization"};
+  q.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
+  const int pos = q.accessor(q.view(std::vector<uint16_t>{0, 0, 0, 0, 65535, 0, 0, 0, 0, 65535, 0, 0, 65535, 65535, 0, 0}, 8),
+                             kUShort, "VEC3", 4, /*normalized=*/true);
+  q.doc["accessors"][pos]["min"] = {0, 0, 0};
+  q.doc["accessors"][pos]["max"] = {65535, 65535, 0};
+  const int ind = q.accessor(q.view(std::vector<uint16_t>{0, 1, 2, 1, 3, 2}), kUShort, "SCALAR", 6);
+  q.single({{"attributes", {{"POSITION", pos}}}, {"indices", ind}});
+  const Scene quantized = load(q, "quantized-bounds");
+  EXPECT_EQ(quantized.origin, glm::dvec3(0.0));
+  ASSERT_EQ(quantized.meshes.size(), 1u);
+  for (const glm::vec3& p : quantized.meshes[0].positions) EXPECT_LE(glm::length(p), 1.5f);
+}
+
+// A JSON scene far out (re-centred on its camera) placing a glTF file whose own node puts the
+// geometry there: the file's node and the JSON's re-centring compose in double, so the render
+// matches the same file and camera near the origin.
+TEST(GltfLoader, FarGltfPlacedByAFarJsonSceneKeepsItsPrecision) {
+  const glm::dvec3 far(3e6, -2e6, 1e6), eye(0.2, 0.1, 3.0);
+  auto sceneAt = [&](const glm::dvec3& offset, const std::string& name) {
+    Builder b = tentScene(offset, std::nullopt);
+    const fs::path gltf = b.write(name);
+    const fs::path json = gltf.parent_path() / ("rt_gltf_" + std::to_string(::getpid()) + "_" + name + ".json");
+    const glm::dvec3 from = offset + eye, to = offset + eye - glm::dvec3(0, 0, 1);
+    std::ofstream(json) << Json{{"camera", {{"from", {from.x, from.y, from.z}}, {"to", {to.x, to.y, to.z}}, {"fov_y", 51.6}}},
+                                {"lights", Json::array({{{"type", "point"}, {"position", {from.x, from.y, from.z}}}})},
+                                {"objects", Json::array({{{"type", "mesh"}, {"file", gltf.filename().string()}}})}}
+                                   .dump();
+    std::vector<std::string> warnings;
+    Scene s = loadScene(json, warnings);
+    fs::remove(gltf);
+    fs::remove(json);
+    return s;
+  };
+  const Scene nearScene = sceneAt({0, 0, 0}, "json-tent-near"), farScene = sceneAt(far, "json-tent-far");
+  EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
+  EXPECT_EQ(farScene.origin, far + eye);
+  const size_t apart = pixelsApart(nearScene, farScene);
+  EXPECT_LE(apart, 2u);  // p − eye rounds to other floats than p: an edge pixel may flip
+  std::printf("JSON at 3e6 placing a glTF at 3e6: %zu of 3072 pixels apart\n", apart);
 }
 
 TEST(GltfLoader, JsonSceneLoadsGltfDirectlyAndAsAMeshObject) {
