@@ -20,6 +20,12 @@ target_compile_options(rt_flags INTERFACE
   # watertight triangle test (measured: 29,350 leaks per million rays instead of 0) and shifts
   # every float-versus-reference accuracy figure. Never add -ffast-math either.
   -ffp-contract=off
+  # GCC 12.2's SLP vectoriser (-O2 and up) can drop a rounding to float that is widened back to
+  # double within one function: double → float → double of x and y came back as the unrounded
+  # doubles (measured here with plain structs, not only glm). -fno-tree-slp-vectorize cures it
+  # but costs 12% of the whitted.json render (0.157 against 0.140 s, 1 thread, medians of 9) and
+  # changes no render and no stability figure, so it stays on: a round trip whose rounding
+  # matters goes through an out-of-line helper (widen/narrow in src/stability/stability_util.h).
   $<$<CONFIG:Release>:-O3>)
 if(RT_PORTABLE)
   target_compile_options(rt_flags INTERFACE -march=x86-64-v3)
