@@ -196,8 +196,8 @@ TEST(StabilityAnalytic, SlabExitIsParallelToTheEntryWithTheDirectionInDouble) {
 
 TEST(StabilityAnalytic, SlabExitDriftsNearGrazingInFloat) {
   // Leaving glass near grazing multiplies a direction error by η·cos θ_i / cos θ_t (64× at 89°):
-  // the all-float formula fails from 80°, and even exact refraction fails near 90° once the
-  // direction between the faces is rounded to float.
+  // the all-float formula fails from 60° (most rays from 80°), and even exact refraction fails
+  // near 90° once the direction between the faces is rounded to float.
   int rows = 0;
   for (const Result& r : caseResults("S9")) {
     const bool floatFormula = r.method == "refract/float" && r.parameter.find("entry 80-86") != std::string::npos;
