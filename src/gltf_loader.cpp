@@ -51,6 +51,7 @@
 #include <optional>
 #include <set>
 #include <span>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -161,11 +162,47 @@ double decode(const unsigned char* p, int type, bool normalized) {
   }
 }
 
+// A component of C type Raw as the spec decodes it (normalised integers to [0, 1] or [−1, 1]).
+template <class Raw>
+double decodeAs(const unsigned char* p, bool normalized) {
+  Raw c;
+  std::memcpy(&c, p, sizeof c);
+  if constexpr (std::is_floating_point_v<Raw>) {
+    return c;
+  } else {
+    if (!normalized) return double(c);
+    constexpr double top = double(std::numeric_limits<Raw>::max());
+    if constexpr (std::is_signed_v<Raw>) return std::max(double(c) / top, -1.0);
+    return double(c) / top;
+  }
+}
+
+// count elements of n components, `stride` bytes apart from `data`, decoded into out: decode()
+// with its switch taken once per accessor instead of once per component.
+template <class Raw, class Out>
+void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n, bool normalized, Out* out) {
+  for (size_t i = 0; i < count; ++i)
+    for (size_t k = 0; k < n; ++k) out[i * n + k] = Out(decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
+}
+
 // A checked window of bytes: `count` elements of `elementSize` bytes, `stride` apart.
 struct ByteRange {
   const unsigned char* data = nullptr;
   size_t stride = 0;
 };
+
+template <class Out>
+void decodeAll(const ByteRange& r, size_t count, size_t n, int componentType, bool normalized, Out* out) {
+  switch (componentType) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return decodeRun<int8_t>(r.data, r.stride, count, n, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return decodeRun<int16_t>(r.data, r.stride, count, n, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return decodeRun<uint32_t>(r.data, r.stride, count, n, false, out);
+    case TINYGLTF_COMPONENT_TYPE_INT: return decodeRun<int32_t>(r.data, r.stride, count, n, false, out);
+    default: return decodeRun<float>(r.data, r.stride, count, n, false, out);
+  }
+}
 
 // Checks bufferView `viewIndex` lies in its buffer and that count elements of elementSize,
 // stride apart from byte `offset` of the view, lie inside it; `path` names the referrer.
@@ -202,8 +239,10 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
 
 // Reads accessor `index` as doubles, all its components per element, sparse substitution applied.
 // `types` lists the permitted element types, `allowed` the permitted component types.
-std::vector<double> readAccessor(const Context& c, int index, const std::string& referrer,
-                                 const std::vector<int>& types, const std::vector<int>& allowed) {
+// Out is double, or uint32_t for indices (whose component types all fit it exactly).
+template <class Out = double>
+std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer,
+                              const std::vector<int>& types, const std::vector<int>& allowed) {
   const auto& m = c.model;
   if (index < 0 || size_t(index) >= m.accessors.size())
     c.fail(referrer, "accessor " + std::to_string(index) + " does not exist (" + std::to_string(m.accessors.size()) +
@@ -221,7 +260,7 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
   const size_t size = size_t(componentSize(a.componentType));
   const size_t elementSize = n * size;
 
-  std::vector<double> out;
+  std::vector<Out> out;
   if (a.bufferView >= 0) {
     const auto viewIndex = size_t(a.bufferView);
     // The spec aligns each component to its size, in the view and in the buffer.
@@ -240,14 +279,13 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
     }
     const ByteRange r = checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
     out.resize(a.count * n);
-    for (size_t i = 0; i < a.count; ++i)
-      for (size_t k = 0; k < n; ++k) out[i * n + k] = decode(r.data + i * r.stride + k * size, a.componentType, a.normalized);
+    decodeAll(r, a.count, n, a.componentType, a.normalized, out.data());
   } else {
     // Bounded in elements and in values: 2^24 MAT4 zeros would be 2 GiB of doubles.
     if (a.count > kMaxUnbackedCount || a.count * n > 3 * kMaxUnbackedCount)
       c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " +
                        std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount : 3 * kMaxUnbackedCount / n));
-    out.assign(a.count * n, 0.0);
+    out.assign(a.count * n, Out(0));
   }
 
   if (a.sparse.isSparse) {
@@ -276,7 +314,7 @@ std::vector<double> readAccessor(const Context& c, int index, const std::string&
       if (target >= a.count)
         c.fail(sp + ".indices", "index " + std::to_string(target) + " out of range (count " + std::to_string(a.count) + ")");
       for (size_t k = 0; k < n; ++k)
-        out[target * n + k] = decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized);
+        out[target * n + k] = Out(decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized));
     }
   }
   return out;
@@ -383,18 +421,14 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   std::vector<uint32_t> seq;
   if (prim.indices >= 0) {
     const std::string ip = path + ".indices";
-    const std::vector<double> v =
-        readAccessor(c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
-                     {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
+    seq = readAccessor<uint32_t>(c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
+                                 {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                  TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
     if (c.model.accessors[size_t(prim.indices)].normalized) c.fail(idx("accessors", size_t(prim.indices)), "indices must not be normalized");
-    seq.resize(v.size());
-    for (size_t i = 0; i < v.size(); ++i) {
-      if (v[i] >= double(vertexCount))
-        c.fail(ip, "index " + std::to_string(uint64_t(v[i])) + " at " + std::to_string(i) + " out of range (" +
+    for (size_t i = 0; i < seq.size(); ++i)
+      if (seq[i] >= vertexCount)
+        c.fail(ip, "index " + std::to_string(seq[i]) + " at " + std::to_string(i) + " out of range (" +
                        std::to_string(vertexCount) + " vertices)");
-      seq[i] = uint32_t(v[i]);
-    }
   } else {
     seq.resize(vertexCount);
     for (size_t i = 0; i < vertexCount; ++i) seq[i] = uint32_t(i);
