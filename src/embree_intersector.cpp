@@ -444,6 +444,7 @@ struct EmbreeIntersector::Impl {
     hit.prim = analytic ? uint32_t(rh.hit.u) : rh.hit.primID;  // analytic: the part, carried in u
     hit.u = rh.hit.u;
     hit.v = rh.hit.v;
+    if (!analytic) hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   }
 
   // Up to 16 coherent rays as one packet, with the coherent flag (Embree's frustum traversal:
@@ -474,6 +475,9 @@ struct EmbreeIntersector::Impl {
       lane.hit.instID[0] = rh.hit.instID[0][i];
       lane.hit.u = rh.hit.u[i];
       lane.hit.v = rh.hit.v[i];
+      lane.hit.Ng_x = rh.hit.Ng_x[i];
+      lane.hit.Ng_y = rh.hit.Ng_y[i];
+      lane.hit.Ng_z = rh.hit.Ng_z[i];
       hits[i] = Hit{};
       toHit(lane, hits[i]);
       closestPlane(rays[i], hits[i]);

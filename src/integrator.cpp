@@ -155,6 +155,15 @@ bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, Li
 
 Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
   if (!hit.found()) return scene_.render.background;
+  // A baked triangle whose k_d is the material's constant (no checker, texture, vertex colour or
+  // blended alpha) needs nothing from the scene but that constant: the backend's normal gives the
+  // cosine, and the mesh's vertices are never fetched (on a 1M-triangle mesh they are cold).
+  if (hit.kind == ShapeKind::Triangle && hit.ng != glm::vec3(0.0f)) {
+    const TriangleMesh& mesh = scene_.meshes[hit.shape];
+    const Material& m = scene_.materials[mesh.material];
+    if (!m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() && m.alphaMode != AlphaMode::Blend)
+      return m.diffuse * std::abs(glm::dot(glm::normalize(hit.ng), glm::normalize(ray.direction)));
+  }
   const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
   return evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd * cosine;

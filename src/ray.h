@@ -26,6 +26,9 @@ struct Hit {
   uint32_t prim = 0;   // triangle index within the mesh; the part (cap, face) of an analytic shape
   float u = 0, v = 0;  // barycentrics of vertices 1 and 2 for triangles
   uint32_t instance = kNoInstance;  // triangles of an instanced mesh: index into Scene::instances
+  // Baked triangles: the geometric normal as the backend found it (world space, unnormalised,
+  // either sign), or 0 where it reports none; --eye-light shades with it instead of the scene.
+  glm::vec3 ng{0.0f};
 
   bool found() const { return kind != ShapeKind::None; }
 };

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <span>
 
 #include <glm/geometric.hpp>
 
@@ -261,6 +262,57 @@ TEST(Packets, EyeLightShadesCameraHitsOnly) {
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
   const Color want = s.materials[si.material].diffuse * cosine;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(16, 12)[c], want[c], 1e-6f * want[c] + 1e-7f);
+}
+
+// The backend's hits with the triangle normal dropped: --eye-light then rebuilds it from the scene.
+class WithoutHitNormals : public rt::Intersector {
+ public:
+  explicit WithoutHitNormals(const rt::Intersector& inner) : inner_(inner) {}
+  bool intersect(const rt::Ray& ray, rt::Hit& hit) const override {
+    const bool found = inner_.intersect(ray, hit);
+    hit.ng = vec3(0.0f);
+    return found;
+  }
+  void intersectCoherent(std::span<const rt::Ray> rays, std::span<rt::Hit> hits) const override {
+    inner_.intersectCoherent(rays, hits);
+    for (rt::Hit& h : hits) h.ng = vec3(0.0f);
+  }
+  Color transmittance(const rt::Ray& ray) const override { return inner_.transmittance(ray); }
+
+ private:
+  const rt::Intersector& inner_;
+};
+
+// --eye-light on baked triangles with a constant k_d takes the cosine from Embree's hit normal
+// and never reads the mesh; it must give what the full surface rebuild gives.
+TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
+  rt::Scene s = mixedScene(64, 48);
+  const rt::EmbreeIntersector embree = intersector(s, true);
+  rt::RenderOptions options;
+  options.integrator.eyeLight = true;
+  const rt::Framebuffer fast = rt::render(s, embree, options).image;
+  const rt::Framebuffer full = rt::render(s, WithoutHitNormals(embree), options).image;
+  // The fast path is taken: Embree reports a normal on the grid's triangles.
+  const rt::PinholeCamera camera(s.camera, 64, 48);
+  size_t withNormal = 0;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      rt::Hit hit;
+      if (embree.intersect(camera.ray(x + 0.5, y + 0.5), hit) && hit.kind == rt::ShapeKind::Triangle &&
+          hit.ng != vec3(0.0f))
+        ++withNormal;
+    }
+  EXPECT_GT(withNormal, 64u * 48u / 10u);
+  float worst = 0;
+  for (size_t i = 0; i < fast.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const float a = fast.pixels[i][c], b = full.pixels[i][c];
+      worst = std::max(worst, std::abs(a - b) / std::max(b, 1e-6f));
+    }
+  std::printf("eye-light, hit normal against scene normal: %zu triangle pixels, worst relative difference %.3g\n",
+              withNormal, worst);
+  // Embree's float cross product against the double one of the same float vertices: a few ULP.
+  EXPECT_LE(worst, 1e-5f);
 }
 
 // --pixel explains the pixel the render made: its camera ray goes through the same packet. The
