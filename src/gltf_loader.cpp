@@ -755,6 +755,20 @@ struct Placement {
   glm::dmat4 world;
 };
 
+// The box around the vertices a validated mesh's triangles use (a file may carry others): each
+// vertex visited once, in float, where min and max are exact anyway.
+std::pair<glm::dvec3, glm::dvec3> usedBounds(const TriangleMesh& m) {
+  std::vector<uint8_t> used(m.positions.size(), 0);
+  for (const glm::uvec3& t : m.triangles) used[t.x] = used[t.y] = used[t.z] = 1;
+  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < m.positions.size(); ++i)
+    if (used[i]) {
+      lo = glm::min(lo, m.positions[i]);
+      hi = glm::max(hi, m.positions[i]);
+    }
+  return {glm::dvec3(lo), glm::dvec3(hi)};
+}
+
 // tinygltf's file access for external buffers and images: only regular files in the model's
 // folder (unless allowed), read by readModelFile; ~ and $VARIABLES are not expanded, and the
 // current directory is not searched. The first refusal is kept for the error message.
@@ -1318,29 +1332,26 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
   }
 
   // Camera: the chosen one (found above), else the first placed, else a default framing.
+  // The default framing's box: only without a placed camera.
   glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
-  std::vector<std::pair<glm::dvec3, glm::dvec3>> meshBounds;
-  for (const TriangleMesh& m : scene.meshes) {
-    glm::dvec3 mlo(std::numeric_limits<double>::infinity()), mhi(-std::numeric_limits<double>::infinity());
-    for (const glm::uvec3& t : m.triangles)
-      for (int k = 0; k < 3; ++k) {
-        mlo = glm::min(mlo, glm::dvec3(m.positions[t[k]]));
-        mhi = glm::max(mhi, glm::dvec3(m.positions[t[k]]));
+  if (!cameraNode) {
+    std::vector<std::pair<glm::dvec3, glm::dvec3>> meshBounds;
+    for (const TriangleMesh& m : scene.meshes) {
+      meshBounds.push_back(usedBounds(m));
+      if (!m.instanced) {
+        lo = glm::min(lo, meshBounds.back().first);
+        hi = glm::max(hi, meshBounds.back().second);
       }
-    meshBounds.emplace_back(mlo, mhi);
-    if (!m.instanced) {
-      lo = glm::min(lo, mlo);
-      hi = glm::max(hi, mhi);
     }
+    for (const MeshInstance& inst : scene.instances)  // the corners of each instanced box
+      for (int corner = 0; corner < 8; ++corner) {
+        const auto& [mlo, mhi] = meshBounds[inst.mesh];
+        const glm::dvec3 q(corner & 1 ? mhi.x : mlo.x, corner & 2 ? mhi.y : mlo.y, corner & 4 ? mhi.z : mlo.z);
+        const glm::dvec3 w = inst.transform.pointToWorld(q);
+        lo = glm::min(lo, w);
+        hi = glm::max(hi, w);
+      }
   }
-  for (const MeshInstance& inst : scene.instances)  // the corners of each instanced box
-    for (int corner = 0; corner < 8; ++corner) {
-      const auto& [mlo, mhi] = meshBounds[inst.mesh];
-      const glm::dvec3 q(corner & 1 ? mhi.x : mlo.x, corner & 2 ? mhi.y : mlo.y, corner & 4 ? mhi.z : mlo.z);
-      const glm::dvec3 w = inst.transform.pointToWorld(q);
-      lo = glm::min(lo, w);
-      hi = glm::max(hi, w);
-    }
   const bool haveBounds = lo.x <= hi.x;
   const glm::dvec3 center = haveBounds ? (lo + hi) * 0.5 : glm::dvec3(0.0);
   const double radius = haveBounds ? std::max(glm::length(hi - lo) * 0.5, 1e-6) : 1.0;
