@@ -50,6 +50,7 @@
 #include <numbers>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <span>
 #include <type_traits>
 
@@ -179,10 +180,21 @@ double decodeAs(const unsigned char* p, bool normalized) {
 
 // count elements of n components, `stride` bytes apart from `data`, decoded into out: decode()
 // with its switch taken once per accessor instead of once per component.
+// Component k of element i: out holds n scalars per element, or one dvec3 (n = 3).
+template <class Out>
+void put(Out* out, size_t i, size_t k, size_t n, double v) {
+  if constexpr (std::is_same_v<Out, glm::dvec3>) out[i][int(k)] = v;
+  else out[i * n + k] = Out(v);
+}
+template <class Out>
+constexpr size_t slotsPerElement(size_t n) {
+  return std::is_same_v<Out, glm::dvec3> ? 1 : n;
+}
+
 template <class Raw, class Out>
 void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n, bool normalized, Out* out) {
   for (size_t i = 0; i < count; ++i)
-    for (size_t k = 0; k < n; ++k) out[i * n + k] = Out(decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
+    for (size_t k = 0; k < n; ++k) put(out, i, k, n, decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
 }
 
 // A checked window of bytes: `count` elements of `elementSize` bytes, `stride` apart.
@@ -239,7 +251,8 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
 
 // Reads accessor `index` as doubles, all its components per element, sparse substitution applied.
 // `types` lists the permitted element types, `allowed` the permitted component types.
-// Out is double, or uint32_t for indices (whose component types all fit it exactly).
+// Out is double (n per element), uint32_t for indices (whose component types all fit it
+// exactly), or glm::dvec3 for VEC3 attributes (one per element).
 template <class Out = double>
 std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer,
                               const std::vector<int>& types, const std::vector<int>& allowed) {
@@ -257,6 +270,7 @@ std::vector<Out> readAccessor(const Context& c, int index, const std::string& re
                        a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || a.componentType == TINYGLTF_COMPONENT_TYPE_INT))
     c.fail(path, "normalized is only allowed for 8- and 16-bit components");
   const size_t n = size_t(componentCount(a.type));
+  if (std::is_same_v<Out, glm::dvec3> && n != 3) throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
   const size_t size = size_t(componentSize(a.componentType));
   const size_t elementSize = n * size;
 
@@ -278,14 +292,14 @@ std::vector<Out> readAccessor(const Context& c, int index, const std::string& re
         c.fail(idx("bufferViews", viewIndex), "byteStride " + std::to_string(stride) + " does not suit " + path);
     }
     const ByteRange r = checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
-    out.resize(a.count * n);
+    out.resize(a.count * slotsPerElement<Out>(n));
     decodeAll(r, a.count, n, a.componentType, a.normalized, out.data());
   } else {
     // Bounded in elements and in values: 2^24 MAT4 zeros would be 2 GiB of doubles.
     if (a.count > kMaxUnbackedCount || a.count * n > 3 * kMaxUnbackedCount)
       c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " +
                        std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount : 3 * kMaxUnbackedCount / n));
-    out.assign(a.count * n, Out(0));
+    out.assign(a.count * slotsPerElement<Out>(n), Out(0));
   }
 
   if (a.sparse.isSparse) {
@@ -314,7 +328,7 @@ std::vector<Out> readAccessor(const Context& c, int index, const std::string& re
       if (target >= a.count)
         c.fail(sp + ".indices", "index " + std::to_string(target) + " out of range (count " + std::to_string(a.count) + ")");
       for (size_t k = 0; k < n; ++k)
-        out[target * n + k] = Out(decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized));
+        put(out.data(), target, k, n, decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized));
     }
   }
   return out;
@@ -349,10 +363,8 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   if (pos == prim.attributes.end()) c.fail(path + ".attributes", "no POSITION");
   const std::string posPath = path + ".attributes.POSITION";
   {
-    const std::vector<double> p = readAccessor(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
-    if (p.size() / 3 > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
-    g.positions.resize(p.size() / 3);
-    for (size_t i = 0; i < g.positions.size(); ++i) g.positions[i] = {p[3 * i], p[3 * i + 1], p[3 * i + 2]};
+    g.positions = readAccessor<glm::dvec3>(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
+    if (g.positions.size() > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
   }
   const size_t vertexCount = g.positions.size();
 
@@ -360,14 +372,11 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
     const std::string np = path + ".attributes.NORMAL";
     if (accessorCount(c, nor->second, np) != vertexCount)
       c.fail(np, "count differs from POSITION's (" + std::to_string(vertexCount) + ")");
-    const std::vector<double> v =
-        readAccessor(c, nor->second, np, {TINYGLTF_TYPE_VEC3},
-                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
-    g.normals.resize(vertexCount);
-    for (size_t i = 0; i < vertexCount; ++i) {
-      g.normals[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-      if (!std::isfinite(v[3 * i]) || !std::isfinite(v[3 * i + 1]) || !std::isfinite(v[3 * i + 2])) g.badNormals = true;
-    }
+    g.normals = readAccessor<glm::dvec3>(c, nor->second, np, {TINYGLTF_TYPE_VEC3},
+                                         {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                                          TINYGLTF_COMPONENT_TYPE_SHORT});
+    for (const glm::dvec3& n : g.normals)
+      if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) g.badNormals = true;
   }
 
   if (const auto col = prim.attributes.find("COLOR_0"); col != prim.attributes.end()) {
@@ -668,14 +677,15 @@ bool finiteMatrix(const glm::dmat4& m) {
 // One primitive's geometry placed by `transform` (the identity for an instanced mesh, kept in
 // object space): positions, normals (a mirroring transform reverses the winding, so the
 // winding-based normal stays on the side the file's normals face), colours, texture coordinates.
-TriangleMesh buildMesh(const Context& c, const Geometry& g, const AffineTransform& transform, const std::string& path,
-                       const std::string& meshName, uint32_t material) {
+// `last`: no later placement reads g, so its triangles and attributes are moved, not copied.
+TriangleMesh buildMesh(const Context& c, Geometry& g, bool last, const AffineTransform& transform,
+                       const std::string& path, const std::string& meshName, uint32_t material) {
   TriangleMesh mesh;
   mesh.name = meshName;
   mesh.material = material;
   mesh.positions.reserve(g.positions.size());
   for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
-  mesh.triangles = g.triangles;
+  mesh.triangles = last ? std::move(g.triangles) : g.triangles;
   if (transform.determinant() < 0.0)
     for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
   if (!g.normals.empty()) {
@@ -696,9 +706,9 @@ TriangleMesh buildMesh(const Context& c, const Geometry& g, const AffineTransfor
       c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
     }
   }
-  mesh.colors = g.colors;
-  mesh.texcoords[0] = g.texcoords[0];
-  mesh.texcoords[1] = g.texcoords[1];
+  mesh.colors = last ? std::move(g.colors) : g.colors;
+  mesh.texcoords[0] = last ? std::move(g.texcoords[0]) : g.texcoords[0];
+  mesh.texcoords[1] = last ? std::move(g.texcoords[1]) : g.texcoords[1];
   return mesh;
 }
 
@@ -1193,7 +1203,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
         c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
       auto it = cache.find({meshIndex, pi});
       if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
-      const Geometry& g = it->second;
+      Geometry& g = it->second;
       const std::string meshName =
           name + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
       const uint32_t material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
@@ -1201,7 +1211,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
       if (instanced) {
         auto proto = prototypes.find({meshIndex, pi});
         if (proto == prototypes.end()) {
-          TriangleMesh mesh = buildMesh(c, g, AffineTransform(), path, meshName, material);
+          TriangleMesh mesh = buildMesh(c, g, /*last=*/false, AffineTransform(), path, meshName, material);
           mesh.instanced = true;
           removeInvalidTriangles(mesh, warnings);
           uint32_t index = ~0u;
@@ -1225,7 +1235,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
         continue;
       }
 
-      TriangleMesh mesh = buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
+      // Baked: this is the mesh's only placement (useCount 1), so nothing reads g again.
+      TriangleMesh mesh = buildMesh(c, g, /*last=*/true, AffineTransform(use.worlds[0]), path, meshName, material);
       mesh.objectId = nextObjectId++;
       removeInvalidTriangles(mesh, warnings);
       if (mesh.triangles.empty()) continue;

@@ -1,6 +1,8 @@
 #include "mesh_validation.h"
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -17,13 +19,15 @@ bool usable(const glm::vec3& p) {
   return true;
 }
 
-Defect classify(const TriangleMesh& mesh, const glm::uvec3& t) {
+// `usableVertex[i]`: usable(mesh.positions[i]), worked out once per vertex rather than once per
+// corner (a closed mesh's vertex is a corner of about six triangles).
+Defect classify(const TriangleMesh& mesh, const std::vector<uint8_t>& usableVertex, const glm::uvec3& t) {
   const size_t n = mesh.positions.size();
   if (t.x >= n || t.y >= n || t.z >= n) return Defect::BadIndex;
+  if (!usableVertex[t.x] || !usableVertex[t.y] || !usableVertex[t.z]) return Defect::Unusable;
   const glm::vec3& a = mesh.positions[t.x];
   const glm::vec3& b = mesh.positions[t.y];
   const glm::vec3& c = mesh.positions[t.z];
-  if (!usable(a) || !usable(b) || !usable(c)) return Defect::Unusable;
   const glm::dvec3 e1 = glm::dvec3(b) - glm::dvec3(a);
   const glm::dvec3 e2 = glm::dvec3(c) - glm::dvec3(a);
   const glm::dvec3 cross(e1.y * e2.z - e1.z * e2.y, e1.z * e2.x - e1.x * e2.z,
@@ -43,8 +47,10 @@ void appendCount(std::string& text, size_t count, const char* reason) {
 void removeInvalidTriangles(TriangleMesh& mesh, std::vector<std::string>& warnings) {
   size_t badIndex = 0, unusable = 0, zeroArea = 0;
   size_t kept = 0;
+  std::vector<uint8_t> usableVertex(mesh.positions.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i) usableVertex[i] = usable(mesh.positions[i]);
   for (const glm::uvec3& t : mesh.triangles) {
-    switch (classify(mesh, t)) {
+    switch (classify(mesh, usableVertex, t)) {
       case Defect::None: mesh.triangles[kept++] = t; break;
       case Defect::BadIndex: ++badIndex; break;
       case Defect::Unusable: ++unusable; break;

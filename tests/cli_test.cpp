@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -317,7 +318,16 @@ TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
     if (!sawTemporary) ::usleep(2000);
   }
   ::kill(pid, SIGTERM);
-  for (int i = 0; i < 400 && ::kill(pid, 0) == 0; ++i) ::usleep(5000);
+  // Until the process is gone (or a zombie: it is not our child, so something else reaps it). On
+  // a loaded machine its clean-up can take more than a second or two to be scheduled.
+  auto running = [pid] {
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
+    const size_t close = text.rfind(')');
+    return close != std::string::npos && close + 2 < text.size() && text[close + 2] != 'Z';
+  };
+  for (int i = 0; i < 6000 && running(); ++i) ::usleep(5000);
+  ASSERT_FALSE(running()) << "rt did not exit within 30 s of SIGTERM";
   if (!sawTemporary) GTEST_SKIP() << "the write was never caught in progress";
   if (fs::exists(png)) GTEST_SKIP() << "the write finished before the signal arrived";
   for (const auto& entry : fs::directory_iterator(dir_))
