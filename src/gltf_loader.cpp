@@ -178,8 +178,6 @@ double decodeAs(const unsigned char* p, bool normalized) {
   }
 }
 
-// count elements of n components, `stride` bytes apart from `data`, decoded into out: decode()
-// with its switch taken once per accessor instead of once per component.
 // Component k of element i: out holds n scalars per element, or one dvec3 (n = 3).
 template <class Out>
 void put(Out* out, size_t i, size_t k, size_t n, double v) {
@@ -191,6 +189,8 @@ constexpr size_t slotsPerElement(size_t n) {
   return std::is_same_v<Out, glm::dvec3> ? 1 : n;
 }
 
+// count elements of n components, `stride` bytes apart from `data`, decoded into out: decode()
+// with its switch taken once per accessor instead of once per component.
 template <class Raw, class Out>
 void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n, bool normalized, Out* out) {
   for (size_t i = 0; i < count; ++i)
@@ -249,7 +249,7 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
   return {m.buffers[size_t(view.buffer)].data.data() + view.byteOffset + offset, stride};
 }
 
-// Reads accessor `index` as doubles, all its components per element, sparse substitution applied.
+// Reads accessor `index`, all its components per element, sparse substitution applied.
 // `types` lists the permitted element types, `allowed` the permitted component types.
 // Out is double (n per element), uint32_t for indices (whose component types all fit it
 // exactly), or glm::dvec3 for VEC3 attributes (one per element).
@@ -1156,10 +1156,19 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
           if (!isTriangles(model.meshes[meshIndex].primitives[pi])) continue;
           auto it = cache.find({meshIndex, pi});
           if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
-          const std::vector<glm::dvec3>& positions = it->second.positions;
-          if (positions.empty()) continue;
-          glm::dvec3 olo = positions.front(), ohi = positions.front();
-          for (const glm::dvec3& q : positions) olo = glm::min(olo, q), ohi = glm::max(ohi, q);
+          // The vertices the triangles use, each once, and only those validation will keep
+          // (finite, within ±kMaxCoordinate): a stray vertex must not move the scene.
+          const Geometry& g = it->second;
+          std::vector<uint8_t> used(g.positions.size(), 0);
+          for (const glm::uvec3& t : g.triangles) used[t.x] = used[t.y] = used[t.z] = 1;
+          glm::dvec3 olo(std::numeric_limits<double>::infinity()), ohi(-std::numeric_limits<double>::infinity());
+          for (size_t v = 0; v < g.positions.size(); ++v) {
+            const glm::dvec3& q = g.positions[v];
+            if (!used[v] || !(glm::all(glm::lessThanEqual(glm::abs(q), glm::dvec3(kMaxCoordinate))))) continue;
+            olo = glm::min(olo, q);
+            ohi = glm::max(ohi, q);
+          }
+          if (!(olo.x <= ohi.x)) continue;
           for (const glm::dmat4& world : use.worlds)
             for (int corner = 0; corner < 8; ++corner) {
               const glm::dvec3 q(corner & 1 ? ohi.x : olo.x, corner & 2 ? ohi.y : olo.y, corner & 4 ? ohi.z : olo.z);

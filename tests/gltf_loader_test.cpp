@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -552,6 +553,33 @@ TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsGeometry) {
   const size_t apart = pixelsApart(nearScene, farScene);
   EXPECT_LE(apart, 2u);  // p − centre rounds to other floats than p: an edge pixel may flip
   std::printf("at 4e5 without a camera: %zu of 3072 pixels apart re-centred\n", apart);
+}
+
+TEST(GltfLoader, UnusedOrUnusableVerticesDoNotMoveTheScene) {
+  // The tent near the origin, plus vertices no triangle uses: one far out, one NaN (first, where
+  // a running min would keep it) and one infinite. Only the used, usable ones decide the centre.
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  Builder b;
+  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
+  const int pos = b.positions({nan, 0, 0, -1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f, 1e7f, 0, 0, inf, 0, 0});
+  const int ind = b.accessor(b.view(std::vector<uint16_t>{1, 2, 3, 2, 4, 3}), kUShort, "SCALAR", 6);
+  b.single({{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}});
+  const Scene s = load(b, "tent-stray-vertices");
+  EXPECT_EQ(s.origin, glm::dvec3(0.0));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0].triangles.size(), 2u);
+  EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(-1, -0.5f, 0));  // kept as written
+  // The same moved to 1e7: re-centred on the tent alone (x spacing there is 1: the .5 would be lost).
+  Builder far;
+  far.doc["materials"] = b.doc["materials"];
+  const int fpos = far.positions({nan, 0, 0, -1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f, 3e7f, 0, 0, inf, 0, 0});
+  const int find = far.accessor(far.view(std::vector<uint16_t>{1, 2, 3, 2, 4, 3}), kUShort, "SCALAR", 6);
+  far.single({{"attributes", {{"POSITION", fpos}}}, {"indices", find}, {"material", 0}}, {{"translation", {1e7, 0, 0}}});
+  const Scene moved = load(far, "tent-stray-vertices-far");
+  EXPECT_NEAR(moved.origin.x, 1e7, 1e-6);
+  EXPECT_NEAR(moved.origin.y, 0.5 * (double(-0.6f) + double(0.7f)), 1e-12);
+  ASSERT_EQ(moved.meshes.size(), 1u);
+  EXPECT_NEAR(moved.meshes[0].positions[1].x, -1.0f, 1e-6f);
 }
 
 TEST(GltfLoader, AccessorBoundsDoNotMoveTheScene) {

@@ -292,16 +292,15 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
   options.integrator.eyeLight = true;
   const rt::Framebuffer fast = rt::render(s, embree, options).image;
   const rt::Framebuffer full = rt::render(s, WithoutHitNormals(embree), options).image;
-  // The fast path is taken: Embree reports a normal on the grid's triangles.
+  // The fast path is taken: the render's camera packets report a normal on the grid's triangles.
   const rt::PinholeCamera camera(s.camera, 64, 48);
-  size_t withNormal = 0;
+  std::vector<rt::Ray> rays;
   for (int y = 0; y < 48; ++y)
-    for (int x = 0; x < 64; ++x) {
-      rt::Hit hit;
-      if (embree.intersect(camera.ray(x + 0.5, y + 0.5), hit) && hit.kind == rt::ShapeKind::Triangle &&
-          hit.ng != vec3(0.0f))
-        ++withNormal;
-    }
+    for (int x = 0; x < 64; ++x) rays.push_back(camera.ray(x + 0.5, y + 0.5));
+  std::vector<rt::Hit> hits(rays.size());
+  embree.intersectCoherent(rays, hits);
+  size_t withNormal = 0;
+  for (const rt::Hit& hit : hits) withNormal += hit.kind == rt::ShapeKind::Triangle && hit.ng != vec3(0.0f);
   EXPECT_GT(withNormal, 64u * 48u / 10u);
   float worst = 0;
   for (size_t i = 0; i < fast.pixels.size(); ++i)
@@ -313,6 +312,20 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
               withNormal, worst);
   // Embree's float cross product against the double one of the same float vertices: a few ULP.
   EXPECT_LE(worst, 1e-5f);
+
+  // Vertex colours vary k_d per hit: the fast path must step aside for them.
+  for (rt::TriangleMesh& m : s.meshes) {
+    m.colors.clear();
+    for (size_t v = 0; v < m.positions.size(); ++v) m.colors.push_back(Color(0.2f + 0.8f * float(v % 7) / 6.0f, 0.5f, 1.0f));
+  }
+  const rt::EmbreeIntersector coloured = intersector(s, true);
+  const rt::Framebuffer fastColoured = rt::render(s, coloured, options).image;
+  const rt::Framebuffer fullColoured = rt::render(s, WithoutHitNormals(coloured), options).image;
+  float worstColoured = 0;
+  for (size_t i = 0; i < fastColoured.pixels.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      worstColoured = std::max(worstColoured, std::abs(fastColoured.pixels[i][c] - fullColoured.pixels[i][c]));
+  EXPECT_LE(worstColoured, 1e-6f);
 }
 
 // --pixel explains the pixel the render made: its camera ray goes through the same packet. The
