@@ -1164,9 +1164,13 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
           glm::dvec3 olo(std::numeric_limits<double>::infinity()), ohi(-std::numeric_limits<double>::infinity());
           for (size_t v = 0; v < g.positions.size(); ++v) {
             const glm::dvec3& q = g.positions[v];
-            if (!used[v] || !(glm::all(glm::lessThanEqual(glm::abs(q), glm::dvec3(kMaxCoordinate))))) continue;
-            olo = glm::min(olo, q);
-            ohi = glm::max(ohi, q);
+            if (!used[v] || !(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate &&
+                              std::abs(q.z) <= kMaxCoordinate))
+              continue;
+            for (int k = 0; k < 3; ++k) {
+              olo[k] = std::min(olo[k], q[k]);
+              ohi[k] = std::max(ohi[k], q[k]);
+            }
           }
           if (!(olo.x <= ohi.x)) continue;
           for (const glm::dmat4& world : use.worlds)
