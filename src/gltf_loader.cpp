@@ -765,18 +765,25 @@ struct Placement {
   glm::dmat4 world;
 };
 
-// The box around the vertices a validated mesh's triangles use (a file may carry others): each
-// vertex visited once, in float, where min and max are exact anyway.
-std::pair<glm::dvec3, glm::dvec3> usedBounds(const TriangleMesh& m) {
-  std::vector<uint8_t> used(m.positions.size(), 0);
-  for (const glm::uvec3& t : m.triangles) used[t.x] = used[t.y] = used[t.z] = 1;
-  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-  for (size_t i = 0; i < m.positions.size(); ++i)
-    if (used[i]) {
-      lo = glm::min(lo, m.positions[i]);
-      hi = glm::max(hi, m.positions[i]);
+// The box around the vertices the triangles use (each visited once; a file may carry others),
+// counting only those validation keeps: finite and within ±kMaxCoordinate. Empty (lo > hi) when
+// none is left. Indices must be in range. Min and max are exact in any precision.
+template <class Positions>  // std::vector<glm::dvec3> (decoded) or a mesh's PaddedVec3Array
+std::pair<glm::dvec3, glm::dvec3> usedBounds(const Positions& positions, const std::vector<glm::uvec3>& triangles) {
+  std::vector<uint8_t> used(positions.size(), 0);
+  for (const glm::uvec3& t : triangles) used[t.x] = used[t.y] = used[t.z] = 1;
+  glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+  for (size_t v = 0; v < positions.size(); ++v) {
+    const glm::dvec3 q(positions[v]);
+    if (!used[v] || !(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate &&
+                      std::abs(q.z) <= kMaxCoordinate))
+      continue;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], q[k]);
+      hi[k] = std::max(hi[k], q[k]);
     }
-  return {glm::dvec3(lo), glm::dvec3(hi)};
+  }
+  return {lo, hi};
 }
 
 // tinygltf's file access for external buffers and images: only regular files in the model's
@@ -1156,22 +1163,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
           if (!isTriangles(model.meshes[meshIndex].primitives[pi])) continue;
           auto it = cache.find({meshIndex, pi});
           if (it == cache.end()) it = cache.emplace(std::make_pair(meshIndex, pi), readGeometry(c, meshIndex, pi)).first;
-          // The vertices the triangles use, each once, and only those validation will keep
-          // (finite, within ±kMaxCoordinate): a stray vertex must not move the scene.
-          const Geometry& g = it->second;
-          std::vector<uint8_t> used(g.positions.size(), 0);
-          for (const glm::uvec3& t : g.triangles) used[t.x] = used[t.y] = used[t.z] = 1;
-          glm::dvec3 olo(std::numeric_limits<double>::infinity()), ohi(-std::numeric_limits<double>::infinity());
-          for (size_t v = 0; v < g.positions.size(); ++v) {
-            const glm::dvec3& q = g.positions[v];
-            if (!used[v] || !(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate &&
-                              std::abs(q.z) <= kMaxCoordinate))
-              continue;
-            for (int k = 0; k < 3; ++k) {
-              olo[k] = std::min(olo[k], q[k]);
-              ohi[k] = std::max(ohi[k], q[k]);
-            }
-          }
+          // A stray vertex must not move the scene: only what the triangles use and validation keeps.
+          const auto [olo, ohi] = usedBounds(it->second.positions, it->second.triangles);
           if (!(olo.x <= ohi.x)) continue;
           for (const glm::dmat4& world : use.worlds)
             for (int corner = 0; corner < 8; ++corner) {
@@ -1361,7 +1354,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
   if (!cameraNode) {
     std::vector<std::pair<glm::dvec3, glm::dvec3>> meshBounds;
     for (const TriangleMesh& m : scene.meshes) {
-      meshBounds.push_back(usedBounds(m));
+      meshBounds.push_back(usedBounds(m.positions, m.triangles));
       if (!m.instanced) {
         lo = glm::min(lo, meshBounds.back().first);
         hi = glm::max(hi, meshBounds.back().second);
