@@ -1198,8 +1198,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
     for (size_t pi = 0; pi < gmesh.primitives.size(); ++pi) {
       const tinygltf::Primitive& prim = gmesh.primitives[pi];
       const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
-      const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-      if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      if (!isTriangles(prim)) {
+        const int mode = prim.mode;
         if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN) c.fail(path + ".mode", "unknown mode " + std::to_string(mode));
         if (warnedModes.insert(meshIndex).second)
           c.warn(idx("meshes", meshIndex) + ": point and line primitives skipped");

@@ -155,8 +155,7 @@ bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, Li
 
 Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
   if (!hit.found()) return scene_.render.background;
-  // A baked triangle whose k_d is the material's constant (no checker, texture, vertex colour or
-  // blended alpha) needs nothing from the scene but that constant: the backend's normal gives the
+  // A baked triangle whose k_d is the material's constant (uniformDiffuse) needs nothing from the scene but that constant: the backend's normal gives the
   // cosine, and the mesh's vertices are never fetched (on a 1M-triangle mesh they are cold). That
   // normal is Embree's float cross product: on a well-shaped triangle within a few ULP of the
   // double one, on a sliver 1e-5 wide and 2 long about 3% off (one 8-bit step), as in Embree's
@@ -165,7 +164,7 @@ Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
   if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance && hit.ng != glm::vec3(0.0f)) {
     const TriangleMesh& mesh = scene_.meshes[hit.shape];
     const Material& m = scene_.materials[mesh.material];
-    if (!m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() && m.alphaMode != AlphaMode::Blend)
+    if (uniformDiffuse(m, mesh))
       return m.diffuse *
              float(std::abs(glm::dot(glm::normalize(glm::dvec3(hit.ng)), glm::normalize(glm::dvec3(ray.direction)))));
   }

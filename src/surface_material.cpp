@@ -31,6 +31,10 @@ glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const Texture
 
 }  // namespace
 
+bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
+  return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
+}
+
 SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar) {
   const Material& m = scene.materials[si.material];
   SurfaceMaterial s;

@@ -15,4 +15,8 @@ struct SurfaceMaterial {
 // `planar`: the hit is on a Plane, whose checker is two-dimensional.
 SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar);
 
+// True when evaluateMaterial's kd on this mesh is the material's diffuse colour at every hit: no
+// checker, diffuse texture, vertex colours or blended alpha to look up.
+bool uniformDiffuse(const Material& m, const TriangleMesh& mesh);
+
 }  // namespace rt

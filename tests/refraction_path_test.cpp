@@ -24,16 +24,13 @@
 #include "integrator.h"
 #include "refraction.h"
 #include "scene_loader.h"
+#include "stability/stability_util.h"  // narrow: a float rounding GCC cannot skip
 
 namespace {
 
 namespace fs = std::filesystem;
 using glm::dvec3;
 using glm::vec3;
-
-// Rounding to float, out of line: GCC 12's SLP vectorizer was seen to drop a float rounding
-// followed by a widening back to double within one function (see CMakeLists.txt).
-[[gnu::noinline]] vec3 toFloat(const dvec3& v) { return vec3(v); }
 
 double angleBetween(const dvec3& a, const dvec3& b) {
   return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
@@ -95,9 +92,9 @@ TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
     // The same two refractions with the direction between the faces rounded to float.
     const auto inside = rt::shade::refract(dvec3(d), n, 1.0 / 1.5);
     ASSERT_TRUE(inside.has_value());
-    const auto out = rt::shade::refract(dvec3(toFloat(*inside)), n, 1.5);
+    const auto out = rt::shade::refract(dvec3(rt::stability::narrow(*inside)), n, 1.5);
     ASSERT_TRUE(out.has_value());
-    roundedOverBar += angleBetween(dvec3(toFloat(*out)), dvec3(d)) > 1e-6;
+    roundedOverBar += angleBetween(dvec3(rt::stability::narrow(*out)), dvec3(d)) > 1e-6;
   }
   std::printf("%d rays, %d exits: %d over 1e-6 rad (worst %.3g); rounded inside: %d over\n", rays, exits, overBar,
               worst, roundedOverBar);
