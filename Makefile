@@ -59,7 +59,7 @@ bench: build
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/src/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
-	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results
+	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 

@@ -3,7 +3,7 @@
 million-triangle OBJ that rt_gen_mesh writes, 640x480, the same camera, one camera ray per pixel
 shaded k_d·|N·D| (no shadow or secondary rays), on 1 and 2 threads.
 
-    viewer_peer.py RT_BINARY MESH_DIR OUT_DIR
+    viewer_peer.py RT_BINARY MESH_DIR OUT_DIR [OVERHEAD_BENCH]
 
 MESH_DIR holds mesh1m.obj and mesh1m.json (the rt scene naming it: image size and camera are read
 from it and passed to the viewer as --size, --vp, --vi, --vu, --fov). Writes OUT_DIR/peers_viewer.csv
@@ -13,8 +13,12 @@ The viewer: `viewer -i mesh1m.obj --size W H --vp … --vi … --vu … --fov F 
 --legacy` renders 4 untimed frames (the first builds the BVH), then times 20 and prints
 BENCHMARK_RENDER_MRAYPS_AVG, its mean over those frames. rt: `rt render mesh1m.json --eye-light
 --threads N --stats FILE`, one frame per process; Mrays/s = rays traced / render seconds from the
-stats. Runs alternate (viewer, rt, then rt, viewer, ...), each thread count in turn, REPS rounds
-(default 7, environment variable VIEWER_PEER_REPS). Standard library only.
+stats. With OVERHEAD_BENCH (rt_overhead_bench), a third run in each round times bare
+rtcIntersect16 on the same camera rays of mesh1m.json (`--only rtcIntersect16`: 4×4-pixel packets,
+coherent, warm, no shading): Embree's packet kernel alone, the ceiling of any renderer that calls
+it, so bare / viewer bounds rt / viewer. Runs alternate (viewer, rt, bare, then bare, rt, viewer,
+...), each thread count in turn, REPS rounds (default 7, environment variable VIEWER_PEER_REPS).
+Standard library only.
 """
 import csv
 import json
@@ -87,10 +91,30 @@ def run_rt(rt, scene, threads, tmp):
             "load_s": s["seconds"]["load"]}
 
 
+def run_bare(bench, scene, threads, tmp):
+    out = os.path.join(tmp, "bare.csv")
+    cmd = [bench, "--scene", scene, "--only", "rtcIntersect16", "--threads", str(threads), "--reps", "1",
+           "--min-seconds", "0.3", "--out", out]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    if p.returncode != 0:
+        fail(f"rt_overhead_bench failed ({p.returncode}): {' '.join(cmd)}\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
+    with open(out, newline="") as f:
+        rows = [r for r in csv.DictReader(f)
+                if r["kind"] == "camera" and r["side"] == "bare" and r["query"] == "rtcIntersect16"]
+    if len(rows) != 1:
+        fail(f"rt_overhead_bench wrote {len(rows)} rows of bare camera rtcIntersect16, not 1")
+    rays = int(rows[0]["rays"])
+    return {"mrays_per_s": float(rows[0]["mrays_median"]), "frame_s": rays / float(rows[0]["mrays_median"]) * 1e-6,
+            "rays_per_frame": rays, "source": "rt_overhead_bench bare camera rtcIntersect16"}
+
+
 def main():
-    if len(sys.argv) != 4:
-        fail("usage: viewer_peer.py RT_BINARY MESH_DIR OUT_DIR")
-    rt, mesh_dir, out_dir = sys.argv[1:]
+    if len(sys.argv) not in (4, 5):
+        fail("usage: viewer_peer.py RT_BINARY MESH_DIR OUT_DIR [OVERHEAD_BENCH]")
+    rt, mesh_dir, out_dir = sys.argv[1:4]
+    bench = sys.argv[4] if len(sys.argv) == 5 else None
+    if bench and not os.access(bench, os.X_OK):
+        fail(f"{bench} is not an executable")
     reps = int(os.environ.get("VIEWER_PEER_REPS", "7"))
     if reps < 1:
         fail("VIEWER_PEER_REPS must be at least 1")
@@ -119,9 +143,11 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         for rep in range(reps):
             for threads in THREADS:
-                order = ("viewer", "rt") if (rep + threads) % 2 == 0 else ("rt", "viewer")
+                order = ("viewer", "rt", "bare") if bench else ("viewer", "rt")
+                if (rep + threads) % 2: order = order[::-1]
                 for tool in order:
-                    r = run_viewer(viewer, obj, size, cam, threads) if tool == "viewer" else run_rt(rt, scene, threads, tmp)
+                    r = (run_viewer(viewer, obj, size, cam, threads) if tool == "viewer"
+                         else run_rt(rt, scene, threads, tmp) if tool == "rt" else run_bare(bench, scene, threads, tmp))
                     r.update(tool=tool, threads=threads, rep=rep)
                     runs.append(r)
                     print(f"  round {rep + 1}/{reps}, {threads} thread{'s' if threads > 1 else ''}: "
@@ -152,13 +178,23 @@ def main():
         f"Mrays/s, median (minimum–maximum) of {reps} alternating runs per cell; load average {load_before} before "
         f"and {load_average()} after ({total:.0f} s in all).",
         "",
-        "| threads | Embree viewer | rt `--eye-light` | rt / viewer (goal ≥ 2) |",
-        "|---|---|---|---|",
     ]
+    if bench:
+        lines += ["| threads | Embree viewer | rt `--eye-light` | bare rtcIntersect16 | rt / viewer (goal ≥ 2) "
+                  "| bare / viewer (rt's ceiling) | rt / bare |", "|---|---|---|---|---|---|---|"]
+    else:
+        lines += ["| threads | Embree viewer | rt `--eye-light` | rt / viewer (goal ≥ 2) |", "|---|---|---|---|"]
     for threads in THREADS:
         v, r = figures("viewer", threads), figures("rt", threads)
         ratio = statistics.median(r) / statistics.median(v)
-        lines.append(f"| {threads} | {cell(v)} | {cell(r)} | {ratio:.2f}{'' if ratio >= 2 else ' (**missed**)'} |")
+        verdict = f"{ratio:.2f}{'' if ratio >= 2 else ' (**missed**)'}"
+        if bench:
+            b = figures("bare", threads)
+            bm = statistics.median(b)
+            lines.append(f"| {threads} | {cell(v)} | {cell(r)} | {cell(b)} | {verdict} | "
+                         f"{bm / statistics.median(v):.2f} | {statistics.median(r) / bm:.0%} |")
+        else:
+            lines.append(f"| {threads} | {cell(v)} | {cell(r)} | {verdict} |")
     v1, v2 = statistics.median(figures("viewer", 1)), statistics.median(figures("viewer", 2))
     r1, r2 = statistics.median(figures("rt", 1)), statistics.median(figures("rt", 2))
     lines += [
@@ -177,6 +213,16 @@ def main():
         "its first touch of the BVH, the viewer's timed frames do not.",
         "",
     ]
+    if bench:
+        lines += [
+            "Bare rtcIntersect16: rt_overhead_bench (`--only rtcIntersect16`, one repetition of at least 0.3 s "
+            "per run) on the camera rays of the same scene, recorded through rt (pixel centres, 16×16 tiles, "
+            "4×4-pixel packets), traced on rt's own RTCScene with the coherent flag, repeated passes (warm, as the "
+            "viewer's timed frames), converted from rt's rays in the timed loop and nothing else: no shading, no "
+            "image. That is Embree's packet kernel alone, so bare / viewer is the most any renderer calling "
+            "rtcIntersect16 on these rays can reach against the viewer.",
+            "",
+        ]
     md_path = os.path.join(out_dir, "peers_viewer.md")
     with open(md_path, "w") as f:
         f.write("\n".join(lines))
