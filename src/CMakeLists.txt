@@ -47,3 +47,7 @@ add_dependencies(rt_core rt_oiio)  # so whatever links rt_core (rt, the tests) h
 
 add_executable(rt main.cpp render_command.cpp)
 target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# The camera's batch of rays vectorises its square roots only without errno (sqrt of a negative
+# would set it; these are sums of squares). Value-safe: no result changes.
+set_source_files_properties(camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

@@ -1,5 +1,6 @@
 #include "camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -20,12 +21,33 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
   up_ = up * halfHeight;
 }
 
-Ray PinholeCamera::ray(double x, double y) const {
-  const double sx = 2.0 * x / width_ - 1.0;   // −1 at the left edge, +1 at the right
-  const double sy = 1.0 - 2.0 * y / height_;  // +1 at the top edge
-  if (orthographic_) return Ray{glm::vec3(origin_ + sx * right_ + sy * up_), glm::vec3(forward_)};
-  const glm::dvec3 d = glm::normalize(forward_ + sx * right_ + sy * up_);
-  return Ray{glm::vec3(origin_), glm::vec3(d)};
+void PinholeCamera::rays(const glm::dvec2* at, size_t n, Ray* out) const {
+  if (orthographic_) {
+    for (size_t i = 0; i < n; ++i) out[i] = ray(at[i].x, at[i].y);
+    return;
+  }
+  constexpr size_t kChunk = 16;
+  alignas(64) double dx[kChunk], dy[kChunk], dz[kChunk];
+  const glm::vec3 origin(origin_);
+  for (size_t first = 0; first < n; first += kChunk) {
+    const size_t m = std::min(kChunk, n - first);
+    for (size_t i = 0; i < m; ++i) {
+      const double sx = 2.0 * at[first + i].x / width_ - 1.0;
+      const double sy = 1.0 - 2.0 * at[first + i].y / height_;
+      dx[i] = forward_.x + sx * right_.x + sy * up_.x;
+      dy[i] = forward_.y + sx * right_.y + sy * up_.y;
+      dz[i] = forward_.z + sx * right_.z + sy * up_.z;
+    }
+    // glm::normalize: v · (1 / √((x² + y²) + z²)).
+    for (size_t i = 0; i < m; ++i) {
+      const double inverse = 1.0 / std::sqrt((dx[i] * dx[i] + dy[i] * dy[i]) + dz[i] * dz[i]);
+      dx[i] *= inverse;
+      dy[i] *= inverse;
+      dz[i] *= inverse;
+    }
+    for (size_t i = 0; i < m; ++i)
+      out[first + i] = Ray{origin, glm::vec3(float(dx[i]), float(dy[i]), float(dz[i]))};
+  }
 }
 
 }  // namespace rt

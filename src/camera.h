@@ -2,6 +2,10 @@
 // parallel to the view direction from the image plane (orthographic).
 #pragma once
 
+#include <cstddef>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "ray.h"
@@ -15,8 +19,20 @@ class PinholeCamera {
   PinholeCamera(const Camera& camera, int width, int height);
 
   // The ray through image position (x, y) in pixels; (px + 0.5, py + 0.5) is pixel (px, py)'s
-  // centre, and row 0 is the top. The direction is unit length.
-  Ray ray(double x, double y) const;
+  // centre, and row 0 is the top. The direction is unit length. Inline: the renderer calls it
+  // once per sample, and a returned Ray stored field by field and then copied whole stalls the
+  // copy's load on every call.
+  Ray ray(double x, double y) const {
+    const double sx = 2.0 * x / width_ - 1.0;   // −1 at the left edge, +1 at the right
+    const double sy = 1.0 - 2.0 * y / height_;  // +1 at the top edge
+    if (orthographic_) return Ray{glm::vec3(origin_ + sx * right_ + sy * up_), glm::vec3(forward_)};
+    const glm::dvec3 d = glm::normalize(forward_ + sx * right_ + sy * up_);
+    return Ray{glm::vec3(origin_), glm::vec3(d)};
+  }
+
+  // out[i] = ray(at[i].x, at[i].y) for i < n, bit for bit: the same operations in the same order,
+  // arranged so that the compiler vectorises the square roots and divisions across rays.
+  void rays(const glm::dvec2* at, size_t n, Ray* out) const;
 
  private:
   glm::dvec3 origin_, forward_, right_, up_;  // right_ and up_: half the image plane's extent

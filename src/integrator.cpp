@@ -159,14 +159,15 @@ Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
   // cosine, and the mesh's vertices are never fetched (on a 1M-triangle mesh they are cold). That
   // normal is Embree's float cross product: on a well-shaped triangle within a few ULP of the
   // double one, on a sliver 1e-5 wide and 2 long about 3% off (one 8-bit step), as in Embree's
-  // own viewer. Normalised in double, since its length (the product of two edges) can pass
-  // float's range where the coordinates do not.
+  // own viewer. |N·D| / (|N| |D|) in double, since |N| (the product of two edges) can pass
+  // float's range where the coordinates do not; one square root instead of two normalisations.
   if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance && hit.ng != glm::vec3(0.0f)) {
     const TriangleMesh& mesh = scene_.meshes[hit.shape];
     const Material& m = scene_.materials[mesh.material];
-    if (uniformDiffuse(m, mesh))
-      return m.diffuse *
-             float(std::abs(glm::dot(glm::normalize(glm::dvec3(hit.ng)), glm::normalize(glm::dvec3(ray.direction)))));
+    if (uniformDiffuse(m, mesh)) {
+      const glm::dvec3 n(hit.ng), d(ray.direction);
+      return m.diffuse * float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
+    }
   }
   const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
@@ -194,6 +195,11 @@ struct BatchScratch {
 
 void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
                                          RayCounters& counters) const {
+  if (options_.eyeLight && !log_) {
+    counters.camera += rays.size();
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = eyeLight(rays[i], hits[i]);
+    return;
+  }
   if (log_ || options_.eyeLight) {
     for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
     return;

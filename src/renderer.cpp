@@ -80,6 +80,7 @@ struct Tile {
 // Per-task scratch, allocated once per task, reused by every tile it renders.
 struct Scratch {
   std::array<PixelPosition, kTilePixels> pixels;
+  std::array<glm::dvec2, kTilePixels> positions;  // image positions of the pixels' samples
   std::array<Ray, kTilePixels> rays;
   std::array<Hit, kTilePixels> hits;
   std::vector<Color> lattice;  // adaptive: the tile's pixel corners
@@ -135,15 +136,15 @@ class TileRenderer {
     for (int s = 0; s < spp; ++s) {
       for (size_t n = 0; n < count; ++n) {
         const int x = scratch.pixels[n].x, y = scratch.pixels[n].y;
-        double px = x + 0.5, py = y + 0.5;
+        glm::dvec2& at = scratch.positions[n];
+        at = glm::dvec2(x + 0.5, y + 0.5);
         if (spp > 1) {
           const SampleJitter j = sampleJitter(uint32_t(x), uint32_t(y), uint32_t(s));
           const int column = s % grid, row = (s / grid + column) % grid;
-          px = x + (double(column) + j.dx) / grid;
-          py = y + (double(row) + j.dy) / grid;
+          at = glm::dvec2(x + (double(column) + j.dx) / grid, y + (double(row) + j.dy) / grid);
         }
-        scratch.rays[n] = camera_.ray(px, py);
       }
+      camera_.rays(scratch.positions.data(), count, scratch.rays.data());
       traceBatch(count, scratch, radiance.data(), counters);
       for (size_t i = 0; i < count; ++i) sum[i] += radiance[i];
     }

@@ -1,5 +1,7 @@
 // The camera ray through a pixel centre, against directions computed by hand.
 #include <cmath>
+#include <cstring>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -45,4 +47,29 @@ TEST(Camera, VerticalFieldOfViewIsHonoured) {
   // The top edge of the image (y = 0) is 30° above the view direction.
   const rt::Ray top = camera.ray(5.0, 0.0);
   EXPECT_NEAR(std::atan2(top.direction.y, -top.direction.z), 30.0 * M_PI / 180.0, 1e-6);
+}
+
+// The batch is the renderer's path; ray() is the reference. Bit for bit, on a count that is not a
+// multiple of the batch's chunk, with positions off the pixel centres, in both projections.
+TEST(Camera, BatchOfRaysEqualsOneRayAtATimeBitForBit) {
+  for (const rt::Projection projection : {rt::Projection::Perspective, rt::Projection::Orthographic}) {
+    rt::Camera c;
+    c.from = vec3(1.25f, -3.5f, 7.0f);
+    c.to = vec3(-0.3f, 0.2f, 0.1f);
+    c.up = vec3(0.1f, 1.0f, 0.2f);
+    c.fovY = 37.0f;
+    c.projection = projection;
+    const rt::PinholeCamera camera(c, 641, 479);
+    std::vector<glm::dvec2> at;
+    for (int i = 0; i < 1000; ++i) at.emplace_back(0.641 * i + 0.013 * (i % 7), 479.0 - 0.4791 * i - 0.5 / (i + 1));
+    std::vector<rt::Ray> batch(at.size());
+    camera.rays(at.data(), at.size(), batch.data());
+    size_t differ = 0;
+    for (size_t i = 0; i < at.size(); ++i) {
+      const rt::Ray one = camera.ray(at[i].x, at[i].y);
+      differ += std::memcmp(&one.origin, &batch[i].origin, sizeof(vec3)) != 0 ||
+                std::memcmp(&one.direction, &batch[i].direction, sizeof(vec3)) != 0 || one.tMax != batch[i].tMax;
+    }
+    EXPECT_EQ(differ, 0u) << "projection " << int(projection);
+  }
 }
