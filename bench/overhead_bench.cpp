@@ -1024,15 +1024,19 @@ int main(int argc, char** argv) {
         return rep < 0 ? median(samples(c)) : samples(c)[size_t(rep)];
       };
       double seconds = 0.0;  // per 1e6 rays of rate
-      seconds += double(nc) / r("camera", packets ? "rtcIntersect16" : "rtcIntersect1 coherent");
+      // A kind the scene does not trace adds nothing (its rate, 0 rays over 0 s, is NaN).
+      const auto add = [&](size_t rays, const std::string& kind, const std::string& query) {
+        if (rays > 0) seconds += double(rays) / r(kind, query);
+      };
+      add(nc, "camera", packets ? "rtcIntersect16" : "rtcIntersect1 coherent");
       if (packets) {
-        seconds += double(nsc) / r("shadow-camera", "rtcOccluded16");
-        seconds += double(nss) / r("shadow-secondary", "rtcOccluded1");
+        add(nsc, "shadow-camera", "rtcOccluded16");
+        add(nss, "shadow-secondary", "rtcOccluded1");
       } else {
-        seconds += double(ns) / r("shadow", "rtcOccluded1");
+        add(ns, "shadow", "rtcOccluded1");
       }
-      seconds += double(nrl) / r("reflection", "rtcIntersect1");
-      seconds += double(nrr) / r("refraction", "rtcIntersect1");
+      add(nrl, "reflection", "rtcIntersect1");
+      add(nrr, "refraction", "rtcIntersect1");
       return total / seconds;
     };
     const auto mixRatio = [&](int t, bool packets) {
@@ -1061,14 +1065,14 @@ int main(int argc, char** argv) {
        << " reflection, " << rc.refraction << " refraction).\n"
        << "- Bare closest hit: rtcIntersect1/16 on rt's own RTCScene (nativeScene()), whose closest-hit callbacks do "
           "not read the context. Bare occlusion: on a copy of the geometry without filters (rt's scene has an occlusion "
-          "filter on the sphere user geometry, for the glass sphere, that casts the context to rt's private shadow "
-          "context: a plain context there would crash). The copy shares the mesh arrays and intersects the spheres with "
+          "filter on translucent geometry, in whitted.json the sphere user geometry for the glass sphere, that casts "
+          "the context to rt's private shadow context: a plain context there would crash). The copy shares the mesh arrays and intersects the spheres with "
           "rt's own routine; its occluded callback computes the roots of every sphere it is offered, blocks on an opaque "
           "one's and passes over the glass, so it answers blocked/unblocked as rt does, with the same sphere tests and "
           "without rt's filter calls and transmittance product. Rows marked (glass blocks) use a second copy where every "
           "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without translucency. Row "
-          "`camera, rtcIntersect1 coherent (copy)` traces the camera rays through the copy, to set beside rt's scene. Neither bare path sees the floor plane, which rt tests beside "
-          "Embree in double precision: that test is part of rt's overhead.\n"
+          "`camera, rtcIntersect1 coherent (copy)` traces the camera rays through the copy, to set beside rt's scene. Neither bare path sees the scene's planes (whitted.json's floor), "
+          "which rt tests beside Embree in double precision: that test is part of rt's overhead.\n"
        << "- Rays are converted from rt::Ray in the bare timed loops too. Rates: medians of " << opt.reps
        << " interleaved repetitions, each run ≥ " << opt.minSeconds << " s, a kind's bare and rt runs next to each "
           "other; rt/bare: the median over repetitions of the ratio within a repetition (the whole-render ratio against "
@@ -1105,6 +1109,7 @@ int main(int argc, char** argv) {
         {"refraction", nrr, "rtcIntersect1", "intersect", "refraction"},
     };
     for (const Row& row : rows) {
+      if (row.rays == 0) continue;  // a kind the scene does not trace
       md << "| " << row.kind << " | " << row.rays << " | " << row.bareQuery << " | " << (*row.rtQuery ? row.rtQuery : "–")
          << " |";
       for (int t : T) {

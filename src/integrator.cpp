@@ -103,11 +103,11 @@ struct WhittedIntegrator::LightSample {
   float attenuation = 1.0f;
 };
 
-WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction,
-                                                                const Hit& hit) const {
-  ShadingPoint p;
+// Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
+void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
+                                     ShadingPoint& p) const {
   p.direction = direction;
-  p.si = surfaceInteraction(scene_, ray, hit);
+  surfaceInteraction(scene_, ray, hit, p.si);
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
@@ -119,7 +119,6 @@ WhittedIntegrator::ShadingPoint WhittedIntegrator::shadingPoint(const Ray& ray, 
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
   p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();
-  return p;
 }
 
 bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const {
@@ -208,7 +207,7 @@ void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<co
   const size_t n = rays.size(), lights = scene_.lights.size();
   scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
-    if (hits[i].found()) scratch.points[i] = shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i]);
+    if (hits[i].found()) shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i], scratch.points[i]);
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
   scratch.samples.assign(n * lights, TracedSample{});
   for (size_t l = 0; l < lights; ++l) {
@@ -236,7 +235,9 @@ void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<co
 
 Color WhittedIntegrator::shade(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
                                const Color& pathWeight, RayCounters& counters) const {
-  return shadeAt(shadingPoint(ray, direction, hit), depth, pathWeight, counters, nullptr);
+  ShadingPoint p;
+  shadingPoint(ray, direction, hit, p);
+  return shadeAt(p, depth, pathWeight, counters, nullptr);
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,

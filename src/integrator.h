@@ -70,7 +70,7 @@ class WhittedIntegrator {
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
   // rounding to float for the intersector): refraction bends the double one.
-  ShadingPoint shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit) const;
+  void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit, ShadingPoint& p) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;

@@ -140,6 +140,12 @@ void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2) {
 
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit) {
   SurfaceInteraction si;
+  surfaceInteraction(scene, ray, hit, si);
+  return si;
+}
+
+void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+  si = SurfaceInteraction{};
   switch (hit.kind) {
     case ShapeKind::Sphere: analyticInteraction(scene, scene.spheres[hit.shape], ray, hit, si); break;
     case ShapeKind::Cylinder: analyticInteraction(scene, scene.cylinders[hit.shape], ray, hit, si); break;
@@ -153,7 +159,6 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
       break;
     case ShapeKind::None: break;
   }
-  return si;
 }
 
 }  // namespace rt

@@ -28,6 +28,9 @@ struct SurfaceInteraction {
 };
 
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit);
+// The same, written into `out` (reset first): a caller keeping it in a larger struct avoids
+// copying the returned one, whose load would wait on the stores that just made it.
+void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit, SurfaceInteraction& out);
 
 // A deterministic orthonormal tangent pair for a unit normal (Duff et al. 2017).
 void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2);
