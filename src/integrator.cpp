@@ -115,7 +115,7 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
   p.ns = flip ? -p.si.ns : p.si.ns;
   p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
-  p.sm = evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane);
+  evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane, p.sm);
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
   p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();

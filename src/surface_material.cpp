@@ -35,9 +35,8 @@ bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
   return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
 }
 
-SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar) {
+void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar, SurfaceMaterial& s) {
   const Material& m = scene.materials[si.material];
-  SurfaceMaterial s;
   s.kd = checkered(m, si.pattern, planar) * si.vertexColor;
   s.ks = m.specular;
   s.kr = m.reflect;
@@ -61,7 +60,6 @@ SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& s
     s.ka *= alpha;
     s.kt = transmitWithCoverage(m, alpha);
   }
-  return s;
 }
 
 }  // namespace rt

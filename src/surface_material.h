@@ -13,7 +13,13 @@ struct SurfaceMaterial {
 };
 
 // `planar`: the hit is on a Plane, whose checker is two-dimensional.
-SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar);
+// Written into `s`, every member set: the integrator keeps it inside its shading point.
+void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar, SurfaceMaterial& s);
+inline SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar) {
+  SurfaceMaterial s;
+  evaluateMaterial(scene, si, planar, s);
+  return s;
+}
 
 // True when evaluateMaterial's kd on this mesh is the material's diffuse colour at every hit: no
 // checker, diffuse texture, vertex colours or blended alpha to look up.
