@@ -37,7 +37,8 @@ test: build
 # python3 earlier on PATH would not see it).
 # The peers make bench compares against (POV-Ray 3.7, Embree's viewer tutorial): a list of their
 # own, installed by make bench only.
-BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy
+BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
+CALLGRIND_BUILD ?= build-callgrind
 
 bench: build
 	$(call install-missing,$(BENCH_PACKAGES))
@@ -61,7 +62,24 @@ bench: build
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
 	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
+	$(MAKE) --no-print-directory callgrind
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
+
+# Instructions per ray of rt's own code under valgrind's callgrind (bench/callgrind_profile.py), from an
+# x86-64-v3 build of rt (valgrind decodes no AVX-512) in $(CALLGRIND_BUILD). The report compares
+# against the previous bench/results/callgrind.csv when there is one: stable figures for comparing two
+# versions of the hot loop on a noisy machine. Needs the mesh make bench generates.
+.PHONY: callgrind
+callgrind: build
+	$(call install-missing,valgrind)
+	@[ -f $(CALLGRIND_BUILD)/build.ninja ] || cmake -S . -B $(CALLGRIND_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DRT_PORTABLE=ON -DBUILD_TESTING=OFF
+	cmake --build $(CALLGRIND_BUILD) -j $(JOBS) --target rt
+	@[ -f $(BUILD)/bench-data/mesh1m.glb ] || $(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
+	mkdir -p bench/results
+	@if [ -f bench/results/callgrind.csv ]; then cp bench/results/callgrind.csv $(CALLGRIND_BUILD)/baseline.csv; \
+	  baseline="--baseline $(CALLGRIND_BUILD)/baseline.csv"; fi; \
+	  /usr/bin/python3 bench/callgrind_profile.py $(CALLGRIND_BUILD)/src/rt $(BUILD)/bench-data bench/results $$baseline
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
 # bench/results/*.quick.* so that the full results stay.
@@ -75,7 +93,7 @@ bench-quick: build
 	  --ray-primitive bench/results/ray_primitive.quick.csv
 
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) $(CALLGRIND_BUILD)
 
 # Loader fuzzing and the sanitizer build. Their packages are a list of their own: the normal
 # build does not need clang.
