@@ -62,6 +62,8 @@ bench: build
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
 	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
+	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \
+	  --out bench/results/overhead_mesh1m.csv --md bench/results/overhead_mesh1m.md
 	$(MAKE) --no-print-directory callgrind
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 

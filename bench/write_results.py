@@ -69,6 +69,8 @@ def main():
              ("peers_povray.md", "rt against POV-Ray 3.7"),
              ("peers_viewer.md", "rt against Embree's viewer: camera rays with eye-light shading"),
              ("overhead.md", "Overhead against bare Embree"),
+             ("overhead_mesh1m.md", "Overhead against bare Embree on the 1M-triangle mesh (camera and shadow rays)"),
+             ("callgrind.md", "Instructions per ray of rt's own code (callgrind)"),
              ("load.md", "Loading a 1M-triangle mesh: load and build time, memory")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
     with open(os.path.join(RESULTS, "results.md"), "w") as f:
