@@ -78,6 +78,13 @@ double cpuSeconds() {
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// The kernel's share of cpuSeconds(): page faults, among them the zeroing of huge pages.
+double systemSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
+}
+
 // ---------------------------------------------------------------------------------------------
 // The child: one measurement, printed as "key value" lines.
 
@@ -122,20 +129,21 @@ void childGltf(const fs::path& glb, int threads, Report& r) {
   const long long base = statusBytes("VmRSS");
   bool peakOk = resetPeak();
   std::vector<std::string> warnings;
-  const double cpuLoadStart = cpuSeconds();
+  const double cpuLoadStart = cpuSeconds(), sysLoadStart = systemSeconds();
   auto start = Clock::now();
   const rt::Scene scene = rt::loadGltf(glb, warnings);
   const double load = secondsSince(start);
-  const double loadCpu = cpuSeconds() - cpuLoadStart;
+  const double loadCpu = cpuSeconds() - cpuLoadStart, loadSys = systemSeconds() - sysLoadStart;
   const long long rssLoad = statusBytes("VmRSS"), hwmLoad = statusBytes("VmHWM");
   peakOk = resetPeak() && peakOk;
-  const double cpuStart = cpuSeconds(), faultStart = minorFaults();
+  const double cpuStart = cpuSeconds(), sysStart = systemSeconds(), faultStart = minorFaults();
   start = Clock::now();
   rt::EmbreeOptions options;
   options.threads = threads;  // as `rt render --threads N` passes it
   const rt::EmbreeIntersector embree(scene, options);
   const double build = secondsSince(start);
   const double buildCpu = cpuSeconds() - cpuStart, buildFaults = minorFaults() - faultStart;
+  const double buildSys = systemSeconds() - sysStart;
   const long long rssBuild = statusBytes("VmRSS"), hwmBuild = statusBytes("VmHWM");
   r.add("triangles", double(scene.triangleCount()));
   r.add("vertices", double(scene.meshes.empty() ? 0 : scene.meshes[0].positions.size()));
@@ -146,6 +154,8 @@ void childGltf(const fs::path& glb, int threads, Report& r) {
   r.add("load_build_s", load + build);
   r.add("load_build_cpu_s", loadCpu + buildCpu);
   r.add("build_page_faults", buildFaults);
+  r.add("build_sys_s", buildSys);
+  r.add("load_build_user_s", loadCpu + buildCpu - loadSys - buildSys);
   r.add("rss_base", double(base));
   r.add("held_after_load", double(rssLoad - base));
   r.add("held_after_build", double(rssBuild - base));
@@ -181,7 +191,7 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   std::atomic<long long> deviceBytes{0};
 
   const std::string config = "threads=" + std::to_string(threads) + ",verbose=0";
-  const double cpuBareStart = cpuSeconds();
+  const double cpuBareStart = cpuSeconds(), sysBareStart = systemSeconds();
   const auto start = Clock::now();
   RTCDevice device = rtcNewDevice(config.c_str());
   if (!device) throw std::runtime_error("rtcNewDevice failed");
@@ -198,13 +208,14 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
   rtcReleaseGeometry(g);
-  const double cpuStart = cpuSeconds(), faultStart = minorFaults();
+  const double cpuStart = cpuSeconds(), sysStart = systemSeconds(), faultStart = minorFaults();
   const auto commitStart = Clock::now();
   rtcCommitScene(scene);
   const double commit = secondsSince(commitStart);
   const double commitCpu = cpuSeconds() - cpuStart, commitFaults = minorFaults() - faultStart;
+  const double commitSys = systemSeconds() - sysStart;
   const double total = secondsSince(start);
-  const double totalCpu = cpuSeconds() - cpuBareStart;
+  const double totalCpu = cpuSeconds() - cpuBareStart, totalSys = systemSeconds() - sysBareStart;
   const long long rssBuild = statusBytes("VmRSS"), hwmBuild = statusBytes("VmHWM");
   r.add("triangles", double(triangleCount));
   r.add("bare_s", total);
@@ -213,6 +224,8 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   r.add("commit_s", commit);
   r.add("commit_cpu_s", commitCpu);
   r.add("commit_page_faults", commitFaults);
+  r.add("commit_sys_s", commitSys);
+  r.add("bare_user_s", totalCpu - totalSys);
   r.add("rss_base", double(base));
   r.add("held_after_build", double(rssBuild - base));
   r.add("peak_build", double(hwmBuild - base));
@@ -466,6 +479,9 @@ int parentMain(const Options& o) {
      << "| the same ratio in CPU seconds (all threads; robust to other load, blind to scaling) | "
      << fmt("%.2f", med("gltf", 1, "load_build_cpu_s") / med("bare", 1, "bare_cpu_s")) << " | "
      << fmt("%.2f", med("gltf", 2, "load_build_cpu_s") / med("bare", 2, "bare_cpu_s")) << " |\n"
+     << "| the same ratio in user CPU seconds (without the kernel's page-fault time) | "
+     << fmt("%.2f", med("gltf", 1, "load_build_user_s") / med("bare", 1, "bare_user_s")) << " | "
+     << fmt("%.2f", med("gltf", 2, "load_build_user_s") / med("bare", 2, "bare_user_s")) << " |\n"
      << "| build / bare | " << fmt("%.2f", med("gltf", 1, "build_s") / med("bare", 1, "bare_s")) << " | "
      << fmt("%.2f", med("gltf", 2, "build_s") / med("bare", 2, "bare_s")) << " |\n"
      << "| load / bare | " << fmt("%.2f", med("gltf", 1, "load_s") / med("bare", 1, "bare_s")) << " | "
@@ -491,6 +507,13 @@ int parentMain(const Options& o) {
      << fmt("%.2f", med("bare", 2, "commit_cpu_s") / med("bare", 2, "commit_s"))
      << " at 1 and 2 threads. Under a load average above the core count, the wall-clock figures measure the "
         "machine's other work as much as ours; the fastest runs are the least disturbed.\n\n"
+     << "Kernel (system) CPU seconds during the build, median (min–max): rt " << range("gltf", 1, "build_sys_s", "%.3f")
+     << " and " << range("gltf", 2, "build_sys_s", "%.3f") << ", bare " << range("bare", 1, "commit_sys_s", "%.3f")
+     << " and " << range("bare", 2, "commit_sys_s", "%.3f") << " at 1 and 2 threads; page faults during the build: rt "
+     << fmt("%.0f", med("gltf", 1, "build_page_faults")) << ", bare " << fmt("%.0f", med("bare", 1, "commit_page_faults"))
+     << ". Embree asks for transparent huge pages for its BVH memory (madvise), so about 32 faults each zero a "
+        "2 MB page; a build far above its fastest run spends the difference there, in the kernel, not in Embree's or "
+        "rt's code.\n\n"
      << "## OBJ: rt's load against tinyobjloader's parse\n\n"
      << "Seconds, 2 threads (loading is serial).\n\n"
      << "| | seconds | × tinyobjloader |\n|---|---|---|\n"
