@@ -11,11 +11,12 @@ namespace {
 
 Color checkered(const Material& m, const glm::vec3& pattern, bool planar) {
   if (!m.checker) return m.diffuse;
-  // Parity of each cell index in double, so no cell index overflows an integer.
+  // Parity of each cell index in double, so no cell index overflows an integer: half an odd
+  // integer has fraction 0.5, half an even one 0 (both exact; past 2^53 every double is even).
   const double s = m.checker->size;
   const auto odd = [s](float coordinate) {
-    const double cell = std::floor(double(coordinate) / s);
-    return std::isfinite(cell) && std::fmod(std::abs(cell), 2.0) == 1.0;
+    const double half = 0.5 * std::floor(double(coordinate) / s);
+    return std::isfinite(half) && half - std::floor(half) == 0.5;
   };
   const bool flip = (odd(pattern.x) != odd(pattern.y)) != (!planar && odd(pattern.z));
   return flip ? m.checker->color : m.diffuse;

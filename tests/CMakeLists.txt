@@ -10,6 +10,7 @@ function(rt_test name)
 endfunction()
 
 rt_test(shaders_test)
+rt_test(surface_material_test)
 rt_test(fresnel_test)
 rt_test(shapes_test)
 rt_test(analytic_shapes_test)
