@@ -74,14 +74,12 @@ bench: build
 .PHONY: callgrind
 callgrind: build
 	$(call install-missing,valgrind)
-	@[ -f $(CALLGRIND_BUILD)/build.ninja ] || cmake -S . -B $(CALLGRIND_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
-	  -DRT_PORTABLE=ON -DBUILD_TESTING=OFF
+	cmake -S . -B $(CALLGRIND_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release -DRT_PORTABLE=ON -DBUILD_TESTING=OFF > /dev/null
 	cmake --build $(CALLGRIND_BUILD) -j $(JOBS) --target rt
 	@[ -f $(BUILD)/bench-data/mesh1m.glb ] || $(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	mkdir -p bench/results
-	@if [ -f bench/results/callgrind.csv ]; then cp bench/results/callgrind.csv $(CALLGRIND_BUILD)/baseline.csv; \
-	  baseline="--baseline $(CALLGRIND_BUILD)/baseline.csv"; fi; \
-	  /usr/bin/python3 bench/callgrind_profile.py $(CALLGRIND_BUILD)/src/rt $(BUILD)/bench-data bench/results $$baseline
+	/usr/bin/python3 bench/callgrind_profile.py $(CALLGRIND_BUILD)/src/rt $(BUILD)/bench-data bench/results \
+	  $$([ -f bench/results/callgrind.csv ] && echo --baseline bench/results/callgrind.csv)
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into
 # bench/results/*.quick.* so that the full results stay.

@@ -59,6 +59,8 @@ def short_name(function):
     function = function.replace("(anonymous namespace)", "{anonymous}")
     depth, cut = 0, None
     for i, ch in enumerate(function):
+        if ch in "<>" and re.search(r"operator(<|>|-|<<|>>)?$", function[:i]):
+            continue  # operator<, operator>, operator->, operator<<, ...: not a template bracket
         if ch in "<{":
             depth += 1
         elif ch in ">}":
@@ -151,13 +153,13 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         with open(mesh_scene) as f:
             desc = json.load(f)
-        desc["objects"][0]["file"] = MESH + ".glb"
-        glb_scene = os.path.join(mesh_dir, MESH + "-glb.json")  # beside the GLB: no outside path
+        desc["objects"][0]["file"] = os.path.abspath(glb)
+        glb_scene = os.path.join(tmp, MESH + "-glb.json")  # the GLB lies outside its folder
         with open(glb_scene, "w") as f:
             json.dump(desc, f)
         scenarios = [("whitted", [os.path.join(source, "scenes", "whitted.json")]),
-                     ("eye-light", [glb_scene, "--eye-light"]),
-                     ("mesh-shadow", [glb_scene])]
+                     ("eye-light", [glb_scene, "--allow-outside-paths", "--eye-light"]),
+                     ("mesh-shadow", [glb_scene, "--allow-outside-paths"])]
         for name, scenario_args in scenarios:
             rows += run_scenario(rt, name, scenario_args, tmp)
     total = time.time() - start
@@ -174,7 +176,7 @@ def main():
         "",
         "Written by bench/callgrind_profile.py: each scenario is one `rt render --threads 1` under valgrind's "
         "callgrind, counting only inside rt::render (not the load, the BVH build or the image output), rt built "
-        "for x86-64-v3 (build-callgrind). Instruction counts do not move with the machine's load: they are the "
+        f"for x86-64-v3 (`{rt}`). Instruction counts do not move with the machine's load: they are the "
         "figure for comparing two versions of rt's own code. Embree runs its AVX2 kernels under valgrind "
         "(no AVX-512), so its counts are not those of a native run. "
         f"whitted: scenes/whitted.json, default options; eye-light: {MESH}.glb with --eye-light; mesh-shadow: "

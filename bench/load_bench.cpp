@@ -511,9 +511,9 @@ int parentMain(const Options& o) {
      << " and " << range("gltf", 2, "build_sys_s", "%.3f") << ", bare " << range("bare", 1, "commit_sys_s", "%.3f")
      << " and " << range("bare", 2, "commit_sys_s", "%.3f") << " at 1 and 2 threads; page faults during the build: rt "
      << fmt("%.0f", med("gltf", 1, "build_page_faults")) << ", bare " << fmt("%.0f", med("bare", 1, "commit_page_faults"))
-     << ". Embree asks for transparent huge pages for its BVH memory (madvise), so about 32 faults each zero a "
-        "2 MB page; a build far above its fastest run spends the difference there, in the kernel, not in Embree's or "
-        "rt's code.\n\n"
+     << ". Embree asks for transparent huge pages for its BVH memory (madvise), so most of those faults each zero "
+        "a 2 MB page; a build far above its fastest run spends the difference there, in the kernel, not in Embree's "
+        "or rt's code.\n\n"
      << "## OBJ: rt's load against tinyobjloader's parse\n\n"
      << "Seconds, 2 threads (loading is serial).\n\n"
      << "| | seconds | × tinyobjloader |\n|---|---|---|\n"

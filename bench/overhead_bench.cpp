@@ -1047,7 +1047,7 @@ int main(int argc, char** argv) {
     };
 
     std::ostringstream md;
-    md << "# Overhead against bare Embree\n\n"
+    md << "# Overhead against bare Embree: " << fs::path(opt.scene).filename().string() << "\n\n"
        << "Written by `rt_overhead_bench` (bench/overhead_bench.cpp; its header says how every figure is taken).\n\n"
        << "- Scene: " << fs::path(opt.scene).filename().string() << " at " << scene.render.width << "×"
        << scene.render.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow (" << nsc
@@ -1152,7 +1152,7 @@ int main(int argc, char** argv) {
     md << "\n";
     cpu = true;
     for (const Row& row : rows) {
-      if (!*row.rtQuery) continue;
+      if (!*row.rtQuery || row.rays == 0) continue;
       md << "| " << row.kind << " | " << row.bareQuery << " | " << row.rtQuery << " |";
       for (int t : T) md << ' ' << fmt("%.0f%%", 100.0 * ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)) << " |";
       md << "\n";

@@ -34,7 +34,7 @@ bool oddCell(float coordinate, float size) {
 TEST(Checker, CellParityMatchesIntegerArithmetic) {
   for (const float size : {1.0f, 0.5f, 0.37f}) {
     const rt::Scene scene = checkerScene(size);
-    int wrong = 0, seconds = 0;
+    int wrong = 0, seconds = 0, cases = 0;
     for (int i = -400; i <= 400; ++i)
       for (int j = -7; j <= 7; ++j) {
         const glm::vec3 p(0.0731f * float(i), 1.13f * float(j) + 0.01f, -0.618f * float(i + j));
@@ -42,9 +42,11 @@ TEST(Checker, CellParityMatchesIntegerArithmetic) {
         const bool expected = (oddCell(p.x, size) != oddCell(p.y, size)) != (!planar && oddCell(p.z, size));
         wrong += second(scene, p, planar) != expected;
         seconds += expected;
+        ++cases;
       }
     EXPECT_EQ(wrong, 0) << "size " << size;
-    EXPECT_GT(seconds, 0);  // both colours occur
+    EXPECT_GT(seconds, 0);      // both colours occur
+    EXPECT_LT(seconds, cases);
   }
 }
 
