@@ -19,9 +19,9 @@ class PinholeCamera {
   PinholeCamera(const Camera& camera, int width, int height);
 
   // The ray through image position (x, y) in pixels; (px + 0.5, py + 0.5) is pixel (px, py)'s
-  // centre, and row 0 is the top. The direction is unit length. Inline: the renderer calls it
-  // once per sample, and a returned Ray stored field by field and then copied whole stalls the
-  // copy's load on every call.
+  // centre, and row 0 is the top. The direction is unit length. Inline: adaptive antialiasing
+  // calls it once per sample, and a returned Ray stored field by field and then copied whole
+  // stalls the copy's load on every call.
   Ray ray(double x, double y) const {
     const double sx = 2.0 * x / width_ - 1.0;   // −1 at the left edge, +1 at the right
     const double sy = 1.0 - 2.0 * y / height_;  // +1 at the top edge
