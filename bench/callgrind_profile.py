@@ -110,9 +110,8 @@ def run_scenario(rt, name, args, tmp):
     return rows
 
 
-def per_ray(rows, scenario, object_=None, function=None):
-    sel = [r for r in rows if r["scenario"] == scenario and (object_ is None or r["object"] == object_)
-           and (function is None or r["function"] == function)]
+def per_ray(rows, scenario, object_=None):
+    sel = [r for r in rows if r["scenario"] == scenario and (object_ is None or r["object"] == object_)]
     if not sel:
         return None
     rays = sel[0]["rays"]
