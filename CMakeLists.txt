@@ -4,6 +4,7 @@ project(rt VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # build/compile_commands.json, for clangd and clang-tidy
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
@@ -16,6 +17,9 @@ option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; ma
 add_library(rt_flags INTERFACE)
 target_compile_options(rt_flags INTERFACE
   -Wall -Wextra
+  # A switch over an enum that misses a value does not compile: every dispatch over shape kinds,
+  # backends and options names each case, and none hides behind a default.
+  -Werror=switch
   # No FMA contraction: GCC 12 fuses a*b - c*d into an FMA by default, which breaks the
   # watertight triangle test (measured: 29,350 leaks per million rays instead of 0) and shifts
   # every float-versus-reference accuracy figure. Never add -ffast-math either.
@@ -25,7 +29,7 @@ target_compile_options(rt_flags INTERFACE
   # doubles (measured here with plain structs, not only glm). -fno-tree-slp-vectorize cures it
   # but costs 12% of the whitted.json render (0.157 against 0.140 s, 1 thread, medians of 9) and
   # changes no render and no stability figure, so it stays on: a round trip whose rounding
-  # matters goes through an out-of-line helper (widen/narrow in src/stability/stability_util.h).
+  # matters goes through an out-of-line helper (widen/narrow in src/geometry/float_error.h).
   $<$<CONFIG:Release>:-O3>)
 if(RT_PORTABLE)
   target_compile_options(rt_flags INTERFACE -march=x86-64-v3)

@@ -1,53 +1,91 @@
-# rt_core: everything but main, so tests link the same code the renderer runs.
-add_library(rt_core STATIC
-  scene_loader.cpp
-  obj_loader.cpp
-  gltf_loader.cpp
-  model_files.cpp
-  mesh_validation.cpp
-  json_reader.cpp
-  transform_reader.cpp
-  image_output.cpp
-  image_compare.cpp
-  camera.cpp
-  surface_interaction.cpp
-  texture_sampling.cpp
-  image_decoder.cpp
-  coverage.cpp
-  surface_material.cpp
-  exposure.cpp
-  embree_intersector.cpp
-  naive_intersector.cpp
-  integrator.cpp
-  renderer.cpp
-  process_clock.cpp
-  render_stats.cpp
-  ray_tree_report.cpp
-  stability/wilson.cpp
-  stability/stability_cases.cpp
-  stability/stability_report.cpp
-  stability/triangle_cases.cpp
-  stability/analytic_cases.cpp
-  stability/render_cases.cpp
-  stability/scene_cases.cpp
-)
-target_include_directories(rt_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rt_core
-  PUBLIC rt_flags rt_shaders glm::glm TBB::tbb
-  PRIVATE embree OpenEXR::OpenEXR PNG::PNG tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-target_compile_definitions(rt_core PUBLIC RT_VERSION="${PROJECT_VERSION}")
+# The renderer as stage libraries, each depending only on the stages below it:
+#
+#   app → stability → render → accel → geometry → scene
+#                   ↘ input ↗        output ↗
+#
+# A stage's public headers sit in its folder, its private ones in <stage>/detail/. A stage's
+# include path holds its own folders and the public folders of the stages it names in DEPENDS,
+# so a header of a stage above is not found; tests/layout_test.py checks the rest (no include of
+# another stage's detail/, no public header including a private one) against the graph this file
+# writes to ${CMAKE_BINARY_DIR}/layout.json.
 
-# Images are decoded by the rt_oiio module, which rt_core dlopens on first use; neither rt_core nor
-# rt links OpenImageIO. The loader looks beside the executable, then at the build tree's copy.
-add_subdirectory(modules)
-target_link_libraries(rt_core PRIVATE ${CMAKE_DL_LIBS})
-set_source_files_properties(image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
-  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:rt_oiio>\"")
-add_dependencies(rt_core rt_oiio)  # so whatever links rt_core (rt, the tests) has the module built
+# rt_stage(<name> SOURCES <cpp...> [DEPENDS <stage...>] [PUBLIC_LIBS <target...>] [PRIVATE_LIBS <target...>])
+# makes the static library rt_<name> from src/<name>/.
+function(rt_stage name)
+  cmake_parse_arguments(S "" "" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  set(dir ${CMAKE_CURRENT_SOURCE_DIR}/${name})
+  list(TRANSFORM S_SOURCES PREPEND ${dir}/)
+  add_library(rt_${name} STATIC ${S_SOURCES})
+  target_include_directories(rt_${name} PUBLIC ${dir})
+  if(EXISTS ${dir}/detail)
+    target_include_directories(rt_${name} PRIVATE ${dir}/detail)
+  endif()
+  set(deps "")
+  foreach(dep IN LISTS S_DEPENDS)
+    if(NOT TARGET rt_${dep})
+      message(FATAL_ERROR "stage ${name} depends on ${dep}, which is not defined before it")
+    endif()
+    list(APPEND deps rt_${dep})
+  endforeach()
+  target_link_libraries(rt_${name} PUBLIC rt_flags ${deps} ${S_PUBLIC_LIBS} PRIVATE ${S_PRIVATE_LIBS})
+  set_property(GLOBAL APPEND PROPERTY RT_STAGES ${name})
+  set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
+endfunction()
 
-add_executable(rt main.cpp render_command.cpp)
-target_link_libraries(rt PRIVATE rt_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+rt_stage(scene SOURCES texture_sampling.cpp
+  PUBLIC_LIBS rt_shaders glm::glm)
+rt_stage(geometry SOURCES surface_interaction.cpp
+  DEPENDS scene)
+rt_stage(output SOURCES image_output.cpp image_compare.cpp
+  DEPENDS scene
+  PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
+rt_stage(input
+  SOURCES scene_loader.cpp obj_loader.cpp gltf_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
+          detail/json_reader.cpp detail/transform_reader.cpp
+  DEPENDS scene
+  PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp coverage.cpp
+  DEPENDS geometry scene
+  PUBLIC_LIBS TBB::tbb
+  PRIVATE_LIBS embree)
+rt_stage(render
+  SOURCES camera.cpp integrator.cpp renderer.cpp surface_material.cpp exposure.cpp process_clock.cpp
+  DEPENDS accel geometry output scene
+  PUBLIC_LIBS TBB::tbb)
+rt_stage(stability
+  SOURCES wilson.cpp stability_cases.cpp stability_report.cpp triangle_cases.cpp analytic_cases.cpp render_cases.cpp
+          scene_cases.cpp
+  DEPENDS render accel input geometry output scene
+  PRIVATE_LIBS embree)
+rt_stage(app SOURCES render_command.cpp render_stats.cpp ray_tree_report.cpp
+  DEPENDS stability render accel input geometry output scene
+  PUBLIC_LIBS CLI11::CLI11)
+target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
 
 # The camera's batch of rays vectorises its square roots only without errno (sqrt of a negative
 # would set it; these are sums of squares). Value-safe: no result changes.
-set_source_files_properties(camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+set_source_files_properties(render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+
+# Images are decoded by the rt_oiio module, which rt_input dlopens on first use; no stage and not
+# rt links OpenImageIO. The loader looks beside the executable, then at the build tree's copy.
+add_subdirectory(input/modules)
+set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
+  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:rt_oiio>\"")
+add_dependencies(rt_input rt_oiio)  # so whatever links rt_input (rt, the tests) has the module built
+
+# The executable stays at build/src/rt, where the Makefile, the benchmarks and the docs name it.
+add_executable(rt app/main.cpp)
+target_link_libraries(rt PRIVATE rt_app)
+set_target_properties(rt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+
+# The stage graph for tests/layout_test.py: each stage, its folder and the stages it may use.
+get_property(stages GLOBAL PROPERTY RT_STAGES)
+set(graph "")
+foreach(stage IN LISTS stages)
+  get_property(deps GLOBAL PROPERTY RT_STAGE_DEPENDS_${stage})
+  list(TRANSFORM deps REPLACE "(.+)" "\"\\1\"")
+  list(JOIN deps ", " joined)
+  list(APPEND graph "  \"${stage}\": [${joined}]")
+endforeach()
+list(JOIN graph ",\n" graph)
+file(WRITE ${CMAKE_BINARY_DIR}/layout.json "{\n${graph}\n}\n")

@@ -1,9 +1,18 @@
 include(GoogleTest)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+# The stage layout: every include of src/ against the graph src/CMakeLists.txt wrote.
+add_test(NAME layout COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layout_test.py ${CMAKE_BINARY_DIR}/layout.json)
 
 # One executable per suite; each runs from the project root so scenes/ and ../shared resolve.
+# rt_test(<name> [DETAIL <stage...>]): DETAIL lets a suite include those stages' private headers.
 function(rt_test name)
+  cmake_parse_arguments(T "" "" "DETAIL" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE rt_core GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(${name} PRIVATE rt_app GTest::gtest_main nlohmann_json::nlohmann_json)
+  foreach(stage IN LISTS T_DETAIL)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/${stage}/detail)
+  endforeach()
   target_compile_definitions(${name} PRIVATE
     RT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" RT_BINARY="$<TARGET_FILE:rt>")
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 30)
@@ -16,7 +25,7 @@ rt_test(shapes_test)
 rt_test(analytic_shapes_test)
 rt_test(quadratic_forms_test)
 rt_test(triangle_tests_test)
-rt_test(shadow_accumulator_test)
+rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(camera_test)
 rt_test(transform_test)
 rt_test(antialiasing_test)

@@ -24,7 +24,7 @@
 #include "integrator.h"
 #include "refraction.h"
 #include "scene_loader.h"
-#include "stability/stability_util.h"  // narrow: a float rounding GCC cannot skip
+#include "float_error.h"  // narrow: a float rounding GCC cannot skip
 
 namespace {
 
@@ -92,9 +92,9 @@ TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
     // The same two refractions with the direction between the faces rounded to float.
     const auto inside = rt::shade::refract(dvec3(d), n, 1.0 / 1.5);
     ASSERT_TRUE(inside.has_value());
-    const auto out = rt::shade::refract(dvec3(rt::stability::narrow(*inside)), n, 1.5);
+    const auto out = rt::shade::refract(dvec3(rt::narrow(*inside)), n, 1.5);
     ASSERT_TRUE(out.has_value());
-    roundedOverBar += angleBetween(dvec3(rt::stability::narrow(*out)), dvec3(d)) > 1e-6;
+    roundedOverBar += angleBetween(dvec3(rt::narrow(*out)), dvec3(d)) > 1e-6;
   }
   std::printf("%d rays, %d exits: %d over 1e-6 rad (worst %.3g); rounded inside: %d over\n", rays, exits, overBar,
               worst, roundedOverBar);

@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "input_error.h"
-#include "stability/stability_report.h"
+#include "stability_report.h"
 
 namespace st = rt::stability;
 

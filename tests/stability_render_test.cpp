@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "stability/stability_case.h"
+#include "stability_case.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "stability/stability_case.h"
+#include "stability_case.h"
 
 namespace rt::stability {
 std::vector<Result> runSharedEdges(const Options&);

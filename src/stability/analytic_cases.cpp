@@ -35,7 +35,7 @@ using LD = long double;
 
 constexpr float kFloatEps = std::numeric_limits<float>::epsilon();
 
-// Exact widening to long double, out of line like widen() and narrow() in stability_util.h.
+// Exact widening to long double, out of line like widen() and narrow() in float_error.h.
 [[gnu::noinline]] L3 widenL(const F3& v) { return L3(LD(v.x), LD(v.y), LD(v.z)); }
 
 // Uniform doubles in [0, 1) from mt19937_64 (portable, unlike std::uniform_*_distribution); its

@@ -4,14 +4,14 @@
 
 if(NOT RT_FUZZ)
   add_executable(fuzz_replay fuzz_replay.cpp fuzz_input.cpp)
-  target_link_libraries(fuzz_replay PRIVATE rt_core)
+  target_link_libraries(fuzz_replay PRIVATE rt_input)
   foreach(kind json obj gltf)
     add_test(NAME fuzz_replay_${kind}
              COMMAND fuzz_replay ${kind} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${kind})
     set_tests_properties(fuzz_replay_${kind} PROPERTIES LABELS fuzz-replay TIMEOUT 120)
   endforeach()
   add_executable(loader_limits_test loader_limits_test.cpp)
-  target_link_libraries(loader_limits_test PRIVATE rt_core GTest::gtest_main)
+  target_link_libraries(loader_limits_test PRIVATE rt_input GTest::gtest_main)
   gtest_discover_tests(loader_limits_test PROPERTIES LABELS fuzz-replay)
   return()
 endif()
@@ -28,18 +28,18 @@ endif()
 set(RT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
 add_library(rt_fuzz_loaders STATIC
-  ${src}/scene_loader.cpp
-  ${src}/obj_loader.cpp
-  ${src}/gltf_loader.cpp
-  ${src}/mesh_validation.cpp
-  ${src}/json_reader.cpp
-  ${src}/model_files.cpp
-  ${src}/transform_reader.cpp
-  ${src}/image_decoder.cpp
-  ${src}/texture_sampling.cpp
+  ${src}/input/scene_loader.cpp
+  ${src}/input/obj_loader.cpp
+  ${src}/input/gltf_loader.cpp
+  ${src}/input/mesh_validation.cpp
+  ${src}/input/detail/json_reader.cpp
+  ${src}/input/model_files.cpp
+  ${src}/input/detail/transform_reader.cpp
+  ${src}/input/image_decoder.cpp
+  ${src}/scene/texture_sampling.cpp
   fuzz_input.cpp
   third_party_impl.cpp)
-target_include_directories(rt_fuzz_loaders PUBLIC ${src})
+target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
 target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
 # constructor refers to it otherwise).

@@ -1,4 +1,5 @@
-// Small pieces the stability cases share: a seeded generator and exact float/double conversions.
+// Small pieces the stability cases share: a seeded generator (and, from float_error.h, exact
+// float/double conversions).
 #pragma once
 
 #include <algorithm>
@@ -8,11 +9,9 @@
 
 #include <glm/vec3.hpp>
 
-namespace rt::stability {
+#include "float_error.h"
 
-// Exact float values in double: out of line so GCC 12's vectoriser cannot skip a float rounding.
-[[gnu::noinline]] inline glm::dvec3 widen(const glm::vec3& v) { return glm::dvec3(double(v.x), double(v.y), double(v.z)); }
-[[gnu::noinline]] inline glm::vec3 narrow(const glm::dvec3& v) { return glm::vec3(float(v.x), float(v.y), float(v.z)); }
+namespace rt::stability {
 
 // SplitMix64: small, fast, the same sequence on every platform.
 class Rng {

@@ -8,7 +8,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene.h"
+#include "color.h"
 
 namespace rt {
 

@@ -3,7 +3,7 @@
 
 #include <vector>
 
-#include "scene.h"
+#include "color.h"
 
 namespace rt {
 

@@ -18,6 +18,11 @@ constexpr T gamma(int n) {
   return (T(n) * u) / (T(1) - T(n) * u);
 }
 
+// Exact float values in double, and double rounded to float: out of line so that GCC 12's SLP
+// vectoriser cannot drop a rounding to float that is widened back within one function.
+[[gnu::noinline]] inline glm::dvec3 widen(const glm::vec3& v) { return glm::dvec3(double(v.x), double(v.y), double(v.z)); }
+[[gnu::noinline]] inline glm::vec3 narrow(const glm::dvec3& v) { return glm::vec3(float(v.x), float(v.y), float(v.z)); }
+
 inline float nextFloatUp(float v) {
   if (std::isinf(v) && v > 0.0f) return v;
   if (v == -0.0f) v = 0.0f;

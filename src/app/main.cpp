@@ -10,7 +10,7 @@
 
 #include "input_error.h"
 #include "render_command.h"
-#include "stability/stability_report.h"
+#include "stability_report.h"
 
 namespace {
 

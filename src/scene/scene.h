@@ -11,13 +11,12 @@
 #include <glm/vec3.hpp>
 
 #include "affine_transform.h"
+#include "color.h"
 #include "fresnel.h"
 #include "padded_vec3_array.h"
 #include "texture.h"
 
 namespace rt {
-
-using Color = glm::vec3;  // linear RGB, never clamped before output
 
 struct Checker {
   Color color{0.0f};  // the second diffuse colour
