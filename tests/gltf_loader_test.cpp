@@ -533,7 +533,7 @@ TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
   // The control: the same file in its own coordinates is visibly another picture.
   const fs::path file = farFile.write("tent-far-kept");
   std::vector<std::string> warnings;
-  const Scene kept = loadGltf(file, warnings, {}, {}, {}, glm::dmat4(1.0));  // placed as written
+  const Scene kept = loadGltf(file, warnings, {.root = glm::dmat4(1.0)});  // placed as written
   fs::remove(file);
   EXPECT_EQ(kept.origin, glm::dvec3(0.0));
   const size_t asWritten = pixelsApart(nearScene, kept);

@@ -155,7 +155,7 @@ TEST(Packets, CameraPacketsOnAScannedMesh) {
   std::vector<std::string> warnings;
   rt::FileAccess access;
   access.allowOutsidePaths = true;
-  rt::Scene s = rt::loadGltf(file, warnings, {}, {}, access);
+  rt::Scene s = rt::loadGltf(file, warnings, {.files = access});
   s.render.width = 200;
   s.render.height = 150;
   const Agreement a = compareCameraHits(s);
@@ -337,7 +337,7 @@ TEST(Packets, PixelRayTreeFollowsThePacketRender) {
   std::vector<std::string> warnings;
   rt::FileAccess access;
   access.allowOutsidePaths = true;
-  rt::Scene s = rt::loadGltf(file, warnings, {}, {}, access);
+  rt::Scene s = rt::loadGltf(file, warnings, {.files = access});
   s.render.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
   s.render.height = 640;
   const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);

@@ -93,10 +93,11 @@ int runRender(const RenderCommand& command) {
   const bool gltf = rt::isGltfPath(command.scene);
   if (!gltf && (command.gltfScene || !command.gltfCamera.empty()))
     throw rt::InputError("--scene and --camera apply to .gltf and .glb files only");
-  rt::Scene scene = gltf ? rt::loadGltf(command.scene, warnings, command.gltfScene,
-                                        command.gltfCamera.empty() ? std::nullopt
-                                                                   : std::optional<std::string>(command.gltfCamera),
-                                        command.files)
+  rt::Scene scene = gltf ? rt::loadGltf(command.scene, warnings,
+                                        {.scene = command.gltfScene,
+                                         .camera = command.gltfCamera.empty() ? std::nullopt
+                                                                              : std::optional(command.gltfCamera),
+                                         .files = command.files})
                          : rt::loadScene(command.scene, warnings, command.files);
   // Identical warnings (one per mesh, for a file of many copies) print once, in first-seen order,
   // with their count.

@@ -885,9 +885,11 @@ bool isGltfPath(const fs::path& file) {
 
 namespace {
 
-Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-                   std::optional<std::string> cameraChoice, const FileAccess& access,
-                   const std::optional<glm::dmat4>& root) {
+Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, const GltfLoadOptions& options) {
+  const std::optional<int>& sceneIndex = options.scene;
+  const std::optional<std::string>& cameraChoice = options.camera;
+  const FileAccess& access = options.files;
+  const std::optional<glm::dmat4>& root = options.root;
   const std::string name = file.string();
   std::vector<unsigned char> bytes;
   if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
@@ -1431,10 +1433,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, std
 
 }  // namespace
 
-Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex,
-               std::optional<std::string> cameraChoice, const FileAccess& access,
-               const std::optional<glm::dmat4>& root) {
-  Scene scene = loadGltfFile(file, warnings, sceneIndex, cameraChoice, access, root);
+Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, const GltfLoadOptions& options) {
+  Scene scene = loadGltfFile(file, warnings, options);
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);

@@ -12,19 +12,25 @@
 
 namespace rt {
 
-// Loads a .gltf or .glb (scene `sceneIndex`, else the file's `scene`, else scenes[0]) into a new Scene: every
-// node-primitive becomes one baked TriangleMesh (world-space vertices; this slice flattens instances), plus the
-// materials, lights and camera. InputError "<file>: <glTF path>: <reason>" (e.g. meshes[2].primitives[0].indices)
-// for anything malformed. Warnings to `warnings`. External buffers and images are read only from
-// regular files inside the file's folder unless `access` allows outside paths (model_files.h).
+// How a glTF file is loaded: which of its scenes and cameras, which files it may read, and where
+// a JSON scene places it.
+struct GltfLoadOptions {
+  std::optional<int> scene;            // by index; absent: the file's `scene`, else scenes[0]
+  std::optional<std::string> camera;   // a name, or an index as a string; absent: the first placed
+  FileAccess files;                    // external buffers and images: inside the file's folder unless allowed
+  // A JSON scene's placement of the file (its re-centring included), applied to every node in
+  // double; the file is then not re-centred on its own.
+  std::optional<glm::dmat4> root;
+};
+
+// Loads a .gltf or .glb into a new Scene: its placed meshes (a mesh placed once baked into world
+// space, one placed several times built once and placed as Scene::instances), materials, lights
+// and camera (docs/scene-format.md gives the material rule). InputError "<file>: <glTF path>:
+// <reason>" (e.g. meshes[2].primitives[0].indices) for anything malformed; warnings to `warnings`.
 // A file whose camera (or, without one, its geometry's centre) is farther than kRecentreBeyond
 // out is re-centred on it (Scene::origin).
-Scene loadGltf(const std::filesystem::path& file, std::vector<std::string>& warnings, std::optional<int> sceneIndex = {},
-               std::optional<std::string> camera = {},  // camera: a name or an index as a string
-               const FileAccess& access = {},
-               // A JSON scene's placement of the file (its re-centring included), applied to every
-               // node in double; the file is then not re-centred on its own.
-               const std::optional<glm::dmat4>& root = {});
+Scene loadGltf(const std::filesystem::path& file, std::vector<std::string>& warnings,
+               const GltfLoadOptions& options = {});
 
 // True when `file` ends in .gltf or .glb, in any case.
 bool isGltfPath(const std::filesystem::path& file);

@@ -406,7 +406,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   const fs::path path = referencedFile(file, sceneDir, access);
   Scene sub;
   try {
-    sub = loadGltf(path, warnings, {}, {}, access, transform.worldFromObject());  // placed in our world, in double
+    sub = loadGltf(path, warnings, {.files = access, .root = transform.worldFromObject()});  // placed in our world, in double
   } catch (const InputError& e) {
     file.fail(e.what());
   }
@@ -551,7 +551,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
 }  // namespace
 
 Scene loadScene(const fs::path& file, std::vector<std::string>& warnings, const FileAccess& access) {
-  if (isGltfPath(file)) return loadGltf(file, warnings, {}, {}, access);
+  if (isGltfPath(file)) return loadGltf(file, warnings, {.files = access});
   const std::string source = file.string();
   const std::string text = readFile(file);
   const Json document = parseJson(text, source);
