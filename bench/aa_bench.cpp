@@ -99,10 +99,10 @@ Options parseOptions(int argc, char** argv) {
 }
 
 void apply(rt::Scene& scene, const Method& m) {
-  scene.render.aa = m.aa;
-  scene.render.spp = m.spp;
-  scene.render.aaThreshold = m.threshold;
-  scene.render.aaDepth = m.depth;
+  scene.image.aa = m.aa;
+  scene.image.spp = m.spp;
+  scene.image.aaThreshold = m.threshold;
+  scene.image.aaDepth = m.depth;
 }
 
 std::string methodName(const Method& m) {
@@ -221,8 +221,8 @@ int main(int argc, char** argv) {
     std::vector<std::string> warnings;
     rt::Scene scene = rt::loadScene(opt.scene, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    scene.render.width = opt.width;
-    scene.render.height = opt.height;
+    scene.image.width = opt.width;
+    scene.image.height = opt.height;
     // Geometry is fixed from here on; only scene.render changes between renders.
     const rt::EmbreeIntersector intersector(scene);
     const double pixels = double(opt.width) * double(opt.height);

@@ -997,8 +997,8 @@ void renderStudy(const Options& opt, std::FILE* csv, std::string& metaOut) {
     std::vector<std::string> warnings;
     rt::Scene scene = rt::loadScene(std::string(RT_SOURCE_DIR "/") + rel, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-    scene.render.width = opt.width;
-    scene.render.height = opt.height;
+    scene.image.width = opt.width;
+    scene.image.height = opt.height;
     const rt::Scene sceneDefaults = scene;
     // The reference: naive backend, double, watertight, max_depth 16, min_weight 0.
     rt::NaiveOptions naiveOpt;

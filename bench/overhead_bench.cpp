@@ -173,6 +173,7 @@ class RecordingIntersector final : public rt::Intersector {
 
   explicit RecordingIntersector(const rt::Intersector& inner) : inner_(inner) {}
 
+  rt::IntersectorStats stats() const override { return inner_.stats(); }
   bool intersect(const rt::Ray& ray, rt::Hit& hit) const override {
     calls.push_back({Query::Closest, false, ray});
     return inner_.intersect(ray, hit);
@@ -265,8 +266,8 @@ std::string compareMultisets(std::vector<RayKey> a, std::vector<RayKey> b, const
 
 RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector, RecordingReport& report) {
   using Q = RecordingIntersector::Query;
-  const int width = scene.render.width, height = scene.render.height;
-  if (scene.render.spp != 1 || scene.render.aa != rt::Antialiasing::Stratified)
+  const int width = scene.image.width, height = scene.image.height;
+  if (scene.image.spp != 1 || scene.image.aa != rt::Antialiasing::Stratified)
     throw std::runtime_error("the scene must render one stratified sample per pixel (its pixel centre)");
   RecordedRays out;
   RecordingIntersector recorder(intersector);
@@ -739,7 +740,7 @@ int main(int argc, char** argv) {
     const double fill = packets ? double(rays.shadowCamera.size()) / double(packets) : 0.0;
     std::printf("rt_overhead_bench: %s %dx%d: %zu camera, %zu shadow (%zu from camera hits in %zu batches (%s), "
                 "%zu packets of 16 holding %.2f rays each; %zu deeper), %zu reflection, %zu refraction rays\n",
-                scene.name.c_str(), scene.render.width, scene.render.height, rays.camera.size(), rays.shadow.size(),
+                scene.name.c_str(), scene.image.width, scene.image.height, rays.camera.size(), rays.shadow.size(),
                 rays.shadowCamera.size(), rays.shadowBatches.size(),
                 rec.batchesFromRender ? "rt::render's" : "per tile and light from the log", packets, fill,
                 rays.shadowSecondary.size(),
@@ -1049,8 +1050,8 @@ int main(int argc, char** argv) {
     std::ostringstream md;
     md << "# Overhead against bare Embree: " << fs::path(opt.scene).filename().string() << "\n\n"
        << "Written by `rt_overhead_bench` (bench/overhead_bench.cpp; its header says how every figure is taken).\n\n"
-       << "- Scene: " << fs::path(opt.scene).filename().string() << " at " << scene.render.width << "×"
-       << scene.render.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow (" << nsc
+       << "- Scene: " << fs::path(opt.scene).filename().string() << " at " << scene.image.width << "×"
+       << scene.image.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow (" << nsc
        << " from camera hits, in " << rays.shadowBatches.size() << " batches of one tile and one light"
        << (rec.batchesFromRender ? ", taken from rt::render's transmittanceCoherent calls"
                                  : ", built from the log (rt::render made no transmittanceCoherent call)")

@@ -10,8 +10,8 @@ namespace {
 rt::Scene defaultScene(int width, int height) {
   std::vector<std::string> warnings;
   rt::Scene scene = rt::loadScene(RT_SOURCE_DIR "/scenes/whitted.json", warnings);
-  scene.render.width = width;
-  scene.render.height = height;
+  scene.image.width = width;
+  scene.image.height = height;
   return scene;
 }
 

@@ -44,7 +44,7 @@ rt_stage(input
           detail/json_reader.cpp detail/transform_reader.cpp
   DEPENDS scene
   PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
-rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp coverage.cpp
+rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp make_intersector.cpp coverage.cpp
   DEPENDS geometry scene
   PUBLIC_LIBS TBB::tbb
   PRIVATE_LIBS embree)
@@ -57,7 +57,7 @@ rt_stage(stability
           scene_cases.cpp
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
-rt_stage(app SOURCES render_command.cpp render_stats.cpp ray_tree_report.cpp
+rt_stage(app SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
   DEPENDS stability render accel input geometry output scene
   PUBLIC_LIBS CLI11::CLI11)
 target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")

@@ -18,7 +18,7 @@ namespace {
 // (2x − 1, ·, −1). An emissive quad at z = −1 covers directions with x < edge.
 rt::Scene halfCovered(float edgeInPixel) {
   rt::Scene s;
-  s.render.width = s.render.height = 1;
+  s.image.width = s.image.height = 1;
   s.camera.from = vec3(0);
   s.camera.to = vec3(0, 0, -1);
   s.camera.fovY = 90.0f;
@@ -47,8 +47,8 @@ rt::RenderResult renderScene(const rt::Scene& s) {
 rt::Scene defaultScene(int width, int height) {
   std::vector<std::string> warnings;
   rt::Scene s = rt::loadScene(std::string(RT_SOURCE_DIR) + "/scenes/whitted.json", warnings);
-  s.render.width = width;
-  s.render.height = height;
+  s.image.width = width;
+  s.image.height = height;
   return s;
 }
 
@@ -56,7 +56,7 @@ rt::Scene defaultScene(int width, int height) {
 
 TEST(Stratified, SixteenSamplesSplitAtTheStrataLineGiveExactlyHalf) {
   rt::Scene s = halfCovered(0.5f);  // the edge on the line between the 4×4 grid's 2nd and 3rd column
-  s.render.spp = 16;
+  s.image.spp = 16;
   const rt::RenderResult r = renderScene(s);
   EXPECT_EQ(r.rays.camera, 16u);
   const Color expected = 0.5f * s.materials[1].emission;
@@ -75,7 +75,7 @@ TEST(Stratified, SampleCountsThatAreNotSquaresStillCoverThePixel) {
     const int grid = int(std::ceil(std::sqrt(double(spp))));
     for (bool horizontal : {false, true}) {
       rt::Scene s = horizontal ? topHalfCovered() : halfCovered(0.5f);
-      s.render.spp = spp;
+      s.image.spp = spp;
       const float covered = renderScene(s).image.at(0, 0).x / s.materials[1].emission.x;
       // Two samples sit in opposite strata, one in each half: exact (row-order strata put both in
       // the top half and saw 0 for the horizontal edge). Otherwise the columns (rows) hold
@@ -91,7 +91,7 @@ TEST(Stratified, SampleCountsThatAreNotSquaresStillCoverThePixel) {
 
 TEST(Stratified, JitterEstimatesAnOffGridEdge) {
   rt::Scene s = halfCovered(0.3f);
-  s.render.spp = 1024;  // 32 columns: coverage 0.3 lies inside column 9, within 1/32 of exact
+  s.image.spp = 1024;  // 32 columns: coverage 0.3 lies inside column 9, within 1/32 of exact
   const Color pixel = renderScene(s).image.at(0, 0);
   EXPECT_NEAR(pixel.x / s.materials[1].emission.x, 0.3f, 1.0f / 32.0f);
 }
@@ -100,7 +100,7 @@ TEST(Stratified, AUniformImageStaysExact) {
   rt::Scene s = halfCovered(0.5f);
   s.meshes.clear();
   s.render.background = Color(0.25f, 0.5f, 0.75f);
-  s.render.spp = 9;
+  s.image.spp = 9;
   EXPECT_EQ(renderScene(s).image.at(0, 0), s.render.background);
 }
 
@@ -109,9 +109,9 @@ TEST(Adaptive, SplitsDownToTheFinestLatticeAlongAnEdge) {
   // [0, 0.25], a leaf [0.25, 0.375] whose corners straddle the edge (mean 0.5), the rest dark:
   // the estimate is 0.25 + 0.125·0.5 = 0.3125.
   rt::Scene s = halfCovered(0.3f);
-  s.render.aa = rt::Antialiasing::Adaptive;
-  s.render.aaDepth = 3;
-  s.render.aaThreshold = 0.1f;
+  s.image.aa = rt::Antialiasing::Adaptive;
+  s.image.aaDepth = 3;
+  s.image.aaThreshold = 0.1f;
   const rt::RenderResult r = renderScene(s);
   const Color expected = 0.3125f * s.materials[1].emission;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(0, 0)[c], expected[c], 1e-6f);
@@ -121,7 +121,7 @@ TEST(Adaptive, SplitsDownToTheFinestLatticeAlongAnEdge) {
 
 TEST(Adaptive, AUniformPixelTakesOnlyItsCorners) {
   rt::Scene s = halfCovered(2.0f);  // the quad covers the whole view
-  s.render.aa = rt::Antialiasing::Adaptive;
+  s.image.aa = rt::Antialiasing::Adaptive;
   const rt::RenderResult r = renderScene(s);
   EXPECT_EQ(r.rays.camera, 4u);
   EXPECT_EQ(r.image.at(0, 0), s.materials[1].emission);
@@ -129,9 +129,9 @@ TEST(Adaptive, AUniformPixelTakesOnlyItsCorners) {
 
 TEST(Adaptive, NoPixelExceedsItsSampleBudget) {
   rt::Scene s = defaultScene(64, 48);
-  s.render.aa = rt::Antialiasing::Adaptive;
-  s.render.aaDepth = 2;
-  s.render.aaThreshold = 0.0f;  // split everywhere it can: every pixel reaches the bound
+  s.image.aa = rt::Antialiasing::Adaptive;
+  s.image.aaDepth = 2;
+  s.image.aaThreshold = 0.0f;  // split everywhere it can: every pixel reaches the bound
   const rt::RenderResult r = renderScene(s);
   // Each pixel traces at most (2^D + 1)² − 4 fine samples, plus its tile's corner lattice.
   const uint64_t pixels = 64 * 48, lattice = 4 * 3 * 17 * 17;
@@ -148,8 +148,8 @@ rt::Framebuffer withThreads(const rt::Scene& s, int threads) {
 TEST(Antialiasing, OneAndTwoThreadsGiveIdenticalImages) {
   for (auto aa : {rt::Antialiasing::Stratified, rt::Antialiasing::Adaptive}) {
     rt::Scene s = defaultScene(80, 60);
-    s.render.aa = aa;
-    s.render.spp = 4;
+    s.image.aa = aa;
+    s.image.spp = 4;
     const rt::Framebuffer one = withThreads(s, 1), two = withThreads(s, 2);
     ASSERT_EQ(one.pixels.size(), two.pixels.size());
     EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
@@ -159,9 +159,9 @@ TEST(Antialiasing, OneAndTwoThreadsGiveIdenticalImages) {
 TEST(Antialiasing, SupersamplingChangesEdgesButNotFlatAreas) {
   rt::Scene s = defaultScene(80, 60);
   const rt::Framebuffer single = renderScene(s).image;
-  s.render.spp = 16;
+  s.image.spp = 16;
   const rt::Framebuffer many = renderScene(s).image;
-  s.render.aa = rt::Antialiasing::Adaptive;
+  s.image.aa = rt::Antialiasing::Adaptive;
   const rt::Framebuffer adaptive = renderScene(s).image;
   int changed = 0;
   for (size_t i = 0; i < single.pixels.size(); ++i) changed += single.pixels[i] != many.pixels[i];

@@ -111,10 +111,10 @@ TEST_F(Flags, AovRaysAreNotCountedAsCameraRays) {
 TEST_F(Flags, CropKeepsTheFullRendersPixels) {
   for (auto aa : {rt::Antialiasing::Stratified, rt::Antialiasing::Adaptive}) {
     rt::Scene s = load(std::string(RT_SOURCE_DIR) + "/scenes/whitted.json");
-    s.render.width = 64;
-    s.render.height = 48;
-    s.render.aa = aa;
-    s.render.spp = 4;
+    s.image.width = 64;
+    s.image.height = 48;
+    s.image.aa = aa;
+    s.image.spp = 4;
     const rt::EmbreeIntersector intersector(s);
     const rt::Framebuffer full = rt::render(s, intersector).image;
     rt::RenderOptions options;

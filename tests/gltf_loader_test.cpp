@@ -70,8 +70,8 @@ struct RenderCheck {
 };
 
 RenderCheck renderSmall(Scene scene) {
-  scene.render.width = 64;
-  scene.render.height = 48;
+  scene.image.width = 64;
+  scene.image.height = 48;
   const EmbreeIntersector intersector(scene);
   const RenderResult result = render(scene, intersector);
   RenderCheck check;
@@ -123,14 +123,14 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
   std::vector<std::string> warnings;
   Scene scene = loadGltf(kSamples / GetParam(), warnings);
   if (scene.triangleCount() > 110000) GTEST_SKIP() << scene.triangleCount() << " triangles: too many for the naive backend here";
-  scene.render.width = 64;
-  scene.render.height = 48;
+  scene.image.width = 64;
+  scene.image.height = 48;
   const EmbreeIntersector embree(scene);
   const NaiveIntersector naive(scene);
   const Framebuffer a = render(scene, embree).image, b = render(scene, naive).image;
   // A pixel whose centre ray both backends hit at the same t, on different surfaces, is a tie (a
   // ray through the corner line of two meshes, as in the Cornell boxes): listed, not counted.
-  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
+  const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
   int differing = 0;
   std::string ties;
   for (int y = 0; y < a.height; ++y)
@@ -461,8 +461,8 @@ TEST(GltfLoader, PunctualLightsAndCamera) {
   EXPECT_NEAR(d.direction.y, 1.0f, 1e-6f);
   EXPECT_EQ(s.camera.from, glm::vec3(0, 0, 10));
   EXPECT_NEAR(s.camera.fovY, 0.5f * 180.0f / float(M_PI), 1e-4f);
-  EXPECT_EQ(s.render.width, 640);
-  EXPECT_EQ(s.render.height, 320);
+  EXPECT_EQ(s.image.width, 640);
+  EXPECT_EQ(s.image.height, 320);
 }
 
 TEST(GltfLoader, NoCameraNoLightStillRenders) {
@@ -481,7 +481,7 @@ TEST(GltfLoader, NoCameraNoLightStillRenders) {
 
 // Pixels of two 64×48 renders differing by more than 1e-3 in any channel.
 size_t pixelsApart(Scene a, Scene b) {
-  for (Scene* s : {&a, &b}) s->render.width = 64, s->render.height = 48;
+  for (Scene* s : {&a, &b}) s->image.width = 64, s->image.height = 48;
   const EmbreeIntersector ia(a), ib(b);
   const Framebuffer fa = render(a, ia).image, fb = render(b, ib).image;
   size_t apart = 0;

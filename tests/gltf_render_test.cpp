@@ -89,8 +89,8 @@ void addPngImage(Builder& b, const std::string& png, int wrapS = 33071, int wrap
 }
 
 Framebuffer renderAt(Scene scene, int width, int height, const Intersector* with = nullptr) {
-  scene.render.width = width;
-  scene.render.height = height;
+  scene.image.width = width;
+  scene.image.height = height;
   if (with) return render(scene, *with).image;
   const EmbreeIntersector embree(scene);
   return render(scene, embree).image;
@@ -342,7 +342,7 @@ TEST(GltfRender, PerspectiveYfovFramesThePredictedRows) {
   b.doc["nodes"].push_back({{"translation", {0, 0, 2}}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"].push_back(1);
   const Scene s = load(b, "yfov");
-  EXPECT_EQ(s.render.height, 320);  // 640 / aspectRatio
+  EXPECT_EQ(s.image.height, 320);  // 640 / aspectRatio
   const Framebuffer image = renderAt(s, 64, 64);
   int rows = 0, columns = 0;
   for (int i = 0; i < 64; ++i) {
@@ -366,7 +366,7 @@ TEST(GltfRender, OrthographicExtentIsTheSameAtAnyDistance) {
     orthoCamera(b, 2, 1, z);
     const Scene s = load(b, "ortho");
     EXPECT_EQ(s.camera.projection, Projection::Orthographic);
-    EXPECT_EQ(s.render.height, 320);  // 640 · ymag / xmag
+    EXPECT_EQ(s.image.height, 320);  // 640 · ymag / xmag
     const Framebuffer image = renderAt(s, 128, 64);
     int rows = 0, columns = 0;
     for (int i = 0; i < 128; ++i) columns += image.at(i, 32).x > 0.5f;

@@ -491,8 +491,8 @@ TEST(Regression, ScenesRenderAsTheirReferences) {
 
     std::vector<std::string> warnings;
     rt::Scene scene = rt::loadScene(sceneFor(ref), warnings);
-    scene.render.width = reference.width;
-    scene.render.height = reference.height;
+    scene.image.width = reference.width;
+    scene.image.height = reference.height;
     const rt::EmbreeIntersector intersector(scene);
     const Framebuffer image = rt::render(scene, intersector).image;
     const rt::ImageComparison c = rt::compareImages(image, reference, tolerance);

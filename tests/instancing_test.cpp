@@ -43,8 +43,8 @@ std::vector<Backend> backends() {
 
 rt::Scene emptyScene(int width, int height) {
   rt::Scene scene;
-  scene.render.width = width;
-  scene.render.height = height;
+  scene.image.width = width;
+  scene.image.height = height;
   scene.materials.push_back(rt::Material{});
   scene.materialNames.push_back("default");
   return scene;

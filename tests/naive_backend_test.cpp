@@ -19,9 +19,9 @@ rt::Scene load(const fs::path& file, int width, int height) {
   std::vector<std::string> warnings;
   rt::Scene s = rt::loadScene(file, warnings);
   // Small images keep the naive backend quick; 1×1 scenes keep their closed-form pixel.
-  if (s.render.width > width) {
-    s.render.height = std::max(1, s.render.height * width / s.render.width);
-    s.render.width = width;
+  if (s.image.width > width) {
+    s.image.height = std::max(1, s.image.height * width / s.image.width);
+    s.image.width = width;
   }
   (void)height;
   return s;
@@ -77,12 +77,9 @@ TEST(NaiveBackend, AnalyticScenesMatchEmbreeExactly) {
 
 TEST(NaiveBackend, TextbookQuadraticsMatchAcrossBackendsToo) {
   const rt::Scene s = load(std::string(RT_SOURCE_DIR) + "/scenes/shapes.json", 96, 72);
-  rt::EmbreeOptions embreeOptions;
-  embreeOptions.sphereForm = embreeOptions.cylinderForm = rt::QuadraticForm::Naive;
-  rt::NaiveOptions naiveOptions;
-  naiveOptions.sphereForm = naiveOptions.cylinderForm = rt::QuadraticForm::Naive;
-  const rt::EmbreeIntersector embree(s, embreeOptions), stable(s);
-  const rt::NaiveIntersector naive(s, naiveOptions);
+  const rt::QuadraticForms textbook{rt::QuadraticForm::Naive, rt::QuadraticForm::Naive};
+  const rt::EmbreeIntersector embree(s, {}, textbook), stable(s);
+  const rt::NaiveIntersector naive(s, {}, textbook);
   const rt::Framebuffer a = rt::render(s, embree).image, b = rt::render(s, naive).image;
   EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(Color)));
   // The switch reaches the user geometry: the textbook form changes some pixels.

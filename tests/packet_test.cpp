@@ -63,8 +63,8 @@ rt::TriangleMesh bumpyGrid(int n, uint32_t material, uint32_t objectId) {
 // crossing a shadow ray can make, and many shared edges.
 rt::Scene mixedScene(int width, int height) {
   rt::Scene s;
-  s.render.width = width;
-  s.render.height = height;
+  s.image.width = width;
+  s.image.height = height;
   s.render.ambient = Color(0.05f);
   s.camera.from = vec3(0, 2.2f, 4.5f);
   s.camera.to = vec3(0, -0.3f, 0);
@@ -96,12 +96,12 @@ rt::Scene mixedScene(int width, int height) {
 
 // Every pixel centre's camera ray, 4×4 pixel blocks in a row, as the renderer batches them.
 std::vector<rt::Ray> cameraRays(const rt::Scene& s) {
-  const rt::PinholeCamera camera(s.camera, s.render.width, s.render.height);
+  const rt::PinholeCamera camera(s.camera, s.image.width, s.image.height);
   std::vector<rt::Ray> rays;
-  for (int by = 0; by < s.render.height; by += 4)
-    for (int bx = 0; bx < s.render.width; bx += 4)
-      for (int y = by; y < std::min(by + 4, s.render.height); ++y)
-        for (int x = bx; x < std::min(bx + 4, s.render.width); ++x) rays.push_back(camera.ray(x + 0.5, y + 0.5));
+  for (int by = 0; by < s.image.height; by += 4)
+    for (int bx = 0; bx < s.image.width; bx += 4)
+      for (int y = by; y < std::min(by + 4, s.image.height); ++y)
+        for (int x = bx; x < std::min(bx + 4, s.image.width); ++x) rays.push_back(camera.ray(x + 0.5, y + 0.5));
   return rays;
 }
 
@@ -156,8 +156,8 @@ TEST(Packets, CameraPacketsOnAScannedMesh) {
   rt::FileAccess access;
   access.allowOutsidePaths = true;
   rt::Scene s = rt::loadGltf(file, warnings, {.files = access});
-  s.render.width = 200;
-  s.render.height = 150;
+  s.image.width = 200;
+  s.image.height = 150;
   const Agreement a = compareCameraHits(s);
   std::printf("bunny: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n", a.rays, a.hits,
               a.ties, a.worstRelativeT);
@@ -278,6 +278,7 @@ class WithoutHitNormals : public rt::Intersector {
     for (rt::Hit& h : hits) h.ng = vec3(0.0f);
   }
   Color transmittance(const rt::Ray& ray) const override { return inner_.transmittance(ray); }
+  rt::IntersectorStats stats() const override { return inner_.stats(); }
 
  private:
   const rt::Intersector& inner_;
@@ -338,16 +339,16 @@ TEST(Packets, PixelRayTreeFollowsThePacketRender) {
   rt::FileAccess access;
   access.allowOutsidePaths = true;
   rt::Scene s = rt::loadGltf(file, warnings, {.files = access});
-  s.render.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
-  s.render.height = 640;
+  s.image.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
+  s.image.height = 640;
   const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);
   const rt::Framebuffer image = rt::render(s, packets).image, singleImage = rt::render(s, single).image;
   size_t differ = 0, packetDiffers = 0;
-  for (int y = 0; y < s.render.height; ++y)
-    for (int x = 0; x < s.render.width; ++x) {
+  for (int y = 0; y < s.image.height; ++y)
+    for (int x = 0; x < s.image.width; ++x) {
       // Every pixel where the two kernels disagree, and one in 997 of the rest.
       const bool tie = image.at(x, y) != singleImage.at(x, y);
-      if (!tie && (y * s.render.width + x) % 997 != 0) continue;
+      if (!tie && (y * s.image.width + x) % 997 != 0) continue;
       packetDiffers += tie;
       Color value;
       rt::tracePixel(s, packets, x, y, value);

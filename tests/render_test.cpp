@@ -28,8 +28,8 @@ uint32_t addMaterial(rt::Scene& scene, const rt::Material& m) {
 
 rt::Scene emptyScene(int width, int height) {
   rt::Scene scene;
-  scene.render.width = width;
-  scene.render.height = height;
+  scene.image.width = width;
+  scene.image.height = height;
   scene.materials.push_back(rt::Material{});
   scene.materialNames.push_back("default");
   return scene;
@@ -294,13 +294,13 @@ TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
 TEST(Render, AFixedEpsilonOffsetSelfShadowsAt1e5) {
   // The alternative the error-bound offset replaces: ε = 1e-4 is below one ULP at 1e5, so lit
   // surfaces shadow themselves (acne). The same comparison with the default offset finds none.
-  const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
+  const rt::Scene near = contactScene(0.0f);
+  rt::Scene far = contactScene(1e5f);
   const rt::EmbreeIntersector nearBackend(near), farBackend(far);
   const rt::Framebuffer a = rt::render(near, nearBackend).image;
   const auto acne = [&](rt::RayOffset offset) {
-    rt::RenderOptions options;
-    options.integrator.offset = offset;
-    const rt::Framebuffer b = rt::render(far, farBackend, options).image;
+    far.render.rayOffset = offset;  // a setting the backend does not read
+    const rt::Framebuffer b = rt::render(far, farBackend).image;
     int count = 0;
     for (size_t i = 0; i < a.pixels.size(); ++i) count += a.pixels[i].x > 0.05f && b.pixels[i].x == 0.0f;
     return count;

@@ -113,8 +113,8 @@ TEST_F(SceneLoaderTest, FullSceneParsesEveryKey) {
     ]
   })");
   EXPECT_EQ(scene.name, "scene");
-  EXPECT_EQ(scene.render.width, 320);
-  EXPECT_EQ(scene.render.height, 200);
+  EXPECT_EQ(scene.image.width, 320);
+  EXPECT_EQ(scene.image.height, 200);
   expectVec3(scene.camera.from, {1, 2, 3});
   expectVec3(scene.camera.to, {0, 1, 0});
   expectVec3(scene.camera.up, {0, 0, 2});
@@ -188,8 +188,8 @@ TEST_F(SceneLoaderTest, FullSceneParsesEveryKey) {
 TEST_F(SceneLoaderTest, EmptyObjectGivesAllDefaults) {
   const Scene scene = load("{}");
   const Scene defaults;
-  EXPECT_EQ(scene.render.width, 640);
-  EXPECT_EQ(scene.render.height, 480);
+  EXPECT_EQ(scene.image.width, 640);
+  EXPECT_EQ(scene.image.height, 480);
   EXPECT_EQ(scene.render.maxDepth, defaults.render.maxDepth);
   EXPECT_FLOAT_EQ(scene.render.minWeight, 0.001f);
   EXPECT_EQ(scene.render.specularModel, SpecularModel::Phong);
@@ -235,8 +235,8 @@ TEST_F(SceneLoaderTest, SceneNameIsFileStem) {
 
 TEST_F(SceneLoaderTest, IntegralFloatIsAcceptedAsInteger) {
   const Scene scene = load(R"({"image": {"width": 100.0, "height": 1e2}})");
-  EXPECT_EQ(scene.render.width, 100);
-  EXPECT_EQ(scene.render.height, 100);
+  EXPECT_EQ(scene.image.width, 100);
+  EXPECT_EQ(scene.image.height, 100);
 }
 
 TEST_F(SceneLoaderTest, MeshPathIsRelativeToSceneFile) {

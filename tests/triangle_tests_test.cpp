@@ -414,7 +414,7 @@ TEST(Watertightness, RaysThroughASharedEdgeHitAtLeastOneTriangle) {
   std::printf("double watertight: %d hit neither triangle\n", doubleLeaks);
   ASSERT_EQ(notExact, 0);
   const auto index = [](rt::TriangleTest m) {
-    return int(std::find(std::begin(rt::kTriangleTests), std::end(rt::kTriangleTests), m) - rt::kTriangleTests);
+    return int(std::find(std::begin(rt::kTriangleTests), std::end(rt::kTriangleTests), m) - std::begin(rt::kTriangleTests));
   };
   EXPECT_EQ(leaks[index(rt::TriangleTest::Watertight)], 0);
   EXPECT_EQ(doubleLeaks, 0);

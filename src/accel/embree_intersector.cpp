@@ -283,8 +283,8 @@ struct EmbreeIntersector::Impl {
   uint64_t storedTriangles = 0;
   bool packets = true;
 
-  Impl(const Scene& s, const EmbreeOptions& options)
-      : scene(s), forms{options.sphereForm, options.cylinderForm}, packets(options.packets) {
+  Impl(const Scene& s, const EmbreeOptions& options, const QuadraticForms& quadratics)
+      : scene(s), forms(quadratics), packets(options.packets) {
     const std::string config = (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") + "verbose=0";
     device = rtcNewDevice(config.c_str());
     if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
@@ -533,10 +533,12 @@ struct EmbreeIntersector::Impl {
   }
 };
 
-EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& options)
-    : impl_(std::make_unique<Impl>(scene, options)) {}
+EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& options, const QuadraticForms& forms)
+    : impl_(std::make_unique<Impl>(scene, options, forms)) {}
 
 EmbreeIntersector::~EmbreeIntersector() = default;
+
+IntersectorStats EmbreeIntersector::stats() const { return {"embree", memoryBytes(), 0}; }
 
 uint64_t EmbreeIntersector::memoryBytes() const { return uint64_t(std::max<int64_t>(impl_->bytesAfterBuild, 0)); }
 

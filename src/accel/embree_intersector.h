@@ -4,18 +4,18 @@
 #include <cstdint>
 #include <memory>
 
+#include "analytic_shapes.h"
 #include "intersector.h"
-#include "quadratic_form.h"
 
 namespace rt {
 
 enum class BuildQuality { Low, Medium, High };
+inline constexpr EnumName<BuildQuality> kBuildQualityNames[] = {
+    {"low", BuildQuality::Low}, {"medium", BuildQuality::Medium}, {"high", BuildQuality::High}};
 
 struct EmbreeOptions {
   BuildQuality quality = BuildQuality::Medium;  // medium is deterministic on several threads
   bool robust = false;                          // RTC_SCENE_FLAG_ROBUST
-  QuadraticForm sphereForm = QuadraticForm::Stable;    // the user geometry's sphere quadratic
-  QuadraticForm cylinderForm = QuadraticForm::Stable;  // and the cylinder side's
   // Coherent batches (camera rays, their shadow rays) go as 16-wide packets (rtcIntersect16,
   // rtcOccluded16); off, every ray is traced alone (rtcIntersect1, rtcOccluded1).
   bool packets = true;
@@ -27,13 +27,15 @@ struct EmbreeOptions {
 class EmbreeIntersector final : public Intersector {
  public:
   // Builds the BVH over the scene's analytic shapes, baked meshes and mesh instances (each
-  // instanced mesh built once, in a scene of its own); planes are tested beside it. The scene
-  // must outlive the intersector. Throws std::runtime_error with Embree's message.
-  explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {});
+  // instanced mesh built once, in a scene of its own); planes are tested beside it. `forms` are the
+  // quadratics of the sphere and cylinder user geometry. The scene must outlive the intersector.
+  // Throws std::runtime_error with Embree's message.
+  explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {}, const QuadraticForms& forms = {});
   ~EmbreeIntersector() override;
   EmbreeIntersector(const EmbreeIntersector&) = delete;
   EmbreeIntersector& operator=(const EmbreeIntersector&) = delete;
 
+  IntersectorStats stats() const override;
   bool intersect(const Ray& ray, Hit& hit) const override;
   void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const override;
   Color transmittance(const Ray& ray) const override;

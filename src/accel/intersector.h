@@ -1,6 +1,7 @@
 // The interface between the integrator and a geometry backend (Embree, or a naive reference).
 #pragma once
 
+#include <cstdint>
 #include <span>
 
 #include "ray.h"
@@ -8,9 +9,18 @@
 
 namespace rt {
 
+// What a backend reports about itself for the stats line and --stats.
+struct IntersectorStats {
+  const char* backend = "";          // "embree" or "naive"
+  uint64_t accelerationBytes = 0;    // what Embree holds for the built scene (0 for naive)
+  uint64_t primitiveTests = 0;       // ray–primitive tests made so far (counted by the naive backend)
+};
+
 class Intersector {
  public:
   virtual ~Intersector() = default;
+
+  virtual IntersectorStats stats() const = 0;
 
   // Closest hit with t in (0, ray.tMax); false on a miss.
   virtual bool intersect(const Ray& ray, Hit& hit) const = 0;

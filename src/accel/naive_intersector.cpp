@@ -93,8 +93,8 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
 
 }  // namespace
 
-NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options)
-    : scene_(scene), options_(options) {
+NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options, const QuadraticForms& forms)
+    : scene_(scene), options_(options), forms_(forms) {
   placed_.reserve(scene.instances.size());
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const MeshInstance& instance = scene.instances[i];
@@ -117,7 +117,7 @@ template <class T>
 bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   const V3<T> o(ray.origin), d(ray.direction);
   Closest<T> best{T(ray.tMax), Hit{}};
-  const QuadraticForms forms{options_.sphereForm, options_.cylinderForm};
+  const QuadraticForms& forms = forms_;
   uint64_t tests = 0;  // counted as made, so the count shows that nothing was skipped
   closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, forms, best, tests);
   closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, forms, best, tests);
@@ -163,7 +163,7 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
     if (!m.translucent()) return blocked();
     crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
   }
-  const QuadraticForms forms{options_.sphereForm, options_.cylinderForm};
+  const QuadraticForms& forms = forms_;
   if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
   if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, forms, crossings, tests)) return blocked();

@@ -7,27 +7,28 @@
 #include <cstdint>
 #include <vector>
 
+#include "analytic_shapes.h"
 #include "intersector.h"
-#include "quadratic_form.h"
 #include "triangle_tests.h"
 
 namespace rt {
 
 enum class Precision { Float, Double };
+inline constexpr EnumName<Precision> kPrecisionNames[] = {{"float", Precision::Float}, {"double", Precision::Double}};
 
 struct NaiveOptions {
   TriangleTest triangleTest = TriangleTest::Watertight;
   Precision precision = Precision::Float;
-  QuadraticForm sphereForm = QuadraticForm::Stable;
-  QuadraticForm cylinderForm = QuadraticForm::Stable;
 };
 
 class NaiveIntersector final : public Intersector {
  public:
   // The scene must outlive the intersector. Mesh instances are flattened here: each placement
-  // gets world-space float vertices and is then tested exactly like a baked mesh.
-  NaiveIntersector(const Scene& scene, const NaiveOptions& options = {});
+  // gets world-space float vertices and is then tested exactly like a baked mesh. `forms`: the
+  // sphere's and the cylinder side's quadratics.
+  NaiveIntersector(const Scene& scene, const NaiveOptions& options = {}, const QuadraticForms& forms = {});
 
+  IntersectorStats stats() const override { return {"naive", 0, primitiveTests()}; }
   bool intersect(const Ray& ray, Hit& hit) const override;
   Color transmittance(const Ray& ray) const override;
 
@@ -51,6 +52,7 @@ class NaiveIntersector final : public Intersector {
 
   const Scene& scene_;
   NaiveOptions options_;
+  QuadraticForms forms_;
   std::vector<PlacedInstance> placed_;
   uint64_t primitives_ = 0;
   void countTests(uint64_t n) const;

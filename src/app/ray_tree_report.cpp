@@ -47,7 +47,7 @@ std::string vec(const glm::vec3& v) {
 
 std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel,
                                   const IntegratorOptions& options) {
-  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
+  const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
   WhittedIntegrator integrator(scene, intersector, options);
   std::vector<RayRecord> rays;
   integrator.setRayLog(&rays);
@@ -56,8 +56,8 @@ std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& interse
   // secondary rays are traced one at a time here; the render's shadow packets agree with those
   // except, possibly, for a ray through a shared edge.
   const PixelWindow tile{x / kTileSize * kTileSize, y / kTileSize * kTileSize,
-                         std::min(x / kTileSize * kTileSize + kTileSize, scene.render.width),
-                         std::min(y / kTileSize * kTileSize + kTileSize, scene.render.height)};
+                         std::min(x / kTileSize * kTileSize + kTileSize, scene.image.width),
+                         std::min(y / kTileSize * kTileSize + kTileSize, scene.image.height)};
   std::array<PixelPosition, size_t(kTileSize) * kTileSize> order;
   const size_t n = cameraRayOrder(tile, order.data());
   std::vector<Ray> batch(n);

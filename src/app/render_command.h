@@ -1,46 +1,46 @@
-// `rt render`: what the command line asked for, and running it.
+// `rt render`: what the command line asked for, held in the library's own option structs, and
+// running it.
 #pragma once
 
+#include <filesystem>
 #include <optional>
-#include <string>
 #include <vector>
 
-#include "embree_intersector.h"
-#include "integrator.h"
-#include "model_files.h"
-#include "naive_intersector.h"
-#include "quadratic_form.h"
+#include "gltf_loader.h"
+#include "image_output.h"
+#include "make_intersector.h"
+#include "renderer.h"
 #include "scene.h"
 
 namespace rt {
 
-struct RenderCommand {
-  std::string scene;
-  std::vector<std::string> outputs;
-  std::optional<int> width, height, maxDepth, threads;
-  std::optional<float> minWeight, aaThreshold;
-  std::optional<int> spp, aaDepth;
+// What the command line overrides in the scene's own settings; absent values keep the scene's.
+struct SceneOverrides {
+  std::optional<int> width, height, spp, aaDepth, maxDepth;
+  std::optional<float> aaThreshold, minWeight;
   std::optional<Antialiasing> aa;
-  bool exrHalf = false;
-  bool quiet = false;
-  std::string statsFile;
-  std::string aovs, crop, pixel, compare;
-  double tolerance = 0.0;
-  std::string backend = "embree";
-  std::string triangleTest = "watertight";
-  Precision precision = Precision::Float;
-  BuildQuality embreeQuality = BuildQuality::Medium;
-  bool embreeRobust = false;
-  bool packets = true;   // Embree: coherent batches as 16-wide packets
-  bool eyeLight = false;  // camera rays only, shaded k_d·|N·D|
-  QuadraticForm sphereForm = QuadraticForm::Stable, cylinderForm = QuadraticForm::Stable;
-  bool aovGiven = false;
-  std::optional<int> gltfScene;
-  std::string gltfCamera;
-  RayOffset rayOffset = RayOffset::ErrorBound;
-  float rayEpsilon = 1e-4f;
+  // Not scene-file settings: the command line's alone, with WhittedSettings' defaults.
+  RayOffset rayOffset = WhittedSettings{}.rayOffset;
+  float rayEpsilon = WhittedSettings{}.rayEpsilon;
   float exposure = 0.0f;  // EV: radiance sources × 2^exposure
-  FileAccess files;       // --allow-outside-paths
+
+  void applyTo(Scene& scene) const;
+};
+
+struct RenderCommand {
+  std::filesystem::path scene;
+  std::vector<std::filesystem::path> outputs;  // empty: out/<scene name>.png
+  SceneOverrides overrides;
+  GltfLoadOptions load;            // its file access applies to JSON scenes too
+  BackendOptions backend;
+  std::optional<int> threads;      // rendering and the BVH build; absent: every core
+  RenderOptions render;            // AOVs, crop and shading; the progress bar is decided at run time
+  ImageWriteOptions write;         // its aovs pointer is set once the render has them
+  std::optional<PixelPosition> pixel;  // trace this pixel's ray tree instead of rendering
+  std::filesystem::path compare;   // a reference EXR, or empty
+  double tolerance = 0.0;
+  std::filesystem::path statsFile;  // --stats, or empty
+  bool quiet = false;
 };
 
 // Loads, renders and writes as the command says. Exit status: 0, or 3 when --compare finds pixels

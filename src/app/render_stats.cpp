@@ -6,6 +6,30 @@
 
 namespace rt {
 
+void RenderStats::describe(const Scene& scene, const RenderResult& result) {
+  width = scene.image.width;
+  height = scene.image.height;
+  rays = result.rays;
+  renderSeconds = result.seconds;
+  atFirstTile = result.firstTileSinceStart;
+  firstTileUnix = result.firstTileUnix;
+  spheres = scene.spheres.size();
+  cylinders = scene.cylinders.size();
+  boxes = scene.boxes.size();
+  planes = scene.planes.size();
+  meshes = scene.meshes.size();
+  triangles = scene.triangleCount();
+  instances = scene.instances.size();
+  storedTriangles = scene.storedTriangleCount();
+  lights = scene.lights.size();
+}
+
+void RenderStats::describe(const IntersectorStats& backendStats) {
+  backend = backendStats.backend;
+  accelerationBytes = backendStats.accelerationBytes;
+  primitiveTests = backendStats.primitiveTests;
+}
+
 std::string RenderStats::line() const {
   char buffer[512];
   std::snprintf(buffer, sizeof buffer,

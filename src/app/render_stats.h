@@ -4,7 +4,10 @@
 #include <cstddef>
 #include <string>
 
+#include "intersector.h"
 #include "ray_counters.h"
+#include "renderer.h"
+#include "scene.h"
 
 namespace rt {
 
@@ -23,6 +26,10 @@ struct RenderStats {
   // and the images were written. firstTileUnix: the first tile's wall-clock time, for a launcher
   // that timed the process's start more finely.
   double atCommand = -1, atLoaded = -1, atBuilt = -1, atFirstTile = -1, atWritten = -1, firstTileUnix = 0;
+
+  // The scene's counts and the render's figures; the backend's own report.
+  void describe(const Scene& scene, const RenderResult& result);
+  void describe(const IntersectorStats& backendStats);
 
   double mraysPerSecond() const { return renderSeconds > 0 ? double(rays.traced()) / renderSeconds * 1e-6 : 0.0; }
   std::string line() const;

@@ -17,12 +17,6 @@
 
 namespace rt {
 
-// Which form of the quadratic the sphere and the cylinder side are solved with.
-struct QuadraticForms {
-  QuadraticForm sphere = QuadraticForm::Stable;
-  QuadraticForm cylinder = QuadraticForm::Stable;
-};
-
 template <class T>
 struct BasicAnalyticHits {
   int count = 0;  // in increasing t

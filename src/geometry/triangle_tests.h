@@ -16,6 +16,7 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -27,35 +28,31 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "enum_names.h"
 #include "float_error.h"
 
 namespace rt {
 
 enum class TriangleTest { InsideOutside, Barycentric, Projection, MollerTrumbore, MollerTrumboreEps, Watertight };
 
-// Every method, in declaration order, for suites and benchmarks that loop over them.
-inline constexpr TriangleTest kTriangleTests[] = {
-    TriangleTest::InsideOutside,  TriangleTest::Barycentric,       TriangleTest::Projection,
-    TriangleTest::MollerTrumbore, TriangleTest::MollerTrumboreEps, TriangleTest::Watertight};
+// Every method, in declaration order, with its name: for suites and benchmarks that loop over them,
+// and for `--tri-test`.
+inline constexpr EnumName<TriangleTest> kTriangleTestNames[] = {
+    {"inside-outside", TriangleTest::InsideOutside},   {"barycentric", TriangleTest::Barycentric},
+    {"projection", TriangleTest::Projection},           {"moller-trumbore", TriangleTest::MollerTrumbore},
+    {"moller-trumbore-eps", TriangleTest::MollerTrumboreEps}, {"watertight", TriangleTest::Watertight}};
+inline constexpr auto kTriangleTests = [] {
+  std::array<TriangleTest, std::size(kTriangleTestNames)> methods{};
+  for (size_t i = 0; i < methods.size(); ++i) methods[i] = kTriangleTestNames[i].value;
+  return methods;
+}();
 
-inline const char* triangleTestName(TriangleTest method) {
-  switch (method) {
-    case TriangleTest::InsideOutside: return "inside-outside";
-    case TriangleTest::Barycentric: return "barycentric";
-    case TriangleTest::Projection: return "projection";
-    case TriangleTest::MollerTrumbore: return "moller-trumbore";
-    case TriangleTest::MollerTrumboreEps: return "moller-trumbore-eps";
-    case TriangleTest::Watertight: return "watertight";
-  }
-  return "";  // only for a value outside the enumeration
-}
+// The names are literals, so the view's data is NUL-terminated.
+inline const char* triangleTestName(TriangleTest method) { return nameOf(kTriangleTestNames, method).data(); }
 
-// Parses "inside-outside", "barycentric", "projection", "moller-trumbore", "moller-trumbore-eps",
-// "watertight" (exactly, case-sensitive); anything else is nullopt.
+// "inside-outside", "barycentric", … exactly (case-sensitive); anything else is nullopt.
 inline std::optional<TriangleTest> triangleTestFromName(std::string_view name) {
-  for (TriangleTest method : kTriangleTests)
-    if (name == triangleTestName(method)) return method;
-  return std::nullopt;
+  return enumFromName(kTriangleTestNames, name);
 }
 
 template <class T>

@@ -1384,8 +1384,8 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, con
     scene.camera.fovY = float(fovDegrees);
   };
 
-  scene.render.width = 640;
-  scene.render.height = 480;
+  scene.image.width = 640;
+  scene.image.height = 480;
   if (cameraNode) {
     const tinygltf::Camera& gc = model.cameras[size_t(model.nodes[cameraNode->node].camera)];
     const std::string cp = idx("cameras", size_t(model.nodes[cameraNode->node].camera));
@@ -1405,7 +1405,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, con
       scene.camera.up = glm::vec3(glm::normalize(up));
       scene.camera.projection = Projection::Orthographic;
       scene.camera.orthoHeight = float(2.0 * std::abs(ymag));  // the view spans ±ymag, ±xmag
-      scene.render.height = std::clamp(int(std::lround(640.0 * std::abs(ymag / xmag))), 1, 16384);
+      scene.image.height = std::clamp(int(std::lround(640.0 * std::abs(ymag / xmag))), 1, 16384);
     } else {
       const double yfov = gc.perspective.yfov;
       if (!(yfov > 0.0 && yfov < std::numbers::pi)) c.fail(cp + ".perspective.yfov", "must be in (0, π)");
@@ -1415,7 +1415,7 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, con
       scene.camera.fovY = float(yfov * 180.0 / std::numbers::pi);
       const double aspect = gc.perspective.aspectRatio;
       if (std::isfinite(aspect) && aspect > 0.0)
-        scene.render.height = std::clamp(int(std::lround(640.0 / aspect)), 1, 16384);
+        scene.image.height = std::clamp(int(std::lround(640.0 / aspect)), 1, 16384);
     }
   } else {
     frame(45.0);

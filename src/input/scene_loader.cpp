@@ -160,7 +160,7 @@ std::string typeOf(const JsonValue& object, const std::vector<std::string>& type
 
 // ---- sections ----
 
-void readImage(const JsonValue& image, RenderSettings& render) {
+void readImage(const JsonValue& image, ImageSettings& render) {
   image.allowKeys({"width", "height", "aa", "spp", "aa_threshold", "aa_depth"});
   render.width = integerIn(image, "width", render.width, 1, 32768);
   render.height = integerIn(image, "height", render.height, 1, 32768);
@@ -217,7 +217,7 @@ void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& orig
   }
 }
 
-void readRender(const JsonValue& section, RenderSettings& render) {
+void readRender(const JsonValue& section, WhittedSettings& render) {
   section.allowKeys({"max_depth", "min_weight", "ambient", "background", "specular_model"});
   render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, kMaxDepth);
   render.minWeight = nonNegative(section, "min_weight", render.minWeight);
@@ -561,7 +561,7 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings, const 
   Scene scene;
   scene.name = file.stem().string();
   scene.origin = recentreOrigin(root);
-  if (const auto image = root.find("image")) readImage(*image, scene.render);
+  if (const auto image = root.find("image")) readImage(*image, scene.image);
   if (const auto camera = root.find("camera")) readCamera(*camera, scene.camera, scene.origin);
   if (const auto render = root.find("render")) readRender(*render, scene.render);
   const MaterialTable materials = readMaterials(root.find("materials"), scene);

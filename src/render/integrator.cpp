@@ -30,8 +30,8 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& inte
 
 glm::vec3 WhittedIntegrator::spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n,
                                          const glm::vec3& w) const {
-  switch (options_.offset) {
-    case RayOffset::Epsilon: return offsetRayOriginEpsilon(p, n, w, options_.epsilon);
+  switch (scene_.render.rayOffset) {
+    case RayOffset::Epsilon: return offsetRayOriginEpsilon(p, n, w, scene_.render.rayEpsilon);
     case RayOffset::Ulp256: return offsetRayOriginUlp256(p, n, w);
     case RayOffset::ErrorBound: break;
   }
@@ -242,7 +242,7 @@ Color WhittedIntegrator::shade(const Ray& ray, const glm::dvec3& direction, cons
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
                                  const TracedSample* traced) const {
-  const RenderSettings& settings = scene_.render;
+  const WhittedSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
   const glm::vec3& d = p.d;

@@ -28,13 +28,7 @@ struct RayRecord {
   Color transmittance{1.0f};
 };
 
-// How spawned rays leave their surface: the error-bound offset (the default), or the two common
-// alternatives the stability suite measures against it.
-enum class RayOffset { ErrorBound, Epsilon, Ulp256 };
-
 struct IntegratorOptions {
-  RayOffset offset = RayOffset::ErrorBound;
-  float epsilon = 1e-4f;  // for RayOffset::Epsilon
   // Camera hits shaded k_d·|N·D| (a light at the eye, no shadow or secondary rays): the work
   // Embree's own viewer does, for comparing against it.
   bool eyeLight = false;

@@ -91,7 +91,7 @@ struct Scratch {
 class TileRenderer {
  public:
   TileRenderer(const Scene& scene, const Intersector& intersector, const IntegratorOptions& options, Framebuffer& image)
-      : settings_(scene.render),
+      : settings_(scene.image),
         intersector_(intersector),
         camera_(scene.camera, settings_.width, settings_.height),
         integrator_(scene, intersector, options),
@@ -231,7 +231,7 @@ class TileRenderer {
                     subdivide(x, y, i + half, j + half, half, depth + 1, scratch, counters));
   }
 
-  const RenderSettings& settings_;
+  const ImageSettings& settings_;
   const Intersector& intersector_;
   const PinholeCamera camera_;
   const WhittedIntegrator integrator_;
@@ -250,7 +250,7 @@ size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out) {
 }
 
 RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options) {
-  const int width = scene.render.width, height = scene.render.height;
+  const int width = scene.image.width, height = scene.image.height;
   RenderResult result;
   result.image = Framebuffer(width, height);
   const TileRenderer tiles(scene, intersector, options.integrator, result.image);

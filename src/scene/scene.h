@@ -12,6 +12,7 @@
 
 #include "affine_transform.h"
 #include "color.h"
+#include "enum_names.h"
 #include "fresnel.h"
 #include "padded_vec3_array.h"
 #include "texture.h"
@@ -82,6 +83,8 @@ struct DirectionalLight {
 using Light = std::variant<PointLight, DirectionalLight, SpotLight>;
 
 enum class Projection { Perspective, Orthographic };
+inline constexpr EnumName<Projection> kProjectionNames[] = {{"perspective", Projection::Perspective},
+                                                            {"orthographic", Projection::Orthographic}};
 
 struct Camera {
   glm::vec3 from{0, 0, 5};
@@ -93,25 +96,46 @@ struct Camera {
 };
 
 enum class SpecularModel { Phong, Blinn };
+inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{"phong", SpecularModel::Phong},
+                                                                  {"blinn", SpecularModel::Blinn}};
 
 enum class Antialiasing { Stratified, Adaptive };
+inline constexpr EnumName<Antialiasing> kAntialiasingNames[] = {{"stratified", Antialiasing::Stratified},
+                                                                {"adaptive", Antialiasing::Adaptive}};
+
+inline constexpr EnumName<shade::FresnelModel> kFresnelModelNames[] = {
+    {"none", shade::FresnelModel::None}, {"exact", shade::FresnelModel::Exact}, {"schlick", shade::FresnelModel::Schlick}};
 
 inline constexpr int kMaxDepth = 256;  // recursion is on the stack: bounded, far past any useful depth
 inline constexpr int kMaxSpp = 4096;
 inline constexpr int kMaxAaDepth = 6;  // at most (2^6 + 1)² = 4225 samples in one pixel
 
-struct RenderSettings {
+// How spawned rays leave their surface: the error-bound offset (the default), or the two common
+// alternatives the stability suite measures against it.
+enum class RayOffset { ErrorBound, Epsilon, Ulp256 };
+inline constexpr EnumName<RayOffset> kRayOffsetNames[] = {
+    {"error-bound", RayOffset::ErrorBound}, {"epsilon", RayOffset::Epsilon}, {"ulp256", RayOffset::Ulp256}};
+
+// The image: the JSON scene's `image` section (`rt render` overrides each).
+struct ImageSettings {
   int width = 640;
   int height = 480;
-  int maxDepth = 8;
-  float minWeight = 0.001f;
-  Color ambient{0.0f};     // I_a
-  Color background{0.0f};
-  SpecularModel specularModel = SpecularModel::Phong;
   Antialiasing aa = Antialiasing::Stratified;
   int spp = 1;               // stratified: samples per pixel; 1 is the pixel centre
   float aaThreshold = 0.3f;  // adaptive: split when corners differ by more (|ΔR|+|ΔG|+|ΔB|, display values)
   int aaDepth = 3;           // adaptive: deepest split
+};
+
+// Everything the Whitted integrator is set up with: the JSON scene's `render` section and the
+// command line's ray-offset choice.
+struct WhittedSettings {
+  int maxDepth = 8;
+  float minWeight = 0.001f;
+  Color ambient{0.0f};  // I_a
+  Color background{0.0f};
+  SpecularModel specularModel = SpecularModel::Phong;
+  RayOffset rayOffset = RayOffset::ErrorBound;
+  float rayEpsilon = 1e-4f;  // for RayOffset::Epsilon
 };
 
 // Every shape carries objectId, its index in the scene file's object list: the one stable id
@@ -187,7 +211,8 @@ struct Scene {
   // to it. Scenes whose camera is far out are re-centred near the camera at load (in double,
   // before rounding to float); world-space checker patterns add it back.
   glm::dvec3 origin{0.0};
-  RenderSettings render;
+  ImageSettings image;
+  WhittedSettings render;
   Camera camera;
   std::vector<Material> materials;        // never empty: [0] is the default material
   std::vector<std::string> materialNames;

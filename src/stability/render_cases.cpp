@@ -70,8 +70,8 @@ glm::vec3 spawnOrigin(RayOffset method, const SurfaceInteraction& si, const glm:
 Scene contactScene(int width, int height) {
   Scene s;
   s.name = "contact";
-  s.render.width = width;
-  s.render.height = height;
+  s.image.width = width;
+  s.image.height = height;
   s.render.background = Color(0.2f, 0.3f, 0.5f);
   s.camera.from = glm::vec3(0, 1.5f, 5);
   s.camera.to = glm::vec3(0, 0.5f, 0);
@@ -110,10 +110,10 @@ bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loa
       scene = loadScene(file, warnings);
       if (loaded) *loaded = std::filesystem::absolute(file);
       scene.name = "whitted";
-      scene.render.width = width;
-      scene.render.height = height;
-      scene.render.spp = 1;
-      scene.render.aa = Antialiasing::Stratified;
+      scene.image.width = width;
+      scene.image.height = height;
+      scene.image.spp = 1;
+      scene.image.aa = Antialiasing::Stratified;
       return true;
     } catch (const std::exception&) {
       continue;
@@ -167,10 +167,10 @@ bool loadTranslatedScene(const std::filesystem::path& file, double o, int width,
     }
     std::filesystem::remove(moved);
     scene.name = file.stem().string();
-    scene.render.width = width;
-    scene.render.height = height;
-    scene.render.spp = 1;
-    scene.render.aa = Antialiasing::Stratified;
+    scene.image.width = width;
+    scene.image.height = height;
+    scene.image.spp = 1;
+    scene.image.aa = Antialiasing::Stratified;
     return true;
   } catch (const std::exception&) {
     return false;
@@ -239,11 +239,12 @@ Scene mapScene(const Scene& base, float scale, const glm::vec3& shift) {
   return s;
 }
 
-Framebuffer renderWith(const Scene& scene, const Intersector& backend, RayOffset method) {
-  RenderOptions options;
-  options.integrator.offset = method;
-  options.integrator.epsilon = kEpsilon;
-  return render(scene, backend, options).image;
+// Renders with spawned rays offset by `method`, which becomes the scene's setting (the backend
+// reads no settings, so it stays valid).
+Framebuffer renderWith(Scene& scene, const Intersector& backend, RayOffset method) {
+  scene.render.rayOffset = method;
+  scene.render.rayEpsilon = kEpsilon;
+  return render(scene, backend).image;
 }
 
 uint64_t nonFinite(const Framebuffer& image) {
@@ -296,7 +297,7 @@ struct SelfHits {
 // part cannot be met again on the way out), or else when it lies within the point's error bound.
 SelfHits countSelfHits(const Scene& scene, const Intersector& backend, RayOffset method) {
   SelfHits tally;
-  const int w = scene.render.width, h = scene.render.height;
+  const int w = scene.image.width, h = scene.image.height;
   const PinholeCamera camera(scene.camera, w, h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
@@ -371,9 +372,9 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
   std::vector<Result> results;
   std::string missing;
   std::filesystem::path whittedFile;
-  const std::vector<Scene> scenes = baseScenes(options, missing, &whittedFile);
+  std::vector<Scene> scenes = baseScenes(options, missing, &whittedFile);
   constexpr double kOffsets[] = {0, 1e2, 1e3, 1e4, 1e5};
-  for (const Scene& base : scenes) {
+  for (Scene& base : scenes) {
     const bool contact = base.name == "contact";
     // A scene from a file is moved in the file, as its user would move it, and loaded by the
     // default pipeline; the contact scene, built here, is moved in memory (its float
@@ -386,7 +387,7 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
       uint64_t coreSize = 0, bad = 0, values = 0;
       for (double offset : kOffsets) {
         Scene scene;
-        if (!fromFile || !loadTranslatedScene(whittedFile, offset, base.render.width, base.render.height, scene))
+        if (!fromFile || !loadTranslatedScene(whittedFile, offset, base.image.width, base.image.height, scene))
           scene = mapScene(base, 1.0f, glm::vec3(float(offset)));
         const EmbreeIntersector backend(scene);
         const Framebuffer image = renderWith(scene, backend, method.offset);
@@ -420,7 +421,7 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         if (fromFile) {
           // For comparison: the same scene moved in memory, its coordinates arriving as floats on
           // the coarser grid at the offset and not re-centred.
-          const Scene floats = mapScene(base, 1.0f, glm::vec3(float(offset)));
+          Scene floats = mapScene(base, 1.0f, glm::vec3(float(offset)));
           const EmbreeIntersector floatBackend(floats);
           double worstFloat = 0;
           const uint64_t differingFloat =
@@ -434,7 +435,7 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         // The same comparison against the untranslated scene with every coordinate rounded as the
         // move rounds it (float(c + o) − o, exact): what differs here is the arithmetic at large
         // coordinates, not the input's rounding to the coarser float grid.
-        const Scene snapped = mapScene(scene, 1.0f, glm::vec3(-float(offset)));
+        Scene snapped = mapScene(scene, 1.0f, glm::vec3(-float(offset)));
         const EmbreeIntersector snappedBackend(snapped);
         double worstSnapped = 0;
         const uint64_t differingSnapped =
@@ -456,16 +457,16 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
 std::vector<Result> runScaleInvariance(const Options& options) {
   std::vector<Result> results;
   std::string missing;
-  const std::vector<Scene> scenes = baseScenes(options, missing);
+  std::vector<Scene> scenes = baseScenes(options, missing);
   constexpr float kScales[] = {1e-4f, 1e6f};
-  for (const Scene& base : scenes) {
+  for (Scene& base : scenes) {
     const std::string prefix = base.name + " ";
     for (const OffsetMethod& method : kMethods) {
       const EmbreeIntersector unitBackend(base);
       const Framebuffer reference = renderWith(base, unitBackend, method.offset);
       uint64_t bad = nonFinite(reference), values = 3 * reference.pixels.size();
       for (float scale : kScales) {
-        const Scene scene = mapScene(base, scale, glm::vec3(0.0f));
+        Scene scene = mapScene(base, scale, glm::vec3(0.0f));
         const EmbreeIntersector backend(scene);
         const Framebuffer image = renderWith(scene, backend, method.offset);
         bad += nonFinite(image);

@@ -90,8 +90,8 @@ DegenerateScene degenerateScene() {
   DegenerateScene out;
   Scene& s = out.scene;
   s.name = "degenerate";
-  s.render.width = 32;
-  s.render.height = 32;
+  s.image.width = 32;
+  s.image.height = 32;
   s.render.ambient = Color(0.1f);
   s.materials.push_back(Material{});
   s.camera.from = {0.1f, 0.2f, 4.0f};
@@ -159,9 +159,9 @@ Render8 render8(const Scene& scene, const Intersector& intersector, const std::v
   const RenderResult result = render(scene, intersector);
   for (const Color& c : result.image.pixels) out.nonFinite += finite(c) ? 0 : 1;
   out.pixels = result.image.pixels.size();
-  const PinholeCamera camera(scene.camera, scene.render.width, scene.render.height);
-  for (int y = 0; y < scene.render.height; ++y)
-    for (int x = 0; x < scene.render.width; ++x) {
+  const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
+  for (int y = 0; y < scene.image.height; ++y)
+    for (int x = 0; x < scene.image.width; ++x) {
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       Hit hit;
       HitId id;
@@ -379,8 +379,8 @@ const Color kIntensity(1.0f, 2.0f, 0.5f);
 Scene baseScene(int w, int h) {
   Scene s;
   s.name = "radiance";
-  s.render.width = w;
-  s.render.height = h;
+  s.image.width = w;
+  s.image.height = h;
   s.render.maxDepth = 1;
   Material m;
   m.diffuse = kKd;

@@ -24,7 +24,11 @@ std::vector<Result> runSuite(const Options& options, const std::vector<std::stri
     std::vector<Result> results = c.run(options);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     uint64_t failures = 0, trials = 0;
-    for (const Result& r : results) failures += r.failures, trials += r.trials;
+    for (const Result& r : results) {
+      if (r.trials == 0) throw std::runtime_error(std::string(c.id) + " " + r.method + " " + r.parameter + ": no trials");
+      failures += r.failures, trials += r.trials;
+    }
+    if (results.empty()) throw std::runtime_error(std::string(c.id) + ": the case reported nothing");
     std::fprintf(stderr, "%s %s: %zu rows, %llu failures in %llu trials, %.1f s\n", c.id, c.title, results.size(),
                  (unsigned long long)failures, (unsigned long long)trials, seconds);
     all.insert(all.end(), results.begin(), results.end());

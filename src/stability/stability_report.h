@@ -10,7 +10,9 @@
 
 namespace rt::stability {
 
-// Runs the cases whose ids are in `only` (all when empty), printing one line per case.
+// Runs the cases whose ids are in `only` (all when empty), printing one line per case. Throws
+// InputError for an unknown id, std::runtime_error for a case that reports no row or a row
+// without trials (a broken generator, whose rates would mean nothing).
 std::vector<Result> runSuite(const Options& options, const std::vector<std::string>& only);
 
 // Writes the CSV atomically (a temporary file, then rename).
