@@ -17,6 +17,9 @@ option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; ma
 add_library(rt_flags INTERFACE)
 target_compile_options(rt_flags INTERFACE
   -Wall -Wextra
+  # Designated initialisers name only what differs from the members' defaults; GCC 12's -Wextra
+  # warns about every member left out.
+  -Wno-missing-field-initializers
   # A switch over an enum that misses a value does not compile: every dispatch over shape kinds,
   # backends and options names each case, and none hides behind a default.
   -Werror=switch

@@ -132,7 +132,7 @@ TEST(Transform, RotatedCylinderAndBoxAreHitInObjectSpace) {
   EXPECT_NEAR(hits.t[1], 10.0f, 1e-5f);
   const rt::Ray ray{vec3(0, 0.5f, 1), vec3(1, 0, 0)};
   const rt::SurfaceInteraction si =
-      rt::surfaceInteraction(s, ray, rt::Hit{hits.t[0], rt::ShapeKind::Box, 0, hits.part[0], 0, 0});
+      rt::surfaceInteraction(s, ray, rt::Hit{.t = hits.t[0], .kind = rt::ShapeKind::Box, .prim = hits.part[0]});
   EXPECT_NEAR(si.ng.x, -1.0f, 1e-6f);  // the face met first faces −x in the world
   EXPECT_NEAR(si.p.x, 8.0f, 1e-5f);
 }

@@ -12,9 +12,7 @@
 #include <embree3/rtcore.h>
 
 #include "analytic_shapes.h"
-#include "coverage.h"
-#include "plane_intersect.h"
-#include "shadow_accumulator.h"
+#include "backend_rules.h"
 
 namespace rt {
 
@@ -63,17 +61,6 @@ void deviceError(void* user, RTCError code, const char* message) {
   auto* errors = static_cast<DeviceErrors*>(user);
   if (errors->first.empty()) errors->first = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
 }
-
-// The analytic shapes of one kind, as Embree sees them: one user geometry per kind, one
-// primitive per shape.
-template <class Shape>
-const std::vector<Shape>& shapesOf(const Scene& scene);
-template <>
-const std::vector<Sphere>& shapesOf<Sphere>(const Scene& scene) { return scene.spheres; }
-template <>
-const std::vector<Cylinder>& shapesOf<Cylinder>(const Scene& scene) { return scene.cylinders; }
-template <>
-const std::vector<Box>& shapesOf<Box>(const Scene& scene) { return scene.boxes; }
 
 template <class Shape>
 void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
@@ -148,51 +135,38 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   }
 }
 
-template <class Shape>
-void shapeIdentity(const Scene& scene, unsigned prim, uint32_t& objectId, uint32_t& material) {
-  const Shape& shape = shapesOf<Shape>(scene)[prim];
-  objectId = shape.objectId;
-  material = shape.material;
+// Shadow rays keep what a triangle candidate offers (backend_rules.h): a cut-out's transparent part
+// and a translucent crossing are rejected, so traversal goes on; an opaque hit is accepted, which
+// ends the query.
+void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  auto* context = reinterpret_cast<ShadowContext*>(args->context);
+  const Scene& scene = *data->scene;
+  const TriangleMesh& mesh = scene.meshes[data->shape];
+  const bool instanced = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID;
+  const uint32_t instance = instanced ? (*data->topLevel)[args->context->instID[0]].instance : kNoInstance;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const Offer offer = offerTriangle(scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
+                                      triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
+                                      RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+    if (offer != Offer::Blocks) args->valid[i] = 0;
+  }
 }
 
-// Records a translucent surface's crossing and rejects the hit, so traversal goes on. On a cut-out
-// mesh a candidate the coverage rejects is dropped first, as if the surface were not there.
-void shadowFilter(const RTCFilterFunctionNArguments* args) {
+// The same for an analytic shape's root, whose index analyticOccluded passes in the hit's u.
+template <class Shape>
+void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   auto* context = reinterpret_cast<ShadowContext*>(args->context);
   const Scene& scene = *data->scene;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    const float t = RTCRayN_tfar(args->ray, args->N, i);
-    if (data->kind == ShapeKind::Triangle) {
-      const TriangleMesh& mesh = scene.meshes[data->shape];
-      const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
-      if (!acceptsHit(scene, mesh, prim, u, v)) {
-        args->valid[i] = 0;
-        continue;
-      }
-      if (!scene.materials[mesh.material].translucent()) continue;  // opaque: accept, which ends the query
-      const uint32_t instance = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID
-                                    ? (*data->topLevel)[args->context->instID[0]].instance
-                                    : kNoInstance;
-      context->crossings[RTCRayN_id(args->ray, args->N, i)].add(
-          triangleObjectId(*data, args->context), prim, trianglePlacement(data->shape, instance), t,
-          transmitAt(scene, mesh, prim, u, v));
-      args->valid[i] = 0;
-      continue;
-    }
-    uint32_t objectId = 0, material = 0;
-    switch (data->kind) {
-      case ShapeKind::Sphere: shapeIdentity<Sphere>(scene, prim, objectId, material); break;
-      case ShapeKind::Cylinder: shapeIdentity<Cylinder>(scene, prim, objectId, material); break;
-      default: shapeIdentity<Box>(scene, prim, objectId, material); break;
-    }
-    const Material& m = scene.materials[material];
-    if (!m.translucent()) continue;
-    const uint32_t root = uint32_t(RTCHitN_u(args->hit, args->N, i));
-    context->crossings[RTCRayN_id(args->ray, args->N, i)].add(objectId, prim, root, t, m.transmit);
-    args->valid[i] = 0;
+    const Offer offer = offerAnalytic(scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
+                                      RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+    if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
 
@@ -225,9 +199,10 @@ void toEmbreeTransform(const AffineTransform& transform, float xfm[12]) {
 RTCBuildQuality toEmbree(BuildQuality q) {
   switch (q) {
     case BuildQuality::Low: return RTC_BUILD_QUALITY_LOW;
+    case BuildQuality::Medium: return RTC_BUILD_QUALITY_MEDIUM;
     case BuildQuality::High: return RTC_BUILD_QUALITY_HIGH;
-    default: return RTC_BUILD_QUALITY_MEDIUM;
   }
+  return RTC_BUILD_QUALITY_MEDIUM;  // not reached: the switch names every quality
 }
 
 void initRay(RTCRay& r, const Ray& ray) {
@@ -323,45 +298,70 @@ struct EmbreeIntersector::Impl {
     return sc;
   }
 
+  // Two passes: every geometry's user data is laid out first, and only then handed to Embree, so
+  // that no table a callback points into grows afterwards.
   void build(const EmbreeOptions& options) {
-    // Validated before any Embree call, so a bad index cannot reach a callback.
-    for (size_t i = 0; i < scene.instances.size(); ++i)
-      if (scene.instances[i].mesh >= scene.meshes.size())
-        throw std::runtime_error("instance " + std::to_string(i) + " refers to mesh " +
-                                 std::to_string(scene.instances[i].mesh) + ", which does not exist");
+    validateForBackends(scene);
     rtcScene = newScene(options);
-    // The meshes placed by instances, each in a scene of its own, committed before any instance.
-    meshScenes.assign(scene.meshes.size(), nullptr);
-    meshGeometries.reserve(scene.meshes.size());  // callbacks keep pointers into it
-    for (const MeshInstance& instance : scene.instances) {
-      const uint32_t m = instance.mesh;
-      if (meshScenes[m] || scene.meshes[m].triangles.empty()) continue;
-      meshScenes[m] = newScene(options);
-      meshGeometries.push_back({&scene, ShapeKind::Triangle, m, forms, kNoInstance, &geometries});
-      RTCGeometry g = newMeshGeometry(scene.meshes[m], &meshGeometries.back());
+    buildInstancedMeshes(options);
+    geometries = plannedGeometries();
+    for (GeometryData& data : geometries) {
+      RTCGeometry g = newGeometry(data);
       rtcCommitGeometry(g);
-      rtcAttachGeometry(meshScenes[m], g);
-      rtcReleaseGeometry(g);
-      rtcCommitScene(meshScenes[m]);
+      const unsigned id = rtcAttachGeometry(rtcScene, g);
+      rtcReleaseGeometry(g);  // the scene's reference keeps it
+      if (id != unsigned(&data - geometries.data())) throw std::logic_error("Embree geometry ids are not dense");
     }
-
-    // Geometry ids are dense and in attach order, so geometries[] can be sized up front.
-    geometries.reserve(scene.meshes.size() + scene.instances.size() + 3);
-    for (size_t m = 0; m < scene.meshes.size(); ++m)
-      if (!scene.meshes[m].instanced) attachMesh(uint32_t(m));
-    for (size_t i = 0; i < scene.instances.size(); ++i) attachInstance(uint32_t(i));
-    attachAnalytic<Sphere>(ShapeKind::Sphere);
-    attachAnalytic<Cylinder>(ShapeKind::Cylinder);
-    attachAnalytic<Box>(ShapeKind::Box);
     rtcCommitScene(rtcScene);
   }
 
-  // Ids of a new scene are dense from 0, so geometries[id] is the data attached with it.
-  void attach(RTCGeometry g) {
-    rtcCommitGeometry(g);
-    const unsigned id = rtcAttachGeometry(rtcScene, g);
-    rtcReleaseGeometry(g);
-    if (id != geometries.size() - 1) throw std::logic_error("Embree geometry ids are not dense");
+  // The meshes placed by instances, each in a scene of its own, committed before any instance.
+  void buildInstancedMeshes(const EmbreeOptions& options) {
+    meshScenes.assign(scene.meshes.size(), nullptr);
+    std::vector<uint8_t> placed(scene.meshes.size(), 0);
+    for (const MeshInstance& instance : scene.instances)
+      if (!placed[instance.mesh] && !scene.meshes[instance.mesh].triangles.empty()) {
+        placed[instance.mesh] = 1;
+        meshGeometries.push_back({&scene, ShapeKind::Triangle, instance.mesh, forms, kNoInstance, &geometries});
+      }
+    for (GeometryData& data : meshGeometries) {  // complete: its addresses are now fixed
+      RTCScene child = meshScenes[data.shape] = newScene(options);
+      RTCGeometry g = newMeshGeometry(scene.meshes[data.shape], &data);
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(child, g);
+      rtcReleaseGeometry(g);
+      rtcCommitScene(child);
+    }
+  }
+
+  // The top scene's geometries in attach order (so geometries[id] is id's): baked meshes, mesh
+  // instances, then one user geometry per analytic shape kind.
+  std::vector<GeometryData> plannedGeometries() const {
+    std::vector<GeometryData> planned;
+    for (size_t m = 0; m < scene.meshes.size(); ++m)
+      if (!scene.meshes[m].instanced && !scene.meshes[m].triangles.empty())
+        planned.push_back({&scene, ShapeKind::Triangle, uint32_t(m), forms});
+    for (size_t i = 0; i < scene.instances.size(); ++i)
+      if (meshScenes[scene.instances[i].mesh])  // not an empty mesh
+        planned.push_back({&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
+    forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+      if (!shapesOf<Shape>(scene).empty()) planned.push_back({&scene, ShapeTraits<Shape>::kind, 0, forms});
+    });
+    return planned;
+  }
+
+  // The Embree geometry for one planned entry.
+  RTCGeometry newGeometry(GeometryData& data) {
+    RTCGeometry g = nullptr;
+    if (data.kind == ShapeKind::Triangle) {
+      g = data.instance == kNoInstance ? newMeshGeometry(scene.meshes[data.shape], &data) : newInstanceGeometry(data);
+    } else {
+      forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+        if (data.kind == ShapeTraits<Shape>::kind) g = newAnalyticGeometry<Shape>(data);
+      });
+    }
+    if (!g) throw std::logic_error("no Embree geometry for a planned entry");
+    return g;
   }
 
   RTCGeometry newMeshGeometry(const TriangleMesh& mesh, GeometryData* data) {
@@ -375,57 +375,41 @@ struct EmbreeIntersector::Impl {
                                sizeof(glm::uvec3), mesh.triangles.size());
     const Material& m = scene.materials[mesh.material];
     if (m.cutout()) rtcSetGeometryIntersectFilterFunction(g, cutoutIntersectFilter);
-    if (m.cutout() || m.translucent()) rtcSetGeometryOccludedFilterFunction(g, shadowFilter);
+    if (m.cutout() || m.translucent()) rtcSetGeometryOccludedFilterFunction(g, triangleShadowFilter);
     rtcSetGeometryUserData(g, data);
     storedTriangles += mesh.triangles.size();
     return g;
   }
 
-  void attachMesh(uint32_t index) {
-    const TriangleMesh& mesh = scene.meshes[index];
-    if (mesh.triangles.empty()) return;
-    geometries.push_back({&scene, ShapeKind::Triangle, index, forms});
-    attach(newMeshGeometry(mesh, &geometries.back()));
-  }
-
-  void attachInstance(uint32_t index) {
-    const MeshInstance& instance = scene.instances[index];
-    if (!meshScenes[instance.mesh]) return;  // an empty mesh
-    geometries.push_back({&scene, ShapeKind::Triangle, instance.mesh, forms, index});
+  RTCGeometry newInstanceGeometry(GeometryData& data) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-    rtcSetGeometryInstancedScene(g, meshScenes[instance.mesh]);
+    rtcSetGeometryInstancedScene(g, meshScenes[data.shape]);
     float xfm[12];
-    toEmbreeTransform(instance.transform, xfm);
+    toEmbreeTransform(scene.instances[data.instance].transform, xfm);
     rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
-    rtcSetGeometryUserData(g, &geometries.back());
-    attach(g);
+    rtcSetGeometryUserData(g, &data);
+    return g;
   }
 
   template <class Shape>
-  void attachAnalytic(ShapeKind kind) {
+  RTCGeometry newAnalyticGeometry(GeometryData& data) {
     const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
-    if (shapes.empty()) return;
-    geometries.push_back({&scene, kind, 0, forms});
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(g, unsigned(shapes.size()));
-    rtcSetGeometryUserData(g, &geometries.back());
+    rtcSetGeometryUserData(g, &data);
     rtcSetGeometryBoundsFunction(g, analyticBoundsCallback<Shape>, nullptr);
     rtcSetGeometryIntersectFunction(g, analyticIntersect<Shape>);
     rtcSetGeometryOccludedFunction(g, analyticOccluded<Shape>);
     bool anyTranslucent = false;
     for (const Shape& s : shapes) anyTranslucent |= scene.materials[s.material].translucent();
-    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, shadowFilter);
-    attach(g);
+    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, analyticShadowFilter<Shape>);
+    return g;
   }
 
   // Planes sit outside the BVH: a few analytic tests merged with Embree's closest hit.
   void closestPlane(const Ray& ray, Hit& hit) const {
-    for (size_t i = 0; i < scene.planes.size(); ++i) {
-      const double t = intersectPlane(scene.planes[i], ray.origin, ray.direction, hit.found() ? hit.t : ray.tMax);
-      if (t > 0.0 && float(t) > 0.0f) {
-        hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
-      }
-    }
+    float tMax = hit.found() ? hit.t : ray.tMax;
+    rt::closestPlane(scene, ray, tMax, hit);
   }
 
   void toHit(const RTCRayHit& rh, Hit& hit) const {
@@ -433,7 +417,8 @@ struct EmbreeIntersector::Impl {
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
       // Inside an instance geomID is the mesh scene's own (0); the instance's id names the placement.
       const GeometryData& g = geometries[rh.hit.instID[0]];
-      hit = Hit{rh.ray.tfar, ShapeKind::Triangle, g.shape, rh.hit.primID, rh.hit.u, rh.hit.v, g.instance};
+      hit = Hit{.t = rh.ray.tfar, .kind = ShapeKind::Triangle, .shape = g.shape, .prim = rh.hit.primID,
+                .u = rh.hit.u, .v = rh.hit.v, .instance = g.instance};
       return;
     }
     const GeometryData& g = geometries[rh.hit.geomID];
@@ -484,18 +469,6 @@ struct EmbreeIntersector::Impl {
     }
   }
 
-  // Planes first, per ray: an opaque one settles the ray without the BVH. True when it did.
-  bool planesBlock(const Ray& ray, ShadowAccumulator& crossings) const {
-    for (const Plane& plane : scene.planes) {
-      const double t = intersectPlane(plane, ray.origin, ray.direction, ray.tMax);
-      if (t <= 0.0) continue;
-      const Material& m = scene.materials[plane.material];
-      if (!m.translucent()) return true;
-      crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
-    }
-    return false;
-  }
-
   // Up to 16 coherent shadow rays as one occlusion packet.
   void transmittance16(const Ray* rays, size_t n, Color* out) const {
     std::array<ShadowAccumulator, kPacket> crossings;
@@ -503,7 +476,7 @@ struct EmbreeIntersector::Impl {
     alignas(64) int valid[kPacket];
     bool any = false;
     for (size_t i = 0; i < kPacket; ++i) {
-      valid[i] = i < n && !planesBlock(rays[i], crossings[i]) ? -1 : 0;
+      valid[i] = i < n && !planesBlock(scene, rays[i], crossings[i]) ? -1 : 0;
       any |= valid[i] != 0;
       if (valid[i]) setLane(r, i, rays[i]);
       else clearLane(r, i);
@@ -571,7 +544,7 @@ void EmbreeIntersector::transmittanceCoherent(std::span<const Ray> rays, std::sp
 
 Color EmbreeIntersector::transmittance(const Ray& ray) const {
   ShadowAccumulator crossings;
-  if (impl_->planesBlock(ray, crossings)) return Color(0.0f);
+  if (planesBlock(impl_->scene, ray, crossings)) return Color(0.0f);
   ShadowContext context;
   rtcInitIntersectContext(&context.base);
   context.crossings = &crossings;

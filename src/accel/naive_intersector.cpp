@@ -1,14 +1,9 @@
 #include "naive_intersector.h"
 
-#include <stdexcept>
-#include <string>
-
 #include <tbb/task_arena.h>
 
 #include "analytic_shapes.h"
-#include "coverage.h"
-#include "plane_intersect.h"
-#include "shadow_accumulator.h"
+#include "backend_rules.h"
 
 namespace rt {
 
@@ -25,29 +20,30 @@ struct Closest {
 };
 
 template <class T, class Shape>
-void closestAnalytic(const std::vector<Shape>& shapes, ShapeKind kind, const Scene& scene, const V3<T>& o,
-                     const V3<T>& d, const QuadraticForms& forms, Closest<T>& best, uint64_t& tests) {
+void closestAnalytic(const Scene& scene, const V3<T>& o, const V3<T>& d, const QuadraticForms& forms,
+                     Closest<T>& best, uint64_t& tests) {
+  const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
   for (size_t i = 0; i < shapes.size(); ++i) {
     ++tests;
     const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), best.t, forms);
     if (hits.count == 0) continue;
     best.t = hits.t[0];
-    best.hit = Hit{float(hits.t[0]), kind, uint32_t(i), hits.part[0], 0.0f, 0.0f};
+    best.hit = Hit{.t = float(hits.t[0]), .kind = ShapeTraits<Shape>::kind, .shape = uint32_t(i), .prim = hits.part[0]};
   }
 }
 
 // Any-hit over one kind of analytic shape: false as soon as an opaque one blocks; translucent
 // crossings go to the accumulator, each root its own candidate.
 template <class T, class Shape>
-bool shadowAnalytic(const std::vector<Shape>& shapes, const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax,
-                    const QuadraticForms& forms, ShadowAccumulator& crossings, uint64_t& tests) {
-  for (const Shape& shape : shapes) {
+bool shadowAnalytic(const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax, const QuadraticForms& forms,
+                    ShadowAccumulator& crossings, uint64_t& tests) {
+  const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
+  for (size_t i = 0; i < shapes.size(); ++i) {
     ++tests;
-    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shape, scene, o, d, T(0), tMax, forms);
-    if (hits.count == 0) continue;
-    const Material& m = scene.materials[shape.material];
-    if (!m.translucent()) return false;
-    for (int k = 0; k < hits.count; ++k) crossings.add(shape.objectId, 0, uint32_t(k), float(hits.t[k]), m.transmit);
+    const BasicAnalyticHits<T> hits = intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), tMax, forms);
+    for (int k = 0; k < hits.count; ++k)
+      if (offerAnalytic(scene, shapes[i], uint32_t(i), uint32_t(k), float(hits.t[k]), crossings) == Offer::Blocks)
+        return false;
   }
   return true;
 }
@@ -65,7 +61,8 @@ void closestTriangles(const Scene& scene, const TriangleMesh& mesh, uint32_t mes
                                                   V3<T>(positions[tri.z]), T(0), best.t);
     if (!h.hit || !acceptsHit(scene, mesh, uint32_t(i), float(h.u), float(h.v))) continue;
     best.t = h.t;
-    best.hit = Hit{float(h.t), ShapeKind::Triangle, meshIndex, uint32_t(i), float(h.u), float(h.v), instance};
+    best.hit = Hit{.t = float(h.t), .kind = ShapeKind::Triangle, .shape = meshIndex, .prim = uint32_t(i),
+                   .u = float(h.u), .v = float(h.v), .instance = instance};
   }
 }
 
@@ -76,17 +73,14 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
                      uint32_t placement,
                      TriangleTest test, const V3<T>& o, const V3<T>& d, T tMax, ShadowAccumulator& crossings,
                      uint64_t& tests) {
-  const bool translucent = scene.materials[mesh.material].translucent();
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     ++tests;
     const glm::uvec3 tri = mesh.triangles[i];
     const TriangleHit<T> h = intersectTriangle<T>(test, o, d, V3<T>(positions[tri.x]), V3<T>(positions[tri.y]),
                                                   V3<T>(positions[tri.z]), T(0), tMax);
-    if (!h.hit) continue;
-    const float u = float(h.u), v = float(h.v);
-    if (!acceptsHit(scene, mesh, uint32_t(i), u, v)) continue;
-    if (!translucent) return false;
-    crossings.add(objectId, uint32_t(i), placement, float(h.t), transmitAt(scene, mesh, uint32_t(i), u, v));
+    if (h.hit && offerTriangle(scene, mesh, uint32_t(i), float(h.u), float(h.v), objectId, placement, float(h.t),
+                               crossings) == Offer::Blocks)
+      return false;
   }
   return true;
 }
@@ -95,12 +89,10 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
 
 NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& options, const QuadraticForms& forms)
     : scene_(scene), options_(options), forms_(forms) {
+  validateForBackends(scene);
   placed_.reserve(scene.instances.size());
   for (size_t i = 0; i < scene.instances.size(); ++i) {
     const MeshInstance& instance = scene.instances[i];
-    if (instance.mesh >= scene.meshes.size())
-      throw std::runtime_error("instance " + std::to_string(i) + " refers to mesh " + std::to_string(instance.mesh) +
-                               ", which does not exist");
     const TriangleMesh& mesh = scene.meshes[instance.mesh];
     PlacedInstance p{uint32_t(i), {}};
     p.positions.reserve(mesh.positions.size());
@@ -108,20 +100,17 @@ NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& optio
     for (const glm::vec3& v : mesh.positions) p.positions.push_back(glm::vec3(instance.transform.pointToWorld(glm::dvec3(v))));
     placed_.push_back(std::move(p));
   }
-  // Counted once every instance's mesh index is known to be valid.
-  primitives_ = scene.spheres.size() + scene.cylinders.size() + scene.boxes.size() + scene.planes.size() +
-                scene.triangleCount();
+  primitives_ = scene.planes.size() + scene.triangleCount();
+  forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) { primitives_ += shapesOf<Shape>(scene).size(); });
 }
 
 template <class T>
 bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
   const V3<T> o(ray.origin), d(ray.direction);
   Closest<T> best{T(ray.tMax), Hit{}};
-  const QuadraticForms& forms = forms_;
   uint64_t tests = 0;  // counted as made, so the count shows that nothing was skipped
-  closestAnalytic<T>(scene_.spheres, ShapeKind::Sphere, scene_, o, d, forms, best, tests);
-  closestAnalytic<T>(scene_.cylinders, ShapeKind::Cylinder, scene_, o, d, forms, best, tests);
-  closestAnalytic<T>(scene_.boxes, ShapeKind::Box, scene_, o, d, forms, best, tests);
+  forEachAnalyticShape(
+      [&]<class Shape>(std::type_identity<Shape>) { closestAnalytic<T, Shape>(scene_, o, d, forms_, best, tests); });
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
     if (mesh.instanced) continue;  // placed only by its instances
@@ -131,15 +120,8 @@ bool NaiveIntersector::closest(const Ray& ray, Hit& hit) const {
     const uint32_t m = scene_.instances[p.instance].mesh;
     closestTriangles<T>(scene_, scene_.meshes[m], m, p.positions, p.instance, options_.triangleTest, o, d, best, tests);
   }
-  // Planes in double, as in every backend.
-  for (size_t i = 0; i < scene_.planes.size(); ++i) {
-    ++tests;
-    const double t = intersectPlane(scene_.planes[i], ray.origin, ray.direction, double(best.t));
-    if (t > 0.0 && float(t) > 0.0f) {
-      best.t = T(t);
-      best.hit = Hit{float(t), ShapeKind::Plane, uint32_t(i), 0, 0.0f, 0.0f};
-    }
-  }
+  tests += scene_.planes.size();
+  closestPlane(scene_, ray, best.t, best.hit);
   countTests(tests);
   hit = best.hit;
   return hit.found();
@@ -155,18 +137,12 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
     countTests(tests);
     return Color(0.0f);
   };
-  for (const Plane& plane : scene_.planes) {
-    ++tests;
-    const double t = intersectPlane(plane, ray.origin, ray.direction, double(ray.tMax));
-    if (t <= 0.0) continue;
-    const Material& m = scene_.materials[plane.material];
-    if (!m.translucent()) return blocked();
-    crossings.add(plane.objectId, 0, 0, float(t), m.transmit);
-  }
-  const QuadraticForms& forms = forms_;
-  if (!shadowAnalytic<T>(scene_.spheres, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
-  if (!shadowAnalytic<T>(scene_.cylinders, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
-  if (!shadowAnalytic<T>(scene_.boxes, scene_, o, d, tMax, forms, crossings, tests)) return blocked();
+  if (planesBlock(scene_, ray, crossings, &tests)) return blocked();
+  bool open = true;
+  forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+    open = open && shadowAnalytic<T, Shape>(scene_, o, d, tMax, forms_, crossings, tests);
+  });
+  if (!open) return blocked();
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
     if (mesh.instanced) continue;

@@ -8,6 +8,7 @@
 #include "camera.h"
 #include "ray_counters.h"
 #include "renderer.h"
+#include "shape_kinds.h"
 
 namespace rt {
 
@@ -28,9 +29,12 @@ std::string describeObject(const Scene& scene, uint32_t id) {
   const auto found = [&](const char* type, uint32_t material) {
     return "object " + std::to_string(id) + " (" + type + ", material " + scene.materialNames[material] + ")";
   };
-  for (const auto& s : scene.spheres) if (s.objectId == id) return found("sphere", s.material);
-  for (const auto& c : scene.cylinders) if (c.objectId == id) return found("cylinder", c.material);
-  for (const auto& b : scene.boxes) if (b.objectId == id) return found("box", b.material);
+  std::string described;
+  forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+    for (const Shape& s : shapesOf<Shape>(scene))
+      if (described.empty() && s.objectId == id) described = found(ShapeTraits<Shape>::name, s.material);
+  });
+  if (!described.empty()) return described;
   for (const auto& p : scene.planes) if (p.objectId == id) return found("plane", p.material);
   for (const auto& m : scene.meshes) if (!m.instanced && m.objectId == id) return found("mesh", m.material);
   for (const auto& i : scene.instances) if (i.objectId == id) return found("mesh instance", scene.meshes[i.mesh].material);

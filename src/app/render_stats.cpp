@@ -1,5 +1,7 @@
 #include "render_stats.h"
 
+#include "shape_kinds.h"
+
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -13,9 +15,10 @@ void RenderStats::describe(const Scene& scene, const RenderResult& result) {
   renderSeconds = result.seconds;
   atFirstTile = result.firstTileSinceStart;
   firstTileUnix = result.firstTileUnix;
-  spheres = scene.spheres.size();
-  cylinders = scene.cylinders.size();
-  boxes = scene.boxes.size();
+  analyticShapes.clear();
+  forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+    analyticShapes.emplace_back(ShapeTraits<Shape>::plural, shapesOf<Shape>(scene).size());
+  });
   planes = scene.planes.size();
   meshes = scene.meshes.size();
   triangles = scene.triangleCount();
@@ -45,15 +48,17 @@ std::string RenderStats::line() const {
 }
 
 std::string RenderStats::json() const {
+  nlohmann::ordered_json primitives;
+  for (const auto& [plural, count] : analyticShapes) primitives[plural] = count;
+  primitives.update({{"planes", planes}, {"meshes", meshes}, {"triangles", triangles}, {"instances", instances},
+                     {"stored_triangles", storedTriangles}});
   const nlohmann::ordered_json j = {
       {"width", width},
       {"height", height},
       {"rays", {{"camera", rays.camera}, {"shadow", rays.shadow}, {"reflection", rays.reflection},
                 {"refraction", rays.refraction}, {"total", rays.traced()}}},
       {"cut", {{"max_depth", rays.cutByDepth}, {"min_weight", rays.cutByWeight}}},
-      {"primitives", {{"spheres", spheres}, {"cylinders", cylinders}, {"boxes", boxes}, {"planes", planes},
-                      {"meshes", meshes}, {"triangles", triangles}, {"instances", instances},
-                      {"stored_triangles", storedTriangles}}},
+      {"primitives", primitives},
       {"memory", {{"acceleration_bytes", accelerationBytes}, {"peak_rss_bytes", peakRssBytes}}},
       {"lights", lights},
       {"backend", backend},

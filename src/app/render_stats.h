@@ -3,6 +3,8 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "intersector.h"
 #include "ray_counters.h"
@@ -15,7 +17,8 @@ struct RenderStats {
   int width = 0, height = 0;
   RayCounters rays;
   double loadSeconds = 0, buildSeconds = 0, renderSeconds = 0;
-  size_t spheres = 0, cylinders = 0, boxes = 0, planes = 0, meshes = 0, triangles = 0, lights = 0;
+  std::vector<std::pair<const char*, size_t>> analyticShapes;  // ("spheres", count) per kind of shape_kinds.h
+  size_t planes = 0, meshes = 0, triangles = 0, lights = 0;
   size_t instances = 0, storedTriangles = 0;  // mesh instances; triangles stored (an instanced mesh once)
   uint64_t accelerationBytes = 0;             // what Embree holds for the built scene (0 for naive)
   uint64_t peakRssBytes = 0;                  // the process's peak resident memory at the end

@@ -1,6 +1,6 @@
-// Spheres, cylinders and boxes behind one world-space interface: the ray goes into the shape's
-// object space (when it has a transform), the plain routine finds the roots, and the surface
-// point comes back out. Shared by the Embree user geometry and any backend without Embree.
+// Every analytic shape of shape_kinds.h behind one world-space interface: the ray goes into the
+// shape's object space (when it has a transform), its traits' routine finds the roots, and the
+// surface point comes back out. Shared by the Embree user geometry and the naive backend.
 #pragma once
 
 #include <algorithm>
@@ -9,99 +9,11 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
-#include "box_intersect.h"
-#include "cylinder_intersect.h"
 #include "float_error.h"
 #include "scene.h"
-#include "sphere_intersect.h"
+#include "shape_kinds.h"
 
 namespace rt {
-
-template <class T>
-struct BasicAnalyticHits {
-  int count = 0;  // in increasing t
-  T t[4] = {0, 0, 0, 0};
-  uint8_t part[4] = {0, 0, 0, 0};  // the cylinder's side or cap, the box's face; 0 for spheres
-};
-using AnalyticHits = BasicAnalyticHits<float>;
-
-// The surface point of a hit in object space, in double: on the surface, with its outward normal.
-struct ObjectSpacePoint {
-  glm::dvec3 p;
-  glm::dvec3 n;  // unit
-};
-
-namespace analytic_detail {
-
-template <class T>
-using V3 = glm::vec<3, T>;
-
-template <class T>
-BasicAnalyticHits<T> roots(const Sphere& s, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms& f) {
-  const SphereRoots<T> r = intersectSphere<T>(o, d, V3<T>(s.center), T(s.radius), tMin, tMax, f.sphere);
-  BasicAnalyticHits<T> h;
-  h.count = r.count;
-  for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
-  return h;
-}
-
-template <class T>
-BasicAnalyticHits<T> roots(const Cylinder& c, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms& f) {
-  const CylinderHits<T> r =
-      intersectCylinder<T>(o, d, V3<T>(c.base), V3<T>(c.top), T(c.radius), c.caps, tMin, tMax, f.cylinder);
-  BasicAnalyticHits<T> h;
-  h.count = std::min(r.count, 4);
-  for (int i = 0; i < h.count; ++i) h.t[i] = r.t[i], h.part[i] = r.part[i];
-  return h;
-}
-
-template <class T>
-BasicAnalyticHits<T> roots(const Box& b, const V3<T>& o, const V3<T>& d, T tMin, T tMax, const QuadraticForms&) {
-  const BoxHits<T> r = intersectBox<T>(o, d, V3<T>(b.min), V3<T>(b.max), tMin, tMax);
-  BasicAnalyticHits<T> h;
-  h.count = r.count;
-  for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i], h.part[i] = r.face[i];
-  return h;
-}
-
-inline void objectBounds(const Sphere& s, glm::dvec3& lo, glm::dvec3& hi) {
-  lo = glm::dvec3(s.center) - double(s.radius);
-  hi = glm::dvec3(s.center) + double(s.radius);
-}
-
-inline void objectBounds(const Cylinder& c, glm::dvec3& lo, glm::dvec3& hi) {
-  // Each end disc extends radius·√(1 − w_i²) along axis i.
-  const glm::dvec3 base(c.base), top(c.top);
-  const glm::dvec3 w = glm::normalize(top - base);
-  const glm::dvec3 e = double(c.radius) * glm::sqrt(glm::max(glm::dvec3(0.0), 1.0 - w * w));
-  lo = glm::min(base, top) - e;
-  hi = glm::max(base, top) + e;
-}
-
-inline void objectBounds(const Box& b, glm::dvec3& lo, glm::dvec3& hi) {
-  lo = glm::dvec3(b.min);
-  hi = glm::dvec3(b.max);
-}
-
-inline ObjectSpacePoint project(const Sphere& s, const glm::dvec3& p, uint8_t) {
-  const glm::dvec3 c(s.center);
-  glm::dvec3 local = p - c;
-  const double len = glm::length(local);
-  local = len > 0.0 ? local / len : glm::dvec3(0, 1, 0);
-  return {c + double(s.radius) * local, local};
-}
-
-inline ObjectSpacePoint project(const Cylinder& c, const glm::dvec3& p, uint8_t part) {
-  const glm::dvec3 base(c.base), top(c.top);
-  const glm::dvec3 q = projectOntoCylinder<double>(p, base, top, double(c.radius), part);
-  return {q, cylinderNormal<double>(q, base, top, double(c.radius), part)};
-}
-
-inline ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face) {
-  return {projectOntoBox<double>(p, glm::dvec3(b.min), glm::dvec3(b.max), face), boxNormal<double>(face)};
-}
-
-}  // namespace analytic_detail
 
 // Hits of the world-space ray o + t·d with t in (tMin, tMax). An affine map keeps t, so the
 // object-space ray needs no renormalisation; it is formed in double and rounded once.
@@ -109,11 +21,11 @@ inline ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face)
 template <class T, class Shape>
 BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene, const glm::vec<3, T>& o,
                                          const glm::vec<3, T>& d, T tMin, T tMax, const QuadraticForms& forms = {}) {
-  if (shape.transform == kNoTransform) return analytic_detail::roots<T>(shape, o, d, tMin, tMax, forms);
+  if (shape.transform == kNoTransform) return ShapeTraits<Shape>::template roots<T>(shape, o, d, tMin, tMax, forms);
   const AffineTransform& m = scene.transforms[shape.transform];
   const glm::vec<3, T> oObj(m.pointToObject(glm::dvec3(o)));
   const glm::vec<3, T> dObj(m.vectorToObject(glm::dvec3(d)));
-  return analytic_detail::roots<T>(shape, oObj, dObj, tMin, tMax, forms);
+  return ShapeTraits<Shape>::template roots<T>(shape, oObj, dObj, tMin, tMax, forms);
 }
 
 template <class Shape>
@@ -126,7 +38,7 @@ AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm
 template <class Shape>
 void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, glm::vec3& upper) {
   glm::dvec3 lo, hi;
-  analytic_detail::objectBounds(shape, lo, hi);
+  ShapeTraits<Shape>::objectBounds(shape, lo, hi);
   if (shape.transform != kNoTransform) {
     const AffineTransform& m = scene.transforms[shape.transform];
     glm::dvec3 wlo(std::numeric_limits<double>::infinity()), whi(-std::numeric_limits<double>::infinity());
@@ -159,7 +71,7 @@ AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const gl
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
   const glm::dvec3 oObj = moved ? m.pointToObject(glm::dvec3(o)) : glm::dvec3(o);
   const glm::dvec3 dObj = moved ? m.vectorToObject(glm::dvec3(d)) : glm::dvec3(d);
-  const ObjectSpacePoint q = analytic_detail::project(shape, oObj + double(t) * dObj, part);
+  const ObjectSpacePoint q = ShapeTraits<Shape>::project(shape, oObj + double(t) * dObj, part);
   const glm::dvec3 p = moved ? m.pointToWorld(q.p) : q.p;
   const glm::dvec3 n = moved ? glm::normalize(m.normalToWorld(q.n)) : q.n;
   AnalyticSurface s;

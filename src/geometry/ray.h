@@ -6,6 +6,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "scene.h"
+
 namespace rt {
 
 struct Ray {
@@ -15,8 +17,6 @@ struct Ray {
 };
 
 inline constexpr uint32_t kNoInstance = ~0u;
-
-enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle, Cylinder, Box };
 
 // What a backend found: enough to rebuild the surface point from the scene (surface_interaction.h).
 struct Hit {

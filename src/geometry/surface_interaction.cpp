@@ -146,18 +146,16 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
   si = SurfaceInteraction{};
-  switch (hit.kind) {
-    case ShapeKind::Sphere: analyticInteraction(scene, scene.spheres[hit.shape], ray, hit, si); break;
-    case ShapeKind::Cylinder: analyticInteraction(scene, scene.cylinders[hit.shape], ray, hit, si); break;
-    case ShapeKind::Box: analyticInteraction(scene, scene.boxes[hit.shape], ray, hit, si); break;
-    case ShapeKind::Plane: planeInteraction(scene.planes[hit.shape], ray, hit, si); break;
-    case ShapeKind::Triangle:
-      if (hit.instance != kNoInstance)
-        instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, scene.origin, si);
-      else
-        triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
-      break;
-    case ShapeKind::None: break;
+  if (hit.kind == ShapeKind::Triangle) {
+    if (hit.instance != kNoInstance)
+      instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, scene.origin, si);
+    else
+      triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
+  } else if (hit.kind == ShapeKind::Plane) {
+    planeInteraction(scene.planes[hit.shape], ray, hit, si);
+  } else {
+    visitAnalyticShape(scene, hit.kind, hit.shape,
+                       [&](const auto& shape) { analyticInteraction(scene, shape, ray, hit, si); });  // or a miss
   }
 }
 

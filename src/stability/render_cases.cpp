@@ -34,6 +34,7 @@
 #include "scene.h"
 #include "scene_loader.h"
 #include "stability_case.h"
+#include "shape_kinds.h"
 #include "surface_interaction.h"
 
 namespace rt::stability {
@@ -177,6 +178,32 @@ bool loadTranslatedScene(const std::filesystem::path& file, double o, int width,
   }
 }
 
+// An untransformed analytic shape moved by p ↦ scale·p + shift through its defining points (a
+// shape with no overload here gets the map as a transform instead).
+template <class Shape, class Point>
+bool movePoints(Shape&, const Point&, float) {
+  return false;
+}
+template <class Point>
+bool movePoints(Sphere& s, const Point& point, float scale) {
+  s.center = point(s.center);
+  s.radius *= scale;
+  return true;
+}
+template <class Point>
+bool movePoints(Cylinder& c, const Point& point, float scale) {
+  c.base = point(c.base);
+  c.top = point(c.top);
+  c.radius *= scale;
+  return true;
+}
+template <class Point>
+bool movePoints(Box& b, const Point& point, float) {
+  b.min = point(b.min);
+  b.max = point(b.max);
+  return true;
+}
+
 // Applies the affine map p ↦ scale·p + shift to every object, light and the camera. Analytic
 // shapes with a transform get it composed in; untransformed spheres, cylinders and boxes move
 // their defining points (and spheres and cylinders their radii), unless their material is
@@ -199,31 +226,11 @@ Scene mapScene(const Scene& base, float scale, const glm::vec3& shift) {
     if (worldPatterned[i] && s.materials[i].checker) s.materials[i].checker->size *= scale;
   const auto checkered = [&](uint32_t material) { return base.materials[material].checker.has_value(); };
 
-  for (auto& sp : s.spheres) {
-    if (sp.transform != kNoTransform || checkered(sp.material)) {
-      compose(sp.transform);
-    } else {
-      sp.center = point(sp.center);
-      sp.radius *= scale;
-    }
-  }
-  for (auto& c : s.cylinders) {
-    if (c.transform != kNoTransform || checkered(c.material)) {
-      compose(c.transform);
-    } else {
-      c.base = point(c.base);
-      c.top = point(c.top);
-      c.radius *= scale;
-    }
-  }
-  for (auto& b : s.boxes) {
-    if (b.transform != kNoTransform || checkered(b.material)) {
-      compose(b.transform);
-    } else {
-      b.min = point(b.min);
-      b.max = point(b.max);
-    }
-  }
+  forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
+    for (Shape& shape : shapesOf<Shape>(s))
+      if (shape.transform != kNoTransform || checkered(shape.material) || !movePoints(shape, point, scale))
+        compose(shape.transform);
+  });
   for (auto& pl : s.planes) pl.point = point(pl.point);
   for (auto& mesh : s.meshes)
     for (size_t i = 0; i < mesh.positions.size(); ++i) mesh.positions[i] = point(mesh.positions[i]);

@@ -1,0 +1,43 @@
+// The sphere as an analytic shape (shape_traits.h): the routine of sphere_intersect.h on Scene::spheres.
+#pragma once
+
+#include <glm/geometric.hpp>
+
+#include "shape_traits.h"
+#include "sphere_intersect.h"
+
+namespace rt {
+
+template <>
+struct ShapeTraits<Sphere> {
+  static constexpr ShapeKind kind = ShapeKind::Sphere;
+  static constexpr const char* name = "sphere";
+  static constexpr const char* plural = "spheres";
+  static const std::vector<Sphere>& all(const Scene& scene) { return scene.spheres; }
+  static std::vector<Sphere>& all(Scene& scene) { return scene.spheres; }
+
+  template <class T>
+  static BasicAnalyticHits<T> roots(const Sphere& s, const glm::vec<3, T>& o, const glm::vec<3, T>& d, T tMin, T tMax,
+                                    const QuadraticForms& f) {
+    const SphereRoots<T> r = intersectSphere<T>(o, d, glm::vec<3, T>(s.center), T(s.radius), tMin, tMax, f.sphere);
+    BasicAnalyticHits<T> h;
+    h.count = r.count;
+    for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
+    return h;
+  }
+
+  static void objectBounds(const Sphere& s, glm::dvec3& lo, glm::dvec3& hi) {
+    lo = glm::dvec3(s.center) - double(s.radius);
+    hi = glm::dvec3(s.center) + double(s.radius);
+  }
+
+  static ObjectSpacePoint project(const Sphere& s, const glm::dvec3& p, uint8_t) {
+    const glm::dvec3 c(s.center);
+    glm::dvec3 local = p - c;
+    const double len = glm::length(local);
+    local = len > 0.0 ? local / len : glm::dvec3(0, 1, 0);
+    return {c + double(s.radius) * local, local};
+  }
+};
+
+}  // namespace rt
