@@ -31,6 +31,12 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/scene_loader.cpp
   ${src}/input/obj_loader.cpp
   ${src}/input/gltf_loader.cpp
+  ${src}/input/detail/gltf_parse.cpp
+  ${src}/input/detail/gltf_buffers.cpp
+  ${src}/input/detail/gltf_materials.cpp
+  ${src}/input/detail/gltf_nodes.cpp
+  ${src}/input/detail/gltf_meshes.cpp
+  ${src}/input/detail/gltf_lights_camera.cpp
   ${src}/input/mesh_validation.cpp
   ${src}/input/detail/json_reader.cpp
   ${src}/input/model_files.cpp

@@ -1,0 +1,201 @@
+// glTF primitives built into Scene meshes and instances (decoded once however often placed), and
+// the re-centring on the camera or the placed geometry's centre that comes before.
+#include "gltf_meshes.h"
+
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/vector_relational.hpp>
+
+namespace rt::gltf {
+namespace {
+
+bool isTriangles(const tinygltf::Primitive& prim) {
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN;
+}
+
+Geometry& cachedGeometry(const Context& c, GeometryCache& cache, size_t meshIndex, size_t primIndex) {
+  auto it = cache.find({meshIndex, primIndex});
+  if (it == cache.end())
+    it = cache.emplace(std::make_pair(meshIndex, primIndex), readGeometry(c, meshIndex, primIndex)).first;
+  return it->second;
+}
+
+// The centre of the placed geometry's box: each primitive's box of used vertices, its corners
+// through each world of its use. None when that box is empty or not finite.
+std::optional<glm::dvec3> placedGeometryCentre(const Context& c, const std::vector<Placement>& placements,
+                                               const MeshUses& meshes, GeometryCache& geometry) {
+  Bounds3d box;
+  for (const MeshUse& use : meshes.uses) {
+    const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
+    const auto& primitives = c.model.meshes[meshIndex].primitives;
+    for (size_t pi = 0; pi < primitives.size(); ++pi) {
+      if (!isTriangles(primitives[pi])) continue;
+      const Geometry& g = cachedGeometry(c, geometry, meshIndex, pi);
+      // A stray vertex must not move the scene: only what the triangles use and validation keeps.
+      const Bounds3d objectBox = usedBounds(g.positions, g.triangles);
+      if (objectBox.empty()) continue;
+      for (const glm::dmat4& world : use.worlds) box.extend(objectBox.transformed(world));
+    }
+  }
+  const glm::dvec3 center = box.center();
+  if (std::isfinite(center.x) && std::isfinite(center.y) && std::isfinite(center.z)) return center;
+  return std::nullopt;
+}
+
+bool finiteMatrix(const glm::dmat4& m) {
+  for (int col = 0; col < 4; ++col)
+    for (int row = 0; row < 4; ++row)
+      if (!std::isfinite(m[col][row])) return false;
+  return true;
+}
+
+// One primitive's geometry placed by `transform` (the identity for an instanced mesh, kept in
+// object space): positions, normals (a mirroring transform reverses the winding, so the
+// winding-based normal stays on the side the file's normals face), colours, texture coordinates.
+// `last`: no later placement reads g, so its triangles and attributes are moved, not copied.
+TriangleMesh buildMesh(const Context& c, Geometry& g, bool last, const AffineTransform& transform,
+                       const std::string& path, const std::string& meshName, uint32_t material) {
+  TriangleMesh mesh;
+  mesh.name = meshName;
+  mesh.material = material;
+  mesh.positions.reserve(g.positions.size());
+  for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
+  mesh.triangles = last ? std::move(g.triangles) : g.triangles;
+  if (transform.determinant() < 0.0)
+    for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+  if (!g.normals.empty()) {
+    bool bad = g.badNormals;
+    mesh.normals.reserve(g.normals.size());
+    for (const glm::dvec3& n : g.normals) {
+      if (bad) break;
+      const glm::dvec3 w = transform.normalToWorld(n);
+      const double length = glm::length(w);
+      if (!(length > 0.0) || !std::isfinite(length)) {
+        bad = true;
+        break;
+      }
+      mesh.normals.push_back(glm::vec3(w / length));
+    }
+    if (bad) {
+      mesh.normals.clear();
+      c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
+    }
+  }
+  mesh.colors = last ? std::move(g.colors) : g.colors;
+  mesh.texcoords[0] = last ? std::move(g.texcoords[0]) : g.texcoords[0];
+  mesh.texcoords[1] = last ? std::move(g.texcoords[1]) : g.texcoords[1];
+  return mesh;
+}
+
+// What building the meshes carries from one primitive to the next.
+struct MeshBuild {
+  const Context& c;
+  const std::vector<Placement>& placements;
+  const MeshUses& meshes;
+  GeometryCache& geometry;
+  Scene& scene;
+  uint32_t nextObjectId = 0;
+  std::map<std::pair<size_t, size_t>, uint32_t> prototypes{};  // (mesh, primitive) → instanced mesh index, or ~0u
+  std::set<size_t> warnedModes{}, warnedSingular{};
+};
+
+// The instanced mesh of (mesh, primitive) `key`, built on its first use; ~0u when none of its
+// triangles is valid.
+uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, Geometry& g, const std::string& path,
+                   const std::string& meshName, uint32_t material) {
+  if (const auto proto = b.prototypes.find(key); proto != b.prototypes.end()) return proto->second;
+  TriangleMesh mesh = buildMesh(b.c, g, /*last=*/false, AffineTransform(), path, meshName, material);
+  mesh.instanced = true;
+  removeInvalidTriangles(mesh, b.c.warnings);
+  uint32_t index = ~0u;
+  if (!mesh.triangles.empty()) {
+    index = uint32_t(b.scene.meshes.size());
+    b.scene.meshes.push_back(std::move(mesh));
+  }
+  b.prototypes.emplace(key, index);
+  return index;
+}
+
+// One instance of mesh `proto` per world of the use, each with its own object id; a singular
+// world is skipped, with one warning per node.
+void addInstances(MeshBuild& b, const MeshUse& use, size_t node, uint32_t proto) {
+  for (const glm::dmat4& world : use.worlds) {
+    const AffineTransform transform(world);
+    const double det = transform.determinant();
+    if (!(det != 0.0) || !std::isfinite(det) || !finiteMatrix(transform.objectFromWorld())) {
+      if (b.warnedSingular.insert(node).second)
+        b.c.warn(idx("nodes", node) + ": a singular instance transform; that placement skipped");
+      continue;
+    }
+    b.scene.instances.push_back(MeshInstance{proto, transform, b.nextObjectId++});
+  }
+}
+
+// Primitive `pi` of the use's mesh: skipped (points and lines), instanced, or baked.
+void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
+  const Context& c = b.c;
+  const size_t node = b.placements[use.placement].node;
+  const auto meshIndex = size_t(c.model.nodes[node].mesh);
+  const tinygltf::Mesh& gmesh = c.model.meshes[meshIndex];
+  const tinygltf::Primitive& prim = gmesh.primitives[pi];
+  const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
+  if (!isTriangles(prim)) {
+    const int mode = prim.mode;
+    if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN) c.fail(path + ".mode", "unknown mode " + std::to_string(mode));
+    if (b.warnedModes.insert(meshIndex).second)
+      c.warn(idx("meshes", meshIndex) + ": point and line primitives skipped");
+    return;
+  }
+  if (prim.material >= 0 && size_t(prim.material) >= c.model.materials.size())
+    c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
+  Geometry& g = cachedGeometry(c, b.geometry, meshIndex, pi);
+  const std::string meshName =
+      c.file + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
+  const uint32_t material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
+  if (b.meshes.useCount[meshIndex] > 1) {
+    const uint32_t proto = prototype(b, {meshIndex, pi}, g, path, meshName, material);
+    if (proto != ~0u) addInstances(b, use, node, proto);
+    return;
+  }
+  // Baked: this is the mesh's only placement (useCount 1), so nothing reads g again.
+  TriangleMesh mesh = buildMesh(c, g, /*last=*/true, AffineTransform(use.worlds[0]), path, meshName, material);
+  mesh.objectId = b.nextObjectId++;
+  removeInvalidTriangles(mesh, c.warnings);
+  if (mesh.triangles.empty()) return;
+  b.scene.meshes.push_back(std::move(mesh));
+}
+
+}  // namespace
+
+void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements, MeshUses& meshes,
+              GeometryCache& geometry, Scene& scene) {
+  const std::optional<glm::dvec3> viewpoint =
+      camera ? std::optional(glm::dvec3(camera->world[3])) : placedGeometryCentre(c, placements, meshes, geometry);
+  if (!viewpoint || !glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond)))) return;
+  scene.origin = *viewpoint;
+  const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
+  for (Placement& p : placements) p.world = shift * p.world;
+  for (MeshUse& use : meshes.uses)
+    for (glm::dmat4& world : use.worlds) world = shift * world;
+}
+
+void buildMeshes(const Context& c, const std::vector<Placement>& placements, const MeshUses& meshes,
+                 GeometryCache& geometry, Scene& scene) {
+  MeshBuild build{c, placements, meshes, geometry, scene};
+  for (const MeshUse& use : meshes.uses) {
+    const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
+    for (size_t pi = 0; pi < c.model.meshes[meshIndex].primitives.size(); ++pi) buildPrimitive(build, use, pi);
+  }
+  for (TriangleMesh& m : scene.meshes)
+    if (m.instanced) m.objectId = ~0u;  // never hit as itself: an instance's id is reported
+  for (const MeshInstance& inst : scene.instances)
+    if (scene.meshes[inst.mesh].objectId == ~0u) scene.meshes[inst.mesh].objectId = inst.objectId;
+}
+
+}  // namespace rt::gltf

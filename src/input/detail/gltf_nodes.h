@@ -1,0 +1,46 @@
+// The glTF node forest: checked once, its roots chosen, its nodes placed in the world, and the
+// placements of meshes (GPU instances included) gathered from them.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+
+#include "gltf_context.h"
+
+namespace rt::gltf {
+
+// Checks that the whole node graph, reached or not, is a forest (every child index exists, no
+// node has two parents, following parents from any node ends at a root) and that every scene's
+// nodes are roots of it. Returns each node's parent, SIZE_MAX for a root.
+std::vector<size_t> validateNodeForest(const Context& c);
+
+// The root nodes to place: those of scene `sceneIndex` when given, else of the file's `scene`,
+// else of scenes[0], else every node without a parent.
+std::vector<int> chooseRoots(const Context& c, const std::vector<size_t>& parentOf,
+                             const std::optional<int>& sceneIndex);
+
+// The nodes below `roots` depth-first, in document order, with their world transforms. Relies
+// on validateNodeForest: only a root listed twice can reach a node twice.
+std::vector<Placement> placeNodes(const Context& c, const std::vector<int>& roots);
+
+// Places every node under `root` (a JSON scene's placement of the file), in double.
+void placeUnder(const glm::dmat4& root, std::vector<Placement>& placements);
+
+// One node's use of its mesh.
+struct MeshUse {
+  size_t placement;                // into the placements
+  std::vector<glm::dmat4> worlds;  // one per instance: the node's world, or × each GPU instance's TRS
+};
+
+struct MeshUses {
+  std::vector<MeshUse> uses;     // in placement order
+  std::vector<size_t> useCount;  // per mesh: its uses, a GPU-instanced use counting 2 (instanced however few)
+};
+
+// The placements that place a mesh, each with its instances' worlds, bounded by kMaxPlacements
+// mesh-primitive placements in all.
+MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placements);
+
+}  // namespace rt::gltf
