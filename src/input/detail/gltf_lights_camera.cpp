@@ -12,10 +12,12 @@
 #include "bounds3d.h"
 #include "gltf_materials.h"
 #include "gltf_meshes.h"
+#include "input_error.h"
 
 namespace rt::gltf {
 namespace {
 
+// The shader's diffuse term lacks Lambert's 1/π: with it here, a white surface under E lux shows E/π cd/m².
 constexpr float kLightScale = 1.0f / std::numbers::pi_v<float>;
 
 // The camera `choice` names: the first of that name, else the index it spells.

@@ -13,6 +13,7 @@
 #include <glm/matrix.hpp>
 
 #include "gltf_buffers.h"
+#include "input_error.h"
 
 namespace rt::gltf {
 namespace {
