@@ -37,23 +37,11 @@ AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm
 // World-space bounds, padded by a relative 1e-6 so rounding to float never cuts the shape.
 template <class Shape>
 void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, glm::vec3& upper) {
-  glm::dvec3 lo, hi;
-  ShapeTraits<Shape>::objectBounds(shape, lo, hi);
-  if (shape.transform != kNoTransform) {
-    const AffineTransform& m = scene.transforms[shape.transform];
-    glm::dvec3 wlo(std::numeric_limits<double>::infinity()), whi(-std::numeric_limits<double>::infinity());
-    for (int corner = 0; corner < 8; ++corner) {
-      const glm::dvec3 p((corner & 1) ? hi.x : lo.x, (corner & 2) ? hi.y : lo.y, (corner & 4) ? hi.z : lo.z);
-      const glm::dvec3 w = m.pointToWorld(p);
-      wlo = glm::min(wlo, w);
-      whi = glm::max(whi, w);
-    }
-    lo = wlo;
-    hi = whi;
-  }
-  const double pad = 1e-6 * (glm::length(hi - lo) + std::max(glm::length(lo), glm::length(hi)));
-  lower = glm::vec3(lo - pad);
-  upper = glm::vec3(hi + pad);
+  Bounds3d b = ShapeTraits<Shape>::objectBounds(shape);
+  if (shape.transform != kNoTransform) b = b.transformed(scene.transforms[shape.transform].worldFromObject());
+  const double pad = 1e-6 * (glm::length(b.hi - b.lo) + std::max(glm::length(b.lo), glm::length(b.hi)));
+  lower = glm::vec3(b.lo - pad);
+  upper = glm::vec3(b.hi + pad);
 }
 
 struct AnalyticSurface {

@@ -25,10 +25,7 @@ struct ShapeTraits<Box> {
     return h;
   }
 
-  static void objectBounds(const Box& b, glm::dvec3& lo, glm::dvec3& hi) {
-    lo = glm::dvec3(b.min);
-    hi = glm::dvec3(b.max);
-  }
+  static Bounds3d objectBounds(const Box& b) { return {glm::dvec3(b.min), glm::dvec3(b.max)}; }
 
   static ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face) {
     return {projectOntoBox<double>(p, glm::dvec3(b.min), glm::dvec3(b.max), face), boxNormal<double>(face)};

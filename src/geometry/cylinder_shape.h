@@ -30,13 +30,12 @@ struct ShapeTraits<Cylinder> {
     return h;
   }
 
-  static void objectBounds(const Cylinder& c, glm::dvec3& lo, glm::dvec3& hi) {
+  static Bounds3d objectBounds(const Cylinder& c) {
     // Each end disc extends radius·√(1 − w_i²) along axis i.
     const glm::dvec3 base(c.base), top(c.top);
     const glm::dvec3 w = glm::normalize(top - base);
     const glm::dvec3 e = double(c.radius) * glm::sqrt(glm::max(glm::dvec3(0.0), 1.0 - w * w));
-    lo = glm::min(base, top) - e;
-    hi = glm::max(base, top) + e;
+    return {glm::min(base, top) - e, glm::max(base, top) + e};
   }
 
   static ObjectSpacePoint project(const Cylinder& c, const glm::dvec3& p, uint8_t part) {

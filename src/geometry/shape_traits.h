@@ -7,6 +7,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "bounds3d.h"
 #include "quadratic_form.h"
 #include "scene.h"
 
@@ -33,7 +34,7 @@ struct ObjectSpacePoint {
 //   static const std::vector<Shape>& all(const Scene&);  // and the same for a Scene&
 //   template <class T> static BasicAnalyticHits<T> roots(const Shape&, const glm::vec<3, T>& o,
 //       const glm::vec<3, T>& d, T tMin, T tMax, const QuadraticForms&);  // object space
-//   static void objectBounds(const Shape&, glm::dvec3& lo, glm::dvec3& hi);
+//   static Bounds3d objectBounds(const Shape&);
 //   static ObjectSpacePoint project(const Shape&, const glm::dvec3& p, uint8_t part);
 template <class Shape>
 struct ShapeTraits;

@@ -26,9 +26,8 @@ struct ShapeTraits<Sphere> {
     return h;
   }
 
-  static void objectBounds(const Sphere& s, glm::dvec3& lo, glm::dvec3& hi) {
-    lo = glm::dvec3(s.center) - double(s.radius);
-    hi = glm::dvec3(s.center) + double(s.radius);
+  static Bounds3d objectBounds(const Sphere& s) {
+    return {glm::dvec3(s.center) - double(s.radius), glm::dvec3(s.center) + double(s.radius)};
   }
 
   static ObjectSpacePoint project(const Sphere& s, const glm::dvec3& p, uint8_t) {
