@@ -34,7 +34,7 @@ endfunction()
 
 rt_stage(scene SOURCES texture_sampling.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
-rt_stage(geometry SOURCES surface_interaction.cpp
+rt_stage(geometry SOURCES surface_interaction.cpp spawn_ray.cpp
   DEPENDS scene)
 rt_stage(output SOURCES image_output.cpp image_compare.cpp
   DEPENDS scene
@@ -51,7 +51,7 @@ rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp make_interse
   PUBLIC_LIBS TBB::tbb
   PRIVATE_LIBS embree)
 rt_stage(render
-  SOURCES camera.cpp integrator.cpp renderer.cpp surface_material.cpp exposure.cpp process_clock.cpp
+  SOURCES camera.cpp integrator.cpp eye_light.cpp aov_shader.cpp renderer.cpp surface_material.cpp exposure.cpp process_clock.cpp
   DEPENDS accel geometry output scene
   PUBLIC_LIBS TBB::tbb)
 rt_stage(stability

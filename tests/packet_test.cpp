@@ -249,7 +249,7 @@ TEST(Packets, PacketRenderIsIdenticalOnOneAndTwoThreads) {
 TEST(Packets, EyeLightShadesCameraHitsOnly) {
   rt::Scene s = mixedScene(32, 24);
   rt::RenderOptions options;
-  options.integrator.eyeLight = true;
+  options.shading = rt::CameraShading::EyeLight;
   const rt::RenderResult r = rt::render(s, intersector(s, true), options);
   EXPECT_EQ(r.rays.camera, 32u * 24u);
   EXPECT_EQ(r.rays.shadow + r.rays.reflection + r.rays.refraction, 0u);
@@ -290,7 +290,7 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
   rt::Scene s = mixedScene(64, 48);
   const rt::EmbreeIntersector embree = intersector(s, true);
   rt::RenderOptions options;
-  options.integrator.eyeLight = true;
+  options.shading = rt::CameraShading::EyeLight;
   const rt::Framebuffer fast = rt::render(s, embree, options).image;
   const rt::Framebuffer full = rt::render(s, WithoutHitNormals(embree), options).image;
   // The fast path is taken: the render's camera packets report a normal on the grid's triangles.

@@ -57,8 +57,7 @@ TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
   const dvec3 n = glm::normalize(slab.normalToWorld(dvec3(0, 1, 0)));  // the top face's outward normal
   const dvec3 top = slab.pointToWorld(dvec3(0, 0.5, 0));
   const rt::EmbreeIntersector intersector(scene);
-  rt::IntegratorOptions options;
-  rt::WhittedIntegrator integrator(scene, intersector, options);
+  rt::WhittedIntegrator integrator(scene, intersector);
 
   std::mt19937_64 rng(20261213);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);

@@ -161,8 +161,9 @@ void CommandLine::addRenderOptions() {
       ->check(kFiniteNonNegative);
   addEnum(app, "--ray-offset", o.rayOffset, kRayOffsetNames, "How spawned rays leave their surface");
   app.add_option("--ray-epsilon", o.rayEpsilon, "The distance for --ray-offset epsilon")->check(kFiniteNonNegative);
-  app.add_flag("--eye-light", c.render.integrator.eyeLight,
-               "Camera rays only, shaded k_d·|N·D| as by a light at the eye: no shadow or secondary rays");
+  app.add_flag_callback(
+      "--eye-light", [&c] { c.render.shading = CameraShading::EyeLight; },
+      "Camera rays only, shaded k_d·|N·D| as by a light at the eye: no shadow or secondary rays");
   app.add_flag("--exr-half", c.write.exrHalf, "Write EXR channels as half floats");
   app.add_option("--stats", c.statsFile, "Write the render's figures to this JSON file");
   app.add_flag("-q,--quiet", c.quiet, "No progress bar");

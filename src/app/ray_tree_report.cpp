@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "camera.h"
+#include "eye_light.h"
 #include "ray_counters.h"
 #include "renderer.h"
 #include "shape_kinds.h"
@@ -50,9 +51,9 @@ std::string vec(const glm::vec3& v) {
 }  // namespace
 
 std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel,
-                                  const IntegratorOptions& options) {
+                                  CameraShading shading) {
   const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
-  WhittedIntegrator integrator(scene, intersector, options);
+  WhittedIntegrator integrator(scene, intersector);
   std::vector<RayRecord> rays;
   integrator.setRayLog(&rays);
   // The camera hit as the render finds it: its tile's rays in the renderer's order, as one coherent
@@ -74,6 +75,12 @@ std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& interse
   intersector.intersectCoherent(batch, hits);
   const Ray ray = batch[lane];
   const Hit hit = hits[lane];
+  if (shading == CameraShading::EyeLight) {
+    pixel = EyeLightShader(scene).radiance(ray, hit);
+    rays.push_back(recordRay(scene, RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)));
+    rays.back().contribution = pixel;
+    return rays;
+  }
   RayCounters counters;
   pixel = integrator.shadeCameraRay(ray, hit, counters);
   return rays;

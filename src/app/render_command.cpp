@@ -163,7 +163,7 @@ int runRender(const RenderCommand& command) {
 
   if (command.pixel) {
     Color value;
-    const auto rays = tracePixel(scene, *intersector, command.pixel->x, command.pixel->y, value, options.integrator);
+    const auto rays = tracePixel(scene, *intersector, command.pixel->x, command.pixel->y, value, options.shading);
     printRayTree(stdout, scene, command.pixel->x, command.pixel->y, rays, value);
     return 0;
   }

@@ -1,14 +1,15 @@
 #include "integrator.h"
 
 #include <cmath>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
 #include "attenuation.h"
-#include "float_error.h"
 #include "fresnel.h"
 #include "phong.h"
 #include "refraction.h"
+#include "spawn_ray.h"
 #include "surface_interaction.h"
 #include "surface_material.h"
 
@@ -24,26 +25,28 @@ bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f;
 
 }  // namespace
 
-WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector,
-                                     const IntegratorOptions& options)
-    : scene_(scene), intersector_(intersector), options_(options) {}
-
-glm::vec3 WhittedIntegrator::spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n,
-                                         const glm::vec3& w) const {
-  switch (scene_.render.rayOffset) {
-    case RayOffset::Epsilon: return offsetRayOriginEpsilon(p, n, w, scene_.render.rayEpsilon);
-    case RayOffset::Ulp256: return offsetRayOriginUlp256(p, n, w);
-    case RayOffset::ErrorBound: break;
-  }
-  return offsetRayOrigin(p, pError, n, w);
+RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
+                    const Color& weight) {
+  RayRecord r;
+  r.kind = kind;
+  r.depth = depth;
+  r.origin = ray.origin;
+  r.direction = ray.direction;
+  r.hit = hit.found();
+  r.t = hit.t;
+  r.weight = weight;
+  if (hit.found()) r.objectId = surfaceInteraction(scene, ray, hit).objectId;
+  return r;
 }
+
+WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector)
+    : scene_(scene), intersector_(intersector) {}
 
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
-  const Color radiance = options_.eyeLight ? eyeLight(ray, hit)
-                         : hit.found()     ? shade(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters)
-                                           : scene_.render.background;
+  const Color radiance =
+      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters) : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
@@ -54,36 +57,15 @@ Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm:
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
   const Color radiance =
-      hit.found() ? shade(ray, direction, hit, depth, pathWeight, counters) : scene_.render.background;
+      hit.found() ? shadeHit(ray, direction, hit, depth, pathWeight, counters) : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
 }
 
 size_t WhittedIntegrator::logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
                                  const Color& weight) const {
-  RayRecord r;
-  r.kind = kind;
-  r.depth = depth;
-  r.origin = ray.origin;
-  r.direction = ray.direction;
-  r.hit = hit.found();
-  r.t = hit.t;
-  r.weight = weight;
-  if (hit.found()) r.objectId = surfaceInteraction(scene_, ray, hit).objectId;
-  log_->push_back(r);
+  log_->push_back(recordRay(scene_, kind, depth, ray, hit, weight));
   return log_->size() - 1;
-}
-
-PixelAov WhittedIntegrator::firstHit(const Ray& ray, const Hit& hit) const {
-  PixelAov aov;
-  if (!hit.found()) return aov;
-  const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
-  const glm::vec3 d = glm::normalize(ray.direction);
-  aov.z = hit.t * glm::length(ray.direction);
-  aov.normal = glm::dot(si.ns, d) > 0.0f ? -si.ns : si.ns;
-  aov.albedo = evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd;
-  aov.id = si.objectId;
-  return aov;
 }
 
 struct WhittedIntegrator::ShadingPoint {
@@ -101,6 +83,8 @@ struct WhittedIntegrator::LightSample {
   glm::vec3 toLight;
   Color intensity;
   float attenuation = 1.0f;
+  bool valid = false;      // the light can contribute here: its shadow ray is traced
+  Color visibility{0.0f};  // the shadow ray's transmittance, once traced
 };
 
 // Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
@@ -137,87 +121,52 @@ bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, Li
     if (point->range > 0.0f) s.attenuation *= shade::rangeWindow(distance, point->range);
     if (spot) s.attenuation *= shade::spotFalloff(glm::dot(spot->direction, -s.toLight), spot->cosInner, spot->cosOuter);
     if (s.attenuation == 0.0f) return false;
-    s.shadowRay.origin = spawnOrigin(p.si.p, p.si.pError, p.si.ng, s.toLight);
-    s.shadowRay.direction = point->position - s.shadowRay.origin;
-    s.shadowRay.tMax = 1.0f;  // the light sits at t = 1
+    s.shadowRay = spawnRayTo(p.si, s.toLight, point->position, scene_.render);  // the light sits at t = 1
     s.intensity = point->intensity;
     return true;
   }
   const auto& directional = std::get<DirectionalLight>(light);
   s.toLight = -directional.direction;
   if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;
-  s.shadowRay.origin = spawnOrigin(p.si.p, p.si.pError, p.si.ng, s.toLight);
-  s.shadowRay.direction = s.toLight;
+  s.shadowRay = spawnRay(p.si, s.toLight, scene_.render);
   s.intensity = directional.intensity;
+  s.attenuation = 1.0f;  // directional light is not attenuated
   return true;
 }
 
-Color WhittedIntegrator::eyeLight(const Ray& ray, const Hit& hit) const {
-  if (!hit.found()) return scene_.render.background;
-  // A baked triangle whose k_d is the material's constant (uniformDiffuse) needs nothing from the scene but that constant: the backend's normal gives the
-  // cosine, and the mesh's vertices are never fetched (on a 1M-triangle mesh they are cold). That
-  // normal is Embree's float cross product: on a well-shaped triangle within a few ULP of the
-  // double one, on a sliver 1e-5 wide and 2 long about 3% off (one 8-bit step), as in Embree's
-  // own viewer. |N·D| / (|N| |D|) in double, since |N| (the product of two edges) can pass
-  // float's range where the coordinates do not; one square root instead of two normalisations.
-  if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance && hit.ng != glm::vec3(0.0f)) {
-    const TriangleMesh& mesh = scene_.meshes[hit.shape];
-    const Material& m = scene_.materials[mesh.material];
-    if (uniformDiffuse(m, mesh)) {
-      const glm::dvec3 n(hit.ng), d(ray.direction);
-      return m.diffuse * float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
-    }
-  }
-  const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
-  const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
-  return evaluateMaterial(scene_, si, hit.kind == ShapeKind::Plane).kd * cosine;
-}
-
-// A light's sample at one camera hit, traced in the batch: its shadow ray's transmittance.
-struct WhittedIntegrator::TracedSample {
-  LightSample sample;
-  Color visibility{0.0f};
-  bool valid = false;
-};
-
 namespace {
-// Per-thread scratch for shadeCameraBatch, kept between batches so that a tile allocates nothing.
-template <class Point, class Traced>
+// Per-thread scratch for the batch path, kept between batches so that a tile allocates nothing.
+template <class Point, class Sample>
 struct BatchScratch {
   std::vector<Point> points;
-  std::vector<Traced> samples;
+  std::vector<Sample> samples;
   std::vector<Ray> shadowRays;
   std::vector<Color> transmitted;
   std::vector<size_t> owner;
 };
 }  // namespace
 
-void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
-                                         RayCounters& counters) const {
-  if (options_.eyeLight && !log_) {
-    counters.camera += rays.size();
-    for (size_t i = 0; i < rays.size(); ++i) out[i] = eyeLight(rays[i], hits[i]);
-    return;
-  }
-  if (log_ || options_.eyeLight) {
+void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
+                                        RayCounters& counters) const {
+  if (log_) {  // --pixel: every ray in spawn order, each shadow ray on its own
     for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
     return;
   }
-  thread_local BatchScratch<ShadingPoint, TracedSample> scratch;
+  thread_local BatchScratch<ShadingPoint, LightSample> scratch;
   const size_t n = rays.size(), lights = scene_.lights.size();
   scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
     if (hits[i].found()) shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i], scratch.points[i]);
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
-  scratch.samples.assign(n * lights, TracedSample{});
+  scratch.samples.assign(n * lights, LightSample{});
   for (size_t l = 0; l < lights; ++l) {
     scratch.shadowRays.clear();
     scratch.owner.clear();
     for (size_t i = 0; i < n; ++i) {
-      TracedSample& t = scratch.samples[i * lights + l];
-      if (hits[i].found() && lightSample(scratch.points[i], l, t.sample)) {
-        t.valid = true;
-        scratch.shadowRays.push_back(t.sample.shadowRay);
+      LightSample& s = scratch.samples[i * lights + l];
+      if (hits[i].found() && lightSample(scratch.points[i], l, s)) {
+        s.valid = true;
+        scratch.shadowRays.push_back(s.shadowRay);
         scratch.owner.push_back(i);
       }
     }
@@ -228,20 +177,32 @@ void WhittedIntegrator::shadeCameraBatch(std::span<const Ray> rays, std::span<co
   }
   for (size_t i = 0; i < n; ++i) {
     ++counters.camera;
-    out[i] = hits[i].found() ? shadeAt(scratch.points[i], 0, Color(1.0f), counters, scratch.samples.data() + i * lights)
+    out[i] = hits[i].found() ? shadeAt(scratch.points[i], scratch.samples.data() + i * lights, 0, Color(1.0f), counters)
                              : scene_.render.background;
   }
 }
 
-Color WhittedIntegrator::shade(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
-                               const Color& pathWeight, RayCounters& counters) const {
-  ShadingPoint p;
-  shadingPoint(ray, direction, hit, p);
-  return shadeAt(p, depth, pathWeight, counters, nullptr);
+void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* samples) const {
+  for (size_t l = 0; l < p.lightCount; ++l) {
+    LightSample& s = samples[l];
+    s.valid = lightSample(p, l, s);  // which sets every member shading reads
+    if (s.valid) s.visibility = intersector_.transmittance(s.shadowRay);
+  }
 }
 
-Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
-                                 const TracedSample* traced) const {
+Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
+                                  const Color& pathWeight, RayCounters& counters) const {
+  // One sample per light, reused at every depth: shadeAt reads them before it spawns a child.
+  thread_local std::vector<LightSample> samples;
+  samples.resize(scene_.lights.size());
+  ShadingPoint p;
+  shadingPoint(ray, direction, hit, p);
+  traceLightSamples(p, samples.data());
+  return shadeAt(p, samples.data(), depth, pathWeight, counters);
+}
+
+Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth, const Color& pathWeight,
+                                 RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
@@ -252,11 +213,10 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
   Color radiance = sm.ke + sm.ka * settings.ambient;
 
   for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
-    LightSample own;
-    if (traced ? !traced[lightIndex].valid : !lightSample(p, lightIndex, own)) continue;
-    const LightSample& s = traced ? traced[lightIndex].sample : own;
+    const LightSample& s = samples[lightIndex];
+    if (!s.valid) continue;
     ++counters.shadow;
-    const Color visibility = traced ? traced[lightIndex].visibility : intersector_.transmittance(s.shadowRay);
+    const Color& visibility = s.visibility;
     Color direct(0.0f);
     if (!isBlack(visibility)) {
       const float specular = settings.specularModel == SpecularModel::Phong
@@ -311,9 +271,7 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, int depth, const Color& 
       return;
     }
     ++kindCounter;
-    const glm::vec3 direction(exact);
-    const Ray child{spawnOrigin(si.p, si.pError, si.ng, direction), direction};
-    radiance += weight * follow(kind, child, exact, depth + 1, childWeight, counters);
+    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact, depth + 1, childWeight, counters);
   };
   spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
   if (refracted) spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);

@@ -1,12 +1,11 @@
 // Whitted's recursive integrator: direct Phong lighting with shadow rays, plus mirror
-// reflection and Snell refraction, cut by depth and by path weight.
+// reflection and Snell refraction, cut by depth and by path weight (scene.render).
 #pragma once
 
 #include <span>
-#include <string>
 #include <vector>
 
-#include "aov.h"
+#include "camera_shader.h"
 #include "intersector.h"
 #include "ray_counters.h"
 #include "scene.h"
@@ -28,27 +27,19 @@ struct RayRecord {
   Color transmittance{1.0f};
 };
 
-struct IntegratorOptions {
-  // Camera hits shaded k_d·|N·D| (a light at the eye, no shadow or secondary rays): the work
-  // Embree's own viewer does, for comparing against it.
-  bool eyeLight = false;
-};
+// The record of a camera, reflection or refraction ray and what it hit (contribution left 0).
+RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
+                    const Color& weight);
 
-class WhittedIntegrator {
+class WhittedIntegrator final : public CameraShader {
  public:
-  WhittedIntegrator(const Scene& scene, const Intersector& intersector, const IntegratorOptions& options = {});
+  WhittedIntegrator(const Scene& scene, const Intersector& intersector);
 
-  // Radiance arriving along a camera ray whose closest hit (or miss) is already known.
-  Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const;
-
-  // The same for a batch of neighbouring camera rays: their shadow rays toward each light go to
-  // the intersector as one coherent batch per light. The radiance is the same function of the
-  // visibilities as shadeCameraRay's; only how the shadow rays are traced differs.
-  void shadeCameraBatch(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
-                        RayCounters& counters) const;
-
-  // The first-hit channels for a camera ray whose closest hit is known.
-  PixelAov firstHit(const Ray& ray, const Hit& hit) const;
+  // A batch of neighbouring camera rays: their shadow rays toward each light go to the
+  // intersector as one coherent batch per light (one at a time while a ray log is set).
+  void shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
+                       RayCounters& counters) const override;
+  Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const override;
 
   // Records every ray traced from here on into `log` (nullptr stops). For one pixel at a time,
   // on one thread: the renderer never sets it.
@@ -57,10 +48,9 @@ class WhittedIntegrator {
  private:
   // What shading needs at a hit, computed once.
   struct ShadingPoint;
-  // The shadow ray toward one light and what that light brings when nothing blocks it.
+  // The shadow ray toward one light, what that light brings when nothing blocks it, and (once
+  // traced) the fraction that passes.
   struct LightSample;
-  // A LightSample whose shadow ray shadeCameraBatch has traced.
-  struct TracedSample;
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
   // rounding to float for the intersector): refraction bends the double one.
@@ -68,22 +58,24 @@ class WhittedIntegrator {
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
-  Color shade(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth, const Color& pathWeight,
-              RayCounters& counters) const;
-  // `traced`, when given, holds each light's sample with its shadow ray already traced
-  // (shadeCameraBatch); otherwise shadow rays are traced here, one at a time.
-  Color shadeAt(const ShadingPoint& p, int depth, const Color& pathWeight, RayCounters& counters,
-                const TracedSample* traced) const;
-  Color eyeLight(const Ray& ray, const Hit& hit) const;
+  // Every light's sample at p, each shadow ray traced alone, into `samples` (one per light).
+  void traceLightSamples(const ShadingPoint& p, LightSample* samples) const;
+  // The radiance at p given every light's traced sample; spawns the reflected and refracted rays.
+  // It reads `samples` before it spawns anything, so a child may reuse the same storage.
+  Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth, const Color& pathWeight,
+                RayCounters& counters) const;
+  // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
+  Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth, const Color& pathWeight,
+                 RayCounters& counters) const;
+  // --pixel's record of a camera or secondary ray; its index in the log. Out of line, off the hot path.
+  [[gnu::noinline]] size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
+                                  const Color& weight) const;
   // Radiance along a secondary ray of the given kind and depth.
   Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth, const Color& pathWeight,
                RayCounters& counters) const;
-  glm::vec3 spawnOrigin(const glm::vec3& p, const glm::vec3& pError, const glm::vec3& n, const glm::vec3& w) const;
-  size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit, const Color& weight) const;
 
   const Scene& scene_;
   const Intersector& intersector_;
-  IntegratorOptions options_;
   std::vector<RayRecord>* log_ = nullptr;
 };
 

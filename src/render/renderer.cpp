@@ -16,7 +16,9 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "aov_shader.h"
 #include "camera.h"
+#include "eye_light.h"
 #include "image_output.h"
 #include "integrator.h"
 #include "process_clock.h"
@@ -90,11 +92,12 @@ struct Scratch {
 
 class TileRenderer {
  public:
-  TileRenderer(const Scene& scene, const Intersector& intersector, const IntegratorOptions& options, Framebuffer& image)
+  TileRenderer(const Scene& scene, const Intersector& intersector, const CameraShader& shader, Framebuffer& image)
       : settings_(scene.image),
         intersector_(intersector),
         camera_(scene.camera, settings_.width, settings_.height),
-        integrator_(scene, intersector, options),
+        shader_(shader),
+        aovShader_(scene),
         image_(image) {}
 
   void render(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
@@ -111,15 +114,15 @@ class TileRenderer {
     intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
     n = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x, ++n) aovs.at(x, y) = integrator_.firstHit(scratch.rays[n], scratch.hits[n]);
+      for (int x = tile.x0; x < tile.x1; ++x, ++n) aovs.at(x, y) = aovShader_.shade(scratch.rays[n], scratch.hits[n]);
   }
 
  private:
   // Traces a batch of camera rays (a tile's worth at most) and returns their radiance in place.
   void traceBatch(size_t n, Scratch& scratch, Color* out, RayCounters& counters) const {
     intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
-    integrator_.shadeCameraBatch(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n),
-                                 std::span(out, n), counters);
+    shader_.shadeCameraRays(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n), std::span(out, n),
+                            counters);
   }
 
   // N jittered samples per pixel on a g × g grid, g = ⌈√N⌉, box-filtered; N = 1 is the pixel
@@ -212,7 +215,7 @@ class TileRenderer {
         const Ray ray = camera_.ray(x + si * step, y + sj * step);
         Hit hit;
         intersector_.intersect(ray, hit);
-        scratch.fine[k] = integrator_.shadeCameraRay(ray, hit, counters);
+        scratch.fine[k] = shader_.shadeCameraRay(ray, hit, counters);
         scratch.known[k] = 1;
       }
       return scratch.fine[k];
@@ -234,7 +237,8 @@ class TileRenderer {
   const ImageSettings& settings_;
   const Intersector& intersector_;
   const PinholeCamera camera_;
-  const WhittedIntegrator integrator_;
+  const CameraShader& shader_;
+  const AovShader aovShader_;
   Framebuffer& image_;
 };
 
@@ -253,7 +257,11 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
   const int width = scene.image.width, height = scene.image.height;
   RenderResult result;
   result.image = Framebuffer(width, height);
-  const TileRenderer tiles(scene, intersector, options.integrator, result.image);
+  const WhittedIntegrator whitted(scene, intersector);
+  const EyeLightShader eyeLight(scene);
+  const CameraShader& shader = options.shading == CameraShading::EyeLight ? static_cast<const CameraShader&>(eyeLight)
+                                                                          : whitted;
+  const TileRenderer tiles(scene, intersector, shader, result.image);
   if (options.aovs.any()) {
     result.aovs.selection = options.aovs;
     result.aovs.width = width;

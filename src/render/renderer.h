@@ -4,8 +4,8 @@
 #include <optional>
 
 #include "aov.h"
+#include "camera_shader.h"
 #include "framebuffer.h"
-#include "integrator.h"
 #include "intersector.h"
 #include "ray_counters.h"
 #include "scene.h"
@@ -33,7 +33,7 @@ struct RenderOptions {
   bool progress = false;           // a progress bar with percentage and ETA on stderr
   AovSelection aovs;               // first-hit channels to gather
   std::optional<PixelWindow> crop;  // render only these pixels, the rest black; same values as a full render
-  IntegratorOptions integrator;
+  CameraShading shading = CameraShading::Whitted;
 };
 
 struct RenderResult {

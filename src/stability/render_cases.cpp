@@ -35,6 +35,7 @@
 #include "scene_loader.h"
 #include "stability_case.h"
 #include "shape_kinds.h"
+#include "spawn_ray.h"
 #include "surface_interaction.h"
 
 namespace rt::stability {
@@ -56,13 +57,12 @@ std::string decade(double value) {
   return buffer;
 }
 
-glm::vec3 spawnOrigin(RayOffset method, const SurfaceInteraction& si, const glm::vec3& w) {
-  switch (method) {
-    case RayOffset::Epsilon: return offsetRayOriginEpsilon(si.p, si.ng, w, kEpsilon);
-    case RayOffset::Ulp256: return offsetRayOriginUlp256(si.p, si.ng, w);
-    case RayOffset::ErrorBound: break;
-  }
-  return offsetRayOrigin(si.p, si.pError, si.ng, w);
+// The integrator's settings for spawning rays by `method`.
+WhittedSettings offsetBy(RayOffset method) {
+  WhittedSettings settings;
+  settings.rayOffset = method;
+  settings.rayEpsilon = kEpsilon;
+  return settings;
 }
 
 // A matte sphere of radius 1 resting on a checkered floor at y = 0, one unattenuated point light
@@ -249,8 +249,9 @@ Scene mapScene(const Scene& base, float scale, const glm::vec3& shift) {
 // Renders with spawned rays offset by `method`, which becomes the scene's setting (the backend
 // reads no settings, so it stays valid).
 Framebuffer renderWith(Scene& scene, const Intersector& backend, RayOffset method) {
-  scene.render.rayOffset = method;
-  scene.render.rayEpsilon = kEpsilon;
+  const WhittedSettings offset = offsetBy(method);
+  scene.render.rayOffset = offset.rayOffset;
+  scene.render.rayEpsilon = offset.rayEpsilon;
   return render(scene, backend).image;
 }
 
@@ -339,19 +340,16 @@ SelfHits countSelfHits(const Scene& scene, const Intersector& backend, RayOffset
           if (distance == 0.0f) continue;
           const glm::vec3 toLight = offset / distance;
           if (glm::dot(ns, toLight) <= 0.0f) continue;
-          shadow.origin = spawnOrigin(method, si, toLight);
-          shadow.direction = point->position - shadow.origin;
-          shadow.tMax = 1.0f;
+          shadow = spawnRayTo(si, toLight, point->position, offsetBy(method));
         } else {
           const glm::vec3 toLight = -std::get<DirectionalLight>(light).direction;
           if (glm::dot(ns, toLight) <= 0.0f) continue;
-          shadow.origin = spawnOrigin(method, si, toLight);
-          shadow.direction = toLight;
+          shadow = spawnRay(si, toLight, offsetBy(method));
         }
         probe(shadow, tally.shadowHits);
       }
       const glm::vec3 mirror = d - 2.0f * glm::dot(d, ns) * ns;
-      probe(Ray{spawnOrigin(method, si, mirror), mirror}, tally.reflectionHits);
+      probe(spawnRay(si, mirror, offsetBy(method)), tally.reflectionHits);
     }
   return tally;
 }
