@@ -12,6 +12,7 @@ endif()
 option(RT_PORTABLE "Build for x86-64-v3 instead of the host CPU (portable binaries, valgrind)" OFF)
 option(RT_SANITIZE "Build everything with AddressSanitizer and UBSan (make test-asan, build-asan)" OFF)
 option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; make fuzz, build-fuzz)" OFF)
+option(RT_COVERAGE "Build everything with gcov instrumentation at -O0 (make coverage, build-coverage)" OFF)
 
 # Flags shared by every target of ours, through one interface library.
 add_library(rt_flags INTERFACE)
@@ -38,6 +39,10 @@ if(RT_PORTABLE)
   target_compile_options(rt_flags INTERFACE -march=x86-64-v3)
 else()
   target_compile_options(rt_flags INTERFACE -march=native)
+endif()
+if(RT_COVERAGE)
+  target_compile_options(rt_flags INTERFACE --coverage -O0)
+  target_link_options(rt_flags INTERFACE --coverage)
 endif()
 if(RT_SANITIZE)
   target_compile_options(rt_flags INTERFACE

@@ -10,7 +10,7 @@ PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
   libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev
 
-.PHONY: deps configure build render test bench clean
+.PHONY: deps configure build render test bench clean lint coverage format
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -93,7 +93,51 @@ bench-quick: build
 	  --ray-primitive bench/results/ray_primitive.quick.csv
 
 clean:
-	rm -rf $(BUILD) $(CALLGRIND_BUILD)
+	rm -rf $(BUILD) $(CALLGRIND_BUILD) $(COVERAGE_BUILD) $(TOOLS)
+
+# Code-health tools from PyPI (lizard for function lengths, gcovr for coverage), in a virtual
+# environment of their own: Debian 12's pip refuses to install into the system's Python.
+TOOLS ?= build-tools
+TOOL_PACKAGES := python3-venv
+$(TOOLS)/bin/lizard $(TOOLS)/bin/gcovr:
+	$(call install-missing,$(TOOL_PACKAGES))
+	[ -x $(TOOLS)/bin/pip ] || /usr/bin/python3 -m venv $(TOOLS)
+	$(TOOLS)/bin/pip install --quiet lizard==1.26.2 gcovr==8.9
+
+# The size limits of src/ and shaders/: no function over 120 lines (lizard), no file over 600.
+lint: $(TOOLS)/bin/lizard
+	$(TOOLS)/bin/lizard --length 120 --CCN 1000 --arguments 100 --warnings_only src shaders
+	@over=$$(find src shaders -name '*.h' -o -name '*.cpp' | xargs wc -l | awk '$$2 != "total" && $$1 > 600'); \
+	if [ -n "$$over" ]; then echo "files over 600 lines:"; echo "$$over"; exit 1; fi
+	@echo "lint: no function over 120 lines, no file over 600 in src/ and shaders/"
+
+# Line, function and branch coverage of src/ per stage, from the test suite built with --coverage
+# at -O0 in $(COVERAGE_BUILD) (throw branches excluded: an exception's unwinding path is not a
+# decision of ours).
+COVERAGE_BUILD ?= build-coverage
+STAGES := scene geometry output input accel render stability app
+coverage: deps $(TOOLS)/bin/gcovr
+	@[ -f $(COVERAGE_BUILD)/build.ninja ] || cmake -S . -B $(COVERAGE_BUILD) -G Ninja \
+	  -DCMAKE_BUILD_TYPE=Debug -DRT_COVERAGE=ON
+	cmake --build $(COVERAGE_BUILD) -j $(JOBS)
+	find $(COVERAGE_BUILD) -name '*.gcda' -delete
+	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) > ctest.log 2>&1 || (tail -20 ctest.log; exit 1)
+	@for stage in $(STAGES); do \
+	  printf '%-10s ' $$stage; \
+	  $(TOOLS)/bin/gcovr --root . --object-directory $(COVERAGE_BUILD) --filter src/$$stage/ \
+	    --exclude-throw-branches --print-summary -o /dev/null | tr '\n' ' '; echo; \
+	done
+	@printf '%-10s ' "src/ but stability"; $(TOOLS)/bin/gcovr --root . --object-directory $(COVERAGE_BUILD) \
+	  --filter src/ --exclude src/stability/ --exclude-throw-branches --print-summary \
+	  --html-details $(COVERAGE_BUILD)/coverage.html | tr '\n' ' '; echo
+	@echo "per file: $(COVERAGE_BUILD)/coverage.html"
+
+# clang-format (.clang-format) over src/, shaders/, tests/ and bench/, in place.
+FORMAT_PACKAGES := clang-format-14
+format:
+	$(call install-missing,$(FORMAT_PACKAGES))
+	git ls-files 'src/*.h' 'src/*.cpp' 'shaders/*.h' 'tests/*.h' 'tests/*.cpp' 'bench/*.h' 'bench/*.cpp' | \
+	  xargs clang-format-14 -i
 
 # Loader fuzzing and the sanitizer build. Their packages are a list of their own: the normal
 # build does not need clang.

@@ -59,3 +59,4 @@ rt_test(hostile_files_test)
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
 rt_test(packet_test)
+rt_test(docs_test)  # docs/cli.md and docs/scene-format.md against --help and the reader's keys

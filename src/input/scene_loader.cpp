@@ -18,6 +18,7 @@
 #include "json_reader.h"
 #include "mesh_validation.h"
 #include "obj_loader.h"
+#include "scene_keys.h"
 #include "model_files.h"
 #include "transform_reader.h"
 
@@ -139,12 +140,21 @@ glm::vec3 unitVector(const JsonValue& object, std::string_view key, glm::vec3 fa
   return member ? unitVector(*member) : fallback;
 }
 
+// The value an enumerated member names, spelled as its table says; an error listing the names
+// otherwise.
+template <class Names>
+EnumOf<Names> named(const JsonValue& member, const Names& names) {
+  const auto value = enumFromName(names, member.asString());
+  if (!value) member.fail("must be " + joinNames(names, ", ", " or ", "\"") + ", got " + member.describe());
+  return *value;
+}
+
 // Reads the required "type" and returns it if it is one of `types`.
-std::string typeOf(const JsonValue& object, const std::vector<std::string>& types,
-                   const char* what) {
+std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames, const char* what) {
   object.expectObject();
   const JsonValue member = object.required("type");
   const std::string type = member.asString();
+  const std::vector<std::string> types(typeNames.begin(), typeNames.end());
   for (const auto& t : types)
     if (t == type) return type;
   std::string message = "unknown " + std::string(what) + " type " + Json(type).dump();
@@ -161,27 +171,18 @@ std::string typeOf(const JsonValue& object, const std::vector<std::string>& type
 // ---- sections ----
 
 void readImage(const JsonValue& image, ImageSettings& render) {
-  image.allowKeys({"width", "height", "aa", "spp", "aa_threshold", "aa_depth"});
+  image.allowKeys(scene_keys::kImage);
   render.width = integerIn(image, "width", render.width, 1, 32768);
   render.height = integerIn(image, "height", render.height, 1, 32768);
-  if (const auto aa = image.find("aa")) {
-    const std::string name = aa->asString();
-    if (name == "stratified") render.aa = Antialiasing::Stratified;
-    else if (name == "adaptive") render.aa = Antialiasing::Adaptive;
-    else aa->fail("must be \"stratified\" or \"adaptive\", got " + aa->describe());
-  }
+  if (const auto aa = image.find("aa")) render.aa = named(*aa, kAntialiasingNames);
   render.spp = integerIn(image, "spp", render.spp, 1, kMaxSpp);
   render.aaThreshold = nonNegative(image, "aa_threshold", render.aaThreshold);
   render.aaDepth = integerIn(image, "aa_depth", render.aaDepth, 0, kMaxAaDepth);
 }
 
 void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& origin) {
-  section.allowKeys({"from", "to", "up", "fov_y", "projection", "height"});
-  if (const auto projection = section.find("projection")) {
-    const std::string p = projection->asString();
-    if (p == "orthographic") camera.projection = Projection::Orthographic;
-    else if (p != "perspective") projection->fail("must be \"perspective\" or \"orthographic\", got " + projection->describe());
-  }
+  section.allowKeys(scene_keys::kCamera);
+  if (const auto projection = section.find("projection")) camera.projection = named(*projection, kProjectionNames);
   if (const auto height = section.find("height")) {
     if (camera.projection != Projection::Orthographic) height->fail("applies to orthographic cameras only");
     camera.orthoHeight = height->asFloat();
@@ -218,25 +219,22 @@ void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& orig
 }
 
 void readRender(const JsonValue& section, WhittedSettings& render) {
-  section.allowKeys({"max_depth", "min_weight", "ambient", "background", "specular_model"});
+  section.allowKeys(scene_keys::kRender);
   render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, kMaxDepth);
   render.minWeight = nonNegative(section, "min_weight", render.minWeight);
   render.ambient = color(section, "ambient", render.ambient);
   render.background = color(section, "background", render.background);
   if (const auto model = section.find("specular_model")) {
-    const std::string name = model->asString();
-    if (name == "phong")
-      render.specularModel = SpecularModel::Phong;
-    else if (name == "blinn")
-      render.specularModel = SpecularModel::Blinn;
-    else
-      model->fail("unknown specular model " + Json(name).dump() + " (expected phong or blinn)");
+    const auto value = enumFromName(kSpecularModelNames, model->asString());
+    if (!value)
+      model->fail("unknown specular model " + Json(model->asString()).dump() + " (expected " +
+                  joinNames(kSpecularModelNames, ", ", " or ") + ")");
+    render.specularModel = *value;
   }
 }
 
 Material readMaterial(const JsonValue& entry) {
-  entry.allowKeys({"diffuse", "ambient", "specular", "shininess", "emission", "reflect", "transmit",
-                   "ior", "fresnel", "checker"});
+  entry.allowKeys(scene_keys::kMaterial);
   Material m;
   m.diffuse = color(entry, "diffuse", m.diffuse);
   if (const auto ambient = entry.find("ambient")) m.ambient = nonNegativeVec3(*ambient, "colour");
@@ -246,15 +244,9 @@ Material readMaterial(const JsonValue& entry) {
   m.reflect = color(entry, "reflect", m.reflect);
   m.transmit = color(entry, "transmit", m.transmit);
   m.ior = positive(entry, "ior", m.ior);
-  if (const auto fresnel = entry.find("fresnel")) {
-    const std::string name = fresnel->asString();
-    if (name == "none") m.fresnel = shade::FresnelModel::None;
-    else if (name == "exact") m.fresnel = shade::FresnelModel::Exact;
-    else if (name == "schlick") m.fresnel = shade::FresnelModel::Schlick;
-    else fresnel->fail("must be \"none\", \"exact\" or \"schlick\", got " + fresnel->describe());
-  }
+  if (const auto fresnel = entry.find("fresnel")) m.fresnel = named(*fresnel, kFresnelModelNames);
   if (const auto checkerMember = entry.find("checker")) {
-    checkerMember->allowKeys({"color", "size"});
+    checkerMember->allowKeys(scene_keys::kChecker);
     Checker checker;
     checker.color = color(*checkerMember, "color", checker.color);
     checker.size = positive(*checkerMember, "size", checker.size);
@@ -288,13 +280,13 @@ void readLights(const JsonValue& section, Scene& scene) {
   const size_t count = section.arraySize();
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
-    const std::string type = typeOf(entry, {"point", "directional", "spot"}, "light");
+    const std::string type = typeOf(entry, scene_keys::kLightTypes, "light");
     if (type == "point")
-      entry.allowKeys({"type", "position", "color", "intensity", "attenuation"});
+      entry.allowKeys(scene_keys::kPointLight);
     else if (type == "spot")
-      entry.allowKeys({"type", "position", "direction", "color", "intensity", "attenuation", "inner_angle", "outer_angle"});
+      entry.allowKeys(scene_keys::kSpotLight);
     else
-      entry.allowKeys({"type", "direction", "color", "intensity"});
+      entry.allowKeys(scene_keys::kDirectionalLight);
     const Color lightColor = color(entry, "color", Color(1.0f));
     const float intensity = nonNegative(entry, "intensity", 1.0f);
     const Color power = lightColor * intensity;
@@ -446,7 +438,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
     const auto objectId = static_cast<uint32_t>(i);
-    const std::string type = typeOf(entry, {"sphere", "cylinder", "box", "plane", "triangles", "mesh"}, "object");
+    const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
     const glm::dmat4 worldFromObject = readTransform(entry);
     // World-space values (no transform) are taken relative to the scene's origin as they are
     // read; a transform instead gets the re-centring composed in front, in double.
@@ -464,7 +456,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       }
     };
     if (type == "sphere") {
-      entry.allowKeys({"type", "center", "radius", "material", "transform"});
+      entry.allowKeys(scene_keys::kSphere);
       Sphere s;
       s.center = position(entry, "center", s.center, at);
       s.radius = positive(entry, "radius", s.radius);
@@ -472,7 +464,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       placed(s);
       scene.spheres.push_back(s);
     } else if (type == "cylinder") {
-      entry.allowKeys({"type", "base", "top", "radius", "caps", "material", "transform"});
+      entry.allowKeys(scene_keys::kCylinder);
       Cylinder c;
       c.base = position(entry, "base", c.base, at);
       c.top = position(entry, "top", c.top, at);
@@ -486,7 +478,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       placed(c);
       scene.cylinders.push_back(c);
     } else if (type == "box") {
-      entry.allowKeys({"type", "min", "max", "material", "transform"});
+      entry.allowKeys(scene_keys::kBox);
       Box b;
       b.min = position(entry, "min", b.min, at);
       b.max = position(entry, "max", b.max, at);
@@ -495,7 +487,7 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
       placed(b);
       scene.boxes.push_back(b);
     } else if (type == "plane") {
-      entry.allowKeys({"type", "point", "normal", "material", "transform"});
+      entry.allowKeys(scene_keys::kPlane);
       Plane p;
       p.point = position(entry, "point", p.point, at);
       p.normal = unitVector(entry, "normal", p.normal);
@@ -512,9 +504,9 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     } else {
       const bool inline_ = type == "triangles";
       if (inline_)
-        entry.allowKeys({"type", "vertices", "indices", "material", "transform"});
+        entry.allowKeys(scene_keys::kTriangles);
       else
-        entry.allowKeys({"type", "file", "material", "transform"});
+        entry.allowKeys(scene_keys::kMesh);
       if (!inline_) {
         const JsonValue file = entry.required("file");
         if (isGltfPath(file.asString())) {
@@ -556,7 +548,7 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings, const 
   const std::string text = readFile(file);
   const Json document = parseJson(text, source);
   const JsonValue root(document, source, "");
-  root.allowKeys({"image", "camera", "render", "materials", "lights", "objects"});
+  root.allowKeys(scene_keys::kTop);
 
   Scene scene;
   scene.name = file.stem().string();

@@ -287,7 +287,7 @@ void JsonValue::expectObject() const {
   if (!value_->is_object()) fail("expected an object, got " + describe());
 }
 
-void JsonValue::allowKeys(std::initializer_list<std::string_view> allowed) const {
+void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
   expectObject();
   for (const auto& [key, value] : value_->items()) {
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;

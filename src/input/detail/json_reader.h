@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -61,7 +62,7 @@ class JsonValue {
   // Objects.
   void expectObject() const;
   // Throws for the first key not in `allowed`, suggesting the closest allowed key.
-  void allowKeys(std::initializer_list<std::string_view> allowed) const;
+  void allowKeys(std::span<const std::string_view> allowed) const;
   std::optional<JsonValue> find(std::string_view key) const;  // requires an object
   std::vector<std::pair<std::string, JsonValue>> members() const;  // in file order
   JsonValue required(std::string_view key) const;              // throws when missing

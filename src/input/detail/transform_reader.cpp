@@ -1,5 +1,7 @@
 #include "transform_reader.h"
 
+#include "scene_keys.h"
+
 #include <cmath>
 #include <numbers>
 
@@ -37,7 +39,7 @@ glm::dmat4 rotation(const glm::dvec3& axis, double degrees) {
 
 glm::dmat4 readStep(const JsonValue& step) {
   step.expectObject();
-  step.allowKeys({"translate", "rotate", "scale", "matrix"});
+  step.allowKeys(scene_keys::kTransformStep);
   const auto members = step.members();
   if (members.size() != 1) step.fail("a transform step has exactly one of translate, rotate, scale, matrix");
   const auto& [key, value] = members.front();
