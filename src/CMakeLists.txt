@@ -55,7 +55,8 @@ rt_stage(render
   DEPENDS accel geometry output scene
   PUBLIC_LIBS TBB::tbb)
 rt_stage(stability
-  SOURCES wilson.cpp stability_cases.cpp stability_report.cpp triangle_cases.cpp analytic_cases.cpp render_cases.cpp
+  SOURCES wilson.cpp stability_cases.cpp stability_report.cpp triangle_cases.cpp analytic_cases.cpp grazing_cases.cpp
+          fresnel_cases.cpp degenerate_cases.cpp render_cases.cpp
           scene_cases.cpp
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)

@@ -128,13 +128,181 @@ void accept(CylinderHits<T>& hits, const Candidate<T>& c, T tMin, T tMax) {
 // bounds of 0 the ray grazes the side at its origin: a miss, as in the stable form (and with the
 // same fallback on the caps). The caps, the
 // parallel cases and the interval logic are the stable form's.
+namespace cylinder_detail {
+
+// The slab between the cap planes, as the interval of t from slabIn to slabOut (infinite when the
+// ray is parallel to the caps). False when the ray is parallel to them and outside the slab.
+template <class T>
+struct Slab {
+  Candidate<T> in, out;
+};
+
+template <class T>
+bool slabInterval(T sb, T st, T da, T daError, T nfb, T nft, Slab<T>& slab) {
+  constexpr T inf = std::numeric_limits<T>::infinity();
+  slab = {{-inf, T(0), kCylinderBaseCap}, {inf, T(0), kCylinderTopCap}};
+  if (std::abs(da) > T(4) * daError) {
+    const T rho = daError / std::abs(da) + gamma<T>(1);
+    const T tb = -sb / da, tt = -st / da;
+    const Candidate<T> atBase{tb, T(4) / T(3) * (gamma<T>(10) * nfb / std::abs(da) + std::abs(tb) * rho),
+                              kCylinderBaseCap};
+    const Candidate<T> atTop{tt, T(4) / T(3) * (gamma<T>(10) * nft / std::abs(da) + std::abs(tt) * rho),
+                             kCylinderTopCap};
+    slab.in = da > T(0) ? atBase : atTop;
+    slab.out = da > T(0) ? atTop : atBase;
+    return true;
+  }
+  return sb >= T(0) && st <= T(0);  // parallel to the caps: inside the slab for every t, or never
+}
+
+// The side's quadratic in the plane perpendicular to the axis: the projections f⊥, d⊥ with their
+// error bounds (*Along along ŵ, *Perp in any direction, *Tot in all; *First the part that can
+// change a product with an exact perpendicular vector at first order), a = d⊥·d⊥, c = f⊥·f⊥ − r².
+template <class T>
+struct SideQuadratic {
+  glm::vec<3, T> fp, dp;
+  T fpN, dpN, fpTot, dpTot, fpFirst, dpFirst;
+  T r2, a, aError, c, cError;
+};
+
+template <class T>
+SideQuadratic<T> sideQuadratic(const glm::vec<3, T>& g, T s, T ng, const glm::vec<3, T>& d, T nd, T da, T daError,
+                               const glm::vec<3, T>& w, T radius) {
+  SideQuadratic<T> q;
+  q.fp = g - s * w;
+  q.dp = d - da * w;
+  q.fpN = norm1(q.fp);
+  q.dpN = norm1(q.dp);
+  const T fpAlong = gamma<T>(10) * ng, dpAlong = daError;
+  const T fpPerp = gamma<T>(2) * (ng + q.fpN) + gamma<T>(8) * std::abs(s);
+  const T dpPerp = gamma<T>(2) * (nd + q.dpN) + gamma<T>(8) * std::abs(da);
+  q.fpTot = fpPerp + fpAlong;
+  q.dpTot = dpPerp + dpAlong;
+  q.fpFirst = fpPerp + gamma<T>(6) * fpAlong;
+  q.dpFirst = dpPerp + gamma<T>(6) * dpAlong;
+  q.r2 = radius * radius;
+  const T ff = glm::dot(q.fp, q.fp);
+  q.c = ff - q.r2;
+  q.cError = gamma<T>(5) * (ff + q.r2) + T(2) * (q.fpN + q.fpTot) * q.fpFirst + q.fpTot * q.fpTot;
+  q.a = glm::dot(q.dp, q.dp);
+  q.aError = gamma<T>(3) * q.a + T(2) * (q.dpN + q.dpTot) * q.dpFirst + q.dpTot * q.dpTot;
+  return q;
+}
+
+// The side's two roots, in increasing t, or `undecided` when the quadratic cannot tell (a miss of
+// the infinite cylinder, a graze at the origin, or too ill-conditioned). Requires a > 4·δa.
+template <class T>
+struct SideRoots {
+  bool undecided = true;
+  Candidate<T> in, out;
+};
+
+// The error of √disc from disc's: min(√δ, δ/√disc), plus √'s own rounding.
+template <class T>
+T rootError(T root, T discError) {
+  return (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
+         gamma<T>(1) * root;
+}
+
+// QuadraticForm::Naive: the textbook formula on the same projections.
+template <class T>
+SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
+  SideRoots<T> roots;
+  const T rhoA = q.aError / q.a;  // ≤ 1/4
+  const T b = T(2) * glm::dot(q.fp, q.dp);
+  const T bError = T(2) * (gamma<T>(3) * q.fpN * q.dpN + (q.fpN + q.fpTot) * q.dpFirst +
+                           (q.dpN + q.dpTot) * q.fpFirst + q.fpTot * q.dpTot);
+  const T b2 = b * b;
+  const T ac4 = T(4) * q.a * q.c;
+  const T disc = b2 - ac4;
+  const T discError = bError * (T(2) * std::abs(b) + bError) +
+                      T(4) * (q.a * q.cError + std::abs(q.c) * q.aError + q.aError * q.cError) +
+                      gamma<T>(1) * (b2 + std::abs(ac4) + disc);
+  if (!(disc >= T(0))) return roots;  // misses the infinite cylinder, unless the caps show otherwise
+  const T root = std::sqrt(disc);
+  const T rootErr = rootError(root, discError);
+  const T twoA = T(2) * q.a;
+  Candidate<T> r[2];
+  const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
+  for (int i = 0; i < 2; ++i) {
+    const T t = n[i] / twoA;
+    const T nError = bError + rootErr + gamma<T>(1) * std::abs(n[i]);
+    r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
+  }
+  // Grazing at the origin: both roots within their error of 0.
+  if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) return roots;
+  return {false, r[0], r[1]};
+}
+
+// QuadraticForm::Stable: the discriminant from the closest-approach vector, roots q/a and c/q.
+template <class T>
+SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
+  SideRoots<T> roots;
+  const T rhoA = q.aError / q.a;  // ≤ 1/4
+  const T bHalf = -glm::dot(q.fp, q.dp);
+  const T bError = gamma<T>(3) * q.fpN * q.dpN + (q.fpN + q.fpTot) * q.dpFirst + (q.dpN + q.dpTot) * q.fpFirst +
+                   q.fpTot * q.dpTot;
+  const T k = bHalf / q.a;
+  const T kError = T(4) / T(3) * (bError / q.a + std::abs(k) * rhoA) + gamma<T>(1) * std::abs(k);
+  const glm::vec<3, T> l = q.fp + k * q.dp;  // from the axis to the ray's point of closest approach
+  const T lN = norm1(l);
+  // lFirst bounds the part of l's error that changes |l|² at first order, lError all of it.
+  const T lRound = gamma<T>(2) * (q.fpN + std::abs(k) * q.dpN);
+  const T lFirst = q.fpFirst + std::abs(k) * q.dpFirst + kError * q.dpTot + lRound;
+  const T lError = q.fpTot + std::abs(k) * q.dpTot + kError * (q.dpN + q.dpTot) + lRound;
+  const T ll = glm::dot(l, l);
+  const T h = q.r2 - ll;
+  const T hError = gamma<T>(1) * q.r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst + lError * lError +
+                   gamma<T>(1) * std::abs(h);
+  const T disc = q.a * h;  // a·(discriminant/4), no catastrophic b² − ac
+  if (!(disc >= T(0))) return roots;  // misses the infinite cylinder, unless the caps show otherwise
+  const T discError = q.a * hError + q.aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
+  const T root = std::sqrt(disc);
+  const T rootErr = rootError(root, discError);
+  const T qq = bHalf + std::copysign(root, bHalf);
+  const T qError = bError + rootErr + gamma<T>(1) * std::abs(qq);
+  if (!(std::abs(qq) > T(2) * qError)) return roots;  // grazing at the origin, or too ill-conditioned
+  const T rhoQ = qError / std::abs(qq);  // < 1/2
+  const T t0 = q.c / qq, t1 = qq / q.a;
+  Candidate<T> r0{t0, T(2) * (q.cError / std::abs(qq) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
+                  kCylinderSide};
+  Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
+  if (r0.t > r1.t) std::swap(r0, r1);
+  return {false, r0, r1};
+}
+
+// When the side cannot decide: the infinite cylinder is convex, so when the ray's points on both
+// cap planes are inside the radius by more than their error, the whole slab segment is inside it,
+// the side's roots lie outside that segment, and the caps decide (the infinite cylinder's interval
+// is taken as (−∞, ∞)). A ray (nearly) parallel to the axis is also inside for all t when its
+// origin is within the radius (c ≤ 0, the rule for an exactly parallel ray). Anything else misses:
+// a ray grazing the side at its origin, or one that misses the infinite cylinder.
+template <class T>
+bool insideWhenUndecided(const SideQuadratic<T>& q, const Slab<T>& slab, bool caps) {
+  constexpr T inf = std::numeric_limits<T>::infinity();
+  auto clearlyInside = [&](const Candidate<T>& at) {
+    const T t = at.t, at1 = std::abs(t);
+    const glm::vec<3, T> p = q.fp + t * q.dp;
+    const T pN = norm1(p);
+    const T pError = q.fpTot + at1 * q.dpTot + at.error * (q.dpN + q.dpTot) + gamma<T>(2) * (q.fpN + at1 * q.dpN);
+    const T pp = glm::dot(p, p);
+    const T ppError = gamma<T>(3) * pp + T(2) * (pN + pError) * pError + pError * pError;
+    return pp + ppError + gamma<T>(1) * q.r2 < q.r2;
+  };
+  const bool capsDecide = caps && std::abs(slab.in.t) < inf && std::abs(slab.out.t) < inf &&
+                          clearlyInside(slab.in) && clearlyInside(slab.out);
+  const bool parallel = !(q.a > T(4) * q.aError);
+  return capsDecide || (parallel && q.c <= T(0));
+}
+
+}  // namespace cylinder_detail
+
 template <class T>
 CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
                                   const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
                                   bool caps, T tMin, T tMax, QuadraticForm form = QuadraticForm::Stable) {
   using V = glm::vec<3, T>;
-  using cylinder_detail::Candidate;
-  using cylinder_detail::norm1;
+  using namespace cylinder_detail;
   constexpr T inf = std::numeric_limits<T>::infinity();
   CylinderHits<T> result;
 
@@ -151,166 +319,37 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
   const T sb = glm::dot(fb, w), st = glm::dot(ft, w);
   const T da = glm::dot(d, w);
   const T nfb = norm1(fb), nft = norm1(ft);
-
-  // The slab's interval: t between the two cap planes.
-  Candidate<T> slabIn{-inf, T(0), kCylinderBaseCap}, slabOut{inf, T(0), kCylinderTopCap};
   // δ(d·ŵ) ≤ γ₁₀·Σ|dᵢ||ŵᵢ|: the axial component's own error (ŵ's componentwise error and the
   // dot product's rounding), not the whole direction's norm, which under strongly non-uniform
   // components (an object-space ray of a non-uniformly scaled shape) would call real cap
   // crossings parallel.
   const T daError = gamma<T>(10) * glm::dot(glm::abs(d), aw);
-  if (std::abs(da) > T(4) * daError) {
-    const T rho = daError / std::abs(da) + gamma<T>(1);
-    const T tb = -sb / da, tt = -st / da;
-    const Candidate<T> atBase{tb, T(4) / T(3) * (gamma<T>(10) * nfb / std::abs(da) + std::abs(tb) * rho),
-                              kCylinderBaseCap};
-    const Candidate<T> atTop{tt, T(4) / T(3) * (gamma<T>(10) * nft / std::abs(da) + std::abs(tt) * rho),
-                             kCylinderTopCap};
-    slabIn = da > T(0) ? atBase : atTop;
-    slabOut = da > T(0) ? atTop : atBase;
-  } else if (!(sb >= T(0) && st <= T(0))) {
-    return result;  // parallel to the caps and outside the slab: never between them
-  }
+  Slab<T> slab;
+  if (!slabInterval(sb, st, da, daError, nfb, nft, slab)) return result;
 
   // The infinite cylinder's interval, from the projections relative to the nearer end point
   // (smaller coordinates, smaller rounding error).
   const bool fromTop = nft < nfb;
-  const V g = fromTop ? ft : fb;
-  const T s = fromTop ? st : sb;
-  const T ng = fromTop ? nft : nfb;
-  const V fp = g - s * w;
-  const V dp = d - da * w;
-  const T fpN = norm1(fp), dpN = norm1(dp);
-  // Error bounds of f⊥ and d⊥: *Along along ŵ, *Perp in any direction, *Tot in all; *First the
-  // part that can change a product with an exact perpendicular vector at first order.
-  const T fpAlong = gamma<T>(10) * ng, dpAlong = daError;
-  const T fpPerp = gamma<T>(2) * (ng + fpN) + gamma<T>(8) * std::abs(s);
-  const T dpPerp = gamma<T>(2) * (nd + dpN) + gamma<T>(8) * std::abs(da);
-  const T fpTot = fpPerp + fpAlong, dpTot = dpPerp + dpAlong;
-  const T fpFirst = fpPerp + gamma<T>(6) * fpAlong, dpFirst = dpPerp + gamma<T>(6) * dpAlong;
-  const T r2 = radius * radius;
-  const T ff = glm::dot(fp, fp);
-  const T c = ff - r2;
-  const T cError = gamma<T>(5) * (ff + r2) + T(2) * (fpN + fpTot) * fpFirst + fpTot * fpTot;
-  const T a = glm::dot(dp, dp);
-  const T aError = gamma<T>(3) * a + T(2) * (dpN + dpTot) * dpFirst + dpTot * dpTot;
-
-  bool sideRoots = false;
-  bool undecided = false;  // the side's quadratic is too ill-conditioned to decide (or a ≈ 0)
-  Candidate<T> radIn{-inf, T(0), kCylinderSide}, radOut{inf, T(0), kCylinderSide};
-  if (form == QuadraticForm::Naive && a > T(4) * aError) {
-    const T rhoA = aError / a;  // ≤ 1/4
-    const T b = T(2) * glm::dot(fp, dp);
-    const T bError = T(2) * (gamma<T>(3) * fpN * dpN + (fpN + fpTot) * dpFirst + (dpN + dpTot) * fpFirst +
-                             fpTot * dpTot);
-    const T b2 = b * b;
-    const T ac4 = T(4) * a * c;
-    const T disc = b2 - ac4;
-    const T discError = bError * (T(2) * std::abs(b) + bError) +
-                        T(4) * (a * cError + std::abs(c) * aError + aError * cError) +
-                        gamma<T>(1) * (b2 + std::abs(ac4) + disc);
-    if (!(disc >= T(0))) {
-      undecided = true;  // misses the infinite cylinder, unless the caps show otherwise
-    } else {
-      const T root = std::sqrt(disc);
-      const T rootError =
-          (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
-          gamma<T>(1) * root;
-      const T twoA = T(2) * a;
-      Candidate<T> r[2];
-      const T n[2] = {-b - root, -b + root};  // a > 0: the roots n/2a in increasing order
-      for (int i = 0; i < 2; ++i) {
-        const T t = n[i] / twoA;
-        const T nError = bError + rootError + gamma<T>(1) * std::abs(n[i]);
-        r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
-      }
-      // Grazing at the origin: both roots within their error of 0.
-      if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) {
-        undecided = true;
-      } else {
-        radIn = r[0];
-        radOut = r[1];
-        sideRoots = true;
-      }
-    }
-  } else if (a > T(4) * aError) {
-    const T rhoA = aError / a;  // ≤ 1/4
-    const T bHalf = -glm::dot(fp, dp);
-    const T bError =
-        gamma<T>(3) * fpN * dpN + (fpN + fpTot) * dpFirst + (dpN + dpTot) * fpFirst + fpTot * dpTot;
-    const T k = bHalf / a;
-    const T kError = T(4) / T(3) * (bError / a + std::abs(k) * rhoA) + gamma<T>(1) * std::abs(k);
-    const V l = fp + k * dp;  // from the axis to the ray's point of closest approach
-    const T lN = norm1(l);
-    // lFirst bounds the part of l's error that changes |l|² at first order, lError all of it.
-    const T lRound = gamma<T>(2) * (fpN + std::abs(k) * dpN);
-    const T lFirst = fpFirst + std::abs(k) * dpFirst + kError * dpTot + lRound;
-    const T lError = fpTot + std::abs(k) * dpTot + kError * (dpN + dpTot) + lRound;
-    const T ll = glm::dot(l, l);
-    const T h = r2 - ll;
-    const T hError = gamma<T>(1) * r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst + lError * lError +
-                     gamma<T>(1) * std::abs(h);
-    const T disc = a * h;  // a·(discriminant/4), no catastrophic b² − ac
-    if (!(disc >= T(0))) {
-      undecided = true;  // misses the infinite cylinder, unless the caps show otherwise
-    } else {
-      const T discError = a * hError + aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
-      const T root = std::sqrt(disc);
-      const T rootError =
-          (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
-          gamma<T>(1) * root;
-      const T q = bHalf + std::copysign(root, bHalf);
-      const T qError = bError + rootError + gamma<T>(1) * std::abs(q);
-      if (!(std::abs(q) > T(2) * qError)) {
-        undecided = true;  // grazing at the origin, or too ill-conditioned to tell
-      } else {
-        const T rhoQ = qError / std::abs(q);  // < 1/2
-        const T t0 = c / q, t1 = q / a;
-        Candidate<T> r0{t0, T(2) * (cError / std::abs(q) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
-                        kCylinderSide};
-        Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
-        if (r0.t > r1.t) std::swap(r0, r1);
-        radIn = r0;
-        radOut = r1;
-        sideRoots = true;
-      }
-    }
-  } else {
-    undecided = true;  // parallel to the axis, or within d⊥'s rounding error of it
+  const SideQuadratic<T> q = sideQuadratic(fromTop ? ft : fb, fromTop ? st : sb, fromTop ? nft : nfb, d, nd, da,
+                                           daError, w, radius);
+  SideRoots<T> side;
+  side.in = {-inf, T(0), kCylinderSide};
+  side.out = {inf, T(0), kCylinderSide};
+  if (q.a > T(4) * q.aError) {  // else parallel to the axis, or within d⊥'s rounding error of it
+    const SideRoots<T> r = form == QuadraticForm::Naive ? naiveRoots(q) : stableRoots(q);
+    if (!r.undecided) side = r;
   }
-
-  if (undecided) {
-    // The side's quadratic cannot decide. The infinite cylinder is convex, so when the ray's points
-    // on both cap planes are inside the radius by more than their error, the whole slab segment is
-    // inside it, the side's roots lie outside that segment, and the caps decide: the infinite
-    // cylinder's interval is taken as (−∞, ∞). A ray (nearly) parallel to the axis is also inside
-    // for all t when its origin is within the radius (c ≤ 0, the rule for an exactly parallel
-    // ray). Anything else misses: a ray grazing the side at its origin, or one that misses the
-    // infinite cylinder.
-    auto clearlyInside = [&](const Candidate<T>& at) {
-      const T t = at.t, at1 = std::abs(t);
-      const V p = fp + t * dp;
-      const T pN = norm1(p);
-      const T pError = fpTot + at1 * dpTot + at.error * (dpN + dpTot) + gamma<T>(2) * (fpN + at1 * dpN);
-      const T pp = glm::dot(p, p);
-      const T ppError = gamma<T>(3) * pp + T(2) * (pN + pError) * pError + pError * pError;
-      return pp + ppError + gamma<T>(1) * r2 < r2;
-    };
-    const bool capsDecide = caps && std::abs(slabIn.t) < inf && std::abs(slabOut.t) < inf &&
-                            clearlyInside(slabIn) && clearlyInside(slabOut);
-    const bool parallel = !(a > T(4) * aError);
-    if (!capsDecide && !(parallel && c <= T(0))) return result;
-  }
+  if (side.undecided && !insideWhenUndecided(q, slab, caps)) return result;
 
   if (caps) {
-    const Candidate<T>& entry = slabIn.t > radIn.t ? slabIn : radIn;
-    const Candidate<T>& exit = slabOut.t < radOut.t ? slabOut : radOut;
+    const Candidate<T>& entry = slab.in.t > side.in.t ? slab.in : side.in;
+    const Candidate<T>& exit = slab.out.t < side.out.t ? slab.out : side.out;
     if (!(entry.t <= exit.t)) return result;
-    cylinder_detail::accept(result, entry, tMin, tMax);
-    cylinder_detail::accept(result, exit, tMin, tMax);
-  } else if (sideRoots) {
-    for (const Candidate<T>& r : {radIn, radOut})
-      if (r.t >= slabIn.t && r.t <= slabOut.t) cylinder_detail::accept(result, r, tMin, tMax);
+    accept(result, entry, tMin, tMax);
+    accept(result, exit, tMin, tMax);
+  } else if (!side.undecided) {
+    for (const Candidate<T>& r : {side.in, side.out})
+      if (r.t >= slab.in.t && r.t <= slab.out.t) accept(result, r, tMin, tMax);
   }
   return result;
 }
