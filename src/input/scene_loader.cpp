@@ -431,112 +431,134 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }
 
+// Where an object goes: its id (its index in the list), its transform, and the origin that
+// world-space values are taken relative to.
+struct Placement {
+  uint32_t objectId;
+  bool local;            // the object has a transform
+  glm::dvec3 at;         // the origin for untransformed world-space values (the scene's)
+  AffineTransform transform;  // worldFromObject with the re-centring composed in front
+};
+
+// World-space values (no transform) are taken relative to the scene's origin as they are read; a
+// transform instead gets the re-centring composed in front, in double.
+Placement placementOf(const JsonValue& entry, uint32_t objectId, const glm::dvec3& origin) {
+  const glm::dmat4 worldFromObject = readTransform(entry);
+  const bool local = worldFromObject != glm::dmat4(1.0);
+  return {objectId, local, local ? glm::dvec3(0.0) : origin,
+          AffineTransform(local ? glm::translate(glm::dmat4(1.0), -origin) * worldFromObject : glm::dmat4(1.0))};
+}
+
+float radius(const JsonValue& entry, float fallback) {
+  const float r = positive(entry, "radius", fallback);
+  if (r > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
+  return r;
+}
+
+void readShape(const JsonValue& entry, const glm::dvec3& at, Sphere& s) {
+  entry.allowKeys(scene_keys::kSphere);
+  s.center = position(entry, "center", s.center, at);
+  s.radius = radius(entry, s.radius);
+}
+
+void readShape(const JsonValue& entry, const glm::dvec3& at, Cylinder& c) {
+  entry.allowKeys(scene_keys::kCylinder);
+  c.base = position(entry, "base", c.base, at);
+  c.top = position(entry, "top", c.top, at);
+  if (c.base == c.top) (entry.find("top") ? *entry.find("top") : entry).fail("\"base\" and \"top\" are the same point");
+  c.radius = radius(entry, c.radius);
+  if (const auto caps = entry.find("caps")) {
+    if (!caps->json().is_boolean()) caps->fail("must be true or false, got " + caps->describe());
+    c.caps = caps->json().get<bool>();
+  }
+}
+
+void readShape(const JsonValue& entry, const glm::dvec3& at, Box& b) {
+  entry.allowKeys(scene_keys::kBox);
+  b.min = position(entry, "min", b.min, at);
+  b.max = position(entry, "max", b.max, at);
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y && b.min.z < b.max.z))
+    (entry.find("max") ? *entry.find("max") : entry).fail("must exceed \"min\" in every coordinate");
+}
+
+// An analytic shape keeps its transform and meets rays in object space.
+template <class Shape>
+void addAnalytic(const JsonValue& entry, const Placement& placed, const MaterialTable& table, Scene& scene,
+                 std::vector<Shape>& shapes) {
+  Shape shape;
+  readShape(entry, placed.at, shape);
+  shape.material = materialIndex(entry, table, scene);
+  shape.objectId = placed.objectId;
+  if (!placed.transform.identity()) {
+    shape.transform = uint32_t(scene.transforms.size());
+    scene.transforms.push_back(placed.transform);
+  }
+  shapes.push_back(shape);
+}
+
+// A plane stays a plane: its transform is baked into its point and normal.
+void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTable& table, Scene& scene) {
+  entry.allowKeys(scene_keys::kPlane);
+  Plane p;
+  p.point = position(entry, "point", p.point, placed.at);
+  p.normal = unitVector(entry, "normal", p.normal);
+  if (!placed.transform.identity()) {
+    const glm::vec3 point(placed.transform.pointToWorld(glm::dvec3(p.point)));
+    if (!(glm::all(glm::lessThanEqual(glm::abs(glm::dvec3(point)), glm::dvec3(kMaxCoordinate)))))
+      entry.fail("the transform moves the plane's point beyond ±1.8e18");
+    p.point = point;
+    p.normal = glm::vec3(glm::normalize(placed.transform.normalToWorld(glm::dvec3(p.normal))));
+  }
+  p.material = materialIndex(entry, table, scene);
+  p.objectId = placed.objectId;
+  scene.planes.push_back(p);
+}
+
+// Inline triangles or a mesh file, baked: vertices moved at load, winding flipped by a mirroring
+// transform. A glTF file keeps its own node tree under the object's transform.
+void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& placed, const MaterialTable& table,
+             const fs::path& sceneDir, const FileAccess& access, Scene& scene, std::vector<std::string>& warnings) {
+  entry.allowKeys(inlineTriangles ? std::span<const std::string_view>(scene_keys::kTriangles)
+                                  : std::span<const std::string_view>(scene_keys::kMesh));
+  if (!inlineTriangles && isGltfPath(entry.required("file").asString())) {
+    readGltfObject(entry, table, sceneDir, access,
+                   placed.local ? placed.transform : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)),
+                   placed.objectId, scene, warnings);
+    return;
+  }
+  const uint32_t material = materialIndex(entry, table, scene);
+  TriangleMesh mesh = inlineTriangles ? readTriangles(entry, placed.at) : readMeshFile(entry, sceneDir, access, warnings);
+  if (!inlineTriangles && !placed.local && scene.origin != glm::dvec3(0.0))  // a file's vertices are world space here
+    for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
+  mesh.material = material;
+  mesh.objectId = placed.objectId;
+  if (!placed.transform.identity()) {
+    for (glm::vec3& v : mesh.positions) v = glm::vec3(placed.transform.pointToWorld(glm::dvec3(v)));
+    if (placed.transform.determinant() < 0.0)
+      for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+  }
+  removeInvalidTriangles(mesh, warnings);
+  if (mesh.triangles.empty()) {
+    // Nothing to render; skipping it spares the backend an empty geometry.
+    warnings.push_back(entry.location() + ": mesh \"" + mesh.name + "\" has no triangles; skipped");
+    return;
+  }
+  scene.meshes.push_back(std::move(mesh));
+}
+
 void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
                  Scene& scene, std::vector<std::string>& warnings) {
   const size_t count = section.arraySize();
   if (count > UINT32_MAX) section.fail("more than 2^32 objects");
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
-    const auto objectId = static_cast<uint32_t>(i);
     const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
-    const glm::dmat4 worldFromObject = readTransform(entry);
-    // World-space values (no transform) are taken relative to the scene's origin as they are
-    // read; a transform instead gets the re-centring composed in front, in double.
-    const bool local = worldFromObject != glm::dmat4(1.0);
-    const glm::dvec3 at = local ? glm::dvec3(0.0) : scene.origin;
-    const AffineTransform transform(local ? glm::translate(glm::dmat4(1.0), -scene.origin) * worldFromObject
-                                          : glm::dmat4(1.0));
-    // Analytic shapes keep their transform and meet rays in object space.
-    const auto placed = [&](auto& shape) {
-      shape.material = materialIndex(entry, table, scene);
-      shape.objectId = objectId;
-      if (!transform.identity()) {
-        shape.transform = uint32_t(scene.transforms.size());
-        scene.transforms.push_back(transform);
-      }
-    };
-    if (type == "sphere") {
-      entry.allowKeys(scene_keys::kSphere);
-      Sphere s;
-      s.center = position(entry, "center", s.center, at);
-      s.radius = positive(entry, "radius", s.radius);
-      if (s.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
-      placed(s);
-      scene.spheres.push_back(s);
-    } else if (type == "cylinder") {
-      entry.allowKeys(scene_keys::kCylinder);
-      Cylinder c;
-      c.base = position(entry, "base", c.base, at);
-      c.top = position(entry, "top", c.top, at);
-      if (c.base == c.top) (entry.find("top") ? *entry.find("top") : entry).fail("\"base\" and \"top\" are the same point");
-      c.radius = positive(entry, "radius", c.radius);
-      if (c.radius > kMaxCoordinate) entry.find("radius")->fail("must be at most 1.8e18");
-      if (const auto caps = entry.find("caps")) {
-        if (!caps->json().is_boolean()) caps->fail("must be true or false, got " + caps->describe());
-        c.caps = caps->json().get<bool>();
-      }
-      placed(c);
-      scene.cylinders.push_back(c);
-    } else if (type == "box") {
-      entry.allowKeys(scene_keys::kBox);
-      Box b;
-      b.min = position(entry, "min", b.min, at);
-      b.max = position(entry, "max", b.max, at);
-      if (!(b.min.x < b.max.x && b.min.y < b.max.y && b.min.z < b.max.z))
-        (entry.find("max") ? *entry.find("max") : entry).fail("must exceed \"min\" in every coordinate");
-      placed(b);
-      scene.boxes.push_back(b);
-    } else if (type == "plane") {
-      entry.allowKeys(scene_keys::kPlane);
-      Plane p;
-      p.point = position(entry, "point", p.point, at);
-      p.normal = unitVector(entry, "normal", p.normal);
-      if (!transform.identity()) {  // a plane stays a plane: bake the transform in
-        const glm::vec3 point(transform.pointToWorld(glm::dvec3(p.point)));
-        if (!(glm::all(glm::lessThanEqual(glm::abs(glm::dvec3(point)), glm::dvec3(kMaxCoordinate)))))
-          entry.fail("the transform moves the plane's point beyond ±1.8e18");
-        p.point = point;
-        p.normal = glm::vec3(glm::normalize(transform.normalToWorld(glm::dvec3(p.normal))));
-      }
-      p.material = materialIndex(entry, table, scene);
-      p.objectId = objectId;
-      scene.planes.push_back(p);
-    } else {
-      const bool inline_ = type == "triangles";
-      if (inline_)
-        entry.allowKeys(scene_keys::kTriangles);
-      else
-        entry.allowKeys(scene_keys::kMesh);
-      if (!inline_) {
-        const JsonValue file = entry.required("file");
-        if (isGltfPath(file.asString())) {
-          readGltfObject(entry, table, sceneDir, access,
-                         local ? transform : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)), objectId,
-                         scene, warnings);
-          continue;
-        }
-      }
-      const uint32_t material = materialIndex(entry, table, scene);
-      TriangleMesh mesh = inline_ ? readTriangles(entry, at) : readMeshFile(entry, sceneDir, access, warnings);
-      if (!inline_ && !local && scene.origin != glm::dvec3(0.0))  // a file's vertices are world space here
-        for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
-      mesh.material = material;
-      mesh.objectId = objectId;
-      if (!transform.identity()) {
-        // Meshes are baked: vertices moved at load, winding flipped by a mirroring transform.
-        for (glm::vec3& v : mesh.positions) v = glm::vec3(transform.pointToWorld(glm::dvec3(v)));
-        if (transform.determinant() < 0.0)
-          for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-      }
-      removeInvalidTriangles(mesh, warnings);
-      if (mesh.triangles.empty()) {
-        // Nothing to render; skipping it spares the backend an empty geometry.
-        warnings.push_back(entry.location() + ": mesh \"" + mesh.name +
-                           "\" has no triangles; skipped");
-        continue;
-      }
-      scene.meshes.push_back(std::move(mesh));
-    }
+    const Placement placed = placementOf(entry, uint32_t(i), scene.origin);
+    if (type == "sphere") addAnalytic(entry, placed, table, scene, scene.spheres);
+    else if (type == "cylinder") addAnalytic(entry, placed, table, scene, scene.cylinders);
+    else if (type == "box") addAnalytic(entry, placed, table, scene, scene.boxes);
+    else if (type == "plane") addPlane(entry, placed, table, scene);
+    else addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
   }
 }
 

@@ -96,6 +96,14 @@ Scene contactScene(int width, int height) {
   return s;
 }
 
+// The cases' image: width × height, one ray through each pixel's centre.
+ImageSettings oneSamplePerPixel(int width, int height) {
+  ImageSettings image;
+  image.width = width;
+  image.height = height;
+  return image;
+}
+
 // scenes/whitted.json from the working directory (ctest and `make bench` run from the project
 // root) or from the directories above the executable; false when neither has it.
 bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loaded = nullptr) {
@@ -111,10 +119,7 @@ bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loa
       scene = loadScene(file, warnings);
       if (loaded) *loaded = std::filesystem::absolute(file);
       scene.name = "whitted";
-      scene.image.width = width;
-      scene.image.height = height;
-      scene.image.spp = 1;
-      scene.image.aa = Antialiasing::Stratified;
+      scene.image = oneSamplePerPixel(width, height);
       return true;
     } catch (const std::exception&) {
       continue;
@@ -168,10 +173,7 @@ bool loadTranslatedScene(const std::filesystem::path& file, double o, int width,
     }
     std::filesystem::remove(moved);
     scene.name = file.stem().string();
-    scene.image.width = width;
-    scene.image.height = height;
-    scene.image.spp = 1;
-    scene.image.aa = Antialiasing::Stratified;
+    scene.image = oneSamplePerPixel(width, height);
     return true;
   } catch (const std::exception&) {
     return false;

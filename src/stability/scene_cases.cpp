@@ -51,11 +51,7 @@ using glm::dvec3;
 using glm::vec3;
 using LD = long double;
 using L3 = glm::vec<3, long double>;
-
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-
 
 std::string sci(double value) {
   char buffer[32];
