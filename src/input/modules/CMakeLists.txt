@@ -1,4 +1,4 @@
-# rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_core dlopens it on
+# rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_input dlopens it on
 # the first image it decodes; it is built beside the rt executable, where the loader looks first.
 # pkg-config, not find_package(OpenImageIO CONFIG): Debian 12's OpenImageIOTargets.cmake names
 # the command-line tools (/usr/bin/iconvert, ...) that libopenimageio-dev does not install, and

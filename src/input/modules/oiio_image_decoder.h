@@ -1,5 +1,5 @@
 // The C interface of the image-decoder module (librt_oiio.so), the one part of rt that links
-// OpenImageIO. rt_core opens the module with dlopen on the first image it decodes
+// OpenImageIO. The input stage opens the module with dlopen on the first image it decodes
 // (image_decoder.cpp), so a process that never decodes an image never maps OpenImageIO and the
 // libraries it pulls in. Plain C types only; nothing is thrown across this interface.
 //
