@@ -138,8 +138,8 @@ struct WhittedSettings {
   float rayEpsilon = 1e-4f;  // for RayOffset::Epsilon
 };
 
-// The kinds of surface a hit can lie on. The analytic ones (spheres, cylinders, boxes) are listed
-// once more, with their traits, in geometry/shape_kinds.h, which every dispatch over them reads.
+// The kinds of surface a hit can lie on. The analytic ones are listed once more, with their
+// traits, in geometry/shape_kinds.h (AnalyticShapes), which every dispatch over them reads.
 enum class ShapeKind : uint8_t { None, Sphere, Plane, Triangle, Cylinder, Box };
 
 // Every shape carries objectId, its index in the scene file's object list: the one stable id
