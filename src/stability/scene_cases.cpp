@@ -276,6 +276,80 @@ bool nearEdge(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, co
   return false;
 }
 
+// A backend's disagreements with naive/watertight on the rays S11 keeps.
+struct AgreementTally {
+  uint64_t failures = 0, edge = 0, leaks = 0, tDiff = 0;
+  double worst = 0;
+  std::vector<std::string> edgeExamples;
+};
+
+dvec3 vertexOf(const TriangleMesh& mesh, uint32_t tri, int k) { return widen(mesh.positions[mesh.triangles[tri][k]]); }
+
+// The sine of the angle between triangle `tri` and the direction d.
+double sineTo(const TriangleMesh& mesh, uint32_t tri, const dvec3& d) {
+  const dvec3 a = vertexOf(mesh, tri, 0);
+  const dvec3 n = glm::cross(vertexOf(mesh, tri, 1) - a, vertexOf(mesh, tri, 2) - a);
+  return std::abs(glm::dot(n, d)) / (glm::length(n) * glm::length(d));
+}
+
+// The point a ray aims at: uniform in the triangle (interior), or on one of its edges.
+dvec3 aimPoint(Rng& rng, bool interior, const dvec3& a, const dvec3& b, const dvec3& c) {
+  if (interior) {
+    double u = rng.uniform(), v = rng.uniform();
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    return a + u * (b - a) + v * (c - a);
+  }
+  const int e = int(rng.next() % 3);
+  const dvec3 p = e == 0 ? a : e == 1 ? b : c, q = e == 0 ? b : e == 1 ? c : a;
+  return p + rng.uniform(0.05, 0.95) * (q - p);
+}
+
+// One kept ray through one backend, against the naive hit `ref`.
+void compareWithNaive(const Intersector& backend, const char* name, const Ray& ray, const Hit& ref,
+                      const TriangleMesh& mesh, AgreementTally& t) {
+  const dvec3 od = widen(ray.origin), dd = widen(ray.direction);
+  Hit hit;
+  const bool found = backend.intersect(ray, hit);
+  if (!found) ++t.leaks;
+  if (!found || hit.prim != ref.prim) {
+    // A different primitive (or a miss) is allowed only at an edge; then t is not compared
+    // either: a ray grazing a ridge within an ULP of its edge may clip the two triangles
+    // there or slip past both to a farther surface, and either is a correct rounding.
+    const auto near = [&](uint32_t tri) {
+      return nearEdge(od, dd, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1), vertexOf(mesh, tri, 2));
+    };
+    if (!(near(ref.prim) || (found && near(hit.prim)))) {
+      ++t.failures;
+      return;
+    }
+    ++t.edge;
+    if (t.edgeExamples.size() < 3) {
+      char buffer[160];
+      std::snprintf(buffer, sizeof buffer, " [o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g) naive=%u %s=%s]", ray.origin.x,
+                    ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z, ref.prim, name,
+                    found ? std::to_string(hit.prim).c_str() : "miss");
+      t.edgeExamples.push_back(buffer);
+    }
+    return;
+  }
+  const double rel = std::abs(double(hit.t) - double(ref.t)) / double(ref.t);
+  t.worst = std::max(t.worst, rel);
+  if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
+}
+
+void addAgreementRows(const std::string& name, const AgreementTally& t, uint64_t kept, const std::string& counts,
+                      std::vector<Result>& results) {
+  results.push_back({"S11", name, "vs-naive/watertight", t.failures, kept, t.worst,
+                     "different primitive away from edges, or relative t difference > 1e-5 (" +
+                         std::to_string(t.tDiff) + ")" + counts});
+  std::string examples;
+  for (const std::string& e : t.edgeExamples) examples += e;
+  results.push_back({"S11", name + "/edge", "vs-naive/watertight", t.edge, kept, 0.0,
+                     "different primitive (or a miss) within 2 ULP of an edge, not a failure" + examples});
+  results.push_back({"S11", name + "/leaks", "vs-naive/watertight", t.leaks, kept, 0.0,
+                     "miss of the closed mesh where naive/watertight hits"});
+}
+
 }  // namespace
 
 std::vector<Result> runBackendAgreement(const Options& options) {
@@ -294,38 +368,17 @@ std::vector<Result> runBackendAgreement(const Options& options) {
   const NaiveIntersector naive(scene);
   const Intersector* backends[2] = {&embreeDefault, &embreeRobust};
   const char* names[2] = {"embree-default", "embree-robust"};
-
-  struct Tally11 {
-    uint64_t failures = 0, edge = 0, leaks = 0, tDiff = 0;
-    double worst = 0;
-    std::vector<std::string> edgeExamples;
-  };
-  Tally11 tally[2];
+  AgreementTally tally[2];
   uint64_t kept = 0, grazing = 0, naiveLeaks = 0, naiveEdgeMisses = 0, interiorAimed = 0;
-  auto vertex = [&](uint32_t tri, int k) { return widen(mesh.positions[mesh.triangles[tri][k]]); };
-  auto sineTo = [&](uint32_t tri, const dvec3& d) {
-    const dvec3 n = glm::cross(vertex(tri, 1) - vertex(tri, 0), vertex(tri, 2) - vertex(tri, 0));
-    return std::abs(glm::dot(n, d)) / (glm::length(n) * glm::length(d));
-  };
   for (uint64_t i = 0; i < rays; ++i) {
     const uint32_t tri = uint32_t(rng.next() % mesh.triangles.size());
-    const dvec3 a = vertex(tri, 0), b = vertex(tri, 1), c = vertex(tri, 2);
-    dvec3 target;
-    if (i % 2 == 0) {
-      double u = rng.uniform(), v = rng.uniform();
-      if (u + v > 1) u = 1 - u, v = 1 - v;
-      target = a + u * (b - a) + v * (c - a);
-    } else {
-      const int e = int(rng.next() % 3);
-      const dvec3 p = e == 0 ? a : e == 1 ? b : c, q = e == 0 ? b : e == 1 ? c : a;
-      target = p + rng.uniform(0.05, 0.95) * (q - p);
-    }
+    const dvec3 target = aimPoint(rng, i % 2 == 0, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1), vertexOf(mesh, tri, 2));
     const vec3 o = narrow(rng.uniform(3.0, 5.0) * rng.unitVector());
     Ray ray;
     ray.origin = o;
     ray.direction = narrow(target - widen(o));
-    const dvec3 od = widen(ray.origin), dd = widen(ray.direction);
-    if (sineTo(tri, dd) <= minSine) {  // aimed at a triangle seen edge-on: a silhouette ray
+    const dvec3 dd = widen(ray.direction);
+    if (sineTo(mesh, tri, dd) <= minSine) {  // aimed at a triangle seen edge-on: a silhouette ray
       ++grazing;
       continue;
     }
@@ -339,57 +392,17 @@ std::vector<Result> runBackendAgreement(const Options& options) {
       else ++naiveEdgeMisses;
       continue;
     }
-    if (sineTo(ref.prim, dd) <= minSine) {
+    if (sineTo(mesh, ref.prim, dd) <= minSine) {
       ++grazing;
       continue;
     }
     ++kept;
-    for (int bi = 0; bi < 2; ++bi) {
-      Hit hit;
-      const bool found = backends[bi]->intersect(ray, hit);
-      Tally11& t = tally[bi];
-      if (!found) ++t.leaks;
-      if (!found || hit.prim != ref.prim) {
-        // A different primitive (or a miss) is allowed only at an edge; then t is not compared
-        // either: a ray grazing a ridge within an ULP of its edge may clip the two triangles
-        // there or slip past both to a farther surface, and either is a correct rounding.
-        bool edge = nearEdge(od, dd, vertex(ref.prim, 0), vertex(ref.prim, 1), vertex(ref.prim, 2));
-        if (found) edge = edge || nearEdge(od, dd, vertex(hit.prim, 0), vertex(hit.prim, 1), vertex(hit.prim, 2));
-        if (edge) {
-          ++t.edge;
-          if (t.edgeExamples.size() < 3) {
-            char buffer[160];
-            std::snprintf(buffer, sizeof buffer, " [o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g) naive=%u %s=%s]", ray.origin.x,
-                          ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z, ref.prim,
-                          names[bi], found ? std::to_string(hit.prim).c_str() : "miss");
-            t.edgeExamples.push_back(buffer);
-          }
-        } else {
-          ++t.failures;
-        }
-        continue;
-      }
-      const double rel = std::abs(double(hit.t) - double(ref.t)) / double(ref.t);
-      t.worst = std::max(t.worst, rel);
-      if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
-    }
+    for (int bi = 0; bi < 2; ++bi) compareWithNaive(*backends[bi], names[bi], ray, ref, mesh, tally[bi]);
   }
   const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) + " rays kept, " +
                              std::to_string(grazing) + " grazing dropped, " +
                              std::to_string(naiveLeaks + naiveEdgeMisses) + " naive misses dropped)";
-  for (int bi = 0; bi < 2; ++bi) {
-    const Tally11& t = tally[bi];
-    const std::string name = names[bi];
-    results.push_back({"S11", name, "vs-naive/watertight", t.failures, kept, t.worst,
-                       "different primitive away from edges, or relative t difference > 1e-5 (" +
-                           std::to_string(t.tDiff) + ")" + counts});
-    std::string examples;
-    for (const std::string& e : t.edgeExamples) examples += e;
-    results.push_back({"S11", name + "/edge", "vs-naive/watertight", t.edge, kept, 0.0,
-                       "different primitive (or a miss) within 2 ULP of an edge, not a failure" + examples});
-    results.push_back({"S11", name + "/leaks", "vs-naive/watertight", t.leaks, kept, 0.0,
-                       "miss of the closed mesh where naive/watertight hits"});
-  }
+  for (int bi = 0; bi < 2; ++bi) addAgreementRows(names[bi], tally[bi], kept, counts, results);
   results.push_back({"S11", "naive/watertight/leaks", "closed-mesh interior-aimed", naiveLeaks, interiorAimed, 0.0,
                      "miss of the closed mesh by a ray aimed at an interior point of a triangle"});
   results.push_back({"S11", "naive/watertight/edge-misses", "closed-mesh edge-aimed", naiveEdgeMisses,
