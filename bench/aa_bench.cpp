@@ -10,20 +10,19 @@
 // Times are wall-clock seconds of rt::render alone (no scene load, no BVH build), on all threads.
 // Methods are run round-robin within each repetition, the starting method rotating, so that
 // machine noise falls on all of them alike; median, minimum and maximum over the repetitions.
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "bench_cli.h"
+#include "bench_images.h"
+#include "bench_report.h"
+#include "bench_stats.h"
 #include "embree_intersector.h"
 #include "image_output.h"
 #include "renderer.h"
@@ -55,46 +54,17 @@ struct Options {
   int referenceSpp = 256;
 };
 
-[[noreturn]] void usage(const char* message) {
-  std::fprintf(stderr,
-               "aa_bench: %s\nusage: aa_bench [--out FILE.csv] [--reps N] [--size WxH] "
-               "[--scene FILE.json] [--max-spp N]\n",
-               message);
-  std::exit(2);
-}
-
-int positiveInt(const char* s, const char* what) {
-  char* end = nullptr;
-  const long v = std::strtol(s, &end, 10);
-  if (end == s || *end != '\0' || v < 1 || v > 100000) usage(what);
-  return int(v);
-}
-
 Options parseOptions(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (i + 1 >= argc) usage(("missing value after " + arg).c_str());
-    const char* value = argv[++i];
-    if (arg == "--out") {
-      o.out = value;
-    } else if (arg == "--scene") {
-      o.scene = value;
-    } else if (arg == "--reps") {
-      o.reps = positiveInt(value, "--reps wants a positive integer");
-    } else if (arg == "--max-spp") {
-      o.maxSpp = positiveInt(value, "--max-spp wants a positive integer");
-    } else if (arg == "--size") {
-      int w = 0, h = 0;
-      char tail = 0;
-      if (std::sscanf(value, "%dx%d%c", &w, &h, &tail) != 2 || w < 1 || h < 1 || w > 8192 || h > 8192)
-        usage("--size wants WxH, e.g. 320x240");
-      o.width = w;
-      o.height = h;
-    } else {
-      usage(("unknown option " + arg).c_str());
-    }
-  }
+  bench::CommandLine cli("aa_bench", "Antialiasing cost against image error on one scene: stratified and adaptive "
+                                     "sampling against a 256-spp stratified reference.");
+  cli.text("--out", o.out, "The CSV to write; FILE.meta.json goes beside it", "FILE.csv");
+  cli.integer("--reps", o.reps, 1, 100000, "--reps wants a positive integer", "Timed repetitions of every method");
+  cli.size("--size", o.width, o.height, 1, 8192, 1, "--size wants WxH, e.g. 320x240", "Image size");
+  cli.text("--scene", o.scene, "The scene to render", "FILE.json");
+  cli.integer("--max-spp", o.maxSpp, 1, 100000, "--max-spp wants a positive integer",
+              "The largest stratified spp timed (1, 4, 16, ... up to it)");
+  cli.parse(argc, argv);
   return o;
 }
 
@@ -118,58 +88,10 @@ double parameterValue(const Method& m) {
   return m.aa == rt::Antialiasing::Stratified ? double(m.spp) : double(m.threshold);
 }
 
-struct Rmse {
-  double display = 0.0, linear = 0.0;
-};
-
-// Root mean square difference over all pixels and channels, of the 8-bit sRGB display values
-// (scaled to [0, 1]: what a viewer sees) and of the unclamped linear values.
-Rmse rmse(const rt::Framebuffer& a, const rt::Framebuffer& ref) {
-  double sumDisplay = 0.0, sumLinear = 0.0;
-  for (size_t i = 0; i < ref.pixels.size(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      const double dd = (double(rt::encodeSrgb8(a.pixels[i][c])) - double(rt::encodeSrgb8(ref.pixels[i][c]))) / 255.0;
-      const double dl = double(a.pixels[i][c]) - double(ref.pixels[i][c]);
-      sumDisplay += dd * dd;
-      sumLinear += dl * dl;
-    }
-  }
-  const double n = 3.0 * double(ref.pixels.size());
-  return {std::sqrt(sumDisplay / n), std::sqrt(sumLinear / n)};
-}
-
-bool samePixels(const rt::Framebuffer& a, const rt::Framebuffer& b) {
-  return a.pixels.size() == b.pixels.size() &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(rt::Color)) == 0;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // The scene path as given, or relative to the source tree when inside it.
 std::string displayPath(const std::string& path) {
   const std::string root = RT_SOURCE_DIR "/";
   return path.rfind(root, 0) == 0 ? path.substr(root.size()) : path;
-}
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(static_cast<unsigned char>(c)));
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
 }
 
 // FILE.csv -> FILE.meta.json (or FILE.meta.json appended when there is no .csv).
@@ -185,7 +107,7 @@ void writeMeta(const Options& o, double referenceSeconds) {
   char ref[64];
   std::snprintf(ref, sizeof ref, "%.3f", referenceSeconds);
   meta << "{\n"
-       << "  \"scene\": " << jsonString(displayPath(o.scene)) << ",\n"
+       << "  \"scene\": " << bench::jsonString(displayPath(o.scene)) << ",\n"
        << "  \"width\": " << o.width << ",\n"
        << "  \"height\": " << o.height << ",\n"
        << "  \"reference\": \"stratified\",\n"
@@ -201,10 +123,9 @@ void writeMeta(const Options& o, double referenceSeconds) {
 // Wall-clock seconds of one rt::render of `scene` with `m`'s settings.
 double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const Method& m, rt::RenderResult& out) {
   apply(scene, m);
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
+  const auto start = bench::Clock::now();
   out = rt::render(scene, intersector);
-  return std::chrono::duration<double>(Clock::now() - start).count();
+  return bench::secondsSince(start);
 }
 
 }  // namespace
@@ -213,8 +134,7 @@ int main(int argc, char** argv) {
   const Options opt = parseOptions(argc, argv);
   try {
     // Open the output first, so that a bad path fails before minutes of rendering.
-    const std::filesystem::path outDir = std::filesystem::path(opt.out).parent_path();
-    if (!outDir.empty()) std::filesystem::create_directories(outDir);
+    bench::makeParentDirectory(opt.out);
     std::ofstream csv(opt.out);
     if (!csv) throw std::runtime_error("cannot write " + opt.out);
 
@@ -252,15 +172,13 @@ int main(int argc, char** argv) {
       r.image = std::move(result.image);
       r.cameraRaysPerPixel = double(result.rays.camera) / pixels;
     }
-    const size_t n = measured.size();
-    for (int rep = 0; rep < opt.reps; ++rep) {
-      for (size_t k = 0; k < n; ++k) {
-        Measured& r = measured[(k + size_t(rep)) % n];
-        r.seconds.push_back(timedRender(scene, intersector, r.method, result));
-        if (!samePixels(result.image, r.image)) r.deterministic = false;
-      }
-      std::fprintf(stderr, "\rrepetition %d/%d", rep + 1, opt.reps);
-    }
+    bench::interleave(
+        measured, opt.reps,
+        [&](Measured& r) {
+          r.seconds.push_back(timedRender(scene, intersector, r.method, result));
+          if (!bench::samePixels(result.image, r.image)) r.deterministic = false;
+        },
+        [&](int rep) { std::fprintf(stderr, "\rrepetition %d/%d", rep + 1, opt.reps); });
     std::fprintf(stderr, "\n");
 
     csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_max_s,"
@@ -269,18 +187,16 @@ int main(int argc, char** argv) {
                 "median s", "min s", "max s", "rmse disp", "rmse lin");
     bool allDeterministic = true;
     for (const Measured& r : measured) {
-      const Rmse e = rmse(r.image, reference);
-      const double med = median(r.seconds);
-      const double lo = *std::min_element(r.seconds.begin(), r.seconds.end());
-      const double hi = *std::max_element(r.seconds.begin(), r.seconds.end());
+      const bench::ImageError e = bench::imageError(r.image, reference);
+      const auto [med, lo, hi] = bench::summarize(r.seconds);
       char line[512];
       std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n", methodName(r.method).c_str(),
                     parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                    e.display, e.linear);
+                    e.rmseDisplay, e.rmseLinear);
       csv << line;
       std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n", methodName(r.method).c_str(),
                   parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                  e.display, e.linear, r.deterministic ? "" : "  (not deterministic)");
+                  e.rmseDisplay, e.rmseLinear, r.deterministic ? "" : "  (not deterministic)");
       allDeterministic = allDeterministic && r.deterministic;
     }
     csv.close();

@@ -31,7 +31,6 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -42,6 +41,9 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "bench_cli.h"
+#include "bench_report.h"
+#include "bench_stats.h"
 #include "camera.h"
 #include "embree_intersector.h"
 #include "mesh_validation.h"
@@ -64,76 +66,42 @@ struct Options {
   bool quick = false;
 };
 
-[[noreturn]] void usage(const std::string& message) {
-  std::fprintf(stderr,
-               "rt_scaling_bench: %s\nusage: rt_scaling_bench [--out FILE.csv] [--quick] [--reps N] "
-               "[--sizes N,N,...] [--budget TESTS] [--camera WxH] [--shadow-rays N] [--min-seconds S] "
-               "[--meshes DIR]\n",
-               message.c_str());
-  std::exit(2);
-}
-
-double number(const char* s, const std::string& what, double lo, double hi) {
-  char* end = nullptr;
-  const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !(v >= lo && v <= hi)) usage(what);
-  return v;
-}
-
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bool repsSet = false, budgetSet = false, cameraSet = false, shadowSet = false, minSet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--quick") {
-      o.quick = true;
-      continue;
-    }
-    if (i + 1 >= argc) usage("missing value after " + arg);
-    const char* value = argv[++i];
-    if (arg == "--out") {
-      o.out = value;
-    } else if (arg == "--meshes") {
-      o.meshes = value;
-    } else if (arg == "--reps") {
-      o.reps = int(number(value, "--reps wants an integer from 1 to 100", 1, 100));
-      repsSet = true;
-    } else if (arg == "--budget") {
-      o.budget = number(value, "--budget wants a number of tests from 1e3 to 1e12", 1e3, 1e12);
-      budgetSet = true;
-    } else if (arg == "--min-seconds") {
-      o.minSeconds = number(value, "--min-seconds wants seconds from 0 to 60", 0, 60);
-      minSet = true;
-    } else if (arg == "--shadow-rays") {
-      o.shadowRays = int(number(value, "--shadow-rays wants an integer from 16 to 1e7", 16, 1e7));
-      shadowSet = true;
-    } else if (arg == "--camera") {
-      int w = 0, h = 0;
-      char tail = 0;
-      if (std::sscanf(value, "%dx%d%c", &w, &h, &tail) != 2 || w < 8 || h < 8 || w > 4096 || h > 4096 ||
-          w % 8 != 0 || h % 8 != 0)
-        usage("--camera wants WxH, multiples of 8, e.g. 256x256");
-      o.width = w, o.height = h;
-      cameraSet = true;
-    } else if (arg == "--sizes") {
-      o.sizes.clear();
-      std::stringstream ss(value);
-      std::string item;
-      while (std::getline(ss, item, ',')) {
-        const double v = number(item.c_str(), "--sizes wants even triangle counts from 2 to 1e8", 2, 1e8);
-        if (long(v) % 2 != 0) usage("--sizes wants even triangle counts (the sphere is built of quads)");
-        o.sizes.push_back(long(v));
-      }
-    } else {
-      usage("unknown option " + arg);
-    }
-  }
-  if (o.quick) {  // explicit flags still win
-    if (!repsSet) o.reps = 3;
-    if (!budgetSet) o.budget = 2e7;
-    if (!cameraSet) o.width = o.height = 128;
-    if (!shadowSet) o.shadowRays = 16384;
-    if (!minSet) o.minSeconds = 0.05;
+  bench::CommandLine cli("rt_scaling_bench",
+                         "Time per ray against triangle count: the naive backend and Embree, camera and shadow rays, "
+                         "on one and two threads.");
+  cli.text("--out", o.out, "The CSV to write; FILE.meta.json goes beside it", "FILE.csv");
+  const CLI::Option* quick =
+      cli.app().add_flag("--quick", o.quick, "Fewer rays and a smaller budget (explicit flags still win)");
+  const CLI::Option* reps = cli.number("--reps", o.reps, 1, 100, "--reps wants an integer from 1 to 100",
+                                       "Timed repetitions of every configuration");
+  cli.list<long>(
+      "--sizes", o.sizes, "--sizes wants even triangle counts from 2 to 1e8 (the sphere is built of quads)",
+      [](const std::string& item) -> std::optional<long> {
+        const auto v = bench::numberIn(item, 2, 1e8);
+        if (!v || long(*v) % 2 != 0) return std::nullopt;
+        return long(*v);
+      },
+      "Triangle counts of the displaced spheres");
+  const CLI::Option* budget = cli.number("--budget", o.budget, 1e3, 1e12,
+                                         "--budget wants a number of tests from 1e3 to 1e12",
+                                         "Naive ray-triangle tests per timed pass", "TESTS");
+  const CLI::Option* camera = cli.size("--camera", o.width, o.height, 8, 4096, 8,
+                                       "--camera wants WxH, multiples of 8, e.g. 256x256", "Camera rays, W×H pixels");
+  const CLI::Option* shadow = cli.number("--shadow-rays", o.shadowRays, 16, 1e7,
+                                         "--shadow-rays wants an integer from 16 to 1e7", "Shadow rays per mesh");
+  const CLI::Option* minSeconds = cli.number("--min-seconds", o.minSeconds, 0, 60,
+                                             "--min-seconds wants seconds from 0 to 60",
+                                             "Each timed run repeats its pass until it lasts this long", "S");
+  cli.text("--meshes", o.meshes, "Where classic/stanford-bunny and classic/armadillo are", "DIR");
+  cli.parse(argc, argv);
+  if (quick->count() > 0) {  // explicit flags still win
+    if (reps->count() == 0) o.reps = 3;
+    if (budget->count() == 0) o.budget = 2e7;
+    if (camera->count() == 0) o.width = o.height = 128;
+    if (shadow->count() == 0) o.shadowRays = 16384;
+    if (minSeconds->count() == 0) o.minSeconds = 0.05;
   }
   return o;
 }
@@ -275,8 +243,7 @@ double run(Config& c, bool record) {
   const size_t blocks = (n + block - 1) / block;
   std::vector<rt::Hit> hits(n);
   std::vector<float> light(n);
-  using Clock = std::chrono::steady_clock;
-  const auto start = Clock::now();
+  const auto start = bench::Clock::now();
   for (int p = 0; p < c.passes; ++p) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t b = r.begin(); b < r.end(); ++b) {
@@ -290,7 +257,7 @@ double run(Config& c, bool record) {
       }
     });
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  const double seconds = bench::secondsSince(start);
   if (record) {
     c.found.resize(n);
     size_t positive = 0;
@@ -301,12 +268,6 @@ double run(Config& c, bool record) {
     c.hitFraction = n ? double(positive) / double(n) : 0.0;
   }
   return seconds;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 const char* backendName(Backend b) { return b == Backend::Naive ? "naive" : "embree"; }
@@ -321,10 +282,9 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
   const size_t triangles = scene.triangleCount();
   const RaySets rays = makeRays(scene.meshes[0], opt);
 
-  using Clock = std::chrono::steady_clock;
-  const auto buildStart = Clock::now();
+  const auto buildStart = bench::Clock::now();
   const rt::EmbreeIntersector embree(scene);
-  const double buildSeconds = std::chrono::duration<double>(Clock::now() - buildStart).count();
+  const double buildSeconds = bench::secondsSince(buildStart);
   const rt::NaiveIntersector naive(scene, {rt::TriangleTest::Watertight, rt::Precision::Float});
 
   const size_t sampleCount = std::max<size_t>(16, size_t(opt.budget / double(triangles)));
@@ -365,18 +325,13 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
                 disagree, nv.found.size());
   }
 
-  for (int rep = 0; rep < opt.reps; ++rep) {
-    for (size_t j = 0; j < configs.size(); ++j) {
-      Config& c = configs[(j + size_t(rep)) % configs.size()];
-      const double seconds = run(c, false);
-      c.nsPerRay.push_back(seconds * 1e9 / (double(c.passes) * double(c.rays->size())));
-    }
-  }
+  bench::interleave(configs, opt.reps, [](Config& c) {
+    const double seconds = run(c, false);
+    c.nsPerRay.push_back(seconds * 1e9 / (double(c.passes) * double(c.rays->size())));
+  });
 
   for (const Config& c : configs) {
-    const double med = median(c.nsPerRay);
-    const double lo = *std::min_element(c.nsPerRay.begin(), c.nsPerRay.end());
-    const double hi = *std::max_element(c.nsPerRay.begin(), c.nsPerRay.end());
+    const auto [med, lo, hi] = bench::summarize(c.nsPerRay);
     const size_t available = c.kind == RayKind::Camera ? rays.camera.size() : rays.shadow.size();
     char line[512];
     std::snprintf(line, sizeof line, "%s,%zu,%s,%s,%d,%zu,%.4g,%.4g,%.4g,%zu,%d,%d,%.4f,%.4f\n", mc.name.c_str(),
@@ -391,21 +346,53 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
   std::fflush(stdout);
 }
 
-// The first three fields of /proc/loadavg (other processes share the machine), or "".
-std::string loadAverage() {
-  std::ifstream f("/proc/loadavg");
-  std::string a, b, c;
-  if (!(f >> a >> b >> c)) return "";
-  return a + " " + b + " " + c;
+// The real meshes of opt.meshes that are there, measured; returns their names.
+std::vector<std::string> measureRealMeshes(const Options& opt, std::ofstream& csv) {
+  std::vector<std::string> realMeshes;
+  const fs::path dir(opt.meshes);
+  if (!fs::is_directory(dir)) {
+    std::printf("skipping the real meshes: %s is absent\n", dir.string().c_str());
+    return realMeshes;
+  }
+  for (const char* model : {"classic/stanford-bunny", "classic/armadillo"}) {
+    const fs::path modelDir = dir / model;
+    fs::path obj;
+    if (fs::is_directory(modelDir))
+      for (const auto& e : fs::directory_iterator(modelDir))
+        if (e.path().extension() == ".obj" && (obj.empty() || e.path() < obj)) obj = e.path();
+    if (obj.empty()) {
+      std::printf("skipping %s: no .obj in %s\n", model, modelDir.string().c_str());
+      continue;
+    }
+    std::vector<std::string> warnings;
+    rt::TriangleMesh mesh = rt::loadObj(obj, warnings);
+    rt::removeInvalidTriangles(mesh, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    realMeshes.push_back(fs::path(model).filename().string());
+    measure({fs::path(model).filename().string(), false, std::move(mesh)}, opt, csv);
+  }
+  return realMeshes;
 }
 
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
+// FILE.meta.json beside the CSV: the run's settings and the machine's load, for the plot.
+std::string writeMeta(const Options& opt, const std::string& loadBefore, double total,
+                      const std::vector<std::string>& realMeshes) {
+  const std::string metaPath = bench::besidePath(opt.out, ".meta.json");
+  std::ofstream meta(metaPath);
+  meta << "{\n  \"camera_width\": " << opt.width << ",\n  \"camera_height\": " << opt.height
+       << ",\n  \"shadow_rays\": " << opt.shadowRays << ",\n  \"repetitions\": " << opt.reps
+       << ",\n  \"naive_budget_tests\": " << opt.budget << ",\n  \"min_seconds_per_run\": " << opt.minSeconds
+       << ",\n  \"quick\": " << (opt.quick ? "true" : "false")
+       << ",\n  \"naive\": \"float, watertight\",\n  \"embree\": \"default options (medium build quality, not robust)\""
+       << ",\n  \"hardware_threads\": " << std::thread::hardware_concurrency()
+       << ",\n  \"load_average_before\": " << bench::jsonString(loadBefore)
+       << ",\n  \"load_average_after\": " << bench::jsonString(bench::loadAverage(""))
+       << ",\n  \"total_seconds\": " << total << ",\n  \"real_meshes\": [";
+  for (size_t i = 0; i < realMeshes.size(); ++i) meta << (i ? ", " : "") << bench::jsonString(realMeshes[i]);
+  meta << "]\n}\n";
+  meta.close();
+  if (!meta) throw std::runtime_error("cannot write " + metaPath);
+  return metaPath;
 }
 
 }  // namespace
@@ -413,61 +400,22 @@ std::string jsonString(const std::string& s) {
 int main(int argc, char** argv) {
   const Options opt = parseOptions(argc, argv);
   try {
-    const fs::path outDir = fs::path(opt.out).parent_path();
-    if (!outDir.empty()) fs::create_directories(outDir);
+    bench::makeParentDirectory(opt.out);
     std::ofstream csv(opt.out);
     if (!csv) throw std::runtime_error("cannot write " + opt.out);
     csv << "mesh,triangles,backend,ray_kind,threads,rays,ns_per_ray_median,min,max,rays_available,passes,"
            "repetitions,hit_fraction,build_s\n";
 
-    const std::string loadBefore = loadAverage();
-    const auto totalStart = std::chrono::steady_clock::now();
+    const std::string loadBefore = bench::loadAverage("");
+    const auto totalStart = bench::Clock::now();
     std::printf("rt_scaling_bench: camera %dx%d, %d shadow rays, %d repetitions, naive budget %.3g tests per pass%s\n",
                 opt.width, opt.height, opt.shadowRays, opt.reps, opt.budget, opt.quick ? " (quick)" : "");
     for (long n : opt.sizes) measure({"displaced-sphere", true, displacedSphere(n)}, opt, csv);
-
-    std::vector<std::string> realMeshes;
-    const fs::path dir(opt.meshes);
-    if (!fs::is_directory(dir)) {
-      std::printf("skipping the real meshes: %s is absent\n", dir.string().c_str());
-    } else {
-      for (const char* model : {"classic/stanford-bunny", "classic/armadillo"}) {
-        const fs::path modelDir = dir / model;
-        fs::path obj;
-        if (fs::is_directory(modelDir))
-          for (const auto& e : fs::directory_iterator(modelDir))
-            if (e.path().extension() == ".obj" && (obj.empty() || e.path() < obj)) obj = e.path();
-        if (obj.empty()) {
-          std::printf("skipping %s: no .obj in %s\n", model, modelDir.string().c_str());
-          continue;
-        }
-        std::vector<std::string> warnings;
-        rt::TriangleMesh mesh = rt::loadObj(obj, warnings);
-        rt::removeInvalidTriangles(mesh, warnings);
-        for (const auto& w : warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-        realMeshes.push_back(fs::path(model).filename().string());
-        measure({fs::path(model).filename().string(), false, std::move(mesh)}, opt, csv);
-      }
-    }
+    const std::vector<std::string> realMeshes = measureRealMeshes(opt, csv);
     csv.close();
     if (!csv) throw std::runtime_error("cannot write " + opt.out);
-    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - totalStart).count();
-
-    const std::string metaPath = (fs::path(opt.out).parent_path() / fs::path(opt.out).stem()).string() + ".meta.json";
-    std::ofstream meta(metaPath);
-    meta << "{\n  \"camera_width\": " << opt.width << ",\n  \"camera_height\": " << opt.height
-         << ",\n  \"shadow_rays\": " << opt.shadowRays << ",\n  \"repetitions\": " << opt.reps
-         << ",\n  \"naive_budget_tests\": " << opt.budget << ",\n  \"min_seconds_per_run\": " << opt.minSeconds
-         << ",\n  \"quick\": " << (opt.quick ? "true" : "false")
-         << ",\n  \"naive\": \"float, watertight\",\n  \"embree\": \"default options (medium build quality, not robust)\""
-         << ",\n  \"hardware_threads\": " << std::thread::hardware_concurrency()
-         << ",\n  \"load_average_before\": " << jsonString(loadBefore)
-         << ",\n  \"load_average_after\": " << jsonString(loadAverage())
-         << ",\n  \"total_seconds\": " << total << ",\n  \"real_meshes\": [";
-    for (size_t i = 0; i < realMeshes.size(); ++i) meta << (i ? ", " : "") << jsonString(realMeshes[i]);
-    meta << "]\n}\n";
-    meta.close();
-    if (!meta) throw std::runtime_error("cannot write " + metaPath);
+    const double total = bench::secondsSince(totalStart);
+    const std::string metaPath = writeMeta(opt, loadBefore, total, realMeshes);
     std::printf("wrote %s and %s in %.1f s\n", opt.out.c_str(), metaPath.c_str(), total);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rt_scaling_bench: %s\n", e.what());

@@ -1,0 +1,66 @@
+// Order statistics of repeated timings (median, nearest-rank quantile, minimum, maximum) and the
+// round-robin order in which the bench programs interleave their configurations' runs.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+namespace bench {
+
+// The median: the middle value, or the mean of the two middle ones; NaN when `v` is empty.
+inline double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// The q-quantile (0 ≤ q ≤ 1) by the nearest rank; NaN when `v` is empty.
+inline double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, size_t(std::ceil(q * double(v.size()))) - (q > 0 ? 1 : 0));
+  return v[i];
+}
+
+inline double minOf(const std::vector<double>& v) {
+  return v.empty() ? std::nan("") : *std::min_element(v.begin(), v.end());
+}
+
+inline double maxOf(const std::vector<double>& v) {
+  return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
+}
+
+// What a CSV row gives of a configuration's repetitions.
+struct Summary {
+  double median = 0.0, min = 0.0, max = 0.0;
+};
+
+inline Summary summarize(const std::vector<double>& v) { return {median(v), minOf(v), maxOf(v)}; }
+
+// One repetition of interleaved runs: `run(item)` on every item once, starting at item `rep` (mod
+// the count) and wrapping round, so that from one repetition to the next every configuration takes
+// its turn first and machine noise falls on all of them alike.
+template <class T, class Fn>
+void forEachRotated(std::vector<T>& items, size_t rep, Fn&& run) {
+  const size_t n = items.size();
+  for (size_t k = 0; k < n; ++k) run(items[(k + rep) % n]);
+}
+
+// `reps` repetitions of forEachRotated, repetition r starting at item r; `done(r)` after each.
+template <class T, class Fn, class Done>
+void interleave(std::vector<T>& items, int reps, Fn&& run, Done&& done) {
+  for (int rep = 0; rep < reps; ++rep) {
+    forEachRotated(items, size_t(rep), run);
+    done(rep);
+  }
+}
+
+template <class T, class Fn>
+void interleave(std::vector<T>& items, int reps, Fn&& run) {
+  interleave(items, reps, run, [](int) {});
+}
+
+}  // namespace bench
