@@ -24,7 +24,7 @@ rt_bench_program(rt_scaling_bench SOURCES scaling_bench.cpp LIBS rt_app)
 # Accuracy against cost: triangle-test leaks and errors, quadric root errors, render depth/weight cut-offs
 # (a plain executable; bench/plot_accuracy.py draws its CSVs).
 rt_bench_program(rt_accuracy_bench
-  SOURCES accuracy_bench.cpp
+  SOURCES accuracy_bench.cpp accuracy_geometry.cpp accuracy_triangles.cpp accuracy_quadratics.cpp accuracy_render.cpp
   LIBS rt_app)
 
 # What Embree reports about this machine (ISA, version), for bench/results/results.md.
