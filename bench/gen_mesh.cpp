@@ -31,6 +31,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "bench_cli.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -209,50 +211,47 @@ std::string scene(const std::string& objName) {
          "}\n";
 }
 
-[[noreturn]] void usage(const std::string& message) {
-  std::fprintf(stderr, "rt_gen_mesh: %s\nusage: rt_gen_mesh OUT_DIR [--triangles N] [--name NAME]\n", message.c_str());
-  std::exit(2);
+struct Options {
+  std::string outDir;
+  std::string name = "mesh1m";
+  double triangles = 1e6;
+};
+
+Options parseOptions(int argc, char** argv) {
+  Options o;
+  bench::CommandLine cli("rt_gen_mesh",
+                         "Writes a closed cube-sphere test mesh of about N triangles as OUT_DIR/NAME.glb, NAME.obj "
+                         "and NAME.json (an rt scene rendering the OBJ).");
+  cli.app().add_option("OUT_DIR", o.outDir, "Where the three files go")->required();
+  cli.number("--triangles", o.triangles, 12, 1e8, "--triangles wants a count from 12 to 1e8",
+             "About how many triangles (12k², k = round(sqrt(N/12)))");
+  cli.checked("--name", "The files' stem", "NAME", o.name, "--name wants a plain file stem",
+              [&o](const std::string& v) {
+                if (v.empty() || v.find_first_of("/\\\"") != std::string::npos) return false;
+                o.name = v;
+                return true;
+              });
+  cli.parse(argc, argv);
+  return o;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string outDir, name = "mesh1m";
-  double triangles = 1e6;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--triangles" || arg == "--name") {
-      if (i + 1 >= argc) usage("missing value after " + arg);
-      const std::string value = argv[++i];
-      if (arg == "--name") {
-        if (value.empty() || value.find_first_of("/\\\"") != std::string::npos) usage("--name wants a plain file stem");
-        name = value;
-      } else {
-        char* end = nullptr;
-        triangles = std::strtod(value.c_str(), &end);
-        if (end == value.c_str() || *end != '\0' || !(triangles >= 12 && triangles <= 1e8))
-          usage("--triangles wants a count from 12 to 1e8");
-      }
-    } else if (outDir.empty() && !arg.empty() && arg[0] != '-') {
-      outDir = arg;
-    } else {
-      usage("unexpected argument " + arg);
-    }
-  }
-  if (outDir.empty()) usage("OUT_DIR is required");
+  const Options opt = parseOptions(argc, argv);
   try {
-    const long k = std::max(1L, std::lround(std::sqrt(triangles / 12.0)));
+    const long k = std::max(1L, std::lround(std::sqrt(opt.triangles / 12.0)));
     const Mesh mesh = cubeSphere(k);
     if (mesh.vertexCount() != size_t(6 * k * k + 2) || mesh.triangleCount() != size_t(12 * k * k))
       throw std::logic_error("cube-sphere: wrong vertex or triangle count");
     checkClosed(mesh);
-    fs::create_directories(outDir);
-    const fs::path dir(outDir);
-    writeFile(dir / (name + ".glb"), glb(mesh, name));
-    writeFile(dir / (name + ".obj"), obj(mesh));
-    writeFile(dir / (name + ".json"), scene(name + ".obj"));
+    fs::create_directories(opt.outDir);
+    const fs::path dir(opt.outDir);
+    writeFile(dir / (opt.name + ".glb"), glb(mesh, opt.name));
+    writeFile(dir / (opt.name + ".obj"), obj(mesh));
+    writeFile(dir / (opt.name + ".json"), scene(opt.name + ".obj"));
     std::printf("rt_gen_mesh: %zu triangles, %zu vertices (cube-sphere, k = %ld, closed) -> %s/%s.{glb,obj,json}\n",
-                mesh.triangleCount(), mesh.vertexCount(), k, outDir.c_str(), name.c_str());
+                mesh.triangleCount(), mesh.vertexCount(), k, opt.outDir.c_str(), opt.name.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rt_gen_mesh: %s\n", e.what());
     return 1;

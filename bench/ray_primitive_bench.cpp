@@ -35,6 +35,9 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "bench_cli.h"
+#include "bench_report.h"
+#include "bench_stats.h"
 #include "cylinder_intersect.h"
 #include "quadratic_form.h"
 #include "sphere_intersect.h"
@@ -185,40 +188,38 @@ std::map<std::string, Label>& labels() {
   return m;
 }
 
-template <class T, rt::TriangleTest M>
-void triangleBench(benchmark::State& state, const Pairs<T>* p) {
+// One test per iteration, cycling through the pairs: test(i) runs it on pair i.
+template <class Test>
+void cycle(benchmark::State& state, Test test) {
   size_t i = 0;
-  const T tMax = std::numeric_limits<T>::infinity();
   for (auto _ : state) {
-    auto h = rt::intersectTriangle<T>(M, p->o[i], p->d[i], p->a[i], p->b[i], p->c[i], T(0), tMax);
+    auto h = test(i);
     benchmark::DoNotOptimize(h);
     i = (i + 1) & (kPairs - 1);
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+template <class T, rt::TriangleTest M>
+void triangleBench(benchmark::State& state, const Pairs<T>* p) {
+  const T tMax = std::numeric_limits<T>::infinity();
+  cycle(state, [p, tMax](size_t i) {
+    return rt::intersectTriangle<T>(M, p->o[i], p->d[i], p->a[i], p->b[i], p->c[i], T(0), tMax);
+  });
 }
 
 template <class T, rt::QuadraticForm F>
 void sphereBench(benchmark::State& state, const Pairs<T>* p) {
-  size_t i = 0;
   const T tMax = std::numeric_limits<T>::infinity();
-  for (auto _ : state) {
-    auto h = rt::intersectSphere<T>(p->o[i], p->d[i], p->a[i], p->r[i], T(0), tMax, F);
-    benchmark::DoNotOptimize(h);
-    i = (i + 1) & (kPairs - 1);
-  }
-  state.SetItemsProcessed(state.iterations());
+  cycle(state, [p, tMax](size_t i) { return rt::intersectSphere<T>(p->o[i], p->d[i], p->a[i], p->r[i], T(0), tMax, F); });
 }
 
 template <class T, rt::QuadraticForm F>
 void cylinderBench(benchmark::State& state, const Pairs<T>* p) {
-  size_t i = 0;
   const T tMax = std::numeric_limits<T>::infinity();
-  for (auto _ : state) {
-    auto h = rt::intersectCylinder<T>(p->o[i], p->d[i], p->a[i], p->b[i], p->r[i], true, T(0), tMax, F);
-    benchmark::DoNotOptimize(h);
-    i = (i + 1) & (kPairs - 1);
-  }
-  state.SetItemsProcessed(state.iterations());
+  cycle(state, [p, tMax](size_t i) {
+    return rt::intersectCylinder<T>(p->o[i], p->d[i], p->a[i], p->b[i], p->r[i], true, T(0), tMax, F);
+  });
 }
 
 template <class Fn, class P>
@@ -271,27 +272,37 @@ class CollectingReporter : public benchmark::ConsoleReporter {
   }
 };
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+// Takes our own --csv FILE (or --csv=FILE) out of the command line; the rest, in order after the
+// program's name, is for Google Benchmark. --help prints ours, then Google Benchmark's.
+std::vector<std::string> parseOptions(int argc, char** argv, std::string& csvPath) {
+  bench::CommandLine cli("rt_ray_primitive_bench",
+                         "Nanoseconds per ray-primitive test: the six triangle tests, and the sphere and cylinder "
+                         "tests in both quadratic forms, in float and double, on hits and misses.");
+  cli.app().allow_extras();
+  cli.app().set_help_flag();  // --help goes on to Google Benchmark, after ours
+  bool help = false;
+  cli.app().add_flag("-h,--help", help, "Print this help message, then Google Benchmark's flags, and exit");
+  cli.text("--csv", csvPath, "The CSV to write (median, min and max over the repetitions)", "FILE.csv");
+  cli.app().footer("Every other flag goes to Google Benchmark, e.g. --benchmark_repetitions=5, "
+                   "--benchmark_out=FILE.json.");
+  cli.parse(argc, argv);
+  std::vector<std::string> rest = {argv[0]};
+  for (std::string& a : cli.app().remaining()) rest.push_back(std::move(a));
+  if (help) {
+    std::fputs(cli.app().help().c_str(), stdout);
+    std::fflush(stdout);
+    rest.push_back("--help");
+  }
+  return rest;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string csvPath = RT_SOURCE_DIR "/bench/results/ray_primitive.csv";
-  // Our own --csv FILE (or --csv=FILE) is taken out before Google Benchmark sees the flags.
+  std::vector<std::string> rest = parseOptions(argc, argv, csvPath);
   std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--csv") == 0 && i + 1 < argc) {
-      csvPath = argv[++i];
-    } else if (std::strncmp(argv[i], "--csv=", 6) == 0) {
-      csvPath = argv[i] + 6;
-    } else {
-      args.push_back(argv[i]);
-    }
-  }
+  for (std::string& a : rest) args.push_back(a.data());
   int n = int(args.size());
   benchmark::Initialize(&n, args.data());
   if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 2;
@@ -311,8 +322,7 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
 
   try {
-    const std::filesystem::path dir = std::filesystem::path(csvPath).parent_path();
-    if (!dir.empty()) std::filesystem::create_directories(dir);
+    bench::makeParentDirectory(csvPath);
     std::ofstream csv(csvPath);
     if (!csv) throw std::runtime_error("cannot write " + csvPath);
     csv << "primitive,method,precision,case,repetitions,ns_per_test,ns_min,ns_max\n";
@@ -320,10 +330,10 @@ int main(int argc, char** argv) {
       const auto it = labels().find(name);
       if (it == labels().end() || times.empty()) continue;
       const Label& l = it->second;
+      const bench::Summary t = bench::summarize(times);
       char line[256];
       std::snprintf(line, sizeof line, "%s,%s,%s,%s,%zu,%.3f,%.3f,%.3f\n", l.primitive.c_str(), l.method.c_str(),
-                    l.precision.c_str(), l.kase.c_str(), times.size(), median(times),
-                    *std::min_element(times.begin(), times.end()), *std::max_element(times.begin(), times.end()));
+                    l.precision.c_str(), l.kase.c_str(), times.size(), t.median, t.min, t.max);
       csv << line;
     }
     csv.close();
