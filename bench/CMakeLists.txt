@@ -36,7 +36,7 @@ rt_bench_program(rt_gen_mesh SOURCES gen_mesh.cpp)
 
 # Loading that mesh: rt's glTF load and BVH build against a bare Embree build, rt's OBJ load against
 # tinyobjloader's parse, memory per triangle, 1 and 2 threads (a plain executable; writes CSV and markdown).
-rt_bench_program(rt_load_bench SOURCES load_bench.cpp LIBS rt_app embree tinyobjloader::tinyobjloader)
+rt_bench_program(rt_load_bench SOURCES load_bench.cpp load_child.cpp LIBS rt_app embree tinyobjloader::tinyobjloader)
 
 # rt's overhead over bare Embree on the rays of one whitted.json render (a plain executable; it writes
 # bench/results/overhead.csv and overhead.md). Links Embree itself for the bare calls.
