@@ -1,0 +1,40 @@
+// Recording the rays of one render for rt_overhead_bench: every ray the integrator traces, by kind, checked against rt::render's.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "intersector.h"
+#include "ray_counters.h"
+#include "scene.h"
+
+namespace overhead {
+
+struct Batch {
+  size_t first = 0, count = 0;
+};
+
+struct RecordedRays {
+  std::vector<rt::Ray> camera;           // tiles, 4×4 blocks, rows
+  std::vector<rt::Ray> shadow;           // every shadow ray, in trace order
+  std::vector<rt::Ray> shadowCamera;     // those from camera hits, in the render's batches
+  std::vector<Batch> shadowBatches;      // into shadowCamera: one per transmittanceCoherent call
+  std::vector<rt::Ray> shadowSecondary;  // those from deeper hits (traced one by one in rt)
+  std::vector<rt::Ray> reflection, refraction;
+  size_t total() const { return camera.size() + shadow.size() + reflection.size() + refraction.size(); }
+};
+
+struct RecordingReport {
+  size_t pixels = 0, calls = 0;
+  bool renderMatches = false;
+  std::string renderMismatch;
+  rt::RayCounters renderCounts;
+  // Where the camera-hit shadow batches come from: rt::render's own transmittanceCoherent calls,
+  // or (a renderer that makes none) per tile and light from the log.
+  bool batchesFromRender = false;
+};
+
+// The rays of one render of `scene` through `intersector` (the header of overhead_bench.cpp says how).
+RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector, RecordingReport& report);
+
+}  // namespace overhead
