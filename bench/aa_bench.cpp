@@ -134,9 +134,7 @@ int main(int argc, char** argv) {
   const Options opt = parseOptions(argc, argv);
   try {
     // Open the output first, so that a bad path fails before minutes of rendering.
-    bench::makeParentDirectory(opt.out);
-    std::ofstream csv(opt.out);
-    if (!csv) throw std::runtime_error("cannot write " + opt.out);
+    std::ofstream csv = bench::openOutput(opt.out);
 
     std::vector<std::string> warnings;
     rt::Scene scene = rt::loadScene(opt.scene, warnings);

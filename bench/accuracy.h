@@ -1,4 +1,4 @@
-// What the files of rt_accuracy_bench share: its options, exact widening of floats, and its three studies.
+// What the files of rt_accuracy_bench share: its options, exact widening of floats, its three studies, the stats it uses.
 #pragma once
 
 #include <cstdio>
@@ -7,8 +7,17 @@
 
 #include <glm/vec3.hpp>
 
+#include "bench_report.h"
+#include "bench_stats.h"
+
 namespace accuracy {
 
+using bench::Clock;
+using bench::maxOf;
+using bench::median;
+using bench::minOf;
+using bench::quantile;
+using bench::secondsSince;
 using glm::dvec3;
 using glm::vec3;
 

@@ -12,8 +12,6 @@
 #include <glm/geometric.hpp>
 
 #include "accuracy.h"
-#include "bench_report.h"
-#include "bench_stats.h"
 #include "cylinder_intersect.h"
 #include "sphere_intersect.h"
 
@@ -27,13 +25,6 @@
 namespace accuracy {
 
 namespace {
-
-using bench::Clock;
-using bench::maxOf;
-using bench::median;
-using bench::minOf;
-using bench::quantile;
-using bench::secondsSince;
 
 enum class Form { Stable, Naive };
 

@@ -8,8 +8,6 @@
 
 #include "accuracy.h"
 #include "bench_images.h"
-#include "bench_report.h"
-#include "bench_stats.h"
 #include "embree_intersector.h"
 #include "naive_intersector.h"
 #include "renderer.h"
@@ -18,9 +16,6 @@
 namespace accuracy {
 
 namespace {
-
-using bench::Clock;
-using bench::secondsSince;
 
 struct RenderCase {
   std::string sweep;  // "max_depth", "min_weight" or "default"

@@ -14,21 +14,12 @@
 
 #include "accuracy.h"
 #include "accuracy_geometry.h"
-#include "bench_report.h"
-#include "bench_stats.h"
 #include "embree_intersector.h"
 #include "triangle_tests.h"
 
 namespace accuracy {
 
 namespace {
-
-using bench::Clock;
-using bench::maxOf;
-using bench::median;
-using bench::minOf;
-using bench::quantile;
-using bench::secondsSince;
 
 // A method under test: a triangle test in a precision, or Embree.
 struct TriMethod {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 
 namespace bench {
@@ -53,6 +54,14 @@ inline std::string loadAverage(const std::string& unknown = "?") {
 inline void makeParentDirectory(const std::string& path) {
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   if (!dir.empty()) std::filesystem::create_directories(dir);
+}
+
+// `path` opened for writing, its directory created first; throws "cannot write PATH" when it cannot be.
+inline std::ofstream openOutput(const std::string& path) {
+  makeParentDirectory(path);
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write " + path);
+  return out;
 }
 
 // A file beside `path` named by its stem and `suffix`: (out/x.csv, ".md") → out/x.md.

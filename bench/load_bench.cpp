@@ -184,8 +184,7 @@ class Results {
 
 // The CSV: one row per configuration and figure.
 void writeCsv(const Options& o, const std::vector<Config>& configs, double triangles) {
-  bench::makeParentDirectory(o.out);
-  std::ofstream csv(o.out);
+  std::ofstream csv = bench::openOutput(o.out);
   csv << "run,threads,figure,median,min,max,repetitions,per_triangle_median\n";
   for (const Config& c : configs) {
     for (const auto& [key, v] : c.samples) {

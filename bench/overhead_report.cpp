@@ -258,9 +258,7 @@ void cpuTable(std::ostream& md, const Options& opt, Rates& rates, const std::vec
 }  // namespace
 
 void writeCsv(const Options& opt, const std::vector<Config>& configs) {
-  bench::makeParentDirectory(opt.out);
-  std::ofstream csv(opt.out);
-  if (!csv) throw std::runtime_error("cannot write " + opt.out);
+  std::ofstream csv = bench::openOutput(opt.out);
   csv << "kind,side,query,threads,rays,mrays_median,mrays_min,mrays_max,cpu_mrays_median,passes,repetitions\n";
   for (const Config& c : configs) {
     const bench::Summary m = bench::summarize(c.mrays);

@@ -322,9 +322,7 @@ int main(int argc, char** argv) {
   benchmark::Shutdown();
 
   try {
-    bench::makeParentDirectory(csvPath);
-    std::ofstream csv(csvPath);
-    if (!csv) throw std::runtime_error("cannot write " + csvPath);
+    std::ofstream csv = bench::openOutput(csvPath);
     csv << "primitive,method,precision,case,repetitions,ns_per_test,ns_min,ns_max\n";
     for (const auto& [name, times] : reporter.nsPerTest) {
       const auto it = labels().find(name);

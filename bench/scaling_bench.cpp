@@ -400,9 +400,7 @@ std::string writeMeta(const Options& opt, const std::string& loadBefore, double 
 int main(int argc, char** argv) {
   const Options opt = parseOptions(argc, argv);
   try {
-    bench::makeParentDirectory(opt.out);
-    std::ofstream csv(opt.out);
-    if (!csv) throw std::runtime_error("cannot write " + opt.out);
+    std::ofstream csv = bench::openOutput(opt.out);
     csv << "mesh,triangles,backend,ray_kind,threads,rays,ns_per_ray_median,min,max,rays_available,passes,"
            "repetitions,hit_fraction,build_s\n";
 
