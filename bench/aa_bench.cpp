@@ -1,5 +1,6 @@
-// Antialiasing cost against quality on the default scene: render time and image error, versus a
-// 16×16-sample stratified reference, for stratified sampling at several spp and adaptive
+// aa_bench: what antialiasing costs against what it buys, on the default scene.
+//
+// Render time and image error, versus a 16×16-sample stratified reference, for stratified sampling at several spp and adaptive
 // supersampling at several thresholds (aa_depth 3, and a deeper aa_depth 5 at two of them).
 // Writes one CSV row per method and prints a summary.
 //

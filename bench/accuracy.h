@@ -1,4 +1,4 @@
-// What the files of rt_accuracy_bench share: its options, exact widening of floats, its three studies, the stats it uses.
+// What the files of rt_accuracy_bench share: options, exact widening of floats, the three studies.
 #pragma once
 
 #include <cstdio>

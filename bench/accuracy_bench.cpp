@@ -1,4 +1,6 @@
-// Accuracy against cost, three studies measured in one run:
+// rt_accuracy_bench: accuracy against cost of rt's ray–primitive tests and of its renders.
+//
+// Three studies measured in one run:
 //  (a) ray/triangle tests: every method of triangle_tests.h in float and double, and Embree's
 //      triangles (default and RTC_SCENE_FLAG_ROBUST): ns per ray, leaks at shared edges and
 //      shared vertices, double hits, and the hit-distance error on ordinary interior hits;

@@ -1,5 +1,6 @@
-// Study (b) of rt_accuracy_bench: the near root of rt's float sphere and cylinder tests (stable form,
-// and the textbook form when quadratic_form.h is there) against long double, as distance/radius grows.
+// Study (b) of rt_accuracy_bench: float sphere and cylinder roots against long double as distance grows.
+// The near root of rt's tests in the stable form, and the textbook form when quadratic_form.h is
+// there, as distance/radius grows from 10 to 1e6.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

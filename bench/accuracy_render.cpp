@@ -1,5 +1,5 @@
-// Study (c) of rt_accuracy_bench: whole renders on Embree, time against image error versus a naive
-// double watertight reference, as max_depth and min_weight vary.
+// Study (c) of rt_accuracy_bench: render time against image error as max_depth and min_weight vary.
+// Renders on Embree, errors against a naive double watertight reference.
 #include <cstdint>
 #include <cstdio>
 #include <string>

@@ -1,5 +1,6 @@
-// Study (a) of rt_accuracy_bench: every triangle test in float and double, and Embree default and
-// robust, on the configurations of accuracy_geometry.h: ns per ray, leaks, double hits, hit-distance errors.
+// Study (a) of rt_accuracy_bench: leaks, double hits, errors and speed of every triangle test and Embree.
+// Every triangle test in float and double, and Embree default and robust, on the configurations of
+// accuracy_geometry.h.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

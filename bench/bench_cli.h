@@ -1,5 +1,5 @@
-// The bench programs' command lines on CLI11: range-checked numbers with each program's own
-// messages, WxH sizes and comma lists, --help, and exit status 2 with a message on a bad command line.
+// The bench programs' command lines on CLI11, with each program's own range checks and messages.
+// Numbers, WxH sizes and comma lists; --help; exit status 2 with a message on a bad command line.
 #pragma once
 
 #include <cerrno>

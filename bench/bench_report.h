@@ -1,5 +1,5 @@
-// What the bench programs share in writing their reports: printf-style figures, JSON strings, the
-// machine's load average, wall-clock seconds and the output files' directories and names.
+// What the bench programs share in writing reports: figures, JSON strings, load average, output files.
+// Also their wall clock (Clock, secondsSince).
 #pragma once
 
 #include <chrono>

@@ -1,5 +1,5 @@
-// Order statistics of repeated timings (median, nearest-rank quantile, minimum, maximum) and the
-// round-robin order in which the bench programs interleave their configurations' runs.
+// Order statistics of repeated timings (median, quantile, min, max) and round-robin interleaving.
+// The bench programs interleave their configurations' runs in the order forEachRotated gives.
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,6 @@
-// Writes a closed test mesh of about a million triangles for the loading benchmark (load_bench) and
+// rt_gen_mesh: writes the million-triangle test mesh of the loading and viewer benchmarks.
+//
+// A closed mesh of about a million triangles for the loading benchmark (load_bench) and
 // the Embree viewer comparison (peers/viewer_peer.py), in three files:
 //
 //   OUT_DIR/<name>.glb   binary glTF 2.0: one buffer (positions, then uint32 indices), one mesh of one

@@ -1,5 +1,6 @@
-// Loading a million-triangle mesh: what rt's loaders and BVH build cost against bare Embree and
-// bare tinyobjloader, in time and memory, on one and two threads.
+// rt_load_bench: what loading a million-triangle mesh and building its BVH cost in rt.
+//
+// rt's loaders and BVH build against bare Embree and bare tinyobjloader, in time and memory, on one and two threads.
 //
 //   rt_load_bench --data DIR [--name mesh1m] [--reps N] [--out FILE.csv] [--md FILE.md]
 //

@@ -1,4 +1,5 @@
-// The child processes of rt_load_bench: one measurement each (time, CPU, page faults, memory), printed as "key value" lines.
+// The child processes of rt_load_bench: one measurement each, printed as "key value" lines.
+// Time, CPU seconds, page faults and resident memory of one load or build.
 #include <malloc.h>
 #include <sys/resource.h>
 

@@ -1,4 +1,5 @@
-// Bare Embree for rt_overhead_bench: rt's rays converted and traced by rtcIntersect/rtcOccluded 1 and 16, and a copy of the scene without rt's filters.
+// Bare Embree for rt_overhead_bench: rt's rays through rtcIntersect/rtcOccluded, and a filter-free copy.
+// The 1- and 16-wide queries convert rt::Ray in the loop; BareScene copies rt's Embree geometry.
 #pragma once
 
 #include <algorithm>

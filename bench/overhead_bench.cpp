@@ -1,5 +1,7 @@
-// rt's overhead over bare Embree, on exactly the rays one render of a scene traces (default
-// scenes/whitted.json at its own size, 640×480).
+// rt_overhead_bench: rt's overhead over bare Embree on the rays of one render.
+//
+// Exactly the rays one render of a scene traces (default scenes/whitted.json at its own size,
+// 640×480).
 //
 //   rt_overhead_bench [--scene FILE.json] [--out FILE.csv] [--md FILE.md] [--reps N]
 //                     [--min-seconds S] [--threads N,N] [--only TEXT]

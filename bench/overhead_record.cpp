@@ -1,4 +1,5 @@
-// Records the rays of one render for rt_overhead_bench: pixel by pixel through the integrator's ray log, then a whole rt::render to check them.
+// Records the rays of one render for rt_overhead_bench and checks them against a whole rt::render.
+// Pixel by pixel through the integrator's ray log, in the renderer's tile and packet order.
 #include "overhead_record.h"
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-// Recording the rays of one render for rt_overhead_bench: every ray the integrator traces, by kind, checked against rt::render's.
+// The rays of one render for rt_overhead_bench, by kind, as the integrator traced them.
+// Checked against the rays a whole rt::render traces.
 #pragma once
 
 #include <string>

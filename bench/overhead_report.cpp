@@ -1,4 +1,5 @@
-// Writes rt_overhead_bench's CSV and markdown report: rt's rates against bare Embree's, per kind, on the render's mix and by CPU time.
+// Writes rt_overhead_bench's CSV and markdown: rt's rates against bare Embree's.
+// Per kind, on the render's mix of rays, and by CPU time.
 #include "overhead_report.h"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Writing rt_overhead_bench's results: the CSV of every configuration and the markdown report of rt against bare Embree.
+// Writing rt_overhead_bench's results: the CSV of every configuration and the markdown report.
 #pragma once
 
 #include <string>

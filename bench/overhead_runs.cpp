@@ -1,4 +1,5 @@
-// Builds, warms up, times and checks rt_overhead_bench's configurations: bare Embree and rt on the same rays, per thread count.
+// Builds, warms up, times and checks rt_overhead_bench's configurations, bare Embree's and rt's.
+// Every configuration traces the same recorded rays, at each thread count.
 #include "overhead_runs.h"
 
 #include <pmmintrin.h>

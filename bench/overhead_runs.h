@@ -1,4 +1,5 @@
-// The timed configurations of rt_overhead_bench: each query of bare Embree and of rt on the recorded rays, per thread count.
+// The timed configurations of rt_overhead_bench: every bare Embree and rt query on the recorded rays.
+// One set per thread count.
 #pragma once
 
 #include <cstdint>

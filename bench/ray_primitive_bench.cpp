@@ -1,5 +1,6 @@
-// Nanoseconds per ray–primitive test: each of the six triangle tests, and the sphere and cylinder
-// tests in their stable and naive (textbook quadratic) forms, in float and double, on rays that
+// rt_ray_primitive_bench: nanoseconds per ray–primitive test (Google Benchmark).
+//
+// Each of the six triangle tests, and the sphere and cylinder tests in their stable and naive (textbook quadratic) forms, in float and double, on rays that
 // hit and rays that miss.
 //
 //   rt_ray_primitive_bench [--csv FILE.csv] [Google Benchmark flags, e.g. --benchmark_out=FILE.json]

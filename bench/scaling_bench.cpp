@@ -1,5 +1,6 @@
-// Time per ray against triangle count: the naive backend (float, watertight test) and Embree
-// (default options), closest-hit camera rays and any-hit shadow rays, on one and two threads.
+// rt_scaling_bench: time per ray against triangle count, naive backend and Embree.
+//
+// The naive backend (float, watertight test) and Embree (default options), closest-hit camera rays and any-hit shadow rays, on one and two threads.
 //
 //   rt_scaling_bench [--out FILE.csv] [--quick] [--reps N] [--sizes N,N,...] [--budget TESTS]
 //                    [--camera WxH] [--shadow-rays N] [--min-seconds S] [--meshes DIR]
