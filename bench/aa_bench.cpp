@@ -129,6 +129,65 @@ double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const M
   return bench::secondsSince(start);
 }
 
+// Stratified at 1, 4, 16, ... spp up to --max-spp; adaptive at halving thresholds (aa_depth 3),
+// and at two of them with aa_depth 5.
+std::vector<Method> methodsToTime(const Options& opt) {
+  std::vector<Method> methods;
+  for (int spp = 1; spp <= opt.maxSpp; spp *= 4) methods.push_back({rt::Antialiasing::Stratified, spp, 0.3f, 3});
+  // Thresholds halve from 0.6 down to about one 8-bit step (1/255 ≈ 0.0039) of one channel.
+  for (float t = 0.6f; t > 0.004f; t *= 0.5f) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 3});
+  // A deeper split at two of those thresholds: tells a depth limit from a detection limit.
+  for (float t : {0.3f, 0.0375f}) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 5});
+  return methods;
+}
+
+// One untimed warm-up pass (page faults, thread pool start-up, caches), which also gives each
+// method's image and ray count, then the interleaved timed repetitions: renders are deterministic,
+// checked on every timed run.
+std::vector<Measured> measure(rt::Scene& scene, const rt::Intersector& intersector, const Options& opt) {
+  const double pixels = double(opt.width) * double(opt.height);
+  std::vector<Measured> measured;
+  for (const Method& m : methodsToTime(opt)) measured.push_back({m, {}, 0.0, {}, true});
+  rt::RenderResult result;
+  for (Measured& r : measured) {
+    timedRender(scene, intersector, r.method, result);
+    r.image = std::move(result.image);
+    r.cameraRaysPerPixel = double(result.rays.camera) / pixels;
+  }
+  bench::interleave(
+      measured, opt.reps,
+      [&](Measured& r) {
+        r.seconds.push_back(timedRender(scene, intersector, r.method, result));
+        if (!bench::samePixels(result.image, r.image)) r.deterministic = false;
+      },
+      [&](int rep) { std::fprintf(stderr, "\rrepetition %d/%d", rep + 1, opt.reps); });
+  std::fprintf(stderr, "\n");
+  return measured;
+}
+
+// The CSV rows, also printed; false when some method was not deterministic.
+bool writeRows(std::ofstream& csv, const std::vector<Measured>& measured, const rt::Framebuffer& reference) {
+  csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_max_s,"
+         "rmse_display,rmse_linear\n";
+  std::printf("%-10s %-22s %8s %10s %10s %10s %10s %12s %12s\n", "method", "parameter", "value", "rays/px",
+              "median s", "min s", "max s", "rmse disp", "rmse lin");
+  bool allDeterministic = true;
+  for (const Measured& r : measured) {
+    const bench::ImageError e = bench::imageError(r.image, reference);
+    const auto [med, lo, hi] = bench::summarize(r.seconds);
+    char line[512];
+    std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n", methodName(r.method).c_str(),
+                  parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
+                  e.rmseDisplay, e.rmseLinear);
+    csv << line;
+    std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n", methodName(r.method).c_str(),
+                parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
+                e.rmseDisplay, e.rmseLinear, r.deterministic ? "" : "  (not deterministic)");
+    allDeterministic = allDeterministic && r.deterministic;
+  }
+  return allDeterministic;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -146,13 +205,6 @@ int main(int argc, char** argv) {
     const rt::EmbreeIntersector intersector(scene);
     const double pixels = double(opt.width) * double(opt.height);
 
-    std::vector<Method> methods;
-    for (int spp = 1; spp <= opt.maxSpp; spp *= 4) methods.push_back({rt::Antialiasing::Stratified, spp, 0.3f, 3});
-    // Thresholds halve from 0.6 down to about one 8-bit step (1/255 ≈ 0.0039) of one channel.
-    for (float t = 0.6f; t > 0.004f; t *= 0.5f) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 3});
-    // A deeper split at two of those thresholds: tells a depth limit from a detection limit.
-    for (float t : {0.3f, 0.0375f}) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 5});
-
     const Method refMethod{rt::Antialiasing::Stratified, opt.referenceSpp, 0.3f, 3};
     std::printf("aa_bench: %s at %dx%d, %d repetitions, reference stratified spp %d\n", opt.scene.c_str(),
                 opt.width, opt.height, opt.reps, opt.referenceSpp);
@@ -162,42 +214,8 @@ int main(int argc, char** argv) {
     std::printf("reference: %.3f s, %.1f camera rays per pixel\n", refSeconds, double(result.rays.camera) / pixels);
     std::fflush(stdout);
 
-    std::vector<Measured> measured;
-    for (const Method& m : methods) measured.push_back({m, {}, 0.0, {}, true});
-    // One untimed warm-up pass (page faults, thread pool start-up, caches), which also gives
-    // each method's image and ray count: renders are deterministic, checked on every later run.
-    for (Measured& r : measured) {
-      timedRender(scene, intersector, r.method, result);
-      r.image = std::move(result.image);
-      r.cameraRaysPerPixel = double(result.rays.camera) / pixels;
-    }
-    bench::interleave(
-        measured, opt.reps,
-        [&](Measured& r) {
-          r.seconds.push_back(timedRender(scene, intersector, r.method, result));
-          if (!bench::samePixels(result.image, r.image)) r.deterministic = false;
-        },
-        [&](int rep) { std::fprintf(stderr, "\rrepetition %d/%d", rep + 1, opt.reps); });
-    std::fprintf(stderr, "\n");
-
-    csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_max_s,"
-           "rmse_display,rmse_linear\n";
-    std::printf("%-10s %-22s %8s %10s %10s %10s %10s %12s %12s\n", "method", "parameter", "value", "rays/px",
-                "median s", "min s", "max s", "rmse disp", "rmse lin");
-    bool allDeterministic = true;
-    for (const Measured& r : measured) {
-      const bench::ImageError e = bench::imageError(r.image, reference);
-      const auto [med, lo, hi] = bench::summarize(r.seconds);
-      char line[512];
-      std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n", methodName(r.method).c_str(),
-                    parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                    e.rmseDisplay, e.rmseLinear);
-      csv << line;
-      std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n", methodName(r.method).c_str(),
-                  parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                  e.rmseDisplay, e.rmseLinear, r.deterministic ? "" : "  (not deterministic)");
-      allDeterministic = allDeterministic && r.deterministic;
-    }
+    const std::vector<Measured> measured = measure(scene, intersector, opt);
+    const bool allDeterministic = writeRows(csv, measured, reference);
     csv.close();
     if (!csv) throw std::runtime_error("error writing " + opt.out);
     writeMeta(opt, refSeconds);
