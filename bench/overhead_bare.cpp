@@ -1,9 +1,102 @@
-// The bare copy of rt's Embree geometry for rt_overhead_bench: meshes and analytic shapes, no rt filters.
+// Bare Embree for rt_overhead_bench: the 1- and 16-wide queries, and the filter-free copy of rt's geometry.
 #include "overhead_bare.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace overhead {
+
+namespace {
+
+void setRay(RTCRay& r, const rt::Ray& ray) {
+  r.org_x = ray.origin.x, r.org_y = ray.origin.y, r.org_z = ray.origin.z;
+  r.dir_x = ray.direction.x, r.dir_y = ray.direction.y, r.dir_z = ray.direction.z;
+  r.tnear = 0.0f;
+  r.tfar = ray.tMax;
+  r.time = 0.0f;
+  r.mask = ~0u;
+  r.id = 0;
+  r.flags = 0;
+}
+
+template <class Packet>
+void setLane(Packet& r, size_t i, const rt::Ray& ray) {
+  r.org_x[i] = ray.origin.x, r.org_y[i] = ray.origin.y, r.org_z[i] = ray.origin.z;
+  r.dir_x[i] = ray.direction.x, r.dir_y[i] = ray.direction.y, r.dir_z[i] = ray.direction.z;
+  r.tnear[i] = 0.0f;
+  r.tfar[i] = ray.tMax;
+  r.time[i] = 0.0f;
+  r.mask[i] = ~0u;
+  r.id[i] = unsigned(i);
+  r.flags[i] = 0;
+}
+
+}  // namespace
+
+void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags, BareHit* out) {
+  for (size_t i = 0; i < n; ++i) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = flags;
+    RTCRayHit rh;
+    setRay(rh.ray, rays[i]);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene, &context, &rh);
+    const bool found = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;  // a miss leaves the hit untouched
+    out[i] = {found ? rh.ray.tfar : kInf, rh.hit.geomID, found ? rh.hit.primID : 0u};
+  }
+}
+
+// Consecutive groups of 16; the last may be partial (valid mask).
+void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out) {
+  for (size_t first = 0; first < n; first += kLanes) {
+    const size_t m = std::min(kLanes, n - first);
+    alignas(64) RTCRayHit16 rh;
+    alignas(64) int valid[kLanes];
+    for (size_t i = 0; i < kLanes; ++i) {
+      valid[i] = i < m ? -1 : 0;
+      setLane(rh.ray, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, scene, &context, &rh);
+    for (size_t i = 0; i < m; ++i) {
+      const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+      out[first + i] = {found ? rh.ray.tfar[i] : kInf, rh.hit.geomID[i], found ? rh.hit.primID[i] : 0u};
+    }
+  }
+}
+
+void bareOccluded1(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked) {
+  for (size_t i = 0; i < n; ++i) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);  // INCOHERENT, as rt's transmittance()
+    RTCRay r;
+    setRay(r, rays[i]);
+    rtcOccluded1(scene, &context, &r);
+    blocked[i] = r.tfar == -kInf;
+  }
+}
+
+void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked) {
+  for (size_t first = 0; first < n; first += kLanes) {
+    const size_t m = std::min(kLanes, n - first);
+    alignas(64) RTCRay16 r;
+    alignas(64) int valid[kLanes];
+    for (size_t i = 0; i < kLanes; ++i) {
+      valid[i] = i < m ? -1 : 0;
+      setLane(r, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+    }
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);  // INCOHERENT, as rt's shadow packets
+    rtcOccluded16(valid, scene, &context, &r);
+    for (size_t i = 0; i < m; ++i) blocked[first + i] = r.tfar[i] == -kInf;
+  }
+}
 
 // A translucent mesh: the shadow ray goes on through every hit.
 void BareScene::passThrough(const RTCFilterFunctionNArguments* args) {

@@ -2,7 +2,6 @@
 // The 1- and 16-wide queries convert rt::Ray in the loop; BareScene copies rt's Embree geometry.
 #pragma once
 
-#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -17,102 +16,23 @@
 
 namespace overhead {
 
-// The query loops are inline: the timed loops of overhead_runs.cpp call them, and their
-// conversion from rt::Ray is part of what is timed.
-
-inline void setRay(RTCRay& r, const rt::Ray& ray) {
-  r.org_x = ray.origin.x, r.org_y = ray.origin.y, r.org_z = ray.origin.z;
-  r.dir_x = ray.direction.x, r.dir_y = ray.direction.y, r.dir_z = ray.direction.z;
-  r.tnear = 0.0f;
-  r.tfar = ray.tMax;
-  r.time = 0.0f;
-  r.mask = ~0u;
-  r.id = 0;
-  r.flags = 0;
-}
-
-template <class Packet>
-inline void setLane(Packet& r, size_t i, const rt::Ray& ray) {
-  r.org_x[i] = ray.origin.x, r.org_y[i] = ray.origin.y, r.org_z[i] = ray.origin.z;
-  r.dir_x[i] = ray.direction.x, r.dir_y[i] = ray.direction.y, r.dir_z[i] = ray.direction.z;
-  r.tnear[i] = 0.0f;
-  r.tfar[i] = ray.tMax;
-  r.time[i] = 0.0f;
-  r.mask[i] = ~0u;
-  r.id[i] = unsigned(i);
-  r.flags[i] = 0;
-}
-
 // What a bare closest-hit query returns; enough to compare with rt's answer.
 struct BareHit {
   float t = kInf;
   unsigned geomID = RTC_INVALID_GEOMETRY_ID, primID = 0;
 };
 
-inline void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags, BareHit* out) {
-  for (size_t i = 0; i < n; ++i) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = flags;
-    RTCRayHit rh;
-    setRay(rh.ray, rays[i]);
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene, &context, &rh);
-    const bool found = rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;  // a miss leaves the hit untouched
-    out[i] = {found ? rh.ray.tfar : kInf, rh.hit.geomID, found ? rh.hit.primID : 0u};
-  }
-}
+// The bare queries, rt::Ray converted to Embree's ray in the loop (tnear 0, mask −1, a fresh
+// context per query). Defined in overhead_bare.cpp; the timed loops call each once per chunk of rays.
 
-// Consecutive groups of 16; the last may be partial (valid mask).
-inline void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out) {
-  for (size_t first = 0; first < n; first += kLanes) {
-    const size_t m = std::min(kLanes, n - first);
-    alignas(64) RTCRayHit16 rh;
-    alignas(64) int valid[kLanes];
-    for (size_t i = 0; i < kLanes; ++i) {
-      valid[i] = i < m ? -1 : 0;
-      setLane(rh.ray, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
-      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
-    }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect16(valid, scene, &context, &rh);
-    for (size_t i = 0; i < m; ++i) {
-      const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-      out[first + i] = {found ? rh.ray.tfar[i] : kInf, rh.hit.geomID[i], found ? rh.hit.primID[i] : 0u};
-    }
-  }
-}
-
-inline void bareOccluded1(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked) {
-  for (size_t i = 0; i < n; ++i) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);  // INCOHERENT, as rt's transmittance()
-    RTCRay r;
-    setRay(r, rays[i]);
-    rtcOccluded1(scene, &context, &r);
-    blocked[i] = r.tfar == -kInf;
-  }
-}
-
-inline void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked) {
-  for (size_t first = 0; first < n; first += kLanes) {
-    const size_t m = std::min(kLanes, n - first);
-    alignas(64) RTCRay16 r;
-    alignas(64) int valid[kLanes];
-    for (size_t i = 0; i < kLanes; ++i) {
-      valid[i] = i < m ? -1 : 0;
-      setLane(r, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
-    }
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);  // INCOHERENT, as rt's shadow packets
-    rtcOccluded16(valid, scene, &context, &r);
-    for (size_t i = 0; i < m; ++i) blocked[first + i] = r.tfar[i] == -kInf;
-  }
-}
+// rtcIntersect1 on each ray, the context flags given (COHERENT for camera rays).
+void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags, BareHit* out);
+// rtcIntersect16 (COHERENT) on consecutive groups of 16; the last may be partial (valid mask).
+void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out);
+// rtcOccluded1 (INCOHERENT, as rt's transmittance()): blocked[i] when ray i is occluded.
+void bareOccluded1(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked);
+// rtcOccluded16 (INCOHERENT, as rt's shadow packets) on consecutive groups of 16.
+void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* blocked);
 
 // The bare copy of the geometry rt puts in Embree (meshes baked into world space and analytic
 // shapes; planes stay outside, as in rt), with no occlusion filter on analytic shapes.

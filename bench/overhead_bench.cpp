@@ -71,7 +71,6 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <stdexcept>
