@@ -21,8 +21,8 @@ endfunction()
 rt_test(shaders_test)
 rt_test(surface_material_test)
 rt_test(fresnel_test)
-rt_test(shapes_test)
-rt_test(analytic_shapes_test)
+rt_test(sphere_plane_intersect_test)
+rt_test(cylinder_box_intersect_test)
 rt_test(quadratic_forms_test)
 rt_test(triangle_tests_test)
 rt_test(shadow_accumulator_test DETAIL accel)
@@ -37,7 +37,7 @@ rt_test(image_output_test)
 target_link_libraries(image_output_test PRIVATE OpenEXR::OpenEXR PNG::PNG)  # reads the files back
 rt_test(image_compare_test)
 target_link_libraries(image_compare_test PRIVATE OpenEXR::OpenEXR)  # writes tiled and offset EXRs to read back
-rt_test(render_test)
+rt_test(closed_form_render_test)
 rt_test(refraction_path_test)
 rt_test(naive_backend_test)
 rt_test(instancing_test)
@@ -49,13 +49,13 @@ rt_test(stability_render_test)
 # The whole suite in quick mode, as `make bench` runs it in full: it must run through and write its CSV.
 add_test(NAME stability_quick COMMAND rt stability --quick --out ${CMAKE_BINARY_DIR}/stability)
 rt_test(cli_test)
-rt_test(debug_flags_test)
-target_link_libraries(debug_flags_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back
+rt_test(aov_crop_pixel_test)
+target_link_libraries(aov_crop_pixel_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back
 rt_test(image_decoder_test)
 target_link_libraries(image_decoder_test PRIVATE PNG::PNG)  # encodes its input images
 target_compile_definitions(image_decoder_test PRIVATE RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>")
 add_dependencies(image_decoder_test rt)  # reads rt's dynamic section
-rt_test(hostile_files_test)
+rt_test(loader_hostile_input_test)
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
 rt_test(packet_test)

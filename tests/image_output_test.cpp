@@ -1,3 +1,4 @@
+// Writing PNG and EXR files: sRGB encoding, the bytes read back, and atomic replacement on failure.
 #include "image_output.h"
 
 #include <png.h>

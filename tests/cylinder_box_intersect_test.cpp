@@ -781,7 +781,7 @@ TEST_P(NearSurfaceOrigins, BoxNeverAcceptsAHitBehind) {
 INSTANTIATE_TEST_SUITE_P(Offsets, NearSurfaceOrigins, ::testing::Values(0.0f, 1e2f, 1e4f));
 
 // ---------------------------------------------------------------------------------------------
-// Spawned rays, as for the sphere in shapes_test.cpp: a ray from outside finds a point on the
+// Spawned rays, as for the sphere in sphere_plane_intersect_test.cpp: a ray from outside finds a point on the
 // shape; the point is recomputed in double, projected onto its part and rounded to float, with
 // pError = γ₂·|p| (the rounding to float) plus the double computation's own error; a ray leaving
 // it from rt::offsetRayOrigin(p, pError, n, w) must never re-hit the shape when it leaves
