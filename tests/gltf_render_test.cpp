@@ -253,8 +253,8 @@ TEST(GltfRender, SmoothNormalsShadeByTheInterpolatedNormal) {
 namespace {
 
 // A 20 × 20 floor at y = 0 seen from above by an orthographic camera (±4), lit by one
-// KHR_lights_punctual light 2 above the origin shining down; `light` is that light's JSON.
-Framebuffer floorUnder(Json light, int size) {
+// KHR_lights_punctual light `height` above the origin shining down; `light` is that light's JSON.
+Framebuffer floorUnder(Json light, int size, double height = 2.0) {
   Builder b;
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
   b.doc["extensions"] = {{"KHR_lights_punctual", {{"lights", Json::array({light})}}}};
@@ -263,7 +263,7 @@ Framebuffer floorUnder(Json light, int size) {
   const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 2, 1, 1, 2, 3}), kUShort, "SCALAR", 6);
   b.single({{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}});
   const Json down = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};  // −90° about x: −z turns to −y
-  b.doc["nodes"].push_back({{"translation", {0, 2, 0}}, {"rotation", down}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  b.doc["nodes"].push_back({{"translation", {0.0, height, 0.0}}, {"rotation", down}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   b.doc["cameras"] = Json::array({{{"type", "orthographic"}, {"orthographic", {{"xmag", 4.0}, {"ymag", 4.0}, {"znear", 0.1}, {"zfar", 100.0}}}}});
   b.doc["nodes"].push_back({{"translation", {0, 5, 0}}, {"rotation", down}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"] = {0, 1, 2};
@@ -318,15 +318,17 @@ TEST(GltfRender, RangeAppliesTheSpecsWindow) {
 }
 
 TEST(GltfRender, InverseSquareIsNotClampedNearTheLight) {
-  // 0.5 above a floor, a point light of I candela gives E = I / 0.25 under it: 4× what a clamped
-  // 1/max(1, d²) would. With the 1/π scale and k_d = 1 the pixel shows E/π·(1 + 0.04·…).
-  Builder b;
-  const Framebuffer far = floorUnder({{"type", "point"}, {"intensity", 1.0}}, 8);
-  EXPECT_GT(far.at(4, 4).x, 0.0f);
-  // d = 2 at the centre: E = 1/4; the clamp would not change that, so compare against d² exactly.
-  const double r = rho(4, 4, 8), d2 = 4.0 + r * r, cosTheta = 2.0 / std::sqrt(d2);
-  const double diffuse = cosTheta / d2 / std::numbers::pi;
-  EXPECT_NEAR(far.at(4, 4).x, diffuse, 0.05 * diffuse + 1e-3);  // k_s·(R·V) adds at most 4 %
+  // 0.5 above the floor; pixel (8, 8) of 16 sees the floor point (0.25, 0.25): d² = 0.375 < 1,
+  // so a clamped min(1, 1/d²) would show 1 where glTF's inverse square shows 1/d² = 2.67.
+  const Framebuffer near = floorUnder({{"type", "point"}, {"intensity", 1.0}}, 16, 0.5);
+  const double r = rho(8, 8, 16), d2 = 0.25 + r * r, cosTheta = 0.5 / std::sqrt(d2);
+  ASSERT_LT(d2, 1.0);
+  // I/π · (k_d·cos θ + k_s·(R·V)^n) / d² with k_d = 1, k_s = 0.04, n = 1 and R·V = cos θ (the
+  // view is the normal), so 1.04·cos θ / (π d²).
+  const double expected = 1.04 * cosTheta / (std::numbers::pi * d2);
+  // Float shading: a few roundings of values near 1, relative 1e-6; the clamp would be 2.67× off.
+  EXPECT_NEAR(near.at(8, 8).x, expected, 1e-5 * expected);
+  EXPECT_GT(near.at(8, 8).x, 2.0 * 1.04 * cosTheta / std::numbers::pi);  // beyond any clamped value
 }
 
 TEST(GltfRender, PerspectiveYfovFramesThePredictedRows) {
