@@ -46,8 +46,10 @@ rt_test(stability_triangles_test)
 rt_test(stability_framework_test)
 rt_test(stability_scene_test)
 rt_test(stability_render_test)
-# The whole suite in quick mode, as `make bench` runs it in full: it must run through and write its CSV.
-add_test(NAME stability_quick COMMAND rt stability --quick --out ${CMAKE_BINARY_DIR}/stability)
+# The whole suite in quick mode, as `make bench` runs it in full: it must run through and write a
+# CSV with every case S1–S12, the expected header and trials in every row.
+add_test(NAME stability_quick COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/stability_csv_test.py
+         $<TARGET_FILE:rt> ${CMAKE_BINARY_DIR}/stability)
 rt_test(cli_test)
 rt_test(aov_crop_pixel_test)
 target_link_libraries(aov_crop_pixel_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back

@@ -91,10 +91,13 @@ TEST(StabilityAnalytic, WatertightHasNoNanAndNoSpuriousHit) {
 }
 
 TEST(StabilityAnalytic, WatertightDoubleMeetsEveryGrazingBound) {
+  int rows = 0;
   for (const Result& r : caseResults("S7")) {
     if (r.method != "watertight/double") continue;
+    ++rows;
     EXPECT_EQ(r.failures, 0u) << describe(r);
   }
+  EXPECT_EQ(rows, 10);  // 6 grazing angles and 4 needle aspects
 }
 
 TEST(StabilityAnalytic, WatertightFloatMeetsEveryGrazingAndNeedleBound) {
@@ -122,6 +125,7 @@ TEST(StabilityAnalytic, MollerTrumboreTOnNeedlesExceedsItsBound) {
 
 TEST(StabilityAnalytic, NoNanFromAnyRoutine) {
   for (const Result& r : caseResults("S7")) EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
+  EXPECT_EQ(caseResults("S7").size(), 7 * 10 + 2 * 8 + 4u);  // triangle tests × 10, cylinders × 8, the box × 4
 }
 
 TEST(StabilityAnalytic, BoxParallelRaysAgreeWithTheReference) {
@@ -136,12 +140,15 @@ TEST(StabilityAnalytic, BoxParallelRaysAgreeWithTheReference) {
 
 TEST(StabilityAnalytic, NeedlesDefeatThePlaneFirstTests) {
   // Missed interior hits on the thinnest needles: the plane-then-inside tests lose the width.
+  int rows = 0;
   for (const Result& r : caseResults("S7")) {
     if (r.parameter == "needle aspect=1e5" &&
         (r.method == "barycentric/float" || r.method == "inside-outside/float" || r.method == "projection/float")) {
+      ++rows;
       EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "missed")), r.trials).lower, 0.0) << describe(r);
     }
   }
+  EXPECT_EQ(rows, 3);
 }
 
 TEST(StabilityAnalytic, ExactFresnelPassesEveryCheck) {
@@ -171,11 +178,14 @@ TEST(StabilityAnalytic, SchlickFailsTheEnergyCheck) {
 }
 
 TEST(StabilityAnalytic, SchlickOnTheInsideAngleMissesTotalInternalReflection) {
+  int rows = 0;
   for (const Result& r : caseResults("S9")) {
     if (r.method == "schlick-inside-angle") {
+      ++rows;
       EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "tir")), r.trials).lower, 0.0) << describe(r);
     }
   }
+  EXPECT_EQ(rows, 3);  // leaving glass at each of the 3 η
 }
 
 TEST(StabilityAnalytic, SlabExitIsParallelToTheEntryWithTheDirectionInDouble) {

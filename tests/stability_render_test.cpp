@@ -73,16 +73,19 @@ TEST(StabilityRender, S4RunsBothScenesAtEveryOffset) {
 }
 
 TEST(StabilityRender, ErrorBoundOffsetHasNoSelfHitsAndKeepsTheContactShadow) {
+  int rowsSeen = 0;
   for (const Result& r : rows("S4")) {
     if (r.method != "error-bound") continue;
     const Parsed p = parse(r);
     if (p.measure == "self-hits" || p.measure == "contact-core" || p.measure == "nan/inf") {
+      ++rowsSeen;
       EXPECT_EQ(r.failures, 0u) << show(r);
     }
     if (p.measure == "contact-core") {
       EXPECT_GT(r.trials, 20u) << "the contact shadow has a core: " << show(r);
     }
   }
+  EXPECT_EQ(rowsSeen, 2 * 5 + 4 + 2);  // self-hits of 2 scenes at 5 offsets, 4 contact cores, 2 nan/inf
 }
 
 TEST(StabilityRender, ErrorBoundImagesStayWithinTwoPercent) {
@@ -162,11 +165,16 @@ TEST(StabilityRender, Ulp256LightsTheContactShadowAt1e5) {
 }
 
 TEST(StabilityRender, NoImageHasNanOrInf) {
-  for (const std::string id : {"S4", "S12"})
+  for (const std::string id : {"S4", "S12"}) {
+    int rowsSeen = 0;
     for (const Result& r : rows(id))
       if (parse(r).measure == "nan/inf") {
+        ++rowsSeen;
+        EXPECT_GT(r.trials, 0u) << show(r);
         EXPECT_EQ(r.failures, 0u) << show(r);
       }
+    EXPECT_EQ(rowsSeen, 6) << id;  // 2 scenes × 3 offset methods
+  }
 }
 
 TEST(StabilityRender, ErrorBoundIsScaleInvariant) {
@@ -183,11 +191,14 @@ TEST(StabilityRender, ErrorBoundIsScaleInvariant) {
 TEST(StabilityRender, FixedOffsetsAreNotScaleInvariant) {
   // At 1e-4 both the fixed epsilon and the 256-ULP step (fixed near the origin) are large against
   // the scene: whitted.json's glass and mirror show it.
+  int rowsSeen = 0;
   for (const Result& r : rows("S12")) {
     const Parsed p = parse(r);
     if (r.method == "error-bound" || p.measure != "pixels" || p.scene != "whitted" || p.value != 1e-4) continue;
+    ++rowsSeen;
     EXPECT_GT(rate(r), 0.01) << show(r);
   }
+  EXPECT_EQ(rowsSeen, 2);  // epsilon=1e-4 and ulp256
 }
 
 }  // namespace
