@@ -1,5 +1,6 @@
-// Reading EXR images back, comparing framebuffers, and the regression references in
-// tests/reference: each scene renders within its stored tolerance of the image it gave before.
+// Reading EXR images back, comparing framebuffers, and the regression pins in tests/reference:
+// each scene renders within its stored tolerance of the image it gave before (a pin, written by rt
+// itself), and each pin agrees with the double-precision naive reference (the independent check).
 #include "image_compare.h"
 
 #include <sys/wait.h>
@@ -29,6 +30,7 @@
 #include "embree_intersector.h"
 #include "image_output.h"
 #include "input_error.h"
+#include "naive_intersector.h"
 #include "renderer.h"
 #include "scene_loader.h"
 
@@ -421,7 +423,7 @@ TEST(Describe, OneLineWithTheFigures) {
             "compare REF: RMSE 0.0e+00, max |Δ| 0.0e+00, 0.00% of pixels (0) over 0e+00");
 }
 
-// ---- regression references ----
+// ---- regression pins: images rt wrote, kept to catch any change ----
 
 namespace {
 
@@ -458,7 +460,7 @@ fs::path sceneFor(const fs::path& reference) {
 
 }  // namespace
 
-TEST(Regression, EveryReferenceHasASceneAndATolerance) {
+TEST(RegressionPin, EveryPinHasASceneAndATolerance) {
   const std::vector<fs::path> refs = referenceImages();
   ASSERT_GE(refs.size(), 2u);
   for (const fs::path& ref : refs) {
@@ -475,7 +477,7 @@ TEST(Regression, EveryReferenceHasASceneAndATolerance) {
   }
 }
 
-TEST(Regression, ScenesRenderAsTheirReferences) {
+TEST(RegressionPin, ScenesRenderAsTheirPins) {
   const std::vector<fs::path> refs = referenceImages();
   ASSERT_GE(refs.size(), 2u);
   for (const fs::path& ref : refs) {
@@ -501,6 +503,34 @@ TEST(Regression, ScenesRenderAsTheirReferences) {
   }
 }
 
+// The pins' independent check: rendered by the naive backend in double with the watertight test,
+// the accuracy reference, each pin matches to a few float roundings wherever a pixel's rays take the
+// same path; a path that flips (a silhouette, a shadow or refraction edge met within rounding) may
+// differ by anything, and such pixels are few.
+TEST(RegressionPin, PinsAgreeWithTheDoubleNaiveReference) {
+  const std::vector<fs::path> refs = referenceImages();
+  ASSERT_GE(refs.size(), 2u);
+  rt::NaiveOptions naiveDouble;
+  naiveDouble.precision = rt::Precision::Double;
+  naiveDouble.triangleTest = rt::TriangleTest::Watertight;
+  for (const fs::path& ref : refs) {
+    SCOPED_TRACE(ref.filename().string());
+    const Framebuffer pin = rt::readExr(ref);
+    std::vector<std::string> warnings;
+    rt::Scene scene = rt::loadScene(sceneFor(ref), warnings);
+    scene.image.width = pin.width;
+    scene.image.height = pin.height;
+    const rt::NaiveIntersector naive(scene, naiveDouble);
+    const Framebuffer reference = rt::render(scene, naive).image;
+    // 1e-4 is far above float rounding in shading (1e-6) and below one 8-bit sRGB step (>= 3e-4);
+    // the pixels whose path flips get 0.1% of the image, the bound the mesh-scene backend tests use.
+    const rt::ImageComparison c = rt::compareImages(pin, reference, 1e-4);
+    std::printf("%s\n", rt::describe(c, ref.filename().string() + " against naive double", 1e-4).c_str());
+    EXPECT_LE(c.pixelsOver, pin.pixels.size() / 1000) << rt::describe(c, ref.string(), 1e-4);
+    EXPECT_LT(c.rmse, 1e-3) << rt::describe(c, ref.string(), 1e-4);
+  }
+}
+
 // ---- the CLI: rt render --compare REF [--tolerance E] ----
 
 namespace {
@@ -519,13 +549,6 @@ class CompareCli : public TempDir {
     return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out) + slurp(err)};
   }
 
-  // Whether `rt render` has --compare yet; until it does there is nothing to test.
-  bool cliHasCompare() {
-    const Result help = run("render --help");
-    EXPECT_EQ(help.status, 0) << "cannot run " << RT_BINARY << ": " << help.output;
-    return help.output.find("--compare") != std::string::npos;
-  }
-
   std::string renderArgs() const {
     return "render " + (kSource / "scenes" / "whitted.json").string() + " --width 160 --height 120 -q -o " +
            (dir_ / "x.exr").string();
@@ -536,9 +559,6 @@ class CompareCli : public TempDir {
 }  // namespace
 
 TEST_F(CompareCli, MatchingRenderExitsZero) {
-  const bool hasCompare = cliHasCompare();
-  ASSERT_FALSE(HasFailure());
-  if (!hasCompare) GTEST_SKIP() << "rt render has no --compare option yet";
   const Result r = run(renderArgs() + " --compare " + reference_.string() + " --tolerance 1e-4");
   EXPECT_EQ(r.status, 0) << r.output;
   // The describe() line; the reference may be named as given or by its file name.
@@ -549,9 +569,6 @@ TEST_F(CompareCli, MatchingRenderExitsZero) {
 }
 
 TEST_F(CompareCli, OnePixelOffExitsThreeAndSaysWhere) {
-  const bool hasCompare = cliHasCompare();
-  ASSERT_FALSE(HasFailure());
-  if (!hasCompare) GTEST_SKIP() << "rt render has no --compare option yet";
   Framebuffer perturbed = rt::readExr(reference_);
   perturbed.at(37, 51).y += 0.5f;
   const fs::path copy = dir_ / "perturbed.exr";
