@@ -1,7 +1,8 @@
 // Ray/triangle tests: hand-computed hits and misses for every method in float and double,
-// agreement with a double-precision watertight reference on random interior hits, rays through the
+// agreement with a long-double Cramer's-rule reference on random interior hits, rays through the
 // shared edge of two triangles (which only the watertight test is sure to catch), and the names.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iterator>
@@ -280,6 +281,25 @@ InteriorRay randomInteriorRay(std::mt19937& rng) {
   }
 }
 
+// The exact hit of o + t·d with a + u·(b − a) + v·(c − a), by Cramer's rule on that 3×3 system in
+// long double (x87 extended, 64-bit significand): none of the methods under test, and 11 bits
+// finer than double. Its own error is a few 2^-64 relative for these well-shaped triangles.
+struct ExactHit {
+  long double t, u, v;
+};
+
+ExactHit cramer(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, const dvec3& c) {
+  using L = long double;
+  const auto sub = [](const dvec3& p, const dvec3& q) { return std::array<L, 3>{L(p.x) - L(q.x), L(p.y) - L(q.y), L(p.z) - L(q.z)}; };
+  const std::array<L, 3> e1 = sub(b, a), e2 = sub(c, a), s = sub(o, a), md = {-L(d.x), -L(d.y), -L(d.z)};
+  // Columns (e1, e2, −d) times (u, v, t) equal s = o − a.
+  const auto det = [](const std::array<L, 3>& x, const std::array<L, 3>& y, const std::array<L, 3>& z) {
+    return x[0] * (y[1] * z[2] - y[2] * z[1]) - y[0] * (x[1] * z[2] - x[2] * z[1]) + z[0] * (x[1] * y[2] - x[2] * y[1]);
+  };
+  const L D = det(e1, e2, md);
+  return {det(e1, e2, s) / D, det(s, e2, md) / D, det(e1, s, md) / D};
+}
+
 }  // namespace
 
 // Tolerances, fixed before measuring: float |Δt|/t ≤ 1e-4, |Δu|, |Δv| ≤ 1e-4; double 1e-10. Why:
@@ -288,7 +308,8 @@ InteriorRay randomInteriorRay(std::mt19937& rng) {
 // the normal), and its barycentrics by that over the smallest height h. Here R/h ≤ 29 and
 // 1/cos θ ≤ 2, about 1.7e-5 in float and 3e-14 in double at worst, and t is no worse conditioned
 // (the origin is at least half a size away): the tolerances leave a margin of 6 in float and
-// 3000 in double. The reference is the double watertight test on exactly the values the method saw.
+// 3000 in double. The reference is Cramer's rule in long double on exactly the values the method
+// saw, so the double watertight test is checked too rather than compared with itself.
 TYPED_TEST(TriangleTestsTest, AllMethodsAgreeOnInteriorHits) {
   using T = TypeParam;
   using V = glm::vec<3, T>;
@@ -300,18 +321,18 @@ TYPED_TEST(TriangleTestsTest, AllMethodsAgreeOnInteriorHits) {
   for (int i = 0; i < kRays; ++i) {
     const InteriorRay r = randomInteriorRay(rng);
     const V a(r.a), b(r.b), c(r.c), o(r.o), d(r.d);
-    const auto ref = rt::intersectWatertight<double>(widen(o), widen(d), widen(a), widen(b), widen(c), 0.0,
-                                                     kInfT<double>);
-    ASSERT_TRUE(ref.hit) << "ray " << i;
+    const ExactHit ref = cramer(widen(o), widen(d), widen(a), widen(b), widen(c));
+    ASSERT_GT(ref.t, 0.0L) << "ray " << i;
+    ASSERT_GT(std::min({ref.u, ref.v, 1.0L - ref.u - ref.v}), 0.0L) << "ray " << i;  // the float rounding kept it inside
     for (int k = 0; k < 6; ++k) {
       const auto h = hit<T>(rt::kTriangleTests[k], o, d, a, b, c);
       if (!h.hit) {
         ++misses[k];
         continue;
       }
-      worstT[k] = std::max(worstT[k], std::abs(double(h.t) - ref.t) / ref.t);
-      worstU[k] = std::max(worstU[k], std::abs(double(h.u) - ref.u));
-      worstV[k] = std::max(worstV[k], std::abs(double(h.v) - ref.v));
+      worstT[k] = std::max(worstT[k], double(std::abs((long double)h.t - ref.t) / ref.t));
+      worstU[k] = std::max(worstU[k], double(std::abs((long double)h.u - ref.u)));
+      worstV[k] = std::max(worstV[k], double(std::abs((long double)h.v - ref.v)));
     }
   }
   for (int k = 0; k < 6; ++k) {
