@@ -70,23 +70,55 @@ rt::Scene topHalfCovered() {
   return s;
 }
 
+// The samples of a pixel in its covered half, as the strata lie: sample s sits in column s mod g
+// and row (⌊s/g⌋ + s mod g) mod g of the g × g grid (renderer.cpp's Latin order). A stratum wholly
+// on the covered side (x < 1/2, or the top half) counts for sure, one the edge runs through may go
+// either way with its jitter: the count lies in [sure, sure + straddling].
+struct CoverageCount {
+  int sure = 0, straddling = 0;
+};
+
+CoverageCount coveredStrata(int spp, bool horizontal) {
+  const int g = int(std::ceil(std::sqrt(double(spp))));
+  CoverageCount c;
+  for (int s = 0; s < spp; ++s) {
+    const int column = s % g, row = (s / g + column) % g;
+    const int cell = horizontal ? row : column;  // rows count from the top, columns from the left
+    if (2 * (cell + 1) <= g) ++c.sure;                  // the stratum ends at or before 1/2
+    else if (2 * cell < g) ++c.straddling;              // it starts before 1/2 and ends after
+  }
+  return c;
+}
+
 TEST(Stratified, SampleCountsThatAreNotSquaresStillCoverThePixel) {
   for (int spp : {2, 3, 5, 8}) {
-    const int grid = int(std::ceil(std::sqrt(double(spp))));
     for (bool horizontal : {false, true}) {
+      SCOPED_TRACE(testing::Message() << "spp " << spp << ", horizontal " << horizontal);
       rt::Scene s = horizontal ? topHalfCovered() : halfCovered(0.5f);
       s.image.spp = spp;
       const float covered = renderScene(s).image.at(0, 0).x / s.materials[1].emission.x;
-      // Two samples sit in opposite strata, one in each half: exact (row-order strata put both in
-      // the top half and saw 0 for the horizontal edge). Otherwise the columns (rows) hold
-      // ⌈N/g⌉ or ⌊N/g⌋ samples each and the straddled ones are jittered: within 0.3 of 0.5 for
-      // these N, where a row-order choice could miss a whole half.
-      if (spp == 2) {
-        EXPECT_FLOAT_EQ(covered, 0.5f) << "spp 2, horizontal " << horizontal;
+      // The pixel is k·e·(1/N) for k covered samples: k·fl(1/N) is within an ULP of k/N, and N·that
+      // within 1e-6 of the integer k.
+      const double k = double(covered) * spp;
+      EXPECT_NEAR(k, std::round(k), 1e-5);
+      const CoverageCount c = coveredStrata(spp, horizontal);
+      EXPECT_GE(std::lround(k), c.sure);
+      EXPECT_LE(std::lround(k), c.sure + c.straddling);
+      // An even grid puts the edge on a strata line: exact. Row-order strata (sample s in row ⌊s/g⌋)
+      // would put both samples of spp 2 in the top half and see 0 for the horizontal edge.
+      if (c.straddling == 0) {
+        EXPECT_NEAR(covered, float(c.sure) / float(spp), 1e-6f);
       }
-      EXPECT_NEAR(covered, 0.5f, 0.3f) << "spp " << spp << ", grid " << grid << ", horizontal " << horizontal;
     }
   }
+  // What the pattern gives, worked by hand: spp 2 is one sample per half either way; spp 3 puts
+  // two of three samples in column 0 and one in row 0; spp 5 (g = 3) has 2 sure in column 0.
+  EXPECT_EQ(coveredStrata(2, false).sure, 1);
+  EXPECT_EQ(coveredStrata(2, true).sure, 1);
+  EXPECT_EQ(coveredStrata(3, false).sure, 2);
+  EXPECT_EQ(coveredStrata(3, true).sure, 1);
+  EXPECT_EQ(coveredStrata(5, false).sure, 2);
+  EXPECT_EQ(coveredStrata(5, false).straddling, 2);
 }
 
 TEST(Stratified, JitterEstimatesAnOffGridEdge) {

@@ -613,6 +613,10 @@ TYPED_TEST(CylinderTest, MatchesIndependentReference) {
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   const dvec3 base(1, 2, 3), top(1.5, 4.5, 2.2);
   const double radius = 0.7;
+  // The roots carry a few roundings (ε) of coefficients of scale |o − base|² ≤ 100, magnified by at
+  // most 1/(half-chord) ≤ 1/0.012 at the 1e-4 tangency margin: ~1e-12 in double (measured 1.4e-14).
+  // Float keeps 1e-4 (measured 1.1e-6): its inputs' rounding to float moves the roots by more.
+  const double tolerance = std::is_same_v<T, float> ? 1e-4 : 1e-11;
   int compared = 0, hits = 0, mismatches = 0;
   for (int i = 0; i < 20000; ++i) {
     const bool caps = i % 2 == 0;
@@ -630,7 +634,7 @@ TYPED_TEST(CylinderTest, MatchesIndependentReference) {
     hits += r.count;
     bool same = r.count == int(ref.size());
     for (int k = 0; same && k < r.count; ++k)
-      same = std::abs(double(r.t[k]) - ref[k].t) <= 1e-4 * (1 + ref[k].t) && r.part[k] == ref[k].part;
+      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) && r.part[k] == ref[k].part;
     if (!same) ++mismatches;
   }
   EXPECT_GT(compared, 15000);
@@ -644,6 +648,9 @@ TYPED_TEST(BoxTest, MatchesIndependentReference) {
   std::mt19937 rng(13);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   const dvec3 mn(-1, 0.5, 2), mx(0.5, 2, 2.75);
+  // A face's t is one subtraction and one division (or a reciprocal's product) in both: in double
+  // an ULP or two of t ≤ 10, within 1e-13; float keeps 1e-5 for its inputs' rounding (measured 9e-8).
+  const double tolerance = std::is_same_v<T, float> ? 1e-5 : 1e-13;
   int compared = 0, hits = 0, mismatches = 0;
   for (int i = 0; i < 20000; ++i) {
     const dvec3 target = 0.5 * (mn + mx) + 1.2 * dvec3(uniform(rng), uniform(rng), uniform(rng));
@@ -658,7 +665,7 @@ TYPED_TEST(BoxTest, MatchesIndependentReference) {
     hits += r.count;
     bool same = r.count == int(ref.size());
     for (int k = 0; same && k < r.count; ++k)
-      same = std::abs(double(r.t[k]) - ref[k].t) <= 1e-5 * (1 + ref[k].t) && r.face[k] == ref[k].part;
+      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) && r.face[k] == ref[k].part;
     if (!same) ++mismatches;
   }
   EXPECT_GT(compared, 15000);

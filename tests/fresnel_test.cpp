@@ -89,9 +89,17 @@ TEST(Fresnel, FiniteAtTheCriticalAngleGrazingAndMatchedIndices) {
     const float exact = shade::fresnelExact(cosI, 1.5f, 1.0f);
     const float schlick = shade::fresnelSchlick(cosI, 1.5f, 1.0f);
     EXPECT_TRUE(std::isfinite(exact) && std::isfinite(schlick)) << cosI;
-    EXPECT_NEAR(exact, 1.0f, 0.05f) << cosI;  // R rises steeply to 1 at the critical angle
-    EXPECT_NEAR(schlick, 1.0f, 0.05f) << cosI;
+    // Past the float decision R is computed in double and rounded: r_s, r_p and their mean each
+    // round once near 1 (≤ 6e-8), so 1 − R is the independent transmittance to within 2e-7.
+    EXPECT_NEAR(exact, 1.0 - transmittance(cosI, 1.5, 1.0), 2e-7) << cosI;
+    // Schlick takes cos θ_t = √(1 − η²(1 − cos²θ_i)) in float: the product carries ≤ 4 roundings
+    // of u = 2^-24, so 1 − sin²θ_t ≤ 4u here, cos θ_t ≤ 2√u, and 1 − R ≤ 5(1 − R0)·2√u = 2.3e-3.
+    const double r0 = 0.04, u = std::ldexp(1.0, -24);
+    EXPECT_LE(schlick, 1.0f) << cosI;
+    EXPECT_LE(1.0 - schlick, 5.0 * (1.0 - r0) * 2.0 * std::sqrt(u)) << cosI;
   }
+  // One of the three lies short of the critical angle (R < 1 there): the bounds above see a value.
+  EXPECT_LT(shade::fresnelExact(std::nextafter(cosCritical, 1.0f), 1.5f, 1.0f), 1.0f);
   // Grazing: everything reflects, from either side.
   for (const Interface& side : {kEntering, kLeaving}) {
     EXPECT_EQ(shade::fresnelExact(0.0f, side.etaI, side.etaT), 1.0f) << side.etaI;

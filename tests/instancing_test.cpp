@@ -148,10 +148,10 @@ TEST(Instancing, HitsLandWherePredicted) {
         EXPECT_EQ(hit.instance, i);
         EXPECT_EQ(hit.shape, 0u);
         EXPECT_EQ(hit.prim, aim.prim);
-        // The ray's inputs are rounded to float (relative 6e-8) and the triangle tests add a few
-        // roundings more: 1e-5 is about 80 float ULPs of t = 5, and far below the misplacement
-        // any wrong transform would give (≥ 0.1 here).
-        EXPECT_NEAR(hit.t, 5.0f, 5e-5f);
+        // The ray's origin (|coordinates| < 8) rounds to float by ≤ 4.8e-7 per axis, which moves t
+        // by ≤ 1e-6 for these rays (|d·n| ≥ 0.97|d|); the tests round t a few times more (ULP of 5 is
+        // 4.8e-7): 5e-6, ten ULPs, and far below any wrong transform's misplacement (≥ 0.1 here).
+        EXPECT_NEAR(hit.t, 5.0f, 5e-6f);
         EXPECT_NEAR(hit.u, aim.u, 1e-5f);
         EXPECT_NEAR(hit.v, aim.v, 1e-5f);
       }

@@ -516,10 +516,12 @@ TEST(QuadraticForms, CylinderBoundsAreHonestNearTheSide) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The default form is the stable one, and its results are bit for bit those the routines gave
-// before the textbook form was added (recorded from that version with the project's flags:
-// -ffp-contract=off and correctly rounded IEEE operations only, so any conforming build
-// reproduces them). Inputs are the decimal literals as double, converted to T.
+// Regression pins: the default form is the stable one, and its results are bit for bit those the
+// routines gave before the textbook form was added (hex values rt itself produced, recorded from
+// that version with the project's flags: -ffp-contract=off and correctly rounded IEEE operations
+// only, so any conforming build reproduces them). A pin says nothing changed, not that the value
+// is right: PinnedCasesAgreeWithTheLongDoubleReference checks each against a long-double solution.
+// Inputs are the decimal literals as double, converted to T.
 
 namespace {
 
@@ -541,7 +543,7 @@ struct CylinderCase {
   uint8_t part[2];
 };
 
-const SphereCase kSphereCases[] = {
+const SphereCase kPinnedSphereCases[] = {
     {{0.3, -0.7, 5.2}, {-0.11, 0.13, -1.0}, {0.1, -0.2, 0.05}, 1.3, 2,
      {0x1.ef53aap+1f, 0x1.93c7d8p+2f}, {0x1.ef53acc72ca6ap+1, 0x1.93c7db7e0f9d5p+2}},
     {{123.25, -40.5, 77.125}, {-0.8, 0.25, -0.5}, {1.5, -2.25, 0.5}, 2.75, 2,
@@ -551,7 +553,7 @@ const SphereCase kSphereCases[] = {
      {0x1.387d9ap+13f, 0x1.38801ep+13f}, {0x1.387d999a50a58p+13, 0x1.38801d41a60c5p+13}},
 };
 
-const CylinderCase kCylinderCases[] = {
+const CylinderCase kPinnedCylinderCases[] = {
     {{-5.5, 0.3, 1.1}, {1.0, -0.05, 0.02}, {0, 0, 0}, {0, 0, 2}, 1, true, 2,
      {0x1.202dfap+2f, 0x1.9ffaep+2f}, {0x1.202df8e633ac2p+2, 0x1.9ffae2b63506ap+2}, {0, 0}},
     {{-8.5, 8.1, 4.2}, {2, -1.1, 0.3}, {1, 2, 3}, {2, 4, 5}, 2, false, 2,
@@ -564,12 +566,12 @@ const CylinderCase kCylinderCases[] = {
 
 }  // namespace
 
-TYPED_TEST(QuadraticFormsTest, DefaultIsTheStableFormBitForBit) {
+TYPED_TEST(QuadraticFormsTest, RegressionPinDefaultIsTheStableFormBitForBit) {
   using T = TypeParam;
   using V = glm::vec<3, T>;
   const bool isFloat = std::is_same_v<T, float>;
   int i = 0;
-  for (const SphereCase& k : kSphereCases) {
+  for (const SphereCase& k : kPinnedSphereCases) {
     SCOPED_TRACE(testing::Message() << "sphere case " << i++);
     const V o(k.o), d(k.d), c(k.c);
     const auto byDefault = rt::intersectSphere<T>(o, d, c, T(k.r), T(0), kInfT<T>);
@@ -583,7 +585,7 @@ TYPED_TEST(QuadraticFormsTest, DefaultIsTheStableFormBitForBit) {
     }
   }
   i = 0;
-  for (const CylinderCase& k : kCylinderCases) {
+  for (const CylinderCase& k : kPinnedCylinderCases) {
     SCOPED_TRACE(testing::Message() << "cylinder case " << i++);
     const V o(k.o), d(k.d), base(k.base), top(k.top);
     const auto byDefault = rt::intersectCylinder<T>(o, d, base, top, T(k.r), k.caps, T(0), kInfT<T>);
@@ -597,6 +599,83 @@ TYPED_TEST(QuadraticFormsTest, DefaultIsTheStableFormBitForBit) {
       EXPECT_EQ(stable.t[j], expected) << j;
       EXPECT_EQ(byDefault.part[j], k.part[j]) << j;
       EXPECT_EQ(stable.part[j], k.part[j]) << j;
+    }
+  }
+}
+
+namespace {
+
+// Every hit of the capped or open cylinder, in long double from the values T saw: the side's two
+// roots of the infinite cylinder kept within the slab, and each cap plane's crossing kept within
+// the radius; sorted by t, with the part (side 0, base cap 1, top cap 2).
+struct LdHit {
+  LD t;
+  int part;
+};
+
+std::vector<LdHit> referenceCylinderHits(const dvec3& o, const dvec3& d, const dvec3& base, const dvec3& top, double r,
+                                         bool caps) {
+  const LVec axis = lvec(top) - lvec(base);
+  const LD len = std::sqrt(dot(axis, axis));
+  const LVec w = (1 / len) * axis;
+  const LVec g = lvec(o) - lvec(base), dd = lvec(d);
+  std::vector<LdHit> hits;
+  for (LD t : referenceRoots(g - dot(g, w) * w, dd - dot(dd, w) * w, LD(r))) {
+    const LD z = dot(g + t * dd, w);
+    if (z >= 0 && z <= len) hits.push_back({t, 0});
+  }
+  if (caps && dot(dd, w) != 0)
+    for (int cap = 1; cap <= 2; ++cap) {
+      const LD t = ((cap == 1 ? LD(0) : len) - dot(g, w)) / dot(dd, w);
+      const LVec radial = (g + t * dd) - dot(g + t * dd, w) * w;
+      if (dot(radial, radial) <= LD(r) * LD(r)) hits.push_back({t, cap});
+    }
+  std::erase_if(hits, [](const LdHit& h) { return h.t <= 0; });
+  std::sort(hits.begin(), hits.end(), [](const LdHit& a, const LdHit& b) { return a.t < b.t; });
+  return hits;
+}
+
+}  // namespace
+
+// The pins' independent check: each pinned t against the long-double roots for exactly the inputs T
+// saw. The stable form's roots carry a few roundings of t itself and of the inputs' differences,
+// whose rounding moves t by at most (|o − c| / |d|)·u: 16u (8 ULPs) of max(t, |o − c| / |d|) covers
+// that with a margin of 4 over the worst measured (the far cases at 3.7e4 and 4.5e3 included); a
+// wrong root or part is off by far more.
+TYPED_TEST(QuadraticFormsTest, PinnedCasesAgreeWithTheLongDoubleReference) {
+  using T = TypeParam;
+  using V = glm::vec<3, T>;
+  const bool isFloat = std::is_same_v<T, float>;
+  const LD u = LD(std::numeric_limits<T>::epsilon()) / 2;
+  int i = 0;
+  for (const SphereCase& k : kPinnedSphereCases) {
+    SCOPED_TRACE(testing::Message() << "sphere case " << i++);
+    const V o(k.o), d(k.d), c(k.c);
+    const std::vector<LD> ref = referenceRoots(lvec(widen(o)) - lvec(widen(c)), lvec(widen(d)), LD(widen(T(k.r))));
+    std::vector<LD> ahead;
+    for (LD t : ref)
+      if (t > 0) ahead.push_back(t);
+    ASSERT_EQ(int(ahead.size()), k.count);
+    const LD reach = std::sqrt(dot(lvec(widen(o)) - lvec(widen(c)), lvec(widen(o)) - lvec(widen(c))) /
+                               dot(lvec(widen(d)), lvec(widen(d))));
+    for (int j = 0; j < k.count; ++j) {
+      const LD pinned = isFloat ? LD(k.tf[j]) : LD(k.td[j]);
+      EXPECT_LE(std::abs(pinned - ahead[size_t(j)]), 16 * u * std::max(ahead[size_t(j)], reach)) << j;
+    }
+  }
+  i = 0;
+  for (const CylinderCase& k : kPinnedCylinderCases) {
+    SCOPED_TRACE(testing::Message() << "cylinder case " << i++);
+    const V o(k.o), d(k.d), base(k.base), top(k.top);
+    const std::vector<LdHit> ref =
+        referenceCylinderHits(widen(o), widen(d), widen(base), widen(top), widen(T(k.r)), k.caps);
+    ASSERT_EQ(int(ref.size()), k.count);
+    const LD reach = std::sqrt(dot(lvec(widen(o)) - lvec(widen(base)), lvec(widen(o)) - lvec(widen(base))) /
+                               dot(lvec(widen(d)), lvec(widen(d))));
+    for (int j = 0; j < k.count; ++j) {
+      const LD pinned = isFloat ? LD(k.tf[j]) : LD(k.td[j]);
+      EXPECT_LE(std::abs(pinned - ref[size_t(j)].t), 16 * u * std::max(ref[size_t(j)].t, reach)) << j;
+      EXPECT_EQ(ref[size_t(j)].part, int(k.part[j])) << j;
     }
   }
 }
