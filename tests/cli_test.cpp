@@ -1,8 +1,13 @@
 // The rt binary as a user runs it: exit codes, messages, outputs, determinism across threads.
+#include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
+#include <spawn.h>
+#include <sys/inotify.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +15,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -30,11 +36,29 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// Starts rt with `args` as this process's child, its output discarded; the child's pid, or -1.
+pid_t spawnRt(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {RT_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int failed = posix_spawn(&pid, RT_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return failed ? -1 : pid;
+}
+
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("rt_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::replace(name.begin(), name.end(), '/', '_');  // a parameterised test's name: one folder, not two
+    dir_ = fs::temp_directory_path() / ("rt_cli_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -134,18 +158,23 @@ TEST_F(Cli, RendersAndReportsStats) {
   EXPECT_TRUE(j["seconds"].contains("bvh_build"));
 }
 
-// The start-up milestones come in the order the work happens, all after the process started,
-// and the first tile's wall-clock time falls inside this test's own window around the run.
+// The start-up milestones come in the order the work happens, and each lies inside the run as the
+// launcher saw it: causality, not speed. The only slack is the kernel's clock tick, to which the
+// process's start time is known.
 TEST_F(Cli, StatsGiveStartupMilestonesInOrder) {
   const fs::path scene = write("startup.json", kSmallScene);
   const fs::path stats = dir_ / "startup_stats.json";
   const auto wall = [] {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   };
+  const double tick = 1.0 / double(sysconf(_SC_CLK_TCK));
   const double before = wall();
-  const Result r = run("render " + scene.string() + " -o " + (dir_ / "s.png").string() + " --stats " + stats.string());
+  const pid_t pid = spawnRt({"render", scene.string(), "-q", "-o", (dir_ / "s.png").string(), "--stats", stats.string()});
+  ASSERT_GT(pid, 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   const double after = wall();
-  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
   const auto s = nlohmann::json::parse(slurp(stats))["startup"];
   const double command = s["command"], loaded = s["scene_loaded"], built = s["bvh_built"], tile = s["first_tile"],
                written = s["images_written"], tileUnix = s["first_tile_unix"];
@@ -154,11 +183,12 @@ TEST_F(Cli, StatsGiveStartupMilestonesInOrder) {
   EXPECT_LE(loaded, built);
   EXPECT_LE(built, tile);
   EXPECT_LE(tile, written);
-  EXPECT_GT(tileUnix, before);
-  EXPECT_LT(tileUnix, after);
-  // The process started inside the window too, to the kernel's 10 ms tick.
-  EXPECT_GT(tileUnix - tile, before - 0.011);
-  EXPECT_LT(tileUnix - tile, after);
+  // The first tile finished while the launcher waited, and the process started after the launch.
+  EXPECT_GE(tileUnix, before);
+  EXPECT_LE(tileUnix, after);
+  EXPECT_GE(tileUnix - tile, before - tick);
+  // Nothing the process timed can have taken longer than the launcher waited for all of it.
+  EXPECT_LE(written, after - before + tick);
 }
 
 TEST_F(Cli, DefaultOutputNameFollowsTheScene) {
@@ -300,38 +330,57 @@ TEST_F(Cli, DeepNestingIsRejectedQuickly) {
   EXPECT_LT(r.err.size(), 300u);  // one short line, not a pointer per level
 }
 
+// SIGTERM while the image is being written: the handler removes the temporary file and the image
+// already there stays as it was. The signal goes when inotify reports the temporary file, and the
+// process is stopped first to see the write still in progress, so no timing decides the outcome.
 TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
-  // Sky only: the render takes a fraction of a second, encoding 36 Mpixels to PNG a few seconds.
+  // Sky only: the render is quick, encoding 9 Mpixels to PNG takes far longer than stopping rt.
   const fs::path scene = write("sky.json", R"({"render": {"background": [0.3, 0.5, 0.7]}})");
   const fs::path png = dir_ / "big.png";
-  const std::string command = std::string(RT_BINARY) + " render " + scene.string() +
-                              " --quiet --width 6000 --height 6000 -o " + png.string() + " >/dev/null 2>&1 & echo $!";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  int pid = 0;
-  ASSERT_EQ(std::fscanf(pipe, "%d", &pid), 1);
-  ::pclose(pipe);
-  bool sawTemporary = false;
-  for (int i = 0; i < 2000 && !sawTemporary; ++i) {
-    for (const auto& entry : fs::directory_iterator(dir_))
-      if (entry.path().filename().string().rfind(".big.png.tmp", 0) == 0) sawTemporary = true;
-    if (!sawTemporary) ::usleep(2000);
+  std::ofstream(png) << "precious";
+  const auto isTemporary = [](const std::string& name) { return name.rfind(".big.png.tmp", 0) == 0; };
+  const int watch = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+  ASSERT_GE(watch, 0);
+  ASSERT_GE(::inotify_add_watch(watch, dir_.c_str(), IN_CREATE), 0);
+  const pid_t pid = spawnRt({"render", scene.string(), "--quiet", "--width", "3000", "--height", "3000", "-o", png.string()});
+  ASSERT_GT(pid, 0);
+  bool created = false;
+  int status = 0;
+  // Until the temporary file appears (or rt exits without one, or 5 minutes pass: a hang).
+  for (int idle = 0; !created && idle < 300;) {
+    pollfd p{watch, POLLIN, 0};
+    const int ready = ::poll(&p, 1, 1000);
+    if (ready > 0) {
+      alignas(inotify_event) char buffer[4096];
+      const ssize_t n = ::read(watch, buffer, sizeof buffer);
+      for (ssize_t at = 0; at < n;) {
+        const auto* e = reinterpret_cast<const inotify_event*>(buffer + at);
+        created |= e->len > 0 && isTemporary(e->name);
+        at += ssize_t(sizeof(inotify_event) + e->len);
+      }
+    } else if (::waitpid(pid, &status, WNOHANG) == pid) {
+      break;
+    } else {
+      ++idle;
+    }
   }
-  ::kill(pid, SIGTERM);
-  // Until the process is gone (or a zombie: it is not our child, so something else reaps it). On
-  // a loaded machine its clean-up can take more than a second or two to be scheduled.
-  auto running = [pid] {
-    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
-    std::string text((std::istreambuf_iterator<char>(stat)), std::istreambuf_iterator<char>());
-    const size_t close = text.rfind(')');
-    return close != std::string::npos && close + 2 < text.size() && text[close + 2] != 'Z';
-  };
-  for (int i = 0; i < 6000 && running(); ++i) ::usleep(5000);
-  ASSERT_FALSE(running()) << "rt did not exit within 30 s of SIGTERM";
-  if (!sawTemporary) GTEST_SKIP() << "the write was never caught in progress";
-  if (fs::exists(png)) GTEST_SKIP() << "the write finished before the signal arrived";
-  for (const auto& entry : fs::directory_iterator(dir_))
-    EXPECT_NE(entry.path().filename().string().rfind(".big.png.tmp", 0), 0u) << entry.path();
+  ::close(watch);
+  if (!created && ::waitpid(pid, &status, WNOHANG) == 0) ::kill(pid, SIGKILL), ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(created) << "rt ended (status " << status << ") without writing a temporary file";
+  ASSERT_EQ(::kill(pid, SIGSTOP), 0);
+  ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
+  ASSERT_TRUE(WIFSTOPPED(status)) << "status " << status;
+  bool inProgress = false;
+  for (const auto& entry : fs::directory_iterator(dir_)) inProgress |= isTemporary(entry.path().filename().string());
+  ASSERT_TRUE(inProgress) << "the write finished before rt was stopped";
+  ASSERT_EQ(slurp(png), "precious");
+  ASSERT_EQ(::kill(pid, SIGTERM), 0);  // pending until the process runs again
+  ASSERT_EQ(::kill(pid, SIGCONT), 0);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  // The handler re-raises the signal once it has cleaned up: death by SIGTERM, not an exit.
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
+  for (const auto& entry : fs::directory_iterator(dir_)) EXPECT_FALSE(isTemporary(entry.path().filename().string())) << entry.path();
+  EXPECT_EQ(slurp(png), "precious");
 }
 
 TEST_F(Cli, MissingSceneFileExitsTwo) {
