@@ -7,6 +7,7 @@
 
 #include "embree_intersector.h"
 #include "renderer.h"
+#include "scene_builder.h"
 #include "scene_loader.h"
 
 using glm::vec3;
@@ -17,26 +18,21 @@ namespace {
 // A 1×1 camera at the origin looking down −z with a 90° field: pixel x ∈ [0, 1] sees direction
 // (2x − 1, ·, −1). An emissive quad at z = −1 covers directions with x < edge.
 rt::Scene halfCovered(float edgeInPixel) {
-  rt::Scene s;
-  s.image.width = s.image.height = 1;
-  s.camera.from = vec3(0);
-  s.camera.to = vec3(0, 0, -1);
-  s.camera.fovY = 90.0f;
-  s.materials.push_back(rt::Material{});
-  s.materialNames.push_back("default");
+  rt::test::SceneBuilder b(1, 1);
+  b.camera().from = vec3(0);
+  b.camera().to = vec3(0, 0, -1);
+  b.camera().fovY = 90.0f;
   rt::Material glow;
   glow.diffuse = Color(0.0f);
   glow.emission = Color(1.0f, 2.0f, 4.0f);
-  s.materials.push_back(glow);
-  s.materialNames.push_back("glow");
+  b.material("glow", glow);  // material 1: the tests read its emission
   const float x = 2.0f * edgeInPixel - 1.0f;
   rt::TriangleMesh quad;
   quad.name = "quad";
   quad.positions = {vec3(-10, -10, -1), vec3(x, -10, -1), vec3(x, 10, -1), vec3(-10, 10, -1)};
   quad.triangles = {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)};
-  quad.material = 1;
-  s.meshes.push_back(quad);
-  return s;
+  b.mesh(quad, "glow");
+  return b.build();
 }
 
 rt::RenderResult renderScene(const rt::Scene& s) {

@@ -12,42 +12,23 @@
 #include "float_error.h"
 #include "image_output.h"
 #include "renderer.h"
+#include "scene_builder.h"
 #include "scene_loader.h"
 #include "surface_interaction.h"
 
 using glm::vec3;
 using rt::Color;
+using rt::test::SceneBuilder;
 
 namespace {
 
-uint32_t addMaterial(rt::Scene& scene, const rt::Material& m) {
-  scene.materials.push_back(m);
-  scene.materialNames.push_back(std::to_string(scene.materials.size()));
-  return uint32_t(scene.materials.size() - 1);
-}
-
-rt::Scene emptyScene(int width, int height) {
-  rt::Scene scene;
-  scene.image.width = width;
-  scene.image.height = height;
-  scene.materials.push_back(rt::Material{});
-  scene.materialNames.push_back("default");
-  return scene;
-}
-
-uint32_t nextId(const rt::Scene& s) { return uint32_t(s.spheres.size() + s.planes.size() + s.meshes.size()); }
-
-void addSphere(rt::Scene& s, vec3 c, float r, uint32_t material) { s.spheres.push_back({c, r, material, nextId(s)}); }
-void addPlane(rt::Scene& s, vec3 p, vec3 n, uint32_t material) { s.planes.push_back({p, glm::normalize(n), material, nextId(s)}); }
 // An axis-aligned quad at height y spanning [−h, h]² in x and z, facing +y.
-void addQuad(rt::Scene& s, float y, float h, uint32_t material) {
+rt::TriangleMesh quad(float y, float h) {
   rt::TriangleMesh m;
   m.name = "quad";
   m.positions = {vec3(-h, y, -h), vec3(h, y, -h), vec3(h, y, h), vec3(-h, y, h)};
   m.triangles = {glm::uvec3(0, 2, 1), glm::uvec3(0, 3, 2)};
-  m.material = material;
-  m.objectId = nextId(s);
-  s.meshes.push_back(m);
+  return m;
 }
 
 Color renderPixel(const rt::Scene& scene, rt::RayCounters* counters = nullptr) {
@@ -148,14 +129,15 @@ TEST(Render, MeshSceneLoadsItsObjAndShadesIt) {
 }
 
 TEST(Render, MinWeightCutsDimPaths) {
-  rt::Scene s = emptyScene(1, 1);
+  SceneBuilder b(1, 1);
   rt::Material mirror;
   mirror.reflect = Color(0.1f);
-  addPlane(s, vec3(0, 0, -1), vec3(0, 0, 1), addMaterial(s, mirror));
-  addPlane(s, vec3(0, 0, 6), vec3(0, 0, -1), 1);  // two facing mirrors
-  s.render.minWeight = 0.005f;  // weights 0.1, 0.01, then 0.001 is cut
+  b.material("mirror", mirror);
+  b.plane(vec3(0, 0, -1), vec3(0, 0, 1), "mirror");
+  b.plane(vec3(0, 0, 6), vec3(0, 0, -1), "mirror");  // two facing mirrors
+  b.render().minWeight = 0.005f;  // weights 0.1, 0.01, then 0.001 is cut
   rt::RayCounters counters;
-  renderPixel(s, &counters);
+  renderPixel(b.build(), &counters);
   EXPECT_EQ(counters.reflection, 2u);
   EXPECT_EQ(counters.cutByWeight, 1u);
   EXPECT_EQ(counters.cutByDepth, 0u);
@@ -169,27 +151,30 @@ rt::Framebuffer renderWithThreads(const rt::Scene& scene, int threads) {
 }
 
 rt::Scene busyScene(int width, int height) {
-  rt::Scene s = emptyScene(width, height);
-  s.camera.from = vec3(0, 2, 6);
-  s.render.ambient = Color(0.05f);
+  SceneBuilder b(width, height);
+  b.camera().from = vec3(0, 2, 6);
+  b.render().ambient = Color(0.05f);
   rt::Material floor;
   floor.checker = rt::Checker{Color(0.1f), 0.5f};
   floor.reflect = Color(0.2f);
-  addPlane(s, vec3(0, -1, 0), vec3(0, 1, 0), addMaterial(s, floor));
   rt::Material glass;
   glass.diffuse = Color(0.0f);
   glass.transmit = Color(0.9f);
   glass.reflect = Color(0.1f);
   glass.specular = Color(0.5f);
-  addSphere(s, vec3(-0.8f, 0, 0), 1.0f, addMaterial(s, glass));
   rt::Material mirror;
   mirror.reflect = Color(0.8f);
   mirror.diffuse = Color(0.1f);
-  addSphere(s, vec3(1.2f, 0, -0.5f), 1.0f, addMaterial(s, mirror));
-  addQuad(s, 1.8f, 0.6f, addMaterial(s, glass));
-  s.lights.push_back(rt::PointLight{vec3(3, 5, 4), Color(1.0f), vec3(1, 0.05f, 0)});
-  s.lights.push_back(rt::DirectionalLight{glm::normalize(vec3(-1, -2, -1)), Color(0.5f)});
-  return s;
+  b.material("floor", floor);
+  b.material("glass", glass);
+  b.material("mirror", mirror);
+  b.plane(vec3(0, -1, 0), vec3(0, 1, 0), "floor");
+  b.sphere(vec3(-0.8f, 0, 0), 1.0f, "glass");
+  b.sphere(vec3(1.2f, 0, -0.5f), 1.0f, "mirror");
+  b.mesh(quad(1.8f, 0.6f), "glass");
+  b.light(rt::PointLight{vec3(3, 5, 4), Color(1.0f), vec3(1, 0.05f, 0)});
+  b.light(rt::DirectionalLight{glm::normalize(vec3(-1, -2, -1)), Color(0.5f)});
+  return b.build();
 }
 }  // namespace
 
@@ -207,16 +192,17 @@ TEST(Render, OneAndTwoThreadsGiveIdenticalFramebuffers) {
 // offsets must keep lit pixels lit and the contact shadow dark.
 namespace {
 rt::Scene contactScene(float shift) {
-  rt::Scene s = emptyScene(160, 120);
+  SceneBuilder b(160, 120);
   const vec3 o(shift);
-  s.camera.from = o + vec3(0, 1.5f, 5);
-  s.camera.to = o + vec3(0, 0.5f, 0);
+  b.camera().from = o + vec3(0, 1.5f, 5);
+  b.camera().to = o + vec3(0, 0.5f, 0);
   rt::Material matte;
   matte.diffuse = Color(0.8f);
-  addPlane(s, o, vec3(0, 1, 0), addMaterial(s, matte));
-  addSphere(s, o + vec3(0, 1, 0), 1.0f, 1);
-  s.lights.push_back(rt::PointLight{o + vec3(1, 6, 2), Color(1.0f), vec3(1, 0, 0)});
-  return s;
+  b.material("matte", matte);
+  b.plane(o, vec3(0, 1, 0), "matte");
+  b.sphere(o + vec3(0, 1, 0), 1.0f, "matte");
+  b.light(rt::PointLight{o + vec3(1, 6, 2), Color(1.0f), vec3(1, 0, 0)});
+  return b.build();
 }
 }  // namespace
 
@@ -275,19 +261,21 @@ TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
   // A glass plane facing the camera, an emissive sphere behind the camera: the reflected share at
   // normal incidence is ((η − 1)/(η + 1))² = 0.04 of k_t; the transmitted ray sees black.
   for (auto model : {rt::shade::FresnelModel::Exact, rt::shade::FresnelModel::Schlick}) {
-    rt::Scene s = emptyScene(1, 1);
+    SceneBuilder b(1, 1);
     rt::Material glass;
     glass.diffuse = Color(0.0f);
     glass.transmit = Color(1.0f);
     glass.fresnel = model;
-    addPlane(s, vec3(0), vec3(0, 0, 1), addMaterial(s, glass));
     rt::Material glow;
     glow.diffuse = Color(0.0f);
     glow.emission = Color(2.0f, 3.0f, 4.0f);
-    addSphere(s, vec3(0, 0, 10), 1.0f, addMaterial(s, glow));
-    expectRelative(renderPixel(s), 0.04f * glow.emission, 1e-5f);
-    s.materials[1].fresnel = rt::shade::FresnelModel::None;  // classic: k_r = 0 reflects nothing
-    EXPECT_EQ(renderPixel(s), Color(0.0f));
+    b.material("glass", glass);
+    b.material("glow", glow);
+    b.plane(vec3(0), vec3(0, 0, 1), "glass");
+    b.sphere(vec3(0, 0, 10), 1.0f, "glow");
+    expectRelative(renderPixel(b.build()), 0.04f * glow.emission, 1e-5f);
+    b.material("glass").fresnel = rt::shade::FresnelModel::None;  // classic: k_r = 0 reflects nothing
+    EXPECT_EQ(renderPixel(b.build()), Color(0.0f));
   }
 }
 

@@ -14,12 +14,14 @@
 #include "embree_intersector.h"
 #include "naive_intersector.h"
 #include "renderer.h"
+#include "scene_builder.h"
 #include "surface_interaction.h"
 
 using glm::dmat4;
 using glm::dvec3;
 using glm::vec3;
 using rt::Color;
+using rt::test::SceneBuilder;
 
 namespace {
 
@@ -41,24 +43,12 @@ std::vector<Backend> backends() {
   };
 }
 
-rt::Scene emptyScene(int width, int height) {
-  rt::Scene scene;
-  scene.image.width = width;
-  scene.image.height = height;
-  scene.materials.push_back(rt::Material{});
-  scene.materialNames.push_back("default");
-  return scene;
-}
-
-uint32_t addMaterial(rt::Scene& scene, const rt::Material& m) {
-  scene.materials.push_back(m);
-  scene.materialNames.push_back("m" + std::to_string(scene.materials.size() - 1));
-  return uint32_t(scene.materials.size() - 1);
-}
+// For scenes that give object ids by hand: a placement's id carried through must not be 0.
+rt::Scene emptyScene(int width, int height) { return SceneBuilder(width, height).build(); }
 
 // The unit square [0, 1]² in the object's z = 0 plane, wound to face +z; texcoords (x, y).
 // Triangle 0 is the half below the diagonal (x > y), triangle 1 the half above it.
-rt::TriangleMesh unitQuad(uint32_t material) {
+rt::TriangleMesh unitQuad(uint32_t material = 0) {
   rt::TriangleMesh m;
   m.name = "quad";
   m.positions = {vec3(0, 0, 0), vec3(1, 0, 0), vec3(1, 1, 0), vec3(0, 1, 0)};
@@ -69,14 +59,13 @@ rt::TriangleMesh unitQuad(uint32_t material) {
 }
 
 // An octahedron pulled out of shape, so that mirror images differ; smooth normals.
-rt::TriangleMesh lopsidedOctahedron(uint32_t material) {
+rt::TriangleMesh lopsidedOctahedron() {
   rt::TriangleMesh m;
   m.name = "octahedron";
   m.positions = {vec3(1.3f, 0.1f, 0), vec3(-0.8f, 0, 0.1f), vec3(0.2f, 1.1f, 0),
                  vec3(0, -0.7f, 0.2f), vec3(0.1f, 0.3f, 0.9f), vec3(-0.3f, 0, -1.0f)};
   m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   for (const vec3& p : m.positions) m.normals.push_back(glm::normalize(p));
-  m.material = material;
   return m;
 }
 
@@ -108,10 +97,8 @@ rt::Ray rayTo(dvec3 target, dvec3 direction) {
 // Four placements of the unit quad; rays aimed at object-space points carried to the world by
 // hand must report the placement, the triangle, t = 5 and the barycentrics of the aimed point.
 TEST(Instancing, HitsLandWherePredicted) {
-  rt::Scene s = emptyScene(1, 1);
-  rt::TriangleMesh quad = unitQuad(0);
-  quad.instanced = true;
-  s.meshes.push_back(quad);
+  SceneBuilder b(1, 1);
+  const uint32_t quad = b.instancedMesh(unitQuad());
   struct Placement {
     dmat4 worldFromObject;
     dvec3 direction;  // of the rays aimed at it: from its front, obliquely
@@ -123,8 +110,8 @@ TEST(Instancing, HitsLandWherePredicted) {
       // A mirror, then a quarter turn about y: the quad stands in x = 0 and faces +x.
       {translate({0, -3, 0}) * rotate(90, {0, 1, 0}) * scale({-1, 1, 1}), {-1, 0.1, 0.2}},
   };
-  for (size_t i = 0; i < std::size(placements); ++i)
-    s.instances.push_back({0, rt::AffineTransform(placements[i].worldFromObject), uint32_t(10 + i)});
+  for (const Placement& p : placements) b.instance(quad, rt::AffineTransform(p.worldFromObject));
+  const rt::Scene s = b.build();
 
   // Object-space aim points: in triangle 0, (x, y) = (0.7, 0.2) is b1 = 0.5, b2 = 0.2; in
   // triangle 1, (0.2, 0.7) is b1 = 0.2, b2 = 0.5 (p = b0·v0 + b1·v1 + b2·v2).
@@ -168,22 +155,22 @@ namespace {
 // rays meet the placements too. Only rigid motions, uniform scales and mirrors: under those,
 // interpolating object normals and then transforming equals interpolating baked unit normals.
 rt::Scene octahedraScene(bool instanced) {
-  rt::Scene s = emptyScene(64, 48);
-  s.render.ambient = Color(0.1f);
-  s.camera.from = vec3(0, 1.5f, 7);
-  s.camera.to = vec3(0, 0.2f, 0);
-  s.camera.fovY = 50;
-  s.lights.push_back(rt::PointLight{vec3(2, 5, 4), Color(8.0f)});
+  SceneBuilder b(64, 48);
+  b.render().ambient = Color(0.1f);
+  b.camera().from = vec3(0, 1.5f, 7);
+  b.camera().to = vec3(0, 0.2f, 0);
+  b.camera().fovY = 50;
+  b.light(rt::PointLight{vec3(2, 5, 4), Color(8.0f)});
   rt::Material floor;
   floor.diffuse = Color(0.6f);
   floor.reflect = Color(0.25f);
-  const uint32_t floorMaterial = addMaterial(s, floor);
+  b.material("floor", floor);
   rt::Material shiny;
   shiny.diffuse = Color(0.2f, 0.5f, 0.8f);
   shiny.specular = Color(0.5f);
   shiny.shininess = 40;
-  const uint32_t shinyMaterial = addMaterial(s, shiny);
-  s.planes.push_back({vec3(0, -1.2f, 0), vec3(0, 1, 0), floorMaterial, 0});
+  b.material("shiny", shiny);
+  b.plane(vec3(0, -1.2f, 0), vec3(0, 1, 0), "floor");  // object 0; the octahedra are 1 to 4
 
   const dmat4 placements[] = {
       translate({-2.4, 0, 0}),
@@ -191,17 +178,14 @@ rt::Scene octahedraScene(bool instanced) {
       translate({2.3, 0.2, 0.4}) * scale({0.7, 0.7, 0.7}),
       translate({0.3, 1.6, -1.5}) * rotate(20, {0, 0, 1}) * scale({1, -1, 1}),  // mirrored
   };
-  const rt::TriangleMesh mesh = lopsidedOctahedron(shinyMaterial);
-  if (instanced) {
-    s.meshes.push_back(mesh);
-    s.meshes.back().instanced = true;
+  const rt::TriangleMesh mesh = lopsidedOctahedron();
+  const uint32_t prototype = instanced ? b.instancedMesh(mesh, "shiny") : 0;
+  for (const dmat4& placement : placements) {
+    const rt::AffineTransform worldFromObject(placement);
+    if (instanced) b.instance(prototype, worldFromObject);
+    else b.mesh(bake(mesh, worldFromObject, 0), "shiny");  // the builder gives the id
   }
-  for (size_t i = 0; i < std::size(placements); ++i) {
-    const rt::AffineTransform worldFromObject(placements[i]);
-    if (instanced) s.instances.push_back({0, worldFromObject, uint32_t(1 + i)});
-    else s.meshes.push_back(bake(mesh, worldFromObject, uint32_t(1 + i)));
-  }
-  return s;
+  return b.build();
 }
 
 }  // namespace
@@ -303,12 +287,10 @@ TEST(Instancing, ErrorBoundCoversTheRoundedPlacement) {
   // Off centre, so that the vertices' roundings do not cancel at the origin by symmetry.
   const rt::AffineTransform worldFromObject(rotate(33, {1, 2, 3}) * translate({-1300, -700, 0}) * scale({2000, 1900, 1}));
   const dvec3 origin = worldFromObject.pointToObject({0, 0, 0});
-  rt::Scene instanced = emptyScene(1, 1), baked = emptyScene(1, 1);
-  rt::TriangleMesh quad = unitQuad(0);
-  quad.instanced = true;
-  instanced.meshes.push_back(quad);
-  instanced.instances.push_back({0, worldFromObject, 1});
-  baked.meshes.push_back(bake(unitQuad(0), worldFromObject, 1));
+  SceneBuilder instancedBuilder(1, 1), bakedBuilder(1, 1);
+  instancedBuilder.instance(instancedBuilder.instancedMesh(unitQuad()), worldFromObject);
+  bakedBuilder.mesh(bake(unitQuad(), worldFromObject, 0));
+  const rt::Scene instanced = instancedBuilder.build(), baked = bakedBuilder.build();
   const dvec3 toFront = glm::normalize(worldFromObject.normalToWorld({0, 0, 1}));
   for (const Backend& backend : backends()) {
     SCOPED_TRACE(backend.name);
@@ -335,7 +317,7 @@ TEST(Instancing, ErrorBoundCoversTheRoundedPlacement) {
 namespace {
 
 // A 100 × 100 grid of quads over [0, 1]², gently bumped: 20,000 triangles.
-rt::TriangleMesh grid(uint32_t material) {
+rt::TriangleMesh grid() {
   constexpr int n = 100;
   rt::TriangleMesh m;
   m.name = "grid";
@@ -350,7 +332,6 @@ rt::TriangleMesh grid(uint32_t material) {
       m.triangles.push_back({a, b, d});
       m.triangles.push_back({a, d, c});
     }
-  m.material = material;
   return m;
 }
 
@@ -365,18 +346,18 @@ rt::AffineTransform gridPlacement(int i) {
 // triangle), 125 instances 1,289,216 (×1.013), 125 baked copies 167.8 to 169.9 MB from run to run
 // (×132 to ×133, 67 a triangle).
 TEST(Instancing, InstancesShareOneBuiltMesh) {
-  const rt::TriangleMesh mesh = grid(0);
+  const rt::TriangleMesh mesh = grid();
   ASSERT_EQ(mesh.triangles.size(), 20000u);
   auto instancedScene = [&](int copies) {
-    rt::Scene s = emptyScene(1, 1);
-    s.meshes.push_back(mesh);
-    s.meshes.back().instanced = true;
-    for (int i = 0; i < copies; ++i) s.instances.push_back({0, gridPlacement(i), uint32_t(i)});
-    return s;
+    SceneBuilder b(1, 1);
+    const uint32_t prototype = b.instancedMesh(mesh);
+    for (int i = 0; i < copies; ++i) b.instance(prototype, gridPlacement(i));
+    return b.build();
   };
   const rt::Scene one = instancedScene(1), many = instancedScene(125);
-  rt::Scene baked = emptyScene(1, 1);
-  for (int i = 0; i < 125; ++i) baked.meshes.push_back(bake(mesh, gridPlacement(i), uint32_t(i)));
+  SceneBuilder bakedBuilder(1, 1);
+  for (int i = 0; i < 125; ++i) bakedBuilder.mesh(bake(mesh, gridPlacement(i), 0));
+  const rt::Scene baked = bakedBuilder.build();
   ASSERT_EQ(many.triangleCount(), baked.triangleCount());
 
   const rt::EmbreeIntersector a(one), b(many), c(baked);
@@ -406,36 +387,32 @@ namespace {
 // must go on past a rejected candidate to find it); both glow, so a one-pixel render shows which
 // one the camera sees. Instanced: the quad placed at x + 10, doubled in size.
 struct CutoutScene {
-  rt::Scene scene = emptyScene(1, 1);
+  rt::Scene scene;
   rt::AffineTransform placement;
   uint32_t quadMaterial = 0;
 
   CutoutScene(const rt::Material& quadLook, bool instanced) {
+    SceneBuilder b(1, 1);
     rt::Material backdrop;
     backdrop.diffuse = Color(0.0f);
     backdrop.emission = Color(0, 1, 0);
     rt::Material look = quadLook;
     look.diffuse = Color(0.0f);
     look.emission = Color(1, 0, 0);
-    quadMaterial = addMaterial(scene, look);
-    const uint32_t backdropMaterial = addMaterial(scene, backdrop);
+    quadMaterial = b.material("quad", look);
+    b.material("backdrop", backdrop);
     rt::TriangleMesh back;
     back.name = "backdrop";
     back.positions = {vec3(-20, -20, -2), vec3(20, -20, -2), vec3(20, 20, -2), vec3(-20, 20, -2)};
     back.triangles = {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)};
-    back.material = backdropMaterial;
-    back.objectId = 0;
-    scene.meshes.push_back(back);
-    rt::TriangleMesh quad = unitQuad(quadMaterial);
-    quad.objectId = 1;
+    b.mesh(back, "backdrop");  // mesh 0; the quad is mesh 1
     if (instanced) {
       placement = rt::AffineTransform(translate({10, 0, 0}) * scale({2, 2, 2}));
-      quad.instanced = true;
-      scene.meshes.push_back(quad);
-      scene.instances.push_back({1, placement, 2});
+      b.instance(b.instancedMesh(unitQuad(), "quad"), placement);
     } else {
-      scene.meshes.push_back(quad);
+      b.mesh(unitQuad(), "quad");
     }
+    scene = b.build();
   }
 
   // The world point of the quad's (x, y), and rays there: a camera-like ray from z = 3 and a
@@ -561,7 +538,7 @@ TEST(Instancing, BlendShadowTransmittance) {
   // Two placements of one mesh in the same place are two surfaces: each placement's own id keeps
   // the crossings apart (the mesh's shared id would merge them into one).
   CutoutScene twice(blend, true);
-  twice.scene.instances.push_back({1, twice.placement, 3});
+  twice.scene.instances.push_back({1, twice.placement, 2});  // the second placement: object 2
   for (const Backend& backend : backends()) {
     SCOPED_TRACE(backend.name);
     expectColor(backend.make(twice.scene)->transmittance(twice.shadow(0.7f, 0.2f)), expected * expected, 4e-7f);
@@ -573,18 +550,19 @@ TEST(Instancing, BlendShadowTransmittance) {
 TEST(Instancing, PlacementsUnderOneObjectIdAreSeparateCrossings) {
   for (const bool instanced : {false, true}) {
     SCOPED_TRACE(instanced ? "instanced" : "baked");
-    rt::Scene scene = emptyScene(4, 4);
+    SceneBuilder b(4, 4);
     rt::Material glass;
     glass.transmit = Color(0.5f);
-    const uint32_t material = addMaterial(scene, glass);
-    rt::TriangleMesh quad = unitQuad(material);
+    const rt::TriangleMesh quad = unitQuad(b.material("glass", glass));
     const rt::AffineTransform near(translate(dvec3(0, 0, 1))), far(translate(dvec3(0, 0, 2)));
+    rt::Scene scene;
     if (instanced) {
-      quad.instanced = true;
-      scene.meshes.push_back(quad);
-      scene.instances.push_back({0, near, 7});
-      scene.instances.push_back({0, far, 7});
+      const uint32_t prototype = b.instancedMesh(quad, "glass");
+      b.instance(prototype, far, b.instance(prototype, near));  // the second under the first's id
+      scene = b.build();
     } else {
+      // Two baked primitives of one object (a glTF mesh's two primitives): beyond the builder.
+      scene = b.build();
       scene.meshes.push_back(bake(quad, near, 7));
       scene.meshes.push_back(bake(quad, far, 7));
     }

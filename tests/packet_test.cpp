@@ -18,6 +18,7 @@
 #include "image_output.h"
 #include "ray_tree_report.h"
 #include "renderer.h"
+#include "scene_builder.h"
 #include "scene_loader.h"
 #include "surface_interaction.h"
 
@@ -39,7 +40,7 @@ rt::EmbreeIntersector intersector(const rt::Scene& scene, bool packets) {
 }
 
 // A height field of 2·n² triangles over [−1.5, 1.5]² at y = −0.5 + bumps, every edge shared.
-rt::TriangleMesh bumpyGrid(int n, uint32_t material, uint32_t objectId) {
+rt::TriangleMesh bumpyGrid(int n) {
   rt::TriangleMesh m;
   m.name = "grid";
   for (int j = 0; j <= n; ++j)
@@ -54,20 +55,16 @@ rt::TriangleMesh bumpyGrid(int n, uint32_t material, uint32_t objectId) {
       m.triangles.push_back({b, c, d});
     }
   m.positions.reserve(m.positions.size() + 1);  // Embree's 16-byte loads read one float past the end
-  m.material = material;
-  m.objectId = objectId;
   return m;
 }
 
 // Glass over a bumpy grid, a glass and a mirror sphere, a plane and two lights: every kind of
 // crossing a shadow ray can make, and many shared edges.
 rt::Scene mixedScene(int width, int height) {
-  rt::Scene s;
-  s.image.width = width;
-  s.image.height = height;
-  s.render.ambient = Color(0.05f);
-  s.camera.from = vec3(0, 2.2f, 4.5f);
-  s.camera.to = vec3(0, -0.3f, 0);
+  rt::test::SceneBuilder b(width, height);
+  b.render().ambient = Color(0.05f);
+  b.camera().from = vec3(0, 2.2f, 4.5f);
+  b.camera().to = vec3(0, -0.3f, 0);
   rt::Material matte;
   matte.diffuse = Color(0.7f, 0.6f, 0.5f);
   rt::Material glass;
@@ -80,18 +77,20 @@ rt::Scene mixedScene(int width, int height) {
   rt::Material mirror;
   mirror.diffuse = Color(0.1f);
   mirror.reflect = Color(0.8f);
-  s.materials = {matte, glass, tinted, mirror};
-  s.materialNames = {"matte", "glass", "tinted", "mirror"};
-  s.planes.push_back({vec3(0, -1, 0), vec3(0, 1, 0), 0, 0});
-  s.meshes.push_back(bumpyGrid(48, 0, 1));
-  rt::TriangleMesh pane = bumpyGrid(6, 2, 2);  // a coarse translucent sheet above the grid
+  b.material("matte", matte);
+  b.material("glass", glass);
+  b.material("tinted", tinted);
+  b.material("mirror", mirror);
+  b.plane(vec3(0, -1, 0), vec3(0, 1, 0), "matte");
+  b.mesh(bumpyGrid(48), "matte");
+  rt::TriangleMesh pane = bumpyGrid(6);  // a coarse translucent sheet above the grid
   for (vec3& p : pane.positions) p.y += 1.6f;
-  s.meshes.push_back(pane);
-  s.spheres.push_back({vec3(-0.6f, 0.1f, 0.3f), 0.45f, 1, 3});
-  s.spheres.push_back({vec3(0.7f, 0.0f, -0.4f), 0.4f, 3, 4});
-  s.lights.push_back(rt::PointLight{vec3(1, 4, 2), Color(1.0f), vec3(1, 0, 0)});
-  s.lights.push_back(rt::DirectionalLight{glm::normalize(vec3(-0.5f, -2, -1)), Color(0.5f)});
-  return s;
+  b.mesh(pane, "tinted");
+  b.sphere(vec3(-0.6f, 0.1f, 0.3f), 0.45f, "glass");
+  b.sphere(vec3(0.7f, 0.0f, -0.4f), 0.4f, "mirror");
+  b.light(rt::PointLight{vec3(1, 4, 2), Color(1.0f), vec3(1, 0, 0)});
+  b.light(rt::DirectionalLight{glm::normalize(vec3(-0.5f, -2, -1)), Color(0.5f)});
+  return b.build();
 }
 
 // Every pixel centre's camera ray, 4×4 pixel blocks in a row, as the renderer batches them.

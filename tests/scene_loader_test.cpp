@@ -16,6 +16,7 @@
 #include "input_error.h"
 #include "mesh_validation.h"
 #include "obj_loader.h"
+#include "scene_builder.h"
 #include "scene_loader.h"
 
 namespace fs = std::filesystem;
@@ -221,6 +222,100 @@ TEST_F(SceneLoaderTest, DefaultMaterialInFileReplacesBuiltIn) {
   EXPECT_EQ(scene.spheres[0].material, 0u);
   EXPECT_EQ(scene.spheres[1].material, 0u);
   EXPECT_EQ(scene.spheres[2].material, 1u);
+}
+
+TEST_F(SceneLoaderTest, ImageSamplingSettingsHoldTheValuesGiven) {
+  // Every value differs from its default, so a key read into the wrong field or not at all shows.
+  const ImageSettings defaults;
+  const Scene stratified = load(R"({"image": {"aa": "stratified", "spp": 9, "aa_depth": 5, "aa_threshold": 0.125}})");
+  EXPECT_EQ(stratified.image.aa, Antialiasing::Stratified);
+  EXPECT_EQ(stratified.image.spp, 9);
+  EXPECT_EQ(stratified.image.aaDepth, 5);
+  EXPECT_EQ(stratified.image.aaThreshold, 0.125f);  // exact in binary
+  ASSERT_NE(defaults.spp, 9);
+  ASSERT_NE(defaults.aaDepth, 5);
+  ASSERT_NE(defaults.aaThreshold, 0.125f);
+  const Scene adaptive = load(R"({"image": {"aa": "adaptive", "aa_depth": 0, "aa_threshold": 0}})");
+  EXPECT_EQ(adaptive.image.aa, Antialiasing::Adaptive);
+  EXPECT_EQ(adaptive.image.aaDepth, 0);
+  EXPECT_EQ(adaptive.image.aaThreshold, 0.0f);
+  EXPECT_EQ(adaptive.image.spp, defaults.spp);
+  // The limits are inclusive.
+  const Scene limits = load(R"({"image": {"spp": 4096, "aa_depth": 6}})");
+  EXPECT_EQ(limits.image.spp, kMaxSpp);
+  EXPECT_EQ(limits.image.aaDepth, kMaxAaDepth);
+  EXPECT_TRUE(warnings.empty());
+}
+
+TEST_F(SceneLoaderTest, CylinderCapsHoldTheValueGiven) {
+  const Scene scene = load(R"({"objects": [
+      {"type": "cylinder", "base": [0, 0, 0], "top": [0, 2, 0], "radius": 0.5, "caps": false},
+      {"type": "cylinder", "base": [1, 0, 0], "top": [1, 2, 0], "radius": 0.5, "caps": true},
+      {"type": "cylinder"}]})");
+  ASSERT_EQ(scene.cylinders.size(), 3u);
+  EXPECT_FALSE(scene.cylinders[0].caps);
+  EXPECT_TRUE(scene.cylinders[1].caps);
+  EXPECT_TRUE(scene.cylinders[2].caps);  // closed unless told
+  expectVec3(scene.cylinders[0].top, {0, 2, 0});
+  EXPECT_FLOAT_EQ(scene.cylinders[0].radius, 0.5f);
+  EXPECT_CONTAINS(error(R"({"objects": [{"type": "cylinder", "caps": 1}]})"), "/objects/0/caps");
+}
+
+// tests/scene_builder.h keeps materials, names and object ids as this loader does: the same
+// scene built both ways has the same ids, material indices and names.
+TEST_F(SceneLoaderTest, SceneBuilderAgreesWithTheLoader) {
+  const Scene loaded = load(R"({
+    "materials": {"red": {"diffuse": [1, 0, 0]}, "default": {"diffuse": [0.5, 0.5, 0.5]}, "glass": {"transmit": [1, 1, 1]}},
+    "objects": [{"type": "plane", "material": "glass"},
+                {"type": "sphere", "material": "red"},
+                {"type": "triangles", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]]},
+                {"type": "cylinder", "caps": false, "material": "glass"},
+                {"type": "box", "material": "red"},
+                {"type": "sphere", "radius": 2}]})");
+  test::SceneBuilder b;
+  Material red, grey, glass;
+  red.diffuse = Color(1, 0, 0);
+  grey.diffuse = Color(0.5f);
+  glass.transmit = Color(1.0f);
+  b.material("red", red);
+  b.material("default", grey);
+  b.material("glass", glass);
+  EXPECT_EQ(b.plane({0, 0, 0}, {0, 1, 0}, "glass"), 0u);
+  EXPECT_EQ(b.sphere({0, 0, 0}, 1.0f, "red"), 1u);
+  TriangleMesh tri;
+  tri.positions = {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)};
+  tri.triangles = {glm::uvec3(0, 1, 2)};
+  EXPECT_EQ(b.mesh(tri), 2u);
+  EXPECT_EQ(b.cylinder({0, -1, 0}, {0, 1, 0}, 1.0f, false, "glass"), 3u);
+  EXPECT_EQ(b.box(glm::vec3(-1), glm::vec3(1), 1), 4u);  // by index: "red" is material 1
+  EXPECT_EQ(b.sphere({0, 0, 0}, 2.0f), 5u);
+  const Scene built = b.build();
+  EXPECT_EQ(built.materialNames, loaded.materialNames);
+  ASSERT_EQ(built.materials.size(), loaded.materials.size());
+  for (size_t i = 0; i < built.materials.size(); ++i) expectVec3(built.materials[i].diffuse, loaded.materials[i].diffuse);
+  ASSERT_EQ(built.spheres.size(), 2u);
+  ASSERT_EQ(loaded.spheres.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(built.spheres[i].objectId, loaded.spheres[i].objectId) << i;
+    EXPECT_EQ(built.spheres[i].material, loaded.spheres[i].material) << i;
+  }
+  ASSERT_EQ(loaded.planes.size(), 1u);
+  EXPECT_EQ(built.planes[0].objectId, loaded.planes[0].objectId);
+  EXPECT_EQ(built.planes[0].material, loaded.planes[0].material);
+  ASSERT_EQ(loaded.meshes.size(), 1u);
+  EXPECT_EQ(built.meshes[0].objectId, loaded.meshes[0].objectId);
+  EXPECT_EQ(built.meshes[0].material, loaded.meshes[0].material);
+  ASSERT_EQ(loaded.cylinders.size(), 1u);
+  EXPECT_EQ(built.cylinders[0].objectId, loaded.cylinders[0].objectId);
+  EXPECT_EQ(built.cylinders[0].material, loaded.cylinders[0].material);
+  ASSERT_EQ(loaded.boxes.size(), 1u);
+  EXPECT_EQ(built.boxes[0].objectId, loaded.boxes[0].objectId);
+  EXPECT_EQ(built.boxes[0].material, loaded.boxes[0].material);
+  // What the builder refuses rather than lets disagree.
+  EXPECT_THROW(b.sphere({0, 0, 0}, 1.0f, "gold"), std::invalid_argument);
+  EXPECT_THROW(b.sphere({0, 0, 0}, 1.0f, 9), std::invalid_argument);
+  EXPECT_THROW(b.material("red", red), std::invalid_argument);
+  EXPECT_THROW(b.instance(0, AffineTransform()), std::invalid_argument);  // mesh 0 is baked
 }
 
 TEST_F(SceneLoaderTest, MaterialsFollowFileOrder) {

@@ -5,6 +5,7 @@
 
 #include "float_error.h"
 #include "plane_intersect.h"
+#include "scene_builder.h"
 #include "sphere_intersect.h"
 #include "surface_interaction.h"
 
@@ -77,8 +78,9 @@ class SpawnedRays : public ::testing::TestWithParam<float> {};
 
 TEST_P(SpawnedRays, NeverReHitTheirSphere) {
   const float shift = GetParam();
-  rt::Scene scene;
-  scene.spheres.push_back({vec3(shift, shift * 0.5f, -shift), 1.0f, 0, 0});
+  rt::test::SceneBuilder b;
+  b.sphere(vec3(shift, shift * 0.5f, -shift), 1.0f);
+  const rt::Scene scene = b.build();
   const rt::Sphere& s = scene.spheres[0];
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);

@@ -5,17 +5,18 @@
 
 #include <gtest/gtest.h>
 
+#include "scene_builder.h"
 #include "surface_material.h"
 
 namespace {
 
 rt::Scene checkerScene(float size) {
-  rt::Scene scene;
+  rt::test::SceneBuilder b;
   rt::Material m;
   m.diffuse = rt::Color(1.0f, 0.0f, 0.0f);
   m.checker = rt::Checker{rt::Color(0.0f, 0.0f, 1.0f), size};
-  scene.materials = {m};
-  return scene;
+  b.material("default", m);  // material 0, which a default SurfaceInteraction names
+  return b.build();
 }
 
 // True where the checker shows its second colour.
