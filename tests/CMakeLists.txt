@@ -51,6 +51,7 @@ rt_test(stability_render_test)
 add_test(NAME stability_quick COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/stability_csv_test.py
          $<TARGET_FILE:rt> ${CMAKE_BINARY_DIR}/stability)
 rt_test(cli_test)
+target_link_libraries(cli_test PRIVATE OpenEXR::OpenEXR)  # reads the EXR header --exr-half writes
 rt_test(aov_crop_pixel_test)
 target_link_libraries(aov_crop_pixel_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back
 rt_test(image_decoder_test)
@@ -61,3 +62,4 @@ rt_test(loader_hostile_input_test)
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
 rt_test(packet_test)
+rt_test(tmp_probe_test)

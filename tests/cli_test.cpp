@@ -1,6 +1,7 @@
 // The rt binary as a user runs it: exit codes, messages, outputs, determinism across threads.
 #include <fcntl.h>
 #include <poll.h>
+#include <pty.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/inotify.h>
@@ -17,8 +18,15 @@
 #include <string>
 #include <vector>
 
+#include <ImfChannelList.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+
+#include "gltf_builder.h"
+#include "image_compare.h"
 
 namespace fs = std::filesystem;
 
@@ -387,4 +395,364 @@ TEST_F(Cli, MissingSceneFileExitsTwo) {
   const Result r = run("render " + (dir_ / "absent.json").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
+}
+
+// ---- every render option through the command path: each changes what it should ----
+
+namespace {
+
+// Pixels (any channel) that differ between two EXRs of one size.
+size_t differingPixels(const rt::Framebuffer& a, const rt::Framebuffer& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i) n += a.pixels[i] != b.pixels[i];
+  return n;
+}
+
+nlohmann::json statsOf(const fs::path& file) { return nlohmann::json::parse(slurp(file)); }
+
+}  // namespace
+
+TEST_F(Cli, ExposureScalesEveryLinearValueByAPowerOfTwo) {
+  const fs::path scene = write("small.json", kSmallScene);
+  for (const char* ev : {"0", "1", "-1"}) {
+    const Result r = run("render " + scene.string() + " -q --exposure " + ev + " -o " + (dir_ / (std::string("e") + ev + ".exr")).string());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const rt::Framebuffer base = rt::readExr(dir_ / "e0.exr"), up = rt::readExr(dir_ / "e1.exr"),
+                        down = rt::readExr(dir_ / "e-1.exr");
+  ASSERT_EQ(up.pixels.size(), base.pixels.size());
+  // Every source (lights, emission, ambient, background) times 2: every term of the sum doubles,
+  // and doubling is exact in binary, so the image is exactly twice (or half) the other.
+  size_t lit = 0, wrong = 0;
+  for (size_t i = 0; i < base.pixels.size(); ++i) {
+    lit += base.pixels[i].x > 0.0f;
+    wrong += up.pixels[i] != 2.0f * base.pixels[i] || down.pixels[i] != 0.5f * base.pixels[i];
+  }
+  EXPECT_GT(lit, base.pixels.size() / 2);
+  EXPECT_EQ(wrong, 0u);
+}
+
+TEST_F(Cli, SppTracesThatManyCameraRaysPerPixel) {
+  const fs::path scene = write("small.json", kSmallScene);
+  for (int spp : {1, 4, 9}) {
+    const fs::path stats = dir_ / ("spp" + std::to_string(spp) + ".json");
+    const Result r = run("render " + scene.string() + " -q --width 20 --height 10 --spp " + std::to_string(spp) + " -o " +
+                         (dir_ / "s.png").string() + " --stats " + stats.string());
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_EQ(statsOf(stats)["rays"]["camera"].get<int>(), 200 * spp) << spp;
+  }
+}
+
+TEST_F(Cli, AdaptiveAntialiasingSamplesThePixelCorners) {
+  // A sky only: no corners differ, so adaptive traces the (8 + 1) × (6 + 1) corner lattice of the
+  // one 16-pixel tile and splits nothing; stratified traces the 48 centres.
+  const fs::path scene = write("sky.json", R"({"image": {"width": 8, "height": 6}, "render": {"background": [0.2, 0.4, 0.6]}})");
+  const auto cameraRays = [&](const std::string& aa) {
+    const fs::path stats = dir_ / (aa + ".json");
+    const Result r = run("render " + scene.string() + " -q --aa " + aa + " -o " + (dir_ / "a.png").string() + " --stats " +
+                         stats.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return statsOf(stats)["rays"]["camera"].get<int>();
+  };
+  EXPECT_EQ(cameraRays("adaptive"), 9 * 7);
+  EXPECT_EQ(cameraRays("stratified"), 8 * 6);
+}
+
+TEST_F(Cli, ExrHalfWritesHalfChannels) {
+  const fs::path scene = write("small.json", kSmallScene);
+  for (const bool half : {false, true}) {
+    const fs::path exr = dir_ / (half ? "half.exr" : "float.exr");
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + (half ? " --exr-half" : ""));
+    ASSERT_EQ(r.status, 0) << r.err;
+    Imf::InputFile file(exr.c_str());
+    for (const char* name : {"R", "G", "B"}) {
+      const Imf::Channel* channel = file.header().channels().findChannel(name);
+      ASSERT_NE(channel, nullptr) << name;
+      EXPECT_EQ(channel->type, half ? Imf::HALF : Imf::FLOAT) << name;
+    }
+  }
+}
+
+// A sphere and an open cylinder 2e4 radii away, filling a narrow view: the textbook quadratic
+// loses hits there (stability case S5, S6), the cancellation-free one agrees with the naive
+// backend in double.
+TEST_F(Cli, SphereAndCylinderTestsChooseTheQuadratic) {
+  const fs::path scene = write("far.json", R"({"image": {"width": 64, "height": 64},
+      "camera": {"from": [0, 0, 0], "to": [0, 0, -1], "fov_y": 0.0115},
+      "render": {"background": [1, 0, 0]},
+      "materials": {"glow": {"diffuse": [0, 0, 0], "emission": [0, 1, 0]}},
+      "objects": [{"type": "sphere", "center": [0.3, 0.2, -20000], "radius": 1, "material": "glow"},
+                  {"type": "cylinder", "base": [-0.2, -1.5, -20000], "top": [-0.2, 1.5, -20000], "radius": 0.2,
+                   "caps": false, "material": "glow"}]})");
+  const auto render = [&](const std::string& options) {
+    const fs::path exr = dir_ / "far.exr";
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return rt::readExr(exr);
+  };
+  const rt::Framebuffer reference = render("--backend naive --precision double");
+  size_t hit = 0;
+  for (const rt::Color& c : reference.pixels) hit += c.y > 0.5f;
+  EXPECT_GT(hit, 64u * 64u / 8);  // the shapes fill a good part of the view (923 of 4096 pixels)
+  EXPECT_EQ(differingPixels(render(""), reference), 0u);
+  EXPECT_EQ(differingPixels(render("--sphere-test stable --cylinder-test stable"), reference), 0u);
+  EXPECT_GT(differingPixels(render("--sphere-test naive"), reference), 0u);
+  EXPECT_GT(differingPixels(render("--cylinder-test naive"), reference), 0u);
+}
+
+// A floor point whose shadow ray meets a blocker 0.7 away: the error-bound offset keeps the
+// shadow; an epsilon offset of 1.5 along the normal starts the ray past the blocker.
+TEST_F(Cli, RayOffsetEpsilonMovesTheShadowRayByTheEpsilon) {
+  const fs::path scene = write("blocked.json", R"({"image": {"width": 1, "height": 1},
+      "lights": [{"type": "point", "position": [2, 0, 2]}],
+      "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
+                  {"type": "sphere", "center": [0.5, 0, 0.5], "radius": 0.2}]})");
+  const auto pixel = [&](const std::string& options) {
+    const fs::path exr = dir_ / "b.exr";
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return rt::readExr(exr).at(0, 0).x;
+  };
+  EXPECT_EQ(pixel(""), 0.0f);
+  EXPECT_EQ(pixel("--ray-offset epsilon"), 0.0f);             // ε = 1e-4: still short of the blocker
+  EXPECT_EQ(pixel("--ray-epsilon 1.5"), 0.0f);                // ε is read only with --ray-offset epsilon
+  EXPECT_EQ(pixel("--ray-offset ulp256"), 0.0f);
+  // Lit: k_d·N·L at the floor point, L toward (2, 0, 2) at 45°, no attenuation (a = 1).
+  const double lit = 0.8 * std::sqrt(0.5);
+  EXPECT_NEAR(pixel("--ray-offset epsilon --ray-epsilon 1.5"), lit, 1e-6);
+}
+
+namespace {
+
+// Two triangles sharing the edge A–C, which lies in the plane of the camera's middle row (its
+// `up` is the plane's normal), so that every ray of the 1-pixel-high image passes within rounding
+// of the edge. Stored ABC + CDA: the layout in which Embree's default test leaks (stability
+// case S1) and its robust test does not.
+std::string sharedEdgeScene() {
+  const glm::dvec3 n = glm::normalize(glm::dvec3(0.3, 0.9, 0.2));
+  const glm::dvec3 f = glm::normalize(glm::cross(n, glm::dvec3(1, 0, 0.1)));
+  const glm::dvec3 r = glm::normalize(glm::cross(f, n));
+  const glm::dvec3 a = 2.5 * f + 0.009 * r, c = 3.4 * f - 0.011 * r, m = 0.5 * (a + c);
+  const glm::dvec3 b = m + 0.6 * n + 0.3 * r, d = m - 0.5 * n - 0.2 * r;
+  const auto v = [](const glm::dvec3& p) { return nlohmann::json::array({p.x, p.y, p.z}); };
+  const nlohmann::json scene = {
+      {"image", {{"width", 4000}, {"height", 1}}},
+      {"camera", {{"from", {0, 0, 0}}, {"to", v(f)}, {"up", v(n)}, {"fov_y", 0.00013}}},  // the edge fills the row
+      {"render", {{"background", {1, 0, 0}}}},
+      {"materials", {{"glow", {{"diffuse", {0, 0, 0}}, {"emission", {0, 1, 0}}}}}},
+      {"objects", {{{"type", "triangles"}, {"vertices", {v(a), v(b), v(c), v(d)}}, {"indices", {{0, 1, 2}, {2, 3, 0}}},
+                    {"material", "glow"}}}}};
+  return scene.dump();
+}
+
+}  // namespace
+
+TEST_F(Cli, EmbreeRobustClosesTheSharedEdge) {
+  const fs::path scene = write("edge.json", sharedEdgeScene());
+  const auto render = [&](const std::string& options) {
+    const fs::path exr = dir_ / "edge.exr";
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return rt::readExr(exr);
+  };
+  const rt::Framebuffer reference = render("--backend naive --precision double");
+  size_t onEdge = 0;
+  for (const rt::Color& c : reference.pixels) onEdge += c.y == 1.0f;
+  EXPECT_GT(onEdge, 3000u);  // the edge spans most of the row, and the reference closes it
+  const size_t leaks = differingPixels(render(""), reference);
+  EXPECT_GT(leaks, 0u) << "the default test closed the edge: this test no longer shows --embree-robust's effect";
+  EXPECT_EQ(differingPixels(render("--embree-robust"), reference), 0u);
+  std::printf("shared edge: %zu of %zu pixels leak with Embree's default test, none with --embree-robust\n", leaks,
+              reference.pixels.size());
+}
+
+// The Cornell box's corner lines, where the packet and single-ray kernels pick different walls
+// (as PixelRayTreeFollowsThePacketRender sees): --packets off changes those pixels and no others.
+TEST_F(Cli, PacketsOffTracesOneRayAtATime) {
+  const fs::path box = fs::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
+  if (!fs::exists(box)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << box;
+  const auto render = [&](const std::string& options) {
+    const fs::path exr = dir_ / "box.exr";
+    const Result r = run("render " + box.string() + " -q --width 160 --height 160 --allow-outside-paths -o " +
+                         exr.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return rt::readExr(exr);
+  };
+  const rt::Framebuffer packets = render("--packets on"), single = render("--packets off");
+  const size_t differ = differingPixels(packets, single);
+  EXPECT_GT(differ, 0u);                              // the flag reaches the intersector
+  EXPECT_LT(differ, packets.pixels.size() / 100);     // ties on corner lines only
+  EXPECT_EQ(differingPixels(render(""), packets), 0u);  // packets are the default
+}
+
+TEST_F(Cli, AFlagOfTheBackendNotChosenExitsTwoNamingBoth) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const struct {
+    const char* options;
+    const char* flag;
+  } cases[] = {{"--tri-test watertight", "--tri-test"},
+               {"--precision double", "--precision"},
+               {"--packets off --backend naive", "--packets"},
+               {"--embree-quality low --backend naive", "--embree-quality"},
+               {"--embree-robust --backend naive", "--embree-robust"}};
+  for (const auto& c : cases) {
+    const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " " + c.options);
+    EXPECT_EQ(r.status, 2) << c.options;
+    EXPECT_NE(r.err.find(c.flag), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--backend naive"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--backend embree"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "x.png")) << c.options;
+  }
+  // And each is accepted with its own backend.
+  EXPECT_EQ(run("render " + scene.string() + " -q -o " + (dir_ / "n.png").string() +
+                " --backend naive --tri-test watertight --precision double").status, 0);
+  EXPECT_EQ(run("render " + scene.string() + " -q -o " + (dir_ / "e.png").string() +
+                " --packets off --embree-quality low --embree-robust").status, 0);
+}
+
+TEST_F(Cli, RenderHelpNamesEveryEnumeratedValue) {
+  const Result r = run("render --help");
+  ASSERT_EQ(r.status, 0);
+  for (const char* values : {"stratified|adaptive", "inside-outside|barycentric|", "error-bound|epsilon|ulp256",
+                             "embree|naive", "low|medium|high", "stable|naive", "float|double", "on|off"})
+    EXPECT_NE(r.out.find(values), std::string::npos) << values << " in:\n" << r.out;
+}
+
+TEST_F(Cli, StabilityWritesItsCsvToTheCurrentFolderByDefault) {
+  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY + " stability --quick --case S9 >" +
+                              (dir_ / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir_ / "out.txt");
+  const std::string csv = slurp(dir_ / "stability.csv");
+  EXPECT_EQ(csv.rfind("case,method,parameter,failures,trials,", 0), 0u) << csv.substr(0, 200);
+  EXPECT_NE(csv.find("\nS9,"), std::string::npos);
+  EXPECT_EQ(csv.find("\nS1,"), std::string::npos);  // --case S9: that case alone
+  const Result bad = run("stability --quick --case S99 --out " + dir_.string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("S99"), std::string::npos) << bad.err;
+}
+
+namespace {
+
+// rt run on a pseudo-terminal (its stdin, stdout and stderr): what the terminal showed, and the status.
+std::pair<std::string, int> runOnTerminal(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {RT_BINARY};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int master = -1;
+  const pid_t pid = ::forkpty(&master, nullptr, nullptr, nullptr);
+  if (pid == 0) {
+    ::execv(RT_BINARY, argv.data());
+    ::_exit(127);
+  }
+  std::string shown;
+  if (pid < 0) return {shown, -1};
+  char buffer[4096];
+  for (;;) {  // until the child closes the terminal (EIO once it has exited)
+    const ssize_t n = ::read(master, buffer, sizeof buffer);
+    if (n <= 0) break;
+    shown.append(buffer, size_t(n));
+  }
+  ::close(master);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return {shown, WIFEXITED(status) ? WEXITSTATUS(status) : -1};
+}
+
+}  // namespace
+
+TEST_F(Cli, ProgressBarIsDrawnOnATerminalUnlessQuiet) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const auto [shown, status] = runOnTerminal({"render", scene.string(), "-o", (dir_ / "p.png").string()});
+  ASSERT_EQ(status, 0) << shown;
+  EXPECT_NE(shown.find("[####"), std::string::npos) << shown;
+  EXPECT_NE(shown.find("100%"), std::string::npos) << shown;
+  const auto [quiet, quietStatus] = runOnTerminal({"render", scene.string(), "--quiet", "-o", (dir_ / "q.png").string()});
+  ASSERT_EQ(quietStatus, 0) << quiet;
+  EXPECT_EQ(quiet.find("[#"), std::string::npos) << quiet;
+  EXPECT_EQ(quiet.find("100%"), std::string::npos) << quiet;
+  EXPECT_NE(quiet.find("48x36"), std::string::npos) << quiet;  // the stats line stays
+  // Not a terminal: no bar, even without --quiet (run() sends stderr to a file).
+  const Result piped = run("render " + scene.string() + " -o " + (dir_ / "r.png").string());
+  ASSERT_EQ(piped.status, 0) << piped.err;
+  EXPECT_EQ(piped.err.find("100%"), std::string::npos) << piped.err;
+}
+
+// ---- glTF: --scene and --camera ----
+
+namespace {
+
+// Two scenes of one file: scene 0 holds a triangle and cameras "front" (on +z) and "side" (on
+// +x); scene 1 two triangles and "side" alone. Each camera looks at the origin.
+rt::test::Builder twoSceneFile() {
+  using rt::test::Json;
+  rt::test::Builder b;
+  const int one = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0});
+  const int two = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0, -1, 1, 0.1f, 1, 1, 0.1f, 0, -1, 0.1f});
+  b.doc["meshes"] = Json::array({{{"primitives", {{{"attributes", {{"POSITION", one}}}}}}},
+                                 {{"primitives", {{{"attributes", {{"POSITION", two}}}}}}}});
+  const Json perspective = {{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}};
+  Json front = perspective, side = perspective;
+  front["name"] = "front";
+  side["name"] = "side";
+  b.doc["cameras"] = Json::array({front, side});
+  const double s = std::sqrt(0.5);
+  b.doc["nodes"] = Json::array({{{"mesh", 0}},
+                                {{"mesh", 1}},
+                                {{"camera", 0}, {"translation", {0, 0, 5}}},
+                                {{"camera", 1}, {"translation", {5, 0, 0}}, {"rotation", {0, s, 0, s}}}});  // −z turned to −x
+  b.doc["scenes"] = Json::array({{{"nodes", {0, 2, 3}}}, {{"nodes", {1, 3}}}});
+  b.doc["scene"] = 0;
+  return b;
+}
+
+}  // namespace
+
+TEST_F(Cli, GltfSceneAndCameraAreChosenByIndexAndName) {
+  rt::test::Builder b = twoSceneFile();
+  const fs::path file = b.write("two_scenes");
+  const fs::path gltf = dir_ / "two.gltf";
+  fs::rename(file, gltf);
+  // The camera by its ray tree's origin, the scene by its triangle count.
+  const auto origin = [&](const std::string& options) {
+    const Result r = run("render " + gltf.string() + " --width 1 --height 1 --pixel 0,0 " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    const size_t at = r.out.find("camera depth 0 o (");
+    return at == std::string::npos ? std::string("(none)") : r.out.substr(at + 17, r.out.find(')', at) - at - 16);
+  };
+  const auto triangles = [&](const std::string& options) {
+    const fs::path stats = dir_ / "t.json";
+    const Result r = run("render " + gltf.string() + " -q --width 4 --height 4 -o " + (dir_ / "t.png").string() +
+                         " --stats " + stats.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return r.status == 0 ? statsOf(stats)["primitives"]["triangles"].get<int>() : -1;
+  };
+  EXPECT_EQ(origin(""), "(0, 0, 5)");  // the default: the first camera the scene places
+  EXPECT_EQ(origin("--camera side"), "(5, 0, 0)");
+  EXPECT_EQ(origin("--camera 1"), "(5, 0, 0)");
+  EXPECT_EQ(origin("--camera front"), "(0, 0, 5)");
+  EXPECT_EQ(origin("--scene 1"), "(5, 0, 0)");  // the only camera scene 1 places
+  EXPECT_EQ(triangles(""), 1);
+  EXPECT_EQ(triangles("--scene 0"), 1);
+  EXPECT_EQ(triangles("--scene 1"), 2);
+  EXPECT_EQ(triangles("--scene 1 --camera side"), 2);
+
+  const auto error = [&](const std::string& options) {
+    const Result r = run("render " + gltf.string() + " -q -o " + (dir_ / "never.png").string() + " " + options);
+    EXPECT_EQ(r.status, 2) << options;
+    EXPECT_FALSE(fs::exists(dir_ / "never.png")) << options;
+    return r.err;
+  };
+  EXPECT_NE(error("--scene 2").find("scene 2 does not exist (2 scenes)"), std::string::npos);
+  EXPECT_NE(error("--camera top").find("no camera named or numbered \"top\" (2 cameras)"), std::string::npos);
+  EXPECT_NE(error("--camera 2").find("no camera named or numbered \"2\""), std::string::npos);
+  EXPECT_NE(error("--scene 1 --camera front").find("cameras[0]: no node of the scene places this camera"),
+            std::string::npos);
+  EXPECT_NE(error("--scene -1").find("--scene"), std::string::npos);
+  // And for a JSON scene, which has neither.
+  const fs::path json = write("small.json", kSmallScene);
+  const Result r = run("render " + json.string() + " -q -o " + (dir_ / "never.png").string() + " --camera 0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--scene and --camera apply to .gltf and .glb files only"), std::string::npos) << r.err;
 }
