@@ -184,3 +184,49 @@ TEST_F(Flags, PixelPrintsThePredictedRayTree) {
   EXPECT_NE(lines[5].find("weight (0.81, 0.81, 0.81)"), std::string::npos) << lines[5];
   EXPECT_FALSE(fs::exists("out/tree.png"));  // --pixel writes no image
 }
+
+// The three numbers printed after `label` in a line ("(a, b, c)"), or NaNs.
+glm::dvec3 tripleAfter(const std::string& line, const std::string& label) {
+  glm::dvec3 v(std::nan(""));
+  const size_t at = line.find(label + " (");
+  if (at != std::string::npos) std::sscanf(line.c_str() + at + label.size(), " (%lf, %lf, %lf)", &v.x, &v.y, &v.z);
+  return v;
+}
+
+// A lit floor point seen head on with three lights: one behind an opaque sphere, one in the open,
+// one behind a glass sphere (k_t 0.5, crossed twice). Each shadow line says what its ray met and
+// what it gave: k_d·N·L = 0.5·cos 45° from the open light, a quarter of that through the glass.
+TEST_F(Flags, PixelPrintsEachShadowRayWithItsLight) {
+  const fs::path scene = write("lit.json", R"({"image": {"width": 1, "height": 1},
+      "materials": {"matte": {"diffuse": [0.5, 0.5, 0.5]},
+                    "glass": {"diffuse": [0, 0, 0], "transmit": [0.5, 0.5, 0.5]}},
+      "lights": [{"type": "point", "position": [3, 0, 3]},
+                 {"type": "point", "position": [0, 3, 3]},
+                 {"type": "point", "position": [-3, 0, 3]}],
+      "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "matte"},
+                  {"type": "sphere", "center": [1.5, 0, 1.5], "radius": 0.5},
+                  {"type": "sphere", "center": [-1.5, 0, 1.5], "radius": 0.5, "material": "glass"}]})");
+  std::string out;
+  ASSERT_EQ(run("render " + scene.string() + " --pixel 0,0", &out), 0) << out;
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u) << out;
+  const double open = 0.5 * std::sqrt(0.5), glass = 0.25 * open;
+  // Printed with 6 significant digits (%.6g: up to 5e-6 relative) from float shading (1e-7).
+  const auto expectTriple = [](const glm::dvec3& got, double want, const std::string& line) {
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(got[k], want, 6e-6 * want + 1e-12) << line;
+  };
+  EXPECT_NE(lines[0].find("from 4 rays"), std::string::npos) << lines[0];
+  expectTriple(tripleAfter(lines[0], "pixel (0, 0) ="), open + glass, lines[0]);
+  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos) << lines[1];
+  // Shadow rays sit one level below their hit, in light order; each runs to its light at t = 1.
+  for (size_t i = 2; i < 5; ++i) EXPECT_EQ(lines[i].rfind("  shadow depth 0", 0), 0u) << lines[i];
+  EXPECT_NE(lines[2].find("d (3, 0, 3) to light 0: blocked"), std::string::npos) << lines[2];
+  expectTriple(tripleAfter(lines[2], "contributes"), 0.0, lines[2]);
+  EXPECT_NE(lines[3].find("d (0, 3, 3) to light 1: transmittance (1, 1, 1)"), std::string::npos) << lines[3];
+  expectTriple(tripleAfter(lines[3], "contributes"), open, lines[3]);
+  EXPECT_NE(lines[4].find("d (-3, 0, 3) to light 2:"), std::string::npos) << lines[4];
+  expectTriple(tripleAfter(lines[4], "transmittance"), 0.25, lines[4]);
+  expectTriple(tripleAfter(lines[4], "contributes"), glass, lines[4]);
+}

@@ -681,36 +681,8 @@ TEST_F(Cli, ProgressBarIsDrawnOnATerminalUnlessQuiet) {
 
 // ---- glTF: --scene and --camera ----
 
-namespace {
-
-// Two scenes of one file: scene 0 holds a triangle and cameras "front" (on +z) and "side" (on
-// +x); scene 1 two triangles and "side" alone. Each camera looks at the origin.
-rt::test::Builder twoSceneFile() {
-  using rt::test::Json;
-  rt::test::Builder b;
-  const int one = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0});
-  const int two = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0, -1, 1, 0.1f, 1, 1, 0.1f, 0, -1, 0.1f});
-  b.doc["meshes"] = Json::array({{{"primitives", {{{"attributes", {{"POSITION", one}}}}}}},
-                                 {{"primitives", {{{"attributes", {{"POSITION", two}}}}}}}});
-  const Json perspective = {{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}};
-  Json front = perspective, side = perspective;
-  front["name"] = "front";
-  side["name"] = "side";
-  b.doc["cameras"] = Json::array({front, side});
-  const double s = std::sqrt(0.5);
-  b.doc["nodes"] = Json::array({{{"mesh", 0}},
-                                {{"mesh", 1}},
-                                {{"camera", 0}, {"translation", {0, 0, 5}}},
-                                {{"camera", 1}, {"translation", {5, 0, 0}}, {"rotation", {0, s, 0, s}}}});  // −z turned to −x
-  b.doc["scenes"] = Json::array({{{"nodes", {0, 2, 3}}}, {{"nodes", {1, 3}}}});
-  b.doc["scene"] = 0;
-  return b;
-}
-
-}  // namespace
-
 TEST_F(Cli, GltfSceneAndCameraAreChosenByIndexAndName) {
-  rt::test::Builder b = twoSceneFile();
+  rt::test::Builder b = rt::test::twoScenesTwoCameras();
   const fs::path file = b.write("two_scenes");
   const fs::path gltf = dir_ / "two.gltf";
   fs::rename(file, gltf);

@@ -70,6 +70,20 @@ TEST(Render, DiffuseSphereLitFromTheCamera) {
   expectRelative(renderPixel(s), expected, 1e-5f);
 }
 
+TEST(Render, BlinnHighlightFollowsTheHalfVector) {
+  // Seen head on (V = N), lit 60° off the normal: N·H = cos 30° = √3/2, so Blinn's term is
+  // (3/4)^(n/2) = 81/256 at n = 8, where Phong's R·V = cos 60° gives 1/2^8; no diffuse, no ambient.
+  rt::Scene s = testScene("blinn-highlight.json");
+  ASSERT_EQ(s.render.specularModel, rt::SpecularModel::Blinn);
+  const rt::Material& m = material(s, "gloss");
+  ASSERT_EQ(m.shininess, 8.0f);
+  const Color intensity = std::get<rt::DirectionalLight>(s.lights[0]).intensity;
+  // Float: the half vector and its cosine carry a few roundings (1e-7), ×8 in the power.
+  expectRelative(renderPixel(s), (81.0f / 256.0f) * m.specular * intensity, 1e-5f);
+  s.render.specularModel = rt::SpecularModel::Phong;
+  expectRelative(renderPixel(s), (1.0f / 256.0f) * m.specular * intensity, 1e-5f);
+}
+
 TEST(Render, BehindAnOpaqueBlockerIsExactlyAmbient) {
   const rt::Scene s = testScene("opaque-shadow.json");
   const Color ambientOnly = material(s, "floor").diffuse * s.render.ambient;

@@ -88,21 +88,45 @@ struct Builder {
   }
 };
 
-inline Scene load(Builder& b, const std::string& name, std::vector<std::string>* warningsOut = nullptr) {
+// Two scenes of one file: scene 0 (the default) holds one triangle and cameras "front" (on +z)
+// and "side" (on +x), scene 1 two triangles and "side" alone. Each camera looks at the origin.
+inline Builder twoScenesTwoCameras() {
+  Builder b;
+  const int one = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0});
+  const int two = b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0, -1, 1, 0.1f, 1, 1, 0.1f, 0, -1, 0.1f});
+  b.doc["meshes"] = Json::array({{{"primitives", {{{"attributes", {{"POSITION", one}}}}}}},
+                                 {{"primitives", {{{"attributes", {{"POSITION", two}}}}}}}});
+  const Json perspective = {{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}};
+  Json front = perspective, side = perspective;
+  front["name"] = "front";
+  side["name"] = "side";
+  b.doc["cameras"] = Json::array({front, side});
+  const double s = 0.70710678118654752;  // a quarter turn about +y: the camera's −z looks along −x
+  b.doc["nodes"] = Json::array({{{"mesh", 0}},
+                                {{"mesh", 1}},
+                                {{"camera", 0}, {"translation", {0, 0, 5}}},
+                                {{"camera", 1}, {"translation", {5, 0, 0}}, {"rotation", {0, s, 0, s}}}});
+  b.doc["scenes"] = Json::array({{{"nodes", {0, 2, 3}}}, {{"nodes", {1, 3}}}});
+  b.doc["scene"] = 0;
+  return b;
+}
+
+inline Scene load(Builder& b, const std::string& name, std::vector<std::string>* warningsOut = nullptr,
+                  const GltfLoadOptions& options = {}) {
   std::vector<std::string> warnings;
   const std::filesystem::path file = b.write(name);
   struct Remove {
     std::filesystem::path f;
     ~Remove() { std::filesystem::remove(f); }
   } remove{file};
-  Scene s = loadGltf(file, warnings);
+  Scene s = loadGltf(file, warnings, options);
   if (warningsOut) *warningsOut = warnings;
   return s;
 }
 
-inline std::string loadError(Builder& b, const std::string& name) {
+inline std::string loadError(Builder& b, const std::string& name, const GltfLoadOptions& options = {}) {
   try {
-    load(b, name);
+    load(b, name, nullptr, options);
   } catch (const InputError& e) {
     return e.what();
   }

@@ -381,6 +381,136 @@ TEST(GltfLoader, PointsAndLinesAreSkippedWithOneWarning) {
   EXPECT_EQ(modeWarnings, 1u);
 }
 
+// The loader's repairs: each is named by its glTF path in a warning, and its effect is the one
+// the warning states.
+namespace {
+
+const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+
+size_t warningsContaining(const std::vector<std::string>& warnings, const std::string& text) {
+  return size_t(std::count_if(warnings.begin(), warnings.end(),
+                              [&](const std::string& w) { return w.find(text) != std::string::npos; }));
+}
+
+}  // namespace
+
+TEST(GltfLoader, ZeroOrNonFiniteNormalsAreDroppedWithAWarning) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const float bad : {0.0f, nan}) {
+    SCOPED_TRACE(bad);
+    Builder b;
+    const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, bad, 0, bad}), kFloat, "VEC3", 3);
+    b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
+    std::vector<std::string> warnings;
+    const Scene s = load(b, "bad_normals", &warnings);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].normals.empty());  // geometric normals used
+    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.NORMAL: non-finite or zero normals; "
+                                           "geometric normals used"), 1u);
+  }
+  // The same file with good normals keeps them, silently: the check is on the values.
+  Builder b;
+  const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}), kFloat, "VEC3", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "good_normals", &warnings);
+  EXPECT_EQ(s.meshes[0].normals.size(), 3u);
+  EXPECT_EQ(warningsContaining(warnings, "NORMAL"), 0u);
+}
+
+TEST(GltfLoader, NegativeOrNonFiniteColoursAreIgnoredWithAWarning) {
+  for (const float bad : {-0.5f, std::numeric_limits<float>::infinity()}) {
+    SCOPED_TRACE(bad);
+    Builder b;
+    const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, bad, 1}), kFloat, "VEC3", 3);
+    b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
+    std::vector<std::string> warnings;
+    const Scene s = load(b, "bad_colours", &warnings);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].colors.empty());
+    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.COLOR_0: negative or non-finite "
+                                           "colours; COLOR_0 ignored"), 1u);
+  }
+  Builder b;
+  const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0.5f, 1}), kFloat, "VEC3", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "good_colours", &warnings);
+  ASSERT_EQ(s.meshes[0].colors.size(), 3u);
+  EXPECT_EQ(s.meshes[0].colors[2], Color(0, 0.5f, 1));
+  EXPECT_EQ(warningsContaining(warnings, "COLOR_0"), 0u);
+}
+
+TEST(GltfLoader, NonFiniteTextureCoordinatesBecomeZeroWithAWarning) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  Builder b;
+  const int uv = b.accessor(b.view(std::vector<float>{0.25f, 0.5f, nan, 0.75f, 1.0f, -inf}), kFloat, "VEC2", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"TEXCOORD_0", uv}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "bad_uv", &warnings);
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& t = s.meshes[0].texcoords[0];
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0], glm::vec2(0.25f, 0.5f));  // the finite ones kept
+  EXPECT_EQ(t[1], glm::vec2(0.0f, 0.75f));
+  EXPECT_EQ(t[2], glm::vec2(1.0f, 0.0f));
+  EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.TEXCOORD_0: non-finite texture "
+                                         "coordinates replaced by 0"), 1u);
+}
+
+TEST(GltfLoader, PointAndLinePrimitivesAreSkippedAndNamed) {
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  b.single({{"attributes", {{"POSITION", pos}}}, {"mode", 1}});  // lines only
+  b.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", pos}}}, {"mode", 0}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "lines_only", &warnings);
+  EXPECT_EQ(s.triangleCount(), 0u);
+  EXPECT_EQ(warningsContaining(warnings, "meshes[0]: point and line primitives skipped"), 1u);  // once per mesh
+}
+
+TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
+  // One mesh placed by three nodes (so instanced): node 1 squashes it flat, and only it is dropped.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"scale", {1.0, 0.0, 1.0}}, {"translation", {3, 0, 0}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {-3, 0, 0}}});
+  b.doc["scenes"][0]["nodes"] = {0, 1, 2};
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "singular", &warnings);
+  ASSERT_EQ(s.instances.size(), 2u);
+  EXPECT_EQ(s.instances[1].transform.pointToWorld({0, 0, 0}).x, -3.0);  // node 2's placement kept
+  EXPECT_EQ(warningsContaining(warnings, "nodes[1]: a singular instance transform; that placement skipped"), 1u);
+  EXPECT_EQ(warningsContaining(warnings, "singular"), 1u);
+}
+
+// --scene and --camera through the library: the file's default scene and first placed camera,
+// or those chosen by index or name (a name first, else the index it spells).
+TEST(GltfLoader, SceneAndCameraChosenByIndexAndName) {
+  Builder b = twoScenesTwoCameras();
+  const auto pick = [&](const GltfLoadOptions& options) { return load(b, "choose", nullptr, options); };
+  const Scene byDefault = pick({});
+  EXPECT_EQ(byDefault.triangleCount(), 1u);
+  EXPECT_EQ(byDefault.camera.from, glm::vec3(0, 0, 5));
+  const Scene second = pick({.scene = 1});
+  EXPECT_EQ(second.triangleCount(), 2u);
+  EXPECT_EQ(second.camera.from, glm::vec3(5, 0, 0));  // the one camera scene 1 places
+  for (const char* side : {"side", "1"}) {
+    const Scene s = pick({.camera = side});
+    EXPECT_EQ(s.triangleCount(), 1u) << side;
+    EXPECT_EQ(s.camera.from, glm::vec3(5, 0, 0)) << side;
+    EXPECT_NEAR(glm::normalize(s.camera.to - s.camera.from).x, -1.0f, 1e-6f) << side;  // looking along −x
+  }
+  for (const char* front : {"front", "0"}) EXPECT_EQ(pick({.camera = front}).camera.from, glm::vec3(0, 0, 5)) << front;
+  EXPECT_EQ(pick({.scene = 1, .camera = "side"}).triangleCount(), 2u);
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = 2}), "scene 2 does not exist (2 scenes)");
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = -1}), "scene -1 does not exist");
+  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "top"}), "no camera named or numbered \"top\" (2 cameras)");
+  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "2"}), "no camera named or numbered \"2\"");
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = 1, .camera = "front"}),
+                  "cameras[0]: no node of the scene places this camera");
+}
+
 TEST(GltfLoader, MaterialRule) {
   Builder b;
   b.doc["extensionsUsed"] = {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"};
