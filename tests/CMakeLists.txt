@@ -62,4 +62,4 @@ rt_test(loader_hostile_input_test)
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
 rt_test(packet_test)
-rt_test(tmp_probe_test)
+rt_test(embree_build_quality_test)
