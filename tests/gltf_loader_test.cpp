@@ -111,30 +111,67 @@ TEST(GltfSamples, RenderFiniteAndNotBlank) {
   }
 }
 
-// Every sample up to about 100k triangles, Embree against the naive backend (float, watertight)
-// at 64×48: the images may differ only where a camera ray passes a shared edge, the bound the
-// naive backend's mesh scenes meet (at most 0.1% of pixels more than one 8-bit step apart), or
-// 3 pixels at this size. One test per file, so ctest runs them in parallel.
+// Every sample, Embree against the naive backend (float, watertight) at 64×48: the images may
+// differ only where a camera ray passes a shared edge, the bound the naive backend's mesh scenes
+// meet (at most 0.1% of pixels more than one 8-bit step apart), or 3 pixels at this size. Samples
+// over 110k triangles are compared on the busiest window of the image (8×4 pixels past 500k
+// triangles, else 16×16) at depth 1, so that the naive backend takes a second or two, not
+// minutes; a crop renders the very pixels of the full image. One test per file, so ctest runs
+// them in parallel.
 class GltfSampleBackends : public ::testing::TestWithParam<std::string> {};
+
+namespace {
+
+// The window of w × h pixels (at multiples of 4, the packet blocks) holding the most pixels that
+// are not the background: where the comparison has something to compare.
+PixelWindow busiestWindow(const Framebuffer& image, const Color& background, int w, int h) {
+  PixelWindow best{0, 0, w, h};
+  int bestCount = -1;
+  for (int y0 = 0; y0 + h <= image.height; y0 += 4)
+    for (int x0 = 0; x0 + w <= image.width; x0 += 4) {
+      int count = 0;
+      for (int y = y0; y < y0 + h; ++y)
+        for (int x = x0; x < x0 + w; ++x) count += image.at(x, y) != background;
+      if (count > bestCount) bestCount = count, best = PixelWindow{x0, y0, x0 + w, y0 + h};
+    }
+  return best;
+}
+
+}  // namespace
 
 TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
   if (!fs::exists(kSamples / "MANIFEST.json"))
     GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
   std::vector<std::string> warnings;
   Scene scene = loadGltf(kSamples / GetParam(), warnings);
-  if (scene.triangleCount() > 110000) GTEST_SKIP() << scene.triangleCount() << " triangles: too many for the naive backend here";
   scene.image.width = 64;
   scene.image.height = 48;
+  const size_t triangles = scene.triangleCount();
+  // Past 110k triangles a naive ray costs milliseconds: mirror chains are cut at depth 1 (for both
+  // backends; each deeper ray would be one more of the same comparison).
+  if (triangles > 110000) scene.render.maxDepth = std::min(scene.render.maxDepth, 1);
   const EmbreeIntersector embree(scene);
   const NaiveIntersector naive(scene);
-  const Framebuffer a = render(scene, embree).image, b = render(scene, naive).image;
+  const Framebuffer a = render(scene, embree).image;
+  PixelWindow window{0, 0, a.width, a.height};
+  RenderOptions naiveOptions;
+  if (triangles > 110000) {
+    window = triangles > 500000 ? busiestWindow(a, scene.render.background, 8, 4)
+                                : busiestWindow(a, scene.render.background, 16, 16);
+    naiveOptions.crop = window;
+    int covered = 0;
+    for (int y = window.y0; y < window.y1; ++y)
+      for (int x = window.x0; x < window.x1; ++x) covered += a.at(x, y) != scene.render.background;
+    EXPECT_GT(covered, (window.x1 - window.x0) * (window.y1 - window.y0) / 2) << "the window shows the model";
+  }
+  const Framebuffer b = render(scene, naive, naiveOptions).image;
   // A pixel whose centre ray both backends hit at the same t, on different surfaces, is a tie (a
   // ray through the corner line of two meshes, as in the Cornell boxes): listed, not counted.
   const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
   int differing = 0;
   std::string ties;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x) {
+  for (int y = window.y0; y < window.y1; ++y)
+    for (int x = window.x0; x < window.x1; ++x) {
       bool differs = false;
       for (int c = 0; c < 3; ++c)
         differs |= std::abs(int(encodeSrgb8(a.at(x, y)[c])) - int(encodeSrgb8(b.at(x, y)[c]))) > 1;
