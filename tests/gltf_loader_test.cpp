@@ -111,30 +111,67 @@ TEST(GltfSamples, RenderFiniteAndNotBlank) {
   }
 }
 
-// Every sample up to about 100k triangles, Embree against the naive backend (float, watertight)
-// at 64×48: the images may differ only where a camera ray passes a shared edge, the bound the
-// naive backend's mesh scenes meet (at most 0.1% of pixels more than one 8-bit step apart), or
-// 3 pixels at this size. One test per file, so ctest runs them in parallel.
+// Every sample, Embree against the naive backend (float, watertight) at 64×48: the images may
+// differ only where a camera ray passes a shared edge, the bound the naive backend's mesh scenes
+// meet (at most 0.1% of pixels more than one 8-bit step apart), or 3 pixels at this size. Samples
+// over 110k triangles are compared on the busiest window of the image (8×4 pixels past 500k
+// triangles, else 16×16) at depth 1, so that the naive backend takes a second or two, not
+// minutes; a crop renders the very pixels of the full image. One test per file, so ctest runs
+// them in parallel.
 class GltfSampleBackends : public ::testing::TestWithParam<std::string> {};
+
+namespace {
+
+// The window of w × h pixels (at multiples of 4, the packet blocks) holding the most pixels that
+// are not the background: where the comparison has something to compare.
+PixelWindow busiestWindow(const Framebuffer& image, const Color& background, int w, int h) {
+  PixelWindow best{0, 0, w, h};
+  int bestCount = -1;
+  for (int y0 = 0; y0 + h <= image.height; y0 += 4)
+    for (int x0 = 0; x0 + w <= image.width; x0 += 4) {
+      int count = 0;
+      for (int y = y0; y < y0 + h; ++y)
+        for (int x = x0; x < x0 + w; ++x) count += image.at(x, y) != background;
+      if (count > bestCount) bestCount = count, best = PixelWindow{x0, y0, x0 + w, y0 + h};
+    }
+  return best;
+}
+
+}  // namespace
 
 TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
   if (!fs::exists(kSamples / "MANIFEST.json"))
     GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
   std::vector<std::string> warnings;
   Scene scene = loadGltf(kSamples / GetParam(), warnings);
-  if (scene.triangleCount() > 110000) GTEST_SKIP() << scene.triangleCount() << " triangles: too many for the naive backend here";
   scene.image.width = 64;
   scene.image.height = 48;
+  const size_t triangles = scene.triangleCount();
+  // Past 110k triangles a naive ray costs milliseconds: mirror chains are cut at depth 1 (for both
+  // backends; each deeper ray would be one more of the same comparison).
+  if (triangles > 110000) scene.render.maxDepth = std::min(scene.render.maxDepth, 1);
   const EmbreeIntersector embree(scene);
   const NaiveIntersector naive(scene);
-  const Framebuffer a = render(scene, embree).image, b = render(scene, naive).image;
+  const Framebuffer a = render(scene, embree).image;
+  PixelWindow window{0, 0, a.width, a.height};
+  RenderOptions naiveOptions;
+  if (triangles > 110000) {
+    window = triangles > 500000 ? busiestWindow(a, scene.render.background, 8, 4)
+                                : busiestWindow(a, scene.render.background, 16, 16);
+    naiveOptions.crop = window;
+    int covered = 0;
+    for (int y = window.y0; y < window.y1; ++y)
+      for (int x = window.x0; x < window.x1; ++x) covered += a.at(x, y) != scene.render.background;
+    EXPECT_GT(covered, (window.x1 - window.x0) * (window.y1 - window.y0) / 2) << "the window shows the model";
+  }
+  const Framebuffer b = render(scene, naive, naiveOptions).image;
   // A pixel whose centre ray both backends hit at the same t, on different surfaces, is a tie (a
   // ray through the corner line of two meshes, as in the Cornell boxes): listed, not counted.
   const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
   int differing = 0;
   std::string ties;
-  for (int y = 0; y < a.height; ++y)
-    for (int x = 0; x < a.width; ++x) {
+  for (int y = window.y0; y < window.y1; ++y)
+    for (int x = window.x0; x < window.x1; ++x) {
       bool differs = false;
       for (int c = 0; c < 3; ++c)
         differs |= std::abs(int(encodeSrgb8(a.at(x, y)[c])) - int(encodeSrgb8(b.at(x, y)[c]))) > 1;
@@ -379,6 +416,136 @@ TEST(GltfLoader, PointsAndLinesAreSkippedWithOneWarning) {
   size_t modeWarnings = 0;
   for (const auto& w : warnings) modeWarnings += w.find("point and line") != std::string::npos;
   EXPECT_EQ(modeWarnings, 1u);
+}
+
+// The loader's repairs: each is named by its glTF path in a warning, and its effect is the one
+// the warning states.
+namespace {
+
+const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+
+size_t warningsContaining(const std::vector<std::string>& warnings, const std::string& text) {
+  return size_t(std::count_if(warnings.begin(), warnings.end(),
+                              [&](const std::string& w) { return w.find(text) != std::string::npos; }));
+}
+
+}  // namespace
+
+TEST(GltfLoader, ZeroOrNonFiniteNormalsAreDroppedWithAWarning) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (const float bad : {0.0f, nan}) {
+    SCOPED_TRACE(bad);
+    Builder b;
+    const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, bad, 0, bad}), kFloat, "VEC3", 3);
+    b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
+    std::vector<std::string> warnings;
+    const Scene s = load(b, "bad_normals", &warnings);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].normals.empty());  // geometric normals used
+    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.NORMAL: non-finite or zero normals; "
+                                           "geometric normals used"), 1u);
+  }
+  // The same file with good normals keeps them, silently: the check is on the values.
+  Builder b;
+  const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}), kFloat, "VEC3", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "good_normals", &warnings);
+  EXPECT_EQ(s.meshes[0].normals.size(), 3u);
+  EXPECT_EQ(warningsContaining(warnings, "NORMAL"), 0u);
+}
+
+TEST(GltfLoader, NegativeOrNonFiniteColoursAreIgnoredWithAWarning) {
+  for (const float bad : {-0.5f, std::numeric_limits<float>::infinity()}) {
+    SCOPED_TRACE(bad);
+    Builder b;
+    const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, bad, 1}), kFloat, "VEC3", 3);
+    b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
+    std::vector<std::string> warnings;
+    const Scene s = load(b, "bad_colours", &warnings);
+    ASSERT_EQ(s.meshes.size(), 1u);
+    EXPECT_TRUE(s.meshes[0].colors.empty());
+    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.COLOR_0: negative or non-finite "
+                                           "colours; COLOR_0 ignored"), 1u);
+  }
+  Builder b;
+  const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0.5f, 1}), kFloat, "VEC3", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "good_colours", &warnings);
+  ASSERT_EQ(s.meshes[0].colors.size(), 3u);
+  EXPECT_EQ(s.meshes[0].colors[2], Color(0, 0.5f, 1));
+  EXPECT_EQ(warningsContaining(warnings, "COLOR_0"), 0u);
+}
+
+TEST(GltfLoader, NonFiniteTextureCoordinatesBecomeZeroWithAWarning) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  Builder b;
+  const int uv = b.accessor(b.view(std::vector<float>{0.25f, 0.5f, nan, 0.75f, 1.0f, -inf}), kFloat, "VEC2", 3);
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"TEXCOORD_0", uv}}}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "bad_uv", &warnings);
+  ASSERT_EQ(s.meshes.size(), 1u);
+  const auto& t = s.meshes[0].texcoords[0];
+  ASSERT_EQ(t.size(), 3u);
+  EXPECT_EQ(t[0], glm::vec2(0.25f, 0.5f));  // the finite ones kept
+  EXPECT_EQ(t[1], glm::vec2(0.0f, 0.75f));
+  EXPECT_EQ(t[2], glm::vec2(1.0f, 0.0f));
+  EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.TEXCOORD_0: non-finite texture "
+                                         "coordinates replaced by 0"), 1u);
+}
+
+TEST(GltfLoader, PointAndLinePrimitivesAreSkippedAndNamed) {
+  Builder b;
+  const int pos = b.positions(kTriangle);
+  b.single({{"attributes", {{"POSITION", pos}}}, {"mode", 1}});  // lines only
+  b.doc["meshes"][0]["primitives"].push_back({{"attributes", {{"POSITION", pos}}}, {"mode", 0}});
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "lines_only", &warnings);
+  EXPECT_EQ(s.triangleCount(), 0u);
+  EXPECT_EQ(warningsContaining(warnings, "meshes[0]: point and line primitives skipped"), 1u);  // once per mesh
+}
+
+TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
+  // One mesh placed by three nodes (so instanced): node 1 squashes it flat, and only it is dropped.
+  Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"scale", {1.0, 0.0, 1.0}}, {"translation", {3, 0, 0}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {-3, 0, 0}}});
+  b.doc["scenes"][0]["nodes"] = {0, 1, 2};
+  std::vector<std::string> warnings;
+  const Scene s = load(b, "singular", &warnings);
+  ASSERT_EQ(s.instances.size(), 2u);
+  EXPECT_EQ(s.instances[1].transform.pointToWorld({0, 0, 0}).x, -3.0);  // node 2's placement kept
+  EXPECT_EQ(warningsContaining(warnings, "nodes[1]: a singular instance transform; that placement skipped"), 1u);
+  EXPECT_EQ(warningsContaining(warnings, "singular"), 1u);
+}
+
+// --scene and --camera through the library: the file's default scene and first placed camera,
+// or those chosen by index or name (a name first, else the index it spells).
+TEST(GltfLoader, SceneAndCameraChosenByIndexAndName) {
+  Builder b = twoScenesTwoCameras();
+  const auto pick = [&](const GltfLoadOptions& options) { return load(b, "choose", nullptr, options); };
+  const Scene byDefault = pick({});
+  EXPECT_EQ(byDefault.triangleCount(), 1u);
+  EXPECT_EQ(byDefault.camera.from, glm::vec3(0, 0, 5));
+  const Scene second = pick({.scene = 1});
+  EXPECT_EQ(second.triangleCount(), 2u);
+  EXPECT_EQ(second.camera.from, glm::vec3(5, 0, 0));  // the one camera scene 1 places
+  for (const char* side : {"side", "1"}) {
+    const Scene s = pick({.camera = side});
+    EXPECT_EQ(s.triangleCount(), 1u) << side;
+    EXPECT_EQ(s.camera.from, glm::vec3(5, 0, 0)) << side;
+    EXPECT_NEAR(glm::normalize(s.camera.to - s.camera.from).x, -1.0f, 1e-6f) << side;  // looking along −x
+  }
+  for (const char* front : {"front", "0"}) EXPECT_EQ(pick({.camera = front}).camera.from, glm::vec3(0, 0, 5)) << front;
+  EXPECT_EQ(pick({.scene = 1, .camera = "side"}).triangleCount(), 2u);
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = 2}), "scene 2 does not exist (2 scenes)");
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = -1}), "scene -1 does not exist");
+  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "top"}), "no camera named or numbered \"top\" (2 cameras)");
+  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "2"}), "no camera named or numbered \"2\"");
+  EXPECT_CONTAINS(loadError(b, "choose", {.scene = 1, .camera = "front"}),
+                  "cameras[0]: no node of the scene places this camera");
 }
 
 TEST(GltfLoader, MaterialRule) {
