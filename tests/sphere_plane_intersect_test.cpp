@@ -93,7 +93,7 @@ TEST_P(SpawnedRays, NeverReHitTheirSphere) {
     rt::Ray ray{origin, -target};
     auto roots = rt::intersectSphere<float>(ray.origin, ray.direction, s.center, s.radius, 0.0f, kInf);
     if (roots.count == 0) continue;
-    rt::Hit hit{roots.t[0], rt::ShapeKind::Sphere, 0, 0, 0, 0};
+    rt::Hit hit{.t = roots.t[0], .kind = rt::ShapeKind::Sphere};
     const rt::SurfaceInteraction si = rt::surfaceInteraction(scene, ray, hit);
     vec3 w(uniform(rng), uniform(rng), uniform(rng));
     if (glm::length(w) < 1e-3f) continue;

@@ -99,7 +99,7 @@ TEST(Transform, ScaledSphereIsAnEllipsoid) {
   // At (√2, √½, 0) on x²/4 + y² = 1 the normal is ∝ (x/4, y, 0), by the inverse transpose.
   const vec3 target(float(std::sqrt(2.0)), float(std::sqrt(0.5)), 0.0f);
   const rt::Ray ray{target + vec3(0, 0, 3), vec3(0, 0, -1)};
-  rt::Hit hit{3.0f, rt::ShapeKind::Sphere, 0, 0, 0, 0};
+  rt::Hit hit{.t = 3.0f, .kind = rt::ShapeKind::Sphere};
   const rt::SurfaceInteraction si = rt::surfaceInteraction(s, ray, hit);
   const vec3 expected = glm::normalize(vec3(target.x / 4.0f, target.y, 0.0f));
   EXPECT_NEAR(si.ng.x, expected.x, 1e-6f);
