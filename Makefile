@@ -116,19 +116,21 @@ lint: $(TOOLS)/bin/lizard
 # decision of ours).
 COVERAGE_BUILD ?= build-coverage
 STAGES := scene geometry output input accel render stability app
+# Hot loops run billions of times at -O0, which gcovr takes for gcov's counter bug (GCC 68080).
+GCOVR = $(TOOLS)/bin/gcovr --root . --object-directory $(COVERAGE_BUILD) --exclude-throw-branches \
+  --gcov-ignore-parse-errors=negative_hits.warn_once_per_file --gcov-ignore-parse-errors=suspicious_hits.warn_once_per_file
 coverage: deps $(TOOLS)/bin/gcovr
 	@[ -f $(COVERAGE_BUILD)/build.ninja ] || cmake -S . -B $(COVERAGE_BUILD) -G Ninja \
 	  -DCMAKE_BUILD_TYPE=Debug -DRT_COVERAGE=ON
 	cmake --build $(COVERAGE_BUILD) -j $(JOBS)
 	find $(COVERAGE_BUILD) -name '*.gcda' -delete
-	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) > ctest.log 2>&1 || (tail -20 ctest.log; exit 1)
+	@# With --coverage the image module exports gcov's symbols too, which the export test forbids.
+	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) -E '^ImageDecoder.ModuleExportsOneFunction$$' > ctest.log 2>&1 || \
+	  (tail -20 ctest.log; exit 1)
 	@for stage in $(STAGES); do \
-	  printf '%-10s ' $$stage; \
-	  $(TOOLS)/bin/gcovr --root . --object-directory $(COVERAGE_BUILD) --filter src/$$stage/ \
-	    --exclude-throw-branches --print-summary -o /dev/null | tr '\n' ' '; echo; \
+	  printf '%-10s ' $$stage; $(GCOVR) --filter src/$$stage/ --print-summary -o /dev/null | tr '\n' ' '; echo; \
 	done
-	@printf '%-10s ' "src/ but stability"; $(TOOLS)/bin/gcovr --root . --object-directory $(COVERAGE_BUILD) \
-	  --filter src/ --exclude src/stability/ --exclude-throw-branches --print-summary \
+	@printf '%-10s ' "src/ but stability"; $(GCOVR) --filter src/ --exclude src/stability/ --print-summary \
 	  --html-details $(COVERAGE_BUILD)/coverage.html | tr '\n' ' '; echo
 	@echo "per file: $(COVERAGE_BUILD)/coverage.html"
 
