@@ -326,19 +326,9 @@ JsonValue JsonValue::required(std::string_view key) const {
   return *member;
 }
 
-float JsonValue::getFloat(std::string_view key, float fallback) const {
-  auto member = find(key);
-  return member ? member->asFloat() : fallback;
-}
-
 glm::vec3 JsonValue::getVec3(std::string_view key, glm::vec3 fallback) const {
   auto member = find(key);
   return member ? member->asVec3() : fallback;
-}
-
-std::string JsonValue::getString(std::string_view key, const std::string& fallback) const {
-  auto member = find(key);
-  return member ? member->asString() : fallback;
 }
 
 std::optional<std::string> closestMatch(std::string_view word,

@@ -67,10 +67,8 @@ class JsonValue {
   std::vector<std::pair<std::string, JsonValue>> members() const;  // in file order
   JsonValue required(std::string_view key) const;              // throws when missing
 
-  // Object members with a fallback when absent.
-  float getFloat(std::string_view key, float fallback) const;
+  // An object member as a 3-vector, with a fallback when absent.
   glm::vec3 getVec3(std::string_view key, glm::vec3 fallback) const;
-  std::string getString(std::string_view key, const std::string& fallback) const;
 
  private:
   const Json* value_;
