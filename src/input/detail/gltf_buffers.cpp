@@ -118,16 +118,25 @@ void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n,
     for (size_t k = 0; k < n; ++k) put(out, i, k, n, decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
 }
 
+// Only the component types a reader of Out permits (permittedAccessor has checked them) are
+// decoded into it: indices (uint32_t) are unsigned 8-, 16- or 32-bit integers; attributes (double,
+// dvec3) floats or 8- and 16-bit integers. No reader permits INT.
 template <class Out>
 void decodeAll(const ByteRange& r, size_t count, size_t n, int componentType, bool normalized, Out* out) {
-  switch (componentType) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: return decodeRun<int8_t>(r.data, r.stride, count, n, normalized, out);
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
-    case TINYGLTF_COMPONENT_TYPE_SHORT: return decodeRun<int16_t>(r.data, r.stride, count, n, normalized, out);
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return decodeRun<uint32_t>(r.data, r.stride, count, n, false, out);
-    case TINYGLTF_COMPONENT_TYPE_INT: return decodeRun<int32_t>(r.data, r.stride, count, n, false, out);
-    default: return decodeRun<float>(r.data, r.stride, count, n, false, out);
+  if constexpr (std::is_same_v<Out, uint32_t>) {
+    switch (componentType) {
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
+      default: return decodeRun<uint32_t>(r.data, r.stride, count, n, false, out);  // UNSIGNED_INT
+    }
+  } else {
+    switch (componentType) {
+      case TINYGLTF_COMPONENT_TYPE_BYTE: return decodeRun<int8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_SHORT: return decodeRun<int16_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
+      default: return decodeRun<float>(r.data, r.stride, count, n, false, out);  // FLOAT
+    }
   }
 }
 
