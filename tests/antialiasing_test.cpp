@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include "camera.h"
 #include "embree_intersector.h"
 #include "renderer.h"
 #include "scene_builder.h"
@@ -164,6 +165,30 @@ TEST(Adaptive, NoPixelExceedsItsSampleBudget) {
   // Each pixel traces at most (2^D + 1)² − 4 fine samples, plus its tile's corner lattice.
   const uint64_t pixels = 64 * 48, lattice = 4 * 3 * 17 * 17;
   EXPECT_LE(r.rays.camera, pixels * (25 - 4) + lattice);
+}
+
+// --eye-light with adaptive antialiasing: the lattice points a split adds are shaded one at a
+// time, the corners in their batch, each k_d·|N·D| (the quad faces the camera, N = +z, |D| = 1).
+// Depth 1: the pixel is the mean of its four quarters' corner means, weights (1 2 1; 2 4 2;
+// 1 2 1) / 16 over the 3×3 lattice; only the left column (x = 0) sees the quad, whose edge is at
+// 0.3 of the pixel.
+TEST(Adaptive, EyeLightShadesTheSamplesASplitAdds) {
+  rt::Scene s = halfCovered(0.3f);
+  s.materials[1].diffuse = Color(0.25f, 0.5f, 1.0f);
+  s.image.aa = rt::Antialiasing::Adaptive;
+  s.image.aaDepth = 1;
+  s.image.aaThreshold = 0.1f;
+  const rt::EmbreeIntersector intersector(s);
+  rt::RenderOptions options;
+  options.shading = rt::CameraShading::EyeLight;
+  const rt::RenderResult r = rt::render(s, intersector, options);
+  EXPECT_EQ(r.rays.camera, 9u);  // the 4 corners, then the other 5 points of the 3×3 lattice
+  EXPECT_EQ(r.rays.shadow, 0u);
+  const rt::PinholeCamera camera(s.camera, 1, 1);
+  double cosines = 0.0;
+  for (int j = 0; j < 3; ++j) cosines += (j == 1 ? 2.0 : 1.0) * std::abs(double(camera.ray(0.0, 0.5 * j).direction.z));
+  // Float shading (k_d × a float cosine): within 1e-6 of the double sum.
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(0, 0)[c], s.materials[1].diffuse[c] * cosines / 16.0, 1e-6) << c;
 }
 
 namespace {

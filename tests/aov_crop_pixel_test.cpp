@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
@@ -15,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "embree_intersector.h"
+#include "gltf_builder.h"
 #include "renderer.h"
 #include "scene_loader.h"
 
@@ -229,4 +232,46 @@ TEST_F(Flags, PixelPrintsEachShadowRayWithItsLight) {
   EXPECT_NE(lines[4].find("d (-3, 0, 3) to light 2:"), std::string::npos) << lines[4];
   expectTriple(tripleAfter(lines[4], "transmittance"), 0.25, lines[4]);
   expectTriple(tripleAfter(lines[4], "contributes"), glass, lines[4]);
+}
+
+TEST_F(Flags, PixelOutsideTheImageNamesTheImageSize) {
+  const fs::path scene = write("s.json", R"({"image": {"width": 8, "height": 4}})");
+  std::string out;
+  EXPECT_EQ(run("render " + scene.string() + " --pixel 3,4", &out), 2);
+  EXPECT_NE(out.find("--pixel: (3,4) is outside the 8x4 image"), std::string::npos) << out;
+  EXPECT_EQ(run("render " + scene.string() + " --pixel 3,3", &out), 0) << out;  // the last row
+}
+
+// --eye-light's tree is its one camera ray: a floor seen head on gives k_d·|N·D| = k_d.
+TEST_F(Flags, PixelWithEyeLightPrintsTheCameraRayAlone) {
+  const fs::path scene = write("eye.json", R"({"image": {"width": 1, "height": 1},
+      "materials": {"matte": {"diffuse": [0.5, 0.25, 1]}},
+      "lights": [{"type": "point", "position": [0, 3, 3]}],
+      "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "matte"}]})");
+  std::string out;
+  ASSERT_EQ(run("render " + scene.string() + " --pixel 0,0 --eye-light", &out), 0) << out;
+  std::vector<std::string> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 2u) << out;
+  EXPECT_EQ(lines[0], "pixel (0, 0) = (0.5, 0.25, 1) from 1 rays");
+  EXPECT_EQ(lines[1].rfind("camera depth 0", 0), 0u) << lines[1];
+  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("contributes (0.5, 0.25, 1)"), std::string::npos) << lines[1];
+}
+
+// A glTF mesh placed by two nodes is instanced: the tree names the placement the ray hit.
+TEST_F(Flags, PixelNamesTheMeshInstanceItHits) {
+  rt::test::Builder b;
+  b.single({{"attributes", {{"POSITION", b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0})}}}});
+  b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {0, 0, -2}}});
+  b.doc["nodes"].push_back({{"camera", 0}, {"translation", {0, 0, 5}}});
+  b.doc["cameras"] = rt::test::Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}}}}});
+  b.doc["scenes"][0]["nodes"] = {0, 1, 2};
+  const fs::path gltf = dir_ / "two.gltf";
+  fs::rename(b.write("pixel_instances"), gltf);
+  std::string out;
+  ASSERT_EQ(run("render " + gltf.string() + " --width 1 --height 1 --pixel 0,0", &out), 0) << out;
+  // Object ids follow the placements: node 0's triangle (id 0) is the nearer, at t = 5.
+  EXPECT_NE(out.find("hits object 0 (mesh instance, material glTF default) at t = 5"), std::string::npos) << out;
 }

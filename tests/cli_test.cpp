@@ -728,3 +728,62 @@ TEST_F(Cli, GltfSceneAndCameraAreChosenByIndexAndName) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("--scene and --camera apply to .gltf and .glb files only"), std::string::npos) << r.err;
 }
+
+// ---- --eye-light, warnings, failures after loading ----
+
+// A floor point seen head on (the default camera at (0, 0, 5)), its one light behind an opaque
+// sphere: the Whitted render is black there (no ambient); --eye-light shades it k_d·|N·D| = k_d
+// (the ray is exactly −z) and traces no shadow ray.
+TEST_F(Cli, EyeLightShadesCameraHitsAsByALightAtTheEye) {
+  const fs::path scene = write("eye.json", R"({"image": {"width": 1, "height": 1},
+      "materials": {"matte": {"diffuse": [0.25, 0.5, 0.75]}},
+      "lights": [{"type": "point", "position": [3, 0, 3]}],
+      "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "matte"},
+                  {"type": "sphere", "center": [1.5, 0, 1.5], "radius": 0.5}]})");
+  const auto render = [&](const std::string& options) {
+    const fs::path exr = dir_ / "eye.exr", stats = dir_ / "eye_stats.json";
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " --stats " + stats.string() + " " + options);
+    EXPECT_EQ(r.status, 0) << options << ": " << r.err;
+    return std::make_pair(rt::readExr(exr).at(0, 0), statsOf(stats));
+  };
+  const auto [whitted, whittedStats] = render("");
+  EXPECT_EQ(whitted, rt::Color(0.0f));
+  EXPECT_EQ(whittedStats["rays"]["shadow"].get<int>(), 1);
+  const auto [eye, eyeStats] = render("--eye-light");
+  EXPECT_EQ(eye, rt::Color(0.25f, 0.5f, 0.75f));
+  EXPECT_EQ(eyeStats["rays"]["camera"].get<int>(), 1);
+  EXPECT_EQ(eyeStats["rays"]["shadow"].get<int>(), 0);
+}
+
+// The same warning from two objects (one OBJ file placed twice) prints once, with its count.
+TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
+  write("strip.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n");
+  const fs::path scene = write("twice.json", R"({"objects": [{"type": "mesh", "file": "strip.obj"},
+      {"type": "mesh", "file": "strip.obj", "transform": [{"translate": [2, 0, 0]}]}]})");
+  const Result r = run("render " + scene.string() + " -q --width 8 --height 6 -o " + (dir_ / "w.png").string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string warning = "rt: warning: " + (dir_ / "strip.obj").string() + ": skipped 1 faces with fewer than 3 vertices (2 times)\n";
+  EXPECT_NE(r.err.find(warning), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // that line alone
+}
+
+// A failure that is not the input's (here: the stats file cannot be written, its name being a
+// folder) exits 1 with the reason, after the image was written.
+TEST_F(Cli, AFailureAfterRenderingExitsOne) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const fs::path png = dir_ / "done.png";
+  const Result r = run("render " + scene.string() + " -q -o " + png.string() + " --stats " + dir_.string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("rt: error: cannot write " + dir_.string()), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(png));
+}
+
+TEST_F(Cli, CompareWithAReferenceOfAnotherSizeExitsTwo) {
+  const fs::path scene = write("small.json", kSmallScene);
+  const fs::path reference = dir_ / "ref.exr";
+  ASSERT_EQ(run("render " + scene.string() + " -q --width 8 --height 4 -o " + reference.string()).status, 0);
+  const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " --compare " + reference.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find(reference.string() + ": the reference is 8x4, the render 48x36"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}

@@ -348,6 +348,27 @@ TYPED_TEST(CylinderTest, ProjectionPutsPointsOnTheSurface) {
   EXPECT_EQ(side, V(1, 0, 1));
 }
 
+// A side point on the axis itself has no radial direction: the normal is some unit vector
+// perpendicular to the axis, and the projection puts the point that far from the axis. Axes along
+// the coordinates, where the point's radial offset is exactly zero (each sign, each helper axis).
+TYPED_TEST(CylinderTest, SidePointOnTheAxisGetsAPerpendicularDirection) {
+  using T = TypeParam;
+  using V = glm::vec<3, T>;
+  const T tol = ulps(T(4));
+  for (const V axis : {V(0, 3, 0), V(2, 0, 0), V(0, 0, -1), V(-1, 0, 0)}) {
+    SCOPED_TRACE(::testing::Message() << axis.x << " " << axis.y << " " << axis.z);
+    const V base(1, 2, 3), top = base + axis, w = glm::normalize(axis);
+    const V onAxis = base + T(0.5) * axis;
+    const V n = rt::cylinderNormal<T>(onAxis, base, top, T(0.5), rt::kCylinderSide);
+    EXPECT_NEAR(glm::length(n), T(1), tol);
+    EXPECT_NEAR(glm::dot(n, w), T(0), tol);
+    const V q = rt::projectOntoCylinder<T>(onAxis, base, top, T(0.5), rt::kCylinderSide);
+    const V g = q - onAxis;
+    EXPECT_NEAR(glm::length(g), T(0.5), tol);  // moved out to the radius
+    EXPECT_NEAR(glm::dot(g, w), T(0), tol);    // at the same axial coordinate
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Box, hand-computed
 
