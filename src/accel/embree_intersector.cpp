@@ -67,12 +67,7 @@ void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   glm::vec3 lo, hi;
   analyticBounds(shapesOf<Shape>(*data->scene)[args->primID], *data->scene, lo, hi);
-  args->bounds_o->lower_x = lo.x;
-  args->bounds_o->lower_y = lo.y;
-  args->bounds_o->lower_z = lo.z;
-  args->bounds_o->upper_x = hi.x;
-  args->bounds_o->upper_y = hi.y;
-  args->bounds_o->upper_z = hi.z;
+  *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0.0f, hi.x, hi.y, hi.z, 0.0f};
 }
 
 template <class Shape>

@@ -73,7 +73,9 @@ inline constexpr T kMollerTrumboreEpsilon = T(1e-5);
 // negative barycentric λ, so points up to λ = −tolerance/2 beyond an edge pass too: the price of
 // testing a sum of unsigned areas.
 template <class T>
-inline constexpr T kBarycentricSumTolerance = std::numeric_limits<T>::digits <= 24 ? T(1e-5) : T(1e-12);
+inline constexpr T kBarycentricSumTolerance = T(1e-12);
+template <>
+inline constexpr float kBarycentricSumTolerance<float> = float(1e-5);
 
 namespace triangle_detail {
 

@@ -19,6 +19,7 @@
 #include "mesh_validation.h"
 #include "obj_loader.h"
 #include "scene_keys.h"
+#include "scene_values.h"
 #include "model_files.h"
 #include "transform_reader.h"
 
@@ -26,6 +27,7 @@ namespace rt {
 namespace {
 
 namespace fs = std::filesystem;
+using namespace scene_values;
 
 using MaterialTable = std::unordered_map<std::string, uint32_t>;
 
@@ -44,57 +46,6 @@ fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir, const F
   return path;
 }
 
-// ---- typed members with the format's range rules ----
-
-float positive(const JsonValue& object, std::string_view key, float fallback) {
-  const auto member = object.find(key);
-  if (!member) return fallback;
-  const float x = member->asFloat();
-  if (!(x > 0.0f)) member->fail("must be > 0, got " + member->describe());
-  return x;
-}
-
-float nonNegative(const JsonValue& object, std::string_view key, float fallback) {
-  const auto member = object.find(key);
-  if (!member) return fallback;
-  const float x = member->asFloat();
-  if (x < 0.0f) member->fail("must be >= 0, got " + member->describe());
-  return x;
-}
-
-int integerIn(const JsonValue& object, std::string_view key, int fallback, int min, int max) {
-  const auto member = object.find(key);
-  if (!member) return fallback;
-  const int64_t x = member->asInteger();
-  if (x < min || x > max) {
-    const std::string range = max == INT_MAX ? ">= " + std::to_string(min)
-                                             : "in [" + std::to_string(min) + ", " +
-                                                   std::to_string(max) + "]";
-    member->fail("must be " + range + ", got " + member->describe());
-  }
-  return static_cast<int>(x);
-}
-
-// A point in the scene: within the range where squares and lengths stay finite in float, and
-// where Embree still accepts geometry.
-// Read in double and taken relative to `origin` (the scene's, for world-space values) before the
-// one rounding to float.
-glm::vec3 position(const JsonValue& value, const glm::dvec3& origin = glm::dvec3(0.0)) {
-  const glm::dvec3 v = value.asDVec3();
-  for (int i = 0; i < 3; ++i)
-    if (!(std::fabs(v[i]) <= kMaxCoordinate)) {
-      const JsonValue component = value.element(static_cast<size_t>(i));
-      component.fail("coordinates must be within ±1.8e18, got " + component.describe());
-    }
-  return glm::vec3(v - origin);
-}
-
-glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fallback,
-                   const glm::dvec3& origin = glm::dvec3(0.0)) {
-  const auto member = object.find(key);
-  return member ? position(*member, origin) : glm::vec3(glm::dvec3(fallback) - origin);
-}
-
 // A scene whose camera lies farther than kRecentreBeyond (scene.h) from the origin in any
 // coordinate is re-centred on the camera: its coordinates are taken relative to the camera's
 // position, in double, before their one rounding to float, so the geometry near the camera keeps
@@ -108,64 +59,6 @@ glm::dvec3 recentreOrigin(const JsonValue& root) {
   position(*from);  // the range checks, with their messages
   const glm::dvec3 eye = from->asDVec3();
   return glm::any(glm::greaterThan(glm::abs(eye), glm::dvec3(kRecentreBeyond))) ? eye : glm::dvec3(0.0);
-}
-
-// Each component >= 0; the error names the offending component.
-glm::vec3 nonNegativeVec3(const JsonValue& value, const char* what) {
-  const glm::vec3 v = value.asVec3();
-  for (int i = 0; i < 3; ++i) {
-    if (v[i] < 0.0f) {
-      const JsonValue component = value.element(static_cast<size_t>(i));
-      component.fail(std::string(what) + " components must be >= 0, got " + component.describe());
-    }
-  }
-  return v;
-}
-
-Color color(const JsonValue& object, std::string_view key, Color fallback) {
-  const auto member = object.find(key);
-  return member ? nonNegativeVec3(*member, "colour") : fallback;
-}
-
-// Normalised in double so that tiny but non-zero vectors survive.
-glm::vec3 unitVector(const JsonValue& value) {
-  const glm::dvec3 v(value.asVec3());
-  const double length = glm::length(v);
-  if (!(length > 0.0)) value.fail("must be non-zero, got [0, 0, 0]");
-  return glm::vec3(v / length);
-}
-
-glm::vec3 unitVector(const JsonValue& object, std::string_view key, glm::vec3 fallback) {
-  const auto member = object.find(key);
-  return member ? unitVector(*member) : fallback;
-}
-
-// The value an enumerated member names, spelled as its table says; an error listing the names
-// otherwise.
-template <class Names>
-EnumOf<Names> named(const JsonValue& member, const Names& names) {
-  const auto value = enumFromName(names, member.asString());
-  if (!value) member.fail("must be " + joinNames(names, ", ", " or ", "\"") + ", got " + member.describe());
-  return *value;
-}
-
-// Reads the required "type" and returns it if it is one of `types`.
-std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames, const char* what) {
-  object.expectObject();
-  const JsonValue member = object.required("type");
-  const std::string type = member.asString();
-  const std::vector<std::string> types(typeNames.begin(), typeNames.end());
-  for (const auto& t : types)
-    if (t == type) return type;
-  std::string message = "unknown " + std::string(what) + " type " + Json(type).dump();
-  if (auto match = closestMatch(type, types)) {
-    message += "; did you mean " + Json(*match).dump() + "?";
-  } else {
-    message += " (expected";
-    for (size_t i = 0; i < types.size(); ++i) message += (i == 0 ? " " : ", ") + types[i];
-    message += ")";
-  }
-  member.fail(message);
 }
 
 // ---- sections ----

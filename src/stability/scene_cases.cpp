@@ -102,35 +102,34 @@ Scene baseScene(int w, int h) {
   return s;
 }
 
-}  // namespace
+// One S10 scene and the long-double radiance expected at each of its pixels.
+struct AnalyticRun {
+  std::string parameter;
+  Scene scene;
+  std::vector<L3> expected;
+};
 
-std::vector<Result> runAnalyticRadiance(const Options& options) {
-  std::vector<Result> results;
-  Rng rng(options.seed * 0x2545f4914f6cdd1dull + 10);
-  constexpr double kTolerance = 1e-5;
-  const glm::vec3 coefficients[] = {{1, 0, 0}, {1, 0.5f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}, {0.5f, 2, 3}, {0, 1e-6f, 1e-12f}};
+// The attenuation coefficients (a, b, c) every S10 scene is rendered with.
+const glm::vec3 kAttenuations[] = {{1, 0, 0}, {1, 0.5f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}, {0.5f, 2, 3}, {0, 1e-6f, 1e-12f}};
+
+std::string attenuationName(const glm::vec3& abc) { return "abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z); }
+
+// k_d·I times f, per channel, in long double.
+L3 diffuseRadiance(LD f) { return L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f; }
+
+// Plane y = 0 under a point light at height h, offset sideways by up to h.
+void addPlaneRuns(Rng& rng, int placements, std::vector<AnalyticRun>& runs) {
   const double heights[] = {0.5, 1, 10, 1e3, 1e6};
-  const int placements = options.quick ? 4 : 40;
-
-  struct Run {
-    std::string parameter;
-    Scene scene;
-    std::vector<L3> expected;
-  };
-  std::vector<Run> runs;
-
-  // Plane y = 0 under a point light at height h, offset sideways by up to h.
   for (double h : heights) {
-    for (const glm::vec3& abc : coefficients) {
+    for (const glm::vec3& abc : kAttenuations) {
       for (int cam = 0; cam < 2; ++cam) {
         const int w = cam == 0 ? 1 : 5;
-        Run run{"plane/h=" + sci(h) + "/abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z) +
-                    (cam == 0 ? "/1px" : "/5x5"),
-                baseScene(w, w), {}};
+        AnalyticRun run{"plane/h=" + sci(h) + "/" + attenuationName(abc) + (cam == 0 ? "/1px" : "/5x5"),
+                        baseScene(w, w), {}};
         Plane plane;
         run.scene.planes.push_back(plane);
         for (int p = 0; p < placements; ++p) {
-          Run r = run;
+          AnalyticRun r = run;
           const vec3 target = narrow(dvec3(rng.uniform(-2, 2), 0.0, rng.uniform(-2, 2)));
           r.scene.camera.from = target + vec3(0.0f, float(std::min(h, 10.0) * 0.5 + 0.25), 0.0f);
           r.scene.camera.to = target;
@@ -151,20 +150,22 @@ std::vector<Result> runAnalyticRadiance(const Options& options) {
               const LD dist = std::sqrt(glm::dot(toLight, toLight));
               const LD cosine = toLight.y / dist;
               const LD f = attenuationRef(abc, dist) * cosine;
-              r.expected.push_back(L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f);
+              r.expected.push_back(diffuseRadiance(f));
             }
           runs.push_back(std::move(r));
         }
       }
     }
   }
-  // A sphere seen from its centre, the light there.
+}
+
+// A sphere seen from its centre, the light there.
+void addSphereRuns(Rng& rng, int placements, std::vector<AnalyticRun>& runs) {
   const double radii[] = {0.01, 1, 100, 1e4, 1e6};
   for (double radius : radii) {
-    for (const glm::vec3& abc : coefficients) {
+    for (const glm::vec3& abc : kAttenuations) {
       for (int p = 0; p < placements; ++p) {
-        Run r{"sphere/r=" + sci(radius) + "/abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z), baseScene(6, 6),
-              {}};
+        AnalyticRun r{"sphere/r=" + sci(radius) + "/" + attenuationName(abc), baseScene(6, 6), {}};
         Sphere sphere;
         sphere.center = vec3(0.5f, -0.25f, 0.75f);
         sphere.radius = float(radius);
@@ -179,12 +180,23 @@ std::vector<Result> runAnalyticRadiance(const Options& options) {
         light.attenuation = abc;
         r.scene.lights.push_back(light);
         const LD f = attenuationRef(abc, LD(sphere.radius));
-        for (int i = 0; i < 36; ++i)
-          r.expected.push_back(L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f);
+        r.expected.assign(36, diffuseRadiance(f));
         runs.push_back(std::move(r));
       }
     }
   }
+}
+
+}  // namespace
+
+std::vector<Result> runAnalyticRadiance(const Options& options) {
+  std::vector<Result> results;
+  Rng rng(options.seed * 0x2545f4914f6cdd1dull + 10);
+  constexpr double kTolerance = 1e-5;
+  const int placements = options.quick ? 4 : 40;
+  std::vector<AnalyticRun> runs;
+  addPlaneRuns(rng, placements, runs);
+  addSphereRuns(rng, placements, runs);
 
   // Group rows by parameter with the camera-shape suffix folded into the parameter.
   struct Row {
@@ -193,7 +205,7 @@ std::vector<Result> runAnalyticRadiance(const Options& options) {
     double worst[2] = {0, 0};
   };
   std::vector<Row> rows;
-  for (const Run& run : runs) {
+  for (const AnalyticRun& run : runs) {
     if (rows.empty() || rows.back().parameter != run.parameter) rows.push_back({run.parameter});
     Row& row = rows.back();
     const EmbreeIntersector embree(run.scene);

@@ -1,0 +1,104 @@
+#include "scene_values.h"
+
+#include <climits>
+#include <cmath>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "mesh_validation.h"
+
+namespace rt::scene_values {
+
+float positive(const JsonValue& object, std::string_view key, float fallback) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const float x = member->asFloat();
+  if (!(x > 0.0f)) member->fail("must be > 0, got " + member->describe());
+  return x;
+}
+
+float nonNegative(const JsonValue& object, std::string_view key, float fallback) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const float x = member->asFloat();
+  if (x < 0.0f) member->fail("must be >= 0, got " + member->describe());
+  return x;
+}
+
+int integerIn(const JsonValue& object, std::string_view key, int fallback, int min, int max) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const int64_t x = member->asInteger();
+  if (x < min || x > max) {
+    const std::string range = max == INT_MAX ? ">= " + std::to_string(min)
+                                             : "in [" + std::to_string(min) + ", " +
+                                                   std::to_string(max) + "]";
+    member->fail("must be " + range + ", got " + member->describe());
+  }
+  return static_cast<int>(x);
+}
+
+glm::vec3 position(const JsonValue& value, const glm::dvec3& origin) {
+  const glm::dvec3 v = value.asDVec3();
+  for (int i = 0; i < 3; ++i)
+    if (!(std::fabs(v[i]) <= kMaxCoordinate)) {
+      const JsonValue component = value.element(static_cast<size_t>(i));
+      component.fail("coordinates must be within ±1.8e18, got " + component.describe());
+    }
+  return glm::vec3(v - origin);
+}
+
+glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fallback,
+                   const glm::dvec3& origin) {
+  const auto member = object.find(key);
+  return member ? position(*member, origin) : glm::vec3(glm::dvec3(fallback) - origin);
+}
+
+glm::vec3 nonNegativeVec3(const JsonValue& value, const char* what) {
+  const glm::vec3 v = value.asVec3();
+  for (int i = 0; i < 3; ++i) {
+    if (v[i] < 0.0f) {
+      const JsonValue component = value.element(static_cast<size_t>(i));
+      component.fail(std::string(what) + " components must be >= 0, got " + component.describe());
+    }
+  }
+  return v;
+}
+
+Color color(const JsonValue& object, std::string_view key, Color fallback) {
+  const auto member = object.find(key);
+  return member ? nonNegativeVec3(*member, "colour") : fallback;
+}
+
+glm::vec3 unitVector(const JsonValue& value) {
+  const glm::dvec3 v(value.asVec3());
+  const double length = glm::length(v);
+  if (!(length > 0.0)) value.fail("must be non-zero, got [0, 0, 0]");
+  return glm::vec3(v / length);
+}
+
+glm::vec3 unitVector(const JsonValue& object, std::string_view key, glm::vec3 fallback) {
+  const auto member = object.find(key);
+  return member ? unitVector(*member) : fallback;
+}
+
+std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames, const char* what) {
+  object.expectObject();
+  const JsonValue member = object.required("type");
+  const std::string type = member.asString();
+  const std::vector<std::string> types(typeNames.begin(), typeNames.end());
+  for (const auto& t : types)
+    if (t == type) return type;
+  std::string message = "unknown " + std::string(what) + " type " + Json(type).dump();
+  if (auto match = closestMatch(type, types)) {
+    message += "; did you mean " + Json(*match).dump() + "?";
+  } else {
+    message += " (expected";
+    for (size_t i = 0; i < types.size(); ++i) message += (i == 0 ? " " : ", ") + types[i];
+    message += ")";
+  }
+  member.fail(message);
+}
+
+}  // namespace rt::scene_values
