@@ -104,12 +104,19 @@ $(TOOLS)/bin/lizard $(TOOLS)/bin/gcovr:
 	[ -x $(TOOLS)/bin/pip ] || /usr/bin/python3 -m venv $(TOOLS)
 	$(TOOLS)/bin/pip install --quiet lizard==1.26.2 gcovr==8.9
 
-# The size limits of src/ and shaders/: no function over 120 lines (lizard), no file over 600.
+FORMAT_PACKAGES := clang-format-14
+FORMATTED_FILES := git ls-files 'src/*.h' 'src/*.cpp' 'shaders/*.h' 'tests/*.h' 'tests/*.cpp' 'bench/*.h' 'bench/*.cpp'
+
+# The size limits of src/ and shaders/: no function over 120 lines (lizard), no file over 600;
+# and every C++ file as `make format` leaves it.
 lint: $(TOOLS)/bin/lizard
 	$(TOOLS)/bin/lizard --length 120 --CCN 1000 --arguments 100 --warnings_only src shaders
 	@over=$$(find src shaders -name '*.h' -o -name '*.cpp' | xargs wc -l | awk '$$2 != "total" && $$1 > 600'); \
 	if [ -n "$$over" ]; then echo "files over 600 lines:"; echo "$$over"; exit 1; fi
 	@echo "lint: no function over 120 lines, no file over 600 in src/ and shaders/"
+	$(call install-missing,$(FORMAT_PACKAGES))
+	$(FORMATTED_FILES) | xargs clang-format-14 --dry-run -Werror
+	@echo "lint: every C++ file formatted as .clang-format says"
 
 # Line, function and branch coverage of src/ per stage, from the test suite built with --coverage
 # at -O0 in $(COVERAGE_BUILD) (throw branches excluded: an exception's unwinding path is not a
@@ -135,11 +142,9 @@ coverage: deps $(TOOLS)/bin/gcovr
 	@echo "per file: $(COVERAGE_BUILD)/coverage.html"
 
 # clang-format (.clang-format) over src/, shaders/, tests/ and bench/, in place.
-FORMAT_PACKAGES := clang-format-14
 format:
 	$(call install-missing,$(FORMAT_PACKAGES))
-	git ls-files 'src/*.h' 'src/*.cpp' 'shaders/*.h' 'tests/*.h' 'tests/*.cpp' 'bench/*.h' 'bench/*.cpp' | \
-	  xargs clang-format-14 -i
+	$(FORMATTED_FILES) | xargs clang-format-14 -i
 
 # Loader fuzzing and the sanitizer build. Their packages are a list of their own: the normal
 # build does not need clang.

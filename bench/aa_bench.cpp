@@ -1,8 +1,8 @@
 // aa_bench: what antialiasing costs against what it buys, on the default scene.
 //
-// Render time and image error, versus a 16×16-sample stratified reference, for stratified sampling at several spp and adaptive
-// supersampling at several thresholds (aa_depth 3, and a deeper aa_depth 5 at two of them).
-// Writes one CSV row per method and prints a summary.
+// Render time and image error, versus a 16×16-sample stratified reference, for stratified sampling
+// at several spp and adaptive supersampling at several thresholds (aa_depth 3, and a deeper
+// aa_depth 5 at two of them). Writes one CSV row per method and prints a summary.
 //
 //   aa_bench [--out FILE.csv] [--reps N] [--size WxH] [--scene FILE.json] [--max-spp N]
 //
@@ -57,10 +57,13 @@ struct Options {
 
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bench::CommandLine cli("aa_bench", "Antialiasing cost against image error on one scene: stratified and adaptive "
-                                     "sampling against a 256-spp stratified reference.");
+  bench::CommandLine cli(
+      "aa_bench",
+      "Antialiasing cost against image error on one scene: stratified and adaptive "
+      "sampling against a 256-spp stratified reference.");
   cli.text("--out", o.out, "The CSV to write; FILE.meta.json goes beside it", "FILE.csv");
-  cli.integer("--reps", o.reps, 1, 100000, "--reps wants a positive integer", "Timed repetitions of every method");
+  cli.integer("--reps", o.reps, 1, 100000, "--reps wants a positive integer",
+              "Timed repetitions of every method");
   cli.size("--size", o.width, o.height, 1, 8192, 1, "--size wants WxH, e.g. 320x240", "Image size");
   cli.text("--scene", o.scene, "The scene to render", "FILE.json");
   cli.integer("--max-spp", o.maxSpp, 1, 100000, "--max-spp wants a positive integer",
@@ -82,7 +85,9 @@ std::string methodName(const Method& m) {
 
 // The CSV's `parameter` column: what spp_or_threshold means for this method.
 std::string parameterName(const Method& m) {
-  return m.aa == rt::Antialiasing::Stratified ? "spp" : "threshold (aa_depth " + std::to_string(m.depth) + ")";
+  return m.aa == rt::Antialiasing::Stratified
+             ? "spp"
+             : "threshold (aa_depth " + std::to_string(m.depth) + ")";
 }
 
 double parameterValue(const Method& m) {
@@ -98,7 +103,8 @@ std::string displayPath(const std::string& path) {
 // FILE.csv -> FILE.meta.json (or FILE.meta.json appended when there is no .csv).
 std::string metaPath(const std::string& csvPath) {
   const std::string ext = ".csv";
-  const bool hasExt = csvPath.size() >= ext.size() && csvPath.compare(csvPath.size() - ext.size(), ext.size(), ext) == 0;
+  const bool hasExt = csvPath.size() >= ext.size() &&
+                      csvPath.compare(csvPath.size() - ext.size(), ext.size(), ext) == 0;
   return (hasExt ? csvPath.substr(0, csvPath.size() - ext.size()) : csvPath) + ".meta.json";
 }
 
@@ -122,7 +128,8 @@ void writeMeta(const Options& o, double referenceSeconds) {
 }
 
 // Wall-clock seconds of one rt::render of `scene` with `m`'s settings.
-double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const Method& m, rt::RenderResult& out) {
+double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const Method& m,
+                   rt::RenderResult& out) {
   apply(scene, m);
   const auto start = bench::Clock::now();
   out = rt::render(scene, intersector);
@@ -133,9 +140,11 @@ double timedRender(rt::Scene& scene, const rt::Intersector& intersector, const M
 // and at two of them with aa_depth 5.
 std::vector<Method> methodsToTime(const Options& opt) {
   std::vector<Method> methods;
-  for (int spp = 1; spp <= opt.maxSpp; spp *= 4) methods.push_back({rt::Antialiasing::Stratified, spp, 0.3f, 3});
+  for (int spp = 1; spp <= opt.maxSpp; spp *= 4)
+    methods.push_back({rt::Antialiasing::Stratified, spp, 0.3f, 3});
   // Thresholds halve from 0.6 down to about one 8-bit step (1/255 ≈ 0.0039) of one channel.
-  for (float t = 0.6f; t > 0.004f; t *= 0.5f) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 3});
+  for (float t = 0.6f; t > 0.004f; t *= 0.5f)
+    methods.push_back({rt::Antialiasing::Adaptive, 1, t, 3});
   // A deeper split at two of those thresholds: tells a depth limit from a detection limit.
   for (float t : {0.3f, 0.0375f}) methods.push_back({rt::Antialiasing::Adaptive, 1, t, 5});
   return methods;
@@ -144,7 +153,8 @@ std::vector<Method> methodsToTime(const Options& opt) {
 // One untimed warm-up pass (page faults, thread pool start-up, caches), which also gives each
 // method's image and ray count, then the interleaved timed repetitions: renders are deterministic,
 // checked on every timed run.
-std::vector<Measured> measure(rt::Scene& scene, const rt::Intersector& intersector, const Options& opt) {
+std::vector<Measured> measure(rt::Scene& scene, const rt::Intersector& intersector,
+                              const Options& opt) {
   const double pixels = double(opt.width) * double(opt.height);
   std::vector<Measured> measured;
   for (const Method& m : methodsToTime(opt)) measured.push_back({m, {}, 0.0, {}, true});
@@ -166,23 +176,27 @@ std::vector<Measured> measure(rt::Scene& scene, const rt::Intersector& intersect
 }
 
 // The CSV rows, also printed; false when some method was not deterministic.
-bool writeRows(std::ofstream& csv, const std::vector<Measured>& measured, const rt::Framebuffer& reference) {
-  csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_max_s,"
+bool writeRows(std::ofstream& csv, const std::vector<Measured>& measured,
+               const rt::Framebuffer& reference) {
+  csv << "method,parameter,spp_or_threshold,camera_rays_per_pixel,time_median_s,time_min_s,time_"
+         "max_s,"
          "rmse_display,rmse_linear\n";
-  std::printf("%-10s %-22s %8s %10s %10s %10s %10s %12s %12s\n", "method", "parameter", "value", "rays/px",
-              "median s", "min s", "max s", "rmse disp", "rmse lin");
+  std::printf("%-10s %-22s %8s %10s %10s %10s %10s %12s %12s\n", "method", "parameter", "value",
+              "rays/px", "median s", "min s", "max s", "rmse disp", "rmse lin");
   bool allDeterministic = true;
   for (const Measured& r : measured) {
     const bench::ImageError e = bench::imageError(r.image, reference);
     const auto [med, lo, hi] = bench::summarize(r.seconds);
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n", methodName(r.method).c_str(),
-                  parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                  e.rmseDisplay, e.rmseLinear);
+    std::snprintf(line, sizeof line, "%s,%s,%g,%.4f,%.6f,%.6f,%.6f,%.6g,%.6g\n",
+                  methodName(r.method).c_str(), parameterName(r.method).c_str(),
+                  parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi, e.rmseDisplay,
+                  e.rmseLinear);
     csv << line;
-    std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n", methodName(r.method).c_str(),
-                parameterName(r.method).c_str(), parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi,
-                e.rmseDisplay, e.rmseLinear, r.deterministic ? "" : "  (not deterministic)");
+    std::printf("%-10s %-22s %8g %10.3f %10.4f %10.4f %10.4f %12.6f %12.6f%s\n",
+                methodName(r.method).c_str(), parameterName(r.method).c_str(),
+                parameterValue(r.method), r.cameraRaysPerPixel, med, lo, hi, e.rmseDisplay,
+                e.rmseLinear, r.deterministic ? "" : "  (not deterministic)");
     allDeterministic = allDeterministic && r.deterministic;
   }
   return allDeterministic;
@@ -206,12 +220,13 @@ int main(int argc, char** argv) {
     const double pixels = double(opt.width) * double(opt.height);
 
     const Method refMethod{rt::Antialiasing::Stratified, opt.referenceSpp, 0.3f, 3};
-    std::printf("aa_bench: %s at %dx%d, %d repetitions, reference stratified spp %d\n", opt.scene.c_str(),
-                opt.width, opt.height, opt.reps, opt.referenceSpp);
+    std::printf("aa_bench: %s at %dx%d, %d repetitions, reference stratified spp %d\n",
+                opt.scene.c_str(), opt.width, opt.height, opt.reps, opt.referenceSpp);
     rt::RenderResult result;
     const double refSeconds = timedRender(scene, intersector, refMethod, result);
     const rt::Framebuffer reference = std::move(result.image);
-    std::printf("reference: %.3f s, %.1f camera rays per pixel\n", refSeconds, double(result.rays.camera) / pixels);
+    std::printf("reference: %.3f s, %.1f camera rays per pixel\n", refSeconds,
+                double(result.rays.camera) / pixels);
     std::fflush(stdout);
 
     const std::vector<Measured> measured = measure(scene, intersector, opt);

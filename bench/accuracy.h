@@ -38,12 +38,14 @@ struct Options {
 // (a) Triangle tests and Embree: ns per ray, leaks at shared edges and vertices, hit-distance
 // errors. Writes accuracy_triangles.csv (one row per method) and accuracy_triangle_leaks.csv (per
 // method, set and offset), and its part of accuracy.meta.json.
-void triangleStudy(const Options& opt, std::FILE* summaryCsv, std::FILE* leakCsv, std::string& metaOut);
+void triangleStudy(const Options& opt, std::FILE* summaryCsv, std::FILE* leakCsv,
+                   std::string& metaOut);
 
 // (b) Sphere and cylinder roots in float against a long double reference as distance/radius grows.
 void quadraticStudy(const Options& opt, std::FILE* csv, std::string& metaOut);
 
-// (c) Whole renders on Embree against a naive double watertight reference, max_depth and min_weight swept.
+// (c) Whole renders on Embree against a naive double watertight reference, max_depth and min_weight
+// swept.
 void renderStudy(const Options& opt, std::FILE* csv, std::string& metaOut);
 
 }  // namespace accuracy

@@ -39,14 +39,17 @@ using bench::secondsSince;
 
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bench::CommandLine cli("rt_accuracy_bench",
-                         "Accuracy against cost: triangle tests and Embree, sphere and cylinder roots, and whole "
-                         "renders as max_depth and min_weight vary.");
+  bench::CommandLine cli(
+      "rt_accuracy_bench",
+      "Accuracy against cost: triangle tests and Embree, sphere and cylinder roots, and whole "
+      "renders as max_depth and min_weight vary.");
   cli.text("--out-dir", o.outDir, "Where the CSVs and accuracy.meta.json go", "DIR");
   cli.integer("--reps", o.reps, 1, 1000, "--reps wants a positive integer", "Timed repetitions");
-  cli.size("--size", o.width, o.height, 1, 4096, 1, "--size wants WxH, e.g. 160x120", "Render size of study (c)");
-  cli.checked("--rays-scale", "Scales the rays of studies (a) and (b)", "F", bench::defaultText(o.raysScale),
-              "--rays-scale wants a number in (0, 16]", [&o](const std::string& v) {
+  cli.size("--size", o.width, o.height, 1, 4096, 1, "--size wants WxH, e.g. 160x120",
+           "Render size of study (c)");
+  cli.checked("--rays-scale", "Scales the rays of studies (a) and (b)", "F",
+              bench::defaultText(o.raysScale), "--rays-scale wants a number in (0, 16]",
+              [&o](const std::string& v) {
                 const auto x = bench::numberIn(v, 0.0, 16.0);
                 if (!x || !(*x > 0.0)) return false;
                 o.raysScale = *x;
@@ -83,7 +86,8 @@ int main(int argc, char** argv) {
     std::FILE* renderCsv = openCsv(renderPath);
     std::string meta = "{\n";
     char head[256];
-    std::snprintf(head, sizeof head, "  \"repetitions\": %d,\n  \"hardware_threads\": %u,\n  \"rays_scale\": %g,\n",
+    std::snprintf(head, sizeof head,
+                  "  \"repetitions\": %d,\n  \"hardware_threads\": %u,\n  \"rays_scale\": %g,\n",
                   opt.reps, std::thread::hardware_concurrency(), opt.raysScale);
     meta += head;
 
@@ -103,8 +107,8 @@ int main(int argc, char** argv) {
     m << meta;
     m.close();
     if (!m) throw std::runtime_error("cannot write " + metaPath);
-    std::printf("wrote %s, %s, %s, %s and %s in %.0f s\n", triPath.c_str(), leakPath.c_str(), quadPath.c_str(),
-                renderPath.c_str(), metaPath.c_str(), secondsSince(start));
+    std::printf("wrote %s, %s, %s, %s and %s in %.0f s\n", triPath.c_str(), leakPath.c_str(),
+                quadPath.c_str(), renderPath.c_str(), metaPath.c_str(), secondsSince(start));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rt_accuracy_bench: %s\n", e.what());
     return 1;

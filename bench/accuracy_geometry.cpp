@@ -74,11 +74,14 @@ double onGrid(std::mt19937_64& rng, double half) {
   return k(rng) * kGrid;
 }
 
-dvec3 gridPoint(std::mt19937_64& rng, double half) { return {onGrid(rng, half), onGrid(rng, half), onGrid(rng, half)}; }
+dvec3 gridPoint(std::mt19937_64& rng, double half) {
+  return {onGrid(rng, half), onGrid(rng, half), onGrid(rng, half)};
+}
 dvec3 snap(const dvec3& p) { return glm::round(p / kGrid) * kGrid; }
 
 dvec3 cellCentre(int cell) {
-  const int i = cell % kLatticeSide, j = (cell / kLatticeSide) % kLatticeSide, k = cell / (kLatticeSide * kLatticeSide);
+  const int i = cell % kLatticeSide, j = (cell / kLatticeSide) % kLatticeSide,
+            k = cell / (kLatticeSide * kLatticeSide);
   const auto c = [](int n) { return kCellSide * (n - 0.5 * (kLatticeSide - 1)); };
   return {c(i), c(j), c(k)};
 }
@@ -112,7 +115,8 @@ long double volume(const vec3& x, const vec3& y, const vec3& o, const vec3& d) {
   widenL(o, O);
   widenL(d, D);
   for (int i = 0; i < 3; ++i) X[i] -= O[i], Y[i] -= O[i];
-  return (X[1] * Y[2] - X[2] * Y[1]) * D[0] + (X[2] * Y[0] - X[0] * Y[2]) * D[1] + (X[0] * Y[1] - X[1] * Y[0]) * D[2];
+  return (X[1] * Y[2] - X[2] * Y[1]) * D[0] + (X[2] * Y[0] - X[0] * Y[2]) * D[1] +
+         (X[0] * Y[1] - X[1] * Y[0]) * D[2];
 }
 
 // Does the ray o + t·d cross triangle (a, b, c) strictly inside its edges a–b and b–c, and on
@@ -132,15 +136,18 @@ bool trulyHits(const vec3& a, const vec3& b, const vec3& c, const vec3& o, const
   widenL(d, D);
   long double e1[3], e2[3], ao[3];
   for (int i = 0; i < 3; ++i) e1[i] = B[i] - A[i], e2[i] = C[i] - A[i], ao[i] = A[i] - O[i];
-  const long double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-  const long double num = n[0] * ao[0] + n[1] * ao[1] + n[2] * ao[2], den = n[0] * D[0] + n[1] * D[1] + n[2] * D[2];
+  const long double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                            e1[0] * e2[1] - e1[1] * e2[0]};
+  const long double num = n[0] * ao[0] + n[1] * ao[1] + n[2] * ao[2],
+                    den = n[0] * D[0] + n[1] * D[1] + n[2] * D[2];
   return num / den > 0.01L;
 }
 
 // Pushes triangle (p0, p1, p2) with its vertex order rotated by `rot` and, when `flip`, reversed.
 void pushTriangle(Batch& b, const vec3& p0, const vec3& p1, const vec3& p2, int rot, bool flip) {
   const vec3 t[3] = {p0, p1, p2};
-  const vec3 &a = t[rot % 3], &bb = t[(rot + (flip ? 2 : 1)) % 3], &c = t[(rot + (flip ? 1 : 2)) % 3];
+  const vec3 &a = t[rot % 3], &bb = t[(rot + (flip ? 2 : 1)) % 3],
+             &c = t[(rot + (flip ? 1 : 2)) % 3];
   b.verts.push_back(a);
   b.verts.push_back(bb);
   b.verts.push_back(c);
@@ -166,9 +173,11 @@ Batch makeEdgeBatch(std::mt19937_64& rng, double offset, int raysPerConfig) {
       if (glm::length(glm::cross(e, w)) < 0.0625 * glm::length(e)) continue;
       const dvec3 b = snap(a + (0.2 + 0.6 * unit(rng)) * e + w + gridPoint(rng, 1.0 / 32));
       const dvec3 d2 = snap(a + (0.2 + 0.6 * unit(rng)) * e - w + gridPoint(rng, 1.0 / 32));
-      if (glm::any(glm::greaterThan(glm::abs(b), dvec3(0.75))) || glm::any(glm::greaterThan(glm::abs(d2), dvec3(0.75))))
+      if (glm::any(glm::greaterThan(glm::abs(b), dvec3(0.75))) ||
+          glm::any(glm::greaterThan(glm::abs(d2), dvec3(0.75))))
         continue;
-      const vec3 af = toFloat(a, base), bf = toFloat(b, base), cf = toFloat(c, base), df2 = toFloat(d2, base);
+      const vec3 af = toFloat(a, base), bf = toFloat(b, base), cf = toFloat(c, base),
+                 df2 = toFloat(d2, base);
       const dvec3 A = widen(af), B = widen(bf), C = widen(cf), D = widen(df2), E = C - A;
       if (!(glm::dot(glm::cross(E, B - A), glm::cross(E, D - A)) < 0.0)) continue;
       // The rays: each must see B and D on opposite sides of the edge, clear of edge-on.
@@ -230,14 +239,16 @@ Batch makeFanBatch(std::mt19937_64& rng, double offset, int n, int raysPerConfig
       for (int i = 0; i < n; ++i) {
         const double theta = 2.0 * kPi * (i + 0.3 * (unit(rng) - 0.5)) / n;
         const double rr = radius * (0.85 + 0.3 * unit(rng));
-        ring[size_t(i)] = snap(v - height * axis + rr * (std::cos(theta) * u + std::sin(theta) * w));
+        ring[size_t(i)] =
+            snap(v - height * axis + rr * (std::cos(theta) * u + std::sin(theta) * w));
       }
       const vec3 vf = toFloat(v, base);
       std::vector<vec3> ringF(static_cast<size_t>(n));
       for (int i = 0; i < n; ++i) ringF[size_t(i)] = toFloat(ring[size_t(i)], base);
       const dvec3 V = widen(vf);
       std::vector<std::array<dvec3, 3>> tris;
-      for (int i = 0; i < n; ++i) tris.push_back({V, widen(ringF[size_t(i)]), widen(ringF[size_t((i + 1) % n)])});
+      for (int i = 0; i < n; ++i)
+        tris.push_back({V, widen(ringF[size_t(i)]), widen(ringF[size_t((i + 1) % n)])});
       std::vector<RayF> rays;
       int tries = 0;
       while (int(rays.size()) < raysPerConfig && tries < 100 * raysPerConfig) {
@@ -250,7 +261,8 @@ Batch makeFanBatch(std::mt19937_64& rng, double offset, int n, int raysPerConfig
       }
       if (int(rays.size()) < raysPerConfig) continue;
       for (int i = 0; i < n; ++i)
-        pushTriangle(batch, vf, ringF[size_t(i)], ringF[size_t((i + 1) % n)], (cell + i) % 3, false);
+        pushTriangle(batch, vf, ringF[size_t(i)], ringF[size_t((i + 1) % n)], (cell + i) % 3,
+                     false);
       batch.addRays(rays, cell);
       break;
     }
@@ -272,9 +284,11 @@ Batch makeInteriorBatch(std::mt19937_64& rng, int raysPerConfig) {
   for (int cell = 0; cell < kCells; ++cell) {
     const dvec3 base = cellCentre(cell);
     for (;;) {
-      const dvec3 a(0.5 * sym(rng), 0.5 * sym(rng), 0.5 * sym(rng)), b(0.5 * sym(rng), 0.5 * sym(rng), 0.5 * sym(rng)),
+      const dvec3 a(0.5 * sym(rng), 0.5 * sym(rng), 0.5 * sym(rng)),
+          b(0.5 * sym(rng), 0.5 * sym(rng), 0.5 * sym(rng)),
           c(0.5 * sym(rng), 0.5 * sym(rng), 0.5 * sym(rng));
-      const double minAngle = std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 180.0 / 3.141592653589793;
+      const double minAngle =
+          std::min({angle(a, b, c), angle(b, c, a), angle(c, a, b)}) * 180.0 / 3.141592653589793;
       if (!(minAngle >= 20.0) || glm::length(b - a) < 0.2) continue;
       const vec3 af = toFloat(a, base), bf = toFloat(b, base), cf = toFloat(c, base);
       const dvec3 A = widen(af), B = widen(bf), C = widen(cf);

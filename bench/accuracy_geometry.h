@@ -1,5 +1,5 @@
-// The triangle configurations of rt_accuracy_bench's study (a): shared edges, closed fans, interior hits.
-// They are laid out in lattices of cells (accuracy_geometry.cpp says how).
+// The triangle configurations of rt_accuracy_bench's study (a): shared edges, closed fans, interior
+// hits. They are laid out in lattices of cells (accuracy_geometry.cpp says how).
 #pragma once
 
 #include <cstdint>

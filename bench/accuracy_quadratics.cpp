@@ -1,6 +1,6 @@
-// Study (b) of rt_accuracy_bench: float sphere and cylinder roots against long double as distance grows.
-// The near root of rt's tests in the stable form, and the textbook form when quadratic_form.h is
-// there, as distance/radius grows from 10 to 1e6.
+// Study (b) of rt_accuracy_bench: float sphere and cylinder roots against long double as distance
+// grows. The near root of rt's tests in the stable form, and the textbook form when
+// quadratic_form.h is there, as distance/radius grows from 10 to 1e6.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -54,7 +54,8 @@ long double sphereReference(const vec3& of, const vec3& df, const vec3& cf, floa
 }
 
 // The side's near root of the infinite cylinder through base–top, in long double.
-long double cylinderReference(const vec3& of, const vec3& df, const vec3& bf, const vec3& tf, float r) {
+long double cylinderReference(const vec3& of, const vec3& df, const vec3& bf, const vec3& tf,
+                              float r) {
   long double o[3], d[3], b[3], t[3];
   widenL(of, o);
   widenL(df, d);
@@ -106,12 +107,14 @@ const char* formName(Form f) { return f == Form::Stable ? "stable" : "naive"; }
 // The near root reported (NaN when none) by the float routine.
 double nearRoot(const QuadCase& c, const QuadRay& r) {
 #if RT_BENCH_HAVE_QUADRATIC_FORM
-  const rt::QuadraticForm form = c.form == Form::Stable ? rt::QuadraticForm::Stable : rt::QuadraticForm::Naive;
+  const rt::QuadraticForm form =
+      c.form == Form::Stable ? rt::QuadraticForm::Stable : rt::QuadraticForm::Naive;
   if (c.shape == "sphere") {
     const auto h = rt::intersectSphere<float>(r.o, r.d, c.centre, c.radius, 0.0f, kInf, form);
     return h.count > 0 ? double(h.t[0]) : std::nan("");
   }
-  const auto h = rt::intersectCylinder<float>(r.o, r.d, c.base, c.top, c.radius, true, 0.0f, kInf, form);
+  const auto h =
+      rt::intersectCylinder<float>(r.o, r.d, c.base, c.top, c.radius, true, 0.0f, kInf, form);
   return h.count > 0 ? double(h.t[0]) : std::nan("");
 #else
   if (c.shape == "sphere") {
@@ -159,8 +162,9 @@ std::vector<QuadCase> makeQuadCases(int raysPerCase) {
           target = widen(base.centre) + 0.8 * sym(rng) * v + 0.9 * (p.x * u + p.z * w2);
         }
         const vec3 d = vec3(target - widen(o));
-        const long double ref = base.shape == "sphere" ? sphereReference(o, d, base.centre, base.radius)
-                                                       : cylinderReference(o, d, base.base, base.top, base.radius);
+        const long double ref = base.shape == "sphere"
+                                    ? sphereReference(o, d, base.centre, base.radius)
+                                    : cylinderReference(o, d, base.base, base.top, base.radius);
         if (std::isnan(double(ref))) continue;
         base.rays.push_back({o, d, double(ref)});
       }
@@ -205,16 +209,20 @@ void timeRoots(std::vector<QuadCase>& cases, int reps, double& checksum) {
 }
 
 void writeQuadratics(const std::vector<QuadCase>& cases, std::FILE* csv) {
-  std::fprintf(csv, "shape,form,distance_over_radius,rays,misses,ns_per_test_median,ns_per_test_min,ns_per_test_max,"
-                    "relerr_median,relerr_p999,relerr_max\n");
-  std::printf("%-9s %-7s %10s %9s %8s %12s %12s %12s\n", "shape", "form", "dist/r", "ns/test", "misses", "err median",
-              "err p99.9", "err max");
+  std::fprintf(csv,
+               "shape,form,distance_over_radius,rays,misses,ns_per_test_median,ns_per_test_min,ns_"
+               "per_test_max,"
+               "relerr_median,relerr_p999,relerr_max\n");
+  std::printf("%-9s %-7s %10s %9s %8s %12s %12s %12s\n", "shape", "form", "dist/r", "ns/test",
+              "misses", "err median", "err p99.9", "err max");
   for (const QuadCase& c : cases) {
-    std::fprintf(csv, "%s,%s,%g,%zu,%llu,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g\n", c.shape.c_str(), formName(c.form), c.ratio,
-                 c.rays.size(), (unsigned long long)c.misses, median(c.nsPerTest), minOf(c.nsPerTest),
-                 maxOf(c.nsPerTest), c.errMedian, c.errP999, c.errMax);
-    std::printf("%-9s %-7s %10.3g %9.2f %8llu %12.3g %12.3g %12.3g\n", c.shape.c_str(), formName(c.form), c.ratio,
-                median(c.nsPerTest), (unsigned long long)c.misses, c.errMedian, c.errP999, c.errMax);
+    std::fprintf(csv, "%s,%s,%g,%zu,%llu,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g\n", c.shape.c_str(),
+                 formName(c.form), c.ratio, c.rays.size(), (unsigned long long)c.misses,
+                 median(c.nsPerTest), minOf(c.nsPerTest), maxOf(c.nsPerTest), c.errMedian,
+                 c.errP999, c.errMax);
+    std::printf("%-9s %-7s %10.3g %9.2f %8llu %12.3g %12.3g %12.3g\n", c.shape.c_str(),
+                formName(c.form), c.ratio, median(c.nsPerTest), (unsigned long long)c.misses,
+                c.errMedian, c.errP999, c.errMax);
   }
 }
 
@@ -230,9 +238,11 @@ void quadraticStudy(const Options& opt, std::FILE* csv, std::string& metaOut) {
   writeQuadratics(cases, csv);
   char meta[512];
   std::snprintf(meta, sizeof meta,
-                "  \"quadratics\": {\"rays_per_case\": %d, \"naive_form_available\": %s, \"reference\": \"long double, "
+                "  \"quadratics\": {\"rays_per_case\": %d, \"naive_form_available\": %s, "
+                "\"reference\": \"long double, "
                 "stable form, on the float inputs\", \"checksum\": %.6g, \"seconds\": %.1f},\n",
-                raysPerCase, RT_BENCH_HAVE_QUADRATIC_FORM ? "true" : "false", checksum, secondsSince(start));
+                raysPerCase, RT_BENCH_HAVE_QUADRATIC_FORM ? "true" : "false", checksum,
+                secondsSince(start));
   metaOut += meta;
 }
 

@@ -1,6 +1,6 @@
-// Study (a) of rt_accuracy_bench: leaks, double hits, errors and speed of every triangle test and Embree.
-// Every triangle test in float and double, and Embree default and robust, on the configurations of
-// accuracy_geometry.h.
+// Study (a) of rt_accuracy_bench: leaks, double hits, errors and speed of every triangle test and
+// Embree. Every triangle test in float and double, and Embree default and robust, on the
+// configurations of accuracy_geometry.h.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -81,29 +81,35 @@ Counts runTest(rt::TriangleTest test, const Batch& b) {
   using V = glm::vec<3, T>;
   switch (test) {
     case rt::TriangleTest::InsideOutside:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectInsideOutside<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectInsideOutside<T>(o, d, a, bb, c, t0, t1);
+          });
     case rt::TriangleTest::Barycentric:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectBarycentric<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectBarycentric<T>(o, d, a, bb, c, t0, t1);
+          });
     case rt::TriangleTest::Projection:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectProjection<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectProjection<T>(o, d, a, bb, c, t0, t1);
+          });
     case rt::TriangleTest::MollerTrumbore:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectMollerTrumbore<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectMollerTrumbore<T>(o, d, a, bb, c, t0, t1);
+          });
     case rt::TriangleTest::MollerTrumboreEps:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectMollerTrumboreEps<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectMollerTrumboreEps<T>(o, d, a, bb, c, t0, t1);
+          });
     case rt::TriangleTest::Watertight:
-      return runBatch<T>(b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
-        return rt::intersectWatertight<T>(o, d, a, bb, c, t0, t1);
-      });
+      return runBatch<T>(
+          b, [](const V& o, const V& d, const V& a, const V& bb, const V& c, T t0, T t1) {
+            return rt::intersectWatertight<T>(o, d, a, bb, c, t0, t1);
+          });
   }
   return {};
 }
@@ -137,7 +143,8 @@ std::unique_ptr<EmbreeSet> buildEmbree(const std::vector<Batch>& batches, bool r
   for (const Batch& b : batches) set->scenes.push_back(sceneOf(b));
   rt::EmbreeOptions opt;
   opt.robust = robust;
-  for (const rt::Scene& s : set->scenes) set->isects.push_back(std::make_unique<rt::EmbreeIntersector>(s, opt));
+  for (const rt::Scene& s : set->scenes)
+    set->isects.push_back(std::make_unique<rt::EmbreeIntersector>(s, opt));
   return set;
 }
 
@@ -147,7 +154,8 @@ Counts runMethod(const TriMethod& m, const Batch& b, const rt::EmbreeIntersector
 }
 
 // Hit distances on interior rays: float t per ray (NaN on a miss).
-std::vector<double> interiorDistances(const TriMethod& m, const Batch& b, const rt::EmbreeIntersector* isect) {
+std::vector<double> interiorDistances(const TriMethod& m, const Batch& b,
+                                      const rt::EmbreeIntersector* isect) {
   std::vector<double> t(b.rays.size(), std::nan(""));
   for (size_t i = 0; i < b.rays.size(); ++i) {
     const size_t first = size_t(b.rayConfig[i]) * 3;
@@ -156,7 +164,8 @@ std::vector<double> interiorDistances(const TriMethod& m, const Batch& b, const 
       ray.origin = b.rays[i].o;
       ray.direction = b.rays[i].d;
       rt::Hit hit;
-      if (isect->intersect(ray, hit) && hit.kind == rt::ShapeKind::Triangle && hit.prim == b.rayConfig[i])
+      if (isect->intersect(ray, hit) && hit.kind == rt::ShapeKind::Triangle &&
+          hit.prim == b.rayConfig[i])
         t[i] = double(hit.t);
     } else if (m.isDouble) {
       const auto h = rt::intersectTriangle<double>(m.test, b.raysO[i], b.raysD[i], b.vertsD[first],
@@ -164,8 +173,9 @@ std::vector<double> interiorDistances(const TriMethod& m, const Batch& b, const 
                                                    std::numeric_limits<double>::infinity());
       if (h.hit) t[i] = h.t;
     } else {
-      const auto h = rt::intersectTriangle<float>(m.test, b.rays[i].o, b.rays[i].d, b.verts[first],
-                                                  b.verts[first + 1], b.verts[first + 2], 0.0f, kInf);
+      const auto h =
+          rt::intersectTriangle<float>(m.test, b.rays[i].o, b.rays[i].d, b.verts[first],
+                                       b.verts[first + 1], b.verts[first + 2], 0.0f, kInf);
       if (h.hit) t[i] = double(h.t);
     }
   }
@@ -200,17 +210,22 @@ TriangleSets makeTriangleSets(const Options& opt) {
   t.edgeBatchesPerOffset = std::max(1, int(std::lround(8 * opt.raysScale)));
   t.fanBatchesPerOffset = std::max(1, int(std::lround(4 * opt.raysScale)));
   for (double off : kOffsets) {
-    for (int i = 0; i < t.edgeBatchesPerOffset; ++i) t.sets[0].push_back(makeEdgeBatch(rng, off, 64));
-    for (int i = 0; i < t.fanBatchesPerOffset; ++i) t.sets[1].push_back(makeFanBatch(rng, off, 8, 16));
-    for (int i = 0; i < t.fanBatchesPerOffset; ++i) t.sets[2].push_back(makeFanBatch(rng, off, 64, 16));
+    for (int i = 0; i < t.edgeBatchesPerOffset; ++i)
+      t.sets[0].push_back(makeEdgeBatch(rng, off, 64));
+    for (int i = 0; i < t.fanBatchesPerOffset; ++i)
+      t.sets[1].push_back(makeFanBatch(rng, off, 8, 16));
+    for (int i = 0; i < t.fanBatchesPerOffset; ++i)
+      t.sets[2].push_back(makeFanBatch(rng, off, 64, 16));
   }
   for (int i = 0; i < std::max(1, int(std::lround(4 * opt.raysScale))); ++i)
     t.interior.push_back(makeInteriorBatch(rng, 16));
   uint64_t edgeRays = 0;
   for (int s = 0; s < 3; ++s)
-    for (const Batch& b : t.sets[s]) t.notExact += b.notExact, edgeRays += s == 0 ? b.rays.size() : 0;
-  std::printf("triangles: %llu edge rays generated in %.1f s; %llu rays not exactly through their target\n",
-              (unsigned long long)edgeRays, secondsSince(start), (unsigned long long)t.notExact);
+    for (const Batch& b : t.sets[s])
+      t.notExact += b.notExact, edgeRays += s == 0 ? b.rays.size() : 0;
+  std::printf(
+      "triangles: %llu edge rays generated in %.1f s; %llu rays not exactly through their target\n",
+      (unsigned long long)edgeRays, secondsSince(start), (unsigned long long)t.notExact);
   std::fflush(stdout);
   return t;
 }
@@ -221,11 +236,14 @@ std::vector<TriMethod> triangleMethods() {
   for (bool dbl : {false, true})
     for (rt::TriangleTest t : rt::kTriangleTests) {
       const std::string prec = dbl ? "double" : "float";
-      methods.push_back({rt::triangleTestName(t), prec, std::string(rt::triangleTestName(t)) + " (" + prec + ")",
-                         false, false, t, dbl});
+      methods.push_back({rt::triangleTestName(t), prec,
+                         std::string(rt::triangleTestName(t)) + " (" + prec + ")", false, false, t,
+                         dbl});
     }
-  methods.push_back({"embree", "float", "Embree default", true, false, rt::TriangleTest::Watertight, false});
-  methods.push_back({"embree-robust", "float", "Embree robust", true, true, rt::TriangleTest::Watertight, false});
+  methods.push_back(
+      {"embree", "float", "Embree default", true, false, rt::TriangleTest::Watertight, false});
+  methods.push_back(
+      {"embree-robust", "float", "Embree robust", true, true, rt::TriangleTest::Watertight, false});
   return methods;
 }
 
@@ -240,7 +258,8 @@ class EmbreeScenes {
     interior_[0] = buildEmbree(t.interior, false);
     interior_[1] = buildEmbree(t.interior, true);
     std::printf("triangles: %zu Embree scenes built in %.1f s\n",
-                2 * (t.sets[0].size() + t.sets[1].size() + t.sets[2].size() + t.interior.size()), secondsSince(start));
+                2 * (t.sets[0].size() + t.sets[1].size() + t.sets[2].size() + t.interior.size()),
+                secondsSince(start));
     std::fflush(stdout);
   }
 
@@ -262,7 +281,8 @@ int offsetIndex(double off) {
 }
 
 // The counting pass (untimed): every method on every set at every offset. Returns the checksum.
-double countAll(std::vector<TriResult>& results, const TriangleSets& t, const EmbreeScenes& embree) {
+double countAll(std::vector<TriResult>& results, const TriangleSets& t,
+                const EmbreeScenes& embree) {
   double checksum = 0.0;
   for (TriResult& r : results)
     for (int s = 0; s < 3; ++s)
@@ -275,8 +295,8 @@ double countAll(std::vector<TriResult>& results, const TriangleSets& t, const Em
 }
 
 // Timed passes over the edge rays, the methods interleaved; adds to the checksum.
-void timeEdgeRays(std::vector<TriResult>& results, const TriangleSets& t, const EmbreeScenes& embree, int reps,
-                  double& checksum) {
+void timeEdgeRays(std::vector<TriResult>& results, const TriangleSets& t,
+                  const EmbreeScenes& embree, int reps, double& checksum) {
   bench::interleave(
       results, reps,
       [&](TriResult& r) {
@@ -289,19 +309,24 @@ void timeEdgeRays(std::vector<TriResult>& results, const TriangleSets& t, const 
         }
         r.nsPerRay.push_back(1e9 * secondsSince(t0) / double(rays));
       },
-      [&](int rep) { std::fprintf(stderr, "\rtriangles: timing repetition %d/%d", rep + 1, reps); });
+      [&](int rep) {
+        std::fprintf(stderr, "\rtriangles: timing repetition %d/%d", rep + 1, reps);
+      });
   std::fprintf(stderr, "\n");
 }
 
 // Interior hits: each method's hit distance against double watertight on the same float inputs.
-void interiorErrors(std::vector<TriResult>& results, const TriangleSets& t, const EmbreeScenes& embree) {
+void interiorErrors(std::vector<TriResult>& results, const TriangleSets& t,
+                    const EmbreeScenes& embree) {
   std::vector<std::vector<double>> ref;
-  const TriMethod refMethod{"watertight", "double", "", false, false, rt::TriangleTest::Watertight, true};
+  const TriMethod refMethod{"watertight", "double", "", false, false, rt::TriangleTest::Watertight,
+                            true};
   for (const Batch& b : t.interior) ref.push_back(interiorDistances(refMethod, b, nullptr));
   for (TriResult& r : results) {
     std::vector<double> errs;
     for (size_t i = 0; i < t.interior.size(); ++i) {
-      const std::vector<double> d = interiorDistances(r.method, t.interior[i], embree.interiorOf(r.method, i));
+      const std::vector<double> d =
+          interiorDistances(r.method, t.interior[i], embree.interiorOf(r.method, i));
       for (size_t j = 0; j < d.size(); ++j) {
         if (std::isnan(ref[i][j])) continue;  // the reference itself missed: not an ordinary hit
         ++r.interiorRays;
@@ -326,37 +351,49 @@ void writeTriangleRows(const TriResult& r, std::FILE* summaryCsv, std::FILE* lea
       tot[s] += r.counts[s][o];
       const Counts& c = r.counts[s][o];
       if (c.rays == 0) continue;
-      std::fprintf(leakCsv, "%s,%s,%s,%g,%llu,%llu,%s\n", r.method.name.c_str(), r.method.precision.c_str(),
-                   kSetNames[s], kOffsets[o], (unsigned long long)c.rays, (unsigned long long)c.leaks,
+      std::fprintf(leakCsv, "%s,%s,%s,%g,%llu,%llu,%s\n", r.method.name.c_str(),
+                   r.method.precision.c_str(), kSetNames[s], kOffsets[o],
+                   (unsigned long long)c.rays, (unsigned long long)c.leaks,
                    r.method.embree ? "" : std::to_string(c.multi).c_str());
     }
-  const auto multi = [&](int s) { return r.method.embree ? std::string() : std::to_string(tot[s].multi); };
-  std::fprintf(summaryCsv, "%s,%s,%s,%.4f,%.4f,%.4f,%llu,%llu,%s,%llu,%llu,%s,%llu,%llu,%s,%llu,%llu,%.6g,%.6g,%.6g\n",
-               r.method.name.c_str(), r.method.precision.c_str(), r.method.label.c_str(), median(r.nsPerRay),
-               minOf(r.nsPerRay), maxOf(r.nsPerRay), (unsigned long long)tot[0].rays,
-               (unsigned long long)tot[0].leaks, multi(0).c_str(), (unsigned long long)tot[1].rays,
-               (unsigned long long)tot[1].leaks, multi(1).c_str(), (unsigned long long)tot[2].rays,
-               (unsigned long long)tot[2].leaks, multi(2).c_str(), (unsigned long long)r.interiorRays,
-               (unsigned long long)r.interiorMisses, r.errMedian, r.errP999, r.errMax);
-  const auto perM = [&](int s) { return 1e6 * double(tot[s].leaks) / double(std::max<uint64_t>(1, tot[s].rays)); };
+  const auto multi = [&](int s) {
+    return r.method.embree ? std::string() : std::to_string(tot[s].multi);
+  };
+  std::fprintf(
+      summaryCsv,
+      "%s,%s,%s,%.4f,%.4f,%.4f,%llu,%llu,%s,%llu,%llu,%s,%llu,%llu,%s,%llu,%llu,%.6g,%.6g,%.6g\n",
+      r.method.name.c_str(), r.method.precision.c_str(), r.method.label.c_str(), median(r.nsPerRay),
+      minOf(r.nsPerRay), maxOf(r.nsPerRay), (unsigned long long)tot[0].rays,
+      (unsigned long long)tot[0].leaks, multi(0).c_str(), (unsigned long long)tot[1].rays,
+      (unsigned long long)tot[1].leaks, multi(1).c_str(), (unsigned long long)tot[2].rays,
+      (unsigned long long)tot[2].leaks, multi(2).c_str(), (unsigned long long)r.interiorRays,
+      (unsigned long long)r.interiorMisses, r.errMedian, r.errP999, r.errMax);
+  const auto perM = [&](int s) {
+    return 1e6 * double(tot[s].leaks) / double(std::max<uint64_t>(1, tot[s].rays));
+  };
   std::printf("%-22s %-6s %9.2f %12.1f %12.1f %12.1f %12.3g %12.3g\n", r.method.name.c_str(),
-              r.method.precision.c_str(), median(r.nsPerRay), perM(0), perM(1), perM(2), r.errMedian, r.errP999);
+              r.method.precision.c_str(), median(r.nsPerRay), perM(0), perM(1), perM(2),
+              r.errMedian, r.errP999);
 }
 
-void writeTriangleCsvs(const std::vector<TriResult>& results, std::FILE* summaryCsv, std::FILE* leakCsv) {
-  std::fprintf(summaryCsv,
-               "method,precision,label,ns_per_ray_median,ns_per_ray_min,ns_per_ray_max,edge_rays,edge_leaks,"
-               "edge_double_hits,vertex8_rays,vertex8_leaks,vertex8_multi_hits,vertex64_rays,vertex64_leaks,"
-               "vertex64_multi_hits,interior_rays,interior_misses,relerr_t_median,relerr_t_p999,relerr_t_max\n");
+void writeTriangleCsvs(const std::vector<TriResult>& results, std::FILE* summaryCsv,
+                       std::FILE* leakCsv) {
+  std::fprintf(
+      summaryCsv,
+      "method,precision,label,ns_per_ray_median,ns_per_ray_min,ns_per_ray_max,edge_rays,edge_leaks,"
+      "edge_double_hits,vertex8_rays,vertex8_leaks,vertex8_multi_hits,vertex64_rays,vertex64_leaks,"
+      "vertex64_multi_hits,interior_rays,interior_misses,relerr_t_median,relerr_t_p999,relerr_t_"
+      "max\n");
   std::fprintf(leakCsv, "method,precision,set,offset,rays,leaks,double_hits\n");
-  std::printf("%-22s %-6s %9s %12s %12s %12s %12s %12s\n", "method", "prec", "ns/ray", "edge leak/M", "v8 leak/M",
-              "v64 leak/M", "err median", "err p99.9");
+  std::printf("%-22s %-6s %9s %12s %12s %12s %12s %12s\n", "method", "prec", "ns/ray",
+              "edge leak/M", "v8 leak/M", "v64 leak/M", "err median", "err p99.9");
   for (const TriResult& r : results) writeTriangleRows(r, summaryCsv, leakCsv);
 }
 
 }  // namespace
 
-void triangleStudy(const Options& opt, std::FILE* summaryCsv, std::FILE* leakCsv, std::string& metaOut) {
+void triangleStudy(const Options& opt, std::FILE* summaryCsv, std::FILE* leakCsv,
+                   std::string& metaOut) {
   const auto start = Clock::now();
   const TriangleSets t = makeTriangleSets(opt);
   const EmbreeScenes embree(t);
@@ -368,11 +405,14 @@ void triangleStudy(const Options& opt, std::FILE* summaryCsv, std::FILE* leakCsv
   writeTriangleCsvs(results, summaryCsv, leakCsv);
   char meta[512];
   std::snprintf(meta, sizeof meta,
-                "  \"triangles\": {\"edge_rays_per_offset\": %d, \"fan_rays_per_offset\": %d, \"interior_rays\": %zu,"
-                " \"offsets\": [0, 100, 10000, 100000], \"rays_not_exact\": %llu, \"timing\": \"edge rays, single "
+                "  \"triangles\": {\"edge_rays_per_offset\": %d, \"fan_rays_per_offset\": %d, "
+                "\"interior_rays\": %zu,"
+                " \"offsets\": [0, 100, 10000, 100000], \"rays_not_exact\": %llu, \"timing\": "
+                "\"edge rays, single "
                 "thread\", \"checksum\": %.6g, \"seconds\": %.1f},\n",
                 t.edgeBatchesPerOffset * kCells * 64, t.fanBatchesPerOffset * kCells * 16,
-                t.interior.size() * kCells * 16, (unsigned long long)t.notExact, checksum, secondsSince(start));
+                t.interior.size() * kCells * 16, (unsigned long long)t.notExact, checksum,
+                secondsSince(start));
   metaOut += meta;
 }
 

@@ -32,12 +32,14 @@ inline std::optional<double> numberIn(const std::string& text, double lo, double
   return v;
 }
 
-// "WxH" (sscanf "%dx%d": nothing may follow) with both sides in [lo, hi] and multiples of `multiple`.
-inline std::optional<std::pair<int, int>> sizeIn(const std::string& text, int lo, int hi, int multiple = 1) {
+// "WxH" (sscanf "%dx%d": nothing may follow) with both sides in [lo, hi] and multiples of
+// `multiple`.
+inline std::optional<std::pair<int, int>> sizeIn(const std::string& text, int lo, int hi,
+                                                 int multiple = 1) {
   int w = 0, h = 0;
   char tail = 0;
-  if (std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < lo || h < lo || w > hi || h > hi ||
-      w % multiple != 0 || h % multiple != 0)
+  if (std::sscanf(text.c_str(), "%dx%d%c", &w, &h, &tail) != 2 || w < lo || h < lo || w > hi ||
+      h > hi || w % multiple != 0 || h % multiple != 0)
     return std::nullopt;
   return std::make_pair(w, h);
 }
@@ -68,9 +70,9 @@ class CommandLine {
 
   // A value checked by `assign`, which parses the text into its target and says whether it could;
   // when it cannot, the command line is rejected with `message`.
-  CLI::Option* checked(const std::string& flag, const std::string& help, const std::string& typeName,
-                       const std::string& defaultValue, const std::string& message,
-                       std::function<bool(const std::string&)> assign) {
+  CLI::Option* checked(const std::string& flag, const std::string& help,
+                       const std::string& typeName, const std::string& defaultValue,
+                       const std::string& message, std::function<bool(const std::string&)> assign) {
     CLI::Option* option = app_.add_option_function<std::string>(
         flag,
         [assign = std::move(assign), message](const std::string& text) {
@@ -91,24 +93,27 @@ class CommandLine {
   }
 
   // A base-10 integer in [lo, hi] (integerIn).
-  CLI::Option* integer(const std::string& flag, int& target, long lo, long hi, const std::string& message,
-                       const std::string& help) {
-    return checked(flag, help, "N", defaultText(target), message, [&target, lo, hi](const std::string& v) {
-      const auto n = integerIn(v, lo, hi);
-      if (n) target = int(*n);
-      return n.has_value();
-    });
+  CLI::Option* integer(const std::string& flag, int& target, long lo, long hi,
+                       const std::string& message, const std::string& help) {
+    return checked(flag, help, "N", defaultText(target), message,
+                   [&target, lo, hi](const std::string& v) {
+                     const auto n = integerIn(v, lo, hi);
+                     if (n) target = int(*n);
+                     return n.has_value();
+                   });
   }
 
   // A number in [lo, hi] (numberIn), converted to T (an integer target truncates: 1e6, 2.5 → 2).
   template <class T>
-  CLI::Option* number(const std::string& flag, T& target, double lo, double hi, const std::string& message,
-                      const std::string& help, const std::string& typeName = "N") {
-    return checked(flag, help, typeName, defaultText(target), message, [&target, lo, hi](const std::string& v) {
-      const auto n = numberIn(v, lo, hi);
-      if (n) target = T(*n);
-      return n.has_value();
-    });
+  CLI::Option* number(const std::string& flag, T& target, double lo, double hi,
+                      const std::string& message, const std::string& help,
+                      const std::string& typeName = "N") {
+    return checked(flag, help, typeName, defaultText(target), message,
+                   [&target, lo, hi](const std::string& v) {
+                     const auto n = numberIn(v, lo, hi);
+                     if (n) target = T(*n);
+                     return n.has_value();
+                   });
   }
 
   // WxH into two integers (sizeIn).
@@ -126,7 +131,8 @@ class CommandLine {
   // list replaces the default. A trailing comma adds nothing; an empty item is an error.
   template <class T>
   CLI::Option* list(const std::string& flag, std::vector<T>& target, const std::string& message,
-                    std::function<std::optional<T>(const std::string&)> item, const std::string& help) {
+                    std::function<std::optional<T>(const std::string&)> item,
+                    const std::string& help) {
     return checked(flag, help, "N,N,...", defaultText(target), message,
                    [&target, item = std::move(item)](const std::string& v) {
                      std::vector<T> values;
@@ -151,8 +157,8 @@ class CommandLine {
     } catch (const CLI::CallForAllHelp& e) {
       std::exit(app_.exit(e));
     } catch (const CLI::ParseError& e) {
-      std::fprintf(stderr, "%s: %s\nRun '%s --help' for usage.\n", app_.get_name().c_str(), e.what(),
-                   app_.get_name().c_str());
+      std::fprintf(stderr, "%s: %s\nRun '%s --help' for usage.\n", app_.get_name().c_str(),
+                   e.what(), app_.get_name().c_str());
       std::exit(2);  // CLI11's own codes are ≥ 100
     }
   }

@@ -1,4 +1,5 @@
-// Comparing the bench programs' renders: bit-identical images, and an image's error against a reference.
+// Comparing the bench programs' renders: bit-identical images, and an image's error against a
+// reference.
 #pragma once
 
 #include <algorithm>
@@ -16,8 +17,9 @@ inline bool samePixels(const rt::Framebuffer& a, const rt::Framebuffer& b) {
 }
 
 struct ImageError {
-  double rmseDisplay = 0.0;  // of the 8-bit sRGB display values scaled to [0, 1]: what a viewer sees
-  double rmseLinear = 0.0;   // of the unclamped linear values
+  // of the 8-bit sRGB display values scaled to [0, 1]: what a viewer sees
+  double rmseDisplay = 0.0;
+  double rmseLinear = 0.0;  // of the unclamped linear values
   double maxAbsLinear = 0.0;
 };
 
@@ -26,7 +28,9 @@ inline ImageError imageError(const rt::Framebuffer& a, const rt::Framebuffer& re
   double sumDisplay = 0.0, sumLinear = 0.0, maxAbs = 0.0;
   for (size_t i = 0; i < ref.pixels.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      const double dd = (double(rt::encodeSrgb8(a.pixels[i][c])) - double(rt::encodeSrgb8(ref.pixels[i][c]))) / 255.0;
+      const double dd =
+          (double(rt::encodeSrgb8(a.pixels[i][c])) - double(rt::encodeSrgb8(ref.pixels[i][c]))) /
+          255.0;
       const double dl = double(a.pixels[i][c]) - double(ref.pixels[i][c]);
       sumDisplay += dd * dd;
       sumLinear += dl * dl;

@@ -1,5 +1,5 @@
-// What the bench programs share in writing reports: figures, JSON strings, load average, output files.
-// Also their wall clock (Clock, secondsSince).
+// What the bench programs share in writing reports: figures, JSON strings, load average, output
+// files. Also their wall clock (Clock, secondsSince).
 #pragma once
 
 #include <chrono>
@@ -56,7 +56,8 @@ inline void makeParentDirectory(const std::string& path) {
   if (!dir.empty()) std::filesystem::create_directories(dir);
 }
 
-// `path` opened for writing, its directory created first; throws "cannot write PATH" when it cannot be.
+// `path` opened for writing, its directory created first; throws "cannot write PATH" when it cannot
+// be.
 inline std::ofstream openOutput(const std::string& path) {
   makeParentDirectory(path);
   std::ofstream out(path);

@@ -10,7 +10,8 @@ int main() {
     std::fprintf(stderr, "cannot create an Embree device\n");
     return 1;
   }
-  std::printf("embree_version %ld\n", long(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION)));
+  std::printf("embree_version %ld\n",
+              long(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_VERSION)));
   std::printf("native_ray4 %ld native_ray8 %ld native_ray16 %ld\n",
               long(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_NATIVE_RAY4_SUPPORTED)),
               long(rtcGetDeviceProperty(device, RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED)),

@@ -3,7 +3,8 @@
 // A closed mesh of about a million triangles for the loading benchmark (load_bench) and
 // the Embree viewer comparison (peers/viewer_peer.py), in three files:
 //
-//   OUT_DIR/<name>.glb   binary glTF 2.0: one buffer (positions, then uint32 indices), one mesh of one
+//   OUT_DIR/<name>.glb   binary glTF 2.0: one buffer (positions, then uint32 indices), one mesh of
+//   one
 //                        indexed TRIANGLES primitive, one node, one scene; accessors with min/max
 //   OUT_DIR/<name>.obj   the same vertices (v, printed to round-trip float exactly) and faces (f)
 //   OUT_DIR/<name>.json  an rt scene rendering the OBJ: 640x480, the camera below, one point light
@@ -49,7 +50,9 @@ struct Mesh {
 };
 
 double radiusAt(const Vec3& d) {
-  return 1.0 + 0.045 * std::sin(6.0 * d[0] + 0.4) * std::sin(5.0 * d[1] + 1.7) * std::sin(7.0 * d[2] + 2.9) +
+  return 1.0 +
+         0.045 * std::sin(6.0 * d[0] + 0.4) * std::sin(5.0 * d[1] + 1.7) *
+             std::sin(7.0 * d[2] + 2.9) +
          0.025 * std::sin(9.0 * d[0] - 11.0 * d[1] + 8.0 * d[2] + 0.3);
 }
 
@@ -62,11 +65,13 @@ Mesh cubeSphere(long k) {
   mesh.positions.reserve(size_t(3 * (6 * k * k + 2)));
   mesh.triangles.reserve(size_t(36 * k * k));
   const auto vertex = [&](const std::array<long, 3>& lattice) {
-    const uint64_t key = (uint64_t(lattice[0]) * side + uint64_t(lattice[1])) * side + uint64_t(lattice[2]);
+    const uint64_t key =
+        (uint64_t(lattice[0]) * side + uint64_t(lattice[1])) * side + uint64_t(lattice[2]);
     const auto [it, inserted] = index.try_emplace(key, uint32_t(mesh.vertexCount()));
     if (inserted) {
       Vec3 p;
-      for (int c = 0; c < 3; ++c) p[c] = std::tan(0.25 * pi * (2.0 * double(lattice[c]) / double(k) - 1.0));
+      for (int c = 0; c < 3; ++c)
+        p[c] = std::tan(0.25 * pi * (2.0 * double(lattice[c]) / double(k) - 1.0));
       const double len = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
       const Vec3 d{p[0] / len, p[1] / len, p[2] / len};
       const double r = radiusAt(d);
@@ -87,8 +92,8 @@ Mesh cubeSphere(long k) {
     int axis, u, v;
     bool high;
   };
-  const Face faces[6] = {{0, 1, 2, true}, {0, 2, 1, false}, {1, 2, 0, true},
-                         {1, 0, 2, false}, {2, 0, 1, true}, {2, 1, 0, false}};
+  const Face faces[6] = {{0, 1, 2, true},  {0, 2, 1, false}, {1, 2, 0, true},
+                         {1, 0, 2, false}, {2, 0, 1, true},  {2, 1, 0, false}};
   for (const Face& f : faces) {
     const auto at = [&](long i, long j) {
       std::array<long, 3> lattice{};
@@ -117,13 +122,16 @@ void checkClosed(const Mesh& mesh) {
   directed.reserve(mesh.triangles.size());
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
     for (int e = 0; e < 3; ++e) {
-      const uint64_t a = mesh.triangles[3 * t + size_t(e)], b = mesh.triangles[3 * t + size_t((e + 1) % 3)];
+      const uint64_t a = mesh.triangles[3 * t + size_t(e)],
+                     b = mesh.triangles[3 * t + size_t((e + 1) % 3)];
       if (a == b) throw std::logic_error("degenerate triangle");
-      if (!directed.emplace((a << 32) | b, 1).second) throw std::logic_error("an edge is used twice in one direction");
+      if (!directed.emplace((a << 32) | b, 1).second)
+        throw std::logic_error("an edge is used twice in one direction");
     }
   }
   for (const auto& [key, unused] : directed)
-    if (!directed.count((key << 32) | (key >> 32))) throw std::logic_error("the mesh has a boundary edge");
+    if (!directed.count((key << 32) | (key >> 32)))
+      throw std::logic_error("the mesh has a boundary edge");
 }
 
 void writeFile(const fs::path& path, const std::string& bytes) {
@@ -153,20 +161,34 @@ std::string glb(const Mesh& mesh, const std::string& name) {
   const size_t v = mesh.vertexCount(), t = mesh.triangleCount();
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < v; ++i)
-    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], mesh.positions[3 * i + c]), hi[c] = std::max(hi[c], mesh.positions[3 * i + c]);
+    for (int c = 0; c < 3; ++c)
+      lo[c] = std::min(lo[c], mesh.positions[3 * i + c]),
+      hi[c] = std::max(hi[c], mesh.positions[3 * i + c]);
   const size_t positionBytes = 12 * v, indexBytes = 12 * t;
-  std::string json = "{\"asset\":{\"version\":\"2.0\",\"generator\":\"rt bench/gen_mesh.cpp\"},\"scene\":0,"
-                     "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0,\"name\":\"" + name + "\"}],"
-                     "\"meshes\":[{\"name\":\"" + name + "\",\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"mode\":4}]}],"
-                     "\"buffers\":[{\"byteLength\":" + std::to_string(positionBytes + indexBytes) + "}],"
-                     "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":" + std::to_string(positionBytes) +
-                     ",\"byteStride\":12,\"target\":34962},{\"buffer\":0,\"byteOffset\":" + std::to_string(positionBytes) +
-                     ",\"byteLength\":" + std::to_string(indexBytes) + ",\"target\":34963}],"
-                     "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" + std::to_string(v) +
-                     ",\"type\":\"VEC3\",\"min\":[" + number(lo[0]) + "," + number(lo[1]) + "," + number(lo[2]) + "],\"max\":[" +
-                     number(hi[0]) + "," + number(hi[1]) + "," + number(hi[2]) + "]},"
-                     "{\"bufferView\":1,\"componentType\":5125,\"count\":" + std::to_string(3 * t) +
-                     ",\"type\":\"SCALAR\",\"min\":[0],\"max\":[" + std::to_string(v - 1) + "]}]}";
+  std::string json =
+      "{\"asset\":{\"version\":\"2.0\",\"generator\":\"rt bench/gen_mesh.cpp\"},\"scene\":0,"
+      "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0,\"name\":\"" +
+      name +
+      "\"}],"
+      "\"meshes\":[{\"name\":\"" +
+      name +
+      "\",\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"mode\":4}]}],"
+      "\"buffers\":[{\"byteLength\":" +
+      std::to_string(positionBytes + indexBytes) +
+      "}],"
+      "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":" +
+      std::to_string(positionBytes) +
+      ",\"byteStride\":12,\"target\":34962},{\"buffer\":0,\"byteOffset\":" +
+      std::to_string(positionBytes) + ",\"byteLength\":" + std::to_string(indexBytes) +
+      ",\"target\":34963}],"
+      "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":" +
+      std::to_string(v) + ",\"type\":\"VEC3\",\"min\":[" + number(lo[0]) + "," + number(lo[1]) +
+      "," + number(lo[2]) + "],\"max\":[" + number(hi[0]) + "," + number(hi[1]) + "," +
+      number(hi[2]) +
+      "]},"
+      "{\"bufferView\":1,\"componentType\":5125,\"count\":" +
+      std::to_string(3 * t) + ",\"type\":\"SCALAR\",\"min\":[0],\"max\":[" + std::to_string(v - 1) +
+      "]}]}";
   while (json.size() % 4 != 0) json += ' ';
   const size_t binBytes = positionBytes + indexBytes;  // both multiples of 4
   std::string out;
@@ -191,8 +213,9 @@ std::string obj(const Mesh& mesh) {
          std::to_string(mesh.triangleCount()) + " triangles\n";
   char line[128];
   for (size_t i = 0; i < mesh.vertexCount(); ++i) {
-    const int n = std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", double(mesh.positions[3 * i]),
-                                double(mesh.positions[3 * i + 1]), double(mesh.positions[3 * i + 2]));
+    const int n =
+        std::snprintf(line, sizeof line, "v %.9g %.9g %.9g\n", double(mesh.positions[3 * i]),
+                      double(mesh.positions[3 * i + 1]), double(mesh.positions[3 * i + 2]));
     out.append(line, size_t(n));
   }
   for (size_t t = 0; t < mesh.triangleCount(); ++t) {
@@ -206,10 +229,13 @@ std::string obj(const Mesh& mesh) {
 std::string scene(const std::string& objName) {
   return "{\n"
          "  \"image\": {\"width\": 640, \"height\": 480},\n"
-         "  \"camera\": {\"from\": [1, 0.8, 3.2], \"to\": [0, 0, 0], \"up\": [0, 1, 0], \"fov_y\": 30},\n"
+         "  \"camera\": {\"from\": [1, 0.8, 3.2], \"to\": [0, 0, 0], \"up\": [0, 1, 0], \"fov_y\": "
+         "30},\n"
          "  \"materials\": {\"default\": {\"diffuse\": [1, 1, 1]}},\n"
          "  \"lights\": [{\"type\": \"point\", \"position\": [4, 6, 8]}],\n"
-         "  \"objects\": [{\"type\": \"mesh\", \"file\": \"" + objName + "\"}]\n"
+         "  \"objects\": [{\"type\": \"mesh\", \"file\": \"" +
+         objName +
+         "\"}]\n"
          "}\n";
 }
 
@@ -221,9 +247,10 @@ struct Options {
 
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bench::CommandLine cli("rt_gen_mesh",
-                         "Writes a closed cube-sphere test mesh of about N triangles as OUT_DIR/NAME.glb, NAME.obj "
-                         "and NAME.json (an rt scene rendering the OBJ).");
+  bench::CommandLine cli(
+      "rt_gen_mesh",
+      "Writes a closed cube-sphere test mesh of about N triangles as OUT_DIR/NAME.glb, NAME.obj "
+      "and NAME.json (an rt scene rendering the OBJ).");
   cli.app().add_option("OUT_DIR", o.outDir, "Where the three files go")->required();
   cli.number("--triangles", o.triangles, 12, 1e8, "--triangles wants a count from 12 to 1e8",
              "About how many triangles (12k², k = round(sqrt(N/12)))");
@@ -252,8 +279,10 @@ int main(int argc, char** argv) {
     writeFile(dir / (opt.name + ".glb"), glb(mesh, opt.name));
     writeFile(dir / (opt.name + ".obj"), obj(mesh));
     writeFile(dir / (opt.name + ".json"), scene(opt.name + ".obj"));
-    std::printf("rt_gen_mesh: %zu triangles, %zu vertices (cube-sphere, k = %ld, closed) -> %s/%s.{glb,obj,json}\n",
-                mesh.triangleCount(), mesh.vertexCount(), k, opt.outDir.c_str(), opt.name.c_str());
+    std::printf(
+        "rt_gen_mesh: %zu triangles, %zu vertices (cube-sphere, k = %ld, closed) -> "
+        "%s/%s.{glb,obj,json}\n",
+        mesh.triangleCount(), mesh.vertexCount(), k, opt.outDir.c_str(), opt.name.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rt_gen_mesh: %s\n", e.what());
     return 1;

@@ -43,7 +43,8 @@ double minorFaults() {
 double cpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 // The kernel's share of cpuSeconds(): page faults, among them the zeroing of huge pages.
@@ -59,7 +60,8 @@ long long statusBytes(const char* field) {
   std::string line;
   const size_t n = std::strlen(field);
   while (std::getline(f, line))
-    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':') return std::atoll(line.c_str() + n + 1) * 1024;
+    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':')
+      return std::atoll(line.c_str() + n + 1) * 1024;
   return -1;
 }
 
@@ -136,7 +138,8 @@ void childGltf(const fs::path& glb, int threads, Report& r) {
 
 void childBare(const fs::path& glb, int threads, Report& r) {
   // The same triangles rt builds, copied out of its scene before the baseline (untimed).
-  std::vector<float> positions;  // x, y, z per vertex, then one spare float for Embree's 16-byte loads
+  // x, y, z per vertex, then one spare float for Embree's 16-byte loads
+  std::vector<float> positions;
   std::vector<unsigned> indices;
   {
     std::vector<std::string> warnings;
@@ -166,10 +169,10 @@ void childBare(const fs::path& glb, int threads, Report& r) {
   RTCScene scene = rtcNewScene(device);
   rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions.data(), 0, 3 * sizeof(float),
-                             vertexCount);
-  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0, 3 * sizeof(unsigned),
-                             triangleCount);
+  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, positions.data(), 0,
+                             3 * sizeof(float), vertexCount);
+  rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, indices.data(), 0,
+                             3 * sizeof(unsigned), triangleCount);
   rtcCommitGeometry(g);
   rtcAttachGeometry(scene, g);
   rtcReleaseGeometry(g);
@@ -250,12 +253,18 @@ void childTinyobj(const fs::path& obj, Report& r) {
 int childMain(const std::string& kind, int threads, const fs::path& data, const std::string& name) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
   Report r;
-  if (kind == "gltf") childGltf(data / (name + ".glb"), threads, r);
-  else if (kind == "bare") childBare(data / (name + ".glb"), threads, r);
-  else if (kind == "obj") childObjScene(data / (name + ".json"), r);
-  else if (kind == "obj-mesh") childObjMesh(data / (name + ".obj"), r);
-  else if (kind == "tinyobj") childTinyobj(data / (name + ".obj"), r);
-  else throw std::runtime_error("unknown child kind " + kind);
+  if (kind == "gltf")
+    childGltf(data / (name + ".glb"), threads, r);
+  else if (kind == "bare")
+    childBare(data / (name + ".glb"), threads, r);
+  else if (kind == "obj")
+    childObjScene(data / (name + ".json"), r);
+  else if (kind == "obj-mesh")
+    childObjMesh(data / (name + ".obj"), r);
+  else if (kind == "tinyobj")
+    childTinyobj(data / (name + ".obj"), r);
+  else
+    throw std::runtime_error("unknown child kind " + kind);
   r.print();
   return 0;
 }

@@ -1,4 +1,5 @@
-// What the files of rt_overhead_bench share: its options and the packet and tile sizes it traces in.
+// What the files of rt_overhead_bench share: its options and the packet and tile sizes it traces
+// in.
 #pragma once
 
 #include <cstddef>

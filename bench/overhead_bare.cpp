@@ -1,4 +1,5 @@
-// Bare Embree for rt_overhead_bench: the 1- and 16-wide queries, and the filter-free copy of rt's geometry.
+// Bare Embree for rt_overhead_bench: the 1- and 16-wide queries, and the filter-free copy of rt's
+// geometry.
 #include "overhead_bare.h"
 
 #include <algorithm>
@@ -33,7 +34,8 @@ void setLane(Packet& r, size_t i, const rt::Ray& ray) {
 
 }  // namespace
 
-void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags, BareHit* out) {
+void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags,
+                    BareHit* out) {
   for (size_t i = 0; i < n; ++i) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -56,7 +58,8 @@ void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out
     alignas(64) int valid[kLanes];
     for (size_t i = 0; i < kLanes; ++i) {
       valid[i] = i < m ? -1 : 0;
-      setLane(rh.ray, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+      setLane(rh.ray, i,
+              i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
@@ -66,7 +69,8 @@ void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out
     rtcIntersect16(valid, scene, &context, &rh);
     for (size_t i = 0; i < m; ++i) {
       const bool found = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
-      out[first + i] = {found ? rh.ray.tfar[i] : kInf, rh.hit.geomID[i], found ? rh.hit.primID[i] : 0u};
+      out[first + i] = {found ? rh.ray.tfar[i] : kInf, rh.hit.geomID[i],
+                        found ? rh.hit.primID[i] : 0u};
     }
   }
 }
@@ -104,10 +108,12 @@ void BareScene::passThrough(const RTCFilterFunctionNArguments* args) {
 }
 
 template <class Shape>
-rt::AnalyticHits BareScene::roots(const Shapes<Shape>& s, unsigned prim, RTCRayN* ray, unsigned N, unsigned i) {
+rt::AnalyticHits BareScene::roots(const Shapes<Shape>& s, unsigned prim, RTCRayN* ray, unsigned N,
+                                  unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
-  return rt::intersectAnalytic((*s.shapes)[prim], *s.scene, o, d, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+  return rt::intersectAnalytic((*s.shapes)[prim], *s.scene, o, d, RTCRayN_tnear(ray, N, i),
+                               RTCRayN_tfar(ray, N, i));
 }
 
 template <class Shape>
@@ -156,7 +162,8 @@ void BareScene::addShapes(const std::vector<Shape>& shapes) {
   if (shapes.empty()) return;
   auto data = std::make_shared<Shapes<Shape>>(Shapes<Shape>{&scene_, &shapes, {}});
   for (const Shape& shape : shapes)
-    data->opaque.push_back(translucency_ == Translucency::Blocks || !scene_.materials[shape.material].translucent());
+    data->opaque.push_back(translucency_ == Translucency::Blocks ||
+                           !scene_.materials[shape.material].translucent());
   RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_USER);
   rtcSetGeometryUserPrimitiveCount(g, unsigned(shapes.size()));
   rtcSetGeometryUserData(g, data.get());
@@ -175,7 +182,8 @@ void BareScene::commit(RTCGeometry g) {
 
 BareScene::BareScene(const rt::Scene& scene, Translucency translucency)
     : scene_(scene), translucency_(translucency) {
-  if (!scene.instances.empty()) throw std::runtime_error("the bare copy does not place mesh instances");
+  if (!scene.instances.empty())
+    throw std::runtime_error("the bare copy does not place mesh instances");
   device_ = rtcNewDevice("verbose=0");
   if (!device_) throw std::runtime_error("cannot create an Embree device");
   rtc_ = rtcNewScene(device_);
@@ -185,10 +193,10 @@ BareScene::BareScene(const rt::Scene& scene, Translucency translucency)
     const rt::Material& m = scene.materials[mesh.material];
     if (m.cutout()) throw std::runtime_error("the bare copy has no cut-out meshes");
     RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
-                               sizeof(glm::vec3), mesh.positions.size());
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
-                               sizeof(glm::uvec3), mesh.triangles.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               mesh.positions.data(), 0, sizeof(glm::vec3), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(),
+                               0, sizeof(glm::uvec3), mesh.triangles.size());
     if (m.translucent() && translucency == Translucency::PassThrough)
       rtcSetGeometryOccludedFilterFunction(g, passThrough);
     commit(g);
@@ -197,7 +205,8 @@ BareScene::BareScene(const rt::Scene& scene, Translucency translucency)
   addShapes<rt::Cylinder>(scene.cylinders);
   addShapes<rt::Box>(scene.boxes);
   rtcCommitScene(rtc_);
-  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE) throw std::runtime_error("Embree failed to build the bare copy");
+  if (rtcGetDeviceError(device_) != RTC_ERROR_NONE)
+    throw std::runtime_error("Embree failed to build the bare copy");
 }
 
 BareScene::~BareScene() {

@@ -1,5 +1,6 @@
-// Bare Embree for rt_overhead_bench: rt's rays through rtcIntersect/rtcOccluded, and a filter-free copy.
-// The 1- and 16-wide queries convert rt::Ray in the loop; BareScene copies rt's Embree geometry.
+// Bare Embree for rt_overhead_bench: rt's rays through rtcIntersect/rtcOccluded, and a filter-free
+// copy. The 1- and 16-wide queries convert rt::Ray in the loop; BareScene copies rt's Embree
+// geometry.
 #pragma once
 
 #include <cstdint>
@@ -23,10 +24,12 @@ struct BareHit {
 };
 
 // The bare queries, rt::Ray converted to Embree's ray in the loop (tnear 0, mask −1, a fresh
-// context per query). Defined in overhead_bare.cpp; the timed loops call each once per chunk of rays.
+// context per query). Defined in overhead_bare.cpp; the timed loops call each once per chunk of
+// rays.
 
 // rtcIntersect1 on each ray, the context flags given (COHERENT for camera rays).
-void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags, BareHit* out);
+void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags,
+                    BareHit* out);
 // rtcIntersect16 (COHERENT) on consecutive groups of 16; the last may be partial (valid mask).
 void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out);
 // rtcOccluded1 (INCOHERENT, as rt's transmittance()): blocked[i] when ray i is occluded.
@@ -60,7 +63,8 @@ class BareScene {
   // A translucent mesh: the shadow ray goes on through every hit.
   static void passThrough(const RTCFilterFunctionNArguments* args);
   template <class Shape>
-  static rt::AnalyticHits roots(const Shapes<Shape>& s, unsigned prim, RTCRayN* ray, unsigned N, unsigned i);
+  static rt::AnalyticHits roots(const Shapes<Shape>& s, unsigned prim, RTCRayN* ray, unsigned N,
+                                unsigned i);
   template <class Shape>
   static void bounds(const RTCBoundsFunctionArguments* args);
   template <class Shape>

@@ -17,16 +17,18 @@
 //    one thread through the same recorder must trace the same multiset of rays (per query: closest
 //    hit or transmittance) and the same counts per kind.
 //    The shadow rays from camera hits are kept as rt::render batched them: the rays of each of its
-//    transmittanceCoherent calls (one per tile and light; rt cuts each into packets of 16 in order),
-//    checked to be the log's depth-0 shadow rays. A renderer that makes no such call (before the
-//    packet code) gets the same batches built from the log: per tile and light, in pixel order.
+//    transmittanceCoherent calls (one per tile and light; rt cuts each into packets of 16 in
+//    order), checked to be the log's depth-0 shadow rays. A renderer that makes no such call
+//    (before the packet code) gets the same batches built from the log: per tile and light, in
+//    pixel order.
 //
 // 2. Bare Embree, no shading, the rays converted from rt's Ray in the timed loop (tnear 0, mask
 //    −1, a fresh context per query):
 //    - closest hit on rt's own committed RTCScene (EmbreeIntersector::nativeScene()): rtcIntersect1
-//      (context COHERENT for camera rays, INCOHERENT for reflection and refraction) and rtcIntersect16
-//      on each 4×4 block (COHERENT). Safe: the closest-hit callbacks of rt's scene (analytic shapes;
-//      cut-out filters on meshes) read only their geometry's user data and the context's instID.
+//      (context COHERENT for camera rays, INCOHERENT for reflection and refraction) and
+//      rtcIntersect16 on each 4×4 block (COHERENT). Safe: the closest-hit callbacks of rt's scene
+//      (analytic shapes; cut-out filters on meshes) read only their geometry's user data and the
+//      context's instID.
 //    - occlusion on a bare copy of the same geometry: rt's scene sets an occlusion filter on its
 //      translucent geometry (here the sphere user geometry, for the glass sphere) which reads rt's
 //      private shadow context; a plain RTCIntersectContext there is undefined behaviour. The copy,
@@ -44,8 +46,8 @@
 //      comparison, on the same rays in dense groups of 16 across batch boundaries). The copy's
 //      rtcIntersect1 camera rate is timed next to nativeScene's, as a check that the copy is no
 //      cheaper to traverse.
-//    Planes are not in Embree's BVH in rt (it tests them beside it, in double): bare Embree does not
-//    see the floor, and that test is part of the overhead measured.
+//    Planes are not in Embree's BVH in rt (it tests them beside it, in double): bare Embree does
+//    not see the floor, and that test is part of the overhead measured.
 //
 // 3. rt through its Intersector on the same rays: intersect() per ray, intersectCoherent() per
 //    tile (256 rays) with EmbreeOptions::packets on and off, transmittance() per ray,
@@ -59,11 +61,12 @@
 // Rates are medians over the repetitions, per wall second and per second of the process's CPU time;
 // rt/bare is the median over repetitions of the ratio within one repetition.
 //
-// Bare throughput on the render's mix: total rays / Σ_kind (rays of the kind / bare rate). The single
-// mix takes rtcIntersect1 and rtcOccluded1 for every ray; the packet mix takes rtcIntersect16 for
-// camera rays, rtcOccluded16 for the camera-hit shadow batches and single rays for the rest, as rt
-// does. Writes FILE.csv (one row per configuration and thread count) and FILE.md; a section of an
-// existing FILE.md headed "## Profile" is kept (written by hand from perf).
+// Bare throughput on the render's mix: total rays / Σ_kind (rays of the kind / bare rate). The
+// single mix takes rtcIntersect1 and rtcOccluded1 for every ray; the packet mix takes
+// rtcIntersect16 for camera rays, rtcOccluded16 for the camera-hit shadow batches and single rays
+// for the rest, as rt does. Writes FILE.csv (one row per configuration and thread count) and
+// FILE.md; a section of an existing FILE.md headed "## Profile" is kept (written by hand from
+// perf).
 //
 // The files: overhead_record.cpp records the rays (1), overhead_bare.h/.cpp is bare Embree and its
 // copy of the scene (2), overhead_runs.cpp builds, times and checks the configurations (2, 3), and
@@ -95,8 +98,9 @@ namespace {
 
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bench::CommandLine cli("rt_overhead_bench",
-                         "rt's overhead over bare Embree, on exactly the rays one render of a scene traces.");
+  bench::CommandLine cli(
+      "rt_overhead_bench",
+      "rt's overhead over bare Embree, on exactly the rays one render of a scene traces.");
   cli.text("--scene", o.scene, "The scene (one stratified sample per pixel)", "FILE.json");
   cli.text("--out", o.out, "The CSV to write", "FILE.csv");
   cli.checked("--md", "The markdown report to write; its \"## Profile\" section is kept", "FILE.md",
@@ -104,7 +108,8 @@ Options parseOptions(int argc, char** argv) {
                 o.md = v;
                 return true;
               });
-  cli.number("--reps", o.reps, 1, 100, "--reps wants an integer from 1 to 100", "Timed repetitions");
+  cli.number("--reps", o.reps, 1, 100, "--reps wants an integer from 1 to 100",
+             "Timed repetitions");
   cli.number("--min-seconds", o.minSeconds, 0, 60, "--min-seconds wants seconds from 0 to 60",
              "Each run repeats its pass until it lasts this long", "S");
   cli.list<int>(
@@ -115,22 +120,28 @@ Options parseOptions(int argc, char** argv) {
         return int(*v);
       },
       "Thread counts to run every configuration at");
-  cli.text("--only", o.only, "Run only the configurations whose label contains this, and write no report (profiling)");
+  cli.text(
+      "--only", o.only,
+      "Run only the configurations whose label contains this, and write no report (profiling)");
   cli.parse(argc, argv);
   if (o.md.empty()) o.md = bench::besidePath(o.out, ".md");
   return o;
 }
 
 // The counts of the rays as recorded, printed.
-void printRecording(const rt::Scene& scene, const RecordedRays& rays, const RecordingReport& rec, size_t packets,
-                    double fill) {
-  std::printf("rt_overhead_bench: %s %dx%d: %zu camera, %zu shadow (%zu from camera hits in %zu batches (%s), "
-              "%zu packets of 16 holding %.2f rays each; %zu deeper), %zu reflection, %zu refraction rays\n",
-              scene.name.c_str(), scene.image.width, scene.image.height, rays.camera.size(), rays.shadow.size(),
-              rays.shadowCamera.size(), rays.shadowBatches.size(),
-              rec.batchesFromRender ? "rt::render's" : "per tile and light from the log", packets, fill,
-              rays.shadowSecondary.size(), rays.reflection.size(), rays.refraction.size());
-  std::printf("  log = traced rays bit for bit (%zu rays, %zu pixels); rt::render's rays %s%s\n", rec.calls, rec.pixels,
+void printRecording(const rt::Scene& scene, const RecordedRays& rays, const RecordingReport& rec,
+                    size_t packets, double fill) {
+  std::printf(
+      "rt_overhead_bench: %s %dx%d: %zu camera, %zu shadow (%zu from camera hits in %zu batches "
+      "(%s), "
+      "%zu packets of 16 holding %.2f rays each; %zu deeper), %zu reflection, %zu refraction "
+      "rays\n",
+      scene.name.c_str(), scene.image.width, scene.image.height, rays.camera.size(),
+      rays.shadow.size(), rays.shadowCamera.size(), rays.shadowBatches.size(),
+      rec.batchesFromRender ? "rt::render's" : "per tile and light from the log", packets, fill,
+      rays.shadowSecondary.size(), rays.reflection.size(), rays.refraction.size());
+  std::printf("  log = traced rays bit for bit (%zu rays, %zu pixels); rt::render's rays %s%s\n",
+              rec.calls, rec.pixels,
               rec.renderMatches ? "are the same multiset" : "DIFFER: ", rec.renderMismatch.c_str());
   std::fflush(stdout);
 }
@@ -140,7 +151,8 @@ int run(const Options& opt) {
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   std::vector<std::string> warnings;
   rt::Scene scene = rt::loadScene(opt.scene, warnings);
-  for (const auto& w : warnings) std::fprintf(stderr, "rt_overhead_bench: warning: %s\n", w.c_str());
+  for (const auto& w : warnings)
+    std::fprintf(stderr, "rt_overhead_bench: warning: %s\n", w.c_str());
   const std::string loadBefore = bench::loadAverage();
   const auto totalStart = bench::Clock::now();
 
@@ -150,7 +162,8 @@ int run(const Options& opt) {
   const rt::EmbreeIntersector rtOn(scene, packetsOn), rtOff(scene, packetsOff);
   const BareScene bare(scene, BareScene::Translucency::PassThrough);
   const BareScene bareOpaque(scene, BareScene::Translucency::Blocks);
-  const Subjects subjects{scene, rtOn, rtOff, static_cast<RTCScene>(rtOn.nativeScene()), bare, bareOpaque};
+  const Subjects subjects{scene, rtOn,      rtOff, static_cast<RTCScene>(rtOn.nativeScene()),
+                          bare,  bareOpaque};
 
   RecordingReport rec;
   const RecordedRays rays = recordRays(scene, rtOn, rec);
@@ -173,8 +186,8 @@ int run(const Options& opt) {
 
   writeCsv(opt, configs);
   if (!opt.only.empty()) return 0;  // a profiling run: no report
-  const double seconds =
-      writeMarkdown(opt, configs, {scene, rays, rec, packets, fill, loadBefore, totalStart, std::move(checks)});
+  const double seconds = writeMarkdown(
+      opt, configs, {scene, rays, rec, packets, fill, loadBefore, totalStart, std::move(checks)});
   std::printf("wrote %s and %s in %.0f s\n", opt.out.c_str(), opt.md.c_str(), seconds);
   return 0;
 }

@@ -46,7 +46,8 @@ class RecordingIntersector final : public rt::Intersector {
     calls.push_back({Query::Transmittance, false, ray});
     return inner_.transmittance(ray);
   }
-  void transmittanceCoherent(std::span<const rt::Ray> rays, std::span<rt::Color> out) const override {
+  void transmittanceCoherent(std::span<const rt::Ray> rays,
+                             std::span<rt::Color> out) const override {
     shadowBatches.push_back(rays.size());
     for (const rt::Ray& r : rays) calls.push_back({Query::Transmittance, true, r});
     inner_.transmittanceCoherent(rays, out);
@@ -88,15 +89,19 @@ void addKeys(std::vector<RayKey>& keys, Q q, const std::vector<rt::Ray>& rays) {
 }
 
 // "" when a and b hold the same rays (as multisets), else what differs.
-std::string compareMultisets(std::vector<RayKey> a, std::vector<RayKey> b, const std::string& what) {
+std::string compareMultisets(std::vector<RayKey> a, std::vector<RayKey> b,
+                             const std::string& what) {
   std::sort(a.begin(), a.end());
   std::sort(b.begin(), b.end());
   if (a == b) return "";
   size_t common = 0;
   for (size_t i = 0, j = 0; i < a.size() && j < b.size();) {
-    if (a[i] == b[j]) ++common, ++i, ++j;
-    else if (a[i] < b[j]) ++i;
-    else ++j;
+    if (a[i] == b[j])
+      ++common, ++i, ++j;
+    else if (a[i] < b[j])
+      ++i;
+    else
+      ++j;
   }
   return what + ": " + std::to_string(a.size() - common) + " of " + std::to_string(a.size()) +
          " recorded rays are not among the " + std::to_string(b.size()) + " rendered; ";
@@ -109,9 +114,13 @@ class PixelRecorder {
  public:
   PixelRecorder(const rt::Scene& scene, const RecordingIntersector& recorder, RecordedRays& out,
                 RecordingReport& report)
-      : scene_(scene), recorder_(recorder), out_(out), report_(report), integrator_(scene, recorder),
-        camera_(scene.camera, scene.image.width, scene.image.height), perLight_(scene.lights.size()) {
-  }
+      : scene_(scene),
+        recorder_(recorder),
+        out_(out),
+        report_(report),
+        integrator_(scene, recorder),
+        camera_(scene.camera, scene.image.width, scene.image.height),
+        perLight_(scene.lights.size()) {}
 
   void recordImage() {
     const int width = scene_.image.width, height = scene_.image.height;
@@ -122,7 +131,8 @@ class PixelRecorder {
   }
 
   std::vector<rt::Ray> shadowFromCamera;  // in the log's order
-  std::vector<Batch> tileLightBatches;    // into it, per tile and light (used if the render makes none)
+  // into it, per tile and light (used if the render makes none)
+  std::vector<Batch> tileLightBatches;
 
  private:
   void recordTile(int tx, int ty) {
@@ -149,7 +159,8 @@ class PixelRecorder {
       }
     std::vector<rt::Hit> hits(block.size());
     recorder_.intersectCoherent(block, hits);
-    for (size_t p = 0; p < block.size(); ++p) recordPixel(block[p], hits[p], pixels[p].first, pixels[p].second);
+    for (size_t p = 0; p < block.size(); ++p)
+      recordPixel(block[p], hits[p], pixels[p].first, pixels[p].second);
   }
 
   void recordPixel(const rt::Ray& ray, const rt::Hit& hit, int x, int y) {
@@ -164,7 +175,8 @@ class PixelRecorder {
     out_.camera.push_back(ray);
     if (log_.size() != recorder_.calls.size() + 1)
       throw std::runtime_error(where + ": the log holds " + std::to_string(log_.size() - 1) +
-                               " secondary rays, the intersector saw " + std::to_string(recorder_.calls.size()));
+                               " secondary rays, the intersector saw " +
+                               std::to_string(recorder_.calls.size()));
     for (size_t i = 1; i < log_.size(); ++i) {
       const rt::RayRecord& r = log_[i];
       const bool shadow = r.kind == rt::RayRecord::Kind::Shadow;
@@ -172,13 +184,16 @@ class PixelRecorder {
       const rt::Ray logged{r.origin, r.direction, shadow ? r.t : kInf};
       const auto& call = recorder_.calls[i - 1];
       if ((call.query == Q::Transmittance) != shadow || !sameBits(logged, call.ray))
-        throw std::runtime_error(where + ", ray " + std::to_string(i) + ": the log differs from the ray traced");
+        throw std::runtime_error(where + ", ray " + std::to_string(i) +
+                                 ": the log differs from the ray traced");
       switch (r.kind) {
         case rt::RayRecord::Kind::Camera: throw std::runtime_error(where + ": a second camera ray");
         case rt::RayRecord::Kind::Shadow:
           out_.shadow.push_back(call.ray);
-          if (r.depth == 0) perLight_.at(r.light).push_back(call.ray);
-          else out_.shadowSecondary.push_back(call.ray);
+          if (r.depth == 0)
+            perLight_.at(r.light).push_back(call.ray);
+          else
+            out_.shadowSecondary.push_back(call.ray);
           break;
         case rt::RayRecord::Kind::Reflection: out_.reflection.push_back(call.ray); break;
         case rt::RayRecord::Kind::Refraction: out_.refraction.push_back(call.ray); break;
@@ -206,7 +221,8 @@ struct RenderedRays {
   std::vector<size_t> batches;          // the size of each such call
 };
 
-RenderedRays renderThrough(const rt::Scene& scene, const RecordingIntersector& recorder, RecordingReport& report) {
+RenderedRays renderThrough(const rt::Scene& scene, const RecordingIntersector& recorder,
+                           RecordingReport& report) {
   RenderedRays r;
   const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   recorder.clear();
@@ -215,8 +231,10 @@ RenderedRays renderThrough(const rt::Scene& scene, const RecordingIntersector& r
   for (const auto& c : recorder.calls) {
     r.all.push_back(keyOf(c.query, c.ray));
     if (c.query == Q::Transmittance) {
-      if (c.coherent) r.coherentShadow.push_back(c.ray);
-      else r.singleShadow.push_back(keyOf(c.query, c.ray));
+      if (c.coherent)
+        r.coherentShadow.push_back(c.ray);
+      else
+        r.singleShadow.push_back(keyOf(c.query, c.ray));
     }
   }
   r.batches = recorder.shadowBatches;
@@ -226,7 +244,8 @@ RenderedRays renderThrough(const rt::Scene& scene, const RecordingIntersector& r
 
 // The recorded rays against the render's, as multisets per query, and the counts per kind; sets
 // the camera-hit shadow batches: the render's own when it made transmittanceCoherent calls.
-void compareWithRender(RecordedRays& out, PixelRecorder& pixels, RenderedRays& rendered, RecordingReport& report) {
+void compareWithRender(RecordedRays& out, PixelRecorder& pixels, RenderedRays& rendered,
+                       RecordingReport& report) {
   std::vector<RayKey> recorded;
   addKeys(recorded, Q::Closest, out.camera);
   addKeys(recorded, Q::Closest, out.reflection);
@@ -234,7 +253,8 @@ void compareWithRender(RecordedRays& out, PixelRecorder& pixels, RenderedRays& r
   addKeys(recorded, Q::Transmittance, out.shadow);
   const rt::RayCounters& rc = report.renderCounts;
   const bool countsMatch = rc.camera == out.camera.size() && rc.shadow == out.shadow.size() &&
-                           rc.reflection == out.reflection.size() && rc.refraction == out.refraction.size();
+                           rc.reflection == out.reflection.size() &&
+                           rc.refraction == out.refraction.size();
   report.renderMismatch = countsMatch ? "" : "ray counts per kind differ; ";
   report.renderMismatch += compareMultisets(recorded, rendered.all, "all rays");
   report.batchesFromRender = !rendered.batches.empty();
@@ -263,9 +283,11 @@ void compareWithRender(RecordedRays& out, PixelRecorder& pixels, RenderedRays& r
 
 }  // namespace
 
-RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector, RecordingReport& report) {
+RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector,
+                        RecordingReport& report) {
   if (scene.image.spp != 1 || scene.image.aa != rt::Antialiasing::Stratified)
-    throw std::runtime_error("the scene must render one stratified sample per pixel (its pixel centre)");
+    throw std::runtime_error(
+        "the scene must render one stratified sample per pixel (its pixel centre)");
   RecordedRays out;
   const RecordingIntersector recorder(intersector);
   PixelRecorder pixels(scene, recorder, out, report);

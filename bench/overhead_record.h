@@ -22,7 +22,9 @@ struct RecordedRays {
   std::vector<Batch> shadowBatches;      // into shadowCamera: one per transmittanceCoherent call
   std::vector<rt::Ray> shadowSecondary;  // those from deeper hits (traced one by one in rt)
   std::vector<rt::Ray> reflection, refraction;
-  size_t total() const { return camera.size() + shadow.size() + reflection.size() + refraction.size(); }
+  size_t total() const {
+    return camera.size() + shadow.size() + reflection.size() + refraction.size();
+  }
 };
 
 struct RecordingReport {
@@ -35,7 +37,9 @@ struct RecordingReport {
   bool batchesFromRender = false;
 };
 
-// The rays of one render of `scene` through `intersector` (the header of overhead_bench.cpp says how).
-RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector, RecordingReport& report);
+// The rays of one render of `scene` through `intersector` (the header of overhead_bench.cpp says
+// how).
+RecordedRays recordRays(const rt::Scene& scene, const rt::Intersector& intersector,
+                        RecordingReport& report);
 
 }  // namespace overhead

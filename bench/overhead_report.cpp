@@ -35,18 +35,21 @@ std::string keptSection(const std::string& path) {
 // The rates of the configurations, per wall second or (cpu) per CPU second.
 class Rates {
  public:
-  Rates(const std::vector<Config>& configs, const RecordedRays& rays) : configs_(configs), rays_(rays) {}
+  Rates(const std::vector<Config>& configs, const RecordedRays& rays)
+      : configs_(configs), rays_(rays) {}
 
   bool cpu = false;
 
-  const Config* find(const std::string& kind, const std::string& side, const std::string& query, int threads) const {
+  const Config* find(const std::string& kind, const std::string& side, const std::string& query,
+                     int threads) const {
     for (const Config& c : configs_)
       if (c.kind == kind && c.side == side && c.query == query && c.threads == threads) return &c;
     return nullptr;
   }
   const std::vector<double>& samples(const Config* c) const { return cpu ? c->cpuMrays : c->mrays; }
 
-  double rate(const std::string& kind, const std::string& side, const std::string& query, int threads) const {
+  double rate(const std::string& kind, const std::string& side, const std::string& query,
+              int threads) const {
     const Config* c = find(kind, side, query, threads);
     return c ? median(samples(c)) : std::nan("");
   }
@@ -89,9 +92,11 @@ class Rates {
 
   // The whole render against the bare mix, repetition by repetition.
   double mixRatio(int t, bool packets) const {
-    const Config* render = find("all", "rt", packets ? "render packets on" : "render packets off", t);
+    const Config* render =
+        find("all", "rt", packets ? "render packets on" : "render packets off", t);
     std::vector<double> q;
-    for (size_t i = 0; i < samples(render).size(); ++i) q.push_back(samples(render)[i] / bareMix(t, packets, int(i)));
+    for (size_t i = 0; i < samples(render).size(); ++i)
+      q.push_back(samples(render)[i] / bareMix(t, packets, int(i)));
     return median(q);
   }
 
@@ -111,7 +116,8 @@ struct Row {
 
 std::vector<Row> kindRows(const RecordedRays& rays) {
   const size_t nc = rays.camera.size(), ns = rays.shadow.size(), nsc = rays.shadowCamera.size(),
-               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(), nrr = rays.refraction.size();
+               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(),
+               nrr = rays.refraction.size();
   return {
       {"camera", nc, "rtcIntersect1 coherent", "intersectCoherent packets off", "camera"},
       {"camera", nc, "rtcIntersect1 coherent", "intersect", "camera"},
@@ -121,8 +127,10 @@ std::vector<Row> kindRows(const RecordedRays& rays) {
       {"shadow", ns, "rtcOccluded1 (glass blocks)", "transmittance", "shadow"},
       {"shadow-camera", nsc, "rtcOccluded1", "transmittanceCoherent packets off", "shadow-camera"},
       {"shadow-camera", nsc, "rtcOccluded16", "transmittanceCoherent packets on", "shadow-camera"},
-      {"shadow-camera", nsc, "rtcOccluded16 dense", "transmittanceCoherent packets on", "shadow-camera"},
-      {"shadow-camera", nsc, "rtcOccluded16 (glass blocks)", "transmittanceCoherent packets on", "shadow-camera"},
+      {"shadow-camera", nsc, "rtcOccluded16 dense", "transmittanceCoherent packets on",
+       "shadow-camera"},
+      {"shadow-camera", nsc, "rtcOccluded16 (glass blocks)", "transmittanceCoherent packets on",
+       "shadow-camera"},
       {"shadow-secondary", nss, "rtcOccluded1", "", "shadow-secondary"},
       {"reflection", nrl, "rtcIntersect1", "intersect", "reflection"},
       {"refraction", nrr, "rtcIntersect1", "intersect", "refraction"},
@@ -141,7 +149,8 @@ void tableHead(std::ostream& md, const std::vector<int>& threads, const std::str
 }
 
 std::string rtBareColumns(int t) {
-  return " bare " + std::to_string(t) + "t | rt " + std::to_string(t) + "t | rt/bare " + std::to_string(t) + "t |";
+  return " bare " + std::to_string(t) + "t | rt " + std::to_string(t) + "t | rt/bare " +
+         std::to_string(t) + "t |";
 }
 
 std::string percent(double q) { return fmt("%.0f%%", 100.0 * q); }
@@ -152,55 +161,80 @@ void introduction(std::ostream& md, const Options& opt, const ReportContext& con
   const RecordingReport& rec = context.rec;
   const rt::RayCounters& rc = rec.renderCounts;
   const size_t nc = rays.camera.size(), ns = rays.shadow.size(), nsc = rays.shadowCamera.size(),
-               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(), nrr = rays.refraction.size();
+               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(),
+               nrr = rays.refraction.size();
   const size_t packets = context.packets;
   const double fill = context.fill;
   const std::string& loadBefore = context.loadBefore;
   md << "# Overhead against bare Embree: " << fs::path(opt.scene).filename().string() << "\n\n"
-     << "Written by `rt_overhead_bench` (bench/overhead_bench.cpp; its header says how every figure is taken).\n\n"
+     << "Written by `rt_overhead_bench` (bench/overhead_bench.cpp; its header says how every "
+        "figure is taken).\n\n"
      << "- Scene: " << fs::path(opt.scene).filename().string() << " at " << scene.image.width << "×"
-     << scene.image.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow (" << nsc
-     << " from camera hits, in " << rays.shadowBatches.size() << " batches of one tile and one light"
-     << (rec.batchesFromRender ? ", taken from rt::render's transmittanceCoherent calls"
-                               : ", built from the log (rt::render made no transmittanceCoherent call)")
-     << ", cut into " << packets << " packets of 16 lanes holding " << fmt("%.2f", fill) << " rays each; " << nss << " from deeper hits), " << nrl << " reflection, " << nrr
+     << scene.image.height << "; the rays of one render: " << nc << " camera, " << ns << " shadow ("
+     << nsc << " from camera hits, in " << rays.shadowBatches.size()
+     << " batches of one tile and one light"
+     << (rec.batchesFromRender
+             ? ", taken from rt::render's transmittanceCoherent calls"
+             : ", built from the log (rt::render made no transmittanceCoherent call)")
+     << ", cut into " << packets << " packets of 16 lanes holding " << fmt("%.2f", fill)
+     << " rays each; " << nss << " from deeper hits), " << nrl << " reflection, " << nrr
      << " refraction; " << rays.total() << " in all.\n"
-     << "- Recorded on one thread through WhittedIntegrator::setRayLog, pixel centres tile by tile (16×16) in 4×4 "
-     << "blocks. The log equals the rays the intersector was asked to trace, bit for bit (origin, direction, tMax: "
-     << "1 for shadow rays to point lights, ∞ otherwise) for all " << rec.calls << " rays; rt::render on one thread "
-     << (rec.renderMatches ? "traces the same multiset of rays (per query) and the same counts per kind"
-                           : "DIFFERS: " + rec.renderMismatch)
-     << " (render counters: " << rc.camera << " camera, " << rc.shadow << " shadow, " << rc.reflection
-     << " reflection, " << rc.refraction << " refraction).\n"
-     << "- Bare closest hit: rtcIntersect1/16 on rt's own RTCScene (nativeScene()), whose closest-hit callbacks do "
-        "not read the context. Bare occlusion: on a copy of the geometry without filters (rt's scene has an occlusion "
-        "filter on translucent geometry, in whitted.json the sphere user geometry for the glass sphere, that casts "
-        "the context to rt's private shadow context: a plain context there would crash). The copy shares the mesh arrays and intersects the spheres with "
-        "rt's own routine; its occluded callback computes the roots of every sphere it is offered, blocks on an opaque "
-        "one's and passes over the glass, so it answers blocked/unblocked as rt does, with the same sphere tests and "
-        "without rt's filter calls and transmittance product. Rows marked (glass blocks) use a second copy where every "
-        "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without translucency. Row "
-        "`camera, rtcIntersect1 coherent (copy)` traces the camera rays through the copy, to set beside rt's scene. Neither bare path sees the scene's planes (whitted.json's floor), "
+     << "- Recorded on one thread through WhittedIntegrator::setRayLog, pixel centres tile by tile "
+        "(16×16) in 4×4 "
+     << "blocks. The log equals the rays the intersector was asked to trace, bit for bit (origin, "
+        "direction, tMax: "
+     << "1 for shadow rays to point lights, ∞ otherwise) for all " << rec.calls
+     << " rays; rt::render on one thread "
+     << (rec.renderMatches
+             ? "traces the same multiset of rays (per query) and the same counts per kind"
+             : "DIFFERS: " + rec.renderMismatch)
+     << " (render counters: " << rc.camera << " camera, " << rc.shadow << " shadow, "
+     << rc.reflection << " reflection, " << rc.refraction << " refraction).\n"
+     << "- Bare closest hit: rtcIntersect1/16 on rt's own RTCScene (nativeScene()), whose "
+        "closest-hit callbacks do "
+        "not read the context. Bare occlusion: on a copy of the geometry without filters (rt's "
+        "scene has an occlusion "
+        "filter on translucent geometry, in whitted.json the sphere user geometry for the glass "
+        "sphere, that casts "
+        "the context to rt's private shadow context: a plain context there would crash). The copy "
+        "shares the mesh arrays and intersects the spheres with "
+        "rt's own routine; its occluded callback computes the roots of every sphere it is offered, "
+        "blocks on an opaque "
+        "one's and passes over the glass, so it answers blocked/unblocked as rt does, with the "
+        "same sphere tests and "
+        "without rt's filter calls and transmittance product. Rows marked (glass blocks) use a "
+        "second copy where every "
+        "surface is opaque: plain any-hit, as a bare Embree user would trace shadows without "
+        "translucency. Row "
+        "`camera, rtcIntersect1 coherent (copy)` traces the camera rays through the copy, to set "
+        "beside rt's scene. Neither bare path sees the scene's planes (whitted.json's floor), "
         "which rt tests beside Embree in double precision: that test is part of rt's overhead.\n"
-     << "- Rays are converted from rt::Ray in the bare timed loops too. Rates: medians of " << opt.reps
-     << " interleaved repetitions, each run ≥ " << opt.minSeconds << " s, a kind's bare and rt runs next to each "
-        "other; rt/bare: the median over repetitions of the ratio within a repetition (the whole-render ratio against "
+     << "- Rays are converted from rt::Ray in the bare timed loops too. Rates: medians of "
+     << opt.reps << " interleaved repetitions, each run ≥ " << opt.minSeconds
+     << " s, a kind's bare and rt runs next to each "
+        "other; rt/bare: the median over repetitions of the ratio within a repetition (the "
+        "whole-render ratio against "
         "the repetition's bare mix). Machine: "
-     << std::thread::hardware_concurrency() << " hardware threads; load average before / after: " << loadBefore
-     << " / " << bench::loadAverage() << " (shared: compare ratios within this run).\n\n";
+     << std::thread::hardware_concurrency()
+     << " hardware threads; load average before / after: " << loadBefore << " / "
+     << bench::loadAverage() << " (shared: compare ratios within this run).\n\n";
 }
 
-void perKindTable(std::ostream& md, const Options& opt, const Rates& rates, const std::vector<Row>& rows) {
+void perKindTable(std::ostream& md, const Options& opt, const Rates& rates,
+                  const std::vector<Row>& rows) {
   md << "## Mrays/s per kind\n\n";
-  tableHead(md, opt.threads, "| kind | rays | bare | rt |", rtBareColumns, "|---|---|---|---|", "---|---|---|");
+  tableHead(md, opt.threads, "| kind | rays | bare | rt |", rtBareColumns, "|---|---|---|---|",
+            "---|---|---|");
   for (const Row& row : rows) {
     if (row.rays == 0) continue;  // a kind the scene does not trace
-    md << "| " << row.kind << " | " << row.rays << " | " << row.bareQuery << " | " << (*row.rtQuery ? row.rtQuery : "–")
-       << " |";
+    md << "| " << row.kind << " | " << row.rays << " | " << row.bareQuery << " | "
+       << (*row.rtQuery ? row.rtQuery : "–") << " |";
     for (int t : opt.threads) {
       const double b = rates.rate(row.kind, "bare", row.bareQuery, t);
       const double r = *row.rtQuery ? rates.rate(row.rtKind, "rt", row.rtQuery, t) : std::nan("");
-      const double q = *row.rtQuery ? rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t) : std::nan("");
+      const double q = *row.rtQuery
+                           ? rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)
+                           : std::nan("");
       md << ' ' << fmt("%.2f", b) << " | " << (std::isnan(r) ? "–" : fmt("%.2f", r)) << " | "
          << (std::isnan(q) ? "–" : percent(q)) << " |";
     }
@@ -211,24 +245,31 @@ void perKindTable(std::ostream& md, const Options& opt, const Rates& rates, cons
 void wholeRenderTable(std::ostream& md, const Options& opt, const Rates& rates) {
   const std::vector<int>& T = opt.threads;
   md << "\n## Whole render against bare Embree on the same mix\n\n"
-     << "rt::render's Mrays/s (all its rays, shading included) against bare Embree's throughput on the same rays "
+     << "rt::render's Mrays/s (all its rays, shading included) against bare Embree's throughput on "
+        "the same rays "
         "(total rays / Σ per-kind bare time, no shading). Goal: ≥ 70%.\n\n";
   tableHead(md, T, "| rt | bare mix |", rtBareColumns, "|---|---|", "---|---|---|");
   for (const bool packets : {false, true}) {
     md << "| render packets " << (packets ? "on" : "off") << " | "
-       << (packets ? "rtcIntersect16 camera, rtcOccluded16 camera-hit shadow batches, single for the rest"
+       << (packets ? "rtcIntersect16 camera, rtcOccluded16 camera-hit shadow batches, single for "
+                     "the rest"
                    : "rtcIntersect1 / rtcOccluded1 for every ray")
        << " |";
     for (int t : T) {
       const double b = rates.bareMix(t, packets, -1);
-      const double r = rates.rate("all", "rt", packets ? "render packets on" : "render packets off", t);
-      md << ' ' << fmt("%.2f", b) << " | " << fmt("%.2f", r) << " | " << percent(rates.mixRatio(t, packets)) << " |";
+      const double r =
+          rates.rate("all", "rt", packets ? "render packets on" : "render packets off", t);
+      md << ' ' << fmt("%.2f", b) << " | " << fmt("%.2f", r) << " | "
+         << percent(rates.mixRatio(t, packets)) << " |";
     }
     md << "\n";
   }
-  md << "\n4×4-block camera packets, rt intersectCoherent (packets on) against bare rtcIntersect16 (goal ≥ 80%):";
+  md << "\n4×4-block camera packets, rt intersectCoherent (packets on) against bare rtcIntersect16 "
+        "(goal ≥ 80%):";
   for (int t : T)
-    md << ' ' << t << "t " << percent(rates.ratio("camera", "intersectCoherent packets on", "camera", "rtcIntersect16", t))
+    md << ' ' << t << "t "
+       << percent(
+              rates.ratio("camera", "intersectCoherent packets on", "camera", "rtcIntersect16", t))
        << (t == T.back() ? "." : ";");
 }
 
@@ -236,20 +277,24 @@ void wholeRenderTable(std::ostream& md, const Options& opt, const Rates& rates) 
 void cpuTable(std::ostream& md, const Options& opt, Rates& rates, const std::vector<Row>& rows) {
   const std::vector<int>& T = opt.threads;
   md << "\n\n## The same ratios by CPU time\n\n"
-     << "Rays per second of the process's CPU time (all threads; at 2 threads it includes TBB workers' idle "
+     << "Rays per second of the process's CPU time (all threads; at 2 threads it includes TBB "
+        "workers' idle "
         "spinning), which other processes on the machine disturb less than wall time.\n\n";
   tableHead(
-      md, T, "| kind | bare | rt |", [](int t) { return " rt/bare " + std::to_string(t) + "t |"; }, "|---|---|---|",
-      "---|");
+      md, T, "| kind | bare | rt |", [](int t) { return " rt/bare " + std::to_string(t) + "t |"; },
+      "|---|---|---|", "---|");
   rates.cpu = true;
   for (const Row& row : rows) {
     if (!*row.rtQuery || row.rays == 0) continue;
     md << "| " << row.kind << " | " << row.bareQuery << " | " << row.rtQuery << " |";
-    for (int t : T) md << ' ' << percent(rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)) << " |";
+    for (int t : T)
+      md << ' ' << percent(rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t))
+         << " |";
     md << "\n";
   }
   for (const bool packets : {false, true}) {
-    md << "| all | bare mix, " << (packets ? "packets" : "single") << " | render packets " << (packets ? "on" : "off") << " |";
+    md << "| all | bare mix, " << (packets ? "packets" : "single") << " | render packets "
+       << (packets ? "on" : "off") << " |";
     for (int t : T) md << ' ' << percent(rates.mixRatio(t, packets)) << " |";
     md << "\n";
   }
@@ -260,20 +305,22 @@ void cpuTable(std::ostream& md, const Options& opt, Rates& rates, const std::vec
 
 void writeCsv(const Options& opt, const std::vector<Config>& configs) {
   std::ofstream csv = bench::openOutput(opt.out);
-  csv << "kind,side,query,threads,rays,mrays_median,mrays_min,mrays_max,cpu_mrays_median,passes,repetitions\n";
+  csv << "kind,side,query,threads,rays,mrays_median,mrays_min,mrays_max,cpu_mrays_median,passes,"
+         "repetitions\n";
   for (const Config& c : configs) {
     const bench::Summary m = bench::summarize(c.mrays);
-    csv << c.kind << ',' << c.side << ',' << c.query << ',' << c.threads << ',' << c.rays << ',' << fmt("%.4g", m.median)
-        << ',' << fmt("%.4g", m.min) << ',' << fmt("%.4g", m.max) << ',' << fmt("%.4g", median(c.cpuMrays)) << ','
-        << c.passes << ',' << c.mrays.size() << '\n';
-    std::printf("  %-62s %9.2f Mrays/s (min %.2f, max %.2f), %zu rays x %d passes\n", c.label().c_str(), m.median,
-                m.min, m.max, c.rays, c.passes);
+    csv << c.kind << ',' << c.side << ',' << c.query << ',' << c.threads << ',' << c.rays << ','
+        << fmt("%.4g", m.median) << ',' << fmt("%.4g", m.min) << ',' << fmt("%.4g", m.max) << ','
+        << fmt("%.4g", median(c.cpuMrays)) << ',' << c.passes << ',' << c.mrays.size() << '\n';
+    std::printf("  %-62s %9.2f Mrays/s (min %.2f, max %.2f), %zu rays x %d passes\n",
+                c.label().c_str(), m.median, m.min, m.max, c.rays, c.passes);
   }
   csv.close();
   if (!csv) throw std::runtime_error("cannot write " + opt.out);
 }
 
-double writeMarkdown(const Options& opt, const std::vector<Config>& configs, const ReportContext& context) {
+double writeMarkdown(const Options& opt, const std::vector<Config>& configs,
+                     const ReportContext& context) {
   Rates rates(configs, context.rays);
   const std::vector<Row> rows = kindRows(context.rays);
   std::ostringstream md;
@@ -284,8 +331,9 @@ double writeMarkdown(const Options& opt, const std::vector<Config>& configs, con
   md << "\n## Checks\n\n";
   for (const auto& c : context.checks) md << "- " << c << "\n";
   const double seconds = bench::secondsSince(context.start);
-  md << "\nTotal run time " << fmt("%.0f", seconds) << " s. Raw figures (median, min, max, passes): "
-     << fs::path(opt.out).filename().string() << ".\n";
+  md << "\nTotal run time " << fmt("%.0f", seconds)
+     << " s. Raw figures (median, min, max, passes): " << fs::path(opt.out).filename().string()
+     << ".\n";
   const std::string kept = keptSection(opt.md);
   if (!kept.empty()) md << "\n" << kept;
   std::ofstream mdFile(opt.md);

@@ -25,7 +25,8 @@ namespace overhead {
 
 namespace {
 
-Config makeConfig(std::string kind, std::string side, std::string query, int threads, size_t rays, size_t chunks) {
+Config makeConfig(std::string kind, std::string side, std::string query, int threads, size_t rays,
+                  size_t chunks) {
   Config c;
   c.kind = std::move(kind);
   c.side = std::move(side);
@@ -46,7 +47,8 @@ class ConfigList {
 
   // Chunks of 256 rays over a vector; body(rays, index of the first, count).
   void rayChunks(const std::string& kind, const std::string& side, const std::string& query,
-                 const std::vector<rt::Ray>& v, std::function<void(const rt::Ray*, size_t, size_t)> body) {
+                 const std::vector<rt::Ray>& v,
+                 std::function<void(const rt::Ray*, size_t, size_t)> body) {
     Config c = makeConfig(kind, side, query, threads_, v.size(), chunksOf(v.size(), kChunkRays));
     c.chunk = [&v, body](size_t i) {
       const size_t first = i * kChunkRays, n = std::min(kChunkRays, v.size() - first);
@@ -56,11 +58,13 @@ class ConfigList {
   }
 
   // Chunks of a tile's camera-hit shadow batches (one per light).
-  void batchChunks(const std::string& side, const std::string& query, std::function<void(const Batch&)> body) {
+  void batchChunks(const std::string& side, const std::string& query,
+                   std::function<void(const Batch&)> body) {
     Config c = makeConfig("shadow-camera", side, query, threads_, rays_.shadowCamera.size(),
                           chunksOf(rays_.shadowBatches.size(), perChunk_));
     c.chunk = [&rays = rays_, body, perChunk = perChunk_](size_t i) {
-      const size_t first = i * perChunk, end = std::min(first + perChunk, rays.shadowBatches.size());
+      const size_t first = i * perChunk,
+                   end = std::min(first + perChunk, rays.shadowBatches.size());
       for (size_t b = first; b < end; ++b) body(rays.shadowBatches[b]);
     };
     configs_.push_back(std::move(c));
@@ -82,13 +86,17 @@ class ConfigList {
 
 std::unique_ptr<Answers> makeAnswers(const RecordedRays& rays) {
   const size_t nc = rays.camera.size(), ns = rays.shadow.size(), nsc = rays.shadowCamera.size(),
-               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(), nrr = rays.refraction.size();
+               nss = rays.shadowSecondary.size(), nrl = rays.reflection.size(),
+               nrr = rays.refraction.size();
   auto o = std::make_unique<Answers>();
   Answers& r = *o;
-  r.bareCam1.resize(nc), r.bareCam16.resize(nc), r.bareCamCopy.resize(nc), r.bareRefl.resize(nrl), r.bareRefr.resize(nrr);
-  r.bareSh1.resize(ns), r.bareShCam1.resize(nsc), r.bareShCam16.resize(nsc), r.bareShDense.resize(nsc), r.bareShSec.resize(nss);
+  r.bareCam1.resize(nc), r.bareCam16.resize(nc), r.bareCamCopy.resize(nc), r.bareRefl.resize(nrl),
+      r.bareRefr.resize(nrr);
+  r.bareSh1.resize(ns), r.bareShCam1.resize(nsc), r.bareShCam16.resize(nsc),
+      r.bareShDense.resize(nsc), r.bareShSec.resize(nss);
   r.bareShOpaque.resize(ns), r.bareShCamOpaque.resize(nsc);
-  r.rtCam.resize(nc), r.rtCamOff.resize(nc), r.rtCamOn.resize(nc), r.rtRefl.resize(nrl), r.rtRefr.resize(nrr);
+  r.rtCam.resize(nc), r.rtCamOff.resize(nc), r.rtCamOn.resize(nc), r.rtRefl.resize(nrl),
+      r.rtRefr.resize(nrr);
   r.rtSh.resize(ns), r.rtShCamOn.resize(nsc), r.rtShCamOff.resize(nsc);
   return o;
 }
@@ -98,42 +106,59 @@ void addBareConfigs(ConfigList& list, Answers& r, const Subjects& s, const Recor
   const RTCScene native = s.native;
   const BareScene& bare = s.bare;
   const BareScene& bareOpaque = s.bareOpaque;
-  list.rayChunks("camera", "bare", "rtcIntersect1 coherent", rays.camera, [&r, native](const rt::Ray* p, size_t f, size_t n) {
-    bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_COHERENT, r.bareCam1.data() + f);
-  });
-  list.rayChunks("camera", "bare", "rtcIntersect16", rays.camera, [&r, native](const rt::Ray* p, size_t f, size_t n) {
-    bareIntersect16(native, p, n, r.bareCam16.data() + f);
-  });
+  list.rayChunks("camera", "bare", "rtcIntersect1 coherent", rays.camera,
+                 [&r, native](const rt::Ray* p, size_t f, size_t n) {
+                   bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_COHERENT,
+                                  r.bareCam1.data() + f);
+                 });
+  list.rayChunks("camera", "bare", "rtcIntersect16", rays.camera,
+                 [&r, native](const rt::Ray* p, size_t f, size_t n) {
+                   bareIntersect16(native, p, n, r.bareCam16.data() + f);
+                 });
   list.rayChunks("camera", "bare", "rtcIntersect1 coherent (copy)", rays.camera,
                  [&r, &bare](const rt::Ray* p, size_t f, size_t n) {
-                   bareIntersect1(bare.scene(), p, n, RTC_INTERSECT_CONTEXT_FLAG_COHERENT, r.bareCamCopy.data() + f);
+                   bareIntersect1(bare.scene(), p, n, RTC_INTERSECT_CONTEXT_FLAG_COHERENT,
+                                  r.bareCamCopy.data() + f);
                  });
-  list.rayChunks("shadow", "bare", "rtcOccluded1", rays.shadow, [&r, &bare](const rt::Ray* p, size_t f, size_t n) {
-    bareOccluded1(bare.scene(), p, n, r.bareSh1.data() + f);
-  });
+  list.rayChunks("shadow", "bare", "rtcOccluded1", rays.shadow,
+                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) {
+                   bareOccluded1(bare.scene(), p, n, r.bareSh1.data() + f);
+                 });
   list.batchChunks("bare", "rtcOccluded1", [&r, &rays, &bare](const Batch& b) {
-    bareOccluded1(bare.scene(), rays.shadowCamera.data() + b.first, b.count, r.bareShCam1.data() + b.first);
+    bareOccluded1(bare.scene(), rays.shadowCamera.data() + b.first, b.count,
+                  r.bareShCam1.data() + b.first);
   });
   list.batchChunks("bare", "rtcOccluded16", [&r, &rays, &bare](const Batch& b) {
-    bareOccluded16(bare.scene(), rays.shadowCamera.data() + b.first, b.count, r.bareShCam16.data() + b.first);
+    bareOccluded16(bare.scene(), rays.shadowCamera.data() + b.first, b.count,
+                   r.bareShCam16.data() + b.first);
   });
   list.rayChunks("shadow-camera", "bare", "rtcOccluded16 dense", rays.shadowCamera,
-                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) { bareOccluded16(bare.scene(), p, n, r.bareShDense.data() + f); });
+                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) {
+                   bareOccluded16(bare.scene(), p, n, r.bareShDense.data() + f);
+                 });
   list.rayChunks("shadow", "bare", "rtcOccluded1 (glass blocks)", rays.shadow,
                  [&r, &bareOpaque](const rt::Ray* p, size_t f, size_t n) {
                    bareOccluded1(bareOpaque.scene(), p, n, r.bareShOpaque.data() + f);
                  });
-  list.batchChunks("bare", "rtcOccluded16 (glass blocks)", [&r, &rays, &bareOpaque](const Batch& b) {
-    bareOccluded16(bareOpaque.scene(), rays.shadowCamera.data() + b.first, b.count, r.bareShCamOpaque.data() + b.first);
-  });
+  list.batchChunks("bare", "rtcOccluded16 (glass blocks)",
+                   [&r, &rays, &bareOpaque](const Batch& b) {
+                     bareOccluded16(bareOpaque.scene(), rays.shadowCamera.data() + b.first, b.count,
+                                    r.bareShCamOpaque.data() + b.first);
+                   });
   list.rayChunks("shadow-secondary", "bare", "rtcOccluded1", rays.shadowSecondary,
-                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) { bareOccluded1(bare.scene(), p, n, r.bareShSec.data() + f); });
-  list.rayChunks("reflection", "bare", "rtcIntersect1", rays.reflection, [&r, native](const rt::Ray* p, size_t f, size_t n) {
-    bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, r.bareRefl.data() + f);
-  });
-  list.rayChunks("refraction", "bare", "rtcIntersect1", rays.refraction, [&r, native](const rt::Ray* p, size_t f, size_t n) {
-    bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT, r.bareRefr.data() + f);
-  });
+                 [&r, &bare](const rt::Ray* p, size_t f, size_t n) {
+                   bareOccluded1(bare.scene(), p, n, r.bareShSec.data() + f);
+                 });
+  list.rayChunks("reflection", "bare", "rtcIntersect1", rays.reflection,
+                 [&r, native](const rt::Ray* p, size_t f, size_t n) {
+                   bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT,
+                                  r.bareRefl.data() + f);
+                 });
+  list.rayChunks("refraction", "bare", "rtcIntersect1", rays.refraction,
+                 [&r, native](const rt::Ray* p, size_t f, size_t n) {
+                   bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT,
+                                  r.bareRefr.data() + f);
+                 });
 }
 
 // rt through its Intersector, and whole renders.
@@ -149,15 +174,18 @@ void addRtConfigs(ConfigList& list, Answers& r, const Subjects& s, const Recorde
     };
   };
   list.rayChunks("camera", "rt", "intersect", rays.camera, single(rtOn, r.rtCam));
-  list.rayChunks("camera", "rt", "intersectCoherent packets off", rays.camera, [&r, &rtOff](const rt::Ray* p, size_t f, size_t n) {
-    rtOff.intersectCoherent(std::span(p, n), std::span(r.rtCamOff.data() + f, n));
-  });
-  list.rayChunks("camera", "rt", "intersectCoherent packets on", rays.camera, [&r, &rtOn](const rt::Ray* p, size_t f, size_t n) {
-    rtOn.intersectCoherent(std::span(p, n), std::span(r.rtCamOn.data() + f, n));
-  });
-  list.rayChunks("shadow", "rt", "transmittance", rays.shadow, [&r, &rtOn](const rt::Ray* p, size_t f, size_t n) {
-    for (size_t i = 0; i < n; ++i) r.rtSh[f + i] = rtOn.transmittance(p[i]);
-  });
+  list.rayChunks("camera", "rt", "intersectCoherent packets off", rays.camera,
+                 [&r, &rtOff](const rt::Ray* p, size_t f, size_t n) {
+                   rtOff.intersectCoherent(std::span(p, n), std::span(r.rtCamOff.data() + f, n));
+                 });
+  list.rayChunks("camera", "rt", "intersectCoherent packets on", rays.camera,
+                 [&r, &rtOn](const rt::Ray* p, size_t f, size_t n) {
+                   rtOn.intersectCoherent(std::span(p, n), std::span(r.rtCamOn.data() + f, n));
+                 });
+  list.rayChunks("shadow", "rt", "transmittance", rays.shadow,
+                 [&r, &rtOn](const rt::Ray* p, size_t f, size_t n) {
+                   for (size_t i = 0; i < n; ++i) r.rtSh[f + i] = rtOn.transmittance(p[i]);
+                 });
   list.batchChunks("rt", "transmittanceCoherent packets off", [&r, &rays, &rtOff](const Batch& b) {
     rtOff.transmittanceCoherent(std::span(rays.shadowCamera.data() + b.first, b.count),
                                 std::span(r.rtShCamOff.data() + b.first, b.count));
@@ -191,18 +219,20 @@ Timing runOnce(Config& c) {
       c.rays = c.whole();
       continue;
     }
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, c.chunks), [&](const tbb::blocked_range<size_t>& r) {
-      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-      for (size_t i = r.begin(); i != r.end(); ++i) c.chunk(i);
-    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, c.chunks),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                        for (size_t i = r.begin(); i != r.end(); ++i) c.chunk(i);
+                      });
   }
   return {bench::secondsSince(start), processCpuSeconds() - cpuStart};
 }
 
 }  // namespace
 
-std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects, const RecordedRays& rays,
+std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects,
+                                const RecordedRays& rays,
                                 std::vector<std::unique_ptr<Answers>>& answers) {
   const size_t perChunk = std::max<size_t>(1, subjects.scene.lights.size());
   std::vector<Config> configs;
@@ -212,9 +242,11 @@ std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects, co
     addBareConfigs(list, *answers.back(), subjects, rays);
     addRtConfigs(list, *answers.back(), subjects, rays);
   }
-  // Each kind's bare and rt runs next to each other, so that a repetition's pair meets the same load.
+  // Each kind's bare and rt runs next to each other, so that a repetition's pair meets the same
+  // load.
   const auto kindOrder = [](const std::string& k) {
-    const char* order[] = {"camera", "shadow", "shadow-camera", "shadow-secondary", "reflection", "refraction", "all"};
+    const char* order[] = {
+        "camera", "shadow", "shadow-camera", "shadow-secondary", "reflection", "refraction", "all"};
     return size_t(std::find(std::begin(order), std::end(order), k) - std::begin(order));
   };
   std::stable_sort(configs.begin(), configs.end(), [&](const Config& a, const Config& b) {
@@ -222,7 +254,9 @@ std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects, co
   });
   if (!opt.only.empty())
     configs.erase(std::remove_if(configs.begin(), configs.end(),
-                                 [&](const Config& c) { return c.label().find(opt.only) == std::string::npos; }),
+                                 [&](const Config& c) {
+                                   return c.label().find(opt.only) == std::string::npos;
+                                 }),
                   configs.end());
   return configs;
 }
@@ -269,13 +303,15 @@ size_t disagree(const std::vector<BareHit>& b, const std::vector<rt::Hit>& h, si
       ++planes;
       bad += size_t(!(h[i].t <= b[i].t));
     } else {
-      bad += size_t(h[i].found() != (b[i].geomID != RTC_INVALID_GEOMETRY_ID) || (h[i].found() && h[i].t != b[i].t));
+      bad += size_t(h[i].found() != (b[i].geomID != RTC_INVALID_GEOMETRY_ID) ||
+                    (h[i].found() && h[i].t != b[i].t));
     }
   }
   return bad;
 }
 
-std::string shadowCheck(const char* what, const std::vector<uint8_t>& b, const std::vector<rt::Color>& t) {
+std::string shadowCheck(const char* what, const std::vector<uint8_t>& b,
+                        const std::vector<rt::Color>& t) {
   size_t bareOnly = 0, rtOnly = 0, blocked = 0;
   for (size_t i = 0; i < b.size(); ++i) {
     const bool rtBlocked = t[i].x == 0.0f && t[i].y == 0.0f && t[i].z == 0.0f;
@@ -283,9 +319,9 @@ std::string shadowCheck(const char* what, const std::vector<uint8_t>& b, const s
     bareOnly += size_t(b[i] && !rtBlocked);
     rtOnly += size_t(rtBlocked && !b[i]);
   }
-  return std::string(what) + ": rt blocks " + std::to_string(blocked) + " of " + std::to_string(b.size()) +
-         "; blocked by bare only: " + std::to_string(bareOnly) + ", by rt only: " + std::to_string(rtOnly) +
-         " (the plane, outside bare Embree)";
+  return std::string(what) + ": rt blocks " + std::to_string(blocked) + " of " +
+         std::to_string(b.size()) + "; blocked by bare only: " + std::to_string(bareOnly) +
+         ", by rt only: " + std::to_string(rtOnly) + " (the plane, outside bare Embree)";
 }
 
 }  // namespace
@@ -294,10 +330,12 @@ std::vector<std::string> checkAnswers(const Answers& r, const RecordedRays& rays
   const size_t nc = rays.camera.size(), ns = rays.shadow.size(), nsc = rays.shadowCamera.size();
   std::vector<std::string> checks;
   checks.push_back("bare rtcIntersect16 and rtcIntersect1 differ on " +
-                   std::to_string(countIf(nc, [&](size_t i) { return !sameHit(r.bareCam1[i], r.bareCam16[i]); })) +
+                   std::to_string(countIf(
+                       nc, [&](size_t i) { return !sameHit(r.bareCam1[i], r.bareCam16[i]); })) +
                    " of " + std::to_string(nc) + " camera rays (t, geomID, primID)");
   checks.push_back("the bare copy and rt's RTCScene differ on " +
-                   std::to_string(countIf(nc, [&](size_t i) { return !sameHit(r.bareCam1[i], r.bareCamCopy[i]); })) +
+                   std::to_string(countIf(
+                       nc, [&](size_t i) { return !sameHit(r.bareCam1[i], r.bareCamCopy[i]); })) +
                    " of " + std::to_string(nc) + " camera rays");
   size_t planes = 0;
   const struct {
@@ -311,25 +349,30 @@ std::vector<std::string> checkAnswers(const Answers& r, const RecordedRays& rays
                {"refraction", r.bareRefr, r.rtRefr}};
   for (const auto& p : pairs) {
     const size_t bad = disagree(p.b, p.h, planes);
-    checks.push_back(std::string(p.what) + ": rt and bare disagree on " + std::to_string(bad) + " of " +
-                     std::to_string(p.b.size()) + " rays (" + std::to_string(planes) +
+    checks.push_back(std::string(p.what) + ": rt and bare disagree on " + std::to_string(bad) +
+                     " of " + std::to_string(p.b.size()) + " rays (" + std::to_string(planes) +
                      " rt hits on the plane, which bare Embree lacks)");
   }
   checks.push_back(shadowCheck("shadow transmittance()", r.bareSh1, r.rtSh));
   checks.push_back(shadowCheck("camera-hit shadow, packets on", r.bareShCam16, r.rtShCamOn));
   checks.push_back(shadowCheck("camera-hit shadow, packets off", r.bareShCam1, r.rtShCamOff));
   checks.push_back("bare rtcOccluded16 per batch, dense and rtcOccluded1 differ on " +
-                   std::to_string(countIf(nsc, [&](size_t i) {
-                     return r.bareShCam16[i] != r.bareShCam1[i] || r.bareShDense[i] != r.bareShCam1[i];
-                   })) +
+                   std::to_string(countIf(nsc,
+                                          [&](size_t i) {
+                                            return r.bareShCam16[i] != r.bareShCam1[i] ||
+                                                   r.bareShDense[i] != r.bareShCam1[i];
+                                          })) +
                    " camera-hit shadow rays");
-  checks.push_back("plain any-hit (glass blocks) blocks " +
-                   std::to_string(countIf(ns, [&](size_t i) { return r.bareShOpaque[i] != 0; })) + " of " +
-                   std::to_string(ns) + " shadow rays, " +
-                   std::to_string(countIf(nsc, [&](size_t i) { return r.bareShCamOpaque[i] != 0; })) + " of " +
-                   std::to_string(nsc) + " camera-hit ones");
-  const size_t transDiff = countIf(nsc, [&](size_t i) { return r.rtShCamOn[i] != r.rtShCamOff[i]; });
-  checks.push_back("rt transmittanceCoherent packets on and off differ on " + std::to_string(transDiff) + " rays");
+  checks.push_back(
+      "plain any-hit (glass blocks) blocks " +
+      std::to_string(countIf(ns, [&](size_t i) { return r.bareShOpaque[i] != 0; })) + " of " +
+      std::to_string(ns) + " shadow rays, " +
+      std::to_string(countIf(nsc, [&](size_t i) { return r.bareShCamOpaque[i] != 0; })) + " of " +
+      std::to_string(nsc) + " camera-hit ones");
+  const size_t transDiff =
+      countIf(nsc, [&](size_t i) { return r.rtShCamOn[i] != r.rtShCamOff[i]; });
+  checks.push_back("rt transmittanceCoherent packets on and off differ on " +
+                   std::to_string(transDiff) + " rays");
   return checks;
 }
 

@@ -1,5 +1,5 @@
-// The timed configurations of rt_overhead_bench: every bare Embree and rt query on the recorded rays.
-// One set per thread count.
+// The timed configurations of rt_overhead_bench: every bare Embree and rt query on the recorded
+// rays. One set per thread count.
 #pragma once
 
 #include <cstdint>
@@ -18,7 +18,8 @@
 namespace overhead {
 
 struct Config {
-  std::string kind;   // camera, shadow, shadow-camera, shadow-secondary, reflection, refraction, all
+  // camera, shadow, shadow-camera, shadow-secondary, reflection, refraction, all
+  std::string kind;
   std::string side;   // bare, rt
   std::string query;  // what is called
   int threads = 1;
@@ -29,7 +30,9 @@ struct Config {
   int passes = 1;
   std::vector<double> mrays;     // per wall second
   std::vector<double> cpuMrays;  // per second of the process's CPU time (all its threads)
-  std::string label() const { return side + " " + kind + " " + query + " " + std::to_string(threads) + "t"; }
+  std::string label() const {
+    return side + " " + kind + " " + query + " " + std::to_string(threads) + "t";
+  }
 };
 
 // What the configurations trace: rt's intersector with packets on and off, rt's own RTCScene, and
@@ -47,7 +50,8 @@ struct Subjects {
 // after the warm-up.
 struct Answers {
   std::vector<BareHit> bareCam1, bareCam16, bareCamCopy, bareRefl, bareRefr;
-  std::vector<uint8_t> bareSh1, bareShCam1, bareShCam16, bareShDense, bareShSec, bareShOpaque, bareShCamOpaque;
+  std::vector<uint8_t> bareSh1, bareShCam1, bareShCam16, bareShDense, bareShSec, bareShOpaque,
+      bareShCamOpaque;
   std::vector<rt::Hit> rtCam, rtCamOff, rtCamOn, rtRefl, rtRefr;
   std::vector<rt::Color> rtSh, rtShCamOn, rtShCamOff;
 };
@@ -55,7 +59,8 @@ struct Answers {
 // Every configuration at every thread count of opt.threads, a kind's bare and rt runs next to each
 // other, only those whose label contains opt.only when it is set. `answers` gets one Answers per
 // thread count, which the configurations write into.
-std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects, const RecordedRays& rays,
+std::vector<Config> makeConfigs(const Options& opt, const Subjects& subjects,
+                                const RecordedRays& rays,
                                 std::vector<std::unique_ptr<Answers>>& answers);
 
 // One pass each, which sets the passes per run so that a run lasts at least minSeconds.

@@ -1,9 +1,10 @@
 // rt_ray_primitive_bench: nanoseconds per ray–primitive test (Google Benchmark).
 //
-// Each of the six triangle tests, and the sphere and cylinder tests in their stable and naive (textbook quadratic) forms, in float and double, on rays that
-// hit and rays that miss.
+// Each of the six triangle tests, and the sphere and cylinder tests in their stable and naive
+// (textbook quadratic) forms, in float and double, on rays that hit and rays that miss.
 //
-//   rt_ray_primitive_bench [--csv FILE.csv] [Google Benchmark flags, e.g. --benchmark_out=FILE.json]
+//   rt_ray_primitive_bench [--csv FILE.csv] [Google Benchmark flags, e.g.
+//   --benchmark_out=FILE.json]
 //
 // Each benchmark cycles through 4096 precomputed (ray, primitive) pairs, one test per iteration,
 // so the compiler cannot hoist the work and the timing is of the test with its operands loaded
@@ -113,14 +114,15 @@ Dataset triangles(bool hit, uint64_t seed) {
     const glm::dvec3 e[3] = {b - a, c - b, a - c};
     bool wellShaped = true;
     for (int i = 0; i < 3; ++i) {
-      const double cosAngle = -glm::dot(e[i], e[(i + 2) % 3]) / (glm::length(e[i]) * glm::length(e[(i + 2) % 3]));
+      const double cosAngle =
+          -glm::dot(e[i], e[(i + 2) % 3]) / (glm::length(e[i]) * glm::length(e[(i + 2) % 3]));
       if (!(cosAngle < 0.9397)) wellShaped = false;  // cos 20°
     }
     if (!wellShaped) continue;
     double bu = u01(rng), bv = u01(rng);
     if (hit) {
       if (bu + bv > 1.0) bu = 1.0 - bu, bv = 1.0 - bv;  // uniform over the triangle
-      bu = 0.02 + 0.96 * bu, bv = 0.02 + 0.96 * bv;       // not within rounding of an edge
+      bu = 0.02 + 0.96 * bu, bv = 0.02 + 0.96 * bv;     // not within rounding of an edge
       if (bu + bv > 0.98) continue;
     } else {
       bu = -1.0 + 3.0 * bu, bv = -1.0 + 3.0 * bv;  // the plane around the triangle
@@ -174,9 +176,11 @@ Dataset cylinders(bool hit, uint64_t seed) {
     if (!hit) {
       // A miss that the infinite cylinder already rejects: the ray line stays beyond the radius.
       const glm::dvec3 n = glm::cross(d, w);
-      if (glm::length(n) < 1e-6 || std::abs(glm::dot(o - base, n)) / glm::length(n) < 1.1 * radius) continue;
+      if (glm::length(n) < 1e-6 || std::abs(glm::dot(o - base, n)) / glm::length(n) < 1.1 * radius)
+        continue;
     }
-    s.o.push_back(o), s.d.push_back(d), s.a.push_back(base), s.b.push_back(top), s.r.push_back(radius);
+    s.o.push_back(o), s.d.push_back(d), s.a.push_back(base), s.b.push_back(top),
+        s.r.push_back(radius);
   }
   return s;
 }
@@ -212,14 +216,17 @@ void triangleBench(benchmark::State& state, const Pairs<T>* p) {
 template <class T, rt::QuadraticForm F>
 void sphereBench(benchmark::State& state, const Pairs<T>* p) {
   const T tMax = std::numeric_limits<T>::infinity();
-  cycle(state, [p, tMax](size_t i) { return rt::intersectSphere<T>(p->o[i], p->d[i], p->a[i], p->r[i], T(0), tMax, F); });
+  cycle(state, [p, tMax](size_t i) {
+    return rt::intersectSphere<T>(p->o[i], p->d[i], p->a[i], p->r[i], T(0), tMax, F);
+  });
 }
 
 template <class T, rt::QuadraticForm F>
 void cylinderBench(benchmark::State& state, const Pairs<T>* p) {
   const T tMax = std::numeric_limits<T>::infinity();
   cycle(state, [p, tMax](size_t i) {
-    return rt::intersectCylinder<T>(p->o[i], p->d[i], p->a[i], p->b[i], p->r[i], true, T(0), tMax, F);
+    return rt::intersectCylinder<T>(p->o[i], p->d[i], p->a[i], p->b[i], p->r[i], true, T(0), tMax,
+                                    F);
   });
 }
 
@@ -266,7 +273,8 @@ class CollectingReporter : public benchmark::ConsoleReporter {
       if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
       // CPU time of the benchmark thread: on a shared machine it leaves out the time other
       // processes held the core (wall time is in the JSON too).
-      const double seconds = run.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
+      const double seconds =
+          run.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(run.time_unit);
       nsPerTest[run.benchmark_name()].push_back(seconds * 1e9);
     }
     ConsoleReporter::ReportRuns(runs);
@@ -276,16 +284,20 @@ class CollectingReporter : public benchmark::ConsoleReporter {
 // Takes our own --csv FILE (or --csv=FILE) out of the command line; the rest, in order after the
 // program's name, is for Google Benchmark. --help prints ours, then Google Benchmark's.
 std::vector<std::string> parseOptions(int argc, char** argv, std::string& csvPath) {
-  bench::CommandLine cli("rt_ray_primitive_bench",
-                         "Nanoseconds per ray-primitive test: the six triangle tests, and the sphere and cylinder "
-                         "tests in both quadratic forms, in float and double, on hits and misses.");
+  bench::CommandLine cli(
+      "rt_ray_primitive_bench",
+      "Nanoseconds per ray-primitive test: the six triangle tests, and the sphere and cylinder "
+      "tests in both quadratic forms, in float and double, on hits and misses.");
   cli.app().allow_extras();
   cli.app().set_help_flag();  // --help goes on to Google Benchmark, after ours
   bool help = false;
-  cli.app().add_flag("-h,--help", help, "Print this help message, then Google Benchmark's flags, and exit");
-  cli.text("--csv", csvPath, "The CSV to write (median, min and max over the repetitions)", "FILE.csv");
-  cli.app().footer("Every other flag goes to Google Benchmark, e.g. --benchmark_repetitions=5, "
-                   "--benchmark_out=FILE.json.");
+  cli.app().add_flag("-h,--help", help,
+                     "Print this help message, then Google Benchmark's flags, and exit");
+  cli.text("--csv", csvPath, "The CSV to write (median, min and max over the repetitions)",
+           "FILE.csv");
+  cli.app().footer(
+      "Every other flag goes to Google Benchmark, e.g. --benchmark_repetitions=5, "
+      "--benchmark_out=FILE.json.");
   cli.parse(argc, argv);
   std::vector<std::string> rest = {argv[0]};
   for (std::string& a : cli.app().remaining()) rest.push_back(std::move(a));
@@ -316,7 +328,8 @@ int main(int argc, char** argv) {
   const Pairs<double> gTriHit(dTriHit), gTriMiss(dTriMiss), gSphHit(dSphHit), gSphMiss(dSphMiss),
       gCylHit(dCylHit), gCylMiss(dCylMiss);
   registerPrecision<float>("float", &fTriHit, &fTriMiss, &fSphHit, &fSphMiss, &fCylHit, &fCylMiss);
-  registerPrecision<double>("double", &gTriHit, &gTriMiss, &gSphHit, &gSphMiss, &gCylHit, &gCylMiss);
+  registerPrecision<double>("double", &gTriHit, &gTriMiss, &gSphHit, &gSphMiss, &gCylHit,
+                            &gCylMiss);
 
   CollectingReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
@@ -331,8 +344,9 @@ int main(int argc, char** argv) {
       const Label& l = it->second;
       const bench::Summary t = bench::summarize(times);
       char line[256];
-      std::snprintf(line, sizeof line, "%s,%s,%s,%s,%zu,%.3f,%.3f,%.3f\n", l.primitive.c_str(), l.method.c_str(),
-                    l.precision.c_str(), l.kase.c_str(), times.size(), t.median, t.min, t.max);
+      std::snprintf(line, sizeof line, "%s,%s,%s,%s,%zu,%.3f,%.3f,%.3f\n", l.primitive.c_str(),
+                    l.method.c_str(), l.precision.c_str(), l.kase.c_str(), times.size(), t.median,
+                    t.min, t.max);
       csv << line;
     }
     csv.close();

@@ -1,14 +1,15 @@
 // rt_scaling_bench: time per ray against triangle count, naive backend and Embree.
 //
-// The naive backend (float, watertight test) and Embree (default options), closest-hit camera rays and any-hit shadow rays, on one and two threads.
+// The naive backend (float, watertight test) and Embree (default options), closest-hit camera rays
+// and any-hit shadow rays, on one and two threads.
 //
 //   rt_scaling_bench [--out FILE.csv] [--quick] [--reps N] [--sizes N,N,...] [--budget TESTS]
 //                    [--camera WxH] [--shadow-rays N] [--min-seconds S] [--meshes DIR]
 //
 // Meshes: procedurally displaced spheres with exactly N triangles (N even; a latitude–longitude
-// sphere with two pole fans, its radius displaced by a fixed smooth noise), generated in memory, and
-// the real meshes classic/stanford-bunny and classic/armadillo of DIR (default ../shared/scenes-ext
-// from the project root; skipped with a message when absent).
+// sphere with two pole fans, its radius displaced by a fixed smooth noise), generated in memory,
+// and the real meshes classic/stanford-bunny and classic/armadillo of DIR (default
+// ../shared/scenes-ext from the project root; skipped with a message when absent).
 //
 // Rays, the same for both backends: camera rays from a pinhole camera looking at the mesh's
 // bounding sphere, which fills the view (W×H pixel centres, ordered in 8×8 tiles, each tile one
@@ -37,10 +38,10 @@
 #include <thread>
 #include <vector>
 
-#include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <glm/geometric.hpp>
 
 #include "bench_cli.h"
 #include "bench_report.h"
@@ -69,16 +70,19 @@ struct Options {
 
 Options parseOptions(int argc, char** argv) {
   Options o;
-  bench::CommandLine cli("rt_scaling_bench",
-                         "Time per ray against triangle count: the naive backend and Embree, camera and shadow rays, "
-                         "on one and two threads.");
+  bench::CommandLine cli(
+      "rt_scaling_bench",
+      "Time per ray against triangle count: the naive backend and Embree, camera and shadow rays, "
+      "on one and two threads.");
   cli.text("--out", o.out, "The CSV to write; FILE.meta.json goes beside it", "FILE.csv");
-  const CLI::Option* quick =
-      cli.app().add_flag("--quick", o.quick, "Fewer rays and a smaller budget (explicit flags still win)");
-  const CLI::Option* reps = cli.number("--reps", o.reps, 1, 100, "--reps wants an integer from 1 to 100",
-                                       "Timed repetitions of every configuration");
+  const CLI::Option* quick = cli.app().add_flag(
+      "--quick", o.quick, "Fewer rays and a smaller budget (explicit flags still win)");
+  const CLI::Option* reps =
+      cli.number("--reps", o.reps, 1, 100, "--reps wants an integer from 1 to 100",
+                 "Timed repetitions of every configuration");
   cli.list<long>(
-      "--sizes", o.sizes, "--sizes wants even triangle counts from 2 to 1e8 (the sphere is built of quads)",
+      "--sizes", o.sizes,
+      "--sizes wants even triangle counts from 2 to 1e8 (the sphere is built of quads)",
       [](const std::string& item) -> std::optional<long> {
         const auto v = bench::numberIn(item, 2, 1e8);
         if (!v || long(*v) % 2 != 0) return std::nullopt;
@@ -88,13 +92,15 @@ Options parseOptions(int argc, char** argv) {
   const CLI::Option* budget = cli.number("--budget", o.budget, 1e3, 1e12,
                                          "--budget wants a number of tests from 1e3 to 1e12",
                                          "Naive ray-triangle tests per timed pass", "TESTS");
-  const CLI::Option* camera = cli.size("--camera", o.width, o.height, 8, 4096, 8,
-                                       "--camera wants WxH, multiples of 8, e.g. 256x256", "Camera rays, W×H pixels");
-  const CLI::Option* shadow = cli.number("--shadow-rays", o.shadowRays, 16, 1e7,
-                                         "--shadow-rays wants an integer from 16 to 1e7", "Shadow rays per mesh");
-  const CLI::Option* minSeconds = cli.number("--min-seconds", o.minSeconds, 0, 60,
-                                             "--min-seconds wants seconds from 0 to 60",
-                                             "Each timed run repeats its pass until it lasts this long", "S");
+  const CLI::Option* camera =
+      cli.size("--camera", o.width, o.height, 8, 4096, 8,
+               "--camera wants WxH, multiples of 8, e.g. 256x256", "Camera rays, W×H pixels");
+  const CLI::Option* shadow =
+      cli.number("--shadow-rays", o.shadowRays, 16, 1e7,
+                 "--shadow-rays wants an integer from 16 to 1e7", "Shadow rays per mesh");
+  const CLI::Option* minSeconds =
+      cli.number("--min-seconds", o.minSeconds, 0, 60, "--min-seconds wants seconds from 0 to 60",
+                 "Each timed run repeats its pass until it lasts this long", "S");
   cli.text("--meshes", o.meshes, "Where classic/stanford-bunny and classic/armadillo are", "DIR");
   cli.parse(argc, argv);
   if (quick->count() > 0) {  // explicit flags still win
@@ -109,7 +115,9 @@ Options parseOptions(int argc, char** argv) {
 
 // A smooth deterministic displacement of the unit sphere's radius, within ±12%.
 float displacement(const glm::dvec3& p) {
-  return float(1.0 + 0.08 * std::sin(5.0 * p.x + 1.3) * std::sin(4.0 * p.y + 0.7) * std::sin(6.0 * p.z + 2.1) +
+  return float(1.0 +
+               0.08 * std::sin(5.0 * p.x + 1.3) * std::sin(4.0 * p.y + 0.7) *
+                   std::sin(6.0 * p.z + 2.1) +
                0.04 * std::sin(11.0 * p.x + 13.0 * p.y - 7.0 * p.z));
 }
 
@@ -131,13 +139,15 @@ rt::TriangleMesh displacedSphere(long n) {
   mesh.name = "displaced sphere " + std::to_string(n);
   const double pi = 3.14159265358979323846;
   const auto vertex = [&](double theta, double phi) {
-    const glm::dvec3 dir(std::sin(theta) * std::cos(phi), std::cos(theta), std::sin(theta) * std::sin(phi));
+    const glm::dvec3 dir(std::sin(theta) * std::cos(phi), std::cos(theta),
+                         std::sin(theta) * std::sin(phi));
     mesh.positions.push_back(glm::vec3(dir * double(displacement(dir))));
   };
   mesh.positions.reserve(size_t(slices * (bands - 1) + 2));
   vertex(0.0, 0.0);  // north pole: index 0
   for (long j = 1; j < bands; ++j)
-    for (long i = 0; i < slices; ++i) vertex(pi * double(j) / double(bands), 2.0 * pi * double(i) / double(slices));
+    for (long i = 0; i < slices; ++i)
+      vertex(pi * double(j) / double(bands), 2.0 * pi * double(i) / double(slices));
   vertex(pi, 0.0);  // south pole: the last index
   const auto ring = [&](long j, long i) { return uint32_t(1 + (j - 1) * slices + (i % slices)); };
   const uint32_t south = uint32_t(mesh.positions.size() - 1);
@@ -149,8 +159,10 @@ rt::TriangleMesh displacedSphere(long n) {
       mesh.triangles.push_back({ring(j, i + 1), ring(j + 1, i + 1), ring(j + 1, i)});
     }
   }
-  for (long i = 0; i < slices; ++i) mesh.triangles.push_back({south, ring(bands - 1, i), ring(bands - 1, i + 1)});
-  if (long(mesh.triangles.size()) != n) throw std::logic_error("displaced sphere: wrong triangle count");
+  for (long i = 0; i < slices; ++i)
+    mesh.triangles.push_back({south, ring(bands - 1, i), ring(bands - 1, i + 1)});
+  if (long(mesh.triangles.size()) != n)
+    throw std::logic_error("displaced sphere: wrong triangle count");
   return mesh;
 }
 
@@ -166,10 +178,12 @@ struct RaySets {
 
 RaySets makeRays(const rt::TriangleMesh& mesh, const Options& opt) {
   glm::dvec3 lo(1e300), hi(-1e300);
-  for (const glm::vec3& p : mesh.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+  for (const glm::vec3& p : mesh.positions)
+    lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
   const glm::dvec3 centre = 0.5 * (lo + hi);
   double radius = 0.0;
-  for (const glm::vec3& p : mesh.positions) radius = std::max(radius, glm::length(glm::dvec3(p) - centre));
+  for (const glm::vec3& p : mesh.positions)
+    radius = std::max(radius, glm::length(glm::dvec3(p) - centre));
   RaySets sets;
 
   // The camera: at 2.6 bounding radii, the bounding sphere just filling the vertical field of view.
@@ -246,17 +260,19 @@ double run(Config& c, bool record) {
   std::vector<float> light(n);
   const auto start = bench::Clock::now();
   for (int p = 0; p < c.passes; ++p) {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t b = r.begin(); b < r.end(); ++b) {
-        const size_t first = b * block, count = std::min(block, n - first);
-        if (c.kind == RayKind::Camera) {
-          c.intersector->intersectCoherent(std::span<const rt::Ray>(rays.data() + first, count),
-                                           std::span<rt::Hit>(hits.data() + first, count));
-        } else {
-          for (size_t i = first; i < first + count; ++i) light[i] = c.intersector->transmittance(rays[i]).x;
-        }
-      }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, blocks), [&](const tbb::blocked_range<size_t>& r) {
+          for (size_t b = r.begin(); b < r.end(); ++b) {
+            const size_t first = b * block, count = std::min(block, n - first);
+            if (c.kind == RayKind::Camera) {
+              c.intersector->intersectCoherent(std::span<const rt::Ray>(rays.data() + first, count),
+                                               std::span<rt::Hit>(hits.data() + first, count));
+            } else {
+              for (size_t i = first; i < first + count; ++i)
+                light[i] = c.intersector->transmittance(rays[i]).x;
+            }
+          }
+        });
   }
   const double seconds = bench::secondsSince(start);
   if (record) {
@@ -304,9 +320,11 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
         configs.push_back(std::move(c));
       }
 
-  std::printf("%s: %zu triangles, Embree build %.3f s; naive times %zu of %zu camera and %zu of %zu shadow rays\n",
-              mc.mesh.name.c_str(), triangles, buildSeconds, naiveCamera.size(), rays.camera.size(),
-              naiveShadow.size(), rays.shadow.size());
+  std::printf(
+      "%s: %zu triangles, Embree build %.3f s; naive times %zu of %zu camera and %zu of %zu shadow "
+      "rays\n",
+      mc.mesh.name.c_str(), triangles, buildSeconds, naiveCamera.size(), rays.camera.size(),
+      naiveShadow.size(), rays.shadow.size());
   std::fflush(stdout);
 
   // Warm-up: one pass each, which also sets the passes per run and records the results.
@@ -319,11 +337,13 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
     const Config& nv = configs[k == RayKind::Camera ? 0 : 2];
     const Config& em = configs[k == RayKind::Camera ? 4 : 6];
     const std::vector<rt::Ray>& all = k == RayKind::Camera ? rays.camera : rays.shadow;
-    const size_t stride = nv.rays->size() >= all.size() ? 1 : (all.size() + sampleCount - 1) / sampleCount;
+    const size_t stride =
+        nv.rays->size() >= all.size() ? 1 : (all.size() + sampleCount - 1) / sampleCount;
     size_t disagree = 0;
-    for (size_t i = 0; i < nv.found.size(); ++i) disagree += size_t(nv.found[i] != em.found[i * stride]);
-    std::printf("  %s rays: naive and Embree disagree on %zu of %zu sampled rays (hit/blocked)\n", kindName(k),
-                disagree, nv.found.size());
+    for (size_t i = 0; i < nv.found.size(); ++i)
+      disagree += size_t(nv.found[i] != em.found[i * stride]);
+    std::printf("  %s rays: naive and Embree disagree on %zu of %zu sampled rays (hit/blocked)\n",
+                kindName(k), disagree, nv.found.size());
   }
 
   bench::interleave(configs, opt.reps, [](Config& c) {
@@ -335,13 +355,15 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
     const auto [med, lo, hi] = bench::summarize(c.nsPerRay);
     const size_t available = c.kind == RayKind::Camera ? rays.camera.size() : rays.shadow.size();
     char line[512];
-    std::snprintf(line, sizeof line, "%s,%zu,%s,%s,%d,%zu,%.4g,%.4g,%.4g,%zu,%d,%d,%.4f,%.4f\n", mc.name.c_str(),
-                  triangles, backendName(c.backend), kindName(c.kind), c.threads, c.rays->size(), med, lo, hi,
-                  available, c.passes, opt.reps, c.hitFraction, c.backend == Backend::Embree ? buildSeconds : 0.0);
+    std::snprintf(line, sizeof line, "%s,%zu,%s,%s,%d,%zu,%.4g,%.4g,%.4g,%zu,%d,%d,%.4f,%.4f\n",
+                  mc.name.c_str(), triangles, backendName(c.backend), kindName(c.kind), c.threads,
+                  c.rays->size(), med, lo, hi, available, c.passes, opt.reps, c.hitFraction,
+                  c.backend == Backend::Embree ? buildSeconds : 0.0);
     csv << line;
-    std::printf("  %-6s %-6s %d thread%s: %10.1f ns/ray (min %.1f, max %.1f) over %zu rays x %d passes\n",
-                backendName(c.backend), kindName(c.kind), c.threads, c.threads == 1 ? " " : "s", med, lo, hi,
-                c.rays->size(), c.passes);
+    std::printf(
+        "  %-6s %-6s %d thread%s: %10.1f ns/ray (min %.1f, max %.1f) over %zu rays x %d passes\n",
+        backendName(c.backend), kindName(c.kind), c.threads, c.threads == 1 ? " " : "s", med, lo,
+        hi, c.rays->size(), c.passes);
   }
   csv.flush();
   std::fflush(stdout);
@@ -382,14 +404,17 @@ std::string writeMeta(const Options& opt, const std::string& loadBefore, double 
   std::ofstream meta(metaPath);
   meta << "{\n  \"camera_width\": " << opt.width << ",\n  \"camera_height\": " << opt.height
        << ",\n  \"shadow_rays\": " << opt.shadowRays << ",\n  \"repetitions\": " << opt.reps
-       << ",\n  \"naive_budget_tests\": " << opt.budget << ",\n  \"min_seconds_per_run\": " << opt.minSeconds
+       << ",\n  \"naive_budget_tests\": " << opt.budget
+       << ",\n  \"min_seconds_per_run\": " << opt.minSeconds
        << ",\n  \"quick\": " << (opt.quick ? "true" : "false")
-       << ",\n  \"naive\": \"float, watertight\",\n  \"embree\": \"default options (medium build quality, not robust)\""
+       << ",\n  \"naive\": \"float, watertight\",\n  \"embree\": \"default options (medium build "
+          "quality, not robust)\""
        << ",\n  \"hardware_threads\": " << std::thread::hardware_concurrency()
        << ",\n  \"load_average_before\": " << bench::jsonString(loadBefore)
        << ",\n  \"load_average_after\": " << bench::jsonString(bench::loadAverage(""))
        << ",\n  \"total_seconds\": " << total << ",\n  \"real_meshes\": [";
-  for (size_t i = 0; i < realMeshes.size(); ++i) meta << (i ? ", " : "") << bench::jsonString(realMeshes[i]);
+  for (size_t i = 0; i < realMeshes.size(); ++i)
+    meta << (i ? ", " : "") << bench::jsonString(realMeshes[i]);
   meta << "]\n}\n";
   meta.close();
   if (!meta) throw std::runtime_error("cannot write " + metaPath);
@@ -402,13 +427,16 @@ int main(int argc, char** argv) {
   const Options opt = parseOptions(argc, argv);
   try {
     std::ofstream csv = bench::openOutput(opt.out);
-    csv << "mesh,triangles,backend,ray_kind,threads,rays,ns_per_ray_median,min,max,rays_available,passes,"
+    csv << "mesh,triangles,backend,ray_kind,threads,rays,ns_per_ray_median,min,max,rays_available,"
+           "passes,"
            "repetitions,hit_fraction,build_s\n";
 
     const std::string loadBefore = bench::loadAverage("");
     const auto totalStart = bench::Clock::now();
-    std::printf("rt_scaling_bench: camera %dx%d, %d shadow rays, %d repetitions, naive budget %.3g tests per pass%s\n",
-                opt.width, opt.height, opt.shadowRays, opt.reps, opt.budget, opt.quick ? " (quick)" : "");
+    std::printf(
+        "rt_scaling_bench: camera %dx%d, %d shadow rays, %d repetitions, naive budget %.3g tests "
+        "per pass%s\n",
+        opt.width, opt.height, opt.shadowRays, opt.reps, opt.budget, opt.quick ? " (quick)" : "");
     for (long n : opt.sizes) measure({"displaced-sphere", true, displacedSphere(n)}, opt, csv);
     const std::vector<std::string> realMeshes = measureRealMeshes(opt, csv);
     csv.close();

@@ -28,7 +28,8 @@ inline float rangeWindow(float d, float range) {
 // glTF's spot cone: the square of clamp((cos θ − cos outer) / (cos inner − cos outer), 0, 1),
 // θ the angle from the cone's axis; the difference floored at 0.001 as the spec suggests.
 inline float spotFalloff(float cosTheta, float cosInner, float cosOuter) {
-  const float ramp = std::clamp((cosTheta - cosOuter) / std::max(0.001f, cosInner - cosOuter), 0.0f, 1.0f);
+  const float ramp =
+      std::clamp((cosTheta - cosOuter) / std::max(0.001f, cosInner - cosOuter), 0.0f, 1.0f);
   return ramp * ramp;
 }
 

@@ -25,12 +25,14 @@ inline float sinSquaredTransmitted(float cosThetaI, float eta) {
   return eta * eta * std::max(0.0f, 1.0f - cosThetaI * cosThetaI);
 }
 
-// R_s and R_p from the Fresnel equations; both exactly 1 once sin θ_t ≥ 1 (total internal reflection).
+// R_s and R_p from the Fresnel equations; both exactly 1 once sin θ_t ≥ 1 (total internal
+// reflection).
 inline FresnelTerms fresnelSP(float cosThetaI, float etaI, float etaT) {
   const float cosI = std::clamp(cosThetaI, 0.0f, 1.0f);
   // Decided in float; see sinSquaredTransmitted for how this meets refract()'s decision.
   if (sinSquaredTransmitted(cosI, etaI / etaT) >= 1.0f) return {1.0f, 1.0f};
-  // Double from here: cos²θ_t = 1 − η²sin²θ_i cancels near the critical angle, where float loses ~1e-5 in R.
+  // Double from here: cos²θ_t = 1 − η²sin²θ_i cancels near the critical angle, where float loses
+  // ~1e-5 in R.
   const double c = cosI, ei = etaI, et = etaT;
   const double cos2T = 1.0 - (ei / et) * (ei / et) * (1.0 - c * c);
   if (cos2T <= 0.0) return {1.0f, 1.0f};  // the limit anyway; keeps both denominators positive
@@ -65,12 +67,9 @@ inline float fresnelSchlick(float cosThetaI, float etaI, float etaT) {
 // reflected ray unless Snell's law finds total internal reflection (sin²θ_t > 1).
 inline float fresnelReflectance(FresnelModel model, float cosThetaI, float etaI, float etaT) {
   switch (model) {
-    case FresnelModel::Exact:
-      return fresnelExact(cosThetaI, etaI, etaT);
-    case FresnelModel::Schlick:
-      return fresnelSchlick(cosThetaI, etaI, etaT);
-    case FresnelModel::None:
-      break;
+    case FresnelModel::Exact: return fresnelExact(cosThetaI, etaI, etaT);
+    case FresnelModel::Schlick: return fresnelSchlick(cosThetaI, etaI, etaT);
+    case FresnelModel::None: break;
   }
   return sinSquaredTransmitted(cosThetaI, etaI / etaT) > 1.0f ? 1.0f : 0.0f;
 }

@@ -9,9 +9,13 @@
 namespace rt::shade {
 
 // Mirror direction of d about the unit normal n (law of reflection).
-inline glm::vec3 reflect(const glm::vec3& d, const glm::vec3& n) { return d - 2.0f * glm::dot(d, n) * n; }
+inline glm::vec3 reflect(const glm::vec3& d, const glm::vec3& n) {
+  return d - 2.0f * glm::dot(d, n) * n;
+}
 // The same in double: the integrator's mirror rays, whose directions it carries in double.
-inline glm::dvec3 reflect(const glm::dvec3& d, const glm::dvec3& n) { return d - 2.0 * glm::dot(d, n) * n; }
+inline glm::dvec3 reflect(const glm::dvec3& d, const glm::dvec3& n) {
+  return d - 2.0 * glm::dot(d, n) * n;
+}
 
 // Lambert's cosine term max(0, N·L).
 inline float lambert(const glm::vec3& n, const glm::vec3& toLight) {

@@ -22,7 +22,7 @@ inline std::optional<glm::dvec3> refract(glm::dvec3 d, glm::dvec3 n, double eta)
   const double cosI = -glm::dot(d, n);
   const glm::dvec3 tangential = eta * (d + cosI * n);
   const double sin2T = glm::dot(tangential, tangential);
-  if (!(sin2T <= 1.0)) return std::nullopt;  // NaN too (a zero normal)
+  if (!(sin2T <= 1.0)) return std::nullopt;        // NaN too (a zero normal)
   return tangential - std::sqrt(1.0 - sin2T) * n;  // cos θ_t is exactly 0 at the critical angle
 }
 

@@ -52,7 +52,8 @@ rt::Scene defaultScene(int width, int height) {
 }  // namespace
 
 TEST(Stratified, SixteenSamplesSplitAtTheStrataLineGiveExactlyHalf) {
-  rt::Scene s = halfCovered(0.5f);  // the edge on the line between the 4×4 grid's 2nd and 3rd column
+  // the edge on the line between the 4×4 grid's 2nd and 3rd column
+  rt::Scene s = halfCovered(0.5f);
   s.image.spp = 16;
   const rt::RenderResult r = renderScene(s);
   EXPECT_EQ(r.rays.camera, 16u);
@@ -63,7 +64,8 @@ TEST(Stratified, SixteenSamplesSplitAtTheStrataLineGiveExactlyHalf) {
 // The same half-covered pixel turned a quarter: a horizontal edge through the centre.
 rt::Scene topHalfCovered() {
   rt::Scene s = halfCovered(0.5f);
-  for (auto& p : s.meshes[0].positions) p = vec3(p.y, -p.x, p.z);  // the quad now covers y > 0: the top half
+  // the quad now covers y > 0: the top half
+  for (auto& p : s.meshes[0].positions) p = vec3(p.y, -p.x, p.z);
   return s;
 }
 
@@ -81,8 +83,10 @@ CoverageCount coveredStrata(int spp, bool horizontal) {
   for (int s = 0; s < spp; ++s) {
     const int column = s % g, row = (s / g + column) % g;
     const int cell = horizontal ? row : column;  // rows count from the top, columns from the left
-    if (2 * (cell + 1) <= g) ++c.sure;                  // the stratum ends at or before 1/2
-    else if (2 * cell < g) ++c.straddling;              // it starts before 1/2 and ends after
+    if (2 * (cell + 1) <= g)
+      ++c.sure;  // the stratum ends at or before 1/2
+    else if (2 * cell < g)
+      ++c.straddling;  // it starts before 1/2 and ends after
   }
   return c;
 }
@@ -101,8 +105,8 @@ TEST(Stratified, SampleCountsThatAreNotSquaresStillCoverThePixel) {
       const CoverageCount c = coveredStrata(spp, horizontal);
       EXPECT_GE(std::lround(k), c.sure);
       EXPECT_LE(std::lround(k), c.sure + c.straddling);
-      // An even grid puts the edge on a strata line: exact. Row-order strata (sample s in row ⌊s/g⌋)
-      // would put both samples of spp 2 in the top half and see 0 for the horizontal edge.
+      // An even grid puts the edge on a strata line: exact. Row-order strata (sample s in row
+      // ⌊s/g⌋) would put both samples of spp 2 in the top half and see 0 for the horizontal edge.
       if (c.straddling == 0) {
         EXPECT_NEAR(covered, float(c.sure) / float(spp), 1e-6f);
       }
@@ -186,9 +190,11 @@ TEST(Adaptive, EyeLightShadesTheSamplesASplitAdds) {
   EXPECT_EQ(r.rays.shadow, 0u);
   const rt::PinholeCamera camera(s.camera, 1, 1);
   double cosines = 0.0;
-  for (int j = 0; j < 3; ++j) cosines += (j == 1 ? 2.0 : 1.0) * std::abs(double(camera.ray(0.0, 0.5 * j).direction.z));
+  for (int j = 0; j < 3; ++j)
+    cosines += (j == 1 ? 2.0 : 1.0) * std::abs(double(camera.ray(0.0, 0.5 * j).direction.z));
   // Float shading (k_d × a float cosine): within 1e-6 of the double sum.
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(0, 0)[c], s.materials[1].diffuse[c] * cosines / 16.0, 1e-6) << c;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(r.image.at(0, 0)[c], s.materials[1].diffuse[c] * cosines / 16.0, 1e-6) << c;
 }
 
 namespace {
@@ -205,7 +211,8 @@ TEST(Antialiasing, OneAndTwoThreadsGiveIdenticalImages) {
     s.image.spp = 4;
     const rt::Framebuffer one = withThreads(s, 1), two = withThreads(s, 2);
     ASSERT_EQ(one.pixels.size(), two.pixels.size());
-    EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
+    EXPECT_EQ(0,
+              std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
   }
 }
 

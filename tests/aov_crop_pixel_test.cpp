@@ -30,7 +30,8 @@ class Flags : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
-           ("rt_flags_" + std::to_string(::getpid()) + "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("rt_flags_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -43,7 +44,8 @@ class Flags : public ::testing::Test {
 
   int run(const std::string& args, std::string* out = nullptr) {
     const fs::path file = dir_ / "out.txt";
-    const int raw = std::system((std::string(RT_BINARY) + " " + args + " >" + file.string() + " 2>&1").c_str());
+    const int raw =
+        std::system((std::string(RT_BINARY) + " " + args + " >" + file.string() + " 2>&1").c_str());
     if (out) {
       std::ifstream in(file);
       std::stringstream s;
@@ -72,21 +74,26 @@ TEST_F(Flags, AovChannelsHoldTheFirstHit) {
                   {"type": "sphere", "material": "blue"}]})");
   const fs::path exr = dir_ / "aov.exr";
   std::string out;
-  ASSERT_EQ(run("render " + scene.string() + " --quiet --aov z,n,albedo,id -o " + exr.string(), &out), 0) << out;
+  ASSERT_EQ(
+      run("render " + scene.string() + " --quiet --aov z,n,albedo,id -o " + exr.string(), &out), 0)
+      << out;
 
   Imf::InputFile file(exr.c_str());
-  for (const char* name : {"R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B", "id"})
+  for (const char* name :
+       {"R", "G", "B", "Z", "N.X", "N.Y", "N.Z", "albedo.R", "albedo.G", "albedo.B", "id"})
     EXPECT_NE(file.header().channels().findChannel(name), nullptr) << name;
   EXPECT_EQ(file.header().channels().findChannel("id")->type, Imf::UINT);
   float z[9], nx[9], ny[9], nz[9], ar[9], ag[9], ab[9];
   unsigned id[9];
   Imf::FrameBuffer fb;
   const auto slice = [&](const char* name, float* data) {
-    fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(data), sizeof(float), 3 * sizeof(float)));
+    fb.insert(name, Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(data), sizeof(float),
+                               3 * sizeof(float)));
   };
   slice("Z", z), slice("N.X", nx), slice("N.Y", ny), slice("N.Z", nz);
   slice("albedo.R", ar), slice("albedo.G", ag), slice("albedo.B", ab);
-  fb.insert("id", Imf::Slice(Imf::UINT, reinterpret_cast<char*>(id), sizeof(unsigned), 3 * sizeof(unsigned)));
+  fb.insert("id", Imf::Slice(Imf::UINT, reinterpret_cast<char*>(id), sizeof(unsigned),
+                             3 * sizeof(unsigned)));
   file.setFrameBuffer(fb);
   file.readPixels(0, 2);
 
@@ -105,9 +112,13 @@ TEST_F(Flags, AovChannelsHoldTheFirstHit) {
 }
 
 TEST_F(Flags, AovRaysAreNotCountedAsCameraRays) {
-  const fs::path scene = write("s.json", R"({"image": {"width": 8, "height": 4}, "objects": [{"type": "sphere"}]})");
+  const fs::path scene =
+      write("s.json", R"({"image": {"width": 8, "height": 4}, "objects": [{"type": "sphere"}]})");
   std::string out;
-  ASSERT_EQ(run("render " + scene.string() + " --quiet --aov z,id -o " + (dir_ / "a.exr").string(), &out), 0) << out;
+  ASSERT_EQ(
+      run("render " + scene.string() + " --quiet --aov z,id -o " + (dir_ / "a.exr").string(), &out),
+      0)
+      << out;
   EXPECT_NE(out.find("32 camera"), std::string::npos) << out;
 }
 
@@ -152,7 +163,8 @@ TEST_F(Flags, BadCropAndPixelExitTwo) {
   EXPECT_EQ(run("render " + scene.string() + o + " --aov ''"), 2);
   EXPECT_EQ(run("render " + scene.string() + o + " --crop ' 1,0,8,4'"), 2);
   EXPECT_EQ(run("render " + scene.string() + o + " --crop +1,0,8,4"), 2);
-  EXPECT_EQ(run("render " + scene.string() + o + " --pixel 1,1"), 2);  // -o given: --pixel writes no image
+  // -o given: --pixel writes no image
+  EXPECT_EQ(run("render " + scene.string() + o + " --pixel 1,1"), 2);
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
   EXPECT_EQ(run("render " + scene.string() + o + " --crop 0,0,8,4"), 0);
 }
@@ -174,7 +186,8 @@ TEST_F(Flags, PixelPrintsThePredictedRayTree) {
   ASSERT_EQ(lines.size(), 6u) << out;
   EXPECT_NE(lines[0].find("pixel (0, 0)"), std::string::npos) << lines[0];
   EXPECT_EQ(lines[1].rfind("camera depth 0", 0), 0u) << lines[1];
-  EXPECT_NE(lines[1].find("hits object 1 (sphere, material glass) at t = 4"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("hits object 1 (sphere, material glass) at t = 4"), std::string::npos)
+      << lines[1];
   EXPECT_EQ(lines[2].rfind("  reflection depth 1", 0), 0u) << lines[2];
   EXPECT_NE(lines[2].find("misses"), std::string::npos) << lines[2];
   EXPECT_NE(lines[2].find("weight (0.1, 0.1, 0.1)"), std::string::npos) << lines[2];
@@ -183,7 +196,8 @@ TEST_F(Flags, PixelPrintsThePredictedRayTree) {
   EXPECT_EQ(lines[4].rfind("    reflection depth 2", 0), 0u) << lines[4];
   EXPECT_NE(lines[4].find("hits object 1 (sphere"), std::string::npos) << lines[4];
   EXPECT_EQ(lines[5].rfind("    refraction depth 2", 0), 0u) << lines[5];
-  EXPECT_NE(lines[5].find("hits object 0 (plane, material mirror) at t = 2"), std::string::npos) << lines[5];
+  EXPECT_NE(lines[5].find("hits object 0 (plane, material mirror) at t = 2"), std::string::npos)
+      << lines[5];
   EXPECT_NE(lines[5].find("weight (0.81, 0.81, 0.81)"), std::string::npos) << lines[5];
   EXPECT_FALSE(fs::exists("out/tree.png"));  // --pixel writes no image
 }
@@ -192,7 +206,8 @@ TEST_F(Flags, PixelPrintsThePredictedRayTree) {
 glm::dvec3 tripleAfter(const std::string& line, const std::string& label) {
   glm::dvec3 v(std::nan(""));
   const size_t at = line.find(label + " (");
-  if (at != std::string::npos) std::sscanf(line.c_str() + at + label.size(), " (%lf, %lf, %lf)", &v.x, &v.y, &v.z);
+  if (at != std::string::npos)
+    std::sscanf(line.c_str() + at + label.size(), " (%lf, %lf, %lf)", &v.x, &v.y, &v.z);
   return v;
 }
 
@@ -222,12 +237,14 @@ TEST_F(Flags, PixelPrintsEachShadowRayWithItsLight) {
   };
   EXPECT_NE(lines[0].find("from 4 rays"), std::string::npos) << lines[0];
   expectTriple(tripleAfter(lines[0], "pixel (0, 0) ="), open + glass, lines[0]);
-  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos)
+      << lines[1];
   // Shadow rays sit one level below their hit, in light order; each runs to its light at t = 1.
   for (size_t i = 2; i < 5; ++i) EXPECT_EQ(lines[i].rfind("  shadow depth 0", 0), 0u) << lines[i];
   EXPECT_NE(lines[2].find("d (3, 0, 3) to light 0: blocked"), std::string::npos) << lines[2];
   expectTriple(tripleAfter(lines[2], "contributes"), 0.0, lines[2]);
-  EXPECT_NE(lines[3].find("d (0, 3, 3) to light 1: transmittance (1, 1, 1)"), std::string::npos) << lines[3];
+  EXPECT_NE(lines[3].find("d (0, 3, 3) to light 1: transmittance (1, 1, 1)"), std::string::npos)
+      << lines[3];
   expectTriple(tripleAfter(lines[3], "contributes"), open, lines[3]);
   EXPECT_NE(lines[4].find("d (-3, 0, 3) to light 2:"), std::string::npos) << lines[4];
   expectTriple(tripleAfter(lines[4], "transmittance"), 0.25, lines[4]);
@@ -256,7 +273,8 @@ TEST_F(Flags, PixelWithEyeLightPrintsTheCameraRayAlone) {
   ASSERT_EQ(lines.size(), 2u) << out;
   EXPECT_EQ(lines[0], "pixel (0, 0) = (0.5, 0.25, 1) from 1 rays");
   EXPECT_EQ(lines[1].rfind("camera depth 0", 0), 0u) << lines[1];
-  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[1].find("hits object 0 (plane, material matte) at t = 5"), std::string::npos)
+      << lines[1];
   EXPECT_NE(lines[1].find("contributes (0.5, 0.25, 1)"), std::string::npos) << lines[1];
 }
 
@@ -266,12 +284,15 @@ TEST_F(Flags, PixelNamesTheMeshInstanceItHits) {
   b.single({{"attributes", {{"POSITION", b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0})}}}});
   b.doc["nodes"].push_back({{"mesh", 0}, {"translation", {0, 0, -2}}});
   b.doc["nodes"].push_back({{"camera", 0}, {"translation", {0, 0, 5}}});
-  b.doc["cameras"] = rt::test::Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}}}}});
+  b.doc["cameras"] = rt::test::Json::array(
+      {{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}}}}});
   b.doc["scenes"][0]["nodes"] = {0, 1, 2};
   const fs::path gltf = dir_ / "two.gltf";
   fs::rename(b.write("pixel_instances"), gltf);
   std::string out;
   ASSERT_EQ(run("render " + gltf.string() + " --width 1 --height 1 --pixel 0,0", &out), 0) << out;
   // Object ids follow the placements: node 0's triangle (id 0) is the nearer, at t = 5.
-  EXPECT_NE(out.find("hits object 0 (mesh instance, material glTF default) at t = 5"), std::string::npos) << out;
+  EXPECT_NE(out.find("hits object 0 (mesh instance, material glTF default) at t = 5"),
+            std::string::npos)
+      << out;
 }

@@ -24,8 +24,8 @@ TEST(Camera, SinglePixelLooksStraightAhead) {
 }
 
 TEST(Camera, PixelCentresSpanTheFieldOfView) {
-  rt::Camera c;  // from (0,0,5) to the origin, up +y
-  c.fovY = 90.0f;  // the image plane at distance 1 spans y in [−1, 1]
+  rt::Camera c;                             // from (0,0,5) to the origin, up +y
+  c.fovY = 90.0f;                           // the image plane at distance 1 spans y in [−1, 1]
   const rt::PinholeCamera camera(c, 4, 2);  // and x in [−2, 2]
   // Pixel (3, 0): centre (3.5, 0.5) → x = 2·(2·3.5/4 − 1) = 1.5, y = 1 − 2·0.5/2 = 0.5.
   const rt::Ray r = camera.ray(3 + 0.5, 0 + 0.5);
@@ -54,7 +54,8 @@ namespace {
 // Image positions off the pixel centres, a count that is not a multiple of the batch's chunk.
 std::vector<glm::dvec2> offCentrePositions() {
   std::vector<glm::dvec2> at;
-  for (int i = 0; i < 1000; ++i) at.emplace_back(0.641 * i + 0.013 * (i % 7), 479.0 - 0.4791 * i - 0.5 / (i + 1));
+  for (int i = 0; i < 1000; ++i)
+    at.emplace_back(0.641 * i + 0.013 * (i % 7), 479.0 - 0.4791 * i - 0.5 / (i + 1));
   return at;
 }
 
@@ -82,7 +83,8 @@ TEST(Camera, PerspectiveBatchEqualsOneRayAtATimeBitForBit) {
   for (size_t i = 0; i < at.size(); ++i) {
     const rt::Ray one = camera.ray(at[i].x, at[i].y);
     differ += std::memcmp(&one.origin, &batch[i].origin, sizeof(vec3)) != 0 ||
-              std::memcmp(&one.direction, &batch[i].direction, sizeof(vec3)) != 0 || one.tMax != batch[i].tMax;
+              std::memcmp(&one.direction, &batch[i].direction, sizeof(vec3)) != 0 ||
+              one.tMax != batch[i].tMax;
   }
   EXPECT_EQ(differ, 0u);
 }

@@ -65,7 +65,8 @@ class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
     std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::replace(name.begin(), name.end(), '/', '_');  // a parameterised test's name: one folder, not two
+    // a parameterised test's name: one folder, not two
+    std::replace(name.begin(), name.end(), '/', '_');
     dir_ = fs::temp_directory_path() / ("rt_cli_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
@@ -74,7 +75,8 @@ class Cli : public ::testing::Test {
 
   Result run(const std::string& args) {
     const fs::path outFile = dir_ / "stdout.txt", errFile = dir_ / "stderr.txt";
-    const std::string command = std::string(RT_BINARY) + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
+    const std::string command =
+        std::string(RT_BINARY) + " " + args + " >" + outFile.string() + " 2>" + errFile.string();
     const int raw = std::system(command.c_str());
     Result r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
@@ -123,10 +125,11 @@ TEST_F(Cli, BadCommandLinesExitTwo) {
   ASSERT_EQ(run("render " + scene + png).status, 0);  // the scene itself is fine
   EXPECT_EQ(run("").status, 2);
   EXPECT_EQ(run("render").status, 2);
-  for (const char* bad : {"--no-such-flag", "--width 0", "--width 40000", "--height -3", "--max-depth -1",
-                          "--max-depth 257", "--min-weight -1", "--min-weight nan", "--threads abc", "--threads 0",
-                          "--spp 0", "--aa fancy", "--aa-depth 7", "--aa-threshold inf", "--backend gpu",
-                          "--tri-test plucker", "--precision half", "--embree-quality ultra"}) {
+  for (const char* bad :
+       {"--no-such-flag", "--width 0", "--width 40000", "--height -3", "--max-depth -1",
+        "--max-depth 257", "--min-weight -1", "--min-weight nan", "--threads abc", "--threads 0",
+        "--spp 0", "--aa fancy", "--aa-depth 7", "--aa-threshold inf", "--backend gpu",
+        "--tri-test plucker", "--precision half", "--embree-quality ultra"}) {
     fs::remove(dir_ / "x.png");
     const Result r = run("render " + scene + png + " " + bad);
     EXPECT_EQ(r.status, 2) << bad << ": " << r.err;
@@ -137,20 +140,22 @@ TEST_F(Cli, BadCommandLinesExitTwo) {
 TEST_F(Cli, NaiveBackendReportsItsRayPrimitiveTests) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path stats = dir_ / "stats.json";
-  const Result r = run("render " + scene.string() + " --backend naive --tri-test moller-trumbore --precision double -o " +
+  const Result r = run("render " + scene.string() +
+                       " --backend naive --tri-test moller-trumbore --precision double -o " +
                        (dir_ / "n.png").string() + " --stats " + stats.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("ray-primitive tests"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(slurp(stats));
   EXPECT_EQ(j["backend"], "naive");
-  EXPECT_GE(j["primitive_tests"].get<uint64_t>(), uint64_t(48 * 36 * 3));  // every camera ray × 3 primitives
+  // every camera ray × 3 primitives
+  EXPECT_GE(j["primitive_tests"].get<uint64_t>(), uint64_t(48 * 36 * 3));
 }
 
 TEST_F(Cli, RendersAndReportsStats) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path png = dir_ / "a.png", exr = dir_ / "a.exr", stats = dir_ / "stats.json";
-  const Result r = run("render " + scene.string() + " -o " + png.string() + " -o " + exr.string() + " --stats " +
-                    stats.string());
+  const Result r = run("render " + scene.string() + " -o " + png.string() + " -o " + exr.string() +
+                       " --stats " + stats.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_GT(fs::file_size(png), 100u);
   EXPECT_GT(fs::file_size(exr), 100u);
@@ -173,19 +178,22 @@ TEST_F(Cli, StatsGiveStartupMilestonesInOrder) {
   const fs::path scene = write("startup.json", kSmallScene);
   const fs::path stats = dir_ / "startup_stats.json";
   const auto wall = [] {
-    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
   };
   const double tick = 1.0 / double(sysconf(_SC_CLK_TCK));
   const double before = wall();
-  const pid_t pid = spawnRt({"render", scene.string(), "-q", "-o", (dir_ / "s.png").string(), "--stats", stats.string()});
+  const pid_t pid = spawnRt(
+      {"render", scene.string(), "-q", "-o", (dir_ / "s.png").string(), "--stats", stats.string()});
   ASSERT_GT(pid, 0);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   const double after = wall();
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
   const auto s = nlohmann::json::parse(slurp(stats))["startup"];
-  const double command = s["command"], loaded = s["scene_loaded"], built = s["bvh_built"], tile = s["first_tile"],
-               written = s["images_written"], tileUnix = s["first_tile_unix"];
+  const double command = s["command"], loaded = s["scene_loaded"], built = s["bvh_built"],
+               tile = s["first_tile"], written = s["images_written"],
+               tileUnix = s["first_tile_unix"];
   EXPECT_GE(command, 0.0);
   EXPECT_LE(command, loaded);
   EXPECT_LE(loaded, built);
@@ -202,19 +210,21 @@ TEST_F(Cli, StatsGiveStartupMilestonesInOrder) {
 TEST_F(Cli, DefaultOutputNameFollowsTheScene) {
   const fs::path scene = write("named.json", kSmallScene);
   // The default is out/<scene name>.png relative to the working directory.
-  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY + " render named.json --quiet >" +
-                              (dir_ / "out.txt").string() + " 2>&1";
+  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY +
+                              " render named.json --quiet >" + (dir_ / "out.txt").string() +
+                              " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir_ / "out.txt");
   EXPECT_TRUE(fs::exists(dir_ / "out" / "named.png"));
-  EXPECT_NE(slurp(dir_ / "out.txt").find("48x36"), std::string::npos);  // --quiet keeps the stats line
+  // --quiet keeps the stats line
+  EXPECT_NE(slurp(dir_ / "out.txt").find("48x36"), std::string::npos);
 }
 
 TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
   const fs::path scene = write("small.json", kSmallScene);
   for (int threads : {1, 2}) {
     const std::string t = std::to_string(threads);
-    const Result r = run("render " + scene.string() + " --quiet --threads " + t + " -o " + (dir_ / (t + ".png")).string() +
-                      " -o " + (dir_ / (t + ".exr")).string());
+    const Result r = run("render " + scene.string() + " --quiet --threads " + t + " -o " +
+                         (dir_ / (t + ".png")).string() + " -o " + (dir_ / (t + ".exr")).string());
     ASSERT_EQ(r.status, 0) << r.err;
   }
   EXPECT_EQ(slurp(dir_ / "1.png"), slurp(dir_ / "2.png"));
@@ -224,8 +234,9 @@ TEST_F(Cli, OneAndTwoThreadsWriteIdenticalFiles) {
 TEST_F(Cli, OverridesChangeTheRender) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path stats = dir_ / "s.json";
-  const Result r = run("render " + scene.string() + " --quiet --width 20 --height 10 --max-depth 0 -o " +
-                    (dir_ / "o.png").string() + " --stats " + stats.string());
+  const Result r =
+      run("render " + scene.string() + " --quiet --width 20 --height 10 --max-depth 0 -o " +
+          (dir_ / "o.png").string() + " --stats " + stats.string());
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(slurp(stats));
   EXPECT_EQ(j["rays"]["camera"].get<int>(), 200);
@@ -280,39 +291,51 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadScene{"Syntax", R"({"image": {"width": 10,}})", "scene.json:1:"},
         BadScene{"NaN", R"({"render": {"min_weight": NaN}})", "scene.json:1:"},
-        BadScene{"FloatRange", R"({"objects": [{"type": "sphere", "radius": 1e39}]})", "/objects/0/radius"},
-        BadScene{"Overflow", R"({"objects": [{"type": "sphere", "radius": 1e999}]})", "/objects/0/radius"},
+        BadScene{"FloatRange", R"({"objects": [{"type": "sphere", "radius": 1e39}]})",
+                 "/objects/0/radius"},
+        BadScene{"Overflow", R"({"objects": [{"type": "sphere", "radius": 1e999}]})",
+                 "/objects/0/radius"},
         BadScene{"DuplicateKey", R"({"image": {"width": 10, "width": 20}})", "/image/width"},
-        BadScene{"WrongType", R"({"objects": [{"type": "sphere", "radius": "big"}]})", "/objects/0/radius"},
+        BadScene{"WrongType", R"({"objects": [{"type": "sphere", "radius": "big"}]})",
+                 "/objects/0/radius"},
         BadScene{"UnknownKey", R"({"objects": [{"type": "sphere", "raduis": 2}]})", "radius"},
-        BadScene{"MissingMesh", R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})", "nope.obj"},
-        BadScene{"Radius", R"({"objects": [{"type": "sphere", "radius": 0}]})", "/objects/0/radius"},
+        BadScene{"MissingMesh", R"({"objects": [{"type": "mesh", "file": "nope.obj"}]})",
+                 "nope.obj"},
+        BadScene{"Radius", R"({"objects": [{"type": "sphere", "radius": 0}]})",
+                 "/objects/0/radius"},
         BadScene{"UpZero", R"({"camera": {"up": [0, 0, 0]}})", "/camera/up"},
         BadScene{"UpParallel", R"({"camera": {"up": [0, 0, 1]}})", "/camera/up"},
         BadScene{"FromIsTo", R"({"camera": {"from": [1, 2, 3], "to": [1, 2, 3]}})", "/camera"},
-        BadScene{"ZeroNormal", R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})", "/objects/0/normal"},
-        BadScene{"ZeroDirection", R"({"lights": [{"type": "directional", "direction": [0, 0, 0]}]})",
+        BadScene{"ZeroNormal", R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})",
+                 "/objects/0/normal"},
+        BadScene{"ZeroDirection",
+                 R"({"lights": [{"type": "directional", "direction": [0, 0, 0]}]})",
                  "/lights/0/direction"},
         BadScene{"Fov", R"({"camera": {"fov_y": 180}})", "/camera/fov_y"},
         BadScene{"Ior", R"({"materials": {"g": {"ior": 0}}})", "/materials/g/ior"},
-        BadScene{"NegativeColour", R"({"materials": {"g": {"diffuse": [0.5, -0.1, 0]}}})", "/materials/g/diffuse"},
+        BadScene{"NegativeColour", R"({"materials": {"g": {"diffuse": [0.5, -0.1, 0]}}})",
+                 "/materials/g/diffuse"},
         BadScene{"WidthZero", R"({"image": {"width": 0}})", "/image/width"},
         BadScene{"WidthHuge", R"({"image": {"width": 40000}})", "/image/width"},
         BadScene{"NegativeDepth", R"({"render": {"max_depth": -1}})", "/render/max_depth"},
         BadScene{"DepthBeyondLimit", R"({"render": {"max_depth": 100000}})", "/render/max_depth"},
         BadScene{"FarCoordinate", R"({"lights": [{"type": "point", "position": [0, 0, 1e20]}]})",
                  "/lights/0/position/2"},
-        BadScene{"HugeRadius", R"({"objects": [{"type": "sphere", "radius": 1e19}]})", "/objects/0/radius"},
+        BadScene{"HugeRadius", R"({"objects": [{"type": "sphere", "radius": 1e19}]})",
+                 "/objects/0/radius"},
         BadScene{"NegativeWeight", R"({"render": {"min_weight": -0.5}})", "/render/min_weight"},
         BadScene{"UnknownMaterial", R"({"objects": [{"type": "sphere", "material": "gold"}]})",
                  "/objects/0/material"},
-        BadScene{"TriangleIndex", R"({"objects": [{"type": "triangles", "vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1,3]]}]})",
-                 "/objects/0/indices"}),
+        BadScene{
+            "TriangleIndex",
+            R"({"objects": [{"type": "triangles", "vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1,3]]}]})",
+            "/objects/0/indices"}),
     [](const ::testing::TestParamInfo<BadScene>& info) { return std::string(info.param.name); });
 
 TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
   write("broken.obj", "o wing\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n");
-  const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "broken.obj"}]})");
+  const fs::path scene =
+      write("scene.json", R"({"objects": [{"type": "mesh", "file": "broken.obj"}]})");
   const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("broken.obj"), std::string::npos) << r.err;
@@ -323,7 +346,8 @@ TEST_F(Cli, ObjFaceIndexOutOfRangeNamesShapeAndFace) {
 TEST_F(Cli, ObjIndexBeyondIntIsNotWrappedAround) {
   // atoi would turn 4294967299 into 3, a valid index.
   write("wrap.obj", "o t\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967299\n");
-  const fs::path scene = write("scene.json", R"({"objects": [{"type": "mesh", "file": "wrap.obj"}]})");
+  const fs::path scene =
+      write("scene.json", R"({"objects": [{"type": "mesh", "file": "wrap.obj"}]})");
   const Result r = run("render " + scene.string() + " --quiet -o " + (dir_ / "x.png").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("wrap.obj:5"), std::string::npos) << r.err;
@@ -346,11 +370,14 @@ TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
   const fs::path scene = write("sky.json", R"({"render": {"background": [0.3, 0.5, 0.7]}})");
   const fs::path png = dir_ / "big.png";
   std::ofstream(png) << "precious";
-  const auto isTemporary = [](const std::string& name) { return name.rfind(".big.png.tmp", 0) == 0; };
+  const auto isTemporary = [](const std::string& name) {
+    return name.rfind(".big.png.tmp", 0) == 0;
+  };
   const int watch = ::inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
   ASSERT_GE(watch, 0);
   ASSERT_GE(::inotify_add_watch(watch, dir_.c_str(), IN_CREATE), 0);
-  const pid_t pid = spawnRt({"render", scene.string(), "--quiet", "--width", "3000", "--height", "3000", "-o", png.string()});
+  const pid_t pid = spawnRt({"render", scene.string(), "--quiet", "--width", "3000", "--height",
+                             "3000", "-o", png.string()});
   ASSERT_GT(pid, 0);
   bool created = false;
   int status = 0;
@@ -373,13 +400,15 @@ TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
     }
   }
   ::close(watch);
-  if (!created && ::waitpid(pid, &status, WNOHANG) == 0) ::kill(pid, SIGKILL), ::waitpid(pid, &status, 0);
+  if (!created && ::waitpid(pid, &status, WNOHANG) == 0)
+    ::kill(pid, SIGKILL), ::waitpid(pid, &status, 0);
   ASSERT_TRUE(created) << "rt ended (status " << status << ") without writing a temporary file";
   ASSERT_EQ(::kill(pid, SIGSTOP), 0);
   ASSERT_EQ(::waitpid(pid, &status, WUNTRACED), pid);
   ASSERT_TRUE(WIFSTOPPED(status)) << "status " << status;
   bool inProgress = false;
-  for (const auto& entry : fs::directory_iterator(dir_)) inProgress |= isTemporary(entry.path().filename().string());
+  for (const auto& entry : fs::directory_iterator(dir_))
+    inProgress |= isTemporary(entry.path().filename().string());
   ASSERT_TRUE(inProgress) << "the write finished before rt was stopped";
   ASSERT_EQ(slurp(png), "precious");
   ASSERT_EQ(::kill(pid, SIGTERM), 0);  // pending until the process runs again
@@ -387,7 +416,8 @@ TEST_F(Cli, AnInterruptedWriteLeavesNoTemporaryFile) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   // The handler re-raises the signal once it has cleaned up: death by SIGTERM, not an exit.
   EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGTERM) << "status " << status;
-  for (const auto& entry : fs::directory_iterator(dir_)) EXPECT_FALSE(isTemporary(entry.path().filename().string())) << entry.path();
+  for (const auto& entry : fs::directory_iterator(dir_))
+    EXPECT_FALSE(isTemporary(entry.path().filename().string())) << entry.path();
   EXPECT_EQ(slurp(png), "precious");
 }
 
@@ -404,7 +434,8 @@ namespace {
 // Pixels (any channel) that differ between two EXRs of one size.
 size_t differingPixels(const rt::Framebuffer& a, const rt::Framebuffer& b) {
   size_t n = 0;
-  for (size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i) n += a.pixels[i] != b.pixels[i];
+  for (size_t i = 0; i < a.pixels.size() && i < b.pixels.size(); ++i)
+    n += a.pixels[i] != b.pixels[i];
   return n;
 }
 
@@ -415,7 +446,8 @@ nlohmann::json statsOf(const fs::path& file) { return nlohmann::json::parse(slur
 TEST_F(Cli, ExposureScalesEveryLinearValueByAPowerOfTwo) {
   const fs::path scene = write("small.json", kSmallScene);
   for (const char* ev : {"0", "1", "-1"}) {
-    const Result r = run("render " + scene.string() + " -q --exposure " + ev + " -o " + (dir_ / (std::string("e") + ev + ".exr")).string());
+    const Result r = run("render " + scene.string() + " -q --exposure " + ev + " -o " +
+                         (dir_ / (std::string("e") + ev + ".exr")).string());
     ASSERT_EQ(r.status, 0) << r.err;
   }
   const rt::Framebuffer base = rt::readExr(dir_ / "e0.exr"), up = rt::readExr(dir_ / "e1.exr"),
@@ -436,8 +468,9 @@ TEST_F(Cli, SppTracesThatManyCameraRaysPerPixel) {
   const fs::path scene = write("small.json", kSmallScene);
   for (int spp : {1, 4, 9}) {
     const fs::path stats = dir_ / ("spp" + std::to_string(spp) + ".json");
-    const Result r = run("render " + scene.string() + " -q --width 20 --height 10 --spp " + std::to_string(spp) + " -o " +
-                         (dir_ / "s.png").string() + " --stats " + stats.string());
+    const Result r =
+        run("render " + scene.string() + " -q --width 20 --height 10 --spp " + std::to_string(spp) +
+            " -o " + (dir_ / "s.png").string() + " --stats " + stats.string());
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_EQ(statsOf(stats)["rays"]["camera"].get<int>(), 200 * spp) << spp;
   }
@@ -446,11 +479,13 @@ TEST_F(Cli, SppTracesThatManyCameraRaysPerPixel) {
 TEST_F(Cli, AdaptiveAntialiasingSamplesThePixelCorners) {
   // A sky only: no corners differ, so adaptive traces the (8 + 1) × (6 + 1) corner lattice of the
   // one 16-pixel tile and splits nothing; stratified traces the 48 centres.
-  const fs::path scene = write("sky.json", R"({"image": {"width": 8, "height": 6}, "render": {"background": [0.2, 0.4, 0.6]}})");
+  const fs::path scene =
+      write("sky.json",
+            R"({"image": {"width": 8, "height": 6}, "render": {"background": [0.2, 0.4, 0.6]}})");
   const auto cameraRays = [&](const std::string& aa) {
     const fs::path stats = dir_ / (aa + ".json");
-    const Result r = run("render " + scene.string() + " -q --aa " + aa + " -o " + (dir_ / "a.png").string() + " --stats " +
-                         stats.string());
+    const Result r = run("render " + scene.string() + " -q --aa " + aa + " -o " +
+                         (dir_ / "a.png").string() + " --stats " + stats.string());
     EXPECT_EQ(r.status, 0) << r.err;
     return statsOf(stats)["rays"]["camera"].get<int>();
   };
@@ -462,7 +497,8 @@ TEST_F(Cli, ExrHalfWritesHalfChannels) {
   const fs::path scene = write("small.json", kSmallScene);
   for (const bool half : {false, true}) {
     const fs::path exr = dir_ / (half ? "half.exr" : "float.exr");
-    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + (half ? " --exr-half" : ""));
+    const Result r =
+        run("render " + scene.string() + " -q -o " + exr.string() + (half ? " --exr-half" : ""));
     ASSERT_EQ(r.status, 0) << r.err;
     Imf::InputFile file(exr.c_str());
     for (const char* name : {"R", "G", "B"}) {
@@ -514,8 +550,10 @@ TEST_F(Cli, RayOffsetEpsilonMovesTheShadowRayByTheEpsilon) {
     return rt::readExr(exr).at(0, 0).x;
   };
   EXPECT_EQ(pixel(""), 0.0f);
-  EXPECT_EQ(pixel("--ray-offset epsilon"), 0.0f);             // ε = 1e-4: still short of the blocker
-  EXPECT_EQ(pixel("--ray-epsilon 1.5"), 0.0f);                // ε is read only with --ray-offset epsilon
+  // ε = 1e-4: still short of the blocker
+  EXPECT_EQ(pixel("--ray-offset epsilon"), 0.0f);
+  // ε is read only with --ray-offset epsilon
+  EXPECT_EQ(pixel("--ray-epsilon 1.5"), 0.0f);
   EXPECT_EQ(pixel("--ray-offset ulp256"), 0.0f);
   // Lit: k_d·N·L at the floor point, L toward (2, 0, 2) at 45°, no attenuation (a = 1).
   const double lit = 0.8 * std::sqrt(0.5);
@@ -537,11 +575,15 @@ std::string sharedEdgeScene() {
   const auto v = [](const glm::dvec3& p) { return nlohmann::json::array({p.x, p.y, p.z}); };
   const nlohmann::json scene = {
       {"image", {{"width", 4000}, {"height", 1}}},
-      {"camera", {{"from", {0, 0, 0}}, {"to", v(f)}, {"up", v(n)}, {"fov_y", 0.00013}}},  // the edge fills the row
+      // the edge fills the row
+      {"camera", {{"from", {0, 0, 0}}, {"to", v(f)}, {"up", v(n)}, {"fov_y", 0.00013}}},
       {"render", {{"background", {1, 0, 0}}}},
       {"materials", {{"glow", {{"diffuse", {0, 0, 0}}, {"emission", {0, 1, 0}}}}}},
-      {"objects", {{{"type", "triangles"}, {"vertices", {v(a), v(b), v(c), v(d)}}, {"indices", {{0, 1, 2}, {2, 3, 0}}},
-                    {"material", "glow"}}}}};
+      {"objects",
+       {{{"type", "triangles"},
+         {"vertices", {v(a), v(b), v(c), v(d)}},
+         {"indices", {{0, 1, 2}, {2, 3, 0}}},
+         {"material", "glow"}}}}};
   return scene.dump();
 }
 
@@ -560,28 +602,32 @@ TEST_F(Cli, EmbreeRobustClosesTheSharedEdge) {
   for (const rt::Color& c : reference.pixels) onEdge += c.y == 1.0f;
   EXPECT_GT(onEdge, 3000u);  // the edge spans most of the row, and the reference closes it
   const size_t leaks = differingPixels(render(""), reference);
-  EXPECT_GT(leaks, 0u) << "the default test closed the edge: this test no longer shows --embree-robust's effect";
+  EXPECT_GT(leaks, 0u)
+      << "the default test closed the edge: this test no longer shows --embree-robust's effect";
   EXPECT_EQ(differingPixels(render("--embree-robust"), reference), 0u);
-  std::printf("shared edge: %zu of %zu pixels leak with Embree's default test, none with --embree-robust\n", leaks,
-              reference.pixels.size());
+  std::printf(
+      "shared edge: %zu of %zu pixels leak with Embree's default test, none with --embree-robust\n",
+      leaks, reference.pixels.size());
 }
 
 // The Cornell box's corner lines, where the packet and single-ray kernels pick different walls
 // (as PixelRayTreeFollowsThePacketRender sees): --packets off changes those pixels and no others.
 TEST_F(Cli, PacketsOffTracesOneRayAtATime) {
-  const fs::path box = fs::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
+  const fs::path box = fs::path(RT_SOURCE_DIR) /
+                       "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
   if (!fs::exists(box)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << box;
   const auto render = [&](const std::string& options) {
     const fs::path exr = dir_ / "box.exr";
-    const Result r = run("render " + box.string() + " -q --width 160 --height 160 --allow-outside-paths -o " +
-                         exr.string() + " " + options);
+    const Result r =
+        run("render " + box.string() + " -q --width 160 --height 160 --allow-outside-paths -o " +
+            exr.string() + " " + options);
     EXPECT_EQ(r.status, 0) << options << ": " << r.err;
     return rt::readExr(exr);
   };
   const rt::Framebuffer packets = render("--packets on"), single = render("--packets off");
   const size_t differ = differingPixels(packets, single);
-  EXPECT_GT(differ, 0u);                              // the flag reaches the intersector
-  EXPECT_LT(differ, packets.pixels.size() / 100);     // ties on corner lines only
+  EXPECT_GT(differ, 0u);                                // the flag reaches the intersector
+  EXPECT_LT(differ, packets.pixels.size() / 100);       // ties on corner lines only
   EXPECT_EQ(differingPixels(render(""), packets), 0u);  // packets are the default
 }
 
@@ -596,7 +642,8 @@ TEST_F(Cli, AFlagOfTheBackendNotChosenExitsTwoNamingBoth) {
                {"--embree-quality low --backend naive", "--embree-quality"},
                {"--embree-robust --backend naive", "--embree-robust"}};
   for (const auto& c : cases) {
-    const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " " + c.options);
+    const Result r =
+        run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " " + c.options);
     EXPECT_EQ(r.status, 2) << c.options;
     EXPECT_NE(r.err.find(c.flag), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("--backend naive"), std::string::npos) << r.err;
@@ -605,22 +652,28 @@ TEST_F(Cli, AFlagOfTheBackendNotChosenExitsTwoNamingBoth) {
   }
   // And each is accepted with its own backend.
   EXPECT_EQ(run("render " + scene.string() + " -q -o " + (dir_ / "n.png").string() +
-                " --backend naive --tri-test watertight --precision double").status, 0);
+                " --backend naive --tri-test watertight --precision double")
+                .status,
+            0);
   EXPECT_EQ(run("render " + scene.string() + " -q -o " + (dir_ / "e.png").string() +
-                " --packets off --embree-quality low --embree-robust").status, 0);
+                " --packets off --embree-quality low --embree-robust")
+                .status,
+            0);
 }
 
 TEST_F(Cli, RenderHelpNamesEveryEnumeratedValue) {
   const Result r = run("render --help");
   ASSERT_EQ(r.status, 0);
-  for (const char* values : {"stratified|adaptive", "inside-outside|barycentric|", "error-bound|epsilon|ulp256",
-                             "embree|naive", "low|medium|high", "stable|naive", "float|double", "on|off"})
+  for (const char* values :
+       {"stratified|adaptive", "inside-outside|barycentric|", "error-bound|epsilon|ulp256",
+        "embree|naive", "low|medium|high", "stable|naive", "float|double", "on|off"})
     EXPECT_NE(r.out.find(values), std::string::npos) << values << " in:\n" << r.out;
 }
 
 TEST_F(Cli, StabilityWritesItsCsvToTheCurrentFolderByDefault) {
-  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY + " stability --quick --case S9 >" +
-                              (dir_ / "out.txt").string() + " 2>&1";
+  const std::string command = "cd " + dir_.string() + " && " + RT_BINARY +
+                              " stability --quick --case S9 >" + (dir_ / "out.txt").string() +
+                              " 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << slurp(dir_ / "out.txt");
   const std::string csv = slurp(dir_ / "stability.csv");
   EXPECT_EQ(csv.rfind("case,method,parameter,failures,trials,", 0), 0u) << csv.substr(0, 200);
@@ -633,7 +686,8 @@ TEST_F(Cli, StabilityWritesItsCsvToTheCurrentFolderByDefault) {
 
 namespace {
 
-// rt run on a pseudo-terminal (its stdin, stdout and stderr): what the terminal showed, and the status.
+// rt run on a pseudo-terminal (its stdin, stdout and stderr): what the terminal showed, and the
+// status.
 std::pair<std::string, int> runOnTerminal(const std::vector<std::string>& args) {
   std::vector<std::string> all = {RT_BINARY};
   all.insert(all.end(), args.begin(), args.end());
@@ -664,11 +718,13 @@ std::pair<std::string, int> runOnTerminal(const std::vector<std::string>& args) 
 
 TEST_F(Cli, ProgressBarIsDrawnOnATerminalUnlessQuiet) {
   const fs::path scene = write("small.json", kSmallScene);
-  const auto [shown, status] = runOnTerminal({"render", scene.string(), "-o", (dir_ / "p.png").string()});
+  const auto [shown, status] =
+      runOnTerminal({"render", scene.string(), "-o", (dir_ / "p.png").string()});
   ASSERT_EQ(status, 0) << shown;
   EXPECT_NE(shown.find("[####"), std::string::npos) << shown;
   EXPECT_NE(shown.find("100%"), std::string::npos) << shown;
-  const auto [quiet, quietStatus] = runOnTerminal({"render", scene.string(), "--quiet", "-o", (dir_ / "q.png").string()});
+  const auto [quiet, quietStatus] =
+      runOnTerminal({"render", scene.string(), "--quiet", "-o", (dir_ / "q.png").string()});
   ASSERT_EQ(quietStatus, 0) << quiet;
   EXPECT_EQ(quiet.find("[#"), std::string::npos) << quiet;
   EXPECT_EQ(quiet.find("100%"), std::string::npos) << quiet;
@@ -688,15 +744,17 @@ TEST_F(Cli, GltfSceneAndCameraAreChosenByIndexAndName) {
   fs::rename(file, gltf);
   // The camera by its ray tree's origin, the scene by its triangle count.
   const auto origin = [&](const std::string& options) {
-    const Result r = run("render " + gltf.string() + " --width 1 --height 1 --pixel 0,0 " + options);
+    const Result r =
+        run("render " + gltf.string() + " --width 1 --height 1 --pixel 0,0 " + options);
     EXPECT_EQ(r.status, 0) << options << ": " << r.err;
     const size_t at = r.out.find("camera depth 0 o (");
-    return at == std::string::npos ? std::string("(none)") : r.out.substr(at + 17, r.out.find(')', at) - at - 16);
+    return at == std::string::npos ? std::string("(none)")
+                                   : r.out.substr(at + 17, r.out.find(')', at) - at - 16);
   };
   const auto triangles = [&](const std::string& options) {
     const fs::path stats = dir_ / "t.json";
-    const Result r = run("render " + gltf.string() + " -q --width 4 --height 4 -o " + (dir_ / "t.png").string() +
-                         " --stats " + stats.string() + " " + options);
+    const Result r = run("render " + gltf.string() + " -q --width 4 --height 4 -o " +
+                         (dir_ / "t.png").string() + " --stats " + stats.string() + " " + options);
     EXPECT_EQ(r.status, 0) << options << ": " << r.err;
     return r.status == 0 ? statsOf(stats)["primitives"]["triangles"].get<int>() : -1;
   };
@@ -711,22 +769,28 @@ TEST_F(Cli, GltfSceneAndCameraAreChosenByIndexAndName) {
   EXPECT_EQ(triangles("--scene 1 --camera side"), 2);
 
   const auto error = [&](const std::string& options) {
-    const Result r = run("render " + gltf.string() + " -q -o " + (dir_ / "never.png").string() + " " + options);
+    const Result r =
+        run("render " + gltf.string() + " -q -o " + (dir_ / "never.png").string() + " " + options);
     EXPECT_EQ(r.status, 2) << options;
     EXPECT_FALSE(fs::exists(dir_ / "never.png")) << options;
     return r.err;
   };
   EXPECT_NE(error("--scene 2").find("scene 2 does not exist (2 scenes)"), std::string::npos);
-  EXPECT_NE(error("--camera top").find("no camera named or numbered \"top\" (2 cameras)"), std::string::npos);
-  EXPECT_NE(error("--camera 2").find("no camera named or numbered \"2\""), std::string::npos);
-  EXPECT_NE(error("--scene 1 --camera front").find("cameras[0]: no node of the scene places this camera"),
+  EXPECT_NE(error("--camera top").find("no camera named or numbered \"top\" (2 cameras)"),
             std::string::npos);
+  EXPECT_NE(error("--camera 2").find("no camera named or numbered \"2\""), std::string::npos);
+  EXPECT_NE(
+      error("--scene 1 --camera front").find("cameras[0]: no node of the scene places this camera"),
+      std::string::npos);
   EXPECT_NE(error("--scene -1").find("--scene"), std::string::npos);
   // And for a JSON scene, which has neither.
   const fs::path json = write("small.json", kSmallScene);
-  const Result r = run("render " + json.string() + " -q -o " + (dir_ / "never.png").string() + " --camera 0");
+  const Result r =
+      run("render " + json.string() + " -q -o " + (dir_ / "never.png").string() + " --camera 0");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--scene and --camera apply to .gltf and .glb files only"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--scene and --camera apply to .gltf and .glb files only"),
+            std::string::npos)
+      << r.err;
 }
 
 // ---- --eye-light, warnings, failures after loading ----
@@ -742,7 +806,8 @@ TEST_F(Cli, EyeLightShadesCameraHitsAsByALightAtTheEye) {
                   {"type": "sphere", "center": [1.5, 0, 1.5], "radius": 0.5}]})");
   const auto render = [&](const std::string& options) {
     const fs::path exr = dir_ / "eye.exr", stats = dir_ / "eye_stats.json";
-    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " --stats " + stats.string() + " " + options);
+    const Result r = run("render " + scene.string() + " -q -o " + exr.string() + " --stats " +
+                         stats.string() + " " + options);
     EXPECT_EQ(r.status, 0) << options << ": " << r.err;
     return std::make_pair(rt::readExr(exr).at(0, 0), statsOf(stats));
   };
@@ -760,9 +825,11 @@ TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
   write("strip.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n");
   const fs::path scene = write("twice.json", R"({"objects": [{"type": "mesh", "file": "strip.obj"},
       {"type": "mesh", "file": "strip.obj", "transform": [{"translate": [2, 0, 0]}]}]})");
-  const Result r = run("render " + scene.string() + " -q --width 8 --height 6 -o " + (dir_ / "w.png").string());
+  const Result r =
+      run("render " + scene.string() + " -q --width 8 --height 6 -o " + (dir_ / "w.png").string());
   ASSERT_EQ(r.status, 0) << r.err;
-  const std::string warning = "rt: warning: " + (dir_ / "strip.obj").string() + ": skipped 1 faces with fewer than 3 vertices (2 times)\n";
+  const std::string warning = "rt: warning: " + (dir_ / "strip.obj").string() +
+                              ": skipped 1 faces with fewer than 3 vertices (2 times)\n";
   EXPECT_NE(r.err.find(warning), std::string::npos) << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // that line alone
 }
@@ -772,7 +839,8 @@ TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
 TEST_F(Cli, AFailureAfterRenderingExitsOne) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path png = dir_ / "done.png";
-  const Result r = run("render " + scene.string() + " -q -o " + png.string() + " --stats " + dir_.string());
+  const Result r =
+      run("render " + scene.string() + " -q -o " + png.string() + " --stats " + dir_.string());
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("rt: error: cannot write " + dir_.string()), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(png));
@@ -781,9 +849,14 @@ TEST_F(Cli, AFailureAfterRenderingExitsOne) {
 TEST_F(Cli, CompareWithAReferenceOfAnotherSizeExitsTwo) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path reference = dir_ / "ref.exr";
-  ASSERT_EQ(run("render " + scene.string() + " -q --width 8 --height 4 -o " + reference.string()).status, 0);
-  const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " --compare " + reference.string());
+  ASSERT_EQ(
+      run("render " + scene.string() + " -q --width 8 --height 4 -o " + reference.string()).status,
+      0);
+  const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() +
+                       " --compare " + reference.string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find(reference.string() + ": the reference is 8x4, the render 48x36"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(reference.string() + ": the reference is 8x4, the render 48x36"),
+            std::string::npos)
+      << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "x.png"));
 }

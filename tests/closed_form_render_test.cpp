@@ -39,7 +39,8 @@ Color renderPixel(const rt::Scene& scene, rt::RayCounters* counters = nullptr) {
 }
 
 void expectRelative(const Color& got, const Color& want, float tolerance) {
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], tolerance * std::abs(want[i])) << "channel " << i;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(got[i], want[i], tolerance * std::abs(want[i])) << "channel " << i;
 }
 
 // The feature scenes in scenes/tests, each with a pixel that has a closed form.
@@ -65,8 +66,10 @@ TEST(Render, DiffuseSphereLitFromTheCamera) {
   const auto& light = std::get<rt::PointLight>(s.lights[0]);
   ASSERT_EQ(light.position, s.camera.from);
   // The hit is (0, 0, 1): N·L = 1, R·V = 1, d = 4, f = 1 / (a + 4b + 16c).
-  const float f = 1.0f / (light.attenuation.x + 4.0f * light.attenuation.y + 16.0f * light.attenuation.z);
-  const Color expected = m.diffuse * s.render.ambient + f * light.intensity * (m.diffuse + m.specular);
+  const float f =
+      1.0f / (light.attenuation.x + 4.0f * light.attenuation.y + 16.0f * light.attenuation.z);
+  const Color expected =
+      m.diffuse * s.render.ambient + f * light.intensity * (m.diffuse + m.specular);
   expectRelative(renderPixel(s), expected, 1e-5f);
 }
 
@@ -112,7 +115,8 @@ TEST(Render, TranslucentSphereIsCrossedTwice) {
 
 TEST(Render, MirrorShowsAnEmissiveObjectTimesItsReflectance) {
   const rt::Scene s = testScene("mirror.json");  // the glowing sphere is behind the camera
-  expectRelative(renderPixel(s), material(s, "mirror").reflect * material(s, "glow").emission, 1e-6f);
+  expectRelative(renderPixel(s), material(s, "mirror").reflect * material(s, "glow").emission,
+                 1e-6f);
 }
 
 TEST(Render, TotalInternalReflectionIsCutAtMaxDepth) {
@@ -149,7 +153,7 @@ TEST(Render, MinWeightCutsDimPaths) {
   b.material("mirror", mirror);
   b.plane(vec3(0, 0, -1), vec3(0, 0, 1), "mirror");
   b.plane(vec3(0, 0, 6), vec3(0, 0, -1), "mirror");  // two facing mirrors
-  b.render().minWeight = 0.005f;  // weights 0.1, 0.01, then 0.001 is cut
+  b.render().minWeight = 0.005f;                     // weights 0.1, 0.01, then 0.001 is cut
   rt::RayCounters counters;
   renderPixel(b.build(), &counters);
   EXPECT_EQ(counters.reflection, 2u);
@@ -197,7 +201,8 @@ TEST(Render, OneAndTwoThreadsGiveIdenticalFramebuffers) {
   const rt::Framebuffer one = renderWithThreads(s, 1);
   const rt::Framebuffer two = renderWithThreads(s, 2);
   ASSERT_EQ(one.pixels.size(), two.pixels.size());
-  EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
+  EXPECT_EQ(0,
+            std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
   // The scene is not trivially uniform, so equality says something.
   EXPECT_NE(one.at(10, 10), one.at(60, 50));
 }
@@ -223,7 +228,8 @@ rt::Scene contactScene(float shift) {
 TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
   const rt::Scene near = contactScene(0.0f), far = contactScene(1e5f);
   const rt::EmbreeIntersector nearBackend(near), farBackend(far);
-  const rt::Framebuffer a = rt::render(near, nearBackend).image, b = rt::render(far, farBackend).image;
+  const rt::Framebuffer a = rt::render(near, nearBackend).image,
+                        b = rt::render(far, farBackend).image;
   const rt::PinholeCamera nearCamera(near.camera, 160, 120), farCamera(far.camera, 160, 120);
   const vec3 light = std::get<rt::PointLight>(far.lights[0]).position;
   int lit = 0, selfShadowed = 0, coreLit = 0, differing = 0, coreSize = 0;
@@ -241,15 +247,16 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
             ++lit;
             const vec3 origin = rt::offsetRayOrigin(si.p, si.pError, si.ng, toLight);
             rt::Hit blocker;
-            if (farBackend.intersect(rt::Ray{origin, light - origin, 1.0f}, blocker) && blocker.kind == hit.kind &&
-                blocker.shape == hit.shape)
+            if (farBackend.intersect(rt::Ray{origin, light - origin, 1.0f}, blocker) &&
+                blocker.kind == hit.kind && blocker.shape == hit.shape)
               ++selfShadowed;
           }
         }
       }
       // The contact shadow's core: floor that is dark here and in all 8 neighbours.
       rt::Hit nearHit;
-      bool core = nearBackend.intersect(nearCamera.ray(x + 0.5, y + 0.5), nearHit) && nearHit.kind == rt::ShapeKind::Plane;
+      bool core = nearBackend.intersect(nearCamera.ray(x + 0.5, y + 0.5), nearHit) &&
+                  nearHit.kind == rt::ShapeKind::Plane;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) core = core && a.at(x + dx, y + dy).x == 0.0f;
       if (core) {
@@ -259,7 +266,8 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
     }
   for (size_t i = 0; i < a.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c)
-      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) > 2) {
+      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) >
+          2) {
         ++differing;
         break;
       }
@@ -268,7 +276,8 @@ TEST(Render, ContactShadowSurvivesAShiftTo1e5) {
   EXPECT_EQ(selfShadowed, 0);
   EXPECT_EQ(coreLit, 0);
   EXPECT_LE(differing, int(0.02 * double(a.pixels.size()))) << differing << " pixels differ";
-  std::printf("contact scene at 1e5: %d of %zu pixels differ by more than 2/255\n", differing, a.pixels.size());
+  std::printf("contact scene at 1e5: %d of %zu pixels differ by more than 2/255\n", differing,
+              a.pixels.size());
 }
 
 TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
@@ -288,7 +297,8 @@ TEST(Render, FresnelSplitsTransmissionAtNormalIncidence) {
     b.plane(vec3(0), vec3(0, 0, 1), "glass");
     b.sphere(vec3(0, 0, 10), 1.0f, "glow");
     expectRelative(renderPixel(b.build()), 0.04f * glow.emission, 1e-5f);
-    b.material("glass").fresnel = rt::shade::FresnelModel::None;  // classic: k_r = 0 reflects nothing
+    // classic: k_r = 0 reflects nothing
+    b.material("glass").fresnel = rt::shade::FresnelModel::None;
     EXPECT_EQ(renderPixel(b.build()), Color(0.0f));
   }
 }
@@ -304,9 +314,11 @@ TEST(Render, AFixedEpsilonOffsetSelfShadowsAt1e5) {
     far.render.rayOffset = offset;  // a setting the backend does not read
     const rt::Framebuffer b = rt::render(far, farBackend).image;
     int count = 0;
-    for (size_t i = 0; i < a.pixels.size(); ++i) count += a.pixels[i].x > 0.05f && b.pixels[i].x == 0.0f;
+    for (size_t i = 0; i < a.pixels.size(); ++i)
+      count += a.pixels[i].x > 0.05f && b.pixels[i].x == 0.0f;
     return count;
   };
   EXPECT_GT(acne(rt::RayOffset::Epsilon), 500);
-  EXPECT_LT(acne(rt::RayOffset::ErrorBound), 20);  // silhouette pixels that moved with quantisation only
+  // silhouette pixels that moved with quantisation only
+  EXPECT_LT(acne(rt::RayOffset::ErrorBound), 20);
 }

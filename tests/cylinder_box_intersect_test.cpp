@@ -48,8 +48,8 @@ TYPED_TEST_SUITE(BoxTest, Precisions);
 template <class T>
 rt::CylinderHits<T> zCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d, bool caps,
                               T tMax = kInfT<T>) {
-  return rt::intersectCylinder<T>(o, d, glm::vec<3, T>(0, 0, 0), glm::vec<3, T>(0, 0, 2), T(1), caps, T(0),
-                                  tMax);
+  return rt::intersectCylinder<T>(o, d, glm::vec<3, T>(0, 0, 0), glm::vec<3, T>(0, 0, 2), T(1),
+                                  caps, T(0), tMax);
 }
 
 // The box [−1, 1] × [−2, 2] × [−3, 3].
@@ -74,7 +74,8 @@ TYPED_TEST(CylinderTest, SideHitFromOutside) {
     EXPECT_NEAR(r.t[1], T(6), ulps<T>(6));
     EXPECT_EQ(r.part[0], rt::kCylinderSide);
     EXPECT_EQ(r.part[1], rt::kCylinderSide);
-    // Off the axis by 0.6: x = ±0.8 (a 3-4-5 triangle), t = 5 ∓ 0.8; a direction of length 2 halves t.
+    // Off the axis by 0.6: x = ±0.8 (a 3-4-5 triangle), t = 5 ∓ 0.8; a direction of length 2 halves
+    // t.
     r = zCylinder<T>(V(-5, T(0.6), 1), V(2, 0, 0), caps);
     ASSERT_EQ(r.count, 2);
     EXPECT_NEAR(r.t[0], T(2.1), ulps<T>(8));
@@ -215,7 +216,8 @@ TYPED_TEST(CylinderTest, SegmentEndsCutHits) {
   auto r = zCylinder<T>(V(-5, 0, 1), V(1, 0, 0), true, T(5));
   ASSERT_EQ(r.count, 1);
   EXPECT_NEAR(r.t[0], T(4), ulps<T>(4));
-  r = rt::intersectCylinder<T>(V(-5, 0, 1), V(1, 0, 0), V(0, 0, 0), V(0, 0, 2), T(1), true, T(4.5), kInfT<T>);
+  r = rt::intersectCylinder<T>(V(-5, 0, 1), V(1, 0, 0), V(0, 0, 0), V(0, 0, 2), T(1), true, T(4.5),
+                               kInfT<T>);
   ASSERT_EQ(r.count, 1);
   EXPECT_NEAR(r.t[0], T(6), ulps<T>(6));
   EXPECT_EQ(zCylinder<T>(V(-5, 0, 1), V(-1, 0, 0), true).count, 0);  // behind the origin
@@ -286,10 +288,12 @@ TYPED_TEST(CylinderTest, NormalsAreOutwardAndUnit) {
   std::uniform_real_distribution<T> uniform(T(-1), T(1));
   for (int i = 0; i < 1000; ++i) {
     const V target = (base + top) * T(0.5) + V(uniform(rng), uniform(rng), uniform(rng));
-    const V o = target - T(6) * glm::normalize(V(uniform(rng), uniform(rng), uniform(rng)) + V(T(0.01)));
+    const V o =
+        target - T(6) * glm::normalize(V(uniform(rng), uniform(rng), uniform(rng)) + V(T(0.01)));
     const auto r = rt::intersectCylinder<T>(o, target - o, base, top, T(0.7), true, T(0), kInfT<T>);
     for (int k = 0; k < r.count; ++k) {
-      const V p = rt::projectOntoCylinder<T>(o + r.t[k] * (target - o), base, top, T(0.7), r.part[k]);
+      const V p =
+          rt::projectOntoCylinder<T>(o + r.t[k] * (target - o), base, top, T(0.7), r.part[k]);
       const V n = rt::cylinderNormal<T>(p, base, top, T(0.7), r.part[k]);
       EXPECT_NEAR(glm::length(n), T(1), tol);
       const V centre = base + glm::dot(p - base, w) * w;  // the axis point nearest p
@@ -302,9 +306,12 @@ TYPED_TEST(CylinderTest, NormalsAreOutwardAndUnit) {
       EXPECT_GT(glm::dot(n, p - (base + top) * T(0.5)), T(0));  // away from the centre
     }
   }
-  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 1, 1), V(0), V(0, 0, 2), T(1), rt::kCylinderSide), V(0, 1, 0));
-  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 0, 0), V(0), V(0, 0, 2), T(1), rt::kCylinderBaseCap), V(0, 0, -1));
-  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 0, 2), V(0), V(0, 0, 2), T(1), rt::kCylinderTopCap), V(0, 0, 1));
+  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 1, 1), V(0), V(0, 0, 2), T(1), rt::kCylinderSide),
+            V(0, 1, 0));
+  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 0, 0), V(0), V(0, 0, 2), T(1), rt::kCylinderBaseCap),
+            V(0, 0, -1));
+  EXPECT_EQ(rt::cylinderNormal<T>(V(0, 0, 2), V(0), V(0, 0, 2), T(1), rt::kCylinderTopCap),
+            V(0, 0, 1));
 }
 
 // Distance to the axis and axial coordinate are measured in double (long double for a double
@@ -329,7 +336,8 @@ TYPED_TEST(CylinderTest, ProjectionPutsPointsOnTheSurface) {
       const W gx = W(q.x) - W(base.x), gy = W(q.y) - W(base.y), gz = W(q.z) - W(base.z);
       const W s = (gx * ax + gy * ay + gz * az) / len;
       const T scale = std::max({std::abs(q.x), std::abs(q.y), std::abs(q.z)});
-      const T unit = std::numeric_limits<T>::epsilon() * scale;  // an ULP (up to 2) of the coordinates
+      // an ULP (up to 2) of the coordinates
+      const T unit = std::numeric_limits<T>::epsilon() * scale;
       if (part == rt::kCylinderSide) {
         const W rho = std::sqrt(std::max(W(0), gx * gx + gy * gy + gz * gz - s * s));
         worstSide = std::max(worstSide, T(std::abs(rho - W(radius))) / unit);
@@ -342,9 +350,11 @@ TYPED_TEST(CylinderTest, ProjectionPutsPointsOnTheSurface) {
     EXPECT_LE(worstCap, T(4)) << "shift " << shift;
   }
   // Axis-aligned: a cap point's axial coordinate is set exactly.
-  const V q = rt::projectOntoCylinder<T>(V(T(0.3), T(0.2), T(2.0001)), V(0), V(0, 0, 2), T(1), rt::kCylinderTopCap);
+  const V q = rt::projectOntoCylinder<T>(V(T(0.3), T(0.2), T(2.0001)), V(0), V(0, 0, 2), T(1),
+                                         rt::kCylinderTopCap);
   EXPECT_EQ(q.z, T(2));
-  const V side = rt::projectOntoCylinder<T>(V(T(1.01), 0, 1), V(0), V(0, 0, 2), T(1), rt::kCylinderSide);
+  const V side =
+      rt::projectOntoCylinder<T>(V(T(1.01), 0, 1), V(0), V(0, 0, 2), T(1), rt::kCylinderSide);
   EXPECT_EQ(side, V(1, 0, 1));
 }
 
@@ -381,9 +391,9 @@ TYPED_TEST(BoxTest, ThroughEachPairOfFaces) {
     uint8_t f0, f1;
   };
   const Case cases[] = {
-      {V(-5, 0, 0), V(1, 0, 0), 4, 6, 0, 1},  {V(5, 0, 0), V(-1, 0, 0), 4, 6, 1, 0},
-      {V(0, -5, 0), V(0, 1, 0), 3, 7, 2, 3},  {V(0, 5, 0), V(0, -2, 0), 1.5, 3.5, 3, 2},
-      {V(0, 0, -5), V(0, 0, 1), 2, 8, 4, 5},  {V(0.5, 1, 5), V(0, 0, -1), 2, 8, 5, 4},
+      {V(-5, 0, 0), V(1, 0, 0), 4, 6, 0, 1},      {V(5, 0, 0), V(-1, 0, 0), 4, 6, 1, 0},
+      {V(0, -5, 0), V(0, 1, 0), 3, 7, 2, 3},      {V(0, 5, 0), V(0, -2, 0), 1.5, 3.5, 3, 2},
+      {V(0, 0, -5), V(0, 0, 1), 2, 8, 4, 5},      {V(0.5, 1, 5), V(0, 0, -1), 2, 8, 5, 4},
       {V(-3, 0, 0), V(1, 0.8, 0), 2, 2.5, 0, 3},   // in through −x, out through +y
       {V(0, -4, 2), V(0.125, 1, -1), 2, 5, 2, 4},  // in through −y (z = 0), out through −z
   };
@@ -478,11 +488,11 @@ TYPED_TEST(BoxTest, ThroughAnEdgeAndACorner) {
 TYPED_TEST(BoxTest, Misses) {
   using T = TypeParam;
   using V = glm::vec<3, T>;
-  EXPECT_EQ(testBox<T>(V(-5, 3, 0), V(1, 0, 0)).count, 0);      // parallel, beside the box
-  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(-1, 0, 0)).count, 0);     // pointing away
-  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(1, 1, 0)).count, 0);      // slab intervals disjoint
+  EXPECT_EQ(testBox<T>(V(-5, 3, 0), V(1, 0, 0)).count, 0);          // parallel, beside the box
+  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(-1, 0, 0)).count, 0);         // pointing away
+  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(1, 1, 0)).count, 0);          // slab intervals disjoint
   EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(1, 0, 0), T(3.5)).count, 0);  // the segment ends before it
-  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(0, 0, 0)).count, 0);      // no direction at all
+  EXPECT_EQ(testBox<T>(V(-5, 0, 0), V(0, 0, 0)).count, 0);          // no direction at all
   auto r = testBox<T>(V(-5, 0, 0), V(1, 0, 0), T(5));
   ASSERT_EQ(r.count, 1);
   EXPECT_EQ(r.t[0], T(4));
@@ -546,8 +556,9 @@ struct RefHit {
 
 // All hits of the line o + t·d (any t), sorted; `ambiguous` when one is within `margin` of a
 // boundary between parts, of a tangency or of a parallel configuration.
-std::vector<RefHit> referenceCylinder(const dvec3& o, const dvec3& d, const dvec3& base, const dvec3& top,
-                                      double r, bool caps, double margin, bool& ambiguous) {
+std::vector<RefHit> referenceCylinder(const dvec3& o, const dvec3& d, const dvec3& base,
+                                      const dvec3& top, double r, bool caps, double margin,
+                                      bool& ambiguous) {
   std::vector<RefHit> hits;
   const double len = glm::length(top - base);
   const dvec3 w = (top - base) / len;
@@ -591,8 +602,8 @@ std::vector<RefHit> referenceCylinder(const dvec3& o, const dvec3& d, const dvec
   return hits;
 }
 
-std::vector<RefHit> referenceBox(const dvec3& o, const dvec3& d, const dvec3& mn, const dvec3& mx, double margin,
-                                 bool& ambiguous) {
+std::vector<RefHit> referenceBox(const dvec3& o, const dvec3& d, const dvec3& mn, const dvec3& mx,
+                                 double margin, bool& ambiguous) {
   std::vector<RefHit> hits;
   ambiguous = false;
   for (int face = 0; face < 6; ++face) {
@@ -642,12 +653,13 @@ TYPED_TEST(CylinderTest, MatchesIndependentReference) {
   for (int i = 0; i < 20000; ++i) {
     const bool caps = i % 2 == 0;
     const dvec3 target = 0.5 * (base + top) + 1.8 * dvec3(uniform(rng), uniform(rng), uniform(rng));
-    const dvec3 origin = target + (i % 5 == 0 ? 0.5 : 5.0) * dvec3(uniform(rng), uniform(rng), uniform(rng));
+    const dvec3 origin =
+        target + (i % 5 == 0 ? 0.5 : 5.0) * dvec3(uniform(rng), uniform(rng), uniform(rng));
     // The ray as T sees it; the reference takes exactly those values.
     const V o(origin), d(target - origin);
     bool ambiguous = false, near0 = false;
-    const auto ref = ahead(referenceCylinder(widen(o), widen(d), widen(V(base)), widen(V(top)), double(T(radius)),
-                                             caps, 1e-4, ambiguous),
+    const auto ref = ahead(referenceCylinder(widen(o), widen(d), widen(V(base)), widen(V(top)),
+                                             double(T(radius)), caps, 1e-4, ambiguous),
                            1e-4, near0);
     if (ambiguous || near0) continue;
     const auto r = rt::intersectCylinder<T>(o, d, V(base), V(top), T(radius), caps, T(0), kInfT<T>);
@@ -655,7 +667,8 @@ TYPED_TEST(CylinderTest, MatchesIndependentReference) {
     hits += r.count;
     bool same = r.count == int(ref.size());
     for (int k = 0; same && k < r.count; ++k)
-      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) && r.part[k] == ref[k].part;
+      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) &&
+             r.part[k] == ref[k].part;
     if (!same) ++mismatches;
   }
   EXPECT_GT(compared, 15000);
@@ -670,23 +683,26 @@ TYPED_TEST(BoxTest, MatchesIndependentReference) {
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   const dvec3 mn(-1, 0.5, 2), mx(0.5, 2, 2.75);
   // A face's t is one subtraction and one division (or a reciprocal's product) in both: in double
-  // an ULP or two of t ≤ 10, within 1e-13; float keeps 1e-5 for its inputs' rounding (measured 9e-8).
+  // an ULP or two of t ≤ 10, within 1e-13; float keeps 1e-5 for its inputs' rounding (measured
+  // 9e-8).
   const double tolerance = std::is_same_v<T, float> ? 1e-5 : 1e-13;
   int compared = 0, hits = 0, mismatches = 0;
   for (int i = 0; i < 20000; ++i) {
     const dvec3 target = 0.5 * (mn + mx) + 1.2 * dvec3(uniform(rng), uniform(rng), uniform(rng));
-    const dvec3 origin = target + (i % 5 == 0 ? 0.5 : 5.0) * dvec3(uniform(rng), uniform(rng), uniform(rng));
+    const dvec3 origin =
+        target + (i % 5 == 0 ? 0.5 : 5.0) * dvec3(uniform(rng), uniform(rng), uniform(rng));
     const V o(origin), d(target - origin);
     bool ambiguous = false, near0 = false;
-    const auto ref =
-        ahead(referenceBox(widen(o), widen(d), widen(V(mn)), widen(V(mx)), 1e-4, ambiguous), 1e-4, near0);
+    const auto ref = ahead(
+        referenceBox(widen(o), widen(d), widen(V(mn)), widen(V(mx)), 1e-4, ambiguous), 1e-4, near0);
     if (ambiguous || near0) continue;
     const auto r = rt::intersectBox<T>(o, d, V(mn), V(mx), T(0), kInfT<T>);
     ++compared;
     hits += r.count;
     bool same = r.count == int(ref.size());
     for (int k = 0; same && k < r.count; ++k)
-      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) && r.face[k] == ref[k].part;
+      same = std::abs(double(r.t[k]) - ref[k].t) <= tolerance * (1 + ref[k].t) &&
+             r.face[k] == ref[k].part;
     if (!same) ++mismatches;
   }
   EXPECT_GT(compared, 15000);
@@ -715,7 +731,8 @@ double clearance(float shift) {
 }
 
 template <class Sample, class Intersect, class Reference>
-void checkNearSurfaceOrigins(Sample sample, Intersect intersect, Reference reference, double scale) {
+void checkNearSurfaceOrigins(Sample sample, Intersect intersect, Reference reference,
+                             double scale) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> uniform(-1.0, 1.0);
   int tested = 0, behind = 0, unmatched = 0;
@@ -738,8 +755,10 @@ void checkNearSurfaceOrigins(Sample sample, Intersect intersect, Reference refer
       const RefHit* nearest = nullptr;
       for (const RefHit& h : ref)
         if (!nearest || std::abs(h.t - r.t[k]) < std::abs(nearest->t - r.t[k])) nearest = &h;
-      if (!nearest || std::abs(nearest->t - r.t[k]) > 1e-3) ++unmatched;
-      else if (nearest->t <= 0) ++behind;
+      if (!nearest || std::abs(nearest->t - r.t[k]) > 1e-3)
+        ++unmatched;
+      else if (nearest->t <= 0)
+        ++behind;
     }
   }
   EXPECT_GT(tested, 10000);
@@ -751,7 +770,8 @@ void checkNearSurfaceOrigins(Sample sample, Intersect intersect, Reference refer
 
 TEST_P(NearSurfaceOrigins, CylinderNeverAcceptsAHitBehind) {
   const float shift = GetParam();
-  const vec3 base = vec3(shift, -shift, 0.5f * shift) + vec3(0.2f, 0.1f, -0.3f), top = base + vec3(0.6f, -1.1f, 0.8f);
+  const vec3 base = vec3(shift, -shift, 0.5f * shift) + vec3(0.2f, 0.1f, -0.3f),
+             top = base + vec3(0.6f, -1.1f, 0.8f);
   const float radius = 0.5f;
   const dvec3 b = widen(base), t = widen(top);
   const double len = glm::length(t - b);
@@ -784,7 +804,8 @@ TEST_P(NearSurfaceOrigins, CylinderNeverAcceptsAHitBehind) {
 
 TEST_P(NearSurfaceOrigins, BoxNeverAcceptsAHitBehind) {
   const float shift = GetParam();
-  const vec3 mn = vec3(shift, -shift, 0.5f * shift) + vec3(-0.9f, -0.4f, 0.1f), mx = mn + vec3(1.3f, 0.7f, 1.1f);
+  const vec3 mn = vec3(shift, -shift, 0.5f * shift) + vec3(-0.9f, -0.4f, 0.1f),
+             mx = mn + vec3(1.3f, 0.7f, 1.1f);
   const dvec3 a = widen(mn), c = widen(mx);
   const double clear = clearance(shift);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -809,11 +830,12 @@ TEST_P(NearSurfaceOrigins, BoxNeverAcceptsAHitBehind) {
 INSTANTIATE_TEST_SUITE_P(Offsets, NearSurfaceOrigins, ::testing::Values(0.0f, 1e2f, 1e4f));
 
 // ---------------------------------------------------------------------------------------------
-// Spawned rays, as for the sphere in sphere_plane_intersect_test.cpp: a ray from outside finds a point on the
-// shape; the point is recomputed in double, projected onto its part and rounded to float, with
-// pError = γ₂·|p| (the rounding to float) plus the double computation's own error; a ray leaving
-// it from rt::offsetRayOrigin(p, pError, n, w) must never re-hit the shape when it leaves
-// outwards, and must find exactly one exit when it goes inwards clear of grazing (|cos| > 0.01).
+// Spawned rays, as for the sphere in sphere_plane_intersect_test.cpp: a ray from outside finds a
+// point on the shape; the point is recomputed in double, projected onto its part and rounded to
+// float, with pError = γ₂·|p| (the rounding to float) plus the double computation's own error; a
+// ray leaving it from rt::offsetRayOrigin(p, pError, n, w) must never re-hit the shape when it
+// leaves outwards, and must find exactly one exit when it goes inwards clear of grazing (|cos| >
+// 0.01).
 //
 // Outward rays need no exclusion: the offset puts the origin outside the infinite cylinder (or
 // beyond the cap's plane, or the face's plane) and the ray moves away from it, so that part's
@@ -871,7 +893,8 @@ TEST_P(SpawnedRays, NeverReHitTheirCylinder) {
       const vec3 origin = centre + 4.0f * glm::normalize(dir);
       const vec3 target = centre + 0.8f * vec3(uniform(rng), uniform(rng), uniform(rng));
       const vec3 d = glm::normalize(target - origin);
-      const auto first = rt::intersectCylinder<float>(origin, d, base, top, radius, caps, 0.0f, kInf);
+      const auto first =
+          rt::intersectCylinder<float>(origin, d, base, top, radius, caps, 0.0f, kInf);
       if (first.count == 0) continue;
       const uint8_t part = first.part[0];
       dvec3 pd = widen(origin) + double(first.t[0]) * widen(d);
@@ -895,14 +918,16 @@ TEST_P(SpawnedRays, NeverReHitTheirCylinder) {
       const double band = 4.0 * double(norm1(pError)) + 1e-4 * (len + double(radius));
       const double s = glm::dot(pd - b, w);
       const double rho = glm::length((pd - b) - s * w);
-      if (part == rt::kCylinderSide ? (s < band || s > len - band) : rho > double(radius) - band) continue;
+      if (part == rt::kCylinderSide ? (s < band || s > len - band) : rho > double(radius) - band)
+        continue;
       int expected = 1;
       if (!caps) {
         // The open tube is left through its wall or through an open end: ask the reference
         // where the infinite cylinder is left, and skip exits within the band of an end.
         const dvec3 od = widen(o), wd = widen(wr);
         const dvec3 ld = wd - glm::dot(wd, w) * w, lo = (od - b) - glm::dot(od - b, w) * w;
-        const double A = glm::dot(ld, ld), B = 2 * glm::dot(lo, ld), C = glm::dot(lo, lo) - double(radius) * radius;
+        const double A = glm::dot(ld, ld), B = 2 * glm::dot(lo, ld),
+                     C = glm::dot(lo, lo) - double(radius) * radius;
         const double tExit = (-B + std::sqrt(std::max(0.0, B * B - 4 * A * C))) / (2 * A);
         const double zExit = glm::dot(od + tExit * wd - b, w);
         if (std::abs(zExit) < band || std::abs(zExit - len) < band) continue;
@@ -979,7 +1004,8 @@ using LDvec = glm::vec<3, long double>;
 
 template <class T>
 [[gnu::noinline]] LDvec widenL(const glm::vec<3, T>& v) {
-  return LDvec(static_cast<long double>(v.x), static_cast<long double>(v.y), static_cast<long double>(v.z));
+  return LDvec(static_cast<long double>(v.x), static_cast<long double>(v.y),
+               static_cast<long double>(v.z));
 }
 
 // A random unit vector perpendicular to the unit vector w.
@@ -1034,15 +1060,17 @@ TYPED_TEST(CylinderTest, NearlyAxialRaysHitBothCaps) {
         const LDvec axisL = topL - baseL;
         const LDvec wL = axisL / std::sqrt(glm::dot(axisL, axisL));
         const long double da = glm::dot(dL, wL);
-        const long double tTop = -glm::dot(oL - topL, wL) / da, tBase = -glm::dot(oL - baseL, wL) / da;
+        const long double tTop = -glm::dot(oL - topL, wL) / da,
+                          tBase = -glm::dot(oL - baseL, wL) / da;
         const auto r = rt::intersectCylinder<T>(o, dT, base, top, radius, true, T(0), kInfT<T>);
-        const bool ok = r.count == 2 && r.part[0] == rt::kCylinderTopCap && r.part[1] == rt::kCylinderBaseCap &&
+        const bool ok = r.count == 2 && r.part[0] == rt::kCylinderTopCap &&
+                        r.part[1] == rt::kCylinderBaseCap &&
                         std::abs(static_cast<long double>(r.t[0]) - tTop) <= tol * tTop &&
                         std::abs(static_cast<long double>(r.t[1]) - tBase) <= tol * tBase;
         if (!ok) ++failures;
       }
-      EXPECT_EQ(failures, 0) << (oblique ? "oblique axis" : "z axis") << ", tilt " << tilt << ": " << failures
-                             << " of " << rays << " rays lost a cap hit";
+      EXPECT_EQ(failures, 0) << (oblique ? "oblique axis" : "z axis") << ", tilt " << tilt << ": "
+                             << failures << " of " << rays << " rays lost a cap hit";
     }
   }
 }

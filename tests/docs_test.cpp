@@ -73,11 +73,13 @@ TEST(Docs, CliPageNamesEveryOption) {
   ASSERT_FALSE(page.empty());
   size_t checked = 0;
   for (const char* command : {"render", "stability"}) {
-    const std::set<std::string> options = helpOptions(output(std::string(RT_BINARY) + " " + command + " --help"));
+    const std::set<std::string> options =
+        helpOptions(output(std::string(RT_BINARY) + " " + command + " --help"));
     EXPECT_GT(options.size(), 2u) << command;  // the parser found the option lines
     for (const std::string& option : options) {
       if (option == "--help") continue;
-      EXPECT_TRUE(namedAsCode(page, option)) << "docs/cli.md does not name rt " << command << " " << option;
+      EXPECT_TRUE(namedAsCode(page, option))
+          << "docs/cli.md does not name rt " << command << " " << option;
       ++checked;
     }
   }

@@ -61,7 +61,8 @@ rt::Scene meshScene() {
   return b.build();
 }
 
-rt::Framebuffer renderWith(const rt::Scene& scene, rt::BuildQuality quality, uint64_t* bytes = nullptr) {
+rt::Framebuffer renderWith(const rt::Scene& scene, rt::BuildQuality quality,
+                           uint64_t* bytes = nullptr) {
   const rt::EmbreeIntersector embree(scene, rt::EmbreeOptions{.quality = quality});
   if (bytes) *bytes = embree.memoryBytes();
   return rt::render(scene, embree).image;
@@ -78,15 +79,19 @@ TEST(EmbreeBuildQuality, LowAndHighRenderTheImageMediumRenders) {
   // the images are equal bit for bit.
   for (const rt::BuildQuality quality : {rt::BuildQuality::Low, rt::BuildQuality::High}) {
     SCOPED_TRACE(int(quality));
-    const rt::Framebuffer other = renderWith(scene, quality, quality == rt::BuildQuality::Low ? &lowBytes : &highBytes);
+    const rt::Framebuffer other =
+        renderWith(scene, quality, quality == rt::BuildQuality::Low ? &lowBytes : &highBytes);
     ASSERT_EQ(other.pixels.size(), medium.pixels.size());
     size_t differ = 0;
-    for (size_t i = 0; i < medium.pixels.size(); ++i) differ += std::memcmp(&other.pixels[i], &medium.pixels[i], sizeof(Color)) != 0;
+    for (size_t i = 0; i < medium.pixels.size(); ++i)
+      differ += std::memcmp(&other.pixels[i], &medium.pixels[i], sizeof(Color)) != 0;
     EXPECT_EQ(differ, 0u);
   }
-  // The scene is not flat, and the qualities did build different trees (so equal images say something).
+  // The scene is not flat, and the qualities did build different trees (so equal images say
+  // something).
   EXPECT_NE(medium.at(10, 10), medium.at(60, 50));
-  std::printf("acceleration bytes: low %llu, medium %llu, high %llu\n", (unsigned long long)lowBytes,
-              (unsigned long long)mediumBytes, (unsigned long long)highBytes);
+  std::printf("acceleration bytes: low %llu, medium %llu, high %llu\n",
+              (unsigned long long)lowBytes, (unsigned long long)mediumBytes,
+              (unsigned long long)highBytes);
   EXPECT_TRUE(lowBytes != mediumBytes || highBytes != mediumBytes);
 }

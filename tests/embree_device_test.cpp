@@ -24,7 +24,8 @@ rt::Scene squareAndSphere() {
   SceneBuilder b;
   TriangleMesh square;
   square.name = "square";
-  square.positions = {glm::vec3(-1, -1, -2), glm::vec3(1, -1, -2), glm::vec3(1, 1, -2), glm::vec3(-1, 1, -2)};
+  square.positions = {glm::vec3(-1, -1, -2), glm::vec3(1, -1, -2), glm::vec3(1, 1, -2),
+                      glm::vec3(-1, 1, -2)};
   square.triangles = {glm::uvec3(0, 1, 2), glm::uvec3(0, 2, 3)};
   b.mesh(square);
   b.sphere({4, 0, -2}, 1.0f);

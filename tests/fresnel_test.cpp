@@ -1,4 +1,5 @@
-// Fresnel reflectance against closed forms and against transmittance computed independently in double.
+// Fresnel reflectance against closed forms and against transmittance computed independently in
+// double.
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -85,7 +86,8 @@ TEST(Fresnel, FiniteAtTheCriticalAngleGrazingAndMatchedIndices) {
   // sin θ_i = 1/η, as close to the critical angle as float gets.
   const float sinI = 1.0f / 1.5f;
   const float cosCritical = std::sqrt(1.0f - sinI * sinI);
-  for (float cosI : {cosCritical, std::nextafter(cosCritical, 0.0f), std::nextafter(cosCritical, 1.0f)}) {
+  for (float cosI :
+       {cosCritical, std::nextafter(cosCritical, 0.0f), std::nextafter(cosCritical, 1.0f)}) {
     const float exact = shade::fresnelExact(cosI, 1.5f, 1.0f);
     const float schlick = shade::fresnelSchlick(cosI, 1.5f, 1.0f);
     EXPECT_TRUE(std::isfinite(exact) && std::isfinite(schlick)) << cosI;
@@ -135,9 +137,11 @@ TEST(Fresnel, ReflectanceIsTheSameFromBothSidesOfTheInterface) {
     const double thetaT = std::asin(std::sin(thetaI) / 1.5);
     const float inside = float(std::cos(thetaT));
     const float outside = float(std::cos(thetaI));
-    EXPECT_NEAR(shade::fresnelExact(inside, 1.5f, 1.0f), shade::fresnelExact(outside, 1.0f, 1.5f), 1e-5f)
+    EXPECT_NEAR(shade::fresnelExact(inside, 1.5f, 1.0f), shade::fresnelExact(outside, 1.0f, 1.5f),
+                1e-5f)
         << i << " deg";
-    EXPECT_NEAR(shade::fresnelSchlick(inside, 1.5f, 1.0f), shade::fresnelSchlick(outside, 1.0f, 1.5f), 1e-5f)
+    EXPECT_NEAR(shade::fresnelSchlick(inside, 1.5f, 1.0f),
+                shade::fresnelSchlick(outside, 1.0f, 1.5f), 1e-5f)
         << i << " deg";
   }
 }
@@ -170,12 +174,15 @@ TEST(Fresnel, ModelSelectsTheReflectance) {
             shade::fresnelSchlick(cosI, 1.0f, 1.5f));
   // None is the classic split: 0 unless refract() finds total internal reflection, then 1.
   EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, cosI, 1.0f, 1.5f), 0.0f);
-  EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, cosI, 1.5f, 1.0f), 1.0f);  // 53° > 41.8°
+  // 53° > 41.8°
+  EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, cosI, 1.5f, 1.0f), 1.0f);
   EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, 0.9f, 1.5f, 1.0f), 0.0f);
   for (float c : {0.2f, 0.6f, 0.74f, 0.75f, 0.9f}) {
     const glm::vec3 d(std::sqrt(1.0f - c * c), -c, 0.0f);
     const bool tir = !shade::refract(glm::dvec3(d), glm::dvec3(0, 1, 0), 1.5).has_value();
-    EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, c, 1.5f, 1.0f), tir ? 1.0f : 0.0f) << c;
+    EXPECT_EQ(shade::fresnelReflectance(shade::FresnelModel::None, c, 1.5f, 1.0f),
+              tir ? 1.0f : 0.0f)
+        << c;
   }
 }
 
@@ -194,7 +201,8 @@ TEST(FresnelWeights, ConservesTheTotalWeight) {
   for (float r : {0.0f, 0.04f, 0.25f, 0.5f, 0.9f, 1.0f}) {
     const auto w = shade::fresnelWeights(kr, kt, r);
     const vec3 total = w.reflect + w.transmit;
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(total[c], kr[c] + kt[c], 1e-6f) << r << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(total[c], kr[c] + kt[c], 1e-6f) << r << " channel " << c;
     EXPECT_NEAR(w.transmit.x, kt.x * (1.0f - r), 1e-7f) << r;  // the transmitted share is 1 − R
   }
 }

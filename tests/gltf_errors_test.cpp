@@ -29,15 +29,16 @@ namespace fs = std::filesystem;
 using namespace rt;
 using namespace rt::test;
 
-#define EXPECT_CONTAINS(haystack, needle)                           \
+#define EXPECT_CONTAINS(haystack, needle)                          \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
       << "expected to find: " << (needle) << "\n                in: " << (haystack)
 
 const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
 
 size_t warningsWith(const std::vector<std::string>& warnings, const std::string& text) {
-  return size_t(std::count_if(warnings.begin(), warnings.end(),
-                              [&](const std::string& w) { return w.find(text) != std::string::npos; }));
+  return size_t(std::count_if(warnings.begin(), warnings.end(), [&](const std::string& w) {
+    return w.find(text) != std::string::npos;
+  }));
 }
 
 // One triangle placed by node 0 in scene 0.
@@ -48,8 +49,8 @@ Builder triangle() {
 }
 
 // The error loading b gives, which must name the file, then `path`, then `reason`.
-void expectError(Builder& b, const std::string& name, const std::string& path, const std::string& reason,
-                 const GltfLoadOptions& options = {}) {
+void expectError(Builder& b, const std::string& name, const std::string& path,
+                 const std::string& reason, const GltfLoadOptions& options = {}) {
   EXPECT_CONTAINS(loadError(b, name, options), name + ".gltf: " + path + ": " + reason);
 }
 
@@ -117,31 +118,41 @@ TEST(GltfErrors, BrokenGpuInstancing) {
   Builder none = instanced(Json::object());
   expectError(none, "instancing_none", at, "no attributes object");
   Builder notIndex = instanced({{"attributes", {{"TRANSLATION", "zero"}}}});
-  expectError(notIndex, "instancing_string", at + ".attributes.TRANSLATION", "must be an accessor index");
+  expectError(notIndex, "instancing_string", at + ".attributes.TRANSLATION",
+              "must be an accessor index");
   Builder empty = instanced({{"attributes", {{"_FEATURE_ID_0", 0}}}});
-  expectError(empty, "instancing_empty", at + ".attributes", "none of TRANSLATION, ROTATION, SCALE");
+  expectError(empty, "instancing_empty", at + ".attributes",
+              "none of TRANSLATION, ROTATION, SCALE");
 
   Builder counts = instanced(Json::object());
   const int two = counts.accessor(counts.view(std::vector<float>(6, 1.0f)), kFloat, "VEC3", 2);
   const int three = counts.accessor(counts.view(std::vector<float>(9, 1.0f)), kFloat, "VEC3", 3);
-  counts.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", two}, {"SCALE", three}};
-  expectError(counts, "instancing_counts", at + ".attributes.SCALE", "count differs from the other attributes' (2)");
+  counts.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
+      {"TRANSLATION", two}, {"SCALE", three}};
+  expectError(counts, "instancing_counts", at + ".attributes.SCALE",
+              "count differs from the other attributes' (2)");
 
   Builder infinite = instanced(Json::object());
   const float inf = std::numeric_limits<float>::infinity();
-  const int scales = infinite.accessor(infinite.view(std::vector<float>{1, 1, 1, inf, 1, 1}), kFloat, "VEC3", 2);
-  infinite.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"SCALE", scales}};
+  const int scales =
+      infinite.accessor(infinite.view(std::vector<float>{1, 1, 1, inf, 1, 1}), kFloat, "VEC3", 2);
+  infinite.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
+      {"SCALE", scales}};
   expectError(infinite, "instancing_inf", at + ".attributes.SCALE", "non-finite value");
 
   Builder zero = instanced(Json::object());
-  const int rotations = zero.accessor(zero.view(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0}), kFloat, "VEC4", 2);
-  zero.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"ROTATION", rotations}};
-  expectError(zero, "instancing_zero_rotation", at + ".attributes.ROTATION", "zero quaternion at 1");
+  const int rotations =
+      zero.accessor(zero.view(std::vector<float>{0, 0, 0, 1, 0, 0, 0, 0}), kFloat, "VEC4", 2);
+  zero.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
+      {"ROTATION", rotations}};
+  expectError(zero, "instancing_zero_rotation", at + ".attributes.ROTATION",
+              "zero quaternion at 1");
 
   // 2^20 + 1 translations without a bufferView: zeros, refused by count before any is placed.
   Builder many = instanced(Json::object());
   const int lots = many.accessor(-1, kFloat, "VEC3", (size_t(1) << 20) + 1);
-  many.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", lots}};
+  many.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
+      {"TRANSLATION", lots}};
   expectError(many, "instancing_many", at, "more than 2^20 instances");
 }
 
@@ -176,8 +187,10 @@ TEST(GltfErrors, BrokenLights) {
   expectError(type, "light_type", light + ".type", "unknown type \"area\"");
   Builder range = lit(Json::array({{{"type", "point"}, {"range", -1}}}));
   expectError(range, "light_range", light + ".range", "must be a positive number");
-  Builder cone = lit(Json::array({{{"type", "spot"}, {"spot", {{"innerConeAngle", 0.5}, {"outerConeAngle", 0.4}}}}}));
-  expectError(cone, "light_cone", light + ".spot", "cone angles must satisfy 0 <= innerConeAngle < outerConeAngle <= π/2");
+  Builder cone = lit(Json::array(
+      {{{"type", "spot"}, {"spot", {{"innerConeAngle", 0.5}, {"outerConeAngle", 0.4}}}}}));
+  expectError(cone, "light_cone", light + ".spot",
+              "cone angles must satisfy 0 <= innerConeAngle < outerConeAngle <= π/2");
   Builder flat = lit(Json::array({{{"type", "directional"}}}), {{"scale", {1, 1, 0}}});
   expectError(flat, "light_flat", "nodes[1]", "degenerate transform for a directional light");
 
@@ -194,7 +207,9 @@ TEST(GltfErrors, SpotLightConeAndANegativeIntensityReadAsOne) {
   // A spot light at (0, 2, 0), pointing down (−z turned by a quarter turn about +x), cones in
   // radians; intensity −3 is not a number the spec allows: read as the default 1.
   const double s = std::sqrt(0.5);
-  Builder b = lit(Json::array({{{"type", "spot"}, {"intensity", -3.0}, {"spot", {{"innerConeAngle", 0.25}, {"outerConeAngle", 0.5}}}}}),
+  Builder b = lit(Json::array({{{"type", "spot"},
+                                {"intensity", -3.0},
+                                {"spot", {{"innerConeAngle", 0.25}, {"outerConeAngle", 0.5}}}}}),
                   {{"translation", {0, 2, 0}}, {"rotation", {-s, 0, 0, s}}});
   const Scene scene = load(b, "spot");
   ASSERT_EQ(scene.lights.size(), 1u);
@@ -229,14 +244,17 @@ Builder filmed(const Json& camera, const Json& node = {{"translation", {0, 0, 5}
 }
 
 TEST(GltfErrors, BrokenCameras) {
-  const Json perspective = {{"type", "perspective"}, {"perspective", {{"yfov", 0.7}, {"znear", 0.1}}}};
+  const Json perspective = {{"type", "perspective"},
+                            {"perspective", {{"yfov", 0.7}, {"znear", 0.1}}}};
   Builder flat = filmed(perspective, {{"scale", {1, 0, 1}}});
   expectError(flat, "camera_flat", "nodes[1]", "degenerate transform for a camera");
   Builder fov = filmed({{"type", "perspective"}, {"perspective", {{"yfov", 3.5}, {"znear", 0.1}}}});
   expectError(fov, "camera_fov", "cameras[0].perspective.yfov", "must be in (0, π)");
-  Builder xmag = filmed({{"type", "orthographic"}, {"orthographic", {{"xmag", 0}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}});
+  Builder xmag = filmed({{"type", "orthographic"},
+                         {"orthographic", {{"xmag", 0}, {"ymag", 1}, {"znear", 0}, {"zfar", 10}}}});
   expectError(xmag, "camera_xmag", "cameras[0].orthographic.xmag", "must be a non-zero number");
-  Builder ymag = filmed({{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 0}, {"znear", 0}, {"zfar", 10}}}});
+  Builder ymag = filmed({{"type", "orthographic"},
+                         {"orthographic", {{"xmag", 1}, {"ymag", 0}, {"znear", 0}, {"zfar", 10}}}});
   expectError(ymag, "camera_ymag", "cameras[0].orthographic.ymag", "must be a non-zero number");
   Builder missing = filmed(perspective);
   missing.doc["nodes"][1]["camera"] = 3;
@@ -244,12 +262,13 @@ TEST(GltfErrors, BrokenCameras) {
 }
 
 TEST(GltfErrors, OrthographicCameraSpansTwiceItsMagnifications) {
-  Builder b = filmed({{"type", "orthographic"}, {"orthographic", {{"xmag", 2}, {"ymag", -0.5}, {"znear", 0}, {"zfar", 10}}}});
+  Builder b = filmed({{"type", "orthographic"},
+                      {"orthographic", {{"xmag", 2}, {"ymag", -0.5}, {"znear", 0}, {"zfar", 10}}}});
   const Scene s = load(b, "ortho");
   EXPECT_EQ(s.camera.projection, Projection::Orthographic);
-  EXPECT_EQ(s.camera.orthoHeight, 1.0f);   // 2 |ymag|
+  EXPECT_EQ(s.camera.orthoHeight, 1.0f);  // 2 |ymag|
   EXPECT_EQ(s.image.width, 640);
-  EXPECT_EQ(s.image.height, 160);          // 640 |ymag / xmag|
+  EXPECT_EQ(s.image.height, 160);  // 640 |ymag / xmag|
   EXPECT_EQ(s.camera.from, glm::vec3(0, 0, 5));
   EXPECT_EQ(s.camera.to, glm::vec3(0, 0, 4));
 }
@@ -264,12 +283,15 @@ Builder textured(const Json& material, const Json& texture = {{"source", 0}}) {
   const int uv = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), kFloat, "VEC2", 3);
   b.doc["materials"] = Json::array({material});
   b.doc["textures"] = Json::array({texture});
-  b.doc["images"] = Json::array({{{"uri", "data:image/png;base64," + base64("\x89PNG\r\n\x1a\n....")}}});
+  b.doc["images"] =
+      Json::array({{{"uri", "data:image/png;base64," + base64("\x89PNG\r\n\x1a\n....")}}});
   b.single({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"material", 0}});
   return b;
 }
 
-Json baseColor(const Json& info) { return {{"pbrMetallicRoughness", {{"baseColorTexture", info}}}}; }
+Json baseColor(const Json& info) {
+  return {{"pbrMetallicRoughness", {{"baseColorTexture", info}}}};
+}
 
 TEST(GltfErrors, BrokenTextureReferences) {
   const std::string info = "materials[0].pbrMetallicRoughness.baseColorTexture";
@@ -287,9 +309,11 @@ TEST(GltfErrors, BrokenTextureReferences) {
 }
 
 TEST(GltfErrors, BrokenTextureTransforms) {
-  const std::string ext = "materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform";
+  const std::string ext =
+      "materials[0].pbrMetallicRoughness.baseColorTexture.extensions.KHR_texture_transform";
   const auto transformed = [](const Json& transform) {
-    Builder b = textured(baseColor({{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}));
+    Builder b =
+        textured(baseColor({{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}));
     b.doc["extensionsUsed"] = {"KHR_texture_transform"};
     return b;
   };
@@ -319,9 +343,11 @@ TEST(GltfErrors, OutOfRangeMaterialFactorsFallBackToTheirDefaults) {
   // string: each reads as glTF's default (metallic 0 keeps the base colour diffuse).
   Builder b = triangle();
   b.doc["extensionsUsed"] = {"KHR_materials_ior", "KHR_materials_transmission"};
-  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},
-                                     {"extensions", {{"KHR_materials_ior", {{"ior", 0.8}}},
-                                                     {"KHR_materials_transmission", {{"transmissionFactor", "all"}}}}}}});
+  b.doc["materials"] =
+      Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},
+                    {"extensions",
+                     {{"KHR_materials_ior", {{"ior", 0.8}}},
+                      {"KHR_materials_transmission", {{"transmissionFactor", "all"}}}}}}});
   b.doc["meshes"][0]["primitives"][0]["material"] = 0;
   const Scene s = load(b, "material_defaults");
   ASSERT_EQ(s.materials.size(), 2u);
@@ -349,7 +375,8 @@ TEST(GltfErrors, TexturesOfUnusedMaterialsAreNeverDecoded) {
 TEST(GltfErrors, AnImageWithoutBytesIsAnError) {
   Builder b = textured(baseColor({{"index", 0}}));
   b.view(std::vector<uint8_t>{});  // an empty view
-  b.doc["images"] = Json::array({{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
+  b.doc["images"] = Json::array(
+      {{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
   expectError(b, "empty_image", "images[0]", "no image data");
 }
 
@@ -361,7 +388,8 @@ TEST(GltfErrors, BrokenPrimitives) {
   expectError(mode, "primitive_mode", "meshes[0].primitives[0].mode", "unknown mode 9");
   Builder material = triangle();
   material.doc["meshes"][0]["primitives"][0]["material"] = 4;
-  expectError(material, "primitive_material", "meshes[0].primitives[0].material", "material 4 does not exist");
+  expectError(material, "primitive_material", "meshes[0].primitives[0].material",
+              "material 4 does not exist");
 }
 
 TEST(GltfErrors, MeshesWithNoValidTriangleAreSkipped) {
@@ -391,7 +419,8 @@ TEST(GltfErrors, MeshesWithNoValidTriangleAreSkipped) {
 // ---- files ----
 
 TEST(GltfErrors, AnEmptyFileIsAnError) {
-  const fs::path file = fs::temp_directory_path() / ("rt_gltf_errors_" + std::to_string(::getpid()) + "_empty.gltf");
+  const fs::path file =
+      fs::temp_directory_path() / ("rt_gltf_errors_" + std::to_string(::getpid()) + "_empty.gltf");
   std::ofstream{file};
   std::vector<std::string> warnings;
   std::string error = "(no error)";
@@ -405,13 +434,15 @@ TEST(GltfErrors, AnEmptyFileIsAnError) {
 }
 
 TEST(GltfErrors, AnEmptyExternalBufferIsNamedByItsUri) {
-  const fs::path dir = fs::temp_directory_path() / ("rt_gltf_errors_" + std::to_string(::getpid()) + "_empty_buffer");
+  const fs::path dir = fs::temp_directory_path() /
+                       ("rt_gltf_errors_" + std::to_string(::getpid()) + "_empty_buffer");
   fs::create_directories(dir);
   std::ofstream{dir / "empty.bin"};
   Json doc = {{"asset", {{"version", "2.0"}}},
               {"buffers", {{{"byteLength", 36}, {"uri", "empty.bin"}}}},
               {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
-              {"accessors", {{{"bufferView", 0}, {"componentType", kFloat}, {"type", "VEC3"}, {"count", 3}}}},
+              {"accessors",
+               {{{"bufferView", 0}, {"componentType", kFloat}, {"type", "VEC3"}, {"count", 3}}}},
               {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
               {"nodes", {{{"mesh", 0}}}}};
   std::ofstream(dir / "model.gltf") << doc.dump();

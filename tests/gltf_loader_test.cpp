@@ -19,16 +19,16 @@
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
+#include "camera.h"
 #include "embree_intersector.h"
 #include "gltf_builder.h"
 #include "gltf_loader.h"
-#include "surface_material.h"
-#include "input_error.h"
 #include "image_output.h"
+#include "input_error.h"
 #include "naive_intersector.h"
-#include "camera.h"
 #include "renderer.h"
 #include "scene_loader.h"
+#include "surface_material.h"
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
@@ -39,7 +39,7 @@ namespace {
 
 const fs::path kSamples = fs::path(RT_SOURCE_DIR "/../shared/scenes-ext");
 
-#define EXPECT_CONTAINS(haystack, needle)                           \
+#define EXPECT_CONTAINS(haystack, needle)                          \
   EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
       << "expected to find: " << (needle) << "\n                in: " << (haystack)
 
@@ -58,7 +58,8 @@ size_t droppedTriangles(const std::vector<std::string>& warnings) {
   size_t total = 0;
   for (const std::string& w : warnings) {
     const size_t at = w.find("\": dropped ");
-    if (w.rfind("mesh \"", 0) == 0 && at != std::string::npos) total += std::stoul(w.substr(at + 11));
+    if (w.rfind("mesh \"", 0) == 0 && at != std::string::npos)
+      total += std::stoul(w.substr(at + 11));
   }
   return total;
 }
@@ -85,7 +86,8 @@ RenderCheck renderSmall(Scene scene) {
 
 TEST(GltfSamples, TriangleCountsMatchTheManifest) {
   if (!fs::exists(kSamples / "MANIFEST.json"))
-    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+    GTEST_SKIP() << "no sample scenes at " << kSamples
+                 << " (the shared scenes-ext directory is absent)";
   const auto files = manifest();
   ASSERT_FALSE(files.empty());
   for (const auto& [file, expected] : files) {
@@ -100,7 +102,8 @@ TEST(GltfSamples, TriangleCountsMatchTheManifest) {
 
 TEST(GltfSamples, RenderFiniteAndNotBlank) {
   if (!fs::exists(kSamples / "MANIFEST.json"))
-    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+    GTEST_SKIP() << "no sample scenes at " << kSamples
+                 << " (the shared scenes-ext directory is absent)";
   for (const auto& [file, expected] : manifest()) {
     SCOPED_TRACE(file);
     std::vector<std::string> warnings;
@@ -141,7 +144,8 @@ PixelWindow busiestWindow(const Framebuffer& image, const Color& background, int
 
 TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
   if (!fs::exists(kSamples / "MANIFEST.json"))
-    GTEST_SKIP() << "no sample scenes at " << kSamples << " (the shared scenes-ext directory is absent)";
+    GTEST_SKIP() << "no sample scenes at " << kSamples
+                 << " (the shared scenes-ext directory is absent)";
   std::vector<std::string> warnings;
   Scene scene = loadGltf(kSamples / GetParam(), warnings);
   scene.image.width = 64;
@@ -162,7 +166,8 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
     int covered = 0;
     for (int y = window.y0; y < window.y1; ++y)
       for (int x = window.x0; x < window.x1; ++x) covered += a.at(x, y) != scene.render.background;
-    EXPECT_GT(covered, (window.x1 - window.x0) * (window.y1 - window.y0) / 2) << "the window shows the model";
+    EXPECT_GT(covered, (window.x1 - window.x0) * (window.y1 - window.y0) / 2)
+        << "the window shows the model";
   }
   const Framebuffer b = render(scene, naive, naiveOptions).image;
   // A pixel whose centre ray both backends hit at the same t, on different surfaces, is a tie (a
@@ -182,7 +187,8 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
       std::array<Ray, 16> block;
       std::array<Hit, 16> blockHits;
       for (int j = 0; j < 4; ++j)
-        for (int i = 0; i < 4; ++i) block[size_t(4 * j + i)] = camera.ray(x / 4 * 4 + i + 0.5, y / 4 * 4 + j + 0.5);
+        for (int i = 0; i < 4; ++i)
+          block[size_t(4 * j + i)] = camera.ray(x / 4 * 4 + i + 0.5, y / 4 * 4 + j + 0.5);
       embree.intersectCoherent(block, blockHits);
       const Ray ray = camera.ray(x + 0.5, y + 0.5);
       const Hit he = blockHits[size_t(4 * (y % 4) + x % 4)];
@@ -190,8 +196,10 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
       naive.intersect(ray, hn);
       const bool tie = he.found() && hn.found() && std::abs(he.t - hn.t) <= 1e-5f * he.t &&
                        (he.shape != hn.shape || he.instance != hn.instance);
-      if (tie) ties += " (" + std::to_string(x) + "," + std::to_string(y) + ")";
-      else ++differing;
+      if (tie)
+        ties += " (" + std::to_string(x) + "," + std::to_string(y) + ")";
+      else
+        ++differing;
     }
   EXPECT_LE(differing, 3) << GetParam() << "; ties:" << ties;
 }
@@ -207,7 +215,8 @@ std::vector<std::string> sampleFiles() {
 
 INSTANTIATE_TEST_SUITE_P(Samples, GltfSampleBackends, ::testing::ValuesIn(sampleFiles()),
                          [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = fs::path(info.param).stem().string() + "_" + std::to_string(info.index);
+                           std::string name = fs::path(info.param).stem().string() + "_" +
+                                              std::to_string(info.index);
                            for (char& ch : name)
                              if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
                            return name;
@@ -216,7 +225,8 @@ INSTANTIATE_TEST_SUITE_P(Samples, GltfSampleBackends, ::testing::ValuesIn(sample
 // ---- small files built here ----
 
 glm::vec3 faceNormal(const TriangleMesh& m, const glm::uvec3& t) {
-  return glm::normalize(glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]));
+  return glm::normalize(
+      glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]));
 }
 
 // Five vertices zig-zagging along +x in the z = 0 plane.
@@ -238,7 +248,9 @@ TEST(GltfLoader, TriangleStripAlternatesToOneWinding) {
 TEST(GltfLoader, TriangleFanAroundTheFirstVertex) {
   Builder b;
   // A unit square's corners counter-clockwise seen from +z, then the centre of the top edge.
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0.5f, 1.5f, 0, 0, 1, 0})}}}, {"mode", 6}});
+  b.single({{"attributes",
+             {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 1, 1, 0, 0.5f, 1.5f, 0, 0, 1, 0})}}},
+            {"mode", 6}});
   const Scene s = load(b, "fan");
   ASSERT_EQ(s.meshes.size(), 1u);
   const auto& t = s.meshes[0].triangles;
@@ -255,9 +267,10 @@ TEST(GltfLoader, SparseAccessorOverridesTheListedPositions) {
   const int idx = b.view(std::vector<uint16_t>{1, 3});
   const int val = b.view(std::vector<float>{2, 0, 0, 0, 0, 7});
   const int a = b.accessor(base, kFloat, "VEC3", 4);
-  b.doc["accessors"][size_t(a)]["sparse"] = {{"count", 2},
-                                             {"indices", {{"bufferView", idx}, {"componentType", kUShort}}},
-                                             {"values", {{"bufferView", val}}}};
+  b.doc["accessors"][size_t(a)]["sparse"] = {
+      {"count", 2},
+      {"indices", {{"bufferView", idx}, {"componentType", kUShort}}},
+      {"values", {{"bufferView", val}}}};
   const int ind = b.accessor(b.view(std::vector<uint8_t>{0, 1, 2, 0, 2, 3}), kUByte, "SCALAR", 6);
   b.single({{"attributes", {{"POSITION", a}}}, {"indices", ind}});
   const Scene s = load(b, "sparse");
@@ -304,7 +317,8 @@ TEST(GltfLoader, UByteAndUShortIndices) {
     if (type == kUByte) view = b.view(std::vector<uint8_t>{0, 1, 2, 0, 2, 3});
     if (type == kUShort) view = b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3});
     if (type == kUInt) view = b.view(std::vector<uint32_t>{0, 1, 2, 0, 2, 3});
-    b.single({{"attributes", {{"POSITION", pos}}}, {"indices", b.accessor(view, type, "SCALAR", 6)}});
+    b.single(
+        {{"attributes", {{"POSITION", pos}}}, {"indices", b.accessor(view, type, "SCALAR", 6)}});
     const Scene s = load(b, "indices" + std::to_string(type));
     ASSERT_EQ(s.meshes.size(), 1u);
     ASSERT_EQ(s.meshes[0].triangles.size(), 2u);
@@ -316,7 +330,8 @@ TEST(GltfLoader, UByteAndUShortIndices) {
 TEST(GltfLoader, InterleavedAttributes) {
   Builder b;
   // position, normal per vertex: 24-byte stride.
-  const int v = b.view(std::vector<float>{0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1}, 24);
+  const int v =
+      b.view(std::vector<float>{0, 0, 0, 0, 0, 1, 1, 0, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1}, 24);
   const int pos = b.accessor(v, kFloat, "VEC3", 3);
   const int nor = b.accessor(v, kFloat, "VEC3", 3, false, 12);
   b.single({{"attributes", {{"POSITION", pos}, {"NORMAL", nor}}}});
@@ -330,7 +345,8 @@ TEST(GltfLoader, InterleavedAttributes) {
 
 TEST(GltfLoader, NodeChainTranslatesThenScales) {
   Builder b;
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {2, 2, 2}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}},
+           {{"scale", {2, 2, 2}}});
   // A parent above the mesh node: translate (1, 2, 3).
   b.doc["nodes"].push_back({{"translation", {1, 2, 3}}, {"children", {0}}});
   b.doc["scenes"][0]["nodes"] = {1};
@@ -344,7 +360,8 @@ TEST(GltfLoader, NodeChainTranslatesThenScales) {
 TEST(GltfLoader, NegativeScaleFlipsWinding) {
   for (double sx : {1.0, -1.0}) {
     Builder b;
-    b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {sx, 1, 1}}});
+    b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}},
+             {{"scale", {sx, 1, 1}}});
     const Scene s = load(b, "mirror");
     ASSERT_EQ(s.meshes.size(), 1u);
     const glm::uvec3 t = s.meshes[0].triangles[0];
@@ -366,7 +383,9 @@ TEST(GltfLoader, AccessorPastItsBufferViewIsAnError) {
 TEST(GltfLoader, IndexOutOfRangeIsAnError) {
   Builder b;
   const int pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0});
-  b.single({{"attributes", {{"POSITION", pos}}}, {"indices", b.accessor(b.view(std::vector<uint8_t>{0, 1, 3, 0}), kUByte, "SCALAR", 3)}});
+  b.single(
+      {{"attributes", {{"POSITION", pos}}},
+       {"indices", b.accessor(b.view(std::vector<uint8_t>{0, 1, 3, 0}), kUByte, "SCALAR", 3)}});
   EXPECT_CONTAINS(loadError(b, "badindex"), "meshes[0].primitives[0].indices");
 }
 
@@ -381,7 +400,8 @@ TEST(GltfLoader, UnsupportedRequiredExtensionIsAnError) {
 TEST(GltfLoader, OverflowingTransformIsAnError) {
   // JSON has no infinity (tinygltf refuses 1e400), but finite scales can compose to one.
   Builder b;
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"scale", {1e300, 1, 1}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}},
+           {{"scale", {1e300, 1, 1}}});
   b.doc["nodes"].push_back({{"scale", {1e300, 1, 1}}, {"children", {0}}});
   b.doc["scenes"][0]["nodes"] = {1};
   EXPECT_CONTAINS(loadError(b, "overflow"), "nodes[0]");
@@ -399,7 +419,8 @@ TEST(GltfLoader, NonAffineMatrixIsAnError) {
 
 TEST(GltfLoader, NodeCycleIsAnError) {
   Builder b;
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}}, {{"children", {1}}});
+  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}},
+           {{"children", {1}}});
   b.doc["nodes"].push_back({{"children", {0}}});
   EXPECT_CONTAINS(loadError(b, "cycle"), "cycle");
 }
@@ -425,8 +446,9 @@ namespace {
 const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
 
 size_t warningsContaining(const std::vector<std::string>& warnings, const std::string& text) {
-  return size_t(std::count_if(warnings.begin(), warnings.end(),
-                              [&](const std::string& w) { return w.find(text) != std::string::npos; }));
+  return size_t(std::count_if(warnings.begin(), warnings.end(), [&](const std::string& w) {
+    return w.find(text) != std::string::npos;
+  }));
 }
 
 }  // namespace
@@ -436,18 +458,23 @@ TEST(GltfLoader, ZeroOrNonFiniteNormalsAreDroppedWithAWarning) {
   for (const float bad : {0.0f, nan}) {
     SCOPED_TRACE(bad);
     Builder b;
-    const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, bad, 0, bad}), kFloat, "VEC3", 3);
+    const int normals =
+        b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, bad, 0, bad}), kFloat, "VEC3", 3);
     b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
     std::vector<std::string> warnings;
     const Scene s = load(b, "bad_normals", &warnings);
     ASSERT_EQ(s.meshes.size(), 1u);
     EXPECT_TRUE(s.meshes[0].normals.empty());  // geometric normals used
-    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.NORMAL: non-finite or zero normals; "
-                                           "geometric normals used"), 1u);
+    EXPECT_EQ(
+        warningsContaining(warnings,
+                           "meshes[0].primitives[0].attributes.NORMAL: non-finite or zero normals; "
+                           "geometric normals used"),
+        1u);
   }
   // The same file with good normals keeps them, silently: the check is on the values.
   Builder b;
-  const int normals = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}), kFloat, "VEC3", 3);
+  const int normals =
+      b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1}), kFloat, "VEC3", 3);
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"NORMAL", normals}}}});
   std::vector<std::string> warnings;
   const Scene s = load(b, "good_normals", &warnings);
@@ -459,17 +486,22 @@ TEST(GltfLoader, NegativeOrNonFiniteColoursAreIgnoredWithAWarning) {
   for (const float bad : {-0.5f, std::numeric_limits<float>::infinity()}) {
     SCOPED_TRACE(bad);
     Builder b;
-    const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, bad, 1}), kFloat, "VEC3", 3);
+    const int colours =
+        b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, bad, 1}), kFloat, "VEC3", 3);
     b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
     std::vector<std::string> warnings;
     const Scene s = load(b, "bad_colours", &warnings);
     ASSERT_EQ(s.meshes.size(), 1u);
     EXPECT_TRUE(s.meshes[0].colors.empty());
-    EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.COLOR_0: negative or non-finite "
-                                           "colours; COLOR_0 ignored"), 1u);
+    EXPECT_EQ(
+        warningsContaining(warnings,
+                           "meshes[0].primitives[0].attributes.COLOR_0: negative or non-finite "
+                           "colours; COLOR_0 ignored"),
+        1u);
   }
   Builder b;
-  const int colours = b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0.5f, 1}), kFloat, "VEC3", 3);
+  const int colours =
+      b.accessor(b.view(std::vector<float>{1, 0, 0, 0, 1, 0, 0, 0.5f, 1}), kFloat, "VEC3", 3);
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"COLOR_0", colours}}}});
   std::vector<std::string> warnings;
   const Scene s = load(b, "good_colours", &warnings);
@@ -479,9 +511,11 @@ TEST(GltfLoader, NegativeOrNonFiniteColoursAreIgnoredWithAWarning) {
 }
 
 TEST(GltfLoader, NonFiniteTextureCoordinatesBecomeZeroWithAWarning) {
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   Builder b;
-  const int uv = b.accessor(b.view(std::vector<float>{0.25f, 0.5f, nan, 0.75f, 1.0f, -inf}), kFloat, "VEC2", 3);
+  const int uv = b.accessor(b.view(std::vector<float>{0.25f, 0.5f, nan, 0.75f, 1.0f, -inf}), kFloat,
+                            "VEC2", 3);
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}, {"TEXCOORD_0", uv}}}});
   std::vector<std::string> warnings;
   const Scene s = load(b, "bad_uv", &warnings);
@@ -491,8 +525,10 @@ TEST(GltfLoader, NonFiniteTextureCoordinatesBecomeZeroWithAWarning) {
   EXPECT_EQ(t[0], glm::vec2(0.25f, 0.5f));  // the finite ones kept
   EXPECT_EQ(t[1], glm::vec2(0.0f, 0.75f));
   EXPECT_EQ(t[2], glm::vec2(1.0f, 0.0f));
-  EXPECT_EQ(warningsContaining(warnings, "meshes[0].primitives[0].attributes.TEXCOORD_0: non-finite texture "
-                                         "coordinates replaced by 0"), 1u);
+  EXPECT_EQ(warningsContaining(warnings,
+                               "meshes[0].primitives[0].attributes.TEXCOORD_0: non-finite texture "
+                               "coordinates replaced by 0"),
+            1u);
 }
 
 TEST(GltfLoader, PointAndLinePrimitivesAreSkippedAndNamed) {
@@ -503,7 +539,8 @@ TEST(GltfLoader, PointAndLinePrimitivesAreSkippedAndNamed) {
   std::vector<std::string> warnings;
   const Scene s = load(b, "lines_only", &warnings);
   EXPECT_EQ(s.triangleCount(), 0u);
-  EXPECT_EQ(warningsContaining(warnings, "meshes[0]: point and line primitives skipped"), 1u);  // once per mesh
+  // once per mesh
+  EXPECT_EQ(warningsContaining(warnings, "meshes[0]: point and line primitives skipped"), 1u);
 }
 
 TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
@@ -517,7 +554,9 @@ TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
   const Scene s = load(b, "singular", &warnings);
   ASSERT_EQ(s.instances.size(), 2u);
   EXPECT_EQ(s.instances[1].transform.pointToWorld({0, 0, 0}).x, -3.0);  // node 2's placement kept
-  EXPECT_EQ(warningsContaining(warnings, "nodes[1]: a singular instance transform; that placement skipped"), 1u);
+  EXPECT_EQ(warningsContaining(warnings,
+                               "nodes[1]: a singular instance transform; that placement skipped"),
+            1u);
   EXPECT_EQ(warningsContaining(warnings, "singular"), 1u);
 }
 
@@ -525,7 +564,9 @@ TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
 // or those chosen by index or name (a name first, else the index it spells).
 TEST(GltfLoader, SceneAndCameraChosenByIndexAndName) {
   Builder b = twoScenesTwoCameras();
-  const auto pick = [&](const GltfLoadOptions& options) { return load(b, "choose", nullptr, options); };
+  const auto pick = [&](const GltfLoadOptions& options) {
+    return load(b, "choose", nullptr, options);
+  };
   const Scene byDefault = pick({});
   EXPECT_EQ(byDefault.triangleCount(), 1u);
   EXPECT_EQ(byDefault.camera.from, glm::vec3(0, 0, 5));
@@ -536,13 +577,16 @@ TEST(GltfLoader, SceneAndCameraChosenByIndexAndName) {
     const Scene s = pick({.camera = side});
     EXPECT_EQ(s.triangleCount(), 1u) << side;
     EXPECT_EQ(s.camera.from, glm::vec3(5, 0, 0)) << side;
-    EXPECT_NEAR(glm::normalize(s.camera.to - s.camera.from).x, -1.0f, 1e-6f) << side;  // looking along −x
+    // looking along −x
+    EXPECT_NEAR(glm::normalize(s.camera.to - s.camera.from).x, -1.0f, 1e-6f) << side;
   }
-  for (const char* front : {"front", "0"}) EXPECT_EQ(pick({.camera = front}).camera.from, glm::vec3(0, 0, 5)) << front;
+  for (const char* front : {"front", "0"})
+    EXPECT_EQ(pick({.camera = front}).camera.from, glm::vec3(0, 0, 5)) << front;
   EXPECT_EQ(pick({.scene = 1, .camera = "side"}).triangleCount(), 2u);
   EXPECT_CONTAINS(loadError(b, "choose", {.scene = 2}), "scene 2 does not exist (2 scenes)");
   EXPECT_CONTAINS(loadError(b, "choose", {.scene = -1}), "scene -1 does not exist");
-  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "top"}), "no camera named or numbered \"top\" (2 cameras)");
+  EXPECT_CONTAINS(loadError(b, "choose", {.camera = "top"}),
+                  "no camera named or numbered \"top\" (2 cameras)");
   EXPECT_CONTAINS(loadError(b, "choose", {.camera = "2"}), "no camera named or numbered \"2\"");
   EXPECT_CONTAINS(loadError(b, "choose", {.scene = 1, .camera = "front"}),
                   "cameras[0]: no node of the scene places this camera");
@@ -550,25 +594,36 @@ TEST(GltfLoader, SceneAndCameraChosenByIndexAndName) {
 
 TEST(GltfLoader, MaterialRule) {
   Builder b;
-  b.doc["extensionsUsed"] = {"KHR_materials_transmission", "KHR_materials_ior", "KHR_materials_emissive_strength"};
-  b.doc["materials"] = Json::array(
-      {{{"pbrMetallicRoughness", {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}}, {"metallicFactor", 0.0}, {"roughnessFactor", 0.5}}}},
-       {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 0.5, 0.5, 1.0}}, {"metallicFactor", 1.0}}}},
-       {{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},
-        {"emissiveFactor", {1.0, 0.5, 0.0}},
-        {"extensions",
-         {{"KHR_materials_transmission", {{"transmissionFactor", 0.75}}},
-          {"KHR_materials_ior", {{"ior", 1.33}}},
-          {"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}}}}},
-       {{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}, {"emissiveFactor", {1, 1, 1}}, {"emissiveTexture", {{"index", 0}}}},
-       {{"pbrMetallicRoughness", {{"baseColorFactor", {1.0, 1.0, 1.0, 0.25}}, {"metallicFactor", 0.0}}}, {"alphaMode", "BLEND"}}});
+  b.doc["extensionsUsed"] = {"KHR_materials_transmission", "KHR_materials_ior",
+                             "KHR_materials_emissive_strength"};
+  b.doc["materials"] =
+      Json::array({{{"pbrMetallicRoughness",
+                     {{"baseColorFactor", {0.5, 0.25, 1.0, 1.0}},
+                      {"metallicFactor", 0.0},
+                      {"roughnessFactor", 0.5}}}},
+                   {{"pbrMetallicRoughness",
+                     {{"baseColorFactor", {1.0, 0.5, 0.5, 1.0}}, {"metallicFactor", 1.0}}}},
+                   {{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}},
+                    {"emissiveFactor", {1.0, 0.5, 0.0}},
+                    {"extensions",
+                     {{"KHR_materials_transmission", {{"transmissionFactor", 0.75}}},
+                      {"KHR_materials_ior", {{"ior", 1.33}}},
+                      {"KHR_materials_emissive_strength", {{"emissiveStrength", 4.0}}}}}},
+                   {{"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}},
+                    {"emissiveFactor", {1, 1, 1}},
+                    {"emissiveTexture", {{"index", 0}}}},
+                   {{"pbrMetallicRoughness",
+                     {{"baseColorFactor", {1.0, 1.0, 1.0, 0.25}}, {"metallicFactor", 0.0}}},
+                    {"alphaMode", "BLEND"}}});
   b.doc["textures"] = Json::array({Json::object()});
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
+  b.single(
+      {{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
   std::vector<std::string> warnings;
   const Scene s = load(b, "materials", &warnings);
   size_t textureWarnings = 0;
   for (const auto& w : warnings)
-    textureWarnings += w.find("1 normal, occlusion or metallic-roughness texture ignored") != std::string::npos;
+    textureWarnings +=
+        w.find("1 normal, occlusion or metallic-roughness texture ignored") != std::string::npos;
   EXPECT_EQ(textureWarnings, 1u);
   ASSERT_EQ(s.materials.size(), 6u);
   EXPECT_EQ(s.meshes[0].material, 1u);
@@ -608,14 +663,20 @@ TEST(GltfLoader, MaterialRule) {
 TEST(GltfLoader, PunctualLightsAndCamera) {
   Builder b;
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
-  b.doc["extensions"] = {{"KHR_lights_punctual",
-                          {{"lights", Json::array({{{"type", "point"}, {"intensity", 2.0}, {"color", {1.0, 0.5, 0.25}}},
-                                                   {{"type", "directional"}, {"intensity", 3.0}}})}}}};
-  b.doc["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.5}, {"znear", 0.1}, {"aspectRatio", 2.0}}}}});
+  b.doc["extensions"] = {
+      {"KHR_lights_punctual",
+       {{"lights",
+         Json::array({{{"type", "point"}, {"intensity", 2.0}, {"color", {1.0, 0.5, 0.25}}},
+                      {{"type", "directional"}, {"intensity", 3.0}}})}}}};
+  b.doc["cameras"] =
+      Json::array({{{"type", "perspective"},
+                    {"perspective", {{"yfov", 0.5}, {"znear", 0.1}, {"aspectRatio", 2.0}}}}});
   b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}});
-  b.doc["nodes"].push_back({{"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  b.doc["nodes"].push_back(
+      {{"translation", {1, 2, 3}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   // Rotated 90° about +x: −z turns to +y... so the light travels up.
-  b.doc["nodes"].push_back({{"rotation", {std::sqrt(0.5), 0, 0, std::sqrt(0.5)}}, {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
+  b.doc["nodes"].push_back({{"rotation", {std::sqrt(0.5), 0, 0, std::sqrt(0.5)}},
+                            {"extensions", {{"KHR_lights_punctual", {{"light", 1}}}}}});
   b.doc["nodes"].push_back({{"translation", {0, 0, 10}}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"] = {0, 1, 2, 3};
   const Scene s = load(b, "lights");
@@ -635,7 +696,8 @@ TEST(GltfLoader, PunctualLightsAndCamera) {
 TEST(GltfLoader, NoCameraNoLightStillRenders) {
   Builder b;
   b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
-  b.single({{"attributes", {{"POSITION", b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0})}}}, {"material", 0}},
+  b.single({{"attributes", {{"POSITION", b.positions({-1, -1, 0, 1, -1, 0, 0, 1, 0})}}},
+            {"material", 0}},
            {{"translation", {5, 5, -5}}});
   const Scene s = load(b, "defaults");
   ASSERT_EQ(s.lights.size(), 1u);
@@ -662,7 +724,8 @@ size_t pixelsApart(Scene a, Scene b) {
 // Two triangles (a tent over the xz plane) and, when `cameraAt` is given, a camera node looking
 // down −z from there; every node under one root translated by `offset`.
 // `bogusBounds` gives POSITION a min/max of 1e30 … 3e30, which the loader must not trust.
-Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, bool bogusBounds = false) {
+Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt,
+                  bool bogusBounds = false) {
   Builder b;
   b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
   const int pos = b.positions({-1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f});
@@ -677,8 +740,10 @@ Builder tentScene(const glm::dvec3& offset, std::optional<glm::dvec3> cameraAt, 
   Json meshNode = {{"mesh", 0}};
   b.doc["nodes"] = Json::array({root, meshNode});
   if (cameraAt) {
-    b.doc["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"znear", 0.1}}}}});
-    b.doc["nodes"].push_back({{"translation", {cameraAt->x, cameraAt->y, cameraAt->z}}, {"camera", 0}});
+    b.doc["cameras"] =
+        Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 0.9}, {"znear", 0.1}}}}});
+    b.doc["nodes"].push_back(
+        {{"translation", {cameraAt->x, cameraAt->y, cameraAt->z}}, {"camera", 0}});
     b.doc["nodes"][0]["children"].push_back(2);
   }
   b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
@@ -705,13 +770,15 @@ TEST(GltfLoader, FarSceneIsRecentredOnItsCamera) {
   EXPECT_EQ(kept.origin, glm::dvec3(0.0));
   const size_t asWritten = pixelsApart(nearScene, kept);
   EXPECT_GT(asWritten, 64u * 48u / 20u);
-  std::printf("at 3e6: %zu of 3072 pixels apart re-centred, %zu as written\n", recentred, asWritten);
+  std::printf("at 3e6: %zu of 3072 pixels apart re-centred, %zu as written\n", recentred,
+              asWritten);
 }
 
 TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsGeometry) {
   const glm::dvec3 far(-1e5, 4e5, 2.5e5);
   Builder nearFile = tentScene({0, 0, 0}, std::nullopt), farFile = tentScene(far, std::nullopt);
-  const Scene nearScene = load(nearFile, "tent-near-nocam"), farScene = load(farFile, "tent-far-nocam");
+  const Scene nearScene = load(nearFile, "tent-near-nocam"),
+              farScene = load(farFile, "tent-far-nocam");
   // The centre of the decoded positions' box (floats, so −0.6f, not −0.6), moved by the node.
   const glm::dvec3 lo(-1.0, double(-0.6f), double(-0.8f)), hi(1.0, double(0.7f), 0.0);
   const glm::dvec3 center = far + (0.5 * lo + 0.5 * hi);
@@ -725,10 +792,12 @@ TEST(GltfLoader, FarSceneWithoutACameraIsRecentredOnItsGeometry) {
 TEST(GltfLoader, UnusedOrUnusableVerticesDoNotMoveTheScene) {
   // The tent near the origin, plus vertices no triangle uses: one far out, one NaN (first, where
   // a running min would keep it) and one infinite. Only the used, usable ones decide the centre.
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN(),
+              inf = std::numeric_limits<float>::infinity();
   Builder b;
   b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}});
-  const int pos = b.positions({nan, 0, 0, -1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f, 1e7f, 0, 0, inf, 0, 0});
+  const int pos = b.positions({nan, 0,    0,     -1,    -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f,
+                               0,   0.3f, -0.6f, -0.8f, 1e7f,  0, 0, inf,  0,     0});
   const int ind = b.accessor(b.view(std::vector<uint16_t>{1, 2, 3, 2, 4, 3}), kUShort, "SCALAR", 6);
   b.single({{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}});
   const Scene s = load(b, "tent-stray-vertices");
@@ -736,12 +805,16 @@ TEST(GltfLoader, UnusedOrUnusableVerticesDoNotMoveTheScene) {
   ASSERT_EQ(s.meshes.size(), 1u);
   EXPECT_EQ(s.meshes[0].triangles.size(), 2u);
   EXPECT_EQ(s.meshes[0].positions[1], glm::vec3(-1, -0.5f, 0));  // kept as written
-  // The same moved to 1e7: re-centred on the tent alone (x spacing there is 1: the .5 would be lost).
+  // The same moved to 1e7: re-centred on the tent alone (x spacing there is 1: the .5 would be
+  // lost).
   Builder far;
   far.doc["materials"] = b.doc["materials"];
-  const int fpos = far.positions({nan, 0, 0, -1, -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f, 0, 0.3f, -0.6f, -0.8f, 3e7f, 0, 0, inf, 0, 0});
-  const int find = far.accessor(far.view(std::vector<uint16_t>{1, 2, 3, 2, 4, 3}), kUShort, "SCALAR", 6);
-  far.single({{"attributes", {{"POSITION", fpos}}}, {"indices", find}, {"material", 0}}, {{"translation", {1e7, 0, 0}}});
+  const int fpos = far.positions({nan, 0,    0,     -1,    -0.5f, 0, 0, 0.7f, -0.4f, 1, -0.5f,
+                                  0,   0.3f, -0.6f, -0.8f, 3e7f,  0, 0, inf,  0,     0});
+  const int find =
+      far.accessor(far.view(std::vector<uint16_t>{1, 2, 3, 2, 4, 3}), kUShort, "SCALAR", 6);
+  far.single({{"attributes", {{"POSITION", fpos}}}, {"indices", find}, {"material", 0}},
+             {{"translation", {1e7, 0, 0}}});
   const Scene moved = load(far, "tent-stray-vertices-far");
   EXPECT_NEAR(moved.origin.x, 1e7, 1e-6);
   EXPECT_NEAR(moved.origin.y, 0.5 * (double(-0.6f) + double(0.7f)), 1e-12);
@@ -750,7 +823,8 @@ TEST(GltfLoader, UnusedOrUnusableVerticesDoNotMoveTheScene) {
 }
 
 TEST(GltfLoader, AccessorBoundsDoNotMoveTheScene) {
-  // min/max of 1e30 … 3e30 over vertices near the origin: the decoded positions decide, not the file's claim.
+  // min/max of 1e30 … 3e30 over vertices near the origin: the decoded positions decide, not the
+  // file's claim.
   Builder bogus = tentScene({0, 0, 0}, std::nullopt, /*bogusBounds=*/true);
   const Scene s = load(bogus, "tent-bogus-bounds");
   EXPECT_EQ(s.origin, glm::dvec3(0.0));
@@ -761,8 +835,10 @@ TEST(GltfLoader, AccessorBoundsDoNotMoveTheScene) {
   Builder q;
   q.doc["extensionsUsed"] = {"KHR_mesh_quantization"};
   q.doc["extensionsRequired"] = {"KHR_mesh_quantization"};
-  const int pos = q.accessor(q.view(std::vector<uint16_t>{0, 0, 0, 0, 65535, 0, 0, 0, 0, 65535, 0, 0, 65535, 65535, 0, 0}, 8),
-                             kUShort, "VEC3", 4, /*normalized=*/true);
+  const int pos = q.accessor(
+      q.view(std::vector<uint16_t>{0, 0, 0, 0, 65535, 0, 0, 0, 0, 65535, 0, 0, 65535, 65535, 0, 0},
+             8),
+      kUShort, "VEC3", 4, /*normalized=*/true);
   q.doc["accessors"][pos]["min"] = {0, 0, 0};
   q.doc["accessors"][pos]["max"] = {65535, 65535, 0};
   const int ind = q.accessor(q.view(std::vector<uint16_t>{0, 1, 2, 1, 3, 2}), kUShort, "SCALAR", 6);
@@ -781,19 +857,24 @@ TEST(GltfLoader, FarGltfPlacedByAFarJsonSceneKeepsItsPrecision) {
   auto sceneAt = [&](const glm::dvec3& offset, const std::string& name) {
     Builder b = tentScene(offset, std::nullopt);
     const fs::path gltf = b.write(name);
-    const fs::path json = gltf.parent_path() / ("rt_gltf_" + std::to_string(::getpid()) + "_" + name + ".json");
+    const fs::path json =
+        gltf.parent_path() / ("rt_gltf_" + std::to_string(::getpid()) + "_" + name + ".json");
     const glm::dvec3 from = offset + eye, to = offset + eye - glm::dvec3(0, 0, 1);
-    std::ofstream(json) << Json{{"camera", {{"from", {from.x, from.y, from.z}}, {"to", {to.x, to.y, to.z}}, {"fov_y", 51.6}}},
-                                {"lights", Json::array({{{"type", "point"}, {"position", {from.x, from.y, from.z}}}})},
-                                {"objects", Json::array({{{"type", "mesh"}, {"file", gltf.filename().string()}}})}}
-                                   .dump();
+    std::ofstream(json)
+        << Json{{"camera",
+                 {{"from", {from.x, from.y, from.z}}, {"to", {to.x, to.y, to.z}}, {"fov_y", 51.6}}},
+                {"lights",
+                 Json::array({{{"type", "point"}, {"position", {from.x, from.y, from.z}}}})},
+                {"objects", Json::array({{{"type", "mesh"}, {"file", gltf.filename().string()}}})}}
+               .dump();
     std::vector<std::string> warnings;
     Scene s = loadScene(json, warnings);
     fs::remove(gltf);
     fs::remove(json);
     return s;
   };
-  const Scene nearScene = sceneAt({0, 0, 0}, "json-tent-near"), farScene = sceneAt(far, "json-tent-far");
+  const Scene nearScene = sceneAt({0, 0, 0}, "json-tent-near"),
+              farScene = sceneAt(far, "json-tent-far");
   EXPECT_EQ(nearScene.origin, glm::dvec3(0.0));
   EXPECT_EQ(farScene.origin, far + eye);
   const size_t apart = pixelsApart(nearScene, farScene);
@@ -803,16 +884,22 @@ TEST(GltfLoader, FarGltfPlacedByAFarJsonSceneKeepsItsPrecision) {
 
 TEST(GltfLoader, JsonSceneLoadsGltfDirectlyAndAsAMeshObject) {
   Builder b;
-  b.doc["materials"] = Json::array({{{"name", "red"}, {"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}}}}});
-  b.single({{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
+  b.doc["materials"] = Json::array(
+      {{{"name", "red"},
+        {"pbrMetallicRoughness", {{"baseColorFactor", {1, 0, 0, 1}}, {"metallicFactor", 0.0}}}}});
+  b.single(
+      {{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
   const fs::path gltf = b.write("wired");
   const fs::path dir = gltf.parent_path();
   const fs::path json = dir / ("rt_gltf_" + std::to_string(::getpid()) + "_wired.json");
-  std::ofstream(json) << Json{{"materials", {{"white", {{"diffuse", {1, 1, 1}}}}}},
-                              {"objects",
-                               {{{"type", "mesh"}, {"file", gltf.filename().string()}, {"transform", Json::array({{{"translate", {10, 0, 0}}}})}},
-                                {{"type", "mesh"}, {"file", gltf.filename().string()}, {"material", "white"}}}}}
-                                 .dump();
+  std::ofstream(json)
+      << Json{{"materials", {{"white", {{"diffuse", {1, 1, 1}}}}}},
+              {"objects",
+               {{{"type", "mesh"},
+                 {"file", gltf.filename().string()},
+                 {"transform", Json::array({{{"translate", {10, 0, 0}}}})}},
+                {{"type", "mesh"}, {"file", gltf.filename().string()}, {"material", "white"}}}}}
+             .dump();
   std::vector<std::string> warnings;
   Scene direct, viaJson;
   std::string error;

@@ -35,16 +35,20 @@ std::string encodePng(int width, int height, int channels, const std::vector<uin
     return {};
   }
   png_set_write_fn(
-      png, &out, [](png_structp p, png_bytep data, png_size_t n) {
-        static_cast<std::string*>(png_get_io_ptr(p))->append(reinterpret_cast<const char*>(data), n);
+      png, &out,
+      [](png_structp p, png_bytep data, png_size_t n) {
+        static_cast<std::string*>(png_get_io_ptr(p))
+            ->append(reinterpret_cast<const char*>(data), n);
       },
       nullptr);
-  const int types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB, PNG_COLOR_TYPE_RGBA};
-  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, types[channels - 1], PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  const int types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                       PNG_COLOR_TYPE_RGBA};
+  png_set_IHDR(png, info, png_uint_32(width), png_uint_32(height), 8, types[channels - 1],
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
   for (int y = 0; y < height; ++y)
-    png_write_row(png, const_cast<png_bytep>(samples.data() + size_t(y) * size_t(width) * size_t(channels)));
+    png_write_row(
+        png, const_cast<png_bytep>(samples.data() + size_t(y) * size_t(width) * size_t(channels)));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   return out;
@@ -58,18 +62,22 @@ double srgb(int c) {
 
 // A quad in the z = 0 plane over [x0, x1] × [y0, y1], facing +z, with texture coordinates
 // (0, 0) at the top-left corner and (1, 1) at the bottom-right.
-int quadPrimitive(Builder& b, Json& primitive, float x0, float y0, float x1, float y1, bool withUv = true) {
+int quadPrimitive(Builder& b, Json& primitive, float x0, float y0, float x1, float y1,
+                  bool withUv = true) {
   const int pos = b.positions({x0, y1, 0, x1, y1, 0, x0, y0, 0, x1, y0, 0});
   const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 2, 1, 1, 2, 3}), kUShort, "SCALAR", 6);
   primitive = {{"attributes", {{"POSITION", pos}}}, {"indices", ind}};
-  if (withUv) primitive["attributes"]["TEXCOORD_0"] = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 1, 1}), kFloat, "VEC2", 4);
+  if (withUv)
+    primitive["attributes"]["TEXCOORD_0"] =
+        b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 1, 1}), kFloat, "VEC2", 4);
   return pos;
 }
 
 // An orthographic camera on +z looking down −z, spanning ±xmag × ±ymag.
 void orthoCamera(Builder& b, double xmag, double ymag, double z = 5.0) {
   b.doc["cameras"] = Json::array(
-      {{{"type", "orthographic"}, {"orthographic", {{"xmag", xmag}, {"ymag", ymag}, {"znear", 0.1}, {"zfar", 100.0}}}}});
+      {{{"type", "orthographic"},
+        {"orthographic", {{"xmag", xmag}, {"ymag", ymag}, {"znear", 0.1}, {"zfar", 100.0}}}}});
   b.doc["nodes"].push_back({{"translation", {0, 0, z}}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"].push_back(int(b.doc["nodes"].size()) - 1);
 }
@@ -78,9 +86,7 @@ Json unlitMaterial(Json pbr = Json::object()) {
   return {{"pbrMetallicRoughness", pbr}, {"extensions", {{"KHR_materials_unlit", Json::object()}}}};
 }
 
-void useUnlit(Builder& b) {
-  b.doc["extensionsUsed"].push_back("KHR_materials_unlit");
-}
+void useUnlit(Builder& b) { b.doc["extensionsUsed"].push_back("KHR_materials_unlit"); }
 
 void addPngImage(Builder& b, const std::string& png, int wrapS = 33071, int wrapT = 33071) {
   b.doc["images"] = Json::array({{{"uri", "data:image/png;base64," + base64(png)}}});
@@ -98,7 +104,8 @@ Framebuffer renderAt(Scene scene, int width, int height, const Intersector* with
 
 // The pixel whose centre is nearest world (x, y) under an orthographic view of ±xmag × ±ymag.
 std::pair<int, int> pixelAt(double x, double y, double xmag, double ymag, int width, int height) {
-  return {int(std::floor((x / xmag + 1.0) * 0.5 * width)), int(std::floor((1.0 - y / ymag) * 0.5 * height))};
+  return {int(std::floor((x / xmag + 1.0) * 0.5 * width)),
+          int(std::floor((1.0 - y / ymag) * 0.5 * height))};
 }
 
 bool mapsMention(const std::string& needle) {
@@ -155,10 +162,11 @@ TEST(GltfRender, TexelsAndBilinearBlendsLandAtPredictedPixels) {
   const double t0 = srgb(64), t1 = srgb(255);
   struct Case {
     int wrap;
-    double edge0, edge3;  // pixels 0 and 3 of the 4-wide view
-  } cases[] = {{33071, t0, t1},                                 // clamp: the edge texel alone
-               {10497, 0.75 * t0 + 0.25 * t1, 0.75 * t1 + 0.25 * t0},  // repeat: the far texel wraps in
-               {33648, t0, t1}};                                // mirrored: the texel itself again
+    double edge0, edge3;         // pixels 0 and 3 of the 4-wide view
+  } cases[] = {{33071, t0, t1},  // clamp: the edge texel alone
+                                 // repeat: the far texel wraps in
+               {10497, 0.75 * t0 + 0.25 * t1, 0.75 * t1 + 0.25 * t0},
+               {33648, t0, t1}};  // mirrored: the texel itself again
   for (const Case& c : cases) {
     SCOPED_TRACE(c.wrap);
     Builder b;
@@ -190,7 +198,8 @@ TEST(GltfRender, TextureTransformOffsetsTheLookup) {
   b.doc["extensionsUsed"].push_back("KHR_texture_transform");
   addPngImage(b, encodePng(2, 1, 3, {64, 64, 64, 255, 255, 255}), 10497, 10497);
   b.doc["materials"] = Json::array({unlitMaterial(
-      {{"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0.0}}}}}}}}})});
+      {{"baseColorTexture",
+        {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0.5, 0.0}}}}}}}}})});
   Json prim;
   quadPrimitive(b, prim, -1, -1, 1, 1);
   prim["material"] = 0;
@@ -217,7 +226,8 @@ TEST(GltfRender, MaskCutsOutWhereAlphaIsBelowTheCutoff) {
   orthoCamera(b, 1, 0.25);  // rendered 16 × 4
   const Scene s = load(b, "mask");
   const NaiveIntersector naive(s);
-  for (const Intersector* backend : {static_cast<const Intersector*>(nullptr), static_cast<const Intersector*>(&naive)}) {
+  for (const Intersector* backend :
+       {static_cast<const Intersector*>(nullptr), static_cast<const Intersector*>(&naive)}) {
     const Framebuffer image = renderAt(s, 16, 4, backend);
     for (int x = 0; x < 16; ++x) EXPECT_EQ(image.at(x, 2).x, x < 8 ? 0.0f : 1.0f) << x;
   }
@@ -230,12 +240,16 @@ TEST(GltfRender, SmoothNormalsShadeByTheInterpolatedNormal) {
   const double alpha = 0.5;
   Builder b;
   b.doc["extensionsUsed"] = {"KHR_lights_punctual"};
-  b.doc["extensions"] = {{"KHR_lights_punctual", {{"lights", Json::array({{{"type", "directional"}, {"intensity", std::numbers::pi}}})}}}};
-  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
+  b.doc["extensions"] = {
+      {"KHR_lights_punctual",
+       {{"lights", Json::array({{{"type", "directional"}, {"intensity", std::numbers::pi}}})}}}};
+  b.doc["materials"] = Json::array(
+      {{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}, {"roughnessFactor", 1.0}}}}});
   Json prim;
   quadPrimitive(b, prim, -1, -1, 1, 1, false);
   const float s = float(std::sin(alpha)), c = float(std::cos(alpha));
-  prim["attributes"]["NORMAL"] = b.accessor(b.view(std::vector<float>{-s, 0, c, s, 0, c, -s, 0, c, s, 0, c}), kFloat, "VEC3", 4);
+  prim["attributes"]["NORMAL"] = b.accessor(
+      b.view(std::vector<float>{-s, 0, c, s, 0, c, -s, 0, c, s, 0, c}), kFloat, "VEC3", 4);
   prim["material"] = 0;
   b.single(prim);
   b.doc["nodes"].push_back({{"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
@@ -263,8 +277,12 @@ Framebuffer floorUnder(Json light, int size, double height = 2.0) {
   const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 2, 1, 1, 2, 3}), kUShort, "SCALAR", 6);
   b.single({{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}});
   const Json down = {-std::sqrt(0.5), 0.0, 0.0, std::sqrt(0.5)};  // −90° about x: −z turns to −y
-  b.doc["nodes"].push_back({{"translation", {0.0, height, 0.0}}, {"rotation", down}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
-  b.doc["cameras"] = Json::array({{{"type", "orthographic"}, {"orthographic", {{"xmag", 4.0}, {"ymag", 4.0}, {"znear", 0.1}, {"zfar", 100.0}}}}});
+  b.doc["nodes"].push_back({{"translation", {0.0, height, 0.0}},
+                            {"rotation", down},
+                            {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
+  b.doc["cameras"] = Json::array(
+      {{{"type", "orthographic"},
+        {"orthographic", {{"xmag", 4.0}, {"ymag", 4.0}, {"znear", 0.1}, {"zfar", 100.0}}}}});
   b.doc["nodes"].push_back({{"translation", {0, 5, 0}}, {"rotation", down}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"] = {0, 1, 2};
   return renderAt(load(b, "floor"), size, size);
@@ -283,15 +301,19 @@ TEST(GltfRender, SpotConeFollowsTheSpecsFalloff) {
   // clamp((cos θ − cos outer) / (cos inner − cos outer), 0, 1)², cos θ = 2 / √(4 + ρ²).
   const double inner = 0.3, outer = 0.6;
   const int n = 48;
-  const Framebuffer spot = floorUnder(
-      {{"type", "spot"}, {"intensity", 10.0}, {"spot", {{"innerConeAngle", inner}, {"outerConeAngle", outer}}}}, n);
+  const Framebuffer spot =
+      floorUnder({{"type", "spot"},
+                  {"intensity", 10.0},
+                  {"spot", {{"innerConeAngle", inner}, {"outerConeAngle", outer}}}},
+                 n);
   const Framebuffer point = floorUnder({{"type", "point"}, {"intensity", 10.0}}, n);
   int inside = 0, outside = 0, ramp = 0;
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
       const double r = rho(x, y, n);
       const double cosTheta = 2.0 / std::sqrt(4.0 + r * r);
-      const double t = std::clamp((cosTheta - std::cos(outer)) / (std::cos(inner) - std::cos(outer)), 0.0, 1.0);
+      const double t =
+          std::clamp((cosTheta - std::cos(outer)) / (std::cos(inner) - std::cos(outer)), 0.0, 1.0);
       ASSERT_GT(point.at(x, y).x, 0.0f);
       EXPECT_NEAR(spot.at(x, y).x / point.at(x, y).x, t * t, 1e-4) << x << "," << y;
       inside += t == 1.0;
@@ -307,7 +329,8 @@ TEST(GltfRender, SpotConeFollowsTheSpecsFalloff) {
 TEST(GltfRender, RangeAppliesTheSpecsWindow) {
   // range 3: × clamp(1 − (d/3)⁴, 0, 1), d = √(4 + ρ²); the light reaches ρ = √5 and no farther.
   const int n = 32;
-  const Framebuffer ranged = floorUnder({{"type", "point"}, {"intensity", 10.0}, {"range", 3.0}}, n);
+  const Framebuffer ranged =
+      floorUnder({{"type", "point"}, {"intensity", 10.0}, {"range", 3.0}}, n);
   const Framebuffer open = floorUnder({{"type", "point"}, {"intensity", 10.0}}, n);
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
@@ -340,7 +363,9 @@ TEST(GltfRender, PerspectiveYfovFramesThePredictedRows) {
   quadPrimitive(b, prim, -0.5f, -0.5f, 0.5f, 0.5f, false);
   prim["material"] = 0;
   b.single(prim);
-  b.doc["cameras"] = Json::array({{{"type", "perspective"}, {"perspective", {{"yfov", 2 * std::atan(0.5)}, {"znear", 0.1}, {"aspectRatio", 2.0}}}}});
+  b.doc["cameras"] = Json::array(
+      {{{"type", "perspective"},
+        {"perspective", {{"yfov", 2 * std::atan(0.5)}, {"znear", 0.1}, {"aspectRatio", 2.0}}}}});
   b.doc["nodes"].push_back({{"translation", {0, 0, 2}}, {"camera", 0}});
   b.doc["scenes"][0]["nodes"].push_back(1);
   const Scene s = load(b, "yfov");
@@ -380,7 +405,8 @@ TEST(GltfRender, OrthographicExtentIsTheSameAtAnyDistance) {
 
 TEST(GltfRender, ExposureScalesTheImageByPowersOfTwo) {
   Builder b;
-  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}, {"emissiveFactor", {0.1, 0.2, 0.3}}}});
+  b.doc["materials"] = Json::array(
+      {{{"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}, {"emissiveFactor", {0.1, 0.2, 0.3}}}});
   Json prim;
   quadPrimitive(b, prim, -1, -1, 1, 1, false);
   prim["material"] = 0;
@@ -430,7 +456,8 @@ TEST(GltfRender, SharedMeshIsInstancedAndLandsAtPredictedPixels) {
   EXPECT_EQ(s.storedTriangleCount(), 2u);
   EXPECT_EQ(s.triangleCount(), 6u);
   const NaiveIntersector naive(s);
-  for (const Intersector* backend : {static_cast<const Intersector*>(nullptr), static_cast<const Intersector*>(&naive)}) {
+  for (const Intersector* backend :
+       {static_cast<const Intersector*>(nullptr), static_cast<const Intersector*>(&naive)}) {
     const Framebuffer image = renderAt(s, 64, 64, backend);
     auto lit = [&](double x, double y) {
       const auto [px, py] = pixelAt(x, y, 1, 1, 64, 64);
@@ -446,7 +473,9 @@ TEST(GltfRender, SharedMeshIsInstancedAndLandsAtPredictedPixels) {
 }
 
 TEST(GltfRender, InstancesHaveTheirOwnObjectIds) {
-  const Scene s = quadsPlacedBy({{{"mesh", 0}, {"translation", {-0.5, 0, 0}}}, {{"mesh", 0}, {"translation", {0.5, 0, 0}}}}, {0, 1});
+  const Scene s = quadsPlacedBy(
+      {{{"mesh", 0}, {"translation", {-0.5, 0, 0}}}, {{"mesh", 0}, {"translation", {0.5, 0, 0}}}},
+      {0, 1});
   ASSERT_EQ(s.instances.size(), 2u);
   EXPECT_NE(s.instances[0].objectId, s.instances[1].objectId);
 }
@@ -455,7 +484,9 @@ TEST(GltfRender, HundredTwentyFiveCopiesStoreTheMeshOnce) {
   std::vector<Json> nodes;
   std::vector<int> roots;
   for (int i = 0; i < 125; ++i) {
-    nodes.push_back({{"mesh", 0}, {"translation", {(i % 5) * 0.4 - 0.8, (i / 5 % 5) * 0.4 - 0.8, -(i / 25) * 1.0}}});
+    nodes.push_back(
+        {{"mesh", 0},
+         {"translation", {(i % 5) * 0.4 - 0.8, (i / 5 % 5) * 0.4 - 0.8, -(i / 25) * 1.0}}});
     roots.push_back(i);
   }
   const Scene many = quadsPlacedBy(nodes, roots);
@@ -474,8 +505,10 @@ TEST(GltfRender, GpuInstancingPlacesEveryInstance) {
   Json prim;
   quadPrimitive(b, prim, -0.1f, -0.1f, 0.1f, 0.1f, false);
   prim["material"] = 0;
-  const int t = b.accessor(b.view(std::vector<float>{-0.5f, 0, 0, 0, 0, 0, 0.5f, 0, 0}), kFloat, "VEC3", 3);
-  const int sc = b.accessor(b.view(std::vector<float>{1, 1, 1, 1, 1, 1, 2, 2, 2}), kFloat, "VEC3", 3);
+  const int t =
+      b.accessor(b.view(std::vector<float>{-0.5f, 0, 0, 0, 0, 0, 0.5f, 0, 0}), kFloat, "VEC3", 3);
+  const int sc =
+      b.accessor(b.view(std::vector<float>{1, 1, 1, 1, 1, 1, 2, 2, 2}), kFloat, "VEC3", 3);
   Json node = {{"translation", {0, 0.5, 0}}};
   node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", t}, {"SCALE", sc}};
   b.single(prim, node);
@@ -509,7 +542,8 @@ TEST(GltfRender, OpenImageIoLoadsOnlyForTexturedScenes) {
         if (mapsMention("libOpenImageIO")) std::exit(1);  // an untextured scene loaded the decoder
         Builder textured;
         addPngImage(textured, encodePng(1, 1, 3, {10, 20, 30}));
-        textured.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+        textured.doc["materials"] =
+            Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
         Json prim2;
         quadPrimitive(textured, prim2, -1, -1, 1, 1);
         prim2["material"] = 0;
@@ -527,12 +561,13 @@ TEST(GltfRender, TextureTransformRotatesAsTheSampleExpects) {
   b.doc["extensionsUsed"] = {"KHR_texture_transform"};
   addPngImage(b, encodePng(1, 1, 3, {255, 255, 255}));
   const double theta = 0.392699;
-  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness",
-                                      {{"baseColorTexture",
-                                        {{"index", 0},
-                                         {"extensions",
-                                          {{"KHR_texture_transform",
-                                            {{"rotation", theta}, {"offset", {0.25, 0.5}}, {"scale", {2.0, 3.0}}}}}}}}}}}});
+  b.doc["materials"] = Json::array(
+      {{{"pbrMetallicRoughness",
+         {{"baseColorTexture",
+           {{"index", 0},
+            {"extensions",
+             {{"KHR_texture_transform",
+               {{"rotation", theta}, {"offset", {0.25, 0.5}}, {"scale", {2.0, 3.0}}}}}}}}}}}});
   Json prim;
   quadPrimitive(b, prim, -1, -1, 1, 1);
   prim["material"] = 0;
@@ -540,7 +575,8 @@ TEST(GltfRender, TextureTransformRotatesAsTheSampleExpects) {
   const Scene s = load(b, "rotation");
   const TextureRef& ref = s.materials[1].diffuseTexture;
   ASSERT_TRUE(ref.valid());
-  const glm::vec3 u = ref.uvTransform * glm::vec3(1, 0, 1), v = ref.uvTransform * glm::vec3(0, 1, 1);
+  const glm::vec3 u = ref.uvTransform * glm::vec3(1, 0, 1),
+                  v = ref.uvTransform * glm::vec3(0, 1, 1);
   EXPECT_NEAR(u.x, 0.25 + 2 * std::cos(theta), 1e-6);
   EXPECT_NEAR(u.y, 0.5 - 2 * std::sin(theta), 1e-6);
   EXPECT_NEAR(v.x, 0.25 + 3 * std::sin(theta), 1e-6);

@@ -54,14 +54,16 @@ std::string slurp(const fs::path& p) {
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
-void writeBytes(const fs::path& p, const std::string& bytes) { std::ofstream(p, std::ios::binary) << bytes; }
+void writeBytes(const fs::path& p, const std::string& bytes) {
+  std::ofstream(p, std::ios::binary) << bytes;
+}
 
 class TempDir : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("rt_compare_" + std::to_string(::getpid()) + "_" + info->test_suite_name() + "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("rt_compare_" + std::to_string(::getpid()) + "_" +
+                                        info->test_suite_name() + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -74,7 +76,8 @@ Framebuffer testImage() {
   Framebuffer f(7, 5);
   for (int y = 0; y < f.height; ++y)
     for (int x = 0; x < f.width; ++x)
-      f.at(x, y) = Color(0.1f * float(x) + 0.013f * float(y), float(y) - 2.5f, 1.0f / float(1 + x + 7 * y));
+      f.at(x, y) =
+          Color(0.1f * float(x) + 0.013f * float(y), float(y) - 2.5f, 1.0f / float(1 + x + 7 * y));
   f.at(0, 0) = Color(kInf, -kInf, -0.0f);
   f.at(1, 0) = Color(1e-40f, 65504.0f, 3.0e38f);  // a float denormal, half's largest, beyond half
   f.at(2, 0) = Color(kNaN, 1e-5f, -7.25f);
@@ -94,8 +97,8 @@ void expectRejected(const fs::path& file, const std::string& detail = "") {
 }
 
 // Overwrites the value of a header attribute in an EXR's bytes (name\0type\0size value).
-void patchAttribute(std::string& bytes, const std::string& name, const std::string& type, const void* value,
-                    size_t size) {
+void patchAttribute(std::string& bytes, const std::string& name, const std::string& type,
+                    const void* value, size_t size) {
   const std::string key = name + '\0' + type + '\0';
   const size_t at = bytes.find(key);
   ASSERT_NE(at, std::string::npos) << name;
@@ -118,7 +121,8 @@ TEST_F(ReadExr, FloatRoundTripIsBitExact) {
   ASSERT_EQ(back.pixels.size(), original.pixels.size());
   for (size_t i = 0; i < original.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c)
-      EXPECT_EQ(bitsOf(back.pixels[i][c]), bitsOf(original.pixels[i][c])) << "pixel " << i << " channel " << c;
+      EXPECT_EQ(bitsOf(back.pixels[i][c]), bitsOf(original.pixels[i][c]))
+          << "pixel " << i << " channel " << c;
 }
 
 TEST_F(ReadExr, HalfRoundTripGivesTheHalfValues) {
@@ -151,7 +155,8 @@ TEST_F(ReadExr, ReadsOffsetDataWindowsMixedTypesAndTiles) {
     b[size_t(i)] = uint32_t(100 + i);
   }
   const auto slice = [&](Imf::PixelType type, void* data, size_t size) {
-    return Imf::Slice::Make(type, data, Imath::Box2i({x0, y0}, {x0 + w - 1, y0 + h - 1}), size, size * size_t(w));
+    return Imf::Slice::Make(type, data, Imath::Box2i({x0, y0}, {x0 + w - 1, y0 + h - 1}), size,
+                            size * size_t(w));
   };
   const auto channels = [](Imf::Header& header) {
     header.channels().insert("R", Imf::Channel(Imf::HALF));
@@ -206,7 +211,8 @@ TEST_F(ReadExr, ReadsOffsetDataWindowsMixedTypesAndTiles) {
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
         const int i = y * w + x;  // row 0 of the framebuffer is the data window's top row
-        EXPECT_EQ(f.at(x, y), Color(0.25f * float(i), -1.5f * float(i), float(100 + i))) << x << ", " << y;
+        EXPECT_EQ(f.at(x, y), Color(0.25f * float(i), -1.5f * float(i), float(100 + i)))
+            << x << ", " << y;
       }
   }
 }
@@ -228,7 +234,8 @@ TEST_F(ReadExr, RejectsMissingEmptyAndForeignFiles) {
 
 TEST_F(ReadExr, RejectsTruncatedFiles) {
   Framebuffer image(64, 48);
-  for (size_t i = 0; i < image.pixels.size(); ++i) image.pixels[i] = Color(float(i % 97) / 97.0f, 0.5f, float(i));
+  for (size_t i = 0; i < image.pixels.size(); ++i)
+    image.pixels[i] = Color(float(i % 97) / 97.0f, 0.5f, float(i));
   const fs::path whole = dir_ / "whole.exr";
   rt::writeImage(whole, image);
   ASSERT_NO_THROW(rt::readExr(whole));
@@ -251,8 +258,10 @@ TEST_F(ReadExr, RejectsFilesWithoutRgb) {
     header.channels().insert("R", Imf::Channel(Imf::FLOAT));
     std::vector<float> y(16, 0.5f);
     Imf::FrameBuffer fb;
-    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), sizeof(float), 4 * sizeof(float)));
-    fb.insert("R", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), sizeof(float), 4 * sizeof(float)));
+    fb.insert("Y", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), sizeof(float),
+                              4 * sizeof(float)));
+    fb.insert("R", Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(y.data()), sizeof(float),
+                              4 * sizeof(float)));
     Imf::OutputFile out(file.c_str(), header);
     out.setFrameBuffer(fb);
     out.writePixels(4);
@@ -299,7 +308,8 @@ TEST_F(ReadExr, RejectsHostileHeaders) {
     Imf::FrameBuffer fb;
     char* base = reinterpret_cast<char*>(pixels.data());
     for (int c = 0; c < 3; ++c)
-      fb.insert(std::string(1, "RGB"[c]), Imf::Slice(Imf::FLOAT, base + 4 * c, sizeof(Color), 4 * sizeof(Color)));
+      fb.insert(std::string(1, "RGB"[c]),
+                Imf::Slice(Imf::FLOAT, base + 4 * c, sizeof(Color), 4 * sizeof(Color)));
     Imf::TiledOutputFile out(tiled.c_str(), header);
     out.setFrameBuffer(fb);
     out.writeTiles(0, 3, 0, 3);
@@ -360,7 +370,7 @@ TEST(CompareImages, OnePerturbedPixel) {
 TEST(CompareImages, CountsPixelsNotChannels) {
   const Framebuffer a = gradient(8, 8);
   Framebuffer b = a;
-  b.at(1, 1) += Color(0.1f, 0.1f, 0.1f);   // three channels over: one pixel
+  b.at(1, 1) += Color(0.1f, 0.1f, 0.1f);  // three channels over: one pixel
   b.at(2, 5).z += 0.2f;                   // the worst
   b.at(3, 3).y += 0.0001f;                // under the tolerance
   const rt::ImageComparison c = rt::compareImages(b, a, 1e-2);
@@ -376,7 +386,8 @@ TEST(CompareImages, NaNIsAnInfiniteDifference) {
   for (bool inReference : {false, true}) {
     Framebuffer b = a;
     b.at(4, 2).y = kNaN;
-    const rt::ImageComparison c = inReference ? rt::compareImages(a, b, 1e-3) : rt::compareImages(b, a, 1e-3);
+    const rt::ImageComparison c =
+        inReference ? rt::compareImages(a, b, 1e-3) : rt::compareImages(b, a, 1e-3);
     EXPECT_EQ(c.pixelsOver, 1u);
     EXPECT_EQ(c.maxAbs, std::numeric_limits<double>::infinity());
     EXPECT_EQ(c.worstX, 4);
@@ -414,11 +425,14 @@ TEST(Describe, OneLineWithTheFigures) {
   c.maxAbs = 3.4e-4;
   c.worstX = 12;
   c.worstY = 40;
-  EXPECT_EQ(rt::describe(c, "REF", 1e-3), "compare REF: RMSE 1.2e-05, max |Δ| 3.4e-04 at (12, 40), 0.00% of pixels (0) over 1e-03");
+  EXPECT_EQ(
+      rt::describe(c, "REF", 1e-3),
+      "compare REF: RMSE 1.2e-05, max |Δ| 3.4e-04 at (12, 40), 0.00% of pixels (0) over 1e-03");
   c.pixelsOver = 3;
   c.fractionOver = 3.0 / 19200.0;
   EXPECT_EQ(rt::describe(c, "a/b.exr", 2.5e-4),
-            "compare a/b.exr: RMSE 1.2e-05, max |Δ| 3.4e-04 at (12, 40), 0.02% of pixels (3) over 2.5e-04");
+            "compare a/b.exr: RMSE 1.2e-05, max |Δ| 3.4e-04 at (12, 40), 0.02% of pixels (3) over "
+            "2.5e-04");
   EXPECT_EQ(rt::describe(rt::ImageComparison{}, "REF", 0.0),
             "compare REF: RMSE 0.0e+00, max |Δ| 0.0e+00, 0.00% of pixels (0) over 0e+00");
 }
@@ -446,7 +460,8 @@ double readTolerance(const fs::path& file) {
     if (line.empty() || line[0] == '#') continue;
     size_t used = 0;
     const double t = std::stod(line, &used);
-    if (line.find_first_not_of(" \t\r", used) != std::string::npos) throw std::runtime_error("junk in " + file.string());
+    if (line.find_first_not_of(" \t\r", used) != std::string::npos)
+      throw std::runtime_error("junk in " + file.string());
     return t;
   }
   throw std::runtime_error("no tolerance in " + file.string());
@@ -487,8 +502,9 @@ TEST(RegressionPin, ScenesRenderAsTheirPins) {
     toleranceFile.replace_extension(".tolerance");
     const double tolerance = readTolerance(toleranceFile);
     // A reference worth the name is not flat.
-    const auto [lo, hi] = std::minmax_element(reference.pixels.begin(), reference.pixels.end(),
-                                              [](const Color& a, const Color& b) { return a.x + a.y + a.z < b.x + b.y + b.z; });
+    const auto [lo, hi] = std::minmax_element(
+        reference.pixels.begin(), reference.pixels.end(),
+        [](const Color& a, const Color& b) { return a.x + a.y + a.z < b.x + b.y + b.z; });
     ASSERT_GT(hi->x + hi->y + hi->z, lo->x + lo->y + lo->z + 0.5f);
 
     std::vector<std::string> warnings;
@@ -504,9 +520,9 @@ TEST(RegressionPin, ScenesRenderAsTheirPins) {
 }
 
 // The pins' independent check: rendered by the naive backend in double with the watertight test,
-// the accuracy reference, each pin matches to a few float roundings wherever a pixel's rays take the
-// same path; a path that flips (a silhouette, a shadow or refraction edge met within rounding) may
-// differ by anything, and such pixels are few.
+// the accuracy reference, each pin matches to a few float roundings wherever a pixel's rays take
+// the same path; a path that flips (a silhouette, a shadow or refraction edge met within rounding)
+// may differ by anything, and such pixels are few.
 TEST(RegressionPin, PinsAgreeWithTheDoubleNaiveReference) {
   const std::vector<fs::path> refs = referenceImages();
   ASSERT_GE(refs.size(), 2u);
@@ -523,9 +539,11 @@ TEST(RegressionPin, PinsAgreeWithTheDoubleNaiveReference) {
     const rt::NaiveIntersector naive(scene, naiveDouble);
     const Framebuffer reference = rt::render(scene, naive).image;
     // 1e-4 is far above float rounding in shading (1e-6) and below one 8-bit sRGB step (>= 3e-4);
-    // the pixels whose path flips get 0.1% of the image, the bound the mesh-scene backend tests use.
+    // the pixels whose path flips get 0.1% of the image, the bound the mesh-scene backend tests
+    // use.
     const rt::ImageComparison c = rt::compareImages(pin, reference, 1e-4);
-    std::printf("%s\n", rt::describe(c, ref.filename().string() + " against naive double", 1e-4).c_str());
+    std::printf("%s\n",
+                rt::describe(c, ref.filename().string() + " against naive double", 1e-4).c_str());
     EXPECT_LE(c.pixelsOver, pin.pixels.size() / 1000) << rt::describe(c, ref.string(), 1e-4);
     EXPECT_LT(c.rmse, 1e-3) << rt::describe(c, ref.string(), 1e-4);
   }
@@ -544,14 +562,15 @@ class CompareCli : public TempDir {
 
   Result run(const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = std::string(RT_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const std::string command =
+        std::string(RT_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
     const int raw = std::system(command.c_str());
     return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out) + slurp(err)};
   }
 
   std::string renderArgs() const {
-    return "render " + (kSource / "scenes" / "whitted.json").string() + " --width 160 --height 120 -q -o " +
-           (dir_ / "x.exr").string();
+    return "render " + (kSource / "scenes" / "whitted.json").string() +
+           " --width 160 --height 120 -q -o " + (dir_ / "x.exr").string();
   }
   const fs::path reference_ = kReferences / "whitted-160x120.exr";
 };
@@ -577,6 +596,7 @@ TEST_F(CompareCli, OnePixelOffExitsThreeAndSaysWhere) {
   EXPECT_EQ(r.status, 3) << r.output;
   EXPECT_NE(r.output.find("compare "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("perturbed.exr: RMSE "), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("max |Δ| 5.0e-01 at (37, 51), 0.01% of pixels (1) over 1e-04"), std::string::npos)
+  EXPECT_NE(r.output.find("max |Δ| 5.0e-01 at (37, 51), 0.01% of pixels (1) over 1e-04"),
+            std::string::npos)
       << r.output;
 }

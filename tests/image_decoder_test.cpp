@@ -133,8 +133,8 @@ std::string run(const std::string& command, int& status) {
   const float exact = float(c) / float(max);
   if (actual >= std::nextafter(exact, 0.0f) && actual <= std::nextafter(exact, 2.0f))
     return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << actual << " is not within one ulp of " << c << " / "
-                                       << max << " = " << exact;
+  return ::testing::AssertionFailure()
+         << actual << " is not within one ulp of " << c << " / " << max << " = " << exact;
 }
 
 ::testing::AssertionResult isUnorm8(glm::vec4 actual, int r, int g, int b, int a) {

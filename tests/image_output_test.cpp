@@ -62,8 +62,8 @@ uint32_t bitsOf(float f) {
 // Known values: the interesting ones first, then a deterministic spread.
 Framebuffer sampleImage(int w, int h) {
   Framebuffer fb(w, h);
-  const float special[] = {0.0f, 1.0f, 0.5f, 0.18f, -0.25f, 2.0f, kNaN, kInf, -kInf,
-                           0.0031308f, 0.001f, -0.0f, 1e-30f, 1e30f, 0.7f};
+  const float special[] = {0.0f,  1.0f,       0.5f,   0.18f, -0.25f, 2.0f,  kNaN, kInf,
+                           -kInf, 0.0031308f, 0.001f, -0.0f, 1e-30f, 1e30f, 0.7f};
   const size_t nSpecial = sizeof special / sizeof special[0];
   uint32_t state = 12345u;
   for (size_t i = 0; i < fb.pixels.size(); ++i)
@@ -112,12 +112,12 @@ TEST(EncodeSrgb8, HandComputedValues) {
 }
 
 TEST(EncodeSrgb8, LinearSegmentAndBoundary) {
-  EXPECT_EQ(encodeSrgb8(0.0031308f), 10);   // 12.92·x = 0.040450 → 10.31 on both sides
+  EXPECT_EQ(encodeSrgb8(0.0031308f), 10);  // 12.92·x = 0.040450 → 10.31 on both sides
   EXPECT_EQ(encodeSrgb8(0.0031307f), 10);
   EXPECT_EQ(encodeSrgb8(0.0031309f), 10);
-  EXPECT_EQ(encodeSrgb8(0.001f), 3);        // linear: 3.29; the power curve would give 1
-  EXPECT_EQ(encodeSrgb8(0.0001f), 0);       // 0.33
-  EXPECT_EQ(encodeSrgb8(0.0002f), 1);       // 0.66
+  EXPECT_EQ(encodeSrgb8(0.001f), 3);   // linear: 3.29; the power curve would give 1
+  EXPECT_EQ(encodeSrgb8(0.0001f), 0);  // 0.33
+  EXPECT_EQ(encodeSrgb8(0.0002f), 1);  // 0.66
 }
 
 // The table encoder against the formula: every 257th float in [0, 1], and 64 floats on each
@@ -266,7 +266,8 @@ ExrData readExr(const fs::path& p, Imf::PixelType as) {
   d.width = dw.max.x - dw.min.x + 1;
   d.height = dw.max.y - dw.min.y + 1;
   d.compression = file.header().compression();
-  for (auto it = file.header().begin(); it != file.header().end(); ++it) d.attributes.insert(it.name());
+  for (auto it = file.header().begin(); it != file.header().end(); ++it)
+    d.attributes.insert(it.name());
   const char* names[3] = {"R", "G", "B"};
   Imf::FrameBuffer fb;
   const size_t n = size_t(d.width) * size_t(d.height);
@@ -294,8 +295,8 @@ ExrData readExr(const fs::path& p, Imf::PixelType as) {
 
 // Only the attributes every EXR must have: nothing dated, nothing that differs between runs.
 const std::set<std::string> kRequiredAttributes = {
-    "channels", "compression", "dataWindow", "displayWindow", "lineOrder",
-    "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth"};
+    "channels",  "compression",      "dataWindow",         "displayWindow",
+    "lineOrder", "pixelAspectRatio", "screenWindowCenter", "screenWindowWidth"};
 
 TEST_F(ImageOutputTest, ExrFloatRoundTripIsBitIdentical) {
   const Framebuffer fb = sampleImage(6, 4);

@@ -37,9 +37,13 @@ std::vector<Backend> backends() {
   naiveDouble.precision = rt::Precision::Double;
   return {
       {"embree", [](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s); }},
-      {"embree robust", [robust](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s, robust); }},
+      {"embree robust",
+       [robust](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s, robust); }},
       {"naive float", [](const rt::Scene& s) { return std::make_unique<rt::NaiveIntersector>(s); }},
-      {"naive double", [naiveDouble](const rt::Scene& s) { return std::make_unique<rt::NaiveIntersector>(s, naiveDouble); }},
+      {"naive double",
+       [naiveDouble](const rt::Scene& s) {
+         return std::make_unique<rt::NaiveIntersector>(s, naiveDouble);
+       }},
   };
 }
 
@@ -62,20 +66,23 @@ rt::TriangleMesh unitQuad(uint32_t material = 0) {
 rt::TriangleMesh lopsidedOctahedron() {
   rt::TriangleMesh m;
   m.name = "octahedron";
-  m.positions = {vec3(1.3f, 0.1f, 0), vec3(-0.8f, 0, 0.1f), vec3(0.2f, 1.1f, 0),
+  m.positions = {vec3(1.3f, 0.1f, 0),  vec3(-0.8f, 0, 0.1f),   vec3(0.2f, 1.1f, 0),
                  vec3(0, -0.7f, 0.2f), vec3(0.1f, 0.3f, 0.9f), vec3(-0.3f, 0, -1.0f)};
-  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  m.triangles = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4},
+                 {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
   for (const vec3& p : m.positions) m.normals.push_back(glm::normalize(p));
   return m;
 }
 
 // What a loader baking one placement writes: world-space float vertices, normals by the inverse
 // transpose, and the winding swapped when the transform mirrors.
-rt::TriangleMesh bake(const rt::TriangleMesh& mesh, const rt::AffineTransform& worldFromObject, uint32_t objectId) {
+rt::TriangleMesh bake(const rt::TriangleMesh& mesh, const rt::AffineTransform& worldFromObject,
+                      uint32_t objectId) {
   rt::TriangleMesh baked = mesh;
   baked.instanced = false;
   baked.objectId = objectId;
-  for (size_t i = 0; i < mesh.positions.size(); ++i) baked.positions[i] = vec3(worldFromObject.pointToWorld(dvec3(mesh.positions[i])));
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    baked.positions[i] = vec3(worldFromObject.pointToWorld(dvec3(mesh.positions[i])));
   for (size_t i = 0; i < mesh.normals.size(); ++i)
     baked.normals[i] = vec3(glm::normalize(worldFromObject.normalToWorld(dvec3(mesh.normals[i]))));
   if (worldFromObject.determinant() < 0.0)
@@ -84,7 +91,9 @@ rt::TriangleMesh bake(const rt::TriangleMesh& mesh, const rt::AffineTransform& w
 }
 
 dmat4 translate(dvec3 t) { return glm::translate(dmat4(1.0), t); }
-dmat4 rotate(double degrees, dvec3 axis) { return glm::rotate(dmat4(1.0), glm::radians(degrees), glm::normalize(axis)); }
+dmat4 rotate(double degrees, dvec3 axis) {
+  return glm::rotate(dmat4(1.0), glm::radians(degrees), glm::normalize(axis));
+}
 dmat4 scale(dvec3 s) { return glm::scale(dmat4(1.0), s); }
 
 // A ray that reaches `target` at t = 5 exactly (in real arithmetic) coming along `direction`.
@@ -130,21 +139,24 @@ TEST(Instancing, HitsLandWherePredicted) {
       const rt::AffineTransform& worldFromObject = s.instances[i].transform;
       for (const Aim& aim : aims) {
         rt::Hit hit;
-        ASSERT_TRUE(intersector->intersect(rayTo(worldFromObject.pointToWorld(aim.object), placements[i].direction), hit));
+        ASSERT_TRUE(intersector->intersect(
+            rayTo(worldFromObject.pointToWorld(aim.object), placements[i].direction), hit));
         EXPECT_EQ(hit.kind, rt::ShapeKind::Triangle);
         EXPECT_EQ(hit.instance, i);
         EXPECT_EQ(hit.shape, 0u);
         EXPECT_EQ(hit.prim, aim.prim);
         // The ray's origin (|coordinates| < 8) rounds to float by ≤ 4.8e-7 per axis, which moves t
-        // by ≤ 1e-6 for these rays (|d·n| ≥ 0.97|d|); the tests round t a few times more (ULP of 5 is
-        // 4.8e-7): 5e-6, ten ULPs, and far below any wrong transform's misplacement (≥ 0.1 here).
+        // by ≤ 1e-6 for these rays (|d·n| ≥ 0.97|d|); the tests round t a few times more (ULP of 5
+        // is 4.8e-7): 5e-6, ten ULPs, and far below any wrong transform's misplacement (≥ 0.1
+        // here).
         EXPECT_NEAR(hit.t, 5.0f, 5e-6f);
         EXPECT_NEAR(hit.u, aim.u, 1e-5f);
         EXPECT_NEAR(hit.v, aim.v, 1e-5f);
       }
       // Just outside the quad's x = 1 edge (in object space): nothing there.
       rt::Hit miss;
-      EXPECT_FALSE(intersector->intersect(rayTo(worldFromObject.pointToWorld({1.05, 0.5, 0}), placements[i].direction), miss));
+      EXPECT_FALSE(intersector->intersect(
+          rayTo(worldFromObject.pointToWorld({1.05, 0.5, 0}), placements[i].direction), miss));
     }
   }
 }
@@ -173,8 +185,7 @@ rt::Scene octahedraScene(bool instanced) {
   b.plane(vec3(0, -1.2f, 0), vec3(0, 1, 0), "floor");  // object 0; the octahedra are 1 to 4
 
   const dmat4 placements[] = {
-      translate({-2.4, 0, 0}),
-      rotate(37, {1, 1, 0.3}),
+      translate({-2.4, 0, 0}), rotate(37, {1, 1, 0.3}),
       translate({2.3, 0.2, 0.4}) * scale({0.7, 0.7, 0.7}),
       translate({0.3, 1.6, -1.5}) * rotate(20, {0, 0, 1}) * scale({1, -1, 1}),  // mirrored
   };
@@ -182,8 +193,10 @@ rt::Scene octahedraScene(bool instanced) {
   const uint32_t prototype = instanced ? b.instancedMesh(mesh, "shiny") : 0;
   for (const dmat4& placement : placements) {
     const rt::AffineTransform worldFromObject(placement);
-    if (instanced) b.instance(prototype, worldFromObject);
-    else b.mesh(bake(mesh, worldFromObject, 0), "shiny");  // the builder gives the id
+    if (instanced)
+      b.instance(prototype, worldFromObject);
+    else
+      b.mesh(bake(mesh, worldFromObject, 0), "shiny");  // the builder gives the id
   }
   return b.build();
 }
@@ -210,13 +223,15 @@ TEST(Instancing, InstancedAndBakedRenderAlike) {
       for (int x = 0; x < a.image.width; ++x) {
         for (int c = 0; c < 3; ++c) {
           const double want = b.image.at(x, y)[c];
-          worst = std::max(worst, std::abs(a.image.at(x, y)[c] - want) / std::max(1.0, std::abs(want)));
+          worst =
+              std::max(worst, std::abs(a.image.at(x, y)[c] - want) / std::max(1.0, std::abs(want)));
         }
         EXPECT_EQ(a.aovs.at(x, y).id, b.aovs.at(x, y).id) << "pixel " << x << ", " << y;
         ++pixelsOf[a.aovs.at(x, y).id];
       }
     EXPECT_LE(worst, 2e-5);
-    for (uint32_t id = 0; id <= 4; ++id) EXPECT_GT(pixelsOf[id], 20) << "object " << id << " is in view";
+    for (uint32_t id = 0; id <= 4; ++id)
+      EXPECT_GT(pixelsOf[id], 20) << "object " << id << " is in view";
   }
 }
 
@@ -224,7 +239,7 @@ TEST(Instancing, InstancedAndBakedRenderAlike) {
 // mesh's winding normal once baking swapped the winding (and the reverse of the unswapped one).
 TEST(Instancing, MirroredInstanceNormalMatchesTheBakedMesh) {
   dmat4 shear(1.0);
-  shear[1][0] = 0.6;  // x += 0.6·y
+  shear[1][0] = 0.6;   // x += 0.6·y
   shear[2][1] = -0.4;  // y −= 0.4·z
   const dmat4 placements[] = {
       translate({0, -3, 0}) * rotate(90, {0, 1, 0}) * scale({-1, 1, 1}),
@@ -243,7 +258,8 @@ TEST(Instancing, MirroredInstanceNormalMatchesTheBakedMesh) {
     instanced.instances.push_back({0, worldFromObject, 7});
     baked.meshes.push_back(bake(unitQuad(0), worldFromObject, 7));
     const dvec3 toFront = glm::normalize(worldFromObject.normalToWorld({0, 0, 1}));
-    const rt::Ray ray = rayTo(worldFromObject.pointToWorld({0.7, 0.2, 0}), -toFront + dvec3(0.05, 0.1, 0.02));
+    const rt::Ray ray =
+        rayTo(worldFromObject.pointToWorld({0.7, 0.2, 0}), -toFront + dvec3(0.05, 0.1, 0.02));
 
     for (const Backend& backend : backends()) {
       SCOPED_TRACE(backend.name);
@@ -285,7 +301,8 @@ TEST(Instancing, MirroredInstanceNormalMatchesTheBakedMesh) {
 // error bound must still reach that rounded surface, or spawned rays could start behind it.
 TEST(Instancing, ErrorBoundCoversTheRoundedPlacement) {
   // Off centre, so that the vertices' roundings do not cancel at the origin by symmetry.
-  const rt::AffineTransform worldFromObject(rotate(33, {1, 2, 3}) * translate({-1300, -700, 0}) * scale({2000, 1900, 1}));
+  const rt::AffineTransform worldFromObject(rotate(33, {1, 2, 3}) * translate({-1300, -700, 0}) *
+                                            scale({2000, 1900, 1}));
   const dvec3 origin = worldFromObject.pointToObject({0, 0, 0});
   SceneBuilder instancedBuilder(1, 1), bakedBuilder(1, 1);
   instancedBuilder.instance(instancedBuilder.instancedMesh(unitQuad()), worldFromObject);
@@ -299,7 +316,8 @@ TEST(Instancing, ErrorBoundCoversTheRoundedPlacement) {
     for (int i = 0; i < 64; ++i) {
       // Object points within about 0.04 of the world origin.
       const dvec3 aim = origin + dvec3(5e-6 * (i % 8 - 3.5), 5e-6 * (i / 8 - 3.5), 0);
-      const rt::Ray ray = rayTo(worldFromObject.pointToWorld(aim), -toFront + dvec3(0.01, 0.02, -0.03));
+      const rt::Ray ray =
+          rayTo(worldFromObject.pointToWorld(aim), -toFront + dvec3(0.01, 0.02, -0.03));
       rt::Hit hit;
       if (!intersector->intersect(ray, hit)) continue;
       const rt::SurfaceInteraction si = rt::surfaceInteraction(instanced, ray, hit);
@@ -307,7 +325,8 @@ TEST(Instancing, ErrorBoundCoversTheRoundedPlacement) {
       const glm::uvec3 tri = m.triangles[hit.prim];  // baking kept the winding: det > 0
       const dvec3 v0(m.positions[tri.x]), v1(m.positions[tri.y]), v2(m.positions[tri.z]);
       const dvec3 n = glm::normalize(glm::cross(v1 - v0, v2 - v0));
-      EXPECT_LE(std::abs(glm::dot(n, dvec3(si.p) - v0)), glm::dot(glm::abs(n), dvec3(si.pError))) << "aim " << i;
+      EXPECT_LE(std::abs(glm::dot(n, dvec3(si.p) - v0)), glm::dot(glm::abs(n), dvec3(si.pError)))
+          << "aim " << i;
       ++checked;
     }
     EXPECT_EQ(checked, 64);
@@ -337,7 +356,8 @@ rt::TriangleMesh grid() {
 
 rt::AffineTransform gridPlacement(int i) {
   const int x = i % 5, y = (i / 5) % 5, z = i / 25;
-  return rt::AffineTransform(translate({1.5 * x, 1.5 * y, 1.5 * z}) * rotate(7.0 * i, {0.3, 1, 0.2}));
+  return rt::AffineTransform(translate({1.5 * x, 1.5 * y, 1.5 * z}) *
+                             rotate(7.0 * i, {0.3, 1, 0.2}));
 }
 
 }  // namespace
@@ -361,20 +381,23 @@ TEST(Instancing, InstancesShareOneBuiltMesh) {
   ASSERT_EQ(many.triangleCount(), baked.triangleCount());
 
   const rt::EmbreeIntersector a(one), b(many), c(baked);
-  const std::string figures = "bytes: 1 instance " + std::to_string(a.memoryBytes()) + ", 125 instances " +
-                              std::to_string(b.memoryBytes()) + ", 125 baked " + std::to_string(c.memoryBytes());
+  const std::string figures = "bytes: 1 instance " + std::to_string(a.memoryBytes()) +
+                              ", 125 instances " + std::to_string(b.memoryBytes()) +
+                              ", 125 baked " + std::to_string(c.memoryBytes());
   EXPECT_GT(a.memoryBytes(), 20000u * 20u) << figures;  // the monitor sees the BVH at all
   EXPECT_LT(double(b.memoryBytes()), 1.5 * double(a.memoryBytes())) << figures;
   EXPECT_GT(double(c.memoryBytes()), 50.0 * double(a.memoryBytes())) << figures;
   EXPECT_EQ(a.storedTriangles(), 20000u);
   EXPECT_EQ(b.storedTriangles(), 20000u);
   EXPECT_EQ(c.storedTriangles(), 125u * 20000u);
-  EXPECT_EQ(rt::NaiveIntersector(many).primitiveCount(), 125u * 20000u);  // the naive backend tests every placed one
+  // the naive backend tests every placed one
+  EXPECT_EQ(rt::NaiveIntersector(many).primitiveCount(), 125u * 20000u);
 
   // And the 125 placements are all there: a ray down the middle of each hits that one.
   for (int i = 0; i < 125; i += 31) {
     const dvec3 target = many.instances[size_t(i)].transform.pointToWorld({0.503, 0.497, 0});
-    const dvec3 normal = glm::normalize(many.instances[size_t(i)].transform.normalToWorld({0, 0, 1}));
+    const dvec3 normal =
+        glm::normalize(many.instances[size_t(i)].transform.normalToWorld({0, 0, 1}));
     rt::Hit hit;
     ASSERT_TRUE(b.intersect(rt::Ray{vec3(target + 0.2 * normal), vec3(-normal)}, hit));
     EXPECT_EQ(hit.instance, uint32_t(i));
@@ -419,7 +442,9 @@ struct CutoutScene {
   // shadow ray from z = 3 to z = −1 (short of the backdrop).
   vec3 at(float x, float y) const { return vec3(placement.pointToWorld({x, y, 0})); }
   rt::Ray view(float x, float y) const { return rt::Ray{at(x, y) + vec3(0, 0, 3), vec3(0, 0, -1)}; }
-  rt::Ray shadow(float x, float y) const { return rt::Ray{at(x, y) + vec3(0, 0, 3), vec3(0, 0, -4), 1.0f}; }
+  rt::Ray shadow(float x, float y) const {
+    return rt::Ray{at(x, y) + vec3(0, 0, 3), vec3(0, 0, -4), 1.0f};
+  }
 
   Color pixel(const rt::Intersector& intersector, float x, float y) {
     scene.camera.from = at(x, y) + vec3(0, 0, 3);
@@ -459,7 +484,8 @@ void expectColor(const Color& got, const Color& want, float tolerance) {
 TEST(Instancing, CutoutBelowTheThresholdIsInvisibleToEveryRay) {
   for (const bool instanced : {false, true}) {
     for (const float alpha : {0.3f, 0.7f}) {
-      SCOPED_TRACE(std::string(instanced ? "instanced" : "baked") + ", alpha " + std::to_string(alpha));
+      SCOPED_TRACE(std::string(instanced ? "instanced" : "baked") + ", alpha " +
+                   std::to_string(alpha));
       CutoutScene cut(mask(alpha), instanced);
       const bool visible = alpha >= 0.5f;
       for (const Backend& backend : backends()) {
@@ -470,8 +496,10 @@ TEST(Instancing, CutoutBelowTheThresholdIsInvisibleToEveryRay) {
         EXPECT_EQ(hit.shape, visible ? 1u : 0u);  // the quad, or the backdrop behind it
         EXPECT_NEAR(hit.t, visible ? 3.0f : 5.0f, 1e-5f);
         EXPECT_EQ(hit.instance, visible && instanced ? 0u : rt::kNoInstance);
-        expectColor(intersector->transmittance(cut.shadow(0.6f, 0.3f)), Color(visible ? 0.0f : 1.0f), 0.0f);
-        expectColor(cut.pixel(*intersector, 0.4f, 0.7f), visible ? Color(1, 0, 0) : Color(0, 1, 0), 1e-6f);
+        expectColor(intersector->transmittance(cut.shadow(0.6f, 0.3f)),
+                    Color(visible ? 0.0f : 1.0f), 0.0f);
+        expectColor(cut.pixel(*intersector, 0.4f, 0.7f), visible ? Color(1, 0, 0) : Color(0, 1, 0),
+                    1e-6f);
       }
     }
   }
@@ -492,8 +520,10 @@ TEST(Instancing, TexturedCutoutBlocksOnlyItsOpaqueHalf) {
         rt::Hit hit;
         ASSERT_TRUE(intersector->intersect(cut.view(x, 0.62f), hit));
         EXPECT_EQ(hit.shape, opaque ? 1u : 0u);
-        expectColor(intersector->transmittance(cut.shadow(x, 0.62f)), Color(opaque ? 0.0f : 1.0f), 0.0f);
-        expectColor(cut.pixel(*intersector, x, 0.62f), opaque ? Color(1, 0, 0) : Color(0, 1, 0), 1e-6f);
+        expectColor(intersector->transmittance(cut.shadow(x, 0.62f)), Color(opaque ? 0.0f : 1.0f),
+                    0.0f);
+        expectColor(cut.pixel(*intersector, x, 0.62f), opaque ? Color(1, 0, 0) : Color(0, 1, 0),
+                    1e-6f);
       }
     }
   }
@@ -523,7 +553,8 @@ TEST(Instancing, BlendShadowTransmittance) {
   blend.alphaMode = rt::AlphaMode::Blend;
   blend.alpha = 0.4f;
   blend.transmit = Color(0.25f, 0.5f, 1.0f);
-  const Color expected = Color(1.0f) - blend.alpha * (Color(1.0f) - blend.transmit);  // (0.7, 0.8, 1)
+  // (0.7, 0.8, 1)
+  const Color expected = Color(1.0f) - blend.alpha * (Color(1.0f) - blend.transmit);
   for (const bool instanced : {false, true}) {
     SCOPED_TRACE(instanced ? "instanced" : "baked");
     CutoutScene scene(blend, instanced);
@@ -541,7 +572,8 @@ TEST(Instancing, BlendShadowTransmittance) {
   twice.scene.instances.push_back({1, twice.placement, 2});  // the second placement: object 2
   for (const Backend& backend : backends()) {
     SCOPED_TRACE(backend.name);
-    expectColor(backend.make(twice.scene)->transmittance(twice.shadow(0.7f, 0.2f)), expected * expected, 4e-7f);
+    expectColor(backend.make(twice.scene)->transmittance(twice.shadow(0.7f, 0.2f)),
+                expected * expected, 4e-7f);
   }
 }
 

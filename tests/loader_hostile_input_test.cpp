@@ -28,8 +28,9 @@ using rt::test::Json;
 using rt::test::kFloat;
 using rt::test::loadError;
 
-#define EXPECT_CONTAINS(text, part) \
-  EXPECT_NE(std::string(text).find(part), std::string::npos) << "expected to find: " << (part) << "\n in: " << (text)
+#define EXPECT_CONTAINS(text, part)                          \
+  EXPECT_NE(std::string(text).find(part), std::string::npos) \
+      << "expected to find: " << (part) << "\n in: " << (text)
 
 const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
 
@@ -39,7 +40,8 @@ class Folder : public ::testing::Test {
   fs::path dir_;
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / ("rt_hostile_" + std::to_string(::getpid()) + "_" + info->name()) / "model";
+    dir_ = fs::temp_directory_path() /
+           ("rt_hostile_" + std::to_string(::getpid()) + "_" + info->name()) / "model";
     fs::remove_all(dir_.parent_path());
     fs::create_directories(dir_);
   }
@@ -64,13 +66,16 @@ Json externalBufferGltf(const std::string& uri) {
   return {{"asset", {{"version", "2.0"}}},
           {"buffers", {{{"byteLength", 36}, {"uri", uri}}}},
           {"bufferViews", {{{"buffer", 0}, {"byteLength", 36}}}},
-          {"accessors", {{{"bufferView", 0}, {"componentType", kFloat}, {"type", "VEC3"}, {"count", 3}}}},
+          {"accessors",
+           {{{"bufferView", 0}, {"componentType", kFloat}, {"type", "VEC3"}, {"count", 3}}}},
           {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}}}}}}}}},
           {"nodes", {{{"mesh", 0}}}},
           {"scenes", {{{"nodes", {0}}}}}};
 }
 
-std::string triangleBytes() { return std::string(reinterpret_cast<const char*>(kTriangle.data()), 36); }
+std::string triangleBytes() {
+  return std::string(reinterpret_cast<const char*>(kTriangle.data()), 36);
+}
 
 // ---- the node hierarchy ----
 
@@ -89,7 +94,8 @@ TEST(HostileGltf, RootThatIsAlsoAChildIsAnError) {
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
   b.doc["nodes"].push_back({{"children", {0}}});
   b.doc["scenes"][0]["nodes"] = {1, 0};
-  EXPECT_CONTAINS(loadError(b, "root_child"), "scenes[0].nodes[1]: node 0 is not a root: nodes[1] lists it as a child");
+  EXPECT_CONTAINS(loadError(b, "root_child"),
+                  "scenes[0].nodes[1]: node 0 is not a root: nodes[1] lists it as a child");
 }
 
 TEST(HostileGltf, RootWithAnUnreachedParentIsAnError) {
@@ -97,7 +103,8 @@ TEST(HostileGltf, RootWithAnUnreachedParentIsAnError) {
   Builder b;
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
   b.doc["nodes"].push_back({{"children", {0}}});
-  EXPECT_CONTAINS(loadError(b, "root_parent"), "scenes[0].nodes[0]: node 0 is not a root: nodes[1] lists it as a child");
+  EXPECT_CONTAINS(loadError(b, "root_parent"),
+                  "scenes[0].nodes[0]: node 0 is not a root: nodes[1] lists it as a child");
 }
 
 TEST(HostileGltf, UnreachedNodeWithTwoParentsIsAnError) {
@@ -117,7 +124,8 @@ TEST(HostileGltf, UnreachedCycleIsAnError) {
   b.single({{"attributes", {{"POSITION", b.positions(kTriangle)}}}});
   b.doc["nodes"].push_back({{"children", {2}}});
   b.doc["nodes"].push_back({{"children", {1}}});
-  EXPECT_CONTAINS(loadError(b, "unreached_cycle"), "the node hierarchy has a cycle through this node");
+  EXPECT_CONTAINS(loadError(b, "unreached_cycle"),
+                  "the node hierarchy has a cycle through this node");
 }
 
 // ---- alignment ----
@@ -126,7 +134,8 @@ TEST(HostileGltf, AccessorOffsetNotAMultipleOfTheComponentSize) {
   Builder b;
   const int view = b.view(std::vector<float>(12, 0.0f));
   b.single({{"attributes", {{"POSITION", b.accessor(view, kFloat, "VEC3", 3, false, 2)}}}});
-  EXPECT_CONTAINS(loadError(b, "offset"), "accessors[0].byteOffset: 2 is not a multiple of the component size 4");
+  EXPECT_CONTAINS(loadError(b, "offset"),
+                  "accessors[0].byteOffset: 2 is not a multiple of the component size 4");
 }
 
 TEST(HostileGltf, ViewOffsetPlusAccessorOffsetNotAligned) {
@@ -135,16 +144,19 @@ TEST(HostileGltf, ViewOffsetPlusAccessorOffsetNotAligned) {
   b.doc["bufferViews"][0]["byteOffset"] = 2;
   b.doc["bufferViews"][0]["byteLength"] = 46;
   b.single({{"attributes", {{"POSITION", b.accessor(0, kFloat, "VEC3", 3, false, 4)}}}});
-  EXPECT_CONTAINS(loadError(b, "view_offset"), "accessors[0]: bufferViews[0].byteOffset + byteOffset = 6 is not a multiple");
+  EXPECT_CONTAINS(loadError(b, "view_offset"),
+                  "accessors[0]: bufferViews[0].byteOffset + byteOffset = 6 is not a multiple");
 }
 
 TEST(HostileGltf, StrideNotAMultipleOfFourOrShorterThanTheElement) {
   Builder b;
   const int view = b.view(std::vector<float>(12, 0.0f), 14);
   b.single({{"attributes", {{"POSITION", b.accessor(view, kFloat, "VEC3", 3)}}}});
-  EXPECT_CONTAINS(loadError(b, "stride"), "`byteStride' must be the multiple of 4 : 14");  // tinygltf's check
+  // tinygltf's check
+  EXPECT_CONTAINS(loadError(b, "stride"), "`byteStride' must be the multiple of 4 : 14");
   b.doc["bufferViews"][0]["byteStride"] = 8;
-  EXPECT_CONTAINS(loadError(b, "stride8"), "bufferViews[0]: byteStride 8 does not suit accessors[0]");
+  EXPECT_CONTAINS(loadError(b, "stride8"),
+                  "bufferViews[0]: byteStride 8 does not suit accessors[0]");
 }
 
 // ---- absurd counts, under an address-space limit ----
@@ -193,13 +205,15 @@ std::string underAddressLimit(F body) {
   close(fds[0]);
   int status = 0;
   waitpid(child, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return "child status " + std::to_string(status) + ": " + report;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return "child status " + std::to_string(status) + ": " + report;
   return report;
 }
 
 TEST(HostileGltf, HugeCountWithABufferViewIsRefusedBeforeAllocating) {
   Builder b;
-  b.single({{"attributes", {{"POSITION", b.accessor(b.view(kTriangle), kFloat, "VEC3", 1000000000000)}}}});
+  b.single({{"attributes",
+             {{"POSITION", b.accessor(b.view(kTriangle), kFloat, "VEC3", 1000000000000)}}}});
   const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_view"); });
   EXPECT_CONTAINS(e, "accessors[0]: 1000000000000 elements of 12 bytes");
 }
@@ -215,7 +229,8 @@ TEST(HostileGltf, HugeCountWithoutABufferViewIsRefusedBeforeAllocating) {
 TEST(HostileGltf, HugeIndexCountIsRefusedBeforeAllocating) {
   Builder b;
   const int pos = b.positions(kTriangle);
-  const int indices = b.accessor(b.view(std::vector<uint32_t>{0, 1, 2}), rt::test::kUInt, "SCALAR", 4000000000);
+  const int indices =
+      b.accessor(b.view(std::vector<uint32_t>{0, 1, 2}), rt::test::kUInt, "SCALAR", 4000000000);
   b.single({{"attributes", {{"POSITION", pos}}}, {"indices", indices}});
   const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_indices"); });
   EXPECT_CONTAINS(e, "accessors[1]: 4000000000 elements of 4 bytes");
@@ -225,9 +240,10 @@ TEST(HostileGltf, SparseCountBeyondCountIsAnError) {
   Builder b;
   const int pos = b.positions(kTriangle);
   const int view = b.view(std::vector<uint32_t>{0, 1, 2, 3});
-  b.doc["accessors"][pos]["sparse"] = {{"count", 1000000000},
-                                       {"indices", {{"bufferView", view}, {"componentType", rt::test::kUInt}}},
-                                       {"values", {{"bufferView", view}}}};
+  b.doc["accessors"][pos]["sparse"] = {
+      {"count", 1000000000},
+      {"indices", {{"bufferView", view}, {"componentType", rt::test::kUInt}}},
+      {"values", {{"bufferView", view}}}};
   b.single({{"attributes", {{"POSITION", pos}}}});
   const std::string e = underAddressLimit([&] { rt::test::load(b, "sparse_count"); });
   EXPECT_CONTAINS(e, "accessors[0].sparse: count 1000000000 not in [1, 3]");
@@ -270,19 +286,25 @@ class HostileGlb : public Folder {};
 
 TEST_F(HostileGlb, AWellFormedOneLoads) {
   std::vector<std::string> warnings;
-  EXPECT_EQ(rt::loadGltf(write(dir_ / "ok.glb", glb(glbTriangle().dump(), triangleBytes())), warnings).triangleCount(), 1u);
+  EXPECT_EQ(
+      rt::loadGltf(write(dir_ / "ok.glb", glb(glbTriangle().dump(), triangleBytes())), warnings)
+          .triangleCount(),
+      1u);
 }
 
 TEST_F(HostileGlb, TruncatedFile) {
   const std::string whole = glb(glbTriangle().dump(), triangleBytes());
-  EXPECT_CONTAINS(error(write(dir_ / "a.glb", whole.substr(0, 10))), "GLB truncated: 10 bytes, the header needs 12");
-  EXPECT_CONTAINS(error(write(dir_ / "b.glb", whole.substr(0, whole.size() - 8))), "GLB truncated: the header declares");
+  EXPECT_CONTAINS(error(write(dir_ / "a.glb", whole.substr(0, 10))),
+                  "GLB truncated: 10 bytes, the header needs 12");
+  EXPECT_CONTAINS(error(write(dir_ / "b.glb", whole.substr(0, whole.size() - 8))),
+                  "GLB truncated: the header declares");
 }
 
 TEST_F(HostileGlb, ChunkLengthPastTheEnd) {
   std::string bytes = glb(glbTriangle().dump(), triangleBytes());
   const size_t binHeader = 20 + ((glbTriangle().dump().size() + 3) / 4) * 4;
-  bytes[binHeader] = char(40);  // 40 bytes claimed, 36 present: tinygltf 2.7 alone would read past the end
+  // 40 bytes claimed, 36 present: tinygltf 2.7 alone would read past the end
+  bytes[binHeader] = char(40);
   const std::string e = error(write(dir_ / "c.glb", bytes));
   EXPECT_CONTAINS(e, "c.glb: GLB chunk 1 at byte");
   EXPECT_CONTAINS(e, "length 40 runs past the end of the file");
@@ -296,7 +318,8 @@ TEST_F(HostileGlb, JsonChunkThatIsNotJson) {
 }
 
 TEST_F(HostileGlb, BinChunkShorterThanBufferZero) {
-  const std::string e = error(write(dir_ / "e.glb", glb(glbTriangle(1000).dump(), triangleBytes())));
+  const std::string e =
+      error(write(dir_ / "e.glb", glb(glbTriangle(1000).dump(), triangleBytes())));
   EXPECT_CONTAINS(e, "e.glb: ");
   EXPECT_CONTAINS(e, "byteLength");
 }
@@ -308,7 +331,9 @@ class HostileFiles : public Folder {};
 TEST_F(HostileFiles, ExternalBufferInsideTheFolderLoads) {
   write(dir_ / "tri.bin", triangleBytes());
   std::vector<std::string> warnings;
-  EXPECT_EQ(rt::loadGltf(write(dir_ / "a.gltf", externalBufferGltf("tri.bin").dump()), warnings).triangleCount(), 1u);
+  EXPECT_EQ(rt::loadGltf(write(dir_ / "a.gltf", externalBufferGltf("tri.bin").dump()), warnings)
+                .triangleCount(),
+            1u);
 }
 
 TEST_F(HostileFiles, UriOutsideTheFolderIsRefusedUnlessAllowed) {
@@ -320,13 +345,16 @@ TEST_F(HostileFiles, UriOutsideTheFolderIsRefusedUnlessAllowed) {
 
 TEST_F(HostileFiles, SymbolicLinkOutOfTheFolderIsRefused) {
   fs::create_symlink("/dev/zero", dir_ / "zero.bin");
-  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("zero.bin").dump())), "uri \"zero.bin\": outside");
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("zero.bin").dump())),
+                  "uri \"zero.bin\": outside");
 }
 
 TEST_F(HostileFiles, DeviceOrFifoIsNotARegularFile) {
   ASSERT_EQ(mkfifo((dir_ / "fifo.bin").c_str(), 0600), 0);
-  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("fifo.bin").dump())), "not a regular file");
-  EXPECT_CONTAINS(error(write(dir_ / "b.gltf", externalBufferGltf("fifo.bin").dump()), {.allowOutsidePaths = true}),
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("fifo.bin").dump())),
+                  "not a regular file");
+  EXPECT_CONTAINS(error(write(dir_ / "b.gltf", externalBufferGltf("fifo.bin").dump()),
+                        {.allowOutsidePaths = true}),
                   "not a regular file");
   std::vector<unsigned char> bytes;
   std::string why;
@@ -335,7 +363,8 @@ TEST_F(HostileFiles, DeviceOrFifoIsNotARegularFile) {
 }
 
 TEST_F(HostileFiles, MissingExternalBufferIsNamed) {
-  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("missing.bin").dump())), "uri \"missing.bin\": cannot read");
+  EXPECT_CONTAINS(error(write(dir_ / "a.gltf", externalBufferGltf("missing.bin").dump())),
+                  "uri \"missing.bin\": cannot read");
 }
 
 TEST_F(HostileFiles, MissingExternalImageIsNamed) {
@@ -352,27 +381,36 @@ TEST_F(HostileFiles, SceneFileThatIsAFifoIsRefused) {
 
 TEST_F(HostileFiles, JsonSceneMeshOutsideItsFolderIsRefusedUnlessAllowed) {
   write(dir_.parent_path() / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  for (const std::string& path : {std::string("../tri.obj"), (dir_.parent_path() / "tri.obj").string()}) {
-    const fs::path scene = write(dir_ / "scene.json", Json{{"objects", {{{"type", "mesh"}, {"file", path}}}}}.dump());
-    EXPECT_CONTAINS(error(scene), "/objects/0/file: \"" + path + "\" lies outside the scene's folder");
+  for (const std::string& path :
+       {std::string("../tri.obj"), (dir_.parent_path() / "tri.obj").string()}) {
+    const fs::path scene =
+        write(dir_ / "scene.json", Json{{"objects", {{{"type", "mesh"}, {"file", path}}}}}.dump());
+    EXPECT_CONTAINS(error(scene),
+                    "/objects/0/file: \"" + path + "\" lies outside the scene's folder");
     EXPECT_EQ(error(scene, {.allowOutsidePaths = true}), "(no error)");
   }
   // An absolute path that leads inside is inside.
   write(dir_ / "in.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  EXPECT_EQ(error(write(dir_ / "scene.json", Json{{"objects", {{{"type", "mesh"}, {"file", (dir_ / "in.obj").string()}}}}}.dump())),
-            "(no error)");
+  EXPECT_EQ(
+      error(write(
+          dir_ / "scene.json",
+          Json{{"objects", {{{"type", "mesh"}, {"file", (dir_ / "in.obj").string()}}}}}.dump())),
+      "(no error)");
 }
 
 TEST_F(HostileFiles, JsonSceneGltfOutsideItsFolderIsRefused) {
-  const fs::path scene = write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../x.gltf"}]})");
+  const fs::path scene =
+      write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../x.gltf"}]})");
   EXPECT_CONTAINS(error(scene), "/objects/0/file: \"../x.gltf\" lies outside the scene's folder");
 }
 
 TEST_F(HostileFiles, RenderExitsWithStatusTwoAndTheFlagAllows) {
   write(dir_.parent_path() / "tri.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  const fs::path scene = write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../tri.obj"}]})");
-  const std::string base = std::string(RT_BINARY) + " render " + scene.string() + " --quiet --width 4 --height 4 -o " +
-                           (dir_ / "out.png").string() + " >/dev/null 2>&1";
+  const fs::path scene =
+      write(dir_ / "scene.json", R"({"objects": [{"type": "mesh", "file": "../tri.obj"}]})");
+  const std::string base = std::string(RT_BINARY) + " render " + scene.string() +
+                           " --quiet --width 4 --height 4 -o " + (dir_ / "out.png").string() +
+                           " >/dev/null 2>&1";
   int status = std::system(base.c_str());
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status;
   status = std::system((base + " --allow-outside-paths").c_str());
@@ -384,12 +422,15 @@ TEST_F(HostileFiles, RenderExitsWithStatusTwoAndTheFlagAllows) {
 
 TEST_F(HostileFiles, JsonNestingAtTheLimitParsesAndOnePastIsRefused) {
   auto nested = [](int levels) {  // the root object plus levels − 1 arrays under "objects"
-    return "{\"objects\": " + std::string(size_t(levels - 1), '[') + std::string(size_t(levels - 1), ']') + "}";
+    return "{\"objects\": " + std::string(size_t(levels - 1), '[') +
+           std::string(size_t(levels - 1), ']') + "}";
   };
   const std::string atLimit = error(write(dir_ / "a.json", nested(64)));
-  EXPECT_EQ(atLimit.find("nesting"), std::string::npos) << atLimit;  // refused later, for its content
+  // refused later, for its content
+  EXPECT_EQ(atLimit.find("nesting"), std::string::npos) << atLimit;
   EXPECT_CONTAINS(atLimit, "/objects/0");
-  EXPECT_CONTAINS(error(write(dir_ / "b.json", nested(65))), "b.json: nesting deeper than 64 levels");
+  EXPECT_CONTAINS(error(write(dir_ / "b.json", nested(65))),
+                  "b.json: nesting deeper than 64 levels");
 }
 
 }  // namespace
@@ -402,7 +443,8 @@ namespace hostile_images {
 void texturedTriangle(Builder& b) {
   const int pos = b.positions(kTriangle);
   const int uv = b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1}), kFloat, "VEC2", 3);
-  b.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+  b.doc["materials"] =
+      Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
   b.doc["textures"] = Json::array({{{"source", 0}}});
   b.single({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"material", 0}});
 }
@@ -415,7 +457,8 @@ TEST(HostileGltf, ImageBufferViewPastItsBufferIsAnErrorNotARead) {
   Builder b;
   hostile_images::texturedTriangle(b);
   b.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 200000000}});
-  b.doc["images"] = Json::array({{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
+  b.doc["images"] = Json::array(
+      {{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
   EXPECT_CONTAINS(loadError(b, "image_view"), "run past the end of buffer 0");
 }
 
@@ -452,16 +495,19 @@ TEST(HostileGltf, SparseOffsetsMustBeAlignedToTheirComponents) {
   const int pos = b.positions(kTriangle);
   const int view = b.view(std::vector<uint16_t>{0, 1, 2, 3, 4, 5});
   const int values = b.view(std::vector<float>{1, 2, 3, 4, 5, 6, 7});
-  b.doc["accessors"][pos]["sparse"] = {{"count", 1},
-                                       {"indices", {{"bufferView", view}, {"byteOffset", 1}, {"componentType", rt::test::kUShort}}},
-                                       {"values", {{"bufferView", values}}}};
+  b.doc["accessors"][pos]["sparse"] = {
+      {"count", 1},
+      {"indices", {{"bufferView", view}, {"byteOffset", 1}, {"componentType", rt::test::kUShort}}},
+      {"values", {{"bufferView", values}}}};
   b.single({{"attributes", {{"POSITION", pos}}}});
-  EXPECT_CONTAINS(loadError(b, "sparse_indices_offset"),
-                  "accessors[0].sparse.indices.byteOffset: 1 is not a multiple of the component size 2");
+  EXPECT_CONTAINS(
+      loadError(b, "sparse_indices_offset"),
+      "accessors[0].sparse.indices.byteOffset: 1 is not a multiple of the component size 2");
   b.doc["accessors"][pos]["sparse"]["indices"]["byteOffset"] = 2;
   b.doc["accessors"][pos]["sparse"]["values"]["byteOffset"] = 2;
-  EXPECT_CONTAINS(loadError(b, "sparse_values_offset"),
-                  "accessors[0].sparse.values.byteOffset: 2 is not a multiple of the component size 4");
+  EXPECT_CONTAINS(
+      loadError(b, "sparse_values_offset"),
+      "accessors[0].sparse.values.byteOffset: 2 is not a multiple of the component size 4");
 }
 
 TEST(HostileGltf, UnbackedAccessorsAreBoundedInValuesToo) {
@@ -473,6 +519,8 @@ TEST(HostileGltf, UnbackedAccessorsAreBoundedInValuesToo) {
   const int rotations = b.accessor(-1, kFloat, "VEC4", size_t(1) << 24);
   b.single({{"attributes", {{"POSITION", tiny}}}});
   b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
-  b.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"ROTATION", rotations}};
-  EXPECT_CONTAINS(loadError(b, "vec4"), "accessors[1]: count 16777216 without a bufferView exceeds 12582912");
+  b.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
+      {"ROTATION", rotations}};
+  EXPECT_CONTAINS(loadError(b, "vec4"),
+                  "accessors[1]: count 16777216 without a bufferView exceeds 12582912");
 }

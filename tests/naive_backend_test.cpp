@@ -55,8 +55,10 @@ TEST(NaiveBackend, ShadowRaysStopAtTheFirstOpaqueBlocker) {
   const rt::NaiveIntersector naive(s);
   const rt::RenderResult r = rt::render(s, naive);
   const uint64_t upper = (r.rays.camera + r.rays.shadow) * naive.primitiveCount();
-  EXPECT_LT(naive.primitiveTests(), upper);                                   // some shadow rays exited early
-  EXPECT_GT(naive.primitiveTests(), r.rays.camera * naive.primitiveCount());  // and shadow rays were tested
+  // some shadow rays exited early
+  EXPECT_LT(naive.primitiveTests(), upper);
+  // and shadow rays were tested
+  EXPECT_GT(naive.primitiveTests(), r.rays.camera * naive.primitiveCount());
 }
 
 // Analytic scenes (no triangles): the naive float backend runs the very routines Embree's user
@@ -69,7 +71,8 @@ TEST(NaiveBackend, AnalyticScenesMatchEmbreeExactly) {
     const rt::EmbreeIntersector embree(s);
     const rt::NaiveIntersector naive(s);
     const rt::Framebuffer a = rt::render(s, embree).image, b = rt::render(s, naive).image;
-    EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(Color))) << file;
+    EXPECT_EQ(0, std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(Color)))
+        << file;
     ++compared;
   }
   EXPECT_GE(compared, 5);
@@ -101,12 +104,14 @@ TEST(NaiveBackend, MeshScenesAgreeWithEmbreeBarEdgePixels) {
     for (int y = 0; y < a.height; ++y)
       for (int x = 0; x < a.width; ++x)
         for (int c = 0; c < 3; ++c)
-          if (std::abs(int(rt::encodeSrgb8(a.at(x, y)[c])) - int(rt::encodeSrgb8(b.at(x, y)[c]))) > 1) {
+          if (std::abs(int(rt::encodeSrgb8(a.at(x, y)[c])) - int(rt::encodeSrgb8(b.at(x, y)[c]))) >
+              1) {
             differing.emplace_back(x, y);
             break;
           }
     std::string list;
-    for (const auto& [x, y] : differing) list += " (" + std::to_string(x) + "," + std::to_string(y) + ")";
+    for (const auto& [x, y] : differing)
+      list += " (" + std::to_string(x) + "," + std::to_string(y) + ")";
     EXPECT_LE(double(differing.size()), 0.001 * double(a.pixels.size())) << file << ":" << list;
     ++compared;
   }
@@ -117,8 +122,9 @@ TEST(NaiveBackend, EveryTriangleTestAndDoublePrecisionRenderTheMeshScene) {
   rt::Scene s = load(std::string(RT_SOURCE_DIR) + "/scenes/tests/mesh.json", 64, 48);
   const rt::EmbreeIntersector embree(s);
   const rt::Framebuffer reference = rt::render(s, embree).image;
-  for (auto test : {rt::TriangleTest::InsideOutside, rt::TriangleTest::Barycentric, rt::TriangleTest::Projection,
-                    rt::TriangleTest::MollerTrumbore, rt::TriangleTest::MollerTrumboreEps, rt::TriangleTest::Watertight})
+  for (auto test : {rt::TriangleTest::InsideOutside, rt::TriangleTest::Barycentric,
+                    rt::TriangleTest::Projection, rt::TriangleTest::MollerTrumbore,
+                    rt::TriangleTest::MollerTrumboreEps, rt::TriangleTest::Watertight})
     for (auto precision : {rt::Precision::Float, rt::Precision::Double}) {
       const rt::NaiveIntersector naive(s, rt::NaiveOptions{test, precision});
       const rt::Framebuffer image = rt::render(s, naive).image;
@@ -126,6 +132,7 @@ TEST(NaiveBackend, EveryTriangleTestAndDoublePrecisionRenderTheMeshScene) {
       for (size_t i = 0; i < image.pixels.size(); ++i)
         differing += glm::length(image.pixels[i] - reference.pixels[i]) > 2.0f / 255.0f;
       // 3072 pixels, a 20-face icosahedron: its edges cross a few dozen pixel centres at most.
-      EXPECT_LE(differing, 30) << rt::triangleTestName(test) << (precision == rt::Precision::Double ? " double" : " float");
+      EXPECT_LE(differing, 30) << rt::triangleTestName(test)
+                               << (precision == rt::Precision::Double ? " double" : " float");
     }
 }

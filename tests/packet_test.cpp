@@ -27,10 +27,12 @@ using rt::Color;
 
 namespace {
 
-constexpr float kTieUlps = 8.0f;  // two hits within 8 ULP of t: the same point on a shared edge or vertex
+// two hits within 8 ULP of t: the same point on a shared edge or vertex
+constexpr float kTieUlps = 8.0f;
 
 bool sameT(float a, float b) {
-  return std::abs(a - b) <= kTieUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a), std::abs(b));
+  return std::abs(a - b) <=
+         kTieUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a), std::abs(b));
 }
 
 rt::EmbreeIntersector intersector(const rt::Scene& scene, bool packets) {
@@ -54,7 +56,8 @@ rt::TriangleMesh bumpyGrid(int n) {
       m.triangles.push_back({a, c, b});
       m.triangles.push_back({b, c, d});
     }
-  m.positions.reserve(m.positions.size() + 1);  // Embree's 16-byte loads read one float past the end
+  // Embree's 16-byte loads read one float past the end
+  m.positions.reserve(m.positions.size() + 1);
   return m;
 }
 
@@ -100,7 +103,8 @@ std::vector<rt::Ray> cameraRays(const rt::Scene& s) {
   for (int by = 0; by < s.image.height; by += 4)
     for (int bx = 0; bx < s.image.width; bx += 4)
       for (int y = by; y < std::min(by + 4, s.image.height); ++y)
-        for (int x = bx; x < std::min(bx + 4, s.image.width); ++x) rays.push_back(camera.ray(x + 0.5, y + 0.5));
+        for (int x = bx; x < std::min(bx + 4, s.image.width); ++x)
+          rays.push_back(camera.ray(x + 0.5, y + 0.5));
   return rays;
 }
 
@@ -124,7 +128,8 @@ Agreement compareCameraHits(const rt::Scene& s) {
     if (packet[i].found()) ++a.hits;
     if (sameSurface(packet[i], single[i])) {
       if (packet[i].found())
-        a.worstRelativeT = std::max(a.worstRelativeT, std::abs(double(packet[i].t) - single[i].t) / single[i].t);
+        a.worstRelativeT =
+            std::max(a.worstRelativeT, std::abs(double(packet[i].t) - single[i].t) / single[i].t);
     } else if (packet[i].found() && single[i].found() && sameT(packet[i].t, single[i].t)) {
       ++a.ties;
     } else {
@@ -139,8 +144,9 @@ Agreement compareCameraHits(const rt::Scene& s) {
 TEST(Packets, CameraPacketsFindTheSingleRayHits) {
   const rt::Scene s = mixedScene(160, 120);
   const Agreement a = compareCameraHits(s);
-  std::printf("mixed scene: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n", a.rays,
-              a.hits, a.ties, a.worstRelativeT);
+  std::printf(
+      "mixed scene: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n",
+      a.rays, a.hits, a.ties, a.worstRelativeT);
   EXPECT_GT(a.hits, a.rays / 2);  // the comparison is about hits, not background
   EXPECT_EQ(a.disagreements, 0u);
   EXPECT_LE(a.ties, a.rays / 200);
@@ -149,7 +155,8 @@ TEST(Packets, CameraPacketsFindTheSingleRayHits) {
 
 TEST(Packets, CameraPacketsOnAScannedMesh) {
   const std::filesystem::path file =
-      std::filesystem::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/stanford-bunny/stanford-bunny.glb";
+      std::filesystem::path(RT_SOURCE_DIR) /
+      "../shared/scenes-ext/classic/stanford-bunny/stanford-bunny.glb";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << file;
   std::vector<std::string> warnings;
   rt::FileAccess access;
@@ -158,8 +165,8 @@ TEST(Packets, CameraPacketsOnAScannedMesh) {
   s.image.width = 200;
   s.image.height = 150;
   const Agreement a = compareCameraHits(s);
-  std::printf("bunny: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n", a.rays, a.hits,
-              a.ties, a.worstRelativeT);
+  std::printf("bunny: %zu rays, %zu hits, %zu edge ties listed, worst relative t difference %.3g\n",
+              a.rays, a.hits, a.ties, a.worstRelativeT);
   EXPECT_GT(a.hits, a.rays / 20);
   EXPECT_EQ(a.disagreements, 0u);
   EXPECT_LE(a.ties, a.rays / 200);
@@ -196,13 +203,16 @@ TEST(Packets, ShadowPacketsGiveEachRayItsOwnTransmittance) {
     for (size_t i = 0; i < shadow.size(); ++i) {
       const Color one = single.transmittance(shadow[i]);
       if (one != viaPackets[i]) ++differ;
-      if (one == Color(0.0f)) ++opaque;
-      else if (one != Color(1.0f)) ++partial;
+      if (one == Color(0.0f))
+        ++opaque;
+      else if (one != Color(1.0f))
+        ++partial;
       if (one != previous) ++distinct;
       previous = one;
     }
-    std::printf("%zu shadow rays: %zu opaque, %zu partial, %zu changes along the batch, %zu differ\n", shadow.size(),
-                opaque, partial, distinct, differ);
+    std::printf(
+        "%zu shadow rays: %zu opaque, %zu partial, %zu changes along the batch, %zu differ\n",
+        shadow.size(), opaque, partial, distinct, differ);
     // The scene must exercise what the test is for: blocked, partial and free lanes, mixed.
     EXPECT_GT(opaque, 0u);
     EXPECT_GT(partial, shadow.size() / 20);
@@ -222,7 +232,8 @@ size_t pixelsOver(const rt::Framebuffer& a, const rt::Framebuffer& b, int steps)
   size_t n = 0;
   for (size_t i = 0; i < a.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c)
-      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) > steps) {
+      if (std::abs(int(rt::encodeSrgb8(a.pixels[i][c])) - int(rt::encodeSrgb8(b.pixels[i][c]))) >
+          steps) {
         ++n;
         break;
       }
@@ -241,7 +252,8 @@ TEST(Packets, PacketRenderMatchesTheSingleRayRender) {
 TEST(Packets, PacketRenderIsIdenticalOnOneAndTwoThreads) {
   const rt::Scene s = mixedScene(160, 120);
   const rt::Framebuffer one = renderWith(s, true, 1), two = renderWith(s, true, 2);
-  EXPECT_EQ(0, std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
+  EXPECT_EQ(0,
+            std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
   EXPECT_NE(one.at(20, 20), one.at(100, 80));
 }
 
@@ -300,7 +312,8 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
   std::vector<rt::Hit> hits(rays.size());
   embree.intersectCoherent(rays, hits);
   size_t withNormal = 0;
-  for (const rt::Hit& hit : hits) withNormal += hit.kind == rt::ShapeKind::Triangle && hit.ng != vec3(0.0f);
+  for (const rt::Hit& hit : hits)
+    withNormal += hit.kind == rt::ShapeKind::Triangle && hit.ng != vec3(0.0f);
   EXPECT_GT(withNormal, 64u * 48u / 10u);
   float worst = 0;
   for (size_t i = 0; i < fast.pixels.size(); ++i)
@@ -308,15 +321,18 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
       const float a = fast.pixels[i][c], b = full.pixels[i][c];
       worst = std::max(worst, std::abs(a - b) / std::max(b, 1e-6f));
     }
-  std::printf("eye-light, hit normal against scene normal: %zu triangle pixels, worst relative difference %.3g\n",
-              withNormal, worst);
+  std::printf(
+      "eye-light, hit normal against scene normal: %zu triangle pixels, worst relative difference "
+      "%.3g\n",
+      withNormal, worst);
   // Embree's float cross product against the double one of the same float vertices: a few ULP.
   EXPECT_LE(worst, 1e-5f);
 
   // Vertex colours vary k_d per hit: the fast path must step aside for them.
   for (rt::TriangleMesh& m : s.meshes) {
     m.colors.clear();
-    for (size_t v = 0; v < m.positions.size(); ++v) m.colors.push_back(Color(0.2f + 0.8f * float(v % 7) / 6.0f, 0.5f, 1.0f));
+    for (size_t v = 0; v < m.positions.size(); ++v)
+      m.colors.push_back(Color(0.2f + 0.8f * float(v % 7) / 6.0f, 0.5f, 1.0f));
   }
   const rt::EmbreeIntersector coloured = intersector(s, true);
   const rt::Framebuffer fastColoured = rt::render(s, coloured, options).image;
@@ -324,7 +340,8 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
   float worstColoured = 0;
   for (size_t i = 0; i < fastColoured.pixels.size(); ++i)
     for (int c = 0; c < 3; ++c)
-      worstColoured = std::max(worstColoured, std::abs(fastColoured.pixels[i][c] - fullColoured.pixels[i][c]));
+      worstColoured =
+          std::max(worstColoured, std::abs(fastColoured.pixels[i][c] - fullColoured.pixels[i][c]));
   EXPECT_LE(worstColoured, 1e-6f);
 }
 
@@ -332,7 +349,8 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
 // Cornell box has corner-line pixels where the packet and single-ray kernels pick different walls.
 TEST(Packets, PixelRayTreeFollowsThePacketRender) {
   const std::filesystem::path file =
-      std::filesystem::path(RT_SOURCE_DIR) / "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
+      std::filesystem::path(RT_SOURCE_DIR) /
+      "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << file;
   std::vector<std::string> warnings;
   rt::FileAccess access;
@@ -341,7 +359,8 @@ TEST(Packets, PixelRayTreeFollowsThePacketRender) {
   s.image.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
   s.image.height = 640;
   const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);
-  const rt::Framebuffer image = rt::render(s, packets).image, singleImage = rt::render(s, single).image;
+  const rt::Framebuffer image = rt::render(s, packets).image,
+                        singleImage = rt::render(s, single).image;
   size_t differ = 0, packetDiffers = 0;
   for (int y = 0; y < s.image.height; ++y)
     for (int x = 0; x < s.image.width; ++x) {
@@ -353,8 +372,9 @@ TEST(Packets, PixelRayTreeFollowsThePacketRender) {
       rt::tracePixel(s, packets, x, y, value);
       if (value != image.at(x, y)) ++differ;
     }
-  std::printf("%zu pixels where packets and single rays differ; --pixel differs from the render on %zu\n",
-              packetDiffers, differ);
+  std::printf(
+      "%zu pixels where packets and single rays differ; --pixel differs from the render on %zu\n",
+      packetDiffers, differ);
   EXPECT_GT(packetDiffers, 0u);  // the case this test is about occurs
   EXPECT_EQ(differ, 0u);
 }

@@ -85,7 +85,8 @@ LD referenceSphere(const dvec3& o, const dvec3& d, const dvec3& centre, double r
 }
 
 // The infinite cylinder through base and top.
-LD referenceCylinder(const dvec3& o, const dvec3& d, const dvec3& base, const dvec3& top, double r) {
+LD referenceCylinder(const dvec3& o, const dvec3& d, const dvec3& base, const dvec3& top,
+                     double r) {
   const LVec axis = lvec(top) - lvec(base);
   const LVec w = (1 / std::sqrt(dot(axis, axis))) * axis;
   const LVec g = lvec(o) - lvec(base), dd = lvec(d);
@@ -118,12 +119,12 @@ struct DistanceRow {
 
 void printTable(const char* title, double epsilon, const std::vector<DistanceRow>& rows) {
   std::printf("%s: relative error of the near root (in units of epsilon = %.3g)\n", title, epsilon);
-  std::printf("  %9s | %12s %12s %6s | %12s %12s %6s\n", "D/r", "stable med", "stable max", "misses", "naive med",
-              "naive max", "misses");
+  std::printf("  %9s | %12s %12s %6s | %12s %12s %6s\n", "D/r", "stable med", "stable max",
+              "misses", "naive med", "naive max", "misses");
   for (const DistanceRow& r : rows)
-    std::printf("  %9.3g | %12.3g %12.3g %6d | %12.3g %12.3g %6d\n", r.ratio, r.stable.median / epsilon,
-                r.stable.max / epsilon, r.stable.misses, r.naive.median / epsilon, r.naive.max / epsilon,
-                r.naive.misses);
+    std::printf("  %9.3g | %12.3g %12.3g %6d | %12.3g %12.3g %6d\n", r.ratio,
+                r.stable.median / epsilon, r.stable.max / epsilon, r.stable.misses,
+                r.naive.median / epsilon, r.naive.max / epsilon, r.naive.misses);
 }
 
 // D/r from 1e1 to 1e6, four steps a decade.
@@ -149,8 +150,8 @@ void frame(const dvec3& w, dvec3& u1, dvec3& u2) {
   u2 = glm::cross(w, u1);
 }
 
-constexpr int kOrigins = 64;        // per distance
-constexpr int kRaysPerOrigin = 8;   // one at the centre (the axis), the rest at random points
+constexpr int kOrigins = 64;       // per distance
+constexpr int kRaysPerOrigin = 8;  // one at the centre (the axis), the rest at random points
 
 // Near-root errors of both forms for spheres seen from distance ratio·radius: from kOrigins
 // random directions, rays at the centre and at uniform random points of the disc of radius
@@ -179,7 +180,8 @@ DistanceRow sphereRow(double ratio, std::mt19937& rng) {
       if (!(ref > 0)) continue;
       for (int f = 0; f < 2; ++f) {
         const auto h = rt::intersectSphere<T>(o, d, centre, radius, T(0), kInfT<T>, kForms[f]);
-        errors[f].push_back(h.count == 0 ? kInfT<double> : double(std::abs(LD(h.t[0]) - ref) / ref));
+        errors[f].push_back(h.count == 0 ? kInfT<double>
+                                         : double(std::abs(LD(h.t[0]) - ref) / ref));
       }
     }
   }
@@ -215,7 +217,8 @@ DistanceRow cylinderRow(double ratio, std::mt19937& rng) {
       EXPECT_TRUE(ref > 0) << "the reference misses a ray aimed inside the silhouette";
       if (!(ref > 0)) continue;
       for (int f = 0; f < 2; ++f) {
-        const auto h = rt::intersectCylinder<T>(o, d, base, top, radius, false, T(0), kInfT<T>, kForms[f]);
+        const auto h =
+            rt::intersectCylinder<T>(o, d, base, top, radius, false, T(0), kInfT<T>, kForms[f]);
         const bool side = h.count > 0 && h.part[0] == rt::kCylinderSide;
         errors[f].push_back(side ? double(std::abs(LD(h.t[0]) - ref) / ref) : kInfT<double>);
       }
@@ -316,8 +319,8 @@ TYPED_TEST(QuadraticFormsTest, CylinderEasyCasesMatchClosedForm) {
     // midpoint at t = 5 with |d| = √5, the side 1/√5 either side in t.
     const T tol = std::is_same_v<T, float> ? T(2e-5) : T(1e-12);
     for (bool caps : {true, false}) {
-      h = rt::intersectCylinder<T>(V(T(-8.5), 8, 4), V(2, -1, 0), V(1, 2, 3), V(2, 4, 5), T(1), caps, T(0),
-                                   kInfT<T>, form);
+      h = rt::intersectCylinder<T>(V(T(-8.5), 8, 4), V(2, -1, 0), V(1, 2, 3), V(2, 4, 5), T(1),
+                                   caps, T(0), kInfT<T>, form);
       ASSERT_EQ(h.count, 2);
       EXPECT_NEAR(h.t[0], T(5 - 1 / std::sqrt(5.0)), tol);
       EXPECT_NEAR(h.t[1], T(5 + 1 / std::sqrt(5.0)), tol);
@@ -377,7 +380,8 @@ TYPED_TEST(QuadraticFormsTest, FarCylinderSidesDefeatOnlyTheNaiveForm) {
   std::mt19937 rng(20240608);
   std::vector<DistanceRow> rows;
   for (double ratio : distanceRatios()) rows.push_back(cylinderRow<T>(ratio, rng));
-  checkFarRows<T>(std::is_same_v<T, float> ? "cylinder side, float" : "cylinder side, double", rows);
+  checkFarRows<T>(std::is_same_v<T, float> ? "cylinder side, float" : "cylinder side, double",
+                  rows);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -429,9 +433,12 @@ void tally(NearSurfaceTally& t, const Hits& hits, const std::vector<LD>& ref, LD
     ++t.accepted;
     const LD* nearest = nullptr;
     for (const LD& x : ref)
-      if (!nearest || std::abs(x - LD(hits.t[k])) < std::abs(*nearest - LD(hits.t[k]))) nearest = &x;
-    if (!nearest || std::abs(*nearest - LD(hits.t[k])) > 1e-3L) ++t.unmatched;
-    else if (*nearest <= 0) ++t.behind;
+      if (!nearest || std::abs(x - LD(hits.t[k])) < std::abs(*nearest - LD(hits.t[k])))
+        nearest = &x;
+    if (!nearest || std::abs(*nearest - LD(hits.t[k])) > 1e-3L)
+      ++t.unmatched;
+    else if (*nearest <= 0)
+      ++t.behind;
   }
   for (const LD& x : ref) {
     if (!(x > farEnough)) continue;
@@ -460,7 +467,8 @@ TEST(QuadraticForms, SphereBoundsAreHonestNearTheSurface) {
         if (std::abs(glm::dot(w, n)) < 0.01) continue;
         const double eps = i % 4 == 0 ? 0.0 : offset(rng);
         const vec3 o(c + (r + eps * r) * n), d(w);
-        const auto hits = rt::intersectSphere<float>(o, d, centre, radius, 0.0f, kInfT<float>, form);
+        const auto hits =
+            rt::intersectSphere<float>(o, d, centre, radius, 0.0f, kInfT<float>, form);
         tally(t, hits, referenceRoots(lvec(widen(o)) - lvec(c), lvec(widen(d)), LD(r)), 1e-2L);
       }
       expectHonest(t);
@@ -479,7 +487,8 @@ TEST(QuadraticForms, CylinderBoundsAreHonestNearTheSide) {
     const dvec3 axis = (tp - b) / len;
     dvec3 p1, p2;
     frame(axis, p1, p2);
-    const LVec lw = (1 / std::sqrt(dot(lvec(tp) - lvec(b), lvec(tp) - lvec(b)))) * (lvec(tp) - lvec(b));
+    const LVec lw =
+        (1 / std::sqrt(dot(lvec(tp) - lvec(b), lvec(tp) - lvec(b)))) * (lvec(tp) - lvec(b));
     for (QuadraticForm form : kForms) {
       SCOPED_TRACE(testing::Message() << name(form) << ", shift " << shift);
       std::mt19937 rng(13);
@@ -507,7 +516,8 @@ TEST(QuadraticForms, CylinderBoundsAreHonestNearTheSide) {
           const LD z = dot(g + x * dd, lw);
           return z < 0 || z > LD(len);
         });
-        const auto hits = rt::intersectCylinder<float>(o, d, base, top, radius, false, 0.0f, kInfT<float>, form);
+        const auto hits =
+            rt::intersectCylinder<float>(o, d, base, top, radius, false, 0.0f, kInfT<float>, form);
         tally(t, hits, ref, 1e-2L);
       }
       expectHonest(t);
@@ -544,24 +554,77 @@ struct CylinderCase {
 };
 
 const SphereCase kPinnedSphereCases[] = {
-    {{0.3, -0.7, 5.2}, {-0.11, 0.13, -1.0}, {0.1, -0.2, 0.05}, 1.3, 2,
-     {0x1.ef53aap+1f, 0x1.93c7d8p+2f}, {0x1.ef53acc72ca6ap+1, 0x1.93c7db7e0f9d5p+2}},
-    {{123.25, -40.5, 77.125}, {-0.8, 0.25, -0.5}, {1.5, -2.25, 0.5}, 2.75, 2,
-     {0x1.2b7c64p+7f, 0x1.3697c4p+7f}, {0x1.2b7c617e3d6efp+7, 0x1.3697c6d263d38p+7}},
-    {{0.2, 0.1, -0.3}, {0.6, -0.3, 0.74}, {0, 0, 0}, 1.7, 1, {0x1.cc425ep+0f, 0}, {0x1.cc425df0c06b4p+0, 0}},
-    {{3e4, -1e4, 2e4}, {-3, 1, -2.0001}, {0.5, 0.5, -0.5}, 0.9, 2,
-     {0x1.387d9ap+13f, 0x1.38801ep+13f}, {0x1.387d999a50a58p+13, 0x1.38801d41a60c5p+13}},
+    {{0.3, -0.7, 5.2},
+     {-0.11, 0.13, -1.0},
+     {0.1, -0.2, 0.05},
+     1.3,
+     2,
+     {0x1.ef53aap+1f, 0x1.93c7d8p+2f},
+     {0x1.ef53acc72ca6ap+1, 0x1.93c7db7e0f9d5p+2}},
+    {{123.25, -40.5, 77.125},
+     {-0.8, 0.25, -0.5},
+     {1.5, -2.25, 0.5},
+     2.75,
+     2,
+     {0x1.2b7c64p+7f, 0x1.3697c4p+7f},
+     {0x1.2b7c617e3d6efp+7, 0x1.3697c6d263d38p+7}},
+    {{0.2, 0.1, -0.3},
+     {0.6, -0.3, 0.74},
+     {0, 0, 0},
+     1.7,
+     1,
+     {0x1.cc425ep+0f, 0},
+     {0x1.cc425df0c06b4p+0, 0}},
+    {{3e4, -1e4, 2e4},
+     {-3, 1, -2.0001},
+     {0.5, 0.5, -0.5},
+     0.9,
+     2,
+     {0x1.387d9ap+13f, 0x1.38801ep+13f},
+     {0x1.387d999a50a58p+13, 0x1.38801d41a60c5p+13}},
 };
 
 const CylinderCase kPinnedCylinderCases[] = {
-    {{-5.5, 0.3, 1.1}, {1.0, -0.05, 0.02}, {0, 0, 0}, {0, 0, 2}, 1, true, 2,
-     {0x1.202dfap+2f, 0x1.9ffaep+2f}, {0x1.202df8e633ac2p+2, 0x1.9ffae2b63506ap+2}, {0, 0}},
-    {{-8.5, 8.1, 4.2}, {2, -1.1, 0.3}, {1, 2, 3}, {2, 4, 5}, 2, false, 2,
-     {0x1.103082p+2f, 0x1.5b971p+2f}, {0x1.103082be6eff2p+2, 0x1.5b970e1c690c2p+2}, {0, 0}},
-    {{0.7, 1.6, 2.1}, {0.9, 2.1, 1.7}, {1, 2, 3}, {2, 4, 5}, 0.8, true, 2,
-     {0x1.5d5d5ep-2f, 0x1.666666p+0f}, {0x1.5d5d5d5d5d5d5p-2, 0x1.6666666666667p+0}, {1, 2}},
-    {{4000.5, -2000.25, 0.7}, {-2, 0.9999, -0.0003}, {0.2, 0.1, -0.3}, {0.8, -1.0, 0.5}, 0.5, true, 2,
-     {0x1.f3ec2ep+10f, 0x1.f413d2p+10f}, {0x1.f3ec2d41d382ap+10, 0x1.f413d2be2c7d4p+10}, {0, 0}},
+    {{-5.5, 0.3, 1.1},
+     {1.0, -0.05, 0.02},
+     {0, 0, 0},
+     {0, 0, 2},
+     1,
+     true,
+     2,
+     {0x1.202dfap+2f, 0x1.9ffaep+2f},
+     {0x1.202df8e633ac2p+2, 0x1.9ffae2b63506ap+2},
+     {0, 0}},
+    {{-8.5, 8.1, 4.2},
+     {2, -1.1, 0.3},
+     {1, 2, 3},
+     {2, 4, 5},
+     2,
+     false,
+     2,
+     {0x1.103082p+2f, 0x1.5b971p+2f},
+     {0x1.103082be6eff2p+2, 0x1.5b970e1c690c2p+2},
+     {0, 0}},
+    {{0.7, 1.6, 2.1},
+     {0.9, 2.1, 1.7},
+     {1, 2, 3},
+     {2, 4, 5},
+     0.8,
+     true,
+     2,
+     {0x1.5d5d5ep-2f, 0x1.666666p+0f},
+     {0x1.5d5d5d5d5d5d5p-2, 0x1.6666666666667p+0},
+     {1, 2}},
+    {{4000.5, -2000.25, 0.7},
+     {-2, 0.9999, -0.0003},
+     {0.2, 0.1, -0.3},
+     {0.8, -1.0, 0.5},
+     0.5,
+     true,
+     2,
+     {0x1.f3ec2ep+10f, 0x1.f413d2p+10f},
+     {0x1.f3ec2d41d382ap+10, 0x1.f413d2be2c7d4p+10},
+     {0, 0}},
 };
 
 }  // namespace
@@ -575,7 +638,8 @@ TYPED_TEST(QuadraticFormsTest, RegressionPinDefaultIsTheStableFormBitForBit) {
     SCOPED_TRACE(testing::Message() << "sphere case " << i++);
     const V o(k.o), d(k.d), c(k.c);
     const auto byDefault = rt::intersectSphere<T>(o, d, c, T(k.r), T(0), kInfT<T>);
-    const auto stable = rt::intersectSphere<T>(o, d, c, T(k.r), T(0), kInfT<T>, QuadraticForm::Stable);
+    const auto stable =
+        rt::intersectSphere<T>(o, d, c, T(k.r), T(0), kInfT<T>, QuadraticForm::Stable);
     ASSERT_EQ(byDefault.count, k.count);
     ASSERT_EQ(stable.count, k.count);
     for (int j = 0; j < k.count; ++j) {
@@ -588,9 +652,10 @@ TYPED_TEST(QuadraticFormsTest, RegressionPinDefaultIsTheStableFormBitForBit) {
   for (const CylinderCase& k : kPinnedCylinderCases) {
     SCOPED_TRACE(testing::Message() << "cylinder case " << i++);
     const V o(k.o), d(k.d), base(k.base), top(k.top);
-    const auto byDefault = rt::intersectCylinder<T>(o, d, base, top, T(k.r), k.caps, T(0), kInfT<T>);
-    const auto stable =
-        rt::intersectCylinder<T>(o, d, base, top, T(k.r), k.caps, T(0), kInfT<T>, QuadraticForm::Stable);
+    const auto byDefault =
+        rt::intersectCylinder<T>(o, d, base, top, T(k.r), k.caps, T(0), kInfT<T>);
+    const auto stable = rt::intersectCylinder<T>(o, d, base, top, T(k.r), k.caps, T(0), kInfT<T>,
+                                                 QuadraticForm::Stable);
     ASSERT_EQ(byDefault.count, k.count);
     ASSERT_EQ(stable.count, k.count);
     for (int j = 0; j < k.count; ++j) {
@@ -613,8 +678,8 @@ struct LdHit {
   int part;
 };
 
-std::vector<LdHit> referenceCylinderHits(const dvec3& o, const dvec3& d, const dvec3& base, const dvec3& top, double r,
-                                         bool caps) {
+std::vector<LdHit> referenceCylinderHits(const dvec3& o, const dvec3& d, const dvec3& base,
+                                         const dvec3& top, double r, bool caps) {
   const LVec axis = lvec(top) - lvec(base);
   const LD len = std::sqrt(dot(axis, axis));
   const LVec w = (1 / len) * axis;
@@ -651,16 +716,19 @@ TYPED_TEST(QuadraticFormsTest, PinnedCasesAgreeWithTheLongDoubleReference) {
   for (const SphereCase& k : kPinnedSphereCases) {
     SCOPED_TRACE(testing::Message() << "sphere case " << i++);
     const V o(k.o), d(k.d), c(k.c);
-    const std::vector<LD> ref = referenceRoots(lvec(widen(o)) - lvec(widen(c)), lvec(widen(d)), LD(widen(T(k.r))));
+    const std::vector<LD> ref =
+        referenceRoots(lvec(widen(o)) - lvec(widen(c)), lvec(widen(d)), LD(widen(T(k.r))));
     std::vector<LD> ahead;
     for (LD t : ref)
       if (t > 0) ahead.push_back(t);
     ASSERT_EQ(int(ahead.size()), k.count);
-    const LD reach = std::sqrt(dot(lvec(widen(o)) - lvec(widen(c)), lvec(widen(o)) - lvec(widen(c))) /
-                               dot(lvec(widen(d)), lvec(widen(d))));
+    const LD reach =
+        std::sqrt(dot(lvec(widen(o)) - lvec(widen(c)), lvec(widen(o)) - lvec(widen(c))) /
+                  dot(lvec(widen(d)), lvec(widen(d))));
     for (int j = 0; j < k.count; ++j) {
       const LD pinned = isFloat ? LD(k.tf[j]) : LD(k.td[j]);
-      EXPECT_LE(std::abs(pinned - ahead[size_t(j)]), 16 * u * std::max(ahead[size_t(j)], reach)) << j;
+      EXPECT_LE(std::abs(pinned - ahead[size_t(j)]), 16 * u * std::max(ahead[size_t(j)], reach))
+          << j;
     }
   }
   i = 0;
@@ -670,11 +738,13 @@ TYPED_TEST(QuadraticFormsTest, PinnedCasesAgreeWithTheLongDoubleReference) {
     const std::vector<LdHit> ref =
         referenceCylinderHits(widen(o), widen(d), widen(base), widen(top), widen(T(k.r)), k.caps);
     ASSERT_EQ(int(ref.size()), k.count);
-    const LD reach = std::sqrt(dot(lvec(widen(o)) - lvec(widen(base)), lvec(widen(o)) - lvec(widen(base))) /
-                               dot(lvec(widen(d)), lvec(widen(d))));
+    const LD reach =
+        std::sqrt(dot(lvec(widen(o)) - lvec(widen(base)), lvec(widen(o)) - lvec(widen(base))) /
+                  dot(lvec(widen(d)), lvec(widen(d))));
     for (int j = 0; j < k.count; ++j) {
       const LD pinned = isFloat ? LD(k.tf[j]) : LD(k.td[j]);
-      EXPECT_LE(std::abs(pinned - ref[size_t(j)].t), 16 * u * std::max(ref[size_t(j)].t, reach)) << j;
+      EXPECT_LE(std::abs(pinned - ref[size_t(j)].t), 16 * u * std::max(ref[size_t(j)].t, reach))
+          << j;
       EXPECT_EQ(ref[size_t(j)].part, int(k.part[j])) << j;
     }
   }

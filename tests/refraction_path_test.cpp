@@ -21,10 +21,10 @@
 #include <nlohmann/json.hpp>
 
 #include "embree_intersector.h"
+#include "float_error.h"  // narrow: a float rounding GCC cannot skip
 #include "integrator.h"
 #include "refraction.h"
 #include "scene_loader.h"
-#include "float_error.h"  // narrow: a float rounding GCC cannot skip
 
 namespace {
 
@@ -39,22 +39,29 @@ double angleBetween(const dvec3& a, const dvec3& b) {
 TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
   // A 1-unit slab of glass (η = 1.5, no Fresnel split, so each face passes the ray on), tilted
   // about an oblique axis: its face normals come from the transform in double.
-  const fs::path file = fs::temp_directory_path() / ("rt_slab_" + std::to_string(::getpid()) + ".json");
-  std::ofstream(file) << nlohmann::json{
-      {"materials", {{"glass", {{"diffuse", {0, 0, 0}}, {"transmit", {1, 1, 1}}, {"ior", 1.5}}}}},
-      {"objects", nlohmann::json::array({{{"type", "box"},
-                                          {"min", {-1000, -0.5, -1000}},
-                                          {"max", {1000, 0.5, 1000}},
-                                          {"material", "glass"},
-                                          {"transform", nlohmann::json::array({{{"rotate", {{0.3, 0.5, 0.8}, 37}}}})}}})}}
-                             .dump();
+  const fs::path file =
+      fs::temp_directory_path() / ("rt_slab_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(file)
+      << nlohmann::json{{"materials",
+                         {{"glass",
+                           {{"diffuse", {0, 0, 0}}, {"transmit", {1, 1, 1}}, {"ior", 1.5}}}}},
+                        {"objects",
+                         nlohmann::json::array(
+                             {{{"type", "box"},
+                               {"min", {-1000, -0.5, -1000}},
+                               {"max", {1000, 0.5, 1000}},
+                               {"material", "glass"},
+                               {"transform",
+                                nlohmann::json::array({{{"rotate", {{0.3, 0.5, 0.8}, 37}}}})}}})}}
+             .dump();
   std::vector<std::string> warnings;
   const rt::Scene scene = rt::loadScene(file, warnings);
   fs::remove(file);
   ASSERT_EQ(scene.boxes.size(), 1u);
   ASSERT_EQ(scene.transforms.size(), 1u);
   const rt::AffineTransform& slab = scene.transforms[0];
-  const dvec3 n = glm::normalize(slab.normalToWorld(dvec3(0, 1, 0)));  // the top face's outward normal
+  // the top face's outward normal
+  const dvec3 n = glm::normalize(slab.normalToWorld(dvec3(0, 1, 0)));
   const dvec3 top = slab.pointToWorld(dvec3(0, 0.5, 0));
   const rt::EmbreeIntersector intersector(scene);
   rt::WhittedIntegrator integrator(scene, intersector);
@@ -66,7 +73,8 @@ TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
   int rays = 0, exits = 0, overBar = 0, roundedOverBar = 0;
   double worst = 0;
   for (int i = 0; i < 2000; ++i) {
-    const double theta = (86.0 + 3.0 * uniform(rng)) * M_PI / 180.0, phi = 2.0 * M_PI * uniform(rng);
+    const double theta = (86.0 + 3.0 * uniform(rng)) * M_PI / 180.0,
+                 phi = 2.0 * M_PI * uniform(rng);
     const dvec3 along = std::cos(phi) * tangent + std::sin(phi) * bitangent;
     const vec3 d(std::sin(theta) * along - std::cos(theta) * n);
     const vec3 o(top + 0.2 * (uniform(rng) - 0.5) * along - 3.0 * dvec3(d));
@@ -95,8 +103,8 @@ TEST(RefractionPath, SlabExitIsParallelToTheEntryNearGrazing) {
     ASSERT_TRUE(out.has_value());
     roundedOverBar += angleBetween(dvec3(rt::narrow(*out)), dvec3(d)) > 1e-6;
   }
-  std::printf("%d rays, %d exits: %d over 1e-6 rad (worst %.3g); rounded inside: %d over\n", rays, exits, overBar,
-              worst, roundedOverBar);
+  std::printf("%d rays, %d exits: %d over 1e-6 rad (worst %.3g); rounded inside: %d over\n", rays,
+              exits, overBar, worst, roundedOverBar);
   EXPECT_GT(exits, 1900);  // a few may leave through the far side of a grazing hit's own face
   EXPECT_EQ(overBar, 0);
   EXPECT_LT(worst, 2e-7);

@@ -19,7 +19,8 @@ struct MaterialRef {
   MaterialRef(const char* name) : name(name) {}
   MaterialRef(std::string name) : name(std::move(name)) {}
   MaterialRef(uint32_t index) : index(index) {}
-  MaterialRef(int index) : index(uint32_t(index)) {}  // a literal 0 is neither ambiguous nor a null name
+  // a literal 0 is neither ambiguous nor a null name
+  MaterialRef(int index) : index(uint32_t(index)) {}
   std::string name;
   uint32_t index = ~0u;
 };
@@ -47,7 +48,8 @@ class SceneBuilder {
       return 0;
     }
     for (const std::string& existing : scene_.materialNames)
-      if (existing == name) throw std::invalid_argument("SceneBuilder: material \"" + name + "\" given twice");
+      if (existing == name)
+        throw std::invalid_argument("SceneBuilder: material \"" + name + "\" given twice");
     scene_.materials.push_back(m);
     scene_.materialNames.push_back(name);
     return uint32_t(scene_.materials.size() - 1);
@@ -61,9 +63,11 @@ class SceneBuilder {
     scene_.spheres.push_back({center, radius, resolve(m), nextId_, placed(worldFromObject)});
     return nextId_++;
   }
-  uint32_t cylinder(glm::vec3 base, glm::vec3 top, float radius, bool caps, const MaterialRef& m = "default",
+  uint32_t cylinder(glm::vec3 base, glm::vec3 top, float radius, bool caps,
+                    const MaterialRef& m = "default",
                     const std::optional<AffineTransform>& worldFromObject = std::nullopt) {
-    scene_.cylinders.push_back({base, top, radius, caps, resolve(m), nextId_, placed(worldFromObject)});
+    scene_.cylinders.push_back(
+        {base, top, radius, caps, resolve(m), nextId_, placed(worldFromObject)});
     return nextId_++;
   }
   uint32_t box(glm::vec3 min, glm::vec3 max, const MaterialRef& m = "default",
@@ -97,9 +101,11 @@ class SceneBuilder {
   uint32_t instance(uint32_t mesh, const AffineTransform& worldFromObject,
                     std::optional<uint32_t> objectId = std::nullopt) {
     if (mesh >= scene_.meshes.size() || !scene_.meshes[mesh].instanced)
-      throw std::invalid_argument("SceneBuilder: mesh " + std::to_string(mesh) + " is not an instanced mesh");
+      throw std::invalid_argument("SceneBuilder: mesh " + std::to_string(mesh) +
+                                  " is not an instanced mesh");
     if (objectId && *objectId >= nextId_)
-      throw std::invalid_argument("SceneBuilder: object " + std::to_string(*objectId) + " not added yet");
+      throw std::invalid_argument("SceneBuilder: object " + std::to_string(*objectId) +
+                                  " not added yet");
     const uint32_t id = objectId ? *objectId : nextId_++;
     scene_.instances.push_back({mesh, worldFromObject, id});
     return id;

@@ -5,12 +5,12 @@
 
 #include <cctype>
 #include <cmath>
-#include <numbers>
-#include <variant>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "input_error.h"
@@ -24,8 +24,8 @@ using namespace rt;
 
 namespace {
 
-#define EXPECT_CONTAINS(haystack, needle)                                              \
-  EXPECT_NE(std::string(haystack).find(needle), std::string::npos)                    \
+#define EXPECT_CONTAINS(haystack, needle)                          \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) \
       << "expected to find: " << (needle) << "\n                in: " << (haystack)
 
 void expectVec3(const glm::vec3& actual, const glm::vec3& expected) {
@@ -42,8 +42,8 @@ class TempDir {
     std::string name = std::string(info->test_suite_name()) + "_" + info->name();
     for (char& c : name)
       if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-    path_ = fs::temp_directory_path() /
-            ("rt_scene_loader_" + std::to_string(::getpid()) + "_" + name);
+    path_ =
+        fs::temp_directory_path() / ("rt_scene_loader_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(path_);
     fs::create_directories(path_);
   }
@@ -227,7 +227,8 @@ TEST_F(SceneLoaderTest, DefaultMaterialInFileReplacesBuiltIn) {
 TEST_F(SceneLoaderTest, ImageSamplingSettingsHoldTheValuesGiven) {
   // Every value differs from its default, so a key read into the wrong field or not at all shows.
   const ImageSettings defaults;
-  const Scene stratified = load(R"({"image": {"aa": "stratified", "spp": 9, "aa_depth": 5, "aa_threshold": 0.125}})");
+  const Scene stratified =
+      load(R"({"image": {"aa": "stratified", "spp": 9, "aa_depth": 5, "aa_threshold": 0.125}})");
   EXPECT_EQ(stratified.image.aa, Antialiasing::Stratified);
   EXPECT_EQ(stratified.image.spp, 9);
   EXPECT_EQ(stratified.image.aaDepth, 5);
@@ -292,7 +293,8 @@ TEST_F(SceneLoaderTest, SceneBuilderAgreesWithTheLoader) {
   const Scene built = b.build();
   EXPECT_EQ(built.materialNames, loaded.materialNames);
   ASSERT_EQ(built.materials.size(), loaded.materials.size());
-  for (size_t i = 0; i < built.materials.size(); ++i) expectVec3(built.materials[i].diffuse, loaded.materials[i].diffuse);
+  for (size_t i = 0; i < built.materials.size(); ++i)
+    expectVec3(built.materials[i].diffuse, loaded.materials[i].diffuse);
   ASSERT_EQ(built.spheres.size(), 2u);
   ASSERT_EQ(loaded.spheres.size(), 2u);
   for (size_t i = 0; i < 2; ++i) {
@@ -501,8 +503,8 @@ TEST(MeshValidationTest, DropsNonFiniteHugeAndZeroAreaTriangles) {
   mesh.name = "scenes/x.obj";
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {nan, 0, 0}, {1e19f, 0, 0}, {2, 0, 0},
-                    {0, 0, inf}, {-1.7e18f, 0, 1}};
+  mesh.positions = {{0, 0, 0},     {1, 0, 0}, {0, 1, 0},   {nan, 0, 0},
+                    {1e19f, 0, 0}, {2, 0, 0}, {0, 0, inf}, {-1.7e18f, 0, 1}};
   std::vector<std::string> warnings;
   mesh.triangles = {{0, 1, 2},   // good
                     {0, 3, 2},   // NaN
@@ -574,87 +576,116 @@ INSTANTIATE_TEST_SUITE_P(
     SceneLoader, BadInputTest,
     ::testing::Values(
         // syntax
-        BadInput{"NaN", R"({"camera": {"fov_y": NaN}})",
+        BadInput{"NaN",
+                 R"({"camera": {"fov_y": NaN}})",
                  {"scene.json:1:22:", "invalid literal", "/camera/fov_y"}},
-        BadInput{"Infinity", R"({"render": {"min_weight": Infinity}})",
+        BadInput{"Infinity",
+                 R"({"render": {"min_weight": Infinity}})",
                  {":1:27:", "invalid literal", "/render/min_weight"}},
         BadInput{"EmptyFile", "", {"scene.json:1:1:", "unexpected end of input"}},
         BadInput{"TrailingGarbage", "{} x", {":1:4:", "expected end of input"}},
-        BadInput{"MissingComma", "{\"image\": {\"width\": 1 \"height\": 2}}",
+        BadInput{"MissingComma",
+                 "{\"image\": {\"width\": 1 \"height\": 2}}",
                  {":1:30:", "unexpected string literal", "/image"}},  // nlohmann: the token's end
         BadInput{"Comment", "{ // note\n}", {":1:3:", "invalid literal"}},
         // numbers beyond range
-        BadInput{"FloatOverflow", R"({"camera": {"fov_y": 1e39}})",
+        BadInput{"FloatOverflow",
+                 R"({"camera": {"fov_y": 1e39}})",
                  {"/camera/fov_y", "outside the float range"}},
         BadInput{"NegativeFloatOverflow",
                  R"({"objects": [{"type": "sphere", "center": [0, -1e39, 0]}]})",
                  {"/objects/0/center/1", "float range"}},
-        BadInput{"DoubleOverflow", R"({"objects": [{"type": "sphere", "radius": 1e999}]})",
+        BadInput{"DoubleOverflow",
+                 R"({"objects": [{"type": "sphere", "radius": 1e999}]})",
                  {"/objects/0/radius", "overflow"}},
         BadInput{"DoubleOverflowInArray",
                  R"({"objects": [{"type": "sphere"}, )"
                  R"({"type": "sphere", "center": [0, 1, 1e999]}]})",
                  {"/objects/1/center/2", "overflow"}},
-        BadInput{"HugeInteger", R"({"image": {"width": 99999999999999999999}})",
+        BadInput{"HugeInteger",
+                 R"({"image": {"width": 99999999999999999999}})",
                  {"/image/width", "[1, 32768]"}},
         // duplicate keys
-        BadInput{"DuplicateKey", R"({"image": {"width": 10, "width": 20}})",
+        BadInput{"DuplicateKey",
+                 R"({"image": {"width": 10, "width": 20}})",
                  {"/image/width", "duplicate key"}},
-        BadInput{"DuplicateSection", R"({"camera": {}, "render": {}, "camera": {}})",
+        BadInput{"DuplicateSection",
+                 R"({"camera": {}, "render": {}, "camera": {}})",
                  {"/camera", "duplicate key"}},
-        BadInput{"DuplicateInArray", R"({"objects": [{}, {"type": "sphere", "type": "plane"}]})",
+        BadInput{"DuplicateInArray",
+                 R"({"objects": [{}, {"type": "sphere", "type": "plane"}]})",
                  {"/objects/1/type", "duplicate"}},
         // wrong types
-        BadInput{"RadiusString", R"({"objects": [{"type": "sphere", "radius": "big"}]})",
+        BadInput{"RadiusString",
+                 R"({"objects": [{"type": "sphere", "radius": "big"}]})",
                  {"/objects/0/radius", "expected a number", "\"big\""}},
-        BadInput{"ColorTwoElements", R"({"materials": {"m": {"diffuse": [1, 0]}}})",
+        BadInput{"ColorTwoElements",
+                 R"({"materials": {"m": {"diffuse": [1, 0]}}})",
                  {"/materials/m/diffuse", "expected an array of 3 numbers", "an array of 2"}},
-        BadInput{"ColorElementString", R"({"render": {"background": [0, "x", 0]}})",
+        BadInput{"ColorElementString",
+                 R"({"render": {"background": [0, "x", 0]}})",
                  {"/render/background/1", "expected a number"}},
-        BadInput{"WidthFraction", R"({"image": {"width": 2.5}})",
+        BadInput{"WidthFraction",
+                 R"({"image": {"width": 2.5}})",
                  {"/image/width", "expected an integer", "2.5"}},
         BadInput{"TopLevelArray", "[1, 2]", {"(top level)", "expected an object"}},
         BadInput{"SectionNotObject", R"({"camera": [0, 0, 5]})", {"/camera", "expected an object"}},
-        BadInput{"ObjectsNotArray", R"({"objects": {"type": "sphere"}})",
+        BadInput{"ObjectsNotArray",
+                 R"({"objects": {"type": "sphere"}})",
                  {"/objects", "expected an array"}},
         BadInput{"ObjectNotObject", R"({"objects": [3]})", {"/objects/0", "expected an object"}},
-        BadInput{"MaterialNameNotString", R"({"objects": [{"type": "sphere", "material": 1}]})",
+        BadInput{"MaterialNameNotString",
+                 R"({"objects": [{"type": "sphere", "material": 1}]})",
                  {"/objects/0/material", "expected a string"}},
-        BadInput{"TypeNotString", R"({"lights": [{"type": true}]})",
+        BadInput{"TypeNotString",
+                 R"({"lights": [{"type": true}]})",
                  {"/lights/0/type", "expected a string"}},
-        BadInput{"SpecularModelNotString", R"({"render": {"specular_model": null}})",
+        BadInput{"SpecularModelNotString",
+                 R"({"render": {"specular_model": null}})",
                  {"/render/specular_model", "expected a string"}},
-        BadInput{"MaxDepthBool", R"({"render": {"max_depth": true}})",
-                 {"/render/max_depth", "integer"}},
+        BadInput{
+            "MaxDepthBool", R"({"render": {"max_depth": true}})", {"/render/max_depth", "integer"}},
         // unknown keys
-        BadInput{"UnknownTopLevel", R"({"camra": {}})",
+        BadInput{"UnknownTopLevel",
+                 R"({"camra": {}})",
                  {"/camra", "unknown key", "did you mean \"camera\"?"}},
-        BadInput{"UnknownObjectKey", R"({"objects": [{"type": "sphere", "raduis": 2}]})",
+        BadInput{"UnknownObjectKey",
+                 R"({"objects": [{"type": "sphere", "raduis": 2}]})",
                  {"/objects/0/raduis", "unknown key \"raduis\"", "did you mean \"radius\"?"}},
-        BadInput{"KeyOfAnotherType", R"({"objects": [{"type": "plane", "radius": 2}]})",
+        BadInput{"KeyOfAnotherType",
+                 R"({"objects": [{"type": "plane", "radius": 2}]})",
                  {"/objects/0/radius", "unknown key"}},
-        BadInput{"UnknownLightKey", R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
+        BadInput{"UnknownLightKey",
+                 R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
                  R"("colour": [1, 1, 1]}]})",
                  {"/lights/0/colour", "did you mean \"color\"?"}},
-        BadInput{"UnknownMaterialKey", R"({"materials": {"m": {"difuse": [1, 1, 1]}}})",
+        BadInput{"UnknownMaterialKey",
+                 R"({"materials": {"m": {"difuse": [1, 1, 1]}}})",
                  {"/materials/m/difuse", "did you mean \"diffuse\"?"}},
-        BadInput{"UnknownCheckerKey", R"({"materials": {"m": {"checker": {"colour": [1, 1, 1]}}}})",
+        BadInput{"UnknownCheckerKey",
+                 R"({"materials": {"m": {"checker": {"colour": [1, 1, 1]}}}})",
                  {"/materials/m/checker/colour", "did you mean \"color\"?"}},
-        BadInput{"UnknownSectionKey", R"({"render": {"max_dept": 2}})",
+        BadInput{"UnknownSectionKey",
+                 R"({"render": {"max_dept": 2}})",
                  {"/render/max_dept", "did you mean \"max_depth\"?"}},
-        BadInput{"UnknownImageKey", R"({"image": {"depth": 2}})",
+        BadInput{"UnknownImageKey",
+                 R"({"image": {"depth": 2}})",
                  {"/image/depth", "unknown key", "expected one of width, height"}},
-        BadInput{"UnknownCameraKey", R"({"camera": {"fov": 30}})",
+        BadInput{"UnknownCameraKey",
+                 R"({"camera": {"fov": 30}})",
                  {"/camera/fov", "did you mean \"fov_y\"?"}},
         BadInput{"UnknownKeyWithSlash", R"({"a/b~c": 1})", {"/a~1b~0c", "unknown key \"a/b~c\""}},
-        BadInput{"UnknownKeyWithNewline", R"({"a\nb": 1})",
-                 {"/a\\u000ab", "unknown key \"a\\nb\""}},
+        BadInput{
+            "UnknownKeyWithNewline", R"({"a\nb": 1})", {"/a\\u000ab", "unknown key \"a\\nb\""}},
         // referenced files
-        BadInput{"MissingObj", R"({"objects": [{"type": "mesh", "file": "missing.obj"}]})",
+        BadInput{"MissingObj",
+                 R"({"objects": [{"type": "mesh", "file": "missing.obj"}]})",
                  {"/objects/0/file", "missing.obj", "cannot open"}},
-        BadInput{"ObjIsDirectory", R"({"objects": [{"type": "mesh", "file": "."}]})",
+        BadInput{"ObjIsDirectory",
+                 R"({"objects": [{"type": "mesh", "file": "."}]})",
                  {"/objects/0/file", "directory"}},
-        BadInput{"ObjEmptyName", R"({"objects": [{"type": "mesh", "file": ""}]})",
+        BadInput{"ObjEmptyName",
+                 R"({"objects": [{"type": "mesh", "file": ""}]})",
                  {"/objects/0/file", "must name an OBJ file"}},
         BadInput{"ObjFaceOutOfRange",
                  R"({"objects": [{"type": "sphere"}, {"type": "mesh", "file": "model.obj"}]})",
@@ -662,85 +693,112 @@ INSTANTIATE_TEST_SUITE_P(
                   "model.obj: shape \"cube\", face 2: vertex index 9 out of range (3 vertices)"},
                  kCube.c_str()},
         // values out of range
-        BadInput{"RadiusZero", R"({"objects": [{"type": "sphere", "radius": 0}]})",
+        BadInput{"RadiusZero",
+                 R"({"objects": [{"type": "sphere", "radius": 0}]})",
                  {"/objects/0/radius", "must be > 0, got 0"}},
-        BadInput{"RadiusNegative", R"({"objects": [{"type": "sphere", "radius": -1}]})",
+        BadInput{"RadiusNegative",
+                 R"({"objects": [{"type": "sphere", "radius": -1}]})",
                  {"/objects/0/radius", "must be > 0, got -1"}},
         BadInput{"UpZero", R"({"camera": {"up": [0, 0, 0]}})", {"/camera/up", "non-zero"}},
         BadInput{"UpParallel",
                  R"({"camera": {"from": [0, 0, 5], "to": [0, 0, 0], "up": [0, 0, -3]}})",
                  {"/camera/up", "parallel"}},
-        BadInput{"DefaultUpParallel", R"({"camera": {"from": [0, 5, 0]}})",
+        BadInput{"DefaultUpParallel",
+                 R"({"camera": {"from": [0, 5, 0]}})",
                  {"/camera", "parallel", "up"}},
-        BadInput{"FromEqualsTo", R"({"camera": {"from": [1, 2, 3], "to": [1, 2, 3]}})",
+        BadInput{"FromEqualsTo",
+                 R"({"camera": {"from": [1, 2, 3], "to": [1, 2, 3]}})",
                  {"/camera/to", "same point"}},
-        BadInput{"FromEqualsDefaultTo", R"({"camera": {"from": [0, 0, 0]}})",
+        BadInput{"FromEqualsDefaultTo",
+                 R"({"camera": {"from": [0, 0, 0]}})",
                  {"/camera/from", "same point"}},
-        BadInput{"PlaneNormalZero", R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})",
+        BadInput{"PlaneNormalZero",
+                 R"({"objects": [{"type": "plane", "normal": [0, 0, 0]}]})",
                  {"/objects/0/normal", "non-zero"}},
         BadInput{"DirectionZero",
                  R"({"lights": [{"type": "directional", "direction": [0, 0, 0]}]})",
                  {"/lights/0/direction", "non-zero"}},
         BadInput{"FovZero", R"({"camera": {"fov_y": 0}})", {"/camera/fov_y", "(0, 180)"}},
-        BadInput{"Fov180", R"({"camera": {"fov_y": 180}})",
-                 {"/camera/fov_y", "(0, 180)", "got 180"}},
+        BadInput{
+            "Fov180", R"({"camera": {"fov_y": 180}})", {"/camera/fov_y", "(0, 180)", "got 180"}},
         BadInput{"FovNegative", R"({"camera": {"fov_y": -5}})", {"/camera/fov_y", "(0, 180)"}},
-        BadInput{"IorZero", R"({"materials": {"glass": {"ior": 0}}})",
+        BadInput{"IorZero",
+                 R"({"materials": {"glass": {"ior": 0}}})",
                  {"/materials/glass/ior", "must be > 0"}},
-        BadInput{"IorNegative", R"({"materials": {"glass": {"ior": -1.5}}})",
+        BadInput{"IorNegative",
+                 R"({"materials": {"glass": {"ior": -1.5}}})",
                  {"/materials/glass/ior", "must be > 0, got -1.5"}},
-        BadInput{"NegativeDiffuse", R"({"materials": {"m": {"diffuse": [0.5, -0.1, 0]}}})",
+        BadInput{"NegativeDiffuse",
+                 R"({"materials": {"m": {"diffuse": [0.5, -0.1, 0]}}})",
                  {"/materials/m/diffuse/1", "must be >= 0", "-0.1"}},
-        BadInput{"NegativeMaterialAmbient", R"({"materials": {"m": {"ambient": [-1, 0, 0]}}})",
+        BadInput{"NegativeMaterialAmbient",
+                 R"({"materials": {"m": {"ambient": [-1, 0, 0]}}})",
                  {"/materials/m/ambient/0", ">= 0"}},
-        BadInput{"NegativeSpecular", R"({"materials": {"m": {"specular": [0, 0, -1]}}})",
+        BadInput{"NegativeSpecular",
+                 R"({"materials": {"m": {"specular": [0, 0, -1]}}})",
                  {"/materials/m/specular/2", ">= 0"}},
-        BadInput{"NegativeEmission", R"({"materials": {"m": {"emission": [0, 0, -1]}}})",
+        BadInput{"NegativeEmission",
+                 R"({"materials": {"m": {"emission": [0, 0, -1]}}})",
                  {"/materials/m/emission/2", ">= 0"}},
-        BadInput{"NegativeReflect", R"({"materials": {"m": {"reflect": [-1, 0, 0]}}})",
+        BadInput{"NegativeReflect",
+                 R"({"materials": {"m": {"reflect": [-1, 0, 0]}}})",
                  {"/materials/m/reflect/0", ">= 0"}},
-        BadInput{"NegativeTransmit", R"({"materials": {"m": {"transmit": [0, -1, 0]}}})",
+        BadInput{"NegativeTransmit",
+                 R"({"materials": {"m": {"transmit": [0, -1, 0]}}})",
                  {"/materials/m/transmit/1", ">= 0"}},
         BadInput{"NegativeCheckerColor",
                  R"({"materials": {"m": {"checker": {"color": [0, -1, 0]}}}})",
                  {"/materials/m/checker/color/1", ">= 0"}},
-        BadInput{"CheckerSizeZero", R"({"materials": {"m": {"checker": {"size": 0}}}})",
+        BadInput{"CheckerSizeZero",
+                 R"({"materials": {"m": {"checker": {"size": 0}}}})",
                  {"/materials/m/checker/size", "> 0"}},
-        BadInput{"NegativeShininess", R"({"materials": {"m": {"shininess": -2}}})",
+        BadInput{"NegativeShininess",
+                 R"({"materials": {"m": {"shininess": -2}}})",
                  {"/materials/m/shininess", ">= 0"}},
-        BadInput{"NegativeLightColor", R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
+        BadInput{"NegativeLightColor",
+                 R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
                  R"("color": [1, -1, 1]}]})",
                  {"/lights/0/color/1", ">= 0"}},
         BadInput{"NegativeIntensity",
                  R"({"lights": [{"type": "directional", "direction": [0,-1,0], "intensity": -1}]})",
                  {"/lights/0/intensity", ">= 0"}},
-        BadInput{"IntensityOverflow", R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
+        BadInput{"IntensityOverflow",
+                 R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
                  R"("color": [3e38, 0, 0], "intensity": 10}]})",
                  {"/lights/0/intensity", "overflows"}},
-        BadInput{"NegativeAttenuation", R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
+        BadInput{"NegativeAttenuation",
+                 R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
                  R"("attenuation": [1, -1, 0]}]})",
                  {"/lights/0/attenuation/1", ">= 0"}},
-        BadInput{"ZeroAttenuation", R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
+        BadInput{"ZeroAttenuation",
+                 R"({"lights": [{"type": "point", "position": [0, 0, 0], )"
                  R"("attenuation": [0, 0, 0]}]})",
                  {"/lights/0/attenuation", "all zero"}},
-        BadInput{"NegativeRenderAmbient", R"({"render": {"ambient": [-0.5, 0, 0]}})",
+        BadInput{"NegativeRenderAmbient",
+                 R"({"render": {"ambient": [-0.5, 0, 0]}})",
                  {"/render/ambient/0", ">= 0"}},
-        BadInput{"NegativeBackground", R"({"render": {"background": [0, 0, -0.5]}})",
+        BadInput{"NegativeBackground",
+                 R"({"render": {"background": [0, 0, -0.5]}})",
                  {"/render/background/2", ">= 0"}},
-        BadInput{"WidthZero", R"({"image": {"width": 0}})",
+        BadInput{"WidthZero",
+                 R"({"image": {"width": 0}})",
                  {"/image/width", "must be in [1, 32768], got 0"}},
         BadInput{"WidthTooLarge", R"({"image": {"width": 32769}})", {"/image/width", "[1, 32768]"}},
         BadInput{"HeightNegative", R"({"image": {"height": -1}})", {"/image/height", "[1, 32768]"}},
-        BadInput{"NegativeMaxDepth", R"({"render": {"max_depth": -1}})",
+        BadInput{"NegativeMaxDepth",
+                 R"({"render": {"max_depth": -1}})",
                  {"/render/max_depth", "must be in [0, 256], got -1"}},
-        BadInput{"MaxDepthBeyondLimit", R"({"render": {"max_depth": 257}})",
+        BadInput{"MaxDepthBeyondLimit",
+                 R"({"render": {"max_depth": 257}})",
                  {"/render/max_depth", "must be in [0, 256], got 257"}},
         BadInput{"UnknownAa", R"({"image": {"aa": "fancy"}})", {"/image/aa", "adaptive"}},
         BadInput{"SppZero", R"({"image": {"spp": 0}})", {"/image/spp", "[1, 4096]"}},
         BadInput{"AaDepthTooDeep", R"({"image": {"aa_depth": 7}})", {"/image/aa_depth", "[0, 6]"}},
-        BadInput{"UnknownFresnel", R"({"materials": {"g": {"fresnel": "fast"}}})",
+        BadInput{"UnknownFresnel",
+                 R"({"materials": {"g": {"fresnel": "fast"}}})",
                  {"/materials/g/fresnel", "schlick"}},
-        BadInput{"NegativeMinWeight", R"({"render": {"min_weight": -0.1}})",
+        BadInput{"NegativeMinWeight",
+                 R"({"render": {"min_weight": -0.1}})",
                  {"/render/min_weight", "must be >= 0"}},
         BadInput{"UnknownMaterial",
                  R"({"materials": {"gold": {}}, )"
@@ -749,50 +807,66 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownMaterialNoHint",
                  R"({"objects": [{"type": "plane", "material": "marble"}]})",
                  {"/objects/0/material", "unknown material \"marble\""}},
-        BadInput{"UnknownObjectType", R"({"objects": [{"type": "cube"}]})",
+        BadInput{"UnknownObjectType",
+                 R"({"objects": [{"type": "cube"}]})",
                  {"/objects/0/type", "unknown object type \"cube\""}},
-        BadInput{"MisspelledObjectType", R"({"objects": [{"type": "sphre"}]})",
+        BadInput{"MisspelledObjectType",
+                 R"({"objects": [{"type": "sphre"}]})",
                  {"/objects/0/type", "did you mean \"sphere\"?"}},
-        BadInput{"UnknownLightType", R"({"lights": [{"type": "area"}]})",
+        BadInput{"UnknownLightType",
+                 R"({"lights": [{"type": "area"}]})",
                  {"/lights/0/type", "unknown light type \"area\""}},
-        BadInput{"MissingObjectType", R"({"objects": [{"radius": 1}]})",
+        BadInput{"MissingObjectType",
+                 R"({"objects": [{"radius": 1}]})",
                  {"/objects/0", "missing required key \"type\""}},
-        BadInput{"MissingLightType", R"({"lights": [{}]})",
+        BadInput{"MissingLightType",
+                 R"({"lights": [{}]})",
                  {"/lights/0", "missing required key \"type\""}},
-        BadInput{"MissingPosition", R"({"lights": [{"type": "point"}]})",
+        BadInput{"MissingPosition",
+                 R"({"lights": [{"type": "point"}]})",
                  {"/lights/0", "missing required key \"position\""}},
-        BadInput{"MissingDirection", R"({"lights": [{"type": "directional"}]})",
+        BadInput{"MissingDirection",
+                 R"({"lights": [{"type": "directional"}]})",
                  {"/lights/0", "\"direction\""}},
-        BadInput{"MissingMeshFile", R"({"objects": [{"type": "mesh"}]})",
-                 {"/objects/0", "\"file\""}},
-        BadInput{"MissingVertices", R"({"objects": [{"type": "triangles", "indices": []}]})",
+        BadInput{
+            "MissingMeshFile", R"({"objects": [{"type": "mesh"}]})", {"/objects/0", "\"file\""}},
+        BadInput{"MissingVertices",
+                 R"({"objects": [{"type": "triangles", "indices": []}]})",
                  {"/objects/0", "\"vertices\""}},
-        BadInput{"TriangleIndexOutOfRange", R"({"objects": [{"type": "triangles", )"
+        BadInput{"TriangleIndexOutOfRange",
+                 R"({"objects": [{"type": "triangles", )"
                  R"("vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1,2],[0,1,3]]}]})",
                  {"/objects/0/indices/1/2", "vertex index 3 out of range (3 vertices)"}},
-        BadInput{"TriangleIndexNegative", R"({"objects": [{"type": "triangles", )"
+        BadInput{"TriangleIndexNegative",
+                 R"({"objects": [{"type": "triangles", )"
                  R"("vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,-1,2]]}]})",
                  {"/objects/0/indices/0/1", "out of range"}},
-        BadInput{"TriangleIndexFraction", R"({"objects": [{"type": "triangles", )"
+        BadInput{"TriangleIndexFraction",
+                 R"({"objects": [{"type": "triangles", )"
                  R"("vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1.5,2]]}]})",
                  {"/objects/0/indices/0/1", "expected an integer"}},
-        BadInput{"TriangleTwoIndices", R"({"objects": [{"type": "triangles", )"
+        BadInput{"TriangleTwoIndices",
+                 R"({"objects": [{"type": "triangles", )"
                  R"("vertices": [[0,0,0],[1,0,0],[0,1,0]], "indices": [[0,1]]}]})",
                  {"/objects/0/indices/0", "3 vertex indices"}},
-        BadInput{"VertexTwoCoordinates", R"({"objects": [{"type": "triangles", )"
+        BadInput{"VertexTwoCoordinates",
+                 R"({"objects": [{"type": "triangles", )"
                  R"("vertices": [[0,0,0],[1,0]], "indices": []}]})",
                  {"/objects/0/vertices/1", "array of 3 numbers"}},
-        BadInput{"UnknownSpecularModel", R"({"render": {"specular_model": "cook-torrance"}})",
+        BadInput{"UnknownSpecularModel",
+                 R"({"render": {"specular_model": "cook-torrance"}})",
                  {"/render/specular_model", "unknown specular model \"cook-torrance\"",
                   "phong or blinn"}}),
     [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
 
 }  // namespace
 
-// ---------------------------------------------------------------- spot lights, orthographic cameras
+// ---------------------------------------------------------------- spot lights, orthographic
+// cameras
 
 TEST_F(SceneLoaderTest, SpotLightTakesItsConeInDegrees) {
-  const Scene s = load(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -2, 0],
+  const Scene s =
+      load(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -2, 0],
                                        "inner_angle": 10, "outer_angle": 30, "intensity": 3}]})");
   ASSERT_EQ(s.lights.size(), 1u);
   const auto* spot = std::get_if<SpotLight>(&s.lights[0]);
@@ -805,9 +879,10 @@ TEST_F(SceneLoaderTest, SpotLightTakesItsConeInDegrees) {
 }
 
 TEST_F(SceneLoaderTest, SpotConeMustOpenOutwards) {
-  EXPECT_CONTAINS(error(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0],
+  EXPECT_CONTAINS(
+      error(R"({"lights": [{"type": "spot", "position": [0, 4, 0], "direction": [0, -1, 0],
                                         "inner_angle": 30, "outer_angle": 20}]})"),
-                  "inner_angle < outer_angle");
+      "inner_angle < outer_angle");
   EXPECT_CONTAINS(error(R"({"lights": [{"type": "spot", "position": [0, 4, 0]}]})"), "direction");
 }
 
@@ -815,7 +890,8 @@ TEST_F(SceneLoaderTest, OrthographicCameraTakesAHeight) {
   const Scene s = load(R"({"camera": {"projection": "orthographic", "height": 6}})");
   EXPECT_EQ(s.camera.projection, Projection::Orthographic);
   EXPECT_FLOAT_EQ(s.camera.orthoHeight, 6.0f);
-  EXPECT_CONTAINS(error(R"({"camera": {"projection": "orthographic", "fov_y": 30}})"), "perspective cameras only");
+  EXPECT_CONTAINS(error(R"({"camera": {"projection": "orthographic", "fov_y": 30}})"),
+                  "perspective cameras only");
   EXPECT_CONTAINS(error(R"({"camera": {"height": 3}})"), "orthographic cameras only");
   EXPECT_CONTAINS(error(R"({"camera": {"projection": "fisheye"}})"), "\"orthographic\"");
 }
@@ -844,7 +920,8 @@ TEST_F(SceneLoaderTest, FarSceneIsReCentredOnItsCameraBeforeRounding) {
 }
 
 TEST_F(SceneLoaderTest, NearSceneIsKeptAsWritten) {
-  const Scene s = load(R"({"camera": {"from": [0, 63, 5]}, "objects": [{"type": "sphere", "center": [0.1, 0.2, 0.3]}]})");
+  const Scene s = load(
+      R"({"camera": {"from": [0, 63, 5]}, "objects": [{"type": "sphere", "center": [0.1, 0.2, 0.3]}]})");
   EXPECT_EQ(s.origin, glm::dvec3(0.0));
   expectVec3(s.spheres[0].center, {0.1f, 0.2f, 0.3f});
 }
@@ -853,14 +930,16 @@ TEST_F(ObjLoaderTest, VertexWeightLinesAreIgnored) {
   // tinyobjloader's "vw" skin-weight lines are not used, and a joint index of 1e40 made its parser
   // convert inf to int (found by fuzzing; UBSan flags it under make test-asan): they become
   // comments, and the lines after them keep their numbers.
-  const fs::path file = dir.write("weights.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\n  vw\t0 1 1\nf 1 2 3\nf 1 2 9\n");
+  const fs::path file = dir.write(
+      "weights.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\n  vw\t0 1 1\nf 1 2 3\nf 1 2 9\n");
   try {
     loadObj(file, warnings);
     ADD_FAILURE() << "the out-of-range face loaded";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("face"), std::string::npos) << e.what();
   }
-  const fs::path good = dir.write("good.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\nf 1 2 3\n");
+  const fs::path good =
+      dir.write("good.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvw 1e40 0 0.5\nf 1 2 3\n");
   EXPECT_EQ(loadObj(good, warnings).triangles.size(), 1u);
   // A lone '\r' ends a line for tinyobjloader too (the fuzzer's second find).
   const fs::path cr = dir.write("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\r\rvw\t1e40 0 0.5\rf 1 2 3\r");

@@ -94,7 +94,8 @@ TEST(Refraction, NoNanAroundTheCriticalAngle) {
       continue;
     }
     ++refracted;
-    ASSERT_TRUE(std::isfinite(t->x) && std::isfinite(t->y) && std::isfinite(t->z)) << "sin " << sinI;
+    ASSERT_TRUE(std::isfinite(t->x) && std::isfinite(t->y) && std::isfinite(t->z))
+        << "sin " << sinI;
     EXPECT_NEAR(glm::length(*t), 1.0f, 1e-6f);
     // Grazing: 64 ULP (3.8e-6) below the critical sine, cos θ_t = √(2η·sin θ_c·Δ) ≈ 3.4e-3.
     EXPECT_LT(std::abs(t->y), 4e-3f);

@@ -24,7 +24,9 @@ Color productOf(const std::vector<Offer>& offers) {
 }
 }  // namespace
 
-TEST(ShadowAccumulator, EmptyPassesEverything) { EXPECT_EQ(rt::ShadowAccumulator().product(), Color(1.0f)); }
+TEST(ShadowAccumulator, EmptyPassesEverything) {
+  EXPECT_EQ(rt::ShadowAccumulator().product(), Color(1.0f));
+}
 
 TEST(ShadowAccumulator, TheSameHitOfferedTwiceCountsOnce) {
   EXPECT_EQ(productOf({{3, 7, 0, 2.0f, Color(0.5f)}, {3, 7, 0, 2.0f, Color(0.5f)}}), Color(0.5f));
@@ -37,7 +39,9 @@ TEST(ShadowAccumulator, BothRootsOfASphereCount) {
 TEST(ShadowAccumulator, ASharedEdgeHitsOnce) {
   // Two triangles of one mesh at the same t (within a ULP): one crossing.
   const float t = 3.0f;
-  EXPECT_EQ(productOf({{2, 10, 0, t, Color(0.5f)}, {2, 11, 0, std::nextafter(t, 4.0f), Color(0.5f)}}), Color(0.5f));
+  EXPECT_EQ(
+      productOf({{2, 10, 0, t, Color(0.5f)}, {2, 11, 0, std::nextafter(t, 4.0f), Color(0.5f)}}),
+      Color(0.5f));
   // Two different objects at the same t are two crossings.
   EXPECT_EQ(productOf({{2, 10, 0, t, Color(0.5f)}, {5, 10, 0, t, Color(0.5f)}}), Color(0.25f));
   // Two triangles of one mesh far apart in t are two crossings.
@@ -48,7 +52,8 @@ TEST(ShadowAccumulator, ProductIsIndependentOfOfferOrderAndSpillsPastItsInlineCa
   std::mt19937 rng(11);
   std::uniform_real_distribution<float> u(0.5f, 1.0f);
   std::vector<Offer> offers;
-  for (uint32_t i = 0; i < 300; ++i) offers.push_back({i % 37, i, 0, 1.0f + float(i), Color(u(rng), u(rng), u(rng))});
+  for (uint32_t i = 0; i < 300; ++i)
+    offers.push_back({i % 37, i, 0, 1.0f + float(i), Color(u(rng), u(rng), u(rng))});
   const Color reference = productOf(offers);
   EXPECT_GT(reference.x, 0.0f);  // 300 crossings, more than fit inline, none lost
   for (int k = 0; k < 20; ++k) {

@@ -36,8 +36,8 @@ long long noteCount(const Result& r, const std::string& name) {
 double ratioOf(const Result& r) { return std::stod(r.parameter.substr(r.parameter.find('=') + 1)); }
 
 std::string describe(const Result& r) {
-  return r.caseId + " " + r.method + " " + r.parameter + ": " + std::to_string(r.failures) + " of " +
-         std::to_string(r.trials) + " (" + r.note + ")";
+  return r.caseId + " " + r.method + " " + r.parameter + ": " + std::to_string(r.failures) +
+         " of " + std::to_string(r.trials) + " (" + r.note + ")";
 }
 
 void expectStableQuadricPasses(const std::string& id, const std::string& methodPrefix) {
@@ -66,7 +66,9 @@ TEST(StabilityAnalytic, StableSphereHasNoMisclassificationUpTo1e5) {
   expectStableQuadricPasses("S5", "stable/double");
 }
 
-TEST(StabilityAnalytic, NaiveFloatSphereFailsFrom1e4) { expectNaiveQuadricFails("S5", "naive/float"); }
+TEST(StabilityAnalytic, NaiveFloatSphereFailsFrom1e4) {
+  expectNaiveQuadricFails("S5", "naive/float");
+}
 
 TEST(StabilityAnalytic, StableCylindersHaveNoMisclassificationUpTo1e5) {
   expectStableQuadricPasses("S6", "stable/float/capped");
@@ -118,14 +120,16 @@ TEST(StabilityAnalytic, MollerTrumboreTOnNeedlesExceedsItsBound) {
   for (const Result& r : caseResults("S7")) {
     if (r.method != "moller-trumbore/float" || r.parameter.rfind("needle", 0) != 0) continue;
     ++rows;
-    EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "t-error")), r.trials).lower, 0.0) << describe(r);
+    EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "t-error")), r.trials).lower, 0.0)
+        << describe(r);
   }
   EXPECT_EQ(rows, 4);
 }
 
 TEST(StabilityAnalytic, NoNanFromAnyRoutine) {
   for (const Result& r : caseResults("S7")) EXPECT_EQ(noteCount(r, "nan"), 0) << describe(r);
-  EXPECT_EQ(caseResults("S7").size(), 7 * 10 + 2 * 8 + 4u);  // triangle tests × 10, cylinders × 8, the box × 4
+  // triangle tests × 10, cylinders × 8, the box × 4
+  EXPECT_EQ(caseResults("S7").size(), 7 * 10 + 2 * 8 + 4u);
 }
 
 TEST(StabilityAnalytic, BoxParallelRaysAgreeWithTheReference) {
@@ -143,9 +147,11 @@ TEST(StabilityAnalytic, NeedlesDefeatThePlaneFirstTests) {
   int rows = 0;
   for (const Result& r : caseResults("S7")) {
     if (r.parameter == "needle aspect=1e5" &&
-        (r.method == "barycentric/float" || r.method == "inside-outside/float" || r.method == "projection/float")) {
+        (r.method == "barycentric/float" || r.method == "inside-outside/float" ||
+         r.method == "projection/float")) {
       ++rows;
-      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "missed")), r.trials).lower, 0.0) << describe(r);
+      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "missed")), r.trials).lower, 0.0)
+          << describe(r);
     }
   }
   EXPECT_EQ(rows, 3);
@@ -182,7 +188,8 @@ TEST(StabilityAnalytic, SchlickOnTheInsideAngleMissesTotalInternalReflection) {
   for (const Result& r : caseResults("S9")) {
     if (r.method == "schlick-inside-angle") {
       ++rows;
-      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "tir")), r.trials).lower, 0.0) << describe(r);
+      EXPECT_GT(rt::stability::wilson(uint64_t(noteCount(r, "tir")), r.trials).lower, 0.0)
+          << describe(r);
     }
   }
   EXPECT_EQ(rows, 3);  // leaving glass at each of the 3 η
@@ -210,9 +217,10 @@ TEST(StabilityAnalytic, SlabExitDriftsNearGrazingInFloat) {
   // near 90° once the direction between the faces is rounded to float.
   int rows = 0;
   for (const Result& r : caseResults("S9")) {
-    const bool floatFormula = r.method == "refract/float" && r.parameter.find("entry 80-86") != std::string::npos;
-    const bool roundedInside =
-        r.method == "refract/double-rounded-inside" && r.parameter.find("entry 86-89") != std::string::npos;
+    const bool floatFormula =
+        r.method == "refract/float" && r.parameter.find("entry 80-86") != std::string::npos;
+    const bool roundedInside = r.method == "refract/double-rounded-inside" &&
+                               r.parameter.find("entry 86-89") != std::string::npos;
     if (!floatFormula && !roundedInside) continue;
     ++rows;
     EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.0) << describe(r);

@@ -27,8 +27,8 @@ TEST(Wilson, MatchesTheClosedForm) {
 }
 
 TEST(StabilityReport, CsvHasOneRowPerResultWithItsInterval) {
-  const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("rt_stability_" + std::to_string(::getpid())) / "s.csv";
+  const std::filesystem::path file = std::filesystem::temp_directory_path() /
+                                     ("rt_stability_" + std::to_string(::getpid())) / "s.csv";
   st::Result a{"S1", "watertight/float", "offset=1e4", 0, 1000, 0.0, "leaks"};
   st::Result b{"S1", "moller-trumbore/float", "offset=0", 37, 1000, 1e-6, "leaks, \"cracks\""};
   st::writeCsv(file, {a, b});
@@ -38,10 +38,13 @@ TEST(StabilityReport, CsvHasOneRowPerResultWithItsInterval) {
   std::getline(in, row1);
   std::getline(in, row2);
   EXPECT_FALSE(std::getline(in, extra));
-  EXPECT_EQ(header, "case,method,parameter,failures,trials,rate,wilson_lower,wilson_upper,worst_error,note");
+  EXPECT_EQ(
+      header,
+      "case,method,parameter,failures,trials,rate,wilson_lower,wilson_upper,worst_error,note");
   EXPECT_EQ(row1.rfind("S1,watertight/float,offset=1e4,0,1000,0,0,", 0), 0u) << row1;
   EXPECT_NE(row2.find(",37,1000,0.037,"), std::string::npos) << row2;
-  EXPECT_NE(row2.find("\"leaks, \"\"cracks\"\"\""), std::string::npos) << row2;  // quoted as CSV wants
+  // quoted as CSV wants
+  EXPECT_NE(row2.find("\"leaks, \"\"cracks\"\"\""), std::string::npos) << row2;
   std::filesystem::remove_all(file.parent_path());
   // Failures come first in the summary.
   const std::string text = st::summary({a, b});

@@ -25,7 +25,8 @@ const std::vector<Result>& rows(const std::string& id) {
   return runs[id];
 }
 
-// Parameters look like "<scene> offset=1e4 <measure>", "<scene> scale=1e-4 pixels", "<scene> nan/inf".
+// Parameters look like "<scene> offset=1e4 <measure>", "<scene> scale=1e-4 pixels", "<scene>
+// nan/inf".
 struct Parsed {
   std::string scene, measure;
   double value = -1;  // the offset or scale; -1 for the nan/inf rows
@@ -66,7 +67,8 @@ TEST(StabilityRender, S4RunsBothScenesAtEveryOffset) {
     contactRows += p.scene == "contact";
     whittedRows += p.scene == "whitted";
   }
-  EXPECT_EQ(selfHitRows, 2 * 3 * 5);  // ctest runs from the project root: scenes/whitted.json is found
+  // ctest runs from the project root: scenes/whitted.json is found
+  EXPECT_EQ(selfHitRows, 2 * 3 * 5);
   EXPECT_EQ(coreRows, 3 * 4);
   EXPECT_GT(contactRows, 0);
   EXPECT_GT(whittedRows, 0);
@@ -85,7 +87,8 @@ TEST(StabilityRender, ErrorBoundOffsetHasNoSelfHitsAndKeepsTheContactShadow) {
       EXPECT_GT(r.trials, 20u) << "the contact shadow has a core: " << show(r);
     }
   }
-  EXPECT_EQ(rowsSeen, 2 * 5 + 4 + 2);  // self-hits of 2 scenes at 5 offsets, 4 contact cores, 2 nan/inf
+  // self-hits of 2 scenes at 5 offsets, 4 contact cores, 2 nan/inf
+  EXPECT_EQ(rowsSeen, 2 * 5 + 4 + 2);
 }
 
 TEST(StabilityRender, ErrorBoundImagesStayWithinTwoPercent) {
@@ -194,7 +197,9 @@ TEST(StabilityRender, FixedOffsetsAreNotScaleInvariant) {
   int rowsSeen = 0;
   for (const Result& r : rows("S12")) {
     const Parsed p = parse(r);
-    if (r.method == "error-bound" || p.measure != "pixels" || p.scene != "whitted" || p.value != 1e-4) continue;
+    if (r.method == "error-bound" || p.measure != "pixels" || p.scene != "whitted" ||
+        p.value != 1e-4)
+      continue;
     ++rowsSeen;
     EXPECT_GT(rate(r), 0.01) << show(r);
   }

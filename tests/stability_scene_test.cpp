@@ -38,8 +38,8 @@ const Result& row(int which, const std::string& method, const std::string& param
 }
 
 std::string show(const Result& r) {
-  return r.caseId + " " + r.method + " " + r.parameter + ": " + std::to_string(r.failures) + " of " +
-         std::to_string(r.trials) + " (" + r.note + ")";
+  return r.caseId + " " + r.method + " " + r.parameter + ": " + std::to_string(r.failures) +
+         " of " + std::to_string(r.trials) + " (" + r.note + ")";
 }
 
 TEST(StabilityDegenerate, RenderedImagesHaveNoNaNAndNoHitOnDroppedTriangles) {
@@ -64,16 +64,19 @@ TEST(StabilityDegenerate, BackendsAgreeAndTheWarningNamesTheCount) {
 TEST(StabilityDegenerate, RoutinesReportNoNaN) {
   int hugeOrZero = 0, noDirection = 0;
   for (const Result& r : results(0)) {
-    if ((r.parameter == "triangle=1e30" || r.parameter == "r=0/nan") && r.method != "inside-outside/float") {
+    if ((r.parameter == "triangle=1e30" || r.parameter == "r=0/nan") &&
+        r.method != "inside-outside/float") {
       ++hugeOrZero;
-      EXPECT_EQ(r.failures, 0u) << show(r);  // inside-outside overflows to NaN: a known weakness, below
+      // inside-outside overflows to NaN: a known weakness, below
+      EXPECT_EQ(r.failures, 0u) << show(r);
     }
     if (r.parameter.rfind("d=", 0) == 0) {
       ++noDirection;
       EXPECT_EQ(r.failures, 0u) << show(r);  // no direction: no hit
     }
   }
-  EXPECT_EQ(hugeOrZero, 5 + 2);  // five triangle tests at 1e30; sphere and cylinder, stable and naive, at r = 0
+  // five triangle tests at 1e30; sphere and cylinder, stable and naive, at r = 0
+  EXPECT_EQ(hugeOrZero, 5 + 2);
   EXPECT_EQ(noDirection, 14 * 5);  // 14 routines × 5 zero or NaN directions
 }
 

@@ -19,7 +19,8 @@ using rt::stability::Result;
 
 // Each case runs once per process, and only when a test asks for it (ctest runs every test alone).
 const std::vector<Result>& results(int which) {
-  static const rt::stability::CaseFunction run[3] = {rt::stability::runSharedEdges, rt::stability::runSharedVertices,
+  static const rt::stability::CaseFunction run[3] = {rt::stability::runSharedEdges,
+                                                     rt::stability::runSharedVertices,
                                                      rt::stability::runClosedMeshParity};
   static std::vector<Result> all[3];
   static bool done[3] = {};
@@ -76,7 +77,8 @@ TEST(StabilityTriangles, WatertightCrossesEveryClosedMeshAnOddNumberOfTimes) {
 // Embree's default (Möller–Trumbore) test is exactly antisymmetric across the shared edge when both
 // triangles store the same end of it as v0 (ABC+ACD), and leaks when they do not; its robust
 // (Plücker) test computes each edge's function from the edge's two vertices alone, in any layout.
-TEST(StabilityTriangles, EmbreeDefaultLeaksAtSharedEdgesOnlyWhenTheTrianglesStartAtDifferentVertices) {
+TEST(StabilityTriangles,
+     EmbreeDefaultLeaksAtSharedEdgesOnlyWhenTheTrianglesStartAtDifferentVertices) {
   for (const char* offset : {"offset=0", "offset=1e2", "offset=1e4", "offset=1e5"})
     EXPECT_EQ(row(0, "embree-default", offset).failures, 0u) << offset;
   EXPECT_GT(lower(row(0, "embree-default", "layout=ABC+CDA offset=0")), 0.0);

@@ -40,13 +40,14 @@ TEST(Checker, CellParityMatchesIntegerArithmetic) {
       for (int j = -7; j <= 7; ++j) {
         const glm::vec3 p(0.0731f * float(i), 1.13f * float(j) + 0.01f, -0.618f * float(i + j));
         const bool planar = (i + j) % 2 == 0;
-        const bool expected = (oddCell(p.x, size) != oddCell(p.y, size)) != (!planar && oddCell(p.z, size));
+        const bool expected =
+            (oddCell(p.x, size) != oddCell(p.y, size)) != (!planar && oddCell(p.z, size));
         wrong += second(scene, p, planar) != expected;
         seconds += expected;
         ++cases;
       }
     EXPECT_EQ(wrong, 0) << "size " << size;
-    EXPECT_GT(seconds, 0);      // both colours occur
+    EXPECT_GT(seconds, 0);  // both colours occur
     EXPECT_LT(seconds, cases);
   }
 }
@@ -54,10 +55,12 @@ TEST(Checker, CellParityMatchesIntegerArithmetic) {
 // Past 2^53 every double is an even integer; an infinite or NaN cell counts as even.
 TEST(Checker, HugeAndNonFiniteCoordinatesAreEvenCells) {
   const rt::Scene scene = checkerScene(1.0f);
-  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity(),
+              nan = std::numeric_limits<float>::quiet_NaN();
   for (const float c : {3e38f, -3e38f, 1.2e16f, inf, -inf, nan}) {
     EXPECT_FALSE(second(scene, glm::vec3(c, 0.5f, 0.5f), true)) << c;
-    EXPECT_TRUE(second(scene, glm::vec3(c, 1.5f, 0.5f), true)) << c;  // the other coordinate's odd cell decides
+    // the other coordinate's odd cell decides
+    EXPECT_TRUE(second(scene, glm::vec3(c, 1.5f, 0.5f), true)) << c;
   }
   // The largest odd cell float coordinates reach, 2^24 − 1, and its even neighbour.
   EXPECT_TRUE(second(scene, glm::vec3(16777215.0f, 0.5f, 0.5f), true));

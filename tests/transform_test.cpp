@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "analytic_shapes.h"
 #include "embree_intersector.h"
@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 
 rt::Scene loadText(const std::string& json) {
-  const fs::path file = fs::temp_directory_path() / ("rt_transform_" + std::to_string(::getpid()) + ".json");
+  const fs::path file =
+      fs::temp_directory_path() / ("rt_transform_" + std::to_string(::getpid()) + ".json");
   std::ofstream(file) << json;
   std::vector<std::string> warnings;
   try {
@@ -38,7 +39,9 @@ std::string sphereWith(const std::string& transform) {
   return R"({"objects": [{"type": "sphere", "transform": )" + transform + "}]}";
 }
 
-dvec3 mapped(const rt::Scene& s, dvec3 p) { return s.transforms.at(s.spheres.at(0).transform).pointToWorld(p); }
+dvec3 mapped(const rt::Scene& s, dvec3 p) {
+  return s.transforms.at(s.spheres.at(0).transform).pointToWorld(p);
+}
 
 void expectNear(const dvec3& a, const dvec3& b, double tolerance = 1e-12) {
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i], b[i], tolerance) << "component " << i;
@@ -47,20 +50,29 @@ void expectNear(const dvec3& a, const dvec3& b, double tolerance = 1e-12) {
 }  // namespace
 
 TEST(Transform, StepsApplyInOrder) {
-  expectNear(mapped(loadText(sphereWith(R"([{"scale": 2}, {"translate": [1, 0, 0]}])")), dvec3(1, 0, 0)), dvec3(3, 0, 0));
-  expectNear(mapped(loadText(sphereWith(R"([{"translate": [1, 0, 0]}, {"scale": 2}])")), dvec3(1, 0, 0)), dvec3(4, 0, 0));
+  expectNear(
+      mapped(loadText(sphereWith(R"([{"scale": 2}, {"translate": [1, 0, 0]}])")), dvec3(1, 0, 0)),
+      dvec3(3, 0, 0));
+  expectNear(
+      mapped(loadText(sphereWith(R"([{"translate": [1, 0, 0]}, {"scale": 2}])")), dvec3(1, 0, 0)),
+      dvec3(4, 0, 0));
   // A right-handed quarter turn about z takes x to y.
-  expectNear(mapped(loadText(sphereWith(R"([{"rotate": [[0, 0, 2], 90]}])")), dvec3(1, 0, 0)), dvec3(0, 1, 0));
+  expectNear(mapped(loadText(sphereWith(R"([{"rotate": [[0, 0, 2], 90]}])")), dvec3(1, 0, 0)),
+             dvec3(0, 1, 0));
   // Row-major matrix: the translation is the last column as written.
-  expectNear(mapped(loadText(sphereWith(R"([{"matrix": [[1, 0, 0, 5], [0, 2, 0, 6], [0, 0, 3, 7], [0, 0, 0, 1]]}])")),
-                    dvec3(1, 1, 1)),
-             dvec3(6, 8, 10));
+  expectNear(
+      mapped(loadText(sphereWith(
+                 R"([{"matrix": [[1, 0, 0, 5], [0, 2, 0, 6], [0, 0, 3, 7], [0, 0, 0, 1]]}])")),
+             dvec3(1, 1, 1)),
+      dvec3(6, 8, 10));
   // Per-axis scale.
-  expectNear(mapped(loadText(sphereWith(R"([{"scale": [1, -2, 3]}])")), dvec3(1, 1, 1)), dvec3(1, -2, 3));
+  expectNear(mapped(loadText(sphereWith(R"([{"scale": [1, -2, 3]}])")), dvec3(1, 1, 1)),
+             dvec3(1, -2, 3));
 }
 
 TEST(Transform, NoTransformStoresNothing) {
-  const rt::Scene s = loadText(R"({"objects": [{"type": "sphere"}, {"type": "box", "transform": []}]})");
+  const rt::Scene s =
+      loadText(R"({"objects": [{"type": "sphere"}, {"type": "box", "transform": []}]})");
   EXPECT_EQ(s.spheres[0].transform, rt::kNoTransform);
   EXPECT_EQ(s.boxes[0].transform, rt::kNoTransform);
   EXPECT_TRUE(s.transforms.empty());
@@ -76,14 +88,19 @@ TEST(Transform, BadStepsNameTheirPlace) {
     return std::string("no error");
   };
   EXPECT_NE(message(R"([{"scale": 0}])").find("/objects/0/transform/0/scale"), std::string::npos);
-  EXPECT_NE(message(R"([{"rotate": [[0, 0, 0], 30]}])").find("/objects/0/transform/0/rotate/0"), std::string::npos);
-  EXPECT_NE(message(R"([{"translate": [1, 2, 3], "scale": 2}])").find("exactly one"), std::string::npos);
+  EXPECT_NE(message(R"([{"rotate": [[0, 0, 0], 30]}])").find("/objects/0/transform/0/rotate/0"),
+            std::string::npos);
+  EXPECT_NE(message(R"([{"translate": [1, 2, 3], "scale": 2}])").find("exactly one"),
+            std::string::npos);
   EXPECT_NE(message(R"([{"shear": 1}])").find("/objects/0/transform/0"), std::string::npos);
-  EXPECT_NE(message(R"([{"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]}])").find("affine"),
+  EXPECT_NE(message(R"([{"matrix": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]}])")
+                .find("affine"),
             std::string::npos);
-  EXPECT_NE(message(R"([{"matrix": [[1, 0, 0, 0], [2, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}])").find("singular"),
+  EXPECT_NE(message(R"([{"matrix": [[1, 0, 0, 0], [2, 0, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}])")
+                .find("singular"),
             std::string::npos);
-  EXPECT_NE(message(R"({"scale": 2})").find("/objects/0/transform"), std::string::npos);  // not a list
+  EXPECT_NE(message(R"({"scale": 2})").find("/objects/0/transform"),
+            std::string::npos);  // not a list
 }
 
 TEST(Transform, ScaledSphereIsAnEllipsoid) {
@@ -114,7 +131,8 @@ TEST(Transform, RotatedCylinderAndBoxAreHitInObjectSpace) {
   const rt::Scene s = loadText(R"({"objects": [
       {"type": "cylinder", "base": [0, 0, 0], "top": [0, 1, 0], "transform": [{"rotate": [[0, 0, 1], 90]}]},
       {"type": "box", "min": [0, 0, 0], "max": [1, 2, 3], "transform": [{"rotate": [[0, 0, 1], 90]}, {"translate": [10, 0, 0]}]}]})");
-  auto hits = rt::intersectAnalytic(s.cylinders[0], s, vec3(-0.5f, 0, 5), vec3(0, 0, -1), 0.0f, 1e30f);
+  auto hits =
+      rt::intersectAnalytic(s.cylinders[0], s, vec3(-0.5f, 0, 5), vec3(0, 0, -1), 0.0f, 1e30f);
   ASSERT_EQ(hits.count, 2);
   EXPECT_NEAR(hits.t[0], 4.0f, 1e-6f);
   EXPECT_EQ(hits.part[0], rt::kCylinderSide);
@@ -131,8 +149,8 @@ TEST(Transform, RotatedCylinderAndBoxAreHitInObjectSpace) {
   EXPECT_NEAR(hits.t[0], 8.0f, 1e-5f);
   EXPECT_NEAR(hits.t[1], 10.0f, 1e-5f);
   const rt::Ray ray{vec3(0, 0.5f, 1), vec3(1, 0, 0)};
-  const rt::SurfaceInteraction si =
-      rt::surfaceInteraction(s, ray, rt::Hit{.t = hits.t[0], .kind = rt::ShapeKind::Box, .prim = hits.part[0]});
+  const rt::SurfaceInteraction si = rt::surfaceInteraction(
+      s, ray, rt::Hit{.t = hits.t[0], .kind = rt::ShapeKind::Box, .prim = hits.part[0]});
   EXPECT_NEAR(si.ng.x, -1.0f, 1e-6f);  // the face met first faces −x in the world
   EXPECT_NEAR(si.p.x, 8.0f, 1e-5f);
 }
@@ -144,7 +162,8 @@ TEST(Transform, MirroredMeshKeepsItsOutwardWinding) {
       "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]], "indices": [[0, 1, 2]], "transform": [{"scale": [-1, 1, 1]}]}]})");
   const auto& m = s.meshes[0];
   const glm::uvec3 t = m.triangles[0];
-  const vec3 n = glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
+  const vec3 n =
+      glm::cross(m.positions[t.y] - m.positions[t.x], m.positions[t.z] - m.positions[t.x]);
   EXPECT_GT(n.z, 0.0f);
   EXPECT_EQ(m.positions[1], vec3(-1, 0, 0));
 }

@@ -117,7 +117,8 @@ TEST(TranslucentShadows, RenderedShadowsMatchTheNaiveBackend) {
   int shadowed = 0, differing = 0;
   for (size_t i = 0; i < a.pixels.size(); ++i) {
     differing += a.pixels[i] != c.pixels[i];
-    shadowed += a.pixels[i].x > 0.0f && a.pixels[i].y < a.pixels[i].x;  // k_t tints the floor's light
+    // k_t tints the floor's light
+    shadowed += a.pixels[i].x > 0.0f && a.pixels[i].y < a.pixels[i].x;
   }
   EXPECT_EQ(differing, 0);
   EXPECT_GT(shadowed, 0);

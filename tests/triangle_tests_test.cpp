@@ -39,8 +39,8 @@ T ulps(T magnitude, T count = 8) {
 
 template <class T>
 rt::TriangleHit<T> hit(rt::TriangleTest method, const glm::vec<3, T>& o, const glm::vec<3, T>& d,
-                       const glm::vec<3, T>& a, const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin = T(0),
-                       T tMax = kInfT<T>) {
+                       const glm::vec<3, T>& a, const glm::vec<3, T>& b, const glm::vec<3, T>& c,
+                       T tMin = T(0), T tMax = kInfT<T>) {
   return rt::intersectTriangle<T>(method, o, d, a, b, c, tMin, tMax);
 }
 
@@ -136,7 +136,8 @@ TYPED_TEST(TriangleTestsTest, ObliqueInteriorHit) {
     ASSERT_TRUE(h.hit);
     EXPECT_NEAR(h.u, T(0.3), tol);
     EXPECT_NEAR(h.v, T(0.2), tol);
-    // Vertices rotated to (B, C, A): the point is 0.2·B + 0.3·C + 0.5·A, so u = 0.3 (C), v = 0.5 (A).
+    // Vertices rotated to (B, C, A): the point is 0.2·B + 0.3·C + 0.5·A, so u = 0.3 (C), v = 0.5
+    // (A).
     h = hit<T>(m, o, g.d, g.b, g.c, g.a);
     ASSERT_TRUE(h.hit);
     EXPECT_NEAR(h.t, T(2), tol);
@@ -154,8 +155,8 @@ TYPED_TEST(TriangleTestsTest, Misses) {
   const auto planePoint = [&](T u, T v) { return (T(1) - u - v) * g.a + u * g.b + v * g.c; };
   for (rt::TriangleTest m : rt::kTriangleTests) {
     SCOPED_TRACE(rt::triangleTestName(m));
-    for (const V p : {planePoint(T(0.7), T(0.6)), planePoint(T(-0.2), T(0.5)), planePoint(T(0.4), T(-0.1)),
-                      planePoint(T(2), T(2))}) {
+    for (const V p : {planePoint(T(0.7), T(0.6)), planePoint(T(-0.2), T(0.5)),
+                      planePoint(T(0.4), T(-0.1)), planePoint(T(2), T(2))}) {
       EXPECT_FALSE(hit<T>(m, p - T(2) * g.d, g.d, g.a, g.b, g.c).hit);
       EXPECT_FALSE(hit<T>(m, p + T(2) * g.d, -g.d, g.a, g.b, g.c).hit);
     }
@@ -186,11 +187,12 @@ TYPED_TEST(TriangleTestsTest, PaddedMethodsAcceptPointsJustOutside) {
   const auto justOutside = [&](TriangleTest m, T delta) {
     return hit<T>(m, V(T(1) - T(4) * delta, 3, 3), V(0, 0, -1), f.a, f.b, f.c);
   };
-  const T bandIn = rt::kBarycentricSumTolerance<T> / T(5), bandOut = rt::kBarycentricSumTolerance<T> * T(5);
+  const T bandIn = rt::kBarycentricSumTolerance<T> / T(5),
+          bandOut = rt::kBarycentricSumTolerance<T> * T(5);
   for (T delta : {T(2e-6), bandIn}) {
     SCOPED_TRACE(delta);
-    for (TriangleTest m : {TriangleTest::InsideOutside, TriangleTest::Projection, TriangleTest::MollerTrumbore,
-                           TriangleTest::Watertight})
+    for (TriangleTest m : {TriangleTest::InsideOutside, TriangleTest::Projection,
+                           TriangleTest::MollerTrumbore, TriangleTest::Watertight})
       EXPECT_FALSE(justOutside(m, delta).hit) << rt::triangleTestName(m);
   }
   const auto eps = justOutside(TriangleTest::MollerTrumboreEps, T(2e-6));
@@ -212,8 +214,8 @@ TYPED_TEST(TriangleTestsTest, DispatchRunsTheNamedMethod) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<T> uniform(T(-1), T(1));
   for (int i = 0; i < 1000; ++i) {
-    const V a(uniform(rng), uniform(rng), uniform(rng)), b(uniform(rng), uniform(rng), uniform(rng)),
-        c(uniform(rng), uniform(rng), uniform(rng));
+    const V a(uniform(rng), uniform(rng), uniform(rng)),
+        b(uniform(rng), uniform(rng), uniform(rng)), c(uniform(rng), uniform(rng), uniform(rng));
     const V o = T(3) * V(uniform(rng), uniform(rng), uniform(rng));
     const V d = (a + b + c) / T(3) + T(0.5) * V(uniform(rng), uniform(rng), uniform(rng)) - o;
     const rt::TriangleHit<T> direct[] = {
@@ -225,7 +227,8 @@ TYPED_TEST(TriangleTestsTest, DispatchRunsTheNamedMethod) {
         rt::intersectWatertight<T>(o, d, a, b, c, T(0), kInfT<T>)};
     for (int k = 0; k < 6; ++k) {
       const auto h = hit<T>(rt::kTriangleTests[k], o, d, a, b, c);
-      ASSERT_EQ(h.hit, direct[k].hit) << rt::triangleTestName(rt::kTriangleTests[k]) << " ray " << i;
+      ASSERT_EQ(h.hit, direct[k].hit)
+          << rt::triangleTestName(rt::kTriangleTests[k]) << " ray " << i;
       ASSERT_EQ(h.t, direct[k].t);
       ASSERT_EQ(h.u, direct[k].u);
       ASSERT_EQ(h.v, direct[k].v);
@@ -290,11 +293,16 @@ struct ExactHit {
 
 ExactHit cramer(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, const dvec3& c) {
   using L = long double;
-  const auto sub = [](const dvec3& p, const dvec3& q) { return std::array<L, 3>{L(p.x) - L(q.x), L(p.y) - L(q.y), L(p.z) - L(q.z)}; };
-  const std::array<L, 3> e1 = sub(b, a), e2 = sub(c, a), s = sub(o, a), md = {-L(d.x), -L(d.y), -L(d.z)};
+  const auto sub = [](const dvec3& p, const dvec3& q) {
+    return std::array<L, 3>{L(p.x) - L(q.x), L(p.y) - L(q.y), L(p.z) - L(q.z)};
+  };
+  const std::array<L, 3> e1 = sub(b, a), e2 = sub(c, a), s = sub(o, a),
+                         md = {-L(d.x), -L(d.y), -L(d.z)};
   // Columns (e1, e2, −d) times (u, v, t) equal s = o − a.
-  const auto det = [](const std::array<L, 3>& x, const std::array<L, 3>& y, const std::array<L, 3>& z) {
-    return x[0] * (y[1] * z[2] - y[2] * z[1]) - y[0] * (x[1] * z[2] - x[2] * z[1]) + z[0] * (x[1] * y[2] - x[2] * y[1]);
+  const auto det = [](const std::array<L, 3>& x, const std::array<L, 3>& y,
+                      const std::array<L, 3>& z) {
+    return x[0] * (y[1] * z[2] - y[2] * z[1]) - y[0] * (x[1] * z[2] - x[2] * z[1]) +
+           z[0] * (x[1] * y[2] - x[2] * y[1]);
   };
   const L D = det(e1, e2, md);
   return {det(e1, e2, s) / D, det(s, e2, md) / D, det(e1, s, md) / D};
@@ -323,7 +331,8 @@ TYPED_TEST(TriangleTestsTest, AllMethodsAgreeOnInteriorHits) {
     const V a(r.a), b(r.b), c(r.c), o(r.o), d(r.d);
     const ExactHit ref = cramer(widen(o), widen(d), widen(a), widen(b), widen(c));
     ASSERT_GT(ref.t, 0.0L) << "ray " << i;
-    ASSERT_GT(std::min({ref.u, ref.v, 1.0L - ref.u - ref.v}), 0.0L) << "ray " << i;  // the float rounding kept it inside
+    // the float rounding kept it inside
+    ASSERT_GT(std::min({ref.u, ref.v, 1.0L - ref.u - ref.v}), 0.0L) << "ray " << i;
     for (int k = 0; k < 6; ++k) {
       const auto h = hit<T>(rt::kTriangleTests[k], o, d, a, b, c);
       if (!h.hit) {
@@ -338,8 +347,8 @@ TYPED_TEST(TriangleTestsTest, AllMethodsAgreeOnInteriorHits) {
   for (int k = 0; k < 6; ++k) {
     const char* name = rt::triangleTestName(rt::kTriangleTests[k]);
     std::printf("%s %-19s %d rays: worst |dt|/t %.3g, |du| %.3g, |dv| %.3g, misses %d\n",
-                std::is_same_v<T, float> ? "float " : "double", name, kRays, worstT[k], worstU[k], worstV[k],
-                misses[k]);
+                std::is_same_v<T, float> ? "float " : "double", name, kRays, worstT[k], worstU[k],
+                worstV[k], misses[k]);
     EXPECT_EQ(misses[k], 0) << name;
     EXPECT_LE(worstT[k], tol) << name;
     EXPECT_LE(worstU[k], tol) << name;
@@ -368,13 +377,16 @@ double onGrid(std::mt19937& rng, double half) {
 EdgeRay randomEdgeRay(std::mt19937& rng) {
   std::uniform_int_distribution<int> edgeK(103, 921);  // s in [0.1, 0.9]
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const auto point = [&](double half) { return dvec3(onGrid(rng, half), onGrid(rng, half), onGrid(rng, half)); };
+  const auto point = [&](double half) {
+    return dvec3(onGrid(rng, half), onGrid(rng, half), onGrid(rng, half));
+  };
   const auto snap = [](const dvec3& p) { return glm::round(p * 256.0) / 256.0; };
   for (;;) {
     const dvec3 a = point(4), c = point(4), e = c - a;
     if (glm::length(e) < 1.0) continue;
     const dvec3 w = point(2);
-    if (glm::length(glm::cross(e, w)) < 0.5 * glm::length(e)) continue;  // w well off the edge's line
+    // w well off the edge's line
+    if (glm::length(glm::cross(e, w)) < 0.5 * glm::length(e)) continue;
     // B and D on opposite sides of the edge, a little off one plane (a folded quad).
     const dvec3 b = snap(a + (0.2 + 0.6 * unit(rng)) * e + w + point(0.25));
     const dvec3 d2 = snap(a + (0.2 + 0.6 * unit(rng)) * e - w + point(0.25));
@@ -415,7 +427,8 @@ TEST(Watertightness, RaysThroughASharedEdgeHitAtLeastOneTriangle) {
     const int rot1 = i % 3, rot2 = (i / 3) % 3;
     const bool flip = (i / 9) % 2 == 1;
     const vec3 &a1 = t1[rot1], &b1 = t1[(rot1 + 1) % 3], &c1 = t1[(rot1 + 2) % 3];
-    const vec3 &a2 = t2[rot2], &b2 = t2[(rot2 + (flip ? 2 : 1)) % 3], &c2 = t2[(rot2 + (flip ? 1 : 2)) % 3];
+    const vec3 &a2 = t2[rot2], &b2 = t2[(rot2 + (flip ? 2 : 1)) % 3],
+               &c2 = t2[(rot2 + (flip ? 1 : 2)) % 3];
     for (int k = 0; k < 6; ++k) {
       const bool h1 = hit<float>(rt::kTriangleTests[k], r.o, r.d, a1, b1, c1).hit;
       const bool h2 = hit<float>(rt::kTriangleTests[k], r.o, r.d, a2, b2, c2).hit;
@@ -423,10 +436,12 @@ TEST(Watertightness, RaysThroughASharedEdgeHitAtLeastOneTriangle) {
       both[k] += h1 && h2;
     }
     const auto wide = [](const vec3& v) { return widen(v); };
-    const bool w1 = rt::intersectWatertight<double>(wide(r.o), wide(r.d), wide(a1), wide(b1), wide(c1), 0.0,
-                                                    kInfT<double>).hit;
-    const bool w2 = rt::intersectWatertight<double>(wide(r.o), wide(r.d), wide(a2), wide(b2), wide(c2), 0.0,
-                                                    kInfT<double>).hit;
+    const bool w1 = rt::intersectWatertight<double>(wide(r.o), wide(r.d), wide(a1), wide(b1),
+                                                    wide(c1), 0.0, kInfT<double>)
+                        .hit;
+    const bool w2 = rt::intersectWatertight<double>(wide(r.o), wide(r.d), wide(a2), wide(b2),
+                                                    wide(c2), 0.0, kInfT<double>)
+                        .hit;
     doubleLeaks += !w1 && !w2;
   }
   for (int k = 0; k < 6; ++k)
@@ -435,7 +450,8 @@ TEST(Watertightness, RaysThroughASharedEdgeHitAtLeastOneTriangle) {
   std::printf("double watertight: %d hit neither triangle\n", doubleLeaks);
   ASSERT_EQ(notExact, 0);
   const auto index = [](rt::TriangleTest m) {
-    return int(std::find(std::begin(rt::kTriangleTests), std::end(rt::kTriangleTests), m) - std::begin(rt::kTriangleTests));
+    return int(std::find(std::begin(rt::kTriangleTests), std::end(rt::kTriangleTests), m) -
+               std::begin(rt::kTriangleTests));
   };
   EXPECT_EQ(leaks[index(rt::TriangleTest::Watertight)], 0);
   EXPECT_EQ(doubleLeaks, 0);
@@ -457,8 +473,8 @@ TEST(TriangleTestNames, RoundTripAndRejectOthers) {
     ASSERT_TRUE(parsed.has_value()) << expected[k];
     EXPECT_EQ(*parsed, m);
   }
-  for (const char* other : {"", "Watertight", "moller", "moller_trumbore", "watertight ", " barycentric",
-                            "moller-trumbore-epsilon", "inside", "möller-trumbore"})
+  for (const char* other : {"", "Watertight", "moller", "moller_trumbore", "watertight ",
+                            " barycentric", "moller-trumbore-epsilon", "inside", "möller-trumbore"})
     EXPECT_FALSE(rt::triangleTestFromName(other).has_value()) << '"' << other << '"';
 }
 
@@ -475,9 +491,11 @@ TEST(Watertight, RayFromAPointOnThePlaneDoesNotHitIt) {
     const vec3 o(coordinate(rng), 0.0f, coordinate(rng));
     const vec3 d(slope(rng), 0.2f + std::abs(slope(rng)), slope(rng));
     for (const auto& [p, q, r] : {std::tuple{a, c, b}, std::tuple{b, c, e}}) {
-      selfHits += rt::intersectTriangle<float>(rt::TriangleTest::Watertight, o, d, p, q, r, 0.0f, 1e30f).hit;
-      selfHits += rt::intersectTriangle<double>(rt::TriangleTest::Watertight, dvec3(o), dvec3(d), dvec3(p), dvec3(q),
-                                                dvec3(r), 0.0, 1e30)
+      selfHits +=
+          rt::intersectTriangle<float>(rt::TriangleTest::Watertight, o, d, p, q, r, 0.0f, 1e30f)
+              .hit;
+      selfHits += rt::intersectTriangle<double>(rt::TriangleTest::Watertight, dvec3(o), dvec3(d),
+                                                dvec3(p), dvec3(q), dvec3(r), 0.0, 1e30)
                       .hit;
     }
   }

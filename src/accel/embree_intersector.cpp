@@ -29,8 +29,10 @@ struct GeometryData {
   ShapeKind kind = ShapeKind::None;
   uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
   QuadraticForms forms;
-  uint32_t instance = kNoInstance;                    // an instance geometry: its index in Scene::instances
-  const std::vector<GeometryData>* topLevel = nullptr;  // the top scene's table, for instanced meshes
+  // an instance geometry: its index in Scene::instances
+  uint32_t instance = kNoInstance;
+  // the top scene's table, for instanced meshes
+  const std::vector<GeometryData>* topLevel = nullptr;
 };
 
 // The object id a triangle crossing counts under: the placement's for an instanced mesh (the
@@ -59,7 +61,8 @@ struct DeviceErrors {
 
 void deviceError(void* user, RTCError code, const char* message) {
   auto* errors = static_cast<DeviceErrors*>(user);
-  if (errors->first.empty()) errors->first = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
+  if (errors->first.empty())
+    errors->first = "Embree error " + std::to_string(int(code)) + ": " + (message ? message : "");
 }
 
 template <class Shape>
@@ -71,11 +74,12 @@ void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
 }
 
 template <class Shape>
-AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N, unsigned i) {
+AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N,
+                      unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
-  return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d, RTCRayN_tnear(ray, N, i),
-                           RTCRayN_tfar(ray, N, i), data.forms);
+  return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d,
+                           RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), data.forms);
 }
 
 // The N-wide callback runs the scalar routine per active lane. The hit's u carries the part
@@ -118,9 +122,12 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
       candidate.geomID = args->geomID;
       candidate.instID[0] = args->context->instID[0];
       int valid = -1;
-      const RTCFilterFunctionNArguments filterArgs{&valid, args->geometryUserPtr, args->context,
+      const RTCFilterFunctionNArguments filterArgs{&valid,
+                                                   args->geometryUserPtr,
+                                                   args->context,
                                                    reinterpret_cast<RTCRayN*>(&single),
-                                                   reinterpret_cast<RTCHitN*>(&candidate), 1};
+                                                   reinterpret_cast<RTCHitN*>(&candidate),
+                                                   1};
       rtcFilterOcclusion(args, &filterArgs);
       if (valid != 0) {
         RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
@@ -139,13 +146,15 @@ void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
   const Scene& scene = *data->scene;
   const TriangleMesh& mesh = scene.meshes[data->shape];
   const bool instanced = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID;
-  const uint32_t instance = instanced ? (*data->topLevel)[args->context->instID[0]].instance : kNoInstance;
+  const uint32_t instance =
+      instanced ? (*data->topLevel)[args->context->instID[0]].instance : kNoInstance;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    const Offer offer = offerTriangle(scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
-                                      triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
-                                      RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+    const Offer offer = offerTriangle(
+        scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
+        triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
+        RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
     if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
@@ -159,20 +168,22 @@ void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
-    const Offer offer = offerAnalytic(scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
-                                      RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+    const Offer offer = offerAnalytic(
+        scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
+        RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
     if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
 
-// A cut-out mesh's closest-hit filter: candidates where the coverage is below the cutoff do not count.
+// A cut-out mesh's closest-hit filter: candidates where the coverage is below the cutoff do not
+// count.
 void cutoutIntersectFilter(const RTCFilterFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   const TriangleMesh& mesh = data->scene->meshes[data->shape];
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    if (!acceptsHit(*data->scene, mesh, RTCHitN_primID(args->hit, args->N, i), RTCHitN_u(args->hit, args->N, i),
-                    RTCHitN_v(args->hit, args->N, i)))
+    if (!acceptsHit(*data->scene, mesh, RTCHitN_primID(args->hit, args->N, i),
+                    RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i)))
       args->valid[i] = 0;
   }
 }
@@ -234,7 +245,9 @@ void setLane(RTCRay16& r, size_t i, const Ray& ray) {
 }
 
 // An unused lane: valid = 0 keeps Embree off it; its fields are still finite.
-void clearLane(RTCRay16& r, size_t i) { setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f}); }
+void clearLane(RTCRay16& r, size_t i) {
+  setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+}
 
 }  // namespace
 
@@ -255,9 +268,13 @@ struct EmbreeIntersector::Impl {
 
   Impl(const Scene& s, const EmbreeOptions& options, const QuadraticForms& quadratics)
       : scene(s), forms(quadratics), packets(options.packets) {
-    const std::string config = (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") + "verbose=0";
+    const std::string config =
+        (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") +
+        "verbose=0";
     device = rtcNewDevice(config.c_str());
-    if (!device) throw std::runtime_error("cannot create the Embree device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
+    if (!device)
+      throw std::runtime_error("cannot create the Embree device (error " +
+                               std::to_string(int(rtcGetDeviceError(nullptr))) + ")");
     rtcSetDeviceErrorFunction(device, deviceError, &errors);
     rtcSetDeviceMemoryMonitorFunction(device, countMemory, &deviceBytes);
     try {
@@ -267,7 +284,8 @@ struct EmbreeIntersector::Impl {
       throw;
     }
     if (rtcGetDeviceError(device) != RTC_ERROR_NONE || !errors.first.empty()) {
-      const std::string message = errors.first.empty() ? "Embree failed to build the scene" : errors.first;
+      const std::string message =
+          errors.first.empty() ? "Embree failed to build the scene" : errors.first;
       release();
       throw std::runtime_error(message);
     }
@@ -305,7 +323,8 @@ struct EmbreeIntersector::Impl {
       rtcCommitGeometry(g);
       const unsigned id = rtcAttachGeometry(rtcScene, g);
       rtcReleaseGeometry(g);  // the scene's reference keeps it
-      if (id != unsigned(&data - geometries.data())) throw std::logic_error("Embree geometry ids are not dense");
+      if (id != unsigned(&data - geometries.data()))
+        throw std::logic_error("Embree geometry ids are not dense");
     }
     rtcCommitScene(rtcScene);
   }
@@ -317,7 +336,8 @@ struct EmbreeIntersector::Impl {
     for (const MeshInstance& instance : scene.instances)
       if (!placed[instance.mesh] && !scene.meshes[instance.mesh].triangles.empty()) {
         placed[instance.mesh] = 1;
-        meshGeometries.push_back({&scene, ShapeKind::Triangle, instance.mesh, forms, kNoInstance, &geometries});
+        meshGeometries.push_back(
+            {&scene, ShapeKind::Triangle, instance.mesh, forms, kNoInstance, &geometries});
       }
     for (GeometryData& data : meshGeometries) {  // complete: its addresses are now fixed
       RTCScene child = meshScenes[data.shape] = newScene(options);
@@ -338,9 +358,11 @@ struct EmbreeIntersector::Impl {
         planned.push_back({&scene, ShapeKind::Triangle, uint32_t(m), forms});
     for (size_t i = 0; i < scene.instances.size(); ++i)
       if (meshScenes[scene.instances[i].mesh])  // not an empty mesh
-        planned.push_back({&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
+        planned.push_back(
+            {&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
     forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
-      if (!shapesOf<Shape>(scene).empty()) planned.push_back({&scene, ShapeTraits<Shape>::kind, 0, forms});
+      if (!shapesOf<Shape>(scene).empty())
+        planned.push_back({&scene, ShapeTraits<Shape>::kind, 0, forms});
     });
     return planned;
   }
@@ -349,7 +371,8 @@ struct EmbreeIntersector::Impl {
   RTCGeometry newGeometry(GeometryData& data) {
     RTCGeometry g = nullptr;
     if (data.kind == ShapeKind::Triangle) {
-      g = data.instance == kNoInstance ? newMeshGeometry(scene.meshes[data.shape], &data) : newInstanceGeometry(data);
+      g = data.instance == kNoInstance ? newMeshGeometry(scene.meshes[data.shape], &data)
+                                       : newInstanceGeometry(data);
     } else {
       forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
         if (data.kind == ShapeTraits<Shape>::kind) g = newAnalyticGeometry<Shape>(data);
@@ -363,14 +386,16 @@ struct EmbreeIntersector::Impl {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Shared, not copied: the scene outlives the intersector, and its position array carries
     // the spare element Embree's 16-byte vertex loads need.
-    static_assert(sizeof(glm::vec3) == 3 * sizeof(float) && sizeof(glm::uvec3) == 3 * sizeof(unsigned));
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, mesh.positions.data(), 0,
-                               sizeof(glm::vec3), mesh.positions.size());
-    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(), 0,
-                               sizeof(glm::uvec3), mesh.triangles.size());
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float) &&
+                  sizeof(glm::uvec3) == 3 * sizeof(unsigned));
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               mesh.positions.data(), 0, sizeof(glm::vec3), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.triangles.data(),
+                               0, sizeof(glm::uvec3), mesh.triangles.size());
     const Material& m = scene.materials[mesh.material];
     if (m.cutout()) rtcSetGeometryIntersectFilterFunction(g, cutoutIntersectFilter);
-    if (m.cutout() || m.translucent()) rtcSetGeometryOccludedFilterFunction(g, triangleShadowFilter);
+    if (m.cutout() || m.translucent())
+      rtcSetGeometryOccludedFilterFunction(g, triangleShadowFilter);
     rtcSetGeometryUserData(g, data);
     storedTriangles += mesh.triangles.size();
     return g;
@@ -410,10 +435,16 @@ struct EmbreeIntersector::Impl {
   void toHit(const RTCRayHit& rh, Hit& hit) const {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
-      // Inside an instance geomID is the mesh scene's own (0); the instance's id names the placement.
+      // Inside an instance geomID is the mesh scene's own (0); the instance's id names the
+      // placement.
       const GeometryData& g = geometries[rh.hit.instID[0]];
-      hit = Hit{.t = rh.ray.tfar, .kind = ShapeKind::Triangle, .shape = g.shape, .prim = rh.hit.primID,
-                .u = rh.hit.u, .v = rh.hit.v, .instance = g.instance};
+      hit = Hit{.t = rh.ray.tfar,
+                .kind = ShapeKind::Triangle,
+                .shape = g.shape,
+                .prim = rh.hit.primID,
+                .u = rh.hit.u,
+                .v = rh.hit.v,
+                .instance = g.instance};
       return;
     }
     const GeometryData& g = geometries[rh.hit.geomID];
@@ -438,8 +469,10 @@ struct EmbreeIntersector::Impl {
     alignas(64) int valid[kPacket];
     for (size_t i = 0; i < kPacket; ++i) {
       valid[i] = i < n ? -1 : 0;
-      if (i < n) setLane(rh.ray, i, rays[i]);
-      else clearLane(rh.ray, i);
+      if (i < n)
+        setLane(rh.ray, i, rays[i]);
+      else
+        clearLane(rh.ray, i);
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
@@ -473,8 +506,10 @@ struct EmbreeIntersector::Impl {
     for (size_t i = 0; i < kPacket; ++i) {
       valid[i] = i < n && !planesBlock(scene, rays[i], crossings[i]) ? -1 : 0;
       any |= valid[i] != 0;
-      if (valid[i]) setLane(r, i, rays[i]);
-      else clearLane(r, i);
+      if (valid[i])
+        setLane(r, i, rays[i]);
+      else
+        clearLane(r, i);
     }
     if (any) {
       ShadowContext context;
@@ -501,14 +536,17 @@ struct EmbreeIntersector::Impl {
   }
 };
 
-EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& options, const QuadraticForms& forms)
+EmbreeIntersector::EmbreeIntersector(const Scene& scene, const EmbreeOptions& options,
+                                     const QuadraticForms& forms)
     : impl_(std::make_unique<Impl>(scene, options, forms)) {}
 
 EmbreeIntersector::~EmbreeIntersector() = default;
 
 IntersectorStats EmbreeIntersector::stats() const { return {"embree", memoryBytes(), 0}; }
 
-uint64_t EmbreeIntersector::memoryBytes() const { return uint64_t(std::max<int64_t>(impl_->bytesAfterBuild, 0)); }
+uint64_t EmbreeIntersector::memoryBytes() const {
+  return uint64_t(std::max<int64_t>(impl_->bytesAfterBuild, 0));
+}
 
 uint64_t EmbreeIntersector::storedTriangles() const { return impl_->storedTriangles; }
 
@@ -519,22 +557,26 @@ bool EmbreeIntersector::intersect(const Ray& ray, Hit& hit) const {
 
 void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const {
   if (!impl_->packets) {
-    for (size_t i = 0; i < rays.size(); ++i) impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+    for (size_t i = 0; i < rays.size(); ++i)
+      impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
     return;
   }
   for (size_t first = 0; first < rays.size(); first += kPacket)
-    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first);
+    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first),
+                   hits.data() + first);
 }
 
 void* EmbreeIntersector::nativeScene() const { return impl_->rtcScene; }
 
-void EmbreeIntersector::transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const {
+void EmbreeIntersector::transmittanceCoherent(std::span<const Ray> rays,
+                                              std::span<Color> out) const {
   if (!impl_->packets) {
     for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
     return;
   }
   for (size_t first = 0; first < rays.size(); first += kPacket)
-    impl_->transmittance16(rays.data() + first, std::min(kPacket, rays.size() - first), out.data() + first);
+    impl_->transmittance16(rays.data() + first, std::min(kPacket, rays.size() - first),
+                           out.data() + first);
 }
 
 Color EmbreeIntersector::transmittance(const Ray& ray) const {

@@ -30,7 +30,8 @@ class EmbreeIntersector final : public Intersector {
   // instanced mesh built once, in a scene of its own); planes are tested beside it. `forms` are the
   // quadratics of the sphere and cylinder user geometry. The scene must outlive the intersector.
   // Throws std::runtime_error with Embree's message.
-  explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {}, const QuadraticForms& forms = {});
+  explicit EmbreeIntersector(const Scene& scene, const EmbreeOptions& options = {},
+                             const QuadraticForms& forms = {});
   ~EmbreeIntersector() override;
   EmbreeIntersector(const EmbreeIntersector&) = delete;
   EmbreeIntersector& operator=(const EmbreeIntersector&) = delete;

@@ -11,9 +11,10 @@ namespace rt {
 
 // What a backend reports about itself for the stats line and --stats.
 struct IntersectorStats {
-  const char* backend = "";          // "embree" or "naive"
-  uint64_t accelerationBytes = 0;    // what Embree holds for the built scene (0 for naive)
-  uint64_t primitiveTests = 0;       // ray–primitive tests made so far (counted by the naive backend)
+  const char* backend = "";        // "embree" or "naive"
+  uint64_t accelerationBytes = 0;  // what Embree holds for the built scene (0 for naive)
+  // ray–primitive tests made so far (counted by the naive backend)
+  uint64_t primitiveTests = 0;
 };
 
 class Intersector {

@@ -9,7 +9,8 @@
 namespace rt {
 
 enum class Backend { Embree, Naive };
-inline constexpr EnumName<Backend> kBackendNames[] = {{"embree", Backend::Embree}, {"naive", Backend::Naive}};
+inline constexpr EnumName<Backend> kBackendNames[] = {{"embree", Backend::Embree},
+                                                      {"naive", Backend::Naive}};
 
 // Everything that configures a backend. `forms` applies to both; each backend reads only its own
 // options (the command line refuses the other's).

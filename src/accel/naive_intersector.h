@@ -14,7 +14,8 @@
 namespace rt {
 
 enum class Precision { Float, Double };
-inline constexpr EnumName<Precision> kPrecisionNames[] = {{"float", Precision::Float}, {"double", Precision::Double}};
+inline constexpr EnumName<Precision> kPrecisionNames[] = {{"float", Precision::Float},
+                                                          {"double", Precision::Double}};
 
 struct NaiveOptions {
   TriangleTest triangleTest = TriangleTest::Watertight;
@@ -26,7 +27,8 @@ class NaiveIntersector final : public Intersector {
   // The scene must outlive the intersector. Mesh instances are flattened here: each placement
   // gets world-space float vertices and is then tested exactly like a baked mesh. `forms`: the
   // sphere's and the cylinder side's quadratics.
-  NaiveIntersector(const Scene& scene, const NaiveOptions& options = {}, const QuadraticForms& forms = {});
+  NaiveIntersector(const Scene& scene, const NaiveOptions& options = {},
+                   const QuadraticForms& forms = {});
 
   IntersectorStats stats() const override { return {"naive", 0, primitiveTests()}; }
   bool intersect(const Ray& ray, Hit& hit) const override;

@@ -1,7 +1,7 @@
 #include "command_line.h"
 
-#include <cerrno>
 #include <cctype>
+#include <cerrno>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -57,7 +57,8 @@ CLI::Option* addEnum(CLI::App& app, const std::string& flags, Target& target, co
 }
 
 // "a,b,c" as `count` integers; InputError naming the option otherwise.
-std::vector<int> integerList(const std::string& text, size_t count, const char* option, const char* form) {
+std::vector<int> integerList(const std::string& text, size_t count, const char* option,
+                             const char* form) {
   std::vector<int> values;
   size_t at = 0;
   while (at <= text.size()) {
@@ -66,13 +67,15 @@ std::vector<int> integerList(const std::string& text, size_t count, const char* 
     char* stop = nullptr;
     errno = 0;
     const long v = std::strtol(item.c_str(), &stop, 10);
-    const bool plain = !item.empty() && (std::isdigit(static_cast<unsigned char>(item[0])) || item[0] == '-');
+    const bool plain =
+        !item.empty() && (std::isdigit(static_cast<unsigned char>(item[0])) || item[0] == '-');
     if (!plain || *stop != '\0' || errno == ERANGE || v < INT_MIN || v > INT_MAX)
       throw InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
     values.push_back(int(v));
     at = end + 1;
   }
-  if (values.size() != count) throw InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
+  if (values.size() != count)
+    throw InputError(std::string(option) + ": expected " + form + ", got \"" + text + "\"");
   return values;
 }
 
@@ -83,11 +86,17 @@ AovSelection aovSelection(const std::string& text) {
   while (at <= text.size()) {
     const size_t end = std::min(text.find(',', at), text.size());
     const std::string name = text.substr(at, end - at);
-    if (name == "z") s.z = true;
-    else if (name == "n") s.normal = true;
-    else if (name == "albedo") s.albedo = true;
-    else if (name == "id") s.id = true;
-    else throw InputError("--aov: unknown channel \"" + name + "\" (expected any of z, n, albedo, id)");
+    if (name == "z")
+      s.z = true;
+    else if (name == "n")
+      s.normal = true;
+    else if (name == "albedo")
+      s.albedo = true;
+    else if (name == "id")
+      s.id = true;
+    else
+      throw InputError("--aov: unknown channel \"" + name +
+                       "\" (expected any of z, n, albedo, id)");
     at = end + 1;
   }
   return s;
@@ -102,40 +111,55 @@ CommandLine::CommandLine() : app_("rt: a Whitted ray tracer on Embree", "rt") {
   addRenderOptions();
   addBackendOptions();
 
-  stabilityApp_ = app_.add_subcommand("stability", "Run the numerical stability suite: stability.csv");
-  stabilityApp_->add_flag("--quick", stability_.quick, "Fewer trials (for ctest); the rates stay meaningful");
-  stabilityApp_->add_option("--out", stability_.out, "Directory for stability.csv (default: the current directory)");
-  stabilityApp_->add_option("--case", stability_.cases, "Only these cases, comma-separated (e.g. S1,S5)");
+  stabilityApp_ =
+      app_.add_subcommand("stability", "Run the numerical stability suite: stability.csv");
+  stabilityApp_->add_flag("--quick", stability_.quick,
+                          "Fewer trials (for ctest); the rates stay meaningful");
+  stabilityApp_->add_option("--out", stability_.out,
+                            "Directory for stability.csv (default: the current directory)");
+  stabilityApp_->add_option("--case", stability_.cases,
+                            "Only these cases, comma-separated (e.g. S1,S5)");
 }
 
 void CommandLine::addRenderOptions() {
   CLI::App& app = *renderApp_;
   RenderCommand& c = render_;
   SceneOverrides& o = c.overrides;
-  app.add_option("scene", c.scene, "Scene file: JSON, or a glTF 2.0 model (.gltf, .glb)")->required();
+  app.add_option("scene", c.scene, "Scene file: JSON, or a glTF 2.0 model (.gltf, .glb)")
+      ->required();
   imageOptions_.push_back(app.add_option(
-      "-o,--output", c.outputs, "Output image, .png or .exr by extension; repeatable (default out/<scene>.png)"));
-  app.add_option("--width", o.width, "Image width in pixels (overrides image.width)")->check(CLI::Range(1, 32768));
-  app.add_option("--height", o.height, "Image height in pixels (overrides image.height)")->check(CLI::Range(1, 32768));
+      "-o,--output", c.outputs,
+      "Output image, .png or .exr by extension; repeatable (default out/<scene>.png)"));
+  app.add_option("--width", o.width, "Image width in pixels (overrides image.width)")
+      ->check(CLI::Range(1, 32768));
+  app.add_option("--height", o.height, "Image height in pixels (overrides image.height)")
+      ->check(CLI::Range(1, 32768));
   app.add_option("--max-depth", o.maxDepth, "Deepest secondary ray (overrides render.max_depth)")
       ->check(CLI::Range(0, kMaxDepth));
-  app.add_option("--min-weight", o.minWeight,
-                 "Cut a ray whose path weight is below this in every channel (overrides render.min_weight)")
+  app.add_option(
+         "--min-weight", o.minWeight,
+         "Cut a ray whose path weight is below this in every channel (overrides render.min_weight)")
       ->check(kFiniteNonNegative);
   addEnum(app, "--aa", o.aa, kAntialiasingNames, "Antialiasing, overriding image.aa");
-  app.add_option("--spp", o.spp, "Stratified samples per pixel (overrides image.spp)")->check(CLI::Range(1, kMaxSpp));
-  app.add_option("--aa-threshold", o.aaThreshold,
-                 "Adaptive: split where corners differ by more than this (overrides image.aa_threshold)")
+  app.add_option("--spp", o.spp, "Stratified samples per pixel (overrides image.spp)")
+      ->check(CLI::Range(1, kMaxSpp));
+  app.add_option(
+         "--aa-threshold", o.aaThreshold,
+         "Adaptive: split where corners differ by more than this (overrides image.aa_threshold)")
       ->check(kFiniteNonNegative);
   app.add_option("--aa-depth", o.aaDepth, "Adaptive: deepest split (overrides image.aa_depth)")
       ->check(CLI::Range(0, kMaxAaDepth));
-  app.add_option("--threads", c.threads, "Threads for rendering and the BVH build (default: all cores)")
+  app.add_option("--threads", c.threads,
+                 "Threads for rendering and the BVH build (default: all cores)")
       ->check(CLI::Range(1, 4096));
-  app.add_option("--scene", c.load.scene, "glTF: the scene to render, by index (default: the file's)")
+  app.add_option("--scene", c.load.scene,
+                 "glTF: the scene to render, by index (default: the file's)")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--camera", c.load.camera, "glTF: the camera to use, by name or index (default: the first)");
+  app.add_option("--camera", c.load.camera,
+                 "glTF: the camera to use, by name or index (default: the first)");
   app.add_option("--exposure", o.exposure,
-                 "Scale every light, emission, ambient and background by 2^EV (default 0: as the scene says)")
+                 "Scale every light, emission, ambient and background by 2^EV (default 0: as the "
+                 "scene says)")
       ->check(CLI::Range(-64.0f, 64.0f));
   imageOptions_.push_back(app.add_option_function<std::string>(
       "--aov", [&c](const std::string& text) { c.render.aovs = aovSelection(text); },
@@ -154,13 +178,16 @@ void CommandLine::addRenderOptions() {
         c.pixel = PixelPosition{v[0], v[1]};
       },
       "Trace pixel x,y's centre ray and print its ray tree; no image");
-  imageOptions_.push_back(app.add_option("--compare", c.compare,
-                                         "After rendering, compare with this EXR: print RMSE, max difference and "
-                                         "pixels over --tolerance; exit 3 if any pixel is over"));
+  imageOptions_.push_back(
+      app.add_option("--compare", c.compare,
+                     "After rendering, compare with this EXR: print RMSE, max difference and "
+                     "pixels over --tolerance; exit 3 if any pixel is over"));
   app.add_option("--tolerance", c.tolerance, "Largest allowed per-channel difference for --compare")
       ->check(kFiniteNonNegative);
-  addEnum(app, "--ray-offset", o.rayOffset, kRayOffsetNames, "How spawned rays leave their surface");
-  app.add_option("--ray-epsilon", o.rayEpsilon, "The distance for --ray-offset epsilon")->check(kFiniteNonNegative);
+  addEnum(app, "--ray-offset", o.rayOffset, kRayOffsetNames,
+          "How spawned rays leave their surface");
+  app.add_option("--ray-epsilon", o.rayEpsilon, "The distance for --ray-offset epsilon")
+      ->check(kFiniteNonNegative);
   app.add_flag_callback(
       "--eye-light", [&c] { c.render.shading = CameraShading::EyeLight; },
       "Camera rays only, shaded k_d·|N·D| as by a light at the eye: no shadow or secondary rays");
@@ -178,29 +205,40 @@ void CommandLine::addBackendOptions() {
           "Geometry backend: Embree's BVH, or naive (every ray against every primitive)");
   addEnum(app, "--sphere-test", b.forms.sphere, kQuadraticFormNames,
           "Sphere quadratic: cancellation-free (stable) or textbook (naive), in every backend");
-  addEnum(app, "--cylinder-test", b.forms.cylinder, kQuadraticFormNames, "Cylinder side quadratic, in every backend");
-  const auto naiveOnly = [&](CLI::Option* option) { backendOptions_.push_back({option, Backend::Naive}); };
-  const auto embreeOnly = [&](CLI::Option* option) { backendOptions_.push_back({option, Backend::Embree}); };
-  naiveOnly(addEnum(app, "--tri-test", b.naive.triangleTest, kTriangleTestNames, "Naive backend's ray/triangle test"));
-  naiveOnly(addEnum(app, "--precision", b.naive.precision, kPrecisionNames, "Naive backend's arithmetic"));
+  addEnum(app, "--cylinder-test", b.forms.cylinder, kQuadraticFormNames,
+          "Cylinder side quadratic, in every backend");
+  const auto naiveOnly = [&](CLI::Option* option) {
+    backendOptions_.push_back({option, Backend::Naive});
+  };
+  const auto embreeOnly = [&](CLI::Option* option) {
+    backendOptions_.push_back({option, Backend::Embree});
+  };
+  naiveOnly(addEnum(app, "--tri-test", b.naive.triangleTest, kTriangleTestNames,
+                    "Naive backend's ray/triangle test"));
+  naiveOnly(addEnum(app, "--precision", b.naive.precision, kPrecisionNames,
+                    "Naive backend's arithmetic"));
   embreeOnly(addEnum(app, "--embree-quality", b.embree.quality, kBuildQualityNames,
                      "Embree BVH build quality (high is not applied with --embree-robust)"));
-  embreeOnly(app.add_flag("--embree-robust", b.embree.robust, "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)"));
+  embreeOnly(app.add_flag("--embree-robust", b.embree.robust,
+                          "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)"));
   embreeOnly(addEnum(app, "--packets", b.embree.packets, kOnOffNames,
-                     "Embree: trace camera rays and their shadow rays as 16-wide packets (on) or one by one (off)"));
+                     "Embree: trace camera rays and their shadow rays as 16-wide packets (on) or "
+                     "one by one (off)"));
 }
 
 void CommandLine::checkCombinations() const {
   const Backend chosen = render_.backend.backend;
   for (const BackendOption& b : backendOptions_)
     if (b.option->count() > 0 && b.backend != chosen)
-      throw InputError(b.option->get_name() + " applies to --backend " + std::string(nameOf(kBackendNames, b.backend)) +
-                       ", not to --backend " + std::string(nameOf(kBackendNames, chosen)));
+      throw InputError(b.option->get_name() + " applies to --backend " +
+                       std::string(nameOf(kBackendNames, b.backend)) + ", not to --backend " +
+                       std::string(nameOf(kBackendNames, chosen)));
   if (pixelOption_->count() > 0)
     for (const CLI::Option* option : imageOptions_)
       if (option->count() > 0)
-        throw InputError("--pixel prints one pixel's ray tree and writes no image: it takes no -o, --crop, "
-                         "--compare or --aov");
+        throw InputError(
+            "--pixel prints one pixel's ray tree and writes no image: it takes no -o, --crop, "
+            "--compare or --aov");
 }
 
 std::optional<int> CommandLine::parse(int argc, char** argv) {

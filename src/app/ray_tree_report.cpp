@@ -28,17 +28,22 @@ const char* kindName(RayRecord::Kind kind) {
 // "object 2 (sphere, material glass)": the object by its index in the scene file.
 std::string describeObject(const Scene& scene, uint32_t id) {
   const auto found = [&](const char* type, uint32_t material) {
-    return "object " + std::to_string(id) + " (" + type + ", material " + scene.materialNames[material] + ")";
+    return "object " + std::to_string(id) + " (" + type + ", material " +
+           scene.materialNames[material] + ")";
   };
   std::string described;
   forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
     for (const Shape& s : shapesOf<Shape>(scene))
-      if (described.empty() && s.objectId == id) described = found(ShapeTraits<Shape>::name, s.material);
+      if (described.empty() && s.objectId == id)
+        described = found(ShapeTraits<Shape>::name, s.material);
   });
   if (!described.empty()) return described;
-  for (const auto& p : scene.planes) if (p.objectId == id) return found("plane", p.material);
-  for (const auto& m : scene.meshes) if (!m.instanced && m.objectId == id) return found("mesh", m.material);
-  for (const auto& i : scene.instances) if (i.objectId == id) return found("mesh instance", scene.meshes[i.mesh].material);
+  for (const auto& p : scene.planes)
+    if (p.objectId == id) return found("plane", p.material);
+  for (const auto& m : scene.meshes)
+    if (!m.instanced && m.objectId == id) return found("mesh", m.material);
+  for (const auto& i : scene.instances)
+    if (i.objectId == id) return found("mesh instance", scene.meshes[i.mesh].material);
   return "object " + std::to_string(id);
 }
 
@@ -50,8 +55,8 @@ std::string vec(const glm::vec3& v) {
 
 }  // namespace
 
-std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y, Color& pixel,
-                                  CameraShading shading) {
+std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& intersector, int x, int y,
+                                  Color& pixel, CameraShading shading) {
   const PinholeCamera camera(scene.camera, scene.image.width, scene.image.height);
   WhittedIntegrator integrator(scene, intersector);
   std::vector<RayRecord> rays;
@@ -86,22 +91,24 @@ std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& interse
   return rays;
 }
 
-void printRayTree(std::FILE* out, const Scene& scene, int x, int y, const std::vector<RayRecord>& rays,
-                  const Color& pixel) {
+void printRayTree(std::FILE* out, const Scene& scene, int x, int y,
+                  const std::vector<RayRecord>& rays, const Color& pixel) {
   std::fprintf(out, "pixel (%d, %d) = %s from %zu rays\n", x, y, vec(pixel).c_str(), rays.size());
   for (const RayRecord& r : rays) {
-    const std::string indent(size_t(2 * r.depth + (r.kind == RayRecord::Kind::Shadow ? 2 : 0)), ' ');
+    const std::string indent(size_t(2 * r.depth + (r.kind == RayRecord::Kind::Shadow ? 2 : 0)),
+                             ' ');
     std::string what;
     if (r.kind == RayRecord::Kind::Shadow) {
-      what = "to light " + std::to_string(r.light) + (r.hit ? ": blocked" : ": transmittance " + vec(r.transmittance));
+      what = "to light " + std::to_string(r.light) +
+             (r.hit ? ": blocked" : ": transmittance " + vec(r.transmittance));
     } else {
       char t[48];
       std::snprintf(t, sizeof t, " at t = %.6g", r.t);
       what = r.hit ? "hits " + describeObject(scene, r.objectId) + t : "misses: background";
     }
-    std::fprintf(out, "%s%s depth %d o %s d %s %s | weight %s | contributes %s\n", indent.c_str(), kindName(r.kind),
-                 r.depth, vec(r.origin).c_str(), vec(r.direction).c_str(), what.c_str(), vec(r.weight).c_str(),
-                 vec(r.contribution).c_str());
+    std::fprintf(out, "%s%s depth %d o %s d %s %s | weight %s | contributes %s\n", indent.c_str(),
+                 kindName(r.kind), r.depth, vec(r.origin).c_str(), vec(r.direction).c_str(),
+                 what.c_str(), vec(r.weight).c_str(), vec(r.contribution).c_str());
   }
 }
 

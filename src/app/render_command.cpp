@@ -1,4 +1,5 @@
-// `rt render` as steps: validate, load, apply overrides, make the intersector, render, write, report.
+// `rt render` as steps: validate, load, apply overrides, make the intersector, render, write,
+// report.
 #include "render_command.h"
 
 #include <sys/resource.h>
@@ -29,9 +30,13 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kOverTolerance = 3;
 
-double secondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
-std::string size(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
+std::string size(int width, int height) {
+  return std::to_string(width) + "x" + std::to_string(height);
+}
 
 // What can be checked before anything is loaded: a bad -o fails before any work.
 void validate(const RenderCommand& command) {
@@ -49,8 +54,10 @@ void printWarnings(const std::vector<std::string>& warnings) {
     if (counts[w]++ == 0) order.push_back(&w);
   for (const std::string* w : order) {
     const size_t n = counts[*w];
-    if (n > 1) std::fprintf(stderr, "rt: warning: %s (%zu times)\n", w->c_str(), n);
-    else std::fprintf(stderr, "rt: warning: %s\n", w->c_str());
+    if (n > 1)
+      std::fprintf(stderr, "rt: warning: %s (%zu times)\n", w->c_str(), n);
+    else
+      std::fprintf(stderr, "rt: warning: %s\n", w->c_str());
   }
 }
 
@@ -70,18 +77,21 @@ RenderOptions renderOptions(const RenderCommand& command, const Scene& scene) {
   const int width = scene.image.width, height = scene.image.height;
   RenderOptions options = command.render;
   options.progress = !command.quiet && isatty(STDERR_FILENO);
-  if (const auto& c = options.crop; c && !(0 <= c->x0 && c->x0 < c->x1 && c->x1 <= width && 0 <= c->y0 &&
-                                           c->y0 < c->y1 && c->y1 <= height))
-    throw InputError("--crop: the window " + std::to_string(c->x0) + "," + std::to_string(c->y0) + "," +
-                     std::to_string(c->x1) + "," + std::to_string(c->y1) + " must satisfy 0 <= x0 < x1 <= " +
-                     std::to_string(width) + " and 0 <= y0 < y1 <= " + std::to_string(height));
-  if (const auto& p = command.pixel; p && !(0 <= p->x && p->x < width && 0 <= p->y && p->y < height))
-    throw InputError("--pixel: (" + std::to_string(p->x) + "," + std::to_string(p->y) + ") is outside the " +
-                     size(width, height) + " image");
+  if (const auto& c = options.crop; c && !(0 <= c->x0 && c->x0 < c->x1 && c->x1 <= width &&
+                                           0 <= c->y0 && c->y0 < c->y1 && c->y1 <= height))
+    throw InputError("--crop: the window " + std::to_string(c->x0) + "," + std::to_string(c->y0) +
+                     "," + std::to_string(c->x1) + "," + std::to_string(c->y1) +
+                     " must satisfy 0 <= x0 < x1 <= " + std::to_string(width) +
+                     " and 0 <= y0 < y1 <= " + std::to_string(height));
+  if (const auto& p = command.pixel;
+      p && !(0 <= p->x && p->x < width && 0 <= p->y && p->y < height))
+    throw InputError("--pixel: (" + std::to_string(p->x) + "," + std::to_string(p->y) +
+                     ") is outside the " + size(width, height) + " image");
   if (options.aovs.any()) {
     bool anyExr = false;
     for (const auto& out : command.outputs) anyExr |= imageFormatFor(out) == ImageFormat::Exr;
-    if (!anyExr) std::fprintf(stderr, "rt: warning: --aov channels are written only to .exr outputs\n");
+    if (!anyExr)
+      std::fprintf(stderr, "rt: warning: --aov channels are written only to .exr outputs\n");
   }
   return options;
 }
@@ -90,12 +100,14 @@ std::optional<Framebuffer> readReference(const RenderCommand& command, const Sce
   if (command.compare.empty()) return std::nullopt;
   Framebuffer reference = readExr(command.compare);
   if (reference.width != scene.image.width || reference.height != scene.image.height)
-    throw InputError(command.compare.string() + ": the reference is " + size(reference.width, reference.height) +
-                     ", the render " + size(scene.image.width, scene.image.height));
+    throw InputError(command.compare.string() + ": the reference is " +
+                     size(reference.width, reference.height) + ", the render " +
+                     size(scene.image.width, scene.image.height));
   return reference;
 }
 
-std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& scene, RenderStats& stats) {
+std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& scene,
+                                   RenderStats& stats) {
   const auto start = Clock::now();
   BackendOptions options = command.backend;
   options.embree.threads = command.threads.value_or(0);  // Embree's build threads follow --threads
@@ -105,7 +117,8 @@ std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& sc
   return intersector;
 }
 
-void write(const RenderCommand& command, const Scene& scene, const RenderResult& result, RenderStats& stats) {
+void write(const RenderCommand& command, const Scene& scene, const RenderResult& result,
+           RenderStats& stats) {
   std::vector<std::filesystem::path> outputs = command.outputs;
   if (outputs.empty()) outputs.push_back(std::filesystem::path("out") / (scene.name + ".png"));
   ImageWriteOptions options = command.write;
@@ -116,10 +129,12 @@ void write(const RenderCommand& command, const Scene& scene, const RenderResult&
 
 // The stats line (and --stats file), then --compare's line; the exit status.
 int report(const RenderCommand& command, const Scene& scene, const RenderResult& result,
-           const Intersector& intersector, const std::optional<Framebuffer>& reference, RenderStats& stats) {
+           const Intersector& intersector, const std::optional<Framebuffer>& reference,
+           RenderStats& stats) {
   stats.describe(scene, result);
   stats.describe(intersector.stats());
-  if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0) stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
+  if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0)
+    stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
   std::printf("%s\n", stats.line().c_str());
   if (!command.statsFile.empty()) {
     std::ofstream file(command.statsFile, std::ios::binary | std::ios::trunc);
@@ -151,7 +166,8 @@ void SceneOverrides::applyTo(Scene& scene) const {
 int runRender(const RenderCommand& command) {
   validate(command);
   std::optional<tbb::global_control> threadLimit;
-  if (command.threads) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
+  if (command.threads)
+    threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
   RenderStats stats;
   stats.atCommand = secondsSinceProcessStart();
 
@@ -163,7 +179,8 @@ int runRender(const RenderCommand& command) {
 
   if (command.pixel) {
     Color value;
-    const auto rays = tracePixel(scene, *intersector, command.pixel->x, command.pixel->y, value, options.shading);
+    const auto rays =
+        tracePixel(scene, *intersector, command.pixel->x, command.pixel->y, value, options.shading);
     printRayTree(stdout, scene, command.pixel->x, command.pixel->y, rays, value);
     return 0;
   }

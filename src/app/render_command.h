@@ -31,13 +31,14 @@ struct RenderCommand {
   std::filesystem::path scene;
   std::vector<std::filesystem::path> outputs;  // empty: out/<scene name>.png
   SceneOverrides overrides;
-  GltfLoadOptions load;            // its file access applies to JSON scenes too
+  GltfLoadOptions load;  // its file access applies to JSON scenes too
   BackendOptions backend;
-  std::optional<int> threads;      // rendering and the BVH build; absent: every core
-  RenderOptions render;            // AOVs, crop and shading; the progress bar is decided at run time
-  ImageWriteOptions write;         // its aovs pointer is set once the render has them
+  std::optional<int> threads;  // rendering and the BVH build; absent: every core
+  // AOVs, crop and shading; the progress bar is decided at run time
+  RenderOptions render;
+  ImageWriteOptions write;             // its aovs pointer is set once the render has them
   std::optional<PixelPosition> pixel;  // trace this pixel's ray tree instead of rendering
-  std::filesystem::path compare;   // a reference EXR, or empty
+  std::filesystem::path compare;       // a reference EXR, or empty
   double tolerance = 0.0;
   std::filesystem::path statsFile;  // --stats, or empty
   bool quiet = false;

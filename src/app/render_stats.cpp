@@ -36,12 +36,13 @@ void RenderStats::describe(const IntersectorStats& backendStats) {
 std::string RenderStats::line() const {
   char buffer[512];
   std::snprintf(buffer, sizeof buffer,
-                "%dx%d | rays: %llu camera, %llu shadow, %llu reflection, %llu refraction | cut: %llu by depth, "
+                "%dx%d | rays: %llu camera, %llu shadow, %llu reflection, %llu refraction | cut: "
+                "%llu by depth, "
                 "%llu by weight | %.3f s | %.2f Mrays/s",
                 width, height, (unsigned long long)rays.camera, (unsigned long long)rays.shadow,
                 (unsigned long long)rays.reflection, (unsigned long long)rays.refraction,
-                (unsigned long long)rays.cutByDepth, (unsigned long long)rays.cutByWeight, renderSeconds,
-                mraysPerSecond());
+                (unsigned long long)rays.cutByDepth, (unsigned long long)rays.cutByWeight,
+                renderSeconds, mraysPerSecond());
   std::string text = buffer;
   if (backend == "naive") text += " | " + std::to_string(primitiveTests) + " ray-primitive tests";
   return text;
@@ -50,13 +51,20 @@ std::string RenderStats::line() const {
 std::string RenderStats::json() const {
   nlohmann::ordered_json primitives;
   for (const auto& [plural, count] : analyticShapes) primitives[plural] = count;
-  primitives.update({{"planes", planes}, {"meshes", meshes}, {"triangles", triangles}, {"instances", instances},
+  primitives.update({{"planes", planes},
+                     {"meshes", meshes},
+                     {"triangles", triangles},
+                     {"instances", instances},
                      {"stored_triangles", storedTriangles}});
   const nlohmann::ordered_json j = {
       {"width", width},
       {"height", height},
-      {"rays", {{"camera", rays.camera}, {"shadow", rays.shadow}, {"reflection", rays.reflection},
-                {"refraction", rays.refraction}, {"total", rays.traced()}}},
+      {"rays",
+       {{"camera", rays.camera},
+        {"shadow", rays.shadow},
+        {"reflection", rays.reflection},
+        {"refraction", rays.refraction},
+        {"total", rays.traced()}}},
       {"cut", {{"max_depth", rays.cutByDepth}, {"min_weight", rays.cutByWeight}}},
       {"primitives", primitives},
       {"memory", {{"acceleration_bytes", accelerationBytes}, {"peak_rss_bytes", peakRssBytes}}},
@@ -65,8 +73,13 @@ std::string RenderStats::json() const {
       {"primitive_tests", primitiveTests},
       {"seconds", {{"load", loadSeconds}, {"bvh_build", buildSeconds}, {"render", renderSeconds}}},
       {"mrays_per_second", mraysPerSecond()},
-      {"startup", {{"command", atCommand}, {"scene_loaded", atLoaded}, {"bvh_built", atBuilt},
-                   {"first_tile", atFirstTile}, {"images_written", atWritten}, {"first_tile_unix", firstTileUnix}}},
+      {"startup",
+       {{"command", atCommand},
+        {"scene_loaded", atLoaded},
+        {"bvh_built", atBuilt},
+        {"first_tile", atFirstTile},
+        {"images_written", atWritten},
+        {"first_tile_unix", firstTileUnix}}},
   };
   return j.dump(2) + "\n";
 }

@@ -19,7 +19,8 @@ int runStability(const StabilityCommand& command) {
   const auto results = stability::runSuite(options, only);
   const std::filesystem::path csv = command.out / "stability.csv";
   stability::writeCsv(csv, results);
-  std::printf("%swrote %s (%zu rows)\n", stability::summary(results).c_str(), csv.c_str(), results.size());
+  std::printf("%swrote %s (%zu rows)\n", stability::summary(results).c_str(), csv.c_str(),
+              results.size());
   return 0;
 }
 

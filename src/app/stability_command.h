@@ -7,9 +7,9 @@
 namespace rt {
 
 struct StabilityCommand {
-  bool quick = false;                   // fewer trials (for ctest)
-  std::filesystem::path out = ".";      // the folder for stability.csv
-  std::string cases;                    // comma-separated case ids; empty: every case
+  bool quick = false;               // fewer trials (for ctest)
+  std::filesystem::path out = ".";  // the folder for stability.csv
+  std::string cases;                // comma-separated case ids; empty: every case
 };
 
 // Runs the chosen cases and writes the CSV. Exit status 0; throws InputError for an unknown case

@@ -19,9 +19,11 @@ namespace rt {
 // object-space ray needs no renormalisation; it is formed in double and rounded once.
 // In precision T (float for rendering, double for a reference).
 template <class T, class Shape>
-BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene, const glm::vec<3, T>& o,
-                                         const glm::vec<3, T>& d, T tMin, T tMax, const QuadraticForms& forms = {}) {
-  if (shape.transform == kNoTransform) return ShapeTraits<Shape>::template roots<T>(shape, o, d, tMin, tMax, forms);
+BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene,
+                                         const glm::vec<3, T>& o, const glm::vec<3, T>& d, T tMin,
+                                         T tMax, const QuadraticForms& forms = {}) {
+  if (shape.transform == kNoTransform)
+    return ShapeTraits<Shape>::template roots<T>(shape, o, d, tMin, tMax, forms);
   const AffineTransform& m = scene.transforms[shape.transform];
   const glm::vec<3, T> oObj(m.pointToObject(glm::dvec3(o)));
   const glm::vec<3, T> dObj(m.vectorToObject(glm::dvec3(d)));
@@ -29,8 +31,9 @@ BasicAnalyticHits<T> intersectAnalyticAs(const Shape& shape, const Scene& scene,
 }
 
 template <class Shape>
-AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
-                               float tMin, float tMax, const QuadraticForms& forms = {}) {
+AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm::vec3& o,
+                               const glm::vec3& d, float tMin, float tMax,
+                               const QuadraticForms& forms = {}) {
   return intersectAnalyticAs<float>(shape, scene, o, d, tMin, tMax, forms);
 }
 
@@ -38,22 +41,25 @@ AnalyticHits intersectAnalytic(const Shape& shape, const Scene& scene, const glm
 template <class Shape>
 void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, glm::vec3& upper) {
   Bounds3d b = ShapeTraits<Shape>::objectBounds(shape);
-  if (shape.transform != kNoTransform) b = b.transformed(scene.transforms[shape.transform].worldFromObject());
-  const double pad = 1e-6 * (glm::length(b.hi - b.lo) + std::max(glm::length(b.lo), glm::length(b.hi)));
+  if (shape.transform != kNoTransform)
+    b = b.transformed(scene.transforms[shape.transform].worldFromObject());
+  const double pad =
+      1e-6 * (glm::length(b.hi - b.lo) + std::max(glm::length(b.lo), glm::length(b.hi)));
   lower = glm::vec3(b.lo - pad);
   upper = glm::vec3(b.hi + pad);
 }
 
 struct AnalyticSurface {
-  glm::vec3 p, pError, n, pattern;  // world point, its error bound, unit outward normal, object point
-  glm::dvec3 nExact;                // n before its rounding to float
+  // world point, its error bound, unit outward normal, object point
+  glm::vec3 p, pError, n, pattern;
+  glm::dvec3 nExact;  // n before its rounding to float
 };
 
 // The world surface point of a hit at t on `part`: found in object space in double, projected onto
 // the shape, carried back to world and rounded once, so its error bound is the rounding's.
 template <class Shape>
-AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const glm::vec3& o, const glm::vec3& d,
-                                float t, uint8_t part) {
+AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const glm::vec3& o,
+                                const glm::vec3& d, float t, uint8_t part) {
   const bool moved = shape.transform != kNoTransform;
   const AffineTransform identity;
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
@@ -65,12 +71,14 @@ AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const gl
   AnalyticSurface s;
   s.p = glm::vec3(p);
   // The double work errs relative to the magnitudes it combined; rounding to float dominates.
-  const glm::dvec3 objectScale = glm::abs(oObj) + std::abs(double(t)) * glm::abs(dObj) + glm::abs(q.p);
+  const glm::dvec3 objectScale =
+      glm::abs(oObj) + std::abs(double(t)) * glm::abs(dObj) + glm::abs(q.p);
   const glm::dvec3 worldScale = moved ? m.magnitude(objectScale) : objectScale;
   s.pError = glm::vec3(double(gamma<float>(2)) * glm::abs(p) + gamma<double>(32) * worldScale);
   s.n = glm::vec3(n);
   s.nExact = n;
-  s.pattern = glm::vec3(moved ? q.p : q.p + scene.origin);  // object space: the file's world when unmoved
+  // object space: the file's world when unmoved
+  s.pattern = glm::vec3(moved ? q.p : q.p + scene.origin);
   return s;
 }
 

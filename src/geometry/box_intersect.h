@@ -90,9 +90,10 @@ glm::vec<3, T> boxNormal(uint8_t face) {
 // Moves a computed hit point back onto its face: the face's coordinate is set exactly to the
 // face's plane and the other two are clamped into the face, so the result lies exactly on the box.
 template <class T>
-glm::vec<3, T> projectOntoBox(const glm::vec<3, T>& p, const glm::vec<3, T>& min, const glm::vec<3, T>& max,
-                              uint8_t face) {
-  glm::vec<3, T> q(std::clamp(p.x, min.x, max.x), std::clamp(p.y, min.y, max.y), std::clamp(p.z, min.z, max.z));
+glm::vec<3, T> projectOntoBox(const glm::vec<3, T>& p, const glm::vec<3, T>& min,
+                              const glm::vec<3, T>& max, uint8_t face) {
+  glm::vec<3, T> q(std::clamp(p.x, min.x, max.x), std::clamp(p.y, min.y, max.y),
+                   std::clamp(p.z, min.z, max.z));
   const int axis = face / 2;
   q[axis] = (face & 1) ? max[axis] : min[axis];
   return q;

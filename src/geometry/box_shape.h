@@ -16,9 +16,10 @@ struct ShapeTraits<Box> {
   static std::vector<Box>& all(Scene& scene) { return scene.boxes; }
 
   template <class T>
-  static BasicAnalyticHits<T> roots(const Box& b, const glm::vec<3, T>& o, const glm::vec<3, T>& d, T tMin, T tMax,
-                                    const QuadraticForms&) {
-    const BoxHits<T> r = intersectBox<T>(o, d, glm::vec<3, T>(b.min), glm::vec<3, T>(b.max), tMin, tMax);
+  static BasicAnalyticHits<T> roots(const Box& b, const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                    T tMin, T tMax, const QuadraticForms&) {
+    const BoxHits<T> r =
+        intersectBox<T>(o, d, glm::vec<3, T>(b.min), glm::vec<3, T>(b.max), tMin, tMax);
     BasicAnalyticHits<T> h;
     h.count = r.count;
     for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i], h.part[i] = r.face[i];
@@ -28,7 +29,8 @@ struct ShapeTraits<Box> {
   static Bounds3d objectBounds(const Box& b) { return {glm::dvec3(b.min), glm::dvec3(b.max)}; }
 
   static ObjectSpacePoint project(const Box& b, const glm::dvec3& p, uint8_t face) {
-    return {projectOntoBox<double>(p, glm::dvec3(b.min), glm::dvec3(b.max), face), boxNormal<double>(face)};
+    return {projectOntoBox<double>(p, glm::dvec3(b.min), glm::dvec3(b.max), face),
+            boxNormal<double>(face)};
   }
 };
 

@@ -15,8 +15,8 @@
 // Boundary decisions (the solid is closed):
 //  - A ray parallel to the axis (its projection off the axis is zero, or within that
 //    projection's own rounding error: |d⊥| below about 1e-5·|d| in float, 2e-14·|d| in double)
-//    has no side root; it is inside the infinite cylinder for all t when its distance to the axis is
-//    ≤ radius, so a capped cylinder reports the two cap hits and an open tube nothing.
+//    has no side root; it is inside the infinite cylinder for all t when its distance to the axis
+//    is ≤ radius, so a capped cylinder reports the two cap hits and an open tube nothing.
 //  - When the side's quadratic is too ill-conditioned to decide (near that threshold its error
 //    bounds swamp its roots, so it can claim a miss or a graze at the origin), a capped cylinder
 //    falls back on the caps: if the ray's points on both cap planes are inside the radius by more
@@ -69,8 +69,8 @@ template <class T>
 glm::vec<3, T> perpendicular(const glm::vec<3, T>& w) {
   const glm::vec<3, T> aw = glm::abs(w);
   const glm::vec<3, T> e = (aw.x <= aw.y && aw.x <= aw.z) ? glm::vec<3, T>(1, 0, 0)
-                           : (aw.y <= aw.z)                ? glm::vec<3, T>(0, 1, 0)
-                                                           : glm::vec<3, T>(0, 0, 1);
+                           : (aw.y <= aw.z)               ? glm::vec<3, T>(0, 1, 0)
+                                                          : glm::vec<3, T>(0, 0, 1);
   return glm::normalize(glm::cross(w, e));
 }
 
@@ -144,9 +144,11 @@ bool slabInterval(T sb, T st, T da, T daError, T nfb, T nft, Slab<T>& slab) {
   if (std::abs(da) > T(4) * daError) {
     const T rho = daError / std::abs(da) + gamma<T>(1);
     const T tb = -sb / da, tt = -st / da;
-    const Candidate<T> atBase{tb, T(4) / T(3) * (gamma<T>(10) * nfb / std::abs(da) + std::abs(tb) * rho),
-                              kCylinderBaseCap};
-    const Candidate<T> atTop{tt, T(4) / T(3) * (gamma<T>(10) * nft / std::abs(da) + std::abs(tt) * rho),
+    const Candidate<T> atBase{
+        tb, T(4) / T(3) * (gamma<T>(10) * nfb / std::abs(da) + std::abs(tb) * rho),
+        kCylinderBaseCap};
+    const Candidate<T> atTop{tt,
+                             T(4) / T(3) * (gamma<T>(10) * nft / std::abs(da) + std::abs(tt) * rho),
                              kCylinderTopCap};
     slab.in = da > T(0) ? atBase : atTop;
     slab.out = da > T(0) ? atTop : atBase;
@@ -166,8 +168,8 @@ struct SideQuadratic {
 };
 
 template <class T>
-SideQuadratic<T> sideQuadratic(const glm::vec<3, T>& g, T s, T ng, const glm::vec<3, T>& d, T nd, T da, T daError,
-                               const glm::vec<3, T>& w, T radius) {
+SideQuadratic<T> sideQuadratic(const glm::vec<3, T>& g, T s, T ng, const glm::vec<3, T>& d, T nd,
+                               T da, T daError, const glm::vec<3, T>& w, T radius) {
   SideQuadratic<T> q;
   q.fp = g - s * w;
   q.dp = d - da * w;
@@ -218,7 +220,8 @@ SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
   const T discError = bError * (T(2) * std::abs(b) + bError) +
                       T(4) * (q.a * q.cError + std::abs(q.c) * q.aError + q.aError * q.cError) +
                       gamma<T>(1) * (b2 + std::abs(ac4) + disc);
-  if (!(disc >= T(0))) return roots;  // misses the infinite cylinder, unless the caps show otherwise
+  // misses the infinite cylinder, unless the caps show otherwise
+  if (!(disc >= T(0))) return roots;
   const T root = std::sqrt(disc);
   const T rootErr = rootError(root, discError);
   const T twoA = T(2) * q.a;
@@ -227,7 +230,8 @@ SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
   for (int i = 0; i < 2; ++i) {
     const T t = n[i] / twoA;
     const T nError = bError + rootErr + gamma<T>(1) * std::abs(n[i]);
-    r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t), kCylinderSide};
+    r[i] = {t, T(2) * (nError / twoA + std::abs(t) * rhoA) + gamma<T>(1) * std::abs(t),
+            kCylinderSide};
   }
   // Grazing at the origin: both roots within their error of 0.
   if (!(std::abs(r[0].t) > r[0].error) && !(std::abs(r[1].t) > r[1].error)) return roots;
@@ -240,8 +244,8 @@ SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
   SideRoots<T> roots;
   const T rhoA = q.aError / q.a;  // ≤ 1/4
   const T bHalf = -glm::dot(q.fp, q.dp);
-  const T bError = gamma<T>(3) * q.fpN * q.dpN + (q.fpN + q.fpTot) * q.dpFirst + (q.dpN + q.dpTot) * q.fpFirst +
-                   q.fpTot * q.dpTot;
+  const T bError = gamma<T>(3) * q.fpN * q.dpN + (q.fpN + q.fpTot) * q.dpFirst +
+                   (q.dpN + q.dpTot) * q.fpFirst + q.fpTot * q.dpTot;
   const T k = bHalf / q.a;
   const T kError = T(4) / T(3) * (bError / q.a + std::abs(k) * rhoA) + gamma<T>(1) * std::abs(k);
   const glm::vec<3, T> l = q.fp + k * q.dp;  // from the axis to the ray's point of closest approach
@@ -252,21 +256,25 @@ SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
   const T lError = q.fpTot + std::abs(k) * q.dpTot + kError * (q.dpN + q.dpTot) + lRound;
   const T ll = glm::dot(l, l);
   const T h = q.r2 - ll;
-  const T hError = gamma<T>(1) * q.r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst + lError * lError +
-                   gamma<T>(1) * std::abs(h);
+  const T hError = gamma<T>(1) * q.r2 + gamma<T>(3) * ll + T(2) * (lN + lError) * lFirst +
+                   lError * lError + gamma<T>(1) * std::abs(h);
   const T disc = q.a * h;  // a·(discriminant/4), no catastrophic b² − ac
-  if (!(disc >= T(0))) return roots;  // misses the infinite cylinder, unless the caps show otherwise
+  // misses the infinite cylinder, unless the caps show otherwise
+  if (!(disc >= T(0))) return roots;
   const T discError = q.a * hError + q.aError * (std::abs(h) + hError) + gamma<T>(1) * disc;
   const T root = std::sqrt(disc);
   const T rootErr = rootError(root, discError);
   const T qq = bHalf + std::copysign(root, bHalf);
   const T qError = bError + rootErr + gamma<T>(1) * std::abs(qq);
-  if (!(std::abs(qq) > T(2) * qError)) return roots;  // grazing at the origin, or too ill-conditioned
+  // grazing at the origin, or too ill-conditioned
+  if (!(std::abs(qq) > T(2) * qError)) return roots;
   const T rhoQ = qError / std::abs(qq);  // < 1/2
   const T t0 = q.c / qq, t1 = qq / q.a;
-  Candidate<T> r0{t0, T(2) * (q.cError / std::abs(qq) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
+  Candidate<T> r0{
+      t0, T(2) * (q.cError / std::abs(qq) + std::abs(t0) * rhoQ) + gamma<T>(1) * std::abs(t0),
+      kCylinderSide};
+  Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1),
                   kCylinderSide};
-  Candidate<T> r1{t1, T(2) * std::abs(t1) * (rhoQ + rhoA) + gamma<T>(1) * std::abs(t1), kCylinderSide};
   if (r0.t > r1.t) std::swap(r0, r1);
   return {false, r0, r1};
 }
@@ -284,7 +292,8 @@ bool insideWhenUndecided(const SideQuadratic<T>& q, const Slab<T>& slab, bool ca
     const T t = at.t, at1 = std::abs(t);
     const glm::vec<3, T> p = q.fp + t * q.dp;
     const T pN = norm1(p);
-    const T pError = q.fpTot + at1 * q.dpTot + at.error * (q.dpN + q.dpTot) + gamma<T>(2) * (q.fpN + at1 * q.dpN);
+    const T pError = q.fpTot + at1 * q.dpTot + at.error * (q.dpN + q.dpTot) +
+                     gamma<T>(2) * (q.fpN + at1 * q.dpN);
     const T pp = glm::dot(p, p);
     const T ppError = gamma<T>(3) * pp + T(2) * (pN + pError) * pError + pError * pError;
     return pp + ppError + gamma<T>(1) * q.r2 < q.r2;
@@ -300,7 +309,8 @@ bool insideWhenUndecided(const SideQuadratic<T>& q, const Slab<T>& slab, bool ca
 template <class T>
 CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
                                   const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
-                                  bool caps, T tMin, T tMax, QuadraticForm form = QuadraticForm::Stable) {
+                                  bool caps, T tMin, T tMax,
+                                  QuadraticForm form = QuadraticForm::Stable) {
   using V = glm::vec<3, T>;
   using namespace cylinder_detail;
   constexpr T inf = std::numeric_limits<T>::infinity();
@@ -308,7 +318,8 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
 
   const V axis = top - base;
   const T length = std::sqrt(glm::dot(axis, axis));
-  if (!(length > T(0) && length < inf) || !(radius > T(0))) return result;  // degenerate or overflowing
+  // degenerate or overflowing
+  if (!(length > T(0) && length < inf) || !(radius > T(0))) return result;
   const V w = axis / length;
   const T nd = norm1(d);
   if (!(nd > T(0))) return result;
@@ -330,8 +341,8 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
   // The infinite cylinder's interval, from the projections relative to the nearer end point
   // (smaller coordinates, smaller rounding error).
   const bool fromTop = nft < nfb;
-  const SideQuadratic<T> q = sideQuadratic(fromTop ? ft : fb, fromTop ? st : sb, fromTop ? nft : nfb, d, nd, da,
-                                           daError, w, radius);
+  const SideQuadratic<T> q = sideQuadratic(fromTop ? ft : fb, fromTop ? st : sb,
+                                           fromTop ? nft : nfb, d, nd, da, daError, w, radius);
   SideRoots<T> side;
   side.in = {-inf, T(0), kCylinderSide};
   side.out = {inf, T(0), kCylinderSide};
@@ -358,8 +369,8 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
 // on the top cap (ŵ the unit axis). A side point on the axis itself gets an arbitrary radial
 // direction.
 template <class T>
-glm::vec<3, T> cylinderNormal(const glm::vec<3, T>& p, const glm::vec<3, T>& base, const glm::vec<3, T>& top,
-                              T radius, uint8_t part) {
+glm::vec<3, T> cylinderNormal(const glm::vec<3, T>& p, const glm::vec<3, T>& base,
+                              const glm::vec<3, T>& top, T radius, uint8_t part) {
   (void)radius;
   using V = glm::vec<3, T>;
   const V w = glm::normalize(top - base);
@@ -378,8 +389,8 @@ glm::vec<3, T> cylinderNormal(const glm::vec<3, T>& p, const glm::vec<3, T>& bas
 // the rim is pulled onto it. The result is as exact as the projection's own few roundings, so a
 // caller can bound the hit point's error by the rounding of these coordinates.
 template <class T>
-glm::vec<3, T> projectOntoCylinder(const glm::vec<3, T>& p, const glm::vec<3, T>& base, const glm::vec<3, T>& top,
-                                   T radius, uint8_t part) {
+glm::vec<3, T> projectOntoCylinder(const glm::vec<3, T>& p, const glm::vec<3, T>& base,
+                                   const glm::vec<3, T>& top, T radius, uint8_t part) {
   using V = glm::vec<3, T>;
   const V axis = top - base;
   const T length = glm::length(axis);

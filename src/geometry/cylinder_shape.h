@@ -20,10 +20,12 @@ struct ShapeTraits<Cylinder> {
   static std::vector<Cylinder>& all(Scene& scene) { return scene.cylinders; }
 
   template <class T>
-  static BasicAnalyticHits<T> roots(const Cylinder& c, const glm::vec<3, T>& o, const glm::vec<3, T>& d, T tMin,
-                                    T tMax, const QuadraticForms& f) {
-    const CylinderHits<T> r = intersectCylinder<T>(o, d, glm::vec<3, T>(c.base), glm::vec<3, T>(c.top), T(c.radius),
-                                                   c.caps, tMin, tMax, f.cylinder);
+  static BasicAnalyticHits<T> roots(const Cylinder& c, const glm::vec<3, T>& o,
+                                    const glm::vec<3, T>& d, T tMin, T tMax,
+                                    const QuadraticForms& f) {
+    const CylinderHits<T> r =
+        intersectCylinder<T>(o, d, glm::vec<3, T>(c.base), glm::vec<3, T>(c.top), T(c.radius),
+                             c.caps, tMin, tMax, f.cylinder);
     BasicAnalyticHits<T> h;
     h.count = std::min(r.count, 4);
     for (int i = 0; i < h.count; ++i) h.t[i] = r.t[i], h.part[i] = r.part[i];

@@ -20,8 +20,12 @@ constexpr T gamma(int n) {
 
 // Exact float values in double, and double rounded to float: out of line so that GCC 12's SLP
 // vectoriser cannot drop a rounding to float that is widened back within one function.
-[[gnu::noinline]] inline glm::dvec3 widen(const glm::vec3& v) { return glm::dvec3(double(v.x), double(v.y), double(v.z)); }
-[[gnu::noinline]] inline glm::vec3 narrow(const glm::dvec3& v) { return glm::vec3(float(v.x), float(v.y), float(v.z)); }
+[[gnu::noinline]] inline glm::dvec3 widen(const glm::vec3& v) {
+  return glm::dvec3(double(v.x), double(v.y), double(v.z));
+}
+[[gnu::noinline]] inline glm::vec3 narrow(const glm::dvec3& v) {
+  return glm::vec3(float(v.x), float(v.y), float(v.z));
+}
 
 inline float nextFloatUp(float v) {
   if (std::isinf(v) && v > 0.0f) return v;
@@ -49,8 +53,10 @@ inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& pError, co
   if (glm::dot(w, n) < 0.0f) offset = -offset;
   glm::vec3 po = p + offset;
   for (int i = 0; i < 3; ++i) {
-    if (offset[i] > 0.0f) po[i] = nextFloatUp(po[i]);
-    else if (offset[i] < 0.0f) po[i] = nextFloatDown(po[i]);
+    if (offset[i] > 0.0f)
+      po[i] = nextFloatUp(po[i]);
+    else if (offset[i] < 0.0f)
+      po[i] = nextFloatDown(po[i]);
   }
   return po;
 }
@@ -59,7 +65,8 @@ inline glm::vec3 offsetRayOrigin(const glm::vec3& p, const glm::vec3& pError, co
 
 // A fixed distance along the normal, to the side w points to: below one ULP of |p| from about
 // 1e3 on (for ε = 1e-4), so at large coordinates it no longer moves the point at all.
-inline glm::vec3 offsetRayOriginEpsilon(const glm::vec3& p, const glm::vec3& n, const glm::vec3& w, float epsilon) {
+inline glm::vec3 offsetRayOriginEpsilon(const glm::vec3& p, const glm::vec3& n, const glm::vec3& w,
+                                        float epsilon) {
   return p + (glm::dot(w, n) < 0.0f ? -epsilon : epsilon) * n;
 }
 

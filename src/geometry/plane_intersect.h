@@ -10,7 +10,8 @@
 namespace rt {
 
 // t in (0, tMax) where o + t·d meets the plane, or a negative value on a miss.
-inline double intersectPlane(const Plane& plane, const glm::vec3& o, const glm::vec3& d, double tMax) {
+inline double intersectPlane(const Plane& plane, const glm::vec3& o, const glm::vec3& d,
+                             double tMax) {
   const glm::dvec3 n(plane.normal);
   const double nd = glm::dot(n, glm::dvec3(d));
   if (nd == 0.0) return -1.0;

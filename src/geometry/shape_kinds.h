@@ -33,7 +33,9 @@ std::vector<Shape>& shapesOf(Scene& scene) {
 // f(std::type_identity<Shape>{}) for each analytic shape, in list order.
 template <class F>
 void forEachAnalyticShape(F&& f) {
-  [&]<class... Shapes>(ShapeList<Shapes...>) { (f(std::type_identity<Shapes>{}), ...); }(AnalyticShapes{});
+  [&]<class... Shapes>(ShapeList<Shapes...>) {
+    (f(std::type_identity<Shapes>{}), ...);
+  }(AnalyticShapes{});
 }
 
 // f(shape) for the analytic shape of `kind` at `index` in the scene; false (f not called) when

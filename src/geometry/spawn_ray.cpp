@@ -2,7 +2,8 @@
 
 namespace rt {
 
-glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w, const WhittedSettings& settings) {
+glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
+                      const WhittedSettings& settings) {
   switch (settings.rayOffset) {
     case RayOffset::ErrorBound: return offsetRayOrigin(si.p, si.pError, si.ng, w);
     case RayOffset::Epsilon: return offsetRayOriginEpsilon(si.p, si.ng, w, settings.rayEpsilon);

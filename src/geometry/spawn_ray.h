@@ -11,17 +11,19 @@ namespace rt {
 
 // The surface point si.p moved off the surface, along its geometric normal, to w's side. Out of
 // line, so that each spawn site calls one copy of the three rules instead of inlining them.
-glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w, const WhittedSettings& settings);
+glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
+                      const WhittedSettings& settings);
 
 // A ray from the surface along `direction`, unbounded.
-inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction, const WhittedSettings& settings) {
+inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
+                    const WhittedSettings& settings) {
   return Ray{spawnOrigin(si, direction, settings), direction};
 }
 
 // A ray from the surface to `target`, which it reaches at t = 1 (a shadow ray toward a point
 // light); `toward` is the unit direction to the target, which picks the side to leave from.
-inline Ray spawnRayTo(const SurfaceInteraction& si, const glm::vec3& toward, const glm::vec3& target,
-                      const WhittedSettings& settings) {
+inline Ray spawnRayTo(const SurfaceInteraction& si, const glm::vec3& toward,
+                      const glm::vec3& target, const WhittedSettings& settings) {
   const glm::vec3 origin = spawnOrigin(si, toward, settings);
   return Ray{origin, target - origin, 1.0f};
 }

@@ -98,10 +98,10 @@ SphereRoots<T> intersectSphere(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
   const glm::vec<3, T> f = o - center;
   const T a = glm::dot(d, d);
   if (!(a > T(0))) return result;
-  const T bHalf = -glm::dot(f, d);                // −b/2
-  const glm::vec<3, T> l = f + (bHalf / a) * d;   // centre to the point of closest approach
+  const T bHalf = -glm::dot(f, d);               // −b/2
+  const glm::vec<3, T> l = f + (bHalf / a) * d;  // centre to the point of closest approach
   const T r2 = radius * radius;
-  const T disc = a * (r2 - glm::dot(l, l));       // a·(discriminant/4), no catastrophic b² − ac
+  const T disc = a * (r2 - glm::dot(l, l));  // a·(discriminant/4), no catastrophic b² − ac
   if (disc < T(0)) return result;
   const T c = glm::dot(f, f) - r2;
   const T q = bHalf + std::copysign(std::sqrt(disc), bHalf);

@@ -1,4 +1,5 @@
-// The sphere as an analytic shape (shape_traits.h): the routine of sphere_intersect.h on Scene::spheres.
+// The sphere as an analytic shape (shape_traits.h): the routine of sphere_intersect.h on
+// Scene::spheres.
 #pragma once
 
 #include <glm/geometric.hpp>
@@ -17,9 +18,11 @@ struct ShapeTraits<Sphere> {
   static std::vector<Sphere>& all(Scene& scene) { return scene.spheres; }
 
   template <class T>
-  static BasicAnalyticHits<T> roots(const Sphere& s, const glm::vec<3, T>& o, const glm::vec<3, T>& d, T tMin, T tMax,
+  static BasicAnalyticHits<T> roots(const Sphere& s, const glm::vec<3, T>& o,
+                                    const glm::vec<3, T>& d, T tMin, T tMax,
                                     const QuadraticForms& f) {
-    const SphereRoots<T> r = intersectSphere<T>(o, d, glm::vec<3, T>(s.center), T(s.radius), tMin, tMax, f.sphere);
+    const SphereRoots<T> r =
+        intersectSphere<T>(o, d, glm::vec<3, T>(s.center), T(s.radius), tMin, tMax, f.sphere);
     BasicAnalyticHits<T> h;
     h.count = r.count;
     for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];

@@ -18,8 +18,10 @@ glm::vec3 roundingError(const glm::dvec3& p, const glm::dvec3& magnitude) {
 }
 
 template <class Shape>
-void analyticInteraction(const Scene& scene, const Shape& shape, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
-  const AnalyticSurface surface = analyticSurface(shape, scene, ray.origin, ray.direction, hit.t, uint8_t(hit.prim));
+void analyticInteraction(const Scene& scene, const Shape& shape, const Ray& ray, const Hit& hit,
+                         SurfaceInteraction& si) {
+  const AnalyticSurface surface =
+      analyticSurface(shape, scene, ray.origin, ray.direction, hit.t, uint8_t(hit.prim));
   si.p = surface.p;
   si.pError = surface.pError;
   si.ng = surface.n;
@@ -42,7 +44,8 @@ void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceIn
   glm::vec3 t1, t2;
   tangentFrame(pl.normal, t1, t2);
   const glm::dvec3 rel = p - q;
-  si.pattern = glm::vec3(float(glm::dot(rel, glm::dvec3(t1))), float(glm::dot(rel, glm::dvec3(t2))), 0.0f);
+  si.pattern =
+      glm::vec3(float(glm::dot(rel, glm::dvec3(t1))), float(glm::dot(rel, glm::dvec3(t2))), 0.0f);
   si.material = pl.material;
   si.objectId = pl.objectId;
 }
@@ -59,18 +62,22 @@ void triangleAttributes(const TriangleMesh& mesh, const Hit& hit, double b0, dou
   for (int k = 0; k < 2; ++k) {
     const auto& uvs = mesh.texcoords[k];
     if (uvs.empty()) continue;
-    si.uv[k] = glm::vec2(b0 * glm::dvec2(uvs[tri.x]) + b1 * glm::dvec2(uvs[tri.y]) + b2 * glm::dvec2(uvs[tri.z]));
+    si.uv[k] = glm::vec2(b0 * glm::dvec2(uvs[tri.x]) + b1 * glm::dvec2(uvs[tri.y]) +
+                         b2 * glm::dvec2(uvs[tri.z]));
   }
   if (!mesh.colors.empty())
-    si.vertexColor = glm::vec3(b0 * glm::dvec3(mesh.colors[tri.x]) + b1 * glm::dvec3(mesh.colors[tri.y]) +
-                               b2 * glm::dvec3(mesh.colors[tri.z]));
+    si.vertexColor =
+        glm::vec3(b0 * glm::dvec3(mesh.colors[tri.x]) + b1 * glm::dvec3(mesh.colors[tri.y]) +
+                  b2 * glm::dvec3(mesh.colors[tri.z]));
   si.material = mesh.material;
 }
 
 // The barycentric blend of the vertex normals, or nullopt where it degenerates.
-std::optional<glm::dvec3> blendedNormal(const TriangleMesh& mesh, const glm::uvec3& tri, double b0, double b1, double b2) {
+std::optional<glm::dvec3> blendedNormal(const TriangleMesh& mesh, const glm::uvec3& tri, double b0,
+                                        double b1, double b2) {
   if (mesh.normals.empty()) return std::nullopt;
-  return b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) + b2 * glm::dvec3(mesh.normals[tri.z]);
+  return b0 * glm::dvec3(mesh.normals[tri.x]) + b1 * glm::dvec3(mesh.normals[tri.y]) +
+         b2 * glm::dvec3(mesh.normals[tri.z]);
 }
 
 // A unit vector in double, or nullopt for a degenerate or non-finite one.
@@ -80,11 +87,13 @@ std::optional<glm::dvec3> unit(const glm::dvec3& n) {
   return n / len;
 }
 
-void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dvec3& origin, SurfaceInteraction& si) {
+void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dvec3& origin,
+                         SurfaceInteraction& si) {
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
   const double b1 = hit.u, b2 = hit.v, b0 = 1.0 - b1 - b2;
-  const glm::dvec3 p = b0 * p0 + b1 * p1 + b2 * p2;  // on the triangle's plane whatever the barycentrics
+  // on the triangle's plane whatever the barycentrics
+  const glm::dvec3 p = b0 * p0 + b1 * p1 + b2 * p2;
   si.p = glm::vec3(p);
   si.pError = roundingError(p, glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
   const glm::dvec3 ng = glm::normalize(glm::cross(p1 - p0, p2 - p0));
@@ -101,8 +110,9 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dv
 
 // A hit on a placed instance: the point and normals are rebuilt in object space in double and
 // carried to the world by the instance's transform.
-void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& instance, const Hit& hit,
-                                  const glm::dvec3& origin, SurfaceInteraction& si) {
+void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& instance,
+                                  const Hit& hit, const glm::dvec3& origin,
+                                  SurfaceInteraction& si) {
   const AffineTransform& worldFromObject = instance.transform;
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
@@ -113,7 +123,8 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
   // The baked bound with the transformed magnitude, plus one float rounding of it: the backends
   // trace the surface under a float transform (Embree) or as float world vertices (naive), each
   // within half an ULP of that magnitude of the double-precision placement used here.
-  const glm::dvec3 magnitude = worldFromObject.magnitude(glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
+  const glm::dvec3 magnitude =
+      worldFromObject.magnitude(glm::abs(b0 * p0) + glm::abs(b1 * p1) + glm::abs(b2 * p2));
   si.pError = roundingError(p, magnitude) + glm::vec3(double(gamma<float>(1)) * magnitude);
   // Normals by the inverse transpose. Baking a mirroring transform swaps the winding, so the
   // baked mesh's winding normal is this one too: the mirror image of the object's normal.
@@ -144,18 +155,21 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
   return si;
 }
 
-void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
+                        SurfaceInteraction& si) {
   si = SurfaceInteraction{};
   if (hit.kind == ShapeKind::Triangle) {
     if (hit.instance != kNoInstance)
-      instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit, scene.origin, si);
+      instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit,
+                                   scene.origin, si);
     else
       triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
   } else if (hit.kind == ShapeKind::Plane) {
     planeInteraction(scene.planes[hit.shape], ray, hit, si);
   } else {
     visitAnalyticShape(scene, hit.kind, hit.shape,
-                       [&](const auto& shape) { analyticInteraction(scene, shape, ray, hit, si); });  // or a miss
+                       // or a miss
+                       [&](const auto& shape) { analyticInteraction(scene, shape, ray, hit, si); });
   }
 }
 

@@ -10,19 +10,20 @@
 namespace rt {
 
 struct SurfaceInteraction {
-  glm::vec3 p{0.0f};       // on the surface: barycentric for triangles, reprojected for analytic shapes
-  glm::vec3 pError{0.0f};  // per-component bound on |p − exact surface point|
-  glm::vec3 ng{0.0f};      // unit geometric normal: outward for spheres, by winding for triangles
-  glm::vec3 ns{0.0f};      // unit shading normal
-  glm::dvec3 nsExact{0.0}; // ns before its rounding to float: the integrator bends its double
-                           // directions about it (a float normal at a glass face near grazing
-                           // exit moves the ray by up to 64× its rounding, stability case S9)
-  glm::vec3 pattern{0.0f}; // checker coordinates: the plane's own (u, v, 0), else object space
+  // on the surface: barycentric for triangles, reprojected for analytic shapes
+  glm::vec3 p{0.0f};
+  glm::vec3 pError{0.0f};   // per-component bound on |p − exact surface point|
+  glm::vec3 ng{0.0f};       // unit geometric normal: outward for spheres, by winding for triangles
+  glm::vec3 ns{0.0f};       // unit shading normal
+  glm::dvec3 nsExact{0.0};  // ns before its rounding to float: the integrator bends its double
+                            // directions about it (a float normal at a glass face near grazing
+                            // exit moves the ray by up to 64× its rounding, stability case S9)
+  glm::vec3 pattern{0.0f};  // checker coordinates: the plane's own (u, v, 0), else object space
   Color vertexColor{1.0f};  // interpolated per-vertex colour, multiplying k_d
   glm::vec2 uv[2]{};        // interpolated TEXCOORD_0 and _1 (0 where the mesh has none)
   const TriangleMesh* mesh = nullptr;  // triangles: the mesh hit (for per-hit coverage)
   uint32_t prim = 0;
-  float b1 = 0, b2 = 0;                // triangles: the hit's barycentrics
+  float b1 = 0, b2 = 0;  // triangles: the hit's barycentrics
   uint32_t material = 0;
   uint32_t objectId = 0;
 };
@@ -30,7 +31,8 @@ struct SurfaceInteraction {
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit);
 // The same, written into `out` (reset first): a caller keeping it in a larger struct avoids
 // copying the returned one, whose load would wait on the stores that just made it.
-void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit, SurfaceInteraction& out);
+void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
+                        SurfaceInteraction& out);
 
 // A deterministic orthonormal tangent pair for a unit normal (Duff et al. 2017).
 void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2);

@@ -4,7 +4,8 @@
 // the common ε padding, and the watertight test of Woop, Benthin and Wald (JCGT 2(1), 2013). The
 // classic methods are written as taught, weaknesses included, so that benchmarks and the stability
 // suite measure them as they are used; only the watertight test promises that a ray through an edge
-// shared by two triangles hits at least one of them. No allocation, no virtual calls, no exceptions.
+// shared by two triangles hits at least one of them. No allocation, no virtual calls, no
+// exceptions.
 //
 // Conventions shared by every method:
 //  - A hit has t in the open interval (tMin, tMax); the ray is o + t·d (d need not be unit).
@@ -33,14 +34,24 @@
 
 namespace rt {
 
-enum class TriangleTest { InsideOutside, Barycentric, Projection, MollerTrumbore, MollerTrumboreEps, Watertight };
+enum class TriangleTest {
+  InsideOutside,
+  Barycentric,
+  Projection,
+  MollerTrumbore,
+  MollerTrumboreEps,
+  Watertight
+};
 
 // Every method, in declaration order, with its name: for suites and benchmarks that loop over them,
 // and for `--tri-test`.
 inline constexpr EnumName<TriangleTest> kTriangleTestNames[] = {
-    {"inside-outside", TriangleTest::InsideOutside},   {"barycentric", TriangleTest::Barycentric},
-    {"projection", TriangleTest::Projection},           {"moller-trumbore", TriangleTest::MollerTrumbore},
-    {"moller-trumbore-eps", TriangleTest::MollerTrumboreEps}, {"watertight", TriangleTest::Watertight}};
+    {"inside-outside", TriangleTest::InsideOutside},
+    {"barycentric", TriangleTest::Barycentric},
+    {"projection", TriangleTest::Projection},
+    {"moller-trumbore", TriangleTest::MollerTrumbore},
+    {"moller-trumbore-eps", TriangleTest::MollerTrumboreEps},
+    {"watertight", TriangleTest::Watertight}};
 inline constexpr auto kTriangleTests = [] {
   std::array<TriangleTest, std::size(kTriangleTestNames)> methods{};
   for (size_t i = 0; i < methods.size(); ++i) methods[i] = kTriangleTestNames[i].value;
@@ -48,7 +59,9 @@ inline constexpr auto kTriangleTests = [] {
 }();
 
 // The names are literals, so the view's data is NUL-terminated.
-inline const char* triangleTestName(TriangleTest method) { return nameOf(kTriangleTestNames, method).data(); }
+inline const char* triangleTestName(TriangleTest method) {
+  return nameOf(kTriangleTestNames, method).data();
+}
 
 // "inside-outside", "barycentric", … exactly (case-sensitive); anything else is nullopt.
 inline std::optional<TriangleTest> triangleTestFromName(std::string_view name) {
@@ -83,12 +96,16 @@ namespace triangle_detail {
 // the next wider precision (double for float, long double for double): |n·(o − a)| against
 // 16 ε_wide · |n|·|o − a|, n = (b − a) × (c − a).
 template <class T>
-bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::vec<3, T>& b, const glm::vec<3, T>& c) {
-  using W = std::conditional_t<(std::numeric_limits<T>::digits < std::numeric_limits<double>::digits), double, long double>;
+bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                   const glm::vec<3, T>& c) {
+  using W =
+      std::conditional_t<(std::numeric_limits<T>::digits < std::numeric_limits<double>::digits),
+                         double, long double>;
   const W e1[3] = {W(b.x) - W(a.x), W(b.y) - W(a.y), W(b.z) - W(a.z)};
   const W e2[3] = {W(c.x) - W(a.x), W(c.y) - W(a.y), W(c.z) - W(a.z)};
   const W r[3] = {W(o.x) - W(a.x), W(o.y) - W(a.y), W(o.z) - W(a.z)};
-  const W n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const W n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                  e1[0] * e2[1] - e1[1] * e2[0]};
   const W distance = n[0] * r[0] + n[1] * r[1] + n[2] * r[2];
   const W nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   const W rr = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
@@ -100,8 +117,8 @@ bool originOnPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& a, const glm::
 // each other in magnitude) and N carries double's rounding, 2^29 finer than float's, so N keeps
 // its direction on a needle of aspect 1e5, where a float N tilts by about ε·aspect. NaN when the
 // ray is parallel to the plane.
-inline double planeCrossing(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a, const glm::vec3& b,
-                            const glm::vec3& c) {
+inline double planeCrossing(const glm::vec3& o, const glm::vec3& d, const glm::vec3& a,
+                            const glm::vec3& b, const glm::vec3& c) {
   const glm::dvec3 A(a), e1 = glm::dvec3(b) - A, e2 = glm::dvec3(c) - A;
   const glm::dvec3 n = glm::cross(e1, e2);
   const double nd = glm::dot(glm::dvec3(d), n);
@@ -120,8 +137,9 @@ struct PlaneHit {
 // twice the triangle's area, which the callers divide out), d_plane = −N·A, and the ray's crossing
 // t = −(N·o + d_plane)/(N·d).
 template <class T>
-PlaneHit<T> hitSupportingPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                               const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
+PlaneHit<T> hitSupportingPlane(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                               const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                               const glm::vec<3, T>& c, T tMin, T tMax) {
   PlaneHit<T> result;
   const glm::vec<3, T> n = glm::cross(b - a, c - a);
   const T nd = glm::dot(n, d);
@@ -146,8 +164,9 @@ int dominantAxis(const glm::vec<3, T>& v) {
 
 // Möller–Trumbore with the barycentric bounds padded by eps (0: the published test).
 template <class T>
-TriangleHit<T> mollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                              const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax, T eps) {
+TriangleHit<T> mollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                              const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                              const glm::vec<3, T>& c, T tMin, T tMax, T eps) {
   using Vec = glm::vec<3, T>;
   TriangleHit<T> result;
   const Vec e1 = b - a, e2 = c - a;
@@ -174,9 +193,11 @@ TriangleHit<T> mollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3, T>& d, 
 // twice the area of the sub-triangle opposite a vertex times |N|, so u = [(A−C)×(Q−C)]·N / N·N
 // (opposite B) and v = [(B−A)×(Q−A)]·N / N·N (opposite C).
 template <class T>
-TriangleHit<T> intersectInsideOutside(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                      const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
-  const triangle_detail::PlaneHit<T> plane = triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
+TriangleHit<T> intersectInsideOutside(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                      const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                      const glm::vec<3, T>& c, T tMin, T tMax) {
+  const triangle_detail::PlaneHit<T> plane =
+      triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
   if (!plane.hit) return {};
   const glm::vec<3, T>& q = plane.q;
   const glm::vec<3, T>& n = plane.n;
@@ -193,9 +214,11 @@ TriangleHit<T> intersectInsideOutside(const glm::vec<3, T>& o, const glm::vec<3,
 // inside when |α + β + γ − 1| ≤ kBarycentricSumTolerance<T>. u = β, v = γ. The lengths lose the
 // sign, so a point accepted just outside an edge reports |λ| for its negative barycentric λ.
 template <class T>
-TriangleHit<T> intersectBarycentric(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                    const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
-  const triangle_detail::PlaneHit<T> plane = triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
+TriangleHit<T> intersectBarycentric(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                    const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                    const glm::vec<3, T>& c, T tMin, T tMax) {
+  const triangle_detail::PlaneHit<T> plane =
+      triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
   if (!plane.hit) return {};
   const glm::vec<3, T>& q = plane.q;
   const T area2 = glm::length(plane.n);  // > 0: N·d ≠ 0
@@ -211,10 +234,12 @@ TriangleHit<T> intersectBarycentric(const glm::vec<3, T>& o, const glm::vec<3, T
 // functions of Q against BC, CA and AB are twice the signed sub-triangle areas, inside when none
 // has the opposite sign to the projected triangle's own area; u and v are their ratios to it.
 template <class T>
-TriangleHit<T> intersectProjection(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                   const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
+TriangleHit<T> intersectProjection(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                   const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                   const glm::vec<3, T>& c, T tMin, T tMax) {
   using Vec = glm::vec<3, T>;
-  const triangle_detail::PlaneHit<T> plane = triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
+  const triangle_detail::PlaneHit<T> plane =
+      triangle_detail::hitSupportingPlane(o, d, a, b, c, tMin, tMax);
   if (!plane.hit) return {};
   const Vec& q = plane.q;
   const int k = triangle_detail::dominantAxis(plane.n);
@@ -235,8 +260,9 @@ TriangleHit<T> intersectProjection(const glm::vec<3, T>& o, const glm::vec<3, T>
 // Möller and Trumbore (1997): t, u, v from Cramer's rule on o + t·d = A + u(B−A) + v(C−A);
 // misses only when the determinant is exactly 0, then u ≥ 0, v ≥ 0, u + v ≤ 1.
 template <class T>
-TriangleHit<T> intersectMollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                       const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
+TriangleHit<T> intersectMollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                       const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                       const glm::vec<3, T>& c, T tMin, T tMax) {
   return triangle_detail::mollerTrumbore(o, d, a, b, c, tMin, tMax, T(0));
 }
 
@@ -244,8 +270,9 @@ TriangleHit<T> intersectMollerTrumbore(const glm::vec<3, T>& o, const glm::vec<3
 // patch for cracks, which instead hits both triangles along a shared edge and a thin band outside
 // every edge.
 template <class T>
-TriangleHit<T> intersectMollerTrumboreEps(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                          const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
+TriangleHit<T> intersectMollerTrumboreEps(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                          const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                          const glm::vec<3, T>& c, T tMin, T tMax) {
   return triangle_detail::mollerTrumbore(o, d, a, b, c, tMin, tMax, kMollerTrumboreEpsilon<T>);
 }
 
@@ -258,8 +285,9 @@ TriangleHit<T> intersectMollerTrumboreEps(const glm::vec<3, T>& o, const glm::ve
 // do when T is already that precise). U, V, W are −2× the signed areas opposite A, B, C in the
 // sheared plane, so over det = U + V + W they weight A, B, C: u = V/det, v = W/det.
 template <class T>
-TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>& d, const glm::vec<3, T>& a,
-                                   const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
+TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                   const glm::vec<3, T>& a, const glm::vec<3, T>& b,
+                                   const glm::vec<3, T>& c, T tMin, T tMax) {
   using Vec = glm::vec<3, T>;
   TriangleHit<T> result;
   const int kz = triangle_detail::dominantAxis(d);
@@ -313,25 +341,28 @@ TriangleHit<T> intersectWatertight(const glm::vec<3, T>& o, const glm::vec<3, T>
   const T maxZ = std::max({std::abs(az), std::abs(bz), std::abs(cz)});
   const T maxX = std::max({std::abs(ax), std::abs(bx), std::abs(cx)});
   const T maxY = std::max({std::abs(ay), std::abs(by), std::abs(cy)});
-  const T deltaZ = gamma<T>(3) * maxZ, deltaX = gamma<T>(5) * (maxX + maxZ), deltaY = gamma<T>(5) * (maxY + maxZ);
+  const T deltaZ = gamma<T>(3) * maxZ, deltaX = gamma<T>(5) * (maxX + maxZ),
+          deltaY = gamma<T>(5) * (maxY + maxZ);
   const T deltaE = T(2) * (gamma<T>(2) * maxX * maxY + deltaY * maxX + deltaX * maxY);
   const T maxE = std::max({std::abs(eu), std::abs(ev), std::abs(ew)});
-  const T deltaT = T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
+  const T deltaT =
+      T(3) * (gamma<T>(3) * maxE * maxZ + deltaE * maxZ + deltaZ * maxE) * std::abs(rcpDet);
   if (tEdge <= deltaT && triangle_detail::originOnPlane(o, a, b, c)) return result;
   return {true, t, ev * rcpDet, ew * rcpDet};
 }
 
 // Ray o + t·d against triangle (a, b, c), hits with t in (tMin, tMax), by the named method.
 template <class T>
-TriangleHit<T> intersectTriangle(TriangleTest method, const glm::vec<3, T>& o, const glm::vec<3, T>& d,
-                                 const glm::vec<3, T>& a, const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin,
-                                 T tMax) {
+TriangleHit<T> intersectTriangle(TriangleTest method, const glm::vec<3, T>& o,
+                                 const glm::vec<3, T>& d, const glm::vec<3, T>& a,
+                                 const glm::vec<3, T>& b, const glm::vec<3, T>& c, T tMin, T tMax) {
   switch (method) {
     case TriangleTest::InsideOutside: return intersectInsideOutside(o, d, a, b, c, tMin, tMax);
     case TriangleTest::Barycentric: return intersectBarycentric(o, d, a, b, c, tMin, tMax);
     case TriangleTest::Projection: return intersectProjection(o, d, a, b, c, tMin, tMax);
     case TriangleTest::MollerTrumbore: return intersectMollerTrumbore(o, d, a, b, c, tMin, tMax);
-    case TriangleTest::MollerTrumboreEps: return intersectMollerTrumboreEps(o, d, a, b, c, tMin, tMax);
+    case TriangleTest::MollerTrumboreEps:
+      return intersectMollerTrumboreEps(o, d, a, b, c, tMin, tMax);
     case TriangleTest::Watertight: return intersectWatertight(o, d, a, b, c, tMin, tMax);
   }
   return {};

@@ -18,10 +18,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace gltf;
 
-Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, const GltfLoadOptions& options) {
+Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
+                   const GltfLoadOptions& options) {
   ParsedGltf parsed = parseGltf(file, options.files);
   const Context c{parsed.model, file.string(), warnings};
-  if (!parsed.warnings.empty()) c.warn("tinygltf: " + parsed.warnings.substr(0, parsed.warnings.find('\n')));
+  if (!parsed.warnings.empty())
+    c.warn("tinygltf: " + parsed.warnings.substr(0, parsed.warnings.find('\n')));
   checkExtensions(c);
 
   Scene scene;
@@ -31,11 +33,13 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings, con
   const std::vector<size_t> parentOf = validateNodeForest(c);
   std::vector<Placement> placements = placeNodes(c, chooseRoots(c, parentOf, options.scene));
   if (options.root) placeUnder(*options.root, placements);
-  const Placement* camera = placedCamera(c, placements, options.camera);  // re-centring moves it with the rest
+  // re-centring moves it with the rest
+  const Placement* camera = placedCamera(c, placements, options.camera);
   MeshUses meshes = collectMeshUses(c, placements);
 
   GeometryCache geometry;
-  if (!options.root) recentre(c, camera, placements, meshes, geometry, scene);  // else re-centred with its JSON scene
+  // else re-centred with its JSON scene
+  if (!options.root) recentre(c, camera, placements, meshes, geometry, scene);
   buildMeshes(c, placements, meshes, geometry, scene);
   decodeUsedTextures(c, parsed.encodedImages, scene);
   addLights(c, placements, scene);
@@ -51,7 +55,8 @@ bool isGltfPath(const fs::path& file) {
   return ext == ".gltf" || ext == ".glb";
 }
 
-Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings, const GltfLoadOptions& options) {
+Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
+               const GltfLoadOptions& options) {
   Scene scene = loadGltfFile(file, warnings, options);
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.

@@ -15,9 +15,10 @@ namespace rt {
 // How a glTF file is loaded: which of its scenes and cameras, which files it may read, and where
 // a JSON scene places it.
 struct GltfLoadOptions {
-  std::optional<int> scene;            // by index; absent: the file's `scene`, else scenes[0]
-  std::optional<std::string> camera;   // a name, or an index as a string; absent: the first placed
-  FileAccess files;                    // external buffers and images: inside the file's folder unless allowed
+  std::optional<int> scene;           // by index; absent: the file's `scene`, else scenes[0]
+  std::optional<std::string> camera;  // a name, or an index as a string; absent: the first placed
+  // external buffers and images: inside the file's folder unless allowed
+  FileAccess files;
   // A JSON scene's placement of the file (its re-centring included), applied to every node in
   // double; the file is then not re-centred on its own.
   std::optional<glm::dmat4> root;

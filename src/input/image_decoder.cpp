@@ -122,8 +122,8 @@ std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
   }
   TextureImage image;
   char message[1024] = "";
-  if (module.decode(bytes.data(), bytes.size(), formatHint.c_str(), allocateTexels, &image,
-                    message, sizeof message) != 0) {
+  if (module.decode(bytes.data(), bytes.size(), formatHint.c_str(), allocateTexels, &image, message,
+                    sizeof message) != 0) {
     error = message[0] ? message : "the image decoder gave no reason";
     return std::nullopt;
   }

@@ -21,7 +21,8 @@ bool usable(const glm::vec3& p) {
 
 // `usableVertex[i]`: usable(mesh.positions[i]), worked out once per vertex rather than once per
 // corner (a closed mesh's vertex is a corner of about six triangles).
-Defect classify(const TriangleMesh& mesh, const std::vector<uint8_t>& usableVertex, const glm::uvec3& t) {
+Defect classify(const TriangleMesh& mesh, const std::vector<uint8_t>& usableVertex,
+                const glm::uvec3& t) {
   const size_t n = mesh.positions.size();
   if (t.x >= n || t.y >= n || t.z >= n) return Defect::BadIndex;
   if (!usableVertex[t.x] || !usableVertex[t.y] || !usableVertex[t.z]) return Defect::Unusable;

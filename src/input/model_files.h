@@ -21,7 +21,8 @@ struct FileAccess {
 
 // Reads `file` whole into `out`: it must be a regular file (not a directory, FIFO or device)
 // of at most kMaxModelFileBytes. On failure returns false with the reason in `error`.
-bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out, std::string& error);
+bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out,
+                   std::string& error);
 
 // True when `file` is `folder` or lies below it, both resolved with weakly_canonical so
 // that ".." and symbolic links cannot lead out.

@@ -1,9 +1,9 @@
 #include "obj_loader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <unordered_map>
@@ -68,7 +68,8 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
       for (i += 1; i < end;) {
-        while (i < end && (text[i] == ' ' || text[i] == '\t' || text[i] == '/' || text[i] == '\r')) ++i;
+        while (i < end && (text[i] == ' ' || text[i] == '\t' || text[i] == '/' || text[i] == '\r'))
+          ++i;
         const size_t start = i;
         if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
         int64_t value = 0;
@@ -79,9 +80,10 @@ void checkIndexMagnitudes(const std::string& text, const std::string& name) {
           ++i;
         }
         if (tooLarge)
-          throw InputError(name + ":" + std::to_string(line) + ": face index " + text.substr(start, std::min<size_t>(i - start, 24)) +
-                           " out of range");
-        while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;  // skip anything else
+          throw InputError(name + ":" + std::to_string(line) + ": face index " +
+                           text.substr(start, std::min<size_t>(i - start, 24)) + " out of range");
+        // skip anything else
+        while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;
       }
     }
     ++line;
@@ -96,7 +98,9 @@ void commentOutVertexWeights(std::string& text) {
     const size_t end = lineEnd(text, at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
-    if (i + 2 < end && text[i] == 'v' && text[i + 1] == 'w' && (text[i + 2] == ' ' || text[i + 2] == '\t')) text[i] = '#';
+    if (i + 2 < end && text[i] == 'v' && text[i + 1] == 'w' &&
+        (text[i + 2] == ' ' || text[i + 2] == '\t'))
+      text[i] = '#';
   }
 }
 
@@ -107,7 +111,8 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   // Opened, then checked as what was opened: a regular file (not a directory, FIFO or device such
   // as /dev/zero, which never ends) within the size cap, read in a bounded loop.
   std::vector<unsigned char> bytes;
-  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
+  if (std::string error; !readModelFile(file, bytes, error))
+    throw InputError(name + ": cannot open: " + error);
   std::string text(bytes.begin(), bytes.end());
   checkIndexMagnitudes(text, name);
   commentOutVertexWeights(text);

@@ -3,9 +3,9 @@
 #include <cerrno>
 #include <climits>
 #include <cmath>
-#include <numbers>
 #include <cstring>
 #include <fstream>
+#include <numbers>
 #include <optional>
 #include <sstream>
 #include <unordered_map>
@@ -17,10 +17,10 @@
 #include "input_error.h"
 #include "json_reader.h"
 #include "mesh_validation.h"
+#include "model_files.h"
 #include "obj_loader.h"
 #include "scene_keys.h"
 #include "scene_values.h"
-#include "model_files.h"
 #include "transform_reader.h"
 
 namespace rt {
@@ -33,7 +33,8 @@ using MaterialTable = std::unordered_map<std::string, uint32_t>;
 
 std::string readFile(const fs::path& file) {
   std::vector<unsigned char> bytes;
-  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(file.string() + ": cannot open: " + error);
+  if (std::string error; !readModelFile(file, bytes, error))
+    throw InputError(file.string() + ": cannot open: " + error);
   return std::string(bytes.begin(), bytes.end());
 }
 
@@ -42,7 +43,8 @@ std::string readFile(const fs::path& file) {
 fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir, const FileAccess& access) {
   const fs::path path = sceneDir / fs::path(file.asString());
   if (!access.allowOutsidePaths && !liesInside(path, sceneDir.empty() ? fs::path(".") : sceneDir))
-    file.fail("\"" + file.asString() + "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
+    file.fail("\"" + file.asString() +
+              "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
   return path;
 }
 
@@ -58,7 +60,8 @@ glm::dvec3 recentreOrigin(const JsonValue& root) {
   if (!from) return glm::dvec3(0.0);
   position(*from);  // the range checks, with their messages
   const glm::dvec3 eye = from->asDVec3();
-  return glm::any(glm::greaterThan(glm::abs(eye), glm::dvec3(kRecentreBeyond))) ? eye : glm::dvec3(0.0);
+  return glm::any(glm::greaterThan(glm::abs(eye), glm::dvec3(kRecentreBeyond))) ? eye
+                                                                                : glm::dvec3(0.0);
 }
 
 // ---- sections ----
@@ -75,12 +78,15 @@ void readImage(const JsonValue& image, ImageSettings& render) {
 
 void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& origin) {
   section.allowKeys(scene_keys::kCamera);
-  if (const auto projection = section.find("projection")) camera.projection = named(*projection, kProjectionNames);
+  if (const auto projection = section.find("projection"))
+    camera.projection = named(*projection, kProjectionNames);
   if (const auto height = section.find("height")) {
-    if (camera.projection != Projection::Orthographic) height->fail("applies to orthographic cameras only");
+    if (camera.projection != Projection::Orthographic)
+      height->fail("applies to orthographic cameras only");
     camera.orthoHeight = height->asFloat();
     if (!(camera.orthoHeight > 0.0f && std::isfinite(camera.orthoHeight)))
-      height->fail("must be a positive number (the view's height in scene units), got " + height->describe());
+      height->fail("must be a positive number (the view's height in scene units), got " +
+                   height->describe());
   }
   if (camera.projection == Projection::Orthographic && section.find("fov_y"))
     section.find("fov_y")->fail("applies to perspective cameras only");
@@ -203,7 +209,8 @@ void readLights(const JsonValue& section, Scene& scene) {
       SpotLight spot;
       spot.point = light;
       spot.direction = unitVector(entry.required("direction"));
-      const float inner = nonNegative(entry, "inner_angle", 0.0f), outer = nonNegative(entry, "outer_angle", 45.0f);
+      const float inner = nonNegative(entry, "inner_angle", 0.0f),
+                  outer = nonNegative(entry, "outer_angle", 45.0f);
       if (!(outer > inner && outer <= 90.0f))
         (entry.find("outer_angle") ? *entry.find("outer_angle") : entry)
             .fail("the cone needs 0 <= inner_angle < outer_angle <= 90 degrees");
@@ -239,7 +246,8 @@ TriangleMesh readTriangles(const JsonValue& object, const glm::dvec3& origin) {
   const size_t vertexCount = vertices.arraySize();
   if (vertexCount > UINT32_MAX) vertices.fail("more than 2^32 vertices");
   mesh.positions.reserve(vertexCount);
-  for (size_t i = 0; i < vertexCount; ++i) mesh.positions.push_back(position(vertices.element(i), origin));
+  for (size_t i = 0; i < vertexCount; ++i)
+    mesh.positions.push_back(position(vertices.element(i), origin));
 
   const JsonValue indices = object.required("indices");
   const size_t triangleCount = indices.arraySize();
@@ -262,8 +270,8 @@ TriangleMesh readTriangles(const JsonValue& object, const glm::dvec3& origin) {
   return mesh;
 }
 
-TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir, const FileAccess& access,
-                          std::vector<std::string>& warnings) {
+TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
+                          const FileAccess& access, std::vector<std::string>& warnings) {
   const JsonValue file = object.required("file");
   const std::string given = file.asString();
   if (given.empty()) file.fail("must name an OBJ file, got \"\"");
@@ -282,8 +290,8 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir, con
 // transform. The file's materials join the scene's, named "<file>:<material>", unless the object
 // gives a `material`, which then applies to all of them. All share the object's id.
 void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs::path& sceneDir,
-                    const FileAccess& access, const AffineTransform& transform, uint32_t objectId, Scene& scene,
-                    std::vector<std::string>& warnings) {
+                    const FileAccess& access, const AffineTransform& transform, uint32_t objectId,
+                    Scene& scene, std::vector<std::string>& warnings) {
   const JsonValue file = entry.required("file");
   const std::string given = file.asString();
   const bool override = entry.find("material").has_value();
@@ -291,7 +299,8 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   const fs::path path = referencedFile(file, sceneDir, access);
   Scene sub;
   try {
-    sub = loadGltf(path, warnings, {.files = access, .root = transform.worldFromObject()});  // placed in our world, in double
+    // placed in our world, in double
+    sub = loadGltf(path, warnings, {.files = access, .root = transform.worldFromObject()});
   } catch (const InputError& e) {
     file.fail(e.what());
   }
@@ -319,7 +328,8 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   // The file's instances, already under the object's transform (loadGltf composed it into every
   // node's world), all with the object's id.
   for (const MeshInstance& inst : sub.instances)
-    if (placed[inst.mesh] != ~0u) scene.instances.push_back(MeshInstance{placed[inst.mesh], inst.transform, objectId});
+    if (placed[inst.mesh] != ~0u)
+      scene.instances.push_back(MeshInstance{placed[inst.mesh], inst.transform, objectId});
   if (scene.meshes.size() == before)
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }
@@ -328,8 +338,8 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
 // world-space values are taken relative to.
 struct Placement {
   uint32_t objectId;
-  bool local;            // the object has a transform
-  glm::dvec3 at;         // the origin for untransformed world-space values (the scene's)
+  bool local;                 // the object has a transform
+  glm::dvec3 at;              // the origin for untransformed world-space values (the scene's)
   AffineTransform transform;  // worldFromObject with the re-centring composed in front
 };
 
@@ -339,7 +349,8 @@ Placement placementOf(const JsonValue& entry, uint32_t objectId, const glm::dvec
   const glm::dmat4 worldFromObject = readTransform(entry);
   const bool local = worldFromObject != glm::dmat4(1.0);
   return {objectId, local, local ? glm::dvec3(0.0) : origin,
-          AffineTransform(local ? glm::translate(glm::dmat4(1.0), -origin) * worldFromObject : glm::dmat4(1.0))};
+          AffineTransform(local ? glm::translate(glm::dmat4(1.0), -origin) * worldFromObject
+                                : glm::dmat4(1.0))};
 }
 
 float radius(const JsonValue& entry, float fallback) {
@@ -358,7 +369,9 @@ void readShape(const JsonValue& entry, const glm::dvec3& at, Cylinder& c) {
   entry.allowKeys(scene_keys::kCylinder);
   c.base = position(entry, "base", c.base, at);
   c.top = position(entry, "top", c.top, at);
-  if (c.base == c.top) (entry.find("top") ? *entry.find("top") : entry).fail("\"base\" and \"top\" are the same point");
+  if (c.base == c.top)
+    (entry.find("top") ? *entry.find("top") : entry)
+        .fail("\"base\" and \"top\" are the same point");
   c.radius = radius(entry, c.radius);
   if (const auto caps = entry.find("caps")) {
     if (!caps->json().is_boolean()) caps->fail("must be true or false, got " + caps->describe());
@@ -371,13 +384,14 @@ void readShape(const JsonValue& entry, const glm::dvec3& at, Box& b) {
   b.min = position(entry, "min", b.min, at);
   b.max = position(entry, "max", b.max, at);
   if (!(b.min.x < b.max.x && b.min.y < b.max.y && b.min.z < b.max.z))
-    (entry.find("max") ? *entry.find("max") : entry).fail("must exceed \"min\" in every coordinate");
+    (entry.find("max") ? *entry.find("max") : entry)
+        .fail("must exceed \"min\" in every coordinate");
 }
 
 // An analytic shape keeps its transform and meets rays in object space.
 template <class Shape>
-void addAnalytic(const JsonValue& entry, const Placement& placed, const MaterialTable& table, Scene& scene,
-                 std::vector<Shape>& shapes) {
+void addAnalytic(const JsonValue& entry, const Placement& placed, const MaterialTable& table,
+                 Scene& scene, std::vector<Shape>& shapes) {
   Shape shape;
   readShape(entry, placed.at, shape);
   shape.material = materialIndex(entry, table, scene);
@@ -390,7 +404,8 @@ void addAnalytic(const JsonValue& entry, const Placement& placed, const Material
 }
 
 // A plane stays a plane: its transform is baked into its point and normal.
-void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTable& table, Scene& scene) {
+void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTable& table,
+              Scene& scene) {
   entry.allowKeys(scene_keys::kPlane);
   Plane p;
   p.point = position(entry, "point", p.point, placed.at);
@@ -409,19 +424,23 @@ void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTab
 
 // Inline triangles or a mesh file, baked: vertices moved at load, winding flipped by a mirroring
 // transform. A glTF file keeps its own node tree under the object's transform.
-void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& placed, const MaterialTable& table,
-             const fs::path& sceneDir, const FileAccess& access, Scene& scene, std::vector<std::string>& warnings) {
+void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& placed,
+             const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
+             Scene& scene, std::vector<std::string>& warnings) {
   entry.allowKeys(inlineTriangles ? std::span<const std::string_view>(scene_keys::kTriangles)
                                   : std::span<const std::string_view>(scene_keys::kMesh));
   if (!inlineTriangles && isGltfPath(entry.required("file").asString())) {
     readGltfObject(entry, table, sceneDir, access,
-                   placed.local ? placed.transform : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)),
+                   placed.local ? placed.transform
+                                : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)),
                    placed.objectId, scene, warnings);
     return;
   }
   const uint32_t material = materialIndex(entry, table, scene);
-  TriangleMesh mesh = inlineTriangles ? readTriangles(entry, placed.at) : readMeshFile(entry, sceneDir, access, warnings);
-  if (!inlineTriangles && !placed.local && scene.origin != glm::dvec3(0.0))  // a file's vertices are world space here
+  TriangleMesh mesh = inlineTriangles ? readTriangles(entry, placed.at)
+                                      : readMeshFile(entry, sceneDir, access, warnings);
+  // a file's vertices are world space here
+  if (!inlineTriangles && !placed.local && scene.origin != glm::dvec3(0.0))
     for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
   mesh.material = material;
   mesh.objectId = placed.objectId;
@@ -439,25 +458,31 @@ void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& plac
   scene.meshes.push_back(std::move(mesh));
 }
 
-void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
-                 Scene& scene, std::vector<std::string>& warnings) {
+void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir,
+                 const FileAccess& access, Scene& scene, std::vector<std::string>& warnings) {
   const size_t count = section.arraySize();
   if (count > UINT32_MAX) section.fail("more than 2^32 objects");
   for (size_t i = 0; i < count; ++i) {
     const JsonValue entry = section.element(i);
     const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
     const Placement placed = placementOf(entry, uint32_t(i), scene.origin);
-    if (type == "sphere") addAnalytic(entry, placed, table, scene, scene.spheres);
-    else if (type == "cylinder") addAnalytic(entry, placed, table, scene, scene.cylinders);
-    else if (type == "box") addAnalytic(entry, placed, table, scene, scene.boxes);
-    else if (type == "plane") addPlane(entry, placed, table, scene);
-    else addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
+    if (type == "sphere")
+      addAnalytic(entry, placed, table, scene, scene.spheres);
+    else if (type == "cylinder")
+      addAnalytic(entry, placed, table, scene, scene.cylinders);
+    else if (type == "box")
+      addAnalytic(entry, placed, table, scene, scene.boxes);
+    else if (type == "plane")
+      addPlane(entry, placed, table, scene);
+    else
+      addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
   }
 }
 
 }  // namespace
 
-Scene loadScene(const fs::path& file, std::vector<std::string>& warnings, const FileAccess& access) {
+Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
+                const FileAccess& access) {
   if (isGltfPath(file)) return loadGltf(file, warnings, {.files = access});
   const std::string source = file.string();
   const std::string text = readFile(file);

@@ -42,7 +42,8 @@ constexpr uint64_t kMaxChunks = uint64_t(1) << 24;
 }
 
 int32_t littleEndian32(const unsigned char b[4]) {
-  return int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+  return int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 |
+                 uint32_t(b[3]) << 24);
 }
 
 // Reads a NUL-terminated attribute name or type of at most maxLength characters.
@@ -80,18 +81,14 @@ int linesPerChunk(Imf::Compression c) {
   switch (c) {
     case Imf::NO_COMPRESSION:
     case Imf::RLE_COMPRESSION:
-    case Imf::ZIPS_COMPRESSION:
-      return 1;
+    case Imf::ZIPS_COMPRESSION: return 1;
     case Imf::ZIP_COMPRESSION:
-    case Imf::PXR24_COMPRESSION:
-      return 16;
+    case Imf::PXR24_COMPRESSION: return 16;
     case Imf::PIZ_COMPRESSION:
     case Imf::B44_COMPRESSION:
     case Imf::B44A_COMPRESSION:
-    case Imf::DWAA_COMPRESSION:
-      return 32;
-    default:
-      return 256;  // DWAB, and the most any compression uses
+    case Imf::DWAA_COMPRESSION: return 32;
+    default: return 256;  // DWAB, and the most any compression uses
   }
 }
 
@@ -103,12 +100,13 @@ uint64_t tileCountBound(const Imf::TileDescription& t, uint64_t width, uint64_t 
     return count + 1;
   };
   const auto tiles = [](uint64_t n, uint64_t tile) { return (n + tile - 1) / tile; };
-  const auto side = [](uint64_t n, uint64_t level) { return std::max<uint64_t>(1, (n + (uint64_t(1) << level) - 1) >> level); };
+  const auto side = [](uint64_t n, uint64_t level) {
+    return std::max<uint64_t>(1, (n + (uint64_t(1) << level) - 1) >> level);
+  };
   const uint64_t tx = uint64_t(t.xSize), ty = uint64_t(t.ySize);
   uint64_t total = 0;
   switch (t.mode) {
-    case Imf::ONE_LEVEL:
-      return tiles(width, tx) * tiles(height, ty);
+    case Imf::ONE_LEVEL: return tiles(width, tx) * tiles(height, ty);
     case Imf::MIPMAP_LEVELS:
       for (uint64_t l = 0; l < levels(std::max(width, height)); ++l)
         total += tiles(side(width, l), tx) * tiles(side(height, l), ty);
@@ -161,7 +159,8 @@ void checkHeader(const Imf::Header& header, bool tiled, const fs::path& file) {
 Framebuffer readExr(const fs::path& file) {
   std::error_code ec;
   const fs::file_status status = fs::status(file, ec);
-  if (!fs::exists(status)) fail(file, ec && ec != std::errc::no_such_file_or_directory ? ec.message() : "no such file");
+  if (!fs::exists(status))
+    fail(file, ec && ec != std::errc::no_such_file_or_directory ? ec.message() : "no such file");
   if (fs::is_directory(status)) fail(file, "it is a directory");
   const uintmax_t fileSize = fs::file_size(file, ec);
   if (ec) fail(file, ec.message());
@@ -175,7 +174,8 @@ Framebuffer readExr(const fs::path& file) {
   const int version = littleEndian32(start + 4);
   if (Imf::getVersion(version) != Imf::EXR_VERSION || !Imf::supportsFlags(Imf::getFlags(version)))
     fail(file, "unsupported OpenEXR version");
-  if (Imf::isMultiPart(version) || Imf::isNonImage(version)) fail(file, "multi-part and deep files are not supported");
+  if (Imf::isMultiPart(version) || Imf::isNonImage(version))
+    fail(file, "multi-part and deep files are not supported");
   const bool tiled = Imf::isTiled(version);
   scanHeader(in, file, fileSize, version);
 
@@ -204,7 +204,8 @@ Framebuffer readExr(const fs::path& file) {
     Imf::FrameBuffer fb;
     const char* names[3] = {"R", "G", "B"};
     for (int c = 0; c < 3; ++c)
-      fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, base + size_t(c) * sizeof(float), dw, xStride, yStride));
+      fb.insert(names[c], Imf::Slice::Make(Imf::FLOAT, base + size_t(c) * sizeof(float), dw,
+                                           xStride, yStride));
     exr.setFrameBuffer(fb);
     exr.readPixels(dw.min.y, dw.max.y);
     return image;
@@ -217,7 +218,8 @@ Framebuffer readExr(const fs::path& file) {
   }
 }
 
-ImageComparison compareImages(const Framebuffer& image, const Framebuffer& reference, double tolerance) {
+ImageComparison compareImages(const Framebuffer& image, const Framebuffer& reference,
+                              double tolerance) {
   const auto consistent = [](const Framebuffer& f) {
     return f.width >= 0 && f.height >= 0 && f.pixels.size() == size_t(f.width) * size_t(f.height);
   };
@@ -225,8 +227,8 @@ ImageComparison compareImages(const Framebuffer& image, const Framebuffer& refer
       image.height != reference.height)
     throw std::invalid_argument("cannot compare a " + std::to_string(image.width) + "x" +
                                 std::to_string(image.height) + " image with a " +
-                                std::to_string(reference.width) + "x" + std::to_string(reference.height) +
-                                " reference");
+                                std::to_string(reference.width) + "x" +
+                                std::to_string(reference.height) + " reference");
   if (!(tolerance >= 0) || !std::isfinite(tolerance))
     throw std::invalid_argument("the comparison tolerance must be a finite number >= 0");
 
@@ -286,7 +288,8 @@ std::string describe(const ImageComparison& c, const std::string& referenceName,
     std::snprintf(buf, sizeof buf, " at (%d, %d)", c.worstX, c.worstY);
     line += buf;
   }
-  std::snprintf(buf, sizeof buf, ", %.2f%% of pixels (%zu) over ", 100.0 * c.fractionOver, c.pixelsOver);
+  std::snprintf(buf, sizeof buf, ", %.2f%% of pixels (%zu) over ", 100.0 * c.fractionOver,
+                c.pixelsOver);
   return line + buf + shortest(tolerance);
 }
 

@@ -22,17 +22,20 @@ inline constexpr int kMaxExrSide = 32768;
 Framebuffer readExr(const std::filesystem::path& file);
 
 struct ImageComparison {
-  double rmse = 0;          // over all pixels and the three channels
-  double maxAbs = 0;        // largest |a − b| over pixels and channels
-  double fractionOver = 0;  // fraction of pixels whose largest channel difference exceeds the tolerance
+  double rmse = 0;    // over all pixels and the three channels
+  double maxAbs = 0;  // largest |a − b| over pixels and channels
+  // fraction of pixels whose largest channel difference exceeds the tolerance
+  double fractionOver = 0;
   size_t pixelsOver = 0;
-  int worstX = -1, worstY = -1;  // where maxAbs first occurs (row-major); −1 when the images are equal
+  // where maxAbs first occurs (row-major); −1 when the images are equal
+  int worstX = -1, worstY = -1;
 };
 
 // Compares two framebuffers of equal size; std::invalid_argument for a size mismatch (the caller
 // turns it into a message) or a tolerance that is negative or not finite. NaN in either image
 // counts as an infinite difference; equal values (including equal infinities) differ by 0.
-ImageComparison compareImages(const Framebuffer& image, const Framebuffer& reference, double tolerance);
+ImageComparison compareImages(const Framebuffer& image, const Framebuffer& reference,
+                              double tolerance);
 
 // One line for the user:
 // "compare REF: RMSE 1.2e-05, max |Δ| 3.4e-04 at (12, 40), 0.01% of pixels (1) over 1e-03".

@@ -10,9 +10,9 @@
 #include <array>
 #include <atomic>
 #include <cctype>
-#include <cstddef>
 #include <cerrno>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -22,12 +22,12 @@
 #include <system_error>
 #include <vector>
 
+#include <Iex.h>
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIO.h>
 #include <ImfOutputFile.h>
-#include <Iex.h>
 #include <half.h>
 
 #include "input_error.h"
@@ -85,7 +85,8 @@ uint8_t encodeSrgb8Fast(float linear) {
   static const SrgbSteps steps;
   if (std::isnan(linear) || linear <= 0.0f) return 0;
   if (linear >= 1.0f) return 255;
-  return uint8_t(std::upper_bound(steps.thresholds.begin(), steps.thresholds.end(), linear) - steps.thresholds.begin());
+  return uint8_t(std::upper_bound(steps.thresholds.begin(), steps.thresholds.end(), linear) -
+                 steps.thresholds.begin());
 }
 
 namespace {
@@ -182,7 +183,8 @@ void writePng(FdSink& sink, const Framebuffer& image) {
 
   PngErrorState state{};
   PngHandles handles;
-  const bool ok = writePngRows(&sink, rows.data(), png_uint_32(w), png_uint_32(h), &state, &handles);
+  const bool ok =
+      writePngRows(&sink, rows.data(), png_uint_32(w), png_uint_32(h), &state, &handles);
   png_destroy_write_struct(&handles.png, &handles.info);
   if (!ok) throw std::runtime_error(state.message);
 }
@@ -213,7 +215,8 @@ class FdOStream : public Imf::OStream {
   FdSink& sink_;
 };
 
-// The selected first-hit channels, read in place from the AOV pixels (OpenEXR sorts channels by name).
+// The selected first-hit channels, read in place from the AOV pixels (OpenEXR sorts channels by
+// name).
 void addAovChannels(const AovBuffers& aovs, Imf::Header& header, Imf::FrameBuffer& fb) {
   char* base = const_cast<char*>(reinterpret_cast<const char*>(aovs.pixels.data()));
   const size_t xs = sizeof(PixelAov), ys = xs * size_t(aovs.width);
@@ -235,7 +238,8 @@ void addAovChannels(const AovBuffers& aovs, Imf::Header& header, Imf::FrameBuffe
   if (aovs.selection.id) add("id", Imf::UINT, offsetof(PixelAov, id));
 }
 
-void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half, const AovBuffers* aovs) {
+void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half,
+              const AovBuffers* aovs) {
   const int w = image.width, h = image.height;
   // The default header holds only the required attributes: no capture date or other timestamp.
   Imf::Header header(w, h);
@@ -337,7 +341,8 @@ class InterruptCleanup {
     static const bool installed = [] {
       for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
         struct sigaction previous {};
-        if (::sigaction(sig, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN) continue;  // nohup
+        // nohup
+        if (::sigaction(sig, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN) continue;
         struct sigaction action {};
         action.sa_handler = onSignal;
         sigemptyset(&action.sa_mask);
@@ -415,7 +420,8 @@ void writeImage(const fs::path& path, const Framebuffer& image, const ImageWrite
   if (options.aovs && options.aovs->selection.any() &&
       (options.aovs->width != image.width || options.aovs->height != image.height ||
        options.aovs->pixels.size() != image.pixels.size()))
-    throw std::invalid_argument("cannot write " + path.string() + ": AOV buffers do not match the image size");
+    throw std::invalid_argument("cannot write " + path.string() +
+                                ": AOV buffers do not match the image size");
   if (path.filename().empty())
     throw std::runtime_error("cannot write " + path.string() + ": the path names no file");
 
@@ -424,7 +430,8 @@ void writeImage(const fs::path& path, const Framebuffer& image, const ImageWrite
     if (!dir.empty()) {
       std::error_code ec;
       fs::create_directories(dir, ec);
-      if (ec) throw std::runtime_error("cannot create directory " + dir.string() + ": " + ec.message());
+      if (ec)
+        throw std::runtime_error("cannot create directory " + dir.string() + ": " + ec.message());
     }
     const std::string name = "." + path.filename().string() + ".tmp-XXXXXX";
     TempFile tmp(dir.empty() ? name : (dir / name).string());

@@ -10,8 +10,9 @@
 namespace rt {
 
 struct ImageWriteOptions {
-  bool exrHalf = false;             // EXR colour channels as HALF instead of FLOAT
-  const AovBuffers* aovs = nullptr;  // EXR only: extra channels Z, N.X N.Y N.Z, albedo.R/G/B (FLOAT), id (UINT)
+  bool exrHalf = false;  // EXR colour channels as HALF instead of FLOAT
+  // EXR only: extra channels Z, N.X N.Y N.Z, albedo.R/G/B (FLOAT), id (UINT)
+  const AovBuffers* aovs = nullptr;
 };
 
 enum class ImageFormat { Png, Exr };

@@ -14,8 +14,9 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
   const glm::dvec3 right = glm::normalize(glm::cross(forward_, glm::dvec3(camera.up)));
   const glm::dvec3 up = glm::cross(right, forward_);
   orthographic_ = camera.projection == Projection::Orthographic;
-  const double halfHeight = orthographic_ ? 0.5 * double(camera.orthoHeight)
-                                          : std::tan(double(camera.fovY) * std::numbers::pi / 360.0);
+  const double halfHeight = orthographic_
+                                ? 0.5 * double(camera.orthoHeight)
+                                : std::tan(double(camera.fovY) * std::numbers::pi / 360.0);
   const double halfWidth = halfHeight * width_ / height_;
   right_ = right * halfWidth;
   up_ = up * halfHeight;

@@ -37,7 +37,8 @@ class PinholeCamera {
  private:
   glm::dvec3 origin_, forward_, right_, up_;  // right_ and up_: half the image plane's extent
   double width_, height_;
-  bool orthographic_ = false;  // perspective: the image plane at distance 1; orthographic: through `from`
+  // perspective: the image plane at distance 1; orthographic: through `from`
+  bool orthographic_ = false;
 };
 
 }  // namespace rt

@@ -20,8 +20,8 @@ class CameraShader {
   // out[i]: the radiance arriving along rays[i], whose closest hit is hits[i]: a batch of
   // neighbouring rays (a tile's, in cameraRayOrder), whose shadow rays may go as batches too.
   // Counts the camera rays and every ray they spawn.
-  virtual void shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
-                               RayCounters& counters) const = 0;
+  virtual void shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
+                               std::span<Color> out, RayCounters& counters) const = 0;
 
   // The same for one ray alone, every ray it spawns traced on its own (adaptive antialiasing).
   virtual Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const = 0;

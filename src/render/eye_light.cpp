@@ -9,8 +9,8 @@
 
 namespace rt {
 
-void EyeLightShader::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
-                                     RayCounters& counters) const {
+void EyeLightShader::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
+                                     std::span<Color> out, RayCounters& counters) const {
   counters.camera += rays.size();
   for (size_t i = 0; i < rays.size(); ++i) out[i] = radiance(rays[i], hits[i]);
 }
@@ -29,7 +29,8 @@ Color EyeLightShader::radiance(const Ray& ray, const Hit& hit) const {
     const Material& m = scene_.materials[mesh.material];
     if (uniformDiffuse(m, mesh)) {
       const glm::dvec3 n(hit.ng), d(ray.direction);
-      return m.diffuse * float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
+      return m.diffuse *
+             float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
     }
   }
   const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);

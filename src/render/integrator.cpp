@@ -25,8 +25,8 @@ bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f;
 
 }  // namespace
 
-RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
-                    const Color& weight) {
+RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray,
+                    const Hit& hit, const Color& weight) {
   RayRecord r;
   r.kind = kind;
   r.depth = depth;
@@ -42,22 +42,24 @@ RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const R
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector)
     : scene_(scene), intersector_(intersector) {}
 
-Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const {
+Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
+                                        RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
   const Color radiance =
-      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters) : scene_.render.background;
+      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters)
+                  : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
 
-Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth,
-                                const Color& pathWeight, RayCounters& counters) const {
+Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction,
+                                int depth, const Color& pathWeight, RayCounters& counters) const {
   Hit hit;
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
-  const Color radiance =
-      hit.found() ? shadeHit(ray, direction, hit, depth, pathWeight, counters) : scene_.render.background;
+  const Color radiance = hit.found() ? shadeHit(ray, direction, hit, depth, pathWeight, counters)
+                                     : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
 }
@@ -105,7 +107,8 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();
 }
 
-bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const {
+bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex,
+                                    LightSample& s) const {
   if (lightIndex >= p.lightCount) return false;
   const Light& light = scene_.lights[lightIndex];
   const auto* spot = std::get_if<SpotLight>(&light);
@@ -116,12 +119,16 @@ bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex, Li
     if (distance == 0.0f) return false;
     s.toLight = offset / distance;
     if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;  // both terms vanish: no shadow ray needed
-    s.attenuation = point->clampNear ? shade::lightAttenuation(point->attenuation, distance)
-                                     : shade::lightAttenuationUnclamped(point->attenuation, distance);
+    s.attenuation = point->clampNear
+                        ? shade::lightAttenuation(point->attenuation, distance)
+                        : shade::lightAttenuationUnclamped(point->attenuation, distance);
     if (point->range > 0.0f) s.attenuation *= shade::rangeWindow(distance, point->range);
-    if (spot) s.attenuation *= shade::spotFalloff(glm::dot(spot->direction, -s.toLight), spot->cosInner, spot->cosOuter);
+    if (spot)
+      s.attenuation *=
+          shade::spotFalloff(glm::dot(spot->direction, -s.toLight), spot->cosInner, spot->cosOuter);
     if (s.attenuation == 0.0f) return false;
-    s.shadowRay = spawnRayTo(p.si, s.toLight, point->position, scene_.render);  // the light sits at t = 1
+    // the light sits at t = 1
+    s.shadowRay = spawnRayTo(p.si, s.toLight, point->position, scene_.render);
     s.intensity = point->intensity;
     return true;
   }
@@ -146,8 +153,8 @@ struct BatchScratch {
 };
 }  // namespace
 
-void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
-                                        RayCounters& counters) const {
+void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
+                                        std::span<Color> out, RayCounters& counters) const {
   if (log_) {  // --pixel: every ray in spawn order, each shadow ray on its own
     for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
     return;
@@ -156,7 +163,8 @@ void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<con
   const size_t n = rays.size(), lights = scene_.lights.size();
   scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
-    if (hits[i].found()) shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i], scratch.points[i]);
+    if (hits[i].found())
+      shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i], scratch.points[i]);
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
   scratch.samples.assign(n * lights, LightSample{});
   for (size_t l = 0; l < lights; ++l) {
@@ -177,7 +185,8 @@ void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<con
   }
   for (size_t i = 0; i < n; ++i) {
     ++counters.camera;
-    out[i] = hits[i].found() ? shadeAt(scratch.points[i], scratch.samples.data() + i * lights, 0, Color(1.0f), counters)
+    out[i] = hits[i].found() ? shadeAt(scratch.points[i], scratch.samples.data() + i * lights, 0,
+                                       Color(1.0f), counters)
                              : scene_.render.background;
   }
 }
@@ -190,8 +199,8 @@ void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* sa
   }
 }
 
-Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
-                                  const Color& pathWeight, RayCounters& counters) const {
+Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
+                                  int depth, const Color& pathWeight, RayCounters& counters) const {
   // One sample per light, reused at every depth: shadeAt reads them before it spawns a child.
   thread_local std::vector<LightSample> samples;
   samples.resize(scene_.lights.size());
@@ -201,8 +210,8 @@ Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, c
   return shadeAt(p, samples.data(), depth, pathWeight, counters);
 }
 
-Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth, const Color& pathWeight,
-                                 RayCounters& counters) const {
+Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
+                                 const Color& pathWeight, RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
@@ -222,7 +231,8 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
       const float specular = settings.specularModel == SpecularModel::Phong
                                  ? shade::phongSpecular(ns, s.toLight, toViewer, m.shininess)
                                  : shade::blinnSpecular(ns, s.toLight, toViewer, m.shininess);
-      direct = visibility * s.attenuation * s.intensity * (sm.kd * shade::lambert(ns, s.toLight) + sm.ks * specular);
+      direct = visibility * s.attenuation * s.intensity *
+               (sm.kd * shade::lambert(ns, s.toLight) + sm.ks * specular);
       radiance += direct;
     }
     if (log_) {
@@ -247,7 +257,8 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
   std::optional<glm::dvec3> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
   if (m.translucent() && !isBlack(sm.kt)) {
-    // The geometric normal decides the side; the shading normal, turned to that side, bends the ray.
+    // The geometric normal decides the side; the shading normal, turned to that side, bends the
+    // ray.
     const bool entering = glm::dot(si.ng, d) < 0.0f;
     const bool outwardIsNs = glm::dot(si.ns, si.ng) >= 0.0f;
     const glm::vec3 outward = outwardIsNs ? si.ns : -si.ns;
@@ -255,11 +266,13 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
     const glm::dvec3 nExact = outwardIsNs == entering ? si.nsExact : -si.nsExact;
     const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
     refracted = shade::refract(p.direction, nExact, double(etaI) / double(etaT));
-    reflectance = refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
+    reflectance =
+        refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
   const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
 
-  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t& kindCounter, RayRecord::Kind kind) {
+  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t& kindCounter,
+                   RayRecord::Kind kind) {
     if (isBlack(weight)) return;
     if (depth + 1 > settings.maxDepth) {
       ++counters.cutByDepth;
@@ -271,10 +284,13 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
       return;
     }
     ++kindCounter;
-    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact, depth + 1, childWeight, counters);
+    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact, depth + 1,
+                                childWeight, counters);
   };
-  spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect, counters.reflection, RayRecord::Kind::Reflection);
-  if (refracted) spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
+  spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect,
+        counters.reflection, RayRecord::Kind::Reflection);
+  if (refracted)
+    spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
   return radiance;
 }
 

@@ -18,18 +18,18 @@ struct RayRecord {
   Kind kind = Kind::Camera;
   int depth = 0;
   glm::vec3 origin{0.0f}, direction{0.0f};
-  bool hit = false;         // for shadow rays: blocked by an opaque surface
-  uint32_t objectId = 0;    // the surface hit (not for shadow rays)
+  bool hit = false;       // for shadow rays: blocked by an opaque surface
+  uint32_t objectId = 0;  // the surface hit (not for shadow rays)
   float t = 0.0f;
-  Color weight{1.0f};       // path weight: the product of k_r, k_t factors down to this ray
-  Color contribution{0.0f}; // what this ray adds to the pixel (shadow rays: the light's term)
-  uint32_t light = 0;       // shadow rays: which light
+  Color weight{1.0f};        // path weight: the product of k_r, k_t factors down to this ray
+  Color contribution{0.0f};  // what this ray adds to the pixel (shadow rays: the light's term)
+  uint32_t light = 0;        // shadow rays: which light
   Color transmittance{1.0f};
 };
 
 // The record of a camera, reflection or refraction ray and what it hit (contribution left 0).
-RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
-                    const Color& weight);
+RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray,
+                    const Hit& hit, const Color& weight);
 
 class WhittedIntegrator final : public CameraShader {
  public:
@@ -54,7 +54,8 @@ class WhittedIntegrator final : public CameraShader {
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
   // rounding to float for the intersector): refraction bends the double one.
-  void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit, ShadingPoint& p) const;
+  void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
+                    ShadingPoint& p) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
@@ -62,17 +63,18 @@ class WhittedIntegrator final : public CameraShader {
   void traceLightSamples(const ShadingPoint& p, LightSample* samples) const;
   // The radiance at p given every light's traced sample; spawns the reflected and refracted rays.
   // It reads `samples` before it spawns anything, so a child may reuse the same storage.
-  Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth, const Color& pathWeight,
-                RayCounters& counters) const;
+  Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
+                const Color& pathWeight, RayCounters& counters) const;
   // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
-  Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth, const Color& pathWeight,
-                 RayCounters& counters) const;
-  // --pixel's record of a camera or secondary ray; its index in the log. Out of line, off the hot path.
+  Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
+                 const Color& pathWeight, RayCounters& counters) const;
+  // --pixel's record of a camera or secondary ray; its index in the log. Out of line, off the hot
+  // path.
   [[gnu::noinline]] size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
                                   const Color& weight) const;
   // Radiance along a secondary ray of the given kind and depth.
-  Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth, const Color& pathWeight,
-               RayCounters& counters) const;
+  Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth,
+               const Color& pathWeight, RayCounters& counters) const;
 
   const Scene& scene_;
   const Intersector& intersector_;

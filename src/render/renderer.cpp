@@ -34,7 +34,8 @@ using Clock = std::chrono::steady_clock;
 
 class ProgressBar {
  public:
-  ProgressBar(bool enabled, size_t total) : enabled_(enabled), total_(total), start_(Clock::now()) {}
+  ProgressBar(bool enabled, size_t total)
+      : enabled_(enabled), total_(total), start_(Clock::now()) {}
 
   void tileDone() {
     const size_t done = ++done_;
@@ -77,8 +78,6 @@ struct Tile {
   int height() const { return y1 - y0; }
 };
 
-
-
 // Per-task scratch, allocated once per task, reused by every tile it renders.
 struct Scratch {
   std::array<PixelPosition, kTilePixels> pixels;
@@ -92,7 +91,8 @@ struct Scratch {
 
 class TileRenderer {
  public:
-  TileRenderer(const Scene& scene, const Intersector& intersector, const CameraShader& shader, Framebuffer& image)
+  TileRenderer(const Scene& scene, const Intersector& intersector, const CameraShader& shader,
+               Framebuffer& image)
       : settings_(scene.image),
         intersector_(intersector),
         camera_(scene.camera, settings_.width, settings_.height),
@@ -101,8 +101,10 @@ class TileRenderer {
         image_(image) {}
 
   void render(const Tile& tile, Scratch& scratch, RayCounters& counters) const {
-    if (settings_.aa == Antialiasing::Adaptive) renderAdaptive(tile, scratch, counters);
-    else renderStratified(tile, scratch, counters);
+    if (settings_.aa == Antialiasing::Adaptive)
+      renderAdaptive(tile, scratch, counters);
+    else
+      renderStratified(tile, scratch, counters);
   }
 
   // First-hit channels from one ray through each pixel's centre, never averaged over samples.
@@ -111,18 +113,21 @@ class TileRenderer {
     size_t n = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
       for (int x = tile.x0; x < tile.x1; ++x) scratch.rays[n++] = camera_.ray(x + 0.5, y + 0.5);
-    intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
+    intersector_.intersectCoherent(std::span(scratch.rays.data(), n),
+                                   std::span(scratch.hits.data(), n));
     n = 0;
     for (int y = tile.y0; y < tile.y1; ++y)
-      for (int x = tile.x0; x < tile.x1; ++x, ++n) aovs.at(x, y) = aovShader_.shade(scratch.rays[n], scratch.hits[n]);
+      for (int x = tile.x0; x < tile.x1; ++x, ++n)
+        aovs.at(x, y) = aovShader_.shade(scratch.rays[n], scratch.hits[n]);
   }
 
  private:
   // Traces a batch of camera rays (a tile's worth at most) and returns their radiance in place.
   void traceBatch(size_t n, Scratch& scratch, Color* out, RayCounters& counters) const {
-    intersector_.intersectCoherent(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n));
-    shader_.shadeCameraRays(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n), std::span(out, n),
-                            counters);
+    intersector_.intersectCoherent(std::span(scratch.rays.data(), n),
+                                   std::span(scratch.hits.data(), n));
+    shader_.shadeCameraRays(std::span(scratch.rays.data(), n), std::span(scratch.hits.data(), n),
+                            std::span(out, n), counters);
   }
 
   // N jittered samples per pixel on a g × g grid, g = ⌈√N⌉, box-filtered; N = 1 is the pixel
@@ -135,7 +140,8 @@ class TileRenderer {
     std::array<Color, kTilePixels> sum;
     std::array<Color, kTilePixels> radiance;
     sum.fill(Color(0.0f));
-    const size_t count = cameraRayOrder(PixelWindow{tile.x0, tile.y0, tile.x1, tile.y1}, scratch.pixels.data());
+    const size_t count =
+        cameraRayOrder(PixelWindow{tile.x0, tile.y0, tile.x1, tile.y1}, scratch.pixels.data());
     for (int s = 0; s < spp; ++s) {
       for (size_t n = 0; n < count; ++n) {
         const int x = scratch.pixels[n].x, y = scratch.pixels[n].y;
@@ -206,7 +212,8 @@ class TileRenderer {
   }
 
   // The mean over the square with corner (i, j) and side `size` in units of the finest lattice.
-  Color subdivide(int x, int y, int i, int j, int size, int depth, Scratch& scratch, RayCounters& counters) const {
+  Color subdivide(int x, int y, int i, int j, int size, int depth, Scratch& scratch,
+                  RayCounters& counters) const {
     const int side = (1 << settings_.aaDepth) + 1;
     const double step = 1.0 / double(side - 1);
     const auto sample = [&](int si, int sj) -> Color {
@@ -220,7 +227,8 @@ class TileRenderer {
       }
       return scratch.fine[k];
     };
-    const Color c00 = sample(i, j), c10 = sample(i + size, j), c01 = sample(i, j + size), c11 = sample(i + size, j + size);
+    const Color c00 = sample(i, j), c10 = sample(i + size, j), c01 = sample(i, j + size),
+                c11 = sample(i + size, j + size);
     const float t = settings_.aaThreshold;
     const bool split = depth < settings_.aaDepth &&
                        (displayDifference(c00, c10) > t || displayDifference(c00, c01) > t ||
@@ -253,14 +261,16 @@ size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out) {
   return n;
 }
 
-RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options) {
+RenderResult render(const Scene& scene, const Intersector& intersector,
+                    const RenderOptions& options) {
   const int width = scene.image.width, height = scene.image.height;
   RenderResult result;
   result.image = Framebuffer(width, height);
   const WhittedIntegrator whitted(scene, intersector);
   const EyeLightShader eyeLight(scene);
-  const CameraShader& shader = options.shading == CameraShading::EyeLight ? static_cast<const CameraShader&>(eyeLight)
-                                                                          : whitted;
+  const CameraShader& shader = options.shading == CameraShading::EyeLight
+                                   ? static_cast<const CameraShader&>(eyeLight)
+                                   : whitted;
   const TileRenderer tiles(scene, intersector, shader, result.image);
   if (options.aovs.any()) {
     result.aovs.selection = options.aovs;
@@ -277,30 +287,35 @@ RenderResult render(const Scene& scene, const Intersector& intersector, const Re
   std::once_flag firstTile;
 
   const auto start = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount), [&](const tbb::blocked_range<size_t>& range) {
-    // Embree wants flush-to-zero and denormals-are-zero on every thread that traces.
-    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-    RayCounters counters;
-    auto scratch = std::make_unique<Scratch>();
-    for (size_t index = range.begin(); index != range.end(); ++index) {
-      const int x0 = int(index % size_t(tilesX)) * kTileSize, y0 = int(index / size_t(tilesX)) * kTileSize;
-      // Clipped to the crop window: every sample depends only on its global position.
-      const Tile tile{std::max(x0, window.x0), std::max(y0, window.y0), std::min({x0 + kTileSize, width, window.x1}),
-                      std::min({y0 + kTileSize, height, window.y1})};
-      if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
-        tiles.render(tile, *scratch, counters);
-        if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs);
-        std::call_once(firstTile, [&] {
-          result.firstTileSinceStart = secondsSinceProcessStart();
-          result.firstTileUnix = unixSeconds();
-        });
-      }
-      progress.tileDone();
-    }
-    std::lock_guard lock(countersMutex);
-    result.rays += counters;
-  });
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount),
+                    [&](const tbb::blocked_range<size_t>& range) {
+                      // Embree wants flush-to-zero and denormals-are-zero on every thread that
+                      // traces.
+                      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+                      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+                      RayCounters counters;
+                      auto scratch = std::make_unique<Scratch>();
+                      for (size_t index = range.begin(); index != range.end(); ++index) {
+                        const int x0 = int(index % size_t(tilesX)) * kTileSize,
+                                  y0 = int(index / size_t(tilesX)) * kTileSize;
+                        // Clipped to the crop window: every sample depends only on its global
+                        // position.
+                        const Tile tile{std::max(x0, window.x0), std::max(y0, window.y0),
+                                        std::min({x0 + kTileSize, width, window.x1}),
+                                        std::min({y0 + kTileSize, height, window.y1})};
+                        if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
+                          tiles.render(tile, *scratch, counters);
+                          if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs);
+                          std::call_once(firstTile, [&] {
+                            result.firstTileSinceStart = secondsSinceProcessStart();
+                            result.firstTileUnix = unixSeconds();
+                          });
+                        }
+                        progress.tileDone();
+                      }
+                      std::lock_guard lock(countersMutex);
+                      result.rays += counters;
+                    });
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   progress.finish();
   return result;

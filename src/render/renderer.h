@@ -22,7 +22,8 @@ struct PixelPosition {
   int x, y;
 };
 
-inline constexpr int kTileSize = 16;  // tiles start at multiples of 16 (clipped to the image and the crop)
+// tiles start at multiples of 16 (clipped to the image and the crop)
+inline constexpr int kTileSize = 16;
 
 // The order in which the camera rays of `tile`'s pixels go to the intersector: 4×4 pixel blocks,
 // blocks row by row and pixels row by row within each, so 16 consecutive rays are one square of
@@ -30,9 +31,10 @@ inline constexpr int kTileSize = 16;  // tiles start at multiples of 16 (clipped
 size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out);
 
 struct RenderOptions {
-  bool progress = false;           // a progress bar with percentage and ETA on stderr
-  AovSelection aovs;               // first-hit channels to gather
-  std::optional<PixelWindow> crop;  // render only these pixels, the rest black; same values as a full render
+  bool progress = false;  // a progress bar with percentage and ETA on stderr
+  AovSelection aovs;      // first-hit channels to gather
+  // render only these pixels, the rest black; same values as a full render
+  std::optional<PixelWindow> crop;
   CameraShading shading = CameraShading::Whitted;
 };
 
@@ -41,10 +43,12 @@ struct RenderResult {
   AovBuffers aovs;  // sized only when options.aovs.any()
   RayCounters rays;
   double seconds = 0.0;
-  double firstTileSinceStart = -1.0;  // when the first tile finished: seconds since the process started
-  double firstTileUnix = 0.0;         // and on the wall clock (process_clock.h)
+  // when the first tile finished: seconds since the process started
+  double firstTileSinceStart = -1.0;
+  double firstTileUnix = 0.0;  // and on the wall clock (process_clock.h)
 };
 
-RenderResult render(const Scene& scene, const Intersector& intersector, const RenderOptions& options = {});
+RenderResult render(const Scene& scene, const Intersector& intersector,
+                    const RenderOptions& options = {});
 
 }  // namespace rt

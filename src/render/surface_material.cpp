@@ -33,10 +33,12 @@ glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const Texture
 }  // namespace
 
 bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
-  return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
+  return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() &&
+         m.alphaMode != AlphaMode::Blend;
 }
 
-void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar, SurfaceMaterial& s) {
+void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
+                      SurfaceMaterial& s) {
   const Material& m = scene.materials[si.material];
   s.kd = checkered(m, si.pattern, planar) * si.vertexColor;
   s.ks = m.specular;

@@ -14,8 +14,10 @@ struct SurfaceMaterial {
 
 // `planar`: the hit is on a Plane, whose checker is two-dimensional.
 // Written into `s`, every member set: the integrator keeps it inside its shading point.
-void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar, SurfaceMaterial& s);
-inline SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar) {
+void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
+                      SurfaceMaterial& s);
+inline SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si,
+                                        bool planar) {
   SurfaceMaterial s;
   evaluateMaterial(scene, si, planar, s);
   return s;

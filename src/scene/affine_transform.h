@@ -24,8 +24,12 @@ class AffineTransform {
   const glm::dmat4& objectFromWorld() const { return objectFromWorld_; }
   double determinant() const { return glm::determinant(glm::dmat3(worldFromObject_)); }
 
-  glm::dvec3 pointToWorld(const glm::dvec3& p) const { return glm::dvec3(worldFromObject_ * glm::dvec4(p, 1.0)); }
-  glm::dvec3 pointToObject(const glm::dvec3& p) const { return glm::dvec3(objectFromWorld_ * glm::dvec4(p, 1.0)); }
+  glm::dvec3 pointToWorld(const glm::dvec3& p) const {
+    return glm::dvec3(worldFromObject_ * glm::dvec4(p, 1.0));
+  }
+  glm::dvec3 pointToObject(const glm::dvec3& p) const {
+    return glm::dvec3(objectFromWorld_ * glm::dvec4(p, 1.0));
+  }
   glm::dvec3 vectorToObject(const glm::dvec3& v) const { return glm::dmat3(objectFromWorld_) * v; }
   glm::dvec3 vectorToWorld(const glm::dvec3& v) const { return glm::dmat3(worldFromObject_) * v; }
   // Normals go by the inverse transpose (unnormalised).

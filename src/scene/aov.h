@@ -22,9 +22,9 @@ inline constexpr uint32_t kNoObject = 0xffffffffu;
 // One pixel's first hit; a miss has infinite Z, zero normal and albedo, and id kNoObject.
 struct PixelAov {
   float z = std::numeric_limits<float>::infinity();  // distance along the camera ray
-  glm::vec3 normal{0.0f};                             // unit shading normal, facing the camera
-  Color albedo{0.0f};                                 // k_d at the hit, after the checker
-  uint32_t id = kNoObject;                            // the object's index in the scene file
+  glm::vec3 normal{0.0f};                            // unit shading normal, facing the camera
+  Color albedo{0.0f};                                // k_d at the hit, after the checker
+  uint32_t id = kNoObject;                           // the object's index in the scene file
 };
 
 struct AovBuffers {

@@ -2,10 +2,10 @@
 // enumeration, next to it, read by the JSON reader, the command line and its --help alike.
 #pragma once
 
+#include <iterator>
 #include <optional>
 #include <string>
 #include <string_view>
-#include <iterator>
 #include <type_traits>
 #include <utility>
 
@@ -40,8 +40,8 @@ std::string_view nameOf(const Names& names, EnumOf<Names> value) {
 // Every name, each between `quote`s, the last two joined by `last` and the others by `separator`:
 // "a", "b" or "c" for messages, a|b|c for --help.
 template <class Names>
-std::string joinNames(const Names& names, std::string_view separator = "|", std::string_view last = "|",
-                      std::string_view quote = "") {
+std::string joinNames(const Names& names, std::string_view separator = "|",
+                      std::string_view last = "|", std::string_view quote = "") {
   const size_t count = std::size(names);
   std::string out;
   for (size_t i = 0; i < count; ++i) {

@@ -13,7 +13,9 @@ namespace rt {
 class PaddedVec3Array {
  public:
   PaddedVec3Array() : storage_(1, glm::vec3(0.0f)) {}
-  PaddedVec3Array(std::initializer_list<glm::vec3> values) : storage_(values) { storage_.emplace_back(0.0f); }
+  PaddedVec3Array(std::initializer_list<glm::vec3> values) : storage_(values) {
+    storage_.emplace_back(0.0f);
+  }
 
   size_t size() const { return storage_.size() - 1; }
   bool empty() const { return size() == 0; }

@@ -32,13 +32,13 @@ enum class AlphaMode : uint8_t {
 };
 
 struct Material {
-  Color diffuse{0.8f};                  // k_d
-  std::optional<Color> ambient;         // k_a; the (checkered) k_d when absent
-  Color specular{0.0f};                 // k_s
-  float shininess = 32.0f;              // n
-  Color emission{0.0f};                 // k_e
-  Color reflect{0.0f};                  // k_r
-  Color transmit{0.0f};                 // k_t
+  Color diffuse{0.8f};           // k_d
+  std::optional<Color> ambient;  // k_a; the (checkered) k_d when absent
+  Color specular{0.0f};          // k_s
+  float shininess = 32.0f;       // n
+  Color emission{0.0f};          // k_e
+  Color reflect{0.0f};           // k_r
+  Color transmit{0.0f};          // k_t
   float ior = 1.5f;
   shade::FresnelModel fresnel = shade::FresnelModel::None;  // None: constant k_r, k_t (classic)
   std::optional<Checker> checker;
@@ -52,7 +52,8 @@ struct Material {
   bool unlit = false;  // glTF's KHR_materials_unlit: k_e (its texture too) is tinted by COLOR_0
 
   bool translucent() const {
-    return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f || alphaMode == AlphaMode::Blend;
+    return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f ||
+           alphaMode == AlphaMode::Blend;
   }
   bool cutout() const { return alphaMode == AlphaMode::Mask; }
   bool textured() const { return diffuseTexture.valid() || emissionTexture.valid(); }
@@ -62,8 +63,8 @@ struct PointLight {
   glm::vec3 position{0.0f};
   Color intensity{1.0f};           // colour × intensity
   glm::vec3 attenuation{1, 0, 0};  // a, b, c of 1 / (a + b·d + c·d²)
-  float range = 0.0f;              // > 0: × clamp(1 − (d/range)⁴, 0, 1), glTF's window; 0: none
-  bool clampNear = true;           // min(1, ·) on the attenuation (the classic form); glTF: false
+  float range = 0.0f;     // > 0: × clamp(1 − (d/range)⁴, 0, 1), glTF's window; 0: none
+  bool clampNear = true;  // min(1, ·) on the attenuation (the classic form); glTF: false
 };
 
 // A point light limited to a cone (glTF's spot): full inside the inner angle, none outside the
@@ -83,8 +84,8 @@ struct DirectionalLight {
 using Light = std::variant<PointLight, DirectionalLight, SpotLight>;
 
 enum class Projection { Perspective, Orthographic };
-inline constexpr EnumName<Projection> kProjectionNames[] = {{"perspective", Projection::Perspective},
-                                                            {"orthographic", Projection::Orthographic}};
+inline constexpr EnumName<Projection> kProjectionNames[] = {
+    {"perspective", Projection::Perspective}, {"orthographic", Projection::Orthographic}};
 
 struct Camera {
   glm::vec3 from{0, 0, 5};
@@ -100,30 +101,35 @@ inline constexpr EnumName<SpecularModel> kSpecularModelNames[] = {{"phong", Spec
                                                                   {"blinn", SpecularModel::Blinn}};
 
 enum class Antialiasing { Stratified, Adaptive };
-inline constexpr EnumName<Antialiasing> kAntialiasingNames[] = {{"stratified", Antialiasing::Stratified},
-                                                                {"adaptive", Antialiasing::Adaptive}};
+inline constexpr EnumName<Antialiasing> kAntialiasingNames[] = {
+    {"stratified", Antialiasing::Stratified}, {"adaptive", Antialiasing::Adaptive}};
 
 inline constexpr EnumName<shade::FresnelModel> kFresnelModelNames[] = {
-    {"none", shade::FresnelModel::None}, {"exact", shade::FresnelModel::Exact}, {"schlick", shade::FresnelModel::Schlick}};
+    {"none", shade::FresnelModel::None},
+    {"exact", shade::FresnelModel::Exact},
+    {"schlick", shade::FresnelModel::Schlick}};
 
-inline constexpr int kMaxDepth = 256;  // recursion is on the stack: bounded, far past any useful depth
+// recursion is on the stack: bounded, far past any useful depth
+inline constexpr int kMaxDepth = 256;
 inline constexpr int kMaxSpp = 4096;
 inline constexpr int kMaxAaDepth = 6;  // at most (2^6 + 1)² = 4225 samples in one pixel
 
 // How spawned rays leave their surface: the error-bound offset (the default), or the two common
 // alternatives the stability suite measures against it.
 enum class RayOffset { ErrorBound, Epsilon, Ulp256 };
-inline constexpr EnumName<RayOffset> kRayOffsetNames[] = {
-    {"error-bound", RayOffset::ErrorBound}, {"epsilon", RayOffset::Epsilon}, {"ulp256", RayOffset::Ulp256}};
+inline constexpr EnumName<RayOffset> kRayOffsetNames[] = {{"error-bound", RayOffset::ErrorBound},
+                                                          {"epsilon", RayOffset::Epsilon},
+                                                          {"ulp256", RayOffset::Ulp256}};
 
 // The image: the JSON scene's `image` section (`rt render` overrides each).
 struct ImageSettings {
   int width = 640;
   int height = 480;
   Antialiasing aa = Antialiasing::Stratified;
-  int spp = 1;               // stratified: samples per pixel; 1 is the pixel centre
-  float aaThreshold = 0.3f;  // adaptive: split when corners differ by more (|ΔR|+|ΔG|+|ΔB|, display values)
-  int aaDepth = 3;           // adaptive: deepest split
+  int spp = 1;  // stratified: samples per pixel; 1 is the pixel centre
+  // adaptive: split when corners differ by more (|ΔR|+|ΔG|+|ΔB|, display values)
+  float aaThreshold = 0.3f;
+  int aaDepth = 3;  // adaptive: deepest split
 };
 
 // Everything the Whitted integrator is set up with: the JSON scene's `render` section and the
@@ -181,7 +187,7 @@ struct Plane {
 };
 
 struct TriangleMesh {
-  std::string name;                  // for messages: the file or the object's pointer
+  std::string name;                   // for messages: the file or the object's pointer
   PaddedVec3Array positions;          // shared with Embree, hence the padding
   std::vector<glm::uvec3> triangles;  // indices into positions, checked by the loader
   // Optional per-vertex attributes, each empty or as long as positions: unit normals for smooth
@@ -200,9 +206,9 @@ struct TriangleMesh {
 // One placement of an instanced mesh: built once, placed by many (Embree instances; the naive
 // backend flattens them).
 struct MeshInstance {
-  uint32_t mesh = 0;       // into Scene::meshes; that mesh has instanced = true
+  uint32_t mesh = 0;  // into Scene::meshes; that mesh has instanced = true
   AffineTransform transform;
-  uint32_t objectId = 0;   // the id of this placement, for AOVs and shadow deduplication
+  uint32_t objectId = 0;  // the id of this placement, for AOVs and shadow deduplication
 };
 
 // Scenes whose camera lies farther than this from the origin in any coordinate (where float's
@@ -218,7 +224,7 @@ struct Scene {
   ImageSettings image;
   WhittedSettings render;
   Camera camera;
-  std::vector<Material> materials;        // never empty: [0] is the default material
+  std::vector<Material> materials;  // never empty: [0] is the default material
   std::vector<std::string> materialNames;
   std::vector<Light> lights;
   std::vector<Sphere> spheres;

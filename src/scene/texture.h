@@ -24,7 +24,7 @@ enum class Wrap : uint16_t { Repeat = 10497, ClampToEdge = 33071, MirroredRepeat
 // A material's use of an image: which one, which texture-coordinate set, how coordinates wrap,
 // and the KHR_texture_transform as a 3×3 affine matrix on (u, v, 1).
 struct TextureRef {
-  int32_t image = -1;  // into Scene::images; −1: no texture
+  int32_t image = -1;    // into Scene::images; −1: no texture
   uint8_t texCoord = 0;  // TEXCOORD_0 or TEXCOORD_1
   Wrap wrapS = Wrap::Repeat;
   Wrap wrapT = Wrap::Repeat;

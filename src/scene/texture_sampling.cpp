@@ -40,11 +40,16 @@ glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::v
     const double period = mode == Wrap::MirroredRepeat ? 2.0 * n : double(n);
     return f - period * std::floor(f / period);
   };
-  const int x0 = int(reduce(fx, image.width, ref.wrapS)), y0 = int(reduce(fy, image.height, ref.wrapT));
+  const int x0 = int(reduce(fx, image.width, ref.wrapS)),
+            y0 = int(reduce(fy, image.height, ref.wrapT));
   const float ax = float(x - fx), ay = float(y - fy);
-  const int xa = wrapTexel(x0, image.width, ref.wrapS), xb = wrapTexel(x0 + 1, image.width, ref.wrapS);
-  const int ya = wrapTexel(y0, image.height, ref.wrapT), yb = wrapTexel(y0 + 1, image.height, ref.wrapT);
-  auto at = [&](int tx, int ty) { return image.texels[size_t(ty) * size_t(image.width) + size_t(tx)]; };
+  const int xa = wrapTexel(x0, image.width, ref.wrapS),
+            xb = wrapTexel(x0 + 1, image.width, ref.wrapS);
+  const int ya = wrapTexel(y0, image.height, ref.wrapT),
+            yb = wrapTexel(y0 + 1, image.height, ref.wrapT);
+  auto at = [&](int tx, int ty) {
+    return image.texels[size_t(ty) * size_t(image.width) + size_t(tx)];
+  };
   const glm::vec4 top = at(xa, ya) * (1.0f - ax) + at(xb, ya) * ax;
   const glm::vec4 bottom = at(xa, yb) * (1.0f - ax) + at(xb, yb) * ax;
   return top * (1.0f - ay) + bottom * ay;

@@ -51,8 +51,9 @@ struct Tally {
     }
   }
   std::string note(const char* what) const {
-    return std::string(what) + "; " + count("false-hits", falseHits) + " " + count("false-misses", falseMisses) +
-           " " + count("nan", nans) + "; worstError = relative error of the near root";
+    return std::string(what) + "; " + count("false-hits", falseHits) + " " +
+           count("false-misses", falseMisses) + " " + count("nan", nans) +
+           "; worstError = relative error of the near root";
   }
 };
 
@@ -98,18 +99,20 @@ std::vector<Result> runFarSpheres(const Options& options) {
         const QuadricMethod& method = kQuadricMethods[m];
         constexpr float inf = std::numeric_limits<float>::infinity();
         if (method.useDouble) {
-          const SphereRoots<double> roots = intersectSphere(widen(o), widen(d), widen(centre), double(radius), 0.0,
-                                                            double(inf), method.form);
+          const SphereRoots<double> roots = intersectSphere(
+              widen(o), widen(d), widen(centre), double(radius), 0.0, double(inf), method.form);
           tally[m].add(roots.count > 0, roots.t[0], h, radius, tRef);
         } else {
-          const SphereRoots<float> roots = intersectSphere(o, d, centre, radius, 0.0f, inf, method.form);
+          const SphereRoots<float> roots =
+              intersectSphere(o, d, centre, radius, 0.0f, inf, method.form);
           tally[m].add(roots.count > 0, double(roots.t[0]), h, radius, tRef);
         }
       }
     }
     for (int m = 0; m < 4; ++m)
-      results.push_back({"S5", kQuadricMethods[m].name, "D/r=" + decade(ratio), tally[m].failures, tally[m].trials,
-                         tally[m].worst, tally[m].note("misclassified outside 0.95r<=h<=1.05r")});
+      results.push_back({"S5", kQuadricMethods[m].name, "D/r=" + decade(ratio), tally[m].failures,
+                         tally[m].trials, tally[m].worst,
+                         tally[m].note("misclassified outside 0.95r<=h<=1.05r")});
   }
   return results;
 }
@@ -148,9 +151,9 @@ std::vector<Result> runFarCylinders(const Options& options) {
           const QuadricMethod& method = kQuadricMethods[m];
           constexpr float inf = std::numeric_limits<float>::infinity();
           if (method.useDouble) {
-            const CylinderHits<double> hits = intersectCylinder(widen(o), widen(d), widen(base), widen(top),
-                                                                double(radius), capped != 0, 0.0, double(inf),
-                                                                method.form);
+            const CylinderHits<double> hits =
+                intersectCylinder(widen(o), widen(d), widen(base), widen(top), double(radius),
+                                  capped != 0, 0.0, double(inf), method.form);
             tally[capped][m].add(hits.count > 0, hits.t[0], h, radius, tRef);
           } else {
             const CylinderHits<float> hits =
@@ -162,10 +165,11 @@ std::vector<Result> runFarCylinders(const Options& options) {
     }
     for (int capped = 1; capped >= 0; --capped)
       for (int m = 0; m < 4; ++m)
-        results.push_back({"S6", std::string(kQuadricMethods[m].name) + (capped ? "/capped" : "/open"),
-                           "D/r=" + decade(ratio), tally[capped][m].failures, tally[capped][m].trials,
-                           tally[capped][m].worst,
-                           tally[capped][m].note("misclassified outside 0.95r<=h<=1.05r from the axis")});
+        results.push_back(
+            {"S6", std::string(kQuadricMethods[m].name) + (capped ? "/capped" : "/open"),
+             "D/r=" + decade(ratio), tally[capped][m].failures, tally[capped][m].trials,
+             tally[capped][m].worst,
+             tally[capped][m].note("misclassified outside 0.95r<=h<=1.05r from the axis")});
   }
   return results;
 }

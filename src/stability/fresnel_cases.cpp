@@ -93,7 +93,8 @@ void fresnelSweep(uint64_t steps, std::vector<Result>& results) {
           const float R = model == 0   ? shade::fresnelExact(cosI, etaI, etaT)
                           : model == 1 ? shade::fresnelSchlick(cosI, etaI, etaT)
                                        : schlickInsideAngle(cosI, etaI, etaT);
-          const std::optional<D3> refracted = shade::refract(widen(d), widen(n), double(etaI) / double(etaT));
+          const std::optional<D3> refracted =
+              shade::refract(widen(d), widen(n), double(etaI) / double(etaT));
           const FresnelRef ref = fresnelRef(cosI, etaI, etaT);
           const LD sin2T = LD(etaI / etaT) * LD(etaI / etaT) * (1 - LD(cosI) * LD(cosI));
           ++trials;
@@ -114,18 +115,18 @@ void fresnelSweep(uint64_t steps, std::vector<Result>& results) {
           if (fail) ++failures;
         }
         char note[256];
-        std::snprintf(note, sizeof note,
-                      "%s; nan=%llu tir=%llu sum=%llu; max |R+T-1| = %.3g; worstError = max |R-R_ref|/R_ref",
-                      leaving ? "leaving the denser medium" : "entering the denser medium",
-                      (unsigned long long)nans, (unsigned long long)tirFailures, (unsigned long long)sumFailures,
-                      worstSum);
+        std::snprintf(
+            note, sizeof note,
+            "%s; nan=%llu tir=%llu sum=%llu; max |R+T-1| = %.3g; worstError = max |R-R_ref|/R_ref",
+            leaving ? "leaving the denser medium" : "entering the denser medium",
+            (unsigned long long)nans, (unsigned long long)tirFailures,
+            (unsigned long long)sumFailures, worstSum);
         results.push_back({"S9", kModels[model],
-                           std::string(leaving ? "leaving" : "entering") + " eta=" + etaNames[e], failures, trials,
-                           worst, note});
+                           std::string(leaving ? "leaving" : "entering") + " eta=" + etaNames[e],
+                           failures, trials, worst, note});
       }
     }
   }
-
 }
 
 // Glass slab, η = 1.5: refract in through the top face (outward normal n), out through the
@@ -179,10 +180,11 @@ void slabRefraction(const Options& options, uint64_t rays, std::vector<Result>& 
     std::snprintf(parameter, sizeof parameter, "slab eta=1.5 entry %g-%g deg", band[0], band[1]);
     for (int m = 0; m < 3; ++m) {
       char note[200];
-      std::snprintf(note, sizeof note,
-                    "exit direction more than 1e-6 rad from the entry; nan=%llu lost=%llu; worstError = max "
-                    "angle (rad)",
-                    (unsigned long long)nans[m], (unsigned long long)lost[m]);
+      std::snprintf(
+          note, sizeof note,
+          "exit direction more than 1e-6 rad from the entry; nan=%llu lost=%llu; worstError = max "
+          "angle (rad)",
+          (unsigned long long)nans[m], (unsigned long long)lost[m]);
       results.push_back({"S9", methods[m], parameter, failures[m], rays, worst[m], note});
     }
   }
@@ -206,8 +208,10 @@ void prismTotalReflection(const Options& options, uint64_t rays, std::vector<Res
       bool fail = !inside || anyNan(*inside);
       if (!fail) {
         const float cosH = -glm::dot(narrow(*inside), hypNormal);
-        const float R = model == 0 ? shade::fresnelExact(cosH, eta, 1.0f) : shade::fresnelSchlick(cosH, eta, 1.0f);
-        fail = R != 1.0f || shade::refract(*inside, widen(hypNormal), double(eta)).has_value() || std::isnan(R);
+        const float R = model == 0 ? shade::fresnelExact(cosH, eta, 1.0f)
+                                   : shade::fresnelSchlick(cosH, eta, 1.0f);
+        fail = R != 1.0f || shade::refract(*inside, widen(hypNormal), double(eta)).has_value() ||
+               std::isnan(R);
       }
       if (fail) ++failures[model];
     }

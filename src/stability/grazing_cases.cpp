@@ -27,7 +27,8 @@ namespace {
 struct GrazeTally {
   uint64_t trials = 0, spurious = 0, missed = 0, nans = 0, tErrors = 0;
   double worst = 0;  // largest relative t error divided by its bound (> 1 is a failure)
-  // refState: +1 the reference hits robustly, −1 it misses robustly, 0 ambiguous (within the margin).
+  // refState: +1 the reference hits robustly, −1 it misses robustly, 0 ambiguous (within the
+  // margin).
   void add(bool hit, double t, double u, double v, int refState, LD tRef, LD sinTheta) {
     ++trials;
     if (hit && (std::isnan(t) || std::isnan(u) || std::isnan(v))) {
@@ -47,8 +48,9 @@ struct GrazeTally {
   }
   uint64_t failures() const { return spurious + missed + nans + tErrors; }
   std::string note(const std::string& what) const {
-    return what + "; " + count("spurious", spurious) + " " + count("missed", missed) + " " + count("nan", nans) +
-           " " + count("t-error", tErrors) + "; worstError = max relative t error / (8 eps/sin theta)";
+    return what + "; " + count("spurious", spurious) + " " + count("missed", missed) + " " +
+           count("nan", nans) + " " + count("t-error", tErrors) +
+           "; worstError = max relative t error / (8 eps/sin theta)";
   }
 };
 
@@ -57,7 +59,8 @@ struct TriangleRef {
   int state = -1;  // +1 robust hit, −1 robust miss, 0 within margin of an edge
   LD t = 0, sinTheta = 1;
 };
-TriangleRef triangleRef(const F3& o, const F3& d, const F3& a, const F3& b, const F3& c, LD margin) {
+TriangleRef triangleRef(const F3& o, const F3& d, const F3& a, const F3& b, const F3& c,
+                        LD margin) {
   const L3 oL = widenL(o), dL = widenL(d), aL = widenL(a), bL = widenL(b), cL = widenL(c);
   const L3 n = glm::cross(bL - aL, cL - aL);
   const LD nn = glm::dot(n, n), nd = glm::dot(n, dL);
@@ -70,19 +73,23 @@ TriangleRef triangleRef(const F3& o, const F3& d, const F3& a, const F3& b, cons
   const LD lb = glm::dot(glm::cross(aL - cL, q - cL), n) / nn;
   const LD lc = glm::dot(glm::cross(bL - aL, q - aL), n) / nn;
   const LD lowest = std::min({la, lb, lc});
-  if (ref.t <= 0 || lowest < -margin) ref.state = -1;
-  else if (lowest > margin) ref.state = 1;
-  else ref.state = 0;
+  if (ref.t <= 0 || lowest < -margin)
+    ref.state = -1;
+  else if (lowest > margin)
+    ref.state = 1;
+  else
+    ref.state = 0;
   return ref;
 }
 
 // Runs every triangle test (float) and the watertight test in double on one ray.
 constexpr int kTriangleMethodCount = 7;
 std::string triangleMethodName(int m) {
-  return m < 6 ? std::string(triangleTestName(kTriangleTests[m])) + "/float" : std::string("watertight/double");
+  return m < 6 ? std::string(triangleTestName(kTriangleTests[m])) + "/float"
+               : std::string("watertight/double");
 }
-void runTriangleMethods(GrazeTally* tally, const F3& o, const F3& d, const F3& a, const F3& b, const F3& c,
-                        const TriangleRef& ref) {
+void runTriangleMethods(GrazeTally* tally, const F3& o, const F3& d, const F3& a, const F3& b,
+                        const F3& c, const TriangleRef& ref) {
   constexpr float inf = std::numeric_limits<float>::infinity();
   for (int m = 0; m < 6; ++m) {
     const TriangleHit<float> hit = intersectTriangle(kTriangleTests[m], o, d, a, b, c, 0.0f, inf);
@@ -147,7 +154,8 @@ void grazingTriangles(EngineRng& rng, uint64_t trials, std::vector<Result>& resu
       const D3 a = offset + frame.apply({0, 0, 0}), b = offset + frame.apply({1.3, 0.1, 0}),
                c = offset + frame.apply({0.4, 1.1, 0});
       const F3 af = narrow(a), bf = narrow(b), cf = narrow(c);
-      // Every other ray aims outside (the smallest barycentric in [−0.6, −0.2]): a hit there is spurious.
+      // Every other ray aims outside (the smallest barycentric in [−0.6, −0.2]): a hit there is
+      // spurious.
       const D3 p = (i & 1) ? sampleOutside(rng, widen(af), widen(bf), widen(cf))
                            : sampleInterior(rng, widen(af), widen(bf), widen(cf));
       const double phi = rng.uniform(0, 2 * M_PI), side = rng.uniform() < 0.5 ? -1.0 : 1.0;
@@ -157,10 +165,10 @@ void grazingTriangles(EngineRng& rng, uint64_t trials, std::vector<Result>& resu
       runTriangleMethods(tally, o, d, af, bf, cf, triangleRef(o, d, af, bf, cf, 0.05L));
     }
     for (int m = 0; m < kTriangleMethodCount; ++m)
-      results.push_back({"S7", triangleMethodName(m), "graze theta=" + decade(theta), tally[m].failures(),
-                         tally[m].trials, tally[m].worst, tally[m].note("barycentric margin 0.05")});
+      results.push_back({"S7", triangleMethodName(m), "graze theta=" + decade(theta),
+                         tally[m].failures(), tally[m].trials, tally[m].worst,
+                         tally[m].note("barycentric margin 0.05")});
   }
-
 }
 
 // Rays at needles of aspect 1e2 … 1e5, aimed inside.
@@ -176,16 +184,16 @@ void needleTriangles(EngineRng& rng, uint64_t trials, std::vector<Result>& resul
       const D3 p = sampleInterior(rng, widen(af), widen(bf), widen(cf));
       const double elevation = rng.uniform(0.3, M_PI / 2), phi = rng.uniform(0, 2 * M_PI);
       const double side = rng.uniform() < 0.5 ? -1.0 : 1.0;
-      const D3 dir = frame.apply({std::cos(elevation) * std::cos(phi), std::cos(elevation) * std::sin(phi),
-                                  side * std::sin(elevation)});
+      const D3 dir = frame.apply({std::cos(elevation) * std::cos(phi),
+                                  std::cos(elevation) * std::sin(phi), side * std::sin(elevation)});
       const F3 o = narrow(p - 2.0 * dir), d = narrow(dir);
       runTriangleMethods(tally, o, d, af, bf, cf, triangleRef(o, d, af, bf, cf, 0.05L));
     }
     for (int m = 0; m < kTriangleMethodCount; ++m)
-      results.push_back({"S7", triangleMethodName(m), "needle aspect=" + decade(aspect), tally[m].failures(),
-                         tally[m].trials, tally[m].worst, tally[m].note("barycentric margin 0.05")});
+      results.push_back({"S7", triangleMethodName(m), "needle aspect=" + decade(aspect),
+                         tally[m].failures(), tally[m].trials, tally[m].worst,
+                         tally[m].note("barycentric margin 0.05")});
   }
-
 }
 
 // Boxes: rays parallel, or nearly, to their faces.
@@ -205,7 +213,8 @@ void boxRays(EngineRng& rng, uint64_t trials, std::vector<Result>& results) {
         const double size = double(hi[k]) - double(lo[k]);
         if (k == axis) {
           const bool fromBelow = rng.uniform() < 0.5;
-          o[k] = float(fromBelow ? double(lo[k]) - rng.uniform(0.5, 3.0) : double(hi[k]) + rng.uniform(0.5, 3.0));
+          o[k] = float(fromBelow ? double(lo[k]) - rng.uniform(0.5, 3.0)
+                                 : double(hi[k]) + rng.uniform(0.5, 3.0));
           d[k] = fromBelow ? 1.0f : -1.0f;
         } else {
           o[k] = float(rng.uniform(double(lo[k]) - 0.2 * size, double(hi[k]) + 0.2 * size));
@@ -222,8 +231,8 @@ void boxRays(EngineRng& rng, uint64_t trials, std::vector<Result>& results) {
       const BoxRef ref = boxRef(widenL(o), widenL(d), loL, hiL);
       const BoxHits<float> hits = intersectBox(o, d, lo, hi, 0.0f, inf);
       const bool nan = hits.count > 0 && std::isnan(hits.t[0]);
-      tally.add(hits.count > 0, nan ? double(NAN) : double(hits.t[0]), 0, 0, ref.hit ? 1 : -1, ref.t,
-                ref.sinTheta);
+      tally.add(hits.count > 0, nan ? double(NAN) : double(hits.t[0]), 0, 0, ref.hit ? 1 : -1,
+                ref.t, ref.sinTheta);
     }
     results.push_back({"S7", "box/float", names[kind], tally.failures(), tally.trials, tally.worst,
                        tally.note("exact agreement with the long double slab test")});
@@ -252,25 +261,31 @@ void cylinderAxisRays(EngineRng& rng, uint64_t trials, std::vector<Result>& resu
         const double h = rng.uniform(0.0, 2.0) * radius;
         const F3 o = narrow(widen(base) - 2.0 * glm::normalize(wf) + h * v);
         const D3 perp = rng.perpendicularTo(glm::normalize(wf));
-        const F3 d = tiltValues[k] == 0 ? narrow(wf / length)
-                                        : narrow(glm::normalize(glm::normalize(wf) + tiltValues[k] * perp));
+        const F3 d = tiltValues[k] == 0
+                         ? narrow(wf / length)
+                         : narrow(glm::normalize(glm::normalize(wf) + tiltValues[k] * perp));
         const L3 oL = widenL(o), dL = widenL(d);
         for (int capped = 0; capped < 2; ++capped) {
-          const CylinderRef nominal = cylinderRef(oL, dL, baseL, wL, 0, lengthL, LD(radius), capped != 0);
-          const CylinderRef shrunk = cylinderRef(oL, dL, baseL, wL, 0.01L * lengthL, 0.99L * lengthL,
-                                                 0.99L * LD(radius), capped != 0);
-          const CylinderRef grown = cylinderRef(oL, dL, baseL, wL, -0.01L * lengthL, 1.01L * lengthL,
-                                                1.01L * LD(radius), capped != 0);
+          const CylinderRef nominal =
+              cylinderRef(oL, dL, baseL, wL, 0, lengthL, LD(radius), capped != 0);
+          const CylinderRef shrunk = cylinderRef(oL, dL, baseL, wL, 0.01L * lengthL,
+                                                 0.99L * lengthL, 0.99L * LD(radius), capped != 0);
+          const CylinderRef grown = cylinderRef(oL, dL, baseL, wL, -0.01L * lengthL,
+                                                1.01L * lengthL, 1.01L * LD(radius), capped != 0);
           const int state = (shrunk.hit && nominal.hit) ? 1 : (!grown.hit && !nominal.hit) ? -1 : 0;
-          const CylinderHits<float> hits = intersectCylinder(o, d, base, top, radius, capped != 0, 0.0f, inf);
-          tally[capped].add(hits.count > 0, double(hits.t[0]), 0, 0, state, nominal.t, nominal.sinIncidence);
+          const CylinderHits<float> hits =
+              intersectCylinder(o, d, base, top, radius, capped != 0, 0.0f, inf);
+          tally[capped].add(hits.count > 0, double(hits.t[0]), 0, 0, state, nominal.t,
+                            nominal.sinIncidence);
         }
       }
       for (int capped = 1; capped >= 0; --capped)
-        results.push_back({"S7", capped ? "cylinder/float/capped" : "cylinder/float/open",
-                           std::string(oblique ? "cylinder oblique-axis" : "cylinder z-axis") + " tilt=" + tilts[k],
-                           tally[capped].failures(), tally[capped].trials, tally[capped].worst,
-                           tally[capped].note("robust when the solid shrunk and grown by 1% agree")});
+        results.push_back(
+            {"S7", capped ? "cylinder/float/capped" : "cylinder/float/open",
+             std::string(oblique ? "cylinder oblique-axis" : "cylinder z-axis") +
+                 " tilt=" + tilts[k],
+             tally[capped].failures(), tally[capped].trials, tally[capped].worst,
+             tally[capped].note("robust when the solid shrunk and grown by 1% agree")});
     }
   }
 }
@@ -278,12 +293,13 @@ void cylinderAxisRays(EngineRng& rng, uint64_t trials, std::vector<Result>& resu
 }  // namespace
 
 // S7. Triangles (every test in float, watertight in double), boxes and cylinders (float routines).
-//  - graze θ: a triangle with vertices (0,0,0), (1.3,0.1,0), (0.4,1.1,0) (size ~1) in a random frame
-//    offset by (0.3, 0.2, −0.1); the target point has barycentrics ≥ 0.2 (even rays) or its smallest
-//    barycentric in [−0.6, −0.2] (odd rays); the ray comes from 1 unit
-//    away at angle θ to the plane (random azimuth, either side). Reference: long double plane and
-//    barycentrics on the float inputs; "robust" hit/miss when the smallest barycentric is beyond
-//    ±0.05, rays in between count only for NaN.
+//  - graze θ: a triangle with vertices (0,0,0), (1.3,0.1,0), (0.4,1.1,0) (size ~1) in a random
+//  frame
+//    offset by (0.3, 0.2, −0.1); the target point has barycentrics ≥ 0.2 (even rays) or its
+//    smallest barycentric in [−0.6, −0.2] (odd rays); the ray comes from 1 unit away at angle θ to
+//    the plane (random azimuth, either side). Reference: long double plane and barycentrics on the
+//    float inputs; "robust" hit/miss when the smallest barycentric is beyond ±0.05, rays in between
+//    count only for NaN.
 //  - needle aspect: (0,0,0), (1,0,0), (0.5, 1/aspect, 0) in a random frame; target barycentrics
 //    ≥ 0.2; direction at angle uniform in [0.3, π/2] to the plane, origin 2 units away.
 //  - box: [(-1,−0.5,−2), (1.5,0.75,1)], rays with one or two direction components exactly 0
@@ -296,7 +312,8 @@ void cylinderAxisRays(EngineRng& rng, uint64_t trials, std::vector<Result>& resu
 std::vector<Result> runGrazingRays(const Options& options) {
   const uint64_t trials = options.quick ? 4000 : 200000;
   std::vector<Result> results;
-  EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 7);  // one sequence through all four, in order
+  // one sequence through all four, in order
+  EngineRng rng(options.seed * 0x9E3779B97F4A7C15ull + 7);
   grazingTriangles(rng, trials, results);
   needleTriangles(rng, trials, results);
   boxRays(rng, trials, results);

@@ -33,9 +33,9 @@
 #include "renderer.h"
 #include "scene.h"
 #include "scene_loader.h"
-#include "stability_case.h"
 #include "shape_kinds.h"
 #include "spawn_ray.h"
+#include "stability_case.h"
 #include "surface_interaction.h"
 
 namespace rt::stability {
@@ -107,7 +107,8 @@ ImageSettings oneSamplePerPixel(int width, int height) {
 // scenes/whitted.json from the working directory (ctest and `make bench` run from the project
 // root) or from the directories above the executable; false when neither has it.
 bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loaded = nullptr) {
-  std::vector<std::filesystem::path> candidates = {std::filesystem::path("scenes") / "whitted.json"};
+  std::vector<std::filesystem::path> candidates = {std::filesystem::path("scenes") /
+                                                   "whitted.json"};
   std::error_code error;
   std::filesystem::path dir = std::filesystem::read_symlink("/proc/self/exe", error).parent_path();
   for (int up = 0; !error && up < 5 && !dir.empty(); ++up, dir = dir.parent_path())
@@ -132,7 +133,8 @@ bool loadWhitted(int width, int height, Scene& scene, std::filesystem::path* loa
 // in double (an object with a transform gets a final translate step), then loaded by the loader
 // (which re-centres a far scene on its camera). Mesh files are referenced by absolute path, as the
 // moved file is written to the temporary directory.
-bool loadTranslatedScene(const std::filesystem::path& file, double o, int width, int height, Scene& scene) {
+bool loadTranslatedScene(const std::filesystem::path& file, double o, int width, int height,
+                         Scene& scene) {
   try {
     std::ifstream in(file, std::ios::binary);
     nlohmann::json doc = nlohmann::json::parse(in);
@@ -160,7 +162,8 @@ bool loadTranslatedScene(const std::filesystem::path& file, double o, int width,
           for (auto& v : object["vertices"]) move(v);
       }
     const std::filesystem::path moved =
-        std::filesystem::temp_directory_path() / ("rt_s4_" + std::to_string(::getpid()) + "_" + file.stem().string() + ".json");
+        std::filesystem::temp_directory_path() /
+        ("rt_s4_" + std::to_string(::getpid()) + "_" + file.stem().string() + ".json");
     std::ofstream(moved) << doc.dump();
     std::vector<std::string> warnings;
     FileAccess access;
@@ -213,9 +216,11 @@ bool movePoints(Box& b, const Point& point, float) {
 Scene mapScene(const Scene& base, float scale, const glm::vec3& shift) {
   Scene s = base;
   const auto point = [&](const glm::vec3& p) { return scale * p + shift; };
-  const glm::dmat4 map = glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(shift)), glm::dvec3(double(scale)));
+  const glm::dmat4 map =
+      glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(shift)), glm::dvec3(double(scale)));
   const auto compose = [&](uint32_t& transform) {
-    const glm::dmat4 m = transform == kNoTransform ? map : map * base.transforms[transform].worldFromObject();
+    const glm::dmat4 m =
+        transform == kNoTransform ? map : map * base.transforms[transform].worldFromObject();
     transform = uint32_t(s.transforms.size());
     s.transforms.emplace_back(m);
   };
@@ -226,11 +231,14 @@ Scene mapScene(const Scene& base, float scale, const glm::vec3& shift) {
   for (const auto& m : s.meshes) worldPatterned[m.material] = true;
   for (size_t i = 0; i < s.materials.size(); ++i)
     if (worldPatterned[i] && s.materials[i].checker) s.materials[i].checker->size *= scale;
-  const auto checkered = [&](uint32_t material) { return base.materials[material].checker.has_value(); };
+  const auto checkered = [&](uint32_t material) {
+    return base.materials[material].checker.has_value();
+  };
 
   forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
     for (Shape& shape : shapesOf<Shape>(s))
-      if (shape.transform != kNoTransform || checkered(shape.material) || !movePoints(shape, point, scale))
+      if (shape.transform != kNoTransform || checkered(shape.material) ||
+          !movePoints(shape, point, scale))
         compose(shape.transform);
   });
   for (auto& pl : s.planes) pl.point = point(pl.point);
@@ -270,7 +278,8 @@ uint64_t differingPixels(const Framebuffer& a, const Framebuffer& b, double& wor
   for (size_t i = 0; i < a.pixels.size(); ++i) {
     int largest = 0;
     for (int c = 0; c < 3; ++c)
-      largest = std::max(largest, std::abs(int(encodeSrgb8(a.pixels[i][c])) - int(encodeSrgb8(b.pixels[i][c]))));
+      largest = std::max(
+          largest, std::abs(int(encodeSrgb8(a.pixels[i][c])) - int(encodeSrgb8(b.pixels[i][c]))));
     worst = std::max(worst, double(largest) / 255.0);
     n += largest > 2 ? 1 : 0;
   }
@@ -280,14 +289,16 @@ uint64_t differingPixels(const Framebuffer& a, const Framebuffer& b, double& wor
 bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f; }
 
 // Contact-shadow core: floor pixels black in the reference along with their 8 neighbours.
-std::vector<bool> contactCore(const Scene& scene, const Intersector& backend, const Framebuffer& reference) {
+std::vector<bool> contactCore(const Scene& scene, const Intersector& backend,
+                              const Framebuffer& reference) {
   const int w = reference.width, h = reference.height;
   const PinholeCamera camera(scene.camera, w, h);
   std::vector<bool> core(size_t(w) * size_t(h), false);
   for (int y = 1; y + 1 < h; ++y)
     for (int x = 1; x + 1 < w; ++x) {
       Hit hit;
-      if (!backend.intersect(camera.ray(x + 0.5, y + 0.5), hit) || hit.kind != ShapeKind::Plane) continue;
+      if (!backend.intersect(camera.ray(x + 0.5, y + 0.5), hit) || hit.kind != ShapeKind::Plane)
+        continue;
       bool dark = true;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) dark = dark && isBlack(reference.at(x + dx, y + dy));
@@ -356,17 +367,20 @@ SelfHits countSelfHits(const Scene& scene, const Intersector& backend, RayOffset
   return tally;
 }
 
-Result row(const char* caseId, const char* method, std::string parameter, uint64_t failures, uint64_t trials,
-           double worst, std::string note) {
+Result row(const char* caseId, const char* method, std::string parameter, uint64_t failures,
+           uint64_t trials, double worst, std::string note) {
   return Result{caseId, method, std::move(parameter), failures, trials, worst, std::move(note)};
 }
 
-std::vector<Scene> baseScenes(const Options& options, std::string& note, std::filesystem::path* whittedFile = nullptr) {
+std::vector<Scene> baseScenes(const Options& options, std::string& note,
+                              std::filesystem::path* whittedFile = nullptr) {
   const int w = options.quick ? 64 : 160, h = options.quick ? 48 : 120;
   std::vector<Scene> scenes;
   Scene whitted;
-  if (loadWhitted(w, h, whitted, whittedFile)) scenes.push_back(std::move(whitted));
-  else note = "scenes/whitted.json not found: contact scene only";
+  if (loadWhitted(w, h, whitted, whittedFile))
+    scenes.push_back(std::move(whitted));
+  else
+    note = "scenes/whitted.json not found: contact scene only";
   scenes.push_back(contactScene(w, h));
   return scenes;
 }
@@ -394,7 +408,8 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
       uint64_t coreSize = 0, bad = 0, values = 0;
       for (double offset : kOffsets) {
         Scene scene;
-        if (!fromFile || !loadTranslatedScene(whittedFile, offset, base.image.width, base.image.height, scene))
+        if (!fromFile ||
+            !loadTranslatedScene(whittedFile, offset, base.image.width, base.image.height, scene))
           scene = mapScene(base, 1.0f, glm::vec3(float(offset)));
         const EmbreeIntersector backend(scene);
         const Framebuffer image = renderWith(scene, backend, method.offset);
@@ -402,10 +417,11 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         values += 3 * image.pixels.size();
         const SelfHits self = countSelfHits(scene, backend, method.offset);
         const std::string at = prefix + "offset=" + decade(offset);
-        results.push_back(row("S4", method.name, at + " self-hits", self.hits, self.rays, self.worst,
-                              "first hit on the primitive left; shadow=" + std::to_string(self.shadowHits) +
-                                  " reflection=" + std::to_string(self.reflectionHits) +
-                                  "; worstError = distance / |pError|" + (missing.empty() ? "" : "; " + missing)));
+        results.push_back(row(
+            "S4", method.name, at + " self-hits", self.hits, self.rays, self.worst,
+            "first hit on the primitive left; shadow=" + std::to_string(self.shadowHits) +
+                " reflection=" + std::to_string(self.reflectionHits) +
+                "; worstError = distance / |pError|" + (missing.empty() ? "" : "; " + missing)));
         if (offset == 0) {
           reference = image;
           if (contact) {
@@ -416,27 +432,31 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         }
         if (contact) {
           uint64_t lit = 0;
-          for (size_t i = 0; i < core.size(); ++i) lit += core[i] && !isBlack(image.pixels[i]) ? 1 : 0;
-          results.push_back(row("S4", method.name, at + " contact-core", lit, coreSize, 0,
-                                "contact-shadow core pixel (black with its 8 neighbours at offset 0) lit"));
+          for (size_t i = 0; i < core.size(); ++i)
+            lit += core[i] && !isBlack(image.pixels[i]) ? 1 : 0;
+          results.push_back(
+              row("S4", method.name, at + " contact-core", lit, coreSize, 0,
+                  "contact-shadow core pixel (black with its 8 neighbours at offset 0) lit"));
         }
         double worst = 0;
         const uint64_t differing = differingPixels(reference, image, worst);
-        results.push_back(row("S4", method.name, at + " pixels", differing, image.pixels.size(), worst,
-                              "pixel differs from the untranslated image by more than 2/255; bar 2% up to 1e4; "
-                              "worstError = largest difference"));
+        results.push_back(
+            row("S4", method.name, at + " pixels", differing, image.pixels.size(), worst,
+                "pixel differs from the untranslated image by more than 2/255; bar 2% up to 1e4; "
+                "worstError = largest difference"));
         if (fromFile) {
           // For comparison: the same scene moved in memory, its coordinates arriving as floats on
           // the coarser grid at the offset and not re-centred.
           Scene floats = mapScene(base, 1.0f, glm::vec3(float(offset)));
           const EmbreeIntersector floatBackend(floats);
           double worstFloat = 0;
-          const uint64_t differingFloat =
-              differingPixels(reference, renderWith(floats, floatBackend, method.offset), worstFloat);
-          results.push_back(row("S4", method.name, at + " pixels-float-input", differingFloat, image.pixels.size(),
-                                worstFloat,
-                                "the scene moved in memory as floats, not re-centred: pixels differing from the "
-                                "untranslated image by more than 2/255; worstError = largest difference"));
+          const uint64_t differingFloat = differingPixels(
+              reference, renderWith(floats, floatBackend, method.offset), worstFloat);
+          results.push_back(
+              row("S4", method.name, at + " pixels-float-input", differingFloat,
+                  image.pixels.size(), worstFloat,
+                  "the scene moved in memory as floats, not re-centred: pixels differing from the "
+                  "untranslated image by more than 2/255; worstError = largest difference"));
           continue;
         }
         // The same comparison against the untranslated scene with every coordinate rounded as the
@@ -445,12 +465,13 @@ std::vector<Result> runTranslationInvariance(const Options& options) {
         Scene snapped = mapScene(scene, 1.0f, glm::vec3(-float(offset)));
         const EmbreeIntersector snappedBackend(snapped);
         double worstSnapped = 0;
-        const uint64_t differingSnapped =
-            differingPixels(renderWith(snapped, snappedBackend, method.offset), image, worstSnapped);
-        results.push_back(row("S4", method.name, at + " pixels-same-grid", differingSnapped, image.pixels.size(),
-                              worstSnapped,
-                              "pixel differs by more than 2/255 from the untranslated scene with its coordinates "
-                              "rounded as the move rounds them; worstError = largest difference"));
+        const uint64_t differingSnapped = differingPixels(
+            renderWith(snapped, snappedBackend, method.offset), image, worstSnapped);
+        results.push_back(
+            row("S4", method.name, at + " pixels-same-grid", differingSnapped, image.pixels.size(),
+                worstSnapped,
+                "pixel differs by more than 2/255 from the untranslated scene with its coordinates "
+                "rounded as the move rounds them; worstError = largest difference"));
       }
       results.push_back(row("S4", method.name, prefix + "nan/inf", bad, values, 0,
                             "non-finite channel value in any image"));
@@ -480,8 +501,8 @@ std::vector<Result> runScaleInvariance(const Options& options) {
         values += 3 * image.pixels.size();
         double worst = 0;
         const uint64_t differing = differingPixels(reference, image, worst);
-        results.push_back(row("S12", method.name, prefix + "scale=" + decade(scale) + " pixels", differing,
-                              image.pixels.size(), worst,
+        results.push_back(row("S12", method.name, prefix + "scale=" + decade(scale) + " pixels",
+                              differing, image.pixels.size(), worst,
                               "pixel differs from the unit-scale image by more than 2/255; bar 1%; "
                               "worstError = largest difference" +
                                   (missing.empty() ? std::string() : "; " + missing)));

@@ -110,12 +110,17 @@ struct AnalyticRun {
 };
 
 // The attenuation coefficients (a, b, c) every S10 scene is rendered with.
-const glm::vec3 kAttenuations[] = {{1, 0, 0}, {1, 0.5f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}, {0.5f, 2, 3}, {0, 1e-6f, 1e-12f}};
+const glm::vec3 kAttenuations[] = {{1, 0, 0},        {1, 0.5f, 0}, {0, 0, 1},
+                                   {1, 0.1f, 0.01f}, {0.5f, 2, 3}, {0, 1e-6f, 1e-12f}};
 
-std::string attenuationName(const glm::vec3& abc) { return "abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z); }
+std::string attenuationName(const glm::vec3& abc) {
+  return "abc=" + sci(abc.x) + "," + sci(abc.y) + "," + sci(abc.z);
+}
 
 // k_d·I times f, per channel, in long double.
-L3 diffuseRadiance(LD f) { return L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f; }
+L3 diffuseRadiance(LD f) {
+  return L3(LD(kKd.x) * kIntensity.x, LD(kKd.y) * kIntensity.y, LD(kKd.z) * kIntensity.z) * f;
+}
 
 // Plane y = 0 under a point light at height h, offset sideways by up to h.
 void addPlaneRuns(Rng& rng, int placements, std::vector<AnalyticRun>& runs) {
@@ -124,8 +129,10 @@ void addPlaneRuns(Rng& rng, int placements, std::vector<AnalyticRun>& runs) {
     for (const glm::vec3& abc : kAttenuations) {
       for (int cam = 0; cam < 2; ++cam) {
         const int w = cam == 0 ? 1 : 5;
-        AnalyticRun run{"plane/h=" + sci(h) + "/" + attenuationName(abc) + (cam == 0 ? "/1px" : "/5x5"),
-                        baseScene(w, w), {}};
+        AnalyticRun run{
+            "plane/h=" + sci(h) + "/" + attenuationName(abc) + (cam == 0 ? "/1px" : "/5x5"),
+            baseScene(w, w),
+            {}};
         Plane plane;
         run.scene.planes.push_back(plane);
         for (int p = 0; p < placements; ++p) {
@@ -144,7 +151,8 @@ void addPlaneRuns(Rng& rng, int placements, std::vector<AnalyticRun>& runs) {
           for (int y = 0; y < w; ++y)
             for (int x = 0; x < w; ++x) {
               const Ray ray = camera.ray(x + 0.5, y + 0.5);
-              const L3 o(ray.origin.x, ray.origin.y, ray.origin.z), d(ray.direction.x, ray.direction.y, ray.direction.z);
+              const L3 o(ray.origin.x, ray.origin.y, ray.origin.z),
+                  d(ray.direction.x, ray.direction.y, ray.direction.z);
               const L3 q = o + (-o.y / d.y) * d;
               const L3 toLight = L3(light.position.x, light.position.y, light.position.z) - q;
               const LD dist = std::sqrt(glm::dot(toLight, toLight));
@@ -224,8 +232,9 @@ std::vector<Result> runAnalyticRadiance(const Options& options) {
   const char* names[2] = {"embree", "naive"};
   for (const Row& row : rows)
     for (int b = 0; b < 2; ++b)
-      results.push_back({"S10", names[b], row.parameter, row.failures[b], row.trials[b], row.worst[b],
-                         "pixel off the closed form k_d·I·cosθ·f_att(d) by more than 1e-5 relative"});
+      results.push_back(
+          {"S10", names[b], row.parameter, row.failures[b], row.trials[b], row.worst[b],
+           "pixel off the closed form k_d·I·cosθ·f_att(d) by more than 1e-5 relative"});
   return results;
 }
 
@@ -247,7 +256,8 @@ TriangleMesh displacedSphere(int n, int m) {
     const double theta = std::numbers::pi * i / n;
     for (int j = 0; j < m; ++j) {
       const double phi = 2 * std::numbers::pi * j / m;
-      mesh.positions.push_back(displaced({std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)}));
+      mesh.positions.push_back(displaced(
+          {std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)}));
     }
   }
   mesh.positions.push_back(displaced({0, 0, -1}));
@@ -283,7 +293,8 @@ bool nearEdge(const dvec3& o, const dvec3& d, const dvec3& a, const dvec3& b, co
     const dvec3 p = w[e], q = w[(e + 1) % 3], pq = q - p;
     const double len2 = glm::dot(pq, pq);
     const double s = len2 > 0.0 ? std::clamp(-glm::dot(p, pq) / len2, 0.0, 1.0) : 0.0;
-    if (glm::length(p + s * pq) <= 2.0 * ulp) return true;  // distance from the ray to the edge segment
+    // distance from the ray to the edge segment
+    if (glm::length(p + s * pq) <= 2.0 * ulp) return true;
   }
   return false;
 }
@@ -295,7 +306,9 @@ struct AgreementTally {
   std::vector<std::string> edgeExamples;
 };
 
-dvec3 vertexOf(const TriangleMesh& mesh, uint32_t tri, int k) { return widen(mesh.positions[mesh.triangles[tri][k]]); }
+dvec3 vertexOf(const TriangleMesh& mesh, uint32_t tri, int k) {
+  return widen(mesh.positions[mesh.triangles[tri][k]]);
+}
 
 // The sine of the angle between triangle `tri` and the direction d.
 double sineTo(const TriangleMesh& mesh, uint32_t tri, const dvec3& d) {
@@ -328,7 +341,8 @@ void compareWithNaive(const Intersector& backend, const char* name, const Ray& r
     // either: a ray grazing a ridge within an ULP of its edge may clip the two triangles
     // there or slip past both to a farther surface, and either is a correct rounding.
     const auto near = [&](uint32_t tri) {
-      return nearEdge(od, dd, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1), vertexOf(mesh, tri, 2));
+      return nearEdge(od, dd, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1),
+                      vertexOf(mesh, tri, 2));
     };
     if (!(near(ref.prim) || (found && near(hit.prim)))) {
       ++t.failures;
@@ -337,9 +351,10 @@ void compareWithNaive(const Intersector& backend, const char* name, const Ray& r
     ++t.edge;
     if (t.edgeExamples.size() < 3) {
       char buffer[160];
-      std::snprintf(buffer, sizeof buffer, " [o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g) naive=%u %s=%s]", ray.origin.x,
-                    ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z, ref.prim, name,
-                    found ? std::to_string(hit.prim).c_str() : "miss");
+      std::snprintf(buffer, sizeof buffer,
+                    " [o=(%.9g,%.9g,%.9g) d=(%.9g,%.9g,%.9g) naive=%u %s=%s]", ray.origin.x,
+                    ray.origin.y, ray.origin.z, ray.direction.x, ray.direction.y, ray.direction.z,
+                    ref.prim, name, found ? std::to_string(hit.prim).c_str() : "miss");
       t.edgeExamples.push_back(buffer);
     }
     return;
@@ -349,15 +364,16 @@ void compareWithNaive(const Intersector& backend, const char* name, const Ray& r
   if (!(rel <= 1e-5)) ++t.tDiff, ++t.failures;
 }
 
-void addAgreementRows(const std::string& name, const AgreementTally& t, uint64_t kept, const std::string& counts,
-                      std::vector<Result>& results) {
+void addAgreementRows(const std::string& name, const AgreementTally& t, uint64_t kept,
+                      const std::string& counts, std::vector<Result>& results) {
   results.push_back({"S11", name, "vs-naive/watertight", t.failures, kept, t.worst,
                      "different primitive away from edges, or relative t difference > 1e-5 (" +
                          std::to_string(t.tDiff) + ")" + counts});
   std::string examples;
   for (const std::string& e : t.edgeExamples) examples += e;
-  results.push_back({"S11", name + "/edge", "vs-naive/watertight", t.edge, kept, 0.0,
-                     "different primitive (or a miss) within 2 ULP of an edge, not a failure" + examples});
+  results.push_back(
+      {"S11", name + "/edge", "vs-naive/watertight", t.edge, kept, 0.0,
+       "different primitive (or a miss) within 2 ULP of an edge, not a failure" + examples});
   results.push_back({"S11", name + "/leaks", "vs-naive/watertight", t.leaks, kept, 0.0,
                      "miss of the closed mesh where naive/watertight hits"});
 }
@@ -384,7 +400,8 @@ std::vector<Result> runBackendAgreement(const Options& options) {
   uint64_t kept = 0, grazing = 0, naiveLeaks = 0, naiveEdgeMisses = 0, interiorAimed = 0;
   for (uint64_t i = 0; i < rays; ++i) {
     const uint32_t tri = uint32_t(rng.next() % mesh.triangles.size());
-    const dvec3 target = aimPoint(rng, i % 2 == 0, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1), vertexOf(mesh, tri, 2));
+    const dvec3 target = aimPoint(rng, i % 2 == 0, vertexOf(mesh, tri, 0), vertexOf(mesh, tri, 1),
+                                  vertexOf(mesh, tri, 2));
     const vec3 o = narrow(rng.uniform(3.0, 5.0) * rng.unitVector());
     Ray ray;
     ray.origin = o;
@@ -400,8 +417,10 @@ std::vector<Result> runBackendAgreement(const Options& options) {
       // A ray aimed at an interior point of a closed mesh must hit it. One aimed at an edge may
       // touch the surface only there, where the edge is on the silhouette (its two triangles face
       // opposite ways along the ray): a miss then is no leak, so those are kept apart.
-      if (i % 2 == 0) ++naiveLeaks;
-      else ++naiveEdgeMisses;
+      if (i % 2 == 0)
+        ++naiveLeaks;
+      else
+        ++naiveEdgeMisses;
       continue;
     }
     if (sineTo(mesh, ref.prim, dd) <= minSine) {
@@ -409,18 +428,22 @@ std::vector<Result> runBackendAgreement(const Options& options) {
       continue;
     }
     ++kept;
-    for (int bi = 0; bi < 2; ++bi) compareWithNaive(*backends[bi], names[bi], ray, ref, mesh, tally[bi]);
+    for (int bi = 0; bi < 2; ++bi)
+      compareWithNaive(*backends[bi], names[bi], ray, ref, mesh, tally[bi]);
   }
-  const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) + " rays kept, " +
-                             std::to_string(grazing) + " grazing dropped, " +
-                             std::to_string(naiveLeaks + naiveEdgeMisses) + " naive misses dropped)";
+  const std::string counts = " (" + std::to_string(kept) + " of " + std::to_string(rays) +
+                             " rays kept, " + std::to_string(grazing) + " grazing dropped, " +
+                             std::to_string(naiveLeaks + naiveEdgeMisses) +
+                             " naive misses dropped)";
   for (int bi = 0; bi < 2; ++bi) addAgreementRows(names[bi], tally[bi], kept, counts, results);
-  results.push_back({"S11", "naive/watertight/leaks", "closed-mesh interior-aimed", naiveLeaks, interiorAimed, 0.0,
+  results.push_back({"S11", "naive/watertight/leaks", "closed-mesh interior-aimed", naiveLeaks,
+                     interiorAimed, 0.0,
                      "miss of the closed mesh by a ray aimed at an interior point of a triangle"});
-  results.push_back({"S11", "naive/watertight/edge-misses", "closed-mesh edge-aimed", naiveEdgeMisses,
-                     rays - interiorAimed, 0.0,
-                     "miss by a ray aimed at an edge: the edge can be on the silhouette, where touching nothing "
-                     "else is legitimate; not a failure"});
+  results.push_back(
+      {"S11", "naive/watertight/edge-misses", "closed-mesh edge-aimed", naiveEdgeMisses,
+       rays - interiorAimed, 0.0,
+       "miss by a ray aimed at an edge: the edge can be on the silhouette, where touching nothing "
+       "else is legitimate; not a failure"});
   return results;
 }
 

@@ -3,13 +3,13 @@
 namespace rt::stability {
 
 // Defined in the case files.
-std::vector<Result> runSharedEdges(const Options&);     // S1
-std::vector<Result> runSharedVertices(const Options&);  // S2
-std::vector<Result> runClosedMeshParity(const Options&);  // S3
-std::vector<Result> runFarSpheres(const Options&);      // S5
-std::vector<Result> runFarCylinders(const Options&);    // S6
-std::vector<Result> runGrazingRays(const Options&);     // S7
-std::vector<Result> runFresnelAndTir(const Options&);   // S9
+std::vector<Result> runSharedEdges(const Options&);            // S1
+std::vector<Result> runSharedVertices(const Options&);         // S2
+std::vector<Result> runClosedMeshParity(const Options&);       // S3
+std::vector<Result> runFarSpheres(const Options&);             // S5
+std::vector<Result> runFarCylinders(const Options&);           // S6
+std::vector<Result> runGrazingRays(const Options&);            // S7
+std::vector<Result> runFresnelAndTir(const Options&);          // S9
 std::vector<Result> runTranslationInvariance(const Options&);  // S4
 std::vector<Result> runScaleInvariance(const Options&);        // S12
 std::vector<Result> runDegenerateInput(const Options&);        // S8

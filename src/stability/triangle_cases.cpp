@@ -5,9 +5,9 @@
 // scenes of 4×4 quads on a grid of spacing 8 around (offset, offset, offset). Each quad has a
 // random orientation (normal within 25° of +z), corners (±1 + j, ±1 + j) in its plane with
 // j ∈ [−0.25, 0.25] per coordinate, rounded to float, and is split along its diagonal AC into ABC
-// and ACD. A ray aims at float(A + s·(C − A)), s ∈ [0.1, 0.9], from float(target + L·w), L ∈ [2, 4],
-// w uniform in the 40° cap around the quad's normal; its direction is float(target − origin). The
-// rounded target lies a fraction of an ULP off the edge, so a ray is kept only when its line
+// and ACD. A ray aims at float(A + s·(C − A)), s ∈ [0.1, 0.9], from float(target + L·w), L ∈ [2,
+// 4], w uniform in the 40° cap around the quad's normal; its direction is float(target − origin).
+// The rounded target lies a fraction of an ULP off the edge, so a ray is kept only when its line
 // really crosses the quad: the four outer edges' Plücker products det(P − o, Q − o, d), in long
 // double, share one sign (the quad is convex in projection; every product is of the order of the
 // quad's area, far beyond rounding). A failure is a leak: neither triangle hit (Embree: no hit on
@@ -67,15 +67,14 @@ constexpr int kMergeUlps = 4;  // S3: hits within this many ULPs of t are one cr
 constexpr double kOffsets[] = {0.0, 1e2, 1e4, 1e5};
 constexpr const char* kOffsetNames[] = {"0", "1e2", "1e4", "1e5"};
 
-
-
 struct Frame {
   dvec3 u, v, n;
 };
 
 // A frame whose normal lies within maxTilt (radians) of +z, uniformly in the cap, random twist.
 Frame randomFrame(Rng& rng, double maxTilt) {
-  const double cosTheta = rng.uniform(std::cos(maxTilt), 1.0), sinTheta = std::sqrt(1 - cosTheta * cosTheta);
+  const double cosTheta = rng.uniform(std::cos(maxTilt), 1.0),
+               sinTheta = std::sqrt(1 - cosTheta * cosTheta);
   const double phi = rng.uniform(0, 2 * std::numbers::pi);
   const dvec3 n(sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta);
   const double twist = rng.uniform(0, 2 * std::numbers::pi);
@@ -87,7 +86,8 @@ Frame randomFrame(Rng& rng, double maxTilt) {
 
 // Uniform in the cap of half-angle maxAngle around f.n.
 dvec3 capDirection(Rng& rng, const Frame& f, double maxAngle) {
-  const double cosTheta = rng.uniform(std::cos(maxAngle), 1.0), sinTheta = std::sqrt(1 - cosTheta * cosTheta);
+  const double cosTheta = rng.uniform(std::cos(maxAngle), 1.0),
+               sinTheta = std::sqrt(1 - cosTheta * cosTheta);
   const double phi = rng.uniform(0, 2 * std::numbers::pi);
   return cosTheta * f.n + sinTheta * (std::cos(phi) * f.u + std::sin(phi) * f.v);
 }
@@ -100,7 +100,8 @@ template <class T>
 using V3 = glm::vec<3, T>;
 
 template <class T>
-bool hits(TriangleTest m, const V3<T>& o, const V3<T>& d, const V3<T>& a, const V3<T>& b, const V3<T>& c) {
+bool hits(TriangleTest m, const V3<T>& o, const V3<T>& d, const V3<T>& a, const V3<T>& b,
+          const V3<T>& c) {
   return intersectTriangle<T>(m, o, d, a, b, c, T(0), std::numeric_limits<T>::infinity()).hit;
 }
 
@@ -120,8 +121,10 @@ Scene meshScene(const std::vector<vec3>& positions, const std::vector<glm::uvec3
 
 // Long-double Plücker product of the ray line with the edge p→q: det(p − o, q − o, d).
 long double plucker(const vec3& p, const vec3& q, const vec3& o, const vec3& d) {
-  const long double px = (long double)p.x - o.x, py = (long double)p.y - o.y, pz = (long double)p.z - o.z;
-  const long double qx = (long double)q.x - o.x, qy = (long double)q.y - o.y, qz = (long double)q.z - o.z;
+  const long double px = (long double)p.x - o.x, py = (long double)p.y - o.y,
+                    pz = (long double)p.z - o.z;
+  const long double qx = (long double)q.x - o.x, qy = (long double)q.y - o.y,
+                    qz = (long double)q.z - o.z;
   return px * (qy * d.z - qz * d.y) - py * (qx * d.z - qz * d.x) + pz * (qx * d.y - qy * d.x);
 }
 
@@ -134,7 +137,7 @@ struct QuadLayout {
   uint32_t first[3], second[3];
 };
 constexpr QuadLayout kQuadLayouts[] = {
-    {"", {0, 1, 2}, {0, 2, 3}},                // ABC+ACD: v0 = A in both, the shared edge at v0
+    {"", {0, 1, 2}, {0, 2, 3}},                 // ABC+ACD: v0 = A in both, the shared edge at v0
     {"layout=ABC+CDA ", {0, 1, 2}, {2, 3, 0}},  // v0 = A and C: each v0 is a different end of it
     {"layout=ABC+DAC ", {0, 1, 2}, {3, 0, 2}},  // the shared edge is ACD's v1–v2, opposite its v0
 };
@@ -166,7 +169,8 @@ QuadScene makeQuadScene(Rng& rng, double offset, int raysPerQuad, uint64_t& drop
       const double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
       vec3 q[4];
       for (int k = 0; k < 4; ++k) {
-        const double x = corner[k][0] + rng.uniform(-0.25, 0.25), y = corner[k][1] + rng.uniform(-0.25, 0.25);
+        const double x = corner[k][0] + rng.uniform(-0.25, 0.25),
+                     y = corner[k][1] + rng.uniform(-0.25, 0.25);
         q[k] = narrow(centre + x * f.u + y * f.v);
       }
       for (const vec3& p : q) s.positions.push_back(p);
@@ -204,8 +208,8 @@ std::vector<Result> runSharedEdges(const Options& options) {
   for (size_t oi = 0; oi < std::size(kOffsets); ++oi) {
     // Per layout × method × precision: leaks, double hits.
     constexpr size_t kTests = std::size(kTriangleTests);
-    uint64_t leaks[kLayouts][kTests][2] = {}, doubles[kLayouts][kTests][2] = {}, embreeLeaks[kLayouts][2] = {},
-             trials = 0, dropped = 0;
+    uint64_t leaks[kLayouts][kTests][2] = {}, doubles[kLayouts][kTests][2] = {},
+             embreeLeaks[kLayouts][2] = {}, trials = 0, dropped = 0;
     for (int si = 0; si < scenes; ++si) {
       const QuadScene qs = makeQuadScene(rng, kOffsets[oi], raysPerQuad, dropped);
       trials += [&] {
@@ -216,20 +220,23 @@ std::vector<Result> runSharedEdges(const Options& options) {
       for (size_t li = 0; li < kLayouts; ++li) {
         const QuadLayout& layout = kQuadLayouts[li];
         const Scene scene = meshScene(qs.positions, quadTriangles(qs.rays.size(), layout));
-        const EmbreeIntersector embree[2] = {EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
-                                             EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
+        const EmbreeIntersector embree[2] = {
+            EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
+            EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
         for (size_t qi = 0; qi < qs.rays.size(); ++qi) {
           const vec3* p = &qs.positions[4 * qi];
           const vec3 a1 = p[layout.first[0]], b1 = p[layout.first[1]], c1 = p[layout.first[2]];
           const vec3 a2 = p[layout.second[0]], b2 = p[layout.second[1]], c2 = p[layout.second[2]];
-          const dvec3 a1d = widen(a1), b1d = widen(b1), c1d = widen(c1), a2d = widen(a2), b2d = widen(b2),
-                      c2d = widen(c2);
+          const dvec3 a1d = widen(a1), b1d = widen(b1), c1d = widen(c1), a2d = widen(a2),
+                      b2d = widen(b2), c2d = widen(c2);
           for (const RayF& ray : qs.rays[qi]) {
             const dvec3 od = widen(ray.o), dirD = widen(ray.d);
             for (size_t m = 0; m < kTests; ++m) {
               const TriangleTest test = kTriangleTests[m];
-              const bool f1 = hits<float>(test, ray.o, ray.d, a1, b1, c1), f2 = hits<float>(test, ray.o, ray.d, a2, b2, c2);
-              const bool d1 = hits<double>(test, od, dirD, a1d, b1d, c1d), d2 = hits<double>(test, od, dirD, a2d, b2d, c2d);
+              const bool f1 = hits<float>(test, ray.o, ray.d, a1, b1, c1),
+                         f2 = hits<float>(test, ray.o, ray.d, a2, b2, c2);
+              const bool d1 = hits<double>(test, od, dirD, a1d, b1d, c1d),
+                         d2 = hits<double>(test, od, dirD, a2d, b2d, c2d);
               leaks[li][m][0] += !f1 && !f2;
               doubles[li][m][0] += f1 && f2;
               leaks[li][m][1] += !d1 && !d2;
@@ -238,24 +245,31 @@ std::vector<Result> runSharedEdges(const Options& options) {
             for (int e = 0; e < 2; ++e) {
               Hit hit;
               const bool found = embree[e].intersect(Ray{ray.o, ray.d}, hit);
-              embreeLeaks[li][e] += !(found && hit.kind == ShapeKind::Triangle && hit.prim / 2 == qi);
+              embreeLeaks[li][e] +=
+                  !(found && hit.kind == ShapeKind::Triangle && hit.prim / 2 == qi);
             }
           }
         }
       }
     }
-    const std::string kept = "; " + std::to_string(dropped) + " generated rays not crossing the quad dropped";
+    const std::string kept =
+        "; " + std::to_string(dropped) + " generated rays not crossing the quad dropped";
     for (size_t li = 0; li < kLayouts; ++li) {
-      const std::string parameter = std::string(kQuadLayouts[li].prefix) + "offset=" + kOffsetNames[oi];
+      const std::string parameter =
+          std::string(kQuadLayouts[li].prefix) + "offset=" + kOffsetNames[oi];
       for (size_t m = 0; m < kTests; ++m)
         for (int p = 0; p < 2; ++p) {
-          const std::string name = std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1);
-          results.push_back({"S1", name, parameter, leaks[li][m][p], trials, 0.0, "leak: neither triangle hit" + kept});
+          const std::string name =
+              std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1);
+          results.push_back({"S1", name, parameter, leaks[li][m][p], trials, 0.0,
+                             "leak: neither triangle hit" + kept});
           results.push_back({"S1", name + "/double-hits", parameter, doubles[li][m][p], trials, 0.0,
                              "both triangles hit (not a leak; breaks parity)"});
         }
-      results.push_back({"S1", "embree-default", parameter, embreeLeaks[li][0], trials, 0.0, "leak: no hit on the quad" + kept});
-      results.push_back({"S1", "embree-robust", parameter, embreeLeaks[li][1], trials, 0.0, "leak: no hit on the quad" + kept});
+      results.push_back({"S1", "embree-default", parameter, embreeLeaks[li][0], trials, 0.0,
+                         "leak: no hit on the quad" + kept});
+      results.push_back({"S1", "embree-robust", parameter, embreeLeaks[li][1], trials, 0.0,
+                         "leak: no hit on the quad" + kept});
     }
   }
   return results;
@@ -279,23 +293,27 @@ std::vector<Result> runSharedVertices(const Options& options) {
         std::vector<Frame> frames;
         for (int gy = 0; gy < kGrid; ++gy)
           for (int gx = 0; gx < kGrid; ++gx) {
-            const dvec3 centre = dvec3(kOffsets[oi]) + dvec3((gx - 1.5) * kSpacing, (gy - 1.5) * kSpacing, 0);
+            const dvec3 centre =
+                dvec3(kOffsets[oi]) + dvec3((gx - 1.5) * kSpacing, (gy - 1.5) * kSpacing, 0);
             const Frame f = randomFrame(rng, 20 * std::numbers::pi / 180);
             frames.push_back(f);
-            const dvec3 apex = centre + dvec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            const dvec3 apex = centre + dvec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1),
+                                              rng.uniform(-0.1, 0.1));
             const uint32_t base = uint32_t(positions.size());
             positions.push_back(narrow(apex));
             for (int i = 0; i < n; ++i) {
               const double phi = 2 * std::numbers::pi * (i + rng.uniform(-0.3, 0.3)) / n;
               const double r = rng.uniform(0.8, 1.2), h = rng.uniform(0.3, 0.6);
-              positions.push_back(narrow(apex - h * f.n + r * (std::cos(phi) * f.u + std::sin(phi) * f.v)));
+              positions.push_back(
+                  narrow(apex - h * f.n + r * (std::cos(phi) * f.u + std::sin(phi) * f.v)));
             }
             for (int i = 0; i < n; ++i)
               triangles.push_back({base, base + 1 + uint32_t(i), base + 1 + uint32_t((i + 1) % n)});
           }
         const Scene scene = meshScene(positions, triangles);
-        const EmbreeIntersector embree[2] = {EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
-                                             EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
+        const EmbreeIntersector embree[2] = {
+            EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, false}),
+            EmbreeIntersector(scene, EmbreeOptions{BuildQuality::Medium, true})};
         std::vector<dvec3> positionsD;
         for (const vec3& p : positions) positionsD.push_back(widen(p));
         for (int fan = 0; fan < kGrid * kGrid; ++fan) {
@@ -312,11 +330,13 @@ std::vector<Result> runSharedVertices(const Options& options) {
               bool anyF = false, anyD = false;
               for (int i = 0; i < n && !anyF; ++i) {
                 const glm::uvec3& t = triangles[size_t(fan * n + i)];
-                anyF = hits<float>(kTriangleTests[m], o, d, positions[t.x], positions[t.y], positions[t.z]);
+                anyF = hits<float>(kTriangleTests[m], o, d, positions[t.x], positions[t.y],
+                                   positions[t.z]);
               }
               for (int i = 0; i < n && !anyD; ++i) {
                 const glm::uvec3& t = triangles[size_t(fan * n + i)];
-                anyD = hits<double>(kTriangleTests[m], od, dd, positionsD[t.x], positionsD[t.y], positionsD[t.z]);
+                anyD = hits<double>(kTriangleTests[m], od, dd, positionsD[t.x], positionsD[t.y],
+                                    positionsD[t.z]);
               }
               leaks[m][0] += !anyF;
               leaks[m][1] += !anyD;
@@ -324,20 +344,24 @@ std::vector<Result> runSharedVertices(const Options& options) {
             for (int e = 0; e < 2; ++e) {
               Hit hit;
               const bool found = embree[e].intersect(Ray{o, d}, hit);
-              embreeLeaks[e] += !(found && hit.kind == ShapeKind::Triangle && hit.prim / uint32_t(n) == uint32_t(fan));
+              embreeLeaks[e] += !(found && hit.kind == ShapeKind::Triangle &&
+                                  hit.prim / uint32_t(n) == uint32_t(fan));
             }
           }
         }
       }
-      const std::string exactNote = "; " + std::to_string(exact) + " rays with d = apex - o exactly";
+      const std::string exactNote =
+          "; " + std::to_string(exact) + " rays with d = apex - o exactly";
       for (size_t m = 0; m < kTests; ++m)
         for (int p = 0; p < 2; ++p)
-          results.push_back({"S2", std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1),
-                             parameter, leaks[m][p], trials, 0.0, "leak: no triangle of the fan hit" + exactNote});
-      results.push_back(
-          {"S2", "embree-default", parameter, embreeLeaks[0], trials, 0.0, "leak: no hit on the fan" + exactNote});
-      results.push_back(
-          {"S2", "embree-robust", parameter, embreeLeaks[1], trials, 0.0, "leak: no hit on the fan" + exactNote});
+          results.push_back(
+              {"S2", std::string(triangleTestName(kTriangleTests[m])) + "/" + precisionName(p == 1),
+               parameter, leaks[m][p], trials, 0.0,
+               "leak: no triangle of the fan hit" + exactNote});
+      results.push_back({"S2", "embree-default", parameter, embreeLeaks[0], trials, 0.0,
+                         "leak: no hit on the fan" + exactNote});
+      results.push_back({"S2", "embree-robust", parameter, embreeLeaks[1], trials, 0.0,
+                         "leak: no hit on the fan" + exactNote});
     }
   }
   return results;
@@ -352,8 +376,9 @@ struct Icosphere {
 
 Icosphere makeIcosphere(int subdivisions) {
   const double g = (1 + std::sqrt(5.0)) / 2;
-  std::vector<dvec3> p = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                          {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  std::vector<dvec3> p = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
+                          {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
+                          {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
   for (dvec3& v : p) v = glm::normalize(v);
   std::vector<glm::uvec3> tris = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                   {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -436,8 +461,9 @@ std::vector<Result> runClosedMeshParity(const Options& options) {
         if (methods[m].isDouble) {
           td.clear();
           for (const glm::uvec3& t : sphere.triangles) {
-            const auto h = intersectTriangle<double>(methods[m].test, od, dd, positionsD[t.x], positionsD[t.y],
-                                                     positionsD[t.z], 0.0, std::numeric_limits<double>::infinity());
+            const auto h = intersectTriangle<double>(methods[m].test, od, dd, positionsD[t.x],
+                                                     positionsD[t.y], positionsD[t.z], 0.0,
+                                                     std::numeric_limits<double>::infinity());
             if (h.hit) td.push_back(h.t);
           }
           crossings = countCrossings(td);
@@ -445,8 +471,8 @@ std::vector<Result> runClosedMeshParity(const Options& options) {
           tf.clear();
           for (const glm::uvec3& t : sphere.triangles) {
             const auto h = intersectTriangle<float>(methods[m].test, of, df, sphere.positions[t.x],
-                                                    sphere.positions[t.y], sphere.positions[t.z], 0.0f,
-                                                    std::numeric_limits<float>::infinity());
+                                                    sphere.positions[t.y], sphere.positions[t.z],
+                                                    0.0f, std::numeric_limits<float>::infinity());
             if (h.hit) tf.push_back(h.t);
           }
           crossings = countCrossings(tf);
@@ -456,8 +482,11 @@ std::vector<Result> runClosedMeshParity(const Options& options) {
       }
     }
     for (size_t m = 0; m < methods.size(); ++m)
-      results.push_back({"S3", std::string(triangleTestName(methods[m].test)) + "/" + precisionName(methods[m].isDouble),
-                         "subdiv=" + std::to_string(s), failures[m], uint64_t(rays), double(worst[m]),
+      results.push_back({"S3",
+                         std::string(triangleTestName(methods[m].test)) + "/" +
+                             precisionName(methods[m].isDouble),
+                         "subdiv=" + std::to_string(s), failures[m], uint64_t(rays),
+                         double(worst[m]),
                          "even crossing count (hits merged within " + std::to_string(kMergeUlps) +
                              " ULP of t); worst = most crossings seen"});
   }

@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   int failures = 0;
   for (const fs::path& file : files) {
     std::ifstream in(file, std::ios::binary);
-    const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const std::vector<uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                     std::istreambuf_iterator<char>()};
     const bool mustLoad = file.filename().string().rfind("valid-", 0) == 0;
     const std::string name = file.filename().string();
     try {

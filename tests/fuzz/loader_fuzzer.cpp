@@ -11,7 +11,6 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     rt::fuzz::loadBytes(RT_FUZZ_LOADER, {data, size});
-  } catch (const rt::InputError&) {
-  }
+  } catch (const rt::InputError&) {}
   return 0;
 }

@@ -24,10 +24,13 @@ TEST(SpecialFiles, EndlessDeviceIsRefused) {
 // 100,000 nested arrays in extras (200 KB) overflowed the stack in tinygltf's recursive parse.
 TEST(DeepNesting, GltfExtrasNestedBeyondTheLimitAreRefused) {
   const std::filesystem::path file =
-      std::filesystem::temp_directory_path() / ("rt-deep-nesting-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + ".gltf");
+      std::filesystem::temp_directory_path() /
+      ("rt-deep-nesting-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+       ".gltf");
   {
     std::ofstream out(file);
-    out << R"({"asset":{"version":"2.0"},"extras":)" << std::string(100000, '[') << std::string(100000, ']') << "}";
+    out << R"({"asset":{"version":"2.0"},"extras":)" << std::string(100000, '[')
+        << std::string(100000, ']') << "}";
   }
   std::vector<std::string> warnings;
   EXPECT_THROW(rt::loadGltf(file, warnings), rt::InputError);

@@ -55,11 +55,13 @@ inline Offer offerPlane(const Scene& scene, uint32_t index, float t, ShadowAccum
 
 // Planes first, per shadow ray: true when an opaque one settles it without the traversal.
 // `tests`, when given, counts the planes tested.
-inline bool planesBlock(const Scene& scene, const Ray& ray, ShadowAccumulator& crossings, uint64_t* tests = nullptr) {
+inline bool planesBlock(const Scene& scene, const Ray& ray, ShadowAccumulator& crossings,
+                        uint64_t* tests = nullptr) {
   for (size_t i = 0; i < scene.planes.size(); ++i) {
     if (tests) ++*tests;
     const double t = intersectPlane(scene.planes[i], ray.origin, ray.direction, ray.tMax);
-    if (t > 0.0 && offerPlane(scene, uint32_t(i), float(t), crossings) == Offer::Blocks) return true;
+    if (t > 0.0 && offerPlane(scene, uint32_t(i), float(t), crossings) == Offer::Blocks)
+      return true;
   }
   return false;
 }
@@ -76,8 +78,9 @@ Offer offerAnalytic(const Scene& scene, const Shape& shape, uint32_t prim, uint3
 
 // Triangle `prim` of `mesh` at barycentrics (u, v), counted under `objectId` (the mesh's, or its
 // placement's) and `placement` (trianglePlacement).
-inline Offer offerTriangle(const Scene& scene, const TriangleMesh& mesh, uint32_t prim, float u, float v,
-                           uint32_t objectId, uint32_t placement, float t, ShadowAccumulator& crossings) {
+inline Offer offerTriangle(const Scene& scene, const TriangleMesh& mesh, uint32_t prim, float u,
+                           float v, uint32_t objectId, uint32_t placement, float t,
+                           ShadowAccumulator& crossings) {
   if (!acceptsHit(scene, mesh, prim, u, v)) return Offer::Ignored;
   if (!scene.materials[mesh.material].translucent()) return Offer::Blocks;
   crossings.add(objectId, prim, placement, t, transmitAt(scene, mesh, prim, u, v));

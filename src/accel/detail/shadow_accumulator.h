@@ -15,7 +15,8 @@
 
 namespace rt {
 
-// The `root` of a triangle crossing: the baked mesh's index, or the instance's with the top bit set.
+// The `root` of a triangle crossing: the baked mesh's index, or the instance's with the top bit
+// set.
 inline uint32_t trianglePlacement(uint32_t mesh, uint32_t instance) {
   return instance == kNoInstance ? mesh : (0x80000000u | instance);
 }
@@ -44,8 +45,9 @@ class ShadowAccumulator {
   Color product() {
     if (count_ == 0) return Color(1.0f);  // the common case: nothing translucent crossed
     if (count_ == 1) return inline_[0].transmit;
-    const std::span<Crossing> all = spill_.empty() ? std::span<Crossing>(inline_.data(), size_t(count_))
-                                                   : std::span<Crossing>(spill_);
+    const std::span<Crossing> all = spill_.empty()
+                                        ? std::span<Crossing>(inline_.data(), size_t(count_))
+                                        : std::span<Crossing>(spill_);
     std::sort(all.begin(), all.end(), [](const Crossing& a, const Crossing& b) {
       if (a.objectId != b.objectId) return a.objectId < b.objectId;
       if (a.t != b.t) return a.t < b.t;
@@ -73,7 +75,8 @@ class ShadowAccumulator {
     if (a.objectId != b.objectId) return false;
     if (a.prim == b.prim && a.root == b.root) return true;
     constexpr float kUlps = 4.0f;
-    return std::abs(b.t - a.t) <= kUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a.t), std::abs(b.t));
+    return std::abs(b.t - a.t) <=
+           kUlps * std::numeric_limits<float>::epsilon() * std::max(std::abs(a.t), std::abs(b.t));
   }
 
   std::array<Crossing, kInlineCapacity> inline_;

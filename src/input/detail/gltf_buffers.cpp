@@ -16,9 +16,10 @@ namespace {
 // An accessor without a bufferView (zeros, maybe sparse) has no bytes to bound its count.
 constexpr size_t kMaxUnbackedCount = size_t(1) << 24;
 
-const std::vector<int> kFloatAndQuantized = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
-                                             TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+const std::vector<int> kFloatAndQuantized = {
+    TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+    TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
 
 int componentSize(int type) {
   switch (type) {
@@ -102,8 +103,10 @@ double decodeAs(const unsigned char* p, bool normalized) {
 // Component k of element i: out holds n scalars per element, or one dvec3 (n = 3).
 template <class Out>
 void put(Out* out, size_t i, size_t k, size_t n, double v) {
-  if constexpr (std::is_same_v<Out, glm::dvec3>) out[i][int(k)] = v;
-  else out[i * n + k] = Out(v);
+  if constexpr (std::is_same_v<Out, glm::dvec3>)
+    out[i][int(k)] = v;
+  else
+    out[i * n + k] = Out(v);
 }
 template <class Out>
 constexpr size_t slotsPerElement(size_t n) {
@@ -113,34 +116,44 @@ constexpr size_t slotsPerElement(size_t n) {
 // count elements of n components, `stride` bytes apart from `data`, decoded into out: decode()
 // with its switch taken once per accessor instead of once per component.
 template <class Raw, class Out>
-void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n, bool normalized, Out* out) {
+void decodeRun(const unsigned char* data, size_t stride, size_t count, size_t n, bool normalized,
+               Out* out) {
   for (size_t i = 0; i < count; ++i)
-    for (size_t k = 0; k < n; ++k) put(out, i, k, n, decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
+    for (size_t k = 0; k < n; ++k)
+      put(out, i, k, n, decodeAs<Raw>(data + i * stride + k * sizeof(Raw), normalized));
 }
 
 // Only the component types a reader of Out permits (permittedAccessor has checked them) are
 // decoded into it: indices (uint32_t) are unsigned 8-, 16- or 32-bit integers; attributes (double,
 // dvec3) floats or 8- and 16-bit integers. No reader permits INT.
 template <class Out>
-void decodeAll(const ByteRange& r, size_t count, size_t n, int componentType, bool normalized, Out* out) {
+void decodeAll(const ByteRange& r, size_t count, size_t n, int componentType, bool normalized,
+               Out* out) {
   if constexpr (std::is_same_v<Out, uint32_t>) {
     switch (componentType) {
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
       default: return decodeRun<uint32_t>(r.data, r.stride, count, n, false, out);  // UNSIGNED_INT
     }
   } else {
     switch (componentType) {
-      case TINYGLTF_COMPONENT_TYPE_BYTE: return decodeRun<int8_t>(r.data, r.stride, count, n, normalized, out);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
-      case TINYGLTF_COMPONENT_TYPE_SHORT: return decodeRun<int16_t>(r.data, r.stride, count, n, normalized, out);
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_BYTE:
+        return decodeRun<int8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        return decodeRun<uint8_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_SHORT:
+        return decodeRun<int16_t>(r.data, r.stride, count, n, normalized, out);
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        return decodeRun<uint16_t>(r.data, r.stride, count, n, normalized, out);
       default: return decodeRun<float>(r.data, r.stride, count, n, false, out);  // FLOAT
     }
   }
 }
 
-const tinygltf::Accessor& existingAccessor(const Context& c, int index, const std::string& referrer) {
+const tinygltf::Accessor& existingAccessor(const Context& c, int index,
+                                           const std::string& referrer) {
   if (index < 0 || size_t(index) >= c.model.accessors.size())
     c.fail(referrer, "accessor " + std::to_string(index) + " does not exist (" +
                          std::to_string(c.model.accessors.size()) + " accessors)");
@@ -148,32 +161,38 @@ const tinygltf::Accessor& existingAccessor(const Context& c, int index, const st
 }
 
 // Accessor `index`, of a type and component type the referrer permits.
-const tinygltf::Accessor& permittedAccessor(const Context& c, int index, const std::string& referrer,
-                                            const std::vector<int>& types, const std::vector<int>& allowed) {
+const tinygltf::Accessor& permittedAccessor(const Context& c, int index,
+                                            const std::string& referrer,
+                                            const std::vector<int>& types,
+                                            const std::vector<int>& allowed) {
   const tinygltf::Accessor& a = existingAccessor(c, index, referrer);
   const std::string path = idx("accessors", size_t(index));
   if (std::find(types.begin(), types.end(), a.type) == types.end())
     c.fail(path, "type " + std::to_string(a.type) + " not allowed for " + referrer);
   if (std::find(allowed.begin(), allowed.end(), a.componentType) == allowed.end())
-    c.fail(path, "componentType " + std::to_string(a.componentType) + " not allowed for " + referrer);
+    c.fail(path,
+           "componentType " + std::to_string(a.componentType) + " not allowed for " + referrer);
   if (a.normalized && (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
-                       a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT || a.componentType == TINYGLTF_COMPONENT_TYPE_INT))
+                       a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT ||
+                       a.componentType == TINYGLTF_COMPONENT_TYPE_INT))
     c.fail(path, "normalized is only allowed for 8- and 16-bit components");
   return a;
 }
 
 // The elements of an accessor with a bufferView: n components of `size` bytes each.
 template <class Out>
-std::vector<Out> readBacked(const Context& c, const tinygltf::Accessor& a, const std::string& path, size_t n,
-                            size_t size) {
+std::vector<Out> readBacked(const Context& c, const tinygltf::Accessor& a, const std::string& path,
+                            size_t n, size_t size) {
   const auto& m = c.model;
   const size_t elementSize = n * size;
   const auto viewIndex = size_t(a.bufferView);
   // The spec aligns each component to its size, in the view and in the buffer.
   if (a.byteOffset % size != 0)
-    c.fail(path + ".byteOffset", std::to_string(a.byteOffset) + " is not a multiple of the component size " +
+    c.fail(path + ".byteOffset", std::to_string(a.byteOffset) +
+                                     " is not a multiple of the component size " +
                                      std::to_string(size));
-  if (viewIndex < m.bufferViews.size() && (m.bufferViews[viewIndex].byteOffset + a.byteOffset) % size != 0)
+  if (viewIndex < m.bufferViews.size() &&
+      (m.bufferViews[viewIndex].byteOffset + a.byteOffset) % size != 0)
     c.fail(path, "bufferViews[" + std::to_string(viewIndex) + "].byteOffset + byteOffset = " +
                      std::to_string(m.bufferViews[viewIndex].byteOffset + a.byteOffset) +
                      " is not a multiple of the component size " + std::to_string(size));
@@ -181,9 +200,11 @@ std::vector<Out> readBacked(const Context& c, const tinygltf::Accessor& a, const
   if (viewIndex < m.bufferViews.size() && m.bufferViews[viewIndex].byteStride != 0) {
     stride = m.bufferViews[viewIndex].byteStride;
     if (stride % size != 0 || stride < elementSize)
-      c.fail(idx("bufferViews", viewIndex), "byteStride " + std::to_string(stride) + " does not suit " + path);
+      c.fail(idx("bufferViews", viewIndex),
+             "byteStride " + std::to_string(stride) + " does not suit " + path);
   }
-  const ByteRange r = checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
+  const ByteRange r =
+      checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
   std::vector<Out> out(a.count * slotsPerElement<Out>(n));
   decodeAll(r, a.count, n, a.componentType, a.normalized, out.data());
   return out;
@@ -192,44 +213,54 @@ std::vector<Out> readBacked(const Context& c, const tinygltf::Accessor& a, const
 // The zeros of an accessor without a bufferView, bounded in elements and in values: 2^24 MAT4
 // zeros would be 2 GiB of doubles.
 template <class Out>
-std::vector<Out> unbackedZeros(const Context& c, const tinygltf::Accessor& a, const std::string& path, size_t n) {
+std::vector<Out> unbackedZeros(const Context& c, const tinygltf::Accessor& a,
+                               const std::string& path, size_t n) {
   if (a.count > kMaxUnbackedCount || a.count * n > 3 * kMaxUnbackedCount)
     c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " +
-                     std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount : 3 * kMaxUnbackedCount / n));
+                     std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount
+                                                                : 3 * kMaxUnbackedCount / n));
   return std::vector<Out>(a.count * slotsPerElement<Out>(n), Out(0));
 }
 
 // Overwrites the elements a sparse accessor names with its values.
 template <class Out>
-void applySparse(const Context& c, const tinygltf::Accessor& a, const std::string& path, size_t n, size_t size,
-                 Out* out) {
+void applySparse(const Context& c, const tinygltf::Accessor& a, const std::string& path, size_t n,
+                 size_t size, Out* out) {
   const std::string sp = path + ".sparse";
   if (a.sparse.count < 1 || size_t(a.sparse.count) > a.count)
-    c.fail(sp, "count " + std::to_string(a.sparse.count) + " not in [1, " + std::to_string(a.count) + "]");
+    c.fail(sp, "count " + std::to_string(a.sparse.count) + " not in [1, " +
+                   std::to_string(a.count) + "]");
   const auto count = size_t(a.sparse.count);
   const int it = a.sparse.indices.componentType;
   if (it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
       it != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
-    c.fail(sp + ".indices", "componentType " + std::to_string(it) + " is not an unsigned integer type");
-  if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) c.fail(sp, "negative byteOffset");
+    c.fail(sp + ".indices",
+           "componentType " + std::to_string(it) + " is not an unsigned integer type");
+  if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0)
+    c.fail(sp, "negative byteOffset");
   const size_t isize = size_t(componentSize(it));
   if (size_t(a.sparse.indices.byteOffset) % isize != 0)
     c.fail(sp + ".indices.byteOffset", std::to_string(a.sparse.indices.byteOffset) +
-                                           " is not a multiple of the component size " + std::to_string(isize));
+                                           " is not a multiple of the component size " +
+                                           std::to_string(isize));
   if (size_t(a.sparse.values.byteOffset) % size != 0)
     c.fail(sp + ".values.byteOffset", std::to_string(a.sparse.values.byteOffset) +
-                                          " is not a multiple of the component size " + std::to_string(size));
+                                          " is not a multiple of the component size " +
+                                          std::to_string(size));
   const size_t elementSize = n * size;
-  const ByteRange ir = checkedRange(c, sp + ".indices", a.sparse.indices.bufferView, size_t(a.sparse.indices.byteOffset),
-                                    count, isize, isize);
-  const ByteRange vr = checkedRange(c, sp + ".values", a.sparse.values.bufferView, size_t(a.sparse.values.byteOffset),
-                                    count, elementSize, elementSize);
+  const ByteRange ir = checkedRange(c, sp + ".indices", a.sparse.indices.bufferView,
+                                    size_t(a.sparse.indices.byteOffset), count, isize, isize);
+  const ByteRange vr =
+      checkedRange(c, sp + ".values", a.sparse.values.bufferView,
+                   size_t(a.sparse.values.byteOffset), count, elementSize, elementSize);
   for (size_t s = 0; s < count; ++s) {
     const auto target = size_t(decode(ir.data + s * isize, it, false));
     if (target >= a.count)
-      c.fail(sp + ".indices", "index " + std::to_string(target) + " out of range (count " + std::to_string(a.count) + ")");
+      c.fail(sp + ".indices", "index " + std::to_string(target) + " out of range (count " +
+                                  std::to_string(a.count) + ")");
     for (size_t k = 0; k < n; ++k)
-      put(out, target, k, n, decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized));
+      put(out, target, k, n,
+          decode(vr.data + s * elementSize + k * size, a.componentType, a.normalized));
   }
 }
 
@@ -241,20 +272,22 @@ void checkPerVertex(const Context& c, int accessor, const std::string& path, siz
 
 void readNormals(const Context& c, int accessor, const std::string& path, Geometry& g) {
   checkPerVertex(c, accessor, path, g.positions.size());
-  g.normals = readAccessor<glm::dvec3>(c, accessor, path, {TINYGLTF_TYPE_VEC3},
-                                       {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
-                                        TINYGLTF_COMPONENT_TYPE_SHORT});
+  g.normals = readAccessor<glm::dvec3>(
+      c, accessor, path, {TINYGLTF_TYPE_VEC3},
+      {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
   for (const glm::dvec3& n : g.normals)
     if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) g.badNormals = true;
 }
 
 // COLOR_0's RGB (its alpha ignored); none, with a warning, when any is negative or non-finite.
-std::vector<Color> readColors(const Context& c, int accessor, const std::string& path, size_t vertexCount) {
+std::vector<Color> readColors(const Context& c, int accessor, const std::string& path,
+                              size_t vertexCount) {
   checkPerVertex(c, accessor, path, vertexCount);
   const int type = c.model.accessors[size_t(accessor)].type;
   const std::vector<double> v =
       readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4},
-                   {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
+                   {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
   const size_t n = type == TINYGLTF_TYPE_VEC4 ? 4 : 3;
   std::vector<Color> colors(vertexCount);
   bool bad = false;
@@ -274,9 +307,11 @@ std::vector<Color> readColors(const Context& c, int accessor, const std::string&
 }
 
 // A TEXCOORD_n set, with non-finite (or beyond ±1e30) coordinates replaced by 0 and a warning.
-std::vector<glm::vec2> readTexcoords(const Context& c, int accessor, const std::string& path, size_t vertexCount) {
+std::vector<glm::vec2> readTexcoords(const Context& c, int accessor, const std::string& path,
+                                     size_t vertexCount) {
   checkPerVertex(c, accessor, path, vertexCount);
-  const std::vector<double> v = readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC2}, kFloatAndQuantized);
+  const std::vector<double> v =
+      readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC2}, kFloatAndQuantized);
   std::vector<glm::vec2> out(vertexCount);
   bool bad = false;
   for (size_t i = 0; i < vertexCount; ++i) {
@@ -292,8 +327,8 @@ std::vector<glm::vec2> readTexcoords(const Context& c, int accessor, const std::
 }
 
 // The vertex sequence the mode assembles: the indices, each checked, or 0, 1, 2, ... without.
-std::vector<uint32_t> vertexSequence(const Context& c, const tinygltf::Primitive& prim, const std::string& path,
-                                     size_t vertexCount) {
+std::vector<uint32_t> vertexSequence(const Context& c, const tinygltf::Primitive& prim,
+                                     const std::string& path, size_t vertexCount) {
   std::vector<uint32_t> seq;
   if (prim.indices < 0) {
     seq.resize(vertexCount);
@@ -301,14 +336,16 @@ std::vector<uint32_t> vertexSequence(const Context& c, const tinygltf::Primitive
     return seq;
   }
   const std::string ip = path + ".indices";
-  seq = readAccessor<uint32_t>(c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
-                               {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
-  if (c.model.accessors[size_t(prim.indices)].normalized) c.fail(idx("accessors", size_t(prim.indices)), "indices must not be normalized");
+  seq = readAccessor<uint32_t>(
+      c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
+      {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+       TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
+  if (c.model.accessors[size_t(prim.indices)].normalized)
+    c.fail(idx("accessors", size_t(prim.indices)), "indices must not be normalized");
   for (size_t i = 0; i < seq.size(); ++i)
     if (seq[i] >= vertexCount)
-      c.fail(ip, "index " + std::to_string(seq[i]) + " at " + std::to_string(i) + " out of range (" +
-                     std::to_string(vertexCount) + " vertices)");
+      c.fail(ip, "index " + std::to_string(seq[i]) + " at " + std::to_string(i) +
+                     " out of range (" + std::to_string(vertexCount) + " vertices)");
   return seq;
 }
 
@@ -318,21 +355,24 @@ std::vector<glm::uvec3> assembleTriangles(const std::vector<uint32_t>& seq, int 
   const int mode = primMode < 0 ? TINYGLTF_MODE_TRIANGLES : primMode;
   if (mode == TINYGLTF_MODE_TRIANGLES) {
     triangles.reserve(seq.size() / 3);
-    for (size_t i = 0; i + 2 < seq.size(); i += 3) triangles.emplace_back(seq[i], seq[i + 1], seq[i + 2]);
+    for (size_t i = 0; i + 2 < seq.size(); i += 3)
+      triangles.emplace_back(seq[i], seq[i + 1], seq[i + 2]);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     // Spec: triangle i is {v_i, v_(i+1+i%2), v_(i+2−i%2)}: every other one reversed, one winding.
-    for (size_t i = 0; i + 2 < seq.size(); ++i) triangles.emplace_back(seq[i], seq[i + 1 + i % 2], seq[i + 2 - i % 2]);
+    for (size_t i = 0; i + 2 < seq.size(); ++i)
+      triangles.emplace_back(seq[i], seq[i + 1 + i % 2], seq[i + 2 - i % 2]);
   } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
     // Spec: triangle i is {v_(i+1), v_(i+2), v_0}.
-    for (size_t i = 0; i + 2 < seq.size(); ++i) triangles.emplace_back(seq[i + 1], seq[i + 2], seq[0]);
+    for (size_t i = 0; i + 2 < seq.size(); ++i)
+      triangles.emplace_back(seq[i + 1], seq[i + 2], seq[0]);
   }
   return triangles;
 }
 
 }  // namespace
 
-ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex, size_t offset, size_t count,
-                       size_t elementSize, size_t stride) {
+ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex, size_t offset,
+                       size_t count, size_t elementSize, size_t stride) {
   const auto& m = c.model;
   if (viewIndex < 0 || size_t(viewIndex) >= m.bufferViews.size())
     c.fail(path, "bufferView " + std::to_string(viewIndex) + " does not exist (" +
@@ -343,9 +383,10 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
     c.fail(viewPath, "buffer " + std::to_string(view.buffer) + " does not exist");
   const size_t bufferSize = m.buffers[size_t(view.buffer)].data.size();
   if (view.byteOffset > bufferSize || view.byteLength > bufferSize - view.byteOffset)
-    c.fail(viewPath, "bytes [" + std::to_string(view.byteOffset) + ", +" + std::to_string(view.byteLength) +
-                         ") run past the end of buffer " + std::to_string(view.buffer) + " (" +
-                         std::to_string(bufferSize) + " bytes)");
+    c.fail(viewPath, "bytes [" + std::to_string(view.byteOffset) + ", +" +
+                         std::to_string(view.byteLength) + ") run past the end of buffer " +
+                         std::to_string(view.buffer) + " (" + std::to_string(bufferSize) +
+                         " bytes)");
   if (count > 0) {
     // offset + (count − 1)·stride + elementSize ≤ byteLength, without overflow.
     const size_t length = view.byteLength;
@@ -355,29 +396,33 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
       fits = stride == 0 || (count - 1) <= room / stride;
     }
     if (!fits)
-      c.fail(path, std::to_string(count) + " elements of " + std::to_string(elementSize) + " bytes, stride " +
-                       std::to_string(stride) + ", from byte " + std::to_string(offset) + " run past the end of " +
-                       viewPath + " (" + std::to_string(length) + " bytes)");
+      c.fail(path, std::to_string(count) + " elements of " + std::to_string(elementSize) +
+                       " bytes, stride " + std::to_string(stride) + ", from byte " +
+                       std::to_string(offset) + " run past the end of " + viewPath + " (" +
+                       std::to_string(length) + " bytes)");
   }
   return {m.buffers[size_t(view.buffer)].data.data() + view.byteOffset + offset, stride};
 }
 
 template <class Out>
-std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer, const std::vector<int>& types,
-                              const std::vector<int>& allowed) {
+std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer,
+                              const std::vector<int>& types, const std::vector<int>& allowed) {
   const tinygltf::Accessor& a = permittedAccessor(c, index, referrer, types, allowed);
   const std::string path = idx("accessors", size_t(index));
   const size_t n = size_t(componentCount(a.type));
-  if (std::is_same_v<Out, glm::dvec3> && n != 3) throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
+  if (std::is_same_v<Out, glm::dvec3> && n != 3)
+    throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
   const size_t size = size_t(componentSize(a.componentType));
-  std::vector<Out> out = a.bufferView >= 0 ? readBacked<Out>(c, a, path, n, size) : unbackedZeros<Out>(c, a, path, n);
+  std::vector<Out> out =
+      a.bufferView >= 0 ? readBacked<Out>(c, a, path, n, size) : unbackedZeros<Out>(c, a, path, n);
   if (a.sparse.isSparse) applySparse(c, a, path, n, size, out.data());
   return out;
 }
 
-// EXT_mesh_gpu_instancing's attributes (gltf_nodes.cpp); the other element types are read here only.
-template std::vector<double> readAccessor<double>(const Context&, int, const std::string&, const std::vector<int>&,
-                                                  const std::vector<int>&);
+// EXT_mesh_gpu_instancing's attributes (gltf_nodes.cpp); the other element types are read here
+// only.
+template std::vector<double> readAccessor<double>(const Context&, int, const std::string&,
+                                                  const std::vector<int>&, const std::vector<int>&);
 
 Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   const tinygltf::Primitive& prim = c.model.meshes[meshIndex].primitives[primIndex];
@@ -386,7 +431,8 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   const auto pos = prim.attributes.find("POSITION");
   if (pos == prim.attributes.end()) c.fail(path + ".attributes", "no POSITION");
   const std::string posPath = path + ".attributes.POSITION";
-  g.positions = readAccessor<glm::dvec3>(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
+  g.positions =
+      readAccessor<glm::dvec3>(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
   if (g.positions.size() > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
   const size_t vertexCount = g.positions.size();
 

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include <glm/mat4x4.hpp>
 #include <tiny_gltf.h>
+#include <glm/mat4x4.hpp>
 
 #include "input_error.h"
 
@@ -16,7 +16,9 @@ namespace rt::gltf {
 inline constexpr size_t kMaxPlacements = size_t(1) << 20;
 
 // A glTF path element: "nodes[3]".
-inline std::string idx(const char* array, size_t i) { return std::string(array) + "[" + std::to_string(i) + "]"; }
+inline std::string idx(const char* array, size_t i) {
+  return std::string(array) + "[" + std::to_string(i) + "]";
+}
 
 // The parsed model, and where its errors and warnings go, each prefixed with the file's name.
 struct Context {

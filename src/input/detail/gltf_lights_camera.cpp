@@ -17,7 +17,8 @@
 namespace rt::gltf {
 namespace {
 
-// The shader's diffuse term lacks Lambert's 1/π: with it here, a white surface under E lux shows E/π cd/m².
+// The shader's diffuse term lacks Lambert's 1/π: with it here, a white surface under E lux shows
+// E/π cd/m².
 constexpr float kLightScale = 1.0f / std::numbers::pi_v<float>;
 
 // The camera `choice` names: the first of that name, else the index it spells.
@@ -26,12 +27,13 @@ size_t chosenCamera(const Context& c, const std::string& choice) {
   for (size_t i = 0; i < cameras.size(); ++i)
     if (cameras[i].name == choice) return i;
   size_t used = 0;
-  const bool numeric =
-      !choice.empty() && std::all_of(choice.begin(), choice.end(), [](char ch) { return ch >= '0' && ch <= '9'; });
+  const bool numeric = !choice.empty() && std::all_of(choice.begin(), choice.end(), [](char ch) {
+    return ch >= '0' && ch <= '9';
+  });
   if (numeric && choice.size() < 10) used = std::stoul(choice);
   if (!numeric || used >= cameras.size())
-    throw InputError(c.file + ": no camera named or numbered \"" + choice + "\" (" + std::to_string(cameras.size()) +
-                     " cameras)");
+    throw InputError(c.file + ": no camera named or numbered \"" + choice + "\" (" +
+                     std::to_string(cameras.size()) + " cameras)");
   return used;
 }
 
@@ -39,7 +41,8 @@ size_t chosenCamera(const Context& c, const std::string& choice) {
 glm::vec3 lightDirection(const Context& c, const Placement& p, const char* kind) {
   const glm::dvec3 d = glm::dmat3(p.world) * glm::dvec3(0, 0, -1);
   const double length = glm::length(d);
-  if (!(length > 0.0)) c.fail(idx("nodes", p.node), std::string("degenerate transform for a ") + kind + " light");
+  if (!(length > 0.0))
+    c.fail(idx("nodes", p.node), std::string("degenerate transform for a ") + kind + " light");
   return glm::vec3(d / length);
 }
 
@@ -53,13 +56,15 @@ void addLight(const Context& c, const Placement& p, int li, Scene& scene) {
     return;
   }
   const std::string lightPath = "KHR_lights_punctual.lights[" + std::to_string(li) + "]";
-  if (gl.type != "point" && gl.type != "spot") c.fail(lightPath + ".type", "unknown type \"" + gl.type + "\"");
+  if (gl.type != "point" && gl.type != "spot")
+    c.fail(lightPath + ".type", "unknown type \"" + gl.type + "\"");
   PointLight light;
   light.position = glm::vec3(p.world[3]);
   light.intensity = color;
   light.attenuation = {0, 0, 1};  // the inverse square, not clamped near the light
   light.clampNear = false;
-  if (!std::isfinite(gl.range) || gl.range < 0.0) c.fail(lightPath + ".range", "must be a positive number");
+  if (!std::isfinite(gl.range) || gl.range < 0.0)
+    c.fail(lightPath + ".range", "must be a positive number");
   light.range = float(gl.range);  // 0: tinygltf's "absent"
   if (gl.type == "point") {
     scene.lights.push_back(light);
@@ -67,7 +72,8 @@ void addLight(const Context& c, const Placement& p, int li, Scene& scene) {
   }
   const double inner = gl.spot.innerConeAngle, outer = gl.spot.outerConeAngle;
   if (!(inner >= 0.0 && inner < outer && outer <= std::numbers::pi / 2))
-    c.fail(lightPath + ".spot", "cone angles must satisfy 0 <= innerConeAngle < outerConeAngle <= π/2");
+    c.fail(lightPath + ".spot",
+           "cone angles must satisfy 0 <= innerConeAngle < outerConeAngle <= π/2");
   SpotLight spot;
   spot.point = light;
   spot.direction = lightDirection(c, p, "spot");
@@ -86,7 +92,8 @@ void setUpNodeCamera(const Context& c, const Placement& p, Scene& scene) {
   const glm::dvec3 eye(w[3]);
   glm::dvec3 forward = glm::dmat3(w) * glm::dvec3(0, 0, -1);
   glm::dvec3 up = glm::dmat3(w) * glm::dvec3(0, 1, 0);
-  if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0) || !(glm::length(glm::cross(forward, up)) > 0.0))
+  if (!(glm::length(forward) > 0.0) || !(glm::length(up) > 0.0) ||
+      !(glm::length(glm::cross(forward, up)) > 0.0))
     c.fail(idx("nodes", p.node), "degenerate transform for a camera");
   forward = glm::normalize(forward);
   scene.camera.from = glm::vec3(eye);
@@ -94,14 +101,17 @@ void setUpNodeCamera(const Context& c, const Placement& p, Scene& scene) {
   scene.camera.up = glm::vec3(glm::normalize(up));
   if (gc.type == "orthographic") {
     const double xmag = gc.orthographic.xmag, ymag = gc.orthographic.ymag;
-    if (!(std::isfinite(xmag) && xmag != 0.0)) c.fail(cp + ".orthographic.xmag", "must be a non-zero number");
-    if (!(std::isfinite(ymag) && ymag != 0.0)) c.fail(cp + ".orthographic.ymag", "must be a non-zero number");
+    if (!(std::isfinite(xmag) && xmag != 0.0))
+      c.fail(cp + ".orthographic.xmag", "must be a non-zero number");
+    if (!(std::isfinite(ymag) && ymag != 0.0))
+      c.fail(cp + ".orthographic.ymag", "must be a non-zero number");
     scene.camera.projection = Projection::Orthographic;
     scene.camera.orthoHeight = float(2.0 * std::abs(ymag));  // the view spans ±ymag, ±xmag
     scene.image.height = std::clamp(int(std::lround(640.0 * std::abs(ymag / xmag))), 1, 16384);
   } else {
     const double yfov = gc.perspective.yfov;
-    if (!(yfov > 0.0 && yfov < std::numbers::pi)) c.fail(cp + ".perspective.yfov", "must be in (0, π)");
+    if (!(yfov > 0.0 && yfov < std::numbers::pi))
+      c.fail(cp + ".perspective.yfov", "must be in (0, π)");
     scene.camera.fovY = float(yfov * 180.0 / std::numbers::pi);
     const double aspect = gc.perspective.aspectRatio;
     if (std::isfinite(aspect) && aspect > 0.0)
@@ -152,7 +162,9 @@ const Placement* placedCamera(const Context& c, const std::vector<Placement>& pl
       c.fail(idx("nodes", p.node) + ".camera", "camera " + std::to_string(ci) + " does not exist");
     if (!chosen || size_t(ci) == *chosen) return &p;
   }
-  if (chosen) throw InputError(c.file + ": " + idx("cameras", *chosen) + ": no node of the scene places this camera");
+  if (chosen)
+    throw InputError(c.file + ": " + idx("cameras", *chosen) +
+                     ": no node of the scene places this camera");
   return nullptr;
 }
 
@@ -165,7 +177,8 @@ void addLights(const Context& c, const std::vector<Placement>& placements, Scene
     const std::string lp = idx("nodes", p.node) + ".extensions.KHR_lights_punctual.light";
     if (!v.IsInt()) c.fail(lp, "must be an integer");
     const int li = v.GetNumberAsInt();
-    if (li < 0 || size_t(li) >= c.model.lights.size()) c.fail(lp, "light " + std::to_string(li) + " does not exist");
+    if (li < 0 || size_t(li) >= c.model.lights.size())
+      c.fail(lp, "light " + std::to_string(li) + " does not exist");
     addLight(c, p, li, scene);
   }
 }
@@ -173,8 +186,10 @@ void addLights(const Context& c, const std::vector<Placement>& placements, Scene
 void setUpCamera(const Context& c, const Placement* camera, Scene& scene) {
   scene.image.width = 640;
   scene.image.height = 480;
-  if (camera) setUpNodeCamera(c, *camera, scene);
-  else frameBuiltGeometry(scene, 45.0);
+  if (camera)
+    setUpNodeCamera(c, *camera, scene);
+  else
+    frameBuiltGeometry(scene, 45.0);
 }
 
 void addHeadlight(Scene& scene) {

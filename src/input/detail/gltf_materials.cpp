@@ -36,7 +36,8 @@ Wrap wrapMode(const Context& c, int value, const std::string& path) {
   }
 }
 
-double numberOr(const tinygltf::Value& object, const char* key, double fallback, const Context& c, const std::string& path) {
+double numberOr(const tinygltf::Value& object, const char* key, double fallback, const Context& c,
+                const std::string& path) {
   if (!object.IsObject() || !object.Has(key)) return fallback;
   const tinygltf::Value& v = object.Get(key);
   if (!v.IsNumber()) c.fail(path + "." + key, "must be a number");
@@ -45,8 +46,8 @@ double numberOr(const tinygltf::Value& object, const char* key, double fallback,
   return x;
 }
 
-glm::dvec2 pairOr(const tinygltf::Value& object, const char* key, glm::dvec2 fallback, const Context& c,
-                  const std::string& path) {
+glm::dvec2 pairOr(const tinygltf::Value& object, const char* key, glm::dvec2 fallback,
+                  const Context& c, const std::string& path) {
   if (!object.IsObject() || !object.Has(key)) return fallback;
   const tinygltf::Value& v = object.Get(key);
   if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
@@ -57,7 +58,8 @@ glm::dvec2 pairOr(const tinygltf::Value& object, const char* key, glm::dvec2 fal
 }
 
 // KHR_texture_transform (at `ep`) applied to ref: its matrix and texture-coordinate set.
-void applyTextureTransform(const Context& c, const tinygltf::Value& ext, const std::string& ep, TextureRef& ref) {
+void applyTextureTransform(const Context& c, const tinygltf::Value& ext, const std::string& ep,
+                           TextureRef& ref) {
   const glm::dvec2 offset = pairOr(ext, "offset", {0.0, 0.0}, c, ep);
   const glm::dvec2 scale = pairOr(ext, "scale", {1.0, 1.0}, c, ep);
   const double rotation = numberOr(ext, "rotation", 0.0, c, ep);
@@ -80,7 +82,8 @@ void applyTextureTransform(const Context& c, const tinygltf::Value& ext, const s
 // A material's textureInfo as a TextureRef whose `image` is the glTF image index (remapped to
 // Scene::images once the images are decoded); an invalid ref when the info names no texture or
 // the texture no image we can read.
-TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const std::string& path) {
+TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
+                      const std::string& path) {
   TextureRef ref;
   if (info.index < 0) return ref;
   const auto& m = c.model;
@@ -94,8 +97,8 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const
     return ref;
   }
   if (size_t(t.source) >= m.images.size())
-    c.fail(tp + ".source", "image " + std::to_string(t.source) + " does not exist (" + std::to_string(m.images.size()) +
-                               " images)");
+    c.fail(tp + ".source", "image " + std::to_string(t.source) + " does not exist (" +
+                               std::to_string(m.images.size()) + " images)");
   if (t.sampler >= 0) {
     if (size_t(t.sampler) >= m.samplers.size())
       c.fail(tp + ".sampler", "sampler " + std::to_string(t.sampler) + " does not exist");
@@ -103,7 +106,8 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const
     ref.wrapS = wrapMode(c, sm.wrapS, idx("samplers", size_t(t.sampler)) + ".wrapS");
     ref.wrapT = wrapMode(c, sm.wrapT, idx("samplers", size_t(t.sampler)) + ".wrapT");
   }
-  if (info.texCoord < 0 || info.texCoord > 1) c.fail(path + ".texCoord", "only TEXCOORD_0 and _1 are supported");
+  if (info.texCoord < 0 || info.texCoord > 1)
+    c.fail(path + ".texCoord", "only TEXCOORD_0 and _1 are supported");
   ref.texCoord = uint8_t(info.texCoord);
   if (const auto e = info.extensions.find("KHR_texture_transform"); e != info.extensions.end())
     applyTextureTransform(c, e->second, path + ".extensions.KHR_texture_transform", ref);
@@ -112,14 +116,16 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info, const
 }
 
 // alphaMode (at material path mp) and its cutoff.
-void applyAlphaMode(const Context& c, const tinygltf::Material& gm, const std::string& mp, Material& m) {
+void applyAlphaMode(const Context& c, const tinygltf::Material& gm, const std::string& mp,
+                    Material& m) {
   if (gm.alphaMode == "BLEND") {
     m.alphaMode = AlphaMode::Blend;  // applied per hit: see surface_material.h
     m.ior = 1.0f;
   } else if (gm.alphaMode == "MASK") {
     m.alphaMode = AlphaMode::Mask;
     const double cutoff = gm.alphaCutoff;
-    if (!std::isfinite(cutoff) || cutoff < 0.0) c.fail(mp + ".alphaCutoff", "must be a non-negative number");
+    if (!std::isfinite(cutoff) || cutoff < 0.0)
+      c.fail(mp + ".alphaCutoff", "must be a non-negative number");
     m.alphaCutoff = float(cutoff);
   } else if (gm.alphaMode != "OPAQUE" && !gm.alphaMode.empty()) {
     c.fail(mp + ".alphaMode", "unknown mode \"" + gm.alphaMode + "\"");
@@ -136,9 +142,11 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   // 1): without it, read the surface as a dielectric rather than a polished metal.
   const bool metalTexture = pbr.metallicRoughnessTexture.index >= 0;
   const float metal = metalTexture ? 0.0f
-                      : std::isfinite(pbr.metallicFactor) ? std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f)
-                                                          : 1.0f;
-  const double rough = std::isfinite(pbr.roughnessFactor) ? std::clamp(pbr.roughnessFactor, 0.0, 1.0) : 1.0;
+                      : std::isfinite(pbr.metallicFactor)
+                          ? std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f)
+                          : 1.0f;
+  const double rough =
+      std::isfinite(pbr.roughnessFactor) ? std::clamp(pbr.roughnessFactor, 0.0, 1.0) : 1.0;
   auto ext = [&](const char* name) -> const tinygltf::Value* {
     const auto it = gm.extensions.find(name);
     return it == gm.extensions.end() ? nullptr : &it->second;
@@ -151,18 +159,22 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   m.diffuse = base * (1.0f - metal) * (1.0f - transmission);
   m.specular = 0.04f * (1.0f - metal) + metal * base;
   m.reflect = metal * base;
-  m.shininess = float(std::clamp(2.0 / std::max(rough * rough * rough * rough, 1e-4) - 2.0, 1.0, 1e4));
+  m.shininess =
+      float(std::clamp(2.0 / std::max(rough * rough * rough * rough, 1e-4) - 2.0, 1.0, 1e4));
   float strength = 1.0f;
-  if (const auto* e = ext("KHR_materials_emissive_strength")) strength = positiveOr(*e, "emissiveStrength", 1.0f);
+  if (const auto* e = ext("KHR_materials_emissive_strength"))
+    strength = positiveOr(*e, "emissiveStrength", 1.0f);
   m.emission = colorOr(gm.emissiveFactor, Color(0.0f)) * strength;
   m.transmit = Color(transmission);
   m.ior = 1.5f;
   if (const auto* i = ext("KHR_materials_ior")) {
     const float ior = positiveOr(*i, "ior", 1.5f);
-    m.ior = ior >= 1.0f ? ior : 1.5f;  // 0 (= no refraction in the extension) and below 1 unsupported
+    // 0 (= no refraction in the extension) and below 1 unsupported
+    m.ior = ior >= 1.0f ? ior : 1.5f;
   }
   const std::string mp = idx("materials", index);
-  m.diffuseTexture = textureRef(c, pbr.baseColorTexture, mp + ".pbrMetallicRoughness.baseColorTexture");
+  m.diffuseTexture =
+      textureRef(c, pbr.baseColorTexture, mp + ".pbrMetallicRoughness.baseColorTexture");
   m.emissionTexture = textureRef(c, gm.emissiveTexture, mp + ".emissiveTexture");
   if (ext("KHR_materials_unlit")) {
     m.emission = base;
@@ -185,14 +197,16 @@ Material defaultGltfMaterial() {
 }
 
 // glTF image `index`'s encoded bytes: its bufferView's (checked), or what parseGltf kept.
-std::span<const unsigned char> encodedBytes(const Context& c, int index,
-                                            const std::map<int, std::vector<unsigned char>>& encoded) {
+std::span<const unsigned char> encodedBytes(
+    const Context& c, int index, const std::map<int, std::vector<unsigned char>>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   std::span<const unsigned char> data;
   if (gi.bufferView >= 0) {
     const size_t view = size_t(gi.bufferView);
-    const size_t length = view < c.model.bufferViews.size() ? c.model.bufferViews[view].byteLength : 0;
-    const ByteRange r = checkedRange(c, idx("images", size_t(index)), gi.bufferView, 0, length, 1, 1);
+    const size_t length =
+        view < c.model.bufferViews.size() ? c.model.bufferViews[view].byteLength : 0;
+    const ByteRange r =
+        checkedRange(c, idx("images", size_t(index)), gi.bufferView, 0, length, 1, 1);
     data = {r.data, length};
   } else if (const auto bytes = encoded.find(index); bytes != encoded.end()) {
     data = bytes->second;
@@ -201,7 +215,8 @@ std::span<const unsigned char> encodedBytes(const Context& c, int index,
 }
 
 // glTF image `index` decoded (an sRGB colour texture), or an InputError naming it.
-TextureImage decodeTexture(const Context& c, int index, const std::map<int, std::vector<unsigned char>>& encoded) {
+TextureImage decodeTexture(const Context& c, int index,
+                           const std::map<int, std::vector<unsigned char>>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   const std::string ip = idx("images", size_t(index));
   const std::span<const unsigned char> data = encodedBytes(c, index, encoded);
@@ -213,7 +228,11 @@ TextureImage decodeTexture(const Context& c, int index, const std::map<int, std:
   std::string error;
   const std::string hint = imageFormatHint(gi.mimeType, gi.uri);
   std::optional<TextureImage> image = decodeImage(data, hint, true, error);
-  if (!image) c.fail(ip, "cannot decode" + (gi.uri.empty() || gi.uri.rfind("data:", 0) == 0 ? std::string() : " " + gi.uri) + ": " + error);
+  if (!image)
+    c.fail(ip,
+           "cannot decode" +
+               (gi.uri.empty() || gi.uri.rfind("data:", 0) == 0 ? std::string() : " " + gi.uri) +
+               ": " + error);
   return std::move(*image);
 }
 
@@ -234,12 +253,15 @@ void addMaterials(const Context& c, Scene& scene) {
   scene.materialNames.push_back("glTF default");
   for (size_t i = 0; i < c.model.materials.size(); ++i) {
     scene.materials.push_back(convertMaterial(c, c.model.materials[i], i));
-    scene.materialNames.push_back(c.model.materials[i].name.empty() ? idx("materials", i) : c.model.materials[i].name);
+    scene.materialNames.push_back(c.model.materials[i].name.empty() ? idx("materials", i)
+                                                                    : c.model.materials[i].name);
   }
 }
 
-void decodeUsedTextures(const Context& c, std::map<int, std::vector<unsigned char>>& encoded, Scene& scene) {
-  // All are sRGB colour textures (base colour and emissive); scenes without textures never load the decoder.
+void decodeUsedTextures(const Context& c, std::map<int, std::vector<unsigned char>>& encoded,
+                        Scene& scene) {
+  // All are sRGB colour textures (base colour and emissive); scenes without textures never load the
+  // decoder.
   std::vector<bool> used(scene.materials.size(), false);
   for (const TriangleMesh& m : scene.meshes) used[m.material] = true;
   std::map<int, int32_t> decoded;  // glTF image → Scene::images

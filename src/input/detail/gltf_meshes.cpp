@@ -16,19 +16,23 @@ namespace {
 
 bool isTriangles(const tinygltf::Primitive& prim) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-  return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN;
+  return mode == TINYGLTF_MODE_TRIANGLES || mode == TINYGLTF_MODE_TRIANGLE_STRIP ||
+         mode == TINYGLTF_MODE_TRIANGLE_FAN;
 }
 
-Geometry& cachedGeometry(const Context& c, GeometryCache& cache, size_t meshIndex, size_t primIndex) {
+Geometry& cachedGeometry(const Context& c, GeometryCache& cache, size_t meshIndex,
+                         size_t primIndex) {
   auto it = cache.find({meshIndex, primIndex});
   if (it == cache.end())
-    it = cache.emplace(std::make_pair(meshIndex, primIndex), readGeometry(c, meshIndex, primIndex)).first;
+    it = cache.emplace(std::make_pair(meshIndex, primIndex), readGeometry(c, meshIndex, primIndex))
+             .first;
   return it->second;
 }
 
 // The centre of the placed geometry's box: each primitive's box of used vertices, its corners
 // through each world of its use. None when that box is empty or not finite.
-std::optional<glm::dvec3> placedGeometryCentre(const Context& c, const std::vector<Placement>& placements,
+std::optional<glm::dvec3> placedGeometryCentre(const Context& c,
+                                               const std::vector<Placement>& placements,
                                                const MeshUses& meshes, GeometryCache& geometry) {
   Bounds3d box;
   for (const MeshUse& use : meshes.uses) {
@@ -65,7 +69,8 @@ TriangleMesh buildMesh(const Context& c, Geometry& g, bool last, const AffineTra
   mesh.name = meshName;
   mesh.material = material;
   mesh.positions.reserve(g.positions.size());
-  for (const glm::dvec3& v : g.positions) mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
+  for (const glm::dvec3& v : g.positions)
+    mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
   mesh.triangles = last ? std::move(g.triangles) : g.triangles;
   if (transform.determinant() < 0.0)
     for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
@@ -101,16 +106,18 @@ struct MeshBuild {
   GeometryCache& geometry;
   Scene& scene;
   uint32_t nextObjectId = 0;
-  std::map<std::pair<size_t, size_t>, uint32_t> prototypes{};  // (mesh, primitive) → instanced mesh index, or ~0u
+  // (mesh, primitive) → instanced mesh index, or ~0u
+  std::map<std::pair<size_t, size_t>, uint32_t> prototypes{};
   std::set<size_t> warnedModes{}, warnedSingular{};
 };
 
 // The instanced mesh of (mesh, primitive) `key`, built on its first use; ~0u when none of its
 // triangles is valid.
-uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, Geometry& g, const std::string& path,
-                   const std::string& meshName, uint32_t material) {
+uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, Geometry& g,
+                   const std::string& path, const std::string& meshName, uint32_t material) {
   if (const auto proto = b.prototypes.find(key); proto != b.prototypes.end()) return proto->second;
-  TriangleMesh mesh = buildMesh(b.c, g, /*last=*/false, AffineTransform(), path, meshName, material);
+  TriangleMesh mesh =
+      buildMesh(b.c, g, /*last=*/false, AffineTransform(), path, meshName, material);
   mesh.instanced = true;
   removeInvalidTriangles(mesh, b.c.warnings);
   uint32_t index = ~0u;
@@ -147,7 +154,8 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
   const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
   if (!isTriangles(prim)) {
     const int mode = prim.mode;
-    if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN) c.fail(path + ".mode", "unknown mode " + std::to_string(mode));
+    if (mode < 0 || mode > TINYGLTF_MODE_TRIANGLE_FAN)
+      c.fail(path + ".mode", "unknown mode " + std::to_string(mode));
     if (b.warnedModes.insert(meshIndex).second)
       c.warn(idx("meshes", meshIndex) + ": point and line primitives skipped");
     return;
@@ -155,8 +163,9 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
   if (prim.material >= 0 && size_t(prim.material) >= c.model.materials.size())
     c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
   Geometry& g = cachedGeometry(c, b.geometry, meshIndex, pi);
-  const std::string meshName =
-      c.file + ": " + (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." + idx("primitives", pi);
+  const std::string meshName = c.file + ": " +
+                               (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." +
+                               idx("primitives", pi);
   const uint32_t material = prim.material < 0 ? 0u : uint32_t(prim.material) + 1;
   if (b.meshes.useCount[meshIndex] > 1) {
     const uint32_t proto = prototype(b, {meshIndex, pi}, g, path, meshName, material);
@@ -164,7 +173,8 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
     return;
   }
   // Baked: this is the mesh's only placement (useCount 1), so nothing reads g again.
-  TriangleMesh mesh = buildMesh(c, g, /*last=*/true, AffineTransform(use.worlds[0]), path, meshName, material);
+  TriangleMesh mesh =
+      buildMesh(c, g, /*last=*/true, AffineTransform(use.worlds[0]), path, meshName, material);
   mesh.objectId = b.nextObjectId++;
   removeInvalidTriangles(mesh, c.warnings);
   if (mesh.triangles.empty()) return;
@@ -173,11 +183,13 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
 
 }  // namespace
 
-void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements, MeshUses& meshes,
-              GeometryCache& geometry, Scene& scene) {
+void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements,
+              MeshUses& meshes, GeometryCache& geometry, Scene& scene) {
   const std::optional<glm::dvec3> viewpoint =
-      camera ? std::optional(glm::dvec3(camera->world[3])) : placedGeometryCentre(c, placements, meshes, geometry);
-  if (!viewpoint || !glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond)))) return;
+      camera ? std::optional(glm::dvec3(camera->world[3]))
+             : placedGeometryCentre(c, placements, meshes, geometry);
+  if (!viewpoint || !glm::any(glm::greaterThan(glm::abs(*viewpoint), glm::dvec3(kRecentreBeyond))))
+    return;
   scene.origin = *viewpoint;
   const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
   for (Placement& p : placements) p.world = shift * p.world;
@@ -190,7 +202,8 @@ void buildMeshes(const Context& c, const std::vector<Placement>& placements, con
   MeshBuild build{c, placements, meshes, geometry, scene};
   for (const MeshUse& use : meshes.uses) {
     const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
-    for (size_t pi = 0; pi < c.model.meshes[meshIndex].primitives.size(); ++pi) buildPrimitive(build, use, pi);
+    for (size_t pi = 0; pi < c.model.meshes[meshIndex].primitives.size(); ++pi)
+      buildPrimitive(build, use, pi);
   }
   for (TriangleMesh& m : scene.meshes)
     if (m.instanced) m.objectId = ~0u;  // never hit as itself: an instance's id is reported

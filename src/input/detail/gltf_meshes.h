@@ -26,8 +26,8 @@ using GeometryCache = std::map<std::pair<size_t, size_t>, Geometry>;
 // kRecentreBeyond from the origin in any coordinate, every placement and mesh use is moved in
 // double so that it becomes the origin, before anything is rounded to float; Scene::origin
 // keeps the offset.
-void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements, MeshUses& meshes,
-              GeometryCache& geometry, Scene& scene);
+void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements,
+              MeshUses& meshes, GeometryCache& geometry, Scene& scene);
 
 // Scene::meshes and Scene::instances from the mesh uses: a mesh placed once is baked into
 // world space; one placed by several nodes, or by EXT_mesh_gpu_instancing, is built once in

@@ -23,7 +23,8 @@ bool finite(const std::vector<double>& v) {
 }
 
 // A node's array of `count` finite numbers at `path`.
-void checkNumbers(const Context& c, const std::vector<double>& v, size_t count, const std::string& path) {
+void checkNumbers(const Context& c, const std::vector<double>& v, size_t count,
+                  const std::string& path) {
   if (v.size() != count) c.fail(path, "must have " + std::to_string(count) + " numbers");
   if (!finite(v)) c.fail(path, "non-finite value");
 }
@@ -80,9 +81,11 @@ glm::dmat4 localMatrix(const Context& c, size_t nodeIndex) {
   return t * r * s;
 }
 
-[[noreturn]] void failTwoParents(const Context& c, size_t node, const std::string& first, const std::string& second) {
-  c.fail(idx("nodes", node), "has two parents (" + first + " and " + second +
-                                 "); glTF nodes form a tree, a mesh is shared by naming it from several nodes");
+[[noreturn]] void failTwoParents(const Context& c, size_t node, const std::string& first,
+                                 const std::string& second) {
+  c.fail(idx("nodes", node),
+         "has two parents (" + first + " and " + second +
+             "); glTF nodes form a tree, a mesh is shared by naming it from several nodes");
 }
 
 // Each node's parent (SIZE_MAX for none), every child index checked to exist and to be listed once.
@@ -94,10 +97,13 @@ std::vector<size_t> parentsOf(const Context& c) {
     for (size_t k = 0; k < children.size(); ++k) {
       const int ch = children[k];
       if (ch < 0 || size_t(ch) >= nodes.size())
-        c.fail(idx("nodes", n) + "." + idx("children", k), "node " + std::to_string(ch) + " does not exist");
+        c.fail(idx("nodes", n) + "." + idx("children", k),
+               "node " + std::to_string(ch) + " does not exist");
       if (parentOf[size_t(ch)] != SIZE_MAX)
-        failTwoParents(c, size_t(ch), idx("nodes", parentOf[size_t(ch)]) + "." + idx("children", slotOf[size_t(ch)]),
-                       idx("nodes", n) + "." + idx("children", k));
+        failTwoParents(
+            c, size_t(ch),
+            idx("nodes", parentOf[size_t(ch)]) + "." + idx("children", slotOf[size_t(ch)]),
+            idx("nodes", n) + "." + idx("children", k));
       parentOf[size_t(ch)] = n;
       slotOf[size_t(ch)] = k;
     }
@@ -108,14 +114,16 @@ std::vector<size_t> parentsOf(const Context& c) {
 // With one parent each, a walk up from any node either reaches a root or loops; nodes already
 // known to reach a root end later walks early, so this is linear.
 void checkNoCycle(const Context& c, const std::vector<size_t>& parentOf) {
-  std::vector<uint8_t> state(parentOf.size(), 0);  // 0 unvisited, 1 on the current walk, 2 reaches a root
+  // 0 unvisited, 1 on the current walk, 2 reaches a root
+  std::vector<uint8_t> state(parentOf.size(), 0);
   for (size_t n = 0; n < parentOf.size(); ++n) {
     size_t m = n;
     while (m != SIZE_MAX && state[m] == 0) {
       state[m] = 1;
       m = parentOf[m];
     }
-    if (m != SIZE_MAX && state[m] == 1) c.fail(idx("nodes", m), "the node hierarchy has a cycle through this node");
+    if (m != SIZE_MAX && state[m] == 1)
+      c.fail(idx("nodes", m), "the node hierarchy has a cycle through this node");
     for (m = n; m != SIZE_MAX && state[m] == 1; m = parentOf[m]) state[m] = 2;
   }
 }
@@ -127,16 +135,17 @@ void checkSceneRoots(const Context& c, const std::vector<size_t>& parentOf) {
     for (size_t r = 0; r < scenes[si].nodes.size(); ++r) {
       const int root = scenes[si].nodes[r];
       const std::string at = idx("scenes", si) + "." + idx("nodes", r);
-      if (root < 0 || size_t(root) >= parentOf.size()) c.fail(at, "node " + std::to_string(root) + " does not exist");
+      if (root < 0 || size_t(root) >= parentOf.size())
+        c.fail(at, "node " + std::to_string(root) + " does not exist");
       if (parentOf[size_t(root)] != SIZE_MAX)
-        c.fail(at, "node " + std::to_string(root) + " is not a root: " + idx("nodes", parentOf[size_t(root)]) +
-                       " lists it as a child");
+        c.fail(at, "node " + std::to_string(root) + " is not a root: " +
+                       idx("nodes", parentOf[size_t(root)]) + " lists it as a child");
     }
 }
 
 // EXT_mesh_gpu_instancing: one world matrix per instance, the node's world × T·R·S of each.
-std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ext, const std::string& path,
-                                     const glm::dmat4& nodeWorld) {
+std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ext,
+                                     const std::string& path, const glm::dmat4& nodeWorld) {
   if (!ext.IsObject() || !ext.Has("attributes") || !ext.Get("attributes").IsObject())
     c.fail(path, "no attributes object");
   const tinygltf::Value& attributes = ext.Get("attributes");
@@ -149,15 +158,17 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
     if (!a.IsInt()) c.fail(ap, "must be an accessor index");
     v = readAccessor(c, a.GetNumberAsInt(), ap, {type}, allowed);
     const size_t n = v.size() / size_t(type == TINYGLTF_TYPE_VEC4 ? 4 : 3);
-    if (count && *count != n) c.fail(ap, "count differs from the other attributes' (" + std::to_string(*count) + ")");
+    if (count && *count != n)
+      c.fail(ap, "count differs from the other attributes' (" + std::to_string(*count) + ")");
     count = n;
     if (!finite(v)) c.fail(ap, "non-finite value");
     return v;
   };
-  const std::vector<double> t = read("TRANSLATION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
-  const std::vector<double> r =
-      read("ROTATION", TINYGLTF_TYPE_VEC4,
-           {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
+  const std::vector<double> t =
+      read("TRANSLATION", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
+  const std::vector<double> r = read(
+      "ROTATION", TINYGLTF_TYPE_VEC4,
+      {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
   const std::vector<double> s = read("SCALE", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
   if (!count) c.fail(path + ".attributes", "none of TRANSLATION, ROTATION, SCALE");
   if (*count > kMaxPlacements) c.fail(path, "more than 2^20 instances");
@@ -167,8 +178,10 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
     glm::dmat4 tm(1.0), rm(1.0), sm(1.0);
     if (!t.empty()) tm = translationMatrix(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
     if (!r.empty()) {
-      const std::optional<glm::dmat4> rotation = rotationMatrix(r[4 * i], r[4 * i + 1], r[4 * i + 2], r[4 * i + 3]);
-      if (!rotation) c.fail(path + ".attributes.ROTATION", "zero quaternion at " + std::to_string(i));
+      const std::optional<glm::dmat4> rotation =
+          rotationMatrix(r[4 * i], r[4 * i + 1], r[4 * i + 2], r[4 * i + 3]);
+      if (!rotation)
+        c.fail(path + ".attributes.ROTATION", "zero quaternion at " + std::to_string(i));
       rm = *rotation;
     }
     if (!s.empty()) sm = scaleMatrix(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
@@ -217,9 +230,11 @@ std::vector<Placement> placeNodes(const Context& c, const std::vector<int>& root
   std::vector<Placement> placements;
   std::vector<Frame> stack;
   auto enter = [&](size_t n, const glm::dmat4& parent) {
-    if (placements.size() >= kMaxPlacements) c.fail(idx("nodes", n), "more than 2^20 node placements");
+    if (placements.size() >= kMaxPlacements)
+      c.fail(idx("nodes", n), "more than 2^20 node placements");
     const glm::dmat4 world = parent * localMatrix(c, n);
-    if (!std::isfinite(glm::determinant(world))) c.fail(idx("nodes", n), "non-finite world transform");
+    if (!std::isfinite(glm::determinant(world)))
+      c.fail(idx("nodes", n), "non-finite world transform");
     placements.push_back({n, world});
     stack.push_back({n, world, 0});
   };
@@ -260,19 +275,23 @@ MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placeme
     const tinygltf::Node& node = model.nodes[p.node];
     if (node.mesh < 0) continue;
     if (size_t(node.mesh) >= model.meshes.size())
-      c.fail(idx("nodes", p.node) + ".mesh", "mesh " + std::to_string(node.mesh) + " does not exist");
+      c.fail(idx("nodes", p.node) + ".mesh",
+             "mesh " + std::to_string(node.mesh) + " does not exist");
     MeshUse use{pi, {}};
     const auto gi = node.extensions.find("EXT_mesh_gpu_instancing");
     if (gi != node.extensions.end()) {
-      use.worlds = gpuInstances(c, gi->second, idx("nodes", p.node) + ".extensions.EXT_mesh_gpu_instancing", p.world);
+      use.worlds = gpuInstances(
+          c, gi->second, idx("nodes", p.node) + ".extensions.EXT_mesh_gpu_instancing", p.world);
       out.useCount[size_t(node.mesh)] += 2;  // instanced however few
     } else {
       use.worlds.push_back(p.world);
       out.useCount[size_t(node.mesh)] += 1;
     }
     // Every world places each of the mesh's primitives: that product is what gets built.
-    totalInstances += use.worlds.size() * std::max<size_t>(1, model.meshes[size_t(node.mesh)].primitives.size());
-    if (totalInstances > kMaxPlacements) c.fail(idx("nodes", p.node), "more than 2^20 mesh-primitive placements");
+    totalInstances +=
+        use.worlds.size() * std::max<size_t>(1, model.meshes[size_t(node.mesh)].primitives.size());
+    if (totalInstances > kMaxPlacements)
+      c.fail(idx("nodes", p.node), "more than 2^20 mesh-primitive placements");
     out.uses.push_back(std::move(use));
   }
   return out;

@@ -30,13 +30,15 @@ void placeUnder(const glm::dmat4& root, std::vector<Placement>& placements);
 
 // One node's use of its mesh.
 struct MeshUse {
-  size_t placement;                // into the placements
-  std::vector<glm::dmat4> worlds;  // one per instance: the node's world, or × each GPU instance's TRS
+  size_t placement;  // into the placements
+  // one per instance: the node's world, or × each GPU instance's TRS
+  std::vector<glm::dmat4> worlds;
 };
 
 struct MeshUses {
-  std::vector<MeshUse> uses;     // in placement order
-  std::vector<size_t> useCount;  // per mesh: its uses, a GPU-instanced use counting 2 (instanced however few)
+  std::vector<MeshUse> uses;  // in placement order
+  // per mesh: its uses, a GPU-instanced use counting 2 (instanced however few)
+  std::vector<size_t> useCount;
 };
 
 // The placements that place a mesh, each with its instances' worlds, bounded by kMaxPlacements

@@ -20,9 +20,10 @@ namespace fs = std::filesystem;
 
 // Extensions whose meaning we implement, or which only touch what this slice ignores.
 const std::set<std::string> kSupported = {
-    "KHR_lights_punctual",      "KHR_materials_emissive_strength", "KHR_materials_ior",
-    "KHR_materials_transmission", "KHR_materials_unlit",            "KHR_mesh_quantization",
-    "KHR_texture_transform",    "EXT_mesh_gpu_instancing",
+    "KHR_lights_punctual",   "KHR_materials_emissive_strength",
+    "KHR_materials_ior",     "KHR_materials_transmission",
+    "KHR_materials_unlit",   "KHR_mesh_quantization",
+    "KHR_texture_transform", "EXT_mesh_gpu_instancing",
 };
 
 // tinygltf's file access for external buffers and images: only regular files in the model's
@@ -45,11 +46,13 @@ struct FileGate {
       return path.rfind(gate.folder + "/", 0) == 0;
     };
     fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
-    fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+    fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err,
+                          const std::string& path, void* user) {
       auto& gate = *static_cast<FileGate*>(user);
       std::string reason;
       if (!gate.allowOutside && !liesInside(path, gate.folder))
-        reason = "outside the model's folder " + gate.folder + " (rt render --allow-outside-paths permits it)";
+        reason = "outside the model's folder " + gate.folder +
+                 " (rt render --allow-outside-paths permits it)";
       else if (!readModelFile(path, *out, reason))
         reason = "cannot read " + path + ": " + reason;
       else if (out->empty())
@@ -67,7 +70,8 @@ struct FileGate {
 };
 
 uint32_t readU32(const std::vector<unsigned char>& b, size_t at) {
-  return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 | uint32_t(b[at + 3]) << 24;
+  return uint32_t(b[at]) | uint32_t(b[at + 1]) << 8 | uint32_t(b[at + 2]) << 16 |
+         uint32_t(b[at + 3]) << 24;
 }
 
 // Checks a GLB's header and chunk table against the bytes present before tinygltf reads it
@@ -77,10 +81,12 @@ uint32_t checkGlb(const std::vector<unsigned char>& b, const std::string& name) 
   auto fail = [&](const std::string& reason) { throw InputError(name + ": GLB " + reason); };
   if (b.size() < 12) fail("truncated: " + std::to_string(b.size()) + " bytes, the header needs 12");
   if (std::memcmp(b.data(), "glTF", 4) != 0) fail("header: no glTF magic");
-  if (readU32(b, 4) != 2) fail("header: version " + std::to_string(readU32(b, 4)) + ", only 2 is supported");
+  if (readU32(b, 4) != 2)
+    fail("header: version " + std::to_string(readU32(b, 4)) + ", only 2 is supported");
   const uint32_t length = readU32(b, 8);
   if (length > b.size())
-    fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " + std::to_string(b.size()));
+    fail("truncated: the header declares " + std::to_string(length) + " bytes, the file has " +
+         std::to_string(b.size()));
   size_t at = 12;
   for (int chunk = 0; at < length; ++chunk) {
     const std::string where = "chunk " + std::to_string(chunk) + " at byte " + std::to_string(at);
@@ -93,7 +99,8 @@ uint32_t checkGlb(const std::vector<unsigned char>& b, const std::string& name) 
     if (chunk == 0 && type != 0x4E4F534Au) fail(where + ": the first chunk must be JSON");
     if (chunk == 0 && chunkLength == 0) fail(where + ": empty JSON chunk");
     if (chunk == 1 && type != 0x004E4942u) fail(where + ": the second chunk must be BIN");
-    if (chunk == 1 && chunkLength % 4 != 0) fail(where + ": BIN length " + std::to_string(chunkLength) + " is not a multiple of 4");
+    if (chunk == 1 && chunkLength % 4 != 0)
+      fail(where + ": BIN length " + std::to_string(chunkLength) + " is not a multiple of 4");
     at += 8 + size_t(chunkLength);
   }
   if (at == 12) fail("no JSON chunk");
@@ -111,7 +118,8 @@ void checkNesting(const std::vector<unsigned char>& bytes, bool binary, const st
     offset = 20;
     length = std::min<size_t>(readU32(bytes, 12), bytes.size() - offset);
   }
-  checkJsonNesting(std::string_view(reinterpret_cast<const char*>(bytes.data()) + offset, length), kMaxNesting, name);
+  checkJsonNesting(std::string_view(reinterpret_cast<const char*>(bytes.data()) + offset, length),
+                   kMaxNesting, name);
 }
 
 // tinygltf hands every image's encoded bytes (data URI, external file or GLB buffer view) to
@@ -121,7 +129,9 @@ bool keepEncodedImage(tinygltf::Image* image, const int index, std::string*, std
   // An image in a bufferView arrives as a pointer tinygltf never checked against its
   // buffer: those bytes are not touched here but read later through checkedRange.
   if (image && image->bufferView >= 0) return true;
-  if (bytes && size > 0) (*static_cast<std::map<int, std::vector<unsigned char>>*>(user))[index].assign(bytes, bytes + size);
+  if (bytes && size > 0)
+    (*static_cast<std::map<int, std::vector<unsigned char>>*>(user))[index].assign(bytes,
+                                                                                   bytes + size);
   return true;
 }
 
@@ -129,7 +139,8 @@ bool keepEncodedImage(tinygltf::Image* image, const int index, std::string*, std
 
 std::string lowercaseExtension(const fs::path& file) {
   std::string ext = file.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return char(std::tolower(ch)); });
   return ext;
 }
 
@@ -137,7 +148,8 @@ ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
   const std::string name = file.string();
   ParsedGltf parsed;
   std::vector<unsigned char>& bytes = parsed.bytes;
-  if (std::string error; !readModelFile(file, bytes, error)) throw InputError(name + ": cannot open: " + error);
+  if (std::string error; !readModelFile(file, bytes, error))
+    throw InputError(name + ": cannot open: " + error);
 
   tinygltf::TinyGLTF reader;
   reader.SetImageLoader(keepEncodedImage, &parsed.encodedImages);
@@ -150,13 +162,16 @@ ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
   if (lowercaseExtension(file) == ".glb") {
     const uint32_t length = checkGlb(bytes, name);
     checkNesting(bytes, true, name);
-    ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(), length, gate.folder);
+    ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(), length,
+                                     gate.folder);
   } else {
     checkNesting(bytes, false, name);
-    ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings, reinterpret_cast<const char*>(bytes.data()),
+    ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings,
+                                    reinterpret_cast<const char*>(bytes.data()),
                                     unsigned(bytes.size()), gate.folder);
   }
-  if (!gate.failure.empty()) throw InputError(name + ": " + gate.failure);  // tinygltf only warns for images
+  // tinygltf only warns for images
+  if (!gate.failure.empty()) throw InputError(name + ": " + gate.failure);
   if (!ok) {
     std::string first = err.substr(0, err.find('\n'));
     if (first.empty()) first = "cannot parse";
@@ -169,7 +184,8 @@ void checkExtensions(const Context& c) {
   const tinygltf::Model& model = c.model;
   for (size_t i = 0; i < model.extensionsRequired.size(); ++i)
     if (!kSupported.count(model.extensionsRequired[i]))
-      c.fail(idx("extensionsRequired", i), "required extension " + model.extensionsRequired[i] + " is not supported");
+      c.fail(idx("extensionsRequired", i),
+             "required extension " + model.extensionsRequired[i] + " is not supported");
   for (const std::string& e : model.extensionsUsed)
     if (!kSupported.count(e)) c.warn("extension " + e + " is not supported; ignored");
   size_t ignored = 0;
@@ -177,8 +193,8 @@ void checkExtensions(const Context& c) {
     ignored += (gm.normalTexture.index >= 0) + (gm.occlusionTexture.index >= 0) +
                (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0);
   if (ignored > 0)
-    c.warn(std::to_string(ignored) + " normal, occlusion or metallic-roughness texture" + (ignored == 1 ? "" : "s") +
-           " ignored (base colour and emissive textures are used)");
+    c.warn(std::to_string(ignored) + " normal, occlusion or metallic-roughness texture" +
+           (ignored == 1 ? "" : "s") + " ignored (base colour and emissive textures are used)");
 }
 
 }  // namespace rt::gltf

@@ -59,7 +59,7 @@ class PointerTracker {
     bool isObject;
     std::string key;  // the member being parsed, when hasKey
     bool hasKey;
-    size_t index;     // the element being parsed, for arrays
+    size_t index;  // the element being parsed, for arrays
     std::unordered_set<std::string> seenKeys;
   };
   std::vector<Frame> frames_;
@@ -130,8 +130,7 @@ size_t editDistance(std::string_view a, std::string_view b) {
       d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
       const bool swapped = i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
                            lower(a[i - 2]) == lower(b[j - 1]);
-      if (swapped)
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      if (swapped) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
   }
   return d[n][m];
@@ -145,8 +144,10 @@ void checkJsonNesting(std::string_view text, int maxDepth, const std::string& so
   for (size_t i = 0; i < text.size(); ++i) {
     const char ch = text[i];
     if (inString) {
-      if (ch == '\\') ++i;  // the escaped character cannot end the string
-      else if (ch == '"') inString = false;
+      if (ch == '\\')
+        ++i;  // the escaped character cannot end the string
+      else if (ch == '"')
+        inString = false;
     } else if (ch == '"') {
       inString = true;
     } else if (ch == '[' || ch == '{') {
@@ -160,7 +161,8 @@ void checkJsonNesting(std::string_view text, int maxDepth, const std::string& so
 
 Json parseJson(const std::string& text, const std::string& source) {
   PointerTracker tracker;
-  // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or memory.
+  // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or
+  // memory.
   constexpr int kMaxNesting = 64;
   auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
     if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&

@@ -49,23 +49,23 @@ class JsonValue {
   std::string describe() const;
 
   // Scalars: each throws naming the expected type when the value has another.
-  float asFloat() const;         // finite and within float range
-  int64_t asInteger() const;     // an integer, or an integral float; saturates beyond int64
+  float asFloat() const;      // finite and within float range
+  int64_t asInteger() const;  // an integer, or an integral float; saturates beyond int64
   std::string asString() const;
-  glm::vec3 asVec3() const;      // an array of exactly 3 floats
-  glm::dvec3 asDVec3() const;    // the same, kept in double (each component within float range)
+  glm::vec3 asVec3() const;    // an array of exactly 3 floats
+  glm::dvec3 asDVec3() const;  // the same, kept in double (each component within float range)
 
   // Arrays.
-  size_t arraySize() const;             // throws unless the value is an array
+  size_t arraySize() const;               // throws unless the value is an array
   JsonValue element(size_t index) const;  // requires index < arraySize()
 
   // Objects.
   void expectObject() const;
   // Throws for the first key not in `allowed`, suggesting the closest allowed key.
   void allowKeys(std::span<const std::string_view> allowed) const;
-  std::optional<JsonValue> find(std::string_view key) const;  // requires an object
+  std::optional<JsonValue> find(std::string_view key) const;       // requires an object
   std::vector<std::pair<std::string, JsonValue>> members() const;  // in file order
-  JsonValue required(std::string_view key) const;              // throws when missing
+  JsonValue required(std::string_view key) const;                  // throws when missing
 
   // An object member as a 3-vector, with a fallback when absent.
   glm::vec3 getVec3(std::string_view key, glm::vec3 fallback) const;

@@ -31,9 +31,9 @@ int integerIn(const JsonValue& object, std::string_view key, int fallback, int m
   if (!member) return fallback;
   const int64_t x = member->asInteger();
   if (x < min || x > max) {
-    const std::string range = max == INT_MAX ? ">= " + std::to_string(min)
-                                             : "in [" + std::to_string(min) + ", " +
-                                                   std::to_string(max) + "]";
+    const std::string range = max == INT_MAX
+                                  ? ">= " + std::to_string(min)
+                                  : "in [" + std::to_string(min) + ", " + std::to_string(max) + "]";
     member->fail("must be " + range + ", got " + member->describe());
   }
   return static_cast<int>(x);
@@ -83,7 +83,8 @@ glm::vec3 unitVector(const JsonValue& object, std::string_view key, glm::vec3 fa
   return member ? unitVector(*member) : fallback;
 }
 
-std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames, const char* what) {
+std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames,
+                   const char* what) {
   object.expectObject();
   const JsonValue member = object.required("type");
   const std::string type = member.asString();

@@ -41,7 +41,8 @@ glm::dmat4 readStep(const JsonValue& step) {
   step.expectObject();
   step.allowKeys(scene_keys::kTransformStep);
   const auto members = step.members();
-  if (members.size() != 1) step.fail("a transform step has exactly one of translate, rotate, scale, matrix");
+  if (members.size() != 1)
+    step.fail("a transform step has exactly one of translate, rotate, scale, matrix");
   const auto& [key, value] = members.front();
   if (key == "translate") return translation(value.asDVec3());
   if (key == "rotate") {
@@ -53,8 +54,10 @@ glm::dmat4 readStep(const JsonValue& step) {
   }
   if (key == "scale") {
     glm::dvec3 s;
-    if (value.json().is_number()) s = glm::dvec3(finiteNumber(value));
-    else s = glm::dvec3(value.asVec3());
+    if (value.json().is_number())
+      s = glm::dvec3(finiteNumber(value));
+    else
+      s = glm::dvec3(value.asVec3());
     if (s.x == 0.0 || s.y == 0.0 || s.z == 0.0) value.fail("scale factors must be non-zero");
     glm::dmat4 m(1.0);
     m[0][0] = s.x, m[1][1] = s.y, m[2][2] = s.z;
@@ -89,7 +92,8 @@ glm::dmat4 readTransform(const JsonValue& object) {
     list->fail("the transform is singular (determinant " + std::to_string(det) + ")");
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 3; ++r)
-      if (!(std::abs(worldFromObject[c][r]) <= 1e18)) list->fail("the transform's entries exceed 1e18");
+      if (!(std::abs(worldFromObject[c][r]) <= 1e18))
+        list->fail("the transform's entries exceed 1e18");
   return worldFromObject;
 }
 

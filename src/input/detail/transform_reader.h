@@ -1,4 +1,5 @@
-// Reads an object's `transform`: a list of translate / rotate / scale / matrix steps, applied in order.
+// Reads an object's `transform`: a list of translate / rotate / scale / matrix steps, applied in
+// order.
 #pragma once
 
 #include <glm/mat4x4.hpp>

@@ -117,8 +117,14 @@ std::unique_ptr<OIIO::ImageInput> openImage(const std::string& hintExtension, IO
 void expandToRgba(float* texels, size_t count, int channels) {
   for (float* p = texels; p != texels + 4 * count; p += 4) {
     switch (channels) {
-      case 1: p[1] = p[2] = p[0]; p[3] = 1.0f; break;
-      case 2: p[3] = p[1]; p[1] = p[2] = p[0]; break;
+      case 1:
+        p[1] = p[2] = p[0];
+        p[3] = 1.0f;
+        break;
+      case 2:
+        p[3] = p[1];
+        p[1] = p[2] = p[0];
+        break;
       case 3: p[3] = 1.0f; break;
       default: break;
     }
@@ -157,8 +163,7 @@ std::string decode(const unsigned char* bytes, size_t size, const char* formatHi
            std::to_string(spec.height) + " texels";
   const int channels = std::min(spec.nchannels, 4);
   const OIIO::stride_t xstride = 4 * sizeof(float);
-  if (!in->read_image(0, 0, 0, channels, OIIO::TypeFloat, texels, xstride,
-                      xstride * spec.width)) {
+  if (!in->read_image(0, 0, 0, channels, OIIO::TypeFloat, texels, xstride, xstride * spec.width)) {
     std::string reason = in->geterror();
     return format + ": " + (reason.empty() ? std::string("cannot read the pixels") : reason);
   }
@@ -176,8 +181,8 @@ void copyMessage(const char* message, char* error, size_t capacity) noexcept {
 }  // namespace
 
 extern "C" __attribute__((visibility("default"))) int rt_oiio_decode_image_v1(
-    const unsigned char* bytes, size_t size, const char* format_hint,
-    rt_image_allocate_fn allocate, void* context, char* error, size_t error_capacity) {
+    const unsigned char* bytes, size_t size, const char* format_hint, rt_image_allocate_fn allocate,
+    void* context, char* error, size_t error_capacity) {
   // Nothing may unwind into the caller, which may not even be C++.
   try {
     const std::string message = decode(bytes, size, format_hint, allocate, context);

@@ -46,9 +46,9 @@ int rt_oiio_decode_image_v1(const unsigned char* bytes, size_t size, const char*
                             rt_image_allocate_fn allocate, void* context, char* error,
                             size_t error_capacity);
 
-typedef int (*rt_decode_image_fn)(const unsigned char* bytes, size_t size,
-                                  const char* format_hint, rt_image_allocate_fn allocate,
-                                  void* context, char* error, size_t error_capacity);
+typedef int (*rt_decode_image_fn)(const unsigned char* bytes, size_t size, const char* format_hint,
+                                  rt_image_allocate_fn allocate, void* context, char* error,
+                                  size_t error_capacity);
 
 #ifdef __cplusplus
 }

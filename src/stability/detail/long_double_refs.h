@@ -56,7 +56,9 @@ inline std::string decade(double value) {
   return buffer;
 }
 
-inline std::string count(const char* name, uint64_t n) { return std::string(name) + "=" + std::to_string(n); }
+inline std::string count(const char* name, uint64_t n) {
+  return std::string(name) + "=" + std::to_string(n);
+}
 
 // ---------------------------------------------------------------------------------------------
 // Long double references.
@@ -77,16 +79,17 @@ inline bool sphereRootsRef(const L3& o, const L3& d, const L3& c, LD r, LD& t0, 
 }
 
 // First hit (t > 0) of a cylinder, capped or open, in long double, with the same closed-solid rules
-// as intersectCylinder; slabLo/slabHi are the cap planes' axial coordinates (0 and |axis| nominally)
-// so that a caller can shrink or grow the solid; sinIncidence is the sine of the angle between the ray and the surface it enters.
+// as intersectCylinder; slabLo/slabHi are the cap planes' axial coordinates (0 and |axis|
+// nominally) so that a caller can shrink or grow the solid; sinIncidence is the sine of the angle
+// between the ray and the surface it enters.
 struct CylinderRef {
   bool hit = false;
   LD t = 0;
   LD sinIncidence = 1;
 };
 
-inline CylinderRef cylinderRef(const L3& o, const L3& d, const L3& base, const L3& w, LD slabLo, LD slabHi, LD r,
-                        bool caps) {
+inline CylinderRef cylinderRef(const L3& o, const L3& d, const L3& base, const L3& w, LD slabLo,
+                               LD slabHi, LD r, bool caps) {
   constexpr LD inf = std::numeric_limits<LD>::infinity();
   CylinderRef ref;
   const L3 g = o - base;
