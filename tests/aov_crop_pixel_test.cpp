@@ -278,6 +278,34 @@ TEST_F(Flags, PixelWithEyeLightPrintsTheCameraRayAlone) {
   EXPECT_NE(lines[1].find("contributes (0.5, 0.25, 1)"), std::string::npos) << lines[1];
 }
 
+// The tree names each kind of shape by its kind, its object id (its place in "objects") and its
+// material. The camera ray (straight down −z from the default camera at z = 5) meets the front
+// face of a box at z = 1 (t = 4); its shadow ray to the light at (0, 3, 4) crosses a thin
+// cylinder along x through (0, 1.5, 2.5), which blocks it. A second cylinder across the camera
+// ray, its side at z = 2, is met first (t = 3).
+TEST_F(Flags, PixelNamesCylindersAndBoxes) {
+  const auto treeOf = [&](const std::string& name, const std::string& objects) {
+    const fs::path scene = write(name, R"({"image": {"width": 1, "height": 1},
+        "materials": {"red": {"diffuse": [1, 0, 0]}},
+        "lights": [{"type": "point", "position": [0, 3, 4]}],
+        "objects": [)" + objects + "]}");
+    std::string out;
+    EXPECT_EQ(run("render " + scene.string() + " --pixel 0,0", &out), 0) << out;
+    return out;
+  };
+  const std::string box = R"({"type": "box", "min": [-1, -1, -1], "max": [1, 1, 1]}, )";
+  const std::string blocker = R"({"type": "cylinder", "base": [-1, 1.5, 2.5],
+      "top": [1, 1.5, 2.5], "radius": 0.3})";
+  const std::string shadowed = treeOf("shadowed.json", box + blocker);
+  EXPECT_NE(shadowed.find("hits object 0 (box, material default) at t = 4"), std::string::npos)
+      << shadowed;
+  EXPECT_NE(shadowed.find("to light 0: blocked"), std::string::npos) << shadowed;
+  const std::string across = treeOf("across.json", box + R"({"type": "cylinder",
+      "base": [-1, 0, 1.5], "top": [1, 0, 1.5], "radius": 0.5, "material": "red"})");
+  EXPECT_NE(across.find("hits object 1 (cylinder, material red) at t = 3"), std::string::npos)
+      << across;
+}
+
 // A glTF mesh placed by two nodes is instanced: the tree names the placement the ray hit.
 TEST_F(Flags, PixelNamesTheMeshInstanceItHits) {
   rt::test::Builder b;

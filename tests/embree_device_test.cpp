@@ -63,7 +63,9 @@ TEST(EmbreeNativeScene, IsTheCommittedSceneTheBackendTraces) {
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(scene, &context, &rh);
     EXPECT_EQ(rh.hit.geomID != RTC_INVALID_GEOMETRY_ID, found);
-    if (found) EXPECT_EQ(rh.ray.tfar, hit.t);
+    if (found) {
+      EXPECT_EQ(rh.ray.tfar, hit.t);
+    }
   }
 }
 

@@ -497,6 +497,35 @@ class FileSizeLimit {
   bool ok_ = false;
 };
 
+// Writes `image` to `target` with every file capped at 100 bytes, so the write that passes the
+// cap raises SIGXFSZ, whose handler raises SIGTERM: a signal that ends the process mid-write.
+[[noreturn]] void writeUntilTerminated(const fs::path& target, const Framebuffer& image) {
+  std::signal(SIGXFSZ, [](int) { std::raise(SIGTERM); });
+  rlimit lim{};
+  ::getrlimit(RLIMIT_FSIZE, &lim);
+  lim.rlim_cur = 100;
+  if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) std::_Exit(3);
+  rt::writeImage(target, image);
+  std::_Exit(0);  // not reached: the cap is far below the image's size
+}
+
+// SIGTERM (as SIGINT and SIGHUP) arriving while an image is written unlinks the temporary file
+// before the process dies by that signal: the old image stays, and nothing else is left. In a
+// forked child (the default death test style), which shares this test's folder.
+TEST_F(ImageOutputTest, SignalMidWriteRemovesTheTemporary) {
+  for (const char* name : {"img.png", "img.exr"}) {
+    const fs::path target = dir_ / name;
+    writeText(target, "previous");
+    EXPECT_EXIT(writeUntilTerminated(target, noiseImage(48, 40)),
+                ::testing::KilledBySignal(SIGTERM), "")
+        << name;
+    const std::vector<char> now = readBytes(target);
+    EXPECT_EQ(std::string(now.begin(), now.end()), "previous") << name;
+    EXPECT_EQ(entries(dir_), std::set<std::string>{name}) << name;
+    fs::remove(target);
+  }
+}
+
 TEST_F(ImageOutputTest, FailureMidWriteKeepsOldFileAndLeavesNoTemporary) {
   const Framebuffer fb = noiseImage(48, 40);
   struct Case {

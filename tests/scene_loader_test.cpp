@@ -856,7 +856,27 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownSpecularModel",
                  R"({"render": {"specular_model": "cook-torrance"}})",
                  {"/render/specular_model", "unknown specular model \"cook-torrance\"",
-                  "phong or blinn"}}),
+                  "phong or blinn"}},
+        // shapes with no extent: the error names the member that makes it so, or the object
+        // when that member is the default
+        BadInput{"CylinderTopOnItsBase",
+                 R"({"objects": [{"type": "cylinder", "base": [2, 1, 0], "top": [2, 1, 0]}]})",
+                 {"/objects/0/top", "\"base\" and \"top\" are the same point"}},
+        BadInput{"CylinderBaseOnTheDefaultTop",
+                 R"({"objects": [{"type": "cylinder", "base": [0, 1, 0]}]})",
+                 {"/objects/0:", "\"base\" and \"top\" are the same point"}},
+        BadInput{"BoxMaxBelowMin",
+                 R"({"objects": [{"type": "box", "min": [0, 0, 0], "max": [1, 0, 1]}]})",
+                 {"/objects/0/max", "must exceed \"min\" in every coordinate"}},
+        BadInput{"BoxMinAboveTheDefaultMax",
+                 R"({"objects": [{"type": "box", "min": [0, 2, 0]}]})",
+                 {"/objects/0:", "must exceed \"min\" in every coordinate"}},
+        BadInput{"OrthographicHeightZero",
+                 R"({"camera": {"projection": "orthographic", "height": 0}})",
+                 {"/camera/height", "must be a positive number", "got 0"}},
+        BadInput{"BluePowerOverflows",
+                 R"({"lights": [{"type": "point", "color": [1, 1, 1e30], "intensity": 1e10}]})",
+                 {"/lights/0/intensity", "color x intensity overflows the float range"}}),
     [](const ::testing::TestParamInfo<BadInput>& info) { return std::string(info.param.name); });
 
 }  // namespace

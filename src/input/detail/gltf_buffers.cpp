@@ -413,8 +413,16 @@ std::vector<Out> readAccessor(const Context& c, int index, const std::string& re
   if (std::is_same_v<Out, glm::dvec3> && n != 3)
     throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
   const size_t size = size_t(componentSize(a.componentType));
-  std::vector<Out> out =
-      a.bufferView >= 0 ? readBacked<Out>(c, a, path, n, size) : unbackedZeros<Out>(c, a, path, n);
+  std::vector<Out> out;
+  if constexpr (std::is_same_v<Out, uint32_t>) {
+    // Indices: tinygltf refuses a primitive whose indices accessor has no bufferView ("invalid
+    // bufferView") before this runs; an index list of zeros would make no triangle anyway.
+    if (a.bufferView < 0) c.fail(path, "indices need a bufferView");
+    out = readBacked<Out>(c, a, path, n, size);
+  } else {
+    out = a.bufferView >= 0 ? readBacked<Out>(c, a, path, n, size)
+                            : unbackedZeros<Out>(c, a, path, n);
+  }
   if (a.sparse.isSparse) applySparse(c, a, path, n, size, out.data());
   return out;
 }
