@@ -34,7 +34,7 @@ endfunction()
 
 rt_stage(scene SOURCES texture_sampling.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
-rt_stage(geometry SOURCES surface_interaction.cpp spawn_ray.cpp
+rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)
 rt_stage(output SOURCES image_output.cpp image_compare.cpp
   DEPENDS scene

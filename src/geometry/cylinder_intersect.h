@@ -138,7 +138,8 @@ struct Slab {
 };
 
 template <class T>
-bool slabInterval(T sb, T st, T da, T daError, T nfb, T nft, Slab<T>& slab) {
+[[gnu::always_inline]] inline bool slabInterval(T sb, T st, T da, T daError, T nfb, T nft,
+                                                Slab<T>& slab) {
   constexpr T inf = std::numeric_limits<T>::infinity();
   slab = {{-inf, T(0), kCylinderBaseCap}, {inf, T(0), kCylinderTopCap}};
   if (std::abs(da) > T(4) * daError) {
@@ -168,8 +169,10 @@ struct SideQuadratic {
 };
 
 template <class T>
-SideQuadratic<T> sideQuadratic(const glm::vec<3, T>& g, T s, T ng, const glm::vec<3, T>& d, T nd,
-                               T da, T daError, const glm::vec<3, T>& w, T radius) {
+[[gnu::always_inline]] inline SideQuadratic<T> sideQuadratic(const glm::vec<3, T>& g, T s, T ng,
+                                                             const glm::vec<3, T>& d, T nd, T da,
+                                                             T daError, const glm::vec<3, T>& w,
+                                                             T radius) {
   SideQuadratic<T> q;
   q.fp = g - s * w;
   q.dp = d - da * w;
@@ -201,14 +204,14 @@ struct SideRoots {
 
 // The error of √disc from disc's: min(√δ, δ/√disc), plus √'s own rounding.
 template <class T>
-T rootError(T root, T discError) {
+[[gnu::always_inline]] inline T rootError(T root, T discError) {
   return (root > T(0) ? std::min(std::sqrt(discError), discError / root) : std::sqrt(discError)) +
          gamma<T>(1) * root;
 }
 
 // QuadraticForm::Naive: the textbook formula on the same projections.
 template <class T>
-SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
+[[gnu::always_inline]] inline SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
   SideRoots<T> roots;
   const T rhoA = q.aError / q.a;  // ≤ 1/4
   const T b = T(2) * glm::dot(q.fp, q.dp);
@@ -240,7 +243,7 @@ SideRoots<T> naiveRoots(const SideQuadratic<T>& q) {
 
 // QuadraticForm::Stable: the discriminant from the closest-approach vector, roots q/a and c/q.
 template <class T>
-SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
+[[gnu::always_inline]] inline SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
   SideRoots<T> roots;
   const T rhoA = q.aError / q.a;  // ≤ 1/4
   const T bHalf = -glm::dot(q.fp, q.dp);
@@ -286,7 +289,8 @@ SideRoots<T> stableRoots(const SideQuadratic<T>& q) {
 // origin is within the radius (c ≤ 0, the rule for an exactly parallel ray). Anything else misses:
 // a ray grazing the side at its origin, or one that misses the infinite cylinder.
 template <class T>
-bool insideWhenUndecided(const SideQuadratic<T>& q, const Slab<T>& slab, bool caps) {
+[[gnu::always_inline]] inline bool insideWhenUndecided(const SideQuadratic<T>& q,
+                                                       const Slab<T>& slab, bool caps) {
   constexpr T inf = std::numeric_limits<T>::infinity();
   auto clearlyInside = [&](const Candidate<T>& at) {
     const T t = at.t, at1 = std::abs(t);

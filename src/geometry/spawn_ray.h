@@ -9,10 +9,16 @@
 
 namespace rt {
 
-// The surface point si.p moved off the surface, along its geometric normal, to w's side. Out of
-// line, so that each spawn site calls one copy of the three rules instead of inlining them.
-glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
-                      const WhittedSettings& settings);
+// The surface point si.p moved off the surface, along its geometric normal, to w's side.
+inline glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
+                             const WhittedSettings& settings) {
+  switch (settings.rayOffset) {
+    case RayOffset::ErrorBound: return offsetRayOrigin(si.p, si.pError, si.ng, w);
+    case RayOffset::Epsilon: return offsetRayOriginEpsilon(si.p, si.ng, w, settings.rayEpsilon);
+    case RayOffset::Ulp256: return offsetRayOriginUlp256(si.p, si.ng, w);
+  }
+  return offsetRayOrigin(si.p, si.pError, si.ng, w);  // not reached: the switch names every rule
+}
 
 // A ray from the surface along `direction`, unbounded.
 inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
