@@ -130,15 +130,22 @@ coverage: deps $(TOOLS)/bin/gcovr
 	@[ -f $(COVERAGE_BUILD)/build.ninja ] || cmake -S . -B $(COVERAGE_BUILD) -G Ninja \
 	  -DCMAKE_BUILD_TYPE=Debug -DRT_COVERAGE=ON
 	cmake --build $(COVERAGE_BUILD) -j $(JOBS)
+	@# Objects of sources that no longer exist, and their notes files, would fail gcov.
+	ninja -C $(COVERAGE_BUILD) -t cleandead > /dev/null
+	find $(COVERAGE_BUILD) -name '*.gcno' | while read -r f; do [ -f "$${f%.gcno}.o" ] || rm -f "$$f"; done
 	find $(COVERAGE_BUILD) -name '*.gcda' -delete
 	@# With --coverage the image module exports gcov's symbols too, which the export test forbids.
 	cd $(COVERAGE_BUILD) && ctest -j $(JOBS) -E '^ImageDecoder.ModuleExportsOneFunction$$' > ctest.log 2>&1 || \
 	  (tail -20 ctest.log; exit 1)
+	@# gcovr replaces its -o file, so the per-stage reports go to files of their own.
 	@for stage in $(STAGES); do \
-	  printf '%-10s ' $$stage; $(GCOVR) --filter src/$$stage/ --print-summary -o /dev/null | tr '\n' ' '; echo; \
+	  $(GCOVR) --filter src/$$stage/ --print-summary -o $(COVERAGE_BUILD)/$$stage.txt \
+	    > $(COVERAGE_BUILD)/summary.txt || exit 1; \
+	  printf '%-10s ' $$stage; tr '\n' ' ' < $(COVERAGE_BUILD)/summary.txt; echo; \
 	done
-	@printf '%-10s ' "src/ but stability"; $(GCOVR) --filter src/ --exclude src/stability/ --print-summary \
-	  --html-details $(COVERAGE_BUILD)/coverage.html | tr '\n' ' '; echo
+	@$(GCOVR) --filter src/ --exclude src/stability/ --print-summary \
+	  --html-details $(COVERAGE_BUILD)/coverage.html > $(COVERAGE_BUILD)/summary.txt
+	@printf '%-10s ' "src/ but stability"; tr '\n' ' ' < $(COVERAGE_BUILD)/summary.txt; echo
 	@echo "per file: $(COVERAGE_BUILD)/coverage.html"
 
 # clang-format (.clang-format) over src/, shaders/, tests/ and bench/, in place.
