@@ -54,7 +54,13 @@ endif()
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
+# Debian 12's ImathTargets.cmake names libPyImath (the Python binding, another package) and prints
+# a status message about the missing file on every configure; it is not a problem of ours and a
+# reader cannot tell it from one, so status messages are quiet while OpenEXR and Imath are found
+# (warnings and errors still print).
+set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
 find_package(OpenEXR REQUIRED)
+unset(CMAKE_MESSAGE_LOG_LEVEL)
 find_package(PNG REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)

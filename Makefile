@@ -10,7 +10,7 @@ PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
   libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev
 
-.PHONY: deps configure build render test bench clean lint coverage format
+.PHONY: deps configure build build-rt render test bench clean lint coverage format install uninstall
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -24,11 +24,31 @@ deps:
 configure: deps
 	@[ -f $(BUILD)/build.ninja ] || cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release
 
+# Everything: rt, its image module, the tests and the benchmarks.
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
-render: build
-	$(BUILD)/src/rt render $(SCENE) $(addprefix -o ,$(OUT))
+# Only what rendering needs: rt and its image module (BUILD/rt, BUILD/lib/rt/librt_oiio.so).
+build-rt: configure
+	cmake --build $(BUILD) -j $(JOBS) --target rt rt_oiio
+
+render: build-rt
+	$(BUILD)/rt render $(SCENE) $(addprefix -o ,$(OUT))
+
+# make install PREFIX=/opt/rt [DESTDIR=/stage]: PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
+# The prefix can be moved afterwards: rt finds its module relative to itself.
+PREFIX ?= /usr/local
+install: build-rt
+	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix "$(abspath $(PREFIX))"
+
+# Removes what make install put there: the same list, from an install into a scratch folder.
+uninstall: build-rt
+	@stage=$$(mktemp -d) && trap 'rm -rf "$$stage"' EXIT && \
+	DESTDIR="$$stage" cmake --install $(BUILD) --prefix "$(abspath $(PREFIX))" > /dev/null && \
+	(cd "$$stage" && find . ! -type d) | sed 's|^\./||' | while read -r f; do \
+	  if [ -e "$(DESTDIR)/$$f" ] || [ -L "$(DESTDIR)/$$f" ]; then rm -f "$(DESTDIR)/$$f" && echo "removed $(DESTDIR)/$$f"; fi; \
+	done; \
+	rmdir --ignore-fail-on-non-empty "$(DESTDIR)$(abspath $(PREFIX))/lib/rt" 2> /dev/null || true
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
@@ -53,14 +73,14 @@ bench: build
 	/usr/bin/python3 bench/plot_scaling.py bench/results/scaling.csv
 	$(BUILD)/bench/rt_accuracy_bench --out-dir bench/results
 	/usr/bin/python3 bench/plot_accuracy.py bench/results
-	$(BUILD)/src/rt stability --out bench/results
-	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/src/rt
-	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/src/rt bench/results/gltf_contact_sheet.png
-	/usr/bin/python3 bench/startup.py $(BUILD)/src/rt bench/results
-	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/src/rt bench/results
+	$(BUILD)/rt stability --out bench/results
+	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/rt
+	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/rt bench/results/gltf_contact_sheet.png
+	/usr/bin/python3 bench/startup.py $(BUILD)/rt bench/results
+	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
-	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/src/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
+	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
 	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \
 	  --out bench/results/overhead_mesh1m.csv --md bench/results/overhead_mesh1m.md
@@ -78,7 +98,7 @@ callgrind: build
 	cmake --build $(CALLGRIND_BUILD) -j $(JOBS) --target rt
 	@[ -f $(BUILD)/bench-data/mesh1m.glb ] || $(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	mkdir -p bench/results
-	/usr/bin/python3 bench/callgrind_profile.py $(CALLGRIND_BUILD)/src/rt $(BUILD)/bench-data bench/results \
+	/usr/bin/python3 bench/callgrind_profile.py $(CALLGRIND_BUILD)/rt $(BUILD)/bench-data bench/results \
 	  $$([ -f bench/results/callgrind.csv ] && echo --baseline bench/results/callgrind.csv)
 
 # The ray-primitive and scaling benchmarks with fewer rays and repetitions (a few minutes), into

@@ -14,7 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
-RT = sys.argv[1] if len(sys.argv) > 1 else "build/src/rt"
+RT = sys.argv[1] if len(sys.argv) > 1 else "build/rt"
 OUT = sys.argv[2] if len(sys.argv) > 2 else "bench/results/gltf_contact_sheet.png"
 SHARED = "../shared/scenes-ext"
 WIDTH, HEIGHT = 240, 180

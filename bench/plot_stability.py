@@ -23,7 +23,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 RESULTS = sys.argv[1] if len(sys.argv) > 1 else "bench/results"
-RT = sys.argv[2] if len(sys.argv) > 2 else "build/src/rt"
+RT = sys.argv[2] if len(sys.argv) > 2 else "build/rt"
 # A fixed scene where triangle tests dominate: the Cornell box with a tessellated sphere (2,188
 # triangles) when ../shared is there, else the small icosahedron scene.
 SHARED_SCENE = "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Sphere.glb"

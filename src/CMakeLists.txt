@@ -70,16 +70,23 @@ target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
 set_source_files_properties(render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
 # Images are decoded by the rt_oiio module, which rt_input dlopens on first use; no stage and not
-# rt links OpenImageIO. The loader looks beside the executable, then at the build tree's copy.
+# rt links OpenImageIO. The loader finds it relative to the binary that holds it (image_decoder.cpp):
+# <folder>/../lib/rt/ or <folder>/lib/rt/. The build tree is laid out so: BUILD/rt and
+# BUILD/lib/rt/librt_oiio.so, like an installed PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
 add_subdirectory(input/modules)
 set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
-  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_OIIO_MODULE_BUILD_PATH=\"$<TARGET_FILE:rt_oiio>\"")
+  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\"")
 add_dependencies(rt_input rt_oiio)  # so whatever links rt_input (rt, the tests) has the module built
 
-# The executable stays at build/src/rt, where the Makefile, the benchmarks and the docs name it.
+# The executable is BUILD/rt, where the Makefile, the benchmarks and the docs name it.
 add_executable(rt app/main.cpp)
 target_link_libraries(rt PRIVATE rt_app)
-set_target_properties(rt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_target_properties(rt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# make install PREFIX=... (cmake --install): PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so, fixed
+# names rather than GNUInstallDirs' (a multiarch libdir would break the relative rule above). The
+# module is installed by its own folder's rules.
+install(TARGETS rt RUNTIME DESTINATION bin)
 
 # The stage graph for tests/layout_test.py: each stage, its folder and the stages it may use.
 get_property(stages GLOBAL PROPERTY RT_STAGES)

@@ -175,8 +175,9 @@ TEST(ImageDecoder, RtDoesNotLinkOpenImageIO) {
   ASSERT_EQ(status, 0) << dynamic;
   ASSERT_NE(dynamic.find("(NEEDED)"), std::string::npos) << dynamic;  // it is the section we mean
   EXPECT_EQ(dynamic.find("OpenImageIO"), std::string::npos) << dynamic;
-  // The module is where the loader looks first.
-  EXPECT_EQ(fs::path(RT_OIIO_MODULE).parent_path(), fs::path(RT_BINARY).parent_path());
+  // The module is where the loader looks for it from BUILD/rt: lib/rt/ beside it.
+  EXPECT_EQ(fs::path(RT_OIIO_MODULE).parent_path(),
+            fs::path(RT_BINARY).parent_path() / "lib" / "rt");
   EXPECT_TRUE(fs::exists(RT_OIIO_MODULE));
 }
 

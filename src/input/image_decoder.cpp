@@ -1,6 +1,7 @@
 #include "image_decoder.h"
 
 #include <dlfcn.h>
+#include <link.h>
 
 #include <algorithm>
 #include <atomic>
@@ -15,12 +16,10 @@
 #include "modules/oiio_image_decoder.h"
 #include "texture_sampling.h"
 
-// The module's file name and where the build tree puts it, from CMake.
+// The module's file name, and its folder relative to the folder of the binary that holds this
+// code (the executable, or a shared library that links the input stage), from CMake.
 #ifndef RT_OIIO_MODULE_NAME
 #error "RT_OIIO_MODULE_NAME must name the decoder module's file"
-#endif
-#ifndef RT_OIIO_MODULE_BUILD_PATH
-#error "RT_OIIO_MODULE_BUILD_PATH must give the decoder module's path in the build tree"
 #endif
 
 namespace rt {
@@ -40,15 +39,34 @@ struct DecoderModule {
 
 std::atomic<bool> moduleLoaded{false};
 
-// Beside the running executable first (the build puts the module next to rt), then the build
-// tree's copy, for executables elsewhere in it (the tests).
+// The folder of the binary this code is linked into: the shared object dladdr names, or for the
+// executable (whose link-map name is empty, and whose dladdr name is only argv[0]) the target of
+// /proc/self/exe. Symbolic links are resolved, so a link to rt on PATH finds the real install.
+fs::path binaryFolder() {
+  Dl_info info{};
+  link_map* map = nullptr;
+  std::error_code ec;
+  if (dladdr1(reinterpret_cast<void*>(&binaryFolder), &info, reinterpret_cast<void**>(&map),
+              RTLD_DL_LINKMAP) != 0 &&
+      map && map->l_name && map->l_name[0] != '\0') {
+    const fs::path library = fs::canonical(map->l_name, ec);
+    if (!ec) return library.parent_path();
+  }
+  const fs::path exe = fs::canonical("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+// The module lives in lib/rt/: PREFIX/lib/rt/ for an installed PREFIX/bin/rt, and BUILD/lib/rt/ in
+// the build tree, whose rt is BUILD/rt and whose tests and benchmarks are BUILD/<folder>/<name>.
+// Both are tried from the binary's folder: ../lib/rt first, then lib/rt.
 std::vector<std::string> moduleCandidates() {
   std::vector<std::string> paths;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) paths.push_back((exe.parent_path() / RT_OIIO_MODULE_NAME).string());
-  const std::string built = RT_OIIO_MODULE_BUILD_PATH;
-  if (std::find(paths.begin(), paths.end(), built) == paths.end()) paths.push_back(built);
+  const fs::path folder = binaryFolder();
+  if (folder.empty()) return paths;
+  for (const fs::path& dir : {folder.parent_path() / "lib" / "rt", folder / "lib" / "rt"}) {
+    const std::string path = (dir / RT_OIIO_MODULE_NAME).lexically_normal().string();
+    if (std::find(paths.begin(), paths.end(), path) == paths.end()) paths.push_back(path);
+  }
   return paths;
 }
 
@@ -71,7 +89,9 @@ const DecoderModule& decoderModule() {
       if (reason.starts_with(path + ": ")) reason.erase(0, path.size() + 2);  // said already
       tried += (tried.empty() ? "" : "; ") + path + " (" + reason + ")";
     }
-    module.error = "cannot load the image decoder module " RT_OIIO_MODULE_NAME ", tried " + tried;
+    module.error =
+        "cannot load the image decoder module " RT_OIIO_MODULE_NAME ", tried " +
+        (tried.empty() ? std::string("nothing (the binary's folder is unknown)") : tried);
   });
   return module;
 }

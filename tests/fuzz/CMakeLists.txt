@@ -50,8 +50,7 @@ target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohma
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
 # constructor refers to it otherwise).
 target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
-  RT_OIIO_MODULE_NAME="librt_oiio_absent_in_fuzz_build.so"
-  RT_OIIO_MODULE_BUILD_PATH="/nonexistent/librt_oiio_absent_in_fuzz_build.so")
+  RT_OIIO_MODULE_NAME="librt_oiio_absent_in_fuzz_build.so")
 target_compile_options(rt_fuzz_loaders PUBLIC ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(rt_fuzz_loaders PUBLIC -fsanitize=address,undefined)
 set_source_files_properties(third_party_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")  # not our code

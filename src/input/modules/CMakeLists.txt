@@ -1,5 +1,6 @@
 # rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_input dlopens it on
-# the first image it decodes; it is built beside the rt executable, where the loader looks first.
+# the first image it decodes, from lib/rt/ relative to the binary's folder (BUILD/lib/rt/ here,
+# PREFIX/lib/rt/ installed).
 # pkg-config, not find_package(OpenImageIO CONFIG): Debian 12's OpenImageIOTargets.cmake names
 # the command-line tools (/usr/bin/iconvert, ...) that libopenimageio-dev does not install, and
 # configuring fails on them.
@@ -12,5 +13,6 @@ target_link_libraries(rt_oiio PRIVATE rt_flags PkgConfig::OpenImageIO)
 set_target_properties(rt_oiio PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
-  LIBRARY_OUTPUT_DIRECTORY $<TARGET_FILE_DIR:rt>)
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/rt)
 target_link_options(rt_oiio PRIVATE LINKER:--no-undefined)
+install(TARGETS rt_oiio LIBRARY DESTINATION lib/rt)
