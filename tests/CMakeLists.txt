@@ -69,3 +69,11 @@ rt_test(embree_build_quality_test)
 rt_test(embree_device_test)
 target_link_libraries(embree_device_test PRIVATE embree)  # traces through the backend's own RTCScene
 rt_test(docs_test)  # docs/cli.md and docs/scene-format.md against --help and the reader's keys
+
+# Every shell command of the README's and docs' code blocks, run as written (rules in the script).
+add_test(NAME doc_commands COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/doc_commands_test.py
+         ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(doc_commands PROPERTIES TIMEOUT 1800)
+# make install into a scratch prefix, moved, then a render that needs the image module.
+add_test(NAME install COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/install_test.py
+         ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR})

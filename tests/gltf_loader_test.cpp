@@ -143,11 +143,11 @@ PixelWindow busiestWindow(const Framebuffer& image, const Color& background, int
 }  // namespace
 
 TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
-  if (!fs::exists(kSamples / "MANIFEST.json"))
-    GTEST_SKIP() << "no sample scenes at " << kSamples
-                 << " (the shared scenes-ext directory is absent)";
+  const fs::path file = fs::path(RT_SOURCE_DIR) / GetParam();
+  if (!fs::exists(file))
+    GTEST_SKIP() << "no sample scene " << file << " (the shared scenes-ext directory is absent)";
   std::vector<std::string> warnings;
-  Scene scene = loadGltf(kSamples / GetParam(), warnings);
+  Scene scene = loadGltf(file, warnings, {.files = {.allowOutsidePaths = true}});
   scene.image.width = 64;
   scene.image.height = 48;
   const size_t triangles = scene.triangleCount();
@@ -207,20 +207,66 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
 std::vector<std::string> sampleFiles() {
   std::vector<std::string> files;
   std::ifstream in(kSamples / "MANIFEST.json");
-  if (!in) return {"(none)"};
+  if (!in) return {"../shared/scenes-ext/(none)"};
   const Json manifest = Json::parse(in);  // a named object: items() of a temporary would dangle
-  for (const auto& [file, count] : manifest.at("triangles").items()) files.push_back(file);
+  for (const auto& [file, count] : manifest.at("triangles").items())
+    files.push_back("../shared/scenes-ext/" + file);
   return files;
 }
 
+// The models in the repository (scenes/models/), with their triangle counts as counted
+// independently (trimesh 5.2.4, as ../shared/scenes-ext/MANIFEST.json counts the same files).
+const std::vector<std::pair<std::string, size_t>> kRepositoryModels = {
+    {"scenes/models/cornell-box/CornellBox-Original.glb", 36},
+    {"scenes/models/spot/spot.glb", 5856},
+    {"scenes/models/box-textured/BoxTextured.glb", 12},
+    {"scenes/models/duck/Duck.glb", 4212},
+};
+
+std::vector<std::string> repositoryModelFiles() {
+  std::vector<std::string> files;
+  for (const auto& [file, count] : kRepositoryModels) files.push_back(file);
+  return files;
+}
+
+TEST(RepositoryModels, LoadWithTheirTriangleCountsAndRender) {
+  for (const auto& [file, expected] : kRepositoryModels) {
+    SCOPED_TRACE(file);
+    std::vector<std::string> warnings;
+    Scene scene;
+    ASSERT_NO_THROW(scene = loadGltf(fs::path(RT_SOURCE_DIR) / file, warnings));
+    EXPECT_EQ(scene.triangleCount() + droppedTriangles(warnings), expected);
+    const RenderCheck check = renderSmall(scene);
+    EXPECT_TRUE(check.finite);
+    EXPECT_FALSE(check.constant);
+    EXPECT_GT(check.differing, 64u * 48u / 50) << "the model is in view, not a speck";
+  }
+}
+
+TEST(RepositoryModels, TexturedModelsCarryTheirTextures) {
+  for (const char* file :
+       {"scenes/models/spot/spot.glb", "scenes/models/box-textured/BoxTextured.glb",
+        "scenes/models/duck/Duck.glb"}) {
+    SCOPED_TRACE(file);
+    std::vector<std::string> warnings;
+    const Scene scene = loadGltf(fs::path(RT_SOURCE_DIR) / file, warnings);
+    ASSERT_EQ(scene.images.size(), 1u);
+    EXPECT_GE(scene.images[0].width, 256);
+    EXPECT_GE(scene.images[0].height, 256);
+  }
+}
+
+std::string sampleName(const ::testing::TestParamInfo<std::string>& info) {
+  std::string name = fs::path(info.param).stem().string() + "_" + std::to_string(info.index);
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
+}
+
 INSTANTIATE_TEST_SUITE_P(Samples, GltfSampleBackends, ::testing::ValuesIn(sampleFiles()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string name = fs::path(info.param).stem().string() + "_" +
-                                              std::to_string(info.index);
-                           for (char& ch : name)
-                             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-                           return name;
-                         });
+                         sampleName);
+INSTANTIATE_TEST_SUITE_P(RepositoryModels, GltfSampleBackends,
+                         ::testing::ValuesIn(repositoryModelFiles()), sampleName);
 
 // ---- small files built here ----
 

@@ -349,13 +349,9 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
 // Cornell box has corner-line pixels where the packet and single-ray kernels pick different walls.
 TEST(Packets, PixelRayTreeFollowsThePacketRender) {
   const std::filesystem::path file =
-      std::filesystem::path(RT_SOURCE_DIR) /
-      "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << file;
+      std::filesystem::path(RT_SOURCE_DIR) / "scenes/models/cornell-box/CornellBox-Original.glb";
   std::vector<std::string> warnings;
-  rt::FileAccess access;
-  access.allowOutsidePaths = true;
-  rt::Scene s = rt::loadGltf(file, warnings, {.files = access});
+  rt::Scene s = rt::loadGltf(file, warnings);
   s.image.width = 640;  // the size where corner-line ties show (55 pixels at 640×640)
   s.image.height = 640;
   const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);

@@ -125,7 +125,9 @@ void CommandLine::addRenderOptions() {
   CLI::App& app = *renderApp_;
   RenderCommand& c = render_;
   SceneOverrides& o = c.overrides;
-  app.add_option("scene", c.scene, "Scene file: JSON, or a glTF 2.0 model (.gltf, .glb)")
+  app.add_option("SCENE", c.scene,
+                 "The file to render: a JSON scene (.json), a glTF 2.0 model (.gltf, .glb) or an "
+                 "OBJ mesh (.obj)")
       ->required();
   imageOptions_.push_back(app.add_option(
       "-o,--output", c.outputs,
