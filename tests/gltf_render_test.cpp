@@ -608,3 +608,47 @@ TEST(GltfRender, JsonObjectPlacesAnInstancedGltfUnderItsTransform) {
   EXPECT_EQ(p1, glm::dvec3(0.5, 0.5, 0));
   EXPECT_EQ(s.instances[0].objectId, s.instances[1].objectId);  // one JSON object, one id
 }
+
+// A 2 × 2 lossless WebP of sRGB (200, 100, 50) everywhere, as Pillow 9.4 encodes it
+// (Image.new("RGB", (2, 2), (200, 100, 50)).save(f, "WEBP", lossless=True)).
+const unsigned char kWebp2x2[] = {0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45,
+                                  0x42, 0x50, 0x56, 0x50, 0x38, 0x4c, 0x11, 0x00, 0x00, 0x00,
+                                  0x2f, 0x01, 0x40, 0x00, 0x00, 0x07, 0x50, 0xb2, 0x22, 0x57,
+                                  0xa6, 0xff, 0x81, 0x88, 0xe8, 0x7f, 0x00, 0x00};
+
+// EXT_texture_webp: the extension's image is the one shown, its `source` (a PNG of another colour
+// here) only the fallback for readers without WebP.
+TEST(GltfRender, WebpTextureThroughExtTextureWebp) {
+  Builder b;
+  useUnlit(b);
+  addPngImage(b, encodePng(1, 1, 3, {0, 255, 0}));
+  b.doc["extensionsUsed"].push_back("EXT_texture_webp");
+  // In a buffer view: tinygltf reads data URIs of PNG, JPEG, BMP and GIF only.
+  const int view = b.view(std::vector<unsigned char>(std::begin(kWebp2x2), std::end(kWebp2x2)));
+  b.doc["images"].push_back({{"bufferView", view}, {"mimeType", "image/webp"}});
+  b.doc["textures"][0]["extensions"] = {{"EXT_texture_webp", {{"source", 1}}}};
+  b.doc["materials"] = Json::array({unlitMaterial({{"baseColorTexture", {{"index", 0}}}})});
+  Json prim;
+  quadPrimitive(b, prim, -1, -1, 1, 1);
+  prim["material"] = 0;
+  b.single(prim);
+  orthoCamera(b, 0.5, 0.5);
+  const Scene s = load(b, "webp");
+  ASSERT_EQ(s.images.size(), 1u);  // the fallback PNG is not decoded
+  const Framebuffer image = renderAt(s, 4, 4);
+  EXPECT_NEAR(image.at(1, 2).x, srgb(200), 1e-6);
+  EXPECT_NEAR(image.at(1, 2).y, srgb(100), 1e-6);
+  EXPECT_NEAR(image.at(1, 2).z, srgb(50), 1e-6);
+
+  // An extension source that names no image is an error at its own path.
+  b.doc["textures"][0]["extensions"]["EXT_texture_webp"]["source"] = 7;
+  try {
+    load(b, "webp_missing");
+    ADD_FAILURE() << "a missing EXT_texture_webp image loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("textures[0].extensions.EXT_texture_webp.source: image 7 "
+                                         "does not exist"),
+              std::string::npos)
+        << e.what();
+  }
+}

@@ -3,9 +3,9 @@ copy: the image module must be found relative to the binary, with no build path 
 
 usage: install_test.py CMAKE BUILD_DIR
 
-The texture is a BMP, a format the renderer does not decode itself, so that only the module in
-PREFIX/lib/rt/ can decode it: the quad's unlit colour is the texel's, and with the module removed
-the same render fails naming the paths it tried.
+The texture is a WebP (EXT_texture_webp), a format the renderer does not decode itself, so that
+only the module in PREFIX/lib/rt/ can decode it: the quad's unlit colour is the texel's, and with
+the module removed the same render fails naming the paths it tried.
 """
 import base64
 import json
@@ -18,16 +18,9 @@ import tempfile
 import zlib
 
 TEXEL = (200, 100, 50)  # sRGB bytes of the 2 × 2 texture
-
-
-def bmp(width, height, rgb):
-    """An uncompressed 24-bit BMP of one colour."""
-    row = bytes([rgb[2], rgb[1], rgb[0]]) * width
-    row += b"\0" * ((4 - len(row) % 4) % 4)
-    pixels = row * height
-    header = struct.pack("<2sIHHI", b"BM", 54 + len(pixels), 0, 0, 54)
-    info = struct.pack("<IiiHHIIiiII", 40, width, height, 1, 24, 0, len(pixels), 2835, 2835, 0, 0)
-    return header + info + pixels
+# That texture as a lossless WebP, as Pillow 9.4 encodes it:
+# Image.new("RGB", (2, 2), (200, 100, 50)).save(f, "WEBP", lossless=True)
+WEBP = bytes.fromhex("524946461e000000574542505650384c110000002f014000000750b22257a6ff8188e87f0000")
 
 
 def textured_quad(image):
@@ -35,23 +28,25 @@ def textured_quad(image):
     positions = struct.pack("<12f", -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0)
     uvs = struct.pack("<8f", 0, 1, 1, 1, 1, 0, 0, 0)
     indices = struct.pack("<6H", 0, 1, 2, 0, 2, 3)
-    data = positions + uvs + indices
+    data = positions + uvs + indices + image  # tinygltf reads no data URI of a WebP
     uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode()
     return {
         "asset": {"version": "2.0"},
-        "extensionsUsed": ["KHR_materials_unlit"],
+        "extensionsUsed": ["KHR_materials_unlit", "EXT_texture_webp"],
+        "extensionsRequired": ["EXT_texture_webp"],
         "buffers": [{"byteLength": len(data), "uri": uri}],
         "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48},
                         {"buffer": 0, "byteOffset": 48, "byteLength": 32},
-                        {"buffer": 0, "byteOffset": 80, "byteLength": 12}],
+                        {"buffer": 0, "byteOffset": 80, "byteLength": 12},
+                        {"buffer": 0, "byteOffset": 92, "byteLength": len(image)}],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
              "min": [-1, -1, 0], "max": [1, 1, 0]},
             {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
             {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}],
-        "images": [{"uri": "data:image/bmp;base64," + base64.b64encode(image).decode()}],
+        "images": [{"bufferView": 3, "mimeType": "image/webp"}],
         "samplers": [{"magFilter": 9728, "minFilter": 9728}],
-        "textures": [{"source": 0, "sampler": 0}],
+        "textures": [{"sampler": 0, "extensions": {"EXT_texture_webp": {"source": 0}}}],
         "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}},
                        "extensions": {"KHR_materials_unlit": {}}}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
@@ -123,7 +118,7 @@ def main():
                     failures.append(f"{name} holds the build path {build}")
         scene = os.path.join(tmp, "quad.gltf")
         with open(scene, "w") as f:
-            json.dump(textured_quad(bmp(2, 2, TEXEL)), f)
+            json.dump(textured_quad(WEBP), f)
         rt = os.path.join(moved, "bin", "rt")
         # Through a symbolic link elsewhere, as from a folder on PATH: the real path counts.
         link = os.path.join(tmp, "rt-link")

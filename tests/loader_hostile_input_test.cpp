@@ -468,7 +468,7 @@ TEST(HostileGltf, ImageThatIsNotPngOrJpegIsRefused) {
   hostile_images::texturedTriangle(b);
   const std::string tiff = std::string("II*\0", 4) + std::string(60, '\0');
   b.doc["images"] = Json::array({{{"uri", "data:image/png;base64," + rt::test::base64(tiff)}}});
-  EXPECT_CONTAINS(loadError(b, "tiff"), "images[0]: not a PNG or JPEG image");
+  EXPECT_CONTAINS(loadError(b, "tiff"), "images[0]: not a PNG, JPEG or WebP image");
 }
 
 TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {

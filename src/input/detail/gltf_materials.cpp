@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
@@ -79,6 +80,20 @@ void applyTextureTransform(const Context& c, const tinygltf::Value& ext, const s
   ref.uvTransform = glm::mat3(tr * rot * sc);
 }
 
+// The image a texture shows, and the path of the member naming it: EXT_texture_webp's source when
+// the texture has one (the extension's image is meant to be used by readers that support it, its
+// `source` being a fallback), else `source`; -1 when neither names an image.
+std::pair<int, std::string> textureSource(const Context& c, const tinygltf::Texture& t,
+                                          const std::string& tp) {
+  const auto webp = t.extensions.find("EXT_texture_webp");
+  if (webp == t.extensions.end() || !webp->second.IsObject() || !webp->second.Has("source"))
+    return {t.source, tp + ".source"};
+  const std::string path = tp + ".extensions.EXT_texture_webp.source";
+  const tinygltf::Value& v = webp->second.Get("source");
+  if (!v.IsInt() || v.GetNumberAsInt() < 0) c.fail(path, "must be an image index");
+  return {v.GetNumberAsInt(), path};
+}
+
 // A material's textureInfo as a TextureRef whose `image` is the glTF image index (remapped to
 // Scene::images once the images are decoded); an invalid ref when the info names no texture or
 // the texture no image we can read.
@@ -92,13 +107,16 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
                                 std::to_string(m.textures.size()) + " textures)");
   const tinygltf::Texture& t = m.textures[size_t(info.index)];
   const std::string tp = idx("textures", size_t(info.index));
-  if (t.source < 0) {
-    c.warn(tp + ": no source image we can read (only PNG and JPEG through `source`); untextured");
+  const auto [source, sourcePath] = textureSource(c, t, tp);
+  if (source < 0) {
+    c.warn(tp +
+           ": no source image we can read (PNG and JPEG through `source`, WebP through "
+           "EXT_texture_webp); untextured");
     return ref;
   }
-  if (size_t(t.source) >= m.images.size())
-    c.fail(tp + ".source", "image " + std::to_string(t.source) + " does not exist (" +
-                               std::to_string(m.images.size()) + " images)");
+  if (size_t(source) >= m.images.size())
+    c.fail(sourcePath, "image " + std::to_string(source) + " does not exist (" +
+                           std::to_string(m.images.size()) + " images)");
   if (t.sampler >= 0) {
     if (size_t(t.sampler) >= m.samplers.size())
       c.fail(tp + ".sampler", "sampler " + std::to_string(t.sampler) + " does not exist");
@@ -111,7 +129,7 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
   ref.texCoord = uint8_t(info.texCoord);
   if (const auto e = info.extensions.find("KHR_texture_transform"); e != info.extensions.end())
     applyTextureTransform(c, e->second, path + ".extensions.KHR_texture_transform", ref);
-  ref.image = t.source;
+  ref.image = source;
   return ref;
 }
 
@@ -221,10 +239,14 @@ TextureImage decodeTexture(const Context& c, int index,
   const std::string ip = idx("images", size_t(index));
   const std::span<const unsigned char> data = encodedBytes(c, index, encoded);
   if (data.empty()) c.fail(ip, "no image data");
-  // glTF's two image formats, by their signatures: no other decoder sees a model's bytes.
+  // glTF's two image formats and EXT_texture_webp's, by their signatures: no other decoder sees a
+  // model's bytes.
   const bool png = data.size() >= 8 && std::memcmp(data.data(), "\x89PNG\r\n\x1a\n", 8) == 0;
   const bool jpeg = data.size() >= 3 && data[0] == 0xFF && data[1] == 0xD8 && data[2] == 0xFF;
-  if (!png && !jpeg) c.fail(ip, "not a PNG or JPEG image (glTF's two image formats)");
+  const bool webp = data.size() >= 12 && std::memcmp(data.data(), "RIFF", 4) == 0 &&
+                    std::memcmp(data.data() + 8, "WEBP", 4) == 0;
+  if (!png && !jpeg && !webp)
+    c.fail(ip, "not a PNG, JPEG or WebP image (glTF's two image formats and EXT_texture_webp's)");
   std::string error;
   const std::string hint = imageFormatHint(gi.mimeType, gi.uri);
   std::optional<TextureImage> image = decodeImage(data, hint, true, error);

@@ -24,6 +24,7 @@ const std::set<std::string> kSupported = {
     "KHR_materials_ior",     "KHR_materials_transmission",
     "KHR_materials_unlit",   "KHR_mesh_quantization",
     "KHR_texture_transform", "EXT_mesh_gpu_instancing",
+    "EXT_texture_webp",
 };
 
 // tinygltf's file access for external buffers and images: only regular files in the model's
