@@ -115,10 +115,12 @@ CommandLine::CommandLine() : app_("rt: a Whitted ray tracer on Embree", "rt") {
       app_.add_subcommand("stability", "Run the numerical stability suite: stability.csv");
   stabilityApp_->add_flag("--quick", stability_.quick,
                           "Fewer trials (for ctest); the rates stay meaningful");
-  stabilityApp_->add_option("--out", stability_.out,
-                            "Directory for stability.csv (default: the current directory)");
-  stabilityApp_->add_option("--case", stability_.cases,
-                            "Only these cases, comma-separated (e.g. S1,S5)");
+  stabilityApp_
+      ->add_option("--out", stability_.out,
+                   "Directory for stability.csv (default: the current directory)")
+      ->option_text("DIR");
+  stabilityApp_->add_option("--case", stability_.cases, "Only these cases, comma-separated")
+      ->option_text("S1,S5,...");
 }
 
 void CommandLine::addRenderOptions() {
@@ -129,72 +131,100 @@ void CommandLine::addRenderOptions() {
                  "The file to render: a JSON scene (.json), a glTF 2.0 model (.gltf, .glb) or an "
                  "OBJ mesh (.obj)")
       ->required();
-  imageOptions_.push_back(app.add_option(
-      "-o,--output", c.outputs,
-      "Output image, .png or .exr by extension; repeatable (default out/<scene>.png)"));
-  app.add_option("--width", o.width, "Image width in pixels (overrides image.width)")
-      ->check(CLI::Range(1, 32768));
-  app.add_option("--height", o.height, "Image height in pixels (overrides image.height)")
-      ->check(CLI::Range(1, 32768));
-  app.add_option("--max-depth", o.maxDepth, "Deepest secondary ray (overrides render.max_depth)")
-      ->check(CLI::Range(0, kMaxDepth));
+  imageOptions_.push_back(
+      app.add_option(
+             "-o,--output", c.outputs,
+             "Output image, .png or .exr by extension; repeatable (default out/<scene>.png)")
+          ->option_text("FILE"));
+  app.add_option("--width", o.width, "Image width in pixels, 1-32768 (overrides image.width)")
+      ->check(CLI::Range(1, 32768))
+      ->option_text("W");
+  app.add_option("--height", o.height, "Image height in pixels, 1-32768 (overrides image.height)")
+      ->check(CLI::Range(1, 32768))
+      ->option_text("H");
   app.add_option(
-         "--min-weight", o.minWeight,
-         "Cut a ray whose path weight is below this in every channel (overrides render.min_weight)")
-      ->check(kFiniteNonNegative);
+         "--max-depth", o.maxDepth,
+         "Deepest secondary ray, 0-" + std::to_string(kMaxDepth) + " (overrides render.max_depth)")
+      ->check(CLI::Range(0, kMaxDepth))
+      ->option_text("D");
+  app.add_option("--min-weight", o.minWeight,
+                 "Cut a ray whose path weight is below this in every channel, >= 0 (overrides "
+                 "render.min_weight)")
+      ->check(kFiniteNonNegative)
+      ->option_text("W");
   addEnum(app, "--aa", o.aa, kAntialiasingNames, "Antialiasing, overriding image.aa");
-  app.add_option("--spp", o.spp, "Stratified samples per pixel (overrides image.spp)")
-      ->check(CLI::Range(1, kMaxSpp));
   app.add_option(
-         "--aa-threshold", o.aaThreshold,
-         "Adaptive: split where corners differ by more than this (overrides image.aa_threshold)")
-      ->check(kFiniteNonNegative);
-  app.add_option("--aa-depth", o.aaDepth, "Adaptive: deepest split (overrides image.aa_depth)")
-      ->check(CLI::Range(0, kMaxAaDepth));
+         "--spp", o.spp,
+         "Stratified samples per pixel, 1-" + std::to_string(kMaxSpp) + " (overrides image.spp)")
+      ->check(CLI::Range(1, kMaxSpp))
+      ->option_text("N");
+  app.add_option("--aa-threshold", o.aaThreshold,
+                 "Adaptive: split where corners differ by more than this, >= 0 (overrides "
+                 "image.aa_threshold)")
+      ->check(kFiniteNonNegative)
+      ->option_text("T");
+  app.add_option("--aa-depth", o.aaDepth,
+                 "Adaptive: deepest split, 0-" + std::to_string(kMaxAaDepth) +
+                     " (overrides image.aa_depth)")
+      ->check(CLI::Range(0, kMaxAaDepth))
+      ->option_text("D");
   app.add_option("--threads", c.threads,
-                 "Threads for rendering and the BVH build (default: all cores)")
-      ->check(CLI::Range(1, 4096));
+                 "Threads for rendering and the BVH build, 1-4096 (default: all cores)")
+      ->check(CLI::Range(1, 4096))
+      ->option_text("N");
   app.add_option("--scene", c.load.scene,
                  "glTF: the scene to render, by index (default: the file's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::NonNegativeNumber)
+      ->option_text("INDEX");
   app.add_option("--camera", c.load.camera,
-                 "glTF: the camera to use, by name or index (default: the first)");
+                 "glTF: the camera to use, by name or index (default: the first)")
+      ->option_text("NAME|INDEX");
   app.add_option("--exposure", o.exposure,
-                 "Scale every light, emission, ambient and background by 2^EV (default 0: as the "
-                 "scene says)")
-      ->check(CLI::Range(-64.0f, 64.0f));
+                 "Scale every light, emission, ambient and background by 2^EV, -64 to 64 (default "
+                 "0: as the scene says)")
+      ->check(CLI::Range(-64.0f, 64.0f))
+      ->option_text("EV");
+  imageOptions_.push_back(
+      app.add_option_function<std::string>(
+             "--aov", [&c](const std::string& text) { c.render.aovs = aovSelection(text); },
+             "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated")
+          ->option_text("LIST"));
   imageOptions_.push_back(app.add_option_function<std::string>(
-      "--aov", [&c](const std::string& text) { c.render.aovs = aovSelection(text); },
-      "First-hit channels added to EXR outputs: any of z,n,albedo,id, comma-separated"));
-  imageOptions_.push_back(app.add_option_function<std::string>(
-      "--crop",
-      [&c](const std::string& text) {
-        const auto v = integerList(text, 4, "--crop", "x0,y0,x1,y1");
-        c.render.crop = PixelWindow{v[0], v[1], v[2], v[3]};
-      },
-      "Render only pixels x0..x1-1, y0..y1-1 (the rest black): x0,y0,x1,y1"));
+                                 "--crop",
+                                 [&c](const std::string& text) {
+                                   const auto v = integerList(text, 4, "--crop", "x0,y0,x1,y1");
+                                   c.render.crop = PixelWindow{v[0], v[1], v[2], v[3]};
+                                 },
+                                 "Render only pixels x0..x1-1, y0..y1-1 (the rest black)")
+                              ->option_text("x0,y0,x1,y1"));
   pixelOption_ = app.add_option_function<std::string>(
-      "--pixel",
-      [&c](const std::string& text) {
-        const auto v = integerList(text, 2, "--pixel", "x,y");
-        c.pixel = PixelPosition{v[0], v[1]};
-      },
-      "Trace pixel x,y's centre ray and print its ray tree; no image");
+                        "--pixel",
+                        [&c](const std::string& text) {
+                          const auto v = integerList(text, 2, "--pixel", "x,y");
+                          c.pixel = PixelPosition{v[0], v[1]};
+                        },
+                        "Trace pixel x,y's centre ray and print its ray tree; no image")
+                     ->option_text("x,y");
   imageOptions_.push_back(
       app.add_option("--compare", c.compare,
                      "After rendering, compare with this EXR: print RMSE, max difference and "
-                     "pixels over --tolerance; exit 3 if any pixel is over"));
-  app.add_option("--tolerance", c.tolerance, "Largest allowed per-channel difference for --compare")
-      ->check(kFiniteNonNegative);
+                     "pixels over --tolerance; exit 3 if any pixel is over")
+          ->option_text("FILE.exr"));
+  app.add_option("--tolerance", c.tolerance,
+                 "Largest allowed per-channel difference for --compare, >= 0")
+      ->check(kFiniteNonNegative)
+      ->option_text("T");
   addEnum(app, "--ray-offset", o.rayOffset, kRayOffsetNames,
           "How spawned rays leave their surface");
-  app.add_option("--ray-epsilon", o.rayEpsilon, "The distance for --ray-offset epsilon")
-      ->check(kFiniteNonNegative);
+  app.add_option("--ray-epsilon", o.rayEpsilon, "The distance for --ray-offset epsilon, >= 0")
+      ->check(kFiniteNonNegative)
+      ->option_text("E");
   app.add_flag_callback(
       "--eye-light", [&c] { c.render.shading = CameraShading::EyeLight; },
       "Camera rays only, shaded k_d·|N·D| as by a light at the eye: no shadow or secondary rays");
   app.add_flag("--exr-half", c.write.exrHalf, "Write EXR channels as half floats");
-  app.add_option("--stats", c.statsFile, "Write the render's figures to this JSON file");
+  app.add_option("--stats", c.statsFile, "Write the render's figures to this JSON file")
+      ->option_text("FILE");
   app.add_flag("-q,--quiet", c.quiet, "No progress bar");
   app.add_flag("--allow-outside-paths", c.load.files.allowOutsidePaths,
                "Let the scene read files outside its folder (mesh files, glTF buffers and images)");
