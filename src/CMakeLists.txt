@@ -41,7 +41,9 @@ rt_stage(output SOURCES image_output.cpp image_compare.cpp
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
 rt_stage(input
   SOURCES scene_loader.cpp obj_loader.cpp gltf_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
-          detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
+          unlit_scene.cpp
+          detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp detail/error_list.cpp
+          detail/model_framing.cpp
           detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
           detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp
   DEPENDS scene

@@ -823,7 +823,9 @@ TEST_F(Cli, EyeLightShadesCameraHitsAsByALightAtTheEye) {
 // The same warning from two objects (one OBJ file placed twice) prints once, with its count.
 TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
   write("strip.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2\n");
-  const fs::path scene = write("twice.json", R"({"objects": [{"type": "mesh", "file": "strip.obj"},
+  const fs::path scene =
+      write("twice.json", R"({"lights": [{"type": "point", "position": [0, 0, 5]}],
+      "objects": [{"type": "mesh", "file": "strip.obj"},
       {"type": "mesh", "file": "strip.obj", "transform": [{"translate": [2, 0, 0]}]}]})");
   const Result r =
       run("render " + scene.string() + " -q --width 8 --height 6 -o " + (dir_ / "w.png").string());

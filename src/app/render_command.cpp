@@ -21,6 +21,7 @@
 #include "ray_tree_report.h"
 #include "render_stats.h"
 #include "scene_loader.h"
+#include "unlit_scene.h"
 
 namespace rt {
 
@@ -66,6 +67,10 @@ Scene load(const RenderCommand& command, RenderStats& stats) {
   std::vector<std::string> warnings;
   Scene scene = isGltfPath(command.scene) ? loadGltf(command.scene, warnings, command.load)
                                           : loadScene(command.scene, warnings, command.load.files);
+  // A model file has its headlight; --eye-light needs none.
+  if (sceneFileKind(command.scene) == SceneFileKind::Json &&
+      command.render.shading == CameraShading::Whitted)
+    if (auto warning = unlitSceneWarning(scene, command.scene)) warnings.push_back(*warning);
   printWarnings(warnings);
   stats.loadSeconds = secondsSince(start);
   stats.atLoaded = secondsSinceProcessStart();

@@ -11,6 +11,7 @@
 #include "gltf_meshes.h"
 #include "gltf_nodes.h"
 #include "gltf_parse.h"
+#include "model_framing.h"
 
 namespace rt {
 namespace {

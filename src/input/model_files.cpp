@@ -4,12 +4,41 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
+#include <string_view>
+
+#include "input_error.h"
 
 namespace rt {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// 3D formats a user may well hand to rt: refused with a hint to convert them.
+constexpr std::string_view kOtherModelFormats[] = {".ply", ".stl",   ".fbx",  ".dae",
+                                                   ".3ds", ".usd",   ".usda", ".usdz",
+                                                   ".abc", ".blend", ".x3d",  ".wrl"};
+
+}  // namespace
+
+SceneFileKind sceneFileKind(const fs::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return char(std::tolower(ch)); });
+  if (ext.empty() || ext == ".json") return SceneFileKind::Json;
+  if (ext == ".gltf" || ext == ".glb") return SceneFileKind::Gltf;
+  if (ext == ".obj") return SceneFileKind::Obj;
+  const bool model = std::find(std::begin(kOtherModelFormats), std::end(kOtherModelFormats), ext) !=
+                     std::end(kOtherModelFormats);
+  throw InputError(file.string() + ": rt does not read " + file.extension().string() +
+                   " files; it reads JSON scenes (.json, or no extension), glTF 2.0 (.gltf, .glb) "
+                   "and Wavefront OBJ (.obj)" +
+                   (model ? "; convert the model to glTF or OBJ" : ""));
+}
 
 bool readModelFile(const fs::path& file, std::vector<unsigned char>& out, std::string& error) {
   out.clear();

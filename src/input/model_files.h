@@ -19,6 +19,14 @@ struct FileAccess {
   bool allowOutsidePaths = false;
 };
 
+// What a scene file is, by its extension (in any case): .json or none, a JSON scene; .gltf and
+// .glb, glTF 2.0; .obj, Wavefront OBJ.
+enum class SceneFileKind { Json, Gltf, Obj };
+
+// The kind of `file`. Throws InputError naming the kinds rt reads for any other extension (and,
+// for the 3D formats it knows of but does not read, such as .ply or .stl, saying so).
+SceneFileKind sceneFileKind(const std::filesystem::path& file);
+
 // Reads `file` whole into `out`: it must be a regular file (not a directory, FIFO or device)
 // of at most kMaxModelFileBytes. On failure returns false with the reason in `error`.
 bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out,

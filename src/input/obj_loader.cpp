@@ -11,7 +11,9 @@
 #include <tiny_obj_loader.h>
 
 #include "input_error.h"
+#include "mesh_validation.h"
 #include "model_files.h"
+#include "model_framing.h"
 
 namespace rt {
 namespace {
@@ -179,6 +181,24 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
     warnings.push_back(name + ": skipped " + std::to_string(degenerate) +
                        " faces with fewer than 3 vertices");
   return mesh;
+}
+
+Scene loadObjScene(const std::filesystem::path& file, std::vector<std::string>& warnings) {
+  Scene scene;
+  scene.name = file.stem().string();
+  scene.materials.assign(1, Material{});
+  scene.materialNames.assign(1, "default");
+  TriangleMesh mesh = loadObj(file, warnings);
+  removeInvalidTriangles(mesh, warnings);
+  if (mesh.triangles.empty())
+    warnings.push_back(file.string() + ": no triangles to render");
+  else
+    scene.meshes.push_back(std::move(mesh));
+  scene.image.width = kModelImageWidth;
+  scene.image.height = kModelImageHeight;
+  frameBuiltGeometry(scene, kModelFovYDegrees);
+  addHeadlight(scene);
+  return scene;
 }
 
 }  // namespace rt

@@ -1,4 +1,5 @@
 // Wavefront OBJ geometry as one triangle mesh; materials (.mtl), normals and texcoords are ignored.
+// An OBJ file alone is a scene too.
 #pragma once
 
 #include <filesystem>
@@ -15,5 +16,10 @@ namespace rt {
 // A missing or unreadable file throws InputError naming it. Degenerate triangles are kept:
 // removeInvalidTriangles (mesh_validation.h) drops them.
 TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings);
+
+// An OBJ file as the whole scene (`rt render model.obj`): its mesh with the default material,
+// validated as a JSON scene's, and, as a glTF file without camera and lights gets, the default
+// framing at 640 × 480 and a headlight.
+Scene loadObjScene(const std::filesystem::path& file, std::vector<std::string>& warnings);
 
 }  // namespace rt

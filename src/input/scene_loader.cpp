@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "error_list.h"
 #include "gltf_loader.h"
 #include "input_error.h"
 #include "json_reader.h"
@@ -29,7 +30,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace scene_values;
 
-using MaterialTable = std::unordered_map<std::string, uint32_t>;
+// The materials' names and their indices. Incomplete when the section could not be read as a
+// whole: a name not found then goes unreported, the section's own error saying why.
+struct MaterialTable {
+  std::unordered_map<std::string, uint32_t> index;
+  bool complete = true;
+};
 
 std::string readFile(const fs::path& file) {
   std::vector<unsigned char> bytes;
@@ -155,82 +161,94 @@ Material readMaterial(const JsonValue& entry) {
 }
 
 // materials[0] is the file's "default" if it has one, the built-in default otherwise;
-// the others follow in file order.
-MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scene) {
+// the others follow in file order. An entry with an error keeps its name, so that the objects
+// naming it report nothing more.
+MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scene,
+                            ErrorList& errors) {
   scene.materials.assign(1, Material{});
   scene.materialNames.assign(1, "default");
-  MaterialTable table{{"default", 0}};
+  MaterialTable table{{{"default", 0}}};
   if (!section) return table;
-  for (const auto& [name, entry] : section->members()) {
-    const Material material = readMaterial(entry);
+  std::vector<std::pair<std::string, JsonValue>> members;
+  if (!errors.attempt([&] { members = section->members(); })) {
+    table.complete = false;
+    return table;
+  }
+  for (const auto& [name, entry] : members) {
+    Material material;
+    errors.attempt([&, &entry = entry] { material = readMaterial(entry); });
     if (name == "default") {
       scene.materials[0] = material;
       continue;
     }
-    table.emplace(name, static_cast<uint32_t>(scene.materials.size()));
+    table.index.emplace(name, static_cast<uint32_t>(scene.materials.size()));
     scene.materials.push_back(material);
     scene.materialNames.push_back(name);
   }
   return table;
 }
 
-void readLights(const JsonValue& section, Scene& scene) {
+void readLight(const JsonValue& entry, Scene& scene) {
   const glm::dvec3& origin = scene.origin;
-  const size_t count = section.arraySize();
-  for (size_t i = 0; i < count; ++i) {
-    const JsonValue entry = section.element(i);
-    const std::string type = typeOf(entry, scene_keys::kLightTypes, "light");
-    if (type == "point")
-      entry.allowKeys(scene_keys::kPointLight);
-    else if (type == "spot")
-      entry.allowKeys(scene_keys::kSpotLight);
-    else
-      entry.allowKeys(scene_keys::kDirectionalLight);
-    const Color lightColor = color(entry, "color", Color(1.0f));
-    const float intensity = nonNegative(entry, "intensity", 1.0f);
-    const Color power = lightColor * intensity;
-    if (!(std::isfinite(power.x) && std::isfinite(power.y) && std::isfinite(power.z)))
-      entry.required("intensity").fail("color x intensity overflows the float range");
+  const std::string type = typeOf(entry, scene_keys::kLightTypes, "light");
+  if (type == "point")
+    entry.allowKeys(scene_keys::kPointLight);
+  else if (type == "spot")
+    entry.allowKeys(scene_keys::kSpotLight);
+  else
+    entry.allowKeys(scene_keys::kDirectionalLight);
+  const Color lightColor = color(entry, "color", Color(1.0f));
+  const float intensity = nonNegative(entry, "intensity", 1.0f);
+  const Color power = lightColor * intensity;
+  if (!(std::isfinite(power.x) && std::isfinite(power.y) && std::isfinite(power.z)))
+    entry.required("intensity").fail("color x intensity overflows the float range");
 
-    if (type == "point" || type == "spot") {
-      PointLight light;
-      light.position = position(entry.required("position"), origin);
-      light.intensity = power;
-      if (const auto attenuation = entry.find("attenuation")) {
-        light.attenuation = nonNegativeVec3(*attenuation, "attenuation");
-        if (light.attenuation == glm::vec3(0.0f))
-          attenuation->fail("must not be all zero (the light would be infinitely bright)");
-      }
-      if (type == "point") {
-        scene.lights.emplace_back(light);
-        continue;
-      }
-      // Cone half-angles in degrees; the falloff between them is glTF's (attenuation.h).
-      SpotLight spot;
-      spot.point = light;
-      spot.direction = unitVector(entry.required("direction"));
-      const float inner = nonNegative(entry, "inner_angle", 0.0f),
-                  outer = nonNegative(entry, "outer_angle", 45.0f);
-      if (!(outer > inner && outer <= 90.0f))
-        (entry.find("outer_angle") ? *entry.find("outer_angle") : entry)
-            .fail("the cone needs 0 <= inner_angle < outer_angle <= 90 degrees");
-      spot.cosInner = float(std::cos(double(inner) * std::numbers::pi / 180.0));
-      spot.cosOuter = float(std::cos(double(outer) * std::numbers::pi / 180.0));
-      scene.lights.emplace_back(spot);
-    } else {
-      DirectionalLight light;
-      light.direction = unitVector(entry.required("direction"));
-      light.intensity = power;
-      scene.lights.emplace_back(light);
+  if (type == "point" || type == "spot") {
+    PointLight light;
+    light.position = position(entry.required("position"), origin);
+    light.intensity = power;
+    if (const auto attenuation = entry.find("attenuation")) {
+      light.attenuation = nonNegativeVec3(*attenuation, "attenuation");
+      if (light.attenuation == glm::vec3(0.0f))
+        attenuation->fail("must not be all zero (the light would be infinitely bright)");
     }
+    if (type == "point") {
+      scene.lights.emplace_back(light);
+      return;
+    }
+    // Cone half-angles in degrees; the falloff between them is glTF's (attenuation.h).
+    SpotLight spot;
+    spot.point = light;
+    spot.direction = unitVector(entry.required("direction"));
+    const float inner = nonNegative(entry, "inner_angle", 0.0f),
+                outer = nonNegative(entry, "outer_angle", 45.0f);
+    if (!(outer > inner && outer <= 90.0f))
+      (entry.find("outer_angle") ? *entry.find("outer_angle") : entry)
+          .fail("the cone needs 0 <= inner_angle < outer_angle <= 90 degrees");
+    spot.cosInner = float(std::cos(double(inner) * std::numbers::pi / 180.0));
+    spot.cosOuter = float(std::cos(double(outer) * std::numbers::pi / 180.0));
+    scene.lights.emplace_back(spot);
+  } else {
+    DirectionalLight light;
+    light.direction = unitVector(entry.required("direction"));
+    light.intensity = power;
+    scene.lights.emplace_back(light);
   }
+}
+
+// Each light on its own: one with an error is left out, and the others are still checked.
+void readLights(const JsonValue& section, Scene& scene, ErrorList& errors) {
+  size_t count = 0;
+  if (!errors.attempt([&] { count = section.arraySize(); })) return;
+  for (size_t i = 0; i < count; ++i) errors.attempt([&] { readLight(section.element(i), scene); });
 }
 
 uint32_t materialIndex(const JsonValue& object, const MaterialTable& table, const Scene& scene) {
   const auto member = object.find("material");
   if (!member) return 0;
   const std::string name = member->asString();
-  if (auto it = table.find(name); it != table.end()) return it->second;
+  if (auto it = table.index.find(name); it != table.index.end()) return it->second;
+  if (!table.complete) return 0;  // unreported: the section's own error fails the load
   std::string message = "unknown material " + Json(name).dump();
   if (auto match = closestMatch(name, scene.materialNames))
     message += "; did you mean " + Json(*match).dump() + "?";
@@ -458,49 +476,78 @@ void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& plac
   scene.meshes.push_back(std::move(mesh));
 }
 
+void readObject(const JsonValue& entry, uint32_t objectId, const MaterialTable& table,
+                const fs::path& sceneDir, const FileAccess& access, Scene& scene,
+                std::vector<std::string>& warnings) {
+  const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
+  const Placement placed = placementOf(entry, objectId, scene.origin);
+  if (type == "sphere")
+    addAnalytic(entry, placed, table, scene, scene.spheres);
+  else if (type == "cylinder")
+    addAnalytic(entry, placed, table, scene, scene.cylinders);
+  else if (type == "box")
+    addAnalytic(entry, placed, table, scene, scene.boxes);
+  else if (type == "plane")
+    addPlane(entry, placed, table, scene);
+  else
+    addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
+}
+
+// Each object on its own: an error in one leaves the others to be checked.
 void readObjects(const JsonValue& section, const MaterialTable& table, const fs::path& sceneDir,
-                 const FileAccess& access, Scene& scene, std::vector<std::string>& warnings) {
-  const size_t count = section.arraySize();
-  if (count > UINT32_MAX) section.fail("more than 2^32 objects");
-  for (size_t i = 0; i < count; ++i) {
-    const JsonValue entry = section.element(i);
-    const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
-    const Placement placed = placementOf(entry, uint32_t(i), scene.origin);
-    if (type == "sphere")
-      addAnalytic(entry, placed, table, scene, scene.spheres);
-    else if (type == "cylinder")
-      addAnalytic(entry, placed, table, scene, scene.cylinders);
-    else if (type == "box")
-      addAnalytic(entry, placed, table, scene, scene.boxes);
-    else if (type == "plane")
-      addPlane(entry, placed, table, scene);
-    else
-      addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
-  }
+                 const FileAccess& access, Scene& scene, std::vector<std::string>& warnings,
+                 ErrorList& errors) {
+  size_t count = 0;
+  if (!errors.attempt([&] {
+        count = section.arraySize();
+        if (count > UINT32_MAX) section.fail("more than 2^32 objects");
+      }))
+    return;
+  for (size_t i = 0; i < count; ++i)
+    errors.attempt([&] {
+      readObject(section.element(i), uint32_t(i), table, sceneDir, access, scene, warnings);
+    });
+}
+
+// Every part of the file that can be checked on its own is, in the order below: a file with
+// several mistakes reports each (ErrorList). A syntax error ends the reading at once.
+Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
+                    const FileAccess& access) {
+  const std::string source = file.string();
+  const std::string text = readFile(file);
+  const Json document = parseJson(text, source);
+  const JsonValue root(document, source, "");
+  root.expectObject();  // nothing else can be read from the file otherwise
+
+  ErrorList errors(source);
+  errors.attempt([&] { root.allowKeys(scene_keys::kTop); });
+  Scene scene;
+  scene.name = file.stem().string();
+  errors.attempt([&] { scene.origin = recentreOrigin(root); });
+  if (const auto image = root.find("image"))
+    errors.attempt([&] { readImage(*image, scene.image); });
+  if (const auto camera = root.find("camera"))
+    errors.attempt([&] { readCamera(*camera, scene.camera, scene.origin); });
+  if (const auto render = root.find("render"))
+    errors.attempt([&] { readRender(*render, scene.render); });
+  const MaterialTable materials = readMaterials(root.find("materials"), scene, errors);
+  if (const auto lights = root.find("lights")) readLights(*lights, scene, errors);
+  if (const auto objects = root.find("objects"))
+    readObjects(*objects, materials, file.parent_path(), access, scene, warnings, errors);
+  errors.throwIfAny();
+  return scene;
 }
 
 }  // namespace
 
 Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
                 const FileAccess& access) {
-  if (isGltfPath(file)) return loadGltf(file, warnings, {.files = access});
-  const std::string source = file.string();
-  const std::string text = readFile(file);
-  const Json document = parseJson(text, source);
-  const JsonValue root(document, source, "");
-  root.allowKeys(scene_keys::kTop);
-
-  Scene scene;
-  scene.name = file.stem().string();
-  scene.origin = recentreOrigin(root);
-  if (const auto image = root.find("image")) readImage(*image, scene.image);
-  if (const auto camera = root.find("camera")) readCamera(*camera, scene.camera, scene.origin);
-  if (const auto render = root.find("render")) readRender(*render, scene.render);
-  const MaterialTable materials = readMaterials(root.find("materials"), scene);
-  if (const auto lights = root.find("lights")) readLights(*lights, scene);
-  if (const auto objects = root.find("objects"))
-    readObjects(*objects, materials, file.parent_path(), access, scene, warnings);
-  return scene;
+  switch (sceneFileKind(file)) {
+    case SceneFileKind::Gltf: return loadGltf(file, warnings, {.files = access});
+    case SceneFileKind::Obj: return loadObjScene(file, warnings);
+    case SceneFileKind::Json: break;
+  }
+  return loadJsonScene(file, warnings, access);
 }
 
 }  // namespace rt

@@ -1,4 +1,4 @@
-// Reads a JSON scene file (format: see README / the loader's key list) into a Scene.
+// Reads a scene file into a Scene: a JSON scene (docs/scene-format.md), or a glTF or OBJ model.
 #pragma once
 
 #include <filesystem>
@@ -10,11 +10,14 @@
 
 namespace rt {
 
-// Throws InputError, one line naming the file and the JSON pointer (or line:column), for any
-// bad input: syntax, duplicate or unknown keys, wrong types, values out of range, missing files.
-// Non-fatal findings (e.g. dropped degenerate triangles) are appended to `warnings`. Mesh files
-// (and a glTF's external files) must lie inside the scene's folder unless `access` allows
-// otherwise.
+// The file's kind comes from its extension (sceneFileKind, model_files.h): a glTF file loads as
+// loadGltf, an OBJ file as loadObjScene, any other extension than .json (or none) is refused.
+// Throws InputError naming the file and the JSON pointer (or line:column) for any bad input:
+// syntax, duplicate or unknown keys, wrong types, values out of range, missing files. A JSON file
+// with several mistakes gives one line for each, up to ErrorList::kMaxErrors; a syntax error ends
+// the reading at once. Non-fatal findings (e.g. dropped degenerate triangles) are appended to
+// `warnings`. Mesh files (and a glTF's external files) must lie inside the scene's folder unless
+// `access` allows otherwise.
 Scene loadScene(const std::filesystem::path& file, std::vector<std::string>& warnings,
                 const FileAccess& access = {});
 

@@ -1,5 +1,5 @@
 // glTF lights (KHR_lights_punctual) and cameras converted to the Scene's (the light rule:
-// docs/scene-format.md, glTF section), the default framing, and the headlight.
+// docs/scene-format.md, glTF section); without a camera, the default framing (model_framing.h).
 #include "gltf_lights_camera.h"
 
 #include <algorithm>
@@ -9,10 +9,9 @@
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
-#include "bounds3d.h"
 #include "gltf_materials.h"
-#include "gltf_meshes.h"
 #include "input_error.h"
+#include "model_framing.h"
 
 namespace rt::gltf {
 namespace {
@@ -119,36 +118,6 @@ void setUpNodeCamera(const Context& c, const Placement& p, Scene& scene) {
   }
 }
 
-// The box of what was built: each baked mesh's used vertices, each instance's mesh box through
-// its transform.
-Bounds3d builtBounds(const Scene& scene) {
-  std::vector<Bounds3d> meshBounds;
-  Bounds3d box;
-  for (const TriangleMesh& m : scene.meshes) {
-    meshBounds.push_back(usedBounds(m.positions, m.triangles));
-    if (!m.instanced) box.extend(meshBounds.back());
-  }
-  for (const MeshInstance& inst : scene.instances)
-    box.extend(meshBounds[inst.mesh].transformed(inst.transform.worldFromObject()));
-  return box;
-}
-
-// The default framing: the whole of what was built in a view of fovDegrees, from the front.
-void frameBuiltGeometry(Scene& scene, double fovDegrees) {
-  const Bounds3d box = builtBounds(scene);
-  const bool haveBounds = !box.empty();
-  // The sum first, not center()'s halves: the two differ only near overflow and underflow.
-  const glm::dvec3 center = haveBounds ? (box.lo + box.hi) * 0.5 : glm::dvec3(0.0);
-  const double radius = haveBounds ? std::max(glm::length(box.hi - box.lo) * 0.5, 1e-6) : 1.0;
-  const double half = fovDegrees * std::numbers::pi / 360.0;
-  const double distance = radius / std::sin(half);
-  // From the front (+z), raised by atan(1/4) ≈ 14° so that a ground plane is not seen edge-on.
-  scene.camera.from = glm::vec3(center + distance * glm::normalize(glm::dvec3(0, 0.25, 1)));
-  scene.camera.to = glm::vec3(center);
-  scene.camera.up = {0, 1, 0};
-  scene.camera.fovY = float(fovDegrees);
-}
-
 }  // namespace
 
 const Placement* placedCamera(const Context& c, const std::vector<Placement>& placements,
@@ -184,21 +153,12 @@ void addLights(const Context& c, const std::vector<Placement>& placements, Scene
 }
 
 void setUpCamera(const Context& c, const Placement* camera, Scene& scene) {
-  scene.image.width = 640;
-  scene.image.height = 480;
+  scene.image.width = kModelImageWidth;
+  scene.image.height = kModelImageHeight;
   if (camera)
     setUpNodeCamera(c, *camera, scene);
   else
-    frameBuiltGeometry(scene, 45.0);
-}
-
-void addHeadlight(Scene& scene) {
-  if (!scene.lights.empty()) return;
-  PointLight headlight;
-  headlight.position = scene.camera.from;
-  headlight.intensity = Color(1.0f);
-  headlight.attenuation = {1, 0, 0};
-  scene.lights.push_back(headlight);
+    frameBuiltGeometry(scene, kModelFovYDegrees);
 }
 
 }  // namespace rt::gltf

@@ -1,5 +1,5 @@
-// glTF punctual lights and cameras as the Scene's, the default framing without a placed camera,
-// and the headlight without a light.
+// glTF punctual lights and cameras as the Scene's, and the default framing without a placed
+// camera.
 #pragma once
 
 #include <optional>
@@ -22,8 +22,5 @@ void addLights(const Context& c, const std::vector<Placement>& placements, Scene
 // The camera and image size: from the placed camera's node, else a default framing of the
 // built meshes and instances.
 void setUpCamera(const Context& c, const Placement* camera, Scene& scene);
-
-// With no light in the file, a point light at the camera, intensity 1, no falloff.
-void addHeadlight(Scene& scene);
 
 }  // namespace rt::gltf

@@ -14,6 +14,7 @@
 #include "gltf_buffers.h"
 #include "gltf_nodes.h"
 #include "mesh_validation.h"
+#include "model_framing.h"
 #include "scene.h"
 
 namespace rt::gltf {
@@ -34,23 +35,5 @@ void recentre(const Context& c, const Placement* camera, std::vector<Placement>&
 // object space and placed as instances, one per node-primitive, each with its own object id.
 void buildMeshes(const Context& c, const std::vector<Placement>& placements, const MeshUses& meshes,
                  GeometryCache& geometry, Scene& scene);
-
-// The box around the vertices the triangles use (each visited once; a file may carry others),
-// counting only those validation keeps: finite and within ±kMaxCoordinate. Empty when none is
-// left. Indices must be in range.
-template <class Positions>  // std::vector<glm::dvec3> (decoded) or a mesh's PaddedVec3Array
-Bounds3d usedBounds(const Positions& positions, const std::vector<glm::uvec3>& triangles) {
-  std::vector<uint8_t> used(positions.size(), 0);
-  for (const glm::uvec3& t : triangles) used[t.x] = used[t.y] = used[t.z] = 1;
-  Bounds3d box;
-  for (size_t v = 0; v < positions.size(); ++v) {
-    const glm::dvec3 q(positions[v]);
-    if (!used[v] || !(std::abs(q.x) <= kMaxCoordinate && std::abs(q.y) <= kMaxCoordinate &&
-                      std::abs(q.z) <= kMaxCoordinate))
-      continue;
-    box.extend(q);
-  }
-  return box;
-}
 
 }  // namespace rt::gltf

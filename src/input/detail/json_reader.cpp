@@ -291,9 +291,10 @@ void JsonValue::expectObject() const {
 
 void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
   expectObject();
+  const std::vector<std::string> names(allowed.begin(), allowed.end());
+  std::string errors;  // one line per unknown key
   for (const auto& [key, value] : value_->items()) {
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
-    const std::vector<std::string> names(allowed.begin(), allowed.end());
     std::string message = "unknown key " + jsonQuoted(key);
     if (auto match = closestMatch(key, names)) {
       message += "; did you mean " + jsonQuoted(*match) + "?";
@@ -302,8 +303,10 @@ void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
       for (size_t i = 0; i < names.size(); ++i) message += (i == 0 ? " " : ", ") + names[i];
       message += ")";
     }
-    JsonValue(value, *source_, appendPointer(pointer_, key)).fail(message);
+    if (!errors.empty()) errors += '\n';
+    errors += JsonValue(value, *source_, appendPointer(pointer_, key)).location() + ": " + message;
   }
+  if (!errors.empty()) throw InputError(errors);
 }
 
 std::optional<JsonValue> JsonValue::find(std::string_view key) const {

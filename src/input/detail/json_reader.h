@@ -1,4 +1,4 @@
-// Strict JSON parsing and typed reading: every error is one line naming the file and the place.
+// Strict JSON parsing and typed reading: every error is a line naming the file and the place.
 #pragma once
 
 #include <cstddef>
@@ -61,7 +61,7 @@ class JsonValue {
 
   // Objects.
   void expectObject() const;
-  // Throws for the first key not in `allowed`, suggesting the closest allowed key.
+  // Throws for the keys not in `allowed`, one line each, suggesting the closest allowed key.
   void allowKeys(std::span<const std::string_view> allowed) const;
   std::optional<JsonValue> find(std::string_view key) const;       // requires an object
   std::vector<std::pair<std::string, JsonValue>> members() const;  // in file order
