@@ -257,6 +257,99 @@ TEST_F(Cli, BadSceneExitsTwoAndKeepsTheOldImage) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+// Each mistake of a file is one line, located, and the exit status is still 2.
+TEST_F(Cli, ThreeMistakesGiveThreeLocatedLines) {
+  const fs::path scene = write("three.json", R"({"image": {"width": -4},
+    "materials": {"red": {"difuse": [1, 0, 0]}},
+    "objects": [{"type": "sphere", "material": "red"}, {"type": "cone"}]})");
+  const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  const std::string at = "rt: " + scene.string() + ": ";
+  EXPECT_EQ(r.err,
+            at + "/image/width: must be in [1, 32768], got -4\n" + at +
+                "/materials/red/difuse: unknown key \"difuse\"; did you mean \"diffuse\"?\n" + at +
+                "/objects/1/type: unknown object type \"cone\"" +
+                " (expected sphere, cylinder, box, plane, triangles, mesh)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "x.png"));
+}
+
+TEST_F(Cli, MoreThanTwentyMistakesStopAtTwenty) {
+  std::string json = R"({"objects": [)";
+  for (int i = 0; i < 30; ++i) json += std::string(i ? ", " : "") + R"({"type": "box", "max": 0})";
+  const fs::path scene = write("many.json", json + "]}");
+  const Result r = run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 21) << r.err;
+  EXPECT_NE(r.err.find("rt: " + scene.string() + ": /objects/19/max: "), std::string::npos);
+  EXPECT_EQ(r.err.find("/objects/20/"), std::string::npos) << r.err;
+  EXPECT_NE(
+      r.err.find("rt: " + scene.string() + ": more errors follow; only the first 20 are shown\n"),
+      std::string::npos)
+      << r.err;
+}
+
+// A bare OBJ renders as a glTF without camera and lights does: framed, lit by a headlight.
+TEST_F(Cli, ObjFileRendersFramedAndLit) {
+  const fs::path obj = fs::path(RT_SOURCE_DIR) / "scenes" / "icosahedron.obj";
+  const fs::path exr = dir_ / "ico.exr";
+  const Result r = run("render " + obj.string() + " -q --width 64 --height 48 -o " + exr.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // no warning: the headlight lights it
+  const rt::Framebuffer image = rt::readExr(exr);
+  ASSERT_EQ(image.width, 64);
+  int lit = 0, left = 64, right = -1, top = 48, bottom = -1;
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      if (image.at(x, y).x > 0.0f) {
+        ++lit;
+        left = std::min(left, x), right = std::max(right, x);
+        top = std::min(top, y), bottom = std::max(bottom, y);
+      }
+  // The framing fits the bounds' sphere in the 45° view: the mesh fills a good part of the height,
+  // around the middle, and is not cut by the edges.
+  EXPECT_GT(lit, 64 * 48 / 8) << lit << " pixels lit";  // about a fifth
+  EXPECT_GT(left, 0);
+  EXPECT_LT(right, 63);
+  EXPECT_GT(top, 0);
+  EXPECT_LT(bottom, 47);
+  EXPECT_NEAR((left + right) / 2.0, 31.5, 3.0);
+  EXPECT_NEAR((top + bottom) / 2.0, 23.5, 3.0);
+  EXPECT_GT(image.at(32, 24).x, 0.0f);
+}
+
+TEST_F(Cli, AFileKindRtDoesNotReadNamesTheKindsItReads) {
+  const fs::path ply = write("bunny.ply", "ply\nformat ascii 1.0\nend_header\n");
+  const Result r = run("render " + ply.string() + " -q -o " + (dir_ / "x.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "rt: " + ply.string() +
+                       ": rt does not read .ply files; it reads JSON scenes (.json, or no "
+                       "extension), glTF 2.0 (.gltf, .glb) and Wavefront OBJ (.obj); convert the "
+                       "model to glTF or OBJ\n");
+}
+
+// A JSON scene that nothing lights renders as before, with a warning saying how to light it.
+TEST_F(Cli, ASceneWithoutLightRendersWithAWarning) {
+  const auto render = [&](const fs::path& scene, const std::string& options = "") {
+    const Result r = run("render " + scene.string() + " -q --width 16 --height 12 -o " +
+                         (dir_ / "x.exr").string() + " " + options);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return r.err;
+  };
+  const fs::path dark = write("dark.json", R"({"render": {"ambient": [0.2, 0.2, 0.2]},
+      "objects": [{"type": "sphere"}]})");
+  EXPECT_EQ(render(dark), "rt: warning: " + dark.string() +
+                              ": no light: the scene has no \"lights\" entry and no object with an "
+                              "emissive material, so only the ambient term and the background "
+                              "show; add a \"lights\" entry such as {\"type\": \"point\", "
+                              "\"position\": [0, 0, 5]} (a light at the camera)\n");
+  EXPECT_GT(rt::readExr(dir_ / "x.exr").at(8, 6).x, 0.0f);  // the ambient term still shows
+  EXPECT_EQ(render(dark, "--eye-light"), "");               // it needs no light
+  EXPECT_EQ(render(fs::path(RT_SOURCE_DIR) / "scenes" / "whitted.json"), "");
+  const fs::path lamp = write("lamp.json", R"({"materials": {"lamp": {"emission": [1, 1, 1]}},
+      "objects": [{"type": "sphere", "material": "lamp"}]})");
+  EXPECT_EQ(render(lamp), "");
+}
+
 TEST_F(Cli, UnsupportedOutputExtensionExitsTwoBeforeRendering) {
   const fs::path scene = write("small.json", kSmallScene);
   const Result r = run("render " + scene.string() + " -o " + (dir_ / "x.jpg").string());
