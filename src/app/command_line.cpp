@@ -125,7 +125,9 @@ void CommandLine::addRenderOptions() {
   CLI::App& app = *renderApp_;
   RenderCommand& c = render_;
   SceneOverrides& o = c.overrides;
-  app.add_option("scene", c.scene, "Scene file: JSON, or a glTF 2.0 model (.gltf, .glb)")
+  app.add_option("scene", c.scene,
+                 "Scene file: JSON (.json, or no extension), a glTF 2.0 model (.gltf, .glb) or an "
+                 "OBJ model (.obj)")
       ->required();
   imageOptions_.push_back(app.add_option(
       "-o,--output", c.outputs,
