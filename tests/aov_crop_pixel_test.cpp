@@ -180,9 +180,12 @@ TEST_F(Flags, PixelPrintsThePredictedRayTree) {
                   {"type": "sphere", "material": "glass"}]})");
   std::string out;
   ASSERT_EQ(run("render " + scene.string() + " --pixel 0,0", &out), 0) << out;
-  std::vector<std::string> lines;
+  std::vector<std::string> lines, warnings;  // the tree on stdout; stderr's warning apart
   std::istringstream in(out);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  for (std::string line; std::getline(in, line);)
+    (line.rfind("rt: warning: ", 0) == 0 ? warnings : lines).push_back(line);
+  ASSERT_EQ(warnings.size(), 1u) << out;
+  EXPECT_NE(warnings[0].find("tree.json: no light"), std::string::npos) << warnings[0];
   ASSERT_EQ(lines.size(), 6u) << out;
   EXPECT_NE(lines[0].find("pixel (0, 0)"), std::string::npos) << lines[0];
   EXPECT_EQ(lines[1].rfind("camera depth 0", 0), 0u) << lines[1];
