@@ -128,8 +128,8 @@ void CommandLine::addRenderOptions() {
   RenderCommand& c = render_;
   SceneOverrides& o = c.overrides;
   app.add_option("SCENE", c.scene,
-                 "The file to render: a JSON scene (.json), a glTF 2.0 model (.gltf, .glb) or an "
-                 "OBJ mesh (.obj)")
+                 "The file to render: a JSON scene (.json, or no extension), a glTF 2.0 model "
+                 "(.gltf, .glb) or an OBJ mesh (.obj)")
       ->required();
   imageOptions_.push_back(
       app.add_option(
