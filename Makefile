@@ -8,7 +8,8 @@ JOBS ?= $(shell nproc)
 # Debian 12 packages the build needs: the one list.
 PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev \
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
-  libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev
+  libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev \
+  libjpeg62-turbo-dev
 
 .PHONY: deps configure build build-rt render test bench clean lint coverage format install uninstall
 

@@ -44,8 +44,10 @@ rt_stage(input
           detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
           detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
           detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp
+          detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp
   DEPENDS scene
-  PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+  PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
+               PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp make_intersector.cpp coverage.cpp
   DEPENDS geometry scene
   PUBLIC_LIBS TBB::tbb
@@ -69,8 +71,8 @@ target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
 # would set it; these are sums of squares). Value-safe: no result changes.
 set_source_files_properties(render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
-# Images are decoded by the rt_oiio module, which rt_input dlopens on first use; no stage and not
-# rt links OpenImageIO. The loader finds it relative to the binary that holds it (image_decoder.cpp):
+# PNG and JPEG images are decoded by rt_input itself (libpng, libjpeg-turbo); any other format by
+# the rt_oiio module, which rt_input dlopens on first use; no stage and not rt links OpenImageIO. The loader finds it relative to the binary that holds it (image_decoder.cpp):
 # <folder>/../lib/rt/ or <folder>/lib/rt/. The build tree is laid out so: BUILD/rt and
 # BUILD/lib/rt/librt_oiio.so, like an installed PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
 add_subdirectory(input/modules)

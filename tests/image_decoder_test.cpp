@@ -1,6 +1,7 @@
-// Decoding texture images through the dlopen'ed OpenImageIO module: exact values of small PNGs
-// made here with libpng, refusal of oversized headers before allocating, garbage input, and that
-// OpenImageIO is loaded only by the first decode and never linked into rt.
+// Decoding texture images: exact values of small PNGs made here with libpng, refusal of oversized
+// headers before allocating, garbage input, and that OpenImageIO is loaded only by the first
+// image that is neither PNG nor JPEG (those two are decoded in process) and never linked into rt.
+// image_decoder_paths_test.cpp compares the in-process decoders with the module texel for texel.
 #include "image_decoder.h"
 
 #include <png.h>
@@ -106,6 +107,24 @@ Bytes pngClaiming(uint32_t width, uint32_t height) {
   return out;
 }
 
+// A 1 × 1 24-bit BMP (blue, green, red): a format only the module reads.
+Bytes bmp1x1(uint8_t r, uint8_t g, uint8_t b) {
+  Bytes out = {'B', 'M'};
+  const auto append32 = [&](uint32_t v) {
+    for (int shift = 0; shift < 32; shift += 8) out.push_back(uint8_t(v >> shift));
+  };
+  append32(58);                             // file size: 14 + 40 header bytes, one padded row
+  append32(0);                              // reserved
+  append32(54);                             // pixel data offset
+  append32(40);                             // BITMAPINFOHEADER
+  append32(1);                              // width
+  append32(1);                              // height (positive: bottom-up)
+  out.insert(out.end(), {1, 0, 24, 0});     // one plane, 24 bits per pixel
+  for (int i = 0; i < 6; ++i) append32(0);  // no compression, sizes and palette defaults
+  out.insert(out.end(), {b, g, r, 0});      // the row, padded to 4 bytes
+  return out;
+}
+
 bool openImageIOMapped() {
   std::ifstream maps("/proc/self/maps");
   for (std::string line; std::getline(maps, line);)
@@ -152,7 +171,7 @@ double srgbDecoded8(int c) { return std::pow((c / 255.0 + 0.055) / 1.055, 2.4); 
 
 // First in the file: when the tests run in one process (not under ctest), a later test would see
 // the module already loaded.
-TEST(ImageDecoder, OpenImageIOIsLoadedOnlyByTheFirstDecode) {
+TEST(ImageDecoder, OpenImageIOIsLoadedOnlyForOtherFormats) {
   if (rt::imageDecoderLoaded())
     GTEST_SKIP() << "an earlier test in this process loaded the module; run this test alone";
   EXPECT_FALSE(openImageIOMapped());
@@ -161,8 +180,19 @@ TEST(ImageDecoder, OpenImageIOIsLoadedOnlyByTheFirstDecode) {
   EXPECT_FALSE(rt::imageDecoderLoaded());
   EXPECT_FALSE(openImageIOMapped());
 
+  // PNG and JPEG are decoded in process, whatever the hint says.
   const Bytes png = encodePng(1, 1, 3, 8, {1, 2, 3});
   ASSERT_TRUE(decodeImage(png, ".png", false, error)) << error;
+  ASSERT_TRUE(decodeImage(png, ".webp", false, error)) << error;
+  const Bytes jpeg = {0xFF, 0xD8, 0xFF, 0xD9};  // a signature, then the end of the image
+  EXPECT_FALSE(decodeImage(jpeg, ".jpg", false, error));
+  EXPECT_NE(error.find("jpeg: "), std::string::npos) << error;
+  EXPECT_FALSE(rt::imageDecoderLoaded());
+  EXPECT_FALSE(openImageIOMapped());
+
+  const auto bmp = decodeImage(bmp1x1(10, 20, 30), ".bmp", false, error);
+  ASSERT_TRUE(bmp) << error;
+  EXPECT_TRUE(isUnorm8(bmp->texels[0], 10, 20, 30, 255));
   EXPECT_TRUE(rt::imageDecoderLoaded());
   EXPECT_TRUE(openImageIOMapped());
 }

@@ -13,7 +13,9 @@
 #include <system_error>
 #include <vector>
 
+#include "jpeg_decoder.h"
 #include "modules/oiio_image_decoder.h"
+#include "png_decoder.h"
 #include "texture_sampling.h"
 
 // The module's file name, and its folder relative to the folder of the binary that holds this
@@ -128,13 +130,12 @@ std::string hintForMimeType(std::string_view mimeType) {
 
 }  // namespace
 
-std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
-                                        const std::string& formatHint, bool srgb,
-                                        std::string& error) {
-  if (bytes.empty()) {  // nothing to decode: no reason to load the module
-    error = "no image data";
-    return std::nullopt;
-  }
+namespace {
+
+// Any other format through the OpenImageIO module, loaded by the first call.
+std::optional<TextureImage> decodeWithModule(std::span<const unsigned char> bytes,
+                                             const std::string& formatHint, bool srgb,
+                                             std::string& error) {
   const DecoderModule& module = decoderModule();
   if (!module.decode) {
     error = module.error;
@@ -167,6 +168,21 @@ std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
     t.a = unit(t.a);
   }
   return image;
+}
+
+}  // namespace
+
+std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
+                                        const std::string& formatHint, bool srgb,
+                                        std::string& error) {
+  if (bytes.empty()) {  // nothing to decode: no reason to load the module
+    error = "no image data";
+    return std::nullopt;
+  }
+  // PNG and JPEG by their signatures, whatever the hint says: decoded here, to the same texels.
+  if (image::hasPngSignature(bytes)) return image::decodePng(bytes, srgb, error);
+  if (image::hasJpegSignature(bytes)) return image::decodeJpeg(bytes, srgb, error);
+  return decodeWithModule(bytes, formatHint, srgb, error);
 }
 
 std::string imageFormatHint(const std::string& mimeType, const std::string& uri) {

@@ -1,6 +1,8 @@
-// Decoding texture images (PNG, JPEG, ...) held in memory. The decoding is done by OpenImageIO in
-// a module of its own (librt_oiio.so, beside the rt executable), opened with dlopen on the first
-// call: a process that decodes no image never loads OpenImageIO and its libraries.
+// Decoding texture images held in memory. PNG (libpng) and JPEG (libjpeg-turbo), glTF's two
+// formats, are decoded in process; every other format by OpenImageIO in a module of its own
+// (librt_oiio.so, beside the rt executable), opened with dlopen on the first such image: a
+// process that decodes only PNGs and JPEGs never loads OpenImageIO and its libraries. Both paths
+// give the same texels for a PNG or a JPEG (tests/image_decoder_test.cpp compares them).
 #pragma once
 
 #include <optional>
@@ -19,8 +21,9 @@ inline constexpr int kMaxImageDimension = 16384;
 // a 16-bit one as c / 65535 (as OpenImageIO computes them: within one ulp, exact for 0, powers
 // of two and the maximum); gray expands to R = G = B, a missing alpha reads as 1. With srgb,
 // the colour channels are decoded from sRGB to linear (glTF's baseColor and emissive textures);
-// alpha is linear either way. formatHint is a file name or extension choosing the reader tried
-// first (imageFormatHint makes one for glTF); other readers are tried if it fails or is empty.
+// alpha is linear either way. PNG and JPEG are recognised by their signatures, whatever the hint;
+// for other data, formatHint is a file name or extension choosing the module's reader tried first
+// (imageFormatHint makes one for glTF); other readers are tried if it fails or is empty.
 // On failure returns nullopt and sets error to the reason: unreadable, truncated or oversized
 // data, or a decoder module that cannot be loaded (naming the paths tried). Thread-safe.
 std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
@@ -32,7 +35,8 @@ std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
 // of the URI's last path segment; "" when there is none.
 std::string imageFormatHint(const std::string& mimeType, const std::string& uri);
 
-// Whether this process has loaded the decoder module (done by the first decodeImage with data).
+// Whether this process has loaded the decoder module (done by the first decodeImage of data that
+// is neither PNG nor JPEG).
 bool imageDecoderLoaded();
 
 }  // namespace rt

@@ -1,6 +1,6 @@
-# rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_input dlopens it on
-# the first image it decodes, from lib/rt/ relative to the binary's folder (BUILD/lib/rt/ here,
-# PREFIX/lib/rt/ installed).
+# rt_oiio: the image-decoder module, the one target that links OpenImageIO. rt_input decodes PNG and
+# JPEG itself and dlopens the module on the first image of another format, from lib/rt/ relative to
+# the binary's folder (BUILD/lib/rt/ here, PREFIX/lib/rt/ installed).
 # pkg-config, not find_package(OpenImageIO CONFIG): Debian 12's OpenImageIOTargets.cmake names
 # the command-line tools (/usr/bin/iconvert, ...) that libopenimageio-dev does not install, and
 # configuring fails on them.

@@ -1,7 +1,8 @@
 // The C interface of the image-decoder module (librt_oiio.so), the one part of rt that links
-// OpenImageIO. The input stage opens the module with dlopen on the first image it decodes
-// (image_decoder.cpp), so a process that never decodes an image never maps OpenImageIO and the
-// libraries it pulls in. Plain C types only; nothing is thrown across this interface.
+// OpenImageIO. The input stage decodes PNG and JPEG itself and opens the module with dlopen on
+// the first image of any other format (image_decoder.cpp), so a process that decodes no such
+// image never maps OpenImageIO and the libraries it pulls in. Plain C types only; nothing is thrown
+// across this interface.
 //
 // Memory: the caller owns the pixels. Once the module has read the image's header and accepted
 // its size, it asks the caller's allocate function for the texel storage and decodes into it;
