@@ -59,6 +59,7 @@ test: build
 # The peers make bench compares against (POV-Ray 3.7, Embree's viewer tutorial): a list of their
 # own, installed by make bench only.
 BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
+# make bench BASELINE_RT=/path/to/old/rt: texture_startup.md reports that binary beside this one.
 CALLGRIND_BUILD ?= build-callgrind
 
 bench: build
@@ -78,6 +79,7 @@ bench: build
 	/usr/bin/python3 bench/plot_stability.py bench/results $(BUILD)/rt
 	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/rt bench/results/gltf_contact_sheet.png
 	/usr/bin/python3 bench/startup.py $(BUILD)/rt bench/results
+	/usr/bin/python3 bench/texture_startup.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md

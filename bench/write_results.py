@@ -66,6 +66,7 @@ def main():
              ("stability.md", "Stability suite"),
              ("aa.md", "Antialiasing: time against error"),
              ("startup.md", "Start-up: launch to the first tile"),
+             ("texture_startup.md", "Start-up and memory of textured glTF"),
              ("peers_povray.md", "rt against POV-Ray 3.7"),
              ("peers_viewer.md", "rt against Embree's viewer: camera rays with eye-light shading"),
              ("overhead.md", "Overhead against bare Embree"),

@@ -32,7 +32,7 @@ function(rt_stage name)
   set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
 endfunction()
 
-rt_stage(scene SOURCES texture_sampling.cpp
+rt_stage(scene SOURCES texture.cpp texture_sampling.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
 rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)

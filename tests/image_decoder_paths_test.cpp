@@ -436,6 +436,16 @@ TEST(NativeDecoders, CorruptPngIsAnError) {
   badData[45] ^= 0x40;  // inside IDAT's compressed data
   EXPECT_FALSE(rt::decodeImage(badData, ".png", false, error));
   EXPECT_NE(error.find("png: "), std::string::npos) << error;
+  // A header claiming the largest accepted size, in a few hundred bytes: refused before the
+  // 4 GiB of texels are allocated.
+  Bytes ihdr(png.begin() + 16, png.begin() + 29);
+  ihdr[0] = ihdr[4] = 0, ihdr[1] = ihdr[5] = 0, ihdr[2] = ihdr[6] = 0x40, ihdr[3] = ihdr[7] = 0;
+  Bytes claiming(png.begin(), png.begin() + 8);
+  const Bytes header = rt::test::pngChunk("IHDR", ihdr);
+  claiming.insert(claiming.end(), header.begin(), header.end());
+  claiming.insert(claiming.end(), png.begin() + 33, png.end());
+  EXPECT_FALSE(rt::decodeImage(claiming, ".png", false, error));
+  EXPECT_NE(error.find("cannot hold the 16384 x 16384 image"), std::string::npos) << error;
   // A wrong signature is no PNG: the module's readers see it and none recognises it.
   Bytes badSignature = png;
   badSignature[1] = 'Q';

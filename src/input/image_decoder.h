@@ -2,7 +2,7 @@
 // formats, are decoded in process; every other format by OpenImageIO in a module of its own
 // (librt_oiio.so, beside the rt executable), opened with dlopen on the first such image: a
 // process that decodes only PNGs and JPEGs never loads OpenImageIO and its libraries. Both paths
-// give the same texels for a PNG or a JPEG (tests/image_decoder_test.cpp compares them).
+// give the same texels for a PNG or a JPEG (tests/image_decoder_paths_test.cpp compares them).
 #pragma once
 
 #include <optional>

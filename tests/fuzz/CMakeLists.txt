@@ -23,8 +23,9 @@ endif()
 # The loaders and what they call, compiled with the sanitizers and libFuzzer's coverage
 # instrumentation. tinygltf and tinyobjloader are compiled here from their headers rather than
 # linked from Debian's uninstrumented .so, so that their parsing is instrumented too. Embree,
-# TBB and the image decoder module are not needed: no image is decoded (the module path below
-# does not exist, so an image in use ends in the loader's "cannot decode" InputError).
+# TBB and the image decoder module are not needed: PNG and JPEG (glTF's formats) are decoded in
+# process by libpng and libjpeg-turbo (Debian's, not instrumented; the decoders around them are);
+# any other image would need the module, whose path below does not exist.
 set(RT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
 add_library(rt_fuzz_loaders STATIC
@@ -42,11 +43,16 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/model_files.cpp
   ${src}/input/detail/transform_reader.cpp
   ${src}/input/image_decoder.cpp
+  ${src}/input/detail/png_decoder.cpp
+  ${src}/input/detail/jpeg_decoder.cpp
+  ${src}/input/detail/texel_conversion.cpp
+  ${src}/scene/texture.cpp
   ${src}/scene/texture_sampling.cpp
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
-target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})
+target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json
+  PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
 # constructor refers to it otherwise).
 target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <vector>
 
+#include "image_decoder.h"
 #include "texel_conversion.h"
 
 namespace rt::image {
@@ -22,6 +23,8 @@ struct PngReader {
   size_t offset = 0;
   png_structp png = nullptr;
   png_infop info = nullptr;
+  size_t fileRowBytes = 0;  // a row's bytes as the file stores it, before any expansion
+  png_uint_32 fileHeight = 0;
   char message[256] = "";        // libpng's error, or ours from the read callback
   std::vector<uint8_t> samples;  // one row, or the whole image when interlaced
   std::vector<png_bytep> rows;   // into samples, when interlaced
@@ -56,6 +59,8 @@ bool readHeader(PngReader& reader) {
   if (setjmp(png_jmpbuf(reader.png))) return false;
   png_set_read_fn(reader.png, &reader, readBytes);
   png_read_info(reader.png, reader.info);
+  reader.fileRowBytes = png_get_rowbytes(reader.png, reader.info);
+  reader.fileHeight = png_get_image_height(reader.png, reader.info);
   png_set_expand(reader.png);
   png_set_interlace_handling(reader.png);
   png_read_update_info(reader.png, reader.info);
@@ -91,6 +96,14 @@ bool readPixels(PngReader& reader, const SampleConversion& convert, TextureImage
   return true;
 }
 
+// Whether the file is large enough for the image its header describes. Deflate expands at most
+// 1032-fold (258-byte matches in 2 bits), so a file needs at least 1/1032 of the filtered rows'
+// bytes: a small file claiming a large image is refused before anything is allocated for it.
+bool holdsItsImage(const PngReader& reader) {
+  const double filtered = double(reader.fileRowBytes + 1) * double(reader.fileHeight);
+  return filtered <= 1032.0 * double(reader.bytes.size()) + 1024.0;
+}
+
 }  // namespace
 
 bool hasPngSignature(std::span<const unsigned char> bytes) {
@@ -112,9 +125,16 @@ std::optional<TextureImage> decodePng(std::span<const unsigned char> bytes, bool
     return std::nullopt;
   };
   if (!readHeader(reader)) return failed();
-  std::optional<TextureImage> image =
-      allocateImage("png", long(png_get_image_width(reader.png, reader.info)),
-                    long(png_get_image_height(reader.png, reader.info)), error);
+  const long width = long(png_get_image_width(reader.png, reader.info));
+  const long height = long(png_get_image_height(reader.png, reader.info));
+  std::optional<TextureImage> image;
+  if (width <= kMaxImageDimension && height <= kMaxImageDimension && !holdsItsImage(reader)) {
+    error = "png: " + std::to_string(bytes.size()) + " bytes cannot hold the " +
+            std::to_string(width) + " x " + std::to_string(height) +
+            " image the header describes (truncated data)";
+    return std::nullopt;
+  }
+  image = allocateImage("png", width, height, error);
   if (!image) return std::nullopt;
   const size_t rowBytes = png_get_rowbytes(reader.png, reader.info);
   const bool interlaced = png_get_interlace_type(reader.png, reader.info) != PNG_INTERLACE_NONE;
