@@ -527,7 +527,7 @@ TEST(GltfRender, GpuInstancingPlacesEveryInstance) {
   EXPECT_FALSE(lit(0, 0));       // the node's translation applies
 }
 
-TEST(GltfRender, OpenImageIoLoadsOnlyForTexturedScenes) {
+TEST(GltfRender, GltfScenesNeverLoadOpenImageIo) {
   // In a fresh process (the threadsafe style re-runs this binary for the one test; a plain fork
   // of a process holding TBB's and the decoder's threads can deadlock): whatever ran before in
   // this one may already have loaded the decoder.
@@ -548,8 +548,9 @@ TEST(GltfRender, OpenImageIoLoadsOnlyForTexturedScenes) {
         quadPrimitive(textured, prim2, -1, -1, 1, 1);
         prim2["material"] = 0;
         textured.single(prim2);
+        // glTF's images are PNG or JPEG, which the input stage decodes itself.
         const Scene s = load(textured, "textured");
-        std::exit(s.images.size() == 1 && mapsMention("libOpenImageIO") ? 0 : 2);
+        std::exit(s.images.size() == 1 && !mapsMention("libOpenImageIO") ? 0 : 2);
       },
       ::testing::ExitedWithCode(0), "");
 }

@@ -6,14 +6,19 @@
 // then every PNG and JPEG in ../shared/scenes-ext, loose or inside a GLB. Hostile input after.
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <optional>
 #include <random>
 #include <string>
+#include <thread>
+#include <tuple>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -507,4 +512,31 @@ TEST(NativeDecoders, TexturedModelsDoNotLoadTheModule) {
     EXPECT_FALSE(rt::imageDecoderLoaded()) << model;
   }
   EXPECT_FALSE(openImageIOMapped());
+}
+
+// Decodes in several threads at once give what one thread gives (the decoders share only
+// read-only tables).
+TEST(NativeDecoders, ThreadsDecodeAtOnce) {
+  const Bytes png = rt::test::encodePng(
+      {.width = 64, .height = 48, .colorType = PNG_COLOR_TYPE_RGB_ALPHA, .interlaced = true},
+      texture(64, 48, 4, 11));
+  const Bytes jpeg = rt::test::encodeJpeg({.width = 64, .height = 48, .progressive = true},
+                                          texture(64, 48, 3, 12));
+  std::string error;
+  const auto pngAlone = rt::decodeImage(png, "", true, error);
+  const auto jpegAlone = rt::decodeImage(jpeg, "", true, error);
+  ASSERT_TRUE(pngAlone && jpegAlone) << error;
+  std::vector<int> mismatches(8, 0);
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < mismatches.size(); ++t)
+    threads.emplace_back([&, t] {
+      for (int round = 0; round < 50; ++round) {
+        std::string e;
+        const auto image = rt::decodeImage(t % 2 ? jpeg : png, "", true, e);
+        const auto& alone = t % 2 ? jpegAlone : pngAlone;
+        if (!image || image->texels != alone->texels) ++mismatches[t];
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(mismatches, std::vector<int>(8, 0));
 }

@@ -40,6 +40,7 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/detail/gltf_lights_camera.cpp
   ${src}/input/mesh_validation.cpp
   ${src}/input/detail/json_reader.cpp
+  ${src}/input/detail/scene_values.cpp
   ${src}/input/model_files.cpp
   ${src}/input/detail/transform_reader.cpp
   ${src}/input/image_decoder.cpp
