@@ -2,7 +2,6 @@
 
 #include <png.h>
 
-#include <algorithm>
 #include <csetjmp>
 #include <cstdint>
 #include <cstdio>
@@ -127,14 +126,13 @@ std::optional<TextureImage> decodePng(std::span<const unsigned char> bytes, bool
   if (!readHeader(reader)) return failed();
   const long width = long(png_get_image_width(reader.png, reader.info));
   const long height = long(png_get_image_height(reader.png, reader.info));
-  std::optional<TextureImage> image;
   if (width <= kMaxImageDimension && height <= kMaxImageDimension && !holdsItsImage(reader)) {
     error = "png: " + std::to_string(bytes.size()) + " bytes cannot hold the " +
             std::to_string(width) + " x " + std::to_string(height) +
             " image the header describes (truncated data)";
     return std::nullopt;
   }
-  image = allocateImage("png", width, height, error);
+  std::optional<TextureImage> image = allocateImage("png", width, height, error);
   if (!image) return std::nullopt;
   const size_t rowBytes = png_get_rowbytes(reader.png, reader.info);
   const bool interlaced = png_get_interlace_type(reader.png, reader.info) != PNG_INTERLACE_NONE;
