@@ -108,6 +108,23 @@ std::pair<int, int> pixelAt(double x, double y, double xmag, double ymag, int wi
           int(std::floor((1.0 - y / ymag) * 0.5 * height))};
 }
 
+// A 2 × 2 lossless WebP of sRGB (200, 100, 50) everywhere, as Pillow 9.4 encodes it
+// (Image.new("RGB", (2, 2), (200, 100, 50)).save(f, "WEBP", lossless=True)).
+const unsigned char kWebp2x2[] = {0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45,
+                                  0x42, 0x50, 0x56, 0x50, 0x38, 0x4c, 0x11, 0x00, 0x00, 0x00,
+                                  0x2f, 0x01, 0x40, 0x00, 0x00, 0x07, 0x50, 0xb2, 0x22, 0x57,
+                                  0xa6, 0xff, 0x81, 0x88, 0xe8, 0x7f, 0x00, 0x00};
+
+// The texture of addPngImage shown through EXT_texture_webp by kWebp2x2, in a buffer view
+// (tinygltf reads data URIs of PNG, JPEG, BMP and GIF only); the PNG stays the fallback.
+void addWebpImage(Builder& b) {
+  b.doc["extensionsUsed"].push_back("EXT_texture_webp");
+  const int view = b.view(std::vector<unsigned char>(std::begin(kWebp2x2), std::end(kWebp2x2)));
+  b.doc["images"].push_back({{"bufferView", view}, {"mimeType", "image/webp"}});
+  b.doc["textures"][0]["extensions"] = {
+      {"EXT_texture_webp", {{"source", int(b.doc["images"].size()) - 1}}}};
+}
+
 bool mapsMention(const std::string& needle) {
   std::ifstream maps("/proc/self/maps");
   std::string line;
@@ -527,7 +544,7 @@ TEST(GltfRender, GpuInstancingPlacesEveryInstance) {
   EXPECT_FALSE(lit(0, 0));       // the node's translation applies
 }
 
-TEST(GltfRender, GltfScenesNeverLoadOpenImageIo) {
+TEST(GltfRender, OnlyWebpTexturesLoadOpenImageIo) {
   // In a fresh process (the threadsafe style re-runs this binary for the one test; a plain fork
   // of a process holding TBB's and the decoder's threads can deadlock): whatever ran before in
   // this one may already have loaded the decoder.
@@ -550,7 +567,11 @@ TEST(GltfRender, GltfScenesNeverLoadOpenImageIo) {
         textured.single(prim2);
         // glTF's images are PNG or JPEG, which the input stage decodes itself.
         const Scene s = load(textured, "textured");
-        std::exit(s.images.size() == 1 && !mapsMention("libOpenImageIO") ? 0 : 2);
+        if (s.images.size() != 1 || mapsMention("libOpenImageIO")) std::exit(2);
+        // EXT_texture_webp's WebP is decoded by the module.
+        addWebpImage(textured);
+        const Scene w = load(textured, "webp_textured");
+        std::exit(w.images.size() == 1 && mapsMention("libOpenImageIO") ? 0 : 3);
       },
       ::testing::ExitedWithCode(0), "");
 }
@@ -610,24 +631,13 @@ TEST(GltfRender, JsonObjectPlacesAnInstancedGltfUnderItsTransform) {
   EXPECT_EQ(s.instances[0].objectId, s.instances[1].objectId);  // one JSON object, one id
 }
 
-// A 2 × 2 lossless WebP of sRGB (200, 100, 50) everywhere, as Pillow 9.4 encodes it
-// (Image.new("RGB", (2, 2), (200, 100, 50)).save(f, "WEBP", lossless=True)).
-const unsigned char kWebp2x2[] = {0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45,
-                                  0x42, 0x50, 0x56, 0x50, 0x38, 0x4c, 0x11, 0x00, 0x00, 0x00,
-                                  0x2f, 0x01, 0x40, 0x00, 0x00, 0x07, 0x50, 0xb2, 0x22, 0x57,
-                                  0xa6, 0xff, 0x81, 0x88, 0xe8, 0x7f, 0x00, 0x00};
-
 // EXT_texture_webp: the extension's image is the one shown, its `source` (a PNG of another colour
 // here) only the fallback for readers without WebP.
 TEST(GltfRender, WebpTextureThroughExtTextureWebp) {
   Builder b;
   useUnlit(b);
   addPngImage(b, encodePng(1, 1, 3, {0, 255, 0}));
-  b.doc["extensionsUsed"].push_back("EXT_texture_webp");
-  // In a buffer view: tinygltf reads data URIs of PNG, JPEG, BMP and GIF only.
-  const int view = b.view(std::vector<unsigned char>(std::begin(kWebp2x2), std::end(kWebp2x2)));
-  b.doc["images"].push_back({{"bufferView", view}, {"mimeType", "image/webp"}});
-  b.doc["textures"][0]["extensions"] = {{"EXT_texture_webp", {{"source", 1}}}};
+  addWebpImage(b);
   b.doc["materials"] = Json::array({unlitMaterial({{"baseColorTexture", {{"index", 0}}}})});
   Json prim;
   quadPrimitive(b, prim, -1, -1, 1, 1);
