@@ -706,14 +706,12 @@ TEST_F(Cli, EmbreeRobustClosesTheSharedEdge) {
 // The Cornell box's corner lines, where the packet and single-ray kernels pick different walls
 // (as PixelRayTreeFollowsThePacketRender sees): --packets off changes those pixels and no others.
 TEST_F(Cli, PacketsOffTracesOneRayAtATime) {
-  const fs::path box = fs::path(RT_SOURCE_DIR) /
-                       "../shared/scenes-ext/classic/cornell-box-mcguire/CornellBox-Original.glb";
-  if (!fs::exists(box)) GTEST_SKIP() << "../shared/scenes-ext is absent: " << box;
+  const fs::path box =
+      fs::path(RT_SOURCE_DIR) / "scenes/models/cornell-box/CornellBox-Original.glb";
   const auto render = [&](const std::string& options) {
     const fs::path exr = dir_ / "box.exr";
-    const Result r =
-        run("render " + box.string() + " -q --width 160 --height 160 --allow-outside-paths -o " +
-            exr.string() + " " + options);
+    const Result r = run("render " + box.string() + " -q --width 160 --height 160 -o " +
+                         exr.string() + " " + options);
     EXPECT_EQ(r.status, 0) << options << ": " << r.err;
     return rt::readExr(exr);
   };
