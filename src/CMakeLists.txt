@@ -9,13 +9,21 @@
 # another stage's detail/, no public header including a private one) against the graph this file
 # writes to ${CMAKE_BINARY_DIR}/layout.json.
 
-# rt_stage(<name> SOURCES <cpp...> [DEPENDS <stage...>] [PUBLIC_LIBS <target...>] [PRIVATE_LIBS <target...>])
-# makes the static library rt_<name> from src/<name>/.
+# rt_stage(<name> [UNITY] SOURCES <cpp...> [DEPENDS <stage...>] [PUBLIC_LIBS <target...>]
+#          [PRIVATE_LIBS <target...>]) makes the static library rt_<name> from src/<name>/. UNITY
+# compiles its files seven to a unit (CMake's unity build): the stages that run once per render
+# (reading files, the command line, the stability suite, image output), where the same headers
+# (glm, nlohmann/json, tinygltf, the scene) would otherwise be compiled again for every file. It
+# makes `make render` 30% quicker; the stages on the ray path (geometry, accel, render) compile
+# file by file, as ever. Names in a unity stage's anonymous namespaces must differ across files.
 function(rt_stage name)
-  cmake_parse_arguments(S "" "" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  cmake_parse_arguments(S "UNITY" "" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
   set(dir ${CMAKE_CURRENT_SOURCE_DIR}/${name})
   list(TRANSFORM S_SOURCES PREPEND ${dir}/)
   add_library(rt_${name} STATIC ${S_SOURCES})
+  if(S_UNITY)
+    set_target_properties(rt_${name} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 7)
+  endif()
   target_include_directories(rt_${name} PUBLIC ${dir})
   if(EXISTS ${dir}/detail)
     target_include_directories(rt_${name} PRIVATE ${dir}/detail)
@@ -32,20 +40,20 @@ function(rt_stage name)
   set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
 endfunction()
 
-rt_stage(scene SOURCES texture.cpp texture_sampling.cpp
+rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
 rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)
-rt_stage(output SOURCES image_output.cpp image_compare.cpp
+rt_stage(output UNITY SOURCES image_output.cpp image_compare.cpp
   DEPENDS scene
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
-rt_stage(input
-  SOURCES scene_loader.cpp obj_loader.cpp gltf_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
-          unlit_scene.cpp
-          detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp detail/error_list.cpp
-          detail/model_framing.cpp
+rt_stage(input UNITY
+  # In unity order: the JSON scene reader, the glTF reader, the rest.
+  SOURCES scene_loader.cpp detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
+          detail/error_list.cpp unlit_scene.cpp gltf_loader.cpp
           detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
-          detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp
+          detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
+          obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
           detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp
   DEPENDS scene
   PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
@@ -58,13 +66,13 @@ rt_stage(render
   SOURCES camera.cpp integrator.cpp eye_light.cpp aov_shader.cpp renderer.cpp surface_material.cpp exposure.cpp process_clock.cpp
   DEPENDS accel geometry output scene
   PUBLIC_LIBS TBB::tbb)
-rt_stage(stability
+rt_stage(stability UNITY
   SOURCES wilson.cpp stability_cases.cpp stability_report.cpp triangle_cases.cpp analytic_cases.cpp grazing_cases.cpp
           fresnel_cases.cpp degenerate_cases.cpp render_cases.cpp
           scene_cases.cpp
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
-rt_stage(app SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
+rt_stage(app UNITY SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
   DEPENDS stability render accel input geometry output scene
   PUBLIC_LIBS CLI11::CLI11)
 target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
@@ -73,9 +81,14 @@ target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
 # would set it; these are sums of squares). Value-safe: no result changes.
 set_source_files_properties(render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 
+# The command line is parsed once per run: CLI11's templates at -O1 compile in about half the time
+# of -O3 (17 s here, the slowest file of the renderer) and run as fast for the purpose.
+set_source_files_properties(app/command_line.cpp PROPERTIES COMPILE_OPTIONS -O1)
+
 # PNG and JPEG images are decoded by rt_input itself (libpng, libjpeg-turbo); any other format by
-# the rt_oiio module, which rt_input dlopens on first use; no stage and not rt links OpenImageIO. The loader finds it relative to the binary that holds it (image_decoder.cpp):
-# <folder>/../lib/rt/ or <folder>/lib/rt/. The build tree is laid out so: BUILD/rt and
+# the rt_oiio module, which rt_input dlopens on first use: no stage and not rt links OpenImageIO.
+# The loader finds the module relative to the binary that holds it (image_decoder.cpp):
+# <folder>/../lib/rt/, then <folder>/lib/rt/. The build tree is laid out so: BUILD/rt and
 # BUILD/lib/rt/librt_oiio.so, like an installed PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
 add_subdirectory(input/modules)
 set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -6,9 +6,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
 
 #include "input_error.h"
+#include "run_command_line.h"
 
 namespace rt {
 
@@ -288,6 +290,21 @@ std::optional<int> CommandLine::parse(int argc, char** argv) {
   }
   if (renderApp_->parsed()) checkCombinations();
   return std::nullopt;
+}
+
+int runCommandLine(int argc, char** argv) {
+  try {
+    CommandLine commandLine;
+    if (const auto status = commandLine.parse(argc, argv)) return *status;
+    if (commandLine.stabilityChosen()) return runStability(commandLine.stability());
+    return runRender(commandLine.render());
+  } catch (const InputError& e) {
+    for (const std::string& error : e.errors()) std::fprintf(stderr, "rt: %s\n", error.c_str());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rt: error: %s\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace rt

@@ -354,7 +354,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
 
 // Where an object goes: its id (its index in the list), its transform, and the origin that
 // world-space values are taken relative to.
-struct Placement {
+struct ObjectPlacement {
   uint32_t objectId;
   bool local;                 // the object has a transform
   glm::dvec3 at;              // the origin for untransformed world-space values (the scene's)
@@ -363,7 +363,7 @@ struct Placement {
 
 // World-space values (no transform) are taken relative to the scene's origin as they are read; a
 // transform instead gets the re-centring composed in front, in double.
-Placement placementOf(const JsonValue& entry, uint32_t objectId, const glm::dvec3& origin) {
+ObjectPlacement placementOf(const JsonValue& entry, uint32_t objectId, const glm::dvec3& origin) {
   const glm::dmat4 worldFromObject = readTransform(entry);
   const bool local = worldFromObject != glm::dmat4(1.0);
   return {objectId, local, local ? glm::dvec3(0.0) : origin,
@@ -408,7 +408,7 @@ void readShape(const JsonValue& entry, const glm::dvec3& at, Box& b) {
 
 // An analytic shape keeps its transform and meets rays in object space.
 template <class Shape>
-void addAnalytic(const JsonValue& entry, const Placement& placed, const MaterialTable& table,
+void addAnalytic(const JsonValue& entry, const ObjectPlacement& placed, const MaterialTable& table,
                  Scene& scene, std::vector<Shape>& shapes) {
   Shape shape;
   readShape(entry, placed.at, shape);
@@ -422,7 +422,7 @@ void addAnalytic(const JsonValue& entry, const Placement& placed, const Material
 }
 
 // A plane stays a plane: its transform is baked into its point and normal.
-void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTable& table,
+void addPlane(const JsonValue& entry, const ObjectPlacement& placed, const MaterialTable& table,
               Scene& scene) {
   entry.allowKeys(scene_keys::kPlane);
   Plane p;
@@ -442,7 +442,7 @@ void addPlane(const JsonValue& entry, const Placement& placed, const MaterialTab
 
 // Inline triangles or a mesh file, baked: vertices moved at load, winding flipped by a mirroring
 // transform. A glTF file keeps its own node tree under the object's transform.
-void addMesh(const JsonValue& entry, bool inlineTriangles, const Placement& placed,
+void addMesh(const JsonValue& entry, bool inlineTriangles, const ObjectPlacement& placed,
              const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
              Scene& scene, std::vector<std::string>& warnings) {
   entry.allowKeys(inlineTriangles ? std::span<const std::string_view>(scene_keys::kTriangles)
@@ -480,7 +480,7 @@ void readObject(const JsonValue& entry, uint32_t objectId, const MaterialTable& 
                 const fs::path& sceneDir, const FileAccess& access, Scene& scene,
                 std::vector<std::string>& warnings) {
   const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
-  const Placement placed = placementOf(entry, objectId, scene.origin);
+  const ObjectPlacement placed = placementOf(entry, objectId, scene.origin);
   if (type == "sphere")
     addAnalytic(entry, placed, table, scene, scene.spheres);
   else if (type == "cylinder")

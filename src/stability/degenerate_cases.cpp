@@ -46,7 +46,7 @@ using glm::dvec3;
 using glm::vec3;
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-constexpr float kInf = std::numeric_limits<float>::infinity();
+constexpr float kFloatInfinity = std::numeric_limits<float>::infinity();
 
 bool finite(const Color& c) {
   return std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z);
@@ -102,12 +102,12 @@ DegenerateScene degenerateScene() {
   add({-0.5f, -0.5f, z}, {0.0f, 0.0f, z}, {0.5f, 0.5f, z});      // collinear
   // collinear, out of order
   add({-0.75f, 0.5f, z}, {0.25f, 0.5f, z}, {-0.25f, 0.5f, z});
-  add({-0.5f, 0.25f, z}, {-0.5f, 0.25f, z}, {0.5f, -0.25f, z});     // two equal vertices
-  add({-0.5f, -0.5f, z}, {kNaN, 0.0f, z}, {0.5f, -0.5f, z});        // a NaN coordinate
-  add({-0.5f, -0.5f, z}, {0.5f, 0.5f, z}, {kInf, 0.0f, z});         // +Inf
-  add({-0.5f, 0.5f, z}, {0.5f, -0.5f, z}, {0.0f, -kInf, z});        // −Inf
-  add({-0.5f, -0.25f, z}, {0.5f, -0.25f, z}, {0.0f, 1e30f, z});     // beyond kMaxCoordinate
-  add({kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN});  // all NaN
+  add({-0.5f, 0.25f, z}, {-0.5f, 0.25f, z}, {0.5f, -0.25f, z});         // two equal vertices
+  add({-0.5f, -0.5f, z}, {kNaN, 0.0f, z}, {0.5f, -0.5f, z});            // a NaN coordinate
+  add({-0.5f, -0.5f, z}, {0.5f, 0.5f, z}, {kFloatInfinity, 0.0f, z});   // +Inf
+  add({-0.5f, 0.5f, z}, {0.5f, -0.5f, z}, {0.0f, -kFloatInfinity, z});  // −Inf
+  add({-0.5f, -0.25f, z}, {0.5f, -0.25f, z}, {0.0f, 1e30f, z});         // beyond kMaxCoordinate
+  add({kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN}, {kNaN, kNaN, kNaN});      // all NaN
   // Duplicate indices into the good grid: (a, a, b) and (a, b, a).
   mesh.triangles.push_back({6, 6, 12});
   mesh.triangles.push_back({7, 13, 7});
@@ -160,7 +160,7 @@ Render8 render8(const Scene& scene, const Intersector& intersector,
   return out;
 }
 
-struct Tally {
+struct FailureTally {
   uint64_t failures = 0, trials = 0;
   void add(bool failed) {
     ++trials;
@@ -234,7 +234,7 @@ void degenerateTriangleRays(Rng& rng, const Options& options, const DegenerateSc
       "point", "collinear", "duplicate-vertex", "duplicate-index", "nan", "inf", "1e30"};
   for (TriangleTest method : kTriangleTests) {
     for (const std::string& kind : kindOrder) {
-      Tally tally;
+      FailureTally tally;
       for (size_t i = base.good; i < base.original.size(); ++i) {
         if (kind != kinds[i - base.good]) continue;
         const glm::uvec3 tri = base.original[i];
@@ -247,7 +247,8 @@ void degenerateTriangleRays(Rng& rng, const Options& options, const DegenerateSc
             const dvec3 w = rng.unitVector();
             const vec3 o = narrow(dvec3(0.0, 0.0, 0.5) + rng.uniform(1.0, 3.0) * w);
             const vec3 d = (kind == "1e30" ? vec3(0.0f, 0.0f, 0.5f) : target) - o;
-            const TriangleHit<float> h = intersectTriangle(method, o, d, a, b, c, 0.0f, kInf);
+            const TriangleHit<float> h =
+                intersectTriangle(method, o, d, a, b, c, 0.0f, kFloatInfinity);
             const bool nan = h.hit && (std::isnan(h.t) || std::isnan(h.u) || std::isnan(h.v));
             tally.add(kind == "1e30" ? nan : (h.hit || nan));
           }
@@ -266,13 +267,14 @@ void degenerateTriangleRays(Rng& rng, const Options& options, const DegenerateSc
 void zeroRadiusQuadrics(Rng& rng, const Options& options, std::vector<Result>& results) {
   const int zeroRays = options.quick ? 2000 : 100000;
   for (int f = 0; f < 2; ++f) {
-    Tally sphere, cylinder[2];
+    FailureTally sphere, cylinder[2];
     uint64_t nans = 0;
     for (int k = 0; k < zeroRays; ++k) {
       const vec3 centre = narrow(dvec3(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)));
       const vec3 o = narrow(widen(centre) + rng.uniform(0.5, 5.0) * rng.unitVector());
       const vec3 d = centre - o;
-      const SphereRoots<float> s = intersectSphere(o, d, centre, 0.0f, 0.0f, kInf, kForms[f]);
+      const SphereRoots<float> s =
+          intersectSphere(o, d, centre, 0.0f, 0.0f, kFloatInfinity, kForms[f]);
       for (int r = 0; r < s.count; ++r) nans += std::isnan(s.t[r]) ? 1 : 0;
       sphere.add(s.count > 0);
       const vec3 top = narrow(widen(centre) + rng.uniform(0.5, 2.0) * rng.unitVector());
@@ -281,7 +283,7 @@ void zeroRadiusQuadrics(Rng& rng, const Options& options, std::vector<Result>& r
       const vec3 d2 = onAxis - o;
       for (int caps = 0; caps < 2; ++caps) {
         const CylinderHits<float> c =
-            intersectCylinder(o, d2, centre, top, 0.0f, caps == 1, 0.0f, kInf, kForms[f]);
+            intersectCylinder(o, d2, centre, top, 0.0f, caps == 1, 0.0f, kFloatInfinity, kForms[f]);
         for (int r = 0; r < c.count; ++r) nans += std::isnan(c.t[r]) ? 1 : 0;
         cylinder[caps].add(c.count > 0);
       }
@@ -309,11 +311,11 @@ void directionlessRays(Rng& rng, const Options& options, std::vector<Result>& re
   const char* directionNames[] = {"d=0", "d=-0", "d=NaN", "d=(NaN,0,1)", "d=(0,NaN,-1)"};
   for (size_t di = 0; di < std::size(directions); ++di) {
     const vec3 d = directions[di];
-    std::vector<std::pair<std::string, Tally>> tallies;
-    auto tally = [&](const std::string& name) -> Tally& {
+    std::vector<std::pair<std::string, FailureTally>> tallies;
+    auto tally = [&](const std::string& name) -> FailureTally& {
       for (auto& [n2, t] : tallies)
         if (n2 == name) return t;
-      tallies.push_back({name, Tally{}});
+      tallies.push_back({name, FailureTally{}});
       return tallies.back().second;
     };
     for (int k = 0; k < dirRays; ++k) {
@@ -321,25 +323,26 @@ void directionlessRays(Rng& rng, const Options& options, std::vector<Result>& re
           narrow(dvec3(rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5), rng.uniform(-1.5, 1.5)));
       const vec3 a(-1, -1, 0), b(1, -1, 0.2f), c(0, 1, -0.1f);
       for (TriangleTest method : kTriangleTests) {
-        const TriangleHit<float> h = intersectTriangle(method, o, d, a, b, c, 0.0f, kInf);
+        const TriangleHit<float> h = intersectTriangle(method, o, d, a, b, c, 0.0f, kFloatInfinity);
         tally(std::string(triangleTestName(method)) + "/float").add(h.hit);
       }
       for (int f = 0; f < 2; ++f) {
         const SphereRoots<float> s =
-            intersectSphere(o, d, vec3(0.1f, 0.0f, 0.0f), 1.0f, 0.0f, kInf, kForms[f]);
+            intersectSphere(o, d, vec3(0.1f, 0.0f, 0.0f), 1.0f, 0.0f, kFloatInfinity, kForms[f]);
         tally(std::string("intersectSphere/") + kFormNames[f]).add(s.count > 0);
         for (int caps = 0; caps < 2; ++caps) {
-          const CylinderHits<float> cy = intersectCylinder(o, d, vec3(0, -1, 0), vec3(0, 1, 0),
-                                                           0.8f, caps == 1, 0.0f, kInf, kForms[f]);
+          const CylinderHits<float> cy =
+              intersectCylinder(o, d, vec3(0, -1, 0), vec3(0, 1, 0), 0.8f, caps == 1, 0.0f,
+                                kFloatInfinity, kForms[f]);
           tally(std::string("intersectCylinder/") + kFormNames[f] + (caps ? "/capped" : "/open"))
               .add(cy.count > 0);
         }
       }
-      const BoxHits<float> bx = intersectBox(o, d, vec3(-1.0f), vec3(1.0f), 0.0f, kInf);
+      const BoxHits<float> bx = intersectBox(o, d, vec3(-1.0f), vec3(1.0f), 0.0f, kFloatInfinity);
       tally("intersectBox").add(bx.count > 0);
       Plane plane;
       plane.point = vec3(0.0f, 0.3f, 0.0f);
-      const double tp = intersectPlane(plane, o, d, kInf);
+      const double tp = intersectPlane(plane, o, d, kFloatInfinity);
       tally("intersectPlane").add(tp > 0.0 || std::isnan(tp));
     }
     for (auto& [name, t] : tallies)

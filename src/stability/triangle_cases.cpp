@@ -67,12 +67,12 @@ constexpr int kMergeUlps = 4;  // S3: hits within this many ULPs of t are one cr
 constexpr double kOffsets[] = {0.0, 1e2, 1e4, 1e5};
 constexpr const char* kOffsetNames[] = {"0", "1e2", "1e4", "1e5"};
 
-struct Frame {
+struct TiltFrame {
   dvec3 u, v, n;
 };
 
 // A frame whose normal lies within maxTilt (radians) of +z, uniformly in the cap, random twist.
-Frame randomFrame(Rng& rng, double maxTilt) {
+TiltFrame randomFrame(Rng& rng, double maxTilt) {
   const double cosTheta = rng.uniform(std::cos(maxTilt), 1.0),
                sinTheta = std::sqrt(1 - cosTheta * cosTheta);
   const double phi = rng.uniform(0, 2 * std::numbers::pi);
@@ -85,7 +85,7 @@ Frame randomFrame(Rng& rng, double maxTilt) {
 }
 
 // Uniform in the cap of half-angle maxAngle around f.n.
-dvec3 capDirection(Rng& rng, const Frame& f, double maxAngle) {
+dvec3 capDirection(Rng& rng, const TiltFrame& f, double maxAngle) {
   const double cosTheta = rng.uniform(std::cos(maxAngle), 1.0),
                sinTheta = std::sqrt(1 - cosTheta * cosTheta);
   const double phi = rng.uniform(0, 2 * std::numbers::pi);
@@ -165,7 +165,7 @@ QuadScene makeQuadScene(Rng& rng, double offset, int raysPerQuad, uint64_t& drop
   for (int gy = 0; gy < kGrid; ++gy)
     for (int gx = 0; gx < kGrid; ++gx) {
       const dvec3 centre = dvec3(offset) + dvec3((gx - 1.5) * kSpacing, (gy - 1.5) * kSpacing, 0);
-      const Frame f = randomFrame(rng, 25 * std::numbers::pi / 180);
+      const TiltFrame f = randomFrame(rng, 25 * std::numbers::pi / 180);
       const double corner[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
       vec3 q[4];
       for (int k = 0; k < 4; ++k) {
@@ -290,12 +290,12 @@ std::vector<Result> runSharedVertices(const Options& options) {
       for (int si = 0; si < scenes; ++si) {
         std::vector<vec3> positions;
         std::vector<glm::uvec3> triangles;
-        std::vector<Frame> frames;
+        std::vector<TiltFrame> frames;
         for (int gy = 0; gy < kGrid; ++gy)
           for (int gx = 0; gx < kGrid; ++gx) {
             const dvec3 centre =
                 dvec3(kOffsets[oi]) + dvec3((gx - 1.5) * kSpacing, (gy - 1.5) * kSpacing, 0);
-            const Frame f = randomFrame(rng, 20 * std::numbers::pi / 180);
+            const TiltFrame f = randomFrame(rng, 20 * std::numbers::pi / 180);
             frames.push_back(f);
             const dvec3 apex = centre + dvec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1),
                                               rng.uniform(-0.1, 0.1));
