@@ -222,7 +222,7 @@ $(addprefix fuzz-,$(FUZZ_KINDS)): fuzz-%: fuzz-build
 # frames the suppressions name. The tests that cap the address space with setrlimit (no room for
 # ASan's shadow memory) rely on ASan's own cap here: an allocation over 2 GiB returns null.
 # Leak detection is off: LeakSanitizer's own exit-time scan dies (signal 11 in its thread) in
-# every test that has loaded the OpenImageIO module, which three sample tests do.
+# every test that has loaded the OpenImageIO module (the decoder comparisons, the WebP tests).
 test-asan: deps
 	@[ -f $(ASAN_BUILD)/build.ninja ] || cmake -S . -B $(ASAN_BUILD) -G Ninja \
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_SANITIZE=ON
