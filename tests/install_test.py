@@ -112,10 +112,17 @@ def main():
             failures.append(f"expected bin/rt and lib/rt/librt_oiio.so, got {installed}")
         os.makedirs(os.path.dirname(moved))
         shutil.move(first, moved)
+        # No path into the build tree's lib/ in either file. Debug information (sanitizer and
+        # RelWithDebInfo builds) names the build's unity sources, which is not a lookup path.
         for name in ("bin/rt", "lib/rt/librt_oiio.so"):
-            with open(os.path.join(moved, name), "rb") as f:
-                if build.encode() in f.read():
-                    failures.append(f"{name} holds the build path {build}")
+            path = os.path.join(moved, name)
+            stripped = os.path.join(tmp, "stripped")
+            if shutil.which("objcopy"):
+                subprocess.run(["objcopy", "--strip-debug", path, stripped], check=True)
+                path = stripped
+            with open(path, "rb") as f:
+                if (build + "/lib").encode() in f.read():
+                    failures.append(f"{name} holds the build tree's {build}/lib")
         scene = os.path.join(tmp, "quad.gltf")
         with open(scene, "w") as f:
             json.dump(textured_quad(WEBP), f)
@@ -141,9 +148,10 @@ def main():
         r = subprocess.run([rt, "render", scene, "-q", "-o", out], capture_output=True, text=True)
         expected_path = os.path.join(moved, "lib", "rt", "librt_oiio.so")
         print("without the module: exit", r.returncode, r.stderr.strip())
-        if r.returncode != 2 or expected_path not in r.stderr or os.path.exists(out):
+        if (r.returncode != 2 or expected_path not in r.stderr or build in r.stderr
+                or os.path.exists(out)):
             failures.append(f"without the module: exit {r.returncode}, {r.stderr!r}; expected 2, "
-                            f"naming {expected_path}, and no image")
+                            f"naming {expected_path} and no build path, and no image")
     for f in failures:
         print("FAILED:", f)
     sys.exit(1 if failures else 0)
