@@ -36,20 +36,39 @@ build-rt: configure
 render: build-rt
 	$(BUILD)/rt render $(SCENE) $(addprefix -o ,$(OUT))
 
-# make install PREFIX=/opt/rt [DESTDIR=/stage]: PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
-# The prefix can be moved afterwards: rt finds its module relative to itself.
+# make install PREFIX=/opt/rt [DESTDIR=/stage]: PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so, and
+# PREFIX/lib/rt/installed-files listing them (relative to PREFIX) for make uninstall. The prefix
+# can be moved afterwards: rt finds its module relative to itself. The prefix is made absolute in
+# the shell (make's abspath would split a path with spaces).
 PREFIX ?= /usr/local
+INSTALLED_LIST := lib/rt/installed-files
 install: build-rt
-	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix "$(abspath $(PREFIX))"
+	@[ -n "$(strip $(PREFIX))" ] || { echo "make install: PREFIX is empty"; exit 2; }
+	@set -e; prefix=$$(realpath -m -- "$(PREFIX)"); \
+	DESTDIR="$(DESTDIR)" cmake --install $(BUILD) --prefix "$$prefix"; \
+	root="$(DESTDIR)$$prefix"; \
+	{ sed -e "s|^$$root/||" -e "s|^$$prefix/||" $(BUILD)/install_manifest.txt; echo; \
+	  echo "$(INSTALLED_LIST)"; } | \
+	  grep -v '^$$' > "$$root/$(INSTALLED_LIST)"; \
+	echo "-- Installed the list: $$root/$(INSTALLED_LIST)"
 
-# Removes what make install put there: the same list, from an install into a scratch folder.
-uninstall: build-rt
-	@stage=$$(mktemp -d) && trap 'rm -rf "$$stage"' EXIT && \
-	DESTDIR="$$stage" cmake --install $(BUILD) --prefix "$(abspath $(PREFIX))" > /dev/null && \
-	(cd "$$stage" && find . ! -type d) | sed 's|^\./||' | while read -r f; do \
-	  if [ -e "$(DESTDIR)/$$f" ] || [ -L "$(DESTDIR)/$$f" ]; then rm -f "$(DESTDIR)/$$f" && echo "removed $(DESTDIR)/$$f"; fi; \
-	done; \
-	rmdir --ignore-fail-on-non-empty "$(DESTDIR)$(abspath $(PREFIX))/lib/rt" 2> /dev/null || true
+# Removes exactly the files make install listed under PREFIX, then its folders if they are empty.
+# Needs no build tree; exits non-zero when nothing was installed there or a file cannot be removed.
+uninstall:
+	@[ -n "$(strip $(PREFIX))" ] || { echo "make uninstall: PREFIX is empty"; exit 2; }
+	@prefix=$$(realpath -m -- "$(PREFIX)"); root="$(DESTDIR)$$prefix"; \
+	list="$$root/$(INSTALLED_LIST)"; \
+	[ -f "$$list" ] || { echo "make uninstall: no rt installed at $$root (no $(INSTALLED_LIST))"; exit 1; }; \
+	status=0; \
+	while read -r f; do \
+	  [ -n "$$f" ] || continue; \
+	  case "$$f" in /*|*..*) echo "make uninstall: skipping the odd entry '$$f' of $$list"; status=1; continue;; esac; \
+	  if [ -e "$$root/$$f" ] || [ -L "$$root/$$f" ]; then \
+	    if rm -f -- "$$root/$$f"; then echo "removed $$root/$$f"; else status=1; fi; \
+	  fi; \
+	done < "$$list"; \
+	for d in lib/rt lib bin; do rmdir -- "$$root/$$d" 2> /dev/null || true; done; \
+	exit $$status
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)

@@ -83,12 +83,12 @@ set_source_files_properties(render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-ma
 
 # The command line is parsed once per run: CLI11's templates at -O1 compile in about half the time
 # of -O3 (17 s here, the slowest file of the renderer) and run as fast for the purpose.
-set_source_files_properties(app/command_line.cpp PROPERTIES COMPILE_OPTIONS -O1)
+set_source_files_properties(app/command_line.cpp PROPERTIES COMPILE_OPTIONS $<$<CONFIG:Release>:-O1>)
 
 # PNG and JPEG images are decoded by rt_input itself (libpng, libjpeg-turbo); any other format by
 # the rt_oiio module, which rt_input dlopens on first use: no stage and not rt links OpenImageIO.
 # The loader finds the module relative to the binary that holds it (image_decoder.cpp):
-# <folder>/../lib/rt/, then <folder>/lib/rt/. The build tree is laid out so: BUILD/rt and
+# <folder>/lib/rt/, then <folder>/../lib/rt/. The build tree is laid out so: BUILD/rt and
 # BUILD/lib/rt/librt_oiio.so, like an installed PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
 add_subdirectory(input/modules)
 set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS

@@ -17,6 +17,8 @@ Rules:
   `make install` and `make uninstall` are run: every other target is a build, test or benchmark
   of its own (`make test`, `make bench`, ...) and is excepted.
 - A command must not start with a bare `rt`: the binary is build/rt (or an installed path).
+- A path under /tmp/ (an install prefix, say) is moved into the scratch folder, so that the test
+  never touches a real /tmp/rt-install nor races another run of itself.
 Every command must exit 0.
 """
 import os
@@ -103,6 +105,7 @@ def main():
                     continue
                 command = (f"make --no-print-directory -f {shlex.quote(source)}/Makefile "
                            f"BUILD={shlex.quote(build)} " + command[len("make"):].strip())
+            command = re.sub(r"(?<![\w.])/tmp/", tmp + "/tmp/", command)
             if "../shared" in command and not os.path.isdir(shared):
                 skipped.append(f"{rel}: `{command}` (../shared is absent)")
                 continue

@@ -58,14 +58,15 @@ fs::path binaryFolder() {
   return ec ? fs::path() : exe.parent_path();
 }
 
-// The module lives in lib/rt/: PREFIX/lib/rt/ for an installed PREFIX/bin/rt, and BUILD/lib/rt/ in
-// the build tree, whose rt is BUILD/rt and whose tests and benchmarks are BUILD/<folder>/<name>.
-// Both are tried from the binary's folder: ../lib/rt first, then lib/rt.
+// The module lives in lib/rt/: BUILD/lib/rt/ in the build tree, whose rt is BUILD/rt and whose
+// tests and benchmarks are BUILD/<folder>/<name>, and PREFIX/lib/rt/ for an installed
+// PREFIX/bin/rt. Both are tried from the binary's folder: lib/rt first (so that a build tree inside
+// an install prefix uses its own module), then ../lib/rt.
 std::vector<std::string> moduleCandidates() {
   std::vector<std::string> paths;
   const fs::path folder = binaryFolder();
   if (folder.empty()) return paths;
-  for (const fs::path& dir : {folder.parent_path() / "lib" / "rt", folder / "lib" / "rt"}) {
+  for (const fs::path& dir : {folder / "lib" / "rt", folder.parent_path() / "lib" / "rt"}) {
     const std::string path = (dir / RT_OIIO_MODULE_NAME).lexically_normal().string();
     if (std::find(paths.begin(), paths.end(), path) == paths.end()) paths.push_back(path);
   }
@@ -88,6 +89,7 @@ const DecoderModule& decoderModule() {
       }
       const char* message = dlerror();
       std::string reason = message ? message : "no " RT_IMAGE_DECODER_SYMBOL;
+      if (handle) dlclose(handle);  // a library without the symbol: not the module
       if (reason.starts_with(path + ": ")) reason.erase(0, path.size() + 2);  // said already
       tried += (tried.empty() ? "" : "; ") + path + " (" + reason + ")";
     }
