@@ -94,6 +94,9 @@ def main():
                 if info in ("sh", "bash", "shell"):
                     todo += [(rel, c) for c in commands(body)]
         for rel, command in todo:
+            # The command as written, its /tmp/ paths moved (before the source or build paths,
+            # which may lie under /tmp themselves, join it).
+            command = re.sub(r"(?<![\w.])/tmp/", tmp + "/tmp/", command)
             words = shlex.split(command)
             if words[0] == "rt":
                 failures.append(f"{rel}: `{command}`: names a bare `rt`; the binary is build/rt")
@@ -105,7 +108,6 @@ def main():
                     continue
                 command = (f"make --no-print-directory -f {shlex.quote(source)}/Makefile "
                            f"BUILD={shlex.quote(build)} " + command[len("make"):].strip())
-            command = re.sub(r"(?<![\w.])/tmp/", tmp + "/tmp/", command)
             if "../shared" in command and not os.path.isdir(shared):
                 skipped.append(f"{rel}: `{command}` (../shared is absent)")
                 continue
