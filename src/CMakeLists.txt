@@ -54,7 +54,7 @@ rt_stage(input UNITY
           detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
           detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
           obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
-          detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp
+          detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp texel_budget.cpp
   DEPENDS scene
   PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
                PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
@@ -90,9 +90,15 @@ set_source_files_properties(app/command_line.cpp PROPERTIES COMPILE_OPTIONS $<$<
 # The loader finds the module relative to the binary that holds it (image_decoder.cpp):
 # <folder>/lib/rt/, then <folder>/../lib/rt/. The build tree is laid out so: BUILD/rt and
 # BUILD/lib/rt/librt_oiio.so, like an installed PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so.
+# rt loads no module but one of its own build: both carry the build's id, random per build folder
+# (kept in the cache, so rebuilding keeps it), which the module exports and rt compares on loading.
+if(NOT DEFINED RT_BUILD_ID)
+  string(RANDOM LENGTH 24 ALPHABET 0123456789abcdef id)
+  set(RT_BUILD_ID "rt-${id}" CACHE INTERNAL "The id rt and its image-decoder module share")
+endif()
 add_subdirectory(input/modules)
 set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
-  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\"")
+  "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_BUILD_ID=\"${RT_BUILD_ID}\"")
 add_dependencies(rt_input rt_oiio)  # so whatever links rt_input (rt, the tests) has the module built
 
 # The executable is BUILD/rt, where the Makefile, the benchmarks and the docs name it.

@@ -12,6 +12,7 @@
 #include "gltf_nodes.h"
 #include "gltf_parse.h"
 #include "model_framing.h"
+#include "texel_budget.h"
 
 namespace rt {
 namespace {
@@ -58,6 +59,7 @@ bool isGltfPath(const fs::path& file) {
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
                const GltfLoadOptions& options) {
+  const TexelBudgetScope texels(options.files.maxTexels);  // or the JSON scene's, if open
   Scene scene = loadGltfFile(file, warnings, options);
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.

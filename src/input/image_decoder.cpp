@@ -1,27 +1,39 @@
 #include "image_decoder.h"
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <link.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cctype>
+#include <cerrno>
 #include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "jpeg_decoder.h"
 #include "modules/oiio_image_decoder.h"
 #include "png_decoder.h"
+#include "texel_budget.h"
 #include "texture_sampling.h"
 
-// The module's file name, and its folder relative to the folder of the binary that holds this
-// code (the executable, or a shared library that links the input stage), from CMake.
+// The module's file name (its folder is found relative to the folder of the binary that holds
+// this code: the executable, or a shared library that links the input stage) and the build's id,
+// from CMake.
 #ifndef RT_OIIO_MODULE_NAME
 #error "RT_OIIO_MODULE_NAME must name the decoder module's file"
+#endif
+#ifndef RT_BUILD_ID
+#error "RT_BUILD_ID must give the build's id, which its module carries too"
 #endif
 
 namespace rt {
@@ -60,59 +72,133 @@ fs::path binaryFolder() {
 
 // The module lives in lib/rt/: BUILD/lib/rt/ in the build tree, whose rt is BUILD/rt and whose
 // tests and benchmarks are BUILD/<folder>/<name>, and PREFIX/lib/rt/ for an installed
-// PREFIX/bin/rt. Both are tried from the binary's folder: lib/rt first (so that a build tree inside
-// an install prefix uses its own module), then ../lib/rt.
-std::vector<std::string> moduleCandidates() {
-  std::vector<std::string> paths;
+// PREFIX/bin/rt. The module is the first of <folder>/lib/rt/NAME and <folder>/../lib/rt/NAME
+// that exists (as any kind of file; lib/rt first, so that a build tree inside an install prefix
+// uses its own): no other is tried, so a broken module is reported, never passed over.
+std::string modulePath(std::string& error) {
   const fs::path folder = binaryFolder();
-  if (folder.empty()) return paths;
+  if (folder.empty()) {
+    error = "the folder of rt's binary is unknown";
+    return "";
+  }
+  std::string tried;
   for (const fs::path& dir : {folder / "lib" / "rt", folder.parent_path() / "lib" / "rt"}) {
     const std::string path = (dir / RT_OIIO_MODULE_NAME).lexically_normal().string();
-    if (std::find(paths.begin(), paths.end(), path) == paths.end()) paths.push_back(path);
+    struct stat status {};
+    if (lstat(path.c_str(), &status) == 0) return path;
+    tried += (tried.empty() ? "" : " nor ") + path;
   }
-  return paths;
+  error = "it is not installed: there is neither " + tried;
+  return "";
+}
+
+// OpenImageIO's variables that name folders to load plugins from, hidden from the process while
+// the module loads and prepares, then restored: OPENIMAGEIO_OPTIONS is read when OpenImageIO's
+// library loads, OIIO_LIBRARY_PATH and LD_LIBRARY_PATH when it first catalogues its formats
+// (rt_oiio_prepare_v1). The dynamic linker read LD_LIBRARY_PATH at start-up: dlopen is unchanged.
+class HiddenPluginVariables {
+ public:
+  HiddenPluginVariables() {
+    for (const char* name : {"OPENIMAGEIO_OPTIONS", "OIIO_LIBRARY_PATH", "LD_LIBRARY_PATH"}) {
+      if (const char* value = std::getenv(name)) {
+        saved_.emplace_back(name, value);
+        unsetenv(name);
+      }
+    }
+  }
+  ~HiddenPluginVariables() {
+    for (const auto& [name, value] : saved_) setenv(name.c_str(), value.c_str(), 1);
+  }
+  HiddenPluginVariables(const HiddenPluginVariables&) = delete;
+  HiddenPluginVariables& operator=(const HiddenPluginVariables&) = delete;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> saved_;
+};
+
+// The module at path opened once and loaded from that descriptor (/proc/self/fd/N), so what was
+// checked is what is loaded: a regular file (opened without blocking, so a FIFO of that name
+// cannot stall rt), then a shared object, of this build, with the interface's functions. Returns
+// the reason it is not, or "".
+std::string loadModule(const std::string& path, DecoderModule& module) {
+  const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return std::string("cannot open it: ") + std::strerror(errno);
+  struct stat status {};
+  if (fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
+    close(fd);
+    return "it is not a regular file";
+  }
+  const std::string byDescriptor = "/proc/self/fd/" + std::to_string(fd);
+  void* handle = nullptr;
+  rt_prepare_fn prepare = nullptr;
+  {
+    const HiddenPluginVariables hidden;
+    // Never closed: OpenImageIO stays mapped until the process exits, and a module of another
+    // build is left mapped rather than unloaded (its libraries may not unload cleanly).
+    handle = dlopen(byDescriptor.c_str(), RTLD_NOW | RTLD_LOCAL);
+    close(fd);
+    if (!handle) {
+      const char* message = dlerror();
+      std::string reason = message ? message : "unknown reason";
+      if (reason.starts_with(byDescriptor + ": ")) reason.erase(0, byDescriptor.size() + 2);
+      return "it is not a loadable module (" + reason + ")";
+    }
+    const auto* id = static_cast<const char*>(dlsym(handle, RT_IMAGE_DECODER_BUILD_ID_SYMBOL));
+    if (!id || std::strncmp(id, RT_BUILD_ID, sizeof RT_BUILD_ID) != 0)
+      return "it is not this build's module (its build id is not " RT_BUILD_ID
+             "); install rt and its module together";
+    prepare = reinterpret_cast<rt_prepare_fn>(dlsym(handle, RT_IMAGE_DECODER_PREPARE_SYMBOL));
+    module.decode = reinterpret_cast<rt_decode_image_fn>(dlsym(handle, RT_IMAGE_DECODER_SYMBOL));
+    if (!prepare || !module.decode) {
+      module.decode = nullptr;
+      return "it lacks " RT_IMAGE_DECODER_PREPARE_SYMBOL " or " RT_IMAGE_DECODER_SYMBOL;
+    }
+    if (prepare() != 0) {
+      module.decode = nullptr;
+      return "OpenImageIO offers no image reader";
+    }
+  }
+  return "";
 }
 
 const DecoderModule& decoderModule() {
   static DecoderModule module;
   static std::once_flag once;
   std::call_once(once, [] {
-    std::string tried;
-    for (const std::string& path : moduleCandidates()) {
-      // Never closed: OpenImageIO stays mapped until the process exits.
-      void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-      void* symbol = handle ? dlsym(handle, RT_IMAGE_DECODER_SYMBOL) : nullptr;
-      if (symbol) {
-        module.decode = reinterpret_cast<rt_decode_image_fn>(symbol);
-        moduleLoaded.store(true, std::memory_order_release);
-        return;
-      }
-      const char* message = dlerror();
-      std::string reason = message ? message : "no " RT_IMAGE_DECODER_SYMBOL;
-      if (handle) dlclose(handle);  // a library without the symbol: not the module
-      if (reason.starts_with(path + ": ")) reason.erase(0, path.size() + 2);  // said already
-      tried += (tried.empty() ? "" : "; ") + path + " (" + reason + ")";
+    std::string reason;
+    const std::string path = modulePath(reason);
+    if (!path.empty()) reason = loadModule(path, module);
+    if (reason.empty()) {
+      moduleLoaded.store(true, std::memory_order_release);
+      return;
     }
-    module.error =
-        "cannot load the image decoder module " RT_OIIO_MODULE_NAME ", tried " +
-        (tried.empty() ? std::string("nothing (the binary's folder is unknown)") : tried);
+    module.error = "cannot load the image decoder module " +
+                   (path.empty() ? std::string(RT_OIIO_MODULE_NAME) : path) + ": " + reason;
   });
   return module;
 }
 
-// The module's allocate callback: the texels of the TextureImage that context points to.
+// What the module's allocate callback fills, and why it refused, if it did.
+struct ModuleDecode {
+  TextureImage image;
+  std::string refusal;
+};
+
+// The module's allocate callback: the texels of the ModuleDecode that context points to, charged
+// to the scene's texel budget first.
 float* allocateTexels(void* context, int width, int height) noexcept {
   if (width <= 0 || height <= 0 || width > kMaxImageDimension || height > kMaxImageDimension)
     return nullptr;
-  auto& image = *static_cast<TextureImage*>(context);
+  auto& decode = *static_cast<ModuleDecode*>(context);
   try {
-    image.texels.resize(size_t(width) * size_t(height));
+    if (!chargeTexels("image", width, height, decode.refusal)) return nullptr;
+    decode.image.texels.resize(size_t(width) * size_t(height));
   } catch (...) {
     return nullptr;
   }
-  image.width = width;
-  image.height = height;
-  return reinterpret_cast<float*>(image.texels.data());
+  decode.image.width = width;
+  decode.image.height = height;
+  return reinterpret_cast<float*>(decode.image.texels.data());
 }
 
 std::string lower(std::string_view s) {
@@ -143,13 +229,16 @@ std::optional<TextureImage> decodeWithModule(std::span<const unsigned char> byte
     error = module.error;
     return std::nullopt;
   }
-  TextureImage image;
+  ModuleDecode decode;
   char message[1024] = "";
-  if (module.decode(bytes.data(), bytes.size(), formatHint.c_str(), allocateTexels, &image, message,
-                    sizeof message) != 0) {
-    error = message[0] ? message : "the image decoder gave no reason";
+  if (module.decode(bytes.data(), bytes.size(), formatHint.c_str(), allocateTexels, &decode,
+                    message, sizeof message) != 0) {
+    error = !decode.refusal.empty() ? decode.refusal
+            : message[0]            ? message
+                                    : "the image decoder gave no reason";
     return std::nullopt;
   }
+  TextureImage& image = decode.image;
   if (image.width <= 0 || image.texels.size() != size_t(image.width) * size_t(image.height)) {
     error = "the image decoder reported success without producing texels";
     return std::nullopt;
@@ -169,7 +258,7 @@ std::optional<TextureImage> decodeWithModule(std::span<const unsigned char> byte
     }
     t.a = unit(t.a);
   }
-  return image;
+  return std::move(image);
 }
 
 }  // namespace

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "texel_budget.h"
+
 namespace rt {
 
 // No file a model reads may be larger: a GLB is limited to 4 GiB by its header, and a bigger
@@ -14,9 +16,11 @@ namespace rt {
 inline constexpr uint64_t kMaxModelFileBytes = uint64_t(2) << 30;  // 2 GiB
 
 // Whether files named by a scene or model may lie outside its folder (`rt render
-// --allow-outside-paths`). Absolute paths count as outside unless they lead inside.
+// --allow-outside-paths`). Absolute paths count as outside unless they lead inside. And what
+// their images may decode to, all together (`rt render --max-texels`, texel_budget.h).
 struct FileAccess {
   bool allowOutsidePaths = false;
+  uint64_t maxTexels = kDefaultMaxTexels;
 };
 
 // What a scene file is, by its extension (in any case): .json or none, a JSON scene; .gltf and

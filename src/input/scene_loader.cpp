@@ -22,6 +22,7 @@
 #include "obj_loader.h"
 #include "scene_keys.h"
 #include "scene_values.h"
+#include "texel_budget.h"
 #include "transform_reader.h"
 
 namespace rt {
@@ -542,6 +543,7 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
 
 Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
                 const FileAccess& access) {
+  const TexelBudgetScope texels(access.maxTexels);  // one budget for all the scene's images
   switch (sceneFileKind(file)) {
     case SceneFileKind::Gltf: return loadGltf(file, warnings, {.files = access});
     case SceneFileKind::Obj: return loadObjScene(file, warnings);

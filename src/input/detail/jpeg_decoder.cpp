@@ -58,6 +58,8 @@ bool readHeader(JpegReader& reader, std::span<const unsigned char> bytes) {
   cinfo.err = jpeg_std_error(&reader.errors.pub);
   reader.errors.pub.error_exit = onError;
   reader.errors.pub.emit_message = onMessage;
+  // Nothing to stderr: libjpeg's own printing of a message; rt says what failed in one line.
+  reader.errors.pub.output_message = [](j_common_ptr) {};
   if (setjmp(reader.errors.jump)) return false;
   jpeg_create_decompress(&cinfo);
   reader.created = true;

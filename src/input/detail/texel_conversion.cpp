@@ -4,6 +4,7 @@
 #include <new>
 
 #include "image_decoder.h"
+#include "texel_budget.h"
 #include "texture_sampling.h"
 
 namespace rt::image {
@@ -100,6 +101,7 @@ std::optional<TextureImage> allocateImage(const char* format, long width, long h
             " x " + std::to_string(kMax);
     return std::nullopt;
   }
+  if (!chargeTexels(format, width, height, error)) return std::nullopt;
   TextureImage image;
   try {
     image.texels.resize(size_t(width) * size_t(height));

@@ -17,8 +17,16 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/strutil.h>
 
+#ifndef RT_BUILD_ID
+#error "RT_BUILD_ID must give the build's id"
+#endif
+
 static_assert(std::is_same_v<decltype(&rt_oiio_decode_image_v1), rt_decode_image_fn>,
               "the exported function and its pointer type must agree");
+static_assert(std::is_same_v<decltype(&rt_oiio_prepare_v1), rt_prepare_fn>,
+              "the exported function and its pointer type must agree");
+
+extern "C" __attribute__((visibility("default"))) const char rt_oiio_build_id[] = RT_BUILD_ID;
 
 namespace {
 
@@ -195,4 +203,17 @@ extern "C" __attribute__((visibility("default"))) int rt_oiio_decode_image_v1(
     copyMessage("unknown exception in OpenImageIO", error, error_capacity);
   }
   return 1;
+}
+
+extern "C" __attribute__((visibility("default"))) int rt_oiio_prepare_v1(void) {
+  try {
+    OIIO::attribute("plugin_searchpath", "");
+    OIIO::attribute("debug", 0);
+    // The catalogue is built on first use, with the search path as it is then: now, empty.
+    const std::string readers = OIIO::get_string_attribute("input_format_list");
+    OIIO::geterror();
+    return readers.empty() ? 1 : 0;
+  } catch (...) {
+    return 1;
+  }
 }

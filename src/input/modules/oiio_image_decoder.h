@@ -19,9 +19,25 @@ extern "C" {
 // read, so a small file claiming a huge image cannot make anyone allocate for it.
 #define RT_IMAGE_DECODER_MAX_DIMENSION 16384
 
-// The exported function's name, for dlsym. The suffix versions the interface: a changed
+// The exported functions' names, for dlsym. The suffix versions the interface: a changed
 // signature gets a new name, so a stale module fails to load instead of being called wrongly.
 #define RT_IMAGE_DECODER_SYMBOL "rt_oiio_decode_image_v1"
+#define RT_IMAGE_DECODER_PREPARE_SYMBOL "rt_oiio_prepare_v1"
+
+// The exported build id's name: a NUL-terminated string, the RT_BUILD_ID the module was built
+// with. The loader calls nothing in a module whose id is not its own (rt and its module are built
+// and installed together).
+#define RT_IMAGE_DECODER_BUILD_ID_SYMBOL "rt_oiio_build_id"
+extern const char rt_oiio_build_id[];
+
+// Makes OpenImageIO use only the readers compiled into it: its plugin search path emptied, its
+// debug printing off, and its catalogue of formats built now, so no later call scans for plugins.
+// OpenImageIO 2.4 adds the folders of OIIO_LIBRARY_PATH and LD_LIBRARY_PATH to the search when it
+// builds the catalogue, and reads OPENIMAGEIO_OPTIONS (which can set the search path) when its
+// library loads: the loader hides those variables while it opens the module and calls this.
+// Called once, before any decode. Returns 0, or nonzero when OpenImageIO has no reader.
+int rt_oiio_prepare_v1(void);
+typedef int (*rt_prepare_fn)(void);
 
 // Returns storage for width × height texels of 4 floats each (RGBA, row-major, row 0 at the
 // top), or NULL to abandon the decode. Called at most once per decode, and only with
