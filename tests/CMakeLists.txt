@@ -81,3 +81,16 @@ set_tests_properties(doc_commands PROPERTIES TIMEOUT 1800)
 # make install into a scratch prefix, moved, then a render that needs the image module.
 add_test(NAME install COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/install_test.py
          ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR})
+
+# The image module's loading and the texel budget through `rt render`, with two builds of their own:
+# the module of another build id, and a would-be OpenImageIO plugin that leaves a mark if loaded.
+rt_test(image_loading_cli_test)
+target_link_libraries(image_loading_cli_test PRIVATE PNG::PNG JPEG::JPEG)  # encodes its images
+rt_oiio_module(rt_oiio_other_build "another build" ${CMAKE_CURRENT_BINARY_DIR}/other_build)
+add_library(planted_plugin MODULE planted_plugin.cpp)
+set_target_properties(planted_plugin PROPERTIES PREFIX "" OUTPUT_NAME planted SUFFIX ".imageio.so")
+add_dependencies(image_loading_cli_test rt rt_oiio_other_build planted_plugin)
+target_compile_definitions(image_loading_cli_test PRIVATE
+  RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>"
+  RT_OTHER_BUILD_MODULE="$<TARGET_FILE:rt_oiio_other_build>"
+  RT_PLANTED_PLUGIN="$<TARGET_FILE:planted_plugin>")

@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -211,18 +212,23 @@ TEST(ImageDecoder, RtDoesNotLinkOpenImageIO) {
   EXPECT_TRUE(fs::exists(RT_OIIO_MODULE));
 }
 
-TEST(ImageDecoder, ModuleExportsOneFunction) {
+TEST(ImageDecoder, ModuleExportsItsInterfaceAlone) {
   int status = 0;
   run("command -v nm", status);
   if (status != 0) GTEST_SKIP() << "nm not found";
   const std::string symbols =
       run(std::string("nm -D --defined-only '") + RT_OIIO_MODULE + "' 2>&1", status);
   ASSERT_EQ(status, 0) << symbols;
-  std::vector<std::string> functions;
+  std::vector<std::string> functions, data;
   std::istringstream lines(symbols);
-  for (std::string address, type, name; lines >> address >> type >> name;)
+  for (std::string address, type, name; lines >> address >> type >> name;) {
     if (type == "T" || type == "W" || type == "i") functions.push_back(name);
-  EXPECT_EQ(functions, std::vector<std::string>{"rt_oiio_decode_image_v1"}) << symbols;
+    if (type == "R" || type == "D") data.push_back(name);
+  }
+  std::sort(functions.begin(), functions.end());
+  EXPECT_EQ(functions, (std::vector<std::string>{"rt_oiio_decode_image_v1", "rt_oiio_prepare_v1"}))
+      << symbols;
+  EXPECT_EQ(data, std::vector<std::string>{"rt_oiio_build_id"}) << symbols;
 }
 
 TEST(ImageDecoder, EightBitSrgbDecodesToTheClosedForm) {
