@@ -44,7 +44,8 @@ void writeBytes(const fs::path& p, const Bytes& bytes) {
       .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
-// A 2 × 2 lossless WebP of sRGB (200, 100, 50), as in gltf_render_test.cpp: only the module reads it.
+// A 2 × 2 lossless WebP of sRGB (200, 100, 50), as in gltf_render_test.cpp: only the module
+// reads it.
 const Bytes kWebp = {0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45, 0x42, 0x50, 0x56,
                      0x50, 0x38, 0x4c, 0x11, 0x00, 0x00, 0x00, 0x2f, 0x01, 0x40, 0x00, 0x00, 0x07,
                      0x50, 0xb2, 0x22, 0x57, 0xa6, 0xff, 0x81, 0x88, 0xe8, 0x7f, 0x00, 0x00};
@@ -55,16 +56,18 @@ const Bytes kWebp = {0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45,
 Json texturedQuads(const std::vector<Bytes>& images) {
   rt::test::Builder b;
   const int pos = b.positions({-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});
-  const int uv = b.accessor(b.view(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0}), rt::test::kFloat,
-                            "VEC2", 4);
-  const int idx = b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), rt::test::kUShort,
-                             "SCALAR", 6);
+  const int uv =
+      b.accessor(b.view(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0}), rt::test::kFloat, "VEC2", 4);
+  const int idx =
+      b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), rt::test::kUShort, "SCALAR", 6);
   b.doc["extensionsUsed"] = {"KHR_materials_unlit"};
   for (size_t i = 0; i < images.size(); ++i) {
     const bool webp = !images[i].empty() && images[i][0] == 'R';
     const bool jpeg = !images[i].empty() && images[i][0] == 0xFF;
     b.doc["images"].push_back({{"bufferView", b.view(images[i])},
-                               {"mimeType", webp ? "image/webp" : jpeg ? "image/jpeg" : "image/png"}});
+                               {"mimeType", webp   ? "image/webp"
+                                            : jpeg ? "image/jpeg"
+                                                   : "image/png"}});
     Json texture = {{"sampler", 0}};
     if (webp) {
       texture["extensions"] = {{"EXT_texture_webp", {{"source", i}}}};
@@ -84,8 +87,9 @@ Json texturedQuads(const std::vector<Bytes>& images) {
   }
   b.doc["samplers"] = {{{"magFilter", 9728}, {"minFilter", 9728}}};
   b.doc["scene"] = 0;
-  b.doc["buffers"] = {{{"byteLength", b.bytes.size()},
-                       {"uri", "data:application/octet-stream;base64," + rt::test::base64(b.bytes)}}};
+  b.doc["buffers"] = {
+      {{"byteLength", b.bytes.size()},
+       {"uri", "data:application/octet-stream;base64," + rt::test::base64(b.bytes)}}};
   return b.doc;
 }
 
@@ -179,7 +183,7 @@ TEST_F(ImageLoadingCli, AGarbageModuleIsAnErrorNotPassedOver) {
   fs::copy_file(RT_OIIO_MODULE, dir_ / "lib" / "rt" / module_.filename());
   const Result r = render("webp.gltf");
   EXPECT_EQ(r.status, 2) << r.err;
-  EXPECT_NE(r.err.find(module_.string() + ": it is not a loadable module"), std::string::npos)
+  EXPECT_NE(r.err.find(module_.string() + ": it is not a shared object"), std::string::npos)
       << r.err;
 }
 
@@ -189,6 +193,18 @@ TEST_F(ImageLoadingCli, AModuleOfAnotherBuildIsRefused) {
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find(module_.string() + ": it is not this build's module"), std::string::npos)
       << r.err;
+}
+
+// A shared object that is no module at all (the planted plugin) is refused before it is loaded:
+// its constructor never runs.
+TEST_F(ImageLoadingCli, AnotherSharedObjectNamedLikeTheModuleRunsNoCode) {
+  fs::copy_file(RT_PLANTED_PLUGIN, module_);
+  const fs::path marker = dir_ / "marker";
+  const Result r = render("webp.gltf", "RT_PLANTED_MARKER='" + marker.string() + "'");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find(module_.string() + ": it is not this build's module"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(marker));
 }
 
 // OpenImageIO 2.4 loads every *.imageio.so in the folders of OIIO_LIBRARY_PATH and LD_LIBRARY_PATH
@@ -223,8 +239,8 @@ TEST_F(ImageLoadingCli, NoPluginIsLoadedFromFoldersTheEnvironmentNames) {
 
 TEST_F(ImageLoadingCli, TheScenesImagesTogetherStayWithinTheTexelBudget) {
   fs::copy_file(RT_OIIO_MODULE, module_);
-  const Bytes png = rt::test::encodePng({.width = 64, .height = 32, .colorType = PNG_COLOR_TYPE_RGB},
-                                        Bytes(64 * 32 * 3, 128));
+  const Bytes png = rt::test::encodePng(
+      {.width = 64, .height = 32, .colorType = PNG_COLOR_TYPE_RGB}, Bytes(64 * 32 * 3, 128));
   std::ofstream(dir_ / "three.gltf") << texturedQuads({png, kWebp, png}).dump();
   // 2048 + 4 + 2048 texels.
   EXPECT_EQ(render("three.gltf --max-texels 4100").status, 0);
@@ -243,8 +259,7 @@ TEST_F(ImageLoadingCli, TheScenesImagesTogetherStayWithinTheTexelBudget) {
 
   // A JSON scene's glTF objects share the scene's one budget.
   std::ofstream(dir_ / "one.gltf") << texturedQuads({png}).dump();
-  std::ofstream(dir_ / "two.json")
-      << R"({"lights": [{"type": "point", "position": [0, 0, 5]}],
+  std::ofstream(dir_ / "two.json") << R"({"lights": [{"type": "point", "position": [0, 0, 5]}],
             "objects": [{"type": "mesh", "file": "one.gltf"}, {"type": "mesh", "file": "one.gltf"}]})";
   EXPECT_EQ(render("two.json --max-texels 4096").status, 0);
   r = render("two.json --max-texels 4095");
@@ -268,8 +283,8 @@ TEST_F(ImageLoadingCli, ASmallPngOfHugeDimensionsIsRefusedFromItsHeader) {
 // One line on stderr, rt's own, for each broken image: nothing from libpng, libjpeg or OpenImageIO.
 TEST_F(ImageLoadingCli, ABrokenImageGivesOneLine) {
   fs::copy_file(RT_OIIO_MODULE, module_);
-  const Bytes png = rt::test::encodePng({.width = 64, .height = 64, .colorType = PNG_COLOR_TYPE_RGB},
-                                        Bytes(64 * 64 * 3, 77));
+  const Bytes png = rt::test::encodePng(
+      {.width = 64, .height = 64, .colorType = PNG_COLOR_TYPE_RGB}, Bytes(64 * 64 * 3, 77));
   const Bytes jpeg = rt::test::encodeJpeg({.width = 64, .height = 64}, Bytes(64 * 64 * 3, 77));
   Bytes badCrc = png;
   badCrc[40] ^= 0xff;

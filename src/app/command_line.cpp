@@ -230,9 +230,11 @@ void CommandLine::addRenderOptions() {
   app.add_flag("-q,--quiet", c.quiet, "No progress bar");
   app.add_flag("--allow-outside-paths", c.load.files.allowOutsidePaths,
                "Let the scene read files outside its folder (mesh files, glTF buffers and images)");
-  app.add_option("--max-texels", c.load.files.maxTexels,
-                 "Texels all of the scene's images may decode to together, checked from their "
-                 "headers (default " + std::to_string(kDefaultMaxTexels) + ", 4 GiB of texels)")
+  const std::string texelsHelp =
+      "Texels all of the scene's images may decode to together, "
+      "checked from their headers (default " +
+      std::to_string(kDefaultMaxTexels) + ", 4 GiB of texels)";
+  app.add_option("--max-texels", c.load.files.maxTexels, texelsHelp)
       ->check(CLI::PositiveNumber)
       ->option_text("N");
 }

@@ -116,10 +116,29 @@ class HiddenPluginVariables {
   std::vector<std::pair<std::string, std::string>> saved_;
 };
 
+// Whether the file's bytes are a shared object holding this build's id, read before anything of
+// it is loaded: another build's module (or any other file) runs no code in rt. The module is about
+// 60 KB; a sanitizer build's a few MB. Returns the reason it is not, or "".
+std::string checkModuleBytes(int fd, off_t size) {
+  constexpr off_t kMaxModuleBytes = off_t(64) << 20;
+  if (size > kMaxModuleBytes) return "it is larger than any module of rt (over 64 MiB)";
+  std::string bytes(size_t(size), '\0');
+  for (size_t done = 0; done < bytes.size();) {
+    const ssize_t n = pread(fd, bytes.data() + done, bytes.size() - done, off_t(done));
+    if (n <= 0) return std::string("cannot read it: ") + (n < 0 ? std::strerror(errno) : "short");
+    done += size_t(n);
+  }
+  if (!bytes.starts_with("\177ELF")) return "it is not a shared object";
+  if (bytes.find(std::string_view(RT_BUILD_ID, sizeof RT_BUILD_ID)) == std::string::npos)
+    return "it is not this build's module (it does not hold the build id " RT_BUILD_ID
+           "); install rt and its module together";
+  return "";
+}
+
 // The module at path opened once and loaded from that descriptor (/proc/self/fd/N), so what was
 // checked is what is loaded: a regular file (opened without blocking, so a FIFO of that name
-// cannot stall rt), then a shared object, of this build, with the interface's functions. Returns
-// the reason it is not, or "".
+// cannot stall rt), holding this build's id, then a shared object exporting that id and the
+// interface's functions. Returns the reason it is not, or "".
 std::string loadModule(const std::string& path, DecoderModule& module) {
   const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
   if (fd < 0) return std::string("cannot open it: ") + std::strerror(errno);
@@ -127,6 +146,10 @@ std::string loadModule(const std::string& path, DecoderModule& module) {
   if (fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
     close(fd);
     return "it is not a regular file";
+  }
+  if (std::string reason = checkModuleBytes(fd, status.st_size); !reason.empty()) {
+    close(fd);
+    return reason;
   }
   const std::string byDescriptor = "/proc/self/fd/" + std::to_string(fd);
   void* handle = nullptr;
@@ -145,7 +168,7 @@ std::string loadModule(const std::string& path, DecoderModule& module) {
     }
     const auto* id = static_cast<const char*>(dlsym(handle, RT_IMAGE_DECODER_BUILD_ID_SYMBOL));
     if (!id || std::strncmp(id, RT_BUILD_ID, sizeof RT_BUILD_ID) != 0)
-      return "it is not this build's module (its build id is not " RT_BUILD_ID
+      return "it is not this build's module (it exports no build id " RT_BUILD_ID
              "); install rt and its module together";
     prepare = reinterpret_cast<rt_prepare_fn>(dlsym(handle, RT_IMAGE_DECODER_PREPARE_SYMBOL));
     module.decode = reinterpret_cast<rt_decode_image_fn>(dlsym(handle, RT_IMAGE_DECODER_SYMBOL));

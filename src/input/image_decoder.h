@@ -25,7 +25,10 @@ inline constexpr int kMaxImageDimension = 16384;
 // for other data, formatHint is a file name or extension choosing the module's reader tried first
 // (imageFormatHint makes one for glTF); other readers are tried if it fails or is empty.
 // On failure returns nullopt and sets error to the reason: unreadable, truncated or oversized
-// data, or a decoder module that cannot be loaded (naming the paths tried). Thread-safe.
+// data, a scene's texel budget exceeded (texel_budget.h), or a decoder module that cannot be
+// loaded (naming the path). Thread-safe, but the call that loads the module hides OpenImageIO's
+// plugin variables (OPENIMAGEIO_OPTIONS, OIIO_LIBRARY_PATH, LD_LIBRARY_PATH) from the process's
+// environment while it does: no other thread may read the environment meanwhile.
 std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
                                         const std::string& formatHint, bool srgb,
                                         std::string& error);
