@@ -12,58 +12,159 @@
 namespace rt {
 namespace {
 
-// Where the parser is: one frame per open object or array, so errors without a position
-// (duplicate keys, number overflow) can still name the value being parsed.
-class PointerTracker {
+// Scene files nest five levels deep; a hostile file of a million '[' must not cost time or memory.
+constexpr size_t kMaxJsonNesting = 64;
+
+// An object with more members than this checks its keys for duplicates in a hash set; a smaller
+// one compares against its members so far.
+constexpr size_t kKeysScannedLinearly = 16;
+
+// An array of more elements than this takes the builder's buffer as it is rather than a copy of
+// exactly its size.
+constexpr size_t kArrayBufferTaken = 1024;
+
+std::string describePointer(const std::string& pointer);
+std::string jsonQuoted(std::string_view s);
+
+// Builds the document from the parser's events in one pass (nlohmann's SAX interface), in time
+// linear in the text. An open object or array gathers its members in a buffer of its nesting level
+// (kept from one container to the next) and becomes a value when it closes, its storage allocated
+// once at its final size; members join an object without ordered_json's search for their key,
+// duplicates being found here. The levels say where the parser is, so that errors without a
+// position (duplicate keys, number overflow) can still name the value.
+class DocumentBuilder {
  public:
-  void openContainer(bool isObject) { frames_.push_back(Frame{isObject, {}, false, 0, {}}); }
+  DocumentBuilder(Json& root, const std::string& source) : root_(root), source_(source) {}
 
-  void closeContainer() {
-    if (!frames_.empty()) frames_.pop_back();
-    finishValue();
+  bool null() { return place(Json(nullptr)); }
+  bool boolean(bool value) { return place(Json(value)); }
+  bool number_integer(Json::number_integer_t value) { return place(Json(value)); }
+  bool number_unsigned(Json::number_unsigned_t value) { return place(Json(value)); }
+  bool number_float(Json::number_float_t value, const std::string&) { return place(Json(value)); }
+  bool string(std::string& value) { return place(Json(std::move(value))); }
+  bool binary(Json::binary_t& value) { return place(Json(std::move(value))); }
+  bool start_object(size_t) { return open(true); }
+  bool start_array(size_t) { return open(false); }
+  bool end_object();
+  bool end_array();
+  bool key(std::string& key);
+
+  // Syntax errors and number overflow end the parse as nlohmann's own exceptions.
+  template <class Exception>
+  bool parse_error(size_t, const std::string&, const Exception& error) {
+    throw error;
   }
 
-  // Returns false when the innermost object already had this key.
-  bool enterKey(const std::string& key) {
-    if (frames_.empty()) return true;
-    Frame& frame = frames_.back();
-    frame.key = key;
-    frame.hasKey = true;
-    return frame.seenKeys.insert(key).second;
-  }
-
-  void finishValue() {
-    if (frames_.empty()) return;
-    Frame& frame = frames_.back();
-    if (frame.isObject)
-      frame.hasKey = false;  // between members: errors belong to the object, not the last key
-    else
-      ++frame.index;
-  }
-
-  std::string pointer() const {
-    std::string result;
-    for (const Frame& frame : frames_) {
-      if (frame.isObject) {
-        if (!frame.hasKey) break;
-        result = appendPointer(result, frame.key);
-      } else {
-        result = appendPointer(result, std::to_string(frame.index));
-      }
-    }
-    return result;
-  }
+  // The JSON pointer of the value being parsed.
+  std::string pointer() const;
 
  private:
-  struct Frame {
-    bool isObject;
-    std::string key;  // the member being parsed, when hasKey
-    bool hasKey;
-    size_t index;  // the element being parsed, for arrays
-    std::unordered_set<std::string> seenKeys;
+  struct Level {
+    bool isObject = false;
+    bool hasKey = false;  // objects: `key` was read and its value is being parsed
+    std::string key;
+    std::vector<std::pair<std::string, Json>> members;  // objects
+    std::vector<Json> elements;                         // arrays
+    std::unordered_set<std::string> keys;  // objects past kKeysScannedLinearly members
   };
-  std::vector<Frame> frames_;
+
+  bool open(bool isObject);
+  bool place(Json&& value);  // a finished value joins the open container, or becomes the root
+  bool seenBefore(Level& level) const;
+
+  Json& root_;
+  const std::string& source_;
+  std::vector<Level> levels_;  // levels_[0, depth_) are open
+  size_t depth_ = 0;
 };
+
+bool DocumentBuilder::open(bool isObject) {
+  if (depth_ >= kMaxJsonNesting)
+    throw InputError(source_ + ": nesting deeper than " + std::to_string(kMaxJsonNesting) +
+                     " levels");
+  if (depth_ == levels_.size()) levels_.emplace_back();
+  Level& level = levels_[depth_++];
+  level.isObject = isObject;
+  level.hasKey = false;
+  return true;
+}
+
+bool DocumentBuilder::place(Json&& value) {
+  if (depth_ == 0) {
+    root_ = std::move(value);
+    return true;
+  }
+  Level& level = levels_[depth_ - 1];
+  if (level.isObject) {
+    level.members.emplace_back(std::move(level.key), std::move(value));
+    level.hasKey = false;  // between members: errors belong to the object, not the last key
+  } else {
+    level.elements.push_back(std::move(value));
+  }
+  return true;
+}
+
+bool DocumentBuilder::end_object() {
+  Level& level = levels_[--depth_];
+  Json object(Json::value_t::object);
+  auto& members = static_cast<Json::object_t::Container&>(object.get_ref<Json::object_t&>());
+  members.reserve(level.members.size());
+  for (auto& [key, value] : level.members) members.emplace_back(std::move(key), std::move(value));
+  level.members.clear();
+  if (!level.keys.empty()) level.keys.clear();
+  return place(std::move(object));
+}
+
+bool DocumentBuilder::end_array() {
+  Level& level = levels_[--depth_];
+  Json array(Json::value_t::array);
+  auto& elements = array.get_ref<Json::array_t&>();
+  if (level.elements.size() > kArrayBufferTaken) {
+    elements = std::move(level.elements);
+  } else {
+    elements.reserve(level.elements.size());
+    for (Json& element : level.elements) elements.push_back(std::move(element));
+  }
+  level.elements.clear();
+  return place(std::move(array));
+}
+
+// Whether the object's key just read repeats the key of one of its members.
+bool DocumentBuilder::seenBefore(Level& level) const {
+  const auto& members = level.members;
+  if (members.size() < kKeysScannedLinearly) {
+    for (const auto& member : members)
+      if (member.first == level.key) return true;
+    return false;
+  }
+  if (level.keys.empty())
+    for (const auto& member : members) level.keys.insert(member.first);
+  return !level.keys.insert(level.key).second;
+}
+
+bool DocumentBuilder::key(std::string& key) {
+  Level& level = levels_[depth_ - 1];
+  level.key = std::move(key);
+  level.hasKey = true;
+  if (seenBefore(level))
+    throw InputError(source_ + ": " + describePointer(pointer()) + ": duplicate key " +
+                     jsonQuoted(level.key));
+  return true;
+}
+
+std::string DocumentBuilder::pointer() const {
+  std::string result;
+  for (size_t i = 0; i < depth_; ++i) {
+    const Level& level = levels_[i];
+    if (level.isObject) {
+      if (!level.hasKey) break;
+      result = appendPointer(result, level.key);
+    } else {
+      result = appendPointer(result, std::to_string(level.elements.size()));
+    }
+  }
+  return result;
+}
 
 // nlohmann's what() starts with "[json.exception.<kind>.<id>] "; drop it.
 std::string withoutExceptionPrefix(const std::string& what) {
@@ -160,39 +261,20 @@ void checkJsonNesting(std::string_view text, int maxDepth, const std::string& so
 }
 
 Json parseJson(const std::string& text, const std::string& source) {
-  PointerTracker tracker;
-  // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or
-  // memory.
-  constexpr int kMaxNesting = 64;
-  auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
-    if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
-        depth >= kMaxNesting)
-      throw InputError(source + ": nesting deeper than " + std::to_string(kMaxNesting) + " levels");
-    switch (event) {
-      case Json::parse_event_t::object_start: tracker.openContainer(true); break;
-      case Json::parse_event_t::array_start: tracker.openContainer(false); break;
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end: tracker.closeContainer(); break;
-      case Json::parse_event_t::value: tracker.finishValue(); break;
-      case Json::parse_event_t::key:
-        if (!tracker.enterKey(parsed.get<std::string>()))
-          throw InputError(source + ": " + describePointer(tracker.pointer()) + ": duplicate key " +
-                           jsonQuoted(parsed.get<std::string>()));
-        break;
-    }
-    return true;
-  };
+  Json document;
+  DocumentBuilder builder(document, source);
   try {
-    return Json::parse(text, callback);
+    Json::sax_parse(text, &builder);
   } catch (const Json::parse_error& e) {
-    const std::string where = tracker.pointer();
+    const std::string where = builder.pointer();
     throw InputError(source + ":" + lineColumn(text, e.byte) + ": " + parseErrorReason(e.what()) +
                      (where.empty() ? "" : " (in " + printable(where) + ")"));
   } catch (const Json::exception& e) {
-    // Number overflow (406) carries no position: the tracked pointer says where it was.
-    throw InputError(source + ": " + describePointer(tracker.pointer()) + ": " +
+    // Number overflow (406) carries no position: the builder's pointer says where it was.
+    throw InputError(source + ": " + describePointer(builder.pointer()) + ": " +
                      withoutExceptionPrefix(e.what()));
   }
+  return document;
 }
 
 std::string appendPointer(const std::string& pointer, std::string_view token) {
@@ -291,10 +373,11 @@ void JsonValue::expectObject() const {
 
 void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
   expectObject();
-  const std::vector<std::string> names(allowed.begin(), allowed.end());
-  std::string errors;  // one line per unknown key
-  for (const auto& [key, value] : value_->items()) {
+  std::vector<std::string> names;  // for messages only
+  std::string errors;              // one line per unknown key
+  for (const auto& [key, value] : value_->get_ref<const Json::object_t&>()) {
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    if (names.empty()) names.assign(allowed.begin(), allowed.end());
     std::string message = "unknown key " + jsonQuoted(key);
     if (auto match = closestMatch(key, names)) {
       message += "; did you mean " + jsonQuoted(*match) + "?";
@@ -311,16 +394,17 @@ void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
 
 std::optional<JsonValue> JsonValue::find(std::string_view key) const {
   expectObject();
-  auto it = value_->find(std::string(key));
-  if (it == value_->end()) return std::nullopt;
-  return JsonValue(*it, *source_, appendPointer(pointer_, key));
+  // ordered_json's own find searches linearly too, but needs the key as a std::string.
+  for (const auto& [name, value] : value_->get_ref<const Json::object_t&>())
+    if (name == key) return JsonValue(value, *source_, appendPointer(pointer_, key));
+  return std::nullopt;
 }
 
 std::vector<std::pair<std::string, JsonValue>> JsonValue::members() const {
   expectObject();
   std::vector<std::pair<std::string, JsonValue>> result;
   result.reserve(value_->size());
-  for (const auto& [key, value] : value_->items())
+  for (const auto& [key, value] : value_->get_ref<const Json::object_t&>())
     result.emplace_back(key, JsonValue(value, *source_, appendPointer(pointer_, key)));
   return result;
 }
