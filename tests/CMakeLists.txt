@@ -32,6 +32,7 @@ rt_test(transform_test)
 rt_test(antialiasing_test)
 rt_test(scene_loader_test)
 rt_test(scene_mistakes_test)  # several mistakes in one file, file kinds, the unlit-scene warning
+rt_test(json_reader_test DETAIL input)  # the reader against nlohmann; 10^5-entry scenes
 rt_test(gltf_loader_test)
 rt_test(gltf_accessor_test)
 rt_test(gltf_errors_test)

@@ -71,6 +71,8 @@ class JsonValue {
   glm::vec3 getVec3(std::string_view key, glm::vec3 fallback) const;
 
  private:
+  double elementWithinFloatRange(size_t index) const;
+
   const Json* value_;
   const std::string* source_;
   std::string pointer_;

@@ -88,9 +88,9 @@ std::string typeOf(const JsonValue& object, std::span<const std::string_view> ty
   object.expectObject();
   const JsonValue member = object.required("type");
   const std::string type = member.asString();
-  const std::vector<std::string> types(typeNames.begin(), typeNames.end());
-  for (const auto& t : types)
+  for (const std::string_view t : typeNames)
     if (t == type) return type;
+  const std::vector<std::string> types(typeNames.begin(), typeNames.end());
   std::string message = "unknown " + std::string(what) + " type " + Json(type).dump();
   if (auto match = closestMatch(type, types)) {
     message += "; did you mean " + Json(*match).dump() + "?";
