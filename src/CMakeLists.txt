@@ -49,7 +49,8 @@ rt_stage(output UNITY SOURCES image_output.cpp image_compare.cpp
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
 rt_stage(input UNITY
   # In unity order: the JSON scene reader, the glTF reader, the rest.
-  SOURCES scene_loader.cpp detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
+  SOURCES scene_loader.cpp detail/json_reader.cpp detail/json_document_builder.cpp detail/json_fast_reader.cpp
+          detail/scene_values.cpp detail/transform_reader.cpp
           detail/error_list.cpp unlit_scene.cpp gltf_loader.cpp
           detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
           detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp

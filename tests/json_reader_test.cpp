@@ -110,8 +110,10 @@ TEST(JsonReader, ReadsRandomNumbersAsNlohmann) {
 TEST(JsonReader, LargeObjectsAndArraysKeepTheirOrder) {
   std::string object = "{", array = "[";
   for (int i = 0; i < 3000; ++i) {
-    object += (i ? ",\"k" : "\"k") + std::to_string(2999 - i) + "\": [" + std::to_string(i) + "]";
-    array += (i ? "," : "") + std::to_string(i);
+    const std::string n = std::to_string(i);
+    object.append(i ? ",\"k" : "\"k").append(std::to_string(2999 - i)).append("\": [");
+    object.append(n).append("]");
+    array.append(i ? "," : "").append(n);
   }
   expectAsNlohmann(object + "}");
   expectAsNlohmann(array + "]");
@@ -121,7 +123,8 @@ TEST(JsonReader, LargeObjectsAndArraysKeepTheirOrder) {
 // nlohmann's own position and reason, computed here by nlohmann itself.
 std::string nlohmannsMessage(const std::string& text) {
   try {
-    (void)Json::parse(text);
+    const Json parsed = Json::parse(text);
+    (void)parsed;
   } catch (const Json::parse_error& e) {
     const std::string what = e.what();
     const size_t reason = what.find(": ", what.find("column ")) + 2;
@@ -139,7 +142,7 @@ std::string nlohmannsMessage(const std::string& text) {
 }
 
 TEST(JsonReader, SyntaxErrorsAreNlohmannsAtItsPosition) {
-  for (const std::string text : {
+  for (const std::string& text : {
            std::string("[\"\xC0\xAF\"]"),
            std::string("[\"\xE0\x80\x80\"]"),
            std::string("[\"\xED\xA0\x80\"]"),
