@@ -78,7 +78,7 @@ test: build
 # The peers make bench compares against (POV-Ray 3.7, Embree's viewer tutorial): a list of their
 # own, installed by make bench only.
 BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
-# make bench BASELINE_RT=/path/to/old/rt: texture_startup.md reports that binary beside this one.
+# make bench BASELINE_RT=/path/to/old/rt: texture_startup.md and json_load.md report that binary beside this one.
 CALLGRIND_BUILD ?= build-callgrind
 
 bench: build
@@ -102,6 +102,7 @@ bench: build
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
+	/usr/bin/python3 bench/json_load_scaling.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
 	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
 	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \

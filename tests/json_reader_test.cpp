@@ -276,6 +276,18 @@ TEST_F(LargeScene, TheLastEntrysMistakeIsLocated) {
             "/materials/m5: duplicate key \"m5\"");
 }
 
+// As the reader always has: a colour (or other vector in float) names its last bad component, a
+// position (read in double) its first.
+TEST_F(LargeScene, OfSeveralBadComponentsOneIsNamed) {
+  const std::string message =
+      error(R"({"materials": {"m": {"diffuse": [1e39, 0, -1e39]}}, )"
+            R"("objects": [{"type": "sphere", "center": [1e39, 0, -1e39]}]})");
+  EXPECT_EQ(message.substr(0, message.find('\n')),
+            "/materials/m/diffuse/2: number -1e+39 is outside the float range");
+  EXPECT_NE(message.find(": /objects/0/center/0: number 1e+39 is outside the float range"),
+            std::string::npos);
+}
+
 TEST_F(LargeScene, AnObjectOfUnknownKeysReportsTheFirst) {
   std::string text = "{";
   for (int i = 0; i < kEntries; ++i) text += (i ? ", \"k" : "\"k") + std::to_string(i) + "\": 0";

@@ -229,7 +229,8 @@ glm::vec3 JsonValue::asVec3() const {
   if (!value_->is_array() || value_->size() != 3)
     fail("expected an array of 3 numbers, got " + describe());
   glm::vec3 v;
-  for (int i = 0; i < 3; ++i) v[i] = static_cast<float>(elementWithinFloatRange(size_t(i)));
+  // Last first: of several bad components the message has always named the last.
+  for (int i = 2; i >= 0; --i) v[i] = static_cast<float>(elementWithinFloatRange(size_t(i)));
   return v;
 }
 
