@@ -22,7 +22,8 @@ time linear in the size (a log-log slope near 1).
 --baseline runs another binary (for example rt before this loader) on the same scenes in the
 same rounds; once a baseline's next size is predicted to take more than --max-seconds (default
 60: ten times the last time, or more if the time grew faster from the size before), the larger
-sizes of that series are skipped for it. --quick stops each series at 10^5 (10^4 materials).
+sizes of that series are skipped for it, and a size whose first run took more than 10 s is not
+repeated. --quick stops each series at 10^5 (10^4 materials).
 """
 import csv
 import json
@@ -35,6 +36,7 @@ import tempfile
 import time
 
 GOALS = {("spheres", 10**6): 3.0, ("materials", 10**5): 1.0}  # seconds
+SLOW_BASELINE = 10.0  # seconds: a baseline's size this slow runs once, not in every round
 
 
 def sizes(series, quick):
@@ -129,6 +131,9 @@ def measure(binaries, runs, max_seconds, quick, tmp):
             for series, n, path, _ in scenes:
                 if (label, series) in skipped:
                     continue
+                first = times.get((label, series, n))
+                if label != "rt" and first and first[0] > SLOW_BASELINE:
+                    continue  # one run of a slow baseline is enough to chart it
                 t, source, code = run_once(rt, path, tmp)
                 times.setdefault((label, series, n), []).append(t)
                 status[(label, series, n)] = (source, code)
