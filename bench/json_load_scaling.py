@@ -94,14 +94,17 @@ def run_once(rt, scene, tmp):
     if os.path.exists(stats):
         os.remove(stats)
     t0 = time.monotonic()
-    p = subprocess.run([rt, "render", scene, "--width", "8", "--height", "6", "--threads", "1",
-                        "-q", "-o", png, "--stats", stats],
-                       stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen([rt, "render", scene, "--width", "8", "--height", "6", "--threads", "1",
+                          "-q", "-o", png, "--stats", stats],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
     wall = time.monotonic() - t0
+    cpu = usage.ru_utime + usage.ru_stime
     if p.returncode == 0:
         with open(stats) as f:
-            return json.load(f)["seconds"]["load"], "stats", 0
-    return wall, "wall", p.returncode
+            return json.load(f)["seconds"]["load"], cpu, "stats", 0
+    return wall, cpu, "wall", p.returncode
 
 
 def fit_slope(points):
@@ -123,26 +126,28 @@ def measure(binaries, runs, max_seconds, quick, tmp):
             WRITERS[series](path, n)
             scenes.append((series, n, path, os.path.getsize(path)))
     times = {}  # (label, series, n) -> [seconds]
+    cpus = {}  # (label, series, n) -> [the process's CPU seconds]
     status = {}
-    skipped = set()  # (label, series): the sizes after one predicted too slow
+    skipped = {}  # (label, series) -> the last size run: the next is predicted too slow
     last = {}  # (label, series) -> the previous size's first time
     for round_ in range(runs):
         for label, rt in binaries:
             for series, n, path, _ in scenes:
-                if (label, series) in skipped:
+                if n > skipped.get((label, series), n):
                     continue
                 first = times.get((label, series, n))
                 if label != "rt" and first and first[0] > SLOW_BASELINE:
                     continue  # one run of a slow baseline is enough to chart it
-                t, source, code = run_once(rt, path, tmp)
+                t, cpu, source, code = run_once(rt, path, tmp)
                 times.setdefault((label, series, n), []).append(t)
+                cpus.setdefault((label, series, n), []).append(cpu)
                 status[(label, series, n)] = (source, code)
                 if round_ == 0 and label != "rt":
                     # the next size (10 N) predicted at the growth seen from the previous one
                     growth = max(10.0, t / last[(label, series)]) if (label, series) in last else 10.0
                     last[(label, series)] = max(t, 1e-3)
                     if t * growth > max_seconds:
-                        skipped.add((label, series))
+                        skipped[(label, series)] = n
     rows = []
     for series, n, _, size in scenes:
         for label, _ in binaries:
@@ -152,7 +157,9 @@ def measure(binaries, runs, max_seconds, quick, tmp):
             source, code = status[(label, series, n)]
             rows.append({"binary": label, "series": series, "n": n, "bytes": size,
                          "runs": len(ts), "seconds_median": statistics.median(ts),
-                         "seconds_min": min(ts), "seconds_max": max(ts), "timed_by": source,
+                         "seconds_min": min(ts), "seconds_max": max(ts),
+                         "process_cpu_seconds_median": statistics.median(cpus[(label, series, n)]),
+                         "timed_by": source,
                          "exit_status": code})
     return rows
 
@@ -200,8 +207,11 @@ def write_md(rows, path, runs, load_before, load_after):
              "`--stats`; the time is `seconds.load` (read, parse, check; no BVH build), or the wall "
              "clock for the refused file of unknown keys. Median of %d interleaved runs (min–max in "
              "brackets). Load average %s before, %s after." % (runs, load_before, load_after), "",
-             "| binary | series | N | file MB | seconds | slope from the previous N |",
-             "|---|---|---:|---:|---:|---:|"]
+             "The process CPU column is the whole run's user and system time (load, BVH build on one "
+             "thread, render, exit): less disturbed by other load on the machine than the wall "
+             "clock, an upper bound on the load's own CPU time.", "",
+             "| binary | series | N | file MB | seconds | process CPU s | slope from the previous N |",
+             "|---|---|---:|---:|---:|---:|---:|"]
     prev = {}
     for r in rows:
         key = (r["binary"], r["series"])
@@ -209,9 +219,9 @@ def write_md(rows, path, runs, load_before, load_after):
         if key in prev:
             slope = "%.2f" % fit_slope([prev[key], (r["n"], r["seconds_median"])])
         prev[key] = (r["n"], r["seconds_median"])
-        lines.append("| %s | %s | %d | %.1f | %.3f [%.3f–%.3f] | %s |" % (
+        lines.append("| %s | %s | %d | %.1f | %.3f [%.3f–%.3f] | %.3f | %s |" % (
             r["binary"], r["series"], r["n"], r["bytes"] / 1e6, r["seconds_median"],
-            r["seconds_min"], r["seconds_max"], slope))
+            r["seconds_min"], r["seconds_max"], r["process_cpu_seconds_median"], slope))
     lines += ["", "Log-log slope of time against N over each whole series (1 is linear):", ""]
     for key in dict.fromkeys((r["binary"], r["series"]) for r in rows):
         pts = [(r["n"], r["seconds_median"]) for r in rows if (r["binary"], r["series"]) == key]
@@ -221,9 +231,10 @@ def write_md(rows, path, runs, load_before, load_after):
     for (series, n), goal in GOALS.items():
         got = [r for r in rows if r["binary"] == "rt" and r["series"] == series and r["n"] == n]
         if got:
-            t = got[0]["seconds_median"]
-            lines.append("- %s, N = %d: %.3f s (goal ≤ %.1f s: %s)" % (
-                series, n, t, goal, "met" if t <= goal else "NOT met"))
+            t, cpu = got[0]["seconds_median"], got[0]["process_cpu_seconds_median"]
+            lines.append("- %s, N = %d: %.3f s wall (%s), %.3f s process CPU (%s); goal ≤ %.1f s" % (
+                series, n, t, "met" if t <= goal else "NOT met", cpu,
+                "met" if cpu <= goal else "NOT met", goal))
     lines += ["", "![load time against size](json_load.png)", ""]
     with open(path, "w") as f:
         f.write("\n".join(lines))
