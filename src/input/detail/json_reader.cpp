@@ -5,65 +5,13 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
-#include <unordered_set>
 
 #include "input_error.h"
+#include "json_document_builder.h"
+#include "json_fast_reader.h"
 
 namespace rt {
 namespace {
-
-// Where the parser is: one frame per open object or array, so errors without a position
-// (duplicate keys, number overflow) can still name the value being parsed.
-class PointerTracker {
- public:
-  void openContainer(bool isObject) { frames_.push_back(Frame{isObject, {}, false, 0, {}}); }
-
-  void closeContainer() {
-    if (!frames_.empty()) frames_.pop_back();
-    finishValue();
-  }
-
-  // Returns false when the innermost object already had this key.
-  bool enterKey(const std::string& key) {
-    if (frames_.empty()) return true;
-    Frame& frame = frames_.back();
-    frame.key = key;
-    frame.hasKey = true;
-    return frame.seenKeys.insert(key).second;
-  }
-
-  void finishValue() {
-    if (frames_.empty()) return;
-    Frame& frame = frames_.back();
-    if (frame.isObject)
-      frame.hasKey = false;  // between members: errors belong to the object, not the last key
-    else
-      ++frame.index;
-  }
-
-  std::string pointer() const {
-    std::string result;
-    for (const Frame& frame : frames_) {
-      if (frame.isObject) {
-        if (!frame.hasKey) break;
-        result = appendPointer(result, frame.key);
-      } else {
-        result = appendPointer(result, std::to_string(frame.index));
-      }
-    }
-    return result;
-  }
-
- private:
-  struct Frame {
-    bool isObject;
-    std::string key;  // the member being parsed, when hasKey
-    bool hasKey;
-    size_t index;  // the element being parsed, for arrays
-    std::unordered_set<std::string> seenKeys;
-  };
-  std::vector<Frame> frames_;
-};
 
 // nlohmann's what() starts with "[json.exception.<kind>.<id>] "; drop it.
 std::string withoutExceptionPrefix(const std::string& what) {
@@ -159,45 +107,51 @@ void checkJsonNesting(std::string_view text, int maxDepth, const std::string& so
   }
 }
 
+namespace {
+
+// The message for a parse the builder stopped.
+[[noreturn]] void throwBuilderStop(const JsonDocumentBuilder& builder, const std::string& source) {
+  if (builder.stop() == JsonDocumentBuilder::Stop::TooDeep)
+    throw InputError(source + ": nesting deeper than " + std::to_string(kMaxJsonNesting) +
+                     " levels");
+  throw InputError(source + ": " + describePointer(builder.pointer()) + ": duplicate key " +
+                   jsonQuoted(builder.lastKey()));
+}
+
+}  // namespace
+
 Json parseJson(const std::string& text, const std::string& source) {
-  PointerTracker tracker;
-  // Scene files nest five levels deep; a hostile file of a million '[' must not cost time or
-  // memory.
-  constexpr int kMaxNesting = 64;
-  auto callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
-    if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) &&
-        depth >= kMaxNesting)
-      throw InputError(source + ": nesting deeper than " + std::to_string(kMaxNesting) + " levels");
-    switch (event) {
-      case Json::parse_event_t::object_start: tracker.openContainer(true); break;
-      case Json::parse_event_t::array_start: tracker.openContainer(false); break;
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end: tracker.closeContainer(); break;
-      case Json::parse_event_t::value: tracker.finishValue(); break;
-      case Json::parse_event_t::key:
-        if (!tracker.enterKey(parsed.get<std::string>()))
-          throw InputError(source + ": " + describePointer(tracker.pointer()) + ": duplicate key " +
-                           jsonQuoted(parsed.get<std::string>()));
-        break;
-    }
-    return true;
-  };
+  {
+    Json document;
+    JsonDocumentBuilder builder(document);
+    if (readWellFormedJson(text, builder)) return document;
+    if (builder.stop() != JsonDocumentBuilder::Stop::None) throwBuilderStop(builder, source);
+  }
+  // What the fast reader gave up on: nlohmann's parser says what is wrong, and where.
+  Json document;
+  JsonDocumentBuilder builder(document);
   try {
-    return Json::parse(text, callback);
+    if (!Json::sax_parse(text, &builder)) throwBuilderStop(builder, source);
   } catch (const Json::parse_error& e) {
-    const std::string where = tracker.pointer();
+    const std::string where = builder.pointer();
     throw InputError(source + ":" + lineColumn(text, e.byte) + ": " + parseErrorReason(e.what()) +
                      (where.empty() ? "" : " (in " + printable(where) + ")"));
   } catch (const Json::exception& e) {
-    // Number overflow (406) carries no position: the tracked pointer says where it was.
-    throw InputError(source + ": " + describePointer(tracker.pointer()) + ": " +
+    // Number overflow (406) carries no position: the builder's pointer says where it was.
+    throw InputError(source + ": " + describePointer(builder.pointer()) + ": " +
                      withoutExceptionPrefix(e.what()));
   }
+  return document;
 }
 
 std::string appendPointer(const std::string& pointer, std::string_view token) {
-  std::string result = pointer;
+  std::string result;
+  result.reserve(pointer.size() + 1 + token.size());
+  result += pointer;
   result += '/';
+  const bool plain =
+      std::none_of(token.begin(), token.end(), [](char c) { return c == '~' || c == '/'; });
+  if (plain) return result += token;
   for (char c : token) {
     if (c == '~')
       result += "~0";
@@ -258,21 +212,33 @@ std::string JsonValue::asString() const {
   return value_->get<std::string>();
 }
 
+// What asFloat accepts: a finite number within float range.
+static bool withinFloatRange(const Json& value) {
+  return value.is_number() && std::fabs(value.get<double>()) <= static_cast<double>(FLT_MAX);
+}
+
+// Element `index` as a double that asFloat accepts; the element's JsonValue (its pointer) is made
+// only for asFloat's message when it does not.
+double JsonValue::elementWithinFloatRange(size_t index) const {
+  const Json& e = (*value_)[index];
+  if (!withinFloatRange(e)) element(index).asFloat();  // throws
+  return e.get<double>();
+}
+
 glm::vec3 JsonValue::asVec3() const {
   if (!value_->is_array() || value_->size() != 3)
     fail("expected an array of 3 numbers, got " + describe());
-  return glm::vec3(element(0).asFloat(), element(1).asFloat(), element(2).asFloat());
+  glm::vec3 v;
+  // Last first: of several bad components the message has always named the last.
+  for (int i = 2; i >= 0; --i) v[i] = static_cast<float>(elementWithinFloatRange(size_t(i)));
+  return v;
 }
 
 glm::dvec3 JsonValue::asDVec3() const {
   if (!value_->is_array() || value_->size() != 3)
     fail("expected an array of 3 numbers, got " + describe());
   glm::dvec3 v;
-  for (int i = 0; i < 3; ++i) {
-    const JsonValue e = element(size_t(i));
-    e.asFloat();  // the same checks: a finite number within float range
-    v[i] = e.json().get<double>();
-  }
+  for (int i = 0; i < 3; ++i) v[i] = elementWithinFloatRange(size_t(i));
   return v;
 }
 
@@ -291,10 +257,11 @@ void JsonValue::expectObject() const {
 
 void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
   expectObject();
-  const std::vector<std::string> names(allowed.begin(), allowed.end());
-  std::string errors;  // one line per unknown key
-  for (const auto& [key, value] : value_->items()) {
+  std::vector<std::string> names;  // for messages only
+  std::string errors;              // one line per unknown key
+  for (const auto& [key, value] : value_->get_ref<const Json::object_t&>()) {
     if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) continue;
+    if (names.empty()) names.assign(allowed.begin(), allowed.end());
     std::string message = "unknown key " + jsonQuoted(key);
     if (auto match = closestMatch(key, names)) {
       message += "; did you mean " + jsonQuoted(*match) + "?";
@@ -311,16 +278,17 @@ void JsonValue::allowKeys(std::span<const std::string_view> allowed) const {
 
 std::optional<JsonValue> JsonValue::find(std::string_view key) const {
   expectObject();
-  auto it = value_->find(std::string(key));
-  if (it == value_->end()) return std::nullopt;
-  return JsonValue(*it, *source_, appendPointer(pointer_, key));
+  // ordered_json's own find searches linearly too, but needs the key as a std::string.
+  for (const auto& [name, value] : value_->get_ref<const Json::object_t&>())
+    if (name == key) return JsonValue(value, *source_, appendPointer(pointer_, key));
+  return std::nullopt;
 }
 
 std::vector<std::pair<std::string, JsonValue>> JsonValue::members() const {
   expectObject();
   std::vector<std::pair<std::string, JsonValue>> result;
   result.reserve(value_->size());
-  for (const auto& [key, value] : value_->items())
+  for (const auto& [key, value] : value_->get_ref<const Json::object_t&>())
     result.emplace_back(key, JsonValue(value, *source_, appendPointer(pointer_, key)));
   return result;
 }
