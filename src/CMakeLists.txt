@@ -51,7 +51,7 @@ rt_stage(input UNITY
   # In unity order: the JSON scene reader, the glTF reader, the rest.
   SOURCES scene_loader.cpp detail/json_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
           detail/error_list.cpp unlit_scene.cpp gltf_loader.cpp
-          detail/gltf_parse.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
+          detail/gltf_parse.cpp detail/gltf_json_check.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
           detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
           obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
           detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp

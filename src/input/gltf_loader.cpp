@@ -5,6 +5,8 @@
 
 #include <malloc.h>
 
+#include <new>
+
 #include "gltf_context.h"
 #include "gltf_lights_camera.h"
 #include "gltf_materials.h"
@@ -37,11 +39,15 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
   // re-centring moves it with the rest
   const Placement* camera = placedCamera(c, placements, options.camera);
   MeshUses meshes = collectMeshUses(c, placements);
+  reserveBuiltMeshes(c, placements, meshes);
 
   GeometryCache geometry;
   // else re-centred with its JSON scene
   if (!options.root) recentre(c, camera, placements, meshes, geometry, scene);
   buildMeshes(c, placements, meshes, geometry, scene);
+  // The meshes hold their own copies now: the decoded accessors go before the textures decode.
+  geometry.clear();
+  c.decoded.clear();
   decodeUsedTextures(c, parsed.encodedImages, scene);
   addLights(c, placements, scene);
   setUpCamera(c, camera, scene);
@@ -58,7 +64,17 @@ bool isGltfPath(const fs::path& file) {
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
                const GltfLoadOptions& options) {
-  Scene scene = loadGltfFile(file, warnings, options);
+  Scene scene;
+  try {
+    scene = loadGltfFile(file, warnings, options);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(file.string() + ": out of memory while loading the file's data");
+  } catch (const std::exception& e) {
+    // whatever a library below throws is still this file's fault, not rt's
+    throw InputError(file.string() + ": cannot load: " + e.what());
+  }
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);

@@ -33,6 +33,7 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/obj_loader.cpp
   ${src}/input/gltf_loader.cpp
   ${src}/input/detail/gltf_parse.cpp
+  ${src}/input/detail/gltf_json_check.cpp
   ${src}/input/detail/gltf_buffers.cpp
   ${src}/input/detail/gltf_materials.cpp
   ${src}/input/detail/gltf_nodes.cpp

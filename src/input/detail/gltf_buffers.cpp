@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <memory>
+#include <new>
 #include <stdexcept>
 #include <type_traits>
 
@@ -14,7 +16,7 @@ namespace rt::gltf {
 namespace {
 
 // An accessor without a bufferView (zeros, maybe sparse) has no bytes to bound its count.
-constexpr size_t kMaxUnbackedCount = size_t(1) << 24;
+constexpr size_t kMaxUnbackedCount = kMaxUnbackedElements;
 
 const std::vector<int> kFloatAndQuantized = {
     TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
@@ -205,6 +207,8 @@ std::vector<Out> readBacked(const Context& c, const tinygltf::Accessor& a, const
   }
   const ByteRange r =
       checkedRange(c, path, a.bufferView, a.byteOffset, a.count, elementSize, stride);
+  // count · elementSize fits the view, so this product cannot overflow
+  c.chargeDecoded(path, a.count * slotsPerElement<Out>(n) * sizeof(Out));
   std::vector<Out> out(a.count * slotsPerElement<Out>(n));
   decodeAll(r, a.count, n, a.componentType, a.normalized, out.data());
   return out;
@@ -219,6 +223,12 @@ std::vector<Out> unbackedZeros(const Context& c, const tinygltf::Accessor& a,
     c.fail(path, "count " + std::to_string(a.count) + " without a bufferView exceeds " +
                      std::to_string(a.count > kMaxUnbackedCount ? kMaxUnbackedCount
                                                                 : 3 * kMaxUnbackedCount / n));
+  if (a.count > kMaxUnbackedElements - c.unbackedElements)
+    c.fail(path, "count " + std::to_string(a.count) +
+                     " without a bufferView: the file's accessors without one would hold more "
+                     "than " + std::to_string(kMaxUnbackedElements) + " elements");
+  c.chargeDecoded(path, a.count * slotsPerElement<Out>(n) * sizeof(Out));
+  c.unbackedElements += a.count;
   return std::vector<Out>(a.count * slotsPerElement<Out>(n), Out(0));
 }
 
@@ -270,73 +280,110 @@ void checkPerVertex(const Context& c, int accessor, const std::string& path, siz
     c.fail(path, "count differs from POSITION's (" + std::to_string(vertexCount) + ")");
 }
 
+// What a primitive derives from an accessor (or an index list), kept once per file under `key`.
+template <class T>
+struct Derived {
+  std::vector<T> values;
+  bool bad = false;  // the values needed repair or were refused (each reader warns)
+};
+
+template <class T>
+const Derived<T>* findDerived(const Context& c, const std::string& key) {
+  const auto hit = c.decoded.find(key);
+  return hit == c.decoded.end() ? nullptr : static_cast<const Derived<T>*>(hit->second.get());
+}
+
+template <class T>
+const Derived<T>& keepDerived(const Context& c, const std::string& key, Derived<T>&& d) {
+  auto shared = std::make_shared<const Derived<T>>(std::move(d));
+  c.decoded.emplace(key, shared);
+  return *shared;
+}
+
+// The accessor's doubles are needed only until converted: forgotten, so they are not kept too.
+void forgetDoubles(const Context& c, int accessor) {
+  c.decoded.erase(idx("accessors", size_t(accessor)) + " as double");
+}
+
 void readNormals(const Context& c, int accessor, const std::string& path, Geometry& g) {
-  checkPerVertex(c, accessor, path, g.positions.size());
-  g.normals = readAccessor<glm::dvec3>(
+  checkPerVertex(c, accessor, path, g.positions->size());
+  const std::vector<glm::dvec3>& normals = readAccessor<glm::dvec3>(
       c, accessor, path, {TINYGLTF_TYPE_VEC3},
       {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
-  for (const glm::dvec3& n : g.normals)
-    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) g.badNormals = true;
+  g.normals = &normals;
+  for (const glm::dvec3& n : normals)
+    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !std::isfinite(n.z)) {
+      g.badNormals = true;
+      break;
+    }
 }
 
 // COLOR_0's RGB (its alpha ignored); none, with a warning, when any is negative or non-finite.
-std::vector<Color> readColors(const Context& c, int accessor, const std::string& path,
-                              size_t vertexCount) {
+const std::vector<Color>* readColors(const Context& c, int accessor, const std::string& path,
+                                     size_t vertexCount) {
   checkPerVertex(c, accessor, path, vertexCount);
-  const int type = c.model.accessors[size_t(accessor)].type;
-  const std::vector<double> v =
-      readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4},
-                   {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
-  const size_t n = type == TINYGLTF_TYPE_VEC4 ? 4 : 3;
-  std::vector<Color> colors(vertexCount);
-  bool bad = false;
-  for (size_t i = 0; i < vertexCount; ++i) {
-    Color& out = colors[i];
-    for (int k = 0; k < 3; ++k) {
-      const double x = v[n * i + size_t(k)];
-      if (!(x >= 0.0 && x <= 3.4e38)) bad = true;
-      out[k] = float(x);
+  const std::string key = idx("accessors", size_t(accessor)) + " as colours";
+  const Derived<Color>* d = findDerived<Color>(c, key);
+  if (!d) {
+    const int type = c.model.accessors[size_t(accessor)].type;
+    const std::vector<double>& v =
+        readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4},
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT});
+    const size_t n = type == TINYGLTF_TYPE_VEC4 ? 4 : 3;
+    Derived<Color> colors;
+    c.chargeDecoded(path, vertexCount * sizeof(Color));
+    colors.values.resize(vertexCount);
+    for (size_t i = 0; i < vertexCount; ++i) {
+      Color& out = colors.values[i];
+      for (int k = 0; k < 3; ++k) {
+        const double x = v[n * i + size_t(k)];
+        if (!(x >= 0.0 && x <= 3.4e38)) colors.bad = true;
+        out[k] = float(x);
+      }
     }
+    if (colors.bad) colors.values.clear();
+    forgetDoubles(c, accessor);
+    d = &keepDerived(c, key, std::move(colors));
   }
-  if (bad) {
-    c.warn(path + ": negative or non-finite colours; COLOR_0 ignored");
-    colors.clear();
-  }
-  return colors;
+  if (!d->bad) return &d->values;
+  c.warn(path + ": negative or non-finite colours; COLOR_0 ignored");
+  return nullptr;
 }
 
 // A TEXCOORD_n set, with non-finite (or beyond ±1e30) coordinates replaced by 0 and a warning.
-std::vector<glm::vec2> readTexcoords(const Context& c, int accessor, const std::string& path,
-                                     size_t vertexCount) {
+const std::vector<glm::vec2>* readTexcoords(const Context& c, int accessor,
+                                            const std::string& path, size_t vertexCount) {
   checkPerVertex(c, accessor, path, vertexCount);
-  const std::vector<double> v =
-      readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC2}, kFloatAndQuantized);
-  std::vector<glm::vec2> out(vertexCount);
-  bool bad = false;
-  for (size_t i = 0; i < vertexCount; ++i) {
-    for (int k = 0; k < 2; ++k) {
-      const double x = v[2 * i + size_t(k)];
-      const bool usable = std::isfinite(x) && std::abs(x) <= 1e30;
-      bad |= !usable;
-      out[i][k] = usable ? float(x) : 0.0f;
+  const std::string key = idx("accessors", size_t(accessor)) + " as texcoords";
+  const Derived<glm::vec2>* d = findDerived<glm::vec2>(c, key);
+  if (!d) {
+    const std::vector<double>& v =
+        readAccessor(c, accessor, path, {TINYGLTF_TYPE_VEC2}, kFloatAndQuantized);
+    Derived<glm::vec2> out;
+    c.chargeDecoded(path, vertexCount * sizeof(glm::vec2));
+    out.values.resize(vertexCount);
+    for (size_t i = 0; i < vertexCount; ++i) {
+      for (int k = 0; k < 2; ++k) {
+        const double x = v[2 * i + size_t(k)];
+        const bool usable = std::isfinite(x) && std::abs(x) <= 1e30;
+        out.bad |= !usable;
+        out.values[i][k] = usable ? float(x) : 0.0f;
+      }
     }
+    forgetDoubles(c, accessor);
+    d = &keepDerived(c, key, std::move(out));
   }
-  if (bad) c.warn(path + ": non-finite texture coordinates replaced by 0");
-  return out;
+  if (d->bad) c.warn(path + ": non-finite texture coordinates replaced by 0");
+  return &d->values;
 }
 
-// The vertex sequence the mode assembles: the indices, each checked, or 0, 1, 2, ... without.
-std::vector<uint32_t> vertexSequence(const Context& c, const tinygltf::Primitive& prim,
-                                     const std::string& path, size_t vertexCount) {
-  std::vector<uint32_t> seq;
-  if (prim.indices < 0) {
-    seq.resize(vertexCount);
-    for (size_t i = 0; i < vertexCount; ++i) seq[i] = uint32_t(i);
-    return seq;
-  }
+// The primitive's indices, each checked against the vertex count (none: 0, 1, 2, ... implied).
+const std::vector<uint32_t>* checkedIndices(const Context& c, const tinygltf::Primitive& prim,
+                                            const std::string& path, size_t vertexCount) {
+  if (prim.indices < 0) return nullptr;
   const std::string ip = path + ".indices";
-  seq = readAccessor<uint32_t>(
+  const std::vector<uint32_t>& seq = readAccessor<uint32_t>(
       c, prim.indices, ip, {TINYGLTF_TYPE_SCALAR},
       {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
        TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT});
@@ -346,27 +393,54 @@ std::vector<uint32_t> vertexSequence(const Context& c, const tinygltf::Primitive
     if (seq[i] >= vertexCount)
       c.fail(ip, "index " + std::to_string(seq[i]) + " at " + std::to_string(i) +
                      " out of range (" + std::to_string(vertexCount) + " vertices)");
-  return seq;
+  return &seq;
 }
 
-// Triangles from the vertex sequence by the primitive's mode (triangles, a strip or a fan).
-std::vector<glm::uvec3> assembleTriangles(const std::vector<uint32_t>& seq, int primMode) {
+// Triangles from the vertex sequence (the indices, or 0 … count − 1 without) by the primitive's
+// mode (triangles, a strip or a fan), charged to the budget before they are allocated.
+std::vector<glm::uvec3> assembleTriangles(const Context& c, const std::string& path,
+                                          const std::vector<uint32_t>* indices, size_t count,
+                                          int mode) {
+  auto at = [&](size_t i) { return indices ? (*indices)[i] : uint32_t(i); };
+  size_t n = 0;
+  if (mode == TINYGLTF_MODE_TRIANGLES)
+    n = count / 3;
+  else if (count >= 3 &&
+           (mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN))
+    n = count - 2;
+  c.chargeDecoded(path, n * sizeof(glm::uvec3));
   std::vector<glm::uvec3> triangles;
-  const int mode = primMode < 0 ? TINYGLTF_MODE_TRIANGLES : primMode;
+  triangles.reserve(n);
   if (mode == TINYGLTF_MODE_TRIANGLES) {
-    triangles.reserve(seq.size() / 3);
-    for (size_t i = 0; i + 2 < seq.size(); i += 3)
-      triangles.emplace_back(seq[i], seq[i + 1], seq[i + 2]);
+    for (size_t i = 0; i + 2 < count; i += 3) triangles.emplace_back(at(i), at(i + 1), at(i + 2));
   } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
     // Spec: triangle i is {v_i, v_(i+1+i%2), v_(i+2−i%2)}: every other one reversed, one winding.
-    for (size_t i = 0; i + 2 < seq.size(); ++i)
-      triangles.emplace_back(seq[i], seq[i + 1 + i % 2], seq[i + 2 - i % 2]);
+    for (size_t i = 0; i + 2 < count; ++i)
+      triangles.emplace_back(at(i), at(i + 1 + i % 2), at(i + 2 - i % 2));
   } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {
     // Spec: triangle i is {v_(i+1), v_(i+2), v_0}.
-    for (size_t i = 0; i + 2 < seq.size(); ++i)
-      triangles.emplace_back(seq[i + 1], seq[i + 2], seq[0]);
+    for (size_t i = 0; i + 2 < count; ++i) triangles.emplace_back(at(i + 1), at(i + 2), at(0));
   }
   return triangles;
+}
+
+// The primitive's triangles, assembled once per (indices, mode, vertex count) in the file.
+const std::vector<glm::uvec3>& primitiveTriangles(const Context& c,
+                                                  const tinygltf::Primitive& prim,
+                                                  const std::string& path, int positions,
+                                                  size_t vertexCount) {
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  const std::string key =
+      "triangles of " +
+      (prim.indices < 0 ? "the vertices of " + idx("accessors", size_t(positions))
+                        : idx("accessors", size_t(prim.indices)) + " over " +
+                              std::to_string(vertexCount) + " vertices") +
+      " in mode " + std::to_string(mode);
+  if (const Derived<glm::uvec3>* d = findDerived<glm::uvec3>(c, key)) return d->values;
+  const std::vector<uint32_t>* indices = checkedIndices(c, prim, path, vertexCount);
+  const size_t count = indices ? indices->size() : vertexCount;
+  Derived<glm::uvec3> d{assembleTriangles(c, path, indices, count, mode)};
+  return keepDerived(c, key, std::move(d)).values;
 }
 
 }  // namespace
@@ -404,15 +478,12 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
   return {m.buffers[size_t(view.buffer)].data.data() + view.byteOffset + offset, stride};
 }
 
+namespace {
+
+// Accessor a's elements, read from its bufferView or zeros, sparse values applied.
 template <class Out>
-std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer,
-                              const std::vector<int>& types, const std::vector<int>& allowed) {
-  const tinygltf::Accessor& a = permittedAccessor(c, index, referrer, types, allowed);
-  const std::string path = idx("accessors", size_t(index));
-  const size_t n = size_t(componentCount(a.type));
-  if (std::is_same_v<Out, glm::dvec3> && n != 3)
-    throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
-  const size_t size = size_t(componentSize(a.componentType));
+std::vector<Out> decodeAccessor(const Context& c, const tinygltf::Accessor& a,
+                                const std::string& path, size_t n, size_t size) {
   std::vector<Out> out;
   if constexpr (std::is_same_v<Out, uint32_t>) {
     // Indices: tinygltf refuses a primitive whose indices accessor has no bufferView ("invalid
@@ -427,10 +498,43 @@ std::vector<Out> readAccessor(const Context& c, int index, const std::string& re
   return out;
 }
 
+template <class Out>
+const char* elementKind() {
+  if constexpr (std::is_same_v<Out, glm::dvec3>) return "dvec3";
+  if constexpr (std::is_same_v<Out, uint32_t>) return "uint32";
+  return "double";
+}
+
+}  // namespace
+
+template <class Out>
+const std::vector<Out>& readAccessor(const Context& c, int index, const std::string& referrer,
+                                     const std::vector<int>& types, const std::vector<int>& allowed) {
+  const tinygltf::Accessor& a = permittedAccessor(c, index, referrer, types, allowed);
+  const std::string path = idx("accessors", size_t(index));
+  const std::string key = path + " as " + elementKind<Out>();
+  if (const auto hit = c.decoded.find(key); hit != c.decoded.end())
+    return *static_cast<const std::vector<Out>*>(hit->second.get());
+  const size_t n = size_t(componentCount(a.type));
+  if (std::is_same_v<Out, glm::dvec3> && n != 3)
+    throw std::logic_error("readAccessor<dvec3> on a non-VEC3 accessor");
+  const size_t size = size_t(componentSize(a.componentType));
+  std::vector<Out> out;
+  try {
+    out = decodeAccessor<Out>(c, a, path, n, size);
+  } catch (const std::bad_alloc&) {
+    c.fail(path, "out of memory decoding " + std::to_string(a.count) + " elements");
+  }
+  auto shared = std::make_shared<const std::vector<Out>>(std::move(out));
+  c.decoded.emplace(key, shared);
+  return *shared;
+}
+
 // EXT_mesh_gpu_instancing's attributes (gltf_nodes.cpp); the other element types are read here
 // only.
-template std::vector<double> readAccessor<double>(const Context&, int, const std::string&,
-                                                  const std::vector<int>&, const std::vector<int>&);
+template const std::vector<double>& readAccessor<double>(const Context&, int, const std::string&,
+                                                         const std::vector<int>&,
+                                                         const std::vector<int>&);
 
 Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   const tinygltf::Primitive& prim = c.model.meshes[meshIndex].primitives[primIndex];
@@ -440,9 +544,9 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
   if (pos == prim.attributes.end()) c.fail(path + ".attributes", "no POSITION");
   const std::string posPath = path + ".attributes.POSITION";
   g.positions =
-      readAccessor<glm::dvec3>(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
-  if (g.positions.size() > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
-  const size_t vertexCount = g.positions.size();
+      &readAccessor<glm::dvec3>(c, pos->second, posPath, {TINYGLTF_TYPE_VEC3}, kFloatAndQuantized);
+  if (g.positions->size() > UINT32_MAX) c.fail(posPath, "more than 2^32 vertices");
+  const size_t vertexCount = g.positions->size();
 
   if (const auto nor = prim.attributes.find("NORMAL"); nor != prim.attributes.end())
     readNormals(c, nor->second, path + ".attributes.NORMAL", g);
@@ -453,7 +557,7 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
     if (const auto tc = prim.attributes.find(key); tc != prim.attributes.end())
       g.texcoords[set] = readTexcoords(c, tc->second, path + ".attributes." + key, vertexCount);
   }
-  g.triangles = assembleTriangles(vertexSequence(c, prim, path, vertexCount), prim.mode);
+  g.triangles = &primitiveTriangles(c, prim, path, pos->second, vertexCount);
   return g;
 }
 

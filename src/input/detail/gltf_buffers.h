@@ -24,21 +24,23 @@ struct ByteRange {
 ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex, size_t offset,
                        size_t count, size_t elementSize, size_t stride);
 
-// Reads accessor `index`, all its components per element, sparse substitution applied.
+// Accessor `index`, all its components per element, sparse substitution applied: decoded on
+// its first read (charged to the file's budget, Context::chargeDecoded) and kept for the load.
 // `types` lists the permitted element types, `allowed` the permitted component types.
 // Out is double (n per element), uint32_t for indices (whose component types all fit it
 // exactly), or glm::dvec3 for VEC3 attributes (one per element).
 template <class Out = double>
-std::vector<Out> readAccessor(const Context& c, int index, const std::string& referrer,
-                              const std::vector<int>& types, const std::vector<int>& allowed);
+const std::vector<Out>& readAccessor(const Context& c, int index, const std::string& referrer,
+                                     const std::vector<int>& types, const std::vector<int>& allowed);
 
-// One primitive's geometry in its mesh's space, decoded once however many nodes place it.
+// One primitive's geometry in its mesh's space. The arrays belong to the load's cache
+// (Context::decoded): each is decoded once per file however many primitives and nodes use it.
 struct Geometry {
-  std::vector<glm::dvec3> positions;
-  std::vector<glm::dvec3> normals;      // empty or one per position
-  std::vector<Color> colors;            // empty or one per position
-  std::vector<glm::vec2> texcoords[2];  // each empty or one per position
-  std::vector<glm::uvec3> triangles;
+  const std::vector<glm::dvec3>* positions = nullptr;
+  const std::vector<glm::dvec3>* normals = nullptr;    // none, or one per position
+  const std::vector<Color>* colors = nullptr;          // none, or one per position
+  const std::vector<glm::vec2>* texcoords[2] = {};     // each none, or one per position
+  const std::vector<glm::uvec3>* triangles = nullptr;
   bool badNormals = false;
 };
 

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <cstddef>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,15 @@ namespace rt::gltf {
 
 // Node visits, and mesh-primitive placements: a file must not make either explode.
 inline constexpr size_t kMaxPlacements = size_t(1) << 20;
+
+// What one file may decode: accessor elements (each accessor once, however many primitives read
+// it), triangle lists, colours and texture coordinates, counted together before each allocation.
+// 4 GiB holds the doubles of every float attribute a file of the 2 GiB limit can store.
+inline constexpr size_t kMaxDecodedBytes = size_t(4) << 30;
+
+// Without a bufferView an accessor is zeros from nothing (a base for sparse values): at most 2^24
+// elements in all such accessors of a file together.
+inline constexpr size_t kMaxUnbackedElements = size_t(1) << 24;
 
 // A glTF path element: "nodes[3]".
 inline std::string idx(const char* array, size_t i) {
@@ -30,6 +41,24 @@ struct Context {
     throw InputError(file + ": " + path + ": " + reason);
   }
   void warn(const std::string& message) const { warnings.push_back(file + ": " + message); }
+
+  // The decoding budget (kMaxDecodedBytes unless a test lowers it) and what it has paid for.
+  size_t maxDecodedBytes = kMaxDecodedBytes;
+  mutable size_t decodedBytes = 0;
+  mutable size_t unbackedElements = 0;
+  // Decoded data by what it is ("accessors[3] as dvec3"), shared by every reader of it.
+  mutable std::map<std::string, std::shared_ptr<const void>> decoded{};
+
+  // Counts `bytes` about to be decoded (or, with `what`, built) for `path` against the budget;
+  // InputError when they would pass it.
+  void chargeDecoded(const std::string& path, size_t bytes,
+                     const std::string& what = "decoding") const {
+    if (bytes > maxDecodedBytes - decodedBytes)
+      fail(path, what + " " + std::to_string(bytes) + " more bytes would pass the budget of " +
+                     std::to_string(maxDecodedBytes) + " bytes a file may decode and build (" +
+                     std::to_string(decodedBytes) + " so far)");
+    decodedBytes += bytes;
+  }
 };
 
 // A node as the depth-first walk reaches it, with its world transform.

@@ -2,6 +2,7 @@
 // the re-centring on the camera or the placed geometry's centre that comes before.
 #include "gltf_meshes.h"
 
+#include <algorithm>
 #include <optional>
 #include <set>
 #include <string>
@@ -42,7 +43,7 @@ std::optional<glm::dvec3> placedGeometryCentre(const Context& c,
       if (!isTriangles(primitives[pi])) continue;
       const Geometry& g = cachedGeometry(c, geometry, meshIndex, pi);
       // A stray vertex must not move the scene: only what the triangles use and validation keeps.
-      const Bounds3d objectBox = usedBounds(g.positions, g.triangles);
+      const Bounds3d objectBox = usedBounds(*g.positions, *g.triangles);
       if (objectBox.empty()) continue;
       for (const glm::dmat4& world : use.worlds) box.extend(objectBox.transformed(world));
     }
@@ -62,22 +63,22 @@ bool finiteMatrix(const glm::dmat4& m) {
 // One primitive's geometry placed by `transform` (the identity for an instanced mesh, kept in
 // object space): positions, normals (a mirroring transform reverses the winding, so the
 // winding-based normal stays on the side the file's normals face), colours, texture coordinates.
-// `last`: no later placement reads g, so its triangles and attributes are moved, not copied.
-TriangleMesh buildMesh(const Context& c, Geometry& g, bool last, const AffineTransform& transform,
+// g's arrays stay in the load's cache for the other primitives that share them.
+TriangleMesh buildMesh(const Context& c, const Geometry& g, const AffineTransform& transform,
                        const std::string& path, const std::string& meshName, uint32_t material) {
   TriangleMesh mesh;
   mesh.name = meshName;
   mesh.material = material;
-  mesh.positions.reserve(g.positions.size());
-  for (const glm::dvec3& v : g.positions)
+  mesh.positions.reserve(g.positions->size());
+  for (const glm::dvec3& v : *g.positions)
     mesh.positions.push_back(glm::vec3(transform.pointToWorld(v)));
-  mesh.triangles = last ? std::move(g.triangles) : g.triangles;
+  mesh.triangles = *g.triangles;
   if (transform.determinant() < 0.0)
     for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-  if (!g.normals.empty()) {
+  if (g.normals) {
     bool bad = g.badNormals;
-    mesh.normals.reserve(g.normals.size());
-    for (const glm::dvec3& n : g.normals) {
+    mesh.normals.reserve(g.normals->size());
+    for (const glm::dvec3& n : *g.normals) {
       if (bad) break;
       const glm::dvec3 w = transform.normalToWorld(n);
       const double length = glm::length(w);
@@ -92,10 +93,47 @@ TriangleMesh buildMesh(const Context& c, Geometry& g, bool last, const AffineTra
       c.warn(path + ".attributes.NORMAL: non-finite or zero normals; geometric normals used");
     }
   }
-  mesh.colors = last ? std::move(g.colors) : g.colors;
-  mesh.texcoords[0] = last ? std::move(g.texcoords[0]) : g.texcoords[0];
-  mesh.texcoords[1] = last ? std::move(g.texcoords[1]) : g.texcoords[1];
+  if (g.colors) mesh.colors = *g.colors;
+  for (int set = 0; set < 2; ++set)
+    if (g.texcoords[set]) mesh.texcoords[set] = *g.texcoords[set];
   return mesh;
+}
+
+// An accessor's count when its source can hold it (a bufferView of at least that many bytes, or
+// zeros within the per-file bound); none otherwise, and decoding then reports it precisely.
+std::optional<size_t> plausibleCount(const Context& c, int accessor) {
+  const auto& m = c.model;
+  if (accessor < 0 || size_t(accessor) >= m.accessors.size()) return std::nullopt;
+  const tinygltf::Accessor& a = m.accessors[size_t(accessor)];
+  if (a.bufferView < 0) {
+    if (a.count > kMaxUnbackedElements) return std::nullopt;
+  } else if (size_t(a.bufferView) >= m.bufferViews.size() ||
+             a.count > m.bufferViews[size_t(a.bufferView)].byteLength) {
+    return std::nullopt;
+  }
+  return a.count;
+}
+
+// The bytes the mesh built from a primitive holds: float positions, normals, colours, texture
+// coordinates per vertex, and its triangles.
+size_t builtBytes(const Context& c, const tinygltf::Primitive& prim) {
+  const auto attribute = [&](const char* name) {
+    const auto it = prim.attributes.find(name);
+    return it == prim.attributes.end() ? -1 : it->second;
+  };
+  const std::optional<size_t> vertices = plausibleCount(c, attribute("POSITION"));
+  if (!vertices) return 0;
+  size_t perVertex = sizeof(glm::vec3);
+  if (attribute("NORMAL") >= 0) perVertex += sizeof(glm::vec3);
+  if (attribute("COLOR_0") >= 0) perVertex += sizeof(Color);
+  for (const char* set : {"TEXCOORD_0", "TEXCOORD_1"})
+    if (attribute(set) >= 0) perVertex += sizeof(glm::vec2);
+  const std::optional<size_t> sequence =
+      prim.indices < 0 ? vertices : plausibleCount(c, prim.indices);
+  const size_t count = sequence.value_or(0);
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  const size_t triangles = mode == TINYGLTF_MODE_TRIANGLES ? count / 3 : count >= 3 ? count - 2 : 0;
+  return *vertices * perVertex + triangles * sizeof(glm::uvec3);
 }
 
 // What building the meshes carries from one primitive to the next.
@@ -113,11 +151,10 @@ struct MeshBuild {
 
 // The instanced mesh of (mesh, primitive) `key`, built on its first use; ~0u when none of its
 // triangles is valid.
-uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, Geometry& g,
+uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, const Geometry& g,
                    const std::string& path, const std::string& meshName, uint32_t material) {
   if (const auto proto = b.prototypes.find(key); proto != b.prototypes.end()) return proto->second;
-  TriangleMesh mesh =
-      buildMesh(b.c, g, /*last=*/false, AffineTransform(), path, meshName, material);
+  TriangleMesh mesh = buildMesh(b.c, g, AffineTransform(), path, meshName, material);
   mesh.instanced = true;
   removeInvalidTriangles(mesh, b.c.warnings);
   uint32_t index = ~0u;
@@ -162,7 +199,7 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
   }
   if (prim.material >= 0 && size_t(prim.material) >= c.model.materials.size())
     c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
-  Geometry& g = cachedGeometry(c, b.geometry, meshIndex, pi);
+  const Geometry& g = cachedGeometry(c, b.geometry, meshIndex, pi);
   const std::string meshName = c.file + ": " +
                                (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." +
                                idx("primitives", pi);
@@ -172,9 +209,9 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
     if (proto != ~0u) addInstances(b, use, node, proto);
     return;
   }
-  // Baked: this is the mesh's only placement (useCount 1), so nothing reads g again.
+  // Baked: this is the mesh's only placement (useCount 1).
   TriangleMesh mesh =
-      buildMesh(c, g, /*last=*/true, AffineTransform(use.worlds[0]), path, meshName, material);
+      buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
   mesh.objectId = b.nextObjectId++;
   removeInvalidTriangles(mesh, c.warnings);
   if (mesh.triangles.empty()) return;
@@ -195,6 +232,29 @@ void recentre(const Context& c, const Placement* camera, std::vector<Placement>&
   for (Placement& p : placements) p.world = shift * p.world;
   for (MeshUse& use : meshes.uses)
     for (glm::dmat4& world : use.worlds) world = shift * world;
+}
+
+void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placements,
+                        const MeshUses& meshes) {
+  std::set<std::pair<size_t, size_t>> prototypes;
+  for (const MeshUse& use : meshes.uses) {
+    const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
+    const auto& primitives = c.model.meshes[meshIndex].primitives;
+    for (size_t pi = 0; pi < primitives.size(); ++pi) {
+      if (!isTriangles(primitives[pi])) continue;
+      // An instanced mesh is built once, however many instances place it.
+      if (meshes.useCount[meshIndex] > 1 && !prototypes.insert({meshIndex, pi}).second) continue;
+      const int position = primitives[pi].attributes.count("POSITION")
+                               ? primitives[pi].attributes.at("POSITION")
+                               : -1;
+      c.chargeDecoded(idx("meshes", meshIndex) + "." + idx("primitives", pi) +
+                          ".attributes.POSITION",
+                      builtBytes(c, primitives[pi]),
+                      "building its mesh from " + idx("accessors", size_t(std::max(position, 0))) +
+                          ":");
+
+    }
+  }
 }
 
 void buildMeshes(const Context& c, const std::vector<Placement>& placements, const MeshUses& meshes,

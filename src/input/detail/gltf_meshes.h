@@ -19,7 +19,7 @@
 
 namespace rt::gltf {
 
-// Each placed primitive's geometry, decoded once per (mesh, primitive).
+// Each placed primitive's geometry by (mesh, primitive); its arrays are shared through the cache.
 using GeometryCache = std::map<std::pair<size_t, size_t>, Geometry>;
 
 // Re-centring, as for JSON scenes: where the camera (or, without a placed one, the centre of
@@ -29,6 +29,11 @@ using GeometryCache = std::map<std::pair<size_t, size_t>, Geometry>;
 // keeps the offset.
 void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements,
               MeshUses& meshes, GeometryCache& geometry, Scene& scene);
+
+// Charges the meshes that buildMeshes will build (each baked use, each instanced mesh once) to
+// the file's decoding budget from the accessors' counts, before anything is decoded.
+void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placements,
+                        const MeshUses& meshes);
 
 // Scene::meshes and Scene::instances from the mesh uses: a mesh placed once is baked into
 // world space; one placed by several nodes, or by EXT_mesh_gpu_instancing, is built once in

@@ -6,10 +6,13 @@
 #include <cctype>
 #include <cstdint>
 #include <cstring>
+#include <new>
+#include <optional>
 #include <set>
 #include <string_view>
 #include <system_error>
 
+#include "gltf_json_check.h"
 #include "input_error.h"
 #include "json_reader.h"
 
@@ -108,6 +111,18 @@ uint32_t checkGlb(const std::vector<unsigned char>& b, const std::string& name) 
   return length;
 }
 
+// A GLB's JSON chunk (its bounds checked by checkGlb).
+std::string_view glbJson(const std::vector<unsigned char>& b) {
+  return {reinterpret_cast<const char*>(b.data()) + 20, readU32(b, 12)};
+}
+
+// The length of a GLB's BIN chunk, the second one; none without one.
+std::optional<size_t> glbBinLength(const std::vector<unsigned char>& b, uint32_t length) {
+  const size_t bin = 20 + size_t(readU32(b, 12));
+  if (size_t(length) < bin + 8) return std::nullopt;
+  return readU32(b, bin);
+}
+
 // tinygltf parses extras and extensions recursively, a few stack frames per level: 100,000
 // nested '[' overflowed the stack. The JSON (a .glb's first chunk, whose bounds checkGlb has
 // verified) is checked before it parses.
@@ -160,16 +175,29 @@ ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
   std::string err;
   bool ok = false;
   if (bytes.empty()) throw InputError(name + ": empty file");
-  if (lowercaseExtension(file) == ".glb") {
-    const uint32_t length = checkGlb(bytes, name);
-    checkNesting(bytes, true, name);
-    ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(), length,
-                                     gate.folder);
-  } else {
-    checkNesting(bytes, false, name);
-    ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings,
-                                    reinterpret_cast<const char*>(bytes.data()),
-                                    unsigned(bytes.size()), gate.folder);
+  try {
+    if (lowercaseExtension(file) == ".glb") {
+      const uint32_t length = checkGlb(bytes, name);
+      checkNesting(bytes, true, name);
+      checkGltfJson(glbJson(bytes), name, {true, glbBinLength(bytes, length)});
+      ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(), length,
+                                       gate.folder);
+    } else {
+      checkNesting(bytes, false, name);
+      checkGltfJson(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+                    name, {});
+      ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings,
+                                      reinterpret_cast<const char*>(bytes.data()),
+                                      unsigned(bytes.size()), gate.folder);
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(name + ": out of memory while parsing (" + std::to_string(bytes.size()) +
+                     " bytes)");
+  } catch (const std::exception& e) {
+    // tinygltf's own checks miss a few of its reads (std::out_of_range, length_error)
+    throw InputError(name + ": cannot parse: " + e.what());
   }
   // tinygltf only warns for images
   if (!gate.failure.empty()) throw InputError(name + ": " + gate.failure);
