@@ -377,7 +377,89 @@ TEST(GltfErrors, AnImageWithoutBytesIsAnError) {
   b.view(std::vector<uint8_t>{});  // an empty view
   b.doc["images"] = Json::array(
       {{{"bufferView", int(b.doc["bufferViews"].size()) - 1}, {"mimeType", "image/png"}}});
-  expectError(b, "empty_image", "images[0]", "no image data");
+  // glTF requires byteLength >= 1: refused where tinygltf would read it
+  expectError(b, "empty_image", "bufferViews[2].byteLength", "0 must be an integer of at least 1");
+}
+
+// ---- numbers tinygltf would misread ----
+
+TEST(GltfErrors, NegativeOrZeroSizesAndOffsetsAreLocated) {
+  // tinygltf read a negative byteOffset as 0 (the file loaded) and named no place for the rest
+  const struct {
+    const char* name;
+    std::vector<const char*> at;  // JSON keys down to the value
+    int value;
+    const char* path;
+    const char* reason;
+  } cases[] = {
+      {"accessor_offset", {"accessors", "0", "byteOffset"}, -4, "accessors[0].byteOffset",
+       "-4 must be an integer of at least 0"},
+      {"accessor_count", {"accessors", "0", "count"}, -3, "accessors[0].count",
+       "-3 must be an integer of at least 1"},
+      {"view_offset", {"bufferViews", "0", "byteOffset"}, -4, "bufferViews[0].byteOffset",
+       "-4 must be an integer of at least 0"},
+      {"view_length", {"bufferViews", "0", "byteLength"}, -36, "bufferViews[0].byteLength",
+       "-36 must be an integer of at least 1"},
+      {"view_stride", {"bufferViews", "0", "byteStride"}, -12, "bufferViews[0].byteStride",
+       "-12 must be an integer of at least 0"},
+  };
+  for (const auto& k : cases) {
+    Builder b = triangle();
+    b.doc[k.at[0]][std::stoi(k.at[1])][k.at[2]] = k.value;
+    expectError(b, k.name, k.path, k.reason);
+  }
+}
+
+TEST(GltfErrors, NumbersBeyondWhatTheyAreReadAsAreLocated) {
+  Builder overflow = triangle();
+  overflow.doc["accessors"][0]["max"] = {1234567, 1, 0};
+  overflow.replace = {"1234567", "1e999"};
+  expectError(overflow, "overflow", "accessors[0].max[0]", "number 1e999 overflows a double");
+  Builder length = triangle();
+  length.doc["bufferViews"][0]["byteLength"] = uint64_t(1) << 62;
+  expectError(length, "view_length_2p62", "bufferViews[0]",
+              "bytes [0, +4611686018427387904) run past the end of buffer 0");
+  // an int in tinygltf: 2^40 would wrap to bufferView 0 and load
+  Builder view = triangle();
+  view.doc["accessors"][0]["bufferView"] = uint64_t(1) << 40;
+  expectError(view, "view_index_2p40", "accessors[0].bufferView",
+              "1099511627776 does not fit the 32-bit integer it is read as");
+  // extras are the file's own: not checked
+  Builder extras = triangle();
+  extras.doc["accessors"][0]["extras"] = {{"bufferView", uint64_t(1) << 40}, {"count", -1}};
+  EXPECT_EQ(loadError(extras, "extras"), "(no error)");
+}
+
+// ---- the decoding budget ----
+
+TEST(GltfErrors, SharedAccessorsAreDecodedOnceAgainstTheBudget) {
+  // Eight primitives of one mesh read one accessor of 6 vertices (2 triangles): the budget holds
+  // 8 built meshes (6 · 12 + 2 · 12 bytes each), the positions decoded once (6 · 24, doubles) and
+  // one triangle list (2 · 12). Decoded per primitive, it would need 7 · 168 bytes more.
+  Builder b;
+  const int pos = b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1});
+  Json primitives = Json::array();
+  for (int i = 0; i < 8; ++i) primitives.push_back({{"attributes", {{"POSITION", pos}}}});
+  b.single(primitives[0]);
+  b.doc["meshes"][0]["primitives"] = primitives;
+  const size_t need = 8 * (6 * 12 + 2 * 12) + 6 * 24 + 2 * 12;
+  GltfLoadOptions exact;
+  exact.maxDecodedBytes = need;
+  std::vector<std::string> warnings;
+  EXPECT_EQ(rt::test::load(b, "budget_exact", &warnings, exact).triangleCount(), 16u);
+  // The meshes are reserved first (768 bytes), then the positions decoded (144), then the
+  // triangle list (24): one byte less and the last is refused; 25 less, the positions.
+  GltfLoadOptions under;
+  under.maxDecodedBytes = need - 1;
+  expectError(b, "budget_triangles", "meshes[0].primitives[0]",
+              "decoding 24 more bytes would pass the budget of 935 bytes a file may decode and "
+              "build (912 so far)",
+              under);
+  under.maxDecodedBytes = need - 25;
+  expectError(b, "budget_positions", "accessors[0]",
+              "decoding 144 more bytes would pass the budget of 911 bytes a file may decode and "
+              "build (768 so far)",
+              under);
 }
 
 // ---- primitives ----

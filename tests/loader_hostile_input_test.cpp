@@ -324,6 +324,60 @@ TEST_F(HostileGlb, BinChunkShorterThanBufferZero) {
   EXPECT_CONTAINS(e, "byteLength");
 }
 
+TEST_F(HostileGlb, BufferByteLengthZeroOrPastTheBinChunkIsLocated) {
+  // byteLength 0 made tinygltf's memcpy target data.at(0) throw std::out_of_range (exit 1)
+  EXPECT_CONTAINS(error(write(dir_ / "zero.glb", glb(glbTriangle(0).dump(), triangleBytes()))),
+                  "zero.glb: buffers[0].byteLength: 0 must be an integer of at least 1");
+  EXPECT_CONTAINS(error(write(dir_ / "past.glb", glb(glbTriangle(40).dump(), triangleBytes()))),
+                  "past.glb: buffers[0].byteLength: 40 bytes: more than the GLB's BIN chunk "
+                  "holds (36 bytes)");
+  EXPECT_CONTAINS(error(write(dir_ / "nobin.glb", glb(glbTriangle().dump(), ""))),
+                  "nobin.glb: buffers[0].byteLength: a buffer without a uri, and the GLB has no "
+                  "BIN chunk to hold it");
+  // 2^62: tinygltf named no place ("Failed to decode 'uri'" for a data URI)
+  Json huge = glbTriangle();
+  huge["buffers"][0]["byteLength"] = uint64_t(1) << 62;
+  EXPECT_CONTAINS(error(write(dir_ / "huge.glb", glb(huge.dump(), triangleBytes()))),
+                  "huge.glb: buffers[0].byteLength: 4611686018427387904 bytes: more than the "
+                  "largest file rt reads (2147483648 bytes)");
+}
+
+TEST(HostileGltf, SharedUnbackedAccessorIsRefusedBeforeDecoding) {
+  // 64 primitives reading one 2^24-vertex accessor without a bufferView: 64 meshes of 2^24
+  // vertices (12 bytes each) and 2^24 / 3 triangles (12 bytes each) would be built, 16 GiB.
+  // Refused from the counts while reserving: nothing decoded, under a 2 GiB address limit.
+  Builder b;
+  b.view(kTriangle);
+  const size_t n = size_t(1) << 24;
+  const int shared = b.accessor(-1, kFloat, "VEC3", n);
+  Json primitives = Json::array();
+  for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", shared}}}});
+  b.single(primitives[0]);
+  b.doc["meshes"][0]["primitives"] = primitives;
+  const size_t perMesh = n * 12 + n / 3 * 12;
+  const size_t fits = rt::kMaxGltfDecodedBytes / perMesh;  // primitives 0 … fits − 1
+  const std::string e = underAddressLimit([&] { rt::test::load(b, "shared_unbacked"); });
+  EXPECT_CONTAINS(e, "shared_unbacked.gltf: meshes[0].primitives[" + std::to_string(fits) +
+                         "].attributes.POSITION: building its mesh from accessors[0]: " +
+                         std::to_string(perMesh) + " more bytes would pass the budget of " +
+                         std::to_string(rt::kMaxGltfDecodedBytes));
+  EXPECT_CONTAINS(e, "(" + std::to_string(fits * perMesh) + " so far)");
+}
+
+TEST(HostileGltf, UnbackedAccessorsAreBoundedPerFile) {
+  // Each within 2^24 elements, together over: the second is refused before it is allocated.
+  Builder b;
+  const int small = b.accessor(-1, kFloat, "VEC3", 8);
+  const int big = b.accessor(-1, kFloat, "VEC3", (size_t(1) << 24) - 4);
+  b.view(kTriangle);
+  b.single({{"attributes", {{"POSITION", small}}}});
+  Json second = {{"attributes", {{"POSITION", big}}}};
+  b.doc["meshes"][0]["primitives"].push_back(second);
+  EXPECT_CONTAINS(loadError(b, "unbacked_total"),
+                  "accessors[1]: count 16777212 without a bufferView: the file's accessors "
+                  "without one would hold more than 16777216 elements");
+}
+
 // ---- file access ----
 
 class HostileFiles : public Folder {};

@@ -1,6 +1,7 @@
 // glTF 2.0 (.gltf, .glb) scenes: geometry, materials, punctual lights and the camera.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <glm/mat4x4.hpp>
 #include <optional>
@@ -12,6 +13,11 @@
 
 namespace rt {
 
+// What one file may decode (each accessor once, the triangle lists, colours and texture
+// coordinates derived from them) and build into meshes, in bytes: 4 GiB holds the doubles of
+// every float attribute a file of the 2 GiB limit can store.
+inline constexpr size_t kMaxGltfDecodedBytes = size_t(4) << 30;
+
 // How a glTF file is loaded: which of its scenes and cameras, which files it may read, and where
 // a JSON scene places it.
 struct GltfLoadOptions {
@@ -22,6 +28,8 @@ struct GltfLoadOptions {
   // A JSON scene's placement of the file (its re-centring included), applied to every node in
   // double; the file is then not re-centred on its own.
   std::optional<glm::dmat4> root;
+  // The decoding budget; tests lower it.
+  size_t maxDecodedBytes = kMaxGltfDecodedBytes;
 };
 
 // Loads a .gltf or .glb into a new Scene: its placed meshes (a mesh placed once baked into world

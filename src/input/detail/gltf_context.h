@@ -10,6 +10,7 @@
 #include <tiny_gltf.h>
 #include <glm/mat4x4.hpp>
 
+#include "gltf_loader.h"
 #include "input_error.h"
 
 namespace rt::gltf {
@@ -17,10 +18,8 @@ namespace rt::gltf {
 // Node visits, and mesh-primitive placements: a file must not make either explode.
 inline constexpr size_t kMaxPlacements = size_t(1) << 20;
 
-// What one file may decode: accessor elements (each accessor once, however many primitives read
-// it), triangle lists, colours and texture coordinates, counted together before each allocation.
-// 4 GiB holds the doubles of every float attribute a file of the 2 GiB limit can store.
-inline constexpr size_t kMaxDecodedBytes = size_t(4) << 30;
+// What one file may decode and build (gltf_loader.h).
+inline constexpr size_t kMaxDecodedBytes = kMaxGltfDecodedBytes;
 
 // Without a bufferView an accessor is zeros from nothing (a base for sparse values): at most 2^24
 // elements in all such accessors of a file together.

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -38,6 +40,32 @@ std::optional<double> minimumAt(const std::vector<std::string>& p) {
   return std::nullopt;
 }
 
+// Keys whose values tinygltf reads into an int (indices, enums, small counts): a larger value
+// would wrap, and bufferView 2^40 would become bufferView 0.
+const std::set<std::string, std::less<>> kIntKeys = {
+    "buffer",   "bufferView", "camera",    "children",    "componentType", "count",
+    "height",   "index",      "indices",   "input",       "inverseBindMatrices",
+    "joints",   "magFilter",  "material",  "mesh",        "minFilter",     "mode",
+    "node",     "nodes",      "output",    "sampler",     "scene",         "skeleton",
+    "skin",     "source",     "target",    "texCoord",    "width",         "wrapR",
+    "wrapS",    "wrapT"};
+
+// Whether the number at p is one tinygltf reads as an int: a value of an int key (or an element of
+// its array), or a primitive's attribute, outside extras and extensions; accessors[i].count is
+// read as size_t.
+bool readAsInt(const std::vector<std::string>& p, const std::vector<bool>& isIndex) {
+  std::vector<std::string> keys;  // the object keys along p
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (isIndex[i]) continue;
+    if (p[i] == "extras" || p[i] == "extensions") return false;
+    keys.push_back(p[i]);
+  }
+  if (keys.empty()) return false;
+  if (keys.size() >= 2 && keys[keys.size() - 2] == "attributes") return true;
+  if (p.size() == 3 && p[0] == "accessors" && p[2] == "count") return false;
+  return kIntKeys.count(keys.back()) > 0;
+}
+
 class GltfJsonChecker : public nlohmann::json_sax<SaxJson> {
  public:
   GltfJsonChecker(const std::string& name, const GltfJsonSource& source)
@@ -52,8 +80,9 @@ class GltfJsonChecker : public nlohmann::json_sax<SaxJson> {
   }
   bool string(string_t& s) override {
     const std::vector<std::string> p = path();
+    // tinygltf's data URIs are "data:<type>;base64,<data>"
     if (p.size() == 3 && p[0] == "images" && p[2] == "uri" && s.rfind("data:", 0) == 0 &&
-        (s.find(',') == std::string::npos || s.find(',') + 1 == s.size()))
+        s.find(";base64,") + 8 == s.size())
       fail(p, "a data URI without data");
     if (p.size() == 3 && p[0] == "buffers" && p[2] == "uri") buffer_.hasUri = true;
     return scalar();
@@ -143,7 +172,16 @@ class GltfJsonChecker : public nlohmann::json_sax<SaxJson> {
         buffer_.byteLength = v;
       }
     }
+    if (std::abs(v) > 2147483647.0 && readAsInt(p, indexTokens()))
+      fail(p, (integral && std::abs(v) < 1e19 ? std::to_string(int64_t(v)) : std::to_string(v)) +
+                  " does not fit the 32-bit integer it is read as");
     return scalar();
+  }
+
+  std::vector<bool> indexTokens() const {
+    std::vector<bool> index;
+    for (const Frame& f : frames_) index.push_back(f.array);
+    return index;
   }
 
   // In a GLB, a buffer without a uri is the BIN chunk, which must hold its byteLength.
