@@ -5,6 +5,8 @@
 
 #include <malloc.h>
 
+#include <new>
+
 #include "gltf_context.h"
 #include "gltf_lights_camera.h"
 #include "gltf_materials.h"
@@ -23,7 +25,7 @@ using namespace gltf;
 Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
                    const GltfLoadOptions& options) {
   ParsedGltf parsed = parseGltf(file, options.files);
-  const Context c{parsed.model, file.string(), warnings};
+  const Context c{parsed.model, file.string(), warnings, options.maxDecodedBytes};
   if (!parsed.warnings.empty())
     c.warn("tinygltf: " + parsed.warnings.substr(0, parsed.warnings.find('\n')));
   checkExtensions(c);
@@ -38,11 +40,15 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
   // re-centring moves it with the rest
   const Placement* camera = placedCamera(c, placements, options.camera);
   MeshUses meshes = collectMeshUses(c, placements);
+  reserveBuiltMeshes(c, placements, meshes);
 
   GeometryCache geometry;
   // else re-centred with its JSON scene
   if (!options.root) recentre(c, camera, placements, meshes, geometry, scene);
   buildMeshes(c, placements, meshes, geometry, scene);
+  // The meshes hold their own copies now: the decoded accessors go before the textures decode.
+  geometry.clear();
+  c.decoded.clear();
   decodeUsedTextures(c, parsed.encodedImages, scene);
   addLights(c, placements, scene);
   setUpCamera(c, camera, scene);
@@ -60,7 +66,17 @@ bool isGltfPath(const fs::path& file) {
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
                const GltfLoadOptions& options) {
   const TexelBudgetScope texels(options.files.maxTexels);  // or the JSON scene's, if open
-  Scene scene = loadGltfFile(file, warnings, options);
+  Scene scene;
+  try {
+    scene = loadGltfFile(file, warnings, options);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw InputError(file.string() + ": out of memory while loading the file's data");
+  } catch (const std::exception& e) {
+    // whatever a library below throws is still this file's fault, not rt's
+    throw InputError(file.string() + ": cannot load: " + e.what());
+  }
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);
