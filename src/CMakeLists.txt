@@ -44,7 +44,7 @@ rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
 rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)
-rt_stage(output UNITY SOURCES image_output.cpp image_compare.cpp
+rt_stage(output UNITY SOURCES image_output.cpp image_compare.cpp output_target.cpp detail/temporary_file.cpp
   DEPENDS scene
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
 rt_stage(input UNITY
@@ -73,6 +73,7 @@ rt_stage(stability UNITY
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
 rt_stage(app UNITY SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
+          terminal_text.cpp memory_budget.cpp
   DEPENDS stability render accel input geometry output scene
   PUBLIC_LIBS CLI11::CLI11)
 target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")

@@ -58,7 +58,9 @@ bool isGltfPath(const fs::path& file) {
 
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
                const GltfLoadOptions& options) {
+  const ReadFileLog log;
   Scene scene = loadGltfFile(file, warnings, options);
+  scene.inputFiles = log.files();
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);

@@ -23,7 +23,26 @@ constexpr std::string_view kOtherModelFormats[] = {".ply", ".stl",   ".fbx",  ".
                                                    ".3ds", ".usd",   ".usda", ".usdz",
                                                    ".abc", ".blend", ".x3d",  ".wrl"};
 
+struct ReadFiles {
+  std::vector<FileIdentity> files;
+  int depth = 0;
+};
+thread_local ReadFiles readFiles;
+
+void recordRead(const struct stat& st) {
+  if (readFiles.depth == 0) return;
+  const FileIdentity id{uint64_t(st.st_dev), uint64_t(st.st_ino)};
+  if (std::find(readFiles.files.begin(), readFiles.files.end(), id) == readFiles.files.end())
+    readFiles.files.push_back(id);
+}
+
 }  // namespace
+
+ReadFileLog::ReadFileLog() {
+  if (readFiles.depth++ == 0) readFiles.files.clear();
+}
+ReadFileLog::~ReadFileLog() { --readFiles.depth; }
+std::vector<FileIdentity> ReadFileLog::files() const { return readFiles.files; }
 
 SceneFileKind sceneFileKind(const fs::path& file) {
   std::string ext = file.extension().string();
@@ -69,6 +88,7 @@ bool readModelFile(const fs::path& file, std::vector<unsigned char>& out, std::s
     error = "larger than " + std::to_string(kMaxModelFileBytes >> 30) + " GiB";
     return false;
   }
+  recordRead(st);
   out.resize(size_t(st.st_size));
   // The size fstat gave bounds the read: a file that grows meanwhile is read as it was.
   size_t done = 0;

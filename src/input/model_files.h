@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "scene.h"
+
 namespace rt {
 
 // No file a model reads may be larger: a GLB is limited to 4 GiB by its header, and a bigger
@@ -31,6 +33,18 @@ SceneFileKind sceneFileKind(const std::filesystem::path& file);
 // of at most kMaxModelFileBytes. On failure returns false with the reason in `error`.
 bool readModelFile(const std::filesystem::path& file, std::vector<unsigned char>& out,
                    std::string& error);
+
+// While one lives, readModelFile records on this thread every file it reads (device and inode,
+// each once) into the outermost log alive: a load learns all the files its readers opened.
+class ReadFileLog {
+ public:
+  ReadFileLog();
+  ~ReadFileLog();
+  ReadFileLog(const ReadFileLog&) = delete;
+  ReadFileLog& operator=(const ReadFileLog&) = delete;
+  // The files read so far since the outermost log began.
+  std::vector<FileIdentity> files() const;
+};
 
 // True when `file` is `folder` or lies below it, both resolved with weakly_canonical so
 // that ".." and symbolic links cannot lead out.

@@ -542,12 +542,15 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
 
 Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
                 const FileAccess& access) {
+  const ReadFileLog log;
+  Scene scene;
   switch (sceneFileKind(file)) {
-    case SceneFileKind::Gltf: return loadGltf(file, warnings, {.files = access});
-    case SceneFileKind::Obj: return loadObjScene(file, warnings);
-    case SceneFileKind::Json: break;
+    case SceneFileKind::Gltf: scene = loadGltf(file, warnings, {.files = access}); break;
+    case SceneFileKind::Obj: scene = loadObjScene(file, warnings); break;
+    case SceneFileKind::Json: scene = loadJsonScene(file, warnings, access); break;
   }
-  return loadJsonScene(file, warnings, access);
+  scene.inputFiles = log.files();
+  return scene;
 }
 
 }  // namespace rt

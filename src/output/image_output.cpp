@@ -1,22 +1,16 @@
 #include "image_output.h"
 
 #include <png.h>
-#include <pthread.h>
-#include <signal.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -31,6 +25,7 @@
 #include <half.h>
 
 #include "input_error.h"
+#include "output_target.h"
 
 namespace rt {
 
@@ -99,22 +94,9 @@ struct FdSink {
 };
 
 bool sinkWrite(FdSink* sink, const void* data, size_t size) noexcept {
-  const char* p = static_cast<const char*>(data);
-  while (size > 0) {
-    const ssize_t n = ::write(sink->fd, p, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      if (sink->error == 0) sink->error = errno;
-      return false;
-    }
-    if (n == 0) {  // no progress and no errno: treat as a full device
-      if (sink->error == 0) sink->error = ENOSPC;
-      return false;
-    }
-    p += n;
-    size -= size_t(n);
-  }
-  return true;
+  const int err = writeAll(sink->fd, data, size);
+  if (err != 0 && sink->error == 0) sink->error = err;
+  return err == 0;
 }
 
 // ---- PNG ----
@@ -278,140 +260,11 @@ void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, b
   file.writePixels(h);
 }
 
-// ---- temporary file ----
-
-mode_t currentUmask() {
-  // /proc avoids umask()'s set-and-restore, which races with threads creating files.
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("Umask:", 0) == 0) return mode_t(std::stoul(line.substr(6), nullptr, 8));
-  }
-  const mode_t mask = ::umask(022);
-  ::umask(mask);
-  return mask;
-}
-
 std::string errnoText(int err) { return std::error_code(err, std::generic_category()).message(); }
 
-// Temporary files being written, so SIGINT, SIGTERM or SIGHUP can unlink them before the
-// process dies: an interrupted render leaves nothing behind. Fixed slots: the handler may only
-// make async-signal-safe calls.
-class InterruptCleanup {
- public:
-  static constexpr int kSlots = 8;
-  static constexpr size_t kPathMax = 4096;
-
-  // Creates the file from the mkstemp template and registers it with the signals blocked, so no
-  // signal can land between the two and leave the file behind.
-  static int createAndRegister(std::vector<char>& pathTemplate, int& slot) {
-    installOnce();
-    sigset_t block, previous;
-    sigemptyset(&block);
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) sigaddset(&block, sig);
-    pthread_sigmask(SIG_BLOCK, &block, &previous);
-    const int fd = ::mkstemp(pathTemplate.data());
-    const int saved = errno;
-    slot = fd >= 0 ? add(pathTemplate.data()) : -1;
-    pthread_sigmask(SIG_SETMASK, &previous, nullptr);
-    errno = saved;
-    return fd;
-  }
-
-  static void remove(int slot) {
-    if (slot < 0) return;
-    active_[slot].store(false);
-    claimed_[slot].store(false);
-  }
-
- private:
-  static int add(const std::string& path) {
-    if (path.size() >= kPathMax) return -1;
-    for (int i = 0; i < kSlots; ++i) {
-      bool expected = false;
-      if (!claimed_[i].compare_exchange_strong(expected, true)) continue;
-      std::memcpy(paths_[i], path.c_str(), path.size() + 1);
-      active_[i].store(true);
-      return i;
-    }
-    return -1;  // all slots busy: the file is still removed on every non-signal exit
-  }
-
-  static void installOnce() {
-    static const bool installed = [] {
-      for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
-        struct sigaction previous {};
-        // nohup
-        if (::sigaction(sig, nullptr, &previous) == 0 && previous.sa_handler == SIG_IGN) continue;
-        struct sigaction action {};
-        action.sa_handler = onSignal;
-        sigemptyset(&action.sa_mask);
-        action.sa_flags = SA_RESETHAND;  // the re-raised signal takes its default action
-        ::sigaction(sig, &action, nullptr);
-      }
-      return true;
-    }();
-    (void)installed;
-  }
-
-  static void onSignal(int sig) {
-    for (int i = 0; i < kSlots; ++i)
-      if (active_[i].load()) ::unlink(paths_[i]);
-    ::raise(sig);
-  }
-
-  static inline std::atomic<bool> claimed_[kSlots] = {};
-  static inline std::atomic<bool> active_[kSlots] = {};
-  static inline char paths_[kSlots][kPathMax] = {};
-};
-
-// Owns the temporary file until commit(): closes and unlinks it on every early exit.
-class TempFile {
- public:
-  explicit TempFile(std::string path_template) : path_(std::move(path_template)) {
-    std::vector<char> buf(path_.begin(), path_.end());
-    buf.push_back('\0');
-    fd_ = InterruptCleanup::createAndRegister(buf, cleanupSlot_);
-    if (fd_ < 0) throw std::runtime_error("cannot create a temporary file: " + errnoText(errno));
-    path_ = buf.data();
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  ~TempFile() {
-    if (fd_ >= 0) ::close(fd_);
-    if (!committed_) ::unlink(path_.c_str());
-    InterruptCleanup::remove(cleanupSlot_);
-  }
-
-  int fd() const { return fd_; }
-  const std::string& path() const { return path_; }
-
-  // Flushes to disk and closes, reporting the errors a full or failing disk gives only here.
-  void finish() {
-    if (::fsync(fd_) != 0) throw std::runtime_error("cannot flush to disk: " + errnoText(errno));
-    const int fd = fd_;
-    fd_ = -1;
-    if (::close(fd) != 0) throw std::runtime_error("cannot close: " + errnoText(errno));
-  }
-  void commitTo(const fs::path& target) {
-    if (std::rename(path_.c_str(), target.c_str()) != 0)
-      throw std::runtime_error("cannot rename the temporary file into place: " + errnoText(errno));
-    committed_ = true;
-    InterruptCleanup::remove(cleanupSlot_);
-    cleanupSlot_ = -1;
-  }
-
- private:
-  std::string path_;
-  int fd_ = -1;
-  bool committed_ = false;
-  int cleanupSlot_ = -1;
-};
-
-}  // namespace
-
-void writeImage(const fs::path& path, const Framebuffer& image, const ImageWriteOptions& options) {
-  const ImageFormat format = imageFormatFor(path);
+// Before anything is created: the format and a framebuffer consistent with its size.
+void checkImage(const fs::path& path, const Framebuffer& image, const ImageWriteOptions& options) {
+  imageFormatFor(path);
   if (image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != size_t(image.width) * size_t(image.height))
     throw std::invalid_argument("cannot write " + path.string() + ": framebuffer is " +
@@ -422,39 +275,32 @@ void writeImage(const fs::path& path, const Framebuffer& image, const ImageWrite
        options.aovs->pixels.size() != image.pixels.size()))
     throw std::invalid_argument("cannot write " + path.string() +
                                 ": AOV buffers do not match the image size");
-  if (path.filename().empty())
-    throw std::runtime_error("cannot write " + path.string() + ": the path names no file");
+}
 
-  try {
-    const fs::path dir = path.parent_path();
-    if (!dir.empty()) {
-      std::error_code ec;
-      fs::create_directories(dir, ec);
-      if (ec)
-        throw std::runtime_error("cannot create directory " + dir.string() + ": " + ec.message());
-    }
-    const std::string name = "." + path.filename().string() + ".tmp-XXXXXX";
-    TempFile tmp(dir.empty() ? name : (dir / name).string());
-    // mkstemp creates 0600; give the image the permissions an ordinary new file would get.
-    if (::fchmod(tmp.fd(), 0644 & ~currentUmask()) != 0)
-      throw std::runtime_error("cannot set permissions: " + errnoText(errno));
+}  // namespace
 
-    FdSink sink{tmp.fd(), 0};
+void writeImage(const fs::path& path, const Framebuffer& image, const ImageWriteOptions& options) {
+  checkImage(path, image, options);
+  writeImage(OutputTarget::prepare(path), image, options);
+}
+
+void writeImage(const OutputTarget& target, const Framebuffer& image,
+                const ImageWriteOptions& options) {
+  checkImage(target.path(), image, options);
+  const ImageFormat format = imageFormatFor(target.path());
+  target.write([&](int fd) {
+    FdSink sink{fd, 0};
     try {
       if (format == ImageFormat::Png)
         writePng(sink, image);
       else
-        writeExr(sink, tmp.path(), image, options.exrHalf, options.aovs);
+        writeExr(sink, target.path().string(), image, options.exrHalf, options.aovs);
     } catch (const std::exception&) {
       if (sink.error != 0) throw std::runtime_error(errnoText(sink.error));
       throw;
     }
     if (sink.error != 0) throw std::runtime_error(errnoText(sink.error));
-    tmp.finish();
-    tmp.commitTo(path);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("cannot write " + path.string() + ": " + e.what());
-  }
+  });
 }
 
 }  // namespace rt

@@ -6,6 +6,7 @@
 
 #include "aov.h"
 #include "framebuffer.h"
+#include "output_target.h"
 
 namespace rt {
 
@@ -21,12 +22,16 @@ enum class ImageFormat { Png, Exr };
 // so the CLI can reject a bad -o before rendering.
 ImageFormat imageFormatFor(const std::filesystem::path& path);
 
-// Writes atomically: to a temporary file in the target's directory, then rename(). A failure
-// leaves no partial file and never touches an existing file at `path`. Creates missing parent
-// directories. Throws std::runtime_error naming the path and the reason on I/O failure,
-// InputError for an unsupported extension, std::invalid_argument for an inconsistent
-// framebuffer (both before anything is created).
+// Writes as OutputTarget::write does: atomically for a file (a temporary file in the target's
+// folder, then rename), so a failure leaves no partial file and never touches an existing file;
+// in place for a stream. Creates missing parent folders. Throws std::runtime_error naming the
+// path and the reason on I/O failure, InputError for an unsupported extension or a target
+// OutputTarget::prepare refuses, std::invalid_argument for an inconsistent framebuffer (all
+// three before anything is created).
 void writeImage(const std::filesystem::path& path, const Framebuffer& image,
+                const ImageWriteOptions& options = {});
+// The same to a target prepared (checked) before the render.
+void writeImage(const OutputTarget& target, const Framebuffer& image,
                 const ImageWriteOptions& options = {});
 
 // sRGB encoding of one linear channel value, clamped to [0,1], rounded to 8 bits.

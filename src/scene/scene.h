@@ -215,8 +215,16 @@ struct MeshInstance {
 // spacing passes 2^-17 ≈ 7.6e-6) are re-centred on it at load: JSON scenes and glTF files.
 inline constexpr double kRecentreBeyond = 64.0;
 
+// A file by device and inode: the same file under any name or hard link.
+struct FileIdentity {
+  uint64_t device = 0, inode = 0;
+  bool operator==(const FileIdentity&) const = default;
+};
+
 struct Scene {
   std::string name;  // the scene file's stem
+  std::vector<FileIdentity>
+      inputFiles;  // every file read to make it (scene, meshes, buffers, images)
   // Where this scene's coordinate origin lies in the file's world: positions are stored relative
   // to it. Scenes whose camera is far out are re-centred near the camera at load (in double,
   // before rounding to float); world-space checker patterns add it back.
