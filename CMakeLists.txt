@@ -11,6 +11,7 @@ endif()
 
 option(RT_PORTABLE "Build for x86-64-v3 instead of the host CPU (portable binaries, valgrind)" OFF)
 option(RT_SANITIZE "Build everything with AddressSanitizer and UBSan (make test-asan, build-asan)" OFF)
+option(RT_TSAN "Build everything with ThreadSanitizer (make tsan, build-tsan)" OFF)
 option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; make fuzz, build-fuzz)" OFF)
 option(RT_COVERAGE "Build everything with gcov instrumentation at -O0 (make coverage, build-coverage)" OFF)
 
@@ -49,6 +50,12 @@ if(RT_SANITIZE)
   target_compile_options(rt_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(rt_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+if(RT_TSAN)
+  # Debian's TBB and Embree are not instrumented: tests/tsan.supp names their own handover.
+  target_compile_options(rt_flags INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(rt_flags INTERFACE -fsanitize=thread)
 endif()
 
 find_package(embree 3 REQUIRED)

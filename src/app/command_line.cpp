@@ -11,6 +11,7 @@
 
 #include "input_error.h"
 #include "run_command_line.h"
+#include "terminal_text.h"
 
 namespace rt {
 
@@ -285,7 +286,9 @@ std::optional<int> CommandLine::parse(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app_.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "rt: %s\nRun 'rt --help' for usage.\n", e.what());
+    for (const std::string& line : printableLines(e.what()))
+      std::fprintf(stderr, "rt: %s\n", line.c_str());
+    std::fprintf(stderr, "Run 'rt --help' for usage.\n");
     return kBadInput;  // CLI11's own codes are ≥ 100
   }
   if (renderApp_->parsed()) checkCombinations();
@@ -299,10 +302,12 @@ int runCommandLine(int argc, char** argv) {
     if (commandLine.stabilityChosen()) return runStability(commandLine.stability());
     return runRender(commandLine.render());
   } catch (const InputError& e) {
-    for (const std::string& error : e.errors()) std::fprintf(stderr, "rt: %s\n", error.c_str());
+    for (const std::string& error : e.errors())
+      std::fprintf(stderr, "rt: %s\n", printable(error).c_str());
     return kBadInput;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "rt: error: %s\n", e.what());
+    for (const std::string& line : printableLines(e.what()))
+      std::fprintf(stderr, "rt: error: %s\n", line.c_str());
     return 1;
   }
 }

@@ -10,6 +10,7 @@
 #include "ray_counters.h"
 #include "renderer.h"
 #include "shape_kinds.h"
+#include "terminal_text.h"
 
 namespace rt {
 
@@ -29,7 +30,7 @@ const char* kindName(RayRecord::Kind kind) {
 std::string describeObject(const Scene& scene, uint32_t id) {
   const auto found = [&](const char* type, uint32_t material) {
     return "object " + std::to_string(id) + " (" + type + ", material " +
-           scene.materialNames[material] + ")";
+           printable(scene.materialNames[material]) + ")";
   };
   std::string described;
   forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {

@@ -3,13 +3,14 @@
 #include "render_command.h"
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <memory>
+#include <new>
 #include <string>
 
 #include <tbb/global_control.h>
@@ -17,10 +18,13 @@
 #include "exposure.h"
 #include "image_compare.h"
 #include "input_error.h"
+#include "memory_budget.h"
+#include "output_target.h"
 #include "process_clock.h"
 #include "ray_tree_report.h"
 #include "render_stats.h"
 #include "scene_loader.h"
+#include "terminal_text.h"
 #include "unlit_scene.h"
 
 namespace rt {
@@ -39,11 +43,72 @@ std::string size(int width, int height) {
   return std::to_string(width) + "x" + std::to_string(height);
 }
 
+// Runs one step; running out of memory in it becomes an error naming the step.
+template <class Step>
+auto during(const char* stage, Step&& step) -> decltype(step()) {
+  try {
+    return step();
+  } catch (const std::bad_alloc&) {
+    throw outOfMemoryDuring(stage);
+  }
+}
+
 // What can be checked before anything is loaded: a bad -o fails before any work.
 void validate(const RenderCommand& command) {
   for (const auto& out : command.outputs) imageFormatFor(out);
   if (!isGltfPath(command.scene) && (command.load.scene || command.load.camera))
     throw InputError("--scene and --camera apply to .gltf and .glb files only");
+}
+
+// The files a render writes, each checked before any work (OutputTarget::prepare): the images
+// (out/<scene>.png when none is named) and the --stats file. No two may be the same file.
+struct OutputTargets {
+  std::vector<OutputTarget> images;
+  std::optional<OutputTarget> stats;
+};
+
+OutputTargets prepareOutputs(const RenderCommand& command) {
+  OutputTargets targets;
+  if (command.pixel) return targets;  // --pixel writes nothing
+  if (command.outputs.empty())
+    targets.images.push_back(OutputTarget::prepare(
+        std::filesystem::path("out") / (command.scene.stem().string() + ".png"),
+        {.refuseSymlinkedFolder = true}));
+  for (const auto& out : command.outputs) targets.images.push_back(OutputTarget::prepare(out));
+  if (!command.statsFile.empty()) targets.stats = OutputTarget::prepare(command.statsFile);
+  std::vector<const OutputTarget*> all;
+  for (const auto& image : targets.images) all.push_back(&image);
+  if (targets.stats) all.push_back(&*targets.stats);
+  for (size_t i = 0; i < all.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (all[i]->sameAs(*all[j]))
+        throw InputError(all[i]->path().string() + ": the same file as the output " +
+                         all[j]->path().string() + "; name each output once");
+  return targets;
+}
+
+// No output may replace a file the render reads: the scene, its meshes, buffers and images, or
+// the --compare reference.
+void refuseOutputsOverInputs(const OutputTargets& targets, const Scene& scene,
+                             const RenderCommand& command) {
+  std::vector<FileIdentity> inputs = scene.inputFiles;
+  if (struct stat st{}; !command.compare.empty() && ::stat(command.compare.c_str(), &st) == 0)
+    inputs.push_back({uint64_t(st.st_dev), uint64_t(st.st_ino)});
+  for (const auto& image : targets.images) image.refuseIfAnyOf(inputs, "the image");
+  if (targets.stats) targets.stats->refuseIfAnyOf(inputs, "the --stats file");
+}
+
+// The image's largest buffers against the memory the process may still take, before allocating.
+void checkMemory(const RenderCommand& command, const Scene& scene, const RenderOptions& options,
+                 const OutputTargets& targets) {
+  ImageMemoryRequest request{.width = scene.image.width,
+                             .height = scene.image.height,
+                             .aovs = options.aovs.any(),
+                             .reference = !command.compare.empty(),
+                             .exrHalf = command.write.exrHalf};
+  for (const auto& image : targets.images)
+    (imageFormatFor(image.path()) == ImageFormat::Png ? request.png : request.exr) = true;
+  checkImageMemory(request);
 }
 
 // Identical warnings (one per mesh, for a file of many copies) print once, in first-seen order,
@@ -56,9 +121,9 @@ void printWarnings(const std::vector<std::string>& warnings) {
   for (const std::string* w : order) {
     const size_t n = counts[*w];
     if (n > 1)
-      std::fprintf(stderr, "rt: warning: %s (%zu times)\n", w->c_str(), n);
+      std::fprintf(stderr, "rt: warning: %s (%zu times)\n", printable(*w).c_str(), n);
     else
-      std::fprintf(stderr, "rt: warning: %s\n", w->c_str());
+      std::fprintf(stderr, "rt: warning: %s\n", printable(*w).c_str());
   }
 }
 
@@ -122,33 +187,27 @@ std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& sc
   return intersector;
 }
 
-void write(const RenderCommand& command, const Scene& scene, const RenderResult& result,
+void write(const RenderCommand& command, const OutputTargets& targets, const RenderResult& result,
            RenderStats& stats) {
-  std::vector<std::filesystem::path> outputs = command.outputs;
-  if (outputs.empty()) outputs.push_back(std::filesystem::path("out") / (scene.name + ".png"));
   ImageWriteOptions options = command.write;
   if (result.aovs.selection.any()) options.aovs = &result.aovs;
-  for (const auto& out : outputs) writeImage(out, result.image, options);
+  for (const auto& image : targets.images) writeImage(image, result.image, options);
   stats.atWritten = secondsSinceProcessStart();
 }
 
 // The stats line (and --stats file), then --compare's line; the exit status.
-int report(const RenderCommand& command, const Scene& scene, const RenderResult& result,
-           const Intersector& intersector, const std::optional<Framebuffer>& reference,
-           RenderStats& stats) {
+int report(const RenderCommand& command, const OutputTargets& targets, const Scene& scene,
+           const RenderResult& result, const Intersector& intersector,
+           const std::optional<Framebuffer>& reference, RenderStats& stats) {
   stats.describe(scene, result);
   stats.describe(intersector.stats());
   if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0)
     stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
   std::printf("%s\n", stats.line().c_str());
-  if (!command.statsFile.empty()) {
-    std::ofstream file(command.statsFile, std::ios::binary | std::ios::trunc);
-    file << stats.json();
-    if (!file) throw std::runtime_error("cannot write " + command.statsFile.string());
-  }
+  if (targets.stats) writeTextFile(*targets.stats, stats.json());
   if (!reference) return 0;
   const ImageComparison c = compareImages(result.image, *reference, command.tolerance);
-  std::printf("%s\n", describe(c, command.compare.string(), command.tolerance).c_str());
+  std::printf("%s\n", printable(describe(c, command.compare.string(), command.tolerance)).c_str());
   return c.pixelsOver > 0 ? kOverTolerance : 0;
 }
 
@@ -175,12 +234,17 @@ int runRender(const RenderCommand& command) {
     threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
   RenderStats stats;
   stats.atCommand = secondsSinceProcessStart();
+  const OutputTargets targets = prepareOutputs(command);
 
-  Scene scene = load(command, stats);
+  Scene scene = during("loading the scene", [&] { return load(command, stats); });
+  refuseOutputsOverInputs(targets, scene, command);
   command.overrides.applyTo(scene);
   const RenderOptions options = renderOptions(command, scene);
-  const std::optional<Framebuffer> reference = readReference(command, scene);
-  const std::unique_ptr<Intersector> intersector = build(command, scene, stats);
+  if (!command.pixel) checkMemory(command, scene, options, targets);
+  const std::optional<Framebuffer> reference =
+      during("reading the --compare reference", [&] { return readReference(command, scene); });
+  const std::unique_ptr<Intersector> intersector =
+      during("building the acceleration structure", [&] { return build(command, scene, stats); });
 
   if (command.pixel) {
     Color value;
@@ -189,9 +253,12 @@ int runRender(const RenderCommand& command) {
     printRayTree(stdout, scene, command.pixel->x, command.pixel->y, rays, value);
     return 0;
   }
-  const RenderResult result = render(scene, *intersector, options);
-  write(command, scene, result, stats);
-  return report(command, scene, result, *intersector, reference, stats);
+  const RenderResult result =
+      during("rendering", [&] { return render(scene, *intersector, options); });
+  during("writing the images", [&] { write(command, targets, result, stats); });
+  return during("writing the stats", [&] {
+    return report(command, targets, scene, result, *intersector, reference, stats);
+  });
 }
 
 }  // namespace rt

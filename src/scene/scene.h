@@ -223,8 +223,8 @@ struct FileIdentity {
 
 struct Scene {
   std::string name;  // the scene file's stem
-  std::vector<FileIdentity>
-      inputFiles;  // every file read to make it (scene, meshes, buffers, images)
+  // Every file read to make it (scene, meshes, buffers, images): no output may replace one.
+  std::vector<FileIdentity> inputFiles;
   // Where this scene's coordinate origin lies in the file's world: positions are stored relative
   // to it. Scenes whose camera is far out are re-centred near the camera at load (in double,
   // before rounding to float); world-space checker patterns add it back.
