@@ -55,6 +55,9 @@ rt_test(stability_render_test)
 add_test(NAME stability_quick COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/stability_csv_test.py
          $<TARGET_FILE:rt> ${CMAKE_BINARY_DIR}/stability)
 rt_test(cli_test)
+rt_test(terminal_text_test)
+rt_test(output_target_test DETAIL output)
+rt_test(cli_outputs_test)  # outputs, signals, memory and escaping through the rt binary
 target_link_libraries(cli_test PRIVATE OpenEXR::OpenEXR)  # reads the EXR header --exr-half writes
 rt_test(aov_crop_pixel_test)
 target_link_libraries(aov_crop_pixel_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back

@@ -927,15 +927,16 @@ TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // that line alone
 }
 
-// A failure that is not the input's (here: the stats file cannot be written, its name being a
-// folder) exits 1 with the reason, after the image was written.
+// A failure that is not the input's (here: the stats file cannot be written, its device being
+// full) exits 1 with the reason, after the image was written.
 TEST_F(Cli, AFailureAfterRenderingExitsOne) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path png = dir_ / "done.png";
-  const Result r =
-      run("render " + scene.string() + " -q -o " + png.string() + " --stats " + dir_.string());
+  const Result r = run("render " + scene.string() + " -q -o " + png.string() + " --stats /dev/full");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.err.find("rt: error: cannot write " + dir_.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("rt: error: cannot write /dev/full: No space left on device"),
+            std::string::npos)
+      << r.err;
   EXPECT_TRUE(fs::exists(png));
 }
 
