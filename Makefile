@@ -250,3 +250,25 @@ test-asan: deps
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/tests/fuzz/lsan.supp:print_suppressions=0 \
 	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS)
+
+# ThreadSanitizer (GCC): rt and its image module built with -fsanitize=thread in $(TSAN_BUILD), then
+# the renders whose threads share data, with 4 threads: the default scene, a textured glTF,
+# adaptive antialiasing and AOVs. Debian's TBB and Embree are not instrumented; TBB's headers
+# detect TSan by themselves (__TBB_USE_THREAD_SANITIZER), and tests/tsan.supp names the handover
+# inside TBB's library that TSan cannot see. Any report fails the target. Not part of ctest.
+TSAN_BUILD ?= build-tsan
+TSAN_FLAGS := -q --threads 4 --width 160 --height 120
+.PHONY: tsan
+tsan: deps
+	@[ -f $(TSAN_BUILD)/build.ninja ] || cmake -S . -B $(TSAN_BUILD) -G Ninja \
+	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_TSAN=ON -DBUILD_TESTING=OFF
+	cmake --build $(TSAN_BUILD) -j $(JOBS) --target rt rt_oiio
+	mkdir -p $(TSAN_BUILD)/out
+	@set -e; export TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=0 exitcode=66 history_size=4"; \
+	for args in "scenes/whitted.json -o $(TSAN_BUILD)/out/whitted.png" \
+	    "scenes/models/box-textured/BoxTextured.glb -o $(TSAN_BUILD)/out/box.png" \
+	    "scenes/whitted.json --aa adaptive -o $(TSAN_BUILD)/out/adaptive.png" \
+	    "scenes/whitted.json --aov z,n,albedo,id -o $(TSAN_BUILD)/out/aov.exr"; do \
+	  echo "tsan: rt render $$args"; \
+	  $(TSAN_BUILD)/rt render $$args $(TSAN_FLAGS) > /dev/null; \
+	done; echo "tsan: no report"

@@ -226,9 +226,9 @@ TEST_F(CliOutputs, UnwritableOutputsAreRefusedBeforeRendering) {
   write("s.json", kScene);
   write("file", "x");
   fs::create_directory(dir_ / "folder.json");
-  for (const std::vector<std::string>& bad :
-       {std::vector<std::string>{"-o", "file/x.png"}, {"--stats", "folder.json"},
-        {"-o", std::string(252, 'n') + ".png"}}) {
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"-o", "file/x.png"},
+                                              {"--stats", "folder.json"},
+                                              {"-o", std::string(252, 'n') + ".png"}}) {
     std::vector<std::string> args = {"render", "s.json", "-q"};
     args.insert(args.end(), bad.begin(), bad.end());
     const Result r = run(args);
@@ -249,7 +249,8 @@ TEST_F(CliOutputs, AFileSizeLimitIsAnErrorNotADeath) {
     "materials": {"c": {"checker": {"color": [0.9, 0.1, 0.3], "size": 0.003}}},
     "objects": [{"type": "sphere", "material": "c"}]})");
   write("img.png", "previous");
-  const Result r = run({"render", "noise.json", "-q", "-o", "img.png"}, {{RLIMIT_FSIZE, 40 * 1024}});
+  const Result r =
+      run({"render", "noise.json", "-q", "-o", "img.png"}, {{RLIMIT_FSIZE, 40 * 1024}});
   EXPECT_EQ(r.signal, 0) << "killed by signal " << r.signal;
   EXPECT_EQ(r.status, 1) << r.err;
   EXPECT_NE(r.err.find("cannot write img.png: File too large"), std::string::npos) << r.err;
@@ -285,9 +286,7 @@ TEST_F(CliOutputs, TooLittleMemorySaysWhatAndHowMuch) {
 
   // A scene file of 1.5 GiB (sparse: no disk) cannot be held in 1 GiB.
   const fs::path big = dir_ / "big.json";
-  {
-    std::ofstream(big) << "{";
-  }
+  { std::ofstream(big) << "{"; }
   fs::resize_file(big, (rlim_t(3) << 29));
   const Result load = run({"render", "big.json", "-q"}, {{RLIMIT_AS, oneGiB}});
   EXPECT_EQ(load.status, 1) << load.err;
@@ -299,8 +298,9 @@ TEST_F(CliOutputs, TooLittleMemorySaysWhatAndHowMuch) {
 // A mesh `file` and a glTF URI (after percent-decoding) holding ESC, BEL and CR were printed raw,
 // which can retitle the terminal or overwrite the line: every byte is escaped.
 TEST_F(CliOutputs, ControlCharactersFromFilesAreEscaped) {
-  write("mesh.json", "{\"objects\": [{\"type\": \"mesh\", \"file\": "
-                     "\"a\\u001b]0;owned\\u0007\\rrender OK.obj\"}]}");
+  write("mesh.json",
+        "{\"objects\": [{\"type\": \"mesh\", \"file\": "
+        "\"a\\u001b]0;owned\\u0007\\rrender OK.obj\"}]}");
   const Result mesh = run({"render", "mesh.json", "-q"});
   EXPECT_EQ(mesh.status, 2);
   EXPECT_FALSE(hasRawControl(mesh.err)) << mesh.err;

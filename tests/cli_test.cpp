@@ -932,7 +932,8 @@ TEST_F(Cli, RepeatedWarningsPrintOnceWithTheirCount) {
 TEST_F(Cli, AFailureAfterRenderingExitsOne) {
   const fs::path scene = write("small.json", kSmallScene);
   const fs::path png = dir_ / "done.png";
-  const Result r = run("render " + scene.string() + " -q -o " + png.string() + " --stats /dev/full");
+  const Result r =
+      run("render " + scene.string() + " -q -o " + png.string() + " --stats /dev/full");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("rt: error: cannot write /dev/full: No space left on device"),
             std::string::npos)

@@ -69,7 +69,8 @@ TEST(TemporaryName, FitsTheNameLimitAtACharacterBoundary) {
   EXPECT_EQ(t, "." + std::string(243, 'a') + ".tmp-abcdef");
   // "é" is two bytes: a cut through it backs off to before it.
   const std::string accented = std::string(242, 'a') + "\xC3\xA9" + "tail.png";
-  EXPECT_EQ(rt::temporaryNameFor(accented, "abcdef", 255), "." + std::string(242, 'a') + ".tmp-abcdef");
+  EXPECT_EQ(rt::temporaryNameFor(accented, "abcdef", 255),
+            "." + std::string(242, 'a') + ".tmp-abcdef");
 }
 
 // Output names of 244 to 255 bytes failed: ".<name>.tmp-XXXXXX" passed NAME_MAX.
@@ -150,7 +151,8 @@ TEST_F(OutputTargetTest, AnInputUnderAnyNameIsRefused) {
   }
   EXPECT_NO_THROW(rt::OutputTarget::prepare(dir_ / "new.png").refuseIfAnyOf(inputs, "the image"));
   EXPECT_TRUE(rt::OutputTarget::prepare(texture).sameAs(rt::OutputTarget::prepare(alias)));
-  EXPECT_FALSE(rt::OutputTarget::prepare(texture).sameAs(rt::OutputTarget::prepare(dir_ / "n.png")));
+  EXPECT_FALSE(
+      rt::OutputTarget::prepare(texture).sameAs(rt::OutputTarget::prepare(dir_ / "n.png")));
 }
 
 // A signal the instant the temporary file exists (before a byte is written, where a name

@@ -24,12 +24,14 @@ TEST(Printable, ControlsAreNamedEscapes) {
 }
 
 TEST(Printable, C1ControlsAndInvalidUtf8AreHexEscapes) {
-  EXPECT_EQ(printable("\xC2\x9B" "31m"), "\\u009B31m");  // CSI as one code point
-  EXPECT_EQ(printable("\xC2\xA0"), "\xC2\xA0");          // no-break space is printable
-  EXPECT_EQ(printable("\x9B"), "\\x9B");                 // a lone continuation byte
-  EXPECT_EQ(printable("\xC3"), "\\xC3");                 // a truncated sequence
-  EXPECT_EQ(printable("\xC0\xAF"), "\\xC0\\xAF");        // overlong '/'
-  EXPECT_EQ(printable("\xED\xA0\x80"), "\\xED\\xA0\\x80");  // a surrogate
+  EXPECT_EQ(printable("\xC2\x9B"
+                      "31m"),
+            "\\u009B31m");                                           // CSI as one code point
+  EXPECT_EQ(printable("\xC2\xA0"), "\xC2\xA0");                      // no-break space is printable
+  EXPECT_EQ(printable("\x9B"), "\\x9B");                             // a lone continuation byte
+  EXPECT_EQ(printable("\xC3"), "\\xC3");                             // a truncated sequence
+  EXPECT_EQ(printable("\xC0\xAF"), "\\xC0\\xAF");                    // overlong '/'
+  EXPECT_EQ(printable("\xED\xA0\x80"), "\\xED\\xA0\\x80");           // a surrogate
   EXPECT_EQ(printable("\xF4\x90\x80\x80"), "\\xF4\\x90\\x80\\x80");  // past U+10FFFF
 }
 
