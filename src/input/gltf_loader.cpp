@@ -66,6 +66,7 @@ bool isGltfPath(const fs::path& file) {
 Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
                const GltfLoadOptions& options) {
   const TexelBudgetScope texels(options.files.maxTexels);  // or the JSON scene's, if open
+  const ReadFileLog log;
   Scene scene;
   try {
     scene = loadGltfFile(file, warnings, options);
@@ -77,6 +78,7 @@ Scene loadGltf(const fs::path& file, std::vector<std::string>& warnings,
     // whatever a library below throws is still this file's fault, not rt's
     throw InputError(file.string() + ": cannot load: " + e.what());
   }
+  scene.inputFiles = log.files();
   // The file's bytes, tinygltf's copy of its buffers and our decoded accessors are freed by now,
   // but glibc keeps the pages: about 18 bytes per triangle of a 1M-triangle GLB. Hand them back.
   malloc_trim(0);
