@@ -4,8 +4,10 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <istream>
+#include <span>
+#include <streambuf>
+#include <string_view>
 #include <unordered_map>
 
 #include <tiny_obj_loader.h>
@@ -53,51 +55,70 @@ void triangulate(const uint32_t* v, size_t count, TriangleMesh& mesh) {
 
 // Where the line starting at `at` ends, as tinyobjloader splits lines: at '\n', '\r' or "\r\n";
 // `next` is where the following line starts.
-size_t lineEnd(const std::string& text, size_t at, size_t& next) {
+size_t lineEnd(std::string_view text, size_t at, size_t& next) {
   size_t end = at;
   while (end < text.size() && text[end] != '\n' && text[end] != '\r') ++end;
   next = end + (end + 1 < text.size() && text[end] == '\r' && text[end + 1] == '\n' ? 2 : 1);
   return end;
 }
 
+// A face of more than 255 vertices: tinyobjloader keeps only its count modulo 256.
+struct LargeFace {
+  size_t ordinal;  // among the faces of 3 or more vertices, in file order
+  size_t count;
+};
+
+// One pass over the face lines, as tinyobjloader splits lines (at '\n', '\r', "\r\n"), faces
+// ("f" after blanks, then a blank) and vertices (blank-separated, up to the line's end or a NUL).
 // tinyobjloader reads face indices with atoi, which wraps values beyond int: refuse those here,
-// naming the line, before it can turn 4294967299 into a valid-looking 3.
-void checkIndexMagnitudes(const std::string& text, const std::string& name) {
-  size_t line = 1;
+// naming the line, before it can turn 4294967299 into a valid-looking 3. Returns the faces of
+// more than 255 vertices.
+std::vector<LargeFace> scanFaceLines(std::string_view text, const std::string& name) {
+  std::vector<LargeFace> large;
+  size_t line = 1, faces = 0;
   for (size_t at = 0, next = 0; at < text.size(); at = next) {
-    const size_t end = lineEnd(text, at, next);
+    size_t end = lineEnd(text, at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
+      end = std::min(end, text.find('\0', i));
+      size_t vertices = 0;
       for (i += 1; i < end;) {
-        while (i < end && (text[i] == ' ' || text[i] == '\t' || text[i] == '/' || text[i] == '\r'))
-          ++i;
-        const size_t start = i;
-        if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
-        int64_t value = 0;
-        bool tooLarge = false;
-        while (i < end && text[i] >= '0' && text[i] <= '9') {
-          value = value * 10 + (text[i] - '0');
-          if (value > INT32_MAX) tooLarge = true, value = INT32_MAX;
-          ++i;
+        while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
+        if (i < end) ++vertices;
+        while (i < end && text[i] != ' ' && text[i] != '\t') {
+          while (i < end && text[i] == '/') ++i;
+          const size_t start = i;
+          if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
+          int64_t value = 0;
+          bool tooLarge = false;
+          while (i < end && text[i] >= '0' && text[i] <= '9') {
+            value = value * 10 + (text[i] - '0');
+            if (value > INT32_MAX) tooLarge = true, value = INT32_MAX;
+            ++i;
+          }
+          if (tooLarge)
+            throw InputError(name + ":" + std::to_string(line) + ": face index " +
+                             std::string(text.substr(start, std::min<size_t>(i - start, 24))) +
+                             " out of range");
+          // skip anything else
+          while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;
         }
-        if (tooLarge)
-          throw InputError(name + ":" + std::to_string(line) + ": face index " +
-                           text.substr(start, std::min<size_t>(i - start, 24)) + " out of range");
-        // skip anything else
-        while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;
       }
+      if (vertices > 255) large.push_back({faces, vertices});
+      if (vertices >= 3) ++faces;
     }
     ++line;
   }
+  return large;
 }
 
 // Skin weights (tinyobjloader's "vw" lines) are not used, and its parser converts their joint
 // index from a float to int unchecked (undefined for 1e40: found by fuzzing). Each such line
 // becomes a comment before parsing, keeping the line numbers.
-void commentOutVertexWeights(std::string& text) {
+void commentOutVertexWeights(std::span<char> text) {
   for (size_t at = 0, next = 0; at < text.size(); at = next) {
-    const size_t end = lineEnd(text, at, next);
+    const size_t end = lineEnd(std::string_view(text.data(), text.size()), at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (i + 2 < end && text[i] == 'v' && text[i + 1] == 'w' &&
@@ -106,19 +127,37 @@ void commentOutVertexWeights(std::string& text) {
   }
 }
 
+// The bytes of a file as a stream, read in place: tinyobjloader's input without a copy.
+struct BytesStreamBuf : std::streambuf {
+  BytesStreamBuf(char* data, size_t size) { setg(data, data, data + size); }
+};
+
+// Where each face's vertices start and how many it has, for faces tinyobjloader stored with
+// their count modulo 256: `large` (from scanFaceLines) gives the true count of those. Throws when
+// the counts cannot be reconciled with the indices.
+struct FaceCounts {
+  const std::vector<LargeFace>& large;
+  size_t nextLarge = 0, ordinal = 0;
+  size_t next(unsigned char stored) {
+    size_t count = stored;
+    if (nextLarge < large.size() && large[nextLarge].ordinal == ordinal &&
+        large[nextLarge].count % 256 == stored)
+      count = large[nextLarge++].count;
+    if (count >= 3) ++ordinal;
+    return count;
+  }
+};
+
 }  // namespace
 
-TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
-  const std::string name = file.string();
-  // Opened, then checked as what was opened: a regular file (not a directory, FIFO or device such
-  // as /dev/zero, which never ends) within the size cap, read in a bounded loop.
-  std::vector<unsigned char> bytes;
-  if (std::string error; !readModelFile(file, bytes, error))
-    throw InputError(name + ": cannot open: " + error);
-  std::string text(bytes.begin(), bytes.end());
-  checkIndexMagnitudes(text, name);
-  commentOutVertexWeights(text);
-  std::istringstream in(text);
+TriangleMesh parseObj(std::vector<unsigned char>& bytes, const std::string& name,
+                      std::vector<std::string>& warnings) {
+  // The bytes are held once: scanned, edited and parsed in place.
+  const std::vector<LargeFace> large = scanFaceLines(
+      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), name);
+  commentOutVertexWeights(std::span<char>(reinterpret_cast<char*>(bytes.data()), bytes.size()));
+  BytesStreamBuf buffer(reinterpret_cast<char*>(bytes.data()), bytes.size());
+  std::istream in(&buffer);
 
   tinyobj::attrib_t attrib;
   std::vector<tinyobj::shape_t> shapes;
@@ -138,28 +177,26 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
   for (size_t i = 0; i < vertexCount; ++i)
     mesh.positions.emplace_back(attrib.vertices[3 * i], attrib.vertices[3 * i + 1],
                                 attrib.vertices[3 * i + 2]);
+  attrib = {};
 
   // tinyobjloader starts a new shape at each material change; number faces per shape name.
   std::unordered_map<std::string, size_t> facesBefore;
   std::vector<uint32_t> polygon;
+  FaceCounts counts{large};
   for (const tinyobj::shape_t& shape : shapes) {
     const tinyobj::mesh_t& m = shape.mesh;
     const std::string shapeLabel =
         shape.name.empty() ? "unnamed shape" : "shape \"" + shape.name + "\"";
-    size_t indexCount = 0;
-    for (unsigned count : m.num_face_vertices) indexCount += count;
-    // tinyobjloader stores a face's vertex count in 8 bits: larger faces break the sum.
-    if (indexCount != m.indices.size())
-      throw InputError(name + ": " + shapeLabel + ": a face has more than 255 vertices");
-
     size_t& faceBase = facesBefore[shape.name];
     size_t offset = 0;
     for (size_t f = 0; f < m.num_face_vertices.size(); ++f) {
-      const size_t count = m.num_face_vertices[f];
+      const size_t count = counts.next(m.num_face_vertices[f]);
       auto fail = [&](const std::string& message) {
         throw InputError(name + ": " + shapeLabel + ", face " + std::to_string(faceBase + f + 1) +
                          ": " + message);
       };
+      // tinyobjloader stores a face's vertex count in 8 bits; the scan gave the larger ones.
+      if (count > m.indices.size() - offset) fail("its vertex count could not be read");
       polygon.clear();
       for (size_t k = 0; k < count; ++k) {
         const int index = m.indices[offset + k].vertex_index;
@@ -172,6 +209,8 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
       offset += count;
       if (count >= 3) triangulate(polygon.data(), count, mesh);
     }
+    if (offset != m.indices.size())
+      throw InputError(name + ": " + shapeLabel + ": the faces' vertex counts could not be read");
     faceBase += m.num_face_vertices.size();
   }
 
@@ -181,6 +220,15 @@ TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>
     warnings.push_back(name + ": skipped " + std::to_string(degenerate) +
                        " faces with fewer than 3 vertices");
   return mesh;
+}
+
+TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings) {
+  // Opened, then checked as what was opened: a regular file (not a directory, FIFO or device such
+  // as /dev/zero, which never ends) within the size cap, read in a bounded loop.
+  std::vector<unsigned char> bytes;
+  if (std::string error; !readModelFile(file, bytes, error))
+    throw InputError(file.string() + ": cannot open: " + error);
+  return parseObj(bytes, file.string(), warnings);
 }
 
 Scene loadObjScene(const std::filesystem::path& file, std::vector<std::string>& warnings) {

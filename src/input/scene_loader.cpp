@@ -44,14 +44,24 @@ std::string readFile(const fs::path& file) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-// The file a mesh object names, relative to the scene's folder; it must lie inside that folder
-// (an absolute path too) unless the user allows outside paths.
-fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir, const FileAccess& access) {
-  const fs::path path = sceneDir / fs::path(file.asString());
-  if (!access.allowOutsidePaths && !liesInside(path, sceneDir.empty() ? fs::path(".") : sceneDir))
-    file.fail("\"" + file.asString() +
+// The file a mesh object names, relative to the scene's folder, as the error messages give it.
+// It must lie inside that folder (an absolute path too) unless the user allows outside paths:
+// the scene's SceneFiles (model_files.h) checks what it opens.
+fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir) {
+  const std::string given = file.asString();
+  if (given.find('\0') != std::string::npos)
+    file.fail("\"" + printable(given) + "\" holds a NUL byte (\\u0000)");
+  return sceneDir / fs::path(given);
+}
+
+// Fails `file` with why SceneFiles refused it.
+[[noreturn]] void refuseFile(const JsonValue& file, const fs::path& path, ReadFailure failure,
+                             const std::string& reason) {
+  const std::string given = printable(file.asString());
+  if (failure == ReadFailure::Outside)
+    file.fail("\"" + given +
               "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
-  return path;
+  file.fail(printable(path.string()) + ": cannot open: " + reason);
 }
 
 // A scene whose camera lies farther than kRecentreBeyond (scene.h) from the origin in any
@@ -293,10 +303,14 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
   const JsonValue file = object.required("file");
   const std::string given = file.asString();
   if (given.empty()) file.fail("must name an OBJ file, got \"\"");
-  const fs::path path = referencedFile(file, sceneDir, access);
+  const fs::path path = referencedFile(file, sceneDir);
+  std::vector<unsigned char> bytes;
+  ReadFailure failure = ReadFailure::None;
+  if (std::string reason; !access.scene->readInto(sceneDir, given, bytes, failure, reason))
+    refuseFile(file, path, failure, reason);
   TriangleMesh mesh;
   try {
-    mesh = loadObj(path, warnings);
+    mesh = parseObj(bytes, path.string(), warnings);
   } catch (const InputError& e) {
     file.fail(e.what());  // the OBJ's own message, prefixed with where the scene names it
   }
@@ -314,7 +328,11 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   const std::string given = file.asString();
   const bool override = entry.find("material").has_value();
   const uint32_t material = materialIndex(entry, table, scene);
-  const fs::path path = referencedFile(file, sceneDir, access);
+  const fs::path path = referencedFile(file, sceneDir);
+  std::string reason;
+  if (const ReadFailure failure = access.scene->probe(sceneDir, given, reason);
+      failure != ReadFailure::None)
+    refuseFile(file, path, failure, reason);
   Scene sub;
   try {
     // placed in our world, in double
@@ -515,6 +533,12 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
                     const FileAccess& access) {
   const std::string source = file.string();
   const std::string text = readFile(file);
+  // Every file the scene names is read through one SceneFiles, opened beneath the scene's folder.
+  FileAccess files = access;
+  if (!files.scene)
+    files.scene = std::make_shared<SceneFiles>(file.parent_path(), access.allowOutsidePaths);
+  std::string overBudget;
+  if (!files.scene->charge(text.size(), overBudget)) throw InputError(source + ": " + overBudget);
   const Json document = parseJson(text, source);
   const JsonValue root(document, source, "");
   root.expectObject();  // nothing else can be read from the file otherwise
@@ -533,7 +557,7 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
   const MaterialTable materials = readMaterials(root.find("materials"), scene, errors);
   if (const auto lights = root.find("lights")) readLights(*lights, scene, errors);
   if (const auto objects = root.find("objects"))
-    readObjects(*objects, materials, file.parent_path(), access, scene, warnings, errors);
+    readObjects(*objects, materials, file.parent_path(), files, scene, warnings, errors);
   errors.throwIfAny();
   return scene;
 }

@@ -216,7 +216,7 @@ Material defaultGltfMaterial() {
 
 // glTF image `index`'s encoded bytes: its bufferView's (checked), or what parseGltf kept.
 std::span<const unsigned char> encodedBytes(
-    const Context& c, int index, const std::map<int, std::vector<unsigned char>>& encoded) {
+    const Context& c, int index, const std::map<int, FileBytes>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   std::span<const unsigned char> data;
   if (gi.bufferView >= 0) {
@@ -227,14 +227,14 @@ std::span<const unsigned char> encodedBytes(
         checkedRange(c, idx("images", size_t(index)), gi.bufferView, 0, length, 1, 1);
     data = {r.data, length};
   } else if (const auto bytes = encoded.find(index); bytes != encoded.end()) {
-    data = bytes->second;
+    data = *bytes->second;
   }
   return data;
 }
 
 // glTF image `index` decoded (an sRGB colour texture), or an InputError naming it.
 TextureImage decodeTexture(const Context& c, int index,
-                           const std::map<int, std::vector<unsigned char>>& encoded) {
+                           const std::map<int, FileBytes>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   const std::string ip = idx("images", size_t(index));
   const std::span<const unsigned char> data = encodedBytes(c, index, encoded);
@@ -280,7 +280,7 @@ void addMaterials(const Context& c, Scene& scene) {
   }
 }
 
-void decodeUsedTextures(const Context& c, std::map<int, std::vector<unsigned char>>& encoded,
+void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded,
                         Scene& scene) {
   // All are sRGB colour textures (base colour and emissive); scenes without textures never load the
   // decoder.

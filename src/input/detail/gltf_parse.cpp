@@ -6,12 +6,16 @@
 #include <cctype>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <set>
 #include <string_view>
 #include <system_error>
 
 #include "input_error.h"
 #include "json_reader.h"
+#include "model_files.h"
+
+#include <nlohmann/json.hpp>
 
 namespace rt::gltf {
 namespace {
@@ -27,17 +31,120 @@ const std::set<std::string> kSupported = {
     "EXT_texture_webp",
 };
 
-// tinygltf's file access for external buffers and images: only regular files in the model's
-// folder (unless allowed), read by readModelFile; ~ and $VARIABLES are not expanded, and the
-// current directory is not searched. The first refusal is kept for the error message.
+// How many buffers the glTF's JSON lists (the last "buffers" member of the top object), counted
+// by a SAX pass that builds nothing: it tells the file gate a buffer's read from an image's.
+struct BufferCounter : nlohmann::json_sax<nlohmann::json> {
+  int depth = 0;
+  bool atBuffersKey = false, inBuffers = false;
+  size_t count = 0;
+  bool element() {
+    if (inBuffers && depth == 2) ++count;
+    return true;
+  }
+  bool null() override { return element(); }
+  bool boolean(bool) override { return element(); }
+  bool number_integer(number_integer_t) override { return element(); }
+  bool number_unsigned(number_unsigned_t) override { return element(); }
+  bool number_float(number_float_t, const string_t&) override { return element(); }
+  bool string(string_t&) override { return element(); }
+  bool binary(binary_t&) override { return element(); }
+  bool start_object(std::size_t) override { return element() && ++depth > 0; }
+  bool end_object() override { return --depth, true; }
+  bool key(string_t& k) override {
+    atBuffersKey = depth == 1 && k == "buffers";
+    return true;
+  }
+  bool start_array(std::size_t) override {
+    element();
+    if (++depth == 2 && atBuffersKey) inBuffers = true, count = 0;
+    return true;
+  }
+  bool end_array() override {
+    if (depth-- == 2) inBuffers = false;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
+    return false;
+  }
+};
+
+// A URI with a scheme (RFC 3986: a letter, then letters, digits, '+', '-' or '.', then ':'):
+// file:, http: and the like name files elsewhere, which rt does not fetch.
+bool hasUriScheme(const std::string& uri) {
+  const size_t colon = uri.find(':');
+  if (colon == std::string::npos || colon == 0 || !std::isalpha(static_cast<unsigned char>(uri[0])))
+    return false;
+  return std::all_of(uri.begin(), uri.begin() + std::ptrdiff_t(colon), [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '+' || ch == '-' || ch == '.';
+  });
+}
+
+// tinygltf's file access for external buffers and images: regular files in the model's folder
+// (unless allowed), opened once beneath it and read through the scene's SceneFiles (model_files.h);
+// ~ and $VARIABLES are not expanded, and the current directory is not searched. An absolute URI
+// is read only with outside paths allowed; a URI with a scheme (file:, http:) never. An image's
+// bytes are shared with every other image naming the same file. The first refusal is kept for the
+// error message, with the glTF path of the uri.
 struct FileGate {
   std::string folder;  // absolute; tinygltf joins it with each URI
-  bool allowOutside = false;
+  SceneFiles& files;
+  const tinygltf::Model& model;  // as tinygltf fills it: where it is tells buffers from images
+  std::string_view json;         // the glTF's JSON, for BufferCounter
+  std::map<int, FileBytes>* images = nullptr;
   std::string failure;
+  std::optional<size_t> bufferCount;
+  FileBytes lastImage;  // the bytes of the image read last, for keepEncodedImage
 
-  // The URI as the file wrote it (after tinygltf's percent-decoding), for messages.
+  // The URI as the file wrote it (after tinygltf's percent-decoding).
   std::string uri(const std::string& path) const {
     return path.rfind(folder + "/", 0) == 0 ? path.substr(folder.size() + 1) : path;
+  }
+  // Whether this read is for buffers[model.buffers.size()] (or else for an image).
+  bool readingBuffer() {
+    if (!bufferCount) {
+      BufferCounter counter;
+      nlohmann::json::sax_parse(json, &counter);
+      bufferCount = counter.count;
+    }
+    return model.buffers.size() < *bufferCount;
+  }
+  std::string place(bool buffer) const {
+    return buffer ? idx("buffers", model.buffers.size()) + ".uri"
+                  : idx("images", model.images.size()) + ".uri";
+  }
+  bool refuse(bool buffer, const std::string& name, const std::string& reason, std::string* err) {
+    const std::string message = place(buffer) + " \"" + printable(name) + "\": " + reason;
+    if (failure.empty()) failure = message;
+    if (err) *err += message + "\n";
+    return false;
+  }
+  bool read(std::vector<unsigned char>* out, std::string* err, const std::string& path) {
+    const bool buffer = readingBuffer();
+    const std::string name = uri(path);
+    const std::string allow = " (rt render --allow-outside-paths permits it)";
+    if (hasUriScheme(name))
+      return refuse(buffer, name, "an external URI; rt reads only files in the model's folder", err);
+    if (name.find('\0') != std::string::npos)
+      return refuse(buffer, name, "holds a NUL byte (%00)", err);
+    if (!name.empty() && name.front() == '/' && !files.allowOutside())
+      return refuse(buffer, name, "an absolute path" + allow, err);
+    std::string reason;
+    ReadFailure failed = ReadFailure::None;
+    if (buffer) {
+      // tinygltf keeps each buffer's bytes as its own: read into them, not shared.
+      if (files.readInto(folder, name, *out, failed, reason) && !out->empty()) return true;
+    } else if (const ReadResult r = files.read(folder, name); r.bytes) {
+      // tinygltf's own copy lives until keepEncodedImage has kept the shared one.
+      lastImage = r.bytes;
+      out->assign(r.bytes->begin(), r.bytes->end());
+      if (!out->empty()) return true;
+    } else {
+      failed = r.failure, reason = r.reason;
+    }
+    if (failed == ReadFailure::Outside)
+      return refuse(buffer, name, "outside the model's folder " + printable(folder) + allow, err);
+    if (failed == ReadFailure::None) return refuse(buffer, name, "empty file " + printable(path), err);
+    return refuse(buffer, name, "cannot read " + printable(path) + ": " + reason, err);
   }
   tinygltf::FsCallbacks callbacks() {
     tinygltf::FsCallbacks fs{};
@@ -49,20 +156,7 @@ struct FileGate {
     fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
     fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err,
                           const std::string& path, void* user) {
-      auto& gate = *static_cast<FileGate*>(user);
-      std::string reason;
-      if (!gate.allowOutside && !liesInside(path, gate.folder))
-        reason = "outside the model's folder " + gate.folder +
-                 " (rt render --allow-outside-paths permits it)";
-      else if (!readModelFile(path, *out, reason))
-        reason = "cannot read " + path + ": " + reason;
-      else if (out->empty())
-        reason = "empty file " + path;
-      if (reason.empty()) return true;
-      const std::string message = "uri \"" + gate.uri(path) + "\": " + reason;
-      if (gate.failure.empty()) gate.failure = message;
-      if (err) *err += message + "\n";
-      return false;
+      return static_cast<FileGate*>(user)->read(out, err, path);
     };
     fs.WriteWholeFile = nullptr;
     fs.user_data = this;
@@ -123,16 +217,29 @@ void checkNesting(const std::vector<unsigned char>& bytes, bool binary, const st
                    kMaxNesting, name);
 }
 
+// The JSON of a .gltf, or of a .glb its first chunk (within the bytes present).
+std::string_view jsonChunk(const std::vector<unsigned char>& bytes, bool binary) {
+  const auto* text = reinterpret_cast<const char*>(bytes.data());
+  if (!binary) return {text, bytes.size()};
+  if (bytes.size() < 20) return {};
+  return {text + 20, std::min<size_t>(readU32(bytes, 12), bytes.size() - 20)};
+}
+
 // tinygltf hands every image's encoded bytes (data URI, external file or GLB buffer view) to
-// this callback: keep them; only the images the placed materials use are decoded, later.
+// this callback: keep them; only the images the placed materials use are decoded, later. An
+// external file's are the bytes FileGate shares with every image naming the file.
 bool keepEncodedImage(tinygltf::Image* image, const int index, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void* user) {
+  auto& gate = *static_cast<FileGate*>(user);
+  FileBytes file = std::move(gate.lastImage);
   // An image in a bufferView arrives as a pointer tinygltf never checked against its
   // buffer: those bytes are not touched here but read later through checkedRange.
   if (image && image->bufferView >= 0) return true;
-  if (bytes && size > 0)
-    (*static_cast<std::map<int, std::vector<unsigned char>>*>(user))[index].assign(bytes,
-                                                                                   bytes + size);
+  if (!bytes || size <= 0) return true;
+  if (file && file->size() == size_t(size))
+    (*gate.images)[index] = std::move(file);
+  else
+    (*gate.images)[index] = std::make_shared<const std::vector<unsigned char>>(bytes, bytes + size);
   return true;
 }
 
@@ -149,13 +256,14 @@ ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
   const std::string name = file.string();
   ParsedGltf parsed;
   std::vector<unsigned char>& bytes = parsed.bytes;
-  if (std::string error; !readModelFile(file, bytes, error))
-    throw InputError(name + ": cannot open: " + error);
+  FileAccess files = access;
+  readLoadedFile(file, files, bytes);
 
   tinygltf::TinyGLTF reader;
-  reader.SetImageLoader(keepEncodedImage, &parsed.encodedImages);
   std::error_code ec;
-  FileGate gate{fs::absolute(file, ec).parent_path().string(), access.allowOutsidePaths, {}};
+  FileGate gate{fs::absolute(file, ec).parent_path().string(), *files.scene, parsed.model,
+                jsonChunk(bytes, lowercaseExtension(file) == ".glb"), &parsed.encodedImages};
+  reader.SetImageLoader(keepEncodedImage, &gate);
   reader.SetFsCallbacks(gate.callbacks());
   std::string err;
   bool ok = false;

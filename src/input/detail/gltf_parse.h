@@ -17,7 +17,7 @@ namespace rt::gltf {
 struct ParsedGltf {
   tinygltf::Model model;
   // Each image's encoded bytes by glTF image index (those in a bufferView are read later, checked).
-  std::map<int, std::vector<unsigned char>> encodedImages;
+  std::map<int, FileBytes> encodedImages;  // an external file's shared
   std::vector<unsigned char> bytes;  // the file as read, freed with the rest of the load
   std::string warnings;              // tinygltf's, one a line
 };
