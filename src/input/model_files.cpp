@@ -64,7 +64,7 @@ bool pathBelow(const fs::path& path, const fs::path& folder) {
 
 // Opens `name` below the folder `dirFd` with openat2's RESOLVE_BENEATH | RESOLVE_NO_MAGICLINKS:
 // ".." above the folder, an absolute symbolic link and a /proc magic link all fail (EXDEV,
-// ELOOP). -1 with errno ENOSYS where the kernel (or a seccomp filter) lacks openat2.
+// ELOOP). -1 with errno ENOSYS (or EPERM) where the kernel or a seccomp filter lacks openat2.
 int openBeneath(int dirFd, const std::string& name, int flags) {
   if (!gUseOpenat2.load()) {
     errno = ENOSYS;
@@ -95,7 +95,8 @@ ReadFailure openFailure(int error, std::string& reason) {
 int openInside(int dirFd, const std::string& name, int flags, ReadFailure& failure,
                std::string& reason) {
   int fd = openBeneath(dirFd, name, flags);
-  if (fd < 0 && errno == ENOSYS) {
+  // EPERM too: older seccomp profiles (containers) refuse unknown system calls with it.
+  if (fd < 0 && (errno == ENOSYS || errno == EPERM)) {
     fd = ::openat(dirFd, name.c_str(), flags);
     if (fd >= 0) {
       const std::string folder = realPathOf(dirFd), opened = realPathOf(fd);
@@ -232,10 +233,10 @@ int SceneFiles::folderDescriptor(const fs::path& folder, std::string& reason,
   if (const auto it = folders_.find(dir.string()); it != folders_.end()) return it->second;
   const fs::path relative = dir.lexically_relative(root_);
   int fd = -1;
-  if (!relative.empty() && *relative.begin() != ".." && rootFd_ >= 0)
-    fd = openInside(rootFd_, relative.string(), kFolderFlags, failure, reason);
-  else if (allowOutside_)
+  if (allowOutside_)
     fd = ::open(dir.c_str(), kFolderFlags);
+  else if (!relative.empty() && *relative.begin() != ".." && rootFd_ >= 0)
+    fd = openInside(rootFd_, relative.string(), kFolderFlags, failure, reason);
   else {
     failure = ReadFailure::Outside;
     reason = "lies outside";
