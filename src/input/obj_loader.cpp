@@ -68,47 +68,54 @@ struct LargeFace {
   size_t count;
 };
 
+// Checks the indices of the face vertex at `i` ("v", "v/t", "v//n", "v/t/n") and returns where it
+// ends. tinyobjloader reads face indices with atoi, which wraps values beyond int: refuse those
+// here, naming the line, before it can turn 4294967299 into a valid-looking 3.
+size_t checkFaceVertex(std::string_view text, size_t i, size_t end, size_t line,
+                       const std::string& name) {
+  while (i < end && text[i] != ' ' && text[i] != '\t') {
+    while (i < end && text[i] == '/') ++i;
+    const size_t start = i;
+    if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
+    int64_t value = 0;
+    bool tooLarge = false;
+    while (i < end && text[i] >= '0' && text[i] <= '9') {
+      value = value * 10 + (text[i] - '0');
+      if (value > INT32_MAX) tooLarge = true, value = INT32_MAX;
+      ++i;
+    }
+    if (tooLarge)
+      throw InputError(name + ":" + std::to_string(line) + ": face index " +
+                       std::string(text.substr(start, std::min<size_t>(i - start, 24))) +
+                       " out of range");
+    // skip anything else
+    while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;
+  }
+  return i;
+}
+
 // One pass over the face lines, as tinyobjloader splits lines (at '\n', '\r', "\r\n"), faces
-// ("f" after blanks, then a blank) and vertices (blank-separated, up to the line's end or a NUL).
-// tinyobjloader reads face indices with atoi, which wraps values beyond int: refuse those here,
-// naming the line, before it can turn 4294967299 into a valid-looking 3. Returns the faces of
-// more than 255 vertices.
+// ("f" after blanks, then a blank) and vertices (blank-separated, up to the line's end or a NUL),
+// each vertex's indices checked. Returns the faces of more than 255 vertices.
 std::vector<LargeFace> scanFaceLines(std::string_view text, const std::string& name) {
   std::vector<LargeFace> large;
   size_t line = 1, faces = 0;
-  for (size_t at = 0, next = 0; at < text.size(); at = next) {
+  for (size_t at = 0, next = 0; at < text.size(); at = next, ++line) {
     size_t end = lineEnd(text, at, next);
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
-    if (i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t')) {
-      end = std::min(end, size_t(std::find(text.begin() + i, text.begin() + end, '\0') - text.begin()));
-      size_t vertices = 0;
-      for (i += 1; i < end;) {
-        while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
-        if (i < end) ++vertices;
-        while (i < end && text[i] != ' ' && text[i] != '\t') {
-          while (i < end && text[i] == '/') ++i;
-          const size_t start = i;
-          if (i < end && (text[i] == '-' || text[i] == '+')) ++i;
-          int64_t value = 0;
-          bool tooLarge = false;
-          while (i < end && text[i] >= '0' && text[i] <= '9') {
-            value = value * 10 + (text[i] - '0');
-            if (value > INT32_MAX) tooLarge = true, value = INT32_MAX;
-            ++i;
-          }
-          if (tooLarge)
-            throw InputError(name + ":" + std::to_string(line) + ": face index " +
-                             std::string(text.substr(start, std::min<size_t>(i - start, 24))) +
-                             " out of range");
-          // skip anything else
-          while (i < end && text[i] != ' ' && text[i] != '\t' && text[i] != '/') ++i;
-        }
-      }
-      if (vertices > 255) large.push_back({faces, vertices});
-      if (vertices >= 3) ++faces;
+    if (!(i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t'))) continue;
+    end = size_t(std::find(text.begin() + std::ptrdiff_t(i), text.begin() + std::ptrdiff_t(end),
+                           '\0') -
+                 text.begin());
+    size_t vertices = 0;
+    for (i += 1; i < end;) {
+      while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
+      if (i < end) ++vertices;
+      i = checkFaceVertex(text, i, end, line, name);
     }
-    ++line;
+    if (vertices > 255) large.push_back({faces, vertices});
+    if (vertices >= 3) ++faces;
   }
   return large;
 }
