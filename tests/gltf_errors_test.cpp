@@ -454,7 +454,7 @@ TEST(GltfErrors, AnEmptyExternalBufferIsNamedByItsUri) {
     error = e.what();
   }
   fs::remove_all(dir);
-  EXPECT_CONTAINS(error, "model.gltf: uri \"empty.bin\": empty file ");
+  EXPECT_CONTAINS(error, "model.gltf: buffers[0].uri \"empty.bin\": empty file ");
 }
 
 }  // namespace
