@@ -40,7 +40,7 @@ function(rt_stage name)
   set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
 endfunction()
 
-rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp
+rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp terminal_text.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
 rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)
@@ -74,7 +74,7 @@ rt_stage(stability UNITY
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
 rt_stage(app UNITY SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
-          terminal_text.cpp memory_budget.cpp
+          memory_budget.cpp
   DEPENDS stability render accel input geometry output scene
   PUBLIC_LIBS CLI11::CLI11)
 target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")

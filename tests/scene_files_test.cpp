@@ -254,7 +254,7 @@ TEST_P(SceneFilesTest, RenderRefusesAnExternalUriWithStatusTwo) {
 // Control characters in a name reach the message escaped.
 TEST_P(SceneFilesTest, NamesInMessagesAreEscaped) {
   const std::string message = error(write(dir_ / "a.gltf", bufferGltf({"\x1b]0;x\x07.bin"}).dump()));
-  EXPECT_CONTAINS(message, "buffers[0].uri \"\\x1b]0;x\\x07.bin\"");
+  EXPECT_CONTAINS(message, "buffers[0].uri \"\\e]0;x\\a.bin\"");
   EXPECT_EQ(message.find('\x1b'), std::string::npos);
 }
 

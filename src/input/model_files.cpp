@@ -183,20 +183,6 @@ ReadFileLog::ReadFileLog() {
 ReadFileLog::~ReadFileLog() { --readFiles.depth; }
 std::vector<FileIdentity> ReadFileLog::files() const { return readFiles.files; }
 
-std::string printable(std::string_view text) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(text.size());
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c < 0x20 || c == 0x7f)
-      out += std::string("\\x") + kHex[c >> 4] + kHex[c & 15];
-    else
-      out += ch;
-  }
-  return out;
-}
-
 SceneFileKind sceneFileKind(const fs::path& file) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),

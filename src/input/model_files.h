@@ -17,6 +17,7 @@
 
 #include "texel_budget.h"
 #include "scene.h"
+#include "terminal_text.h"  // printable(), for names in messages
 
 namespace rt {
 
@@ -110,9 +111,6 @@ class SceneFiles {
   size_t filesRead_ = 0;
 };
 
-// `text` (a name from a file) fit for a message: control characters and DEL as \xNN, so a name
-// cannot move the cursor, retitle the terminal or overwrite the line.
-std::string printable(std::string_view text);
 
 // What a scene file is, by its extension (in any case): .json or none, a JSON scene; .gltf and
 // .glb, glTF 2.0; .obj, Wavefront OBJ.
