@@ -154,6 +154,11 @@ void CommandLine::addRenderOptions() {
                  "render.min_weight)")
       ->check(kFiniteNonNegative)
       ->option_text("W");
+  app.add_option("--ray-budget", o.rayBudget,
+                 "Rays one camera ray may cost in all, 1-" + std::to_string(kMaxRayBudget) +
+                     " (overrides render.ray_budget)")
+      ->check(CLI::Range(1, kMaxRayBudget))
+      ->option_text("N");
   addEnum(app, "--aa", o.aa, kAntialiasingNames, "Antialiasing, overriding image.aa");
   app.add_option(
          "--spp", o.spp,

@@ -93,10 +93,20 @@ std::vector<RayRecord> tracePixel(const Scene& scene, const Intersector& interse
 
 void printRayTree(std::FILE* out, const Scene& scene, int x, int y,
                   const std::vector<RayRecord>& rays, const Color& pixel) {
-  std::fprintf(out, "pixel (%d, %d) = %s from %zu rays\n", x, y, vec(pixel).c_str(), rays.size());
+  const size_t traced = size_t(
+      std::count_if(rays.begin(), rays.end(), [](const RayRecord& r) { return !r.cutByBudget; }));
+  std::fprintf(out, "pixel (%d, %d) = %s from %zu rays\n", x, y, vec(pixel).c_str(), traced);
   for (const RayRecord& r : rays) {
     const std::string indent(size_t(2 * r.depth + (r.kind == RayRecord::Kind::Shadow ? 2 : 0)),
                              ' ');
+    if (r.cutByBudget) {
+      std::fprintf(out,
+                   "%s%s depth %d cut by the ray budget: %llu rays left, a ray may cost %zu | "
+                   "weight %s\n",
+                   indent.c_str(), kindName(r.kind), r.depth, (unsigned long long)r.budgetLeft,
+                   scene.lights.size() + 1, vec(r.weight).c_str());
+      continue;
+    }
     std::string what;
     if (r.kind == RayRecord::Kind::Shadow) {
       what = "to light " + std::to_string(r.light) +

@@ -163,6 +163,7 @@ void SceneOverrides::applyTo(Scene& scene) const {
   if (aaDepth) scene.image.aaDepth = *aaDepth;
   if (maxDepth) scene.render.maxDepth = *maxDepth;
   if (minWeight) scene.render.minWeight = *minWeight;
+  if (rayBudget) scene.render.rayBudget = *rayBudget;
   scene.render.rayOffset = rayOffset;
   scene.render.rayEpsilon = rayEpsilon;
   if (exposure != 0.0f) applyExposure(scene, exposure);

@@ -16,7 +16,7 @@ namespace rt {
 
 // What the command line overrides in the scene's own settings; absent values keep the scene's.
 struct SceneOverrides {
-  std::optional<int> width, height, spp, aaDepth, maxDepth;
+  std::optional<int> width, height, spp, aaDepth, maxDepth, rayBudget;
   std::optional<float> aaThreshold, minWeight;
   std::optional<Antialiasing> aa;
   // Not scene-file settings: the command line's alone, with WhittedSettings' defaults.

@@ -38,11 +38,11 @@ std::string RenderStats::line() const {
   std::snprintf(buffer, sizeof buffer,
                 "%dx%d | rays: %llu camera, %llu shadow, %llu reflection, %llu refraction | cut: "
                 "%llu by depth, "
-                "%llu by weight | %.3f s | %.2f Mrays/s",
+                "%llu by weight, %llu by budget | %.3f s | %.2f Mrays/s",
                 width, height, (unsigned long long)rays.camera, (unsigned long long)rays.shadow,
                 (unsigned long long)rays.reflection, (unsigned long long)rays.refraction,
                 (unsigned long long)rays.cutByDepth, (unsigned long long)rays.cutByWeight,
-                renderSeconds, mraysPerSecond());
+                (unsigned long long)rays.cutByBudget, renderSeconds, mraysPerSecond());
   std::string text = buffer;
   if (backend == "naive") text += " | " + std::to_string(primitiveTests) + " ray-primitive tests";
   return text;
@@ -65,7 +65,10 @@ std::string RenderStats::json() const {
         {"reflection", rays.reflection},
         {"refraction", rays.refraction},
         {"total", rays.traced()}}},
-      {"cut", {{"max_depth", rays.cutByDepth}, {"min_weight", rays.cutByWeight}}},
+      {"cut",
+       {{"max_depth", rays.cutByDepth},
+        {"min_weight", rays.cutByWeight},
+        {"ray_budget", rays.cutByBudget}}},
       {"primitives", primitives},
       {"memory", {{"acceleration_bytes", accelerationBytes}, {"peak_rss_bytes", peakRssBytes}}},
       {"lights", lights},

@@ -36,7 +36,9 @@ Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
   if (options.root) placeUnder(*options.root, placements);
   // re-centring moves it with the rest
   const Placement* camera = placedCamera(c, placements, options.camera);
-  MeshUses meshes = collectMeshUses(c, placements);
+  PlacementCount ownCount;
+  MeshUses meshes =
+      collectMeshUses(c, placements, options.placements ? *options.placements : ownCount);
 
   GeometryCache geometry;
   // else re-centred with its JSON scene

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "model_files.h"
+#include "placement_budget.h"
 #include "scene.h"
 
 namespace rt {
@@ -22,6 +23,9 @@ struct GltfLoadOptions {
   // A JSON scene's placement of the file (its re-centring included), applied to every node in
   // double; the file is then not re-centred on its own.
   std::optional<glm::dmat4> root;
+  // The running count of a JSON scene whose glTF objects share one placement budget; absent: the
+  // file's own count.
+  PlacementCount* placements = nullptr;
 };
 
 // Loads a .gltf or .glb into a new Scene: its placed meshes (a mesh placed once baked into world

@@ -127,6 +127,7 @@ void readRender(const JsonValue& section, WhittedSettings& render) {
   section.allowKeys(scene_keys::kRender);
   render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, kMaxDepth);
   render.minWeight = nonNegative(section, "min_weight", render.minWeight);
+  render.rayBudget = integerIn(section, "ray_budget", render.rayBudget, 1, kMaxRayBudget);
   render.ambient = color(section, "ambient", render.ambient);
   render.background = color(section, "background", render.background);
   if (const auto model = section.find("specular_model")) {
@@ -309,7 +310,8 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
 // gives a `material`, which then applies to all of them. All share the object's id.
 void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs::path& sceneDir,
                     const FileAccess& access, const AffineTransform& transform, uint32_t objectId,
-                    Scene& scene, std::vector<std::string>& warnings) {
+                    PlacementCount& gltfPlacements, Scene& scene,
+                    std::vector<std::string>& warnings) {
   const JsonValue file = entry.required("file");
   const std::string given = file.asString();
   const bool override = entry.find("material").has_value();
@@ -318,7 +320,10 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   Scene sub;
   try {
     // placed in our world, in double
-    sub = loadGltf(path, warnings, {.files = access, .root = transform.worldFromObject()});
+    sub = loadGltf(path, warnings,
+                   {.files = access,
+                    .root = transform.worldFromObject(),
+                    .placements = &gltfPlacements});
   } catch (const InputError& e) {
     file.fail(e.what());
   }
@@ -444,14 +449,14 @@ void addPlane(const JsonValue& entry, const ObjectPlacement& placed, const Mater
 // transform. A glTF file keeps its own node tree under the object's transform.
 void addMesh(const JsonValue& entry, bool inlineTriangles, const ObjectPlacement& placed,
              const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
-             Scene& scene, std::vector<std::string>& warnings) {
+             PlacementCount& gltfPlacements, Scene& scene, std::vector<std::string>& warnings) {
   entry.allowKeys(inlineTriangles ? std::span<const std::string_view>(scene_keys::kTriangles)
                                   : std::span<const std::string_view>(scene_keys::kMesh));
   if (!inlineTriangles && isGltfPath(entry.required("file").asString())) {
     readGltfObject(entry, table, sceneDir, access,
                    placed.local ? placed.transform
                                 : AffineTransform(glm::translate(glm::dmat4(1.0), -scene.origin)),
-                   placed.objectId, scene, warnings);
+                   placed.objectId, gltfPlacements, scene, warnings);
     return;
   }
   const uint32_t material = materialIndex(entry, table, scene);
@@ -477,8 +482,8 @@ void addMesh(const JsonValue& entry, bool inlineTriangles, const ObjectPlacement
 }
 
 void readObject(const JsonValue& entry, uint32_t objectId, const MaterialTable& table,
-                const fs::path& sceneDir, const FileAccess& access, Scene& scene,
-                std::vector<std::string>& warnings) {
+                const fs::path& sceneDir, const FileAccess& access, PlacementCount& gltfPlacements,
+                Scene& scene, std::vector<std::string>& warnings) {
   const std::string type = typeOf(entry, scene_keys::kObjectTypes, "object");
   const ObjectPlacement placed = placementOf(entry, objectId, scene.origin);
   if (type == "sphere")
@@ -490,7 +495,8 @@ void readObject(const JsonValue& entry, uint32_t objectId, const MaterialTable& 
   else if (type == "plane")
     addPlane(entry, placed, table, scene);
   else
-    addMesh(entry, type == "triangles", placed, table, sceneDir, access, scene, warnings);
+    addMesh(entry, type == "triangles", placed, table, sceneDir, access, gltfPlacements, scene,
+            warnings);
 }
 
 // Each object on its own: an error in one leaves the others to be checked.
@@ -503,9 +509,11 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
         if (count > UINT32_MAX) section.fail("more than 2^32 objects");
       }))
     return;
+  PlacementCount gltfPlacements;  // every glTF object's, against one budget
   for (size_t i = 0; i < count; ++i)
     errors.attempt([&] {
-      readObject(section.element(i), uint32_t(i), table, sceneDir, access, scene, warnings);
+      readObject(section.element(i), uint32_t(i), table, sceneDir, access, gltfPlacements, scene,
+                 warnings);
     });
 }
 

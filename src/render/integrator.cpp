@@ -1,5 +1,6 @@
 #include "integrator.h"
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 
@@ -8,6 +9,7 @@
 #include "attenuation.h"
 #include "fresnel.h"
 #include "phong.h"
+#include "ray_budget.h"
 #include "refraction.h"
 #include "spawn_ray.h"
 #include "surface_interaction.h"
@@ -23,7 +25,14 @@ bool belowInEveryChannel(const Color& c, float threshold) {
 
 bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f; }
 
+// The most one ray can cost by itself: the ray and a shadow ray per light (ray_budget.h).
+uint64_t rayCost(const Scene& scene) { return 1 + uint64_t(scene.lights.size()); }
+
 }  // namespace
+
+uint64_t cameraRayShare(const Scene& scene) {
+  return std::max(uint64_t(scene.render.rayBudget), rayCost(scene));
+}
 
 RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray,
                     const Hit& hit, const Color& weight) {
@@ -47,19 +56,22 @@ Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
   const Color radiance =
-      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f), counters)
+      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f),
+                             cameraRayShare(scene_), counters)
                   : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
 
 Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction,
-                                int depth, const Color& pathWeight, RayCounters& counters) const {
+                                int depth, const Color& pathWeight, uint64_t share,
+                                RayCounters& counters) const {
   Hit hit;
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
-  const Color radiance = hit.found() ? shadeHit(ray, direction, hit, depth, pathWeight, counters)
-                                     : scene_.render.background;
+  const Color radiance = hit.found()
+                             ? shadeHit(ray, direction, hit, depth, pathWeight, share, counters)
+                             : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
 }
@@ -68,6 +80,17 @@ size_t WhittedIntegrator::logRay(RayRecord::Kind kind, int depth, const Ray& ray
                                  const Color& weight) const {
   log_->push_back(recordRay(scene_, kind, depth, ray, hit, weight));
   return log_->size() - 1;
+}
+
+void WhittedIntegrator::logBudgetCut(RayRecord::Kind kind, int depth, const Color& weight,
+                                     uint64_t budgetLeft) const {
+  RayRecord r;
+  r.kind = kind;
+  r.depth = depth;
+  r.weight = weight;
+  r.cutByBudget = true;
+  r.budgetLeft = budgetLeft;
+  log_->push_back(r);
 }
 
 struct WhittedIntegrator::ShadingPoint {
@@ -183,10 +206,11 @@ void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<con
     for (size_t k = 0; k < scratch.owner.size(); ++k)
       scratch.samples[scratch.owner[k] * lights + l].visibility = scratch.transmitted[k];
   }
+  const uint64_t share = cameraRayShare(scene_);
   for (size_t i = 0; i < n; ++i) {
     ++counters.camera;
     out[i] = hits[i].found() ? shadeAt(scratch.points[i], scratch.samples.data() + i * lights, 0,
-                                       Color(1.0f), counters)
+                                       Color(1.0f), share, counters)
                              : scene_.render.background;
   }
 }
@@ -200,18 +224,20 @@ void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* sa
 }
 
 Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                                  int depth, const Color& pathWeight, RayCounters& counters) const {
+                                  int depth, const Color& pathWeight, uint64_t share,
+                                  RayCounters& counters) const {
   // One sample per light, reused at every depth: shadeAt reads them before it spawns a child.
   thread_local std::vector<LightSample> samples;
   samples.resize(scene_.lights.size());
   ShadingPoint p;
   shadingPoint(ray, direction, hit, p);
   traceLightSamples(p, samples.data());
-  return shadeAt(p, samples.data(), depth, pathWeight, counters);
+  return shadeAt(p, samples.data(), depth, pathWeight, share, counters);
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
-                                 const Color& pathWeight, RayCounters& counters) const {
+                                 const Color& pathWeight, uint64_t share,
+                                 RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
@@ -220,11 +246,13 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
   const glm::vec3& ns = p.ns;
   const SurfaceMaterial& sm = p.sm;
   Color radiance = sm.ke + sm.ka * settings.ambient;
+  uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
 
   for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
     const LightSample& s = samples[lightIndex];
     if (!s.valid) continue;
     ++counters.shadow;
+    ++spent;
     const Color& visibility = s.visibility;
     Color direct(0.0f);
     if (!isBlack(visibility)) {
@@ -271,27 +299,54 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
   }
   const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
 
-  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t& kindCounter,
-                   RayRecord::Kind kind) {
-    if (isBlack(weight)) return;
+  traceChildren(p, weights, refracted, depth, pathWeight, share - spent, radiance, counters);
+  return radiance;
+}
+
+void WhittedIntegrator::traceChildren(const ShadingPoint& p,
+                                      const shade::SecondaryWeights<Color>& weights,
+                                      const std::optional<glm::dvec3>& refracted, int depth,
+                                      const Color& pathWeight, uint64_t remainder, Color& radiance,
+                                      RayCounters& counters) const {
+  const WhittedSettings& settings = scene_.render;
+  const SurfaceInteraction& si = p.si;
+  // Depth and weight cut first; the children left share what this ray leaves of its budget.
+  auto wanted = [&](const Color& weight) {
+    if (isBlack(weight)) return false;
     if (depth + 1 > settings.maxDepth) {
       ++counters.cutByDepth;
-      return;
+      return false;
     }
-    const Color childWeight = pathWeight * weight;
-    if (belowInEveryChannel(childWeight, settings.minWeight)) {
+    if (belowInEveryChannel(pathWeight * weight, settings.minWeight)) {
       ++counters.cutByWeight;
+      return false;
+    }
+    return true;
+  };
+  const bool reflects = wanted(weights.reflect);
+  const bool refracts = refracted && wanted(weights.transmit);
+  if (!reflects && !refracts) return;
+  const ChildShares shares = splitRayBudget(
+      remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
+      refracts ? budgetSplitWeight(weights.transmit) : 0);
+  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t childShare,
+                   uint64_t& kindCounter, RayRecord::Kind kind) {
+    const Color childWeight = pathWeight * weight;
+    if (childShare == 0) {
+      ++counters.cutByBudget;
+      if (log_) logBudgetCut(kind, depth + 1, childWeight, remainder);
       return;
     }
     ++kindCounter;
     radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact, depth + 1,
-                                childWeight, counters);
+                                childWeight, childShare, counters);
   };
-  spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect,
-        counters.reflection, RayRecord::Kind::Reflection);
-  if (refracted)
-    spawn(*refracted, weights.transmit, counters.refraction, RayRecord::Kind::Refraction);
-  return radiance;
+  if (reflects)
+    spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect,
+          shares.reflected, counters.reflection, RayRecord::Kind::Reflection);
+  if (refracts)
+    spawn(*refracted, weights.transmit, shares.refracted, counters.refraction,
+          RayRecord::Kind::Refraction);
 }
 
 }  // namespace rt

@@ -2,11 +2,13 @@
 // reflection and Snell refraction, cut by depth and by path weight (scene.render).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "camera_shader.h"
 #include "intersector.h"
+#include "refraction.h"
 #include "ray_counters.h"
 #include "scene.h"
 
@@ -25,11 +27,19 @@ struct RayRecord {
   Color contribution{0.0f};  // what this ray adds to the pixel (shadow rays: the light's term)
   uint32_t light = 0;        // shadow rays: which light
   Color transmittance{1.0f};
+  // A reflection or refraction ray not traced: its parent's remainder of the ray budget
+  // (`budgetLeft` rays, ray_budget.h) could not pay for it. Origin, direction and hit are unset.
+  bool cutByBudget = false;
+  uint64_t budgetLeft = 0;
 };
 
 // The record of a camera, reflection or refraction ray and what it hit (contribution left 0).
 RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const Ray& ray,
                     const Hit& hit, const Color& weight);
+
+// What one camera ray may cost in rays: render.ray_budget, raised to 1 + the number of lights so
+// that the camera ray and its shadow rays are always traced (ray_budget.h).
+uint64_t cameraRayShare(const Scene& scene);
 
 class WhittedIntegrator final : public CameraShader {
  public:
@@ -63,18 +73,29 @@ class WhittedIntegrator final : public CameraShader {
   void traceLightSamples(const ShadingPoint& p, LightSample* samples) const;
   // The radiance at p given every light's traced sample; spawns the reflected and refracted rays.
   // It reads `samples` before it spawns anything, so a child may reuse the same storage.
+  // `share` is this ray's share of its camera ray's ray budget (ray_budget.h): at least the cost
+  // of the ray and its shadow rays.
   Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
-                const Color& pathWeight, RayCounters& counters) const;
+                const Color& pathWeight, uint64_t share, RayCounters& counters) const;
   // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
   Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
-                 const Color& pathWeight, RayCounters& counters) const;
+                 const Color& pathWeight, uint64_t share, RayCounters& counters) const;
   // --pixel's record of a camera or secondary ray; its index in the log. Out of line, off the hot
   // path.
   [[gnu::noinline]] size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
                                   const Color& weight) const;
   // Radiance along a secondary ray of the given kind and depth.
   Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth,
-               const Color& pathWeight, RayCounters& counters) const;
+               const Color& pathWeight, uint64_t share, RayCounters& counters) const;
+  // The reflected and refracted rays of p (`refracted`: the refraction direction, if any), their
+  // radiance added to `radiance` in that order: cut by depth, by weight, or by the ray budget
+  // when this ray's `remainder` cannot pay for them (ray_budget.h).
+  void traceChildren(const ShadingPoint& p, const shade::SecondaryWeights<Color>& weights,
+                     const std::optional<glm::dvec3>& refracted, int depth, const Color& pathWeight,
+                     uint64_t remainder, Color& radiance, RayCounters& counters) const;
+  // --pixel's record of a child the ray budget cut.
+  [[gnu::noinline]] void logBudgetCut(RayRecord::Kind kind, int depth, const Color& weight,
+                                      uint64_t budgetLeft) const;
 
   const Scene& scene_;
   const Intersector& intersector_;

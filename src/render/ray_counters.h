@@ -8,6 +8,7 @@ namespace rt {
 struct RayCounters {
   uint64_t camera = 0, shadow = 0, reflection = 0, refraction = 0;
   uint64_t cutByDepth = 0, cutByWeight = 0;
+  uint64_t cutByBudget = 0;  // children the ray budget could not pay for (ray_budget.h)
 
   uint64_t traced() const { return camera + shadow + reflection + refraction; }
   RayCounters& operator+=(const RayCounters& o) {
@@ -17,6 +18,7 @@ struct RayCounters {
     refraction += o.refraction;
     cutByDepth += o.cutByDepth;
     cutByWeight += o.cutByWeight;
+    cutByBudget += o.cutByBudget;
     return *this;
   }
 };

@@ -113,6 +113,11 @@ inline constexpr EnumName<shade::FresnelModel> kFresnelModelNames[] = {
 inline constexpr int kMaxDepth = 256;
 inline constexpr int kMaxSpp = 4096;
 inline constexpr int kMaxAaDepth = 6;  // at most (2^6 + 1)² = 4225 samples in one pixel
+// render.ray_budget: the rays one camera ray may cost in all (render/ray_budget.h). The default
+// cuts no ray in scenes/ or the shared models (4096 is the least that does not, in every
+// antialiasing mode); the limit keeps the split's integer arithmetic exact.
+inline constexpr int kDefaultRayBudget = 8192;
+inline constexpr int kMaxRayBudget = 1 << 30;
 
 // How spawned rays leave their surface: the error-bound offset (the default), or the two common
 // alternatives the stability suite measures against it.
@@ -137,6 +142,7 @@ struct ImageSettings {
 struct WhittedSettings {
   int maxDepth = 8;
   float minWeight = 0.001f;
+  int rayBudget = kDefaultRayBudget;  // per camera ray; raised to 1 + the number of lights
   Color ambient{0.0f};  // I_a
   Color background{0.0f};
   SpecularModel specularModel = SpecularModel::Phong;

@@ -12,8 +12,9 @@
 
 namespace rt::gltf {
 
-// Node visits, and mesh-primitive placements: a file must not make either explode.
-inline constexpr size_t kMaxPlacements = size_t(1) << 20;
+// Nodes the depth-first walk may visit (mesh placements have their own budget,
+// placement_budget.h).
+inline constexpr size_t kMaxNodeVisits = size_t(1) << 20;
 
 // A glTF path element: "nodes[3]".
 inline std::string idx(const char* array, size_t i) {

@@ -171,7 +171,6 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
       {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
   const std::vector<double> s = read("SCALE", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
   if (!count) c.fail(path + ".attributes", "none of TRANSLATION, ROTATION, SCALE");
-  if (*count > kMaxPlacements) c.fail(path, "more than 2^20 instances");
   std::vector<glm::dmat4> worlds;
   worlds.reserve(*count);
   for (size_t i = 0; i < *count; ++i) {
@@ -188,6 +187,38 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
     worlds.push_back(nodeWorld * tm * rm * sm);
   }
   return worlds;
+}
+
+// The triangles a primitive declares, from its accessors' counts (nothing is decoded): 0 for
+// points and lines, or for an accessor that does not exist (building the mesh reports that).
+uint64_t declaredTriangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
+  const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+  int accessor = prim.indices;
+  if (accessor < 0) {
+    const auto position = prim.attributes.find("POSITION");
+    accessor = position == prim.attributes.end() ? -1 : position->second;
+  }
+  if (accessor < 0 || size_t(accessor) >= model.accessors.size()) return 0;
+  const uint64_t n = model.accessors[size_t(accessor)].count;
+  if (mode == TINYGLTF_MODE_TRIANGLES) return n / 3;
+  if (mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN)
+    return n < 3 ? 0 : n - 2;
+  return 0;
+}
+
+// The instances an EXT_mesh_gpu_instancing object declares: the largest count among its
+// attributes' accessors (gpuInstances then checks that they agree and reads them).
+uint64_t declaredInstances(const tinygltf::Model& model, const tinygltf::Value& ext) {
+  if (!ext.IsObject() || !ext.Has("attributes")) return 0;
+  const tinygltf::Value& attributes = ext.Get("attributes");
+  uint64_t count = 0;
+  for (const char* key : {"TRANSLATION", "ROTATION", "SCALE"}) {
+    if (!attributes.IsObject() || !attributes.Has(key) || !attributes.Get(key).IsInt()) continue;
+    const int a = attributes.Get(key).GetNumberAsInt();
+    if (a >= 0 && size_t(a) < model.accessors.size())
+      count = std::max<uint64_t>(count, model.accessors[size_t(a)].count);
+  }
+  return count;
 }
 
 }  // namespace
@@ -230,7 +261,7 @@ std::vector<Placement> placeNodes(const Context& c, const std::vector<int>& root
   std::vector<Placement> placements;
   std::vector<Frame> stack;
   auto enter = [&](size_t n, const glm::dmat4& parent) {
-    if (placements.size() >= kMaxPlacements)
+    if (placements.size() >= kMaxNodeVisits)
       c.fail(idx("nodes", n), "more than 2^20 node placements");
     const glm::dmat4 world = parent * localMatrix(c, n);
     if (!std::isfinite(glm::determinant(world)))
@@ -265,11 +296,11 @@ void placeUnder(const glm::dmat4& root, std::vector<Placement>& placements) {
   for (Placement& p : placements) p.world = root * p.world;
 }
 
-MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placements) {
+MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placements,
+                         PlacementCount& count) {
   const tinygltf::Model& model = c.model;
   MeshUses out;
   out.useCount.assign(model.meshes.size(), 0);
-  size_t totalInstances = 0;
   for (size_t pi = 0; pi < placements.size(); ++pi) {
     const Placement& p = placements[pi];
     const tinygltf::Node& node = model.nodes[p.node];
@@ -277,21 +308,26 @@ MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placeme
     if (size_t(node.mesh) >= model.meshes.size())
       c.fail(idx("nodes", p.node) + ".mesh",
              "mesh " + std::to_string(node.mesh) + " does not exist");
-    MeshUse use{pi, {}};
     const auto gi = node.extensions.find("EXT_mesh_gpu_instancing");
-    if (gi != node.extensions.end()) {
-      use.worlds = gpuInstances(
-          c, gi->second, idx("nodes", p.node) + ".extensions.EXT_mesh_gpu_instancing", p.world);
+    const bool gpu = gi != node.extensions.end();
+    const std::string path =
+        idx("nodes", p.node) + (gpu ? ".extensions.EXT_mesh_gpu_instancing" : "");
+    // Every world places each of the mesh's primitives: counted from the declared counts before
+    // any world is made.
+    const uint64_t worlds = gpu ? declaredInstances(model, gi->second) : 1;
+    const auto& primitives = model.meshes[size_t(node.mesh)].primitives;
+    if (primitives.empty()) count.add(worlds, 0);
+    for (const tinygltf::Primitive& prim : primitives)
+      count.add(worlds, declaredTriangles(model, prim));
+    if (const std::string over = count.excess(); !over.empty()) c.fail(path, over);
+    MeshUse use{pi, {}};
+    if (gpu) {
+      use.worlds = gpuInstances(c, gi->second, path, p.world);
       out.useCount[size_t(node.mesh)] += 2;  // instanced however few
     } else {
       use.worlds.push_back(p.world);
       out.useCount[size_t(node.mesh)] += 1;
     }
-    // Every world places each of the mesh's primitives: that product is what gets built.
-    totalInstances +=
-        use.worlds.size() * std::max<size_t>(1, model.meshes[size_t(node.mesh)].primitives.size());
-    if (totalInstances > kMaxPlacements)
-      c.fail(idx("nodes", p.node), "more than 2^20 mesh-primitive placements");
     out.uses.push_back(std::move(use));
   }
   return out;

@@ -8,6 +8,7 @@
 #include <glm/mat4x4.hpp>
 
 #include "gltf_context.h"
+#include "placement_budget.h"
 
 namespace rt::gltf {
 
@@ -41,8 +42,10 @@ struct MeshUses {
   std::vector<size_t> useCount;
 };
 
-// The placements that place a mesh, each with its instances' worlds, bounded by kMaxPlacements
-// mesh-primitive placements in all.
-MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placements);
+// The placements that place a mesh, each with its instances' worlds. Each node's mesh-primitive
+// placements and their triangles join `count`, from the declared counts, before that node's
+// worlds are made: a total over budget fails at the node (placement_budget.h).
+MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placements,
+                         PlacementCount& count);
 
 }  // namespace rt::gltf
