@@ -6,7 +6,8 @@
 
 Each scene runs in several modes (PNG and float EXR with every AOV; the naive backend in double;
 adaptive and 4-spp antialiasing; a crop; --eye-light; --packets off; --pixel's ray tree), and the
-stats line's ray counts are compared too (times are not). Exit status 0 when everything matches,
+stats line's ray counts are compared too, by name (times are not; a count only one binary prints must
+be 0). Exit status 0 when everything matches,
 1 when anything differs or a run fails in one binary only."""
 import argparse
 import concurrent.futures
@@ -37,6 +38,16 @@ MODEL_MODES = [
     ("exr-aov", ["--width", "120", "--height", "90", "--aov", "z,n,albedo,id"], ["exr"]),
 ]
 COUNTS = re.compile(r"rays: .*?\| cut: [^|]*")
+COUNT = re.compile(r"(\d+) (camera|shadow|reflection|refraction|by \w+)")
+
+
+def counts(text):
+    """The stats line's counts by name; a count one build does not print compares as 0."""
+    return {name: int(n) for n, name in COUNT.findall(text)}
+
+
+def same_counts(a, b):
+    return all(a.get(k, 0) == b.get(k, 0) for k in set(a) | set(b))
 
 
 def scenes():
@@ -118,7 +129,7 @@ def main():
                     differences.append(f"{scene} [{mode[0]}]: exit {a['status']} against {b['status']}: {b['stderr'][:200]}")
                 elif a["status"] == 0 and a["files"] != b["files"]:
                     differences.append(f"{scene} [{mode[0]}]: image bytes differ")
-                elif a["status"] == 0 and a["counts"] != b["counts"]:
+                elif a["status"] == 0 and not same_counts(counts(a["counts"]), counts(b["counts"])):
                     differences.append(f"{scene} [{mode[0]}]: {a['counts']} against {b['counts']}")
             for scene, old, new in trees:
                 a, b = old.result(), new.result()

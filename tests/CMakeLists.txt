@@ -43,6 +43,7 @@ rt_test(image_compare_test)
 target_link_libraries(image_compare_test PRIVATE OpenEXR::OpenEXR)  # writes tiled and offset EXRs to read back
 rt_test(closed_form_render_test)
 rt_test(refraction_path_test)
+rt_test(ray_budget_test)
 rt_test(naive_backend_test)
 rt_test(instancing_test)
 rt_test(stability_analytic_test)

@@ -148,12 +148,13 @@ TEST(GltfErrors, BrokenGpuInstancing) {
   expectError(zero, "instancing_zero_rotation", at + ".attributes.ROTATION",
               "zero quaternion at 1");
 
-  // 2^20 + 1 translations without a bufferView: zeros, refused by count before any is placed.
+  // 10^6 + 1 translations without a bufferView: zeros, refused by the accessor's count before
+  // any is decoded or placed.
   Builder many = instanced(Json::object());
-  const int lots = many.accessor(-1, kFloat, "VEC3", (size_t(1) << 20) + 1);
+  const int lots = many.accessor(-1, kFloat, "VEC3", 1'000'001);
   many.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
       {"TRANSLATION", lots}};
-  expectError(many, "instancing_many", at, "more than 2^20 instances");
+  expectError(many, "instancing_many", at, "1000001 mesh placements, over the budget of 1000000");
 }
 
 TEST(GltfErrors, GpuInstanceScalesPlaceEachCopy) {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -487,7 +488,66 @@ TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {
   node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
   b.doc["nodes"] = Json::array({node});
   b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
-  EXPECT_CONTAINS(loadError(b, "instances"), "more than 2^20 mesh-primitive placements");
+  EXPECT_CONTAINS(loadError(b, "instances"),
+                  "instances.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: 1280000 mesh "
+                  "placements, over the budget of 1000000");
+}
+
+TEST(HostileGltf, PlacedTrianglesAreCountedFromDeclaredCounts) {
+  // 10,000 instances of a mesh of 9 primitives whose unbacked positions declare 3·2^24 vertices:
+  // 90,000 placements of 2^24 triangles, 1.5e12 placed triangles, refused from the counts
+  // before anything is decoded.
+  Builder b;
+  b.positions(kTriangle);  // (a buffer with bytes in it)
+  const int pos = b.accessor(-1, kFloat, "VEC3", 3u << 24);
+  const int translations = b.accessor(-1, kFloat, "VEC3", 10000);
+  Json primitives = Json::array();
+  for (int i = 0; i < 9; ++i) primitives.push_back({{"attributes", {{"POSITION", pos}}}});
+  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
+  b.doc["meshes"] = Json::array({{{"primitives", primitives}}});
+  Json node = {{"mesh", 0}};
+  node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
+  b.doc["nodes"] = Json::array({node});
+  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+  EXPECT_CONTAINS(loadError(b, "triangles"),
+                  "triangles.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: 1509949440000 "
+                  "placed triangles, over the budget of 2^37");
+}
+
+TEST(PlacementBudget, AdmitsAMillionPlacementsOfA100kTriangleMesh) {
+  rt::PlacementCount count;
+  count.add(1'000'000, 100'000);
+  EXPECT_EQ(count.excess(), "");
+  rt::PlacementCount over = count;
+  over.add(1, 1);
+  EXPECT_EQ(over.excess(), "1000001 mesh placements, over the budget of 1000000");
+  rt::PlacementCount heavy;
+  heavy.add(1024, (uint64_t(1) << 27) + 1);  // 2^37 + 1024
+  EXPECT_NE(heavy.excess().find("placed triangles, over the budget of 2^37"), std::string::npos);
+  rt::PlacementCount saturated;  // no wrap-around back into the budget
+  saturated.add(~uint64_t(0), ~uint64_t(0));
+  saturated.add(5, 5);
+  EXPECT_EQ(saturated.placements, ~uint64_t(0));
+  EXPECT_EQ(saturated.triangles, ~uint64_t(0));
+}
+
+TEST(HostileGltf, UnbackedTranslationsOfTwoToTheTwentyAreRefusedByTheRenderer) {
+  // The corpus file: 576 bytes, 2^20 zero translations of one triangle (830 MB and 117 s at
+  // 32×24 before the budget). rt exits 2 naming the file and the node.
+  const std::string file =
+      std::string(RT_SOURCE_DIR) + "/tests/fuzz/corpus/gltf/instances-2e20-unbacked.gltf";
+  const std::string out = testing::TempDir() + "rt-instances-2e20.png";
+  const std::string command = std::string(RT_BINARY) + " render " + file +
+                              " --quiet --width 32 --height 24 -o " + out + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string text;
+  for (int ch; (ch = std::fgetc(pipe)) != EOF;) text += char(ch);
+  const int status = pclose(pipe);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status << ": " << text;
+  EXPECT_CONTAINS(text, "instances-2e20-unbacked.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: "
+                        "1048576 mesh placements, over the budget of 1000000");
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 TEST(HostileGltf, SparseOffsetsMustBeAlignedToTheirComponents) {

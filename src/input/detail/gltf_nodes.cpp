@@ -189,9 +189,7 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
   return worlds;
 }
 
-// The triangles a primitive declares, from its accessors' counts (nothing is decoded): 0 for
-// points and lines, or for an accessor that does not exist (building the mesh reports that).
-uint64_t declaredTriangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
+uint64_t uncappedTriangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
   int accessor = prim.indices;
   if (accessor < 0) {
@@ -204,6 +202,14 @@ uint64_t declaredTriangles(const tinygltf::Model& model, const tinygltf::Primiti
   if (mode == TINYGLTF_MODE_TRIANGLE_STRIP || mode == TINYGLTF_MODE_TRIANGLE_FAN)
     return n < 3 ? 0 : n - 2;
   return 0;
+}
+
+// The triangles a primitive declares, from its accessors' counts (nothing is decoded): 0 for
+// points and lines, or for an accessor that does not exist, and at most 2^28, past what any
+// accessor the loader accepts can hold (2 GiB of 4-byte indices). Building the mesh reports a
+// bad accessor: one placement is never refused here for its own declared count.
+uint64_t declaredTriangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
+  return std::min(uncappedTriangles(model, prim), uint64_t(1) << 28);
 }
 
 // The instances an EXT_mesh_gpu_instancing object declares: the largest count among its
