@@ -572,8 +572,8 @@ TEST(HostileGltf, SparseOffsetsMustBeAlignedToTheirComponents) {
 
 TEST(HostileGltf, UnbackedAccessorsAreBoundedInValuesToo) {
   // 2^24 VEC4 rotations without a bufferView would be 2^26 zeros (512 MiB of doubles) from a few
-  // bytes of JSON: refused by the bound on values (3 · 2^24), while 2^24 VEC3 positions, the
-  // element bound, stay allowed.
+  // bytes of JSON. The only VEC4 accessor read is a GPU instance's ROTATION, so the placement
+  // budget refuses it from its count before the bound on values (3 · 2^24) is reached.
   Builder b;
   const int tiny = b.positions(kTriangle);
   const int rotations = b.accessor(-1, kFloat, "VEC4", size_t(1) << 24);
@@ -582,5 +582,6 @@ TEST(HostileGltf, UnbackedAccessorsAreBoundedInValuesToo) {
   b.doc["nodes"][0]["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {
       {"ROTATION", rotations}};
   EXPECT_CONTAINS(loadError(b, "vec4"),
-                  "accessors[1]: count 16777216 without a bufferView exceeds 12582912");
+                  "vec4.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: 16777216 mesh "
+                  "placements, over the budget of 1000000");
 }

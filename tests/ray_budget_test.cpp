@@ -1,12 +1,15 @@
 // The per-camera-ray ray budget (render/ray_budget.h): the split rule's arithmetic, the bound it
 // proves, and that which rays it cuts does not depend on the order rays are traced.
 #include <cstdio>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "camera.h"
+#include "command_line.h"
 #include "embree_intersector.h"
 #include "integrator.h"
 #include "ray_budget.h"
@@ -189,6 +192,30 @@ TEST(RayBudget, TheDefaultCutsNothingInTheWhittedScene) {
   const rt::RayCounters rays = rt::render(s, intersector).rays;
   EXPECT_GT(rays.cutByWeight, 0u);  // its trees are deep enough to reach the weight cut
   EXPECT_EQ(rays.cutByBudget, 0u);
+}
+
+TEST(RayBudget, TheCommandLineOverridesTheSceneWithinItsRange) {
+  auto parse = [](std::vector<std::string> args, std::optional<int>* status = nullptr) {
+    auto line = std::make_unique<rt::CommandLine>();
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    const std::optional<int> s = line->parse(int(argv.size()), argv.data());
+    if (status) *status = s;
+    return line;
+  };
+  const auto line = parse({"rt", "render", "scene.json", "--ray-budget", "77"});
+  rt::Scene scene;
+  line->render().overrides.applyTo(scene);
+  EXPECT_EQ(scene.render.rayBudget, 77);
+  for (const char* bad : {"0", "1073741825", "-3", "many"}) {
+    std::optional<int> status;
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    parse({"rt", "render", "scene.json", "--ray-budget", bad}, &status);
+    testing::internal::GetCapturedStdout();
+    testing::internal::GetCapturedStderr();
+    EXPECT_EQ(status, std::optional<int>(2)) << bad;
+  }
 }
 
 }  // namespace

@@ -91,7 +91,7 @@ TEST_F(SceneLoaderTest, FullSceneParsesEveryKey) {
   const Scene scene = load(R"({
     "image": {"width": 320, "height": 200},
     "camera": {"from": [1, 2, 3], "to": [0, 1, 0], "up": [0, 0, 2], "fov_y": 60},
-    "render": {"max_depth": 3, "min_weight": 0.01, "ambient": [0.1, 0.1, 0.1],
+    "render": {"max_depth": 3, "min_weight": 0.01, "ray_budget": 100, "ambient": [0.1, 0.1, 0.1],
                "background": [0.2, 0.3, 0.4], "specular_model": "blinn"},
     "materials": {
       "red": {"diffuse": [1, 0, 0], "ambient": [0.5, 0, 0], "specular": [1, 1, 1],
@@ -122,6 +122,7 @@ TEST_F(SceneLoaderTest, FullSceneParsesEveryKey) {
   EXPECT_FLOAT_EQ(scene.camera.fovY, 60.0f);
   EXPECT_EQ(scene.render.maxDepth, 3);
   EXPECT_FLOAT_EQ(scene.render.minWeight, 0.01f);
+  EXPECT_EQ(scene.render.rayBudget, 100);
   expectVec3(scene.render.ambient, glm::vec3(0.1f));
   expectVec3(scene.render.background, {0.2f, 0.3f, 0.4f});
   EXPECT_EQ(scene.render.specularModel, SpecularModel::Blinn);
@@ -797,6 +798,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownFresnel",
                  R"({"materials": {"g": {"fresnel": "fast"}}})",
                  {"/materials/g/fresnel", "schlick"}},
+        BadInput{"RayBudgetZero", R"({"render": {"ray_budget": 0}})",
+                 {"/render/ray_budget", "[1, 1073741824]"}},
+        BadInput{"RayBudgetTooBig", R"({"render": {"ray_budget": 1073741825}})",
+                 {"/render/ray_budget", "[1, 1073741824]"}},
         BadInput{"NegativeMinWeight",
                  R"({"render": {"min_weight": -0.1}})",
                  {"/render/min_weight", "must be >= 0"}},
