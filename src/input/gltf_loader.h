@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "model_files.h"
+#include "placement_budget.h"
 #include "scene.h"
 
 namespace rt {
@@ -30,6 +31,9 @@ struct GltfLoadOptions {
   std::optional<glm::dmat4> root;
   // The decoding budget; tests lower it.
   size_t maxDecodedBytes = kMaxGltfDecodedBytes;
+  // The running count of a JSON scene whose glTF objects share one placement budget; absent: the
+  // file's own count.
+  PlacementCount* placements = nullptr;
 };
 
 // Loads a .gltf or .glb into a new Scene: its placed meshes (a mesh placed once baked into world
