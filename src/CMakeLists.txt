@@ -40,7 +40,7 @@ function(rt_stage name)
   set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
 endfunction()
 
-rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp
+rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp camera_frame.cpp
   PUBLIC_LIBS rt_shaders glm::glm)
 rt_stage(geometry SOURCES surface_interaction.cpp
   DEPENDS scene)

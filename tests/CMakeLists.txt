@@ -28,6 +28,7 @@ rt_test(triangle_tests_test)
 rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(translucent_shadow_test)
 rt_test(camera_test)
+rt_test(ray_range_test DETAIL input)  # rays in Embree's range: cameras, framings, spawned rays
 rt_test(transform_test)
 rt_test(antialiasing_test)
 rt_test(scene_loader_test)

@@ -6,6 +6,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "ray_range.h"
 #include "scene.h"
 
 namespace rt {
@@ -15,6 +16,23 @@ struct Ray {
   glm::vec3 direction{0, 0, -1};  // need not be unit length; t is measured in its units
   float tMax = std::numeric_limits<float>::infinity();
 };
+
+// Whether every backend takes the ray (ray_range.h): its origin and direction within
+// ±kMaxRayComponent (so finite), the direction non-zero, tMax not NaN and not negative (∞ allowed).
+// The one check of a ray's numbers, made where rays are built (render/camera.h, spawn_ray.h).
+inline bool isTraceable(const Ray& ray) {
+  const glm::vec3 &o = ray.origin, &d = ray.direction;
+  return withinRayRange(o.x) && withinRayRange(o.y) && withinRayRange(o.z) && withinRayRange(d.x) &&
+         withinRayRange(d.y) && withinRayRange(d.z) &&
+         (d.x != 0.0f || d.y != 0.0f || d.z != 0.0f) && ray.tMax >= 0.0f;
+}
+
+// What a ray that would not be traceable becomes: the empty segment t in (0, 0) from the scene's
+// origin, which every backend answers as a miss (a shadow ray reaches its light, a reflected or
+// refracted ray sees the background), the same whatever order rays are traced in.
+inline Ray traceableOrDropped(const Ray& ray) {
+  return isTraceable(ray) ? ray : Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f};
+}
 
 inline constexpr uint32_t kNoInstance = ~0u;
 

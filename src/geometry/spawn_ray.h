@@ -1,5 +1,7 @@
 // Rays leaving a surface: their origin moved off it by the scene's offset rule (float_error.h),
-// toward the side the new ray travels. The one place spawned rays are built.
+// toward the side the new ray travels. The one place spawned rays are built, and each is checked
+// there (isTraceable, ray.h): one that would leave the ray range, from a hit too far out (an
+// infinite plane's, far from the camera), is dropped, never handed to a backend.
 #pragma once
 
 #include "float_error.h"
@@ -23,15 +25,21 @@ inline glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
 // A ray from the surface along `direction`, unbounded.
 inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
                     const WhittedSettings& settings) {
-  return Ray{spawnOrigin(si, direction, settings), direction};
+  return traceableOrDropped(Ray{spawnOrigin(si, direction, settings), direction});
 }
 
 // A ray from the surface to `target`, which it reaches at t = 1 (a shadow ray toward a point
-// light); `toward` is the unit direction to the target, which picks the side to leave from.
+// light; t = 2 when the offset to it is out of range); `toward` is the unit direction to the
+// target, which picks the side to leave from.
 inline Ray spawnRayTo(const SurfaceInteraction& si, const glm::vec3& toward,
                       const glm::vec3& target, const WhittedSettings& settings) {
   const glm::vec3 origin = spawnOrigin(si, toward, settings);
-  return Ray{origin, target - origin, 1.0f};
+  const glm::vec3 d = target - origin;
+  // Two points in range may lie up to twice the range apart: then the halved direction (exact)
+  // reaches the target at t = 2 instead.
+  if (withinRayRange(d.x) && withinRayRange(d.y) && withinRayRange(d.z))
+    return traceableOrDropped(Ray{origin, d, 1.0f});
+  return traceableOrDropped(Ray{origin, 0.5f * d, 2.0f});
 }
 
 }  // namespace rt

@@ -196,7 +196,7 @@ Scene loadObjScene(const std::filesystem::path& file, std::vector<std::string>& 
     scene.meshes.push_back(std::move(mesh));
   scene.image.width = kModelImageWidth;
   scene.image.height = kModelImageHeight;
-  frameBuiltGeometry(scene, kModelFovYDegrees);
+  frameBuiltGeometry(scene, kModelFovYDegrees, file.string());
   addHeadlight(scene);
   return scene;
 }

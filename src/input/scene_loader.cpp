@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "camera_frame.h"
 #include "error_list.h"
 #include "gltf_loader.h"
 #include "input_error.h"
@@ -82,7 +83,8 @@ void readImage(const JsonValue& image, ImageSettings& render) {
   render.aaDepth = integerIn(image, "aa_depth", render.aaDepth, 0, kMaxAaDepth);
 }
 
-void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& origin) {
+void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& origin,
+                const ImageSettings& image) {
   section.allowKeys(scene_keys::kCamera);
   if (const auto projection = section.find("projection"))
     camera.projection = named(*projection, kProjectionNames);
@@ -120,6 +122,11 @@ void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& orig
     if (upMember) upMember->fail("is parallel to the view direction (to - from)");
     section.fail(
         "the default up [0, 1, 0] is parallel to the view direction (to - from); set \"up\"");
+  }
+  // Every camera ray within the range a backend takes, at the file's image size.
+  if (const auto problem = cameraRayProblem(camera, image.width, image.height)) {
+    const auto height = section.find("height");
+    (camera.projection == Projection::Orthographic && height ? *height : section).fail(*problem);
   }
 }
 
@@ -527,7 +534,7 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
   if (const auto image = root.find("image"))
     errors.attempt([&] { readImage(*image, scene.image); });
   if (const auto camera = root.find("camera"))
-    errors.attempt([&] { readCamera(*camera, scene.camera, scene.origin); });
+    errors.attempt([&] { readCamera(*camera, scene.camera, scene.origin, scene.image); });
   if (const auto render = root.find("render"))
     errors.attempt([&] { readRender(*render, scene.render); });
   const MaterialTable materials = readMaterials(root.find("materials"), scene, errors);

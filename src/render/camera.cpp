@@ -2,24 +2,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include <glm/geometric.hpp>
+
+#include "camera_frame.h"
+#include "input_error.h"
 
 namespace rt {
 
 PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
-    : origin_(camera.from), width_(width), height_(height) {
-  forward_ = glm::normalize(glm::dvec3(camera.to) - glm::dvec3(camera.from));
-  const glm::dvec3 right = glm::normalize(glm::cross(forward_, glm::dvec3(camera.up)));
-  const glm::dvec3 up = glm::cross(right, forward_);
-  orthographic_ = camera.projection == Projection::Orthographic;
-  const double halfHeight = orthographic_
-                                ? 0.5 * double(camera.orthoHeight)
-                                : std::tan(double(camera.fovY) * std::numbers::pi / 360.0);
-  const double halfWidth = halfHeight * width_ / height_;
-  right_ = right * halfWidth;
-  up_ = up * halfHeight;
+    : width_(width), height_(height) {
+  if (const auto problem = cameraRayProblem(camera, width, height))
+    throw InputError("the camera: " + *problem);
+  const CameraFrame frame = cameraFrame(camera, width, height);
+  origin_ = frame.origin;
+  forward_ = frame.forward;
+  right_ = frame.right;
+  up_ = frame.up;
+  orthographic_ = frame.orthographic;
 }
 
 void PinholeCamera::rays(const glm::dvec2* at, size_t n, Ray* out) const {
@@ -47,7 +47,8 @@ void PinholeCamera::rays(const glm::dvec2* at, size_t n, Ray* out) const {
       dz[i] *= inverse;
     }
     for (size_t i = 0; i < m; ++i)
-      out[first + i] = Ray{origin, glm::vec3(float(dx[i]), float(dy[i]), float(dz[i]))};
+      out[first + i] =
+          traceableOrDropped(Ray{origin, glm::vec3(float(dx[i]), float(dy[i]), float(dz[i]))});
   }
 }
 

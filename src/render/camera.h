@@ -15,19 +15,25 @@ namespace rt {
 
 class PinholeCamera {
  public:
-  // from, to, up and fov_y are validated by the loader (from ≠ to, up not parallel, 0 < fov < 180).
+  // from, to, up and fov_y are validated by the loader (from ≠ to, up not parallel, 0 < fov < 180),
+  // which also refuses a camera whose rays would leave the ray range (camera_frame.h) at the
+  // scene's image size. Throws InputError for such a camera at this size (a command-line size
+  // can widen an orthographic view).
   PinholeCamera(const Camera& camera, int width, int height);
 
   // The ray through image position (x, y) in pixels; (px + 0.5, py + 0.5) is pixel (px, py)'s
-  // centre, and row 0 is the top. The direction is unit length. Inline: adaptive antialiasing
-  // calls it once per sample, and a returned Ray stored field by field and then copied whole
-  // stalls the copy's load on every call.
+  // centre, and row 0 is the top. The direction is unit length. A position outside the image
+  // could give a ray out of range: that one is dropped (traceableOrDropped, ray.h). Inline:
+  // adaptive antialiasing calls it once per sample, and a returned Ray stored field by field and
+  // then copied whole stalls the copy's load on every call.
   Ray ray(double x, double y) const {
     const double sx = 2.0 * x / width_ - 1.0;   // −1 at the left edge, +1 at the right
     const double sy = 1.0 - 2.0 * y / height_;  // +1 at the top edge
-    if (orthographic_) return Ray{glm::vec3(origin_ + sx * right_ + sy * up_), glm::vec3(forward_)};
+    if (orthographic_)
+      return traceableOrDropped(
+          Ray{glm::vec3(origin_ + sx * right_ + sy * up_), glm::vec3(forward_)});
     const glm::dvec3 d = glm::normalize(forward_ + sx * right_ + sy * up_);
-    return Ray{glm::vec3(origin_), glm::vec3(d)};
+    return traceableOrDropped(Ray{glm::vec3(origin_), glm::vec3(d)});
   }
 
   // out[i] = ray(at[i].x, at[i].y) for i < n, bit for bit: the same operations in the same order,

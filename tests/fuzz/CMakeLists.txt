@@ -1,10 +1,11 @@
-# Loader fuzzing. In the normal build (and the sanitizer build): fuzz_replay runs the committed
-# corpus through the loaders in ctest. With RT_FUZZ=ON (clang, build-fuzz): only the libFuzzer
+# Loader fuzzing: each input is loaded and what it loaded rendered as a tiny image with Embree.
+# In the normal build (and the sanitizer build): fuzz_replay runs the committed corpus through
+# the loaders and the renderer in ctest. With RT_FUZZ=ON (clang, build-fuzz): only the libFuzzer
 # targets, which `make fuzz` builds and runs.
 
 if(NOT RT_FUZZ)
   add_executable(fuzz_replay fuzz_replay.cpp fuzz_input.cpp)
-  target_link_libraries(fuzz_replay PRIVATE rt_input)
+  target_link_libraries(fuzz_replay PRIVATE rt_input rt_render)
   foreach(kind json obj gltf)
     add_test(NAME fuzz_replay_${kind}
              COMMAND fuzz_replay ${kind} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${kind})
@@ -22,10 +23,11 @@ endif()
 
 # The loaders and what they call, compiled with the sanitizers and libFuzzer's coverage
 # instrumentation. tinygltf and tinyobjloader are compiled here from their headers rather than
-# linked from Debian's uninstrumented .so, so that their parsing is instrumented too. Embree,
-# TBB and the image decoder module are not needed: PNG and JPEG (glTF's formats) are decoded in
-# process by libpng and libjpeg-turbo (Debian's, not instrumented; the decoders around them are);
-# any other image would need the module, whose path below does not exist.
+# linked from Debian's uninstrumented .so, so that their parsing is instrumented too. The image
+# decoder module is not needed: PNG and JPEG (glTF's formats) are decoded in process by libpng
+# and libjpeg-turbo (Debian's, not instrumented; the decoders around them are); any other image
+# would need the module, whose path below does not exist. The renderer (below) links Debian's
+# Embree and TBB, uninstrumented: Embree's own assertions check every ray it is handed.
 set(RT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
 add_library(rt_fuzz_loaders STATIC
@@ -51,11 +53,36 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/detail/texel_conversion.cpp
   ${src}/scene/texture.cpp
   ${src}/scene/texture_sampling.cpp
+  ${src}/scene/camera_frame.cpp
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
 target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json
-  PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+  PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS} rt_fuzz_render)
+
+# The stages a render needs (geometry, accel, output, render), with the sanitizers.
+add_library(rt_fuzz_render STATIC
+  ${src}/geometry/surface_interaction.cpp
+  ${src}/accel/embree_intersector.cpp
+  ${src}/accel/naive_intersector.cpp
+  ${src}/accel/make_intersector.cpp
+  ${src}/accel/coverage.cpp
+  ${src}/output/image_output.cpp
+  ${src}/output/image_compare.cpp
+  ${src}/render/camera.cpp
+  ${src}/render/integrator.cpp
+  ${src}/render/eye_light.cpp
+  ${src}/render/aov_shader.cpp
+  ${src}/render/renderer.cpp
+  ${src}/render/surface_material.cpp
+  ${src}/render/exposure.cpp
+  ${src}/render/process_clock.cpp)
+target_include_directories(rt_fuzz_render PUBLIC ${src}/scene ${src}/geometry ${src}/accel
+  ${src}/output ${src}/render PRIVATE ${src}/accel/detail)
+target_link_libraries(rt_fuzz_render PUBLIC rt_flags rt_shaders glm::glm TBB::tbb
+  PRIVATE embree OpenEXR::OpenEXR PNG::PNG)
+target_compile_options(rt_fuzz_render PRIVATE ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
+set_source_files_properties(${src}/render/camera.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
 # constructor refers to it otherwise).
 target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE

@@ -2,16 +2,19 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "gltf_loader.h"
-#include "mesh_validation.h"
+#include "make_intersector.h"
 #include "obj_loader.h"
+#include "renderer.h"
 #include "scene_loader.h"
 
 namespace fs = std::filesystem;
@@ -55,6 +58,19 @@ struct RemoveScratchDir {
   }
 } removeAtExit;
 
+// The tiny render of a loaded scene: its camera, lights and materials, at 8x6 and depth 2.
+void renderTiny(Scene scene) {
+  scene.image.width = 8;
+  scene.image.height = 6;
+  scene.image.spp = std::min(scene.image.spp, 4);
+  scene.image.aaDepth = std::min(scene.image.aaDepth, 1);
+  scene.render.maxDepth = std::min(scene.render.maxDepth, 2);
+  BackendOptions backend;
+  backend.backend = Backend::Embree;
+  const std::unique_ptr<Intersector> intersector = makeIntersector(scene, backend);
+  render(scene, *intersector);
+}
+
 }  // namespace
 
 Loader loaderNamed(std::string_view name) {
@@ -66,27 +82,21 @@ Loader loaderNamed(std::string_view name) {
 
 void loadBytes(Loader loader, std::span<const uint8_t> bytes) {
   std::vector<std::string> warnings;
+  fs::path file;
   switch (loader) {
-    case Loader::JsonScene: {
-      const fs::path file = scratchDir() / "input.json";
-      writeFile(file, bytes.data(), bytes.size());
-      loadScene(file, warnings);
-      break;
-    }
-    case Loader::Obj: {
-      const fs::path file = scratchDir() / "input.obj";
-      writeFile(file, bytes.data(), bytes.size());
-      TriangleMesh mesh = loadObj(file, warnings);
-      removeInvalidTriangles(mesh, warnings);  // as the scene loader does with every OBJ mesh
-      break;
-    }
+    case Loader::JsonScene: file = scratchDir() / "input.json"; break;
+    case Loader::Obj: file = scratchDir() / "input.obj"; break;
     case Loader::Gltf: {
       const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-      const fs::path file = scratchDir() / (glb ? "input.glb" : "input.gltf");
-      writeFile(file, bytes.data(), bytes.size());
-      loadGltf(file, warnings);
+      file = scratchDir() / (glb ? "input.glb" : "input.gltf");
       break;
     }
+  }
+  writeFile(file, bytes.data(), bytes.size());
+  switch (loader) {
+    case Loader::JsonScene: renderTiny(loadScene(file, warnings)); break;
+    case Loader::Obj: renderTiny(loadObjScene(file, warnings)); break;
+    case Loader::Gltf: renderTiny(loadGltf(file, warnings)); break;
   }
 }
 

@@ -1,6 +1,7 @@
-// Replays a corpus directory through one loader: every file must load or end in InputError.
+// Replays a corpus directory through one loader and a tiny render of what it loaded: every file
+// must load and render, or end in InputError.
 //   fuzz_replay <json|obj|gltf> <dir>
-// Files named valid-* must load. Another exception fails the run (exit 1); a crash or a
+// Files named valid-* must load and render. Another exception fails the run (exit 1); a crash or a
 // sanitizer finding ends it by itself. One line per file, for the ctest log.
 #include <algorithm>
 #include <cstdio>
@@ -38,11 +39,11 @@ int main(int argc, char** argv) {
     const std::string name = file.filename().string();
     try {
       rt::fuzz::loadBytes(loader, bytes);
-      std::printf("%s: loaded\n", name.c_str());
+      std::printf("%s: loaded and rendered\n", name.c_str());
     } catch (const rt::InputError& e) {
       std::printf("%s: InputError: %s\n", name.c_str(), e.what());
       if (mustLoad) {
-        std::printf("%s: FAILED: a valid-* file must load\n", name.c_str());
+        std::printf("%s: FAILED: a valid-* file must load and render\n", name.c_str());
         ++failures;
       }
     } catch (const std::exception& e) {

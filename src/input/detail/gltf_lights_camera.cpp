@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <glm/mat3x3.hpp>
 
+#include "camera_frame.h"
 #include "gltf_materials.h"
 #include "input_error.h"
 #include "model_framing.h"
@@ -116,6 +117,10 @@ void setUpNodeCamera(const Context& c, const Placement& p, Scene& scene) {
     if (std::isfinite(aspect) && aspect > 0.0)
       scene.image.height = std::clamp(int(std::lround(640.0 / aspect)), 1, 16384);
   }
+  // Every camera ray within the range a backend takes (a far eye, a huge ymag, an up that is
+  // the view direction once in single precision).
+  if (const auto problem = cameraRayProblem(scene.camera, scene.image.width, scene.image.height))
+    c.fail(idx("nodes", p.node), "the camera " + cp + ": " + *problem);
 }
 
 }  // namespace
@@ -158,7 +163,7 @@ void setUpCamera(const Context& c, const Placement* camera, Scene& scene) {
   if (camera)
     setUpNodeCamera(c, *camera, scene);
   else
-    frameBuiltGeometry(scene, kModelFovYDegrees);
+    frameBuiltGeometry(scene, kModelFovYDegrees, c.file);
 }
 
 }  // namespace rt::gltf

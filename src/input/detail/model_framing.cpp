@@ -3,9 +3,13 @@
 #include "model_framing.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <numbers>
 
 #include <glm/geometric.hpp>
+
+#include "camera_frame.h"
+#include "input_error.h"
 
 namespace rt {
 namespace {
@@ -24,9 +28,15 @@ Bounds3d builtBounds(const Scene& scene) {
   return box;
 }
 
+std::string framingPoint(const glm::dvec3& p) {
+  char text[96];
+  std::snprintf(text, sizeof text, "[%.4g, %.4g, %.4g]", p.x, p.y, p.z);
+  return text;
+}
+
 }  // namespace
 
-void frameBuiltGeometry(Scene& scene, double fovDegrees) {
+void frameBuiltGeometry(Scene& scene, double fovDegrees, const std::string& file) {
   const Bounds3d box = builtBounds(scene);
   const bool haveBounds = !box.empty();
   // The sum first, not center()'s halves: the two differ only near overflow and underflow.
@@ -39,6 +49,16 @@ void frameBuiltGeometry(Scene& scene, double fovDegrees) {
   scene.camera.to = glm::vec3(center);
   scene.camera.up = {0, 1, 0};
   scene.camera.fovY = float(fovDegrees);
+  // Geometry in range can still put the eye out of it (±1e18 puts it 4.5e18 away).
+  // (Both in the scene's coordinates, which a re-centred file has relative to scene.origin.)
+  if (const auto problem = cameraRayProblem(scene.camera, scene.image.width, scene.image.height))
+    throw InputError(file + ": the default framing (the file has no camera) of the geometry " +
+                     (haveBounds ? "from " + framingPoint(box.lo) + " to " + framingPoint(box.hi)
+                                 : std::string("(none)")) +
+                     (scene.origin != glm::dvec3(0.0)
+                          ? " (relative to " + framingPoint(scene.origin) + ")"
+                          : std::string()) +
+                     ": " + *problem + "; give the file a camera");
 }
 
 void addHeadlight(Scene& scene) {

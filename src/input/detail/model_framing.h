@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -38,8 +39,10 @@ Bounds3d usedBounds(const Positions& positions, const std::vector<glm::uvec3>& t
 }
 
 // The default framing: the whole of the scene's meshes and instances in a view of fovDegrees,
-// looking at their centre from the front (+z), raised by atan(1/4).
-void frameBuiltGeometry(Scene& scene, double fovDegrees);
+// looking at their centre from the front (+z), raised by atan(1/4), at the scene's image size.
+// Throws InputError naming `file` when that would put a camera ray out of the ray range
+// (camera_frame.h): the eye beyond ±1.844e18, or no finite eye at all.
+void frameBuiltGeometry(Scene& scene, double fovDegrees, const std::string& file);
 
 // With no light in the scene, a point light at the camera, intensity 1, no falloff.
 void addHeadlight(Scene& scene);
