@@ -1,6 +1,8 @@
 // Rays and the hits an intersector reports.
 #pragma once
 
+#include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <limits>
 
@@ -21,10 +23,14 @@ struct Ray {
 // ±kMaxRayComponent (so finite), the direction non-zero, tMax not NaN and not negative (∞ allowed).
 // The one check of a ray's numbers, made where rays are built (render/camera.h, spawn_ray.h).
 inline bool isTraceable(const Ray& ray) {
+  // On the bits: |x| <= kMaxRayComponent is |x|'s bits <= the bound's (NaN's and ∞'s are above
+  // it), so one integer maximum over the six components decides the range, branch-free.
+  const auto magnitude = [](float x) { return std::bit_cast<uint32_t>(x) & 0x7fffffffu; };
   const glm::vec3 &o = ray.origin, &d = ray.direction;
-  return withinRayRange(o.x) && withinRayRange(o.y) && withinRayRange(o.z) && withinRayRange(d.x) &&
-         withinRayRange(d.y) && withinRayRange(d.z) &&
-         (d.x != 0.0f || d.y != 0.0f || d.z != 0.0f) && ray.tMax >= 0.0f;
+  const uint32_t dx = magnitude(d.x), dy = magnitude(d.y), dz = magnitude(d.z);
+  const uint32_t largest = std::max({magnitude(o.x), magnitude(o.y), magnitude(o.z), dx, dy, dz});
+  return largest <= std::bit_cast<uint32_t>(kMaxRayComponent) && (dx | dy | dz) != 0 &&
+         ray.tMax >= 0.0f;
 }
 
 // What a ray that would not be traceable becomes: the empty segment t in (0, 0) from the scene's

@@ -34,12 +34,11 @@ inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
 inline Ray spawnRayTo(const SurfaceInteraction& si, const glm::vec3& toward,
                       const glm::vec3& target, const WhittedSettings& settings) {
   const glm::vec3 origin = spawnOrigin(si, toward, settings);
-  const glm::vec3 d = target - origin;
+  const Ray ray{origin, target - origin, 1.0f};
+  if (isTraceable(ray)) return ray;
   // Two points in range may lie up to twice the range apart: then the halved direction (exact)
   // reaches the target at t = 2 instead.
-  if (withinRayRange(d.x) && withinRayRange(d.y) && withinRayRange(d.z))
-    return traceableOrDropped(Ray{origin, d, 1.0f});
-  return traceableOrDropped(Ray{origin, 0.5f * d, 2.0f});
+  return traceableOrDropped(Ray{origin, 0.5f * ray.direction, 2.0f});
 }
 
 }  // namespace rt
