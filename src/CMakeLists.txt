@@ -69,7 +69,7 @@ rt_stage(render
 rt_stage(stability UNITY
   SOURCES wilson.cpp stability_cases.cpp stability_report.cpp triangle_cases.cpp analytic_cases.cpp grazing_cases.cpp
           fresnel_cases.cpp degenerate_cases.cpp render_cases.cpp
-          scene_cases.cpp
+          scene_cases.cpp closed_surface_cases.cpp
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
 rt_stage(app UNITY SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp

@@ -24,6 +24,7 @@ rt_test(fresnel_test)
 rt_test(sphere_plane_intersect_test)
 rt_test(cylinder_box_intersect_test)
 rt_test(quadratic_forms_test)
+rt_test(closed_surface_exit_test)  # shadow rays leaving closed quadrics from inside (stability case S13)
 rt_test(triangle_tests_test)
 rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(translucent_shadow_test)
@@ -51,7 +52,7 @@ rt_test(stability_framework_test)
 rt_test(stability_scene_test)
 rt_test(stability_render_test)
 # The whole suite in quick mode, as `make bench` runs it in full: it must run through and write a
-# CSV with every case S1–S12, the expected header and trials in every row.
+# CSV with every case S1–S13, the expected header and trials in every row.
 add_test(NAME stability_quick COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/stability_csv_test.py
          $<TARGET_FILE:rt> ${CMAKE_BINARY_DIR}/stability)
 rt_test(cli_test)

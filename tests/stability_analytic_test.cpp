@@ -1,5 +1,5 @@
 // The analytic stability cases (S5 far spheres, S6 far cylinders, S7 grazing rays and needles, S9
-// Fresnel and TIR) in their quick form: the default methods pass their bars, and the known-weak
+// Fresnel and TIR, S13 closed surfaces left nearly tangentially) in their quick form: the default methods pass their bars, and the known-weak
 // methods are seen to fail (a Wilson lower bound above 0), so each check proves it can see what it
 // looks for.
 #include <gtest/gtest.h>
@@ -230,3 +230,34 @@ TEST(StabilityAnalytic, SlabExitDriftsNearGrazingInFloat) {
 }
 
 }  // namespace
+
+TEST(StabilityAnalytic, StableQuadricsFindEveryExitAndNoSelfHit) {
+  // S13: shadow rays from the inside of a sphere and a capped cylinder, at sin θ = 1e-1 … 1e-7 to
+  // the tangent plane, must cross it; those from the outside, moving away, must not.
+  int rows = 0;
+  for (const Result& r : caseResults("S13")) {
+    if (r.method.rfind("stable/", 0) != 0) continue;
+    ++rows;
+    EXPECT_GT(r.trials, 0u) << describe(r);
+    EXPECT_EQ(r.failures, 0u) << describe(r);
+  }
+  EXPECT_EQ(rows, 2 * 2 * 2 * 7);  // float and double, two shapes, two sides, seven bands
+}
+
+TEST(StabilityAnalytic, TextbookFloatQuadricsMissNearTangentExits) {
+  // The textbook quadratic keeps no rescue: from sin θ = 1e-4 it loses most exits, and it never
+  // re-hits a surface left outward.
+  int rows = 0;
+  for (const Result& r : caseResults("S13")) {
+    if (r.method.rfind("naive/float/", 0) != 0) continue;
+    if (r.parameter.rfind("outside", 0) == 0) {
+      EXPECT_EQ(r.failures, 0u) << describe(r);
+      continue;
+    }
+    if (r.parameter != "inside sin=1e-4" && r.parameter != "inside sin=1e-6") continue;
+    ++rows;
+    EXPECT_EQ(noteCount(r, "missed-exits"), int64_t(r.failures)) << describe(r);
+    EXPECT_GT(rt::stability::wilson(r.failures, r.trials).lower, 0.5) << describe(r);
+  }
+  EXPECT_EQ(rows, 2 * 2);
+}

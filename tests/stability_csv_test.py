@@ -4,7 +4,7 @@
     tests/stability_csv_test.py RT OUT_DIR
 
 Runs `RT stability --quick --out OUT_DIR` and checks OUT_DIR/stability.csv: the header the
-suite's readers rely on, every case S1 to S12 present, every row with trials > 0 and
+suite's readers rely on, every case S1 to S13 present, every row with trials > 0 and
 failures <= trials, and the rate and Wilson interval columns consistent with the counts.
 Exit status 1 with one line per problem."""
 import csv
@@ -15,7 +15,7 @@ import sys
 
 HEADER = ["case", "method", "parameter", "failures", "trials", "rate", "wilson_lower", "wilson_upper",
           "worst_error", "note"]
-CASES = [f"S{i}" for i in range(1, 13)]
+CASES = [f"S{i}" for i in range(1, 14)]
 
 
 def wilson(failures, trials, z=1.959963984540054):
@@ -85,7 +85,7 @@ def main():
     for p in problems:
         print(p)
     if not problems:
-        print(f"{csv_path}: every case S1-S12, every row with trials")
+        print(f"{csv_path}: every case S1-S13, every row with trials")
     return 1 if problems else 0
 
 

@@ -308,15 +308,12 @@ template <class T>
   return capsDecide || (parallel && q.c <= T(0));
 }
 
-}  // namespace cylinder_detail
-
+// The hits from the slab's and the infinite cylinder's intervals, as described above.
 template <class T>
-CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
-                                  const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
-                                  bool caps, T tMin, T tMax,
-                                  QuadraticForm form = QuadraticForm::Stable) {
+CylinderHits<T> intervalHits(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                             const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
+                             bool caps, T tMin, T tMax, QuadraticForm form) {
   using V = glm::vec<3, T>;
-  using namespace cylinder_detail;
   constexpr T inf = std::numeric_limits<T>::infinity();
   CylinderHits<T> result;
 
@@ -367,6 +364,113 @@ CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>&
       if (r.t >= slab.in.t && r.t <= slab.out.t) accept(result, r, tMin, tMax);
   }
   return result;
+}
+
+// The one crossing of a ray whose origin is strictly inside the capped cylinder, or none when it
+// lies outside (tMin, tMax), the origin is not strictly inside, or the crossing may be the surface
+// the ray has just left. Decided in the wider precision W, with A = top − base and g = o − base
+// (each component rounded once, δ ≤ u|·|): the axial coordinate times |A| is s = g·A,
+// δs ≤ γ₅·Σ|gᵢ||Aᵢ|, and |A|² errs by γ₅|A|²; the distance to the axis times |A| is |m| for
+// m = g × A, whose components err by γ₄ times the sums of their two products' magnitudes, so |m|²
+// errs by at most γ₁₂·2|g|²|A|², and c = |m|² − r²|A|² by γ₃₂(|g|²|A|² + r²|A|²) with every
+// rounding counted. Strictly inside: δs < s < |A|² − its error − δs, and c below minus its bound;
+// an origin moved inside by offsetRayOrigin is inside by an ULP of float, far beyond these bounds.
+// The exit is the first crossing ahead of the side, |m + t·(d × A)|² = r²|A|² (its discriminant
+// b'² − a·c a sum of two non-negative terms inside), and of the cap planes, s + t·(d·A) = |A|² or
+// 0. As for the sphere (sphere_detail::exitFromInside), a side exit heading into the cylinder
+// (b' ≥ −γ₈·Σ(|oᵢ| + |baseᵢ|)|dᵢ|·|A|², within T's rounding of tangent or beyond) is the far root
+// (b' + √disc)/a, kept; one heading out is the near root c/(b' − √disc)
+// and a cap exit is the origin's axial distance from that cap over the speed: those are kept only
+// where the distance passes T's bound on it (γ₃₂(|g|² + r²) on the side's c, of the order of
+// cylinderQuadratic's; γ₁₆ times the 1-norm of o − that cap's centre for the cap, the slab's
+// γ₁₀ and its roundings), so that a ray from an origin on the surface is not given back the
+// surface it leaves.
+template <class T>
+struct InsideCylinder {
+  glm::vec<3, WiderFloat<T>> g, m;
+  WiderFloat<T> l2, s, gg, c;
+};
+
+template <class T>
+bool strictlyInside(const glm::vec<3, T>& o, const glm::vec<3, T>& base, const glm::vec<3, T>& top,
+                    T radius, InsideCylinder<T>& in) {
+  using W = WiderFloat<T>;
+  using V = glm::vec<3, W>;
+  const V A = V(top) - V(base);
+  in.g = V(o) - V(base);
+  in.l2 = glm::dot(A, A);
+  in.s = glm::dot(in.g, A);
+  const W sError = gamma<W>(5) * glm::dot(glm::abs(in.g), glm::abs(A));
+  if (!(in.s > sError && in.s < in.l2 - gamma<W>(5) * in.l2 - sError)) return false;
+  in.m = glm::cross(in.g, A);
+  in.gg = glm::dot(in.g, in.g);
+  const W r2l2 = W(radius) * W(radius) * in.l2;
+  in.c = glm::dot(in.m, in.m) - r2l2;
+  return in.c < -gamma<W>(32) * (in.gg * in.l2 + r2l2);
+}
+
+// The side's exit from inside, or infinity when it may be the surface the ray leaves (or the ray
+// runs along the axis).
+template <class T>
+WiderFloat<T> sideExit(const InsideCylinder<T>& in, const glm::vec<3, WiderFloat<T>>& n,
+                       WiderFloat<T> headingTolerance, T radius) {
+  using W = WiderFloat<T>;
+  const W a = glm::dot(n, n);
+  const W bHalf = -glm::dot(in.m, n);
+  const W nearBound = W(gamma<T>(32)) * (in.gg + W(radius) * W(radius)) * in.l2;
+  const bool heading = bHalf >= -headingTolerance;
+  if (!(a > W(0)) || (!heading && !(-in.c > nearBound))) return std::numeric_limits<W>::infinity();
+  const W root = std::sqrt(bHalf * bHalf - a * in.c);
+  return bHalf >= W(0) ? (bHalf + root) / a : in.c / (bHalf - root);
+}
+
+template <class T>
+CylinderHits<T> exitFromInside(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                               const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
+                               T tMin, T tMax) {
+  using W = WiderFloat<T>;
+  using V = glm::vec<3, W>;
+  constexpr W inf = std::numeric_limits<W>::infinity();
+  CylinderHits<T> result;
+  InsideCylinder<T> in;
+  if (!strictlyInside(o, base, top, radius, in)) return result;
+  const V dw(d), A = V(top) - V(base);
+  const W headingTolerance =
+      W(gamma<T>(8)) * glm::dot(glm::abs(V(o)) + glm::abs(V(base)), glm::abs(dw)) * in.l2;
+  const W tSide = sideExit(in, glm::cross(dw, A), headingTolerance, radius);
+  const W da = glm::dot(dw, A);
+  // the axial distance to the cap ahead, times |A|, and T's bound on it
+  const bool up = da > W(0);
+  const W ahead = up ? in.l2 - in.s : in.s;
+  const W aheadBound =
+      W(gamma<T>(16)) * norm1(V(o) - V(up ? top : base)) * std::sqrt(in.l2);
+  const W tCap = da != W(0) && ahead > aheadBound ? ahead / std::abs(da) : inf;
+  const W t = std::min(tSide, tCap);
+  const T tT = T(t);
+  if (!(t < inf) || !(tT > tMin && tT < tMax)) return result;
+  result.t[0] = tT;
+  result.part[0] = tSide <= tCap ? kCylinderSide : up ? kCylinderTopCap : kCylinderBaseCap;
+  result.count = 1;
+  return result;
+}
+
+}  // namespace cylinder_detail
+
+// Hits of o + t·d with the cylinder (cylinder_detail::intervalHits). Where that finds nothing for
+// a ray whose origin is strictly inside a capped cylinder, the ray's exit is found by
+// cylinder_detail::exitFromInside: a shadow ray leaving the inside nearly
+// tangentially to the side (its quadratic too ill-conditioned to decide) still meets the surface
+// it has to cross. An open tube is not closed, so it gets no such rescue; nor does
+// QuadraticForm::Naive, which stays the textbook formula, for comparison.
+template <class T>
+CylinderHits<T> intersectCylinder(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                  const glm::vec<3, T>& base, const glm::vec<3, T>& top, T radius,
+                                  bool caps, T tMin, T tMax,
+                                  QuadraticForm form = QuadraticForm::Stable) {
+  const CylinderHits<T> hits =
+      cylinder_detail::intervalHits(o, d, base, top, radius, caps, tMin, tMax, form);
+  if (hits.count > 0 || !caps || form == QuadraticForm::Naive) return hits;
+  return cylinder_detail::exitFromInside(o, d, base, top, radius, tMin, tMax);
 }
 
 // Outward unit normal at a point p on the cylinder: radial on the side, −ŵ on the base cap and +ŵ

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
@@ -17,6 +18,14 @@ constexpr T gamma(int n) {
   constexpr T u = std::numeric_limits<T>::epsilon() * T(0.5);
   return (T(n) * u) / (T(1) - T(n) * u);
 }
+
+// The next wider precision: double for float, long double for double. A test that must not err
+// (is this origin inside that closed surface?) is decided there, where the rounding of float
+// inputs is 2^29 times finer than the float work it checks.
+template <class T>
+using WiderFloat =
+    std::conditional_t<(std::numeric_limits<T>::digits < std::numeric_limits<double>::digits),
+                       double, long double>;
 
 // Exact float values in double, and double rounded to float: out of line so that GCC 12's SLP
 // vectoriser cannot drop a rounding to float that is widened back within one function.

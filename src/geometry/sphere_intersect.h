@@ -82,18 +82,13 @@ SphereRoots<T> intersectSphereNaive(const glm::vec<3, T>& o, const glm::vec<3, T
 
 }  // namespace sphere_detail
 
-// Roots of |o + t·d − c|² = r² with t in (tMin, tMax). By default by the cancellation-free form
-// of Ray Tracing Gems ch. 7: the discriminant from the closest-approach vector, one root from q,
-// the other from c/q. A root within its own error bound of 0 is rejected, so a ray spawned from
-// the sphere (origin offset by the hit's error bound) never re-hits it. QuadraticForm::Naive
-// solves the textbook quadratic instead (sphere_detail::intersectSphereNaive), with its own,
-// larger error bound.
+namespace sphere_detail {
+
+// QuadraticForm::Stable: the cancellation-free form of Ray Tracing Gems ch. 7, the discriminant
+// from the closest-approach vector, one root from q, the other from c/q.
 template <class T>
-SphereRoots<T> intersectSphere(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
-                               const glm::vec<3, T>& center, T radius, T tMin, T tMax,
-                               QuadraticForm form = QuadraticForm::Stable) {
-  if (form == QuadraticForm::Naive)
-    return sphere_detail::intersectSphereNaive(o, d, center, radius, tMin, tMax);
+SphereRoots<T> intersectSphereStable(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                                     const glm::vec<3, T>& center, T radius, T tMin, T tMax) {
   SphereRoots<T> result;
   const glm::vec<3, T> f = o - center;
   const T a = glm::dot(d, d);
@@ -117,6 +112,67 @@ SphereRoots<T> intersectSphere(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
     if (t > tMin && t > tError && t < tMax) result.t[result.count++] = t;
   }
   return result;
+}
+
+// The one crossing of a ray whose origin is strictly inside the sphere, or none when it lies
+// outside (tMin, tMax), the origin is not strictly inside, or the crossing may be the surface the
+// ray has just left. Decided in the wider precision W: f = o − centre, f·f, r² and c = f·f − r²
+// err by at most γ₆(f·f + r²) there (the stable form's bound, with W's unit roundoff), so
+// c < −γ₆(f·f + r²) proves the origin inside; an origin moved inside by offsetRayOrigin is inside
+// by at least an ULP of float, 2^29 times that bound. Inside, b'² − a·c (b' = −f·d) is a sum of
+// two non-negative terms, without the cancellation that rounds a(r² − |l|²) to nothing for a ray
+// within about √ε of the tangent plane. A ray heading into the sphere leaves it at the far root
+// (b' + √disc)/a, whose size owes nothing to c; "into" is b' ≥ −γ₈·Σ(|oᵢ| + |centreᵢ|)|dᵢ|, which
+// takes in the rays T cannot tell from tangent (the spawning side was chosen by a float normal
+// that differs from f's direction by T's rounding of the hit point). A ray heading out leaves at
+// the near root c/(b' − √disc), the origin's own distance from the surface: it is kept only where
+// the origin is inside by more than T's bound on c (γ₈(f·f + r²), the stable form's γ₆ and the
+// root's own roundings), as the stable form keeps it. Nearer than that, the origin may stand on
+// the surface a ray leaves outward, rounded inside (a fixed offset below one ULP does that).
+template <class T>
+SphereRoots<T> exitFromInside(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                              const glm::vec<3, T>& center, T radius, T tMin, T tMax) {
+  using W = WiderFloat<T>;
+  using V = glm::vec<3, W>;
+  SphereRoots<T> result;
+  const V f = V(o) - V(center);
+  const W ff = glm::dot(f, f), r2 = W(radius) * W(radius);
+  const W c = ff - r2;
+  if (!(c < -gamma<W>(6) * (ff + r2))) return result;
+  const V dw(d);
+  const W a = glm::dot(dw, dw);
+  if (!(a > W(0))) return result;
+  const W bHalf = -glm::dot(f, dw);
+  const bool heading = bHalf >= -W(gamma<T>(8)) * glm::dot(glm::abs(V(o)) + glm::abs(V(center)),
+                                                          glm::abs(dw));
+  if (!heading && !(-c > W(gamma<T>(8)) * (ff + r2))) return result;
+  const W root = std::sqrt(bHalf * bHalf - a * c);
+  const T t = T(bHalf >= W(0) ? (bHalf + root) / a : c / (bHalf - root));
+  if (t > tMin && t < tMax) result.t[result.count++] = t;
+  return result;
+}
+
+}  // namespace sphere_detail
+
+// Roots of |o + t·d − c|² = r² with t in (tMin, tMax). By default by the cancellation-free form
+// (sphere_detail::intersectSphereStable). A root within its own error bound of 0 is rejected, so
+// a ray spawned from the sphere (origin offset by the hit's error bound) never re-hits it. Where
+// that finds nothing for a ray whose origin is strictly inside, the ray's exit is found by
+// sphere_detail::exitFromInside: a shadow ray leaving the inside nearly tangentially (its
+// discriminant rounded away, or its far root rejected by the bound meant for the near one) still
+// meets the surface it has to cross. QuadraticForm::Naive solves the textbook quadratic instead
+// (sphere_detail::intersectSphereNaive), with its own, larger error bound, and no such rescue:
+// it stays the textbook formula, for comparison.
+template <class T>
+SphereRoots<T> intersectSphere(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
+                               const glm::vec<3, T>& center, T radius, T tMin, T tMax,
+                               QuadraticForm form = QuadraticForm::Stable) {
+  if (form == QuadraticForm::Naive)
+    return sphere_detail::intersectSphereNaive(o, d, center, radius, tMin, tMax);
+  const SphereRoots<T> roots =
+      sphere_detail::intersectSphereStable(o, d, center, radius, tMin, tMax);
+  if (roots.count > 0) return roots;
+  return sphere_detail::exitFromInside(o, d, center, radius, tMin, tMax);
 }
 
 }  // namespace rt

@@ -14,7 +14,7 @@ struct Options {
 };
 
 struct Result {
-  std::string caseId;     // "S1" … "S12"
+  std::string caseId;     // "S1" … "S13"
   std::string method;     // e.g. "watertight/float", "embree-robust", "stable"
   std::string parameter;  // e.g. "offset=1e4", "D/r=1e5"
   uint64_t failures = 0;

@@ -15,6 +15,7 @@ std::vector<Result> runScaleInvariance(const Options&);        // S12
 std::vector<Result> runDegenerateInput(const Options&);        // S8
 std::vector<Result> runAnalyticRadiance(const Options&);       // S10
 std::vector<Result> runBackendAgreement(const Options&);       // S11
+std::vector<Result> runClosedSurfaceExits(const Options&);     // S13
 
 const std::vector<Case>& allCases() {
   static const std::vector<Case> cases = {
@@ -30,6 +31,7 @@ const std::vector<Case>& allCases() {
       {"S10", "analytic radiance", runAnalyticRadiance},
       {"S11", "backend agreement", runBackendAgreement},
       {"S12", "scale invariance", runScaleInvariance},
+      {"S13", "closed surfaces left nearly tangentially", runClosedSurfaceExits},
   };
   return cases;
 }
