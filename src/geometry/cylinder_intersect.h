@@ -377,14 +377,11 @@ CylinderHits<T> intervalHits(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
 // an origin moved inside by offsetRayOrigin is inside by an ULP of float, far beyond these bounds.
 // The exit is the first crossing ahead of the side, |m + t·(d × A)|² = r²|A|² (its discriminant
 // b'² − a·c a sum of two non-negative terms inside), and of the cap planes, s + t·(d·A) = |A|² or
-// 0. As for the sphere (sphere_detail::exitFromInside), a side exit heading into the cylinder
-// (b' ≥ −γ₈·Σ(|oᵢ| + |baseᵢ|)|dᵢ|·|A|², within T's rounding of tangent or beyond) is the far root
-// (b' + √disc)/a, kept; one heading out is the near root c/(b' − √disc)
-// and a cap exit is the origin's axial distance from that cap over the speed: those are kept only
-// where the distance passes T's bound on it (γ₃₂(|g|² + r²) on the side's c, of the order of
-// cylinderQuadratic's; γ₁₆ times the 1-norm of o − that cap's centre for the cap, the slab's
-// γ₁₀ and its roundings), so that a ray from an origin on the surface is not given back the
-// surface it leaves.
+// 0. Only the side's far root is returned: a side exit heading into the cylinder
+// (b' ≥ −γ₈·Σ(|oᵢ| + |baseᵢ|)|dᵢ|·|A|², within T's rounding of tangent or beyond), (b' + √disc)/a,
+// when it comes before the cap plane ahead. A side exit heading out (the near root) and a cap exit
+// are the origin's own distance from a surface, which intervalHits decides, so that a ray from an
+// origin on the surface is not given back the surface it leaves.
 template <class T>
 struct InsideCylinder {
   glm::vec<3, WiderFloat<T>> g, m;
@@ -419,7 +416,8 @@ WiderFloat<T> sideExit(const InsideCylinder<T>& in, const glm::vec<3, WiderFloat
   const W bHalf = -glm::dot(in.m, n);
   const W nearBound = W(gamma<T>(32)) * (in.gg + W(radius) * W(radius)) * in.l2;
   const bool heading = bHalf >= -headingTolerance;
-  if (!(a > W(0)) || (!heading && !(-in.c > nearBound))) return std::numeric_limits<W>::infinity();
+  (void)nearBound;  // a ray heading out is left to intervalHits, which decides its near root
+  if (!(a > W(0)) || !heading) return std::numeric_limits<W>::infinity();
   const W root = std::sqrt(bHalf * bHalf - a * in.c);
   return bHalf >= W(0) ? (bHalf + root) / a : in.c / (bHalf - root);
 }
@@ -439,17 +437,17 @@ CylinderHits<T> exitFromInside(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
       W(gamma<T>(8)) * glm::dot(glm::abs(V(o)) + glm::abs(V(base)), glm::abs(dw)) * in.l2;
   const W tSide = sideExit(in, glm::cross(dw, A), headingTolerance, radius);
   const W da = glm::dot(dw, A);
-  // the axial distance to the cap ahead, times |A|, and T's bound on it
-  const bool up = da > W(0);
-  const W ahead = up ? in.l2 - in.s : in.s;
-  const W aheadBound =
-      W(gamma<T>(16)) * norm1(V(o) - V(up ? top : base)) * std::sqrt(in.l2);
-  const W tCap = da != W(0) && ahead > aheadBound ? ahead / std::abs(da) : inf;
-  const W t = std::min(tSide, tCap);
+  // the axial distance to the cap plane ahead, times |A|
+  const W ahead = da > W(0) ? in.l2 - in.s : in.s;
+  const W tCap = da != W(0) ? ahead / std::abs(da) : inf;
+  // Only the side's far root is rescued: a cap exit, like the side's near root, is the origin's
+  // own distance from a surface, which intervalHits decides.
+  if (!(tSide < tCap)) return result;
+  const W t = tSide;
   const T tT = T(t);
   if (!(t < inf) || !(tT > tMin && tT < tMax)) return result;
   result.t[0] = tT;
-  result.part[0] = tSide <= tCap ? kCylinderSide : up ? kCylinderTopCap : kCylinderBaseCap;
+  result.part[0] = kCylinderSide;
   result.count = 1;
   return result;
 }
