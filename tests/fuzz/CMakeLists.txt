@@ -43,6 +43,8 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/detail/gltf_lights_camera.cpp
   ${src}/input/mesh_validation.cpp
   ${src}/input/detail/json_reader.cpp
+  ${src}/input/detail/json_document_builder.cpp
+  ${src}/input/detail/json_fast_reader.cpp
   ${src}/input/detail/scene_values.cpp
   ${src}/input/detail/error_list.cpp
   ${src}/input/detail/model_framing.cpp
@@ -52,9 +54,11 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/detail/png_decoder.cpp
   ${src}/input/detail/jpeg_decoder.cpp
   ${src}/input/detail/texel_conversion.cpp
+  ${src}/input/texel_budget.cpp
   ${src}/scene/texture.cpp
   ${src}/scene/texture_sampling.cpp
   ${src}/scene/camera_frame.cpp
+  ${src}/scene/terminal_text.cpp
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
@@ -70,6 +74,8 @@ add_library(rt_fuzz_render STATIC
   ${src}/accel/coverage.cpp
   ${src}/output/image_output.cpp
   ${src}/output/image_compare.cpp
+  ${src}/output/output_target.cpp
+  ${src}/output/detail/temporary_file.cpp
   ${src}/render/camera.cpp
   ${src}/render/integrator.cpp
   ${src}/render/eye_light.cpp
@@ -79,7 +85,7 @@ add_library(rt_fuzz_render STATIC
   ${src}/render/exposure.cpp
   ${src}/render/process_clock.cpp)
 target_include_directories(rt_fuzz_render PUBLIC ${src}/scene ${src}/geometry ${src}/accel
-  ${src}/output ${src}/render PRIVATE ${src}/accel/detail)
+  ${src}/output ${src}/render PRIVATE ${src}/accel/detail ${src}/output/detail)
 target_link_libraries(rt_fuzz_render PUBLIC rt_flags rt_shaders glm::glm TBB::tbb
   PRIVATE embree OpenEXR::OpenEXR PNG::PNG)
 target_compile_options(rt_fuzz_render PRIVATE ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
@@ -87,7 +93,7 @@ set_source_files_properties(${src}/render/camera.cpp PROPERTIES COMPILE_OPTIONS 
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
 # constructor refers to it otherwise).
 target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
-  RT_OIIO_MODULE_NAME="librt_oiio_absent_in_fuzz_build.so")
+  RT_OIIO_MODULE_NAME="librt_oiio_absent_in_fuzz_build.so" RT_BUILD_ID="rt-fuzz")
 target_compile_options(rt_fuzz_loaders PUBLIC ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(rt_fuzz_loaders PUBLIC -fsanitize=address,undefined)
 set_source_files_properties(third_party_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")  # not our code
