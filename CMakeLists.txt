@@ -67,6 +67,8 @@ find_package(tinyobjloader REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+# RapidJSON (header-only) reads JSON scenes' well-formed text; its Debian config names no target.
+find_path(RAPIDJSON_INCLUDE_DIR rapidjson/reader.h REQUIRED)
 
 if(RT_FUZZ)
   add_subdirectory(shaders)

@@ -59,6 +59,7 @@ rt_stage(input UNITY
   DEPENDS scene
   PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
                PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
+target_include_directories(rt_input SYSTEM PRIVATE ${RAPIDJSON_INCLUDE_DIR})
 rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp make_intersector.cpp coverage.cpp
   DEPENDS geometry scene
   PUBLIC_LIBS TBB::tbb

@@ -198,6 +198,101 @@ TEST(JsonReader, ErrorsWithoutAPositionNameThePointer) {
             "scene.json: nesting deeper than 64 levels");
 }
 
+// ---- the texts RapidJSON reads otherwise than nlohmann, or not at all ----
+
+// Whatever nlohmann makes of `text`, parseJson makes of it: the same document, the same syntax
+// error at the same place, or the same overflow.
+void expectSameOutcome(const std::string& text) {
+  SCOPED_TRACE(::testing::PrintToString(text.size() < 200 ? text : text.substr(0, 200) + "..."));
+  try {
+    const Json expected = Json::parse(text);
+    expectSameDocument(parseJson(text, kSource), expected, "");
+  } catch (const Json::parse_error&) {
+    const std::string expected = nlohmannsMessage(text);
+    EXPECT_EQ(parseError(text).substr(0, expected.size()), expected);
+  } catch (const Json::out_of_range& e) {  // number overflow, as "<pointer>: <nlohmann's reason>"
+    const std::string what = e.what(), reason = what.substr(what.find("] ") + 2);
+    const std::string actual = parseError(text);
+    EXPECT_EQ(actual.substr(actual.size() - std::min(actual.size(), reason.size())), reason);
+  }
+}
+
+TEST(JsonReader, NumbersAtDoublesEdgesAsNlohmann) {
+  for (const std::string& number : std::vector<std::string>{"-0",
+                                                            "-0.0",
+                                                            "-0e0",
+                                                            "0e-999",
+                                                            "1e308",
+                                                            "1e309",
+                                                            "1e400",
+                                                            "-1e400",
+                                                            "0.001e310",
+                                                            "100e307",
+                                                            "1e-400",
+                                                            "4.9e-324",
+                                                            "2.4703282292062328e-324",
+                                                            "18446744073709551616",
+                                                            "-18446744073709551616",
+                                                            "18446744073709551616e0",
+                                                            "-9223372036854775808",
+                                                            "-9223372036854775809",
+                                                            "1" + std::string(308, '0'),
+                                                            "1" + std::string(309, '0'),
+                                                            "1" + std::string(400, '0') + "e-300",
+                                                            "0." + std::string(400, '0') + "1",
+                                                            "1." + std::string(400, '9')})
+    expectSameOutcome("{\"n\": [" + number + "]}");
+}
+
+TEST(JsonReader, SurrogatesAsNlohmann) {
+  for (const char* escapes : {R"(\ud800\udc00)", R"(\udbff\udfff)", R"(\udc00)", R"(\udfff)",
+                              R"(a\udc00b)", R"(\ud800)", R"(\ud800\ud800)", R"(\udc00\ud800)",
+                              R"(\ud800\n)", R"(\ud800\u0041)", R"(\ud7ff\ue000)"}) {
+    expectSameOutcome(std::string("[\"") + escapes + "\"]");
+    expectSameOutcome(std::string("{\"") + escapes + "\": 1}");
+  }
+}
+
+// Every lead byte of a multi-byte sequence with the second byte at each range's edge (or any
+// second byte before valid continuations), then ends of strings and third and fourth bytes at
+// their edges: RapidJSON's UTF-8 check refuses what nlohmann's lexer refuses.
+TEST(JsonReader, Utf8SequencesAsNlohmann) {
+  const unsigned char edges[] = {0x00, 0x22, 0x7F, 0x80, 0x8F, 0x90, 0x9F, 0xA0, 0xBF, 0xC0, 0xFF};
+  const unsigned char tails[] = {0x7F, 0x80, 0xBF, 0xC0};
+  for (int lead = 0x80; lead <= 0xFF; ++lead) {
+    const std::string open = "[\"" + std::string(1, char(lead));
+    for (int second = 0; second <= 0xFF; ++second)
+      expectSameOutcome(open + char(second) + "\x80\x80\"]");
+    for (const unsigned char second : edges) {
+      expectSameOutcome(open + char(second) + "\"]");
+      for (const unsigned char third : tails) {
+        expectSameOutcome(open + char(second) + char(third) + "\"]");
+        for (const unsigned char fourth : tails)
+          expectSameOutcome(open + char(second) + char(third) + char(fourth) + "\"]");
+      }
+    }
+  }
+}
+
+// A NUL byte outside a string ends the text for nlohmann as for RapidJSON; inside one it is an
+// error.
+TEST(JsonReader, NulBytesTrailingTextAndNestingAsNlohmann) {
+  using namespace std::string_literals;
+  for (const std::string& text :
+       {"[1]\0"s, "[1]\0[2]"s, "[1] \0 x"s, "\0[1]"s, "[1,\0 2]"s, "[\"a\0b\"]"s, "{\"a\0\": 1}"s,
+        "{\"a\": 1}\0"s, "\"\0"s, "[1] x"s, "{} {}"s, "1 2"s, "[1]]"s, "\"a\"\"b\""s, "[1] //"s,
+        "[1]\n\n  ,"s, "nulll"s, "[1] \xEF\xBB\xBF"s})
+    expectSameOutcome(text);
+  // Nesting far beyond the builder's limit, closed or not: the builder stops at the 65th level.
+  for (const std::string& open : {"["s, "{\"a\":"s, "[{\"a\":"s}) {
+    std::string deep;
+    for (int i = 0; i < 100000; ++i) deep += open;
+    EXPECT_EQ(parseError(deep), "scene.json: nesting deeper than 64 levels");
+  }
+  // A syntax error before the limit is nlohmann's.
+  expectSameOutcome(std::string(30, '[') + "x" + std::string(100000, '['));
+}
+
 // ---- whole scenes of 10^5 entries ----
 
 class LargeScene : public ::testing::Test {

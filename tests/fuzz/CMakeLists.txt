@@ -40,6 +40,8 @@ add_library(rt_fuzz_loaders STATIC
   ${src}/input/detail/gltf_lights_camera.cpp
   ${src}/input/mesh_validation.cpp
   ${src}/input/detail/json_reader.cpp
+  ${src}/input/detail/json_document_builder.cpp
+  ${src}/input/detail/json_fast_reader.cpp
   ${src}/input/detail/scene_values.cpp
   ${src}/input/detail/error_list.cpp
   ${src}/input/detail/model_framing.cpp
@@ -54,6 +56,7 @@ add_library(rt_fuzz_loaders STATIC
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
+target_include_directories(rt_fuzz_loaders SYSTEM PRIVATE ${RAPIDJSON_INCLUDE_DIR})
 target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json
   PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 # Images go to the loader's own callback: no stb_image (in every TU, as tinygltf's inline
