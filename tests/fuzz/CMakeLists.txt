@@ -62,6 +62,7 @@ add_library(rt_fuzz_loaders STATIC
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
+target_include_directories(rt_fuzz_loaders SYSTEM PRIVATE ${RAPIDJSON_INCLUDE_DIR})
 target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohmann_json::nlohmann_json
   PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS} rt_fuzz_render)
 
