@@ -98,6 +98,11 @@ target_compile_definitions(rt_fuzz_loaders PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLT
 target_compile_options(rt_fuzz_loaders PUBLIC ${RT_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(rt_fuzz_loaders PUBLIC -fsanitize=address,undefined)
 set_source_files_properties(third_party_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")  # not our code
+# RapidJSON 1.1.0's Stack::Reserve computes `null + n` before its first allocation (clang's
+# pointer-overflow check stops every parse there; GCC's does not flag it): that one check is off
+# in the one file that includes RapidJSON.
+set_source_files_properties(${src}/input/detail/json_fast_reader.cpp PROPERTIES COMPILE_OPTIONS
+  -fno-sanitize=pointer-overflow)
 
 foreach(kind json obj gltf)
   add_executable(fuzz_${kind} loader_fuzzer.cpp)
