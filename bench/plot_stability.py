@@ -60,11 +60,16 @@ def mrays(args):
     return statistics.median(values)
 
 
+# Embree's two traversals: S1 and S2 name the fast one "embree-default" (Embree's own default);
+# rt's default is the robust one.
+RT_DEFAULT = "embree-robust"
+
+
 def method_args(method):
     if method == "embree-default":
-        return []
+        return ["--embree-fast"]
     if method == "embree-robust":
-        return ["--embree-robust"]
+        return []
     test, precision = method.split("/")
     return ["--backend", "naive", "--tri-test", test, "--precision", precision]
 
@@ -86,7 +91,8 @@ def pareto(rows):
         y = failures / trials * 1e6 if failures else floor
         colour = "tab:red" if method.startswith("embree") else ("tab:green" if "double" in method else "tab:blue")
         ax.scatter([speed], [y], color=colour, marker="o" if failures else "v", s=50)
-        label = method if failures else f"{method}: 0 in {trials:,} (95% ≤ {wilson_upper(0, trials) * 1e6:.2g}/M)"
+        name = {"embree-default": "embree-fast (--embree-fast)", RT_DEFAULT: f"{RT_DEFAULT} (rt's default)"}.get(method, method)
+        label = name if failures else f"{name}: 0 in {trials:,} (95% ≤ {wilson_upper(0, trials) * 1e6:.2g}/M)"
         offset = (4, 3) if failures else (4, 6 + 11 * zeros)  # zero points share the floor: stack their labels
         zeros += 0 if failures else 1
         ax.annotate(label, (speed, y), fontsize=7, xytext=offset, textcoords="offset points",
@@ -103,6 +109,10 @@ def pareto(rows):
         cost = speeds["moller-trumbore/float"] / speeds["watertight/float"] - 1
         note = (f"watertight/float takes {cost * 100:+.0f}% render time against moller-trumbore/float\n"
                 f"(whole renders: triangle tests are one part of the time)")
+    if "embree-default" in speeds and RT_DEFAULT in speeds:
+        cost = speeds["embree-default"] / speeds[RT_DEFAULT] - 1
+        note += (f"\n" if note else "") + (f"rt's default {RT_DEFAULT} takes {cost * 100:+.0f}% render time "
+                                            f"against --embree-fast (embree-default)")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel(f"Mrays/s, whole render of {os.path.basename(SCENE)} at 160×120 (median of {REPS})")

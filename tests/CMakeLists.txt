@@ -79,6 +79,7 @@ add_subdirectory(fuzz)
 rt_test(packet_test)
 rt_test(embree_build_quality_test)
 rt_test(embree_device_test)
+rt_test(embree_ray_start_test)
 target_link_libraries(embree_device_test PRIVATE embree)  # traces through the backend's own RTCScene
 rt_test(docs_test)  # docs/cli.md and docs/scene-format.md against --help and the reader's keys
 

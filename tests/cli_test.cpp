@@ -694,13 +694,13 @@ TEST_F(Cli, EmbreeRobustClosesTheSharedEdge) {
   size_t onEdge = 0;
   for (const rt::Color& c : reference.pixels) onEdge += c.y == 1.0f;
   EXPECT_GT(onEdge, 3000u);  // the edge spans most of the row, and the reference closes it
-  const size_t leaks = differingPixels(render(""), reference);
+  const size_t leaks = differingPixels(render("--embree-fast"), reference);
   EXPECT_GT(leaks, 0u)
-      << "the default test closed the edge: this test no longer shows --embree-robust's effect";
+      << "the fast test closed the edge: this test no longer shows robust traversal's effect";
+  EXPECT_EQ(differingPixels(render(""), reference), 0u);  // robust, the default
   EXPECT_EQ(differingPixels(render("--embree-robust"), reference), 0u);
-  std::printf(
-      "shared edge: %zu of %zu pixels leak with Embree's default test, none with --embree-robust\n",
-      leaks, reference.pixels.size());
+  std::printf("shared edge: %zu of %zu pixels leak with --embree-fast, none by default\n", leaks,
+              reference.pixels.size());
 }
 
 // The Cornell box's corner lines, where the packet and single-ray kernels pick different walls
@@ -731,7 +731,8 @@ TEST_F(Cli, AFlagOfTheBackendNotChosenExitsTwoNamingBoth) {
                {"--precision double", "--precision"},
                {"--packets off --backend naive", "--packets"},
                {"--embree-quality low --backend naive", "--embree-quality"},
-               {"--embree-robust --backend naive", "--embree-robust"}};
+               {"--embree-robust --backend naive", "--embree-robust"},
+               {"--embree-fast --backend naive", "--embree-fast"}};
   for (const auto& c : cases) {
     const Result r =
         run("render " + scene.string() + " -q -o " + (dir_ / "x.png").string() + " " + c.options);
@@ -750,6 +751,15 @@ TEST_F(Cli, AFlagOfTheBackendNotChosenExitsTwoNamingBoth) {
                 " --packets off --embree-quality low --embree-robust")
                 .status,
             0);
+  EXPECT_EQ(run("render " + scene.string() + " -q -o " + (dir_ / "f.png").string() +
+                " --embree-quality high --embree-fast")
+                .status,
+            0);
+  // Robust and fast at once is a contradiction, refused.
+  const Result both = run("render " + scene.string() + " -q -o " + (dir_ / "b.png").string() +
+                          " --embree-fast --embree-robust");
+  EXPECT_EQ(both.status, 2) << both.err;
+  EXPECT_FALSE(fs::exists(dir_ / "b.png"));
 }
 
 TEST_F(Cli, RenderHelpNamesEveryEnumeratedValue) {

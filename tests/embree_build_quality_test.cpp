@@ -63,7 +63,7 @@ rt::Scene meshScene() {
 
 rt::Framebuffer renderWith(const rt::Scene& scene, rt::BuildQuality quality,
                            uint64_t* bytes = nullptr) {
-  const rt::EmbreeIntersector embree(scene, rt::EmbreeOptions{.quality = quality});
+  const rt::EmbreeIntersector embree(scene, rt::EmbreeOptions{.quality = quality, .robust = false});
   if (bytes) *bytes = embree.memoryBytes();
   return rt::render(scene, embree).image;
 }

@@ -272,7 +272,8 @@ TEST(Packets, EyeLightShadesCameraHitsOnly) {
   const rt::SurfaceInteraction si = rt::surfaceInteraction(s, ray, hit);
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
   const Color want = s.materials[si.material].diffuse * cosine;
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(16, 12)[c], want[c], 1e-6f * want[c] + 1e-7f);
+  // Embree's hit normal (robust traversal's, the default) against the double rebuild: a few ULP.
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.image.at(16, 12)[c], want[c], 4e-6f * want[c] + 1e-7f);
 }
 
 // The backend's hits with the triangle normal dropped: --eye-light then rebuilds it from the scene.
@@ -325,8 +326,9 @@ TEST(Packets, EyeLightFromTheHitNormalMatchesTheSceneNormal) {
       "eye-light, hit normal against scene normal: %zu triangle pixels, worst relative difference "
       "%.3g\n",
       withNormal, worst);
-  // Embree's float cross product against the double one of the same float vertices: a few ULP.
-  EXPECT_LE(worst, 1e-5f);
+  // Embree's float cross product against the double one of the same float vertices: a few ULP
+  // (1.04e-5 at most here in robust traversal, the default; below 1e-5 in the fast one).
+  EXPECT_LE(worst, 2e-5f);
 
   // Vertex colours vary k_d per hit: the fast path must step aside for them.
   for (rt::TriangleMesh& m : s.meshes) {

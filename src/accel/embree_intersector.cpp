@@ -211,11 +211,20 @@ RTCBuildQuality toEmbree(BuildQuality q) {
   return RTC_BUILD_QUALITY_MEDIUM;  // not reached: the switch names every quality
 }
 
-void initRay(RTCRay& r, const Ray& ray) {
+// The ray's tnear for Embree. The fast traversal's triangle test (Moeller) keeps t > tnear, the
+// robust one's (Pluecker) t >= tnear: with tnear = 0 it keeps the t = 0 (and -0) hit of a ray
+// spawned exactly on an axis-aligned triangle's plane, where the offset is zero because the point
+// is exact (float_error.h), and such rays hit the face they leave (the Triangle, SimpleMeshes and
+// TwoSidedPlane glTF samples rendered blank). The smallest normal float rejects exactly t = 0 in
+// the robust test, and survives the renderer's denormals-are-zero mode; no spawned ray's first
+// true hit is that close.
+float embreeTNear(bool robust) { return robust ? std::numeric_limits<float>::min() : 0.0f; }
+
+void initRay(RTCRay& r, const Ray& ray, float tNear) {
   r.org_x = ray.origin.x;
   r.org_y = ray.origin.y;
   r.org_z = ray.origin.z;
-  r.tnear = 0.0f;
+  r.tnear = tNear;
   r.dir_x = ray.direction.x;
   r.dir_y = ray.direction.y;
   r.dir_z = ray.direction.z;
@@ -229,11 +238,11 @@ void initRay(RTCRay& r, const Ray& ray) {
 constexpr size_t kPacket = 16;
 
 // Lane i of a 16-wide packet from `ray`, with the lane as its id.
-void setLane(RTCRay16& r, size_t i, const Ray& ray) {
+void setLane(RTCRay16& r, size_t i, const Ray& ray, float tNear) {
   r.org_x[i] = ray.origin.x;
   r.org_y[i] = ray.origin.y;
   r.org_z[i] = ray.origin.z;
-  r.tnear[i] = 0.0f;
+  r.tnear[i] = tNear;
   r.dir_x[i] = ray.direction.x;
   r.dir_y[i] = ray.direction.y;
   r.dir_z[i] = ray.direction.z;
@@ -246,7 +255,7 @@ void setLane(RTCRay16& r, size_t i, const Ray& ray) {
 
 // An unused lane: valid = 0 keeps Embree off it; its fields are still finite.
 void clearLane(RTCRay16& r, size_t i) {
-  setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+  setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f}, 0.0f);
 }
 
 }  // namespace
@@ -265,9 +274,10 @@ struct EmbreeIntersector::Impl {
   int64_t bytesAfterBuild = 0;
   uint64_t storedTriangles = 0;
   bool packets = true;
+  float tNear = 0.0f;  // every traced ray's (embreeTNear)
 
   Impl(const Scene& s, const EmbreeOptions& options, const QuadraticForms& quadratics)
-      : scene(s), forms(quadratics), packets(options.packets) {
+      : scene(s), forms(quadratics), packets(options.packets), tNear(embreeTNear(options.robust)) {
     const std::string config =
         (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") +
         "verbose=0";
@@ -470,7 +480,7 @@ struct EmbreeIntersector::Impl {
     for (size_t i = 0; i < kPacket; ++i) {
       valid[i] = i < n ? -1 : 0;
       if (i < n)
-        setLane(rh.ray, i, rays[i]);
+        setLane(rh.ray, i, rays[i], tNear);
       else
         clearLane(rh.ray, i);
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
@@ -507,7 +517,7 @@ struct EmbreeIntersector::Impl {
       valid[i] = i < n && !planesBlock(scene, rays[i], crossings[i]) ? -1 : 0;
       any |= valid[i] != 0;
       if (valid[i])
-        setLane(r, i, rays[i]);
+        setLane(r, i, rays[i], tNear);
       else
         clearLane(r, i);
     }
@@ -526,7 +536,7 @@ struct EmbreeIntersector::Impl {
     rtcInitIntersectContext(&context);
     context.flags = flags;
     RTCRayHit rh;
-    initRay(rh.ray, ray);
+    initRay(rh.ray, ray, tNear);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtcScene, &context, &rh);
@@ -586,7 +596,7 @@ Color EmbreeIntersector::transmittance(const Ray& ray) const {
   rtcInitIntersectContext(&context.base);
   context.crossings = &crossings;
   RTCRay r;
-  initRay(r, ray);
+  initRay(r, ray, impl_->tNear);
   rtcOccluded1(impl_->rtcScene, &context.base, &r);
   if (r.tfar == -kInfinity) return Color(0.0f);
   return crossings.product();

@@ -15,7 +15,9 @@ inline constexpr EnumName<BuildQuality> kBuildQualityNames[] = {
 
 struct EmbreeOptions {
   BuildQuality quality = BuildQuality::Medium;  // medium is deterministic on several threads
-  bool robust = false;                          // RTC_SCENE_FLAG_ROBUST
+  // RTC_SCENE_FLAG_ROBUST: no leak through shared edges in any vertex layout (stability case S1),
+  // for about 0-3% of a whole render on the benchmark scenes; false is Embree's faster default.
+  bool robust = true;
   // Coherent batches (camera rays, their shadow rays) go as 16-wide packets (rtcIntersect16,
   // rtcOccluded16); off, every ray is traced alone (rtcIntersect1, rtcOccluded1).
   bool packets = true;

@@ -265,9 +265,15 @@ void CommandLine::addBackendOptions() {
   naiveOnly(addEnum(app, "--precision", b.naive.precision, kPrecisionNames,
                     "Naive backend's arithmetic"));
   embreeOnly(addEnum(app, "--embree-quality", b.embree.quality, kBuildQualityNames,
-                     "Embree BVH build quality (high is not applied with --embree-robust)"));
-  embreeOnly(app.add_flag("--embree-robust", b.embree.robust,
-                          "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST)"));
+                     "Embree BVH build quality (high is applied only with --embree-fast)"));
+  CLI::Option* robust = app.add_flag("--embree-robust", b.embree.robust,
+                                     "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST), the default");
+  CLI::Option* fast = app.add_flag_callback(
+      "--embree-fast", [&b] { b.embree.robust = false; },
+      "Embree's fast traversal instead, which can leak through shared mesh edges");
+  fast->excludes(robust);
+  embreeOnly(robust);
+  embreeOnly(fast);
   embreeOnly(addEnum(app, "--packets", b.embree.packets, kOnOffNames,
                      "Embree: trace camera rays and their shadow rays as 16-wide packets (on) or "
                      "one by one (off)"));
