@@ -393,15 +393,30 @@ TEST(GltfErrors, NegativeOrZeroSizesAndOffsetsAreLocated) {
     const char* path;
     const char* reason;
   } cases[] = {
-      {"accessor_offset", {"accessors", "0", "byteOffset"}, -4, "accessors[0].byteOffset",
+      {"accessor_offset",
+       {"accessors", "0", "byteOffset"},
+       -4,
+       "accessors[0].byteOffset",
        "-4 must be an integer of at least 0"},
-      {"accessor_count", {"accessors", "0", "count"}, -3, "accessors[0].count",
+      {"accessor_count",
+       {"accessors", "0", "count"},
+       -3,
+       "accessors[0].count",
        "-3 must be an integer of at least 1"},
-      {"view_offset", {"bufferViews", "0", "byteOffset"}, -4, "bufferViews[0].byteOffset",
+      {"view_offset",
+       {"bufferViews", "0", "byteOffset"},
+       -4,
+       "bufferViews[0].byteOffset",
        "-4 must be an integer of at least 0"},
-      {"view_length", {"bufferViews", "0", "byteLength"}, -36, "bufferViews[0].byteLength",
+      {"view_length",
+       {"bufferViews", "0", "byteLength"},
+       -36,
+       "bufferViews[0].byteLength",
        "-36 must be an integer of at least 1"},
-      {"view_stride", {"bufferViews", "0", "byteStride"}, -12, "bufferViews[0].byteStride",
+      {"view_stride",
+       {"bufferViews", "0", "byteStride"},
+       -12,
+       "bufferViews[0].byteStride",
        "-12 must be an integer of at least 0"},
   };
   for (const auto& k : cases) {
@@ -425,6 +440,11 @@ TEST(GltfErrors, NumbersBeyondWhatTheyAreReadAsAreLocated) {
   view.doc["accessors"][0]["bufferView"] = uint64_t(1) << 40;
   expectError(view, "view_index_2p40", "accessors[0].bufferView",
               "1099511627776 does not fit the 32-bit integer it is read as");
+  // 2^63 and more do not convert to int64: shown as the double they are
+  Builder huge = triangle();
+  huge.doc["bufferViews"][0]["buffer"] = uint64_t(1) << 63;
+  expectError(huge, "view_buffer_2p63", "bufferViews[0].buffer",
+              "9223372036854775808.000000 does not fit the 32-bit integer it is read as");
   // extras are the file's own: not checked
   Builder extras = triangle();
   extras.doc["accessors"][0]["extras"] = {{"bufferView", uint64_t(1) << 40}, {"count", -1}};

@@ -18,6 +18,12 @@ namespace {
 
 using SaxJson = nlohmann::json;
 
+// A number as a message shows it: an integer in int64's range as one (2^63 and beyond would not
+// convert), anything else as a double.
+std::string checkedNumberText(double v, bool integral) {
+  return integral && v > -0x1p63 && v < 0x1p63 ? std::to_string(int64_t(v)) : std::to_string(v);
+}
+
 // Where a number sits, and the least value the spec allows there; none: not checked.
 std::optional<double> minimumAt(const std::vector<std::string>& p) {
   const size_t n = p.size();
@@ -42,13 +48,37 @@ std::optional<double> minimumAt(const std::vector<std::string>& p) {
 
 // Keys whose values tinygltf reads into an int (indices, enums, small counts): a larger value
 // would wrap, and bufferView 2^40 would become bufferView 0.
-const std::set<std::string, std::less<>> kIntKeys = {
-    "buffer",   "bufferView", "camera",    "children",    "componentType", "count",
-    "height",   "index",      "indices",   "input",       "inverseBindMatrices",
-    "joints",   "magFilter",  "material",  "mesh",        "minFilter",     "mode",
-    "node",     "nodes",      "output",    "sampler",     "scene",         "skeleton",
-    "skin",     "source",     "target",    "texCoord",    "width",         "wrapR",
-    "wrapS",    "wrapT"};
+const std::set<std::string, std::less<>> kIntKeys = {"buffer",
+                                                     "bufferView",
+                                                     "camera",
+                                                     "children",
+                                                     "componentType",
+                                                     "count",
+                                                     "height",
+                                                     "index",
+                                                     "indices",
+                                                     "input",
+                                                     "inverseBindMatrices",
+                                                     "joints",
+                                                     "magFilter",
+                                                     "material",
+                                                     "mesh",
+                                                     "minFilter",
+                                                     "mode",
+                                                     "node",
+                                                     "nodes",
+                                                     "output",
+                                                     "sampler",
+                                                     "scene",
+                                                     "skeleton",
+                                                     "skin",
+                                                     "source",
+                                                     "target",
+                                                     "texCoord",
+                                                     "width",
+                                                     "wrapR",
+                                                     "wrapS",
+                                                     "wrapT"};
 
 // Whether the number at p is one tinygltf reads as an int: a value of an int key (or an element of
 // its array), or a primitive's attribute, outside extras and extensions; accessors[i].count is
@@ -161,8 +191,7 @@ class GltfJsonChecker : public nlohmann::json_sax<SaxJson> {
   bool number(double v, bool negative, bool integral) {
     const std::vector<std::string> p = path();
     if (const std::optional<double> least = minimumAt(p)) {
-      const std::string shown = integral && std::abs(v) < 1e19 ? std::to_string(int64_t(v))
-                                                               : std::to_string(v);
+      const std::string shown = checkedNumberText(v, integral);
       if (negative || !integral || v < *least)
         fail(p, shown + " must be an integer of at least " + std::to_string(int(*least)));
       if (p[0] == "buffers") {
@@ -173,8 +202,7 @@ class GltfJsonChecker : public nlohmann::json_sax<SaxJson> {
       }
     }
     if (std::abs(v) > 2147483647.0 && readAsInt(p, indexTokens()))
-      fail(p, (integral && std::abs(v) < 1e19 ? std::to_string(int64_t(v)) : std::to_string(v)) +
-                  " does not fit the 32-bit integer it is read as");
+      fail(p, checkedNumberText(v, integral) + " does not fit the 32-bit integer it is read as");
     return scalar();
   }
 
