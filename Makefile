@@ -254,9 +254,10 @@ test-asan: deps
 
 # ThreadSanitizer (GCC): rt and its image module built with -fsanitize=thread in $(TSAN_BUILD), then
 # the renders whose threads share data, with 4 threads: the default scene, a textured glTF,
-# adaptive antialiasing and AOVs. Debian's TBB and Embree are not instrumented; TBB's headers
-# detect TSan by themselves (__TBB_USE_THREAD_SANITIZER), and tests/tsan.supp names the handover
-# inside TBB's library that TSan cannot see. Any report fails the target. Not part of ctest.
+# adaptive antialiasing and AOVs. Debian's TBB and Embree are not instrumented: TSan cannot see
+# TBB hand a task from the main thread to a worker, and reports each such pair.
+# tests/tsan_reports.py counts those and fails the target on any report between two workers.
+# Not part of ctest.
 TSAN_BUILD ?= build-tsan
 TSAN_FLAGS := -q --threads 4 --width 160 --height 120
 .PHONY: tsan
@@ -265,11 +266,13 @@ tsan: deps
 	  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRT_TSAN=ON -DBUILD_TESTING=OFF
 	cmake --build $(TSAN_BUILD) -j $(JOBS) --target rt rt_oiio
 	mkdir -p $(TSAN_BUILD)/out
-	@set -e; export TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp halt_on_error=0 exitcode=66 history_size=4"; \
+	rm -f $(TSAN_BUILD)/out/tsan.*
+	@set -e; export TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp log_path=$(CURDIR)/$(TSAN_BUILD)/out/tsan exitcode=0 history_size=4"; \
 	for args in "scenes/whitted.json -o $(TSAN_BUILD)/out/whitted.png" \
 	    "scenes/models/box-textured/BoxTextured.glb -o $(TSAN_BUILD)/out/box.png" \
 	    "scenes/whitted.json --aa adaptive -o $(TSAN_BUILD)/out/adaptive.png" \
 	    "scenes/whitted.json --aov z,n,albedo,id -o $(TSAN_BUILD)/out/aov.exr"; do \
 	  echo "tsan: rt render $$args"; \
 	  $(TSAN_BUILD)/rt render $$args $(TSAN_FLAGS) > /dev/null; \
-	done; echo "tsan: no report"
+	done
+	python3 tests/tsan_reports.py $(TSAN_BUILD)/out/tsan.* /dev/null
