@@ -162,8 +162,8 @@ bool shadowReHitsItsTriangle(const Scene& scene, const EmbreeIntersector& embree
     Ray shadow;
     if (point) {
       if (point->position == si.p) continue;
-      shadow = spawnRayTo(si, glm::normalize(point->position - si.p), point->position,
-                          scene.render);
+      shadow =
+          spawnRayTo(si, glm::normalize(point->position - si.p), point->position, scene.render);
     } else {
       shadow = spawnRay(si, -directional->direction, scene.render);
     }
@@ -239,7 +239,8 @@ TEST_P(GltfSampleBackends, EmbreeMatchesTheNaiveReference) {
       else
         ++differing;
     }
-  EXPECT_LE(differing, 3) << GetParam() << "; ties:" << ties << "; self-shadowed:" << selfShadowedAt;
+  EXPECT_LE(differing, 3) << GetParam() << "; ties:" << ties
+                          << "; self-shadowed:" << selfShadowedAt;
   // Pixels Embree darkens by a shadow ray re-hitting the triangle it leaves (see
   // shadowReHitsItsTriangle) are listed and bounded apart. Measured: only NormalTangentMirrorTest
   // has any, 4 in robust traversal and 1 with fast, all lit in the naive reference (float and
@@ -1017,4 +1018,3 @@ TEST(GltfLoader, JsonSceneLoadsGltfDirectlyAndAsAMeshObject) {
 }
 
 }  // namespace
-

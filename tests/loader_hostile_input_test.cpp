@@ -599,8 +599,9 @@ TEST(HostileGltf, UnbackedTranslationsOfTwoToTheTwentyAreRefusedByTheRenderer) {
   for (int ch; (ch = std::fgetc(pipe)) != EOF;) text += char(ch);
   const int status = pclose(pipe);
   EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 2) << status << ": " << text;
-  EXPECT_CONTAINS(text, "instances-2e20-unbacked.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: "
-                        "1048576 mesh placements, over the budget of 1000000");
+  EXPECT_CONTAINS(text,
+                  "instances-2e20-unbacked.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: "
+                  "1048576 mesh placements, over the budget of 1000000");
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 

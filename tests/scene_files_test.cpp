@@ -234,8 +234,8 @@ TEST_P(SceneFilesTest, UrisWithASchemeAreRefusedAbsoluteOnesUnlessAllowed) {
 // Through the command line: exit status 2, the message naming the glTF path and the uri.
 TEST_P(SceneFilesTest, RenderRefusesAnExternalUriWithStatusTwo) {
   const fs::path corpus = fs::path(RT_SOURCE_DIR) / "tests/fuzz/corpus/gltf";
-  for (const char* name : {"uri-file-scheme.gltf", "uri-http.gltf", "uri-absolute.gltf",
-                           "uri-nul.gltf"}) {
+  for (const char* name :
+       {"uri-file-scheme.gltf", "uri-http.gltf", "uri-absolute.gltf", "uri-nul.gltf"}) {
     const fs::path log = dir_ / "log.txt";
     const std::string command = std::string(RT_BINARY) + " render " + (corpus / name).string() +
                                 " --quiet --width 4 --height 4 -o " + (dir_ / "o.png").string() +
@@ -253,7 +253,8 @@ TEST_P(SceneFilesTest, RenderRefusesAnExternalUriWithStatusTwo) {
 
 // Control characters in a name reach the message escaped.
 TEST_P(SceneFilesTest, NamesInMessagesAreEscaped) {
-  const std::string message = error(write(dir_ / "a.gltf", bufferGltf({"\x1b]0;x\x07.bin"}).dump()));
+  const std::string message =
+      error(write(dir_ / "a.gltf", bufferGltf({"\x1b]0;x\x07.bin"}).dump()));
   EXPECT_CONTAINS(message, "buffers[0].uri \"\\e]0;x\\a.bin\"");
   EXPECT_EQ(message.find('\x1b'), std::string::npos);
 }

@@ -1,7 +1,7 @@
 // The analytic stability cases (S5 far spheres, S6 far cylinders, S7 grazing rays and needles, S9
-// Fresnel and TIR, S13 closed surfaces left nearly tangentially) in their quick form: the default methods pass their bars, and the known-weak
-// methods are seen to fail (a Wilson lower bound above 0), so each check proves it can see what it
-// looks for.
+// Fresnel and TIR, S13 closed surfaces left nearly tangentially) in their quick form: the default
+// methods pass their bars, and the known-weak methods are seen to fail (a Wilson lower bound above
+// 0), so each check proves it can see what it looks for.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -241,9 +241,9 @@ TEST(StabilityAnalytic, StableQuadricsFindEveryExitAndNoSelfHit) {
     EXPECT_GT(r.trials, 0u) << describe(r);
     // The capped cylinder still misses a few exits of rays within 1e-5 of tangent that head out
     // of the axis's reach (the side's near root is left to the interval logic): at most 0.2%.
-    const bool nearTangentCylinder = r.method.find("/capped") != std::string::npos &&
-                                     (r.parameter == "inside sin=1e-6" ||
-                                      r.parameter == "inside sin=1e-7");
+    const bool nearTangentCylinder =
+        r.method.find("/capped") != std::string::npos &&
+        (r.parameter == "inside sin=1e-6" || r.parameter == "inside sin=1e-7");
     if (nearTangentCylinder)
       EXPECT_LE(r.failures * 500, r.trials) << describe(r);
     else

@@ -53,8 +53,7 @@ struct ShadowContext {
   ShadowAccumulator* crossings;
 };
 
-// Embree reports errors through this callback; we keep the first message and throw it from our
-// own code after the call returns, never through Embree's frames.
+// Embree's error callback keeps the first message, thrown by our code after the call returns.
 struct DeviceErrors {
   std::string first;
 };
@@ -211,13 +210,9 @@ RTCBuildQuality toEmbree(BuildQuality q) {
   return RTC_BUILD_QUALITY_MEDIUM;  // not reached: the switch names every quality
 }
 
-// The ray's tnear for Embree. The fast traversal's triangle test (Moeller) keeps t > tnear, the
-// robust one's (Pluecker) t >= tnear: with tnear = 0 it keeps the t = 0 (and -0) hit of a ray
-// spawned exactly on an axis-aligned triangle's plane, where the offset is zero because the point
-// is exact (float_error.h), and such rays hit the face they leave (the Triangle, SimpleMeshes and
-// TwoSidedPlane glTF samples rendered blank). The smallest normal float rejects exactly t = 0 in
-// the robust test, and survives the renderer's denormals-are-zero mode; no spawned ray's first
-// true hit is that close.
+// tnear for Embree: its robust triangle test keeps t >= tnear (the fast one t > tnear), so a ray
+// spawned exactly on an axis-aligned triangle (zero offset: the point is exact) would hit it at
+// t = 0. The smallest normal float rejects that and survives denormals-are-zero.
 float embreeTNear(bool robust) { return robust ? std::numeric_limits<float>::min() : 0.0f; }
 
 void initRay(RTCRay& r, const Ray& ray, float tNear) {

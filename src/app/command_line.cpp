@@ -266,8 +266,9 @@ void CommandLine::addBackendOptions() {
                     "Naive backend's arithmetic"));
   embreeOnly(addEnum(app, "--embree-quality", b.embree.quality, kBuildQualityNames,
                      "Embree BVH build quality (high is applied only with --embree-fast)"));
-  CLI::Option* robust = app.add_flag("--embree-robust", b.embree.robust,
-                                     "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST), the default");
+  CLI::Option* robust =
+      app.add_flag("--embree-robust", b.embree.robust,
+                   "Embree's robust traversal (RTC_SCENE_FLAG_ROBUST), the default");
   CLI::Option* fast = app.add_flag_callback(
       "--embree-fast", [&b] { b.embree.robust = false; },
       "Embree's fast traversal instead, which can leak through shared mesh edges");

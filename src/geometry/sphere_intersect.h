@@ -143,8 +143,8 @@ SphereRoots<T> exitFromInside(const glm::vec<3, T>& o, const glm::vec<3, T>& d,
   const W a = glm::dot(dw, dw);
   if (!(a > W(0))) return result;
   const W bHalf = -glm::dot(f, dw);
-  const bool heading = bHalf >= -W(gamma<T>(8)) * glm::dot(glm::abs(V(o)) + glm::abs(V(center)),
-                                                          glm::abs(dw));
+  const bool heading =
+      bHalf >= -W(gamma<T>(8)) * glm::dot(glm::abs(V(o)) + glm::abs(V(center)), glm::abs(dw));
   if (!heading && !(-c > W(gamma<T>(8)) * (ff + r2))) return result;
   const W root = std::sqrt(bHalf * bHalf - a * c);
   const T t = T(bHalf >= W(0) ? (bHalf + root) / a : c / (bHalf - root));

@@ -331,8 +331,7 @@ bool SceneFiles::readInto(const fs::path& folder, const std::string& name,
   ClosingFd fd{open(folder, name, st, failure, reason)};
   if (fd.fd < 0) return false;
   failure = ReadFailure::Other;
-  if (!charge(uint64_t(st.st_size), reason) ||
-      !readOpened(fd.fd, size_t(st.st_size), out, reason))
+  if (!charge(uint64_t(st.st_size), reason) || !readOpened(fd.fd, size_t(st.st_size), out, reason))
     return false;
   ++filesRead_;
   failure = ReadFailure::None;

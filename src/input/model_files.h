@@ -15,9 +15,9 @@
 #include <utility>
 #include <vector>
 
-#include "texel_budget.h"
 #include "scene.h"
 #include "terminal_text.h"  // printable(), for names in messages
+#include "texel_budget.h"
 
 namespace rt {
 
@@ -110,7 +110,6 @@ class SceneFiles {
   uint64_t counted_ = 0;
   size_t filesRead_ = 0;
 };
-
 
 // What a scene file is, by its extension (in any case): .json or none, a JSON scene; .gltf and
 // .glb, glTF 2.0; .obj, Wavefront OBJ.

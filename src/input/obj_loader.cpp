@@ -105,9 +105,9 @@ std::vector<LargeFace> scanFaceLines(std::string_view text, const std::string& n
     size_t i = at;
     while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;
     if (!(i + 1 < end && text[i] == 'f' && (text[i + 1] == ' ' || text[i + 1] == '\t'))) continue;
-    end = size_t(std::find(text.begin() + std::ptrdiff_t(i), text.begin() + std::ptrdiff_t(end),
-                           '\0') -
-                 text.begin());
+    end = size_t(
+        std::find(text.begin() + std::ptrdiff_t(i), text.begin() + std::ptrdiff_t(end), '\0') -
+        text.begin());
     size_t vertices = 0;
     for (i += 1; i < end;) {
       while (i < end && (text[i] == ' ' || text[i] == '\t')) ++i;

@@ -11,10 +11,10 @@
 namespace rt {
 
 // Reads every shape of `file` into one mesh named after the path, triangulating polygons
-// (quads along the shorter diagonal, larger polygons as fans, faces of any size). Every vertex index is checked:
-// one out of range throws InputError naming the file, the shape and the 1-based face number.
-// A missing or unreadable file throws InputError naming it. Degenerate triangles are kept:
-// removeInvalidTriangles (mesh_validation.h) drops them.
+// (quads along the shorter diagonal, larger polygons as fans, faces of any size). Every vertex
+// index is checked: one out of range throws InputError naming the file, the shape and the 1-based
+// face number. A missing or unreadable file throws InputError naming it. Degenerate triangles are
+// kept: removeInvalidTriangles (mesh_validation.h) drops them.
 TriangleMesh loadObj(const std::filesystem::path& file, std::vector<std::string>& warnings);
 
 // As loadObj, from a file's bytes already read (changed in place: `vw` lines become comments);

@@ -346,10 +346,9 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   Scene sub;
   try {
     // placed in our world, in double
-    sub = loadGltf(path, warnings,
-                   {.files = access,
-                    .root = transform.worldFromObject(),
-                    .placements = &gltfPlacements});
+    sub = loadGltf(
+        path, warnings,
+        {.files = access, .root = transform.worldFromObject(), .placements = &gltfPlacements});
   } catch (const InputError& e) {
     file.fail(e.what());
   }

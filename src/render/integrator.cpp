@@ -55,10 +55,9 @@ Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
                                         RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
-  const Color radiance =
-      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f),
-                             cameraRayShare(scene_), counters)
-                  : scene_.render.background;
+  const Color radiance = hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f),
+                                                cameraRayShare(scene_), counters)
+                                     : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
@@ -326,9 +325,9 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
   const bool reflects = wanted(weights.reflect);
   const bool refracts = refracted && wanted(weights.transmit);
   if (!reflects && !refracts) return;
-  const ChildShares shares = splitRayBudget(
-      remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
-      refracts ? budgetSplitWeight(weights.transmit) : 0);
+  const ChildShares shares =
+      splitRayBudget(remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
+                     refracts ? budgetSplitWeight(weights.transmit) : 0);
   auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t childShare,
                    uint64_t& kindCounter, RayRecord::Kind kind) {
     const Color childWeight = pathWeight * weight;
@@ -342,8 +341,8 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
                                 childWeight, childShare, counters);
   };
   if (reflects)
-    spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect,
-          shares.reflected, counters.reflection, RayRecord::Kind::Reflection);
+    spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect, shares.reflected,
+          counters.reflection, RayRecord::Kind::Reflection);
   if (refracts)
     spawn(*refracted, weights.transmit, shares.refracted, counters.refraction,
           RayRecord::Kind::Refraction);

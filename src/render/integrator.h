@@ -8,8 +8,8 @@
 
 #include "camera_shader.h"
 #include "intersector.h"
-#include "refraction.h"
 #include "ray_counters.h"
+#include "refraction.h"
 #include "scene.h"
 
 namespace rt {

@@ -143,7 +143,7 @@ struct WhittedSettings {
   int maxDepth = 8;
   float minWeight = 0.001f;
   int rayBudget = kDefaultRayBudget;  // per camera ray; raised to 1 + the number of lights
-  Color ambient{0.0f};  // I_a
+  Color ambient{0.0f};                // I_a
   Color background{0.0f};
   SpecularModel specularModel = SpecularModel::Phong;
   RayOffset rayOffset = RayOffset::ErrorBound;

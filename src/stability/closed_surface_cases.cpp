@@ -117,11 +117,10 @@ void tallyMethods(const ShadowTrial& trial, ClosedTally* tally, Intersect&& inte
 void appendRows(std::vector<Result>& results, const char* shape, bool inside, int band,
                 const ClosedTally* tally) {
   for (int m = 0; m < kClosedMethodCount; ++m)
-    results.push_back({"S13", std::string(kClosedMethods[m].name) + "/" + shape,
-                       std::string(inside ? "inside" : "outside") + " sin=1e-" +
-                           std::to_string(band),
-                       tally[m].failures, tally[m].trials, tally[m].worst,
-                       tally[m].note(inside)});
+    results.push_back(
+        {"S13", std::string(kClosedMethods[m].name) + "/" + shape,
+         std::string(inside ? "inside" : "outside") + " sin=1e-" + std::to_string(band),
+         tally[m].failures, tally[m].trials, tally[m].worst, tally[m].note(inside)});
 }
 
 void sphereBand(EngineRng& rng, uint64_t trials, int band, bool inside,
@@ -146,14 +145,14 @@ void sphereBand(EngineRng& rng, uint64_t trials, int band, bool inside,
         if (!trial.crosses && t > 0 && t < 1) trial.crosses = true, trial.tRef = t;
     tallyMethods(trial, tally, [&](const ClosedMethod& method, double& t) {
       if (method.useDouble) {
-        const SphereRoots<double> r = intersectSphere(widen(trial.o), widen(trial.d),
-                                                      widen(sphere.center), double(kClosedRadius),
-                                                      0.0, 1.0, method.form);
+        const SphereRoots<double> r =
+            intersectSphere(widen(trial.o), widen(trial.d), widen(sphere.center),
+                            double(kClosedRadius), 0.0, 1.0, method.form);
         t = r.t[0];
         return r.count > 0;
       }
-      const SphereRoots<float> r = intersectSphere(trial.o, trial.d, sphere.center,
-                                                   kClosedRadius, 0.0f, 1.0f, method.form);
+      const SphereRoots<float> r =
+          intersectSphere(trial.o, trial.d, sphere.center, kClosedRadius, 0.0f, 1.0f, method.form);
       t = r.t[0];
       return r.count > 0;
     });
@@ -174,8 +173,8 @@ void cylinderBand(EngineRng& rng, uint64_t trials, int band, bool inside,
     const D3 base = widen(cyl.base), w = glm::normalize(widen(cyl.top) - base);
     const D3 n = rng.perpendicularTo(w);
     // on the side, at least 2 from either cap
-    const D3 p = 0.5 * (base + widen(cyl.top)) + rng.uniform(-4.0, 4.0) * w +
-                 double(kClosedRadius) * n;
+    const D3 p =
+        0.5 * (base + widen(cyl.top)) + rng.uniform(-4.0, 4.0) * w + double(kClosedRadius) * n;
     F3 o, d;
     cameraRay(rng, p, n, inside, o, d);
     const CylinderHits<float> seen =
@@ -185,8 +184,8 @@ void cylinderBand(EngineRng& rng, uint64_t trials, int band, bool inside,
         spawnShadow(cyl, o, d, seen.t[0], seen.part[0], rng, bandSine(rng, band), inside);
     const L3 baseL = widenL(cyl.base), axisL = widenL(cyl.top) - baseL;
     const LD length = std::sqrt(glm::dot(axisL, axisL));
-    const CylinderRef ref = cylinderRef(widenL(trial.o), widenL(trial.d), baseL, axisL / length,
-                                        0, length, LD(kClosedRadius), true);
+    const CylinderRef ref = cylinderRef(widenL(trial.o), widenL(trial.d), baseL, axisL / length, 0,
+                                        length, LD(kClosedRadius), true);
     trial.crosses = ref.hit && ref.t < 1;
     trial.tRef = ref.t;
     tallyMethods(trial, tally, [&](const ClosedMethod& method, double& t) {

@@ -1,7 +1,7 @@
 // libFuzzer entry point for one loader, chosen at compile time by RT_FUZZ_LOADER (see
-// CMakeLists.txt), and a tiny render of what it loaded (fuzz_input.h). InputError is the expected end of bad input; any other exception escapes,
-// terminates the process and is reported by libFuzzer as a crash, like a signal or a sanitizer
-// finding.
+// CMakeLists.txt), and a tiny render of what it loaded (fuzz_input.h). InputError is the expected
+// end of bad input; any other exception escapes, terminates the process and is reported by
+// libFuzzer as a crash, like a signal or a sanitizer finding.
 #include <cstddef>
 #include <cstdint>
 

@@ -226,7 +226,8 @@ std::vector<Out> unbackedZeros(const Context& c, const tinygltf::Accessor& a,
   if (a.count > kMaxUnbackedElements - c.unbackedElements)
     c.fail(path, "count " + std::to_string(a.count) +
                      " without a bufferView: the file's accessors without one would hold more "
-                     "than " + std::to_string(kMaxUnbackedElements) + " elements");
+                     "than " +
+                     std::to_string(kMaxUnbackedElements) + " elements");
   c.chargeDecoded(path, a.count * slotsPerElement<Out>(n) * sizeof(Out));
   c.unbackedElements += a.count;
   return std::vector<Out>(a.count * slotsPerElement<Out>(n), Out(0));
@@ -352,8 +353,8 @@ const std::vector<Color>* readColors(const Context& c, int accessor, const std::
 }
 
 // A TEXCOORD_n set, with non-finite (or beyond ±1e30) coordinates replaced by 0 and a warning.
-const std::vector<glm::vec2>* readTexcoords(const Context& c, int accessor,
-                                            const std::string& path, size_t vertexCount) {
+const std::vector<glm::vec2>* readTexcoords(const Context& c, int accessor, const std::string& path,
+                                            size_t vertexCount) {
   checkPerVertex(c, accessor, path, vertexCount);
   const std::string key = idx("accessors", size_t(accessor)) + " as texcoords";
   const Derived<glm::vec2>* d = findDerived<glm::vec2>(c, key);
@@ -425,8 +426,7 @@ std::vector<glm::uvec3> assembleTriangles(const Context& c, const std::string& p
 }
 
 // The primitive's triangles, assembled once per (indices, mode, vertex count) in the file.
-const std::vector<glm::uvec3>& primitiveTriangles(const Context& c,
-                                                  const tinygltf::Primitive& prim,
+const std::vector<glm::uvec3>& primitiveTriangles(const Context& c, const tinygltf::Primitive& prim,
                                                   const std::string& path, int positions,
                                                   size_t vertexCount) {
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
@@ -509,7 +509,8 @@ const char* elementKind() {
 
 template <class Out>
 const std::vector<Out>& readAccessor(const Context& c, int index, const std::string& referrer,
-                                     const std::vector<int>& types, const std::vector<int>& allowed) {
+                                     const std::vector<int>& types,
+                                     const std::vector<int>& allowed) {
   const tinygltf::Accessor& a = permittedAccessor(c, index, referrer, types, allowed);
   const std::string path = idx("accessors", size_t(index));
   const std::string key = path + " as " + elementKind<Out>();

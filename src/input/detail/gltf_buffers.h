@@ -31,15 +31,16 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
 // exactly), or glm::dvec3 for VEC3 attributes (one per element).
 template <class Out = double>
 const std::vector<Out>& readAccessor(const Context& c, int index, const std::string& referrer,
-                                     const std::vector<int>& types, const std::vector<int>& allowed);
+                                     const std::vector<int>& types,
+                                     const std::vector<int>& allowed);
 
 // One primitive's geometry in its mesh's space. The arrays belong to the load's cache
 // (Context::decoded): each is decoded once per file however many primitives and nodes use it.
 struct Geometry {
   const std::vector<glm::dvec3>* positions = nullptr;
-  const std::vector<glm::dvec3>* normals = nullptr;    // none, or one per position
-  const std::vector<Color>* colors = nullptr;          // none, or one per position
-  const std::vector<glm::vec2>* texcoords[2] = {};     // each none, or one per position
+  const std::vector<glm::dvec3>* normals = nullptr;  // none, or one per position
+  const std::vector<Color>* colors = nullptr;        // none, or one per position
+  const std::vector<glm::vec2>* texcoords[2] = {};   // each none, or one per position
   const std::vector<glm::uvec3>* triangles = nullptr;
   bool badNormals = false;
 };

@@ -215,8 +215,8 @@ Material defaultGltfMaterial() {
 }
 
 // glTF image `index`'s encoded bytes: its bufferView's (checked), or what parseGltf kept.
-std::span<const unsigned char> encodedBytes(
-    const Context& c, int index, const std::map<int, FileBytes>& encoded) {
+std::span<const unsigned char> encodedBytes(const Context& c, int index,
+                                            const std::map<int, FileBytes>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   std::span<const unsigned char> data;
   if (gi.bufferView >= 0) {
@@ -233,8 +233,7 @@ std::span<const unsigned char> encodedBytes(
 }
 
 // glTF image `index` decoded (an sRGB colour texture), or an InputError naming it.
-TextureImage decodeTexture(const Context& c, int index,
-                           const std::map<int, FileBytes>& encoded) {
+TextureImage decodeTexture(const Context& c, int index, const std::map<int, FileBytes>& encoded) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   const std::string ip = idx("images", size_t(index));
   const std::span<const unsigned char> data = encodedBytes(c, index, encoded);
@@ -280,8 +279,7 @@ void addMaterials(const Context& c, Scene& scene) {
   }
 }
 
-void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded,
-                        Scene& scene) {
+void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded, Scene& scene) {
   // All are sRGB colour textures (base colour and emissive); scenes without textures never load the
   // decoder.
   std::vector<bool> used(scene.materials.size(), false);

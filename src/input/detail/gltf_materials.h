@@ -16,8 +16,7 @@ void addMaterials(const Context& c, Scene& scene);
 // Decodes every image a placed mesh's material uses, once, into Scene::images, and points the
 // materials' texture references there; a material no mesh uses loses its textures. `encoded`
 // is what parseGltf kept, each image dropped once decoded.
-void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded,
-                        Scene& scene);
+void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded, Scene& scene);
 
 // The first three numbers of v as a colour, each negative or non-finite one (or all, when
 // fewer than three) from `fallback`.

@@ -210,8 +210,7 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
     return;
   }
   // Baked: this is the mesh's only placement (useCount 1).
-  TriangleMesh mesh =
-      buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
+  TriangleMesh mesh = buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
   mesh.objectId = b.nextObjectId++;
   removeInvalidTriangles(mesh, c.warnings);
   if (mesh.triangles.empty()) return;
@@ -247,12 +246,10 @@ void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placemen
       const int position = primitives[pi].attributes.count("POSITION")
                                ? primitives[pi].attributes.at("POSITION")
                                : -1;
-      c.chargeDecoded(idx("meshes", meshIndex) + "." + idx("primitives", pi) +
-                          ".attributes.POSITION",
-                      builtBytes(c, primitives[pi]),
-                      "building its mesh from " + idx("accessors", size_t(std::max(position, 0))) +
-                          ":");
-
+      c.chargeDecoded(
+          idx("meshes", meshIndex) + "." + idx("primitives", pi) + ".attributes.POSITION",
+          builtBytes(c, primitives[pi]),
+          "building its mesh from " + idx("accessors", size_t(std::max(position, 0))) + ":");
     }
   }
 }

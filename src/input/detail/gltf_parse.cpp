@@ -125,7 +125,8 @@ struct FileGate {
     const std::string name = uri(path);
     const std::string allow = " (rt render --allow-outside-paths permits it)";
     if (hasUriScheme(name))
-      return refuse(buffer, name, "an external URI; rt reads only files in the model's folder", err);
+      return refuse(buffer, name, "an external URI; rt reads only files in the model's folder",
+                    err);
     if (name.find('\0') != std::string::npos)
       return refuse(buffer, name, "holds a NUL byte (%00)", err);
     if (!name.empty() && name.front() == '/' && !files.allowOutside())
@@ -145,7 +146,8 @@ struct FileGate {
     }
     if (failed == ReadFailure::Outside)
       return refuse(buffer, name, "outside the model's folder " + printable(folder) + allow, err);
-    if (failed == ReadFailure::None) return refuse(buffer, name, "empty file " + printable(path), err);
+    if (failed == ReadFailure::None)
+      return refuse(buffer, name, "empty file " + printable(path), err);
     return refuse(buffer, name, "cannot read " + printable(path) + ": " + reason, err);
   }
   tinygltf::FsCallbacks callbacks() {
