@@ -40,32 +40,24 @@ function(rt_stage name)
   set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_${name} ${S_DEPENDS})
 endfunction()
 
-rt_stage(scene UNITY SOURCES texture.cpp texture_sampling.cpp terminal_text.cpp camera_frame.cpp
+include(${CMAKE_CURRENT_SOURCE_DIR}/stage_sources.cmake)
+rt_stage(scene UNITY SOURCES ${RT_SOURCES_scene}
   PUBLIC_LIBS rt_shaders glm::glm)
-rt_stage(geometry SOURCES surface_interaction.cpp
+rt_stage(geometry SOURCES ${RT_SOURCES_geometry}
   DEPENDS scene)
-rt_stage(output UNITY SOURCES image_output.cpp image_compare.cpp output_target.cpp detail/temporary_file.cpp
+rt_stage(output UNITY SOURCES ${RT_SOURCES_output}
   DEPENDS scene
   PRIVATE_LIBS OpenEXR::OpenEXR PNG::PNG)
-rt_stage(input UNITY
-  # In unity order: the JSON scene reader, the glTF reader, the rest.
-  SOURCES scene_loader.cpp detail/json_reader.cpp detail/json_document_builder.cpp detail/json_fast_reader.cpp
-          detail/scene_values.cpp detail/transform_reader.cpp
-          detail/error_list.cpp unlit_scene.cpp gltf_loader.cpp
-          detail/gltf_parse.cpp detail/gltf_json_check.cpp detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
-          detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
-          obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
-          detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp texel_budget.cpp
+rt_stage(input UNITY SOURCES ${RT_SOURCES_input}
   DEPENDS scene
   PRIVATE_LIBS tinyobjloader::tinyobjloader TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json
                PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS})
 target_include_directories(rt_input SYSTEM PRIVATE ${RAPIDJSON_INCLUDE_DIR})
-rt_stage(accel SOURCES embree_intersector.cpp naive_intersector.cpp make_intersector.cpp coverage.cpp
+rt_stage(accel SOURCES ${RT_SOURCES_accel}
   DEPENDS geometry scene
   PUBLIC_LIBS TBB::tbb
   PRIVATE_LIBS embree)
-rt_stage(render
-  SOURCES camera.cpp integrator.cpp eye_light.cpp aov_shader.cpp renderer.cpp surface_material.cpp exposure.cpp process_clock.cpp
+rt_stage(render SOURCES ${RT_SOURCES_render}
   DEPENDS accel geometry output scene
   PUBLIC_LIBS TBB::tbb)
 rt_stage(stability UNITY

@@ -73,6 +73,8 @@ rt_test(image_decoder_paths_test)
 target_link_libraries(image_decoder_paths_test PRIVATE PNG::PNG JPEG::JPEG)  # encodes its input images
 target_compile_definitions(image_decoder_paths_test PRIVATE RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>")
 rt_test(loader_hostile_input_test)
+rt_test(gltf_buffer_files_test DETAIL input)  # buffers' bytes: BIN chunk in place, files read once
+target_link_libraries(gltf_buffer_files_test PRIVATE PNG::PNG)  # encodes its texture
 rt_test(scene_files_test)  # files a scene names: opened beneath its folder, shared, budgeted
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)

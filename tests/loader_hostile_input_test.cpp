@@ -20,6 +20,7 @@
 #include "input_error.h"
 #include "model_files.h"
 #include "scene_loader.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -38,15 +39,9 @@ const std::vector<float> kTriangle = {0, 0, 0, 1, 0, 0, 0, 1, 0};
 // A fresh folder per test, removed afterwards.
 class Folder : public ::testing::Test {
  protected:
-  fs::path dir_;
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("rt_hostile_" + std::to_string(::getpid()) + "_" + info->name()) / "model";
-    fs::remove_all(dir_.parent_path());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_.parent_path()); }
+  const rt::test::TempDir tmp_{"rt_hostile"};
+  const fs::path dir_ = tmp_.path() / "model";  // its parent lies outside the model's folder
+  void SetUp() override { fs::create_directories(dir_); }
   fs::path write(const fs::path& file, const std::string& bytes) {
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
@@ -343,10 +338,12 @@ TEST_F(HostileGlb, BufferByteLengthZeroOrPastTheBinChunkIsLocated) {
                   "largest file rt reads (2147483648 bytes)");
 }
 
-TEST(HostileGltf, SharedUnbackedAccessorIsRefusedBeforeDecoding) {
+TEST(HostileGltf, SharedUnbackedAccessorIsRefusedAtItsSecondUse) {
   // 64 primitives reading one 2^24-vertex accessor without a bufferView: 64 meshes of 2^24
-  // vertices (12 bytes each) and 2^24 / 3 triangles (12 bytes each) would be built, 16 GiB.
-  // Refused from the counts while reserving: nothing decoded, under a 2 GiB address limit.
+  // vertices (12 bytes each) and 2^24 / 3 triangles (12 bytes each) would be built, 16 GiB; six
+  // of them (a 482-byte file) fit the decoding budget and took 3.7 s. The elements built from
+  // accessors without a bufferView are bounded like the accessors: the second use is refused
+  // from the counts while reserving, nothing decoded, under a 2 GiB address limit.
   Builder b;
   b.view(kTriangle);
   const size_t n = size_t(1) << 24;
@@ -355,18 +352,40 @@ TEST(HostileGltf, SharedUnbackedAccessorIsRefusedBeforeDecoding) {
   for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", shared}}}});
   b.single(primitives[0]);
   b.doc["meshes"][0]["primitives"] = primitives;
-  const size_t perMesh = n * 12 + n / 3 * 12;
-  const size_t fits = rt::kMaxGltfDecodedBytes / perMesh;  // primitives 0 … fits − 1
   const std::string e = underAddressLimit([&] { rt::test::load(b, "shared_unbacked"); });
-  EXPECT_CONTAINS(e, "shared_unbacked.gltf: meshes[0].primitives[" + std::to_string(fits) +
-                         "].attributes.POSITION: building its mesh from accessors[0]: " +
-                         std::to_string(perMesh) + " more bytes would pass the budget of " +
-                         std::to_string(rt::kMaxGltfDecodedBytes));
-  EXPECT_CONTAINS(e, "(" + std::to_string(fits * perMesh) + " so far)");
+  EXPECT_CONTAINS(e,
+                  "shared_unbacked.gltf: meshes[0].primitives[1].attributes.POSITION: "
+                  "accessors[0] has no bufferView: the file's meshes would build more than "
+                  "16777216 elements from accessors without one");
+  // One use of it is within the bound (a mesh of 2^24 vertices at the origin: refused only as
+  // degenerate, after building).
+  b.doc["meshes"][0]["primitives"] = Json::array({primitives[0]});
+  EXPECT_EQ(loadError(b, "one_unbacked").find("has no bufferView"), std::string::npos);
+}
+
+TEST(HostileGltf, SharedAccessorIsRefusedWhenItsMeshesPassTheBudget) {
+  // 64 primitives reading one 3-vertex accessor, under a budget of 10 meshes (36 bytes of
+  // positions and 12 of the triangle each, after the 36 bytes of the decoded accessor... counted
+  // from the accessors while reserving, before anything is built).
+  Builder b;
+  const int shared = b.positions(kTriangle);
+  Json primitives = Json::array();
+  for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", shared}}}});
+  b.single(primitives[0]);
+  b.doc["meshes"][0]["primitives"] = primitives;
+  const size_t perMesh = 3 * 12 + 12;
+  const std::string e = loadError(b, "shared_backed", {.maxDecodedBytes = 10 * perMesh});
+  EXPECT_CONTAINS(e,
+                  "shared_backed.gltf: meshes[0].primitives[10].attributes.POSITION: "
+                  "building its mesh from accessors[0]: " +
+                      std::to_string(perMesh) + " more bytes would pass the budget of " +
+                      std::to_string(10 * perMesh));
+  EXPECT_CONTAINS(e, "(" + std::to_string(10 * perMesh) + " so far)");
 }
 
 TEST(HostileGltf, UnbackedAccessorsAreBoundedPerFile) {
-  // Each within 2^24 elements, together over: the second is refused before it is allocated.
+  // Each within 2^24 elements, together over: the second is refused before it is allocated (by
+  // the elements the meshes would build from them, counted before anything is decoded).
   Builder b;
   const int small = b.accessor(-1, kFloat, "VEC3", 8);
   const int big = b.accessor(-1, kFloat, "VEC3", (size_t(1) << 24) - 4);
@@ -375,8 +394,9 @@ TEST(HostileGltf, UnbackedAccessorsAreBoundedPerFile) {
   Json second = {{"attributes", {{"POSITION", big}}}};
   b.doc["meshes"][0]["primitives"].push_back(second);
   EXPECT_CONTAINS(loadError(b, "unbacked_total"),
-                  "accessors[1]: count 16777212 without a bufferView: the file's accessors "
-                  "without one would hold more than 16777216 elements");
+                  "meshes[0].primitives[1].attributes.POSITION: accessors[1] has no bufferView: "
+                  "the file's meshes would build more than 16777216 elements from accessors "
+                  "without one");
 }
 
 // ---- file access ----

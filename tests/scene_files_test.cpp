@@ -26,6 +26,7 @@
 #include "model_files.h"
 #include "obj_loader.h"
 #include "scene_loader.h"
+#include "temp_dir.h"
 
 namespace {
 
@@ -45,22 +46,13 @@ constexpr int kFloat = 5126;
 // real path (the path taken where the kernel lacks openat2).
 class SceneFilesTest : public ::testing::TestWithParam<bool> {
  protected:
-  fs::path dir_;  // the scene's folder; its parent is "outside"
+  const rt::test::TempDir tmp_{"rt_files"};
+  const fs::path dir_ = tmp_.path() / "scene";  // the scene's folder; its parent is "outside"
   void SetUp() override {
     SceneFiles::useOpenat2ForTesting(GetParam());
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = info->name();
-    for (char& ch : name)
-      if (ch == '/') ch = '_';
-    dir_ = fs::temp_directory_path() / ("rt_files_" + std::to_string(::getpid()) + "_" + name) /
-           "scene";
-    fs::remove_all(dir_.parent_path());
     fs::create_directories(dir_);
   }
-  void TearDown() override {
-    SceneFiles::useOpenat2ForTesting(true);
-    fs::remove_all(dir_.parent_path());
-  }
+  void TearDown() override { SceneFiles::useOpenat2ForTesting(true); }
   fs::path write(const fs::path& file, const std::string& bytes) {
     std::ofstream(file, std::ios::binary) << bytes;
     return file;
@@ -215,8 +207,8 @@ TEST_P(SceneFilesTest, NulInANameIsRefused) {
 
 TEST_P(SceneFilesTest, UrisWithASchemeAreRefusedAbsoluteOnesUnlessAllowed) {
   const fs::path bin = write(dir_ / "tri.bin", triangleBytes());
-  for (const std::string uri : {"file://" + bin.string(), std::string("http://example.com/t.bin"),
-                                std::string("https:t.bin"), std::string("c:t.bin")}) {
+  for (const std::string& uri : {"file://" + bin.string(), std::string("http://example.com/t.bin"),
+                                 std::string("https:t.bin"), std::string("c:t.bin")}) {
     const fs::path file = write(dir_ / "a.gltf", bufferGltf({uri}).dump());
     EXPECT_CONTAINS(error(file), "buffers[0].uri \"" + uri + "\": an external URI");
     EXPECT_CONTAINS(error(file, {.allowOutsidePaths = true}), "an external URI");
@@ -275,14 +267,15 @@ TEST_P(SceneFilesTest, ImagesNamingOneFileShareOneRead) {
   EXPECT_EQ(files->bytesCounted(), fs::file_size(file) + 36 + png.size());
 }
 
-TEST_P(SceneFilesTest, BuffersNamingOneFileReadEachAndCountEach) {
+TEST_P(SceneFilesTest, BuffersNamingOneFileShareOneRead) {
   write(dir_ / "tri.bin", triangleBytes());
   const fs::path file =
       write(dir_ / "a.gltf", bufferGltf(std::vector<std::string>(60, "tri.bin")).dump());
   auto files = std::make_shared<SceneFiles>(dir_, false);
   std::vector<std::string> warnings;
   EXPECT_EQ(rt::loadGltf(file, warnings, {.files = {.scene = files}}).triangleCount(), 1u);
-  EXPECT_EQ(files->bytesCounted(), fs::file_size(file) + 60 * 36);
+  EXPECT_EQ(files->filesRead(), 2u);
+  EXPECT_EQ(files->bytesCounted(), fs::file_size(file) + 36);
 }
 
 TEST_P(SceneFilesTest, SharedReferencesAreKeyedByWhatWasOpened) {

@@ -25,7 +25,7 @@ using namespace gltf;
 Scene loadGltfFile(const fs::path& file, std::vector<std::string>& warnings,
                    const GltfLoadOptions& options) {
   ParsedGltf parsed = parseGltf(file, options.files);
-  const Context c{parsed.model, file.string(), warnings, options.maxDecodedBytes};
+  const Context c{parsed.model, parsed.buffers, file.string(), warnings, options.maxDecodedBytes};
   if (!parsed.warnings.empty())
     c.warn("tinygltf: " + parsed.warnings.substr(0, parsed.warnings.find('\n')));
   checkExtensions(c);

@@ -30,35 +30,12 @@ endif()
 # Embree and TBB, uninstrumented: Embree's own assertions check every ray it is handed.
 set(RT_FUZZ_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 set(src ${PROJECT_SOURCE_DIR}/src)
-add_library(rt_fuzz_loaders STATIC
-  ${src}/input/scene_loader.cpp
-  ${src}/input/obj_loader.cpp
-  ${src}/input/gltf_loader.cpp
-  ${src}/input/detail/gltf_parse.cpp
-  ${src}/input/detail/gltf_json_check.cpp
-  ${src}/input/detail/gltf_buffers.cpp
-  ${src}/input/detail/gltf_materials.cpp
-  ${src}/input/detail/gltf_nodes.cpp
-  ${src}/input/detail/gltf_meshes.cpp
-  ${src}/input/detail/gltf_lights_camera.cpp
-  ${src}/input/mesh_validation.cpp
-  ${src}/input/detail/json_reader.cpp
-  ${src}/input/detail/json_document_builder.cpp
-  ${src}/input/detail/json_fast_reader.cpp
-  ${src}/input/detail/scene_values.cpp
-  ${src}/input/detail/error_list.cpp
-  ${src}/input/detail/model_framing.cpp
-  ${src}/input/model_files.cpp
-  ${src}/input/detail/transform_reader.cpp
-  ${src}/input/image_decoder.cpp
-  ${src}/input/detail/png_decoder.cpp
-  ${src}/input/detail/jpeg_decoder.cpp
-  ${src}/input/detail/texel_conversion.cpp
-  ${src}/input/texel_budget.cpp
-  ${src}/scene/texture.cpp
-  ${src}/scene/texture_sampling.cpp
-  ${src}/scene/camera_frame.cpp
-  ${src}/scene/terminal_text.cpp
+include(${src}/stage_sources.cmake)
+# Each stage's files with its folder: RT_FILES_<stage>.
+foreach(stage scene geometry output input accel render)
+  list(TRANSFORM RT_SOURCES_${stage} PREPEND ${src}/${stage}/ OUTPUT_VARIABLE RT_FILES_${stage})
+endforeach()
+add_library(rt_fuzz_loaders STATIC ${RT_FILES_input} ${RT_FILES_scene}
   fuzz_input.cpp
   third_party_impl.cpp)
 target_include_directories(rt_fuzz_loaders PUBLIC ${src}/scene ${src}/input PRIVATE ${src}/input/detail)
@@ -67,24 +44,8 @@ target_link_libraries(rt_fuzz_loaders PUBLIC rt_flags rt_shaders glm::glm nlohma
   PNG::PNG JPEG::JPEG ${CMAKE_DL_LIBS} rt_fuzz_render)
 
 # The stages a render needs (geometry, accel, output, render), with the sanitizers.
-add_library(rt_fuzz_render STATIC
-  ${src}/geometry/surface_interaction.cpp
-  ${src}/accel/embree_intersector.cpp
-  ${src}/accel/naive_intersector.cpp
-  ${src}/accel/make_intersector.cpp
-  ${src}/accel/coverage.cpp
-  ${src}/output/image_output.cpp
-  ${src}/output/image_compare.cpp
-  ${src}/output/output_target.cpp
-  ${src}/output/detail/temporary_file.cpp
-  ${src}/render/camera.cpp
-  ${src}/render/integrator.cpp
-  ${src}/render/eye_light.cpp
-  ${src}/render/aov_shader.cpp
-  ${src}/render/renderer.cpp
-  ${src}/render/surface_material.cpp
-  ${src}/render/exposure.cpp
-  ${src}/render/process_clock.cpp)
+add_library(rt_fuzz_render STATIC ${RT_FILES_geometry} ${RT_FILES_accel} ${RT_FILES_output}
+  ${RT_FILES_render})
 target_include_directories(rt_fuzz_render PUBLIC ${src}/scene ${src}/geometry ${src}/accel
   ${src}/output ${src}/render PRIVATE ${src}/accel/detail ${src}/output/detail)
 target_link_libraries(rt_fuzz_render PUBLIC rt_flags rt_shaders glm::glm TBB::tbb

@@ -453,9 +453,9 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
                      std::to_string(m.bufferViews.size()) + " buffer views)");
   const tinygltf::BufferView& view = m.bufferViews[size_t(viewIndex)];
   const std::string viewPath = idx("bufferViews", size_t(viewIndex));
-  if (view.buffer < 0 || size_t(view.buffer) >= m.buffers.size())
+  if (view.buffer < 0 || size_t(view.buffer) >= c.buffers.size())
     c.fail(viewPath, "buffer " + std::to_string(view.buffer) + " does not exist");
-  const size_t bufferSize = m.buffers[size_t(view.buffer)].data.size();
+  const size_t bufferSize = c.buffers[size_t(view.buffer)].size;
   if (view.byteOffset > bufferSize || view.byteLength > bufferSize - view.byteOffset)
     c.fail(viewPath, "bytes [" + std::to_string(view.byteOffset) + ", +" +
                          std::to_string(view.byteLength) + ") run past the end of buffer " +
@@ -475,7 +475,7 @@ ByteRange checkedRange(const Context& c, const std::string& path, int viewIndex,
                        std::to_string(offset) + " run past the end of " + viewPath + " (" +
                        std::to_string(length) + " bytes)");
   }
-  return {m.buffers[size_t(view.buffer)].data.data() + view.byteOffset + offset, stride};
+  return {c.buffers[size_t(view.buffer)].data + view.byteOffset + offset, stride};
 }
 
 namespace {

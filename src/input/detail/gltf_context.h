@@ -31,9 +31,19 @@ inline std::string idx(const char* array, size_t i) {
   return std::string(array) + "[" + std::to_string(i) + "]";
 }
 
-// The parsed model, and where its errors and warnings go, each prefixed with the file's name.
+// One buffer's bytes (byteLength of them), and what keeps them: a GLB's bytes, an external file's
+// as SceneFiles shares them, or a data URI's as tinygltf decoded it (gltf_buffer_plan.h).
+struct BufferBytes {
+  const unsigned char* data = nullptr;
+  size_t size = 0;
+  std::shared_ptr<const std::vector<unsigned char>> owner;
+};
+
+// The parsed model, its buffers' bytes, and where its errors and warnings go, each prefixed with
+// the file's name.
 struct Context {
   const tinygltf::Model& model;
+  const std::vector<BufferBytes>& buffers;  // model.buffers' data, which is left empty
   std::string file;
   std::vector<std::string>& warnings;
 
@@ -46,6 +56,9 @@ struct Context {
   size_t maxDecodedBytes = kMaxDecodedBytes;
   mutable size_t decodedBytes = 0;
   mutable size_t unbackedElements = 0;
+  // Elements the meshes build from accessors without a bufferView, each use counted (bounded by
+  // kMaxUnbackedElements too: six primitives sharing one 2^24-vertex accessor of zeros built 100M).
+  mutable size_t unbackedBuilt = 0;
   // Decoded data by what it is ("accessors[3] as dvec3"), shared by every reader of it.
   mutable std::map<std::string, std::shared_ptr<const void>> decoded{};
 

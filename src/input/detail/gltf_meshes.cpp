@@ -233,6 +233,29 @@ void recentre(const Context& c, const Placement* camera, std::vector<Placement>&
     for (glm::dmat4& world : use.worlds) world = shift * world;
 }
 
+// Counts the elements primitive `pi` of mesh `meshIndex` builds from accessors without a
+// bufferView (its POSITION and its indices) against kMaxUnbackedElements.
+void chargeUnbackedUse(const Context& c, size_t meshIndex, size_t pi) {
+  const tinygltf::Primitive& prim = c.model.meshes[meshIndex].primitives[pi];
+  const auto position = prim.attributes.find("POSITION");
+  const std::string path = idx("meshes", meshIndex) + "." + idx("primitives", pi);
+  for (const auto& [accessor, where] :
+       {std::pair{position == prim.attributes.end() ? -1 : position->second,
+                  ".attributes.POSITION"},
+        std::pair{prim.indices, ".indices"}}) {
+    if (accessor < 0 || size_t(accessor) >= c.model.accessors.size()) continue;
+    const tinygltf::Accessor& a = c.model.accessors[size_t(accessor)];
+    // one over the bound on its own is reported by its decoding, with its count
+    if (a.bufferView >= 0 || a.count > kMaxUnbackedElements) continue;
+    if (a.count > kMaxUnbackedElements - c.unbackedBuilt)
+      c.fail(path + where, idx("accessors", size_t(accessor)) +
+                               " has no bufferView: the file's meshes would build more than " +
+                               std::to_string(kMaxUnbackedElements) +
+                               " elements from accessors without one");
+    c.unbackedBuilt += a.count;
+  }
+}
+
 void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placements,
                         const MeshUses& meshes) {
   std::set<std::pair<size_t, size_t>> prototypes;
@@ -243,6 +266,7 @@ void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placemen
       if (!isTriangles(primitives[pi])) continue;
       // An instanced mesh is built once, however many instances place it.
       if (meshes.useCount[meshIndex] > 1 && !prototypes.insert({meshIndex, pi}).second) continue;
+      chargeUnbackedUse(c, meshIndex, pi);
       const int position = primitives[pi].attributes.count("POSITION")
                                ? primitives[pi].attributes.at("POSITION")
                                : -1;

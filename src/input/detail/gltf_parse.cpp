@@ -12,12 +12,11 @@
 #include <string_view>
 #include <system_error>
 
+#include "gltf_buffer_plan.h"
 #include "gltf_json_check.h"
 #include "input_error.h"
 #include "json_reader.h"
 #include "model_files.h"
-
-#include <nlohmann/json.hpp>
 
 namespace rt::gltf {
 namespace {
@@ -33,43 +32,6 @@ const std::set<std::string> kSupported = {
     "EXT_texture_webp",
 };
 
-// How many buffers the glTF's JSON lists (the last "buffers" member of the top object), counted
-// by a SAX pass that builds nothing: it tells the file gate a buffer's read from an image's.
-struct BufferCounter : nlohmann::json_sax<nlohmann::json> {
-  int depth = 0;
-  bool atBuffersKey = false, inBuffers = false;
-  size_t count = 0;
-  bool element() {
-    if (inBuffers && depth == 2) ++count;
-    return true;
-  }
-  bool null() override { return element(); }
-  bool boolean(bool) override { return element(); }
-  bool number_integer(number_integer_t) override { return element(); }
-  bool number_unsigned(number_unsigned_t) override { return element(); }
-  bool number_float(number_float_t, const string_t&) override { return element(); }
-  bool string(string_t&) override { return element(); }
-  bool binary(binary_t&) override { return element(); }
-  bool start_object(std::size_t) override { return element() && ++depth > 0; }
-  bool end_object() override { return --depth, true; }
-  bool key(string_t& k) override {
-    atBuffersKey = depth == 1 && k == "buffers";
-    return true;
-  }
-  bool start_array(std::size_t) override {
-    element();
-    if (++depth == 2 && atBuffersKey) inBuffers = true, count = 0;
-    return true;
-  }
-  bool end_array() override {
-    if (depth-- == 2) inBuffers = false;
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
-    return false;
-  }
-};
-
 // A URI with a scheme (RFC 3986: a letter, then letters, digits, '+', '-' or '.', then ':'):
 // file:, http: and the like name files elsewhere, which rt does not fetch.
 bool hasUriScheme(const std::string& uri) {
@@ -81,74 +43,65 @@ bool hasUriScheme(const std::string& uri) {
   });
 }
 
-// tinygltf's file access for external buffers and images: regular files in the model's folder
-// (unless allowed), opened once beneath it and read through the scene's SceneFiles (model_files.h);
-// ~ and $VARIABLES are not expanded, and the current directory is not searched. An absolute URI
-// is read only with outside paths allowed; a URI with a scheme (file:, http:) never. An image's
-// bytes are shared with every other image naming the same file. The first refusal is kept for the
-// error message, with the glTF path of the uri.
+// The file a uri names, beneath the model's folder `folder` (unless outside paths are allowed):
+// ~ and $VARIABLES are not expanded, and the current directory is not searched. An absolute uri
+// is read only with outside paths allowed; a uri with a scheme (file:, http:) never. The bytes
+// are shared with every other reference to the file. Null on refusal, with `message` saying why,
+// prefixed by `place` (the glTF path of the uri).
+FileBytes readUriFile(SceneFiles& files, const std::string& folder, const std::string& name,
+                      const std::string& place, std::string& message) {
+  const std::string allow = " (rt render --allow-outside-paths permits it)";
+  const std::string path = folder + "/" + name;
+  auto refuse = [&](const std::string& reason) {
+    message = place + " \"" + printable(name) + "\": " + reason;
+    return nullptr;
+  };
+  if (hasUriScheme(name))
+    return refuse("an external URI; rt reads only files in the model's folder");
+  if (name.find('\0') != std::string::npos) return refuse("holds a NUL byte (%00)");
+  if (!name.empty() && name.front() == '/' && !files.allowOutside())
+    return refuse("an absolute path" + allow);
+  const ReadResult r = files.read(folder, name);
+  if (r.bytes && !r.bytes->empty()) return r.bytes;
+  if (r.bytes) return refuse("empty file " + printable(path));
+  if (r.failure == ReadFailure::Outside)
+    return refuse("outside the model's folder " + printable(folder) + allow);
+  return refuse("cannot read " + printable(path) + ": " + r.reason);
+}
+
+// tinygltf's file access, which only images need (buffers' files are ours: gltf_buffer_plan.h):
+// readUriFile's rules. The first refusal is kept for the error message.
 struct FileGate {
   std::string folder;  // absolute; tinygltf joins it with each URI
   SceneFiles& files;
   const tinygltf::Model& model;  // as tinygltf fills it: where it is tells buffers from images
-  std::string_view json;         // the glTF's JSON, for BufferCounter
+  size_t buffers = 0;            // in the JSON tinygltf parses
   std::map<int, FileBytes>* images = nullptr;
   std::string failure;
-  std::optional<size_t> bufferCount;
   FileBytes lastImage;  // the bytes of the image read last, for keepEncodedImage
 
   // The URI as the file wrote it (after tinygltf's percent-decoding).
   std::string uri(const std::string& path) const {
     return path.rfind(folder + "/", 0) == 0 ? path.substr(folder.size() + 1) : path;
   }
-  // Whether this read is for buffers[model.buffers.size()] (or else for an image).
-  bool readingBuffer() {
-    if (!bufferCount) {
-      BufferCounter counter;
-      nlohmann::json::sax_parse(json, &counter);
-      bufferCount = counter.count;
-    }
-    return model.buffers.size() < *bufferCount;
-  }
-  std::string place(bool buffer) const {
-    return buffer ? idx("buffers", model.buffers.size()) + ".uri"
-                  : idx("images", model.images.size()) + ".uri";
-  }
-  bool refuse(bool buffer, const std::string& name, const std::string& reason, std::string* err) {
-    const std::string message = place(buffer) + " \"" + printable(name) + "\": " + reason;
-    if (failure.empty()) failure = message;
-    if (err) *err += message + "\n";
-    return false;
-  }
   bool read(std::vector<unsigned char>* out, std::string* err, const std::string& path) {
-    const bool buffer = readingBuffer();
-    const std::string name = uri(path);
-    const std::string allow = " (rt render --allow-outside-paths permits it)";
-    if (hasUriScheme(name))
-      return refuse(buffer, name, "an external URI; rt reads only files in the model's folder",
-                    err);
-    if (name.find('\0') != std::string::npos)
-      return refuse(buffer, name, "holds a NUL byte (%00)", err);
-    if (!name.empty() && name.front() == '/' && !files.allowOutside())
-      return refuse(buffer, name, "an absolute path" + allow, err);
-    std::string reason;
-    ReadFailure failed = ReadFailure::None;
-    if (buffer) {
-      // tinygltf keeps each buffer's bytes as its own: read into them, not shared.
-      if (files.readInto(folder, name, *out, failed, reason) && !out->empty()) return true;
-    } else if (const ReadResult r = files.read(folder, name); r.bytes) {
-      // tinygltf's own copy lives until keepEncodedImage has kept the shared one.
-      lastImage = r.bytes;
-      out->assign(r.bytes->begin(), r.bytes->end());
-      if (!out->empty()) return true;
-    } else {
-      failed = r.failure, reason = r.reason;
+    // tinygltf parses the buffers first. None it parses names a file (the plan took those), but
+    // should one, its copy is counted against the scene's budget.
+    const bool buffer = model.buffers.size() < buffers;
+    const std::string place = buffer ? idx("buffers", model.buffers.size()) + ".uri"
+                                     : idx("images", model.images.size()) + ".uri";
+    std::string message;
+    FileBytes bytes = readUriFile(files, folder, uri(path), place, message);
+    if (bytes && buffer && !files.charge(bytes->size(), message)) bytes = nullptr;
+    if (!bytes) {
+      if (failure.empty()) failure = message;
+      if (err) *err += message + "\n";
+      return false;
     }
-    if (failed == ReadFailure::Outside)
-      return refuse(buffer, name, "outside the model's folder " + printable(folder) + allow, err);
-    if (failed == ReadFailure::None)
-      return refuse(buffer, name, "empty file " + printable(path), err);
-    return refuse(buffer, name, "cannot read " + printable(path) + ": " + reason, err);
+    // tinygltf's own copy lives until keepEncodedImage has kept the shared one.
+    if (!buffer) lastImage = bytes;
+    out->assign(bytes->begin(), bytes->end());
+    return true;
   }
   tinygltf::FsCallbacks callbacks() {
     tinygltf::FsCallbacks fs{};
@@ -259,6 +212,44 @@ bool keepEncodedImage(tinygltf::Image* image, const int index, std::string*, std
   return true;
 }
 
+// The bytes of every buffer: the BIN chunk where the GLB's bytes (`file`, `glbLength` long) hold
+// it, each external file as SceneFiles shares it, and tinygltf's decoding of each data URI, taken
+// from the model (not copied).
+std::vector<BufferBytes> bufferTable(tinygltf::Model& model, const BufferPlan& plan,
+                                     const FileBytes& file, uint32_t glbLength,
+                                     const std::string& folder, SceneFiles& files,
+                                     const std::string& name) {
+  std::vector<BufferBytes> table(model.buffers.size());
+  for (size_t i = 0; i < model.buffers.size(); ++i) {
+    auto decoded =
+        std::make_shared<const std::vector<unsigned char>>(std::move(model.buffers[i].data));
+    model.buffers[i].data = {};
+    table[i] = {decoded->data(), decoded->size(), decoded};
+  }
+  for (const BufferPlan::Own& own : plan.own) {
+    if (own.buffer >= table.size()) continue;
+    const std::string place = idx("buffers", own.buffer);
+    if (own.bin) {
+      // checkGltfJson has made sure the BIN chunk holds byteLength bytes
+      const size_t at = 20 + size_t(readU32(*file, 12)) + 8;
+      if (!glbBinLength(*file, glbLength) || *glbBinLength(*file, glbLength) < own.byteLength)
+        throw InputError(name + ": " + place + ": the BIN chunk does not hold its byteLength");
+      table[own.buffer] = {file->data() + at, own.byteLength, file};
+      continue;
+    }
+    std::string message;
+    const FileBytes bytes = readUriFile(files, folder, own.uri, place + ".uri", message);
+    if (!bytes) throw InputError(name + ": " + message);
+    if (bytes->size() < own.byteLength)
+      throw InputError(name + ": " + place + ".uri \"" + printable(own.uri) +
+                       "\": the file holds " + std::to_string(bytes->size()) +
+                       " bytes, fewer than the buffer's byteLength " +
+                       std::to_string(own.byteLength));
+    table[own.buffer] = {bytes->data(), own.byteLength, bytes};
+  }
+  return table;
+}
+
 }  // namespace
 
 std::string lowercaseExtension(const fs::path& file) {
@@ -271,36 +262,50 @@ std::string lowercaseExtension(const fs::path& file) {
 ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
   const std::string name = file.string();
   ParsedGltf parsed;
-  std::vector<unsigned char>& bytes = parsed.bytes;
+  auto fileBytes = std::make_shared<std::vector<unsigned char>>();
+  std::vector<unsigned char>& bytes = *fileBytes;
+  parsed.bytes = fileBytes;
   FileAccess files = access;
   readLoadedFile(file, files, bytes);
+  if (bytes.empty()) throw InputError(name + ": empty file");
 
-  tinygltf::TinyGLTF reader;
+  const bool binary = lowercaseExtension(file) == ".glb";
   std::error_code ec;
-  FileGate gate{fs::absolute(file, ec).parent_path().string(), *files.scene, parsed.model,
-                jsonChunk(bytes, lowercaseExtension(file) == ".glb"), &parsed.encodedImages};
+  const std::string folder = fs::absolute(file, ec).parent_path().string();
+  BufferPlan plan;
+  uint32_t glbLength = 0;
+  if (binary) {
+    glbLength = checkGlb(bytes, name);
+    checkNesting(bytes, true, name);
+    checkGltfJson(glbJson(bytes), name, {true, glbBinLength(bytes, glbLength)});
+  } else {
+    checkNesting(bytes, false, name);
+    checkGltfJson(jsonChunk(bytes, false), name, {});
+  }
+  try {
+    plan = planBuffers(jsonChunk(bytes, binary), binary);
+  } catch (const std::bad_alloc&) {
+    throw InputError(name + ": out of memory while parsing (" + std::to_string(bytes.size()) +
+                     " bytes)");
+  }
+  FileGate gate{folder, *files.scene, parsed.model, plan.buffers + plan.placeholderView,
+                &parsed.encodedImages};
+  tinygltf::TinyGLTF reader;
   reader.SetImageLoader(keepEncodedImage, &gate);
   reader.SetFsCallbacks(gate.callbacks());
   std::string err;
   bool ok = false;
-  if (bytes.empty()) throw InputError(name + ": empty file");
   try {
-    if (lowercaseExtension(file) == ".glb") {
-      const uint32_t length = checkGlb(bytes, name);
-      checkNesting(bytes, true, name);
-      checkGltfJson(glbJson(bytes), name, {true, glbBinLength(bytes, length)});
-      ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(), length,
-                                       gate.folder);
-    } else {
-      checkNesting(bytes, false, name);
-      checkGltfJson(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
-                    name, {});
+    if (!plan.json.empty())
+      ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings, plan.json.data(),
+                                      unsigned(plan.json.size()), folder);
+    else if (binary)
+      ok = reader.LoadBinaryFromMemory(&parsed.model, &err, &parsed.warnings, bytes.data(),
+                                       glbLength, folder);
+    else
       ok = reader.LoadASCIIFromString(&parsed.model, &err, &parsed.warnings,
                                       reinterpret_cast<const char*>(bytes.data()),
-                                      unsigned(bytes.size()), gate.folder);
-    }
-  } catch (const InputError&) {
-    throw;
+                                      unsigned(bytes.size()), folder);
   } catch (const std::bad_alloc&) {
     throw InputError(name + ": out of memory while parsing (" + std::to_string(bytes.size()) +
                      " bytes)");
@@ -315,6 +320,10 @@ ParsedGltf parseGltf(const fs::path& file, const FileAccess& access) {
     if (first.empty()) first = "cannot parse";
     throw InputError(name + ": " + first);
   }
+  plan.json = std::string();  // tinygltf has it all
+  undoPlaceholders(parsed.model, plan);
+  parsed.buffers = bufferTable(parsed.model, plan, fileBytes, binary ? glbLength : 0, folder,
+                               *files.scene, name);
   return parsed;
 }
 

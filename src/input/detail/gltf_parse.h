@@ -18,7 +18,8 @@ struct ParsedGltf {
   tinygltf::Model model;
   // Each image's encoded bytes by glTF image index (those in a bufferView are read later, checked).
   std::map<int, FileBytes> encodedImages;  // an external file's shared
-  std::vector<unsigned char> bytes;        // the file as read, freed with the rest of the load
+  std::vector<BufferBytes> buffers;        // each buffer's bytes, by glTF buffer index
+  FileBytes bytes;                         // the file as read, freed with the rest of the load
   std::string warnings;                    // tinygltf's, one a line
 };
 
