@@ -17,6 +17,8 @@
 
 #include <gtest/gtest.h>
 
+#include "temp_dir.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -39,16 +41,6 @@ struct Limit {
 
 class CliOutputs : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rt_cli_outputs_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
   // rt with `args`, from the folder `cwd` (default: the test's), under `limits`.
   Result run(std::vector<std::string> args, std::vector<Limit> limits = {},
              std::optional<fs::path> cwd = std::nullopt) {
@@ -97,7 +89,8 @@ class CliOutputs : public ::testing::Test {
     return found;
   }
 
-  fs::path dir_;
+  const rt::test::TempDir tmp_{"rt_cli_outputs"};
+  const fs::path dir_ = tmp_.path();
 };
 
 const char* kScene = R"({"image": {"width": 16, "height": 12},

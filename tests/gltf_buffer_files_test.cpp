@@ -45,9 +45,8 @@ Builder texturedQuad() {
   b.doc["textures"] = Json::array({{{"source", 0}}});
   b.doc["materials"] =
       Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
-  b.single({{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}},
-            {"indices", ind},
-            {"material", 0}});
+  b.single(
+      {{"attributes", {{"POSITION", pos}, {"TEXCOORD_0", uv}}}, {"indices", ind}, {"material", 0}});
   return b;
 }
 
@@ -77,8 +76,9 @@ fs::path writeAs(const Builder& b, Form form, const TempDir& dir, const std::str
   const size_t length = b.bytes.size();
   switch (form) {
     case Form::DataUri:
-      doc["buffers"] = Json::array(
-          {{{"byteLength", length}, {"uri", "data:application/octet-stream;base64," + base64(b.bytes)}}});
+      doc["buffers"] =
+          Json::array({{{"byteLength", length},
+                        {"uri", "data:application/octet-stream;base64," + base64(b.bytes)}}});
       return dir.write(name + ".gltf", doc.dump());
     case Form::ExternalFile:
       dir.write(name + ".bin", b.bytes);
@@ -154,13 +154,14 @@ TEST(GltfBufferFiles, AGlbReadsItsBinChunkAndAnExternalFileTogether) {
   dir.write("second.bin", std::string(reinterpret_cast<const char*>(second.data()), 36));
   b.doc["bufferViews"].push_back({{"buffer", 1}, {"byteLength", 36}});
   const int other = b.accessor(int(b.doc["bufferViews"].size()) - 1, kFloat, "VEC3", 3);
-  b.doc["meshes"] = Json::array({{{"primitives", {{{"attributes", {{"POSITION", first}}}},
-                                                  {{"attributes", {{"POSITION", other}}}}}}}});
+  b.doc["meshes"] = Json::array(
+      {{{"primitives",
+         {{{"attributes", {{"POSITION", first}}}}, {{"attributes", {{"POSITION", other}}}}}}}});
   b.doc["nodes"] = Json::array({{{"mesh", 0}}});
   b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
   Json doc = b.doc;
-  doc["buffers"] = Json::array(
-      {{{"byteLength", b.bytes.size()}}, {{"byteLength", 36}, {"uri", "second.bin"}}});
+  doc["buffers"] =
+      Json::array({{{"byteLength", b.bytes.size()}}, {{"byteLength", 36}, {"uri", "second.bin"}}});
   const rt::Scene s = loadIn(dir.write("two.glb", glb(doc.dump(), b.bytes)), dir);
   ASSERT_EQ(s.meshes.size(), 2u);
   // Re-centring moves both alike: compare the edges, 1 and 2 long.
@@ -216,7 +217,8 @@ TEST(GltfBufferFiles, UrisArePercentDecodedAndAPlusIsItself) {
   const TempDir dir("rt_gltf_buffers");
   const Builder b = texturedQuad();
   const rt::Scene reference = loadIn(writeAs(b, Form::DataUri, dir, "uri"), dir);
-  for (const auto& [uri, name] : {std::pair{"a%20b.bin", "a b.bin"}, {"a+b.bin", "a+b.bin"},
+  for (const auto& [uri, name] : {std::pair{"a%20b.bin", "a b.bin"},
+                                  {"a+b.bin", "a+b.bin"},
                                   {"%C3%A9t%C3%A9.bin", "\xc3\xa9t\xc3\xa9.bin"}}) {
     SCOPED_TRACE(uri);
     dir.write(name, b.bytes);
@@ -232,7 +234,8 @@ TEST(GltfBufferFiles, AMissingBufferFileIsNamedWithItsPlace) {
   const Builder b = texturedQuad();
   const fs::path file = writeAs(b, Form::ExternalFile, dir, "gone");
   fs::remove(dir.path() / "gone.bin");
-  EXPECT_CONTAINS(loadError(file, dir), file.string() + ": buffers[0].uri \"gone.bin\": cannot read");
+  EXPECT_CONTAINS(loadError(file, dir),
+                  file.string() + ": buffers[0].uri \"gone.bin\": cannot read");
 }
 
 // ---- the plan ----
@@ -261,7 +264,11 @@ TEST(GltfBufferPlan, FilesAndTheBinChunkAreRtsDataUrisStayTinygltfs) {
 }
 
 TEST(GltfBufferPlan, NothingToTakeOrJsonThatDoesNotParseLeavesTheFileAsItIs) {
-  EXPECT_TRUE(planBuffers(R"({"buffers":[{"byteLength":3,"uri":"data:application/octet-stream;base64,AAAA"}]})", false).json.empty());
+  EXPECT_TRUE(
+      planBuffers(
+          R"({"buffers":[{"byteLength":3,"uri":"data:application/octet-stream;base64,AAAA"}]})",
+          false)
+          .json.empty());
   EXPECT_TRUE(planBuffers(R"({"buffers":[{"byteLength":3,"uri":"a.bin"}],)", false).json.empty());
   // a byteLength checkGltfJson refuses (and tinygltf would read as 0) stays for those to report
   EXPECT_TRUE(planBuffers(R"({"buffers":[{"byteLength":-3,"uri":"a.bin"}]})", false).own.empty());
@@ -273,12 +280,13 @@ TEST(GltfBufferPlan, OnlyImagesInViewsOfTakenBuffersPointAtThePlaceholder) {
       {"buffers",
        {{{"byteLength", 16}, {"uri", "a.bin"}},
         {{"byteLength", 3}, {"uri", "data:application/octet-stream;base64,AAAA"}}}},
-      {"bufferViews", {{{"buffer", 0}, {"byteLength", 8}, {"byteOffset", 8}},
-                       {{"buffer", 1}, {"byteLength", 3}}}},
-      {"images", {{{"bufferView", 0}, {"mimeType", "image/png"}},
-                  {{"bufferView", 1}, {"mimeType", "image/png"}},
-                  {{"bufferView", 7}, {"mimeType", "image/png"}},
-                  {{"uri", "x.png"}}}}};
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteLength", 8}, {"byteOffset", 8}}, {{"buffer", 1}, {"byteLength", 3}}}},
+      {"images",
+       {{{"bufferView", 0}, {"mimeType", "image/png"}},
+        {{"bufferView", 1}, {"mimeType", "image/png"}},
+        {{"bufferView", 7}, {"mimeType", "image/png"}},
+        {{"uri", "x.png"}}}}};
   const BufferPlan plan = planBuffers(doc.dump(), false);
   ASSERT_EQ(plan.images.size(), 1u);
   EXPECT_EQ(plan.images[0], (std::pair<size_t, int>{0, 0}));

@@ -27,6 +27,7 @@
 #include <half.h>
 
 #include "input_error.h"
+#include "temp_dir.h"
 
 namespace fs = std::filesystem;
 using rt::encodeSrgb8;
@@ -89,16 +90,8 @@ Framebuffer noiseImage(int w, int h) {
 
 class ImageOutputTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rt_image_output_test_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path dir_;
+  const rt::test::TempDir tmp_{"rt_image_output_test"};
+  const fs::path dir_ = tmp_.path();
 };
 
 // ---- encodeSrgb8 ----

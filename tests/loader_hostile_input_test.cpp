@@ -546,6 +546,23 @@ TEST(HostileGltf, ImageThatIsNotPngOrJpegIsRefused) {
   EXPECT_CONTAINS(loadError(b, "tiff"), "images[0]: not a PNG, JPEG or WebP image");
 }
 
+namespace {
+
+// One mesh of `primitives` primitives, each reading POSITION accessor `positions`, placed by one
+// node through EXT_mesh_gpu_instancing at the TRANSLATION accessor `translations`.
+void placeInstances(Builder& b, int primitives, int positions, int translations) {
+  Json list = Json::array();
+  for (int i = 0; i < primitives; ++i) list.push_back({{"attributes", {{"POSITION", positions}}}});
+  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
+  b.doc["meshes"] = Json::array({{{"primitives", list}}});
+  Json node = {{"mesh", 0}};
+  node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
+  b.doc["nodes"] = Json::array({node});
+  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+}
+
+}  // namespace
+
 TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {
   // 20,000 instances of a mesh of 64 primitives would build 1.28 million placements from a
   // file of a few hundred kilobytes.
@@ -553,15 +570,7 @@ TEST(HostileGltf, GpuInstancesTimesPrimitivesAreCapped) {
   const int pos = b.positions(kTriangle);
   std::vector<float> t(3 * 20000, 0.0f);
   for (size_t i = 0; i < 20000; ++i) t[3 * i] = float(i);
-  const int translations = b.accessor(b.view(t), kFloat, "VEC3", 20000);
-  Json primitives = Json::array();
-  for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", pos}}}});
-  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
-  b.doc["meshes"] = Json::array({{{"primitives", primitives}}});
-  Json node = {{"mesh", 0}};
-  node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
-  b.doc["nodes"] = Json::array({node});
-  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+  placeInstances(b, 64, pos, b.accessor(b.view(t), kFloat, "VEC3", 20000));
   EXPECT_CONTAINS(loadError(b, "instances"),
                   "instances.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: 1280000 mesh "
                   "placements, over the budget of 1000000");
@@ -574,15 +583,7 @@ TEST(HostileGltf, PlacedTrianglesAreCountedFromDeclaredCounts) {
   Builder b;
   b.positions(kTriangle);  // (a buffer with bytes in it)
   const int pos = b.accessor(-1, kFloat, "VEC3", 3u << 24);
-  const int translations = b.accessor(-1, kFloat, "VEC3", 10000);
-  Json primitives = Json::array();
-  for (int i = 0; i < 9; ++i) primitives.push_back({{"attributes", {{"POSITION", pos}}}});
-  b.doc["extensionsUsed"] = {"EXT_mesh_gpu_instancing"};
-  b.doc["meshes"] = Json::array({{{"primitives", primitives}}});
-  Json node = {{"mesh", 0}};
-  node["extensions"]["EXT_mesh_gpu_instancing"]["attributes"] = {{"TRANSLATION", translations}};
-  b.doc["nodes"] = Json::array({node});
-  b.doc["scenes"] = Json::array({{{"nodes", {0}}}});
+  placeInstances(b, 9, pos, b.accessor(-1, kFloat, "VEC3", 10000));
   EXPECT_CONTAINS(loadError(b, "triangles"),
                   "triangles.gltf: nodes[0].extensions.EXT_mesh_gpu_instancing: 1509949440000 "
                   "placed triangles, over the budget of 2^37");

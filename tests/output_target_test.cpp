@@ -19,6 +19,7 @@
 
 #include "image_output.h"
 #include "input_error.h"
+#include "temp_dir.h"
 #include "temporary_file.h"
 
 namespace fs = std::filesystem;
@@ -38,16 +39,8 @@ std::set<std::string> entries(const fs::path& dir) {
 
 class OutputTargetTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::string tmpl = (fs::temp_directory_path() / "rt_output_target_test_XXXXXX").string();
-    ASSERT_NE(::mkdtemp(tmpl.data()), nullptr);
-    dir_ = tmpl;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path dir_;
+  const rt::test::TempDir tmp_{"rt_output_target_test"};
+  const fs::path dir_ = tmp_.path();
 };
 
 std::string messageOf(const std::function<void()>& f) {
