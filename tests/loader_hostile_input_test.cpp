@@ -214,10 +214,18 @@ TEST(HostileGltf, HugeCountWithABufferViewIsRefusedBeforeAllocating) {
   EXPECT_CONTAINS(e, "accessors[0]: 1000000000000 elements of 12 bytes");
 }
 
+// A sparse part writing (1, 1, 1) to vertex 1 of an accessor, its bytes appended to b's buffer.
+Json sparseValue(Builder& b) {
+  return {{"count", 1},
+          {"indices", {{"bufferView", b.view(std::vector<uint32_t>{1})}, {"componentType", 5125}}},
+          {"values", {{"bufferView", b.view(std::vector<float>{1, 1, 1})}}}};
+}
+
 TEST(HostileGltf, HugeCountWithoutABufferViewIsRefusedBeforeAllocating) {
   Builder b;
   b.view(kTriangle);
   b.single({{"attributes", {{"POSITION", b.accessor(-1, kFloat, "VEC3", 1000000000000)}}}});
+  b.doc["accessors"][0]["sparse"] = sparseValue(b);  // else skipped, all at the origin
   const std::string e = underAddressLimit([&] { rt::test::load(b, "huge_unbacked"); });
   EXPECT_CONTAINS(e, "accessors[0]: count 1000000000000 without a bufferView exceeds 16777216");
 }
@@ -348,6 +356,7 @@ TEST(HostileGltf, SharedUnbackedAccessorIsRefusedAtItsSecondUse) {
   b.view(kTriangle);
   const size_t n = size_t(1) << 24;
   const int shared = b.accessor(-1, kFloat, "VEC3", n);
+  b.doc["accessors"][size_t(shared)]["sparse"] = sparseValue(b);  // else skipped: all at the origin
   Json primitives = Json::array();
   for (int i = 0; i < 64; ++i) primitives.push_back({{"attributes", {{"POSITION", shared}}}});
   b.single(primitives[0]);
@@ -357,10 +366,31 @@ TEST(HostileGltf, SharedUnbackedAccessorIsRefusedAtItsSecondUse) {
                   "shared_unbacked.gltf: meshes[0].primitives[1].attributes.POSITION: "
                   "accessors[0] has no bufferView: the file's meshes would build more than "
                   "16777216 elements from accessors without one");
-  // One use of it is within the bound (a mesh of 2^24 vertices at the origin: refused only as
-  // degenerate, after building).
-  b.doc["meshes"][0]["primitives"] = Json::array({primitives[0]});
-  EXPECT_EQ(loadError(b, "one_unbacked").find("has no bufferView"), std::string::npos);
+}
+
+TEST(HostileGltf, PositionsWithNeitherABufferViewNorSparseValuesAreSkippedUndecoded) {
+  // Every vertex is the origin: no triangle could survive validation. One primitive of 2^24 such
+  // vertices (a 270-byte fuzz find) took 0.7 s and 747 MB to build and drop; it is skipped with
+  // a warning before anything is decoded (so under a 2 GiB address limit too).
+  Builder b;
+  b.view(kTriangle);
+  b.single({{"attributes", {{"POSITION", b.accessor(-1, kFloat, "VEC3", size_t(1) << 24)}}}});
+  EXPECT_EQ(underAddressLimit([&] { rt::test::load(b, "at_origin"); }), "(no error)");
+  std::vector<std::string> warnings;
+  EXPECT_EQ(rt::test::load(b, "at_origin", &warnings).triangleCount(), 0u);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_CONTAINS(warnings[0],
+                  "meshes[0].primitives[0].attributes.POSITION: accessors[0] has "
+                  "neither a bufferView nor sparse values: every vertex is at the "
+                  "origin; skipped");
+  // With one sparse value the primitive is built (3 vertices here), then validated: its one
+  // triangle, two corners at the origin, is dropped as zero-area.
+  b.doc["accessors"][0]["count"] = 3;
+  b.doc["accessors"][0]["sparse"] = sparseValue(b);
+  warnings.clear();
+  rt::test::load(b, "one_sparse", &warnings);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_CONTAINS(warnings[0], "dropped 1 of 1 triangles (1 zero-area)");
 }
 
 TEST(HostileGltf, SharedAccessorIsRefusedWhenItsMeshesPassTheBudget) {
@@ -389,6 +419,7 @@ TEST(HostileGltf, UnbackedAccessorsAreBoundedPerFile) {
   Builder b;
   const int small = b.accessor(-1, kFloat, "VEC3", 8);
   const int big = b.accessor(-1, kFloat, "VEC3", (size_t(1) << 24) - 4);
+  for (int a : {small, big}) b.doc["accessors"][size_t(a)]["sparse"] = sparseValue(b);
   b.view(kTriangle);
   b.single({{"attributes", {{"POSITION", small}}}});
   Json second = {{"attributes", {{"POSITION", big}}}};

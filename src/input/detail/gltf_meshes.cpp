@@ -21,6 +21,23 @@ bool isTriangles(const tinygltf::Primitive& prim) {
          mode == TINYGLTF_MODE_TRIANGLE_FAN;
 }
 
+// Whether the primitive's POSITION accessor has neither a bufferView nor sparse values: every
+// vertex is the origin, so no triangle survives validation. Such a primitive is skipped before
+// anything is decoded (one of 2^24 vertices took 0.7 s and 747 MB to build and drop).
+bool positionsAllAtOrigin(const Context& c, const tinygltf::Primitive& prim) {
+  const auto it = prim.attributes.find("POSITION");
+  if (it == prim.attributes.end() || it->second < 0 ||
+      size_t(it->second) >= c.model.accessors.size())
+    return false;
+  const tinygltf::Accessor& a = c.model.accessors[size_t(it->second)];
+  return a.bufferView < 0 && !a.sparse.isSparse;
+}
+
+// The primitives that build triangles: triangle modes, and not all at the origin.
+bool buildsTriangles(const Context& c, const tinygltf::Primitive& prim) {
+  return isTriangles(prim) && !positionsAllAtOrigin(c, prim);
+}
+
 Geometry& cachedGeometry(const Context& c, GeometryCache& cache, size_t meshIndex,
                          size_t primIndex) {
   auto it = cache.find({meshIndex, primIndex});
@@ -40,7 +57,7 @@ std::optional<glm::dvec3> placedGeometryCentre(const Context& c,
     const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
     const auto& primitives = c.model.meshes[meshIndex].primitives;
     for (size_t pi = 0; pi < primitives.size(); ++pi) {
-      if (!isTriangles(primitives[pi])) continue;
+      if (!buildsTriangles(c, primitives[pi])) continue;
       const Geometry& g = cachedGeometry(c, geometry, meshIndex, pi);
       // A stray vertex must not move the scene: only what the triangles use and validation keeps.
       const Bounds3d objectBox = usedBounds(*g.positions, *g.triangles);
@@ -147,6 +164,7 @@ struct MeshBuild {
   // (mesh, primitive) → instanced mesh index, or ~0u
   std::map<std::pair<size_t, size_t>, uint32_t> prototypes{};
   std::set<size_t> warnedModes{}, warnedSingular{};
+  std::set<std::pair<size_t, size_t>> warnedOrigin{};
 };
 
 // The instanced mesh of (mesh, primitive) `key`, built on its first use; ~0u when none of its
@@ -199,6 +217,14 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
   }
   if (prim.material >= 0 && size_t(prim.material) >= c.model.materials.size())
     c.fail(path + ".material", "material " + std::to_string(prim.material) + " does not exist");
+  if (positionsAllAtOrigin(c, prim)) {
+    if (b.warnedOrigin.insert({meshIndex, pi}).second)
+      c.warn(path +
+             ".attributes.POSITION: " + idx("accessors", size_t(prim.attributes.at("POSITION"))) +
+             " has neither a bufferView nor sparse values: every vertex is at the origin; "
+             "skipped");
+    return;
+  }
   const Geometry& g = cachedGeometry(c, b.geometry, meshIndex, pi);
   const std::string meshName = c.file + ": " +
                                (gmesh.name.empty() ? idx("meshes", meshIndex) : gmesh.name) + "." +
@@ -263,7 +289,7 @@ void reserveBuiltMeshes(const Context& c, const std::vector<Placement>& placemen
     const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
     const auto& primitives = c.model.meshes[meshIndex].primitives;
     for (size_t pi = 0; pi < primitives.size(); ++pi) {
-      if (!isTriangles(primitives[pi])) continue;
+      if (!buildsTriangles(c, primitives[pi])) continue;
       // An instanced mesh is built once, however many instances place it.
       if (meshes.useCount[meshIndex] > 1 && !prototypes.insert({meshIndex, pi}).second) continue;
       chargeUnbackedUse(c, meshIndex, pi);
