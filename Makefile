@@ -9,7 +9,7 @@ JOBS ?= $(shell nproc)
 PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev \
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
   libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev \
-  libjpeg62-turbo-dev rapidjson-dev
+  libjpeg62-turbo-dev rapidjson-dev openmpi-bin libopenmpi-dev
 
 .PHONY: deps configure build build-rt render test bench clean lint coverage format install uninstall
 

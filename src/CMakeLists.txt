@@ -42,7 +42,8 @@ endfunction()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/stage_sources.cmake)
 rt_stage(scene UNITY SOURCES ${RT_SOURCES_scene}
-  PUBLIC_LIBS rt_shaders glm::glm)
+  PUBLIC_LIBS rt_shaders glm::glm
+  PRIVATE_LIBS ${CMAKE_DL_LIBS})
 rt_stage(geometry SOURCES ${RT_SOURCES_geometry}
   DEPENDS scene)
 rt_stage(output UNITY SOURCES ${RT_SOURCES_output}
@@ -67,7 +68,7 @@ rt_stage(stability UNITY
   DEPENDS render accel input geometry output scene
   PRIVATE_LIBS embree)
 rt_stage(app UNITY SOURCES command_line.cpp render_command.cpp stability_command.cpp render_stats.cpp ray_tree_report.cpp
-          memory_budget.cpp
+          memory_budget.cpp distributed_render.cpp mpi_communicator.cpp
   DEPENDS stability render accel input geometry output scene
   PUBLIC_LIBS CLI11::CLI11)
 target_compile_definitions(rt_app PUBLIC RT_VERSION="${PROJECT_VERSION}")
@@ -92,6 +93,11 @@ if(NOT DEFINED RT_BUILD_ID)
   set(RT_BUILD_ID "rt-${id}" CACHE INTERNAL "The id rt and its image-decoder module share")
 endif()
 add_subdirectory(input/modules)
+# The MPI module, rt's one part that links MPI: loaded only when mpirun started rt
+# (app/mpi_communicator.cpp). Without Open MPI it is not built, and rt under mpirun says so.
+add_subdirectory(app/modules)
+set_source_files_properties(app/mpi_communicator.cpp PROPERTIES COMPILE_DEFINITIONS
+  "RT_MPI_MODULE_NAME=\"librt_mpi.so\";RT_BUILD_ID=\"${RT_BUILD_ID}\"")
 set_source_files_properties(input/image_decoder.cpp PROPERTIES COMPILE_DEFINITIONS
   "RT_OIIO_MODULE_NAME=\"$<TARGET_FILE_NAME:rt_oiio>\";RT_BUILD_ID=\"${RT_BUILD_ID}\"")
 add_dependencies(rt_input rt_oiio)  # so whatever links rt_input (rt, the tests) has the module built

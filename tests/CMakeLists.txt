@@ -64,6 +64,16 @@ rt_test(output_target_test DETAIL output)
 rt_test(cli_outputs_test)  # outputs, signals, memory and escaping through the rt binary
 target_link_libraries(cli_test PRIVATE OpenEXR::OpenEXR)  # reads the EXR header --exr-half writes
 rt_test(aov_crop_pixel_test)
+rt_test(distributed_render_test)  # the ranks' protocol over threads: the same image, settled failures
+# mpirun -np 3 rt render against rt render, and the faults, where Open MPI and rt's MPI module are
+# built. Not in the sanitizer builds: Debian's Open MPI is not instrumented, and the protocol's
+# own test above runs there.
+find_program(MPIRUN mpirun)
+if(TARGET rt_mpi AND MPIRUN AND NOT RT_SANITIZE AND NOT RT_TSAN)
+  add_test(NAME mpi_render COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/mpi_render_test.py
+           $<TARGET_FILE:rt> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(mpi_render PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS mpi)
+endif()
 target_link_libraries(aov_crop_pixel_test PRIVATE OpenEXR::OpenEXR)  # reads the AOVs back
 rt_test(image_decoder_test)
 target_link_libraries(image_decoder_test PRIVATE PNG::PNG)  # encodes its input images

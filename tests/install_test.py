@@ -108,13 +108,17 @@ def main():
         installed = sorted(os.path.relpath(os.path.join(d, f), first)
                            for d, _, files in os.walk(first) for f in files)
         print("installed:", installed)
-        if installed != ["bin/rt", "lib/rt/librt_oiio.so"]:
-            failures.append(f"expected bin/rt and lib/rt/librt_oiio.so, got {installed}")
+        # the MPI module where Open MPI was found at configure time
+        expected = ["bin/rt", "lib/rt/librt_oiio.so"]
+        if os.path.exists(os.path.join(build, "lib", "rt", "librt_mpi.so")):
+            expected = ["bin/rt", "lib/rt/librt_mpi.so", "lib/rt/librt_oiio.so"]
+        if installed != expected:
+            failures.append(f"expected {expected}, got {installed}")
         os.makedirs(os.path.dirname(moved))
         shutil.move(first, moved)
         # No path into the build tree's lib/ in either file. Debug information (sanitizer and
         # RelWithDebInfo builds) names the build's unity sources, which is not a lookup path.
-        for name in ("bin/rt", "lib/rt/librt_oiio.so"):
+        for name in expected:
             path = os.path.join(moved, name)
             stripped = os.path.join(tmp, "stripped")
             if shutil.which("objcopy"):

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -161,7 +162,12 @@ TEST_P(SceneFilesTest, SwappedSymbolicLinkNeverReadsOutside) {
     }
   });
   int insideReads = 0, refusals = 0, outsideReads = 0;
-  for (int i = 0; i < 4000; ++i) {
+  // 4,000 reads, and on until both outcomes were seen (the swapper may be starved of CPU on a
+  // loaded machine), for at most 30 s.
+  const auto start = std::chrono::steady_clock::now();
+  for (int i = 0; i < 4000 || ((insideReads == 0 || refusals == 0) &&
+                               std::chrono::steady_clock::now() - start < std::chrono::seconds(30));
+       ++i) {
     SceneFiles files(dir_, false);  // a fresh one: nothing held
     const rt::ReadResult r = files.read(dir_, "in.bin");
     if (!r.bytes) {

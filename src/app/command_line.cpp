@@ -1,5 +1,8 @@
 #include "command_line.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cctype>
 #include <cerrno>
 #include <climits>
@@ -7,9 +10,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <memory>
+#include <optional>
 #include <string>
 
+#include "distributed_render.h"
 #include "input_error.h"
+#include "mpi_communicator.h"
 #include "run_command_line.h"
 #include "terminal_text.h"
 
@@ -314,7 +321,82 @@ std::optional<int> CommandLine::parse(int argc, char** argv) {
   return std::nullopt;
 }
 
+namespace {
+
+// While one lives (on a worker of a distributed render), stdout and stderr go to /dev/null: every
+// rank parses the same command line, and rank 0 alone prints what it says.
+class SilencedOutput {
+ public:
+  explicit SilencedOutput(bool silence) {
+    if (!silence) return;
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (null < 0) return;
+    for (int fd : {STDOUT_FILENO, STDERR_FILENO}) {
+      saved_[fd] = ::dup(fd);
+      ::dup2(null, fd);
+    }
+    ::close(null);
+  }
+  ~SilencedOutput() {
+    std::fflush(stdout);
+    std::fflush(stderr);
+    for (int fd : {STDOUT_FILENO, STDERR_FILENO})
+      if (saved_[fd] >= 0) {
+        ::dup2(saved_[fd], fd);
+        ::close(saved_[fd]);
+      }
+  }
+  SilencedOutput(const SilencedOutput&) = delete;
+  SilencedOutput& operator=(const SilencedOutput&) = delete;
+
+ private:
+  int saved_[3] = {-1, -1, -1};
+};
+
+// rt started by mpirun: the command line parsed by every rank, any failure before rendering
+// settled among them (one message, rank 0's or the failed worker's), then the shared render.
+int runDistributed(Communicator& comm, int argc, char** argv) {
+  try {
+    CommandLine commandLine;
+    std::optional<int> status;
+    std::vector<std::string> messages;
+    std::optional<RenderCommand> command;
+    try {
+      const SilencedOutput silenced(comm.rank() != 0);
+      status = commandLine.parse(argc, argv);
+      if (!status && commandLine.stabilityChosen()) {
+        status = kBadInput;
+        messages = {"rt stability runs in one process: start it without mpirun"};
+      }
+      if (!status) command = commandLine.render();
+    } catch (const InputError& e) {
+      status = kBadInput;
+      messages = e.errors();
+    }
+    if (status) return settle(comm, *status, messages, 1).status;
+    return runRender(*command, comm);
+  } catch (const std::exception& e) {
+    // After the settlement: this rank cannot finish its part, so the job ends.
+    for (const std::string& line : printableLines(e.what()))
+      std::fprintf(stderr, "rt: rank %d: error: %s\n", comm.rank(), line.c_str());
+    std::fflush(stderr);
+    comm.abort(1);
+  }
+}
+
+}  // namespace
+
 int runCommandLine(int argc, char** argv) {
+  std::unique_ptr<Communicator> comm;
+  try {
+    comm = openMpiCommunicator();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rt: error: %s\n", printable(e.what()).c_str());
+    return 1;
+  }
+  if (comm) return runDistributed(*comm, argc, argv);
   try {
     CommandLine commandLine;
     if (const auto status = commandLine.parse(argc, argv)) return *status;

@@ -14,7 +14,9 @@
 #include <string>
 
 #include <tbb/global_control.h>
+#include <tbb/task_arena.h>
 
+#include "distributed_render.h"
 #include "exposure.h"
 #include "image_compare.h"
 #include "input_error.h"
@@ -127,7 +129,7 @@ void printWarnings(const std::vector<std::string>& warnings) {
   }
 }
 
-Scene load(const RenderCommand& command, RenderStats& stats) {
+Scene load(const RenderCommand& command, RenderStats& stats, bool speaks = true) {
   const auto start = Clock::now();
   std::vector<std::string> warnings;
   Scene scene = isGltfPath(command.scene) ? loadGltf(command.scene, warnings, command.load)
@@ -136,17 +138,17 @@ Scene load(const RenderCommand& command, RenderStats& stats) {
   if (sceneFileKind(command.scene) == SceneFileKind::Json &&
       command.render.shading == CameraShading::Whitted)
     if (auto warning = unlitSceneWarning(scene, command.scene)) warnings.push_back(*warning);
-  printWarnings(warnings);
+  if (speaks) printWarnings(warnings);
   stats.loadSeconds = secondsSince(start);
   stats.atLoaded = secondsSinceProcessStart();
   return scene;
 }
 
 // The render's options once the image size is known: the crop and the pixel must lie inside it.
-RenderOptions renderOptions(const RenderCommand& command, const Scene& scene) {
+RenderOptions renderOptions(const RenderCommand& command, const Scene& scene, bool speaks = true) {
   const int width = scene.image.width, height = scene.image.height;
   RenderOptions options = command.render;
-  options.progress = !command.quiet && isatty(STDERR_FILENO);
+  options.progress = speaks && !command.quiet && isatty(STDERR_FILENO);
   if (const auto& c = options.crop; c && !(0 <= c->x0 && c->x0 < c->x1 && c->x1 <= width &&
                                            0 <= c->y0 && c->y0 < c->y1 && c->y1 <= height))
     throw InputError("--crop: the window " + std::to_string(c->x0) + "," + std::to_string(c->y0) +
@@ -160,7 +162,7 @@ RenderOptions renderOptions(const RenderCommand& command, const Scene& scene) {
   if (options.aovs.any()) {
     bool anyExr = false;
     for (const auto& out : command.outputs) anyExr |= imageFormatFor(out) == ImageFormat::Exr;
-    if (!anyExr)
+    if (!anyExr && speaks)
       std::fprintf(stderr, "rt: warning: --aov channels are written only to .exr outputs\n");
   }
   return options;
@@ -198,9 +200,11 @@ void write(const RenderCommand& command, const OutputTargets& targets, const Ren
 // The stats line (and --stats file), then --compare's line; the exit status.
 int report(const RenderCommand& command, const OutputTargets& targets, const Scene& scene,
            const RenderResult& result, const Intersector& intersector,
-           const std::optional<Framebuffer>& reference, RenderStats& stats) {
+           const std::optional<Framebuffer>& reference, RenderStats& stats,
+           const std::vector<RankFigures>* ranks = nullptr) {
   stats.describe(scene, result);
   stats.describe(intersector.stats());
+  if (ranks) stats.ranks = *ranks;
   if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0)
     stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
   std::printf("%s\n", stats.line().c_str());
@@ -259,6 +263,84 @@ int runRender(const RenderCommand& command) {
   during("writing the images", [&] { write(command, targets, result, stats); });
   return during("writing the stats", [&] {
     return report(command, targets, scene, result, *intersector, reference, stats);
+  });
+}
+
+// What a rank has ready when its steps before rendering succeeded.
+struct Prepared {
+  OutputTargets targets;
+  Scene scene;
+  RenderOptions options;
+  std::optional<Framebuffer> reference;
+  std::unique_ptr<Intersector> intersector;
+};
+
+int runRender(const RenderCommand& command, Communicator& comm) {
+  const bool root = comm.rank() == 0;
+  std::optional<tbb::global_control> threadLimit;
+  if (command.threads)
+    threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
+  RenderStats stats;
+  stats.atCommand = secondsSinceProcessStart();
+  Prepared p;
+  int status = 0;
+  std::vector<std::string> messages;
+  try {
+    validate(command);
+    if (root) p.targets = prepareOutputs(command);
+    p.scene = during("loading the scene", [&] { return load(command, stats, root); });
+    if (root) refuseOutputsOverInputs(p.targets, p.scene, command);
+    command.overrides.applyTo(p.scene);
+    p.options = renderOptions(command, p.scene, root);
+    if (!command.pixel) checkMemory(command, p.scene, p.options, p.targets);
+    if (root)
+      p.reference = during("reading the --compare reference",
+                           [&] { return readReference(command, p.scene); });
+    p.intersector = during("building the acceleration structure",
+                           [&] { return build(command, p.scene, stats); });
+  } catch (const InputError& e) {
+    status = 2;
+    messages = e.errors();
+  } catch (const std::exception& e) {
+    status = 1;
+    const std::string what = e.what();
+    for (size_t at = 0; at <= what.size();) {
+      const size_t end = std::min(what.find('\n', at), what.size());
+      messages.push_back("error: " + what.substr(at, end - at));
+      at = end + 1;
+    }
+  }
+  const int threads = tbb::this_task_arena::max_concurrency();
+  const Settlement settled = settle(comm, status, messages, threads);
+  if (settled.status != 0) return settled.status;
+
+  if (command.pixel) {  // one ray tree: rank 0 traces it alone
+    if (!root) return 0;
+    Color value;
+    const auto rays = tracePixel(p.scene, *p.intersector, command.pixel->x, command.pixel->y, value,
+                                 p.options.shading);
+    printRayTree(stdout, p.scene, command.pixel->x, command.pixel->y, rays, value);
+    return 0;
+  }
+  const int width = p.scene.image.width, height = p.scene.image.height;
+  const PixelWindow window = p.options.crop.value_or(PixelWindow{0, 0, width, height});
+  std::optional<CoordinatorFeed> coordinator;
+  std::optional<WorkerFeed> worker;
+  if (root)
+    p.options.feed =
+        &coordinator.emplace(comm, width, height, window, threads, settled.workerThreads);
+  else
+    p.options.feed = &worker.emplace(comm, width, height, window);
+  std::optional<LostRankReport> lostRanks;
+  if (root) lostRanks.emplace(settled.workerPids);
+  const RenderResult result =
+      during("rendering", [&] { return render(p.scene, *p.intersector, p.options); });
+  lostRanks.reset();  // the image writer's signal handling from here
+  if (!root) return 0;
+  during("writing the images", [&] { write(command, p.targets, result, stats); });
+  return during("writing the stats", [&] {
+    return report(command, p.targets, p.scene, result, *p.intersector, p.reference, stats,
+                  &coordinator->figures());
   });
 }
 

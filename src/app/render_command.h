@@ -44,8 +44,16 @@ struct RenderCommand {
   bool quiet = false;
 };
 
+class Communicator;
+
 // Loads, renders and writes as the command says. Exit status: 0, or 3 when --compare finds pixels
 // over the tolerance. Throws InputError for bad input and std::exception for anything else.
 int runRender(const RenderCommand& command);
+
+// The same render shared by the ranks of `comm` (distributed_render.h): every failure before
+// rendering is settled among the ranks, rank 0 printing the one message, and the status every
+// rank exits with returned; rank 0 alone writes outputs and reports. Throws only for a failure
+// after the settlement (the caller ends the job).
+int runRender(const RenderCommand& command, Communicator& comm);
 
 }  // namespace rt

@@ -45,6 +45,17 @@ std::string RenderStats::line() const {
                 (unsigned long long)rays.cutByBudget, renderSeconds, mraysPerSecond());
   std::string text = buffer;
   if (backend == "naive") text += " | " + std::to_string(primitiveTests) + " ray-primitive tests";
+  if (!ranks.empty()) {
+    uint64_t sent = 0;
+    std::string tiles;
+    for (const RankFigures& r : ranks) {
+      sent += r.bytesSent;
+      tiles += (tiles.empty() ? "" : "/") + std::to_string(r.tiles);
+    }
+    std::snprintf(buffer, sizeof buffer, " | %zu ranks: tiles %s, %.2f MB sent", ranks.size(),
+                  tiles.c_str(), double(sent) * 1e-6);
+    text += buffer;
+  }
   return text;
 }
 
@@ -56,7 +67,7 @@ std::string RenderStats::json() const {
                      {"triangles", triangles},
                      {"instances", instances},
                      {"stored_triangles", storedTriangles}});
-  const nlohmann::ordered_json j = {
+  nlohmann::ordered_json j = {
       {"width", width},
       {"height", height},
       {"rays",
@@ -84,6 +95,16 @@ std::string RenderStats::json() const {
         {"images_written", atWritten},
         {"first_tile_unix", firstTileUnix}}},
   };
+  if (!ranks.empty()) {
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const RankFigures& r : ranks)
+      list.push_back({{"rank", r.rank},
+                      {"tiles", r.tiles},
+                      {"rays", r.rays.traced()},
+                      {"busy_seconds", r.busySeconds},
+                      {"bytes_sent", r.bytesSent}});
+    j["ranks"] = list;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "distributed_render.h"
 #include "intersector.h"
 #include "ray_counters.h"
 #include "renderer.h"
@@ -30,6 +31,8 @@ struct RenderStats {
   // when the render command began, the scene was loaded, the BVH built, the first tile finished
   // and the images were written. firstTileUnix: the first tile's wall-clock time, for a launcher
   // that timed the process's start more finely.
+  // A distributed render's ranks (distributed_render.h), rank 0 first; empty otherwise.
+  std::vector<RankFigures> ranks;
   double atCommand = -1, atLoaded = -1, atBuilt = -1, atFirstTile = -1, atWritten = -1,
          firstTileUnix = 0;
 

@@ -1,8 +1,6 @@
 #include "image_decoder.h"
 
 #include <dlfcn.h>
-#include <fcntl.h>
-#include <link.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -23,6 +21,7 @@
 #include "jpeg_decoder.h"
 #include "modules/oiio_image_decoder.h"
 #include "png_decoder.h"
+#include "rt_module.h"
 #include "texel_budget.h"
 #include "texture_sampling.h"
 
@@ -53,45 +52,6 @@ struct DecoderModule {
 
 std::atomic<bool> moduleLoaded{false};
 
-// The folder of the binary this code is linked into: the shared object dladdr names, or for the
-// executable (whose link-map name is empty, and whose dladdr name is only argv[0]) the target of
-// /proc/self/exe. Symbolic links are resolved, so a link to rt on PATH finds the real install.
-fs::path binaryFolder() {
-  Dl_info info{};
-  link_map* map = nullptr;
-  std::error_code ec;
-  if (dladdr1(reinterpret_cast<void*>(&binaryFolder), &info, reinterpret_cast<void**>(&map),
-              RTLD_DL_LINKMAP) != 0 &&
-      map && map->l_name && map->l_name[0] != '\0') {
-    const fs::path library = fs::canonical(map->l_name, ec);
-    if (!ec) return library.parent_path();
-  }
-  const fs::path exe = fs::canonical("/proc/self/exe", ec);
-  return ec ? fs::path() : exe.parent_path();
-}
-
-// The module lives in lib/rt/: BUILD/lib/rt/ in the build tree, whose rt is BUILD/rt and whose
-// tests and benchmarks are BUILD/<folder>/<name>, and PREFIX/lib/rt/ for an installed
-// PREFIX/bin/rt. The module is the first of <folder>/lib/rt/NAME and <folder>/../lib/rt/NAME
-// that exists (as any kind of file; lib/rt first, so that a build tree inside an install prefix
-// uses its own): no other is tried, so a broken module is reported, never passed over.
-std::string modulePath(std::string& error) {
-  const fs::path folder = binaryFolder();
-  if (folder.empty()) {
-    error = "the folder of rt's binary is unknown";
-    return "";
-  }
-  std::string tried;
-  for (const fs::path& dir : {folder / "lib" / "rt", folder.parent_path() / "lib" / "rt"}) {
-    const std::string path = (dir / RT_OIIO_MODULE_NAME).lexically_normal().string();
-    struct stat status {};
-    if (lstat(path.c_str(), &status) == 0) return path;
-    tried += (tried.empty() ? "" : " nor ") + path;
-  }
-  error = "it is not installed: there is neither " + tried;
-  return "";
-}
-
 // OpenImageIO's variables that name folders to load plugins from, hidden from the process while
 // the module loads and prepares, then restored: OPENIMAGEIO_OPTIONS is read when OpenImageIO's
 // library loads, OIIO_LIBRARY_PATH and LD_LIBRARY_PATH when it first catalogues its formats
@@ -116,70 +76,23 @@ class HiddenPluginVariables {
   std::vector<std::pair<std::string, std::string>> saved_;
 };
 
-// Whether the file's bytes are a shared object holding this build's id, read before anything of
-// it is loaded: another build's module (or any other file) runs no code in rt. The module is about
-// 60 KB; a sanitizer build's a few MB. Returns the reason it is not, or "".
-std::string checkModuleBytes(int fd, off_t size) {
-  constexpr off_t kMaxModuleBytes = off_t(64) << 20;
-  if (size > kMaxModuleBytes) return "it is larger than any module of rt (over 64 MiB)";
-  std::string bytes(size_t(size), '\0');
-  for (size_t done = 0; done < bytes.size();) {
-    const ssize_t n = pread(fd, bytes.data() + done, bytes.size() - done, off_t(done));
-    if (n <= 0) return std::string("cannot read it: ") + (n < 0 ? std::strerror(errno) : "short");
-    done += size_t(n);
-  }
-  if (!bytes.starts_with("\177ELF")) return "it is not a shared object";
-  if (bytes.find(std::string_view(RT_BUILD_ID, sizeof RT_BUILD_ID)) == std::string::npos)
-    return "it is not this build's module (it does not hold the build id " RT_BUILD_ID
-           "); install rt and its module together";
-  return "";
-}
-
-// The module at path opened once and loaded from that descriptor (/proc/self/fd/N), so what was
-// checked is what is loaded: a regular file (opened without blocking, so a FIFO of that name
-// cannot stall rt), holding this build's id, then a shared object exporting that id and the
-// interface's functions. Returns the reason it is not, or "".
+// The module at path loaded (loadRtModule: checked for this build's id) with OpenImageIO's
+// plugin variables hidden, and its interface prepared. Returns the reason it is not, or "".
 std::string loadModule(const std::string& path, DecoderModule& module) {
-  const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) return std::string("cannot open it: ") + std::strerror(errno);
-  struct stat status {};
-  if (fstat(fd, &status) != 0 || !S_ISREG(status.st_mode)) {
-    close(fd);
-    return "it is not a regular file";
+  const HiddenPluginVariables hidden;
+  std::string reason;
+  void* handle = loadRtModule(path, RT_IMAGE_DECODER_BUILD_ID_SYMBOL, RT_BUILD_ID, reason);
+  if (!handle) return reason;
+  const auto prepare =
+      reinterpret_cast<rt_prepare_fn>(dlsym(handle, RT_IMAGE_DECODER_PREPARE_SYMBOL));
+  module.decode = reinterpret_cast<rt_decode_image_fn>(dlsym(handle, RT_IMAGE_DECODER_SYMBOL));
+  if (!prepare || !module.decode) {
+    module.decode = nullptr;
+    return "it lacks " RT_IMAGE_DECODER_PREPARE_SYMBOL " or " RT_IMAGE_DECODER_SYMBOL;
   }
-  if (std::string reason = checkModuleBytes(fd, status.st_size); !reason.empty()) {
-    close(fd);
-    return reason;
-  }
-  const std::string byDescriptor = "/proc/self/fd/" + std::to_string(fd);
-  void* handle = nullptr;
-  rt_prepare_fn prepare = nullptr;
-  {
-    const HiddenPluginVariables hidden;
-    // Never closed: OpenImageIO stays mapped until the process exits, and a module of another
-    // build is left mapped rather than unloaded (its libraries may not unload cleanly).
-    handle = dlopen(byDescriptor.c_str(), RTLD_NOW | RTLD_LOCAL);
-    close(fd);
-    if (!handle) {
-      const char* message = dlerror();
-      std::string reason = message ? message : "unknown reason";
-      if (reason.starts_with(byDescriptor + ": ")) reason.erase(0, byDescriptor.size() + 2);
-      return "it is not a loadable module (" + reason + ")";
-    }
-    const auto* id = static_cast<const char*>(dlsym(handle, RT_IMAGE_DECODER_BUILD_ID_SYMBOL));
-    if (!id || std::strncmp(id, RT_BUILD_ID, sizeof RT_BUILD_ID) != 0)
-      return "it is not this build's module (it exports no build id " RT_BUILD_ID
-             "); install rt and its module together";
-    prepare = reinterpret_cast<rt_prepare_fn>(dlsym(handle, RT_IMAGE_DECODER_PREPARE_SYMBOL));
-    module.decode = reinterpret_cast<rt_decode_image_fn>(dlsym(handle, RT_IMAGE_DECODER_SYMBOL));
-    if (!prepare || !module.decode) {
-      module.decode = nullptr;
-      return "it lacks " RT_IMAGE_DECODER_PREPARE_SYMBOL " or " RT_IMAGE_DECODER_SYMBOL;
-    }
-    if (prepare() != 0) {
-      module.decode = nullptr;
-      return "OpenImageIO offers no image reader";
-    }
+  if (prepare() != 0) {
+    module.decode = nullptr;
+    return "OpenImageIO offers no image reader";
   }
   return "";
 }
@@ -189,7 +102,7 @@ const DecoderModule& decoderModule() {
   static std::once_flag once;
   std::call_once(once, [] {
     std::string reason;
-    const std::string path = modulePath(reason);
+    const std::string path = rtModulePath(RT_OIIO_MODULE_NAME, reason);
     if (!path.empty()) reason = loadModule(path, module);
     if (reason.empty()) {
       moduleLoaded.store(true, std::memory_order_release);

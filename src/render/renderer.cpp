@@ -261,6 +261,16 @@ size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out) {
   return n;
 }
 
+PixelWindow tileWindow(size_t index, int width, int height, const PixelWindow& window) {
+  const int tilesX = (width + kTileSize - 1) / kTileSize;
+  const int x0 = int(index % size_t(tilesX)) * kTileSize,
+            y0 = int(index / size_t(tilesX)) * kTileSize;
+  // Clipped to the crop window: every sample depends only on its global position.
+  return {std::max(x0, window.x0), std::max(y0, window.y0),
+          std::min({x0 + kTileSize, width, window.x1}),
+          std::min({y0 + kTileSize, height, window.y1})};
+}
+
 RenderResult render(const Scene& scene, const Intersector& intersector,
                     const RenderOptions& options) {
   const int width = scene.image.width, height = scene.image.height;
@@ -271,7 +281,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector,
   const CameraShader& shader = options.shading == CameraShading::EyeLight
                                    ? static_cast<const CameraShader&>(eyeLight)
                                    : whitted;
-  const TileRenderer tiles(scene, intersector, shader, result.image);
+  const TileRenderer tileRenderer(scene, intersector, shader, result.image);
   if (options.aovs.any()) {
     result.aovs.selection = options.aovs;
     result.aovs.width = width;
@@ -279,43 +289,47 @@ RenderResult render(const Scene& scene, const Intersector& intersector,
     result.aovs.pixels.assign(size_t(width) * size_t(height), PixelAov{});
   }
   const PixelWindow window = options.crop.value_or(PixelWindow{0, 0, width, height});
-  const int tilesX = (width + kTileSize - 1) / kTileSize;
-  const int tilesY = (height + kTileSize - 1) / kTileSize;
-  const size_t tileCount = size_t(tilesX) * size_t(tilesY);
-  ProgressBar progress(options.progress, tileCount);
+  const size_t allTiles = tileCount(width, height);
+  ProgressBar progress(options.progress, allTiles);
   std::mutex countersMutex;
   std::once_flag firstTile;
+  // Traces tiles[0, n) (all tiles when `tiles` is null).
+  const auto trace = [&](const size_t* tiles, size_t n) {
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n), [&](const tbb::blocked_range<size_t>& range) {
+          // Embree wants flush-to-zero and denormals-are-zero on every thread that traces.
+          _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+          _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+          RayCounters counters;
+          auto scratch = std::make_unique<Scratch>();
+          for (size_t i = range.begin(); i != range.end(); ++i) {
+            const PixelWindow w = tileWindow(tiles ? tiles[i] : i, width, height, window);
+            const Tile tile{w.x0, w.y0, w.x1, w.y1};
+            if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
+              tileRenderer.render(tile, *scratch, counters);
+              if (options.aovs.any()) tileRenderer.gatherAovs(tile, *scratch, result.aovs);
+              std::call_once(firstTile, [&] {
+                result.firstTileSinceStart = secondsSinceProcessStart();
+                result.firstTileUnix = unixSeconds();
+              });
+            }
+            progress.tileDone();
+          }
+          std::lock_guard lock(countersMutex);
+          result.rays += counters;
+        });
+  };
 
   const auto start = Clock::now();
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, tileCount),
-                    [&](const tbb::blocked_range<size_t>& range) {
-                      // Embree wants flush-to-zero and denormals-are-zero on every thread that
-                      // traces.
-                      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-                      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                      RayCounters counters;
-                      auto scratch = std::make_unique<Scratch>();
-                      for (size_t index = range.begin(); index != range.end(); ++index) {
-                        const int x0 = int(index % size_t(tilesX)) * kTileSize,
-                                  y0 = int(index / size_t(tilesX)) * kTileSize;
-                        // Clipped to the crop window: every sample depends only on its global
-                        // position.
-                        const Tile tile{std::max(x0, window.x0), std::max(y0, window.y0),
-                                        std::min({x0 + kTileSize, width, window.x1}),
-                                        std::min({y0 + kTileSize, height, window.y1})};
-                        if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {
-                          tiles.render(tile, *scratch, counters);
-                          if (options.aovs.any()) tiles.gatherAovs(tile, *scratch, result.aovs);
-                          std::call_once(firstTile, [&] {
-                            result.firstTileSinceStart = secondsSinceProcessStart();
-                            result.firstTileUnix = unixSeconds();
-                          });
-                        }
-                        progress.tileDone();
-                      }
-                      std::lock_guard lock(countersMutex);
-                      result.rays += counters;
-                    });
+  if (!options.feed) {
+    trace(nullptr, allTiles);
+  } else {
+    for (std::vector<size_t> batch = options.feed->next(result); !batch.empty();
+         batch = options.feed->next(result)) {
+      trace(batch.data(), batch.size());
+      options.feed->traced(batch, result);
+    }
+  }
   result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   progress.finish();
   return result;

@@ -1,7 +1,9 @@
 // Renders a scene in tiles on oneTBB: the same framebuffer on any number of threads.
 #pragma once
 
+#include <cstddef>
 #include <optional>
+#include <vector>
 
 #include "aov.h"
 #include "camera_shader.h"
@@ -30,12 +32,38 @@ inline constexpr int kTileSize = 16;
 // neighbours (clipped at the tile's edge). Writes at most 256 positions; returns how many.
 size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out);
 
+struct RenderResult;
+
+// The image's tiles, in the renderer's order: row by row, kTileSize apart.
+inline size_t tileCount(int width, int height) {
+  return size_t((width + kTileSize - 1) / kTileSize) * size_t((height + kTileSize - 1) / kTileSize);
+}
+
+// Tile `index`'s pixels: clipped to the image and to `window` (the crop, or the whole image);
+// empty (x0 >= x1 or y0 >= y1) when the tile lies outside the window.
+PixelWindow tileWindow(size_t index, int width, int height, const PixelWindow& window);
+
+// Which tiles a render traces: by default all of them, at once. A distributed render
+// (app/distributed_render.h) traces, one batch at a time, the tiles its coordinator hands out,
+// and gathers the others' pixels into the result between batches. Every pixel depends only on
+// its position, so the image is the same however the tiles are shared out.
+class TileFeed {
+ public:
+  virtual ~TileFeed() = default;
+  // The next tiles to trace (indices in the renderer's order) into `result`, whose buffers are
+  // sized; empty when this process has no more. Called between batches, never concurrently.
+  virtual std::vector<size_t> next(RenderResult& result) = 0;
+  // The tiles of the last next() are traced: their pixels are in `result`.
+  virtual void traced(const std::vector<size_t>& tiles, RenderResult& result) = 0;
+};
+
 struct RenderOptions {
   bool progress = false;  // a progress bar with percentage and ETA on stderr
   AovSelection aovs;      // first-hit channels to gather
   // render only these pixels, the rest black; same values as a full render
   std::optional<PixelWindow> crop;
   CameraShading shading = CameraShading::Whitted;
+  TileFeed* feed = nullptr;  // none: every tile, all at once
 };
 
 struct RenderResult {
