@@ -103,6 +103,7 @@ bench: build
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
 	/usr/bin/python3 bench/json_load_scaling.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
+	/usr/bin/python3 bench/mpi_scaling.py $(BUILD)/rt $(BUILD)/bench-data/mesh1m.json bench/results
 	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
 	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \

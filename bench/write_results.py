@@ -73,7 +73,8 @@ def main():
              ("overhead_mesh1m.md", "Overhead against bare Embree on the 1M-triangle mesh (camera and shadow rays)"),
              ("callgrind.md", "Instructions per ray of rt's own code (callgrind)"),
              ("load.md", "Loading a 1M-triangle mesh: load and build time, memory"),
-             ("json_load.md", "Loading JSON scenes: time against size")]
+             ("json_load.md", "Loading JSON scenes: time against size"),
+             ("mpi.md", "Distributed rendering under mpirun: scaling, service rate, balance")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
     with open(os.path.join(RESULTS, "results.md"), "w") as f:
         f.write(text)

@@ -31,7 +31,9 @@ def env():
     e = dict(os.environ)
     e["OMPI_ALLOW_RUN_AS_ROOT"] = "1"
     e["OMPI_ALLOW_RUN_AS_ROOT_CONFIRM"] = "1"
-    # no other rt run's MPI variables leak in
+    # Shared-memory messages without cross-memory attach (process_vm_readv), which a container
+    # without ptrace rights refuses: the test checks rt, not the container.
+    e.setdefault("OMPI_MCA_btl_vader_single_copy_mechanism", "none")
     return e
 
 

@@ -241,6 +241,9 @@ void CommandLine::addRenderOptions() {
   app.add_option("--stats", c.statsFile, "Write the render's figures to this JSON file")
       ->option_text("FILE");
   app.add_flag("-q,--quiet", c.quiet, "No progress bar");
+  app.add_flag("--coordinator-only", c.coordinatorOnly,
+               "Under mpirun: rank 0 only hands out and gathers tiles, rendering none (with no "
+               "other rank it renders them all)");
   app.add_flag("--allow-outside-paths", c.load.files.allowOutsidePaths,
                "Let the scene read files outside its folder (mesh files, glTF buffers and images)");
   const std::string texelsHelp =

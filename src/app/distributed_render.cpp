@@ -19,8 +19,7 @@ namespace {
 enum Tag : int { kStatus = 1, kGo = 2, kTiles = 3, kPixels = 4, kFinal = 5 };
 
 double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // Bytes appended and read back in order; a read past the end is a broken message.
@@ -65,8 +64,7 @@ Message expect(Communicator& comm, int from, int tag) {
   Message m = comm.receive(from);
   if (m.tag != tag)
     throw std::runtime_error("MPI: rank " + std::to_string(m.from) + " sent message " +
-                             std::to_string(m.tag) + " where " + std::to_string(tag) +
-                             " was due");
+                             std::to_string(m.tag) + " where " + std::to_string(tag) + " was due");
   return m;
 }
 
@@ -124,8 +122,9 @@ void onTerminatingSignal(int sig) {
     named = true;
   }
   if (!named)
-    writeText("rt: stopped by a signal while rendering (a rank on another host may have ended; "
-              "mpirun without -q names it); no image was written\n");
+    writeText(
+        "rt: stopped by a signal while rendering (a rank on another host may have ended; "
+        "mpirun without -q names it); no image was written\n");
   for (int i = 0; i < 3; ++i)
     if (kWatchedSignals[i] == sig) ::sigaction(sig, &previousActions[i], nullptr);
   ::raise(sig);
@@ -183,7 +182,8 @@ Settlement settle(Communicator& comm, int status, const std::vector<std::string>
     }
   }
   if (status != 0)
-    for (const std::string& line : messages) std::fprintf(stderr, "rt: %s\n", printable(line).c_str());
+    for (const std::string& line : messages)
+      std::fprintf(stderr, "rt: %s\n", printable(line).c_str());
   Writer go;
   go.put(int32_t(chosen));
   for (int rank = 1; rank < comm.size(); ++rank) comm.send(rank, kGo, go.bytes);
@@ -195,8 +195,8 @@ Settlement settle(Communicator& comm, int status, const std::vector<std::string>
 
 namespace {
 
-void packTiles(Writer& w, const std::vector<size_t>& tiles, const RenderResult& result,
-               int width, int height, const PixelWindow& window) {
+void packTiles(Writer& w, const std::vector<size_t>& tiles, const RenderResult& result, int width,
+               int height, const PixelWindow& window) {
   const bool aovs = result.aovs.selection.any();
   for (const size_t index : tiles) {
     w.put(uint64_t(index));
@@ -236,8 +236,12 @@ size_t unpackTiles(Reader& r, RenderResult& result, int width, int height,
 CoordinatorFeed::CoordinatorFeed(Communicator& comm, int width, int height,
                                  const PixelWindow& window, int ownThreads,
                                  std::vector<int> workerThreads)
-    : comm_(comm), width_(width), height_(height), window_(window),
-      ownBatch_(size_t(std::max(1, ownThreads))) {
+    : comm_(comm),
+      width_(width),
+      height_(height),
+      window_(window),
+      // with no worker, rank 0 renders whatever it was asked
+      ownBatch_(ownThreads > 0 || comm.size() == 1 ? size_t(std::max(1, ownThreads)) : 0) {
   for (size_t i = 0; i < tileCount(width, height); ++i) {
     const PixelWindow t = tileWindow(i, width, height, window);
     if (t.x0 < t.x1 && t.y0 < t.y1) queue_.push_back(i);
@@ -263,8 +267,8 @@ void CoordinatorFeed::sendBatch(int worker) {
 
 void CoordinatorFeed::handle(const Message& m, RenderResult& result) {
   if (m.tag != kPixels || m.from <= 0 || m.from >= comm_.size() || inFlight_[size_t(m.from)] == 0)
-    throw std::runtime_error("MPI: rank " + std::to_string(m.from) + " sent an unexpected message " +
-                             std::to_string(m.tag));
+    throw std::runtime_error("MPI: rank " + std::to_string(m.from) +
+                             " sent an unexpected message " + std::to_string(m.tag));
   Reader r{m.bytes};
   unpackTiles(r, result, width_, height_, window_);
   --inFlight_[size_t(m.from)];
@@ -278,6 +282,9 @@ std::vector<size_t> CoordinatorFeed::next(RenderResult& result) {
       for (int w = 1; w < comm_.size(); ++w) sendBatch(w);
   }
   while (std::optional<Message> m = comm_.poll()) handle(*m, result);
+  // Serving only: each result answered at once, until every tile is handed out.
+  while (ownBatch_ == 0 && nextTile_ < queue_.size())
+    handle(comm_.receive(Communicator::kAnyRank), result);
   if (nextTile_ < queue_.size()) {
     const size_t n = std::min(ownBatch_, queue_.size() - nextTile_);
     std::vector<size_t> batch(queue_.begin() + std::ptrdiff_t(nextTile_),

@@ -50,7 +50,8 @@ class LostRankReport {
 Settlement settle(Communicator& comm, int status, const std::vector<std::string>& messages,
                   int threads);
 
-// Rank 0's feed: the tiles of the image (those inside `window`), shared out.
+// Rank 0's feed: the tiles of the image (those inside `window`), shared out. With ownThreads 0
+// rank 0 renders none while there is a worker (--coordinator-only).
 class CoordinatorFeed : public TileFeed {
  public:
   CoordinatorFeed(Communicator& comm, int width, int height, const PixelWindow& window,

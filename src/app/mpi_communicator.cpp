@@ -70,15 +70,14 @@ class MpiCommunicator : public Communicator {
 
 }  // namespace
 
-bool startedByMpirun() {
-  return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK");
-}
+bool startedByMpirun() { return std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMIX_RANK"); }
 
 std::unique_ptr<Communicator> openMpiCommunicator() {
   if (!startedByMpirun()) return nullptr;
   std::string reason;
   const std::string path = rtModulePath(RT_MPI_MODULE_NAME, reason);
-  void* handle = path.empty() ? nullptr : loadRtModule(path, RT_MPI_BUILD_ID_SYMBOL, RT_BUILD_ID, reason);
+  void* handle =
+      path.empty() ? nullptr : loadRtModule(path, RT_MPI_BUILD_ID_SYMBOL, RT_BUILD_ID, reason);
   const auto open =
       handle ? reinterpret_cast<rt_mpi_open_fn>(dlsym(handle, RT_MPI_OPEN_SYMBOL)) : nullptr;
   if (handle && !open) reason = "it lacks " RT_MPI_OPEN_SYMBOL;

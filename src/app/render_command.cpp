@@ -327,8 +327,8 @@ int runRender(const RenderCommand& command, Communicator& comm) {
   std::optional<CoordinatorFeed> coordinator;
   std::optional<WorkerFeed> worker;
   if (root)
-    p.options.feed =
-        &coordinator.emplace(comm, width, height, window, threads, settled.workerThreads);
+    p.options.feed = &coordinator.emplace(
+        comm, width, height, window, command.coordinatorOnly ? 0 : threads, settled.workerThreads);
   else
     p.options.feed = &worker.emplace(comm, width, height, window);
   std::optional<LostRankReport> lostRanks;

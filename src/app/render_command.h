@@ -42,6 +42,7 @@ struct RenderCommand {
   double tolerance = 0.0;
   std::filesystem::path statsFile;  // --stats, or empty
   bool quiet = false;
+  bool coordinatorOnly = false;  // under mpirun: rank 0 renders no tile (distributed_render.h)
 };
 
 class Communicator;

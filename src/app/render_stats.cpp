@@ -52,8 +52,8 @@ std::string RenderStats::line() const {
       sent += r.bytesSent;
       tiles += (tiles.empty() ? "" : "/") + std::to_string(r.tiles);
     }
-    std::snprintf(buffer, sizeof buffer, " | %zu ranks: tiles %s, %.2f MB sent", ranks.size(),
-                  tiles.c_str(), double(sent) * 1e-6);
+    std::snprintf(buffer, sizeof buffer, " | %zu rank%s: tiles %s, %.2f MB sent", ranks.size(),
+                  ranks.size() == 1 ? "" : "s", tiles.c_str(), double(sent) * 1e-6);
     text += buffer;
   }
   return text;
