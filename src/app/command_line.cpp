@@ -119,6 +119,7 @@ CommandLine::CommandLine() : app_("rt: a Whitted ray tracer on Embree", "rt") {
   app_.require_subcommand(1);
   renderApp_ = app_.add_subcommand("render", "Render a scene file to images");
   addRenderOptions();
+  addFileAccessOptions();
   addBackendOptions();
 
   stabilityApp_ =
@@ -244,13 +245,18 @@ void CommandLine::addRenderOptions() {
   app.add_flag("--coordinator-only", c.coordinatorOnly,
                "Under mpirun: rank 0 only hands out and gathers tiles, rendering none (with no "
                "other rank it renders them all)");
-  app.add_flag("--allow-outside-paths", c.load.files.allowOutsidePaths,
+}
+
+void CommandLine::addFileAccessOptions() {
+  CLI::App& app = *renderApp_;
+  FileAccess& files = render_.load.files;
+  app.add_flag("--allow-outside-paths", files.allowOutsidePaths,
                "Let the scene read files outside its folder (mesh files, glTF buffers and images)");
   const std::string texelsHelp =
       "Texels all of the scene's images may decode to together, "
       "checked from their headers (default " +
       std::to_string(kDefaultMaxTexels) + ", 4 GiB of texels)";
-  app.add_option("--max-texels", c.load.files.maxTexels, texelsHelp)
+  app.add_option("--max-texels", files.maxTexels, texelsHelp)
       ->check(CLI::PositiveNumber)
       ->option_text("N");
 }

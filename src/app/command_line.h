@@ -31,6 +31,7 @@ class CommandLine {
 
  private:
   void addRenderOptions();
+  void addFileAccessOptions();
   void addBackendOptions();
   void checkCombinations() const;
 
