@@ -5,7 +5,8 @@ usage: mpi_render_test.py RT_BINARY SOURCE_DIR
 
 Each render under mpirun must write the same bytes as the one-process render: PNG and EXR, AOVs,
 --spp, adaptive antialiasing, --crop, the naive backend, a textured glTF. Bad input exits 2 with
-one message; a worker that cannot read the scene's mesh is named once; a worker killed mid-render
+one message; a worker that cannot read the scene's mesh, or has no memory for the image, is named
+once; a worker killed mid-render
 ends the job within KILL_BOUND seconds with a message naming its rank, and the old output stays
 intact. Runs as root with Open MPI's allow-run-as-root setting, every rank unpinned
 (--bind-to none) so that --threads is not capped at one core.
@@ -128,6 +129,18 @@ def worker_failure(rt, source, tmp):
           f"a worker that cannot read the mesh: exit 2, named once (exit {r.returncode}, {lines})")
 
 
+def worker_out_of_memory(rt, source, tmp):
+    # rank 2 alone under an address-space limit its framebuffer does not fit in
+    out = os.path.join(tmp, "memory.png")
+    script = ('if [ "$OMPI_COMM_WORLD_RANK" = 2 ]; then ulimit -v 1000000; fi; exec "$0" render '
+              f'{source}/scenes/whitted.json --width 10000 --height 10000 --eye-light -o {out}')
+    r = run(mpirun() + ["sh", "-c", script, rt])
+    lines = rt_lines(r.stderr)
+    check(r.returncode != 0 and len(lines) == 1 and lines[0].startswith("rt: rank 2: ")
+          and "framebuffer" in lines[0] and not os.path.exists(out),
+          f"a worker without the memory for the image: named once (exit {r.returncode}, {lines})")
+
+
 def killed_worker(rt, source, tmp):
     out = os.path.join(tmp, "kept.png")
     with open(out, "wb") as f:
@@ -186,6 +199,7 @@ def main():
         stats(rt, source, tmp)
         bad_input(rt, tmp)
         worker_failure(rt, source, tmp)
+        worker_out_of_memory(rt, source, tmp)
         killed_worker(rt, source, tmp)
     print(f"{len(failures)} failed")
     return 1 if failures else 0
