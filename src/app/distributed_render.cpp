@@ -195,18 +195,34 @@ Settlement settle(Communicator& comm, int status, const std::vector<std::string>
 
 namespace {
 
-void packTiles(Writer& w, const std::vector<size_t>& tiles, const RenderResult& result, int width,
-               int height, const PixelWindow& window) {
+// A message of pixels holds whole tiles and at most this many bytes (a lone tile with AOVs is 11
+// KB). Open MPI sends a message up to its eager limit at once, without the receiver; a larger one
+// waits on both sides to progress, and a worker progresses only between batches, so rank 0 would
+// stall in its receive for a batch's time. The MPI module raises shared memory's eager limit from
+// 4 KB to 32 KB (TCP's is 64 KB).
+constexpr size_t kMaxPixelMessage = 30000;
+
+// The tiles' pixels to rank 0, in messages of at most kMaxPixelMessage bytes.
+void sendTiles(Communicator& comm, const std::vector<size_t>& tiles, const RenderResult& result,
+               int width, int height, const PixelWindow& window) {
   const bool aovs = result.aovs.selection.any();
+  const size_t perPixel = sizeof(Color) + (aovs ? sizeof(PixelAov) : 0);
+  Writer w;
   for (const size_t index : tiles) {
-    w.put(uint64_t(index));
     const PixelWindow t = tileWindow(index, width, height, window);
+    const size_t bytes = 8 + size_t(t.x1 - t.x0) * size_t(t.y1 - t.y0) * perPixel;
+    if (!w.bytes.empty() && w.bytes.size() + bytes > kMaxPixelMessage) {
+      comm.send(0, kPixels, w.bytes);
+      w.bytes.clear();
+    }
+    w.put(uint64_t(index));
     for (int y = t.y0; y < t.y1; ++y)
       for (int x = t.x0; x < t.x1; ++x) {
         w.put(result.image.at(x, y));
         if (aovs) w.put(result.aovs.pixels[size_t(y) * size_t(width) + size_t(x)]);
       }
   }
+  if (!w.bytes.empty()) comm.send(0, kPixels, w.bytes);
 }
 
 // The tiles' pixels into `result`; how many tiles.
@@ -262,7 +278,7 @@ void CoordinatorFeed::sendBatch(int worker) {
   for (size_t i = 0; i < n; ++i) w.put(uint64_t(queue_[nextTile_ + i]));
   nextTile_ += n;
   comm_.send(worker, kTiles, w.bytes);
-  ++inFlight_[size_t(worker)];
+  inFlight_[size_t(worker)] += n;
 }
 
 void CoordinatorFeed::handle(const Message& m, RenderResult& result) {
@@ -270,15 +286,21 @@ void CoordinatorFeed::handle(const Message& m, RenderResult& result) {
     throw std::runtime_error("MPI: rank " + std::to_string(m.from) +
                              " sent an unexpected message " + std::to_string(m.tag));
   Reader r{m.bytes};
-  unpackTiles(r, result, width_, height_, window_);
-  --inFlight_[size_t(m.from)];
-  sendBatch(m.from);  // keeps two in flight while tiles last
+  const size_t tiles = unpackTiles(r, result, width_, height_, window_);
+  size_t& inFlight = inFlight_[size_t(m.from)];
+  if (tiles > inFlight)
+    throw std::runtime_error("MPI: rank " + std::to_string(m.from) +
+                             " sent tiles it was not given");
+  inFlight -= tiles;
+  // three batches in flight while tiles last: the next once the oldest is back
+  while (inFlight <= 2 * workerBatch_[size_t(m.from)] && nextTile_ < queue_.size())
+    sendBatch(m.from);
 }
 
 std::vector<size_t> CoordinatorFeed::next(RenderResult& result) {
   if (!started_) {
     started_ = true;
-    for (int pass = 0; pass < 2; ++pass)
+    for (int pass = 0; pass < 3; ++pass)
       for (int w = 1; w < comm_.size(); ++w) sendBatch(w);
   }
   while (std::optional<Message> m = comm_.poll()) handle(*m, result);
@@ -348,9 +370,7 @@ std::vector<size_t> WorkerFeed::next(RenderResult& result) {
 void WorkerFeed::traced(const std::vector<size_t>& tiles, RenderResult& result) {
   own_.busySeconds += now() - batchStart_;
   own_.tiles += tiles.size();
-  Writer w;
-  packTiles(w, tiles, result, width_, height_, window_);
-  comm_.send(0, kPixels, w.bytes);
+  sendTiles(comm_, tiles, result, width_, height_, window_);
 }
 
 }  // namespace rt

@@ -1,6 +1,6 @@
 // A render shared by the ranks of a Communicator (image-parallel, the scene replicated): every
 // rank loads the scene and builds its own BVH; rank 0 hands out tiles in the renderer's order,
-// a batch at a time with two batches in flight per worker, renders tiles itself between serving
+// a batch at a time with three batches in flight per worker, renders tiles itself between serving
 // them, gathers the workers' pixels into its framebuffer and alone writes the outputs. Every
 // pixel depends only on its position, so the image is bit-identical to a one-process render.
 // Ranks exchange raw floats: every rank must run on the same architecture.
@@ -71,7 +71,7 @@ class CoordinatorFeed : public TileFeed {
   std::vector<size_t> queue_;  // the tiles not yet handed out, in order
   size_t nextTile_ = 0;
   size_t ownBatch_;
-  std::vector<size_t> workerBatch_, inFlight_;
+  std::vector<size_t> workerBatch_, inFlight_;  // by rank: tiles per batch, tiles out
   std::vector<RankFigures> figures_;
   bool started_ = false;
   double batchStart_ = 0;

@@ -4,6 +4,7 @@
 #include <mpi.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <list>
 #include <vector>
@@ -85,6 +86,9 @@ rt_mpi_v1 table{0, 1, send, probe, receive, flush, finalize, abortAll};
 
 extern "C" __attribute__((visibility("default"))) const rt_mpi_v1* rt_mpi_open_v1(
     char* error, size_t error_capacity) {
+  // Shared memory sends messages of up to 32 KB eagerly (rt's pixel messages are at most 30 KB),
+  // unless the user chose otherwise: distributed_render.cpp says why.
+  setenv("OMPI_MCA_btl_vader_eager_limit", "32768", 0);
   int provided = 0;
   if (MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) {
     if (error_capacity > 0) std::snprintf(error, error_capacity, "MPI_Init_thread failed");
