@@ -17,9 +17,10 @@ almost nothing (--eye-light, 1920x1080: 8,160 tiles of 256 camera rays): tiles p
 hands out and gathers, and the bytes a worker sends per tile. The workers share the cores with
 rank 0, so the rate is a lower bound on what rank 0 alone could serve.
 
-Load balance: 2 ranks where rank 0 has 2 threads and rank 1 one (3 threads on 2 cores: rank 1
-has a third of the machine), against one process with 2 threads: the tiles each rank took, and
-the time against the balanced figure.
+Load balance: 2 ranks of 1 thread, each bound to its core, rank 1's core shared with a busy loop
+(rank 1 has half a core): the time against one process with 1 thread (T1), against T1 / 1.5 (the
+job's 1.5 cores, shared as well as dynamic sharing can) and T1 (halves split in advance, the slow
+rank's at half speed), and the tiles each rank took.
 
 Start-up: the first tile's time since the process started (--stats startup.first_tile) for rt
 alone and for rank 0 under mpirun -np 2, on the default scene at its size; medians of 11.
@@ -129,25 +130,33 @@ def main():
         rows.append({"part": "service", "scene": "whitted.json eye-light", "config": "-np 8 coordinator-only",
                      "render_s": statistics.median(x[3] for x in service), "wall_s": rate})
 
-        # load balance
+        # load balance: rank 1 on a core it shares with a busy loop
         lines.append("## Load balance\n")
-        bal, alone, shares = [], [], []
+        slowed, alone, shares = [], [], []
         for _ in range(runs):
-            s, _ = run(MPIRUN + ["-np", "1", rt, "render", whitted, *common, "--threads", "2", ":",
-                                 "-np", "1", rt, "render", whitted, *common, "--threads", "1"], stats)
-            bal.append(s["seconds"]["render"])
+            hog = subprocess.Popen(["taskset", "-c", "1", "sh", "-c", "while :; do :; done"])
+            try:
+                s, _ = run(["mpirun", "-q", "--bind-to", "core", "--map-by", "core", "-np", "2", rt,
+                            "render", whitted, *common, "--threads", "1"], stats)
+            finally:
+                hog.kill()
+                hog.wait()
+            slowed.append(s["seconds"]["render"])
             shares.append((s["ranks"][0]["tiles"], s["ranks"][1]["tiles"]))
-            s, _ = run([rt, "render", whitted, *common, "--threads", "2"], stats)
+            s, _ = run([rt, "render", whitted, *common, "--threads", "1"], stats)
             alone.append(s["seconds"]["render"])
-        t0, t1 = statistics.median(bal), statistics.median(alone)
-        lines.append("whitted.json as above; rank 0 with 2 threads and rank 1 with 1 (3 threads on 2 cores), "
-                     f"median of {runs}:\n")
-        lines.append(f"- render {t0:.3f} s against {t1:.3f} s for one process with 2 threads: {t0 / t1:.3f}x")
+        t, t1 = statistics.median(slowed), statistics.median(alone)
+        lines.append("whitted.json as above, 2 ranks x 1 thread bound to one core each (`--bind-to core`), "
+                     "rank 1's core shared with a busy loop (`taskset -c 1`): rank 1 has half a core, the "
+                     f"job 1.5 cores. Median of {runs}, against one process with 1 thread (T1):\n")
+        lines.append(f"- render {t:.3f} s; T1 {t1:.3f} s; {t / t1:.3f} T1")
+        lines.append(f"- balanced as dynamic sharing can be: T1 / 1.5 = {t1 / 1.5:.3f} s; "
+                     f"halves split in advance would take T1 = {t1:.3f} s (rank 1's half at half speed)")
         lines.append(f"- tiles: rank 0 {shares[-1][0]}, rank 1 {shares[-1][1]} "
-                     f"(rank 1's share {shares[-1][1] / sum(shares[-1]):.1%}; a third of the threads)")
+                     f"(rank 1's share {shares[-1][1] / sum(shares[-1]):.1%}; its share of the capacity 33.3%)")
         lines.append("")
-        rows.append({"part": "balance", "scene": "whitted.json", "config": "2+1 threads",
-                     "render_s": t0, "wall_s": t1})
+        rows.append({"part": "balance", "scene": "whitted.json", "config": "rank 1 at half a core",
+                     "render_s": t, "wall_s": t1})
 
         # start-up
         lines.append("## Start-up\n")
