@@ -17,6 +17,8 @@ Rules:
   `make install` and `make uninstall` are run: every other target is a build, test or benchmark
   of its own (`make test`, `make bench`, ...) and is excepted.
 - A command must not start with a bare `rt`: the binary is build/rt (or an installed path).
+- `mpirun` (after any VAR=value words) is skipped with a message where the build has no MPI module
+  (Open MPI was not found) or mpirun is not installed.
 - A path under /tmp/ (an install prefix, say) is moved into the scratch folder, so that the test
   never touches a real /tmp/rt-install nor races another run of itself.
 Every command must exit 0.
@@ -24,6 +26,7 @@ Every command must exit 0.
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -108,6 +111,11 @@ def main():
                     continue
                 command = (f"make --no-print-directory -f {shlex.quote(source)}/Makefile "
                            f"BUILD={shlex.quote(build)} " + command[len("make"):].strip())
+            program = next((w for w in words if "=" not in w), "")
+            if program == "mpirun" and not (
+                    shutil.which("mpirun") and os.path.exists(os.path.join(build, "lib", "rt", "librt_mpi.so"))):
+                skipped.append(f"{rel}: `{command}` (this build has no MPI module, or mpirun is absent)")
+                continue
             if "../shared" in command and not os.path.isdir(shared):
                 skipped.append(f"{rel}: `{command}` (../shared is absent)")
                 continue
