@@ -124,7 +124,8 @@ Outcome renderShared(int ranks, const std::function<rt::Scene()>& scene,
         out.result = rt::render(s, *intersector, o);
         out.figures = feed.figures();
       } else {
-        rt::WorkerFeed feed(comm, w, h, window);
+        rt::WorkerFeed feed(comm, w, h, window,
+                            [&] { return intersector->stats().primitiveTests; });
         o.feed = &feed;
         rt::render(s, *intersector, o);
       }

@@ -100,6 +100,15 @@ def stats(rt, source, tmp):
     check(sum(x["tiles"] for x in ranks) == 4 * 3, "the ranks' tiles add up to the image's 12")
     check(sum(x["rays"] for x in ranks) == s["rays"]["total"], "the ranks' rays add up to the total")
     check(" ranks: tiles " in r.stdout and r.stdout.count("\n") == 1, "one stats line, from rank 0")
+    # the naive backend's ray-primitive tests: every rank's, added up
+    naive = [os.path.join(source, "scenes", "whitted.json"), "--width", "48", "--height", "32",
+             "--backend", "naive", "-o", out]
+    counts = []
+    for command in ([rt, "render", *naive], mpirun() + [rt, "render", *naive]):
+        line = run(command).stdout
+        counts.append(line.split(" ray-primitive tests")[0].rsplit("| ", 1)[-1] if "ray-primitive" in line else "")
+    check(counts[0] != "" and counts[0] == counts[1],
+          f"the ray-primitive tests under mpirun add up to one process's ({counts})")
 
 
 def bad_input(rt, tmp):
@@ -171,7 +180,7 @@ def killed_worker(rt, source, tmp):
         job.kill()
         check(False, "found rank 1 to kill")
         return
-    time.sleep(1.0)
+    time.sleep(3.0)  # past loading and the settlement (whitted.json loads in about 0.1 s): rendering
     os.kill(victim, signal.SIGKILL)
     killed = time.monotonic()
     try:

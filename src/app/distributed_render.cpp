@@ -4,12 +4,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
+#include "process_clock.h"
 #include "terminal_text.h"
 
 namespace rt {
@@ -73,6 +75,7 @@ void putFigures(Writer& w, const RankFigures& f) {
   w.put(f.rays);
   w.put(f.busySeconds);
   w.put(f.bytesSent);
+  w.put(f.primitiveTests);
 }
 
 std::string hostName() {
@@ -84,7 +87,7 @@ std::string hostName() {
 // What LostRankReport's handler reads: fixed storage, async-signal-safe calls only.
 constexpr int kMaxWatched = 1024;
 int watchedPids[kMaxWatched];
-int watchedCount = 0;
+std::atomic<int> watchedCount{0};  // lock-free: read by the handler
 struct sigaction previousActions[3];
 constexpr int kWatchedSignals[3] = {SIGTERM, SIGINT, SIGHUP};
 
@@ -107,8 +110,10 @@ void formatInt(long v, char* out) {
 }
 
 void onTerminatingSignal(int sig) {
+  const int savedErrno = errno;
   bool named = false;
-  for (int rank = 1; rank < watchedCount; ++rank) {
+  const int watched = watchedCount.load();
+  for (int rank = 1; rank < watched; ++rank) {
     if (watchedPids[rank] <= 0) continue;
     if (::kill(watchedPids[rank], 0) == 0 || errno != ESRCH) continue;
     char number[24];
@@ -123,22 +128,33 @@ void onTerminatingSignal(int sig) {
   }
   if (!named)
     writeText(
-        "rt: stopped by a signal while rendering (a rank on another host may have ended; "
-        "mpirun without -q names it); no image was written\n");
+        "rt: stopped by a signal before the render finished (under mpirun, a rank that ends "
+        "stops the job; mpirun without -q names it); no image was written\n");
   for (int i = 0; i < 3; ++i)
     if (kWatchedSignals[i] == sig) ::sigaction(sig, &previousActions[i], nullptr);
   ::raise(sig);
+  errno = savedErrno;  // when the restored action lets the process go on
 }
 
 }  // namespace
 
-LostRankReport::LostRankReport(const std::vector<int>& workerPids) {
-  watchedCount = int(std::min<size_t>(workerPids.size(), kMaxWatched));
-  for (int i = 0; i < watchedCount; ++i) watchedPids[i] = workerPids[size_t(i)];
+void LostRankReport::watch(const std::vector<int>& workerPids) {
+  const int count = int(std::min<size_t>(workerPids.size(), kMaxWatched));
+  watchedCount = 0;  // the handler reads no slot while it is being filled
+  for (int i = 0; i < count; ++i) watchedPids[i] = workerPids[size_t(i)];
+  watchedCount = count;
+}
+
+LostRankReport::LostRankReport() {
+  watchedCount = 0;
   struct sigaction action {};
   action.sa_handler = onTerminatingSignal;
   sigemptyset(&action.sa_mask);
-  for (int i = 0; i < 3; ++i) ::sigaction(kWatchedSignals[i], &action, &previousActions[i]);
+  for (int i = 0; i < 3; ++i) {
+    ::sigaction(kWatchedSignals[i], nullptr, &previousActions[i]);
+    // an ignored signal (nohup) stays ignored
+    if (previousActions[i].sa_handler != SIG_IGN) ::sigaction(kWatchedSignals[i], &action, nullptr);
+  }
 }
 
 LostRankReport::~LostRankReport() {
@@ -287,6 +303,10 @@ void CoordinatorFeed::handle(const Message& m, RenderResult& result) {
                              " sent an unexpected message " + std::to_string(m.tag));
   Reader r{m.bytes};
   const size_t tiles = unpackTiles(r, result, width_, height_, window_);
+  if (result.firstTileSinceStart < 0) {  // rank 0 may render none (--coordinator-only)
+    result.firstTileSinceStart = secondsSinceProcessStart();
+    result.firstTileUnix = unixSeconds();
+  }
   size_t& inFlight = inFlight_[size_t(m.from)];
   if (tiles > inFlight)
     throw std::runtime_error("MPI: rank " + std::to_string(m.from) +
@@ -326,6 +346,7 @@ std::vector<size_t> CoordinatorFeed::next(RenderResult& result) {
     f.rays = r.get<RayCounters>();
     f.busySeconds = r.get<double>();
     f.bytesSent = r.get<uint64_t>();
+    f.primitiveTests = r.get<uint64_t>();
     result.rays += f.rays;
   }
   figures_[0].rays = result.rays;
@@ -356,6 +377,7 @@ std::vector<size_t> WorkerFeed::next(RenderResult& result) {
     own_.rays = result.rays;
     Writer w;
     own_.bytesSent = comm_.bytesSent();
+    own_.primitiveTests = primitiveTests_ ? primitiveTests_() : 0;
     putFigures(w, own_);
     comm_.send(0, kFinal, w.bytes);
     return {};

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@ struct RankFigures {
   RayCounters rays;
   double busySeconds = 0;  // tracing its tiles
   uint64_t bytesSent = 0;
+  uint64_t primitiveTests = 0;  // the naive backend's ray-primitive tests
 };
 
 // The outcome of every rank's steps before rendering (the command line, loading, building),
@@ -38,11 +40,14 @@ struct Settlement {
 
 // While one lives on rank 0, a terminating signal (mpirun sends SIGTERM to every rank when one
 // dies, and mpirun -q says nothing) prints which workers on this host are gone, or that a rank
-// elsewhere may be, before the process ends as the signal would end it. Only while rendering:
-// the image writer's own handler (which removes temporary files) takes over afterwards.
+// may have ended, before the process ends as the signal would end it. From the start until the
+// image is rendered: the image writer's own handler (which removes temporary files) takes over
+// afterwards. A signal ignored when it was made (nohup) stays ignored.
 class LostRankReport {
  public:
-  explicit LostRankReport(const std::vector<int>& workerPids);
+  LostRankReport();
+  // The workers to look for (by rank; 0 for one on another host), once rank 0 knows them.
+  void watch(const std::vector<int>& workerPids);
   ~LostRankReport();
   LostRankReport(const LostRankReport&) = delete;
   LostRankReport& operator=(const LostRankReport&) = delete;
@@ -80,8 +85,14 @@ class CoordinatorFeed : public TileFeed {
 // A worker's feed: the batches rank 0 sends, their pixels sent back.
 class WorkerFeed : public TileFeed {
  public:
-  WorkerFeed(Communicator& comm, int width, int height, const PixelWindow& window)
-      : comm_(comm), width_(width), height_(height), window_(window) {}
+  // `primitiveTests` reads this rank's intersector's count when the render is done.
+  WorkerFeed(Communicator& comm, int width, int height, const PixelWindow& window,
+             std::function<uint64_t()> primitiveTests)
+      : comm_(comm),
+        width_(width),
+        height_(height),
+        window_(window),
+        primitiveTests_(std::move(primitiveTests)) {}
   std::vector<size_t> next(RenderResult& result) override;
   void traced(const std::vector<size_t>& tiles, RenderResult& result) override;
 
@@ -89,6 +100,7 @@ class WorkerFeed : public TileFeed {
   Communicator& comm_;
   int width_, height_;
   PixelWindow window_;
+  std::function<uint64_t()> primitiveTests_;
   RankFigures own_;
   double batchStart_ = 0;
 };

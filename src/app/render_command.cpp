@@ -204,7 +204,10 @@ int report(const RenderCommand& command, const OutputTargets& targets, const Sce
            const std::vector<RankFigures>* ranks = nullptr) {
   stats.describe(scene, result);
   stats.describe(intersector.stats());
-  if (ranks) stats.ranks = *ranks;
+  if (ranks) {
+    stats.ranks = *ranks;
+    for (size_t r = 1; r < ranks->size(); ++r) stats.primitiveTests += (*ranks)[r].primitiveTests;
+  }
   if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0)
     stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
   std::printf("%s\n", stats.line().c_str());
@@ -282,6 +285,8 @@ int runRender(const RenderCommand& command, Communicator& comm) {
     threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(*command.threads));
   RenderStats stats;
   stats.atCommand = secondsSinceProcessStart();
+  std::optional<LostRankReport> lostRanks;
+  if (root && comm.size() > 1) lostRanks.emplace();
   Prepared p;
   int status = 0;
   std::vector<std::string> messages;
@@ -292,6 +297,8 @@ int runRender(const RenderCommand& command, Communicator& comm) {
     if (root) refuseOutputsOverInputs(p.targets, p.scene, command);
     command.overrides.applyTo(p.scene);
     p.options = renderOptions(command, p.scene, root);
+    // rank 0's bar would count only its own tiles
+    if (comm.size() > 1) p.options.progress = false;
     if (!command.pixel) checkMemory(command, p.scene, p.options, p.targets);
     if (root)
       p.reference = during("reading the --compare reference",
@@ -310,7 +317,8 @@ int runRender(const RenderCommand& command, Communicator& comm) {
       at = end + 1;
     }
   }
-  const int threads = tbb::this_task_arena::max_concurrency();
+  // TBB's arena still reports the machine's cores under a global_control limit
+  const int threads = command.threads.value_or(tbb::this_task_arena::max_concurrency());
   const Settlement settled = settle(comm, status, messages, threads);
   if (settled.status != 0) return settled.status;
 
@@ -327,12 +335,13 @@ int runRender(const RenderCommand& command, Communicator& comm) {
   std::optional<CoordinatorFeed> coordinator;
   std::optional<WorkerFeed> worker;
   if (root)
-    p.options.feed = &coordinator.emplace(
-        comm, width, height, window, command.coordinatorOnly ? 0 : threads, settled.workerThreads);
+    p.options.feed = &coordinator.emplace(comm, width, height, window,
+                                          command.coordinatorOnly && comm.size() > 1 ? 0 : threads,
+                                          settled.workerThreads);
   else
-    p.options.feed = &worker.emplace(comm, width, height, window);
-  std::optional<LostRankReport> lostRanks;
-  if (root) lostRanks.emplace(settled.workerPids);
+    p.options.feed = &worker.emplace(comm, width, height, window,
+                                     [&p] { return p.intersector->stats().primitiveTests; });
+  if (lostRanks) lostRanks->watch(settled.workerPids);
   const RenderResult result =
       during("rendering", [&] { return render(p.scene, *p.intersector, p.options); });
   lostRanks.reset();  // the image writer's signal handling from here

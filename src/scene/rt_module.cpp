@@ -35,7 +35,7 @@ fs::path binaryFolder() {
 }
 
 std::string notThisBuild(std::string_view buildId, const char* what) {
-  return "it is not this build's module (it " + std::string(what) + " the build id " +
+  return "it is not this build's module (it " + std::string(what) + " build id " +
          std::string(buildId) + "); install rt and its module together";
 }
 
@@ -54,7 +54,7 @@ std::string checkModuleBytes(int fd, off_t size, std::string_view buildId) {
   if (!bytes.starts_with("\177ELF")) return "it is not a shared object";
   // with its terminating NUL, as the module stores it
   if (bytes.find(std::string(buildId) + '\0') == std::string::npos)
-    return notThisBuild(buildId, "does not hold");
+    return notThisBuild(buildId, "does not hold the");
   return "";
 }
 
