@@ -19,6 +19,7 @@
 #include "gltf_loader.h"
 #include "input_error.h"
 #include "model_files.h"
+#include "scene_load_error.h"
 #include "scene_loader.h"
 #include "temp_dir.h"
 
@@ -42,18 +43,9 @@ class Folder : public ::testing::Test {
   const rt::test::TempDir tmp_{"rt_hostile"};
   const fs::path dir_ = tmp_.path() / "model";  // its parent lies outside the model's folder
   void SetUp() override { fs::create_directories(dir_); }
-  fs::path write(const fs::path& file, const std::string& bytes) {
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
-  }
-  std::string error(const fs::path& file, rt::FileAccess access = {}) {
-    std::vector<std::string> warnings;
-    try {
-      rt::loadScene(file, warnings, access);
-    } catch (const rt::InputError& e) {
-      return e.what();
-    }
-    return "(no error)";
+  fs::path write(const fs::path& file, const std::string& bytes) { return tmp_.write(file, bytes); }
+  std::string error(const fs::path& file, const rt::FileAccess& access = {}) {
+    return rt::test::sceneLoadError(file, access);
   }
 };
 

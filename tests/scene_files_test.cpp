@@ -26,6 +26,7 @@
 #include "input_error.h"
 #include "model_files.h"
 #include "obj_loader.h"
+#include "scene_load_error.h"
 #include "scene_loader.h"
 #include "temp_dir.h"
 
@@ -54,18 +55,9 @@ class SceneFilesTest : public ::testing::TestWithParam<bool> {
     fs::create_directories(dir_);
   }
   void TearDown() override { SceneFiles::useOpenat2ForTesting(true); }
-  fs::path write(const fs::path& file, const std::string& bytes) {
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
-  }
-  std::string error(const fs::path& file, FileAccess access = {}) {
-    std::vector<std::string> warnings;
-    try {
-      rt::loadScene(file, warnings, access);
-    } catch (const rt::InputError& e) {
-      return e.what();
-    }
-    return "(no error)";
+  fs::path write(const fs::path& file, const std::string& bytes) { return tmp_.write(file, bytes); }
+  std::string error(const fs::path& file, const rt::FileAccess& access = {}) {
+    return rt::test::sceneLoadError(file, access);
   }
 };
 

@@ -78,6 +78,15 @@ void putFigures(Writer& w, const RankFigures& f) {
   w.put(f.primitiveTests);
 }
 
+// What putFigures wrote, in its order.
+void getFigures(Reader& r, RankFigures& f) {
+  f.tiles = r.get<uint64_t>();
+  f.rays = r.get<RayCounters>();
+  f.busySeconds = r.get<double>();
+  f.bytesSent = r.get<uint64_t>();
+  f.primitiveTests = r.get<uint64_t>();
+}
+
 std::string hostName() {
   char name[256] = "";
   ::gethostname(name, sizeof name - 1);
@@ -339,24 +348,12 @@ std::vector<size_t> CoordinatorFeed::next(RenderResult& result) {
   for (int w = 1; w < comm_.size(); ++w)
     while (inFlight_[size_t(w)] > 0) handle(comm_.receive(w), result);
   for (int w = 1; w < comm_.size(); ++w) comm_.send(w, kTiles, {});
+  figures_[0].rays = result.rays;  // rank 0's own, before the workers' are added
   for (int w = 1; w < comm_.size(); ++w) {
     Reader r{expect(comm_, w, kFinal).bytes};
     RankFigures& f = figures_[size_t(w)];
-    f.tiles = r.get<uint64_t>();
-    f.rays = r.get<RayCounters>();
-    f.busySeconds = r.get<double>();
-    f.bytesSent = r.get<uint64_t>();
-    f.primitiveTests = r.get<uint64_t>();
+    getFigures(r, f);
     result.rays += f.rays;
-  }
-  figures_[0].rays = result.rays;
-  for (int w = 1; w < comm_.size(); ++w) {
-    // rank 0's own: the total less the workers'
-    const RayCounters& o = figures_[size_t(w)].rays;
-    RayCounters& own = figures_[0].rays;
-    own.camera -= o.camera, own.shadow -= o.shadow, own.reflection -= o.reflection;
-    own.refraction -= o.refraction, own.cutByDepth -= o.cutByDepth;
-    own.cutByWeight -= o.cutByWeight, own.cutByBudget -= o.cutByBudget;
   }
   figures_[0].bytesSent = comm_.bytesSent();
   return {};
