@@ -11,7 +11,8 @@
 
 namespace rt::test {
 
-inline std::string sceneLoadError(const std::filesystem::path& file, const FileAccess& access = {}) {
+inline std::string sceneLoadError(const std::filesystem::path& file,
+                                  const FileAccess& access = {}) {
   std::vector<std::string> warnings;
   try {
     loadScene(file, warnings, access);
