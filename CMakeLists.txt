@@ -14,6 +14,16 @@ option(RT_SANITIZE "Build everything with AddressSanitizer and UBSan (make test-
 option(RT_TSAN "Build everything with ThreadSanitizer (make tsan, build-tsan)" OFF)
 option(RT_FUZZ "Build only the loaders' libFuzzer targets, tests/fuzz (clang; make fuzz, build-fuzz)" OFF)
 option(RT_COVERAGE "Build everything with gcov instrumentation at -O0 (make coverage, build-coverage)" OFF)
+# The Python module (src/python, python/rt): `pip install .` (scikit-build-core) turns it on. Its
+# stage libraries are built position-independent; the CLI's build (make build) keeps its own
+# non-PIC copy, so a build for Python is a build folder of its own (make python: build-python).
+option(RT_PYTHON "Build the Python extension module rt._rt (needs nanobind)" OFF)
+if(SKBUILD)
+  set(RT_PYTHON ON)
+endif()
+if(RT_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Flags shared by every target of ours, through one interface library.
 add_library(rt_flags INTERFACE)

@@ -110,7 +110,15 @@ set_target_properties(rt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
 # make install PREFIX=... (cmake --install): PREFIX/bin/rt and PREFIX/lib/rt/librt_oiio.so, fixed
 # names rather than GNUInstallDirs' (a multiarch libdir would break the relative rule above). The
 # module is installed by its own folder's rules.
-install(TARGETS rt RUNTIME DESTINATION bin)
+install(TARGETS rt RUNTIME DESTINATION bin COMPONENT cli)
+
+# The Python module (python/CMakeLists.txt) is an application beside app, on the stages below it;
+# its place in the stage graph is recorded whether or not it is built.
+set_property(GLOBAL APPEND PROPERTY RT_STAGES python)
+set_property(GLOBAL PROPERTY RT_STAGE_DEPENDS_python render accel input output geometry scene)
+if(RT_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The stage graph for tests/layout_test.py: each stage, its folder and the stages it may use.
 get_property(stages GLOBAL PROPERTY RT_STAGES)

@@ -542,16 +542,15 @@ void readObjects(const JsonValue& section, const MaterialTable& table, const fs:
     });
 }
 
-// Every part of the file that can be checked on its own is, in the order below: a file with
-// several mistakes reports each (ErrorList). A syntax error ends the reading at once.
-Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
+// Every part of the scene that can be checked on its own is, in the order below: a scene with
+// several mistakes reports each (ErrorList). A syntax error ends the reading at once. `source`
+// names the scene in messages, `sceneDir` is where its files are looked up.
+Scene readJsonScene(const std::string& text, const std::string& source, const fs::path& sceneDir,
+                    const std::string& name, std::vector<std::string>& warnings,
                     const FileAccess& access) {
-  const std::string source = file.string();
-  const std::string text = readFile(file);
   // Every file the scene names is read through one SceneFiles, opened beneath the scene's folder.
   FileAccess files = access;
-  if (!files.scene)
-    files.scene = std::make_shared<SceneFiles>(file.parent_path(), access.allowOutsidePaths);
+  if (!files.scene) files.scene = std::make_shared<SceneFiles>(sceneDir, access.allowOutsidePaths);
   std::string overBudget;
   if (!files.scene->charge(text.size(), overBudget)) throw InputError(source + ": " + overBudget);
   const Json document = parseJson(text, source);
@@ -561,7 +560,7 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
   ErrorList errors(source);
   errors.attempt([&] { root.allowKeys(scene_keys::kTop); });
   Scene scene;
-  scene.name = file.stem().string();
+  scene.name = name;
   errors.attempt([&] { scene.origin = recentreOrigin(root); });
   if (const auto image = root.find("image"))
     errors.attempt([&] { readImage(*image, scene.image); });
@@ -572,9 +571,15 @@ Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
   const MaterialTable materials = readMaterials(root.find("materials"), scene, errors);
   if (const auto lights = root.find("lights")) readLights(*lights, scene, errors);
   if (const auto objects = root.find("objects"))
-    readObjects(*objects, materials, file.parent_path(), files, scene, warnings, errors);
+    readObjects(*objects, materials, sceneDir, files, scene, warnings, errors);
   errors.throwIfAny();
   return scene;
+}
+
+Scene loadJsonScene(const fs::path& file, std::vector<std::string>& warnings,
+                    const FileAccess& access) {
+  return readJsonScene(readFile(file), file.string(), file.parent_path(), file.stem().string(),
+                       warnings, access);
 }
 
 }  // namespace
@@ -589,6 +594,15 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
     case SceneFileKind::Obj: scene = loadObjScene(file, warnings); break;
     case SceneFileKind::Json: scene = loadJsonScene(file, warnings, access); break;
   }
+  scene.inputFiles = log.files();
+  return scene;
+}
+
+Scene loadSceneText(const std::string& text, const std::string& source, const fs::path& sceneDir,
+                    std::vector<std::string>& warnings, const FileAccess& access) {
+  const TexelBudgetScope texels(access.maxTexels);
+  const ReadFileLog log;
+  Scene scene = readJsonScene(text, source, sceneDir, source, warnings, access);
   scene.inputFiles = log.files();
   return scene;
 }

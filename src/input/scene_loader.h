@@ -21,4 +21,12 @@ namespace rt {
 Scene loadScene(const std::filesystem::path& file, std::vector<std::string>& warnings,
                 const FileAccess& access = {});
 
+// A JSON scene given as text rather than a file (rt.Scene.from_dict): read exactly as loadScene
+// reads a .json file, its messages naming `source` (for example "<dict>") where a file's would
+// name the file, and the files it names looked up in `sceneDir` (inside it unless `access`
+// allows otherwise). The scene's name is `source`.
+Scene loadSceneText(const std::string& text, const std::string& source,
+                    const std::filesystem::path& sceneDir, std::vector<std::string>& warnings,
+                    const FileAccess& access = {});
+
 }  // namespace rt

@@ -303,6 +303,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector,
           RayCounters counters;
           auto scratch = std::make_unique<Scratch>();
           for (size_t i = range.begin(); i != range.end(); ++i) {
+            if (options.cancel && options.cancel->load(std::memory_order_relaxed)) break;
             const PixelWindow w = tileWindow(tiles ? tiles[i] : i, width, height, window);
             const Tile tile{w.x0, w.y0, w.x1, w.y1};
             if (tile.x0 < tile.x1 && tile.y0 < tile.y1) {

@@ -1,6 +1,7 @@
 // Renders a scene in tiles on oneTBB: the same framebuffer on any number of threads.
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -64,6 +65,9 @@ struct RenderOptions {
   std::optional<PixelWindow> crop;
   CameraShading shading = CameraShading::Whitted;
   TileFeed* feed = nullptr;  // none: every tile, all at once
+  // When set and it turns true, tiles not yet started are skipped: the render returns within
+  // about one tile's time per thread, its image incomplete (the caller discards it).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 struct RenderResult {

@@ -15,4 +15,4 @@ set_target_properties(rt_mpi PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/rt)
 target_link_options(rt_mpi PRIVATE LINKER:--no-undefined)
 add_dependencies(rt_app rt_mpi)  # whatever links the app (rt, the tests) has the module built
-install(TARGETS rt_mpi LIBRARY DESTINATION lib/rt)
+install(TARGETS rt_mpi LIBRARY DESTINATION lib/rt COMPONENT cli)

@@ -23,4 +23,4 @@ function(rt_oiio_module target build_id folder)
 endfunction()
 
 rt_oiio_module(rt_oiio ${RT_BUILD_ID} ${CMAKE_BINARY_DIR}/lib/rt)
-install(TARGETS rt_oiio LIBRARY DESTINATION lib/rt)
+install(TARGETS rt_oiio LIBRARY DESTINATION lib/rt COMPONENT cli)
