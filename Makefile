@@ -9,9 +9,9 @@ JOBS ?= $(shell nproc)
 PACKAGES := cmake ninja-build g++ pkg-config libembree-dev libtbb-dev libglm-dev \
   libopenexr-dev libpng-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev \
   libcli11-dev libgtest-dev libbenchmark-dev python3-matplotlib openexr libopenimageio-dev \
-  libjpeg62-turbo-dev rapidjson-dev openmpi-bin libopenmpi-dev
+  libjpeg62-turbo-dev rapidjson-dev openmpi-bin libopenmpi-dev python3-dev python3-venv
 
-.PHONY: deps configure build build-rt render test bench clean lint coverage format install uninstall
+.PHONY: deps configure build build-rt render test bench clean lint coverage format install uninstall python
 
 deps:
 	@missing=""; for p in $(PACKAGES); do \
@@ -70,7 +70,19 @@ uninstall:
 	for d in lib/rt lib bin; do rmdir -- "$$root/$$d" 2> /dev/null || true; done; \
 	exit $$status
 
-test: build
+# The Python module (docs/python.md) in the project's own virtual environment $(VENV): pip builds it
+# with scikit-build-core in build-python/ (kept, so a second run rebuilds only what changed) and
+# installs it with numpy and pytest. Debian's pip refuses installs into the system's python3.
+VENV ?= .venv
+PYTHON_TOOLS := nanobind==3.1.0 scikit-build-core==1.2.1 numpy==2.4.6 pytest==9.2.0
+python: deps
+	@[ -x $(VENV)/bin/pip ] || /usr/bin/python3 -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --disable-pip-version-check $(PYTHON_TOOLS)
+	CMAKE_BUILD_PARALLEL_LEVEL=$(JOBS) $(VENV)/bin/pip install --quiet --disable-pip-version-check \
+	  --no-build-isolation .
+
+# ctest's python_* tests (tests/python) import rt from $(VENV), which make python has just updated.
+test: build python
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
 # aa.png is drawn by Debian's python3, the one python3-matplotlib installs into (a pyenv or venv

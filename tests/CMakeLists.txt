@@ -115,3 +115,17 @@ target_compile_definitions(image_loading_cli_test PRIVATE
   RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>"
   RT_OTHER_BUILD_MODULE="$<TARGET_FILE:rt_oiio_other_build>"
   RT_PLANTED_PLUGIN="$<TARGET_FILE:planted_plugin>")
+
+# The Python module (tests/python): each pytest file a test of its own, run with the project's
+# virtual environment, which make test fills first (make python). Skipped (with the reason) in
+# the sanitizer builds and where no make python has run.
+set(RT_SANITIZED OFF)
+if(RT_SANITIZE OR RT_TSAN)
+  set(RT_SANITIZED ON)
+endif()
+foreach(suite IN ITEMS scene render intersect errors threads docs)
+  add_test(NAME python_${suite} COMMAND Python3::Interpreter
+           ${CMAKE_CURRENT_SOURCE_DIR}/python/run_pytest.py ${PROJECT_SOURCE_DIR} $<TARGET_FILE:rt>
+           ${RT_SANITIZED} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py)
+  set_tests_properties(python_${suite} PROPERTIES SKIP_RETURN_CODE 77 LABELS python TIMEOUT 900)
+endforeach()

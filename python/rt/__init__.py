@@ -23,7 +23,7 @@ from ._rt import SceneError, to_srgb8
 
 __version__ = _rt.__version__
 __all__ = ["Scene", "SceneError", "SceneWarning", "RenderResult", "Intersector", "load", "render",
-           "trace_pixel", "save", "compare", "to_srgb8"]
+           "trace_pixel", "save", "compare", "read_exr", "to_srgb8"]
 
 
 class SceneWarning(UserWarning):
@@ -170,6 +170,12 @@ def compare(image, reference, *, tolerance: float = 0.0) -> dict:
         image = image.image
     name = os.fspath(reference) if isinstance(reference, (str, os.PathLike)) else ""
     return _rt._compare(image, reference, float(tolerance), name)
+
+
+def read_exr(path: str | os.PathLike):
+    """An EXR's R, G and B channels as an H×W×3 float32 array, read as `rt render --compare`
+    reads its reference."""
+    return _rt.read_exr(os.fspath(path))
 
 
 class Intersector(_rt.Intersector):

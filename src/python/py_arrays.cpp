@@ -121,6 +121,19 @@ nb::ndarray<nb::numpy, uint8_t> toSrgb8(const ConstImage& image, double exposure
   return nb::ndarray<nb::numpy, uint8_t>(out->data(), {h, w, 3}, owner);
 }
 
+// An EXR's RGB channels as the --compare reader takes them, H×W×3 float32.
+nb::ndarray<nb::numpy, float> readExrArray(const std::string& path) {
+  Framebuffer fb;
+  {
+    nb::gil_scoped_release release;
+    fb = readExr(path);
+  }
+  auto* held = new std::vector<Color>(std::move(fb.pixels));
+  nb::capsule owner(held, [](void* p) noexcept { delete static_cast<std::vector<Color>*>(p); });
+  return nb::ndarray<nb::numpy, float>(held->data(), {size_t(fb.height), size_t(fb.width), 3},
+                                       owner);
+}
+
 }  // namespace
 
 void addResultArrays(nb::class_<PyRenderResult>& result) {
@@ -132,6 +145,8 @@ void bindArrays(nb::module_& m) {
   m.def("_save_array", &saveArray, nb::arg("image"), nb::arg("path"), nb::arg("exr_half"));
   m.def("_compare", &compareArrays, nb::arg("image"), nb::arg("reference"), nb::arg("tolerance"),
         nb::arg("name"));
+  m.def("read_exr", &readExrArray, nb::arg("path"),
+        "An EXR's R, G and B channels as an H×W×3 float32 array (rt render --compare's reader).");
   m.def("to_srgb8", &toSrgb8, nb::arg("image"), nb::arg("exposure") = 0.0,
         "The image as the CLI writes a PNG: linear radiance × 2^exposure, clamped to [0, 1], "
         "sRGB-encoded to uint8 (H×W×3).");

@@ -11,6 +11,7 @@
 #include "input_error.h"
 #include "py_common.h"
 #include "scene_loader.h"
+#include "unlit_scene.h"
 
 namespace rt::py {
 
@@ -66,6 +67,9 @@ std::unique_ptr<PyScene> loadFile(const std::string& path, nb::dict kwargs) {
     s->scene = std::make_unique<Scene>(
         gltf ? loadGltf(path, s->warnings, {.scene = o.scene, .camera = o.camera, .files = o.files})
              : loadScene(path, s->warnings, o.files));
+    // as rt render warns (a model file has its headlight)
+    if (sceneFileKind(path) == SceneFileKind::Json)
+      if (auto warning = unlitSceneWarning(*s->scene, path)) s->warnings.push_back(*warning);
   }
   return s;
 }
@@ -79,6 +83,7 @@ std::unique_ptr<PyScene> loadText(const std::string& text, const std::string& so
     nb::gil_scoped_release release;
     s->scene =
         std::make_unique<Scene>(loadSceneText(text, source, baseDir, s->warnings, o.files));
+    if (auto warning = unlitSceneWarning(*s->scene, source)) s->warnings.push_back(*warning);
   }
   return s;
 }
