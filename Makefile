@@ -92,6 +92,9 @@ test: build python
 BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
 # make bench BASELINE_RT=/path/to/old/rt: texture_startup.md and json_load.md report that binary beside this one.
 CALLGRIND_BUILD ?= build-callgrind
+# The Python peers bench/python_bench.py measures rt.Intersector against, in a venv of their own.
+PEER_VENV ?= build-tools/peers
+PEER_PACKAGES := open3d-cpu==0.20.0 embreex==4.4.0.post1 numpy==2.4.6
 
 bench: build
 	$(call install-missing,$(BENCH_PACKAGES))
@@ -120,6 +123,11 @@ bench: build
 	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
 	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \
 	  --out bench/results/overhead_mesh1m.csv --md bench/results/overhead_mesh1m.md
+	$(MAKE) --no-print-directory python
+	@[ -x $(PEER_VENV)/bin/pip ] || /usr/bin/python3 -m venv $(PEER_VENV)
+	$(PEER_VENV)/bin/pip install --quiet --disable-pip-version-check $(PEER_PACKAGES)
+	/usr/bin/python3 bench/python_bench.py $(BUILD)/rt $(VENV)/bin/python $(PEER_VENV)/bin/python \
+	  $(BUILD)/bench/rt_intersect_bench $(BUILD)/bench-data/mesh1m.json bench/results
 	$(MAKE) --no-print-directory callgrind
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 

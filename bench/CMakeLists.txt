@@ -43,3 +43,7 @@ rt_bench_program(rt_load_bench SOURCES load_bench.cpp load_child.cpp LIBS rt_app
 rt_bench_program(rt_overhead_bench
   SOURCES overhead_bench.cpp overhead_record.cpp overhead_bare.cpp overhead_runs.cpp overhead_report.cpp
   LIBS rt_app embree)
+
+# The C++ side of the Python module's overhead: a ray file through intersectBatch in one call,
+# the loop rt.Intersector.intersect runs (bench/python_bench.py compares the two).
+rt_bench_program(rt_intersect_bench SOURCES intersect_bench.cpp LIBS rt_app)

@@ -14,7 +14,7 @@ set(RT_SOURCES_input scene_loader.cpp detail/json_reader.cpp detail/json_documen
   detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
   obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
   detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp texel_budget.cpp)
-set(RT_SOURCES_accel embree_intersector.cpp naive_intersector.cpp make_intersector.cpp
+set(RT_SOURCES_accel embree_intersector.cpp naive_intersector.cpp make_intersector.cpp ray_batch.cpp
   coverage.cpp)
 set(RT_SOURCES_render camera.cpp integrator.cpp eye_light.cpp aov_shader.cpp renderer.cpp
   surface_material.cpp exposure.cpp process_clock.cpp pixel_trace.cpp)

@@ -146,6 +146,7 @@ void expectSameRender(const rt::RenderResult& a, const rt::RenderResult& b) {
   EXPECT_EQ(a.rays.refraction, b.rays.refraction);
   EXPECT_EQ(a.rays.cutByWeight, b.rays.cutByWeight);
   ASSERT_EQ(a.aovs.pixels.size(), b.aovs.pixels.size());
+  if (a.aovs.pixels.empty()) return;  // memcmp may not take the null data() of an empty vector
   EXPECT_EQ(std::memcmp(a.aovs.pixels.data(), b.aovs.pixels.data(),
                         a.aovs.pixels.size() * sizeof(rt::PixelAov)),
             0);

@@ -17,15 +17,14 @@
 
 #include "py_common.h"
 #include "py_render.h"
+#include "ray_batch.h"
 #include "ray_range.h"
-#include "surface_interaction.h"
 
 namespace rt::py {
 
 namespace {
 
 using ConstArray = nb::ndarray<nb::ro, nb::device::cpu>;
-constexpr uint32_t kInvalidId = 0xffffffffu;
 
 // A batch's rays, as the backend takes them; `shift` is the tnear each origin was moved by.
 struct RayBatch {
@@ -126,34 +125,10 @@ class PyIntersector {
       nb::gil_scoped_release release;
       std::lock_guard lock(scene_->mutex);
       const Scene& scene = *scene_->scene;
+      const BatchHits out{t.data(), geometry.data(), primitive.data(), uvs.data(), normals.data()};
       forChunks(n, [&](size_t begin, size_t end) {
-        std::vector<Hit> hits(end - begin);
-        if (coherent) {
-          for (size_t at = begin; at < end; at += 16) {
-            const size_t m = std::min<size_t>(16, end - at);
-            intersector_->intersectCoherent(std::span(batch.rays).subspan(at, m),
-                                            std::span(hits).subspan(at - begin, m));
-          }
-        } else {
-          for (size_t i = begin; i < end; ++i) intersector_->intersect(batch.rays[i], hits[i - begin]);
-        }
-        for (size_t i = begin; i < end; ++i) {
-          const Hit& h = hits[i - begin];
-          if (!h.found()) {
-            t[i] = std::numeric_limits<float>::infinity();
-            geometry[i] = primitive[i] = kInvalidId;
-            uvs[2 * i] = uvs[2 * i + 1] = 0.0f;
-            normals[3 * i] = normals[3 * i + 1] = normals[3 * i + 2] = 0.0f;
-            continue;
-          }
-          const SurfaceInteraction si = surfaceInteraction(scene, batch.rays[i], h);
-          t[i] = h.t + batch.shift[i];
-          geometry[i] = si.objectId;
-          primitive[i] = h.prim;
-          uvs[2 * i] = h.u;
-          uvs[2 * i + 1] = h.v;
-          for (int c = 0; c < 3; ++c) normals[3 * i + size_t(c)] = si.ng[c];
-        }
+        intersectBatch(scene, *intersector_, std::span(batch.rays).subspan(begin, end - begin),
+                       begin, batch.shift.data(), out, coherent);
       });
     }
     nb::dict d;
@@ -216,16 +191,19 @@ class PyIntersector {
   }
 
  private:
-  // Runs `f(begin, end)` over [0, n) in chunks of 4096 rays on the intersector's threads.
+  // Runs `f(begin, end)` over [0, n) in fixed blocks of 4096 rays (a multiple of the 16 of a
+  // coherent batch, so which rays share a packet does not depend on the thread count) on the
+  // intersector's threads.
   template <class F>
   void forChunks(size_t n, F&& f) const {
+    constexpr size_t kBlock = 4096;
+    const size_t blocks = (n + kBlock - 1) / kBlock;
     tbb::task_arena(threads_).execute([&] {
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 4096),
-                        [&](const tbb::blocked_range<size_t>& r) {
-                          _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-                          _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-                          f(r.begin(), r.end());
-                        });
+      tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+        f(b * kBlock, std::min(n, (b + 1) * kBlock));
+      });
     });
   }
 
