@@ -22,7 +22,14 @@ if(SKBUILD)
   set(RT_PYTHON ON)
 endif()
 if(RT_PYTHON)
+  # Measured on the CLI (bench/results/python.md): position-independent stages cost its renders
+  # 0.8-1.8%, so the CLI's own build stays non-PIC. In the module, hidden symbols keep calls
+  # between the stages direct (no PLT, no exported renderer) and -fno-semantic-interposition lets
+  # GCC inline within a file as it does without -fPIC: nothing interposes the renderer's symbols.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+  set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 # Flags shared by every target of ours, through one interface library.

@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -56,19 +57,21 @@ int main(int argc, char** argv) {
   options.backend = backend == "naive" ? rt::Backend::Naive : rt::Backend::Embree;
   options.embree.threads = 1;
   const auto intersector = rt::makeIntersector(scene, options);
-  std::vector<float> t(n), uv(2 * n), normal(3 * n);
-  std::vector<uint32_t> geometry(n), primitive(n);
-  const rt::BatchHits out{t.data(), geometry.data(), primitive.data(), uv.data(), normal.data()};
   _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
   _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
   std::vector<double> seconds;
   size_t hits = 0;
   for (int r = 0; r < repeats; ++r) {
+    // One call as a caller makes it: its answers in arrays of its own, allocated with it.
     const auto start = std::chrono::steady_clock::now();
+    std::unique_ptr<float[]> t(new float[n]), uv(new float[2 * n]), normal(new float[3 * n]);
+    std::unique_ptr<uint32_t[]> geometry(new uint32_t[n]), primitive(new uint32_t[n]);
+    const rt::BatchHits out{t.get(), geometry.get(), primitive.get(), uv.get(), normal.get()};
     rt::intersectBatch(scene, *intersector, rays, 0, nullptr, out, coherent);
     seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    if (r == 0)
+      for (size_t i = 0; i < n; ++i) hits += t[i] < 1e30f;
   }
-  for (float v : t) hits += v < 1e30f;
   std::vector<double> sorted = seconds;
   std::sort(sorted.begin(), sorted.end());
   std::printf("{\"rays\": %zu, \"hits\": %zu, \"median\": %.6f, \"seconds\": [", n, hits,

@@ -13,7 +13,7 @@ python.json.
   and embreex (trimesh's Embree backend), in PEER_PYTHON's environment (make bench makes it);
   1024x768 coherent camera rays (goal: rt at least 2x both) and the random rays (faster than both).
 - Zero copy: peak RSS of a 3840x2160 render from Python against the CLI's (goal: at most one
-  framebuffer, 3840*2160*12 bytes, above it).
+  framebuffer, 3840*2160*12 bytes, above it). The CLI also writes the EXR, as a user would.
 """
 import argparse
 import json
@@ -178,50 +178,71 @@ PEERS = textwrap.dedent("""
 
 
 def ray_throughput(venv_python, peer_python, intersect_bench, mesh_json, rounds, tmp):
+    """Each round runs the C++ call, rt.Intersector and the peers in turn (three calls each, their
+    median), so that the machine's drift falls on all alike; the figures are medians over rounds
+    and the ratios medians of each round's pair."""
     import numpy as np
     mesh_obj = os.path.join(os.path.dirname(mesh_json), "mesh1m.obj")
     camera = json.load(open(mesh_json))["camera"]
     rng = np.random.default_rng(11)
-    sets = {}
-    o = rng.uniform(-1.5, 1.5, (RANDOM_RAYS, 3))
-    d = rng.normal(size=(RANDOM_RAYS, 3))
-    sets["random"] = (o, d, False)
-    w, h = CAMERA
-    sets["camera"] = camera_rays(camera, w, h, blocks=True) + (True,)
+    sets = {"random": (rng.uniform(-1.5, 1.5, (RANDOM_RAYS, 3)), rng.normal(size=(RANDOM_RAYS, 3)),
+                       False),
+            "camera": camera_rays(camera, *CAMERA, blocks=True) + (True,)}
     here = os.path.dirname(os.path.abspath(__file__))
     rows = []
     for name, (o, d, coherent) in sets.items():
         path = os.path.join(tmp, f"{name}.f32")
         np.hstack([o, d]).astype(np.float32).tofile(path)
-        flag = ["--coherent"] if coherent else []
-        cpp = json.loads(run([intersect_bench, "--scene", mesh_json, "--rays", path, "--repeats",
-                              str(rounds), *flag]))
-        py = json.loads(run([venv_python, "-c", RT_RAYS, mesh_json, path, "1" if coherent else "0",
-                             str(rounds)]))
-        peers = json.loads(run([peer_python, "-c", PEERS, mesh_obj, path, str(rounds), here]))
         n = len(o)
-        row = {"rays": name, "n": n, "cpp_mrays": n / cpp["median"] / 1e6,
-               "python_mrays": n / py["median"] / 1e6, "hits": py["hits"], "cpp_hits": cpp["hits"]}
-        for peer, r in peers.items():
-            row[f"{peer}_mrays"] = n / r["median"] / 1e6
-            row[f"{peer}_hits"] = r["hits"]
-            row[f"{peer}_version"] = r["version"]
-        rows.append(row)
+        flag = ["--coherent"] if coherent else []
+        per_round = []
+        for _ in range(rounds):
+            cpp = json.loads(run([intersect_bench, "--scene", mesh_json, "--rays", path, "--repeats",
+                                  "3", *flag]))
+            py = json.loads(run([venv_python, "-c", RT_RAYS, mesh_json, path,
+                                 "1" if coherent else "0", "3"]))
+            peers = json.loads(run([peer_python, "-c", PEERS, mesh_obj, path, "3", here]))
+            per_round.append({"cpp": n / cpp["median"] / 1e6, "python": n / py["median"] / 1e6,
+                              "open3d": n / peers["open3d"]["median"] / 1e6,
+                              "embreex": n / peers["embreex"]["median"] / 1e6,
+                              "hits": (py["hits"], cpp["hits"], peers["open3d"]["hits"],
+                                       peers["embreex"]["hits"]),
+                              "versions": (peers["open3d"]["version"], peers["embreex"]["version"])})
+        med = lambda key: statistics.median(r[key] for r in per_round)
+        ratio = lambda a, b: statistics.median(r[a] / r[b] for r in per_round)
+        hits = per_round[0]["hits"]
+        rows.append({"rays": name, "n": n, "rounds": rounds,
+                     "cpp_mrays": med("cpp"), "python_mrays": med("python"),
+                     "open3d_mrays": med("open3d"), "embreex_mrays": med("embreex"),
+                     "python_over_cpp": ratio("python", "cpp"),
+                     "over_open3d": ratio("python", "open3d"),
+                     "over_embreex": ratio("python", "embreex"),
+                     "hits": hits[0], "cpp_hits": hits[1], "open3d_hits": hits[2],
+                     "embreex_hits": hits[3], "open3d_version": per_round[0]["versions"][0],
+                     "embreex_version": per_round[0]["versions"][1]})
     return rows
 
 
+# The peak of the Python process itself: VmHWM (this process's own high-water mark; getrusage's
+# ru_maxrss would carry the launcher's over fork and exec).
 PEAK = textwrap.dedent("""
-    import resource, sys, warnings
+    import sys, warnings
     import rt
+    def hwm():
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
     warnings.simplefilter("ignore")
     scene = rt.load(sys.argv[1])
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    before = hwm()
     result = rt.render(scene, width=3840, height=2160)
-    print(before, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024)
+    print(before, hwm())
 """)
 
 
 def peak_rss(rt, venv_python, scene, tmp):
+    """Run first, while this process is small: the CLI's getrusage figure includes the launcher's
+    high-water mark (inherited over fork and exec), which must stay below rt's own."""
     stats = os.path.join(tmp, "peak.json")
     run([rt, "render", scene, "-q", "--width", "3840", "--height", "2160", "-o",
          os.path.join(tmp, "peak.exr"), "--stats", stats])
@@ -250,10 +271,11 @@ def write(results, out_dir):
     for r in results["rays"]:
         lines.append(
             f"| {r['rays']} ({r['n']:,}) | {r['cpp_mrays']:.2f} | {r['python_mrays']:.2f} | "
-            f"{r['python_mrays'] / r['cpp_mrays']:.3f} | {r['open3d_mrays']:.2f} | "
-            f"{r['embreex_mrays']:.2f} | {r['python_mrays'] / r['open3d_mrays']:.2f} | "
-            f"{r['python_mrays'] / r['embreex_mrays']:.2f} |")
-    lines += ["", "Hits found (the same rays): " + "; ".join(
+            f"{r['python_over_cpp']:.3f} | {r['open3d_mrays']:.2f} | "
+            f"{r['embreex_mrays']:.2f} | {r['over_open3d']:.2f} | {r['over_embreex']:.2f} |")
+    r0 = results["rays"][0]
+    lines += ["", f"Open3D {r0['open3d_version']}, embreex {r0['embreex_version']}; "
+              f"{r0['rounds']} rounds of three calls each.", "", "Hits found (the same rays): " + "; ".join(
         f"{r['rays']}: rt {r['hits']:,}, C++ {r['cpp_hits']:,}, Open3D {r['open3d_hits']:,}, "
         f"embreex {r['embreex_hits']:,}" for r in results["rays"]),
         "", "Goals: Python at least 0.90 of C++; on camera rays rt at least 2x both peers, on "
@@ -281,12 +303,11 @@ def main():
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     whitted = os.path.join(root, "scenes", "whitted.json")
     with tempfile.TemporaryDirectory() as tmp:
-        results = {
-            "render": render_overhead(args.rt, args.venv_python, [whitted, args.mesh_json], args.rounds),
-            "rays": ray_throughput(args.venv_python, args.peer_python, args.intersect_bench,
-                                   args.mesh_json, args.rounds, tmp),
-            "peak": peak_rss(args.rt, args.venv_python, whitted, tmp),
-        }
+        results = {"peak": peak_rss(args.rt, args.venv_python, whitted, tmp)}  # first: see there
+        results["render"] = render_overhead(args.rt, args.venv_python, [whitted, args.mesh_json],
+                                            args.rounds)
+        results["rays"] = ray_throughput(args.venv_python, args.peer_python, args.intersect_bench,
+                                         args.mesh_json, args.rounds, tmp)
     write(results, args.results)
 
 

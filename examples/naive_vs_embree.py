@@ -149,7 +149,7 @@ if not args.no_plot:
     names = list(leak)
     axes[2].barh(names, [100 * leak[k] for k in names])
     for row, k in enumerate(names):
-        axes[2].text(0, row, f"  t error {t_error[k]:.0e}", va="center")
+        axes[2].text(0, row, f"  99th percentile t error {t_error[k]:.0e}", va="center")
     axes[2].set_xlabel("% of edge rays that leak (the double judge hits)")
     axes[2].set_title(f"error against method: {n:,} edge rays, 4,000 out", fontsize=10)
     fig.tight_layout()

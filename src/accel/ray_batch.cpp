@@ -4,6 +4,8 @@
 #include <array>
 #include <limits>
 
+#include <glm/geometric.hpp>
+
 #include "surface_interaction.h"
 
 namespace rt {
@@ -19,13 +21,27 @@ void write(const Scene& scene, const Ray& ray, const Hit& hit, float shift, size
     out.normal[3 * i] = out.normal[3 * i + 1] = out.normal[3 * i + 2] = 0.0f;
     return;
   }
-  const SurfaceInteraction si = surfaceInteraction(scene, ray, hit);
   out.t[i] = hit.t + shift;
-  out.geometry[i] = si.objectId;
   out.primitive[i] = hit.prim;
   out.uv[2 * i] = hit.u;
   out.uv[2 * i + 1] = hit.v;
-  for (size_t c = 0; c < 3; ++c) out.normal[3 * i + c] = si.ng[int(c)];
+  glm::vec3 ng;
+  if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance && hit.ng != glm::vec3(0.0f)) {
+    ng = glm::normalize(hit.ng);
+    out.geometry[i] = scene.meshes[hit.shape].objectId;
+  } else if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance) {
+    // A baked triangle's normal as surfaceInteraction makes it, without the rest of the surface.
+    const TriangleMesh& mesh = scene.meshes[hit.shape];
+    const glm::uvec3 tri = mesh.triangles[hit.prim];
+    const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+    ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
+    out.geometry[i] = mesh.objectId;
+  } else {
+    const SurfaceInteraction si = surfaceInteraction(scene, ray, hit);
+    ng = si.ng;
+    out.geometry[i] = si.objectId;
+  }
+  for (size_t c = 0; c < 3; ++c) out.normal[3 * i + c] = ng[int(c)];
 }
 
 }  // namespace
@@ -47,7 +63,7 @@ void intersectBatch(const Scene& scene, const Intersector& intersector, std::spa
     }
     for (size_t i = 0; i < n; ++i) {
       const size_t k = first + at + i;
-      write(scene, batch[i], hits[i], shift ? shift[k] : 0.0f, k, out);
+      write(scene, batch[i], hits[i], shift ? shift[at + i] : 0.0f, k, out);
     }
   }
 }

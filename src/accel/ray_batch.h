@@ -22,8 +22,8 @@ struct BatchHits {
   float* normal;        // unit geometric normal (SurfaceInteraction::ng); 0 for a miss
 };
 
-// Traces rays[i] and writes entry `first + i` of `out`; `shift` (or null) adds shift[first + i]
-// to each hit's t (a tnear the caller moved the origin by). `coherent`: in batches of 16, as the
+// Traces rays[i] and writes entry `first + i` of `out`; `shift` (or null) adds shift[i] to the
+// hit's t (a tnear the caller moved the origin by). `coherent`: in batches of 16, as the
 // renderer traces camera rays (intersectCoherent), else one by one. One thread; callers split.
 void intersectBatch(const Scene& scene, const Intersector& intersector, std::span<const Ray> rays,
                     size_t first, const float* shift, const BatchHits& out, bool coherent);

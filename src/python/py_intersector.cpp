@@ -5,7 +5,9 @@
 #include <nanobind/stl/string.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
+#include <mutex>
 
 #include <tbb/blocked_range.h>
 #include <tbb/info.h>
@@ -26,21 +28,26 @@ namespace {
 
 using ConstArray = nb::ndarray<nb::ro, nb::device::cpu>;
 
-// A batch's rays, as the backend takes them; `shift` is the tnear each origin was moved by.
-struct RayBatch {
-  std::vector<Ray> rays;
-  std::vector<float> shift;
+// An N×3 or N array of float32 or float64 of any strides, read as double.
+struct Column {
+  const char* data = nullptr;
+  int64_t row = 0, col = 0;  // strides in bytes
+  bool single = true;        // float32, else float64
+
+  double at(size_t r, size_t c = 0) const {
+    const char* p = data + int64_t(r) * row + int64_t(c) * col;
+    return single ? double(*reinterpret_cast<const float*>(p)) : *reinterpret_cast<const double*>(p);
+  }
+  // The value rounded to float, as at() then a conversion would give it.
+  float atFloat(size_t r, size_t c = 0) const {
+    const char* p = data + int64_t(r) * row + int64_t(c) * col;
+    return single ? *reinterpret_cast<const float*>(p) : float(*reinterpret_cast<const double*>(p));
+  }
 };
 
-// Element (row, col) of an N×3 (or N, for col 0) float32 or float64 array, in double.
-double element(const ConstArray& a, size_t row, size_t col) {
-  const int64_t offset = int64_t(row) * a.stride(0) + (a.ndim() > 1 ? int64_t(col) * a.stride(1) : 0);
-  if (a.dtype() == nb::dtype<float>()) return double(static_cast<const float*>(a.data())[offset]);
-  return static_cast<const double*>(a.data())[offset];
-}
-
-void checkArray(const ConstArray& a, const char* what, size_t columns, size_t rows) {
-  if (a.dtype() != nb::dtype<float>() && a.dtype() != nb::dtype<double>())
+Column checkArray(const ConstArray& a, const char* what, size_t columns, size_t rows) {
+  const bool single = a.dtype() == nb::dtype<float>();
+  if (!single && a.dtype() != nb::dtype<double>())
     throw nb::type_error((std::string(what) + ": expected float32 or float64").c_str());
   const bool shaped = columns > 1 ? a.ndim() == 2 && a.shape(1) == columns : a.ndim() == 1;
   if (!shaped || (rows != size_t(-1) && a.shape(0) != rows))
@@ -48,55 +55,112 @@ void checkArray(const ConstArray& a, const char* what, size_t columns, size_t ro
                            (rows == size_t(-1) ? std::string("N") : std::to_string(rows)) +
                            (columns > 1 ? ", " + std::to_string(columns) : std::string(",")) + ")")
                               .c_str());
+  const int64_t item = single ? 4 : 8;
+  return {static_cast<const char*>(a.data()), a.stride(0) * item,
+          columns > 1 ? a.stride(1) * item : 0, single};
 }
 
-[[noreturn]] void badRow(const char* what, size_t row, const std::string& reason) {
-  throw nb::value_error(
-      (std::string(what) + ": row " + std::to_string(row) + " " + reason).c_str());
-}
-
-RayBatch rayBatch(const ConstArray& origins, const ConstArray& directions,
-                  const std::optional<ConstArray>& tnear, const std::optional<ConstArray>& tfar) {
-  checkArray(origins, "origins", 3, size_t(-1));
-  const size_t n = origins.shape(0);
-  checkArray(directions, "directions", 3, n);
-  if (tnear) checkArray(*tnear, "tnear", 1, n);
-  if (tfar) checkArray(*tfar, "tfar", 1, n);
-  RayBatch batch;
-  batch.rays.resize(n);
-  batch.shift.assign(n, 0.0f);
-  for (size_t i = 0; i < n; ++i) {
-    glm::dvec3 o, d;
-    for (int c = 0; c < 3; ++c) {
-      o[c] = element(origins, i, size_t(c));
-      d[c] = element(directions, i, size_t(c));
-    }
-    const double near = tnear ? element(*tnear, i, 0) : 0.0;
-    const double far = tfar ? element(*tfar, i, 0) : std::numeric_limits<double>::infinity();
-    if (!(std::isfinite(o.x) && std::isfinite(o.y) && std::isfinite(o.z)))
-      badRow("origins", i, "is not finite");
-    if (!(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z)))
-      badRow("directions", i, "is not finite");
-    if (d == glm::dvec3(0.0)) badRow("directions", i, "is zero");
-    if (!(near >= 0.0) || std::isinf(near)) badRow("tnear", i, "must be finite and >= 0");
-    if (!(far > near)) badRow("tfar", i, "must be greater than tnear (and not NaN)");
-    Ray& ray = batch.rays[i];
-    ray.origin = glm::vec3(o + near * d);  // tnear moves the origin, in double
-    ray.direction = glm::vec3(d);
-    ray.tMax = std::isinf(far) ? far : float(far - near);
-    batch.shift[i] = float(near);
-    if (!isTraceable(ray))
-      badRow("origins", i,
-             "or its direction lies outside the range a backend takes (|x| <= 1.8e18)");
+// A batch of rays as numpy gave them, converted block by block as they are traced (no N-ray
+// copy) and checked in the same pass: a block with a bad row traces nothing and the trace ends
+// with a ValueError naming the first bad row of the batch.
+class RayInput {
+ public:
+  RayInput(const ConstArray& origins, const ConstArray& directions,
+           const std::optional<ConstArray>& tnear, const std::optional<ConstArray>& tfar) {
+    o_ = checkArray(origins, "origins", 3, size_t(-1));
+    n_ = origins.shape(0);
+    d_ = checkArray(directions, "directions", 3, n_);
+    if (tnear) near_ = checkArray(*tnear, "tnear", 1, n_);
+    if (tfar) far_ = checkArray(*tfar, "tfar", 1, n_);
   }
-  return batch;
-}
+
+  size_t size() const { return n_; }
+  bool shifted() const { return near_.has_value(); }
+
+  // Rays [begin, end) into `rays` (and their tnear into `shifts`); false when a row is bad, which
+  // is then reported (the first of the batch wins).
+  bool convert(size_t begin, size_t end, std::vector<Ray>& rays, std::vector<float>& shifts) const {
+    rays.resize(end - begin);
+    shifts.resize(end - begin);
+    for (size_t i = begin; i < end; ++i) {
+      Ray& ray = rays[i - begin];
+      // Without tnear a row is its values rounded to float; isTraceable then holds for every good
+      // row, and make() finds the reason for a bad one.
+      if (!near_) {
+        ray.origin = glm::vec3(o_.atFloat(i, 0), o_.atFloat(i, 1), o_.atFloat(i, 2));
+        ray.direction = glm::vec3(d_.atFloat(i, 0), d_.atFloat(i, 1), d_.atFloat(i, 2));
+        ray.tMax = far_ ? far_->atFloat(i) : std::numeric_limits<float>::infinity();
+        shifts[i - begin] = 0.0f;
+        if (isTraceable(ray) && (!far_ || ray.tMax > 0.0f)) continue;
+      }
+      if (const char* problem = make(i, ray, shifts[i - begin])) {
+        report(i, problem);
+        return false;
+      }
+    }
+    return true;
+  }
+
+  // Raises the ValueError of the first bad row, if any. With the GIL.
+  void raiseIfBad() const {
+    if (badRow_ != kNone) throw nb::value_error(badMessage_.c_str());
+  }
+
+ private:
+  static constexpr size_t kNone = size_t(-1);
+
+  // Row i as rt's ray; the reason when the row is bad.
+  const char* make(size_t i, Ray& ray, float& shift) const {
+    const glm::dvec3 o(o_.at(i, 0), o_.at(i, 1), o_.at(i, 2));
+    const glm::dvec3 d(d_.at(i, 0), d_.at(i, 1), d_.at(i, 2));
+    const double near = near_ ? near_->at(i) : 0.0;
+    const double far = far_ ? far_->at(i) : std::numeric_limits<double>::infinity();
+    if (!(std::isfinite(o.x) && std::isfinite(o.y) && std::isfinite(o.z)))
+      return "origins: row %zu is not finite";
+    if (!(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z)))
+      return "directions: row %zu is not finite";
+    if (d == glm::dvec3(0.0)) return "directions: row %zu is zero";
+    if (!(near >= 0.0) || std::isinf(near)) return "tnear: row %zu must be finite and >= 0";
+    if (!(far > near)) return "tfar: row %zu must be greater than tnear (and not NaN)";
+    ray.origin = near_ ? glm::vec3(o + near * d) : glm::vec3(o);  // tnear moves the origin, in double
+    ray.direction = glm::vec3(d);
+    ray.tMax = std::isinf(far) ? float(far) : float(far - near);
+    shift = float(near);
+    if (!isTraceable(ray))
+      return "origins: row %zu or its direction lies outside the range a backend takes "
+             "(|x| <= 1.8e18)";
+    return nullptr;
+  }
+
+  void report(size_t row, const char* format) const {
+    std::lock_guard lock(badMutex_);
+    if (row >= badRow_) return;
+    badRow_ = row;
+    char message[160];
+    std::snprintf(message, sizeof message, format, row);
+    badMessage_ = message;
+  }
+
+  Column o_, d_;
+  std::optional<Column> near_, far_;
+  size_t n_ = 0;
+  mutable std::mutex badMutex_;
+  mutable size_t badRow_ = kNone;
+  mutable std::string badMessage_;
+};
+
+// An array of `n` values, uninitialised (every entry is written before Python sees it).
+template <class T>
+struct Output {
+  explicit Output(size_t n) : data(new T[n]) {}
+  std::unique_ptr<T[]> data;
+};
 
 template <class T>
-nb::ndarray<nb::numpy, T> owned(std::vector<T>&& values, std::initializer_list<size_t> shape) {
-  auto* held = new std::vector<T>(std::move(values));
-  nb::capsule owner(held, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
-  return nb::ndarray<nb::numpy, T>(held->data(), shape, owner);
+nb::ndarray<nb::numpy, T> owned(Output<T>&& values, std::initializer_list<size_t> shape) {
+  T* data = values.data.release();
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+  return nb::ndarray<nb::numpy, T>(data, shape, owner);
 }
 
 class PyIntersector {
@@ -108,29 +172,31 @@ class PyIntersector {
     threads_ = threadsOf(rest).value_or(tbb::info::default_concurrency());
     refuseLeftovers(rest, "Intersector");
     options_.embree.threads = threads_;
+    arena_.initialize(threads_);
     nb::gil_scoped_release release;
     std::lock_guard lock(scene_->mutex);
-    tbb::task_arena(threads_).execute(
-        [&] { intersector_ = makeIntersector(*scene_->scene, options_); });
+    arena_.execute([&] { intersector_ = makeIntersector(*scene_->scene, options_); });
   }
 
   nb::dict intersect(const ConstArray& origins, const ConstArray& directions,
                      std::optional<ConstArray> tnear, std::optional<ConstArray> tfar,
                      bool coherent) const {
-    const RayBatch batch = rayBatch(origins, directions, tnear, tfar);
-    const size_t n = batch.rays.size();
-    std::vector<float> t(n), uvs(2 * n), normals(3 * n);
-    std::vector<uint32_t> geometry(n), primitive(n);
+    const RayInput input(origins, directions, tnear, tfar);
+    const size_t n = input.size();
+    Output<float> t(n), uvs(2 * n), normals(3 * n);
+    Output<uint32_t> geometry(n), primitive(n);
     {
       nb::gil_scoped_release release;
       std::lock_guard lock(scene_->mutex);
       const Scene& scene = *scene_->scene;
-      const BatchHits out{t.data(), geometry.data(), primitive.data(), uvs.data(), normals.data()};
-      forChunks(n, [&](size_t begin, size_t end) {
-        intersectBatch(scene, *intersector_, std::span(batch.rays).subspan(begin, end - begin),
-                       begin, batch.shift.data(), out, coherent);
+      const BatchHits out{t.data.get(), geometry.data.get(), primitive.data.get(), uvs.data.get(),
+                          normals.data.get()};
+      forBlocks(input, [&](size_t begin, std::span<const Ray> rays, const float* shifts) {
+        intersectBatch(scene, *intersector_, rays, begin, input.shifted() ? shifts : nullptr, out,
+                       coherent);
       });
     }
+    input.raiseIfBad();
     nb::dict d;
     d["t_hit"] = owned(std::move(t), {n});
     d["geometry_ids"] = owned(std::move(geometry), {n});
@@ -145,39 +211,39 @@ class PyIntersector {
                                               const ConstArray& directions,
                                               std::optional<ConstArray> tnear,
                                               std::optional<ConstArray> tfar) const {
-    const RayBatch batch = rayBatch(origins, directions, tnear, tfar);
-    const size_t n = batch.rays.size();
-    std::vector<float> out(3 * n);
+    const RayInput input(origins, directions, tnear, tfar);
+    const size_t n = input.size();
+    Output<float> out(3 * n);
     {
       nb::gil_scoped_release release;
       std::lock_guard lock(scene_->mutex);
-      forChunks(n, [&](size_t begin, size_t end) {
-        for (size_t i = begin; i < end; ++i) {
-          const Color c = intersector_->transmittance(batch.rays[i]);
-          for (int k = 0; k < 3; ++k) out[3 * i + size_t(k)] = c[k];
+      forBlocks(input, [&](size_t begin, std::span<const Ray> rays, const float*) {
+        for (size_t i = 0; i < rays.size(); ++i) {
+          const Color c = intersector_->transmittance(rays[i]);
+          for (int k = 0; k < 3; ++k) out.data[3 * (begin + i) + size_t(k)] = c[k];
         }
       });
     }
+    input.raiseIfBad();
     return owned(std::move(out), {n, 3});
   }
 
   nb::ndarray<nb::numpy, bool> occluded(const ConstArray& origins, const ConstArray& directions,
                                         std::optional<ConstArray> tnear,
                                         std::optional<ConstArray> tfar) const {
-    const RayBatch batch = rayBatch(origins, directions, tnear, tfar);
-    const size_t n = batch.rays.size();
-    std::vector<uint8_t> out(n);
+    const RayInput input(origins, directions, tnear, tfar);
+    const size_t n = input.size();
+    Output<bool> out(n);
     {
       nb::gil_scoped_release release;
       std::lock_guard lock(scene_->mutex);
-      forChunks(n, [&](size_t begin, size_t end) {
-        for (size_t i = begin; i < end; ++i)
-          out[i] = intersector_->transmittance(batch.rays[i]) == Color(0.0f);
+      forBlocks(input, [&](size_t begin, std::span<const Ray> rays, const float*) {
+        for (size_t i = 0; i < rays.size(); ++i)
+          out.data[begin + i] = intersector_->transmittance(rays[i]) == Color(0.0f);
       });
     }
-    auto* held = new std::vector<uint8_t>(std::move(out));
-    nb::capsule owner(held, [](void* p) noexcept { delete static_cast<std::vector<uint8_t>*>(p); });
-    return nb::ndarray<nb::numpy, bool>(held->data(), {n}, owner);
+    input.raiseIfBad();
+    return owned(std::move(out), {n});
   }
 
   nb::dict stats() const {
@@ -191,18 +257,22 @@ class PyIntersector {
   }
 
  private:
-  // Runs `f(begin, end)` over [0, n) in fixed blocks of 4096 rays (a multiple of the 16 of a
-  // coherent batch, so which rays share a packet does not depend on the thread count) on the
-  // intersector's threads.
+  // Runs `f(begin, rays, shifts)` over the input's rays in fixed blocks of 4096 (a multiple of
+  // the 16 of a coherent batch, so which rays share a packet does not depend on the thread count)
+  // on the intersector's threads, each block converted to rt's rays as it goes.
   template <class F>
-  void forChunks(size_t n, F&& f) const {
+  void forBlocks(const RayInput& input, F&& f) const {
     constexpr size_t kBlock = 4096;
-    const size_t blocks = (n + kBlock - 1) / kBlock;
-    tbb::task_arena(threads_).execute([&] {
+    const size_t n = input.size(), blocks = (n + kBlock - 1) / kBlock;
+    arena_.execute([&] {
       tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
         _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
         _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        f(b * kBlock, std::min(n, (b + 1) * kBlock));
+        thread_local std::vector<Ray> rays;
+        thread_local std::vector<float> shifts;
+        const size_t begin = b * kBlock, end = std::min(n, begin + kBlock);
+        if (input.convert(begin, end, rays, shifts))
+          f(begin, std::span<const Ray>(rays), shifts.data());
       });
     });
   }
@@ -211,6 +281,7 @@ class PyIntersector {
   PyScene* scene_ = nullptr;
   BackendOptions options_;
   int threads_ = 1;
+  mutable tbb::task_arena arena_;  // made once: an arena per call would start one per call
   std::unique_ptr<Intersector> intersector_;
 };
 

@@ -8,6 +8,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <exception>
+#include <map>
+#include <memory>
 #include <thread>
 
 #include <tbb/info.h>
@@ -194,6 +196,16 @@ nb::dict statsDict(const PyRenderResult& r) {
   return d;
 }
 
+// The calling Python thread's arena of `threads` threads, made once: an arena of its own keeps
+// two Python threads' renders apart (one arena would make them take turns for its slots), and
+// keeping it saves starting one per render.
+tbb::task_arena& arenaFor(int threads) {
+  thread_local std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  auto& arena = arenas[threads];
+  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  return *arena;
+}
+
 }  // namespace
 
 void runInterruptibly(const std::function<void()>& work, const std::atomic<bool>* cancelFlag) {
@@ -237,6 +249,8 @@ std::unique_ptr<PyRenderResult> renderScene(PyScene& s, nb::dict kwargs) {
   const RenderKeywords k = renderKeywords(kwargs, "render");
   auto out = std::make_unique<PyRenderResult>();
   std::atomic<bool> cancel{false};
+  const int threads = k.threads.value_or(tbb::info::default_concurrency());
+  tbb::task_arena& arena = arenaFor(threads);
   runInterruptibly(
       [&] {
         std::lock_guard lock(s.mutex);
@@ -246,8 +260,6 @@ std::unique_ptr<PyRenderResult> renderScene(PyScene& s, nb::dict kwargs) {
         RenderOptions options = k.render;
         options.cancel = &cancel;
         checkCrop(options, scene);
-        const int threads = k.threads.value_or(tbb::info::default_concurrency());
-        tbb::task_arena arena(threads);
         arena.execute([&] {
           const auto start = Clock::now();
           BackendOptions backend = k.backend;
@@ -272,6 +284,7 @@ nb::dict tracePixelOf(PyScene& s, int x, int y, nb::dict kwargs) {
     throw nb::value_error("trace_pixel: takes no aov or crop (it renders no image)");
   Color value;
   std::vector<RayRecord> rays;
+  tbb::task_arena& arena = arenaFor(k.threads.value_or(tbb::info::default_concurrency()));
   runInterruptibly(
       [&] {
         std::lock_guard lock(s.mutex);
@@ -282,7 +295,6 @@ nb::dict tracePixelOf(PyScene& s, int x, int y, nb::dict kwargs) {
           throw InputError("pixel: (" + std::to_string(x) + "," + std::to_string(y) +
                            ") is outside the " + std::to_string(scene.image.width) + "x" +
                            std::to_string(scene.image.height) + " image");
-        tbb::task_arena arena(k.threads.value_or(tbb::info::default_concurrency()));
         arena.execute([&] {
           const auto intersector = makeIntersector(scene, k.backend);
           rays = tracePixel(scene, *intersector, x, y, value, k.render.shading);

@@ -72,3 +72,10 @@ def test_docstrings():
     for name in ("load", "render", "trace_pixel", "save", "compare", "read_exr", "to_srgb8"):
         assert getattr(rt, name).__doc__, name
     assert rt.Intersector.__doc__ and rt.Scene.__doc__ and rt.__doc__
+
+
+def test_the_example_runs(tmp_path):
+    p = subprocess.run([sys.executable, str(ROOT / "examples/naive_vs_embree.py"), "--quick",
+                        "--no-plot"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "watertight" in p.stdout and "triangles: Embree" in p.stdout
