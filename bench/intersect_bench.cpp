@@ -24,7 +24,8 @@
 #include "scene_loader.h"
 
 int main(int argc, char** argv) {
-  CLI::App app("rt_intersect_bench: ray batches through intersectBatch, as rt.Intersector runs them");
+  CLI::App app(
+      "rt_intersect_bench: ray batches through intersectBatch, as rt.Intersector runs them");
   std::string scenePath, raysPath, backend = "embree";
   int repeats = 5;
   bool coherent = false;
@@ -32,7 +33,8 @@ int main(int argc, char** argv) {
   app.add_option("--rays", raysPath, "float32 rays, 6 per ray")->required();
   app.add_option("--repeats", repeats, "Timed calls")->check(CLI::Range(1, 1000));
   app.add_flag("--coherent", coherent, "Batches of 16 through intersectCoherent");
-  app.add_option("--backend", backend, "embree or naive")->check(CLI::IsMember({"embree", "naive"}));
+  app.add_option("--backend", backend, "embree or naive")
+      ->check(CLI::IsMember({"embree", "naive"}));
   CLI11_PARSE(app, argc, argv);
 
   std::vector<std::string> warnings;
@@ -68,7 +70,8 @@ int main(int argc, char** argv) {
     std::unique_ptr<uint32_t[]> geometry(new uint32_t[n]), primitive(new uint32_t[n]);
     const rt::BatchHits out{t.get(), geometry.get(), primitive.get(), uv.get(), normal.get()};
     rt::intersectBatch(scene, *intersector, rays, 0, nullptr, out, coherent);
-    seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    seconds.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     if (r == 0)
       for (size_t i = 0; i < n; ++i) hits += t[i] < 1e30f;
   }

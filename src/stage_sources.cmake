@@ -7,7 +7,7 @@ set(RT_SOURCES_output image_output.cpp image_compare.cpp output_target.cpp
   detail/temporary_file.cpp)
 # In unity order: the JSON scene reader, the glTF reader, the rest.
 set(RT_SOURCES_input scene_loader.cpp detail/json_reader.cpp detail/json_document_builder.cpp
-  detail/json_fast_reader.cpp detail/scene_values.cpp detail/transform_reader.cpp
+  detail/json_fast_reader.cpp detail/scene_values.cpp detail/scene_entries.cpp detail/transform_reader.cpp
   detail/error_list.cpp unlit_scene.cpp gltf_loader.cpp
   detail/gltf_parse.cpp detail/gltf_buffer_plan.cpp detail/gltf_json_check.cpp
   detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp

@@ -33,7 +33,8 @@ void write(const Scene& scene, const Ray& ray, const Hit& hit, float shift, size
     // A baked triangle's normal as surfaceInteraction makes it, without the rest of the surface.
     const TriangleMesh& mesh = scene.meshes[hit.shape];
     const glm::uvec3 tri = mesh.triangles[hit.prim];
-    const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+    const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]),
+        p2(mesh.positions[tri.z]);
     ng = glm::vec3(glm::normalize(glm::cross(p1 - p0, p2 - p0)));
     out.geometry[i] = mesh.objectId;
   } else {

@@ -19,7 +19,8 @@ std::string reprOf(nb::handle value) { return nb::cast<std::string>(nb::repr(val
 // An int that is not a bool (True is an int to Python, never a width).
 long long integer(nb::handle value, const char* what) {
   if (PyBool_Check(value.ptr()) || !PyLong_Check(value.ptr()))
-    throw nb::type_error((std::string(what) + ": expected an integer, got " + reprOf(value)).c_str());
+    throw nb::type_error(
+        (std::string(what) + ": expected an integer, got " + reprOf(value)).c_str());
   int overflow = 0;
   const long long v = PyLong_AsLongLongAndOverflow(value.ptr(), &overflow);
   if (overflow != 0) return overflow > 0 ? LLONG_MAX : LLONG_MIN;
@@ -49,7 +50,8 @@ double finiteIn(nb::handle value, const char* what, double low, double high) {
 
 bool boolOf(nb::handle value, const char* what) {
   if (!PyBool_Check(value.ptr()))
-    throw nb::type_error((std::string(what) + ": expected True or False, got " + reprOf(value)).c_str());
+    throw nb::type_error(
+        (std::string(what) + ": expected True or False, got " + reprOf(value)).c_str());
   return value.ptr() == Py_True;
 }
 
@@ -63,12 +65,14 @@ glm::dvec3 vec3Of(nb::handle value, const char* what) {
   glm::dvec3 v(0.0);
   nb::sequence seq;
   if (!nb::try_cast(value, seq) || PyUnicode_Check(value.ptr()) || nb::len(value) != 3)
-    throw nb::type_error((std::string(what) + ": expected 3 numbers, got " + reprOf(value)).c_str());
+    throw nb::type_error(
+        (std::string(what) + ": expected 3 numbers, got " + reprOf(value)).c_str());
   for (int i = 0; i < 3; ++i) {
     const nb::object item = value[i];
-    if (PyBool_Check(item.ptr()) || !(PyFloat_Check(item.ptr()) || PyLong_Check(item.ptr()) ||
-                                      nb::hasattr(item, "__float__")))
-      throw nb::type_error((std::string(what) + ": expected 3 numbers, got " + reprOf(value)).c_str());
+    if (PyBool_Check(item.ptr()) ||
+        !(PyFloat_Check(item.ptr()) || PyLong_Check(item.ptr()) || nb::hasattr(item, "__float__")))
+      throw nb::type_error(
+          (std::string(what) + ": expected 3 numbers, got " + reprOf(value)).c_str());
     v[i] = nb::cast<double>(nb::float_(item));
     if (!std::isfinite(v[i])) bad(what, "expected finite numbers", value);
   }
@@ -91,9 +95,8 @@ std::optional<int> threadsOf(nb::dict& kwargs) {
 
 void refuseLeftovers(const nb::dict& kwargs, const char* function) {
   for (auto [key, value] : kwargs)
-    throw nb::type_error((std::string(function) + "() got an unexpected keyword argument " +
-                          reprOf(key))
-                             .c_str());
+    throw nb::type_error(
+        (std::string(function) + "() got an unexpected keyword argument " + reprOf(key)).c_str());
 }
 
 }  // namespace rt::py

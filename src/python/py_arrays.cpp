@@ -35,8 +35,7 @@ nb::dict aovViews(PyRenderResult& r) {
   const int64_t px = int64_t(sizeof(PixelAov) / sizeof(float));  // floats per pixel record
   const int64_t row = px * int64_t(w);
   PixelAov* base = a.pixels.data();
-  if (a.selection.z)
-    d["z"] = nb::ndarray<nb::numpy, float>(&base->z, {h, w}, owner, {row, px});
+  if (a.selection.z) d["z"] = nb::ndarray<nb::numpy, float>(&base->z, {h, w}, owner, {row, px});
   if (a.selection.normal)
     d["n"] = nb::ndarray<nb::numpy, float>(&base->normal.x, {h, w, 3}, owner, {row, px, 1});
   if (a.selection.albedo)
@@ -53,8 +52,7 @@ Framebuffer framebufferOf(const ConstImage& image) {
   Framebuffer fb{int(w), int(h)};
   const auto v = image.view();
   for (size_t y = 0; y < h; ++y)
-    for (size_t x = 0; x < w; ++x)
-      fb.pixels[y * w + x] = Color(v(y, x, 0), v(y, x, 1), v(y, x, 2));
+    for (size_t x = 0; x < w; ++x) fb.pixels[y * w + x] = Color(v(y, x, 0), v(y, x, 1), v(y, x, 2));
   return fb;
 }
 

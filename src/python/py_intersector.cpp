@@ -36,7 +36,8 @@ struct Column {
 
   double at(size_t r, size_t c = 0) const {
     const char* p = data + int64_t(r) * row + int64_t(c) * col;
-    return single ? double(*reinterpret_cast<const float*>(p)) : *reinterpret_cast<const double*>(p);
+    return single ? double(*reinterpret_cast<const float*>(p))
+                  : *reinterpret_cast<const double*>(p);
   }
   // The value rounded to float, as at() then a conversion would give it.
   float atFloat(size_t r, size_t c = 0) const {
@@ -122,7 +123,8 @@ class RayInput {
     if (d == glm::dvec3(0.0)) return "directions: row %zu is zero";
     if (!(near >= 0.0) || std::isinf(near)) return "tnear: row %zu must be finite and >= 0";
     if (!(far > near)) return "tfar: row %zu must be greater than tnear (and not NaN)";
-    ray.origin = near_ ? glm::vec3(o + near * d) : glm::vec3(o);  // tnear moves the origin, in double
+    ray.origin =
+        near_ ? glm::vec3(o + near * d) : glm::vec3(o);  // tnear moves the origin, in double
     ray.direction = glm::vec3(d);
     ray.tMax = std::isinf(far) ? float(far) : float(far - near);
     shift = float(near);
@@ -295,9 +297,12 @@ BackendOptions backendOptions(nb::dict& kwargs) {
     const std::string name = nb::cast<std::string>(key);
     const char* n = name.c_str();
     if (value.is_none()) continue;
-    if (name == "backend") b.backend = enumOf(value, n, kBackendNames);
-    else if (name == "sphere_test") b.forms.sphere = enumOf(value, n, kQuadraticFormNames);
-    else if (name == "cylinder_test") b.forms.cylinder = enumOf(value, n, kQuadraticFormNames);
+    if (name == "backend")
+      b.backend = enumOf(value, n, kBackendNames);
+    else if (name == "sphere_test")
+      b.forms.sphere = enumOf(value, n, kQuadraticFormNames);
+    else if (name == "cylinder_test")
+      b.forms.cylinder = enumOf(value, n, kQuadraticFormNames);
     else if (name == "tri_test") {
       b.naive.triangleTest = enumOf(value, n, kTriangleTestNames);
       given.emplace_back(name, Backend::Naive);

@@ -63,10 +63,14 @@ AovSelection aovsOf(nb::handle value) {
   }
   if (names.empty()) throw nb::value_error("aov: no channel named");
   for (const std::string& name : names) {
-    if (name == "z") s.z = true;
-    else if (name == "n") s.normal = true;
-    else if (name == "albedo") s.albedo = true;
-    else if (name == "id") s.id = true;
+    if (name == "z")
+      s.z = true;
+    else if (name == "n")
+      s.normal = true;
+    else if (name == "albedo")
+      s.albedo = true;
+    else if (name == "id")
+      s.id = true;
     else
       throw nb::value_error(
           ("aov: unknown channel '" + name + "' (expected any of z, n, albedo, id)").c_str());
@@ -90,23 +94,38 @@ void readSceneKeywords(nb::dict& kwargs, RenderKeywords& k) {
     const std::string name = nb::cast<std::string>(key);
     const char* n = name.c_str();
     if (value.is_none()) continue;
-    if (name == "width") s.width = intIn(value, n, 1, 32768);
-    else if (name == "height") s.height = intIn(value, n, 1, 32768);
-    else if (name == "spp") s.spp = intIn(value, n, 1, kMaxSpp);
-    else if (name == "aa") s.aa = enumOf(value, n, kAntialiasingNames);
-    else if (name == "aa_threshold") s.aaThreshold = float(finiteIn(value, n, 0.0, 3e38));
-    else if (name == "aa_depth") s.aaDepth = intIn(value, n, 0, kMaxAaDepth);
-    else if (name == "max_depth") s.maxDepth = intIn(value, n, 0, kMaxDepth);
-    else if (name == "min_weight") s.minWeight = float(finiteIn(value, n, 0.0, 3e38));
-    else if (name == "ray_budget") s.rayBudget = intIn(value, n, 1, kMaxRayBudget);
-    else if (name == "exposure") s.exposure = float(finiteIn(value, n, -64.0, 64.0));
-    else if (name == "ray_offset") s.rayOffset = enumOf(value, n, kRayOffsetNames);
-    else if (name == "ray_epsilon") s.rayEpsilon = float(finiteIn(value, n, 0.0, 3e38));
+    if (name == "width")
+      s.width = intIn(value, n, 1, 32768);
+    else if (name == "height")
+      s.height = intIn(value, n, 1, 32768);
+    else if (name == "spp")
+      s.spp = intIn(value, n, 1, kMaxSpp);
+    else if (name == "aa")
+      s.aa = enumOf(value, n, kAntialiasingNames);
+    else if (name == "aa_threshold")
+      s.aaThreshold = float(finiteIn(value, n, 0.0, 3e38));
+    else if (name == "aa_depth")
+      s.aaDepth = intIn(value, n, 0, kMaxAaDepth);
+    else if (name == "max_depth")
+      s.maxDepth = intIn(value, n, 0, kMaxDepth);
+    else if (name == "min_weight")
+      s.minWeight = float(finiteIn(value, n, 0.0, 3e38));
+    else if (name == "ray_budget")
+      s.rayBudget = intIn(value, n, 1, kMaxRayBudget);
+    else if (name == "exposure")
+      s.exposure = float(finiteIn(value, n, -64.0, 64.0));
+    else if (name == "ray_offset")
+      s.rayOffset = enumOf(value, n, kRayOffsetNames);
+    else if (name == "ray_epsilon")
+      s.rayEpsilon = float(finiteIn(value, n, 0.0, 3e38));
     else if (name == "eye_light")
       k.render.shading = boolOf(value, n) ? CameraShading::EyeLight : CameraShading::Whitted;
-    else if (name == "aov") k.render.aovs = aovsOf(value);
-    else if (name == "crop") k.render.crop = cropOf(value);
-    else rest[key] = value;
+    else if (name == "aov")
+      k.render.aovs = aovsOf(value);
+    else if (name == "crop")
+      k.render.crop = cropOf(value);
+    else
+      rest[key] = value;
   }
   kwargs = rest;
 }
@@ -124,8 +143,12 @@ RenderKeywords renderKeywords(nb::dict kwargs, const char* function) {
 class SettingsRestorer {
  public:
   explicit SettingsRestorer(Scene& scene)
-      : scene_(scene), image_(scene.image), render_(scene.render), camera_(scene.camera),
-        materials_(scene.materials), lights_(scene.lights) {}
+      : scene_(scene),
+        image_(scene.image),
+        render_(scene.render),
+        camera_(scene.camera),
+        materials_(scene.materials),
+        lights_(scene.lights) {}
   ~SettingsRestorer() {
     scene_.image = image_;
     scene_.render = render_;

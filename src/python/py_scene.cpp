@@ -81,8 +81,7 @@ std::unique_ptr<PyScene> loadText(const std::string& text, const std::string& so
   s->source = source;
   {
     nb::gil_scoped_release release;
-    s->scene =
-        std::make_unique<Scene>(loadSceneText(text, source, baseDir, s->warnings, o.files));
+    s->scene = std::make_unique<Scene>(loadSceneText(text, source, baseDir, s->warnings, o.files));
     if (auto warning = unlitSceneWarning(*s->scene, source)) s->warnings.push_back(*warning);
   }
   return s;
@@ -120,9 +119,9 @@ void setCamera(Scene& scene, const nb::dict& changes) {
     else if (k == "height")
       c.orthoHeight = float(finiteIn(value, what.c_str(), 0.0, 1e30));
     else
-      throw nb::value_error(("camera: unknown key '" + k +
-                             "' (expected from, to, up, fov_y, projection or height)")
-                                .c_str());
+      throw nb::value_error(
+          ("camera: unknown key '" + k + "' (expected from, to, up, fov_y, projection or height)")
+              .c_str());
   }
   if (!(c.fovY > 0.0f && c.fovY < 180.0f))
     throw nb::value_error("camera.fov_y: must be in (0, 180) degrees");
@@ -208,7 +207,8 @@ nb::dict countsDict(const Scene& scene) {
   size_t triangles = 0;
   for (const auto& mesh : scene.meshes)
     if (!mesh.instanced) triangles += mesh.triangles.size();
-  for (const auto& instance : scene.instances) triangles += scene.meshes[instance.mesh].triangles.size();
+  for (const auto& instance : scene.instances)
+    triangles += scene.meshes[instance.mesh].triangles.size();
   d["spheres"] = scene.spheres.size();
   d["cylinders"] = scene.cylinders.size();
   d["boxes"] = scene.boxes.size();
@@ -231,39 +231,54 @@ void changeSettings(PyScene& s, Settings Scene::*member, const nb::dict& changes
 }
 
 void setImage(PyScene& s, const nb::dict& changes) {
-  changeSettings(s, &Scene::image, changes, [](ImageSettings& i, const std::string& k, nb::handle v) {
-    const std::string what = "image." + k;
-    if (k == "width") i.width = intIn(v, what.c_str(), 1, 32768);
-    else if (k == "height") i.height = intIn(v, what.c_str(), 1, 32768);
-    else if (k == "spp") i.spp = intIn(v, what.c_str(), 1, kMaxSpp);
-    else if (k == "aa") i.aa = enumOf(v, what.c_str(), kAntialiasingNames);
-    else if (k == "aa_threshold") i.aaThreshold = float(finiteIn(v, what.c_str(), 0.0, 3e38));
-    else if (k == "aa_depth") i.aaDepth = intIn(v, what.c_str(), 0, kMaxAaDepth);
-    else
-      throw nb::value_error(("image: unknown key '" + k +
-                             "' (expected width, height, aa, spp, aa_threshold or aa_depth)")
-                                .c_str());
-  });
-  if (const auto problem = cameraRayProblem(s.scene->camera, s.scene->image.width,
-                                            s.scene->image.height))
+  changeSettings(
+      s, &Scene::image, changes, [](ImageSettings& i, const std::string& k, nb::handle v) {
+        const std::string what = "image." + k;
+        if (k == "width")
+          i.width = intIn(v, what.c_str(), 1, 32768);
+        else if (k == "height")
+          i.height = intIn(v, what.c_str(), 1, 32768);
+        else if (k == "spp")
+          i.spp = intIn(v, what.c_str(), 1, kMaxSpp);
+        else if (k == "aa")
+          i.aa = enumOf(v, what.c_str(), kAntialiasingNames);
+        else if (k == "aa_threshold")
+          i.aaThreshold = float(finiteIn(v, what.c_str(), 0.0, 3e38));
+        else if (k == "aa_depth")
+          i.aaDepth = intIn(v, what.c_str(), 0, kMaxAaDepth);
+        else
+          throw nb::value_error(("image: unknown key '" + k +
+                                 "' (expected width, height, aa, spp, aa_threshold or aa_depth)")
+                                    .c_str());
+      });
+  if (const auto problem =
+          cameraRayProblem(s.scene->camera, s.scene->image.width, s.scene->image.height))
     throw nb::value_error(("camera: " + *problem).c_str());
 }
 
 void setRender(PyScene& s, const nb::dict& changes) {
-  changeSettings(s, &Scene::render, changes, [](WhittedSettings& r, const std::string& k, nb::handle v) {
-    const std::string what = "render." + k;
-    if (k == "max_depth") r.maxDepth = intIn(v, what.c_str(), 0, kMaxDepth);
-    else if (k == "min_weight") r.minWeight = float(finiteIn(v, what.c_str(), 0.0, 3e38));
-    else if (k == "ray_budget") r.rayBudget = intIn(v, what.c_str(), 1, kMaxRayBudget);
-    else if (k == "ambient") r.ambient = colorOf(v, what.c_str());
-    else if (k == "background") r.background = colorOf(v, what.c_str());
-    else if (k == "specular_model") r.specularModel = enumOf(v, what.c_str(), kSpecularModelNames);
-    else
-      throw nb::value_error(("render: unknown key '" + k +
-                             "' (expected max_depth, min_weight, ray_budget, ambient, background "
-                             "or specular_model)")
-                                .c_str());
-  });
+  changeSettings(s, &Scene::render, changes,
+                 [](WhittedSettings& r, const std::string& k, nb::handle v) {
+                   const std::string what = "render." + k;
+                   if (k == "max_depth")
+                     r.maxDepth = intIn(v, what.c_str(), 0, kMaxDepth);
+                   else if (k == "min_weight")
+                     r.minWeight = float(finiteIn(v, what.c_str(), 0.0, 3e38));
+                   else if (k == "ray_budget")
+                     r.rayBudget = intIn(v, what.c_str(), 1, kMaxRayBudget);
+                   else if (k == "ambient")
+                     r.ambient = colorOf(v, what.c_str());
+                   else if (k == "background")
+                     r.background = colorOf(v, what.c_str());
+                   else if (k == "specular_model")
+                     r.specularModel = enumOf(v, what.c_str(), kSpecularModelNames);
+                   else
+                     throw nb::value_error(
+                         ("render: unknown key '" + k +
+                          "' (expected max_depth, min_weight, ray_budget, ambient, background "
+                          "or specular_model)")
+                             .c_str());
+                 });
 }
 
 }  // namespace
@@ -271,14 +286,16 @@ void setRender(PyScene& s, const nb::dict& changes) {
 void bindScene(nb::module_& m) {
   nb::class_<PyScene>(m, "Scene", "A loaded scene: rt.load(path) or rt.Scene.from_dict(d).")
       .def_static("_load", &loadFile, nb::arg("path"), nb::arg("kwargs"))
-      .def_static("_from_text", &loadText, nb::arg("text"), nb::arg("source"),
-                  nb::arg("base_dir"), nb::arg("kwargs"))
+      .def_static("_from_text", &loadText, nb::arg("text"), nb::arg("source"), nb::arg("base_dir"),
+                  nb::arg("kwargs"))
       .def_prop_ro("name", [](PyScene& s) { return s.scene->name; })
       .def_prop_ro("source", [](PyScene& s) { return s.source; })
-      .def_prop_ro("warnings", [](PyScene& s) { return s.warnings; },
-                   "The loader's warnings, in the order found.")
-      .def_prop_ro("origin", [](PyScene& s) { return list3(s.scene->origin); },
-                   "Where the scene's stored coordinates start in the file's world (re-centring).")
+      .def_prop_ro(
+          "warnings", [](PyScene& s) { return s.warnings; },
+          "The loader's warnings, in the order found.")
+      .def_prop_ro(
+          "origin", [](PyScene& s) { return list3(s.scene->origin); },
+          "Where the scene's stored coordinates start in the file's world (re-centring).")
       .def_prop_rw(
           "camera",
           [](PyScene& s) {
@@ -308,7 +325,8 @@ void bindScene(nb::module_& m) {
                    [](PyScene& s) {
                      std::lock_guard lock(s.mutex);
                      nb::list l;
-                     for (const Light& light : s.scene->lights) l.append(lightDict(*s.scene, light));
+                     for (const Light& light : s.scene->lights)
+                       l.append(lightDict(*s.scene, light));
                      return l;
                    })
       .def_prop_ro("materials",
@@ -319,8 +337,9 @@ void bindScene(nb::module_& m) {
                        l.append(materialDict(*s.scene, i));
                      return l;
                    })
-      .def_prop_ro("counts", [](PyScene& s) { return countsDict(*s.scene); },
-                   "How many shapes, meshes, triangles (instances counted), lights and textures.");
+      .def_prop_ro(
+          "counts", [](PyScene& s) { return countsDict(*s.scene); },
+          "How many shapes, meshes, triangles (instances counted), lights and textures.");
 }
 
 }  // namespace rt::py

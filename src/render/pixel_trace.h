@@ -1,4 +1,5 @@
-// One pixel's centre ray traced with every spawned ray recorded (rt render --pixel, rt.trace_pixel).
+// One pixel's centre ray traced with every spawned ray recorded (rt render --pixel,
+// rt.trace_pixel).
 #pragma once
 
 #include <vector>
