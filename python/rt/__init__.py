@@ -22,6 +22,7 @@ from . import _rt
 from ._rt import SceneError, to_srgb8
 
 __version__ = _rt.__version__
+SceneError.__module__ = "rt"
 __all__ = ["Scene", "SceneError", "SceneWarning", "RenderResult", "Intersector", "load", "render",
            "trace_pixel", "save", "compare", "read_exr", "to_srgb8"]
 
@@ -63,7 +64,8 @@ def _from_dict(description: dict, base_dir: str | os.PathLike = ".", *,
         text = json.dumps(description, default=_jsonable, allow_nan=False)
     except ValueError as e:  # NaN or infinity: no JSON number spells them
         raise SceneError(f"<dict>: {e}: the scene format takes finite numbers only") from None
-    scene = _rt.Scene._from_text(text, "<dict>", os.fspath(base_dir),
+    folder = os.fspath(base_dir)
+    scene = _rt.Scene._from_text(text, "<dict>", "" if folder == "." else folder,
                                  {"allow_outside_paths": allow_outside_paths,
                                   "max_texels": max_texels})
     _warn(scene)

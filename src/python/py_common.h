@@ -30,6 +30,16 @@ struct PyScene {
   std::mutex mutex;
 };
 
+// The scene's lock, taken with the GIL released while it waits (a render holds it for its
+// duration, and other Python threads must run meanwhile). Held with the GIL on return.
+inline std::unique_lock<std::mutex> lockScene(PyScene& s) {
+  std::unique_lock lock(s.mutex, std::try_to_lock);
+  if (lock.owns_lock()) return lock;
+  nb::gil_scoped_release release;
+  lock.lock();
+  return lock;
+}
+
 // Keyword values, checked: ValueError "<what>: <reason>, got <value>" otherwise (TypeError for a
 // value of the wrong type).
 int intIn(nb::handle value, const char* what, int low, int high);

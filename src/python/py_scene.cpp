@@ -222,17 +222,21 @@ nb::dict countsDict(const Scene& scene) {
 }
 
 // Runs `change` on a copy of the settings and keeps it only when it succeeds.
-template <class Settings, class Change>
-void changeSettings(PyScene& s, Settings Scene::*member, const nb::dict& changes, Change change) {
-  std::lock_guard lock(s.mutex);
+// Runs `change` on a copy of the settings and keeps it only when it and `check` succeed.
+template <class Settings, class Change, class Check>
+void changeSettings(PyScene& s, Settings Scene::*member, const nb::dict& changes, Change change,
+                    Check check) {
+  const auto lock = lockScene(s);
   Settings copy = (*s.scene).*member;
   for (auto [key, value] : changes) change(copy, nb::cast<std::string>(key), value);
+  check(copy);
   (*s.scene).*member = copy;
 }
 
 void setImage(PyScene& s, const nb::dict& changes) {
   changeSettings(
-      s, &Scene::image, changes, [](ImageSettings& i, const std::string& k, nb::handle v) {
+      s, &Scene::image, changes,
+      [](ImageSettings& i, const std::string& k, nb::handle v) {
         const std::string what = "image." + k;
         if (k == "width")
           i.width = intIn(v, what.c_str(), 1, 32768);
@@ -250,35 +254,38 @@ void setImage(PyScene& s, const nb::dict& changes) {
           throw nb::value_error(("image: unknown key '" + k +
                                  "' (expected width, height, aa, spp, aa_threshold or aa_depth)")
                                     .c_str());
+      },
+      [&](const ImageSettings& i) {
+        if (const auto problem = cameraRayProblem(s.scene->camera, i.width, i.height))
+          throw nb::value_error(("camera: " + *problem).c_str());
       });
-  if (const auto problem =
-          cameraRayProblem(s.scene->camera, s.scene->image.width, s.scene->image.height))
-    throw nb::value_error(("camera: " + *problem).c_str());
 }
 
 void setRender(PyScene& s, const nb::dict& changes) {
-  changeSettings(s, &Scene::render, changes,
-                 [](WhittedSettings& r, const std::string& k, nb::handle v) {
-                   const std::string what = "render." + k;
-                   if (k == "max_depth")
-                     r.maxDepth = intIn(v, what.c_str(), 0, kMaxDepth);
-                   else if (k == "min_weight")
-                     r.minWeight = float(finiteIn(v, what.c_str(), 0.0, 3e38));
-                   else if (k == "ray_budget")
-                     r.rayBudget = intIn(v, what.c_str(), 1, kMaxRayBudget);
-                   else if (k == "ambient")
-                     r.ambient = colorOf(v, what.c_str());
-                   else if (k == "background")
-                     r.background = colorOf(v, what.c_str());
-                   else if (k == "specular_model")
-                     r.specularModel = enumOf(v, what.c_str(), kSpecularModelNames);
-                   else
-                     throw nb::value_error(
-                         ("render: unknown key '" + k +
-                          "' (expected max_depth, min_weight, ray_budget, ambient, background "
-                          "or specular_model)")
-                             .c_str());
-                 });
+  changeSettings(
+      s, &Scene::render, changes,
+      [](WhittedSettings& r, const std::string& k, nb::handle v) {
+        const std::string what = "render." + k;
+        if (k == "max_depth")
+          r.maxDepth = intIn(v, what.c_str(), 0, kMaxDepth);
+        else if (k == "min_weight")
+          r.minWeight = float(finiteIn(v, what.c_str(), 0.0, 3e38));
+        else if (k == "ray_budget")
+          r.rayBudget = intIn(v, what.c_str(), 1, kMaxRayBudget);
+        else if (k == "ambient")
+          r.ambient = colorOf(v, what.c_str());
+        else if (k == "background")
+          r.background = colorOf(v, what.c_str());
+        else if (k == "specular_model")
+          r.specularModel = enumOf(v, what.c_str(), kSpecularModelNames);
+        else
+          throw nb::value_error(
+              ("render: unknown key '" + k +
+               "' (expected max_depth, min_weight, ray_budget, ambient, background "
+               "or specular_model)")
+                  .c_str());
+      },
+      [](const WhittedSettings&) {});
 }
 
 }  // namespace
@@ -299,31 +306,31 @@ void bindScene(nb::module_& m) {
       .def_prop_rw(
           "camera",
           [](PyScene& s) {
-            std::lock_guard lock(s.mutex);
+            const auto lock = lockScene(s);
             return cameraDict(*s.scene);
           },
           [](PyScene& s, const nb::dict& changes) {
-            std::lock_guard lock(s.mutex);
+            const auto lock = lockScene(s);
             setCamera(*s.scene, changes);
           },
           "The camera as a dict (world positions); assigning a dict changes the keys it names.")
       .def_prop_rw(
           "image",
           [](PyScene& s) {
-            std::lock_guard lock(s.mutex);
+            const auto lock = lockScene(s);
             return imageDict(s.scene->image);
           },
           &setImage, "The image settings; assigning a dict changes the keys it names.")
       .def_prop_rw(
           "render_settings",
           [](PyScene& s) {
-            std::lock_guard lock(s.mutex);
+            const auto lock = lockScene(s);
             return renderDict(s.scene->render);
           },
           &setRender, "The render section's settings; assigning a dict changes the keys it names.")
       .def_prop_ro("lights",
                    [](PyScene& s) {
-                     std::lock_guard lock(s.mutex);
+                     const auto lock = lockScene(s);
                      nb::list l;
                      for (const Light& light : s.scene->lights)
                        l.append(lightDict(*s.scene, light));
@@ -331,7 +338,7 @@ void bindScene(nb::module_& m) {
                    })
       .def_prop_ro("materials",
                    [](PyScene& s) {
-                     std::lock_guard lock(s.mutex);
+                     const auto lock = lockScene(s);
                      nb::list l;
                      for (size_t i = 0; i < s.scene->materials.size(); ++i)
                        l.append(materialDict(*s.scene, i));

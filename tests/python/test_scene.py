@@ -133,3 +133,15 @@ def test_gltf_options(tmp_path):
     assert duck.counts["triangles"] > 4000 and duck.counts["textures"] == 1
     with pytest.raises(rt.SceneError, match="Duck.glb"):
         rt.load("scenes/models/duck/Duck.glb", scene=7)
+
+
+def test_bad_settings_change_nothing():
+    scene = rt.load("scenes/whitted.json")
+    image, render = scene.image, scene.render_settings
+    with pytest.raises(ValueError, match="image.width"):
+        scene.image = {"height": 100, "width": 0}
+    with pytest.raises(ValueError, match="render.ambient"):
+        scene.render_settings = {"max_depth": 3, "ambient": [-1, 0, 0]}
+    with pytest.raises(ValueError, match="unknown key 'depth'"):
+        scene.render_settings = {"depth": 3}
+    assert scene.image == image and scene.render_settings == render
