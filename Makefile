@@ -94,6 +94,8 @@ BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
 CALLGRIND_BUILD ?= build-callgrind
 # The Python peers bench/python_bench.py measures rt.Intersector against, in a venv of their own.
 PEER_VENV ?= build-tools/peers
+# rt built as the module's stages are (position-independent), for what that costs the CLI.
+PIC_BUILD ?= build-pic
 PEER_PACKAGES := open3d-cpu==0.20.0 embreex==4.4.0.post1 numpy==2.4.6
 
 bench: build
@@ -126,8 +128,13 @@ bench: build
 	$(MAKE) --no-print-directory python
 	@[ -x $(PEER_VENV)/bin/pip ] || /usr/bin/python3 -m venv $(PEER_VENV)
 	$(PEER_VENV)/bin/pip install --quiet --disable-pip-version-check $(PEER_PACKAGES)
+	@[ -f $(PIC_BUILD)/build.ninja ] || cmake -S . -B $(PIC_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
+	  -DBUILD_TESTING=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DCMAKE_CXX_VISIBILITY_PRESET=hidden \
+	  -DCMAKE_CXX_FLAGS=-fno-semantic-interposition
+	cmake --build $(PIC_BUILD) -j $(JOBS) --target rt
 	/usr/bin/python3 bench/python_bench.py $(BUILD)/rt $(VENV)/bin/python $(PEER_VENV)/bin/python \
-	  $(BUILD)/bench/rt_intersect_bench $(BUILD)/bench-data/mesh1m.json bench/results
+	  $(BUILD)/bench/rt_intersect_bench $(BUILD)/bench-data/mesh1m.json bench/results \
+	  --pic-rt $(PIC_BUILD)/rt
 	$(MAKE) --no-print-directory callgrind
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
 

@@ -12,6 +12,9 @@ python.json.
 - The Python peers on the same mesh and rays, one thread: Open3D's RaycastingScene (open3d-cpu)
   and embreex (trimesh's Embree backend), in PEER_PYTHON's environment (make bench makes it);
   1024x768 coherent camera rays (goal: rt at least 2x both) and the random rays (faster than both).
+- What position-independent stages cost the CLI (--pic-rt: rt built as the module's stages are,
+  -fPIC, hidden symbols, -fno-semantic-interposition), render seconds on one thread, interleaved:
+  the CLI keeps its own non-PIC build when that is above 1%.
 - Zero copy: peak RSS of a 3840x2160 render from Python against the CLI's (goal: at most one
   framebuffer, 3840*2160*12 bytes, above it). The CLI also writes the EXR, as a user would.
 """
@@ -24,6 +27,7 @@ import sys
 import tempfile
 import textwrap
 
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RANDOM_RAYS = 1_000_000
 CAMERA = (1024, 768)
 
@@ -81,6 +85,22 @@ def render_overhead(rt, venv_python, scenes, rounds):
                          "ratio_max": ratios[-1]})
     warm.stdin.close()
     warm.wait()
+    return rows
+
+
+def pic_cost(rt, pic_rt, mesh_json, rounds, tmp):
+    rows = []
+    for scene, extra in [(os.path.join(ROOT, "scenes", "whitted.json"), []),
+                         (os.path.join(ROOT, "scenes", "shapes.json"), []),
+                         (mesh_json, ["--width", "1024", "--height", "768"])]:
+        def seconds(binary):
+            stats = os.path.join(tmp, "pic.json")
+            run([binary, "render", scene, "-q", "--threads", "1", "-o", os.path.join(tmp, "pic.png"),
+                 "--stats", stats, *extra])
+            return json.load(open(stats))["seconds"]["render"]
+        ratios = sorted(seconds(pic_rt) / seconds(rt) for _ in range(rounds))
+        rows.append({"scene": os.path.basename(scene), "median": statistics.median(ratios),
+                     "min": ratios[0], "max": ratios[-1]})
     return rows
 
 
@@ -281,6 +301,15 @@ def write(results, out_dir):
         "", "Goals: Python at least 0.90 of C++; on camera rays rt at least 2x both peers, on "
         "random rays faster than both. Camera rays go to rt in the renderer's 4x4-block order "
         "with coherent=True (16-wide packets); the peers get the same rays.", ""]
+    if results.get("pic"):
+        lines += ["## What position-independent stages cost the CLI", "",
+                  "rt built as the module's stages are (-fPIC, hidden symbols, "
+                  "-fno-semantic-interposition) against rt, render seconds on one thread, "
+                  "interleaved:", "", "| scene | PIC / non-PIC median (min-max) |", "|---|---|"]
+        for r in results["pic"]:
+            lines.append(f"| {r['scene']} | {r['median']:.3f} ({r['min']:.3f}-{r['max']:.3f}) |")
+        lines += ["", "Above 1%, the CLI keeps its own non-PIC build (build/), the module its "
+                  "PIC one (build-python/).", ""]
     p = results["peak"]
     mb = 1 / (1 << 20)
     lines += ["## Zero copy: peak RSS of a 3840x2160 render of whitted.json", "",
@@ -298,16 +327,18 @@ def main():
     a = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     for name in ("rt", "venv_python", "peer_python", "intersect_bench", "mesh_json", "results"):
         a.add_argument(name)
-    a.add_argument("--rounds", type=int, default=5)
+    a.add_argument("--rounds", type=int, default=7)
+    a.add_argument("--pic-rt", help="rt built position-independent, for what PIC costs the CLI")
     args = a.parse_args()
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    whitted = os.path.join(root, "scenes", "whitted.json")
+    whitted = os.path.join(ROOT, "scenes", "whitted.json")
     with tempfile.TemporaryDirectory() as tmp:
         results = {"peak": peak_rss(args.rt, args.venv_python, whitted, tmp)}  # first: see there
         results["render"] = render_overhead(args.rt, args.venv_python, [whitted, args.mesh_json],
                                             args.rounds)
         results["rays"] = ray_throughput(args.venv_python, args.peer_python, args.intersect_bench,
                                          args.mesh_json, args.rounds, tmp)
+        if args.pic_rt:
+            results["pic"] = pic_cost(args.rt, args.pic_rt, args.mesh_json, 11, tmp)
     write(results, args.results)
 
 

@@ -74,7 +74,8 @@ def main():
              ("callgrind.md", "Instructions per ray of rt's own code (callgrind)"),
              ("load.md", "Loading a 1M-triangle mesh: load and build time, memory"),
              ("json_load.md", "Loading JSON scenes: time against size"),
-             ("mpi.md", "Distributed rendering under mpirun: scaling, service rate, balance")]
+             ("mpi.md", "Distributed rendering under mpirun: scaling, service rate, balance"),
+             ("python.md", "The Python module: overhead against the CLI, ray batches against Open3D and embreex")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
     with open(os.path.join(RESULTS, "results.md"), "w") as f:
         f.write(text)

@@ -188,3 +188,62 @@ def test_trace_pixel_is_the_cli_ray_tree():
     value = "(" + ", ".join(f"{v:.6g}" for v in tree["value"]) + ")"
     assert value in first
     assert tree["rays"][0]["kind"] == "camera"
+
+
+WEBP_2X2 = bytes([0x52, 0x49, 0x46, 0x46, 0x1e, 0x00, 0x00, 0x00, 0x57, 0x45, 0x42, 0x50, 0x56,
+                  0x50, 0x38, 0x4c, 0x11, 0x00, 0x00, 0x00, 0x2f, 0x01, 0x40, 0x00, 0x00, 0x07,
+                  0x50, 0xb2, 0x22, 0x57, 0xa6, 0xff, 0x81, 0x88, 0xe8, 0x7f, 0x00, 0x00])
+
+
+def webp_quad(tmp_path):
+    """A textured quad whose texture is WebP (EXT_texture_webp), which only the image module
+    decodes, with a PNG fallback written by rt.save."""
+    import base64
+    rt.save(np.full((2, 2, 3), 0.5, dtype=np.float32), tmp_path / "fallback.png")
+    png = (tmp_path / "fallback.png").read_bytes()
+    positions = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], dtype=np.float32)
+    uvs = np.array([[0, 1], [1, 1], [1, 0], [0, 0]], dtype=np.float32)
+    indices = np.array([0, 1, 2, 0, 2, 3], dtype=np.uint16)
+    blob = positions.tobytes() + uvs.tobytes() + indices.tobytes()
+    blob += b"\0" * (-len(blob) % 4)
+    views = [(0, 48), (48, 32), (80, 12), (len(blob), len(WEBP_2X2))]
+    blob += WEBP_2X2 + b"\0" * (-len(WEBP_2X2) % 4)
+    png_at = len(blob)
+    blob += png
+    views.append((png_at, len(png)))
+    gltf = {
+        "asset": {"version": "2.0"},
+        "extensionsUsed": ["EXT_texture_webp"],
+        "buffers": [{"byteLength": len(blob), "uri": "data:application/octet-stream;base64,"
+                     + base64.b64encode(blob).decode()}],
+        "bufferViews": [{"buffer": 0, "byteOffset": o, "byteLength": n} for o, n in views],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3",
+             "min": [-1, -1, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": 2, "componentType": 5123, "count": 6, "type": "SCALAR"}],
+        "images": [{"bufferView": 4, "mimeType": "image/png"},
+                   {"bufferView": 3, "mimeType": "image/webp"}],
+        "textures": [{"source": 0, "extensions": {"EXT_texture_webp": {"source": 1}}}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0},
+                                                "metallicFactor": 0}}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1},
+                                    "indices": 2, "material": 0}]}],
+        "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}
+    path = tmp_path / "webp-quad.gltf"
+    path.write_text(json.dumps(gltf))
+    return path
+
+
+def test_the_image_module_is_found_beside_the_extension(tmp_path):
+    path = webp_quad(tmp_path)
+    expected = cli_image(tmp_path, path, "--width", 32, "--height", 32)
+    with _quiet():
+        result = rt.render(rt.load(path), width=32, height=32)
+    assert same_bits(result.image, expected)
+    package = os.path.dirname(rt.__file__)
+    maps = open("/proc/self/maps").read()
+    assert os.path.join(package, "lib", "rt", "librt_oiio.so") in maps
+    # the WebP texels, not the grey fallback: the quad's centre is coloured
+    centre = result.image[16, 16]
+    assert not np.allclose(centre, centre[0])
