@@ -93,9 +93,23 @@ class RenderResult:
 
     def __init__(self, core):
         self._core = core
-        self.image = core.image
-        self.aovs = core.aovs
-        self.stats = core.stats
+        self._image = core.image
+        self._aovs = core.aovs
+
+    @property
+    def image(self):
+        """H×W×3 float32 linear radiance: a view of the render's framebuffer."""
+        return self._image
+
+    @property
+    def aovs(self) -> dict:
+        """The AOVs asked for: "z" (H×W), "n" and "albedo" (H×W×3), "id" (H×W uint32)."""
+        return self._aovs
+
+    @property
+    def stats(self) -> dict:
+        """Rays by kind, cuts, build and render seconds, Mrays/s, the backend's figures."""
+        return self._core.stats
 
     @property
     def width(self) -> int:
@@ -136,6 +150,8 @@ def render(scene: Scene, *, width: int | None = None, height: int | None = None,
     The scene's own settings are kept for a keyword left as None, and put back afterwards.
     The GIL is released while rendering, on `threads` threads of a TBB arena of this render's
     own (every core by default); Ctrl-C raises KeyboardInterrupt within about one tile's time."""
+    if not isinstance(scene, Scene):
+        raise TypeError(f"render: expected an rt.Scene, got {type(scene).__name__}")
     options = {k: v for k, v in locals().items() if k != "scene" and v is not None}
     if options.get("eye_light") is False:
         del options["eye_light"]
@@ -190,6 +206,8 @@ class Intersector(_rt.Intersector):
     Arrays are N×3 float32 or float64; a bad row raises ValueError naming it."""
 
     def __init__(self, scene: Scene, *, backend: str = "embree", **options):
+        if not isinstance(scene, Scene):
+            raise TypeError(f"Intersector: expected an rt.Scene, got {type(scene).__name__}")
         options["backend"] = backend
         super().__init__(scene, options)
 

@@ -64,9 +64,12 @@ class RenderStats(TypedDict):
     threads: int
 
 class RenderResult:
-    image: npt.NDArray[np.float32]
-    aovs: dict[str, npt.NDArray[Any]]
-    stats: RenderStats
+    @property
+    def image(self) -> npt.NDArray[np.float32]: ...
+    @property
+    def aovs(self) -> dict[str, npt.NDArray[Any]]: ...
+    @property
+    def stats(self) -> RenderStats: ...
     @property
     def width(self) -> int: ...
     @property

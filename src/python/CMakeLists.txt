@@ -19,8 +19,6 @@ target_link_libraries(_rt PRIVATE rt_render rt_accel rt_input rt_output rt_geome
                       rt_flags TBB::tbb)
 target_compile_definitions(_rt PRIVATE RT_VERSION="${PROJECT_VERSION}")
 add_dependencies(_rt rt_oiio)
-# A build tree usable in place (PYTHONPATH=BUILD/python): the package's files beside the module.
-set_target_properties(_rt PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/rt)
 
 install(TARGETS _rt LIBRARY DESTINATION rt COMPONENT python)
 install(TARGETS rt_oiio LIBRARY DESTINATION rt/lib/rt COMPONENT python)

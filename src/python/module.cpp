@@ -2,6 +2,7 @@
 #include <nanobind/stl/string.h>
 
 #include <cmath>
+#include <limits>
 
 #include "input_error.h"
 #include "py_common.h"
@@ -61,7 +62,7 @@ std::string stringOf(nb::handle value, const char* what) {
   return nb::cast<std::string>(value);
 }
 
-glm::dvec3 vec3Of(nb::handle value, const char* what) {
+glm::dvec3 vec3Of(nb::handle value, const char* what, double limit) {
   glm::dvec3 v(0.0);
   nb::sequence seq;
   if (!nb::try_cast(value, seq) || PyUnicode_Check(value.ptr()) || nb::len(value) != 3)
@@ -75,12 +76,13 @@ glm::dvec3 vec3Of(nb::handle value, const char* what) {
           (std::string(what) + ": expected 3 numbers, got " + reprOf(value)).c_str());
     v[i] = nb::cast<double>(nb::float_(item));
     if (!std::isfinite(v[i])) bad(what, "expected finite numbers", value);
+    if (std::abs(v[i]) > limit) bad(what, "outside the float range", value);
   }
   return v;
 }
 
 Color colorOf(nb::handle value, const char* what) {
-  const glm::dvec3 v = vec3Of(value, what);
+  const glm::dvec3 v = vec3Of(value, what, double(std::numeric_limits<float>::max()));
   if (v.x < 0 || v.y < 0 || v.z < 0) bad(what, "expected non-negative numbers", value);
   return Color(float(v.x), float(v.y), float(v.z));
 }

@@ -46,7 +46,8 @@ int intIn(nb::handle value, const char* what, int low, int high);
 double finiteIn(nb::handle value, const char* what, double low, double high);
 bool boolOf(nb::handle value, const char* what);
 std::string stringOf(nb::handle value, const char* what);
-glm::dvec3 vec3Of(nb::handle value, const char* what);
+// Three finite numbers, each of magnitude at most `limit`.
+glm::dvec3 vec3Of(nb::handle value, const char* what, double limit = 1.8e308);
 Color colorOf(nb::handle value, const char* what);
 
 template <class Names>

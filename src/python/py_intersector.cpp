@@ -4,6 +4,7 @@
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -13,6 +14,7 @@
 #include <tbb/info.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
+#include <glm/common.hpp>
 
 #include <pmmintrin.h>
 #include <xmmintrin.h>
@@ -92,7 +94,7 @@ class RayInput {
         ray.direction = glm::vec3(d_.atFloat(i, 0), d_.atFloat(i, 1), d_.atFloat(i, 2));
         ray.tMax = far_ ? far_->atFloat(i) : std::numeric_limits<float>::infinity();
         shifts[i - begin] = 0.0f;
-        if (isTraceable(ray) && (!far_ || ray.tMax > 0.0f)) continue;
+        if (isTraceable(ray) && normalDirection(ray) && (!far_ || ray.tMax > 0.0f)) continue;
       }
       if (const char* problem = make(i, ray, shifts[i - begin])) {
         report(i, problem);
@@ -110,6 +112,11 @@ class RayInput {
  private:
   static constexpr size_t kNone = size_t(-1);
 
+  static bool normalDirection(const Ray& ray) {
+    const glm::vec3 d = glm::abs(ray.direction);
+    return std::max({d.x, d.y, d.z}) >= std::numeric_limits<float>::min();
+  }
+
   // Row i as rt's ray; the reason when the row is bad.
   const char* make(size_t i, Ray& ray, float& shift) const {
     const glm::dvec3 o(o_.at(i, 0), o_.at(i, 1), o_.at(i, 2));
@@ -122,12 +129,16 @@ class RayInput {
       return "directions: row %zu is not finite";
     if (d == glm::dvec3(0.0)) return "directions: row %zu is zero";
     if (!(near >= 0.0) || std::isinf(near)) return "tnear: row %zu must be finite and >= 0";
+    if (near > std::numeric_limits<float>::max()) return "tnear: row %zu is beyond float's range";
     if (!(far > near)) return "tfar: row %zu must be greater than tnear (and not NaN)";
     ray.origin =
         near_ ? glm::vec3(o + near * d) : glm::vec3(o);  // tnear moves the origin, in double
     ray.direction = glm::vec3(d);
     ray.tMax = std::isinf(far) ? float(far) : float(far - near);
     shift = float(near);
+    // A direction that rounds to zero, or to a denormal float (which the traversal's
+    // denormals-are-zero mode reads as zero), has no direction.
+    if (!normalDirection(ray)) return "directions: row %zu is zero once rounded to float";
     if (!isTraceable(ray))
       return "origins: row %zu or its direction lies outside the range a backend takes "
              "(|x| <= 1.8e18)";
@@ -151,6 +162,23 @@ class RayInput {
   mutable std::string badMessage_;
 };
 
+// Flush-to-zero and denormals-are-zero for the scope (Embree wants them on every thread that
+// traces), the thread's own modes put back after: the Python thread that runs a block keeps its
+// arithmetic.
+class FlushDenormals {
+ public:
+  FlushDenormals() : saved_(_mm_getcsr()) {
+    _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+    _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+  }
+  ~FlushDenormals() { _mm_setcsr(saved_); }
+  FlushDenormals(const FlushDenormals&) = delete;
+  FlushDenormals& operator=(const FlushDenormals&) = delete;
+
+ private:
+  unsigned saved_;
+};
+
 // An array of `n` values, uninitialised (every entry is written before Python sees it).
 template <class T>
 struct Output {
@@ -168,12 +196,18 @@ nb::ndarray<nb::numpy, T> owned(Output<T>&& values, std::initializer_list<size_t
 class PyIntersector {
  public:
   PyIntersector(nb::object sceneObject, nb::dict kwargs) : sceneObject_(sceneObject) {
+    if (!nb::isinstance<PyScene>(sceneObject))
+      throw nb::type_error(("Intersector: expected an rt.Scene, got " +
+                            nb::cast<std::string>(nb::repr(sceneObject.type())))
+                               .c_str());
     scene_ = nb::cast<PyScene*>(sceneObject);
     nb::dict rest = kwargs;
     options_ = backendOptions(rest);
     threads_ = threadsOf(rest).value_or(tbb::info::default_concurrency());
     refuseLeftovers(rest, "Intersector");
-    options_.embree.threads = threads_;
+    // Embree's own thread setting would cap all of TBB (a process-wide global_control), every
+    // render's and intersector's: the arena alone limits this one.
+    options_.embree.threads = 0;
     arena_.initialize(threads_);
     nb::gil_scoped_release release;
     std::lock_guard lock(scene_->mutex);
@@ -188,8 +222,6 @@ class PyIntersector {
     Output<float> t(n), uvs(2 * n), normals(3 * n);
     Output<uint32_t> geometry(n), primitive(n);
     {
-      nb::gil_scoped_release release;
-      std::lock_guard lock(scene_->mutex);
       const Scene& scene = *scene_->scene;
       const BatchHits out{t.data.get(), geometry.data.get(), primitive.data.get(), uvs.data.get(),
                           normals.data.get()};
@@ -217,8 +249,6 @@ class PyIntersector {
     const size_t n = input.size();
     Output<float> out(3 * n);
     {
-      nb::gil_scoped_release release;
-      std::lock_guard lock(scene_->mutex);
       forBlocks(input, [&](size_t begin, std::span<const Ray> rays, const float*) {
         for (size_t i = 0; i < rays.size(); ++i) {
           const Color c = intersector_->transmittance(rays[i]);
@@ -237,8 +267,6 @@ class PyIntersector {
     const size_t n = input.size();
     Output<bool> out(n);
     {
-      nb::gil_scoped_release release;
-      std::lock_guard lock(scene_->mutex);
       forBlocks(input, [&](size_t begin, std::span<const Ray> rays, const float*) {
         for (size_t i = 0; i < rays.size(); ++i)
           out.data[begin + i] = intersector_->transmittance(rays[i]) == Color(0.0f);
@@ -262,21 +290,33 @@ class PyIntersector {
   // Runs `f(begin, rays, shifts)` over the input's rays in fixed blocks of 4096 (a multiple of
   // the 16 of a coherent batch, so which rays share a packet does not depend on the thread count)
   // on the intersector's threads, each block converted to rt's rays as it goes.
+  // With the scene's lock held and the GIL released; a batch of more than one block runs where
+  // Ctrl-C can stop it between blocks (runInterruptibly).
   template <class F>
   void forBlocks(const RayInput& input, F&& f) const {
     constexpr size_t kBlock = 4096;
     const size_t n = input.size(), blocks = (n + kBlock - 1) / kBlock;
-    arena_.execute([&] {
-      tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
-        _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-        _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-        thread_local std::vector<Ray> rays;
-        thread_local std::vector<float> shifts;
-        const size_t begin = b * kBlock, end = std::min(n, begin + kBlock);
-        if (input.convert(begin, end, rays, shifts))
-          f(begin, std::span<const Ray>(rays), shifts.data());
+    std::atomic<bool> cancel{false};
+    const auto trace = [&] {
+      const auto lock = std::lock_guard(scene_->mutex);
+      arena_.execute([&] {
+        tbb::parallel_for(size_t(0), blocks, [&](size_t b) {
+          if (cancel.load(std::memory_order_relaxed)) return;
+          const FlushDenormals flush;  // as Embree wants, and put back for the thread's caller
+          thread_local std::vector<Ray> rays;
+          thread_local std::vector<float> shifts;
+          const size_t begin = b * kBlock, end = std::min(n, begin + kBlock);
+          if (input.convert(begin, end, rays, shifts))
+            f(begin, std::span<const Ray>(rays), shifts.data());
+        });
       });
-    });
+    };
+    if (blocks > 1) {
+      runInterruptibly(trace, &cancel);
+    } else {
+      nb::gil_scoped_release release;
+      trace();
+    }
   }
 
   nb::object sceneObject_;  // keeps the scene alive while the intersector uses it

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <exception>
-#include <map>
 #include <memory>
 #include <thread>
 
@@ -223,16 +222,41 @@ nb::dict statsDict(const PyRenderResult& r) {
 // two Python threads' renders apart (one arena would make them take turns for its slots), and
 // keeping it saves starting one per render.
 tbb::task_arena& arenaFor(int threads) {
-  thread_local std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
-  auto& arena = arenas[threads];
-  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  thread_local std::unique_ptr<tbb::task_arena> arena;
+  thread_local int arenaThreads = 0;
+  if (!arena || arenaThreads != threads) {
+    arena = std::make_unique<tbb::task_arena>(threads);
+    arenaThreads = threads;
+  }
   return *arena;
+}
+
+// The scene's lock for a render's worker, or none when Ctrl-C came while another render of the
+// scene held it.
+std::unique_lock<std::mutex> lockUnlessCancelled(PyScene& s, const std::atomic<bool>& cancel) {
+  std::unique_lock lock(s.mutex, std::defer_lock);
+  while (!lock.try_lock()) {
+    if (cancel.load()) return lock;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return lock;
 }
 
 }  // namespace
 
-void runInterruptibly(const std::function<void()>& work, const std::atomic<bool>* cancelFlag) {
-  auto* cancel = const_cast<std::atomic<bool>*>(cancelFlag);
+bool onMainThread() {
+  const nb::object threading = nb::module_::import_("threading");
+  return threading.attr("main_thread")().attr("ident").equal(threading.attr("get_ident")());
+}
+
+void runInterruptibly(const std::function<void()>& work, std::atomic<bool>* cancel) {
+  // Python runs its signal handlers (SIGINT's raises KeyboardInterrupt) on the main thread only;
+  // elsewhere the work runs where it is called, with the GIL released.
+  if (!onMainThread()) {
+    nb::gil_scoped_release release;
+    work();
+    return;
+  }
   std::mutex m;
   std::condition_variable cv;
   bool done = false, interrupted = false;
@@ -255,7 +279,6 @@ void runInterruptibly(const std::function<void()>& work, const std::atomic<bool>
       lock.unlock();
       {
         nb::gil_scoped_acquire acquire;
-        // Python runs its handlers (SIGINT's raises KeyboardInterrupt) on the main thread only.
         if (PyErr_CheckSignals() != 0) interrupted = true;
       }
       if (interrupted && cancel) cancel->store(true);
@@ -276,7 +299,8 @@ std::unique_ptr<PyRenderResult> renderScene(PyScene& s, nb::dict kwargs) {
   tbb::task_arena& arena = arenaFor(threads);
   runInterruptibly(
       [&] {
-        std::lock_guard lock(s.mutex);
+        const auto lock = lockUnlessCancelled(s, cancel);
+        if (!lock) return;
         Scene& scene = *s.scene;
         const SettingsRestorer restore(scene);
         apply(k.scene, scene);
@@ -285,8 +309,10 @@ std::unique_ptr<PyRenderResult> renderScene(PyScene& s, nb::dict kwargs) {
         checkCrop(options, scene);
         arena.execute([&] {
           const auto start = Clock::now();
+          // Embree's own thread setting would cap all of TBB, every render's (a process-wide
+          // global_control): the arena alone limits this render and its build.
           BackendOptions backend = k.backend;
-          backend.embree.threads = threads;
+          backend.embree.threads = 0;
           const auto intersector = makeIntersector(scene, backend);
           out->buildSeconds = secondsSince(start);
           if (cancel.load()) return;
@@ -308,9 +334,11 @@ nb::dict tracePixelOf(PyScene& s, int x, int y, nb::dict kwargs) {
   Color value;
   std::vector<RayRecord> rays;
   tbb::task_arena& arena = arenaFor(k.threads.value_or(tbb::info::default_concurrency()));
+  std::atomic<bool> cancel{false};
   runInterruptibly(
       [&] {
-        std::lock_guard lock(s.mutex);
+        const auto lock = lockUnlessCancelled(s, cancel);
+        if (!lock) return;
         Scene& scene = *s.scene;
         const SettingsRestorer restore(scene);
         apply(k.scene, scene);
@@ -319,11 +347,13 @@ nb::dict tracePixelOf(PyScene& s, int x, int y, nb::dict kwargs) {
                            ") is outside the " + std::to_string(scene.image.width) + "x" +
                            std::to_string(scene.image.height) + " image");
         arena.execute([&] {
-          const auto intersector = makeIntersector(scene, k.backend);
+          BackendOptions backend = k.backend;
+          backend.embree.threads = 0;  // the arena limits it (as in renderScene)
+          const auto intersector = makeIntersector(scene, backend);
           rays = tracePixel(scene, *intersector, x, y, value, k.render.shading);
         });
       },
-      nullptr);
+      &cancel);
   const char* kinds[] = {"camera", "shadow", "reflection", "refraction"};
   const auto v3 = [](const glm::vec3& v) { return nb::make_tuple(v.x, v.y, v.z); };
   nb::list records;

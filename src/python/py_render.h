@@ -21,12 +21,13 @@ struct PyRenderResult {
   nb::dict stats;
 };
 
-// Runs `work` on a thread of its own with the GIL released, checking for Ctrl-C every 20 ms: on
-// SIGINT sets `cancel` (when given), waits for `work` to return and raises KeyboardInterrupt.
-// Rethrows what `work` throws.
 // The result's image and AOV arrays (py_arrays.cpp).
 void addResultArrays(nb::class_<PyRenderResult>& result);
 
-void runInterruptibly(const std::function<void()>& work, const std::atomic<bool>* cancel);
+// Runs `work` with the GIL released. On Python's main thread it runs on a thread of its own while
+// the main thread checks for Ctrl-C every 20 ms: on SIGINT it sets `cancel` (when given), waits
+// for `work` to return and raises KeyboardInterrupt. Elsewhere (where Python runs no signal
+// handler) it runs in place. Rethrows what `work` throws.
+void runInterruptibly(const std::function<void()>& work, std::atomic<bool>* cancel);
 
 }  // namespace rt::py

@@ -4,11 +4,16 @@
 #include <nanobind/stl/unique_ptr.h>
 #include <nanobind/stl/vector.h>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
+#include <glm/vector_relational.hpp>
+
+#include <limits>
 
 #include "camera_frame.h"
 #include "gltf_loader.h"
 #include "input_error.h"
+#include "mesh_validation.h"
 #include "py_common.h"
 #include "scene_loader.h"
 #include "unlit_scene.h"
@@ -87,12 +92,11 @@ std::unique_ptr<PyScene> loadText(const std::string& text, const std::string& so
   return s;
 }
 
-nb::dict cameraDict(const Scene& scene) {
-  const Camera& c = scene.camera;
+nb::dict cameraDict(const Camera& c, const glm::dvec3& origin) {
   nb::dict d;
   d["projection"] = std::string(nameOf(kProjectionNames, c.projection));
-  d["from"] = list3(scene.origin + glm::dvec3(c.from));
-  d["to"] = list3(scene.origin + glm::dvec3(c.to));
+  d["from"] = list3(origin + glm::dvec3(c.from));
+  d["to"] = list3(origin + glm::dvec3(c.to));
   d["up"] = list3(c.up);
   if (c.projection == Projection::Perspective)
     d["fov_y"] = double(c.fovY);
@@ -101,28 +105,55 @@ nb::dict cameraDict(const Scene& scene) {
   return d;
 }
 
-// The JSON scene's camera rules (docs/scene-format.md), on the merged camera.
-void setCamera(Scene& scene, const nb::dict& changes) {
-  Camera c = scene.camera;
+// What pure C++ `f` makes of the scene under its lock: Python objects are built from the copy
+// after the lock is let go, so no Python code (a __float__, a collector's __del__) runs under it.
+template <class F>
+auto copyOut(PyScene& s, F f) {
+  const auto lock = lockScene(s);
+  return f(*s.scene);
+}
+
+// A position in the file's world, within the range scene files allow, relative to `origin`.
+glm::vec3 positionOf(nb::handle value, const std::string& what, const glm::dvec3& origin) {
+  const glm::dvec3 world = vec3Of(value, what.c_str());
+  if (glm::any(glm::greaterThan(glm::abs(world), glm::dvec3(kMaxCoordinate))))
+    throw nb::value_error((what + ": coordinates must lie within ±1.8e18").c_str());
+  return glm::vec3(world - origin);
+}
+
+// The changes applied to `c`, read as the JSON scene's camera keys are (docs/scene-format.md).
+void changeCamera(Camera& c, const nb::dict& changes, const glm::dvec3& origin) {
+  bool height = false, fov = false;
   for (auto [key, value] : changes) {
     const std::string k = nb::cast<std::string>(key);
     const std::string what = "camera." + k;
-    if (k == "projection")
+    if (k == "projection") {
       c.projection = enumOf(value, what.c_str(), kProjectionNames);
-    else if (k == "from" || k == "to") {
-      const glm::dvec3 world = vec3Of(value, what.c_str());
-      (k == "from" ? c.from : c.to) = glm::vec3(world - scene.origin);
-    } else if (k == "up")
-      c.up = glm::vec3(vec3Of(value, what.c_str()));
-    else if (k == "fov_y")
+    } else if (k == "from" || k == "to") {
+      (k == "from" ? c.from : c.to) = positionOf(value, what, origin);
+    } else if (k == "up") {
+      c.up = glm::vec3(vec3Of(value, what.c_str(), double(std::numeric_limits<float>::max())));
+    } else if (k == "fov_y") {
       c.fovY = float(finiteIn(value, what.c_str(), 0.0, 180.0));
-    else if (k == "height")
-      c.orthoHeight = float(finiteIn(value, what.c_str(), 0.0, 1e30));
-    else
+      fov = true;
+    } else if (k == "height") {
+      c.orthoHeight =
+          float(finiteIn(value, what.c_str(), 0.0, double(std::numeric_limits<float>::max())));
+      height = true;
+    } else {
       throw nb::value_error(
           ("camera: unknown key '" + k + "' (expected from, to, up, fov_y, projection or height)")
               .c_str());
+    }
   }
+  if (height && c.projection != Projection::Orthographic)
+    throw nb::value_error("camera.height: applies to orthographic cameras only");
+  if (fov && c.projection == Projection::Orthographic)
+    throw nb::value_error("camera.fov_y: applies to perspective cameras only");
+}
+
+// The JSON scene's camera rules, on the merged camera.
+void checkCamera(const Camera& c, int width, int height) {
   if (!(c.fovY > 0.0f && c.fovY < 180.0f))
     throw nb::value_error("camera.fov_y: must be in (0, 180) degrees");
   if (!(c.orthoHeight > 0.0f)) throw nb::value_error("camera.height: must be a positive number");
@@ -132,9 +163,18 @@ void setCamera(Scene& scene, const nb::dict& changes) {
   if (glm::dvec3(c.up) == glm::dvec3(0.0)) throw nb::value_error("camera.up: must be non-zero");
   if (glm::length(glm::cross(glm::normalize(glm::dvec3(c.up)), glm::normalize(forward))) < 1e-9)
     throw nb::value_error("camera.up: is parallel to the view direction (to - from)");
-  if (const auto problem = cameraRayProblem(c, scene.image.width, scene.image.height))
+  if (const auto problem = cameraRayProblem(c, width, height))
     throw nb::value_error(("camera: " + *problem).c_str());
-  scene.camera = c;
+}
+
+void setCamera(PyScene& s, const nb::dict& changes) {
+  auto [camera, origin] = copyOut(s, [](const Scene& sc) {
+    return std::pair{sc.camera, sc.origin};
+  });
+  changeCamera(camera, changes, origin);
+  const auto lock = lockScene(s);
+  checkCamera(camera, s.scene->image.width, s.scene->image.height);
+  s.scene->camera = camera;
 }
 
 nb::dict imageDict(const ImageSettings& image) {
@@ -159,10 +199,10 @@ nb::dict renderDict(const WhittedSettings& render) {
   return d;
 }
 
-nb::dict lightDict(const Scene& scene, const Light& light) {
+nb::dict lightDict(const glm::dvec3& origin, const Light& light) {
   nb::dict d;
   const auto point = [&](const PointLight& p) {
-    d["position"] = list3(scene.origin + glm::dvec3(p.position));
+    d["position"] = list3(origin + glm::dvec3(p.position));
     d["intensity"] = list3(p.intensity);
     d["attenuation"] = list3(p.attenuation);
     d["range"] = double(p.range);
@@ -185,10 +225,9 @@ nb::dict lightDict(const Scene& scene, const Light& light) {
   return d;
 }
 
-nb::dict materialDict(const Scene& scene, size_t i) {
-  const Material& m = scene.materials[i];
+nb::dict materialDict(const Material& m, const std::string& name) {
   nb::dict d;
-  d["name"] = scene.materialNames[i];
+  d["name"] = name;
   d["diffuse"] = list3(m.diffuse);
   if (m.ambient) d["ambient"] = list3(*m.ambient);
   d["specular"] = list3(m.specular);
@@ -222,13 +261,14 @@ nb::dict countsDict(const Scene& scene) {
 }
 
 // Runs `change` on a copy of the settings and keeps it only when it succeeds.
-// Runs `change` on a copy of the settings and keeps it only when it and `check` succeed.
+// Runs `change` on a copy of the settings (unlocked: it reads Python values) and keeps the copy
+// when it and `check` (under the lock) succeed.
 template <class Settings, class Change, class Check>
 void changeSettings(PyScene& s, Settings Scene::*member, const nb::dict& changes, Change change,
                     Check check) {
-  const auto lock = lockScene(s);
-  Settings copy = (*s.scene).*member;
+  Settings copy = copyOut(s, [&](const Scene& sc) { return sc.*member; });
   for (auto [key, value] : changes) change(copy, nb::cast<std::string>(key), value);
+  const auto lock = lockScene(s);
   check(copy);
   (*s.scene).*member = copy;
 }
@@ -306,42 +346,40 @@ void bindScene(nb::module_& m) {
       .def_prop_rw(
           "camera",
           [](PyScene& s) {
-            const auto lock = lockScene(s);
-            return cameraDict(*s.scene);
+            const auto [camera, origin] = copyOut(s, [](const Scene& sc) {
+              return std::pair{sc.camera, sc.origin};
+            });
+            return cameraDict(camera, origin);
           },
-          [](PyScene& s, const nb::dict& changes) {
-            const auto lock = lockScene(s);
-            setCamera(*s.scene, changes);
-          },
+          &setCamera,
           "The camera as a dict (world positions); assigning a dict changes the keys it names.")
       .def_prop_rw(
           "image",
           [](PyScene& s) {
-            const auto lock = lockScene(s);
-            return imageDict(s.scene->image);
+            return imageDict(copyOut(s, [](const Scene& sc) { return sc.image; }));
           },
           &setImage, "The image settings; assigning a dict changes the keys it names.")
       .def_prop_rw(
           "render_settings",
           [](PyScene& s) {
-            const auto lock = lockScene(s);
-            return renderDict(s.scene->render);
+            return renderDict(copyOut(s, [](const Scene& sc) { return sc.render; }));
           },
           &setRender, "The render section's settings; assigning a dict changes the keys it names.")
       .def_prop_ro("lights",
                    [](PyScene& s) {
-                     const auto lock = lockScene(s);
+                     const auto lights = copyOut(s, [](const Scene& sc) { return sc.lights; });
                      nb::list l;
-                     for (const Light& light : s.scene->lights)
-                       l.append(lightDict(*s.scene, light));
+                     for (const Light& light : lights) l.append(lightDict(s.scene->origin, light));
                      return l;
                    })
       .def_prop_ro("materials",
                    [](PyScene& s) {
-                     const auto lock = lockScene(s);
+                     const auto [materials, names] = copyOut(s, [](const Scene& sc) {
+                       return std::pair{sc.materials, sc.materialNames};
+                     });
                      nb::list l;
-                     for (size_t i = 0; i < s.scene->materials.size(); ++i)
-                       l.append(materialDict(*s.scene, i));
+                     for (size_t i = 0; i < materials.size(); ++i)
+                       l.append(materialDict(materials[i], names[i]));
                      return l;
                    })
       .def_prop_ro(

@@ -152,3 +152,39 @@ def test_intersector_keywords():
     with pytest.raises(TypeError, match="'speed'"):
         rt.Intersector(shapes(), speed=3)
     assert rt.Intersector(shapes(), backend="naive").stats["backend"] == "naive"
+
+
+def test_an_intersector_needs_a_scene():
+    for not_a_scene in (None, "scenes/whitted.json", 3):
+        with pytest.raises(TypeError, match="rt.Scene"):
+            rt.Intersector(not_a_scene)
+
+
+def test_the_callers_floating_point_modes_are_kept():
+    import sys
+    i = rt.Intersector(shapes(), threads=1)
+    i.intersect(np.zeros((3, 3)), np.tile([0.0, 0.0, -1.0], (3, 1)))
+    i.occluded(np.zeros((3, 3)), np.tile([0.0, 0.0, -1.0], (3, 1)))
+    # flush-to-zero left on would make the smallest normal double's half 0
+    assert sys.float_info.min / 2 > 0.0
+    assert np.float32(1e-38) / np.float32(10) > 0
+
+
+def test_directions_too_small_for_float_and_far_tnear():
+    i = rt.Intersector(shapes())
+    # a denormal float direction (zero to the traversal's denormals-are-zero mode)
+    with pytest.raises(ValueError, match="directions: row 0 is zero"):
+        i.intersect(np.zeros((1, 3), dtype=np.float32), np.array([[0, 0, -1e-40]], dtype=np.float32))
+    with pytest.raises(ValueError, match="directions: row 0 is zero once rounded to float"):
+        i.intersect(np.zeros((1, 3)), np.array([[0, 0, -1e-50]]))
+    with pytest.raises(ValueError, match="tnear: row 0 is beyond float's range"):
+        i.intersect(np.zeros((1, 3)), np.array([[0, 0, -1e-30]]), tnear=np.array([1e39]))
+
+
+def test_a_large_batch_is_split_into_blocks_alike_on_any_thread_count():
+    scene = rt.load(ROOT / "scenes/models/spot/spot_triangulated.obj")
+    o, d = random_rays(20000, 4)
+    one = rt.Intersector(scene, threads=1).intersect(o, d, coherent=True)
+    two = rt.Intersector(scene, threads=2).intersect(o, d, coherent=True)
+    for key in one:
+        assert np.array_equal(one[key], two[key]), key

@@ -145,3 +145,24 @@ def test_bad_settings_change_nothing():
     with pytest.raises(ValueError, match="unknown key 'depth'"):
         scene.render_settings = {"depth": 3}
     assert scene.image == image and scene.render_settings == render
+
+
+@pytest.mark.parametrize("attribute,change,message", [
+    ("camera", {"height": 2.0}, "camera.height: applies to orthographic cameras only"),
+    ("camera", {"projection": "orthographic", "fov_y": 30}, "camera.fov_y: applies to perspective"),
+    ("camera", {"from": [2e18, 0, 0]}, "camera.from: coordinates must lie within"),
+    ("render_settings", {"background": [1e39, 0, 0]}, "outside the float range"),
+])
+def test_settings_are_checked_as_the_files_are(attribute, change, message):
+    scene = rt.load("scenes/whitted.json")
+    before = getattr(scene, attribute)
+    with pytest.raises(ValueError, match=message):
+        setattr(scene, attribute, change)
+    assert getattr(scene, attribute) == before
+
+
+def test_an_orthographic_camera_from_python():
+    scene = rt.load("scenes/whitted.json")
+    scene.camera = {"projection": "orthographic", "height": 4.0}
+    assert scene.camera["height"] == 4.0 and "fov_y" not in scene.camera
+    assert rt.render(scene, width=32, height=24).image.any()
