@@ -22,10 +22,10 @@ if(SKBUILD)
   set(RT_PYTHON ON)
 endif()
 if(RT_PYTHON)
-  # Measured on the CLI (bench/results/python.md): position-independent stages cost its renders
-  # 0.8-1.8%, so the CLI's own build stays non-PIC. In the module, hidden symbols keep calls
-  # between the stages direct (no PLT, no exported renderer) and -fno-semantic-interposition lets
-  # GCC inline within a file as it does without -fPIC: nothing interposes the renderer's symbols.
+  # Measured on the CLI: plain -fPIC stages cost its renders 0.8-1.8%; with hidden symbols (calls
+  # between the stages stay direct: no PLT, no exported renderer) and -fno-semantic-interposition
+  # (GCC inlines within a file as without -fPIC: nothing interposes the renderer's symbols) the
+  # cost is under 1% (bench/results/python.md). The CLI's own build stays non-PIC regardless.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   set(CMAKE_CXX_VISIBILITY_PRESET hidden)
   set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)

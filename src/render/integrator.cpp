@@ -1,6 +1,7 @@
 #include "integrator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 
@@ -225,13 +226,21 @@ void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* sa
 Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                                   int depth, const Color& pathWeight, uint64_t share,
                                   RayCounters& counters) const {
-  // One sample per light, reused at every depth: shadeAt reads them before it spawns a child.
-  thread_local std::vector<LightSample> samples;
-  samples.resize(scene_.lights.size());
+  // One sample per light: on the stack for the usual few lights (a thread_local would cost a
+  // __tls_get_addr call per hit in the Python module, a shared object); for more, one
+  // thread-local array reused at every depth (shadeAt reads them before it spawns a child).
+  constexpr size_t kLightsOnStack = 4;
+  std::array<LightSample, kLightsOnStack> onStack;
+  LightSample* samples = onStack.data();
+  if (scene_.lights.size() > kLightsOnStack) {
+    thread_local std::vector<LightSample> many;
+    many.resize(scene_.lights.size());
+    samples = many.data();
+  }
   ShadingPoint p;
   shadingPoint(ray, direction, hit, p);
-  traceLightSamples(p, samples.data());
-  return shadeAt(p, samples.data(), depth, pathWeight, share, counters);
+  traceLightSamples(p, samples);
+  return shadeAt(p, samples, depth, pathWeight, share, counters);
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
