@@ -17,4 +17,5 @@ set(RT_SOURCES_input scene_loader.cpp detail/json_reader.cpp detail/json_documen
 set(RT_SOURCES_accel embree_intersector.cpp naive_intersector.cpp make_intersector.cpp ray_batch.cpp
   coverage.cpp)
 set(RT_SOURCES_render camera.cpp integrator.cpp eye_light.cpp aov_shader.cpp renderer.cpp
-  surface_material.cpp exposure.cpp process_clock.cpp pixel_trace.cpp)
+  surface_material.cpp exposure.cpp process_clock.cpp pixel_trace.cpp
+  scene_overrides.cpp)

@@ -187,7 +187,9 @@ TEST_P(SharedRender, MatchesOneProcessBitForBit) {
   }
   EXPECT_EQ(tiles, inside);
   EXPECT_EQ(rays, alone.rays.traced());
-  if (c.ranks > 1) EXPECT_GT(shared.figures[1].bytesSent, 0u);
+  if (c.ranks > 1) {
+    EXPECT_GT(shared.figures[1].bytesSent, 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -63,7 +63,9 @@ TEST(RayBudgetSplit, SharesNeverExceedTheRemainderAndEachTracedChildCanPay) {
           EXPECT_LE(s.reflected + s.refracted, r);
           EXPECT_TRUE(s.reflected == 0 || s.reflected >= need);
           EXPECT_TRUE(s.refracted == 0 || s.refracted >= need);
-          if (r >= 2 * need) EXPECT_EQ(s.reflected + s.refracted, r);  // nothing wasted
+          if (r >= 2 * need) {
+            EXPECT_EQ(s.reflected + s.refracted, r);  // nothing wasted
+          }
         }
 }
 
@@ -111,7 +113,9 @@ TEST(RayBudget, AnUnboundedTreeStopsWithinTheBudgetPerCameraRay) {
     // The trees do grow past the camera ray and its shadow ray. (A share handed to a child that
     // misses is not passed on to its siblings, which would make cuts depend on order: half of
     // each outer-sphere hit's remainder goes to a refracted ray that leaves the scene.)
-    if (budget >= 64) EXPECT_GT(rays.traced(), 8 * rays.camera);
+    if (budget >= 64) {
+      EXPECT_GT(rays.traced(), 8 * rays.camera);
+    }
   }
 }
 

@@ -326,7 +326,11 @@ std::string polygonObj(int n) {
     text += "v " + std::to_string(std::cos(2 * M_PI * i / n)) + " " +
             std::to_string(std::sin(2 * M_PI * i / n)) + " 0\n";
   text += "f";
-  for (int i = 0; i < n; ++i) text += " " + std::to_string(4 + i);
+  for (int i = 0; i < n;
+       ++i) {  // appended in two steps: GCC 12 misreads " " + to_string (-Wrestrict)
+    text += ' ';
+    text += std::to_string(4 + i);
+  }
   text += "\nv 0 0 2\nv 1 0 2\nv 1 1 2\nv 0 1 2\n";
   const int q = 4 + n;
   text += "f " + std::to_string(q) + " " + std::to_string(q + 1) + " " + std::to_string(q + 2) +

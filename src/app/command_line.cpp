@@ -96,17 +96,9 @@ AovSelection aovSelection(const std::string& text) {
   while (at <= text.size()) {
     const size_t end = std::min(text.find(',', at), text.size());
     const std::string name = text.substr(at, end - at);
-    if (name == "z")
-      s.z = true;
-    else if (name == "n")
-      s.normal = true;
-    else if (name == "albedo")
-      s.albedo = true;
-    else if (name == "id")
-      s.id = true;
-    else
-      throw InputError("--aov: unknown channel \"" + name +
-                       "\" (expected any of z, n, albedo, id)");
+    if (!addAovChannel(s, name))
+      throw InputError("--aov: unknown channel \"" + name + "\" (expected any of " +
+                       kAovChannelList + ")");
     at = end + 1;
   }
   return s;
@@ -392,6 +384,7 @@ int runDistributed(Communicator& comm, int argc, char** argv) {
       std::fprintf(stderr, "rt: rank %d: error: %s\n", comm.rank(), line.c_str());
     std::fflush(stderr);
     comm.abort(1);
+    return 1;  // abort ends the job; a communicator whose abort returns still fails the run
   }
 }
 

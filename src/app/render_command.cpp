@@ -17,7 +17,6 @@
 #include <tbb/task_arena.h>
 
 #include "distributed_render.h"
-#include "exposure.h"
 #include "image_compare.h"
 #include "input_error.h"
 #include "memory_budget.h"
@@ -149,12 +148,9 @@ RenderOptions renderOptions(const RenderCommand& command, const Scene& scene, bo
   const int width = scene.image.width, height = scene.image.height;
   RenderOptions options = command.render;
   options.progress = speaks && !command.quiet && isatty(STDERR_FILENO);
-  if (const auto& c = options.crop; c && !(0 <= c->x0 && c->x0 < c->x1 && c->x1 <= width &&
-                                           0 <= c->y0 && c->y0 < c->y1 && c->y1 <= height))
-    throw InputError("--crop: the window " + std::to_string(c->x0) + "," + std::to_string(c->y0) +
-                     "," + std::to_string(c->x1) + "," + std::to_string(c->y1) +
-                     " must satisfy 0 <= x0 < x1 <= " + std::to_string(width) +
-                     " and 0 <= y0 < y1 <= " + std::to_string(height));
+  if (options.crop)
+    if (const auto problem = cropProblem(*options.crop, width, height))
+      throw InputError("--crop: " + *problem);
   if (const auto& p = command.pixel;
       p && !(0 <= p->x && p->x < width && 0 <= p->y && p->y < height))
     throw InputError("--pixel: (" + std::to_string(p->x) + "," + std::to_string(p->y) +
@@ -220,21 +216,6 @@ int report(const RenderCommand& command, const OutputTargets& targets, const Sce
 
 }  // namespace
 
-void SceneOverrides::applyTo(Scene& scene) const {
-  if (width) scene.image.width = *width;
-  if (height) scene.image.height = *height;
-  if (aa) scene.image.aa = *aa;
-  if (spp) scene.image.spp = *spp;
-  if (aaThreshold) scene.image.aaThreshold = *aaThreshold;
-  if (aaDepth) scene.image.aaDepth = *aaDepth;
-  if (maxDepth) scene.render.maxDepth = *maxDepth;
-  if (minWeight) scene.render.minWeight = *minWeight;
-  if (rayBudget) scene.render.rayBudget = *rayBudget;
-  scene.render.rayOffset = rayOffset;
-  scene.render.rayEpsilon = rayEpsilon;
-  if (exposure != 0.0f) applyExposure(scene, exposure);
-}
-
 int runRender(const RenderCommand& command) {
   validate(command);
   std::optional<tbb::global_control> threadLimit;
@@ -269,6 +250,8 @@ int runRender(const RenderCommand& command) {
   });
 }
 
+namespace {
+
 // What a rank has ready when its steps before rendering succeeded.
 struct Prepared {
   OutputTargets targets;
@@ -277,6 +260,8 @@ struct Prepared {
   std::optional<Framebuffer> reference;
   std::unique_ptr<Intersector> intersector;
 };
+
+}  // namespace
 
 int runRender(const RenderCommand& command, Communicator& comm) {
   const bool root = comm.rank() == 0;

@@ -11,21 +11,9 @@
 #include "make_intersector.h"
 #include "renderer.h"
 #include "scene.h"
+#include "scene_overrides.h"
 
 namespace rt {
-
-// What the command line overrides in the scene's own settings; absent values keep the scene's.
-struct SceneOverrides {
-  std::optional<int> width, height, spp, aaDepth, maxDepth, rayBudget;
-  std::optional<float> aaThreshold, minWeight;
-  std::optional<Antialiasing> aa;
-  // Not scene-file settings: the command line's alone, with WhittedSettings' defaults.
-  RayOffset rayOffset = WhittedSettings{}.rayOffset;
-  float rayEpsilon = WhittedSettings{}.rayEpsilon;
-  float exposure = 0.0f;  // EV: radiance sources × 2^exposure
-
-  void applyTo(Scene& scene) const;
-};
 
 struct RenderCommand {
   std::filesystem::path scene;

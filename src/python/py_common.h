@@ -5,6 +5,7 @@
 
 #include <nanobind/nanobind.h>
 
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -47,7 +48,8 @@ double finiteIn(nb::handle value, const char* what, double low, double high);
 bool boolOf(nb::handle value, const char* what);
 std::string stringOf(nb::handle value, const char* what);
 // Three finite numbers, each of magnitude at most `limit`.
-glm::dvec3 vec3Of(nb::handle value, const char* what, double limit = 1.8e308);
+glm::dvec3 vec3Of(nb::handle value, const char* what,
+                  double limit = std::numeric_limits<double>::max());
 Color colorOf(nb::handle value, const char* what);
 
 template <class Names>

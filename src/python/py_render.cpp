@@ -14,12 +14,12 @@
 #include <tbb/info.h>
 #include <tbb/task_arena.h>
 
-#include "exposure.h"
 #include "input_error.h"
 #include "pixel_trace.h"
 #include "py_common.h"
 #include "py_render.h"
 #include "renderer.h"
+#include "scene_overrides.h"
 
 namespace rt::py {
 
@@ -31,17 +31,8 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// What the keywords change in the scene for one render; absent values keep the scene's.
-struct SceneKeywords {
-  std::optional<int> width, height, spp, aaDepth, maxDepth, rayBudget;
-  std::optional<float> aaThreshold, minWeight, rayEpsilon;
-  std::optional<Antialiasing> aa;
-  std::optional<RayOffset> rayOffset;
-  float exposure = 0.0f;
-};
-
 struct RenderKeywords {
-  SceneKeywords scene;
+  SceneOverrides scene;
   BackendOptions backend;
   std::optional<int> threads;
   RenderOptions render;
@@ -61,19 +52,11 @@ AovSelection aovsOf(nb::handle value) {
     for (nb::handle item : nb::iter(value)) names.push_back(stringOf(item, "aov"));
   }
   if (names.empty()) throw nb::value_error("aov: no channel named");
-  for (const std::string& name : names) {
-    if (name == "z")
-      s.z = true;
-    else if (name == "n")
-      s.normal = true;
-    else if (name == "albedo")
-      s.albedo = true;
-    else if (name == "id")
-      s.id = true;
-    else
+  for (const std::string& name : names)
+    if (!addAovChannel(s, name))
       throw nb::value_error(
-          ("aov: unknown channel '" + name + "' (expected any of z, n, albedo, id)").c_str());
-  }
+          ("aov: unknown channel '" + name + "' (expected any of " + kAovChannelList + ")")
+              .c_str());
   return s;
 }
 
@@ -87,7 +70,7 @@ PixelWindow cropOf(nb::handle value) {
 
 // The scene keywords and rendering options; what is left in `kwargs` is refused.
 void readSceneKeywords(nb::dict& kwargs, RenderKeywords& k) {
-  SceneKeywords& s = k.scene;
+  SceneOverrides& s = k.scene;
   nb::dict rest;
   for (auto [key, value] : kwargs) {
     const std::string name = nb::cast<std::string>(key);
@@ -167,31 +150,6 @@ class SettingsRestorer {
   std::vector<Light> lights_;
 };
 
-void apply(const SceneKeywords& k, Scene& scene) {
-  if (k.width) scene.image.width = *k.width;
-  if (k.height) scene.image.height = *k.height;
-  if (k.aa) scene.image.aa = *k.aa;
-  if (k.spp) scene.image.spp = *k.spp;
-  if (k.aaThreshold) scene.image.aaThreshold = *k.aaThreshold;
-  if (k.aaDepth) scene.image.aaDepth = *k.aaDepth;
-  if (k.maxDepth) scene.render.maxDepth = *k.maxDepth;
-  if (k.minWeight) scene.render.minWeight = *k.minWeight;
-  if (k.rayBudget) scene.render.rayBudget = *k.rayBudget;
-  if (k.rayOffset) scene.render.rayOffset = *k.rayOffset;
-  if (k.rayEpsilon) scene.render.rayEpsilon = *k.rayEpsilon;
-  if (k.exposure != 0.0f) applyExposure(scene, k.exposure);
-}
-
-void checkCrop(const RenderOptions& options, const Scene& scene) {
-  const int width = scene.image.width, height = scene.image.height;
-  if (const auto& c = options.crop; c && !(0 <= c->x0 && c->x0 < c->x1 && c->x1 <= width &&
-                                           0 <= c->y0 && c->y0 < c->y1 && c->y1 <= height))
-    throw InputError("crop: the window " + std::to_string(c->x0) + "," + std::to_string(c->y0) +
-                     "," + std::to_string(c->x1) + "," + std::to_string(c->y1) +
-                     " must satisfy 0 <= x0 < x1 <= " + std::to_string(width) +
-                     " and 0 <= y0 < y1 <= " + std::to_string(height));
-}
-
 nb::dict statsDict(const PyRenderResult& r) {
   const RenderResult& result = r.result;
   nb::dict rays, cut, d;
@@ -240,6 +198,30 @@ std::unique_lock<std::mutex> lockUnlessCancelled(PyScene& s, const std::atomic<b
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return lock;
+}
+
+// Runs `f(scene)` on the scene with the keywords' settings, on a thread that Ctrl-C can cancel
+// (runInterruptibly), under the scene's lock; the settings are put back however `f` ends.
+template <class F>
+void withKeywords(PyScene& s, const RenderKeywords& k, std::atomic<bool>& cancel, F f) {
+  runInterruptibly(
+      [&] {
+        const auto lock = lockUnlessCancelled(s, cancel);
+        if (!lock) return;
+        Scene& scene = *s.scene;
+        const SettingsRestorer restore(scene);
+        k.scene.applyTo(scene);
+        f(scene);
+      },
+      &cancel);
+}
+
+// The backend as the keywords chose it, limited by the arena it is built in: Embree's own thread
+// setting would cap all of TBB, every render's (a process-wide global_control).
+BackendOptions arenaBackend(const RenderKeywords& k) {
+  BackendOptions backend = k.backend;
+  backend.embree.threads = 0;
+  return backend;
 }
 
 }  // namespace
@@ -297,32 +279,23 @@ std::unique_ptr<PyRenderResult> renderScene(PyScene& s, nb::dict kwargs) {
   std::atomic<bool> cancel{false};
   const int threads = k.threads.value_or(tbb::info::default_concurrency());
   tbb::task_arena& arena = arenaFor(threads);
-  runInterruptibly(
-      [&] {
-        const auto lock = lockUnlessCancelled(s, cancel);
-        if (!lock) return;
-        Scene& scene = *s.scene;
-        const SettingsRestorer restore(scene);
-        apply(k.scene, scene);
-        RenderOptions options = k.render;
-        options.cancel = &cancel;
-        checkCrop(options, scene);
-        arena.execute([&] {
-          const auto start = Clock::now();
-          // Embree's own thread setting would cap all of TBB, every render's (a process-wide
-          // global_control): the arena alone limits this render and its build.
-          BackendOptions backend = k.backend;
-          backend.embree.threads = 0;
-          const auto intersector = makeIntersector(scene, backend);
-          out->buildSeconds = secondsSince(start);
-          if (cancel.load()) return;
-          out->result = render(scene, *intersector, options);
-          out->backend = intersector->stats();
-        });
-        out->threads = threads;
-        out->inputFiles = scene.inputFiles;
-      },
-      &cancel);
+  withKeywords(s, k, cancel, [&](Scene& scene) {
+    RenderOptions options = k.render;
+    options.cancel = &cancel;
+    if (options.crop)
+      if (const auto problem = cropProblem(*options.crop, scene.image.width, scene.image.height))
+        throw InputError("crop: " + *problem);
+    arena.execute([&] {
+      const auto start = Clock::now();
+      const auto intersector = makeIntersector(scene, arenaBackend(k));
+      out->buildSeconds = secondsSince(start);
+      if (cancel.load()) return;
+      out->result = render(scene, *intersector, options);
+      out->backend = intersector->stats();
+    });
+    out->threads = threads;
+    out->inputFiles = scene.inputFiles;
+  });
   out->stats = statsDict(*out);
   return out;
 }
@@ -335,25 +308,16 @@ nb::dict tracePixelOf(PyScene& s, int x, int y, nb::dict kwargs) {
   std::vector<RayRecord> rays;
   tbb::task_arena& arena = arenaFor(k.threads.value_or(tbb::info::default_concurrency()));
   std::atomic<bool> cancel{false};
-  runInterruptibly(
-      [&] {
-        const auto lock = lockUnlessCancelled(s, cancel);
-        if (!lock) return;
-        Scene& scene = *s.scene;
-        const SettingsRestorer restore(scene);
-        apply(k.scene, scene);
-        if (!(0 <= x && x < scene.image.width && 0 <= y && y < scene.image.height))
-          throw InputError("pixel: (" + std::to_string(x) + "," + std::to_string(y) +
-                           ") is outside the " + std::to_string(scene.image.width) + "x" +
-                           std::to_string(scene.image.height) + " image");
-        arena.execute([&] {
-          BackendOptions backend = k.backend;
-          backend.embree.threads = 0;  // the arena limits it (as in renderScene)
-          const auto intersector = makeIntersector(scene, backend);
-          rays = tracePixel(scene, *intersector, x, y, value, k.render.shading);
-        });
-      },
-      &cancel);
+  withKeywords(s, k, cancel, [&](Scene& scene) {
+    if (!(0 <= x && x < scene.image.width && 0 <= y && y < scene.image.height))
+      throw InputError("pixel: (" + std::to_string(x) + "," + std::to_string(y) +
+                       ") is outside the " + std::to_string(scene.image.width) + "x" +
+                       std::to_string(scene.image.height) + " image");
+    arena.execute([&] {
+      const auto intersector = makeIntersector(scene, arenaBackend(k));
+      rays = tracePixel(scene, *intersector, x, y, value, k.render.shading);
+    });
+  });
   const char* kinds[] = {"camera", "shadow", "reflection", "refraction"};
   const auto v3 = [](const glm::vec3& v) { return nb::make_tuple(v.x, v.y, v.z); };
   nb::list records;

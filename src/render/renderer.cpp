@@ -252,6 +252,15 @@ class TileRenderer {
 
 }  // namespace
 
+std::optional<std::string> cropProblem(const PixelWindow& c, int width, int height) {
+  if (0 <= c.x0 && c.x0 < c.x1 && c.x1 <= width && 0 <= c.y0 && c.y0 < c.y1 && c.y1 <= height)
+    return std::nullopt;
+  return "the window " + std::to_string(c.x0) + "," + std::to_string(c.y0) + "," +
+         std::to_string(c.x1) + "," + std::to_string(c.y1) +
+         " must satisfy 0 <= x0 < x1 <= " + std::to_string(width) +
+         " and 0 <= y0 < y1 <= " + std::to_string(height);
+}
+
 size_t cameraRayOrder(const PixelWindow& tile, PixelPosition* out) {
   size_t n = 0;
   for (int by = tile.y0; by < tile.y1; by += kBlockSize)

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "aov.h"
@@ -24,6 +25,10 @@ struct PixelWindow {
 struct PixelPosition {
   int x, y;
 };
+
+// Why `crop` does not fit a width × height image ("the window x0,y0,x1,y1 must satisfy ..."), or
+// nullopt when it does: 0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height.
+std::optional<std::string> cropProblem(const PixelWindow& crop, int width, int height);
 
 // tiles start at multiples of 16 (clipped to the image and the crop)
 inline constexpr int kTileSize = 16;

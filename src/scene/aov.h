@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -16,6 +17,24 @@ struct AovSelection {
   bool z = false, normal = false, albedo = false, id = false;
   bool any() const { return z || normal || albedo || id; }
 };
+
+// The channels by name, as rt render --aov and rt.render(aov=...) take them.
+inline constexpr const char* kAovChannelList = "z, n, albedo, id";
+
+// Adds the channel `name` (z, n, albedo or id) to `s`; false for any other name.
+inline bool addAovChannel(AovSelection& s, std::string_view name) {
+  if (name == "z")
+    s.z = true;
+  else if (name == "n")
+    s.normal = true;
+  else if (name == "albedo")
+    s.albedo = true;
+  else if (name == "id")
+    s.id = true;
+  else
+    return false;
+  return true;
+}
 
 inline constexpr uint32_t kNoObject = 0xffffffffu;
 
