@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "jpeg_decoder.h"
+#include "texel_conversion.h"
 #include "modules/oiio_image_decoder.h"
 #include "png_decoder.h"
 #include "rt_module.h"
@@ -184,9 +185,9 @@ std::optional<TextureImage> decodeWithModule(std::span<const unsigned char> byte
   const auto unit = [](float v) { return v > 0.0f ? (v < 1.0f ? v : 1.0f) : 0.0f; };
   for (glm::vec4& t : image.texels) {
     if (srgb) {
-      t.r = srgbToLinear(t.r);
-      t.g = srgbToLinear(t.g);
-      t.b = srgbToLinear(t.b);
+      t.r = image::srgbToLinearTabled(t.r);
+      t.g = image::srgbToLinearTabled(t.g);
+      t.b = image::srgbToLinearTabled(t.b);
     } else {
       t.r = unit(t.r);
       t.g = unit(t.g);

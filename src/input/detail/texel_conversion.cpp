@@ -42,6 +42,14 @@ uint16_t bigEndian16(const uint8_t* p) { return uint16_t(p[0] << 8 | p[1]); }
 
 }  // namespace
 
+float srgbToLinearTabled(float v) {
+  if (v >= 0.0f && v <= 1.0f) {
+    const int c = int(v * 255.0f + 0.5f);
+    if (float(c) * kInverse255 == v) return srgbTable()[size_t(c)];
+  }
+  return srgbToLinear(v);
+}
+
 SampleConversion::SampleConversion(bool srgb)
     : colour8_(srgb ? srgbTable().data() : linearTable().data()),
       alpha8_(linearTable().data()),

@@ -36,6 +36,11 @@ class SampleConversion {
   bool srgb_;
 };
 
+// srgbToLinear(v) through the 8-bit table when v is an 8-bit sample's float (c · (1/255), as
+// every decoder here and OpenImageIO give them), else through the formula: the same value either
+// way, without a pow per channel for most texels.
+float srgbToLinearTabled(float v);
+
 // A width × height image with its texels allocated, or nullopt and error set: a size outside
 // 1 … kMaxImageDimension (said as OpenImageIO's module says it), or no memory. `format` opens
 // the message ("png", "jpeg").
