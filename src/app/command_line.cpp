@@ -161,6 +161,8 @@ void CommandLine::addRenderOptions() {
       ->check(CLI::Range(1, kMaxRayBudget))
       ->option_text("N");
   addEnum(app, "--aa", o.aa, kAntialiasingNames, "Antialiasing, overriding image.aa");
+  addEnum(app, "--texture-filter", o.textureFilter, kTextureFilteringNames,
+          "Texture and checker filtering, overriding render.texture_filter");
   app.add_option(
          "--spp", o.spp,
          "Stratified samples per pixel, 1-" + std::to_string(kMaxSpp) + " (overrides image.spp)")

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "jpeg_decoder.h"
+#include "mip_pyramid.h"
 #include "texel_conversion.h"
 #include "modules/oiio_image_decoder.h"
 #include "png_decoder.h"
@@ -200,9 +201,11 @@ std::optional<TextureImage> decodeWithModule(std::span<const unsigned char> byte
 
 }  // namespace
 
-std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
-                                        const std::string& formatHint, bool srgb,
-                                        std::string& error) {
+namespace {
+
+std::optional<TextureImage> decodeLevel0(std::span<const unsigned char> bytes,
+                                         const std::string& formatHint, bool srgb,
+                                         std::string& error) {
   if (bytes.empty()) {  // nothing to decode: no reason to load the module
     error = "no image data";
     return std::nullopt;
@@ -211,6 +214,22 @@ std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
   if (image::hasPngSignature(bytes)) return image::decodePng(bytes, srgb, error);
   if (image::hasJpegSignature(bytes)) return image::decodeJpeg(bytes, srgb, error);
   return decodeWithModule(bytes, formatHint, srgb, error);
+}
+
+}  // namespace
+
+std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
+                                        const std::string& formatHint, bool srgb,
+                                        std::string& error) {
+  std::optional<TextureImage> image = decodeLevel0(bytes, formatHint, srgb, error);
+  if (!image) return image;
+  try {
+    buildMipPyramid(*image);  // at most a third more than the budgeted level 0
+  } catch (const std::bad_alloc&) {
+    error = "no memory for the image's mip pyramid";
+    return std::nullopt;
+  }
+  return image;
 }
 
 std::string imageFormatHint(const std::string& mimeType, const std::string& uri) {

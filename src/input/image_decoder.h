@@ -28,7 +28,8 @@ inline constexpr int kMaxImageDimension = 16384;
 // data, a scene's texel budget exceeded (texel_budget.h), or a decoder module that cannot be
 // loaded (naming the path). Thread-safe, but the call that loads the module hides OpenImageIO's
 // plugin variables (OPENIMAGEIO_OPTIONS, OIIO_LIBRARY_PATH, LD_LIBRARY_PATH) from the process's
-// environment while it does: no other thread may read the environment meanwhile.
+// environment while it does: no other thread may read the environment meanwhile. The image comes
+// with its mip pyramid (scene/mip_pyramid.h), a third more texels at most.
 std::optional<TextureImage> decodeImage(std::span<const unsigned char> bytes,
                                         const std::string& formatHint, bool srgb,
                                         std::string& error);

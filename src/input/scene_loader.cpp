@@ -156,6 +156,13 @@ void readRender(const JsonValue& section, WhittedSettings& render) {
                   joinNames(kSpecularModelNames, ", ", " or ") + ")");
     render.specularModel = *value;
   }
+  if (const auto filter = section.find("texture_filter")) {
+    const auto value = enumFromName(kTextureFilteringNames, filter->asString());
+    if (!value)
+      filter->fail("unknown texture filter " + Json(filter->asString()).dump() + " (expected " +
+                   joinNames(kTextureFilteringNames, ", ", " or ") + ")");
+    render.textureFilter = *value;
+  }
 }
 
 // materials[0] is the file's "default" if it has one, the built-in default otherwise;

@@ -22,6 +22,26 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
   orthographic_ = frame.orthographic;
 }
 
+RayDifferential PinholeCamera::differential(const Ray& ray, double spacing) const {
+  // Image position (x, y) moves the image-plane point by right·2/width per x and −up·2/height per y.
+  const glm::dvec3 stepX = right_ * (2.0 * spacing / width_);
+  const glm::dvec3 stepY = up_ * (-2.0 * spacing / height_);
+  RayDifferential r;
+  if (orthographic_) {
+    r.dodx = glm::vec3(stepX);
+    r.dody = glm::vec3(stepY);
+    return r;
+  }
+  // d = w / |w| with w on the plane at distance 1: ∂d = (∂w − d (d·∂w)) / |w|, |w| = 1 / (d·forward).
+  const glm::dvec3 d(ray.direction);
+  const double along = glm::dot(d, forward_);
+  if (!(along > 0.0)) return r;
+  const auto turn = [&](const glm::dvec3& dw) { return glm::vec3((dw - d * glm::dot(d, dw)) * along); };
+  r.dddx = turn(stepX);
+  r.dddy = turn(stepY);
+  return r;
+}
+
 void PinholeCamera::rays(const glm::dvec2* at, size_t n, Ray* out) const {
   if (orthographic_) {
     for (size_t i = 0; i < n; ++i) out[i] = ray(at[i].x, at[i].y);

@@ -9,6 +9,7 @@
 #include <glm/vec3.hpp>
 
 #include "ray.h"
+#include "ray_differential.h"
 #include "scene.h"
 
 namespace rt {
@@ -35,6 +36,10 @@ class PinholeCamera {
     const glm::dvec3 d = glm::normalize(forward_ + sx * right_ + sy * up_);
     return traceableOrDropped(Ray{glm::vec3(origin_), glm::vec3(d)});
   }
+
+  // How `ray` (one of this camera's, its direction unit) changes per pixel step, scaled by
+  // `spacing` (the distance between neighbouring samples, in pixels: 1 for one sample per pixel).
+  RayDifferential differential(const Ray& ray, double spacing) const;
 
   // out[i] = ray(at[i].x, at[i].y) for i < n, bit for bit: the same operations in the same order,
   // arranged so that the compiler vectorises the square roots and divisions across rays.

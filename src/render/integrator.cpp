@@ -50,27 +50,46 @@ RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const R
 }
 
 WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& intersector)
-    : scene_(scene), intersector_(intersector) {}
+    : scene_(scene), intersector_(intersector) {
+  if (scene.render.textureFilter == TextureFiltering::Off ||
+      std::none_of(scene.materials.begin(), scene.materials.end(), filteredMaterial))
+    return;
+  footprintCamera_.emplace(scene.camera, scene.image.width, scene.image.height);
+  // Stratified samples sit 1/√spp of a pixel apart; adaptive ones start at the pixel's corners.
+  if (scene.image.aa == Antialiasing::Stratified && scene.image.spp > 1)
+    sampleSpacing_ = 1.0 / std::sqrt(double(scene.image.spp));
+}
+
+const RayDifferential* WhittedIntegrator::cameraDifferential(const Ray& ray,
+                                                             RayDifferential& out) const {
+  if (!footprintCamera_) return nullptr;
+  out = footprintCamera_->differential(ray, sampleSpacing_);
+  return &out;
+}
 
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
                                         RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
-  const Color radiance = hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, 0, Color(1.0f),
-                                                cameraRayShare(scene_), counters)
-                                     : scene_.render.background;
+  RayDifferential differential;
+  const Color radiance =
+      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, cameraDifferential(ray, differential),
+                             0, Color(1.0f), cameraRayShare(scene_), counters)
+                  : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
 
 Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction,
-                                int depth, const Color& pathWeight, uint64_t share,
+                                const RayDifferential* differential, int depth,
+                                const Color& pathWeight, uint64_t share,
                                 RayCounters& counters) const {
   Hit hit;
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
   const Color radiance = hit.found()
-                             ? shadeHit(ray, direction, hit, depth, pathWeight, share, counters)
+                             ? shadeHit(ray, direction, hit, differential, depth, pathWeight,
+                                        share, counters)
                              : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
@@ -101,6 +120,10 @@ struct WhittedIntegrator::ShadingPoint {
   glm::dvec3 nsExact;    // ns in double, turned the same way
   SurfaceMaterial sm;
   size_t lightCount;
+  // With footprints: the ray's differential and the hit's (footprint points to it), else nullptr.
+  RayDifferential rayDifferential;
+  SurfaceDifferentials surfaceDifferentials;
+  const SurfaceDifferentials* footprint;
 };
 
 struct WhittedIntegrator::LightSample {
@@ -114,7 +137,7 @@ struct WhittedIntegrator::LightSample {
 
 // Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
 void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                                     ShadingPoint& p) const {
+                                     const RayDifferential* differential, ShadingPoint& p) const {
   p.direction = direction;
   surfaceInteraction(scene_, ray, hit, p.si);
   p.m = &scene_.materials[p.si.material];
@@ -124,7 +147,13 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
   p.ns = flip ? -p.si.ns : p.si.ns;
   p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
-  evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane, p.sm);
+  p.footprint = nullptr;
+  if (differential) {
+    p.rayDifferential = *differential;
+    p.surfaceDifferentials = surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential);
+    p.footprint = &p.surfaceDifferentials;
+  }
+  evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane, p.sm, p.footprint);
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
   p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();
@@ -186,8 +215,11 @@ void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<con
   const size_t n = rays.size(), lights = scene_.lights.size();
   scratch.points.resize(n);
   for (size_t i = 0; i < n; ++i)
-    if (hits[i].found())
-      shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i], scratch.points[i]);
+    if (hits[i].found()) {
+      RayDifferential differential;
+      shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i],
+                   cameraDifferential(rays[i], differential), scratch.points[i]);
+    }
   // Per light, the shadow rays of every hit it reaches, traced as one batch.
   scratch.samples.assign(n * lights, LightSample{});
   for (size_t l = 0; l < lights; ++l) {
@@ -224,7 +256,8 @@ void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* sa
 }
 
 Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                                  int depth, const Color& pathWeight, uint64_t share,
+                                  const RayDifferential* differential, int depth,
+                                  const Color& pathWeight, uint64_t share,
                                   RayCounters& counters) const {
   // One sample per light: on the stack for the usual few lights (a thread_local would cost a
   // __tls_get_addr call per hit in the Python module, a shared object); for more, one
@@ -238,7 +271,7 @@ Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, c
     samples = many.data();
   }
   ShadingPoint p;
-  shadingPoint(ray, direction, hit, p);
+  shadingPoint(ray, direction, hit, differential, p);
   traceLightSamples(p, samples);
   return shadeAt(p, samples, depth, pathWeight, share, counters);
 }
@@ -290,7 +323,7 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
   // Secondary rays. The refraction side comes from the geometric normal (outward), entering
   // from air when the ray meets the outside. Without Fresnel R is 0, or 1 under total internal
   // reflection: Whitted's constant k_r, k_t.
-  std::optional<glm::dvec3> refracted;
+  std::optional<Refraction> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
   if (m.translucent() && !isBlack(sm.kt)) {
     // The geometric normal decides the side; the shading normal, turned to that side, bends the
@@ -301,7 +334,8 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
     const glm::vec3 n = entering ? outward : -outward;
     const glm::dvec3 nExact = outwardIsNs == entering ? si.nsExact : -si.nsExact;
     const float etaI = entering ? 1.0f : m.ior, etaT = entering ? m.ior : 1.0f;
-    refracted = shade::refract(p.direction, nExact, double(etaI) / double(etaT));
+    if (const auto t = shade::refract(p.direction, nExact, double(etaI) / double(etaT)))
+      refracted = Refraction{*t, outwardIsNs == entering ? 1.0f : -1.0f, etaI / etaT};
     reflectance =
         refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
@@ -313,7 +347,7 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
 
 void WhittedIntegrator::traceChildren(const ShadingPoint& p,
                                       const shade::SecondaryWeights<Color>& weights,
-                                      const std::optional<glm::dvec3>& refracted, int depth,
+                                      const std::optional<Refraction>& refracted, int depth,
                                       const Color& pathWeight, uint64_t remainder, Color& radiance,
                                       RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
@@ -337,6 +371,7 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
   const ChildShares shares =
       splitRayBudget(remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
                      refracts ? budgetSplitWeight(weights.transmit) : 0);
+  RayDifferential childDifferential;
   auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t childShare,
                    uint64_t& kindCounter, RayRecord::Kind kind) {
     const Color childWeight = pathWeight * weight;
@@ -346,15 +381,33 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
       return;
     }
     ++kindCounter;
-    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact, depth + 1,
-                                childWeight, childShare, counters);
+    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact,
+                                p.footprint ? &childDifferential : nullptr, depth + 1, childWeight,
+                                childShare, counters);
   };
-  if (reflects)
-    spawn(shade::reflect(glm::normalize(p.direction), p.nsExact), weights.reflect, shares.reflected,
-          counters.reflection, RayRecord::Kind::Reflection);
-  if (refracts)
-    spawn(*refracted, weights.transmit, shares.refracted, counters.refraction,
+  if (reflects) {
+    const glm::dvec3 r = shade::reflect(glm::normalize(p.direction), p.nsExact);
+    if (p.footprint) {
+      // p.ns is si.ns turned to face the ray: its derivatives turn with it
+      const float sign = glm::dot(p.ns, si.ns) < 0.0f ? -1.0f : 1.0f;
+      const SurfaceDifferentials& f = *p.footprint;
+      childDifferential = reflectedDifferential(p.d, p.ns, sign * f.dndx, sign * f.dndy, f,
+                                                p.rayDifferential);
+    }
+    spawn(r, weights.reflect, shares.reflected, counters.reflection, RayRecord::Kind::Reflection);
+  }
+  if (refracts) {
+    if (p.footprint) {
+      const SurfaceDifferentials& f = *p.footprint;
+      const float sign = refracted->normalSign;
+      childDifferential =
+          refractedDifferential(p.d, sign * si.ns, sign * f.dndx, sign * f.dndy, refracted->eta,
+                                glm::normalize(glm::vec3(refracted->direction)), f,
+                                p.rayDifferential);
+    }
+    spawn(refracted->direction, weights.transmit, shares.refracted, counters.refraction,
           RayRecord::Kind::Refraction);
+  }
 }
 
 }  // namespace rt

@@ -6,9 +6,11 @@
 #include <span>
 #include <vector>
 
+#include "camera.h"
 #include "camera_shader.h"
 #include "intersector.h"
 #include "ray_counters.h"
+#include "ray_differential.h"
 #include "refraction.h"
 #include "scene.h"
 
@@ -63,9 +65,12 @@ class WhittedIntegrator final : public CameraShader {
   struct LightSample;
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
-  // rounding to float for the intersector): refraction bends the double one.
+  // rounding to float for the intersector): refraction bends the double one. `differential`: the
+  // ray's, when the scene filters textures or checkers (else nullptr).
   void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                    ShadingPoint& p) const;
+                    const RayDifferential* differential, ShadingPoint& p) const;
+  // A camera ray's differential, or nullptr when the scene needs none (written into `out`).
+  const RayDifferential* cameraDifferential(const Ray& ray, RayDifferential& out) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
@@ -78,20 +83,29 @@ class WhittedIntegrator final : public CameraShader {
   Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
                 const Color& pathWeight, uint64_t share, RayCounters& counters) const;
   // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
-  Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit, int depth,
-                 const Color& pathWeight, uint64_t share, RayCounters& counters) const;
+  Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
+                 const RayDifferential* differential, int depth, const Color& pathWeight,
+                 uint64_t share, RayCounters& counters) const;
   // --pixel's record of a camera or secondary ray; its index in the log. Out of line, off the hot
   // path.
   [[gnu::noinline]] size_t logRay(RayRecord::Kind kind, int depth, const Ray& ray, const Hit& hit,
                                   const Color& weight) const;
   // Radiance along a secondary ray of the given kind and depth.
-  Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction, int depth,
-               const Color& pathWeight, uint64_t share, RayCounters& counters) const;
-  // The reflected and refracted rays of p (`refracted`: the refraction direction, if any), their
-  // radiance added to `radiance` in that order: cut by depth, by weight, or by the ray budget
-  // when this ray's `remainder` cannot pay for them (ray_budget.h).
+  Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction,
+               const RayDifferential* differential, int depth, const Color& pathWeight,
+               uint64_t share, RayCounters& counters) const;
+  // How p's ray refracts, when it does: the direction, the normal it bends about (facing the
+  // ray, as a sign on si.ns) and η_i / η_t.
+  struct Refraction {
+    glm::dvec3 direction;
+    float normalSign;
+    float eta;
+  };
+  // The reflected and refracted rays of p, their radiance added to `radiance` in that order: cut
+  // by depth, by weight, or by the ray budget when this ray's `remainder` cannot pay for them
+  // (ray_budget.h).
   void traceChildren(const ShadingPoint& p, const shade::SecondaryWeights<Color>& weights,
-                     const std::optional<glm::dvec3>& refracted, int depth, const Color& pathWeight,
+                     const std::optional<Refraction>& refracted, int depth, const Color& pathWeight,
                      uint64_t remainder, Color& radiance, RayCounters& counters) const;
   // --pixel's record of a child the ray budget cut.
   [[gnu::noinline]] void logBudgetCut(RayRecord::Kind kind, int depth, const Color& weight,
@@ -100,6 +114,10 @@ class WhittedIntegrator final : public CameraShader {
   const Scene& scene_;
   const Intersector& intersector_;
   std::vector<RayRecord>* log_ = nullptr;
+  // Set when some material's look depends on a hit's footprint (a checker or a texture) and
+  // filtering is on: camera rays then carry differentials, spaced as the image's samples are.
+  std::optional<PinholeCamera> footprintCamera_;
+  double sampleSpacing_ = 1.0;
 };
 
 }  // namespace rt

@@ -14,6 +14,7 @@ void SceneOverrides::applyTo(Scene& scene) const {
   if (maxDepth) scene.render.maxDepth = *maxDepth;
   if (minWeight) scene.render.minWeight = *minWeight;
   if (rayBudget) scene.render.rayBudget = *rayBudget;
+  if (textureFilter) scene.render.textureFilter = *textureFilter;
   scene.render.rayOffset = rayOffset;
   scene.render.rayEpsilon = rayEpsilon;
   if (exposure != 0.0f) applyExposure(scene, exposure);

@@ -14,6 +14,7 @@ struct SceneOverrides {
   std::optional<int> width, height, spp, aaDepth, maxDepth, rayBudget;
   std::optional<float> aaThreshold, minWeight;
   std::optional<Antialiasing> aa;
+  std::optional<TextureFiltering> textureFilter;
   // Not scene-file settings: the render options' alone, with WhittedSettings' defaults.
   RayOffset rayOffset = WhittedSettings{}.rayOffset;
   float rayEpsilon = WhittedSettings{}.rayEpsilon;

@@ -9,8 +9,28 @@ namespace rt {
 
 namespace {
 
-Color checkered(const Material& m, const glm::vec3& pattern, bool planar) {
+// The box-filtered checker: over a separable box, the mean of the product of ±1 parities is the
+// product of their means, each axis's box as wide as the footprint's spread along it (the width of
+// the box with the same variance as the pixel's parallelogram projected on the axis).
+Color filteredChecker(const Material& m, const glm::vec3& pattern, bool planar,
+                      const SurfaceDifferentials& f) {
+  const double s = m.checker->size;
+  double sign = 1.0;
+  for (int axis = 0; axis < (planar ? 2 : 3); ++axis) {
+    const double x = double(pattern[axis]) / s;
+    if (!std::isfinite(x)) continue;  // as the point checker: an even cell
+    const double width =
+        std::hypot(double(f.dpatterndx[axis]), double(f.dpatterndy[axis])) / s;
+    sign *= 1.0 - 2.0 * oddCellShare(x, std::isfinite(width) ? width : 1e30);
+  }
+  const float flipped = float(0.5 * (1.0 - sign));
+  return m.diffuse * (1.0f - flipped) + m.checker->color * flipped;
+}
+
+Color checkered(const Material& m, const glm::vec3& pattern, bool planar,
+                const SurfaceDifferentials* footprint) {
   if (!m.checker) return m.diffuse;
+  if (footprint) return filteredChecker(m, pattern, planar, *footprint);
   // Parity of each cell index in double, so no cell index overflows an integer: half an odd
   // integer has fraction 0.5, half an even one 0 (both exact; past 2^53 every double is even).
   const double s = m.checker->size;
@@ -24,13 +44,35 @@ Color checkered(const Material& m, const glm::vec3& pattern, bool planar) {
 
 // A texture's value at the hit, or white where the reference, its image or the mesh's texture
 // coordinates are missing (the factor alone then applies, as glTF says of absent textures).
-glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const TextureRef& ref) {
+glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const TextureRef& ref,
+                 const SurfaceDifferentials* footprint) {
   if (!ref.valid() || size_t(ref.image) >= scene.images.size() || !si.mesh) return glm::vec4(1.0f);
-  if (si.mesh->texcoords[ref.texCoord & 1].empty()) return glm::vec4(1.0f);
-  return sampleTexture(scene.images[size_t(ref.image)], ref, si.uv[ref.texCoord & 1]);
+  const int set = ref.texCoord & 1;
+  if (si.mesh->texcoords[set].empty()) return glm::vec4(1.0f);
+  const TextureImage& image = scene.images[size_t(ref.image)];
+  if (!footprint) return sampleTexture(image, ref, si.uv[set]);
+  return sampleTexture(image, ref, si.uv[set], {footprint->duvdx[set], footprint->duvdy[set]},
+                       scene.render.textureFilter == TextureFiltering::Mipmap);
 }
 
 }  // namespace
+
+double oddCellShare(double x, double width) {
+  // ∫₀^u parity(floor(v)) dv = floor(u/2) + max(0, u − 2·floor(u/2) − 1); x is first brought into
+  // [0, 2) (the parity's period, exactly) so that the difference below loses nothing to x's size.
+  const double x0 = x - 2.0 * std::floor(0.5 * x);
+  if (!(width > 1e-12)) return x0 >= 1.0 ? 1.0 : 0.0;
+  if (width >= 1e12) return 0.5;
+  const auto integral = [](double u) {
+    const double h = std::floor(0.5 * u);
+    return h + std::max(0.0, u - 2.0 * h - 1.0);
+  };
+  return (integral(x0 + 0.5 * width) - integral(x0 - 0.5 * width)) / width;
+}
+
+bool filteredMaterial(const Material& m) {
+  return m.checker || m.diffuseTexture.valid() || m.emissionTexture.valid();
+}
 
 bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
   return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() &&
@@ -38,21 +80,21 @@ bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
 }
 
 void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
-                      SurfaceMaterial& s) {
+                      SurfaceMaterial& s, const SurfaceDifferentials* footprint) {
   const Material& m = scene.materials[si.material];
-  s.kd = checkered(m, si.pattern, planar) * si.vertexColor;
+  s.kd = checkered(m, si.pattern, planar, footprint) * si.vertexColor;
   s.ks = m.specular;
   s.kr = m.reflect;
   s.kt = m.transmit;
   s.ke = m.emission;
   float alpha = m.alpha;
   if (m.diffuseTexture.valid()) {
-    const glm::vec4 base = lookup(scene, si, m.diffuseTexture);
+    const glm::vec4 base = lookup(scene, si, m.diffuseTexture, footprint);
     s.kd *= Color(base);
     s.kr *= Color(base);  // metals: the mirror is tinted by the base colour
     alpha *= base.a;
   }
-  if (m.emissionTexture.valid()) s.ke *= Color(lookup(scene, si, m.emissionTexture));
+  if (m.emissionTexture.valid()) s.ke *= Color(lookup(scene, si, m.emissionTexture, footprint));
   if (m.unlit) s.ke *= si.vertexColor;  // the base colour, COLOR_0 included, is what shows
   s.ka = m.ambient.value_or(s.kd);
   if (m.alphaMode == AlphaMode::Blend) {

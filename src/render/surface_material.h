@@ -2,6 +2,7 @@
 // colours, textures and coverage applied. What the integrator shades with.
 #pragma once
 
+#include "ray_differential.h"
 #include "scene.h"
 #include "surface_interaction.h"
 
@@ -12,16 +13,27 @@ struct SurfaceMaterial {
   Color ka{0.0f};  // the material's ambient colour, or kd when it has none
 };
 
-// `planar`: the hit is on a Plane, whose checker is two-dimensional.
+// `planar`: the hit is on a Plane, whose checker is two-dimensional. `footprint`: the hit's
+// differentials, which filter its texture lookups (the samplers' filters and scene.render's
+// texture_filter) and box-filter its checker; nullptr: point lookups (bilinear on level 0, the
+// checker's cell at the point).
 // Written into `s`, every member set: the integrator keeps it inside its shading point.
 void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
-                      SurfaceMaterial& s);
+                      SurfaceMaterial& s, const SurfaceDifferentials* footprint = nullptr);
 inline SurfaceMaterial evaluateMaterial(const Scene& scene, const SurfaceInteraction& si,
-                                        bool planar) {
+                                        bool planar,
+                                        const SurfaceDifferentials* footprint = nullptr) {
   SurfaceMaterial s;
-  evaluateMaterial(scene, si, planar, s);
+  evaluateMaterial(scene, si, planar, s, footprint);
   return s;
 }
+
+// The share of a box of width `width` centred on `x` (both in cells) that a checker's odd cells
+// cover along one axis: the parity of floor(x) box-filtered. 0 or 1 at a point (width 0).
+double oddCellShare(double x, double width);
+
+// True when the material's look at a hit depends on the hit's footprint: a checker or a texture.
+bool filteredMaterial(const Material& m);
 
 // True when evaluateMaterial's kd on this mesh is the material's diffuse colour at every hit: no
 // checker, diffuse texture, vertex colours or blended alpha to look up.

@@ -126,6 +126,16 @@ inline constexpr EnumName<RayOffset> kRayOffsetNames[] = {{"error-bound", RayOff
                                                           {"epsilon", RayOffset::Epsilon},
                                                           {"ulp256", RayOffset::Ulp256}};
 
+// How texture lookups and checkers are filtered (render.texture_filter, rt render --texture-filter):
+// by each sampler's own filters, with footprints from ray differentials (the default); the same
+// with mipmaps forced on samplers that ask for none; or no footprints at all (every lookup
+// bilinear on level 0, checkers point-sampled: aliasing, as renders before filtering were).
+enum class TextureFiltering : uint8_t { Sampler, Mipmap, Off };
+inline constexpr EnumName<TextureFiltering> kTextureFilteringNames[] = {
+    {"sampler", TextureFiltering::Sampler},
+    {"mipmap", TextureFiltering::Mipmap},
+    {"off", TextureFiltering::Off}};
+
 // The image: the JSON scene's `image` section (`rt render` overrides each).
 struct ImageSettings {
   int width = 640;
@@ -148,6 +158,7 @@ struct WhittedSettings {
   SpecularModel specularModel = SpecularModel::Phong;
   RayOffset rayOffset = RayOffset::ErrorBound;
   float rayEpsilon = 1e-4f;  // for RayOffset::Epsilon
+  TextureFiltering textureFilter = TextureFiltering::Sampler;
 };
 
 // The kinds of surface a hit can lie on. The analytic ones are listed once more, with their

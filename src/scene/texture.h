@@ -45,25 +45,47 @@ struct TexelAllocator {
   }
 };
 
+using TexelVector = std::vector<glm::vec4, TexelAllocator<glm::vec4>>;
+
+// One level of a mip pyramid: half its parent's size in each direction (rounded down, at least 1).
+struct MipLevel {
+  int width = 0;
+  int height = 0;
+  TexelVector texels;  // width × height, row-major
+};
+
 // A decoded image in linear float RGBA, row 0 at the top (glTF's v = 0). Colour channels of
 // sRGB-encoded sources (glTF's baseColor and emissive textures) are already decoded to linear;
 // alpha is linear in every source.
 struct TextureImage {
   int width = 0;
   int height = 0;
-  std::vector<glm::vec4, TexelAllocator<glm::vec4>> texels;  // width × height, row-major
+  TexelVector texels;  // width × height, row-major: the pyramid's level 0
+  // Levels 1 … down to 1 × 1 (scene/mip_pyramid.h), built once after loading; empty until then.
+  std::vector<MipLevel> mips;
+
+  int levelCount() const { return 1 + int(mips.size()); }
 };
 
 // glTF sampler wrap modes (the values are glTF's).
 enum class Wrap : uint16_t { Repeat = 10497, ClampToEdge = 33071, MirroredRepeat = 33648 };
 
+// How a sampler picks texels (glTF's magFilter and minFilter): within a level, the nearest texel or
+// the bilinear blend; across levels (minification only), none (level 0 alone), the nearest level
+// or the blend of the two nearest (trilinear with bilinear texels).
+enum class TexelFilter : uint8_t { Linear, Nearest };
+enum class MipFilter : uint8_t { Linear, Nearest, None };
+
 // A material's use of an image: which one, which texture-coordinate set, how coordinates wrap,
-// and the KHR_texture_transform as a 3×3 affine matrix on (u, v, 1).
+// how texels are filtered, and the KHR_texture_transform as a 3×3 affine matrix on (u, v, 1).
 struct TextureRef {
   int32_t image = -1;    // into Scene::images; −1: no texture
   uint8_t texCoord = 0;  // TEXCOORD_0 or TEXCOORD_1
   Wrap wrapS = Wrap::Repeat;
   Wrap wrapT = Wrap::Repeat;
+  TexelFilter magFilter = TexelFilter::Linear;  // magnified (a footprint under one texel)
+  TexelFilter minFilter = TexelFilter::Linear;  // minified, within a level
+  MipFilter mipFilter = MipFilter::Linear;      // minified, across levels (glTF: none given)
   glm::mat3 uvTransform{1.0f};  // uv' = (uvTransform · (u, v, 1)).xy
 
   bool valid() const { return image >= 0; }

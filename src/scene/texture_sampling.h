@@ -1,6 +1,6 @@
-// Texture lookups: bilinear filtering with glTF's wrap modes and KHR_texture_transform. Pure
-// functions on decoded images; no decoding and no locks here (everything is decoded before
-// rendering starts). No mip filtering: rays carry no footprint.
+// Texture lookups: glTF's filters and wrap modes, KHR_texture_transform, and mip filtering from a
+// lookup's footprint. Pure functions on decoded images; no decoding and no locks here (everything
+// is decoded, and its pyramid built, before rendering starts).
 #pragma once
 
 #include <glm/vec2.hpp>
@@ -16,6 +16,24 @@ int wrapTexel(int i, int n, Wrap mode);
 // Bilinear lookup at texture coordinates uv (before the reference's transform), texel centres at
 // (i + 0.5) / width: glTF's and OpenGL's convention. An empty image reads as opaque white.
 glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv);
+
+// How texture coordinates change from one pixel to the next: ∂uv/∂x and ∂uv/∂y at the lookup, in
+// the mesh's coordinates (before the reference's transform).
+struct UvFootprint {
+  glm::vec2 dx{0.0f}, dy{0.0f};
+};
+
+// The mip level a footprint asks for, λ = log2 ρ with ρ the longer of the two derivative vectors
+// in level-0 texels after the reference's transform (OpenGL's rule): 0 for one texel per pixel,
+// negative when magnified (−∞ for a point), 0 for a NaN footprint, +∞ for an infinite one.
+float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint);
+
+// The filtered lookup: magnified (λ ≤ 0), level 0 with the sampler's magFilter; minified, the
+// sampler's minFilter within the level λ picks (mipFilter: nearest level, the blend of the two
+// around λ, or level 0 alone when the sampler asks for no mipmaps and `mipmapAlways` is false),
+// the coarsest level past the pyramid's top. An image without a pyramid reads level 0 only.
+glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv,
+                        const UvFootprint& footprint, bool mipmapAlways);
 
 // The reference's transform applied to uv.
 glm::vec2 transformUv(const TextureRef& ref, glm::vec2 uv);

@@ -1,0 +1,154 @@
+#include "ray_differential.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+#include "analytic_shapes.h"
+
+namespace rt {
+
+namespace {
+
+// Texture coordinates, normal and pattern of a triangle hit, from the point's derivatives: the
+// barycentric derivatives solve dp = ∂b1·e1 + ∂b2·e2 in the least-squares sense (dp lies in the
+// plane, so exactly up to rounding).
+void triangleDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
+                           SurfaceDifferentials& out) {
+  const TriangleMesh& mesh = *si.mesh;
+  const glm::uvec3 tri = mesh.triangles[si.prim];
+  const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+  const AffineTransform* placed =
+      hit.instance != kNoInstance ? &scene.instances[hit.instance].transform : nullptr;
+  const glm::dvec3 e1 = placed ? placed->vectorToWorld(p1 - p0) : p1 - p0;
+  const glm::dvec3 e2 = placed ? placed->vectorToWorld(p2 - p0) : p2 - p0;
+  const double a = glm::dot(e1, e1), b = glm::dot(e1, e2), c = glm::dot(e2, e2);
+  const double det = a * c - b * b;
+  if (!(det > 0.0)) return;
+  const auto barycentric = [&](const glm::vec3& dp) {
+    const double r1 = glm::dot(e1, glm::dvec3(dp)), r2 = glm::dot(e2, glm::dvec3(dp));
+    return glm::dvec2((c * r1 - b * r2) / det, (a * r2 - b * r1) / det);
+  };
+  const glm::dvec2 bx = barycentric(out.dpdx), by = barycentric(out.dpdy);
+  for (int k = 0; k < 2; ++k) {
+    const auto& uvs = mesh.texcoords[k];
+    if (uvs.empty()) continue;
+    const glm::dvec2 u0(uvs[tri.x]), du1 = glm::dvec2(uvs[tri.y]) - u0,
+                                     du2 = glm::dvec2(uvs[tri.z]) - u0;
+    out.duvdx[k] = glm::vec2(bx.x * du1 + bx.y * du2);
+    out.duvdy[k] = glm::vec2(by.x * du1 + by.y * du2);
+  }
+  out.dpatterndx = out.dpdx;  // the pattern is the world point
+  out.dpatterndy = out.dpdy;
+  if (mesh.normals.empty()) return;
+  const glm::dvec3 n0(mesh.normals[tri.x]), dn1 = glm::dvec3(mesh.normals[tri.y]) - n0,
+                                            dn2 = glm::dvec3(mesh.normals[tri.z]) - n0;
+  const double b1 = si.b1, b2 = si.b2;
+  glm::dvec3 blend = n0 + b1 * dn1 + b2 * dn2;
+  if (placed) blend = placed->normalToWorld(blend);
+  const double length = glm::length(blend);
+  if (!(length > 1e-12) || !std::isfinite(length)) return;
+  const glm::dvec3 ns = blend / length;
+  // d(N/|N|) = (dN − n (n·dN)) / |N|
+  const auto normalChange = [&](const glm::dvec2& db) {
+    glm::dvec3 dn = db.x * dn1 + db.y * dn2;
+    if (placed) dn = placed->normalToWorld(dn);
+    return glm::vec3((dn - ns * glm::dot(ns, dn)) / length);
+  };
+  out.dndx = normalChange(bx);
+  out.dndy = normalChange(by);
+}
+
+// An analytic shape's: the points one footprint step away projected back onto the shape, in its
+// object space (a secant, not a tangent: it stays bounded when the footprint outgrows the shape).
+template <class Shape>
+void analyticDifferentials(const Scene& scene, const Shape& shape, const Hit& hit,
+                           const SurfaceInteraction& si, SurfaceDifferentials& out) {
+  const bool moved = shape.transform != kNoTransform;
+  const AffineTransform identity;
+  const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
+  const glm::dvec3 p = moved ? m.pointToObject(glm::dvec3(si.p)) : glm::dvec3(si.p);
+  const uint8_t part = uint8_t(hit.prim);
+  const ObjectSpacePoint q = ShapeTraits<Shape>::project(shape, p, part);
+  const auto worldNormal = [&](const glm::dvec3& n) {
+    return moved ? glm::normalize(m.normalToWorld(n)) : n;
+  };
+  const glm::dvec3 n = worldNormal(q.n);
+  const auto step = [&](const glm::vec3& dp, glm::vec3& dpattern, glm::vec3& dn) {
+    const glm::dvec3 dObj = moved ? m.vectorToObject(glm::dvec3(dp)) : glm::dvec3(dp);
+    const ObjectSpacePoint q2 = ShapeTraits<Shape>::project(shape, p + dObj, part);
+    dpattern = glm::vec3(q2.p - q.p);
+    dn = glm::vec3(worldNormal(q2.n) - n);
+  };
+  step(out.dpdx, out.dpatterndx, out.dndx);
+  step(out.dpdy, out.dpatterndy, out.dndy);
+}
+
+void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
+  glm::vec3 t1, t2;
+  tangentFrame(plane.normal, t1, t2);
+  out.dpatterndx = glm::vec3(glm::dot(out.dpdx, t1), glm::dot(out.dpdx, t2), 0.0f);
+  out.dpatterndy = glm::vec3(glm::dot(out.dpdy, t1), glm::dot(out.dpdy, t2), 0.0f);
+}
+
+}  // namespace
+
+SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
+                                          const SurfaceInteraction& si, const glm::vec3& origin,
+                                          const glm::vec3& d, const RayDifferential& ray) {
+  SurfaceDifferentials out;
+  const glm::dvec3 n(si.ng), dd(d);
+  // A grazing ray's footprint is bounded at 10^4 times the head-on one: the coarsest level.
+  double nd = glm::dot(n, dd);
+  if (!(std::abs(nd) >= 1e-4)) nd = nd < 0.0 ? -1e-4 : 1e-4;
+  const double t = glm::dot(glm::dvec3(si.p) - glm::dvec3(origin), dd);
+  // The neighbouring ray o + ∂o + s (d + ∂d) meets the tangent plane at s = t + ∂t (first order).
+  const auto onPlane = [&](const glm::vec3& dodx, const glm::vec3& dddx) {
+    const glm::dvec3 dp = glm::dvec3(dodx) + t * glm::dvec3(dddx);
+    return glm::vec3(dp - dd * (glm::dot(n, dp) / nd));
+  };
+  out.dpdx = onPlane(ray.dodx, ray.dddx);
+  out.dpdy = onPlane(ray.dody, ray.dddy);
+  if (hit.kind == ShapeKind::Triangle) {
+    if (si.mesh) triangleDifferentials(scene, hit, si, out);
+  } else if (hit.kind == ShapeKind::Plane) {
+    planeDifferentials(scene.planes[hit.shape], out);
+  } else {
+    visitAnalyticShape(scene, hit.kind, hit.shape, [&](const auto& shape) {
+      analyticDifferentials(scene, shape, hit, si, out);
+    });
+  }
+  return out;
+}
+
+RayDifferential reflectedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
+                                      const glm::vec3& dndy, const SurfaceDifferentials& surface,
+                                      const RayDifferential& ray) {
+  // r = d − 2 (d·n) n, so ∂r = ∂d − 2 ((∂d·n + d·∂n) n + (d·n) ∂n).
+  const float dn = glm::dot(d, n);
+  const auto turn = [&](const glm::vec3& ddd, const glm::vec3& dnd) {
+    return ddd - 2.0f * ((glm::dot(ddd, n) + glm::dot(d, dnd)) * n + dn * dnd);
+  };
+  return {surface.dpdx, surface.dpdy, turn(ray.dddx, dndx), turn(ray.dddy, dndy)};
+}
+
+RayDifferential refractedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
+                                      const glm::vec3& dndy, float eta, const glm::vec3& t,
+                                      const SurfaceDifferentials& surface,
+                                      const RayDifferential& ray) {
+  // t = η d + μ n with c = −d·n, k = −t·n and μ = η c − k; k² = 1 − η²(1 − c²) gives
+  // ∂k = η² c ∂c / k, so ∂μ = (η − η² c / k) ∂c and ∂t = η ∂d + μ ∂n + ∂μ n. Near the critical
+  // angle k → 0 and the footprint grows without bound: k is kept above 1e-4.
+  const float c = -glm::dot(d, n);
+  const float k = std::max(-glm::dot(t, n), 1e-4f);
+  const float mu = eta * c - k;
+  const float dmuPerDc = eta - eta * eta * c / k;
+  const auto bend = [&](const glm::vec3& ddd, const glm::vec3& dnd) {
+    const float dc = -(glm::dot(ddd, n) + glm::dot(d, dnd));
+    return eta * ddd + mu * dnd + (dmuPerDc * dc) * n;
+  };
+  return {surface.dpdx, surface.dpdy, bend(ray.dddx, dndx), bend(ray.dddy, dndy)};
+}
+
+}  // namespace rt

@@ -1,0 +1,50 @@
+// Ray differentials (Igehy 1999): how a ray and the surface point it finds change from one pixel to
+// the next. They give each texture lookup and checker its footprint, carried from the camera through
+// mirror reflection and refraction. First-order: the neighbouring rays are the ray plus its
+// derivatives, met on the hit's tangent plane.
+#pragma once
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "ray.h"
+#include "scene.h"
+#include "surface_interaction.h"
+
+namespace rt {
+
+// ∂origin/∂x, ∂origin/∂y and ∂direction/∂x, ∂direction/∂y of a ray with a unit direction, per pixel
+// step (x to the right, y down the image).
+struct RayDifferential {
+  glm::vec3 dodx{0.0f}, dody{0.0f}, dddx{0.0f}, dddy{0.0f};
+};
+
+// The footprint of a hit: how its point, shading normal, texture coordinates and checker pattern
+// coordinates change per pixel step.
+struct SurfaceDifferentials {
+  glm::vec3 dpdx{0.0f}, dpdy{0.0f};  // on the tangent plane of the geometric normal
+  glm::vec3 dndx{0.0f}, dndy{0.0f};  // of si.ns (its curvature: 0 on planes, boxes and flat meshes)
+  glm::vec2 duvdx[2]{}, duvdy[2]{};  // TEXCOORD_0 and _1 (0 where the mesh has none)
+  glm::vec3 dpatterndx{0.0f}, dpatterndy{0.0f};
+};
+
+// The differentials at the hit `si` of the ray from `origin` along the unit `d` carrying `ray`'s
+// differentials. A ray grazing the surface (d ⟂ ng) gives infinite ones: the coarsest filtering.
+SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
+                                          const SurfaceInteraction& si, const glm::vec3& origin,
+                                          const glm::vec3& d, const RayDifferential& ray);
+
+// The differentials of the mirror reflection of the unit `d` about the unit normal n (either side;
+// `dndx`, `dndy` its derivatives, turned the same way), from the hit's footprint.
+RayDifferential reflectedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
+                                      const glm::vec3& dndy, const SurfaceDifferentials& surface,
+                                      const RayDifferential& ray);
+
+// The same for refraction with relative index eta = η_i / η_t, n facing the incoming ray (d·n < 0)
+// and `t` the unit refracted direction.
+RayDifferential refractedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
+                                      const glm::vec3& dndy, float eta, const glm::vec3& t,
+                                      const SurfaceDifferentials& surface,
+                                      const RayDifferential& ray);
+
+}  // namespace rt
