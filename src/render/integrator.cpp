@@ -9,6 +9,7 @@
 
 #include "attenuation.h"
 #include "fresnel.h"
+#include "normal_mapping.h"
 #include "phong.h"
 #include "ray_budget.h"
 #include "refraction.h"
@@ -143,16 +144,17 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
-  // Two-sided shading: the shading normal faces the incoming ray.
-  const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
-  p.ns = flip ? -p.si.ns : p.si.ns;
-  p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
   p.footprint = nullptr;
   if (differential) {
     p.rayDifferential = *differential;
     p.surfaceDifferentials = surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential);
     p.footprint = &p.surfaceDifferentials;
   }
+  if (p.m->normalTexture.valid()) applyNormalMap(scene_, hit, p.toViewer, p.footprint, p.si);
+  // Two-sided shading: the shading normal faces the incoming ray.
+  const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
+  p.ns = flip ? -p.si.ns : p.si.ns;
+  p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
   evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane, p.sm, p.footprint);
   // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
   // nothing from the lights: no shadow rays for it.
@@ -298,8 +300,8 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
     Color direct(0.0f);
     if (!isBlack(visibility)) {
       const float specular = settings.specularModel == SpecularModel::Phong
-                                 ? shade::phongSpecular(ns, s.toLight, toViewer, m.shininess)
-                                 : shade::blinnSpecular(ns, s.toLight, toViewer, m.shininess);
+                                 ? shade::phongSpecular(ns, s.toLight, toViewer, sm.shininess)
+                                 : shade::blinnSpecular(ns, s.toLight, toViewer, sm.shininess);
       direct = visibility * s.attenuation * s.intensity *
                (sm.kd * shade::lambert(ns, s.toLight) + sm.ks * specular);
       radiance += direct;

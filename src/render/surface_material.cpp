@@ -1,5 +1,6 @@
 #include "surface_material.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "coverage.h"
@@ -55,6 +56,18 @@ glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const Texture
                        scene.render.textureFilter == TextureFiltering::Mipmap);
 }
 
+// glTF's material rule at one hit, with the texture's metal m and roughness r (docs/scene-format.md):
+// what convertMaterial computes from the factors alone, before the base colour texture applies.
+void applyMetallicRoughness(const Material& m, float metal, float rough,
+                            const SurfaceInteraction& si, SurfaceMaterial& s) {
+  metal = std::clamp(metal, 0.0f, 1.0f);
+  const double r = std::clamp(double(rough), 0.0, 1.0);
+  s.kd = m.baseColorFactor * (1.0f - metal) * (1.0f - m.transmissionFactor) * si.vertexColor;
+  s.ks = 0.04f * (1.0f - metal) + metal * m.baseColorFactor;
+  s.kr = metal * m.baseColorFactor;
+  s.shininess = float(std::clamp(2.0 / std::max(r * r * r * r, 1e-4) - 2.0, 1.0, 1e4));
+}
+
 }  // namespace
 
 double oddCellShare(double x, double width) {
@@ -70,12 +83,11 @@ double oddCellShare(double x, double width) {
   return (integral(x0 + 0.5 * width) - integral(x0 - 0.5 * width)) / width;
 }
 
-bool filteredMaterial(const Material& m) {
-  return m.checker || m.diffuseTexture.valid() || m.emissionTexture.valid();
-}
+bool filteredMaterial(const Material& m) { return m.checker || m.textured(); }
 
 bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
-  return !m.checker && !m.diffuseTexture.valid() && mesh.colors.empty() &&
+  return !m.checker && !m.diffuseTexture.valid() && !m.metallicRoughnessTexture.valid() &&
+         mesh.colors.empty() &&
          m.alphaMode != AlphaMode::Blend;
 }
 
@@ -87,6 +99,11 @@ void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool pla
   s.kr = m.reflect;
   s.kt = m.transmit;
   s.ke = m.emission;
+  s.shininess = m.shininess;
+  if (m.metallicRoughnessTexture.valid()) {
+    const glm::vec4 mr = lookup(scene, si, m.metallicRoughnessTexture, footprint);
+    applyMetallicRoughness(m, m.metallicFactor * mr.b, m.roughnessFactor * mr.g, si, s);
+  }
   float alpha = m.alpha;
   if (m.diffuseTexture.valid()) {
     const glm::vec4 base = lookup(scene, si, m.diffuseTexture, footprint);
@@ -97,6 +114,10 @@ void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool pla
   if (m.emissionTexture.valid()) s.ke *= Color(lookup(scene, si, m.emissionTexture, footprint));
   if (m.unlit) s.ke *= si.vertexColor;  // the base colour, COLOR_0 included, is what shows
   s.ka = m.ambient.value_or(s.kd);
+  if (m.occlusionTexture.valid()) {
+    const float occlusion = lookup(scene, si, m.occlusionTexture, footprint).r;
+    s.ka *= 1.0f + m.occlusionStrength * (occlusion - 1.0f);
+  }
   if (m.alphaMode == AlphaMode::Blend) {
     s.kd *= alpha;
     s.ks *= alpha;

@@ -11,6 +11,7 @@ namespace rt {
 struct SurfaceMaterial {
   Color kd{0.0f}, ks{0.0f}, kr{0.0f}, kt{0.0f}, ke{0.0f};
   Color ka{0.0f};  // the material's ambient colour, or kd when it has none
+  float shininess = 32.0f;  // n
 };
 
 // `planar`: the hit is on a Plane, whose checker is two-dimensional. `footprint`: the hit's

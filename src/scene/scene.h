@@ -46,6 +46,18 @@ struct Material {
   // emissive texture multiplies k_e.
   TextureRef diffuseTexture;
   TextureRef emissionTexture;
+  // glTF's normal texture (tangent space, linear): bends the shading normal, its x and y by
+  // normalScale (render/normal_mapping.h).
+  TextureRef normalTexture;
+  float normalScale = 1.0f;
+  // glTF's occlusion texture (R, linear): k_a × (1 + occlusionStrength · (R − 1)).
+  TextureRef occlusionTexture;
+  float occlusionStrength = 1.0f;
+  // glTF's metallic-roughness texture (B metal, G roughness, linear) and the factors it scales:
+  // k_d, k_s, k_r and n then follow the material rule per hit (docs/scene-format.md).
+  TextureRef metallicRoughnessTexture;
+  Color baseColorFactor{1.0f};
+  float metallicFactor = 1.0f, roughnessFactor = 1.0f, transmissionFactor = 0.0f;
   AlphaMode alphaMode = AlphaMode::Opaque;
   float alpha = 1.0f;  // the coverage factor; per hit × the base texture's alpha
   float alphaCutoff = 0.5f;
@@ -56,7 +68,10 @@ struct Material {
            alphaMode == AlphaMode::Blend;
   }
   bool cutout() const { return alphaMode == AlphaMode::Mask; }
-  bool textured() const { return diffuseTexture.valid() || emissionTexture.valid(); }
+  bool textured() const {
+    return diffuseTexture.valid() || emissionTexture.valid() || normalTexture.valid() ||
+           occlusionTexture.valid() || metallicRoughnessTexture.valid();
+  }
 };
 
 struct PointLight {
@@ -213,6 +228,11 @@ struct TriangleMesh {
   std::vector<glm::vec3> normals;
   std::vector<Color> colors;
   std::vector<glm::vec2> texcoords[2];  // TEXCOORD_0 and _1, each empty or one per position
+  // Tangents for a normal map (xyz unit, w = ±1 the bitangent's sign: B = w · N × T), in the
+  // positions' space: glTF's TANGENT per vertex, or generated (MikkTSpace) per face corner, three
+  // per triangle. At most one of the two is filled, and only for a normal-mapped material.
+  std::vector<glm::vec4> tangents;
+  std::vector<glm::vec4> cornerTangents;
   uint32_t material = 0;
   uint32_t objectId = 0;
   // True when the positions are in object space and the mesh is placed only by

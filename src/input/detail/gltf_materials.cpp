@@ -3,6 +3,7 @@
 #include "gltf_materials.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <optional>
@@ -34,6 +35,27 @@ Wrap wrapMode(const Context& c, int value, const std::string& path) {
     case int(Wrap::ClampToEdge): return Wrap::ClampToEdge;
     case int(Wrap::MirroredRepeat): return Wrap::MirroredRepeat;
     default: c.fail(path, "unknown wrap mode " + std::to_string(value));
+  }
+}
+
+// glTF's sampler filters (absent: -1) into the reference: magFilter NEAREST 9728 or LINEAR 9729;
+// minFilter those two (no mipmaps) or 9984–9987, {NEAREST, LINEAR}_MIPMAP_{NEAREST, LINEAR}.
+// Without a minFilter, footprints pick the level and texels are blended across two (9987).
+void applyFilters(const Context& c, const tinygltf::Sampler& sm, const std::string& sp,
+                  TextureRef& ref) {
+  constexpr int kNearest = 9728, kLinear = 9729;
+  if (sm.magFilter == kNearest) ref.magFilter = TexelFilter::Nearest;
+  else if (sm.magFilter != kLinear && sm.magFilter != -1)
+    c.fail(sp + ".magFilter", "unknown filter " + std::to_string(sm.magFilter));
+  switch (sm.minFilter) {
+    case -1: break;
+    case kNearest: ref.minFilter = TexelFilter::Nearest; [[fallthrough]];
+    case kLinear: ref.mipFilter = MipFilter::None; break;
+    case 9984: ref.minFilter = TexelFilter::Nearest; [[fallthrough]];
+    case 9985: ref.mipFilter = MipFilter::Nearest; break;
+    case 9986: ref.minFilter = TexelFilter::Nearest; break;
+    case 9987: break;
+    default: c.fail(sp + ".minFilter", "unknown filter " + std::to_string(sm.minFilter));
   }
 }
 
@@ -123,6 +145,7 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
     const tinygltf::Sampler& sm = m.samplers[size_t(t.sampler)];
     ref.wrapS = wrapMode(c, sm.wrapS, idx("samplers", size_t(t.sampler)) + ".wrapS");
     ref.wrapT = wrapMode(c, sm.wrapT, idx("samplers", size_t(t.sampler)) + ".wrapT");
+    applyFilters(c, sm, idx("samplers", size_t(t.sampler)), ref);
   }
   if (info.texCoord < 0 || info.texCoord > 1)
     c.fail(path + ".texCoord", "only TEXCOORD_0 and _1 are supported");
@@ -156,13 +179,8 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   const float alpha = pbr.baseColorFactor.size() == 4 && std::isfinite(pbr.baseColorFactor[3])
                           ? std::clamp(float(pbr.baseColorFactor[3]), 0.0f, 1.0f)
                           : 1.0f;
-  // An unloaded metallicRoughnessTexture would scale metallicFactor (usually left at its default
-  // 1): without it, read the surface as a dielectric rather than a polished metal.
-  const bool metalTexture = pbr.metallicRoughnessTexture.index >= 0;
-  const float metal = metalTexture ? 0.0f
-                      : std::isfinite(pbr.metallicFactor)
-                          ? std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f)
-                          : 1.0f;
+  const float metal =
+      std::isfinite(pbr.metallicFactor) ? std::clamp(float(pbr.metallicFactor), 0.0f, 1.0f) : 1.0f;
   const double rough =
       std::isfinite(pbr.roughnessFactor) ? std::clamp(pbr.roughnessFactor, 0.0, 1.0) : 1.0;
   auto ext = [&](const char* name) -> const tinygltf::Value* {
@@ -194,11 +212,25 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   m.diffuseTexture =
       textureRef(c, pbr.baseColorTexture, mp + ".pbrMetallicRoughness.baseColorTexture");
   m.emissionTexture = textureRef(c, gm.emissiveTexture, mp + ".emissiveTexture");
+  // The factors a metallic-roughness texture scales, for the rule applied per hit.
+  m.baseColorFactor = base;
+  m.metallicFactor = metal;
+  m.roughnessFactor = float(rough);
+  m.transmissionFactor = transmission;
+  m.metallicRoughnessTexture = textureRef(
+      c, pbr.metallicRoughnessTexture, mp + ".pbrMetallicRoughness.metallicRoughnessTexture");
+  m.normalTexture = textureRef(c, gm.normalTexture, mp + ".normalTexture");
+  m.normalScale = std::isfinite(gm.normalTexture.scale) ? float(gm.normalTexture.scale) : 1.0f;
+  m.occlusionTexture = textureRef(c, gm.occlusionTexture, mp + ".occlusionTexture");
+  m.occlusionStrength = std::isfinite(gm.occlusionTexture.strength)
+                            ? std::clamp(float(gm.occlusionTexture.strength), 0.0f, 1.0f)
+                            : 1.0f;
   if (ext("KHR_materials_unlit")) {
     m.emission = base;
     m.emissionTexture = m.diffuseTexture;
     m.unlit = true;
     m.diffuse = m.specular = m.reflect = m.transmit = Color(0.0f);
+    m.metallicRoughnessTexture = m.normalTexture = m.occlusionTexture = TextureRef{};
   }
   m.alpha = alpha;
   applyAlphaMode(c, gm, mp, m);
@@ -232,8 +264,9 @@ std::span<const unsigned char> encodedBytes(const Context& c, int index,
   return data;
 }
 
-// glTF image `index` decoded (an sRGB colour texture), or an InputError naming it.
-TextureImage decodeTexture(const Context& c, int index, const std::map<int, FileBytes>& encoded) {
+// glTF image `index` decoded (an sRGB colour texture, or linear data), or an InputError naming it.
+TextureImage decodeTexture(const Context& c, int index, const std::map<int, FileBytes>& encoded,
+                           bool srgb) {
   const tinygltf::Image& gi = c.model.images[size_t(index)];
   const std::string ip = idx("images", size_t(index));
   const std::span<const unsigned char> data = encodedBytes(c, index, encoded);
@@ -248,7 +281,7 @@ TextureImage decodeTexture(const Context& c, int index, const std::map<int, File
     c.fail(ip, "not a PNG, JPEG or WebP image (glTF's two image formats and EXT_texture_webp's)");
   std::string error;
   const std::string hint = imageFormatHint(gi.mimeType, gi.uri);
-  std::optional<TextureImage> image = decodeImage(data, hint, true, error);
+  std::optional<TextureImage> image = decodeImage(data, hint, srgb, error);
   if (!image)
     c.fail(ip,
            "cannot decode" +
@@ -280,26 +313,39 @@ void addMaterials(const Context& c, Scene& scene) {
 }
 
 void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded, Scene& scene) {
-  // All are sRGB colour textures (base colour and emissive); scenes without textures never load the
-  // decoder.
+  // Base colour and emissive textures hold sRGB colours; normal, occlusion and metallic-roughness
+  // ones linear data. An image used both ways is decoded once each way. Scenes without textures
+  // never load the decoder.
   std::vector<bool> used(scene.materials.size(), false);
   for (const TriangleMesh& m : scene.meshes) used[m.material] = true;
-  std::map<int, int32_t> decoded;  // glTF image → Scene::images
+  std::map<std::pair<int, bool>, int32_t> decoded;  // (glTF image, sRGB) → Scene::images
+  std::map<int, int> usesLeft;                        // glTF image → references not yet decoded
+  const auto refs = [](Material& m) {
+    return std::array<std::pair<TextureRef*, bool>, 5>{
+        {{&m.diffuseTexture, true},
+         {&m.emissionTexture, true},
+         {&m.normalTexture, false},
+         {&m.occlusionTexture, false},
+         {&m.metallicRoughnessTexture, false}}};
+  };
+  for (size_t mi = 0; mi < scene.materials.size(); ++mi)
+    for (auto [ref, srgb] : refs(scene.materials[mi]))
+      if (ref->valid() && used[mi]) ++usesLeft[ref->image];
   for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
-    Material& m = scene.materials[mi];
-    for (TextureRef* ref : {&m.diffuseTexture, &m.emissionTexture}) {
+    for (auto [ref, srgb] : refs(scene.materials[mi])) {
       if (!ref->valid()) continue;
       if (!used[mi]) {
         ref->image = -1;
         continue;
       }
-      auto it = decoded.find(ref->image);
+      const int source = ref->image;
+      auto it = decoded.find({source, srgb});
       if (it == decoded.end()) {
-        TextureImage image = decodeTexture(c, ref->image, encoded);
-        it = decoded.emplace(ref->image, int32_t(scene.images.size())).first;
+        TextureImage image = decodeTexture(c, source, encoded, srgb);
+        it = decoded.emplace(std::pair{source, srgb}, int32_t(scene.images.size())).first;
         scene.images.push_back(std::move(image));
-        encoded.erase(ref->image);
       }
+      if (--usesLeft[source] == 0) encoded.erase(source);
       ref->image = it->second;
     }
   }

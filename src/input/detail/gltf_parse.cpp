@@ -335,13 +335,6 @@ void checkExtensions(const Context& c) {
              "required extension " + model.extensionsRequired[i] + " is not supported");
   for (const std::string& e : model.extensionsUsed)
     if (!kSupported.count(e)) c.warn("extension " + e + " is not supported; ignored");
-  size_t ignored = 0;
-  for (const auto& gm : model.materials)
-    ignored += (gm.normalTexture.index >= 0) + (gm.occlusionTexture.index >= 0) +
-               (gm.pbrMetallicRoughness.metallicRoughnessTexture.index >= 0);
-  if (ignored > 0)
-    c.warn(std::to_string(ignored) + " normal, occlusion or metallic-roughness texture" +
-           (ignored == 1 ? "" : "s") + " ignored (base colour and emissive textures are used)");
 }
 
 }  // namespace rt::gltf
