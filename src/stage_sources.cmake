@@ -2,7 +2,7 @@
 # (src/CMakeLists.txt) and the fuzz build (tests/fuzz/CMakeLists.txt) compile the same lists.
 set(RT_SOURCES_scene texture.cpp texture_sampling.cpp terminal_text.cpp camera_frame.cpp
   rt_module.cpp)
-set(RT_SOURCES_geometry surface_interaction.cpp)
+set(RT_SOURCES_geometry surface_interaction.cpp tangent_space.cpp)
 set(RT_SOURCES_output image_output.cpp image_compare.cpp output_target.cpp
   detail/temporary_file.cpp)
 # In unity order: the JSON scene reader, the glTF reader, the rest.

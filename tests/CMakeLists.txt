@@ -26,6 +26,8 @@ rt_test(cylinder_box_intersect_test)
 rt_test(quadratic_forms_test)
 rt_test(closed_surface_exit_test)  # shadow rays leaving closed quadrics from inside (stability case S13)
 rt_test(triangle_tests_test)
+rt_test(tangent_space_test)  # MikkTSpace: planes, curved meshes, mikktspace.c, an exporter's TANGENT
+target_link_libraries(tangent_space_test PRIVATE TinyGLTF::TinyGLTF)  # reads the sample's TANGENT
 rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(translucent_shadow_test)
 rt_test(camera_test)
