@@ -6,6 +6,7 @@
 
 #include "ray.h"
 #include "scene.h"
+#include "tangent_frame.h"
 
 namespace rt {
 
@@ -34,7 +35,5 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
                         SurfaceInteraction& out);
 
-// A deterministic orthonormal tangent pair for a unit normal (Duff et al. 2017).
-void tangentFrame(const glm::vec3& n, glm::vec3& t1, glm::vec3& t2);
 
 }  // namespace rt

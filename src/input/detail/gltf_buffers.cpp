@@ -558,6 +558,16 @@ Geometry readGeometry(const Context& c, size_t meshIndex, size_t primIndex) {
     if (const auto tc = prim.attributes.find(key); tc != prim.attributes.end())
       g.texcoords[set] = readTexcoords(c, tc->second, path + ".attributes." + key, vertexCount);
   }
+  // TANGENT only where a normal texture will use it.
+  const auto tan = prim.attributes.find("TANGENT");
+  if (tan != prim.attributes.end() && prim.material >= 0 &&
+      size_t(prim.material) < c.model.materials.size() &&
+      c.model.materials[size_t(prim.material)].normalTexture.index >= 0) {
+    const std::string tanPath = path + ".attributes.TANGENT";
+    checkPerVertex(c, tan->second, tanPath, vertexCount);
+    g.tangents = &readAccessor<double>(c, tan->second, tanPath, {TINYGLTF_TYPE_VEC4},
+                                       {TINYGLTF_COMPONENT_TYPE_FLOAT});
+  }
   g.triangles = &primitiveTriangles(c, prim, path, pos->second, vertexCount);
   return g;
 }

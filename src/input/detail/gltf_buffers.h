@@ -41,6 +41,7 @@ struct Geometry {
   const std::vector<glm::dvec3>* normals = nullptr;  // none, or one per position
   const std::vector<Color>* colors = nullptr;        // none, or one per position
   const std::vector<glm::vec2>* texcoords[2] = {};   // each none, or one per position
+  const std::vector<double>* tangents = nullptr;     // TANGENT: none, or 4 per position
   const std::vector<glm::uvec3>* triangles = nullptr;
   bool badNormals = false;
 };

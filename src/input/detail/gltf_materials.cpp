@@ -119,8 +119,9 @@ std::pair<int, std::string> textureSource(const Context& c, const tinygltf::Text
 // A material's textureInfo as a TextureRef whose `image` is the glTF image index (remapped to
 // Scene::images once the images are decoded); an invalid ref when the info names no texture or
 // the texture no image we can read.
-TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
-                      const std::string& path) {
+// Info: tinygltf's TextureInfo, NormalTextureInfo or OcclusionTextureInfo.
+template <class Info>
+TextureRef textureRef(const Context& c, const Info& info, const std::string& path) {
   TextureRef ref;
   if (info.index < 0) return ref;
   const auto& m = c.model;

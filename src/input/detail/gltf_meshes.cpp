@@ -12,6 +12,8 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/vector_relational.hpp>
 
+#include "gltf_tangents.h"
+
 namespace rt::gltf {
 namespace {
 
@@ -150,7 +152,15 @@ size_t builtBytes(const Context& c, const tinygltf::Primitive& prim) {
   const size_t count = sequence.value_or(0);
   const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
   const size_t triangles = mode == TINYGLTF_MODE_TRIANGLES ? count / 3 : count >= 3 ? count - 2 : 0;
-  return *vertices * perVertex + triangles * sizeof(glm::uvec3);
+  size_t perTriangle = sizeof(glm::uvec3);
+  // A normal map's tangents: TANGENT per vertex, or generated per corner (the result, 48 bytes per
+  // triangle, and MikkTSpace's working arrays, under 80 more: tangent_space.h).
+  if (prim.material >= 0 && size_t(prim.material) < c.model.materials.size() &&
+      c.model.materials[size_t(prim.material)].normalTexture.index >= 0) {
+    perVertex += sizeof(glm::vec4);
+    perTriangle += 3 * sizeof(glm::vec4) + 80;
+  }
+  return *vertices * perVertex + triangles * perTriangle;
 }
 
 // What building the meshes carries from one primitive to the next.
@@ -175,6 +185,7 @@ uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, const Geometry& 
   TriangleMesh mesh = buildMesh(b.c, g, AffineTransform(), path, meshName, material);
   mesh.instanced = true;
   removeInvalidTriangles(mesh, b.c.warnings);
+  addTangents(b.c, g, AffineTransform(), b.scene.materials[material], path, mesh);
   uint32_t index = ~0u;
   if (!mesh.triangles.empty()) {
     index = uint32_t(b.scene.meshes.size());
@@ -236,9 +247,11 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
     return;
   }
   // Baked: this is the mesh's only placement (useCount 1).
-  TriangleMesh mesh = buildMesh(c, g, AffineTransform(use.worlds[0]), path, meshName, material);
+  const AffineTransform placed(use.worlds[0]);
+  TriangleMesh mesh = buildMesh(c, g, placed, path, meshName, material);
   mesh.objectId = b.nextObjectId++;
   removeInvalidTriangles(mesh, c.warnings);
+  addTangents(c, g, placed, b.scene.materials[material], path, mesh);
   if (mesh.triangles.empty()) return;
   b.scene.meshes.push_back(std::move(mesh));
 }

@@ -12,7 +12,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "surface_interaction.h"
+#include "tangent_frame.h"
 
 namespace rt {
 namespace {
