@@ -12,7 +12,7 @@ set(RT_SOURCES_input scene_loader.cpp detail/json_reader.cpp detail/json_documen
   detail/gltf_parse.cpp detail/gltf_buffer_plan.cpp detail/gltf_json_check.cpp
   detail/gltf_buffers.cpp detail/gltf_materials.cpp detail/gltf_nodes.cpp
   detail/gltf_meshes.cpp detail/gltf_lights_camera.cpp detail/model_framing.cpp
-  obj_loader.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
+  obj_loader.cpp detail/obj_scan.cpp detail/obj_materials.cpp model_files.cpp mesh_validation.cpp image_decoder.cpp
   detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp texel_budget.cpp)
 set(RT_SOURCES_accel embree_intersector.cpp naive_intersector.cpp make_intersector.cpp ray_batch.cpp
   coverage.cpp)

@@ -33,6 +33,7 @@ rt_test(ray_range_test DETAIL input)  # rays in Embree's range: cameras, framing
 rt_test(transform_test)
 rt_test(antialiasing_test)
 rt_test(scene_loader_test)
+rt_test(obj_attributes_test DETAIL input)  # OBJ vn, vt and .mtl materials; renders that use them
 rt_test(scene_mistakes_test)  # several mistakes in one file, file kinds, the unlit-scene warning
 rt_test(json_reader_test DETAIL input)  # the reader against nlohmann; 10^5-entry scenes
 rt_test(gltf_loader_test)

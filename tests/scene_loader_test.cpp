@@ -417,7 +417,7 @@ TEST_F(ObjLoaderTest, LoadsAllShapesIntoOneMesh) {
                                   "o tri\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n"
                                   "o quad\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf -4 -3 -2 -1\n"
                                   "o penta\nv 0 0 2\nv 1 0 2\nv 2 1 2\nv 1 2 2\nv 0 1 2\n"
-                                  "f 8/1 9/1 10/1 11/1 12/1\n");
+                                  "vt 0 0\nf 8/1 9/1 10/1 11/1 12/1\n");
   const TriangleMesh mesh = loadObj(file, warnings);
   EXPECT_EQ(mesh.name, file.string());
   EXPECT_EQ(mesh.positions.size(), 12u);
@@ -428,7 +428,12 @@ TEST_F(ObjLoaderTest, LoadsAllShapesIntoOneMesh) {
     EXPECT_LT(t.y, 12u);
     EXPECT_LT(t.z, 12u);
   }
-  EXPECT_TRUE(warnings.empty()) << warnings.front();
+  // only the pentagon's corners have a vt: none are kept (loadObj reads no .mtl)
+  EXPECT_TRUE(mesh.texcoords[0].empty());
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("texture coordinates (vt) on 5 of a mesh's 12 face corners"),
+            std::string::npos)
+      << warnings[0];
 }
 
 TEST_F(ObjLoaderTest, QuadIsSplitAlongShorterDiagonal) {

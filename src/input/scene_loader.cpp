@@ -238,8 +238,10 @@ TriangleMesh readTriangles(const JsonValue& object, const glm::dvec3& origin) {
   return mesh;
 }
 
-TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
-                          const FileAccess& access, std::vector<std::string>& warnings) {
+// An OBJ file's meshes. With `withMaterials` (the object names no material), its .mtl files are
+// read through the scene's files, relative to the OBJ's folder.
+ObjModel readMeshFile(const JsonValue& object, const fs::path& sceneDir, const FileAccess& access,
+                      bool withMaterials, std::vector<std::string>& warnings) {
   const JsonValue file = object.required("file");
   const std::string given = file.asString();
   if (given.empty()) file.fail("must name an OBJ file, got \"\"");
@@ -248,14 +250,16 @@ TriangleMesh readMeshFile(const JsonValue& object, const fs::path& sceneDir,
   ReadFailure failure = ReadFailure::None;
   if (std::string reason; !access.scene->readInto(sceneDir, given, bytes, failure, reason))
     refuseFile(file, path, failure, reason);
-  TriangleMesh mesh;
+  ObjModel model;
   try {
-    mesh = parseObj(bytes, path.string(), warnings);
+    const ObjMaterialSource source{*access.scene, path.parent_path()};
+    model = parseObjModel(bytes, path.string(), withMaterials ? &source : nullptr, warnings);
   } catch (const InputError& e) {
     file.fail(e.what());  // the OBJ's own message, prefixed with where the scene names it
   }
-  mesh.name = given;
-  return mesh;
+  for (TriangleMesh& mesh : model.meshes)
+    mesh.name = model.meshes.size() == 1 ? given : given + mesh.name.substr(path.string().size());
+  return model;
 }
 
 // A `mesh` object whose file is glTF: every mesh of the file's scene, placed under the object's
@@ -401,8 +405,41 @@ void addPlane(const JsonValue& entry, const ObjectPlacement& placed, const Mater
   scene.planes.push_back(p);
 }
 
-// Inline triangles or a mesh file, baked: vertices moved at load, winding flipped by a mirroring
-// transform. A glTF file keeps its own node tree under the object's transform.
+// A mesh baked into the world: its vertices (and normals) moved at load, winding flipped by a
+// mirroring transform; `fileSpace`: its vertices are a file's world space, not yet re-centred.
+void placeMesh(const JsonValue& entry, const ObjectPlacement& placed, bool fileSpace,
+               TriangleMesh mesh, Scene& scene, std::vector<std::string>& warnings) {
+  if (fileSpace && !placed.local && scene.origin != glm::dvec3(0.0))
+    for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
+  mesh.objectId = placed.objectId;
+  if (!placed.transform.identity()) {
+    for (glm::vec3& v : mesh.positions) v = glm::vec3(placed.transform.pointToWorld(glm::dvec3(v)));
+    if (placed.transform.determinant() < 0.0)
+      for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
+    for (glm::vec3& n : mesh.normals) {
+      const glm::dvec3 w = placed.transform.normalToWorld(glm::dvec3(n));
+      const double length = glm::length(w);
+      if (!(length > 0.0) || !std::isfinite(length)) {
+        mesh.normals.clear();
+        warnings.push_back(entry.location() + ": mesh \"" + mesh.name +
+                           "\": the transform makes a normal zero or non-finite; geometric "
+                           "normals used");
+        break;
+      }
+      n = glm::vec3(w / length);
+    }
+  }
+  removeInvalidTriangles(mesh, warnings);
+  if (mesh.triangles.empty()) {
+    // Nothing to render; skipping it spares the backend an empty geometry.
+    warnings.push_back(entry.location() + ": mesh \"" + mesh.name + "\" has no triangles; skipped");
+    return;
+  }
+  scene.meshes.push_back(std::move(mesh));
+}
+
+// Inline triangles or an OBJ file, baked (placeMesh). An OBJ's .mtl materials apply when the
+// object names none. A glTF file keeps its own node tree under the object's transform.
 void addMesh(const JsonValue& entry, bool inlineTriangles, const ObjectPlacement& placed,
              const MaterialTable& table, const fs::path& sceneDir, const FileAccess& access,
              PlacementCount& gltfPlacements, Scene& scene, std::vector<std::string>& warnings) {
@@ -416,25 +453,20 @@ void addMesh(const JsonValue& entry, bool inlineTriangles, const ObjectPlacement
     return;
   }
   const uint32_t material = materialIndex(entry, table, scene);
-  TriangleMesh mesh = inlineTriangles ? readTriangles(entry, placed.at)
-                                      : readMeshFile(entry, sceneDir, access, warnings);
-  // a file's vertices are world space here
-  if (!inlineTriangles && !placed.local && scene.origin != glm::dvec3(0.0))
-    for (glm::vec3& v : mesh.positions) v = glm::vec3(glm::dvec3(v) - scene.origin);
-  mesh.material = material;
-  mesh.objectId = placed.objectId;
-  if (!placed.transform.identity()) {
-    for (glm::vec3& v : mesh.positions) v = glm::vec3(placed.transform.pointToWorld(glm::dvec3(v)));
-    if (placed.transform.determinant() < 0.0)
-      for (glm::uvec3& t : mesh.triangles) std::swap(t.y, t.z);
-  }
-  removeInvalidTriangles(mesh, warnings);
-  if (mesh.triangles.empty()) {
-    // Nothing to render; skipping it spares the backend an empty geometry.
-    warnings.push_back(entry.location() + ": mesh \"" + mesh.name + "\" has no triangles; skipped");
+  if (inlineTriangles) {
+    TriangleMesh mesh = readTriangles(entry, placed.at);
+    mesh.material = material;
+    placeMesh(entry, placed, false, std::move(mesh), scene, warnings);
     return;
   }
-  scene.meshes.push_back(std::move(mesh));
+  const bool named = entry.find("material").has_value();
+  ObjModel model = readMeshFile(entry, sceneDir, access, !named, warnings);
+  const std::string given = entry.required("file").asString();
+  std::vector<TriangleMesh> meshes = adoptObjModel(model, given, material, scene);
+  if (meshes.empty())
+    warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
+  for (TriangleMesh& mesh : meshes)
+    placeMesh(entry, placed, true, std::move(mesh), scene, warnings);
 }
 
 void readObject(const JsonValue& entry, uint32_t objectId, const MaterialTable& table,
@@ -522,7 +554,7 @@ Scene loadScene(const fs::path& file, std::vector<std::string>& warnings,
   Scene scene;
   switch (sceneFileKind(file)) {
     case SceneFileKind::Gltf: scene = loadGltf(file, warnings, {.files = access}); break;
-    case SceneFileKind::Obj: scene = loadObjScene(file, warnings); break;
+    case SceneFileKind::Obj: scene = loadObjScene(file, warnings, access); break;
     case SceneFileKind::Json: scene = loadJsonScene(file, warnings, access); break;
   }
   scene.inputFiles = log.files();
