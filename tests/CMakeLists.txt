@@ -82,6 +82,8 @@ rt_test(image_decoder_test)
 target_link_libraries(image_decoder_test PRIVATE PNG::PNG)  # encodes its input images
 target_compile_definitions(image_decoder_test PRIVATE RT_OIIO_MODULE="$<TARGET_FILE:rt_oiio>")
 add_dependencies(image_decoder_test rt)  # reads rt's dynamic section
+rt_test(normal_mapping_test)  # normal maps, metallic-roughness and occlusion textures
+rt_test(texture_filtering_test)  # mip pyramids, footprints, differentials, box-filtered checker
 rt_test(srgb_table_test DETAIL input)  # the 8-bit sRGB table against the formula
 rt_test(image_decoder_paths_test)
 target_link_libraries(image_decoder_paths_test PRIVATE PNG::PNG JPEG::JPEG)  # encodes its input images

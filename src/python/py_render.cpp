@@ -94,6 +94,8 @@ void readSceneKeywords(nb::dict& kwargs, RenderKeywords& k) {
       s.minWeight = float(finiteIn(value, n, 0.0, 3e38));
     else if (name == "ray_budget")
       s.rayBudget = intIn(value, n, 1, kMaxRayBudget);
+    else if (name == "texture_filter")
+      s.textureFilter = enumOf(value, n, kTextureFilteringNames);
     else if (name == "exposure")
       s.exposure = float(finiteIn(value, n, -64.0, 64.0));
     else if (name == "ray_offset")
