@@ -28,6 +28,7 @@ rt_test(closed_surface_exit_test)  # shadow rays leaving closed quadrics from in
 rt_test(triangle_tests_test)
 rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(translucent_shadow_test)
+rt_test(absorption_test DETAIL accel)  # Beer–Lambert inside translucent objects: closed forms
 rt_test(camera_test)
 rt_test(ray_range_test DETAIL input)  # rays in Embree's range: cameras, framings, spawned rays
 rt_test(transform_test)

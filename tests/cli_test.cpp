@@ -406,6 +406,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "/lights/0/direction"},
         BadScene{"Fov", R"({"camera": {"fov_y": 180}})", "/camera/fov_y"},
         BadScene{"Ior", R"({"materials": {"g": {"ior": 0}}})", "/materials/g/ior"},
+        BadScene{"AttenuationDistance", R"({"materials": {"g": {"attenuation_distance": 0}}})",
+                 "/materials/g/attenuation_distance"},
         BadScene{"NegativeColour", R"({"materials": {"g": {"diffuse": [0.5, -0.1, 0]}}})",
                  "/materials/g/diffuse"},
         BadScene{"WidthZero", R"({"image": {"width": 0}})", "/image/width"},

@@ -98,10 +98,11 @@ TEST(TranslucentShadows, AnOpaqueShapeAmongTranslucentOnesBlocks) {
 
 // A rendered floor under the translucent shapes: Embree's shadow filter against the naive
 // backend's loop over every shape. In float the naive backend runs the very routines Embree's
-// user geometry runs, so the images are identical, bit for bit.
-TEST(TranslucentShadows, RenderedShadowsMatchTheNaiveBackend) {
+// user geometry runs, so the images are identical, bit for bit; with absorbing glass too (the
+// shadow rays' Beer–Lambert factor; its closed forms are in absorption_test.cpp).
+void expectRenderedShadowsMatch(const Material& glass) {
   SceneBuilder b(48, 16);
-  b.material("glass", translucent(kGlass));
+  b.material("glass", glass);
   b.sphere({0, 1, 0}, 1.0f, "glass");
   b.cylinder({3, 0, 0}, {3, 2, 0}, 1.0f, true, "glass");
   b.box({5, 0, -1}, {7, 2, 1}, "glass");
@@ -122,6 +123,17 @@ TEST(TranslucentShadows, RenderedShadowsMatchTheNaiveBackend) {
   }
   EXPECT_EQ(differing, 0);
   EXPECT_GT(shadowed, 0);
+}
+
+TEST(TranslucentShadows, RenderedShadowsMatchTheNaiveBackend) {
+  expectRenderedShadowsMatch(translucent(kGlass));
+}
+
+TEST(TranslucentShadows, RenderedAbsorbingShadowsMatchTheNaiveBackend) {
+  Material glass = translucent(kGlass);
+  glass.attenuationColor = Color(0.25f, 0.5f, 0.9f);
+  glass.attenuationDistance = 1.5f;
+  expectRenderedShadowsMatch(glass);
 }
 
 }  // namespace

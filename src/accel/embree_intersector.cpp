@@ -13,6 +13,7 @@
 
 #include "analytic_shapes.h"
 #include "backend_rules.h"
+#include "embree_rays.h"
 
 namespace rt {
 
@@ -47,10 +48,12 @@ uint32_t triangleObjectId(const GeometryData& data, const RTCIntersectContext* c
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
 // `crossings` holds one accumulator per ray of the query, indexed by the ray's id (0 for a
 // single ray, the lane in a packet): Embree may regroup a packet's lanes before a callback,
-// the id travels with the ray.
+// the id travels with the ray. `rays`: the world-space rays by the same id (inside an instance
+// a callback sees the ray in object space).
 struct ShadowContext {
   RTCIntersectContext base;
   ShadowAccumulator* crossings;
+  const Ray* rays;
 };
 
 // Embree's error callback keeps the first message, thrown by our code after the call returns.
@@ -105,7 +108,7 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
 }
 
 // Offers each root to the occlusion filter as its own candidate (filters are not called
-// automatically for user geometry); the root index travels in the hit's u.
+// automatically for user geometry); the root index travels in the hit's u, its part in v.
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
@@ -117,6 +120,7 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
       single.tfar = hits.t[k];
       RTCHit candidate{};
       candidate.u = float(k);
+      candidate.v = float(hits.part[k]);
       candidate.primID = args->primID;
       candidate.geomID = args->geomID;
       candidate.instID[0] = args->context->instID[0];
@@ -149,16 +153,17 @@ void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
       instanced ? (*data->topLevel)[args->context->instID[0]].instance : kNoInstance;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
+                   id = RTCRayN_id(args->ray, args->N, i);
     const Offer offer = offerTriangle(
         scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
         triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
-        RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+        RTCRayN_tfar(args->ray, args->N, i), context->rays[id], context->crossings[id]);
     if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
 
-// The same for an analytic shape's root, whose index analyticOccluded passes in the hit's u.
+// The same for an analytic shape's root, whose index and part analyticOccluded passes in u and v.
 template <class Shape>
 void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
@@ -166,10 +171,12 @@ void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
   const Scene& scene = *data->scene;
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i);
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
+                   id = RTCRayN_id(args->ray, args->N, i);
     const Offer offer = offerAnalytic(
         scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
-        RTCRayN_tfar(args->ray, args->N, i), context->crossings[RTCRayN_id(args->ray, args->N, i)]);
+        uint8_t(RTCHitN_v(args->hit, args->N, i)), RTCRayN_tfar(args->ray, args->N, i),
+        context->rays[id], context->crossings[id]);
     if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
@@ -208,49 +215,6 @@ RTCBuildQuality toEmbree(BuildQuality q) {
     case BuildQuality::High: return RTC_BUILD_QUALITY_HIGH;
   }
   return RTC_BUILD_QUALITY_MEDIUM;  // not reached: the switch names every quality
-}
-
-// tnear for Embree: its robust triangle test keeps t >= tnear (the fast one t > tnear), so a ray
-// spawned exactly on an axis-aligned triangle (zero offset: the point is exact) would hit it at
-// t = 0. The smallest normal float rejects that and survives denormals-are-zero.
-float embreeTNear(bool robust) { return robust ? std::numeric_limits<float>::min() : 0.0f; }
-
-void initRay(RTCRay& r, const Ray& ray, float tNear) {
-  r.org_x = ray.origin.x;
-  r.org_y = ray.origin.y;
-  r.org_z = ray.origin.z;
-  r.tnear = tNear;
-  r.dir_x = ray.direction.x;
-  r.dir_y = ray.direction.y;
-  r.dir_z = ray.direction.z;
-  r.time = 0.0f;
-  r.tfar = ray.tMax;
-  r.mask = ~0u;
-  r.id = 0;
-  r.flags = 0;
-}
-
-constexpr size_t kPacket = 16;
-
-// Lane i of a 16-wide packet from `ray`, with the lane as its id.
-void setLane(RTCRay16& r, size_t i, const Ray& ray, float tNear) {
-  r.org_x[i] = ray.origin.x;
-  r.org_y[i] = ray.origin.y;
-  r.org_z[i] = ray.origin.z;
-  r.tnear[i] = tNear;
-  r.dir_x[i] = ray.direction.x;
-  r.dir_y[i] = ray.direction.y;
-  r.dir_z[i] = ray.direction.z;
-  r.time[i] = 0.0f;
-  r.tfar[i] = ray.tMax;
-  r.mask[i] = ~0u;
-  r.id[i] = unsigned(i);
-  r.flags[i] = 0;
-}
-
-// An unused lane: valid = 0 keeps Embree off it; its fields are still finite.
-void clearLane(RTCRay16& r, size_t i) {
-  setLane(r, i, Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f}, 0.0f);
 }
 
 }  // namespace
@@ -520,6 +484,7 @@ struct EmbreeIntersector::Impl {
       ShadowContext context;
       rtcInitIntersectContext(&context.base);
       context.crossings = crossings.data();
+      context.rays = rays;
       rtcOccluded16(valid, rtcScene, &context.base, &r);
     }
     for (size_t i = 0; i < n; ++i)
@@ -590,6 +555,7 @@ Color EmbreeIntersector::transmittance(const Ray& ray) const {
   ShadowContext context;
   rtcInitIntersectContext(&context.base);
   context.crossings = &crossings;
+  context.rays = &ray;
   RTCRay r;
   initRay(r, ray, impl_->tNear);
   rtcOccluded1(impl_->rtcScene, &context.base, &r);

@@ -39,7 +39,7 @@ void closestAnalytic(const Scene& scene, const V3<T>& o, const V3<T>& d,
 // Any-hit over one kind of analytic shape: false as soon as an opaque one blocks; translucent
 // crossings go to the accumulator, each root its own candidate.
 template <class T, class Shape>
-bool shadowAnalytic(const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax,
+bool shadowAnalytic(const Scene& scene, const Ray& ray, const V3<T>& o, const V3<T>& d, T tMax,
                     const QuadraticForms& forms, ShadowAccumulator& crossings, uint64_t& tests) {
   const std::vector<Shape>& shapes = shapesOf<Shape>(scene);
   for (size_t i = 0; i < shapes.size(); ++i) {
@@ -47,8 +47,8 @@ bool shadowAnalytic(const Scene& scene, const V3<T>& o, const V3<T>& d, T tMax,
     const BasicAnalyticHits<T> hits =
         intersectAnalyticAs<T>(shapes[i], scene, o, d, T(0), tMax, forms);
     for (int k = 0; k < hits.count; ++k)
-      if (offerAnalytic(scene, shapes[i], uint32_t(i), uint32_t(k), float(hits.t[k]), crossings) ==
-          Offer::Blocks)
+      if (offerAnalytic(scene, shapes[i], uint32_t(i), uint32_t(k), hits.part[k], float(hits.t[k]),
+                        ray, crossings) == Offer::Blocks)
         return false;
   }
   return true;
@@ -82,8 +82,9 @@ void closestTriangles(const Scene& scene, const TriangleMesh& mesh, uint32_t mes
 // triangle blocks. Cut-out candidates the coverage rejects are not there for shadow rays either.
 template <class T, class Positions>
 bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positions& positions,
-                     uint32_t objectId, uint32_t placement, TriangleTest test, const V3<T>& o,
-                     const V3<T>& d, T tMax, ShadowAccumulator& crossings, uint64_t& tests) {
+                     uint32_t objectId, uint32_t placement, TriangleTest test, const Ray& ray,
+                     const V3<T>& o, const V3<T>& d, T tMax, ShadowAccumulator& crossings,
+                     uint64_t& tests) {
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
     ++tests;
     const glm::uvec3 tri = mesh.triangles[i];
@@ -91,7 +92,7 @@ bool shadowTriangles(const Scene& scene, const TriangleMesh& mesh, const Positio
         intersectTriangle<T>(test, o, d, V3<T>(positions[tri.x]), V3<T>(positions[tri.y]),
                              V3<T>(positions[tri.z]), T(0), tMax);
     if (h.hit && offerTriangle(scene, mesh, uint32_t(i), float(h.u), float(h.v), objectId,
-                               placement, float(h.t), crossings) == Offer::Blocks)
+                               placement, float(h.t), ray, crossings) == Offer::Blocks)
       return false;
   }
   return true;
@@ -159,22 +160,22 @@ Color NaiveIntersector::shadow(const Ray& ray) const {
   if (planesBlock(scene_, ray, crossings, &tests)) return blocked();
   bool open = true;
   forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
-    open = open && shadowAnalytic<T, Shape>(scene_, o, d, tMax, forms_, crossings, tests);
+    open = open && shadowAnalytic<T, Shape>(scene_, ray, o, d, tMax, forms_, crossings, tests);
   });
   if (!open) return blocked();
   for (size_t m = 0; m < scene_.meshes.size(); ++m) {
     const TriangleMesh& mesh = scene_.meshes[m];
     if (mesh.instanced) continue;
     if (!shadowTriangles<T>(scene_, mesh, mesh.positions, mesh.objectId,
-                            trianglePlacement(uint32_t(m), kNoInstance), options_.triangleTest, o,
-                            d, tMax, crossings, tests))
+                            trianglePlacement(uint32_t(m), kNoInstance), options_.triangleTest, ray,
+                            o, d, tMax, crossings, tests))
       return blocked();
   }
   for (const PlacedInstance& p : placed_) {
     const MeshInstance& instance = scene_.instances[p.instance];
     if (!shadowTriangles<T>(scene_, scene_.meshes[instance.mesh], p.positions, instance.objectId,
                             trianglePlacement(instance.mesh, uint32_t(p.instance)),
-                            options_.triangleTest, o, d, tMax, crossings, tests))
+                            options_.triangleTest, ray, o, d, tMax, crossings, tests))
       return blocked();
   }
   countTests(tests);

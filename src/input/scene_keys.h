@@ -15,9 +15,9 @@ inline constexpr std::string_view kImage[] = {"width", "height",       "aa",
 inline constexpr std::string_view kCamera[] = {"from", "to", "up", "fov_y", "projection", "height"};
 inline constexpr std::string_view kRender[] = {"max_depth", "min_weight", "ray_budget",
                                                "ambient",   "background", "specular_model"};
-inline constexpr std::string_view kMaterial[] = {"diffuse",  "ambient", "specular", "shininess",
-                                                 "emission", "reflect", "transmit", "ior",
-                                                 "fresnel",  "checker"};
+inline constexpr std::string_view kMaterial[] = {
+    "diffuse",  "ambient", "specular", "shininess", "emission",          "reflect",
+    "transmit", "ior",     "fresnel",  "checker",   "attenuation_color", "attenuation_distance"};
 inline constexpr std::string_view kChecker[] = {"color", "size"};
 inline constexpr std::string_view kPointLight[] = {"type", "position", "color", "intensity",
                                                    "attenuation"};

@@ -9,6 +9,7 @@
 
 #include "attenuation.h"
 #include "fresnel.h"
+#include "interior_absorption.h"
 #include "phong.h"
 #include "ray_budget.h"
 #include "refraction.h"
@@ -209,9 +210,12 @@ void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<con
   const uint64_t share = cameraRayShare(scene_);
   for (size_t i = 0; i < n; ++i) {
     ++counters.camera;
-    out[i] = hits[i].found() ? shadeAt(scratch.points[i], scratch.samples.data() + i * lights, 0,
-                                       Color(1.0f), share, counters)
-                             : scene_.render.background;
+    const ShadingPoint& p = scratch.points[i];
+    out[i] = hits[i].found()
+                 ? shadeAt(p, scratch.samples.data() + i * lights, 0, Color(1.0f), share, counters)
+                 : scene_.render.background;
+    if (hits[i].found() && p.m->absorbs())  // a camera inside an absorbing object
+      out[i] *= interiorAbsorption(*p.m, p.si.ng, p.d, rays[i], hits[i].t);
   }
 }
 
@@ -240,7 +244,8 @@ Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, c
   ShadingPoint p;
   shadingPoint(ray, direction, hit, p);
   traceLightSamples(p, samples);
-  return shadeAt(p, samples, depth, pathWeight, share, counters);
+  const Color radiance = shadeAt(p, samples, depth, pathWeight, share, counters);
+  return p.m->absorbs() ? radiance * interiorAbsorption(*p.m, p.si.ng, p.d, ray, hit.t) : radiance;
 }
 
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,

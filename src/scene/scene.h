@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <variant>
@@ -50,12 +51,22 @@ struct Material {
   float alpha = 1.0f;  // the coverage factor; per hit × the base texture's alpha
   float alphaCutoff = 0.5f;
   bool unlit = false;  // glTF's KHR_materials_unlit: k_e (its texture too) is tinted by COLOR_0
+  // Beer–Lambert absorption inside a translucent object (glTF's KHR_materials_volume, POV-Ray's
+  // fade_color and fade_distance): over a distance d inside, light keeps
+  // attenuationColor^(d / attenuationDistance) per channel (scene/absorption.h).
+  Color attenuationColor{1.0f};                                        // each channel in [0, 1]
+  float attenuationDistance = std::numeric_limits<float>::infinity();  // > 0; ∞: no absorption
 
   bool translucent() const {
     return transmit.x > 0.0f || transmit.y > 0.0f || transmit.z > 0.0f ||
            alphaMode == AlphaMode::Blend;
   }
   bool cutout() const { return alphaMode == AlphaMode::Mask; }
+  // Only a translucent object has an inside that rays cross; the distance test comes first, so
+  // that a material without absorption costs one well-predicted branch.
+  bool absorbs() const {
+    return attenuationDistance < std::numeric_limits<float>::infinity() && translucent();
+  }
   bool textured() const { return diffuseTexture.valid() || emissionTexture.valid(); }
 };
 

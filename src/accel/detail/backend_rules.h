@@ -4,9 +4,15 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+
+#include "absorption.h"
+#include "analytic_shapes.h"
 #include "coverage.h"
 #include "plane_intersect.h"
 #include "ray.h"
@@ -44,12 +50,28 @@ enum class Offer {
   Crossed,  // translucent: its k_t joins the accumulator, and the ray goes on
 };
 
+// What crossing a surface of material m, whose geometric normal is ng (as the surface interaction
+// finds it: any length), adds to the ray's absorption (scene/absorption.h): the side from ng·d as
+// the integrator decides it, the rate from the world-space ray's direction.
+inline Absorption absorptionAt(const Material& m, const glm::dvec3& ng, const Ray& ray) {
+  if (!m.absorbs()) return {};
+  const glm::dvec3 d(ray.direction);
+  const double cosine = glm::dot(ng, d);
+  if (cosine == 0.0) return {};  // grazing: no stretch inside begins or ends here
+  // finite in float, so that an entry's and its exit's terms (±rate·t) never make ∞ − ∞
+  constexpr double kLargest = std::numeric_limits<float>::max();
+  const glm::dvec3 rate = glm::min(absorptionCoefficient(m) * glm::length(d), glm::dvec3(kLargest));
+  return {Color(rate), int8_t(cosine < 0.0 ? 1 : -1)};
+}
+
 // A candidate on plane `index`, `t` along the ray.
-inline Offer offerPlane(const Scene& scene, uint32_t index, float t, ShadowAccumulator& crossings) {
+inline Offer offerPlane(const Scene& scene, uint32_t index, float t, const Ray& ray,
+                        ShadowAccumulator& crossings) {
   const Plane& plane = scene.planes[index];
   const Material& m = scene.materials[plane.material];
   if (!m.translucent()) return Offer::Blocks;
-  crossings.add(plane.objectId, 0, 0, t, m.transmit);
+  crossings.add(plane.objectId, 0, 0, t, m.transmit,
+                absorptionAt(m, glm::dvec3(plane.normal), ray));
   return Offer::Crossed;
 }
 
@@ -60,30 +82,52 @@ inline bool planesBlock(const Scene& scene, const Ray& ray, ShadowAccumulator& c
   for (size_t i = 0; i < scene.planes.size(); ++i) {
     if (tests) ++*tests;
     const double t = intersectPlane(scene.planes[i], ray.origin, ray.direction, ray.tMax);
-    if (t > 0.0 && offerPlane(scene, uint32_t(i), float(t), crossings) == Offer::Blocks)
+    if (t > 0.0 && offerPlane(scene, uint32_t(i), float(t), ray, crossings) == Offer::Blocks)
       return true;
   }
   return false;
 }
 
-// Root `root` of analytic shape `prim` (its index in the scene's list of that kind).
+// Root `root` of analytic shape `prim` (its index in the scene's list of that kind), on `part`
+// (the cylinder's side or cap, the box's face), of the world-space shadow ray `ray`.
 template <class Shape>
-Offer offerAnalytic(const Scene& scene, const Shape& shape, uint32_t prim, uint32_t root, float t,
-                    ShadowAccumulator& crossings) {
+Offer offerAnalytic(const Scene& scene, const Shape& shape, uint32_t prim, uint32_t root,
+                    uint8_t part, float t, const Ray& ray, ShadowAccumulator& crossings) {
   const Material& m = scene.materials[shape.material];
   if (!m.translucent()) return Offer::Blocks;
-  crossings.add(shape.objectId, prim, root, t, m.transmit);
+  Absorption absorption;
+  if (m.absorbs()) {
+    const AnalyticSurface surface =
+        analyticSurface(shape, scene, ray.origin, ray.direction, t, part);
+    absorption = absorptionAt(m, surface.nExact, ray);
+  }
+  crossings.add(shape.objectId, prim, root, t, m.transmit, absorption);
   return Offer::Crossed;
 }
 
+// The geometric normal of triangle `prim` of `mesh` as the surface interaction finds it: by the
+// winding, carried to the world by the instance's normal transform for a placement.
+inline glm::dvec3 triangleNormal(const Scene& scene, const TriangleMesh& mesh, uint32_t prim,
+                                 uint32_t placement) {
+  const glm::uvec3 tri = mesh.triangles[prim];
+  const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+  const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
+  const uint32_t instance = placementInstance(placement);
+  return instance == kNoInstance ? n : scene.instances[instance].transform.normalToWorld(n);
+}
+
 // Triangle `prim` of `mesh` at barycentrics (u, v), counted under `objectId` (the mesh's, or its
-// placement's) and `placement` (trianglePlacement).
+// placement's) and `placement` (trianglePlacement), of the world-space shadow ray `ray`.
 inline Offer offerTriangle(const Scene& scene, const TriangleMesh& mesh, uint32_t prim, float u,
-                           float v, uint32_t objectId, uint32_t placement, float t,
+                           float v, uint32_t objectId, uint32_t placement, float t, const Ray& ray,
                            ShadowAccumulator& crossings) {
   if (!acceptsHit(scene, mesh, prim, u, v)) return Offer::Ignored;
-  if (!scene.materials[mesh.material].translucent()) return Offer::Blocks;
-  crossings.add(objectId, prim, placement, t, transmitAt(scene, mesh, prim, u, v));
+  const Material& m = scene.materials[mesh.material];
+  if (!m.translucent()) return Offer::Blocks;
+  const Absorption absorption =
+      m.absorbs() ? absorptionAt(m, triangleNormal(scene, mesh, prim, placement), ray)
+                  : Absorption{};
+  crossings.add(objectId, prim, placement, t, transmitAt(scene, mesh, prim, u, v), absorption);
   return Offer::Crossed;
 }
 

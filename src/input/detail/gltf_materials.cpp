@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -133,6 +134,29 @@ TextureRef textureRef(const Context& c, const tinygltf::TextureInfo& info,
   return ref;
 }
 
+// KHR_materials_volume (at `ep`): Beer–Lambert absorption inside, attenuationColor (each channel
+// in [0, 1], default 1) over attenuationDistance (> 0, default +∞: none). thicknessFactor and
+// thicknessTexture are not read: they give rasterisers the distance a ray tracer measures in
+// the geometry (the thin-walled approximation).
+void applyVolume(const Context& c, const tinygltf::Value& ext, const std::string& ep, Material& m) {
+  if (ext.IsObject() && ext.Has("attenuationColor")) {
+    const tinygltf::Value& v = ext.Get("attenuationColor");
+    const std::string path = ep + ".attenuationColor";
+    if (!v.IsArray() || v.ArrayLen() != 3) c.fail(path, "must be an array of 3 numbers");
+    for (int i = 0; i < 3; ++i) {
+      if (!v.Get(i).IsNumber()) c.fail(path, "must be an array of 3 numbers");
+      const double x = v.Get(i).GetNumberAsDouble();
+      if (!(x >= 0.0 && x <= 1.0))
+        c.fail(path + "[" + std::to_string(i) + "]", "must be in [0, 1]");
+      m.attenuationColor[i] = float(x);
+    }
+  }
+  const double distance =
+      numberOr(ext, "attenuationDistance", std::numeric_limits<double>::infinity(), c, ep);
+  if (!(distance > 0.0)) c.fail(ep + ".attenuationDistance", "must be > 0 (absent: no absorption)");
+  m.attenuationDistance = float(distance);
+}
+
 // alphaMode (at material path mp) and its cutoff.
 void applyAlphaMode(const Context& c, const tinygltf::Material& gm, const std::string& mp,
                     Material& m) {
@@ -200,6 +224,8 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
     m.unlit = true;
     m.diffuse = m.specular = m.reflect = m.transmit = Color(0.0f);
   }
+  if (const auto* v = ext("KHR_materials_volume"))
+    applyVolume(c, *v, mp + ".extensions.KHR_materials_volume", m);
   m.alpha = alpha;
   applyAlphaMode(c, gm, mp, m);
   return m;

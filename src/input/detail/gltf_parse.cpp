@@ -25,11 +25,11 @@ namespace fs = std::filesystem;
 
 // Extensions whose meaning we implement, or which only touch what this slice ignores.
 const std::set<std::string> kSupported = {
-    "KHR_lights_punctual",   "KHR_materials_emissive_strength",
-    "KHR_materials_ior",     "KHR_materials_transmission",
-    "KHR_materials_unlit",   "KHR_mesh_quantization",
-    "KHR_texture_transform", "EXT_mesh_gpu_instancing",
-    "EXT_texture_webp",
+    "KHR_lights_punctual",     "KHR_materials_emissive_strength",
+    "KHR_materials_ior",       "KHR_materials_transmission",
+    "KHR_materials_unlit",     "KHR_materials_volume",
+    "KHR_mesh_quantization",   "KHR_texture_transform",
+    "EXT_mesh_gpu_instancing", "EXT_texture_webp",
 };
 
 // A URI with a scheme (RFC 3986: a letter, then letters, digits, '+', '-' or '.', then ':'):

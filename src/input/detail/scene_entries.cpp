@@ -22,6 +22,9 @@ Material readMaterial(const JsonValue& entry) {
   m.transmit = color(entry, "transmit", m.transmit);
   m.ior = positive(entry, "ior", m.ior);
   if (const auto fresnel = entry.find("fresnel")) m.fresnel = named(*fresnel, kFresnelModelNames);
+  // Beer–Lambert absorption inside (glTF's KHR_materials_volume): absent, none.
+  m.attenuationColor = fractionColor(entry, "attenuation_color", m.attenuationColor);
+  m.attenuationDistance = positive(entry, "attenuation_distance", m.attenuationDistance);
   if (const auto checkerMember = entry.find("checker")) {
     checkerMember->allowKeys(scene_keys::kChecker);
     Checker checker;

@@ -71,6 +71,18 @@ Color color(const JsonValue& object, std::string_view key, Color fallback) {
   return member ? nonNegativeVec3(*member, "colour") : fallback;
 }
 
+Color fractionColor(const JsonValue& object, std::string_view key, Color fallback) {
+  const auto member = object.find(key);
+  if (!member) return fallback;
+  const Color c = nonNegativeVec3(*member, "colour");
+  for (int i = 0; i < 3; ++i)
+    if (c[i] > 1.0f) {
+      const JsonValue component = member->element(static_cast<size_t>(i));
+      component.fail("colour components must be <= 1, got " + component.describe());
+    }
+  return c;
+}
+
 glm::vec3 unitVector(const JsonValue& value) {
   const glm::dvec3 v(value.asVec3());
   const double length = glm::length(v);

@@ -31,6 +31,8 @@ glm::vec3 position(const JsonValue& object, std::string_view key, glm::vec3 fall
 // Each component >= 0; the error names the offending component and calls the value `what`.
 glm::vec3 nonNegativeVec3(const JsonValue& value, const char* what);
 Color color(const JsonValue& object, std::string_view key, Color fallback);
+// A colour whose components are fractions, each in [0, 1] (what absorption leaves of light).
+Color fractionColor(const JsonValue& object, std::string_view key, Color fallback);
 
 // Normalised in double so that tiny but non-zero vectors survive; the zero vector is an error.
 glm::vec3 unitVector(const JsonValue& value);
