@@ -30,6 +30,7 @@ rt_test(tangent_space_test)  # MikkTSpace: planes, curved meshes, mikktspace.c, 
 target_link_libraries(tangent_space_test PRIVATE TinyGLTF::TinyGLTF)  # reads the sample's TANGENT
 rt_test(shadow_accumulator_test DETAIL accel)
 rt_test(translucent_shadow_test)
+rt_test(absorption_test DETAIL accel)  # Beer–Lambert inside translucent objects: closed forms
 rt_test(camera_test)
 rt_test(ray_range_test DETAIL input)  # rays in Embree's range: cameras, framings, spawned rays
 rt_test(transform_test)
