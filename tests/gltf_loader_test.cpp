@@ -713,11 +713,8 @@ TEST(GltfLoader, MaterialRule) {
       {{"attributes", {{"POSITION", b.positions({0, 0, 0, 1, 0, 0, 0, 1, 0})}}}, {"material", 0}});
   std::vector<std::string> warnings;
   const Scene s = load(b, "materials", &warnings);
-  size_t textureWarnings = 0;
-  for (const auto& w : warnings)
-    textureWarnings +=
-        w.find("1 normal, occlusion or metallic-roughness texture ignored") != std::string::npos;
-  EXPECT_EQ(textureWarnings, 1u);
+  for (const auto& w : warnings)  // every glTF texture kind is used: none is reported as ignored
+    EXPECT_EQ(w.find("texture ignored"), std::string::npos) << w;
   ASSERT_EQ(s.materials.size(), 6u);
   EXPECT_EQ(s.meshes[0].material, 1u);
   const Material& dflt = s.materials[0];  // glTF default: metallic 1, so a white mirror
@@ -737,10 +734,12 @@ TEST(GltfLoader, MaterialRule) {
   EXPECT_EQ(glass.diffuse, Color(0.25f));
   EXPECT_FLOAT_EQ(glass.ior, 1.33f);
   EXPECT_EQ(glass.emission, Color(4.0f, 2.0f, 0.0f));
-  const Material& textured = s.materials[4];  // a texture without a source: factors alone; m = 0
+  // Textures without a source: the factors alone, metallicFactor's default 1 included (a mirror).
+  const Material& textured = s.materials[4];
   EXPECT_FALSE(textured.emissionTexture.valid());
-  EXPECT_EQ(textured.diffuse, Color(1.0f));
-  EXPECT_EQ(textured.reflect, Color(0.0f));
+  EXPECT_FALSE(textured.metallicRoughnessTexture.valid());
+  EXPECT_EQ(textured.diffuse, Color(0.0f));
+  EXPECT_EQ(textured.reflect, Color(1.0f));
   EXPECT_EQ(textured.emission, Color(1.0f));
   const Material& blend = s.materials[5];  // coverage applies per hit: k_t = 1 − α, the rest × α
   EXPECT_EQ(blend.alphaMode, AlphaMode::Blend);

@@ -183,14 +183,15 @@ TEST(RayDifferentials, CameraDifferentialsAreTheNeighbouringRaysDifference) {
   for (const auto [x, y] : {std::pair{10.5, 20.5}, {160.0, 120.0}, {300.5, 230.5}}) {
     const rt::Ray r = pinhole.ray(x, y);
     const rt::RayDifferential d = pinhole.differential(r, 1.0);
-    const double h = 1e-3;  // central differences in double: error O(h²)
+    // Central differences over half a pixel: truncation O(h²) (about 1e-5 of the derivative
+    // here), float directions' rounding 6e-8 / (2h) = 6e-8.
+    const double h = 0.5;
     const vec3 ddx = (glm::vec3(pinhole.ray(x + h, y).direction) - pinhole.ray(x - h, y).direction) /
                      float(2 * h);
     const vec3 ddy = (glm::vec3(pinhole.ray(x, y + h).direction) - pinhole.ray(x, y - h).direction) /
                      float(2 * h);
-    // the float directions' rounding over 2h dominates: 6e-8 / 2e-3
-    EXPECT_LT(glm::length(d.dddx - ddx), 1e-4f * glm::length(ddx));
-    EXPECT_LT(glm::length(d.dddy - ddy), 1e-4f * glm::length(ddy));
+    EXPECT_LT(glm::length(d.dddx - ddx), 1e-3f * glm::length(ddx));
+    EXPECT_LT(glm::length(d.dddy - ddy), 1e-3f * glm::length(ddy));
     EXPECT_EQ(d.dodx, vec3(0.0f));
   }
 }

@@ -262,6 +262,9 @@ Framebuffer renderWith(Scene& scene, const Intersector& backend, RayOffset metho
   const WhittedSettings offset = offsetBy(method);
   scene.render.rayOffset = offset.rayOffset;
   scene.render.rayEpsilon = offset.rayEpsilon;
+  // Point-sampled checkers: a box-filtered checker would blur away the very edge shifts that
+  // measure how far rounding moves the surfaces.
+  scene.render.textureFilter = TextureFiltering::Off;
   return render(scene, backend).image;
 }
 
