@@ -116,6 +116,7 @@ bench: build
 	/usr/bin/python3 bench/contact_sheet.py $(BUILD)/rt bench/results/gltf_contact_sheet.png
 	/usr/bin/python3 bench/startup.py $(BUILD)/rt bench/results
 	/usr/bin/python3 bench/texture_startup.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
+	/usr/bin/python3 bench/texture_filtering.py $(BUILD)/rt bench/results
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md

@@ -88,7 +88,7 @@ def main():
     if len(args) < 2:
         sys.exit(__doc__)
     rt, out_dir = args[0], args[1]
-    runs, size = 11, (320, 240)
+    runs, size = 11, (640, 480)
     if "--runs" in args:
         runs = int(args[args.index("--runs") + 1])
     if "--size" in args:

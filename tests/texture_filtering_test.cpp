@@ -107,17 +107,44 @@ TEST(FootprintLevel, TrilinearReadsTheLevelsItBlends) {
   ref.image = 0;
   const vec2 uv(0.3f, 0.7f);
   // Level 1 and above are all 0.5 grey; level 0 alternates.
-  const rt::UvFootprint two{vec2(2.0f / 64, 0.0f), vec2(0.0f)};
+  // Round footprints (two equal, perpendicular vectors): one lookup.
+  const auto round = [](float texels) {
+    return rt::UvFootprint{vec2(texels / 64, 0.0f), vec2(0.0f, texels / 64)};
+  };
+  const rt::UvFootprint two = round(2.0f);
   EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, uv, two, false).r, 0.5f);
-  const rt::UvFootprint one{vec2(1.0f / 64, 0.0f), vec2(0.0f)};  // λ = 0: level 0, bilinear
+  const rt::UvFootprint one = round(1.0f);  // λ = 0: level 0, bilinear
   EXPECT_EQ(rt::sampleTexture(image, ref, uv, one, false), rt::sampleTexture(image, ref, uv));
-  const rt::UvFootprint between{vec2(std::sqrt(2.0f) / 64, 0.0f), vec2(0.0f)};  // λ = 0.5
+  const rt::UvFootprint between = round(std::sqrt(2.0f));  // λ = 0.5
   const float level0 = rt::sampleTexture(image, ref, uv).r;
   EXPECT_NEAR(rt::sampleTexture(image, ref, uv, between, false).r, 0.5f * level0 + 0.25f, 1e-6);
   // No mipmaps asked for: level 0 whatever the footprint, unless mipmaps are forced.
   ref.mipFilter = rt::MipFilter::None;
   EXPECT_EQ(rt::sampleTexture(image, ref, uv, two, false), rt::sampleTexture(image, ref, uv));
   EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, uv, two, true).r, 0.5f);
+}
+
+TEST(FootprintLevel, AnElongatedFootprintKeepsItsShortAxisSharp) {
+  // Rows alternating black and white, one texel high; a footprint 8 texels along u and 1 along v.
+  rt::TextureImage image;
+  image.width = image.height = 64;
+  image.texels.resize(64 * 64);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) image.texels[size_t(y * 64 + x)] = vec4(vec3(float(y % 2)), 1.0f);
+  rt::buildMipPyramid(image);
+  rt::TextureRef ref;
+  ref.image = 0;
+  const float n = float(rt::kMaxProbes);
+  const rt::UvFootprint longInU{vec2(n / 64, 0.0f), vec2(0.0f, 1.0f / 64)};
+  // kMaxProbes level-0 lookups along the row at v = row 5's centre: all white.
+  EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, vec2(0.37f, 5.5f / 64), longInU, false).r, 1.0f);
+  EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, vec2(0.37f, 6.5f / 64), longInU, false).r, 0.0f);
+  // A round footprint of the long axis's length blurs the rows to grey (level log2 kMaxProbes).
+  const rt::UvFootprint round{vec2(n / 64, 0.0f), vec2(0.0f, n / 64)};
+  EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, vec2(0.37f, 5.5f / 64), round, false).r, 0.5f);
+  // Past kMaxProbes the level rises: 64 texels long takes kMaxProbes lookups, each blurred.
+  const rt::UvFootprint veryLong{vec2(1.0f, 0.0f), vec2(0.0f, 1.0f / 64)};
+  EXPECT_FLOAT_EQ(rt::sampleTexture(image, ref, vec2(0.37f, 5.5f / 64), veryLong, false).r, 0.5f);
 }
 
 TEST(FootprintLevel, MagnifiedNearestStaysNearest) {

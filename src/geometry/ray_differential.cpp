@@ -15,46 +15,48 @@ namespace {
 // barycentric derivatives solve dp = ∂b1·e1 + ∂b2·e2 in the least-squares sense (dp lies in the
 // plane, so exactly up to rounding).
 void triangleDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
-                           SurfaceDifferentials& out) {
+                           bool curvature, SurfaceDifferentials& out) {
   const TriangleMesh& mesh = *si.mesh;
   const glm::uvec3 tri = mesh.triangles[si.prim];
-  const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
+  const glm::vec3 p0 = mesh.positions[tri.x];
   const AffineTransform* placed =
       hit.instance != kNoInstance ? &scene.instances[hit.instance].transform : nullptr;
-  const glm::dvec3 e1 = placed ? placed->vectorToWorld(p1 - p0) : p1 - p0;
-  const glm::dvec3 e2 = placed ? placed->vectorToWorld(p2 - p0) : p2 - p0;
-  const double a = glm::dot(e1, e1), b = glm::dot(e1, e2), c = glm::dot(e2, e2);
-  const double det = a * c - b * b;
-  if (!(det > 0.0)) return;
+  glm::vec3 e1 = mesh.positions[tri.y] - p0, e2 = mesh.positions[tri.z] - p0;
+  if (placed) {
+    e1 = glm::vec3(placed->vectorToWorld(glm::dvec3(e1)));
+    e2 = glm::vec3(placed->vectorToWorld(glm::dvec3(e2)));
+  }
+  const float a = glm::dot(e1, e1), b = glm::dot(e1, e2), c = glm::dot(e2, e2);
+  const float det = a * c - b * b;
+  if (!(det > 0.0f) || !std::isfinite(det)) return;
+  const float inverse = 1.0f / det;
   const auto barycentric = [&](const glm::vec3& dp) {
-    const double r1 = glm::dot(e1, glm::dvec3(dp)), r2 = glm::dot(e2, glm::dvec3(dp));
-    return glm::dvec2((c * r1 - b * r2) / det, (a * r2 - b * r1) / det);
+    const float r1 = glm::dot(e1, dp), r2 = glm::dot(e2, dp);
+    return glm::vec2((c * r1 - b * r2) * inverse, (a * r2 - b * r1) * inverse);
   };
-  const glm::dvec2 bx = barycentric(out.dpdx), by = barycentric(out.dpdy);
+  const glm::vec2 bx = barycentric(out.dpdx), by = barycentric(out.dpdy);
   for (int k = 0; k < 2; ++k) {
     const auto& uvs = mesh.texcoords[k];
     if (uvs.empty()) continue;
-    const glm::dvec2 u0(uvs[tri.x]), du1 = glm::dvec2(uvs[tri.y]) - u0,
-                                     du2 = glm::dvec2(uvs[tri.z]) - u0;
-    out.duvdx[k] = glm::vec2(bx.x * du1 + bx.y * du2);
-    out.duvdy[k] = glm::vec2(by.x * du1 + by.y * du2);
+    const glm::vec2 u0 = uvs[tri.x], du1 = uvs[tri.y] - u0, du2 = uvs[tri.z] - u0;
+    out.duvdx[k] = bx.x * du1 + bx.y * du2;
+    out.duvdy[k] = by.x * du1 + by.y * du2;
   }
   out.dpatterndx = out.dpdx;  // the pattern is the world point
   out.dpatterndy = out.dpdy;
-  if (mesh.normals.empty()) return;
-  const glm::dvec3 n0(mesh.normals[tri.x]), dn1 = glm::dvec3(mesh.normals[tri.y]) - n0,
-                                            dn2 = glm::dvec3(mesh.normals[tri.z]) - n0;
-  const double b1 = si.b1, b2 = si.b2;
-  glm::dvec3 blend = n0 + b1 * dn1 + b2 * dn2;
-  if (placed) blend = placed->normalToWorld(blend);
-  const double length = glm::length(blend);
-  if (!(length > 1e-12) || !std::isfinite(length)) return;
-  const glm::dvec3 ns = blend / length;
+  if (!curvature || mesh.normals.empty()) return;
+  const glm::vec3 n0 = mesh.normals[tri.x], dn1 = mesh.normals[tri.y] - n0,
+                  dn2 = mesh.normals[tri.z] - n0;
+  glm::vec3 blend = n0 + si.b1 * dn1 + si.b2 * dn2;
+  if (placed) blend = glm::vec3(placed->normalToWorld(glm::dvec3(blend)));
+  const float length = glm::length(blend);
+  if (!(length > 1e-12f) || !std::isfinite(length)) return;
+  const glm::vec3 ns = blend / length;
   // d(N/|N|) = (dN − n (n·dN)) / |N|
-  const auto normalChange = [&](const glm::dvec2& db) {
-    glm::dvec3 dn = db.x * dn1 + db.y * dn2;
-    if (placed) dn = placed->normalToWorld(dn);
-    return glm::vec3((dn - ns * glm::dot(ns, dn)) / length);
+  const auto normalChange = [&](const glm::vec2& db) {
+    glm::vec3 dn = db.x * dn1 + db.y * dn2;
+    if (placed) dn = glm::vec3(placed->normalToWorld(glm::dvec3(dn)));
+    return (dn - ns * glm::dot(ns, dn)) / length;
   };
   out.dndx = normalChange(bx);
   out.dndy = normalChange(by);
@@ -64,7 +66,9 @@ void triangleDifferentials(const Scene& scene, const Hit& hit, const SurfaceInte
 // object space (a secant, not a tangent: it stays bounded when the footprint outgrows the shape).
 template <class Shape>
 void analyticDifferentials(const Scene& scene, const Shape& shape, const Hit& hit,
-                           const SurfaceInteraction& si, SurfaceDifferentials& out) {
+                           const SurfaceInteraction& si, bool pattern, bool curvature,
+                           SurfaceDifferentials& out) {
+  if (!pattern && !curvature) return;
   const bool moved = shape.transform != kNoTransform;
   const AffineTransform identity;
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
@@ -94,31 +98,39 @@ void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
 
 }  // namespace
 
-SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
-                                          const SurfaceInteraction& si, const glm::vec3& origin,
-                                          const glm::vec3& d, const RayDifferential& ray) {
-  SurfaceDifferentials out;
-  const glm::dvec3 n(si.ng), dd(d);
+void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
+                          const glm::vec3& origin, const glm::vec3& d, const RayDifferential& ray,
+                          bool curvature, SurfaceDifferentials& out) {
+  out = SurfaceDifferentials{};
+  const glm::vec3& n = si.ng;
   // A grazing ray's footprint is bounded at 10^4 times the head-on one: the coarsest level.
-  double nd = glm::dot(n, dd);
-  if (!(std::abs(nd) >= 1e-4)) nd = nd < 0.0 ? -1e-4 : 1e-4;
-  const double t = glm::dot(glm::dvec3(si.p) - glm::dvec3(origin), dd);
+  float nd = glm::dot(n, d);
+  if (!(std::abs(nd) >= 1e-4f)) nd = nd < 0.0f ? -1e-4f : 1e-4f;
+  const float t = glm::dot(si.p - origin, d);
   // The neighbouring ray o + ∂o + s (d + ∂d) meets the tangent plane at s = t + ∂t (first order).
   const auto onPlane = [&](const glm::vec3& dodx, const glm::vec3& dddx) {
-    const glm::dvec3 dp = glm::dvec3(dodx) + t * glm::dvec3(dddx);
-    return glm::vec3(dp - dd * (glm::dot(n, dp) / nd));
+    const glm::vec3 dp = dodx + t * dddx;
+    return dp - d * (glm::dot(n, dp) / nd);
   };
   out.dpdx = onPlane(ray.dodx, ray.dddx);
   out.dpdy = onPlane(ray.dody, ray.dddy);
   if (hit.kind == ShapeKind::Triangle) {
-    if (si.mesh) triangleDifferentials(scene, hit, si, out);
+    if (si.mesh) triangleDifferentials(scene, hit, si, curvature, out);
   } else if (hit.kind == ShapeKind::Plane) {
     planeDifferentials(scene.planes[hit.shape], out);
   } else {
+    const bool pattern = scene.materials[si.material].checker.has_value();
     visitAnalyticShape(scene, hit.kind, hit.shape, [&](const auto& shape) {
-      analyticDifferentials(scene, shape, hit, si, out);
+      analyticDifferentials(scene, shape, hit, si, pattern, curvature, out);
     });
   }
+}
+
+SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
+                                          const SurfaceInteraction& si, const glm::vec3& origin,
+                                          const glm::vec3& d, const RayDifferential& ray) {
+  SurfaceDifferentials out;
+  surfaceDifferentials(scene, hit, si, origin, d, ray, true, out);
   return out;
 }
 

@@ -33,6 +33,13 @@ struct SurfaceDifferentials {
 SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
                                           const SurfaceInteraction& si, const glm::vec3& origin,
                                           const glm::vec3& d, const RayDifferential& ray);
+// The same written into `out`; without `curvature` the normal's derivatives are left 0 (they
+// matter only to the reflected and refracted rays' differentials), and an analytic shape's
+// pattern derivatives are computed only for a checkered material. In float: a footprint needs a
+// few digits, not the hit point's precision.
+void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
+                          const glm::vec3& origin, const glm::vec3& d, const RayDifferential& ray,
+                          bool curvature, SurfaceDifferentials& out);
 
 // The differentials of the mirror reflection of the unit `d` about the unit normal n (either side;
 // `dndx`, `dndy` its derivatives, turned the same way), from the hit's footprint.

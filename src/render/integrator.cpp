@@ -148,7 +148,11 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   p.footprint = nullptr;
   if (differential) {
     p.rayDifferential = *differential;
-    p.surfaceDifferentials = surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential);
+    // the normal's change matters only to a mirror's or a refraction's child
+    const bool curvature = !isBlack(p.m->reflect) || p.m->translucent() ||
+                           p.m->metallicRoughnessTexture.valid();
+    surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential, curvature,
+                         p.surfaceDifferentials);
     p.footprint = &p.surfaceDifferentials;
   }
   if (p.m->normalTexture.valid()) applyNormalMap(scene_, hit, p.toViewer, p.footprint, p.si);

@@ -78,6 +78,35 @@ glm::vec4 filtered(const LevelView& level, const TextureRef& ref, glm::vec2 st, 
   return f == TexelFilter::Nearest ? nearest(level, ref, st) : bilinear(level, ref, st);
 }
 
+// wrapTexel for i within a period or two of [0, n): a mask for repeating powers of two.
+int wrapNear(int i, int n, Wrap mode) {
+  if (mode == Wrap::Repeat && (n & (n - 1)) == 0) return i & (n - 1);
+  return wrapTexel(i, n, mode);
+}
+
+// bilinear in float for the footprint-filtered lookups, which take several per hit: the same
+// texels and weights up to float rounding of the coordinate, where |st · size| < 2^23 (the
+// exact double path otherwise, and for NaN).
+glm::vec4 bilinearFast(const LevelView& level, const TextureRef& ref, glm::vec2 st) {
+  const float x = st.x * float(level.width) - 0.5f, y = st.y * float(level.height) - 0.5f;
+  if (!(std::abs(x) < 8388608.0f && std::abs(y) < 8388608.0f)) return bilinear(level, ref, st);
+  const float fx = std::floor(x), fy = std::floor(y);
+  const int x0 = int(fx), y0 = int(fy);
+  const float ax = x - fx, ay = y - fy;
+  const int xa = wrapNear(x0, level.width, ref.wrapS), xb = wrapNear(x0 + 1, level.width, ref.wrapS);
+  const int ya = wrapNear(y0, level.height, ref.wrapT),
+            yb = wrapNear(y0 + 1, level.height, ref.wrapT);
+  const glm::vec4* rowA = level.texels + size_t(ya) * size_t(level.width);
+  const glm::vec4* rowB = level.texels + size_t(yb) * size_t(level.width);
+  const glm::vec4 top = rowA[xa] * (1.0f - ax) + rowA[xb] * ax;
+  const glm::vec4 bottom = rowB[xa] * (1.0f - ax) + rowB[xb] * ax;
+  return top * (1.0f - ay) + bottom * ay;
+}
+
+glm::vec4 filteredFast(const LevelView& level, const TextureRef& ref, glm::vec2 st, TexelFilter f) {
+  return f == TexelFilter::Nearest ? nearest(level, ref, st) : bilinearFast(level, ref, st);
+}
+
 }  // namespace
 
 glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv) {
@@ -85,34 +114,73 @@ glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::v
   return bilinear(mipLevel(image, 0), ref, transformUv(ref, uv));
 }
 
-float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint) {
+namespace {
+
+// The footprint's two derivative vectors in level-0 texels, after the reference's transform.
+void texelFootprint(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint,
+                    glm::vec2& dx, glm::vec2& dy) {
   const glm::mat2 linear(glm::vec2(ref.uvTransform[0]), glm::vec2(ref.uvTransform[1]));
   const glm::vec2 size(float(image.width), float(image.height));
-  const glm::vec2 dx = linear * footprint.dx * size, dy = linear * footprint.dy * size;
-  const float rho2 = std::max(glm::dot(dx, dx), glm::dot(dy, dy));
+  dx = linear * footprint.dx * size;
+  dy = linear * footprint.dy * size;
+}
+
+float levelOf(float rho2) {
   if (std::isnan(rho2)) return 0.0f;
   return rho2 > 0.0f ? 0.5f * std::log2(rho2) : -std::numeric_limits<float>::infinity();
+}
+
+// One lookup at level λ (minified) by the sampler's minFilter and mipFilter.
+glm::vec4 minified(const TextureImage& image, const TextureRef& ref, glm::vec2 st, float lambda,
+                   MipFilter mip) {
+  if (mip == MipFilter::None) return filteredFast(mipLevel(image, 0), ref, st, ref.minFilter);
+  const float top = float(image.levelCount() - 1);
+  if (mip == MipFilter::Nearest) {
+    const int level = int(std::min(std::floor(lambda + 0.5f), top));
+    return filteredFast(mipLevel(image, level), ref, st, ref.minFilter);
+  }
+  if (!(lambda < top)) return filteredFast(mipLevel(image, int(top)), ref, st, ref.minFilter);
+  const float base = std::floor(lambda), blend = lambda - base;
+  const glm::vec4 a = filteredFast(mipLevel(image, int(base)), ref, st, ref.minFilter);
+  const glm::vec4 b = filteredFast(mipLevel(image, int(base) + 1), ref, st, ref.minFilter);
+  return a * (1.0f - blend) + b * blend;
+}
+
+}  // namespace
+
+float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint) {
+  glm::vec2 dx, dy;
+  texelFootprint(image, ref, footprint, dx, dy);
+  return levelOf(std::max(glm::dot(dx, dx), glm::dot(dy, dy)));
 }
 
 glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv,
                         const UvFootprint& footprint, bool mipmapAlways) {
   if (image.width <= 0 || image.height <= 0) return glm::vec4(1.0f);
   const glm::vec2 st = transformUv(ref, uv);
-  const float lambda = mipLevelOf(image, ref, footprint);
+  glm::vec2 dx, dy;
+  texelFootprint(image, ref, footprint, dx, dy);
+  const float major2 = std::max(glm::dot(dx, dx), glm::dot(dy, dy));
+  const float lambda = levelOf(major2);
+  if (!(lambda > 0.0f)) return filtered(mipLevel(image, 0), ref, st, ref.magFilter);
   const MipFilter mip =
       mipmapAlways && ref.mipFilter == MipFilter::None ? MipFilter::Linear : ref.mipFilter;
-  if (!(lambda > 0.0f)) return filtered(mipLevel(image, 0), ref, st, ref.magFilter);
-  if (mip == MipFilter::None) return filtered(mipLevel(image, 0), ref, st, ref.minFilter);
-  const float top = float(image.levelCount() - 1);
-  if (mip == MipFilter::Nearest) {
-    const int level = int(std::min(std::floor(lambda + 0.5f), top));
-    return filtered(mipLevel(image, level), ref, st, ref.minFilter);
-  }
-  if (!(lambda < top)) return filtered(mipLevel(image, int(top)), ref, st, ref.minFilter);
-  const float base = std::floor(lambda), blend = lambda - base;
-  const glm::vec4 a = filtered(mipLevel(image, int(base)), ref, st, ref.minFilter);
-  const glm::vec4 b = filtered(mipLevel(image, int(base) + 1), ref, st, ref.minFilter);
-  return a * (1.0f - blend) + b * blend;
+  if (mip == MipFilter::None) return minified(image, ref, st, lambda, mip);
+  // Anisotropic: an elongated footprint (a surface seen at a grazing angle) is covered by up to
+  // kMaxProbes lookups along its major axis, each at the level of the major axis's length over
+  // their count, so the minor axis keeps its detail instead of blurring to the major one's.
+  const float minor2 = std::min(glm::dot(dx, dx), glm::dot(dy, dy));
+  const float ratio = minor2 > 0.0f ? std::sqrt(major2 / minor2) : float(kMaxProbes);
+  const int probes = ratio < 2.0f ? 1 : int(std::min(std::ceil(ratio), float(kMaxProbes)));
+  if (probes == 1) return minified(image, ref, st, lambda, mip);
+  const glm::vec2 axis = glm::dot(dx, dx) >= glm::dot(dy, dy) ? footprint.dx : footprint.dy;
+  const glm::mat2 linear(glm::vec2(ref.uvTransform[0]), glm::vec2(ref.uvTransform[1]));
+  const glm::vec2 step = linear * axis / float(probes);
+  const float level = lambda - std::log2(float(probes));
+  glm::vec4 sum(0.0f);
+  for (int i = 0; i < probes; ++i)
+    sum += minified(image, ref, st + (float(i) + 0.5f - 0.5f * float(probes)) * step, level, mip);
+  return sum / float(probes);
 }
 
 float srgbToLinear(float c) {

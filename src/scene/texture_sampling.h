@@ -28,10 +28,18 @@ struct UvFootprint {
 // negative when magnified (−∞ for a point), 0 for a NaN footprint, +∞ for an infinite one.
 float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint);
 
+// The most lookups one anisotropic footprint takes. Measured on a textured plane seen to the
+// horizon at 320 × 240 (bench/texture_filtering.py), the 1-spp error below the unfiltered one's
+// was 3.0× with one lookup, 5.5× with 2, 10× with 4 and 15× with 8, and the render time 1.1×,
+// 1.8× and 2× the unfiltered render's for 2, 4 and 8.
+inline constexpr int kMaxProbes = 2;
+
 // The filtered lookup: magnified (λ ≤ 0), level 0 with the sampler's magFilter; minified, the
 // sampler's minFilter within the level λ picks (mipFilter: nearest level, the blend of the two
 // around λ, or level 0 alone when the sampler asks for no mipmaps and `mipmapAlways` is false),
 // the coarsest level past the pyramid's top. An image without a pyramid reads level 0 only.
+// A footprint at least twice as long as it is wide takes N = min(⌈long/short⌉, kMaxProbes)
+// such lookups spread evenly along its long axis, each at level λ − log2 N, and their mean.
 glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv,
                         const UvFootprint& footprint, bool mipmapAlways);
 
