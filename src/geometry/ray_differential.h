@@ -14,9 +14,10 @@
 namespace rt {
 
 // ∂origin/∂x, ∂origin/∂y and ∂direction/∂x, ∂direction/∂y of a ray with a unit direction, per pixel
-// step (x to the right, y down the image).
+// step (x to the right, y down the image). Left uninitialised by default (RayDifferential{} is
+// zero): the integrator keeps one per ray whether or not the scene needs it.
 struct RayDifferential {
-  glm::vec3 dodx{0.0f}, dody{0.0f}, dddx{0.0f}, dddy{0.0f};
+  glm::vec3 dodx, dody, dddx, dddy;
 };
 
 // The footprint of a hit: how its point, shading normal, texture coordinates and checker pattern

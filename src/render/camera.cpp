@@ -26,7 +26,7 @@ RayDifferential PinholeCamera::differential(const Ray& ray, double spacing) cons
   // Image position (x, y) moves the image-plane point by right·2/width per x and −up·2/height per y.
   const glm::dvec3 stepX = right_ * (2.0 * spacing / width_);
   const glm::dvec3 stepY = up_ * (-2.0 * spacing / height_);
-  RayDifferential r;
+  RayDifferential r{};
   if (orthographic_) {
     r.dodx = glm::vec3(stepX);
     r.dody = glm::vec3(stepY);

@@ -20,8 +20,8 @@ Color filteredChecker(const Material& m, const glm::vec3& pattern, bool planar,
   for (int axis = 0; axis < (planar ? 2 : 3); ++axis) {
     const double x = double(pattern[axis]) / s;
     if (!std::isfinite(x)) continue;  // as the point checker: an even cell
-    const double width =
-        std::hypot(double(f.dpatterndx[axis]), double(f.dpatterndy[axis])) / s;
+    const double dx = f.dpatterndx[axis], dy = f.dpatterndy[axis];  // squares of floats fit double
+    const double width = std::sqrt(dx * dx + dy * dy) / s;
     sign *= 1.0 - 2.0 * oddCellShare(x, std::isfinite(width) ? width : 1e30);
   }
   const float flipped = float(0.5 * (1.0 - sign));
