@@ -42,6 +42,8 @@ rt_test(json_reader_test DETAIL input)  # the reader against nlohmann; 10^5-entr
 rt_test(gltf_loader_test)
 rt_test(gltf_accessor_test)
 rt_test(gltf_errors_test)
+rt_test(gltf_texture_maps_test)  # normal, occlusion, metallic-roughness textures; filters
+target_link_libraries(gltf_texture_maps_test PRIVATE PNG::PNG JPEG::JPEG)  # encodes its textures
 rt_test(gltf_render_test)
 target_link_libraries(gltf_render_test PRIVATE PNG::PNG)  # encodes its test textures
 rt_test(image_output_test)
