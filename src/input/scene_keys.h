@@ -13,8 +13,8 @@ inline constexpr std::string_view kTop[] = {"image",     "camera", "render",
 inline constexpr std::string_view kImage[] = {"width", "height",       "aa",
                                               "spp",   "aa_threshold", "aa_depth"};
 inline constexpr std::string_view kCamera[] = {"from", "to", "up", "fov_y", "projection", "height"};
-inline constexpr std::string_view kRender[] = {"max_depth",  "min_weight",     "ray_budget",
-                                               "ambient",    "background",     "specular_model",
+inline constexpr std::string_view kRender[] = {"max_depth",     "min_weight", "ray_budget",
+                                               "ambient",       "background", "specular_model",
                                                "texture_filter"};
 inline constexpr std::string_view kMaterial[] = {
     "diffuse",  "ambient", "specular", "shininess", "emission",          "reflect",

@@ -56,8 +56,9 @@ glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const Texture
                        scene.render.textureFilter == TextureFiltering::Mipmap);
 }
 
-// glTF's material rule at one hit, with the texture's metal m and roughness r (docs/scene-format.md):
-// what convertMaterial computes from the factors alone, before the base colour texture applies.
+// glTF's material rule at one hit, with the texture's metal m and roughness r
+// (docs/scene-format.md): what convertMaterial computes from the factors alone, before the base
+// colour texture applies.
 void applyMetallicRoughness(const Material& m, float metal, float rough,
                             const SurfaceInteraction& si, SurfaceMaterial& s) {
   metal = std::clamp(metal, 0.0f, 1.0f);
@@ -87,8 +88,7 @@ bool filteredMaterial(const Material& m) { return m.checker || m.textured(); }
 
 bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
   return !m.checker && !m.diffuseTexture.valid() && !m.metallicRoughnessTexture.valid() &&
-         mesh.colors.empty() &&
-         m.alphaMode != AlphaMode::Blend;
+         mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
 }
 
 void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
