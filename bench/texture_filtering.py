@@ -1,6 +1,7 @@
 """Texture filtering: the 1-spp error of unfiltered and footprint-filtered lookups against a
 1024-spp box-filtered reference, and what each costs. Writes OUT_DIR/texture_filtering.md and
-OUT_DIR/texture_filtering.csv.
+OUT_DIR/texture_filtering.csv,
+and OUT_DIR/texture_filtering.png (each mode's render beside the reference).
 
 usage: texture_filtering.py RT_BINARY OUT_DIR [--runs N] [--size WxH]
 
@@ -84,6 +85,20 @@ def render(rt, scene, out, size, extra, compare=None):
     return seconds, rmse
 
 
+def write_sheet(pngs, rows, out):
+    """One row per scene: each mode's 1-spp render, then the reference, at half size."""
+    images = [Image.open(p).convert("RGB") for p in pngs]
+    w, h = images[0].width // 2, images[0].height // 2
+    columns = max(n for _, n in rows)
+    sheet = Image.new("RGB", (w * columns, h * len(rows)), (255, 255, 255))
+    k = 0
+    for r, (_, n) in enumerate(rows):
+        for c in range(n):
+            sheet.paste(images[k].resize((w, h), Image.BOX), (c * w, r * h))
+            k += 1
+    sheet.save(out)
+
+
 def main():
     args = sys.argv[1:]
     if len(args) < 2:
@@ -104,7 +119,7 @@ def main():
         cases.append(("TextureLinearInterpolationTest", sample, ["off", "sampler", "mipmap"]))
     else:
         print(f"texture_filtering.py: {sample} absent; that case skipped")
-    rows = []
+    rows, sheet, sheet_rows = [], [], []
     for label, scene, modes in cases:
         ref = os.path.join(tmp, "ref.exr")
         ref_seconds, _ = render(rt, scene, ref, size, ["--spp", "1024", "--texture-filter", "off"])
@@ -112,6 +127,13 @@ def main():
         for m in modes:  # deterministic: one render per mode
             _, rmse[m] = render(rt, scene, os.path.join(tmp, f"{m}.exr"), size,
                                 ["--texture-filter", m], compare=ref)
+            png = os.path.join(tmp, f"{len(sheet)}-{m}.png")
+            render(rt, scene, png, size, ["--texture-filter", m])
+            sheet.append(png)
+        png = os.path.join(tmp, f"{len(sheet)}-reference.png")
+        render(rt, scene, png, size, ["--spp", "1024", "--texture-filter", "off"])
+        sheet.append(png)
+        sheet_rows.append((label, len(modes) + 1))
         times = {m: [] for m in modes}
         timed = (2 * size[0], 2 * size[1])
         for _ in range(runs):
@@ -153,10 +175,13 @@ def main():
                      f"{1 / r['error_ratio']:.3f} ({r['error_ratio']:.2f}× lower) | "
                      f"{r['seconds']:.4f} | {r['time_ratio']:.3f} ({r['time_ratio_lo']:.2f}–"
                      f"{r['time_ratio_hi']:.2f}) | {goal} |")
-    lines += ["", "`off` is the unfiltered lookup (bilinear on the full-size image, the checker "
+    lines += ["", "`texture_filtering.png`: one row per scene, each mode's 1-spp render in the order "
+              "above, then the reference (half size).", "",
+              "`off` is the unfiltered lookup (bilinear on the full-size image, the checker "
               "point-sampled); `sampler` follows each texture's sampler (TextureLinearInterpolationTest "
               "asks for LINEAR without mipmaps, so `sampler` leaves it as written there); `mipmap` "
               "forces footprint filtering on every texture."]
+    write_sheet(sheet, sheet_rows, os.path.join(out_dir, "texture_filtering.png"))
     with open(os.path.join(out_dir, "texture_filtering.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines))
