@@ -44,6 +44,8 @@ rt_test(gltf_accessor_test)
 rt_test(gltf_errors_test)
 rt_test(gltf_texture_maps_test)  # normal, occlusion, metallic-roughness textures; filters
 target_link_libraries(gltf_texture_maps_test PRIVATE PNG::PNG JPEG::JPEG)  # encodes its textures
+rt_test(json_textures_test)
+target_link_libraries(json_textures_test PRIVATE PNG::PNG)  # encodes its test texture
 rt_test(gltf_render_test)
 target_link_libraries(gltf_render_test PRIVATE PNG::PNG)  # encodes its test textures
 rt_test(image_output_test)

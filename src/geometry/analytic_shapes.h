@@ -52,7 +52,8 @@ void analyticBounds(const Shape& shape, const Scene& scene, glm::vec3& lower, gl
 struct AnalyticSurface {
   // world point, its error bound, unit outward normal, object point
   glm::vec3 p, pError, n, pattern;
-  glm::dvec3 nExact;  // n before its rounding to float
+  glm::dvec3 nExact;       // n before its rounding to float
+  glm::dvec3 objectPoint;  // on the shape in its own coordinates (scene.origin not added back)
 };
 
 // The world surface point of a hit at t on `part`: found in object space in double, projected onto
@@ -79,6 +80,7 @@ AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const gl
   s.nExact = n;
   // object space: the file's world when unmoved
   s.pattern = glm::vec3(moved ? q.p : q.p + scene.origin);
+  s.objectPoint = q.p;
   return s;
 }
 

@@ -6,6 +6,7 @@
 #include <glm/geometric.hpp>
 
 #include "analytic_shapes.h"
+#include "shape_uv.h"
 
 namespace rt {
 
@@ -64,11 +65,12 @@ void triangleDifferentials(const Scene& scene, const Hit& hit, const SurfaceInte
 
 // An analytic shape's: the points one footprint step away projected back onto the shape, in its
 // object space (a secant, not a tangent: it stays bounded when the footprint outgrows the shape).
+// With `uv`, TEXCOORD_0's change between the two points' parameterisations (shape_uv.h).
 template <class Shape>
 void analyticDifferentials(const Scene& scene, const Shape& shape, const Hit& hit,
-                           const SurfaceInteraction& si, bool pattern, bool curvature,
+                           const SurfaceInteraction& si, bool pattern, bool uv, bool curvature,
                            SurfaceDifferentials& out) {
-  if (!pattern && !curvature) return;
+  if (!pattern && !uv && !curvature) return;
   const bool moved = shape.transform != kNoTransform;
   const AffineTransform identity;
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
@@ -79,14 +81,16 @@ void analyticDifferentials(const Scene& scene, const Shape& shape, const Hit& hi
     return moved ? glm::normalize(m.normalToWorld(n)) : n;
   };
   const glm::dvec3 n = worldNormal(q.n);
-  const auto step = [&](const glm::vec3& dp, glm::vec3& dpattern, glm::vec3& dn) {
+  const glm::dvec2 uv0 = uv ? shapeUv(shape, q.p, part) : glm::dvec2(0.0);
+  const auto step = [&](const glm::vec3& dp, glm::vec3& dpattern, glm::vec3& dn, glm::vec2& duv) {
     const glm::dvec3 dObj = moved ? m.vectorToObject(glm::dvec3(dp)) : glm::dvec3(dp);
     const ObjectSpacePoint q2 = ShapeTraits<Shape>::project(shape, p + dObj, part);
     dpattern = glm::vec3(q2.p - q.p);
     dn = glm::vec3(worldNormal(q2.n) - n);
+    if (uv) duv = uvChange(shape, part, uv0, shapeUv(shape, q2.p, part));
   };
-  step(out.dpdx, out.dpatterndx, out.dndx);
-  step(out.dpdy, out.dpatterndy, out.dndy);
+  step(out.dpdx, out.dpatterndx, out.dndx, out.duvdx[0]);
+  step(out.dpdy, out.dpatterndy, out.dndy, out.duvdy[0]);
 }
 
 void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
@@ -94,6 +98,8 @@ void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
   tangentFrame(plane.normal, t1, t2);
   out.dpatterndx = glm::vec3(glm::dot(out.dpdx, t1), glm::dot(out.dpdx, t2), 0.0f);
   out.dpatterndy = glm::vec3(glm::dot(out.dpdy, t1), glm::dot(out.dpdy, t2), 0.0f);
+  out.duvdx[0] = planeUv(out.dpatterndx);  // uv is linear in the pattern coordinates
+  out.duvdy[0] = planeUv(out.dpatterndy);
 }
 
 }  // namespace
@@ -119,9 +125,10 @@ void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInter
   } else if (hit.kind == ShapeKind::Plane) {
     planeDifferentials(scene.planes[hit.shape], out);
   } else {
-    const bool pattern = scene.materials[si.material].checker.has_value();
+    const Material& material = scene.materials[si.material];
+    const bool pattern = material.checker.has_value(), uv = material.textured();
     visitAnalyticShape(scene, hit.kind, hit.shape, [&](const auto& shape) {
-      analyticDifferentials(scene, shape, hit, si, pattern, curvature, out);
+      analyticDifferentials(scene, shape, hit, si, pattern, uv, curvature, out);
     });
   }
 }

@@ -7,6 +7,7 @@
 
 #include "analytic_shapes.h"
 #include "float_error.h"
+#include "shape_uv.h"
 
 namespace rt {
 
@@ -30,9 +31,13 @@ void analyticInteraction(const Scene& scene, const Shape& shape, const Ray& ray,
   si.pattern = surface.pattern;
   si.material = shape.material;
   si.objectId = shape.objectId;
+  // TEXCOORD_0 from the shape's parameterisation, only for a textured material
+  if (scene.materials[shape.material].textured())
+    si.uv[0] = glm::vec2(shapeUv(shape, surface.objectPoint, uint8_t(hit.prim)));
 }
 
-void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceInteraction& si) {
+void planeInteraction(const Scene& scene, const Plane& pl, const Ray& ray, const Hit& hit,
+                      SurfaceInteraction& si) {
   const glm::dvec3 n(pl.normal), q(pl.point);
   glm::dvec3 p = glm::dvec3(ray.origin) + double(hit.t) * glm::dvec3(ray.direction);
   p -= n * glm::dot(n, p - q);  // back onto the plane
@@ -46,6 +51,7 @@ void planeInteraction(const Plane& pl, const Ray& ray, const Hit& hit, SurfaceIn
   const glm::dvec3 rel = p - q;
   si.pattern =
       glm::vec3(float(glm::dot(rel, glm::dvec3(t1))), float(glm::dot(rel, glm::dvec3(t2))), 0.0f);
+  if (scene.materials[pl.material].textured()) si.uv[0] = planeUv(si.pattern);
   si.material = pl.material;
   si.objectId = pl.objectId;
 }
@@ -157,7 +163,7 @@ void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
     else
       triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
   } else if (hit.kind == ShapeKind::Plane) {
-    planeInteraction(scene.planes[hit.shape], ray, hit, si);
+    planeInteraction(scene, scene.planes[hit.shape], ray, hit, si);
   } else {
     visitAnalyticShape(scene, hit.kind, hit.shape,
                        // or a miss

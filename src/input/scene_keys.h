@@ -13,13 +13,15 @@ inline constexpr std::string_view kTop[] = {"image",     "camera", "render",
 inline constexpr std::string_view kImage[] = {"width", "height",       "aa",
                                               "spp",   "aa_threshold", "aa_depth"};
 inline constexpr std::string_view kCamera[] = {"from", "to", "up", "fov_y", "projection", "height"};
-inline constexpr std::string_view kRender[] = {"max_depth",  "min_weight",     "ray_budget",
-                                               "ambient",    "background",     "specular_model",
+inline constexpr std::string_view kRender[] = {"max_depth",     "min_weight", "ray_budget",
+                                               "ambient",       "background", "specular_model",
                                                "texture_filter"};
 inline constexpr std::string_view kMaterial[] = {
     "diffuse",  "ambient", "specular", "shininess", "emission",          "reflect",
-    "transmit", "ior",     "fresnel",  "checker",   "attenuation_color", "attenuation_distance"};
+    "transmit", "ior",     "fresnel",  "checker",   "attenuation_color", "attenuation_distance",
+    "texture"};
 inline constexpr std::string_view kChecker[] = {"color", "size"};
+inline constexpr std::string_view kTexture[] = {"file", "scale", "filter"};
 inline constexpr std::string_view kPointLight[] = {"type", "position", "color", "intensity",
                                                    "attenuation"};
 inline constexpr std::string_view kSpotLight[] = {"type",        "position",   "direction",
@@ -31,8 +33,8 @@ inline constexpr std::string_view kCylinder[] = {"type", "base",     "top",     
                                                  "caps", "material", "transform"};
 inline constexpr std::string_view kBox[] = {"type", "min", "max", "material", "transform"};
 inline constexpr std::string_view kPlane[] = {"type", "point", "normal", "material", "transform"};
-inline constexpr std::string_view kTriangles[] = {"type", "vertices", "indices", "material",
-                                                  "transform"};
+inline constexpr std::string_view kTriangles[] = {"type",     "vertices",  "indices",
+                                                  "material", "transform", "uvs"};
 inline constexpr std::string_view kMesh[] = {"type", "file", "material", "transform"};
 inline constexpr std::string_view kTransformStep[] = {"translate", "rotate", "scale", "matrix"};
 // The values of "type".
@@ -52,6 +54,7 @@ inline constexpr KeyList kAll[] = {{"top level", kTop},
                                    {"render", kRender},
                                    {"material", kMaterial},
                                    {"checker", kChecker},
+                                   {"texture", kTexture},
                                    {"point light", kPointLight},
                                    {"spot light", kSpotLight},
                                    {"directional light", kDirectionalLight},

@@ -47,26 +47,6 @@ std::string readFile(const fs::path& file) {
   return std::string(bytes.begin(), bytes.end());
 }
 
-// The file a mesh object names, relative to the scene's folder, as the error messages give it.
-// It must lie inside that folder (an absolute path too) unless the user allows outside paths:
-// the scene's SceneFiles (model_files.h) checks what it opens.
-fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir) {
-  const std::string given = file.asString();
-  if (given.find('\0') != std::string::npos)
-    file.fail("\"" + printable(given) + "\" holds a NUL byte (\\u0000)");
-  return sceneDir / fs::path(given);
-}
-
-// Fails `file` with why SceneFiles refused it.
-[[noreturn]] void refuseFile(const JsonValue& file, const fs::path& path, ReadFailure failure,
-                             const std::string& reason) {
-  const std::string given = printable(file.asString());
-  if (failure == ReadFailure::Outside)
-    file.fail("\"" + given +
-              "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
-  file.fail(printable(path.string()) + ": cannot open: " + reason);
-}
-
 // A scene whose camera lies farther than kRecentreBeyond (scene.h) from the origin in any
 // coordinate is re-centred on the camera: its coordinates are taken relative to the camera's
 // position, in double, before their one rounding to float, so the geometry near the camera keeps
@@ -168,8 +148,8 @@ void readRender(const JsonValue& section, WhittedSettings& render) {
 // materials[0] is the file's "default" if it has one, the built-in default otherwise;
 // the others follow in file order. An entry with an error keeps its name, so that the objects
 // naming it report nothing more.
-MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scene,
-                            ErrorList& errors) {
+MaterialTable readMaterials(const std::optional<JsonValue>& section, const fs::path& sceneDir,
+                            const FileAccess& access, Scene& scene, ErrorList& errors) {
   scene.materials.assign(1, Material{});
   scene.materialNames.assign(1, "default");
   MaterialTable table{{{"default", 0}}};
@@ -179,9 +159,10 @@ MaterialTable readMaterials(const std::optional<JsonValue>& section, Scene& scen
     table.complete = false;
     return table;
   }
+  MaterialImages images{*access.scene, sceneDir, scene.images};
   for (const auto& [name, entry] : members) {
     Material material;
-    errors.attempt([&, &entry = entry] { material = readMaterial(entry); });
+    errors.attempt([&, &entry = entry] { material = readMaterial(entry, images); });
     if (name == "default") {
       scene.materials[0] = material;
       continue;
@@ -241,6 +222,18 @@ TriangleMesh readTriangles(const JsonValue& object, const glm::dvec3& origin) {
       t[k] = static_cast<uint32_t>(v);
     }
     mesh.triangles.push_back(t);
+  }
+  if (const auto uvs = object.find("uvs")) {  // TEXCOORD_0, one per vertex
+    if (uvs->arraySize() != vertexCount)
+      uvs->fail("expected one [u, v] per vertex (" + std::to_string(vertexCount) + "), got " +
+                std::to_string(uvs->arraySize()));
+    mesh.texcoords[0].reserve(vertexCount);
+    for (size_t i = 0; i < vertexCount; ++i) {
+      const JsonValue uv = uvs->element(i);
+      if (!uv.json().is_array() || uv.json().size() != 2)
+        uv.fail("expected [u, v], got " + uv.describe());
+      mesh.texcoords[0].emplace_back(uv.element(0).asFloat(), uv.element(1).asFloat());
+    }
   }
   return mesh;
 }
@@ -538,7 +531,8 @@ Scene readJsonScene(const std::string& text, const std::string& source, const fs
     errors.attempt([&] { readCamera(*camera, scene.camera, scene.origin, scene.image); });
   if (const auto render = root.find("render"))
     errors.attempt([&] { readRender(*render, scene.render); });
-  const MaterialTable materials = readMaterials(root.find("materials"), scene, errors);
+  const MaterialTable materials =
+      readMaterials(root.find("materials"), sceneDir, files, scene, errors);
   if (const auto lights = root.find("lights")) readLights(*lights, scene, errors);
   if (const auto objects = root.find("objects"))
     readObjects(*objects, materials, sceneDir, files, scene, warnings, errors);

@@ -44,20 +44,22 @@ Color checkered(const Material& m, const glm::vec3& pattern, bool planar,
 }
 
 // A texture's value at the hit, or white where the reference, its image or the mesh's texture
-// coordinates are missing (the factor alone then applies, as glTF says of absent textures).
+// coordinates are missing (the factor alone then applies, as glTF says of absent textures). An
+// analytic shape or plane has TEXCOORD_0 alone, its parameterisation's (shape_uv.h).
 glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const TextureRef& ref,
                  const SurfaceDifferentials* footprint) {
-  if (!ref.valid() || size_t(ref.image) >= scene.images.size() || !si.mesh) return glm::vec4(1.0f);
+  if (!ref.valid() || size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
   const int set = ref.texCoord & 1;
-  if (si.mesh->texcoords[set].empty()) return glm::vec4(1.0f);
+  if (si.mesh ? si.mesh->texcoords[set].empty() : set != 0) return glm::vec4(1.0f);
   const TextureImage& image = scene.images[size_t(ref.image)];
   if (!footprint) return sampleTexture(image, ref, si.uv[set]);
   return sampleTexture(image, ref, si.uv[set], {footprint->duvdx[set], footprint->duvdy[set]},
                        scene.render.textureFilter == TextureFiltering::Mipmap);
 }
 
-// glTF's material rule at one hit, with the texture's metal m and roughness r (docs/scene-format.md):
-// what convertMaterial computes from the factors alone, before the base colour texture applies.
+// glTF's material rule at one hit, with the texture's metal m and roughness r
+// (docs/scene-format.md): what convertMaterial computes from the factors alone, before the base
+// colour texture applies.
 void applyMetallicRoughness(const Material& m, float metal, float rough,
                             const SurfaceInteraction& si, SurfaceMaterial& s) {
   metal = std::clamp(metal, 0.0f, 1.0f);
@@ -87,8 +89,7 @@ bool filteredMaterial(const Material& m) { return m.checker || m.textured(); }
 
 bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
   return !m.checker && !m.diffuseTexture.valid() && !m.metallicRoughnessTexture.valid() &&
-         mesh.colors.empty() &&
-         m.alphaMode != AlphaMode::Blend;
+         mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
 }
 
 void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "image_decoder.h"
+#include "model_files.h"
 #include "scene_keys.h"
 #include "scene_values.h"
 
@@ -10,7 +12,50 @@ namespace rt {
 
 using namespace scene_values;
 
-Material readMaterial(const JsonValue& entry) {
+namespace {
+
+inline constexpr EnumName<TexelFilter> kTexelFilterNames[] = {{"linear", TexelFilter::Linear},
+                                                              {"nearest", TexelFilter::Nearest}};
+
+// The image `file` names, read through the scene's files and decoded as sRGB colour (charged to
+// the scene's texel budget by decodeImage): its index in images.images.
+int32_t imageOf(const JsonValue& file, MaterialImages& images) {
+  const std::string given = file.asString();
+  if (given.empty()) file.fail("must name an image file, got \"\"");
+  const std::filesystem::path path = referencedFile(file, images.sceneDir);
+  if (const auto it = images.byName.find(given); it != images.byName.end()) return it->second;
+  const ReadResult read = images.files.read(images.sceneDir, given);
+  if (!read.bytes) refuseFile(file, path, read.failure, read.reason);
+  std::string error;
+  std::optional<TextureImage> image = decodeImage(*read.bytes, given, true, error);
+  if (!image) file.fail(printable(path.string()) + ": cannot decode: " + error);
+  const auto index = int32_t(images.images.size());
+  images.images.push_back(std::move(*image));
+  images.byName.emplace(given, index);
+  return index;
+}
+
+// "texture": an image multiplying k_d and k_r, on the shape's texture coordinates (shape_uv.h)
+// divided by "scale", repeated; "filter" picks the texels within a level and across levels.
+TextureRef readTexture(const JsonValue& texture, MaterialImages& images) {
+  texture.allowKeys(scene_keys::kTexture);
+  TextureRef ref;
+  const float scale = positive(texture, "scale", 1.0f);
+  const float inverse = 1.0f / scale;
+  if (!std::isfinite(inverse)) texture.required("scale").fail("is too small (1 / scale overflows)");
+  ref.uvTransform = glm::mat3(inverse, 0.0f, 0.0f, 0.0f, inverse, 0.0f, 0.0f, 0.0f, 1.0f);
+  if (const auto filter = texture.find("filter")) {
+    const TexelFilter f = named(*filter, kTexelFilterNames);
+    ref.magFilter = ref.minFilter = f;
+    ref.mipFilter = f == TexelFilter::Linear ? MipFilter::Linear : MipFilter::Nearest;
+  }
+  ref.image = imageOf(texture.required("file"), images);
+  return ref;
+}
+
+}  // namespace
+
+Material readMaterial(const JsonValue& entry, MaterialImages& images) {
   entry.allowKeys(scene_keys::kMaterial);
   Material m;
   m.diffuse = color(entry, "diffuse", m.diffuse);
@@ -32,6 +77,7 @@ Material readMaterial(const JsonValue& entry) {
     checker.size = positive(*checkerMember, "size", checker.size);
     m.checker = checker;
   }
+  if (const auto texture = entry.find("texture")) m.diffuseTexture = readTexture(*texture, images);
   return m;
 }
 

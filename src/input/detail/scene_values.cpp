@@ -10,6 +10,8 @@
 
 namespace rt::scene_values {
 
+namespace fs = std::filesystem;
+
 float positive(const JsonValue& object, std::string_view key, float fallback) {
   const auto member = object.find(key);
   if (!member) return fallback;
@@ -112,6 +114,22 @@ std::string typeOf(const JsonValue& object, std::span<const std::string_view> ty
     message += ")";
   }
   member.fail(message);
+}
+
+fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir) {
+  const std::string given = file.asString();
+  if (given.find('\0') != std::string::npos)
+    file.fail("\"" + printable(given) + "\" holds a NUL byte (\\u0000)");
+  return sceneDir / fs::path(given);
+}
+
+void refuseFile(const JsonValue& file, const fs::path& path, ReadFailure failure,
+                const std::string& reason) {
+  const std::string given = printable(file.asString());
+  if (failure == ReadFailure::Outside)
+    file.fail("\"" + given +
+              "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
+  file.fail(printable(path.string()) + ": cannot open: " + reason);
 }
 
 }  // namespace rt::scene_values

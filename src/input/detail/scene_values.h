@@ -3,6 +3,7 @@
 // object types. Each error is the member's located message (JSON pointer), naming the rule.
 #pragma once
 
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -12,6 +13,7 @@
 #include "color.h"
 #include "enum_names.h"
 #include "json_reader.h"
+#include "model_files.h"
 
 namespace rt::scene_values {
 
@@ -52,5 +54,14 @@ EnumOf<Names> named(const JsonValue& member, const Names& names) {
 // the closest name ("did you mean") or the list of them. `what` names the kind of object.
 std::string typeOf(const JsonValue& object, std::span<const std::string_view> typeNames,
                    const char* what);
+
+// The file a member names (a mesh file, an image), relative to the scene's folder, as the error
+// messages give it. It must lie inside that folder (an absolute path too) unless the user allows
+// outside paths: the scene's SceneFiles (model_files.h) checks what it opens.
+std::filesystem::path referencedFile(const JsonValue& file, const std::filesystem::path& sceneDir);
+
+// Fails `file` with why SceneFiles refused it.
+[[noreturn]] void refuseFile(const JsonValue& file, const std::filesystem::path& path,
+                             ReadFailure failure, const std::string& reason);
 
 }  // namespace rt::scene_values
