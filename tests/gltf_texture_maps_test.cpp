@@ -27,23 +27,22 @@ std::string pngOf(int width, int height, const Bytes& rgb) {
 // A quad facing +z with TEXCOORD_0, NORMAL and optionally TANGENT, material 0.
 Json quad(Builder& b, bool tangents, float w = 1.0f) {
   const int pos = b.positions({-1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0});
-  const int ind =
-      b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), kUShort, "SCALAR", 6);
+  const int ind = b.accessor(b.view(std::vector<uint16_t>{0, 1, 2, 0, 2, 3}), kUShort, "SCALAR", 6);
   Json prim = {{"attributes", {{"POSITION", pos}}}, {"indices", ind}, {"material", 0}};
   prim["attributes"]["TEXCOORD_0"] =
       b.accessor(b.view(std::vector<float>{0, 1, 1, 1, 1, 0, 0, 0}), kFloat, "VEC2", 4);
   prim["attributes"]["NORMAL"] =
       b.accessor(b.view(std::vector<float>{0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1}), kFloat, "VEC3", 4);
   if (tangents)
-    prim["attributes"]["TANGENT"] = b.accessor(
-        b.view(std::vector<float>{1, 0, 0, w, 1, 0, 0, w, 1, 0, 0, w, 1, 0, 0, w}), kFloat, "VEC4",
-        4);
+    prim["attributes"]["TANGENT"] =
+        b.accessor(b.view(std::vector<float>{1, 0, 0, w, 1, 0, 0, w, 1, 0, 0, w, 1, 0, 0, w}),
+                   kFloat, "VEC4", 4);
   return prim;
 }
 
 void oneImage(Builder& b, const Json& sampler = Json::object()) {
-  b.doc["images"] = Json::array({{{"uri", "data:image/png;base64," +
-                                              base64(pngOf(1, 1, {128, 64, 255}))}}});
+  b.doc["images"] =
+      Json::array({{{"uri", "data:image/png;base64," + base64(pngOf(1, 1, {128, 64, 255}))}}});
   b.doc["samplers"] = Json::array({sampler});
   b.doc["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
 }
@@ -89,7 +88,9 @@ TEST(GltfTextureMaps, SamplerFiltersAreReadAsWritten) {
       {{{"minFilter", 9984}}, TexelFilter::Linear, TexelFilter::Nearest, MipFilter::Nearest},
       {{{"minFilter", 9985}}, TexelFilter::Linear, TexelFilter::Linear, MipFilter::Nearest},
       {{{"minFilter", 9986}}, TexelFilter::Linear, TexelFilter::Nearest, MipFilter::Linear},
-      {{{"minFilter", 9987}, {"magFilter", 9729}}, TexelFilter::Linear, TexelFilter::Linear,
+      {{{"minFilter", 9987}, {"magFilter", 9729}},
+       TexelFilter::Linear,
+       TexelFilter::Linear,
        MipFilter::Linear}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.sampler.dump());
@@ -171,7 +172,8 @@ TEST(GltfTextureMaps, BadTangentsAreReplacedAndAMissingTexcoordWarns) {
   EXPECT_TRUE(s.meshes[0].tangents.empty());
   EXPECT_EQ(s.meshes[0].cornerTangents.size(), 6u);
   bool warned = false;
-  for (const auto& w : warnings) warned |= w.find("TANGENT: non-finite or zero") != std::string::npos;
+  for (const auto& w : warnings)
+    warned |= w.find("TANGENT: non-finite or zero") != std::string::npos;
   EXPECT_TRUE(warned);
 
   Builder c;

@@ -88,9 +88,9 @@ TEST(NormalMap, AQuadWhoseMapEncodesATiltShadesAsThatTilt) {
 
 TEST(NormalMap, GeneratedTangentsShadeAsTheGivenOnes) {
   rt::TriangleMesh generated = quad();
-  generated.cornerTangents = rt::generateTangents(
-      std::span(generated.positions.data(), generated.positions.size()), generated.normals,
-      generated.texcoords[0], generated.triangles);
+  generated.cornerTangents =
+      rt::generateTangents(std::span(generated.positions.data(), generated.positions.size()),
+                           generated.normals, generated.texcoords[0], generated.triangles);
   for (const vec4& t : generated.cornerTangents) {
     EXPECT_NEAR(t.x, 1.0f, 1e-6);
     EXPECT_EQ(t.w, 1.0f);
@@ -106,25 +106,24 @@ TEST(NormalMap, AMirroredFrameTurnsTheBitangent) {
   rt::TriangleMesh mirrored = quad();
   mirrored.tangents.assign(4, vec4(1, 0, 0, -1));  // B = −(N × T) = +z
   const vec4 up = encode({0.0, std::sin(0.6), std::cos(0.6)});
-  EXPECT_NEAR(centrePixel(mirrored, up, vec3(0, -1, -1)),
-              0.8 * std::cos(M_PI / 4 - 0.6), 1e-5);
+  EXPECT_NEAR(centrePixel(mirrored, up, vec3(0, -1, -1)), 0.8 * std::cos(M_PI / 4 - 0.6), 1e-5);
 }
 
 TEST(NormalMap, TheScaleMultipliesTheMapsXAndY) {
-  const dvec3 n = rt::tangentSpaceNormal(vec3(0.75f, 0.5f, 0.75f), 2.0f, dvec3(1, 0, 0), 1.0,
-                                         dvec3(0, 0, 1));
+  const dvec3 n =
+      rt::tangentSpaceNormal(vec3(0.75f, 0.5f, 0.75f), 2.0f, dvec3(1, 0, 0), 1.0, dvec3(0, 0, 1));
   // (2·0.75 − 1)·2 = 1 in x, 0 in y, 0.5 in z: normalised (1, 0, 0.5) / √1.25
   EXPECT_NEAR(n.x, 1.0 / std::sqrt(1.25), 1e-7);
   EXPECT_NEAR(n.y, 0.0, 1e-7);
   EXPECT_NEAR(n.z, 0.5 / std::sqrt(1.25), 1e-7);
   // A tangent not perpendicular to the normal is made so first.
-  const dvec3 m = rt::tangentSpaceNormal(vec3(1.0f, 0.5f, 0.5f), 1.0f, dvec3(1, 0, 1), 1.0,
-                                         dvec3(0, 0, 1));
+  const dvec3 m =
+      rt::tangentSpaceNormal(vec3(1.0f, 0.5f, 0.5f), 1.0f, dvec3(1, 0, 1), 1.0, dvec3(0, 0, 1));
   EXPECT_NEAR(m.x, 1.0, 1e-7);
   // A degenerate frame keeps the interpolated normal.
-  EXPECT_EQ(rt::tangentSpaceNormal(vec3(1.0f, 0.5f, 0.5f), 1.0f, dvec3(0, 0, 2), 1.0,
-                                   dvec3(0, 0, 1)),
-            dvec3(0, 0, 1));
+  EXPECT_EQ(
+      rt::tangentSpaceNormal(vec3(1.0f, 0.5f, 0.5f), 1.0f, dvec3(0, 0, 2), 1.0, dvec3(0, 0, 1)),
+      dvec3(0, 0, 1));
 }
 
 TEST(NormalMap, TheFacingRuleKeepsTheNormalAboveTheSurfaceAndTowardTheViewer) {

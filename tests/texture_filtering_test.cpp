@@ -213,10 +213,12 @@ TEST(RayDifferentials, CameraDifferentialsAreTheNeighbouringRaysDifference) {
     // Central differences over half a pixel: truncation O(h²) (about 1e-5 of the derivative
     // here), float directions' rounding 6e-8 / (2h) = 6e-8.
     const double h = 0.5;
-    const vec3 ddx = (glm::vec3(pinhole.ray(x + h, y).direction) - pinhole.ray(x - h, y).direction) /
-                     float(2 * h);
-    const vec3 ddy = (glm::vec3(pinhole.ray(x, y + h).direction) - pinhole.ray(x, y - h).direction) /
-                     float(2 * h);
+    const vec3 ddx =
+        (glm::vec3(pinhole.ray(x + h, y).direction) - pinhole.ray(x - h, y).direction) /
+        float(2 * h);
+    const vec3 ddy =
+        (glm::vec3(pinhole.ray(x, y + h).direction) - pinhole.ray(x, y - h).direction) /
+        float(2 * h);
     EXPECT_LT(glm::length(d.dddx - ddx), 1e-3f * glm::length(ddx));
     EXPECT_LT(glm::length(d.dddy - ddy), 1e-3f * glm::length(ddy));
     EXPECT_EQ(d.dodx, vec3(0.0f));
@@ -273,12 +275,14 @@ TEST(RayDifferentials, AMirrorSpheresReflectionMatchesNeighbouringRays) {
     const rt::Ray ray = pinhole.ray(x, y);
     const rt::RayDifferential camera = pinhole.differential(ray, 1.0);
     const vec3 d = glm::normalize(ray.direction);
-    const rt::SurfaceDifferentials f = rt::surfaceDifferentials(scene, hit, si, ray.origin, d, camera);
+    const rt::SurfaceDifferentials f =
+        rt::surfaceDifferentials(scene, hit, si, ray.origin, d, camera);
     const rt::RayDifferential r = rt::reflectedDifferential(d, si.ns, f.dndx, f.dndy, f, camera);
     rt::SurfaceInteraction s1, s2;
     rt::Hit h1, h2;
     const double step = 0.05;
-    const glm::dvec3 fd = (reflected(x + step, y, s1, h1) - reflected(x - step, y, s2, h2)) / (2 * step);
+    const glm::dvec3 fd =
+        (reflected(x + step, y, s1, h1) - reflected(x - step, y, s2, h2)) / (2 * step);
     EXPECT_LT(glm::length(glm::dvec3(r.dddx) - fd), 0.02 * glm::length(fd)) << x << "," << y;
     // The sphere spreads a pixel's rays far wider than the camera does.
     EXPECT_GT(glm::length(r.dddx), 3.0f * glm::length(camera.dddx));
@@ -301,13 +305,14 @@ TEST(FilteredChecker, AHeadOnPlaneIsTheBoxFilteredCheckerAtEveryPixel) {
       rt::Hit hit;
       intersector.intersect(ray, hit);
       const rt::SurfaceInteraction si = rt::surfaceInteraction(scene, ray, hit);
-      const rt::SurfaceDifferentials f = rt::surfaceDifferentials(
-          scene, hit, si, ray.origin, glm::normalize(ray.direction), pinhole.differential(ray, 1.0));
+      const rt::SurfaceDifferentials f =
+          rt::surfaceDifferentials(scene, hit, si, ray.origin, glm::normalize(ray.direction),
+                                   pinhole.differential(ray, 1.0));
       // pixel box over both axes of the plane, separable: sign means multiply
       double sign = 1.0;
       for (int a = 0; a < 2; ++a)
-        sign *= 1.0 - 2.0 * oddShareBySum(si.pattern[a],
-                                          std::hypot(f.dpatterndx[a], f.dpatterndy[a]));
+        sign *=
+            1.0 - 2.0 * oddShareBySum(si.pattern[a], std::hypot(f.dpatterndx[a], f.dpatterndy[a]));
       const double expected = 0.8 * (1.0 - 0.5 * (1.0 - sign));
       worst = std::max(worst, std::abs(double(image.at(x, y).x) - expected));
     }

@@ -1,6 +1,6 @@
 // Ray differentials (Igehy 1999): how a ray and the surface point it finds change from one pixel to
-// the next. They give each texture lookup and checker its footprint, carried from the camera through
-// mirror reflection and refraction. First-order: the neighbouring rays are the ray plus its
+// the next. They give each texture lookup and checker its footprint, carried from the camera
+// through mirror reflection and refraction. First-order: the neighbouring rays are the ray plus its
 // derivatives, met on the hit's tangent plane.
 #pragma once
 

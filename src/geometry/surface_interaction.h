@@ -35,5 +35,4 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
                         SurfaceInteraction& out);
 
-
 }  // namespace rt

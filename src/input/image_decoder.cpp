@@ -20,11 +20,11 @@
 
 #include "jpeg_decoder.h"
 #include "mip_pyramid.h"
-#include "texel_conversion.h"
 #include "modules/oiio_image_decoder.h"
 #include "png_decoder.h"
 #include "rt_module.h"
 #include "texel_budget.h"
+#include "texel_conversion.h"
 #include "texture_sampling.h"
 
 // The module's file name (its folder is found relative to the folder of the binary that holds

@@ -23,7 +23,8 @@ PinholeCamera::PinholeCamera(const Camera& camera, int width, int height)
 }
 
 RayDifferential PinholeCamera::differential(const Ray& ray, double spacing) const {
-  // Image position (x, y) moves the image-plane point by right·2/width per x and −up·2/height per y.
+  // Image position (x, y) moves the image-plane point by right·2/width per x and −up·2/height per
+  // y.
   const glm::dvec3 stepX = right_ * (2.0 * spacing / width_);
   const glm::dvec3 stepY = up_ * (-2.0 * spacing / height_);
   RayDifferential r{};
@@ -32,11 +33,14 @@ RayDifferential PinholeCamera::differential(const Ray& ray, double spacing) cons
     r.dody = glm::vec3(stepY);
     return r;
   }
-  // d = w / |w| with w on the plane at distance 1: ∂d = (∂w − d (d·∂w)) / |w|, |w| = 1 / (d·forward).
+  // d = w / |w| with w on the plane at distance 1: ∂d = (∂w − d (d·∂w)) / |w|, |w| = 1 /
+  // (d·forward).
   const glm::dvec3 d(ray.direction);
   const double along = glm::dot(d, forward_);
   if (!(along > 0.0)) return r;
-  const auto turn = [&](const glm::dvec3& dw) { return glm::vec3((dw - d * glm::dot(d, dw)) * along); };
+  const auto turn = [&](const glm::dvec3& dw) {
+    return glm::vec3((dw - d * glm::dot(d, dw)) * along);
+  };
   r.dddx = turn(stepX);
   r.dddy = turn(stepY);
   return r;

@@ -74,10 +74,10 @@ Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
   RayDifferential differential;
-  const Color radiance =
-      hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, cameraDifferential(ray, differential),
-                             0, Color(1.0f), cameraRayShare(scene_), counters)
-                  : scene_.render.background;
+  const Color radiance = hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit,
+                                                cameraDifferential(ray, differential), 0,
+                                                Color(1.0f), cameraRayShare(scene_), counters)
+                                     : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
   return radiance;
 }
@@ -89,10 +89,9 @@ Color WhittedIntegrator::follow(RayRecord::Kind kind, const Ray& ray, const glm:
   Hit hit;
   intersector_.intersect(ray, hit);
   const size_t slot = log_ ? logRay(kind, depth, ray, hit, pathWeight) : 0;
-  const Color radiance = hit.found()
-                             ? shadeHit(ray, direction, hit, differential, depth, pathWeight,
-                                        share, counters)
-                             : scene_.render.background;
+  const Color radiance =
+      hit.found() ? shadeHit(ray, direction, hit, differential, depth, pathWeight, share, counters)
+                  : scene_.render.background;
   if (log_) (*log_)[slot].contribution = pathWeight * radiance;
   return radiance;
 }
@@ -149,8 +148,8 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   if (differential) {
     p.rayDifferential = *differential;
     // the normal's change matters only to a mirror's or a refraction's child
-    const bool curvature = !isBlack(p.m->reflect) || p.m->translucent() ||
-                           p.m->metallicRoughnessTexture.valid();
+    const bool curvature =
+        !isBlack(p.m->reflect) || p.m->translucent() || p.m->metallicRoughnessTexture.valid();
     surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential, curvature,
                          p.surfaceDifferentials);
     p.footprint = &p.surfaceDifferentials;
@@ -402,8 +401,8 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
       // p.ns is si.ns turned to face the ray: its derivatives turn with it
       const float sign = glm::dot(p.ns, si.ns) < 0.0f ? -1.0f : 1.0f;
       const SurfaceDifferentials& f = *p.footprint;
-      childDifferential = reflectedDifferential(p.d, p.ns, sign * f.dndx, sign * f.dndy, f,
-                                                p.rayDifferential);
+      childDifferential =
+          reflectedDifferential(p.d, p.ns, sign * f.dndx, sign * f.dndy, f, p.rayDifferential);
     }
     spawn(r, weights.reflect, shares.reflected, counters.reflection, RayRecord::Kind::Reflection);
   }
@@ -411,10 +410,9 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
     if (p.footprint) {
       const SurfaceDifferentials& f = *p.footprint;
       const float sign = refracted->normalSign;
-      childDifferential =
-          refractedDifferential(p.d, sign * si.ns, sign * f.dndx, sign * f.dndy, refracted->eta,
-                                glm::normalize(glm::vec3(refracted->direction)), f,
-                                p.rayDifferential);
+      childDifferential = refractedDifferential(
+          p.d, sign * si.ns, sign * f.dndx, sign * f.dndy, refracted->eta,
+          glm::normalize(glm::vec3(refracted->direction)), f, p.rayDifferential);
     }
     spawn(refracted->direction, weights.transmit, shares.refracted, counters.refraction,
           RayRecord::Kind::Refraction);

@@ -79,9 +79,10 @@ void applyNormalMap(const Scene& scene, const Hit& hit, const glm::vec3& toViewe
   if (!hitTangent(scene, hit, si, t, w)) return;
   const TextureImage& image = scene.images[size_t(ref.image)];
   const glm::vec4 texel =
-      footprint ? sampleTexture(image, ref, si.uv[set], {footprint->duvdx[set], footprint->duvdy[set]},
-                                scene.render.textureFilter == TextureFiltering::Mipmap)
-                : sampleTexture(image, ref, si.uv[set]);
+      footprint
+          ? sampleTexture(image, ref, si.uv[set], {footprint->duvdx[set], footprint->duvdy[set]},
+                          scene.render.textureFilter == TextureFiltering::Mipmap)
+          : sampleTexture(image, ref, si.uv[set]);
   const glm::dvec3 mapped = tangentSpaceNormal(glm::vec3(texel), m.normalScale, t, w, si.nsExact);
   si.nsExact = keepFacing(mapped, si.nsExact, glm::dvec3(si.ng), glm::dvec3(toViewer));
   si.ns = glm::vec3(si.nsExact);

@@ -10,7 +10,7 @@ namespace rt {
 
 struct SurfaceMaterial {
   Color kd{0.0f}, ks{0.0f}, kr{0.0f}, kt{0.0f}, ke{0.0f};
-  Color ka{0.0f};  // the material's ambient colour, or kd when it has none
+  Color ka{0.0f};           // the material's ambient colour, or kd when it has none
   float shininess = 32.0f;  // n
 };
 

@@ -152,10 +152,11 @@ inline constexpr EnumName<RayOffset> kRayOffsetNames[] = {{"error-bound", RayOff
                                                           {"epsilon", RayOffset::Epsilon},
                                                           {"ulp256", RayOffset::Ulp256}};
 
-// How texture lookups and checkers are filtered (render.texture_filter, rt render --texture-filter):
-// by each sampler's own filters, with footprints from ray differentials (the default); the same
-// with mipmaps forced on samplers that ask for none; or no footprints at all (every lookup
-// bilinear on level 0, checkers point-sampled: aliasing, as renders before filtering were).
+// How texture lookups and checkers are filtered (render.texture_filter, rt render
+// --texture-filter): by each sampler's own filters, with footprints from ray differentials (the
+// default); the same with mipmaps forced on samplers that ask for none; or no footprints at all
+// (every lookup bilinear on level 0, checkers point-sampled: aliasing, as renders before filtering
+// were).
 enum class TextureFiltering : uint8_t { Sampler, Mipmap, Off };
 inline constexpr EnumName<TextureFiltering> kTextureFilteringNames[] = {
     {"sampler", TextureFiltering::Sampler},

@@ -86,7 +86,7 @@ struct TextureRef {
   TexelFilter magFilter = TexelFilter::Linear;  // magnified (a footprint under one texel)
   TexelFilter minFilter = TexelFilter::Linear;  // minified, within a level
   MipFilter mipFilter = MipFilter::Linear;      // minified, across levels (glTF: none given)
-  glm::mat3 uvTransform{1.0f};  // uv' = (uvTransform · (u, v, 1)).xy
+  glm::mat3 uvTransform{1.0f};                  // uv' = (uvTransform · (u, v, 1)).xy
 
   bool valid() const { return image >= 0; }
 };

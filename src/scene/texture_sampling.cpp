@@ -93,7 +93,8 @@ glm::vec4 bilinearFast(const LevelView& level, const TextureRef& ref, glm::vec2 
   const float fx = std::floor(x), fy = std::floor(y);
   const int x0 = int(fx), y0 = int(fy);
   const float ax = x - fx, ay = y - fy;
-  const int xa = wrapNear(x0, level.width, ref.wrapS), xb = wrapNear(x0 + 1, level.width, ref.wrapS);
+  const int xa = wrapNear(x0, level.width, ref.wrapS),
+            xb = wrapNear(x0 + 1, level.width, ref.wrapS);
   const int ya = wrapNear(y0, level.height, ref.wrapT),
             yb = wrapNear(y0 + 1, level.height, ref.wrapT);
   const glm::vec4* rowA = level.texels + size_t(ya) * size_t(level.width);

@@ -45,7 +45,8 @@ Wrap wrapMode(const Context& c, int value, const std::string& path) {
 void applyFilters(const Context& c, const tinygltf::Sampler& sm, const std::string& sp,
                   TextureRef& ref) {
   constexpr int kNearest = 9728, kLinear = 9729;
-  if (sm.magFilter == kNearest) ref.magFilter = TexelFilter::Nearest;
+  if (sm.magFilter == kNearest)
+    ref.magFilter = TexelFilter::Nearest;
   else if (sm.magFilter != kLinear && sm.magFilter != -1)
     c.fail(sp + ".magFilter", "unknown filter " + std::to_string(sm.magFilter));
   switch (sm.minFilter) {
@@ -242,8 +243,8 @@ Material convertMaterial(const Context& c, const tinygltf::Material& gm, size_t 
   m.metallicFactor = metal;
   m.roughnessFactor = float(rough);
   m.transmissionFactor = transmission;
-  m.metallicRoughnessTexture = textureRef(
-      c, pbr.metallicRoughnessTexture, mp + ".pbrMetallicRoughness.metallicRoughnessTexture");
+  m.metallicRoughnessTexture = textureRef(c, pbr.metallicRoughnessTexture,
+                                          mp + ".pbrMetallicRoughness.metallicRoughnessTexture");
   m.normalTexture = textureRef(c, gm.normalTexture, mp + ".normalTexture");
   m.normalScale = std::isfinite(gm.normalTexture.scale) ? float(gm.normalTexture.scale) : 1.0f;
   m.occlusionTexture = textureRef(c, gm.occlusionTexture, mp + ".occlusionTexture");
@@ -346,14 +347,13 @@ void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded, Sce
   std::vector<bool> used(scene.materials.size(), false);
   for (const TriangleMesh& m : scene.meshes) used[m.material] = true;
   std::map<std::pair<int, bool>, int32_t> decoded;  // (glTF image, sRGB) → Scene::images
-  std::map<int, int> usesLeft;                        // glTF image → references not yet decoded
+  std::map<int, int> usesLeft;                      // glTF image → references not yet decoded
   const auto refs = [](Material& m) {
-    return std::array<std::pair<TextureRef*, bool>, 5>{
-        {{&m.diffuseTexture, true},
-         {&m.emissionTexture, true},
-         {&m.normalTexture, false},
-         {&m.occlusionTexture, false},
-         {&m.metallicRoughnessTexture, false}}};
+    return std::array<std::pair<TextureRef*, bool>, 5>{{{&m.diffuseTexture, true},
+                                                        {&m.emissionTexture, true},
+                                                        {&m.normalTexture, false},
+                                                        {&m.occlusionTexture, false},
+                                                        {&m.metallicRoughnessTexture, false}}};
   };
   for (size_t mi = 0; mi < scene.materials.size(); ++mi)
     for (auto [ref, srgb] : refs(scene.materials[mi]))

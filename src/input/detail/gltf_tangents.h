@@ -1,6 +1,6 @@
-// Tangents for normal-mapped glTF primitives: TANGENT as the file gives it, placed like the normals,
-// or generated with MikkTSpace (geometry/tangent_space.h) where the file has none, as the glTF
-// specification asks.
+// Tangents for normal-mapped glTF primitives: TANGENT as the file gives it, placed like the
+// normals, or generated with MikkTSpace (geometry/tangent_space.h) where the file has none, as the
+// glTF specification asks.
 #pragma once
 
 #include <string>
