@@ -44,12 +44,13 @@ Color checkered(const Material& m, const glm::vec3& pattern, bool planar,
 }
 
 // A texture's value at the hit, or white where the reference, its image or the mesh's texture
-// coordinates are missing (the factor alone then applies, as glTF says of absent textures).
+// coordinates are missing (the factor alone then applies, as glTF says of absent textures). An
+// analytic shape or plane has TEXCOORD_0 alone, its parameterisation's (shape_uv.h).
 glm::vec4 lookup(const Scene& scene, const SurfaceInteraction& si, const TextureRef& ref,
                  const SurfaceDifferentials* footprint) {
-  if (!ref.valid() || size_t(ref.image) >= scene.images.size() || !si.mesh) return glm::vec4(1.0f);
+  if (!ref.valid() || size_t(ref.image) >= scene.images.size()) return glm::vec4(1.0f);
   const int set = ref.texCoord & 1;
-  if (si.mesh->texcoords[set].empty()) return glm::vec4(1.0f);
+  if (si.mesh ? si.mesh->texcoords[set].empty() : set != 0) return glm::vec4(1.0f);
   const TextureImage& image = scene.images[size_t(ref.image)];
   if (!footprint) return sampleTexture(image, ref, si.uv[set]);
   return sampleTexture(image, ref, si.uv[set], {footprint->duvdx[set], footprint->duvdy[set]},
