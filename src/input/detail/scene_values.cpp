@@ -7,6 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "mesh_validation.h"
+#include "terminal_text.h"
 
 namespace rt::scene_values {
 
@@ -116,20 +117,28 @@ std::string typeOf(const JsonValue& object, std::span<const std::string_view> ty
   member.fail(message);
 }
 
+namespace {
+
+// A name from a file as terminal_text.h prints it (\e, \x00, …): through string_view, so that no
+// other `printable` of the input stage's unity build is chosen instead.
+std::string terminalText(std::string_view text) { return rt::printable(text); }
+
+}  // namespace
+
 fs::path referencedFile(const JsonValue& file, const fs::path& sceneDir) {
   const std::string given = file.asString();
   if (given.find('\0') != std::string::npos)
-    file.fail("\"" + printable(given) + "\" holds a NUL byte (\\u0000)");
+    file.fail("\"" + terminalText(given) + "\" holds a NUL byte (\\u0000)");
   return sceneDir / fs::path(given);
 }
 
 void refuseFile(const JsonValue& file, const fs::path& path, ReadFailure failure,
                 const std::string& reason) {
-  const std::string given = printable(file.asString());
+  const std::string given = terminalText(file.asString());
   if (failure == ReadFailure::Outside)
     file.fail("\"" + given +
               "\" lies outside the scene's folder (rt render --allow-outside-paths permits it)");
-  file.fail(printable(path.string()) + ": cannot open: " + reason);
+  file.fail(terminalText(path.string()) + ": cannot open: " + reason);
 }
 
 }  // namespace rt::scene_values
