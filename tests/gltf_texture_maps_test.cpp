@@ -2,6 +2,8 @@
 // reads them: which images are decoded how, the filters each sampler names, TANGENT placed with
 // its mesh, and tangents generated where the file has none.
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -9,6 +11,9 @@
 
 #include "gltf_builder.h"
 #include "image_encoders.h"
+#include "mip_pyramid.h"
+#include "scene_loader.h"
+#include "temp_dir.h"
 #include "texture_sampling.h"
 
 using namespace rt;
@@ -186,6 +191,60 @@ TEST(GltfTextureMaps, BadTangentsAreReplacedAndAMissingTexcoordWarns) {
   warned = false;
   for (const auto& w : warnings) warned |= w.find("without TEXCOORD_1") != std::string::npos;
   EXPECT_TRUE(warned);
+}
+
+TEST(GltfTextureMaps, AJsonSceneKeepsEveryMapOnItsOwnImage) {
+  // A JSON material texture loads first; the glTF object's images follow it in Scene::images, and
+  // every one of its five texture references moves with them.
+  TempDir dir("rt_maps");
+  dir.write("first.png", pngOf(1, 1, {10, 20, 30}));
+  Builder b;
+  b.doc["images"] =
+      Json::array({{{"uri", "data:image/png;base64," + base64(pngOf(1, 1, {200, 100, 50}))}}});
+  b.doc["samplers"] = Json::array({Json::object()});
+  b.doc["textures"] = Json::array({{{"source", 0}, {"sampler", 0}}});
+  b.doc["materials"] =
+      Json::array({{{"normalTexture", {{"index", 0}}},
+                    {"occlusionTexture", {{"index", 0}}},
+                    {"pbrMetallicRoughness", {{"metallicRoughnessTexture", {{"index", 0}}}}}}});
+  b.single(quad(b, true));
+  const std::filesystem::path gltf = b.write("maps-in-json");
+  std::filesystem::copy_file(gltf, dir.path() / "maps.gltf");
+  std::filesystem::remove(gltf);
+  dir.write("scene.json", R"({"materials": {"t": {"texture": {"file": "first.png"}}},
+    "objects": [{"type": "sphere", "material": "t"}, {"type": "mesh", "file": "maps.gltf"}]})");
+  std::vector<std::string> warnings;
+  const Scene s = loadScene(dir.path() / "scene.json", warnings);
+  ASSERT_EQ(s.images.size(), 2u);
+  const Material* mapped = nullptr;
+  for (const Material& m : s.materials)
+    if (m.normalTexture.valid()) mapped = &m;
+  ASSERT_NE(mapped, nullptr);
+  for (const TextureRef* ref :
+       {&mapped->normalTexture, &mapped->occlusionTexture, &mapped->metallicRoughnessTexture}) {
+    ASSERT_LT(size_t(ref->image), s.images.size());
+    EXPECT_FLOAT_EQ(s.images[size_t(ref->image)].texels[0].r, 200.0f / 255.0f);  // linear data
+  }
+}
+
+TEST(GltfTextureMaps, AnInfiniteFootprintReadsThePyramidsTop) {
+  TextureImage image;
+  image.width = image.height = 4;
+  image.texels.assign(16, glm::vec4(0.25f, 0.5f, 0.75f, 1.0f));
+  image.texels[0] = glm::vec4(1.0f);
+  buildMipPyramid(image);
+  TextureRef ref;
+  ref.image = 0;
+  const float inf = std::numeric_limits<float>::infinity();
+  for (const UvFootprint& f : {UvFootprint{glm::vec2(inf, inf), glm::vec2(inf, -inf)},
+                               UvFootprint{glm::vec2(inf, 0.0f), glm::vec2(0.0f, 1.0f)},
+                               UvFootprint{glm::vec2(1e30f, 1e30f), glm::vec2(1e30f, 0.0f)}}) {
+    const glm::vec4 t = sampleTexture(image, ref, glm::vec2(0.3f, 0.6f), f, false);
+    for (int c = 0; c < 4; ++c) {
+      EXPECT_TRUE(std::isfinite(t[c]));
+      EXPECT_FLOAT_EQ(t[c], mipLevel(image, 2).texels[0][c]);  // the 1 × 1 mean
+    }
+  }
 }
 
 }  // namespace

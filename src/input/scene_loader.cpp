@@ -292,7 +292,7 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
     const auto imageBase = int32_t(scene.images.size());
     for (size_t i = 0; i < sub.materials.size(); ++i) {
       Material m = sub.materials[i];
-      for (TextureRef* ref : {&m.diffuseTexture, &m.emissionTexture})
+      for (TextureRef* ref : m.textureRefs())
         if (ref->valid()) ref->image += imageBase;
       scene.materials.push_back(m);
       scene.materialNames.push_back(given + ":" + sub.materialNames[i]);

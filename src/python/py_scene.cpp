@@ -237,7 +237,7 @@ nb::dict materialDict(const Material& m, const std::string& name) {
   d["transmit"] = list3(m.transmit);
   d["ior"] = double(m.ior);
   d["checker"] = m.checker.has_value();
-  d["textured"] = m.diffuseTexture.image >= 0 || m.emissionTexture.image >= 0;
+  d["textured"] = m.textured();
   return d;
 }
 

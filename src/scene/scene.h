@@ -1,6 +1,7 @@
 // The scene description: plain data, filled by loaders, read by the backends and the integrator.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -78,6 +79,13 @@ struct Material {
   // that a material without absorption costs one well-predicted branch.
   bool absorbs() const {
     return attenuationDistance < std::numeric_limits<float>::infinity() && translucent();
+  }
+  // Every texture reference, the sRGB colour ones first (the first kColourTextures): for code that
+  // must treat them all alike, such as a loader moving their image indices.
+  static constexpr size_t kColourTextures = 2;
+  std::array<TextureRef*, 5> textureRefs() {
+    return {&diffuseTexture, &emissionTexture, &normalTexture, &occlusionTexture,
+            &metallicRoughnessTexture};
   }
   bool textured() const {
     return diffuseTexture.valid() || emissionTexture.valid() || normalTexture.valid() ||

@@ -127,8 +127,15 @@ void texelFootprint(const TextureImage& image, const TextureRef& ref, const UvFo
 }
 
 float levelOf(float rho2) {
-  if (std::isnan(rho2)) return 0.0f;
   return rho2 > 0.0f ? 0.5f * std::log2(rho2) : -std::numeric_limits<float>::infinity();
+}
+
+// The longer vector's squared length; +∞ where either is NaN (an infinite footprint times the
+// transform's zeros): such a footprint reads the coarsest level.
+float majorSquared(const glm::vec2& dx, const glm::vec2& dy) {
+  const float a = glm::dot(dx, dx), b = glm::dot(dy, dy);
+  if (std::isnan(a) || std::isnan(b)) return std::numeric_limits<float>::infinity();
+  return std::max(a, b);
 }
 
 // One lookup at level λ (minified) by the sampler's minFilter and mipFilter.
@@ -152,7 +159,7 @@ glm::vec4 minified(const TextureImage& image, const TextureRef& ref, glm::vec2 s
 float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint) {
   glm::vec2 dx, dy;
   texelFootprint(image, ref, footprint, dx, dy);
-  return levelOf(std::max(glm::dot(dx, dx), glm::dot(dy, dy)));
+  return levelOf(majorSquared(dx, dy));
 }
 
 glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::vec2 uv,
@@ -161,7 +168,7 @@ glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::v
   const glm::vec2 st = transformUv(ref, uv);
   glm::vec2 dx, dy;
   texelFootprint(image, ref, footprint, dx, dy);
-  const float major2 = std::max(glm::dot(dx, dx), glm::dot(dy, dy));
+  const float major2 = majorSquared(dx, dy);
   const float lambda = levelOf(major2);
   if (!(lambda > 0.0f)) return filtered(mipLevel(image, 0), ref, st, ref.magFilter);
   const MipFilter mip =
@@ -171,8 +178,11 @@ glm::vec4 sampleTexture(const TextureImage& image, const TextureRef& ref, glm::v
   // kMaxProbes lookups along its major axis, each at the level of the major axis's length over
   // their count, so the minor axis keeps its detail instead of blurring to the major one's.
   const float minor2 = std::min(glm::dot(dx, dx), glm::dot(dy, dy));
+  // (an infinite footprint makes the ratio NaN: the most probes, never a NaN converted to int)
   const float ratio = minor2 > 0.0f ? std::sqrt(major2 / minor2) : float(kMaxProbes);
-  const int probes = ratio < 2.0f ? 1 : int(std::min(std::ceil(ratio), float(kMaxProbes)));
+  const int probes = !(ratio < float(kMaxProbes)) ? kMaxProbes
+                     : ratio < 2.0f               ? 1
+                                                  : int(std::ceil(ratio));
   if (probes == 1) return minified(image, ref, st, lambda, mip);
   const glm::vec2 axis = glm::dot(dx, dx) >= glm::dot(dy, dy) ? footprint.dx : footprint.dy;
   const glm::mat2 linear(glm::vec2(ref.uvTransform[0]), glm::vec2(ref.uvTransform[1]));

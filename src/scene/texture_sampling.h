@@ -25,7 +25,7 @@ struct UvFootprint {
 
 // The mip level a footprint asks for, λ = log2 ρ with ρ the longer of the two derivative vectors
 // in level-0 texels after the reference's transform (OpenGL's rule): 0 for one texel per pixel,
-// negative when magnified (−∞ for a point), 0 for a NaN footprint, +∞ for an infinite one.
+// negative when magnified (−∞ for a point), +∞ for an infinite or NaN one (the coarsest level).
 float mipLevelOf(const TextureImage& image, const TextureRef& ref, const UvFootprint& footprint);
 
 // The most lookups one anisotropic footprint takes. Measured on a textured plane seen to the

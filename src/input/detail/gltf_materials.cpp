@@ -348,18 +348,14 @@ void decodeUsedTextures(const Context& c, std::map<int, FileBytes>& encoded, Sce
   for (const TriangleMesh& m : scene.meshes) used[m.material] = true;
   std::map<std::pair<int, bool>, int32_t> decoded;  // (glTF image, sRGB) → Scene::images
   std::map<int, int> usesLeft;                      // glTF image → references not yet decoded
-  const auto refs = [](Material& m) {
-    return std::array<std::pair<TextureRef*, bool>, 5>{{{&m.diffuseTexture, true},
-                                                        {&m.emissionTexture, true},
-                                                        {&m.normalTexture, false},
-                                                        {&m.occlusionTexture, false},
-                                                        {&m.metallicRoughnessTexture, false}}};
-  };
   for (size_t mi = 0; mi < scene.materials.size(); ++mi)
-    for (auto [ref, srgb] : refs(scene.materials[mi]))
+    for (TextureRef* ref : scene.materials[mi].textureRefs())
       if (ref->valid() && used[mi]) ++usesLeft[ref->image];
   for (size_t mi = 0; mi < scene.materials.size(); ++mi) {
-    for (auto [ref, srgb] : refs(scene.materials[mi])) {
+    const auto refs = scene.materials[mi].textureRefs();
+    for (size_t k = 0; k < refs.size(); ++k) {
+      TextureRef* ref = refs[k];
+      const bool srgb = k < Material::kColourTextures;
       if (!ref->valid()) continue;
       if (!used[mi]) {
         ref->image = -1;

@@ -159,6 +159,10 @@ size_t builtBytes(const Context& c, const tinygltf::Primitive& prim) {
       c.model.materials[size_t(prim.material)].normalTexture.index >= 0) {
     perVertex += sizeof(glm::vec4);
     perTriangle += 3 * sizeof(glm::vec4) + 80;
+    // without NORMAL the mesh is first unwelded (three positions, normals and uvs per triangle)
+    // and MikkTSpace works on three vertices per triangle (20 bytes each)
+    if (attribute("NORMAL") < 0)
+      perTriangle += 3 * (2 * sizeof(glm::vec3) + sizeof(glm::vec2) + 20);
   }
   return *vertices * perVertex + triangles * perTriangle;
 }
