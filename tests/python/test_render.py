@@ -55,6 +55,7 @@ KEYWORDS = [
     (dict(max_depth=1, min_weight=0.2), ["--max-depth", "1", "--min-weight", "0.2"]),
     (dict(ray_budget=3), ["--ray-budget", "3"]),
     (dict(exposure=1.5), ["--exposure", "1.5"]),
+    (dict(texture_filter="off"), ["--texture-filter", "off"]),
     (dict(ray_offset="epsilon", ray_epsilon=0.01), ["--ray-offset", "epsilon", "--ray-epsilon", "0.01"]),
     (dict(eye_light=True), ["--eye-light"]),
     (dict(backend="naive", tri_test="moller-trumbore", precision="double"),
