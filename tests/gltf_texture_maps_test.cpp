@@ -104,7 +104,8 @@ TEST(GltfTextureMaps, SamplerFiltersAreReadAsWritten) {
     b.doc["materials"] =
         Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
     b.single(quad(b, false));
-    const TextureRef ref = load(b, "filters").materials[1].diffuseTexture;  // a copy: the scene is a temporary
+    const TextureRef ref =
+        load(b, "filters").materials[1].diffuseTexture;  // a copy: the scene is a temporary
     EXPECT_EQ(ref.magFilter, c.mag);
     EXPECT_EQ(ref.minFilter, c.min);
     EXPECT_EQ(ref.mipFilter, c.mip);
