@@ -15,17 +15,15 @@
 
 #include "cylinder_intersect.h"
 #include "scene.h"
+#include "tangent_frame.h"
 
 namespace rt {
 
 // Two unit vectors a, b with (a, w, b) right-handed about the unit w, the double counterpart of
 // tangentFrame's (a = t1, b = −t2): for w = +y, a = +x and b = +z.
 inline void axisFrame(const glm::dvec3& w, glm::dvec3& a, glm::dvec3& b) {
-  const double sign = std::copysign(1.0, w.z);
-  const double s = -1.0 / (sign + w.z);
-  const double t = w.x * w.y * s;
-  a = glm::dvec3(1.0 + sign * w.x * w.x * s, sign * t, -sign * w.x);
-  b = -glm::dvec3(t, sign + w.y * w.y * s, -w.y);
+  tangentFrame(w, a, b);
+  b = -b;
 }
 
 // u = 0.5 + atan2(x, z) / 2π: 0.5 where x = 0 < z, growing from +z towards +x, the seam (0 and 1)

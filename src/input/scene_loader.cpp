@@ -122,6 +122,19 @@ void readCamera(const JsonValue& section, Camera& camera, const glm::dvec3& orig
   }
 }
 
+// section[key], when present, as one of `names` (its message names the value as `what`).
+template <class Enum, size_t N>
+void readEnum(const JsonValue& section, const char* key, const char* what,
+              const EnumName<Enum> (&names)[N], Enum& out) {
+  const auto member = section.find(key);
+  if (!member) return;
+  const auto value = enumFromName(names, member->asString());
+  if (!value)
+    member->fail(std::string("unknown ") + what + " " + Json(member->asString()).dump() +
+                 " (expected " + joinNames(names, ", ", " or ") + ")");
+  out = *value;
+}
+
 void readRender(const JsonValue& section, WhittedSettings& render) {
   section.allowKeys(scene_keys::kRender);
   render.maxDepth = integerIn(section, "max_depth", render.maxDepth, 0, kMaxDepth);
@@ -129,20 +142,9 @@ void readRender(const JsonValue& section, WhittedSettings& render) {
   render.rayBudget = integerIn(section, "ray_budget", render.rayBudget, 1, kMaxRayBudget);
   render.ambient = color(section, "ambient", render.ambient);
   render.background = color(section, "background", render.background);
-  if (const auto model = section.find("specular_model")) {
-    const auto value = enumFromName(kSpecularModelNames, model->asString());
-    if (!value)
-      model->fail("unknown specular model " + Json(model->asString()).dump() + " (expected " +
-                  joinNames(kSpecularModelNames, ", ", " or ") + ")");
-    render.specularModel = *value;
-  }
-  if (const auto filter = section.find("texture_filter")) {
-    const auto value = enumFromName(kTextureFilteringNames, filter->asString());
-    if (!value)
-      filter->fail("unknown texture filter " + Json(filter->asString()).dump() + " (expected " +
-                   joinNames(kTextureFilteringNames, ", ", " or ") + ")");
-    render.textureFilter = *value;
-  }
+  readEnum(section, "specular_model", "specular model", kSpecularModelNames, render.specularModel);
+  readEnum(section, "texture_filter", "texture filter", kTextureFilteringNames,
+           render.textureFilter);
 }
 
 // materials[0] is the file's "default" if it has one, the built-in default otherwise;
