@@ -267,11 +267,11 @@ TEST(GltfAccessors, ByteAndShortInstanceRotationsAreNormalisedQuaternions) {
     ASSERT_EQ(s.instances.size(), 2u);
     // The rotation is of the normalised quaternion, in double: (1, 0, 0) goes to (0, 1, 0) within
     // a few double ULPs.
-    const glm::dvec3 x = s.instances[0].transform.pointToWorld({1, 0, 0});
+    const glm::dvec3 x = s.instanceTransform(0).pointToWorld({1, 0, 0});
     EXPECT_NEAR(x.x, 0.0, 1e-15);
     EXPECT_NEAR(x.y, 1.0, 1e-15);
     EXPECT_NEAR(x.z, 0.0, 1e-15);
-    EXPECT_EQ(s.instances[1].transform.pointToWorld({1, 2, 3}), glm::dvec3(1, 2, 3));
+    EXPECT_EQ(s.instanceTransform(1).pointToWorld({1, 2, 3}), glm::dvec3(1, 2, 3));
   }
 }
 

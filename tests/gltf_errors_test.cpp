@@ -98,7 +98,7 @@ TEST(GltfErrors, WithoutScenesEveryUnparentedNodeIsARoot) {
   EXPECT_EQ(s.triangleCount(), 3u);
   // Placed three times, the mesh is instanced: each placement's translation, once.
   std::vector<double> z;
-  for (const MeshInstance& i : s.instances) z.push_back(i.transform.pointToWorld({0, 0, 0}).z);
+  for (const MeshInstance& i : s.instances) z.push_back(s.instanceTransform(i).pointToWorld({0, 0, 0}).z);
   std::sort(z.begin(), z.end());
   EXPECT_EQ(z, (std::vector<double>{0, 2, 4}));
 }
@@ -164,8 +164,8 @@ TEST(GltfErrors, GpuInstanceScalesPlaceEachCopy) {
   b.doc["nodes"][0]["translation"] = {0, 0, -1};  // the node's world comes first
   const Scene s = load(b, "instancing_scale");
   ASSERT_EQ(s.instances.size(), 2u);
-  EXPECT_EQ(s.instances[0].transform.pointToWorld({1, 1, 1}), glm::dvec3(1, 1, 0));
-  EXPECT_EQ(s.instances[1].transform.pointToWorld({1, 1, 1}), glm::dvec3(2, 3, 3));
+  EXPECT_EQ(s.instanceTransform(0).pointToWorld({1, 1, 1}), glm::dvec3(1, 1, 0));
+  EXPECT_EQ(s.instanceTransform(1).pointToWorld({1, 1, 1}), glm::dvec3(2, 3, 3));
 }
 
 // ---- lights ----

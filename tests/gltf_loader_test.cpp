@@ -646,7 +646,7 @@ TEST(GltfLoader, SingularInstanceTransformIsSkippedWithAWarning) {
   std::vector<std::string> warnings;
   const Scene s = load(b, "singular", &warnings);
   ASSERT_EQ(s.instances.size(), 2u);
-  EXPECT_EQ(s.instances[1].transform.pointToWorld({0, 0, 0}).x, -3.0);  // node 2's placement kept
+  EXPECT_EQ(s.instanceTransform(1).pointToWorld({0, 0, 0}).x, -3.0);  // node 2's placement kept
   EXPECT_EQ(warningsContaining(warnings,
                                "nodes[1]: a singular instance transform; that placement skipped"),
             1u);

@@ -624,8 +624,8 @@ TEST(GltfRender, JsonObjectPlacesAnInstancedGltfUnderItsTransform) {
   std::filesystem::remove(json);
   ASSERT_EQ(s.instances.size(), 2u);
   EXPECT_EQ(s.storedTriangleCount(), 2u);
-  const glm::dvec3 p0 = s.instances[0].transform.pointToWorld(glm::dvec3(0.0));
-  const glm::dvec3 p1 = s.instances[1].transform.pointToWorld(glm::dvec3(0.0));
+  const glm::dvec3 p0 = s.instanceTransform(0).pointToWorld(glm::dvec3(0.0));
+  const glm::dvec3 p1 = s.instanceTransform(1).pointToWorld(glm::dvec3(0.0));
   EXPECT_EQ(p0, glm::dvec3(-0.5, 0.5, 0));
   EXPECT_EQ(p1, glm::dvec3(0.5, 0.5, 0));
   EXPECT_EQ(s.instances[0].objectId, s.instances[1].objectId);  // one JSON object, one id

@@ -136,7 +136,7 @@ TEST(Instancing, HitsLandWherePredicted) {
     const auto intersector = backend.make(s);
     for (size_t i = 0; i < std::size(placements); ++i) {
       SCOPED_TRACE("instance " + std::to_string(i));
-      const rt::AffineTransform& worldFromObject = s.instances[i].transform;
+      const rt::AffineTransform worldFromObject = s.instanceTransform(i);
       for (const Aim& aim : aims) {
         rt::Hit hit;
         ASSERT_TRUE(intersector->intersect(
@@ -255,7 +255,7 @@ TEST(Instancing, MirroredInstanceNormalMatchesTheBakedMesh) {
     rt::TriangleMesh quad = unitQuad(0);
     quad.instanced = true;
     instanced.meshes.push_back(quad);
-    instanced.instances.push_back({0, worldFromObject, 7});
+    instanced.addInstance(0, worldFromObject, 7);
     baked.meshes.push_back(bake(unitQuad(0), worldFromObject, 7));
     const dvec3 toFront = glm::normalize(worldFromObject.normalToWorld({0, 0, 1}));
     const rt::Ray ray =
@@ -395,9 +395,9 @@ TEST(Instancing, InstancesShareOneBuiltMesh) {
 
   // And the 125 placements are all there: a ray down the middle of each hits that one.
   for (int i = 0; i < 125; i += 31) {
-    const dvec3 target = many.instances[size_t(i)].transform.pointToWorld({0.503, 0.497, 0});
+    const dvec3 target = many.instanceTransform(size_t(i)).pointToWorld({0.503, 0.497, 0});
     const dvec3 normal =
-        glm::normalize(many.instances[size_t(i)].transform.normalToWorld({0, 0, 1}));
+        glm::normalize(many.instanceTransform(size_t(i)).normalToWorld({0, 0, 1}));
     rt::Hit hit;
     ASSERT_TRUE(b.intersect(rt::Ray{vec3(target + 0.2 * normal), vec3(-normal)}, hit));
     EXPECT_EQ(hit.instance, uint32_t(i));
@@ -569,7 +569,7 @@ TEST(Instancing, BlendShadowTransmittance) {
   // Two placements of one mesh in the same place are two surfaces: each placement's own id keeps
   // the crossings apart (the mesh's shared id would merge them into one).
   CutoutScene twice(blend, true);
-  twice.scene.instances.push_back({1, twice.placement, 2});  // the second placement: object 2
+  twice.scene.addInstance(1, twice.placement, 2);  // the second placement: object 2
   for (const Backend& backend : backends()) {
     SCOPED_TRACE(backend.name);
     expectColor(backend.make(twice.scene)->transmittance(twice.shadow(0.7f, 0.2f)),

@@ -107,7 +107,7 @@ class SceneBuilder {
       throw std::invalid_argument("SceneBuilder: object " + std::to_string(*objectId) +
                                   " not added yet");
     const uint32_t id = objectId ? *objectId : nextId_++;
-    scene_.instances.push_back({mesh, worldFromObject, id});
+    scene_.addInstance(mesh, worldFromObject, id);
     return id;
   }
 

@@ -202,8 +202,7 @@ bool countMemory(void* user, ssize_t bytes, bool /*post*/) {
 }
 
 // Embree's 3×4 column-major layout: the three axes, then the translation.
-void toEmbreeTransform(const AffineTransform& transform, float xfm[12]) {
-  const glm::dmat4& m = transform.worldFromObject();
+void toEmbreeTransform(const glm::dmat4& m, float xfm[12]) {
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 3; ++r) xfm[3 * c + r] = float(m[c][r]);
 }
@@ -374,7 +373,7 @@ struct EmbreeIntersector::Impl {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
     rtcSetGeometryInstancedScene(g, meshScenes[data.shape]);
     float xfm[12];
-    toEmbreeTransform(scene.instances[data.instance].transform, xfm);
+    toEmbreeTransform(scene.instanceWorld(scene.instances[data.instance]), xfm);
     rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcSetGeometryUserData(g, &data);
     return g;

@@ -111,8 +111,9 @@ NaiveIntersector::NaiveIntersector(const Scene& scene, const NaiveOptions& optio
     PlacedInstance p{uint32_t(i), {}};
     p.positions.reserve(mesh.positions.size());
     // In double, rounded once: the vertices a loader baking this placement would have written.
+    const AffineTransform transform = scene.instanceTransform(instance);
     for (const glm::vec3& v : mesh.positions)
-      p.positions.push_back(glm::vec3(instance.transform.pointToWorld(glm::dvec3(v))));
+      p.positions.push_back(glm::vec3(transform.pointToWorld(glm::dvec3(v))));
     placed_.push_back(std::move(p));
   }
   primitives_ = scene.planes.size() + scene.triangleCount();

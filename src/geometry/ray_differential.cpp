@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
@@ -20,8 +21,9 @@ void triangleDifferentials(const Scene& scene, const Hit& hit, const SurfaceInte
   const TriangleMesh& mesh = *si.mesh;
   const glm::uvec3 tri = mesh.triangles[si.prim];
   const glm::vec3 p0 = mesh.positions[tri.x];
-  const AffineTransform* placed =
-      hit.instance != kNoInstance ? &scene.instances[hit.instance].transform : nullptr;
+  const std::optional<AffineTransform> placed =
+      hit.instance != kNoInstance ? std::optional(scene.instanceTransform(hit.instance))
+                                  : std::nullopt;
   glm::vec3 e1 = mesh.positions[tri.y] - p0, e2 = mesh.positions[tri.z] - p0;
   if (placed) {
     e1 = glm::vec3(placed->vectorToWorld(glm::dvec3(e1)));

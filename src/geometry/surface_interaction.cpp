@@ -117,9 +117,8 @@ void triangleInteraction(const TriangleMesh& mesh, const Hit& hit, const glm::dv
 // A hit on a placed instance: the point and normals are rebuilt in object space in double and
 // carried to the world by the instance's transform.
 void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& instance,
-                                  const Hit& hit, const glm::dvec3& origin,
-                                  SurfaceInteraction& si) {
-  const AffineTransform& worldFromObject = instance.transform;
+                                  const AffineTransform& worldFromObject, const Hit& hit,
+                                  const glm::dvec3& origin, SurfaceInteraction& si) {
   const glm::uvec3 tri = mesh.triangles[hit.prim];
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
   const double b1 = hit.u, b2 = hit.v, b0 = 1.0 - b1 - b2;
@@ -158,8 +157,8 @@ void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
   si = SurfaceInteraction{};
   if (hit.kind == ShapeKind::Triangle) {
     if (hit.instance != kNoInstance)
-      instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance], hit,
-                                   scene.origin, si);
+      instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance],
+                                   scene.instanceTransform(hit.instance), hit, scene.origin, si);
     else
       triangleInteraction(scene.meshes[hit.shape], hit, scene.origin, si);
   } else if (hit.kind == ShapeKind::Plane) {

@@ -312,9 +312,15 @@ void readGltfObject(const JsonValue& entry, const MaterialTable& table, const fs
   }
   // The file's instances, already under the object's transform (loadGltf composed it into every
   // node's world), all with the object's id.
-  for (const MeshInstance& inst : sub.instances)
-    if (placed[inst.mesh] != ~0u)
-      scene.instances.push_back(MeshInstance{placed[inst.mesh], inst.transform, objectId});
+  const auto placementBase = uint32_t(scene.placements.size());
+  scene.placements.insert(scene.placements.end(), sub.placements.begin(), sub.placements.end());
+  for (MeshInstance inst : sub.instances)
+    if (placed[inst.mesh] != ~0u) {
+      inst.mesh = placed[inst.mesh];
+      inst.objectId = objectId;
+      inst.placement += placementBase;
+      scene.instances.push_back(inst);
+    }
   if (scene.meshes.size() == before)
     warnings.push_back(entry.location() + ": mesh \"" + given + "\" has no triangles; skipped");
 }

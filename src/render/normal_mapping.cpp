@@ -38,7 +38,7 @@ bool hitTangent(const Scene& scene, const Hit& hit, const SurfaceInteraction& si
   t = glm::dvec3(blend);
   w = blend.w < 0.0 ? -1.0 : 1.0;
   if (hit.instance != kNoInstance) {
-    const AffineTransform& placed = scene.instances[hit.instance].transform;
+    const AffineTransform placed = scene.instanceTransform(hit.instance);
     t = placed.vectorToWorld(t);
     if (placed.determinant() < 0.0) w = -w;  // a mirror swaps the frame's handedness
   }

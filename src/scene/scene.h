@@ -16,6 +16,7 @@
 #include "color.h"
 #include "enum_names.h"
 #include "fresnel.h"
+#include "instance_placement.h"
 #include "padded_vec3_array.h"
 #include "texture.h"
 
@@ -260,12 +261,14 @@ struct TriangleMesh {
   bool instanced = false;
 };
 
-// One placement of an instanced mesh: built once, placed by many (Embree instances; the naive
-// backend flattens them).
+// One placement of an instanced mesh: built once, placed by many (the naive backend flattens
+// them). Its world is Scene::placements[placement], then its own T·R·S where it has one.
 struct MeshInstance {
   uint32_t mesh = 0;  // into Scene::meshes; that mesh has instanced = true
-  AffineTransform transform;
   uint32_t objectId = 0;  // the id of this placement, for AOVs and shadow deduplication
+  uint32_t placement = 0;  // into Scene::placements
+  bool hasLocal = false;   // EXT_mesh_gpu_instancing: `local` follows the placement
+  InstanceTRS local;
 };
 
 // Scenes whose camera lies farther than this from the origin in any coordinate (where float's
@@ -299,6 +302,9 @@ struct Scene {
   std::vector<AffineTransform> transforms;  // of analytic shapes; meshes and planes are baked
   std::vector<TriangleMesh> meshes;
   std::vector<MeshInstance> instances;
+  // The worlds instances are placed under: one per glTF node or JSON object, shared by the
+  // instances it places.
+  std::vector<AffineTransform> placements;
   std::vector<TextureImage> images;  // decoded textures, indexed by TextureRef::image
 
   // Triangles as placed in the world: an instanced mesh counts once per instance.
@@ -309,6 +315,23 @@ struct Scene {
     for (const auto& i : instances) n += meshes[i.mesh].triangles.size();
     return n;
   }
+  // Instance i's worldFromObject, composed in double (no inverse).
+  glm::dmat4 instanceWorld(const MeshInstance& i) const {
+    const glm::dmat4& base = placements[i.placement].worldFromObject();
+    return i.hasLocal ? base * trsMatrix(i.local) : base;
+  }
+  // Instance i's transform with its inverses: its placement's, or composed for a GPU instance.
+  AffineTransform instanceTransform(const MeshInstance& i) const {
+    return i.hasLocal ? AffineTransform(instanceWorld(i)) : placements[i.placement];
+  }
+  AffineTransform instanceTransform(size_t i) const { return instanceTransform(instances[i]); }
+  // Places `mesh` under a placement of its own; returns the instance's index.
+  size_t addInstance(uint32_t mesh, const AffineTransform& worldFromObject, uint32_t objectId) {
+    placements.push_back(worldFromObject);
+    instances.push_back({mesh, objectId, uint32_t(placements.size() - 1)});
+    return instances.size() - 1;
+  }
+
   // Triangles stored: an instanced mesh counts once.
   size_t storedTriangleCount() const {
     size_t n = 0;

@@ -113,7 +113,7 @@ inline glm::dvec3 triangleNormal(const Scene& scene, const TriangleMesh& mesh, u
   const glm::dvec3 p0(mesh.positions[tri.x]), p1(mesh.positions[tri.y]), p2(mesh.positions[tri.z]);
   const glm::dvec3 n = glm::cross(p1 - p0, p2 - p0);
   const uint32_t instance = placementInstance(placement);
-  return instance == kNoInstance ? n : scene.instances[instance].transform.normalToWorld(n);
+  return instance == kNoInstance ? n : scene.instanceTransform(instance).normalToWorld(n);
 }
 
 // Triangle `prim` of `mesh` at barycentrics (u, v), counted under `objectId` (the mesh's, or its

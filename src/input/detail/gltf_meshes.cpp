@@ -55,16 +55,25 @@ std::optional<glm::dvec3> placedGeometryCentre(const Context& c,
                                                const std::vector<Placement>& placements,
                                                const MeshUses& meshes, GeometryCache& geometry) {
   Bounds3d box;
+  std::map<std::pair<size_t, size_t>, Bounds3d> objectBoxes;  // per primitive, not per placement
   for (const MeshUse& use : meshes.uses) {
     const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
     const auto& primitives = c.model.meshes[meshIndex].primitives;
     for (size_t pi = 0; pi < primitives.size(); ++pi) {
       if (!buildsTriangles(c, primitives[pi])) continue;
-      const Geometry& g = cachedGeometry(c, geometry, meshIndex, pi);
-      // A stray vertex must not move the scene: only what the triangles use and validation keeps.
-      const Bounds3d objectBox = usedBounds(*g.positions, *g.triangles);
+      auto [known, added] = objectBoxes.try_emplace({meshIndex, pi});
+      if (added) {
+        const Geometry& g = cachedGeometry(c, geometry, meshIndex, pi);
+        // A stray vertex must not move the scene: only what the triangles use and validation
+        // keeps.
+        known->second = usedBounds(*g.positions, *g.triangles);
+      }
+      const Bounds3d& objectBox = known->second;
       if (objectBox.empty()) continue;
-      for (const glm::dmat4& world : use.worlds) box.extend(objectBox.transformed(world));
+      const glm::dmat4& world = placements[use.placement].world;
+      if (!use.gpu) box.extend(objectBox.transformed(world));
+      for (const InstanceTRS& trs : use.instances)
+        box.extend(objectBox.transformed(world * trsMatrix(trs)));
     }
   }
   const glm::dvec3 center = box.center();
@@ -177,6 +186,9 @@ struct MeshBuild {
   uint32_t nextObjectId = 0;
   // (mesh, primitive) → instanced mesh index, or ~0u
   std::map<std::pair<size_t, size_t>, uint32_t> prototypes{};
+  // The current use's index in Scene::placements once one of its primitives is instanced; ~0u
+  // for a singular node world (its instances skipped).
+  std::optional<uint32_t> usePlacement{};
   std::set<size_t> warnedModes{}, warnedSingular{};
   std::set<std::pair<size_t, size_t>> warnedOrigin{};
 };
@@ -199,18 +211,51 @@ uint32_t prototype(MeshBuild& b, std::pair<size_t, size_t> key, const Geometry& 
   return index;
 }
 
+bool invertible(const AffineTransform& transform) {
+  const double det = transform.determinant();
+  return det != 0.0 && std::isfinite(det) && finiteMatrix(transform.objectFromWorld());
+}
+
+// A GPU instance's scale keeps its node's world invertible (a rotation cannot make it singular):
+// each factor non-zero and the product's reciprocal finite.
+bool invertibleScale(const glm::vec3& s) {
+  const double det = double(s.x) * double(s.y) * double(s.z);
+  return det != 0.0 && std::isfinite(1.0 / det);
+}
+
+// The use's placement in Scene::placements, added on its first instanced primitive.
+std::optional<uint32_t> usePlacement(MeshBuild& b, const MeshUse& use) {
+  if (!b.usePlacement) {
+    const AffineTransform transform(b.placements[use.placement].world);
+    b.usePlacement = ~0u;
+    if (invertible(transform)) {
+      b.usePlacement = uint32_t(b.scene.placements.size());
+      b.scene.placements.push_back(transform);
+    }
+  }
+  return *b.usePlacement == ~0u ? std::nullopt : b.usePlacement;
+}
+
 // One instance of mesh `proto` per world of the use, each with its own object id; a singular
 // world is skipped, with one warning per node.
 void addInstances(MeshBuild& b, const MeshUse& use, size_t node, uint32_t proto) {
-  for (const glm::dmat4& world : use.worlds) {
-    const AffineTransform transform(world);
-    const double det = transform.determinant();
-    if (!(det != 0.0) || !std::isfinite(det) || !finiteMatrix(transform.objectFromWorld())) {
-      if (b.warnedSingular.insert(node).second)
-        b.c.warn(idx("nodes", node) + ": a singular instance transform; that placement skipped");
+  const std::optional<uint32_t> placement = usePlacement(b, use);
+  auto warnSingular = [&] {
+    if (b.warnedSingular.insert(node).second)
+      b.c.warn(idx("nodes", node) + ": a singular instance transform; that placement skipped");
+  };
+  if (!placement) return warnSingular();
+  if (!use.gpu) {
+    b.scene.instances.push_back(MeshInstance{proto, b.nextObjectId++, *placement});
+    return;
+  }
+  b.scene.instances.reserve(b.scene.instances.size() + use.instances.size());
+  for (const InstanceTRS& trs : use.instances) {
+    if (!invertibleScale(trs.scale)) {
+      warnSingular();
       continue;
     }
-    b.scene.instances.push_back(MeshInstance{proto, transform, b.nextObjectId++});
+    b.scene.instances.push_back(MeshInstance{proto, b.nextObjectId++, *placement, true, trs});
   }
 }
 
@@ -251,7 +296,7 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
     return;
   }
   // Baked: this is the mesh's only placement (useCount 1).
-  const AffineTransform placed(use.worlds[0]);
+  const AffineTransform placed(b.placements[use.placement].world);
   TriangleMesh mesh = buildMesh(c, g, placed, path, meshName, material);
   mesh.objectId = b.nextObjectId++;
   removeInvalidTriangles(mesh, c.warnings);
@@ -263,7 +308,7 @@ void buildPrimitive(MeshBuild& b, const MeshUse& use, size_t pi) {
 }  // namespace
 
 void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements,
-              MeshUses& meshes, GeometryCache& geometry, Scene& scene) {
+              const MeshUses& meshes, GeometryCache& geometry, Scene& scene) {
   const std::optional<glm::dvec3> viewpoint =
       camera ? std::optional(glm::dvec3(camera->world[3]))
              : placedGeometryCentre(c, placements, meshes, geometry);
@@ -271,9 +316,7 @@ void recentre(const Context& c, const Placement* camera, std::vector<Placement>&
     return;
   scene.origin = *viewpoint;
   const glm::dmat4 shift = glm::translate(glm::dmat4(1.0), -scene.origin);
-  for (Placement& p : placements) p.world = shift * p.world;
-  for (MeshUse& use : meshes.uses)
-    for (glm::dmat4& world : use.worlds) world = shift * world;
+  for (Placement& p : placements) p.world = shift * p.world;  // GPU instances follow their node's
 }
 
 // Counts the elements primitive `pi` of mesh `meshIndex` builds from accessors without a
@@ -326,6 +369,7 @@ void buildMeshes(const Context& c, const std::vector<Placement>& placements, con
   MeshBuild build{c, placements, meshes, geometry, scene};
   for (const MeshUse& use : meshes.uses) {
     const auto meshIndex = size_t(c.model.nodes[placements[use.placement].node].mesh);
+    build.usePlacement.reset();
     for (size_t pi = 0; pi < c.model.meshes[meshIndex].primitives.size(); ++pi)
       buildPrimitive(build, use, pi);
   }

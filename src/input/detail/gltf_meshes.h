@@ -28,7 +28,7 @@ using GeometryCache = std::map<std::pair<size_t, size_t>, Geometry>;
 // double so that it becomes the origin, before anything is rounded to float; Scene::origin
 // keeps the offset.
 void recentre(const Context& c, const Placement* camera, std::vector<Placement>& placements,
-              MeshUses& meshes, GeometryCache& geometry, Scene& scene);
+              const MeshUses& meshes, GeometryCache& geometry, Scene& scene);
 
 // Charges the meshes that buildMeshes will build (each baked use, each instanced mesh once) to
 // the file's decoding budget from the accessors' counts, before anything is decoded.

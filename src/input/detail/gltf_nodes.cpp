@@ -29,28 +29,6 @@ void checkNumbers(const Context& c, const std::vector<double>& v, size_t count,
   if (!finite(v)) c.fail(path, "non-finite value");
 }
 
-glm::dmat4 translationMatrix(double x, double y, double z) {
-  glm::dmat4 t(1.0);
-  t[3] = glm::dvec4(x, y, z, 1.0);
-  return t;
-}
-
-// The rotation of the quaternion (x, y, z, w) once normalised; none for a zero quaternion.
-std::optional<glm::dmat4> rotationMatrix(double x, double y, double z, double w) {
-  glm::dquat q(w, x, y, z);
-  const double length = glm::length(q);
-  if (!(length > 0.0)) return std::nullopt;
-  return glm::dmat4(glm::mat3_cast(q / length));
-}
-
-glm::dmat4 scaleMatrix(double x, double y, double z) {
-  glm::dmat4 s(1.0);
-  s[0][0] = x;
-  s[1][1] = y;
-  s[2][2] = z;
-  return s;
-}
-
 glm::dmat4 localMatrix(const Context& c, size_t nodeIndex) {
   const tinygltf::Node& node = c.model.nodes[nodeIndex];
   const std::string path = idx("nodes", nodeIndex);
@@ -143,9 +121,9 @@ void checkSceneRoots(const Context& c, const std::vector<size_t>& parentOf) {
     }
 }
 
-// EXT_mesh_gpu_instancing: one world matrix per instance, the node's world × T·R·S of each.
-std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ext,
-                                     const std::string& path, const glm::dmat4& nodeWorld) {
+// EXT_mesh_gpu_instancing: each instance's T·R·S, composed after the node's world when asked.
+std::vector<InstanceTRS> gpuInstances(const Context& c, const tinygltf::Value& ext,
+                                      const std::string& path) {
   if (!ext.IsObject() || !ext.Has("attributes") || !ext.Get("attributes").IsObject())
     c.fail(path, "no attributes object");
   const tinygltf::Value& attributes = ext.Get("attributes");
@@ -171,22 +149,18 @@ std::vector<glm::dmat4> gpuInstances(const Context& c, const tinygltf::Value& ex
       {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT});
   const std::vector<double> s = read("SCALE", TINYGLTF_TYPE_VEC3, {TINYGLTF_COMPONENT_TYPE_FLOAT});
   if (!count) c.fail(path + ".attributes", "none of TRANSLATION, ROTATION, SCALE");
-  std::vector<glm::dmat4> worlds;
-  worlds.reserve(*count);
+  std::vector<InstanceTRS> instances(*count);
   for (size_t i = 0; i < *count; ++i) {
-    glm::dmat4 tm(1.0), rm(1.0), sm(1.0);
-    if (!t.empty()) tm = translationMatrix(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
+    InstanceTRS& trs = instances[i];
+    if (!t.empty()) trs.translation = glm::vec3(t[3 * i], t[3 * i + 1], t[3 * i + 2]);
     if (!r.empty()) {
-      const std::optional<glm::dmat4> rotation =
-          rotationMatrix(r[4 * i], r[4 * i + 1], r[4 * i + 2], r[4 * i + 3]);
-      if (!rotation)
+      trs.rotation = glm::vec4(r[4 * i], r[4 * i + 1], r[4 * i + 2], r[4 * i + 3]);
+      if (trs.rotation == glm::vec4(0.0f))
         c.fail(path + ".attributes.ROTATION", "zero quaternion at " + std::to_string(i));
-      rm = *rotation;
     }
-    if (!s.empty()) sm = scaleMatrix(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
-    worlds.push_back(nodeWorld * tm * rm * sm);
+    if (!s.empty()) trs.scale = glm::vec3(s[3 * i], s[3 * i + 1], s[3 * i + 2]);
   }
-  return worlds;
+  return instances;
 }
 
 uint64_t uncappedTriangles(const tinygltf::Model& model, const tinygltf::Primitive& prim) {
@@ -326,12 +300,12 @@ MeshUses collectMeshUses(const Context& c, const std::vector<Placement>& placeme
     for (const tinygltf::Primitive& prim : primitives)
       count.add(worlds, declaredTriangles(model, prim));
     if (const std::string over = count.excess(); !over.empty()) c.fail(path, over);
-    MeshUse use{pi, {}};
+    MeshUse use{pi};
     if (gpu) {
-      use.worlds = gpuInstances(c, gi->second, path, p.world);
+      use.gpu = true;
+      use.instances = gpuInstances(c, gi->second, path);
       out.useCount[size_t(node.mesh)] += 2;  // instanced however few
     } else {
-      use.worlds.push_back(p.world);
       out.useCount[size_t(node.mesh)] += 1;
     }
     out.uses.push_back(std::move(use));

@@ -31,9 +31,11 @@ void placeUnder(const glm::dmat4& root, std::vector<Placement>& placements);
 
 // One node's use of its mesh.
 struct MeshUse {
-  size_t placement;  // into the placements
-  // one per instance: the node's world, or × each GPU instance's TRS
-  std::vector<glm::dmat4> worlds;
+  size_t placement;  // into the placements, whose world places the mesh
+  // EXT_mesh_gpu_instancing: one instance per T·R·S, each after the node's world
+  bool gpu = false;
+  std::vector<InstanceTRS> instances;
+  size_t worldCount() const { return gpu ? instances.size() : 1; }
 };
 
 struct MeshUses {

@@ -24,7 +24,7 @@ Bounds3d builtBounds(const Scene& scene) {
     if (!m.instanced) box.extend(meshBounds.back());
   }
   for (const MeshInstance& inst : scene.instances)
-    box.extend(meshBounds[inst.mesh].transformed(inst.transform.worldFromObject()));
+    box.extend(meshBounds[inst.mesh].transformed(scene.instanceWorld(inst)));
   return box;
 }
 

@@ -1,0 +1,56 @@
+// Where an instance of a mesh goes: a shared placement (a node's world, or a JSON object's
+// transform) and, for EXT_mesh_gpu_instancing, the instance's own translation, rotation and scale
+// after it. A million placements of one mesh cost 56 bytes each here; their worlds are composed
+// when asked for, in double.
+#pragma once
+
+#include <cmath>
+#include <optional>
+
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+#include <glm/vec4.hpp>
+
+namespace rt {
+
+// One GPU instance's T·R·S as the file gives it (float accessors; a normalised byte or short
+// rotation is rounded to float once).
+struct InstanceTRS {
+  glm::vec3 translation{0.0f};
+  glm::vec4 rotation{0.0f, 0.0f, 0.0f, 1.0f};  // x, y, z, w; normalised when composed
+  glm::vec3 scale{1.0f};
+};
+
+inline glm::dmat4 translationMatrix(double x, double y, double z) {
+  glm::dmat4 t(1.0);
+  t[3] = glm::dvec4(x, y, z, 1.0);
+  return t;
+}
+
+// The rotation of quaternion (x, y, z, w) normalised; none for the zero quaternion.
+inline std::optional<glm::dmat4> rotationMatrix(double x, double y, double z, double w) {
+  glm::dquat q(w, x, y, z);
+  const double length = glm::length(q);
+  if (!(length > 0.0)) return std::nullopt;
+  return glm::dmat4(glm::mat3_cast(q / length));
+}
+
+inline glm::dmat4 scaleMatrix(double x, double y, double z) {
+  glm::dmat4 s(1.0);
+  s[0][0] = x;
+  s[1][1] = y;
+  s[2][2] = z;
+  return s;
+}
+
+// T·R·S in double; the loader refuses a zero rotation, which composes as the identity here.
+inline glm::dmat4 trsMatrix(const InstanceTRS& trs) {
+  const glm::vec3& t = trs.translation;
+  const glm::vec4& r = trs.rotation;
+  const glm::vec3& s = trs.scale;
+  const glm::dmat4 rotation = rotationMatrix(r.x, r.y, r.z, r.w).value_or(glm::dmat4(1.0));
+  return translationMatrix(t.x, t.y, t.z) * rotation * scaleMatrix(s.x, s.y, s.z);
+}
+
+}  // namespace rt
