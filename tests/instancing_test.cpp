@@ -35,10 +35,22 @@ std::vector<Backend> backends() {
   robust.robust = true;
   rt::NaiveOptions naiveDouble;
   naiveDouble.precision = rt::Precision::Double;
+  // However few the placements, as the instance array (embree_instance_array.h), with packets
+  // and without.
+  rt::EmbreeOptions array;
+  array.instanceArrayFrom = 0;
+  rt::EmbreeOptions arraySingle = array;
+  arraySingle.packets = false;
   return {
       {"embree", [](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s); }},
       {"embree robust",
        [robust](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s, robust); }},
+      {"embree instance array",
+       [array](const rt::Scene& s) { return std::make_unique<rt::EmbreeIntersector>(s, array); }},
+      {"embree instance array, single rays",
+       [arraySingle](const rt::Scene& s) {
+         return std::make_unique<rt::EmbreeIntersector>(s, arraySingle);
+       }},
       {"naive float", [](const rt::Scene& s) { return std::make_unique<rt::NaiveIntersector>(s); }},
       {"naive double",
        [naiveDouble](const rt::Scene& s) {
@@ -605,4 +617,105 @@ TEST(Instancing, PlacementsUnderOneObjectIdAreSeparateCrossings) {
       expectColor(intersector->transmittance(shadow), Color(0.25f), 1e-7f);
     }
   }
+}
+
+// A GPU instance's T·R·S, composed on demand: trsInverse undoes trsMatrix (a rotation by a
+// non-unit quaternion, normalised, and a mirroring scale), and instanceWorld composes the
+// placement first. Closed forms: the product is the identity to a few double ULPs, and the
+// world carries the object's origin to placement · translation.
+TEST(Instancing, GpuInstanceTransformsComposeAndInvert) {
+  rt::InstanceTRS trs;
+  trs.translation = vec3(1.5f, -2.0f, 0.25f);
+  trs.rotation = glm::vec4(0.3f, -0.5f, 0.2f, 2.0f);  // |q| ≠ 1
+  trs.scale = vec3(2.0f, -0.5f, 3.0f);
+  const dmat4 product = rt::trsInverse(trs) * rt::trsMatrix(trs);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) EXPECT_NEAR(product[c][r], c == r ? 1.0 : 0.0, 1e-14);
+  rt::Scene s;
+  s.placements.push_back(rt::AffineTransform(translate({10, 0, 0})));
+  s.instances.push_back({0, 1, 0, true, trs});
+  const dvec3 origin = s.instanceTransform(0).pointToWorld(dvec3(0.0));
+  EXPECT_EQ(origin, dvec3(11.5, -2.0, 0.25));
+  // A unit x through R·S: length 2 (the scale), in the plane the rotation takes x to.
+  const dvec3 x = s.instanceTransform(0).vectorToWorld({1, 0, 0});
+  EXPECT_NEAR(glm::length(x), 2.0, 1e-14);
+}
+
+// Many placements, some beyond what the instance array can move a ray into: a placement scaled
+// by 1e-30 puts every ray's object-space origin past Embree's range, so the array skips it
+// (Embree would abort on such a ray) and the placements around it are still hit.
+TEST(Instancing, ArraySkipsAPlacementThatMovesRaysOutOfRange) {
+  SceneBuilder b(1, 1);
+  const uint32_t quad = b.instancedMesh(unitQuad());
+  b.instance(quad, rt::AffineTransform(translate({0, 0, 0})));
+  b.instance(quad, rt::AffineTransform(translate({0.5, 0.5, 1}) * scale({1e-30, 1e-30, 1e-30})));
+  b.instance(quad, rt::AffineTransform(translate({3, 0, 0})));
+  const rt::Scene s = b.build();
+  rt::EmbreeOptions array;
+  array.instanceArrayFrom = 0;
+  const rt::EmbreeIntersector intersector(s, array);
+  for (const double x : {0.5, 3.5}) {
+    rt::Hit hit;
+    ASSERT_TRUE(intersector.intersect(rt::Ray{vec3(x, 0.5, 5), vec3(0, 0, -1)}, hit));
+    EXPECT_EQ(hit.instance, x < 1 ? 0u : 2u);
+    EXPECT_NEAR(hit.t, 5.0f, 1e-6f);
+  }
+  EXPECT_EQ(intersector.transmittance(rt::Ray{vec3(0.5f, 0.5f, 5), vec3(0, 0, -1), 10}),
+            Color(0.0f));
+}
+
+// The same scene of 1,000 GPU-style placements (each its own T·R·S after one shared placement)
+// rendered with Embree's own instances, with the array, and by the naive backend in double on
+// the baked placements. Each traces the surfaces under a float transform (Embree's float world
+// matrix, or our float inverse applied in double) where the reference has float world vertices:
+// the camera hits' barycentrics differ from the reference's by up to 1.3e-4 (either way,
+// measured over 4,000 rays), and the smooth normals with them. Measured worst relative error of
+// the images: 2.2e-4 (Embree's instances) and 5.5e-4 (the array), at the octahedra's
+// silhouettes; 2e-3 still shows one wrong hit or face (faces differ by ≥ 0.05), and every id
+// must match.
+TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
+  SceneBuilder b(48, 36);
+  b.camera().from = vec3(5, 12, 24);
+  b.camera().to = vec3(5, 0, 5);
+  b.light(rt::PointLight{vec3(5, 20, 10), Color(400.0f)});
+  const uint32_t mesh = b.instancedMesh(lopsidedOctahedron());
+  rt::Scene s = b.build();
+  s.placements.push_back(rt::AffineTransform(rotate(10, {0, 1, 0})));
+  for (int i = 0; i < 1000; ++i) {
+    rt::InstanceTRS trs;
+    trs.translation = vec3(float(i % 10), float(i / 100) - 5.0f, float((i / 10) % 10));
+    trs.rotation = glm::vec4(0.1f * float(i % 7), 0.2f, -0.1f * float(i % 3), 1.0f);
+    trs.scale = vec3(0.3f + 0.01f * float(i % 5));
+    s.instances.push_back({mesh, uint32_t(i + 1), 0, true, trs});
+  }
+  s.meshes[mesh].objectId = 1;
+  rt::EmbreeOptions array;
+  array.instanceArrayFrom = 0;
+  rt::NaiveOptions naiveDouble;
+  naiveDouble.precision = rt::Precision::Double;
+  rt::RenderOptions options;
+  options.aovs.id = true;
+  const rt::RenderResult reference = rt::render(s, rt::NaiveIntersector(s, naiveDouble), options);
+  int lit = 0;
+  std::map<std::string, double> worst;
+  for (const auto& [name, intersector] :
+       {std::pair<std::string, std::shared_ptr<rt::Intersector>>{
+            "embree instances", std::make_shared<rt::EmbreeIntersector>(s)},
+        {"instance array", std::make_shared<rt::EmbreeIntersector>(s, array)}}) {
+    SCOPED_TRACE(name);
+    const rt::RenderResult r = rt::render(s, *intersector, options);
+    for (int y = 0; y < r.image.height; ++y)
+      for (int x = 0; x < r.image.width; ++x) {
+        EXPECT_EQ(r.aovs.at(x, y).id, reference.aovs.at(x, y).id) << x << "," << y;
+        lit += reference.image.at(x, y)[0] > 0.0f;
+        for (int c = 0; c < 3; ++c) {
+          const double want = reference.image.at(x, y)[c];
+          worst[name] = std::max(worst[name], std::abs(r.image.at(x, y)[c] - want) /
+                                                  std::max(1.0, std::abs(want)));
+        }
+      }
+  }
+  EXPECT_GT(lit, 2 * 150);  // the placements fill much of the view, in both images
+  EXPECT_LT(worst["embree instances"], 2e-3);
+  EXPECT_LT(worst["instance array"], 2e-3);
 }

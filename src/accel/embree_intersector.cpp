@@ -13,6 +13,7 @@
 
 #include "analytic_shapes.h"
 #include "backend_rules.h"
+#include "embree_instance_array.h"
 #include "embree_rays.h"
 
 namespace rt {
@@ -22,27 +23,33 @@ namespace {
 constexpr float kInfinity = std::numeric_limits<float>::infinity();
 
 // What a geometry's callbacks need; reached through the geometry user pointer. The top scene's
-// table holds one per geometry id; an instance's entry names its placement, and the triangle
-// geometry inside an instanced mesh's own scene reaches the top table to map the context's
-// instance id back to that placement.
+// table holds one per geometry id (the instance array's entry only keeps the ids dense; its
+// callbacks have EmbreeInstanceArray). Inside an instanced mesh's own scene the context's
+// instance id names the placement (EmbreeInstanceArray::placement).
 struct GeometryData {
   const Scene* scene = nullptr;
   ShapeKind kind = ShapeKind::None;
   uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
   QuadraticForms forms;
-  // an instance geometry: its index in Scene::instances
+  // Embree's own instance: its index in Scene::instances
   uint32_t instance = kNoInstance;
-  // the top scene's table, for instanced meshes
-  const std::vector<GeometryData>* topLevel = nullptr;
+  // the geometry of an instanced mesh's own scene: how instance ids name placements
+  const EmbreeInstanceArray* instances = nullptr;
 };
+
+// The placement a triangle candidate lies in: the one the context's instance id names inside an
+// instanced mesh's scene, else none.
+uint32_t contextInstance(const GeometryData& data, const RTCIntersectContext* context) {
+  return data.instances ? data.instances->placement(context->instID[0]) : kNoInstance;
+}
 
 // The object id a triangle crossing counts under: the placement's for an instanced mesh (the
 // context's instance id is the instance geometry's id in the top scene), else the mesh's own.
 uint32_t triangleObjectId(const GeometryData& data, const RTCIntersectContext* context) {
   const Scene& scene = *data.scene;
-  if (data.topLevel && context->instID[0] != RTC_INVALID_GEOMETRY_ID)
-    return scene.instances[(*data.topLevel)[context->instID[0]].instance].objectId;
-  return scene.meshes[data.shape].objectId;
+  const uint32_t instance = contextInstance(data, context);
+  return instance != kNoInstance ? scene.instances[instance].objectId
+                                 : scene.meshes[data.shape].objectId;
 }
 
 // The occlusion context: Embree's context first, so a callback's context pointer casts back.
@@ -148,9 +155,7 @@ void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
   auto* context = reinterpret_cast<ShadowContext*>(args->context);
   const Scene& scene = *data->scene;
   const TriangleMesh& mesh = scene.meshes[data->shape];
-  const bool instanced = data->topLevel && args->context->instID[0] != RTC_INVALID_GEOMETRY_ID;
-  const uint32_t instance =
-      instanced ? (*data->topLevel)[args->context->instID[0]].instance : kNoInstance;
+  const uint32_t instance = contextInstance(*data, args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
     const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
@@ -201,12 +206,6 @@ bool countMemory(void* user, ssize_t bytes, bool /*post*/) {
   return true;
 }
 
-// Embree's 3×4 column-major layout: the three axes, then the translation.
-void toEmbreeTransform(const glm::dmat4& m, float xfm[12]) {
-  for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 3; ++r) xfm[3 * c + r] = float(m[c][r]);
-}
-
 RTCBuildQuality toEmbree(BuildQuality q) {
   switch (q) {
     case BuildQuality::Low: return RTC_BUILD_QUALITY_LOW;
@@ -223,8 +222,8 @@ struct EmbreeIntersector::Impl {
   RTCDevice device = nullptr;
   RTCScene rtcScene = nullptr;
   std::vector<GeometryData> geometries;  // indexed by the top scene's geometry id
-  // Instanced meshes: each built once in its own scene, indexed by mesh (null where unused).
-  std::vector<RTCScene> meshScenes;
+  // Instanced meshes, each built once in its own scene, and every placement of them.
+  EmbreeInstanceArray instanceArray;
   std::vector<GeometryData> meshGeometries;  // the user data of those scenes' one geometry
   DeviceErrors errors;
   QuadraticForms forms;
@@ -233,9 +232,14 @@ struct EmbreeIntersector::Impl {
   uint64_t storedTriangles = 0;
   bool packets = true;
   float tNear = 0.0f;  // every traced ray's (embreeTNear)
+  size_t instanceArrayFrom = 0;
 
   Impl(const Scene& s, const EmbreeOptions& options, const QuadraticForms& quadratics)
-      : scene(s), forms(quadratics), packets(options.packets), tNear(embreeTNear(options.robust)) {
+      : scene(s),
+        forms(quadratics),
+        packets(options.packets),
+        tNear(embreeTNear(options.robust)),
+        instanceArrayFrom(options.instanceArrayFrom) {
     const std::string config =
         (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") +
         "verbose=0";
@@ -265,9 +269,9 @@ struct EmbreeIntersector::Impl {
   void release() {
     if (rtcScene) rtcReleaseScene(rtcScene);
     rtcScene = nullptr;
-    for (RTCScene& child : meshScenes)
+    for (RTCScene& child : instanceArray.meshScenes)
       if (child) rtcReleaseScene(child);
-    meshScenes.clear();
+    instanceArray.meshScenes.clear();
     if (device) rtcReleaseDevice(device);
     device = nullptr;
   }
@@ -297,37 +301,58 @@ struct EmbreeIntersector::Impl {
     rtcCommitScene(rtcScene);
   }
 
-  // The meshes placed by instances, each in a scene of its own, committed before any instance.
+  // The meshes placed by instances, each in a scene of its own, committed before the array that
+  // places them; then every placement's transform.
   void buildInstancedMeshes(const EmbreeOptions& options) {
-    meshScenes.assign(scene.meshes.size(), nullptr);
+    EmbreeInstanceArray& array = instanceArray;
+    array.scene = &scene;
+    array.meshScenes.assign(scene.meshes.size(), nullptr);
+    array.meshBoxes.assign(scene.meshes.size(), Bounds3d{});
     std::vector<uint8_t> placed(scene.meshes.size(), 0);
     for (const MeshInstance& instance : scene.instances)
       if (!placed[instance.mesh] && !scene.meshes[instance.mesh].triangles.empty()) {
         placed[instance.mesh] = 1;
         meshGeometries.push_back(
-            {&scene, ShapeKind::Triangle, instance.mesh, forms, kNoInstance, &geometries});
+            {&scene, ShapeKind::Triangle, instance.mesh, forms, kNoInstance, &array});
       }
     for (GeometryData& data : meshGeometries) {  // complete: its addresses are now fixed
-      RTCScene child = meshScenes[data.shape] = newScene(options);
+      RTCScene child = array.meshScenes[data.shape] = newScene(options);
       RTCGeometry g = newMeshGeometry(scene.meshes[data.shape], &data);
       rtcCommitGeometry(g);
       rtcAttachGeometry(child, g);
       rtcReleaseGeometry(g);
       rtcCommitScene(child);
+      RTCBounds b;
+      rtcGetSceneBounds(child, &b);
+      array.meshBoxes[data.shape] = Bounds3d{{b.lower_x, b.lower_y, b.lower_z},
+                                             {b.upper_x, b.upper_y, b.upper_z}};
     }
+    if (arrayInstances()) prepareInstanceTransforms(array);
   }
 
-  // The top scene's geometries in attach order (so geometries[id] is id's): baked meshes, mesh
-  // instances, then one user geometry per analytic shape kind.
-  std::vector<GeometryData> plannedGeometries() const {
+  // Whether the placements go as the instance array rather than as Embree's own instances.
+  bool arrayInstances() const {
+    return !meshGeometries.empty() && scene.instances.size() >= instanceArrayFrom;
+  }
+
+  // The top scene's geometries in attach order (so geometries[id] is id's): baked meshes, the
+  // instances (Embree's own, or the array), then one user geometry per analytic shape kind.
+  std::vector<GeometryData> plannedGeometries() {
     std::vector<GeometryData> planned;
     for (size_t m = 0; m < scene.meshes.size(); ++m)
       if (!scene.meshes[m].instanced && !scene.meshes[m].triangles.empty())
         planned.push_back({&scene, ShapeKind::Triangle, uint32_t(m), forms});
-    for (size_t i = 0; i < scene.instances.size(); ++i)
-      if (meshScenes[scene.instances[i].mesh])  // not an empty mesh
-        planned.push_back(
-            {&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
+    if (arrayInstances()) {
+      planned.push_back({&scene, ShapeKind::None, 0, forms});
+    } else if (!meshGeometries.empty()) {
+      instanceArray.placementOfId.assign(planned.size(), kNoInstance);
+      for (size_t i = 0; i < scene.instances.size(); ++i)
+        if (instanceArray.meshScenes[scene.instances[i].mesh]) {  // not an empty mesh
+          instanceArray.placementOfId.push_back(uint32_t(i));
+          planned.push_back(
+              {&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
+        }
+    }
     forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
       if (!shapesOf<Shape>(scene).empty())
         planned.push_back({&scene, ShapeTraits<Shape>::kind, 0, forms});
@@ -341,6 +366,8 @@ struct EmbreeIntersector::Impl {
     if (data.kind == ShapeKind::Triangle) {
       g = data.instance == kNoInstance ? newMeshGeometry(scene.meshes[data.shape], &data)
                                        : newInstanceGeometry(data);
+    } else if (data.kind == ShapeKind::None) {
+      g = newInstanceArray();
     } else {
       forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
         if (data.kind == ShapeTraits<Shape>::kind) g = newAnalyticGeometry<Shape>(data);
@@ -371,11 +398,24 @@ struct EmbreeIntersector::Impl {
 
   RTCGeometry newInstanceGeometry(GeometryData& data) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
-    rtcSetGeometryInstancedScene(g, meshScenes[data.shape]);
+    rtcSetGeometryInstancedScene(g, instanceArray.meshScenes[data.shape]);
+    // Embree's 3×4 column-major layout: the three axes, then the translation.
+    const glm::dmat4 m = scene.instanceWorld(scene.instances[data.instance]);
     float xfm[12];
-    toEmbreeTransform(scene.instanceWorld(scene.instances[data.instance]), xfm);
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) xfm[3 * c + r] = float(m[c][r]);
     rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
     rtcSetGeometryUserData(g, &data);
+    return g;
+  }
+
+  RTCGeometry newInstanceArray() {
+    RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_USER);
+    rtcSetGeometryUserPrimitiveCount(g, unsigned(scene.instances.size()));
+    rtcSetGeometryUserData(g, &instanceArray);
+    rtcSetGeometryBoundsFunction(g, instanceBounds, nullptr);
+    rtcSetGeometryIntersectFunction(g, instanceIntersect);
+    rtcSetGeometryOccludedFunction(g, instanceOccluded);
     return g;
   }
 
@@ -403,16 +443,16 @@ struct EmbreeIntersector::Impl {
   void toHit(const RTCRayHit& rh, Hit& hit) const {
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
-      // Inside an instance geomID is the mesh scene's own (0); the instance's id names the
+      // Inside an instance geomID is the mesh scene's own (0); the instance id names the
       // placement.
-      const GeometryData& g = geometries[rh.hit.instID[0]];
+      const uint32_t instance = instanceArray.placement(rh.hit.instID[0]);
       hit = Hit{.t = rh.ray.tfar,
                 .kind = ShapeKind::Triangle,
-                .shape = g.shape,
+                .shape = scene.instances[instance].mesh,
                 .prim = rh.hit.primID,
                 .u = rh.hit.u,
                 .v = rh.hit.v,
-                .instance = g.instance};
+                .instance = instance};
       return;
     }
     const GeometryData& g = geometries[rh.hit.geomID];

@@ -24,6 +24,10 @@ struct EmbreeOptions {
   // Threads for Embree's BVH build ("threads=N" in the device config, as `rt render --threads N`
   // sets it beside its oneTBB limit); 0 leaves it to Embree.
   int threads = 0;
+  // From this many mesh instances on, they are placed as one user geometry of 48 bytes per
+  // placement beside Embree's BVH (108) instead of as Embree's own instances (386 bytes, 0.87 s
+  // per million to create and commit); below it Embree's instances trace 1.3-1.5x faster.
+  size_t instanceArrayFrom = size_t(1) << 14;
 };
 
 class EmbreeIntersector final : public Intersector {

@@ -44,13 +44,26 @@ inline glm::dmat4 scaleMatrix(double x, double y, double z) {
   return s;
 }
 
-// T·R·S in double; the loader refuses a zero rotation, which composes as the identity here.
+// T·R·S in double, written out (the products with the translation and the diagonal scale are
+// exact); the loader refuses a zero rotation, which composes as the identity here.
 inline glm::dmat4 trsMatrix(const InstanceTRS& trs) {
-  const glm::vec3& t = trs.translation;
   const glm::vec4& r = trs.rotation;
-  const glm::vec3& s = trs.scale;
+  glm::dmat4 m = rotationMatrix(r.x, r.y, r.z, r.w).value_or(glm::dmat4(1.0));
+  for (int c = 0; c < 3; ++c) m[c] *= double(trs.scale[c]);
+  m[3] = glm::dvec4(glm::dvec3(trs.translation), 1.0);
+  return m;
+}
+
+// The inverse of trsMatrix: S⁻¹·Rᵀ, then the translation undone.
+inline glm::dmat4 trsInverse(const InstanceTRS& trs) {
+  const glm::vec4& r = trs.rotation;
   const glm::dmat4 rotation = rotationMatrix(r.x, r.y, r.z, r.w).value_or(glm::dmat4(1.0));
-  return translationMatrix(t.x, t.y, t.z) * rotation * scaleMatrix(s.x, s.y, s.z);
+  glm::dmat4 m(1.0);
+  for (int c = 0; c < 3; ++c)
+    for (int row = 0; row < 3; ++row) m[c][row] = rotation[row][c] / double(trs.scale[row]);
+  const glm::dvec3 t(trs.translation);
+  m[3] = glm::dvec4(-(glm::dmat3(m) * t), 1.0);
+  return m;
 }
 
 }  // namespace rt
