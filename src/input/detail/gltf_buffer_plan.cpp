@@ -1,7 +1,13 @@
 #include "gltf_buffer_plan.h"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <optional>
 #include <set>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -74,6 +80,107 @@ void redirectImages(json& doc, BufferPlan& plan) {
   plan.placeholderView = true;
 }
 
+// The top-level members whose values planning reads or rewrites.
+constexpr const char* kPlannedKeys[] = {"buffers", "bufferViews", "images"};
+
+// Skips whitespace from `at`.
+size_t skipSpace(std::string_view t, size_t at) {
+  while (at < t.size() && (t[at] == ' ' || t[at] == '\t' || t[at] == '\n' || t[at] == '\r')) ++at;
+  return at;
+}
+
+// The end of the string starting at `at` (its opening quote), or npos.
+size_t stringEnd(std::string_view t, size_t at) {
+  for (size_t i = at + 1; i < t.size(); ++i) {
+    if (t[i] == '\\')
+      ++i;
+    else if (t[i] == '"')
+      return i + 1;
+  }
+  return std::string_view::npos;
+}
+
+// The end of the value starting at `at`: a string, a bracketed array or object (strings inside
+// skipped), or a bare literal; npos where the text ends first.
+size_t valueEnd(std::string_view t, size_t at) {
+  if (at >= t.size()) return std::string_view::npos;
+  if (t[at] == '"') return stringEnd(t, at);
+  if (t[at] == '{' || t[at] == '[') {
+    size_t depth = 0;
+    for (size_t i = at; i < t.size(); ++i) {
+      const char ch = t[i];
+      if (ch == '"') {
+        i = stringEnd(t, i);
+        if (i == std::string_view::npos) return i;
+        --i;
+      } else if (ch == '{' || ch == '[') {
+        ++depth;
+      } else if ((ch == '}' || ch == ']') && --depth == 0) {
+        return i + 1;
+      }
+    }
+    return std::string_view::npos;
+  }
+  size_t i = at;
+  while (i < t.size() && t[i] != ',' && t[i] != '}' && t[i] != ']' && t[i] != ' ' &&
+         t[i] != '\t' && t[i] != '\n' && t[i] != '\r')
+    ++i;
+  return i;
+}
+
+// Where the planned members' values lie in `text`, a JSON object: [begin, end) by key. None when
+// the top level is not a plain object this scan can follow (a key with an escape, a planned key
+// twice, text after the object): the whole document is then parsed instead.
+std::optional<std::map<std::string, std::pair<size_t, size_t>>> plannedValues(
+    std::string_view text) {
+  std::map<std::string, std::pair<size_t, size_t>> found;
+  size_t at = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
+  at = skipSpace(text, at);
+  if (at >= text.size() || text[at] != '{') return std::nullopt;
+  at = skipSpace(text, at + 1);
+  if (at < text.size() && text[at] == '}') return skipSpace(text, at + 1) == text.size()
+                                                   ? std::optional(found)
+                                                   : std::nullopt;
+  while (true) {
+    if (at >= text.size() || text[at] != '"') return std::nullopt;
+    const size_t keyEnd = stringEnd(text, at);
+    if (keyEnd == std::string_view::npos) return std::nullopt;
+    const std::string_view key = text.substr(at + 1, keyEnd - at - 2);
+    if (key.find('\\') != std::string_view::npos) return std::nullopt;
+    at = skipSpace(text, keyEnd);
+    if (at >= text.size() || text[at] != ':') return std::nullopt;
+    const size_t begin = skipSpace(text, at + 1), end = valueEnd(text, begin);
+    if (end == std::string_view::npos || end == begin) return std::nullopt;
+    for (const char* planned : kPlannedKeys)
+      if (key == planned && !found.emplace(planned, std::pair{begin, end}).second)
+        return std::nullopt;
+    at = skipSpace(text, end);
+    if (at < text.size() && text[at] == ',') {
+      at = skipSpace(text, at + 1);
+      continue;
+    }
+    if (at < text.size() && text[at] == '}' && skipSpace(text, at + 1) == text.size()) break;
+    return std::nullopt;
+  }
+  return found;
+}
+
+// The plan for `doc` (the whole document, or only its planned members), which it rewrites.
+BufferPlan planDocument(json& doc, bool binary) {
+  BufferPlan plan;
+  const auto buffers = doc.find("buffers");
+  if (buffers == doc.end() || !buffers->is_array()) return plan;
+  plan.buffers = buffers->size();
+  for (size_t i = 0; i < plan.buffers; ++i) {
+    BufferPlan::Own own;
+    if (!planOwn((*buffers)[i], i, binary, own)) continue;
+    plan.own.push_back(std::move(own));
+    (*buffers)[i] = placeholderBuffer();
+  }
+  if (!plan.own.empty()) redirectImages(doc, plan);
+  return plan;
+}
+
 int hexDigit(char ch) {
   if (ch >= '0' && ch <= '9') return ch - '0';
   if (ch >= 'a' && ch <= 'f') return ch - 'a' + 10;
@@ -100,22 +207,33 @@ std::string percentDecoded(std::string_view uri) {
   return out;
 }
 
+// A 64,000-node file's JSON is 3.5 MB: parsing all of it into a document and writing it out
+// again cost a fifth of its load. Only the three planned members are parsed, rewritten and put
+// back in place of their text; a top level the scan cannot follow takes the whole-document way.
 BufferPlan planBuffers(std::string_view text, bool binary) {
-  BufferPlan plan;
-  json doc = json::parse(text.begin(), text.end(), nullptr, false);
-  if (doc.is_discarded() || !doc.is_object()) return plan;
-  const auto buffers = doc.find("buffers");
-  if (buffers == doc.end() || !buffers->is_array()) return plan;
-  plan.buffers = buffers->size();
-  for (size_t i = 0; i < plan.buffers; ++i) {
-    BufferPlan::Own own;
-    if (!planOwn((*buffers)[i], i, binary, own)) continue;
-    plan.own.push_back(std::move(own));
-    (*buffers)[i] = placeholderBuffer();
+  if (const auto values = plannedValues(text)) {
+    json members = json::object();
+    for (const auto& [key, range] : *values) {
+      members[key] = json::parse(text.begin() + long(range.first),
+                                 text.begin() + long(range.second), nullptr, false);
+      if (members[key].is_discarded()) return {};
+    }
+    BufferPlan plan = planDocument(members, binary);
+    if (plan.own.empty()) return plan;
+    // The members back in the text, last first so that earlier ranges stay where they are.
+    std::string out(text);
+    std::vector<std::pair<std::pair<size_t, size_t>, std::string>> edits;
+    for (const auto& [key, range] : *values) edits.push_back({range, members[key].dump()});
+    std::sort(edits.begin(), edits.end(), [](const auto& a, const auto& b) { return a > b; });
+    for (const auto& [range, replacement] : edits)
+      out.replace(range.first, range.second - range.first, replacement);
+    plan.json = std::move(out);
+    return plan;
   }
-  if (plan.own.empty()) return plan;
-  redirectImages(doc, plan);
-  plan.json = doc.dump();
+  json doc = json::parse(text.begin(), text.end(), nullptr, false);
+  if (doc.is_discarded() || !doc.is_object()) return {};
+  BufferPlan plan = planDocument(doc, binary);
+  if (!plan.own.empty()) plan.json = doc.dump();
   return plan;
 }
 
