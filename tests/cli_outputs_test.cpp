@@ -305,3 +305,21 @@ TEST_F(CliOutputs, ControlCharactersFromFilesAreEscaped) {
   EXPECT_FALSE(hasRawControl(uri.err)) << uri.err;
   EXPECT_NE(uri.err.find("b\\e[2K\\a\\r.bin"), std::string::npos) << uri.err;
 }
+
+// --stats' peak_rss_bytes came from getrusage's ru_maxrss, which Linux carries across fork and
+// exec: rt started by a process holding 512 MiB reported at least that. It is now rt's own peak
+// (VmHWM, afresh at exec): a 16×12 render of one sphere stays far below 256 MiB, sanitizers too.
+TEST_F(CliOutputs, StatsPeakMemoryIsRtsOwnNotItsParents) {
+  write("s.json", kScene);
+  std::vector<char> held(size_t(512) << 20);
+  for (size_t i = 0; i < held.size(); i += 4096) held[i] = char(i >> 12);  // resident
+  const Result r = run({"render", "s.json", "-q", "-o", "s.png", "--stats", "stats.json"});
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string stats = slurp(dir_ / "stats.json");
+  const size_t at = stats.find("\"peak_rss_bytes\":");
+  ASSERT_NE(at, std::string::npos) << stats;
+  const double peak = std::stod(stats.substr(at + std::string("\"peak_rss_bytes\":").size()));
+  EXPECT_GT(peak, 1e6);  // something was measured
+  EXPECT_LT(peak, double(size_t(256) << 20)) << "the parent holds " << held.size() << " bytes";
+  EXPECT_EQ(held[4096 * 7], char(7));
+}

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 #include "aov.h"
 #include "color.h"
@@ -98,12 +99,19 @@ void checkImageMemory(const ImageMemoryRequest& request) {
                            "; choose a smaller --width and --height");
 }
 
-std::runtime_error outOfMemoryDuring(const std::string& stage) {
+uint64_t peakResidentBytes() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stoull(line.substr(6)) * 1024;  // "… kB"
   rusage usage{};
-  std::string peak;
-  if (::getrusage(RUSAGE_SELF, &usage) == 0)
-    peak = " (peak resident memory " + byteSize(uint64_t(usage.ru_maxrss) * 1024) + ")";
-  return std::runtime_error("out of memory while " + stage + peak);
+  return ::getrusage(RUSAGE_SELF, &usage) == 0 ? uint64_t(usage.ru_maxrss) * 1024 : 0;
+}
+
+std::runtime_error outOfMemoryDuring(const std::string& stage) {
+  const uint64_t peak = peakResidentBytes();
+  return std::runtime_error("out of memory while " + stage +
+                            (peak ? " (peak resident memory " + byteSize(peak) + ")" : ""));
 }
 
 }  // namespace rt

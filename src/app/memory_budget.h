@@ -36,6 +36,11 @@ void checkImageMemory(const ImageMemoryRequest& request);
 // "12.0 GiB", "512 MiB", "800 KiB".
 std::string byteSize(uint64_t bytes);
 
+// This process's peak resident memory: VmHWM of /proc/self/status, which starts afresh at exec;
+// getrusage's ru_maxrss where /proc is missing (Linux carries ru_maxrss across fork and exec: a
+// child of a 250 MB parent reports 250 MB however little it touched).
+uint64_t peakResidentBytes();
+
 // The error for std::bad_alloc during `stage` ("loading the scene"): names it and the peak
 // resident memory reached.
 std::runtime_error outOfMemoryDuring(const std::string& stage);

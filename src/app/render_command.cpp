@@ -2,7 +2,6 @@
 // report.
 #include "render_command.h"
 
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -204,8 +203,7 @@ int report(const RenderCommand& command, const OutputTargets& targets, const Sce
     stats.ranks = *ranks;
     for (size_t r = 1; r < ranks->size(); ++r) stats.primitiveTests += (*ranks)[r].primitiveTests;
   }
-  if (rusage usage{}; getrusage(RUSAGE_SELF, &usage) == 0)
-    stats.peakRssBytes = uint64_t(usage.ru_maxrss) * 1024;
+  stats.peakRssBytes = peakResidentBytes();
   std::printf("%s\n", stats.line().c_str());
   if (targets.stats) writeTextFile(*targets.stats, stats.json());
   if (!reference) return 0;
