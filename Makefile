@@ -120,6 +120,9 @@ bench: build
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
+	/usr/bin/python3 bench/instancing.py $(BUILD)/rt $(BUILD)/bench/rt_instancing_bare $(BUILD)/bench/rt_gen_mesh bench/results
+	$(BUILD)/bench/rt_shape_loop_bench --out bench/results/shape_loop.csv
+	/usr/bin/python3 bench/plot_shape_loop.py bench/results/shape_loop.csv bench/results
 	/usr/bin/python3 bench/json_load_scaling.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
 	/usr/bin/python3 bench/mpi_scaling.py $(BUILD)/rt $(BUILD)/bench-data/mesh1m.json bench/results
 	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench

@@ -47,3 +47,11 @@ rt_bench_program(rt_overhead_bench
 # The C++ side of the Python module's overhead: a ray file through intersectBatch in one call,
 # the loop rt.Intersector.intersect runs (bench/python_bench.py compares the two).
 rt_bench_program(rt_intersect_bench SOURCES intersect_bench.cpp LIBS rt_app)
+
+# Bare Embree's cost per placement of one mesh, as its own instances or as one user geometry
+# (bench/instancing.py sets rt's figures beside it).
+rt_bench_program(rt_instancing_bare SOURCES instancing_bare.cpp LIBS embree)
+
+# Few analytic shapes as Embree user geometry against a loop beside the BVH, by count (a plain
+# executable; bench/plot_shape_loop.py writes the table and chart).
+rt_bench_program(rt_shape_loop_bench SOURCES shape_loop_bench.cpp LIBS rt_app)

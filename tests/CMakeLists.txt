@@ -100,6 +100,7 @@ rt_test(scene_files_test)  # files a scene names: opened beneath its folder, sha
 # The fuzz corpus replayed through the loaders (label fuzz-replay); the fuzz targets: make fuzz.
 add_subdirectory(fuzz)
 rt_test(packet_test)
+rt_test(analytic_loop_test)
 rt_test(embree_build_quality_test)
 rt_test(embree_device_test)
 rt_test(embree_ray_start_test)

@@ -33,10 +33,22 @@ rt::Scene squareAndSphere() {
 }
 
 // The handle is the committed scene the backend traces: its bounds are the geometry's, and a
-// bare rtcIntersect1 finds what intersect() finds.
+// bare rtcIntersect1 finds what intersect() finds. The lone sphere is kept in the BVH here
+// (analyticLoopUpTo 0); by default it is looped beside it, and the scene is the square's alone.
 TEST(EmbreeNativeScene, IsTheCommittedSceneTheBackendTraces) {
   const rt::Scene s = squareAndSphere();
-  const EmbreeIntersector embree(s);
+  {
+    const EmbreeIntersector looped(s);
+    RTCBounds bounds;
+    rtcGetSceneBounds(static_cast<RTCScene>(looped.nativeScene()), &bounds);
+    EXPECT_EQ(bounds.upper_x, 1.0f);  // the square's edge: no sphere at x = 3..5
+    Hit hit;
+    EXPECT_TRUE(looped.intersect(Ray{{4.0f, 0.1f, 0}, {0, 0, -1}}, hit));  // beside the BVH
+    EXPECT_EQ(hit.kind, rt::ShapeKind::Sphere);
+  }
+  rt::EmbreeOptions inBvh;
+  inBvh.analyticLoopUpTo = 0;
+  const EmbreeIntersector embree(s, inBvh);
   const auto scene = static_cast<RTCScene>(embree.nativeScene());
   ASSERT_NE(scene, nullptr);
   RTCBounds bounds;

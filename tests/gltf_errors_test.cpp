@@ -98,7 +98,8 @@ TEST(GltfErrors, WithoutScenesEveryUnparentedNodeIsARoot) {
   EXPECT_EQ(s.triangleCount(), 3u);
   // Placed three times, the mesh is instanced: each placement's translation, once.
   std::vector<double> z;
-  for (const MeshInstance& i : s.instances) z.push_back(s.instanceTransform(i).pointToWorld({0, 0, 0}).z);
+  for (const MeshInstance& i : s.instances)
+    z.push_back(s.instanceTransform(i).pointToWorld({0, 0, 0}).z);
   std::sort(z.begin(), z.end());
   EXPECT_EQ(z, (std::vector<double>{0, 2, 4}));
 }

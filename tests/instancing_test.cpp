@@ -408,8 +408,7 @@ TEST(Instancing, InstancesShareOneBuiltMesh) {
   // And the 125 placements are all there: a ray down the middle of each hits that one.
   for (int i = 0; i < 125; i += 31) {
     const dvec3 target = many.instanceTransform(size_t(i)).pointToWorld({0.503, 0.497, 0});
-    const dvec3 normal =
-        glm::normalize(many.instanceTransform(size_t(i)).normalToWorld({0, 0, 1}));
+    const dvec3 normal = glm::normalize(many.instanceTransform(size_t(i)).normalToWorld({0, 0, 1}));
     rt::Hit hit;
     ASSERT_TRUE(b.intersect(rt::Ray{vec3(target + 0.2 * normal), vec3(-normal)}, hit));
     EXPECT_EQ(hit.instance, uint32_t(i));
@@ -710,8 +709,8 @@ TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
         lit += reference.image.at(x, y)[0] > 0.0f;
         for (int c = 0; c < 3; ++c) {
           const double want = reference.image.at(x, y)[c];
-          worst[name] = std::max(worst[name], std::abs(r.image.at(x, y)[c] - want) /
-                                                  std::max(1.0, std::abs(want)));
+          worst[name] = std::max(
+              worst[name], std::abs(r.image.at(x, y)[c] - want) / std::max(1.0, std::abs(want)));
         }
       }
   }

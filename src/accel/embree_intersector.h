@@ -28,6 +28,11 @@ struct EmbreeOptions {
   // placement beside Embree's BVH (108) instead of as Embree's own instances (386 bytes, 0.87 s
   // per million to create and commit); below it Embree's instances trace 1.3-1.5x faster.
   size_t instanceArrayFrom = size_t(1) << 14;
+  // A kind of analytic shape (spheres, cylinders, boxes) with at most this many in the scene is
+  // tested in a loop beside the BVH, as the planes are, instead of as Embree user geometry. By
+  // measurement (bench/results/shape_loop.md): a lone sphere renders in 0.84 of the time, two
+  // already in 1.09-1.14 (Embree's box tests over a small BVH beat a box test per shape per ray).
+  size_t analyticLoopUpTo = 1;
 };
 
 class EmbreeIntersector final : public Intersector {
@@ -49,7 +54,9 @@ class EmbreeIntersector final : public Intersector {
   void transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const override;
 
   // The committed RTCScene (as void*, so that this header names no Embree type), for benchmarks
-  // that trace the same rays through bare Embree calls.
+  // that trace the same rays through bare Embree calls. It holds what the BVH holds: not the
+  // planes, nor the analytic shapes of a kind few enough to be looped (analyticLoopUpTo), which
+  // are tested beside it.
   void* nativeScene() const;
 
   // Bytes Embree's device held once the scene was built (BVHs, instance data, its own copies;

@@ -264,8 +264,8 @@ struct TriangleMesh {
 // One placement of an instanced mesh: built once, placed by many (the naive backend flattens
 // them). Its world is Scene::placements[placement], then its own T·R·S where it has one.
 struct MeshInstance {
-  uint32_t mesh = 0;  // into Scene::meshes; that mesh has instanced = true
-  uint32_t objectId = 0;  // the id of this placement, for AOVs and shadow deduplication
+  uint32_t mesh = 0;       // into Scene::meshes; that mesh has instanced = true
+  uint32_t objectId = 0;   // the id of this placement, for AOVs and shadow deduplication
   uint32_t placement = 0;  // into Scene::placements
   bool hasLocal = false;   // EXT_mesh_gpu_instancing: `local` follows the placement
   InstanceTRS local;

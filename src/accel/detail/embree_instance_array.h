@@ -16,10 +16,10 @@
 #include <vector>
 
 #include <embree3/rtcore.h>
+#include <tbb/parallel_for.h>
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 #include <glm/vec3.hpp>
-#include <tbb/parallel_for.h>
 
 #include "bounds3d.h"
 #include "ray_range.h"
@@ -144,10 +144,10 @@ inline bool packetToObject(const EmbreeInstanceArray& array, uint32_t i, const i
   bool any = false;
   for (unsigned lane = 0; lane < 16; ++lane) {
     RTCRay r{};
-    valid[lane] = lane < N && active[lane] != 0 &&
-                          rayToObject(array.objectFromWorld[i], rays, N, lane, r)
-                      ? -1
-                      : 0;
+    valid[lane] =
+        lane < N && active[lane] != 0 && rayToObject(array.objectFromWorld[i], rays, N, lane, r)
+            ? -1
+            : 0;
     if (!valid[lane]) r = RTCRay{0, 0, 0, 0, 0, 0, 1, 0, 0, ~0u, 0, 0};  // finite, unused
     putLane(packet, lane, r);
     any |= valid[lane] != 0;
@@ -219,7 +219,8 @@ inline void instanceOccluded(const RTCOccludedFunctionNArguments* args) {
   rtcOccluded16(valid, mesh, args->context, &packet);
   args->context->instID[0] = RTC_INVALID_GEOMETRY_ID;
   for (unsigned lane = 0; lane < args->N; ++lane)
-    if (valid[lane] && packet.tfar[lane] == blocked) RTCRayN_tfar(args->ray, args->N, lane) = blocked;
+    if (valid[lane] && packet.tfar[lane] == blocked)
+      RTCRayN_tfar(args->ray, args->N, lane) = blocked;
 }
 
 }  // namespace rt

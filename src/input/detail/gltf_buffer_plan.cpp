@@ -122,8 +122,8 @@ size_t valueEnd(std::string_view t, size_t at) {
     return std::string_view::npos;
   }
   size_t i = at;
-  while (i < t.size() && t[i] != ',' && t[i] != '}' && t[i] != ']' && t[i] != ' ' &&
-         t[i] != '\t' && t[i] != '\n' && t[i] != '\r')
+  while (i < t.size() && t[i] != ',' && t[i] != '}' && t[i] != ']' && t[i] != ' ' && t[i] != '\t' &&
+         t[i] != '\n' && t[i] != '\r')
     ++i;
   return i;
 }
@@ -138,9 +138,8 @@ std::optional<std::map<std::string, std::pair<size_t, size_t>>> plannedValues(
   at = skipSpace(text, at);
   if (at >= text.size() || text[at] != '{') return std::nullopt;
   at = skipSpace(text, at + 1);
-  if (at < text.size() && text[at] == '}') return skipSpace(text, at + 1) == text.size()
-                                                   ? std::optional(found)
-                                                   : std::nullopt;
+  if (at < text.size() && text[at] == '}')
+    return skipSpace(text, at + 1) == text.size() ? std::optional(found) : std::nullopt;
   while (true) {
     if (at >= text.size() || text[at] != '"') return std::nullopt;
     const size_t keyEnd = stringEnd(text, at);

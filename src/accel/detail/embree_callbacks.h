@@ -1,0 +1,189 @@
+// What the Embree backend's geometries hand their callbacks (GeometryData, through the user
+// pointer; ShadowContext, through the context), and the callbacks of the analytic user geometry
+// and of the triangle meshes' filters. Private to the Embree backend: only
+// embree_intersector.cpp includes it.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+
+#include <embree3/rtcore.h>
+
+#include "analytic_shapes.h"
+#include "backend_rules.h"
+#include "embree_instance_array.h"
+#include "shadow_accumulator.h"
+
+namespace rt {
+namespace embree_callbacks {
+
+inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
+
+// What a geometry's callbacks need; reached through the geometry user pointer. The top scene's
+// table holds one per geometry id (the instance array's entry only keeps the ids dense; its
+// callbacks have EmbreeInstanceArray). Inside an instanced mesh's own scene the context's
+// instance id names the placement (EmbreeInstanceArray::placement).
+struct GeometryData {
+  const Scene* scene = nullptr;
+  ShapeKind kind = ShapeKind::None;
+  uint32_t shape = 0;  // mesh index for triangles; unused for analytic shapes (primID is the shape)
+  QuadraticForms forms;
+  // Embree's own instance: its index in Scene::instances
+  uint32_t instance = kNoInstance;
+  // the geometry of an instanced mesh's own scene: how instance ids name placements
+  const EmbreeInstanceArray* instances = nullptr;
+};
+
+// The placement a triangle candidate lies in: the one the context's instance id names inside an
+// instanced mesh's scene, else none.
+inline uint32_t contextInstance(const GeometryData& data, const RTCIntersectContext* context) {
+  return data.instances ? data.instances->placement(context->instID[0]) : kNoInstance;
+}
+
+// The object id a triangle crossing counts under: the placement's for an instanced mesh (the
+// context's instance id is the instance geometry's id in the top scene), else the mesh's own.
+inline uint32_t triangleObjectId(const GeometryData& data, const RTCIntersectContext* context) {
+  const Scene& scene = *data.scene;
+  const uint32_t instance = contextInstance(data, context);
+  return instance != kNoInstance ? scene.instances[instance].objectId
+                                 : scene.meshes[data.shape].objectId;
+}
+
+// The occlusion context: Embree's context first, so a callback's context pointer casts back.
+// `crossings` holds one accumulator per ray of the query, indexed by the ray's id (0 for a
+// single ray, the lane in a packet): Embree may regroup a packet's lanes before a callback,
+// the id travels with the ray. `rays`: the world-space rays by the same id (inside an instance
+// a callback sees the ray in object space).
+struct ShadowContext {
+  RTCIntersectContext base;
+  ShadowAccumulator* crossings;
+  const Ray* rays;
+};
+
+template <class Shape>
+void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  glm::vec3 lo, hi;
+  analyticBounds(shapesOf<Shape>(*data->scene)[args->primID], *data->scene, lo, hi);
+  *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0.0f, hi.x, hi.y, hi.z, 0.0f};
+}
+
+template <class Shape>
+AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N,
+                      unsigned i) {
+  const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+  const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+  return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d,
+                           RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), data.forms);
+}
+
+// The N-wide callback runs the scalar routine per active lane. The hit's u carries the part
+// (cap, face); the integrator rebuilds the normal from the scene, so Ng is left as a placeholder.
+template <class Shape>
+void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
+  RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, ray, args->N, i);
+    if (hits.count == 0) continue;
+    RTCRayN_tfar(ray, args->N, i) = hits.t[0];
+    RTCHitN_Ng_x(hit, args->N, i) = 0.0f;
+    RTCHitN_Ng_y(hit, args->N, i) = 0.0f;
+    RTCHitN_Ng_z(hit, args->N, i) = 1.0f;
+    RTCHitN_u(hit, args->N, i) = float(hits.part[0]);
+    RTCHitN_v(hit, args->N, i) = 0.0f;
+    RTCHitN_primID(hit, args->N, i) = args->primID;
+    RTCHitN_geomID(hit, args->N, i) = args->geomID;
+    RTCHitN_instID(hit, args->N, i, 0) = args->context->instID[0];
+  }
+}
+
+// Offers each root to the occlusion filter as its own candidate (filters are not called
+// automatically for user geometry); the root index travels in the hit's u, its part in v.
+template <class Shape>
+void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
+    for (int k = 0; k < hits.count; ++k) {
+      RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
+      single.tfar = hits.t[k];
+      RTCHit candidate{};
+      candidate.u = float(k);
+      candidate.v = float(hits.part[k]);
+      candidate.primID = args->primID;
+      candidate.geomID = args->geomID;
+      candidate.instID[0] = args->context->instID[0];
+      int valid = -1;
+      const RTCFilterFunctionNArguments filterArgs{&valid,
+                                                   args->geometryUserPtr,
+                                                   args->context,
+                                                   reinterpret_cast<RTCRayN*>(&single),
+                                                   reinterpret_cast<RTCHitN*>(&candidate),
+                                                   1};
+      rtcFilterOcclusion(args, &filterArgs);
+      if (valid != 0) {
+        RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
+        break;
+      }
+    }
+  }
+}
+
+// Shadow rays keep what a triangle candidate offers (backend_rules.h): a cut-out's transparent part
+// and a translucent crossing are rejected, so traversal goes on; an opaque hit is accepted, which
+// ends the query.
+inline void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  auto* context = reinterpret_cast<ShadowContext*>(args->context);
+  const Scene& scene = *data->scene;
+  const TriangleMesh& mesh = scene.meshes[data->shape];
+  const uint32_t instance = contextInstance(*data, args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
+                   id = RTCRayN_id(args->ray, args->N, i);
+    const Offer offer = offerTriangle(
+        scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
+        triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
+        RTCRayN_tfar(args->ray, args->N, i), context->rays[id], context->crossings[id]);
+    if (offer != Offer::Blocks) args->valid[i] = 0;
+  }
+}
+
+// The same for an analytic shape's root, whose index and part analyticOccluded passes in u and v.
+template <class Shape>
+void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  auto* context = reinterpret_cast<ShadowContext*>(args->context);
+  const Scene& scene = *data->scene;
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
+                   id = RTCRayN_id(args->ray, args->N, i);
+    const Offer offer = offerAnalytic(
+        scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
+        uint8_t(RTCHitN_v(args->hit, args->N, i)), RTCRayN_tfar(args->ray, args->N, i),
+        context->rays[id], context->crossings[id]);
+    if (offer != Offer::Blocks) args->valid[i] = 0;
+  }
+}
+
+// A cut-out mesh's closest-hit filter: candidates where the coverage is below the cutoff do not
+// count.
+inline void cutoutIntersectFilter(const RTCFilterFunctionNArguments* args) {
+  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  const TriangleMesh& mesh = data->scene->meshes[data->shape];
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    if (!acceptsHit(*data->scene, mesh, RTCHitN_primID(args->hit, args->N, i),
+                    RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i)))
+      args->valid[i] = 0;
+  }
+}
+
+}  // namespace embree_callbacks
+}  // namespace rt
