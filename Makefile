@@ -141,6 +141,7 @@ bench: build
 	  --pic-rt $(PIC_BUILD)/rt
 	$(MAKE) --no-print-directory callgrind
 	/usr/bin/python3 bench/write_results.py bench/results $(BUILD)/bench/rt_embree_info
+	/usr/bin/python3 bench/check_doc_figures.py .
 
 # Instructions per ray of rt's own code under valgrind's callgrind (bench/callgrind_profile.py), from an
 # x86-64-v3 build of rt (valgrind decodes no AVX-512) in $(CALLGRIND_BUILD). The report compares

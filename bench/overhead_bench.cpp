@@ -65,8 +65,7 @@
 // single mix takes rtcIntersect1 and rtcOccluded1 for every ray; the packet mix takes
 // rtcIntersect16 for camera rays, rtcOccluded16 for the camera-hit shadow batches and single rays
 // for the rest, as rt does. Writes FILE.csv (one row per configuration and thread count) and
-// FILE.md; a section of an existing FILE.md headed "## Profile" is kept (written by hand from
-// perf).
+// FILE.md, every figure of it from this run (the file is rewritten whole).
 //
 // The files: overhead_record.cpp records the rays (1), overhead_bare.h/.cpp is bare Embree and its
 // copy of the scene (2), overhead_runs.cpp builds, times and checks the configurations (2, 3), and
@@ -103,7 +102,7 @@ Options parseOptions(int argc, char** argv) {
       "rt's overhead over bare Embree, on exactly the rays one render of a scene traces.");
   cli.text("--scene", o.scene, "The scene (one stratified sample per pixel)", "FILE.json");
   cli.text("--out", o.out, "The CSV to write", "FILE.csv");
-  cli.checked("--md", "The markdown report to write; its \"## Profile\" section is kept", "FILE.md",
+  cli.checked("--md", "The markdown report to write (rewritten whole)", "FILE.md",
               "beside --out, .md", "", [&o](const std::string& v) {
                 o.md = v;
                 return true;

@@ -21,17 +21,6 @@ namespace fs = std::filesystem;
 using bench::fmt;
 using bench::median;
 
-// The kept, hand-written part of an existing report: from "## Profile" to the end.
-std::string keptSection(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) return "";
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
-  const size_t at = text.find("\n## Profile");
-  return at == std::string::npos ? "" : text.substr(at + 1);
-}
-
 // The rates of the configurations, per wall second or (cpu) per CPU second.
 class Rates {
  public:
@@ -334,8 +323,6 @@ double writeMarkdown(const Options& opt, const std::vector<Config>& configs,
   md << "\nTotal run time " << fmt("%.0f", seconds)
      << " s. Raw figures (median, min, max, passes): " << fs::path(opt.out).filename().string()
      << ".\n";
-  const std::string kept = keptSection(opt.md);
-  if (!kept.empty()) md << "\n" << kept;
   std::ofstream mdFile(opt.md);
   mdFile << md.str();
   mdFile.close();

@@ -28,7 +28,7 @@ struct ReportContext {
 };
 
 // FILE.md: rates per kind, the whole render against the bare mix, the same by CPU time, the checks;
-// an existing file's "## Profile" section is kept. Returns the run's seconds.
+// every figure from this run. Returns the run's seconds.
 double writeMarkdown(const Options& opt, const std::vector<Config>& configs,
                      const ReportContext& context);
 

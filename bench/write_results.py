@@ -74,6 +74,8 @@ def main():
              ("callgrind.md", "Instructions per ray of rt's own code (callgrind)"),
              ("load.md", "Loading a 1M-triangle mesh: load and build time, memory"),
              ("json_load.md", "Loading JSON scenes: time against size"),
+             ("instancing.md", "Placements of one 100k-triangle mesh: load, build and memory per placement"),
+             ("shape_loop.md", "Few spheres: Embree user geometry against a loop beside the BVH"),
              ("mpi.md", "Distributed rendering under mpirun: scaling, service rate, balance"),
              ("python.md", "The Python module: overhead against the CLI, ray batches against Open3D and embreex")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)
