@@ -11,15 +11,21 @@ renderer's own time: rt's `seconds.render` from its --stats JSON (the BVH build 
 load are kept apart), POV-Ray's "Trace Time" from its statistics on stderr (parse, bounding,
 photon and radiosity times are kept apart; this scene has neither photons nor radiosity).
 
-Writes OUT_DIR/peers_povray.csv (one row per timed run), OUT_DIR/peers_povray.md (medians,
-ratios rt/POV-Ray, the command lines, the POV-Ray version, the image comparison and where the two
-scenes differ) and OUT_DIR/peers_povray.png (rt left, POV-Ray right, at 640x480).
+Also per run: the rays each renderer reports (rt's --stats counts; POV-Ray's Render Statistics:
+Rays, Saved, Shadow Ray Tests, Reflected and Refracted Rays) and the child's CPU time.
+
+Writes OUT_DIR/peers_povray.csv (one row per timed run), OUT_DIR/peers_povray.md (the trace-time
+and CPU ratios rt/POV-Ray paired per run, with bootstrap 95% intervals of their medians, per image
+and per ray; the ray counts side by side; whole-process wall times; the command lines, the POV-Ray
+version, the image comparison and where the two scenes differ) and OUT_DIR/peers_povray.png (rt
+left, POV-Ray right, at 640x480).
 """
 import argparse
 import csv
 import hashlib
 import json
 import os
+import random
 import re
 import resource
 import shutil
@@ -41,6 +47,9 @@ RENDERERS = ("rt", "povray")
 
 # Where the two scenes still differ; kept beside the comments in whitted.pov.
 DIFFERENCES = [
+    "Checker filtering: rt renders with `--texture-filter off`, the checker sampled at the hit "
+    "point as POV-Ray samples its pigment; rt's default box-filters it over the pixel's ray "
+    "footprint (a different image on the far floor, and more work per floor hit).",
     "Light attenuation: rt's f(d) = min(1, 1/(1 + 0.04d + 0.008d^2)) has no POV-Ray equivalent; "
     "POV-Ray's 2/(1 + (d/fade_distance)^fade_power) is fitted with a scale k folded into the light's "
     "colour (bench/peers/fit_attenuation.py: k 0.4584, fade_distance 9.900, fade_power 1.821): within "
@@ -71,7 +80,10 @@ def povray_version(povray):
 
 
 def rt_command(rt, size, threads, png, stats):
-    cmd = [rt, "render", SCENE, "--threads", str(threads), "-q", "-o", png, "--stats", stats]
+    # POV-Ray samples the checker at the hit point; rt's default filters it over the pixel's
+    # footprint, which is more work and another image: off here, as POV-Ray does it.
+    cmd = [rt, "render", SCENE, "--threads", str(threads), "-q", "-o", png, "--stats", stats,
+           "--texture-filter", "off"]
     if size != SCENE_SIZE:
         cmd += ["--width", str(size[0]), "--height", str(size[1])]
     return cmd
@@ -85,6 +97,23 @@ def povray_command(povray, size, threads, png):
 POV_TIME = re.compile(r"^\s*(Parse|Bounding|Photon|Radiosity|Trace) Time:\s*(.*)$")
 POV_SECONDS = re.compile(r"\(([0-9.]+) seconds\)")
 POV_THREADS = re.compile(r"using (\d+) thread\(s\) with ([0-9.]+) CPU-seconds total")
+POV_COUNTS = {
+    "pov_rays": re.compile(r"^Rays:\s+(\d+)", re.M),
+    "pov_saved": re.compile(r"Saved:\s+(\d+)"),
+    "pov_shadow_tests": re.compile(r"^Shadow Ray Tests:\s+(\d+)", re.M),
+    "pov_shadow_blocked": re.compile(r"^Shadow Ray Tests:\s+\d+\s+Succeeded:\s+(\d+)", re.M),
+    "pov_reflected": re.compile(r"^Reflected Rays:\s+(\d+)", re.M),
+    "pov_refracted": re.compile(r"^Refracted Rays:\s+(\d+)", re.M),
+}
+
+
+def parse_povray_counts(stderr):
+    """The Render Statistics block's ray counts (0 for a line POV-Ray leaves out)."""
+    out = {}
+    for key, pattern in POV_COUNTS.items():
+        m = pattern.search(stderr)
+        out[key] = int(m.group(1)) if m else 0
+    return out
 
 
 def parse_povray_times(stderr):
@@ -128,15 +157,19 @@ def run_once(renderer, size, threads, tmp, tag, args):
     row["wall_s"] = wall
     if renderer == "rt":
         with open(stats) as f:
-            s = json.load(f)["seconds"]
-        row.update(render_s=s["render"], rt_load_s=s["load"], rt_bvh_build_s=s["bvh_build"])
+            st = json.load(f)
+        s = st["seconds"]
+        row.update(render_s=s["render"], rt_load_s=s["load"], rt_bvh_build_s=s["bvh_build"],
+                   rt_camera=st["rays"]["camera"], rt_shadow=st["rays"]["shadow"],
+                   rt_reflection=st["rays"]["reflection"], rt_refraction=st["rays"]["refraction"],
+                   rt_cut_weight=st["cut"]["min_weight"], rt_cut_depth=st["cut"]["max_depth"])
     else:
         t = parse_povray_times(proc.stderr)
         if t.get("trace_threads", threads) != threads:
             raise RuntimeError(f"POV-Ray traced on {t.get('trace_threads')} threads, asked for {threads}")
         row.update(render_s=t["trace"], pov_parse_s=t.get("parse", 0.0), pov_bounding_s=t.get("bounding", 0.0),
                    pov_photon_s=t.get("photon", 0.0), pov_radiosity_s=t.get("radiosity", 0.0),
-                   pov_trace_cpu_s=t.get("trace_cpu", ""))
+                   pov_trace_cpu_s=t.get("trace_cpu", ""), **parse_povray_counts(proc.stderr))
     return row, png
 
 
@@ -198,19 +231,74 @@ def fmt(x):
     return f"{x:.3f}"
 
 
+def bootstrap(values, seed=1):
+    """A bootstrap 95% interval of the median of `values` (2,000 resamples)."""
+    rng = random.Random(seed)
+    meds = sorted(statistics.median(rng.choices(values, k=len(values))) for _ in range(2000))
+    return meds[49], meds[1949]
+
+
+def paired(results, size, threads, key):
+    """rt's figure over POV-Ray's, per run (the two ran in the same round)."""
+    rt_rows = {r["run"]: r for r in results[(size, "rt", threads)]}
+    pov_rows = {r["run"]: r for r in results[(size, "povray", threads)]}
+    return [rt_rows[k][key] / pov_rows[k][key] for k in sorted(rt_rows) if k in pov_rows]
+
+
+def rt_rays(r):
+    return r["rt_camera"] + r["rt_reflection"] + r["rt_refraction"] + r["rt_shadow"]
+
+
+def pov_rays(r):
+    return r["pov_rays"] - r["pov_saved"] + r["pov_shadow_tests"]
+
+
+def ray_table(lines, results, sizes):
+    lines += ["## Rays traced", "",
+              "rt's counts from `--stats`; POV-Ray's from its Render Statistics. POV-Ray's \"Rays\" "
+              "are its camera, reflected and refracted rays, of which it reports as \"Saved\" those "
+              "its adc_bailout then skipped: traced = Rays − Saved. Its \"Shadow Ray Tests\" are one "
+              "per light and shading point, as rt's shadow rays are.", "",
+              "| size | rt camera | rt reflected | rt refracted | rt cut by weight | rt shadow | "
+              "POV-Ray rays − saved | POV-Ray saved | POV-Ray reflected | POV-Ray refracted | "
+              "POV-Ray shadow tests |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for size in sizes:
+        r = results[(size, "rt", 1)][0]
+        p = results[(size, "povray", 1)][0]
+        lines.append(f"| {size[0]}×{size[1]} | {r['rt_camera']:,} | {r['rt_reflection']:,} | "
+                     f"{r['rt_refraction']:,} | {r['rt_cut_weight']:,} | {r['rt_shadow']:,} | "
+                     f"{p['pov_rays'] - p['pov_saved']:,} | {p['pov_saved']:,} | {p['pov_reflected']:,} | "
+                     f"{p['pov_refracted']:,} | {p['pov_shadow_tests']:,} |")
+    lines.append("")
+    r = results[(SCENE_SIZE, "rt", 1)][0]
+    p = results[(SCENE_SIZE, "povray", 1)][0]
+    lines.append(
+        f"At {SCENE_SIZE[0]}×{SCENE_SIZE[1]}: POV-Ray's reflected rays less those it saved, "
+        f"{p['pov_reflected'] - p['pov_saved']:,}, are rt's {r['rt_reflection']:,} "
+        f"(rt cuts {r['rt_cut_weight']:,} children by weight where POV-Ray saves {p['pov_saved']:,}); "
+        f"refracted {p['pov_refracted']:,} against {r['rt_refraction']:,}. The shadow tests differ by "
+        f"{p['pov_shadow_tests'] - r['rt_shadow']:+,} ({p['pov_shadow_tests'] / r['rt_shadow']:.2f}×): "
+        "rt traces no shadow ray to a light behind the surface (N·L ≤ 0) and none past a weight cut, "
+        "and counts a shadow ray through the glass once, where POV-Ray counts each test it makes "
+        "(this file measures the counts, not which of those accounts for how much). The per-ray "
+        "ratios below divide each renderer's time by the rays it reports.")
+    lines.append("")
+
+
 def write_markdown(path, args, version, results, sizes, cmp640, load_before, load_after, identical):
     lines = ["# rt against POV-Ray 3.7", ""]
     lines += [f"The classic Whitted scene, `{SCENE}` in rt and its hand-written equivalent `{POV_SCENE}` in "
               f"{version}, no antialiasing, {args.runs} timed runs per configuration (after one untimed "
-              "warm-up each), the four configurations of a size alternating run by run. Wall: the whole "
-              "process, timed around `subprocess.run`. Render: rt's `seconds.render` from `--stats` "
-              "(no scene load, no BVH build); POV-Ray's \"Trace Time\" (no parse, no bounding; no photons "
-              "or radiosity here). Medians, with min–max.", ""]
+              "warm-up each), the four configurations of a size alternating run by run. Render: rt's "
+              "`seconds.render` from `--stats` (no scene load, no BVH build); POV-Ray's \"Trace Time\" "
+              "(no parse, no bounding; no photons or radiosity here). Ratios are paired per run (rt's "
+              "run over POV-Ray's of the same round), with the median and a bootstrap 95% interval of "
+              "it; below 1 means rt took less time.", ""]
     lines += [f"Load average (1 min) before / after: {load_before:.2f} / {load_after:.2f} on "
-              f"{os.cpu_count()} logical cores: the machine was shared, so compare the ratios, measured "
-              "side by side, more than absolute times.", ""]
-    lines += ["| size | threads | rt wall s | POV-Ray wall s | rt render s | POV-Ray trace s | "
-              "wall rt/POV-Ray | render rt/POV-Ray |", "|---|---|---|---|---|---|---|---|"]
+              f"{os.cpu_count()} logical cores.", ""]
+    lines += ["| size | threads | rt render s | POV-Ray trace s | render rt/POV-Ray | 95% interval | "
+              "per ray rt/POV-Ray | rt CPU s | POV-Ray CPU s | CPU rt/POV-Ray | 95% interval |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for size in sizes:
         for threads in THREADS:
             rt_rows = results[(size, "rt", threads)]
@@ -219,23 +307,32 @@ def write_markdown(path, args, version, results, sizes, cmp640, load_before, loa
             def cell(rows, key):
                 v = [r[key] for r in rows]
                 return f"{fmt(statistics.median(v))} ({fmt(min(v))}–{fmt(max(v))})"
-            wall_ratio = median(rt_rows, "wall_s") / median(pov_rows, "wall_s")
-            render_ratio = median(rt_rows, "render_s") / median(pov_rows, "render_s")
-            lines.append(f"| {size[0]}×{size[1]} | {threads} | {cell(rt_rows, 'wall_s')} | {cell(pov_rows, 'wall_s')} | "
-                         f"{cell(rt_rows, 'render_s')} | {cell(pov_rows, 'render_s')} | {wall_ratio:.2f} | "
-                         f"{render_ratio:.2f} |")
+            render = paired(results, size, threads, "render_s")
+            cpu = paired(results, size, threads, "cpu_s")
+            per_ray = statistics.median(render) * (pov_rays(pov_rows[0]) / rt_rays(rt_rows[0]))
+            lo, hi = bootstrap(render)
+            clo, chi = bootstrap(cpu)
+            lines.append(f"| {size[0]}×{size[1]} | {threads} | {cell(rt_rows, 'render_s')} | "
+                         f"{cell(pov_rows, 'render_s')} | **{statistics.median(render):.2f}** | "
+                         f"{lo:.2f}–{hi:.2f} | {per_ray:.2f} | {fmt(median(rt_rows, 'cpu_s'))} | "
+                         f"{fmt(median(pov_rows, 'cpu_s'))} | {statistics.median(cpu):.2f} | "
+                         f"{clo:.2f}–{chi:.2f} |")
     lines.append("")
-    lines.append("Ratios are median over median; below 1 means rt took less time.")
+    lines.append("CPU: user + sys of the whole child process (getrusage), start-up, load and output "
+                 "included, every thread's time counted. Per ray: the render ratio times POV-Ray's "
+                 "rays over rt's (rays and shadow tests, next section).")
     lines.append("")
-    lines.append("Process CPU time (user + sys of the child, from getrusage; less disturbed by other load than "
-                 "wall time, but it counts every thread's time, spinning included):")
-    lines.append("")
-    lines += ["| size | threads | rt CPU s | POV-Ray CPU s | CPU rt/POV-Ray |", "|---|---|---|---|---|"]
+    ray_table(lines, results, sizes)
+    lines += ["## Whole processes", "",
+              "Wall time around `subprocess.run`. POV-Ray's process lasts far longer than its trace: "
+              "most of it is start-up and shut-down with its CPU idle, so the wall ratio says more "
+              "about that than about tracing.", "",
+              "| size | threads | rt wall s | POV-Ray wall s | wall rt/POV-Ray |", "|---|---|---|---|---|"]
     for size in sizes:
         for threads in THREADS:
-            r_cpu = median(results[(size, "rt", threads)], "cpu_s")
-            p_cpu = median(results[(size, "povray", threads)], "cpu_s")
-            lines.append(f"| {size[0]}×{size[1]} | {threads} | {fmt(r_cpu)} | {fmt(p_cpu)} | {r_cpu / p_cpu:.2f} |")
+            w = paired(results, size, threads, "wall_s")
+            lines.append(f"| {size[0]}×{size[1]} | {threads} | {fmt(median(results[(size, 'rt', threads)], 'wall_s'))} | "
+                         f"{fmt(median(results[(size, 'povray', threads)], 'wall_s'))} | {statistics.median(w):.2f} |")
     lines.append("")
     pov_overhead = []
     for size in sizes:
@@ -281,7 +378,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("rt", help="the rt binary")
     p.add_argument("out_dir", help="where peers_povray.{csv,md,png} go")
-    p.add_argument("--runs", type=int, default=5, help="timed runs per configuration (default 5)")
+    p.add_argument("--runs", type=int, default=10, help="timed runs per configuration (default 10)")
     p.add_argument("--sizes", default="640x480,1024x768", help="comma-separated WxH (default 640x480,1024x768)")
     p.add_argument("--povray", default=shutil.which("povray") or "povray", help="the povray binary")
     args = p.parse_args()
@@ -330,7 +427,9 @@ def main():
 
     fields = ["width", "height", "renderer", "threads", "run", "order", "wall_s", "render_s", "rt_load_s",
               "rt_bvh_build_s", "pov_parse_s", "pov_bounding_s", "pov_photon_s", "pov_radiosity_s",
-              "pov_trace_cpu_s", "cpu_s", "pixels_sha256"]
+              "pov_trace_cpu_s", "cpu_s", "rt_camera", "rt_shadow", "rt_reflection", "rt_refraction",
+              "rt_cut_weight", "rt_cut_depth", "pov_rays", "pov_saved", "pov_shadow_tests",
+              "pov_shadow_blocked", "pov_reflected", "pov_refracted", "pixels_sha256"]
     with open(os.path.join(args.out_dir, "peers_povray.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, restval="")
         w.writeheader()
