@@ -37,7 +37,9 @@ long long statusBytes(const char* field) {
   return -1;
 }
 
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 struct Grid {
   std::vector<float> positions;  // with the spare float Embree's 16-byte loads need
@@ -79,7 +81,7 @@ int main(int argc, char** argv) {
   const std::string mode = argv[2];
   const std::string config =
       (argc >= 5 && std::string(argv[3]) == "--threads" ? "threads=" + std::string(argv[4]) + ","
-                                                         : std::string()) +
+                                                        : std::string()) +
       "verbose=0";
   RTCDevice device = rtcNewDevice(config.c_str());
   const Grid grid = gridMesh(224);
@@ -104,7 +106,17 @@ int main(int argc, char** argv) {
     for (long i = 0; i < n; ++i) {
       RTCGeometry inst = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_INSTANCE);
       rtcSetGeometryInstancedScene(inst, mesh);
-      const float xfm[12] = {1, 0, 0, 0, 1, 0, 0, 0, 1, float(3 * (i % k)), float(3 * ((i / k) % k)),
+      const float xfm[12] = {1,
+                             0,
+                             0,
+                             0,
+                             1,
+                             0,
+                             0,
+                             0,
+                             1,
+                             float(3 * (i % k)),
+                             float(3 * ((i / k) % k)),
                              float(3 * (i / k / k))};
       rtcSetGeometryTransform(inst, 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, xfm);
       rtcCommitGeometry(inst);

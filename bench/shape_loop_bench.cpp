@@ -41,8 +41,9 @@ std::string spheresScene(int n, int width, int height) {
   const double back = 1.5 * (side - 1);
   return R"({ "image": { "width": )" + std::to_string(width) + R"(, "height": )" +
          std::to_string(height) + R"( },
-  "camera": { "from": [0, )" + std::to_string(1.0 + 0.5 * extent) + ", " +
-         std::to_string(2.5 + 1.2 * extent) + R"(], "to": [0, 0, )" + std::to_string(-back / 2) +
+  "camera": { "from": [0, )" +
+         std::to_string(1.0 + 0.5 * extent) + ", " + std::to_string(2.5 + 1.2 * extent) +
+         R"(], "to": [0, 0, )" + std::to_string(-back / 2) +
          R"(], "fov_y": 50 },
   "materials": {
     "floor": { "diffuse": [0.7, 0.7, 0.7], "checker": { "color": [0.2, 0.2, 0.2], "size": 1 } },
@@ -52,7 +53,8 @@ std::string spheresScene(int n, int width, int height) {
                "ior": 1.5 } },
   "lights": [ { "type": "point", "position": [4, 7, 6], "intensity": 0.8 },
               { "type": "point", "position": [-5, 4, 3], "intensity": 0.6 } ],
-  "objects": [ )" + objects + " ] }";
+  "objects": [ )" +
+         objects + " ] }";
 }
 
 struct Config {

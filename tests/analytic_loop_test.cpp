@@ -42,7 +42,8 @@ bool sameBits(const rt::Framebuffer& a, const rt::Framebuffer& b) {
 // translucent shadows, total internal reflection), at 96×72: looped against in the BVH.
 TEST(AnalyticLoop, RepositoryScenesRenderTheSameBitsEitherWay) {
   int scenes = 0;
-  for (const fs::path dir : {fs::path(RT_SOURCE_DIR) / "scenes", fs::path(RT_SOURCE_DIR) / "scenes/tests"})
+  for (const fs::path dir :
+       {fs::path(RT_SOURCE_DIR) / "scenes", fs::path(RT_SOURCE_DIR) / "scenes/tests"})
     for (const auto& entry : fs::directory_iterator(dir)) {
       if (entry.path().extension() != ".json") continue;
       SCOPED_TRACE(entry.path().string());
