@@ -275,7 +275,8 @@ struct EmbreeIntersector::Impl {
   // Planes, and the few analytic shapes of a looped kind, sit outside the BVH: their tests are
   // merged with Embree's closest hit.
   void closestBeside(const Ray& ray, Hit& hit) const {
-    if (loop.kinds()) loop.closest(scene, ray, tNear, forms, hit);
+    if (loop.kinds()) [[unlikely]]
+      loop.closest(scene, ray, tNear, forms, hit);
     float tMax = hit.found() ? hit.t : ray.tMax;
     rt::closestPlane(scene, ray, tMax, hit);
   }

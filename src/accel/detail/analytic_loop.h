@@ -40,8 +40,9 @@ class AnalyticLoop {
 
   // The closest hit with t in (tNear, the current hit's t or ray.tMax), which becomes `hit`: its
   // part in prim and, as the callback carries it, in u.
-  void closest(const Scene& scene, const Ray& ray, float tNear, const QuadraticForms& forms,
-               Hit& hit) const {
+  // Out of line, as is blocks(): the common scene has nothing looped and pays one test per ray.
+  [[gnu::noinline]] void closest(const Scene& scene, const Ray& ray, float tNear,
+                                 const QuadraticForms& forms, Hit& hit) const {
     const Slabs slabs(ray);
     for (const Box& box : boxes_) {
       const float tMax = hit.found() ? hit.t : ray.tMax;
@@ -61,8 +62,8 @@ class AnalyticLoop {
   }
 
   // Whether an opaque looped shape blocks the shadow ray; translucent roots join `crossings`.
-  bool blocks(const Scene& scene, const Ray& ray, float tNear, const QuadraticForms& forms,
-              ShadowAccumulator& crossings) const {
+  [[gnu::noinline]] bool blocks(const Scene& scene, const Ray& ray, float tNear,
+                                const QuadraticForms& forms, ShadowAccumulator& crossings) const {
     const Slabs slabs(ray);
     bool blocked = false;
     for (const Box& box : boxes_) {

@@ -68,9 +68,11 @@ void analyticBoundsCallback(const RTCBoundsFunctionArguments* args) {
   *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0.0f, hi.x, hi.y, hi.z, 0.0f};
 }
 
+// Flattened: the shape's routine inlined here, as when these callbacks were its only caller (the
+// analytic loop calls it too, and GCC then kept it out of line: +2% instructions on whitted.json).
 template <class Shape>
-AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N,
-                      unsigned i) {
+[[gnu::flatten]] AnalyticHits laneHits(const GeometryData& data, unsigned prim, RTCRayN* ray,
+                                       unsigned N, unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
   return intersectAnalytic(shapesOf<Shape>(*data.scene)[prim], *data.scene, o, d,
