@@ -1,9 +1,12 @@
 // What the bench programs share in writing reports: figures, JSON strings, load average, output
-// files. Also their wall clock (Clock, secondsSince).
+// files. Also their wall clock (Clock, secondsSince) and this process's memory (statusBytes,
+// resetPeak).
 #pragma once
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -15,6 +18,25 @@ using Clock = std::chrono::steady_clock;
 
 inline double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// A field of /proc/self/status ("VmRSS", "VmHWM") in bytes (the file gives kB), or -1.
+inline long long statusBytes(const char* field) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  const size_t n = std::strlen(field);
+  while (std::getline(f, line))
+    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':')
+      return std::atoll(line.c_str() + n + 1) * 1024;
+  return -1;
+}
+
+// Resets VmHWM to the current VmRSS (Linux ≥ 4.0); false where the kernel refuses.
+inline bool resetPeak() {
+  std::ofstream f("/proc/self/clear_refs");
+  f << "5";
+  f.close();
+  return bool(f);
 }
 
 // One number through a printf format ("%.2f"), as text.

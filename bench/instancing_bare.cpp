@@ -12,34 +12,17 @@
 // Both scenes at medium build quality. Prints "create S", "commit S", "held_bytes B" (VmRSS after
 // the commit above VmRSS before the placements) and "peak_bytes B" (VmHWM above the same
 // baseline) as key-value lines.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
-#include <fstream>
 #include <string>
 #include <vector>
 
 #include <embree3/rtcore.h>
 
+#include "bench_report.h"
+
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-long long statusBytes(const char* field) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  const size_t n = std::strlen(field);
-  while (std::getline(f, line))
-    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':')
-      return std::atoll(line.c_str() + n + 1) * 1024;
-  return -1;
-}
-
-double since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 struct Grid {
   std::vector<float> positions;  // with the spare float Embree's 16-byte loads need
@@ -96,9 +79,9 @@ int main(int argc, char** argv) {
   rtcReleaseGeometry(g);
   rtcCommitScene(mesh);
 
-  std::ofstream("/proc/self/clear_refs") << "5";  // VmHWM from here
-  const long long before = statusBytes("VmRSS");
-  const auto start = Clock::now();
+  bench::resetPeak();  // VmHWM from here
+  const long long before = bench::statusBytes("VmRSS");
+  const auto start = bench::Clock::now();
   const long k = long(std::ceil(std::cbrt(double(n))));
   RTCScene top = rtcNewScene(device);
   rtcSetSceneBuildQuality(top, RTC_BUILD_QUALITY_MEDIUM);
@@ -137,12 +120,12 @@ int main(int argc, char** argv) {
     rtcAttachGeometry(top, array);
     rtcReleaseGeometry(array);
   }
-  const double create = since(start);
-  const auto commitStart = Clock::now();
+  const double create = bench::secondsSince(start);
+  const auto commitStart = bench::Clock::now();
   rtcCommitScene(top);
-  const double commit = since(commitStart);
+  const double commit = bench::secondsSince(commitStart);
   std::printf("create %.9g\ncommit %.9g\nheld_bytes %lld\npeak_bytes %lld\n", create, commit,
-              statusBytes("VmRSS") - before, statusBytes("VmHWM") - before);
+              bench::statusBytes("VmRSS") - before, bench::statusBytes("VmHWM") - before);
   rtcReleaseScene(top);
   rtcReleaseScene(mesh);
   rtcReleaseDevice(device);

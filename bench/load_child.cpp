@@ -30,7 +30,9 @@ namespace load {
 namespace {
 
 using bench::Clock;
+using bench::resetPeak;
 using bench::secondsSince;
+using bench::statusBytes;
 
 // Page faults (minor: no disk) the process has taken so far.
 double minorFaults() {
@@ -52,25 +54,6 @@ double systemSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return double(u.ru_stime.tv_sec) + 1e-6 * double(u.ru_stime.tv_usec);
-}
-
-// A field of /proc/self/status in bytes (the file gives kB), or -1.
-long long statusBytes(const char* field) {
-  std::ifstream f("/proc/self/status");
-  std::string line;
-  const size_t n = std::strlen(field);
-  while (std::getline(f, line))
-    if (line.compare(0, n, field) == 0 && line.size() > n && line[n] == ':')
-      return std::atoll(line.c_str() + n + 1) * 1024;
-  return -1;
-}
-
-// Resets VmHWM to the current VmRSS; false where the kernel refuses.
-bool resetPeak() {
-  std::ofstream f("/proc/self/clear_refs");
-  f << "5";
-  f.close();
-  return bool(f);
 }
 
 struct Report {

@@ -128,6 +128,7 @@ struct EmbreeIntersector::Impl {
     rtcScene = newScene(options);
     buildInstancedMeshes(options);
     geometries = plannedGeometries();
+    if (!arrayInstances()) instanceArray.topLevel = &geometries;  // instance ids are geometry ids
     for (GeometryData& data : geometries) {
       RTCGeometry g = newGeometry(data);
       rtcCommitGeometry(g);
@@ -175,7 +176,7 @@ struct EmbreeIntersector::Impl {
 
   // The top scene's geometries in attach order (so geometries[id] is id's): baked meshes, the
   // instances (Embree's own, or the array), then one user geometry per analytic shape kind.
-  std::vector<GeometryData> plannedGeometries() {
+  std::vector<GeometryData> plannedGeometries() const {
     std::vector<GeometryData> planned;
     for (size_t m = 0; m < scene.meshes.size(); ++m)
       if (!scene.meshes[m].instanced && !scene.meshes[m].triangles.empty())
@@ -183,13 +184,10 @@ struct EmbreeIntersector::Impl {
     if (arrayInstances()) {
       planned.push_back({&scene, ShapeKind::None, 0, forms});
     } else if (!meshGeometries.empty()) {
-      instanceArray.placementOfId.assign(planned.size(), kNoInstance);
       for (size_t i = 0; i < scene.instances.size(); ++i)
-        if (instanceArray.meshScenes[scene.instances[i].mesh]) {  // not an empty mesh
-          instanceArray.placementOfId.push_back(uint32_t(i));
+        if (instanceArray.meshScenes[scene.instances[i].mesh])  // not an empty mesh
           planned.push_back(
               {&scene, ShapeKind::Triangle, scene.instances[i].mesh, forms, uint32_t(i)});
-        }
     }
     forEachAnalyticShape([&]<class Shape>(std::type_identity<Shape>) {
       if (!shapesOf<Shape>(scene).empty() && !loop.loops(ShapeTraits<Shape>::kind))
@@ -293,7 +291,7 @@ struct EmbreeIntersector::Impl {
     if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
       // Inside an instance geomID is the mesh scene's own (0); the instance id names the
       // placement.
-      const uint32_t instance = instanceArray.placement(rh.hit.instID[0]);
+      const uint32_t instance = placementOf(instanceArray, rh.hit.instID[0]);
       hit = Hit{.t = rh.ray.tfar,
                 .kind = ShapeKind::Triangle,
                 .shape = scene.instances[instance].mesh,

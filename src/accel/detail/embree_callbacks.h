@@ -22,7 +22,7 @@ inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
 // What a geometry's callbacks need; reached through the geometry user pointer. The top scene's
 // table holds one per geometry id (the instance array's entry only keeps the ids dense; its
 // callbacks have EmbreeInstanceArray). Inside an instanced mesh's own scene the context's
-// instance id names the placement (EmbreeInstanceArray::placement).
+// instance id names the placement (placementOf).
 struct GeometryData {
   const Scene* scene = nullptr;
   ShapeKind kind = ShapeKind::None;
@@ -34,10 +34,15 @@ struct GeometryData {
   const EmbreeInstanceArray* instances = nullptr;
 };
 
+// The placement an instance id (the context's, or a hit's) names.
+inline uint32_t placementOf(const EmbreeInstanceArray& instances, uint32_t instanceId) {
+  return instances.topLevel ? (*instances.topLevel)[instanceId].instance : instanceId;
+}
+
 // The placement a triangle candidate lies in: the one the context's instance id names inside an
 // instanced mesh's scene, else none.
 inline uint32_t contextInstance(const GeometryData& data, const RTCIntersectContext* context) {
-  return data.instances ? data.instances->placement(context->instID[0]) : kNoInstance;
+  return data.instances ? placementOf(*data.instances, context->instID[0]) : kNoInstance;
 }
 
 // The object id a triangle crossing counts under: the placement's for an instanced mesh (the

@@ -27,25 +27,25 @@
 
 namespace rt {
 
+namespace embree_callbacks {
+struct GeometryData;
+}
+
 struct EmbreeInstanceArray {
   const Scene* scene = nullptr;
   // Per mesh of the scene: its own committed scene (null where no instance places it, or it has
   // no triangles), and that scene's box in object space.
   std::vector<RTCScene> meshScenes;
   std::vector<Bounds3d> meshBoxes;
-  // Embree's own instances: the placement of each top-scene geometry id (the context's instance
-  // id names the instance geometry). Empty for the array, whose callbacks set the context's
-  // instance id to the placement itself.
-  std::vector<uint32_t> placementOfId;
+  // Embree's own instances: the top scene's table, whose entry for an instance geometry's id (the
+  // context's instance id) names its placement (placementOf, embree_callbacks.h). Null for the
+  // array, whose callbacks set the context's instance id to the placement itself.
+  const std::vector<embree_callbacks::GeometryData>* topLevel = nullptr;
   // Per instance: objectFromWorld rounded to float, column-major 3×4 (Embree's layout); its
   // first element NaN for an instance left out (an empty mesh, or an inverse out of float).
   std::vector<std::array<float, 12>> objectFromWorld;
 
   bool placed(uint32_t i) const { return !std::isnan(objectFromWorld[i][0]); }
-  // The placement an instance id (the context's, or a hit's) names.
-  uint32_t placement(uint32_t instanceId) const {
-    return placementOfId.empty() ? instanceId : placementOfId[instanceId];
-  }
 };
 
 // The transforms, each placement's objectFromWorld after the instance's own inverse T·R·S, in

@@ -35,7 +35,6 @@ struct MeshUse {
   // EXT_mesh_gpu_instancing: one instance per T·R·S, each after the node's world
   bool gpu = false;
   std::vector<InstanceTRS> instances;
-  size_t worldCount() const { return gpu ? instances.size() : 1; }
 };
 
 struct MeshUses {
