@@ -41,7 +41,8 @@ rt_bench_program(rt_load_bench SOURCES load_bench.cpp load_child.cpp LIBS rt_app
 # rt's overhead over bare Embree on the rays of one whitted.json render (a plain executable; it writes
 # bench/results/overhead.csv and overhead.md). Links Embree itself for the bare calls.
 rt_bench_program(rt_overhead_bench
-  SOURCES overhead_bench.cpp overhead_record.cpp overhead_bare.cpp overhead_runs.cpp overhead_report.cpp
+  SOURCES overhead_bench.cpp overhead_record.cpp overhead_bare.cpp overhead_ceiling.cpp overhead_runs.cpp
+    overhead_report.cpp
   LIBS rt_app embree)
 
 # The C++ side of the Python module's overhead: a ray file through intersectBatch in one call,

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <random>
 #include <vector>
 
 namespace bench {
@@ -32,6 +34,25 @@ inline double minOf(const std::vector<double>& v) {
 
 inline double maxOf(const std::vector<double>& v) {
   return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
+}
+
+// A percentile bootstrap interval for the median of `v`: `resamples` resamples of v's size drawn
+// with replacement (a fixed seed, so a report can be reproduced from its samples), and the central
+// `level` of their medians. NaN bounds when `v` is empty.
+struct Interval {
+  double lo = 0.0, hi = 0.0;
+};
+
+inline Interval bootstrapMedian(const std::vector<double>& v, double level = 0.95,
+                                int resamples = 4000, uint64_t seed = 1) {
+  if (v.empty()) return {std::nan(""), std::nan("")};
+  std::mt19937_64 rng(seed);
+  std::vector<double> medians(static_cast<size_t>(resamples)), draw(v.size());
+  for (double& m : medians) {
+    for (double& d : draw) d = v[size_t(rng() % v.size())];
+    m = median(draw);
+  }
+  return {quantile(medians, 0.5 * (1.0 - level)), quantile(medians, 0.5 * (1.0 + level))};
 }
 
 // What a CSV row gives of a configuration's repetitions.

@@ -54,6 +54,13 @@
 //    transmittanceCoherent() per batch with packets on and off; and rt::render over the whole image
 //    with packets on and off (Mrays/s over RayCounters::traced(), wall time of the call).
 //
+// 4. The ceiling (overhead_ceiling.h), the headline: the whole rt::render of step 1 is recorded as
+//    its calls in order (each call's rays, whether it was a batch, rt's answers; each
+//    intersectCoherent call, a tile's camera rays, begins a tile) and replayed on bare Embree over
+//    geometry fixed as rt traced it at commit 8995596, planes included, a tile per parallel_for
+//    item. Its answers must equal rt's on every ray (a check); rt::render with packets on is set
+//    against it, paired per repetition, with rt's own ns per ray (rt's minus the ceiling's).
+//
 // Every configuration at each thread count (tbb::global_control; rays in chunks of 256 rays, or of
 // one tile's shadow batches, by tbb::parallel_for; FTZ/DAZ set at the start of each task). Each run
 // repeats its pass until it lasts --min-seconds; repetitions are interleaved (every repetition runs
@@ -65,11 +72,12 @@
 // single mix takes rtcIntersect1 and rtcOccluded1 for every ray; the packet mix takes
 // rtcIntersect16 for camera rays, rtcOccluded16 for the camera-hit shadow batches and single rays
 // for the rest, as rt does. Writes FILE.csv (one row per configuration and thread count) and
-// FILE.md, every figure of it from this run (the file is rewritten whole).
+// FILE.md, every figure of it from this run (the file is rewritten whole); every ratio carries a
+// bootstrap 95% interval of its median (bench_stats.h).
 //
 // The files: overhead_record.cpp records the rays (1), overhead_bare.h/.cpp is bare Embree and its
-// copy of the scene (2), overhead_runs.cpp builds, times and checks the configurations (2, 3), and
-// overhead_report.cpp writes FILE.csv and FILE.md.
+// copy of the scene (2), overhead_ceiling.h/.cpp the ceiling (4), overhead_runs.cpp builds, times
+// and checks the configurations (2, 3, 4), and overhead_report.cpp writes FILE.csv and FILE.md.
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
@@ -86,6 +94,7 @@
 #include "embree_intersector.h"
 #include "overhead.h"
 #include "overhead_bare.h"
+#include "overhead_ceiling.h"
 #include "overhead_record.h"
 #include "overhead_report.h"
 #include "overhead_runs.h"
@@ -161,8 +170,9 @@ int run(const Options& opt) {
   const rt::EmbreeIntersector rtOn(scene, packetsOn), rtOff(scene, packetsOff);
   const BareScene bare(scene, BareScene::Translucency::PassThrough);
   const BareScene bareOpaque(scene, BareScene::Translucency::Blocks);
-  const Subjects subjects{scene, rtOn,      rtOff, static_cast<RTCScene>(rtOn.nativeScene()),
-                          bare,  bareOpaque};
+  const Ceiling ceiling(scene);
+  const Subjects subjects{scene, rtOn,       rtOff,  static_cast<RTCScene>(rtOn.nativeScene()),
+                          bare,  bareOpaque, ceiling};
 
   RecordingReport rec;
   const RecordedRays rays = recordRays(scene, rtOn, rec);

@@ -29,37 +29,49 @@ class RecordingIntersector final : public rt::Intersector {
     Query query;
     bool coherent;
     rt::Ray ray;
+    rt::Hit hit;         // the inner intersector's answer (Closest)
+    rt::Color color{0};  // (Transmittance)
   };
 
   explicit RecordingIntersector(const rt::Intersector& inner) : inner_(inner) {}
 
   rt::IntersectorStats stats() const override { return inner_.stats(); }
   bool intersect(const rt::Ray& ray, rt::Hit& hit) const override {
-    calls.push_back({Query::Closest, false, ray});
-    return inner_.intersect(ray, hit);
+    spans.push_back({false, false, uint32_t(calls.size()), 1});
+    const bool found = inner_.intersect(ray, hit);
+    calls.push_back({Query::Closest, false, ray, hit});
+    return found;
   }
   void intersectCoherent(std::span<const rt::Ray> rays, std::span<rt::Hit> hits) const override {
-    for (const rt::Ray& r : rays) calls.push_back({Query::Closest, true, r});
+    spans.push_back({false, true, uint32_t(calls.size()), uint32_t(rays.size())});
     inner_.intersectCoherent(rays, hits);
+    for (size_t i = 0; i < rays.size(); ++i)
+      calls.push_back({Query::Closest, true, rays[i], hits[i]});
   }
   rt::Color transmittance(const rt::Ray& ray) const override {
-    calls.push_back({Query::Transmittance, false, ray});
-    return inner_.transmittance(ray);
+    spans.push_back({true, false, uint32_t(calls.size()), 1});
+    const rt::Color c = inner_.transmittance(ray);
+    calls.push_back({Query::Transmittance, false, ray, {}, c});
+    return c;
   }
   void transmittanceCoherent(std::span<const rt::Ray> rays,
                              std::span<rt::Color> out) const override {
     shadowBatches.push_back(rays.size());
-    for (const rt::Ray& r : rays) calls.push_back({Query::Transmittance, true, r});
+    spans.push_back({true, true, uint32_t(calls.size()), uint32_t(rays.size())});
     inner_.transmittanceCoherent(rays, out);
+    for (size_t i = 0; i < rays.size(); ++i)
+      calls.push_back({Query::Transmittance, true, rays[i], {}, out[i]});
   }
 
   void clear() const {
     calls.clear();
     shadowBatches.clear();
+    spans.clear();
   }
 
   mutable std::vector<Call> calls;
   mutable std::vector<size_t> shadowBatches;  // the size of each transmittanceCoherent call
+  mutable std::vector<ReplayCall> spans;      // each call, into `calls`
 
  private:
   const rt::Intersector& inner_;
@@ -216,6 +228,7 @@ class PixelRecorder {
 
 // What a whole rt::render on one thread asked the recorder.
 struct RenderedRays {
+  RenderReplay replay;
   std::vector<RayKey> all, singleShadow;
   std::vector<rt::Ray> coherentShadow;  // the rays of its transmittanceCoherent calls, in order
   std::vector<size_t> batches;          // the size of each such call
@@ -238,6 +251,18 @@ RenderedRays renderThrough(const rt::Scene& scene, const RecordingIntersector& r
     }
   }
   r.batches = recorder.shadowBatches;
+  RenderReplay& replay = r.replay;
+  replay.calls = recorder.spans;
+  for (uint32_t i = 0; i < replay.calls.size(); ++i)
+    if (replay.calls[i].coherent && !replay.calls[i].shadow) replay.tiles.push_back(i);
+  replay.tiles.push_back(uint32_t(replay.calls.size()));
+  if (replay.tiles.size() < 2 || replay.tiles.front() != 0)
+    throw std::runtime_error("rt::render's calls do not begin with a tile's camera batch");
+  for (const auto& c : recorder.calls) {
+    replay.rays.push_back(c.ray);
+    replay.hits.push_back(c.hit);
+    replay.transmitted.push_back(c.color);
+  }
   recorder.clear();
   return r;
 }
@@ -278,6 +303,7 @@ void compareWithRender(RecordedRays& out, PixelRecorder& pixels, RenderedRays& r
     out.shadowCamera = std::move(pixels.shadowFromCamera);
     out.shadowBatches = std::move(pixels.tileLightBatches);
   }
+  out.replay = std::move(rendered.replay);
   report.renderMatches = report.renderMismatch.empty();
 }
 

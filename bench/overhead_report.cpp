@@ -43,16 +43,22 @@ class Rates {
     return c ? median(samples(c)) : std::nan("");
   }
 
-  // rt/bare: the median over repetitions of the ratio of the two runs of one repetition (run one
-  // after the other, so that both meet the same load on the machine).
-  double ratio(const std::string& kind, const std::string& rtQuery, const std::string& bareKind,
-               const std::string& bareQuery, int threads) const {
+  // rt/bare per repetition: the ratio of the two runs of one repetition (run one after the other,
+  // so that both meet the same load on the machine).
+  std::vector<double> ratios(const std::string& kind, const std::string& rtQuery,
+                             const std::string& bareKind, const std::string& bareQuery,
+                             int threads) const {
     const Config* r = find(kind, "rt", rtQuery, threads);
     const Config* b = find(bareKind, "bare", bareQuery, threads);
-    if (!r || !b) return std::nan("");
     std::vector<double> q;
+    if (!r || !b) return q;
     for (size_t i = 0; i < samples(r).size(); ++i) q.push_back(samples(r)[i] / samples(b)[i]);
-    return median(q);
+    return q;
+  }
+  // Their median.
+  double ratio(const std::string& kind, const std::string& rtQuery, const std::string& bareKind,
+               const std::string& bareQuery, int threads) const {
+    return median(ratios(kind, rtQuery, bareKind, bareQuery, threads));
   }
 
   // Bare Embree on the render's mix: total rays over the sum of per-kind bare times, from the
@@ -80,13 +86,13 @@ class Rates {
   }
 
   // The whole render against the bare mix, repetition by repetition.
-  double mixRatio(int t, bool packets) const {
+  std::vector<double> mixRatios(int t, bool packets) const {
     const Config* render =
         find("all", "rt", packets ? "render packets on" : "render packets off", t);
     std::vector<double> q;
     for (size_t i = 0; i < samples(render).size(); ++i)
       q.push_back(samples(render)[i] / bareMix(t, packets, int(i)));
-    return median(q);
+    return q;
   }
 
  private:
@@ -142,7 +148,13 @@ std::string rtBareColumns(int t) {
          std::to_string(t) + "t |";
 }
 
-std::string percent(double q) { return fmt("%.0f%%", 100.0 * q); }
+// The median of paired ratios as a percentage, with its bootstrap 95% interval: "83% (81–85)".
+std::string percentCI(const std::vector<double>& q) {
+  if (q.empty()) return "–";
+  const bench::Interval ci = bench::bootstrapMedian(q);
+  return fmt("%.0f%%", 100.0 * median(q)) + fmt(" (%.0f", 100.0 * ci.lo) +
+         fmt("–%.0f)", 100.0 * ci.hi);
+}
 
 void introduction(std::ostream& md, const Options& opt, const ReportContext& context) {
   const rt::Scene& scene = context.scene;
@@ -209,6 +221,52 @@ void introduction(std::ostream& md, const Options& opt, const ReportContext& con
      << bench::loadAverage() << " (shared: compare ratios within this run).\n\n";
 }
 
+// The headline: the whole render against the fixed ceiling, both on every ray of one render.
+void ceilingTable(std::ostream& md, const Options& opt, Rates& rates,
+                  const ReportContext& context) {
+  const RenderReplay& replay = context.rays.replay;
+  md << "## Whole render against the ceiling\n\n"
+     << "The ceiling (bench/overhead_ceiling.h): bare Embree, no shading, replaying every call of "
+        "one whole rt::render ("
+     << replay.calls.size() << " calls, " << replay.rays.size() << " rays) in the render's own "
+     << "order, its " << replay.tileCount()
+     << " tiles shared among the threads as rt::render shares them. Its geometry is fixed as rt "
+        "traced it at commit 8995596: the ROBUST flag, medium build, tnear FLT_MIN, the spheres as "
+        "user geometry running a frozen copy of that commit's sphere routine, the planes tested "
+        "beside Embree in double; camera and camera-hit shadow batches as 16-wide packets, the "
+        "rest one by one. rt: rt::render with its defaults (packets on), wall time of the call. "
+        "ns per ray: wall time over the rays (at 2 threads, of both threads together); rt's own: "
+        "rt's minus the ceiling's, paired per repetition. Goal: rt/ceiling ≥ "
+     << (opt.scene.find("whitted") != std::string::npos ? "75" : "85") << "%. Medians of "
+     << opt.reps
+     << " interleaved repetitions; ratios paired per repetition, with bootstrap 95% intervals.\n\n"
+     << "| threads | rays | ceiling ns/ray | rt ns/ray | rt's own ns/ray | rt/ceiling | "
+        "rt/ceiling by CPU time |\n|---|---|---|---|---|---|---|\n";
+  for (int t : opt.threads) {
+    const Config* c = rates.find("all", "bare", kCeilingQuery, t);
+    const Config* r = rates.find("all", "rt", "render packets on", t);
+    if (!c || !r) continue;
+    std::vector<double> own;
+    for (size_t i = 0; i < r->mrays.size(); ++i)
+      own.push_back(1e3 / r->mrays[i] - 1e3 / c->mrays[i]);
+    const bench::Interval ownCI = bench::bootstrapMedian(own);
+    const auto q = [&](bool cpu) {
+      rates.cpu = cpu;
+      const std::string s =
+          percentCI(rates.ratios("all", "render packets on", "all", kCeilingQuery, t));
+      rates.cpu = false;
+      return s;
+    };
+    md << "| " << t << " | " << replay.rays.size() << " | " << fmt("%.1f", 1e3 / median(c->mrays))
+       << " | " << fmt("%.1f", 1e3 / median(r->mrays)) << " | " << fmt("%.1f", median(own))
+       << fmt(" (%.1f", ownCI.lo) << fmt("–%.1f)", ownCI.hi) << " | " << q(false) << " | "
+       << q(true) << " |\n";
+    if (r->rays != replay.rays.size())
+      md << "| | rt::render traced " << r->rays << " rays, not the replay's | | | | | |\n";
+  }
+  md << "\n";
+}
+
 void perKindTable(std::ostream& md, const Options& opt, const Rates& rates,
                   const std::vector<Row>& rows) {
   md << "## Mrays/s per kind\n\n";
@@ -221,11 +279,11 @@ void perKindTable(std::ostream& md, const Options& opt, const Rates& rates,
     for (int t : opt.threads) {
       const double b = rates.rate(row.kind, "bare", row.bareQuery, t);
       const double r = *row.rtQuery ? rates.rate(row.rtKind, "rt", row.rtQuery, t) : std::nan("");
-      const double q = *row.rtQuery
-                           ? rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)
-                           : std::nan("");
+      const std::vector<double> q =
+          *row.rtQuery ? rates.ratios(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t)
+                       : std::vector<double>{};
       md << ' ' << fmt("%.2f", b) << " | " << (std::isnan(r) ? "–" : fmt("%.2f", r)) << " | "
-         << (std::isnan(q) ? "–" : percent(q)) << " |";
+         << percentCI(q) << " |";
     }
     md << "\n";
   }
@@ -233,10 +291,13 @@ void perKindTable(std::ostream& md, const Options& opt, const Rates& rates,
 
 void wholeRenderTable(std::ostream& md, const Options& opt, const Rates& rates) {
   const std::vector<int>& T = opt.threads;
-  md << "\n## Whole render against bare Embree on the same mix\n\n"
+  md << "\n## Whole render against bare Embree's per-kind rates\n\n"
      << "rt::render's Mrays/s (all its rays, shading included) against bare Embree's throughput on "
         "the same rays "
-        "(total rays / Σ per-kind bare time, no shading). Goal: ≥ 70%.\n\n";
+        "(total rays / Σ per-kind bare time, no shading): the model that preceded the ceiling, "
+        "kept "
+        "beside it. It leaves out the plane, which rt tests beside Embree, and sums per-kind "
+        "rates timed apart.\n\n";
   tableHead(md, T, "| rt | bare mix |", rtBareColumns, "|---|---|", "---|---|---|");
   for (const bool packets : {false, true}) {
     md << "| render packets " << (packets ? "on" : "off") << " | "
@@ -249,7 +310,7 @@ void wholeRenderTable(std::ostream& md, const Options& opt, const Rates& rates) 
       const double r =
           rates.rate("all", "rt", packets ? "render packets on" : "render packets off", t);
       md << ' ' << fmt("%.2f", b) << " | " << fmt("%.2f", r) << " | "
-         << percent(rates.mixRatio(t, packets)) << " |";
+         << percentCI(rates.mixRatios(t, packets)) << " |";
     }
     md << "\n";
   }
@@ -257,8 +318,8 @@ void wholeRenderTable(std::ostream& md, const Options& opt, const Rates& rates) 
         "(goal ≥ 80%):";
   for (int t : T)
     md << ' ' << t << "t "
-       << percent(
-              rates.ratio("camera", "intersectCoherent packets on", "camera", "rtcIntersect16", t))
+       << percentCI(
+              rates.ratios("camera", "intersectCoherent packets on", "camera", "rtcIntersect16", t))
        << (t == T.back() ? "." : ";");
 }
 
@@ -277,14 +338,14 @@ void cpuTable(std::ostream& md, const Options& opt, Rates& rates, const std::vec
     if (!*row.rtQuery || row.rays == 0) continue;
     md << "| " << row.kind << " | " << row.bareQuery << " | " << row.rtQuery << " |";
     for (int t : T)
-      md << ' ' << percent(rates.ratio(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t))
+      md << ' ' << percentCI(rates.ratios(row.rtKind, row.rtQuery, row.kind, row.bareQuery, t))
          << " |";
     md << "\n";
   }
   for (const bool packets : {false, true}) {
     md << "| all | bare mix, " << (packets ? "packets" : "single") << " | render packets "
        << (packets ? "on" : "off") << " |";
-    for (int t : T) md << ' ' << percent(rates.mixRatio(t, packets)) << " |";
+    for (int t : T) md << ' ' << percentCI(rates.mixRatios(t, packets)) << " |";
     md << "\n";
   }
   rates.cpu = false;
@@ -314,6 +375,7 @@ double writeMarkdown(const Options& opt, const std::vector<Config>& configs,
   const std::vector<Row> rows = kindRows(context.rays);
   std::ostringstream md;
   introduction(md, opt, context);
+  ceilingTable(md, opt, rates, context);
   perKindTable(md, opt, rates, rows);
   wholeRenderTable(md, opt, rates);
   cpuTable(md, opt, rates, rows);

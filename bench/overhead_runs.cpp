@@ -70,6 +70,15 @@ class ConfigList {
     configs_.push_back(std::move(c));
   }
 
+  // The ceiling: every call of the whole render replayed in order, a tile a chunk.
+  void ceiling(const Ceiling& ceiling, CeilingAnswers& out) {
+    const RenderReplay& replay = rays_.replay;
+    Config c =
+        makeConfig("all", "bare", kCeilingQuery, threads_, replay.rays.size(), replay.tileCount());
+    c.chunk = [&ceiling, &replay, &out](size_t i) { ceiling.replayTile(replay, i, out); };
+    configs_.push_back(std::move(c));
+  }
+
   // A whole rt::render per pass.
   void render(const rt::Scene& scene, const rt::EmbreeIntersector& is, const std::string& query) {
     Config c = makeConfig("all", "rt", query, threads_, 0, 0);
@@ -98,6 +107,7 @@ std::unique_ptr<Answers> makeAnswers(const RecordedRays& rays) {
   r.rtCam.resize(nc), r.rtCamOff.resize(nc), r.rtCamOn.resize(nc), r.rtRefl.resize(nrl),
       r.rtRefr.resize(nrr);
   r.rtSh.resize(ns), r.rtShCamOn.resize(nsc), r.rtShCamOff.resize(nsc);
+  r.ceiling = CeilingAnswers(rays.replay.rays.size());
   return o;
 }
 
@@ -159,6 +169,7 @@ void addBareConfigs(ConfigList& list, Answers& r, const Subjects& s, const Recor
                    bareIntersect1(native, p, n, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT,
                                   r.bareRefr.data() + f);
                  });
+  list.ceiling(s.ceiling, r.ceiling);
 }
 
 // rt through its Intersector, and whole renders.
@@ -369,6 +380,11 @@ std::vector<std::string> checkAnswers(const Answers& r, const RecordedRays& rays
       std::to_string(ns) + " shadow rays, " +
       std::to_string(countIf(nsc, [&](size_t i) { return r.bareShCamOpaque[i] != 0; })) + " of " +
       std::to_string(nsc) + " camera-hit ones");
+  const std::string ceiling = compareCeiling(rays.replay, r.ceiling);
+  checks.push_back("the ceiling's replay of " + std::to_string(rays.replay.calls.size()) +
+                   " calls in " + std::to_string(rays.replay.tileCount()) + " tiles (" +
+                   std::to_string(rays.replay.rays.size()) + " rays) and rt::render's answers: " +
+                   (ceiling.empty() ? std::string("the same on every ray") : ceiling));
   const size_t transDiff =
       countIf(nsc, [&](size_t i) { return r.rtShCamOn[i] != r.rtShCamOff[i]; });
   checks.push_back("rt transmittanceCoherent packets on and off differ on " +

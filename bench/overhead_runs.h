@@ -13,6 +13,7 @@
 #include "embree_intersector.h"
 #include "overhead.h"
 #include "overhead_bare.h"
+#include "overhead_ceiling.h"
 #include "overhead_record.h"
 
 namespace overhead {
@@ -44,6 +45,7 @@ struct Subjects {
   RTCScene native;
   const BareScene& bare;
   const BareScene& bareOpaque;
+  const Ceiling& ceiling;
 };
 
 // Per-ray results of one thread count's configurations, written by every timed pass; compared
@@ -54,6 +56,7 @@ struct Answers {
       bareShCamOpaque;
   std::vector<rt::Hit> rtCam, rtCamOff, rtCamOn, rtRefl, rtRefr;
   std::vector<rt::Color> rtSh, rtShCamOn, rtShCamOff;
+  CeilingAnswers ceiling;  // the replay of the whole render's calls
 };
 
 // Every configuration at every thread count of opt.threads, a kind's bare and rt runs next to each
