@@ -25,7 +25,11 @@ import matplotlib.pyplot as plt  # noqa: E402  (after the backend is chosen)
 
 PROCEDURAL = "displaced-sphere"
 COLORS = {("naive", "camera"): "tab:red", ("naive", "shadow"): "tab:orange",
-          ("embree", "camera"): "tab:blue", ("embree", "shadow"): "tab:cyan"}
+          ("embree", "camera"): "tab:blue", ("embree", "shadow"): "tab:cyan",
+          ("embree-single", "camera"): "tab:purple"}
+# Embree's camera rays go as 16-wide packets (`embree`) and one by one (`embree-single`): the naive
+# backend is scalar, so the second isolates the BVH's gain from the SIMD packets'.
+BACKENDS = ("naive", "embree-single", "embree")
 MARKERS = ["D", "s", "^", "v", "P", "X"]
 
 
@@ -109,7 +113,7 @@ def fmt_ns(x):
 
 def plot(rows, meta, out_png):
     fig, ax = plt.subplots(figsize=(9, 6.2))
-    for backend in ("naive", "embree"):
+    for backend in BACKENDS:
         for kind in ("camera", "shadow"):
             for threads, style in ((1, "-"), (2, "--")):
                 s = series(rows, backend, kind, threads)
@@ -118,12 +122,13 @@ def plot(rows, meta, out_png):
                 ns = [r["n"] for r in s]
                 ts = [r["t"] for r in s]
                 err = [[r["t"] - r["tmin"] for r in s], [r["tmax"] - r["t"] for r in s]]
+                name = {"embree": "embree packets", "embree-single": "embree single rays"}.get(backend, backend)
                 ax.errorbar(ns, ts, yerr=err, fmt="o" + style, ms=4, capsize=2, color=COLORS[(backend, kind)],
-                            label=f"{backend} {kind}, {threads} thread{'s' if threads > 1 else ''}",
+                            label=f"{name} {kind}, {threads} thread{'s' if threads > 1 else ''}",
                             alpha=1.0 if threads == 1 else 0.7)
     real = sorted({r["mesh"] for r in rows if r["mesh"] != PROCEDURAL})
     for i, mesh in enumerate(real):
-        for backend in ("naive", "embree"):
+        for backend in BACKENDS:
             for kind in ("camera", "shadow"):
                 s = series(rows, backend, kind, 1, mesh)
                 for r in s:
@@ -198,9 +203,11 @@ def summary(rows, meta, rp_path):
     out.append("## Fitted slopes (log time vs log N, procedural sizes, 1 thread)\n")
     out.append("| backend | rays | slope | sizes |")
     out.append("|---|---|---|---|")
-    for backend in ("naive", "embree"):
+    for backend in BACKENDS:
         for kind in ("camera", "shadow"):
             s = series(rows, backend, kind, 1)
+            if not s:
+                continue
             slope, _ = fit_slope(s)
             out.append(f"| {backend} | {kind} | {slope:.3f} | {len(s)} ({s[0]['n'] if s else '-'}–"
                        f"{s[-1]['n'] if s else '-'}) |")
@@ -221,32 +228,44 @@ def summary(rows, meta, rp_path):
     out.append("")
 
     out.append("## Time per ray and Embree speedup over naive\n")
-    out.append("| mesh | N | rays | naive (sampled rays) | Embree | speedup Embree/naive |")
-    out.append("|---|---|---|---|---|---|")
+    out.append("| mesh | N | rays | naive (sampled rays) | Embree single rays | Embree packets "
+               "| speedup single/naive | speedup packets/naive |")
+    out.append("|---|---|---|---|---|---|---|---|")
     meshes = [PROCEDURAL] + sorted({r["mesh"] for r in rows if r["mesh"] != PROCEDURAL})
     for mesh in meshes:
         for kind in ("camera", "shadow"):
             nv = {r["n"]: r for r in series(rows, "naive", kind, 1, mesh)}
             em = {r["n"]: r for r in series(rows, "embree", kind, 1, mesh)}
+            # Shadow rays are single rays in both Embree configurations: the packet one stands for both.
+            es = {r["n"]: r for r in series(rows, "embree-single" if kind == "camera" else "embree", kind, 1,
+                                            mesh)}
             for n in sorted(set(nv) & set(em)):
-                a, b = nv[n], em[n]
+                a, b, c = nv[n], em[n], es.get(n)
+                single = (f"{fmt_ns(c['t'])} [{fmt_ns(c['tmin'])}–{fmt_ns(c['tmax'])}]" if c else "—")
                 out.append(f"| {mesh} | {n} | {kind} | {fmt_ns(a['t'])} [{fmt_ns(a['tmin'])}–{fmt_ns(a['tmax'])}] "
-                           f"({a['rays']} of {a['available']}) | {fmt_ns(b['t'])} [{fmt_ns(b['tmin'])}–"
-                           f"{fmt_ns(b['tmax'])}] | {a['t'] / b['t']:.3g}× |")
-    out.append("\nAll at 1 thread; medians. The naive figure at large N is the mean over its sample only.\n")
+                           f"({a['rays']} of {a['available']}) | {single} | {fmt_ns(b['t'])} [{fmt_ns(b['tmin'])}–"
+                           f"{fmt_ns(b['tmax'])}] | {a['t'] / c['t']:.3g}× | {a['t'] / b['t']:.3g}× |"
+                           if c else
+                           f"| {mesh} | {n} | {kind} | {fmt_ns(a['t'])} | — | {fmt_ns(b['t'])} | — | "
+                           f"{a['t'] / b['t']:.3g}× |")
+    out.append("\nAll at 1 thread; medians. The naive figure at large N is the mean over its sample only. "
+               "Camera rays: Embree single rays is rtcIntersect1 per ray (the BVH alone, scalar as naive is), "
+               "packets rtcIntersect16 on 16 consecutive rays of a tile (the BVH and SIMD packets); shadow rays "
+               "are one rtcOccluded1 per ray in both, so the two columns are the same run.\n")
 
     out.append("## Thread scaling 1 → 2 (time at 1 thread / time at 2 threads)\n")
-    out.append("| mesh | N | naive camera | naive shadow | Embree camera | Embree shadow |")
-    out.append("|---|---|---|---|---|---|")
+    out.append("| mesh | N | naive camera | naive shadow | Embree camera, packets | Embree shadow "
+               "| Embree camera, single rays |")
+    out.append("|---|---|---|---|---|---|---|")
     for mesh in meshes:
         ns = sorted({r["n"] for r in rows if r["mesh"] == mesh})
         for n in ns:
             cells = []
-            for backend in ("naive", "embree"):
-                for kind in ("camera", "shadow"):
-                    one = [r for r in series(rows, backend, kind, 1, mesh) if r["n"] == n]
-                    two = [r for r in series(rows, backend, kind, 2, mesh) if r["n"] == n]
-                    cells.append(f"{one[0]['t'] / two[0]['t']:.2f}×" if one and two else "—")
+            for backend, kind in (("naive", "camera"), ("naive", "shadow"), ("embree", "camera"),
+                                  ("embree", "shadow"), ("embree-single", "camera")):
+                one = [r for r in series(rows, backend, kind, 1, mesh) if r["n"] == n]
+                two = [r for r in series(rows, backend, kind, 2, mesh) if r["n"] == n]
+                cells.append(f"{one[0]['t'] / two[0]['t']:.2f}×" if one and two else "—")
             out.append(f"| {mesh} | {n} | " + " | ".join(cells) + " |")
     speedups = []
     for r1 in (r for r in rows if r["threads"] == 1):

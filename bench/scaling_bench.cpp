@@ -1,7 +1,11 @@
 // rt_scaling_bench: time per ray against triangle count, naive backend and Embree.
 //
 // The naive backend (float, watertight test) and Embree (default options), closest-hit camera rays
-// and any-hit shadow rays, on one and two threads.
+// and any-hit shadow rays, on one and two threads. Embree's camera rays are timed twice, with
+// 16-wide packets (its default: rtcIntersect16 on each 16 consecutive rays of a tile, backend
+// `embree`) and one by one (packets off: rtcIntersect1 per ray, backend `embree-single`), so that
+// the speed-up over the scalar naive test is shown with and without Embree's SIMD packets; shadow
+// rays are single rays in both.
 //
 //   rt_scaling_bench [--out FILE.csv] [--quick] [--reps N] [--sizes N,N,...] [--budget TESTS]
 //                    [--camera WxH] [--shadow-rays N] [--min-seconds S] [--meshes DIR]
@@ -233,7 +237,7 @@ std::vector<rt::Ray> strided(const std::vector<rt::Ray>& rays, size_t count) {
   return out;
 }
 
-enum class Backend { Naive, Embree };
+enum class Backend { Naive, Embree, EmbreeSingle };
 enum class RayKind { Camera, Shadow };
 
 struct Config {
@@ -287,7 +291,9 @@ double run(Config& c, bool record) {
   return seconds;
 }
 
-const char* backendName(Backend b) { return b == Backend::Naive ? "naive" : "embree"; }
+const char* backendName(Backend b) {
+  return b == Backend::Naive ? "naive" : b == Backend::Embree ? "embree" : "embree-single";
+}
 const char* kindName(RayKind k) { return k == RayKind::Camera ? "camera" : "shadow"; }
 
 void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
@@ -302,6 +308,9 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
   const auto buildStart = bench::Clock::now();
   const rt::EmbreeIntersector embree(scene);
   const double buildSeconds = bench::secondsSince(buildStart);
+  rt::EmbreeOptions single;
+  single.packets = false;
+  const rt::EmbreeIntersector embreeSingle(scene, single);
   const rt::NaiveIntersector naive(scene, {rt::TriangleTest::Watertight, rt::Precision::Float});
 
   const size_t sampleCount = std::max<size_t>(16, size_t(opt.budget / double(triangles)));
@@ -319,6 +328,13 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
                                      : (k == RayKind::Camera ? &rays.camera : &rays.shadow);
         configs.push_back(std::move(c));
       }
+  for (int threads : {1, 2}) {  // after the others: the checks below index them
+    Config c;
+    c.backend = Backend::EmbreeSingle, c.kind = RayKind::Camera, c.threads = threads;
+    c.intersector = &embreeSingle;
+    c.rays = &rays.camera;
+    configs.push_back(std::move(c));
+  }
 
   std::printf(
       "%s: %zu triangles, Embree build %.3f s; naive times %zu of %zu camera and %zu of %zu shadow "
@@ -346,6 +362,16 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
                 kindName(k), disagree, nv.found.size());
   }
 
+  {
+    const Config& packets = configs[4];
+    const Config& single = configs[8];
+    size_t differ = 0;
+    for (size_t i = 0; i < packets.found.size(); ++i)
+      differ += size_t(packets.found[i] != single.found[i]);
+    std::printf("  camera rays: Embree packets and single rays disagree on %zu of %zu (hit)\n",
+                differ, packets.found.size());
+  }
+
   bench::interleave(configs, opt.reps, [](Config& c) {
     const double seconds = run(c, false);
     c.nsPerRay.push_back(seconds * 1e9 / (double(c.passes) * double(c.rays->size())));
@@ -358,10 +384,10 @@ void measure(const MeshCase& mc, const Options& opt, std::ofstream& csv) {
     std::snprintf(line, sizeof line, "%s,%zu,%s,%s,%d,%zu,%.4g,%.4g,%.4g,%zu,%d,%d,%.4f,%.4f\n",
                   mc.name.c_str(), triangles, backendName(c.backend), kindName(c.kind), c.threads,
                   c.rays->size(), med, lo, hi, available, c.passes, opt.reps, c.hitFraction,
-                  c.backend == Backend::Embree ? buildSeconds : 0.0);
+                  c.backend != Backend::Naive ? buildSeconds : 0.0);
     csv << line;
     std::printf(
-        "  %-6s %-6s %d thread%s: %10.1f ns/ray (min %.1f, max %.1f) over %zu rays x %d passes\n",
+        "  %-13s %-6s %d thread%s: %10.1f ns/ray (min %.1f, max %.1f) over %zu rays x %d passes\n",
         backendName(c.backend), kindName(c.kind), c.threads, c.threads == 1 ? " " : "s", med, lo,
         hi, c.rays->size(), c.passes);
   }

@@ -19,6 +19,8 @@ function(rt_test name)
 endfunction()
 
 rt_test(shaders_test)
+rt_test(bench_stats_test)  # the bootstrap interval of the bench's ratios
+target_include_directories(bench_stats_test PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 rt_test(surface_material_test)
 rt_test(fresnel_test)
 rt_test(sphere_plane_intersect_test)
