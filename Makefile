@@ -89,7 +89,7 @@ test: build python
 # python3 earlier on PATH would not see it).
 # The peers make bench compares against (POV-Ray 3.7, Embree's viewer tutorial): a list of their
 # own, installed by make bench only.
-BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind
+BENCH_PACKAGES := povray embree-tools python3-pil python3-numpy valgrind libllvm19
 # make bench BASELINE_RT=/path/to/old/rt: texture_startup.md and json_load.md report that binary beside this one.
 CALLGRIND_BUILD ?= build-callgrind
 # The Python peers bench/python_bench.py measures rt.Intersector against, in a venv of their own.
@@ -97,6 +97,10 @@ PEER_VENV ?= build-tools/peers
 # rt built as the module's stages are (position-independent), for what that costs the CLI.
 PIC_BUILD ?= build-pic
 PEER_PACKAGES := open3d-cpu==0.20.0 embreex==4.4.0.post1 numpy==2.4.6
+# Mitsuba 3 (bench/peers/mitsuba_peer.py) in a venv of its own; its LLVM variant needs Debian's
+# libllvm19, named by DRJIT_LIBLLVM_PATH.
+MITSUBA_VENV ?= build-tools/mitsuba
+MITSUBA_PACKAGES := mitsuba==3.9.1 numpy==2.4.6
 
 bench: build
 	$(call install-missing,$(BENCH_PACKAGES))
@@ -118,6 +122,7 @@ bench: build
 	/usr/bin/python3 bench/texture_startup.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
 	/usr/bin/python3 bench/texture_filtering.py $(BUILD)/rt bench/results
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
+	/usr/bin/python3 bench/peers/povray_mesh_peer.py $(BUILD)/rt $(BUILD)/bench/rt_gen_mesh bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
 	/usr/bin/python3 bench/instancing.py $(BUILD)/rt $(BUILD)/bench/rt_instancing_bare $(BUILD)/bench/rt_gen_mesh bench/results
@@ -125,13 +130,19 @@ bench: build
 	/usr/bin/python3 bench/plot_shape_loop.py bench/results/shape_loop.csv bench/results
 	/usr/bin/python3 bench/json_load_scaling.py $(BUILD)/rt bench/results $(if $(BASELINE_RT),--baseline $(BASELINE_RT))
 	/usr/bin/python3 bench/mpi_scaling.py $(BUILD)/rt $(BUILD)/bench-data/mesh1m.json bench/results
-	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(BUILD)/bench-data bench/results $(BUILD)/bench/rt_overhead_bench
-	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md
+	$(BUILD)/bench/rt_overhead_bench --out bench/results/overhead.csv --md bench/results/overhead.md --threads 1,2,4
 	$(BUILD)/bench/rt_overhead_bench --scene $(BUILD)/bench-data/mesh1m.json \
 	  --out bench/results/overhead_mesh1m.csv --md bench/results/overhead_mesh1m.md
 	$(MAKE) --no-print-directory python
+	/usr/bin/python3 bench/peers/viewer_peer.py $(BUILD)/rt $(VENV)/bin/python $(BUILD)/bench-data bench/results \
+	  $(BUILD)/bench/rt_overhead_bench
 	@[ -x $(PEER_VENV)/bin/pip ] || /usr/bin/python3 -m venv $(PEER_VENV)
 	$(PEER_VENV)/bin/pip install --quiet --disable-pip-version-check $(PEER_PACKAGES)
+	@[ -x $(MITSUBA_VENV)/bin/pip ] || /usr/bin/python3 -m venv $(MITSUBA_VENV)
+	$(MITSUBA_VENV)/bin/pip install --quiet --disable-pip-version-check $(MITSUBA_PACKAGES)
+	DRJIT_LIBLLVM_PATH=$$(dpkg -L libllvm19 | grep -m1 '/libLLVM-19\.so$$') /usr/bin/python3 bench/peers/mitsuba_peer.py \
+	  $(BUILD)/rt $(VENV)/bin/python $(MITSUBA_VENV)/bin/python $(BUILD)/bench-data bench/results \
+	  $(BUILD)/bench/rt_overhead_bench
 	@[ -f $(PIC_BUILD)/build.ninja ] || cmake -S . -B $(PIC_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Release \
 	  -DBUILD_TESTING=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DCMAKE_CXX_VISIBILITY_PRESET=hidden \
 	  -DCMAKE_CXX_FLAGS=-fno-semantic-interposition

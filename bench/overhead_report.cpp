@@ -235,7 +235,8 @@ void ceilingTable(std::ostream& md, const Options& opt, Rates& rates,
         "user geometry running a frozen copy of that commit's sphere routine, the planes tested "
         "beside Embree in double; camera and camera-hit shadow batches as 16-wide packets, the "
         "rest one by one. rt: rt::render with its defaults (packets on), wall time of the call. "
-        "ns per ray: wall time over the rays (at 2 threads, of both threads together); rt's own: "
+        "ns per ray: wall time over the rays (at several threads, of all of them together); rt's "
+        "own: "
         "rt's minus the ceiling's, paired per repetition. Goal: rt/ceiling ≥ "
      << (opt.scene.find("whitted") != std::string::npos ? "75" : "85") << "%. Medians of "
      << opt.reps

@@ -122,7 +122,9 @@ def plot(rows, meta, out_png):
                 ns = [r["n"] for r in s]
                 ts = [r["t"] for r in s]
                 err = [[r["t"] - r["tmin"] for r in s], [r["tmax"] - r["t"] for r in s]]
-                name = {"embree": "embree packets", "embree-single": "embree single rays"}.get(backend, backend)
+                # Shadow rays are one rtcOccluded1 each in either Embree configuration.
+                name = ("embree" if kind == "shadow" else
+                        {"embree": "embree packets", "embree-single": "embree single rays"}.get(backend, backend))
                 ax.errorbar(ns, ts, yerr=err, fmt="o" + style, ms=4, capsize=2, color=COLORS[(backend, kind)],
                             label=f"{name} {kind}, {threads} thread{'s' if threads > 1 else ''}",
                             alpha=1.0 if threads == 1 else 0.7)

@@ -79,18 +79,18 @@ def povray_version(povray):
     return "unknown"
 
 
-def rt_command(rt, size, threads, png, stats):
+def rt_command(rt, size, threads, png, stats, scene=SCENE):
     # POV-Ray samples the checker at the hit point; rt's default filters it over the pixel's
     # footprint, which is more work and another image: off here, as POV-Ray does it.
-    cmd = [rt, "render", SCENE, "--threads", str(threads), "-q", "-o", png, "--stats", stats,
+    cmd = [rt, "render", scene, "--threads", str(threads), "-q", "-o", png, "--stats", stats,
            "--texture-filter", "off"]
     if size != SCENE_SIZE:
         cmd += ["--width", str(size[0]), "--height", str(size[1])]
     return cmd
 
 
-def povray_command(povray, size, threads, png):
-    return [povray, "+I" + POV_SCENE, f"+W{size[0]}", f"+H{size[1]}", "-A", f"+WT{threads}", "-D", "+FN",
+def povray_command(povray, size, threads, png, pov_scene=POV_SCENE):
+    return [povray, "+I" + pov_scene, f"+W{size[0]}", f"+H{size[1]}", "-A", f"+WT{threads}", "-D", "+FN",
             "File_Gamma=sRGB", "+O" + png]
 
 
@@ -138,14 +138,15 @@ def parse_povray_times(stderr):
     return times
 
 
-def run_once(renderer, size, threads, tmp, tag, args):
+def run_once(renderer, size, threads, tmp, tag, args, scenes=(SCENE, POV_SCENE)):
+    """One run; `scenes` are the rt scene and the POV-Ray scene (defaults: the Whitted twins)."""
     png = os.path.join(tmp, f"{renderer}_{size[0]}x{size[1]}_t{threads}_{tag}.png")
     row = {"renderer": renderer, "width": size[0], "height": size[1], "threads": threads}
     if renderer == "rt":
         stats = png[:-4] + ".json"
-        cmd = rt_command(args.rt, size, threads, png, stats)
+        cmd = rt_command(args.rt, size, threads, png, stats, scenes[0])
     else:
-        cmd = povray_command(args.povray, size, threads, png)
+        cmd = povray_command(args.povray, size, threads, png, scenes[1])
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)

@@ -1,0 +1,274 @@
+#!/usr/bin/python3
+"""Mitsuba 3 (pip mitsuba 3.9.1, variant llvm_ad_rgb) against rt on the same work: the
+million-triangle OBJ that rt_gen_mesh writes, at 1024x768, one sample per pixel, rt's camera and
+point light from mesh1m.json, on 1 and 2 threads.
+
+    mitsuba_peer.py RT_BINARY RT_PYTHON MITSUBA_PYTHON MESH_DIR OUT_DIR [OVERHEAD_BENCH]
+
+Two comparisons:
+- camera rays: Mitsuba's `depth` integrator against rt --eye-light (k_d·|N·D|, no other ray);
+- direct lighting: Mitsuba's `direct` (emitter_samples 1, bsdf_samples 0: one shadow ray per hit)
+  against rt with max_depth 0 and the scene's one point light (camera rays and their shadow rays).
+Each is timed two ways, in alternating runs (the tool that goes first swaps every round):
+- warm, in process: each tool loads the scene once, renders WARM untimed frames (Mitsuba's first
+  compiles its kernels), then FRAMES timed ones; a run's figure is the median of its frames (rt:
+  rt.render's render_seconds, bench/peers/rt_warm_child.py; Mitsuba: mi.render through dr.eval and
+  dr.sync_thread, bench/peers/mitsuba_child.py);
+- whole process: one frame, from exec to exit, wall and CPU time (rt: `rt render`; Mitsuba: the
+  child loading the scene, rendering once and saving the image as a .npy file).
+With OVERHEAD_BENCH (rt_overhead_bench), each round also times bare rtcIntersect16 on the same
+camera rays (4×4-pixel packets, coherent, warm, no shading; `--only rtcIntersect16`): the ceiling
+of any renderer that calls Embree's packet kernel, against which rt's camera-ray rate is set.
+REPS rounds (default 10, environment variable MITSUBA_PEER_REPS); every ratio is paired per round,
+with a bootstrap 95% interval of its median. The first round also checks that both tools see the
+mesh at the same pixels (the hit masks of the whole-process images).
+DRJIT_LIBLLVM_PATH must name the LLVM shared library (Debian's libllvm19). Writes
+OUT_DIR/peers_mitsuba.csv (every run) and OUT_DIR/peers_mitsuba.md.
+"""
+import csv
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from peer_common import bare_camera_rate, bootstrap_median, load_average  # noqa: E402  (beside this file)
+
+MESH = "mesh1m"
+WIDTH, HEIGHT = 1024, 768
+THREADS = (1, 2)
+WARM, FRAMES = 2, 5
+HERE = os.path.dirname(os.path.abspath(__file__))
+MODES = {  # comparison -> (rt mode, Mitsuba mode, what it traces)
+    "camera": ("eye-light", "depth", "camera rays"),
+    "direct": ("direct", "direct", "camera rays and one shadow ray per hit"),
+}
+
+
+def fail(message):
+    print(f"mitsuba_peer.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def timed(cmd, env=None):
+    """Runs cmd; returns (stdout, wall seconds, CPU seconds of the child)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=1800, env=env)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if p.returncode != 0:
+        fail(f"failed ({p.returncode}): {' '.join(cmd)}\n{p.stdout[-2000:]}{p.stderr[-2000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return p.stdout, wall, cpu
+
+
+def last_json(text):
+    return json.loads(text.strip().splitlines()[-1])
+
+
+class Peer:
+    def __init__(self, args, tmp):
+        self.rt, self.rt_python, self.mts_python, mesh_dir, self.out_dir = args[:5]
+        self.bench = args[5] if len(args) == 6 else None
+        self.tmp = tmp
+        self.obj = os.path.join(mesh_dir, MESH + ".obj")
+        self.scene = os.path.join(mesh_dir, MESH + ".json")
+        for path in (self.obj, self.scene):
+            if not os.path.isfile(path):
+                fail(f"{path} is missing (run rt_gen_mesh {mesh_dir} first)")
+        with open(self.scene) as f:
+            desc = json.load(f)
+        cam = dict(desc["camera"])
+        cam.setdefault("up", [0, 1, 0])
+        cam.setdefault("fov_y", 45)
+        cam["light"] = desc["lights"][0]["position"]
+        self.camera = json.dumps(cam)
+        self.cam = cam
+        # The same scene at the peers' size, for the bare camera rays (beside the OBJ it names).
+        desc["image"] = {"width": WIDTH, "height": HEIGHT}
+        self.big_scene = os.path.join(mesh_dir, MESH + f"-{WIDTH}x{HEIGHT}.json")
+        with open(self.big_scene, "w") as f:
+            json.dump(desc, f)
+        if not os.environ.get("DRJIT_LIBLLVM_PATH"):
+            fail("DRJIT_LIBLLVM_PATH is not set (Debian's libllvm19: /usr/lib/x86_64-linux-gnu/libLLVM-19.so)")
+
+    def rt_warm(self, comparison, threads):
+        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), self.scene, str(WIDTH),
+                           str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][0]])
+        r = last_json(out)
+        return {"seconds": statistics.median(r["seconds"]), "rays": r["rays"][-1]["total"],
+                "load": r["load"], "build": r["build"][0]}
+
+    def mitsuba_warm(self, comparison, threads):
+        out, _, _ = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), self.obj, self.camera,
+                           str(WIDTH), str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][1]])
+        r = last_json(out)
+        return {"seconds": statistics.median(r["seconds"]), "load": r["load"]}
+
+    def rt_process(self, comparison, threads):
+        image = os.path.join(self.tmp, f"rt-{comparison}.exr")
+        flag = ["--eye-light"] if comparison == "camera" else ["--max-depth", "0"]
+        _, wall, cpu = timed([self.rt, "render", self.scene, "--width", str(WIDTH), "--height", str(HEIGHT),
+                              *flag, "--threads", str(threads), "-o", image, "--quiet"])
+        return {"seconds": wall, "cpu": cpu, "image": image}
+
+    def mitsuba_process(self, comparison, threads):
+        image = os.path.join(self.tmp, f"mitsuba-{comparison}.npy")
+        _, wall, cpu = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), self.obj, self.camera,
+                              str(WIDTH), str(HEIGHT), str(threads), "0", "1", MODES[comparison][1], image])
+        return {"seconds": wall, "cpu": cpu, "image": image}
+
+    def bare(self, threads):
+        try:
+            mrays, rays = bare_camera_rate(self.bench, self.big_scene, threads, self.tmp)
+        except RuntimeError as e:
+            fail(str(e))
+        return {"seconds": rays / mrays * 1e-6, "rays": rays}
+
+    def coverage(self, rt_image, mitsuba_image):
+        """Pixels where each image is non-zero, and where the two disagree."""
+        code = ("import sys, json, numpy as np, rt\n"
+                "a = rt.read_exr(sys.argv[1]); b = np.load(sys.argv[2])[:, :, :3]\n"
+                "ha = (a.max(axis=2) > 0); hb = (b.max(axis=2) > 0)\n"
+                "print(json.dumps([int(ha.sum()), int(hb.sum()), int((ha != hb).sum())]))\n")
+        out, _, _ = timed([self.rt_python, "-c", code, rt_image, mitsuba_image])
+        return last_json(out)
+
+
+def main():
+    if len(sys.argv) not in (6, 7):
+        fail("usage: mitsuba_peer.py RT_BINARY RT_PYTHON MITSUBA_PYTHON MESH_DIR OUT_DIR [OVERHEAD_BENCH]")
+    reps = int(os.environ.get("MITSUBA_PEER_REPS", "10"))
+    if reps < 1:
+        fail("MITSUBA_PEER_REPS must be at least 1")
+    runs, coverage = [], {}
+    load_before, start = load_average(), time.time()
+    with tempfile.TemporaryDirectory() as tmp:
+        peer = Peer(sys.argv[1:], tmp)
+        for rep in range(reps):
+            for threads in THREADS:
+                for comparison in MODES:
+                    order = [("rt", "warm"), ("mitsuba", "warm"), ("rt", "process"), ("mitsuba", "process")]
+                    if comparison == "camera" and peer.bench:
+                        order.append(("bare", "warm"))
+                    if (rep + threads) % 2:
+                        order.reverse()
+                    images = {}
+                    for tool, how in order:
+                        r = (peer.bare(threads) if tool == "bare" else
+                             getattr(peer, f"{tool}_{how}")(comparison, threads))
+                        r.update(tool=tool, how=how, threads=threads, rep=rep, comparison=comparison)
+                        runs.append(r)
+                        if how == "process":
+                            images[tool] = r["image"]
+                        print(f"  round {rep + 1}/{reps}, {threads}t, {comparison}: {tool} {how} "
+                              f"{r['seconds']:.4f} s", flush=True)
+                    if rep == 0 and threads == 1:
+                        coverage[comparison] = peer.coverage(images["rt"], images["mitsuba"])
+        write(peer, runs, coverage, reps, load_before, time.time() - start)
+
+
+def write(peer, runs, coverage, reps, load_before, total):
+    out_dir = peer.out_dir
+    os.makedirs(out_dir, exist_ok=True)
+    with open(os.path.join(out_dir, "peers_mitsuba.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["comparison", "tool", "how", "threads", "round", "seconds", "cpu_seconds"])
+        for r in runs:
+            w.writerow([r["comparison"], r["tool"], r["how"], r["threads"], r["rep"], f"{r['seconds']:.5f}",
+                        f"{r['cpu']:.4f}" if "cpu" in r else ""])
+
+    def pick(comparison, tool, how, threads, key="seconds"):
+        return [r[key] for r in sorted(runs, key=lambda r: r["rep"])
+                if r["comparison"] == comparison and r["tool"] == tool and r["how"] == how
+                and r["threads"] == threads]
+
+    def ratio_cell(num, den, goal=None):
+        q = [a / b for a, b in zip(num, den)]
+        lo, hi = bootstrap_median(q)
+        m = statistics.median(q)
+        mark = "" if goal is None else (" ✓" if m >= goal else " ✗")
+        return f"{m:.2f} ({lo:.2f}–{hi:.2f}){mark}"
+
+    def sec(values):
+        return f"{statistics.median(values):.3f}"
+
+    rays = {c: {r["rays"] for r in runs if r["comparison"] == c and r["tool"] == "rt" and r["how"] == "warm"}
+            for c in MODES}
+    lines = [
+        "# Mitsuba 3 as a peer",
+        "",
+        f"Written by bench/peers/mitsuba_peer.py (its header says how every figure is taken). The work: "
+        f"`{MESH}.obj` from `rt_gen_mesh` (1,002,252 triangles), {WIDTH}×{HEIGHT}, one sample per pixel, "
+        f"camera from {peer.cam['from']} to {peer.cam['to']}, vertical field of view {peer.cam['fov_y']}°, "
+        f"one point light at {peer.cam['light']}. Mitsuba 3.9.1, variant llvm_ad_rgb "
+        f"(DRJIT_LIBLLVM_PATH={os.environ.get('DRJIT_LIBLLVM_PATH')}). {reps} rounds; seconds are medians; "
+        f"speed-ups are Mitsuba's time over rt's, paired per round, median (bootstrap 95% interval). "
+        f"Load average {load_before} before and {load_average()} after ({total:.0f} s in all).",
+        "",
+        "- camera rays: Mitsuba `depth` against rt `--eye-light`; rt traced "
+        f"{', '.join(str(x) for x in sorted(rays['camera']))} rays a frame.",
+        "- direct lighting: Mitsuba `direct` (emitter_samples 1, bsdf_samples 0) against rt with max_depth 0; "
+        f"rt traced {', '.join(str(x) for x in sorted(rays['direct']))} rays a frame (camera and shadow; "
+        "rt traces none from a hit facing away from the light, N·L ≤ 0; Mitsuba reports no ray counts, "
+        "so its shadow rays are not counted here).",
+    ]
+    for c, (n_rt, n_mts, differ) in coverage.items():
+        lines.append(f"- hit masks of the whole-process images, {c}: the mesh covers {n_rt} pixels in rt's, "
+                     f"{n_mts} in Mitsuba's; they differ at {differ} pixels (Mitsuba samples a random "
+                     "point in each pixel, rt its centre).")
+    lines += ["", "## Warm frames, in process", "",
+              "| comparison | threads | rt s | Mitsuba s | speed-up | goal |", "|---|---|---|---|---|---|"]
+    for c in MODES:
+        for t in THREADS:
+            rt_s, mts_s = pick(c, "rt", "warm", t), pick(c, "mitsuba", "warm", t)
+            goal = 4.0 if c == "direct" else None
+            lines.append(f"| {c} | {t} | {sec(rt_s)} | {sec(mts_s)} | {ratio_cell(mts_s, rt_s, goal)} | "
+                         f"{'≥ 4' if goal else 'rt ≥ 95% of bare, below'} |")
+    if peer.bench:
+        lines += ["", "## Camera rays against bare Embree", "",
+                  "rt's warm `--eye-light` frame against bare rtcIntersect16 on the same camera rays "
+                  f"({WIDTH}×{HEIGHT}, 4×4-pixel packets, no shading), paired per round. Goal ≥ 95%.", "",
+                  "| threads | bare s | rt s | rt / bare | Mitsuba / bare |", "|---|---|---|---|---|"]
+        for t in THREADS:
+            bare_s, rt_s = pick("camera", "bare", "warm", t), pick("camera", "rt", "warm", t)
+            mts_s = pick("camera", "mitsuba", "warm", t)
+            lines.append(f"| {t} | {sec(bare_s)} | {sec(rt_s)} | {ratio_cell(bare_s, rt_s, 0.95)} | "
+                         f"{ratio_cell(bare_s, mts_s)} |")
+    lines += ["", "## Loading and building", "",
+              "In the warm runs' processes: rt's `rt.load` (its OBJ loader) and the BVH build of its first "
+              "render (`build_seconds`: Embree, medium quality, robust); Mitsuba's `mi.load_dict` (its OBJ "
+              "plug-in, Embree's build inside). Medians over the rounds and both comparisons.", "",
+              "| threads | rt load s | rt build s | rt load + build s | Mitsuba load_dict s | Mitsuba / rt |",
+              "|---|---|---|---|---|---|"]
+    for t in THREADS:
+        rl = [r["load"] for r in runs if r["tool"] == "rt" and r["how"] == "warm" and r["threads"] == t]
+        rb = [r["build"] for r in runs if r["tool"] == "rt" and r["how"] == "warm" and r["threads"] == t]
+        ml = [r["load"] for r in runs if r["tool"] == "mitsuba" and r["how"] == "warm" and r["threads"] == t]
+        both = [a + b for a, b in zip(rl, rb)]
+        lines.append(f"| {t} | {sec(rl)} | {sec(rb)} | {sec(both)} | {sec(ml)} | "
+                     f"{statistics.median(ml) / statistics.median(both):.2f} |")
+    lines += ["", "## Whole process, one frame", "",
+              "From exec to exit: start-up, loading the OBJ (rt: its own loader; Mitsuba: its OBJ plug-in), "
+              "building, one frame, writing the image (rt: an EXR; Mitsuba: a .npy file).", "",
+              "| comparison | threads | rt wall s | Mitsuba wall s | speed-up, wall | rt CPU s | Mitsuba CPU s "
+              "| speed-up, CPU |", "|---|---|---|---|---|---|---|---|"]
+    for c in MODES:
+        for t in THREADS:
+            rw, mw = pick(c, "rt", "process", t), pick(c, "mitsuba", "process", t)
+            rc, mc = pick(c, "rt", "process", t, "cpu"), pick(c, "mitsuba", "process", t, "cpu")
+            lines.append(f"| {c} | {t} | {sec(rw)} | {sec(mw)} | {ratio_cell(mw, rw)} | {sec(rc)} | {sec(mc)} | "
+                         f"{ratio_cell(mc, rc)} |")
+    lines += ["", "Raw figures: peers_mitsuba.csv.", ""]
+    with open(os.path.join(out_dir, "peers_mitsuba.md"), "w") as f:
+        f.write("\n".join(lines))
+    print(f"wrote {os.path.join(out_dir, 'peers_mitsuba.md')}")
+
+
+if __name__ == "__main__":
+    main()
