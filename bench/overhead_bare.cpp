@@ -7,33 +7,6 @@
 
 namespace overhead {
 
-namespace {
-
-void setRay(RTCRay& r, const rt::Ray& ray) {
-  r.org_x = ray.origin.x, r.org_y = ray.origin.y, r.org_z = ray.origin.z;
-  r.dir_x = ray.direction.x, r.dir_y = ray.direction.y, r.dir_z = ray.direction.z;
-  r.tnear = 0.0f;
-  r.tfar = ray.tMax;
-  r.time = 0.0f;
-  r.mask = ~0u;
-  r.id = 0;
-  r.flags = 0;
-}
-
-template <class Packet>
-void setLane(Packet& r, size_t i, const rt::Ray& ray) {
-  r.org_x[i] = ray.origin.x, r.org_y[i] = ray.origin.y, r.org_z[i] = ray.origin.z;
-  r.dir_x[i] = ray.direction.x, r.dir_y[i] = ray.direction.y, r.dir_z[i] = ray.direction.z;
-  r.tnear[i] = 0.0f;
-  r.tfar[i] = ray.tMax;
-  r.time[i] = 0.0f;
-  r.mask[i] = ~0u;
-  r.id[i] = unsigned(i);
-  r.flags[i] = 0;
-}
-
-}  // namespace
-
 void bareIntersect1(RTCScene scene, const rt::Ray* rays, size_t n, RTCIntersectContextFlags flags,
                     BareHit* out) {
   for (size_t i = 0; i < n; ++i) {
@@ -58,8 +31,10 @@ void bareIntersect16(RTCScene scene, const rt::Ray* rays, size_t n, BareHit* out
     alignas(64) int valid[kLanes];
     for (size_t i = 0; i < kLanes; ++i) {
       valid[i] = i < m ? -1 : 0;
-      setLane(rh.ray, i,
-              i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+      if (i < m)
+        setLane(rh.ray, i, rays[first + i]);
+      else
+        clearLane(rh.ray, i);
       rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
       rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
     }
@@ -93,7 +68,10 @@ void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* bloc
     alignas(64) int valid[kLanes];
     for (size_t i = 0; i < kLanes; ++i) {
       valid[i] = i < m ? -1 : 0;
-      setLane(r, i, i < m ? rays[first + i] : rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
+      if (i < m)
+        setLane(r, i, rays[first + i]);
+      else
+        clearLane(r, i);
     }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);  // INCOHERENT, as rt's shadow packets
@@ -102,8 +80,7 @@ void bareOccluded16(RTCScene scene, const rt::Ray* rays, size_t n, uint8_t* bloc
   }
 }
 
-// A translucent mesh: the shadow ray goes on through every hit.
-void BareScene::passThrough(const RTCFilterFunctionNArguments* args) {
+void passThrough(const RTCFilterFunctionNArguments* args) {
   for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
 }
 

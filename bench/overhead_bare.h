@@ -23,6 +23,41 @@ struct BareHit {
   unsigned geomID = RTC_INVALID_GEOMETRY_ID, primID = 0;
 };
 
+// rt::Ray as Embree's ray: mask −1, time 0, id and flags 0, tnear as given (0 for the bare
+// queries; FLT_MIN for the ceiling, as rt with its ROBUST flag).
+inline void setRay(RTCRay& r, const rt::Ray& ray, float tnear = 0.0f) {
+  r.org_x = ray.origin.x, r.org_y = ray.origin.y, r.org_z = ray.origin.z;
+  r.dir_x = ray.direction.x, r.dir_y = ray.direction.y, r.dir_z = ray.direction.z;
+  r.tnear = tnear;
+  r.tfar = ray.tMax;
+  r.time = 0.0f;
+  r.mask = ~0u;
+  r.id = 0;
+  r.flags = 0;
+}
+
+// The same into lane i of a packet (its id is the lane).
+template <class Packet>
+void setLane(Packet& r, size_t i, const rt::Ray& ray, float tnear = 0.0f) {
+  r.org_x[i] = ray.origin.x, r.org_y[i] = ray.origin.y, r.org_z[i] = ray.origin.z;
+  r.dir_x[i] = ray.direction.x, r.dir_y[i] = ray.direction.y, r.dir_z[i] = ray.direction.z;
+  r.tnear[i] = tnear;
+  r.tfar[i] = ray.tMax;
+  r.time[i] = 0.0f;
+  r.mask[i] = ~0u;
+  r.id[i] = unsigned(i);
+  r.flags[i] = 0;
+}
+
+// An inactive lane: a finite placeholder ray of no length.
+template <class Packet>
+void clearLane(Packet& r, size_t i, float tnear = 0.0f) {
+  setLane(r, i, rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f}, tnear);
+}
+
+// The occlusion filter of a translucent mesh: the shadow ray goes on through every hit.
+void passThrough(const RTCFilterFunctionNArguments* args);
+
 // The bare queries, rt::Ray converted to Embree's ray in the loop (tnear 0, mask −1, a fresh
 // context per query). Defined in overhead_bare.cpp; the timed loops call each once per chunk of
 // rays.
@@ -60,8 +95,6 @@ class BareScene {
     std::vector<uint8_t> opaque;
   };
 
-  // A translucent mesh: the shadow ray goes on through every hit.
-  static void passThrough(const RTCFilterFunctionNArguments* args);
   template <class Shape>
   static rt::AnalyticHits roots(const Shapes<Shape>& s, unsigned prim, RTCRayN* ray, unsigned N,
                                 unsigned i);

@@ -10,6 +10,8 @@
 
 #include <glm/geometric.hpp>
 
+#include "overhead_bare.h"
+
 namespace overhead {
 
 namespace {
@@ -95,39 +97,6 @@ double plane(const glm::dvec3& point, const glm::dvec3& n, const glm::vec3& o, c
 
 constexpr float kTNear = std::numeric_limits<float>::min();  // rt's with the ROBUST flag
 constexpr unsigned kInvalid = RTC_INVALID_GEOMETRY_ID;
-
-void setRay(RTCRay& r, const rt::Ray& ray) {
-  r.org_x = ray.origin.x, r.org_y = ray.origin.y, r.org_z = ray.origin.z;
-  r.dir_x = ray.direction.x, r.dir_y = ray.direction.y, r.dir_z = ray.direction.z;
-  r.tnear = kTNear;
-  r.tfar = ray.tMax;
-  r.time = 0.0f;
-  r.mask = ~0u;
-  r.id = 0;
-  r.flags = 0;
-}
-
-template <class Packet>
-void setLane(Packet& r, size_t i, const rt::Ray& ray) {
-  r.org_x[i] = ray.origin.x, r.org_y[i] = ray.origin.y, r.org_z[i] = ray.origin.z;
-  r.dir_x[i] = ray.direction.x, r.dir_y[i] = ray.direction.y, r.dir_z[i] = ray.direction.z;
-  r.tnear[i] = kTNear;
-  r.tfar[i] = ray.tMax;
-  r.time[i] = 0.0f;
-  r.mask[i] = ~0u;
-  r.id[i] = unsigned(i);
-  r.flags[i] = 0;
-}
-
-template <class Packet>
-void clearLane(Packet& r, size_t i) {
-  setLane(r, i, rt::Ray{glm::vec3(0.0f), glm::vec3(0, 0, 1), 0.0f});
-}
-
-// A translucent mesh: the shadow ray goes on through every hit.
-void passThrough(const RTCFilterFunctionNArguments* args) {
-  for (unsigned i = 0; i < args->N; ++i) args->valid[i] = 0;
-}
 
 }  // namespace
 
@@ -284,7 +253,7 @@ void Ceiling::closest1(const rt::Ray& ray, CeilingHit& hit) const {
   rtcInitIntersectContext(&context);
   context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   RTCRayHit rh;
-  setRay(rh.ray, ray);
+  setRay(rh.ray, ray, kTNear);
   rh.hit.geomID = kInvalid;
   rh.hit.instID[0] = kInvalid;
   rtcIntersect1(rtc_, &context, &rh);
@@ -298,9 +267,9 @@ void Ceiling::closest16(const rt::Ray* rays, size_t n, CeilingHit* hits) const {
   for (size_t i = 0; i < kLanes; ++i) {
     valid[i] = i < n ? -1 : 0;
     if (i < n)
-      setLane(rh.ray, i, rays[i]);
+      setLane(rh.ray, i, rays[i], kTNear);
     else
-      clearLane(rh.ray, i);
+      clearLane(rh.ray, i, kTNear);
     rh.hit.geomID[i] = kInvalid;
     rh.hit.instID[0][i] = kInvalid;
   }
@@ -322,7 +291,7 @@ void Ceiling::blocked1(const rt::Ray& ray, uint8_t& blocked) const {
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay r;
-  setRay(r, ray);
+  setRay(r, ray, kTNear);
   rtcOccluded1(rtc_, &context, &r);
   blocked = r.tfar == -kInf;
 }
@@ -336,9 +305,9 @@ void Ceiling::blocked16(const rt::Ray* rays, size_t n, uint8_t* blocked) const {
     valid[i] = i < n && !byPlane ? -1 : 0;
     any |= valid[i] != 0;
     if (valid[i])
-      setLane(r, i, rays[i]);
+      setLane(r, i, rays[i], kTNear);
     else
-      clearLane(r, i);
+      clearLane(r, i, kTNear);
   }
   if (any) {
     RTCIntersectContext context;

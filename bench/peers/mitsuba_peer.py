@@ -43,9 +43,9 @@ WIDTH, HEIGHT = 1024, 768
 THREADS = (1, 2)
 WARM, FRAMES = 2, 5
 HERE = os.path.dirname(os.path.abspath(__file__))
-MODES = {  # comparison -> (rt mode, Mitsuba mode, what it traces)
-    "camera": ("eye-light", "depth", "camera rays"),
-    "direct": ("direct", "direct", "camera rays and one shadow ray per hit"),
+MODES = {  # comparison -> (rt_warm_child's mode, mitsuba_child's mode)
+    "camera": ("eye-light", "depth"),
+    "direct": ("direct", "direct"),
 }
 
 

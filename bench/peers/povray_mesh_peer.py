@@ -32,8 +32,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import povray_peer as pp  # noqa: E402  (beside this file)
 
 TRIANGLES = 100000
-CENTRE, RADIUS = (-2.7, -0.4, -1.0), 0.6
 SPHERE_JSON = {"type": "sphere", "center": [-2.7, -0.4, -1.0], "radius": 0.6, "material": "plastic"}
+CENTRE, RADIUS = tuple(SPHERE_JSON["center"]), SPHERE_JSON["radius"]
 SPHERE_POV = re.compile(r"sphere \{\n  <-2\.7, -0\.4, -1\.0>, 0\.6\n(.*?)\n\}\n", re.S)
 
 
