@@ -17,6 +17,6 @@ set(RT_SOURCES_input scene_loader.cpp detail/json_reader.cpp detail/json_documen
   detail/png_decoder.cpp detail/jpeg_decoder.cpp detail/texel_conversion.cpp texel_budget.cpp)
 set(RT_SOURCES_accel embree_intersector.cpp naive_intersector.cpp make_intersector.cpp ray_batch.cpp
   coverage.cpp)
-set(RT_SOURCES_render camera.cpp integrator.cpp normal_mapping.cpp eye_light.cpp aov_shader.cpp renderer.cpp
+set(RT_SOURCES_render camera.cpp integrator.cpp integrator_wavefront.cpp normal_mapping.cpp eye_light.cpp aov_shader.cpp renderer.cpp
   surface_material.cpp exposure.cpp process_clock.cpp pixel_trace.cpp
   scene_overrides.cpp)

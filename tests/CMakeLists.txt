@@ -57,6 +57,7 @@ target_link_libraries(image_compare_test PRIVATE OpenEXR::OpenEXR)  # writes til
 rt_test(closed_form_render_test)
 rt_test(refraction_path_test)
 rt_test(ray_budget_test)
+rt_test(wavefront_test)
 rt_test(naive_backend_test)
 rt_test(instancing_test)
 rt_test(stability_analytic_test)

@@ -17,24 +17,6 @@ using rt::Color;
 
 namespace {
 
-// A height field of 2·n² triangles over [−1.5, 1.5]², gently bumped, every edge shared.
-rt::TriangleMesh bumpyGrid(int n, float height) {
-  rt::TriangleMesh m;
-  m.name = "grid";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const float x = -1.5f + 3.0f * float(i) / float(n), z = -1.5f + 3.0f * float(j) / float(n);
-      m.positions.push_back(vec3(x, height + 0.2f * std::sin(3.0f * x) * std::cos(2.0f * z), z));
-    }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const unsigned a = unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1), d = c + 1;
-      m.triangles.push_back({a, c, b});
-      m.triangles.push_back({b, c, d});
-    }
-  return m;
-}
-
 // A bumpy floor, a translucent sheet over it, a mirror sphere and two lights: camera, shadow,
 // reflection and refraction rays all cross the triangles.
 rt::Scene meshScene() {
@@ -53,8 +35,8 @@ rt::Scene meshScene() {
   b.material("matte", matte);
   b.material("glass", glass);
   b.material("mirror", mirror);
-  b.mesh(bumpyGrid(64, -0.5f), "matte");
-  b.mesh(bumpyGrid(7, 1.1f), "glass");
+  b.mesh(rt::test::bumpyGrid(64, -0.5f), "matte");
+  b.mesh(rt::test::bumpyGrid(7, 1.1f), "glass");
   b.sphere(vec3(0.6f, 0.1f, -0.3f), 0.4f, "mirror");
   b.light(rt::PointLight{vec3(1, 4, 2), Color(1.0f), vec3(1, 0, 0)});
   b.light(rt::DirectionalLight{glm::normalize(vec3(-0.5f, -2, -1)), Color(0.5f)});

@@ -41,26 +41,6 @@ rt::EmbreeIntersector intersector(const rt::Scene& scene, bool packets) {
   return rt::EmbreeIntersector(scene, options);
 }
 
-// A height field of 2·n² triangles over [−1.5, 1.5]² at y = −0.5 + bumps, every edge shared.
-rt::TriangleMesh bumpyGrid(int n) {
-  rt::TriangleMesh m;
-  m.name = "grid";
-  for (int j = 0; j <= n; ++j)
-    for (int i = 0; i <= n; ++i) {
-      const float x = -1.5f + 3.0f * float(i) / float(n), z = -1.5f + 3.0f * float(j) / float(n);
-      m.positions.push_back(vec3(x, -0.5f + 0.2f * std::sin(3.0f * x) * std::cos(2.0f * z), z));
-    }
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i) {
-      const unsigned a = unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1), d = c + 1;
-      m.triangles.push_back({a, c, b});
-      m.triangles.push_back({b, c, d});
-    }
-  // Embree's 16-byte loads read one float past the end
-  m.positions.reserve(m.positions.size() + 1);
-  return m;
-}
-
 // Glass over a bumpy grid, a glass and a mirror sphere, a plane and two lights: every kind of
 // crossing a shadow ray can make, and many shared edges.
 rt::Scene mixedScene(int width, int height) {
@@ -85,8 +65,8 @@ rt::Scene mixedScene(int width, int height) {
   b.material("tinted", tinted);
   b.material("mirror", mirror);
   b.plane(vec3(0, -1, 0), vec3(0, 1, 0), "matte");
-  b.mesh(bumpyGrid(48), "matte");
-  rt::TriangleMesh pane = bumpyGrid(6);  // a coarse translucent sheet above the grid
+  b.mesh(rt::test::bumpyGrid(48), "matte");
+  rt::TriangleMesh pane = rt::test::bumpyGrid(6);  // a coarse translucent sheet above the grid
   for (vec3& p : pane.positions) p.y += 1.6f;
   b.mesh(pane, "tinted");
   b.sphere(vec3(-0.6f, 0.1f, 0.3f), 0.45f, "glass");

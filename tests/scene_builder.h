@@ -2,6 +2,7 @@
 // each object's id its index in the object list, in the order the objects are added.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
@@ -143,5 +144,27 @@ class SceneBuilder {
   Scene scene_;
   uint32_t nextId_ = 0;
 };
+
+// A height field of 2·n² triangles over [−1.5, 1.5]² at y = height + gentle bumps, every edge
+// shared.
+inline TriangleMesh bumpyGrid(int n, float height = -0.5f) {
+  TriangleMesh m;
+  m.name = "grid";
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = -1.5f + 3.0f * float(i) / float(n), z = -1.5f + 3.0f * float(j) / float(n);
+      m.positions.push_back(
+          glm::vec3(x, height + 0.2f * std::sin(3.0f * x) * std::cos(2.0f * z), z));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const unsigned a = unsigned(j * (n + 1) + i), b = a + 1, c = a + unsigned(n + 1), d = c + 1;
+      m.triangles.push_back({a, c, b});
+      m.triangles.push_back({b, c, d});
+    }
+  // Embree's 16-byte loads read one float past the end
+  m.positions.reserve(m.positions.size() + 1);
+  return m;
+}
 
 }  // namespace rt::test

@@ -318,7 +318,7 @@ struct EmbreeIntersector::Impl {
   // rtcOccluded16 was seen to loop forever (a shadow packet in the SimpleMeshes sample, after
   // the NegativeScaleTest sample had rendered in the same process; never on its own, never with
   // AVX2 kernels, never without the flag).
-  void trace16(const Ray* rays, size_t n, Hit* hits) const {
+  void trace16(const Ray* rays, size_t n, Hit* hits, RTCIntersectContextFlags flags) const {
     alignas(64) RTCRayHit16 rh;
     alignas(64) int valid[kPacket];
     for (size_t i = 0; i < kPacket; ++i) {
@@ -332,7 +332,7 @@ struct EmbreeIntersector::Impl {
     }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    context.flags = flags;
     rtcIntersect16(valid, rtcScene, &context, &rh);
     for (size_t i = 0; i < n; ++i) {
       RTCRayHit lane;
@@ -417,8 +417,23 @@ void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<H
     return;
   }
   for (size_t first = 0; first < rays.size(); first += kPacket)
-    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first),
-                   hits.data() + first);
+    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first,
+                   RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+}
+
+void EmbreeIntersector::intersectBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
+  if (!impl_->packets) {
+    for (size_t i = 0; i < rays.size(); ++i)
+      impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+    return;
+  }
+  for (size_t first = 0; first < rays.size(); first += kPacket)
+    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first,
+                   RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+}
+
+void EmbreeIntersector::transmittanceBatch(std::span<const Ray> rays, std::span<Color> out) const {
+  transmittanceCoherent(rays, out);  // shadow packets take Embree's default flag either way
 }
 
 void* EmbreeIntersector::nativeScene() const { return impl_->rtcScene; }

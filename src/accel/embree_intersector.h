@@ -52,6 +52,8 @@ class EmbreeIntersector final : public Intersector {
   void intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const override;
   Color transmittance(const Ray& ray) const override;
   void transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const override;
+  void intersectBatch(std::span<const Ray> rays, std::span<Hit> hits) const override;
+  void transmittanceBatch(std::span<const Ray> rays, std::span<Color> out) const override;
 
   // The committed RTCScene (as void*, so that this header names no Embree type), for benchmarks
   // that trace the same rays through bare Embree calls. It holds what the BVH holds: not the

@@ -34,12 +34,27 @@ class Intersector {
     }
   }
 
+  // A batch of rays with no coherence promised (a tile's reflected or refracted rays of one
+  // depth): the same answers as intersect() on each.
+  virtual void intersectBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
+    for (size_t i = 0; i < rays.size(); ++i) {
+      hits[i] = Hit{};
+      intersect(rays[i], hits[i]);
+    }
+  }
+
   // The fraction of light that passes along the ray's segment (0, tMax): 0 behind an opaque
   // surface, otherwise the product of the k_t of every translucent surface crossed.
   virtual Color transmittance(const Ray& ray) const = 0;
 
   // A batch of coherent shadow rays (from neighbouring camera hits toward one light).
   virtual void transmittanceCoherent(std::span<const Ray> rays, std::span<Color> out) const {
+    for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
+  }
+
+  // A batch of shadow rays with no coherence promised (from a tile's hits of one depth, past the
+  // camera's, toward one light): the same answers as transmittance() on each.
+  virtual void transmittanceBatch(std::span<const Ray> rays, std::span<Color> out) const {
     for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
   }
 };

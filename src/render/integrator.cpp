@@ -9,14 +9,13 @@
 
 #include "attenuation.h"
 #include "fresnel.h"
+#include "integrator_parts.h"
 #include "interior_absorption.h"
 #include "normal_mapping.h"
 #include "phong.h"
 #include "ray_budget.h"
 #include "refraction.h"
 #include "spawn_ray.h"
-#include "surface_interaction.h"
-#include "surface_material.h"
 
 namespace rt {
 
@@ -113,29 +112,6 @@ void WhittedIntegrator::logBudgetCut(RayRecord::Kind kind, int depth, const Colo
   log_->push_back(r);
 }
 
-struct WhittedIntegrator::ShadingPoint {
-  SurfaceInteraction si;
-  const Material* m;
-  glm::vec3 d, toViewer, ns;
-  glm::dvec3 direction;  // the ray's direction in double (not normalised)
-  glm::dvec3 nsExact;    // ns in double, turned the same way
-  SurfaceMaterial sm;
-  size_t lightCount;
-  // With footprints: the ray's differential and the hit's (footprint points to it), else nullptr.
-  RayDifferential rayDifferential;
-  SurfaceDifferentials surfaceDifferentials;
-  const SurfaceDifferentials* footprint;
-};
-
-struct WhittedIntegrator::LightSample {
-  Ray shadowRay;
-  glm::vec3 toLight;
-  Color intensity;
-  float attenuation = 1.0f;
-  bool valid = false;      // the light can contribute here: its shadow ray is traced
-  Color visibility{0.0f};  // the shadow ray's transmittance, once traced
-};
-
 // Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
 void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                                      const RayDifferential* differential, ShadingPoint& p) const {
@@ -199,61 +175,13 @@ bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex,
   return true;
 }
 
-namespace {
-// Per-thread scratch for the batch path, kept between batches so that a tile allocates nothing.
-template <class Point, class Sample>
-struct BatchScratch {
-  std::vector<Point> points;
-  std::vector<Sample> samples;
-  std::vector<Ray> shadowRays;
-  std::vector<Color> transmitted;
-  std::vector<size_t> owner;
-};
-}  // namespace
-
 void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
                                         std::span<Color> out, RayCounters& counters) const {
   if (log_) {  // --pixel: every ray in spawn order, each shadow ray on its own
     for (size_t i = 0; i < rays.size(); ++i) out[i] = shadeCameraRay(rays[i], hits[i], counters);
     return;
   }
-  thread_local BatchScratch<ShadingPoint, LightSample> scratch;
-  const size_t n = rays.size(), lights = scene_.lights.size();
-  scratch.points.resize(n);
-  for (size_t i = 0; i < n; ++i)
-    if (hits[i].found()) {
-      RayDifferential differential;
-      shadingPoint(rays[i], glm::dvec3(rays[i].direction), hits[i],
-                   cameraDifferential(rays[i], differential), scratch.points[i]);
-    }
-  // Per light, the shadow rays of every hit it reaches, traced as one batch.
-  scratch.samples.assign(n * lights, LightSample{});
-  for (size_t l = 0; l < lights; ++l) {
-    scratch.shadowRays.clear();
-    scratch.owner.clear();
-    for (size_t i = 0; i < n; ++i) {
-      LightSample& s = scratch.samples[i * lights + l];
-      if (hits[i].found() && lightSample(scratch.points[i], l, s)) {
-        s.valid = true;
-        scratch.shadowRays.push_back(s.shadowRay);
-        scratch.owner.push_back(i);
-      }
-    }
-    scratch.transmitted.resize(scratch.shadowRays.size());
-    intersector_.transmittanceCoherent(scratch.shadowRays, scratch.transmitted);
-    for (size_t k = 0; k < scratch.owner.size(); ++k)
-      scratch.samples[scratch.owner[k] * lights + l].visibility = scratch.transmitted[k];
-  }
-  const uint64_t share = cameraRayShare(scene_);
-  for (size_t i = 0; i < n; ++i) {
-    ++counters.camera;
-    const ShadingPoint& p = scratch.points[i];
-    out[i] = hits[i].found()
-                 ? shadeAt(p, scratch.samples.data() + i * lights, 0, Color(1.0f), share, counters)
-                 : scene_.render.background;
-    if (hits[i].found() && p.m->absorbs())  // a camera inside an absorbing object
-      out[i] *= interiorAbsorption(*p.m, p.si.ng, p.d, rays[i], hits[i].t);
-  }
+  shadeWavefront(rays, hits, out, counters);
 }
 
 void WhittedIntegrator::traceLightSamples(const ShadingPoint& p, LightSample* samples) const {
@@ -289,16 +217,37 @@ Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, c
 Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
                                  const Color& pathWeight, uint64_t share,
                                  RayCounters& counters) const {
+  uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
+  Color radiance = directLight(p, samples, depth, pathWeight, spent, counters);
+  std::array<ChildRay, 2> children;
+  const size_t n = childRays(p, depth, pathWeight, share - spent, counters, children.data());
+  for (size_t i = 0; i < n; ++i) {
+    const ChildRay& c = children[i];
+    if (c.share > 0) {
+      radiance += followChild(c, depth, counters);
+      continue;
+    }
+    ++counters.cutByBudget;
+    if (log_) logBudgetCut(c.kind, depth + 1, c.pathWeight, share - spent);
+  }
+  return radiance;
+}
+
+Color WhittedIntegrator::followChild(const ChildRay& c, int depth, RayCounters& counters) const {
+  ++(c.kind == RayRecord::Kind::Reflection ? counters.reflection : counters.refraction);
+  return c.weight * follow(c.kind, c.ray, c.direction,
+                           c.hasDifferential ? &c.differential : nullptr, depth + 1, c.pathWeight,
+                           c.share, counters);
+}
+
+Color WhittedIntegrator::directLight(const ShadingPoint& p, const LightSample* samples, int depth,
+                                     const Color& pathWeight, uint64_t& spent,
+                                     RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
-  const SurfaceInteraction& si = p.si;
-  const Material& m = *p.m;
-  const glm::vec3& d = p.d;
   const glm::vec3& toViewer = p.toViewer;
   const glm::vec3& ns = p.ns;
   const SurfaceMaterial& sm = p.sm;
   Color radiance = sm.ke + sm.ka * settings.ambient;
-  uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
-
   for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
     const LightSample& s = samples[lightIndex];
     if (!s.valid) continue;
@@ -329,13 +278,27 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
       log_->push_back(r);
     }
   }
+  return radiance;
+}
 
-  // Secondary rays. The refraction side comes from the geometric normal (outward), entering
-  // from air when the ray meets the outside. Without Fresnel R is 0, or 1 under total internal
-  // reflection: Whitted's constant k_r, k_t.
+size_t WhittedIntegrator::childRays(const ShadingPoint& p, int depth, const Color& pathWeight,
+                                    uint64_t remainder, RayCounters& counters,
+                                    ChildRay* out) const {
+  const WhittedSettings& settings = scene_.render;
+  const SurfaceInteraction& si = p.si;
+  const Material& m = *p.m;
+  const glm::vec3& d = p.d;
+  // The refraction side comes from the geometric normal (outward), entering from air when the
+  // ray meets the outside. Without Fresnel R is 0, or 1 under total internal reflection:
+  // Whitted's constant k_r, k_t.
+  struct Refraction {
+    glm::dvec3 direction;
+    float normalSign;  // the normal it bends about, facing the ray, as a sign on si.ns
+    float eta;         // η_i / η_t
+  };
   std::optional<Refraction> refracted;
   float reflectance = 0.0f;  // R: the share of k_t that goes to the reflected ray
-  if (m.translucent() && !isBlack(sm.kt)) {
+  if (m.translucent() && !isBlack(p.sm.kt)) {
     // The geometric normal decides the side; the shading normal, turned to that side, bends the
     // ray.
     const bool entering = glm::dot(si.ng, d) < 0.0f;
@@ -349,19 +312,8 @@ Color WhittedIntegrator::shadeAt(const ShadingPoint& p, const LightSample* sampl
     reflectance =
         refracted ? shade::fresnelReflectance(m.fresnel, -glm::dot(d, n), etaI, etaT) : 1.0f;
   }
-  const auto weights = shade::fresnelWeights(sm.kr, sm.kt, reflectance);
+  const auto weights = shade::fresnelWeights(p.sm.kr, p.sm.kt, reflectance);
 
-  traceChildren(p, weights, refracted, depth, pathWeight, share - spent, radiance, counters);
-  return radiance;
-}
-
-void WhittedIntegrator::traceChildren(const ShadingPoint& p,
-                                      const shade::SecondaryWeights<Color>& weights,
-                                      const std::optional<Refraction>& refracted, int depth,
-                                      const Color& pathWeight, uint64_t remainder, Color& radiance,
-                                      RayCounters& counters) const {
-  const WhittedSettings& settings = scene_.render;
-  const SurfaceInteraction& si = p.si;
   // Depth and weight cut first; the children left share what this ray leaves of its budget.
   auto wanted = [&](const Color& weight) {
     if (isBlack(weight)) return false;
@@ -377,46 +329,47 @@ void WhittedIntegrator::traceChildren(const ShadingPoint& p,
   };
   const bool reflects = wanted(weights.reflect);
   const bool refracts = refracted && wanted(weights.transmit);
-  if (!reflects && !refracts) return;
+  if (!reflects && !refracts) return 0;
   const ChildShares shares =
       splitRayBudget(remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
                      refracts ? budgetSplitWeight(weights.transmit) : 0);
-  RayDifferential childDifferential;
-  auto spawn = [&](const glm::dvec3& exact, const Color& weight, uint64_t childShare,
-                   uint64_t& kindCounter, RayRecord::Kind kind) {
-    const Color childWeight = pathWeight * weight;
-    if (childShare == 0) {
-      ++counters.cutByBudget;
-      if (log_) logBudgetCut(kind, depth + 1, childWeight, remainder);
-      return;
-    }
-    ++kindCounter;
-    radiance += weight * follow(kind, spawnRay(si, glm::vec3(exact), settings), exact,
-                                p.footprint ? &childDifferential : nullptr, depth + 1, childWeight,
-                                childShare, counters);
+  size_t n = 0;
+  auto child = [&](RayRecord::Kind kind, const glm::dvec3& exact, const Color& weight,
+                   uint64_t share) -> ChildRay& {
+    ChildRay& c = out[n++];
+    c.kind = kind;
+    c.direction = exact;
+    c.weight = weight;
+    c.pathWeight = pathWeight * weight;
+    c.share = share;
+    c.hasDifferential = share > 0 && p.footprint;
+    if (share > 0) c.ray = spawnRay(si, glm::vec3(exact), settings);
+    return c;
   };
   if (reflects) {
-    const glm::dvec3 r = shade::reflect(glm::normalize(p.direction), p.nsExact);
-    if (p.footprint) {
+    ChildRay& c =
+        child(RayRecord::Kind::Reflection, shade::reflect(glm::normalize(p.direction), p.nsExact),
+              weights.reflect, shares.reflected);
+    if (c.hasDifferential) {
       // p.ns is si.ns turned to face the ray: its derivatives turn with it
       const float sign = glm::dot(p.ns, si.ns) < 0.0f ? -1.0f : 1.0f;
       const SurfaceDifferentials& f = *p.footprint;
-      childDifferential =
+      c.differential =
           reflectedDifferential(p.d, p.ns, sign * f.dndx, sign * f.dndy, f, p.rayDifferential);
     }
-    spawn(r, weights.reflect, shares.reflected, counters.reflection, RayRecord::Kind::Reflection);
   }
   if (refracts) {
-    if (p.footprint) {
+    ChildRay& c = child(RayRecord::Kind::Refraction, refracted->direction, weights.transmit,
+                        shares.refracted);
+    if (c.hasDifferential) {
       const SurfaceDifferentials& f = *p.footprint;
       const float sign = refracted->normalSign;
-      childDifferential = refractedDifferential(
+      c.differential = refractedDifferential(
           p.d, sign * si.ns, sign * f.dndx, sign * f.dndy, refracted->eta,
           glm::normalize(glm::vec3(refracted->direction)), f, p.rayDifferential);
     }
-    spawn(refracted->direction, weights.transmit, shares.refracted, counters.refraction,
-          RayRecord::Kind::Refraction);
   }
+  return n;
 }
 
 }  // namespace rt

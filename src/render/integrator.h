@@ -53,6 +53,10 @@ class WhittedIntegrator final : public CameraShader {
                        RayCounters& counters) const override;
   Color shadeCameraRay(const Ray& ray, const Hit& hit, RayCounters& counters) const override;
 
+  // The batch path holds at most this many reflected and refracted rays waiting for one depth's
+  // batch; a hit whose children would pass it traces them depth first at once (the same bits).
+  static constexpr size_t kMaxWaitingRays = 4096;
+
   // Records every ray traced from here on into `log` (nullptr stops). For one pixel at a time,
   // on one thread: the renderer never sets it.
   void setRayLog(std::vector<RayRecord>* log) { log_ = log; }
@@ -82,6 +86,10 @@ class WhittedIntegrator final : public CameraShader {
   // of the ray and its shadow rays.
   Color shadeAt(const ShadingPoint& p, const LightSample* samples, int depth,
                 const Color& pathWeight, uint64_t share, RayCounters& counters) const;
+  // What p takes from the emission, the ambient term and the lights; adds the shadow rays traced
+  // to `spent`, the rays this ray costs its share of the budget.
+  Color directLight(const ShadingPoint& p, const LightSample* samples, int depth,
+                    const Color& pathWeight, uint64_t& spent, RayCounters& counters) const;
   // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
   Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                  const RayDifferential* differential, int depth, const Color& pathWeight,
@@ -94,19 +102,26 @@ class WhittedIntegrator final : public CameraShader {
   Color follow(RayRecord::Kind kind, const Ray& ray, const glm::dvec3& direction,
                const RayDifferential* differential, int depth, const Color& pathWeight,
                uint64_t share, RayCounters& counters) const;
-  // How p's ray refracts, when it does: the direction, the normal it bends about (facing the
-  // ray, as a sign on si.ns) and η_i / η_t.
-  struct Refraction {
-    glm::dvec3 direction;
-    float normalSign;
-    float eta;
-  };
-  // The reflected and refracted rays of p, their radiance added to `radiance` in that order: cut
-  // by depth, by weight, or by the ray budget when this ray's `remainder` cannot pay for them
-  // (ray_budget.h).
-  void traceChildren(const ShadingPoint& p, const shade::SecondaryWeights<Color>& weights,
-                     const std::optional<Refraction>& refracted, int depth, const Color& pathWeight,
-                     uint64_t remainder, Color& radiance, RayCounters& counters) const;
+  // A reflected or refracted ray of a hit that passed the depth and weight cuts
+  // (integrator_parts.h).
+  struct ChildRay;
+  // p's children into out[0, 2), the reflected one first; their count. Counts the depth and weight
+  // cuts; a child the ray budget cannot pay for from this ray's `remainder` comes with share 0
+  // (ray_budget.h), for the caller to count, since only it knows the order children are traced in.
+  size_t childRays(const ShadingPoint& p, int depth, const Color& pathWeight, uint64_t remainder,
+                   RayCounters& counters, ChildRay* out) const;
+  // Child c (share > 0) traced on its own, depth first: what it adds to its parent's radiance (its
+  // k_r or k_t times what arrives along it). Counts it.
+  Color followChild(const ChildRay& c, int depth, RayCounters& counters) const;
+  // The batch path of shadeCameraRays: the camera hits, then every depth of reflected and
+  // refracted rays, each as one batch (a wavefront), their shadow rays as one batch per light.
+  // The same arithmetic as the depth-first path, so the same bits (integrator_wavefront.cpp).
+  void shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
+                      RayCounters& counters) const;
+  // Every light's sample at points[i] for the hits of a batch, the shadow rays toward each light
+  // traced as one batch (a coherent one: the camera hits'), into samples[i * lights + light].
+  void traceLightBatches(std::span<const Hit> hits, std::span<const ShadingPoint> points,
+                         std::span<LightSample> samples, bool coherent) const;
   // --pixel's record of a child the ray budget cut.
   [[gnu::noinline]] void logBudgetCut(RayRecord::Kind kind, int depth, const Color& weight,
                                       uint64_t budgetLeft) const;

@@ -1,0 +1,158 @@
+// The Whitted integrator's batch path: a batch of camera rays (a tile's) is shaded one depth at a
+// time. Every hit of a depth is shaded, its shadow rays traced as one batch per light, and its
+// reflected and refracted rays wait for the next depth's batch; once the last depth is traced, the
+// radiance is summed up the trees from the deepest rays to the camera rays. Each sum takes the
+// same terms in the same order as the depth-first recursion, so the image has the same bits.
+#include <algorithm>
+#include <array>
+#include <vector>
+
+#include "integrator.h"
+#include "integrator_parts.h"
+#include "interior_absorption.h"
+
+namespace rt {
+
+namespace {
+
+// A ray of the tree once shaded, kept until its parent sums its children.
+struct ShadedRay {
+  Color radiance;    // emission, ambient and lights; its children's terms are added to it
+  Color absorption;  // Beer–Lambert's factor on what it brings back (1: none)
+  Color weight;      // k_r or k_t: the parent's factor on it (camera rays: 1)
+  uint32_t parent;   // its parent's index in the depth above
+};
+
+// Per-thread scratch, kept between batches so that a tile allocates nothing once warm.
+template <class Point, class Sample, class Child>
+struct WavefrontScratch {
+  std::vector<std::vector<ShadedRay>> depths;  // every depth's shaded rays, kept for the sums
+  std::vector<Child> waiting, next;            // the rays of this depth, of the next one
+  std::vector<uint32_t> parents, nextParents;  // their parents' indices
+  std::vector<Ray> rays;
+  std::vector<Hit> hits;
+  std::vector<Point> points;
+  std::vector<Sample> samples;
+};
+
+template <class Point, class Sample>
+struct LightBatchScratch {
+  std::vector<Ray> shadowRays;
+  std::vector<Color> transmitted;
+  std::vector<size_t> owner;
+};
+
+}  // namespace
+
+void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
+                                          std::span<const ShadingPoint> points,
+                                          std::span<LightSample> samples, bool coherent) const {
+  thread_local LightBatchScratch<ShadingPoint, LightSample> scratch;
+  const size_t n = hits.size(), lights = scene_.lights.size();
+  for (size_t l = 0; l < lights; ++l) {
+    scratch.shadowRays.clear();
+    scratch.owner.clear();
+    for (size_t i = 0; i < n; ++i) {
+      LightSample& s = samples[i * lights + l];
+      if (hits[i].found() && lightSample(points[i], l, s)) {
+        s.valid = true;
+        scratch.shadowRays.push_back(s.shadowRay);
+        scratch.owner.push_back(i);
+      }
+    }
+    scratch.transmitted.resize(scratch.shadowRays.size());
+    if (coherent)
+      intersector_.transmittanceCoherent(scratch.shadowRays, scratch.transmitted);
+    else
+      intersector_.transmittanceBatch(scratch.shadowRays, scratch.transmitted);
+    for (size_t k = 0; k < scratch.owner.size(); ++k)
+      samples[scratch.owner[k] * lights + l].visibility = scratch.transmitted[k];
+  }
+}
+
+void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits,
+                                       std::span<Color> out, RayCounters& counters) const {
+  if (rays.empty()) return;
+  thread_local WavefrontScratch<ShadingPoint, LightSample, ChildRay> w;
+  const size_t lights = scene_.lights.size();
+  // Depth 0: the camera rays, whose hits are known.
+  w.waiting.resize(rays.size());
+  w.parents.assign(rays.size(), 0);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    ChildRay& c = w.waiting[i];
+    c.kind = RayRecord::Kind::Camera;
+    c.ray = rays[i];
+    c.direction = glm::dvec3(rays[i].direction);
+    c.weight = c.pathWeight = Color(1.0f);
+    c.share = cameraRayShare(scene_);
+    c.hasDifferential = cameraDifferential(rays[i], c.differential) != nullptr;
+  }
+  size_t depthCount = 0;
+  for (int depth = 0; !w.waiting.empty(); ++depth, ++depthCount) {
+    const size_t n = w.waiting.size();
+    std::span<const Hit> found = hits;
+    if (depth > 0) {
+      w.rays.resize(n);
+      w.hits.resize(n);
+      for (size_t i = 0; i < n; ++i) w.rays[i] = w.waiting[i].ray;
+      intersector_.intersectBatch(w.rays, w.hits);
+      found = w.hits;
+    }
+    w.points.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const ChildRay& c = w.waiting[i];
+      if (found[i].found())
+        shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
+                     w.points[i]);
+    }
+    w.samples.assign(n * lights, LightSample{});
+    traceLightBatches(found, w.points, w.samples, depth == 0);
+
+    if (w.depths.size() <= size_t(depth)) w.depths.emplace_back();
+    std::vector<ShadedRay>& shaded = w.depths[size_t(depth)];
+    shaded.resize(n);
+    w.next.clear();
+    w.nextParents.clear();
+    for (size_t i = 0; i < n; ++i) {
+      const ChildRay& c = w.waiting[i];
+      ShadedRay& s = shaded[i];
+      s = ShadedRay{scene_.render.background, Color(1.0f), c.weight, w.parents[i]};
+      if (depth == 0) ++counters.camera;
+      if (!found[i].found()) continue;
+      const ShadingPoint& p = w.points[i];
+      uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
+      s.radiance =
+          directLight(p, w.samples.data() + i * lights, depth, c.pathWeight, spent, counters);
+      std::array<ChildRay, 2> children;
+      const size_t k =
+          childRays(p, depth, c.pathWeight, c.share - spent, counters, children.data());
+      const bool wait = w.next.size() + k <= kMaxWaitingRays;
+      for (size_t j = 0; j < k; ++j) {
+        const ChildRay& child = children[j];
+        if (child.share == 0) {
+          ++counters.cutByBudget;
+        } else if (!wait) {
+          s.radiance += followChild(child, depth, counters);
+        } else {
+          ++(child.kind == RayRecord::Kind::Reflection ? counters.reflection : counters.refraction);
+          w.next.push_back(child);
+          w.nextParents.push_back(uint32_t(i));
+        }
+      }
+      if (p.m->absorbs()) s.absorption = interiorAbsorption(*p.m, p.si.ng, p.d, c.ray, found[i].t);
+    }
+    std::swap(w.waiting, w.next);
+    std::swap(w.parents, w.nextParents);
+  }
+  // The sums, deepest first: a ray's children are all added (reflected, then refracted) before
+  // it is added to its parent.
+  for (size_t depth = depthCount - 1; depth > 0; --depth) {
+    std::vector<ShadedRay>& above = w.depths[depth - 1];
+    for (const ShadedRay& s : w.depths[depth])
+      above[s.parent].radiance += s.weight * (s.radiance * s.absorption);
+  }
+  for (size_t i = 0; i < rays.size(); ++i)
+    out[i] = w.depths[0][i].radiance * w.depths[0][i].absorption;
+}
+
+}  // namespace rt
