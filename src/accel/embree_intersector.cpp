@@ -347,18 +347,28 @@ struct EmbreeIntersector::Impl {
       lane.hit.Ng_z = rh.hit.Ng_z[i];
       hits[i] = Hit{};
       toHit(lane, hits[i]);
-      closestBeside(rays[i], hits[i]);
+    }
+    if (loop.kinds()) [[unlikely]]
+      loop.closestLanes(scene, rays, n, tNear, forms, hits);
+    for (size_t i = 0; i < n; ++i) {
+      float tMax = hits[i].found() ? hits[i].t : rays[i].tMax;
+      rt::closestPlane(scene, rays[i], tMax, hits[i]);
     }
   }
 
   // Up to 16 coherent shadow rays as one occlusion packet.
   void transmittance16(const Ray* rays, size_t n, Color* out) const {
     std::array<ShadowAccumulator, kPacket> crossings;
+    // Planes first, then the looped shapes, as besideBlocks() takes them.
+    bool blocked[kPacket];
+    for (size_t i = 0; i < n; ++i) blocked[i] = planesBlock(scene, rays[i], crossings[i]);
+    if (loop.kinds()) [[unlikely]]
+      loop.blocksLanes(scene, rays, n, tNear, forms, crossings.data(), blocked);
     alignas(64) RTCRay16 r;
     alignas(64) int valid[kPacket];
     bool any = false;
     for (size_t i = 0; i < kPacket; ++i) {
-      valid[i] = i < n && !besideBlocks(rays[i], crossings[i]) ? -1 : 0;
+      valid[i] = i < n && !blocked[i] ? -1 : 0;
       any |= valid[i] != 0;
       if (valid[i])
         setLane(r, i, rays[i], tNear);

@@ -29,9 +29,10 @@ struct EmbreeOptions {
   // per million to create and commit); below it Embree's instances trace 1.3-1.5x faster.
   size_t instanceArrayFrom = size_t(1) << 14;
   // A kind of analytic shape (spheres, cylinders, boxes) with at most this many in the scene is
-  // tested in a loop beside the BVH, as the planes are, instead of as Embree user geometry. By
-  // measurement (bench/results/shape_loop.md): a lone sphere renders in 0.84 of the time, two
-  // already in 1.09-1.14 (Embree's box tests over a small BVH beat a box test per shape per ray).
+  // tested in a loop beside the BVH, as the planes are, instead of as Embree user geometry
+  // (packets meet the spheres eight rays at a time). By measurement (bench/results/shape_loop.md):
+  // a lone sphere renders in 0.93 of the time, two spread apart already in 1.04-1.05, as Embree's
+  // BVH skips the spheres a ray passes far from (whitted.json's three, close together: 0.97-0.98).
   size_t analyticLoopUpTo = 1;
 };
 

@@ -1,0 +1,67 @@
+// The stable ray/sphere routine of sphere_intersect.h for eight rays at once against one sphere:
+// lane by lane the same float operations in the same order (with -ffp-contract=off), so every
+// root has the bits the scalar routine gives it. The scalar routine's rescue for an origin inside
+// the sphere (sphere_detail::exitFromInside, in double) is left to the caller: the lanes that may
+// need it are flagged.
+#pragma once
+
+#include <experimental/simd>
+
+#include <glm/vec3.hpp>
+
+#include "float_error.h"
+
+namespace rt {
+
+using FloatLanes = std::experimental::fixed_size_simd<float, 8>;
+using LaneMask = FloatLanes::mask_type;
+
+// Eight rays, origin and direction per component.
+struct RayLanes {
+  FloatLanes ox, oy, oz, dx, dy, dz;
+};
+
+struct SphereLaneRoots {
+  FloatLanes first, second;  // the accepted roots in increasing order
+  LaneMask one, two;         // lanes with at least one root, with two
+  // Lanes with no root whose origin is not clearly outside (|f|² ≤ r²(1 + 1e-4), f the origin
+  // less the centre; or NaN): the scalar routine's inside rescue decides them. Beyond that margin,
+  // far above float's rounding of |f|², its double test c < 0 cannot pass.
+  LaneMask rescue;
+};
+
+// intersectSphere<float> with QuadraticForm::Stable, minus the rescue, on each lane.
+inline SphereLaneRoots intersectSphereLanes(const RayLanes& r, const glm::vec3& center,
+                                            float radius, float tMin, const FloatLanes& tMax) {
+  const FloatLanes fx = r.ox - center.x, fy = r.oy - center.y, fz = r.oz - center.z;
+  const FloatLanes a = r.dx * r.dx + r.dy * r.dy + r.dz * r.dz;
+  const FloatLanes bHalf = -(fx * r.dx + fy * r.dy + fz * r.dz);
+  const FloatLanes s = bHalf / a;
+  const FloatLanes lx = fx + s * r.dx, ly = fy + s * r.dy, lz = fz + s * r.dz;
+  const float r2 = radius * radius;
+  const FloatLanes disc = a * (r2 - (lx * lx + ly * ly + lz * lz));
+  const FloatLanes ff = fx * fx + fy * fy + fz * fz;
+  const FloatLanes c = ff - r2;
+  FloatLanes root = sqrt(disc);
+  const FloatLanes q = bHalf + copysign(root, bHalf);
+  // The scalar routine returns early where !(a > 0), disc < 0 or q == 0 (NaN goes on).
+  const LaneMask ok = a > 0.0f && !(disc < 0.0f) && !(q == 0.0f);
+  FloatLanes t0 = c / q, t1 = q / a;
+  const LaneMask swap = t0 > t1;
+  const FloatLanes lo = t0;
+  where(swap, t0) = t1;
+  where(swap, t1) = lo;
+  const FloatLanes base = gamma<float>(6) * (ff + r2) / abs(q);
+  const LaneMask accept0 = ok && t0 > tMin && t0 > base + gamma<float>(8) * abs(t0) && t0 < tMax;
+  const LaneMask accept1 = ok && t1 > tMin && t1 > base + gamma<float>(8) * abs(t1) && t1 < tMax;
+  SphereLaneRoots out;
+  out.first = t1;
+  where(accept0, out.first) = t0;
+  out.second = t1;
+  out.one = accept0 || accept1;
+  out.two = accept0 && accept1;
+  out.rescue = !out.one && !(ff > r2 * 1.0001f);
+  return out;
+}
+
+}  // namespace rt
