@@ -94,11 +94,11 @@ TEST(AnalyticLoop, GrazingRaysHitTheSameEitherWay) {
   EXPECT_GT(hits, 200);  // the inner rays hit: the test sees both sides of the silhouette
 }
 
-// Packets meet the looped spheres eight rays at a time (sphere_intersect_lanes.h), the scalar
-// routine's float operations in SIMD lanes: twelve spheres (one transformed, so tested ray by ray;
-// glass and opaque), rays from all over, from just inside and just outside each surface, leaving
-// and entering, tangent and not, whole and cut short. Every closest hit (t to the bit, shape,
-// part) and every transmittance, in batches and one by one, as in the BVH.
+// Packets meet the spheres eight rays at a time (sphere_intersect_lanes.h), looped or in the BVH,
+// the scalar routine's float operations in SIMD lanes: twelve spheres (one transformed, so tested
+// ray by ray; glass and opaque), rays from all over, from just inside and just outside each
+// surface, leaving and entering, tangent and not, whole and cut short. Every closest hit (t to the
+// bit, shape, part) and every transmittance, in batches and one by one, as in the BVH.
 TEST(AnalyticLoop, SphereLanesKeepTheScalarRoutinesBits) {
   rt::test::SceneBuilder b(1, 1);
   rt::Material glass;
@@ -140,23 +140,29 @@ TEST(AnalyticLoop, SphereLanesKeepTheScalarRoutinesBits) {
       const glm::dvec3 d = i % 4 == 0 ? n : i % 4 == 1 ? -n : i % 4 == 2 ? t : t + 0.01 * n;
       rays.push_back({vec3(o), vec3(d)});
     }
-  std::vector<rt::Hit> batch(rays.size());
-  std::vector<rt::Color> passed(rays.size());
+  // Batches through the loop, and through the BVH, whose user geometry takes a packet's rays
+  // eight at a time too.
+  std::vector<rt::Hit> batch(rays.size()), bvhBatch(rays.size());
+  std::vector<rt::Color> passed(rays.size()), bvhPassed(rays.size());
   loop.intersectBatch(rays, batch);
   loop.transmittanceBatch(rays, passed);
+  bvh.intersectBatch(rays, bvhBatch);
+  bvh.transmittanceBatch(rays, bvhPassed);
   size_t hits = 0, partial = 0, inside = 0;
   for (size_t i = 0; i < rays.size(); ++i) {
     rt::Hit h0, h1;
     const bool found = bvh.intersect(rays[i], h0);
     ASSERT_EQ(loop.intersect(rays[i], h1), found) << i;
     ASSERT_EQ(batch[i].found(), found) << i;
+    ASSERT_EQ(bvhBatch[i].found(), found) << i;
     const rt::Color c0 = bvh.transmittance(rays[i]), c1 = loop.transmittance(rays[i]);
     EXPECT_EQ(std::memcmp(&c0, &c1, sizeof c0), 0) << i;
     EXPECT_EQ(std::memcmp(&c0, &passed[i], sizeof c0), 0) << i;
+    EXPECT_EQ(std::memcmp(&c0, &bvhPassed[i], sizeof c0), 0) << i;
     partial += c0 != rt::Color(0.0f) && c0 != rt::Color(1.0f);
     if (!found) continue;
     ++hits;
-    for (const rt::Hit& h : {h1, batch[i]}) {
+    for (const rt::Hit& h : {h1, batch[i], bvhBatch[i]}) {
       EXPECT_EQ(std::memcmp(&h0.t, &h.t, sizeof(float)), 0) << i;
       EXPECT_EQ(h0.shape, h.shape) << i;
       EXPECT_EQ(h0.prim, h.prim) << i;

@@ -32,7 +32,8 @@ struct SphereLaneRoots {
 
 // intersectSphere<float> with QuadraticForm::Stable, minus the rescue, on each lane.
 inline SphereLaneRoots intersectSphereLanes(const RayLanes& r, const glm::vec3& center,
-                                            float radius, float tMin, const FloatLanes& tMax) {
+                                            float radius, const FloatLanes& tMin,
+                                            const FloatLanes& tMax) {
   const FloatLanes fx = r.ox - center.x, fy = r.oy - center.y, fz = r.oz - center.z;
   const FloatLanes a = r.dx * r.dx + r.dy * r.dy + r.dz * r.dz;
   const FloatLanes bHalf = -(fx * r.dx + fy * r.dy + fz * r.dz);

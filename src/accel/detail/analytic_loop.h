@@ -67,7 +67,7 @@ class AnalyticLoop {
         }
         const Sphere& sphere = scene.spheres[box.index];
         const SphereLaneRoots roots =
-            intersectSphereLanes(lanes, sphere.center, sphere.radius, tNear,
+            intersectSphereLanes(lanes, sphere.center, sphere.radius, FloatLanes(tNear),
                                  FloatLanes(tMax, std::experimental::vector_aligned));
         if (none_of(roots.one || roots.rescue)) continue;
         for (size_t k = 0; k < m; ++k) {
@@ -112,7 +112,7 @@ class AnalyticLoop {
         }
         const Sphere& sphere = scene.spheres[box.index];
         const SphereLaneRoots roots =
-            intersectSphereLanes(lanes, sphere.center, sphere.radius, tNear,
+            intersectSphereLanes(lanes, sphere.center, sphere.radius, FloatLanes(tNear),
                                  FloatLanes(tMax, std::experimental::vector_aligned));
         if (none_of(roots.one || roots.rescue)) continue;
         for (size_t k = 0; k < m; ++k) {

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include <embree3/rtcore.h>
 
@@ -13,6 +14,7 @@
 #include "backend_rules.h"
 #include "embree_instance_array.h"
 #include "shadow_accumulator.h"
+#include "sphere_intersect_lanes.h"
 
 namespace rt {
 namespace embree_callbacks {
@@ -84,6 +86,52 @@ template <class Shape>
                            RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), data.forms);
 }
 
+// For a packet of 8 or 16 rays against an untransformed sphere with the stable routine: each eight
+// lanes' roots through sphere_intersect_lanes.h (the scalar routine's bits), found[k] set where
+// lane first + k (active) has a root; a lane that may need the inside rescue runs the scalar
+// routine. False where the lanes do not apply: the caller runs the scalar routine per lane. Eight
+// lanes with fewer active rays than this take the scalar routine per ray. Lanes at 1, 3 or more:
+// the same 3.5% fewer instructions on whitted.json (callgrind), 0.97 of its render time.
+inline constexpr int kMinLanes = 3;
+template <class Shape>
+bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N,
+                    const int* valid, unsigned first, AnalyticHits* out, bool* found) {
+  if constexpr (!std::is_same_v<Shape, Sphere>) {
+    return false;
+  } else {
+    const Sphere& sphere = data.scene->spheres[prim];
+    if (N % 8 != 0 || sphere.transform != kNoTransform ||
+        data.forms.sphere != QuadraticForm::Stable)
+      return false;
+    int active = 0;
+    for (unsigned k = 0; k < 8; ++k) active += valid[first + k] != 0;
+    if (active < kMinLanes) return false;
+    const float* f = reinterpret_cast<const float*>(ray);
+    const auto lane = [&](unsigned row) {
+      return FloatLanes(f + row * N + first, std::experimental::element_aligned);
+    };
+    // RTCRayN's rows: org x, y, z, tnear, dir x, y, z, time, tfar
+    const SphereLaneRoots roots =
+        intersectSphereLanes(RayLanes{lane(0), lane(1), lane(2), lane(4), lane(5), lane(6)},
+                             sphere.center, sphere.radius, lane(3), lane(8));
+    for (unsigned k = 0; k < 8; ++k) {
+      found[k] = false;
+      if (valid[first + k] == 0 || !(roots.one[k] || roots.rescue[k])) continue;
+      AnalyticHits& h = out[k];
+      if (roots.one[k]) {
+        h = AnalyticHits{};
+        h.count = roots.two[k] ? 2 : 1;
+        h.t[0] = roots.first[k];
+        h.t[1] = roots.second[k];
+      } else {
+        h = laneHits<Shape>(data, prim, ray, N, first + k);
+      }
+      found[k] = h.count > 0;
+    }
+    return true;
+  }
+}
+
 // The N-wide callback runs the scalar routine per active lane. The hit's u carries the part
 // (cap, face); the integrator rebuilds the normal from the scene, so Ng is left as a placeholder.
 template <class Shape>
@@ -91,9 +139,17 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
+  AnalyticHits lanes[8];
+  bool found[8];
+  bool inLanes = false;
   for (unsigned i = 0; i < args->N; ++i) {
-    if (args->valid[i] == 0) continue;
-    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, ray, args->N, i);
+    if (i % 8 == 0)
+      inLanes =
+          sphereLaneHits<Shape>(*data, args->primID, ray, args->N, args->valid, i, lanes, found);
+    if (inLanes && !found[i % 8]) continue;
+    if (!inLanes && args->valid[i] == 0) continue;
+    const AnalyticHits hits =
+        inLanes ? lanes[i % 8] : laneHits<Shape>(*data, args->primID, ray, args->N, i);
     if (hits.count == 0) continue;
     RTCRayN_tfar(ray, args->N, i) = hits.t[0];
     RTCHitN_Ng_x(hit, args->N, i) = 0.0f;
@@ -112,9 +168,17 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  AnalyticHits lanes[8];
+  bool found[8];
+  bool inLanes = false;
   for (unsigned i = 0; i < args->N; ++i) {
-    if (args->valid[i] == 0) continue;
-    const AnalyticHits hits = laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
+    if (i % 8 == 0)
+      inLanes = sphereLaneHits<Shape>(*data, args->primID, args->ray, args->N, args->valid, i,
+                                      lanes, found);
+    if (inLanes && !found[i % 8]) continue;
+    if (!inLanes && args->valid[i] == 0) continue;
+    const AnalyticHits hits =
+        inLanes ? lanes[i % 8] : laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
     for (int k = 0; k < hits.count; ++k) {
       RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
       single.tfar = hits.t[k];
