@@ -74,7 +74,7 @@ void analyticDifferentials(const Scene& scene, const Shape& shape, const Hit& hi
                            SurfaceDifferentials& out) {
   if (!pattern && !uv && !curvature) return;
   const bool moved = shape.transform != kNoTransform;
-  const AffineTransform identity;
+  static const AffineTransform identity;  // built once: two 4×4 and a 3×3 matrix in double
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
   const glm::dvec3 p = moved ? m.pointToObject(glm::dvec3(si.p)) : glm::dvec3(si.p);
   const uint8_t part = uint8_t(hit.prim);

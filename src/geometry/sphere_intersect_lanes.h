@@ -5,16 +5,12 @@
 // need it are flagged.
 #pragma once
 
-#include <experimental/simd>
-
 #include <glm/vec3.hpp>
 
 #include "float_error.h"
+#include "float_lanes.h"
 
 namespace rt {
-
-using FloatLanes = std::experimental::fixed_size_simd<float, 8>;
-using LaneMask = FloatLanes::mask_type;
 
 // Eight rays, origin and direction per component.
 struct RayLanes {

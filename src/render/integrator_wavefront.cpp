@@ -78,13 +78,14 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
   // Depth 0: the camera rays, whose hits are known.
   w.waiting.resize(rays.size());
   w.parents.assign(rays.size(), 0);
+  const uint64_t share = cameraRayShare(scene_);
   for (size_t i = 0; i < rays.size(); ++i) {
     ChildRay& c = w.waiting[i];
     c.kind = RayRecord::Kind::Camera;
     c.ray = rays[i];
     c.direction = glm::dvec3(rays[i].direction);
     c.weight = c.pathWeight = Color(1.0f);
-    c.share = cameraRayShare(scene_);
+    c.share = share;
     c.hasDifferential = cameraDifferential(rays[i], c.differential) != nullptr;
   }
   size_t depthCount = 0;
@@ -105,7 +106,9 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
         shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
                      w.points[i]);
     }
-    w.samples.assign(n * lights, LightSample{});
+    // Only `valid` needs a reset: the sample sets every other member it reads when it is valid.
+    w.samples.resize(n * lights);
+    for (LightSample& s : w.samples) s.valid = false;
     traceLightBatches(found, w.points, w.samples, depth == 0);
 
     if (w.depths.size() <= size_t(depth)) w.depths.emplace_back();

@@ -1,0 +1,14 @@
+// Eight floats side by side (std::experimental::simd), for the routines that run the scalar code's
+// float operations on eight rays or points at once, lane by lane in the same order, so that every
+// lane has the bits the scalar code gives it (every target builds with -ffp-contract=off).
+#pragma once
+
+#include <experimental/simd>
+
+namespace rt {
+
+inline constexpr int kFloatLanes = 8;
+using FloatLanes = std::experimental::fixed_size_simd<float, kFloatLanes>;
+using LaneMask = FloatLanes::mask_type;
+
+}  // namespace rt
