@@ -40,7 +40,7 @@ struct RecordedRays {
   std::vector<rt::Ray> shadow;           // every shadow ray, in trace order
   std::vector<rt::Ray> shadowCamera;     // those from camera hits, in the render's batches
   std::vector<Batch> shadowBatches;      // into shadowCamera: one per transmittanceCoherent call
-  std::vector<rt::Ray> shadowSecondary;  // those from deeper hits (traced one by one in rt)
+  std::vector<rt::Ray> shadowSecondary;  // those from deeper hits
   std::vector<rt::Ray> reflection, refraction;
   RenderReplay replay;  // the whole render's calls, in order
   size_t total() const {

@@ -350,18 +350,20 @@ struct EmbreeIntersector::Impl {
     }
     if (loop.kinds()) [[unlikely]]
       loop.closestLanes(scene, rays, n, tNear, forms, hits);
-    for (size_t i = 0; i < n; ++i) {
-      float tMax = hits[i].found() ? hits[i].t : rays[i].tMax;
-      rt::closestPlane(scene, rays[i], tMax, hits[i]);
-    }
+    if (!scene.planes.empty())
+      for (size_t i = 0; i < n; ++i) {
+        float tMax = hits[i].found() ? hits[i].t : rays[i].tMax;
+        rt::closestPlane(scene, rays[i], tMax, hits[i]);
+      }
   }
 
   // Up to 16 coherent shadow rays as one occlusion packet.
   void transmittance16(const Ray* rays, size_t n, Color* out) const {
     std::array<ShadowAccumulator, kPacket> crossings;
     // Planes first, then the looped shapes, as besideBlocks() takes them.
-    bool blocked[kPacket];
-    for (size_t i = 0; i < n; ++i) blocked[i] = planesBlock(scene, rays[i], crossings[i]);
+    bool blocked[kPacket] = {};
+    if (!scene.planes.empty())
+      for (size_t i = 0; i < n; ++i) blocked[i] = planesBlock(scene, rays[i], crossings[i]);
     if (loop.kinds()) [[unlikely]]
       loop.blocksLanes(scene, rays, n, tNear, forms, crossings.data(), blocked);
     alignas(64) RTCRay16 r;

@@ -27,8 +27,10 @@ struct ShadedRay {
 template <class Point, class Sample, class Child>
 struct WavefrontScratch {
   std::vector<std::vector<ShadedRay>> depths;  // every depth's shaded rays, kept for the sums
-  std::vector<Child> waiting, next;            // the rays of this depth, of the next one
-  std::vector<uint32_t> parents, nextParents;  // their parents' indices
+  // The rays of this depth and of the next one, and their parents' indices: fixed room, the
+  // counts kept apart, so that children are written in place.
+  std::vector<Child> waiting, next;
+  std::vector<uint32_t> parents, nextParents;
   std::vector<Ray> rays;
   std::vector<Hit> hits;
   std::vector<Point> points;
@@ -75,9 +77,14 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
   if (rays.empty()) return;
   thread_local WavefrontScratch<ShadingPoint, LightSample, ChildRay> w;
   const size_t lights = scene_.lights.size();
+  // Room for every camera ray, and for the children of one more hit past the limit: they are
+  // written in place, then kept or traced at once.
+  const size_t room = std::max(rays.size(), kMaxWaitingRays + 2);
+  for (auto* v : {&w.waiting, &w.next})
+    if (v->size() < room) v->resize(room);
+  for (auto* v : {&w.parents, &w.nextParents})
+    if (v->size() < room) v->resize(room);
   // Depth 0: the camera rays, whose hits are known.
-  w.waiting.resize(rays.size());
-  w.parents.assign(rays.size(), 0);
   const uint64_t share = cameraRayShare(scene_);
   for (size_t i = 0; i < rays.size(); ++i) {
     ChildRay& c = w.waiting[i];
@@ -87,10 +94,10 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     c.weight = c.pathWeight = Color(1.0f);
     c.share = share;
     c.hasDifferential = cameraDifferential(rays[i], c.differential) != nullptr;
+    w.parents[i] = 0;
   }
-  size_t depthCount = 0;
-  for (int depth = 0; !w.waiting.empty(); ++depth, ++depthCount) {
-    const size_t n = w.waiting.size();
+  size_t n = rays.size(), depthCount = 0;
+  for (int depth = 0; n > 0; ++depth, ++depthCount) {
     std::span<const Hit> found = hits;
     if (depth > 0) {
       w.rays.resize(n);
@@ -99,7 +106,7 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       intersector_.intersectBatch(w.rays, w.hits);
       found = w.hits;
     }
-    w.points.resize(n);
+    if (w.points.size() < n) w.points.resize(n);
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
       if (found[i].found())
@@ -109,13 +116,12 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     // Only `valid` needs a reset: the sample sets every other member it reads when it is valid.
     w.samples.resize(n * lights);
     for (LightSample& s : w.samples) s.valid = false;
-    traceLightBatches(found, w.points, w.samples, depth == 0);
+    traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);
 
     if (w.depths.size() <= size_t(depth)) w.depths.emplace_back();
     std::vector<ShadedRay>& shaded = w.depths[size_t(depth)];
     shaded.resize(n);
-    w.next.clear();
-    w.nextParents.clear();
+    size_t waiting = 0;  // the next depth's rays so far
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
       ShadedRay& s = shaded[i];
@@ -126,26 +132,26 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
       s.radiance =
           directLight(p, w.samples.data() + i * lights, depth, c.pathWeight, spent, counters);
-      std::array<ChildRay, 2> children;
-      const size_t k =
-          childRays(p, depth, c.pathWeight, c.share - spent, counters, children.data());
-      const bool wait = w.next.size() + k <= kMaxWaitingRays;
+      ChildRay* children = w.next.data() + waiting;
+      const size_t k = childRays(p, depth, c.pathWeight, c.share - spent, counters, children);
+      const bool wait = waiting + k <= kMaxWaitingRays;
       for (size_t j = 0; j < k; ++j) {
-        const ChildRay& child = children[j];
+        ChildRay& child = children[j];
         if (child.share == 0) {
           ++counters.cutByBudget;
         } else if (!wait) {
           s.radiance += followChild(child, depth, counters);
         } else {
           ++(child.kind == RayRecord::Kind::Reflection ? counters.reflection : counters.refraction);
-          w.next.push_back(child);
-          w.nextParents.push_back(uint32_t(i));
+          if (w.next.data() + waiting != &child) w.next[waiting] = child;
+          w.nextParents[waiting++] = uint32_t(i);
         }
       }
       if (p.m->absorbs()) s.absorption = interiorAbsorption(*p.m, p.si.ng, p.d, c.ray, found[i].t);
     }
     std::swap(w.waiting, w.next);
     std::swap(w.parents, w.nextParents);
+    n = waiting;
   }
   // The sums, deepest first: a ray's children are all added (reflected, then refracted) before
   // it is added to its parent.
