@@ -30,9 +30,10 @@ struct EmbreeOptions {
   size_t instanceArrayFrom = size_t(1) << 14;
   // A kind of analytic shape (spheres, cylinders, boxes) with at most this many in the scene is
   // tested in a loop beside the BVH, as the planes are, instead of as Embree user geometry
-  // (packets meet the spheres eight rays at a time). By measurement (bench/results/shape_loop.md):
-  // a lone sphere renders in 0.93 of the time, two spread apart already in 1.04-1.05, as Embree's
-  // BVH skips the spheres a ray passes far from (whitted.json's three, close together: 0.97-0.98).
+  // (packets meet the spheres eight rays at a time, as Embree's sphere callbacks do). By
+  // measurement (bench/results/shape_loop.md): a lone sphere renders in 0.96 of the time, two
+  // spread apart already in 1.06-1.07, as Embree's BVH skips the spheres a ray passes far from
+  // (whitted.json's three, close together: 0.99-1.00).
   size_t analyticLoopUpTo = 1;
 };
 
