@@ -66,9 +66,7 @@ class AnalyticLoop {
           continue;
         }
         const Sphere& sphere = scene.spheres[box.index];
-        const SphereLaneRoots roots =
-            intersectSphereLanes(lanes, sphere.center, sphere.radius, FloatLanes(tNear),
-                                 FloatLanes(tMax, std::experimental::vector_aligned));
+        const SphereLaneRoots roots = sphereRoots(sphere, lanes, tNear, tMax);
         if (none_of(roots.one || roots.rescue)) continue;
         for (size_t k = 0; k < m; ++k) {
           float t = roots.first[k];
@@ -111,9 +109,7 @@ class AnalyticLoop {
           continue;
         }
         const Sphere& sphere = scene.spheres[box.index];
-        const SphereLaneRoots roots =
-            intersectSphereLanes(lanes, sphere.center, sphere.radius, FloatLanes(tNear),
-                                 FloatLanes(tMax, std::experimental::vector_aligned));
+        const SphereLaneRoots roots = sphereRoots(sphere, lanes, tNear, tMax);
         if (none_of(roots.one || roots.rescue)) continue;
         for (size_t k = 0; k < m; ++k) {
           const size_t i = first + k;
@@ -188,6 +184,13 @@ class AnalyticLoop {
   // Whether the box's shape goes through the lanes: an untransformed sphere.
   static bool inLanes(const Scene& scene, const Box& box) {
     return box.kind == ShapeKind::Sphere && scene.spheres[box.index].transform == kNoTransform;
+  }
+
+  // An untransformed sphere's roots on eight rays with t in (tNear, tMax[k]).
+  static SphereLaneRoots sphereRoots(const Sphere& sphere, const RayLanes& lanes, float tNear,
+                                     const float* tMax) {
+    return intersectSphereLanes(lanes, sphere.center, sphere.radius, FloatLanes(tNear),
+                                FloatLanes(tMax, std::experimental::vector_aligned));
   }
 
   // Rays [0, m) into lanes; the lanes past m repeat the last ray (their answers are not read).
