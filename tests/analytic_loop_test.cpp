@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,7 @@ TEST(AnalyticLoop, GrazingRaysHitTheSameEitherWay) {
   const rt::Scene s = b.build();
   const rt::EmbreeIntersector bvh(s, loopUpTo(0)), loop(s, loopUpTo(1));
   int hits = 0;
+  std::vector<rt::Ray> rays;
   for (int i = 0; i < 2000; ++i) {
     const double a = 0.0031 * i, e = 0.0017 * i;
     const glm::dvec3 dir(std::cos(a) * std::cos(e), std::sin(e), std::sin(a) * std::cos(e));
@@ -81,6 +83,7 @@ TEST(AnalyticLoop, GrazingRaysHitTheSameEitherWay) {
     const double r = 1.75 * (1.0 + 2e-7 * ((i % 5) - 2));
     const glm::dvec3 target = glm::dvec3(3.25, -1.5, 7.0) + r * side;
     const rt::Ray ray{vec3(target - 10.0 * dir), vec3(dir)};
+    rays.push_back(ray);
     rt::Hit h0, h1;
     const bool found = bvh.intersect(ray, h0);
     EXPECT_EQ(loop.intersect(ray, h1), found) << i;
@@ -92,6 +95,14 @@ TEST(AnalyticLoop, GrazingRaysHitTheSameEitherWay) {
     EXPECT_EQ(bvh.transmittance(ray), loop.transmittance(ray)) << i;
   }
   EXPECT_GT(hits, 200);  // the inner rays hit: the test sees both sides of the silhouette
+  // In packets the loop meets the sphere without its box first: the same hits.
+  std::vector<rt::Hit> single(rays.size()), batch(rays.size());
+  bvh.intersectBatch(rays, single);
+  loop.intersectBatch(rays, batch);
+  for (size_t i = 0; i < rays.size(); ++i) {
+    ASSERT_EQ(single[i].found(), batch[i].found()) << i;
+    EXPECT_EQ(single[i].t, batch[i].t) << i;
+  }
 }
 
 // Packets meet the spheres eight rays at a time (sphere_intersect_lanes.h), looped or in the BVH,
@@ -140,6 +151,7 @@ TEST(AnalyticLoop, SphereLanesKeepTheScalarRoutinesBits) {
       const glm::dvec3 d = i % 4 == 0 ? n : i % 4 == 1 ? -n : i % 4 == 2 ? t : t + 0.01 * n;
       rays.push_back({vec3(o), vec3(d)});
     }
+  rays.resize(rays.size() - 5);  // a last packet of 11: lanes past the rays repeat the last one
   // Batches through the loop, and through the BVH, whose user geometry takes a packet's rays
   // eight at a time too.
   std::vector<rt::Hit> batch(rays.size()), bvhBatch(rays.size());
@@ -170,6 +182,13 @@ TEST(AnalyticLoop, SphereLanesKeepTheScalarRoutinesBits) {
     const rt::Sphere& sp = s.spheres[h0.shape];
     inside +=
         sp.transform == rt::kNoTransform && glm::length(rays[i].origin - sp.center) < sp.radius;
+  }
+  // A batch of one ray takes the scalar routine.
+  for (size_t i = 0; i < 64; ++i) {
+    rt::Hit one, lone;
+    bvh.intersect(rays[i], one);
+    loop.intersectBatch(std::span(rays).subspan(i, 1), std::span(&lone, 1));
+    EXPECT_EQ(std::memcmp(&one.t, &lone.t, sizeof(float)), 0) << i;
   }
   std::printf("%zu rays, %zu hits (%zu from inside), %zu partly shadowed\n", rays.size(), hits,
               inside, partial);

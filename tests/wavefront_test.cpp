@@ -136,6 +136,18 @@ TEST(Wavefront, ABatchPastItsLimitKeepsTheBits) {
   expectSameCounts(o.batched, o.alone);
 }
 
+// The spheres tested in a loop beside the BVH, eight rays at a time in the batches.
+TEST(Wavefront, LoopedSpheresGiveTheDepthFirstBits) {
+  const rt::Scene s = glassScene(32, 24);
+  rt::EmbreeOptions options;
+  options.analyticLoopUpTo = 8;
+  const rt::EmbreeIntersector embree(s, options);
+  const Outcome o = compare(s, embree);
+  EXPECT_EQ(o.differ, 0u) << "of " << o.pixels;
+  expectSameCounts(o.batched, o.alone);
+  EXPECT_GT(o.batched.refraction, o.pixels / 2);
+}
+
 // A backend without batch calls of its own takes the interface's defaults, one ray at a time.
 TEST(Wavefront, TheNaiveBackendGivesTheDepthFirstBitsToo) {
   const rt::Scene s = glassScene(12, 10);

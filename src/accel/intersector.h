@@ -35,7 +35,9 @@ class Intersector {
   }
 
   // A batch of rays with no coherence promised (a tile's reflected or refracted rays of one
-  // depth): the same answers as intersect() on each.
+  // depth): the answers intersect() gives each. Embree traces them as packets, whose kernels it
+  // does not promise to agree with its single-ray ones bit for bit; they have on every ray the
+  // tests and the repository's scenes trace (tests/wavefront_test.cpp).
   virtual void intersectBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
     for (size_t i = 0; i < rays.size(); ++i) {
       hits[i] = Hit{};
@@ -53,7 +55,8 @@ class Intersector {
   }
 
   // A batch of shadow rays with no coherence promised (from a tile's hits of one depth, past the
-  // camera's, toward one light): the same answers as transmittance() on each.
+  // camera's, toward one light): the answers transmittance() gives each (Embree: as packets, as
+  // for intersectBatch).
   virtual void transmittanceBatch(std::span<const Ray> rays, std::span<Color> out) const {
     for (size_t i = 0; i < rays.size(); ++i) out[i] = transmittance(rays[i]);
   }
