@@ -148,6 +148,21 @@ TEST(Wavefront, LoopedSpheresGiveTheDepthFirstBits) {
   EXPECT_GT(o.batched.refraction, o.pixels / 2);
 }
 
+// With AVX2's kernels Embree splits a 16-wide packet in two and calls the sphere callbacks with
+// eight rays: the same bits.
+TEST(Wavefront, EightWideKernelsGiveTheDepthFirstBits) {
+  const rt::Scene s = glassScene(32, 24);
+  for (size_t loopUpTo : {size_t(0), size_t(8)}) {
+    rt::EmbreeOptions options;
+    options.maxIsa = "avx2";
+    options.analyticLoopUpTo = loopUpTo;
+    const rt::EmbreeIntersector embree(s, options);
+    const Outcome o = compare(s, embree);
+    EXPECT_EQ(o.differ, 0u) << "of " << o.pixels << ", loop up to " << loopUpTo;
+    expectSameCounts(o.batched, o.alone);
+  }
+}
+
 // A backend without batch calls of its own takes the interface's defaults, one ray at a time.
 TEST(Wavefront, TheNaiveBackendGivesTheDepthFirstBitsToo) {
   const rt::Scene s = glassScene(12, 10);

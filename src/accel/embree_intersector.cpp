@@ -80,7 +80,7 @@ struct EmbreeIntersector::Impl {
         loop(s, options.analyticLoopUpTo) {
     const std::string config =
         (options.threads > 0 ? "threads=" + std::to_string(options.threads) + "," : "") +
-        "verbose=0";
+        (options.maxIsa.empty() ? "" : "max_isa=" + options.maxIsa + ",") + "verbose=0";
     device = rtcNewDevice(config.c_str());
     if (!device)
       throw std::runtime_error("cannot create the Embree device (error " +

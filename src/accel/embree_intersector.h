@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "analytic_shapes.h"
 #include "intersector.h"
@@ -24,6 +25,9 @@ struct EmbreeOptions {
   // Threads for Embree's BVH build ("threads=N" in the device config, as `rt render --threads N`
   // sets it beside its oneTBB limit); 0 leaves it to Embree.
   int threads = 0;
+  // The widest instruction set Embree may pick ("max_isa=" in the device config: sse2, sse4.2,
+  // avx, avx2, avx512); empty leaves it to Embree. Tests run AVX2's 8-wide kernels with it.
+  std::string maxIsa;
   // From this many mesh instances on, they are placed as one user geometry of 48 bytes per
   // placement beside Embree's BVH (108) instead of as Embree's own instances (386 bytes, 0.87 s
   // per million to create and commit); below it Embree's instances trace 1.3-1.5x faster.
