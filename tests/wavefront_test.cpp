@@ -127,6 +127,14 @@ TEST(Wavefront, TheRayBudgetCutsTheSameRays) {
 // More waiting rays than the batch holds: the hits past the limit trace their children depth
 // first at once, and the pixels keep their bits.
 TEST(Wavefront, ABatchPastItsLimitKeepsTheBits) {
+  rt::Scene once = glassScene(96, 72);
+  once.render.maxDepth = 1;  // every reflected and refracted ray counted is of depth 1
+  const rt::EmbreeIntersector onceEmbree(once);
+  const Outcome first = compare(once, onceEmbree);
+  EXPECT_GT(first.batched.reflection + first.batched.refraction,
+            rt::WhittedIntegrator::kMaxWaitingRays);
+  EXPECT_EQ(first.differ, 0u) << "of " << first.pixels;
+  expectSameCounts(first.batched, first.alone);
   const rt::Scene s = glassScene(96, 72);
   const rt::EmbreeIntersector embree(s);
   const Outcome o = compare(s, embree);
