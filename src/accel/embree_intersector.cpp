@@ -388,6 +388,18 @@ struct EmbreeIntersector::Impl {
       out[i] = !valid[i] || r.tfar[i] == -kInfinity ? Color(0.0f) : crossings[i].product();
   }
 
+  // A batch: packets of 16, or one ray at a time with packets off.
+  void traceAll(std::span<const Ray> rays, std::span<Hit> hits,
+                RTCIntersectContextFlags flags) const {
+    if (!packets) {
+      for (size_t i = 0; i < rays.size(); ++i) trace(rays[i], hits[i], flags);
+      return;
+    }
+    for (size_t first = 0; first < rays.size(); first += kPacket)
+      trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first,
+              flags);
+  }
+
   void trace(const Ray& ray, Hit& hit, RTCIntersectContextFlags flags) const {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
@@ -423,25 +435,11 @@ bool EmbreeIntersector::intersect(const Ray& ray, Hit& hit) const {
 }
 
 void EmbreeIntersector::intersectCoherent(std::span<const Ray> rays, std::span<Hit> hits) const {
-  if (!impl_->packets) {
-    for (size_t i = 0; i < rays.size(); ++i)
-      impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
-    return;
-  }
-  for (size_t first = 0; first < rays.size(); first += kPacket)
-    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first,
-                   RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
+  impl_->traceAll(rays, hits, RTC_INTERSECT_CONTEXT_FLAG_COHERENT);
 }
 
 void EmbreeIntersector::intersectBatch(std::span<const Ray> rays, std::span<Hit> hits) const {
-  if (!impl_->packets) {
-    for (size_t i = 0; i < rays.size(); ++i)
-      impl_->trace(rays[i], hits[i], RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
-    return;
-  }
-  for (size_t first = 0; first < rays.size(); first += kPacket)
-    impl_->trace16(rays.data() + first, std::min(kPacket, rays.size() - first), hits.data() + first,
-                   RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
+  impl_->traceAll(rays, hits, RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT);
 }
 
 void EmbreeIntersector::transmittanceBatch(std::span<const Ray> rays, std::span<Color> out) const {

@@ -39,7 +39,7 @@ inline SphereLaneRoots intersectSphereLanes(const RayLanes& r, const glm::vec3& 
   const FloatLanes disc = a * (r2 - (lx * lx + ly * ly + lz * lz));
   const FloatLanes ff = fx * fx + fy * fy + fz * fz;
   const FloatLanes c = ff - r2;
-  FloatLanes root = sqrt(disc);
+  const FloatLanes root = sqrt(disc);
   const FloatLanes q = bHalf + copysign(root, bHalf);
   // The scalar routine returns early where !(a > 0), disc < 0 or q == 0 (NaN goes on).
   const LaneMask ok = a > 0.0f && !(disc < 0.0f) && !(q == 0.0f);
@@ -59,6 +59,15 @@ inline SphereLaneRoots intersectSphereLanes(const RayLanes& r, const glm::vec3& 
   out.two = accept0 && accept1;
   out.rescue = !out.one && !(ff > r2 * 1.0001f);
   return out;
+}
+
+// Lane k's accepted roots into t[0, count), in increasing order; their count (0 to 2). A rescue
+// lane reads as none: its caller runs the scalar routine.
+inline int laneRoots(const SphereLaneRoots& roots, int k, float t[2]) {
+  if (!roots.one[k]) return 0;
+  t[0] = roots.first[k];
+  t[1] = roots.second[k];
+  return roots.two[k] ? 2 : 1;
 }
 
 }  // namespace rt

@@ -37,7 +37,6 @@ struct WavefrontScratch {
   std::vector<Sample> samples;
 };
 
-template <class Point, class Sample>
 struct LightBatchScratch {
   std::vector<Ray> shadowRays;
   std::vector<Color> transmitted;
@@ -49,7 +48,7 @@ struct LightBatchScratch {
 void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
                                           std::span<const ShadingPoint> points,
                                           std::span<LightSample> samples, bool coherent) const {
-  thread_local LightBatchScratch<ShadingPoint, LightSample> scratch;
+  thread_local LightBatchScratch scratch;
   const size_t n = hits.size(), lights = scene_.lights.size();
   for (size_t l = 0; l < lights; ++l) {
     scratch.shadowRays.clear();
@@ -96,8 +95,9 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     c.hasDifferential = cameraDifferential(rays[i], c.differential) != nullptr;
     w.parents[i] = 0;
   }
-  size_t n = rays.size(), depthCount = 0;
-  for (int depth = 0; n > 0; ++depth, ++depthCount) {
+  size_t n = rays.size(), depthCount = 0;  // rays in this depth's batch; depths shaded
+  for (; n > 0; ++depthCount) {
+    const int depth = int(depthCount);
     std::span<const Hit> found = hits;
     if (depth > 0) {
       w.rays.resize(n);

@@ -115,14 +115,10 @@ class AnalyticLoop {
           const size_t i = first + k;
           if (blocked[i] || !(roots.one[k] || roots.rescue[k])) continue;
           AnalyticHits h;
-          if (roots.one[k]) {
-            h.count = roots.two[k] ? 2 : 1;
-            h.t[0] = roots.first[k];
-            h.t[1] = roots.second[k];
-          } else {
+          h.count = laneRoots(roots, int(k), h.t);
+          if (roots.rescue[k])
             h = intersectAnalytic(sphere, scene, rays[i].origin, rays[i].direction, tNear,
                                   rays[i].tMax, forms);
-          }
           for (int r = 0; r < h.count && !blocked[i]; ++r)
             blocked[i] = offerAnalytic(scene, sphere, box.index, uint32_t(r), h.part[r], h.t[r],
                                        rays[i], crossings[i]) == Offer::Blocks;
@@ -179,7 +175,7 @@ class AnalyticLoop {
     }
   };
 
-  static constexpr size_t kLanes = 8;
+  static constexpr size_t kLanes = kFloatLanes;
 
   // Whether the box's shape goes through the lanes: an untransformed sphere.
   static bool inLanes(const Scene& scene, const Box& box) {

@@ -100,11 +100,11 @@ bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsig
     return false;
   } else {
     const Sphere& sphere = data.scene->spheres[prim];
-    if (N % 8 != 0 || sphere.transform != kNoTransform ||
+    if (N % kFloatLanes != 0 || sphere.transform != kNoTransform ||
         data.forms.sphere != QuadraticForm::Stable)
       return false;
     int active = 0;
-    for (unsigned k = 0; k < 8; ++k) active += valid[first + k] != 0;
+    for (unsigned k = 0; k < kFloatLanes; ++k) active += valid[first + k] != 0;
     if (active < kMinLanes) return false;
     const float* f = reinterpret_cast<const float*>(ray);
     const auto lane = [&](unsigned row) {
@@ -114,18 +114,13 @@ bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsig
     const SphereLaneRoots roots =
         intersectSphereLanes(RayLanes{lane(0), lane(1), lane(2), lane(4), lane(5), lane(6)},
                              sphere.center, sphere.radius, lane(3), lane(8));
-    for (unsigned k = 0; k < 8; ++k) {
+    for (unsigned k = 0; k < kFloatLanes; ++k) {
       found[k] = false;
       if (valid[first + k] == 0 || !(roots.one[k] || roots.rescue[k])) continue;
       AnalyticHits& h = out[k];
-      if (roots.one[k]) {
-        h = AnalyticHits{};
-        h.count = roots.two[k] ? 2 : 1;
-        h.t[0] = roots.first[k];
-        h.t[1] = roots.second[k];
-      } else {
-        h = laneHits<Shape>(data, prim, ray, N, first + k);
-      }
+      h = AnalyticHits{};
+      h.count = laneRoots(roots, int(k), h.t);
+      if (roots.rescue[k]) h = laneHits<Shape>(data, prim, ray, N, first + k);
       found[k] = h.count > 0;
     }
     return true;
@@ -139,17 +134,17 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
   RTCRayN* ray = RTCRayHitN_RayN(args->rayhit, args->N);
   RTCHitN* hit = RTCRayHitN_HitN(args->rayhit, args->N);
-  AnalyticHits lanes[8];
-  bool found[8];
+  AnalyticHits lanes[kFloatLanes];
+  bool found[kFloatLanes];
   bool inLanes = false;
   for (unsigned i = 0; i < args->N; ++i) {
-    if (i % 8 == 0)
+    if (i % kFloatLanes == 0)
       inLanes =
           sphereLaneHits<Shape>(*data, args->primID, ray, args->N, args->valid, i, lanes, found);
-    if (inLanes && !found[i % 8]) continue;
+    if (inLanes && !found[i % kFloatLanes]) continue;
     if (!inLanes && args->valid[i] == 0) continue;
     const AnalyticHits hits =
-        inLanes ? lanes[i % 8] : laneHits<Shape>(*data, args->primID, ray, args->N, i);
+        inLanes ? lanes[i % kFloatLanes] : laneHits<Shape>(*data, args->primID, ray, args->N, i);
     if (hits.count == 0) continue;
     RTCRayN_tfar(ray, args->N, i) = hits.t[0];
     RTCHitN_Ng_x(hit, args->N, i) = 0.0f;
@@ -168,17 +163,17 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  AnalyticHits lanes[8];
-  bool found[8];
+  AnalyticHits lanes[kFloatLanes];
+  bool found[kFloatLanes];
   bool inLanes = false;
   for (unsigned i = 0; i < args->N; ++i) {
-    if (i % 8 == 0)
+    if (i % kFloatLanes == 0)
       inLanes = sphereLaneHits<Shape>(*data, args->primID, args->ray, args->N, args->valid, i,
                                       lanes, found);
-    if (inLanes && !found[i % 8]) continue;
+    if (inLanes && !found[i % kFloatLanes]) continue;
     if (!inLanes && args->valid[i] == 0) continue;
-    const AnalyticHits hits =
-        inLanes ? lanes[i % 8] : laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
+    const AnalyticHits hits = inLanes ? lanes[i % kFloatLanes]
+                                      : laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
     for (int k = 0; k < hits.count; ++k) {
       RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
       single.tfar = hits.t[k];
