@@ -1,10 +1,13 @@
 // Mesh instances in both backends (hits, shading, memory) and the shared cut-out and BLEND
 // coverage routines, on scenes built here.
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <memory>
 #include <string>
+
+#include <tbb/global_control.h>
 
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -663,17 +666,9 @@ TEST(Instancing, ArraySkipsAPlacementThatMovesRaysOutOfRange) {
             Color(0.0f));
 }
 
-// The same scene of 1,000 GPU-style placements (each its own T·R·S after one shared placement)
-// rendered with Embree's own instances, with the array, and by the naive backend in double on
-// the baked placements. Each traces the surfaces under a float transform (Embree's float world
-// matrix, or our float inverse applied in double) where the reference has float world vertices:
-// the camera hits' barycentrics differ from the reference's by up to 1.3e-4 (either way,
-// measured over 4,000 rays), and the smooth normals with them. Measured worst relative error of
-// the images: 2.2e-4 (Embree's instances) and 5.5e-4 (the array), at the octahedra's
-// silhouettes; 2e-3 still shows one wrong hit or face (faces differ by ≥ 0.05), and every id
-// must match.
-TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
-  SceneBuilder b(48, 36);
+// 1,000 GPU-style placements of a lopsided octahedron, each its own T·R·S after one shared
+// placement, under a point light; whatever else `b` holds stays.
+rt::Scene gpuStylePlacements(SceneBuilder b) {
   b.camera().from = vec3(5, 12, 24);
   b.camera().to = vec3(5, 0, 5);
   b.light(rt::PointLight{vec3(5, 20, 10), Color(400.0f)});
@@ -685,9 +680,23 @@ TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
     trs.translation = vec3(float(i % 10), float(i / 100) - 5.0f, float((i / 10) % 10));
     trs.rotation = glm::vec4(0.1f * float(i % 7), 0.2f, -0.1f * float(i % 3), 1.0f);
     trs.scale = vec3(0.3f + 0.01f * float(i % 5));
-    s.instances.push_back({mesh, uint32_t(i + 1), 0, true, trs});
+    s.instances.push_back({mesh, uint32_t(i + 1), uint32_t(s.placements.size() - 1), true, trs});
   }
   s.meshes[mesh].objectId = 1;
+  return s;
+}
+
+// The same scene of 1,000 GPU-style placements (each its own T·R·S after one shared placement)
+// rendered with Embree's own instances, with the array, and by the naive backend in double on
+// the baked placements. Each traces the surfaces under a float transform (Embree's float world
+// matrix, or our float inverse applied in double) where the reference has float world vertices:
+// the camera hits' barycentrics differ from the reference's by up to 1.3e-4 (either way,
+// measured over 4,000 rays), and the smooth normals with them. Measured worst relative error of
+// the images: 2.2e-4 (Embree's instances) and 5.5e-4 (the array), at the octahedra's
+// silhouettes; 2e-3 still shows one wrong hit or face (faces differ by ≥ 0.05), and every id
+// must match.
+TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
+  const rt::Scene s = gpuStylePlacements(SceneBuilder(48, 36));
   rt::EmbreeOptions array;
   array.instanceArrayFrom = 0;
   rt::NaiveOptions naiveDouble;
@@ -717,4 +726,45 @@ TEST(Instancing, ArrayAndEmbreeInstancesRenderAlike) {
   EXPECT_GT(lit, 2 * 150);  // the placements fill much of the view, in both images
   EXPECT_LT(worst["embree instances"], 2e-3);
   EXPECT_LT(worst["instance array"], 2e-3);
+}
+
+// At medium quality the array's BVH comes from Embree's Morton builder, under a top scene that
+// builds a BVH per geometry (here also a baked mirror floor and a glass sphere). It must render
+// the bits of the array under the single SAH tree (high quality, which robust mode builds as
+// medium), and the same bits on 1 and 3 threads: Embree's parallel Morton sort is stable.
+TEST(Instancing, MortonBuiltArrayRendersTheSahBuiltArraysBits) {
+  SceneBuilder b(64, 48);
+  rt::Material mirror, glass;
+  mirror.diffuse = Color(0.2f);
+  mirror.reflect = Color(0.7f);
+  glass.diffuse = Color(0.0f);
+  glass.transmit = Color(0.9f);
+  glass.ior = 1.5f;
+  b.material("mirror", mirror);
+  b.material("glass", glass);
+  b.mesh(rt::test::bumpyGrid(16, -6.0f), "mirror");
+  b.sphere(vec3(5, 4, 5), 1.5f, "glass");
+  const rt::Scene s = gpuStylePlacements(std::move(b));
+  rt::EmbreeOptions morton, sah;
+  morton.instanceArrayFrom = sah.instanceArrayFrom = 0;
+  sah.quality = rt::BuildQuality::High;
+  rt::RenderOptions options;
+  options.aovs.id = true;
+  const rt::EmbreeIntersector sahArray(s, sah), mortonArray(s, morton);
+  const rt::RenderResult want = rt::render(s, sahArray, options);
+  for (const int threads : {1, 3}) {
+    SCOPED_TRACE(threads);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    const rt::RenderResult got = rt::render(s, mortonArray, options);
+    int differ = 0, placements = 0;
+    for (int y = 0; y < got.image.height; ++y)
+      for (int x = 0; x < got.image.width; ++x) {
+        differ += std::memcmp(&got.image.at(x, y), &want.image.at(x, y), sizeof(Color)) != 0 ||
+                  got.aovs.at(x, y).id != want.aovs.at(x, y).id;
+        const uint32_t id = got.aovs.at(x, y).id;
+        placements += id >= s.instances.front().objectId && id <= s.instances.back().objectId;
+      }
+    EXPECT_EQ(differ, 0);
+    EXPECT_GT(placements, 64 * 48 / 8);  // the placements fill much of the view (620 pixels)
+  }
 }

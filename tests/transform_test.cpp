@@ -1,15 +1,20 @@
 // Transforms: the order of steps, analytic shapes hit in object space, baked meshes and planes,
-// and a moved object landing at the predicted pixel.
+// a moved object landing at the predicted pixel, moved boxes and composed instance rotations.
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "analytic_shapes.h"
+#include "bounds3d.h"
 #include "embree_intersector.h"
 #include "input_error.h"
+#include "instance_placement.h"
 #include "renderer.h"
 #include "scene_loader.h"
 #include "surface_interaction.h"
@@ -193,4 +198,62 @@ TEST(Transform, AMovedObjectLandsAtThePredictedPixel) {
   const double t = std::tan(22.5 * M_PI / 180.0);
   EXPECT_NEAR(sx / n, (1.0 + 0.2 / t) * 100.0, 0.5);
   EXPECT_NEAR(sy / n, (1.0 - 0.1 / t) * 100.0, 0.5);
+}
+
+// Bounds3d::transformed takes per row the least (greatest) products and sums them in glm's order;
+// it must equal the box of the 8 corners moved one by one through glm's matrix-vector product,
+// for rotations, mirrors, shears, zero and negative scales, and boxes that straddle the origin.
+TEST(Transform, MovedBoxEqualsTheBoxOfItsMovedCorners) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> pick(0, 4);
+  auto entry = [&] {
+    switch (pick(rng)) {  // exact zeros and ones, as translations and axis swaps give
+      case 0: return 0.0;
+      case 1: return 1.0;
+      case 2: return -1.0;
+      case 3: return std::ldexp(unit(rng), int(unit(rng) * 40));
+      default: return unit(rng) * 3.0;
+    }
+  };
+  int cases = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    glm::dmat4 m(1.0);
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 3; ++r) m[c][r] = entry();
+    rt::Bounds3d box;
+    box.extend(dvec3(unit(rng), unit(rng), unit(rng)) * std::ldexp(1.0, int(unit(rng) * 20)));
+    box.extend(dvec3(unit(rng), unit(rng), unit(rng)) * std::ldexp(1.0, int(unit(rng) * 20)));
+    rt::Bounds3d corners;
+    for (int i = 0; i < 8; ++i) corners.extend(dvec3(m * glm::dvec4(box.corner(i), 1.0)));
+    const rt::Bounds3d moved = box.transformed(m);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(moved.lo[k], corners.lo[k]) << "trial " << trial << " axis " << k;
+      ASSERT_EQ(moved.hi[k], corners.hi[k]) << "trial " << trial << " axis " << k;
+    }
+    ++cases;
+  }
+  EXPECT_EQ(cases, 20000);
+  EXPECT_TRUE(rt::Bounds3d{}.transformed(glm::dmat4(1.0)).empty());
+}
+
+// The identity quaternion skips the arithmetic; the matrix must have the bits the arithmetic
+// gives, and a quaternion with a negative zero (whose product has a −0 entry) must not skip it.
+TEST(Transform, IdentityRotationHasTheComposedBits) {
+  auto general = [](double x, double y, double z, double w) {
+    const glm::dquat q(w, x, y, z);
+    return glm::dmat4(glm::mat3_cast(q / glm::length(q)));
+  };
+  auto sameBits = [](const glm::dmat4& a, const glm::dmat4& b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+  };
+  EXPECT_TRUE(sameBits(*rt::rotationMatrix(0, 0, 0, 1), general(0, 0, 0, 1)));
+  EXPECT_TRUE(sameBits(*rt::rotationMatrix(-0.0, 0, 0, 1), general(-0.0, 0, 0, 1)));
+  EXPECT_FALSE(sameBits(general(-0.0, 0, 0, 1), glm::dmat4(1.0)));  // the case is real
+  rt::InstanceTRS trs;
+  trs.translation = vec3(1.5f, -0.0f, 3e7f);
+  glm::dmat4 composed = general(0, 0, 0, 1);
+  composed[3] = glm::dvec4(dvec3(trs.translation), 1.0);
+  EXPECT_TRUE(sameBits(rt::trsMatrix(trs), composed));
+  EXPECT_TRUE(sameBits(rt::trsInverse(trs) * rt::trsMatrix(trs), glm::dmat4(1.0)));
 }

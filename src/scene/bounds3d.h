@@ -32,11 +32,24 @@ struct Bounds3d {
   glm::dvec3 corner(int i) const {
     return {i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z};
   }
-  // The box around the 8 corners moved by the affine worldFromObject.
+  // The box around the 8 corners moved by the affine worldFromObject, with the bits of moving
+  // each corner as glm does, ((m0·x + m1·y) + (m2·z + m3)), and taking the least and greatest:
+  // rounding is monotonic in each operand, so per row the least corner sums the least products
+  // (and so on up), in the same order. Only a zero coordinate's sign may differ.
   Bounds3d transformed(const glm::dmat4& worldFromObject) const {
+    if (empty()) return {};
+    const glm::dmat4& m = worldFromObject;
     Bounds3d out;
-    for (int i = 0; i < 8; ++i)
-      out.extend(glm::dvec3(worldFromObject * glm::dvec4(corner(i), 1.0)));
+    for (int r = 0; r < 3; ++r) {
+      double least[3], greatest[3];
+      for (int axis = 0; axis < 3; ++axis) {
+        const double a = m[axis][r] * lo[axis], b = m[axis][r] * hi[axis];
+        least[axis] = glm::min(a, b);
+        greatest[axis] = glm::max(a, b);
+      }
+      out.lo[r] = (least[0] + least[1]) + (least[2] + m[3][r]);
+      out.hi[r] = (greatest[0] + greatest[1]) + (greatest[2] + m[3][r]);
+    }
     return out;
   }
 };

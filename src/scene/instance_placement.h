@@ -29,7 +29,12 @@ inline glm::dmat4 translationMatrix(double x, double y, double z) {
 }
 
 // The rotation of quaternion (x, y, z, w) normalised; none for the zero quaternion.
+// The identity quaternion (+0, +0, +0, 1), which most instances carry, is the identity matrix
+// without the arithmetic: the same bits (every product with +0 is +0; 1 − 2·(0 + 0) is 1).
 inline std::optional<glm::dmat4> rotationMatrix(double x, double y, double z, double w) {
+  if (w == 1.0 && x == 0.0 && y == 0.0 && z == 0.0 && !std::signbit(x) && !std::signbit(y) &&
+      !std::signbit(z))
+    return glm::dmat4(1.0);
   glm::dquat q(w, x, y, z);
   const double length = glm::length(q);
   if (!(length > 0.0)) return std::nullopt;

@@ -22,6 +22,7 @@
 #include <glm/vec3.hpp>
 
 #include "bounds3d.h"
+#include "float_error.h"
 #include "ray_range.h"
 #include "scene.h"
 
@@ -44,15 +45,41 @@ struct EmbreeInstanceArray {
   // Per instance: objectFromWorld rounded to float, column-major 3×4 (Embree's layout); its
   // first element NaN for an instance left out (an empty mesh, or an inverse out of float).
   std::vector<std::array<float, 12>> objectFromWorld;
+  // Per instance while the BVH is built: its world box in float (lower x, y, z, upper x, y, z),
+  // computed once for Embree's bounds callback, which the Morton builder calls three times per
+  // primitive. Released once the scene is committed.
+  std::vector<std::array<float, 6>> worldBoxes;
 
   bool placed(uint32_t i) const { return !std::isnan(objectFromWorld[i][0]); }
 };
 
+// Instance i's world box, rounded outwards to float; an inverted (empty) box for one left out,
+// which Embree skips.
+inline std::array<float, 6> instanceWorldBox(const EmbreeInstanceArray& array, size_t i) {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  if (!array.placed(uint32_t(i))) return {inf, inf, inf, -inf, -inf, -inf};
+  // Centre and half-extent through the transform (Arvo): |A|·e bounds the moved box's half-extent.
+  const Scene& scene = *array.scene;
+  const MeshInstance& inst = scene.instances[i];
+  const glm::dmat4 world = scene.instanceWorld(inst);
+  const Bounds3d& object = array.meshBoxes[inst.mesh];
+  const glm::dvec3 centre = 0.5 * (object.lo + object.hi), extent = 0.5 * (object.hi - object.lo);
+  const glm::dvec3 c = glm::dvec3(world * glm::dvec4(centre, 1.0));
+  const glm::dvec3 e = glm::abs(glm::dvec3(world[0])) * extent.x +
+                       glm::abs(glm::dvec3(world[1])) * extent.y +
+                       glm::abs(glm::dvec3(world[2])) * extent.z;
+  // One float step outwards covers the rounding of these double sums.
+  const glm::vec3 lo(c - e), hi(c + e);
+  return {nextFloatDown(lo.x), nextFloatDown(lo.y), nextFloatDown(lo.z),
+          nextFloatUp(hi.x),   nextFloatUp(hi.y),   nextFloatUp(hi.z)};
+}
+
 // The transforms, each placement's objectFromWorld after the instance's own inverse T·R·S, in
-// double; in parallel.
+// double, and then the world boxes; in parallel.
 inline void prepareInstanceTransforms(EmbreeInstanceArray& array) {
   const Scene& scene = *array.scene;
   array.objectFromWorld.resize(scene.instances.size());
+  array.worldBoxes.resize(scene.instances.size());
   tbb::parallel_for(size_t(0), scene.instances.size(), [&](size_t i) {
     std::array<float, 12>& out = array.objectFromWorld[i];
     const MeshInstance& inst = scene.instances[i];
@@ -65,36 +92,15 @@ inline void prepareInstanceTransforms(EmbreeInstanceArray& array) {
         finite = finite && std::isfinite(out[size_t(3 * c + r)]);
       }
     if (!finite) out[0] = std::numeric_limits<float>::quiet_NaN();
+    array.worldBoxes[i] = instanceWorldBox(array, i);
   });
 }
 
-// An instance's world box, rounded outwards to float; an inverted (empty) box for one left out,
-// which Embree skips.
+// Embree's bounds callback: the box prepareInstanceTransforms computed.
 inline void instanceBounds(const RTCBoundsFunctionArguments* args) {
   const auto& array = *static_cast<const EmbreeInstanceArray*>(args->geometryUserPtr);
-  const Scene& scene = *array.scene;
-  const uint32_t i = args->primID;
-  constexpr float inf = std::numeric_limits<float>::infinity();
-  if (!array.placed(i)) {
-    *args->bounds_o = RTCBounds{inf, inf, inf, 0.0f, -inf, -inf, -inf, 0.0f};
-    return;
-  }
-  // Centre and half-extent through the transform (Arvo): |A|·e bounds the moved box's half-extent.
-  const MeshInstance& inst = scene.instances[i];
-  const glm::dmat4 world = scene.instanceWorld(inst);
-  const Bounds3d& object = array.meshBoxes[inst.mesh];
-  const glm::dvec3 centre = 0.5 * (object.lo + object.hi), extent = 0.5 * (object.hi - object.lo);
-  const glm::dvec3 c = glm::dvec3(world * glm::dvec4(centre, 1.0));
-  const glm::dvec3 e = glm::abs(glm::dvec3(world[0])) * extent.x +
-                       glm::abs(glm::dvec3(world[1])) * extent.y +
-                       glm::abs(glm::dvec3(world[2])) * extent.z;
-  // One float step outwards covers the rounding of these double sums.
-  glm::vec3 lo(c - e), hi(c + e);
-  for (int k = 0; k < 3; ++k) {
-    lo[k] = std::nextafter(lo[k], -inf);
-    hi[k] = std::nextafter(hi[k], inf);
-  }
-  *args->bounds_o = RTCBounds{lo.x, lo.y, lo.z, 0.0f, hi.x, hi.y, hi.z, 0.0f};
+  const std::array<float, 6>& b = array.worldBoxes[args->primID];
+  *args->bounds_o = RTCBounds{b[0], b[1], b[2], 0.0f, b[3], b[4], b[5], 0.0f};
 }
 
 // Lane i of `ray` in instance space (objectFromWorld m applied in double, rounded once), with its
