@@ -233,7 +233,8 @@ def write(out_dir, results, nodes, gpu, runs):
         md.append("")
     md += ["Past 2^14 placements rt places them as one user geometry (src/accel/detail/"
            "embree_instance_array.h): its own record is 56 bytes (`MeshInstance`) plus a 48-byte "
-           "float transform, beside Embree's BVH over the boxes (built by its Morton builder; the bare array's, by SAH); below it, Embree's own instances.", ""]
+           "float transform, beside Embree's BVH over the boxes (built by its Morton builder; "
+           "the bare array's, by SAH); below it, Embree's own instances.", ""]
     open(os.path.join(out_dir, "instancing.md"), "w").write("\n".join(md))
     print("\n".join(md))
 
