@@ -284,6 +284,8 @@ Color WhittedIntegrator::directLight(const ShadingPoint& p, const LightSample* s
 size_t WhittedIntegrator::childRays(const ShadingPoint& p, int depth, const Color& pathWeight,
                                     uint64_t remainder, RayCounters& counters,
                                     ChildRay* out) const {
+  // Neither k_r nor k_t: no child, and nothing counted (a black weight is never cut).
+  if (isBlack(p.sm.kr) && isBlack(p.sm.kt)) return 0;
   const WhittedSettings& settings = scene_.render;
   const SurfaceInteraction& si = p.si;
   const Material& m = *p.m;
