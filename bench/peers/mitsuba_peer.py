@@ -16,6 +16,10 @@ Each is timed two ways, in alternating runs (the tool that goes first swaps ever
   dr.sync_thread, bench/peers/mitsuba_child.py);
 - whole process: one frame, from exec to exit, wall and CPU time (rt: `rt render`; Mitsuba: the
   child loading the scene, rendering once and saving the image as a .npy file).
+Each round also times rt's warm frames with the Embree settings Mitsuba builds its scene with
+(src/render/scene_embree.inl in Mitsuba 3: build quality high, that is spatial splits, and no
+scene flags, so not robust; rt's defaults are medium and robust), MITSUBA_WARM untimed and
+MITSUBA_FRAMES timed (rt.render rebuilds the BVH per frame, and a high-quality build takes 1.5 s).
 With OVERHEAD_BENCH (rt_overhead_bench), each round also times bare rtcIntersect16 on the same
 camera rays (4×4-pixel packets, coherent, warm, no shading; `--only rtcIntersect16`): the ceiling
 of any renderer that calls Embree's packet kernel, against which rt's camera-ray rate is set.
@@ -42,6 +46,7 @@ MESH = "mesh1m"
 WIDTH, HEIGHT = 1024, 768
 THREADS = (1, 2)
 WARM, FRAMES = 2, 5
+MITSUBA_WARM, MITSUBA_FRAMES = 1, 3  # rt with Mitsuba's Embree settings
 HERE = os.path.dirname(os.path.abspath(__file__))
 MODES = {  # comparison -> (rt_warm_child's mode, mitsuba_child's mode)
     "camera": ("eye-light", "depth"),
@@ -104,6 +109,13 @@ class Peer:
         return {"seconds": statistics.median(r["seconds"]), "rays": r["rays"][-1]["total"],
                 "load": r["load"], "build": r["build"][0]}
 
+    def rt_mitsuba_embree_warm(self, comparison, threads):
+        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), self.scene, str(WIDTH),
+                           str(HEIGHT), str(threads), str(MITSUBA_WARM), str(MITSUBA_FRAMES),
+                           MODES[comparison][0], "mitsuba-embree"])
+        r = last_json(out)
+        return {"seconds": statistics.median(r["seconds"]), "build": r["build"][0]}
+
     def mitsuba_warm(self, comparison, threads):
         out, _, _ = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), self.obj, self.camera,
                            str(WIDTH), str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][1]])
@@ -153,7 +165,8 @@ def main():
         for rep in range(reps):
             for threads in THREADS:
                 for comparison in MODES:
-                    order = [("rt", "warm"), ("mitsuba", "warm"), ("rt", "process"), ("mitsuba", "process")]
+                    order = [("rt", "warm"), ("mitsuba", "warm"), ("rt", "process"), ("mitsuba", "process"),
+                             ("rt_mitsuba_embree", "warm")]
                     if comparison == "camera" and peer.bench:
                         order.append(("bare", "warm"))
                     if (rep + threads) % 2:
@@ -230,6 +243,20 @@ def write(peer, runs, coverage, reps, load_before, total):
             goal = 4.0 if c == "direct" else None
             lines.append(f"| {c} | {t} | {sec(rt_s)} | {sec(mts_s)} | {ratio_cell(mts_s, rt_s, goal)} | "
                          f"{'≥ 4' if goal else 'rt ≥ 95% of bare, below'} |")
+    lines += ["", "## rt with Mitsuba's Embree settings", "",
+              "Mitsuba builds its Embree scene at high quality (spatial splits) with no scene flags (not "
+              "robust); rt's defaults are medium quality and robust. rt's warm frames with Mitsuba's settings "
+              "(`embree_quality=\"high\", embree_robust=False`), beside its default ones; ratios paired per "
+              "round.", "",
+              "| comparison | threads | rt default s | rt, Mitsuba's settings s | default / Mitsuba's settings "
+              "| speed-up over Mitsuba, Mitsuba's settings | rt build s, Mitsuba's settings |",
+              "|---|---|---|---|---|---|---|"]
+    for c in MODES:
+        for t in THREADS:
+            rt_s, alike = pick(c, "rt", "warm", t), pick(c, "rt_mitsuba_embree", "warm", t)
+            mts_s, build = pick(c, "mitsuba", "warm", t), pick(c, "rt_mitsuba_embree", "warm", t, "build")
+            lines.append(f"| {c} | {t} | {sec(rt_s)} | {sec(alike)} | {ratio_cell(rt_s, alike)} | "
+                         f"{ratio_cell(mts_s, alike)} | {sec(build)} |")
     if peer.bench:
         lines += ["", "## Camera rays against bare Embree", "",
                   "rt's warm `--eye-light` frame against bare rtcIntersect16 on the same camera rays "
