@@ -5,10 +5,14 @@ point light from mesh1m.json, on 1 and 2 threads.
 
     mitsuba_peer.py RT_BINARY RT_PYTHON MITSUBA_PYTHON MESH_DIR OUT_DIR [OVERHEAD_BENCH]
 
-Two comparisons:
+Three comparisons:
 - camera rays: Mitsuba's `depth` integrator against rt --eye-light (k_d·|N·D|, no other ray);
 - direct lighting: Mitsuba's `direct` (emitter_samples 1, bsdf_samples 0: one shadow ray per hit)
-  against rt with max_depth 0 and the scene's one point light (camera rays and their shadow rays).
+  against rt with max_depth 0 and the scene's one point light (camera rays and their shadow rays);
+- camera rays on a scanned model: the same as the first on the Stanford Armadillo (99,976
+  triangles, ../shared/scenes-ext/classic/armadillo/armadillo.obj: concave, uneven triangles), seen
+  as rt frames a model without a camera (fov 30°, from the front, raised by atan(1/4)) but from 0.6
+  of that distance; left out, and said so, where ../shared is absent.
 Each is timed two ways, in alternating runs (the tool that goes first swaps every round):
 - warm, in process: each tool loads the scene once, renders WARM untimed frames (Mitsuba's first
   compiles its kernels), then FRAMES timed ones; a run's figure is the median of its frames (rt:
@@ -31,8 +35,10 @@ OUT_DIR/peers_mitsuba.csv (every run) and OUT_DIR/peers_mitsuba.md.
 """
 import csv
 import json
+import math
 import os
 import resource
+import shutil
 import statistics
 import subprocess
 import sys
@@ -48,10 +54,14 @@ THREADS = (1, 2)
 WARM, FRAMES = 2, 5
 MITSUBA_WARM, MITSUBA_FRAMES = 1, 3  # rt with Mitsuba's Embree settings
 HERE = os.path.dirname(os.path.abspath(__file__))
-MODES = {  # comparison -> (rt_warm_child's mode, mitsuba_child's mode)
-    "camera": ("eye-light", "depth"),
-    "direct": ("direct", "direct"),
+SCANNED = os.path.normpath(os.path.join(HERE, "..", "..", "..", "shared", "scenes-ext", "classic",
+                                       "armadillo", "armadillo.obj"))
+ALL_MODES = {  # comparison -> (work, rt_warm_child's mode, mitsuba_child's mode)
+    "camera": (MESH, "eye-light", "depth"),
+    "direct": (MESH, "direct", "direct"),
+    "camera, scanned": ("armadillo", "eye-light", "depth"),
 }
+MODES = {c: m for c, m in ALL_MODES.items() if m[0] == MESH or os.path.isfile(SCANNED)}
 
 
 def fail(message):
@@ -81,63 +91,101 @@ class Peer:
         self.rt, self.rt_python, self.mts_python, mesh_dir, self.out_dir = args[:5]
         self.bench = args[5] if len(args) == 6 else None
         self.tmp = tmp
-        self.obj = os.path.join(mesh_dir, MESH + ".obj")
-        self.scene = os.path.join(mesh_dir, MESH + ".json")
-        for path in (self.obj, self.scene):
+        obj, scene = os.path.join(mesh_dir, MESH + ".obj"), os.path.join(mesh_dir, MESH + ".json")
+        for path in (obj, scene):
             if not os.path.isfile(path):
                 fail(f"{path} is missing (run rt_gen_mesh {mesh_dir} first)")
-        with open(self.scene) as f:
+        with open(scene) as f:
             desc = json.load(f)
+        # The same scene at the peers' size, for the bare camera rays (beside the OBJ it names).
+        big_scene = os.path.join(mesh_dir, MESH + f"-{WIDTH}x{HEIGHT}.json")
+        self.works = {MESH: self.work(obj, scene, big_scene, desc)}
+        if os.path.isfile(SCANNED):
+            self.works["armadillo"] = self.scanned_work()
+        if not os.environ.get("DRJIT_LIBLLVM_PATH"):
+            fail("DRJIT_LIBLLVM_PATH is not set (Debian's libllvm19: /usr/lib/x86_64-linux-gnu/libLLVM-19.so)")
+
+    @staticmethod
+    def work(obj, scene, big_scene, desc):
         cam = dict(desc["camera"])
         cam.setdefault("up", [0, 1, 0])
         cam.setdefault("fov_y", 45)
         cam["light"] = desc["lights"][0]["position"]
-        self.camera = json.dumps(cam)
-        self.cam = cam
-        # The same scene at the peers' size, for the bare camera rays (beside the OBJ it names).
-        desc["image"] = {"width": WIDTH, "height": HEIGHT}
-        self.big_scene = os.path.join(mesh_dir, MESH + f"-{WIDTH}x{HEIGHT}.json")
-        with open(self.big_scene, "w") as f:
+        big = dict(desc, image={"width": WIDTH, "height": HEIGHT})
+        with open(big_scene, "w") as f:
+            json.dump(big, f)
+        return {"obj": obj, "scene": scene, "big_scene": big_scene, "cam": cam, "camera": json.dumps(cam)}
+
+    def scanned_work(self):
+        """The Armadillo seen as rt frames a model file without a camera (model_framing.cpp: from the
+        front, raised by atan(1/4), fov 30°), from 0.6 of that distance; its point light above and to
+        the right of the eye."""
+        lo, hi = [math.inf] * 3, [-math.inf] * 3
+        with open(SCANNED) as f:
+            for line in f:
+                if line.startswith("v "):
+                    p = [float(x) for x in line.split()[1:4]]
+                    lo, hi = [min(a, b) for a, b in zip(lo, p)], [max(a, b) for a, b in zip(hi, p)]
+        center = [(a + b) / 2 for a, b in zip(lo, hi)]
+        radius = math.dist(lo, hi) / 2
+        distance = 0.6 * radius / math.sin(math.radians(15))  # closer, so that it fills more pixels
+        up = 1 / math.hypot(0.25, 1)
+        eye = [center[0], center[1] + distance * 0.25 * up, center[2] + distance * up]
+        light = [eye[0] + 2 * radius, eye[1] + 3 * radius, eye[2]]
+        desc = {"image": {"width": WIDTH, "height": HEIGHT},
+                "camera": {"from": eye, "to": center, "up": [0, 1, 0], "fov_y": 30},
+                "materials": {"default": {"diffuse": [1, 1, 1]}},
+                "lights": [{"type": "point", "position": light}],
+                "objects": [{"type": "mesh", "file": "armadillo.obj"}]}
+        # A copy beside the scene: a scene file names only files in its own folder.
+        obj, scene = os.path.join(self.tmp, "armadillo.obj"), os.path.join(self.tmp, "armadillo.json")
+        shutil.copyfile(SCANNED, obj)
+        with open(scene, "w") as f:
             json.dump(desc, f)
-        if not os.environ.get("DRJIT_LIBLLVM_PATH"):
-            fail("DRJIT_LIBLLVM_PATH is not set (Debian's libllvm19: /usr/lib/x86_64-linux-gnu/libLLVM-19.so)")
+        return self.work(obj, scene, scene, desc)
 
     def rt_warm(self, comparison, threads):
-        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), self.scene, str(WIDTH),
-                           str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][0]])
+        w = self.works[MODES[comparison][0]]
+        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), w["scene"], str(WIDTH),
+                           str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][1]])
         r = last_json(out)
         return {"seconds": statistics.median(r["seconds"]), "rays": r["rays"][-1]["total"],
                 "load": r["load"], "build": r["build"][0]}
 
     def rt_mitsuba_embree_warm(self, comparison, threads):
-        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), self.scene, str(WIDTH),
+        w = self.works[MODES[comparison][0]]
+        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), w["scene"], str(WIDTH),
                            str(HEIGHT), str(threads), str(MITSUBA_WARM), str(MITSUBA_FRAMES),
-                           MODES[comparison][0], "mitsuba-embree"])
+                           MODES[comparison][1], "mitsuba-embree"])
         r = last_json(out)
         return {"seconds": statistics.median(r["seconds"]), "build": r["build"][0]}
 
     def mitsuba_warm(self, comparison, threads):
-        out, _, _ = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), self.obj, self.camera,
-                           str(WIDTH), str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][1]])
+        w = self.works[MODES[comparison][0]]
+        out, _, _ = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), w["obj"], w["camera"],
+                           str(WIDTH), str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][2]])
         r = last_json(out)
         return {"seconds": statistics.median(r["seconds"]), "load": r["load"]}
 
     def rt_process(self, comparison, threads):
-        image = os.path.join(self.tmp, f"rt-{comparison}.exr")
-        flag = ["--eye-light"] if comparison == "camera" else ["--max-depth", "0"]
-        _, wall, cpu = timed([self.rt, "render", self.scene, "--width", str(WIDTH), "--height", str(HEIGHT),
+        w = self.works[MODES[comparison][0]]
+        image = os.path.join(self.tmp, f"rt-{comparison.replace(', ', '-')}.exr")
+        flag = ["--eye-light"] if MODES[comparison][1] == "eye-light" else ["--max-depth", "0"]
+        _, wall, cpu = timed([self.rt, "render", w["scene"], "--width", str(WIDTH), "--height", str(HEIGHT),
                               *flag, "--threads", str(threads), "-o", image, "--quiet"])
         return {"seconds": wall, "cpu": cpu, "image": image}
 
     def mitsuba_process(self, comparison, threads):
-        image = os.path.join(self.tmp, f"mitsuba-{comparison}.npy")
-        _, wall, cpu = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), self.obj, self.camera,
-                              str(WIDTH), str(HEIGHT), str(threads), "0", "1", MODES[comparison][1], image])
+        w = self.works[MODES[comparison][0]]
+        image = os.path.join(self.tmp, f"mitsuba-{comparison.replace(', ', '-')}.npy")
+        _, wall, cpu = timed([self.mts_python, os.path.join(HERE, "mitsuba_child.py"), w["obj"], w["camera"],
+                              str(WIDTH), str(HEIGHT), str(threads), "0", "1", MODES[comparison][2], image])
         return {"seconds": wall, "cpu": cpu, "image": image}
 
-    def bare(self, threads):
+    def bare(self, comparison, threads):
         try:
-            mrays, rays = bare_camera_rate(self.bench, self.big_scene, threads, self.tmp)
+            mrays, rays = bare_camera_rate(self.bench, self.works[MODES[comparison][0]]["big_scene"], threads,
+                                           self.tmp)
         except RuntimeError as e:
             fail(str(e))
         return {"seconds": rays / mrays * 1e-6, "rays": rays}
@@ -167,13 +215,13 @@ def main():
                 for comparison in MODES:
                     order = [("rt", "warm"), ("mitsuba", "warm"), ("rt", "process"), ("mitsuba", "process"),
                              ("rt_mitsuba_embree", "warm")]
-                    if comparison == "camera" and peer.bench:
+                    if MODES[comparison][1] == "eye-light" and peer.bench:
                         order.append(("bare", "warm"))
                     if (rep + threads) % 2:
                         order.reverse()
                     images = {}
                     for tool, how in order:
-                        r = (peer.bare(threads) if tool == "bare" else
+                        r = (peer.bare(comparison, threads) if tool == "bare" else
                              getattr(peer, f"{tool}_{how}")(comparison, threads))
                         r.update(tool=tool, how=how, threads=threads, rep=rep, comparison=comparison)
                         runs.append(r)
@@ -213,13 +261,14 @@ def write(peer, runs, coverage, reps, load_before, total):
 
     rays = {c: {r["rays"] for r in runs if r["comparison"] == c and r["tool"] == "rt" and r["how"] == "warm"}
             for c in MODES}
+    cam = peer.works[MESH]["cam"]
     lines = [
         "# Mitsuba 3 as a peer",
         "",
         f"Written by bench/peers/mitsuba_peer.py (its header says how every figure is taken). The work: "
         f"`{MESH}.obj` from `rt_gen_mesh` (1,002,252 triangles), {WIDTH}×{HEIGHT}, one sample per pixel, "
-        f"camera from {peer.cam['from']} to {peer.cam['to']}, vertical field of view {peer.cam['fov_y']}°, "
-        f"one point light at {peer.cam['light']}. Mitsuba 3.9.1, variant llvm_ad_rgb "
+        f"camera from {cam['from']} to {cam['to']}, vertical field of view {cam['fov_y']}°, "
+        f"one point light at {cam['light']}. Mitsuba 3.9.1, variant llvm_ad_rgb "
         f"(DRJIT_LIBLLVM_PATH={os.environ.get('DRJIT_LIBLLVM_PATH')}). {reps} rounds; seconds are medians; "
         f"speed-ups are Mitsuba's time over rt's, paired per round, median (bootstrap 95% interval). "
         f"Load average {load_before} before and {load_average()} after ({total:.0f} s in all).",
@@ -231,6 +280,16 @@ def write(peer, runs, coverage, reps, load_before, total):
         "rt traces none from a hit facing away from the light, N·L ≤ 0; Mitsuba reports no ray counts, "
         "so its shadow rays are not counted here).",
     ]
+    if "camera, scanned" in MODES:
+        scanned = peer.works["armadillo"]["cam"]
+        lines.append("- camera rays, scanned: the same as camera rays, on the Stanford Armadillo (99,976 triangles, "
+                     "../shared/scenes-ext/classic/armadillo/armadillo.obj), camera from "
+                     f"[{', '.join(f'{x:.4g}' for x in scanned['from'])}] to "
+                     f"[{', '.join(f'{x:.4g}' for x in scanned['to'])}], vertical field of view 30° (0.6 of rt's "
+                     f"default framing distance); rt traced "
+                     f"{', '.join(str(x) for x in sorted(rays['camera, scanned']))} rays a frame.")
+    else:
+        lines.append("- camera rays, scanned: not run (../shared/scenes-ext/classic/armadillo/armadillo.obj is absent).")
     for c, (n_rt, n_mts, differ) in coverage.items():
         lines.append(f"- hit masks of the whole-process images, {c}: the mesh covers {n_rt} pixels in rt's, "
                      f"{n_mts} in Mitsuba's; they differ at {differ} pixels (Mitsuba samples a random "
@@ -240,7 +299,7 @@ def write(peer, runs, coverage, reps, load_before, total):
     for c in MODES:
         for t in THREADS:
             rt_s, mts_s = pick(c, "rt", "warm", t), pick(c, "mitsuba", "warm", t)
-            goal = 4.0 if c == "direct" else None
+            goal = 4.0 if c == "direct" else None  # the camera goal is against bare Embree
             lines.append(f"| {c} | {t} | {sec(rt_s)} | {sec(mts_s)} | {ratio_cell(mts_s, rt_s, goal)} | "
                          f"{'≥ 4' if goal else 'rt ≥ 95% of bare, below'} |")
     lines += ["", "## rt with Mitsuba's Embree settings", "",
@@ -261,22 +320,25 @@ def write(peer, runs, coverage, reps, load_before, total):
         lines += ["", "## Camera rays against bare Embree", "",
                   "rt's warm `--eye-light` frame against bare rtcIntersect16 on the same camera rays "
                   f"({WIDTH}×{HEIGHT}, 4×4-pixel packets, no shading), paired per round. Goal ≥ 95%.", "",
-                  "| threads | bare s | rt s | rt / bare | Mitsuba / bare |", "|---|---|---|---|---|"]
-        for t in THREADS:
-            bare_s, rt_s = pick("camera", "bare", "warm", t), pick("camera", "rt", "warm", t)
-            mts_s = pick("camera", "mitsuba", "warm", t)
-            lines.append(f"| {t} | {sec(bare_s)} | {sec(rt_s)} | {ratio_cell(bare_s, rt_s, 0.95)} | "
-                         f"{ratio_cell(bare_s, mts_s)} |")
+                  "| comparison | threads | bare s | rt s | rt / bare | Mitsuba / bare |", "|---|---|---|---|---|---|"]
+        for c in (c for c in MODES if MODES[c][1] == "eye-light"):
+            for t in THREADS:
+                bare_s, rt_s = pick(c, "bare", "warm", t), pick(c, "rt", "warm", t)
+                mts_s = pick(c, "mitsuba", "warm", t)
+                lines.append(f"| {c} | {t} | {sec(bare_s)} | {sec(rt_s)} | {ratio_cell(bare_s, rt_s, 0.95)} | "
+                             f"{ratio_cell(bare_s, mts_s)} |")
     lines += ["", "## Loading and building", "",
               "In the warm runs' processes: rt's `rt.load` (its OBJ loader) and the BVH build of its first "
               "render (`build_seconds`: Embree, medium quality, robust); Mitsuba's `mi.load_dict` (its OBJ "
-              "plug-in, Embree's build inside). Medians over the rounds and both comparisons.", "",
+              "plug-in, Embree's build inside). Medians over the rounds and the two comparisons on the million-"
+              "triangle mesh.", "",
               "| threads | rt load s | rt build s | rt load + build s | Mitsuba load_dict s | Mitsuba / rt |",
               "|---|---|---|---|---|---|"]
     for t in THREADS:
-        rl = [r["load"] for r in runs if r["tool"] == "rt" and r["how"] == "warm" and r["threads"] == t]
-        rb = [r["build"] for r in runs if r["tool"] == "rt" and r["how"] == "warm" and r["threads"] == t]
-        ml = [r["load"] for r in runs if r["tool"] == "mitsuba" and r["how"] == "warm" and r["threads"] == t]
+        of = [r for r in runs if r["how"] == "warm" and r["threads"] == t and MODES[r["comparison"]][0] == MESH]
+        rl = [r["load"] for r in of if r["tool"] == "rt"]
+        rb = [r["build"] for r in of if r["tool"] == "rt"]
+        ml = [r["load"] for r in of if r["tool"] == "mitsuba"]
         both = [a + b for a, b in zip(rl, rb)]
         lines.append(f"| {t} | {sec(rl)} | {sec(rb)} | {sec(both)} | {sec(ml)} | "
                      f"{statistics.median(ml) / statistics.median(both):.2f} |")
