@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -343,6 +344,40 @@ TEST_F(ImageOutputTest, SameFramebufferGivesSameBytes) {
       rt::writeImage(a, fb, {.exrHalf = useHalf});  // rewriting in place changes nothing either
       EXPECT_EQ(first, readBytes(a)) << ext << " half=" << useHalf;
     }
+  }
+}
+
+// The EXR's ZIP chunks (16 lines each) are compressed on `threads` threads and written in order:
+// the same bytes on one thread as on several, here over 13 chunks and a short last one, with
+// and without AOV channels.
+TEST_F(ImageOutputTest, ExrBytesDoNotDependOnCompressionThreads) {
+  const Framebuffer fb = sampleImage(37, 200);
+  rt::AovBuffers aovs;
+  aovs.selection.z = aovs.selection.id = true;
+  aovs.width = fb.width;
+  aovs.height = fb.height;
+  aovs.pixels.resize(size_t(fb.width) * size_t(fb.height));
+  for (size_t i = 0; i < aovs.pixels.size(); ++i) {
+    aovs.pixels[i].z = 0.25f * float(i % 97);
+    aovs.pixels[i].id = uint32_t(i / 7);
+  }
+  const std::array<const rt::AovBuffers*, 2> choices{nullptr, &aovs};
+  for (const rt::AovBuffers* withAovs : choices) {
+    std::vector<char> oneThread;
+    for (const unsigned threads : {1u, 2u, 5u}) {
+      const fs::path p = dir_ / ("threads" + std::to_string(threads) + ".exr");
+      rt::writeImage(p, fb, {.aovs = withAovs, .threads = threads});
+      const std::vector<char> bytes = readBytes(p);
+      ASSERT_GT(bytes.size(), 1000u);
+      if (threads == 1)
+        oneThread = bytes;
+      else
+        EXPECT_EQ(bytes, oneThread) << threads << " threads, AOVs " << (withAovs != nullptr);
+    }
+    const ExrData d = readExr(dir_ / "threads5.exr", Imf::FLOAT);
+    for (int y : {0, 15, 16, 199})
+      for (int c = 0; c < 3; ++c)
+        EXPECT_EQ(bitsOf(d.f[c][size_t(y * 37 + 5)]), bitsOf(fb.at(5, y)[c])) << y << " " << c;
   }
 }
 

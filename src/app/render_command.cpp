@@ -187,6 +187,7 @@ std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& sc
 void write(const RenderCommand& command, const OutputTargets& targets, const RenderResult& result,
            RenderStats& stats) {
   ImageWriteOptions options = command.write;
+  options.threads = unsigned(command.threads.value_or(0));  // EXR compression follows --threads
   if (result.aovs.selection.any()) options.aovs = &result.aovs;
   for (const auto& image : targets.images) writeImage(image, result.image, options);
   stats.atWritten = secondsSinceProcessStart();

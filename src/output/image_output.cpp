@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 #include <Iex.h>
@@ -22,6 +23,7 @@
 #include <ImfHeader.h>
 #include <ImfIO.h>
 #include <ImfOutputFile.h>
+#include <ImfThreading.h>
 #include <half.h>
 
 #include "input_error.h"
@@ -220,8 +222,17 @@ void addAovChannels(const AovBuffers& aovs, Imf::Header& header, Imf::FrameBuffe
   if (aovs.selection.id) add("id", Imf::UINT, offsetof(PixelAov, id));
 }
 
+// OpenEXR's thread pool at `threads` (0: one per core), resized only when that changes; none for
+// one thread, which then compresses the chunks itself.
+int exrThreads(unsigned threads) {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  const int n = threads == 1 || (threads == 0 && cores == 1) ? 0 : int(threads ? threads : cores);
+  if (Imf::globalThreadCount() != n) Imf::setGlobalThreadCount(n);
+  return n;
+}
+
 void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half,
-              const AovBuffers* aovs) {
+              const AovBuffers* aovs, unsigned threads) {
   const int w = image.width, h = image.height;
   // The default header holds only the required attributes: no capture date or other timestamp.
   Imf::Header header(w, h);
@@ -255,7 +266,9 @@ void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, b
 
   FdOStream stream(sink, name);
   // The destructor writes the line offset table and swallows errors; sink.error catches those.
-  Imf::OutputFile file(stream, header);
+  // Its ZIP chunks (16 lines each) are compressed in parallel: the zlib work was 22-29% of a
+  // 640x480 render's whole process on one thread.
+  Imf::OutputFile file(stream, header, exrThreads(threads));
   file.setFrameBuffer(fb);
   file.writePixels(h);
 }
@@ -294,7 +307,8 @@ void writeImage(const OutputTarget& target, const Framebuffer& image,
       if (format == ImageFormat::Png)
         writePng(sink, image);
       else
-        writeExr(sink, target.path().string(), image, options.exrHalf, options.aovs);
+        writeExr(sink, target.path().string(), image, options.exrHalf, options.aovs,
+                 options.threads);
     } catch (const std::exception&) {
       if (sink.error != 0) throw std::runtime_error(errnoText(sink.error));
       throw;
