@@ -361,6 +361,13 @@ TEST_F(ImageOutputTest, ExrBytesDoNotDependOnCompressionThreads) {
     aovs.pixels[i].z = 0.25f * float(i % 97);
     aovs.pixels[i].id = uint32_t(i / 7);
   }
+  // One thread again at the end, whatever happens: a forked death test must not inherit a
+  // pool whose threads it does not have.
+  struct OneThreadAfter {
+    fs::path p;
+    Framebuffer fb;
+    ~OneThreadAfter() { rt::writeImage(p, fb, {.threads = 1}); }
+  } reset{dir_ / "reset.exr", fb};
   const std::array<const rt::AovBuffers*, 2> choices{nullptr, &aovs};
   for (const rt::AovBuffers* withAovs : choices) {
     std::vector<char> oneThread;

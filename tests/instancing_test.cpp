@@ -750,12 +750,12 @@ TEST(Instancing, MortonBuiltArrayRendersTheSahBuiltArraysBits) {
   sah.quality = rt::BuildQuality::High;
   rt::RenderOptions options;
   options.aovs.id = true;
-  const rt::EmbreeIntersector sahArray(s, sah), mortonArray(s, morton);
-  const rt::RenderResult want = rt::render(s, sahArray, options);
-  for (const int threads : {1, 3}) {
+  const rt::RenderResult want = rt::render(s, rt::EmbreeIntersector(s, sah), options);
+  for (const int threads : {1, 3}) {  // the Morton build and the render on each count
     SCOPED_TRACE(threads);
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-    const rt::RenderResult got = rt::render(s, mortonArray, options);
+    morton.threads = threads;
+    const rt::RenderResult got = rt::render(s, rt::EmbreeIntersector(s, morton), options);
     int differ = 0, placements = 0;
     for (int y = 0; y < got.image.height; ++y)
       for (int x = 0; x < got.image.width; ++x) {

@@ -234,7 +234,10 @@ TEST(Transform, MovedBoxEqualsTheBoxOfItsMovedCorners) {
     ++cases;
   }
   EXPECT_EQ(cases, 20000);
-  EXPECT_TRUE(rt::Bounds3d{}.transformed(glm::dmat4(1.0)).empty());
+  glm::dmat4 full(2.0);  // no zero entry: the 8 corners of an empty box would move to ±inf
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 3; ++r) full[c][r] = 0.5 + c + 0.25 * r;
+  EXPECT_TRUE(rt::Bounds3d{}.transformed(full).empty());
 }
 
 // The identity quaternion skips the arithmetic; the matrix must have the bits the arithmetic

@@ -134,7 +134,10 @@ struct EmbreeIntersector::Impl {
     // rest), under one over them. For 10^6 placements on a grid or scattered at random, the build
     // takes 0.4-0.6x the time, and the render is no slower, with the same bits; the meshes' own
     // scenes stay medium.
-    const bool mortonArray = arrayInstances() && options.quality == BuildQuality::Medium;
+    // At low quality the scene is low already, and the array must be told too. Embree's two-level
+    // build fills its top-level references in parallel, so the order of meshes under it may vary:
+    // only exact ties in t between two geometries could show that.
+    const bool mortonArray = arrayInstances() && options.quality != BuildQuality::High;
     if (mortonArray) rtcSetSceneBuildQuality(rtcScene, RTC_BUILD_QUALITY_LOW);
     for (GeometryData& data : geometries) {
       RTCGeometry g = newGeometry(data);

@@ -13,6 +13,7 @@
 #include <string>
 
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 #include <tbb/task_arena.h>
 
 #include "distributed_render.h"
@@ -187,7 +188,8 @@ std::unique_ptr<Intersector> build(const RenderCommand& command, const Scene& sc
 void write(const RenderCommand& command, const OutputTargets& targets, const RenderResult& result,
            RenderStats& stats) {
   ImageWriteOptions options = command.write;
-  options.threads = unsigned(command.threads.value_or(0));  // EXR compression follows --threads
+  // EXR compression follows --threads (this thread alone writes the images)
+  options.threads = unsigned(command.threads.value_or(tbb::info::default_concurrency()));
   if (result.aovs.selection.any()) options.aovs = &result.aovs;
   for (const auto& image : targets.images) writeImage(image, result.image, options);
   stats.atWritten = secondsSinceProcessStart();

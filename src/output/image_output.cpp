@@ -14,7 +14,6 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
-#include <thread>
 #include <vector>
 
 #include <Iex.h>
@@ -222,13 +221,25 @@ void addAovChannels(const AovBuffers& aovs, Imf::Header& header, Imf::FrameBuffe
   if (aovs.selection.id) add("id", Imf::UINT, offsetof(PixelAov, id));
 }
 
-// OpenEXR's thread pool at `threads` (0: one per core), resized only when that changes; none for
-// one thread, which then compresses the chunks itself.
-int exrThreads(unsigned threads) {
-  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const int n = threads == 1 || (threads == 0 && cores == 1) ? 0 : int(threads ? threads : cores);
-  if (Imf::globalThreadCount() != n) Imf::setGlobalThreadCount(n);
-  return n;
+// The line buffers of an EXR written on several threads, at most: OpenEXR keeps two per thread,
+// each its 16 lines, ZIP's output and zlib's scratch (about 3 x 16 lines).
+constexpr uint64_t kExrThreadBuffers = uint64_t(16) << 20;
+
+// OpenEXR's thread pool for `header`'s file: up to `threads`, no more than it has chunks or than
+// kExrThreadBuffers holds; 0 (the calling thread alone, one buffer) below two. Resized only when
+// that changes.
+int exrThreads(unsigned threads, const Imf::Header& header) {
+  uint64_t bytesPerPixel = 0;
+  for (auto c = header.channels().begin(); c != header.channels().end(); ++c)
+    bytesPerPixel += c.channel().type == Imf::HALF ? 2 : 4;
+  const Imath::Box2i& window = header.dataWindow();
+  const uint64_t width = uint64_t(window.max.x - window.min.x + 1);
+  const uint64_t chunks = (uint64_t(window.max.y - window.min.y + 1) + 15) / 16;
+  const uint64_t perThread = 2 * 3 * 16 * std::max<uint64_t>(width * bytesPerPixel, 1);
+  const uint64_t n = std::min({uint64_t(threads), chunks, kExrThreadBuffers / perThread});
+  const int count = n >= 2 ? int(n) : 0;
+  if (Imf::globalThreadCount() != count) Imf::setGlobalThreadCount(count);
+  return count;
 }
 
 void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, bool half,
@@ -268,7 +279,7 @@ void writeExr(FdSink& sink, const std::string& name, const Framebuffer& image, b
   // The destructor writes the line offset table and swallows errors; sink.error catches those.
   // Its ZIP chunks (16 lines each) are compressed in parallel: the zlib work was 22-29% of a
   // 640x480 render's whole process on one thread.
-  Imf::OutputFile file(stream, header, exrThreads(threads));
+  Imf::OutputFile file(stream, header, exrThreads(threads, header));
   file.setFrameBuffer(fb);
   file.writePixels(h);
 }

@@ -14,9 +14,10 @@ struct ImageWriteOptions {
   bool exrHalf = false;  // EXR colour channels as HALF instead of FLOAT
   // EXR only: extra channels Z, N.X N.Y N.Z, albedo.R/G/B (FLOAT), id (UINT)
   const AovBuffers* aovs = nullptr;
-  // EXR only: the threads compressing its chunks (OpenEXR's global pool), 0 for one per core.
-  // The file's bytes are the same for any count: chunks are written in order.
-  unsigned threads = 0;
+  // EXR only: the threads compressing its chunks (OpenEXR's global pool, which the writer
+  // resizes: only one thread of a process may write EXRs with more than one). 1: the calling
+  // thread, no pool. The file's bytes are the same for any count: chunks are written in order.
+  unsigned threads = 1;
 };
 
 enum class ImageFormat { Png, Exr };
