@@ -216,7 +216,6 @@ TEST(Transform, MovedBoxEqualsTheBoxOfItsMovedCorners) {
       default: return unit(rng) * 3.0;
     }
   };
-  int cases = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     glm::dmat4 m(1.0);
     for (int c = 0; c < 4; ++c)
@@ -231,9 +230,7 @@ TEST(Transform, MovedBoxEqualsTheBoxOfItsMovedCorners) {
       ASSERT_EQ(moved.lo[k], corners.lo[k]) << "trial " << trial << " axis " << k;
       ASSERT_EQ(moved.hi[k], corners.hi[k]) << "trial " << trial << " axis " << k;
     }
-    ++cases;
   }
-  EXPECT_EQ(cases, 20000);
   glm::dmat4 full(2.0);  // no zero entry: the 8 corners of an empty box would move to ±inf
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 3; ++r) full[c][r] = 0.5 + c + 0.25 * r;

@@ -144,21 +144,17 @@ class Peer:
             json.dump(desc, f)
         return self.work(obj, scene, scene, desc)
 
-    def rt_warm(self, comparison, threads):
+    def rt_warm(self, comparison, threads, warm=WARM, frames=FRAMES, tracing="packets"):
         w = self.works[MODES[comparison][0]]
         out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), w["scene"], str(WIDTH),
-                           str(HEIGHT), str(threads), str(WARM), str(FRAMES), MODES[comparison][1]])
+                           str(HEIGHT), str(threads), str(warm), str(frames), MODES[comparison][1], tracing])
         r = last_json(out)
         return {"seconds": statistics.median(r["seconds"]), "rays": r["rays"][-1]["total"],
                 "load": r["load"], "build": r["build"][0]}
 
     def rt_mitsuba_embree_warm(self, comparison, threads):
-        w = self.works[MODES[comparison][0]]
-        out, _, _ = timed([self.rt_python, os.path.join(HERE, "rt_warm_child.py"), w["scene"], str(WIDTH),
-                           str(HEIGHT), str(threads), str(MITSUBA_WARM), str(MITSUBA_FRAMES),
-                           MODES[comparison][1], "mitsuba-embree"])
-        r = last_json(out)
-        return {"seconds": statistics.median(r["seconds"]), "build": r["build"][0]}
+        r = self.rt_warm(comparison, threads, MITSUBA_WARM, MITSUBA_FRAMES, "mitsuba-embree")
+        return {"seconds": r["seconds"], "build": r["build"]}
 
     def mitsuba_warm(self, comparison, threads):
         w = self.works[MODES[comparison][0]]

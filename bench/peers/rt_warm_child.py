@@ -5,10 +5,10 @@ Mitsuba 3). Run by the Python that has the rt module (make python's .venv):
 
 MODE: eye-light (camera rays only, k_d·|N·D|) or direct (max_depth 0: camera rays and their shadow
 rays). mitsuba-embree: packets, with the Embree settings Mitsuba 3 builds its scenes with (high
-build quality, spatial splits; not robust). The scene is loaded once; WARM untimed renders, then FRAMES timed ones. Prints one JSON
-object: each timed frame's render seconds (rt's own render_seconds: the frame, without the BVH
-build that rt.render repeats per call) and the rays it traced; the scene's load seconds and each
-render's BVH build seconds.
+build quality, spatial splits; not robust). The scene is loaded once; WARM untimed renders, then
+FRAMES timed ones. Prints one JSON object: each timed frame's render seconds (rt's own
+render_seconds: the frame, without the BVH build that rt.render repeats per call) and the rays it
+traced; the scene's load seconds and each render's BVH build seconds.
 """
 import json
 import sys

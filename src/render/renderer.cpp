@@ -310,7 +310,7 @@ RenderResult render(const Scene& scene, const Intersector& intersector,
           _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
           _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
           RayCounters counters;
-          // Default-initialised: each tile writes what it reads, so no zeroing of ~30 kB first.
+          // Default-initialised, not zeroed first: each tile writes what it reads.
           std::unique_ptr<Scratch> scratch(new Scratch);
           for (size_t i = range.begin(); i != range.end(); ++i) {
             if (options.cancel && options.cancel->load(std::memory_order_relaxed)) break;
