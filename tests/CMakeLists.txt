@@ -104,6 +104,7 @@ rt_test(scene_files_test)  # files a scene names: opened beneath its folder, sha
 add_subdirectory(fuzz)
 rt_test(packet_test)
 rt_test(analytic_loop_test)
+rt_test(light_sample_lanes_test)  # light samples eight points at a time: the scalar rule's bits
 rt_test(embree_build_quality_test)
 rt_test(embree_device_test)
 rt_test(embree_ray_start_test)

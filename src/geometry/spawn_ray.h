@@ -22,6 +22,16 @@ inline glm::vec3 spawnOrigin(const SurfaceInteraction& si, const glm::vec3& w,
   return offsetRayOrigin(si.p, si.pError, si.ng, w);  // not reached: the switch names every rule
 }
 
+// The segment from `origin` to origin + toTarget, reaching it at t = 1; t = 2 when toTarget is out
+// of range.
+inline Ray rayToTarget(const glm::vec3& origin, const glm::vec3& toTarget) {
+  const Ray ray{origin, toTarget, 1.0f};
+  if (isTraceable(ray)) return ray;
+  // Two points in range may lie up to twice the range apart: then the halved direction (exact)
+  // reaches the target at t = 2 instead.
+  return traceableOrDropped(Ray{origin, 0.5f * toTarget, 2.0f});
+}
+
 // A ray from the surface along `direction`, unbounded.
 inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
                     const WhittedSettings& settings) {
@@ -34,11 +44,7 @@ inline Ray spawnRay(const SurfaceInteraction& si, const glm::vec3& direction,
 inline Ray spawnRayTo(const SurfaceInteraction& si, const glm::vec3& toward,
                       const glm::vec3& target, const WhittedSettings& settings) {
   const glm::vec3 origin = spawnOrigin(si, toward, settings);
-  const Ray ray{origin, target - origin, 1.0f};
-  if (isTraceable(ray)) return ray;
-  // Two points in range may lie up to twice the range apart: then the halved direction (exact)
-  // reaches the target at t = 2 instead.
-  return traceableOrDropped(Ray{origin, 0.5f * ray.direction, 2.0f});
+  return rayToTarget(origin, target - origin);
 }
 
 }  // namespace rt

@@ -7,7 +7,6 @@
 
 #include <glm/geometric.hpp>
 
-#include "attenuation.h"
 #include "fresnel.h"
 #include "integrator_parts.h"
 #include "interior_absorption.h"
@@ -55,6 +54,12 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& inte
   if (scene.render.textureFilter == TextureFiltering::Off ||
       std::none_of(scene.materials.begin(), scene.materials.end(), filteredMaterial))
     return;
+  // A hit's footprint serves its own checker or textures and its children's: a material with
+  // neither (no k_r, no k_t, nothing that could give one) needs none.
+  footprintNeeded_.reserve(scene.materials.size());
+  for (const Material& m : scene.materials)
+    footprintNeeded_.push_back(filteredMaterial(m) || !isBlack(m.reflect) || !isBlack(m.transmit) ||
+                               m.translucent() || m.metallicRoughnessTexture.valid());
   footprintCamera_.emplace(scene.camera, scene.image.width, scene.image.height);
   // Stratified samples sit 1/√spp of a pixel apart; adaptive ones start at the pixel's corners.
   if (scene.image.aa == Antialiasing::Stratified && scene.image.spp > 1)
@@ -121,7 +126,7 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
   p.footprint = nullptr;
-  if (differential) {
+  if (differential && footprintNeeded_[p.si.material]) {
     p.rayDifferential = *differential;
     // the normal's change matters only to a mirror's or a refraction's child
     const bool curvature =
@@ -143,36 +148,8 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
 
 bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex,
                                     LightSample& s) const {
-  if (lightIndex >= p.lightCount) return false;
-  const Light& light = scene_.lights[lightIndex];
-  const auto* spot = std::get_if<SpotLight>(&light);
-  const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&light);
-  if (point) {
-    const glm::vec3 offset = point->position - p.si.p;
-    const float distance = glm::length(offset);
-    if (distance == 0.0f) return false;
-    s.toLight = offset / distance;
-    if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;  // both terms vanish: no shadow ray needed
-    s.attenuation = point->clampNear
-                        ? shade::lightAttenuation(point->attenuation, distance)
-                        : shade::lightAttenuationUnclamped(point->attenuation, distance);
-    if (point->range > 0.0f) s.attenuation *= shade::rangeWindow(distance, point->range);
-    if (spot)
-      s.attenuation *=
-          shade::spotFalloff(glm::dot(spot->direction, -s.toLight), spot->cosInner, spot->cosOuter);
-    if (s.attenuation == 0.0f) return false;
-    // the light sits at t = 1
-    s.shadowRay = spawnRayTo(p.si, s.toLight, point->position, scene_.render);
-    s.intensity = point->intensity;
-    return true;
-  }
-  const auto& directional = std::get<DirectionalLight>(light);
-  s.toLight = -directional.direction;
-  if (glm::dot(p.ns, s.toLight) <= 0.0f) return false;
-  s.shadowRay = spawnRay(p.si, s.toLight, scene_.render);
-  s.intensity = directional.intensity;
-  s.attenuation = 1.0f;  // directional light is not attenuated
-  return true;
+  return lightIndex < p.lightCount &&
+         sampleLight(scene_.lights[lightIndex], p.si, p.ns, scene_.render, s);
 }
 
 void WhittedIntegrator::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,

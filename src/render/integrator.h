@@ -43,6 +43,8 @@ RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const R
 // that the camera ray and its shadow rays are always traced (ray_budget.h).
 uint64_t cameraRayShare(const Scene& scene);
 
+struct LightSample;  // light_sample.h
+
 class WhittedIntegrator final : public CameraShader {
  public:
   WhittedIntegrator(const Scene& scene, const Intersector& intersector);
@@ -64,9 +66,6 @@ class WhittedIntegrator final : public CameraShader {
  private:
   // What shading needs at a hit, computed once.
   struct ShadingPoint;
-  // The shadow ray toward one light, what that light brings when nothing blocks it, and (once
-  // traced) the fraction that passes.
-  struct LightSample;
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
   // rounding to float for the intersector): refraction bends the double one. `differential`: the
@@ -132,6 +131,7 @@ class WhittedIntegrator final : public CameraShader {
   // Set when some material's look depends on a hit's footprint (a checker or a texture) and
   // filtering is on: camera rays then carry differentials, spaced as the image's samples are.
   std::optional<PinholeCamera> footprintCamera_;
+  std::vector<uint8_t> footprintNeeded_;  // with footprintCamera_: per material, does a hit need it
   double sampleSpacing_ = 1.0;
 };
 

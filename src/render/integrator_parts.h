@@ -3,6 +3,7 @@
 #pragma once
 
 #include "integrator.h"
+#include "light_sample.h"
 #include "surface_interaction.h"
 #include "surface_material.h"
 
@@ -21,17 +22,6 @@ struct WhittedIntegrator::ShadingPoint {
   RayDifferential rayDifferential;
   SurfaceDifferentials surfaceDifferentials;
   const SurfaceDifferentials* footprint;
-};
-
-// The shadow ray toward one light, what that light brings when nothing blocks it, and (once
-// traced) the fraction that passes.
-struct WhittedIntegrator::LightSample {
-  Ray shadowRay;
-  glm::vec3 toLight;
-  Color intensity;
-  float attenuation = 1.0f;
-  bool valid = false;      // the light can contribute here: its shadow ray is traced
-  Color visibility{0.0f};  // the shadow ray's transmittance, once traced
 };
 
 struct WhittedIntegrator::ChildRay {

@@ -5,11 +5,14 @@
 // same terms in the same order as the depth-first recursion, so the image has the same bits.
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <variant>
 #include <vector>
 
 #include "integrator.h"
 #include "integrator_parts.h"
 #include "interior_absorption.h"
+#include "light_sample_lanes.h"
 
 namespace rt {
 
@@ -38,6 +41,8 @@ struct WavefrontScratch {
 };
 
 struct LightBatchScratch {
+  std::vector<ShadingPointBlock> points;  // the batch's shading points, eight to a block
+  std::vector<unsigned> lightable;        // per block: the lanes with a hit that takes light
   std::vector<Ray> shadowRays;
   std::vector<Color> transmitted;
   std::vector<size_t> owner;
@@ -50,15 +55,51 @@ void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
                                           std::span<LightSample> samples, bool coherent) const {
   thread_local LightBatchScratch scratch;
   const size_t n = hits.size(), lights = scene_.lights.size();
+  // Point and spot lights sample eight points at a time under the error-bound offsets.
+  const bool lanes = scene_.render.rayOffset == RayOffset::ErrorBound;
+  const size_t blocks = (n + kFloatLanes - 1) / kFloatLanes;
+  if (lanes) {
+    scratch.points.resize(blocks);
+    scratch.lightable.assign(blocks, 0u);
+    for (size_t i = 0; i < blocks * kFloatLanes; ++i) {
+      ShadingPointBlock& block = scratch.points[i / kFloatLanes];
+      const int k = int(i % kFloatLanes);
+      // a point takes every light or none (ShadingPoint::lightCount)
+      if (i < n && hits[i].found() && points[i].lightCount > 0) {
+        setPointLane(block, k, points[i].si, points[i].ns);
+        scratch.lightable[i / kFloatLanes] |= 1u << k;
+      } else {
+        clearPointLane(block, k);
+      }
+    }
+  }
   for (size_t l = 0; l < lights; ++l) {
     scratch.shadowRays.clear();
     scratch.owner.clear();
-    for (size_t i = 0; i < n; ++i) {
-      LightSample& s = samples[i * lights + l];
-      if (hits[i].found() && lightSample(points[i], l, s)) {
-        s.valid = true;
-        scratch.shadowRays.push_back(s.shadowRay);
-        scratch.owner.push_back(i);
+    const auto take = [&](size_t i, LightSample& s) {
+      s.valid = true;
+      scratch.shadowRays.push_back(s.shadowRay);
+      scratch.owner.push_back(i);
+    };
+    const auto* spot = std::get_if<SpotLight>(&scene_.lights[l]);
+    const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&scene_.lights[l]);
+    if (lanes && point) {
+      LightSampleBlock block;
+      for (size_t b = 0; b < blocks; ++b) {
+        if (scratch.lightable[b] == 0) continue;
+        const LitLanes lanesLit = sampleLightLanes(*point, spot, scratch.points[b], block);
+        for (unsigned lit = lanesLit.lit & scratch.lightable[b]; lit != 0; lit &= lit - 1) {
+          const int k = std::countr_zero(lit);
+          const size_t i = b * kFloatLanes + size_t(k);
+          LightSample& s = samples[i * lights + l];
+          lightSampleLane(block, k, (lanesLit.traceable >> k) & 1u, point->intensity, s);
+          take(i, s);
+        }
+      }
+    } else {
+      for (size_t i = 0; i < n; ++i) {
+        LightSample& s = samples[i * lights + l];
+        if (hits[i].found() && lightSample(points[i], l, s)) take(i, s);
       }
     }
     scratch.transmitted.resize(scratch.shadowRays.size());
