@@ -1,14 +1,16 @@
 // sampleLightLanes (render/light_sample_lanes.h) against the scalar sampleLight it mirrors: for
 // every lane, the same answer to "does this light reach the point", and where it does, the same
 // bits in the direction, the attenuation and the shadow ray, over points near and far, exact
-// zeros and signed zeros in the normals, lights at a point itself, behind it, past the ray range,
-// clamped and unclamped falloff, range windows and spot cones.
+// zeros and signed zeros in the normals and error bounds, lights at a point itself, behind it,
+// past the ray range, clamped and unclamped falloff, range windows and spot cones.
 #include <bit>
 #include <cstring>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <pmmintrin.h>
+#include <xmmintrin.h>
 
 #include "light_sample_lanes.h"
 #include "ray_range.h"
@@ -50,6 +52,8 @@ Case randomCase(std::mt19937& rng, const vec3& lightAt) {
   if (rng() % 8 == 0) c.si.p[rng() % 3] = rng() % 2 ? 0.0f : -0.0f;
   const float error = rng() % 8 == 0 ? 0.0f : 1e-6f * (0.5f + 0.5f * u(rng));
   c.si.pError = error * (glm::abs(c.si.p) + vec3(1.0f));
+  // a −0 bound, as roundingError gives a triangle whose vertices all have x = −0
+  if (rng() % 8 == 0) c.si.pError[rng() % 3] = -0.0f;
   c.si.ng = randomUnit(rng);
   const unsigned side = rng() % 3;  // the shading normal: the geometric one, turned, or its own
   c.ns = side == 0 ? c.si.ng : side == 1 ? -c.si.ng : randomUnit(rng);
@@ -92,7 +96,27 @@ std::vector<rt::Light> lightsToTry() {
 
 }  // namespace
 
-TEST(LightSampleLanes, EveryLaneHasTheScalarSamplesBits) {
+// The comparison below, with and without flush-to-zero and denormals-are-zero (the renderer
+// traces with both on).
+class LightSampleLanes : public ::testing::TestWithParam<bool> {
+ protected:
+  void SetUp() override {
+    ftz_ = _MM_GET_FLUSH_ZERO_MODE();
+    daz_ = _MM_GET_DENORMALS_ZERO_MODE();
+    _MM_SET_FLUSH_ZERO_MODE(GetParam() ? _MM_FLUSH_ZERO_ON : _MM_FLUSH_ZERO_OFF);
+    _MM_SET_DENORMALS_ZERO_MODE(GetParam() ? _MM_DENORMALS_ZERO_ON : _MM_DENORMALS_ZERO_OFF);
+  }
+  void TearDown() override {
+    _MM_SET_FLUSH_ZERO_MODE(ftz_);
+    _MM_SET_DENORMALS_ZERO_MODE(daz_);
+  }
+  unsigned ftz_ = 0, daz_ = 0;
+};
+
+INSTANTIATE_TEST_SUITE_P(Denormals, LightSampleLanes, ::testing::Values(false, true),
+                         [](const auto& info) { return info.param ? "Flushed" : "Kept"; });
+
+TEST_P(LightSampleLanes, EveryLaneHasTheScalarSamplesBits) {
   std::mt19937 rng(20261225);
   rt::WhittedSettings settings;
   settings.rayOffset = rt::RayOffset::ErrorBound;
@@ -140,7 +164,7 @@ TEST(LightSampleLanes, EveryLaneHasTheScalarSamplesBits) {
   EXPECT_GT(dropped, 10u);
 }
 
-TEST(LightSampleLanes, NextFloatLanesStepAsTheScalarOnes) {
+TEST(LightSampleLaneSteps, NextFloatLanesStepAsTheScalarOnes) {
   const float inf = std::numeric_limits<float>::infinity();
   const float values[8] = {0.0f, -0.0f, 1.0f, -1.0f, inf, -inf, 1e-45f, -3.4028235e38f};
   rt::light_lanes::Lanes v(values, std::experimental::element_aligned);
