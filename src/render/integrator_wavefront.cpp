@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <bit>
-#include <variant>
 #include <vector>
 
 #include "integrator.h"
@@ -81,8 +80,7 @@ void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
       scratch.shadowRays.push_back(s.shadowRay);
       scratch.owner.push_back(i);
     };
-    const auto* spot = std::get_if<SpotLight>(&scene_.lights[l]);
-    const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&scene_.lights[l]);
+    const auto [point, spot] = pointOrSpot(scene_.lights[l]);
     if (lanes && point) {
       LightSampleBlock block;
       for (size_t b = 0; b < blocks; ++b) {

@@ -25,6 +25,16 @@ struct LightSample {
   Color visibility{0.0f};  // the shadow ray's transmittance, once traced
 };
 
+// A point light, or a spot light's point and cone; both null for a directional light.
+struct PointOrSpot {
+  const PointLight* point;
+  const SpotLight* spot;
+};
+inline PointOrSpot pointOrSpot(const Light& light) {
+  const auto* spot = std::get_if<SpotLight>(&light);
+  return {spot ? &spot->point : std::get_if<PointLight>(&light), spot};
+}
+
 // The attenuation of a point light (spot: its cone too) at `distance` along the unit `toLight`.
 inline float pointLightAttenuation(const PointLight& point, const SpotLight* spot, float distance,
                                    const glm::vec3& toLight) {
@@ -43,8 +53,7 @@ inline float pointLightAttenuation(const PointLight& point, const SpotLight* spo
 // attenuated to nothing. Then no shadow ray is traced.
 inline bool sampleLight(const Light& light, const SurfaceInteraction& si, const glm::vec3& ns,
                         const WhittedSettings& settings, LightSample& s) {
-  const auto* spot = std::get_if<SpotLight>(&light);
-  const PointLight* point = spot ? &spot->point : std::get_if<PointLight>(&light);
+  const auto [point, spot] = pointOrSpot(light);
   if (point) {
     const glm::vec3 offset = point->position - si.p;
     const float distance = glm::length(offset);
