@@ -66,20 +66,11 @@ WhittedIntegrator::WhittedIntegrator(const Scene& scene, const Intersector& inte
     sampleSpacing_ = 1.0 / std::sqrt(double(scene.image.spp));
 }
 
-const RayDifferential* WhittedIntegrator::cameraDifferential(const Ray& ray,
-                                                             RayDifferential& out) const {
-  if (!footprintCamera_) return nullptr;
-  out = footprintCamera_->differential(ray, sampleSpacing_);
-  return &out;
-}
-
 Color WhittedIntegrator::shadeCameraRay(const Ray& ray, const Hit& hit,
                                         RayCounters& counters) const {
   ++counters.camera;
   const size_t slot = log_ ? logRay(RayRecord::Kind::Camera, 0, ray, hit, Color(1.0f)) : 0;
-  RayDifferential differential;
-  const Color radiance = hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit,
-                                                cameraDifferential(ray, differential), 0,
+  const Color radiance = hit.found() ? shadeHit(ray, glm::dvec3(ray.direction), hit, nullptr, 0,
                                                 Color(1.0f), cameraRayShare(scene_), counters)
                                      : scene_.render.background;
   if (log_) (*log_)[slot].contribution = radiance;
@@ -119,19 +110,22 @@ void WhittedIntegrator::logBudgetCut(RayRecord::Kind kind, int depth, const Colo
 
 // Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
 void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                                     const RayDifferential* differential, ShadingPoint& p) const {
+                                     const RayDifferential* differential, bool cameraRay,
+                                     ShadingPoint& p) const {
   p.direction = direction;
   surfaceInteraction(scene_, ray, hit, p.si);
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
   p.footprint = nullptr;
-  if (differential && footprintNeeded_[p.si.material]) {
-    p.rayDifferential = *differential;
+  if ((cameraRay ? footprintCamera_.has_value() : differential != nullptr) &&
+      footprintNeeded_[p.si.material]) {
+    p.rayDifferential =
+        cameraRay ? footprintCamera_->differential(ray, sampleSpacing_) : *differential;
     // the normal's change matters only to a mirror's or a refraction's child
     const bool curvature =
         !isBlack(p.m->reflect) || p.m->translucent() || p.m->metallicRoughnessTexture.valid();
-    surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, *differential, curvature,
+    surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, p.rayDifferential, curvature,
                          p.surfaceDifferentials);
     p.footprint = &p.surfaceDifferentials;
   }
@@ -185,7 +179,7 @@ Color WhittedIntegrator::shadeHit(const Ray& ray, const glm::dvec3& direction, c
     samples = many.data();
   }
   ShadingPoint p;
-  shadingPoint(ray, direction, hit, differential, p);
+  shadingPoint(ray, direction, hit, differential, depth == 0, p);
   traceLightSamples(p, samples);
   const Color radiance = shadeAt(p, samples, depth, pathWeight, share, counters);
   return p.m->absorbs() ? radiance * interiorAbsorption(*p.m, p.si.ng, p.d, ray, hit.t) : radiance;

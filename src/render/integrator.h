@@ -68,12 +68,11 @@ class WhittedIntegrator final : public CameraShader {
   struct ShadingPoint;
 
   // `direction` is the ray's direction as the integrator carries it, in double (Ray holds its
-  // rounding to float for the intersector): refraction bends the double one. `differential`: the
-  // ray's, when the scene filters textures or checkers (else nullptr).
+  // rounding to float for the intersector): refraction bends the double one. `differential`: a
+  // secondary ray's, when the scene filters textures or checkers (else nullptr). A camera ray's
+  // (`cameraRay`; `differential` unused) is made here, only for a hit whose material needs one.
   void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                    const RayDifferential* differential, ShadingPoint& p) const;
-  // A camera ray's differential, or nullptr when the scene needs none (written into `out`).
-  const RayDifferential* cameraDifferential(const Ray& ray, RayDifferential& out) const;
+                    const RayDifferential* differential, bool cameraRay, ShadingPoint& p) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;
@@ -90,6 +89,7 @@ class WhittedIntegrator final : public CameraShader {
   Color directLight(const ShadingPoint& p, const LightSample* samples, int depth,
                     const Color& pathWeight, uint64_t& spent, RayCounters& counters) const;
   // The radiance leaving a hit back along the ray: its shading point, its lights, then shadeAt.
+  // Depth 0 is a camera ray's hit: `differential` is then unused (shadingPoint).
   Color shadeHit(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                  const RayDifferential* differential, int depth, const Color& pathWeight,
                  uint64_t share, RayCounters& counters) const;

@@ -131,7 +131,7 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     c.direction = glm::dvec3(rays[i].direction);
     c.weight = c.pathWeight = Color(1.0f);
     c.share = share;
-    c.hasDifferential = cameraDifferential(rays[i], c.differential) != nullptr;
+    c.hasDifferential = false;  // shadingPoint makes a camera ray's, where its hit needs one
     w.parents[i] = 0;
   }
   size_t n = rays.size(), depthCount = 0;  // rays in this depth's batch; depths shaded
@@ -150,7 +150,7 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       const ChildRay& c = w.waiting[i];
       if (found[i].found())
         shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
-                     w.points[i]);
+                     depth == 0, w.points[i]);
     }
     // Only `valid` needs a reset: the sample sets every other member it reads when it is valid.
     w.samples.resize(n * lights);

@@ -92,15 +92,13 @@ bool uniformDiffuse(const Material& m, const TriangleMesh& mesh) {
          mesh.colors.empty() && m.alphaMode != AlphaMode::Blend;
 }
 
-void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
-                      SurfaceMaterial& s, const SurfaceDifferentials* footprint) {
-  const Material& m = scene.materials[si.material];
-  s.kd = checkered(m, si.pattern, planar, footprint) * si.vertexColor;
-  s.ks = m.specular;
-  s.kr = m.reflect;
-  s.kt = m.transmit;
-  s.ke = m.emission;
-  s.shininess = m.shininess;
+namespace {
+
+// evaluateMaterial's textures and coverage, after the factors: out of line, so that a material
+// with neither keeps a lean call.
+[[gnu::noinline]] void applyTexturesAndCoverage(const Scene& scene, const SurfaceInteraction& si,
+                                                const Material& m, SurfaceMaterial& s,
+                                                const SurfaceDifferentials* footprint) {
   if (m.metallicRoughnessTexture.valid()) {
     const glm::vec4 mr = lookup(scene, si, m.metallicRoughnessTexture, footprint);
     applyMetallicRoughness(m, m.metallicFactor * mr.b, m.roughnessFactor * mr.g, si, s);
@@ -127,6 +125,26 @@ void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool pla
     s.ka *= alpha;
     s.kt = transmitWithCoverage(m, alpha);
   }
+}
+
+}  // namespace
+
+void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool planar,
+                      SurfaceMaterial& s, const SurfaceDifferentials* footprint) {
+  const Material& m = scene.materials[si.material];
+  s.kd = checkered(m, si.pattern, planar, footprint) * si.vertexColor;
+  s.ks = m.specular;
+  s.kr = m.reflect;
+  s.kt = m.transmit;
+  s.ke = m.emission;
+  s.shininess = m.shininess;
+  if (m.metallicRoughnessTexture.valid() || m.diffuseTexture.valid() ||
+      m.emissionTexture.valid() || m.occlusionTexture.valid() || m.alphaMode == AlphaMode::Blend) {
+    applyTexturesAndCoverage(scene, si, m, s, footprint);
+    return;
+  }
+  if (m.unlit) s.ke *= si.vertexColor;  // the base colour, COLOR_0 included, is what shows
+  s.ka = m.ambient.value_or(s.kd);
 }
 
 }  // namespace rt

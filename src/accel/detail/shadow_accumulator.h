@@ -63,6 +63,15 @@ class ShadowAccumulator {
   Color product() {
     if (count_ == 0) return Color(1.0f);  // the common case: nothing translucent crossed
     if (count_ == 1 && inline_[0].side == 0) return inline_[0].transmit;
+    return sortedProduct();
+  }
+
+  int size() const { return count_; }
+
+ private:
+  // product() past its two common cases; out of line, so that they need no stack frame for the
+  // sort.
+  [[gnu::noinline]] Color sortedProduct() {
     const std::span<Crossing> all = spill_.empty()
                                         ? std::span<Crossing>(inline_.data(), size_t(count_))
                                         : std::span<Crossing>(spill_);
@@ -85,9 +94,6 @@ class ShadowAccumulator {
     return absorbing ? s * absorption(all) : s;
   }
 
-  int size() const { return count_; }
-
- private:
   struct Crossing {
     uint32_t objectId, prim, root;
     float t;
