@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "direct_light.h"
 #include "fresnel.h"
 #include "integrator_parts.h"
 #include "interior_absorption.h"
@@ -23,8 +24,6 @@ namespace {
 bool belowInEveryChannel(const Color& c, float threshold) {
   return c.x < threshold && c.y < threshold && c.z < threshold;
 }
-
-bool isBlack(const Color& c) { return c.x == 0.0f && c.y == 0.0f && c.z == 0.0f; }
 
 // The most one ray can cost by itself: the ray and a shadow ray per light (ray_budget.h).
 uint64_t rayCost(const Scene& scene) { return 1 + uint64_t(scene.lights.size()); }
@@ -215,8 +214,6 @@ Color WhittedIntegrator::directLight(const ShadingPoint& p, const LightSample* s
                                      const Color& pathWeight, uint64_t& spent,
                                      RayCounters& counters) const {
   const WhittedSettings& settings = scene_.render;
-  const glm::vec3& toViewer = p.toViewer;
-  const glm::vec3& ns = p.ns;
   const SurfaceMaterial& sm = p.sm;
   Color radiance = sm.ke + sm.ka * settings.ambient;
   for (size_t lightIndex = 0; lightIndex < p.lightCount; ++lightIndex) {
@@ -227,11 +224,7 @@ Color WhittedIntegrator::directLight(const ShadingPoint& p, const LightSample* s
     const Color& visibility = s.visibility;
     Color direct(0.0f);
     if (!isBlack(visibility)) {
-      const float specular = settings.specularModel == SpecularModel::Phong
-                                 ? shade::phongSpecular(ns, s.toLight, toViewer, sm.shininess)
-                                 : shade::blinnSpecular(ns, s.toLight, toViewer, sm.shininess);
-      direct = visibility * s.attenuation * s.intensity *
-               (sm.kd * shade::lambert(ns, s.toLight) + sm.ks * specular);
+      direct = directTerm(p.ns, p.toViewer, sm, s, settings.specularModel);
       radiance += direct;
     }
     if (log_) {

@@ -43,7 +43,8 @@ RayRecord recordRay(const Scene& scene, RayRecord::Kind kind, int depth, const R
 // that the camera ray and its shadow rays are always traced (ray_budget.h).
 uint64_t cameraRayShare(const Scene& scene);
 
-struct LightSample;  // light_sample.h
+struct LightSample;        // light_sample.h
+struct DirectSampleBlock;  // direct_light_lanes.h
 
 class WhittedIntegrator final : public CameraShader {
  public:
@@ -118,9 +119,17 @@ class WhittedIntegrator final : public CameraShader {
   void shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
                       RayCounters& counters) const;
   // Every light's sample at points[i] for the hits of a batch, the shadow rays toward each light
-  // traced as one batch (a coherent one: the camera hits'), into samples[i * lights + light].
+  // traced as one batch (a coherent one: the camera hits'): lane i % 8 of
+  // samples[i / 8 * lights + light], eight hits to a block (samples: one block per eight hits and
+  // light; a lane without a traced sample is left zero).
   void traceLightBatches(std::span<const Hit> hits, std::span<const ShadingPoint> points,
-                         std::span<LightSample> samples, bool coherent) const;
+                         std::span<DirectSampleBlock> samples, bool coherent) const;
+  // directLight's radiance at every found hit of a batch, given its traced samples (as
+  // traceLightBatches lays them out), eight points at a time (direct_light_lanes.h): into
+  // radiance[i], and the number of shadow rays traced for the hit into traced[i].
+  void directLightBatch(std::span<const Hit> hits, std::span<const ShadingPoint> points,
+                        std::span<const DirectSampleBlock> samples, std::span<Color> radiance,
+                        std::span<uint32_t> traced) const;
   // --pixel's record of a child the ray budget cut.
   [[gnu::noinline]] void logBudgetCut(RayRecord::Kind kind, int depth, const Color& weight,
                                       uint64_t budgetLeft) const;

@@ -8,6 +8,7 @@
 #include <bit>
 #include <vector>
 
+#include "direct_light_lanes.h"
 #include "integrator.h"
 #include "integrator_parts.h"
 #include "interior_absorption.h"
@@ -36,7 +37,9 @@ struct WavefrontScratch {
   std::vector<Ray> rays;
   std::vector<Hit> hits;
   std::vector<Point> points;
-  std::vector<Sample> samples;
+  std::vector<Sample> samples;   // [block of eight hits * lights + light]
+  std::vector<Color> direct;     // each hit's emission, ambient and light terms
+  std::vector<uint32_t> traced;  // each hit's shadow rays
 };
 
 struct LightBatchScratch {
@@ -51,12 +54,14 @@ struct LightBatchScratch {
 
 void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
                                           std::span<const ShadingPoint> points,
-                                          std::span<LightSample> samples, bool coherent) const {
+                                          std::span<DirectSampleBlock> samples,
+                                          bool coherent) const {
   thread_local LightBatchScratch scratch;
   const size_t n = hits.size(), lights = scene_.lights.size();
+  const size_t blocks = (n + kFloatLanes - 1) / kFloatLanes;
+  std::fill(samples.begin(), samples.end(), DirectSampleBlock{});
   // Point and spot lights sample eight points at a time under the error-bound offsets.
   const bool lanes = scene_.render.rayOffset == RayOffset::ErrorBound;
-  const size_t blocks = (n + kFloatLanes - 1) / kFloatLanes;
   if (lanes) {
     scratch.points.resize(blocks);
     scratch.lightable.assign(blocks, 0u);
@@ -74,30 +79,29 @@ void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
   }
   for (size_t l = 0; l < lights; ++l) {
     scratch.shadowRays.clear();
-    scratch.owner.clear();
-    const auto take = [&](size_t i, LightSample& s) {
-      s.valid = true;
-      scratch.shadowRays.push_back(s.shadowRay);
-      scratch.owner.push_back(i);
-    };
+    scratch.owner.clear();  // lane k of samples[j]: j * kFloatLanes + k
     const auto [point, spot] = pointOrSpot(scene_.lights[l]);
     if (lanes && point) {
       LightSampleBlock block;
       for (size_t b = 0; b < blocks; ++b) {
         if (scratch.lightable[b] == 0) continue;
-        const LitLanes lanesLit = sampleLightLanes(*point, spot, scratch.points[b], block);
-        for (unsigned lit = lanesLit.lit & scratch.lightable[b]; lit != 0; lit &= lit - 1) {
-          const int k = std::countr_zero(lit);
-          const size_t i = b * kFloatLanes + size_t(k);
-          LightSample& s = samples[i * lights + l];
-          lightSampleLane(block, k, (lanesLit.traceable >> k) & 1u, point->intensity, s);
-          take(i, s);
+        const LitLanes sampled = sampleLightLanes(*point, spot, scratch.points[b], block);
+        const unsigned lit = sampled.lit & scratch.lightable[b];
+        setDirectSampleLanes(samples[b * lights + l], block, lit, point->intensity);
+        for (unsigned bits = lit; bits != 0; bits &= bits - 1) {
+          const int k = std::countr_zero(bits);
+          scratch.shadowRays.push_back(shadowRayLane(block, k, (sampled.traceable >> k) & 1u));
+          scratch.owner.push_back((b * lights + l) * kFloatLanes + size_t(k));
         }
       }
     } else {
+      LightSample s;
       for (size_t i = 0; i < n; ++i) {
-        LightSample& s = samples[i * lights + l];
-        if (hits[i].found() && lightSample(points[i], l, s)) take(i, s);
+        if (!hits[i].found() || !lightSample(points[i], l, s)) continue;
+        const size_t b = i / kFloatLanes, k = i % kFloatLanes;
+        setDirectSampleLane(samples[b * lights + l], int(k), s);
+        scratch.shadowRays.push_back(s.shadowRay);
+        scratch.owner.push_back((b * lights + l) * kFloatLanes + k);
       }
     }
     scratch.transmitted.resize(scratch.shadowRays.size());
@@ -105,15 +109,57 @@ void WhittedIntegrator::traceLightBatches(std::span<const Hit> hits,
       intersector_.transmittanceCoherent(scratch.shadowRays, scratch.transmitted);
     else
       intersector_.transmittanceBatch(scratch.shadowRays, scratch.transmitted);
-    for (size_t k = 0; k < scratch.owner.size(); ++k)
-      samples[scratch.owner[k] * lights + l].visibility = scratch.transmitted[k];
+    for (size_t j = 0; j < scratch.owner.size(); ++j) {
+      const size_t slot = scratch.owner[j];
+      setVisibilityLane(samples[slot / kFloatLanes], int(slot % kFloatLanes),
+                        scratch.transmitted[j]);
+    }
+  }
+}
+
+void WhittedIntegrator::directLightBatch(std::span<const Hit> hits,
+                                         std::span<const ShadingPoint> points,
+                                         std::span<const DirectSampleBlock> samples,
+                                         std::span<Color> radiance,
+                                         std::span<uint32_t> traced) const {
+  using light_lanes::load, light_lanes::Lanes;
+  const WhittedSettings& settings = scene_.render;
+  const size_t n = hits.size(), lights = scene_.lights.size();
+  DirectPointBlock block{};
+  alignas(32) float sum[3][kFloatLanes];
+  for (size_t b = 0; b * kFloatLanes < n; ++b) {
+    const size_t first = b * kFloatLanes, count = std::min(n - first, size_t(kFloatLanes));
+    for (size_t k = 0; k < kFloatLanes; ++k) {
+      // a lane without a hit has no traced sample, so adds nothing; its zeros are never read
+      if (k >= count || !hits[first + k].found()) {
+        for (int c = 0; c < 3; ++c) sum[c][k] = 0.0f;
+        continue;
+      }
+      const ShadingPoint& p = points[first + k];
+      setDirectPointLane(block, int(k), p.ns, p.toViewer, p.sm);
+      const Color base = p.sm.ke + p.sm.ka * settings.ambient;
+      for (int c = 0; c < 3; ++c) sum[c][k] = base[c];
+    }
+    Lanes tracedCount = 0.0f;  // each lane's traced samples: small integers, exact in float
+    for (size_t l = 0; l < lights; ++l) {
+      const DirectSampleBlock& lit = samples[b * lights + l];
+      const Lanes tracedLanes = load(lit.traced);
+      if (none_of(tracedLanes != 0.0f)) continue;
+      tracedCount += tracedLanes;
+      addDirectLanes(block, lit, settings.specularModel, sum);
+    }
+    for (size_t k = 0; k < count; ++k) {
+      if (!hits[first + k].found()) continue;
+      radiance[first + k] = Color(sum[0][k], sum[1][k], sum[2][k]);
+      traced[first + k] = uint32_t(tracedCount[k]);
+    }
   }
 }
 
 void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits,
                                        std::span<Color> out, RayCounters& counters) const {
   if (rays.empty()) return;
-  thread_local WavefrontScratch<ShadingPoint, LightSample, ChildRay> w;
+  thread_local WavefrontScratch<ShadingPoint, DirectSampleBlock, ChildRay> w;
   const size_t lights = scene_.lights.size();
   // Room for every camera ray, and for the children of one more hit past the limit: they are
   // written in place, then kept or traced at once.
@@ -152,10 +198,11 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
         shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
                      depth == 0, w.points[i]);
     }
-    // Only `valid` needs a reset: the sample sets every other member it reads when it is valid.
-    w.samples.resize(n * lights);
-    for (LightSample& s : w.samples) s.valid = false;
+    w.samples.resize((n + kFloatLanes - 1) / kFloatLanes * lights);
     traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);
+    w.direct.resize(n);
+    w.traced.resize(n);
+    directLightBatch(found, std::span(w.points).first(n), w.samples, w.direct, w.traced);
 
     if (w.depths.size() <= size_t(depth)) w.depths.emplace_back();
     std::vector<ShadedRay>& shaded = w.depths[size_t(depth)];
@@ -168,9 +215,10 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       if (depth == 0) ++counters.camera;
       if (!found[i].found()) continue;
       const ShadingPoint& p = w.points[i];
-      uint64_t spent = 1;  // this ray and its shadow rays, from its share of the ray budget
-      s.radiance =
-          directLight(p, w.samples.data() + i * lights, depth, c.pathWeight, spent, counters);
+      s.radiance = w.direct[i];
+      counters.shadow += w.traced[i];
+      // this ray and its shadow rays, from its share of the ray budget
+      const uint64_t spent = 1 + uint64_t(w.traced[i]);
       ChildRay* children = w.next.data() + waiting;
       const size_t k = childRays(p, depth, c.pathWeight, c.share - spent, counters, children);
       const bool wait = waiting + k <= kMaxWaitingRays;

@@ -183,15 +183,20 @@ inline LitLanes sampleLightLanes(const PointLight& point, const SpotLight* spot,
                                            direction != 0u)};
 }
 
-// Lane k of a block sampleLightLanes lit, as sampleLight sets it; `traceable`: its bit in
+// The shadow ray of lane k of a block sampleLightLanes lit; `traceable`: its bit in
 // LitLanes::traceable.
+inline Ray shadowRayLane(const LightSampleBlock& block, int k, bool traceable) {
+  const glm::vec3 origin(block.origin[0][k], block.origin[1][k], block.origin[2][k]),
+      toTarget(block.toTarget[0][k], block.toTarget[1][k], block.toTarget[2][k]);
+  return traceable ? Ray{origin, toTarget, 1.0f} : rayToTarget(origin, toTarget);
+}
+
+// Lane k of a block sampleLightLanes lit, as sampleLight sets it.
 inline void lightSampleLane(const LightSampleBlock& block, int k, bool traceable,
                             const Color& intensity, LightSample& s) {
   s.toLight = glm::vec3(block.toLight[0][k], block.toLight[1][k], block.toLight[2][k]);
   s.attenuation = block.attenuation[k];
-  const glm::vec3 origin(block.origin[0][k], block.origin[1][k], block.origin[2][k]),
-      toTarget(block.toTarget[0][k], block.toTarget[1][k], block.toTarget[2][k]);
-  s.shadowRay = traceable ? Ray{origin, toTarget, 1.0f} : rayToTarget(origin, toTarget);
+  s.shadowRay = shadowRayLane(block, k, traceable);
   s.intensity = intensity;
 }
 

@@ -138,8 +138,8 @@ void evaluateMaterial(const Scene& scene, const SurfaceInteraction& si, bool pla
   s.kt = m.transmit;
   s.ke = m.emission;
   s.shininess = m.shininess;
-  if (m.metallicRoughnessTexture.valid() || m.diffuseTexture.valid() ||
-      m.emissionTexture.valid() || m.occlusionTexture.valid() || m.alphaMode == AlphaMode::Blend) {
+  if (m.metallicRoughnessTexture.valid() || m.diffuseTexture.valid() || m.emissionTexture.valid() ||
+      m.occlusionTexture.valid() || m.alphaMode == AlphaMode::Blend) {
     applyTexturesAndCoverage(scene, si, m, s, footprint);
     return;
   }
