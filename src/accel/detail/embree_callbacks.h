@@ -163,6 +163,10 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
+  // An opaque shape blocks at its first root, as analyticShadowFilter (offerAnalytic) would
+  // answer: no candidate is built for the filter.
+  const bool opaque =
+      !data->scene->materials[shapesOf<Shape>(*data->scene)[args->primID].material].translucent();
   AnalyticHits lanes[kFloatLanes];
   bool found[kFloatLanes];
   bool inLanes = false;
@@ -174,6 +178,10 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     if (!inLanes && args->valid[i] == 0) continue;
     const AnalyticHits hits = inLanes ? lanes[i % kFloatLanes]
                                       : laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
+    if (opaque && hits.count > 0) {
+      RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
+      continue;
+    }
     for (int k = 0; k < hits.count; ++k) {
       RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
       single.tfar = hits.t[k];
