@@ -62,7 +62,7 @@ template <class Shape>
 AnalyticSurface analyticSurface(const Shape& shape, const Scene& scene, const glm::vec3& o,
                                 const glm::vec3& d, float t, uint8_t part) {
   const bool moved = shape.transform != kNoTransform;
-  const AffineTransform identity;
+  static const AffineTransform identity;  // built once: two 4×4 and a 3×3 matrix in double
   const AffineTransform& m = moved ? scene.transforms[shape.transform] : identity;
   const glm::dvec3 oObj = moved ? m.pointToObject(glm::dvec3(o)) : glm::dvec3(o);
   const glm::dvec3 dObj = moved ? m.vectorToObject(glm::dvec3(d)) : glm::dvec3(d);

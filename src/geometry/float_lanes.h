@@ -11,4 +11,11 @@ inline constexpr int kFloatLanes = 8;
 using FloatLanes = std::experimental::fixed_size_simd<float, kFloatLanes>;
 using LaneMask = FloatLanes::mask_type;
 
+// Lane k of a mask (of any ABI) as bit k: libstdc++'s bitset extension, one movemask where a test
+// per lane costs a branch each.
+template <class Mask>
+inline unsigned laneBits(const Mask& m) {
+  return unsigned(m.__to_bitset().to_ulong());
+}
+
 }  // namespace rt

@@ -119,7 +119,7 @@ inline TermLanes specularBases(const DirectPointBlock& points, const DirectSampl
   }
   b.copy_to(base, std::experimental::vector_aligned);
   const Mask adding = addingLanes(samples);
-  return {light_lanes::laneBits(adding), light_lanes::laneBits(adding && powered)};
+  return {laneBits(adding), laneBits(adding && powered)};
 }
 
 }  // namespace direct_lanes

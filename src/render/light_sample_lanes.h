@@ -97,14 +97,6 @@ inline Lanes glmAbs(const Lanes& x) {
   return a;
 }
 
-// Lane k of m as bit k.
-template <class LaneMaskType>
-inline unsigned laneBits(const LaneMaskType& m) {
-  unsigned bits = 0;
-  for (int k = 0; k < kFloatLanes; ++k) bits |= m[k] ? 1u << k : 0u;
-  return bits;
-}
-
 // std::clamp(v, lo, hi) as libstdc++ computes it: min(max(v, lo), hi), NaN kept.
 inline Lanes clamp(Lanes v, float lo, float hi) {
   where(v < lo, v) = lo;
@@ -178,9 +170,9 @@ inline LitLanes sampleLightLanes(const PointLight& point, const SpotLight* spot,
     direction |= magnitude(toTarget);
   }
   attenuation.copy_to(out.attenuation, std::experimental::vector_aligned);
-  const unsigned lit = light_lanes::laneBits(lighting);
-  return {lit, lit & light_lanes::laneBits(largest <= std::bit_cast<uint32_t>(kMaxRayComponent) &&
-                                           direction != 0u)};
+  const unsigned lit = laneBits(lighting);
+  return {lit,
+          lit & laneBits(largest <= std::bit_cast<uint32_t>(kMaxRayComponent) && direction != 0u)};
 }
 
 // The shadow ray of lane k of a block sampleLightLanes lit; `traceable`: its bit in
