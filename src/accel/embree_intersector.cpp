@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include "embree_callbacks.h"
 #include "embree_instance_array.h"
 #include "embree_rays.h"
+#include "plane_lanes.h"
 
 namespace rt {
 
@@ -363,32 +365,46 @@ struct EmbreeIntersector::Impl {
     }
     if (loop.kinds()) [[unlikely]]
       loop.closestLanes(scene, rays, n, tNear, forms, hits);
-    if (!scene.planes.empty())
-      for (size_t i = 0; i < n; ++i) {
-        float tMax = hits[i].found() ? hits[i].t : rays[i].tMax;
-        rt::closestPlane(scene, rays[i], tMax, hits[i]);
+    if (!scene.planes.empty()) closestPlanes(rh.ray, rays, n, hits);
+  }
+
+  // closestPlane for each of the first n rays of packet r (`rays`: the same rays; their hits so
+  // far in `hits`), every plane tested on the packet's lanes at once.
+  void closestPlanes(const RTCRay16& r, const Ray* rays, size_t n, Hit* hits) const {
+    alignas(64) float tMax[kPacket];
+    alignas(64) double t[kPacket];
+    for (size_t i = 0; i < kPacket; ++i)
+      tMax[i] = i >= n ? 0.0f : hits[i].found() ? hits[i].t : rays[i].tMax;
+    const RayRows rows{{r.org_x, r.org_y, r.org_z}, {r.dir_x, r.dir_y, r.dir_z}, kPacket};
+    for (size_t p = 0; p < scene.planes.size(); ++p)
+      for (uint32_t bits = intersectPlaneRows(scene.planes[p], rows, tMax, t); bits != 0;
+           bits &= bits - 1) {
+        const int i = std::countr_zero(bits);
+        if (!(float(t[i]) > 0.0f)) continue;
+        tMax[i] = float(t[i]);
+        hits[i] = Hit{.t = float(t[i]), .kind = ShapeKind::Plane, .shape = uint32_t(p)};
       }
   }
 
   // Up to 16 coherent shadow rays as one occlusion packet.
   void transmittance16(const Ray* rays, size_t n, Color* out) const {
     std::array<ShadowAccumulator, kPacket> crossings;
+    alignas(64) RTCRay16 r;
+    for (size_t i = 0; i < kPacket; ++i)
+      if (i < n)
+        setLane(r, i, rays[i], tNear);
+      else
+        clearLane(r, i);
     // Planes first, then the looped shapes, as besideBlocks() takes them.
     bool blocked[kPacket] = {};
-    if (!scene.planes.empty())
-      for (size_t i = 0; i < n; ++i) blocked[i] = planesBlock(scene, rays[i], crossings[i]);
+    if (!scene.planes.empty()) planesBlockLanes(r, rays, n, crossings.data(), blocked);
     if (loop.kinds()) [[unlikely]]
       loop.blocksLanes(scene, rays, n, tNear, forms, crossings.data(), blocked);
-    alignas(64) RTCRay16 r;
     alignas(64) int valid[kPacket];
     bool any = false;
     for (size_t i = 0; i < kPacket; ++i) {
       valid[i] = i < n && !blocked[i] ? -1 : 0;
       any |= valid[i] != 0;
-      if (valid[i])
-        setLane(r, i, rays[i], tNear);
-      else
-        clearLane(r, i);
     }
     if (any) {
       ShadowContext context;
@@ -399,6 +415,24 @@ struct EmbreeIntersector::Impl {
     }
     for (size_t i = 0; i < n; ++i)
       out[i] = !valid[i] || r.tfar[i] == -kInfinity ? Color(0.0f) : crossings[i].product();
+  }
+
+  // planesBlock for each of the first n rays of packet r (`rays`: the same rays), every plane
+  // tested on the packet's lanes at once: a ray's planes are offered in order until one blocks.
+  void planesBlockLanes(const RTCRay16& r, const Ray* rays, size_t n, ShadowAccumulator* crossings,
+                        bool* blocked) const {
+    alignas(64) double t[kPacket];
+    const RayRows rows{{r.org_x, r.org_y, r.org_z}, {r.dir_x, r.dir_y, r.dir_z}, kPacket};
+    uint32_t open = (1u << n) - 1u;  // the rays not blocked yet (n ≤ 16)
+    for (size_t p = 0; p < scene.planes.size() && open != 0; ++p)
+      for (uint32_t bits = intersectPlaneRows(scene.planes[p], rows, r.tfar, t) & open; bits != 0;
+           bits &= bits - 1) {
+        const int i = std::countr_zero(bits);
+        if (offerPlane(scene, uint32_t(p), float(t[i]), rays[i], crossings[i]) == Offer::Blocks) {
+          blocked[i] = true;
+          open &= ~(1u << i);
+        }
+      }
   }
 
   // A batch: packets of 16, or one ray at a time with packets off.
