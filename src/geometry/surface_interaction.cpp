@@ -1,6 +1,8 @@
 #include "surface_interaction.h"
 
+#include <algorithm>
 #include <cmath>
+#include <experimental/simd>
 #include <optional>
 
 #include <glm/geometric.hpp>
@@ -144,7 +146,70 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
   si.objectId = instance.objectId;
 }
 
+// analyticInteraction<Sphere> for an untransformed sphere, one hit per double lane:
+// analyticSurface's and ShapeTraits<Sphere>::project's operations in their order.
+void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hits) {
+  namespace stdx = std::experimental;
+  using Lanes = stdx::native_simd<double>;
+  const size_t n = hits.size();  // ≤ Lanes::size()
+  const auto lanes = [&](auto&& value) {
+    return Lanes([&](auto k) { return k < n ? double(value(hits[k])) : 0.0; });
+  };
+  const auto sphere = [&](const SphereHitRef& h) -> const Sphere& {
+    return scene.spheres[h.hit->shape];
+  };
+  const auto glmAbs = [](const Lanes& x) {  // x >= 0 ? x : −x, which keeps −0
+    Lanes a = x;
+    where(!(x >= 0.0), a) = -x;
+    return a;
+  };
+  Lanes o[3], d[3], c[3], local[3];
+  for (int a = 0; a < 3; ++a) {
+    o[a] = lanes([&](const SphereHitRef& h) { return h.ray->origin[a]; });
+    d[a] = lanes([&](const SphereHitRef& h) { return h.ray->direction[a]; });
+    c[a] = lanes([&](const SphereHitRef& h) { return sphere(h).center[a]; });
+  }
+  const Lanes t = lanes([](const SphereHitRef& h) { return h.hit->t; });
+  const Lanes r = lanes([&](const SphereHitRef& h) { return sphere(h).radius; });
+  for (int a = 0; a < 3; ++a) local[a] = (o[a] + t * d[a]) - c[a];
+  const Lanes len = sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2]);
+  const auto positive = len > 0.0;
+  Lanes q[3], pError[3], pattern[3];
+  const Lanes tScale = abs(t);
+  for (int a = 0; a < 3; ++a) {
+    Lanes unit = a == 1 ? 1.0 : 0.0;  // a zero-length offset: (0, 1, 0)
+    where(positive, unit) = local[a] / len;
+    local[a] = unit;
+    q[a] = c[a] + r * unit;
+    const Lanes scale = glmAbs(o[a]) + tScale * glmAbs(d[a]) + glmAbs(q[a]);
+    pError[a] = double(gamma<float>(2)) * glmAbs(q[a]) + gamma<double>(32) * scale;
+    pattern[a] = q[a] + scene.origin[a];
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const SphereHitRef& h = hits[k];
+    const Sphere& s = sphere(h);
+    SurfaceInteraction& si = *h.out;
+    si = SurfaceInteraction{};
+    const glm::dvec3 normal(local[0][k], local[1][k], local[2][k]);
+    si.p = glm::vec3(float(q[0][k]), float(q[1][k]), float(q[2][k]));
+    si.pError = glm::vec3(float(pError[0][k]), float(pError[1][k]), float(pError[2][k]));
+    si.ng = si.ns = glm::vec3(normal);
+    si.nsExact = normal;
+    si.pattern = glm::vec3(float(pattern[0][k]), float(pattern[1][k]), float(pattern[2][k]));
+    si.material = s.material;
+    si.objectId = s.objectId;
+    if (scene.materials[s.material].textured())
+      si.uv[0] = glm::vec2(shapeUv(s, glm::dvec3(q[0][k], q[1][k], q[2][k]), uint8_t(h.hit->prim)));
+  }
+}
+
 }  // namespace
+
+void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits) {
+  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
+  for (size_t first = 0; first < hits.size(); first += kWidth)
+    sphereInteractionLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+}
 
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit) {
   SurfaceInteraction si;

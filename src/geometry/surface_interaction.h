@@ -1,6 +1,8 @@
 // The surface point a hit describes, rebuilt from the scene so every backend shades alike.
 #pragma once
 
+#include <span>
+
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -34,5 +36,22 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 // copying the returned one, whose load would wait on the stores that just made it.
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
                         SurfaceInteraction& out);
+
+// A hit sphereInteractions takes: on an untransformed sphere.
+inline bool laneSphereHit(const Scene& scene, const Hit& hit) {
+  return hit.kind == ShapeKind::Sphere && scene.spheres[hit.shape].transform == kNoTransform;
+}
+
+// One hit for sphereInteractions: its ray, and where its surface interaction goes.
+struct SphereHitRef {
+  const Ray* ray;
+  const Hit* hit;
+  SurfaceInteraction* out;
+};
+
+// surfaceInteraction for hits on untransformed spheres (laneSphereHit), as many at once as the
+// target has double lanes: each lane runs the scalar routine's double operations in the same
+// order (every target builds with -ffp-contract=off), so each interaction has its bits.
+void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits);
 
 }  // namespace rt

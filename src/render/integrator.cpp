@@ -110,9 +110,9 @@ void WhittedIntegrator::logBudgetCut(RayRecord::Kind kind, int depth, const Colo
 // Filled in place (a returned ShadingPoint copied into the batch's array stalls on its own stores).
 void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                                      const RayDifferential* differential, bool cameraRay,
-                                     ShadingPoint& p) const {
+                                     ShadingPoint& p, bool interactionSet) const {
   p.direction = direction;
-  surfaceInteraction(scene_, ray, hit, p.si);
+  if (!interactionSet) surfaceInteraction(scene_, ray, hit, p.si);
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;

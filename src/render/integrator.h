@@ -72,8 +72,10 @@ class WhittedIntegrator final : public CameraShader {
   // rounding to float for the intersector): refraction bends the double one. `differential`: a
   // secondary ray's, when the scene filters textures or checkers (else nullptr). A camera ray's
   // (`cameraRay`; `differential` unused) is made here, only for a hit whose material needs one.
+  // `interactionSet`: p.si already holds the hit's surface interaction (sphereInteractions).
   void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
-                    const RayDifferential* differential, bool cameraRay, ShadingPoint& p) const;
+                    const RayDifferential* differential, bool cameraRay, ShadingPoint& p,
+                    bool interactionSet = false) const;
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;

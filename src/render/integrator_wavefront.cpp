@@ -37,9 +37,10 @@ struct WavefrontScratch {
   std::vector<Ray> rays;
   std::vector<Hit> hits;
   std::vector<Point> points;
-  std::vector<Sample> samples;   // [block of eight hits * lights + light]
-  std::vector<Color> direct;     // each hit's emission, ambient and light terms
-  std::vector<uint32_t> traced;  // each hit's shadow rays
+  std::vector<Sample> samples;           // [block of eight hits * lights + light]
+  std::vector<SphereHitRef> sphereHits;  // this depth's hits on untransformed spheres
+  std::vector<Color> direct;             // each hit's emission, ambient and light terms
+  std::vector<uint32_t> traced;          // each hit's shadow rays
 };
 
 struct LightBatchScratch {
@@ -192,11 +193,17 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       found = w.hits;
     }
     if (w.points.size() < n) w.points.resize(n);
+    // Hits on untransformed spheres find their surface points several at a time.
+    w.sphereHits.clear();
+    for (size_t i = 0; i < n; ++i)
+      if (laneSphereHit(scene_, found[i]))
+        w.sphereHits.push_back({&w.waiting[i].ray, &found[i], &w.points[i].si});
+    sphereInteractions(scene_, w.sphereHits);
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
       if (found[i].found())
         shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
-                     depth == 0, w.points[i]);
+                     depth == 0, w.points[i], laneSphereHit(scene_, found[i]));
     }
     w.samples.resize((n + kFloatLanes - 1) / kFloatLanes * lights);
     traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);

@@ -1,0 +1,116 @@
+// sphereInteractions (geometry/surface_interaction.h) against the scalar surfaceInteraction it
+// mirrors: for every hit, the same bits in every member, over spheres near and far from the
+// origin, large and tiny, points off the surface on either side (as a float t leaves them), at
+// the centre itself (the zero-length fallback normal), signed zeros in the rays, a textured
+// material (TEXCOORD_0 from the sphere's parameterisation) and a scene origin moved off zero, in
+// batches of every length from 1 to 13 (whole lane blocks and a remainder).
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "surface_interaction.h"
+
+using glm::vec3;
+
+namespace {
+
+bool sameBits(const rt::SurfaceInteraction& a, const rt::SurfaceInteraction& b) {
+  const auto bits = [](const auto& v) {
+    std::vector<unsigned char> out(sizeof(v));
+    std::memcpy(out.data(), &v, sizeof(v));
+    return out;
+  };
+  return bits(a.p) == bits(b.p) && bits(a.pError) == bits(b.pError) && bits(a.ng) == bits(b.ng) &&
+         bits(a.ns) == bits(b.ns) && bits(a.nsExact) == bits(b.nsExact) &&
+         bits(a.pattern) == bits(b.pattern) && bits(a.vertexColor) == bits(b.vertexColor) &&
+         bits(a.uv[0]) == bits(b.uv[0]) && bits(a.uv[1]) == bits(b.uv[1]) && a.mesh == b.mesh &&
+         a.prim == b.prim && bits(a.b1) == bits(b.b1) && bits(a.b2) == bits(b.b2) &&
+         a.material == b.material && a.objectId == b.objectId;
+}
+
+rt::Scene sphereScene() {
+  rt::Scene scene;
+  scene.materials.resize(2);
+  scene.materials[1].diffuseTexture.image = 0;  // textured: the hit carries its TEXCOORD_0
+  scene.origin = glm::dvec3(1024.5, -3.25, 1e6);
+  const struct {
+    vec3 center;
+    float radius;
+  } spheres[] = {{vec3(0, 0, -5), 1.0f},      {vec3(3e4f, -2e4f, 7e3f), 250.0f},
+                 {vec3(0.5f, 0, 0), 1e-3f},   {vec3(-0.0f, 0.0f, -0.0f), 2.0f},
+                 {vec3(1e6f, 1e6f, 0), 3e5f}, {vec3(-7, 2.5f, 1), 0.75f}};
+  for (size_t i = 0; i < std::size(spheres); ++i) {
+    rt::Sphere s;
+    s.center = spheres[i].center;
+    s.radius = spheres[i].radius;
+    s.material = uint32_t(i % 2);
+    s.objectId = uint32_t(10 + i);
+    scene.spheres.push_back(s);
+  }
+  return scene;
+}
+
+}  // namespace
+
+TEST(SphereInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
+  const rt::Scene scene = sphereScene();
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  size_t checked = 0, atCentre = 0;
+  for (int round = 0; round < 4000; ++round) {
+    const size_t count = 1 + size_t(round % 13);
+    std::vector<rt::Ray> rays(count);
+    std::vector<rt::Hit> hits(count);
+    std::vector<rt::SurfaceInteraction> lanes(count);
+    std::vector<rt::SphereHitRef> refs;
+    for (size_t k = 0; k < count; ++k) {
+      const uint32_t shape = uint32_t(rng() % scene.spheres.size());
+      const rt::Sphere& s = scene.spheres[shape];
+      // a ray from a point around the sphere through a point near its surface
+      const vec3 target = s.center + s.radius * (1.0f + 1e-5f * u(rng)) *
+                                         glm::normalize(vec3(u(rng), u(rng), u(rng)) + 1e-3f);
+      rt::Ray& ray = rays[k];
+      ray.origin = s.center + 4.0f * s.radius * vec3(u(rng), u(rng), u(rng));
+      if (rng() % 8 == 0) ray.origin.x = rng() % 2 ? 0.0f : -0.0f;
+      // t anywhere in [1/4, 4), so that o + t·d rounds in double
+      hits[k].t = std::ldexp(1.0f + 0.5f * (u(rng) + 1.0f), int(rng() % 4) - 2);
+      ray.direction = (target - ray.origin) / hits[k].t;
+      if (rng() % 8 == 0) ray.direction.y = -0.0f;
+      if (rng() % 40 == 0) {  // the hit point at the centre: the fallback normal
+        ray.origin = s.center;
+        hits[k].t = 0.0f;
+        ++atCentre;
+      }
+      hits[k].kind = rt::ShapeKind::Sphere;
+      hits[k].shape = shape;
+      ASSERT_TRUE(rt::laneSphereHit(scene, hits[k]));
+      lanes[k].objectId = 12345;  // overwritten
+      refs.push_back({&rays[k], &hits[k], &lanes[k]});
+    }
+    rt::sphereInteractions(scene, refs);
+    for (size_t k = 0; k < count; ++k) {
+      const rt::SurfaceInteraction scalar = rt::surfaceInteraction(scene, rays[k], hits[k]);
+      ASSERT_TRUE(sameBits(lanes[k], scalar)) << "round " << round << " hit " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20000u);
+  EXPECT_GT(atCentre, 300u);
+}
+
+TEST(SphereInteractionLanes, ATransformedSphereIsNotTaken) {
+  rt::Scene scene = sphereScene();
+  scene.transforms.emplace_back();
+  scene.spheres[0].transform = 0;
+  rt::Hit hit;
+  hit.kind = rt::ShapeKind::Sphere;
+  EXPECT_FALSE(rt::laneSphereHit(scene, hit));
+  hit.shape = 1;
+  EXPECT_TRUE(rt::laneSphereHit(scene, hit));
+  hit.kind = rt::ShapeKind::Plane;
+  EXPECT_FALSE(rt::laneSphereHit(scene, hit));
+}
