@@ -1,9 +1,11 @@
-// sphereInteractions (geometry/surface_interaction.h) against the scalar surfaceInteraction it
-// mirrors: for every hit, the same bits in every member, over spheres near and far from the
+// sphereInteractions (geometry/surface_interaction.h) and sphereDifferentials
+// (geometry/ray_differential.h) against the scalar surfaceInteraction and surfaceDifferentials
+// they mirror: for every hit, the same bits in every member, over spheres near and far from the
 // origin, large and tiny, points off the surface on either side (as a float t leaves them), at
 // the centre itself (the zero-length fallback normal), signed zeros in the rays, a textured
-// material (TEXCOORD_0 from the sphere's parameterisation) and a scene origin moved off zero, in
-// batches of every length from 1 to 13 (whole lane blocks and a remainder).
+// material (TEXCOORD_0 from the sphere's parameterisation), a checkered one, footprints with and
+// without the normal's change, grazing rays, and a scene origin moved off zero, in batches of
+// every length from 1 to 13 (whole lane blocks and a remainder).
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -12,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ray_differential.h"
 #include "surface_interaction.h"
 
 using glm::vec3;
@@ -34,8 +37,9 @@ bool sameBits(const rt::SurfaceInteraction& a, const rt::SurfaceInteraction& b) 
 
 rt::Scene sphereScene() {
   rt::Scene scene;
-  scene.materials.resize(2);
+  scene.materials.resize(3);
   scene.materials[1].diffuseTexture.image = 0;  // textured: the hit carries its TEXCOORD_0
+  scene.materials[2].checker = rt::Checker{};   // checkered: the footprint's pattern steps
   scene.origin = glm::dvec3(1024.5, -3.25, 1e6);
   const struct {
     vec3 center;
@@ -47,7 +51,7 @@ rt::Scene sphereScene() {
     rt::Sphere s;
     s.center = spheres[i].center;
     s.radius = spheres[i].radius;
-    s.material = uint32_t(i % 2);
+    s.material = uint32_t(i % 3);
     s.objectId = uint32_t(10 + i);
     scene.spheres.push_back(s);
   }
@@ -113,4 +117,72 @@ TEST(SphereInteractionLanes, ATransformedSphereIsNotTaken) {
   EXPECT_TRUE(rt::laneSphereHit(scene, hit));
   hit.kind = rt::ShapeKind::Plane;
   EXPECT_FALSE(rt::laneSphereHit(scene, hit));
+}
+
+TEST(SphereInteractionLanes, EveryFootprintHasTheScalarDifferentialsBits) {
+  const rt::Scene scene = sphereScene();
+  std::mt19937 rng(20261226);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const auto same = [](const auto& a, const auto& b) {
+    return std::memcmp(&a, &b, sizeof(a)) == 0;
+  };
+  size_t checked = 0, grazing = 0, patterned = 0;
+  for (int round = 0; round < 4000; ++round) {
+    const size_t count = 1 + size_t(round % 13);
+    std::vector<rt::Ray> rays(count);
+    std::vector<rt::Hit> hits(count);
+    std::vector<rt::SurfaceInteraction> sis(count);
+    std::vector<glm::vec3> directions(count);
+    std::vector<rt::RayDifferential> differentials(count);
+    std::vector<rt::SurfaceDifferentials> lanes(count);
+    std::vector<uint8_t> curvature(count);
+    std::vector<rt::SphereFootprintRef> refs;
+    for (size_t k = 0; k < count; ++k) {
+      uint32_t shape = uint32_t(rng() % scene.spheres.size());
+      while (scene.materials[scene.spheres[shape].material].textured())
+        shape = uint32_t(rng() % scene.spheres.size());
+      const rt::Sphere& s = scene.spheres[shape];
+      const vec3 target =
+          s.center + s.radius * glm::normalize(vec3(u(rng), u(rng), u(rng)) + 1e-3f);
+      rays[k].origin = s.center + 4.0f * s.radius * vec3(u(rng), u(rng), u(rng));
+      rays[k].direction = target - rays[k].origin;
+      hits[k].t = 1.0f;
+      hits[k].kind = rt::ShapeKind::Sphere;
+      hits[k].shape = shape;
+      sis[k] = rt::surfaceInteraction(scene, rays[k], hits[k]);
+      directions[k] = glm::normalize(rays[k].direction);
+      if (rng() % 10 == 0) {  // grazing: d ⟂ ng, the footprint bounded at 10^4 times
+        const vec3 n = sis[k].ng;
+        directions[k] = glm::normalize(glm::cross(n, vec3(u(rng), u(rng), u(rng))));
+        ++grazing;
+      }
+      const float step = s.radius * 1e-3f * (1.0f + u(rng));
+      differentials[k] = {step * vec3(u(rng), u(rng), 0.0f), step * vec3(0.0f, u(rng), u(rng)),
+                          1e-3f * vec3(u(rng), u(rng), u(rng)),
+                          1e-3f * vec3(u(rng), u(rng), u(rng))};
+      curvature[k] = rng() % 3 != 0;
+      patterned += scene.materials[s.material].checker.has_value();
+      ASSERT_TRUE(rt::laneSphereFootprint(scene, hits[k], sis[k]));
+      std::memset(&lanes[k], 0x5a, sizeof(lanes[k]));  // overwritten
+      refs.push_back({&hits[k], &sis[k], &rays[k].origin, &directions[k], &differentials[k],
+                      curvature[k] != 0, &lanes[k]});
+    }
+    rt::sphereDifferentials(scene, refs);
+    for (size_t k = 0; k < count; ++k) {
+      rt::SurfaceDifferentials scalar;
+      rt::surfaceDifferentials(scene, hits[k], sis[k], rays[k].origin, directions[k],
+                               differentials[k], curvature[k] != 0, scalar);
+      const rt::SurfaceDifferentials& got = lanes[k];
+      ASSERT_TRUE(same(got.dpdx, scalar.dpdx) && same(got.dpdy, scalar.dpdy) &&
+                  same(got.dndx, scalar.dndx) && same(got.dndy, scalar.dndy) &&
+                  same(got.duvdx, scalar.duvdx) && same(got.duvdy, scalar.duvdy) &&
+                  same(got.dpatterndx, scalar.dpatterndx) &&
+                  same(got.dpatterndy, scalar.dpatterndy))
+          << "round " << round << " hit " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20000u);
+  EXPECT_GT(grazing, 1000u);
+  EXPECT_GT(patterned, 5000u);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <experimental/simd>
 #include <optional>
 
 #include <glm/geometric.hpp>
@@ -104,7 +105,100 @@ void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
   out.duvdy[0] = planeUv(out.dpatterndy);
 }
 
+// ShapeTraits<Sphere>::project on each lane: the point on the sphere nearest p, and its normal.
+template <class Lanes>
+void projectOnSphereLanes(const Lanes p[3], const Lanes c[3], const Lanes& radius, Lanes q[3],
+                          Lanes n[3]) {
+  Lanes local[3];
+  for (int a = 0; a < 3; ++a) local[a] = p[a] - c[a];
+  const Lanes len = sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2]);
+  const auto positive = len > 0.0;
+  for (int a = 0; a < 3; ++a) {
+    n[a] = a == 1 ? 1.0 : 0.0;  // a zero-length offset: (0, 1, 0)
+    where(positive, n[a]) = local[a] / len;
+    q[a] = c[a] + radius * n[a];
+  }
+}
+
+// sphereDifferentials for at most one lane block of hits.
+void sphereDifferentialsLanes(const Scene& scene, std::span<const SphereFootprintRef> hits) {
+  namespace stdx = std::experimental;
+  using Doubles = stdx::native_simd<double>;
+  using Floats = stdx::rebind_simd_t<float, Doubles>;  // as many floats, for the float work
+  const size_t n = hits.size();
+  const auto floats = [&](auto&& value) {
+    return Floats([&](auto k) { return k < n ? value(hits[k]) : 0.0f; });
+  };
+  Floats ng[3], d[3], v[3], dodx[3], dddx[3], dody[3], dddy[3];
+  for (int a = 0; a < 3; ++a) {
+    ng[a] = floats([&](const SphereFootprintRef& h) { return h.si->ng[a]; });
+    d[a] = floats([&](const SphereFootprintRef& h) { return (*h.d)[a]; });
+    v[a] = floats([&](const SphereFootprintRef& h) { return h.si->p[a] - (*h.origin)[a]; });
+    dodx[a] = floats([&](const SphereFootprintRef& h) { return h.ray->dodx[a]; });
+    dddx[a] = floats([&](const SphereFootprintRef& h) { return h.ray->dddx[a]; });
+    dody[a] = floats([&](const SphereFootprintRef& h) { return h.ray->dody[a]; });
+    dddy[a] = floats([&](const SphereFootprintRef& h) { return h.ray->dddy[a]; });
+  }
+  // surfaceDifferentials' tangent-plane steps, in float
+  Floats nd = ng[0] * d[0] + ng[1] * d[1] + ng[2] * d[2];
+  Floats bounded = 1e-4f;
+  where(nd < 0.0f, bounded) = -bounded;
+  where(!(abs(nd) >= 1e-4f), nd) = bounded;
+  const Floats t = v[0] * d[0] + v[1] * d[1] + v[2] * d[2];
+  Floats dpdx[3], dpdy[3];
+  const auto onPlane = [&](const Floats dox[3], const Floats ddx[3], Floats out[3]) {
+    Floats dp[3];
+    for (int a = 0; a < 3; ++a) dp[a] = dox[a] + t * ddx[a];
+    const Floats along = (ng[0] * dp[0] + ng[1] * dp[1] + ng[2] * dp[2]) / nd;
+    for (int a = 0; a < 3; ++a) out[a] = dp[a] - d[a] * along;
+  };
+  onPlane(dodx, dddx, dpdx);
+  onPlane(dody, dddy, dpdy);
+  // analyticDifferentials: the steps' points projected back onto the sphere, in double
+  const auto doubles = [&](auto&& value) {
+    return Doubles([&](auto k) { return k < n ? double(value(hits[k])) : 0.0; });
+  };
+  Doubles p[3], c[3], q[3], normal[3];
+  for (int a = 0; a < 3; ++a) {
+    p[a] = doubles([&](const SphereFootprintRef& h) { return h.si->p[a]; });
+    c[a] =
+        doubles([&](const SphereFootprintRef& h) { return scene.spheres[h.hit->shape].center[a]; });
+  }
+  const Doubles radius =
+      doubles([&](const SphereFootprintRef& h) { return scene.spheres[h.hit->shape].radius; });
+  projectOnSphereLanes(p, c, radius, q, normal);
+  Floats dpattern[2][3], dn[2][3];
+  const Floats* steps[2] = {dpdx, dpdy};
+  for (int s = 0; s < 2; ++s) {
+    Doubles moved[3], q2[3], n2[3];
+    for (int a = 0; a < 3; ++a) moved[a] = p[a] + stdx::static_simd_cast<Doubles>(steps[s][a]);
+    projectOnSphereLanes(moved, c, radius, q2, n2);
+    for (int a = 0; a < 3; ++a) {
+      dpattern[s][a] = stdx::static_simd_cast<Floats>(q2[a] - q[a]);
+      dn[s][a] = stdx::static_simd_cast<Floats>(n2[a] - normal[a]);
+    }
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const SphereFootprintRef& h = hits[k];
+    SurfaceDifferentials& out = *h.out;
+    out = SurfaceDifferentials{};
+    out.dpdx = glm::vec3(dpdx[0][k], dpdx[1][k], dpdx[2][k]);
+    out.dpdy = glm::vec3(dpdy[0][k], dpdy[1][k], dpdy[2][k]);
+    if (!h.curvature && !scene.materials[h.si->material].checker) continue;
+    out.dpatterndx = glm::vec3(dpattern[0][0][k], dpattern[0][1][k], dpattern[0][2][k]);
+    out.dpatterndy = glm::vec3(dpattern[1][0][k], dpattern[1][1][k], dpattern[1][2][k]);
+    out.dndx = glm::vec3(dn[0][0][k], dn[0][1][k], dn[0][2][k]);
+    out.dndy = glm::vec3(dn[1][0][k], dn[1][1][k], dn[1][2][k]);
+  }
+}
+
 }  // namespace
+
+void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef> hits) {
+  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
+  for (size_t first = 0; first < hits.size(); first += kWidth)
+    sphereDifferentialsLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+}
 
 void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
                           const glm::vec3& origin, const glm::vec3& d, const RayDifferential& ray,

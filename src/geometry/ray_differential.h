@@ -4,6 +4,8 @@
 // derivatives, met on the hit's tangent plane.
 #pragma once
 
+#include <span>
+
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -41,6 +43,28 @@ SurfaceDifferentials surfaceDifferentials(const Scene& scene, const Hit& hit,
 void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
                           const glm::vec3& origin, const glm::vec3& d, const RayDifferential& ray,
                           bool curvature, SurfaceDifferentials& out);
+
+// One hit for sphereDifferentials: surfaceDifferentials' arguments, by address.
+struct SphereFootprintRef {
+  const Hit* hit;
+  const SurfaceInteraction* si;
+  const glm::vec3* origin;
+  const glm::vec3* d;
+  const RayDifferential* ray;
+  bool curvature;
+  SurfaceDifferentials* out;
+};
+
+// A hit sphereDifferentials takes: on an untransformed sphere (laneSphereHit) whose material has no
+// texture (whose coordinates' changes it leaves to the scalar routine).
+inline bool laneSphereFootprint(const Scene& scene, const Hit& hit, const SurfaceInteraction& si) {
+  return laneSphereHit(scene, hit) && !scene.materials[si.material].textured();
+}
+
+// surfaceDifferentials for such hits, as many at once as the target has double lanes: each lane
+// runs the scalar routine's float and double operations in the same order (every target builds
+// with -ffp-contract=off), so each footprint has its bits.
+void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef> hits);
 
 // The differentials of the mirror reflection of the unit `d` about the unit normal n (either side;
 // `dndx`, `dndy` its derivatives, turned the same way), from the hit's footprint.

@@ -111,23 +111,38 @@ void WhittedIntegrator::logBudgetCut(RayRecord::Kind kind, int depth, const Colo
 void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                                      const RayDifferential* differential, bool cameraRay,
                                      ShadingPoint& p, bool interactionSet) const {
+  if (shadingPointStart(ray, direction, hit, differential, cameraRay, p, interactionSet)) {
+    surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, p.rayDifferential,
+                         needsCurvature(*p.m), p.surfaceDifferentials);
+    p.footprint = &p.surfaceDifferentials;
+  }
+  shadingPointFinish(hit, p);
+}
+
+bool WhittedIntegrator::needsCurvature(const Material& m) {
+  // the normal's change matters only to a mirror's or a refraction's child
+  return !isBlack(m.reflect) || m.translucent() || m.metallicRoughnessTexture.valid();
+}
+
+bool WhittedIntegrator::shadingPointStart(const Ray& ray, const glm::dvec3& direction,
+                                          const Hit& hit, const RayDifferential* differential,
+                                          bool cameraRay, ShadingPoint& p,
+                                          bool interactionSet) const {
   p.direction = direction;
   if (!interactionSet) surfaceInteraction(scene_, ray, hit, p.si);
   p.m = &scene_.materials[p.si.material];
   p.d = glm::normalize(ray.direction);
   p.toViewer = -p.d;
   p.footprint = nullptr;
-  if ((cameraRay ? footprintCamera_.has_value() : differential != nullptr) &&
-      footprintNeeded_[p.si.material]) {
-    p.rayDifferential =
-        cameraRay ? footprintCamera_->differential(ray, sampleSpacing_) : *differential;
-    // the normal's change matters only to a mirror's or a refraction's child
-    const bool curvature =
-        !isBlack(p.m->reflect) || p.m->translucent() || p.m->metallicRoughnessTexture.valid();
-    surfaceDifferentials(scene_, hit, p.si, ray.origin, p.d, p.rayDifferential, curvature,
-                         p.surfaceDifferentials);
-    p.footprint = &p.surfaceDifferentials;
-  }
+  if (!(cameraRay ? footprintCamera_.has_value() : differential != nullptr) ||
+      !footprintNeeded_[p.si.material])
+    return false;
+  p.rayDifferential =
+      cameraRay ? footprintCamera_->differential(ray, sampleSpacing_) : *differential;
+  return true;
+}
+
+void WhittedIntegrator::shadingPointFinish(const Hit& hit, ShadingPoint& p) const {
   if (p.m->normalTexture.valid()) applyNormalMap(scene_, hit, p.toViewer, p.footprint, p.si);
   // Two-sided shading: the shading normal faces the incoming ray.
   const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;

@@ -76,6 +76,16 @@ class WhittedIntegrator final : public CameraShader {
   void shadingPoint(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
                     const RayDifferential* differential, bool cameraRay, ShadingPoint& p,
                     bool interactionSet = false) const;
+  // shadingPoint in two parts around the hit's footprint, for the batch path to find the
+  // footprints of several hits at once: the first returns whether the hit needs one (then
+  // p.rayDifferential is set, and surfaceDifferentials with needsCurvature(*p.m) fills
+  // p.surfaceDifferentials, which p.footprint must then point to before the second part).
+  bool shadingPointStart(const Ray& ray, const glm::dvec3& direction, const Hit& hit,
+                         const RayDifferential* differential, bool cameraRay, ShadingPoint& p,
+                         bool interactionSet) const;
+  void shadingPointFinish(const Hit& hit, ShadingPoint& p) const;
+  // Whether a hit on m needs its normal's change: for a mirror's or a refraction's child.
+  static bool needsCurvature(const Material& m);
   // False when the light cannot contribute at this point (behind it, out of range, or the
   // surface takes no light): then no shadow ray is traced.
   bool lightSample(const ShadingPoint& p, size_t lightIndex, LightSample& s) const;

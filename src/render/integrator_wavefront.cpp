@@ -37,10 +37,12 @@ struct WavefrontScratch {
   std::vector<Ray> rays;
   std::vector<Hit> hits;
   std::vector<Point> points;
-  std::vector<Sample> samples;           // [block of eight hits * lights + light]
-  std::vector<SphereHitRef> sphereHits;  // this depth's hits on untransformed spheres
-  std::vector<Color> direct;             // each hit's emission, ambient and light terms
-  std::vector<uint32_t> traced;          // each hit's shadow rays
+  std::vector<Sample> samples;                       // [block of eight hits * lights + light]
+  std::vector<SphereHitRef> sphereHits;              // this depth's hits on untransformed spheres
+  std::vector<SphereFootprintRef> sphereFootprints;  // those whose footprint is needed
+  std::vector<uint8_t> footprints;                   // per hit: its footprint is needed
+  std::vector<Color> direct;                         // each hit's emission, ambient and light terms
+  std::vector<uint32_t> traced;                      // each hit's shadow rays
 };
 
 struct LightBatchScratch {
@@ -199,11 +201,30 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       if (laneSphereHit(scene_, found[i]))
         w.sphereHits.push_back({&w.waiting[i].ray, &found[i], &w.points[i].si});
     sphereInteractions(scene_, w.sphereHits);
+    // Their footprints too; the other hits' one at a time.
+    w.sphereFootprints.clear();
+    w.footprints.assign(n, 0);
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
-      if (found[i].found())
-        shadingPoint(c.ray, c.direction, found[i], c.hasDifferential ? &c.differential : nullptr,
-                     depth == 0, w.points[i], laneSphereHit(scene_, found[i]));
+      ShadingPoint& p = w.points[i];
+      if (!found[i].found() || !shadingPointStart(c.ray, c.direction, found[i],
+                                                  c.hasDifferential ? &c.differential : nullptr,
+                                                  depth == 0, p, laneSphereHit(scene_, found[i])))
+        continue;
+      w.footprints[i] = 1;
+      if (laneSphereFootprint(scene_, found[i], p.si))
+        w.sphereFootprints.push_back({&found[i], &p.si, &c.ray.origin, &p.d, &p.rayDifferential,
+                                      needsCurvature(*p.m), &p.surfaceDifferentials});
+      else
+        surfaceDifferentials(scene_, found[i], p.si, c.ray.origin, p.d, p.rayDifferential,
+                             needsCurvature(*p.m), p.surfaceDifferentials);
+    }
+    sphereDifferentials(scene_, w.sphereFootprints);
+    for (size_t i = 0; i < n; ++i) {
+      if (!found[i].found()) continue;
+      ShadingPoint& p = w.points[i];
+      if (w.footprints[i]) p.footprint = &p.surfaceDifferentials;
+      shadingPointFinish(found[i], p);
     }
     w.samples.resize((n + kFloatLanes - 1) / kFloatLanes * lights);
     traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);
