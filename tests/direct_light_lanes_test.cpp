@@ -11,26 +11,13 @@
 #include <xmmintrin.h>
 
 #include "direct_light_lanes.h"
+#include "lane_test_vectors.h"
 
 using glm::vec3;
+using rt::test::randomUnit;
+using rt::test::sameBits;
 
 namespace {
-
-bool sameBits(float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }
-
-// A unit vector; one time in four along an axis, with exact (and sometimes negative) zeros.
-vec3 randomUnit(std::mt19937& rng) {
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  if (rng() % 4 == 0) {
-    vec3 n(rng() % 2 ? 0.0f : -0.0f, rng() % 2 ? 0.0f : -0.0f, rng() % 2 ? 0.0f : -0.0f);
-    n[rng() % 3] = rng() % 2 ? 1.0f : -1.0f;
-    return n;
-  }
-  for (;;) {
-    const vec3 v(u(rng), u(rng), u(rng));
-    if (glm::dot(v, v) > 1e-4f) return glm::normalize(v);
-  }
-}
 
 struct Point {
   vec3 ns, toViewer;

@@ -12,36 +12,20 @@
 #include <pmmintrin.h>
 #include <xmmintrin.h>
 
+#include "lane_test_vectors.h"
 #include "light_sample_lanes.h"
 #include "ray_range.h"
 
 using glm::vec3;
+using rt::test::randomUnit;
+using rt::test::sameBits;
 
 namespace {
-
-bool sameBits(float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b); }
-bool sameBits(const vec3& a, const vec3& b) {
-  return sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z);
-}
 
 struct Case {
   rt::SurfaceInteraction si;
   vec3 ns;
 };
-
-// A unit vector; one time in four along an axis, with exact (and sometimes negative) zeros.
-vec3 randomUnit(std::mt19937& rng) {
-  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-  if (rng() % 4 == 0) {
-    vec3 n(rng() % 2 ? 0.0f : -0.0f, rng() % 2 ? 0.0f : -0.0f, rng() % 2 ? 0.0f : -0.0f);
-    n[rng() % 3] = rng() % 2 ? 1.0f : -1.0f;
-    return n;
-  }
-  for (;;) {
-    const vec3 v(u(rng), u(rng), u(rng));
-    if (glm::dot(v, v) > 1e-4f) return glm::normalize(v);
-  }
-}
 
 Case randomCase(std::mt19937& rng, const vec3& lightAt) {
   static const float kScales[] = {1.0f, 30.0f, 1e4f, 1e7f, 1e18f, 4e18f};  // the last past range
