@@ -1,10 +1,12 @@
 // Embree's 16-wide packets against its single-ray path on the same rays. The two are different
 // kernels, so a ray through a shared edge may report either triangle: such ties (both hits at
 // the same t within a few ULP) are listed, not counted; anything else must agree exactly.
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <span>
 
 #include <glm/geometric.hpp>
@@ -199,6 +201,69 @@ TEST(Packets, ShadowPacketsGiveEachRayItsOwnTransmittance) {
     EXPECT_GT(distinct, shadow.size() / 50);
     EXPECT_LE(differ, shadow.size() / 1000);  // a ray through a shared edge of the pane
   }
+}
+
+// Six planes, two of them glass (one absorbing), crossing in every direction: packets test the
+// planes on their own lanes (closestPlanes, planesBlockLanes), single rays one plane at a time.
+// Each ray must find the same plane at the same t, bit for bit, each lowering the range for the
+// next; each shadow ray must cross the same glass, in order, until an opaque plane blocks it.
+TEST(Packets, PlanesOnPacketLanesAsOnSingleRays) {
+  rt::test::SceneBuilder b;
+  rt::Material glass;
+  glass.diffuse = Color(0.0f);
+  glass.transmit = Color(0.8f, 0.6f, 0.4f);
+  b.material("glass", glass);
+  glass.attenuationColor = Color(0.7f, 0.5f, 0.9f);
+  glass.attenuationDistance = 2.0f;
+  b.material("absorbing", glass);
+  b.plane(vec3(0, -1, 0), vec3(0, 1, 0));
+  b.plane(vec3(0, 4, 0), vec3(0.1f, -1, 0.2f));
+  b.plane(vec3(3, 0, 0), vec3(-1, 0.05f, 0), "glass");
+  b.plane(vec3(-3, 0, 0), vec3(1, 0.3f, -0.1f));
+  b.plane(vec3(0, 0, 2), vec3(0.2f, 0.1f, -1), "absorbing");
+  b.plane(vec3(0, 0, -6), vec3(0, 0, 1));
+  const rt::Scene s = b.build();
+  const rt::EmbreeIntersector packets = intersector(s, true), single = intersector(s, false);
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  const auto bits = [](float v) { return std::bit_cast<uint32_t>(v); };
+  size_t hits = 0, far = 0, blocked = 0, partial = 0, free = 0, differ = 0;
+  for (int batch = 0; batch < 200; ++batch) {
+    const size_t count = 1 + size_t(batch % 37);  // whole packets and a remainder
+    std::vector<rt::Ray> rays(count), shadow(count);
+    for (size_t i = 0; i < count; ++i) {
+      const vec3 origin(2.5f * u(rng), 1.5f * u(rng), 1.5f * u(rng) - 1.0f);
+      rays[i] = {origin, glm::normalize(vec3(u(rng), u(rng), u(rng)) + 1e-3f)};
+      if (i % 5 == 0) rays[i].tMax = 0.5f + 4.0f * (u(rng) + 1.0f);  // a shorter range
+      const vec3 target(6.0f * u(rng), 6.0f * u(rng), 6.0f * u(rng));
+      shadow[i] = i % 3 == 0 ? rt::Ray{origin, rays[i].direction}  // unbounded, as to the sun
+                             : rt::Ray{origin, target - origin, 1.0f};
+    }
+    std::vector<rt::Hit> viaPackets(count);
+    packets.intersectCoherent(rays, viaPackets);
+    std::vector<Color> shadowPackets(count);
+    packets.transmittanceCoherent(shadow, shadowPackets);
+    for (size_t i = 0; i < count; ++i) {
+      rt::Hit one;
+      single.intersect(rays[i], one);
+      differ += !sameSurface(one, viaPackets[i]) || bits(one.t) != bits(viaPackets[i].t);
+      hits += one.found();
+      far += !one.found();
+      const Color t = single.transmittance(shadow[i]);
+      differ += bits(t.x) != bits(shadowPackets[i].x) || bits(t.y) != bits(shadowPackets[i].y) ||
+                bits(t.z) != bits(shadowPackets[i].z);
+      blocked += t == Color(0.0f);
+      free += t == Color(1.0f);
+      partial += t != Color(0.0f) && t != Color(1.0f);
+    }
+  }
+  EXPECT_EQ(differ, 0u);
+  // Hits and misses (the shorter ranges), and every kind of shadow answer.
+  EXPECT_GT(hits, 2000u);
+  EXPECT_GT(far, 50u);
+  EXPECT_GT(blocked, 500u);
+  EXPECT_GT(partial, 200u);
+  EXPECT_GT(free, 50u);
 }
 
 namespace {

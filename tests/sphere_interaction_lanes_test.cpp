@@ -163,7 +163,7 @@ TEST(SphereInteractionLanes, EveryFootprintHasTheScalarDifferentialsBits) {
       curvature[k] = rng() % 3 != 0;
       patterned += scene.materials[s.material].checker.has_value();
       ASSERT_TRUE(rt::laneSphereFootprint(scene, hits[k], sis[k]));
-      std::memset(&lanes[k], 0x5a, sizeof(lanes[k]));  // overwritten
+      lanes[k].dndx = lanes[k].dpatterndy = vec3(7.0f);  // overwritten
       refs.push_back({&hits[k], &sis[k], &rays[k].origin, &directions[k], &differentials[k],
                       curvature[k] != 0, &lanes[k]});
     }

@@ -105,6 +105,11 @@ void planeDifferentials(const Plane& plane, SurfaceDifferentials& out) {
   out.duvdy[0] = planeUv(out.dpatterndy);
 }
 
+// libstdc++ 12's AVX-512 square roots and conversions start from _mm512_undefined_*, which GCC
+// then reports as used uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // ShapeTraits<Sphere>::project on each lane: the point on the sphere nearest p, and its normal.
 template <class Lanes>
 void projectOnSphereLanes(const Lanes p[3], const Lanes c[3], const Lanes& radius, Lanes q[3],
@@ -191,6 +196,8 @@ void sphereDifferentialsLanes(const Scene& scene, std::span<const SphereFootprin
     out.dndy = glm::vec3(dn[1][0][k], dn[1][1][k], dn[1][2][k]);
   }
 }
+
+#pragma GCC diagnostic pop
 
 }  // namespace
 

@@ -63,7 +63,8 @@ inline bool laneSphereFootprint(const Scene& scene, const Hit& hit, const Surfac
 
 // surfaceDifferentials for such hits, as many at once as the target has double lanes: each lane
 // runs the scalar routine's float and double operations in the same order (every target builds
-// with -ffp-contract=off), so each footprint has its bits.
+// with -ffp-contract=off), so each footprint has its bits (from finite inputs: a NaN component's
+// sign may differ).
 void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef> hits);
 
 // The differentials of the mirror reflection of the unit `d` about the unit normal n (either side;

@@ -146,6 +146,11 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
   si.objectId = instance.objectId;
 }
 
+// libstdc++ 12's AVX-512 square roots and conversions start from _mm512_undefined_*, which GCC
+// then reports as used uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // analyticInteraction<Sphere> for an untransformed sphere, one hit per double lane:
 // analyticSurface's and ShapeTraits<Sphere>::project's operations in their order.
 void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hits) {
@@ -202,6 +207,8 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
       si.uv[0] = glm::vec2(shapeUv(s, glm::dvec3(q[0][k], q[1][k], q[2][k]), uint8_t(h.hit->prim)));
   }
 }
+
+#pragma GCC diagnostic pop
 
 }  // namespace
 

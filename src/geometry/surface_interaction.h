@@ -51,7 +51,8 @@ struct SphereHitRef {
 
 // surfaceInteraction for hits on untransformed spheres (laneSphereHit), as many at once as the
 // target has double lanes: each lane runs the scalar routine's double operations in the same
-// order (every target builds with -ffp-contract=off), so each interaction has its bits.
+// order (every target builds with -ffp-contract=off), so each interaction has its bits (for a
+// finite t; a NaN one gives NaN bounds whose sign may differ).
 void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits);
 
 }  // namespace rt

@@ -1,7 +1,9 @@
 // directTerm (direct_light.h) for eight shading points and one light at once: lane by lane the same
 // float operations in the same order (every target builds with -ffp-contract=off), the specular
 // power by the scalar std::pow on each lane that needs one, so each lane's sum has the bits the
-// scalar rule gives it. Points and samples come in as structure-of-arrays blocks.
+// scalar rule gives it (where a sum is NaN, from a NaN or infinite input, its sign may differ:
+// x86 keeps the first operand's NaN, and the compiler may order an addition's operands either
+// way). Points and samples come in as structure-of-arrays blocks.
 #pragma once
 
 #include <bit>
