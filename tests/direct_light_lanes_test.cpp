@@ -136,3 +136,41 @@ TEST_P(DirectLightLanes, EveryLaneSumsTheScalarTermsBits) {
   EXPECT_GT(highlights, 10000u);
   EXPECT_GT(skipped, 20000u);
 }
+
+// The batch path fills a light's sample block from sampleLightLanes' output on the lit lanes
+// (setDirectSampleLanes): each lit lane as one sample set from lightSampleLane would be, every
+// other lane left untraced as the zeroed block had it.
+TEST(DirectLightLanes, LitLanesOfALightSampleBlockBecomeTracedSamples) {
+  std::mt19937 rng(20261227);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  for (int round = 0; round < 2000; ++round) {
+    rt::LightSampleBlock block;
+    for (int k = 0; k < rt::kFloatLanes; ++k) {
+      for (int c = 0; c < 3; ++c) {
+        block.toLight[c][k] = u(rng);
+        block.origin[c][k] = u(rng);
+        block.toTarget[c][k] = u(rng);
+      }
+      block.attenuation[k] = u(rng);
+    }
+    const unsigned lit = unsigned(rng()) & 0xffu;
+    const rt::Color intensity(u(rng), u(rng), u(rng));
+    rt::DirectSampleBlock got{}, expected{};
+    rt::setDirectSampleLanes(got, block, lit, intensity);
+    for (int k = 0; k < rt::kFloatLanes; ++k) {
+      if (!((lit >> k) & 1u)) continue;
+      rt::LightSample s;
+      rt::lightSampleLane(block, k, true, intensity, s);
+      rt::setDirectSampleLane(expected, k, s);
+    }
+    for (int k = 0; k < rt::kFloatLanes; ++k) {
+      ASSERT_EQ(got.traced[k], (lit >> k) & 1u ? 1.0f : 0.0f) << "round " << round;
+      if (!((lit >> k) & 1u)) continue;
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_TRUE(sameBits(got.toLight[c][k], expected.toLight[c][k]));
+        ASSERT_TRUE(sameBits(got.intensity[c][k], expected.intensity[c][k]));
+      }
+      ASSERT_TRUE(sameBits(got.attenuation[k], expected.attenuation[k]));
+    }
+  }
+}
