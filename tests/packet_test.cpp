@@ -16,6 +16,7 @@
 
 #include "camera.h"
 #include "embree_intersector.h"
+#include "eye_light.h"
 #include "gltf_loader.h"
 #include "image_output.h"
 #include "ray_tree_report.h"
@@ -300,6 +301,36 @@ TEST(Packets, PacketRenderIsIdenticalOnOneAndTwoThreads) {
   EXPECT_EQ(0,
             std::memcmp(one.pixels.data(), two.pixels.data(), one.pixels.size() * sizeof(Color)));
   EXPECT_NE(one.at(20, 20), one.at(100, 80));
+}
+
+// --eye-light's batch finds the cosines of the hits it shades from Embree's normal several at a
+// time (eye_light.cpp): each ray's radiance must have the bits radiance() gives it alone, on the
+// mixed scene's meshes (from the hit normal), spheres and plane (from the scene), in batches of
+// 1 to 40 rays.
+TEST(Packets, EyeLightBatchGivesEachRayItsOwnRadiance) {
+  const rt::Scene s = mixedScene(160, 120);
+  const rt::EyeLightShader shader(s);
+  const std::vector<rt::Ray> all = cameraRays(s);
+  std::vector<rt::Hit> hits(all.size());
+  intersector(s, true).intersectCoherent(all, hits);
+  size_t triangles = 0, others = 0, differ = 0;
+  for (size_t first = 0, count = 1; first < all.size(); first += count, count = count % 40 + 1) {
+    const size_t n = std::min(count, all.size() - first);
+    std::vector<Color> out(n);
+    rt::RayCounters counters;
+    shader.shadeCameraRays(std::span(all).subspan(first, n), std::span(hits).subspan(first, n), out,
+                           counters);
+    EXPECT_EQ(counters.camera, n);
+    for (size_t k = 0; k < n; ++k) {
+      const Color one = shader.radiance(all[first + k], hits[first + k]);
+      differ += std::memcmp(&one, &out[k], sizeof(Color)) != 0;
+      const rt::Hit& h = hits[first + k];
+      (h.kind == rt::ShapeKind::Triangle ? triangles : others) += h.found();
+    }
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(triangles, all.size() / 10);
+  EXPECT_GT(others, all.size() / 10);
 }
 
 TEST(Packets, EyeLightShadesCameraHitsOnly) {

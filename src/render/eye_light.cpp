@@ -1,6 +1,7 @@
 #include "eye_light.h"
 
 #include <cmath>
+#include <experimental/simd>
 
 #include <glm/geometric.hpp>
 
@@ -9,10 +10,65 @@
 
 namespace rt {
 
+namespace {
+
+// The hits radiance() shades from the backend's normal alone: baked triangles with a normal, on a
+// mesh whose k_d is the material's constant.
+bool fromHitNormal(const Scene& scene, const Hit& hit) {
+  if (hit.kind != ShapeKind::Triangle || hit.instance != kNoInstance || hit.ng == glm::vec3(0.0f))
+    return false;
+  const TriangleMesh& mesh = scene.meshes[hit.shape];
+  return uniformDiffuse(scene.materials[mesh.material], mesh);
+}
+
+// radiance()'s cosine |N·D| / sqrt((N·N)(D·D)) in double for the hits `lane` lists (at most one
+// block of double lanes), each lane in its operations and order, so with its bits: the square
+// roots and divisions of neighbouring rays overlap.
+void hitNormalCosines(const Ray* rays, const Hit* hits, const size_t* lane, size_t count,
+                      float* cosine) {
+  namespace stdx = std::experimental;
+  using Lanes = stdx::native_simd<double>;
+  const auto gather = [&](auto&& value) {
+    return Lanes([&](auto k) { return k < count ? double(value(lane[k])) : 1.0; });
+  };
+  Lanes n[3], d[3];
+  for (int a = 0; a < 3; ++a) {
+    n[a] = gather([&](size_t i) { return hits[i].ng[a]; });
+    d[a] = gather([&](size_t i) { return rays[i].direction[a]; });
+  }
+  const Lanes nd = n[0] * d[0] + n[1] * d[1] + n[2] * d[2];
+  const Lanes nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+  const Lanes dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+  const Lanes c = abs(nd) / sqrt(nn * dd);
+  for (size_t k = 0; k < count; ++k) cosine[k] = float(c[k]);
+}
+
+}  // namespace
+
 void EyeLightShader::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
                                      std::span<Color> out, RayCounters& counters) const {
   counters.camera += rays.size();
-  for (size_t i = 0; i < rays.size(); ++i) out[i] = radiance(rays[i], hits[i]);
+  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
+  size_t lane[kWidth];
+  float cosine[kWidth];
+  size_t count = 0;
+  const auto flush = [&] {
+    hitNormalCosines(rays.data(), hits.data(), lane, count, cosine);
+    for (size_t k = 0; k < count; ++k) {
+      const TriangleMesh& mesh = scene_.meshes[hits[lane[k]].shape];
+      out[lane[k]] = scene_.materials[mesh.material].diffuse * cosine[k];
+    }
+    count = 0;
+  };
+  for (size_t i = 0; i < rays.size(); ++i) {
+    if (!hits[i].found() || !fromHitNormal(scene_, hits[i])) {
+      out[i] = radiance(rays[i], hits[i]);
+      continue;
+    }
+    lane[count++] = i;
+    if (count == kWidth) flush();
+  }
+  if (count > 0) flush();
 }
 
 Color EyeLightShader::radiance(const Ray& ray, const Hit& hit) const {
@@ -24,14 +80,10 @@ Color EyeLightShader::radiance(const Ray& ray, const Hit& hit) const {
   // and 2 long about 3% off (one 8-bit step), as in Embree's own viewer. |N·D| / (|N| |D|) in
   // double, since |N| (the product of two edges) can pass float's range where the coordinates do
   // not; one square root instead of two normalisations.
-  if (hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance && hit.ng != glm::vec3(0.0f)) {
-    const TriangleMesh& mesh = scene_.meshes[hit.shape];
-    const Material& m = scene_.materials[mesh.material];
-    if (uniformDiffuse(m, mesh)) {
-      const glm::dvec3 n(hit.ng), d(ray.direction);
-      return m.diffuse *
-             float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
-    }
+  if (fromHitNormal(scene_, hit)) {
+    const glm::dvec3 n(hit.ng), d(ray.direction);
+    return scene_.materials[scene_.meshes[hit.shape].material].diffuse *
+           float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
   }
   const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
   const float cosine = std::abs(glm::dot(si.ng, glm::normalize(ray.direction)));
