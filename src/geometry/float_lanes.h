@@ -18,4 +18,13 @@ inline unsigned laneBits(const Mask& m) {
   return unsigned(m.__to_bitset().to_ulong());
 }
 
+// glm::abs on each lane (of any width and type): x >= 0 ? x : −x, which keeps −0 as −0 (a
+// sign-bit clear would not, and a −0 in an error bound gives an offset origin's zero its sign).
+template <class Lanes>
+inline Lanes glmAbsLanes(const Lanes& x) {
+  Lanes a = x;
+  where(!(x >= 0), a) = -x;
+  return a;
+}
+
 }  // namespace rt

@@ -42,4 +42,20 @@ struct ShapeTraits<Sphere> {
   }
 };
 
+// ShapeTraits<Sphere>::project on each lane (std::experimental::simd of doubles): the point on
+// the sphere nearest p and its unit normal, in project's operations and order.
+template <class Lanes>
+void projectOnSphereLanes(const Lanes p[3], const Lanes c[3], const Lanes& radius, Lanes q[3],
+                          Lanes n[3]) {
+  Lanes local[3];
+  for (int a = 0; a < 3; ++a) local[a] = p[a] - c[a];
+  const Lanes len = sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2]);
+  const auto positive = len > 0.0;
+  for (int a = 0; a < 3; ++a) {
+    n[a] = a == 1 ? 1.0 : 0.0;  // a zero-length offset: (0, 1, 0)
+    where(positive, n[a]) = local[a] / len;
+    q[a] = c[a] + radius * n[a];
+  }
+}
+
 }  // namespace rt

@@ -9,7 +9,9 @@
 
 #include "analytic_shapes.h"
 #include "float_error.h"
+#include "float_lanes.h"
 #include "shape_uv.h"
+#include "sphere_shape.h"
 
 namespace rt {
 
@@ -163,12 +165,7 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
   const auto sphere = [&](const SphereHitRef& h) -> const Sphere& {
     return scene.spheres[h.hit->shape];
   };
-  const auto glmAbs = [](const Lanes& x) {  // x >= 0 ? x : −x, which keeps −0
-    Lanes a = x;
-    where(!(x >= 0.0), a) = -x;
-    return a;
-  };
-  Lanes o[3], d[3], c[3], local[3];
+  Lanes o[3], d[3], c[3], x[3];
   for (int a = 0; a < 3; ++a) {
     o[a] = lanes([&](const SphereHitRef& h) { return h.ray->origin[a]; });
     d[a] = lanes([&](const SphereHitRef& h) { return h.ray->direction[a]; });
@@ -176,18 +173,13 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
   }
   const Lanes t = lanes([](const SphereHitRef& h) { return h.hit->t; });
   const Lanes r = lanes([&](const SphereHitRef& h) { return sphere(h).radius; });
-  for (int a = 0; a < 3; ++a) local[a] = (o[a] + t * d[a]) - c[a];
-  const Lanes len = sqrt(local[0] * local[0] + local[1] * local[1] + local[2] * local[2]);
-  const auto positive = len > 0.0;
-  Lanes q[3], pError[3], pattern[3];
+  for (int a = 0; a < 3; ++a) x[a] = o[a] + t * d[a];
+  Lanes q[3], local[3], pError[3], pattern[3];
+  projectOnSphereLanes(x, c, r, q, local);
   const Lanes tScale = abs(t);
   for (int a = 0; a < 3; ++a) {
-    Lanes unit = a == 1 ? 1.0 : 0.0;  // a zero-length offset: (0, 1, 0)
-    where(positive, unit) = local[a] / len;
-    local[a] = unit;
-    q[a] = c[a] + r * unit;
-    const Lanes scale = glmAbs(o[a]) + tScale * glmAbs(d[a]) + glmAbs(q[a]);
-    pError[a] = double(gamma<float>(2)) * glmAbs(q[a]) + gamma<double>(32) * scale;
+    const Lanes scale = glmAbsLanes(o[a]) + tScale * glmAbsLanes(d[a]) + glmAbsLanes(q[a]);
+    pError[a] = double(gamma<float>(2)) * glmAbsLanes(q[a]) + gamma<double>(32) * scale;
     pattern[a] = q[a] + scene.origin[a];
   }
   for (size_t k = 0; k < n; ++k) {

@@ -42,7 +42,6 @@ struct WavefrontScratch {
   std::vector<Sample> samples;                       // [block of eight hits * lights + light]
   std::vector<SphereHitRef> sphereHits;              // this depth's hits on untransformed spheres
   std::vector<SphereFootprintRef> sphereFootprints;  // those whose footprint is needed
-  std::vector<uint8_t> footprints;                   // per hit: its footprint is needed
   std::vector<Color> direct;                         // each hit's emission, ambient and light terms
   std::vector<uint32_t> traced;                      // each hit's shadow rays
 };
@@ -205,7 +204,6 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     sphereInteractions(scene_, w.sphereHits);
     // Their footprints too; the other hits' one at a time.
     w.sphereFootprints.clear();
-    w.footprints.assign(n, 0);
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
       ShadingPoint& p = w.points[i];
@@ -213,7 +211,7 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
                                                   c.hasDifferential ? &c.differential : nullptr,
                                                   depth == 0, p, laneSphereHit(scene_, found[i])))
         continue;
-      w.footprints[i] = 1;
+      p.footprint = &p.surfaceDifferentials;  // filled below, read by shadingPointFinish
       if (laneSphereFootprint(scene_, found[i], p.si))
         w.sphereFootprints.push_back({&found[i], &p.si, &c.ray.origin, &p.d, &p.rayDifferential,
                                       needsCurvature(*p.m), &p.surfaceDifferentials});
@@ -224,9 +222,7 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     sphereDifferentials(scene_, w.sphereFootprints);
     for (size_t i = 0; i < n; ++i) {
       if (!found[i].found()) continue;
-      ShadingPoint& p = w.points[i];
-      if (w.footprints[i]) p.footprint = &p.surfaceDifferentials;
-      shadingPointFinish(found[i], p);
+      shadingPointFinish(found[i], w.points[i]);
     }
     w.samples.resize((n + kFloatLanes - 1) / kFloatLanes * lights);
     traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);

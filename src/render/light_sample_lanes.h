@@ -89,14 +89,6 @@ inline Lanes nextDown(const Lanes& v) {
   return down;
 }
 
-// glm::abs on each lane: x >= 0 ? x : −x, which keeps −0 as −0 (a sign-bit clear would not, and
-// a −0 in an error bound gives the offset origin's zero its sign).
-inline Lanes glmAbs(const Lanes& x) {
-  Lanes a = x;
-  where(!(x >= 0.0f), a) = -x;
-  return a;
-}
-
 // std::clamp(v, lo, hi) as libstdc++ computes it: min(max(v, lo), hi), NaN kept.
 inline Lanes clamp(Lanes v, float lo, float hi) {
   where(v < lo, v) = lo;
@@ -144,9 +136,8 @@ inline LitLanes sampleLightLanes(const PointLight& point, const SpotLight* spot,
   lighting = lighting && !(attenuation == 0.0f);
   // offsetRayOrigin(si.p, si.pError, si.ng, toLight)
   const Lanes gx = load(points.ng[0]), gy = load(points.ng[1]), gz = load(points.ng[2]);
-  using light_lanes::glmAbs;
-  const Lanes d = glmAbs(gx) * load(points.error[0]) + glmAbs(gy) * load(points.error[1]) +
-                  glmAbs(gz) * load(points.error[2]);
+  const Lanes d = glmAbsLanes(gx) * load(points.error[0]) +
+                  glmAbsLanes(gy) * load(points.error[1]) + glmAbsLanes(gz) * load(points.error[2]);
   const Mask behind = lx * gx + ly * gy + lz * gz < 0.0f;
   const Lanes p[3] = {px, py, pz}, g[3] = {gx, gy, gz}, l[3] = {lx, ly, lz};
   // isTraceable on the bits: every component's magnitude within range, the direction not zero
