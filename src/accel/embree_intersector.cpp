@@ -301,30 +301,36 @@ struct EmbreeIntersector::Impl {
            (loop.kinds() && loop.blocks(scene, ray, tNear, forms, crossings));
   }
 
-  void toHit(const RTCRayHit& rh, Hit& hit) const {
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
-    if (rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID) {
+  // The hit Embree reports for one ray, from the fields of its RTCRayHit (or of its packet lane);
+  // Hit{} on a miss.
+  Hit hitFrom(unsigned geomID, unsigned primID, unsigned instID, float t, float u, float v,
+              float ngX, float ngY, float ngZ) const {
+    if (geomID == RTC_INVALID_GEOMETRY_ID) return Hit{};
+    if (instID != RTC_INVALID_GEOMETRY_ID) {
       // Inside an instance geomID is the mesh scene's own (0); the instance id names the
       // placement.
-      const uint32_t instance = placementOf(instanceArray, rh.hit.instID[0]);
-      hit = Hit{.t = rh.ray.tfar,
-                .kind = ShapeKind::Triangle,
-                .shape = scene.instances[instance].mesh,
-                .prim = rh.hit.primID,
-                .u = rh.hit.u,
-                .v = rh.hit.v,
-                .instance = instance};
-      return;
+      const uint32_t instance = placementOf(instanceArray, instID);
+      return Hit{.t = t,
+                 .kind = ShapeKind::Triangle,
+                 .shape = scene.instances[instance].mesh,
+                 .prim = primID,
+                 .u = u,
+                 .v = v,
+                 .instance = instance};
     }
-    const GeometryData& g = geometries[rh.hit.geomID];
-    hit.t = rh.ray.tfar;
-    hit.kind = g.kind;
+    const GeometryData& g = geometries[geomID];
     const bool analytic = g.kind != ShapeKind::Triangle;
-    hit.shape = analytic ? rh.hit.primID : g.shape;
-    hit.prim = analytic ? uint32_t(rh.hit.u) : rh.hit.primID;  // analytic: the part, carried in u
-    hit.u = rh.hit.u;
-    hit.v = rh.hit.v;
-    if (!analytic) hit.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    return Hit{.t = t,
+               .kind = g.kind,
+               .shape = analytic ? primID : g.shape,
+               .prim = analytic ? uint32_t(u) : primID,  // analytic: the part, carried in u
+               .u = u,
+               .v = v,
+               .ng = analytic ? glm::vec3(0.0f) : glm::vec3(ngX, ngY, ngZ)};
+  }
+  Hit toHit(const RTCRayHit& rh) const {
+    return hitFrom(rh.hit.geomID, rh.hit.primID, rh.hit.instID[0], rh.ray.tfar, rh.hit.u, rh.hit.v,
+                   rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
   }
 
   // Up to 16 coherent rays as one packet, with the coherent flag (Embree's frustum traversal:
@@ -349,20 +355,9 @@ struct EmbreeIntersector::Impl {
     rtcInitIntersectContext(&context);
     context.flags = flags;
     rtcIntersect16(valid, rtcScene, &context, &rh);
-    for (size_t i = 0; i < n; ++i) {
-      RTCRayHit lane;
-      lane.ray.tfar = rh.ray.tfar[i];
-      lane.hit.geomID = rh.hit.geomID[i];
-      lane.hit.primID = rh.hit.primID[i];
-      lane.hit.instID[0] = rh.hit.instID[0][i];
-      lane.hit.u = rh.hit.u[i];
-      lane.hit.v = rh.hit.v[i];
-      lane.hit.Ng_x = rh.hit.Ng_x[i];
-      lane.hit.Ng_y = rh.hit.Ng_y[i];
-      lane.hit.Ng_z = rh.hit.Ng_z[i];
-      hits[i] = Hit{};
-      toHit(lane, hits[i]);
-    }
+    for (size_t i = 0; i < n; ++i)
+      hits[i] = hitFrom(rh.hit.geomID[i], rh.hit.primID[i], rh.hit.instID[0][i], rh.ray.tfar[i],
+                        rh.hit.u[i], rh.hit.v[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
     if (loop.kinds()) [[unlikely]]
       loop.closestLanes(scene, rays, n, tNear, forms, hits);
     if (!scene.planes.empty()) closestPlanes(rh.ray, rays, n, hits);
@@ -456,8 +451,7 @@ struct EmbreeIntersector::Impl {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
     rtcIntersect1(rtcScene, &context, &rh);
-    hit = Hit{};
-    toHit(rh, hit);
+    hit = toHit(rh);
     closestBeside(ray, hit);
   }
 };

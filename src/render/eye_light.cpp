@@ -12,15 +12,11 @@ namespace rt {
 
 namespace {
 
-// The hits radiance() shades from the backend's normal alone: baked triangles with a normal, on a
-// mesh whose k_d is the material's constant.
-bool fromHitNormal(const Scene& scene, const Hit& hit) {
-  if (hit.kind != ShapeKind::Triangle || hit.instance != kNoInstance || hit.ng == glm::vec3(0.0f))
-    return false;
-  const TriangleMesh& mesh = scene.meshes[hit.shape];
-  return uniformDiffuse(scene.materials[mesh.material], mesh);
-}
-
+// libstdc++ 12's AVX-512 square roots and conversions start from _mm512_undefined_*, which GCC
+// then reports as used uninitialised.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // radiance()'s cosine |N·D| / sqrt((N·N)(D·D)) in double for the hits `lane` lists (at most one
 // block of double lanes), each lane in its operations and order, so with its bits: the square
 // roots and divisions of neighbouring rays overlap.
@@ -42,8 +38,25 @@ void hitNormalCosines(const Ray* rays, const Hit* hits, const size_t* lane, size
   const Lanes c = abs(nd) / sqrt(nn * dd);
   for (size_t k = 0; k < count; ++k) cosine[k] = float(c[k]);
 }
+#pragma GCC diagnostic pop
 
 }  // namespace
+
+EyeLightShader::EyeLightShader(const Scene& scene) : scene_(scene) {
+  meshFromNormal_.reserve(scene.meshes.size());
+  meshDiffuse_.reserve(scene.meshes.size());
+  for (const TriangleMesh& mesh : scene.meshes) {
+    meshFromNormal_.push_back(uniformDiffuse(scene.materials[mesh.material], mesh));
+    meshDiffuse_.push_back(scene.materials[mesh.material].diffuse);
+  }
+}
+
+// The hits radiance() shades from the backend's normal alone: baked triangles with a normal, on a
+// mesh whose k_d is the material's constant.
+bool EyeLightShader::fromHitNormal(const Hit& hit) const {
+  return hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance &&
+         hit.ng != glm::vec3(0.0f) && meshFromNormal_[hit.shape] != 0;
+}
 
 void EyeLightShader::shadeCameraRays(std::span<const Ray> rays, std::span<const Hit> hits,
                                      std::span<Color> out, RayCounters& counters) const {
@@ -54,14 +67,11 @@ void EyeLightShader::shadeCameraRays(std::span<const Ray> rays, std::span<const 
   size_t count = 0;
   const auto flush = [&] {
     hitNormalCosines(rays.data(), hits.data(), lane, count, cosine);
-    for (size_t k = 0; k < count; ++k) {
-      const TriangleMesh& mesh = scene_.meshes[hits[lane[k]].shape];
-      out[lane[k]] = scene_.materials[mesh.material].diffuse * cosine[k];
-    }
+    for (size_t k = 0; k < count; ++k) out[lane[k]] = meshDiffuse_[hits[lane[k]].shape] * cosine[k];
     count = 0;
   };
   for (size_t i = 0; i < rays.size(); ++i) {
-    if (!hits[i].found() || !fromHitNormal(scene_, hits[i])) {
+    if (!fromHitNormal(hits[i])) {
       out[i] = radiance(rays[i], hits[i]);
       continue;
     }
@@ -80,9 +90,9 @@ Color EyeLightShader::radiance(const Ray& ray, const Hit& hit) const {
   // and 2 long about 3% off (one 8-bit step), as in Embree's own viewer. |N·D| / (|N| |D|) in
   // double, since |N| (the product of two edges) can pass float's range where the coordinates do
   // not; one square root instead of two normalisations.
-  if (fromHitNormal(scene_, hit)) {
+  if (fromHitNormal(hit)) {
     const glm::dvec3 n(hit.ng), d(ray.direction);
-    return scene_.materials[scene_.meshes[hit.shape].material].diffuse *
+    return meshDiffuse_[hit.shape] *
            float(std::abs(glm::dot(n, d)) / std::sqrt(glm::dot(n, n) * glm::dot(d, d)));
   }
   const SurfaceInteraction si = surfaceInteraction(scene_, ray, hit);
