@@ -29,18 +29,18 @@
 //      rtcIntersect16 on each 4×4 block (COHERENT). Safe: the closest-hit callbacks of rt's scene
 //      (analytic shapes; cut-out filters on meshes) read only their geometry's user data and the
 //      context's instID.
-//    - occlusion on a bare copy of the same geometry: rt's scene sets an occlusion filter on its
-//      translucent geometry (here the sphere user geometry, for the glass sphere) which reads rt's
-//      private shadow context; a plain RTCIntersectContext there is undefined behaviour. The copy,
-//      on a device of its own and with the same build quality, shares the meshes' vertex and index
-//      arrays, and puts the analytic shapes in user geometry whose callbacks call rt's own routine
-//      (rt::intersectAnalytic, rt::analyticBounds); there is no filter on them: the occluded
-//      callback computes a shape's roots and counts a root of an opaque shape as occlusion, a
-//      translucent one's as nothing (rt's filter records it as a crossing and rejects it); a
+//    - occlusion on a bare copy of the same geometry: rt's occluded callback on its translucent
+//      analytic shapes (here the glass sphere) and the occlusion filter on its translucent meshes
+//      read rt's private shadow context; a plain RTCIntersectContext there is undefined behaviour.
+//      The copy, on a device of its own and with the same build quality, shares the meshes' vertex
+//      and index arrays, and puts the analytic shapes in user geometry whose callbacks call rt's
+//      own routine (rt::intersectAnalytic, rt::analyticBounds); there is no filter on them: the
+//      occluded callback computes a shape's roots and counts a root of an opaque shape as
+//      occlusion, a translucent one's as nothing (rt records it as a crossing and goes on); a
 //      translucent mesh rejects every hit in a context-free filter. So bare answers blocked/not as
-//      rt does, with the same primitive tests, without rt's filter calls and transmittance product.
-//      A second copy makes every surface opaque (a plain any-hit query; the glass then blocks): the
-//      price of translucent shadows in bare Embree. rtcOccluded1 (INCOHERENT, as rt's
+//      rt does, with the same primitive tests, without rt's crossing records and transmittance
+//      product. A second copy makes every surface opaque (a plain any-hit query; the glass then
+//      blocks): the price of translucent shadows in bare Embree. rtcOccluded1 (INCOHERENT, as rt's
 //      transmittance) on every shadow ray, and rtcOccluded16 (INCOHERENT, as rt's shadow packets)
 //      on the renderer's batches of camera-hit shadow rays, 16 consecutive rays a packet (and, for
 //      comparison, on the same rays in dense groups of 16 across batch boundaries). The copy's

@@ -96,7 +96,7 @@ TEST(TranslucentShadows, AnOpaqueShapeAmongTranslucentOnesBlocks) {
   EXPECT_EQ(embree.transmittance(upThrough(6.0f)), kGlass * kGlass);
 }
 
-// A rendered floor under the translucent shapes: Embree's shadow filter against the naive
+// A rendered floor under the translucent shapes: Embree's shadow callbacks against the naive
 // backend's loop over every shape. In float the naive backend runs the very routines Embree's
 // user geometry runs, so the images are identical, bit for bit; with absorbing glass too (the
 // shadow rays' Beer–Lambert factor; its closed forms are in absorption_test.cpp).

@@ -278,10 +278,8 @@ struct EmbreeIntersector::Impl {
     rtcSetGeometryUserData(g, &data);
     rtcSetGeometryBoundsFunction(g, analyticBoundsCallback<Shape>, nullptr);
     rtcSetGeometryIntersectFunction(g, analyticIntersect<Shape>);
-    rtcSetGeometryOccludedFunction(g, analyticOccluded<Shape>);
-    bool anyTranslucent = false;
-    for (const Shape& s : shapes) anyTranslucent |= scene.materials[s.material].translucent();
-    if (anyTranslucent) rtcSetGeometryOccludedFilterFunction(g, analyticShadowFilter<Shape>);
+    rtcSetGeometryOccludedFunction(g,
+                                   analyticOccluded<Shape>);  // no filter: it offers roots itself
     return g;
   }
 

@@ -158,15 +158,18 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
   }
 }
 
-// Offers each root to the occlusion filter as its own candidate (filters are not called
-// automatically for user geometry); the root index travels in the hit's u, its part in v.
+// Offers each root to the shadow rules (offerAnalytic) as its own candidate, as the geometry's
+// occlusion filter (analyticShadowFilter) would be offered it: that filter is its only one (the
+// shadow context sets none), so the roots go to offerAnalytic directly, without building a
+// candidate for rtcFilterOcclusion. A shadow query on a translucent shape needs a ShadowContext,
+// as the filter did.
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  // An opaque shape blocks at its first root, as analyticShadowFilter (offerAnalytic) would
-  // answer: no candidate is built for the filter.
-  const bool opaque =
-      !data->scene->materials[shapesOf<Shape>(*data->scene)[args->primID].material].translucent();
+  const Scene& scene = *data->scene;
+  const Shape& shape = shapesOf<Shape>(scene)[args->primID];
+  // An opaque shape blocks at its first root, as offerAnalytic would answer.
+  const bool opaque = !scene.materials[shape.material].translucent();
   AnalyticHits lanes[kFloatLanes];
   bool found[kFloatLanes];
   bool inLanes = false;
@@ -178,32 +181,19 @@ void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
     if (!inLanes && args->valid[i] == 0) continue;
     const AnalyticHits hits = inLanes ? lanes[i % kFloatLanes]
                                       : laneHits<Shape>(*data, args->primID, args->ray, args->N, i);
-    if (opaque && hits.count > 0) {
+    if (hits.count == 0) continue;
+    if (opaque) {
       RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
       continue;
     }
-    for (int k = 0; k < hits.count; ++k) {
-      RTCRay single = rtcGetRayFromRayN(args->ray, args->N, i);
-      single.tfar = hits.t[k];
-      RTCHit candidate{};
-      candidate.u = float(k);
-      candidate.v = float(hits.part[k]);
-      candidate.primID = args->primID;
-      candidate.geomID = args->geomID;
-      candidate.instID[0] = args->context->instID[0];
-      int valid = -1;
-      const RTCFilterFunctionNArguments filterArgs{&valid,
-                                                   args->geometryUserPtr,
-                                                   args->context,
-                                                   reinterpret_cast<RTCRayN*>(&single),
-                                                   reinterpret_cast<RTCHitN*>(&candidate),
-                                                   1};
-      rtcFilterOcclusion(args, &filterArgs);
-      if (valid != 0) {
+    auto* context = reinterpret_cast<ShadowContext*>(args->context);
+    const unsigned id = RTCRayN_id(args->ray, args->N, i);
+    for (int k = 0; k < hits.count; ++k)
+      if (offerAnalytic(scene, shape, args->primID, uint32_t(k), hits.part[k], hits.t[k],
+                        context->rays[id], context->crossings[id]) == Offer::Blocks) {
         RTCRayN_tfar(args->ray, args->N, i) = -kInfinity;
         break;
       }
-    }
   }
 }
 
@@ -224,24 +214,6 @@ inline void triangleShadowFilter(const RTCFilterFunctionNArguments* args) {
         scene, mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
         triangleObjectId(*data, args->context), trianglePlacement(data->shape, instance),
         RTCRayN_tfar(args->ray, args->N, i), context->rays[id], context->crossings[id]);
-    if (offer != Offer::Blocks) args->valid[i] = 0;
-  }
-}
-
-// The same for an analytic shape's root, whose index and part analyticOccluded passes in u and v.
-template <class Shape>
-void analyticShadowFilter(const RTCFilterFunctionNArguments* args) {
-  const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
-  auto* context = reinterpret_cast<ShadowContext*>(args->context);
-  const Scene& scene = *data->scene;
-  for (unsigned i = 0; i < args->N; ++i) {
-    if (args->valid[i] == 0) continue;
-    const unsigned prim = RTCHitN_primID(args->hit, args->N, i),
-                   id = RTCRayN_id(args->ray, args->N, i);
-    const Offer offer = offerAnalytic(
-        scene, shapesOf<Shape>(scene)[prim], prim, uint32_t(RTCHitN_u(args->hit, args->N, i)),
-        uint8_t(RTCHitN_v(args->hit, args->N, i)), RTCRayN_tfar(args->ray, args->N, i),
-        context->rays[id], context->crossings[id]);
     if (offer != Offer::Blocks) args->valid[i] = 0;
   }
 }
