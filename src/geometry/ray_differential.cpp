@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <experimental/simd>
+#include <memory>
 #include <optional>
 
 #include <glm/geometric.hpp>
@@ -171,7 +172,7 @@ void sphereDifferentialsLanes(const Scene& scene, std::span<const SphereFootprin
   for (size_t k = 0; k < n; ++k) {
     const SphereFootprintRef& h = hits[k];
     SurfaceDifferentials& out = *h.out;
-    out = SurfaceDifferentials{};
+    std::construct_at(&out);  // in place, as surfaceDifferentials
     out.dpdx = glm::vec3(dpdx[0][k], dpdx[1][k], dpdx[2][k]);
     out.dpdy = glm::vec3(dpdy[0][k], dpdy[1][k], dpdy[2][k]);
     if (!h.curvature && !scene.materials[h.si->material].checker) continue;
@@ -195,7 +196,7 @@ void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef>
 void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,
                           const glm::vec3& origin, const glm::vec3& d, const RayDifferential& ray,
                           bool curvature, SurfaceDifferentials& out) {
-  out = SurfaceDifferentials{};
+  std::construct_at(&out);  // in place: a copy from a temporary would wait on its stores
   const glm::vec3& n = si.ng;
   // A grazing ray's footprint is bounded at 10^4 times the head-on one: the coarsest level.
   float nd = glm::dot(n, d);

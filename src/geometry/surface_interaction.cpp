@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <experimental/simd>
+#include <memory>
 #include <optional>
 
 #include <glm/geometric.hpp>
@@ -186,7 +187,7 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
     const SphereHitRef& h = hits[k];
     const Sphere& s = sphere(h);
     SurfaceInteraction& si = *h.out;
-    si = SurfaceInteraction{};
+    std::construct_at(&si);  // in place, as surfaceInteraction
     const glm::dvec3 normal(local[0][k], local[1][k], local[2][k]);
     si.p = glm::vec3(float(q[0][k]), float(q[1][k]), float(q[2][k]));
     si.pError = glm::vec3(float(pError[0][k]), float(pError[1][k]), float(pError[2][k]));
@@ -204,6 +205,24 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
 
 }  // namespace
 
+void prefetchTriangleRows(const Scene& scene, std::span<const Hit> hits) {
+  for (const Hit& hit : hits)
+    if (hit.kind == ShapeKind::Triangle)
+      __builtin_prefetch(&scene.meshes[hit.shape].triangles[hit.prim]);
+}
+
+void prefetchTriangleVertices(const Scene& scene, std::span<const Hit> hits) {
+  for (const Hit& hit : hits) {
+    if (hit.kind != ShapeKind::Triangle) continue;
+    const TriangleMesh& mesh = scene.meshes[hit.shape];
+    const glm::uvec3 tri = mesh.triangles[hit.prim];
+    for (int k = 0; k < 3; ++k) {
+      __builtin_prefetch(&mesh.positions[tri[k]]);
+      if (!mesh.normals.empty()) __builtin_prefetch(&mesh.normals[tri[k]]);
+    }
+  }
+}
+
 void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits) {
   constexpr size_t kWidth = std::experimental::native_simd<double>::size();
   for (size_t first = 0; first < hits.size(); first += kWidth)
@@ -218,7 +237,7 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
                         SurfaceInteraction& si) {
-  si = SurfaceInteraction{};
+  std::construct_at(&si);  // in place: a copy from a temporary would wait on its stores
   if (hit.kind == ShapeKind::Triangle) {
     if (hit.instance != kNoInstance)
       instancedTriangleInteraction(scene.meshes[hit.shape], scene.instances[hit.instance],

@@ -37,6 +37,14 @@ SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const 
 void surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit,
                         SurfaceInteraction& out);
 
+// Prefetches what surfaceInteraction reads first of each triangle hit in `hits`: its index row
+// (prefetchTriangleRows), then, reading those rows, its vertices' positions and normals
+// (prefetchTriangleVertices), so that the misses of a batch overlap; shading them one hit at a
+// time waits on each in turn (a large mesh's arrays are cold: Embree's leaves hold copies of the
+// vertices). Neither changes anything a hit computes.
+void prefetchTriangleRows(const Scene& scene, std::span<const Hit> hits);
+void prefetchTriangleVertices(const Scene& scene, std::span<const Hit> hits);
+
 // A hit sphereInteractions takes: on an untransformed sphere.
 inline bool laneSphereHit(const Scene& scene, const Hit& hit) {
   return hit.kind == ShapeKind::Sphere && scene.spheres[hit.shape].transform == kNoTransform;

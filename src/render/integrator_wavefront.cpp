@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <memory>
 #include <vector>
 
 #include "direct_light_lanes.h"
@@ -196,12 +197,14 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       found = w.hits;
     }
     if (w.points.size() < n) w.points.resize(n);
+    prefetchTriangleRows(scene_, found.first(n));
     // Hits on untransformed spheres find their surface points several at a time.
     w.sphereHits.clear();
     for (size_t i = 0; i < n; ++i)
       if (laneSphereHit(scene_, found[i]))
         w.sphereHits.push_back({&w.waiting[i].ray, &found[i], &w.points[i].si});
     sphereInteractions(scene_, w.sphereHits);
+    prefetchTriangleVertices(scene_, found.first(n));
     // Their footprints too; the other hits' one at a time.
     w.sphereFootprints.clear();
     for (size_t i = 0; i < n; ++i) {
@@ -237,7 +240,8 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
     for (size_t i = 0; i < n; ++i) {
       const ChildRay& c = w.waiting[i];
       ShadedRay& s = shaded[i];
-      s = ShadedRay{scene_.render.background, Color(1.0f), c.weight, w.parents[i]};
+      // in place: a copy from a temporary would wait on its stores
+      std::construct_at(&s, scene_.render.background, Color(1.0f), c.weight, w.parents[i]);
       if (depth == 0) ++counters.camera;
       if (!found[i].found()) continue;
       const ShadingPoint& p = w.points[i];
