@@ -108,6 +108,7 @@ rt_test(light_sample_lanes_test)  # light samples eight points at a time: the sc
 rt_test(direct_light_lanes_test)  # Phong and Blinn sums eight points at a time: the scalar bits
 rt_test(plane_lanes_test)  # planes against a packet of rays in double lanes: the scalar bits
 rt_test(sphere_interaction_lanes_test)  # sphere hits rebuilt in double lanes: the scalar bits
+rt_test(triangle_interaction_lanes_test)  # triangle hits rebuilt in double lanes: the scalar bits
 rt_test(embree_build_quality_test)
 rt_test(embree_device_test)
 rt_test(embree_ray_start_test)

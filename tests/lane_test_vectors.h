@@ -4,10 +4,14 @@
 
 #include <bit>
 #include <cstdint>
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
+
+#include "surface_interaction.h"
 
 namespace rt::test {
 
@@ -16,6 +20,21 @@ inline bool sameBits(float a, float b) {
 }
 inline bool sameBits(const glm::vec3& a, const glm::vec3& b) {
   return sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z);
+}
+
+// Every member of two surface interactions, bit for bit.
+inline bool sameBits(const rt::SurfaceInteraction& a, const rt::SurfaceInteraction& b) {
+  const auto bits = [](const auto& v) {
+    std::vector<unsigned char> out(sizeof(v));
+    std::memcpy(out.data(), &v, sizeof(v));
+    return out;
+  };
+  return bits(a.p) == bits(b.p) && bits(a.pError) == bits(b.pError) && bits(a.ng) == bits(b.ng) &&
+         bits(a.ns) == bits(b.ns) && bits(a.nsExact) == bits(b.nsExact) &&
+         bits(a.pattern) == bits(b.pattern) && bits(a.vertexColor) == bits(b.vertexColor) &&
+         bits(a.uv[0]) == bits(b.uv[0]) && bits(a.uv[1]) == bits(b.uv[1]) && a.mesh == b.mesh &&
+         a.prim == b.prim && bits(a.b1) == bits(b.b1) && bits(a.b2) == bits(b.b2) &&
+         a.material == b.material && a.objectId == b.objectId;
 }
 
 // A unit vector; one time in four along an axis, with exact (and sometimes negative) zeros.

@@ -14,26 +14,15 @@
 
 #include <gtest/gtest.h>
 
+#include "lane_test_vectors.h"
 #include "ray_differential.h"
 #include "surface_interaction.h"
 
 using glm::vec3;
 
-namespace {
+using rt::test::sameBits;
 
-bool sameBits(const rt::SurfaceInteraction& a, const rt::SurfaceInteraction& b) {
-  const auto bits = [](const auto& v) {
-    std::vector<unsigned char> out(sizeof(v));
-    std::memcpy(out.data(), &v, sizeof(v));
-    return out;
-  };
-  return bits(a.p) == bits(b.p) && bits(a.pError) == bits(b.pError) && bits(a.ng) == bits(b.ng) &&
-         bits(a.ns) == bits(b.ns) && bits(a.nsExact) == bits(b.nsExact) &&
-         bits(a.pattern) == bits(b.pattern) && bits(a.vertexColor) == bits(b.vertexColor) &&
-         bits(a.uv[0]) == bits(b.uv[0]) && bits(a.uv[1]) == bits(b.uv[1]) && a.mesh == b.mesh &&
-         a.prim == b.prim && bits(a.b1) == bits(b.b1) && bits(a.b2) == bits(b.b2) &&
-         a.material == b.material && a.objectId == b.objectId;
-}
+namespace {
 
 rt::Scene sphereScene() {
   rt::Scene scene;
@@ -70,7 +59,7 @@ TEST(SphereInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
     std::vector<rt::Ray> rays(count);
     std::vector<rt::Hit> hits(count);
     std::vector<rt::SurfaceInteraction> lanes(count);
-    std::vector<rt::SphereHitRef> refs;
+    std::vector<rt::HitRef> refs;
     for (size_t k = 0; k < count; ++k) {
       const uint32_t shape = uint32_t(rng() % scene.spheres.size());
       const rt::Sphere& s = scene.spheres[shape];

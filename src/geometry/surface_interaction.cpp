@@ -156,24 +156,22 @@ void instancedTriangleInteraction(const TriangleMesh& mesh, const MeshInstance& 
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // analyticInteraction<Sphere> for an untransformed sphere, one hit per double lane:
 // analyticSurface's and ShapeTraits<Sphere>::project's operations in their order.
-void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hits) {
+void sphereInteractionLanes(const Scene& scene, std::span<const HitRef> hits) {
   namespace stdx = std::experimental;
   using Lanes = stdx::native_simd<double>;
   const size_t n = hits.size();  // ≤ Lanes::size()
   const auto lanes = [&](auto&& value) {
     return Lanes([&](auto k) { return k < n ? double(value(hits[k])) : 0.0; });
   };
-  const auto sphere = [&](const SphereHitRef& h) -> const Sphere& {
-    return scene.spheres[h.hit->shape];
-  };
+  const auto sphere = [&](const HitRef& h) -> const Sphere& { return scene.spheres[h.hit->shape]; };
   Lanes o[3], d[3], c[3], x[3];
   for (int a = 0; a < 3; ++a) {
-    o[a] = lanes([&](const SphereHitRef& h) { return h.ray->origin[a]; });
-    d[a] = lanes([&](const SphereHitRef& h) { return h.ray->direction[a]; });
-    c[a] = lanes([&](const SphereHitRef& h) { return sphere(h).center[a]; });
+    o[a] = lanes([&](const HitRef& h) { return h.ray->origin[a]; });
+    d[a] = lanes([&](const HitRef& h) { return h.ray->direction[a]; });
+    c[a] = lanes([&](const HitRef& h) { return sphere(h).center[a]; });
   }
-  const Lanes t = lanes([](const SphereHitRef& h) { return h.hit->t; });
-  const Lanes r = lanes([&](const SphereHitRef& h) { return sphere(h).radius; });
+  const Lanes t = lanes([](const HitRef& h) { return h.hit->t; });
+  const Lanes r = lanes([&](const HitRef& h) { return sphere(h).radius; });
   for (int a = 0; a < 3; ++a) x[a] = o[a] + t * d[a];
   Lanes q[3], local[3], pError[3], pattern[3];
   projectOnSphereLanes(x, c, r, q, local);
@@ -184,7 +182,7 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
     pattern[a] = q[a] + scene.origin[a];
   }
   for (size_t k = 0; k < n; ++k) {
-    const SphereHitRef& h = hits[k];
+    const HitRef& h = hits[k];
     const Sphere& s = sphere(h);
     SurfaceInteraction& si = *h.out;
     std::construct_at(&si);  // in place, as surfaceInteraction
@@ -201,9 +199,91 @@ void sphereInteractionLanes(const Scene& scene, std::span<const SphereHitRef> hi
   }
 }
 
+// triangleInteraction for hits on meshes placed by no instance, one hit per double lane: its
+// double operations in their order (glm's cross, dot, normalize and length written out).
+void triangleInteractionLanes(const Scene& scene, std::span<const HitRef> hits) {
+  namespace stdx = std::experimental;
+  using Lanes = stdx::native_simd<double>;
+  using Mask = Lanes::mask_type;
+  constexpr size_t kWidth = Lanes::size();
+  const size_t n = hits.size();  // ≤ kWidth
+  const TriangleMesh* meshes[kWidth];
+  glm::uvec3 rows[kWidth];
+  for (size_t k = 0; k < n; ++k) {
+    meshes[k] = &scene.meshes[hits[k].hit->shape];
+    rows[k] = meshes[k]->triangles[hits[k].hit->prim];
+  }
+  const auto lanes = [&](auto&& value) {
+    return Lanes([&](auto k) { return k < n ? double(value(k)) : 0.0; });
+  };
+  Lanes v[3][3];  // v[corner][axis]
+  for (int c = 0; c < 3; ++c)
+    for (int a = 0; a < 3; ++a)
+      v[c][a] = lanes([&](size_t k) { return meshes[k]->positions[rows[k][c]][a]; });
+  const Lanes b1 = lanes([&](size_t k) { return hits[k].hit->u; });
+  const Lanes b2 = lanes([&](size_t k) { return hits[k].hit->v; });
+  const Lanes b0 = 1.0 - b1 - b2;
+  Lanes p[3], pError[3], pattern[3];
+  for (int a = 0; a < 3; ++a) {
+    p[a] = b0 * v[0][a] + b1 * v[1][a] + b2 * v[2][a];
+    const Lanes magnitude =
+        glmAbsLanes(b0 * v[0][a]) + glmAbsLanes(b1 * v[1][a]) + glmAbsLanes(b2 * v[2][a]);
+    pError[a] = double(gamma<float>(2)) * glmAbsLanes(p[a]) + gamma<double>(8) * magnitude;
+    pattern[a] = p[a] + scene.origin[a];
+  }
+  // ng = normalize(cross(p1 - p0, p2 - p0))
+  Lanes e1[3], e2[3], ng[3];
+  for (int a = 0; a < 3; ++a) {
+    e1[a] = v[1][a] - v[0][a];
+    e2[a] = v[2][a] - v[0][a];
+  }
+  const Lanes cross[3] = {e1[1] * e2[2] - e2[1] * e1[2], e1[2] * e2[0] - e2[2] * e1[0],
+                          e1[0] * e2[1] - e2[0] * e1[1]};
+  const Lanes inverse = 1.0 / sqrt(cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2]);
+  for (int a = 0; a < 3; ++a) ng[a] = cross[a] * inverse;
+  // the blended vertex normal, where the mesh has normals, and its unit vector
+  unsigned smooth = 0;
+  for (size_t k = 0; k < n; ++k) smooth |= unsigned(!meshes[k]->normals.empty()) << k;
+  Lanes ns[3] = {ng[0], ng[1], ng[2]};
+  if (smooth != 0) {
+    const auto normal = [&](int c, int a) {
+      return lanes(
+          [&](size_t k) { return smooth >> k & 1u ? meshes[k]->normals[rows[k][c]][a] : 0.0f; });
+    };
+    Lanes blended[3];
+    for (int a = 0; a < 3; ++a)
+      blended[a] = b0 * normal(0, a) + b1 * normal(1, a) + b2 * normal(2, a);
+    const Lanes length =
+        sqrt(blended[0] * blended[0] + blended[1] * blended[1] + blended[2] * blended[2]);
+    const Lanes smoothLanes = lanes([&](size_t k) { return smooth >> k & 1u ? 1.0 : 0.0; });
+    const Mask usable = smoothLanes != 0.0 && length > 1e-12 && isfinite(length);
+    for (int a = 0; a < 3; ++a) where(usable, ns[a]) = blended[a] / length;
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const Hit& hit = *hits[k].hit;
+    const TriangleMesh& mesh = *meshes[k];
+    SurfaceInteraction& si = *hits[k].out;
+    std::construct_at(&si);  // in place, as surfaceInteraction
+    si.p = glm::vec3(float(p[0][k]), float(p[1][k]), float(p[2][k]));
+    si.pError = glm::vec3(float(pError[0][k]), float(pError[1][k]), float(pError[2][k]));
+    si.ng = glm::vec3(float(ng[0][k]), float(ng[1][k]), float(ng[2][k]));
+    si.nsExact = glm::dvec3(ns[0][k], ns[1][k], ns[2][k]);
+    si.ns = glm::vec3(si.nsExact);
+    triangleAttributes(mesh, hit, b0[k], b1[k], b2[k], si);
+    si.pattern = glm::vec3(float(pattern[0][k]), float(pattern[1][k]), float(pattern[2][k]));
+    si.objectId = mesh.objectId;
+  }
+}
+
 #pragma GCC diagnostic pop
 
 }  // namespace
+
+void triangleInteractions(const Scene& scene, std::span<const HitRef> hits) {
+  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
+  for (size_t first = 0; first < hits.size(); first += kWidth)
+    triangleInteractionLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+}
 
 void prefetchTriangleRows(const Scene& scene, std::span<const Hit> hits) {
   for (const Hit& hit : hits)
@@ -223,7 +303,7 @@ void prefetchTriangleVertices(const Scene& scene, std::span<const Hit> hits) {
   }
 }
 
-void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits) {
+void sphereInteractions(const Scene& scene, std::span<const HitRef> hits) {
   constexpr size_t kWidth = std::experimental::native_simd<double>::size();
   for (size_t first = 0; first < hits.size(); first += kWidth)
     sphereInteractionLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));

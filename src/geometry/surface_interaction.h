@@ -50,8 +50,9 @@ inline bool laneSphereHit(const Scene& scene, const Hit& hit) {
   return hit.kind == ShapeKind::Sphere && scene.spheres[hit.shape].transform == kNoTransform;
 }
 
-// One hit for sphereInteractions: its ray, and where its surface interaction goes.
-struct SphereHitRef {
+// One hit for sphereInteractions or triangleInteractions: its ray, and where its surface
+// interaction goes.
+struct HitRef {
   const Ray* ray;
   const Hit* hit;
   SurfaceInteraction* out;
@@ -61,6 +62,17 @@ struct SphereHitRef {
 // target has double lanes: each lane runs the scalar routine's double operations in the same
 // order (every target builds with -ffp-contract=off), so each interaction has its bits (for a
 // finite t; a NaN one gives NaN bounds whose sign may differ).
-void sphereInteractions(const Scene& scene, std::span<const SphereHitRef> hits);
+void sphereInteractions(const Scene& scene, std::span<const HitRef> hits);
+
+// A hit triangleInteractions takes: on a mesh placed by no instance.
+inline bool laneTriangleHit(const Hit& hit) {
+  return hit.kind == ShapeKind::Triangle && hit.instance == kNoInstance;
+}
+
+// surfaceInteraction for such hits, as many at once as the target has double lanes, in the same
+// bits: the point, its error bound, and the geometric and blended normals' normalisations (two
+// chains of a square root and a division each) on the lanes; the texture coordinates and vertex
+// colours one hit at a time, as the scalar routine.
+void triangleInteractions(const Scene& scene, std::span<const HitRef> hits);
 
 }  // namespace rt

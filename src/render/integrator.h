@@ -130,6 +130,11 @@ class WhittedIntegrator final : public CameraShader {
   // The same arithmetic as the depth-first path, so the same bits (integrator_wavefront.cpp).
   void shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits, std::span<Color> out,
                       RayCounters& counters) const;
+  // The shading point of every found hit of a batch (rays[i] hit hits[i] at this depth) into
+  // points[i]: the surface points and footprints of several hits at once where lanes take them
+  // (untransformed spheres, meshes placed by no instance), the others one at a time.
+  void shadingPoints(std::span<const ChildRay> rays, std::span<const Hit> hits, int depth,
+                     std::span<ShadingPoint> points) const;
   // Every light's sample at points[i] for the hits of a batch, the shadow rays toward each light
   // traced as one batch (a coherent one: the camera hits'): lane i % 8 of
   // samples[i / 8 * lights + light], eight hits to a block (samples: one block per eight hits and

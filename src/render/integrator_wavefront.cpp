@@ -40,11 +40,15 @@ struct WavefrontScratch {
   std::vector<Ray> rays;
   std::vector<Hit> hits;
   std::vector<Point> points;
-  std::vector<Sample> samples;                       // [block of eight hits * lights + light]
-  std::vector<SphereHitRef> sphereHits;              // this depth's hits on untransformed spheres
+  std::vector<Sample> samples;   // [block of eight hits * lights + light]
+  std::vector<Color> direct;     // each hit's emission, ambient and light terms
+  std::vector<uint32_t> traced;  // each hit's shadow rays
+};
+
+struct ShadingPointScratch {
+  std::vector<HitRef> sphereHits;                    // the batch's hits on untransformed spheres
+  std::vector<HitRef> triangleHits;                  // and on meshes placed by no instance
   std::vector<SphereFootprintRef> sphereFootprints;  // those whose footprint is needed
-  std::vector<Color> direct;                         // each hit's emission, ambient and light terms
-  std::vector<uint32_t> traced;                      // each hit's shadow rays
 };
 
 struct LightBatchScratch {
@@ -161,6 +165,49 @@ void WhittedIntegrator::directLightBatch(std::span<const Hit> hits,
   }
 }
 
+void WhittedIntegrator::shadingPoints(std::span<const ChildRay> rays, std::span<const Hit> hits,
+                                      int depth, std::span<ShadingPoint> points) const {
+  thread_local ShadingPointScratch scratch;
+  prefetchTriangleRows(scene_, hits);
+  // Hits on untransformed spheres and on meshes placed by no instance find their surface points
+  // several at a time.
+  scratch.sphereHits.clear();
+  scratch.triangleHits.clear();
+  for (size_t i = 0; i < hits.size(); ++i) {
+    const HitRef ref{&rays[i].ray, &hits[i], &points[i].si};
+    if (laneSphereHit(scene_, hits[i]))
+      scratch.sphereHits.push_back(ref);
+    else if (laneTriangleHit(hits[i]))
+      scratch.triangleHits.push_back(ref);
+  }
+  prefetchTriangleVertices(scene_, hits);
+  sphereInteractions(scene_, scratch.sphereHits);
+  triangleInteractions(scene_, scratch.triangleHits);
+  // Their footprints too; the other hits' one at a time.
+  scratch.sphereFootprints.clear();
+  for (size_t i = 0; i < hits.size(); ++i) {
+    const ChildRay& c = rays[i];
+    ShadingPoint& p = points[i];
+    if (!hits[i].found() ||
+        !shadingPointStart(c.ray, c.direction, hits[i],
+                           c.hasDifferential ? &c.differential : nullptr, depth == 0, p,
+                           laneSphereHit(scene_, hits[i]) || laneTriangleHit(hits[i])))
+      continue;
+    p.footprint = &p.surfaceDifferentials;  // filled below, read by shadingPointFinish
+    if (laneSphereFootprint(scene_, hits[i], p.si))
+      scratch.sphereFootprints.push_back({&hits[i], &p.si, &c.ray.origin, &p.d, &p.rayDifferential,
+                                          needsCurvature(*p.m), &p.surfaceDifferentials});
+    else
+      surfaceDifferentials(scene_, hits[i], p.si, c.ray.origin, p.d, p.rayDifferential,
+                           needsCurvature(*p.m), p.surfaceDifferentials);
+  }
+  sphereDifferentials(scene_, scratch.sphereFootprints);
+  for (size_t i = 0; i < hits.size(); ++i) {
+    if (!hits[i].found()) continue;
+    shadingPointFinish(hits[i], points[i]);
+  }
+}
+
 void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<const Hit> hits,
                                        std::span<Color> out, RayCounters& counters) const {
   if (rays.empty()) return;
@@ -197,36 +244,8 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       found = w.hits;
     }
     if (w.points.size() < n) w.points.resize(n);
-    prefetchTriangleRows(scene_, found.first(n));
-    // Hits on untransformed spheres find their surface points several at a time.
-    w.sphereHits.clear();
-    for (size_t i = 0; i < n; ++i)
-      if (laneSphereHit(scene_, found[i]))
-        w.sphereHits.push_back({&w.waiting[i].ray, &found[i], &w.points[i].si});
-    sphereInteractions(scene_, w.sphereHits);
-    prefetchTriangleVertices(scene_, found.first(n));
-    // Their footprints too; the other hits' one at a time.
-    w.sphereFootprints.clear();
-    for (size_t i = 0; i < n; ++i) {
-      const ChildRay& c = w.waiting[i];
-      ShadingPoint& p = w.points[i];
-      if (!found[i].found() || !shadingPointStart(c.ray, c.direction, found[i],
-                                                  c.hasDifferential ? &c.differential : nullptr,
-                                                  depth == 0, p, laneSphereHit(scene_, found[i])))
-        continue;
-      p.footprint = &p.surfaceDifferentials;  // filled below, read by shadingPointFinish
-      if (laneSphereFootprint(scene_, found[i], p.si))
-        w.sphereFootprints.push_back({&found[i], &p.si, &c.ray.origin, &p.d, &p.rayDifferential,
-                                      needsCurvature(*p.m), &p.surfaceDifferentials});
-      else
-        surfaceDifferentials(scene_, found[i], p.si, c.ray.origin, p.d, p.rayDifferential,
-                             needsCurvature(*p.m), p.surfaceDifferentials);
-    }
-    sphereDifferentials(scene_, w.sphereFootprints);
-    for (size_t i = 0; i < n; ++i) {
-      if (!found[i].found()) continue;
-      shadingPointFinish(found[i], w.points[i]);
-    }
+    shadingPoints(std::span(w.waiting).first(n), found.first(n), depth,
+                  std::span(w.points).first(n));
     w.samples.resize((n + kFloatLanes - 1) / kFloatLanes * lights);
     traceLightBatches(found, std::span(w.points).first(n), w.samples, depth == 0);
     w.direct.resize(n);
