@@ -14,6 +14,7 @@
 #include "backend_rules.h"
 #include "embree_instance_array.h"
 #include "shadow_accumulator.h"
+#include "sphere_intersect.h"
 #include "sphere_intersect_lanes.h"
 
 namespace rt {
@@ -86,10 +87,27 @@ template <class Shape>
                            RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i), data.forms);
 }
 
+// Lane i's roots where the lanes found none and flagged the inside rescue: the scalar routine's
+// stable form finds none there too (the same bits), so intersectSphere would go straight on to
+// sphere_detail::exitFromInside, which this calls alone. Most such lanes are rays leaving the
+// sphere's surface outward (reflected and shadow rays), whose origin the rescue's first test finds
+// outside.
+inline AnalyticHits insideRescue(const Sphere& sphere, RTCRayN* ray, unsigned N, unsigned i) {
+  const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
+  const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
+  const SphereRoots<float> roots = sphere_detail::exitFromInside(
+      o, d, sphere.center, sphere.radius, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
+  AnalyticHits h;
+  h.count = roots.count;
+  for (int k = 0; k < roots.count; ++k) h.t[k] = roots.t[k];
+  return h;
+}
+
 // For a packet of 8 or 16 rays against an untransformed sphere with the stable routine: each eight
 // lanes' roots through sphere_intersect_lanes.h (the scalar routine's bits), found[k] set where
 // lane first + k (active) has a root; a lane that may need the inside rescue runs the scalar
-// routine. False where the lanes do not apply: the caller runs the scalar routine per lane. Eight
+// rescue alone (insideRescue). False where the lanes do not apply: the caller runs the scalar
+// routine per lane. Eight
 // lanes with fewer active rays than this take the scalar routine per ray. Lanes at 1, 3 or more:
 // the same 3.5% fewer instructions on whitted.json (callgrind), 0.97 of its render time.
 inline constexpr int kMinLanes = 3;
@@ -120,7 +138,7 @@ bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsig
       AnalyticHits& h = out[k];
       h = AnalyticHits{};
       h.count = laneRoots(roots, int(k), h.t);
-      if (roots.rescue[k]) h = laneHits<Shape>(data, prim, ray, N, first + k);
+      if (roots.rescue[k]) h = insideRescue(sphere, ray, N, first + k);
       found[k] = h.count > 0;
     }
     return true;
