@@ -269,7 +269,10 @@ void WhittedIntegrator::shadeWavefront(std::span<const Ray> rays, std::span<cons
       // this ray and its shadow rays, from its share of the ray budget
       const uint64_t spent = 1 + uint64_t(w.traced[i]);
       ChildRay* children = w.next.data() + waiting;
-      const size_t k = childRays(p, depth, c.pathWeight, c.share - spent, counters, children);
+      // neither k_r nor k_t (most hits): no child, as childRays would answer, without the call
+      const size_t k = isBlack(p.sm.kr) && isBlack(p.sm.kt)
+                           ? 0
+                           : childRays(p, depth, c.pathWeight, c.share - spent, counters, children);
       const bool wait = waiting + k <= kMaxWaitingRays;
       for (size_t j = 0; j < k; ++j) {
         ChildRay& child = children[j];
