@@ -61,6 +61,22 @@ inline SphereLaneRoots intersectSphereLanes(const RayLanes& r, const glm::vec3& 
   return out;
 }
 
+// The inside rescue's first test on each lane (sphere_detail::exitFromInside: is the origin
+// strictly inside, c < −γ₆(f·f + r²) in double), as bit k: a lane flagged for the rescue whose
+// origin fails it has no root, and needs no scalar call.
+inline unsigned insideLanes(const RayLanes& r, const glm::vec3& center, float radius) {
+  using Doubles = std::experimental::fixed_size_simd<double, kFloatLanes>;
+  const auto wide = [](const FloatLanes& x) {
+    return std::experimental::static_simd_cast<Doubles>(x);
+  };
+  const Doubles fx = wide(r.ox) - double(center.x), fy = wide(r.oy) - double(center.y),
+                fz = wide(r.oz) - double(center.z);
+  const Doubles ff = fx * fx + fy * fy + fz * fz;
+  const double r2 = double(radius) * double(radius);
+  const Doubles c = ff - r2;
+  return laneBits(c < -gamma<double>(6) * (ff + r2));
+}
+
 // Lane k's accepted roots into t[0, count), in increasing order; their count (0 to 2). A rescue
 // lane reads as none: its caller runs the scalar routine.
 inline int laneRoots(const SphereLaneRoots& roots, int k, float t[2]) {

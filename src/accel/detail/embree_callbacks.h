@@ -129,16 +129,19 @@ bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsig
       return FloatLanes(f + row * N + first, std::experimental::element_aligned);
     };
     // RTCRayN's rows: org x, y, z, tnear, dir x, y, z, time, tfar
+    const RayLanes rays{lane(0), lane(1), lane(2), lane(4), lane(5), lane(6)};
     const SphereLaneRoots roots =
-        intersectSphereLanes(RayLanes{lane(0), lane(1), lane(2), lane(4), lane(5), lane(6)},
-                             sphere.center, sphere.radius, lane(3), lane(8));
+        intersectSphereLanes(rays, sphere.center, sphere.radius, lane(3), lane(8));
+    // most lanes flagged for the rescue start outside (leaving the surface): no root there
+    const unsigned inside =
+        any_of(roots.rescue) ? insideLanes(rays, sphere.center, sphere.radius) : 0u;
     for (unsigned k = 0; k < kFloatLanes; ++k) {
       found[k] = false;
       if (valid[first + k] == 0 || !(roots.one[k] || roots.rescue[k])) continue;
       AnalyticHits& h = out[k];
       h = AnalyticHits{};
       h.count = laneRoots(roots, int(k), h.t);
-      if (roots.rescue[k]) h = insideRescue(sphere, ray, N, first + k);
+      if (roots.rescue[k] && (inside >> k & 1u)) h = insideRescue(sphere, ray, N, first + k);
       found[k] = h.count > 0;
     }
     return true;
