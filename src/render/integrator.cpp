@@ -119,41 +119,6 @@ void WhittedIntegrator::shadingPoint(const Ray& ray, const glm::dvec3& direction
   shadingPointFinish(hit, p);
 }
 
-bool WhittedIntegrator::needsCurvature(const Material& m) {
-  // the normal's change matters only to a mirror's or a refraction's child
-  return !isBlack(m.reflect) || m.translucent() || m.metallicRoughnessTexture.valid();
-}
-
-bool WhittedIntegrator::shadingPointStart(const Ray& ray, const glm::dvec3& direction,
-                                          const Hit& hit, const RayDifferential* differential,
-                                          bool cameraRay, ShadingPoint& p,
-                                          bool interactionSet) const {
-  p.direction = direction;
-  if (!interactionSet) surfaceInteraction(scene_, ray, hit, p.si);
-  p.m = &scene_.materials[p.si.material];
-  p.d = glm::normalize(ray.direction);
-  p.toViewer = -p.d;
-  p.footprint = nullptr;
-  if (!(cameraRay ? footprintCamera_.has_value() : differential != nullptr) ||
-      !footprintNeeded_[p.si.material])
-    return false;
-  p.rayDifferential =
-      cameraRay ? footprintCamera_->differential(ray, sampleSpacing_) : *differential;
-  return true;
-}
-
-void WhittedIntegrator::shadingPointFinish(const Hit& hit, ShadingPoint& p) const {
-  if (p.m->normalTexture.valid()) applyNormalMap(scene_, hit, p.toViewer, p.footprint, p.si);
-  // Two-sided shading: the shading normal faces the incoming ray.
-  const bool flip = glm::dot(p.si.ns, p.toViewer) < 0.0f;
-  p.ns = flip ? -p.si.ns : p.si.ns;
-  p.nsExact = flip ? -p.si.nsExact : p.si.nsExact;
-  evaluateMaterial(scene_, p.si, hit.kind == ShapeKind::Plane, p.sm, p.footprint);
-  // A surface with neither diffuse nor specular reflection (unlit, pure mirror or glass) takes
-  // nothing from the lights: no shadow rays for it.
-  p.lightCount = isBlack(p.sm.kd) && isBlack(p.sm.ks) ? 0 : scene_.lights.size();
-}
-
 bool WhittedIntegrator::lightSample(const ShadingPoint& p, size_t lightIndex,
                                     LightSample& s) const {
   return lightIndex < p.lightCount &&
