@@ -280,8 +280,10 @@ size_t WhittedIntegrator::childRays(const ShadingPoint& p, int depth, const Colo
       splitRayBudget(remainder, rayCost(scene_), reflects ? budgetSplitWeight(weights.reflect) : 0,
                      refracts ? budgetSplitWeight(weights.transmit) : 0);
   size_t n = 0;
+  // inlined at both uses: a call per child cost more than the two copies
   auto child = [&](RayRecord::Kind kind, const glm::dvec3& exact, const Color& weight,
-                   uint64_t share) -> ChildRay& {
+                   uint64_t share) __attribute__((always_inline))
+                   ->ChildRay& {
     ChildRay& c = out[n++];
     c.kind = kind;
     c.direction = exact;
