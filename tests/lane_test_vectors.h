@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <random>
+#include <span>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -35,6 +36,24 @@ inline bool sameBits(const rt::SurfaceInteraction& a, const rt::SurfaceInteracti
          bits(a.uv[0]) == bits(b.uv[0]) && bits(a.uv[1]) == bits(b.uv[1]) && a.mesh == b.mesh &&
          a.prim == b.prim && bits(a.b1) == bits(b.b1) && bits(a.b2) == bits(b.b2) &&
          a.material == b.material && a.objectId == b.objectId;
+}
+
+// Runs a lane routine (sphereInteractions, triangleInteractions) on rays[k] hitting hits[k], every
+// output first filled with a value it must overwrite, and compares each interaction's bits with
+// the scalar surfaceInteraction's: the index of the first that differs, or hits.size().
+inline size_t firstLaneMismatch(const rt::Scene& scene, std::span<const rt::Ray> rays,
+                                std::span<const rt::Hit> hits,
+                                void (*lanes)(const rt::Scene&, std::span<const rt::HitRef>)) {
+  std::vector<rt::SurfaceInteraction> out(hits.size());
+  std::vector<rt::HitRef> refs;
+  for (size_t k = 0; k < hits.size(); ++k) {
+    out[k].objectId = 12345;  // overwritten
+    refs.push_back({&rays[k], &hits[k], &out[k]});
+  }
+  lanes(scene, refs);
+  for (size_t k = 0; k < hits.size(); ++k)
+    if (!sameBits(out[k], rt::surfaceInteraction(scene, rays[k], hits[k]))) return k;
+  return hits.size();
 }
 
 // A unit vector; one time in four along an axis, with exact (and sometimes negative) zeros.

@@ -20,8 +20,6 @@
 
 using glm::vec3;
 
-using rt::test::sameBits;
-
 namespace {
 
 rt::Scene sphereScene() {
@@ -58,8 +56,6 @@ TEST(SphereInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
     const size_t count = 1 + size_t(round % 13);
     std::vector<rt::Ray> rays(count);
     std::vector<rt::Hit> hits(count);
-    std::vector<rt::SurfaceInteraction> lanes(count);
-    std::vector<rt::HitRef> refs;
     for (size_t k = 0; k < count; ++k) {
       const uint32_t shape = uint32_t(rng() % scene.spheres.size());
       const rt::Sphere& s = scene.spheres[shape];
@@ -81,15 +77,10 @@ TEST(SphereInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
       hits[k].kind = rt::ShapeKind::Sphere;
       hits[k].shape = shape;
       ASSERT_TRUE(rt::laneSphereHit(scene, hits[k]));
-      lanes[k].objectId = 12345;  // overwritten
-      refs.push_back({&rays[k], &hits[k], &lanes[k]});
     }
-    rt::sphereInteractions(scene, refs);
-    for (size_t k = 0; k < count; ++k) {
-      const rt::SurfaceInteraction scalar = rt::surfaceInteraction(scene, rays[k], hits[k]);
-      ASSERT_TRUE(sameBits(lanes[k], scalar)) << "round " << round << " hit " << k;
-      ++checked;
-    }
+    ASSERT_EQ(rt::test::firstLaneMismatch(scene, rays, hits, rt::sphereInteractions), count)
+        << "round " << round;
+    checked += count;
   }
   EXPECT_GT(checked, 20000u);
   EXPECT_GT(atCentre, 300u);

@@ -14,7 +14,6 @@
 #include "surface_interaction.h"
 
 using glm::vec3;
-using rt::test::sameBits;
 
 namespace {
 
@@ -81,8 +80,6 @@ TEST(TriangleInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
     const size_t count = 1 + size_t(round % 13);
     std::vector<rt::Ray> rays(count);
     std::vector<rt::Hit> hits(count);
-    std::vector<rt::SurfaceInteraction> lanes(count);
-    std::vector<rt::HitRef> refs;
     for (size_t k = 0; k < count; ++k) {
       rt::Hit& hit = hits[k];
       hit.kind = rt::ShapeKind::Triangle;
@@ -112,15 +109,10 @@ TEST(TriangleInteractionLanes, EveryHitHasTheScalarInteractionsBits) {
       hit.t = 1.0f;
       smooth += !scene.meshes[hit.shape].normals.empty();
       ASSERT_TRUE(rt::laneTriangleHit(hit));
-      lanes[k].objectId = 12345;  // overwritten
-      refs.push_back({&rays[k], &hits[k], &lanes[k]});
     }
-    rt::triangleInteractions(scene, refs);
-    for (size_t k = 0; k < count; ++k) {
-      const rt::SurfaceInteraction scalar = rt::surfaceInteraction(scene, rays[k], hits[k]);
-      ASSERT_TRUE(sameBits(lanes[k], scalar)) << "round " << round << " hit " << k;
-      ++checked;
-    }
+    ASSERT_EQ(rt::test::firstLaneMismatch(scene, rays, hits, rt::triangleInteractions), count)
+        << "round " << round;
+    checked += count;
   }
   EXPECT_GT(checked, 25000u);
   EXPECT_GT(onEdge, 10000u);

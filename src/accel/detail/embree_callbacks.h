@@ -89,9 +89,7 @@ template <class Shape>
 
 // Lane i's roots where the lanes found none and flagged the inside rescue: the scalar routine's
 // stable form finds none there too (the same bits), so intersectSphere would go straight on to
-// sphere_detail::exitFromInside, which this calls alone. Most such lanes are rays leaving the
-// sphere's surface outward (reflected and shadow rays), whose origin the rescue's first test finds
-// outside.
+// sphere_detail::exitFromInside, which this calls alone.
 inline AnalyticHits insideRescue(const Sphere& sphere, RTCRayN* ray, unsigned N, unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
@@ -105,11 +103,11 @@ inline AnalyticHits insideRescue(const Sphere& sphere, RTCRayN* ray, unsigned N,
 
 // For a packet of 8 or 16 rays against an untransformed sphere with the stable routine: each eight
 // lanes' roots through sphere_intersect_lanes.h (the scalar routine's bits), found[k] set where
-// lane first + k (active) has a root; a lane that may need the inside rescue runs the scalar
-// rescue alone (insideRescue). False where the lanes do not apply: the caller runs the scalar
-// routine per lane. Eight
-// lanes with fewer active rays than this take the scalar routine per ray. Lanes at 1, 3 or more:
-// the same 3.5% fewer instructions on whitted.json (callgrind), 0.97 of its render time.
+// lane first + k (active) has a root; a lane that may need the inside rescue, and whose origin
+// passes the rescue's first test (insideLanes), runs the scalar rescue alone (insideRescue). False
+// where the lanes do not apply: the caller runs the scalar routine per lane. Eight lanes with
+// fewer active rays than this take the scalar routine per ray. Lanes at 1, 3 or more: the same
+// 3.5% fewer instructions on whitted.json (callgrind), 0.97 of its render time.
 inline constexpr int kMinLanes = 3;
 template <class Shape>
 bool sphereLaneHits(const GeometryData& data, unsigned prim, RTCRayN* ray, unsigned N,
@@ -179,11 +177,10 @@ void analyticIntersect(const RTCIntersectFunctionNArguments* args) {
   }
 }
 
-// Offers each root to the shadow rules (offerAnalytic) as its own candidate, as the geometry's
-// occlusion filter (analyticShadowFilter) would be offered it: that filter is its only one (the
-// shadow context sets none), so the roots go to offerAnalytic directly, without building a
-// candidate for rtcFilterOcclusion. A shadow query on a translucent shape needs a ShadowContext,
-// as the filter did.
+// Offers each root to the shadow rules (offerAnalytic) as its own candidate, directly: Embree
+// calls no filter for user geometry on its own, and rt sets no context filter, so no candidate is
+// built for rtcFilterOcclusion. A shadow query that reaches a translucent shape's roots needs a
+// ShadowContext.
 template <class Shape>
 void analyticOccluded(const RTCOccludedFunctionNArguments* args) {
   const auto* data = static_cast<const GeometryData*>(args->geometryUserPtr);
