@@ -3,8 +3,9 @@
 // reflected and refracted rays wait for the next depth's batch; once the last depth is traced, the
 // radiance is summed up the trees from the deepest rays to the camera rays. Each sum takes the
 // same terms in the same order as the depth-first recursion, so the image has the same bits. The
-// stages that take several hits at once on SIMD lanes (sphere surfaces and footprints, light
-// samples, direct light) run the scalar routines' operations in their order on each lane.
+// stages that take several hits at once on SIMD lanes (sphere and triangle surfaces, sphere
+// footprints, light samples, direct light) run the scalar routines' operations in their order on
+// each lane.
 #include <algorithm>
 #include <array>
 #include <bit>
