@@ -4,8 +4,10 @@
 // derivatives, met on the hit's tangent plane.
 #pragma once
 
+#include <algorithm>
 #include <span>
 
+#include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -69,15 +71,39 @@ void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef>
 
 // The differentials of the mirror reflection of the unit `d` about the unit normal n (either side;
 // `dndx`, `dndy` its derivatives, turned the same way), from the hit's footprint.
-RayDifferential reflectedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
-                                      const glm::vec3& dndy, const SurfaceDifferentials& surface,
-                                      const RayDifferential& ray);
+// Inline: a caller storing the result into a larger record (a child ray) gets it without a copy
+// through the stack.
+inline RayDifferential reflectedDifferential(const glm::vec3& d, const glm::vec3& n,
+                                             const glm::vec3& dndx, const glm::vec3& dndy,
+                                             const SurfaceDifferentials& surface,
+                                             const RayDifferential& ray) {
+  // r = d − 2 (d·n) n, so ∂r = ∂d − 2 ((∂d·n + d·∂n) n + (d·n) ∂n).
+  const float dn = glm::dot(d, n);
+  const auto turn = [&](const glm::vec3& ddd, const glm::vec3& dnd) {
+    return ddd - 2.0f * ((glm::dot(ddd, n) + glm::dot(d, dnd)) * n + dn * dnd);
+  };
+  return {surface.dpdx, surface.dpdy, turn(ray.dddx, dndx), turn(ray.dddy, dndy)};
+}
 
 // The same for refraction with relative index eta = η_i / η_t, n facing the incoming ray (d·n < 0)
 // and `t` the unit refracted direction.
-RayDifferential refractedDifferential(const glm::vec3& d, const glm::vec3& n, const glm::vec3& dndx,
-                                      const glm::vec3& dndy, float eta, const glm::vec3& t,
-                                      const SurfaceDifferentials& surface,
-                                      const RayDifferential& ray);
+inline RayDifferential refractedDifferential(const glm::vec3& d, const glm::vec3& n,
+                                             const glm::vec3& dndx, const glm::vec3& dndy,
+                                             float eta, const glm::vec3& t,
+                                             const SurfaceDifferentials& surface,
+                                             const RayDifferential& ray) {
+  // t = η d + μ n with c = −d·n, k = −t·n and μ = η c − k; k² = 1 − η²(1 − c²) gives
+  // ∂k = η² c ∂c / k, so ∂μ = (η − η² c / k) ∂c and ∂t = η ∂d + μ ∂n + ∂μ n. Near the critical
+  // angle k → 0 and the footprint grows without bound: k is kept above 1e-4.
+  const float c = -glm::dot(d, n);
+  const float k = std::max(-glm::dot(t, n), 1e-4f);
+  const float mu = eta * c - k;
+  const float dmuPerDc = eta - eta * eta * c / k;
+  const auto bend = [&](const glm::vec3& ddd, const glm::vec3& dnd) {
+    const float dc = -(glm::dot(ddd, n) + glm::dot(d, dnd));
+    return eta * ddd + mu * dnd + (dmuPerDc * dc) * n;
+  };
+  return {surface.dpdx, surface.dpdy, bend(ray.dddx, dndx), bend(ray.dddy, dndy)};
+}
 
 }  // namespace rt
