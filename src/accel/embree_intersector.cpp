@@ -278,8 +278,8 @@ struct EmbreeIntersector::Impl {
     rtcSetGeometryUserData(g, &data);
     rtcSetGeometryBoundsFunction(g, analyticBoundsCallback<Shape>, nullptr);
     rtcSetGeometryIntersectFunction(g, analyticIntersect<Shape>);
-    rtcSetGeometryOccludedFunction(g,
-                                   analyticOccluded<Shape>);  // no filter: it offers roots itself
+    // no occlusion filter: analyticOccluded offers the roots to the shadow rules itself
+    rtcSetGeometryOccludedFunction(g, analyticOccluded<Shape>);
     return g;
   }
 

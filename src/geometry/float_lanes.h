@@ -3,7 +3,10 @@
 // lane has the bits the scalar code gives it (every target builds with -ffp-contract=off).
 #pragma once
 
+#include <algorithm>
+#include <cstddef>
 #include <experimental/simd>
+#include <span>
 
 namespace rt {
 
@@ -25,6 +28,15 @@ inline Lanes glmAbsLanes(const Lanes& x) {
   Lanes a = x;
   where(!(x >= 0), a) = -x;
   return a;
+}
+
+// f on each block of `items` as long as the target has double lanes, the last one shorter: how
+// the lane routines on double lanes walk a batch.
+template <class T, class F>
+inline void forEachDoubleLaneBlock(std::span<T> items, F&& f) {
+  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
+  for (size_t first = 0; first < items.size(); first += kWidth)
+    f(items.subspan(first, std::min(kWidth, items.size() - first)));
 }
 
 }  // namespace rt

@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 
 #include "analytic_shapes.h"
+#include "float_lanes.h"
 #include "shape_uv.h"
 
 namespace rt {
@@ -188,9 +189,7 @@ void sphereDifferentialsLanes(const Scene& scene, std::span<const SphereFootprin
 }  // namespace
 
 void sphereDifferentials(const Scene& scene, std::span<const SphereFootprintRef> hits) {
-  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
-  for (size_t first = 0; first < hits.size(); first += kWidth)
-    sphereDifferentialsLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+  forEachDoubleLaneBlock(hits, [&](auto block) { sphereDifferentialsLanes(scene, block); });
 }
 
 void surfaceDifferentials(const Scene& scene, const Hit& hit, const SurfaceInteraction& si,

@@ -9,6 +9,15 @@
 
 namespace rt {
 
+// A sphere's roots as an analytic shape's hits (part 0).
+template <class T>
+BasicAnalyticHits<T> sphereHits(const SphereRoots<T>& r) {
+  BasicAnalyticHits<T> h;
+  h.count = r.count;
+  for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
+  return h;
+}
+
 template <>
 struct ShapeTraits<Sphere> {
   static constexpr ShapeKind kind = ShapeKind::Sphere;
@@ -21,12 +30,8 @@ struct ShapeTraits<Sphere> {
   static BasicAnalyticHits<T> roots(const Sphere& s, const glm::vec<3, T>& o,
                                     const glm::vec<3, T>& d, T tMin, T tMax,
                                     const QuadraticForms& f) {
-    const SphereRoots<T> r =
-        intersectSphere<T>(o, d, glm::vec<3, T>(s.center), T(s.radius), tMin, tMax, f.sphere);
-    BasicAnalyticHits<T> h;
-    h.count = r.count;
-    for (int i = 0; i < r.count; ++i) h.t[i] = r.t[i];
-    return h;
+    return sphereHits(
+        intersectSphere<T>(o, d, glm::vec<3, T>(s.center), T(s.radius), tMin, tMax, f.sphere));
   }
 
   static Bounds3d objectBounds(const Sphere& s) {

@@ -280,9 +280,7 @@ void triangleInteractionLanes(const Scene& scene, std::span<const HitRef> hits) 
 }  // namespace
 
 void triangleInteractions(const Scene& scene, std::span<const HitRef> hits) {
-  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
-  for (size_t first = 0; first < hits.size(); first += kWidth)
-    triangleInteractionLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+  forEachDoubleLaneBlock(hits, [&](auto block) { triangleInteractionLanes(scene, block); });
 }
 
 void prefetchTriangleRows(const Scene& scene, std::span<const Hit> hits) {
@@ -304,9 +302,7 @@ void prefetchTriangleVertices(const Scene& scene, std::span<const Hit> hits) {
 }
 
 void sphereInteractions(const Scene& scene, std::span<const HitRef> hits) {
-  constexpr size_t kWidth = std::experimental::native_simd<double>::size();
-  for (size_t first = 0; first < hits.size(); first += kWidth)
-    sphereInteractionLanes(scene, hits.subspan(first, std::min(kWidth, hits.size() - first)));
+  forEachDoubleLaneBlock(hits, [&](auto block) { sphereInteractionLanes(scene, block); });
 }
 
 SurfaceInteraction surfaceInteraction(const Scene& scene, const Ray& ray, const Hit& hit) {

@@ -282,22 +282,21 @@ size_t WhittedIntegrator::childRays(const ShadingPoint& p, int depth, const Colo
   size_t n = 0;
   // inlined at both uses: a call per child cost more than the two copies
   auto child = [&](RayRecord::Kind kind, const glm::dvec3& exact, const Color& weight,
-                   uint64_t share) __attribute__((always_inline))
-                   ->ChildRay& {
-    ChildRay& c = out[n++];
-    c.kind = kind;
-    c.direction = exact;
-    c.weight = weight;
-    c.pathWeight = pathWeight * weight;
-    c.share = share;
-    c.hasDifferential = share > 0 && p.footprint;
-    if (share > 0) c.ray = spawnRay(si, glm::vec3(exact), settings);
+                   uint64_t share) __attribute__((always_inline)) {
+    ChildRay* c = &out[n++];
+    c->kind = kind;
+    c->direction = exact;
+    c->weight = weight;
+    c->pathWeight = pathWeight * weight;
+    c->share = share;
+    c->hasDifferential = share > 0 && p.footprint;
+    if (share > 0) c->ray = spawnRay(si, glm::vec3(exact), settings);
     return c;
   };
   if (reflects) {
     ChildRay& c =
-        child(RayRecord::Kind::Reflection, shade::reflect(glm::normalize(p.direction), p.nsExact),
-              weights.reflect, shares.reflected);
+        *child(RayRecord::Kind::Reflection, shade::reflect(glm::normalize(p.direction), p.nsExact),
+               weights.reflect, shares.reflected);
     if (c.hasDifferential) {
       // p.ns is si.ns turned to face the ray: its derivatives turn with it
       const float sign = glm::dot(p.ns, si.ns) < 0.0f ? -1.0f : 1.0f;
@@ -307,8 +306,8 @@ size_t WhittedIntegrator::childRays(const ShadingPoint& p, int depth, const Colo
     }
   }
   if (refracts) {
-    ChildRay& c = child(RayRecord::Kind::Refraction, refracted->direction, weights.transmit,
-                        shares.refracted);
+    ChildRay& c = *child(RayRecord::Kind::Refraction, refracted->direction, weights.transmit,
+                         shares.refracted);
     if (c.hasDifferential) {
       const SurfaceDifferentials& f = *p.footprint;
       const float sign = refracted->normalSign;

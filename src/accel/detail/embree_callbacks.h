@@ -14,8 +14,8 @@
 #include "backend_rules.h"
 #include "embree_instance_array.h"
 #include "shadow_accumulator.h"
-#include "sphere_intersect.h"
 #include "sphere_intersect_lanes.h"
+#include "sphere_shape.h"
 
 namespace rt {
 namespace embree_callbacks {
@@ -93,12 +93,8 @@ template <class Shape>
 inline AnalyticHits insideRescue(const Sphere& sphere, RTCRayN* ray, unsigned N, unsigned i) {
   const glm::vec3 o(RTCRayN_org_x(ray, N, i), RTCRayN_org_y(ray, N, i), RTCRayN_org_z(ray, N, i));
   const glm::vec3 d(RTCRayN_dir_x(ray, N, i), RTCRayN_dir_y(ray, N, i), RTCRayN_dir_z(ray, N, i));
-  const SphereRoots<float> roots = sphere_detail::exitFromInside(
-      o, d, sphere.center, sphere.radius, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i));
-  AnalyticHits h;
-  h.count = roots.count;
-  for (int k = 0; k < roots.count; ++k) h.t[k] = roots.t[k];
-  return h;
+  return sphereHits(sphere_detail::exitFromInside(
+      o, d, sphere.center, sphere.radius, RTCRayN_tnear(ray, N, i), RTCRayN_tfar(ray, N, i)));
 }
 
 // For a packet of 8 or 16 rays against an untransformed sphere with the stable routine: each eight
