@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -57,33 +59,56 @@ uint8_t encodeSrgb8(float linear) {
 
 namespace {
 
-// thresholds[k] is the smallest positive float that encodes to k + 1 or more.
+// thresholds[k] is the smallest positive float that encodes to k + 1 or more; two +inf past the
+// last. first[b]: the codes below the floats whose bit patterns share b as their top 16 bits (the
+// sign, the exponent and 7 bits of the fraction), that is the thresholds at or below the smallest
+// of them. A float's code is first[its top bits] plus the thresholds it passes within its bucket:
+// at most two, since the curve rises by less than one code across a bucket (checked here).
 struct SrgbSteps {
-  std::array<float, 255> thresholds;
+  static constexpr uint32_t kOne = 0x3f800000u;  // 1.0f: the buckets below it
+  std::array<float, 257> thresholds;
+  std::array<uint8_t, (kOne >> 16)> first;
   SrgbSteps() {
     for (int k = 0; k < 255; ++k) {
       // Positive floats order as their bit patterns: bisect on those, between 0 and 1.
-      uint32_t lo = 0, hi = 0x3f800000u;  // encode(lo) <= k < encode(hi)
+      uint32_t lo = 0, hi = kOne;  // encode(lo) <= k < encode(hi)
       while (hi - lo > 1) {
         const uint32_t mid = lo + (hi - lo) / 2;
-        float f;
-        std::memcpy(&f, &mid, sizeof f);
-        (encodeSrgb8(f) > k ? hi : lo) = mid;
+        (encodeSrgb8(std::bit_cast<float>(mid)) > k ? hi : lo) = mid;
       }
-      std::memcpy(&thresholds[size_t(k)], &hi, sizeof(float));
+      thresholds[size_t(k)] = std::bit_cast<float>(hi);
     }
+    thresholds[255] = thresholds[256] = std::numeric_limits<float>::infinity();
+    for (uint32_t b = 0; b < first.size(); ++b) {
+      const float low = std::bit_cast<float>(b << 16),
+                  high = std::bit_cast<float>((b << 16) | 0xffffu);
+      const auto count = [&](float f) {
+        return std::upper_bound(thresholds.begin(), thresholds.begin() + 255, f) -
+               thresholds.begin();
+      };
+      first[b] = uint8_t(count(low));
+      if (count(high) - count(low) > 2)
+        throw std::logic_error("sRGB table: a bucket spans 3 codes");
+    }
+  }
+  uint8_t encode(float linear) const {
+    if (!(linear > 0.0f)) return 0;  // NaN too
+    if (linear >= 1.0f) return 255;
+    unsigned code = first[std::bit_cast<uint32_t>(linear) >> 16];
+    code += unsigned(thresholds[code] <= linear);
+    code += unsigned(thresholds[code] <= linear);
+    return uint8_t(code);
   }
 };
 
+const SrgbSteps& srgbSteps() {
+  static const SrgbSteps steps;
+  return steps;
+}
+
 }  // namespace
 
-uint8_t encodeSrgb8Fast(float linear) {
-  static const SrgbSteps steps;
-  if (std::isnan(linear) || linear <= 0.0f) return 0;
-  if (linear >= 1.0f) return 255;
-  return uint8_t(std::upper_bound(steps.thresholds.begin(), steps.thresholds.end(), linear) -
-                 steps.thresholds.begin());
-}
+uint8_t encodeSrgb8Fast(float linear) { return srgbSteps().encode(linear); }
 
 namespace {
 
@@ -155,11 +180,12 @@ bool writePngRows(FdSink* sink, png_bytep* rows, png_uint_32 width, png_uint_32 
 void writePng(FdSink& sink, const Framebuffer& image) {
   const size_t w = size_t(image.width), h = size_t(image.height);
   std::vector<uint8_t> bytes(w * h * 3);
+  const SrgbSteps& steps = srgbSteps();
   for (size_t i = 0; i < w * h; ++i) {
     const Color& c = image.pixels[i];
-    bytes[3 * i + 0] = encodeSrgb8Fast(c.r);
-    bytes[3 * i + 1] = encodeSrgb8Fast(c.g);
-    bytes[3 * i + 2] = encodeSrgb8Fast(c.b);
+    bytes[3 * i + 0] = steps.encode(c.r);
+    bytes[3 * i + 1] = steps.encode(c.g);
+    bytes[3 * i + 2] = steps.encode(c.b);
   }
   std::vector<png_bytep> rows(h);
   for (size_t y = 0; y < h; ++y) rows[y] = bytes.data() + y * w * 3;

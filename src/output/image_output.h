@@ -44,7 +44,8 @@ uint8_t encodeSrgb8(float linear);
 
 // The same value from a table of the 255 linear values where the code steps up (each found by
 // bisection over float bit patterns with encodeSrgb8 itself): equal to encodeSrgb8 for every
-// float, since the curve is monotonic, at a binary search instead of a pow.
+// float, since the curve is monotonic. The code below a float's top 16 bits is looked up, then
+// the at most two steps within that bucket compared: no pow, and no branch on the value.
 uint8_t encodeSrgb8Fast(float linear);
 
 }  // namespace rt
