@@ -124,6 +124,7 @@ bench: build
 	/usr/bin/python3 bench/peers/povray_peer.py $(BUILD)/rt bench/results
 	/usr/bin/python3 bench/peers/povray_mesh_peer.py $(BUILD)/rt $(BUILD)/bench/rt_gen_mesh bench/results
 	$(BUILD)/bench/rt_gen_mesh $(BUILD)/bench-data
+	$(BUILD)/bench/rt_png_encoding_bench --data $(BUILD)/bench-data --out bench/results/png_encoding.csv
 	$(BUILD)/bench/rt_load_bench --data $(BUILD)/bench-data --out bench/results/load.csv --md bench/results/load.md
 	/usr/bin/python3 bench/instancing.py $(BUILD)/rt $(BUILD)/bench/rt_instancing_bare $(BUILD)/bench/rt_gen_mesh bench/results
 	$(BUILD)/bench/rt_shape_loop_bench --out bench/results/shape_loop.csv

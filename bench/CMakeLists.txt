@@ -53,6 +53,10 @@ rt_bench_program(rt_intersect_bench SOURCES intersect_bench.cpp LIBS rt_app)
 # (bench/instancing.py sets rt's figures beside it).
 rt_bench_program(rt_instancing_bare SOURCES instancing_bare.cpp LIBS embree)
 
+# PNG filters and deflate levels on rt's renders, time against size (a plain executable; it writes
+# bench/results/png_encoding.csv and png_encoding.md).
+rt_bench_program(rt_png_encoding_bench SOURCES png_encoding_bench.cpp LIBS rt_app PNG::PNG)
+
 # Few analytic shapes as Embree user geometry against a loop beside the BVH, by count (a plain
 # executable; bench/plot_shape_loop.py writes the table and chart).
 rt_bench_program(rt_shape_loop_bench SOURCES shape_loop_bench.cpp LIBS rt_app)

@@ -78,6 +78,7 @@ def main():
              ("json_load.md", "Loading JSON scenes: time against size"),
              ("instancing.md", "Placements of one 100k-triangle mesh: load, build and memory per placement"),
              ("shape_loop.md", "Few spheres: Embree user geometry against a loop beside the BVH"),
+             ("png_encoding.md", "PNG output: filter and deflate level, time against size"),
              ("mpi.md", "Distributed rendering under mpirun: scaling, service rate, balance"),
              ("python.md", "The Python module: overhead against the CLI, ray batches against Open3D and embreex")]
     text = "\n".join(lines) + "\n" + "\n".join(section(n, t) for n, t in parts)

@@ -170,6 +170,11 @@ bool writePngRows(FdSink* sink, png_bytep* rows, png_uint_32 width, png_uint_32 
   png_set_write_fn(h->png, sink, pngWrite, pngFlush);
   png_set_IHDR(h->png, h->info, width, height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  // Each row filtered by Sub, deflated at level 4: on three renders (bench/results/
+  // png_encoding.md) about three times quicker than libpng's defaults (every filter tried on
+  // every row, level 6), for files 4-9% larger.
+  png_set_filter(h->png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+  png_set_compression_level(h->png, 4);
   png_set_sRGB_gAMA_and_cHRM(h->png, h->info, PNG_sRGB_INTENT_PERCEPTUAL);
   png_write_info(h->png, h->info);
   png_write_image(h->png, rows);
