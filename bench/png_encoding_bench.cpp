@@ -60,7 +60,9 @@ size_t encodePng(Image& image, const Setting& s, std::vector<uint8_t>& out) {
   const int w = image.pixels.width, h = image.pixels.height;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
-  if (!png || !info || setjmp(png_jmpbuf(png))) {
+  bool failed = !png || !info;
+  if (!failed && setjmp(png_jmpbuf(png))) failed = true;
+  if (failed) {
     png_destroy_write_struct(&png, &info);
     throw std::runtime_error("libpng failed");
   }
@@ -138,19 +140,18 @@ void writeReport(const std::string& path, const std::vector<Image>& images,
   }
 }
 
-}  // namespace
+// rt's writer's files, under the system's temporary directory; removed with everything in it.
+struct ScratchDirectory {
+  std::filesystem::path path = std::filesystem::temp_directory_path() /
+                               ("rt_png_encoding_bench_" + std::to_string(getpid()));
+  ScratchDirectory() { std::filesystem::create_directories(path); }
+  ~ScratchDirectory() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path, ignored);
+  }
+};
 
-int main(int argc, char** argv) {
-  std::string out = "bench/results/png_encoding.csv", data = "build/bench-data";
-  int reps = 15;
-  bench::CommandLine cli("rt_png_encoding_bench",
-                         "PNG filters and deflate levels on rt's renders: time and size.");
-  cli.text("--out", out, "The CSV to write (the markdown table goes beside it)", "FILE.csv");
-  cli.integer("--reps", reps, 1, 100000, "--reps wants a positive integer",
-              "Timed repetitions (one more is discarded)");
-  cli.text("--data", data, "Where rt_gen_mesh wrote mesh1m.json (skipped when absent)", "DIR");
-  cli.parse(argc, argv);
-
+void run(const std::string& out, const std::string& data, int reps) {
   const std::string whitted = std::string(RT_SOURCE_DIR) + "/scenes/whitted.json";
   std::vector<Image> images;
   images.push_back(renderImage("whitted.json 640×480", whitted, 640, 480));
@@ -174,9 +175,7 @@ int main(int argc, char** argv) {
   for (Image& image : images)
     for (const Setting& s : settings) runs.push_back({&image, &s});
 
-  const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
-                                        ("rt_png_encoding_bench_" + std::to_string(getpid()));
-  std::filesystem::create_directories(scratch);
+  const ScratchDirectory scratch;
   std::ofstream csv = bench::openOutput(out);
   csv << "image,setting,rep,seconds,bytes\n";
   std::map<std::pair<std::string, std::string>, std::vector<double>> seconds;
@@ -187,16 +186,15 @@ int main(int argc, char** argv) {
       runs, reps + 1,
       [&](const Run& r) {
         size_t size = 0;
+        const std::filesystem::path file = scratch.path / "image.png";
+        if (r.setting->rtWriter) std::filesystem::remove(file);  // rt never overwrites a file
         const auto start = bench::Clock::now();
-        if (r.setting->rtWriter) {
-          const std::filesystem::path file = scratch / "image.png";
-          std::filesystem::remove(file);
+        if (r.setting->rtWriter)
           rt::writeImage(file, r.image->pixels);
-          size = size_t(std::filesystem::file_size(file));
-        } else {
+        else
           size = encodePng(*r.image, *r.setting, buffer);
-        }
         const double s = bench::secondsSince(start);
+        if (r.setting->rtWriter) size = size_t(std::filesystem::file_size(file));
         if (rep < 0) return;
         seconds[{r.image->name, r.setting->name}].push_back(s);
         bytes[{r.image->name, r.setting->name}] = size;
@@ -204,9 +202,28 @@ int main(int argc, char** argv) {
             << size << '\n';
       },
       [&](int) { ++rep; });
-  std::filesystem::remove_all(scratch);
   const std::string md = bench::besidePath(out, ".md");
   writeReport(md, images, settings, seconds, bytes, reps);
   std::printf("rt_png_encoding_bench: %s, %s\n", out.c_str(), md.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out = "bench/results/png_encoding.csv", data = "build/bench-data";
+  int reps = 15;
+  bench::CommandLine cli("rt_png_encoding_bench",
+                         "PNG filters and deflate levels on rt's renders: time and size.");
+  cli.text("--out", out, "The CSV to write (the markdown table goes beside it)", "FILE.csv");
+  cli.integer("--reps", reps, 1, 100000, "--reps wants a positive integer",
+              "Timed repetitions (one more is discarded)");
+  cli.text("--data", data, "Where rt_gen_mesh wrote mesh1m.json (skipped when absent)", "DIR");
+  cli.parse(argc, argv);
+  try {
+    run(out, data, reps);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rt_png_encoding_bench: %s\n", e.what());
+    return 1;
+  }
   return 0;
 }
