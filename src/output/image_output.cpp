@@ -59,14 +59,15 @@ uint8_t encodeSrgb8(float linear) {
 
 namespace {
 
-// thresholds[k] is the smallest positive float that encodes to k + 1 or more; two +inf past the
-// last. first[b]: the codes below the floats whose bit patterns share b as their top 16 bits (the
-// sign, the exponent and 7 bits of the fraction), that is the thresholds at or below the smallest
-// of them. A float's code is first[its top bits] plus the thresholds it passes within its bucket:
-// at most two, since the curve rises by less than one code across a bucket (checked here).
+// thresholds[k] is the smallest positive float that encodes to k + 1 or more; +inf past the last,
+// which stops a code at 255. first[b]: the codes below the floats whose bit patterns share b as
+// their top 16 bits (the sign, the exponent and 7 bits of the fraction), that is the thresholds at
+// or below the smallest of them. A float's code is first[its top bits] plus the thresholds it
+// passes within its bucket: at most two, since the curve rises by less than one code across a
+// bucket (checked here).
 struct SrgbSteps {
   static constexpr uint32_t kOne = 0x3f800000u;  // 1.0f: the buckets below it
-  std::array<float, 257> thresholds;
+  std::array<float, 256> thresholds;
   std::array<uint8_t, (kOne >> 16)> first;
   SrgbSteps() {
     for (int k = 0; k < 255; ++k) {
@@ -78,14 +79,13 @@ struct SrgbSteps {
       }
       thresholds[size_t(k)] = std::bit_cast<float>(hi);
     }
-    thresholds[255] = thresholds[256] = std::numeric_limits<float>::infinity();
+    thresholds[255] = std::numeric_limits<float>::infinity();
+    const auto count = [&](float f) {
+      return std::upper_bound(thresholds.begin(), thresholds.begin() + 255, f) - thresholds.begin();
+    };
     for (uint32_t b = 0; b < first.size(); ++b) {
       const float low = std::bit_cast<float>(b << 16),
                   high = std::bit_cast<float>((b << 16) | 0xffffu);
-      const auto count = [&](float f) {
-        return std::upper_bound(thresholds.begin(), thresholds.begin() + 255, f) -
-               thresholds.begin();
-      };
       first[b] = uint8_t(count(low));
       if (count(high) - count(low) > 2)
         throw std::logic_error("sRGB table: a bucket spans 3 codes");
